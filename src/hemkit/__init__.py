@@ -1,0 +1,59 @@
+"""hemkit: the Homogenized Energy Model of hysteretic smart-material actuators.
+
+Forward models of ferroelectric (PZT) actuators with 180- and 90-degree switching
+(McMahan, *Control Applications for Smart Systems Exhibiting Hysteretic
+Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
+"""
+
+from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
+from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
+from .models import (
+    METHODS,
+    Ferroelectric90,
+    Ferroelectric180,
+    HemState,
+    HysteresisModel,
+    HysteresisResponse,
+)
+from .params import (
+    ActuatorParams,
+    DensityParams,
+    Ferro90Material,
+    Ferro180Material,
+    GridParams,
+    InputParams,
+    Preset,
+    list_presets,
+    load_preset,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "METHODS",
+    "ActuatorParams",
+    "DensityParams",
+    "Ferro90Material",
+    "Ferro180Material",
+    "Ferroelectric90",
+    "Ferroelectric180",
+    "Grid",
+    "GridParams",
+    "HemState",
+    "HemkitError",
+    "HemkitWarning",
+    "HysteresisModel",
+    "HysteresisResponse",
+    "InputParams",
+    "InversionError",
+    "LognormalMixture",
+    "NormalMixture",
+    "ParameterError",
+    "Preset",
+    "TabulatedDensity",
+    "__version__",
+    "build_grid",
+    "list_presets",
+    "load_preset",
+    "quadrature",
+]

@@ -1,0 +1,101 @@
+"""Argument validation shared by the public API (never used inside kernels)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from .exceptions import ParameterError
+
+__all__ = [
+    "as_finite_array",
+    "check_choice",
+    "check_finite",
+    "check_int",
+    "check_positive",
+    "check_timepts",
+    "reject_unknown",
+]
+
+
+def check_finite(name: str, value) -> float:
+    """Return ``value`` as a float, raising if it is not a finite real number."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} must be finite, got {v!r}")
+    return v
+
+
+def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float, raising unless it is finite and > 0 (or >= 0)."""
+    v = check_finite(name, value)
+    if v < 0 or (v == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ParameterError(f"{name} must be {bound}, got {v!r}")
+    return v
+
+
+def check_int(name: str, value, *, minimum: int = 1) -> int:
+    """Return ``value`` as an int, raising unless it is an integer >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise ParameterError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ParameterError(f"{name} must be >= {minimum}, got {value}")
+    return int(value)
+
+
+def as_finite_array(name: str, values, *, ndim: int | None = None) -> np.ndarray:
+    """Convert to a float64 array and reject NaN/inf, naming the first bad index."""
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be an array of real numbers") from None
+    if ndim is not None and arr.ndim != ndim:
+        raise ParameterError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = idx[0] if len(idx) == 1 else idx
+        raise ParameterError(f"{name} must be finite; {name}[{where}] = {arr[idx]!r}")
+    return arr
+
+
+def check_timepts(timepts) -> np.ndarray:
+    """Validate a time vector: 1-D, finite, at least two points, strictly increasing."""
+    t = as_finite_array("timepts", timepts, ndim=1)
+    if t.size < 2:
+        raise ParameterError(f"timepts must have at least 2 points, got {t.size}")
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        i = int(np.argmax(steps <= 0))
+        raise ParameterError(
+            f"timepts must be strictly increasing; timepts[{i + 1}] = {t[i + 1]!r} <= timepts[{i}] = {t[i]!r}"
+        )
+    return t
+
+
+def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``choices``; otherwise list the valid names."""
+    choices = list(choices)
+    if not isinstance(value, str) or value not in choices:
+        raise ParameterError(f"unknown {name} {value!r}; valid names: {', '.join(repr(c) for c in choices)}")
+    return value
+
+
+def reject_unknown(where: str, given: Mapping, allowed: Iterable[str]) -> None:
+    """Raise naming every key of ``given`` that is not in ``allowed``."""
+    allowed = set(allowed)
+    unknown = sorted(k for k in given if k not in allowed)
+    if unknown:
+        raise ParameterError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
+            f"valid keys: {', '.join(sorted(map(repr, allowed)))}"
+        )

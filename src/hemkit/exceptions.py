@@ -1,0 +1,29 @@
+"""Exceptions and warnings raised by hemkit.
+
+Every error a user can cause derives from :class:`HemkitError`, so a caller (and the
+command line) can catch one class. Invalid arguments also derive from ``ValueError``.
+"""
+
+from __future__ import annotations
+
+__all__ = ["HemkitError", "HemkitWarning", "InversionError", "ParameterError"]
+
+
+class HemkitError(Exception):
+    """Base class of every error hemkit raises on purpose."""
+
+
+class ParameterError(HemkitError, ValueError):
+    """An argument, parameter or file value is invalid.
+
+    The message names the offending argument (and the index for arrays), what was
+    expected and what was received.
+    """
+
+
+class InversionError(HemkitError, RuntimeError):
+    """An inverse could not be computed for a reason other than bad input."""
+
+
+class HemkitWarning(UserWarning):
+    """A recoverable condition (clamped input, infeasible target) that is also flagged."""

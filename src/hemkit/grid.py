@@ -1,0 +1,396 @@
+"""Densities and quadrature rules -> a :class:`Grid` of nodes and combined weights.
+
+The macroscopic outputs are integrals of the cell state against the product density
+nu_I(E_I) nu_c(F_c) (seed eqs. 2.7, 2.26-2.27). A :class:`Grid` holds the nodes of a
+product quadrature rule and the combined weights U = (quadrature weight x density) of
+eq. (2.41), so each output is one dot product ``sum(U * X)``.
+
+Array convention: every grid array is ``(n_coercive, n_interaction)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import special
+
+from ._validate import as_finite_array, check_choice, check_int, check_positive
+from .exceptions import ParameterError
+
+__all__ = [
+    "QUADRATURE_RULES",
+    "Grid",
+    "LognormalMixture",
+    "NormalMixture",
+    "TabulatedDensity",
+    "build_grid",
+    "quadrature",
+]
+
+
+# ---------------------------------------------------------------------------- densities
+
+
+def _mixture(name: str, scales, weights) -> tuple[np.ndarray, np.ndarray]:
+    scales = as_finite_array(f"{name}_scales", scales, ndim=1)
+    weights = as_finite_array(f"{name}_weights", weights, ndim=1)
+    if scales.size == 0:
+        raise ParameterError(f"{name}_scales must not be empty")
+    if scales.size != weights.size:
+        raise ParameterError(
+            f"{name}_scales and {name}_weights must have the same length, "
+            f"got {scales.size} and {weights.size}"
+        )
+    if (scales <= 0).any():
+        i = int(np.argmax(scales <= 0))
+        raise ParameterError(f"{name}_scales must be > 0; {name}_scales[{i}] = {scales[i]}")
+    if (weights < 0).any() or weights.sum() <= 0:
+        raise ParameterError(f"{name}_weights must be >= 0 with a positive sum, got {weights}")
+    return scales, weights / weights.sum()  # c1, c2 of eq. (2.34)
+
+
+@dataclass(frozen=True)
+class NormalMixture:
+    """Weighted mixture of zero-mean normal densities (interaction field, eq. 2.33).
+
+    Parameters
+    ----------
+    std : float
+        Base standard deviation sigma_I, in the units of the variable (V/m for E_I).
+    scales : sequence of float
+        Component k has standard deviation ``scales[k] * std``.
+    weights : sequence of float
+        Mixture weights alpha_k (normalized to sum 1, eq. 2.34).
+    """
+
+    std: float
+    scales: Sequence[float] = (1.0,)
+    weights: Sequence[float] = (1.0,)
+
+    def __post_init__(self):
+        check_positive("interaction_std", self.std)
+        s, w = _mixture("interaction", self.scales, self.weights)
+        object.__setattr__(self, "scales", tuple(s))
+        object.__setattr__(self, "weights", tuple(w))
+
+    def pdf(self, x) -> np.ndarray:
+        """Density at ``x``."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros_like(x)
+        for s, w in zip(self.scales, self.weights, strict=True):
+            sd = s * self.std
+            out += w * np.exp(-0.5 * (x / sd) ** 2) / (sd * np.sqrt(2 * np.pi))
+        return out
+
+    def sf(self, x) -> np.ndarray:
+        """Survival function int_x^inf nu (the G of eq. 2.43, a weighted sum of erfc)."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros_like(x)
+        for s, w in zip(self.scales, self.weights, strict=True):
+            out += w * 0.5 * special.erfc(x / (np.sqrt(2.0) * s * self.std))
+        return out
+
+    def default_range(self) -> tuple[float, float]:
+        """Truncation [-4 sigma, 4 sigma] of the widest component (seed sec. 2.2.2)."""
+        r = 4.0 * max(self.scales) * self.std
+        return -r, r
+
+
+@dataclass(frozen=True)
+class LognormalMixture:
+    """Weighted mixture of lognormal densities over the critical value F_c (eq. 2.33).
+
+    Parameters
+    ----------
+    median : float
+        F̄_c = exp(mu_c), in the units of the critical value (V/m for the 180-degree
+        coercive field, J/m^3 for the 90-degree critical driving force).
+    log_std : float
+        Base standard deviation sigma_c of ln(F_c) (dimensionless).
+    scales, weights : sequence of float
+        Component k has log-standard deviation ``scales[k] * log_std`` and weight beta_k.
+    """
+
+    median: float
+    log_std: float
+    scales: Sequence[float] = (1.0,)
+    weights: Sequence[float] = (1.0,)
+
+    def __post_init__(self):
+        check_positive("coercive_mean", self.median)
+        check_positive("coercive_log_std", self.log_std)
+        s, w = _mixture("coercive", self.scales, self.weights)
+        object.__setattr__(self, "scales", tuple(s))
+        object.__setattr__(self, "weights", tuple(w))
+
+    def pdf(self, x) -> np.ndarray:
+        """Density at ``x`` (0 for x <= 0)."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros_like(x)
+        pos = x > 0
+        lx = np.log(x[pos] / self.median)
+        for s, w in zip(self.scales, self.weights, strict=True):
+            sd = s * self.log_std
+            out[pos] += w * np.exp(-0.5 * (lx / sd) ** 2) / (sd * x[pos] * np.sqrt(2 * np.pi))
+        return out
+
+    def default_range(self) -> tuple[float, float]:
+        """Truncation [0, F̄_c exp(4 sigma_c)] of the widest component (seed sec. 2.2.2)."""
+        return 0.0, self.median * float(np.exp(4.0 * max(self.scales) * self.log_std))
+
+
+@dataclass(frozen=True)
+class TabulatedDensity:
+    """A general density given by samples, linearly interpolated, zero outside.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (n,)
+        Strictly increasing sample locations.
+    values : array_like, shape (n,)
+        Non-negative density values at ``nodes``. Not renormalized: the grid reports
+        the discrete integral and :func:`build_grid` can renormalize.
+    """
+
+    nodes: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self):
+        nodes = as_finite_array("density nodes", self.nodes, ndim=1)
+        values = as_finite_array("density values", self.values, ndim=1)
+        if nodes.size < 2 or nodes.size != values.size:
+            raise ParameterError(
+                "a tabulated density needs >= 2 nodes and as many values, "
+                f"got {nodes.size} nodes and {values.size} values"
+            )
+        if (np.diff(nodes) <= 0).any():
+            raise ParameterError("tabulated density nodes must be strictly increasing")
+        if (values < 0).any():
+            i = int(np.argmax(values < 0))
+            raise ParameterError(f"density values must be >= 0; values[{i}] = {values[i]}")
+        object.__setattr__(self, "nodes", nodes)
+        object.__setattr__(self, "values", values)
+
+    def pdf(self, x) -> np.ndarray:
+        """Linear interpolation of the samples, 0 outside ``[nodes[0], nodes[-1]]``."""
+        return np.interp(np.asarray(x, dtype=float), self.nodes, self.values, left=0, right=0)
+
+    def default_range(self) -> tuple[float, float]:
+        """The sampled interval."""
+        return float(self.nodes[0]), float(self.nodes[-1])
+
+
+Density = NormalMixture | LognormalMixture | TabulatedDensity
+
+# ---------------------------------------------------------------------------- quadrature
+
+
+def _gauss(n: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    z, w = np.polynomial.legendre.leggauss(n)
+    half = 0.5 * (hi - lo)
+    return lo + half * (z + 1.0), half * w
+
+
+def _composite_gauss4(n: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    if n % 4:
+        raise ParameterError(f"rule 'gauss4' needs a multiple of 4 points, got {n}")
+    z, w = np.polynomial.legendre.leggauss(4)
+    edges = np.linspace(lo, hi, n // 4 + 1)
+    half = 0.5 * np.diff(edges)
+    nodes = (edges[:-1, None] + half[:, None] * (z[None, :] + 1.0)).ravel()
+    return nodes, (half[:, None] * w[None, :]).ravel()
+
+
+def _trapezoid(n: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    if n < 2:
+        raise ParameterError(f"rule 'trapezoid' needs at least 2 points, got {n}")
+    nodes = np.linspace(lo, hi, n)
+    w = np.full(n, (hi - lo) / (n - 1))
+    w[[0, -1]] *= 0.5
+    return nodes, w
+
+
+#: Quadrature rules by name: (n, lo, hi) -> (nodes, weights) on [lo, hi].
+QUADRATURE_RULES: dict[str, Callable[[int, float, float], tuple[np.ndarray, np.ndarray]]] = {
+    "gauss4": _composite_gauss4,
+    "gauss": _gauss,
+    "trapezoid": _trapezoid,
+}
+
+
+def quadrature(rule: str, n: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of an ``n``-point rule on ``[lo, hi]``.
+
+    Parameters
+    ----------
+    rule : {'gauss4', 'gauss', 'trapezoid'}
+        ``'gauss4'``: composite 4-point Gauss-Legendre on n/4 equal panels (the rule used
+        with the published PZT fits); ``'gauss'``: plain n-point Gauss-Legendre;
+        ``'trapezoid'``: composite trapezoid on n uniform points including both ends
+        (needed by the shifted look-up tables, which require a uniform E_I grid).
+    n : int
+        Number of points.
+    lo, hi : float
+        Integration limits, ``lo < hi``.
+
+    Examples
+    --------
+    >>> x, w = quadrature("gauss4", 8, 0.0, 1.0)
+    >>> round(float(w @ x**7), 12)  # exact for degree <= 7 on each panel
+    0.125
+    """
+    check_choice("quadrature rule", rule, QUADRATURE_RULES)
+    n = check_int("number of quadrature points", n, minimum=1)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ParameterError(f"quadrature range must satisfy lo < hi (finite), got [{lo}, {hi}]")
+    return QUADRATURE_RULES[rule](n, float(lo), float(hi))
+
+
+# ---------------------------------------------------------------------------- the grid
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Quadrature nodes and combined weights for the (F_c, E_I) integration.
+
+    Attributes
+    ----------
+    coercive_nodes : ndarray, shape (n_coercive,)
+        Critical values F_c^k (V/m for the 180-degree model, J/m^3 for 90-degree).
+    interaction_nodes : ndarray, shape (n_interaction,)
+        Interaction fields E_I^j [V/m].
+    coercive_weights, interaction_weights : ndarray
+        Quadrature weight times density at each node (v_k nu_c^k and w_j nu_I^j, eq. 2.39).
+    weights : ndarray, shape (n_coercive, n_interaction)
+        Combined weights U (eq. 2.41): ``output integral = sum(weights * X)``.
+    density_integral : float
+        The discrete integral of the density before any renormalization (1 up to
+        truncation and quadrature error).
+    renormalized : bool
+        Whether ``weights`` were divided by ``density_integral``.
+    """
+
+    coercive_nodes: np.ndarray
+    interaction_nodes: np.ndarray
+    coercive_weights: np.ndarray
+    interaction_weights: np.ndarray
+    density_integral: float
+    renormalized: bool = False
+    description: str = ""
+    weights: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        cn = as_finite_array("coercive_nodes", self.coercive_nodes, ndim=1)
+        inn = as_finite_array("interaction_nodes", self.interaction_nodes, ndim=1)
+        cw = as_finite_array("coercive_weights", self.coercive_weights, ndim=1)
+        iw = as_finite_array("interaction_weights", self.interaction_weights, ndim=1)
+        if cn.size == 0 or inn.size == 0:
+            raise ParameterError("a grid needs at least one node in each direction")
+        if cw.size != cn.size or iw.size != inn.size:
+            raise ParameterError("each node array needs a weight array of the same length")
+        if (cn < 0).any():
+            i = int(np.argmax(cn < 0))
+            raise ParameterError(f"coercive_nodes must be >= 0; coercive_nodes[{i}] = {cn[i]}")
+        cn, inn, cw, iw = (np.array(a, copy=True) for a in (cn, inn, cw, iw))
+        for arr in (cn, inn, cw, iw):
+            arr.setflags(write=False)
+        object.__setattr__(self, "coercive_nodes", cn)
+        object.__setattr__(self, "interaction_nodes", inn)
+        object.__setattr__(self, "coercive_weights", cw)
+        object.__setattr__(self, "interaction_weights", iw)
+        u = np.outer(cw, iw)
+        u.setflags(write=False)
+        object.__setattr__(self, "weights", u)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_coercive, n_interaction)``."""
+        return self.coercive_nodes.size, self.interaction_nodes.size
+
+    @classmethod
+    def from_nodes(
+        cls,
+        coercive_nodes,
+        coercive_weights,
+        interaction_nodes,
+        interaction_weights,
+        *,
+        renormalize: bool = False,
+    ) -> Grid:
+        """Build a grid from explicit nodes and combined (quadrature x density) weights.
+
+        Useful for single-point densities (e.g. the exact benchmark's fixed F_c).
+
+        Examples
+        --------
+        >>> g = Grid.from_nodes([5.0], [1.0], [-1.0, 1.0], [0.5, 0.5])
+        >>> g.shape, g.density_integral
+        ((1, 2), 1.0)
+        """
+        cw = np.asarray(coercive_weights, dtype=float)
+        iw = np.asarray(interaction_weights, dtype=float)
+        total = float(cw.sum() * iw.sum())
+        if renormalize:
+            if not total > 0:
+                raise ParameterError("cannot renormalize a grid whose weights sum to 0")
+            cw, iw = cw / cw.sum(), iw / iw.sum()
+        return cls(coercive_nodes, interaction_nodes, cw, iw, total, renormalize, "explicit")
+
+
+def build_grid(
+    coercive_density: Density,
+    interaction_density: Density,
+    n_coercive: int,
+    n_interaction: int,
+    *,
+    rule: str = "gauss4",
+    coercive_rule: str | None = None,
+    interaction_rule: str | None = None,
+    coercive_range: tuple[float, float] | None = None,
+    interaction_range: tuple[float, float] | None = None,
+    renormalize: bool = False,
+) -> Grid:
+    """Discretize the product density nu_c(F_c) nu_I(E_I) with a product quadrature rule.
+
+    Parameters
+    ----------
+    coercive_density, interaction_density : density
+        :class:`LognormalMixture` / :class:`NormalMixture` / :class:`TabulatedDensity`.
+    n_coercive, n_interaction : int
+        Number of nodes N_c and N_I.
+    rule : str, default 'gauss4'
+        Rule for both directions (see :func:`quadrature`); ``coercive_rule`` and
+        ``interaction_rule`` override it per direction.
+    coercive_range, interaction_range : (float, float), optional
+        Truncation limits (eq. 2.37). Defaults: [0, F̄_c e^{4 sigma_c}] and
+        [-4 sigma_I, 4 sigma_I] (widest mixture component), or the sampled interval of a
+        tabulated density.
+    renormalize : bool, default False
+        Divide the weights by their sum so the discrete density integrates to exactly 1.
+        The raw integral is always reported as ``Grid.density_integral``.
+
+    Examples
+    --------
+    >>> g = build_grid(LognormalMixture(1.2e5, 0.2554), NormalMixture(2.5e5), 8, 8)
+    >>> g.shape, round(g.density_integral, 3)
+    ((8, 8), 1.0)
+    """
+    crule = coercive_rule or rule
+    irule = interaction_rule or rule
+    clo, chi = coercive_range if coercive_range is not None else coercive_density.default_range()
+    ilo, ihi = interaction_range if interaction_range is not None else interaction_density.default_range()
+    if clo < 0:
+        raise ParameterError(f"coercive_range must start at >= 0, got [{clo}, {chi}]")
+    cn, cq = quadrature(crule, n_coercive, clo, chi)
+    inn, iq = quadrature(irule, n_interaction, ilo, ihi)
+    cw = cq * coercive_density.pdf(cn)
+    iw = iq * interaction_density.pdf(inn)
+    total = float(cw.sum() * iw.sum())
+    if renormalize:
+        if not total > 0:
+            raise ParameterError("the density has zero mass on the grid; check the ranges")
+        cw, iw = cw / cw.sum(), iw / iw.sum()
+    desc = f"{crule} x {irule}, F_c in [{clo:.6g}, {chi:.6g}], E_I in [{ilo:.6g}, {ihi:.6g}]"
+    return Grid(cn, inn, cw, iw, total, renormalize, desc)

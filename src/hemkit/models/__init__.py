@@ -1,0 +1,14 @@
+"""HEM models: ferroelectric 180-degree and 90-degree."""
+
+from .base import METHODS, HemState, HysteresisModel, HysteresisResponse
+from .ferro90 import Ferroelectric90
+from .ferro180 import Ferroelectric180
+
+__all__ = [
+    "METHODS",
+    "Ferroelectric90",
+    "Ferroelectric180",
+    "HemState",
+    "HysteresisModel",
+    "HysteresisResponse",
+]

@@ -1,0 +1,341 @@
+"""Shared machinery of the HEM models: explicit state, result objects, step/simulate.
+
+A model is immutable after construction. Its state lives in a :class:`HemState` that the
+caller owns: ``y, state = model.step(u, state)`` returns a *new* state, and
+``model.simulate(timepts, inputs, initial_state=...)`` runs the whole time loop in one
+compiled kernel. Both paths call the same kernel.
+"""
+
+from __future__ import annotations
+
+import csv
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .._validate import as_finite_array, check_choice, check_positive, check_timepts
+from ..exceptions import ParameterError
+from ..grid import Grid, build_grid
+from ..params import DensityParams, GridParams
+
+__all__ = ["METHODS", "HemState", "HysteresisModel", "HysteresisResponse"]
+
+#: Time-integration methods by name (seed sec. 2.2.1 and eq. 2.18).
+METHODS = {
+    "implicit_euler": "implicit Euler (eq. 2.36), rates at the new input",
+    "bdf2": "variable-step BDF2, implicit Euler on the first step",
+    "slow_input": "athermal slow-input rule (eq. 2.18), no ODE (180-degree, athermal only)",
+}
+
+
+@dataclass
+class HemState:
+    """The model's internal state at one time.
+
+    Attributes
+    ----------
+    fractions : ndarray
+        Phase fractions on the grid: ``(n_coercive, n_interaction)`` holding x+ for the
+        180-degree model, ``(2, n_coercive, n_interaction)`` holding (x+, x-) for 90-degree.
+    previous : ndarray or None
+        Fractions one step earlier (used by BDF2), same shape.
+    previous_step : float
+        The step [s] from ``previous`` to ``fractions`` (0 if there is none).
+    """
+
+    fractions: np.ndarray
+    previous: np.ndarray | None = None
+    previous_step: float = 0.0
+
+    def copy(self) -> HemState:
+        """An independent copy."""
+        prev = None if self.previous is None else self.previous.copy()
+        return HemState(self.fractions.copy(), prev, self.previous_step)
+
+
+@dataclass(frozen=True)
+class HysteresisResponse:
+    """Result of :meth:`HysteresisModel.simulate`.
+
+    Attributes
+    ----------
+    timepts : ndarray, shape (n_times,)
+        Times [s].
+    inputs : ndarray, shape (1, n_times)
+        Electric field E [V/m].
+    outputs : ndarray, shape (n_outputs, n_times)
+        Outputs named by ``output_names`` with ``output_units``.
+    integrals : ndarray, shape (n_integrals, n_times)
+        The quadrature sums behind the outputs (180: int x+ nu; 90: int (x+ - x-) nu and
+        int (x+ + x-) nu), before the affine output equations.
+    final_state : HemState
+        State at ``timepts[-1]``, usable as ``initial_state`` to continue.
+    """
+
+    timepts: np.ndarray
+    inputs: np.ndarray
+    outputs: np.ndarray
+    output_names: tuple[str, ...]
+    output_units: tuple[str, ...]
+    integrals: np.ndarray
+    integral_names: tuple[str, ...]
+    final_state: HemState = field(repr=False)
+    method: str = ""
+    rates: str = ""
+
+    def output(self, name: str) -> np.ndarray:
+        """The output row called ``name``."""
+        check_choice("output", name, self.output_names)
+        return self.outputs[self.output_names.index(name)]
+
+    @property
+    def polarization(self) -> np.ndarray:
+        """P [C/m^2], shape (n_times,)."""
+        return self.output("polarization")
+
+    @property
+    def strain(self) -> np.ndarray:
+        """Strain [-], shape (n_times,) (90-degree model only)."""
+        return self.output("strain")
+
+    def _columns(self):
+        names = ["time_s", "field_V_per_m"] + [
+            f"{n}_{u.replace('/', '_per_').replace('^', '')}" if u != "-" else n
+            for n, u in zip(self.output_names, self.output_units, strict=True)
+        ]
+        data = np.vstack([self.timepts, self.inputs, self.outputs])
+        return names, data
+
+    def to_csv(self, path) -> Path:
+        """Write time, input and outputs as CSV (header line with units); return the path."""
+        path = Path(path)
+        names, data = self._columns()
+        tmp = path.with_name(path.name + ".part")
+        with tmp.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(names)
+            for row in data.T:
+                w.writerow([repr(float(v)) for v in row])
+        tmp.replace(path)  # never leave a half-written file under the final name
+        return path
+
+    def to_pandas(self):
+        """A pandas DataFrame with one column per signal (requires pandas)."""
+        import pandas as pd
+
+        names, data = self._columns()
+        return pd.DataFrame(dict(zip(names, data, strict=True)))
+
+
+class HysteresisModel(ABC):
+    """Base class: grid, rate law, integration method, state handling, step/simulate."""
+
+    output_names: tuple[str, ...] = ()
+    output_units: tuple[str, ...] = ()
+    integral_names: tuple[str, ...] = ()
+    n_components: int = 1  # phase-fraction arrays stored per cell
+    _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
+    _methods: tuple[str, ...] = tuple(METHODS)
+
+    def __init__(self, densities, grid, rates: str, method: str, dt):
+        check_choice("method", method, self._methods)
+        self.method = method
+        self.rates = rates
+        self.dt = None if dt is None else check_positive("dt", dt)
+        if isinstance(grid, Grid):
+            self.grid = grid
+        else:
+            gp = GridParams() if grid is None else grid
+            if not isinstance(gp, GridParams):
+                raise ParameterError(f"grid must be a Grid or GridParams, got {type(grid).__name__}")
+            if not isinstance(densities, DensityParams):
+                raise ParameterError("densities must be a DensityParams when grid is not a Grid")
+            self.grid = build_grid(
+                densities.coercive_density(),
+                densities.interaction_density(),
+                gp.n_coercive,
+                gp.n_interaction,
+                rule=gp.rule,
+                coercive_rule=gp.coercive_rule,
+                interaction_rule=gp.interaction_rule,
+                coercive_range=gp.coercive_range,
+                interaction_range=gp.interaction_range,
+                renormalize=gp.renormalize,
+            )
+        self.densities = densities
+        g = self.grid
+        self._ei = np.ascontiguousarray(g.interaction_nodes, dtype=np.float64)
+        self._fc = np.ascontiguousarray(g.coercive_nodes, dtype=np.float64)
+        self._w = np.ascontiguousarray(g.weights, dtype=np.float64).ravel()
+
+    # ------------------------------------------------------------------ state
+    @property
+    def state_shape(self) -> tuple[int, ...]:
+        """Shape of ``HemState.fractions``."""
+        nc, ni = self.grid.shape
+        return (nc, ni) if self.n_components == 1 else (self.n_components, nc, ni)
+
+    @abstractmethod
+    def _named_state(self, name: str) -> np.ndarray: ...
+
+    def initial_state(self, kind="poled") -> HemState:
+        """A state by name or from an array of fractions.
+
+        Parameters
+        ----------
+        kind : str or array_like
+            ``'poled'`` (x+ = 1), ``'poled_negative'`` (x- = 1), ``'depoled'`` (x+ = 1 where
+            E_I > 0 and the negative orientation where E_I < 0, half-half at E_I = 0), for
+            the 90-degree model also ``'ninety'`` (x90 = 1); or an array of shape
+            :attr:`state_shape` with fractions in [0, 1].
+        """
+        if isinstance(kind, HemState):
+            return self._check_state(kind).copy()
+        if isinstance(kind, str):
+            check_choice("initial state", kind, self._initial_states)
+            return HemState(self._named_state(kind))
+        x = as_finite_array("initial state", kind)
+        if x.shape != self.state_shape:
+            raise ParameterError(f"initial state array must have shape {self.state_shape}, got {x.shape}")
+        self._check_fractions(x)
+        return HemState(np.array(x, dtype=np.float64, copy=True))
+
+    def _check_fractions(self, x: np.ndarray) -> None:
+        tol = 1e-12
+        if (x < -tol).any() or (x > 1 + tol).any():
+            raise ParameterError("initial state fractions must lie in [0, 1]")
+        if self.n_components == 2 and (x.sum(axis=0) > 1 + tol).any():
+            raise ParameterError("initial state must satisfy x+ + x- <= 1")
+
+    def _check_state(self, state) -> HemState:
+        if not isinstance(state, HemState):
+            raise ParameterError(f"state must be a HemState, got {type(state).__name__}")
+        if state.fractions.shape != self.state_shape:
+            raise ParameterError(
+                f"state has shape {state.fractions.shape}, this model needs {self.state_shape}"
+            )
+        return state
+
+    # ------------------------------------------------------------------ running
+    @abstractmethod
+    def _advance(self, timepts: np.ndarray, inputs: np.ndarray, state: HemState) -> np.ndarray:
+        """Run the kernel, updating ``state`` in place; return integrals (n_int, n_t)."""
+
+    @abstractmethod
+    def _outputs(self, inputs: np.ndarray, integrals: np.ndarray) -> np.ndarray:
+        """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t)."""
+
+    def _prepare_inputs(self, inputs, n_times: int) -> np.ndarray:
+        u = as_finite_array("inputs", inputs)
+        if u.ndim == 2 and u.shape[0] == 1:
+            u = u[0]
+        if u.ndim != 1:
+            raise ParameterError(f"inputs must have shape (n_times,) or (1, n_times), got {u.shape}")
+        if u.size != n_times:
+            raise ParameterError(f"inputs has {u.size} samples but timepts has {n_times}; they must match")
+        return np.ascontiguousarray(u)
+
+    def simulate(self, timepts, inputs, initial_state="poled") -> HysteresisResponse:
+        """Simulate the model over ``timepts`` driven by ``inputs``.
+
+        Parameters
+        ----------
+        timepts : array_like, shape (n_times,)
+            Strictly increasing times [s]; steps may vary.
+        inputs : array_like, shape (n_times,) or (1, n_times)
+            Electric field E(t) [V/m] at ``timepts``. ``inputs[0]`` only enters the output at
+            ``timepts[0]``; the state there is ``initial_state``.
+        initial_state : str, array or HemState, default 'poled'
+            See :meth:`initial_state`. A :class:`HemState` (e.g. a previous
+            ``final_state``) is copied, never modified.
+
+        Returns
+        -------
+        HysteresisResponse
+        """
+        t = check_timepts(timepts)
+        u = self._prepare_inputs(inputs, t.size)
+        state = self.initial_state(initial_state)
+        integrals = self._advance(t, u, state)
+        return HysteresisResponse(
+            timepts=t,
+            inputs=u[None, :].copy(),
+            outputs=self._outputs(u, integrals),
+            output_names=self.output_names,
+            output_units=self.output_units,
+            integrals=integrals,
+            integral_names=self.integral_names,
+            final_state=state,
+            method=self.method,
+            rates=self.rates,
+        )
+
+    def step(self, u: float, state: HemState):
+        """Advance one time step ``dt`` (set at construction) to input ``u`` [V/m].
+
+        Returns
+        -------
+        y : float or ndarray
+            The output(s) at the new time: P [C/m^2] for the 180-degree model, the array
+            [P, strain] for the 90-degree model.
+        state : HemState
+            The new state (the argument is not modified).
+        """
+        if self.dt is None:
+            raise ParameterError("step() needs a fixed time step: construct the model with dt=...")
+        u = as_finite_array("u", u, ndim=0)
+        new = self._check_state(state).copy()
+        inp = np.array([float(u), float(u)])
+        integrals = self._advance(np.array([0.0, self.dt]), inp, new)
+        y = self._outputs(inp[1:], integrals[:, 1:])[:, 0]
+        return (float(y[0]) if y.size == 1 else y), new
+
+    def step_outputs(self, candidates, state: HemState, dt: float | None = None) -> np.ndarray:
+        """Outputs one step ahead of ``state`` for each candidate input [V/m].
+
+        Parameters
+        ----------
+        candidates : array_like, shape (n,)
+            Inputs to try, each from the same ``state`` (which is not modified).
+        dt : float, optional
+            Step [s]; default the model's ``dt``.
+
+        Returns
+        -------
+        ndarray, shape (n_outputs, n)
+        """
+        dt = self.dt if dt is None else dt
+        if dt is None:
+            raise ParameterError("step_outputs() needs dt (argument or model dt)")
+        return _step_outputs(self, candidates, state, dt)
+
+    def describe(self) -> str:
+        """One-line description (model, rates, method, grid)."""
+        nc, ni = self.grid.shape
+        return (
+            f"{type(self).__name__}(rates={self.rates!r}, method={self.method!r}, "
+            f"grid {nc}x{ni} [{self.grid.description}], density integral "
+            f"{self.grid.density_integral:.6f})"
+        )
+
+    __repr__ = describe
+
+
+def _step_outputs(model: HysteresisModel, candidates, state: HemState, dt: float) -> np.ndarray:
+    """Outputs one step ``dt`` ahead of ``state`` for each candidate input (state untouched).
+
+    Returns an array of shape (n_outputs, n_candidates). A reference evaluation for
+    monotonicity checks (one kernel call per candidate).
+    """
+    u = as_finite_array("candidates", candidates, ndim=1)
+    dt = check_positive("dt", dt)
+    model._check_state(state)
+    out = np.empty((len(model.output_names), u.size))
+    t = np.array([0.0, dt])
+    for i, v in enumerate(u):
+        s = state.copy()
+        inp = np.array([v, v])
+        out[:, i] = model._outputs(inp[1:], model._advance(t, inp, s)[:, 1:])[:, 0]
+    return out

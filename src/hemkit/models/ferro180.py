@@ -1,0 +1,123 @@
+"""Ferroelectric 180-degree polarization model (seed sec. 2.1.1).
+
+x+(t, E_I, F_c) obeys dx+/dt = -[p+(E + E_I, F_c) + p-(E + E_I, F_c)] x+ + p-(E + E_I, F_c)
+(eq. 2.5) and the polarization is P = E/eta - P_R + 2 P_R int int x+ nu_I nu_c (eq. 2.7).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._kernels import ferro180 as _k
+from ..exceptions import ParameterError
+from ..grid import Grid
+from ..params import DensityParams, Ferro180Material, GridParams, Preset, load_preset
+from ..rates import rate_law_180
+from .base import HemState, HysteresisModel
+
+__all__ = ["Ferroelectric180"]
+
+
+class Ferroelectric180(HysteresisModel):
+    """The 180-degree switching HEM: electric field in, polarization out.
+
+    Parameters
+    ----------
+    material : Ferro180Material
+        P_R, eta, tau and the rate-law constants.
+    densities : DensityParams or None
+        Coercive-field (lognormal mixture, V/m) and interaction-field (normal mixture,
+        V/m) densities; may be None if ``grid`` is a ready :class:`~hemkit.grid.Grid`.
+    grid : GridParams or Grid, optional
+        Discretization; default ``GridParams()`` (80 x 80 composite 4-point Gauss).
+    rates : {'thermal', 'activation', 'athermal'}, default 'thermal'
+        Transition-rate law (eqs. 2.8, 2.12-2.13, 2.16).
+    method : {'implicit_euler', 'bdf2', 'slow_input'}, default 'implicit_euler'
+        Time integration; ``'slow_input'`` is the athermal rule (2.18) and needs
+        ``rates='athermal'``.
+    dt : float, optional
+        Fixed step [s] used by :meth:`step` (``simulate`` takes its steps from timepts).
+
+    Examples
+    --------
+    >>> m = Ferroelectric180.from_preset("pzt_180deg_smith2005", grid=GridParams(8, 8))
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> resp = m.simulate(t, 2e6 * np.sin(2 * np.pi * t))
+    >>> resp.outputs.shape
+    (1, 101)
+    """
+
+    output_names = ("polarization",)
+    output_units = ("C/m^2",)
+    integral_names = ("int_xplus",)
+    n_components = 1
+
+    def __init__(
+        self,
+        material: Ferro180Material,
+        densities: DensityParams | None = None,
+        grid: GridParams | Grid | None = None,
+        *,
+        rates: str = "thermal",
+        method: str = "implicit_euler",
+        dt: float | None = None,
+    ):
+        if not isinstance(material, Ferro180Material):
+            raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
+        self.material = material
+        self.law = rate_law_180(rates, material)
+        super().__init__(densities, grid, rates, method, dt)
+        if method == "slow_input" and rates != "athermal":
+            raise ParameterError(
+                "method='slow_input' is the athermal rule (2.18); use rates='athermal' with it"
+            )
+
+    @classmethod
+    def from_preset(cls, preset: str | Preset = "pzt_180deg_smith2005", **options):
+        """Build from a shipped preset name, a TOML path or a :class:`Preset`.
+
+        ``options`` (``grid``, ``rates``, ``method``, ``dt``) override the preset's choices.
+        """
+        p = preset if isinstance(preset, Preset) else load_preset(preset)
+        if p.kind != "ferro180":
+            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not ferro180")
+        unknown = set(options) - {"grid", "rates", "method", "dt"}
+        if unknown:
+            raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: dt, grid, method, rates")
+        options.setdefault("grid", p.grid)
+        options.setdefault("rates", p.rates or "thermal")
+        return cls(p.material, p.densities, **options)
+
+    def _named_state(self, name: str) -> np.ndarray:
+        nc, ni = self.grid.shape
+        if name == "poled":
+            return np.ones((nc, ni))
+        if name == "poled_negative":
+            return np.zeros((nc, ni))
+        ei = self.grid.interaction_nodes
+        row = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
+        return np.tile(row, (nc, 1))
+
+    def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
+        x = state.fractions.reshape(-1)  # a view: the kernel updates the state in place
+        sums = np.empty(inputs.size)
+        if self.method == "slow_input":
+            _k.evolve180_slow(inputs, x, self._ei, self._fc, self._w, sums)
+            state.previous, state.previous_step = None, 0.0
+            return sums[None, :]
+        if state.previous is None:
+            state.previous = state.fractions.copy()
+            state.previous_step = 0.0
+        law = self.law
+        state.previous_step = _k.evolve180(
+            timepts, inputs, x, state.previous.reshape(-1), state.previous_step,
+            self._ei, self._fc, self._w, law.code, law.scale, law.c1, law.c2,
+            self.method == "bdf2", sums,
+        )  # fmt: skip
+        return sums[None, :]
+
+    def _outputs(self, inputs, integrals) -> np.ndarray:
+        m = self.material
+        pr = m.remanence_polarization
+        # eq. (2.7): P = E/eta - P_R + 2 P_R int x+ nu
+        return (inputs / m.inverse_susceptibility - pr + 2.0 * pr * integrals[0])[None, :]

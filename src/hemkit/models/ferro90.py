@@ -1,0 +1,125 @@
+"""Ferroelectric 90-degree polarization-and-strain model (seed sec. 2.1.2).
+
+State (x+, x-) with x90 = 1 - x+ - x-; only 90-degree switching. Outputs
+P = chi E + (d sigma0 + P_R) int (x+ - x-) nu (eq. 2.26) and
+eps = s_E sigma0 + eps90_R + d E int (x+ - x-) nu + eps_Delta_R int (x+ + x-) nu (eq. 2.27).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._kernels import ferro90 as _k
+from ..exceptions import ParameterError
+from ..grid import Grid
+from ..params import DensityParams, Ferro90Material, GridParams, Preset, load_preset
+from ..rates import rate_law_90
+from .base import HemState, HysteresisModel
+
+__all__ = ["Ferroelectric90"]
+
+
+class Ferroelectric90(HysteresisModel):
+    """The 90-degree switching HEM: electric field in, polarization and strain out.
+
+    The stress is the constant prestress ``material.prestress`` (the seed's single-input
+    use of the model, sec. 2.1.2 Remark).
+
+    Parameters
+    ----------
+    material : Ferro90Material
+    densities : DensityParams or None
+        Critical driving force density (lognormal mixture, J/m^3) and interaction-field
+        density (normal mixture, V/m); may be None if ``grid`` is a ready Grid.
+    grid : GridParams or Grid, optional
+        Default ``GridParams()`` (80 x 80 composite 4-point Gauss).
+    rates : {'activation', 'athermal'}, default 'activation'
+        Eq. (2.30) or (2.32).
+    method : {'implicit_euler', 'bdf2'}, default 'implicit_euler'
+    dt : float, optional
+        Fixed step [s] used by :meth:`step`.
+
+    Examples
+    --------
+    >>> m = Ferroelectric90.from_preset(grid=GridParams(8, 8))
+    >>> t = np.linspace(0.0, 0.5, 51)
+    >>> resp = m.simulate(t, 1e6 * (1 - np.cos(4 * np.pi * t)))
+    >>> resp.output_names
+    ('polarization', 'strain')
+    """
+
+    output_names = ("polarization", "strain")
+    output_units = ("C/m^2", "-")
+    integral_names = ("int_xplus_minus_xminus", "int_xplus_plus_xminus")
+    n_components = 2
+    _initial_states = ("poled", "poled_negative", "depoled", "ninety")
+    _methods = ("implicit_euler", "bdf2")
+
+    def __init__(
+        self,
+        material: Ferro90Material,
+        densities: DensityParams | None = None,
+        grid: GridParams | Grid | None = None,
+        *,
+        rates: str = "activation",
+        method: str = "implicit_euler",
+        dt: float | None = None,
+    ):
+        if not isinstance(material, Ferro90Material):
+            raise ParameterError(f"material must be a Ferro90Material, got {type(material).__name__}")
+        self.material = material
+        self.law = rate_law_90(rates, material)
+        super().__init__(densities, grid, rates, method, dt)
+        self._prestress_force = material.remanence_strain_delta * material.prestress
+
+    @classmethod
+    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", **options):
+        """Build from a shipped preset name, a TOML path or a :class:`Preset`."""
+        p = preset if isinstance(preset, Preset) else load_preset(preset)
+        if p.kind != "ferro90":
+            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not ferro90")
+        unknown = set(options) - {"grid", "rates", "method", "dt"}
+        if unknown:
+            raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: dt, grid, method, rates")
+        options.setdefault("grid", p.grid)
+        options.setdefault("rates", p.rates or "activation")
+        return cls(p.material, p.densities, **options)
+
+    def _named_state(self, name: str) -> np.ndarray:
+        nc, ni = self.grid.shape
+        x = np.zeros((2, nc, ni))
+        if name == "poled":
+            x[0] = 1.0
+        elif name == "poled_negative":
+            x[1] = 1.0
+        elif name == "depoled":
+            ei = self.grid.interaction_nodes
+            x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
+            x[1] = np.where(ei < 0, 1.0, np.where(ei > 0, 0.0, 0.5))
+        return x  # 'ninety': all zero, x90 = 1
+
+    def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
+        if state.previous is None:
+            state.previous = state.fractions.copy()
+            state.previous_step = 0.0
+        f, p = state.fractions, state.previous
+        out = np.empty((2, inputs.size))
+        law = self.law
+        state.previous_step = _k.evolve90(
+            timepts, inputs, f[0].reshape(-1), f[1].reshape(-1),
+            p[0].reshape(-1), p[1].reshape(-1), state.previous_step,
+            self._ei, self._fc, self._w, law.code, law.scale, self._prestress_force,
+            law.c1, law.c2, self.method == "bdf2", out[0], out[1],
+        )  # fmt: skip
+        return out
+
+    def _outputs(self, inputs, integrals) -> np.ndarray:
+        m = self.material
+        pol = m.susceptibility * inputs + m.field_coupling * integrals[0]  # (2.26)
+        strain = (
+            m.elastic_compliance * m.prestress
+            + m.remanence_strain_90
+            + m.piezoelectric_constant * inputs * integrals[0]
+            + m.remanence_strain_delta * integrals[1]
+        )  # (2.27)
+        return np.vstack([pol, strain])

@@ -1,0 +1,357 @@
+"""Parameter dataclasses, validated at construction, and TOML preset loading.
+
+Units are SI throughout. Each dataclass validates its values when it is created, so an
+invalid set can never reach a kernel. Presets are TOML files with the sections
+``[model]``, ``[material]``, ``[densities]``, ``[grid]``, ``[input]`` and (90-degree)
+``[actuator]``; unknown sections or keys are rejected by name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._validate import (
+    check_choice,
+    check_finite,
+    check_int,
+    check_positive,
+    reject_unknown,
+)
+from .exceptions import ParameterError
+from .grid import LognormalMixture, NormalMixture
+
+__all__ = [
+    "ActuatorParams",
+    "DensityParams",
+    "Ferro180Material",
+    "Ferro90Material",
+    "GridParams",
+    "InputParams",
+    "Preset",
+    "list_presets",
+    "load_preset",
+]
+
+
+@dataclass(frozen=True)
+class Ferro180Material:
+    """Material parameters of the 180-degree polarization model (seed sec. 2.1.1).
+
+    Parameters
+    ----------
+    remanence_polarization : float
+        P_R [C/m^2], > 0.
+    inverse_susceptibility : float
+        eta [m/F], > 0.
+    relaxation_time : float
+        tau [s], > 0 (the attempt frequency is 1/tau).
+    thermal_beta : float, optional
+        beta = sqrt(kT/(eta V)) [C/m^2] of the thermally activated rates (2.8)-(2.9);
+        required for ``rates='thermal'``.
+    activation_gamma : float, optional
+        gamma = V/(kT) [m^3/J] of the activation-energy rates (2.12)-(2.13); required for
+        ``rates='activation'``.
+    """
+
+    remanence_polarization: float
+    inverse_susceptibility: float
+    relaxation_time: float
+    thermal_beta: float | None = None
+    activation_gamma: float | None = None
+
+    def __post_init__(self):
+        check_positive("remanence_polarization", self.remanence_polarization)
+        check_positive("inverse_susceptibility", self.inverse_susceptibility)
+        check_positive("relaxation_time", self.relaxation_time)
+        if self.thermal_beta is not None:
+            check_positive("thermal_beta", self.thermal_beta)
+        if self.activation_gamma is not None:
+            check_positive("activation_gamma", self.activation_gamma)
+
+
+@dataclass(frozen=True)
+class Ferro90Material:
+    """Material parameters of the 90-degree polarization-and-strain model (sec. 2.1.2).
+
+    Parameters
+    ----------
+    remanence_polarization : float
+        P_R [C/m^2], > 0.
+    remanence_strain_180 : float
+        eps_R^+ = eps_R^- [-], remanence strain of the +/- orientations.
+    remanence_strain_90 : float
+        eps_R^90 [-], remanence strain of the 90-degree orientation.
+    susceptibility : float
+        chi_sigma [F/m], > 0.
+    piezoelectric_constant : float
+        d [m/V].
+    elastic_compliance : float
+        s_E [1/Pa], > 0.
+    prestress : float
+        Constant stress sigma_0 [Pa] (compression < 0).
+    relaxation_time : float
+        tau [s], > 0.
+    activation_gamma : float, optional
+        gamma = V/(kT) [m^3/J]; required for ``rates='activation'``.
+    """
+
+    remanence_polarization: float
+    remanence_strain_180: float
+    remanence_strain_90: float
+    susceptibility: float
+    piezoelectric_constant: float
+    elastic_compliance: float
+    prestress: float
+    relaxation_time: float
+    activation_gamma: float | None = None
+
+    def __post_init__(self):
+        check_positive("remanence_polarization", self.remanence_polarization)
+        for name in ("remanence_strain_180", "remanence_strain_90", "piezoelectric_constant",
+                     "prestress"):  # fmt: skip
+            check_finite(name, getattr(self, name))
+        check_positive("susceptibility", self.susceptibility)
+        check_positive("elastic_compliance", self.elastic_compliance)
+        check_positive("relaxation_time", self.relaxation_time)
+        if self.activation_gamma is not None:
+            check_positive("activation_gamma", self.activation_gamma)
+        if self.piezoelectric_constant * self.prestress + self.remanence_polarization <= 0:
+            raise ParameterError(
+                "d*prestress + remanence_polarization must be > 0 (the field coupling of "
+                f"the driving forces 2.28-2.29), got {self.field_coupling!r}"
+            )
+
+    @property
+    def remanence_strain_delta(self) -> float:
+        """eps_Delta_R = eps_R^+ - eps_R^90 [-]."""
+        return self.remanence_strain_180 - self.remanence_strain_90
+
+    @property
+    def field_coupling(self) -> float:
+        """D sigma_0 + P_R [C/m^2], the factor of E_e in the driving forces (2.28)-(2.29)."""
+        return self.piezoelectric_constant * self.prestress + self.remanence_polarization
+
+
+@dataclass(frozen=True)
+class DensityParams:
+    """Parameters of the lognormal-mixture nu_c and normal-mixture nu_I (eq. 2.33).
+
+    Parameters
+    ----------
+    coercive_mean : float
+        F̄_c = exp(mu_c), the median of the lognormal critical-value density (V/m for
+        the 180-degree coercive field, J/m^3 for the 90-degree critical driving force).
+    coercive_log_std : float
+        sigma_c, standard deviation of ln F_c.
+    interaction_std : float
+        sigma_I [V/m].
+    interaction_scales, interaction_weights, coercive_scales, coercive_weights : sequence
+        Mixture components: standard deviation ``scale * base`` with weight ``weight``
+        (weights are normalized, eq. 2.34).
+    """
+
+    coercive_mean: float
+    coercive_log_std: float
+    interaction_std: float
+    interaction_scales: tuple[float, ...] = (1.0,)
+    interaction_weights: tuple[float, ...] = (1.0,)
+    coercive_scales: tuple[float, ...] = (1.0,)
+    coercive_weights: tuple[float, ...] = (1.0,)
+
+    def __post_init__(self):
+        for name in ("interaction_scales", "interaction_weights", "coercive_scales",
+                     "coercive_weights"):  # fmt: skip
+            object.__setattr__(self, name, tuple(float(v) for v in np.atleast_1d(getattr(self, name))))
+        # The density classes validate values and the mixture lengths.
+        self.coercive_density()
+        self.interaction_density()
+
+    def coercive_density(self) -> LognormalMixture:
+        """The critical-value density nu_c."""
+        return LognormalMixture(
+            self.coercive_mean, self.coercive_log_std, self.coercive_scales, self.coercive_weights
+        )
+
+    def interaction_density(self) -> NormalMixture:
+        """The interaction-field density nu_I."""
+        return NormalMixture(self.interaction_std, self.interaction_scales, self.interaction_weights)
+
+
+@dataclass(frozen=True)
+class GridParams:
+    """How to discretize the densities (see :func:`hemkit.grid.build_grid`)."""
+
+    n_coercive: int = 80
+    n_interaction: int = 80
+    rule: str = "gauss4"
+    coercive_rule: str | None = None
+    interaction_rule: str | None = None
+    coercive_range: tuple[float, float] | None = None
+    interaction_range: tuple[float, float] | None = None
+    renormalize: bool = False
+
+    def __post_init__(self):
+        from .grid import QUADRATURE_RULES
+
+        check_int("n_coercive", self.n_coercive)
+        check_int("n_interaction", self.n_interaction)
+        for name in ("rule", "coercive_rule", "interaction_rule"):
+            value = getattr(self, name)
+            if value is not None:
+                check_choice(f"quadrature rule ({name})", value, QUADRATURE_RULES)
+        for name in ("coercive_range", "interaction_range"):
+            value = getattr(self, name)
+            if value is not None:
+                lo, hi = (check_finite(f"{name}[{i}]", v) for i, v in enumerate(value))
+                if not lo < hi:
+                    raise ParameterError(f"{name} must satisfy lo < hi, got {value}")
+                object.__setattr__(self, name, (lo, hi))
+
+
+@dataclass(frozen=True)
+class InputParams:
+    """Quantized input set: ``n_levels`` equally spaced fields on [field_min, field_max] [V/m]."""
+
+    field_min: float
+    field_max: float
+    n_levels: int = 257
+
+    def __post_init__(self):
+        lo = check_finite("field_min", self.field_min)
+        hi = check_finite("field_max", self.field_max)
+        if not lo < hi:
+            raise ParameterError(f"field_min must be < field_max, got {lo} and {hi}")
+        check_int("n_levels", self.n_levels, minimum=2)
+
+
+@dataclass(frozen=True)
+class ActuatorParams:
+    """Lumped rod actuator (seed eq. 4.3): area [m^2], length [m], k [N/m], c [N s/m]."""
+
+    area: float
+    length: float
+    stiffness: float
+    damping: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            check_positive(f.name, getattr(self, f.name))
+
+    def coefficients(self, elastic_compliance: float) -> tuple[float, float]:
+        """(a, b) of dy/dt = a y + b eps_mat: a = -(A + s_E L k)/(s_E L c), b = A/(s_E L c)."""
+        s = check_positive("elastic_compliance", elastic_compliance)
+        den = s * self.length * self.damping
+        return -(self.area + s * self.length * self.stiffness) / den, self.area / den
+
+
+_KINDS = {"ferro180": Ferro180Material, "ferro90": Ferro90Material}
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A complete parameter set: model kind, material, densities, grid, inputs."""
+
+    name: str
+    kind: str
+    material: Ferro180Material | Ferro90Material
+    densities: DensityParams
+    grid: GridParams = field(default_factory=GridParams)
+    input: InputParams | None = None
+    actuator: ActuatorParams | None = None
+    rates: str | None = None
+    source: str = ""
+
+    def replace(self, **changes: Any) -> Preset:
+        """A copy with some fields replaced (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+def _build(cls, section: str, values: dict):
+    names = [f.name for f in fields(cls)]
+    reject_unknown(f"[{section}]", values, names)
+    missing = [f.name for f in fields(cls) if f.name not in values
+               and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]  # fmt: skip
+    if missing:
+        raise ParameterError(f"[{section}]: missing key(s) {', '.join(map(repr, missing))}")
+    try:
+        return cls(**values)
+    except TypeError as exc:  # wrong value types
+        raise ParameterError(f"[{section}]: {exc}") from None
+
+
+def _preset_dir():
+    return resources.files("hemkit") / "presets"
+
+
+def list_presets() -> list[str]:
+    """Names of the shipped presets."""
+    return sorted(p.name[:-5] for p in _preset_dir().iterdir() if p.name.endswith(".toml"))
+
+
+def load_preset(name_or_path: str | Path) -> Preset:
+    """Load a shipped preset by name, or any TOML parameter file by path.
+
+    Parameters
+    ----------
+    name_or_path : str or path
+        A name from :func:`list_presets` (e.g. ``'pzt_180deg_smith2005'``) or a path.
+
+    Examples
+    --------
+    >>> p = load_preset("pzt_90deg_smith2005")
+    >>> p.kind, p.material.remanence_polarization
+    ('ferro90', 0.1773)
+    """
+    name = str(name_or_path)
+    if name in list_presets():
+        text = (_preset_dir() / f"{name}.toml").read_text(encoding="utf-8")
+    else:
+        path = Path(name)
+        if not path.is_file():
+            raise ParameterError(
+                f"no preset or file named {name!r}; shipped presets: {', '.join(list_presets())}"
+            )
+        text = path.read_text(encoding="utf-8")
+        name = path.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{name_or_path}: malformed TOML: {exc}") from None
+    return preset_from_dict(data, name=name)
+
+
+def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
+    """Build a :class:`Preset` from a TOML-like dict (see :func:`load_preset`)."""
+    reject_unknown("preset", data, ["model", "material", "densities", "grid", "input", "actuator"])
+    model = dict(data.get("model", {}))
+    reject_unknown("[model]", model, ["kind", "rates", "source"])
+    material = data.get("material")
+    if not isinstance(material, dict):
+        raise ParameterError("preset: a [material] section is required")
+    kind = model.get("kind")
+    if kind is None:  # infer from the material keys
+        kind = "ferro90" if "piezoelectric_constant" in material else "ferro180"
+    check_choice("model kind", kind, _KINDS)
+    if "densities" not in data:
+        raise ParameterError("preset: a [densities] section is required")
+    grid = data.get("grid", {})
+    if "coercive_range" in grid or "interaction_range" in grid:
+        grid = {k: (tuple(v) if k.endswith("_range") else v) for k, v in grid.items()}
+    return Preset(
+        name=name,
+        kind=kind,
+        material=_build(_KINDS[kind], "material", material),
+        densities=_build(DensityParams, "densities", data["densities"]),
+        grid=_build(GridParams, "grid", grid),
+        input=_build(InputParams, "input", data["input"]) if "input" in data else None,
+        actuator=_build(ActuatorParams, "actuator", data["actuator"]) if "actuator" in data else None,
+        rates=model.get("rates"),
+        source=model.get("source", ""),
+    )

@@ -1,0 +1,114 @@
+"""Slow, obviously correct references, written from the seed's equations directly.
+
+Nothing here imports hemkit's rate or kernel code: the rates use scipy.special.erfcx and
+the 90-degree step solves the full 3-state system (2.19)-(2.21) with numpy.linalg.solve.
+"""
+
+import math
+
+import numpy as np
+from scipy.special import erfcx
+
+
+def rate_180(law, ee, fc, material):
+    """(p_plus, p_minus) of one cell from eqs. (2.8)-(2.16); fc is a coercive field [V/m]."""
+    tau = material.relaxation_time
+    if law == "thermal":
+        beta, eta = material.thermal_beta, material.inverse_susceptibility
+        g1 = math.sqrt(2 / math.pi) / (beta * tau)
+        g2 = 1 / (math.sqrt(2) * beta * eta)  # corrected gamma_2 (errata E2)
+        return g1 / erfcx(g2 * (-ee - fc)), g1 / erfcx(g2 * (ee - fc))
+    if law == "activation":
+        pr, gamma = material.remanence_polarization, material.activation_gamma
+        fce = 2 * pr * fc  # energy-valued critical value
+
+        def p(force):
+            if force > fce:
+                return 1 / tau
+            if force < -fce:
+                return math.exp(-gamma * fce) / tau
+            return math.exp(-gamma * fce / 4 * (1 - force / fce) ** 2) / tau
+
+        return p(-2 * ee * pr), p(2 * ee * pr)  # F+ = -2 Ee PR, F- = 2 Ee PR
+    # athermal (2.16)
+    return (1 / tau if ee < -fc else 0.0), (1 / tau if ee > fc else 0.0)
+
+
+def simulate_180(model, timepts, inputs, x0, law, method="implicit_euler"):
+    """Double loop over the grid with rates evaluated cell by cell; returns sum U x per time."""
+    g = model.grid
+    x = np.array(x0, dtype=float)
+    xprev = x.copy()
+    out = [float((g.weights * x).sum())]
+    hprev = 0.0
+    for n in range(1, len(timepts)):
+        h = timepts[n] - timepts[n - 1]
+        new = np.empty_like(x)
+        for k, fc in enumerate(g.coercive_nodes):
+            for j, ei in enumerate(g.interaction_nodes):
+                ee = inputs[n] + ei
+                if method == "slow_input":
+                    new[k, j] = 1.0 if ee > fc else (0.0 if ee < -fc else x[k, j])
+                    continue
+                pp, pm = rate_180(law, ee, fc, model.material)
+                if method == "bdf2" and hprev > 0:
+                    r = h / hprev
+                    a, b, beta = (1 + r) ** 2 / (1 + 2 * r), r**2 / (1 + 2 * r), (1 + r) / (1 + 2 * r)
+                    rhs = a * x[k, j] - b * xprev[k, j] + beta * h * pm
+                    new[k, j] = rhs / (1 + beta * h * (pp + pm))
+                else:
+                    new[k, j] = (x[k, j] + h * pm) / (1 + h * (pp + pm))
+        xprev, x, hprev = x, new, h
+        out.append(float((g.weights * x).sum()))
+    return np.array(out), x
+
+
+def rate_90(law, ee, fc, material):
+    """Dict of the four 90-degree rates from (2.28)-(2.32)."""
+    tau, gamma = material.relaxation_time, material.activation_gamma
+    q = material.piezoelectric_constant * material.prestress + material.remanence_polarization
+    eps_d = material.remanence_strain_180 - material.remanence_strain_90
+    sigma = material.prestress
+    forces = {
+        "+90": -q * ee - eps_d * sigma,
+        "-90": q * ee - eps_d * sigma,
+    }
+    forces["90+"] = -forces["+90"]
+    forces["90-"] = -forces["-90"]
+
+    def p(force):
+        if law == "athermal":
+            return 1 / tau if force > fc else 0.0
+        if force > fc:
+            return 1 / tau
+        if force < -fc:
+            return math.exp(-gamma * fc) / tau
+        return math.exp(-gamma * fc / 4 * (1 - force / fc) ** 2) / tau
+
+    return {k: p(v) for k, v in forces.items()}
+
+
+def simulate_90(model, timepts, inputs, x0, law):
+    """Implicit Euler on the full 3-state generator, (I - hQ) y' = y, y = (x+, x-, x90)."""
+    g = model.grid
+    xp, xm = np.array(x0[0], float), np.array(x0[1], float)
+    sd = [float((g.weights * (xp - xm)).sum())]
+    st = [float((g.weights * (xp + xm)).sum())]
+    for n in range(1, len(timepts)):
+        h = timepts[n] - timepts[n - 1]
+        for k, fc in enumerate(g.coercive_nodes):
+            for j, ei in enumerate(g.interaction_nodes):
+                r = rate_90(law, inputs[n] + ei, fc, model.material)
+                q = np.array(
+                    [
+                        [-r["+90"], 0.0, r["90+"]],
+                        [0.0, -r["-90"], r["90-"]],
+                        [r["+90"], r["-90"], -(r["90+"] + r["90-"])],
+                    ]
+                )
+                y = np.array([xp[k, j], xm[k, j], 1 - xp[k, j] - xm[k, j]])
+                y1 = np.linalg.solve(np.eye(3) - h * q, y)
+                xp[k, j], xm[k, j] = y1[0], y1[1]
+        sd.append(float((g.weights * (xp - xm)).sum()))
+        st.append(float((g.weights * (xp + xm)).sum()))
+    return np.array(sd), np.array(st), (xp, xm)

@@ -1,0 +1,100 @@
+import math
+
+import pytest
+
+import hemkit as hk
+from hemkit.params import preset_from_dict
+
+
+def test_shipped_presets_load(preset180, preset90):
+    assert set(hk.list_presets()) >= {"pzt_180deg_smith2005", "pzt_90deg_smith2005"}
+    assert preset180.kind == "ferro180" and preset180.rates == "thermal"
+    assert preset90.kind == "ferro90" and preset90.material.remanence_strain_delta == pytest.approx(6.638e-4)
+    assert preset90.grid.n_coercive == 80 and preset90.input.n_levels == 257
+
+
+def test_actuator_coefficients_match_the_published_numbers(preset90):
+    a, b = preset90.actuator.coefficients(preset90.material.elastic_compliance)
+    assert a == pytest.approx(-1.1372e5, rel=1e-4)
+    assert b == pytest.approx(1.1237e5, rel=1e-4)
+
+
+def test_saturation_strain_bound_eq_4_16(preset90):
+    m = preset90.material
+    eps_max = (
+        m.elastic_compliance * m.prestress
+        + m.remanence_strain_90
+        + m.piezoelectric_constant * 2e6
+        + m.remanence_strain_delta
+    )
+    assert eps_max == pytest.approx(1.0125e-3, rel=1e-4)
+
+
+@pytest.mark.parametrize(
+    "field,value,match",
+    [
+        ("relaxation_time", 0.0, "relaxation_time must be > 0"),
+        ("relaxation_time", -1.0, "relaxation_time"),
+        ("remanence_polarization", math.nan, "remanence_polarization must be finite"),
+        ("inverse_susceptibility", math.inf, "inverse_susceptibility must be finite"),
+        ("thermal_beta", -1e-3, "thermal_beta"),
+    ],
+)
+def test_material_validation(field, value, match):
+    kw = dict(remanence_polarization=0.3, inverse_susceptibility=1e7, relaxation_time=0.07)
+    kw[field] = value
+    with pytest.raises(hk.ParameterError, match=match):
+        hk.Ferro180Material(**kw)
+
+
+def test_density_validation():
+    with pytest.raises(hk.ParameterError, match="same length"):
+        hk.DensityParams(1e5, 0.3, 1e5, interaction_scales=[1, 2], interaction_weights=[1])
+    with pytest.raises(hk.ParameterError, match="coercive_log_std must be > 0"):
+        hk.DensityParams(1e5, -0.3, 1e5)
+    with pytest.raises(hk.ParameterError, match=r"coercive_scales\[1\]"):
+        hk.DensityParams(1e5, 0.3, 1e5, coercive_scales=[1, 0], coercive_weights=[1, 1])
+
+
+def test_grid_params_validation():
+    with pytest.raises(hk.ParameterError, match="n_coercive must be >= 1"):
+        hk.GridParams(0, 8)
+    with pytest.raises(hk.ParameterError, match="unknown quadrature rule"):
+        hk.GridParams(8, 8, rule="simpson")
+    with pytest.raises(hk.ParameterError, match="lo < hi"):
+        hk.GridParams(8, 8, interaction_range=(1.0, -1.0))
+
+
+def test_unknown_keys_and_sections_are_named():
+    base = {
+        "material": {"remanence_polarization": 0.3, "inverse_susceptibility": 1e7, "relaxation_time": 0.07},
+        "densities": {"coercive_mean": 7e5, "coercive_log_std": 0.3, "interaction_std": 1e5},
+    }
+    preset_from_dict(base)
+    with pytest.raises(hk.ParameterError, match="'tau'"):
+        preset_from_dict({**base, "material": {**base["material"], "tau": 1.0}})
+    with pytest.raises(hk.ParameterError, match="'extras'"):
+        preset_from_dict({**base, "extras": {}})
+    with pytest.raises(hk.ParameterError, match="missing key"):
+        preset_from_dict({**base, "material": {"remanence_polarization": 0.3}})
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(hk.ParameterError, match="no preset or file named"):
+        hk.load_preset("no_such_preset")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[material\nx = 1\n")
+    with pytest.raises(hk.ParameterError, match="malformed TOML"):
+        hk.load_preset(bad)
+
+
+def test_user_toml_roundtrip(tmp_path):
+    f = tmp_path / "mine.toml"
+    f.write_text(
+        "[material]\nremanence_polarization = 0.3\ninverse_susceptibility = 1e7\n"
+        "relaxation_time = 0.07\n[densities]\ncoercive_mean = 7e5\ncoercive_log_std = 0.3\n"
+        "interaction_std = 1e5\n[grid]\nn_coercive = 8\nn_interaction = 8\n"
+        "interaction_range = [-4e5, 4e5]\n"
+    )
+    p = hk.load_preset(f)
+    assert p.kind == "ferro180" and p.name == "mine" and p.grid.interaction_range == (-4e5, 4e5)

@@ -1,0 +1,10 @@
+"""Tolerances used across the tests, in one place (passed explicitly to assert_allclose)."""
+
+#: kernel vs. pure-Python reference with the same arithmetic order up to reassociation
+KERNEL_VS_NAIVE = dict(rtol=1e-11, atol=1e-13)
+#: the streaming step vs. the batch simulate (same kernel): the issue's 1e-14 requirement
+STEP_VS_SIMULATE = dict(rtol=0.0, atol=1e-14)
+#: erfcx against scipy.special.erfcx
+ERFCX_RTOL = 2e-14
+#: phase-fraction bounds may be missed by rounding in the 2x2 Cramer solve only
+FRACTION_ROUNDING = 1e-12
