@@ -88,14 +88,24 @@ def rate_90(law, ee, fc, material):
     return {k: p(v) for k, v in forces.items()}
 
 
-def simulate_90(model, timepts, inputs, x0, law):
-    """Implicit Euler on the full 3-state generator, (I - hQ) y' = y, y = (x+, x-, x90)."""
+def simulate_90(model, timepts, inputs, x0, law, method="implicit_euler"):
+    """Implicit Euler / BDF2 on the full 3-state generator Q, y = (x+, x-, x90).
+
+    IE: (I - hQ) y' = y; BDF2: (I - beta h Q) y' = a y - b y_prev.
+    """
     g = model.grid
     xp, xm = np.array(x0[0], float), np.array(x0[1], float)
+    xp_old, xm_old = xp.copy(), xm.copy()
+    hprev = 0.0
     sd = [float((g.weights * (xp - xm)).sum())]
     st = [float((g.weights * (xp + xm)).sum())]
     for n in range(1, len(timepts)):
         h = timepts[n] - timepts[n - 1]
+        a, b, beta = 1.0, 0.0, 1.0
+        if method == "bdf2" and hprev > 0:
+            r = h / hprev
+            a, b, beta = (1 + r) ** 2 / (1 + 2 * r), r**2 / (1 + 2 * r), (1 + r) / (1 + 2 * r)
+        new_p, new_m = np.empty_like(xp), np.empty_like(xm)
         for k, fc in enumerate(g.coercive_nodes):
             for j, ei in enumerate(g.interaction_nodes):
                 r = rate_90(law, inputs[n] + ei, fc, model.material)
@@ -107,8 +117,10 @@ def simulate_90(model, timepts, inputs, x0, law):
                     ]
                 )
                 y = np.array([xp[k, j], xm[k, j], 1 - xp[k, j] - xm[k, j]])
-                y1 = np.linalg.solve(np.eye(3) - h * q, y)
-                xp[k, j], xm[k, j] = y1[0], y1[1]
+                y_old = np.array([xp_old[k, j], xm_old[k, j], 1 - xp_old[k, j] - xm_old[k, j]])
+                y1 = np.linalg.solve(np.eye(3) - beta * h * q, a * y - b * y_old)
+                new_p[k, j], new_m[k, j] = y1[0], y1[1]
+        xp_old, xm_old, xp, xm, hprev = xp, xm, new_p, new_m, h
         sd.append(float((g.weights * (xp - xm)).sum()))
         st.append(float((g.weights * (xp + xm)).sum()))
     return np.array(sd), np.array(st), (xp, xm)

@@ -5,6 +5,7 @@ Forward models of ferroelectric (PZT) actuators with 180- and 90-degree switchin
 Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
+from ._warmup import warmup
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
 from .models import (
@@ -56,4 +57,5 @@ __all__ = [
     "list_presets",
     "load_preset",
     "quadrature",
+    "warmup",
 ]

@@ -373,9 +373,9 @@ def build_grid(
 
     Examples
     --------
-    >>> g = build_grid(LognormalMixture(1.2e5, 0.2554), NormalMixture(2.5e5), 8, 8)
+    >>> g = build_grid(LognormalMixture(1.2e5, 0.2554), NormalMixture(2.5e5), 16, 16)
     >>> g.shape, round(g.density_integral, 3)
-    ((8, 8), 1.0)
+    ((16, 16), 1.0)
     """
     crule = coercive_rule or rule
     irule = interaction_rule or rule

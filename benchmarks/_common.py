@@ -1,0 +1,56 @@
+"""Shared helpers of the benchmark scripts: machine description and the C reference run."""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import subprocess
+from pathlib import Path
+
+REFKERNEL = Path(__file__).resolve().parents[1].parent / "shared" / "bench" / "refkernel" / "run.sh"
+
+
+def machine() -> str:
+    """One line: CPU model, cores, Python, numpy, numba versions."""
+    import numba
+    import numpy
+
+    cpu = platform.processor() or "unknown CPU"
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+        m = re.search(r"model name\s*:\s*(.+)", text)
+        cpu = m.group(1).strip() if m else cpu
+        flags = "avx512f" in text
+    except OSError:
+        flags = False
+    return (
+        f"{cpu}, {os.cpu_count()} cores{' (AVX-512)' if flags else ''}, Python "
+        f"{platform.python_version()}, NumPy {numpy.__version__}, numba {numba.__version__}"
+    )
+
+
+def c_reference(grids, kernels=None, seconds=0.3, repeats=3) -> dict:
+    """Run the shared C reference kernel; return {(ni, nc, kernel): ns_per_step}.
+
+    Empty if the reference (or gcc) is not available on this machine.
+    """
+    if not REFKERNEL.exists():
+        return {}
+    args = ["bash", str(REFKERNEL), "-t", str(seconds), "-r", str(repeats)]
+    for ni, nc in grids:
+        args += ["-g", f"{ni},{nc}"]
+    out = {}
+    for k in kernels or [None]:
+        try:
+            res = subprocess.run(
+                args + (["-k", k] if k else []), capture_output=True, text=True, timeout=600, check=True
+            )
+        except (OSError, subprocess.SubprocessError):
+            return {}
+        for line in res.stdout.splitlines():
+            parts = line.split()
+            if len(parts) >= 4 and not line.startswith("#") and "x" in parts[0]:
+                ni, nc = (int(v) for v in parts[0].split("x"))
+                out[(ni, nc, parts[1])] = float(parts[3])
+    return out

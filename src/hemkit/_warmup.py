@@ -1,0 +1,34 @@
+"""Compile (or load from cache) every kernel on a tiny grid, so timings exclude compilation."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def warmup() -> float:
+    """Compile every hemkit kernel on a tiny problem; return the seconds it took.
+
+    With numba's on-disk cache (``NUMBA_CACHE_DIR``) a second process only loads the
+    compiled code, which is much faster than the first compilation.
+    """
+    from .exact import benchmark_grid
+    from .models import Ferroelectric90, Ferroelectric180
+    from .params import DensityParams, Ferro90Material, Ferro180Material, GridParams
+
+    t0 = time.perf_counter()
+    t = np.array([0.0, 1e-3, 2e-3])
+    u = np.array([0.0, 1e6, -1e6])
+    dens = DensityParams(7.5e5, 0.3, 1.2e5)
+    mat = Ferro180Material(0.3, 1e7, 0.07, thermal_beta=3.75e-3, activation_gamma=1e-4)
+    for rates in ("thermal", "activation", "athermal"):
+        for method in ("implicit_euler", "bdf2"):
+            Ferroelectric180(mat, dens, GridParams(4, 4), rates=rates, method=method).simulate(t, u)
+    Ferroelectric180(mat, None, benchmark_grid(5), rates="athermal", method="slow_input").simulate(t, u)
+    mat90 = Ferro90Material(0.18, 4.6e-4, -2e-4, 5e-8, 3.7e-10, 1.9e-11, -1e7, 0.07, 6e-4)
+    for rates in ("activation", "athermal"):
+        for method in ("implicit_euler", "bdf2"):
+            Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), GridParams(4, 4),
+                            rates=rates, method=method).simulate(t, u)  # fmt: skip
+    return time.perf_counter() - t0

@@ -1,0 +1,8 @@
+"""matplotlib figures of hemkit results (the only place matplotlib is imported).
+
+Every function takes result objects, recomputes nothing, and returns the figure.
+"""
+
+from .figures import plot_benchmark_study, plot_loop, plot_timeseries
+
+__all__ = ["plot_benchmark_study", "plot_loop", "plot_timeseries"]

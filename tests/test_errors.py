@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+
+import hemkit as hk
+
+MAT = hk.Ferro180Material(0.3, 1.03e7, 0.07, thermal_beta=3.75e-3)
+DENS = hk.DensityParams(7.581e5, 0.34, 1.22e5)
+
+
+@pytest.fixture(scope="module")
+def m():
+    return hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), dt=1e-3)
+
+
+def test_nan_input_names_the_index(m):
+    u = np.zeros(5)
+    u[3] = np.nan
+    with pytest.raises(hk.ParameterError, match=r"inputs\[3\]"):
+        m.simulate(np.arange(5.0), u)
+
+
+def test_inf_input_is_rejected(m):
+    with pytest.raises(hk.ParameterError, match="finite"):
+        m.simulate([0.0, 1.0], [0.0, np.inf])
+    with pytest.raises(hk.ParameterError, match="u must be finite"):
+        m.step(np.nan, m.initial_state())
+
+
+def test_length_mismatch(m):
+    with pytest.raises(hk.ParameterError, match="inputs has 3 samples but timepts has 4"):
+        m.simulate(np.arange(4.0), np.zeros(3))
+
+
+def test_non_monotone_time(m):
+    with pytest.raises(hk.ParameterError, match=r"timepts\[2\]"):
+        m.simulate([0.0, 1.0, 1.0, 2.0], np.zeros(4))
+
+
+def test_unknown_options_list_valid_names():
+    with pytest.raises(hk.ParameterError, match="'implicit_euler', 'bdf2', 'slow_input'"):
+        hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), method="rk4")
+    with pytest.raises(hk.ParameterError, match="'thermal', 'activation', 'athermal'"):
+        hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), rates="arrhenius")
+    with pytest.raises(hk.ParameterError, match="unknown option"):
+        hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), quadrature="gauss")
+
+
+def test_invalid_state_arguments(m):
+    with pytest.raises(hk.ParameterError, match="'poled', 'poled_negative', 'depoled'"):
+        m.initial_state("random")
+    with pytest.raises(hk.ParameterError, match=r"shape \(8, 8\)"):
+        m.initial_state(np.ones((4, 4)))
+    with pytest.raises(hk.ParameterError, match=r"\[0, 1\]"):
+        m.initial_state(np.full((8, 8), 1.5))
+    with pytest.raises(hk.ParameterError, match="HemState"):
+        m.step(0.0, np.ones((8, 8)))
+
+
+def test_step_needs_dt():
+    m = hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8))
+    with pytest.raises(hk.ParameterError, match="dt="):
+        m.step(0.0, m.initial_state())
+
+
+def test_slow_input_needs_athermal_rates():
+    with pytest.raises(hk.ParameterError, match="athermal"):
+        hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), method="slow_input")
+
+
+def test_grid_too_small_for_rule():
+    with pytest.raises(hk.ParameterError, match="multiple of 4"):
+        hk.Ferroelectric180(MAT, DENS, hk.GridParams(6, 8))
+
+
+def test_wrong_preset_kind_and_material_type(preset90):
+    with pytest.raises(hk.ParameterError, match="not ferro180"):
+        hk.Ferroelectric180.from_preset("pzt_90deg_smith2005")
+    with pytest.raises(hk.ParameterError, match="Ferro90Material"):
+        hk.Ferroelectric90(MAT, DENS)
+    with pytest.raises(hk.ParameterError, match="'activation', 'athermal'"):
+        hk.Ferroelectric90.from_preset(grid=hk.GridParams(8, 8), rates="thermal")
+
+
+def test_errors_are_value_errors_and_hemkit_errors():
+    assert issubclass(hk.ParameterError, ValueError)
+    assert issubclass(hk.ParameterError, hk.HemkitError)
