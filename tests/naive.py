@@ -48,16 +48,16 @@ def simulate_180(model, timepts, inputs, x0, law, method="implicit_euler"):
             for j, ei in enumerate(g.interaction_nodes):
                 ee = inputs[n] + ei
                 if method == "slow_input":
-                    new[k, j] = 1.0 if ee > fc else (0.0 if ee < -fc else x[k, j])
+                    new[j, k] = 1.0 if ee > fc else (0.0 if ee < -fc else x[j, k])
                     continue
                 pp, pm = rate_180(law, ee, fc, model.material)
                 if method == "bdf2" and hprev > 0:
                     r = h / hprev
                     a, b, beta = (1 + r) ** 2 / (1 + 2 * r), r**2 / (1 + 2 * r), (1 + r) / (1 + 2 * r)
-                    rhs = a * x[k, j] - b * xprev[k, j] + beta * h * pm
-                    new[k, j] = rhs / (1 + beta * h * (pp + pm))
+                    rhs = a * x[j, k] - b * xprev[j, k] + beta * h * pm
+                    new[j, k] = rhs / (1 + beta * h * (pp + pm))
                 else:
-                    new[k, j] = (x[k, j] + h * pm) / (1 + h * (pp + pm))
+                    new[j, k] = (x[j, k] + h * pm) / (1 + h * (pp + pm))
         xprev, x, hprev = x, new, h
         out.append(float((g.weights * x).sum()))
     return np.array(out), x
@@ -116,10 +116,10 @@ def simulate_90(model, timepts, inputs, x0, law, method="implicit_euler"):
                         [r["+90"], r["-90"], -(r["90+"] + r["90-"])],
                     ]
                 )
-                y = np.array([xp[k, j], xm[k, j], 1 - xp[k, j] - xm[k, j]])
-                y_old = np.array([xp_old[k, j], xm_old[k, j], 1 - xp_old[k, j] - xm_old[k, j]])
+                y = np.array([xp[j, k], xm[j, k], 1 - xp[j, k] - xm[j, k]])
+                y_old = np.array([xp_old[j, k], xm_old[j, k], 1 - xp_old[j, k] - xm_old[j, k]])
                 y1 = np.linalg.solve(np.eye(3) - beta * h * q, a * y - b * y_old)
-                new_p[k, j], new_m[k, j] = y1[0], y1[1]
+                new_p[j, k], new_m[j, k] = y1[0], y1[1]
         xp_old, xm_old, xp, xm, hprev = xp, xm, new_p, new_m, h
         sd.append(float((g.weights * (xp - xm)).sum()))
         st.append(float((g.weights * (xp + xm)).sum()))

@@ -39,7 +39,7 @@ def test_exact_solution_matches_fine_step_integration():
     for h in (1e-5, 5e-6):
         n = int(round(8 * period / h))
         t = np.linspace(0.0, 8 * period, n + 1)
-        resp = m.simulate(t, triangle_wave(t, A, period), initial_state=np.full((1, 41), 0.5))
+        resp = m.simulate(t, triangle_wave(t, A, period), initial_state=np.full((41, 1), 0.5))
         last = t >= 7 * period
         exact = exact_periodic_fraction(t[last], grid.interaction_nodes, FC, A, period, TAU)
         err = np.abs(resp.integrals[0, last] - grid.interaction_weights @ exact).max()

@@ -87,8 +87,8 @@ def test_initial_states():
     assert_array_equal(m.initial_state("poled_negative").fractions, 0.0)
     dep = m.initial_state("depoled").fractions
     ei = m.grid.interaction_nodes
-    assert_array_equal(dep[:, ei > 0], 1.0)
-    assert_array_equal(dep[:, ei < 0], 0.0)
+    assert_array_equal(dep[ei > 0, :], 1.0)
+    assert_array_equal(dep[ei < 0, :], 0.0)
     # symmetric grid and density: int x+ nu = (density mass)/2, and (2.7)'s -P_R assumes
     # unit mass, so P = -P_R (1 - mass); zero once the grid is renormalized.
     t = np.array([0.0, 1e-3])
@@ -110,8 +110,8 @@ def test_fast_relaxation_tends_to_the_slow_input_rule():
 def test_grid_order_invariance():
     m = model("thermal")
     g = m.grid
-    pc = np.random.default_rng(1).permutation(g.shape[0])
-    pi = np.random.default_rng(2).permutation(g.shape[1])
+    pi = np.random.default_rng(1).permutation(g.shape[0])
+    pc = np.random.default_rng(2).permutation(g.shape[1])
     g2 = hk.Grid.from_nodes(
         g.coercive_nodes[pc], g.coercive_weights[pc], g.interaction_nodes[pi], g.interaction_weights[pi]
     )

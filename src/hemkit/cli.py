@@ -46,9 +46,8 @@ def _demo(args) -> int:
 
     csv_path = resp.to_csv(out / "demo.csv")
     fig = plot_loop(resp, lw=1.0)
-    fig.axes[0].set_title(
-        f"{preset.name}: {model.rates} rates, {model.grid.shape[0]}x{model.grid.shape[1]} grid"
-    )
+    ni, nc = model.grid.shape
+    fig.axes[0].set_title(f"{preset.name}: {model.rates} rates, {ni}x{nc} grid")
     fig.savefig(out / "demo_loop.png", dpi=120)
     fig2 = plot_timeseries(resp)
     fig2.savefig(out / "demo_timeseries.png", dpi=120)

@@ -206,7 +206,7 @@ def run_benchmark_study(
             exact = w @ exact_x
             for m in methods:
                 model = Ferroelectric180(material, None, grid, rates="athermal", method=m)
-                resp = model.simulate(t, u, initial_state=exact_x[:, 0][None, :])
+                resp = model.simulate(t, u, initial_state=exact_x[:, 0][:, None])
                 rel = np.abs(resp.integrals[0] - exact) / np.abs(exact)
                 max_err[m][i, j] = rel[1:].max()
                 mean_err[m][i, j] = rel[1:].mean()

@@ -5,7 +5,9 @@ nu_I(E_I) nu_c(F_c) (seed eqs. 2.7, 2.26-2.27). A :class:`Grid` holds the nodes 
 product quadrature rule and the combined weights U = (quadrature weight x density) of
 eq. (2.41), so each output is one dot product ``sum(U * X)``.
 
-Array convention: every grid array is ``(n_coercive, n_interaction)``.
+Array convention: every grid array is ``(n_interaction, n_coercive)``, E_I-major like the
+seed's X (eq. 2.38), so that the memory-efficient look-up table of a quantized input level
+is one contiguous block (see ``hemkit.tables``).
 """
 
 from __future__ import annotations
@@ -263,7 +265,7 @@ class Grid:
         Interaction fields E_I^j [V/m].
     coercive_weights, interaction_weights : ndarray
         Quadrature weight times density at each node (v_k nu_c^k and w_j nu_I^j, eq. 2.39).
-    weights : ndarray, shape (n_coercive, n_interaction)
+    weights : ndarray, shape (n_interaction, n_coercive)
         Combined weights U (eq. 2.41): ``output integral = sum(weights * X)``.
     density_integral : float
         The discrete integral of the density before any renormalization (1 up to
@@ -300,14 +302,14 @@ class Grid:
         object.__setattr__(self, "interaction_nodes", inn)
         object.__setattr__(self, "coercive_weights", cw)
         object.__setattr__(self, "interaction_weights", iw)
-        u = np.outer(cw, iw)
+        u = np.outer(iw, cw)
         u.setflags(write=False)
         object.__setattr__(self, "weights", u)
 
     @property
     def shape(self) -> tuple[int, int]:
-        """``(n_coercive, n_interaction)``."""
-        return self.coercive_nodes.size, self.interaction_nodes.size
+        """``(n_interaction, n_coercive)``."""
+        return self.interaction_nodes.size, self.coercive_nodes.size
 
     @classmethod
     def from_nodes(
@@ -327,7 +329,7 @@ class Grid:
         --------
         >>> g = Grid.from_nodes([5.0], [1.0], [-1.0, 1.0], [0.5, 0.5])
         >>> g.shape, g.density_integral
-        ((1, 2), 1.0)
+        ((2, 1), 1.0)
         """
         cw = np.asarray(coercive_weights, dtype=float)
         iw = np.asarray(interaction_weights, dtype=float)

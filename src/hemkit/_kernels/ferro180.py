@@ -1,15 +1,20 @@
-"""Time loops of the 180-degree model with directly evaluated rates (seed sec. 2.1.1).
+"""Time loops of the 180-degree model (seed secs. 2.1.1, 2.2.1).
 
-State layout: ``x[k * ni + j]`` is the positive dipole fraction x+ at coercive node k and
-interaction node j (the flattened ``(n_coercive, n_interaction)`` array). ``w`` holds the
-combined quadrature-and-density weights U (eq. 2.41) in the same layout. Kernels return
+State layout: ``x[j * nc + k]`` is the positive dipole fraction x+ at interaction node j
+and coercive node k (the flattened ``(n_interaction, n_coercive)`` array, the seed's X of
+eq. 2.38). ``w`` holds the combined weights U (eq. 2.41) in the same layout. Kernels return
 the integral ``sum w x`` per time; the output equation (2.7) is applied by the model.
+
+Look-up tables store, per effective-field row r, the ``nc`` coefficients g and d of
+``x_new = g x + d``. Quantized level l uses the ``ni * nc`` entries starting at
+``offsets[l]``: every layout (naive, shifted, interleaved) feeds the same contiguous loop,
+only the offsets differ.
 """
 
 from __future__ import annotations
 
 from . import jit
-from .rates import switch_rate
+from .cells import ie180_coefficients
 
 
 @jit
@@ -25,41 +30,43 @@ def bdf2_coefficients(h, h_prev):
 
 
 @jit
+def weighted_sum(w, x):
+    """sum(w * x) over equal-length 1-D arrays."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += w[i] * x[i]
+    return acc
+
+
+@jit
 def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2, bdf2, sums):
     """Advance x+ through ``inputs`` by implicit Euler (2.36) or BDF2; fill ``sums``.
 
     ``x`` holds the state at ``timepts[0]`` and is overwritten by the final state;
     ``x_prev`` the state one step earlier (BDF2 only) and ``h_prev`` that step (<= 0: none,
-    the first step is then implicit Euler). Driving variables: f- = scale*Ee for the
-    minus-to-plus rate p-, f+ = -scale*Ee for p+ (Ee = E + E_I). Returns the last step.
+    the first step is then implicit Euler). Rates are evaluated per cell and step.
+    Returns the last step.
     """
     ni = ei.shape[0]
     nc = fc.shape[0]
-    acc = 0.0
-    for i in range(ni * nc):
-        acc += w[i] * x[i]
-    sums[0] = acc
+    sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         h = timepts[n] - timepts[n - 1]
         u = inputs[n]
-        use_bdf2 = bdf2 and h_prev > 0.0
         a = 1.0
         b = 0.0
         beta = 1.0
-        if use_bdf2:
+        if bdf2 and h_prev > 0.0:
             a, b, beta = bdf2_coefficients(h, h_prev)
         hb = beta * h
         acc = 0.0
-        for k in range(nc):
-            fck = fc[k]
-            base = k * ni
-            for j in range(ni):
-                i = base + j
-                f = scale * (ei[j] + u)
-                p_minus = switch_rate(law, f, fck, c1, c2)  # - -> +
-                p_plus = switch_rate(law, -f, fck, c1, c2)  # + -> -
-                # (1 - hb*A) x_new = a x - b x_prev + hb*B with A = -(p+ + p-), B = p-
-                xn = (a * x[i] - b * x_prev[i] + hb * p_minus) / (1.0 + hb * (p_plus + p_minus))
+        for j in range(ni):
+            f = scale * (ei[j] + u)
+            base = j * nc
+            for k in range(nc):
+                i = base + k
+                g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
+                xn = g * (a * x[i] - b * x_prev[i]) + d
                 x_prev[i] = x[i]
                 x[i] = xn
                 acc += w[i] * xn
@@ -69,26 +76,53 @@ def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2,
 
 
 @jit
+def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
+    """Fill g, d for every effective field ``rows[r]`` and coercive node: entry r*nc + k."""
+    nc = fc.shape[0]
+    for r in range(rows.shape[0]):
+        f = scale * rows[r]
+        for k in range(nc):
+            g, d = ie180_coefficients(law, f, fc[k], c1, c2, h)
+            g_out[r * nc + k] = g
+            d_out[r * nc + k] = d
+
+
+@jit
+def step180_table(offset, g_tab, d_tab, x, w):
+    """One table-driven step from the block at ``offset``: x <- g x + d; return sum w x."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        xn = g_tab[offset + i] * x[i] + d_tab[offset + i]
+        x[i] = xn
+        acc += w[i] * xn
+    return acc
+
+
+@jit
+def evolve180_table(levels, offsets, g_tab, d_tab, x, w, sums):
+    """Whole time loop through quantized level indices ``levels`` (levels[0] unused)."""
+    sums[0] = weighted_sum(w, x)
+    for n in range(1, levels.shape[0]):
+        sums[n] = step180_table(offsets[levels[n]], g_tab, d_tab, x, w)
+
+
+@jit
 def evolve180_slow(inputs, x, ei, fc, w, sums):
-    """Athermal slow-input rule (2.18): no ODE, each sample sets switched cells to 0 or 1."""
+    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
     ni = ei.shape[0]
     nc = fc.shape[0]
-    acc = 0.0
-    for i in range(ni * nc):
-        acc += w[i] * x[i]
-    sums[0] = acc
+    sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         u = inputs[n]
         acc = 0.0
-        for k in range(nc):
-            fck = fc[k]
-            base = k * ni
-            for j in range(ni):
-                i = base + j
-                ee = ei[j] + u
-                if ee > fck:
+        for j in range(ni):
+            ee = ei[j] + u
+            base = j * nc
+            for k in range(nc):
+                i = base + k
+                if ee > fc[k]:
                     x[i] = 1.0
-                elif ee < -fck:
+                elif ee < -fc[k]:
                     x[i] = 0.0
                 acc += w[i] * x[i]
         sums[n] = acc

@@ -1,16 +1,27 @@
-"""Time loops of the 90-degree model with directly evaluated rates (seed sec. 2.1.2).
+"""Time loops of the 90-degree model (seed secs. 2.1.2, 2.2.1).
 
-State layout: ``xp[k * ni + j]`` = x+ and ``xm[k * ni + j]`` = x- at coercive node k and
-interaction node j; x90 = 1 - x+ - x-. Only 90-degree switching (p+- = p-+ = 0).
-Kernels return ``sum w (x+ - x-)`` and ``sum w (x+ + x-)`` per time; the outputs (2.26),
-(2.27) are applied by the model.
+State layout: ``xp[j * nc + k]`` = x+ and ``xm[j * nc + k]`` = x- at interaction node j and
+coercive node k; x90 = 1 - x+ - x-. Only 90-degree switching (p+- = p-+ = 0). Kernels return
+``sum w (x+ - x-)`` and ``sum w (x+ + x-)`` per time; the outputs (2.26), (2.27) are applied
+by the model. Tables hold six coefficient planes (n00, n01, n10, n11, d0, d1) laid out like
+the 180-degree tables (see ``ferro180``).
 """
 
 from __future__ import annotations
 
 from . import jit
+from .cells import ie90_coefficients
 from .ferro180 import bdf2_coefficients
-from .rates import switch_rate
+
+
+@jit
+def _sums90(w, xp, xm):
+    sd = 0.0
+    st = 0.0
+    for i in range(xp.shape[0]):
+        sd += w[i] * (xp[i] - xm[i])
+        st += w[i] * (xp[i] + xm[i])
+    return sd, st
 
 
 @jit
@@ -18,57 +29,35 @@ def evolve90(
     timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w,
     law, q, e_stress, c1, c2, bdf2, sum_diff, sum_total,
 ):  # fmt: skip
-    """Advance (x+, x-) by implicit Euler (2.36) or BDF2, the 2x2 solve done per cell.
+    """Advance (x+, x-) by implicit Euler (2.36) or BDF2 with rates evaluated per cell.
 
-    Driving forces (2.28)-(2.29) with constant prestress: f_{+90} = -q Ee - e_stress,
-    f_{90+} = -f_{+90}, f_{-90} = q Ee - e_stress, f_{90-} = -f_{-90}, where
-    q = d sigma0 + P_R and e_stress = eps_Delta_R sigma0. Returns the last step.
+    q = d sigma0 + P_R, e_stress = eps_Delta_R sigma0 (see ``cells.ie90_coefficients``).
+    Returns the last step.
     """
     ni = ei.shape[0]
     nc = fc.shape[0]
-    sd = 0.0
-    st = 0.0
-    for i in range(ni * nc):
-        sd += w[i] * (xp[i] - xm[i])
-        st += w[i] * (xp[i] + xm[i])
-    sum_diff[0] = sd
-    sum_total[0] = st
+    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
     for n in range(1, inputs.shape[0]):
         h = timepts[n] - timepts[n - 1]
         u = inputs[n]
-        use_bdf2 = bdf2 and h_prev > 0.0
         a = 1.0
         b = 0.0
         beta = 1.0
-        if use_bdf2:
+        if bdf2 and h_prev > 0.0:
             a, b, beta = bdf2_coefficients(h, h_prev)
         hb = beta * h
         sd = 0.0
         st = 0.0
-        for k in range(nc):
-            fck = fc[k]
-            base = k * ni
-            for j in range(ni):
-                i = base + j
-                qe = q * (ei[j] + u)
-                f_p9 = -qe - e_stress
-                f_m9 = qe - e_stress
-                p_p9 = switch_rate(law, f_p9, fck, c1, c2)  # + -> 90
-                p_9p = switch_rate(law, -f_p9, fck, c1, c2)  # 90 -> +
-                p_m9 = switch_rate(law, f_m9, fck, c1, c2)  # - -> 90
-                p_9m = switch_rate(law, -f_m9, fck, c1, c2)  # 90 -> -
-                # dx+/dt = -(p90+ + p+90) x+ - p90+ x- + p90+   (eq. 2.22)
-                # dx-/dt = -p90- x+ - (p-90 + p90-) x- + p90-
-                # (I - hb A) X_new = a X - b X_prev + hb B, solved by Cramer's rule.
-                m00 = 1.0 + hb * (p_9p + p_p9)
-                m01 = hb * p_9p
-                m10 = hb * p_9m
-                m11 = 1.0 + hb * (p_m9 + p_9m)
-                r0 = a * xp[i] - b * xp_prev[i] + hb * p_9p
-                r1 = a * xm[i] - b * xm_prev[i] + hb * p_9m
-                inv_det = 1.0 / (m00 * m11 - m01 * m10)
-                xpn = (m11 * r0 - m01 * r1) * inv_det
-                xmn = (m00 * r1 - m10 * r0) * inv_det
+        for j in range(ni):
+            qe = q * (ei[j] + u)
+            base = j * nc
+            for k in range(nc):
+                i = base + k
+                n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
+                r0 = a * xp[i] - b * xp_prev[i]
+                r1 = a * xm[i] - b * xm_prev[i]
+                xpn = n00 * r0 + n01 * r1 + d0
+                xmn = n10 * r0 + n11 * r1 + d1
                 xp_prev[i] = xp[i]
                 xm_prev[i] = xm[i]
                 xp[i] = xpn
@@ -79,3 +68,52 @@ def evolve90(
         sum_total[n] = st
         h_prev = h
     return h_prev
+
+
+@jit
+def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
+    """Fill the six planes ``out[0..5]`` for every effective field ``rows[r]``."""
+    nc = fc.shape[0]
+    for r in range(rows.shape[0]):
+        qe = q * rows[r]
+        for k in range(nc):
+            i = r * nc + k
+            n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, h)
+            out[0, i] = n00
+            out[1, i] = n01
+            out[2, i] = n10
+            out[3, i] = n11
+            out[4, i] = d0
+            out[5, i] = d1
+
+
+@jit
+def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
+    """One table-driven step from the block at offset ``o``; return (sum_diff, sum_total)."""
+    sd = 0.0
+    st = 0.0
+    for i in range(xp.shape[0]):
+        p = xp[i]
+        m = xm[i]
+        pn = t00[o + i] * p + t01[o + i] * m + t0[o + i]
+        mn = t10[o + i] * p + t11[o + i] * m + t1[o + i]
+        xp[i] = pn
+        xm[i] = mn
+        sd += w[i] * (pn - mn)
+        st += w[i] * (pn + mn)
+    return sd, st
+
+
+@jit
+def evolve90_table(levels, offsets, tab, xp, xm, w, sum_diff, sum_total):
+    """Whole time loop through quantized level indices ``levels`` (levels[0] unused)."""
+    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    t00 = tab[0]
+    t01 = tab[1]
+    t10 = tab[2]
+    t11 = tab[3]
+    t0 = tab[4]
+    t1 = tab[5]
+    for n in range(1, levels.shape[0]):
+        sum_diff[n], sum_total[n] = step90_table(offsets[levels[n]], t00, t01, t10, t11, t0, t1,
+                                                 xp, xm, w)  # fmt: skip

@@ -37,8 +37,8 @@ class HemState:
     Attributes
     ----------
     fractions : ndarray
-        Phase fractions on the grid: ``(n_coercive, n_interaction)`` holding x+ for the
-        180-degree model, ``(2, n_coercive, n_interaction)`` holding (x+, x-) for 90-degree.
+        Phase fractions on the grid: ``(n_interaction, n_coercive)`` holding x+ for the
+        180-degree model, ``(2, n_interaction, n_coercive)`` holding (x+, x-) for 90-degree.
     previous : ndarray or None
         Fractions one step earlier (used by BDF2), same shape.
     previous_step : float
@@ -174,8 +174,8 @@ class HysteresisModel(ABC):
     @property
     def state_shape(self) -> tuple[int, ...]:
         """Shape of ``HemState.fractions``."""
-        nc, ni = self.grid.shape
-        return (nc, ni) if self.n_components == 1 else (self.n_components, nc, ni)
+        shape = self.grid.shape  # (n_interaction, n_coercive)
+        return shape if self.n_components == 1 else (self.n_components, *shape)
 
     @abstractmethod
     def _named_state(self, name: str) -> np.ndarray: ...
@@ -313,10 +313,10 @@ class HysteresisModel(ABC):
 
     def describe(self) -> str:
         """One-line description (model, rates, method, grid)."""
-        nc, ni = self.grid.shape
+        ni, nc = self.grid.shape
         return (
             f"{type(self).__name__}(rates={self.rates!r}, method={self.method!r}, "
-            f"grid {nc}x{ni} [{self.grid.description}], density integral "
+            f"grid {ni}x{nc} (E_I x F_c) [{self.grid.description}], density integral "
             f"{self.grid.density_integral:.6f})"
         )
 

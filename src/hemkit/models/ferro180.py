@@ -89,14 +89,14 @@ class Ferroelectric180(HysteresisModel):
         return cls(p.material, p.densities, **options)
 
     def _named_state(self, name: str) -> np.ndarray:
-        nc, ni = self.grid.shape
+        shape = self.grid.shape
         if name == "poled":
-            return np.ones((nc, ni))
+            return np.ones(shape)
         if name == "poled_negative":
-            return np.zeros((nc, ni))
+            return np.zeros(shape)
         ei = self.grid.interaction_nodes
-        row = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
-        return np.tile(row, (nc, 1))
+        column = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
+        return np.repeat(column[:, None], shape[1], axis=1)
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         x = state.fractions.reshape(-1)  # a view: the kernel updates the state in place

@@ -86,16 +86,15 @@ class Ferroelectric90(HysteresisModel):
         return cls(p.material, p.densities, **options)
 
     def _named_state(self, name: str) -> np.ndarray:
-        nc, ni = self.grid.shape
-        x = np.zeros((2, nc, ni))
+        x = np.zeros((2, *self.grid.shape))
         if name == "poled":
             x[0] = 1.0
         elif name == "poled_negative":
             x[1] = 1.0
         elif name == "depoled":
             ei = self.grid.interaction_nodes
-            x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
-            x[1] = np.where(ei < 0, 1.0, np.where(ei > 0, 0.0, 0.5))
+            x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))[:, None]
+            x[1] = np.where(ei < 0, 1.0, np.where(ei > 0, 0.0, 0.5))[:, None]
         return x  # 'ninety': all zero, x90 = 1
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
