@@ -6,7 +6,40 @@ other than compile-time constants and never validate: the Python layer does that
 
 from __future__ import annotations
 
-import numba
+import os
+import sys
+
+
+def _prefer_512_bit_vectors() -> None:
+    """Let LLVM use 512-bit vectors on AVX-512 hosts (it prefers 256 bits by default).
+
+    The table kernels are bound by L1/L2 bandwidth; zmm loads halve the load count (measured
+    1.2-1.4x faster at 40x40, see benchmarks/). Only a tuning preference: results are the same.
+    Skipped if the user set NUMBA_CPU_FEATURES or HEMKIT_PREFER_512=0. If numba already
+    compiled something in this process, its target machine is fixed and this has no effect.
+    """
+    if os.environ.get("HEMKIT_PREFER_512", "1") == "0" or os.environ.get("NUMBA_CPU_FEATURES"):
+        return
+    try:
+        import llvmlite.binding as llb
+
+        features = llb.get_host_cpu_features().flatten()
+    except Exception:  # pragma: no cover - exotic llvmlite builds
+        return
+    if "+avx512f" not in features.split(","):
+        return
+    features += ",-prefer-256-bit"
+    if "numba" in sys.modules:
+        import numba
+
+        numba.config.CPU_FEATURES = features
+    else:
+        os.environ["NUMBA_CPU_FEATURES"] = features
+
+
+_prefer_512_bit_vectors()
+
+import numba  # noqa: E402
 
 __all__ = ["FASTMATH", "jit"]
 

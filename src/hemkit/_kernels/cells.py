@@ -6,8 +6,57 @@ is bit-for-bit the coefficient the direct loop would use at the same effective f
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import jit
 from .rates import switch_rate
+
+#: Magnitudes below this are set to 0 in coefficients and states. Fractions of 1e-150 are
+#: physically zero, and since 1e-150 > sqrt(2.2e-308) no product of two unflushed values is
+#: subnormal: decaying cells otherwise walk through the subnormal range, where every
+#: multiply costs ~100 cycles (measured: the 40x40 table step ran 3x slower).
+FLUSH = 1e-150
+
+
+#: Table time loops flush the state every FLUSH_EVERY steps (and on return) instead of per
+#: cell: a fraction decaying by g per step needs log(1e-158)/log(g) > 16 steps to fall from
+#: FLUSH to the subnormal range unless g < 1e-10 (then it is only slower, never wrong).
+FLUSH_EVERY = 16
+
+
+@jit
+def flush(v):
+    """``v``, or 0.0 if ``|v| < FLUSH``."""
+    return 0.0 if abs(v) < FLUSH else v
+
+
+@jit
+def flush_array(x):
+    """Apply :func:`flush` to every entry of a 1-D array in place."""
+    for i in range(x.shape[0]):
+        x[i] = flush(x[i])
+
+
+@jit
+def quantize(u, u_min, inv_step, n_levels):
+    """Nearest level index of ``u`` (ties to even) and whether it was clamped."""
+    r = np.rint((u - u_min) * inv_step)
+    if r < 0.0:
+        return 0, True
+    if r > n_levels - 1:
+        return n_levels - 1, True
+    return int(r), False
+
+
+@jit
+def quantize_array(u, u_min, inv_step, n_levels, levels):
+    """:func:`quantize` over a 1-D array; fills ``levels`` and returns the clamped count."""
+    clamped = 0
+    for n in range(u.shape[0]):
+        lev, out = quantize(u[n], u_min, inv_step, n_levels)
+        levels[n] = lev
+        clamped += out
+    return clamped
 
 
 @jit
@@ -21,7 +70,7 @@ def ie180_coefficients(law, f, fc, c1, c2, hb):
     p_minus = switch_rate(law, f, fc, c1, c2)
     p_plus = switch_rate(law, -f, fc, c1, c2)
     g = 1.0 / (1.0 + hb * (p_plus + p_minus))
-    return g, hb * p_minus * g
+    return flush(g), flush(hb * p_minus * g)
 
 
 @jit
@@ -44,8 +93,10 @@ def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     m10 = hb * p_9m
     m11 = 1.0 + hb * (p_m9 + p_9m)
     inv_det = 1.0 / (m00 * m11 - m01 * m10)
-    n00 = m11 * inv_det
-    n01 = -m01 * inv_det
-    n10 = -m10 * inv_det
-    n11 = m00 * inv_det
-    return n00, n01, n10, n11, hb * (n00 * p_9p + n01 * p_9m), hb * (n10 * p_9p + n11 * p_9m)
+    n00 = flush(m11 * inv_det)
+    n01 = flush(-m01 * inv_det)
+    n10 = flush(-m10 * inv_det)
+    n11 = flush(m00 * inv_det)
+    d0 = flush(hb * (n00 * p_9p + n01 * p_9m))
+    d1 = flush(hb * (n10 * p_9p + n11 * p_9m))
+    return n00, n01, n10, n11, d0, d1

@@ -14,7 +14,7 @@ only the offsets differ.
 from __future__ import annotations
 
 from . import jit
-from .cells import ie180_coefficients
+from .cells import FLUSH_EVERY, flush, flush_array, ie180_coefficients, quantize_array
 
 
 @jit
@@ -66,7 +66,7 @@ def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2,
             for k in range(nc):
                 i = base + k
                 g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
-                xn = g * (a * x[i] - b * x_prev[i]) + d
+                xn = flush(g * (a * x[i] - b * x_prev[i]) + d)
                 x_prev[i] = x[i]
                 x[i] = xn
                 acc += w[i] * xn
@@ -89,21 +89,50 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
 
 @jit
 def step180_table(offset, g_tab, d_tab, x, w):
-    """One table-driven step from the block at ``offset``: x <- g x + d; return sum w x."""
-    acc = 0.0
-    for i in range(x.shape[0]):
-        xn = g_tab[offset + i] * x[i] + d_tab[offset + i]
+    """One table-driven step from the block at ``offset``: x <- g x + d; return sum w x.
+
+    The block is sliced first so every index is a plain non-negative loop index (indexing
+    with ``offset + i`` makes numba emit wrap-around checks that block vectorisation), and
+    the cells are processed as two half-streams with separate partial sums, which doubles the
+    independent accumulator chains (measured ~8% at 40x40 on top of LLVM's own interleaving).
+    """
+    n = x.shape[0]
+    half = n // 2
+    g = g_tab[offset : offset + n]
+    d = d_tab[offset : offset + n]
+    acc0 = 0.0
+    acc1 = 0.0
+    for i in range(half):
+        j = i + half
+        x0 = g[i] * x[i] + d[i]
+        x1 = g[j] * x[j] + d[j]
+        x[i] = x0
+        x[j] = x1
+        acc0 += w[i] * x0
+        acc1 += w[j] * x1
+    for i in range(2 * half, n):
+        xn = g[i] * x[i] + d[i]
         x[i] = xn
-        acc += w[i] * xn
-    return acc
+        acc0 += w[i] * xn
+    return acc0 + acc1
 
 
 @jit
-def evolve180_table(levels, offsets, g_tab, d_tab, x, w, sums):
-    """Whole time loop through quantized level indices ``levels`` (levels[0] unused)."""
+def evolve180_table(inputs, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, levels, sums):
+    """Whole time loop: quantize ``inputs[n]``, step from its table block, fill ``sums``.
+
+    ``levels`` receives the level indices (levels[0] too; inputs[0] only enters the output).
+    Returns the number of clamped samples. The state is flushed every FLUSH_EVERY steps
+    and on return (see ``cells.FLUSH``).
+    """
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
     sums[0] = weighted_sum(w, x)
-    for n in range(1, levels.shape[0]):
+    for n in range(1, inputs.shape[0]):
         sums[n] = step180_table(offsets[levels[n]], g_tab, d_tab, x, w)
+        if n % FLUSH_EVERY == 0:
+            flush_array(x)
+    flush_array(x)
+    return clamped
 
 
 @jit

@@ -10,7 +10,7 @@ the 180-degree tables (see ``ferro180``).
 from __future__ import annotations
 
 from . import jit
-from .cells import ie90_coefficients
+from .cells import FLUSH_EVERY, flush, flush_array, ie90_coefficients, quantize_array
 from .ferro180 import bdf2_coefficients
 
 
@@ -56,8 +56,8 @@ def evolve90(
                 n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
                 r0 = a * xp[i] - b * xp_prev[i]
                 r1 = a * xm[i] - b * xm_prev[i]
-                xpn = n00 * r0 + n01 * r1 + d0
-                xmn = n10 * r0 + n11 * r1 + d1
+                xpn = flush(n00 * r0 + n01 * r1 + d0)
+                xmn = flush(n10 * r0 + n11 * r1 + d1)
                 xp_prev[i] = xp[i]
                 xm_prev[i] = xm[i]
                 xp[i] = xpn
@@ -89,14 +89,24 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
 
 @jit
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
-    """One table-driven step from the block at offset ``o``; return (sum_diff, sum_total)."""
+    """One table-driven step from the block at offset ``o``; return (sum_diff, sum_total).
+
+    Blocks are sliced first so indices are plain loop indices (see ``step180_table``).
+    """
+    n = xp.shape[0]
+    a = t00[o : o + n]
+    b = t01[o : o + n]
+    c = t10[o : o + n]
+    e = t11[o : o + n]
+    f = t0[o : o + n]
+    g = t1[o : o + n]
     sd = 0.0
     st = 0.0
-    for i in range(xp.shape[0]):
+    for i in range(n):
         p = xp[i]
         m = xm[i]
-        pn = t00[o + i] * p + t01[o + i] * m + t0[o + i]
-        mn = t10[o + i] * p + t11[o + i] * m + t1[o + i]
+        pn = a[i] * p + b[i] * m + f[i]
+        mn = c[i] * p + e[i] * m + g[i]
         xp[i] = pn
         xm[i] = mn
         sd += w[i] * (pn - mn)
@@ -105,8 +115,14 @@ def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
 
 
 @jit
-def evolve90_table(levels, offsets, tab, xp, xm, w, sum_diff, sum_total):
-    """Whole time loop through quantized level indices ``levels`` (levels[0] unused)."""
+def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, levels,
+                   sum_diff, sum_total):  # fmt: skip
+    """Whole time loop through the quantized ``inputs``; returns the clamped count.
+
+    As ``ferro180.evolve180_table``: levels are written to ``levels`` and the state is flushed
+    every FLUSH_EVERY steps and on return.
+    """
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
     sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
     t00 = tab[0]
     t01 = tab[1]
@@ -114,6 +130,12 @@ def evolve90_table(levels, offsets, tab, xp, xm, w, sum_diff, sum_total):
     t11 = tab[3]
     t0 = tab[4]
     t1 = tab[5]
-    for n in range(1, levels.shape[0]):
+    for n in range(1, inputs.shape[0]):
         sum_diff[n], sum_total[n] = step90_table(offsets[levels[n]], t00, t01, t10, t11, t0, t1,
                                                  xp, xm, w)  # fmt: skip
+        if n % FLUSH_EVERY == 0:
+            flush_array(xp)
+            flush_array(xm)
+    flush_array(xp)
+    flush_array(xm)
+    return clamped

@@ -18,7 +18,7 @@ import numpy as np
 from .._validate import as_finite_array, check_choice, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
-from ..params import DensityParams, GridParams
+from ..params import DensityParams, GridParams, Preset, load_preset
 
 __all__ = ["METHODS", "HemState", "HysteresisModel", "HysteresisResponse"]
 
@@ -84,6 +84,8 @@ class HysteresisResponse:
     final_state: HemState = field(repr=False)
     method: str = ""
     rates: str = ""
+    quantized_inputs: np.ndarray | None = None
+    n_clamped: int = 0
 
     def output(self, name: str) -> np.ndarray:
         """The output row called ``name``."""
@@ -139,7 +141,10 @@ class HysteresisModel(ABC):
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
     _methods: tuple[str, ...] = tuple(METHODS)
 
-    def __init__(self, densities, grid, rates: str, method: str, dt):
+    _preset_kind: str = ""
+    _default_preset: str = ""
+
+    def __init__(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
         check_choice("method", method, self._methods)
         self.method = method
         self.rates = rates
@@ -169,6 +174,50 @@ class HysteresisModel(ABC):
         self._ei = np.ascontiguousarray(g.interaction_nodes, dtype=np.float64)
         self._fc = np.ascontiguousarray(g.coercive_nodes, dtype=np.float64)
         self._w = np.ascontiguousarray(g.weights, dtype=np.float64).ravel()
+        self.table = None
+        if table is not None:
+            from ..tables import build_table
+
+            if method != "implicit_euler":
+                raise ParameterError(f"look-up tables hold implicit-Euler coefficients; method={method!r}")
+            if self.dt is None:
+                raise ParameterError("a table-driven model needs its fixed time step: pass dt=...")
+            if input_set is None:
+                raise ParameterError("a table-driven model needs input_set (the quantized input range)")
+            self.table = build_table(self, input_set, table, interleave=interleave, dt=self.dt)
+
+    @classmethod
+    def from_preset(cls, preset: str | Preset | None = None, **options):
+        """Build from a shipped preset name, a TOML path or a :class:`Preset`.
+
+        ``options`` override the preset's choices: ``grid``, ``rates``, ``method``, ``dt``,
+        ``table``, ``interleave``, ``input_set``. With ``table='shifted'`` or
+        ``'interleaved'`` and a :class:`GridParams` grid, the E_I rule becomes the uniform
+        trapezoid grid the layout needs (:func:`hemkit.tables.table_grid_params`), and the
+        quantized inputs default to the preset's ``[input]`` section.
+        """
+        from ..tables import table_grid_params
+
+        p = load_preset(preset or cls._default_preset) if not isinstance(preset, Preset) else preset
+        if p.kind != cls._preset_kind:
+            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls._preset_kind}")
+        valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set"}
+        unknown = set(options) - valid
+        if unknown:
+            raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: {', '.join(sorted(valid))}")
+        options.setdefault("grid", p.grid)
+        if p.rates:
+            options.setdefault("rates", p.rates)
+        if options.get("table") is not None:
+            if options.get("input_set") is None:
+                if p.input is None:
+                    raise ParameterError(f"preset {p.name!r} has no [input] section; pass input_set")
+                options["input_set"] = p.input
+            if options["table"] in ("shifted", "interleaved") and isinstance(options["grid"], GridParams):
+                options["grid"] = table_grid_params(
+                    options["grid"], options["input_set"], options.get("interleave", 1)
+                )
+        return cls(p.material, p.densities, **options)
 
     # ------------------------------------------------------------------ state
     @property
@@ -220,8 +269,27 @@ class HysteresisModel(ABC):
 
     # ------------------------------------------------------------------ running
     @abstractmethod
-    def _advance(self, timepts: np.ndarray, inputs: np.ndarray, state: HemState) -> np.ndarray:
-        """Run the kernel, updating ``state`` in place; return integrals (n_int, n_t)."""
+    def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
+        """Run the direct kernel, updating ``state`` in place; return integrals (n_int, n_t)."""
+
+    @abstractmethod
+    def _advance_table(self, inputs, state: HemState, levels) -> tuple[np.ndarray, int]:
+        """Run the table kernel (fills ``levels``); return (integrals, clamped count)."""
+
+    def _run(self, timepts, inputs, state: HemState):
+        """Advance ``state`` in place; return (integrals, level indices or None, clamped)."""
+        if self.table is None:
+            return self._advance(timepts, inputs, state), None, 0
+        steps = np.diff(timepts)
+        if np.abs(steps - self.dt).max() > 1e-9 * self.dt:
+            raise ParameterError(
+                f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
+                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
+            )
+        levels = np.empty(inputs.size, dtype=np.int64)
+        integrals, clamped = self._advance_table(inputs, state, levels)
+        state.previous, state.previous_step = None, 0.0
+        return integrals, levels, int(clamped)
 
     @abstractmethod
     def _outputs(self, inputs: np.ndarray, integrals: np.ndarray) -> np.ndarray:
@@ -258,7 +326,13 @@ class HysteresisModel(ABC):
         t = check_timepts(timepts)
         u = self._prepare_inputs(inputs, t.size)
         state = self.initial_state(initial_state)
-        integrals = self._advance(t, u, state)
+        integrals, levels, clamped = self._run(t, u, state)
+        quantized = None
+        if levels is not None:
+            from ..tables import warn_clamped
+
+            warn_clamped(self.table, clamped)
+            quantized = self.table.inputs.levels[levels][None, :]
         return HysteresisResponse(
             timepts=t,
             inputs=u[None, :].copy(),
@@ -270,6 +344,8 @@ class HysteresisModel(ABC):
             final_state=state,
             method=self.method,
             rates=self.rates,
+            quantized_inputs=quantized,
+            n_clamped=clamped,
         )
 
     def step(self, u: float, state: HemState):
@@ -288,7 +364,7 @@ class HysteresisModel(ABC):
         u = as_finite_array("u", u, ndim=0)
         new = self._check_state(state).copy()
         inp = np.array([float(u), float(u)])
-        integrals = self._advance(np.array([0.0, self.dt]), inp, new)
+        integrals = self._run(np.array([0.0, self.dt]), inp, new)[0]
         y = self._outputs(inp[1:], integrals[:, 1:])[:, 0]
         return (float(y[0]) if y.size == 1 else y), new
 
@@ -314,8 +390,9 @@ class HysteresisModel(ABC):
     def describe(self) -> str:
         """One-line description (model, rates, method, grid)."""
         ni, nc = self.grid.shape
+        tab = "" if self.table is None else f", table={self.table.layout!r}"
         return (
-            f"{type(self).__name__}(rates={self.rates!r}, method={self.method!r}, "
+            f"{type(self).__name__}(rates={self.rates!r}, method={self.method!r}{tab}, "
             f"grid {ni}x{nc} (E_I x F_c) [{self.grid.description}], density integral "
             f"{self.grid.density_integral:.6f})"
         )
@@ -337,5 +414,5 @@ def _step_outputs(model: HysteresisModel, candidates, state: HemState, dt: float
     for i, v in enumerate(u):
         s = state.copy()
         inp = np.array([v, v])
-        out[:, i] = model._outputs(inp[1:], model._advance(t, inp, s)[:, 1:])[:, 0]
+        out[:, i] = model._outputs(inp[1:], model._run(t, inp, s)[0][:, 1:])[:, 0]
     return out

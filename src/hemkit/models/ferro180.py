@@ -11,7 +11,7 @@ import numpy as np
 from .._kernels import ferro180 as _k
 from ..exceptions import ParameterError
 from ..grid import Grid
-from ..params import DensityParams, Ferro180Material, GridParams, Preset, load_preset
+from ..params import DensityParams, Ferro180Material, GridParams
 from ..rates import rate_law_180
 from .base import HemState, HysteresisModel
 
@@ -37,6 +37,15 @@ class Ferroelectric180(HysteresisModel):
         ``rates='athermal'``.
     dt : float, optional
         Fixed step [s] used by :meth:`step` (``simulate`` takes its steps from timepts).
+    table : {None, 'naive', 'shifted', 'interleaved'}, optional
+        Drive the implicit-Euler update from a look-up table (:mod:`hemkit.tables`) over
+        the quantized ``input_set``; needs ``dt`` and uniform steps. Inputs are rounded to
+        the nearest level for the state update (the output's linear terms use the exact
+        input); samples outside the range are clamped, counted and warned about.
+    interleave : int, default 1
+        L of the interleaved layout.
+    input_set : QuantizedInputs or InputParams, optional
+        Quantized input set of the table.
 
     Examples
     --------
@@ -50,6 +59,8 @@ class Ferroelectric180(HysteresisModel):
     output_names = ("polarization",)
     output_units = ("C/m^2",)
     integral_names = ("int_xplus",)
+    _preset_kind = "ferro180"
+    _default_preset = "pzt_180deg_smith2005"
     n_components = 1
 
     def __init__(
@@ -61,32 +72,19 @@ class Ferroelectric180(HysteresisModel):
         rates: str = "thermal",
         method: str = "implicit_euler",
         dt: float | None = None,
+        table: str | None = None,
+        interleave: int = 1,
+        input_set=None,
     ):
         if not isinstance(material, Ferro180Material):
             raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
         self.material = material
         self.law = rate_law_180(rates, material)
-        super().__init__(densities, grid, rates, method, dt)
+        super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
         if method == "slow_input" and rates != "athermal":
             raise ParameterError(
                 "method='slow_input' is the athermal rule (2.18); use rates='athermal' with it"
             )
-
-    @classmethod
-    def from_preset(cls, preset: str | Preset = "pzt_180deg_smith2005", **options):
-        """Build from a shipped preset name, a TOML path or a :class:`Preset`.
-
-        ``options`` (``grid``, ``rates``, ``method``, ``dt``) override the preset's choices.
-        """
-        p = preset if isinstance(preset, Preset) else load_preset(preset)
-        if p.kind != "ferro180":
-            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not ferro180")
-        unknown = set(options) - {"grid", "rates", "method", "dt"}
-        if unknown:
-            raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: dt, grid, method, rates")
-        options.setdefault("grid", p.grid)
-        options.setdefault("rates", p.rates or "thermal")
-        return cls(p.material, p.densities, **options)
 
     def _named_state(self, name: str) -> np.ndarray:
         shape = self.grid.shape
@@ -97,6 +95,16 @@ class Ferroelectric180(HysteresisModel):
         ei = self.grid.interaction_nodes
         column = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
         return np.repeat(column[:, None], shape[1], axis=1)
+
+    def _advance_table(self, inputs, state: HemState, levels):
+        tab = self.table
+        q = tab.inputs
+        sums = np.empty(inputs.size)
+        c = tab.coefficients
+        clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, tab.offsets,
+                                     c[0], c[1], state.fractions.reshape(-1), self._w, levels,
+                                     sums)  # fmt: skip
+        return sums[None, :], clamped
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         x = state.fractions.reshape(-1)  # a view: the kernel updates the state in place

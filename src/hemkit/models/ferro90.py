@@ -12,7 +12,7 @@ import numpy as np
 from .._kernels import ferro90 as _k
 from ..exceptions import ParameterError
 from ..grid import Grid
-from ..params import DensityParams, Ferro90Material, GridParams, Preset, load_preset
+from ..params import DensityParams, Ferro90Material, GridParams
 from ..rates import rate_law_90
 from .base import HemState, HysteresisModel
 
@@ -38,6 +38,8 @@ class Ferroelectric90(HysteresisModel):
     method : {'implicit_euler', 'bdf2'}, default 'implicit_euler'
     dt : float, optional
         Fixed step [s] used by :meth:`step`.
+    table, interleave, input_set : optional
+        Look-up-table evaluation, as for :class:`Ferroelectric180`.
 
     Examples
     --------
@@ -51,6 +53,8 @@ class Ferroelectric90(HysteresisModel):
     output_names = ("polarization", "strain")
     output_units = ("C/m^2", "-")
     integral_names = ("int_xplus_minus_xminus", "int_xplus_plus_xminus")
+    _preset_kind = "ferro90"
+    _default_preset = "pzt_90deg_smith2005"
     n_components = 2
     _initial_states = ("poled", "poled_negative", "depoled", "ninety")
     _methods = ("implicit_euler", "bdf2")
@@ -64,26 +68,17 @@ class Ferroelectric90(HysteresisModel):
         rates: str = "activation",
         method: str = "implicit_euler",
         dt: float | None = None,
+        table: str | None = None,
+        interleave: int = 1,
+        input_set=None,
     ):
         if not isinstance(material, Ferro90Material):
             raise ParameterError(f"material must be a Ferro90Material, got {type(material).__name__}")
         self.material = material
         self.law = rate_law_90(rates, material)
-        super().__init__(densities, grid, rates, method, dt)
+        # eps_Delta_R sigma0 [J/m^3], the stress part of the driving forces (2.28)-(2.29)
         self._prestress_force = material.remanence_strain_delta * material.prestress
-
-    @classmethod
-    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", **options):
-        """Build from a shipped preset name, a TOML path or a :class:`Preset`."""
-        p = preset if isinstance(preset, Preset) else load_preset(preset)
-        if p.kind != "ferro90":
-            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not ferro90")
-        unknown = set(options) - {"grid", "rates", "method", "dt"}
-        if unknown:
-            raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: dt, grid, method, rates")
-        options.setdefault("grid", p.grid)
-        options.setdefault("rates", p.rates or "activation")
-        return cls(p.material, p.densities, **options)
+        super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
 
     def _named_state(self, name: str) -> np.ndarray:
         x = np.zeros((2, *self.grid.shape))
@@ -96,6 +91,16 @@ class Ferroelectric90(HysteresisModel):
             x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))[:, None]
             x[1] = np.where(ei < 0, 1.0, np.where(ei > 0, 0.0, 0.5))[:, None]
         return x  # 'ninety': all zero, x90 = 1
+
+    def _advance_table(self, inputs, state: HemState, levels):
+        tab = self.table
+        q = tab.inputs
+        f = state.fractions
+        out = np.empty((2, inputs.size))
+        clamped = _k.evolve90_table(inputs, q.minimum, q.inverse_step, q.n_levels, tab.offsets,
+                                    tab.coefficients, f[0].reshape(-1), f[1].reshape(-1), self._w,
+                                    levels, out[0], out[1])  # fmt: skip
+        return out, clamped
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         if state.previous is None:

@@ -1,0 +1,268 @@
+"""Quantized inputs and look-up tables of the implicit-Euler coefficients (seed sec. 2.2.1).
+
+A table stores, for every quantized input level u_l and grid cell, the coefficients of the
+implicit-Euler update x_new = [I - A dt]^{-1} x + [I - A dt]^{-1} dt B (eq. 2.36): the
+scalars (g, d) for the 180-degree model and the 2x2 matrix plus 2-vector
+(n00, n01, n10, n11, d0, d1) for the 90-degree model. Three layouts:
+
+``naive``
+    One N_I x N_c block per level: K N_I N_c entries per coefficient. Any E_I grid.
+``shifted``
+    The rates depend on E_e = E_I + u only; on a uniform E_I grid whose spacing equals the
+    input step, level l is rows l .. l + N_I - 1 of one (N_I + K - 1) x N_c table.
+``interleaved``
+    Input step L times finer than the E_I spacing: L shifted sub-tables of
+    (N_I + J - 1) x N_c entries, J = ceil(K / L).
+
+With the E_I-major cell order every level is one contiguous block of N_I N_c entries, so
+all layouts run the same kernel with different block offsets.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
+from .exceptions import HemkitWarning, ParameterError
+from .params import GridParams, InputParams
+
+__all__ = [
+    "TABLE_LAYOUTS",
+    "LookupTable",
+    "QuantizedInputs",
+    "build_table",
+    "seed_table_bytes",
+    "table_grid_params",
+]
+
+TABLE_LAYOUTS = ("naive", "shifted", "interleaved")
+
+
+@dataclass(frozen=True)
+class QuantizedInputs:
+    """The quantized input set u_l = minimum + l * step, l = 0 .. n_levels - 1 [V/m].
+
+    Quantization rounds to the nearest level (ties to even, ``numpy.rint``). Inputs outside
+    [minimum, maximum] are clamped to the end levels; :meth:`quantize` counts them, and
+    model results report the count and warn.
+    """
+
+    minimum: float
+    maximum: float
+    n_levels: int
+
+    def __post_init__(self):
+        lo = check_finite("input minimum", self.minimum)
+        hi = check_finite("input maximum", self.maximum)
+        if not lo < hi:
+            raise ParameterError(f"input minimum must be < maximum, got {lo} and {hi}")
+        check_int("n_levels", self.n_levels, minimum=2)
+
+    @classmethod
+    def from_params(cls, params: InputParams) -> QuantizedInputs:
+        """From a preset's ``[input]`` section."""
+        return cls(params.field_min, params.field_max, params.n_levels)
+
+    @property
+    def step(self) -> float:
+        """Delta u [V/m]."""
+        return (self.maximum - self.minimum) / (self.n_levels - 1)
+
+    @property
+    def levels(self) -> np.ndarray:
+        """All levels u_l, shape (n_levels,)."""
+        return self.minimum + self.step * np.arange(self.n_levels)
+
+    @property
+    def inverse_step(self) -> float:
+        """1 / Delta u [m/V], the factor the compiled quantizer multiplies by."""
+        return 1.0 / self.step
+
+    def quantize(self, values) -> tuple[np.ndarray, int]:
+        """Nearest level indices (int64) of ``values`` and the number of clamped samples."""
+        from ._kernels.cells import quantize_array
+
+        u = np.ascontiguousarray(as_finite_array("values", values).ravel())
+        levels = np.empty(u.size, dtype=np.int64)
+        clamped = quantize_array(u, self.minimum, self.inverse_step, self.n_levels, levels)
+        return levels.reshape(np.shape(values)), int(clamped)
+
+
+def _as_quantized(input_set) -> QuantizedInputs:
+    if isinstance(input_set, QuantizedInputs):
+        return input_set
+    if isinstance(input_set, InputParams):
+        return QuantizedInputs.from_params(input_set)
+    raise ParameterError(
+        "input_set must be a QuantizedInputs or InputParams (the quantized input range), "
+        f"got {type(input_set).__name__}"
+    )
+
+
+def table_grid_params(grid: GridParams, input_set, interleave: int = 1) -> GridParams:
+    """``grid`` with the uniform E_I rule the shifted/interleaved layouts need.
+
+    The E_I nodes become ``grid.n_interaction`` trapezoid points with spacing
+    ``interleave * input_set.step``, centred on 0. The coercive rule is unchanged.
+    """
+    q = _as_quantized(input_set)
+    lmul = check_int("interleave", interleave)
+    half = 0.5 * (grid.n_interaction - 1) * lmul * q.step
+    return GridParams(grid.n_coercive, grid.n_interaction, rule=grid.rule,
+                      coercive_rule=grid.coercive_rule or grid.rule, interaction_rule="trapezoid",
+                      coercive_range=grid.coercive_range, interaction_range=(-half, half),
+                      renormalize=grid.renormalize)  # fmt: skip
+
+
+def seed_table_bytes(layout: str, n_interaction: int, n_coercive: int, n_levels: int,
+                     interleave: int = 1, n_coefficients: int = 2, itemsize: int = 8) -> int:  # fmt: skip
+    """Table size in bytes by the seed's formulas (sec. 2.2.1, Table 2.2).
+
+    naive: c K N_I N_c; shifted: c (N_I + K - 1) N_c; interleaved: c (N_I + J - 1) N_c L with
+    J = ceil(K / L); c = itemsize x coefficients per cell (16 B for 180-degree, 48 B for
+    90-degree in double precision).
+    """
+    check_choice("table layout", layout, TABLE_LAYOUTS)
+    c = itemsize * n_coefficients
+    if layout == "naive":
+        return c * n_levels * n_interaction * n_coercive
+    lmul = 1 if layout == "shifted" else interleave
+    j = math.ceil(n_levels / lmul)
+    return c * (n_interaction + j - 1) * n_coercive * lmul
+
+
+@dataclass(frozen=True)
+class LookupTable:
+    """Implicit-Euler coefficients for every quantized level (see the module docstring).
+
+    Attributes
+    ----------
+    layout : str
+        'naive', 'shifted' or 'interleaved'.
+    inputs : QuantizedInputs
+    interleave : int
+        L (1 for naive and shifted).
+    dt : float
+        The time step [s] the coefficients belong to.
+    coefficients : ndarray, shape (n_planes, n_entries)
+        2 planes (g, d) for 180-degree, 6 for 90-degree.
+    offsets : ndarray of int64, shape (n_levels,)
+        Start of level l's contiguous block of N_I N_c entries.
+    build_seconds : float
+        Wall time spent filling the table.
+    """
+
+    layout: str
+    inputs: QuantizedInputs
+    interleave: int
+    dt: float
+    coefficients: np.ndarray
+    offsets: np.ndarray
+    build_seconds: float
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the coefficient arrays."""
+        return int(self.coefficients.nbytes)
+
+
+def _uniform_rows(ei: np.ndarray, q: QuantizedInputs, lmul: int):
+    """Rows (effective fields) and level offsets of the shifted/interleaved layouts."""
+    spacing = lmul * q.step
+    if ei.size > 1 and not np.allclose(np.diff(ei), spacing, rtol=1e-9, atol=0.0):
+        raise ParameterError(
+            "the shifted/interleaved tables need a uniform E_I grid with spacing "
+            f"interleave * input step = {spacing:.6g} V/m; this grid's spacing is "
+            f"{np.diff(ei).min():.6g}..{np.diff(ei).max():.6g} V/m. Build the grid with "
+            "hemkit.tables.table_grid_params(...) or use layout='naive'"
+        )
+    k = q.n_levels
+    j = math.ceil(k / lmul)
+    n_rows = ei.size + j - 1
+    s = np.arange(n_rows)
+    # sub-table r, row s: E_e = E_I[0] + u_min + r du + s L du
+    rows = np.concatenate([ei[0] + q.minimum + r * q.step + s * spacing for r in range(lmul)])
+    lev = np.arange(k)
+    offsets = (lev % lmul) * n_rows + lev // lmul  # in rows; times n_c below
+    return rows, offsets
+
+
+def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 1,
+                dt: float | None = None) -> LookupTable:  # fmt: skip
+    """Tabulate a model's implicit-Euler coefficients over a quantized input set.
+
+    Parameters
+    ----------
+    model : Ferroelectric180 or Ferroelectric90
+        Supplies the grid, the rate law and the material constants.
+    input_set : QuantizedInputs or InputParams
+        The quantized inputs [V/m].
+    layout : {'naive', 'shifted', 'interleaved'}
+    interleave : int, default 1
+        L for 'interleaved' (>= 2); the E_I spacing must be L times the input step.
+    dt : float, optional
+        Time step [s]; default ``model.dt``.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> q = QuantizedInputs(-2e6, 2e6, 257)
+    >>> grid = table_grid_params(hk.GridParams(8, 8), q)
+    >>> m = hk.Ferroelectric180.from_preset(grid=grid, dt=1e-3)
+    >>> t = build_table(m, q, "shifted")
+    >>> t.nbytes == seed_table_bytes("shifted", 8, 8, 257)
+    True
+    """
+    from ._kernels.ferro90 import build_table90
+    from ._kernels.ferro180 import build_table180
+
+    check_choice("table layout", layout, TABLE_LAYOUTS)
+    q = _as_quantized(input_set)
+    dt = model.dt if dt is None else dt
+    if dt is None:
+        raise ParameterError("look-up tables need the time step: pass dt or build the model with dt=...")
+    dt = check_positive("dt", dt)
+    lmul = check_int("interleave", interleave)
+    if layout == "interleaved" and lmul < 2:
+        raise ParameterError("layout='interleaved' needs interleave >= 2 (use 'shifted' for L = 1)")
+    if layout != "interleaved" and lmul != 1:
+        raise ParameterError(f"interleave={lmul} only applies to layout='interleaved'")
+    ei = np.ascontiguousarray(model.grid.interaction_nodes, dtype=float)
+    fc = np.ascontiguousarray(model.grid.coercive_nodes, dtype=float)
+    ni, nc = ei.size, fc.size
+    if layout == "naive":
+        rows = (q.levels[:, None] + ei[None, :]).ravel()
+        row_offsets = np.arange(q.n_levels) * ni
+    else:
+        rows, row_offsets = _uniform_rows(ei, q, lmul)
+    offsets = (row_offsets * nc).astype(np.int64)
+    law = model.law
+    t0 = time.perf_counter()
+    if model.n_components == 1:
+        coef = np.empty((2, rows.size * nc))
+        build_table180(rows, fc, law.code, law.scale, law.c1, law.c2, dt, coef[0], coef[1])
+    else:
+        coef = np.empty((6, rows.size * nc))
+        build_table90(rows, fc, law.code, law.scale, model._prestress_force, law.c1, law.c2,
+                      dt, coef)  # fmt: skip
+    elapsed = time.perf_counter() - t0
+    coef.setflags(write=False)
+    offsets.setflags(write=False)
+    return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed)
+
+
+def warn_clamped(table: LookupTable, clamped: int) -> None:
+    """Warn (HemkitWarning) that ``clamped`` samples fell outside the table's input range."""
+    if clamped:
+        q = table.inputs
+        warnings.warn(
+            f"{clamped} input sample(s) outside the quantized range [{q.minimum:.6g}, "
+            f"{q.maximum:.6g}] V/m were clamped to the end levels",
+            HemkitWarning,
+            stacklevel=4,
+        )
