@@ -5,7 +5,14 @@ import importlib
 
 import pytest
 
-MODULES = ["hemkit.grid", "hemkit.params", "hemkit.models.ferro180", "hemkit.models.ferro90"]
+MODULES = [
+    "hemkit.grid",
+    "hemkit.params",
+    "hemkit.models.ferro180",
+    "hemkit.models.ferro90",
+    "hemkit.tables",
+    "hemkit.models.realtime",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -71,7 +71,8 @@ def test_seed_indexing_example():
         input_set=q,
     )
     tab = m.table
-    assert tab.coefficients.shape[1] == 27  # (N_I + J - 1) N_c L
+    assert tab.n_entries == 27  # (N_I + J - 1) N_c L
+    assert tab.coefficients.shape[1] == 32  # padded to whole 64-byte lines
     # 1-based i = 6 (u = u_1 + 5 du): l = ((i-1) mod L) + 1 = 3, j = (i - l)/L + 1 = 2,
     # i.e. 0-based sub-table 2, row 1: entry offset (2 * 3 + 1) * N_c
     assert tab.offsets[5] == (2 * 3 + 1) * 3

@@ -15,6 +15,9 @@ from .models import (
     HemState,
     HysteresisModel,
     HysteresisResponse,
+    SlowInputFerroelectric180,
+    TableStepper,
+    ThresholdState,
 )
 from .params import (
     ActuatorParams,
@@ -50,8 +53,11 @@ __all__ = [
     "LognormalMixture",
     "NormalMixture",
     "ParameterError",
+    "SlowInputFerroelectric180",
     "Preset",
+    "TableStepper",
     "TabulatedDensity",
+    "ThresholdState",
     "__version__",
     "build_grid",
     "list_presets",

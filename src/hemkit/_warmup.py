@@ -31,4 +31,17 @@ def warmup() -> float:
         for method in ("implicit_euler", "bdf2"):
             Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), GridParams(4, 4),
                             rates=rates, method=method).simulate(t, u)  # fmt: skip
+    from .models import SlowInputFerroelectric180, TableStepper
+    from .tables import QuantizedInputs, table_grid_params
+
+    q = QuantizedInputs(-1e6, 1e6, 9)
+    for cls, m_ in ((Ferroelectric180, mat), (Ferroelectric90, mat90)):
+        for layout in ("naive", "shifted"):
+            d = dens if cls is Ferroelectric180 else DensityParams(1.2e5, 0.25, 2.5e5)
+            mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table=layout, input_set=q)
+            mod.simulate(t, u)
+            TableStepper(mod).step(0.0)
+    for mode in ("erfc", "tabulated"):
+        SlowInputFerroelectric180(mat, dens, n_coercive=4, interaction_integral=mode,
+                                  n_tabulation=9).simulate(t, u)  # fmt: skip
     return time.perf_counter() - t0

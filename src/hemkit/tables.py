@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._memory import aligned_empty, padded_length
 from ._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
 from .exceptions import HemkitWarning, ParameterError
 from .params import GridParams, InputParams
@@ -149,8 +150,11 @@ class LookupTable:
         L (1 for naive and shifted).
     dt : float
         The time step [s] the coefficients belong to.
-    coefficients : ndarray, shape (n_planes, n_entries)
-        2 planes (g, d) for 180-degree, 6 for 90-degree.
+    coefficients : ndarray, shape (n_planes, n_padded)
+        2 planes (g, d) for 180-degree, 6 for 90-degree; each plane starts on a 64-byte
+        boundary (``n_entries`` values, padded to whole cache lines).
+    n_entries : int
+        Table entries per plane, (rows) x N_c.
     offsets : ndarray of int64, shape (n_levels,)
         Start of level l's contiguous block of N_I N_c entries.
     build_seconds : float
@@ -164,10 +168,16 @@ class LookupTable:
     coefficients: np.ndarray
     offsets: np.ndarray
     build_seconds: float
+    n_entries: int = 0
 
     @property
     def nbytes(self) -> int:
-        """Bytes held by the coefficient arrays."""
+        """Bytes of table data (n_planes x n_entries x 8), the quantity of the seed's formulas."""
+        return int(self.coefficients.shape[0] * self.n_entries * self.coefficients.itemsize)
+
+    @property
+    def allocated_bytes(self) -> int:
+        """Bytes allocated, including the < 64 B per plane of alignment padding."""
         return int(self.coefficients.nbytes)
 
 
@@ -243,17 +253,19 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     offsets = (row_offsets * nc).astype(np.int64)
     law = model.law
     t0 = time.perf_counter()
+    n_entries = rows.size * nc
+    planes = 2 if model.n_components == 1 else 6
+    coef = aligned_empty((planes, padded_length(n_entries)))
+    coef[:, n_entries:] = 0.0
     if model.n_components == 1:
-        coef = np.empty((2, rows.size * nc))
         build_table180(rows, fc, law.code, law.scale, law.c1, law.c2, dt, coef[0], coef[1])
     else:
-        coef = np.empty((6, rows.size * nc))
         build_table90(rows, fc, law.code, law.scale, model._prestress_force, law.c1, law.c2,
                       dt, coef)  # fmt: skip
     elapsed = time.perf_counter() - t0
     coef.setflags(write=False)
     offsets.setflags(write=False)
-    return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed)
+    return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed, n_entries)
 
 
 def warn_clamped(table: LookupTable, clamped: int) -> None:

@@ -14,7 +14,7 @@ only the offsets differ.
 from __future__ import annotations
 
 from . import jit
-from .cells import FLUSH_EVERY, flush, flush_array, ie180_coefficients, quantize_array
+from .cells import FLUSH_EVERY, flush, flush_array, ie180_coefficients, quantize, quantize_array
 
 
 @jit
@@ -155,3 +155,13 @@ def evolve180_slow(inputs, x, ei, fc, w, sums):
                     x[i] = 0.0
                 acc += w[i] * x[i]
         sums[n] = acc
+
+
+@jit
+def stream_step180(u, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, count):
+    """One real-time step (quantize, table step, periodic flush); return (sum w x, clamped)."""
+    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+    acc = step180_table(offsets[lev], g_tab, d_tab, x, w)
+    if count % FLUSH_EVERY == 0:
+        flush_array(x)
+    return acc, clamped

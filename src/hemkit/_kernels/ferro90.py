@@ -10,7 +10,7 @@ the 180-degree tables (see ``ferro180``).
 from __future__ import annotations
 
 from . import jit
-from .cells import FLUSH_EVERY, flush, flush_array, ie90_coefficients, quantize_array
+from .cells import FLUSH_EVERY, flush, flush_array, ie90_coefficients, quantize, quantize_array
 from .ferro180 import bdf2_coefficients
 
 
@@ -139,3 +139,14 @@ def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, l
     flush_array(xp)
     flush_array(xm)
     return clamped
+
+
+@jit
+def stream_step90(u, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, count):
+    """One real-time step; return (sum_diff, sum_total, clamped)."""
+    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+    sd, st = step90_table(offsets[lev], tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w)
+    if count % FLUSH_EVERY == 0:
+        flush_array(xp)
+        flush_array(xm)
+    return sd, st, clamped

@@ -3,6 +3,8 @@
 from .base import METHODS, HemState, HysteresisModel, HysteresisResponse
 from .ferro90 import Ferroelectric90
 from .ferro180 import Ferroelectric180
+from .realtime import TableStepper
+from .threshold import SlowInputFerroelectric180, ThresholdState
 
 __all__ = [
     "METHODS",
@@ -11,4 +13,7 @@ __all__ = [
     "HemState",
     "HysteresisModel",
     "HysteresisResponse",
+    "SlowInputFerroelectric180",
+    "TableStepper",
+    "ThresholdState",
 ]

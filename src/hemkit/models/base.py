@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
@@ -51,8 +52,8 @@ class HemState:
 
     def copy(self) -> HemState:
         """An independent copy."""
-        prev = None if self.previous is None else self.previous.copy()
-        return HemState(self.fractions.copy(), prev, self.previous_step)
+        prev = None if self.previous is None else aligned_copy(self.previous)
+        return HemState(aligned_copy(self.fractions), prev, self.previous_step)
 
 
 @dataclass(frozen=True)
@@ -173,7 +174,7 @@ class HysteresisModel(ABC):
         g = self.grid
         self._ei = np.ascontiguousarray(g.interaction_nodes, dtype=np.float64)
         self._fc = np.ascontiguousarray(g.coercive_nodes, dtype=np.float64)
-        self._w = np.ascontiguousarray(g.weights, dtype=np.float64).ravel()
+        self._w = aligned_copy(g.weights).reshape(-1)
         self.table = None
         if table is not None:
             from ..tables import build_table
@@ -244,12 +245,12 @@ class HysteresisModel(ABC):
             return self._check_state(kind).copy()
         if isinstance(kind, str):
             check_choice("initial state", kind, self._initial_states)
-            return HemState(self._named_state(kind))
+            return HemState(aligned_copy(self._named_state(kind)))
         x = as_finite_array("initial state", kind)
         if x.shape != self.state_shape:
             raise ParameterError(f"initial state array must have shape {self.state_shape}, got {x.shape}")
         self._check_fractions(x)
-        return HemState(np.array(x, dtype=np.float64, copy=True))
+        return HemState(aligned_copy(x))
 
     def _check_fractions(self, x: np.ndarray) -> None:
         tol = 1e-12
@@ -292,8 +293,12 @@ class HysteresisModel(ABC):
         return integrals, levels, int(clamped)
 
     @abstractmethod
+    def _output_values(self, u, *integrals) -> tuple:
+        """The output equations on floats or arrays: one value per output name."""
+
     def _outputs(self, inputs: np.ndarray, integrals: np.ndarray) -> np.ndarray:
         """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t)."""
+        return np.vstack(self._output_values(inputs, *integrals))
 
     def _prepare_inputs(self, inputs, n_times: int) -> np.ndarray:
         u = as_finite_array("inputs", inputs)

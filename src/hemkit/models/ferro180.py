@@ -15,7 +15,13 @@ from ..params import DensityParams, Ferro180Material, GridParams
 from ..rates import rate_law_180
 from .base import HemState, HysteresisModel
 
-__all__ = ["Ferroelectric180"]
+__all__ = ["Ferroelectric180", "polarization_180"]
+
+
+def polarization_180(material: Ferro180Material, field, int_xplus):
+    """Eq. (2.7): P = E/eta - P_R + 2 P_R int x+ nu [C/m^2]; floats or arrays."""
+    pr = material.remanence_polarization
+    return field / material.inverse_susceptibility - pr + 2.0 * pr * int_xplus
 
 
 class Ferroelectric180(HysteresisModel):
@@ -124,8 +130,5 @@ class Ferroelectric180(HysteresisModel):
         )  # fmt: skip
         return sums[None, :]
 
-    def _outputs(self, inputs, integrals) -> np.ndarray:
-        m = self.material
-        pr = m.remanence_polarization
-        # eq. (2.7): P = E/eta - P_R + 2 P_R int x+ nu
-        return (inputs / m.inverse_susceptibility - pr + 2.0 * pr * integrals[0])[None, :]
+    def _output_values(self, u, int_xplus):
+        return (polarization_180(self.material, u, int_xplus),)

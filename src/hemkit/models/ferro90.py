@@ -117,13 +117,14 @@ class Ferroelectric90(HysteresisModel):
         )  # fmt: skip
         return out
 
-    def _outputs(self, inputs, integrals) -> np.ndarray:
+    def _output_values(self, u, int_diff, int_total):
+        """(P, strain) by eqs. (2.26)-(2.27) from int (x+ - x-) nu and int (x+ + x-) nu."""
         m = self.material
-        pol = m.susceptibility * inputs + m.field_coupling * integrals[0]  # (2.26)
+        pol = m.susceptibility * u + m.field_coupling * int_diff
         strain = (
             m.elastic_compliance * m.prestress
             + m.remanence_strain_90
-            + m.piezoelectric_constant * inputs * integrals[0]
-            + m.remanence_strain_delta * integrals[1]
-        )  # (2.27)
-        return np.vstack([pol, strain])
+            + m.piezoelectric_constant * u * int_diff
+            + m.remanence_strain_delta * int_total
+        )
+        return pol, strain

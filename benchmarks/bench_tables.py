@@ -1,0 +1,163 @@
+"""Table-driven kernels against the C reference, streaming overhead, tables, O(N_c).
+
+Prints, for the machine it runs on:
+1. ns/step of ``simulate`` for the shifted-table 180/90 forward step at 40x40 and 80x80
+   (K = 257 levels on [-2, 2] MV/m, sine input of 1000 steps per period, as the C kernel)
+   next to ``fwd180_shift`` / ``fwd90_shift`` of shared/bench/refkernel measured in this run;
+2. per-call cost of the streaming paths (TableStepper.step, model.step) and their overhead
+   over the batch kernel;
+3. build time and bytes of every table layout;
+4. the Table 2.3 study: O(N_I N_c) slow-input rule vs the O(N_c) threshold algorithm.
+
+Run: python benchmarks/bench_tables.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from _common import c_reference, machine  # noqa: E402
+
+import hemkit as hk  # noqa: E402
+from hemkit.tables import QuantizedInputs, build_table, table_grid_params  # noqa: E402
+
+Q = QuantizedInputs(-2e6, 2e6, 257)
+
+
+def best_of(fn, repeats=5):
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def forward_table(quick: bool) -> None:
+    grids = [(40, 40), (80, 80)]
+    ref = c_reference(grids, ["fwd180_shift", "fwd90_shift"], seconds=0.5, repeats=5)
+    print("\n## 1. Shifted-table forward step (simulate), K = 257")
+    print("| model | grid | table bytes | hemkit ns/step | C ref ns/step | ratio |")
+    print("|---|---|---:|---:|---:|---:|")
+    for n, _ in grids:
+        for cls, kern in ((hk.Ferroelectric180, "fwd180_shift"), (hk.Ferroelectric90, "fwd90_shift")):
+            m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
+            steps = (50_000 if n == 40 else 20_000) // (5 if quick else 1)
+            t = 1e-4 * np.arange(steps + 1)
+            u = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
+            m.simulate(t[:3], u[:3])
+            ns = best_of(lambda m=m, t=t, u=u: m.simulate(t, u)) / steps * 1e9
+            c = ref.get((n, n, kern))
+            ratio = f"{ns / c:.2f}x" if c else "n/a"
+            cs = f"{c:.0f}" if c else "n/a"
+            print(f"| {cls.__name__} | {n}x{n} | {m.table.nbytes:,} | {ns:.0f} | {cs} | {ratio} |")
+
+
+def streaming(quick: bool) -> None:
+    print("\n## 2. Streaming step per call (40x40 and 80x80, shifted table)")
+    print("| model | grid | batch ns/step | TableStepper.step ns/call | overhead ns | model.step µs/call |")
+    print("|---|---|---:|---:|---:|---:|")
+    for n in (40, 80):
+        for cls in (hk.Ferroelectric180, hk.Ferroelectric90):
+            m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
+            steps = 20_000 // (5 if quick else 1)
+            u = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
+            t = 1e-4 * np.arange(steps + 1)
+            m.simulate(t[:3], u[:3])
+            batch = best_of(lambda m=m, t=t, u=u: m.simulate(t, u), 3) / steps * 1e9
+            s = hk.TableStepper(m)
+            s.step(0.0)
+
+            def run_stepper(s=s, u=u):
+                for v in u[1:]:
+                    s.step(v)
+
+            per = best_of(run_stepper, 3) / steps * 1e9
+            st = m.initial_state()
+            m.step(0.0, st)
+            k = 500
+
+            def run_step(m=m, u=u, st=st, k=k):
+                s_ = st
+                for v in u[1 : k + 1]:
+                    _, s_ = m.step(v, s_)
+
+            slow = best_of(run_step, 3) / k * 1e6
+            print(f"| {cls.__name__} | {n}x{n} | {batch:.0f} | {per:.0f} | {per - batch:.0f} | {slow:.1f} |")
+
+
+def layouts() -> None:
+    print("\n## 3. Table build time and memory (K = 257 on [-2, 2] MV/m; interleaved L = 4 uses K = 1025)")
+    print("| model | grid | layout | bytes | seed formula | build ms |")
+    print("|---|---|---|---:|---:|---:|")
+    from hemkit.tables import seed_table_bytes
+
+    q4 = QuantizedInputs(-2e6, 2e6, 1025)
+    for n in (40, 80):
+        for cls, coefs in ((hk.Ferroelectric180, 2), (hk.Ferroelectric90, 6)):
+            for layout, q, lmul in (("naive", Q, 1), ("shifted", Q, 1), ("interleaved", q4, 4)):
+                grid = table_grid_params(hk.GridParams(n, n), q, lmul)
+                m = cls.from_preset(grid=grid, dt=1e-4)
+                build_table(m, q, layout, interleave=lmul)  # compile / warm
+                tab = build_table(m, q, layout, interleave=lmul)
+                formula = seed_table_bytes(layout, n, n, q.n_levels, lmul, coefs)
+                print(
+                    f"| {cls.__name__} | {n}x{n} | {layout} | {tab.nbytes:,} | {formula:,} | "
+                    f"{tab.build_seconds * 1e3:.1f} |"
+                )
+
+
+def table_2_3(quick: bool) -> None:
+    print("\n## 4. Slow-input rule: O(N_I N_c) grid vs O(N_c) thresholds (Table 2.3 layout)")
+    print("| N_I | N_c | O(N_I N_c) µs/step | O(N_c) µs/step | speed-up |")
+    print("|---:|---:|---:|---:|---:|")
+    p = hk.load_preset("pzt_180deg_smith2005")
+    rng = np.random.default_rng(0)
+    combos = [
+        (80, 80),
+        (160, 80),
+        (240, 80),
+        (320, 80),
+        (8000, 80),
+        (80, 160),
+        (80, 240),
+        (80, 320),
+        (80, 8000),
+        (8000, 8000),
+    ]
+    if quick:
+        combos = [(80, 80), (320, 80), (80, 320), (2000, 2000)]
+    for ni, nc in combos:
+        steps = max(5, min(2000, int(2e8 / (ni * nc))))
+        u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
+        t = np.arange(steps + 1, dtype=float)
+        grid = hk.GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
+        slow = hk.Ferroelectric180(p.material, p.densities, grid, rates="athermal", method="slow_input")
+        fast = hk.SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
+        slow.simulate(t[:3], u[:3])
+        fast.simulate(t[:3], u[:3])
+        ts = best_of(lambda s=slow, t=t, u=u: s.simulate(t, u, "depoled"), 2) / steps * 1e6
+        tf = best_of(lambda f=fast, t=t, u=u: f.simulate(t, u, "depoled"), 3) / steps * 1e6
+        print(f"| {ni} | {nc} | {ts:,.1f} | {tf:,.2f} | {ts / tf:,.0f}x |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="shorter runs, smaller Table 2.3")
+    args = ap.parse_args()
+    print(f"# machine: {machine()}")
+    print(f"# warmup (compile or load every kernel): {hk.warmup():.2f} s")
+    forward_table(args.quick)
+    streaming(args.quick)
+    layouts()
+    table_2_3(args.quick)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,166 @@
+"""The O(N_c) threshold algorithm for the athermal slow-input 180-degree model (sec. 2.2.3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import special
+
+from .._kernels import threshold as _k
+from .._validate import as_finite_array, check_choice, check_int, check_timepts
+from ..exceptions import ParameterError
+from ..grid import NormalMixture, TabulatedDensity, quadrature
+from ..params import DensityParams, Ferro180Material
+from .base import HysteresisResponse
+from .ferro180 import polarization_180
+
+__all__ = ["SlowInputFerroelectric180", "ThresholdState"]
+
+G_METHODS = ("erfc", "tabulated")
+
+
+@dataclass
+class ThresholdState:
+    """Thresholds f_k [V/m] at the coercive nodes: x+ = 1 for E_I >= f_k, else 0 (eq. 2.42)."""
+
+    thresholds: np.ndarray
+
+    def copy(self) -> ThresholdState:
+        """An independent copy."""
+        return ThresholdState(self.thresholds.copy())
+
+
+class SlowInputFerroelectric180:
+    """Athermal slow-input 180-degree model evaluated in O(N_c) per step.
+
+    Equivalent to ``Ferroelectric180(rates='athermal', method='slow_input')`` with the E_I
+    integration done offline and exactly (no E_I grid): the state at each coercive node is a
+    threshold, updated by f <- clip(f, -F_c - u, F_c - u), and
+    P = u/eta - P_R + 2 P_R sum_k v_k G(f_k) with G(f) = int_f^{hi} nu_I (eq. 2.43).
+
+    Parameters
+    ----------
+    material : Ferro180Material
+        P_R and eta (tau does not enter the slow-input rule).
+    densities : DensityParams
+        Coercive-field (lognormal) and interaction-field (normal) densities.
+    n_coercive : int, default 80
+        Coercive nodes N_c.
+    coercive_rule : str, default 'gauss4'
+        Quadrature rule in F_c (see :func:`hemkit.grid.quadrature`).
+    coercive_range, interaction_range : (float, float), optional
+        Truncation; defaults as for :func:`hemkit.grid.build_grid`. G integrates nu_I over
+        ``interaction_range`` only, so results match a truncated O(N_I N_c) grid.
+    interaction_density : NormalMixture or TabulatedDensity, optional
+        Overrides ``densities`` for nu_I (a tabulated density requires
+        ``interaction_integral='tabulated'``).
+    interaction_integral : {'erfc', 'tabulated'}, default 'erfc'
+        Closed-form G for normal mixtures (one erfc per node, component and step), or linear
+        interpolation in a table of ``n_tabulation`` values (any density; error <= h^2/8 max|nu'|).
+    n_tabulation : int, default 16385
+    """
+
+    output_names = ("polarization",)
+    output_units = ("C/m^2",)
+    integral_names = ("int_xplus",)
+
+    def __init__(self, material: Ferro180Material, densities: DensityParams | None = None, *,
+                 n_coercive: int = 80, coercive_rule: str = "gauss4", coercive_range=None,
+                 interaction_range=None, interaction_density=None,
+                 interaction_integral: str = "erfc", n_tabulation: int = 16385):  # fmt: skip
+        if not isinstance(material, Ferro180Material):
+            raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
+        check_choice("interaction_integral", interaction_integral, G_METHODS)
+        self.material = material
+        if interaction_density is None:
+            if densities is None:
+                raise ParameterError("give densities or interaction_density")
+            interaction_density = densities.interaction_density()
+        if densities is None:
+            raise ParameterError("densities (for the coercive density) are required")
+        cdens = densities.coercive_density()
+        clo, chi = coercive_range if coercive_range is not None else cdens.default_range()
+        nodes, q = quadrature(coercive_rule, check_int("n_coercive", n_coercive), clo, chi)
+        self.coercive_nodes = np.ascontiguousarray(nodes)
+        self.coercive_weights = np.ascontiguousarray(q * cdens.pdf(nodes))
+        lo, hi = (interaction_range if interaction_range is not None
+                  else interaction_density.default_range())  # fmt: skip
+        if not lo < hi:
+            raise ParameterError(f"interaction_range must satisfy lo < hi, got {(lo, hi)}")
+        self.interaction_range = (float(lo), float(hi))
+        self.interaction_integral = interaction_integral
+        self._mode = 0 if interaction_integral == "erfc" else 1
+        if self._mode == 0:
+            if not isinstance(interaction_density, NormalMixture):
+                raise ParameterError("interaction_integral='erfc' needs a NormalMixture; use 'tabulated'")
+            sd = np.array(interaction_density.scales) * interaction_density.std
+            self._w_mix = np.array(interaction_density.weights)
+            self._inv = 1.0 / (np.sqrt(2.0) * sd)
+            self._erfc_hi = special.erfc(hi * self._inv)
+            self._table = np.zeros(2)
+            self._inv_h = 1.0
+        else:
+            n = check_int("n_tabulation", n_tabulation, minimum=2)
+            x = np.linspace(lo, hi, n)
+            if isinstance(interaction_density, NormalMixture):
+                sd = np.array(interaction_density.scales) * interaction_density.std
+                inv = 1.0 / (np.sqrt(2.0) * sd)
+                tail = special.erfc(x[:, None] * inv) - special.erfc(hi * inv)
+                g = 0.5 * (np.array(interaction_density.weights)[None, :] * tail).sum(axis=1)
+            elif isinstance(interaction_density, TabulatedDensity):
+                pdf = interaction_density.pdf(x)
+                seg = 0.5 * (pdf[1:] + pdf[:-1]) * np.diff(x)
+                g = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+            else:
+                raise ParameterError("interaction_density must be a NormalMixture or TabulatedDensity")
+            self._table = np.ascontiguousarray(g)
+            self._inv_h = (n - 1) / (hi - lo)
+            self._w_mix = np.zeros(1)
+            self._inv = np.ones(1)
+            self._erfc_hi = np.zeros(1)
+
+    @property
+    def interaction_mass(self) -> float:
+        """G(lo) = int nu_I over the truncation range."""
+        return self._g(np.array([self.interaction_range[0]]))[0]
+
+    def _g(self, f: np.ndarray) -> np.ndarray:
+        out = np.empty(1)
+        vals = np.empty(f.size)
+        for i, fi in enumerate(f):
+            _k.evolve_threshold(np.array([0.0]), np.array([fi]), np.array([0.0]), np.array([1.0]),
+                                self._mode, *self.interaction_range, self._w_mix, self._inv,
+                                self._erfc_hi, self._inv_h, self._table, out)  # fmt: skip
+            vals[i] = out[0]
+        return vals
+
+    def initial_state(self, kind="poled") -> ThresholdState:
+        """'poled' (f = -inf), 'poled_negative' (f = +inf), 'depoled' (f = 0) or thresholds."""
+        if isinstance(kind, ThresholdState):
+            return kind.copy()
+        nc = self.coercive_nodes.size
+        if isinstance(kind, str):
+            check_choice("initial state", kind, ("poled", "poled_negative", "depoled"))
+            value = {"poled": -np.inf, "poled_negative": np.inf, "depoled": 0.0}[kind]
+            return ThresholdState(np.full(nc, value))
+        f = np.array(kind, dtype=float)
+        if f.shape != (nc,) or np.isnan(f).any():
+            raise ParameterError(f"thresholds must be a NaN-free array of shape ({nc},), got {f.shape}")
+        return ThresholdState(f)
+
+    def simulate(self, timepts, inputs, initial_state="poled") -> HysteresisResponse:
+        """Simulate; same conventions as :meth:`HysteresisModel.simulate`."""
+        t = check_timepts(timepts)
+        u = np.ascontiguousarray(as_finite_array("inputs", inputs).reshape(-1))
+        if u.size != t.size:
+            raise ParameterError(f"inputs has {u.size} samples but timepts has {t.size}; they must match")
+        state = self.initial_state(initial_state)
+        sums = np.empty(u.size)
+        _k.evolve_threshold(u, state.thresholds, self.coercive_nodes, self.coercive_weights,
+                            self._mode, *self.interaction_range, self._w_mix, self._inv,
+                            self._erfc_hi, self._inv_h, self._table, sums)  # fmt: skip
+        pol = polarization_180(self.material, u, sums)
+        return HysteresisResponse(t, u[None, :].copy(), pol[None, :], self.output_names,
+                                  self.output_units, sums[None, :], self.integral_names, state,
+                                  method="slow_input_threshold", rates="athermal")  # fmt: skip
