@@ -60,7 +60,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=2000)
     args = ap.parse_args()
-    print(f"# machine: {machine()}")
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})  # the C reference pins itself to core 0 (run.sh)
+    print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     first, cached = compile_times()
     print(f"# warmup (compile every kernel, empty cache): {first:.2f} s; from cache: {cached:.2f} s")
     hk.warmup()

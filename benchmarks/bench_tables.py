@@ -39,12 +39,14 @@ def best_of(fn, repeats=5):
     return best
 
 
-def forward_table(quick: bool) -> None:
+def forward_table(quick: bool, rounds: int) -> None:
+    """Alternate C-reference and hemkit measurements ``rounds`` times; report medians."""
     grids = [(40, 40), (80, 80)]
-    ref = c_reference(grids, ["fwd180_shift", "fwd90_shift"], seconds=0.5, repeats=5)
     print("\n## 1. Shifted-table forward step (simulate), K = 257")
+    print(f"(median of {rounds} alternating rounds; each hemkit value is the best of 5 runs)")
     print("| model | grid | table bytes | hemkit ns/step | C ref ns/step | ratio |")
     print("|---|---|---:|---:|---:|---:|")
+    cases = []
     for n, _ in grids:
         for cls, kern in ((hk.Ferroelectric180, "fwd180_shift"), (hk.Ferroelectric90, "fwd90_shift")):
             m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
@@ -52,11 +54,21 @@ def forward_table(quick: bool) -> None:
             t = 1e-4 * np.arange(steps + 1)
             u = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
             m.simulate(t[:3], u[:3])
-            ns = best_of(lambda m=m, t=t, u=u: m.simulate(t, u)) / steps * 1e9
-            c = ref.get((n, n, kern))
-            ratio = f"{ns / c:.2f}x" if c else "n/a"
-            cs = f"{c:.0f}" if c else "n/a"
-            print(f"| {cls.__name__} | {n}x{n} | {m.table.nbytes:,} | {ns:.0f} | {cs} | {ratio} |")
+            cases.append((cls.__name__, n, kern, m, t, u, steps))
+    ours = {c[:2]: [] for c in cases}
+    theirs = {c[:2]: [] for c in cases}
+    for _ in range(rounds):
+        ref = c_reference(grids, ["fwd180_shift", "fwd90_shift"], seconds=0.3, repeats=3)
+        for name, n, kern, m, t, u, steps in cases:
+            ours[(name, n)].append(best_of(lambda m=m, t=t, u=u: m.simulate(t, u)) / steps * 1e9)
+            if (n, n, kern) in ref:
+                theirs[(name, n)].append(ref[(n, n, kern)])
+    for name, n, _, m, *_ in cases:
+        ns = float(np.median(ours[(name, n)]))
+        c = float(np.median(theirs[(name, n)])) if theirs[(name, n)] else None
+        ratio = f"{ns / c:.2f}x" if c else "n/a"
+        cs = f"{c:.0f}" if c else "n/a"
+        print(f"| {name} | {n}x{n} | {m.table.nbytes:,} | {ns:.0f} | {cs} | {ratio} |")
 
 
 def streaming(quick: bool) -> None:
@@ -150,10 +162,13 @@ def table_2_3(quick: bool) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs, smaller Table 2.3")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating C/hemkit rounds")
     args = ap.parse_args()
-    print(f"# machine: {machine()}")
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})  # the C reference pins itself to core 0 (run.sh)
+    print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup (compile or load every kernel): {hk.warmup():.2f} s")
-    forward_table(args.quick)
+    forward_table(args.quick, args.rounds)
     streaming(args.quick)
     layouts()
     table_2_3(args.quick)

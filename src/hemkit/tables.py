@@ -263,8 +263,8 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
         build_table90(rows, fc, law.code, law.scale, model._prestress_force, law.c1, law.c2,
                       dt, coef)  # fmt: skip
     elapsed = time.perf_counter() - t0
-    coef.setflags(write=False)
-    offsets.setflags(write=False)
+    # Not flagged read-only: numba compiles read-only arrays to measurably slower code
+    # (40x40 shifted step ~370 ns vs ~245 ns); the frozen LookupTable is the guard.
     return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed, n_entries)
 
 
