@@ -124,3 +124,58 @@ def simulate_90(model, timepts, inputs, x0, law, method="implicit_euler"):
         sd.append(float((g.weights * (xp - xm)).sum()))
         st.append(float((g.weights * (xp + xm)).sum()))
     return np.array(sd), np.array(st), (xp, xm)
+
+
+K_B = 1.380649e-23
+
+
+def rates_sma(law, s_e, temp, sigma_r, mat):
+    """The four SMA rates written out from docs/sma-model.md (driving forces, F_c, gamma)."""
+    eps_t, slope, t0 = mat.transformation_strain, mat.stress_temperature_slope, mat.reference_temperature
+    q = 0.5 * s_e**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
+    forces = {
+        "+A": eps_t * (slope * (temp - t0) - s_e) - q,
+        "-A": eps_t * (slope * (temp - t0) + s_e) - q,
+    }
+    forces["A+"] = -forces["+A"]
+    forces["A-"] = -forces["-A"]
+    fc = eps_t * sigma_r
+    gamma = mat.layer_volume / (K_B * temp)
+    tau = mat.relaxation_time
+
+    def p(f):
+        if law == "athermal":
+            return 1 / tau if f > fc else 0.0
+        if f > fc:
+            return 1 / tau
+        if f < -fc:
+            return math.exp(-gamma * fc) / tau
+        return math.exp(-gamma * fc / 4 * (1 - f / fc) ** 2) / tau
+
+    return {k: p(v) for k, v in forces.items()}
+
+
+def simulate_sma(model, timepts, stress, temp, x0, law):
+    """Implicit Euler on the full 3-phase generator, y = (x_M+, x_M-, x_A)."""
+    g = model.grid
+    xp, xm = np.array(x0[0], float), np.array(x0[1], float)
+    sp = [float((g.weights * xp).sum())]
+    sm = [float((g.weights * xm).sum())]
+    for n in range(1, len(timepts)):
+        h = timepts[n] - timepts[n - 1]
+        for j, si in enumerate(g.interaction_nodes):
+            for k, sr in enumerate(g.coercive_nodes):
+                r = rates_sma(law, stress[n] + si, temp[n], sr, model.material)
+                q = np.array(
+                    [
+                        [-r["+A"], 0.0, r["A+"]],
+                        [0.0, -r["-A"], r["A-"]],
+                        [r["+A"], r["-A"], -(r["A+"] + r["A-"])],
+                    ]
+                )
+                y = np.array([xp[j, k], xm[j, k], 1 - xp[j, k] - xm[j, k]])
+                y1 = np.linalg.solve(np.eye(3) - h * q, y)
+                xp[j, k], xm[j, k] = y1[0], y1[1]
+        sp.append(float((g.weights * xp).sum()))
+        sm.append(float((g.weights * xm).sum()))
+    return np.array(sp), np.array(sm)

@@ -63,8 +63,8 @@ def as_finite_array(name: str, values, *, ndim: int | None = None) -> np.ndarray
     bad = ~np.isfinite(arr)
     if bad.any():
         idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        where = idx[0] if len(idx) == 1 else idx
-        raise ParameterError(f"{name} must be finite; {name}[{where}] = {arr[idx]!r}")
+        where = "".join(f"[{', '.join(map(str, idx))}]") if idx else ""
+        raise ParameterError(f"{name} must be finite; {name}{where} = {float(arr[idx])!r}")
     return arr
 
 

@@ -44,4 +44,14 @@ def warmup() -> float:
     for mode in ("erfc", "tabulated"):
         SlowInputFerroelectric180(mat, dens, n_coercive=4, interaction_integral=mode,
                                   n_tabulation=9).simulate(t, u)  # fmt: skip
+    from .models import ShapeMemoryAlloy
+    from .params import SmaDensityParams, SmaInputParams, SmaMaterial
+
+    smat = SmaMaterial(35e9, 25e9, 0.045, 293.0, 7e6, 5e-23, 1e-2)
+    sden = SmaDensityParams(7e7, 0.3, 2e7)
+    su = np.vstack([np.full(3, 2e8), [300.0, 350.0, 320.0]])
+    for rates in ("thermal", "athermal"):
+        ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates).simulate(t, su)
+        ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates",
+                         input_set=SmaInputParams(280.0, 400.0, 5, (2e8, 3e8))).simulate(t, su)  # fmt: skip
     return time.perf_counter() - t0

@@ -35,6 +35,9 @@ __all__ = [
     "GridParams",
     "InputParams",
     "Preset",
+    "SmaDensityParams",
+    "SmaInputParams",
+    "SmaMaterial",
     "list_presets",
     "load_preset",
 ]
@@ -251,7 +254,111 @@ class ActuatorParams:
         return -(self.area + s * self.length * self.stiffness) / den, self.area / den
 
 
-_KINDS = {"ferro180": Ferro180Material, "ferro90": Ferro90Material}
+@dataclass(frozen=True)
+class SmaMaterial:
+    """Uniaxial shape-memory-alloy parameters (seed sec. 3.4).
+
+    Constitutive choices and the derivation of the rates: docs/sma-model.md.
+
+    Parameters
+    ----------
+    austenite_modulus, martensite_modulus : float
+        E_A, E_M [Pa], > 0.
+    transformation_strain : float
+        eps_T [-], > 0: the M+/M- wells sit at +/- eps_T.
+    reference_temperature : float
+        T0 [K] at which austenite and martensite have equal free energy at zero stress.
+    stress_temperature_slope : float
+        d sigma / d T of the transformation lines [Pa/K], > 0 (Clausius-Clapeyron).
+    layer_volume : float
+        V [m^3] of the thermal activation gamma = V / (k_B T).
+    relaxation_time : float
+        tau [s], > 0.
+    """
+
+    austenite_modulus: float
+    martensite_modulus: float
+    transformation_strain: float
+    reference_temperature: float
+    stress_temperature_slope: float
+    layer_volume: float
+    relaxation_time: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            check_positive(f.name, getattr(self, f.name))
+
+
+@dataclass(frozen=True)
+class SmaDensityParams:
+    """Relative-stress (lognormal mixture) and interaction-stress (normal mixture) densities.
+
+    Parameters
+    ----------
+    relative_stress_mean : float
+        Median of sigma_R [Pa] (exp(mu_R)); sigma_R is the half-width of a layer's
+        hysteresis in stress.
+    relative_stress_log_std : float
+        Standard deviation of ln sigma_R.
+    interaction_stress_std : float
+        sigma_I standard deviation [Pa].
+    interaction_scales, interaction_weights, relative_scales, relative_weights : sequence
+        Mixture components as in :class:`DensityParams` (eq. 3.19).
+    """
+
+    relative_stress_mean: float
+    relative_stress_log_std: float
+    interaction_stress_std: float
+    interaction_scales: tuple[float, ...] = (1.0,)
+    interaction_weights: tuple[float, ...] = (1.0,)
+    relative_scales: tuple[float, ...] = (1.0,)
+    relative_weights: tuple[float, ...] = (1.0,)
+
+    def __post_init__(self):
+        for name in ("interaction_scales", "interaction_weights", "relative_scales",
+                     "relative_weights"):  # fmt: skip
+            object.__setattr__(self, name, tuple(float(v) for v in np.atleast_1d(getattr(self, name))))
+        self.coercive_density()
+        self.interaction_density()
+
+    def coercive_density(self) -> LognormalMixture:
+        """nu_R over the relative stress (plays the role of the coercive density)."""
+        return LognormalMixture(self.relative_stress_mean, self.relative_stress_log_std,
+                                self.relative_scales, self.relative_weights)  # fmt: skip
+
+    def interaction_density(self) -> NormalMixture:
+        """nu_I over the interaction stress."""
+        return NormalMixture(self.interaction_stress_std, self.interaction_scales,
+                             self.interaction_weights)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SmaInputParams:
+    """Tabulated inputs of the SMA rate arrays (Algorithm 3): temperatures [K] and stresses [Pa]."""
+
+    temperature_min: float
+    temperature_max: float
+    n_temperature_levels: int = 200
+    stress_levels: tuple[float, ...] = (0.0,)
+
+    def __post_init__(self):
+        lo = check_positive("temperature_min", self.temperature_min)
+        hi = check_positive("temperature_max", self.temperature_max)
+        if not lo < hi:
+            raise ParameterError(f"temperature_min must be < temperature_max, got {lo} and {hi}")
+        check_int("n_temperature_levels", self.n_temperature_levels, minimum=2)
+        s = tuple(check_finite(f"stress_levels[{i}]", v)
+                  for i, v in enumerate(np.atleast_1d(self.stress_levels)))  # fmt: skip
+        if (
+            len(s) > 1
+            and not np.allclose(np.diff(s), s[1] - s[0], rtol=1e-9)
+            or (len(s) > 1 and s[1] <= s[0])
+        ):
+            raise ParameterError(f"stress_levels must be increasing and uniformly spaced, got {s}")
+        object.__setattr__(self, "stress_levels", s)
+
+
+_KINDS = {"ferro180": Ferro180Material, "ferro90": Ferro90Material, "sma": SmaMaterial}
 
 
 @dataclass(frozen=True)
@@ -260,10 +367,10 @@ class Preset:
 
     name: str
     kind: str
-    material: Ferro180Material | Ferro90Material
-    densities: DensityParams
+    material: Ferro180Material | Ferro90Material | SmaMaterial
+    densities: DensityParams | SmaDensityParams
     grid: GridParams = field(default_factory=GridParams)
-    input: InputParams | None = None
+    input: InputParams | SmaInputParams | None = None
     actuator: ActuatorParams | None = None
     rates: str | None = None
     source: str = ""
@@ -337,7 +444,10 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
         raise ParameterError("preset: a [material] section is required")
     kind = model.get("kind")
     if kind is None:  # infer from the material keys
-        kind = "ferro90" if "piezoelectric_constant" in material else "ferro180"
+        if "transformation_strain" in material:
+            kind = "sma"
+        else:
+            kind = "ferro90" if "piezoelectric_constant" in material else "ferro180"
     check_choice("model kind", kind, _KINDS)
     if "densities" not in data:
         raise ParameterError("preset: a [densities] section is required")
@@ -348,9 +458,13 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
         name=name,
         kind=kind,
         material=_build(_KINDS[kind], "material", material),
-        densities=_build(DensityParams, "densities", data["densities"]),
+        densities=_build(
+            SmaDensityParams if kind == "sma" else DensityParams, "densities", data["densities"]
+        ),  # fmt: skip
         grid=_build(GridParams, "grid", grid),
-        input=_build(InputParams, "input", data["input"]) if "input" in data else None,
+        input=_build(SmaInputParams if kind == "sma" else InputParams, "input", data["input"])
+        if "input" in data
+        else None,
         actuator=_build(ActuatorParams, "actuator", data["actuator"]) if "actuator" in data else None,
         rates=model.get("rates"),
         source=model.get("source", ""),

@@ -270,11 +270,16 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
 
 def warn_clamped(table: LookupTable, clamped: int) -> None:
     """Warn (HemkitWarning) that ``clamped`` samples fell outside the table's input range."""
+    q = table.inputs
+    warn_clamped_range(clamped, f"[{q.minimum:.6g}, {q.maximum:.6g}] V/m")
+
+
+def warn_clamped_range(clamped: int, description: str) -> None:
+    """Warn that ``clamped`` samples outside ``description`` were clamped to the end levels."""
     if clamped:
-        q = table.inputs
         warnings.warn(
-            f"{clamped} input sample(s) outside the quantized range [{q.minimum:.6g}, "
-            f"{q.maximum:.6g}] V/m were clamped to the end levels",
+            f"{clamped} input sample(s) outside the tabulated range {description} were clamped "
+            "to the end levels (count on the result: n_clamped)",
             HemkitWarning,
-            stacklevel=4,
+            stacklevel=5,
         )

@@ -4,6 +4,7 @@ from .base import METHODS, HemState, HysteresisModel, HysteresisResponse
 from .ferro90 import Ferroelectric90
 from .ferro180 import Ferroelectric180
 from .realtime import TableStepper
+from .sma import ShapeMemoryAlloy
 from .threshold import SlowInputFerroelectric180, ThresholdState
 
 __all__ = [
@@ -13,6 +14,7 @@ __all__ = [
     "HemState",
     "HysteresisModel",
     "HysteresisResponse",
+    "ShapeMemoryAlloy",
     "SlowInputFerroelectric180",
     "TableStepper",
     "ThresholdState",

@@ -19,7 +19,7 @@ from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
-from ..params import DensityParams, GridParams, Preset, load_preset
+from ..params import GridParams, Preset, load_preset
 
 __all__ = ["METHODS", "HemState", "HysteresisModel", "HysteresisResponse"]
 
@@ -64,8 +64,9 @@ class HysteresisResponse:
     ----------
     timepts : ndarray, shape (n_times,)
         Times [s].
-    inputs : ndarray, shape (1, n_times)
-        Electric field E [V/m].
+    inputs : ndarray, shape (n_inputs, n_times)
+        Inputs named by ``input_names`` (the field E [V/m] for ferroelectric models; stress
+        [Pa] and temperature [K] for the SMA model).
     outputs : ndarray, shape (n_outputs, n_times)
         Outputs named by ``output_names`` with ``output_units``.
     integrals : ndarray, shape (n_integrals, n_times)
@@ -87,6 +88,8 @@ class HysteresisResponse:
     rates: str = ""
     quantized_inputs: np.ndarray | None = None
     n_clamped: int = 0
+    input_names: tuple[str, ...] = ("field",)
+    input_units: tuple[str, ...] = ("V/m",)
 
     def output(self, name: str) -> np.ndarray:
         """The output row called ``name``."""
@@ -104,9 +107,14 @@ class HysteresisResponse:
         return self.output("strain")
 
     def _columns(self):
-        names = ["time_s", "field_V_per_m"] + [
-            f"{n}_{u.replace('/', '_per_').replace('^', '')}" if u != "-" else n
-            for n, u in zip(self.output_names, self.output_units, strict=True)
+        def col(n, u):
+            return f"{n}_{u.replace('/', '_per_').replace('^', '')}" if u != "-" else n
+
+        names = ["time_s"] + [
+            col(n, u)
+            for n, u in zip(
+                self.input_names + self.output_names, self.input_units + self.output_units, strict=True
+            )  # fmt: skip
         ]
         data = np.vstack([self.timepts, self.inputs, self.outputs])
         return names, data
@@ -137,6 +145,8 @@ class HysteresisModel(ABC):
 
     output_names: tuple[str, ...] = ()
     output_units: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ("field",)
+    input_units: tuple[str, ...] = ("V/m",)
     integral_names: tuple[str, ...] = ()
     n_components: int = 1  # phase-fraction arrays stored per cell
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
@@ -144,6 +154,7 @@ class HysteresisModel(ABC):
 
     _preset_kind: str = ""
     _default_preset: str = ""
+    _grid_labels: tuple[str, str] = ("E_I", "F_c")
 
     def __init__(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
         check_choice("method", method, self._methods)
@@ -156,7 +167,7 @@ class HysteresisModel(ABC):
             gp = GridParams() if grid is None else grid
             if not isinstance(gp, GridParams):
                 raise ParameterError(f"grid must be a Grid or GridParams, got {type(grid).__name__}")
-            if not isinstance(densities, DensityParams):
+            if not hasattr(densities, "coercive_density"):
                 raise ParameterError("densities must be a DensityParams when grid is not a Grid")
             self.grid = build_grid(
                 densities.coercive_density(),
@@ -230,7 +241,7 @@ class HysteresisModel(ABC):
     @abstractmethod
     def _named_state(self, name: str) -> np.ndarray: ...
 
-    def initial_state(self, kind="poled") -> HemState:
+    def initial_state(self, kind=None) -> HemState:
         """A state by name or from an array of fractions.
 
         Parameters
@@ -241,6 +252,8 @@ class HysteresisModel(ABC):
             the 90-degree model also ``'ninety'`` (x90 = 1); or an array of shape
             :attr:`state_shape` with fractions in [0, 1].
         """
+        if kind is None:
+            kind = self._initial_states[0]
         if isinstance(kind, HemState):
             return self._check_state(kind).copy()
         if isinstance(kind, str):
@@ -278,7 +291,7 @@ class HysteresisModel(ABC):
         """Run the table kernel (fills ``levels``); return (integrals, clamped count)."""
 
     def _run(self, timepts, inputs, state: HemState):
-        """Advance ``state`` in place; return (integrals, level indices or None, clamped)."""
+        """Advance ``state`` in place; return (integrals, quantized inputs or None, clamped)."""
         if self.table is None:
             return self._advance(timepts, inputs, state), None, 0
         steps = np.diff(timepts)
@@ -290,7 +303,12 @@ class HysteresisModel(ABC):
         levels = np.empty(inputs.size, dtype=np.int64)
         integrals, clamped = self._advance_table(inputs, state, levels)
         state.previous, state.previous_step = None, 0.0
-        return integrals, levels, int(clamped)
+        return integrals, self.table.inputs.levels[levels][None, :], int(clamped)
+
+    def _warn_clamped(self, clamped: int) -> None:
+        from ..tables import warn_clamped
+
+        warn_clamped(self.table, clamped)
 
     @abstractmethod
     def _output_values(self, u, *integrals) -> tuple:
@@ -300,28 +318,48 @@ class HysteresisModel(ABC):
         """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t)."""
         return np.vstack(self._output_values(inputs, *integrals))
 
+    def _check_input_values(self, u: np.ndarray) -> None:  # noqa: B027 - optional hook
+        """Physical range checks of validated, finite inputs (hook for subclasses)."""
+
     def _prepare_inputs(self, inputs, n_times: int) -> np.ndarray:
-        u = as_finite_array("inputs", inputs)
-        if u.ndim == 2 and u.shape[0] == 1:
-            u = u[0]
-        if u.ndim != 1:
-            raise ParameterError(f"inputs must have shape (n_times,) or (1, n_times), got {u.shape}")
-        if u.size != n_times:
-            raise ParameterError(f"inputs has {u.size} samples but timepts has {n_times}; they must match")
+        """Validate inputs: 1-D (n_times,) for one channel, (n_inputs, n_times) otherwise."""
+        k = len(self.input_names)
+        try:
+            u = as_finite_array("inputs", inputs)
+        except ParameterError:
+            raise
+        except Exception:  # ragged lists of channels
+            raise ParameterError(f"inputs must be an array of shape ({k}, n_times)") from None
+        if k == 1:
+            if u.ndim == 2 and u.shape[0] == 1:
+                u = u[0]
+            if u.ndim != 1:
+                raise ParameterError(f"inputs must have shape (n_times,) or (1, n_times), got {u.shape}")
+            size = u.size
+        else:
+            if u.ndim != 2 or u.shape[0] != k:
+                names = ", ".join(self.input_names)
+                raise ParameterError(f"inputs must have shape ({k}, n_times) ({names}), got {u.shape}")
+            size = u.shape[1]
+        if size != n_times:
+            raise ParameterError(f"inputs has {size} samples but timepts has {n_times}; they must match")
+        self._check_input_values(u)
         return np.ascontiguousarray(u)
 
-    def simulate(self, timepts, inputs, initial_state="poled") -> HysteresisResponse:
+    def simulate(self, timepts, inputs, initial_state=None) -> HysteresisResponse:
         """Simulate the model over ``timepts`` driven by ``inputs``.
 
         Parameters
         ----------
         timepts : array_like, shape (n_times,)
             Strictly increasing times [s]; steps may vary.
-        inputs : array_like, shape (n_times,) or (1, n_times)
-            Electric field E(t) [V/m] at ``timepts``. ``inputs[0]`` only enters the output at
-            ``timepts[0]``; the state there is ``initial_state``.
-        initial_state : str, array or HemState, default 'poled'
-            See :meth:`initial_state`. A :class:`HemState` (e.g. a previous
+        inputs : array_like, shape (n_times,) or (n_inputs, n_times)
+            Input signals at ``timepts`` (ferroelectric models: the field E [V/m]). The first
+            sample only enters the output at ``timepts[0]``; the state there is
+            ``initial_state``.
+        initial_state : str, array or HemState, optional
+            See :meth:`initial_state`; default the model's first named state ('poled' for
+            ferroelectric models, 'austenite' for SMA). A :class:`HemState` (e.g. a previous
             ``final_state``) is copied, never modified.
 
         Returns
@@ -330,17 +368,13 @@ class HysteresisModel(ABC):
         """
         t = check_timepts(timepts)
         u = self._prepare_inputs(inputs, t.size)
-        state = self.initial_state(initial_state)
-        integrals, levels, clamped = self._run(t, u, state)
-        quantized = None
-        if levels is not None:
-            from ..tables import warn_clamped
-
-            warn_clamped(self.table, clamped)
-            quantized = self.table.inputs.levels[levels][None, :]
+        state = self.initial_state(self._initial_states[0] if initial_state is None else initial_state)
+        integrals, quantized, clamped = self._run(t, u, state)
+        if clamped:
+            self._warn_clamped(clamped)
         return HysteresisResponse(
             timepts=t,
-            inputs=u[None, :].copy(),
+            inputs=np.atleast_2d(u).copy(),
             outputs=self._outputs(u, integrals),
             output_names=self.output_names,
             output_units=self.output_units,
@@ -351,10 +385,14 @@ class HysteresisModel(ABC):
             rates=self.rates,
             quantized_inputs=quantized,
             n_clamped=clamped,
+            input_names=self.input_names,
+            input_units=self.input_units,
         )
 
-    def step(self, u: float, state: HemState):
-        """Advance one time step ``dt`` (set at construction) to input ``u`` [V/m].
+    def step(self, u, state: HemState):
+        """Advance one time step ``dt`` (set at construction) to input ``u``.
+
+        ``u`` is the field [V/m] for ferroelectric models, ``(stress, temperature)`` for SMA.
 
         Returns
         -------
@@ -366,19 +404,29 @@ class HysteresisModel(ABC):
         """
         if self.dt is None:
             raise ParameterError("step() needs a fixed time step: construct the model with dt=...")
-        u = as_finite_array("u", u, ndim=0)
+        inp = self._step_inputs(u)
         new = self._check_state(state).copy()
-        inp = np.array([float(u), float(u)])
         integrals = self._run(np.array([0.0, self.dt]), inp, new)[0]
-        y = self._outputs(inp[1:], integrals[:, 1:])[:, 0]
+        y = self._outputs(inp[..., 1:], integrals[:, 1:])[:, 0]
         return (float(y[0]) if y.size == 1 else y), new
+
+    def _step_inputs(self, u) -> np.ndarray:
+        """A two-sample input series holding ``u`` twice (validated)."""
+        k = len(self.input_names)
+        v = as_finite_array("u", u, ndim=0 if k == 1 else 1)
+        if k > 1 and v.shape != (k,):
+            raise ParameterError(f"u must have {k} values ({', '.join(self.input_names)}), got {v.shape}")
+        inp = np.repeat(np.atleast_1d(v)[:, None], 2, axis=1)
+        inp = inp[0] if k == 1 else inp
+        self._check_input_values(inp)
+        return np.ascontiguousarray(inp)
 
     def step_outputs(self, candidates, state: HemState, dt: float | None = None) -> np.ndarray:
         """Outputs one step ahead of ``state`` for each candidate input [V/m].
 
         Parameters
         ----------
-        candidates : array_like, shape (n,)
+        candidates : array_like, shape (n,) or (n_inputs, n)
             Inputs to try, each from the same ``state`` (which is not modified).
         dt : float, optional
             Step [s]; default the model's ``dt``.
@@ -398,7 +446,7 @@ class HysteresisModel(ABC):
         tab = "" if self.table is None else f", table={self.table.layout!r}"
         return (
             f"{type(self).__name__}(rates={self.rates!r}, method={self.method!r}{tab}, "
-            f"grid {ni}x{nc} (E_I x F_c) [{self.grid.description}], density integral "
+            f"grid {ni}x{nc} ({' x '.join(self._grid_labels)}) [{self.grid.description}], density integral "
             f"{self.grid.density_integral:.6f})"
         )
 
@@ -411,13 +459,14 @@ def _step_outputs(model: HysteresisModel, candidates, state: HemState, dt: float
     Returns an array of shape (n_outputs, n_candidates). A reference evaluation for
     monotonicity checks (one kernel call per candidate).
     """
-    u = as_finite_array("candidates", candidates, ndim=1)
+    u = as_finite_array("candidates", candidates)
+    u = u.reshape(1, -1) if u.ndim == 1 else u
     dt = check_positive("dt", dt)
     model._check_state(state)
-    out = np.empty((len(model.output_names), u.size))
+    out = np.empty((len(model.output_names), u.shape[1]))
     t = np.array([0.0, dt])
-    for i, v in enumerate(u):
+    for i in range(u.shape[1]):
         s = state.copy()
-        inp = np.array([v, v])
-        out[:, i] = model._outputs(inp[1:], model._run(t, inp, s)[0][:, 1:])[:, 0]
+        inp = model._step_inputs(u[:, i] if u.shape[0] > 1 else u[0, i])
+        out[:, i] = model._outputs(inp[..., 1:], model._run(t, inp, s)[0][:, 1:])[:, 0]
     return out
