@@ -8,6 +8,7 @@ Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 from ._warmup import warmup
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
+from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
 from .models import (
     METHODS,
     Ferroelectric90,
@@ -53,6 +54,8 @@ __all__ = [
     "HysteresisModel",
     "HysteresisResponse",
     "InputParams",
+    "InverseCompensator",
+    "InverseResponse",
     "InversionError",
     "LognormalMixture",
     "NormalMixture",
@@ -68,8 +71,10 @@ __all__ = [
     "ThresholdState",
     "__version__",
     "build_grid",
+    "invert",
     "list_presets",
     "load_preset",
     "quadrature",
     "warmup",
+    "worst_case_forward_calls",
 ]

@@ -89,7 +89,13 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
 
 @jit
 def step180_table(offset, g_tab, d_tab, x, w):
-    """One table-driven step from the block at ``offset``: x <- g x + d; return sum w x.
+    """One table-driven step in place: x <- g x + d; return sum w x (see ``step180_into``)."""
+    return step180_into(offset, g_tab, d_tab, x, x, w)
+
+
+@jit
+def step180_into(offset, g_tab, d_tab, x, out, w):
+    """One table-driven step from the block at ``offset``: out <- g x + d; return sum w out.
 
     The block is sliced first so every index is a plain non-negative loop index (indexing
     with ``offset + i`` makes numba emit wrap-around checks that block vectorisation), and
@@ -106,13 +112,13 @@ def step180_table(offset, g_tab, d_tab, x, w):
         j = i + half
         x0 = g[i] * x[i] + d[i]
         x1 = g[j] * x[j] + d[j]
-        x[i] = x0
-        x[j] = x1
+        out[i] = x0
+        out[j] = x1
         acc0 += w[i] * x0
         acc1 += w[j] * x1
     for i in range(2 * half, n):
         xn = g[i] * x[i] + d[i]
-        x[i] = xn
+        out[i] = xn
         acc0 += w[i] * xn
     return acc0 + acc1
 

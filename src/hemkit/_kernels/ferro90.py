@@ -89,9 +89,16 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
 
 @jit
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
-    """One table-driven step from the block at offset ``o``; return (sum_diff, sum_total).
+    """One table-driven step in place; return (sum_diff, sum_total) (see ``step90_into``)."""
+    return step90_into(o, t00, t01, t10, t11, t0, t1, xp, xm, xp, xm, w)
 
-    Blocks are sliced first so indices are plain loop indices (see ``step180_table``).
+
+@jit
+def step90_into(o, t00, t01, t10, t11, t0, t1, xp, xm, op, om, w):
+    """One table-driven step from the block at offset ``o`` into (op, om).
+
+    Returns (sum_diff, sum_total). Blocks are sliced first so indices are plain loop
+    indices (see ``ferro180.step180_into``).
     """
     n = xp.shape[0]
     a = t00[o : o + n]
@@ -107,8 +114,8 @@ def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
         m = xm[i]
         pn = a[i] * p + b[i] * m + f[i]
         mn = c[i] * p + e[i] * m + g[i]
-        xp[i] = pn
-        xm[i] = mn
+        op[i] = pn
+        om[i] = mn
         sd += w[i] * (pn - mn)
         st += w[i] * (pn + mn)
     return sd, st

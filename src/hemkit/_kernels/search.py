@@ -1,0 +1,151 @@
+"""Bounded bisection over quantized input levels, shared by every inverse kernel.
+
+The search runs over local levels 0 .. M-1 of a monotone output y(l). It keeps the gap
+(a, b) with y(a) < y* < y(b) (direction-adjusted), where a = -1 and b = M are virtual -inf /
++inf ends, so a balanced bisection over the M + 1 gaps needs at most ceil(log2(M + 1))
+evaluations (n + 1 for M = 2^n + 1) and evaluates an end level only when the target lies
+beyond its neighbour. The optional warm start probes a window around the previous level
+first (the side nearer the centre first) when the region sizes keep the same bound.
+
+State: ``st`` (int64) and ``sf`` (float64) arrays; indices below.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import jit
+
+# st
+LO = 0  # a
+HI = 1  # b
+PHASE = 2  # 0, 1: warm probes pending; 2: bisection
+Q1 = 3
+Q2 = 4
+HIT = 5  # level hit exactly (or within tolerance), -1 if none
+NEVAL = 6
+NONMONO = 7
+BEST = 8  # closest level evaluated
+M_LEVELS = 9
+ST_SIZE = 10
+# sf
+Y_LO = 0
+Y_HI = 1
+U_HIT = 2
+Y_HIT = 3
+BEST_ERR = 4
+Y_BEST = 5
+SF_SIZE = 6
+
+#: relative difference below which a target beyond an end level counts as reached
+ROUNDING = 1e-12
+
+
+@jit
+def ceil_log2(v):
+    """Smallest d with 2**d >= v (v >= 1)."""
+    d = 0
+    p = 1
+    while p < v:
+        p *= 2
+        d += 1
+    return d
+
+
+@jit
+def search_init(st, sf, m, prev, warm, half):
+    """Start a search over ``m`` levels; ``prev`` is the previous local level (or -1)."""
+    st[LO] = -1
+    st[HI] = m
+    st[HIT] = -1
+    st[NEVAL] = 0
+    st[NONMONO] = 0
+    st[BEST] = -1
+    st[M_LEVELS] = m
+    st[PHASE] = 2
+    sf[BEST_ERR] = math.inf
+    if warm and 0 <= prev < m and m > 4 and half >= 1:
+        bound = ceil_log2(m + 1)
+        q_lo = max(prev - half, 0)
+        q_hi = min(prev + half, m - 1)
+        inner = q_hi - q_lo
+        if prev < (m - 1) // 2:  # lower half: probe q_hi, then q_lo
+            ok = (m - q_hi <= 2 ** (bound - 1) and q_lo + 1 <= 2 ** (bound - 2)
+                  and inner <= 2 ** (bound - 2))  # fmt: skip
+            first = q_hi
+            second = q_lo
+        else:  # upper half: probe q_lo, then q_hi
+            ok = (q_lo + 1 <= 2 ** (bound - 1) and m - q_hi <= 2 ** (bound - 2)
+                  and inner <= 2 ** (bound - 2))  # fmt: skip
+            first = q_lo
+            second = q_hi
+        if ok:
+            st[Q1] = first
+            st[Q2] = second
+            st[PHASE] = 0
+
+
+@jit
+def search_next(st):
+    """The next local level to evaluate, or -1 when the search is over."""
+    a = st[LO]
+    b = st[HI]
+    if st[HIT] >= 0 or b - a <= 1:
+        return -1
+    while st[PHASE] < 2:
+        q = st[Q1] if st[PHASE] == 0 else st[Q2]
+        st[PHASE] += 1
+        if a < q < b:
+            return q
+    return (a + b) // 2
+
+
+@jit
+def search_record(st, sf, lev, y, target, direction):
+    """Record y(lev); returns 0 (became the low end), 1 (high end) or 2 (exact hit)."""
+    st[NEVAL] += 1
+    err = abs(y - target)
+    if err < sf[BEST_ERR]:
+        sf[BEST_ERR] = err
+        st[BEST] = lev
+        sf[Y_BEST] = y
+    s = direction * (y - target)
+    # monotone check: a new level inside (a, b) must give a value between y(a) and y(b)
+    if st[LO] >= 0 and direction * (y - sf[Y_LO]) < 0.0:
+        st[NONMONO] = 1
+    if st[HI] < st[M_LEVELS] and direction * (y - sf[Y_HI]) > 0.0:
+        st[NONMONO] = 1
+    if s < 0.0:
+        st[LO] = lev
+        sf[Y_LO] = y
+        return 0
+    if s > 0.0:
+        st[HI] = lev
+        sf[Y_HI] = y
+        return 1
+    st[HIT] = lev
+    sf[U_HIT] = math.nan
+    sf[Y_HIT] = y
+    return 2
+
+
+@jit
+def search_choose(st, sf, target):
+    """Final local level (-1 never): the hit, else the closer bracket end (or the best
+    evaluated one if the output was not monotone). Returns (level, infeasible).
+    """
+    if st[HIT] >= 0:
+        return st[HIT], False
+    if st[NONMONO]:
+        return st[BEST], False
+    a = st[LO]
+    b = st[HI]
+    m = st[M_LEVELS]
+    # beyond an end level: infeasible unless only by rounding (e.g. a saturated plateau)
+    if a < 0:
+        return b, abs(sf[Y_HI] - target) > ROUNDING * (abs(target) + abs(sf[Y_HI]))
+    if b >= m:
+        return a, abs(sf[Y_LO] - target) > ROUNDING * (abs(target) + abs(sf[Y_LO]))
+    if abs(sf[Y_LO] - target) <= abs(sf[Y_HI] - target):
+        return a, False
+    return b, False
