@@ -111,8 +111,9 @@ def _finish(st, sf, target, roles_lo, roles_hi, role_hit, acoef, bcoef, lev0, u_
 def invert180(targets, u_min, step, n_full, lev0, m, offsets, g_tab, d_tab, x, w, bufs, kc, mc,
               direction, exact, tol, warm, half, prev, out_u, out_y, out_calls, out_flags,
               out_level):  # fmt: skip
-    """Inverse of the table-driven 180-degree model through ``targets``; returns the last
-    local level. ``x`` holds the state and receives the final state.
+    """Inverse of the table-driven 180-degree model through ``targets``.
+
+    ``x`` holds the state and receives the final state; returns the last local level.
     """
     inv_step = 1.0 / step
     st = np.zeros(ST_SIZE, dtype=np.int64)

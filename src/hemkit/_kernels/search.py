@@ -131,8 +131,10 @@ def search_record(st, sf, lev, y, target, direction):
 
 @jit
 def search_choose(st, sf, target):
-    """Final local level (-1 never): the hit, else the closer bracket end (or the best
-    evaluated one if the output was not monotone). Returns (level, infeasible).
+    """Final local level and whether the target was infeasible.
+
+    The hit if any, else the closer bracket end (or the best evaluated level if the output
+    was not monotone).
     """
     if st[HIT] >= 0:
         return st[HIT], False

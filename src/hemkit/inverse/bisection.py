@@ -96,7 +96,8 @@ class InverseResponse:
         path = Path(path)
         tmp = path.with_name(path.name + ".part")
         cols = ["time_s", f"target_{self.output_name}", f"input_{self.input_name}",
-                f"output_{self.output_name}", "forward_calls", "infeasible", "nonmonotone", "exact"]  # fmt: skip
+                f"output_{self.output_name}", "forward_calls", "infeasible", "nonmonotone",
+                "exact"]  # fmt: skip
         with tmp.open("w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(cols)
@@ -322,8 +323,9 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
         s_arr = None
     else:
         s_arr = np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
+    stress_steps = None if s_arr is None else s_arr[1:]
     u, yo, calls, flags, levels, _ = _run(plan, np.ascontiguousarray(y[1:]), state, -1,
-                                          dts=np.diff(t), stress=None if s_arr is None else s_arr[1:])  # fmt: skip
+                                          dts=np.diff(t), stress=stress_steps)  # fmt: skip
     inputs = np.concatenate([[u[0]], u])
     x0 = model.initial_state(initial_state)
     if sma:
