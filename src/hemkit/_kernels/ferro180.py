@@ -89,8 +89,54 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
 
 @jit
 def step180_table(offset, g_tab, d_tab, x, w):
-    """One table-driven step in place: x <- g x + d; return sum w x (see ``step180_into``)."""
-    return step180_into(offset, g_tab, d_tab, x, x, w)
+    """One table-driven step in place: x <- g x + d; return sum w x.
+
+    The same arithmetic as :func:`step180_into`, written out for the in-place case: calling
+    the two-array version with ``out is x`` makes LLVM's runtime alias check fail and run
+    the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40).
+    """
+    n = x.shape[0]
+    half = n // 2
+    g = g_tab[offset : offset + n]
+    d = d_tab[offset : offset + n]
+    acc0 = 0.0
+    acc1 = 0.0
+    for i in range(half):
+        j = i + half
+        x0 = g[i] * x[i] + d[i]
+        x1 = g[j] * x[j] + d[j]
+        x[i] = x0
+        x[j] = x1
+        acc0 += w[i] * x0
+        acc1 += w[j] * x1
+    for i in range(2 * half, n):
+        xn = g[i] * x[i] + d[i]
+        x[i] = xn
+        acc0 += w[i] * xn
+    return acc0 + acc1
+
+
+@jit
+def eval180_table(offset, g_tab, d_tab, x, w):
+    """Read-only evaluation: sum w (g x + d) for the block at ``offset`` (no stores).
+
+    The inverse evaluates candidates this way and then applies the accepted level in place
+    once: stores to a second buffer cost ~2x per evaluation (write-allocate traffic and an
+    L1 working set of three arrays), measured at 40x40.
+    """
+    n = x.shape[0]
+    half = n // 2
+    g = g_tab[offset : offset + n]
+    d = d_tab[offset : offset + n]
+    acc0 = 0.0
+    acc1 = 0.0
+    for i in range(half):
+        j = i + half
+        acc0 += w[i] * (g[i] * x[i] + d[i])
+        acc1 += w[j] * (g[j] * x[j] + d[j])
+    for i in range(2 * half, n):
+        acc0 += w[i] * (g[i] * x[i] + d[i])
+    return acc0 + acc1
 
 
 @jit

@@ -89,8 +89,52 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
 
 @jit
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
-    """One table-driven step in place; return (sum_diff, sum_total) (see ``step90_into``)."""
-    return step90_into(o, t00, t01, t10, t11, t0, t1, xp, xm, xp, xm, w)
+    """One table-driven step in place; return (sum_diff, sum_total).
+
+    Written out rather than calling :func:`step90_into` with aliased outputs, which would
+    defeat vectorisation (see ``ferro180.step180_table``).
+    """
+    n = xp.shape[0]
+    a = t00[o : o + n]
+    b = t01[o : o + n]
+    c = t10[o : o + n]
+    e = t11[o : o + n]
+    f = t0[o : o + n]
+    g = t1[o : o + n]
+    sd = 0.0
+    st = 0.0
+    for i in range(n):
+        p = xp[i]
+        m = xm[i]
+        pn = a[i] * p + b[i] * m + f[i]
+        mn = c[i] * p + e[i] * m + g[i]
+        xp[i] = pn
+        xm[i] = mn
+        sd += w[i] * (pn - mn)
+        st += w[i] * (pn + mn)
+    return sd, st
+
+
+@jit
+def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
+    """Read-only evaluation of (sum_diff, sum_total) for the block at ``o`` (no stores)."""
+    n = xp.shape[0]
+    a = t00[o : o + n]
+    b = t01[o : o + n]
+    c = t10[o : o + n]
+    e = t11[o : o + n]
+    f = t0[o : o + n]
+    g = t1[o : o + n]
+    sd = 0.0
+    st = 0.0
+    for i in range(n):
+        p = xp[i]
+        m = xm[i]
+        pn = a[i] * p + b[i] * m + f[i]
+        mn = c[i] * p + e[i] * m + g[i]
+        sd += w[i] * (pn - mn)
+        st += w[i] * (pn + mn)
+    return sd, st
 
 
 @jit

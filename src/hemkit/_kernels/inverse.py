@@ -1,8 +1,9 @@
 """Compiled inverse time loops: bisection over quantized levels inside the kernel.
 
-Per time step every candidate level is a full forward step from the committed state into a
-scratch buffer (4 rotating buffers: committed, low end, high end, free), so the accepted
-level is committed by swapping buffers: forward calls = evaluations <= ceil(log2(M + 1)).
+Per time step each candidate level is evaluated read-only from the committed state (the
+one-step-ahead output integrals, no stores), and the accepted level is then applied to the
+state in place once -- the structure of the C reference's ``inv180`` (n read-only evaluations
+plus one state-writing update). Evaluations per step <= ceil(log2(M + 1)).
 
 Outputs are affine in the unquantized input given the candidate state,
 y = A + B u with A = k0 + k1 S1 + k2 S2 and B = m0 + m1 S1 + m2 S2 (S1, S2 the model's two
@@ -19,11 +20,13 @@ import math
 import numpy as np
 
 from . import jit
-from .cells import flush_array, quantize
-from .ferro90 import step90_into
-from .ferro180 import step180_into
+from .cells import FLUSH_EVERY, flush_array, quantize
+from .ferro90 import eval90_table, step90_table
+from .ferro180 import eval180_table, step180_table
 from .search import (
+    BEST,
     HIT,
+    LO,
     NEVAL,
     NONMONO,
     SF_SIZE,
@@ -41,13 +44,11 @@ INFEASIBLE = 1
 NONMONOTONE = 2
 EXACT = 4
 
-
-@jit
-def _free(c, r1, r2):
-    for j in range(4):
-        if j != c and j != r1 and j != r2:
-            return j
-    return -1
+# per-role affine coefficients: 0 low end, 1 high end, 2 hit, 3 best
+R_LO = 0
+R_HI = 1
+R_HIT = 2
+R_BEST = 3
 
 
 @jit
@@ -85,120 +86,97 @@ def _best_in_cell(a_coef, b_coef, target, level, u_min, step, inv_step, n_full):
 
 
 @jit
-def _finish(st, sf, target, roles_lo, roles_hi, role_hit, acoef, bcoef, lev0, u_min, step,
-            inv_step, n_full):  # fmt: skip
-    """Chosen (local level, buffer or -1 if it must be re-evaluated, u, y, flags)."""
+def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
+              inv_step, n_full):  # fmt: skip
+    """Record one evaluated level (affine output a_c + b_c u); keep per-role coefficients."""
+    u_l = u_min + big * step
+    y = a_c + b_c * u_l
+    best_before = st[BEST]
+    role = search_record(st, sf, lev, y, target, direction)
+    if st[BEST] != best_before:
+        ab[R_BEST, 0] = a_c
+        ab[R_BEST, 1] = b_c
+    if role == 2:  # y(u_l) == target exactly
+        sf[U_HIT] = u_l
+        ab[R_HIT, 0] = a_c
+        ab[R_HIT, 1] = b_c
+        return
+    ab[role, 0] = a_c
+    ab[role, 1] = b_c
+    if exact and abs(y - target) <= abs(b_c) * step:  # only then can u* round to this level
+        ok, u_star = _exact(a_c, b_c, target, big, u_min, inv_step, n_full)
+        if ok:
+            st[HIT] = lev
+            sf[U_HIT] = u_star
+            sf[Y_HIT] = a_c + b_c * u_star
+            return
+    if abs(y - target) <= tol:
+        st[HIT] = lev
+        sf[U_HIT] = math.nan
+        sf[Y_HIT] = y
+
+
+@jit
+def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full):
+    """(local level, input, output, flags) of the step."""
     lev, infeasible = search_choose(st, sf, target)
     flags = INFEASIBLE if infeasible else 0
     if st[NONMONO]:
         flags |= NONMONOTONE
     if st[HIT] >= 0:
         u = sf[U_HIT]
-        if math.isnan(u):
-            u = u_min + (lev0 + lev) * step
-        else:
-            flags |= EXACT
-        return lev, role_hit, u, sf[Y_HIT], flags
-    if st[NONMONO]:
-        return lev, -1, 0.0, 0.0, flags
-    buf = roles_lo if lev == st[0] else roles_hi
-    big = lev0 + lev
-    u = _best_in_cell(acoef[buf], bcoef[buf], target, big, u_min, step, inv_step, n_full)
-    return lev, buf, u, acoef[buf] + bcoef[buf] * u, flags
+        if math.isnan(u):  # within tolerance
+            return lev, u_min + (lev0 + lev) * step, sf[Y_HIT], flags
+        return lev, u, sf[Y_HIT], flags | EXACT
+    role = R_BEST if st[NONMONO] else (R_LO if lev == st[LO] else R_HI)
+    a_c = ab[role, 0]
+    b_c = ab[role, 1]
+    u = _best_in_cell(a_c, b_c, target, lev0 + lev, u_min, step, inv_step, n_full)
+    return lev, u, a_c + b_c * u, flags
 
 
 @jit
-def invert180(targets, u_min, step, n_full, lev0, m, offsets, g_tab, d_tab, x, w, bufs, kc, mc,
-              direction, exact, tol, warm, half, prev, out_u, out_y, out_calls, out_flags,
+def invert180(targets, u_min, step, n_full, lev0, m, offsets, g_tab, d_tab, x, w, kc, mc,
+              direction, exact, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
               out_level):  # fmt: skip
     """Inverse of the table-driven 180-degree model through ``targets``.
 
-    ``x`` holds the state and receives the final state; returns the last local level.
+    ``x`` holds the state and receives the final state; ``hist`` = (previous local level,
+    the one before) for the warm start, updated in place.
     """
     inv_step = 1.0 / step
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
-    acoef = np.zeros(4)
-    bcoef = np.zeros(4)
-    n = x.shape[0]
-    bufs[0, :n] = x
-    c = 0
+    ab = np.zeros((4, 2))
     for k in range(targets.shape[0]):
         target = targets[k]
-        search_init(st, sf, m, prev, warm, half)
-        r_lo = -1
-        r_hi = -1
-        r_hit = -1
+        search_init(st, sf, m, _centre(hist, m), warm, half)
         while True:
             lev = search_next(st)
             if lev < 0:
                 break
-            j = _free(c, r_lo, r_hi)
             big = lev0 + lev
-            s1 = step180_into(offsets[big], g_tab, d_tab, bufs[c, :n], bufs[j, :n], w)
+            s1 = eval180_table(offsets[big], g_tab, d_tab, x, w)
             a_c, b_c = _affine(kc, mc, s1, 0.0)
-            acoef[j] = a_c
-            bcoef[j] = b_c
-            u_l = u_min + big * step
-            y = a_c + b_c * u_l
-            role = search_record(st, sf, lev, y, target, direction)
-            if role == 0:
-                r_lo = j
-            elif role == 1:
-                r_hi = j
-            else:  # y(u_l) == target exactly
-                r_hit = j
-                sf[U_HIT] = u_l
-            if exact and st[HIT] < 0:
-                ok, u_star = _exact(a_c, b_c, target, big, u_min, inv_step, n_full)
-                if ok:
-                    st[HIT] = lev
-                    sf[U_HIT] = u_star
-                    sf[Y_HIT] = a_c + b_c * u_star
-                    r_hit = j
-            if st[HIT] < 0 and abs(y - target) <= tol:
-                st[HIT] = lev
-                sf[U_HIT] = math.nan
-                sf[Y_HIT] = y
-                r_hit = j
-        lev, buf, u, y, flags = _finish(st, sf, target, r_lo, r_hi, r_hit, acoef, bcoef, lev0,
-                                        u_min, step, inv_step, n_full)  # fmt: skip
-        if buf < 0:  # non-monotone: re-evaluate the best level seen
-            buf = _free(c, -1, -1)
-            big = lev0 + lev
-            s1 = step180_into(offsets[big], g_tab, d_tab, bufs[c, :n], bufs[buf, :n], w)
-            a_c, b_c = _affine(kc, mc, s1, 0.0)
-            u = _best_in_cell(a_c, b_c, target, big, u_min, step, inv_step, n_full)
-            y = a_c + b_c * u
-            st[NEVAL] += 1
-        c = buf
-        out_u[k] = u
-        out_y[k] = y
-        out_calls[k] = st[NEVAL]
-        out_flags[k] = flags
-        out_level[k] = lev0 + lev
-        prev = lev
-        if (k + 1) % 16 == 0:
-            flush_array(bufs[c, :n])
-    flush_array(bufs[c, :n])
-    x[:] = bufs[c, :n]
-    return prev
+            _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
+                      inv_step, n_full)  # fmt: skip
+        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+        step180_table(offsets[lev0 + lev], g_tab, d_tab, x, w)  # commit the accepted level
+        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
+               out_level)  # fmt: skip
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(x)
+    flush_array(x)
 
 
 @jit
-def invert90(targets, u_min, step, n_full, lev0, m, offsets, tab, xp, xm, w, bufs, kc, mc,
-             direction, exact, tol, warm, half, prev, out_u, out_y, out_calls, out_flags,
-             out_level):  # fmt: skip
+def invert90(targets, u_min, step, n_full, lev0, m, offsets, tab, xp, xm, w, kc, mc, direction,
+             exact, tol, warm, half, hist, out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
     """Inverse of the table-driven 90-degree model (strain or polarization via kc, mc)."""
     inv_step = 1.0 / step
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
-    acoef = np.zeros(4)
-    bcoef = np.zeros(4)
-    n = xp.shape[0]
-    bufs[0, 0, :n] = xp
-    bufs[0, 1, :n] = xm
-    c = 0
+    ab = np.zeros((4, 2))
     t00 = tab[0]
     t01 = tab[1]
     t10 = tab[2]
@@ -207,73 +185,55 @@ def invert90(targets, u_min, step, n_full, lev0, m, offsets, tab, xp, xm, w, buf
     t1 = tab[5]
     for k in range(targets.shape[0]):
         target = targets[k]
-        search_init(st, sf, m, prev, warm, half)
-        r_lo = -1
-        r_hi = -1
-        r_hit = -1
+        search_init(st, sf, m, _centre(hist, m), warm, half)
         while True:
             lev = search_next(st)
             if lev < 0:
                 break
-            j = _free(c, r_lo, r_hi)
             big = lev0 + lev
-            s1, s2 = step90_into(offsets[big], t00, t01, t10, t11, t0, t1, bufs[c, 0, :n],
-                                 bufs[c, 1, :n], bufs[j, 0, :n], bufs[j, 1, :n], w)  # fmt: skip
+            s1, s2 = eval90_table(offsets[big], t00, t01, t10, t11, t0, t1, xp, xm, w)
             a_c, b_c = _affine(kc, mc, s1, s2)
-            acoef[j] = a_c
-            bcoef[j] = b_c
-            u_l = u_min + big * step
-            y = a_c + b_c * u_l
-            role = search_record(st, sf, lev, y, target, direction)
-            if role == 0:
-                r_lo = j
-            elif role == 1:
-                r_hi = j
-            else:  # y(u_l) == target exactly
-                r_hit = j
-                sf[U_HIT] = u_l
-            if exact and st[HIT] < 0:
-                ok, u_star = _exact(a_c, b_c, target, big, u_min, inv_step, n_full)
-                if ok:
-                    st[HIT] = lev
-                    sf[U_HIT] = u_star
-                    sf[Y_HIT] = a_c + b_c * u_star
-                    r_hit = j
-            if st[HIT] < 0 and abs(y - target) <= tol:
-                st[HIT] = lev
-                sf[U_HIT] = math.nan
-                sf[Y_HIT] = y
-                r_hit = j
-        lev, buf, u, y, flags = _finish(st, sf, target, r_lo, r_hi, r_hit, acoef, bcoef, lev0,
-                                        u_min, step, inv_step, n_full)  # fmt: skip
-        if buf < 0:
-            buf = _free(c, -1, -1)
-            big = lev0 + lev
-            s1, s2 = step90_into(offsets[big], t00, t01, t10, t11, t0, t1, bufs[c, 0, :n],
-                                 bufs[c, 1, :n], bufs[buf, 0, :n], bufs[buf, 1, :n], w)  # fmt: skip
-            a_c, b_c = _affine(kc, mc, s1, s2)
-            u = _best_in_cell(a_c, b_c, target, big, u_min, step, inv_step, n_full)
-            y = a_c + b_c * u
-            st[NEVAL] += 1
-        c = buf
-        out_u[k] = u
-        out_y[k] = y
-        out_calls[k] = st[NEVAL]
-        out_flags[k] = flags
-        out_level[k] = lev0 + lev
-        prev = lev
-        if (k + 1) % 16 == 0:
-            flush_array(bufs[c, 0, :n])
-            flush_array(bufs[c, 1, :n])
-    flush_array(bufs[c, 0, :n])
-    flush_array(bufs[c, 1, :n])
-    xp[:] = bufs[c, 0, :n]
-    xm[:] = bufs[c, 1, :n]
-    return prev
+            _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
+                      inv_step, n_full)  # fmt: skip
+        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+        step90_table(offsets[lev0 + lev], t00, t01, t10, t11, t0, t1, xp, xm, w)
+        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
+               out_level)  # fmt: skip
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(xp)
+            flush_array(xm)
+    flush_array(xp)
+    flush_array(xm)
 
 
 @jit
-def _sma_into(rates, s_level, t_level, h, xp, xm, op, om, w):
+def _centre(hist, m):
+    """Warm-start centre: linear extrapolation of the last two levels (or the last one)."""
+    p = hist[0]
+    if p < 0:
+        return -1
+    c = 2 * p - hist[1] if hist[1] >= 0 else p
+    if c < 0:
+        c = 0
+    if c > m - 1:
+        c = m - 1
+    return c
+
+
+@jit
+def _store(k, lev, lev0, u, y, calls, flags, hist, out_u, out_y, out_calls, out_flags, out_level):
+    out_u[k] = u
+    out_y[k] = y
+    out_calls[k] = calls
+    out_flags[k] = flags
+    out_level[k] = lev0 + lev
+    hist[1] = hist[0]
+    hist[0] = lev
+
+
+@jit
+def _sma_eval(rates, s_level, t_level, h, xp, xm, w, commit):
+    """Integrals (sum w x_M+, sum w x_M-) one step ahead; writes the state if ``commit``."""
     p_pa = rates[0, s_level, t_level]
     p_ap = rates[1, s_level, t_level]
     p_ma = rates[2, s_level, t_level]
@@ -282,77 +242,38 @@ def _sma_into(rates, s_level, t_level, h, xp, xm, op, om, w):
     sm = 0.0
     for i in range(xp.shape[0]):
         a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
-        op[i] = a
-        om[i] = b
+        if commit:
+            xp[i] = a
+            xm[i] = b
         sp += w[i] * a
         sm += w[i] * b
     return sp, sm
 
 
 @jit
-def invert_sma(targets, dts, s_levels, u_min, step, n_full, lev0, m, rates, xp, xm, w, bufs, kc,
-               direction, tol, warm, half, prev, out_u, out_y, out_calls, out_flags,
+def invert_sma(targets, dts, s_levels, u_min, step, n_full, lev0, m, rates, xp, xm, w, kc,
+               direction, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
                out_level):  # fmt: skip
     """Temperature inverse of the SMA model at tabulated stresses ``s_levels[k]`` (per step)."""
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
-    acoef = np.zeros(4)
-    bcoef = np.zeros(4)
+    ab = np.zeros((4, 2))
     mc0 = np.zeros(3)
-    n = xp.shape[0]
-    bufs[0, 0, :n] = xp
-    bufs[0, 1, :n] = xm
-    c = 0
     inv_step = 1.0 / step
     for k in range(targets.shape[0]):
         target = targets[k]
         sl = s_levels[k]
-        search_init(st, sf, m, prev, warm, half)
-        r_lo = -1
-        r_hi = -1
-        r_hit = -1
+        search_init(st, sf, m, _centre(hist, m), warm, half)
         while True:
             lev = search_next(st)
             if lev < 0:
                 break
-            j = _free(c, r_lo, r_hi)
             big = lev0 + lev
-            s1, s2 = _sma_into(rates, sl, big, dts[k], bufs[c, 0, :n], bufs[c, 1, :n],
-                               bufs[j, 0, :n], bufs[j, 1, :n], w)  # fmt: skip
-            a_c, b_c = _affine(kc[k], mc0, s1, s2)
-            acoef[j] = a_c
-            bcoef[j] = 0.0
-            y = a_c
-            role = search_record(st, sf, lev, y, target, direction)
-            if role == 0:
-                r_lo = j
-            elif role == 1:
-                r_hi = j
-            else:  # y(u_l) == target exactly
-                r_hit = j
-                sf[U_HIT] = u_min + big * step
-            if st[HIT] < 0 and abs(y - target) <= tol:
-                st[HIT] = lev
-                sf[U_HIT] = math.nan
-                sf[Y_HIT] = y
-                r_hit = j
-        lev, buf, u, y, flags = _finish(st, sf, target, r_lo, r_hi, r_hit, acoef, bcoef, lev0,
-                                        u_min, step, inv_step, n_full)  # fmt: skip
-        if buf < 0:
-            buf = _free(c, -1, -1)
-            big = lev0 + lev
-            s1, s2 = _sma_into(rates, sl, big, dts[k], bufs[c, 0, :n], bufs[c, 1, :n],
-                               bufs[buf, 0, :n], bufs[buf, 1, :n], w)  # fmt: skip
-            y, _ = _affine(kc[k], mc0, s1, s2)
-            u = u_min + big * step
-            st[NEVAL] += 1
-        c = buf
-        out_u[k] = u
-        out_y[k] = y
-        out_calls[k] = st[NEVAL]
-        out_flags[k] = flags
-        out_level[k] = lev0 + lev
-        prev = lev
-    xp[:] = bufs[c, 0, :n]
-    xm[:] = bufs[c, 1, :n]
-    return prev
+            s1, s2 = _sma_eval(rates, sl, big, dts[k], xp, xm, w, False)
+            a_c, _ = _affine(kc[k], mc0, s1, s2)
+            _consider(st, sf, ab, lev, a_c, 0.0, target, direction, False, tol, big, u_min, step,
+                      inv_step, n_full)  # fmt: skip
+        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+        _sma_eval(rates, sl, lev0 + lev, dts[k], xp, xm, w, True)
+        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
+               out_level)  # fmt: skip

@@ -4,8 +4,9 @@ At each time step the inverse finds the quantized input whose one-step-ahead out
 closest to the target, evaluating every candidate from the committed state and committing
 only the accepted one. The output must be monotone in the input at a fixed time; the search
 range is chosen accordingly (90-degree strain: E >= 0, seed Remark 6; SMA strain: T above
-``monotone_temperature_min``). Cost per step: at most ceil(log2(M + 1)) forward evaluations
-for M levels (n + 1 for M = 2^n + 1); one more only on a step flagged non-monotone.
+``monotone_temperature_min``). Cost per step: at most ceil(log2(M + 1)) read-only forward
+evaluations for M levels (n + 1 for M = 2^n + 1), then one state update with the accepted
+input (the structure of the C reference's inverse).
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ import numpy as np
 
 from .._kernels import inverse as _k
 from .._kernels.search import ceil_log2
-from .._memory import aligned_empty, padded_length
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, InversionError, ParameterError
 from ..models.base import HemState, HysteresisModel
@@ -56,7 +56,8 @@ class InverseResponse:
     residuals : ndarray
         ``outputs - targets``.
     forward_calls : ndarray of int, shape (n_times,)
-        Forward evaluations per step (0 at ``timepts[0]``).
+        Read-only forward evaluations per step (0 at ``timepts[0]``); the accepted input is
+        then applied to the state once. At most ``worst_case_calls`` = ceil(log2(M + 1)).
     infeasible, nonmonotone, exact : ndarray of bool
         Per-sample flags: target outside what any level can produce at that step (the
         saturating input is returned); a bracket contradicting monotonicity was seen (the best
@@ -227,13 +228,8 @@ class _Plan:
         return s_idx.astype(np.int64), np.ascontiguousarray(kc)
 
 
-def _buffers(n: int, components: int) -> np.ndarray:
-    p = padded_length(n)
-    shape = (4, p) if components == 1 else (4, components, p)
-    return aligned_empty(shape)
-
-
-def _run(plan: _Plan, targets: np.ndarray, state: HemState, prev: int, dts=None, stress=None):
+def _run(plan: _Plan, targets: np.ndarray, state: HemState, hist: np.ndarray, dts=None, stress=None):
+    """Run the kernel; ``state`` and ``hist`` (last two levels) are updated in place."""
     model = plan.model
     n = targets.size
     out_u = np.empty(n)
@@ -242,31 +238,24 @@ def _run(plan: _Plan, targets: np.ndarray, state: HemState, prev: int, dts=None,
     flags = np.empty(n, dtype=np.uint8)
     levels = np.empty(n, dtype=np.int64)
     f = state.fractions
-    cells = model._w.size
-    common = (plan.direction,)
+    search = (plan.tol, plan.warm, plan.half, hist, out_u, out_y, calls, flags, levels)
     if isinstance(model, ShapeMemoryAlloy):
         s_idx, kc = plan.sma_prepare(stress)
-        bufs = _buffers(cells, 2)
-        prev = _k.invert_sma(targets, dts, s_idx, plan.u_min, plan.step, plan.n_full, plan.lev0,
-                             plan.m, model.rate_table, f[0].reshape(-1), f[1].reshape(-1),
-                             model._w, bufs, kc, *common, plan.tol, plan.warm, plan.half, prev,
-                             out_u, out_y, calls, flags, levels)  # fmt: skip
+        _k.invert_sma(targets, dts, s_idx, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
+                      model.rate_table, f[0].reshape(-1), f[1].reshape(-1), model._w, kc,
+                      plan.direction, *search)  # fmt: skip
     elif isinstance(model, Ferroelectric180):
         c = model.table.coefficients
-        bufs = _buffers(cells, 1)
-        prev = _k.invert180(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
-                            model.table.offsets, c[0], c[1], f.reshape(-1), model._w, bufs,
-                            plan.kc, plan.mc, *common, plan.exact, plan.tol, plan.warm, plan.half,
-                            prev, out_u, out_y, calls, flags, levels)  # fmt: skip
+        _k.invert180(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
+                     model.table.offsets, c[0], c[1], f.reshape(-1), model._w, plan.kc, plan.mc,
+                     plan.direction, plan.exact, *search)  # fmt: skip
     else:
-        bufs = _buffers(cells, 2)
-        prev = _k.invert90(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
-                           model.table.offsets, model.table.coefficients, f[0].reshape(-1),
-                           f[1].reshape(-1), model._w, bufs, plan.kc, plan.mc, *common,
-                           plan.exact, plan.tol, plan.warm, plan.half, prev, out_u, out_y, calls,
-                           flags, levels)  # fmt: skip
+        _k.invert90(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
+                    model.table.offsets, model.table.coefficients, f[0].reshape(-1),
+                    f[1].reshape(-1), model._w, plan.kc, plan.mc, plan.direction, plan.exact,
+                    *search)  # fmt: skip
     state.previous, state.previous_step = None, 0.0
-    return out_u, out_y, calls, flags, levels, prev
+    return out_u, out_y, calls, flags, levels
 
 
 def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, output: str | None = None,
@@ -295,8 +284,9 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
     ytol : float, default 0
         Stop a step's search early when |y - target| <= ytol (Algorithm 2's errtol).
     warm_start : bool, default False
-        Probe a window of ``warm_half_width`` levels around the previous step's level first
-        (beyond the seed); keeps the worst-case bound and the exactness.
+        Probe a window of ``warm_half_width`` levels first, centred on the linear
+        extrapolation of the last two levels (beyond the seed); the probe order keeps the
+        worst-case bound, and the exactness is unchanged.
     stress : float or array_like, optional
         SMA only: the tabulated stress [Pa] per step (constant or array of n_times).
 
@@ -324,8 +314,9 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
     else:
         s_arr = np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
     stress_steps = None if s_arr is None else s_arr[1:]
-    u, yo, calls, flags, levels, _ = _run(plan, np.ascontiguousarray(y[1:]), state, -1,
-                                          dts=np.diff(t), stress=stress_steps)  # fmt: skip
+    hist = np.full(2, -1, dtype=np.int64)
+    u, yo, calls, flags, levels = _run(plan, np.ascontiguousarray(y[1:]), state, hist,
+                                       dts=np.diff(t), stress=stress_steps)  # fmt: skip
     inputs = np.concatenate([[u[0]], u])
     x0 = model.initial_state(initial_state)
     if sma:
@@ -378,7 +369,7 @@ class InverseCompensator:
         self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width, stress)
         self.model = model
         self._state = model.initial_state(initial_state)
-        self._prev = -1
+        self._hist = np.full(2, -1, dtype=np.int64)
         self._stress = None if stress is None else np.array([float(stress)])
         self._dts = None if model.dt is None else np.array([model.dt])
         self.worst_case_calls = self._plan.worst if not isinstance(model, ShapeMemoryAlloy) else None
@@ -387,8 +378,8 @@ class InverseCompensator:
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
         y = np.array([check_finite("y_desired", y_desired)])
-        u, yo, calls, flags, _, self._prev = _run(self._plan, y, self._state, self._prev,
-                                                  dts=self._dts, stress=self._stress)  # fmt: skip
+        u, yo, calls, flags, _ = _run(self._plan, y, self._state, self._hist, dts=self._dts,
+                                      stress=self._stress)  # fmt: skip
         if self.worst_case_calls is None:
             self.worst_case_calls = self._plan.worst
         f = int(flags[0])
@@ -398,11 +389,11 @@ class InverseCompensator:
         return float(u[0])
 
     def snapshot(self) -> tuple:
-        """A copy of the internal state (state, previous level)."""
-        return self._state.copy(), self._prev
+        """A copy of the internal state (model state, last two levels of the warm start)."""
+        return self._state.copy(), self._hist.copy()
 
     def restore(self, snap: tuple) -> None:
         """Load a :meth:`snapshot`."""
-        state, prev = snap
+        state, hist = snap
         self._state = self.model.initial_state(state)
-        self._prev = int(prev)
+        self._hist = np.array(hist, dtype=np.int64).reshape(2)
