@@ -189,3 +189,8 @@ def test_table_errors(preset90):
         m.simulate([0.0, 1e-3, 3e-3], [0.0, 0.0, 0.0])
     with pytest.raises(hk.ParameterError, match="n_levels must be >= 2"):
         QuantizedInputs(0.0, 1.0, 1)
+
+
+def test_table_grid_that_truncates_the_density_warns():
+    with pytest.warns(hk.HemkitWarning, match="density mass"):
+        hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-3, table="shifted")

@@ -197,6 +197,19 @@ class HysteresisModel(ABC):
             if input_set is None:
                 raise ParameterError("a table-driven model needs input_set (the quantized input range)")
             self.table = build_table(self, input_set, table, interleave=interleave, dt=self.dt)
+            if self.grid.density_integral < 0.99:
+                import warnings
+
+                from ..exceptions import HemkitWarning
+
+                lo, hi = self.grid.interaction_nodes[[0, -1]]
+                warnings.warn(
+                    f"the grid carries only {self.grid.density_integral:.3f} of the density mass "
+                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); outputs are scaled accordingly. Use more "
+                    "interaction nodes (a uniform table grid spans N_I x interleave x input step)",
+                    HemkitWarning,
+                    stacklevel=3,
+                )
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):

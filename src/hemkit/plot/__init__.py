@@ -3,6 +3,20 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
-from .figures import plot_benchmark_study, plot_loop, plot_timeseries
+from .figures import (
+    plot_benchmark_study,
+    plot_error_series,
+    plot_inverse,
+    plot_loop,
+    plot_loop_pair,
+    plot_timeseries,
+)
 
-__all__ = ["plot_benchmark_study", "plot_loop", "plot_timeseries"]
+__all__ = [
+    "plot_benchmark_study",
+    "plot_error_series",
+    "plot_inverse",
+    "plot_loop",
+    "plot_loop_pair",
+    "plot_timeseries",
+]

@@ -71,3 +71,64 @@ def plot_benchmark_study(study):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+def plot_inverse(inv, reference_inputs=None, fig=None):
+    """Seed Figs. 3.8/3.12/3.14 layout: target vs achieved, inverse input, absolute error."""
+    if fig is None:
+        fig = plt.figure(figsize=(11, 3.2), layout="constrained")
+    axes = fig.subplots(1, 3)
+    out_unit = "C/m$^2$" if inv.output_name == "polarization" else "-"
+    factor = 1.0 if inv.output_name == "polarization" else 1e6
+    ylab = inv.output_name + (f" [{out_unit}]" if factor == 1.0 else " [µε]")
+    t = inv.timepts
+    axes[0].plot(t, inv.targets * factor, "k", lw=2, label="reference")
+    axes[0].plot(t, inv.outputs * factor, "C1--", lw=1, label="inverse + forward")
+    axes[0].set_ylabel(ylab)
+    axes[0].legend(fontsize=7)
+    in_factor, in_label = (1e-6, "field [MV/m]") if inv.input_name == "field" else (1.0, "temperature [K]")
+    if reference_inputs is not None:
+        axes[1].plot(t, np.asarray(reference_inputs) * in_factor, "k", lw=2, label="reference input")
+    axes[1].plot(t, inv.inputs * in_factor, "C0--", lw=1, label="inverse")
+    axes[1].set_ylabel(in_label)
+    axes[1].legend(fontsize=7)
+    err = np.abs(inv.residuals)
+    err[0] = np.nan
+    axes[2].semilogy(t, np.where(err > 0, err * factor, np.nan), "C3.", ms=2)
+    zeros = int(np.count_nonzero(err[1:] == 0))
+    if zeros:
+        axes[2].set_title(f"error exactly 0 at {zeros} of {err.size - 1} steps (not shown)", fontsize=8)
+    axes[2].set_ylabel("|error| " + ("[C/m$^2$]" if factor == 1.0 else "[µε]"))
+    if inv.infeasible.any():
+        axes[2].plot(t[inv.infeasible], err[inv.infeasible] * factor, "kx", ms=4, label="infeasible")
+        axes[2].legend(fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("time [s]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_loop_pair(x_left, y_left, x_right, y_right, xlabel, ylabel, titles=("forward", "inverse")):
+    """Two loops side by side (seed Figs. 3.9, 3.13, 3.15, 3.17)."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
+    for ax, x, y, title in zip(axes, (x_left, x_right), (y_left, y_right), titles, strict=True):
+        ax.plot(x, y, lw=1)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_error_series(timepts, series: dict, title: str = "", ax=None):
+    """Relative errors against time on a log axis, one line per label (seed Figs. 2.3-2.4)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 3.2), layout="constrained")
+    for label, err in series.items():
+        ax.semilogy(timepts[label] if isinstance(timepts, dict) else timepts, err, lw=1, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("relative error")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    return ax.figure
