@@ -192,5 +192,5 @@ def test_table_errors(preset90):
 
 
 def test_table_grid_that_truncates_the_density_warns():
-    with pytest.warns(hk.HemkitWarning, match="density mass"):
+    with pytest.warns(hk.HemkitWarning, match="density mass"):  # 8 nodes: mass ~0.4
         hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-3, table="shifted")

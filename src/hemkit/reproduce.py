@@ -398,8 +398,8 @@ def fig_3_12_13(out, fast):
     tc = 1e-3 * np.arange(creep.size)
     files, sentences = [], []
     for name, tt, ee in (("minor_loops", t, minor), ("creep", tc, creep)):
-        ref = m.simulate(tt, ee, "poled")
-        inv = invert(m, tt, ref.strain, initial_state="poled")
+        ref = m.simulate(tt, ee, "ninety")
+        inv = invert(m, tt, ref.strain, initial_state="ninety")
         files.append(_save(plot_inverse(inv, ee), out, f"fig3_12_{name}.png"))
         files.append(
             _save(
@@ -425,7 +425,10 @@ def fig_3_12_13(out, fast):
         files,
         "As in the seed, the strain inverse is accurate with rate dependence and creep: "
         + "; ".join(sentences)
-        + ". The strain's unquantized term d E int(x+ - x-) also "
+        + ". Starting from the 90-degree state, the first loading switches 90 -> + (strain from "
+        "about -400 to +800 microstrain); with these parameters a unipolar field never switches "
+        "dipoles back (F_+90 < 0 for E > 0), so later minor loops retrace almost linearly. The "
+        "strain's unquantized term d E int(x+ - x-) also "
         "allows exact matching, which the seed's Algorithm 2 did not use.",
     )
 
@@ -545,6 +548,11 @@ def table_3_2(out, fast):
     )
 
 
+_FAST_NOTE = (
+    "fast (small grids and short signals; the small uniform table grids truncate nu_I, so "
+    "absolute outputs differ from the published grids)"
+)
+
 CHAPTERS: dict[str, list[Callable]] = {
     "ch2": [fig_2_2, fig_2_3, fig_2_4, fig_2_5, table_2_2, table_2_3],
     "ch3": [fig_3_8_9, fig_3_12_13, fig_3_14_17, table_3_2],
@@ -569,7 +577,10 @@ def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | Non
         if progress:
             progress(i, len(funcs), f.__name__)
         t0 = time.perf_counter()
-        item = f(out, fast)
+        with warnings.catch_warnings():
+            # the fast mode's small table grids truncate nu_I on purpose (stated in the report)
+            warnings.filterwarnings("ignore", "the grid carries only", HemkitWarning)
+            item = f(out, fast)
         item.seconds = time.perf_counter() - t0
         items.append(item)
     if progress:
@@ -577,7 +588,7 @@ def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | Non
     lines = [
         "# hemkit reproduction of the seed's Chapters 2-3",
         "",
-        f"Mode: {'fast (small grids, short signals)' if fast else 'full (published grids)'}; "
+        f"Mode: {_FAST_NOTE if fast else 'full (published grids)'}; "
         f"{sum(i.seconds for i in items):.1f} s in all.",
         "",
     ]

@@ -197,7 +197,7 @@ class HysteresisModel(ABC):
             if input_set is None:
                 raise ParameterError("a table-driven model needs input_set (the quantized input range)")
             self.table = build_table(self, input_set, table, interleave=interleave, dt=self.dt)
-            if self.grid.density_integral < 0.99:
+            if self.grid.density_integral < 0.98:
                 import warnings
 
                 from ..exceptions import HemkitWarning
