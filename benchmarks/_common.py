@@ -30,6 +30,18 @@ def machine() -> str:
     )
 
 
+def best_of(fn, repeats=5) -> float:
+    """The shortest wall time [s] of ``repeats`` calls of ``fn``."""
+    import time
+
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def c_reference(grids, kernels=None, seconds=0.3, repeats=3) -> dict:
     """Run the shared C reference kernel; return {(ni, nc, kernel): ns_per_step}.
 

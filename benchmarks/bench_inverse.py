@@ -16,25 +16,15 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import c_reference, machine  # noqa: E402
+from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit.signals import biased_minor_loops  # noqa: E402
 from hemkit.tables import QuantizedInputs  # noqa: E402
-
-
-def best_of(fn, repeats=5):
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def table_3_2(grid: int, rounds: int) -> None:

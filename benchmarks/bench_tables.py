@@ -17,26 +17,17 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import c_reference, machine  # noqa: E402
+from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
+from hemkit.reproduce import time_slow_input  # noqa: E402
 from hemkit.tables import QuantizedInputs, build_table, table_grid_params  # noqa: E402
 
 Q = QuantizedInputs(-2e6, 2e6, 257)
-
-
-def best_of(fn, repeats=5):
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def forward_table(quick: bool, rounds: int) -> None:
@@ -129,7 +120,6 @@ def table_2_3(quick: bool) -> None:
     print("\n## 4. Slow-input rule: O(N_I N_c) grid vs O(N_c) thresholds (Table 2.3 layout)")
     print("| N_I | N_c | O(N_I N_c) µs/step | O(N_c) µs/step | speed-up |")
     print("|---:|---:|---:|---:|---:|")
-    p = hk.load_preset("pzt_180deg_smith2005")
     rng = np.random.default_rng(0)
     combos = [
         (80, 80),
@@ -146,17 +136,8 @@ def table_2_3(quick: bool) -> None:
     if quick:
         combos = [(80, 80), (320, 80), (80, 320), (2000, 2000)]
     for ni, nc in combos:
-        steps = max(5, min(2000, int(2e8 / (ni * nc))))
-        u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
-        t = np.arange(steps + 1, dtype=float)
-        grid = hk.GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
-        slow = hk.Ferroelectric180(p.material, p.densities, grid, rates="athermal", method="slow_input")
-        fast = hk.SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
-        slow.simulate(t[:3], u[:3])
-        fast.simulate(t[:3], u[:3])
-        ts = best_of(lambda s=slow, t=t, u=u: s.simulate(t, u, "depoled"), 2) / steps * 1e6
-        tf = best_of(lambda f=fast, t=t, u=u: f.simulate(t, u, "depoled"), 3) / steps * 1e6
-        print(f"| {ni} | {nc} | {ts:,.1f} | {tf:,.2f} | {ts / tf:,.0f}x |")
+        ts, tf = time_slow_input(ni, nc, rng)
+        print(f"| {ni} | {nc} | {ts * 1e6:,.1f} | {tf * 1e6:,.2f} | {ts / tf:,.0f}x |")
 
 
 def main() -> None:

@@ -269,6 +269,28 @@ def _bytes(b: int) -> str:
     return f"{b / 2**20:.3g} MiB" if b >= 2**20 else f"{b / 2**10:.3g} KiB"
 
 
+def time_slow_input(ni: int, nc: int, rng, preset=None) -> tuple[float, float]:
+    """Seconds per step of the O(N_I N_c) slow-input rule and of the O(N_c) algorithm.
+
+    Random-walk input with many nested minor loops; the step count keeps each run short.
+    """
+    p = preset or load_preset("pzt_180deg_smith2005")
+    steps = max(5, min(500, int(5e7 / (ni * nc))))
+    u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
+    t = np.arange(steps + 1, dtype=float)
+    grid = GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
+    slow = Ferroelectric180(p.material, p.densities, grid, rates="athermal", method="slow_input")
+    fast_m = SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
+    slow.simulate(t[:3], u[:3])
+    fast_m.simulate(t[:3], u[:3])
+    t0 = time.perf_counter()
+    slow.simulate(t, u, "depoled")
+    ts = (time.perf_counter() - t0) / steps
+    t0 = time.perf_counter()
+    fast_m.simulate(t, u, "depoled")
+    return ts, (time.perf_counter() - t0) / steps
+
+
 def table_2_3(out, fast):
     p = load_preset("pzt_180deg_smith2005")
     rng = np.random.default_rng(0)
@@ -290,25 +312,7 @@ def table_2_3(out, fast):
     )
     rows = []
     for ni, nc in combos:
-        steps = max(5, min(500, int(5e7 / (ni * nc))))
-        u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
-        t = np.arange(steps + 1, dtype=float)
-        slow = Ferroelectric180(
-            p.material,
-            p.densities,
-            GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid"),
-            rates="athermal",
-            method="slow_input",
-        )
-        fast_m = SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
-        slow.simulate(t[:3], u[:3])
-        fast_m.simulate(t[:3], u[:3])
-        t0 = time.perf_counter()
-        slow.simulate(t, u, "depoled")
-        ts = (time.perf_counter() - t0) / steps
-        t0 = time.perf_counter()
-        fast_m.simulate(t, u, "depoled")
-        tf = (time.perf_counter() - t0) / steps
+        ts, tf = time_slow_input(ni, nc, rng, p)
         rows.append([ni, nc, f"{ts * 1e6:,.1f}", f"{tf * 1e6:,.2f}", f"{ts / tf:,.0f}x"])
     header = ["N_I", "N_c", "O(N_I N_c) µs/step", "O(N_c) µs/step", "speed-up"]
     return ReportItem(

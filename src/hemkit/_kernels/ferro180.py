@@ -91,9 +91,9 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
 def step180_table(offset, g_tab, d_tab, x, w):
     """One table-driven step in place: x <- g x + d; return sum w x.
 
-    The same arithmetic as :func:`step180_into`, written out for the in-place case: calling
-    the two-array version with ``out is x`` makes LLVM's runtime alias check fail and run
-    the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40).
+    In place on purpose: a two-array version called with ``out is x`` makes LLVM's runtime
+    alias check fail and run the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40),
+    and writing into a second buffer costs ~2x (write-allocate traffic).
     """
     n = x.shape[0]
     half = n // 2
@@ -136,36 +136,6 @@ def eval180_table(offset, g_tab, d_tab, x, w):
         acc1 += w[j] * (g[j] * x[j] + d[j])
     for i in range(2 * half, n):
         acc0 += w[i] * (g[i] * x[i] + d[i])
-    return acc0 + acc1
-
-
-@jit
-def step180_into(offset, g_tab, d_tab, x, out, w):
-    """One table-driven step from the block at ``offset``: out <- g x + d; return sum w out.
-
-    The block is sliced first so every index is a plain non-negative loop index (indexing
-    with ``offset + i`` makes numba emit wrap-around checks that block vectorisation), and
-    the cells are processed as two half-streams with separate partial sums, which doubles the
-    independent accumulator chains (measured ~8% at 40x40 on top of LLVM's own interleaving).
-    """
-    n = x.shape[0]
-    half = n // 2
-    g = g_tab[offset : offset + n]
-    d = d_tab[offset : offset + n]
-    acc0 = 0.0
-    acc1 = 0.0
-    for i in range(half):
-        j = i + half
-        x0 = g[i] * x[i] + d[i]
-        x1 = g[j] * x[j] + d[j]
-        out[i] = x0
-        out[j] = x1
-        acc0 += w[i] * x0
-        acc1 += w[j] * x1
-    for i in range(2 * half, n):
-        xn = g[i] * x[i] + d[i]
-        out[i] = xn
-        acc0 += w[i] * xn
     return acc0 + acc1
 
 

@@ -91,8 +91,7 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     """One table-driven step in place; return (sum_diff, sum_total).
 
-    Written out rather than calling :func:`step90_into` with aliased outputs, which would
-    defeat vectorisation (see ``ferro180.step180_table``).
+    In place on purpose, as ``ferro180.step180_table``.
     """
     n = xp.shape[0]
     a = t00[o : o + n]
@@ -132,34 +131,6 @@ def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
         m = xm[i]
         pn = a[i] * p + b[i] * m + f[i]
         mn = c[i] * p + e[i] * m + g[i]
-        sd += w[i] * (pn - mn)
-        st += w[i] * (pn + mn)
-    return sd, st
-
-
-@jit
-def step90_into(o, t00, t01, t10, t11, t0, t1, xp, xm, op, om, w):
-    """One table-driven step from the block at offset ``o`` into (op, om).
-
-    Returns (sum_diff, sum_total). Blocks are sliced first so indices are plain loop
-    indices (see ``ferro180.step180_into``).
-    """
-    n = xp.shape[0]
-    a = t00[o : o + n]
-    b = t01[o : o + n]
-    c = t10[o : o + n]
-    e = t11[o : o + n]
-    f = t0[o : o + n]
-    g = t1[o : o + n]
-    sd = 0.0
-    st = 0.0
-    for i in range(n):
-        p = xp[i]
-        m = xm[i]
-        pn = a[i] * p + b[i] * m + f[i]
-        mn = c[i] * p + e[i] * m + g[i]
-        op[i] = pn
-        om[i] = mn
         sd += w[i] * (pn - mn)
         st += w[i] * (pn + mn)
     return sd, st

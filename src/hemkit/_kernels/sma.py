@@ -39,6 +39,17 @@ def sma_rates(law, s_e, temp, sigma_r, inv_ea, inv_em, eps_t, t0, slope, inv_tau
 
 
 @jit
+def weighted_sums(w, xp, xm):
+    """(sum w x_{M+}, sum w x_{M-})."""
+    ap = 0.0
+    am = 0.0
+    for i in range(xp.shape[0]):
+        ap += w[i] * xp[i]
+        am += w[i] * xm[i]
+    return ap, am
+
+
+@jit
 def sma_update(p_pa, p_ap, p_ma, p_am, h, xp, xm):
     """Implicit-Euler step of (3.17) with x_A = 1 - x_{M+} - x_{M-}: new (x_{M+}, x_{M-}).
 
@@ -63,13 +74,7 @@ def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, ep
     """Direct-rate implicit Euler through (stress, temperature) samples."""
     ni = si.shape[0]
     nr = sr.shape[0]
-    ap = 0.0
-    am = 0.0
-    for i in range(ni * nr):
-        ap += w[i] * xp[i]
-        am += w[i] * xm[i]
-    sum_p[0] = ap
-    sum_m[0] = am
+    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
         ap = 0.0
@@ -126,13 +131,7 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
         s_idx[n] = a
         t_idx[n] = b
         flags[n] = 1 if (ca or cb) else 0
-    ap = 0.0
-    am = 0.0
-    for i in range(xp.shape[0]):
-        ap += w[i] * xp[i]
-        am += w[i] * xm[i]
-    sum_p[0] = ap
-    sum_m[0] = am
+    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
         p_pa = rates[0, s_idx[n], t_idx[n]]
