@@ -57,6 +57,10 @@ def time_simulate(model, n_steps: int, repeats: int = 3) -> float:
 
 
 def main() -> None:
+    import warnings
+
+    # small uniform table grids truncate nu_I (a HemkitWarning); that changes outputs, not speed
+    warnings.filterwarnings("ignore", "the grid carries only")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=2000)
     args = ap.parse_args()

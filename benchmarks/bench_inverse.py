@@ -107,15 +107,20 @@ def speed(rounds: int) -> None:
 
 
 def main() -> None:
+    import warnings
+
+    # small uniform table grids truncate nu_I (a HemkitWarning); that changes outputs, not speed
+    warnings.filterwarnings("ignore", "the grid carries only")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--grid", type=int, default=40, help="grid for Table 3.2")
+    ap.add_argument("--grids", type=int, nargs="+", default=[80, 40], help="grids for Table 3.2")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup: {hk.warmup():.2f} s")
-    table_3_2(args.grid, max(args.rounds, 5))
+    for g in args.grids:
+        table_3_2(g, max(args.rounds, 5))
     speed(args.rounds)
 
 

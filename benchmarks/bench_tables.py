@@ -141,6 +141,10 @@ def table_2_3(quick: bool) -> None:
 
 
 def main() -> None:
+    import warnings
+
+    # small uniform table grids truncate nu_I (a HemkitWarning); that changes outputs, not speed
+    warnings.filterwarnings("ignore", "the grid carries only")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs, smaller Table 2.3")
     ap.add_argument("--rounds", type=int, default=3, help="alternating C/hemkit rounds")

@@ -52,6 +52,19 @@ def warmup() -> float:
     su = np.vstack([np.full(3, 2e8), [300.0, 350.0, 320.0]])
     for rates in ("thermal", "athermal"):
         ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates).simulate(t, su)
-        ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates",
-                         input_set=SmaInputParams(280.0, 400.0, 5, (2e8, 3e8))).simulate(t, su)  # fmt: skip
+        sma = ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates",
+                               input_set=SmaInputParams(280.0, 400.0, 5, (2e8, 3e8)))  # fmt: skip
+        sma.simulate(t, su)
+    import warnings
+
+    from .exceptions import HemkitWarning
+    from .inverse import invert
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        for cls, m_ in ((Ferroelectric180, mat), (Ferroelectric90, mat90)):
+            d = dens if cls is Ferroelectric180 else DensityParams(1.2e5, 0.25, 2.5e5)
+            mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table="shifted", input_set=q)
+            invert(mod, t, mod.simulate(t, u).outputs[-1])
+        invert(sma, t, sma.simulate(t, su).strain, stress=2e8)
     return time.perf_counter() - t0
