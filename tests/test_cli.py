@@ -267,3 +267,51 @@ def test_cli_error_paths(tmp_path, content, args, message):
 def test_reproduce_unknown_chapter():
     r = run("reproduce", "ch9")
     assert r.returncode == 2 and "invalid choice" in r.stderr
+
+
+def test_long_jobs_run_in_chunks_with_the_same_numbers(tmp_path):
+    """Above PROGRESS_WORK the CLI runs in chunks (progress bar); results equal one run."""
+    import hemkit as hk
+    from hemkit.cli import PROGRESS_WORK
+    from hemkit.signals import biased_minor_loops
+
+    r = run(
+        "simulate",
+        "pzt_180deg_smith2005",
+        "--grid",
+        "80",
+        "--duration",
+        "4",
+        "--dt",
+        "1e-3",
+        "--rates",
+        "athermal",
+        "--out",
+        str(tmp_path / "s"),
+    )
+    assert r.returncode == 0, r.stderr
+    m = hk.Ferroelectric180.from_preset(rates="athermal")
+    assert 4001 * m._w.size > PROGRESS_WORK
+    t = np.arange(0.0, 4.0 + 5e-4, 1e-3)
+    ref = m.simulate(t, 2e6 * np.sin(2 * np.pi * t))
+    got = np.loadtxt(tmp_path / "s" / "simulate.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(got[:, 2], ref.polarization, rtol=0, atol=1e-14)
+    r = run(
+        "invert",
+        "pzt_180deg_smith2005",
+        "--grid",
+        "80",
+        "--signal",
+        "minor-loops",
+        "--dt",
+        "0.05",
+        "--out",
+        str(tmp_path / "i"),
+    )
+    assert r.returncode == 0, r.stderr
+    mt = hk.Ferroelectric180.from_preset(dt=0.05, table="shifted")
+    t, e = biased_minor_loops()
+    inv = hk.invert(mt, t, mt.simulate(t, e).polarization)
+    got = np.loadtxt(tmp_path / "i" / "invert.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(got[1:, 2], inv.inputs[1:], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(got[1:, 3], inv.outputs[1:], rtol=0, atol=1e-15)

@@ -144,10 +144,60 @@ def _prepare_out(path) -> Path:
     return out
 
 
+#: cells x steps above which simulate/invert run in chunks under a progress bar (~2 s)
+PROGRESS_WORK = 2e7
+
+
+def _chunks(n: int, quiet: bool, work: float, label: str):
+    """Index ranges [a, b] covering 0..n-1 with shared end points; a rich bar if the job is long."""
+    pieces = 1 if (quiet or work < PROGRESS_WORK) else 40
+    edges = np.unique(np.linspace(0, n - 1, pieces + 1).astype(int))
+    ranges = list(zip(edges[:-1], edges[1:], strict=True))
+    if pieces == 1:
+        yield from ranges
+        return
+    from rich.progress import Progress
+
+    with Progress(transient=True) as bar:
+        task = bar.add_task(label, total=len(ranges))
+        for r in ranges:
+            yield r
+            bar.advance(task)
+
+
+def _simulate_chunked(model, t, u, initial_state, quiet):
+    """``model.simulate`` in chunks continuing from each final state (same numbers)."""
+    work = t.size * model._w.size
+    state, parts = initial_state, []
+    for a, b in _chunks(t.size, quiet, work, "simulating"):
+        r = model.simulate(t[a : b + 1], u[..., a : b + 1], initial_state=state)
+        parts.append(r if not parts else r)
+        state = r.final_state
+    if len(parts) == 1:
+        return parts[0]
+    from dataclasses import replace
+
+    def cat(name):
+        return np.concatenate(
+            [getattr(parts[0], name)] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1
+        )
+
+    q = None if parts[0].quantized_inputs is None else cat("quantized_inputs")
+    return replace(
+        parts[-1],
+        timepts=cat("timepts"),
+        inputs=cat("inputs"),
+        outputs=cat("outputs"),
+        integrals=cat("integrals"),
+        quantized_inputs=q,
+        n_clamped=sum(p.n_clamped for p in parts),
+    )
+
+
 def _simulate(args) -> int:
     preset, model = _model_from_args(args, need_table=False)
     t, u = _signal(args, preset, model)
-    resp = model.simulate(t, u, initial_state=args.initial_state)
+    resp = _simulate_chunked(model, t, u, args.initial_state, args.quiet)
     out = _prepare_out(args.out)
     written = [resp.to_csv(out / "simulate.csv")]
     if args.mat:
@@ -218,7 +268,7 @@ def _invert(args) -> int:
         kw["stress"] = args.stress
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", HemkitWarning)
-        resp = invert(model, t, y, **kw)
+        resp = _invert_chunked(invert, model, t, y, kw, args.quiet)
     out = _prepare_out(args.out)
     written = [resp.to_csv(out / "invert.csv")]
     if args.mat:
@@ -251,6 +301,40 @@ def _invert(args) -> int:
         _say(args, f"warning: {w.message}")
     _say(args, "wrote " + ", ".join(str(w) for w in written))
     return 0
+
+
+def _invert_chunked(invert, model, t, y, kw, quiet):
+    """``invert`` in chunks continuing from each final state.
+
+    The target at a chunk joint is the previous chunk's last sample, so every target is
+    inverted once.
+    """
+    work = t.size * model._w.size * 8
+    parts = []
+    state = kw.pop("initial_state")
+    for a, b in _chunks(t.size, quiet, work, "inverting"):
+        r = invert(model, t[a : b + 1], y[a : b + 1], initial_state=state, **kw)
+        parts.append(r)
+        state = r.final_state
+    if len(parts) == 1:
+        return parts[0]
+    from dataclasses import replace
+
+    def cat(name):
+        return np.concatenate([getattr(parts[0], name)] + [getattr(p, name)[1:] for p in parts[1:]])
+
+    names = (
+        "timepts",
+        "targets",
+        "inputs",
+        "outputs",
+        "forward_calls",
+        "infeasible",
+        "nonmonotone",
+        "exact",
+        "levels",
+    )
+    return replace(parts[-1], **{n: cat(n) for n in names})
 
 
 def _reproduce(args) -> int:

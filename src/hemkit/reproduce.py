@@ -230,7 +230,7 @@ def table_2_2(out, fast):
             "12.5 kV/m",
         ),
     ]
-    rows = []
+    rows, mem180, mem90 = [], [], []
     for label, layout, q, lmul, res in cases:
         grid = g if layout == "naive" else table_grid_params(g, q, lmul)
         b180 = build_table(
@@ -239,7 +239,10 @@ def table_2_2(out, fast):
         b90 = build_table(
             Ferroelectric90.from_preset(p90, grid=grid, dt=1e-3), q, layout, interleave=lmul
         ).nbytes
-        assert b180 == seed_table_bytes(layout, 40, 40, q.n_levels, lmul, 2)
+        if b180 != seed_table_bytes(layout, 40, 40, q.n_levels, lmul, 2):  # internal check
+            raise RuntimeError(f"{layout} table size differs from the seed's formula")
+        mem180.append(b180)
+        mem90.append(b90)
         rows.append(
             [
                 label,
@@ -253,11 +256,14 @@ def table_2_2(out, fast):
                 _bytes(b90),
             ]
         )
+    from .plot import plot_table_memory
+
+    fig = plot_table_memory([r[0] for r in rows], mem180, mem90)
     header = ["algorithm", "N_I", "N_c", "K", "J", "L", "resolution", "180°", "90°"]
     return ReportItem(
         "table2_2",
         "Table 2.2 - look-up table memory",
-        [_csv(out, "table2_2.csv", header, rows)],
+        [_save(fig, out, "table2_2_memory.png"), _csv(out, "table2_2.csv", header, rows)],
         "Measured from the built tables; matches the seed's entries (2.44 MiB, 7.32 MiB, "
         "86.9 KiB, 261 KiB, 348 KiB) except the last 90° entry, printed 1.081 MB for "
         "1,067,520 B = 1.018 MiB (errata E4).",
@@ -314,11 +320,18 @@ def table_2_3(out, fast):
     for ni, nc in combos:
         ts, tf = time_slow_input(ni, nc, rng, p)
         rows.append([ni, nc, f"{ts * 1e6:,.1f}", f"{tf * 1e6:,.2f}", f"{ts / tf:,.0f}x"])
+    from .plot import plot_speed_comparison
+
+    fig = plot_speed_comparison(
+        [f"{r[0]}x{r[1]}" for r in rows],
+        [float(r[2].replace(",", "")) for r in rows],
+        [float(r[3].replace(",", "")) for r in rows],
+    )
     header = ["N_I", "N_c", "O(N_I N_c) µs/step", "O(N_c) µs/step", "speed-up"]
     return ReportItem(
         "table2_3",
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
-        [_csv(out, "table2_3.csv", header, rows)],
+        [_save(fig, out, "table2_3_speed.png"), _csv(out, "table2_3.csv", header, rows)],
         "Same shape as the seed: the O(N_I N_c) time grows with N_I while the O(N_c) time "
         f"does not (largest case here {rows[-1][4]} faster; the seed, in Octave, reported "
         "137x at 8000 x 8000).",

@@ -9,6 +9,8 @@ from .figures import (
     plot_inverse,
     plot_loop,
     plot_loop_pair,
+    plot_speed_comparison,
+    plot_table_memory,
     plot_timeseries,
 )
 
@@ -18,5 +20,7 @@ __all__ = [
     "plot_inverse",
     "plot_loop",
     "plot_loop_pair",
+    "plot_speed_comparison",
+    "plot_table_memory",
     "plot_timeseries",
 ]

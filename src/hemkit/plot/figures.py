@@ -132,3 +132,33 @@ def plot_error_series(timepts, series: dict, title: str = "", ax=None):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     return ax.figure
+
+
+def plot_table_memory(labels, bytes_180, bytes_90):
+    """Bar chart of look-up-table memory per layout (seed Table 2.2), log scale."""
+    fig, ax = plt.subplots(figsize=(6, 3.4), layout="constrained")
+    x = np.arange(len(labels))
+    ax.bar(x - 0.2, np.asarray(bytes_180) / 1024, 0.4, label="180°")
+    ax.bar(x + 0.2, np.asarray(bytes_90) / 1024, 0.4, label="90°")
+    ax.set_xticks(x, labels, fontsize=8)
+    ax.set_yscale("log")
+    ax.set_ylabel("table memory [KiB]")
+    ax.set_xlabel("table layout (N_I = N_c = 40)")
+    ax.legend(fontsize=8)
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    return fig
+
+
+def plot_speed_comparison(labels, slow_us, fast_us, names=("O(N_I N_c)", "O(N_c)"), xlabel="grid N_I x N_c"):
+    """Per-step times of two algorithms on a log axis (seed Table 2.3)."""
+    fig, ax = plt.subplots(figsize=(7, 3.4), layout="constrained")
+    x = np.arange(len(labels))
+    ax.bar(x - 0.2, slow_us, 0.4, label=names[0])
+    ax.bar(x + 0.2, fast_us, 0.4, label=names[1])
+    ax.set_xticks(x, labels, fontsize=7, rotation=30)
+    ax.set_yscale("log")
+    ax.set_ylabel("time per step [µs]")
+    ax.set_xlabel(xlabel)
+    ax.legend(fontsize=8)
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    return fig
