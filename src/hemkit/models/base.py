@@ -299,9 +299,12 @@ class HysteresisModel(ABC):
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         """Run the direct kernel, updating ``state`` in place; return integrals (n_int, n_t)."""
 
-    @abstractmethod
     def _advance_table(self, inputs, state: HemState, levels) -> tuple[np.ndarray, int]:
-        """Run the table kernel (fills ``levels``); return (integrals, clamped count)."""
+        """Run the table kernel (fills ``levels``); return (integrals, clamped count).
+
+        Models with a coefficient table override this; others override :meth:`_run`.
+        """
+        raise ParameterError(f"{type(self).__name__} has no coefficient look-up table")
 
     def _run(self, timepts, inputs, state: HemState):
         """Advance ``state`` in place; return (integrals, quantized inputs or None, clamped)."""
@@ -451,7 +454,17 @@ class HysteresisModel(ABC):
         dt = self.dt if dt is None else dt
         if dt is None:
             raise ParameterError("step_outputs() needs dt (argument or model dt)")
-        return _step_outputs(self, candidates, state, dt)
+        u = as_finite_array("candidates", candidates)
+        u = u.reshape(1, -1) if u.ndim == 1 else u
+        dt = check_positive("dt", dt)
+        self._check_state(state)
+        out = np.empty((len(self.output_names), u.shape[1]))
+        t = np.array([0.0, dt])
+        for i in range(u.shape[1]):  # one kernel call per candidate: a reference evaluation
+            s = state.copy()
+            inp = self._step_inputs(u[:, i] if u.shape[0] > 1 else u[0, i])
+            out[:, i] = self._outputs(inp[..., 1:], self._run(t, inp, s)[0][:, 1:])[:, 0]
+        return out
 
     def describe(self) -> str:
         """One-line description (model, rates, method, grid)."""
@@ -464,22 +477,3 @@ class HysteresisModel(ABC):
         )
 
     __repr__ = describe
-
-
-def _step_outputs(model: HysteresisModel, candidates, state: HemState, dt: float) -> np.ndarray:
-    """Outputs one step ``dt`` ahead of ``state`` for each candidate input (state untouched).
-
-    Returns an array of shape (n_outputs, n_candidates). A reference evaluation for
-    monotonicity checks (one kernel call per candidate).
-    """
-    u = as_finite_array("candidates", candidates)
-    u = u.reshape(1, -1) if u.ndim == 1 else u
-    dt = check_positive("dt", dt)
-    model._check_state(state)
-    out = np.empty((len(model.output_names), u.shape[1]))
-    t = np.array([0.0, dt])
-    for i in range(u.shape[1]):
-        s = state.copy()
-        inp = model._step_inputs(u[:, i] if u.shape[0] > 1 else u[0, i])
-        out[:, i] = model._outputs(inp[..., 1:], model._run(t, inp, s)[0][:, 1:])[:, 0]
-    return out

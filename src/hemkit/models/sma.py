@@ -166,9 +166,6 @@ class ShapeMemoryAlloy(HysteresisModel):
                       self._ei, self._fc, self._w, self._law, *self._consts, out[0], out[1])  # fmt: skip
         return out
 
-    def _advance_table(self, inputs, state, levels):  # pragma: no cover - SMA uses _run
-        raise NotImplementedError
-
     def _run(self, timepts, inputs, state: HemState):
         if self.rate_table is None:
             return self._advance(timepts, inputs, state), None, 0
