@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
-from hemkit.reproduce import time_slow_input  # noqa: E402
+from hemkit.reproduce import TABLE_2_3_SIZES, time_slow_input  # noqa: E402
 from hemkit.tables import QuantizedInputs, build_table, table_grid_params  # noqa: E402
 
 Q = QuantizedInputs(-2e6, 2e6, 257)
@@ -121,20 +121,9 @@ def table_2_3(quick: bool) -> None:
     print("| N_I | N_c | O(N_I N_c) µs/step | O(N_c) µs/step | speed-up |")
     print("|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(0)
-    combos = [
-        (80, 80),
-        (160, 80),
-        (240, 80),
-        (320, 80),
-        (8000, 80),
-        (80, 160),
-        (80, 240),
-        (80, 320),
-        (80, 8000),
-        (8000, 8000),
-    ]
+    combos = TABLE_2_3_SIZES
     if quick:
-        combos = [(80, 80), (320, 80), (80, 320), (2000, 2000)]
+        combos = ((80, 80), (320, 80), (80, 320), (2000, 2000))
     for ni, nc in combos:
         ts, tf = time_slow_input(ni, nc, rng)
         print(f"| {ni} | {nc} | {ts * 1e6:,.1f} | {tf * 1e6:,.2f} | {ts / tf:,.0f}x |")

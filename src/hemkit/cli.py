@@ -165,33 +165,31 @@ def _chunks(n: int, quiet: bool, work: float, label: str):
             bar.advance(task)
 
 
+def _join(parts, names, **extra):
+    """One result from chunk results whose first sample repeats the previous chunk's last."""
+    from dataclasses import replace
+
+    def cat(name):
+        first = getattr(parts[0], name)
+        return np.concatenate([first] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1)
+
+    return replace(parts[-1], **{n: cat(n) for n in names}, **extra)
+
+
 def _simulate_chunked(model, t, u, initial_state, quiet):
     """``model.simulate`` in chunks continuing from each final state (same numbers)."""
     work = t.size * model._w.size
     state, parts = initial_state, []
     for a, b in _chunks(t.size, quiet, work, "simulating"):
         r = model.simulate(t[a : b + 1], u[..., a : b + 1], initial_state=state)
-        parts.append(r if not parts else r)
+        parts.append(r)
         state = r.final_state
     if len(parts) == 1:
         return parts[0]
-    from dataclasses import replace
-
-    def cat(name):
-        return np.concatenate(
-            [getattr(parts[0], name)] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1
-        )
-
-    q = None if parts[0].quantized_inputs is None else cat("quantized_inputs")
-    return replace(
-        parts[-1],
-        timepts=cat("timepts"),
-        inputs=cat("inputs"),
-        outputs=cat("outputs"),
-        integrals=cat("integrals"),
-        quantized_inputs=q,
-        n_clamped=sum(p.n_clamped for p in parts),
-    )
+    names = ["timepts", "inputs", "outputs", "integrals"]
+    if parts[0].quantized_inputs is not None:
+        names.append("quantized_inputs")
+    return _join(parts, names, n_clamped=sum(p.n_clamped for p in parts))
 
 
 def _simulate(args) -> int:
@@ -318,23 +316,9 @@ def _invert_chunked(invert, model, t, y, kw, quiet):
         state = r.final_state
     if len(parts) == 1:
         return parts[0]
-    from dataclasses import replace
-
-    def cat(name):
-        return np.concatenate([getattr(parts[0], name)] + [getattr(p, name)[1:] for p in parts[1:]])
-
-    names = (
-        "timepts",
-        "targets",
-        "inputs",
-        "outputs",
-        "forward_calls",
-        "infeasible",
-        "nonmonotone",
-        "exact",
-        "levels",
-    )
-    return replace(parts[-1], **{n: cat(n) for n in names})
+    names = ("timepts", "targets", "inputs", "outputs", "forward_calls", "infeasible", "nonmonotone",
+             "exact", "levels")  # fmt: skip
+    return _join(parts, names)
 
 
 def _reproduce(args) -> int:

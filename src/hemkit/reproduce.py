@@ -275,6 +275,12 @@ def _bytes(b: int) -> str:
     return f"{b / 2**20:.3g} MiB" if b >= 2**20 else f"{b / 2**10:.3g} KiB"
 
 
+#: (N_I, N_c) of the seed's Table 2.3, and a quick subset
+TABLE_2_3_SIZES = ((80, 80), (160, 80), (240, 80), (320, 80), (8000, 80), (80, 160), (80, 240),
+                   (80, 320), (80, 8000), (8000, 8000))  # fmt: skip
+TABLE_2_3_FAST = ((80, 80), (320, 80), (80, 320), (1000, 1000))
+
+
 def time_slow_input(ni: int, nc: int, rng, preset=None) -> tuple[float, float]:
     """Seconds per step of the O(N_I N_c) slow-input rule and of the O(N_c) algorithm.
 
@@ -300,22 +306,7 @@ def time_slow_input(ni: int, nc: int, rng, preset=None) -> tuple[float, float]:
 def table_2_3(out, fast):
     p = load_preset("pzt_180deg_smith2005")
     rng = np.random.default_rng(0)
-    combos = (
-        [(80, 80), (320, 80), (80, 320), (1000, 1000)]
-        if fast
-        else [
-            (80, 80),
-            (160, 80),
-            (240, 80),
-            (320, 80),
-            (8000, 80),
-            (80, 160),
-            (80, 240),
-            (80, 320),
-            (80, 8000),
-            (8000, 8000),
-        ]
-    )
+    combos = TABLE_2_3_FAST if fast else TABLE_2_3_SIZES
     rows = []
     for ni, nc in combos:
         ts, tf = time_slow_input(ni, nc, rng, p)
