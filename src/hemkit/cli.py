@@ -378,7 +378,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_args(sim)
     sim.add_argument("--table", choices=("naive", "shifted", "interleaved"), help="use a look-up table")
     sim.set_defaults(func=_simulate)
-    inv = sub.add_parser("invert", help="inverse compensator on a target signal; write CSV with flags")
+    inv = sub.add_parser(
+        "invert",
+        help="inverse compensator on a target signal; write CSV with flags",
+        description="Find the inputs that make the model track a target. The target is --target "
+        "(CSV t,y), or the forward output of --input / --signal. Writes invert.csv with the "
+        "inputs, achieved outputs, forward calls and the infeasible/nonmonotone/exact flags.",
+    )
     _add_model_args(inv)
     inv.add_argument("--target", help="target CSV with columns t,y (else: the forward output of --signal)")
     inv.add_argument("--output", help="output to track (polarization or strain)")
