@@ -339,35 +339,34 @@ def _ferro(cls, fast, dt, **kw):
     return cls.from_preset(**opts)
 
 
-def fig_3_8_9(out, fast):
+def _ferro_inverse_case(out, model, name, tt, ee, init, output, figs, scale, ylabel):
+    """Simulate, invert, write the inverse panels and the loop pair; return (files, inv)."""
     from .plot import plot_inverse, plot_loop_pair
 
-    files = []
-    sentences = []
+    ref = model.simulate(tt, ee, init).output(output)
+    inv = invert(model, tt, ref, initial_state=init)
+    files = [
+        _save(plot_inverse(inv, ee), out, f"fig{figs[0]}_{name}.png"),
+        _save(
+            plot_loop_pair(ee / 1e6, ref * scale, inv.inputs / 1e6, inv.outputs * scale,
+                           "field [MV/m]", ylabel),
+            out,
+            f"fig{figs[1]}_{name}.png",
+        ),
+    ]  # fmt: skip
+    return files, inv
+
+
+def fig_3_8_9(out, fast):
     m = _ferro(Ferroelectric180, fast, 0.05)
     t, e = biased_minor_loops()
-    cases = [("minor_loops", m, t, e)]
     mc = _ferro(Ferroelectric180, fast, 5e-3, rates="athermal")
     tc, ec = creep_signal(mc.material.relaxation_time, 5e-3)
-    cases.append(("creep", mc, tc, ec))
-    for name, model, tt, ee in cases:
-        ref = model.simulate(tt, ee, "poled")
-        inv = invert(model, tt, ref.polarization, initial_state="poled")
-        files.append(_save(plot_inverse(inv, ee), out, f"fig3_8_{name}.png"))
-        files.append(
-            _save(
-                plot_loop_pair(
-                    ee / 1e6,
-                    ref.polarization,
-                    inv.inputs / 1e6,
-                    inv.outputs,
-                    "field [MV/m]",
-                    "polarization [C/m$^2$]",
-                ),
-                out,
-                f"fig3_9_{name}.png",
-            )
-        )
+    files, sentences = [], []
+    for name, model, tt, ee in (("minor_loops", m, t, e), ("creep", mc, tc, ec)):
+        f, inv = _ferro_inverse_case(out, model, name, tt, ee, "poled", "polarization",
+                                     ("3_8", "3_9"), 1.0, "polarization [C/m$^2$]")  # fmt: skip
+        files += f
         sentences.append(
             f"{name.replace('_', ' ')}: max |error| {np.abs(inv.residuals[1:]).max():.1e} "
             f"C/m^2, {inv.exact[1:].mean() * 100:.0f}% of steps exact, "
@@ -385,8 +384,6 @@ def fig_3_8_9(out, fast):
 
 
 def fig_3_12_13(out, fast):
-    from .plot import plot_inverse, plot_loop_pair
-
     m = _ferro(Ferroelectric90, fast, 1e-3)
     t = 1e-3 * np.arange(1500 if fast else 4000)
     minor = 1e6 + 0.95e6 * np.sin(2 * np.pi * 2 * t) * np.exp(-t / t[-1] * 1.5)
@@ -406,23 +403,9 @@ def fig_3_12_13(out, fast):
     tc = 1e-3 * np.arange(creep.size)
     files, sentences = [], []
     for name, tt, ee in (("minor_loops", t, minor), ("creep", tc, creep)):
-        ref = m.simulate(tt, ee, "ninety")
-        inv = invert(m, tt, ref.strain, initial_state="ninety")
-        files.append(_save(plot_inverse(inv, ee), out, f"fig3_12_{name}.png"))
-        files.append(
-            _save(
-                plot_loop_pair(
-                    ee / 1e6,
-                    ref.strain * 1e6,
-                    inv.inputs / 1e6,
-                    inv.outputs * 1e6,
-                    "field [MV/m]",
-                    "strain [µε]",
-                ),
-                out,
-                f"fig3_13_{name}.png",
-            )
-        )
+        f, inv = _ferro_inverse_case(out, m, name, tt, ee, "ninety", "strain", ("3_12", "3_13"),
+                                     1e6, "strain [µε]")  # fmt: skip
+        files += f
         sentences.append(
             f"{name.replace('_', ' ')}: max |error| {np.abs(inv.residuals[1:]).max():.1e}, "
             f"{inv.mean_forward_calls:.2f} evaluations per step"

@@ -135,13 +135,13 @@ class _Plan:
 
     def __init__(self, model, output, input_range, exact, ytol, warm_start, warm_half_width,
                  stress):  # fmt: skip
+        self.model = model
         if isinstance(model, ShapeMemoryAlloy):
             self._plan_sma(model, output, input_range, ytol, stress)
         elif isinstance(model, Ferroelectric180 | Ferroelectric90):
             self._plan_ferro(model, output, input_range, exact, ytol)
         else:
             raise ParameterError(f"no inverse for {type(model).__name__}")
-        self.model = model
         self.warm = bool(warm_start)
         self.half = check_int("warm_half_width", warm_half_width, minimum=1)
         self.worst = None if self.m is None else worst_case_forward_calls(self.m)
@@ -198,11 +198,10 @@ class _Plan:
         self.output, self.input_name = "strain", "temperature"
         self._sma_range = input_range
         self.lev0, self.m = None, None
-        self._model = model
 
     def sma_prepare(self, stress: np.ndarray):
         """Per-step tabulated stress levels, affine coefficients and the level range."""
-        model = self._model
+        model = self.model
         s_vals = np.asarray(model._stress_values)
         s_idx = np.abs(stress[:, None] - s_vals[None, :]).argmin(axis=1)
         if not np.allclose(s_vals[s_idx], stress, rtol=1e-12, atol=0.0):
