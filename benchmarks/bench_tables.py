@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
-from hemkit.reproduce import TABLE_2_3_SIZES, time_slow_input  # noqa: E402
+from hemkit.reproduce.ch2 import TABLE_2_3_SIZES, time_slow_input  # noqa: E402
 from hemkit.tables import QuantizedInputs, build_table, table_grid_params  # noqa: E402
 
 Q = QuantizedInputs(-2e6, 2e6, 257)

@@ -1,0 +1,78 @@
+"""Regenerate the seed's Chapter 2-3 evidence: figures, tables and a report.
+
+``reproduce(["ch2", "ch3"], out_dir, fast=True)`` writes PNG figures, CSV and Markdown tables
+and ``report.md`` (embedding them, one sentence per item on how the numbers compare with the
+seed). The fast mode uses small grids and short signals (seconds); the full mode uses the
+published 80 x 80 grids and the seed's Table 2.3 sizes (minutes).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+from ..exceptions import HemkitWarning, ParameterError
+from . import ch2, ch3
+from ._common import ReportItem
+from .ch2 import TABLE_2_3_SIZES, time_slow_input
+
+__all__ = ["CHAPTERS", "TABLE_2_3_SIZES", "ReportItem", "reproduce", "time_slow_input"]
+
+_FAST_NOTE = (
+    "fast (small grids and short signals; the small uniform table grids truncate nu_I, so "
+    "absolute outputs differ from the published grids)"
+)
+
+#: Chapter key -> the items it reproduces. A chapter is one module in this package with an
+#: ``ITEMS`` list of functions ``item(out: Path, fast: bool) -> ReportItem``.
+CHAPTERS: dict[str, list[Callable]] = {
+    "ch2": ch2.ITEMS,
+    "ch3": ch3.ITEMS,
+}
+
+
+def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | None = None) -> Path:
+    """Run the items of ``chapters`` ('ch2', 'ch3') into ``out_dir``; return report.md's path."""
+    for c in chapters:
+        if c not in CHAPTERS:
+            raise ParameterError(f"unknown chapter {c!r}; valid: {', '.join(CHAPTERS)}, all")
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"output path {out} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    items: list[ReportItem] = []
+    funcs = [f for c in chapters for f in CHAPTERS[c]]
+    for i, f in enumerate(funcs):
+        if progress:
+            progress(i, len(funcs), f.__name__)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            # the fast mode's small table grids truncate nu_I on purpose (stated in the report)
+            warnings.filterwarnings("ignore", "the grid carries only", HemkitWarning)
+            item = f(out, fast)
+        item.seconds = time.perf_counter() - t0
+        items.append(item)
+    if progress:
+        progress(len(funcs), len(funcs), "report")
+    lines = [
+        "# hemkit reproduction of the seed's Chapters 2-3",
+        "",
+        f"Mode: {_FAST_NOTE if fast else 'full (published grids)'}; "
+        f"{sum(i.seconds for i in items):.1f} s in all.",
+        "",
+    ]
+    for it in items:
+        lines += [f"## {it.title}", "", it.sentence, ""]
+        if it.table_md:
+            lines += [it.table_md, ""]
+        lines += [f"![{it.key}]({f})" for f in it.files if f.endswith(".png")]
+        lines += [f"Data: [{f}]({f})" for f in it.files if f.endswith(".csv")]
+        lines += ["", f"({it.seconds:.1f} s)", ""]
+    report = out / "report.md"
+    report.write_text("\n".join(lines), encoding="utf-8")
+    return report
