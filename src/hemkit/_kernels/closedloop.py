@@ -1,0 +1,336 @@
+"""Compiled sampled-data closed loop of the 90-degree plant, rod, inverse and SMC laws.
+
+Table-driven 90-degree plant, rod actuator, bisection inverse and hemkit's sliding-mode laws,
+the whole time loop in one call.
+
+The plant and inverse use the same table kernels as ``simulate`` and ``invert``
+(``ferro90.eval90_table`` read-only, ``ferro90.step90_table`` committing) and the same bisection
+(``search`` / ``inverse._consider`` / ``inverse._finish``); nothing is copied.
+
+Sliding-mode law (seed eqs. 4.5-4.13), state ``cs = (y1, v, t_prev, started)``::
+
+    y2 = y - y_d;  y1 <- y1 + (t - t_prev) y2          (backward rectangle of (4.7))
+    s  = lam y1 + y2                                    (4.5)
+    u  = (dy_d - a y - lam y2)/b + w/b                  (4.10), (4.11)
+    w  = -K sign(s) (law 0) | -K sat(s/phi) (law 1)
+       | -alpha sqrt|s| sign(s) + v,  v <- v - (t - t_prev) beta sign(s)   (law 2, super-twisting)
+
+flags per plant step: bit 0 update step, bit 1 fixed point not converged, bit 2 inverse
+infeasible, bit 3 inverse non-monotone bracket, bit 4 plant field clamped to the table range,
+bit 5 the fixed-point iteration revisited an earlier iterate exactly (a cycle: with a quantized
+field and the sign law the map g is piecewise constant and may have no fixed point; the
+iteration stops there instead of running to the cap; also counted as not converged).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import jit
+from .cells import FLUSH_EVERY, flush_array, quantize
+from .ferro90 import eval90_table, step90_table
+from .inverse import _affine, _centre, _consider, _finish
+from .search import NEVAL, SF_SIZE, ST_SIZE, search_init, search_next
+
+LAW_SIGN = 0
+LAW_SATURATION = 1
+LAW_SUPER_TWISTING = 2
+
+F_UPDATE = 1
+F_NOT_CONVERGED = 2
+F_INFEASIBLE = 4
+F_NONMONOTONE = 8
+F_CLAMPED = 16
+F_CYCLE = 32
+#: iterates remembered for the cycle test of the fixed-point iteration
+N_RING = 8
+
+# controller parameter vector: a, b, lam, K, phi, alpha, beta
+P_A = 0
+P_B = 1
+P_LAM = 2
+P_K = 3
+P_PHI = 4
+P_ALPHA = 5
+P_BETA = 6
+N_PARAMS = 7
+N_CSTATE = 4
+
+
+@jit
+def _sign(s):
+    if s > 0.0:
+        return 1.0
+    if s < 0.0:
+        return -1.0
+    return 0.0
+
+
+@jit
+def smc_law(law, p, cs, t, yd, dyd, y, cs_new):
+    """(u, s) of the sliding-mode law at ``t``; the updated state goes to ``cs_new``."""
+    a = p[P_A]
+    b = p[P_B]
+    lam = p[P_LAM]
+    y2 = y - yd
+    dt = t - cs[2] if cs[3] > 0.0 else 0.0
+    y1 = cs[0] + dt * y2
+    s = lam * y1 + y2
+    sg = _sign(s)
+    v = cs[1]
+    if law == LAW_SIGN:
+        w = -p[P_K] * sg
+    elif law == LAW_SATURATION:
+        r = s / p[P_PHI]
+        if r > 1.0:
+            r = 1.0
+        elif r < -1.0:
+            r = -1.0
+        w = -p[P_K] * r
+    else:
+        v = v - dt * p[P_BETA] * sg
+        w = -p[P_ALPHA] * math.sqrt(abs(s)) * sg + v
+    cs_new[0] = y1
+    cs_new[1] = v
+    cs_new[2] = t
+    cs_new[3] = 1.0
+    return (dyd - a * y - lam * y2) / b + w / b, s
+
+
+@jit
+def _inverse90(target, u_min, step, n_full, lev0, m, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w,
+               kc, mc, exact, hist, st, sf, ab):  # fmt: skip
+    """Read-only bisection of the 90-degree model: (global level, input, output, flags, evals)."""
+    inv_step = 1.0 / step
+    search_init(st, sf, m, _centre(hist, m), False, 1)
+    while True:
+        lev = search_next(st)
+        if lev < 0:
+            break
+        big = lev0 + lev
+        s1, s2 = eval90_table(offsets[big], t00, t01, t10, t11, t0, t1, xp, xm, w)
+        a_c, b_c = _affine(kc, mc, s1, s2)
+        _consider(st, sf, ab, lev, a_c, b_c, target, 1.0, exact, 0.0, big, u_min, step, inv_step,
+                  n_full)  # fmt: skip
+    lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+    return lev0 + lev, u, y, flags, st[NEVAL]
+
+
+@jit
+def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol, rtol, max_iter,
+                  quantize_field, phi_a, gam_a, y0, e0,
+                  p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev,
+                  i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_lev0, i_m,
+                  exact, law, cp, cs,
+                  out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals):  # fmt: skip
+    """Run the loop over ``timepts``; states ``p_x*``, ``i_x*``, ``cs`` end at the final time.
+
+    Step k -> k+1 applies field E_{k+1}, y_{k+1} = phi_a y_k + gam_a eps_{k+1}. Control updates
+    happen on steps with k % every == 0: explicit, u from the measurement at t_k; implicit, u
+    from the measurement at t_{k+1}, solved by fixed-point (or secant) iteration from y_k.
+    """
+    n = timepts.shape[0]
+    p_inv = 1.0 / p_step
+    q00 = p_tab[0]
+    q01 = p_tab[1]
+    q10 = p_tab[2]
+    q11 = p_tab[3]
+    q0 = p_tab[4]
+    q1 = p_tab[5]
+    r00 = i_tab[0]
+    r01 = i_tab[1]
+    r10 = i_tab[2]
+    r11 = i_tab[3]
+    r0 = i_tab[4]
+    r1 = i_tab[5]
+    st = np.zeros(ST_SIZE, dtype=np.int64)
+    sf = np.zeros(SF_SIZE)
+    ab = np.zeros((4, 2))
+    hist = np.full(2, -1, dtype=np.int64)
+    cs_trial = np.zeros(cs.shape[0])
+    cs_best = np.zeros(cs.shape[0])
+    ring = np.zeros(N_RING)
+    # initial outputs
+    s1, s2 = _sums(p_xp, p_xm, p_w)
+    a0, b0 = _affine(p_kc, p_mc, s1, s2)
+    out_y[0] = y0
+    out_eps[0] = a0 + b0 * e0
+    out_field[0] = e0
+    out_u[0] = math.nan
+    out_s[0] = math.nan
+    out_iter[0] = 0
+    out_flags[0] = 0
+    out_evals[0] = 0
+    e_held = e0
+    lev_held, clamp_held = quantize(e0, p_umin, p_inv, p_nlev)
+    u_held = math.nan
+    s_held = math.nan
+    for k in range(n - 1):
+        flags = 0
+        iters = 0
+        evals = 0
+        yk = out_y[k]
+        if k % every == 0:
+            flags |= F_UPDATE
+            if implicit:
+                t_c = timepts[k + 1]
+                ydc = yd[k + 1]
+                dydc = dyd[k + 1]
+                nz = noise[k + 1]
+            else:
+                t_c = timepts[k]
+                ydc = yd[k]
+                dydc = dyd[k]
+                nz = noise[k]
+            # trial loop: g(yj) = phi y_k + gam eps(E(u(yj)))
+            yj = yk
+            y_prev = 0.0
+            r_prev = 0.0
+            converged = False
+            best_lev = 0
+            best_e = 0.0
+            best_u = 0.0
+            best_s = 0.0
+            best_if = 0
+            best_clamp = False
+            best_ilev = i_lev0
+            y_new = yk
+            for it in range(max_iter):
+                if implicit and delay == 0:
+                    meas = yj + nz
+                elif implicit:
+                    meas = out_y[k + 1 - delay] + nz if k + 1 - delay >= 0 else out_y[0] + nz
+                else:
+                    meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
+                u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
+                lev_i, e_i, y_i, f_i, ne = _inverse90(u, i_umin, i_step, i_nfull, i_lev0, i_m, i_offsets,
+                                                      r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w,
+                                                      i_kc, i_mc, exact, hist, st, sf, ab)  # fmt: skip
+                evals += ne + 1
+                lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev)
+                e_app = p_umin + lev_p * p_step if quantize_field else e_i
+                s1, s2 = eval90_table(p_offsets[lev_p], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
+                a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+                eps = a_c + b_c * e_app
+                y_new = phi_a * yk + gam_a * eps
+                iters = it + 1
+                best_lev = lev_p
+                best_e = e_app
+                best_u = u
+                best_s = s
+                best_if = f_i
+                best_clamp = clamp
+                best_ilev = lev_i
+                for j in range(cs.shape[0]):
+                    cs_best[j] = cs_trial[j]
+                if not implicit or (implicit and delay > 0):
+                    converged = True
+                    break
+                r = y_new - yj
+                if abs(r) <= xtol + rtol * abs(y_new):
+                    converged = True
+                    break
+                ring[it % N_RING] = yj
+                cyc = False
+                for j in range(min(it + 1, N_RING)):
+                    if ring[j] == y_new:
+                        cyc = True
+                if cyc and not secant:
+                    flags |= F_CYCLE
+                    break
+                if secant and it > 0 and r != r_prev:
+                    y_next = yj - r * (yj - y_prev) / (r - r_prev)
+                else:
+                    y_next = y_new
+                y_prev = yj
+                r_prev = r
+                yj = y_next
+            if not converged:
+                flags |= F_NOT_CONVERGED
+            if best_if & 1:
+                flags |= F_INFEASIBLE
+            if best_if & 2:
+                flags |= F_NONMONOTONE
+            # commit: controller, inverse model state, held input
+            for j in range(cs.shape[0]):
+                cs[j] = cs_best[j]
+            step90_table(i_offsets[best_ilev], r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w)
+            hist[1] = hist[0]
+            hist[0] = best_ilev - i_lev0
+            e_held = best_e
+            lev_held = best_lev
+            clamp_held = best_clamp
+            u_held = best_u
+            s_held = best_s
+        s1, s2 = step90_table(p_offsets[lev_held], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
+        a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+        eps = a_c + b_c * e_held
+        if clamp_held:
+            flags |= F_CLAMPED
+        out_eps[k + 1] = eps
+        out_y[k + 1] = phi_a * yk + gam_a * eps
+        out_field[k + 1] = e_held
+        out_u[k + 1] = u_held
+        out_s[k + 1] = s_held
+        out_iter[k + 1] = iters
+        out_flags[k + 1] = flags
+        out_evals[k + 1] = evals
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(p_xp)
+            flush_array(p_xm)
+            flush_array(i_xp)
+            flush_array(i_xm)
+    flush_array(p_xp)
+    flush_array(p_xm)
+    flush_array(i_xp)
+    flush_array(i_xm)
+
+
+@jit
+def _sums(xp, xm, w):
+    sd = 0.0
+    st = 0.0
+    for i in range(xp.shape[0]):
+        sd += w[i] * (xp[i] - xm[i])
+        st += w[i] * (xp[i] + xm[i])
+    return sd, st
+
+
+@jit
+def open_loop_inverse90(targets, every, p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step,
+                        p_nlev, i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull,
+                        i_lev0, i_m, exact, out_eps):  # fmt: skip
+    """Open-loop inverse on the same steps: invert every ``every`` steps, hold, step the plant.
+
+    The comparison of the closed loop's cost with plain inverse compensation (no controller,
+    no fixed point): ``targets[k]`` is the material strain wanted over step k -> k+1.
+    """
+    n = targets.shape[0]
+    p_inv = 1.0 / p_step
+    st = np.zeros(ST_SIZE, dtype=np.int64)
+    sf = np.zeros(SF_SIZE)
+    ab = np.zeros((4, 2))
+    hist = np.full(2, -1, dtype=np.int64)
+    lev_p = 0
+    e_app = 0.0
+    for k in range(n - 1):
+        if k % every == 0:
+            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], i_umin, i_step, i_nfull, i_lev0, i_m,
+                                                  i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3],
+                                                  i_tab[4], i_tab[5], i_xp, i_xm, i_w, i_kc, i_mc,
+                                                  exact, hist, st, sf, ab)  # fmt: skip
+            step90_table(i_offsets[lev_i], i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
+                         i_xp, i_xm, i_w)  # fmt: skip
+            lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev)
+            e_app = p_umin + lev_p * p_step
+        s1, s2 = step90_table(p_offsets[lev_p], p_tab[0], p_tab[1], p_tab[2], p_tab[3], p_tab[4],
+                              p_tab[5], p_xp, p_xm, p_w)  # fmt: skip
+        a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+        out_eps[k + 1] = a_c + b_c * e_app
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(p_xp)
+            flush_array(p_xm)
+            flush_array(i_xp)
+            flush_array(i_xm)

@@ -1,0 +1,38 @@
+"""Controllers for hemkit's closed loops (seed Chapters 4-6).
+
+Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()`` and
+``step(t, reference, measurement) -> (u, info)``.
+"""
+
+from .base import Controller, ControllerBase
+from .feasibility import (
+    FeasibilityResult,
+    Inequality,
+    ReferenceCheck,
+    check_reference,
+    sinusoid_feasibility,
+    strain_bounds,
+)
+from .sliding_mode import (
+    BoundaryLayerController,
+    EmaxResult,
+    SlidingModeController,
+    SuperTwistingController,
+    estimate_e_max,
+)
+
+__all__ = [
+    "BoundaryLayerController",
+    "Controller",
+    "ControllerBase",
+    "EmaxResult",
+    "FeasibilityResult",
+    "Inequality",
+    "ReferenceCheck",
+    "SlidingModeController",
+    "SuperTwistingController",
+    "check_reference",
+    "estimate_e_max",
+    "sinusoid_feasibility",
+    "strain_bounds",
+]
