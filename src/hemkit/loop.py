@@ -134,8 +134,12 @@ class ClosedLoopResponse:
         """Why ``success`` is False, or 'ok'."""
         if self.success:
             return "ok"
-        return (f"{self.n_not_converged} of {int(self.update.sum())} update steps did not converge "
-                f"within the iteration cap")  # fmt: skip
+        n_cyc = int(((self.flags & _k.F_CYCLE) > 0).sum())
+        return (
+            f"{self.n_not_converged} of {int(self.update.sum())} update steps did not converge: "
+            f"{n_cyc} cycled (no fixed point: the quantized field or the sign law is discontinuous), "
+            f"{self.n_not_converged - n_cyc} hit max_iter"
+        )
 
     @property
     def saturated(self) -> np.ndarray:
@@ -166,6 +170,17 @@ class ClosedLoopResponse:
     def max_abs_be(self) -> float:
         """Max |b e| [1/s]: what e_max of (4.13) must bound."""
         return self.actuator_gain * self.max_abs_inversion_error
+
+    def trajectory_surface(self, lam: float) -> np.ndarray:
+        """Surface s = lam y1 + y2 along the output trajectory (y1: backward rectangle of (4.7)).
+
+        The seed's Fig. 4.5 ("the sliding surface evaluated with the state trajectory"); ``lam``
+        [1/s] as the controller's.
+        """
+        lam = check_positive("lam", lam)
+        y2 = self.tracking_error
+        y1 = np.concatenate([[0.0], np.cumsum(np.diff(self.timepts) * y2[1:])])
+        return lam * y1 + y2
 
     def iteration_stats(self) -> dict:
         """Mean and max coupling iterations per update, and the non-converged count."""

@@ -1,0 +1,198 @@
+"""Sampled-data closed loop: engines, the implicit coupling, the (4.8) band, export, errors."""
+
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import hemkit as hk
+from hemkit.controllers import (
+    BoundaryLayerController,
+    ControllerBase,
+    SlidingModeController,
+    SuperTwistingController,
+)
+from hemkit.inverse import InverseCompensator
+from hemkit.loop import simulate_closed_loop
+
+from .control_setup import DT, ENGINE_AGREEMENT, ITERATION_AGREEMENT, models, reference
+
+
+def _run(ctrl, **kw):
+    n = kw.setdefault("control_every", 10)
+    plant, inv, rod = models(control_every=n)
+    t, yd, dyd = reference(plant, rod, kw.pop("n_steps", 300))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)  # non-convergence is flagged, tested below
+        return simulate_closed_loop(plant, rod, ctrl(rod), t, yd, reference_derivative=dyd, inverse_model=inv,
+                                    **kw)  # fmt: skip
+
+
+LAWS = {
+    "sign": lambda rod: SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.05),
+    "layer": lambda rod: BoundaryLayerController(rod, lam=10.0, eta=1e-3, e_max=0.05, phi=2e-6),
+    "twist": lambda rod: SuperTwistingController(rod, lam=10.0, alpha=0.05, beta=50.0),
+}
+
+
+@pytest.mark.parametrize("law", sorted(LAWS))
+@pytest.mark.parametrize(
+    "opts",
+    [{}, {"coupling": "explicit"}, {"method": "secant", "quantize_field": False},
+     {"noise_std": 1e-7, "seed": 3, "delay": 2}, {"discretization": "zoh", "control_every": 1}],
+)  # fmt: skip
+def test_compiled_loop_equals_python_loop(law, opts):
+    a = _run(LAWS[law], **opts)
+    b = _run(LAWS[law], engine="python", **opts)
+    assert a.engine == "compiled" and b.engine == "python"
+    # with an unquantized field the iterates carry the inverse's rounding (the two engines reach the
+    # same search through different compiled callers): agreement to the iteration tolerance
+    tol = ENGINE_AGREEMENT if opts.get("quantize_field", True) else ITERATION_AGREEMENT
+    for name in ("outputs", "material_strain", "field", "control", "surface"):
+        assert_allclose(getattr(a, name), getattr(b, name), **tol, err_msg=name)
+    np.testing.assert_array_equal(a.iterations, b.iterations)
+    np.testing.assert_array_equal(a.flags, b.flags)
+
+
+def test_loop_is_reproducible_and_resets_the_controller():
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 200)
+    c = LAWS["twist"](rod)
+    r1 = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv)
+    r2 = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv)
+    np.testing.assert_array_equal(r1.outputs, r2.outputs)
+    np.testing.assert_array_equal(r1.field, r2.field)
+
+
+def test_implicit_fixed_point_against_brute_force():
+    """First update with a continuous law: the loop's y_1 is the root of g(y) - y."""
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 20)
+    make = LAWS["layer"]
+    r = simulate_closed_loop(plant, rod, make(rod), t, yd, reference_derivative=dyd, inverse_model=inv,
+                             quantize_field=False, rtol=1e-15, xtol=0.0, max_iter=500)  # fmt: skip
+    assert r.success and r.iterations[1] > 3  # slow contraction (~0.92 per iteration)
+    phi, gam = rod.discretize(DT)
+    y0 = yd[0]
+
+    def g(y):
+        ctrl = make(rod)
+        u, _, _ = ctrl.evaluate(t[1], (yd[1], dyd[1]), y)
+        e = InverseCompensator(inv, initial_state="poled", output="strain").step(u)
+        eps = plant.step(e, plant.initial_state("poled"))[0][1]
+        return float(phi[0, 0] * y0 + gam[0] * eps)
+
+    lo, hi = y0 - 5e-5, y0 + 5e-5
+    assert g(lo) - lo > 0 > g(hi) - hi
+    for _ in range(200):  # bisection on the strictly decreasing g(y) - y
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(mid) - mid > 0 else (lo, mid)
+    assert r.outputs[1] == pytest.approx(0.5 * (lo + hi), rel=1e-12, abs=1e-19)
+
+
+def test_fixed_point_satisfies_implicit_euler_with_the_law():
+    """At converged updates (N = 1): (y_{k+1} - y_k)/h = dy_d - lam y2 - K sat(s/phi) + b e (4.9)."""
+    r = _run(LAWS["layer"], control_every=1, quantize_field=False, rtol=1e-15, max_iter=500, n_steps=60)
+    assert r.success
+    c = LAWS["layer"](models(control_every=1)[2])
+    y2 = r.tracking_error
+    w = -c.gain * np.clip(r.surface / c.phi, -1, 1)
+    rhs = r.reference_derivative - c.lam * y2 + w + r.actuator_gain * r.inversion_error
+    assert_allclose(np.diff(r.outputs) / DT, rhs[1:], rtol=1e-9, atol=1e-12)
+
+
+def test_surface_reaches_and_stays_in_the_band():
+    """(4.8): |s| falls by >= h eta per step outside the band, then stays within h K + |delta|."""
+    plant, inv, rod = models(control_every=1)
+    t, yd, dyd = reference(plant, rod, 300)
+    c = SlidingModeController(rod, lam=10.0, eta=0.01, e_max=0.02)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)  # no fixed point inside the band (sign law)
+        r = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                 control_every=1, quantize_field=False,
+                                 initial_output=yd[0] - 1e-5)  # fmt: skip
+    assert r.max_abs_be <= c.e_max  # the premise of (4.12)
+    s = np.abs(r.trajectory_surface(c.lam))
+    delta = np.abs(DT * dyd[1:] - np.diff(yd)).max()  # reference increment vs h dy_d
+    band = DT * c.gain + delta + DT * r.max_abs_be
+    inside = np.nonzero(s <= band)[0]
+    assert inside.size and inside[0] > 2  # starts outside (s0 = 1e-5 > band = 3e-6)
+    k0 = inside[0]
+    assert np.all(s[1 : k0 + 1] <= s[:k0] - DT * c.eta)  # reaching at rate >= eta
+    assert np.all(s[k0:] <= band)  # and it stays
+
+
+def test_results_and_export(tmp_path):
+    r = _run(LAWS["sign"], n_steps=100)
+    ch = r.chatter()
+    assert set(ch) >= {"field_total_variation", "field_reversals_per_s", "rms_tracking_error"}
+    assert ch["field_total_variation"] == pytest.approx(np.abs(np.diff(r.field[1:])).sum())
+    assert r.update.sum() == 10 and np.isnan(r.control[0])
+    p = r.to_csv(tmp_path / "loop.csv")
+    data = np.genfromtxt(p, delimiter=",", names=True)
+    assert_allclose(data["output"], r.outputs, rtol=1e-15)
+    from scipy.io import loadmat
+
+    m = loadmat(r.to_mat(tmp_path / "loop.mat"))
+    assert_allclose(m["field_V_per_m"].ravel(), r.field)
+
+
+class _Proportional(ControllerBase):
+    """u = y_d + k (y_d - y): a user controller in plain Python."""
+
+    def __init__(self, k):
+        self.k = k
+        self._initial = np.zeros(1)
+        self.reset()
+
+    def step(self, t, reference, measurement):
+        self._state = self._state + 1.0
+        return reference[0] + self.k * (reference[0] - measurement), {"calls": float(self._state[0])}
+
+
+def test_python_controller_runs_in_the_python_loop():
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 100)
+    r = simulate_closed_loop(plant, rod, _Proportional(0.5), t, yd, inverse_model=inv, coupling="explicit")
+    assert r.engine == "python" and np.isnan(r.surface[-1])
+    assert np.abs(r.tracking_error).max() < np.abs(yd - yd.mean()).max()
+    with pytest.raises(hk.ParameterError, match="engine='compiled'"):
+        simulate_closed_loop(plant, rod, _Proportional(0.5), t, yd, inverse_model=inv, engine="compiled")
+
+
+def test_bad_input():
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 50)
+    c = LAWS["sign"](rod)
+    kw = {"inverse_model": inv}
+    with pytest.raises(hk.ParameterError, match="not a multiple of the plant step"):
+        simulate_closed_loop(plant, rod, c, t, yd, control_period=1.5e-4, **kw)
+    with pytest.raises(hk.ParameterError, match="outside the output range"):
+        simulate_closed_loop(plant, rod, c, t, yd + 1e-2, **kw)
+    with pytest.raises(hk.ParameterError, match="outside the output range"):
+        simulate_closed_loop(plant, rod, c, t, yd - 2e-3, **kw)
+    with pytest.raises(hk.ParameterError, match="inverse_model.dt"):
+        simulate_closed_loop(plant, rod, c, t, yd, control_every=5, **kw)
+    with pytest.raises(hk.ParameterError, match="pass inverse_model"):
+        simulate_closed_loop(plant, rod, c, t, yd)
+    with pytest.raises(hk.ParameterError, match="unknown coupling"):
+        simulate_closed_loop(plant, rod, c, t, yd, coupling="semi", **kw)
+    with pytest.raises(hk.ParameterError, match="uniform"):
+        simulate_closed_loop(plant, rod, c, t * 1.5, yd, **kw)
+    with pytest.raises(hk.ParameterError, match="reference has"):
+        simulate_closed_loop(plant, rod, c, t, yd[:-1], **kw)
+    with pytest.raises(hk.ParameterError, match="max_iter"):
+        simulate_closed_loop(plant, rod, c, t, yd, max_iter=0, **kw)
+    with pytest.raises(hk.ParameterError, match="reset"):
+        simulate_closed_loop(plant, rod, object(), t, yd, **kw)
+
+    class _NoSnapshot:
+        def reset(self):
+            pass
+
+        def step(self, t, reference, measurement):
+            return reference[0], {}
+
+    with pytest.raises(hk.ParameterError, match="snapshot"):
+        simulate_closed_loop(plant, rod, _NoSnapshot(), t, yd, **kw)
