@@ -220,7 +220,8 @@ class EmaxResult:
         return f"EmaxResult(e_max={self.e_max!r}, converged={self.converged}, runs={len(self.history)})"
 
 
-def estimate_e_max(run: Callable, *, initial: float, safety: float = 1.0, max_runs: int = 10) -> EmaxResult:
+def estimate_e_max(run: Callable, *, initial: float, safety: float = 1.0, max_runs: int = 10,
+                   measure: Callable | None = None) -> EmaxResult:  # fmt: skip
     """The seed's e_max procedure (sec. 4.4.1): start low, simulate, raise the bound, repeat.
 
     Parameters
@@ -233,6 +234,10 @@ def estimate_e_max(run: Callable, *, initial: float, safety: float = 1.0, max_ru
     safety : float, default 1
         The next bound is ``safety * max|b e|`` of the last run (>= 1).
     max_runs : int, default 10
+    measure : callable, optional
+        ``measure(response) -> float``, the measured bound; default ``response.max_abs_be``
+        (max |b e| over all steps). E.g. ``lambda r: r.actuator_gain *
+        r.max_abs_inversion_error_feasible`` leaves out the steps where the inverse saturated.
 
     Returns
     -------
@@ -248,7 +253,7 @@ def estimate_e_max(run: Callable, *, initial: float, safety: float = 1.0, max_ru
     resp = None
     for _ in range(max_runs):
         resp = run(e)
-        measured = resp.max_abs_be
+        measured = float(resp.max_abs_be if measure is None else measure(resp))
         history.append((e, measured))
         if measured <= e:
             return EmaxResult(e, history, True, resp)

@@ -3,6 +3,14 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .control import (
+    plot_chatter_comparison,
+    plot_closed_loop_field,
+    plot_closed_loop_hysteresis,
+    plot_inversion_error,
+    plot_sliding_surface,
+    plot_tracking,
+)
 from .figures import (
     plot_benchmark_study,
     plot_error_series,
@@ -15,6 +23,12 @@ from .figures import (
 )
 
 __all__ = [
+    "plot_chatter_comparison",
+    "plot_closed_loop_field",
+    "plot_closed_loop_hysteresis",
+    "plot_inversion_error",
+    "plot_sliding_surface",
+    "plot_tracking",
     "plot_benchmark_study",
     "plot_error_series",
     "plot_inverse",

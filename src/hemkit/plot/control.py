@@ -1,0 +1,158 @@
+"""Closed-loop figures (seed Figs. 4.1-4.5) and the chatter comparison.
+
+Each function takes a sequence of ``(label, ClosedLoopResponse)`` pairs (one panel column per
+case) and returns the figure; nothing is simulated here.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = [
+    "plot_chatter_comparison",
+    "plot_closed_loop_field",
+    "plot_closed_loop_hysteresis",
+    "plot_inversion_error",
+    "plot_sliding_surface",
+    "plot_tracking",
+]
+
+_MU = 1e6  # strain in microstrain
+
+
+def _cases(cases):
+    cases = list(cases)
+    if not cases:
+        from ..exceptions import ParameterError
+
+        raise ParameterError("plot needs at least one (label, response) pair")
+    return cases
+
+
+def _panel_label(i):
+    return f"({chr(ord('a') + i)})"
+
+
+def plot_tracking(cases):
+    """Fig. 4.1: output vs reference (top) and relative error (bottom), one column per case."""
+    cases = _cases(cases)
+    fig, axes = plt.subplots(2, len(cases), figsize=(5 * len(cases), 6), layout="constrained", squeeze=False)
+    for j, (label, r) in enumerate(cases):
+        ax = axes[0, j]
+        ax.plot(r.timepts, r.reference * _MU, "k--", lw=1.0, label="reference $y_d$")
+        ax.plot(r.timepts, r.outputs * _MU, lw=1.0, label="output $y$")
+        ax.set_title(f"{_panel_label(j)} {label}")
+        ax.set_ylabel("strain [µε]")
+        ax.legend(fontsize=8)
+        ax = axes[1, j]
+        ax.plot(r.timepts, r.relative_error * 100, lw=0.8)
+        ax.set_title(f"{_panel_label(j + len(cases))} relative error, {label}")
+        ax.set_ylabel("(y - y_d)/y_d [%]")
+        ax.set_xlabel("time [s]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_closed_loop_hysteresis(cases):
+    """Fig. 4.2: output strain against the applied field."""
+    cases = _cases(cases)
+    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
+    for j, (label, r) in enumerate(cases):
+        ax = axes[0, j]
+        ax.plot(r.field[1:] / 1e6, r.outputs[1:] * _MU, lw=0.6)
+        ax.set_title(f"{_panel_label(j)} {label}")
+        ax.set_xlabel("field E [MV/m]")
+        ax.set_ylabel("output strain [µε]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_inversion_error(cases, e_max=None):
+    """Fig. 4.3: inversion error e = eps_mat - u with the bound +-e_max/b (dashed).
+
+    ``e_max`` : sequence of the bounds on |b e| [1/s] per case (optional).
+    """
+    cases = _cases(cases)
+    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
+    for j, (label, r) in enumerate(cases):
+        ax = axes[0, j]
+        e = r.inversion_error * _MU
+        sat = r.saturated
+        ax.plot(r.timepts, np.where(sat, np.nan, e), lw=0.7, label="e (inverse reached u)")
+        if sat.any():
+            ax.plot(
+                r.timepts,
+                np.where(sat, e, np.nan),
+                lw=0.7,
+                color="tab:red",
+                label="e (inverse saturated)",
+            )
+        if e_max is not None:
+            bound = e_max[j] / r.actuator_gain * _MU
+            ax.axhline(bound, color="k", ls="--", lw=0.8, label="±e_max/b")
+            ax.axhline(-bound, color="k", ls="--", lw=0.8)
+        ax.set_title(f"{_panel_label(j)} {label}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("inversion error e [µε]")
+        ax.legend(fontsize=7)
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_closed_loop_field(cases):
+    """Fig. 4.4: the applied (quantized) field."""
+    cases = _cases(cases)
+    fig, axes = plt.subplots(
+        1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
+    )
+    for j, (label, r) in enumerate(cases):
+        ax = axes[0, j]
+        ax.step(r.timepts, r.field / 1e6, where="pre", lw=0.7)
+        ax.set_title(f"{_panel_label(j)} {label}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("field E [MV/m]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_sliding_surface(cases, lam: float):
+    """Fig. 4.5: s = lam y1 + y2 along the output trajectory (``lam`` [1/s])."""
+    cases = _cases(cases)
+    fig, axes = plt.subplots(
+        1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
+    )
+    for j, (label, r) in enumerate(cases):
+        ax = axes[0, j]
+        ax.plot(r.timepts, r.trajectory_surface(lam) * _MU, lw=0.7)
+        ax.set_title(f"{_panel_label(j)} {label}")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("s [µε]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_chatter_comparison(cases):
+    """Fields (top) and tracking errors (bottom) of several laws on one reference."""
+    cases = _cases(cases)
+    fig, axes = plt.subplots(2, len(cases), figsize=(4.2 * len(cases), 5.5), layout="constrained",
+                             squeeze=False, sharey="row")  # fmt: skip
+    for j, (label, r) in enumerate(cases):
+        ch = r.chatter()
+        ax = axes[0, j]
+        ax.step(r.timepts, r.field / 1e6, where="pre", lw=0.6)
+        ax.set_title(f"{label}\nTV(E) = {ch['field_total_variation'] / 1e6:.1f} MV/m, "
+                     f"{ch['field_reversals_per_s']:.0f} reversals/s", fontsize=9)  # fmt: skip
+        ax.set_ylabel("field E [MV/m]")
+        ax = axes[1, j]
+        ax.plot(r.timepts, r.tracking_error * _MU, lw=0.6)
+        ax.set_title(f"rms error {ch['rms_tracking_error'] * _MU:.2f} µε", fontsize=9)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("y - y_d [µε]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    return fig

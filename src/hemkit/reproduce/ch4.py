@@ -1,0 +1,316 @@
+"""Chapter 4 of the seed: inverse-compensated sliding mode control of the PZT rod actuator.
+
+Items: the feasibility bounds of sec. 4.3.2, Figs. 4.1-4.5 for the two cases of sec. 4.4, the
+e_max procedure, and the chatter comparison (sign / boundary layer / super-twisting). The SMA
+bender experiments of sec. 4.5 (Figs. 4.6-4.8) are a separate item list: append their functions
+to ``ITEMS`` (each ``item(out, fast) -> ReportItem``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from functools import lru_cache
+
+import numpy as np
+
+from ..controllers import (
+    BoundaryLayerController,
+    SlidingModeController,
+    SuperTwistingController,
+    check_reference,
+    estimate_e_max,
+    sinusoid_feasibility,
+)
+from ..exceptions import HemkitWarning
+from ..loop import build_sliding_mode_models, simulate_closed_loop
+from ..params import GridParams
+from ._common import ReportItem, md_table, save_figure, write_csv
+
+#: numbers printed in the seed's sec. 4.4
+SEED = {
+    "lam": 10.0,
+    "eta": 1e-3,
+    "e_max": (0.56184, 1.6855),
+    "max_e": (5e-6, 1.5e-5),
+    "eps_max": 1.0125e-3,
+    "rate_rhs": 7.8834e-1,
+    "lhs_max": -1.0120e-4,
+    "lhs_rate": 1.2717e-2,
+}
+DT = 1e-4
+N_EVERY = 10
+FREQ = 10.0  # Hz
+AMPLITUDE = 1e-4  # 0.02 % peak-to-peak
+OFFSET = 3e-4  # 0.03 %
+#: not in the seed: an offset at which the trough is reachable with E >= 0 (labelled as such)
+FEASIBLE_OFFSET = 4e-4
+
+
+def _rel(ours, seed):
+    d = (ours - seed) / abs(seed) * 100
+    return f"{'+' if d >= 0 else ''}{d:.1f}%"
+
+
+@lru_cache(maxsize=2)
+def _models(fast: bool):
+    grid = GridParams(16, 16) if fast else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        plant, inv1, rod = build_sliding_mode_models(grid=grid, dt=DT, control_every=N_EVERY)
+        _, inv2, _ = build_sliding_mode_models(grid=grid, dt=DT, control_every=N_EVERY, inverse_error=0.05)
+    return plant, inv1, inv2, rod
+
+
+@lru_cache(maxsize=2)
+def _inverse_log_mean(fast: bool):
+    grid = GridParams(16, 16) if fast else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        return build_sliding_mode_models(grid=grid, dt=DT, control_every=N_EVERY, inverse_error=0.05,
+                                         log_mean_error=True)[1]  # fmt: skip
+
+
+def _reference(fast: bool, offset: float = OFFSET):
+    n = 1000 if fast else 5000
+    t = DT * np.arange(n)
+    w = 2 * np.pi * FREQ
+    return t, AMPLITUDE * np.sin(w * t) + offset, AMPLITUDE * w * np.cos(w * t)
+
+
+def _where(r):
+    """Where the saturated steps' field sits (computed, e.g. 'all at E = 0 MV/m')."""
+    e = np.unique(r.field[r.saturated])
+    if e.size == 0:
+        return "none"
+    return "at E = " + ", ".join(f"{v / 1e6:g}" for v in e[:3]) + " MV/m" + (" ..." if e.size > 3 else "")
+
+
+def _run(fast, inverse, controller, offset=OFFSET, **kw):
+    plant, _, _, rod = _models(fast)
+    t, yd, dyd = _reference(fast, offset)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)  # counted in the response and reported
+        return simulate_closed_loop(plant, rod, controller, t, yd, reference_derivative=dyd,
+                                    inverse_model=inverse, control_every=N_EVERY, **kw)  # fmt: skip
+
+
+@lru_cache(maxsize=2)
+def _cases(fast: bool):
+    plant, inv1, inv2, rod = _models(fast)
+    out = []
+    for inv, e_max in zip((inv1, inv2), SEED["e_max"], strict=True):
+        c = SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e_max)
+        out.append(_run(fast, inv, c))
+    return tuple(out)
+
+
+def feasibility_4_3_2(out, fast):
+    """Sec. 4.3.2: both bounds for the seed's reference, the p. 72 numbers, the general check."""
+    plant, _, _, rod = _models(fast)
+    mat = plant.material
+    w = 2 * math.pi * FREQ
+    de_max = 2e6 / (N_EVERY * DT)  # E_max / control period: reproduces the seed's 7.8834e-1
+    res = {A: sinusoid_feasibility(mat, rod, amplitude=A, frequency=w, offset=OFFSET, field_max=2e6,
+                                   field_rate_max=de_max) for A in (AMPLITUDE, 2 * AMPLITUDE)}  # fmt: skip
+    rows = []
+    for A, r in res.items():
+        for i in r.inequalities:
+            rows.append(
+                [f"{A:g}", i.name, f"{i.lhs:.5g}", i.sense, f"{i.rhs:.5g}", "yes" if i.holds else "NO"]
+            )
+    slipped = res[2 * AMPLITUDE].r + rod.a * OFFSET / rod.b
+    files = [write_csv(out, "ch4_feasibility.csv", ["A", "inequality", "lhs", "sense", "rhs", "holds"], rows)]
+    t, yd, dyd = _reference(fast)
+    chk = check_reference(plant, rod, t, yd, reference_derivative=dyd)
+    low_need = float(chk.required_strain.min())
+    e0 = plant.simulate(t[:11], np.zeros(11), "poled").strain[-1]
+    r1 = res[AMPLITUDE]
+    sentence = (
+        f"eps_max (4.16) = {r1['max_strain (4.17)'].rhs:.5g} (seed {SEED['eps_max']:.5g}, "
+        f"{_rel(r1['max_strain (4.17)'].rhs, SEED['eps_max'])}); the seed's rate bound (4.23) right side "
+        f"= {r1['rate (4.23, seed)'].rhs:.5g} (seed {SEED['rate_rhs']:.5g}, "
+        f"{_rel(r1['rate (4.23, seed)'].rhs, SEED['rate_rhs'])}) with dE_max = E_max/(N h). The seed's "
+        f"left sides {SEED['lhs_max']:.4g} and {SEED['lhs_rate']:.4g} are reproduced only with A = 2e-4 "
+        f"(the peak-to-peak value) and the sign of -aK/b flipped: {slipped:.4g} and "
+        f"{res[2 * AMPLITUDE]['rate (4.23, seed)'].lhs:.4g}; with the described A = 1e-4 and the correct "
+        f"sign the left sides are {r1['max_strain (4.17)'].lhs:.4g} and {r1['rate (4.23, seed)'].lhs:.4g} "
+        f"(all bounds {'hold' if r1.feasible else 'do NOT all hold'}). These necessary conditions miss the "
+        f"real limit: the general check via (4.15) needs eps_mat down to {low_need:.4g} while the poled "
+        f"material gives {e0:.4g} at E = 0 (and the inverse searches E >= 0), so {chk.n_infeasible} of "
+        f"{t.size} steps are unreachable ({'feasible' if chk.feasible else 'NOT feasible'} as described)."
+    )
+    return ReportItem("ch4_feasibility", "Sec. 4.3.2 - feasibility of the reference (4.14)-(4.23)", files,
+                      sentence, md_table(["A", "inequality", "lhs", "", "rhs", "holds"], rows))  # fmt: skip
+
+
+def figs_4_1_to_4_5(out, fast):
+    """Figs. 4.1-4.5: the two cases of sec. 4.4 (exact and 5%-off inverse parameters)."""
+    from ..plot import (
+        plot_closed_loop_field,
+        plot_closed_loop_hysteresis,
+        plot_inversion_error,
+        plot_sliding_surface,
+        plot_tracking,
+    )
+
+    plant, inv1, inv2, rod = _models(fast)
+    r1, r2 = _cases(fast)
+    labels = ("case 1 (exact inverse)", "case 2 (5% error in mu_c, sigma_c, sigma_I)")
+    cases = list(zip(labels, (r1, r2), strict=True))
+    files = [
+        save_figure(plot_tracking(cases), out, "fig4_1_tracking.png"),
+        save_figure(plot_closed_loop_hysteresis(cases), out, "fig4_2_hysteresis.png"),
+        save_figure(plot_inversion_error(cases, SEED["e_max"]), out, "fig4_3_inversion_error.png"),
+        save_figure(plot_closed_loop_field(cases), out, "fig4_4_field.png"),
+        save_figure(plot_sliding_surface(cases, SEED["lam"]), out, "fig4_5_surface.png"),
+    ]
+    r1.to_csv(out / "ch4_case1.csv")
+    r2.to_csv(out / "ch4_case2.csv")
+    files += ["ch4_case1.csv", "ch4_case2.csv"]
+    # extra rows, labelled: the 5% applied to mu_c = ln(F_c_bar) (eq. 2.33 notation); the
+    # reachable-offset variant of both cases
+    c2 = SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=SEED["e_max"][1])
+    r2_log = _run(fast, _inverse_log_mean(fast), c2)
+    c1 = SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=SEED["e_max"][0])
+    v1 = _run(fast, inv1, c1, FEASIBLE_OFFSET)
+    v2 = _run(fast, inv2, c2, FEASIBLE_OFFSET)
+    rows = []
+    runs = [("case 1 (seed set-up)", r1, 0), ("case 2 (seed set-up)", r2, 1),
+            ("case 2, 5% on ln(F_c_bar) [not the seed's reading]", r2_log, 1),
+            ("case 1, offset 0.04% [not in the seed]", v1, 0),
+            ("case 2, offset 0.04% [not in the seed]", v2, 1)]  # fmt: skip
+    for name, r, i in runs:
+        it = r.iteration_stats()
+        ch = r.chatter()
+        rows.append([name, f"{SEED['e_max'][i]:g}", f"{SEED['max_e'][i]:.2g}",
+                     f"{r.max_abs_inversion_error:.3g}", f"{r.max_abs_inversion_error_feasible:.3g}",
+                     f"{r.max_abs_be:.4g}",
+                     f"{ch['rms_tracking_error']:.3g}", f"{ch['max_tracking_error']:.3g}",
+                     f"{ch['rms_relative_error'] * 100:.2f}", int(r.saturated.sum()),
+                     f"{it['mean']:.2f}/{it['max']}", r.n_not_converged])  # fmt: skip
+    header = ["run", "e_max used", "seed max abs e", "max abs e", "max abs e unsaturated", "b max abs e",
+              "rms err", "max err", "rms rel err %", "saturated steps", "iter mean/max",
+              "not converged"]  # fmt: skip
+    files.append(write_csv(out, "ch4_cases.csv", header, rows))
+    n = r1.timepts.size
+    s = []
+    for i, r in enumerate((r1, r2)):
+        s.append(
+            f"case {i + 1}: max |e| = {r.max_abs_inversion_error:.3g} (seed {SEED['max_e'][i]:.2g}, "
+            f"{_rel(r.max_abs_inversion_error, SEED['max_e'][i])}), b max|e| = {r.max_abs_be:.4g} vs the "
+            f"seed's e_max {SEED['e_max'][i]:g} ({'within' if r.max_abs_be <= SEED['e_max'][i] else 'above'} "
+            f"it, {_rel(r.max_abs_be, SEED['e_max'][i])}); rms tracking error "
+            f"{r.chatter()['rms_tracking_error']:.3g} ({r.chatter()['rms_relative_error'] * 100:.1f}% "
+            f"relative), {int(r.saturated.sum())} of {n} steps with the inverse saturated ({_where(r)})"
+        )  # fmt: skip
+    it = r1.iteration_stats()
+    sentence = (
+        "; ".join(s)
+        + f". The largest |e| comes from the saturated steps (e = eps_mat(E_sat) - u, about K/b there); "
+        f"over the unsaturated steps max |e| is {r1.max_abs_inversion_error_feasible:.3g} and "
+        f"{r2.max_abs_inversion_error_feasible:.3g}. The seed's implicit coupling: fixed-point iteration "
+        "from "
+        f"y_k needed {it['mean']:.2f} evaluations per update on average (max {it['max']}); "
+        f"{r1.n_not_converged} of {int(r1.update.sum())} updates have no fixed point (the iteration cycles: "
+        "quantized field and sign law) and keep the last iterate. With the offset raised to 0.04% "
+        "(reachable; not in the seed) the rms relative errors are "
+        f"{v1.chatter()['rms_relative_error'] * 100:.2f}% and "
+        f"{v2.chatter()['rms_relative_error'] * 100:.2f}%."
+    )  # fmt: skip
+    return ReportItem("ch4_figs", "Figs. 4.1-4.5 - inverse-compensated sliding mode control (90° PZT rod)",
+                      files, sentence, md_table(header, rows))  # fmt: skip
+
+
+def e_max_procedure(out, fast):
+    """Sec. 4.4.1: the e_max procedure run from a low guess, for both cases."""
+    plant, inv1, inv2, rod = _models(fast)
+    rows = []
+    s = []
+    for i, (inv, offset) in enumerate(((inv1, OFFSET), (inv2, OFFSET), (inv1, FEASIBLE_OFFSET),
+                                       (inv2, FEASIBLE_OFFSET))):  # fmt: skip
+        case = f"case {i % 2 + 1}" + ("" if offset == OFFSET else ", offset 0.04% [not in the seed]")
+
+        def run(e, inv=inv, offset=offset):
+            return _run(
+                fast, inv, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e), offset
+            )
+
+        full = estimate_e_max(run, initial=0.01, max_runs=4 if fast else 8)
+        unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=4 if fast else 8,
+                               measure=lambda r: r.actuator_gain
+                               * r.max_abs_inversion_error_feasible)  # fmt: skip
+        for name, res in (("all steps", full), ("unsaturated steps, safety 1.1", unsat)):
+            hist = ", ".join(f"{a:.3g}->{b:.3g}" for a, b in res.history)
+            rows.append([case, name, f"{res.e_max:.4g}", "yes" if res.converged else "no", hist])
+        growth = np.diff([b for _, b in full.history])
+        s.append(
+            f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the measured max|b e| grows "
+            "with the "
+            f"bound used (by {np.mean(growth):.3g} per run; "
+            f"{'converged' if full.converged else 'not converged'} "
+            f"after {len(full.history)} runs, last {full.history[-1][1]:.4g}) because the saturated troughs "
+            "give "
+            f"|b e| ~ K where saturated; over the unsaturated steps it "
+            f"{'converges' if unsat.converged else 'does not converge'} "
+            f"to e_max = {unsat.e_max:.4g}"
+        )
+    header = ["case", "measure", "e_max", "converged", "history (used -> measured max abs b e)"]
+    files = [write_csv(out, "ch4_e_max.csv", header, rows)]
+    return ReportItem("ch4_e_max", "Sec. 4.4.1 - the e_max procedure", files, "; ".join(s) + ".",
+                      md_table(header, rows))  # fmt: skip
+
+
+def chatter_comparison(out, fast):
+    """Sign law vs boundary layer vs super-twisting (seed sec. 4.6 future work), both offsets."""
+    from ..plot import plot_chatter_comparison
+
+    plant, inv1, _, rod = _models(fast)
+    e_max = SEED["e_max"][0]
+    period = N_EVERY * DT
+    q = plant.table.inputs
+    phi = plant.material.piezoelectric_constant * q.step * rod.static_gain  # output of one field level
+    laws = {
+        "sign (4.13)": lambda: SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e_max),
+        f"boundary layer, phi = {phi:.2g}": lambda: BoundaryLayerController(
+            rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e_max, phi=phi),
+        "super-twisting, L = e_max/T": lambda: SuperTwistingController.from_bound(
+            rod, lam=SEED["lam"], rate_bound=e_max / period),
+        "super-twisting, L = 0.1 e_max/T": lambda: SuperTwistingController.from_bound(
+            rod, lam=SEED["lam"], rate_bound=0.1 * e_max / period),
+    }  # fmt: skip
+    rows, files, best = [], [], {}
+    for offset, tag in ((OFFSET, "seed offset 0.03%"), (FEASIBLE_OFFSET, "offset 0.04% [not in the seed]")):
+        cases = []
+        for name, make in laws.items():
+            r = _run(fast, inv1, make(), offset)
+            ch = r.chatter()
+            cases.append((name, r))
+            rows.append([tag, name, f"{ch['field_total_variation'] / 1e6:.3g}",
+                         f"{ch['field_reversals_per_s']:.0f}",
+                         f"{ch['surface_sign_changes_per_s']:.0f}", f"{ch['rms_tracking_error']:.3g}",
+                         f"{ch['max_tracking_error']:.3g}", int(r.saturated.sum())])  # fmt: skip
+        best[tag] = cases
+        fname = "ch4_chatter.png" if offset == OFFSET else "ch4_chatter_offset004.png"
+        files.append(save_figure(plot_chatter_comparison(cases), out, fname))
+    header = ["reference", "law", "TV(E) [MV/m]", "field reversals/s", "sign changes of s /s", "rms err",
+              "max err", "saturated steps"]  # fmt: skip
+    files.append(write_csv(out, "ch4_chatter.csv", header, rows))
+    cmp = []
+    for tag, cases in best.items():
+        chs = {n: r.chatter() for n, r in cases}
+        sign = chs["sign (4.13)"]
+        quiet = min(chs, key=lambda n: chs[n]["field_reversals_per_s"])
+        acc = min(chs, key=lambda n: chs[n]["rms_tracking_error"])
+        cmp.append(
+            f"{tag}: the sign law reverses the field {sign['field_reversals_per_s']:.0f} times/s "
+            f"(rms error {sign['rms_tracking_error']:.3g}); fewest reversals: {quiet} "
+            f"({chs[quiet]['field_reversals_per_s']:.0f}/s, "
+            f"rms error {chs[quiet]['rms_tracking_error']:.3g}); "
+            f"smallest rms error: {acc} ({chs[acc]['rms_tracking_error']:.3g})"
+        )
+    return ReportItem("ch4_chatter", "Chatter: sign law, boundary layer, super-twisting (case 1)", files,
+                      "; ".join(cmp) + ".", md_table(header, rows))  # fmt: skip
+
+
+ITEMS = [feasibility_4_3_2, figs_4_1_to_4_5, e_max_procedure, chatter_comparison]
