@@ -341,6 +341,50 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _control(args) -> int:
+    """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
+    from .io import read_signal
+    from .loop import load_control_spec, simulate_from_spec
+
+    spec = load_control_spec(args.spec) if args.spec else {}
+    if args.grid is not None:
+        spec.setdefault("plant", {})["grid"] = args.grid
+    ref = None
+    if args.reference:
+        d = read_signal(args.reference, ("t", "y"))
+        ref = (d["t"], d["y"])
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {out} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    resp = simulate_from_spec(spec, ref)
+    elapsed = time.perf_counter() - t0
+    resp.to_csv(out / "control.csv")
+    if args.mat:
+        resp.to_mat(out / "control.mat")
+    if args.plot:
+        from .plot import plot_closed_loop_field, plot_inversion_error, plot_tracking
+
+        case = [("closed loop", resp)]
+        plot_tracking(case).savefig(out / "control_tracking.png", dpi=110)
+        plot_inversion_error(case).savefig(out / "control_inversion_error.png", dpi=110)
+        plot_closed_loop_field(case).savefig(out / "control_field.png", dpi=110)
+    ch = resp.chatter()
+    it = resp.iteration_stats()
+    _say(args, f"{resp.controller}: {resp.timepts.size} steps, control every {resp.control_every}, "
+               f"{resp.coupling} coupling ({resp.method}), {resp.engine} engine, "
+               f"{elapsed:.2f} s")  # fmt: skip
+    _say(args, f"max |e| = {resp.max_abs_inversion_error:.4g} (b max|e| = {resp.max_abs_be:.4g} 1/s); "
+               f"rms tracking error {ch['rms_tracking_error']:.4g}, "
+               f"max {ch['max_tracking_error']:.4g}")  # fmt: skip
+    _say(args, f"field TV {ch['field_total_variation'] / 1e6:.4g} MV/m, {ch['field_reversals_per_s']:.1f} "
+               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}, not converged "
+               f"{it['not_converged']}, saturated steps {int(resp.saturated.sum())}")  # fmt: skip
+    _say(args, f"wrote {out / 'control.csv'}")
+    return 0
+
+
 def _add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
     src = p.add_mutually_exclusive_group()
@@ -392,11 +436,26 @@ def build_parser() -> argparse.ArgumentParser:
     inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
     inv.set_defaults(func=_invert)
     rep = sub.add_parser("reproduce", help="regenerate the seed's Chapter 2-3 figures, tables, report.md")
-    rep.add_argument("chapter", choices=("ch2", "ch3", "all"))
+    rep.add_argument("chapter", choices=("ch2", "ch3", "ch4", "all"))
     rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
     rep.add_argument("--quiet", action="store_true")
     rep.set_defaults(func=_reproduce)
+    ctl = sub.add_parser(
+        "control",
+        help="closed-loop sliding mode control of the PZT rod from a TOML spec; write CSV",
+        description="Run the sampled-data closed loop (seed Ch. 4) described by a TOML spec with "
+        "[plant], [inverse], [controller], [loop], [reference] sections (docs/control.md); without a "
+        "spec, the seed's sec. 4.4 case 1. Writes control.csv (and .mat, PNG).",
+    )
+    ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
+    ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
+    ctl.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
+    ctl.add_argument("--mat", action="store_true", help="also write control.mat")
+    ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
+    ctl.add_argument("--quiet", action="store_true", help="print nothing on success")
+    ctl.set_defaults(func=_control)
     p = sub.add_parser("presets", help="list shipped presets, or show one")
     p.add_argument("name", nargs="?", help="preset to show")
     p.add_argument("--quiet", action="store_true")
