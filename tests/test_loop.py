@@ -196,3 +196,22 @@ def test_bad_input():
 
     with pytest.raises(hk.ParameterError, match="snapshot"):
         simulate_closed_loop(plant, rod, _NoSnapshot(), t, yd, **kw)
+
+
+def test_control_cli(tmp_path):
+    import subprocess
+    import sys
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[plant]\ngrid = 8\n[controller]\nlaw = "saturation"\nphi = 5e-6\n'
+                    '[loop]\ncoupling = "explicit"\n[reference]\nduration = 0.01\noffset = 1e-5\n'
+                    'amplitude = 1e-6\n', encoding="utf-8")  # fmt: skip
+    cmd = [sys.executable, "-m", "hemkit.cli", "control", str(spec), "--out", str(tmp_path / "o"), "--mat"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "o" / "control.csv").is_file() and (tmp_path / "o" / "control.mat").is_file()
+    assert "BoundaryLayerController" in r.stdout
+    spec.write_text("[controller]\nlaw = 'bang'\n", encoding="utf-8")
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and r.stderr.startswith("hemkit: error: unknown [controller] law 'bang'")
+    assert "Traceback" not in r.stderr

@@ -38,6 +38,17 @@ from .params import (
 
 __version__ = "0.1.0"
 
+# Chapter 4 control: actuators, the closed loop, sliding-mode controllers
+from .actuators import LinearActuator, NanopositioningStage, RodActuator  # noqa: E402
+from .controllers import (  # noqa: E402
+    BoundaryLayerController,
+    SlidingModeController,
+    SuperTwistingController,
+    estimate_e_max,
+    sinusoid_feasibility,
+)
+from .loop import ClosedLoopResponse, simulate_closed_loop  # noqa: E402
+
 __all__ = [
     "METHODS",
     "ActuatorParams",
@@ -77,4 +88,14 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "LinearActuator",
+    "NanopositioningStage",
+    "RodActuator",
+    "BoundaryLayerController",
+    "SlidingModeController",
+    "SuperTwistingController",
+    "estimate_e_max",
+    "sinusoid_feasibility",
+    "ClosedLoopResponse",
+    "simulate_closed_loop",
 ]

@@ -787,3 +787,18 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     return simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
                                 control_every=n_every, initial_state=plant_s.get("initial_state", "poled"),
                                 **loop_kw)  # fmt: skip
+
+
+def warmup_closed_loop() -> None:
+    """Compile the closed-loop kernels on a tiny problem (called by :func:`hemkit.warmup`)."""
+    from .controllers import SlidingModeController
+    from .params import GridParams
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        plant, inv, rod = build_sliding_mode_models(grid=GridParams(4, 4), dt=1e-4, control_every=2)
+        t = 1e-4 * np.arange(6)
+        yd = np.full(6, rod.static_gain * plant.simulate(t[:2], np.zeros(2)).strain[-1])
+        ctrl = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.1)
+        simulate_closed_loop(plant, rod, ctrl, t, yd, inverse_model=inv, control_every=2)
+        ctrl.step(0.0, (yd[0], 0.0), yd[0])

@@ -1,0 +1,137 @@
+"""Closed-loop speed: the seed's sec. 4.4 case in the compiled loop, next to the open-loop inverse.
+
+The seed's case: 90-degree PZT model on the published 80 x 80 grid, 5000 plant steps of 0.1 ms,
+control (and the inverse, on its own model with step 1 ms) every 10 steps, sliding mode law
+(4.13), implicit coupling solved by fixed-point iteration. Target: < 0.1 s after compilation.
+
+Rows: compiled implicit (fixed point), compiled explicit, the open-loop inverse on the same steps
+(invert every 10 steps, hold, step the plant: no controller, no iteration), the plant forward
+alone, and the Python loop (any controller) on a shorter run. The work model: (plant steps +
+table evaluations) x the C reference's ``fwd90_shift`` ns/step measured in the same run.
+
+Run: python benchmarks/bench_control.py [--grid 80] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import warnings
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+import _common  # noqa: E402
+from _common import best_of, c_reference, machine  # noqa: E402
+
+import hemkit as hk  # noqa: E402
+from hemkit._kernels import closedloop as _k  # noqa: E402
+from hemkit.inverse.bisection import _Plan  # noqa: E402
+from hemkit.loop import build_sliding_mode_models, simulate_closed_loop  # noqa: E402
+
+
+def _find_refkernel() -> None:
+    """In a git worktree (/work/wt/<name>) the shared folder is one level further up."""
+    from pathlib import Path
+
+    if not _common.REFKERNEL.exists():
+        alt = Path(__file__).resolve().parents[3] / "shared" / "bench" / "refkernel" / "run.sh"
+        if alt.exists():
+            _common.REFKERNEL = alt
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, default=80)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    _find_refkernel()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})
+    print(f"# machine: {machine()}")
+    t0 = time.perf_counter()
+    hk.warmup()
+    print(f"# warmup (compile or cache load of every kernel): {time.perf_counter() - t0:.2f} s")
+    n = args.grid
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        t0 = time.perf_counter()
+        plant, inv, rod = build_sliding_mode_models(grid=hk.GridParams(n, n), dt=1e-4, control_every=10)
+        dt_build = time.perf_counter() - t0
+        print(f"# model + table build (plant h = 0.1 ms, inverse 1 ms), {n}x{n}: {dt_build:.2f} s")
+    t = 1e-4 * np.arange(5000)
+    w = 20 * np.pi
+    yd = 1e-4 * np.sin(w * t) + 3e-4
+    dyd = 1e-4 * w * np.cos(w * t)
+
+    def ctrl():
+        return hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+
+    def closed(coupling="implicit", engine="auto", steps=t.size):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hk.HemkitWarning)
+            return simulate_closed_loop(plant, rod, ctrl(), t[:steps], yd[:steps],
+                                        reference_derivative=dyd[:steps], inverse_model=inv,
+                                        coupling=coupling, engine=engine)  # fmt: skip
+
+    r_imp = closed()
+    r_exp = closed("explicit")
+    targets = np.ascontiguousarray(np.nan_to_num(r_imp.control, nan=r_imp.control[1]))
+    pp = _Plan(plant, "strain", None, True, 0.0, False, 2, None)
+    ip = _Plan(inv, "strain", None, True, 0.0, False, 2, None)
+    out = np.empty(t.size)
+
+    def open_loop():
+        xp = plant.initial_state("poled").fractions
+        xi = inv.initial_state("poled").fractions
+        _k.open_loop_inverse90(targets, 10, plant.table.offsets, plant.table.coefficients,
+                               xp[0].reshape(-1), xp[1].reshape(-1), plant._w, pp.kc, pp.mc, pp.u_min,
+                               pp.step, pp.n_full, inv.table.offsets, inv.table.coefficients,
+                               xi[0].reshape(-1), xi[1].reshape(-1), inv._w, ip.kc, ip.mc, ip.u_min,
+                               ip.step, ip.n_full, ip.lev0, ip.m, True, out)  # fmt: skip
+
+    open_loop()
+    field = np.ascontiguousarray(r_imp.field)
+    rows = []
+    rep = args.repeats
+    timings = {
+        "closed loop, implicit (fixed point)": (best_of(closed, rep), r_imp),
+        "closed loop, explicit": (best_of(lambda: closed("explicit"), rep), r_exp),
+        "open-loop inverse, same steps": (best_of(open_loop, rep), None),
+        "plant forward only (5000 steps)": (best_of(lambda: plant.simulate(t, field, "poled"), rep), None),
+    }
+    n_py = 500
+    t_py = best_of(lambda: closed(engine="python", steps=n_py), 1)
+    ref = c_reference([(n, n)], ["fwd90_shift"], seconds=0.3, repeats=3)
+    c_ns = ref.get((n, n, "fwd90_shift"))
+    print(f"# C reference fwd90_shift {n}x{n}: " + (f"{c_ns:.0f} ns/step" if c_ns else "not available"))
+    print()
+    print("| run | time [ms] | evaluations | iterations/update | C work model [ms] | ratio |")
+    print("|---|---:|---:|---:|---:|---:|")
+    n_inv_evals = 500 * hk.worst_case_forward_calls(ip.m)
+    for name, (sec, r) in timings.items():
+        if r is not None:
+            evals = int(r.evaluations.sum()) + t.size
+            its = f"{r.iteration_stats()['mean']:.2f}"
+        elif name.startswith("open"):
+            evals, its = t.size + n_inv_evals, "-"
+        else:
+            evals, its = t.size, "-"
+        model = evals * c_ns * 1e-6 if c_ns else float("nan")
+        rows.append((name, sec))
+        print(f"| {name} | {sec * 1e3:.1f} | {evals} | {its} | {model:.1f} | {sec * 1e3 / model:.2f} |")
+    per_step = t_py / timings["closed loop, implicit (fixed point)"][0] * t.size / n_py
+    print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | "
+          f"{per_step:.0f}x the compiled loop per step |")  # fmt: skip
+    target = timings["closed loop, implicit (fixed point)"][0]
+    print()
+    print(f"seed case (5000 steps, {n}x{n}, inverse every 10 steps): {target * 1e3:.1f} ms "
+          f"({'meets' if target < 0.1 else 'MISSES'} the < 0.1 s target); "
+          f"{target / timings['open-loop inverse, same steps'][0]:.2f}x the open-loop inverse on the "
+          "same steps")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
