@@ -8,7 +8,20 @@ import re
 import subprocess
 from pathlib import Path
 
-REFKERNEL = Path(__file__).resolve().parents[1].parent / "shared" / "bench" / "refkernel" / "run.sh"
+
+def _find_refkernel() -> Path:
+    """The C reference's run.sh: $HEMKIT_REFKERNEL, else the first shared/bench/refkernel above."""
+    env = os.environ.get("HEMKIT_REFKERNEL")
+    if env:
+        return Path(env)
+    for parent in Path(__file__).resolve().parents:
+        cand = parent / "shared" / "bench" / "refkernel" / "run.sh"
+        if cand.exists():
+            return cand
+    return Path("/nonexistent/refkernel/run.sh")
+
+
+REFKERNEL = _find_refkernel()
 
 
 def machine() -> str:

@@ -24,13 +24,16 @@ def warmup() -> float:
     mat = Ferro180Material(0.3, 1e7, 0.07, thermal_beta=3.75e-3, activation_gamma=1e-4)
     for rates in ("thermal", "activation", "athermal"):
         for method in ("implicit_euler", "bdf2"):
-            Ferroelectric180(mat, dens, GridParams(4, 4), rates=rates, method=method).simulate(t, u)
-    Ferroelectric180(mat, None, benchmark_grid(5), rates="athermal", method="slow_input").simulate(t, u)
+            m = Ferroelectric180(mat, dens, GridParams(4, 4), rates=rates, method=method, dt=1e-3)
+            m.step_outputs(u, m.simulate(t, u).final_state)
+    m = Ferroelectric180(mat, None, benchmark_grid(5), rates="athermal", method="slow_input", dt=1e-3)
+    m.step_outputs(u, m.simulate(t, u).final_state)
     mat90 = Ferro90Material(0.18, 4.6e-4, -2e-4, 5e-8, 3.7e-10, 1.9e-11, -1e7, 0.07, 6e-4)
     for rates in ("activation", "athermal"):
         for method in ("implicit_euler", "bdf2"):
-            Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), GridParams(4, 4),
-                            rates=rates, method=method).simulate(t, u)  # fmt: skip
+            m = Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), GridParams(4, 4),
+                                rates=rates, method=method, dt=1e-3)  # fmt: skip
+            m.step_outputs(u, m.simulate(t, u).final_state)
     from .models import SlowInputFerroelectric180, TableStepper
     from .tables import QuantizedInputs, table_grid_params
 
@@ -39,11 +42,11 @@ def warmup() -> float:
         for layout in ("naive", "shifted"):
             d = dens if cls is Ferroelectric180 else DensityParams(1.2e5, 0.25, 2.5e5)
             mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table=layout, input_set=q)
-            mod.simulate(t, u)
+            mod.step_outputs(u, mod.simulate(t, u).final_state)
             TableStepper(mod).step(0.0)
     for mode in ("erfc", "tabulated"):
-        SlowInputFerroelectric180(mat, dens, n_coercive=4, interaction_integral=mode,
-                                  n_tabulation=9).simulate(t, u)  # fmt: skip
+        m = SlowInputFerroelectric180(mat, dens, n_coercive=4, interaction_integral=mode, n_tabulation=9)
+        m.step_outputs(u, m.simulate(t, u).final_state)
     from .models import ShapeMemoryAlloy
     from .params import SmaDensityParams, SmaInputParams, SmaMaterial
 
@@ -51,10 +54,11 @@ def warmup() -> float:
     sden = SmaDensityParams(7e7, 0.3, 2e7)
     su = np.vstack([np.full(3, 2e8), [300.0, 350.0, 320.0]])
     for rates in ("thermal", "athermal"):
-        ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates).simulate(t, su)
-        sma = ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates",
+        m = ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, dt=1e-3)
+        m.step_outputs(su, m.simulate(t, su).final_state)
+        sma = ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates", dt=1e-3,
                                input_set=SmaInputParams(280.0, 400.0, 5, (2e8, 3e8)))  # fmt: skip
-        sma.simulate(t, su)
+        sma.step_outputs(su, sma.simulate(t, su).final_state)
     import warnings
 
     from .exceptions import HemkitWarning

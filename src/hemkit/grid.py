@@ -272,6 +272,10 @@ class Grid:
         truncation and quadrature error).
     renormalized : bool
         Whether ``weights`` were divided by ``density_integral``.
+    coercive_quadrature, interaction_quadrature : ndarray or None
+        The quadrature-rule weights alone (without the density), when the grid was built by
+        :func:`build_grid`; :meth:`reweighted` uses them to put new densities on the same
+        nodes.
     """
 
     coercive_nodes: np.ndarray
@@ -281,6 +285,8 @@ class Grid:
     density_integral: float
     renormalized: bool = False
     description: str = ""
+    coercive_quadrature: np.ndarray | None = field(default=None, repr=False)
+    interaction_quadrature: np.ndarray | None = field(default=None, repr=False)
     weights: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -298,6 +304,14 @@ class Grid:
         cn, inn, cw, iw = (np.array(a, copy=True) for a in (cn, inn, cw, iw))
         for arr in (cn, inn, cw, iw):
             arr.setflags(write=False)
+        for name, n in (("coercive_quadrature", cn.size), ("interaction_quadrature", inn.size)):
+            q = getattr(self, name)
+            if q is not None:
+                q = np.array(as_finite_array(name, q, ndim=1), copy=True)
+                if q.size != n:
+                    raise ParameterError(f"{name} must have {n} entries, got {q.size}")
+                q.setflags(write=False)
+                object.__setattr__(self, name, q)
         object.__setattr__(self, "coercive_nodes", cn)
         object.__setattr__(self, "interaction_nodes", inn)
         object.__setattr__(self, "coercive_weights", cw)
@@ -339,6 +353,43 @@ class Grid:
                 raise ParameterError("cannot renormalize a grid whose weights sum to 0")
             cw, iw = cw / cw.sum(), iw / iw.sum()
         return cls(coercive_nodes, interaction_nodes, cw, iw, total, renormalize, "explicit")
+
+    @property
+    def can_reweight(self) -> bool:
+        """Whether :meth:`reweighted` can put new densities on these nodes."""
+        return self.coercive_quadrature is not None and self.interaction_quadrature is not None
+
+    def reweighted(self, coercive_density: Density, interaction_density: Density, *,
+                   renormalize: bool | None = None) -> Grid:  # fmt: skip
+        """The same nodes and quadrature rule with new densities (weights v_k nu_c, w_j nu_I).
+
+        Calibration changes densities many times: the nodes (and every look-up table built on
+        them) stay, only the combined weights U of eq. (2.41) change. ``renormalize`` defaults
+        to this grid's setting.
+
+        Examples
+        --------
+        >>> g = build_grid(LognormalMixture(1.2e5, 0.25), NormalMixture(2.5e5), 8, 8,
+        ...                coercive_range=(0.0, 4e5), interaction_range=(-1e6, 1e6))
+        >>> h = g.reweighted(LognormalMixture(1.3e5, 0.25), NormalMixture(2.5e5))
+        >>> bool((h.coercive_nodes == g.coercive_nodes).all()), bool((h.weights != g.weights).any())
+        (True, True)
+        """
+        if not self.can_reweight:
+            raise ParameterError(
+                "this grid was built from explicit nodes and weights (no quadrature rule is known); "
+                "rebuild it with hemkit.build_grid or Grid.from_nodes for new densities"
+            )
+        renorm = self.renormalized if renormalize is None else bool(renormalize)
+        cw = self.coercive_quadrature * coercive_density.pdf(self.coercive_nodes)
+        iw = self.interaction_quadrature * interaction_density.pdf(self.interaction_nodes)
+        total = float(cw.sum() * iw.sum())
+        if renorm:
+            if not total > 0:
+                raise ParameterError("the new density has zero mass on the grid nodes")
+            cw, iw = cw / cw.sum(), iw / iw.sum()
+        return Grid(self.coercive_nodes, self.interaction_nodes, cw, iw, total, renorm,
+                    self.description, self.coercive_quadrature, self.interaction_quadrature)  # fmt: skip
 
 
 def build_grid(
@@ -395,4 +446,4 @@ def build_grid(
             raise ParameterError("the density has zero mass on the grid; check the ranges")
         cw, iw = cw / cw.sum(), iw / iw.sum()
     desc = f"{crule} x {irule}, F_c in [{clo:.6g}, {chi:.6g}], E_I in [{ilo:.6g}, {ihi:.6g}]"
-    return Grid(cn, inn, cw, iw, total, renormalize, desc)
+    return Grid(cn, inn, cw, iw, total, renormalize, desc, cq, iq)

@@ -1,14 +1,60 @@
-"""Shared machinery of the HEM models: explicit state, result objects, step/simulate.
+"""Shared machinery of the HEM models and the model contract every model keeps.
 
 A model is immutable after construction. Its state lives in a :class:`HemState` that the
 caller owns: ``y, state = model.step(u, state)`` returns a *new* state, and
 ``model.simulate(timepts, inputs, initial_state=...)`` runs the whole time loop in one
 compiled kernel. Both paths call the same kernel.
+
+The model contract
+------------------
+Code outside ``hemkit.models`` (tables, inverse, real-time stepper, controllers,
+calibration) asks a model through these hooks and never looks at its class or private
+attributes. :class:`ModelContract` defines them; every model (:class:`Ferroelectric180`,
+:class:`Ferroelectric90`, :class:`ShapeMemoryAlloy`, :class:`SlowInputFerroelectric180`)
+implements them.
+
+Description
+    ``input_names``, ``input_units``, ``output_names``, ``output_units``,
+    ``integral_names`` (tuples of str); ``control_input``, the name of the input a
+    controller or the inverse drives ('field'; 'temperature' for the SMA); ``dt`` [s] (fixed
+    step of :meth:`step`, or None); ``state_shape``.
+State and time stepping
+    ``initial_state(kind)``; ``y, state = step(u, state)``;
+    ``simulate(timepts, inputs, initial_state=...) -> HysteresisResponse``.
+Outputs as functions of integrals
+    Every output is affine in the integrals S = (S_1, ..., S_n) (``integral_names``) and
+    in the controlled input u: ``y = K [1, S] + u M [1, S]``. ``output_coefficients(inputs)``
+    returns (K, M), each of shape (n_outputs, 1 + n_integrals); the other inputs (the SMA's
+    stress) are taken from ``inputs``. ``affine_output(state, inputs=None) -> (A, B)`` gives
+    ``y = A + B u`` at an (already updated) state, A and B of shape (n_outputs,). The
+    inverse's exact correction solves this for u (Algorithm 1, line 15).
+Read-only look-ahead
+    ``step_outputs(candidates, state, dt=None) -> (n_outputs, n)``: the outputs one step
+    ahead of ``state`` for each candidate input, evaluated by one compiled kernel call that
+    stores nothing (the state is not modified).
+Weights and integrals
+    ``weights``: the combined quadrature x density weights U of eq. (2.41), shape
+    (n_interaction, n_coercive) (``(1, n_coercive)`` for the threshold model, whose E_I
+    integral is exact). ``integrals(state, weights=None)``: the integrals S of a state, shape
+    (n_integrals,); with ``weights`` of shape (n_basis, n_interaction, n_coercive) the
+    per-basis integrals int Phi_b X, shape (n_integrals, n_basis) (the adaptive
+    controller's W_k = int Phi_k x+ of eqs. (5.17)-(5.18)).
+Changing parameters
+    ``replace(**params)``: a new model with changed material or density parameters (the
+    field names of the preset dataclasses, e.g. ``remanence_polarization``,
+    ``coercive_log_std``). When only density parameters change, the grid nodes, the rate law
+    and any look-up table are reused and only the weights are recomputed on the same nodes
+    (a calibration step then costs no table build); otherwise the model is rebuilt with the
+    same options on the same nodes. Unknown names raise :class:`ParameterError` listing the
+    valid ones.
 """
 
 from __future__ import annotations
 
+import copy
 import csv
+import dataclasses
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +67,18 @@ from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
 from ..params import GridParams, Preset, load_preset
 
-__all__ = ["METHODS", "HemState", "HysteresisModel", "HysteresisResponse"]
+__all__ = [
+    "BDF2_MAX_STEP_RATIO",
+    "METHODS",
+    "HemState",
+    "HysteresisModel",
+    "HysteresisResponse",
+    "ModelContract",
+]
+
+#: Variable-step BDF2 is zero-stable for step ratios h_n / h_{n-1} < 1 + sqrt(2)
+#: (Grigorieff 1983); at larger ratios errors grow without bound.
+BDF2_MAX_STEP_RATIO = 1.0 + math.sqrt(2.0)
 
 #: Time-integration methods by name (seed sec. 2.2.1 and eq. 2.18).
 METHODS = {
@@ -29,6 +86,22 @@ METHODS = {
     "bdf2": "variable-step BDF2, implicit Euler on the first step",
     "slow_input": "athermal slow-input rule (eq. 2.18), no ODE (180-degree, athermal only)",
 }
+
+
+def check_bdf2_ratios(steps: np.ndarray) -> None:
+    """Reject consecutive steps whose ratio h_n / h_{n-1} leaves BDF2's zero-stable range."""
+    if steps.size < 2:
+        return
+    r = steps[1:] / steps[:-1]
+    bad = ~(r < BDF2_MAX_STEP_RATIO)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ParameterError(
+            f"variable-step BDF2 is zero-stable only for step ratios h_n/h_(n-1) < 1 + sqrt(2) "
+            f"= {BDF2_MAX_STEP_RATIO:.6g}; step {i + 1} has ratio {float(r[i]):.6g} "
+            f"({float(steps[i + 1]):.6g} s after {float(steps[i]):.6g} s). Use steps that grow "
+            "more slowly or method='implicit_euler'"
+        )
 
 
 @dataclass
@@ -140,14 +213,127 @@ class HysteresisResponse:
         return pd.DataFrame(dict(zip(names, data, strict=True)))
 
 
-class HysteresisModel(ABC):
-    """Base class: grid, rate law, integration method, state handling, step/simulate."""
+class ModelContract(ABC):
+    """The hooks every hemkit model offers (see the module docstring)."""
 
     output_names: tuple[str, ...] = ()
     output_units: tuple[str, ...] = ()
     input_names: tuple[str, ...] = ("field",)
     input_units: tuple[str, ...] = ("V/m",)
     integral_names: tuple[str, ...] = ()
+    #: the input the inverse and controllers drive (its affine coefficient is ``B``)
+    control_input: str = "field"
+    dt: float | None = None
+
+    @property
+    @abstractmethod
+    def weights(self) -> np.ndarray:
+        """Combined quadrature x density weights U (eq. 2.41), read-only."""
+
+    @abstractmethod
+    def _integrands(self, state) -> np.ndarray:
+        """The functions integrated against ``weights``: shape (n_integrals, *weights.shape)."""
+
+    @abstractmethod
+    def _check_state(self, state): ...
+
+    @abstractmethod
+    def output_coefficients(self, inputs=None) -> tuple[np.ndarray, np.ndarray]:
+        """(K, M), each (n_outputs, 1 + n_integrals): ``y = K [1, S] + u M [1, S]``.
+
+        ``u`` is the controlled input (:attr:`control_input`); the other inputs, if any, are
+        read from ``inputs`` (a sequence of one value per ``input_names`` entry).
+        """
+
+    def integrals(self, state, weights=None) -> np.ndarray:
+        """The integrals S of a state (``integral_names``), or per-basis integrals.
+
+        Parameters
+        ----------
+        state : HemState (ThresholdState for the threshold model)
+        weights : array_like, optional
+            Shape ``weights.shape`` (one weight function) or (n_basis, *weights.shape): the
+            weights Phi_b to integrate with instead of the model's own ``weights``.
+
+        Returns
+        -------
+        ndarray
+            Shape (n_integrals,) without ``weights`` or with one weight function;
+            (n_integrals, n_basis) with a stack of weight functions.
+        """
+        f = self._integrands(self._check_state(state))
+        shape = self.weights.shape
+        if weights is None:
+            return np.einsum("kij,bij->kb", f, self.weights[None])[:, 0]
+        w = as_finite_array("weights", weights)
+        if w.shape == shape:
+            return np.einsum("kij,bij->kb", f, w[None])[:, 0]
+        if w.ndim != 3 or w.shape[1:] != shape:
+            raise ParameterError(
+                f"weights must have shape {shape} or (n_basis, {shape[0]}, {shape[1]}), got {w.shape}"
+            )
+        return np.einsum("kij,bij->kb", f, w)
+
+    def _control_index(self) -> int:
+        return self.input_names.index(self.control_input)
+
+    def affine_output(self, state, inputs=None) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) with outputs = A + B u in the unquantized controlled input u at ``state``.
+
+        ``state`` is the already updated state (e.g. returned by :meth:`step`); for a
+        table-driven model A and B hold for every u that quantizes to the level that
+        produced it. ``inputs`` supplies the other inputs (SMA: the stress [Pa]).
+
+        Returns
+        -------
+        A, B : ndarray, shape (n_outputs,)
+            In output units, and output units per input unit.
+        """
+        k, m = self.output_coefficients(inputs)
+        s = np.concatenate([[1.0], self.integrals(state)])
+        return k @ s, m @ s
+
+    def replace(self, **params) -> ModelContract:
+        """A new model with some material or density parameters changed.
+
+        Parameters
+        ----------
+        **params
+            Field names of the material and density dataclasses (e.g.
+            ``remanence_polarization=0.3``, ``coercive_log_std=0.3``).
+
+        Notes
+        -----
+        Only density parameters: the grid nodes, rate law and tables are shared with this
+        model and only the weights are recomputed on the same nodes. Material parameters: a
+        rebuilt model on the same nodes with the same options.
+        """
+        mat_names = [f.name for f in dataclasses.fields(self.material)]
+        dens = getattr(self, "densities", None)
+        den_names = [] if dens is None else [f.name for f in dataclasses.fields(dens)]
+        unknown = sorted(set(params) - set(mat_names) - set(den_names))
+        if unknown:
+            raise ParameterError(
+                f"unknown parameter(s) {', '.join(map(repr, unknown))} for {type(self).__name__}; "
+                f"valid: {', '.join(mat_names + den_names)}"
+                + ("" if dens is not None else " (this model was built without density parameters)")
+            )
+        mat = {k: v for k, v in params.items() if k in mat_names}
+        den = {k: v for k, v in params.items() if k in den_names}
+        try:
+            material = dataclasses.replace(self.material, **mat) if mat else self.material
+            densities = dataclasses.replace(dens, **den) if den else dens
+        except TypeError as exc:
+            raise ParameterError(f"replace(): {exc}") from None
+        return self._replaced(material, densities, bool(mat))
+
+    @abstractmethod
+    def _replaced(self, material, densities, material_changed: bool) -> ModelContract: ...
+
+
+class HysteresisModel(ModelContract):
+    """Base class: grid, rate law, integration method, state handling, step/simulate."""
+
     n_components: int = 1  # phase-fraction arrays stored per cell
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
     _methods: tuple[str, ...] = tuple(METHODS)
@@ -182,10 +368,9 @@ class HysteresisModel(ABC):
                 renormalize=gp.renormalize,
             )
         self.densities = densities
-        g = self.grid
-        self._ei = np.ascontiguousarray(g.interaction_nodes, dtype=np.float64)
-        self._fc = np.ascontiguousarray(g.coercive_nodes, dtype=np.float64)
-        self._w = aligned_copy(g.weights).reshape(-1)
+        self._options = {"rates": rates, "method": method, "dt": dt, "table": table,
+                         "interleave": interleave, "input_set": input_set}  # fmt: skip
+        self._set_grid(self.grid)
         self.table = None
         if table is not None:
             from ..tables import build_table
@@ -244,6 +429,43 @@ class HysteresisModel(ABC):
                 )
         return cls(p.material, p.densities, **options)
 
+    def _set_grid(self, grid: Grid) -> None:
+        """Install ``grid`` and the flat arrays the kernels read (subclasses add derived data)."""
+        self.grid = grid
+        self._ei = np.ascontiguousarray(grid.interaction_nodes, dtype=np.float64)
+        self._fc = np.ascontiguousarray(grid.coercive_nodes, dtype=np.float64)
+        self._w = aligned_copy(grid.weights).reshape(-1)
+
+    def _replaced(self, material, densities, material_changed: bool) -> HysteresisModel:
+        grid = self.grid
+        if densities is not self.densities:
+            grid = grid.reweighted(densities.coercive_density(), densities.interaction_density())
+        if not material_changed:  # same nodes, same rates: share law and tables
+            new = copy.copy(self)
+            new.densities = densities
+            new._set_grid(grid)
+            return new
+        return type(self)(material, densities, grid, **self._options)
+
+    # ------------------------------------------------------------------ contract
+    @property
+    def weights(self) -> np.ndarray:
+        """Combined weights U (eq. 2.41), shape (n_interaction, n_coercive), read-only."""
+        return self.grid.weights
+
+    @property
+    def n_weights(self) -> int:
+        """Number of grid cells N_I N_c (the work per time step)."""
+        return int(self._w.size)
+
+    def _integrands(self, state) -> np.ndarray:
+        f = state.fractions
+        return f[None] if self.n_components == 1 else self._component_integrands(f)
+
+    def _component_integrands(self, f: np.ndarray) -> np.ndarray:
+        """(n_integrals, n_I, n_c) integrands of a two-component state (models override)."""
+        return f
+
     # ------------------------------------------------------------------ state
     @property
     def state_shape(self) -> tuple[int, ...]:
@@ -267,7 +489,7 @@ class HysteresisModel(ABC):
         """
         if kind is None:
             kind = self._initial_states[0]
-        if isinstance(kind, HemState):
+        if isinstance(kind, HemState):  # finite, right shape (BDF2 may overshoot [0, 1] slightly)
             return self._check_state(kind).copy()
         if isinstance(kind, str):
             check_choice("initial state", kind, self._initial_states)
@@ -280,6 +502,8 @@ class HysteresisModel(ABC):
 
     def _check_fractions(self, x: np.ndarray) -> None:
         tol = 1e-12
+        if not np.isfinite(x).all():
+            raise ParameterError("state fractions must be finite (got NaN or inf)")
         if (x < -tol).any() or (x > 1 + tol).any():
             raise ParameterError("initial state fractions must lie in [0, 1]")
         if self.n_components == 2 and (x.sum(axis=0) > 1 + tol).any():
@@ -288,9 +512,22 @@ class HysteresisModel(ABC):
     def _check_state(self, state) -> HemState:
         if not isinstance(state, HemState):
             raise ParameterError(f"state must be a HemState, got {type(state).__name__}")
-        if state.fractions.shape != self.state_shape:
+        for name in ("fractions", "previous"):
+            x = getattr(state, name)
+            if x is None and name == "previous":
+                continue
+            if not isinstance(x, np.ndarray) or x.dtype != np.float64:
+                raise ParameterError(f"state.{name} must be a float64 ndarray, got {type(x).__name__}")
+            if x.shape != self.state_shape:
+                raise ParameterError(f"state.{name} has shape {x.shape}, this model needs {self.state_shape}")
+            if not np.isfinite(x).all():
+                i = np.unravel_index(int(np.argmax(~np.isfinite(x))), x.shape)
+                raise ParameterError(
+                    f"state.{name} must be finite; entry {tuple(int(v) for v in i)} is {x[i]!r}"
+                )
+        if not math.isfinite(state.previous_step) or state.previous_step < 0:
             raise ParameterError(
-                f"state has shape {state.fractions.shape}, this model needs {self.state_shape}"
+                f"state.previous_step must be a finite step >= 0 s, got {state.previous_step!r}"
             )
         return state
 
@@ -309,6 +546,11 @@ class HysteresisModel(ABC):
     def _run(self, timepts, inputs, state: HemState):
         """Advance ``state`` in place; return (integrals, quantized inputs or None, clamped)."""
         if self.table is None:
+            if self.method == "bdf2":
+                steps = np.diff(timepts)
+                if state.previous is not None and state.previous_step > 0:
+                    steps = np.concatenate([[state.previous_step], steps])
+                check_bdf2_ratios(steps)
             return self._advance(timepts, inputs, state), None, 0
         steps = np.diff(timepts)
         if np.abs(steps - self.dt).max() > 1e-9 * self.dt:
@@ -438,14 +680,19 @@ class HysteresisModel(ABC):
         return np.ascontiguousarray(inp)
 
     def step_outputs(self, candidates, state: HemState, dt: float | None = None) -> np.ndarray:
-        """Outputs one step ahead of ``state`` for each candidate input [V/m].
+        """Outputs one step ahead of ``state`` for each candidate input (read-only).
+
+        One compiled kernel call evaluates every candidate from the same ``state``; nothing
+        is stored (``state`` is not modified). Each column equals ``step(u, state)[0]``.
 
         Parameters
         ----------
         candidates : array_like, shape (n,) or (n_inputs, n)
-            Inputs to try, each from the same ``state`` (which is not modified).
+            Inputs to try (ferroelectric: the field [V/m]; SMA: rows stress [Pa] and
+            temperature [K]).
+        state : HemState
         dt : float, optional
-            Step [s]; default the model's ``dt``.
+            Step [s]; default the model's ``dt`` (table-driven models only have ``dt``).
 
         Returns
         -------
@@ -454,17 +701,37 @@ class HysteresisModel(ABC):
         dt = self.dt if dt is None else dt
         if dt is None:
             raise ParameterError("step_outputs() needs dt (argument or model dt)")
-        u = as_finite_array("candidates", candidates)
-        u = u.reshape(1, -1) if u.ndim == 1 else u
         dt = check_positive("dt", dt)
-        self._check_state(state)
-        out = np.empty((len(self.output_names), u.shape[1]))
-        t = np.array([0.0, dt])
-        for i in range(u.shape[1]):  # one kernel call per candidate: a reference evaluation
-            s = state.copy()
-            inp = self._step_inputs(u[:, i] if u.shape[0] > 1 else u[0, i])
-            out[:, i] = self._outputs(inp[..., 1:], self._run(t, inp, s)[0][:, 1:])[:, 0]
-        return out
+        k = len(self.input_names)
+        u = as_finite_array("candidates", candidates)
+        if u.ndim == 0:
+            u = u.reshape(1, 1)
+        elif u.ndim == 1:
+            if k > 1:
+                if u.size != k:
+                    raise ParameterError(
+                        f"candidates must have shape ({k}, n) ({', '.join(self.input_names)})"
+                    )
+                u = u.reshape(k, 1)
+            else:
+                u = u.reshape(1, -1)
+        if u.ndim != 2 or u.shape[0] != k:
+            raise ParameterError(f"candidates must have shape (n,) or ({k}, n), got {u.shape}")
+        u = np.ascontiguousarray(u)
+        self._check_input_values(u[0] if k == 1 else u)
+        st = self._check_state(state)
+        if st.previous is not None and self.method == "bdf2" and st.previous_step > 0:
+            check_bdf2_ratios(np.array([st.previous_step, dt]))
+        integrals = self._candidate_integrals(u, st, dt)
+        return self._outputs(u[0] if k == 1 else u, integrals)
+
+    @abstractmethod
+    def _candidate_integrals(self, candidates: np.ndarray, state: HemState, dt: float) -> np.ndarray:
+        """Integrals (n_integrals, n) one step ahead for each column of ``candidates``."""
+
+    def _table_dt(self, dt: float) -> None:
+        if abs(dt - self.dt) > 1e-9 * self.dt:
+            raise ParameterError(f"a table-driven model steps by its dt = {self.dt!r} s only, got dt={dt!r}")
 
     def describe(self) -> str:
         """One-line description (model, rates, method, grid)."""

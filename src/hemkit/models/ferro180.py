@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._kernels import candidates as _kc
 from .._kernels import ferro180 as _k
 from ..exceptions import ParameterError
 from ..grid import Grid
@@ -129,6 +130,32 @@ class Ferroelectric180(HysteresisModel):
             self.method == "bdf2", sums,
         )  # fmt: skip
         return sums[None, :]
+
+    def _candidate_integrals(self, candidates, state: HemState, dt: float) -> np.ndarray:
+        u = candidates[0]
+        out = np.empty(u.size)
+        x = state.fractions.reshape(-1)
+        if self.table is not None:
+            self._table_dt(dt)
+            tab, q = self.table, self.table.inputs
+            c = tab.coefficients
+            _kc.candidates180_table(u, q.minimum, q.inverse_step, q.n_levels, tab.offsets, c[0], c[1],
+                                    x, self._w, out)  # fmt: skip
+        elif self.method == "slow_input":
+            _kc.candidates180_slow(u, x, self._ei, self._fc, self._w, out)
+        else:
+            prev = x if state.previous is None else state.previous.reshape(-1)
+            h_prev = 0.0 if state.previous is None else state.previous_step
+            law = self.law
+            _kc.candidates180(u, dt, h_prev, x, prev, self._ei, self._fc, self._w, law.code, law.scale,
+                              law.c1, law.c2, self.method == "bdf2", out)  # fmt: skip
+        return out[None, :]
+
+    def output_coefficients(self, inputs=None):
+        """P = -P_R + 2 P_R S + E (1/eta) (eq. 2.7): K = [[-P_R, 2 P_R]], M = [[1/eta, 0]]."""
+        m = self.material
+        pr = m.remanence_polarization
+        return np.array([[-pr, 2.0 * pr]]), np.array([[1.0 / m.inverse_susceptibility, 0.0]])
 
     def _output_values(self, u, int_xplus):
         return (polarization_180(self.material, u, int_xplus),)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._kernels import candidates as _kc
 from .._kernels import ferro90 as _k
 from ..exceptions import ParameterError
 from ..grid import Grid
@@ -116,6 +117,37 @@ class Ferroelectric90(HysteresisModel):
             law.c1, law.c2, self.method == "bdf2", out[0], out[1],
         )  # fmt: skip
         return out
+
+    def _component_integrands(self, f: np.ndarray) -> np.ndarray:
+        return np.stack([f[0] - f[1], f[0] + f[1]])
+
+    def _candidate_integrals(self, candidates, state: HemState, dt: float) -> np.ndarray:
+        u = candidates[0]
+        out = np.empty((2, u.size))
+        f = state.fractions
+        xp, xm = f[0].reshape(-1), f[1].reshape(-1)
+        if self.table is not None:
+            self._table_dt(dt)
+            tab, q = self.table, self.table.inputs
+            _kc.candidates90_table(u, q.minimum, q.inverse_step, q.n_levels, tab.offsets,
+                                   tab.coefficients, xp, xm, self._w, out[0], out[1])  # fmt: skip
+        else:
+            p = f if state.previous is None else state.previous
+            h_prev = 0.0 if state.previous is None else state.previous_step
+            law = self.law
+            _kc.candidates90(u, dt, h_prev, xp, xm, p[0].reshape(-1), p[1].reshape(-1), self._ei,
+                             self._fc, self._w, law.code, law.scale, self._prestress_force, law.c1,
+                             law.c2, self.method == "bdf2", out[0], out[1])  # fmt: skip
+        return out
+
+    def output_coefficients(self, inputs=None):
+        """Rows P (2.26) and strain (2.27) in [1, int (x+ - x-), int (x+ + x-)] and E."""
+        m = self.material
+        k = np.array([[0.0, m.field_coupling, 0.0],
+                      [m.elastic_compliance * m.prestress + m.remanence_strain_90, 0.0,
+                       m.remanence_strain_delta]])  # fmt: skip
+        mm = np.array([[m.susceptibility, 0.0, 0.0], [0.0, m.piezoelectric_constant, 0.0]])
+        return k, mm
 
     def _output_values(self, u, int_diff, int_total):
         """(P, strain) by eqs. (2.26)-(2.27) from int (x+ - x-) nu and int (x+ + x-) nu."""

@@ -13,9 +13,11 @@ import time
 
 import numpy as np
 
+from .._kernels import candidates as _kc
 from .._kernels import rates as _kr
 from .._kernels import sma as _k
 from .._memory import aligned_empty
+from .._validate import as_finite_array
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import GridParams, SmaDensityParams, SmaInputParams, SmaMaterial
@@ -64,6 +66,7 @@ class ShapeMemoryAlloy(HysteresisModel):
     output_units = ("-",)
     input_names = ("stress", "temperature")
     input_units = ("Pa", "K")
+    control_input = "temperature"
     integral_names = ("int_xMplus", "int_xMminus")
     n_components = 2
     _initial_states = ("austenite", "martensite_plus", "martensite_minus", "martensite_twinned")
@@ -100,7 +103,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         self._consts = (1.0 / m.austenite_modulus, 1.0 / m.martensite_modulus,
                         m.transformation_strain, m.reference_temperature,
                         m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume)  # fmt: skip
-        self._mass = float(self.grid.weights.sum())
+        self._options.update(table=table, interleave=interleave, input_set=input_set)
         self.rate_table = None
         if table is not None:
             check_choice("SMA table", table, ("rates",))
@@ -194,6 +197,50 @@ class ShapeMemoryAlloy(HysteresisModel):
         s = self._stress_values
         warn_clamped_range(clamped, f"stress [{s[0]:.6g}, {s[-1]:.6g}] Pa x temperature "
                                     f"[{tq.minimum:.6g}, {tq.maximum:.6g}] K")  # fmt: skip
+
+    def _set_grid(self, grid: Grid) -> None:
+        super()._set_grid(grid)
+        self._mass = float(grid.weights.sum())  # int nu of the austenite elastic term
+
+    @property
+    def stress_values(self) -> np.ndarray:
+        """Tabulated stresses [Pa] of the rate table (read-only copy; empty without a table)."""
+        return np.array(getattr(self, "_stress_values", ()), dtype=float)
+
+    def _candidate_integrals(self, candidates, state: HemState, dt: float) -> np.ndarray:
+        stress = np.ascontiguousarray(candidates[0])
+        temp = np.ascontiguousarray(candidates[1])
+        out = np.empty((2, stress.size))
+        f = state.fractions
+        xp, xm = f[0].reshape(-1), f[1].reshape(-1)
+        if self.rate_table is None:
+            _kc.candidates_sma(stress, temp, dt, xp, xm, self._ei, self._fc, self._w, self._law,
+                               *self._consts, out[0], out[1])  # fmt: skip
+        else:
+            sq, tq = self.stress_levels, self.temperature_levels
+            s_min, s_inv, n_s = (sq.minimum, sq.inverse_step, sq.n_levels) if sq else (0.0, 0.0, 1)
+            _kc.candidates_sma_table(stress, temp, dt, s_min, s_inv, n_s, tq.minimum, tq.inverse_step,
+                                     tq.n_levels, self.rate_table, xp, xm, self._w, out[0],
+                                     out[1])  # fmt: skip
+        return out
+
+    def output_coefficients(self, inputs=None):
+        """Strain (3.20) in [1, int x_M+, int x_M-] at the stress ``inputs[0]`` [Pa].
+
+        The controlled input is the temperature, which enters the strain only through the
+        phase fractions: M = 0.
+        """
+        if inputs is None:
+            raise ParameterError("the SMA strain coefficients need the stress: inputs=(stress, temperature)")
+        v = np.atleast_1d(as_finite_array("inputs", inputs))
+        if v.size != 2:
+            raise ParameterError(f"inputs must be (stress [Pa], temperature [K]), got {v.size} values")
+        m = self.material
+        sigma = float(v[0])
+        soft = sigma * (1.0 / m.martensite_modulus - 1.0 / m.austenite_modulus)
+        eps = m.transformation_strain
+        k = np.array([[sigma / m.austenite_modulus * self._mass, soft + eps, soft - eps]])
+        return k, np.zeros((1, 3))
 
     def _output_values(self, u, int_plus, int_minus):
         """Strain (3.20) with the local law below (3.18), applied stress in the elastic terms."""

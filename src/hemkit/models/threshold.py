@@ -7,12 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import special
 
+from .._kernels import candidates as _kc
 from .._kernels import threshold as _k
-from .._validate import as_finite_array, check_choice, check_int, check_timepts
+from .._validate import as_finite_array, check_choice, check_int, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import NormalMixture, TabulatedDensity, quadrature
 from ..params import DensityParams, Ferro180Material
-from .base import HysteresisResponse
+from .base import HysteresisResponse, ModelContract
 from .ferro180 import polarization_180
 
 __all__ = ["SlowInputFerroelectric180", "ThresholdState"]
@@ -31,7 +32,7 @@ class ThresholdState:
         return ThresholdState(self.thresholds.copy())
 
 
-class SlowInputFerroelectric180:
+class SlowInputFerroelectric180(ModelContract):
     """Athermal slow-input 180-degree model evaluated in O(N_c) per step.
 
     Equivalent to ``Ferroelectric180(rates='athermal', method='slow_input')`` with the E_I
@@ -59,6 +60,16 @@ class SlowInputFerroelectric180:
         Closed-form G for normal mixtures (one erfc per node, component and step), or linear
         interpolation in a table of ``n_tabulation`` values (any density; error <= h^2/8 max|nu'|).
     n_tabulation : int, default 16385
+    dt : float, optional
+        Nominal step [s] of :meth:`step`; the slow-input rule is rate independent, so it only
+        labels the time axis.
+
+    Notes
+    -----
+    Model contract (``hemkit.models.base``): :attr:`weights` has shape (1, n_coercive) (the
+    coercive weights v_k; the E_I integral is done exactly by G) and the integrand of
+    ``int_xplus`` at node k is G(f_k), so per-basis integrals take weights of shape
+    (n_basis, 1, n_coercive).
     """
 
     output_names = ("polarization",)
@@ -68,11 +79,19 @@ class SlowInputFerroelectric180:
     def __init__(self, material: Ferro180Material, densities: DensityParams | None = None, *,
                  n_coercive: int = 80, coercive_rule: str = "gauss4", coercive_range=None,
                  interaction_range=None, interaction_density=None,
-                 interaction_integral: str = "erfc", n_tabulation: int = 16385):  # fmt: skip
+                 interaction_integral: str = "erfc", n_tabulation: int = 16385,
+                 dt: float | None = None):  # fmt: skip
         if not isinstance(material, Ferro180Material):
             raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
         check_choice("interaction_integral", interaction_integral, G_METHODS)
         self.material = material
+        self.densities = densities
+        self.dt = None if dt is None else check_positive("dt", dt)
+        self._options = {"n_coercive": n_coercive, "coercive_rule": coercive_rule,
+                         "coercive_range": coercive_range, "interaction_range": interaction_range,
+                         "interaction_density": interaction_density,
+                         "interaction_integral": interaction_integral, "n_tabulation": n_tabulation,
+                         "dt": dt}  # fmt: skip
         if interaction_density is None:
             if densities is None:
                 raise ParameterError("give densities or interaction_density")
@@ -82,6 +101,7 @@ class SlowInputFerroelectric180:
         cdens = densities.coercive_density()
         clo, chi = coercive_range if coercive_range is not None else cdens.default_range()
         nodes, q = quadrature(coercive_rule, check_int("n_coercive", n_coercive), clo, chi)
+        self._options["coercive_range"] = (clo, chi)  # replace() keeps these nodes
         self.coercive_nodes = np.ascontiguousarray(nodes)
         self.coercive_weights = np.ascontiguousarray(q * cdens.pdf(nodes))
         lo, hi = (interaction_range if interaction_range is not None
@@ -89,6 +109,7 @@ class SlowInputFerroelectric180:
         if not lo < hi:
             raise ParameterError(f"interaction_range must satisfy lo < hi, got {(lo, hi)}")
         self.interaction_range = (float(lo), float(hi))
+        self._options["interaction_range"] = self.interaction_range
         self.interaction_integral = interaction_integral
         self._mode = 0 if interaction_integral == "erfc" else 1
         if self._mode == 0:
@@ -148,6 +169,69 @@ class SlowInputFerroelectric180:
         if f.shape != (nc,) or np.isnan(f).any():
             raise ParameterError(f"thresholds must be a NaN-free array of shape ({nc},), got {f.shape}")
         return ThresholdState(f)
+
+    # ------------------------------------------------------------------ contract
+    @property
+    def state_shape(self) -> tuple[int, ...]:
+        """Shape of ``ThresholdState.thresholds``: (n_coercive,)."""
+        return (self.coercive_nodes.size,)
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Coercive weights v_k as shape (1, n_coercive) (read-only)."""
+        w = self.coercive_weights.reshape(1, -1).copy()
+        w.setflags(write=False)
+        return w
+
+    def _check_state(self, state) -> ThresholdState:
+        if not isinstance(state, ThresholdState):
+            raise ParameterError(f"state must be a ThresholdState, got {type(state).__name__}")
+        f = np.asarray(state.thresholds)
+        if f.shape != self.state_shape or np.isnan(f).any():
+            raise ParameterError(f"thresholds must be a NaN-free array of shape {self.state_shape}")
+        return state
+
+    def _integrands(self, state) -> np.ndarray:
+        return self._g(np.asarray(state.thresholds, dtype=float)).reshape(1, 1, -1)
+
+    def output_coefficients(self, inputs=None):
+        """P = -P_R + 2 P_R S + E/eta (eq. 2.7), as for :class:`Ferroelectric180`."""
+        m = self.material
+        pr = m.remanence_polarization
+        return np.array([[-pr, 2.0 * pr]]), np.array([[1.0 / m.inverse_susceptibility, 0.0]])
+
+    def _candidate_sums(self, u: np.ndarray, state: ThresholdState) -> np.ndarray:
+        out = np.empty(u.size)
+        f = np.ascontiguousarray(state.thresholds, dtype=float)
+        _kc.candidates_threshold(u, f, self.coercive_nodes, self.coercive_weights, self._mode,
+                                 *self.interaction_range, self._w_mix, self._inv, self._erfc_hi,
+                                 self._inv_h, self._table, out)  # fmt: skip
+        return out
+
+    def step_outputs(self, candidates, state: ThresholdState, dt: float | None = None) -> np.ndarray:
+        """P one (slow-input) step ahead of ``state`` for each candidate field [V/m], read-only.
+
+        ``dt`` is accepted for the common signature; the rule does not depend on it.
+        """
+        u = np.ascontiguousarray(as_finite_array("candidates", candidates).reshape(-1))
+        s = self._candidate_sums(u, self._check_state(state))
+        return polarization_180(self.material, u, s)[None, :]
+
+    def step(self, u, state: ThresholdState):
+        """Apply field ``u`` [V/m]; return (P [C/m^2], new state). ``state`` is not modified."""
+        v = np.array([float(as_finite_array("u", u, ndim=0))] * 2)
+        new = self._check_state(state).copy()
+        sums = np.empty(2)
+        _k.evolve_threshold(v, new.thresholds, self.coercive_nodes, self.coercive_weights, self._mode,
+                            *self.interaction_range, self._w_mix, self._inv, self._erfc_hi,
+                            self._inv_h, self._table, sums)  # fmt: skip
+        return float(polarization_180(self.material, v[1], sums[1])), new
+
+    def _replaced(self, material, densities, material_changed: bool):
+        opts = dict(self._options)
+        if densities is not self.densities and self._options["interaction_density"] is not None:
+            opts["interaction_density"] = None  # the new densities define nu_I
+        return type(self)(material, densities, **opts)
 
     def simulate(self, timepts, inputs, initial_state="poled") -> HysteresisResponse:
         """Simulate; same conventions as :meth:`HysteresisModel.simulate`."""

@@ -1,0 +1,259 @@
+"""The model contract (hemkit.models.base): every model keeps the same hooks."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import hemkit as hk
+from hemkit.tables import table_grid_params
+
+from .tolerances import STEP_VS_SIMULATE
+
+# explicit truncation ranges: a model rebuilt from scratch then has the same nodes
+GRID180 = hk.GridParams(8, 8, coercive_range=(0.0, 4e6), interaction_range=(-6e5, 6e5))
+GRID90 = hk.GridParams(8, 8, coercive_range=(0.0, 1.2e6), interaction_range=(-1e6, 1e6))
+GRID_SMA = hk.GridParams(8, 8, coercive_range=(0.0, 3e8), interaction_range=(-8e7, 8e7))
+SMA = hk.load_preset("sma_niti_illustrative")
+
+
+def _preset(kind, densities=None, material=None):
+    p = SMA if kind == "sma" else hk.load_preset(f"pzt_{kind}deg_smith2005")
+    if densities:
+        p = p.replace(densities=dataclasses.replace(p.densities, **densities))
+    if material:
+        p = p.replace(material=dataclasses.replace(p.material, **material))
+    return p
+
+
+def _build(name, densities=None, material=None):
+    """The contract's test models; ``densities``/``material`` change the preset first."""
+    kind = "sma" if name.startswith("sma") else ("90" if name.startswith("90") else "180")
+    p180, p90, psma = (
+        _preset(k, *((densities, material) if k == kind else ())) for k in ("180", "90", "sma")
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)  # small table grids carry little mass
+        if name == "180-ie":
+            return hk.Ferroelectric180.from_preset(p180, grid=GRID180, dt=1e-3)
+        if name == "180-bdf2":
+            return hk.Ferroelectric180.from_preset(p180, grid=GRID180, dt=1e-3, method="bdf2")
+        if name == "180-slow":
+            return hk.Ferroelectric180.from_preset(
+                p180, grid=GRID180, dt=1e-3, rates="athermal", method="slow_input"
+            )
+        if name == "180-table":
+            return hk.Ferroelectric180.from_preset(p180, grid=GRID180, dt=1e-3, table="shifted")
+        if name == "90-ie":
+            return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3)
+        if name == "90-bdf2":
+            return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, method="bdf2")
+        if name == "90-table":
+            return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, table="naive")
+        if name == "sma":
+            return hk.ShapeMemoryAlloy.from_preset(psma, grid=GRID_SMA, dt=0.5)
+        if name == "sma-table":
+            return hk.ShapeMemoryAlloy.from_preset(
+                psma, grid=GRID_SMA, dt=0.5, table="rates", input_set=SMA.input
+            )
+        return hk.SlowInputFerroelectric180(p180.material, p180.densities, n_coercive=8, dt=1e-3,
+                                            coercive_range=(0.0, 4e6))  # fmt: skip
+
+
+MODELS = ["180-ie", "180-bdf2", "180-slow", "180-table", "90-ie", "90-bdf2", "90-table", "sma", "sma-table",
+          "threshold"]  # fmt: skip
+
+
+@pytest.fixture(scope="module", params=MODELS)
+def model(request):
+    return _build(request.param)
+
+
+def _inputs(m, values):
+    """Candidate inputs: fields [V/m], or (stress, temperature) columns for the SMA."""
+    if len(m.input_names) == 1:
+        return np.asarray(values, float)
+    stress = SMA.input.stress_levels[0]
+    return np.vstack([np.full(len(values), stress), values])
+
+
+def _probe(m):
+    return [3e5, -4e5, 1.2e6] if len(m.input_names) == 1 else [330.0, 300.0, 350.0]
+
+
+def _state_after_two_steps(m):
+    s = m.initial_state("depoled" if len(m.input_names) == 1 else "austenite")
+    for v in _probe(m)[:2]:
+        _, s = m.step(_inputs(m, [v])[..., 0], s)
+    return s
+
+
+def _state_arrays(s):
+    if isinstance(s, hk.ThresholdState):
+        return [s.thresholds.copy()]
+    return [s.fractions.copy(), None if s.previous is None else s.previous.copy(), s.previous_step]
+
+
+def test_every_model_has_the_hooks(model):
+    for name in ("input_names", "input_units", "output_names", "output_units", "integral_names"):
+        assert isinstance(getattr(model, name), tuple) and all(
+            isinstance(v, str) for v in getattr(model, name)
+        )
+    assert model.control_input in model.input_names
+    assert model.dt == (0.5 if "stress" in model.input_names else 1e-3)
+    for hook in (
+        "affine_output",
+        "step_outputs",
+        "integrals",
+        "replace",
+        "step",
+        "simulate",
+        "initial_state",
+    ):
+        assert callable(getattr(model, hook))
+
+
+def test_step_outputs_equal_step_and_leave_state_untouched(model):
+    s = _state_after_two_steps(model)
+    before = _state_arrays(s)
+    cand = _inputs(model, np.linspace(*((-1.5e6, 2e6) if len(model.input_names) == 1 else (285.0, 390.0)), 9))
+    got = model.step_outputs(cand, s)
+    assert got.shape == (len(model.output_names), 9)
+    for b, a in zip(before, _state_arrays(s), strict=True):  # read-only
+        if b is None:
+            assert a is None
+        else:
+            np.testing.assert_array_equal(a, b)
+    for i in range(9):
+        y, _ = model.step(cand[..., i], s)
+        assert_allclose(np.atleast_1d(y), got[:, i], **STEP_VS_SIMULATE)
+
+
+def test_affine_output_reproduces_the_step_output(model):
+    s = _state_after_two_steps(model)
+    u = _inputs(model, [_probe(model)[2]])[..., 0]
+    y, s1 = model.step(u, s)
+    a, b = model.affine_output(s1, u) if u.ndim else model.affine_output(s1)
+    uc = u[model.input_names.index(model.control_input)] if u.ndim else u
+    assert a.shape == b.shape == (len(model.output_names),)
+    assert_allclose(a + b * uc, np.atleast_1d(y), rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["180-table", "90-table"])
+def test_affine_output_matches_finite_differences_of_step_outputs(name):
+    """Within one quantization cell the state update is fixed: outputs are exactly A + B u."""
+    m = _build(name)
+    s = _state_after_two_steps(m)
+    q = m.table.inputs
+    u_l = q.levels[q.n_levels // 2 + 3]
+    du = 0.3 * q.step
+    y = m.step_outputs([u_l - du, u_l, u_l + du], s)
+    _, s1 = m.step(u_l, s)
+    a, b = m.affine_output(s1)
+    assert_allclose((y[:, 2] - y[:, 0]) / (2 * du), b, rtol=1e-7, atol=1e-20)
+    assert_allclose(y[:, 1], a + b * u_l, rtol=1e-13, atol=1e-16)
+
+
+def test_affine_slope_is_the_physical_one():
+    """dP/dE at a fixed state is 1/eta (2.7) and chi (2.26); d strain/dE is d int (x+ - x-) (2.27)."""
+    m = _build("180-ie")
+    _, b = m.affine_output(_state_after_two_steps(m))
+    assert b[0] == pytest.approx(1.0 / m.material.inverse_susceptibility, rel=1e-15)
+    m = _build("90-ie")
+    s = _state_after_two_steps(m)
+    _, b = m.affine_output(s)
+    x = s.fractions
+    s1 = float(np.sum(m.weights * (x[0] - x[1])))
+    assert b[0] == pytest.approx(m.material.susceptibility, rel=1e-15)
+    assert b[1] == pytest.approx(m.material.piezoelectric_constant * s1, rel=1e-12)
+
+
+def test_integrals_with_own_weights_equal_the_model_integrals(model):
+    s = _state_after_two_steps(model)
+    own = model.integrals(s)
+    assert own.shape == (len(model.integral_names),)
+    np.testing.assert_array_equal(model.integrals(s, weights=model.weights[None])[:, 0], own)
+    np.testing.assert_array_equal(model.integrals(s, weights=model.weights), own)
+
+
+def test_integrals_equal_the_simulated_integrals(model):
+    t = model.dt * np.arange(6)
+    v = np.array(_probe(model) + _probe(model))
+    u = _inputs(model, v)
+    kind = "depoled" if len(model.input_names) == 1 else "austenite"
+    resp = model.simulate(t, u, initial_state=kind)
+    assert_allclose(model.integrals(resp.final_state), resp.integrals[:, -1], rtol=1e-13, atol=1e-15)
+
+
+def test_per_basis_integrals_are_linear_in_the_weights(model, rng):
+    s = _state_after_two_steps(model)
+    w = model.weights
+    split = rng.uniform(0.0, 1.0, w.shape)
+    basis = np.stack([w * split, w * (1.0 - split), 2.0 * w])
+    got = model.integrals(s, weights=basis)
+    assert got.shape == (len(model.integral_names), 3)
+    own = model.integrals(s)
+    assert_allclose(got[:, 0] + got[:, 1], own, rtol=1e-13, atol=1e-15)
+    assert_allclose(got[:, 2], 2.0 * own, rtol=1e-13, atol=1e-15)
+    with pytest.raises(hk.ParameterError, match="weights must have shape"):
+        model.integrals(s, weights=np.ones((2, 3)))
+
+
+def _density_change(m):
+    return {"relative_stress_log_std": 0.35} if "stress" in m.input_names else {"coercive_log_std": 0.31}
+
+
+def _run(m):
+    t = m.dt * np.arange(8)
+    v = np.array(_probe(m) * 3)[:8]
+    kind = "depoled" if len(m.input_names) == 1 else "austenite"
+    return m.simulate(t, _inputs(m, v), initial_state=kind).outputs
+
+
+def test_replace_round_trips(model):
+    change = _density_change(model)
+    ((name, value),) = change.items()
+    old = getattr(model.densities, name)
+    back = model.replace(**change).replace(**{name: old})
+    np.testing.assert_array_equal(_run(back), _run(model))
+    assert not np.array_equal(_run(model.replace(**change)), _run(model))
+
+
+@pytest.mark.parametrize("name", ["180-ie", "180-table", "90-table", "sma-table", "threshold"])
+def test_replace_densities_equals_a_fresh_model_and_reuses_tables(name):
+    m = _build(name)
+    change = _density_change(m)
+    new = m.replace(**change)
+    fresh = _build(name, densities=change)
+    np.testing.assert_array_equal(new.weights.shape, fresh.weights.shape)
+    assert_allclose(new.weights, fresh.weights, rtol=1e-14, atol=0)
+    if name != "threshold":
+        np.testing.assert_array_equal(new.grid.coercive_nodes, fresh.grid.coercive_nodes)
+        assert new.table is m.table and getattr(new, "rate_table", None) is getattr(m, "rate_table", None)
+    assert_allclose(_run(new), _run(fresh), rtol=1e-13, atol=1e-15)
+
+
+def test_replace_material_rebuilds_on_the_same_nodes():
+    m = _build("180-table")
+    change = {"remanence_polarization": 0.31, "relaxation_time": 0.05}
+    new = m.replace(**change)
+    assert new.table is not m.table
+    assert new.material.remanence_polarization == 0.31 and new.material.relaxation_time == 0.05
+    np.testing.assert_array_equal(new.grid.interaction_nodes, m.grid.interaction_nodes)
+    assert_allclose(_run(new), _run(_build("180-table", material=change)), rtol=1e-13, atol=1e-15)
+
+
+def test_replace_rejects_unknown_and_invalid_names(model):
+    with pytest.raises(hk.ParameterError, match="unknown parameter.*'speed'.*valid: .*relaxation_time"):
+        model.replace(speed=1.0)
+    with pytest.raises(hk.ParameterError):
+        model.replace(relaxation_time=-1.0)
+
+
+def test_table_grid_of_the_fixture_is_the_uniform_one():
+    """The table fixtures use the grid that from_preset derives (so fresh models match)."""
+    m = _build("180-table")
+    g = table_grid_params(GRID180, m.table.inputs)
+    assert np.allclose(np.diff(m.grid.interaction_nodes), g.interaction_range[1] * 2 / 7)
