@@ -23,23 +23,11 @@ import warnings
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-import _common  # noqa: E402
 from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit._kernels import closedloop as _k  # noqa: E402
-from hemkit.inverse.bisection import _Plan  # noqa: E402
-from hemkit.loop import build_sliding_mode_models, simulate_closed_loop  # noqa: E402
-
-
-def _find_refkernel() -> None:
-    """In a git worktree (/work/wt/<name>) the shared folder is one level further up."""
-    from pathlib import Path
-
-    if not _common.REFKERNEL.exists():
-        alt = Path(__file__).resolve().parents[3] / "shared" / "bench" / "refkernel" / "run.sh"
-        if alt.exists():
-            _common.REFKERNEL = alt
+from hemkit.loop import KernelPlan, build_sliding_mode_models, simulate_closed_loop  # noqa: E402
 
 
 def main() -> None:
@@ -47,7 +35,6 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=80)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
-    _find_refkernel()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     print(f"# machine: {machine()}")
@@ -79,17 +66,16 @@ def main() -> None:
     r_imp = closed()
     r_exp = closed("explicit")
     targets = np.ascontiguousarray(np.nan_to_num(r_imp.control, nan=r_imp.control[1]))
-    pp = _Plan(plant, "strain", None, True, 0.0, False, 2, None)
-    ip = _Plan(inv, "strain", None, True, 0.0, False, 2, None)
+    pp, ip = KernelPlan(plant), KernelPlan(inv)
     out = np.empty(t.size)
 
     def open_loop():
         xp = plant.initial_state("poled").fractions
         xi = inv.initial_state("poled").fractions
-        _k.open_loop_inverse90(targets, 10, plant.table.offsets, plant.table.coefficients,
-                               xp[0].reshape(-1), xp[1].reshape(-1), plant._w, pp.kc, pp.mc, pp.u_min,
-                               pp.step, pp.n_full, inv.table.offsets, inv.table.coefficients,
-                               xi[0].reshape(-1), xi[1].reshape(-1), inv._w, ip.kc, ip.mc, ip.u_min,
+        _k.open_loop_inverse90(targets, 10, pp.offsets, pp.coefficients,
+                               xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc, pp.mc, pp.u_min,
+                               pp.step, pp.n_full, ip.offsets, ip.coefficients,
+                               xi[0].reshape(-1), xi[1].reshape(-1), ip.weights, ip.kc, ip.mc, ip.u_min,
                                ip.step, ip.n_full, ip.lev0, ip.m, True, out)  # fmt: skip
 
     open_loop()

@@ -319,17 +319,40 @@ def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: fl
     return plant, inverse_model, rod
 
 
-def _plan(model):
-    from .inverse.bisection import _Plan
+class KernelPlan:
+    """What the compiled loop reads from a table-driven 90-degree strain model (model contract).
 
-    if getattr(model, "table", None) is None:
-        raise ParameterError("the closed loop needs table-driven models (build them with table=...)")
-    if "strain" not in model.output_names or len(model.integral_names) != 2:
-        raise ParameterError(
-            f"the closed loop drives a 90-degree strain model; got {type(model).__name__} with outputs "
-            f"{model.output_names}"
-        )
-    return _Plan(model, "strain", None, True, 0.0, False, 2, None)
+    ``kc``, ``mc``: the strain row of :meth:`output_coefficients` (strain = kc [1, S] + E mc [1, S]);
+    ``weights``: the flat, aligned :attr:`weights`; ``lev0``, ``m``: the first level with E >= 0
+    and the number of levels searched (the 90-degree strain is monotone in E only for E >= 0,
+    seed Remark 6); ``u_min``, ``step``, ``n_full``: the quantized input set.
+    """
+
+    def __init__(self, model):
+        from ._memory import aligned_copy
+
+        if getattr(model, "table", None) is None:
+            raise ParameterError("the closed loop needs table-driven models (build them with table=...)")
+        if "strain" not in model.output_names or len(model.integral_names) != 2:
+            raise ParameterError(
+                f"the closed loop drives a 90-degree strain model; got {type(model).__name__} with outputs "
+                f"{model.output_names}"
+            )
+        k, m = model.output_coefficients()
+        i = model.output_names.index("strain")
+        self.kc = np.ascontiguousarray(k[i], dtype=np.float64)
+        self.mc = np.ascontiguousarray(m[i], dtype=np.float64)
+        self.weights = aligned_copy(np.asarray(model.weights, dtype=np.float64)).reshape(-1)
+        q = model.table.inputs
+        idx = np.nonzero(q.levels >= -1e-9 * q.step)[0]
+        if idx.size < 2:
+            raise ParameterError("the inverse needs at least 2 input levels with E >= 0")
+        self.lev0, self.m = int(idx[0]), int(idx.size)
+        self.u_min, self.step, self.n_full = float(q.minimum), float(q.step), int(q.n_levels)
+        self.offsets, self.coefficients = model.table.offsets, model.table.coefficients
+
+
+_plan = KernelPlan
 
 
 def _reference(t, reference, reference_derivative):
@@ -541,9 +564,9 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
     _k.closed_loop90(
         a["t"], a["yd"], a["dyd"], a["nz"], a["every"], a["implicit"], a["delay"], a["secant"], a["xtol"],
         a["rtol"], a["max_iter"], a["quantize_field"], a["phi"], a["gam"], a["y0"], a["e0"],
-        plant.table.offsets, plant.table.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), plant._w,
+        pp.offsets, pp.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), pp.weights,
         pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full,
-        inv.table.offsets, inv.table.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), inv._w,
+        ip.offsets, ip.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), ip.weights,
         ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.lev0, ip.m, a["exact"],
         controller.law, controller.parameters(), cs,
         out["y"], out["eps"], out["field"], out["u"], out["s"], out["iter"], out["flags"], out["evals"],
@@ -573,7 +596,9 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
     every = a["every"]
     e_held = a["e0"]
     lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels)
-    pol, eps0 = plant._output_values(e_held, *_integrals(stepper))
+    i_strain = plant.output_names.index("strain")
+    a0, b0 = plant.affine_output(stepper.snapshot())
+    eps0 = float(a0[i_strain] + b0[i_strain] * e_held)
     out["y"][0] = a["y0"]
     out["eps"][0] = eps0
     out["field"][0] = e_held
@@ -648,12 +673,6 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
     xs_p.fractions[...] = fin_p.fractions
     xs_i.fractions[...] = comp.snapshot()[0].fractions
     return out
-
-
-def _integrals(stepper):
-    f = stepper.snapshot().fractions
-    w = stepper.model.grid.weights
-    return float((w * (f[0] - f[1])).sum()), float((w * (f[0] + f[1])).sum())
 
 
 # ---------------------------------------------------------------------------- TOML specification

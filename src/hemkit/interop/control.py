@@ -67,7 +67,6 @@ def to_control_system(model, actuator: RodActuator, *, discretization: str = "im
     phi, gam = float(phi[0, 0]), float(gam[0])
     shape = model.state_shape
     n_cells = int(np.prod(model.grid.shape))
-    w = model.grid.weights
     i_strain = model.output_names.index("strain")
 
     def _state(x):
@@ -80,11 +79,8 @@ def to_control_system(model, actuator: RodActuator, *, discretization: str = "im
         return np.concatenate([[phi * float(x[0]) + gam * eps, e], new.fractions.reshape(-1)])
 
     def outfcn(t, x, u, params):
-        f = np.asarray(x[2:], dtype=float).reshape(shape)
-        s1 = float((w * (f[0] - f[1])).sum())
-        s2 = float((w * (f[0] + f[1])).sum())
-        eps = model._output_values(float(x[1]), s1, s2)[i_strain]
-        return np.array([float(x[0]), float(eps)])
+        a_coef, b_coef = model.affine_output(_state(x))  # outputs = A + B E at this state
+        return np.array([float(x[0]), float(a_coef[i_strain] + b_coef[i_strain] * float(x[1]))])
 
     states = ["y", "E_last"] + [f"x{c}_{i}" for c in ("p", "m") for i in range(n_cells)]
     return control.NonlinearIOSystem(updfcn, outfcn, inputs=["E"], outputs=["y", "material_strain"],
