@@ -236,24 +236,26 @@ def e_max_procedure(out, fast):
                 fast, inv, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e), offset
             )
 
-        full = estimate_e_max(run, initial=0.01, max_runs=4 if fast else 8)
-        unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=4 if fast else 8,
+        full = estimate_e_max(run, initial=0.01, max_runs=4 if fast else 40)
+        unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=4 if fast else 40,
                                measure=lambda r: r.actuator_gain
                                * r.max_abs_inversion_error_feasible)  # fmt: skip
         for name, res in (("all steps", full), ("unsaturated steps, safety 1.1", unsat)):
             hist = ", ".join(f"{a:.3g}->{b:.3g}" for a, b in res.history)
             rows.append([case, name, f"{res.e_max:.4g}", "yes" if res.converged else "no", hist])
-        growth = np.diff([b for _, b in full.history])
+        growth = float(np.mean(np.diff([b for _, b in full.history]))) if len(full.history) > 1 else 0.0
+        n_sat = int(full.response.saturated.sum())
+        if full.converged:
+            all_steps = f"converges after {len(full.history)} runs to e_max = {full.e_max:.4g}"
+        else:
+            all_steps = (f"does not converge in {len(full.history)} runs (the measured max|b e| follows "
+                         f"the bound used, +{growth:.3g} per run on average, "
+                         f"last {full.history[-1][1]:.4g})")  # fmt: skip
+        why = f"; {n_sat} steps saturated, where |b e| ~ K" if n_sat else ""
         s.append(
-            f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the measured max|b e| grows "
-            "with the "
-            f"bound used (by {np.mean(growth):.3g} per run; "
-            f"{'converged' if full.converged else 'not converged'} "
-            f"after {len(full.history)} runs, last {full.history[-1][1]:.4g}) because the saturated troughs "
-            "give "
-            f"|b e| ~ K where saturated; over the unsaturated steps it "
-            f"{'converges' if unsat.converged else 'does not converge'} "
-            f"to e_max = {unsat.e_max:.4g}"
+            f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the procedure {all_steps}{why}; "
+            f"over the unsaturated steps (safety 1.1) it "
+            f"{'converges to' if unsat.converged else 'does not converge, last'} e_max = {unsat.e_max:.4g}"
         )
     header = ["case", "measure", "e_max", "converged", "history (used -> measured max abs b e)"]
     files = [write_csv(out, "ch4_e_max.csv", header, rows)]
