@@ -12,8 +12,9 @@ from hemkit.loop import build_sliding_mode_models
 
 #: the compiled loop vs. the Python loop with the same controller (same kernels, same order)
 ENGINE_AGREEMENT = dict(rtol=1e-12, atol=1e-18)
-#: the same with an unquantized field: the coupling iteration stops at rtol = 1e-12
-ITERATION_AGREEMENT = dict(rtol=1e-9, atol=1e-16)
+#: the same with an unquantized field: the coupling iteration stops at rtol = 1e-12 (atol in
+#: strain, for s near zero; outputs are ~1e-5)
+ITERATION_AGREEMENT = dict(rtol=1e-9, atol=1e-15)
 #: python-control adapter vs. hemkit's open-loop simulation (the issue's requirement)
 INTEROP = dict(rtol=0.0, atol=1e-12)
 #: ZOH step vs. an independent matrix exponential

@@ -14,7 +14,7 @@ from hemkit.controllers import (
     SuperTwistingController,
 )
 from hemkit.inverse import InverseCompensator
-from hemkit.loop import simulate_closed_loop
+from hemkit.loop import build_sliding_mode_models, simulate_closed_loop
 
 from .control_setup import DT, ENGINE_AGREEMENT, ITERATION_AGREEMENT, models, reference
 
@@ -53,6 +53,22 @@ def test_compiled_loop_equals_python_loop(law, opts):
         assert_allclose(getattr(a, name), getattr(b, name), **tol, err_msg=name)
     np.testing.assert_array_equal(a.iterations, b.iterations)
     np.testing.assert_array_equal(a.flags, b.flags)
+
+
+@pytest.mark.slow
+def test_engines_agree_on_the_published_grid():
+    """The seed's 80 x 80 set-up, 1000 steps: compiled and Python loops give the same run."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        plant, inv, rod = build_sliding_mode_models(dt=DT, control_every=10)
+        t = DT * np.arange(1000)
+        yd = 1e-4 * np.sin(20 * np.pi * t) + 3e-4
+        dyd = 1e-4 * 20 * np.pi * np.cos(20 * np.pi * t)
+        ctrl = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+        runs = [simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                     engine=e) for e in ("compiled", "python")]  # fmt: skip
+    assert_allclose(runs[0].outputs, runs[1].outputs, **ENGINE_AGREEMENT)
+    np.testing.assert_array_equal(runs[0].flags, runs[1].flags)
 
 
 def test_loop_is_reproducible_and_resets_the_controller():
