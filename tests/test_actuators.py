@@ -79,3 +79,15 @@ def test_stage_forcing_and_bad_input():
         RodActuator(-1.0, 1.0).discretize(0.1, "euler")
     with pytest.raises(hk.ParameterError, match="h must be > 0"):
         RodActuator(-1.0, 1.0).discretize(0.0)
+
+
+@pytest.mark.parametrize(
+    "name", ["hemkit.actuators", "hemkit.controllers.sliding_mode", "hemkit.controllers.feasibility"]
+)
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(name)
+    res = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 0 and res.failed == 0

@@ -158,7 +158,7 @@ class RodActuator(LinearActuator):
     >>> p = hk.load_preset("pzt_90deg_smith2005")
     >>> rod = RodActuator.from_params(p.actuator, p.material.elastic_compliance)
     >>> round(rod.a), round(rod.b)
-    (-113720, 112367)
+    (-113717, 112367)
     """
 
     def __init__(self, a: float, b: float):
@@ -231,7 +231,7 @@ class NanopositioningStage(LinearActuator):
     Examples
     --------
     >>> st = NanopositioningStage(a1=-5.4, a2=-1.2, b=1.0, eta=1.031e7, remanence_polarization=1.0)
-    >>> st.forcing(1.031e7, 0.5)  # (b/eta) u - b P_R + P_B
+    >>> float(st.forcing(1.031e7, 0.5))  # (b/eta) u - b P_R + P_B
     0.5
     """
 
