@@ -13,9 +13,9 @@ step ending at a sample).
 
 Limits: python-control calls ``outfcn`` (and may call ``updfcn``) more than once per step;
 both functions here are pure (they build new arrays and never touch the model or a shared
-state). Each update is one validated ``model.step`` (~20 µs plus python-control's overhead,
-~100-200 µs per step at 40 x 40): for convenience and composition, not for speed; use
-:func:`hemkit.loop.simulate_closed_loop` for long runs.
+state). Each update is one validated ``model.step`` plus python-control's per-step overhead
+(measured ~0.6 ms per step at 40 x 40 on a loaded 2-core machine): for convenience and
+composition, not for speed; use :func:`hemkit.loop.simulate_closed_loop` for long runs.
 """
 
 from __future__ import annotations
