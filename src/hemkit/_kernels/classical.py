@@ -1,0 +1,228 @@
+"""Compiled time loops of the classical baselines: play operators and the Preisach memory.
+
+Prandtl-Ishlinskii (PI). A (generalised) play operator with threshold r >= 0 maps the
+loading and unloading envelope values gl = gamma_l(u), gr = gamma_r(u) to
+z_k = max(gl_k - r, min(gr_k + r, z_{k-1})); the classical play has gl = gr = u. The PI
+output is p0 u + sum_i w_i z_i (+ offset, added by the caller).
+
+Preisach. Relays with up/down thresholds alpha_i = u_min + (i + 1/2) h, beta_j = u_min +
+(j + 1/2) h, 0 <= j <= i < n, switch to +1 when u >= alpha and to -1 when u <= beta. The
+state is the alternating list of dominant extrema ``mem`` = (M_1, m_1, M_2, m_2, ...)
+(maxima at even positions, minima at odd ones; empty = negative saturation, M_1 = +inf =
+positive saturation). The set of +1 relays is the union over pairs of
+{alpha <= M_p, m_{p-1} <= beta < m_p} (m_0 = -inf, a trailing maximum pairs with +inf),
+so the relay sum is -mu_total + 2 sum_p [C(a(M_p), b(m_p)) - C(a(M_p), b(m_{p-1}))] with
+C the 2-D prefix sum of the relay weights, a(v) = #{alpha_i <= v}, b(v) = #{beta_j < v}:
+O(memory length) per step. An extremum is wiped out once a later one of the same kind
+switches at least the same relays (compared through the counts a, b), which keeps the
+memory at most 2 n + 2 long and leaves every relay state unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import jit
+from .search import HIT, NEVAL, NONMONO, search_choose, search_init, search_next, search_record
+
+INFEASIBLE = 1
+NONMONOTONE = 2
+
+
+# ---------------------------------------------------------------------------- play operators
+@jit
+def play_run(gl, gr, r, w, z, out):
+    """Advance the plays over the series in place; out[k] = sum_i w_i z_i after step k."""
+    n = r.shape[0]
+    for k in range(gl.shape[0]):
+        lo = gl[k]
+        hi = gr[k]
+        s = 0.0
+        for i in range(n):
+            v = min(hi + r[i], z[i])
+            v = max(lo - r[i], v)
+            z[i] = v
+            s += w[i] * v
+        out[k] = s
+
+
+@jit
+def play_history(gl, gr, r, z, out_z):
+    """Advance the plays in place and store every play output: out_z[i, k]."""
+    n = r.shape[0]
+    for k in range(gl.shape[0]):
+        for i in range(n):
+            v = max(gl[k] - r[i], min(gr[k] + r[i], z[i]))
+            z[i] = v
+            out_z[i, k] = v
+
+
+@jit
+def play_eval(lo, hi, r, w, z):
+    """sum_i w_i F_i one step ahead for envelope values (lo, hi); z is not modified."""
+    s = 0.0
+    for i in range(r.shape[0]):
+        s += w[i] * max(lo - r[i], min(hi + r[i], z[i]))
+    return s
+
+
+@jit
+def pi_invert(targets, levels, gl_lev, gr_lev, r, w, p0, offset, z, tol, st, sf, out_u, out_y,
+              out_calls, out_flags):  # fmt: skip
+    """Bisection inverse of a (generalised) PI operator over the input ``levels``.
+
+    Each candidate level is evaluated read-only from the committed plays; the chosen level is
+    then applied once. At most ceil(log2(M + 1)) evaluations per step.
+    """
+    m = levels.shape[0]
+    n = r.shape[0]
+    for k in range(targets.shape[0]):
+        target = targets[k]
+        search_init(st, sf, m, -1, False, 1)
+        while True:
+            lev = search_next(st)
+            if lev < 0:
+                break
+            y = offset + p0 * levels[lev] + play_eval(gl_lev[lev], gr_lev[lev], r, w, z)
+            search_record(st, sf, lev, y, target, 1.0)
+            if abs(y - target) <= tol:
+                st[HIT] = lev
+        lev, infeasible = search_choose(st, sf, target)
+        flags = INFEASIBLE if infeasible else 0
+        if st[NONMONO]:
+            flags |= NONMONOTONE
+        s = 0.0
+        for i in range(n):
+            v = max(gl_lev[lev] - r[i], min(gr_lev[lev] + r[i], z[i]))
+            z[i] = v
+            s += w[i] * v
+        out_u[k] = levels[lev]
+        out_y[k] = offset + p0 * levels[lev] + s
+        out_calls[k] = st[NEVAL]
+        out_flags[k] = flags
+
+
+# ---------------------------------------------------------------------------- Preisach memory
+@jit
+def alpha_count(v, u_min, inv_h, n):
+    """#{i: alpha_i <= v} with alpha_i = u_min + (i + 1/2) h."""
+    x = (v - u_min) * inv_h - 0.5
+    if not x >= 0.0:  # also -inf
+        return 0
+    if x >= n - 1:
+        return n
+    return int(math.floor(x)) + 1
+
+
+@jit
+def beta_count(v, u_min, inv_h, n):
+    """#{j: beta_j < v} with beta_j = u_min + (j + 1/2) h."""
+    x = (v - u_min) * inv_h - 0.5
+    if not x > 0.0:
+        return 0
+    if x > n - 1:
+        return n
+    return int(math.ceil(x))
+
+
+@jit
+def preisach_top(mem, length, v, u_min, inv_h, n):
+    """Position j at which input ``v`` sits after the update (the memory becomes mem[:j] + [v]).
+
+    Parity of j: even = running maximum, odd = running minimum.
+    """
+    if length == 0:
+        j = 0
+    elif (length - 1) % 2 == 0:  # top is a running maximum
+        j = length - 1 if v >= mem[length - 1] else length
+    else:  # top is a running minimum
+        j = length - 1 if v <= mem[length - 1] else length
+    if j % 2 == 0:
+        a = alpha_count(v, u_min, inv_h, n)
+        while j >= 2 and a >= alpha_count(mem[j - 2], u_min, inv_h, n):
+            j -= 2
+    else:
+        b = beta_count(v, u_min, inv_h, n)
+        while j >= 2 and b <= beta_count(mem[j - 2], u_min, inv_h, n):
+            j -= 2
+    return j
+
+
+@jit
+def preisach_sum(mem, j, v, cum, u_min, inv_h, n):
+    """Relay sum sum mu gamma for the memory mem[:j] + [v] (v may be NaN: memory mem[:j])."""
+    n1 = n + 1
+    total = cum[n * n1 + n]
+    s = 0.0
+    length = j + 1 if v == v else j
+    b_prev = 0
+    p = 0
+    while p < length:
+        big = mem[p] if p < j else v
+        a = alpha_count(big, u_min, inv_h, n)
+        if p + 1 < length:
+            small = mem[p + 1] if p + 1 < j else v
+            b = beta_count(small, u_min, inv_h, n)
+        else:
+            b = n
+        s += cum[a * n1 + b] - cum[a * n1 + b_prev]
+        b_prev = b
+        p += 2
+    return 2.0 * s - total
+
+
+@jit
+def preisach_run(inputs, mem, st, cum, u_min, inv_h, n, out):
+    """Advance the memory (mem, st[0] = length) over the series; out[k] = relay sum."""
+    for k in range(inputs.shape[0]):
+        v = inputs[k]
+        j = preisach_top(mem, st[0], v, u_min, inv_h, n)
+        mem[j] = v
+        st[0] = j + 1
+        out[k] = preisach_sum(mem, j + 1, math.nan, cum, u_min, inv_h, n)
+
+
+@jit
+def preisach_relays(inputs, alpha, beta, gamma, out):
+    """Relay-by-relay reference and regressors: gamma[q] updated in place, out[q, k] stored."""
+    for k in range(inputs.shape[0]):
+        v = inputs[k]
+        for q in range(alpha.shape[0]):
+            if v >= alpha[q]:
+                gamma[q] = 1.0
+            elif v <= beta[q]:
+                gamma[q] = -1.0
+            out[q, k] = gamma[q]
+
+
+@jit
+def preisach_invert(targets, levels, p0, offset, mem, st, cum, u_min, inv_h, n, tol, sst, ssf,
+                    out_u, out_y, out_calls, out_flags):  # fmt: skip
+    """Bisection inverse of the Preisach model over input ``levels`` (O(memory) per evaluation)."""
+    m = levels.shape[0]
+    for k in range(targets.shape[0]):
+        target = targets[k]
+        length = st[0]
+        search_init(sst, ssf, m, -1, False, 1)
+        while True:
+            lev = search_next(sst)
+            if lev < 0:
+                break
+            v = levels[lev]
+            j = preisach_top(mem, length, v, u_min, inv_h, n)
+            y = offset + p0 * v + preisach_sum(mem, j, v, cum, u_min, inv_h, n)
+            search_record(sst, ssf, lev, y, target, 1.0)
+            if abs(y - target) <= tol:
+                sst[HIT] = lev
+        lev, infeasible = search_choose(sst, ssf, target)
+        flags = INFEASIBLE if infeasible else 0
+        if sst[NONMONO]:
+            flags |= NONMONOTONE
+        v = levels[lev]
+        j = preisach_top(mem, length, v, u_min, inv_h, n)
+        mem[j] = v
+        st[0] = j + 1
+        out_u[k] = v
+        out_y[k] = offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, u_min, inv_h, n)
+        out_calls[k] = sst[NEVAL]
+        out_flags[k] = flags

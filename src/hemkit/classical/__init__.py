@@ -1,0 +1,35 @@
+"""Classical rate-independent hysteresis models: Prandtl-Ishlinskii and Preisach.
+
+Both follow hemkit's model contract (``initial_state``, ``step``, ``simulate``,
+``step_outputs``, ``affine_output``, ``invert``), so controllers and the comparison with the
+HEM (``hemkit compare``) take them as the hysteresis model.
+"""
+
+from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
+from .identify import (
+    ClassicalFit,
+    default_pi_thresholds,
+    fit_pi,
+    fit_preisach,
+    fit_preisach_forc,
+    forc_inputs,
+)
+from .pi import Envelope, PrandtlIshlinskii, check_thresholds
+from .preisach import PreisachModel, relay_thresholds
+
+__all__ = [
+    "ClassicalFit",
+    "default_pi_thresholds",
+    "fit_pi",
+    "fit_preisach",
+    "fit_preisach_forc",
+    "forc_inputs",
+    "ClassicalCompensator",
+    "ClassicalModel",
+    "ClassicalState",
+    "Envelope",
+    "PrandtlIshlinskii",
+    "PreisachModel",
+    "check_thresholds",
+    "relay_thresholds",
+]

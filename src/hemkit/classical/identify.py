@@ -1,0 +1,350 @@
+"""Identification of PI and Preisach models: weights by bounded linear least squares.
+
+The PI weights (p0, w_i) and the Preisach relay weights mu_ij enter the output linearly, so
+for a fixed threshold grid the fit is a linear least-squares problem with bounds
+(weights >= 0, the offset free), solved by :func:`scipy.optimize.lsq_linear` (method
+'bvls', exact for these sizes). Columns are scaled to unit norm first (the input column is
+in V/m, the others in output units). A record is an input series and the measured output
+series; an output offset (a sensor zero, a nuisance term) is fitted with the weights unless
+``offset=False``.
+
+Default grids (documented, data-driven):
+
+- PI thresholds: r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n, n = 12 (a play wider
+  than half the input span never moves after the first sweep);
+- Preisach: n = 16 cells over the record's input range [u_min, u_max] (n (n + 1) / 2 = 136
+  relays with thresholds on the cell centres).
+
+``skip`` drops the first samples from the fit: before the input has visited its extremes
+the model state depends on the unknown initial state, afterwards it does not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_finite_array, check_finite, check_int
+from ..exceptions import ParameterError
+from ._base import ClassicalModel
+from .pi import Envelope, PrandtlIshlinskii, check_thresholds
+from .preisach import PreisachModel
+
+__all__ = [
+    "ClassicalFit",
+    "default_pi_thresholds",
+    "fit_pi",
+    "fit_preisach",
+    "fit_preisach_forc",
+    "forc_inputs",
+]
+
+DEFAULT_N_THRESHOLDS = 12
+DEFAULT_N_CELLS = 16
+
+
+@dataclass(frozen=True)
+class ClassicalFit:
+    """Result of an identification.
+
+    Attributes
+    ----------
+    model : PrandtlIshlinskii or PreisachModel
+        The identified model (its ``input_range`` is the identified range).
+    rms : float
+        Root-mean-square residual on the fitted samples (output units).
+    rms_percent : float
+        ``rms`` as a percentage of the measured loop height max(y) - min(y).
+    n_samples : int
+        Samples used in the fit.
+    success : bool
+    message : str
+        The solver's status message.
+    """
+
+    model: ClassicalModel
+    rms: float
+    rms_percent: float
+    n_samples: int
+    success: bool
+    message: str
+
+
+def _record(inputs, outputs, skip):
+    u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
+    y = as_finite_array("outputs", outputs, ndim=1)
+    if u.size != y.size:
+        raise ParameterError(f"inputs has {u.size} samples but outputs has {y.size}; they must match")
+    skip = check_int("skip", skip, minimum=0)
+    if u.size - skip < 3:
+        raise ParameterError(f"the record needs at least 3 samples after skip={skip}, got {u.size}")
+    return u, y, skip
+
+
+def _range(u, input_range):
+    lo, hi = float(u.min()), float(u.max())
+    if input_range is None:
+        if not hi > lo:
+            raise ParameterError("the input record is constant: nothing to identify")
+        return lo, hi
+    a, b = (check_finite("input_range", v) for v in input_range)
+    if not b > a:
+        raise ParameterError(f"input_range must be increasing, got ({a!r}, {b!r})")
+    tol = 1e-9 * (b - a)
+    if lo < a - tol or hi > b + tol:
+        i = int(np.argmax((u < a - tol) | (u > b + tol)))
+        raise ParameterError(
+            f"the data leave the identification range [{a:.6g}, {b:.6g}]: inputs[{i}] = {u[i]!r}; "
+            "widen input_range or trim the record"
+        )
+    return a, b
+
+
+def _solve(columns, y, lower, penalty=None):
+    """Bounded least squares on unit-norm columns; returns (coefficients, solver result)."""
+    from scipy.optimize import lsq_linear
+
+    a = np.column_stack(columns)
+    norms = np.linalg.norm(a, axis=0)
+    norms[norms == 0] = 1.0
+    a = a / norms
+    rhs = y
+    if penalty is not None:
+        a = np.vstack([a, penalty / norms])
+        rhs = np.concatenate([y, np.zeros(penalty.shape[0])])
+    upper = np.full(a.shape[1], np.inf)
+    res = lsq_linear(a, rhs, bounds=(np.asarray(lower, float), upper), method="bvls")
+    return res.x / norms, res
+
+
+def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:
+    """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units)."""
+    u = as_finite_array("inputs", inputs, ndim=1)
+    n = check_int("n_thresholds", n_thresholds, minimum=1)
+    span = float(np.ptp(u))
+    if span <= 0:
+        raise ParameterError("the input record is constant: no threshold grid")
+    return np.arange(1, n + 1) * span / (2 * (n + 1))
+
+
+def fit_pi(inputs, outputs, *, thresholds=None, n_thresholds: int = DEFAULT_N_THRESHOLDS, offset: bool = True,
+           input_range=None, initial_state="virgin", skip: int = 0, loading_envelope: Envelope | None = None,
+           unloading_envelope: Envelope | None = None, **model_options) -> ClassicalFit:  # fmt: skip
+    """Identify p0, the play weights and the offset of a PI operator by NNLS.
+
+    Parameters
+    ----------
+    inputs, outputs : array_like, shape (n_times,)
+        The record (input units, output units).
+    thresholds : array_like, optional
+        Play half-widths r_i > 0, strictly increasing; default :func:`default_pi_thresholds`.
+    n_thresholds : int, default 12
+        Size of the default grid.
+    offset : bool, default True
+        Fit an output offset.
+    input_range : (float, float), optional
+        The identification range (default the data's range); data outside raise.
+    initial_state : str, default 'virgin'
+        State of the plays at the first sample.
+    skip : int, default 0
+        Leading samples left out of the fit (they are still simulated).
+    loading_envelope, unloading_envelope : Envelope, optional
+        Fit the generalised PI operator with these (fixed) envelope functions.
+    **model_options
+        ``dt``, ``input_name``, ``input_unit``, ``output_name``, ``output_unit``.
+
+    Returns
+    -------
+    ClassicalFit
+
+    Examples
+    --------
+    >>> u = 2.0 * np.sin(np.linspace(0, 6 * np.pi, 600)) * np.linspace(1, 0.3, 600)
+    >>> true = PrandtlIshlinskii([0.3, 0.8, 1.4], [0.5, 0.3, 0.2], linear_weight=0.4, input_range=(-2, 2))
+    >>> y = true.simulate(np.arange(600.0), u).outputs[0]
+    >>> fit = fit_pi(u, y, thresholds=[0.3, 0.8, 1.4])
+    >>> np.round(fit.model.weights, 6).tolist(), round(fit.model.linear_weight, 6)
+    ([0.5, 0.3, 0.2], 0.4)
+    """
+    allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
+    unknown = sorted(set(model_options) - allowed)
+    if unknown:
+        raise ParameterError(f"fit_pi: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
+    u, y, skip = _record(inputs, outputs, skip)
+    rng = _range(u, input_range)
+    r = default_pi_thresholds(u, n_thresholds) if thresholds is None else check_thresholds("thresholds", thresholds)
+    kw = {"input_range": rng, "loading_envelope": loading_envelope, "unloading_envelope": unloading_envelope}
+    unit = PrandtlIshlinskii(r, np.ones(r.size), **kw)
+    z = unit.play_outputs(u, initial_state)
+    cols = [u[skip:]] + list(z[:, skip:])
+    lower = [0.0] * (1 + r.size)
+    if offset:
+        cols.append(np.ones(u.size - skip))
+        lower.append(-np.inf)
+    coef, res = _solve(cols, y[skip:], lower)
+    model = PrandtlIshlinskii(r, coef[1 : 1 + r.size], linear_weight=coef[0],
+                              offset=coef[-1] if offset else 0.0, **kw, **model_options)  # fmt: skip
+    return _fit_result_state(model, u, y, skip, res, initial_state)
+
+
+def _fit_result_state(model, u, y, skip, res, initial_state):
+    pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state=initial_state).outputs[0]
+    resid = (pred - y)[skip:]
+    rms = float(np.sqrt(np.mean(resid**2)))
+    height = float(np.ptp(y[skip:]))
+    return ClassicalFit(model, rms, 100.0 * rms / height if height > 0 else np.inf, int(resid.size),
+                        bool(res.success), str(res.message))  # fmt: skip
+
+
+def _difference_matrix(n: int) -> np.ndarray:
+    """First differences between neighbouring relays of the triangle (rows i+1/j, i/j+1)."""
+    index = -np.ones((n, n), dtype=int)
+    ii, jj = np.tril_indices(n)
+    index[ii, jj] = np.arange(ii.size)
+    rows = []
+    for i, j in zip(ii, jj, strict=True):
+        for a, b in ((i + 1, j), (i, j + 1)):
+            if a < n and b <= a and index[a, b] >= 0:
+                d = np.zeros(ii.size)
+                d[index[i, j]], d[index[a, b]] = -1.0, 1.0
+                rows.append(d)
+    return np.array(rows).reshape(-1, ii.size)
+
+
+def fit_preisach(inputs, outputs, *, n_cells: int = DEFAULT_N_CELLS, input_range=None, smoothness: float = 0.0,
+                 linear: bool = True, offset: bool = True, initial_state: str = "negative", skip: int = 0,
+                 **model_options) -> ClassicalFit:  # fmt: skip
+    """Identify the relay weights (and p0, offset) of a discrete Preisach model by NNLS.
+
+    Parameters
+    ----------
+    inputs, outputs : array_like, shape (n_times,)
+    n_cells : int, default 16
+        Cells n of the relay grid over ``input_range`` (n (n + 1) / 2 relays).
+    input_range : (float, float), optional
+        The relay grid's range (default the data's range); data outside raise.
+    smoothness : float, default 0
+        lambda >= 0 of the penalty lambda ||D mu||^2 added to the mean squared residual
+        (1/T) ||A mu - y||^2; D holds first differences between neighbouring relays, so
+        lambda is dimensionless. Useful with few or noisy data.
+    linear : bool, default True
+        Fit the reversible term p0 u (p0 >= 0).
+    offset : bool, default True
+        Fit an output offset.
+    initial_state : {'negative', 'positive'}
+        Relay states at the first sample.
+    skip : int, default 0
+        Leading samples left out of the fit.
+    **model_options
+        As for :func:`fit_pi`.
+
+    Returns
+    -------
+    ClassicalFit
+    """
+    allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
+    unknown = sorted(set(model_options) - allowed)
+    if unknown:
+        raise ParameterError(f"fit_preisach: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
+    u, y, skip = _record(inputs, outputs, skip)
+    rng = _range(u, input_range)
+    lam = check_finite("smoothness", smoothness)
+    if lam < 0:
+        raise ParameterError(f"smoothness must be >= 0, got {lam!r}")
+    unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
+    gam = unit.relay_states(u, initial_state)[:, skip:]
+    t = u.size - skip
+    cols = list(gam)
+    lower = [0.0] * gam.shape[0]
+    if linear:
+        cols.append(u[skip:])
+        lower.append(0.0)
+    if offset:
+        cols.append(np.ones(t))
+        lower.append(-np.inf)
+    penalty = None
+    if lam > 0:
+        d = _difference_matrix(n_cells)
+        penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * t)
+    coef, res = _solve(cols, y[skip:], lower, penalty)
+    k = gam.shape[0]
+    model = PreisachModel(coef[:k], rng, linear_weight=coef[k] if linear else 0.0,
+                          offset=coef[-1] if offset else 0.0, **model_options)  # fmt: skip
+    start = "negative" if initial_state == "negative" else "positive"
+    return _fit_result_state(model, u, y, skip, res, start)
+
+
+def forc_inputs(reversals, input_range, points_per_curve: int = 50):
+    """The input record of a FORC experiment and the sample indices of the measured curves.
+
+    Each curve starts at positive saturation u_max, descends to its reversal input u_r
+    (``reversals``, in input units, inside ``input_range``) and ascends back to u_max;
+    the ascending samples are the first-order reversal curve.
+
+    Returns
+    -------
+    inputs : ndarray, shape (n_times,)
+    curves : list of ndarray of int
+        Indices into ``inputs`` of each measured curve.
+    """
+    lo, hi = (check_finite("input_range", v) for v in input_range)
+    ur = as_finite_array("reversals", reversals, ndim=1)
+    if (ur < lo).any() or (ur >= hi).any():
+        raise ParameterError(f"reversals must lie in [{lo!r}, {hi!r})")
+    k = check_int("points_per_curve", points_per_curve, minimum=2)
+    parts, curves, n = [], [], 0
+    for v in ur:
+        down = np.linspace(hi, v, k)
+        up = np.linspace(v, hi, k)[1:]
+        parts += [down, up]
+        curves.append(np.arange(n + k, n + k + up.size))
+        n += down.size + up.size
+    return np.concatenate(parts), curves
+
+
+def fit_preisach_forc(inputs, outputs, curves, *, n_cells: int = DEFAULT_N_CELLS, input_range=None,
+                      smoothness: float = 0.0, linear: bool = True, offset: bool = True,
+                      **model_options) -> ClassicalFit:  # fmt: skip
+    """Identify a Preisach model from first-order reversal curves (FORC).
+
+    The FORC record (from :func:`forc_inputs` or measured the same way: each curve starts from
+    positive saturation) is simulated relay by relay from positive saturation; only the
+    samples of the measured ascending curves (``curves``: index arrays) enter the NNLS fit.
+    This is the least-squares form of the classical FORC identification
+    mu ~ (1/2) d^2 y / (d u d u_r) (Mayergoyz 1991): it needs no differentiation of noisy data.
+    """
+    u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
+    y = as_finite_array("outputs", outputs, ndim=1)
+    if u.size != y.size:
+        raise ParameterError(f"inputs has {u.size} samples but outputs has {y.size}; they must match")
+    idx = np.concatenate([np.asarray(c, dtype=int) for c in curves]) if len(curves) else np.array([], int)
+    if idx.size < 3 or idx.min() < 0 or idx.max() >= u.size:
+        raise ParameterError("curves must hold at least 3 valid sample indices into the record")
+    rng = _range(u, input_range)
+    unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
+    gam = unit.relay_states(u, "positive")[:, idx]
+    cols = list(gam)
+    lower = [0.0] * gam.shape[0]
+    if linear:
+        cols.append(u[idx])
+        lower.append(0.0)
+    if offset:
+        cols.append(np.ones(idx.size))
+        lower.append(-np.inf)
+    lam = check_finite("smoothness", smoothness)
+    if lam < 0:
+        raise ParameterError(f"smoothness must be >= 0, got {lam!r}")
+    penalty = None
+    if lam > 0:
+        d = _difference_matrix(n_cells)
+        penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * idx.size)
+    coef, res = _solve(cols, y[idx], lower, penalty)
+    k = gam.shape[0]
+    model = PreisachModel(coef[:k], rng, linear_weight=coef[k] if linear else 0.0,
+                          offset=coef[-1] if offset else 0.0, **model_options)  # fmt: skip
+    pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state="positive").outputs[0][idx]
+    rms = float(np.sqrt(np.mean((pred - y[idx]) ** 2)))
+    height = float(np.ptp(y[idx]))
+    return ClassicalFit(model, rms, 100.0 * rms / height if height > 0 else np.inf, int(idx.size),
+                        bool(res.success), str(res.message))  # fmt: skip
