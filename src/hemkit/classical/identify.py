@@ -114,8 +114,9 @@ def _solve(columns, y, lower, penalty=None):
         a = np.vstack([a, penalty / norms])
         rhs = np.concatenate([y, np.zeros(penalty.shape[0])])
     upper = np.full(a.shape[1], np.inf)
-    res = lsq_linear(a, rhs, bounds=(np.asarray(lower, float), upper), method="bvls")
-    return res.x / norms, res
+    lower = np.asarray(lower, float)
+    res = lsq_linear(a, rhs, bounds=(lower, upper), method="bvls")
+    return np.maximum(res.x, lower) / norms, res  # bvls may step ~1e-17 below a bound
 
 
 def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:

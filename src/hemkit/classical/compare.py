@@ -1,0 +1,464 @@
+"""The HEM against the classical baselines on the same records (``hemkit compare``).
+
+Four models are fitted to the same training record: the thermal HEM (rate-dependent,
+implicit Euler), the athermal HEM (the rate-independent slow-input rule, eq. 2.18), a
+classical PI operator and a discrete Preisach model. Three synthetic "worlds" generate the
+records, each with Gaussian noise and an output offset: the thermal HEM (the
+``pzt_180deg_smith2005`` preset on a finer grid than the fits, with a longer relaxation
+time so that rate effects show at the tested sweep rates), a PI operator on the default PI
+threshold grid and a Preisach model on the default relay grid (so each baseline gets data
+from a world it describes exactly).
+
+Scored per world and noise seed: RMS error in % of the loop height on the training record,
+prediction error on held-out biased minor loops inside the training range, on the training
+waveform at a 10x sweep rate, inverse-compensation error (each model's inverse computes the
+input, the world's true model is the plant), creep under a held field, the number of fitted
+parameters and the time per step / per inverse step.
+
+HEM fits: hemkit.calibrate is built elsewhere; until it is merged, :func:`fit_hem` fits a few
+log-scaled parameters with :func:`scipy.optimize.least_squares` around ``simulate`` (kept
+small so it can be switched to hemkit.calibrate).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._kernels.search import SF_SIZE, ST_SIZE, search_choose, search_init, search_next, search_record
+from ..exceptions import HemkitWarning
+from ..models import Ferroelectric180
+from ..params import DensityParams, Ferro180Material, GridParams, load_preset
+from .identify import default_pi_thresholds, fit_pi, fit_preisach
+from .pi import PrandtlIshlinskii
+from .preisach import PreisachModel
+
+__all__ = ["MODELS", "WORLDS", "Comparison", "HemFit", "compare", "fit_hem", "make_records"]
+
+MODELS = ("HEM thermal", "HEM athermal", "PI", "Preisach")
+WORLDS = ("HEM", "PI", "Preisach")
+E_MAX = 2.0e6  # V/m, the preset's input range
+#: inverse levels of every model in the comparison (PI uses its exact inverse operator)
+N_LEVELS = 1025
+#: Preisach smoothness penalty used in the comparison (dimensionless, see fit_preisach)
+SMOOTHNESS = 1e-4
+
+
+# ------------------------------------------------------------------------------ records
+@dataclass(frozen=True)
+class Record:
+    """One input/output record (the outputs noisy, with offset)."""
+
+    name: str
+    timepts: np.ndarray
+    inputs: np.ndarray
+    outputs: np.ndarray
+    clean: np.ndarray
+    skip: int
+    offset: float
+
+
+def _signals(fast: bool):
+    """Input waveforms (V/m): training, minor loops, fast sweep, creep; and dt [s]."""
+    per = 100 if fast else 400  # samples per 1-s cycle
+    dt = 1.0 / per
+    n = 4 * per
+    t = dt * np.arange(n + 1)
+    amp = E_MAX * (1.0 - 0.6 * np.clip(t - 1.0, 0, None) / 3.0)
+    train = amp * np.sin(2 * np.pi * t)
+    skip = per // 4  # first global maximum: afterwards the initial state is wiped out
+    minor = _minor_loops(t)
+    # creep: up to +E_max, down to -E_max, up to the hold field, hold for 5 s
+    ramp = np.linspace(0.0, 1.0, per // 4 + 1)[1:]
+    hold_field = 0.9e6
+    creep = np.concatenate([[0.0], E_MAX * ramp, E_MAX * (1 - 2 * ramp), -E_MAX + (hold_field + E_MAX) * ramp,
+                            np.full(5 * per, hold_field)])  # fmt: skip
+    return dt, t, train, skip, minor, creep
+
+
+def _minor_loops(t):
+    """Quarter cycle to +E_max, then minor loops about +0.6 and -0.5 MV/m (amplitude 0.7-0.9)."""
+    u = np.empty_like(t)
+    first = t <= 0.25
+    u[first] = E_MAX * np.sin(2 * np.pi * t[first])
+    s = t[~first] - 0.25
+    bias = np.where(s < 1.75, 0.6e6, -0.5e6)
+    amp = np.where(s < 1.75, 0.8e6, 0.9e6)
+    u[~first] = bias + amp * np.cos(2 * np.pi * 2.0 * s)
+    return np.clip(u, -E_MAX, E_MAX)
+
+
+def _truth_models(kind: str, fast: bool, relaxation_time: float, dt: float):
+    """The world's true model (with ``simulate``) and its initial state name."""
+    if kind == "HEM":
+        p = load_preset("pzt_180deg_smith2005")
+        mat = dataclasses.replace(p.material, relaxation_time=relaxation_time)
+        n = 16 if fast else 32
+        return Ferroelectric180(mat, p.densities, GridParams(n, n), rates="thermal", dt=dt), "depoled"
+    if kind == "PI":
+        r = default_pi_thresholds(np.array([-E_MAX, E_MAX]))
+        w = 1.2e-7 * np.exp(-(((r - 0.75e6) / 0.35e6) ** 2))
+        return PrandtlIshlinskii(r, w, linear_weight=0.5e-7, input_range=(-E_MAX, E_MAX), dt=dt), "virgin"
+    n = 16
+    mu = PreisachModel(np.tril(np.ones((n, n))), (-E_MAX, E_MAX))
+    a, b = mu.alpha, mu.beta
+    dens = np.exp(-0.5 * (((a - b) / 2 - 0.75e6) / 0.25e6) ** 2 - 0.5 * (((a + b) / 2) / 0.3e6) ** 2)
+    dens *= 0.40 / dens.sum()
+    return PreisachModel(dens, (-E_MAX, E_MAX), linear_weight=0.5e-7, dt=dt), "demagnetized"
+
+
+def make_records(world: str, fast: bool, rng: np.random.Generator, *, relaxation_time: float = 7.0,
+                 noise: float = 0.005, offset: float = 0.02):  # fmt: skip
+    """Records of a world: train, minor loops, fast sweep, creep (noise: fraction of loop height).
+
+    Returns
+    -------
+    records : dict of Record
+    truth : the true model (the plant of the inverse-compensation test)
+    initial : its initial state name
+    """
+    dt, t, train, skip, minor, creep = _signals(fast)
+    truth, init = _truth_models(world, fast, relaxation_time, dt)
+    out = {}
+    height = None
+    waves = {"train": (t, train), "minor": (t, minor), "rate": (t / 10.0, train),
+             "creep": (dt * np.arange(creep.size), creep)}  # fmt: skip
+    for name, (tt, uu) in waves.items():
+        clean = truth.simulate(tt, uu, initial_state=init).outputs[0]
+        if height is None:
+            height = float(np.ptp(clean[skip:]))
+        y = clean + offset + noise * height * rng.standard_normal(clean.size)
+        out[name] = Record(name, tt, uu, y, clean + offset, skip, offset)
+    return out, truth, init
+
+
+# ------------------------------------------------------------------------------ HEM fits
+@dataclass(frozen=True)
+class HemFit:
+    """A fitted HEM: the model, the output offset [C/m^2], fitted values and the solver status."""
+
+    model: Ferroelectric180
+    offset: float
+    parameters: dict
+    nfev: int
+    success: bool
+
+    @property
+    def n_parameters(self) -> int:
+        """Fitted numbers (including the offset)."""
+        return len(self.parameters) + 1
+
+
+_HEM_NAMES = {
+    "athermal": ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+                 "interaction_std"),
+    "thermal": ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+                "interaction_std", "thermal_beta", "relaxation_time"),
+}  # fmt: skip
+
+
+def _hem_model(rates: str, values: dict, grid: GridParams, dt: float) -> Ferroelectric180:
+    mat = Ferro180Material(values["remanence_polarization"], values["inverse_susceptibility"],
+                           values.get("relaxation_time", 1.0), thermal_beta=values.get("thermal_beta"))  # fmt: skip
+    dens = DensityParams(values["coercive_mean"], values["coercive_log_std"], values["interaction_std"])
+    if rates == "athermal":
+        return Ferroelectric180(mat, dens, grid, rates="athermal", method="slow_input", dt=dt)
+    return Ferroelectric180(mat, dens, grid, rates="thermal", dt=dt)
+
+
+def _initial_guess(u, y, skip, rates):
+    """Data-driven start: offset = mean, P_R from the loop height, E_c from the zero crossings."""
+    yy, uu = y[skip:], u[skip:]
+    off = float(np.mean(yy))
+    half = 0.5 * float(np.ptp(yy))
+    cross = np.nonzero(np.diff(np.sign(yy - off)) != 0)[0]
+    ec = float(np.median(np.abs(uu[cross]))) if cross.size else 0.3 * float(np.abs(uu).max())
+    umax = float(np.abs(uu).max())
+    guess = {"remanence_polarization": 0.7 * half, "inverse_susceptibility": umax / (0.3 * half),
+             "coercive_mean": max(ec, 0.05 * umax), "coercive_log_std": 0.3, "interaction_std": 0.2 * max(ec, 0.05 * umax)}  # fmt: skip
+    if rates == "thermal":
+        guess.update(thermal_beta=0.01 * half, relaxation_time=1.0)
+    return guess, off
+
+
+def fit_hem(timepts, inputs, outputs, *, rates: str = "thermal", grid: GridParams | None = None,
+            skip: int = 0, max_nfev: int = 200, dt: float | None = None) -> HemFit:  # fmt: skip
+    """Least-squares fit of a 180-degree HEM to one record (log-scaled parameters + offset).
+
+    A small stand-in for hemkit.calibrate: parameters ``_HEM_NAMES[rates]`` are fitted as
+    log values with :func:`scipy.optimize.least_squares` (trust-region reflective,
+    finite-difference Jacobian, ``x_scale='jac'``); the output offset is a free linear
+    parameter. ``rates='athermal'`` uses the rate-independent slow-input rule (eq. 2.18).
+    """
+    from scipy.optimize import least_squares
+
+    grid = grid or GridParams(16, 16)
+    names = _HEM_NAMES[rates]
+    guess, off0 = _initial_guess(inputs, outputs, skip, rates)
+    x0 = np.array([np.log(guess[k]) for k in names] + [off0])
+    t = np.asarray(timepts, float)
+    dt = float(t[1] - t[0]) if dt is None else dt
+
+    def residual(x):
+        vals = dict(zip(names, np.exp(x[:-1]), strict=True))
+        try:
+            m = _hem_model(rates, vals, grid, dt)
+            y = m.simulate(t, inputs, initial_state="depoled").outputs[0] + x[-1]
+        except Exception:  # an inadmissible trial point: a large, finite residual
+            return np.full(outputs.size - skip, 1e3)
+        return (y - outputs)[skip:]
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        res = least_squares(residual, x0, x_scale="jac", max_nfev=max_nfev, diff_step=1e-3)
+    vals = dict(zip(names, np.exp(res.x[:-1]), strict=True))
+    return HemFit(_hem_model(rates, vals, grid, dt), float(res.x[-1]), vals, int(res.nfev), bool(res.success))
+
+
+# ------------------------------------------------------------------------------ fitted models
+@dataclass
+class Fitted:
+    """One fitted model behind a common interface (offset included in every output)."""
+
+    name: str
+    model: object
+    offset: float
+    initial: str
+    n_parameters: int
+
+    def simulate(self, t, u):
+        """Outputs [C/m^2] for inputs u [V/m] from the model's initial state."""
+        return self.model.simulate(t, u, initial_state=self.initial).outputs[0] + self.offset
+
+    def inverse_inputs(self, t, targets):
+        """Inputs [V/m] that make the model follow ``targets`` (streaming inverse)."""
+        m = self.model
+        if isinstance(m, PrandtlIshlinskii) and m.has_exact_inverse:
+            s0 = m.initial_state(self.initial)
+            _, s0 = m.step(0.0, s0)
+            return m.inverse().simulate(t, targets - self.offset, initial_state=m.inverse_state(s0)).outputs[0]
+        if isinstance(m, PrandtlIshlinskii | PreisachModel):
+            return m.invert(t, targets - self.offset, initial_state=self.initial, n_levels=N_LEVELS,
+                            input_range=(-E_MAX, E_MAX)).inputs  # fmt: skip
+        return _bisect_through_steps(m, self.initial, targets - self.offset)
+
+
+def _bisect_through_steps(model, initial, targets):
+    """Bisection over N_LEVELS inputs through ``step_outputs`` (the HEM models' generic path)."""
+    levels = np.linspace(-E_MAX, E_MAX, N_LEVELS)
+    st, sf = np.zeros(ST_SIZE, np.int64), np.zeros(SF_SIZE)
+    state = model.initial_state(initial)
+    out = np.empty(targets.size)
+    out[0] = 0.0
+    for k in range(1, targets.size):
+        search_init(st, sf, N_LEVELS, -1, False, 1)
+        while True:
+            lev = search_next(st)
+            if lev < 0:
+                break
+            y = model.step_outputs(np.array([levels[lev]]), state)[0, 0]
+            search_record(st, sf, lev, y, targets[k], 1.0)
+        lev, _ = search_choose(st, sf, targets[k])
+        out[k] = levels[lev]
+        _, state = model.step(out[k], state)
+    return out
+
+
+def _fit_all(rec: Record, fast: bool, dt: float) -> list[Fitted]:
+    grid = GridParams(8, 8) if fast else GridParams(16, 16)
+    nfev = 30 if fast else 150
+    fits = []
+    for rates, label in (("thermal", "HEM thermal"), ("athermal", "HEM athermal")):
+        h = fit_hem(rec.timepts, rec.inputs, rec.outputs, rates=rates, grid=grid, skip=rec.skip,
+                    max_nfev=nfev, dt=dt)  # fmt: skip
+        fits.append(Fitted(label, h.model, h.offset, "depoled", h.n_parameters))
+    rng = (-E_MAX, E_MAX)
+    p = fit_pi(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt).model
+    fits.append(Fitted("PI", p, 0.0, "virgin", p.n_parameters))
+    q = fit_preisach(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, smoothness=SMOOTHNESS, dt=dt).model
+    fits.append(Fitted("Preisach", q, 0.0, "demagnetized", q.n_parameters))
+    return fits
+
+
+def _rms_pct(a, b, skip, height):
+    return 100.0 * float(np.sqrt(np.mean((a - b)[skip:] ** 2))) / height
+
+
+def _time_per_step(f: Fitted, rec: Record) -> tuple[float, float]:
+    """(µs per forward step, µs per inverse step) of the model's compiled paths."""
+    t, u = rec.timepts, rec.inputs
+    f.simulate(t[:3], u[:3])
+    best = min(_timed(lambda: f.simulate(t, u)) for _ in range(3))
+    fwd = best / t.size * 1e6
+    m = f.model
+    y = f.simulate(t, u)
+    if isinstance(m, PrandtlIshlinskii | PreisachModel):
+        inv = min(_timed(lambda: f.inverse_inputs(t, y)) for _ in range(2)) / t.size * 1e6
+    else:
+        inv = _hem_table_inverse_time(m, rec)
+    return fwd, inv
+
+
+def _timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _hem_table_inverse_time(m: Ferroelectric180, rec: Record) -> float:
+    """µs per step of hemkit's compiled table inverse (``hemkit.invert``) at the fitted grid size.
+
+    The athermal slow-input rule has no table inverse: NaN.
+    """
+    if m.method == "slow_input":
+        return float("nan")
+    from ..inverse import invert
+    from ..tables import QuantizedInputs, table_grid_params
+
+    q = QuantizedInputs(-E_MAX, E_MAX, 257)
+    gp = table_grid_params(GridParams(*m.grid.shape[::-1]), q)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        mt = Ferroelectric180(m.material, m.densities, gp, rates=m.rates, dt=m.dt, table="shifted", input_set=q)
+        y = mt.simulate(rec.timepts, rec.inputs, initial_state="depoled").outputs[0]
+        invert(mt, rec.timepts[:3], y[:3], initial_state="depoled")
+        best = min(_timed(lambda: invert(mt, rec.timepts, y, initial_state="depoled")) for _ in range(2))
+    return best / rec.timepts.size * 1e6
+
+
+# ------------------------------------------------------------------------------ the comparison
+@dataclass
+class Comparison:
+    """Scores per world, model and metric (lists over noise seeds) and the curves to plot."""
+
+    fast: bool
+    seeds: list[int]
+    relaxation_time: float
+    scores: dict = field(default_factory=dict)  # (world, model, metric) -> list of floats
+    curves: dict = field(default_factory=dict)  # (world, case) -> dict of arrays (first seed)
+    n_parameters: dict = field(default_factory=dict)  # model -> int
+    timing: dict = field(default_factory=dict)  # model -> (µs forward, µs inverse)
+    seconds: float = 0.0
+
+    METRICS = {
+        "train": "training RMS [% of loop height]",
+        "minor": "held-out minor loops RMS [%]",
+        "rate": "10x sweep rate RMS [%]",
+        "inverse": "inverse compensation RMS [%]",
+        "creep": "creep error at the end of the hold [% of truth's creep]",
+    }
+
+    def add(self, world, model, metric, value):
+        """Append one score."""
+        self.scores.setdefault((world, model, metric), []).append(float(value))
+
+    def mean_std(self, world, model, metric):
+        """(mean, std) over seeds, NaN if absent."""
+        v = self.scores.get((world, model, metric))
+        if not v:
+            return float("nan"), float("nan")
+        return float(np.mean(v)), float(np.std(v))
+
+    def winner(self, world, metric):
+        """(best model, its mean, runner-up, its mean) by the lowest mean error."""
+        ranked = sorted((self.mean_std(world, m, metric)[0], m) for m in MODELS
+                        if np.isfinite(self.mean_std(world, m, metric)[0]))  # fmt: skip
+        if not ranked:
+            return None
+        (v1, m1), (v2, m2) = ranked[0], ranked[1] if len(ranked) > 1 else (float("nan"), "")
+        return m1, v1, m2, v2
+
+    def sentences(self) -> list[str]:
+        """Computed statements of where each model wins."""
+        out = []
+        for world in WORLDS:
+            parts = []
+            for metric, label in self.METRICS.items():
+                w = self.winner(world, metric)
+                if w is None:
+                    continue
+                m1, v1, m2, v2 = w
+                _, s1 = self.mean_std(world, m1, metric)
+                ratio = v2 / v1 if v1 > 0 else float("inf")
+                parts.append(f"{label.split(' [')[0]}: {m1} ({v1:.2f} ± {s1:.2f}) ahead of {m2} ({v2:.2f}, "
+                             f"{ratio:.1f}x)")  # fmt: skip
+            out.append(f"In the {world} world — " + "; ".join(parts) + ".")
+        fewest = min(self.n_parameters, key=self.n_parameters.get)
+        most = max(self.n_parameters, key=self.n_parameters.get)
+        out.append(f"Parameters: {fewest} needs {self.n_parameters[fewest]}, {most} "
+                   f"{self.n_parameters[most]}.")  # fmt: skip
+        fast = min(self.timing, key=lambda k: self.timing[k][0])
+        slow = max(self.timing, key=lambda k: self.timing[k][0])
+        out.append(f"Forward step: {fast} is fastest ({self.timing[fast][0]:.3f} µs/step), {slow} slowest "
+                   f"({self.timing[slow][0]:.3f} µs/step, {self.timing[slow][0] / self.timing[fast][0]:.0f}x).")  # fmt: skip
+        return out
+
+    def table_rows(self, world):
+        """Markdown rows: model, metrics (mean ± std), parameters, µs/step, µs/inverse step."""
+        rows = []
+        for m in MODELS:
+            cells = [m]
+            for metric in self.METRICS:
+                mu, sd = self.mean_std(world, m, metric)
+                cells.append("—" if not np.isfinite(mu) else f"{mu:.2f} ± {sd:.2f}")
+            fwd, inv = self.timing.get(m, (np.nan, np.nan))
+            cells += [str(self.n_parameters.get(m, "")), f"{fwd:.3f}", "n/a" if not np.isfinite(inv) else f"{inv:.2f}"]
+            rows.append(cells)
+        return rows
+
+
+def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, progress=None) -> Comparison:
+    """Run the whole comparison (see the module docstring); returns a :class:`Comparison`.
+
+    ``fast`` uses coarse grids, short records, 30 evaluations per HEM fit and 2 seeds
+    (seconds); otherwise 16x16 fits on 400 samples per cycle, 150 evaluations, 3 seeds.
+    ``progress(i, n, label)`` is called before each world/seed.
+    """
+    seeds = list(seeds if seeds is not None else ([0, 1] if fast else [0, 1, 2]))
+    res = Comparison(fast, seeds, relaxation_time)
+    t0 = time.perf_counter()
+    jobs = [(w, s) for w in WORLDS for s in seeds]
+    for i, (world, seed) in enumerate(jobs):
+        if progress is not None:
+            progress(i, len(jobs), f"{world} world, seed {seed}")
+        rng = np.random.default_rng(1000 + seed)
+        recs, truth, init = make_records(world, fast, rng, relaxation_time=relaxation_time)
+        dt = float(recs["train"].timepts[1] - recs["train"].timepts[0])
+        fits = _fit_all(recs["train"], fast, dt)
+        tr = recs["train"]
+        height = float(np.ptp(tr.clean[tr.skip :]))
+        first = seed == seeds[0]
+        for f in fits:
+            res.n_parameters[f.name] = f.n_parameters
+            for case in ("train", "minor") + (("rate", "creep") if world == "HEM" else ()):
+                rec = recs[case]
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", HemkitWarning)
+                    y = f.simulate(rec.timepts, rec.inputs)
+                if case == "creep":
+                    hold = int(np.argmax(rec.inputs == rec.inputs[-1]))
+                    true_creep = rec.clean[-1] - rec.clean[hold]
+                    res.add(world, f.name, "creep", 100.0 * abs((y[-1] - y[hold]) - true_creep) / abs(true_creep))
+                else:
+                    ref = rec.outputs if case == "train" else rec.clean
+                    res.add(world, f.name, case, _rms_pct(y, ref, rec.skip, height))
+                if first:
+                    res.curves.setdefault((world, case), {"inputs": rec.inputs, "timepts": rec.timepts,
+                                                          "data": rec.outputs, "clean": rec.clean})[f.name] = y  # fmt: skip
+            # inverse compensation: target = the clean held-out minor-loop output (offset included)
+            rec = recs["minor"]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", HemkitWarning)
+                u = f.inverse_inputs(rec.timepts, rec.clean)
+                plant = truth.simulate(rec.timepts, u, initial_state=init).outputs[0] + rec.offset
+            res.add(world, f.name, "inverse", _rms_pct(plant, rec.clean, rec.skip, height))
+            if first:
+                res.curves.setdefault((world, "inverse"), {"timepts": rec.timepts, "target": rec.clean})[f.name] = plant
+            if world == "HEM" and first and f.name not in res.timing:
+                res.timing[f.name] = _time_per_step(f, tr)
+    res.seconds = time.perf_counter() - t0
+    return res
