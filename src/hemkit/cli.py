@@ -341,6 +341,24 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from .classical.compare import compare, write_report
+
+    if args.seeds is not None and args.seeds < 1:
+        raise ParameterError(f"--seeds must be >= 1, got {args.seeds}")
+    if args.relaxation_time <= 0:
+        raise ParameterError(f"--relaxation-time must be > 0, got {args.relaxation_time}")
+    out = _prepare_out(args.out)
+    seeds = None if args.seeds is None else list(range(args.seeds))
+    progress = None if args.quiet else (lambda i, n, label: print(f"[{i + 1}/{n}] fitting on {label}"))
+    result = compare(fast=args.fast, seeds=seeds, relaxation_time=args.relaxation_time, progress=progress)
+    report = write_report(result, out)
+    for sentence in result.sentences():
+        _say(args, sentence)
+    _say(args, f"wrote {report}, scores.csv and figures ({result.seconds:.1f} s)")
+    return 0
+
+
 def _add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
     src = p.add_mutually_exclusive_group()
@@ -397,6 +415,14 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
     rep.add_argument("--quiet", action="store_true")
     rep.set_defaults(func=_reproduce)
+    cmp_ = sub.add_parser("compare", help="fit HEM, PI, GPI and Preisach to the same records; write a report")
+    cmp_.add_argument("--out", default="hemkit-compare", help="output directory (default hemkit-compare)")
+    cmp_.add_argument("--fast", action="store_true", help="coarse grids, short records (seconds)")
+    cmp_.add_argument("--seeds", type=int, default=None, help="noise seeds (default 2 fast, 3 full)")
+    cmp_.add_argument("--relaxation-time", dest="relaxation_time", type=float, default=7.0,
+                      help="relaxation time tau [s] of the true HEM (default 7)")  # fmt: skip
+    cmp_.add_argument("--quiet", action="store_true", help="print nothing on success")
+    cmp_.set_defaults(func=_compare)
     p = sub.add_parser("presets", help="list shipped presets, or show one")
     p.add_argument("name", nargs="?", help="preset to show")
     p.add_argument("--quiet", action="store_true")

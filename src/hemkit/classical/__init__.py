@@ -9,6 +9,7 @@ from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
 from .identify import (
     ClassicalFit,
     default_pi_thresholds,
+    fit_generalized_pi,
     fit_pi,
     fit_preisach,
     fit_preisach_forc,
@@ -20,6 +21,7 @@ from .preisach import PreisachModel, relay_thresholds
 __all__ = [
     "ClassicalFit",
     "default_pi_thresholds",
+    "fit_generalized_pi",
     "fit_pi",
     "fit_preisach",
     "fit_preisach_forc",

@@ -17,7 +17,7 @@ from .._kernels.search import SF_SIZE, ST_SIZE, ceil_log2
 from .._validate import as_finite_array, check_finite, check_int, check_positive, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..inverse import InverseResponse
-from ..models.base import HysteresisResponse
+from ..models.base import HysteresisResponse, ModelContract
 
 __all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
 
@@ -50,8 +50,16 @@ class ClassicalState:
         return ClassicalState(self.values.copy(), self.last_input, self.length)
 
 
-class ClassicalModel:
-    """Contract methods shared by :class:`PrandtlIshlinskii` and :class:`PreisachModel`."""
+class ClassicalModel(ModelContract):
+    """Contract methods shared by :class:`PrandtlIshlinskii` and :class:`PreisachModel`.
+
+    In contract terms the output is y = offset + S + p0 u with the single integral
+    S = sum of weights x integrands (weighted play outputs, or relay weights x relay states),
+    so ``output_coefficients`` is K = [[offset, 1]], M = [[p0, 0]] and ``integrals(state,
+    weights=basis)`` gives per-basis sums (the adaptive controller's regressors).
+    """
+
+    control_input = "field"
 
     input_names: tuple[str, ...] = ("field",)
     input_units: tuple[str, ...] = ("V/m",)
@@ -160,14 +168,22 @@ class ClassicalModel:
         self._check_state(state)
         return self._eval_candidates(c, state)[None, :]
 
-    def affine_output(self, state: ClassicalState):
-        """(A, B) with output = A + B u at the given (already updated) state, shapes (1,)."""
-        self._check_state(state)
-        if not np.isfinite(state.last_input):
-            raise ParameterError("affine_output needs a state that has seen an input (last_input is NaN)")
-        y, _ = self.step(state.last_input, state)  # repeating the last input changes nothing
-        b = self.linear_weight
-        return np.array([y - b * state.last_input]), np.array([b])
+    def output_coefficients(self, inputs=None):
+        """(K, M) = ([[offset, 1]], [[p0, 0]]): y = K [1, S] + u M [1, S]."""
+        return np.array([[self.offset, 1.0]]), np.array([[self.linear_weight, 0.0]])
+
+    def replace(self, **params):
+        """A new model with some constructor arguments changed (e.g. ``linear_weight=...``)."""
+        unknown = sorted(set(params) - set(self._init_kwargs))
+        if unknown:
+            raise ParameterError(
+                f"unknown parameter(s) {', '.join(map(repr, unknown))} for {type(self).__name__}; "
+                f"valid: {', '.join(self._init_kwargs)}"
+            )
+        return type(self)(**{**self._init_kwargs, **params})
+
+    def _replaced(self, material, densities, material_changed):  # pragma: no cover - replace() overrides
+        raise NotImplementedError
 
     # -------------------------------------------------------------- inverse
     def _levels(self, n_levels, input_range):

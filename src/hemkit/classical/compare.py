@@ -1,8 +1,9 @@
 """The HEM against the classical baselines on the same records (``hemkit compare``).
 
-Four models are fitted to the same training record: the thermal HEM (rate-dependent,
+Five models are fitted to the same training record: the thermal HEM (rate-dependent,
 implicit Euler), the athermal HEM (the rate-independent slow-input rule, eq. 2.18), a
-classical PI operator and a discrete Preisach model. Three synthetic "worlds" generate the
+classical PI operator, a generalised PI operator (GPI, common tanh envelope) and a discrete
+Preisach model. Three synthetic "worlds" generate the
 records, each with Gaussian noise and an output offset: the thermal HEM (the
 ``pzt_180deg_smith2005`` preset on a finer grid than the fits, with a longer relaxation
 time so that rate effects show at the tested sweep rates), a PI operator on the default PI
@@ -26,6 +27,7 @@ import dataclasses
 import time
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -33,13 +35,13 @@ from .._kernels.search import SF_SIZE, ST_SIZE, search_choose, search_init, sear
 from ..exceptions import HemkitWarning
 from ..models import Ferroelectric180
 from ..params import DensityParams, Ferro180Material, GridParams, load_preset
-from .identify import default_pi_thresholds, fit_pi, fit_preisach
+from .identify import default_pi_thresholds, fit_generalized_pi, fit_pi, fit_preisach
 from .pi import PrandtlIshlinskii
 from .preisach import PreisachModel
 
-__all__ = ["MODELS", "WORLDS", "Comparison", "HemFit", "compare", "fit_hem", "make_records"]
+__all__ = ["MODELS", "WORLDS", "Comparison", "HemFit", "compare", "fit_hem", "make_records", "write_report"]
 
-MODELS = ("HEM thermal", "HEM athermal", "PI", "Preisach")
+MODELS = ("HEM thermal", "HEM athermal", "PI", "GPI", "Preisach")
 WORLDS = ("HEM", "PI", "Preisach")
 E_MAX = 2.0e6  # V/m, the preset's input range
 #: inverse levels of every model in the comparison (PI uses its exact inverse operator)
@@ -279,6 +281,10 @@ def _fit_all(rec: Record, fast: bool, dt: float) -> list[Fitted]:
     rng = (-E_MAX, E_MAX)
     p = fit_pi(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt).model
     fits.append(Fitted("PI", p, 0.0, "virgin", p.n_parameters))
+    g = fit_generalized_pi(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt,
+                           max_nfev=20 if fast else 60).model  # fmt: skip
+    # fitted: play weights, p0, offset and the envelope's steepness a and centre c
+    fits.append(Fitted("GPI", g, 0.0, "virgin", g.play_weights.size + 4))
     q = fit_preisach(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, smoothness=SMOOTHNESS, dt=dt).model
     fits.append(Fitted("Preisach", q, 0.0, "demagnetized", q.n_parameters))
     return fits
@@ -343,13 +349,18 @@ class Comparison:
     n_parameters: dict = field(default_factory=dict)  # model -> int
     timing: dict = field(default_factory=dict)  # model -> (µs forward, µs inverse)
     seconds: float = 0.0
+    true_creep: float = float("nan")  # C/m^2, clean truth over the hold (first seed)
+    creep_fraction: float = float("nan")  # thermal HEM creep / true creep (first seed)
+    hold_seconds: float = float("nan")
+    loop_height: float = float("nan")  # C/m^2, HEM world training record
 
     METRICS = {
         "train": "training RMS [% of loop height]",
         "minor": "held-out minor loops RMS [%]",
         "rate": "10x sweep rate RMS [%]",
         "inverse": "inverse compensation RMS [%]",
-        "creep": "creep error at the end of the hold [% of truth's creep]",
+        "hold": "held-field RMS [%]",
+        "creep": "creep error at the end of the hold [% of the true creep]",
     }
 
     def add(self, world, model, metric, value):
@@ -372,29 +383,65 @@ class Comparison:
         (v1, m1), (v2, m2) = ranked[0], ranked[1] if len(ranked) > 1 else (float("nan"), "")
         return m1, v1, m2, v2
 
+    def _compare_two(self, world, metric):
+        """A phrase naming the best model of ``metric`` and its margin over the runner-up."""
+        m1, v1, m2, v2 = self.winner(world, metric)
+        s1 = self.mean_std(world, m1, metric)[1]
+        s2 = self.mean_std(world, m2, metric)[1]
+        if v2 - v1 <= max(s1, s2, 0.02 * v1):  # within the seed spread (or 2 %): a tie
+            return f"{m1} and {m2} tie ({v1:.2f} ± {s1:.2f} vs {v2:.2f} ± {s2:.2f})"
+        return f"{m1} wins ({v1:.2f} ± {s1:.2f}, {v2 / v1:.1f}x lower than {m2} at {v2:.2f})"
+
     def sentences(self) -> list[str]:
-        """Computed statements of where each model wins."""
+        """Computed statements of where each model wins (errors in % of the loop height)."""
         out = []
         for world in WORLDS:
-            parts = []
-            for metric, label in self.METRICS.items():
+            parts = [f"{self.METRICS[m].split(' [')[0]}: {self._compare_two(world, m)}"
+                     for m in ("train", "minor", "rate", "inverse", "hold") if self.winner(world, m)]  # fmt: skip
+            out.append(f"{world} world: " + "; ".join(parts) + ".")
+        wins = {m: 0 for m in MODELS}
+        total = 0
+        for world in WORLDS:
+            for metric in ("train", "minor", "rate", "inverse", "hold", "creep"):
                 w = self.winner(world, metric)
-                if w is None:
-                    continue
-                m1, v1, m2, v2 = w
-                _, s1 = self.mean_std(world, m1, metric)
-                ratio = v2 / v1 if v1 > 0 else float("inf")
-                parts.append(f"{label.split(' [')[0]}: {m1} ({v1:.2f} ± {s1:.2f}) ahead of {m2} ({v2:.2f}, "
-                             f"{ratio:.1f}x)")  # fmt: skip
-            out.append(f"In the {world} world — " + "; ".join(parts) + ".")
+                if w:
+                    wins[w[0]] += 1
+                    total += 1
+        ranked = sorted(wins.items(), key=lambda kv: -kv[1])
+        out.append("Lowest mean error over all worlds and metrics (ties go to the lower mean): "
+                   + ", ".join(f"{m} {k} of {total}" for m, k in ranked) + ".")  # fmt: skip
+        for world in ("PI", "Preisach"):
+            non_native = [m for m in MODELS if m != world and not (world == "PI" and m == "GPI")]
+            best = min(non_native, key=lambda m: self.mean_std(world, m, "minor")[0])
+            out.append(
+                f"On {world} data the best model other than {world} on held-out minor loops is {best} "
+                f"({self.mean_std(world, best, 'minor')[0]:.2f} % vs {self.mean_std(world, world, 'minor')[0]:.2f} %)."
+            )
+        if ("HEM", "HEM thermal", "creep") in self.scores:
+            c = self.creep_fraction
+            out.append(
+                f"Creep: over the {self.hold_seconds:.0f}-s hold the true HEM creeps by {self.true_creep:.4f} C/m^2 "
+                f"({100 * self.true_creep / self.loop_height:.1f} % of the loop height); the thermal HEM fit "
+                f"reproduces {100 * c:.0f} % of it, the rate-independent models (athermal HEM, PI, GPI, "
+                "Preisach) none by construction."
+            )
+        rate = {m: self.mean_std("HEM", m, "rate")[0] for m in MODELS}
+        minor = {m: self.mean_std("HEM", m, "minor")[0] for m in MODELS}
+        ri = [m for m in MODELS if m != "HEM thermal"]
+        out.append(
+            "Rate: at a 10x sweep rate the rate-independent models' errors grow to "
+            + ", ".join(f"{m} {rate[m]:.2f} %" for m in ri)
+            + f" (from {min(minor[m] for m in ri):.2f}-{max(minor[m] for m in ri):.2f} % on minor loops), "
+            f"the thermal HEM stays at {rate['HEM thermal']:.2f} %."
+        )
         fewest = min(self.n_parameters, key=self.n_parameters.get)
         most = max(self.n_parameters, key=self.n_parameters.get)
-        out.append(f"Parameters: {fewest} needs {self.n_parameters[fewest]}, {most} "
-                   f"{self.n_parameters[most]}.")  # fmt: skip
+        out.append(f"Parameters: {fewest} needs {self.n_parameters[fewest]}, {most} {self.n_parameters[most]}.")
         fast = min(self.timing, key=lambda k: self.timing[k][0])
         slow = max(self.timing, key=lambda k: self.timing[k][0])
+        ratio = self.timing[slow][0] / self.timing[fast][0]
         out.append(f"Forward step: {fast} is fastest ({self.timing[fast][0]:.3f} µs/step), {slow} slowest "
-                   f"({self.timing[slow][0]:.3f} µs/step, {self.timing[slow][0] / self.timing[fast][0]:.0f}x).")  # fmt: skip
+                   f"({self.timing[slow][0]:.3f} µs/step, {ratio:.0f}x).")  # fmt: skip
         return out
 
     def table_rows(self, world):
@@ -442,6 +489,11 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                 if case == "creep":
                     hold = int(np.argmax(rec.inputs == rec.inputs[-1]))
                     true_creep = rec.clean[-1] - rec.clean[hold]
+                    if first and f.name == "HEM thermal":
+                        res.true_creep, res.loop_height = float(true_creep), height
+                        res.creep_fraction = float((y[-1] - y[hold]) / true_creep)
+                        res.hold_seconds = float(rec.timepts[-1] - rec.timepts[hold])
+                    res.add(world, f.name, "hold", _rms_pct(y[hold:], rec.clean[hold:], 0, height))
                     res.add(world, f.name, "creep", 100.0 * abs((y[-1] - y[hold]) - true_creep) / abs(true_creep))
                 else:
                     ref = rec.outputs if case == "train" else rec.clean
@@ -462,3 +514,70 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                 res.timing[f.name] = _time_per_step(f, tr)
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def write_report(comparison: Comparison, out) -> Path:
+    """Write report.md, scores.csv and the figures of ``comparison`` into ``out``; return the report."""
+    import csv
+
+    import matplotlib.pyplot as plt
+
+    from ..plot.baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figs = {"compare_errors.png": plot_compare_errors(comparison)}
+    for world in WORLDS:
+        figs[f"compare_loops_{world}.png"] = plot_compare_loops(comparison, world)
+    figs["compare_inverse_HEM.png"] = plot_compare_inverse(comparison, "HEM")
+    figs["compare_creep_HEM.png"] = plot_compare_creep(comparison, "HEM")
+    for name, fig in figs.items():
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+    with (out / "scores.csv").open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["world", "model", "metric", "seed", "value"])
+        for (world, model, metric), vals in sorted(comparison.scores.items()):
+            for seed, v in zip(comparison.seeds, vals, strict=True):
+                w.writerow([world, model, metric, seed, repr(v)])
+    head = ["model", *[v for v in Comparison.METRICS.values()], "parameters", "µs/step", "µs/inverse step"]
+    lines = [
+        "# HEM vs Prandtl-Ishlinskii vs Preisach",
+        "",
+        f"Mode: {'fast' if comparison.fast else 'full'}; noise seeds {comparison.seeds}; truth HEM relaxation "
+        f"time {comparison.relaxation_time:g} s; run time {comparison.seconds:.1f} s. Errors are RMS in % of the "
+        "training loop height (mean ± std over seeds); training errors are against the noisy data (noise "
+        "0.5 % of the loop height), held-out and inverse errors against the clean truth.",
+        "",
+        "## Where each model wins (computed)",
+        "",
+        *[f"- {s}" for s in comparison.sentences()],
+        "",
+    ]
+    for world in WORLDS:
+        lines += [f"## {world} world", "", _md_table(head, comparison.table_rows(world)), "",
+                  f"![loops](compare_loops_{world}.png)", ""]  # fmt: skip
+    lines += [
+        "## Figures",
+        "",
+        "![errors](compare_errors.png)",
+        "",
+        "![inverse](compare_inverse_HEM.png)",
+        "",
+        "![creep](compare_creep_HEM.png)",
+        "",
+        "Notes: PI uses its exact inverse operator; GPI and Preisach the bounded bisection over "
+        f"{N_LEVELS} levels (hemkit's shared search kernel); the HEM fits the same bisection through "
+        "`step_outputs` for the compensation error, while their µs/inverse step is hemkit's compiled table "
+        "inverse (`hemkit.invert`, 257 levels, shifted table) at the fitted grid size (n/a for the athermal "
+        "slow-input rule, which has no table inverse). HEM fits: scipy least_squares around `simulate` "
+        "(a stand-in for hemkit.calibrate).",
+    ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _md_table(header, rows) -> str:
+    text = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(text + ["| " + " | ".join(map(str, r)) + " |" for r in rows])

@@ -2,8 +2,8 @@
 
 The PI weights (p0, w_i) and the Preisach relay weights mu_ij enter the output linearly, so
 for a fixed threshold grid the fit is a linear least-squares problem with bounds
-(weights >= 0, the offset free), solved by :func:`scipy.optimize.lsq_linear` (method
-'bvls', exact for these sizes). Columns are scaled to unit norm first (the input column is
+(weights >= 0, the offset free), solved by :func:`scipy.optimize.nnls` (Lawson-Hanson,
+exact; a free offset is split into a positive and a negative part). Columns are scaled to unit norm first (the input column is
 in V/m, the others in output units). A record is an input series and the measured output
 series; an output offset (a sensor zero, a nuisance term) is fitted with the weights unless
 ``offset=False``.
@@ -21,6 +21,7 @@ the model state depends on the unknown initial state, afterwards it does not.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,7 @@ from .preisach import PreisachModel
 __all__ = [
     "ClassicalFit",
     "default_pi_thresholds",
+    "fit_generalized_pi",
     "fit_pi",
     "fit_preisach",
     "fit_preisach_forc",
@@ -102,8 +104,15 @@ def _range(u, input_range):
 
 
 def _solve(columns, y, lower, penalty=None):
-    """Bounded least squares on unit-norm columns; returns (coefficients, solver result)."""
-    from scipy.optimize import lsq_linear
+    """Least squares with coefficients >= 0 (``lower`` 0) or free (``lower`` -inf).
+
+    Solved by :func:`scipy.optimize.nnls` on unit-norm columns, a free coefficient split into
+    a positive and a negative part. Returns (coefficients, result) with ``result.success``,
+    ``result.message``.
+    """
+    from types import SimpleNamespace
+
+    from scipy.optimize import nnls
 
     a = np.column_stack(columns)
     norms = np.linalg.norm(a, axis=0)
@@ -113,10 +122,11 @@ def _solve(columns, y, lower, penalty=None):
     if penalty is not None:
         a = np.vstack([a, penalty / norms])
         rhs = np.concatenate([y, np.zeros(penalty.shape[0])])
-    upper = np.full(a.shape[1], np.inf)
-    lower = np.asarray(lower, float)
-    res = lsq_linear(a, rhs, bounds=(lower, upper), method="bvls")
-    return np.maximum(res.x, lower) / norms, res  # bvls may step ~1e-17 below a bound
+    free = np.nonzero(~np.isfinite(np.asarray(lower, float)))[0]
+    x, _ = nnls(np.hstack([a, -a[:, free]]), rhs, maxiter=50 * a.shape[1])
+    coef = x[: a.shape[1]].copy()
+    coef[free] -= x[a.shape[1] :]
+    return coef / norms, SimpleNamespace(success=True, message="nnls (Lawson-Hanson) converged")
 
 
 def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:
@@ -165,7 +175,7 @@ def fit_pi(inputs, outputs, *, thresholds=None, n_thresholds: int = DEFAULT_N_TH
     >>> true = PrandtlIshlinskii([0.3, 0.8, 1.4], [0.5, 0.3, 0.2], linear_weight=0.4, input_range=(-2, 2))
     >>> y = true.simulate(np.arange(600.0), u).outputs[0]
     >>> fit = fit_pi(u, y, thresholds=[0.3, 0.8, 1.4])
-    >>> np.round(fit.model.weights, 6).tolist(), round(fit.model.linear_weight, 6)
+    >>> np.round(fit.model.play_weights, 6).tolist(), round(fit.model.linear_weight, 6)
     ([0.5, 0.3, 0.2], 0.4)
     """
     allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
@@ -196,6 +206,42 @@ def _fit_result_state(model, u, y, skip, res, initial_state):
     height = float(np.ptp(y[skip:]))
     return ClassicalFit(model, rms, 100.0 * rms / height if height > 0 else np.inf, int(resid.size),
                         bool(res.success), str(res.message))  # fmt: skip
+
+
+def fit_generalized_pi(inputs, outputs, *, n_thresholds: int = DEFAULT_N_THRESHOLDS, offset: bool = True,
+                       input_range=None, initial_state="virgin", skip: int = 0, max_nfev: int = 60,
+                       **model_options) -> ClassicalFit:  # fmt: skip
+    """Fit a generalised PI operator with a common saturating envelope.
+
+    gamma(u) = tanh(a (u - c)) / a (unit slope at c, saturating at c +- 1/a) on both branches;
+    a > 0 and c are fitted by :func:`scipy.optimize.least_squares` around the NNLS of
+    :func:`fit_pi` (variable projection: the weights are re-solved at every trial envelope).
+    Thresholds: the default grid over the span of gamma(u) on the record.
+    """
+    from scipy.optimize import least_squares
+
+    u, y, skip = _record(inputs, outputs, skip)
+    rng = _range(u, input_range)
+    half = 0.5 * (rng[1] - rng[0])
+    mid = 0.5 * (rng[1] + rng[0])
+
+    def build(x):
+        a = np.exp(x[0]) / half
+        env = Envelope(1.0 / a, a, mid + x[1] * half)
+        r = default_pi_thresholds(env.evaluate(u), n_thresholds)
+        return fit_pi(u, y, thresholds=r, offset=offset, input_range=rng, initial_state=initial_state, skip=skip,
+                      loading_envelope=env, unloading_envelope=env, **model_options)  # fmt: skip
+
+    def residual(x):
+        m = build(x).model
+        return (m.simulate(np.arange(u.size, dtype=float), u, initial_state=initial_state).outputs[0] - y)[skip:]
+
+    starts = [np.array([np.log(v), 0.0]) for v in (0.3, 1.0, 2.0)]
+    x0 = min(starts, key=lambda x: build(x).rms)
+    res = least_squares(residual, x0, bounds=([np.log(1e-3), -0.5], [np.log(20.0), 0.5]), max_nfev=max_nfev,
+                        diff_step=1e-4)  # fmt: skip
+    fit = build(res.x)
+    return dataclasses.replace(fit, success=bool(res.success) and fit.success, message=str(res.message))
 
 
 def _difference_matrix(n: int) -> np.ndarray:

@@ -137,7 +137,7 @@ class PrandtlIshlinskii(ClassicalModel):
         w = as_finite_array("weights", weights, ndim=1)
         if w.shape != self.thresholds.shape:
             raise ParameterError(f"weights must have shape {self.thresholds.shape} like thresholds, got {w.shape}")
-        self.weights = np.ascontiguousarray(w)
+        self.play_weights = np.ascontiguousarray(w)
         self.linear_weight = check_finite("linear_weight", linear_weight)
         self.offset = check_finite("offset", offset)
         lo, hi = (float(v) for v in input_range)
@@ -161,6 +161,22 @@ class PrandtlIshlinskii(ClassicalModel):
                     "on input_range: the generalised play is then not a play; widen thresholds[0]"
                 )
         self._set_signals(input_name, input_unit, output_name, output_unit, dt)
+        self._init_kwargs = dict(
+            thresholds=self.thresholds, weights=self.play_weights, linear_weight=self.linear_weight,
+            offset=self.offset, input_range=self.input_range, loading_envelope=loading_envelope,
+            unloading_envelope=unloading_envelope, dt=self.dt, input_name=input_name, input_unit=input_unit,
+            output_name=output_name, output_unit=output_unit,
+        )  # fmt: skip
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Contract weights: the play weights as shape (1, n_thresholds) (read-only view)."""
+        w = self.play_weights.reshape(1, -1)
+        w.flags.writeable = False
+        return w
+
+    def _integrands(self, state) -> np.ndarray:
+        return state.values.reshape(1, 1, -1)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -175,19 +191,23 @@ class PrandtlIshlinskii(ClassicalModel):
 
     @property
     def n_parameters(self) -> int:
-        """Fitted numbers: weights, p0, offset (and 4 per envelope); the threshold grid is fixed."""
-        return self.weights.size + 2 + (8 if self.generalized else 0)
+        """Fitted numbers: weights, p0, offset and the envelope parameters; thresholds are a fixed grid.
+
+        A common envelope (the same object on both branches) counts its 4 numbers once.
+        """
+        env = 0 if not self.generalized else (4 if self.loading_envelope == self.unloading_envelope else 8)
+        return self.play_weights.size + 2 + env
 
     @property
     def has_exact_inverse(self) -> bool:
         """Classical form with p0 > 0 and every partial slope W_j = p0 + w_1 + ... + w_j > 0."""
         if self.generalized or self.linear_weight <= 0:
             return False
-        return bool((self.linear_weight + np.cumsum(self.weights) > 0).all())
+        return bool((self.linear_weight + np.cumsum(self.play_weights) > 0).all())
 
     def __repr__(self) -> str:
         kind = "generalised" if self.generalized else "classical"
-        return (f"PrandtlIshlinskii({kind}, {self.weights.size} plays, r in [{self.thresholds[0]:.4g}, "
+        return (f"PrandtlIshlinskii({kind}, {self.play_weights.size} plays, r in [{self.thresholds[0]:.4g}, "
                 f"{self.thresholds[-1]:.4g}], p0={self.linear_weight:.4g}, offset={self.offset:.4g})")  # fmt: skip
 
     # ------------------------------------------------------------------ envelopes
@@ -223,7 +243,7 @@ class PrandtlIshlinskii(ClassicalModel):
     def _run(self, u, state):
         gl, gr = self._envelopes(u)
         out = np.empty(u.size)
-        _k.play_run(gl, gr, self.thresholds, self.weights, state.values, out)
+        _k.play_run(gl, gr, self.thresholds, self.play_weights, state.values, out)
         if u.size:
             state.last_input = float(u[-1])
         return out
@@ -248,7 +268,7 @@ class PrandtlIshlinskii(ClassicalModel):
         gl, gr = self._envelopes(c)
         r = self.thresholds
         z = np.maximum(gl[:, None] - r, np.minimum(gr[:, None] + r, state.values[None, :]))
-        return self._linear(c) + z @ self.weights
+        return self._linear(c) + z @ self.play_weights
 
     def initial_loading_curve(self, inputs) -> np.ndarray:
         """Outputs along the initial loading curve (from the 'virgin' state) at ``inputs``.
@@ -263,13 +283,13 @@ class PrandtlIshlinskii(ClassicalModel):
         gl, gr = self._envelopes(levels)
         st, sf = self._search_arrays()
         _k.pi_invert(targets, levels, np.ascontiguousarray(gl), np.ascontiguousarray(gr), self.thresholds,
-                     self.weights, self.linear_weight, self.offset, state.values, tol, st, sf, out_u, out_y,
+                     self.play_weights, self.linear_weight, self.offset, state.values, tol, st, sf, out_u, out_y,
                      calls, flags)  # fmt: skip
         if targets.size:
             state.last_input = float(out_u[-1])
 
     def _check_monotone(self) -> None:
-        if self.linear_weight < 0 or (self.weights < 0).any():
+        if self.linear_weight < 0 or (self.play_weights < 0).any():
             raise ParameterError(
                 "the bisection inverse needs an output monotone in the input: linear_weight >= 0 and "
                 "weights >= 0 (an exact inverse PI operator is inverted through inverse())"
@@ -288,11 +308,11 @@ class PrandtlIshlinskii(ClassicalModel):
                 "an exact PI inverse needs the classical form, linear_weight > 0 and every partial "
                 "slope p0 + w_1 + ... + w_j > 0; use invert() (bisection) otherwise"
             )
-        w_all = np.concatenate([[self.linear_weight], self.weights])
+        w_all = np.concatenate([[self.linear_weight], self.play_weights])
         r_all = np.concatenate([[0.0], self.thresholds])
         cum = np.cumsum(w_all)  # W_0 .. W_n
         r_inv = np.array([np.sum(w_all[: j + 1] * (r_all[j] - r_all[: j + 1])) for j in range(1, r_all.size)])
-        w_inv = -self.weights / (cum[1:] * cum[:-1])
+        w_inv = -self.play_weights / (cum[1:] * cum[:-1])
         lo, hi = self.input_range
         if np.isfinite(lo) and np.isfinite(hi):
             y_lo = self.step(lo, self.initial_state("negative"))[0]
@@ -318,10 +338,10 @@ class PrandtlIshlinskii(ClassicalModel):
         if not np.isfinite(state.last_input):
             raise ParameterError("inverse_state needs the last input (state.last_input is NaN)")
         z_all = np.concatenate([[state.last_input], state.values])
-        w_all = np.concatenate([[self.linear_weight], self.weights])
-        n = self.weights.size
+        w_all = np.concatenate([[self.linear_weight], self.play_weights])
+        n = self.play_weights.size
         zi = np.empty(n)
         for j in range(1, n + 1):
             zi[j - 1] = w_all[: j + 1].sum() * z_all[j] + np.dot(w_all[j + 1 :], z_all[j + 1 :])
-        y = self._linear(state.last_input) + float(self.weights @ state.values)
+        y = self._linear(state.last_input) + float(self.play_weights @ state.values)
         return ClassicalState(zi + self.offset, y, n)

@@ -98,11 +98,36 @@ class PreisachModel(ClassicalModel):
         self._cum = np.ascontiguousarray(cum.reshape(-1))
         self._inv_h = 1.0 / self.cell_width
         self._set_signals(input_name, input_unit, output_name, output_unit, dt)
+        self._init_kwargs = dict(
+            weights=mu, input_range=self.input_range, linear_weight=self.linear_weight, offset=self.offset,
+            dt=self.dt, input_name=input_name, input_unit=input_unit, output_name=output_name,
+            output_unit=output_unit,
+        )  # fmt: skip
 
     @property
     def weights(self) -> np.ndarray:
+        """Contract weights: the relay weights mu_ij, shape (n, n), zero above the diagonal."""
+        w = self.relay_weights.view()
+        w.flags.writeable = False
+        return w
+
+    @property
+    def weight_vector(self) -> np.ndarray:
         """The relay weights as a flat triangle (row i, then j <= i), shape (n (n + 1) / 2,)."""
         return self.relay_weights[np.tril_indices(self.n_cells)]
+
+    def _integrands(self, state) -> np.ndarray:
+        """Relay states gamma_ij in {-1, +1} of the memory, shape (1, n, n) (0 above the diagonal)."""
+        n, lo = self.n_cells, self.input_range[0]
+        gamma = -np.ones((n, n))
+        mem, length = state.values, state.length
+        b_prev = 0
+        for p in range(0, length, 2):
+            a = _k.alpha_count(mem[p], lo, self._inv_h, n)
+            b = _k.beta_count(mem[p + 1], lo, self._inv_h, n) if p + 1 < length else n
+            gamma[:a, b_prev:b] = 1.0
+            b_prev = b
+        return np.tril(gamma)[None]
 
     @property
     def state_shape(self) -> tuple[int, ...]:
