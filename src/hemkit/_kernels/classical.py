@@ -6,13 +6,15 @@ z_k = max(gl_k - r, min(gr_k + r, z_{k-1})); the classical play has gl = gr = u.
 output is p0 u + sum_i w_i z_i (+ offset, added by the caller).
 
 Preisach. Relays with up/down thresholds alpha_i = u_min + (i + 1/2) h, beta_j = u_min +
-(j + 1/2) h, 0 <= j <= i < n, switch to +1 when u >= alpha and to -1 when u <= beta. The
+(j + 1/2) h, 0 <= j <= i < n, switch to +1 when u >= alpha and to -1 when u < beta (a
+diagonal relay alpha = beta is then a plain step, with no tie to break). The
 state is the alternating list of dominant extrema ``mem`` = (M_1, m_1, M_2, m_2, ...)
 (maxima at even positions, minima at odd ones; empty = negative saturation, M_1 = +inf =
 positive saturation). The set of +1 relays is the union over pairs of
-{alpha <= M_p, m_{p-1} <= beta < m_p} (m_0 = -inf, a trailing maximum pairs with +inf),
+{alpha <= M_p, m_{p-1} < beta <= m_p} (m_0 = -inf, a trailing maximum pairs with +inf),
 so the relay sum is -mu_total + 2 sum_p [C(a(M_p), b(m_p)) - C(a(M_p), b(m_{p-1}))] with
-C the 2-D prefix sum of the relay weights, a(v) = #{alpha_i <= v}, b(v) = #{beta_j < v}:
+C the 2-D prefix sum of the relay weights, a(v) = #{alpha_i <= v}, b(v) = #{beta_j <= v}
+(thr: the n cell-centre thresholds shared by alpha and beta, so a = b):
 O(memory length) per step. An extremum is wiped out once a later one of the same kind
 switches at least the same relays (compared through the counts a, b), which keeps the
 memory at most 2 n + 2 long and leaves every relay state unchanged.
@@ -104,29 +106,30 @@ def pi_invert(targets, levels, gl_lev, gr_lev, r, w, p0, offset, z, tol, st, sf,
 
 # ---------------------------------------------------------------------------- Preisach memory
 @jit
-def alpha_count(v, u_min, inv_h, n):
-    """#{i: alpha_i <= v} with alpha_i = u_min + (i + 1/2) h."""
+def threshold_count(v, thr, u_min, inv_h, n):
+    """#{i: thr_i <= v} for the uniform thresholds thr_i = u_min + (i + 1/2) h.
+
+    Both a(v) = #{alpha_i <= v} and b(v) = #{beta_j <= v} (alpha and beta share thr).
+
+    The floor estimate is corrected against the stored thresholds, so the count agrees
+    exactly with the relay rule ``v >= alpha`` (also for inputs on a threshold).
+    """
     x = (v - u_min) * inv_h - 0.5
     if not x >= 0.0:  # also -inf
-        return 0
-    if x >= n - 1:
-        return n
-    return int(math.floor(x)) + 1
+        k = 0
+    elif x >= n - 1:
+        k = n
+    else:
+        k = int(math.floor(x)) + 1
+    while k < n and thr[k] <= v:
+        k += 1
+    while k > 0 and thr[k - 1] > v:
+        k -= 1
+    return k
 
 
 @jit
-def beta_count(v, u_min, inv_h, n):
-    """#{j: beta_j < v} with beta_j = u_min + (j + 1/2) h."""
-    x = (v - u_min) * inv_h - 0.5
-    if not x > 0.0:
-        return 0
-    if x > n - 1:
-        return n
-    return int(math.ceil(x))
-
-
-@jit
-def preisach_top(mem, length, v, u_min, inv_h, n):
+def preisach_top(mem, length, v, thr, u_min, inv_h, n):
     """Position j at which input ``v`` sits after the update (the memory becomes mem[:j] + [v]).
 
     Parity of j: even = running maximum, odd = running minimum.
@@ -138,18 +141,18 @@ def preisach_top(mem, length, v, u_min, inv_h, n):
     else:  # top is a running minimum
         j = length - 1 if v <= mem[length - 1] else length
     if j % 2 == 0:
-        a = alpha_count(v, u_min, inv_h, n)
-        while j >= 2 and a >= alpha_count(mem[j - 2], u_min, inv_h, n):
+        a = threshold_count(v, thr, u_min, inv_h, n)
+        while j >= 2 and a >= threshold_count(mem[j - 2], thr, u_min, inv_h, n):
             j -= 2
     else:
-        b = beta_count(v, u_min, inv_h, n)
-        while j >= 2 and b <= beta_count(mem[j - 2], u_min, inv_h, n):
+        b = threshold_count(v, thr, u_min, inv_h, n)
+        while j >= 2 and b <= threshold_count(mem[j - 2], thr, u_min, inv_h, n):
             j -= 2
     return j
 
 
 @jit
-def preisach_sum(mem, j, v, cum, u_min, inv_h, n):
+def preisach_sum(mem, j, v, cum, thr, u_min, inv_h, n):
     """Relay sum sum mu gamma for the memory mem[:j] + [v] (v may be NaN: memory mem[:j])."""
     n1 = n + 1
     total = cum[n * n1 + n]
@@ -159,10 +162,10 @@ def preisach_sum(mem, j, v, cum, u_min, inv_h, n):
     p = 0
     while p < length:
         big = mem[p] if p < j else v
-        a = alpha_count(big, u_min, inv_h, n)
+        a = threshold_count(big, thr, u_min, inv_h, n)
         if p + 1 < length:
             small = mem[p + 1] if p + 1 < j else v
-            b = beta_count(small, u_min, inv_h, n)
+            b = threshold_count(small, thr, u_min, inv_h, n)
         else:
             b = n
         s += cum[a * n1 + b] - cum[a * n1 + b_prev]
@@ -172,14 +175,14 @@ def preisach_sum(mem, j, v, cum, u_min, inv_h, n):
 
 
 @jit
-def preisach_run(inputs, mem, st, cum, u_min, inv_h, n, out):
+def preisach_run(inputs, mem, st, cum, thr, u_min, inv_h, n, out):
     """Advance the memory (mem, st[0] = length) over the series; out[k] = relay sum."""
     for k in range(inputs.shape[0]):
         v = inputs[k]
-        j = preisach_top(mem, st[0], v, u_min, inv_h, n)
+        j = preisach_top(mem, st[0], v, thr, u_min, inv_h, n)
         mem[j] = v
         st[0] = j + 1
-        out[k] = preisach_sum(mem, j + 1, math.nan, cum, u_min, inv_h, n)
+        out[k] = preisach_sum(mem, j + 1, math.nan, cum, thr, u_min, inv_h, n)
 
 
 @jit
@@ -190,13 +193,13 @@ def preisach_relays(inputs, alpha, beta, gamma, out):
         for q in range(alpha.shape[0]):
             if v >= alpha[q]:
                 gamma[q] = 1.0
-            elif v <= beta[q]:
+            elif v < beta[q]:
                 gamma[q] = -1.0
             out[q, k] = gamma[q]
 
 
 @jit
-def preisach_invert(targets, levels, p0, offset, mem, st, cum, u_min, inv_h, n, tol, sst, ssf,
+def preisach_invert(targets, levels, p0, offset, mem, st, cum, thr, u_min, inv_h, n, tol, sst, ssf,
                     out_u, out_y, out_calls, out_flags):  # fmt: skip
     """Bisection inverse of the Preisach model over input ``levels`` (O(memory) per evaluation)."""
     m = levels.shape[0]
@@ -209,8 +212,8 @@ def preisach_invert(targets, levels, p0, offset, mem, st, cum, u_min, inv_h, n, 
             if lev < 0:
                 break
             v = levels[lev]
-            j = preisach_top(mem, length, v, u_min, inv_h, n)
-            y = offset + p0 * v + preisach_sum(mem, j, v, cum, u_min, inv_h, n)
+            j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
+            y = offset + p0 * v + preisach_sum(mem, j, v, cum, thr, u_min, inv_h, n)
             search_record(sst, ssf, lev, y, target, 1.0)
             if abs(y - target) <= tol:
                 sst[HIT] = lev
@@ -219,10 +222,10 @@ def preisach_invert(targets, levels, p0, offset, mem, st, cum, u_min, inv_h, n, 
         if sst[NONMONO]:
             flags |= NONMONOTONE
         v = levels[lev]
-        j = preisach_top(mem, length, v, u_min, inv_h, n)
+        j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
         mem[j] = v
         st[0] = j + 1
         out_u[k] = v
-        out_y[k] = offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, u_min, inv_h, n)
+        out_y[k] = offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, thr, u_min, inv_h, n)
         out_calls[k] = sst[NEVAL]
         out_flags[k] = flags

@@ -3,10 +3,10 @@
 Relays R(alpha_i, beta_j), 0 <= j <= i < n, have thresholds on the cell centres of a uniform
 grid of n cells over ``input_range``: alpha_i = u_min + (i + 1/2) h, beta_j = u_min +
 (j + 1/2) h, h = (u_max - u_min)/n; a relay switches to +1 when u >= alpha and to -1 when
-u <= beta. The output is y = offset + p0 u + sum_ij mu_ij gamma_ij.
+u < beta (a diagonal relay alpha = beta is then a plain step). The output is y = offset + p0 u + sum_ij mu_ij gamma_ij.
 
 Everett form (Mayergoyz 1991, eqs. 1.88-1.91 in discrete form): with the discrete Everett
-function E(a, b) = sum of mu over relays with b <= beta <= alpha <= a, the relay sum after
+function E(a, b) = sum of mu over relays with b < beta <= alpha <= a, the relay sum after
 the dominant extrema M_1 > M_2 > ... and m_1 < m_2 < ... is
 
     sum mu gamma = -E(+inf, -inf) + 2 sum_p [E(M_p, m_{p-1}) - E(M_p, m_p)]
@@ -97,6 +97,9 @@ class PreisachModel(ClassicalModel):
         cum[1:, 1:] = mu.cumsum(axis=0).cumsum(axis=1)  # cum[a, b] = sum over i < a, j < b
         self._cum = np.ascontiguousarray(cum.reshape(-1))
         self._inv_h = 1.0 / self.cell_width
+        self._thr = np.ascontiguousarray(lo + (np.arange(self.n_cells) + 0.5) * self.cell_width)
+        i, j = np.tril_indices(self.n_cells)
+        self.alpha, self.beta = self._thr[i], self._thr[j]  # the very numbers the memory kernel compares
         self._set_signals(input_name, input_unit, output_name, output_unit, dt)
         self._init_kwargs = dict(
             weights=mu, input_range=self.input_range, linear_weight=self.linear_weight, offset=self.offset,
@@ -123,8 +126,8 @@ class PreisachModel(ClassicalModel):
         mem, length = state.values, state.length
         b_prev = 0
         for p in range(0, length, 2):
-            a = _k.alpha_count(mem[p], lo, self._inv_h, n)
-            b = _k.beta_count(mem[p + 1], lo, self._inv_h, n) if p + 1 < length else n
+            a = _k.threshold_count(mem[p], self._thr, lo, self._inv_h, n)
+            b = _k.threshold_count(mem[p + 1], self._thr, lo, self._inv_h, n) if p + 1 < length else n
             gamma[:a, b_prev:b] = 1.0
             b_prev = b
         return np.tril(gamma)[None]
@@ -146,17 +149,15 @@ class PreisachModel(ClassicalModel):
 
     # ------------------------------------------------------------------ Everett form
     def everett(self, alpha, beta):
-        """Discrete Everett function E(alpha, beta) = sum of mu with beta <= beta_j <= alpha_i <= alpha.
+        """Discrete Everett function E(alpha, beta) = sum of mu with beta < beta_j <= alpha_i <= alpha.
 
         Vectorised over ``alpha`` and ``beta`` (input units); zero where alpha < beta.
         """
         a = np.asarray(alpha, dtype=float)
         b = np.asarray(beta, dtype=float)
         n, n1 = self.n_cells, self.n_cells + 1
-        lo = self.input_range[0]
-        ia = np.clip(np.floor((a - lo) / self.cell_width - 0.5) + 1, 0, n).astype(int)
-        # relays with beta_j >= b: j >= ceil((b - lo)/h - 1/2)
-        jb = np.clip(np.ceil((b - lo) / self.cell_width - 0.5), 0, n).astype(int)
+        ia = np.searchsorted(self._thr, a, side="right")  # alpha_i <= a
+        jb = np.searchsorted(self._thr, b, side="right")  # beta_j <= b: relays j >= jb have beta_j > b
         cum = self._cum.reshape(n1, n1)
         e = cum[ia, n] - cum[ia, jb]
         return np.where(a >= b, e, 0.0)
@@ -187,7 +188,8 @@ class PreisachModel(ClassicalModel):
     def _run(self, u, state):
         out = np.empty(u.size)
         st = np.array([state.length], dtype=np.int64)
-        _k.preisach_run(u, state.values, st, self._cum, self.input_range[0], self._inv_h, self.n_cells, out)
+        _k.preisach_run(u, state.values, st, self._cum, self._thr, self.input_range[0], self._inv_h, self.n_cells,
+                        out)
         state.length = int(st[0])
         if u.size:
             state.last_input = float(u[-1])
@@ -197,8 +199,8 @@ class PreisachModel(ClassicalModel):
         out = np.empty(c.size)
         lo, n = self.input_range[0], self.n_cells
         for q, v in enumerate(c):
-            j = _k.preisach_top(state.values, state.length, v, lo, self._inv_h, n)
-            out[q] = _k.preisach_sum(state.values, j, v, self._cum, lo, self._inv_h, n)
+            j = _k.preisach_top(state.values, state.length, v, self._thr, lo, self._inv_h, n)
+            out[q] = _k.preisach_sum(state.values, j, v, self._cum, self._thr, lo, self._inv_h, n)
         return self._linear(c) + out
 
     def relay_states(self, inputs, initial_state=None) -> np.ndarray:
@@ -220,7 +222,7 @@ class PreisachModel(ClassicalModel):
         st = np.array([state.length], dtype=np.int64)
         sst, ssf = self._search_arrays()
         _k.preisach_invert(targets, levels, self.linear_weight, self.offset, state.values, st, self._cum,
-                           self.input_range[0], self._inv_h, self.n_cells, tol, sst, ssf, out_u, out_y,
+                           self._thr, self.input_range[0], self._inv_h, self.n_cells, tol, sst, ssf, out_u, out_y,
                            calls, flags)  # fmt: skip
         state.length = int(st[0])
         if targets.size:
