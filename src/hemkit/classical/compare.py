@@ -194,12 +194,18 @@ def fit_hem(timepts, inputs, outputs, *, rates: str = "thermal", grid: GridParam
     A small stand-in for hemkit.calibrate: parameters ``_HEM_NAMES[rates]`` are fitted as
     log values with :func:`scipy.optimize.least_squares` (trust-region reflective,
     finite-difference Jacobian, ``x_scale='jac'``); the output offset is a free linear
-    parameter. ``rates='athermal'`` uses the rate-independent slow-input rule (eq. 2.18).
+    parameter. ``rates='athermal'`` uses the rate-independent slow-input rule (eq. 2.18);
+    its output is piecewise constant in the parameters at the scale of one cell switching, so
+    it uses central differences with 10 % steps and 9 restarts over (coercive_log_std,
+    interaction_std / coercive_mean) in {0.15, 0.3, 0.5} x {0.1, 0.2, 0.35}.
     """
     from scipy.optimize import least_squares
 
     grid = grid or GridParams(16, 16)
     names = _HEM_NAMES[rates]
+    # the athermal rule switches whole cells at sample instants: its output is piecewise constant
+    # in the parameters at the scale of one sample, so its finite differences need larger steps
+    diff_step, jac = (0.1, "3-point") if rates == "athermal" else (1e-3, "2-point")
     guess, off0 = _initial_guess(inputs, outputs, skip, rates)
     x0 = np.array([np.log(guess[k]) for k in names] + [off0])
     t = np.asarray(timepts, float)
@@ -216,7 +222,22 @@ def fit_hem(timepts, inputs, outputs, *, rates: str = "thermal", grid: GridParam
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)
-        res = least_squares(residual, x0, x_scale="jac", max_nfev=max_nfev, diff_step=1e-3)
+        res = least_squares(residual, x0, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step, jac=jac)
+        if rates == "athermal":
+            # the slow-input output is a staircase in the density widths (grid cells switch like
+            # relays), so finite differences barely move them: restart from a small grid of widths
+            best = res
+            for ls in (0.15, 0.3, 0.5):
+                for ratio in (0.1, 0.2, 0.35):
+                    x1 = res.x.copy()
+                    x1[names.index("coercive_log_std")] = np.log(ls)
+                    x1[names.index("interaction_std")] = np.log(ratio) + x1[names.index("coercive_mean")]
+                    trial = least_squares(residual, x1, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step,
+                                          jac=jac)  # fmt: skip
+                    if trial.cost < best.cost:
+                        best = trial
+            best.nfev = int(res.nfev)  # (total evaluations are not tracked across restarts)
+            res = best
     vals = dict(zip(names, np.exp(res.x[:-1]), strict=True))
     return HemFit(_hem_model(rates, vals, grid, dt), float(res.x[-1]), vals, int(res.nfev), bool(res.success))
 
