@@ -44,8 +44,9 @@ def naive_play(u, r, z0):
 def random_pi(rng, n=6, p0=0.7):
     r = np.sort(rng.uniform(0.05, 2.0, n))
     r = np.unique(r)
-    return PrandtlIshlinskii(r, rng.uniform(0.0, 1.0, r.size), linear_weight=p0, offset=rng.normal(),
-                             input_range=(-3.0, 3.0))  # fmt: skip
+    return PrandtlIshlinskii(
+        r, rng.uniform(0.0, 1.0, r.size), linear_weight=p0, offset=rng.normal(), input_range=(-3.0, 3.0)
+    )
 
 
 def random_preisach(rng, n=7):
@@ -58,8 +59,29 @@ def walk(rng, n, lo, hi, scale=0.3):
 
 inputs_1 = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=1, max_size=40)
 # grid-aligned inputs too: values on a relay threshold must switch exactly like the relay rule
-inputs_2 = st.lists(st.one_of(st.floats(-1.0, 1.0, allow_nan=False), st.integers(0, 6).map(lambda i: -1 + (i + 0.5) * 2 / 7)),
-                    min_size=2, max_size=40)
+inputs_2 = st.lists(
+    st.one_of(st.floats(-1.0, 1.0, allow_nan=False), st.integers(0, 6).map(lambda i: -1 + (i + 0.5) * 2 / 7)),
+    min_size=2,
+    max_size=40,
+)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "hemkit.classical.pi",
+        "hemkit.classical.preisach",
+        "hemkit.classical.identify",
+        "hemkit.classical._base",
+    ],
+)
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(name)
+    result = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
 
 
 # ------------------------------------------------------------------------------------------------ PI
@@ -75,8 +97,12 @@ def test_play_kernel_matches_naive_play(rng):
 def test_initial_loading_curve_closed_form(rng):
     pi = random_pi(rng)
     u = np.linspace(-3, 3, 41)
-    want = pi.offset + pi.linear_weight * u + np.sign(u) * (
-        pi.play_weights[None, :] * np.maximum(np.abs(u)[:, None] - pi.thresholds[None, :], 0)).sum(1)  # fmt: skip
+    want = (
+        pi.offset
+        + pi.linear_weight * u
+        + np.sign(u)
+        * (pi.play_weights[None, :] * np.maximum(np.abs(u)[:, None] - pi.thresholds[None, :], 0)).sum(1)
+    )
     assert_allclose(pi.initial_loading_curve(u), want, **ROUNDING)
     # and a monotone ramp from the virgin state ends on the same curve
     ramp = np.linspace(0, 2.5, 50)
@@ -119,8 +145,11 @@ def test_generalized_pi_with_one_envelope_is_pi_of_the_transformed_input(rng):
     u = walk(rng, 200, -3, 3)
     g = env.evaluate(u)
     s = pi.initial_state(gpi.initial_state().values)
-    assert_allclose(gpi.simulate(_t(200), u).outputs[0], pi.simulate(_t(200), g, initial_state=s).outputs[0],
-                    **KERNEL_VS_NAIVE)  # fmt: skip
+    assert_allclose(
+        gpi.simulate(_t(200), u).outputs[0],
+        pi.simulate(_t(200), g, initial_state=s).outputs[0],
+        **KERNEL_VS_NAIVE,
+    )
     assert_allclose(env.invert(env.evaluate([0.3, -1.0])), [0.3, -1.0], rtol=1e-12)
 
 
@@ -214,8 +243,13 @@ def test_everett_form_on_the_initial_curve(rng):
         s = pre.initial_state("positive")
         _, s = pre.step(ur, s)
         y, _ = pre.step(v, s)
-        want = pre.offset + pre.linear_weight * v + pre.everett(np.inf, -np.inf) - 2 * pre.everett(np.inf, ur) \
+        want = (
+            pre.offset
+            + pre.linear_weight * v
+            + pre.everett(np.inf, -np.inf)
+            - 2 * pre.everett(np.inf, ur)
             + 2 * pre.everett(v, ur)
+        )
         assert y == pytest.approx(float(want), abs=1e-12)
 
 
@@ -264,8 +298,14 @@ def test_contract_step_simulate_affine_step_outputs(kind, rng):
         m = random_pi(rng)
     elif kind == "gpi":
         env = Envelope(2.0, 0.6)
-        m = PrandtlIshlinskii([0.3, 0.7], [0.5, 0.2], linear_weight=0.1, loading_envelope=env,
-                              unloading_envelope=env, input_range=(-3, 3))  # fmt: skip
+        m = PrandtlIshlinskii(
+            [0.3, 0.7],
+            [0.5, 0.2],
+            linear_weight=0.1,
+            loading_envelope=env,
+            unloading_envelope=env,
+            input_range=(-3, 3),
+        )
     else:
         m = random_preisach(rng)
     lo, hi = m.input_range
@@ -283,12 +323,16 @@ def test_contract_step_simulate_affine_step_outputs(kind, rng):
         assert_allclose(a + b * v, [y], rtol=0, atol=1e-12)
     assert_allclose(m.integrals(s), resp.integrals[:, -1], rtol=0, atol=1e-12)
     basis = np.stack([m.weights, 2 * m.weights])
-    assert_allclose(m.integrals(s, weights=basis)[0], [resp.integrals[0, -1], 2 * resp.integrals[0, -1]],
-                    rtol=0, atol=1e-12)  # fmt: skip
+    assert_allclose(
+        m.integrals(s, weights=basis)[0],
+        [resp.integrals[0, -1], 2 * resp.integrals[0, -1]],
+        rtol=0,
+        atol=1e-12,
+    )
     assert m.replace(offset=3.0).offset == 3.0
 
 
-# ------------------------------------------------------------------------------------------------ identification
+# ------------------------------------------------------------------------------------- identification
 def test_nnls_recovers_known_pi_weights(rng):
     r = np.array([0.2, 0.5, 0.9, 1.4])
     true = PrandtlIshlinskii(r, [0.4, 0.0, 0.3, 0.2], linear_weight=0.25, offset=-0.1, input_range=(-2, 2))
@@ -325,10 +369,14 @@ def test_preisach_fit_and_smoothness_penalty(rng):
 # ------------------------------------------------------------------------------------------------ errors
 @pytest.mark.parametrize(
     "thresholds,message",
-    [([-0.1, 0.5], "thresholds must be > 0"), ([0.0, 0.5], "thresholds must be > 0"),
-     ([0.5, 0.3], "strictly increasing"), ([0.5, 0.5], "strictly increasing"),
-     ([0.2, np.nan], "must be finite")],
-)  # fmt: skip
+    [
+        ([-0.1, 0.5], "thresholds must be > 0"),
+        ([0.0, 0.5], "thresholds must be > 0"),
+        ([0.5, 0.3], "strictly increasing"),
+        ([0.5, 0.5], "strictly increasing"),
+        ([0.2, np.nan], "must be finite"),
+    ],
+)
 def test_bad_thresholds(thresholds, message):
     with pytest.raises(ParameterError, match=message):
         PrandtlIshlinskii(thresholds, [1.0, 1.0])
@@ -358,8 +406,13 @@ def test_other_bad_input():
     with pytest.raises(ParameterError, match="both loading_envelope and unloading_envelope"):
         PrandtlIshlinskii([0.1], [1.0], loading_envelope=Envelope(1, 1), input_range=(-1, 1))
     with pytest.raises(ParameterError, match="not a play"):
-        PrandtlIshlinskii([0.1], [1.0], loading_envelope=Envelope(1, 1, -0.5), unloading_envelope=Envelope(1, 1),
-                          input_range=(-1, 1))  # fmt: skip
+        PrandtlIshlinskii(
+            [0.1],
+            [1.0],
+            loading_envelope=Envelope(1, 1, -0.5),
+            unloading_envelope=Envelope(1, 1),
+            input_range=(-1, 1),
+        )
     with pytest.raises(ParameterError, match="exact PI inverse needs"):
         PrandtlIshlinskii([0.1], [1.0]).inverse()
     with pytest.raises(ParameterError, match="monotone"):

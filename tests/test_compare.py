@@ -21,8 +21,14 @@ def _fake(scores):
 
 
 def test_verdicts_are_computed_from_the_numbers():
-    c = _fake({("HEM", "PI", "train"): [1.0, 1.2], ("HEM", "Preisach", "train"): [3.0, 3.2],
-               ("HEM", "GPI", "minor"): [2.0, 2.0], ("HEM", "PI", "minor"): [2.01, 2.03]})  # fmt: skip
+    c = _fake(
+        {
+            ("HEM", "PI", "train"): [1.0, 1.2],
+            ("HEM", "Preisach", "train"): [3.0, 3.2],
+            ("HEM", "GPI", "minor"): [2.0, 2.0],
+            ("HEM", "PI", "minor"): [2.01, 2.03],
+        }
+    )
     assert c.winner("HEM", "train")[:2] == ("PI", pytest.approx(1.1))
     assert c._compare_two("HEM", "train").startswith("PI wins (1.10 ± 0.10, 2.8x lower than Preisach")
     assert c._compare_two("HEM", "minor").startswith("GPI and PI tie")
@@ -34,7 +40,9 @@ def test_verdicts_are_computed_from_the_numbers():
 def test_records_have_noise_offset_and_the_rate_record_is_faster():
     recs, truth, init = make_records("PI", True, np.random.default_rng(0))
     tr = recs["train"]
-    assert np.std(tr.outputs - tr.clean) == pytest.approx(0.005 * np.ptp(tr.clean[tr.skip :] - tr.offset), rel=0.2)
+    assert np.std(tr.outputs - tr.clean) == pytest.approx(
+        0.005 * np.ptp(tr.clean[tr.skip :] - tr.offset), rel=0.2
+    )
     assert tr.offset == 0.02
     assert recs["rate"].timepts[-1] == pytest.approx(tr.timepts[-1] / 10)
     # a rate-independent world: the faster sweep gives the same outputs
@@ -46,7 +54,9 @@ def test_fit_hem_recovers_athermal_parameters():
     import hemkit as hk
 
     p = hk.load_preset("pzt_180deg_smith2005")
-    m = hk.Ferroelectric180(p.material, p.densities, hk.GridParams(16, 16), rates="athermal", method="slow_input")
+    m = hk.Ferroelectric180(
+        p.material, p.densities, hk.GridParams(16, 16), rates="athermal", method="slow_input"
+    )
     t = np.linspace(0, 4, 801)
     u = 2e6 * np.sin(2 * np.pi * t) * (1 - 0.15 * t)
     y = m.simulate(t, u, initial_state="depoled").outputs[0] + 0.01
@@ -62,8 +72,13 @@ def test_fit_hem_recovers_athermal_parameters():
 
 def test_cli_compare_fast(tmp_path):
     out = tmp_path / "cmp"
-    r = subprocess.run([sys.executable, "-m", "hemkit.cli", "compare", "--fast", "--seeds", "1", "--out", str(out)],
-                       capture_output=True, text=True, env=ENV, timeout=300)  # fmt: skip
+    r = subprocess.run(
+        [sys.executable, "-m", "hemkit.cli", "compare", "--fast", "--seeds", "1", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     text = (out / "report.md").read_text()
     assert "## Where each model wins (computed)" in text
@@ -78,7 +93,13 @@ def test_cli_compare_fast(tmp_path):
 
 
 def test_cli_compare_user_errors(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "hemkit.cli", "compare", "--fast", "--seeds", "0"],
-                       capture_output=True, text=True, env=ENV, timeout=60, cwd=tmp_path)  # fmt: skip
+    r = subprocess.run(
+        [sys.executable, "-m", "hemkit.cli", "compare", "--fast", "--seeds", "0"],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=60,
+        cwd=tmp_path,
+    )
     assert r.returncode == 2 and "hemkit: error: --seeds must be >= 1" in r.stderr
     assert "Traceback" not in r.stderr

@@ -69,8 +69,9 @@ def play_eval(lo, hi, r, w, z):
 
 
 @jit
-def pi_invert(targets, levels, gl_lev, gr_lev, r, w, p0, offset, z, tol, st, sf, out_u, out_y,
-              out_calls, out_flags):  # fmt: skip
+def pi_invert(
+    targets, levels, gl_lev, gr_lev, r, w, p0, offset, z, tol, st, sf, out_u, out_y, out_calls, out_flags
+):
     """Bisection inverse of a (generalised) PI operator over the input ``levels``.
 
     Each candidate level is evaluated read-only from the committed plays; the chosen level is
@@ -199,8 +200,26 @@ def preisach_relays(inputs, alpha, beta, gamma, out):
 
 
 @jit
-def preisach_invert(targets, levels, p0, offset, mem, st, cum, thr, u_min, inv_h, n, tol, sst, ssf,
-                    out_u, out_y, out_calls, out_flags):  # fmt: skip
+def preisach_invert(
+    targets,
+    levels,
+    p0,
+    offset,
+    mem,
+    st,
+    cum,
+    thr,
+    u_min,
+    inv_h,
+    n,
+    tol,
+    sst,
+    ssf,
+    out_u,
+    out_y,
+    out_calls,
+    out_flags,
+):
     """Bisection inverse of the Preisach model over input ``levels`` (O(memory) per evaluation)."""
     m = levels.shape[0]
     for k in range(targets.shape[0]):

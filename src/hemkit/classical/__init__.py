@@ -5,7 +5,7 @@ Both follow hemkit's model contract (``initial_state``, ``step``, ``simulate``,
 HEM (``hemkit compare``) take them as the hysteresis model.
 """
 
-from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
+from ._base import ClassicalCompensator, ClassicalModel, ClassicalState, warmup_kernels
 from .identify import (
     ClassicalFit,
     default_pi_thresholds,
@@ -34,4 +34,5 @@ __all__ = [
     "PreisachModel",
     "check_thresholds",
     "relay_thresholds",
+    "warmup_kernels",
 ]

@@ -19,7 +19,7 @@ from ..exceptions import HemkitWarning, ParameterError
 from ..inverse import InverseResponse
 from ..models.base import HysteresisResponse, ModelContract
 
-__all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
+__all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState", "warmup_kernels"]
 
 #: default number of input levels searched by the bisection inverses (2^12 + 1: 13 evaluations)
 DEFAULT_INVERSE_LEVELS = 4097
@@ -69,8 +69,12 @@ class ClassicalModel(ModelContract):
     _initial_states: tuple[str, ...] = ()
 
     def _set_signals(self, input_name, input_unit, output_name, output_unit, dt):
-        for label, v in (("input_name", input_name), ("input_unit", input_unit),
-                         ("output_name", output_name), ("output_unit", output_unit)):  # fmt: skip
+        for label, v in (
+            ("input_name", input_name),
+            ("input_unit", input_unit),
+            ("output_name", output_name),
+            ("output_unit", output_unit),
+        ):
             if not isinstance(v, str) or not v:
                 raise ParameterError(f"{label} must be a non-empty string, got {v!r}")
         self.input_names, self.input_units = (input_name,), (input_unit,)
@@ -83,7 +87,7 @@ class ClassicalModel(ModelContract):
         raise NotImplementedError
 
     def _linear(self, u):
-        """offset + p0 u (the non-hysteretic part of the output)."""
+        """Offset + p0 u (the non-hysteretic part of the output)."""
         return self.offset + self.linear_weight * u
 
     def _check_range(self, u: np.ndarray, where: str) -> int:
@@ -146,11 +150,20 @@ class ClassicalModel(ModelContract):
         state = self.initial_state(initial_state)
         sums = self._run(np.ascontiguousarray(u), state)
         return HysteresisResponse(
-            timepts=t, inputs=u[None, :].copy(), outputs=(self._linear(u) + sums)[None, :],
-            output_names=self.output_names, output_units=self.output_units, integrals=sums[None, :],
-            integral_names=self.integral_names, final_state=state, method="rate_independent",
-            rates="", n_clamped=outside, input_names=self.input_names, input_units=self.input_units,
-        )  # fmt: skip
+            timepts=t,
+            inputs=u[None, :].copy(),
+            outputs=(self._linear(u) + sums)[None, :],
+            output_names=self.output_names,
+            output_units=self.output_units,
+            integrals=sums[None, :],
+            integral_names=self.integral_names,
+            final_state=state,
+            method="rate_independent",
+            rates="",
+            n_clamped=outside,
+            input_names=self.input_names,
+            input_units=self.input_units,
+        )
 
     def step(self, u, state: ClassicalState):
         """Advance one sample to input ``u``; return ``(y, new_state)`` (``state`` is kept)."""
@@ -188,14 +201,23 @@ class ClassicalModel(ModelContract):
     # -------------------------------------------------------------- inverse
     def _levels(self, n_levels, input_range):
         m = check_int("n_levels", n_levels, minimum=2)
-        lo, hi = self.input_range if input_range is None else (check_finite("input_range", v)
-                                                                for v in input_range)  # fmt: skip
+        lo, hi = (
+            self.input_range if input_range is None else (check_finite("input_range", v) for v in input_range)
+        )
         if not hi > lo:
             raise ParameterError(f"input_range must be increasing, got ({lo!r}, {hi!r})")
         return np.linspace(lo, hi, m)
 
-    def invert(self, timepts, targets, *, initial_state=None, n_levels: int = DEFAULT_INVERSE_LEVELS,
-               input_range=None, ytol: float = 0.0) -> InverseResponse:  # fmt: skip
+    def invert(
+        self,
+        timepts,
+        targets,
+        *,
+        initial_state=None,
+        n_levels: int = DEFAULT_INVERSE_LEVELS,
+        input_range=None,
+        ytol: float = 0.0,
+    ) -> InverseResponse:
         """Inputs that make the model track ``targets`` (bisection over quantized inputs).
 
         Parameters
@@ -229,22 +251,33 @@ class ClassicalModel(ModelContract):
         n = y.size - 1
         out_u, out_y = np.empty(n), np.empty(n)
         calls, flags = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.uint8)
-        self._invert_kernel(np.ascontiguousarray(y[1:]), levels, state, float(ytol), out_u, out_y, calls,
-                            flags)  # fmt: skip
+        self._invert_kernel(
+            np.ascontiguousarray(y[1:]), levels, state, float(ytol), out_u, out_y, calls, flags
+        )
         y0 = self.step(u0, self.initial_state(initial_state))[0] if np.isfinite(state.last_input) else y[0]
         resp = InverseResponse(
-            timepts=t, targets=y, inputs=np.concatenate([[out_u[0] if n else u0], out_u]),
-            outputs=np.concatenate([[y0], out_y]), forward_calls=np.concatenate([[0], calls]),
+            timepts=t,
+            targets=y,
+            inputs=np.concatenate([[out_u[0] if n else u0], out_u]),
+            outputs=np.concatenate([[y0], out_y]),
+            forward_calls=np.concatenate([[0], calls]),
             infeasible=np.concatenate([[False], (flags & 1) > 0]),
-            nonmonotone=np.concatenate([[False], (flags & 2) > 0]), exact=np.zeros(y.size, bool),
+            nonmonotone=np.concatenate([[False], (flags & 2) > 0]),
+            exact=np.zeros(y.size, bool),
             levels=np.concatenate([[-1], np.rint((out_u - levels[0]) / (levels[1] - levels[0]))]).astype(int),
-            final_state=state, output_name=self.output_names[0], input_name=self.input_names[0],
+            final_state=state,
+            output_name=self.output_names[0],
+            input_name=self.input_names[0],
             worst_case_calls=int(ceil_log2(levels.size + 1)),
-        )  # fmt: skip
+        )
         bad = int(resp.infeasible.sum())
         if bad:
-            warnings.warn(f"{bad} target(s) were outside what any input level reaches; the saturating "
-                          "input was returned (flag: resp.infeasible)", HemkitWarning, stacklevel=2)  # fmt: skip
+            warnings.warn(
+                f"{bad} target(s) were outside what any input level reaches; the saturating "
+                "input was returned (flag: resp.infeasible)",
+                HemkitWarning,
+                stacklevel=2,
+            )
         return resp
 
     @staticmethod
@@ -296,5 +329,31 @@ class ClassicalCompensator:
         o_u, o_y = np.empty(1), np.empty(1)
         calls, flags = np.empty(1, dtype=np.int64), np.empty(1, dtype=np.uint8)
         self.model._invert_kernel(np.array([y]), self._levels, self._state, 0.0, o_u, o_y, calls, flags)
-        self.last = {"output": float(o_y[0]), "forward_calls": int(calls[0]), "infeasible": bool(flags[0] & 1)}
+        self.last = {
+            "output": float(o_y[0]),
+            "forward_calls": int(calls[0]),
+            "infeasible": bool(flags[0] & 1),
+        }
         return float(o_u[0])
+
+
+def warmup_kernels() -> None:
+    """Compile (or load) every classical-model kernel on a tiny problem (see :func:`hemkit.warmup`)."""
+    from .pi import Envelope, PrandtlIshlinskii
+    from .preisach import PreisachModel
+
+    t = np.arange(3.0)
+    u = np.array([0.0, 1.0, -1.0])
+    env = Envelope(2.0, 0.5)
+    for m in (
+        PrandtlIshlinskii([0.5], [1.0], linear_weight=1.0, input_range=(-1, 1)),
+        PrandtlIshlinskii(
+            [0.5], [1.0], linear_weight=1.0, input_range=(-1, 1), loading_envelope=env, unloading_envelope=env
+        ),
+        PreisachModel(np.tril(np.ones((2, 2))), (-1, 1), linear_weight=1.0),
+    ):
+        y = m.simulate(t, u).outputs[0]
+        m.invert(t, y, n_levels=5)
+        m.step_outputs(u, m.initial_state())
+    PrandtlIshlinskii([0.5], [1.0], input_range=(-1, 1)).play_outputs(u)
+    PreisachModel(np.tril(np.ones((2, 2))), (-1, 1)).relay_states(u)

@@ -77,8 +77,15 @@ def _signals(fast: bool):
     # creep: up to +E_max, down to -E_max, up to the hold field, hold for 5 s
     ramp = np.linspace(0.0, 1.0, per // 4 + 1)[1:]
     hold_field = 0.9e6
-    creep = np.concatenate([[0.0], E_MAX * ramp, E_MAX * (1 - 2 * ramp), -E_MAX + (hold_field + E_MAX) * ramp,
-                            np.full(5 * per, hold_field)])  # fmt: skip
+    creep = np.concatenate(
+        [
+            [0.0],
+            E_MAX * ramp,
+            E_MAX * (1 - 2 * ramp),
+            -E_MAX + (hold_field + E_MAX) * ramp,
+            np.full(5 * per, hold_field),
+        ]
+    )
     return dt, t, train, skip, minor, creep
 
 
@@ -113,8 +120,15 @@ def _truth_models(kind: str, fast: bool, relaxation_time: float, dt: float):
     return PreisachModel(dens, (-E_MAX, E_MAX), linear_weight=0.5e-7, dt=dt), "demagnetized"
 
 
-def make_records(world: str, fast: bool, rng: np.random.Generator, *, relaxation_time: float = 7.0,
-                 noise: float = 0.005, offset: float = 0.02):  # fmt: skip
+def make_records(
+    world: str,
+    fast: bool,
+    rng: np.random.Generator,
+    *,
+    relaxation_time: float = 7.0,
+    noise: float = 0.005,
+    offset: float = 0.02,
+):
     """Records of a world: train, minor loops, fast sweep, creep (noise: fraction of loop height).
 
     Returns
@@ -127,8 +141,12 @@ def make_records(world: str, fast: bool, rng: np.random.Generator, *, relaxation
     truth, init = _truth_models(world, fast, relaxation_time, dt)
     out = {}
     height = None
-    waves = {"train": (t, train), "minor": (t, minor), "rate": (t / 10.0, train),
-             "creep": (dt * np.arange(creep.size), creep)}  # fmt: skip
+    waves = {
+        "train": (t, train),
+        "minor": (t, minor),
+        "rate": (t / 10.0, train),
+        "creep": (dt * np.arange(creep.size), creep),
+    }
     for name, (tt, uu) in waves.items():
         clean = truth.simulate(tt, uu, initial_state=init).outputs[0]
         if height is None:
@@ -156,16 +174,32 @@ class HemFit:
 
 
 _HEM_NAMES = {
-    "athermal": ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
-                 "interaction_std"),
-    "thermal": ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
-                "interaction_std", "thermal_beta", "relaxation_time"),
-}  # fmt: skip
+    "athermal": (
+        "remanence_polarization",
+        "inverse_susceptibility",
+        "coercive_mean",
+        "coercive_log_std",
+        "interaction_std",
+    ),
+    "thermal": (
+        "remanence_polarization",
+        "inverse_susceptibility",
+        "coercive_mean",
+        "coercive_log_std",
+        "interaction_std",
+        "thermal_beta",
+        "relaxation_time",
+    ),
+}
 
 
 def _hem_model(rates: str, values: dict, grid: GridParams, dt: float) -> Ferroelectric180:
-    mat = Ferro180Material(values["remanence_polarization"], values["inverse_susceptibility"],
-                           values.get("relaxation_time", 1.0), thermal_beta=values.get("thermal_beta"))  # fmt: skip
+    mat = Ferro180Material(
+        values["remanence_polarization"],
+        values["inverse_susceptibility"],
+        values.get("relaxation_time", 1.0),
+        thermal_beta=values.get("thermal_beta"),
+    )
     dens = DensityParams(values["coercive_mean"], values["coercive_log_std"], values["interaction_std"])
     if rates == "athermal":
         return Ferroelectric180(mat, dens, grid, rates="athermal", method="slow_input", dt=dt)
@@ -180,15 +214,29 @@ def _initial_guess(u, y, skip, rates):
     cross = np.nonzero(np.diff(np.sign(yy - off)) != 0)[0]
     ec = float(np.median(np.abs(uu[cross]))) if cross.size else 0.3 * float(np.abs(uu).max())
     umax = float(np.abs(uu).max())
-    guess = {"remanence_polarization": 0.7 * half, "inverse_susceptibility": umax / (0.3 * half),
-             "coercive_mean": max(ec, 0.05 * umax), "coercive_log_std": 0.3, "interaction_std": 0.2 * max(ec, 0.05 * umax)}  # fmt: skip
+    guess = {
+        "remanence_polarization": 0.7 * half,
+        "inverse_susceptibility": umax / (0.3 * half),
+        "coercive_mean": max(ec, 0.05 * umax),
+        "coercive_log_std": 0.3,
+        "interaction_std": 0.2 * max(ec, 0.05 * umax),
+    }
     if rates == "thermal":
         guess.update(thermal_beta=0.01 * half, relaxation_time=1.0)
     return guess, off
 
 
-def fit_hem(timepts, inputs, outputs, *, rates: str = "thermal", grid: GridParams | None = None,
-            skip: int = 0, max_nfev: int = 200, dt: float | None = None) -> HemFit:  # fmt: skip
+def fit_hem(
+    timepts,
+    inputs,
+    outputs,
+    *,
+    rates: str = "thermal",
+    grid: GridParams | None = None,
+    skip: int = 0,
+    max_nfev: int = 200,
+    dt: float | None = None,
+) -> HemFit:
     """Least-squares fit of a 180-degree HEM to one record (log-scaled parameters + offset).
 
     A small stand-in for hemkit.calibrate: parameters ``_HEM_NAMES[rates]`` are fitted as
@@ -232,8 +280,9 @@ def fit_hem(timepts, inputs, outputs, *, rates: str = "thermal", grid: GridParam
                     x1 = res.x.copy()
                     x1[names.index("coercive_log_std")] = np.log(ls)
                     x1[names.index("interaction_std")] = np.log(ratio) + x1[names.index("coercive_mean")]
-                    trial = least_squares(residual, x1, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step,
-                                          jac=jac)  # fmt: skip
+                    trial = least_squares(
+                        residual, x1, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step, jac=jac
+                    )
                     if trial.cost < best.cost:
                         best = trial
             best.nfev = int(res.nfev)  # (total evaluations are not tracked across restarts)
@@ -263,10 +312,17 @@ class Fitted:
         if isinstance(m, PrandtlIshlinskii) and m.has_exact_inverse:
             s0 = m.initial_state(self.initial)
             _, s0 = m.step(0.0, s0)
-            return m.inverse().simulate(t, targets - self.offset, initial_state=m.inverse_state(s0)).outputs[0]
+            return (
+                m.inverse().simulate(t, targets - self.offset, initial_state=m.inverse_state(s0)).outputs[0]
+            )
         if isinstance(m, PrandtlIshlinskii | PreisachModel):
-            return m.invert(t, targets - self.offset, initial_state=self.initial, n_levels=N_LEVELS,
-                            input_range=(-E_MAX, E_MAX)).inputs  # fmt: skip
+            return m.invert(
+                t,
+                targets - self.offset,
+                initial_state=self.initial,
+                n_levels=N_LEVELS,
+                input_range=(-E_MAX, E_MAX),
+            ).inputs
         return _bisect_through_steps(m, self.initial, targets - self.offset)
 
 
@@ -296,17 +352,21 @@ def _fit_all(rec: Record, fast: bool, dt: float) -> list[Fitted]:
     nfev = 30 if fast else 150
     fits = []
     for rates, label in (("thermal", "HEM thermal"), ("athermal", "HEM athermal")):
-        h = fit_hem(rec.timepts, rec.inputs, rec.outputs, rates=rates, grid=grid, skip=rec.skip,
-                    max_nfev=nfev, dt=dt)  # fmt: skip
+        h = fit_hem(
+            rec.timepts, rec.inputs, rec.outputs, rates=rates, grid=grid, skip=rec.skip, max_nfev=nfev, dt=dt
+        )
         fits.append(Fitted(label, h.model, h.offset, "depoled", h.n_parameters))
     rng = (-E_MAX, E_MAX)
     p = fit_pi(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt).model
     fits.append(Fitted("PI", p, 0.0, "virgin", p.n_parameters))
-    g = fit_generalized_pi(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt,
-                           max_nfev=20 if fast else 60).model  # fmt: skip
+    g = fit_generalized_pi(
+        rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, dt=dt, max_nfev=20 if fast else 60
+    ).model
     # fitted: play weights, p0, offset and the envelope's steepness a and centre c
     fits.append(Fitted("GPI", g, 0.0, "virgin", g.play_weights.size + 4))
-    q = fit_preisach(rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, smoothness=SMOOTHNESS, dt=dt).model
+    q = fit_preisach(
+        rec.inputs, rec.outputs, skip=rec.skip, input_range=rng, smoothness=SMOOTHNESS, dt=dt
+    ).model
     fits.append(Fitted("Preisach", q, 0.0, "demagnetized", q.n_parameters))
     return fits
 
@@ -350,7 +410,9 @@ def _hem_table_inverse_time(m: Ferroelectric180, rec: Record) -> float:
     gp = table_grid_params(GridParams(*m.grid.shape[::-1]), q)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)
-        mt = Ferroelectric180(m.material, m.densities, gp, rates=m.rates, dt=m.dt, table="shifted", input_set=q)
+        mt = Ferroelectric180(
+            m.material, m.densities, gp, rates=m.rates, dt=m.dt, table="shifted", input_set=q
+        )
         y = mt.simulate(rec.timepts, rec.inputs, initial_state="depoled").outputs[0]
         invert(mt, rec.timepts[:3], y[:3], initial_state="depoled")
         best = min(_timed(lambda: invert(mt, rec.timepts, y, initial_state="depoled")) for _ in range(2))
@@ -397,8 +459,11 @@ class Comparison:
 
     def winner(self, world, metric):
         """(best model, its mean, runner-up, its mean) by the lowest mean error."""
-        ranked = sorted((self.mean_std(world, m, metric)[0], m) for m in MODELS
-                        if np.isfinite(self.mean_std(world, m, metric)[0]))  # fmt: skip
+        ranked = sorted(
+            (self.mean_std(world, m, metric)[0], m)
+            for m in MODELS
+            if np.isfinite(self.mean_std(world, m, metric)[0])
+        )
         if not ranked:
             return None
         (v1, m1), (v2, m2) = ranked[0], ranked[1] if len(ranked) > 1 else (float("nan"), "")
@@ -417,8 +482,11 @@ class Comparison:
         """Computed statements of where each model wins (errors in % of the loop height)."""
         out = []
         for world in WORLDS:
-            parts = [f"{self.METRICS[m].split(' [')[0]}: {self._compare_two(world, m)}"
-                     for m in ("train", "minor", "rate", "inverse", "hold") if self.winner(world, m)]  # fmt: skip
+            parts = [
+                f"{self.METRICS[m].split(' [')[0]}: {self._compare_two(world, m)}"
+                for m in ("train", "minor", "rate", "inverse", "hold")
+                if self.winner(world, m)
+            ]
             out.append(f"{world} world: " + "; ".join(parts) + ".")
         wins = {m: 0 for m in MODELS}
         total = 0
@@ -429,19 +497,24 @@ class Comparison:
                     wins[w[0]] += 1
                     total += 1
         ranked = sorted(wins.items(), key=lambda kv: -kv[1])
-        out.append("Lowest mean error over all worlds and metrics (ties go to the lower mean): "
-                   + ", ".join(f"{m} {k} of {total}" for m, k in ranked) + ".")  # fmt: skip
+        out.append(
+            "Lowest mean error over all worlds and metrics (ties go to the lower mean): "
+            + ", ".join(f"{m} {k} of {total}" for m, k in ranked)
+            + "."
+        )
         for world in ("PI", "Preisach"):
             non_native = [m for m in MODELS if m != world and not (world == "PI" and m == "GPI")]
             best = min(non_native, key=lambda m: self.mean_std(world, m, "minor")[0])
             out.append(
                 f"On {world} data the best model other than {world} on held-out minor loops is {best} "
-                f"({self.mean_std(world, best, 'minor')[0]:.2f} % vs {self.mean_std(world, world, 'minor')[0]:.2f} %)."
+                f"({self.mean_std(world, best, 'minor')[0]:.2f} % vs "
+                f"{self.mean_std(world, world, 'minor')[0]:.2f} %)."
             )
         if ("HEM", "HEM thermal", "creep") in self.scores:
             c = self.creep_fraction
             out.append(
-                f"Creep: over the {self.hold_seconds:.0f}-s hold the true HEM creeps by {self.true_creep:.4f} C/m^2 "
+                f"Creep: over the {self.hold_seconds:.0f}-s hold the true HEM creeps by "
+                f"{self.true_creep:.4f} C/m^2 "
                 f"({100 * self.true_creep / self.loop_height:.1f} % of the loop height); the thermal HEM fit "
                 f"reproduces {100 * c:.0f} % of it, the rate-independent models (athermal HEM, PI, GPI, "
                 "Preisach) none by construction."
@@ -457,12 +530,16 @@ class Comparison:
         )
         fewest = min(self.n_parameters, key=self.n_parameters.get)
         most = max(self.n_parameters, key=self.n_parameters.get)
-        out.append(f"Parameters: {fewest} needs {self.n_parameters[fewest]}, {most} {self.n_parameters[most]}.")
+        out.append(
+            f"Parameters: {fewest} needs {self.n_parameters[fewest]}, {most} {self.n_parameters[most]}."
+        )
         fast = min(self.timing, key=lambda k: self.timing[k][0])
         slow = max(self.timing, key=lambda k: self.timing[k][0])
         ratio = self.timing[slow][0] / self.timing[fast][0]
-        out.append(f"Forward step: {fast} is fastest ({self.timing[fast][0]:.3f} µs/step), {slow} slowest "
-                   f"({self.timing[slow][0]:.3f} µs/step, {ratio:.0f}x).")  # fmt: skip
+        out.append(
+            f"Forward step: {fast} is fastest ({self.timing[fast][0]:.3f} µs/step), {slow} slowest "
+            f"({self.timing[slow][0]:.3f} µs/step, {ratio:.0f}x)."
+        )
         return out
 
     def table_rows(self, world):
@@ -474,7 +551,11 @@ class Comparison:
                 mu, sd = self.mean_std(world, m, metric)
                 cells.append("—" if not np.isfinite(mu) else f"{mu:.2f} ± {sd:.2f}")
             fwd, inv = self.timing.get(m, (np.nan, np.nan))
-            cells += [str(self.n_parameters.get(m, "")), f"{fwd:.3f}", "n/a" if not np.isfinite(inv) else f"{inv:.2f}"]
+            cells += [
+                str(self.n_parameters.get(m, "")),
+                f"{fwd:.3f}",
+                "n/a" if not np.isfinite(inv) else f"{inv:.2f}",
+            ]
             rows.append(cells)
         return rows
 
@@ -515,13 +596,22 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                         res.creep_fraction = float((y[-1] - y[hold]) / true_creep)
                         res.hold_seconds = float(rec.timepts[-1] - rec.timepts[hold])
                     res.add(world, f.name, "hold", _rms_pct(y[hold:], rec.clean[hold:], 0, height))
-                    res.add(world, f.name, "creep", 100.0 * abs((y[-1] - y[hold]) - true_creep) / abs(true_creep))
+                    res.add(
+                        world, f.name, "creep", 100.0 * abs((y[-1] - y[hold]) - true_creep) / abs(true_creep)
+                    )
                 else:
                     ref = rec.outputs if case == "train" else rec.clean
                     res.add(world, f.name, case, _rms_pct(y, ref, rec.skip, height))
                 if first:
-                    res.curves.setdefault((world, case), {"inputs": rec.inputs, "timepts": rec.timepts,
-                                                          "data": rec.outputs, "clean": rec.clean})[f.name] = y  # fmt: skip
+                    res.curves.setdefault(
+                        (world, case),
+                        {
+                            "inputs": rec.inputs,
+                            "timepts": rec.timepts,
+                            "data": rec.outputs,
+                            "clean": rec.clean,
+                        },
+                    )[f.name] = y
             # inverse compensation: target = the clean held-out minor-loop output (offset included)
             rec = recs["minor"]
             with warnings.catch_warnings():
@@ -530,7 +620,9 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                 plant = truth.simulate(rec.timepts, u, initial_state=init).outputs[0] + rec.offset
             res.add(world, f.name, "inverse", _rms_pct(plant, rec.clean, rec.skip, height))
             if first:
-                res.curves.setdefault((world, "inverse"), {"timepts": rec.timepts, "target": rec.clean})[f.name] = plant
+                res.curves.setdefault((world, "inverse"), {"timepts": rec.timepts, "target": rec.clean})[
+                    f.name
+                ] = plant
             if world == "HEM" and first and f.name not in res.timing:
                 res.timing[f.name] = _time_per_step(f, tr)
     res.seconds = time.perf_counter() - t0
@@ -543,7 +635,12 @@ def write_report(comparison: Comparison, out) -> Path:
 
     import matplotlib.pyplot as plt
 
-    from ..plot.baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
+    from ..plot.baselines import (
+        plot_compare_creep,
+        plot_compare_errors,
+        plot_compare_inverse,
+        plot_compare_loops,
+    )
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -565,8 +662,9 @@ def write_report(comparison: Comparison, out) -> Path:
     lines = [
         "# HEM vs Prandtl-Ishlinskii vs Preisach",
         "",
-        f"Mode: {'fast' if comparison.fast else 'full'}; noise seeds {comparison.seeds}; truth HEM relaxation "
-        f"time {comparison.relaxation_time:g} s; run time {comparison.seconds:.1f} s. Errors are RMS in % of the "
+        f"Mode: {'fast' if comparison.fast else 'full'}; noise seeds {comparison.seeds}; truth HEM "
+        f"relaxation time {comparison.relaxation_time:g} s; run time {comparison.seconds:.1f} s. Errors are "
+        "RMS in % of the "
         "training loop height (mean ± std over seeds); training errors are against the noisy data (noise "
         "0.5 % of the loop height), held-out and inverse errors against the clean truth.",
         "",
@@ -576,8 +674,14 @@ def write_report(comparison: Comparison, out) -> Path:
         "",
     ]
     for world in WORLDS:
-        lines += [f"## {world} world", "", _md_table(head, comparison.table_rows(world)), "",
-                  f"![loops](compare_loops_{world}.png)", ""]  # fmt: skip
+        lines += [
+            f"## {world} world",
+            "",
+            _md_table(head, comparison.table_rows(world)),
+            "",
+            f"![loops](compare_loops_{world}.png)",
+            "",
+        ]
     lines += [
         "## Figures",
         "",

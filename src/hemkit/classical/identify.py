@@ -3,8 +3,8 @@
 The PI weights (p0, w_i) and the Preisach relay weights mu_ij enter the output linearly, so
 for a fixed threshold grid the fit is a linear least-squares problem with bounds
 (weights >= 0, the offset free), solved by :func:`scipy.optimize.nnls` (Lawson-Hanson,
-exact; a free offset is split into a positive and a negative part). Columns are scaled to unit norm first (the input column is
-in V/m, the others in output units). A record is an input series and the measured output
+exact; a free offset is split into a positive and a negative part). Columns are scaled to
+unit norm first (the input column is in V/m, the others in output units). A record is an input series and the measured output
 series; an output offset (a sensor zero, a nuisance term) is fitted with the weights unless
 ``offset=False``.
 
@@ -139,9 +139,20 @@ def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> n
     return np.arange(1, n + 1) * span / (2 * (n + 1))
 
 
-def fit_pi(inputs, outputs, *, thresholds=None, n_thresholds: int = DEFAULT_N_THRESHOLDS, offset: bool = True,
-           input_range=None, initial_state="virgin", skip: int = 0, loading_envelope: Envelope | None = None,
-           unloading_envelope: Envelope | None = None, **model_options) -> ClassicalFit:  # fmt: skip
+def fit_pi(
+    inputs,
+    outputs,
+    *,
+    thresholds=None,
+    n_thresholds: int = DEFAULT_N_THRESHOLDS,
+    offset: bool = True,
+    input_range=None,
+    initial_state="virgin",
+    skip: int = 0,
+    loading_envelope: Envelope | None = None,
+    unloading_envelope: Envelope | None = None,
+    **model_options,
+) -> ClassicalFit:
     """Identify p0, the play weights and the offset of a PI operator by NNLS.
 
     Parameters
@@ -184,7 +195,11 @@ def fit_pi(inputs, outputs, *, thresholds=None, n_thresholds: int = DEFAULT_N_TH
         raise ParameterError(f"fit_pi: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
     u, y, skip = _record(inputs, outputs, skip)
     rng = _range(u, input_range)
-    r = default_pi_thresholds(u, n_thresholds) if thresholds is None else check_thresholds("thresholds", thresholds)
+    r = (
+        default_pi_thresholds(u, n_thresholds)
+        if thresholds is None
+        else check_thresholds("thresholds", thresholds)
+    )
     kw = {"input_range": rng, "loading_envelope": loading_envelope, "unloading_envelope": unloading_envelope}
     unit = PrandtlIshlinskii(r, np.ones(r.size), **kw)
     z = unit.play_outputs(u, initial_state)
@@ -194,8 +209,14 @@ def fit_pi(inputs, outputs, *, thresholds=None, n_thresholds: int = DEFAULT_N_TH
         cols.append(np.ones(u.size - skip))
         lower.append(-np.inf)
     coef, res = _solve(cols, y[skip:], lower)
-    model = PrandtlIshlinskii(r, coef[1 : 1 + r.size], linear_weight=coef[0],
-                              offset=coef[-1] if offset else 0.0, **kw, **model_options)  # fmt: skip
+    model = PrandtlIshlinskii(
+        r,
+        coef[1 : 1 + r.size],
+        linear_weight=coef[0],
+        offset=coef[-1] if offset else 0.0,
+        **kw,
+        **model_options,
+    )
     return _fit_result_state(model, u, y, skip, res, initial_state)
 
 
@@ -204,13 +225,28 @@ def _fit_result_state(model, u, y, skip, res, initial_state):
     resid = (pred - y)[skip:]
     rms = float(np.sqrt(np.mean(resid**2)))
     height = float(np.ptp(y[skip:]))
-    return ClassicalFit(model, rms, 100.0 * rms / height if height > 0 else np.inf, int(resid.size),
-                        bool(res.success), str(res.message))  # fmt: skip
+    return ClassicalFit(
+        model,
+        rms,
+        100.0 * rms / height if height > 0 else np.inf,
+        int(resid.size),
+        bool(res.success),
+        str(res.message),
+    )
 
 
-def fit_generalized_pi(inputs, outputs, *, n_thresholds: int = DEFAULT_N_THRESHOLDS, offset: bool = True,
-                       input_range=None, initial_state="virgin", skip: int = 0, max_nfev: int = 60,
-                       **model_options) -> ClassicalFit:  # fmt: skip
+def fit_generalized_pi(
+    inputs,
+    outputs,
+    *,
+    n_thresholds: int = DEFAULT_N_THRESHOLDS,
+    offset: bool = True,
+    input_range=None,
+    initial_state="virgin",
+    skip: int = 0,
+    max_nfev: int = 60,
+    **model_options,
+) -> ClassicalFit:
     """Fit a generalised PI operator with a common saturating envelope.
 
     gamma(u) = tanh(a (u - c)) / a (unit slope at c, saturating at c +- 1/a) on both branches;
@@ -229,17 +265,30 @@ def fit_generalized_pi(inputs, outputs, *, n_thresholds: int = DEFAULT_N_THRESHO
         a = np.exp(x[0]) / half
         env = Envelope(1.0 / a, a, mid + x[1] * half)
         r = default_pi_thresholds(env.evaluate(u), n_thresholds)
-        return fit_pi(u, y, thresholds=r, offset=offset, input_range=rng, initial_state=initial_state, skip=skip,
-                      loading_envelope=env, unloading_envelope=env, **model_options)  # fmt: skip
+        return fit_pi(
+            u,
+            y,
+            thresholds=r,
+            offset=offset,
+            input_range=rng,
+            initial_state=initial_state,
+            skip=skip,
+            loading_envelope=env,
+            unloading_envelope=env,
+            **model_options,
+        )
 
     def residual(x):
         m = build(x).model
-        return (m.simulate(np.arange(u.size, dtype=float), u, initial_state=initial_state).outputs[0] - y)[skip:]
+        return (m.simulate(np.arange(u.size, dtype=float), u, initial_state=initial_state).outputs[0] - y)[
+            skip:
+        ]
 
     starts = [np.array([np.log(v), 0.0]) for v in (0.3, 1.0, 2.0)]
     x0 = min(starts, key=lambda x: build(x).rms)
-    res = least_squares(residual, x0, bounds=([np.log(1e-3), -0.5], [np.log(20.0), 0.5]), max_nfev=max_nfev,
-                        diff_step=1e-4)  # fmt: skip
+    res = least_squares(
+        residual, x0, bounds=([np.log(1e-3), -0.5], [np.log(20.0), 0.5]), max_nfev=max_nfev, diff_step=1e-4
+    )
     fit = build(res.x)
     return dataclasses.replace(fit, success=bool(res.success) and fit.success, message=str(res.message))
 
@@ -259,9 +308,19 @@ def _difference_matrix(n: int) -> np.ndarray:
     return np.array(rows).reshape(-1, ii.size)
 
 
-def fit_preisach(inputs, outputs, *, n_cells: int = DEFAULT_N_CELLS, input_range=None, smoothness: float = 0.0,
-                 linear: bool = True, offset: bool = True, initial_state: str = "negative", skip: int = 0,
-                 **model_options) -> ClassicalFit:  # fmt: skip
+def fit_preisach(
+    inputs,
+    outputs,
+    *,
+    n_cells: int = DEFAULT_N_CELLS,
+    input_range=None,
+    smoothness: float = 0.0,
+    linear: bool = True,
+    offset: bool = True,
+    initial_state: str = "negative",
+    skip: int = 0,
+    **model_options,
+) -> ClassicalFit:
     """Identify the relay weights (and p0, offset) of a discrete Preisach model by NNLS.
 
     Parameters
@@ -316,8 +375,13 @@ def fit_preisach(inputs, outputs, *, n_cells: int = DEFAULT_N_CELLS, input_range
         penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * t)
     coef, res = _solve(cols, y[skip:], lower, penalty)
     k = gam.shape[0]
-    model = PreisachModel(coef[:k], rng, linear_weight=coef[k] if linear else 0.0,
-                          offset=coef[-1] if offset else 0.0, **model_options)  # fmt: skip
+    model = PreisachModel(
+        coef[:k],
+        rng,
+        linear_weight=coef[k] if linear else 0.0,
+        offset=coef[-1] if offset else 0.0,
+        **model_options,
+    )
     start = "negative" if initial_state == "negative" else "positive"
     return _fit_result_state(model, u, y, skip, res, start)
 
@@ -350,9 +414,18 @@ def forc_inputs(reversals, input_range, points_per_curve: int = 50):
     return np.concatenate(parts), curves
 
 
-def fit_preisach_forc(inputs, outputs, curves, *, n_cells: int = DEFAULT_N_CELLS, input_range=None,
-                      smoothness: float = 0.0, linear: bool = True, offset: bool = True,
-                      **model_options) -> ClassicalFit:  # fmt: skip
+def fit_preisach_forc(
+    inputs,
+    outputs,
+    curves,
+    *,
+    n_cells: int = DEFAULT_N_CELLS,
+    input_range=None,
+    smoothness: float = 0.0,
+    linear: bool = True,
+    offset: bool = True,
+    **model_options,
+) -> ClassicalFit:
     """Identify a Preisach model from first-order reversal curves (FORC).
 
     The FORC record (from :func:`forc_inputs` or measured the same way: each curve starts from
@@ -388,10 +461,21 @@ def fit_preisach_forc(inputs, outputs, curves, *, n_cells: int = DEFAULT_N_CELLS
         penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * idx.size)
     coef, res = _solve(cols, y[idx], lower, penalty)
     k = gam.shape[0]
-    model = PreisachModel(coef[:k], rng, linear_weight=coef[k] if linear else 0.0,
-                          offset=coef[-1] if offset else 0.0, **model_options)  # fmt: skip
+    model = PreisachModel(
+        coef[:k],
+        rng,
+        linear_weight=coef[k] if linear else 0.0,
+        offset=coef[-1] if offset else 0.0,
+        **model_options,
+    )
     pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state="positive").outputs[0][idx]
     rms = float(np.sqrt(np.mean((pred - y[idx]) ** 2)))
     height = float(np.ptp(y[idx]))
-    return ClassicalFit(model, rms, 100.0 * rms / height if height > 0 else np.inf, int(idx.size),
-                        bool(res.success), str(res.message))  # fmt: skip
+    return ClassicalFit(
+        model,
+        rms,
+        100.0 * rms / height if height > 0 else np.inf,
+        int(idx.size),
+        bool(res.success),
+        str(res.message),
+    )

@@ -120,7 +120,8 @@ class PrandtlIshlinskii(ClassicalModel):
     >>> np.round(resp.outputs[0], 3).tolist()
     [0.0, 2.8, 0.4, -2.8]
     >>> inv = pi.inverse()
-    >>> back = inv.simulate(np.arange(4.0), resp.outputs[0], initial_state=pi.inverse_state(pi.initial_state()))
+    >>> s0 = pi.inverse_state(pi.initial_state())
+    >>> back = inv.simulate(np.arange(4.0), resp.outputs[0], initial_state=s0)
     >>> np.allclose(back.outputs[0], [0.0, 2.0, 0.0, -2.0])
     True
     """
@@ -128,15 +129,28 @@ class PrandtlIshlinskii(ClassicalModel):
     integral_names = ("play_sum",)
     _initial_states = ("virgin", "positive", "negative")
 
-    def __init__(self, thresholds, weights, *, linear_weight: float = 0.0, offset: float = 0.0,
-                 input_range=(-np.inf, np.inf), loading_envelope: Envelope | None = None,
-                 unloading_envelope: Envelope | None = None, dt: float | None = None,
-                 input_name: str = "field", input_unit: str = "V/m", output_name: str = "polarization",
-                 output_unit: str = "C/m^2"):  # fmt: skip
+    def __init__(
+        self,
+        thresholds,
+        weights,
+        *,
+        linear_weight: float = 0.0,
+        offset: float = 0.0,
+        input_range=(-np.inf, np.inf),
+        loading_envelope: Envelope | None = None,
+        unloading_envelope: Envelope | None = None,
+        dt: float | None = None,
+        input_name: str = "field",
+        input_unit: str = "V/m",
+        output_name: str = "polarization",
+        output_unit: str = "C/m^2",
+    ):
         self.thresholds = check_thresholds("thresholds", thresholds)
         w = as_finite_array("weights", weights, ndim=1)
         if w.shape != self.thresholds.shape:
-            raise ParameterError(f"weights must have shape {self.thresholds.shape} like thresholds, got {w.shape}")
+            raise ParameterError(
+                f"weights must have shape {self.thresholds.shape} like thresholds, got {w.shape}"
+            )
         self.play_weights = np.ascontiguousarray(w)
         self.linear_weight = check_finite("linear_weight", linear_weight)
         self.offset = check_finite("offset", offset)
@@ -146,7 +160,10 @@ class PrandtlIshlinskii(ClassicalModel):
         self.input_range = (lo, hi)
         if (loading_envelope is None) != (unloading_envelope is None):
             raise ParameterError("give both loading_envelope and unloading_envelope, or neither")
-        for label, env in (("loading_envelope", loading_envelope), ("unloading_envelope", unloading_envelope)):
+        for label, env in (
+            ("loading_envelope", loading_envelope),
+            ("unloading_envelope", unloading_envelope),
+        ):
             if env is not None and not isinstance(env, Envelope):
                 raise ParameterError(f"{label} must be an Envelope, got {type(env).__name__}")
         self.loading_envelope, self.unloading_envelope = loading_envelope, unloading_envelope
@@ -162,11 +179,19 @@ class PrandtlIshlinskii(ClassicalModel):
                 )
         self._set_signals(input_name, input_unit, output_name, output_unit, dt)
         self._init_kwargs = dict(
-            thresholds=self.thresholds, weights=self.play_weights, linear_weight=self.linear_weight,
-            offset=self.offset, input_range=self.input_range, loading_envelope=loading_envelope,
-            unloading_envelope=unloading_envelope, dt=self.dt, input_name=input_name, input_unit=input_unit,
-            output_name=output_name, output_unit=output_unit,
-        )  # fmt: skip
+            thresholds=self.thresholds,
+            weights=self.play_weights,
+            linear_weight=self.linear_weight,
+            offset=self.offset,
+            input_range=self.input_range,
+            loading_envelope=loading_envelope,
+            unloading_envelope=unloading_envelope,
+            dt=self.dt,
+            input_name=input_name,
+            input_unit=input_unit,
+            output_name=output_name,
+            output_unit=output_unit,
+        )
 
     @property
     def weights(self) -> np.ndarray:
@@ -207,15 +232,19 @@ class PrandtlIshlinskii(ClassicalModel):
 
     def __repr__(self) -> str:
         kind = "generalised" if self.generalized else "classical"
-        return (f"PrandtlIshlinskii({kind}, {self.play_weights.size} plays, r in [{self.thresholds[0]:.4g}, "
-                f"{self.thresholds[-1]:.4g}], p0={self.linear_weight:.4g}, offset={self.offset:.4g})")  # fmt: skip
+        return (
+            f"PrandtlIshlinskii({kind}, {self.play_weights.size} plays, r in [{self.thresholds[0]:.4g}, "
+            f"{self.thresholds[-1]:.4g}], p0={self.linear_weight:.4g}, offset={self.offset:.4g})"
+        )
 
     # ------------------------------------------------------------------ envelopes
     def _envelopes(self, u: np.ndarray):
         if self.loading_envelope is None:
             return u, u
-        return (np.ascontiguousarray(self.loading_envelope.evaluate(u)),
-                np.ascontiguousarray(self.unloading_envelope.evaluate(u)))  # fmt: skip
+        return (
+            np.ascontiguousarray(self.loading_envelope.evaluate(u)),
+            np.ascontiguousarray(self.unloading_envelope.evaluate(u)),
+        )
 
     # ------------------------------------------------------------------ state
     def _named_or_array_state(self, kind) -> ClassicalState:
@@ -236,7 +265,9 @@ class PrandtlIshlinskii(ClassicalModel):
             return ClassicalState(np.ascontiguousarray(z), u0, r.size)
         z = as_finite_array("initial state", kind)
         if z.shape != self.state_shape:
-            raise ParameterError(f"initial state array must have shape {self.state_shape} (one value per play)")
+            raise ParameterError(
+                f"initial state array must have shape {self.state_shape} (one value per play)"
+            )
         return ClassicalState(np.ascontiguousarray(z.copy()), float("nan"), r.size)
 
     # ------------------------------------------------------------------ running
@@ -282,9 +313,24 @@ class PrandtlIshlinskii(ClassicalModel):
     def _invert_kernel(self, targets, levels, state, tol, out_u, out_y, calls, flags):
         gl, gr = self._envelopes(levels)
         st, sf = self._search_arrays()
-        _k.pi_invert(targets, levels, np.ascontiguousarray(gl), np.ascontiguousarray(gr), self.thresholds,
-                     self.play_weights, self.linear_weight, self.offset, state.values, tol, st, sf, out_u, out_y,
-                     calls, flags)  # fmt: skip
+        _k.pi_invert(
+            targets,
+            levels,
+            np.ascontiguousarray(gl),
+            np.ascontiguousarray(gr),
+            self.thresholds,
+            self.play_weights,
+            self.linear_weight,
+            self.offset,
+            state.values,
+            tol,
+            st,
+            sf,
+            out_u,
+            out_y,
+            calls,
+            flags,
+        )
         if targets.size:
             state.last_input = float(out_u[-1])
 
@@ -321,10 +367,17 @@ class PrandtlIshlinskii(ClassicalModel):
         else:
             rng = (-np.inf, np.inf)
         return PrandtlIshlinskii(
-            r_inv, w_inv, linear_weight=1.0 / self.linear_weight, offset=-self.offset / cum[-1],
-            input_range=rng, dt=self.dt, input_name=self.output_names[0], input_unit=self.output_units[0],
-            output_name=self.input_names[0], output_unit=self.input_units[0],
-        )  # fmt: skip
+            r_inv,
+            w_inv,
+            linear_weight=1.0 / self.linear_weight,
+            offset=-self.offset / cum[-1],
+            input_range=rng,
+            dt=self.dt,
+            input_name=self.output_names[0],
+            input_unit=self.output_units[0],
+            output_name=self.input_names[0],
+            output_unit=self.input_units[0],
+        )
 
     def inverse_state(self, state: ClassicalState) -> ClassicalState:
         """The state of :meth:`inverse` matching ``state`` of this operator.

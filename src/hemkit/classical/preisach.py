@@ -3,7 +3,8 @@
 Relays R(alpha_i, beta_j), 0 <= j <= i < n, have thresholds on the cell centres of a uniform
 grid of n cells over ``input_range``: alpha_i = u_min + (i + 1/2) h, beta_j = u_min +
 (j + 1/2) h, h = (u_max - u_min)/n; a relay switches to +1 when u >= alpha and to -1 when
-u < beta (a diagonal relay alpha = beta is then a plain step). The output is y = offset + p0 u + sum_ij mu_ij gamma_ij.
+u < beta (a diagonal relay alpha = beta is then a plain step). The output is
+y = offset + p0 u + sum_ij mu_ij gamma_ij.
 
 Everett form (Mayergoyz 1991, eqs. 1.88-1.91 in discrete form): with the discrete Everett
 function E(a, b) = sum of mu over relays with b < beta <= alpha <= a, the relay sum after
@@ -69,9 +70,19 @@ class PreisachModel(ClassicalModel):
     integral_names = ("relay_sum",)
     _initial_states = ("negative", "positive", "demagnetized")
 
-    def __init__(self, weights, input_range, *, linear_weight: float = 0.0, offset: float = 0.0,
-                 dt: float | None = None, input_name: str = "field", input_unit: str = "V/m",
-                 output_name: str = "polarization", output_unit: str = "C/m^2"):  # fmt: skip
+    def __init__(
+        self,
+        weights,
+        input_range,
+        *,
+        linear_weight: float = 0.0,
+        offset: float = 0.0,
+        dt: float | None = None,
+        input_name: str = "field",
+        input_unit: str = "V/m",
+        output_name: str = "polarization",
+        output_unit: str = "C/m^2",
+    ):
         mu = as_finite_array("weights", weights)
         if mu.ndim == 1:
             n = int(round((np.sqrt(8 * mu.size + 1) - 1) / 2))
@@ -83,7 +94,9 @@ class PreisachModel(ClassicalModel):
         if mu.ndim != 2 or mu.shape[0] != mu.shape[1]:
             raise ParameterError(f"weights must be a square (n, n) array or a flat triangle, got {mu.shape}")
         if np.any(np.triu(mu, 1) != 0):
-            raise ParameterError("weights above the diagonal (beta > alpha) must be zero: relays need alpha >= beta")
+            raise ParameterError(
+                "weights above the diagonal (beta > alpha) must be zero: relays need alpha >= beta"
+            )
         self.n_cells = mu.shape[0]
         self.relay_weights = mu
         self.alpha, self.beta = relay_thresholds(self.n_cells, input_range)
@@ -102,10 +115,16 @@ class PreisachModel(ClassicalModel):
         self.alpha, self.beta = self._thr[i], self._thr[j]  # the very numbers the memory kernel compares
         self._set_signals(input_name, input_unit, output_name, output_unit, dt)
         self._init_kwargs = dict(
-            weights=mu, input_range=self.input_range, linear_weight=self.linear_weight, offset=self.offset,
-            dt=self.dt, input_name=input_name, input_unit=input_unit, output_name=output_name,
+            weights=mu,
+            input_range=self.input_range,
+            linear_weight=self.linear_weight,
+            offset=self.offset,
+            dt=self.dt,
+            input_name=input_name,
+            input_unit=input_unit,
+            output_name=output_name,
             output_unit=output_unit,
-        )  # fmt: skip
+        )
 
     @property
     def weights(self) -> np.ndarray:
@@ -144,8 +163,10 @@ class PreisachModel(ClassicalModel):
 
     def __repr__(self) -> str:
         lo, hi = self.input_range
-        return (f"PreisachModel({self.n_cells} cells, {self.n_parameters - 2} relays on [{lo:.4g}, {hi:.4g}], "
-                f"p0={self.linear_weight:.4g}, offset={self.offset:.4g})")  # fmt: skip
+        return (
+            f"PreisachModel({self.n_cells} cells, {self.n_parameters - 2} relays on [{lo:.4g}, {hi:.4g}], "
+            f"p0={self.linear_weight:.4g}, offset={self.offset:.4g})"
+        )
 
     # ------------------------------------------------------------------ Everett form
     def everett(self, alpha, beta):
@@ -188,8 +209,9 @@ class PreisachModel(ClassicalModel):
     def _run(self, u, state):
         out = np.empty(u.size)
         st = np.array([state.length], dtype=np.int64)
-        _k.preisach_run(u, state.values, st, self._cum, self._thr, self.input_range[0], self._inv_h, self.n_cells,
-                        out)
+        _k.preisach_run(
+            u, state.values, st, self._cum, self._thr, self.input_range[0], self._inv_h, self.n_cells, out
+        )
         state.length = int(st[0])
         if u.size:
             state.last_input = float(u[-1])
@@ -212,7 +234,9 @@ class PreisachModel(ClassicalModel):
         u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
         kind = "negative" if initial_state is None else initial_state
         if kind not in ("negative", "positive"):
-            raise ParameterError(f"relay_states starts from 'negative' or 'positive' saturation, got {kind!r}")
+            raise ParameterError(
+                f"relay_states starts from 'negative' or 'positive' saturation, got {kind!r}"
+            )
         gamma = np.full(self.alpha.size, -1.0 if kind == "negative" else 1.0)
         out = np.empty((self.alpha.size, u.size))
         _k.preisach_relays(u, self.alpha, self.beta, gamma, out)
@@ -221,9 +245,26 @@ class PreisachModel(ClassicalModel):
     def _invert_kernel(self, targets, levels, state, tol, out_u, out_y, calls, flags):
         st = np.array([state.length], dtype=np.int64)
         sst, ssf = self._search_arrays()
-        _k.preisach_invert(targets, levels, self.linear_weight, self.offset, state.values, st, self._cum,
-                           self._thr, self.input_range[0], self._inv_h, self.n_cells, tol, sst, ssf, out_u, out_y,
-                           calls, flags)  # fmt: skip
+        _k.preisach_invert(
+            targets,
+            levels,
+            self.linear_weight,
+            self.offset,
+            state.values,
+            st,
+            self._cum,
+            self._thr,
+            self.input_range[0],
+            self._inv_h,
+            self.n_cells,
+            tol,
+            sst,
+            ssf,
+            out_u,
+            out_y,
+            calls,
+            flags,
+        )
         state.length = int(st[0])
         if targets.size:
             state.last_input = float(out_u[-1])

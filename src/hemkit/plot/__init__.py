@@ -3,6 +3,7 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
 from .figures import (
     plot_benchmark_study,
     plot_error_series,
@@ -23,4 +24,8 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_compare_creep",
+    "plot_compare_errors",
+    "plot_compare_inverse",
+    "plot_compare_loops",
 ]

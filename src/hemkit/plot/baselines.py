@@ -52,10 +52,18 @@ def plot_compare_errors(comparison, metrics=("train", "minor", "rate", "inverse"
         x = np.arange(len(ms))
         for i, model in enumerate(MODELS):
             vals = np.array([comparison.mean_std(world, model, m) for m in ms])
-            ax.bar(x + (i - (len(MODELS) - 1) / 2) * width, vals[:, 0], width, yerr=vals[:, 1], capsize=2,
-                   color=_COLORS[model], label=model)  # fmt: skip
-        ax.set_xticks(x, [comparison.METRICS[m].split(" [")[0].replace(" RMS", "") for m in ms], fontsize=8,
-                      rotation=15)  # fmt: skip
+            ax.bar(
+                x + (i - (len(MODELS) - 1) / 2) * width,
+                vals[:, 0],
+                width,
+                yerr=vals[:, 1],
+                capsize=2,
+                color=_COLORS[model],
+                label=model,
+            )
+        ax.set_xticks(
+            x, [comparison.METRICS[m].split(" [")[0].replace(" RMS", "") for m in ms], fontsize=8, rotation=15
+        )
         ax.set_yscale("log")
         ax.set_title(f"{world} world", fontsize=10)
         ax.grid(alpha=0.3, axis="y", which="both")
