@@ -62,6 +62,7 @@ class Record:
     clean: np.ndarray
     skip: int
     offset: float
+    hold: int = -1  # first sample of the held field (creep record)
 
 
 def _signals(fast: bool):
@@ -86,7 +87,7 @@ def _signals(fast: bool):
             np.full(5 * per, hold_field),
         ]
     )
-    return dt, t, train, skip, minor, creep
+    return dt, t, train, skip, minor, creep, creep.size - 5 * per
 
 
 def _minor_loops(t):
@@ -137,7 +138,7 @@ def make_records(
     truth : the true model (the plant of the inverse-compensation test)
     initial : its initial state name
     """
-    dt, t, train, skip, minor, creep = _signals(fast)
+    dt, t, train, skip, minor, creep, hold = _signals(fast)
     truth, init = _truth_models(world, fast, relaxation_time, dt)
     out = {}
     height = None
@@ -152,7 +153,7 @@ def make_records(
         if height is None:
             height = float(np.ptp(clean[skip:]))
         y = clean + offset + noise * height * rng.standard_normal(clean.size)
-        out[name] = Record(name, tt, uu, y, clean + offset, skip, offset)
+        out[name] = Record(name, tt, uu, y, clean + offset, skip, offset, hold if name == "creep" else -1)
     return out, truth, init
 
 
@@ -525,8 +526,9 @@ class Comparison:
         out.append(
             "Rate: at a 10x sweep rate the rate-independent models' errors grow to "
             + ", ".join(f"{m} {rate[m]:.2f} %" for m in ri)
-            + f" (from {min(minor[m] for m in ri):.2f}-{max(minor[m] for m in ri):.2f} % on minor loops), "
-            f"the thermal HEM stays at {rate['HEM thermal']:.2f} %."
+            + f" (their minor-loop errors: {min(minor[m] for m in ri):.2f}-"
+            f"{max(minor[m] for m in ri):.2f} %); "
+            f"the thermal HEM's is {rate['HEM thermal']:.2f} %."
         )
         fewest = min(self.n_parameters, key=self.n_parameters.get)
         most = max(self.n_parameters, key=self.n_parameters.get)
@@ -589,7 +591,7 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                     warnings.simplefilter("ignore", HemkitWarning)
                     y = f.simulate(rec.timepts, rec.inputs)
                 if case == "creep":
-                    hold = int(np.argmax(rec.inputs == rec.inputs[-1]))
+                    hold = rec.hold
                     true_creep = rec.clean[-1] - rec.clean[hold]
                     if first and f.name == "HEM thermal":
                         res.true_creep, res.loop_height = float(true_creep), height
@@ -610,6 +612,7 @@ def compare(*, fast: bool = False, seeds=None, relaxation_time: float = 7.0, pro
                             "timepts": rec.timepts,
                             "data": rec.outputs,
                             "clean": rec.clean,
+                            "hold": rec.hold,
                         },
                     )[f.name] = y
             # inverse compensation: target = the clean held-out minor-loop output (offset included)
@@ -696,7 +699,8 @@ def write_report(comparison: Comparison, out) -> Path:
         "`step_outputs` for the compensation error, while their µs/inverse step is hemkit's compiled table "
         "inverse (`hemkit.invert`, 257 levels, shifted table) at the fitted grid size (n/a for the athermal "
         "slow-input rule, which has no table inverse). HEM fits: scipy least_squares around `simulate` "
-        "(a stand-in for hemkit.calibrate).",
+        "(a stand-in for hemkit.calibrate). The HEM's µs/step is the direct-rate kernel the fits ran (rates "
+        "evaluated per cell and step); the table-driven step is much faster (benchmarks/bench_baselines.py).",
     ]
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")

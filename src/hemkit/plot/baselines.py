@@ -101,7 +101,7 @@ def plot_compare_creep(comparison, world: str = "HEM"):
 
     c = comparison.curves[(world, "creep")]
     t, u = c["timepts"], c["inputs"]
-    hold = int(np.argmax(u == u[-1]))
+    hold = int(c["hold"])
     fig, ax = plt.subplots(figsize=(7.0, 4.0))
     th = t[hold:] - t[hold]
     ax.plot(th, c["data"][hold:], ".", color="0.6", ms=2, label="data (noisy)")
