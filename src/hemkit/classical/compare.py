@@ -695,8 +695,8 @@ def write_report(comparison: Comparison, out) -> Path:
         "![creep](compare_creep_HEM.png)",
         "",
         "Notes: PI uses its exact inverse operator when the fit gives p0 > 0 (otherwise, like GPI and "
-        "Preisach, the bounded bisection; with p0 = 0 the PI output is flat within the first play's dead band, "
-        "so its inverse jumps across it); the bisection runs over "
+        "Preisach, the bounded bisection; with p0 = 0 the PI output is flat within the first play's dead "
+        "band, so its inverse jumps across it); the bisection runs over "
         f"{N_LEVELS} levels (hemkit's shared search kernel); the HEM fits the same bisection through "
         "`step_outputs` for the compensation error, while their µs/inverse step is hemkit's compiled table "
         "inverse (`hemkit.invert`, 257 levels, shifted table) at the fitted grid size (n/a for the athermal "
