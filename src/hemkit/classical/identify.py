@@ -4,9 +4,9 @@ The PI weights (p0, w_i) and the Preisach relay weights mu_ij enter the output l
 for a fixed threshold grid the fit is a linear least-squares problem with bounds
 (weights >= 0, the offset free), solved by :func:`scipy.optimize.nnls` (Lawson-Hanson,
 exact; a free offset is split into a positive and a negative part). Columns are scaled to
-unit norm first (the input column is in V/m, the others in output units). A record is an input series and the measured output
-series; an output offset (a sensor zero, a nuisance term) is fitted with the weights unless
-``offset=False``.
+unit norm first (the input column is in V/m, the others in output units). A record is an
+input series and the measured output series; an output offset (a sensor zero, a nuisance
+term) is fitted with the weights unless ``offset=False``.
 
 Default grids (documented, data-driven):
 
