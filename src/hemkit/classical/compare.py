@@ -539,8 +539,9 @@ class Comparison:
         slow = max(self.timing, key=lambda k: self.timing[k][0])
         ratio = self.timing[slow][0] / self.timing[fast][0]
         out.append(
-            f"Forward step: {fast} is fastest ({self.timing[fast][0]:.3f} µs/step), {slow} slowest "
-            f"({self.timing[slow][0]:.3f} µs/step, {ratio:.0f}x)."
+            f"Forward step as fitted (the HEM on its direct-rate kernel): {fast} is fastest "
+            f"({self.timing[fast][0]:.3f} µs/step), {slow} slowest ({self.timing[slow][0]:.3f} µs/step, "
+            f"{ratio:.0f}x)."
         )
         return out
 
