@@ -428,3 +428,7 @@ def test_other_bad_input():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         PreisachModel(np.tril(np.ones((3, 3))), (-1, 1)).simulate(_t(2), [0.0, 1.0])
+    with pytest.raises(ParameterError, match="regressor matrix .* GB"):
+        fit_preisach(
+            np.zeros(2_000_000) + np.r_[-1.0, 1.0, np.zeros(1_999_998)], np.zeros(2_000_000), n_cells=64
+        )

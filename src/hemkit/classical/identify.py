@@ -73,6 +73,19 @@ class ClassicalFit:
     message: str
 
 
+#: largest regressor matrix (bytes) the fits build before refusing with a clear message
+MAX_REGRESSOR_BYTES = 2e9
+
+
+def _check_size(n_rows: int, n_cols: int) -> None:
+    need = 8.0 * n_rows * n_cols
+    if need > MAX_REGRESSOR_BYTES:
+        raise ParameterError(
+            f"the fit would build a {n_rows} x {n_cols} regressor matrix ({need / 1e9:.1f} GB > "
+            f"{MAX_REGRESSOR_BYTES / 1e9:.0f} GB): decimate the record or use fewer cells/thresholds"
+        )
+
+
 def _record(inputs, outputs, skip):
     u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
     y = as_finite_array("outputs", outputs, ndim=1)
@@ -202,6 +215,7 @@ def fit_pi(
     )
     kw = {"input_range": rng, "loading_envelope": loading_envelope, "unloading_envelope": unloading_envelope}
     unit = PrandtlIshlinskii(r, np.ones(r.size), **kw)
+    _check_size(u.size, r.size + 2)
     z = unit.play_outputs(u, initial_state)
     cols = [u[skip:]] + list(z[:, skip:])
     lower = [0.0] * (1 + r.size)
@@ -359,6 +373,7 @@ def fit_preisach(
     if lam < 0:
         raise ParameterError(f"smoothness must be >= 0, got {lam!r}")
     unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
+    _check_size(u.size, unit.alpha.size + 2)
     gam = unit.relay_states(u, initial_state)[:, skip:]
     t = u.size - skip
     cols = list(gam)
@@ -443,6 +458,7 @@ def fit_preisach_forc(
         raise ParameterError("curves must hold at least 3 valid sample indices into the record")
     rng = _range(u, input_range)
     unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
+    _check_size(u.size, unit.alpha.size + 2)
     gam = unit.relay_states(u, "positive")[:, idx]
     cols = list(gam)
     lower = [0.0] * gam.shape[0]
