@@ -74,4 +74,7 @@ def warmup() -> float:
     from .loop import warmup_closed_loop
 
     warmup_closed_loop()
+    from .classical import warmup_kernels
+
+    warmup_kernels()
     return time.perf_counter() - t0
