@@ -159,7 +159,11 @@ def evolve180_table(inputs, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x,
 
 @jit
 def evolve180_slow(inputs, x, ei, fc, w, sums):
-    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
+    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1.
+
+    Strict inequalities, as (2.18) and the athermal rate (2.16): a tie E + E_I = +-F_c keeps
+    the cell's state (docs/testing.md, "Tie convention").
+    """
     ni = ei.shape[0]
     nc = fc.shape[0]
     sums[0] = weighted_sum(w, x)

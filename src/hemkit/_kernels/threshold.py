@@ -1,9 +1,13 @@
 """O(N_c) slow-input algorithm of the athermal 180-degree model (seed sec. 2.2.3).
 
-The state at coercive node k is a threshold f_k: x+(E_I) = 1 for E_I >= f_k, 0 below
-(eq. 2.42). Rule (2.18) maps a threshold state to a threshold state with
+The state at coercive node k is a threshold f_k: x+(E_I) = 1 for E_I > f_k, 0 for
+E_I < f_k (eq. 2.42). Rule (2.18) maps a threshold state to a threshold state with
 f_k <- clip(f_k, -F_c^k - u, F_c^k - u) for any input u; the polarization needs
 G(f) = int_f^hi nu_I, evaluated by closed-form erfc or by a fine table (eq. 2.43).
+
+Tie convention: the same as the grid rule (strict (2.18): a cell with E + E_I = +-F_c keeps
+its state). The point E_I = f_k itself is not represented: it carries no mass of the
+continuous nu_I, and the clip gives the same f_k whichever way a tie is read.
 """
 
 from __future__ import annotations

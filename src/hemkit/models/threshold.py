@@ -23,7 +23,11 @@ G_METHODS = ("erfc", "tabulated")
 
 @dataclass
 class ThresholdState:
-    """Thresholds f_k [V/m] at the coercive nodes: x+ = 1 for E_I >= f_k, else 0 (eq. 2.42)."""
+    """Thresholds f_k [V/m] at the coercive nodes: x+ = 1 for E_I > f_k, 0 below (eq. 2.42).
+
+    The point E_I = f_k carries no interaction mass; on a grid it keeps its previous state
+    (the strict tie convention of (2.18), docs/testing.md).
+    """
 
     thresholds: np.ndarray
 
