@@ -1,0 +1,192 @@
+"""Rod actuator + 90-degree HEM on a uniform step: forward run and discrete adjoint.
+
+The plant of the seed's Chapter 6 is the rod (6.11) dy/dt = a y + b eps_mat[E] driven by the
+90-degree strain model with the activation-energy rates (2.30) evaluated directly per cell
+(no tables, so the discrete cost is a smooth function of the field). Both parts are advanced
+by implicit Euler with the field at the new time u_n:
+
+* cell (2.36): M(u_n) x_n = x_{n-1} + h B(u_n), x = (x+, x-),
+  M = [[1 + h (p90+ + p+90), h p90+], [h p90-, 1 + h (p-90 + p90-)]], B = (p90+, p90-);
+* sums sd_n = sum_i w_i (x+ - x-), st_n = sum_i w_i (x+ + x-);
+* strain (2.27) eps_n = c0 + d u_n sd_n + eps_Delta_R st_n, c0 = s_E sigma0 + eps_R^90;
+* rod: y_n = alpha y_{n-1} + beta eps_n with alpha = 1/(1 - h a), beta = h b/(1 - h a).
+
+Cells are independent given the field, so the loops run cell-outer / time-inner: the
+adjoint of one cell needs only that cell's trajectory (a few kB, kept in cache), never the
+whole grid history. With lam_n the cell adjoint (lam_{N} = g_N), the recursion is
+mu_n = M(u_n)^{-T} lam_n, lam_{n-1} = g_{n-1} + mu_n, and
+dJ/du_n += mu_n . (h dB/du - (dM/du) x_n), from differentiating M x_n = x_{n-1} + h B.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import jit
+
+
+@jit
+def _rate_slope(f, fc, c1, c2):
+    """Activation-energy rate (2.30) and its derivative d rate / d f (units 1/s, 1/(s J/m^3)).
+
+    As ``rates.switch_rate`` law 1: 1/tau above fc, the Gaussian
+    (1/tau) exp(-c2 fc/4 (1 - f/fc)^2) on |f| <= fc, (1/tau) exp(-c2 fc) below -fc. The
+    slope of the Gaussian is rate * c2/2 (1 - f/fc); it is continuous at f = fc (0) and
+    jumps at f = -fc from c2 exp(-c2 fc)/tau (~1e-31 1/s for the PZT data) to 0.
+    """
+    if f >= fc:
+        return c1, 0.0
+    if f <= -fc:
+        return c1 * math.exp(-c2 * fc), 0.0
+    r = 1.0 - f / fc
+    p = c1 * math.exp(-0.25 * c2 * fc * r * r)
+    return p, p * 0.5 * c2 * r
+
+
+@jit
+def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, q, e_stress, c1, c2, sum_diff, sum_total):
+    """Forward run: fill ``sum_diff[n]``, ``sum_total[n]`` for every time n (cell-outer).
+
+    ``inputs`` [V/m] has n_times entries, ``inputs[0]`` is the field at t = 0 (it enters no
+    step). ``xp0``, ``xm0`` are the initial fractions per cell (j * nc + k), ``w`` the grid
+    weights, q = d sigma0 + P_R [C/m^2], e_stress = eps_Delta_R sigma0 [J/m^3], c1 = 1/tau,
+    c2 = gamma [m^3/J].
+    """
+    nt = inputs.shape[0]
+    nc = fc.shape[0]
+    for n in range(nt):
+        sum_diff[n] = 0.0
+        sum_total[n] = 0.0
+    for i in range(xp0.shape[0]):
+        j = i // nc
+        fck = fc[i - j * nc]
+        wi = w[i]
+        xp = xp0[i]
+        xm = xm0[i]
+        sum_diff[0] += wi * (xp - xm)
+        sum_total[0] += wi * (xp + xm)
+        for n in range(1, nt):
+            qe = q * (ei[j] + inputs[n])
+            p9p, _ = _rate_slope(qe + e_stress, fck, c1, c2)
+            pp9, _ = _rate_slope(-qe - e_stress, fck, c1, c2)
+            pm9, _ = _rate_slope(qe - e_stress, fck, c1, c2)
+            p9m, _ = _rate_slope(-qe + e_stress, fck, c1, c2)
+            m00 = 1.0 + h * (p9p + pp9)
+            m01 = h * p9p
+            m10 = h * p9m
+            m11 = 1.0 + h * (pm9 + p9m)
+            r0 = xp + h * p9p
+            r1 = xm + h * p9m
+            inv_det = 1.0 / (m00 * m11 - m01 * m10)
+            xp = (m11 * r0 - m01 * r1) * inv_det
+            xm = (m00 * r1 - m10 * r0) * inv_det
+            sum_diff[n] += wi * (xp - xm)
+            sum_total[n] += wi * (xp + xm)
+
+
+@jit
+def rod_strain(inputs, sum_diff, sum_total, c0, d, eps_delta, alpha, beta, y0, eps_mat, y):
+    """Material strain (2.27) and rod strain (implicit Euler of 6.11); y[0] = y0."""
+    nt = inputs.shape[0]
+    for n in range(nt):
+        eps_mat[n] = c0 + d * inputs[n] * sum_diff[n] + eps_delta * sum_total[n]
+    y[0] = y0
+    for n in range(1, nt):
+        y[n] = alpha * y[n - 1] + beta * eps_mat[n]
+
+
+@jit
+def rod_adjoint(inputs, sum_diff, d, eps_delta, alpha, beta, grad_y, grad_u, g_diff, g_total):
+    """Adjoint of :func:`rod_strain`: seeds ``grad_y[n]`` = dJ/dy_n -> sums and direct terms.
+
+    Writes ``g_diff[n]`` = dJ/d sd_n, ``g_total[n]`` = dJ/d st_n and adds the direct
+    dependence of eps_n on u_n (d sd_n dJ/d eps_n) to ``grad_u[n]``. y_0 is fixed, so n = 0
+    gets no seed.
+    """
+    nt = inputs.shape[0]
+    lam = 0.0
+    g_diff[0] = 0.0
+    g_total[0] = 0.0
+    for n in range(nt - 1, 0, -1):
+        lam = grad_y[n] + alpha * lam
+        ge = beta * lam
+        g_diff[n] = ge * d * inputs[n]
+        g_total[n] = ge * eps_delta
+        grad_u[n] += ge * d * sum_diff[n]
+
+
+@jit
+def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, q, e_stress, c1, c2, g_diff, g_total, grad_u,
+                  xp_traj, xm_traj, rates):  # fmt: skip
+    """Add dJ/du_n of the cell part to ``grad_u`` given dJ/d sd_n and dJ/d st_n.
+
+    Per cell: a forward pass stores x_n and the four rates with slopes in the work arrays
+    ``xp_traj``, ``xm_traj`` (n_times,) and ``rates`` (8, n_times), then the backward pass
+    (module docstring). Derivatives of the driving forces: d f/du = +q for p90+ and p-90,
+    -q for p+90 and p90-.
+    """
+    nt = inputs.shape[0]
+    nc = fc.shape[0]
+    for i in range(xp0.shape[0]):
+        j = i // nc
+        fck = fc[i - j * nc]
+        wi = w[i]
+        xp = xp0[i]
+        xm = xm0[i]
+        xp_traj[0] = xp
+        xm_traj[0] = xm
+        for n in range(1, nt):
+            qe = q * (ei[j] + inputs[n])
+            p9p, s9p = _rate_slope(qe + e_stress, fck, c1, c2)
+            pp9, sp9 = _rate_slope(-qe - e_stress, fck, c1, c2)
+            pm9, sm9 = _rate_slope(qe - e_stress, fck, c1, c2)
+            p9m, s9m = _rate_slope(-qe + e_stress, fck, c1, c2)
+            m00 = 1.0 + h * (p9p + pp9)
+            m01 = h * p9p
+            m10 = h * p9m
+            m11 = 1.0 + h * (pm9 + p9m)
+            r0 = xp + h * p9p
+            r1 = xm + h * p9m
+            inv_det = 1.0 / (m00 * m11 - m01 * m10)
+            xp = (m11 * r0 - m01 * r1) * inv_det
+            xm = (m00 * r1 - m10 * r0) * inv_det
+            xp_traj[n] = xp
+            xm_traj[n] = xm
+            rates[0, n] = p9p
+            rates[1, n] = pp9
+            rates[2, n] = pm9
+            rates[3, n] = p9m
+            rates[4, n] = s9p * q
+            rates[5, n] = -sp9 * q
+            rates[6, n] = sm9 * q
+            rates[7, n] = -s9m * q
+        lp = 0.0
+        lm = 0.0
+        for n in range(nt - 1, 0, -1):
+            # lam_n = g_n + mu_{n+1}; g_n = w (dJ/dsd (1, -1) + dJ/dst (1, 1))
+            lp += wi * (g_diff[n] + g_total[n])
+            lm += wi * (g_total[n] - g_diff[n])
+            p9p = rates[0, n]
+            pp9 = rates[1, n]
+            pm9 = rates[2, n]
+            p9m = rates[3, n]
+            m00 = 1.0 + h * (p9p + pp9)
+            m01 = h * p9p
+            m10 = h * p9m
+            m11 = 1.0 + h * (pm9 + p9m)
+            inv_det = 1.0 / (m00 * m11 - m01 * m10)
+            # mu = M^{-T} lam
+            mp = (m11 * lp - m10 * lm) * inv_det
+            mm = (m00 * lm - m01 * lp) * inv_det
+            d9p = rates[4, n]
+            dp9 = rates[5, n]
+            dm9 = rates[6, n]
+            d9m = rates[7, n]
+            x0 = xp_traj[n]
+            x1 = xm_traj[n]
+            # h dB/du - (dM/du) x_n
+            v0 = h * (d9p - (d9p + dp9) * x0 - d9p * x1)
+            v1 = h * (d9m - d9m * x0 - (dm9 + d9m) * x1)
+            grad_u[n] += mp * v0 + mm * v1
+            lp = mp
+            lm = mm
