@@ -8,3 +8,7 @@ STEP_VS_SIMULATE = dict(rtol=0.0, atol=1e-14)
 ERFCX_RTOL = 2e-14
 #: phase-fraction bounds may be missed by rounding in the 2x2 Cramer solve only
 FRACTION_ROUNDING = 1e-12
+#: discrete adjoint vs. central finite differences (the issue's 1e-6 relative requirement)
+ADJOINT_VS_FD_RTOL = 1e-6
+#: quadrature rules on polynomials they integrate exactly (rounding of the weights only)
+QUADRATURE_EXACT = dict(rtol=1e-12, atol=1e-12)

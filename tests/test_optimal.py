@@ -1,0 +1,161 @@
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hemkit import Ferroelectric90, GridParams
+from hemkit.controllers.optimal import (
+    ControlParameterization,
+    RodStrainPlant,
+    TrackingProblem,
+    solve_tracking,
+)
+from hemkit.exceptions import ParameterError
+from hemkit.uq import Normal, Uniform, fit_polynomial_chaos, monte_carlo
+
+from .tolerances import ADJOINT_VS_FD_RTOL, KERNEL_VS_NAIVE
+
+GRID = GridParams(8, 8)
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return RodStrainPlant.from_preset(grid=GRID)
+
+
+def small_problem(plant, basis="constant", **kw):
+    ctrl = ControlParameterization(0.5, 10, dt=0.01, basis=basis)
+    t = ctrl.timepts
+    ref = plant.simulate(ctrl.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * 2 * t))["strain"]
+    return TrackingProblem(plant, ctrl, ref, **kw)
+
+
+def test_forward_kernel_matches_the_model(plant):
+    t = 0.01 * np.arange(80)
+    u = 0.5e6 + 0.25e6 * np.sin(2 * np.pi * t) - 1.6e6 * (t > 0.4)
+    sim = plant.simulate(0.01, u)
+    m = Ferroelectric90.from_preset(grid=GRID, rates="activation")
+    r = m.simulate(t, u, m.initial_state("poled"))
+    assert_allclose(sim["sum_diff"], r.integrals[0], **KERNEL_VS_NAIVE)
+    assert_allclose(sim["material_strain"], r.strain, **KERNEL_VS_NAIVE)
+    a, b = plant.actuator.coefficients(plant.material.elastic_compliance)
+    y = np.zeros(t.size)
+    for n in range(1, t.size):  # implicit Euler of dy/dt = a y + b eps written out
+        y[n] = (y[n - 1] + 0.01 * b * r.strain[n]) / (1 - 0.01 * a)
+    assert_allclose(sim["strain"], y, rtol=1e-12, atol=1e-18)
+
+
+def fd_gradient(problem, x, idx, step=20.0):
+    out = []
+    for i in idx:
+        e = np.zeros_like(x)
+        e[i] = step
+        out.append((problem.evaluate(x + e, gradient=False).value
+                    - problem.evaluate(x - e, gradient=False).value) / (2 * step))  # fmt: skip
+    return np.array(out)
+
+
+@pytest.mark.parametrize(
+    "basis, kw",
+    [
+        ("constant", {}),
+        ("linear", {"final_weight": 0.3, "effort_weight": 1e-6}),
+        ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var", "c2": 1e5}),
+        ("constant", {"uncertain": {"remanence_strain_delta": Uniform(6e-4, 7e-4),
+                                    "piezoelectric_constant": Normal(3.74e-10, 2e-11)}, "order": 2}),
+    ],
+)  # fmt: skip
+def test_adjoint_gradient_matches_finite_differences(plant, basis, kw):
+    prob = small_problem(plant, basis, **kw)
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-1.8e6, 1.8e6, prob.control.n_params)
+    g = prob.evaluate(x).gradient
+    idx = [0, 3, prob.control.n_params - 1]
+    fd = fd_gradient(prob, x, idx)
+    assert_allclose(g[idx], fd, rtol=ADJOINT_VS_FD_RTOL)
+
+
+def test_parameterization_bases():
+    c = ControlParameterization(1.0, 4, dt=0.05)
+    assert c.steps_per_piece == 5 and c.n_times == 21
+    assert_allclose(c.field([1, 2, 3, 4])[[0, 1, 5, 6, 20]], [1, 1, 1, 2, 4])
+    lin = ControlParameterization(1.0, 4, dt=0.05, basis="linear")
+    assert lin.n_params == 5
+    assert_allclose(lin.field([0, 1, 1, 0, 2])[[0, 2, 5, 15, 20]], [0, 0.4, 1, 0, 2])
+    assert_allclose(lin.project(lin.field([0, 1, 1, 0, 2])), [0, 1, 1, 0, 2], atol=1e-12)
+
+
+def test_optimiser_reduces_the_cost_and_respects_bounds(plant):
+    prob = small_problem(plant, field_bounds=(-1e6, 1.5e6), rate_bound=2e7)
+    res = solve_tracking(prob, maxiter=30)
+    assert res.value < 0.2 * res.initial_value
+    assert res.params.min() >= -1e6 and res.params.max() <= 1.5e6
+    rates = np.abs(np.diff(res.params)) / 0.05
+    assert rates.max() <= 2e7 * (1 + 1e-6)
+
+
+def test_infeasible_reference_saturates_at_the_bound(plant):
+    prob = small_problem(plant)
+    big = TrackingProblem(plant, prob.control, 3 * prob.reference)
+    res = solve_tracking(big, maxiter=30)
+    assert np.isclose(res.params, 2e6).sum() >= 8  # the field sits at E_max
+    assert res.value > 0.3 * res.initial_value
+
+
+def test_collocation_results_identical_on_every_executor(plant):
+    from concurrent.futures import ThreadPoolExecutor
+
+    kw = {"uncertain": {"piezoelectric_constant": Normal(3.74e-10, 2e-11)}, "objective": "var"}
+    x = np.linspace(-1e6, 1.5e6, 10)
+    ref = small_problem(plant, executor="serial", **kw).evaluate(x)
+    with ThreadPoolExecutor(2) as pool:
+        thr = small_problem(plant, executor=pool, **kw).evaluate(x)
+    dflt = small_problem(plant, **kw).evaluate(x)
+    for other in (thr, dflt):
+        assert other.value == ref.value
+        np.testing.assert_array_equal(other.gradient, ref.gradient)
+
+
+def test_dask_local_cluster_identical_to_serial(plant):
+    from dask.distributed import Client, LocalCluster
+
+    kw = {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var"}
+    x = np.linspace(-1e6, 1.5e6, 10)
+    ref = small_problem(plant, executor="serial", **kw).evaluate(x)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
+        with Client(cl) as client:
+            got = small_problem(plant, executor=client, **kw).evaluate(x)
+    assert got.value == ref.value
+    np.testing.assert_array_equal(got.gradient, ref.gradient)
+
+
+def _final_strain(piezoelectric_constant):
+    p = RodStrainPlant.from_preset(grid=GRID).replace(piezoelectric_constant=piezoelectric_constant)
+    t = 0.01 * np.arange(31)
+    return p.simulate(0.01, 0.8e6 - 1.2e6 * (t > 0.15))["strain"][[10, -1]]
+
+
+def test_gpc_agrees_with_monte_carlo(plant):
+    d = {"piezoelectric_constant": Normal(3.74e-10, 3e-11)}
+    prob = TrackingProblem(plant, ControlParameterization(0.3, 3, dt=0.01), np.zeros(31), uncertain=d)
+    vals = np.array([_final_strain(**p) for p in prob.node_parameters()])
+    pce = fit_polynomial_chaos(prob.rule, vals, ["hermite"], 3)
+    mc = monte_carlo(_final_strain, d, 400, np.random.default_rng(5), executor="serial")
+    assert np.all(np.abs(pce.mean - mc.mean) < 3 * mc.mean_halfwidth / 1.96)  # 3 standard errors
+    assert np.all(np.abs(pce.variance - mc.variance) < 3 * mc.variance_halfwidth / 1.96)
+
+
+def test_bad_input(plant):
+    with pytest.raises(ParameterError, match="not divisible"):
+        ControlParameterization(1.0, 3, dt=0.1)
+    with pytest.raises(ParameterError, match="unknown parameter 'tau'"):
+        small_problem(plant, uncertain={"tau": Normal(0.07, 0.01)})
+    with pytest.raises(ParameterError, match="std must be > 0"):
+        small_problem(plant, uncertain={"relaxation_time": Normal(0.07, -0.01)})
+    with pytest.raises(ParameterError, match=r"start\[0\].*outside field_bounds"):
+        solve_tracking(small_problem(plant, field_bounds=(0.0, 1e6)), start=np.full(10, -5e5))
+    with pytest.raises(ParameterError, match="relaxation_time must be > 0"):
+        small_problem(plant, uncertain={"relaxation_time": Normal(0.07, 0.05)})  # nodes below 0
+    with pytest.raises(ParameterError, match="reference must have"):
+        TrackingProblem(plant, ControlParameterization(0.5, 10, dt=0.01), np.zeros(7))
+    with pytest.raises(ParameterError, match="control basis"):
+        ControlParameterization(1.0, 4, basis="spline")
