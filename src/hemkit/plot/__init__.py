@@ -13,6 +13,13 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .uq import (
+    plot_mc_convergence,
+    plot_optimal_inputs,
+    plot_relative_error,
+    plot_sobol,
+    plot_uncertain_tracking,
+)
 
 __all__ = [
     "plot_benchmark_study",
@@ -23,4 +30,9 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_mc_convergence",
+    "plot_optimal_inputs",
+    "plot_relative_error",
+    "plot_sobol",
+    "plot_uncertain_tracking",
 ]

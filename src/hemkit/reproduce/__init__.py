@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..exceptions import HemkitWarning, ParameterError
-from . import ch2, ch3
+from . import ch2, ch3, ch6
 from ._common import ReportItem
 from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
@@ -30,6 +30,7 @@ _FAST_NOTE = (
 CHAPTERS: dict[str, list[Callable]] = {
     "ch2": ch2.ITEMS,
     "ch3": ch3.ITEMS,
+    "ch6": ch6.ITEMS,
 }
 
 

@@ -1,0 +1,255 @@
+"""Chapter 6 of the seed: optimal control of the rod actuator with parameter uncertainty.
+
+Set-up (docs/optimal-control.md): rod + 90-degree strain model (pzt_90deg_smith2005, direct
+activation rates, x+ = 1 at t = 0), horizon 5 s, 100 constant pieces, dt = 0.01 s; reference =
+the nominal rod strain for the field 0.5 + 0.25 sin(2 pi t) MV/m (the seed's "peak-to-peak
+0.5 MV/m, offset 0.5 MV/m", inputs.md); tau, eps_Delta_R and d Gaussian with the preset value
+as mean and a 10 % standard deviation; 4-point Gauss-Hermite collocation; c1 = 1, c2 = 10.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from ..params import GridParams
+from ..uq import Normal, fit_polynomial_chaos, monte_carlo, smolyak_grid, tensor_grid
+from ..uq.quadrature import gauss_hermite
+from ._common import ReportItem, md_table, save_figure, write_csv
+
+#: Random parameters of the reproduction (preset mean, 10 % standard deviation).
+RANDOM = ("relaxation_time", "remanence_strain_delta", "piezoelectric_constant")
+LABELS = {"relaxation_time": "τ", "remanence_strain_delta": "ε_R^Δ", "piezoelectric_constant": "d"}
+CV = 0.10
+
+
+def _setup(fast: bool):
+    grid = GridParams(8, 8) if fast else None
+    plant = RodStrainPlant.from_preset(grid=grid)
+    horizon, pieces = (1.0, 20) if fast else (5.0, 100)
+    ctrl = ControlParameterization(horizon, pieces, dt=0.01)
+    field = 0.5e6 + 0.25e6 * np.sin(2 * np.pi * ctrl.timepts)
+    ref = plant.simulate(ctrl.dt, field)["strain"]
+    return plant, ctrl, ref, field
+
+
+def _dist(plant, name):
+    mu = plant.nominal(name)
+    return Normal(mu, CV * abs(mu))
+
+
+@lru_cache(maxsize=2)
+def _solutions(fast: bool):
+    """All Fig. 6.1-6.3 optima, warm-started from the deterministic optimum."""
+    plant, ctrl, ref, field = _setup(fast)
+    maxiter = 15 if fast else 200
+    det = solve_tracking(TrackingProblem(plant, ctrl, ref), maxiter=maxiter)
+    sols = {}
+    for name in RANDOM:
+        for obj in ("avg", "var"):
+            prob = TrackingProblem(plant, ctrl, ref, uncertain={name: _dist(plant, name)}, objective=obj)
+            sols[name, obj] = solve_tracking(prob, start=det.params, maxiter=maxiter)
+    return plant, ctrl, ref, field, det, sols
+
+
+def fig_6_1_2_3(out, fast):
+    """Figs. 6.1-6.3: mean +-2 sigma, relative error of the mean, optimal inputs."""
+    from ..plot import plot_optimal_inputs, plot_relative_error, plot_uncertain_tracking
+
+    plant, ctrl, ref, field, det, sols = _solutions(fast)
+    grid = [[(f"{LABELS[n]} random, minimise J_{o}", sols[n, o]) for o in ("avg", "var")] for n in RANDOM]
+    files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png")]
+    avg = [(LABELS[n], sols[n, "avg"]) for n in RANDOM]
+    files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png"))
+    files.append(
+        save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png")
+    )
+    rows, csv_rows = [], []
+    ref_norm = float(np.sqrt(ctrl.dt * np.sum(ref[1:] ** 2)))
+    for n in RANDOM:
+        a, v = sols[n, "avg"], sols[n, "var"]
+        sd = np.sqrt(a.objective.variance_error)
+        early = sd[1 : 1 + max(1, int(0.1 / ctrl.dt))].mean()
+        late = sd[-int(0.5 / ctrl.dt) :].mean()
+        diff_av = np.abs(a.inputs - v.inputs).max() / 1e6
+        rows.append([LABELS[n], f"{a.value:.3e}", f"{a.value / ref_norm * 100:.2f}", f"{v.value:.3e}",
+                     f"{10 * v.objective.norm_variance:.2e}",
+                     f"{diff_av:.3g}", f"{early * 100:.2e}", f"{late * 100:.2e}",
+                     f"{a.seconds:.1f}"])  # fmt: skip
+        csv_rows.append(
+            [n, a.value, v.value, v.objective.norm_mean, v.objective.norm_variance, diff_av, early, late]
+        )
+    files.append(write_csv(out, "fig6_summary.csv",
+                           ["parameter", "J_avg", "J_var", "norm_mean_var", "norm_variance_var",
+                            "max_input_diff_MV_per_m", "std_first_0.1s", "std_last_0.5s"],
+                           csv_rows))  # fmt: skip
+    table = md_table(["random", "J_avg at opt.", "J_avg / ||y_D|| [%]", "J_var at opt.", "c2 ||var||",
+                      "max |E_avg - E_var| [MV/m]", "mean σ first 0.1 s [%]", "mean σ last 0.5 s [%]",
+                      "solve [s]"], rows)  # fmt: skip
+    P = np.array([sols[n, "avg"].inputs for n in RANDOM])
+    spread = float(np.abs(P - P.mean(axis=0)).max() / 1e6)
+    max_av = max(float(np.abs(sols[n, "avg"].inputs - sols[n, "var"].inputs).max() / 1e6) for n in RANDOM)
+    ratio = max(
+        10 * sols[n, "var"].objective.norm_variance / sols[n, "var"].objective.norm_mean for n in RANDOM
+    )
+    tau_sd = np.sqrt(sols["relaxation_time", "avg"].objective.variance_error)
+    growth = tau_sd[-1] / max(tau_sd[1], 1e-300)
+    sentence = (
+        f"Deterministic optimum: J = {det.value:.3e} ({det.value / ref_norm * 100:.2f} % of ||y_D||; "
+        f"the floor "
+        f"is the {ctrl.n_pieces}-piece approximation of the sinusoidal field that made y_D). "
+        f"As the seed reports, minimising J_avg and J_var gives "
+        f"{'the same' if max_av < 1e-3 else 'different'} "
+        f"inputs (largest difference {max_av:.2g} MV/m): the variance term c2 ||y_var|| is at most "
+        f"{ratio:.1e} of c1 ||y_avg||, because (6.23) adds a variance (strain^2, ~1e-10) to a strain error "
+        f"(~1e-5), so c2 = 10 {'cannot matter' if ratio < 0.05 else 'matters'}. The optimal inputs for the three random parameters differ by "
+        f"at most {spread:.2g} MV/m ("
+        f"{'insensitive, as the seed found' if spread < 0.05 else 'a visible difference, unlike the seed'}). "
+        f"With τ random the output standard deviation grows {growth:.3g}-fold from the first step to T "
+        f"(the seed: little variance at first, growing as dipoles switch); with d and ε_R^Δ it is "
+        f"large from the first step (they scale the output directly)."
+    )
+    return ReportItem("fig6_1_3", "Figs. 6.1-6.3 - uncertain optimal tracking", files, sentence, table)
+
+
+class _SampleStrain:
+    """Rod strain trajectory for one parameter sample (plain data: picklable to workers)."""
+
+    def __init__(self, plant, dt, inputs):
+        self.plant, self.dt, self.inputs = plant, dt, inputs
+
+    def __call__(self, **params):
+        return self.plant.replace(**params).simulate(self.dt, self.inputs)["strain"]
+
+
+def monte_carlo_check(out, fast):
+    """GPC (4-point collocation) vs Monte Carlo at the J_avg optimum with d random."""
+    from ..plot import plot_mc_convergence
+
+    plant, ctrl, ref, field, det, sols = _solutions(fast)
+    name = "piezoelectric_constant"
+    res = sols[name, "avg"]
+    dist = {name: _dist(plant, name)}
+    rule = tensor_grid([gauss_hermite(4)])
+    sample = _SampleStrain(plant, ctrl.dt, res.inputs)
+    vals = np.array([sample(**{name: float(dist[name].from_standard(z))}) for z in rule.nodes[0]])
+    pce = fit_polynomial_chaos(rule, vals, ["hermite"], 3)
+    n_mc = 32 if fast else 400
+    mc = monte_carlo(sample, dist, n_mc, np.random.default_rng(20261213))
+    se_m = mc.mean_halfwidth / 1.96
+    se_v = mc.variance_halfwidth / 1.96
+    sl = slice(1, None)
+    zm = np.abs(pce.mean[sl] - mc.mean[sl]) / np.maximum(se_m[sl], 1e-300)
+    zv = np.abs(pce.variance[sl] - mc.variance[sl]) / np.maximum(se_v[sl], 1e-300)
+    conv = mc.convergence()
+    conv_T = {k: (v[:, -1] if v.ndim == 2 else v) for k, v in conv.items()}
+    files = [save_figure(plot_mc_convergence(conv_T, pce.mean[-1], pce.variance[-1], "of y(T)"), out,
+                         "fig6_mc_convergence.png")]  # fmt: skip
+    files.append(write_csv(out, "fig6_mc_convergence.csv", ["n", "mean", "mean_halfwidth", "variance",
+                           "variance_halfwidth"], zip(conv_T["n"], conv_T["mean"], conv_T["mean_halfwidth"],
+                           conv_T["variance"], conv_T["variance_halfwidth"], strict=True)))  # fmt: skip
+    hw = conv_T["mean_halfwidth"]
+    slope = float(np.polyfit(np.log(conv_T["n"]), np.log(hw), 1)[0])
+    sentence = (
+        f"With d random, at the J_avg optimum: over all {zm.size} times the 4-point GPC mean lies within "
+        f"{zm.max():.2f} and the GPC variance within {zv.max():.2f} Monte Carlo standard errors of "
+        f"{n_mc} samples ("
+        f"{'agreement within the MC error' if max(zm.max(), zv.max()) < 4 else 'disagreement'}); "
+        f"the MC interval half-width falls like N^{slope:.2f} (theory N^-0.5). Relative GPC-MC difference "
+        f"of the final variance: {abs(pce.variance[-1] / mc.variance[-1] - 1) * 100:.2g} %."
+    )
+    return ReportItem("fig6_mc", "Monte Carlo check of the collocation statistics", files, sentence)
+
+
+def sensitivity(out, fast):
+    """Sobol indices (joint 3-parameter PCE) and a regime where the optimum depends on them."""
+    from ..plot import plot_optimal_inputs, plot_sobol
+
+    plant, ctrl, ref, field, det, sols = _solutions(fast)
+    dists = {n: _dist(plant, n) for n in RANDOM}
+    order = 2 if fast else 3
+    rule = tensor_grid([gauss_hermite(order)] * 3)
+    u = det.inputs
+    qoi = []
+    for q in range(rule.n_nodes):
+        p = {n: float(dists[n].from_standard(rule.nodes[i, q])) for i, n in enumerate(RANDOM)}
+        y = plant.replace(**p).simulate(ctrl.dt, u)["strain"]
+        qoi.append([np.sqrt(ctrl.dt * np.sum((y - ref)[1:] ** 2)), y[-1], y[len(y) // 10]])
+    pce = fit_polynomial_chaos(rule, np.array(qoi), ["hermite"] * 3, order - 1)
+    s1, st = pce.sobol_first(), pce.sobol_total()
+    names = [LABELS[n] for n in RANDOM]
+    qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
+    files = [save_figure(plot_sobol(names, s1, st, qlabels), out, "fig6_sobol.png")]
+    sp = smolyak_grid(["genz_keister"] * 3, 2, warn=False)
+    sp_vals = []
+    for q in range(sp.n_nodes):
+        p = {n: float(dists[n].from_standard(sp.nodes[i, q])) for i, n in enumerate(RANDOM)}
+        sp_vals.append(plant.replace(**p).simulate(ctrl.dt, u)["strain"][-1])
+    sp_mean, sp_var = (
+        sp.expect(np.array(sp_vals)),
+        sp.expect((np.array(sp_vals) - sp.expect(np.array(sp_vals))) ** 2),
+    )
+    # A regime where the optimum depends on the random parameter: short horizon, final position, large c2.
+    short = ControlParameterization(0.5, 10, dt=0.01)
+    sref = plant.simulate(short.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * short.timepts))["strain"]
+    c2 = 1e6
+    regime = {}
+    for n in RANDOM:
+        prob = TrackingProblem(plant, short, sref, uncertain={n: dists[n]}, objective="var", c2=c2,
+                               tracking_weight=0.0, final_weight=1.0)  # fmt: skip
+        regime[n] = solve_tracking(prob, start=np.full(short.n_params, 0.5e6), maxiter=15 if fast else 200)
+    P = np.array([regime[n].params for n in RANDOM]) / 1e6
+    spread = float(np.abs(P - P.mean(axis=0)).max())
+    Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
+    spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
+    files.append(save_figure(plot_optimal_inputs([(f"{LABELS[n]} random", regime[n]) for n in RANDOM]), out,
+                             "fig6_sensitive_regime_inputs.png"))  # fmt: skip
+    rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
+    table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
+    top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
+    dep = spread > 5 * spread_t
+    verdict = "the optimal input does depend on which parameter is uncertain" if dep else "still insensitive"
+    sentence = (
+        f"Sobol indices from a degree-{order - 1} PCE on the {rule.n_nodes}-point Gauss-Hermite tensor grid "
+        f"(10 % standard deviations): the tracking error is dominated by {top[0]}, the final strain "
+        f"by {top[1]}. "
+        f"A nested Genz-Keister Smolyak grid with {sp.n_nodes} nodes gives the mean and variance of y(T) "
+        f"within {abs(sp_mean / pce.mean[1] - 1):.1e} and {abs(sp_var / pce.variance[1] - 1):.1e} "
+        f"(relative) of the tensor grid. Tracking optima (Fig. 6.3) differ across the random parameter "
+        f"by at most {spread_t:.2g} MV/m; "
+        f"with a final-position J_var (T = 0.5 s, 10 pieces, c2 = {c2:g}) they differ by {spread:.2g} MV/m: "
+        f"{verdict} (final-point variance with d random: "
+        f"{regime['piezoelectric_constant'].objective.norm_variance:.2e} "
+        f"vs {regime['relaxation_time'].objective.norm_variance:.2e} with τ random)."
+    )
+    title = "Sensitivity: Sobol indices and a parameter-dependent optimum"
+    return ReportItem("fig6_sensitivity", title, files, sentence, table)
+
+
+def infeasible_reference(out, fast):
+    """What the optimiser does with a reference beyond the actuator's reach (4x the amplitude)."""
+    from ..plot import plot_optimal_inputs
+
+    plant, ctrl, ref, field, det, sols = _solutions(fast)
+    top = plant.simulate(ctrl.dt, np.full(ctrl.n_times, 2.0e6))["strain"][-1]
+    mid = ref[1:].mean()
+    factor = (1.3 * top - mid) / (ref.max() - mid)  # peaks 30 % above the reachable strain
+    big = mid + factor * (ref - mid)
+    res = solve_tracking(TrackingProblem(plant, ctrl, big), start=det.params, maxiter=15 if fast else 200)
+    y = res.reference + res.objective.mean_error
+    at_bound = float(np.mean(np.isclose(res.params, 2.0e6)))
+    files = [save_figure(plot_optimal_inputs([(f"{factor:.2g} x amplitude", res), ("feasible reference", det)]), out,
+                         "fig6_infeasible_inputs.png")]  # fmt: skip
+    sentence = (
+        f"Reference with {factor:.3g}x the amplitude of y_D about its mean peaks at {big.max() * 100:.3f} % "
+        f"strain, {'above' if big.max() > top else 'below'} the {top * 100:.3f} % the rod reaches with E_max = 2 MV/m held: the optimiser puts "
+        f"{at_bound * 100:.0f} % of the pieces on the upper field bound and stops at J = {res.value:.3e} "
+        f"({res.value / np.sqrt(ctrl.dt * np.sum(big[1:] ** 2)) * 100:.1f} % of ||y_ref||), max strain "
+        f"reached {y.max() * 100:.3f} % (solver: {res.message})."
+    )
+    return ReportItem("fig6_infeasible", "An infeasible reference", files, sentence)
+
+
+ITEMS = [fig_6_1_2_3, monte_carlo_check, sensitivity, infeasible_reference]
