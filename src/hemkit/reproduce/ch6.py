@@ -104,7 +104,8 @@ def fig_6_1_2_3(out, fast):
         f"{'the same' if max_av < 1e-3 else 'different'} "
         f"inputs (largest difference {max_av:.2g} MV/m): the variance term c2 ||y_var|| is at most "
         f"{ratio:.1e} of c1 ||y_avg||, because (6.23) adds a variance (strain^2, ~1e-10) to a strain error "
-        f"(~1e-5), so c2 = 10 {'cannot matter' if ratio < 0.05 else 'matters'}. The optimal inputs for the three random parameters differ by "
+        f"(~1e-5), so c2 = 10 {'cannot matter' if ratio < 0.05 else 'matters'}. "
+        f"The optimal inputs for the three random parameters differ by "
         f"at most {spread:.2g} MV/m ("
         f"{'insensitive, as the seed found' if spread < 0.05 else 'a visible difference, unlike the seed'}). "
         f"With τ random the output standard deviation grows {growth:.3g}-fold from the first step to T "
@@ -240,11 +241,12 @@ def infeasible_reference(out, fast):
     res = solve_tracking(TrackingProblem(plant, ctrl, big), start=det.params, maxiter=15 if fast else 200)
     y = res.reference + res.objective.mean_error
     at_bound = float(np.mean(np.isclose(res.params, 2.0e6)))
-    files = [save_figure(plot_optimal_inputs([(f"{factor:.2g} x amplitude", res), ("feasible reference", det)]), out,
-                         "fig6_infeasible_inputs.png")]  # fmt: skip
+    cases = [(f"{factor:.2g} x amplitude", res), ("feasible reference", det)]
+    files = [save_figure(plot_optimal_inputs(cases), out, "fig6_infeasible_inputs.png")]
     sentence = (
         f"Reference with {factor:.3g}x the amplitude of y_D about its mean peaks at {big.max() * 100:.3f} % "
-        f"strain, {'above' if big.max() > top else 'below'} the {top * 100:.3f} % the rod reaches with E_max = 2 MV/m held: the optimiser puts "
+        f"strain, {'above' if big.max() > top else 'below'} the {top * 100:.3f} % the rod reaches with "
+        f"E_max = 2 MV/m held: the optimiser puts "
         f"{at_bound * 100:.0f} % of the pieces on the upper field bound and stops at J = {res.value:.3e} "
         f"({res.value / np.sqrt(ctrl.dt * np.sum(big[1:] ** 2)) * 100:.1f} % of ||y_ref||), max strain "
         f"reached {y.max() * 100:.3f} % (solver: {res.message})."
