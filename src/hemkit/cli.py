@@ -341,6 +341,33 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _optimize(args) -> int:
+    import json
+    import tomllib
+
+    from .controllers.optimal import problem_from_spec, solve_tracking
+    from .plot import plot_uncertain_tracking
+
+    path = Path(args.spec)
+    if not path.is_file():
+        raise ParameterError(f"no spec file {path}")
+    try:
+        spec = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: malformed TOML: {exc}") from None
+    problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
+    out = _prepare_out(args.out)
+    res = solve_tracking(problem, **options)
+    res.to_csv(out / "optimal_control.csv")
+    (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
+    fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
+    fig.savefig(out / "optimal_control.png", dpi=110)
+    _say(args, f"J = {res.value:.4e} (start {res.initial_value:.4e}), {res.n_iterations} iterations, "
+               f"{res.seconds:.1f} s, {res.message}; wrote {out}/optimal_control.csv, summary.json, "
+               "optimal_control.png")  # fmt: skip
+    return 0
+
+
 def _add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
     src = p.add_mutually_exclusive_group()
@@ -392,11 +419,17 @@ def build_parser() -> argparse.ArgumentParser:
     inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
     inv.set_defaults(func=_invert)
     rep = sub.add_parser("reproduce", help="regenerate the seed's Chapter 2-3 figures, tables, report.md")
-    rep.add_argument("chapter", choices=("ch2", "ch3", "all"))
+    rep.add_argument("chapter", choices=("ch2", "ch3", "ch6", "all"))
     rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
     rep.add_argument("--quiet", action="store_true")
     rep.set_defaults(func=_reproduce)
+    opt = sub.add_parser("optimize", help="solve an optimal tracking problem (seed ch. 6) from a TOML spec")
+    opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
+    opt.add_argument("--out", default="hemkit-optimize", help="output directory")
+    opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
+    opt.add_argument("--quiet", action="store_true")
+    opt.set_defaults(func=_optimize)
     p = sub.add_parser("presets", help="list shipped presets, or show one")
     p.add_argument("name", nargs="?", help="preset to show")
     p.add_argument("--quiet", action="store_true")
