@@ -159,3 +159,49 @@ def test_bad_input(plant):
         TrackingProblem(plant, ControlParameterization(0.5, 10, dt=0.01), np.zeros(7))
     with pytest.raises(ParameterError, match="control basis"):
         ControlParameterization(1.0, 4, basis="spline")
+
+
+def _cli(*args):
+    import os
+    import subprocess
+    import sys
+
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.path.join(os.path.dirname(__file__), "..", "src"),
+        "MPLBACKEND": "Agg",
+    }
+    return subprocess.run(
+        [sys.executable, "-m", "hemkit.cli", *args], capture_output=True, text=True, env=env
+    )
+
+
+def test_cli_optimize_writes_results_and_rejects_bad_specs(tmp_path):
+    import json
+
+    spec = tmp_path / "p.toml"
+    spec.write_text(
+        "[grid]\nn_coercive = 8\nn_interaction = 8\n[control]\nhorizon = 0.2\nn_pieces = 4\ndt = 0.01\n"
+        "[cost]\nobjective = 'var'\n[uncertain]\npiezoelectric_constant = { normal = [3.74e-10, 2e-11] }\n"
+        "[collocation]\norder = 2\n[solver]\nmaxiter = 5\n"
+    )
+    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["value"] < summary["initial_value"]
+    assert (tmp_path / "o" / "optimal_control.png").exists()
+    assert len((tmp_path / "o" / "optimal_control.csv").read_text().splitlines()) == 22
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[control]\nhorizon = 0.2\n[cost]\nobjective = 'median'\n")
+    r = _cli("optimize", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and r.stderr.startswith("hemkit: error:") and "objective" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name", ["hemkit.uq.quadrature", "hemkit.uq.montecarlo"])
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+
+    res = doctest.testmod(importlib.import_module(name), extraglobs={"np": np})
+    assert res.attempted > 0 and res.failed == 0

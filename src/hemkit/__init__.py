@@ -6,6 +6,7 @@ Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
 from ._warmup import warmup
+from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
 from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
@@ -77,4 +78,8 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "ControlParameterization",
+    "RodStrainPlant",
+    "TrackingProblem",
+    "solve_tracking",
 ]

@@ -67,4 +67,16 @@ def warmup() -> float:
             mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table="shifted", input_set=q)
             invert(mod, t, mod.simulate(t, u).outputs[-1])
         invert(sma, t, sma.simulate(t, su).strain, stress=2e8)
+    from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem
+
+    ctrl = ControlParameterization(0.02, 2, dt=0.01)  # the adjoint kernels of the optimal control
+    plant = RodStrainPlant(mat90, DensityParams(1.2e5, 0.25, 2.5e5), load_preset_actuator(), GridParams(4, 4))
+    TrackingProblem(plant, ctrl, np.zeros(3), executor="serial").evaluate(np.array([1e6, -1e6]))
     return time.perf_counter() - t0
+
+
+def load_preset_actuator():
+    """The rod of the shipped 90-degree preset (for the warm-up problem)."""
+    from .params import load_preset
+
+    return load_preset("pzt_90deg_smith2005").actuator

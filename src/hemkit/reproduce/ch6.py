@@ -96,7 +96,20 @@ def fig_6_1_2_3(out, fast):
     )
     tau_sd = np.sqrt(sols["relaxation_time", "avg"].objective.variance_error)
     growth = tau_sd[-1] / max(tau_sd[1], 1e-300)
+    rel = max(
+        float(np.max(np.abs(sols[n, "avg"].objective.mean_error[1:]) / np.abs(ref[1:]))) for n in RANDOM
+    )
+    rel_piece = max(
+        float(np.max(np.abs(sols[n, "avg"].objective.mean_error[1:].reshape(ctrl.n_pieces, -1).mean(axis=1))
+                     / np.abs(ref[1:]).reshape(ctrl.n_pieces, -1).mean(axis=1)))
+        for n in RANDOM
+    )  # fmt: skip
     sentence = (
+        f"Fig. 6.2: the relative error of the mean peaks at {rel * 100:.2g} % (piece averages: "
+        f"{rel_piece * 100:.2g} %); the seed's Fig. 6.2 axis spans 0-0.16 (labelled 'Strain (%)', "
+        f"E-optimal-8), "
+        f"so its error was {'smaller' if rel * 100 > 0.16 else 'comparable'} - ours is the within-piece "
+        f"mismatch between a constant field and the sinusoidal field behind y_D. "
         f"Deterministic optimum: J = {det.value:.3e} ({det.value / ref_norm * 100:.2f} % of ||y_D||; "
         f"the floor "
         f"is the {ctrl.n_pieces}-piece approximation of the sinusoidal field that made y_D). "

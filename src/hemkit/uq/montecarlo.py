@@ -117,7 +117,7 @@ def monte_carlo(
     >>> from hemkit.uq import Normal
     >>> r = monte_carlo(_square, {"x": Normal(1.0, 0.1)}, 2000, np.random.default_rng(0),
     ...                 executor="serial")
-    >>> abs(r.mean - 1.01) < 3 * r.mean_halfwidth
+    >>> bool(abs(r.mean - 1.01) < 3 * r.mean_halfwidth)
     True
     """
     params = sample_parameters(distributions, n_samples, rng)
