@@ -205,3 +205,18 @@ def test_docstring_examples(name):
 
     res = doctest.testmod(importlib.import_module(name), extraglobs={"np": np})
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_plant_replace_agrees_with_the_model_contract(plant):
+    t = 0.01 * np.arange(40)
+    u = 0.5e6 - 1.4e6 * (t > 0.2)
+    new = {"relaxation_time": 0.05, "piezoelectric_constant": 4e-10, "coercive_log_std": 0.3}
+    sim = plant.replace(**new).simulate(0.01, u)
+    m = Ferroelectric90.from_preset(grid=GRID, rates="activation").replace(**new)
+    r = m.simulate(t, u, m.initial_state("poled"))
+    assert_allclose(sim["material_strain"], r.strain, **KERNEL_VS_NAIVE)
+    k, mm = m.output_coefficients()  # strain row: [c0, 0, eps_Delta] + u [0, d, 0]
+    assert_allclose([k[1, 0], mm[1, 1], k[1, 2]],
+                    [sim["material_strain"][0] - 4e-10 * u[0] * sim["sum_diff"][0]
+                     - plant.material.remanence_strain_delta * sim["sum_total"][0], 4e-10,
+                     plant.material.remanence_strain_delta], rtol=1e-12)  # fmt: skip

@@ -246,7 +246,12 @@ class RodStrainPlant:
             raise ParameterError(f"unknown parameter {name!r}; valid: {', '.join(self.parameter_names())}")
 
     def replace(self, **params: float) -> RodStrainPlant:
-        """A plant with changed parameters (validated by the dataclasses)."""
+        """A plant with changed parameters (validated by the dataclasses).
+
+        Same semantics as the model contract's ``Ferroelectric90.replace``: changed density
+        parameters keep the grid nodes (the truncation ranges of this plant) and only change
+        the density weights, so outputs depend smoothly on them.
+        """
         mat, act, den = {}, {}, {}
         for name, value in params.items():
             self._check_name(name)
@@ -259,11 +264,19 @@ class RodStrainPlant:
                 act[name] = value
             else:
                 den[name] = value
+        grid = self.grid
+        if den:  # as Ferroelectric90.replace: keep the grid nodes, recompute only the density weights
+            g = self.grid
+            grid = dataclasses.replace(
+                g,
+                coercive_range=g.coercive_range or self.densities.coercive_density().default_range(),
+                interaction_range=g.interaction_range or self.densities.interaction_density().default_range(),
+            )
         return RodStrainPlant(
             dataclasses.replace(self.material, **mat) if mat else self.material,
             dataclasses.replace(self.densities, **den) if den else self.densities,
             dataclasses.replace(self.actuator, **act) if act else self.actuator,
-            self.grid,
+            grid,
             self.initial_strain,
         )
 
