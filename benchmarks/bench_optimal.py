@@ -107,6 +107,8 @@ def main():
     t_mp = best_of(lambda: map_tasks(_forward_task, [(p, ctrl.dt, u) for p in samples]), 2)
     rows.append(("Monte Carlo, 16 forward runs, serial", t_ms, ""))
     rows.append(("Monte Carlo, 16 forward runs, thread pool", t_mp, f"speed-up {t_ms / t_mp:.2f}"))
+    print(f"# load average during the run: {os.getloadavg()[0]:.1f} (the machine is shared; thread speed-ups "
+          "need idle cores)")  # fmt: skip
     print(f"{'case':52s} {'seconds':>9s}  note")
     for name, sec, note in rows:
         print(f"{name:52s} {sec:9.3f}  {note}")

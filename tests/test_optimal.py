@@ -62,6 +62,10 @@ def fd_gradient(problem, x, idx, step=20.0):
         ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var", "c2": 1e5}),
         ("constant", {"uncertain": {"remanence_strain_delta": Uniform(6e-4, 7e-4),
                                     "piezoelectric_constant": Normal(3.74e-10, 2e-11)}, "order": 2}),
+        ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007),
+                                    "interaction_std": Normal(2.5e5, 2e4),
+                                    "remanence_strain_delta": Normal(6.6e-4, 3e-5)}, "objective": "var",
+                                    "sparse_level": 2, "nested": True, "c2": 1e4}),
     ],
 )  # fmt: skip
 def test_adjoint_gradient_matches_finite_differences(plant, basis, kw):

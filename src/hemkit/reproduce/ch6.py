@@ -205,6 +205,10 @@ def sensitivity(out, fast):
         sp.expect(np.array(sp_vals)),
         sp.expect((np.array(sp_vals) - sp.expect(np.array(sp_vals))) ** 2),
     )
+    # All three random at once, on the nested sparse grid (positive weights at level 2)
+    joint = TrackingProblem(plant, ctrl, ref, uncertain=dists, objective="var", sparse_level=2, nested=True)
+    jres = solve_tracking(joint, start=det.params, maxiter=15 if fast else 200)
+    jdiff = float(np.abs(jres.params - det.params).max() / 1e6)
     # A regime where the optimum depends on the random parameter: short horizon, final position, large c2.
     short = ControlParameterization(0.5, 10, dt=0.01)
     sref = plant.simulate(short.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * short.timepts))["strain"]
@@ -231,7 +235,10 @@ def sensitivity(out, fast):
         f"by {top[1]}. "
         f"A nested Genz-Keister Smolyak grid with {sp.n_nodes} nodes gives the mean and variance of y(T) "
         f"within {abs(sp_mean / pce.mean[1] - 1):.1e} and {abs(sp_var / pce.variance[1] - 1):.1e} "
-        f"(relative) of the tensor grid. Tracking optima (Fig. 6.3) differ across the random parameter "
+        f"(relative) of the tensor grid. Jointly random (J_var on the {joint.rule.n_nodes}-node nested "
+        f"grid, {jres.n_iterations} iterations, {jres.seconds:.1f} s): J_var = {jres.value:.3e}, optimum "
+        f"within {jdiff:.2g} MV/m of the deterministic one. Tracking optima (Fig. 6.3) differ across the "
+        f"random parameter "
         f"by at most {spread_t:.2g} MV/m; "
         f"with a final-position J_var (T = 0.5 s, 10 pieces, c2 = {c2:g}) they differ by {spread:.2g} MV/m: "
         f"{verdict} (final-point variance with d random: "

@@ -209,7 +209,8 @@ def smolyak_grid(families, level: int, *, warn: bool = True) -> QuadratureRule:
 
     Combination technique: with d variables and q = level + d - 1,
     A(q, d) = sum_{q-d+1 <= |i| <= q} (-1)^{q-|i|} C(d-1, q-|i|) (U^{i_1} x ... x U^{i_d}),
-    levels i_k >= 1. Equal nodes (to 1e-12) are merged. Gauss rules (non-nested) and even
+    levels i_k >= 1. Equal nodes (to 1e-12) are merged and weights that cancel to |w| <= 1e-14
+    are dropped. Gauss rules (non-nested) and even
     Genz-Keister grids produce negative weights; a :class:`HemkitWarning` says so when
     ``warn`` (the moments are still exact on the polynomial space the grid integrates).
 
@@ -235,7 +236,8 @@ def smolyak_grid(families, level: int, *, warn: bool = True) -> QuadratureRule:
         for k in range(g.n_nodes):
             key = tuple(np.round(g.nodes[:, k], 12) + 0.0)
             acc[key] = acc.get(key, 0.0) + coef * g.weights[k]
-    keys = [k for k, v in acc.items() if v != 0.0]
+    # combination coefficients cancel some weights exactly in theory; drop the rounding residue
+    keys = [k for k, v in acc.items() if abs(v) > 1e-14]
     nodes = np.array(keys, dtype=float).T
     weights = np.array([acc[k] for k in keys])
     rule = QuadratureRule(nodes, weights, f"smolyak({','.join(families)}; level {level})")
