@@ -224,3 +224,18 @@ def test_plant_replace_agrees_with_the_model_contract(plant):
                     [sim["material_strain"][0] - 4e-10 * u[0] * sim["sum_diff"][0]
                      - plant.material.remanence_strain_delta * sim["sum_total"][0], 4e-10,
                      plant.material.remanence_strain_delta], rtol=1e-12)  # fmt: skip
+
+
+def test_process_pool_receives_plain_parameters(plant):
+    """Workers in other processes get pickled dataclasses and arrays, and the same numbers."""
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+
+    assert len(pickle.dumps(plant)) < 4000  # parameters only: no grid arrays, no compiled code
+    kw = {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var"}
+    x = np.linspace(-1e6, 1.5e6, 10)
+    ref = small_problem(plant, executor="serial", **kw).evaluate(x)
+    with ProcessPoolExecutor(2) as pool:
+        got = small_problem(plant, executor=pool, **kw).evaluate(x)
+    assert got.value == ref.value
+    np.testing.assert_array_equal(got.gradient, ref.gradient)
