@@ -60,10 +60,17 @@ def main():
     pooled = TrackingProblem(plant, ctrl, ref, uncertain={"relaxation_time": tau}, objective="var")
     t_s = best_of(lambda: serial.evaluate(x), 3)
     t_p = best_of(lambda: pooled.evaluate(x), 3)
+    c0, w0 = time.process_time(), time.perf_counter()
+    pooled.evaluate(x)
+    par = (time.process_time() - c0) / (time.perf_counter() - w0)  # > 1: both cores busy with this job
     same = serial.evaluate(x).value == pooled.evaluate(x).value
     rows.append(("J_var + gradient, 4 points, serial", t_s, ""))
     rows.append(
-        ("J_var + gradient, 4 points, thread pool", t_p, f"speed-up {t_s / t_p:.2f}, identical={same}")
+        (
+            "J_var + gradient, 4 points, thread pool",
+            t_p,
+            f"speed-up {t_s / t_p:.2f}, cpu/wall {par:.2f}, identical={same}",
+        )
     )
     # finite differences for the 100 parameters (one-sided: 101 cost evaluations)
     t0 = time.perf_counter()
