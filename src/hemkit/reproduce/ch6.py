@@ -209,14 +209,15 @@ def sensitivity(out, fast):
     joint = TrackingProblem(plant, ctrl, ref, uncertain=dists, objective="var", sparse_level=2, nested=True)
     jres = solve_tracking(joint, start=det.params, maxiter=15 if fast else 200)
     jdiff = float(np.abs(jres.params - det.params).max() / 1e6)
-    # A regime where the optimum depends on the random parameter: short horizon, final position, large c2.
+    # A regime where the optimum depends on the random parameter: short horizon, tracking plus
+    # final-position error, c2 large enough for the variance (strain^2) to count.
     short = ControlParameterization(0.5, 10, dt=0.01)
     sref = plant.simulate(short.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * short.timepts))["strain"]
     c2 = 1e6
     regime = {}
     for n in RANDOM:
         prob = TrackingProblem(plant, short, sref, uncertain={n: dists[n]}, objective="var", c2=c2,
-                               tracking_weight=0.0, final_weight=1.0)  # fmt: skip
+                               tracking_weight=1.0, final_weight=1.0)  # fmt: skip
         regime[n] = solve_tracking(prob, start=np.full(short.n_params, 0.5e6), maxiter=15 if fast else 200)
     P = np.array([regime[n].params for n in RANDOM]) / 1e6
     spread = float(np.abs(P - P.mean(axis=0)).max())
@@ -228,6 +229,15 @@ def sensitivity(out, fast):
     table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
     top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
     dep = spread > 5 * spread_t
+    mean_field = {n: regime[n].params.mean() / 1e6 for n in RANDOM}
+    lower = {n: mean_field[n] < mean_field["relaxation_time"] - 0.1 for n in RANDOM}
+    why = "; ".join([
+        "d enters the variance as (d u sd)^2, so a small field cuts it" if lower["piezoelectric_constant"]
+        else "with d random the field is not lowered",
+        "ε_R^Δ scales int (x+ + x-), which a negative field lowers by 90° switching"
+        if lower["remanence_strain_delta"] else "with ε_R^Δ random no lower-field optimum was found",
+        "τ acts only through switching, so with τ random the input tracks",
+    ])  # fmt: skip
     verdict = "the optimal input does depend on which parameter is uncertain" if dep else "still insensitive"
     sentence = (
         f"Sobol indices from a degree-{order - 1} PCE on the {rule.n_nodes}-point Gauss-Hermite tensor grid "
@@ -240,10 +250,14 @@ def sensitivity(out, fast):
         f"within {jdiff:.2g} MV/m of the deterministic one. Tracking optima (Fig. 6.3) differ across the "
         f"random parameter "
         f"by at most {spread_t:.2g} MV/m; "
-        f"with a final-position J_var (T = 0.5 s, 10 pieces, c2 = {c2:g}) they differ by {spread:.2g} MV/m: "
-        f"{verdict} (final-point variance with d random: "
+        f"with J_var on tracking plus final-position error (T = 0.5 s, 10 pieces, c2 = {c2:g}) they differ "
+        f"by "
+        f"{spread:.2g} MV/m: "
+        f"{verdict} (||y_var|| with d random: "
         f"{regime['piezoelectric_constant'].objective.norm_variance:.2e} "
-        f"vs {regime['relaxation_time'].objective.norm_variance:.2e} with τ random)."
+        f"vs {regime['relaxation_time'].objective.norm_variance:.2e} with τ random). Mean optimal field: "
+        + ", ".join(f"{LABELS[n]} random {regime[n].params.mean() / 1e6:.2f} MV/m" for n in RANDOM)
+        + f" ({why})."
     )
     title = "Sensitivity: Sobol indices and a parameter-dependent optimum"
     return ReportItem("fig6_sensitivity", title, files, sentence, table)
