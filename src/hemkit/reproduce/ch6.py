@@ -106,10 +106,9 @@ def fig_6_1_2_3(out, fast):
     )  # fmt: skip
     sentence = (
         f"Fig. 6.2: the relative error of the mean peaks at {rel * 100:.2g} % (piece averages: "
-        f"{rel_piece * 100:.2g} %); the seed's Fig. 6.2 axis spans 0-0.16 (labelled 'Strain (%)', "
-        f"E-optimal-8), "
-        f"so its error was {'smaller' if rel * 100 > 0.16 else 'comparable'} - ours is the within-piece "
-        f"mismatch between a constant field and the sinusoidal field behind y_D. "
+        f"{rel_piece * 100:.2g} %), {'above' if rel * 100 > 0.16 else 'within'} the range 0-0.16 of the "
+        f"seed's Fig. 6.2 axis (labelled 'Strain (%)', E-optimal-8; the seed prints no number). Ours is the "
+        f"within-piece mismatch between a constant field and the sinusoidal field behind y_D. "
         f"Deterministic optimum: J = {det.value:.3e} ({det.value / ref_norm * 100:.2f} % of ||y_D||; "
         f"the floor "
         f"is the {ctrl.n_pieces}-piece approximation of the sinusoidal field that made y_D). "
