@@ -217,7 +217,7 @@ def sensitivity(out, fast):
     for n in RANDOM:
         prob = TrackingProblem(plant, short, sref, uncertain={n: dists[n]}, objective="var", c2=c2,
                                tracking_weight=1.0, final_weight=1.0)  # fmt: skip
-        regime[n] = solve_tracking(prob, start=np.full(short.n_params, 0.5e6), maxiter=15 if fast else 200)
+        regime[n] = solve_tracking(prob, maxiter=15 if fast else 200)  # default start: 0 V/m
     P = np.array([regime[n].params for n in RANDOM]) / 1e6
     spread = float(np.abs(P - P.mean(axis=0)).max())
     Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
