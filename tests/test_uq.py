@@ -51,6 +51,7 @@ def test_gauss_hermite_exact_to_degree_2n_minus_1(n):
 
 def test_gauss_hermite_four_points_match_chaospy():
     import chaospy  # test oracle only (in the test extra); the production path never imports it
+
     nodes, weights = chaospy.generate_quadrature(3, chaospy.Normal(0, 1), rule="gaussian")
     r = gauss_hermite(4)
     assert_allclose(r.nodes[0], np.sort(nodes[0]), rtol=1e-12)
