@@ -114,11 +114,27 @@ def main():
     t_mp = best_of(lambda: map_tasks(_forward_task, [(p, ctrl.dt, u) for p in samples]), 2)
     rows.append(("Monte Carlo, 16 forward runs, serial", t_ms, ""))
     rows.append(("Monte Carlo, 16 forward runs, thread pool", t_mp, f"speed-up {t_ms / t_mp:.2f}"))
+    # GIL check that does not depend on idle cores: a Python loop keeps running beside a kernel call
+    import threading
+
+    done = threading.Event()
+
+    def _work():
+        map_tasks(_forward_task, [(samples[0], ctrl.dt, u)], "serial")
+        done.set()
+
+    th = threading.Thread(target=_work)
+    th.start()
+    spins = 0
+    while not done.is_set():
+        spins += 1
+    th.join()
+    rows.append(("GIL released by the kernels (Python loop spins meanwhile)", float("nan"), f"{spins} spins"))
     print(f"# load average during the run: {os.getloadavg()[0]:.1f} (the machine is shared; thread speed-ups "
           "need idle cores)")  # fmt: skip
     print(f"{'case':52s} {'seconds':>9s}  note")
     for name, sec, note in rows:
-        print(f"{name:52s} {sec:9.3f}  {note}")
+        print(f"{name:52s} {sec:9.3f}  {note}" if sec == sec else f"{name:52s} {'-':>9s}  {note}")
 
 
 if __name__ == "__main__":
