@@ -77,4 +77,16 @@ def warmup() -> float:
     from .classical import warmup_kernels
 
     warmup_kernels()
+    from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem
+
+    ctrl = ControlParameterization(0.02, 2, dt=0.01)  # the adjoint kernels of the optimal control
+    plant = RodStrainPlant(mat90, DensityParams(1.2e5, 0.25, 2.5e5), load_preset_actuator(), GridParams(4, 4))
+    TrackingProblem(plant, ctrl, np.zeros(3), executor="serial").evaluate(np.array([1e6, -1e6]))
     return time.perf_counter() - t0
+
+
+def load_preset_actuator():
+    """The rod of the shipped 90-degree preset (for the warm-up problem)."""
+    from .params import load_preset
+
+    return load_preset("pzt_90deg_smith2005").actuator

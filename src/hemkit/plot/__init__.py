@@ -22,6 +22,13 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .uq import (
+    plot_mc_convergence,
+    plot_optimal_inputs,
+    plot_relative_error,
+    plot_sobol,
+    plot_uncertain_tracking,
+)
 
 __all__ = [
     "plot_chatter_comparison",
@@ -42,4 +49,9 @@ __all__ = [
     "plot_compare_errors",
     "plot_compare_inverse",
     "plot_compare_loops",
+    "plot_mc_convergence",
+    "plot_optimal_inputs",
+    "plot_relative_error",
+    "plot_sobol",
+    "plot_uncertain_tracking",
 ]
