@@ -7,6 +7,7 @@ Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 
 from ._warmup import warmup
 from .classical import PrandtlIshlinskii, PreisachModel  # noqa: E402
+from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
 from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
@@ -101,4 +102,8 @@ __all__ = [
     "simulate_closed_loop",
     "PrandtlIshlinskii",
     "PreisachModel",
+    "ControlParameterization",
+    "RodStrainPlant",
+    "TrackingProblem",
+    "solve_tracking",
 ]
