@@ -395,3 +395,17 @@ def test_cli_demo_and_control_csv_row_counts(tmp_path):
     rows = _rows(tmp_path / "c" / "control.csv")
     assert len(rows) == 1 + 100  # t = dt * arange(round(0.01 / 1e-4))
     assert len({len(r) for r in rows}) == 1
+
+
+def test_reproduce_csv_tables_have_every_row(tmp_path):
+    """The reproduction's CSV writer (every ``hemkit reproduce`` table).
+
+    Kills reproduce.write_csv-drop-last.
+    """
+    from hemkit.reproduce._common import write_csv
+
+    rows = [[i, i * i] for i in range(7)]
+    assert write_csv(tmp_path, "t.csv", ["a", "b"], rows) == "t.csv"
+    got = _rows(tmp_path / "t.csv")
+    assert got[0] == ["a", "b"] and len(got) == 1 + len(rows)
+    assert got[-1] == ["6", "36"]
