@@ -20,6 +20,7 @@ from numpy.testing import assert_array_equal
 import hemkit as hk
 from hemkit._kernels import threshold as _kt
 from hemkit.models.realtime import TableStepper
+from hemkit.tables import QuantizedInputs, seed_table_bytes
 
 from . import naive
 from .tolerances import KERNEL_VS_NAIVE
@@ -229,6 +230,22 @@ def test_table_step_with_an_odd_cell_count(kind, preset180, preset90):
     for i, c in enumerate(cands):
         yi, _ = tabled.step(c, got.final_state)
         np.testing.assert_allclose(y[:, i], np.atleast_1d(yi), rtol=1e-13, atol=1e-15)
+
+
+# ------------------------------------------------------------------ table sizes
+
+
+def test_interleaved_size_when_levels_do_not_divide(preset180):
+    """K = 7 levels, L = 3: J = ceil(7/3) = 3 rows per sub-table. Kills tables.seed-bytes-floor."""
+    q = QuantizedInputs(0.0, 6.0, 7)  # du = 1, dE_I = L du = 3
+    grid = hk.Grid.from_nodes([1.0, 2.0, 3.0], [1 / 3] * 3, [0.0, 3.0], [0.5, 0.5])
+    m = hk.Ferroelectric180(preset180.material, None, grid, rates="athermal", dt=1e-3, table="interleaved",
+                            interleave=3, input_set=q)  # fmt: skip
+    assert m.table.n_entries == (2 + 3 - 1) * 3 * 3
+    assert seed_table_bytes("interleaved", 2, 3, 7, 3) == 16 * (2 + 3 - 1) * 3 * 3
+    assert m.table.nbytes == seed_table_bytes("interleaved", 2, 3, 7, 3)
+    # the last level (7th, sub-table 0, row 2) is a valid block inside the table
+    assert m.table.offsets[-1] + 2 * 3 <= m.table.n_entries
 
 
 # ------------------------------------------------------------------ inverse: bounds

@@ -302,7 +302,7 @@ MUTANTS = [
     M("tables.seed-bytes-floor", "tables.py",
       "    j = math.ceil(n_levels / lmul)\n    return c", "    j = n_levels // lmul\n    return c",
       "seed_table_bytes with floor(K / L) instead of ceil(K / L)",
-      "tests/test_tables.py"),
+      "tests/test_tables.py", f"{G}::test_interleaved_size_when_levels_do_not_divide"),
     M("bisection.affine-slope", "inverse/bisection.py",
       "        m[i + 1] = (f1[i + 1] - f0[i + 1]) / scale - m[0]\n",
       "        m[i + 1] = (f1[i + 1] - f0[i + 1]) / scale\n",
@@ -412,13 +412,18 @@ def _copy_tree(dest: Path) -> None:
             shutil.copy2(src, dest / name)
 
 
+#: test files left out of every selection (``--ignore``), e.g. to see what the suite without
+#: tests/test_mutation_gaps.py kills
+IGNORED: list[str] = []
+
+
 def _selection(m: Mutant, mode: str) -> list[str]:
     if mode == "all":
-        return []  # the default suite (pyproject deselects 'slow')
+        return [f"--ignore={p}" for p in IGNORED]  # the default suite (pyproject deselects 'slow')
     tests = list(m.tests)
-    if mode == "full":
+    if mode == "full" or not [t for t in tests if t.split("::")[0] not in IGNORED]:
         tests += [t for t in FILE_TESTS.get(m.file, []) if t not in tests]
-    return tests
+    return [t for t in tests if t.split("::")[0] not in IGNORED]
 
 
 def _apply(m: Mutant, tree: Path) -> str | None:
@@ -463,6 +468,8 @@ def _first_failure(out: str) -> str:
 def run_mutant(m: Mutant, mode: str, timeout: float, keep: bool) -> Outcome:
     """Apply ``m`` to a fresh temporary tree and run its tests there."""
     tests = _selection(m, mode)
+    if mode != "all" and not tests:
+        return Outcome(m, "error", 0.0, "no tests left to run (see --ignore)", tests)
     tree = Path(tempfile.mkdtemp(prefix="hemkit-mut-"))
     try:
         _copy_tree(tree)
@@ -538,6 +545,13 @@ def main(argv=None) -> int:
     ap.add_argument("--all-tests", action="store_true", help="the full default suite per mutant")
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds per mutant (default 900)")
     ap.add_argument("-j", "--jobs", type=int, default=1, help="mutants run in parallel (default 1)")
+    ap.add_argument(
+        "--ignore",
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="leave this test file out of every selection (repeatable)",
+    )
     ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated baseline run")
     ap.add_argument("--keep", action="store_true", help="keep the temporary trees")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown")
@@ -565,6 +579,7 @@ def main(argv=None) -> int:
     if dup:
         print(f"duplicate mutant names: {sorted(dup)}", file=sys.stderr)
         return 2
+    IGNORED.extend(args.ignore)
     mode = "all" if args.all_tests else ("named" if args.named_only else "full")
     if not args.no_baseline and not baseline(mutants, mode, args.timeout):
         print("the selected tests fail without any mutation: fix that first", file=sys.stderr)
