@@ -244,8 +244,11 @@ def test_interleaved_size_when_levels_do_not_divide(preset180):
     assert m.table.n_entries == (2 + 3 - 1) * 3 * 3
     assert seed_table_bytes("interleaved", 2, 3, 7, 3) == 16 * (2 + 3 - 1) * 3 * 3
     assert m.table.nbytes == seed_table_bytes("interleaved", 2, 3, 7, 3)
-    # the last level (7th, sub-table 0, row 2) is a valid block inside the table
-    assert m.table.offsets[-1] + 2 * 3 <= m.table.n_entries
+    # every level's block of N_I N_c entries lies inside its own sub-table
+    sub_size = m.table.n_entries // 3
+    for lev, start in enumerate(m.table.offsets):
+        sub = lev % 3
+        assert sub * sub_size <= start and start + 2 * 3 <= (sub + 1) * sub_size
 
 
 # ------------------------------------------------------------------ inverse: bounds

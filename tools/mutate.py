@@ -303,6 +303,11 @@ MUTANTS = [
       "    j = math.ceil(n_levels / lmul)\n    return c", "    j = n_levels // lmul\n    return c",
       "seed_table_bytes with floor(K / L) instead of ceil(K / L)",
       "tests/test_tables.py", f"{G}::test_interleaved_size_when_levels_do_not_divide"),
+    M("tables.rows-floor", "tables.py",
+      "    j = math.ceil(k / lmul)\n    n_rows = ei.size + j - 1\n",
+      "    j = k // lmul\n    n_rows = ei.size + j - 1\n",
+      "interleaved sub-tables one row short when L does not divide K (last level reads the next one)",
+      f"{G}::test_interleaved_size_when_levels_do_not_divide", "tests/test_tables.py"),
     M("bisection.affine-slope", "inverse/bisection.py",
       "        m[i + 1] = (f1[i + 1] - f0[i + 1]) / scale - m[0]\n",
       "        m[i + 1] = (f1[i + 1] - f0[i + 1]) / scale\n",
@@ -367,7 +372,11 @@ MUTANTS = [
       "            v = min(hi + r[i], z[i])\n            v = max(lo - r[i], v)\n",
       "            v = max(lo - r[i], z[i])\n            v = min(hi + r[i], v)\n",
       "play operator max/min nested the other way round (differs when gl - r > gr + r)",
-      "tests/test_classical.py"),
+      "tests/test_classical.py",
+      equivalent="max(lo, min(hi, z)) == min(hi, max(lo, z)) whenever lo <= hi; the play has "
+      "lo = gamma_l(u) - r <= hi = gamma_u(u) + r for the classical play (gamma_l = gamma_u = u, "
+      "r >= 0) and PrandtlIshlinskii refuses envelopes with gamma_l - gamma_u > 2 r_1 on its "
+      "input range, so the two orders differ only on inputs the operator rejects"),
     # ---------------------------------------------------------------- sliding-mode controllers
     M("closedloop.sat-lower", "_kernels/closedloop.py",
       "        elif r < -1.0:\n            r = -1.0\n", "        elif r < -1.0:\n            r = 1.0\n",
