@@ -1,0 +1,646 @@
+"""The calibration problem: records + preset + fitted names -> residuals in scaled variables.
+
+Parameters split in two sets (variable projection, Golub and Pereyra):
+
+- nonlinear ones change the cell evolution and need a simulation (tau, beta, F̄_c, sigma_c,
+  sigma_I, a field shift, ...);
+- linear ones enter the outputs linearly for a fixed simulation: the nuisance offset, drift
+  and leakage, the mixture weights (the outputs are integrals against the density, so they
+  are affine combinations of the per-component outputs when the weights sum to 1), and
+  output amplitudes that the rates do not see -- P_R in the 180-degree model with thermal or
+  athermal rates (P = E/eta + P_R (2 int x+ nu - 1), eq. 2.7), 1/eta with athermal or
+  activation rates (the thermal rates' gamma_2 contains eta), chi_sigma in the 90-degree model
+  (eq. 2.26).
+
+For fixed nonlinear parameters the model is ``y = base + D c`` with coefficients c and a
+design matrix D built from one simulation (per mixture component when weights are fitted).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import check_choice
+from ..exceptions import ParameterError
+from ..grid import Grid, quadrature
+from ..params import GridParams, Preset, load_preset
+from .data import Record
+from .params import WEIGHT_FIELDS, FitParameter, apply_values, model_parameter_names, preset_value
+
+__all__ = ["FitProblem", "model_class"]
+
+#: largest stored cell history of a density-only fit [bytes]
+STATE_BYTES = 64 * 2**20
+
+
+def model_class(kind: str):
+    """The model class of a preset kind."""
+    from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
+
+    classes = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}
+    check_choice("model kind", kind, classes)
+    return classes[kind]
+
+
+@dataclass(frozen=True)
+class LinearTerm:
+    """A linear coefficient: what it is, where its column lives, how it maps to a parameter."""
+
+    name: str
+    kind: str  # offset | drift | leakage | amplitude | inverse_amplitude | weight
+    record: int = -1  # -1: all records
+    row: int = -1  # output row within the record (-1: by output name)
+    output: str = ""
+    field: str = ""  # weight vector name for kind == 'weight'
+    index: int = 0  # component index for kind == 'weight'
+
+
+class FitProblem:
+    """Records, a preset and the fitted parameter names, with residuals in scaled variables.
+
+    Parameters
+    ----------
+    records : Record or sequence of Record
+        Measured data, fitted jointly (each record's own nuisance terms).
+    preset : str or Preset
+        Start values and all fixed parameters (a shipped name or TOML path).
+    fit : sequence of str
+        Model parameters to fit (see :func:`~hemkit.calibrate.params.model_parameter_names`).
+    bounds : dict, optional
+        ``{name: (lower, upper)}`` in physical units; default a factor 10 around the start
+        for positive parameters.
+    start : dict, optional
+        ``{name: value}`` start values overriding the preset.
+    grid : GridParams or int, optional
+        Grid (an int N means N x N); default the preset's.
+    rates, method : str, optional
+        Model options (default: the preset's rates, implicit Euler; records without a time
+        base and no ``nominal_rate`` need ``rates='athermal', method='slow_input'``).
+    nominal_rate : float, optional
+        Sweep rate |du/dt| [input unit / s] assumed for records without a time base.
+    check_range : bool, default True
+        Reject inputs outside the preset's ``[input]`` range (the range the model and its
+        tables were set up for).
+    range_margin : float or None, default 1.5
+        Fix the grid's truncation ranges during the fit at ``range_margin`` times the default
+        ranges of the start densities (unless the grid sets them). With fixed nodes the
+        outputs are smooth in the density parameters, which then only change the weights;
+        with moving nodes (None) the athermal and slow-input models are piecewise constant
+        in F̄_c and sigma_I (the nodes scale with them and the density weights do not change),
+        so finite-difference gradients vanish. The fitted preset keeps the fixed ranges.
+    linear : bool, default True
+        Solve output amplitudes (P_R, 1/eta, chi_sigma) in the linear inner problem where
+        the rates do not depend on them.
+    """
+
+    def __init__(self, records, preset, fit, *, bounds=None, start=None, grid=None, rates=None,
+                 method=None, nominal_rate=None, check_range: bool = True, range_margin: float | None = 1.5,
+                 linear: bool = True):  # fmt: skip
+        self.records = (records,) if isinstance(records, Record) else tuple(records)
+        if not self.records or not all(isinstance(r, Record) for r in self.records):
+            raise ParameterError("records must be a Record or a non-empty sequence of Record")
+        self.preset = preset if isinstance(preset, Preset) else load_preset(preset)
+        self.cls = model_class(self.preset.kind)
+        if isinstance(grid, int):
+            grid = GridParams(grid, grid)
+        self.grid = grid if grid is not None else self.preset.grid
+        self.rates = rates or self.preset.rates or ("thermal" if self.preset.kind != "ferro90" else "activation")
+        self.method = method or "implicit_euler"
+        self.nominal_rate = nominal_rate
+        if isinstance(fit, str):
+            fit = [n.strip() for n in fit.split(",") if n.strip()]
+        fit = list(dict.fromkeys(fit))
+        if not fit and not any(r.nuisance.names for r in self.records):
+            raise ParameterError("nothing to fit: name at least one parameter or nuisance term")
+        bounds = dict(bounds or {})
+        start = dict(start or {})
+        valid = model_parameter_names(self.preset)
+        for n in list(bounds) + list(start):
+            if n not in fit:
+                raise ParameterError(f"bounds/start given for {n!r}, which is not fitted (fit: {', '.join(fit)})")
+        for n in fit:
+            if n not in valid:
+                raise ParameterError(f"the {self.preset.kind} model has no parameter {n!r}; valid names: "
+                                     f"{', '.join(valid)}")  # fmt: skip
+        self.check_range = check_range
+        self._check_records()
+        if start:
+            self.preset = apply_values(self.preset, start)
+        if range_margin is not None:
+            self.grid = _fixed_ranges(self.grid, self.preset.densities, float(range_margin))
+            self.preset = dataclasses.replace(self.preset, grid=self.grid)
+        self._build_terms(fit, bounds, linear)
+        self._setup_states()
+        self._lock = threading.Lock()
+        self._cache: dict = {}
+        n_obs = sum(r.outputs.size for r in self.records)
+        if n_obs <= self.n_params:
+            raise ParameterError(f"too few samples: {n_obs} measured values for {self.n_params} fitted "
+                                 "parameters; give longer records or fit fewer parameters")  # fmt: skip
+
+    # ------------------------------------------------------------------ set-up
+    def _check_records(self) -> None:
+        m = self.cls
+        k = len(m.input_names)
+        for r in self.records:
+            if r.inputs.shape[0] != k:
+                raise ParameterError(f"record {r.name!r} has {r.inputs.shape[0]} input row(s); the "
+                                     f"{self.preset.kind} model takes {k} ({', '.join(m.input_names)})")  # fmt: skip
+            for n in r.output_names:
+                if n not in m.output_names:
+                    raise ParameterError(f"record {r.name!r} measures {n!r}; the {self.preset.kind} model "
+                                         f"outputs {', '.join(m.output_names)}")  # fmt: skip
+            if r.timepts is None and self.nominal_rate is None and self.method != "slow_input":
+                raise ParameterError(f"record {r.name!r} has no time base: pass nominal_rate=... (sweep rate) "
+                                     "or use rates='athermal', method='slow_input'")  # fmt: skip
+            if r.nuisance.leakage and "polarization" not in r.output_names:
+                raise ParameterError(f"record {r.name!r}: leakage needs a measured polarization")
+            if (r.nuisance.leakage or r.nuisance.field_shift) and self.preset.kind == "sma":
+                raise ParameterError("leakage and field_shift apply to ferroelectric records only")
+            inp = self.preset.input if self.check_range else None
+            if inp is not None and self.preset.kind != "sma":
+                lo, hi = inp.field_min, inp.field_max
+                u = r.inputs[0]
+                tol = 1e-9 * (hi - lo)
+                if u.min() < lo - tol or u.max() > hi + tol:
+                    raise ParameterError(
+                        f"record {r.name!r}: the field spans [{u.min():.6g}, {u.max():.6g}] V/m, outside the "
+                        f"model's input range [{lo:.6g}, {hi:.6g}] V/m ([input] of preset {self.preset.name!r}); "
+                        "check the units (thickness, V vs V/m) or widen the range"
+                    )
+            elif inp is not None:
+                temp = r.inputs[1]
+                lo, hi = inp.temperature_min, inp.temperature_max
+                if temp.min() < lo or temp.max() > hi:
+                    raise ParameterError(
+                        f"record {r.name!r}: the temperature spans [{temp.min():.6g}, {temp.max():.6g}] K, "
+                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] K"
+                    )
+
+    def _build_terms(self, fit, bounds, linear) -> None:
+        p = self.preset
+        weights = [n for n in fit if n in WEIGHT_FIELDS]
+        if len(weights) > 1:
+            raise ParameterError(f"fit one mixture-weight vector at a time, got {weights}")
+        amp_ok = linear and not weights
+        lin_amp = {"remanence_polarization": "amplitude", "inverse_susceptibility": "inverse_amplitude",
+                   "susceptibility": "amplitude"}  # fmt: skip
+        if p.kind == "ferro180":
+            if self.rates == "activation":
+                lin_amp.pop("remanence_polarization")
+            if self.rates == "thermal":
+                lin_amp.pop("inverse_susceptibility")
+            lin_amp.pop("susceptibility")
+        elif p.kind == "ferro90":
+            lin_amp = {"susceptibility": "amplitude"}
+        else:
+            lin_amp = {}
+        self.nonlinear: list[FitParameter] = []
+        self.linear: list[FitParameter] = []
+        self.terms: list[LinearTerm] = []
+        for n in fit:
+            if n in WEIGHT_FIELDS:
+                w = np.asarray(preset_value(p, n), dtype=float)
+                w = w / w.sum()
+                w = np.clip(w, 1e-6, 1 - 1e-6)
+                for k in range(w.size - 1):  # the last weight is 1 - sum of the others
+                    self.linear.append(FitParameter(f"{n}[{k}]", float(w[k]), 0.0, 1.0, "linear", 0.1))
+                    self.terms.append(LinearTerm(f"{n}[{k}]", "weight", field=n, index=k))
+                continue
+            spec = FitParameter.default(n, preset_value(p, n), bounds.get(n))
+            if amp_ok and n in lin_amp:
+                self.linear.append(spec)
+                self.terms.append(LinearTerm(n, lin_amp[n], output="polarization"))
+            else:
+                self.nonlinear.append(spec)
+        for i, r in enumerate(self.records):
+            nz = r.nuisance
+            if nz.field_shift:
+                span = float(np.ptp(r.inputs[0]))
+                self.nonlinear.append(FitParameter(f"field_shift[{r.name}]", 0.0, -0.5 * span, 0.5 * span,
+                                                   "linear", 0.05 * span))  # fmt: skip
+            for j, out in enumerate(r.output_names):
+                s = float(np.std(r.outputs[j])) or 1.0
+                if nz.offset:
+                    self._add_lin(f"offset[{r.name}:{out}]", "offset", i, j, out, s)
+                if nz.drift:
+                    dur = float(np.ptp(r.time_base(self.nominal_rate))) or 1.0
+                    self._add_lin(f"drift[{r.name}:{out}]", "drift", i, j, out, s / dur)
+                if nz.leakage and out == "polarization":
+                    t = r.time_base(self.nominal_rate)
+                    q = float(np.abs(_cumtrapz(r.inputs[0], t)).max()) or 1.0
+                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q)
+        self.weight_field = weights[0] if weights else None
+        self.specs = self.nonlinear + self.linear
+        names = [s.name for s in self.specs]
+        if len(set(names)) != len(names):
+            raise ParameterError(f"record names must be distinct (parameter names {names})")
+
+    def _add_lin(self, name, kind, record, row, output, scale) -> None:
+        self.linear.append(FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale))
+        self.terms.append(LinearTerm(name, kind, record, row, output))
+
+    # ------------------------------------------------------------------ layout
+    @property
+    def names(self) -> list[str]:
+        """Names of all fitted scalars, nonlinear first."""
+        return [s.name for s in self.specs]
+
+    @property
+    def n_params(self) -> int:
+        """Number of fitted scalars."""
+        return len(self.specs)
+
+    @property
+    def n_nonlinear(self) -> int:
+        """Number of parameters that need a simulation."""
+        return len(self.nonlinear)
+
+    @property
+    def groups(self) -> list[str]:
+        """Noise groups: one per measured output name."""
+        out = []
+        for r in self.records:
+            out.extend(n for n in r.output_names if n not in out)
+        return out
+
+    def z0(self) -> np.ndarray:
+        """Scaled start vector (zeros by construction: the start is the reference)."""
+        return np.array([float(s.to_z(s.initial)) for s in self.specs])
+
+    def z_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the scaled vector."""
+        b = np.array([s.z_bounds for s in self.specs]).reshape(-1, 2)
+        return b[:, 0], b[:, 1]
+
+    def values(self, z) -> dict[str, float]:
+        """Physical values by name for a scaled vector."""
+        z = np.asarray(z, dtype=float)
+        return {s.name: float(s.from_z(v)) for s, v in zip(self.specs, z, strict=True)}
+
+    def feasible(self, z) -> bool:
+        """Inside the bounds and (weights) the last mixture weight >= 0."""
+        lo, hi = self.z_bounds()
+        z = np.asarray(z, dtype=float)
+        if not (np.all(z >= lo) and np.all(z <= hi)):
+            return False
+        if self.weight_field:
+            w = [v for n, v in self.values(z).items() if n.startswith(self.weight_field + "[")]
+            return sum(w) <= 1.0 + 1e-12
+        return True
+
+    # ------------------------------------------------------------------ model
+    def preset_at(self, z) -> Preset:
+        """The preset with the fitted values of ``z`` (mixture weights completed to sum 1)."""
+        vals = self.values(z)
+        model_vals = {}
+        weights = []
+        for s in self.specs:
+            n = s.name
+            if self.weight_field and n.startswith(self.weight_field + "["):
+                weights.append(vals[n])
+            elif not n.startswith(("offset[", "drift[", "leakage[", "field_shift[")):
+                model_vals[n] = vals[n]
+        if self.weight_field:
+            w = np.array(weights + [1.0 - sum(weights)])
+            w = np.clip(w, 0.0, None)
+            model_vals[self.weight_field] = tuple(w / w.sum())
+        return apply_values(self.preset, model_vals)
+
+    def build_model(self, preset: Preset):
+        """A model for ``preset`` with this problem's grid, rates and method.
+
+        With fixed truncation ranges the quadrature nodes are computed once and only the
+        density weights are re-evaluated (the same numbers as :func:`hemkit.build_grid`).
+        """
+        g = self.grid
+        if g.coercive_range is None or g.interaction_range is None or g.renormalize:
+            return self.cls.from_preset(preset, grid=g, rates=self.rates, method=self.method)
+        cn, cq = _nodes(g.coercive_rule or g.rule, g.n_coercive, *g.coercive_range)
+        inn, iq = _nodes(g.interaction_rule or g.rule, g.n_interaction, *g.interaction_range)
+        d = preset.densities
+        cw = cq * d.coercive_density().pdf(cn)
+        iw = iq * d.interaction_density().pdf(inn)
+        grid = Grid(cn, inn, cw, iw, float(cw.sum() * iw.sum()), False, "calibration (fixed nodes)")
+        return self.cls(preset.material, d, grid, rates=self.rates, method=self.method)
+
+    def _shift(self, vals, i):
+        return vals.get(f"field_shift[{self.records[i].name}]", 0.0)
+
+    def _simulate_all(self, preset, vals):
+        """Per record: full model outputs (n_outputs, n) and integrals, for ``preset``."""
+        model = self.build_model(preset)
+        if self._weights_only:
+            return self._from_states(model, preset)
+        out = []
+        for i, r in enumerate(self.records):
+            u = r.inputs.copy()
+            u[0] -= self._shift(vals, i) if self.preset.kind != "sma" else 0.0
+            t = r.time_base(self.nominal_rate)
+            resp = model.simulate(t, u[0] if u.shape[0] == 1 else u, initial_state=r.initial_state)
+            out.append((resp.outputs, resp.integrals, u[0]))
+        return out
+
+    def _design(self, z):
+        """(base, D) for the nonlinear part of ``z``: y_model = base + D @ coefficients (cached)."""
+        key = tuple(np.round(np.asarray(z[: self.n_nonlinear], dtype=float), 15))
+        with self._lock:
+            hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        vals = self.values(z)
+        preset = self.preset_at(z)
+        n_lin = len(self.linear)
+        if self.weight_field:
+            wf = self.weight_field
+            kcomp = len(getattr(preset.densities, wf))
+            comps = []
+            for k in range(kcomp):
+                e = tuple(1.0 if j == k else 0.0 for j in range(kcomp))
+                comps.append(self._simulate_all(apply_values(preset, {wf: e}), vals))
+        else:
+            comps = [self._simulate_all(preset, vals)]
+        base_rows, d_rows = [], []
+        for i, r in enumerate(self.records):
+            t = r.time_base(self.nominal_rate)
+            last_out, last_int, u = comps[-1][i]
+            for j, name in enumerate(r.output_names):
+                o = self.cls.output_names.index(name)
+                base = last_out[o].copy()
+                d = np.zeros((r.n_times, n_lin))
+                for c, (term, spec) in enumerate(zip(self.terms, self.linear, strict=True)):
+                    if term.kind == "weight":
+                        d[:, c] = comps[term.index][i][0][o] - last_out[o]
+                    elif term.kind in ("offset", "drift", "leakage"):
+                        if term.record == i and term.row == j:
+                            d[:, c] = {"offset": lambda: np.ones(r.n_times), "drift": lambda: t - t[0],
+                                       "leakage": lambda: _cumtrapz(r.inputs[0], t)}[term.kind]()  # fmt: skip
+                    elif name == "polarization":  # model amplitudes (polarization only)
+                        col = self._amplitude_column(term.name, u, last_int)
+                        cur = self._coefficient(term, vals[term.name])
+                        base -= cur * col
+                        d[:, c] = col
+                base_rows.append(base)
+                d_rows.append(d)
+        res = (np.concatenate(base_rows), np.vstack(d_rows))
+        with self._lock:
+            if len(self._cache) > 64:
+                self._cache.clear()
+            self._cache[key] = res
+        return res
+
+    # ------------------------------------------------------------------ density-only fits
+    def _setup_states(self) -> None:
+        """Decide whether the cell histories can be stored and reused (density-only fits).
+
+        The cells evolve independently of the density: with fixed nodes and fixed material
+        parameters the per-cell states X(t) are the same for every density, and the
+        integrals of a new density are the matrix-vector products X(t) w (the contract's
+        ``integrals(state, weights)``). Used when every simulated parameter is a density
+        parameter and the histories fit in ``STATE_BYTES``.
+        """
+        g = self.grid
+        density_names = {f.name for f in dataclasses.fields(self.preset.densities)}
+        simulated = [s.name.split("[")[0] for s in self.nonlinear] + (
+            [self.weight_field] if self.weight_field else []
+        )
+        cells = g.n_coercive * g.n_interaction * (1 if self.preset.kind == "ferro180" else 2)
+        size = 8 * cells * sum(r.n_times for r in self.records)
+        self._weights_only = bool(
+            simulated
+            and all(n in density_names for n in simulated)
+            and g.coercive_range is not None
+            and g.interaction_range is not None
+            and not g.renormalize
+            and size <= STATE_BYTES
+        )
+        self._states = None
+
+    def _record_states(self, model) -> list[np.ndarray]:
+        """Per record: cell states after each sample, shape (n_times, n_components, n_cells)."""
+        out = []
+        for r in self.records:
+            t = r.time_base(self.nominal_rate)
+            u = r.inputs[0] if r.inputs.shape[0] == 1 else r.inputs
+            state = model.initial_state(r.initial_state)
+            xs = np.empty((r.n_times, model.n_components, state.fractions.size // model.n_components))
+            xs[0] = state.fractions.reshape(model.n_components, -1)
+            for k in range(1, r.n_times):
+                state = model.simulate(t[k - 1 : k + 1], u[..., k - 1 : k + 1], initial_state=state).final_state
+                xs[k] = state.fractions.reshape(model.n_components, -1)
+            out.append(xs)
+        return out
+
+    def _from_states(self, model, preset):
+        if self._states is None:
+            states = self._record_states(model)
+            with self._lock:
+                self._states = states
+        w = model.grid.weights.reshape(-1)
+        m = preset.material
+        out = []
+        for r, xs in zip(self.records, self._states, strict=True):
+            u = r.inputs
+            comp = xs @ w  # (n_times, n_components)
+            kind = self.preset.kind
+            if kind == "ferro180":
+                integrals = comp.T
+                outputs = (u[0] / m.inverse_susceptibility - m.remanence_polarization
+                           + 2.0 * m.remanence_polarization * integrals[0])[None, :]  # fmt: skip  # eq. (2.7)
+            elif kind == "ferro90":
+                diff, total = comp[:, 0] - comp[:, 1], comp[:, 0] + comp[:, 1]
+                integrals = np.vstack([diff, total])
+                pol = m.susceptibility * u[0] + m.field_coupling * diff  # eq. (2.26)
+                strain = (m.elastic_compliance * m.prestress + m.remanence_strain_90
+                          + m.piezoelectric_constant * u[0] * diff + m.remanence_strain_delta * total)  # (2.27)
+                outputs = np.vstack([pol, strain])
+            else:
+                integrals = comp.T
+                mart = integrals[0] + integrals[1]
+                sigma = u[0]  # strain (3.20) with the local law below (3.18)
+                outputs = (sigma / m.austenite_modulus * (w.sum() - mart) + sigma / m.martensite_modulus * mart
+                           + m.transformation_strain * (integrals[0] - integrals[1]))[None, :]  # fmt: skip
+            out.append((outputs, integrals, u[0]))
+        return out
+
+    def _amplitude_column(self, name, u, integrals):
+        if name == "remanence_polarization":
+            return 2.0 * integrals[0] - 1.0  # P = E/eta + P_R (2 int x+ nu - 1), eq. (2.7)
+        return u  # E/eta (eq. 2.7) or chi E (eq. 2.26)
+
+    @staticmethod
+    def _coefficient(term: LinearTerm, value):
+        """Physical value -> linear coefficient (1/eta for the inverse susceptibility)."""
+        return 1.0 / value if term.kind == "inverse_amplitude" else value
+
+    @staticmethod
+    def _value(term: LinearTerm, coefficient):
+        return 1.0 / coefficient if term.kind == "inverse_amplitude" else coefficient
+
+    # ------------------------------------------------------------------ residuals
+    def data(self) -> np.ndarray:
+        """All measured values stacked (record by record, row by row)."""
+        return np.concatenate([row for r in self.records for row in r.outputs])
+
+    def group_index(self) -> np.ndarray:
+        """Noise-group index of each stacked value."""
+        g = self.groups
+        return np.concatenate([np.full(r.n_times, g.index(n)) for r in self.records for n in r.output_names])
+
+    def known_sigma(self) -> np.ndarray | None:
+        """Stacked known standard deviations, or None if no record gives them."""
+        if all(r.sigma is None for r in self.records):
+            return None
+        if any(r.sigma is None for r in self.records):
+            raise ParameterError("give sigma for every record or for none")
+        return np.concatenate([np.full(r.n_times, s) for r in self.records for s in r.sigma])
+
+    def coefficients(self, z) -> np.ndarray:
+        """Linear coefficients of ``z``."""
+        vals = self.values(z)
+        return np.array([self._coefficient(t, vals[t.name]) for t in self.terms])
+
+    def predict(self, z) -> np.ndarray:
+        """Stacked model prediction at the scaled vector ``z``."""
+        base, d = self._design(z)
+        return base + d @ self.coefficients(z) if d.shape[1] else base
+
+    def residuals(self, z) -> np.ndarray:
+        """Stacked data - model at ``z`` (unweighted, in output units)."""
+        return self.data() - self.predict(z)
+
+    def predictions_by_record(self, z) -> list[np.ndarray]:
+        """The prediction split back into per-record arrays (n_measured, n_times)."""
+        y = self.predict(z)
+        out, a = [], 0
+        for r in self.records:
+            n = r.outputs.size
+            out.append(y[a : a + n].reshape(r.outputs.shape))
+            a += n
+        return out
+
+    def solve_linear(self, z_nonlinear, weights) -> np.ndarray:
+        """Full scaled vector with the best linear coefficients for given nonlinear ones.
+
+        Weighted bounded linear least squares (``scipy.optimize.lsq_linear``) on ``weights *
+        (data - base - D c)``.
+        """
+        from scipy.optimize import lsq_linear
+
+        zn = np.asarray(z_nonlinear, dtype=float)
+        z = np.concatenate([zn, np.zeros(len(self.linear))])
+        if not self.linear:
+            return z
+        base, d = self._design(z)
+        rhs = weights * (self.data() - base)
+        a = weights[:, None] * d
+        norms = np.linalg.norm(a, axis=0)
+        norms[norms == 0] = 1.0
+        lo, hi = [], []
+        for t, s in zip(self.terms, self.linear, strict=True):
+            cl, ch = self._coefficient(t, s.lower), self._coefficient(t, s.upper)
+            lo.append(min(cl, ch))
+            hi.append(max(cl, ch))
+        lo, hi = np.array(lo) * norms, np.array(hi) * norms
+        if np.all(np.isinf(lo)) and np.all(np.isinf(hi)):
+            sol = np.linalg.lstsq(a / norms, rhs, rcond=None)[0]
+        else:
+            sol = lsq_linear(a / norms, rhs, bounds=(lo, hi), method="bvls").x
+        c = sol / norms
+        for k, (t, s) in enumerate(zip(self.terms, self.linear, strict=True)):
+            v = self._value(t, c[k]) if c[k] != 0 or t.kind != "inverse_amplitude" else s.upper
+            lo_z, hi_z = s.z_bounds
+            z[self.n_nonlinear + k] = np.clip(s.to_z(np.clip(v, s.lower, s.upper)), lo_z, hi_z)
+        if self.weight_field:  # keep the last weight >= 0
+            idx = [self.n_nonlinear + k for k, t in enumerate(self.terms) if t.kind == "weight"]
+            w = np.array([self.linear[i - self.n_nonlinear].from_z(z[i]) for i in idx])
+            if w.sum() > 1.0:
+                w = w / w.sum()
+                for i, v in zip(idx, w, strict=True):
+                    z[i] = self.linear[i - self.n_nonlinear].to_z(v)
+        return z
+
+    def z_of(self, values: dict) -> np.ndarray:
+        """Scaled vector of physical ``values`` by name (missing names: the start values)."""
+        unknown = set(values) - set(self.names)
+        if unknown:
+            raise ParameterError(f"unknown fitted name(s) {sorted(unknown)}; fitted: {', '.join(self.names)}")
+        return np.array([float(s.to_z(values.get(s.name, s.initial))) for s in self.specs])
+
+    def synthetic_records(self, values: dict, noise: float | dict, seed=0) -> list[Record]:
+        """This problem's records with outputs replaced by the model at ``values`` plus noise.
+
+        ``noise`` is a standard deviation (one, or per output group by name); the rng is
+        ``numpy.random.default_rng(seed)``. The data come from the same discretized model the
+        fit uses (a test of the statistics, not of the discretization).
+        """
+        rng = np.random.default_rng(seed)
+        preds = self.predictions_by_record(self.z_of(values))
+        out = []
+        for r, y in zip(self.records, preds, strict=True):
+            sd = np.array([noise[n] if isinstance(noise, dict) else noise for n in r.output_names])
+            out.append(r.replace(outputs=y + sd[:, None] * rng.standard_normal(y.shape)))
+        return out
+
+    def with_records(self, records) -> FitProblem:
+        """A copy with other records of the same shapes and names (e.g. synthetic data)."""
+        records = tuple(records)
+        if [(r.name, r.outputs.shape, r.output_names) for r in records] != [
+            (r.name, r.outputs.shape, r.output_names) for r in self.records
+        ]:
+            raise ParameterError("with_records needs records with the same names, shapes and outputs")
+        return self.with_options(records=records)
+
+    def with_options(self, **changes) -> FitProblem:
+        """A shallow copy with different model options (e.g. ``grid``)."""
+        new = object.__new__(FitProblem)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(changes)
+        new._lock = threading.Lock()
+        new._cache = {}
+        if "records" not in changes or any(
+            not np.array_equal(a.inputs, b.inputs) for a, b in zip(self.records, new.records, strict=True)
+        ):
+            new._states = None
+        return new
+
+    def __getstate__(self):  # picklable for process executors
+        d = self.__dict__.copy()
+        d.pop("_lock")
+        d["_cache"] = {}
+        return d
+
+    def __setstate__(self, d):
+        self.__dict__.update(d)
+        self._lock = threading.Lock()
+
+
+def _cumtrapz(u, t) -> np.ndarray:
+    """int_{t_0}^{t} u dt' by the trapezoid rule, starting at 0."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
+
+
+@functools.lru_cache(maxsize=32)
+def _nodes(rule, n, lo, hi):
+    x, q = quadrature(rule, n, lo, hi)
+    x.setflags(write=False)
+    q.setflags(write=False)
+    return x, q
+
+
+def _fixed_ranges(grid: GridParams, densities, margin: float) -> GridParams:
+    """``grid`` with truncation ranges fixed at ``margin`` x the densities' default ranges."""
+    if margin < 1.0:
+        raise ParameterError(f"range_margin must be >= 1, got {margin}")
+    changes = {}
+    if grid.coercive_range is None:
+        changes["coercive_range"] = (0.0, margin * densities.coercive_density().default_range()[1])
+    if grid.interaction_range is None:
+        lo, hi = densities.interaction_density().default_range()
+        changes["interaction_range"] = (margin * lo, margin * hi)
+    return dataclasses.replace(grid, **changes) if changes else grid
