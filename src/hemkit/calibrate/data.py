@@ -131,7 +131,9 @@ class Record:
                 raise ParameterError(f"record {self.name!r}: timepts has {t.size} samples, inputs {n}")
             if (np.diff(t) <= 0).any():
                 i = int(np.argmax(np.diff(t) <= 0))
-                raise ParameterError(f"record {self.name!r}: timepts must increase strictly (at index {i + 1})")
+                raise ParameterError(
+                    f"record {self.name!r}: timepts must increase strictly (at index {i + 1})"
+                )
             object.__setattr__(self, "timepts", t)
         if self.sigma is not None:
             s = tuple(check_positive(f"record {self.name!r} sigma", v) for v in np.atleast_1d(self.sigma))
@@ -174,8 +176,17 @@ class Record:
         return replace(self, **changes)
 
 
-def record_from_charge(voltage, charge, *, thickness: float, area: float, timepts=None,
-                       name: str = "record", nuisance: Nuisance | None = None, **kw) -> Record:  # fmt: skip
+def record_from_charge(
+    voltage,
+    charge,
+    *,
+    thickness: float,
+    area: float,
+    timepts=None,
+    name: str = "record",
+    nuisance: Nuisance | None = None,
+    **kw,
+) -> Record:
     """A polarization record from a charge-voltage measurement.
 
     E = V / thickness [V/m] and P = Q / area [C/m^2] (a parallel-plate sample with electrode
@@ -188,9 +199,17 @@ def record_from_charge(voltage, charge, *, thickness: float, area: float, timept
     return Record(v / h, q / a, ("polarization",), timepts, name, nuisance=nuisance or Nuisance(), **kw)
 
 
-def read_record(path, *, inputs: tuple[str, ...] = ("u",), outputs: tuple[str, ...] = ("y",),
-                output_names: tuple[str, ...] = ("polarization",), time: str | None = "t",
-                input_scale: float = 1.0, output_scale: float = 1.0, **kw) -> Record:  # fmt: skip
+def read_record(
+    path,
+    *,
+    inputs: tuple[str, ...] = ("u",),
+    outputs: tuple[str, ...] = ("y",),
+    output_names: tuple[str, ...] = ("polarization",),
+    time: str | None = "t",
+    input_scale: float = 1.0,
+    output_scale: float = 1.0,
+    **kw,
+) -> Record:
     """Read a record from CSV (header names the columns) or ``.mat`` (variables).
 
     Parameters

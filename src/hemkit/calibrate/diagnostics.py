@@ -13,8 +13,14 @@ import numpy as np
 
 from ..exceptions import ParameterError
 
-__all__ = ["acceptance_rate", "autocorrelation", "effective_sample_size", "integrated_autocorr_time",
-           "rhat", "summarize"]  # fmt: skip
+__all__ = [
+    "acceptance_rate",
+    "autocorrelation",
+    "effective_sample_size",
+    "integrated_autocorr_time",
+    "rhat",
+    "summarize",
+]
 
 
 def _chains(x) -> np.ndarray:

@@ -71,11 +71,27 @@ def _chol(c: np.ndarray) -> np.ndarray:
     raise ParameterError("proposal covariance is not positive definite")
 
 
-def dram(fun: Callable, x0, cov0=None, *, n_samples: int = 10000, kind: str = "ss", n_obs=None,
-         sigma2=None, update_sigma: bool = True, prior_n0: float = 0.0, lower=None, upper=None,
-         log_prior: Callable | None = None, adapt_start: int = 200, adapt_interval: int = 100,
-         dr_scale: float = 0.2, scale: float | None = None, seed=0,
-         progress: Callable | None = None) -> Chain:  # fmt: skip
+def dram(
+    fun: Callable,
+    x0,
+    cov0=None,
+    *,
+    n_samples: int = 10000,
+    kind: str = "ss",
+    n_obs=None,
+    sigma2=None,
+    update_sigma: bool = True,
+    prior_n0: float = 0.0,
+    lower=None,
+    upper=None,
+    log_prior: Callable | None = None,
+    adapt_start: int = 200,
+    adapt_interval: int = 100,
+    dr_scale: float = 0.2,
+    scale: float | None = None,
+    seed=0,
+    progress: Callable | None = None,
+) -> Chain:
     """Sample with delayed-rejection adaptive Metropolis.
 
     Parameters
@@ -308,14 +324,20 @@ class Posterior:
         """Plain-text table of :meth:`summary` with the acceptance rate."""
         s = self.summary(level)
         w = max(len(n) for n in self.names)
-        rows = [f"{'parameter':<{w}}  {'mean':>12}  {'std':>10}  {int(level * 100)}% interval"
-                f"{'':>14}  {'IAT':>6}  {'ESS':>7}  {'R-hat':>6}"]  # fmt: skip
+        rows = [
+            f"{'parameter':<{w}}  {'mean':>12}  {'std':>10}  {int(level * 100)}% interval"
+            f"{'':>14}  {'IAT':>6}  {'ESS':>7}  {'R-hat':>6}"
+        ]
         for n in self.names:
             v = s[n]
-            rows.append(f"{n:<{w}}  {v['mean']:>12.6g}  {v['std']:>10.3g}  [{v['lower']:.6g}, {v['upper']:.6g}]"
-                        f"  {v['iat']:>6.1f}  {v['ess']:>7.0f}  {v['rhat']:>6.3f}")  # fmt: skip
-        rows.append(f"acceptance rate {self.acceptance_rate:.3f} ({len(self.chains)} chain(s), backend "
-                    f"{self.backend}, burn-in {self.burn_in})")  # fmt: skip
+            rows.append(
+                f"{n:<{w}}  {v['mean']:>12.6g}  {v['std']:>10.3g}  [{v['lower']:.6g}, {v['upper']:.6g}]"
+                f"  {v['iat']:>6.1f}  {v['ess']:>7.0f}  {v['rhat']:>6.3f}"
+            )
+        rows.append(
+            f"acceptance rate {self.acceptance_rate:.3f} ({len(self.chains)} chain(s), backend "
+            f"{self.backend}, burn-in {self.burn_in})"
+        )
         if self.sigma2 is not None:
             for k, g in enumerate(self.groups):
                 rows.append(f"noise sigma ({g}): posterior mean {np.sqrt(self.sigma2[..., k]).mean():.4g}")
@@ -326,8 +348,14 @@ class Posterior:
         path = Path(path)
         extra = {} if self.sigma2 is None else {"sigma2": self.sigma2}
         with open(path, "wb") as fh:
-            np.savez(fh, names=np.array(self.names), samples=self.samples, samples_z=self.samples_z,
-                     groups=np.array(self.groups), **extra)  # fmt: skip
+            np.savez(
+                fh,
+                names=np.array(self.names),
+                samples=self.samples,
+                samples_z=self.samples_z,
+                groups=np.array(self.groups),
+                **extra,
+            )
         return path
 
 
@@ -350,9 +378,18 @@ def _problem_ss(problem, known):
     return ss, np.bincount(g, minlength=ng)
 
 
-def sample_posterior(fit_result, n_samples: int = 10000, *, backend: str = "dram", chains: int = 1,
-                     burn_in: int | None = None, seed: int = 0, executor: Executor | None = None,
-                     progress: Callable | None = None, **options) -> Posterior:  # fmt: skip
+def sample_posterior(
+    fit_result,
+    n_samples: int = 10000,
+    *,
+    backend: str = "dram",
+    chains: int = 1,
+    burn_in: int | None = None,
+    seed: int = 0,
+    executor: Executor | None = None,
+    progress: Callable | None = None,
+    **options,
+) -> Posterior:
     """Sample the posterior of a least-squares fit (uniform priors on the scaled box).
 
     Parameters
@@ -414,9 +451,21 @@ def sample_posterior(fit_result, n_samples: int = 10000, *, backend: str = "dram
                 if problem.feasible(cand) and np.all(np.isfinite(ss_fun(cand))):
                     x0 = cand
                     break
-        return dram(ss_fun, x0, cov * 2.38**2 / d, n_samples=n, kind="ss", n_obs=n_obs, sigma2=sigma2,
-                    update_sigma=known is None, lower=lo, upper=hi, seed=rng,
-                    progress=progress if k == 0 else None, **options)  # fmt: skip
+        return dram(
+            ss_fun,
+            x0,
+            cov * 2.38**2 / d,
+            n_samples=n,
+            kind="ss",
+            n_obs=n_obs,
+            sigma2=sigma2,
+            update_sigma=known is None,
+            lower=lo,
+            upper=hi,
+            seed=rng,
+            progress=progress if k == 0 else None,
+            **options,
+        )
 
     if chains == 1:
         results = [one(0)]
@@ -429,8 +478,18 @@ def sample_posterior(fit_result, n_samples: int = 10000, *, backend: str = "dram
                 pool.shutdown()
     sz = np.stack([c.samples[burn:] for c in results])
     sig = None if results[0].sigma2 is None else np.stack([c.sigma2[burn:] for c in results])
-    return Posterior(problem.names, sz, _physical(problem, sz), sig, problem.groups, results, burn, "dram",
-                     problem, time.perf_counter() - t0)  # fmt: skip
+    return Posterior(
+        problem.names,
+        sz,
+        _physical(problem, sz),
+        sig,
+        problem.groups,
+        results,
+        burn,
+        "dram",
+        problem,
+        time.perf_counter() - t0,
+    )
 
 
 def _physical(problem, sz):
@@ -472,7 +531,24 @@ def _emcee(problem, fit_result, ss_fun, n_obs, lo, hi, n, burn, seed, progress, 
     chain = sampler.get_chain()  # (steps, walkers, d)
     sz = np.transpose(chain[burn_steps:], (1, 0, 2))
     acc = float(np.mean(sampler.acceptance_fraction))
-    ch = Chain(chain.reshape(-1, d), None, sampler.get_log_prob().reshape(-1), acc, (acc, 0.0),
-               steps * walkers, np.cov(chain.reshape(-1, d).T).reshape(d, d))  # fmt: skip
-    return Posterior(problem.names, sz, _physical(problem, sz), None, problem.groups, [ch],
-                     burn_steps * walkers, "emcee", problem, time.perf_counter() - t0)  # fmt: skip
+    ch = Chain(
+        chain.reshape(-1, d),
+        None,
+        sampler.get_log_prob().reshape(-1),
+        acc,
+        (acc, 0.0),
+        steps * walkers,
+        np.cov(chain.reshape(-1, d).T).reshape(d, d),
+    )
+    return Posterior(
+        problem.names,
+        sz,
+        _physical(problem, sz),
+        None,
+        problem.groups,
+        [ch],
+        burn_steps * walkers,
+        "emcee",
+        problem,
+        time.perf_counter() - t0,
+    )

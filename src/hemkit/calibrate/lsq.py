@@ -172,9 +172,20 @@ def jacobian(problem: FitProblem, z, w, step: float = 1e-6) -> np.ndarray:
     return jac
 
 
-def fit(data, preset=None, fit=(), *, starts: int = 1, seed: int = 0, executor: Executor | None = None,
-        xtol: float = 1e-8, ftol: float = 1e-8, max_nfev: int | None = None, diff_step: float = 1e-5,
-        **problem_options) -> FitResult:  # fmt: skip
+def fit(
+    data,
+    preset=None,
+    fit=(),
+    *,
+    starts: int = 1,
+    seed: int = 0,
+    executor: Executor | None = None,
+    xtol: float = 1e-8,
+    ftol: float = 1e-8,
+    max_nfev: int | None = None,
+    diff_step: float = 1e-5,
+    **problem_options,
+) -> FitResult:
     """Least-squares fit of model parameters (and nuisance terms) to measured records.
 
     Parameters

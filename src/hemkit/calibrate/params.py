@@ -134,7 +134,9 @@ class FitParameter:
                 "bounds or change the start"
             )
         if self.transform == "log" and lo <= 0:
-            raise ParameterError(f"{self.name!r} has a log transform, so its lower bound must be > 0, got {lo}")
+            raise ParameterError(
+                f"{self.name!r} has a log transform, so its lower bound must be > 0, got {lo}"
+            )
         if self.transform == "linear":
             s = self.scale
             if s is None:

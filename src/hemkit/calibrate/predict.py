@@ -41,8 +41,16 @@ class PredictionBands:
     level: float
 
 
-def predict(fun: Callable, samples, *, n_draws: int = 200, level: float = 0.95, noise_std=None,
-            seed: int = 0, executor: Executor | None = None) -> PredictionBands:  # fmt: skip
+def predict(
+    fun: Callable,
+    samples,
+    *,
+    n_draws: int = 200,
+    level: float = 0.95,
+    noise_std=None,
+    seed: int = 0,
+    executor: Executor | None = None,
+) -> PredictionBands:
     """Bands of ``fun(sample)`` over ``n_draws`` posterior samples.
 
     Parameters
@@ -82,9 +90,18 @@ def predict(fun: Callable, samples, *, n_draws: int = 200, level: float = 0.95, 
     return PredictionBands(draws.mean(axis=0), lo, hi, draws, level)
 
 
-def simulate_samples(posterior, timepts, inputs, *, initial_state=None, n_draws: int = 200,
-                     level: float = 0.95, noise: bool = False, seed: int = 0,
-                     executor: Executor | None = None) -> PredictionBands:  # fmt: skip
+def simulate_samples(
+    posterior,
+    timepts,
+    inputs,
+    *,
+    initial_state=None,
+    n_draws: int = 200,
+    level: float = 0.95,
+    noise: bool = False,
+    seed: int = 0,
+    executor: Executor | None = None,
+) -> PredictionBands:
     """Bands of the fitted model's outputs (n_outputs, n_times) on new ``inputs``.
 
     Each draw builds the model from the sample's preset (nuisance terms are not applied: the
@@ -104,6 +121,7 @@ def simulate_samples(posterior, timepts, inputs, *, initial_state=None, n_draws:
             raise ParameterError("noise=True needs sampled noise variances (the DRAM backend)")
         sd = np.sqrt(posterior.sigma2.reshape(-1, len(posterior.groups))).mean(axis=0)
         names = problem.cls.output_names
-        noise_std = np.array([sd[posterior.groups.index(o)] if o in posterior.groups else 0.0
-                              for o in names])[:, None]  # fmt: skip
+        noise_std = np.array(
+            [sd[posterior.groups.index(o)] if o in posterior.groups else 0.0 for o in names]
+        )[:, None]
     return predict(fun, zs, n_draws=n_draws, level=level, noise_std=noise_std, seed=seed, executor=executor)

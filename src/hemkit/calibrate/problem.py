@@ -98,9 +98,22 @@ class FitProblem:
         the rates do not depend on them.
     """
 
-    def __init__(self, records, preset, fit, *, bounds=None, start=None, grid=None, rates=None,
-                 method=None, nominal_rate=None, check_range: bool = True, range_margin: float | None = 1.5,
-                 linear: bool = True):  # fmt: skip
+    def __init__(
+        self,
+        records,
+        preset,
+        fit,
+        *,
+        bounds=None,
+        start=None,
+        grid=None,
+        rates=None,
+        method=None,
+        nominal_rate=None,
+        check_range: bool = True,
+        range_margin: float | None = 1.5,
+        linear: bool = True,
+    ):
         self.records = (records,) if isinstance(records, Record) else tuple(records)
         if not self.records or not all(isinstance(r, Record) for r in self.records):
             raise ParameterError("records must be a Record or a non-empty sequence of Record")
@@ -109,7 +122,9 @@ class FitProblem:
         if isinstance(grid, int):
             grid = GridParams(grid, grid)
         self.grid = grid if grid is not None else self.preset.grid
-        self.rates = rates or self.preset.rates or ("thermal" if self.preset.kind != "ferro90" else "activation")
+        self.rates = (
+            rates or self.preset.rates or ("thermal" if self.preset.kind != "ferro90" else "activation")
+        )
         self.method = method or "implicit_euler"
         self.nominal_rate = nominal_rate
         if isinstance(fit, str):
@@ -122,11 +137,14 @@ class FitProblem:
         valid = model_parameter_names(self.preset)
         for n in list(bounds) + list(start):
             if n not in fit:
-                raise ParameterError(f"bounds/start given for {n!r}, which is not fitted (fit: {', '.join(fit)})")
+                raise ParameterError(
+                    f"bounds/start given for {n!r}, which is not fitted (fit: {', '.join(fit)})"
+                )
         for n in fit:
             if n not in valid:
-                raise ParameterError(f"the {self.preset.kind} model has no parameter {n!r}; valid names: "
-                                     f"{', '.join(valid)}")  # fmt: skip
+                raise ParameterError(
+                    f"the {self.preset.kind} model has no parameter {n!r}; valid names: {', '.join(valid)}"
+                )
         self.check_range = check_range
         self._check_records()
         if start:
@@ -140,8 +158,10 @@ class FitProblem:
         self._cache: dict = {}
         n_obs = sum(r.outputs.size for r in self.records)
         if n_obs <= self.n_params:
-            raise ParameterError(f"too few samples: {n_obs} measured values for {self.n_params} fitted "
-                                 "parameters; give longer records or fit fewer parameters")  # fmt: skip
+            raise ParameterError(
+                f"too few samples: {n_obs} measured values for {self.n_params} fitted "
+                "parameters; give longer records or fit fewer parameters"
+            )
 
     # ------------------------------------------------------------------ set-up
     def _check_records(self) -> None:
@@ -149,15 +169,21 @@ class FitProblem:
         k = len(m.input_names)
         for r in self.records:
             if r.inputs.shape[0] != k:
-                raise ParameterError(f"record {r.name!r} has {r.inputs.shape[0]} input row(s); the "
-                                     f"{self.preset.kind} model takes {k} ({', '.join(m.input_names)})")  # fmt: skip
+                raise ParameterError(
+                    f"record {r.name!r} has {r.inputs.shape[0]} input row(s); the "
+                    f"{self.preset.kind} model takes {k} ({', '.join(m.input_names)})"
+                )
             for n in r.output_names:
                 if n not in m.output_names:
-                    raise ParameterError(f"record {r.name!r} measures {n!r}; the {self.preset.kind} model "
-                                         f"outputs {', '.join(m.output_names)}")  # fmt: skip
+                    raise ParameterError(
+                        f"record {r.name!r} measures {n!r}; the {self.preset.kind} model "
+                        f"outputs {', '.join(m.output_names)}"
+                    )
             if r.timepts is None and self.nominal_rate is None and self.method != "slow_input":
-                raise ParameterError(f"record {r.name!r} has no time base: pass nominal_rate=... (sweep rate) "
-                                     "or use rates='athermal', method='slow_input'")  # fmt: skip
+                raise ParameterError(
+                    f"record {r.name!r} has no time base: pass nominal_rate=... (sweep rate) "
+                    "or use rates='athermal', method='slow_input'"
+                )
             if r.nuisance.leakage and "polarization" not in r.output_names:
                 raise ParameterError(f"record {r.name!r}: leakage needs a measured polarization")
             if (r.nuisance.leakage or r.nuisance.field_shift) and self.preset.kind == "sma":
@@ -170,8 +196,8 @@ class FitProblem:
                 if u.min() < lo - tol or u.max() > hi + tol:
                     raise ParameterError(
                         f"record {r.name!r}: the field spans [{u.min():.6g}, {u.max():.6g}] V/m, outside the "
-                        f"model's input range [{lo:.6g}, {hi:.6g}] V/m ([input] of preset {self.preset.name!r}); "
-                        "check the units (thickness, V vs V/m) or widen the range"
+                        f"model's input range [{lo:.6g}, {hi:.6g}] V/m ([input] of preset "
+                        f"{self.preset.name!r}); check the units (thickness, V vs V/m) or widen the range"
                     )
             elif inp is not None:
                 temp = r.inputs[1]
@@ -188,8 +214,11 @@ class FitProblem:
         if len(weights) > 1:
             raise ParameterError(f"fit one mixture-weight vector at a time, got {weights}")
         amp_ok = linear and not weights
-        lin_amp = {"remanence_polarization": "amplitude", "inverse_susceptibility": "inverse_amplitude",
-                   "susceptibility": "amplitude"}  # fmt: skip
+        lin_amp = {
+            "remanence_polarization": "amplitude",
+            "inverse_susceptibility": "inverse_amplitude",
+            "susceptibility": "amplitude",
+        }
         if p.kind == "ferro180":
             if self.rates == "activation":
                 lin_amp.pop("remanence_polarization")
@@ -222,8 +251,11 @@ class FitProblem:
             nz = r.nuisance
             if nz.field_shift:
                 span = float(np.ptp(r.inputs[0]))
-                self.nonlinear.append(FitParameter(f"field_shift[{r.name}]", 0.0, -0.5 * span, 0.5 * span,
-                                                   "linear", 0.05 * span))  # fmt: skip
+                self.nonlinear.append(
+                    FitParameter(
+                        f"field_shift[{r.name}]", 0.0, -0.5 * span, 0.5 * span, "linear", 0.05 * span
+                    )
+                )
             for j, out in enumerate(r.output_names):
                 s = float(np.std(r.outputs[j])) or 1.0
                 if nz.offset:
@@ -373,13 +405,14 @@ class FitProblem:
                 o = self.cls.output_names.index(name)
                 base = last_out[o].copy()
                 d = np.zeros((r.n_times, n_lin))
-                for c, (term, spec) in enumerate(zip(self.terms, self.linear, strict=True)):
+                columns = {"offset": np.ones(r.n_times), "drift": t - t[0]}
+                for c, term in enumerate(self.terms):
                     if term.kind == "weight":
                         d[:, c] = comps[term.index][i][0][o] - last_out[o]
                     elif term.kind in ("offset", "drift", "leakage"):
                         if term.record == i and term.row == j:
-                            d[:, c] = {"offset": lambda: np.ones(r.n_times), "drift": lambda: t - t[0],
-                                       "leakage": lambda: _cumtrapz(r.inputs[0], t)}[term.kind]()  # fmt: skip
+                            col = columns.get(term.kind)
+                            d[:, c] = _cumtrapz(r.inputs[0], t) if col is None else col
                     elif name == "polarization":  # model amplitudes (polarization only)
                         col = self._amplitude_column(term.name, u, last_int)
                         cur = self._coefficient(term, vals[term.name])
@@ -431,7 +464,9 @@ class FitProblem:
             xs = np.empty((r.n_times, model.n_components, state.fractions.size // model.n_components))
             xs[0] = state.fractions.reshape(model.n_components, -1)
             for k in range(1, r.n_times):
-                state = model.simulate(t[k - 1 : k + 1], u[..., k - 1 : k + 1], initial_state=state).final_state
+                state = model.simulate(
+                    t[k - 1 : k + 1], u[..., k - 1 : k + 1], initial_state=state
+                ).final_state
                 xs[k] = state.fractions.reshape(model.n_components, -1)
             out.append(xs)
         return out
@@ -450,21 +485,31 @@ class FitProblem:
             kind = self.preset.kind
             if kind == "ferro180":
                 integrals = comp.T
-                outputs = (u[0] / m.inverse_susceptibility - m.remanence_polarization
-                           + 2.0 * m.remanence_polarization * integrals[0])[None, :]  # fmt: skip  # eq. (2.7)
+                outputs = (
+                    u[0] / m.inverse_susceptibility
+                    - m.remanence_polarization
+                    + 2.0 * m.remanence_polarization * integrals[0]
+                )[None, :]  # eq. (2.7)
             elif kind == "ferro90":
                 diff, total = comp[:, 0] - comp[:, 1], comp[:, 0] + comp[:, 1]
                 integrals = np.vstack([diff, total])
                 pol = m.susceptibility * u[0] + m.field_coupling * diff  # eq. (2.26)
-                strain = (m.elastic_compliance * m.prestress + m.remanence_strain_90
-                          + m.piezoelectric_constant * u[0] * diff + m.remanence_strain_delta * total)  # (2.27)
+                strain = (
+                    m.elastic_compliance * m.prestress
+                    + m.remanence_strain_90
+                    + m.piezoelectric_constant * u[0] * diff
+                    + m.remanence_strain_delta * total
+                )  # (2.27)
                 outputs = np.vstack([pol, strain])
             else:
                 integrals = comp.T
                 mart = integrals[0] + integrals[1]
                 sigma = u[0]  # strain (3.20) with the local law below (3.18)
-                outputs = (sigma / m.austenite_modulus * (w.sum() - mart) + sigma / m.martensite_modulus * mart
-                           + m.transformation_strain * (integrals[0] - integrals[1]))[None, :]  # fmt: skip
+                outputs = (
+                    sigma / m.austenite_modulus * (w.sum() - mart)
+                    + sigma / m.martensite_modulus * mart
+                    + m.transformation_strain * (integrals[0] - integrals[1])
+                )[None, :]
             out.append((outputs, integrals, u[0]))
         return out
 
@@ -573,7 +618,7 @@ class FitProblem:
         return np.array([float(s.to_z(values.get(s.name, s.initial))) for s in self.specs])
 
     def synthetic_records(self, values: dict, noise: float | dict, seed=0) -> list[Record]:
-        """This problem's records with outputs replaced by the model at ``values`` plus noise.
+        """The records with outputs replaced by the model at ``values`` plus noise.
 
         ``noise`` is a standard deviation (one, or per output group by name); the rng is
         ``numpy.random.default_rng(seed)``. The data come from the same discretized model the
