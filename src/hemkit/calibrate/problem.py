@@ -19,7 +19,6 @@ design matrix D built from one simulation (per mixture component when weights ar
 from __future__ import annotations
 
 import dataclasses
-import functools
 import threading
 from dataclasses import dataclass
 
@@ -27,7 +26,6 @@ import numpy as np
 
 from .._validate import check_choice
 from ..exceptions import ParameterError
-from ..grid import Grid, quadrature
 from ..params import GridParams, Preset, load_preset
 from .data import Record
 from .params import WEIGHT_FIELDS, FitParameter, apply_values, model_parameter_names, preset_value
@@ -342,24 +340,27 @@ class FitProblem:
             w = np.array(weights + [1.0 - sum(weights)])
             w = np.clip(w, 0.0, None)
             model_vals[self.weight_field] = tuple(w / w.sum())
-        return apply_values(self.preset, model_vals)
+        out = apply_values(self.preset, model_vals)
+        return out if out.rates == self.rates else dataclasses.replace(out, rates=self.rates)
 
     def build_model(self, preset: Preset):
         """A model for ``preset`` with this problem's grid, rates and method.
 
-        With fixed truncation ranges the quadrature nodes are computed once and only the
-        density weights are re-evaluated (the same numbers as :func:`hemkit.build_grid`).
+        Built once; later presets go through the contract's ``model.replace`` (density-only
+        changes reweight the same nodes and share the rate law).
         """
-        g = self.grid
-        if g.coercive_range is None or g.interaction_range is None or g.renormalize:
-            return self.cls.from_preset(preset, grid=g, rates=self.rates, method=self.method)
-        cn, cq = _nodes(g.coercive_rule or g.rule, g.n_coercive, *g.coercive_range)
-        inn, iq = _nodes(g.interaction_rule or g.rule, g.n_interaction, *g.interaction_range)
-        d = preset.densities
-        cw = cq * d.coercive_density().pdf(cn)
-        iw = iq * d.interaction_density().pdf(inn)
-        grid = Grid(cn, inn, cw, iw, float(cw.sum() * iw.sum()), False, "calibration (fixed nodes)")
-        return self.cls(preset.material, d, grid, rates=self.rates, method=self.method)
+        base = self.__dict__.get("_base_model")
+        if base is None:
+            base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method)
+            self._base_model = base
+        changes = {}
+        for section in ("material", "densities"):
+            new, old = getattr(preset, section), getattr(base, section)
+            for f in dataclasses.fields(new):
+                v = getattr(new, f.name)
+                if v != getattr(old, f.name):
+                    changes[f.name] = v
+        return base.replace(**changes) if changes else base
 
     def _shift(self, vals, i):
         return vals.get(f"field_shift[{self.records[i].name}]", 0.0)
@@ -472,44 +473,40 @@ class FitProblem:
         return out
 
     def _from_states(self, model, preset):
+        """Outputs and integrals from the stored histories (contract integrals and coefficients)."""
         if self._states is None:
             states = self._record_states(model)
             with self._lock:
                 self._states = states
-        w = model.grid.weights.reshape(-1)
-        m = preset.material
+        w = np.asarray(model.weights).reshape(-1)
+        shape = model.state_shape
+        # integrals are linear in the component fractions: S = A C with C_c = int x_c nu
+        ncomp = 1 if len(shape) == 2 else shape[0]
+        amap = np.empty((len(model.integral_names), ncomp))
+        for c in range(ncomp):
+            f = np.zeros(shape)
+            if ncomp == 1:
+                f[:] = 1.0
+            else:
+                f[c] = 1.0
+            amap[:, c] = model.integrals(model.initial_state(f), np.ones(shape[-2:])) / np.prod(shape[-2:])
         out = []
+        ci = model.input_names.index(model.control_input)
         for r, xs in zip(self.records, self._states, strict=True):
             u = r.inputs
-            comp = xs @ w  # (n_times, n_components)
-            kind = self.preset.kind
-            if kind == "ferro180":
-                integrals = comp.T
-                outputs = (
-                    u[0] / m.inverse_susceptibility
-                    - m.remanence_polarization
-                    + 2.0 * m.remanence_polarization * integrals[0]
-                )[None, :]  # eq. (2.7)
-            elif kind == "ferro90":
-                diff, total = comp[:, 0] - comp[:, 1], comp[:, 0] + comp[:, 1]
-                integrals = np.vstack([diff, total])
-                pol = m.susceptibility * u[0] + m.field_coupling * diff  # eq. (2.26)
-                strain = (
-                    m.elastic_compliance * m.prestress
-                    + m.remanence_strain_90
-                    + m.piezoelectric_constant * u[0] * diff
-                    + m.remanence_strain_delta * total
-                )  # (2.27)
-                outputs = np.vstack([pol, strain])
-            else:
-                integrals = comp.T
-                mart = integrals[0] + integrals[1]
-                sigma = u[0]  # strain (3.20) with the local law below (3.18)
-                outputs = (
-                    sigma / m.austenite_modulus * (w.sum() - mart)
-                    + sigma / m.martensite_modulus * mart
-                    + m.transformation_strain * (integrals[0] - integrals[1])
-                )[None, :]
+            integrals = amap @ (xs @ w).T  # (n_integrals, n_times)
+            s1 = np.vstack([np.ones(r.n_times), integrals])
+            if u.shape[0] == 1:
+                k, m = model.output_coefficients()
+                outputs = k @ s1 + u[ci] * (m @ s1)
+            else:  # coefficients affine in the other input (the SMA stress, eq. 3.20)
+                other = [j for j in range(u.shape[0]) if j != ci][0]
+                probe = np.zeros(u.shape[0])
+                k0, m0 = model.output_coefficients(probe + np.where(np.arange(u.shape[0]) == ci, 1.0, 0.0))
+                probe[other] = 1.0
+                k1, m1 = model.output_coefficients(probe + np.where(np.arange(u.shape[0]) == ci, 1.0, 0.0))
+                sig = u[other]
+                outputs = (k0 @ s1) + sig * ((k1 - k0) @ s1) + u[ci] * ((m0 @ s1) + sig * ((m1 - m0) @ s1))
             out.append((outputs, integrals, u[0]))
         return out
 
@@ -648,6 +645,9 @@ class FitProblem:
         new.__dict__.update(changes)
         new._lock = threading.Lock()
         new._cache = {}
+        if set(changes) & {"grid", "rates", "method", "preset"}:
+            new.__dict__.pop("_base_model", None)
+            new._states = None
         if "records" not in changes or any(
             not np.array_equal(a.inputs, b.inputs) for a, b in zip(self.records, new.records, strict=True)
         ):
@@ -668,14 +668,6 @@ class FitProblem:
 def _cumtrapz(u, t) -> np.ndarray:
     """int_{t_0}^{t} u dt' by the trapezoid rule, starting at 0."""
     return np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
-
-
-@functools.lru_cache(maxsize=32)
-def _nodes(rule, n, lo, hi):
-    x, q = quadrature(rule, n, lo, hi)
-    x.setflags(write=False)
-    q.setflags(write=False)
-    return x, q
 
 
 def _fixed_ranges(grid: GridParams, densities, margin: float) -> GridParams:
