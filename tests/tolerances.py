@@ -8,3 +8,9 @@ STEP_VS_SIMULATE = dict(rtol=0.0, atol=1e-14)
 ERFCX_RTOL = 2e-14
 #: phase-fraction bounds may be missed by rounding in the 2x2 Cramer solve only
 FRACTION_ROUNDING = 1e-12
+#: calibration: a synthetic-recovery estimate must lie within this many reported standard deviations
+RECOVERY_SIGMAS = 4.0
+#: calibration: the stored-history (density-only) path vs. a direct simulate
+STATES_VS_SIMULATE = dict(rtol=1e-12, atol=1e-14)
+#: calibration: Monte Carlo moments of a sampler vs. the exact Gaussian target (relative)
+SAMPLER_MOMENTS = 0.1

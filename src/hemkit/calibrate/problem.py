@@ -501,11 +501,14 @@ class FitProblem:
                 outputs = k @ s1 + u[ci] * (m @ s1)
             else:  # coefficients affine in the other input (the SMA stress, eq. 3.20)
                 other = [j for j in range(u.shape[0]) if j != ci][0]
+                # probe at 0 and at the largest |value| (a unit probe loses digits to cancellation)
+                ref = float(np.abs(u[other]).max()) or 1.0
                 probe = np.zeros(u.shape[0])
-                k0, m0 = model.output_coefficients(probe + np.where(np.arange(u.shape[0]) == ci, 1.0, 0.0))
-                probe[other] = 1.0
-                k1, m1 = model.output_coefficients(probe + np.where(np.arange(u.shape[0]) == ci, 1.0, 0.0))
-                sig = u[other]
+                probe[ci] = 1.0
+                k0, m0 = model.output_coefficients(probe)
+                probe[other] = ref
+                k1, m1 = model.output_coefficients(probe)
+                sig = u[other] / ref
                 outputs = (k0 @ s1) + sig * ((k1 - k0) @ s1) + u[ci] * ((m0 @ s1) + sig * ((m1 - m0) @ s1))
             out.append((outputs, integrals, u[0]))
         return out
