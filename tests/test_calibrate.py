@@ -43,10 +43,20 @@ def assert_recovered(res, truth):
 def test_recovery_180_athermal_slow_input():
     u = quasi_static_loop(300)
     rec = Record(u, np.zeros(u.size))  # no time base: slow-input rule
-    truth = dict(remanence_polarization=0.3, inverse_susceptibility=1.0308e7, coercive_mean=7.581e5,
-                 coercive_log_std=0.3387, interaction_std=1.2217e5)  # fmt: skip
-    start = dict(remanence_polarization=0.26, inverse_susceptibility=1.25e7, coercive_mean=6.6e5,
-                 coercive_log_std=0.39, interaction_std=1.45e5)  # fmt: skip
+    truth = dict(
+        remanence_polarization=0.3,
+        inverse_susceptibility=1.0308e7,
+        coercive_mean=7.581e5,
+        coercive_log_std=0.3387,
+        interaction_std=1.2217e5,
+    )
+    start = dict(
+        remanence_polarization=0.26,
+        inverse_susceptibility=1.25e7,
+        coercive_mean=6.6e5,
+        coercive_log_std=0.39,
+        interaction_std=1.45e5,
+    )
     res = recover(P180, rec, truth, start, 2e-3, grid=8, rates="athermal", method="slow_input")
     assert res.success
     assert res.problem.n_nonlinear == 3  # P_R and 1/eta are solved linearly
@@ -58,10 +68,20 @@ def test_recovery_180_athermal_slow_input():
 def test_recovery_180_thermal():
     t = np.linspace(0.0, 2.0, 300)
     rec = Record(1.8e6 * np.sin(2 * np.pi * t), np.zeros(t.size), timepts=t)
-    truth = dict(remanence_polarization=0.3, thermal_beta=3.75e-3, coercive_mean=7.581e5,
-                 interaction_std=1.2217e5, relaxation_time=0.07)  # fmt: skip
-    start = dict(remanence_polarization=0.27, thermal_beta=4.5e-3, coercive_mean=7.0e5,
-                 interaction_std=1.4e5, relaxation_time=0.05)  # fmt: skip
+    truth = dict(
+        remanence_polarization=0.3,
+        thermal_beta=3.75e-3,
+        coercive_mean=7.581e5,
+        interaction_std=1.2217e5,
+        relaxation_time=0.07,
+    )
+    start = dict(
+        remanence_polarization=0.27,
+        thermal_beta=4.5e-3,
+        coercive_mean=7.0e5,
+        interaction_std=1.4e5,
+        relaxation_time=0.05,
+    )
     res = recover(P180, rec, truth, start, 3e-3, grid=8)
     assert res.problem.rates == "thermal"
     assert_recovered(res, truth)
@@ -69,8 +89,9 @@ def test_recovery_180_thermal():
 
 def test_recovery_90_strain():
     t = np.linspace(0.0, 1.0, 300)
-    rec = Record(1.9e6 * np.sin(2 * np.pi * t), np.zeros(t.size), ("strain",), timepts=t,
-                 initial_state="depoled")  # fmt: skip
+    rec = Record(
+        1.9e6 * np.sin(2 * np.pi * t), np.zeros(t.size), ("strain",), timepts=t, initial_state="depoled"
+    )
     truth = dict(coercive_mean=1.2e5, interaction_std=2.5e5, remanence_strain_90=-2e-4)
     start = dict(coercive_mean=1.05e5, interaction_std=2.2e5, remanence_strain_90=-1.7e-4)
     res = recover(P90, rec, truth, start, 5e-6, grid=16)  # 8x8 is too coarse: a rough, non-convex cost
@@ -80,12 +101,29 @@ def test_recovery_90_strain():
 def test_recovery_sma_joint_records():
     t = np.linspace(0.0, 20.0, 300)
     temp = 335.0 + 55.0 * np.cos(2 * np.pi * t / 20.0)
-    recs = [Record(np.vstack([np.full(t.size, s), temp]), np.zeros(t.size), ("strain",), timepts=t,
-                   initial_state="austenite", name=f"s{int(s / 1e6)}") for s in (1e8, 2e8, 3e8)]  # fmt: skip
-    truth = dict(relative_stress_mean=7e7, relative_stress_log_std=0.3, interaction_stress_std=2e7,
-                 stress_temperature_slope=7e6)  # fmt: skip
-    start = dict(relative_stress_mean=6.5e7, relative_stress_log_std=0.33, interaction_stress_std=2.2e7,
-                 stress_temperature_slope=6.5e6)  # fmt: skip
+    recs = [
+        Record(
+            np.vstack([np.full(t.size, s), temp]),
+            np.zeros(t.size),
+            ("strain",),
+            timepts=t,
+            initial_state="austenite",
+            name=f"s{int(s / 1e6)}",
+        )
+        for s in (1e8, 2e8, 3e8)
+    ]
+    truth = dict(
+        relative_stress_mean=7e7,
+        relative_stress_log_std=0.3,
+        interaction_stress_std=2e7,
+        stress_temperature_slope=7e6,
+    )
+    start = dict(
+        relative_stress_mean=6.5e7,
+        relative_stress_log_std=0.33,
+        interaction_stress_std=2.2e7,
+        stress_temperature_slope=6.5e6,
+    )
     res = recover(PSMA, recs, truth, start, 5e-4, grid=8)
     assert_recovered(res, truth)
 
@@ -138,8 +176,9 @@ def test_separable_solution_equals_full_nonlinear_fit():
 
 def test_mixture_weights_fitted_linearly():
     t = np.linspace(0.0, 1.0, 250)
-    rec = Record(1.9e6 * np.sin(2 * np.pi * t), np.zeros(t.size), ("polarization",), timepts=t,
-                 initial_state="depoled")  # fmt: skip
+    rec = Record(
+        1.9e6 * np.sin(2 * np.pi * t), np.zeros(t.size), ("polarization",), timepts=t, initial_state="depoled"
+    )
     truth_w = (0.3, 0.2, 0.5)
     prob0 = FitProblem(rec, P90, ["interaction_weights"], grid=8)
     names = prob0.names
@@ -158,12 +197,24 @@ def test_realistic_pv_loop_nuisance_terms_absorb_offset_drift_leakage():
     t = np.linspace(0.0, 2.0, 400)
     volts = 360.0 * np.sin(2 * np.pi * t)  # 1 Hz, 1.8 MV/m on a 0.2 mm sample
     h, area = 2e-4, 1e-4
-    rec = record_from_charge(volts, np.zeros(t.size), thickness=h, area=area, timepts=t,
-                             nuisance=Nuisance(offset=True, drift=True, leakage=True, field_shift=True))  # fmt: skip
+    rec = record_from_charge(
+        volts,
+        np.zeros(t.size),
+        thickness=h,
+        area=area,
+        timepts=t,
+        nuisance=Nuisance(offset=True, drift=True, leakage=True, field_shift=True),
+    )
     names = ["remanence_polarization", "coercive_mean"]
     prob = FitProblem(rec, P180, names, start=dict(coercive_mean=7.0e5), grid=8)
-    truth = {"remanence_polarization": 0.3, "coercive_mean": 7.581e5, "offset[record:polarization]": 0.02,
-             "drift[record:polarization]": 4e-3, "leakage[record]": 2e-9, "field_shift[record]": 5e4}  # fmt: skip
+    truth = {
+        "remanence_polarization": 0.3,
+        "coercive_mean": 7.581e5,
+        "offset[record:polarization]": 0.02,
+        "drift[record:polarization]": 4e-3,
+        "leakage[record]": 2e-9,
+        "field_shift[record]": 5e4,
+    }
     data = prob.synthetic_records(truth, 1.5e-3, seed=4)
     res = fit(prob.with_records(data))
     assert_recovered(res, truth)
@@ -207,8 +258,13 @@ def test_fitted_preset_toml_round_trip(tmp_path):
 def test_read_record_csv_with_and_without_time(tmp_path):
     p = tmp_path / "loop.csv"
     u = quasi_static_loop(20)
-    np.savetxt(p, np.c_[np.arange(20) * 0.1, u, 0.1 * np.sin(np.arange(20))], delimiter=",",
-               header="t,u,y", comments="")  # fmt: skip
+    np.savetxt(
+        p,
+        np.c_[np.arange(20) * 0.1, u, 0.1 * np.sin(np.arange(20))],
+        delimiter=",",
+        header="t,u,y",
+        comments="",
+    )
     rec = read_record(p)
     assert_allclose(rec.timepts, np.arange(20) * 0.1)
     p2 = tmp_path / "qs.csv"
@@ -239,8 +295,14 @@ def test_too_few_samples():
         Record(np.zeros(5), np.zeros(5))
     u = quasi_static_loop(9)
     with pytest.raises(ParameterError, match="too few samples"):
-        FitProblem(Record(u, np.zeros(9), nuisance=Nuisance(offset=True, drift=True)), P180,
-                   model_parameter_names_180()[:8], grid=8, rates="athermal", method="slow_input")  # fmt: skip
+        FitProblem(
+            Record(u, np.zeros(9), nuisance=Nuisance(offset=True, drift=True)),
+            P180,
+            model_parameter_names_180()[:8],
+            grid=8,
+            rates="athermal",
+            method="slow_input",
+        )
 
 
 def model_parameter_names_180():
@@ -258,8 +320,14 @@ def test_unknown_parameter_lists_valid_names():
 def test_bounds_excluding_start():
     rec = Record(quasi_static_loop(20), np.zeros(20))
     with pytest.raises(ParameterError, match="exclude the start"):
-        FitProblem(rec, P180, ["coercive_mean"], bounds={"coercive_mean": (1e6, 2e6)}, rates="athermal",
-                   method="slow_input")  # fmt: skip
+        FitProblem(
+            rec,
+            P180,
+            ["coercive_mean"],
+            bounds={"coercive_mean": (1e6, 2e6)},
+            rates="athermal",
+            method="slow_input",
+        )
     with pytest.raises(ParameterError, match="lower bound must be > 0"):
         FitParameter("x", 1.0, -1.0, 2.0, "log")
 
@@ -280,7 +348,12 @@ def test_no_time_base_needs_rule_or_rate():
 
 def test_output_and_nuisance_names_checked():
     with pytest.raises(ParameterError, match="outputs polarization"):
-        FitProblem(Record(quasi_static_loop(20), np.zeros(20), ("strain",)), P180, ["coercive_mean"],
-                   rates="athermal", method="slow_input")  # fmt: skip
+        FitProblem(
+            Record(quasi_static_loop(20), np.zeros(20), ("strain",)),
+            P180,
+            ["coercive_mean"],
+            rates="athermal",
+            method="slow_input",
+        )
     with pytest.raises(ParameterError, match="unknown nuisance"):
         Nuisance.parse("offset,imprint")
