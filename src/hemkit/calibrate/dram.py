@@ -523,7 +523,8 @@ def _emcee(problem, fit_result, ss_fun, n_obs, lo, hi, n, burn, seed, progress, 
         cand = z0 + 0.5 * sd * rng.standard_normal(d)
         if problem.feasible(cand):
             p0.append(cand)
-    sampler = emcee.EnsembleSampler(walkers, d, log_prob, seed=int(rng.integers(2**31)))
+    sampler = emcee.EnsembleSampler(walkers, d, log_prob)
+    sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()  # seeded
     state = np.array(p0)
     for i, _ in enumerate(sampler.sample(state, iterations=steps)):
         if progress is not None:

@@ -26,6 +26,7 @@ import numpy as np
 
 from .._validate import check_choice
 from ..exceptions import ParameterError
+from ..grid import quadrature
 from ..params import GridParams, Preset, load_preset
 from .data import Record
 from .params import WEIGHT_FIELDS, FitParameter, apply_values, model_parameter_names, preset_value
@@ -353,6 +354,8 @@ class FitProblem:
         if base is None:
             base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method)
             self._base_model = base
+        if preset is self.preset:
+            return base
         changes = {}
         for section in ("material", "densities"):
             new, old = getattr(preset, section), getattr(base, section)
@@ -387,17 +390,24 @@ class FitProblem:
         if hit is not None:
             return hit
         vals = self.values(z)
-        preset = self.preset_at(z)
         n_lin = len(self.linear)
+        fast = self._fast_path()
+        if fast:  # density-only: weights on the stored histories, no model is built
+            preset = self._density_preset(vals)
+            material = self.build_model(self.preset).material
+        else:
+            preset = self.preset_at(z)
+            material = preset.material
+        run = self._fast_outputs if fast else self._simulate_all
         if self.weight_field:
             wf = self.weight_field
             kcomp = len(getattr(preset.densities, wf))
             comps = []
             for k in range(kcomp):
                 e = tuple(1.0 if j == k else 0.0 for j in range(kcomp))
-                comps.append(self._simulate_all(apply_values(preset, {wf: e}), vals))
+                comps.append(run(apply_values(preset, {wf: e}), vals))
         else:
-            comps = [self._simulate_all(preset, vals)]
+            comps = [run(preset, vals)]
         base_rows, d_rows = [], []
         for i, r in enumerate(self.records):
             t = r.time_base(self.nominal_rate)
@@ -416,7 +426,7 @@ class FitProblem:
                             d[:, c] = _cumtrapz(r.inputs[0], t) if col is None else col
                     elif name == "polarization":  # model amplitudes (polarization only)
                         col = self._amplitude_column(term.name, u, last_int)
-                        cur = self._coefficient(term, vals[term.name])
+                        cur = self._coefficient(term, getattr(material, term.name))
                         base -= cur * col
                         d[:, c] = col
                 base_rows.append(base)
@@ -472,24 +482,63 @@ class FitProblem:
             out.append(xs)
         return out
 
-    def _from_states(self, model, preset):
+    def _density_preset(self, vals):
+        """The start preset with only the density values of ``vals`` applied."""
+        names = {f.name for f in dataclasses.fields(self.preset.densities)}
+        return apply_values(self.preset, {n: v for n, v in vals.items() if n.split("[")[0] in names})
+
+    def _fast_path(self) -> bool:
+        """Density-only fit whose output coefficients do not depend on the weights (cached)."""
+        fast = self.__dict__.get("_fast")
+        if fast is None:
+            fast = False
+            if self._weights_only:
+                base = self.build_model(self.preset)
+                d = self.preset.densities
+                other = base.replace(**{f.name: getattr(d, f.name) * 1.1 for f in dataclasses.fields(d)[:1]})
+                probe = None if len(base.input_names) == 1 else np.ones(len(base.input_names)) * 1e8
+                pairs = zip(base.output_coefficients(probe), other.output_coefficients(probe), strict=True)
+                fast = all(np.array_equal(a, b) for a, b in pairs)
+            self._fast = fast
+        return fast and self._weights_only
+
+    def _fast_outputs(self, preset, vals):
+        """Outputs of ``preset``'s densities from the stored histories and the base coefficients."""
+        base = self.build_model(self.preset)
+        g = base.grid
+        key = "_quadrature"
+        if key not in self.__dict__:
+            gp = self.grid
+            cq = quadrature(gp.coercive_rule or gp.rule, gp.n_coercive, *gp.coercive_range)[1]
+            iq = quadrature(gp.interaction_rule or gp.rule, gp.n_interaction, *gp.interaction_range)[1]
+            self._quadrature = (cq, iq)
+        cq, iq = self._quadrature
+        d = preset.densities
+        cw = cq * d.coercive_density().pdf(g.coercive_nodes)
+        iw = iq * d.interaction_density().pdf(g.interaction_nodes)
+        return self._from_states(base, preset, np.outer(iw, cw).reshape(-1))
+
+    def _from_states(self, model, preset, weights=None):
         """Outputs and integrals from the stored histories (contract integrals and coefficients)."""
         if self._states is None:
             states = self._record_states(model)
             with self._lock:
                 self._states = states
-        w = np.asarray(model.weights).reshape(-1)
+        w = np.asarray(model.weights).reshape(-1) if weights is None else weights
         shape = model.state_shape
         # integrals are linear in the component fractions: S = A C with C_c = int x_c nu
         ncomp = 1 if len(shape) == 2 else shape[0]
-        amap = np.empty((len(model.integral_names), ncomp))
-        for c in range(ncomp):
+        amap = self.__dict__.get("_amap")
+        for c in range(ncomp if amap is None else 0):
+            if c == 0:
+                amap = np.empty((len(model.integral_names), ncomp))
             f = np.zeros(shape)
             if ncomp == 1:
                 f[:] = 1.0
             else:
                 f[c] = 1.0
             amap[:, c] = model.integrals(model.initial_state(f), np.ones(shape[-2:])) / np.prod(shape[-2:])
+        self._amap = amap
         out = []
         ci = model.input_names.index(model.control_input)
         for r, xs in zip(self.records, self._states, strict=True):
@@ -649,7 +698,8 @@ class FitProblem:
         new._lock = threading.Lock()
         new._cache = {}
         if set(changes) & {"grid", "rates", "method", "preset"}:
-            new.__dict__.pop("_base_model", None)
+            for key in ("_base_model", "_fast", "_quadrature", "_amap"):
+                new.__dict__.pop(key, None)
             new._states = None
         if "records" not in changes or any(
             not np.array_equal(a.inputs, b.inputs) for a, b in zip(self.records, new.records, strict=True)
