@@ -479,7 +479,7 @@ class FitProblem:
                     t[k - 1 : k + 1], u[..., k - 1 : k + 1], initial_state=state
                 ).final_state
                 xs[k] = state.fractions.reshape(model.n_components, -1)
-            out.append(xs)
+            out.append(_compress_history(xs))
         return out
 
     def _density_preset(self, vals):
@@ -543,7 +543,7 @@ class FitProblem:
         ci = model.input_names.index(model.control_input)
         for r, xs in zip(self.records, self._states, strict=True):
             u = r.inputs
-            integrals = amap @ (xs @ w).T  # (n_integrals, n_times)
+            integrals = amap @ _history_integrals(xs, w)  # (n_integrals, n_times)
             s1 = np.vstack([np.ones(r.n_times), integrals])
             if u.shape[0] == 1:
                 k, m = model.output_coefficients()
@@ -721,6 +721,30 @@ class FitProblem:
 def _cumtrapz(u, t) -> np.ndarray:
     """int_{t_0}^{t} u dt' by the trapezoid rule, starting at 0."""
     return np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
+
+
+def _compress_history(xs: np.ndarray):
+    """Store a cell history (n_times, n_components, n_cells) densely, or as sparse increments.
+
+    Athermal and slow-input states switch few cells per step: the increments x(t_n) - x(t_{n-1})
+    are then sparse and sum w x(t) = sum w x(t_0) + cumsum(dX w) costs O(nnz), not O(n N).
+    """
+    from scipy import sparse
+
+    d = np.diff(xs, axis=0)
+    nnz = np.count_nonzero(d)
+    if nnz > 0.1 * d.size:
+        return ("dense", xs)
+    return ("sparse", xs[0].copy(), [sparse.csr_matrix(d[:, c, :]) for c in range(xs.shape[1])])
+
+
+def _history_integrals(history, w) -> np.ndarray:
+    """Per-component integrals sum_i w_i x_i(t), shape (n_components, n_times)."""
+    if history[0] == "dense":
+        return (history[1] @ w).T
+    _, x0, incs = history
+    start = x0 @ w
+    return np.vstack([np.concatenate([[start[c]], start[c] + np.cumsum(m @ w)]) for c, m in enumerate(incs)])
 
 
 def _fixed_ranges(grid: GridParams, densities, margin: float) -> GridParams:

@@ -1,0 +1,158 @@
+"""Calibration speed and interval coverage.
+
+1. Five-parameter least-squares fit (P_R, eta, F_c, sigma_c, sigma_I) of a 1000-sample
+   quasi-static P-E loop on a 32x32 grid (athermal slow-input rule), target < 2 s; the same
+   with the thermal rates and a time base (P_R, beta, F_c, sigma_I, tau) for comparison.
+2. A 20,000-sample DRAM chain on the first problem, target < 30 s.
+3. ``--coverage N``: N repeated synthetic experiments (new noise each) on a 16x16, 400-sample
+   version of problem 1; the fraction of DRAM 95% intervals (and of the least-squares
+   intervals) that contain the truth, per parameter.
+
+Run: python benchmarks/bench_calibrate.py [--coverage N] [--samples S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from _common import machine  # noqa: E402
+
+import hemkit as hk  # noqa: E402
+from hemkit.calibrate import FitProblem, Record, fit, sample_posterior  # noqa: E402
+
+P180 = "pzt_180deg_smith2005"
+TRUTH = dict(
+    remanence_polarization=0.3,
+    inverse_susceptibility=1.0308e7,
+    coercive_mean=7.581e5,
+    coercive_log_std=0.3387,
+    interaction_std=1.2217e5,
+)
+START = dict(
+    remanence_polarization=0.26,
+    inverse_susceptibility=1.25e7,
+    coercive_mean=6.6e5,
+    coercive_log_std=0.39,
+    interaction_std=1.45e5,
+)
+
+
+def loop(n: int) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, n)
+    return 1.8e6 * np.sin(4 * np.pi * s) * np.minimum(1.0, 0.3 + s)
+
+
+def athermal_problem(n=1000, grid=32, noise=2e-3, seed=1):
+    u = loop(n)
+    prob0 = FitProblem(
+        Record(u, np.zeros(n)),
+        P180,
+        list(TRUTH),
+        start=START,
+        grid=grid,
+        rates="athermal",
+        method="slow_input",
+    )
+    return prob0.with_records(prob0.synthetic_records(TRUTH, noise, seed=seed))
+
+
+def thermal_problem(n=1000, grid=32, noise=2e-3, seed=1):
+    t = np.linspace(0.0, 2.0, n)
+    truth = dict(
+        remanence_polarization=0.3,
+        thermal_beta=3.75e-3,
+        coercive_mean=7.581e5,
+        interaction_std=1.2217e5,
+        relaxation_time=0.07,
+    )
+    start = dict(
+        remanence_polarization=0.27,
+        thermal_beta=4.5e-3,
+        coercive_mean=7.0e5,
+        interaction_std=1.4e5,
+        relaxation_time=0.05,
+    )
+    rec = Record(1.8e6 * np.sin(2 * np.pi * t), np.zeros(n), timepts=t)
+    prob0 = FitProblem(rec, P180, list(truth), start=start, grid=grid)
+    return prob0.with_records(prob0.synthetic_records(truth, noise, seed=seed)), truth
+
+
+def report_fit(label, res, truth, target=None):
+    ok = (
+        "" if target is None else f" (target < {target:.0f} s: {'met' if res.elapsed < target else 'MISSED'})"
+    )
+    print(
+        f"{label}: {res.elapsed:.3f} s, {res.nfev} simulations, {res.problem.n_nonlinear} nonlinear + "
+        f"{len(res.problem.linear)} linear parameters{ok}"
+    )
+    for n, v in truth.items():
+        print(
+            f"    {n:24s} true {v:11.5g}  fit {res.values[n]:11.5g}  sd {res.std[n]:9.3g}  "
+            f"(fit - true)/sd = {(res.values[n] - v) / res.std[n]:+.2f}"
+        )
+
+
+def coverage(n_rep: int, samples: int) -> None:
+    names = list(TRUTH)
+    hits_b = np.zeros(len(names))
+    hits_l = np.zeros(len(names))
+    t0 = time.perf_counter()
+    prob = athermal_problem(400, 16, 3e-3, seed=0)
+    for k in range(n_rep):
+        p = prob.with_records(prob.synthetic_records(TRUTH, 3e-3, seed=1000 + k))
+        res = fit(p)
+        s = sample_posterior(res, samples, seed=k).summary()
+        hits_b += [s[n]["lower"] <= TRUTH[n] <= s[n]["upper"] for n in names]
+        hits_l += [res.intervals[n][0] <= TRUTH[n] <= res.intervals[n][1] for n in names]
+    el = time.perf_counter() - t0
+    print(
+        f"\ncoverage of 95% intervals over {n_rep} synthetic experiments (16x16 grid, 400 samples, "
+        f"DRAM {samples} samples, {el:.0f} s):"
+    )
+    se = np.sqrt(0.95 * 0.05 / n_rep)
+    for n, b, ell in zip(names, hits_b, hits_l, strict=True):
+        print(f"    {n:24s} DRAM {b / n_rep:.3f}   least squares {ell / n_rep:.3f}   (0.95 +- {2 * se:.3f})")
+    print(
+        f"    all parameters           DRAM {hits_b.sum() / hits_b.size / n_rep:.3f}   least squares "
+        f"{hits_l.sum() / hits_l.size / n_rep:.3f}"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--coverage", type=int, default=0, help="repeated experiments for the coverage study")
+    ap.add_argument("--samples", type=int, default=20000, help="DRAM chain length")
+    args = ap.parse_args()
+    print(machine())
+    t0 = time.perf_counter()
+    hk.warmup()
+    print(f"kernel warm-up (compile or cache load): {time.perf_counter() - t0:.2f} s")
+    prob = athermal_problem()
+    fit(athermal_problem(200, 8))  # first-call overheads (imports, scipy) outside the timing
+    res = fit(prob)
+    report_fit("1. athermal slow-input, 1000 samples, 32x32, 5 parameters", res, TRUTH, target=2.0)
+    tprob, ttruth = thermal_problem()
+    tres = fit(tprob)
+    report_fit("   thermal rates, 1000 samples at 0.5 kHz, 32x32, 5 parameters", tres, ttruth)
+    t1 = time.perf_counter()
+    post = sample_posterior(res, args.samples, chains=1, seed=0)
+    el = time.perf_counter() - t1
+    ch = post.chains[0]
+    ok = "met" if el < 30 else "MISSED"
+    print(
+        f"2. DRAM chain of {args.samples} samples on problem 1: {el:.2f} s ({ch.n_evaluations} model "
+        f"evaluations, {1e3 * el / ch.n_evaluations:.3f} ms each; target < 30 s: {ok})"
+    )
+    print("   " + post.report().replace("\n", "\n   "))
+    if args.coverage:
+        coverage(args.coverage, 4000)
+
+
+if __name__ == "__main__":
+    main()
