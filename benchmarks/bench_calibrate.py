@@ -135,7 +135,8 @@ def main() -> None:
     print(f"kernel warm-up (compile or cache load): {time.perf_counter() - t0:.2f} s")
     prob = athermal_problem()
     fit(athermal_problem(200, 8))  # first-call overheads (imports, scipy) outside the timing
-    res = fit(prob)
+    # from the records: includes building the problem and recording the cell histories
+    res = fit(prob.records, P180, list(TRUTH), start=START, grid=32, rates="athermal", method="slow_input")
     report_fit("1. athermal slow-input, 1000 samples, 32x32, 5 parameters", res, TRUTH, target=2.0)
     tprob, ttruth = thermal_problem()
     tres = fit(tprob)

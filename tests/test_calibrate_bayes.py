@@ -375,3 +375,36 @@ def test_cli_nan_and_short_data(tmp_path):
         str(short), "--model", P180, "--fit", "coercive_mean", "--method", "slow_input", "--rates", "athermal"
     )
     assert r.returncode == 2 and "at least 8" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_posterior_coverage_full_study():
+    """60 synthetic experiments, 5 parameters: pooled coverage of the 95% intervals near 0.95."""
+    names = [
+        "remanence_polarization",
+        "inverse_susceptibility",
+        "coercive_mean",
+        "coercive_log_std",
+        "interaction_std",
+    ]
+    truth = dict(
+        remanence_polarization=0.3,
+        inverse_susceptibility=1.0308e7,
+        coercive_mean=7.581e5,
+        coercive_log_std=0.3387,
+        interaction_std=1.2217e5,
+    )
+    u = loop(300)
+    prob0 = FitProblem(
+        Record(u, np.zeros(u.size)), P180, names, grid=16, rates="athermal", method="slow_input"
+    )
+    hits = np.zeros(len(names))
+    n_rep = 60
+    for k in range(n_rep):
+        res = fit(prob0.with_records(prob0.synthetic_records(truth, 3e-3, seed=500 + k)))
+        s = sample_posterior(res, 3000, seed=k).summary()
+        hits += [s[n]["lower"] <= truth[n] <= s[n]["upper"] for n in names]
+    pooled = hits.sum() / (n_rep * len(names))
+    print(f"coverage per parameter {hits / n_rep}, pooled {pooled:.3f}")
+    assert 0.88 <= pooled <= 0.995
+    assert np.all(hits / n_rep >= 0.8)

@@ -5,6 +5,7 @@ Forward models of ferroelectric (PZT) actuators with 180- and 90-degree switchin
 Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
+from . import calibrate  # noqa: E402  (hemkit.calibrate: fits, DRAM, prediction bands)
 from ._warmup import warmup
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
@@ -77,4 +78,5 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "calibrate",
 ]

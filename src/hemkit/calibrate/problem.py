@@ -18,6 +18,7 @@ design matrix D built from one simulation (per mixture component when weights ar
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import threading
 from dataclasses import dataclass
@@ -372,7 +373,7 @@ class FitProblem:
         """Per record: full model outputs (n_outputs, n) and integrals, for ``preset``."""
         model = self.build_model(preset)
         if self._weights_only:
-            return self._from_states(model, preset)
+            return self._from_states(model)
         out = []
         for i, r in enumerate(self.records):
             u = r.inputs.copy()
@@ -393,21 +394,25 @@ class FitProblem:
         n_lin = len(self.linear)
         fast = self._fast_path()
         if fast:  # density-only: weights on the stored histories, no model is built
-            preset = self._density_preset(vals)
+            dens = self._fast_densities(vals)
             material = self.build_model(self.preset).material
         else:
             preset = self.preset_at(z)
             material = preset.material
-        run = self._fast_outputs if fast else self._simulate_all
         if self.weight_field:
             wf = self.weight_field
-            kcomp = len(getattr(preset.densities, wf))
+            kcomp = len(getattr(self.preset.densities, wf))
             comps = []
             for k in range(kcomp):
                 e = tuple(1.0 if j == k else 0.0 for j in range(kcomp))
-                comps.append(run(apply_values(preset, {wf: e}), vals))
+                if fast:
+                    dk = copy.copy(dens)
+                    object.__setattr__(dk, wf, e)
+                    comps.append(self._fast_outputs(dk))
+                else:
+                    comps.append(self._simulate_all(apply_values(preset, {wf: e}), vals))
         else:
-            comps = [run(preset, vals)]
+            comps = [self._fast_outputs(dens) if fast else self._simulate_all(preset, vals)]
         base_rows, d_rows = [], []
         for i, r in enumerate(self.records):
             t = r.time_base(self.nominal_rate)
@@ -482,10 +487,25 @@ class FitProblem:
             out.append(_compress_history(xs))
         return out
 
-    def _density_preset(self, vals):
-        """The start preset with only the density values of ``vals`` applied."""
-        names = {f.name for f in dataclasses.fields(self.preset.densities)}
-        return apply_values(self.preset, {n: v for n, v in vals.items() if n.split("[")[0] in names})
+    def _fast_densities(self, vals):
+        """The start densities with the density values of ``vals`` set (no re-validation).
+
+        The values come from the scaled box (bounds checked); the mixture objects built from
+        the result validate what the pdfs need.
+        """
+        d = copy.copy(self.preset.densities)
+        names = {f.name for f in dataclasses.fields(d)}
+        for name, v in vals.items():
+            base, _, idx = name.partition("[")
+            if base not in names:
+                continue
+            if idx:
+                cur = list(getattr(d, base))
+                cur[int(idx[:-1])] = float(v)
+                object.__setattr__(d, base, tuple(cur))
+            else:
+                object.__setattr__(d, base, float(v))
+        return d
 
     def _fast_path(self) -> bool:
         """Density-only fit whose output coefficients do not depend on the weights (cached)."""
@@ -502,8 +522,8 @@ class FitProblem:
             self._fast = fast
         return fast and self._weights_only
 
-    def _fast_outputs(self, preset, vals):
-        """Outputs of ``preset``'s densities from the stored histories and the base coefficients."""
+    def _fast_outputs(self, d):
+        """Outputs for densities ``d`` from the stored histories and the base coefficients."""
         base = self.build_model(self.preset)
         g = base.grid
         key = "_quadrature"
@@ -513,12 +533,11 @@ class FitProblem:
             iq = quadrature(gp.interaction_rule or gp.rule, gp.n_interaction, *gp.interaction_range)[1]
             self._quadrature = (cq, iq)
         cq, iq = self._quadrature
-        d = preset.densities
         cw = cq * d.coercive_density().pdf(g.coercive_nodes)
         iw = iq * d.interaction_density().pdf(g.interaction_nodes)
-        return self._from_states(base, preset, np.outer(iw, cw).reshape(-1))
+        return self._from_states(base, np.outer(iw, cw).reshape(-1))
 
-    def _from_states(self, model, preset, weights=None):
+    def _from_states(self, model, weights=None):
         """Outputs and integrals from the stored histories (contract integrals and coefficients)."""
         if self._states is None:
             states = self._record_states(model)
@@ -546,7 +565,12 @@ class FitProblem:
             integrals = amap @ _history_integrals(xs, w)  # (n_integrals, n_times)
             s1 = np.vstack([np.ones(r.n_times), integrals])
             if u.shape[0] == 1:
-                k, m = model.output_coefficients()
+                if weights is None:
+                    k, m = model.output_coefficients()
+                else:  # fast path: the base model's coefficients, fixed during the fit
+                    if "_coef" not in self.__dict__:
+                        self._coef = model.output_coefficients()
+                    k, m = self._coef
                 outputs = k @ s1 + u[ci] * (m @ s1)
             else:  # coefficients affine in the other input (the SMA stress, eq. 3.20)
                 other = [j for j in range(u.shape[0]) if j != ci][0]
@@ -698,7 +722,7 @@ class FitProblem:
         new._lock = threading.Lock()
         new._cache = {}
         if set(changes) & {"grid", "rates", "method", "preset"}:
-            for key in ("_base_model", "_fast", "_quadrature", "_amap"):
+            for key in ("_base_model", "_fast", "_quadrature", "_amap", "_coef"):
                 new.__dict__.pop(key, None)
             new._states = None
         if "records" not in changes or any(
