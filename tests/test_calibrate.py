@@ -357,3 +357,17 @@ def test_output_and_nuisance_names_checked():
         )
     with pytest.raises(ParameterError, match="unknown nuisance"):
         Nuisance.parse("offset,imprint")
+
+
+def test_sma_temperature_outside_range():
+    t = np.linspace(0.0, 1.0, 20)
+    u = np.vstack([np.full(20, 2e8), np.linspace(300.0, 450.0, 20)])  # preset tabulates 273-400 K
+    with pytest.raises(ParameterError, match=r"temperature spans \[300, 450\] K, outside"):
+        FitProblem(Record(u, np.zeros(20), ("strain",), timepts=t), PSMA, ["relative_stress_mean"], grid=8)
+
+
+def test_nominal_time_base_is_increasing_with_held_inputs():
+    u = np.r_[np.linspace(0, 1e6, 10), np.full(5, 1e6), np.linspace(1e6, -1e6, 10)]
+    t = Record(u, np.zeros(u.size)).time_base(1e6)
+    assert np.all(np.diff(t) > 0)
+    assert t[9] == pytest.approx(1.0)  # 1 MV/m at 1 MV/m/s

@@ -408,3 +408,15 @@ def test_posterior_coverage_full_study():
     print(f"coverage per parameter {hits / n_rep}, pooled {pooled:.3f}")
     assert 0.88 <= pooled <= 0.995
     assert np.all(hits / n_rep >= 0.8)
+
+
+def test_dram_loglik_kind_for_other_helpers(rng):
+    """kind='loglik': any log-likelihood (here a Student-t location), no variance update."""
+    y = 3.0 + rng.standard_t(5, size=400)
+
+    def loglik(x):
+        return float(-3.0 * np.sum(np.log1p((y - x[0]) ** 2 / 5.0)))
+
+    ch = dram(loglik, [0.0], [[0.01]], n_samples=6000, kind="loglik", seed=4)
+    assert ch.sigma2 is None
+    assert ch.samples[2000:, 0].mean() == pytest.approx(np.median(y), abs=0.1)
