@@ -98,6 +98,56 @@ def report_fit(label, res, truth, target=None):
         )
 
 
+def realistic_pv_loop() -> None:
+    """Sawyer-Tower-like P-V data: a 64x64 model's loop plus offset, leakage, drift, imprint, noise.
+
+    Fitted with a 16x16 model: the nuisance terms must absorb the measurement artefacts; what
+    remains is noise plus the 16x16 discretization error.
+    """
+    from hemkit.calibrate import Nuisance, record_from_charge
+
+    p = hk.load_preset(P180)
+    t = np.linspace(0.0, 2.0, 800)
+    h, area = 2e-4, 1e-4
+    volts = 360.0 * np.sin(2 * np.pi * t)
+    true = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(64, 64))
+    shift, offset, drift, leak = 4e4, 0.02, 5e-3, 3e-9
+    e = volts / h
+    pol = true.simulate(t, e - shift).polarization
+    q_leak = leak * np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
+    rng = np.random.default_rng(7)
+    charge = (pol + offset + drift * t + q_leak + 1.5e-3 * rng.standard_normal(t.size)) * area
+    names = ["remanence_polarization", "coercive_mean", "coercive_log_std", "interaction_std"]
+    start = dict(
+        remanence_polarization=0.27, coercive_mean=7.0e5, coercive_log_std=0.3, interaction_std=1.4e5
+    )
+    rows = []
+    for label, nz in (
+        ("none", Nuisance()),
+        ("offset, drift, leakage, field_shift", Nuisance(True, True, True, True)),
+    ):
+        rec = record_from_charge(volts, charge, thickness=h, area=area, timepts=t, nuisance=nz, name="pv")
+        res = fit(rec, P180, names, start=start, grid=16)
+        rows.append((label, res))
+    print(
+        "\n3. realistic P-V loop (64x64 truth + offset 0.02 C/m^2, drift 5e-3 C/m^2/s, leakage 3e-9 S/m, "
+        "imprint 4e4 V/m, noise 1.5e-3 C/m^2), 16x16 fit:"
+    )
+    for label, res in rows:
+        print(f"   nuisance {label:36s} rmse {res.rmse['polarization']:.2e} C/m^2, {res.elapsed:.1f} s")
+    res = rows[-1][1]
+    for n, v in (
+        ("offset[pv:polarization]", offset),
+        ("drift[pv:polarization]", drift),
+        ("leakage[pv]", leak),
+        ("field_shift[pv]", shift),
+        ("remanence_polarization", 0.3),
+        ("coercive_mean", 7.581e5),
+        ("interaction_std", 1.2217e5),
+    ):
+        print(f"    {n:24s} true {v:10.4g}  fit {res.values[n]:10.4g} +- {res.std[n]:.2g}")
+
+
 def coverage(n_rep: int, samples: int) -> None:
     names = list(TRUTH)
     hits_b = np.zeros(len(names))
@@ -151,6 +201,7 @@ def main() -> None:
         f"evaluations, {1e3 * el / ch.n_evaluations:.3f} ms each; target < 30 s: {ok})"
     )
     print("   " + post.report().replace("\n", "\n   "))
+    realistic_pv_loop()
     if args.coverage:
         coverage(args.coverage, 4000)
 

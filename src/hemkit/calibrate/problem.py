@@ -306,9 +306,11 @@ class FitProblem:
         return np.array([float(s.to_z(s.initial)) for s in self.specs])
 
     def z_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of the scaled vector."""
-        b = np.array([s.z_bounds for s in self.specs]).reshape(-1, 2)
-        return b[:, 0], b[:, 1]
+        """Bounds of the scaled vector (copies)."""
+        b = self.__dict__.get("_zb")
+        if b is None:
+            b = self._zb = np.array([s.z_bounds for s in self.specs]).reshape(-1, 2)
+        return b[:, 0].copy(), b[:, 1].copy()
 
     def values(self, z) -> dict[str, float]:
         """Physical values by name for a scaled vector."""
@@ -317,9 +319,9 @@ class FitProblem:
 
     def feasible(self, z) -> bool:
         """Inside the bounds and (weights) the last mixture weight >= 0."""
-        lo, hi = self.z_bounds()
+        self.z_bounds()
         z = np.asarray(z, dtype=float)
-        if not (np.all(z >= lo) and np.all(z <= hi)):
+        if not (np.all(z >= self._zb[:, 0]) and np.all(z <= self._zb[:, 1])):
             return False
         if self.weight_field:
             w = [v for n, v in self.values(z).items() if n.startswith(self.weight_field + "[")]
