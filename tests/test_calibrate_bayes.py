@@ -420,3 +420,12 @@ def test_dram_loglik_kind_for_other_helpers(rng):
     ch = dram(loglik, [0.0], [[0.01]], n_samples=6000, kind="loglik", seed=4)
     assert ch.sigma2 is None
     assert ch.samples[2000:, 0].mean() == pytest.approx(np.median(y), abs=0.1)
+
+
+@pytest.mark.parametrize("name", ["hemkit.calibrate.dram", "hemkit.calibrate.diagnostics"])
+def test_docstring_examples(name):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(name), extraglobs={"np": np})
+    assert result.attempted > 0 and result.failed == 0
