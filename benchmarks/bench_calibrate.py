@@ -186,19 +186,22 @@ def main() -> None:
     prob = athermal_problem()
     fit(athermal_problem(200, 8))  # first-call overheads (imports, scipy) outside the timing
     # from the records: includes building the problem and recording the cell histories
+    c0 = time.process_time()
     res = fit(prob.records, P180, list(TRUTH), start=START, grid=32, rates="athermal", method="slow_input")
+    print(f"   (fit CPU time {time.process_time() - c0:.3f} s)")
     report_fit("1. athermal slow-input, 1000 samples, 32x32, 5 parameters", res, TRUTH, target=2.0)
     tprob, ttruth = thermal_problem()
     tres = fit(tprob)
     report_fit("   thermal rates, 1000 samples at 0.5 kHz, 32x32, 5 parameters", tres, ttruth)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     post = sample_posterior(res, args.samples, chains=1, seed=0)
-    el = time.perf_counter() - t1
+    el, cpu = time.perf_counter() - t1, time.process_time() - c1
     ch = post.chains[0]
     ok = "met" if el < 30 else "MISSED"
     print(
         f"2. DRAM chain of {args.samples} samples on problem 1: {el:.2f} s ({ch.n_evaluations} model "
-        f"evaluations, {1e3 * el / ch.n_evaluations:.3f} ms each; target < 30 s: {ok})"
+        f"evaluations, {1e3 * el / ch.n_evaluations:.3f} ms each; CPU time {cpu:.2f} s; load average "
+        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; target < 30 s: {ok})"
     )
     print("   " + post.report().replace("\n", "\n   "))
     realistic_pv_loop()

@@ -393,7 +393,6 @@ class FitProblem:
         if hit is not None:
             return hit
         vals = self.values(z)
-        n_lin = len(self.linear)
         fast = self._fast_path()
         if fast:  # density-only: weights on the stored histories, no model is built
             dens = self._fast_densities(vals)
@@ -417,21 +416,15 @@ class FitProblem:
             comps = [self._fast_outputs(dens) if fast else self._simulate_all(preset, vals)]
         base_rows, d_rows = [], []
         for i, r in enumerate(self.records):
-            t = r.time_base(self.nominal_rate)
             last_out, last_int, u = comps[-1][i]
             for j, name in enumerate(r.output_names):
                 o = self.cls.output_names.index(name)
                 base = last_out[o].copy()
-                d = np.zeros((r.n_times, n_lin))
-                columns = {"offset": np.ones(r.n_times), "drift": t - t[0]}
+                d = self._nuisance_columns(i, j).copy()
                 for c, term in enumerate(self.terms):
                     if term.kind == "weight":
                         d[:, c] = comps[term.index][i][0][o] - last_out[o]
-                    elif term.kind in ("offset", "drift", "leakage"):
-                        if term.record == i and term.row == j:
-                            col = columns.get(term.kind)
-                            d[:, c] = _cumtrapz(r.inputs[0], t) if col is None else col
-                    elif name == "polarization":  # model amplitudes (polarization only)
+                    elif term.kind in ("amplitude", "inverse_amplitude") and name == "polarization":
                         col = self._amplitude_column(term.name, u, last_int)
                         cur = self._coefficient(term, getattr(material, term.name))
                         base -= cur * col
@@ -444,6 +437,25 @@ class FitProblem:
                 self._cache.clear()
             self._cache[key] = res
         return res
+
+    def _nuisance_columns(self, i: int, j: int) -> np.ndarray:
+        """Design columns of the offset, drift and leakage terms of record i, row j (cached)."""
+        cache = self.__dict__.setdefault("_nuisance_cols", {})
+        d = cache.get((i, j))
+        if d is None:
+            r = self.records[i]
+            t = r.time_base(self.nominal_rate)
+            d = np.zeros((r.n_times, len(self.linear)))
+            for c, term in enumerate(self.terms):
+                if term.record == i and term.row == j:
+                    if term.kind == "offset":
+                        d[:, c] = 1.0
+                    elif term.kind == "drift":
+                        d[:, c] = t - t[0]
+                    elif term.kind == "leakage":
+                        d[:, c] = _cumtrapz(r.inputs[0], t)
+            cache[(i, j)] = d
+        return d
 
     # ------------------------------------------------------------------ density-only fits
     def _setup_states(self) -> None:
@@ -723,6 +735,7 @@ class FitProblem:
         new.__dict__.update(changes)
         new._lock = threading.Lock()
         new._cache = {}
+        new.__dict__.pop("_nuisance_cols", None)
         if set(changes) & {"grid", "rates", "method", "preset"}:
             for key in ("_base_model", "_fast", "_quadrature", "_amap", "_coef"):
                 new.__dict__.pop(key, None)
