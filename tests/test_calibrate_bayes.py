@@ -324,7 +324,7 @@ def test_cli_calibrate_writes_preset_report_and_samples(qv_csv, tmp_path):
     assert fitted.densities.coercive_mean == pytest.approx(TRUTH["coercive_mean"], rel=0.02)
     report = (out / "report.md").read_text()
     assert "offset[qv:polarization]" in report and "## Posterior" in report
-    for name in ("fit.png", "residuals.png", "chains.png", "marginals.png", "pairs.png"):
+    for name in ("fit.png", "residuals.png", "chains.png", "marginals.png", "pairs.png", "prediction.png"):
         assert (out / name).read_bytes()[:4] == b"\x89PNG"
     data = np.load(out / "samples.npz")
     assert data["samples"].shape[-1] == 4 and list(data["names"])[-1] == "offset[qv:polarization]"

@@ -443,6 +443,29 @@ def _calibrate(args) -> int:
                 "pairs.png": plot_pairs(post),
             }
         )
+        # 95% prediction band of the first record's first output (nuisance terms included)
+        from .calibrate import predict
+        from .plot import plot_prediction_bands
+
+        rec0 = records[0]
+        group = rec0.output_names[0]
+        gi = post.groups.index(group)
+        sd = float(np.sqrt(post.sigma2[..., gi].mean())) if post.sigma2 is not None else res.sigma[group]
+        bands = predict(
+            lambda z: res.problem.predictions_by_record(z)[0][0],
+            post.flat_z,
+            n_draws=100,
+            noise_std=sd,
+            seed=args.seed,
+        )
+        x = rec0.timepts if rec0.timepts is not None else np.arange(rec0.n_times)
+        cls = res.problem.cls
+        unit = cls.output_units[cls.output_names.index(rec0.output_names[0])]
+        xlabel = "time [s]" if rec0.timepts is not None else "sample"
+        figs["prediction.png"] = plot_prediction_bands(
+            bands, x, data=rec0.outputs[0], xlabel=xlabel, ylabel=f"{rec0.output_names[0]} [{unit}]"
+        )
+        inside = float(np.mean((bands.lower <= rec0.outputs[0]) & (rec0.outputs[0] <= bands.upper)))
     for name, fig in figs.items():
         fig.savefig(out / name, dpi=110)
     lines = [
@@ -498,6 +521,11 @@ def _calibrate(args) -> int:
             "![chains](chains.png)",
             "",
             "![pairs](pairs.png)",
+            "",
+            f"95% prediction band (parameters and noise) of {records[0].name}: it contains "
+            f"{100 * inside:.1f}% of the measured samples.",
+            "",
+            "![prediction](prediction.png)",
             "",
         ]
     (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
