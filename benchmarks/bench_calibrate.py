@@ -193,6 +193,38 @@ def main() -> None:
     tprob, ttruth = thermal_problem()
     tres = fit(tprob)
     report_fit("   thermal rates, 1000 samples at 0.5 kHz, 32x32, 5 parameters", tres, ttruth)
+    # thermal rates, density-only: one recorded history, then weights only (dense 1000 x 1024)
+    from hemkit.calibrate import Nuisance
+
+    t = np.linspace(0.0, 2.0, 1000)
+    rec = Record(1.8e6 * np.sin(2 * np.pi * t), np.zeros(t.size), timepts=t, nuisance=Nuisance(offset=True))
+    dtruth = {
+        "remanence_polarization": 0.3,
+        "coercive_mean": 7.581e5,
+        "coercive_log_std": 0.3387,
+        "interaction_std": 1.2217e5,
+        "offset[record:polarization]": 0.01,
+    }
+    dstart = dict(
+        remanence_polarization=0.27, coercive_mean=7.0e5, coercive_log_std=0.3, interaction_std=1.4e5
+    )
+    dprob0 = FitProblem(rec, P180, list(dtruth)[:4], start=dstart, grid=32)
+    drecs = dprob0.synthetic_records(dtruth, 2e-3, seed=1)
+    c0 = time.process_time()
+    dres = fit(drecs, P180, list(dtruth)[:4], start=dstart, grid=32)
+    report_fit(
+        f"   thermal rates, density-only + offset, 1000 samples, 32x32, 5 parameters (CPU "
+        f"{time.process_time() - c0:.2f} s)",
+        dres,
+        dtruth,
+        target=2.0,
+    )
+    t1, c1 = time.perf_counter(), time.process_time()
+    dpost = sample_posterior(dres, args.samples, chains=1, seed=0)
+    print(
+        f"   DRAM chain of {args.samples} samples on it: {time.perf_counter() - t1:.2f} s (CPU "
+        f"{time.process_time() - c1:.2f} s, {dpost.chains[0].n_evaluations} evaluations)"
+    )
     t1, c1 = time.perf_counter(), time.process_time()
     post = sample_posterior(res, args.samples, chains=1, seed=0)
     el, cpu = time.perf_counter() - t1, time.process_time() - c1
