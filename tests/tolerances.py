@@ -12,3 +12,9 @@ FRACTION_ROUNDING = 1e-12
 ADJOINT_VS_FD_RTOL = 1e-6
 #: quadrature rules on polynomials they integrate exactly (rounding of the weights only)
 QUADRATURE_EXACT = dict(rtol=1e-12, atol=1e-12)
+#: calibration: a synthetic-recovery estimate must lie within this many reported standard deviations
+RECOVERY_SIGMAS = 4.0
+#: calibration: the stored-history (density-only) path vs. a direct simulate
+STATES_VS_SIMULATE = dict(rtol=1e-12, atol=1e-14)
+#: calibration: Monte Carlo moments of a sampler vs. the exact Gaussian target (relative)
+SAMPLER_MOMENTS = 0.1
