@@ -392,7 +392,7 @@ def build_parser() -> argparse.ArgumentParser:
     inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
     inv.set_defaults(func=_invert)
     rep = sub.add_parser("reproduce", help="regenerate the seed's Chapter 2-3 figures, tables, report.md")
-    rep.add_argument("chapter", choices=("ch2", "ch3", "all"))
+    rep.add_argument("chapter", choices=("ch2", "ch3", "ch5", "all"))
     rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
     rep.add_argument("--quiet", action="store_true")

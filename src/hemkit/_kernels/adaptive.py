@@ -100,8 +100,9 @@ def eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, lo, inv_h, tab
 
 
 @jit
-def commit_regressors(u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, lo, inv_h, tables,
-                      row, regressors):  # fmt: skip
+def commit_regressors(
+    u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, lo, inv_h, tables, row, regressors
+):
     """Apply input ``u`` to ``x`` in place and fill the n_alpha*n_beta regressors W_k (5.18).
 
     One pass over the grid: per E_I row the n_beta coercive sums, then the E_I factors
@@ -192,8 +193,9 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
 
 
 @jit
-def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, xtol, max_eval,
-                out):  # fmt: skip
+def solve_exact(
+    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, xtol, max_eval, out
+):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
 
     Bracket from u_prev: P(u) >= P(u_prev) above u_prev, so F(r - c P(u_prev)) has the
@@ -267,8 +269,9 @@ def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo,
 
 
 @jit
-def solve_newton(r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, tol, fd_rel,
-                 max_iter, out):  # fmt: skip
+def solve_newton(
+    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, tol, fd_rel, max_iter, out
+):
     """The seed's solve (sec. 5.4.1): Newton on F(u)/c with a forward-difference slope.
 
     Initial guess (5.19): u0 = r - c P(u_prev). Stops when |F/c| <= ``tol`` (force units)
@@ -298,12 +301,67 @@ def solve_newton(r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo
 
 
 @jit
-def run_adaptive(yd, yd1, yd2, h, a1, a2, b, eta, pr, c1, c2, gamma, gpred, composite, implicit_prediction,
-                 project,
-                 xi_min, xi_max, ad, bd, f_decay, f_gain, x, ei, fc, basis_i, basis_c, rule, law, scale,
-                 rc1, rc2, g_lo, inv_h, tables, solver, xtol, max_eval, newton_tol, newton_fd, newton_iter, xi_true, xi, s,
-                 v, w, tmp, row, reg, res, out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat,
-                 out_res, out_eval):  # fmt: skip
+def run_adaptive(
+    yd,
+    yd1,
+    yd2,
+    h,
+    a1,
+    a2,
+    b,
+    eta,
+    pr,
+    c1,
+    c2,
+    gamma,
+    gpred,
+    composite,
+    implicit_prediction,
+    project,
+    xi_min,
+    xi_max,
+    ad,
+    bd,
+    f_decay,
+    f_gain,
+    x,
+    ei,
+    fc,
+    basis_i,
+    basis_c,
+    rule,
+    law,
+    scale,
+    rc1,
+    rc2,
+    g_lo,
+    inv_h,
+    tables,
+    solver,
+    xtol,
+    max_eval,
+    newton_tol,
+    newton_fd,
+    newton_iter,
+    xi_true,
+    xi,
+    s,
+    v,
+    w,
+    tmp,
+    row,
+    reg,
+    res,
+    out_s,
+    out_u,
+    out_xi,
+    out_w,
+    out_e,
+    out_pb,
+    out_pbhat,
+    out_res,
+    out_eval,
+):
     """Whole closed-loop time loop (eqs. 5.2, 5.4-5.7, 5.10-5.13) on a uniform step ``h``.
 
     ``s`` = (y1, y2, K): stage state and the filtered known part K = H[k + lam y2] with
@@ -330,13 +388,53 @@ def run_adaptive(yd, yd1, yd2, h, a1, a2, b, eta, pr, c1, c2, gamma, gpred, comp
         combined_weights(xi, basis_i, basis_c, tmp, w, rule)
         r = cgain * k1
         if solver == SOLVE_EXACT:
-            u = solve_exact(r, cgain, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h,
-                            tables, xtol, max_eval, res)  # fmt: skip
+            u = solve_exact(
+                r,
+                cgain,
+                u_prev,
+                x,
+                ei,
+                fc,
+                w,
+                rule,
+                law,
+                scale,
+                rc1,
+                rc2,
+                h,
+                g_lo,
+                inv_h,
+                tables,
+                xtol,
+                max_eval,
+                res,
+            )
         else:
-            u = solve_newton(r, cgain, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h,
-                             tables, newton_tol, newton_fd, newton_iter, res)  # fmt: skip
-        commit_regressors(u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, row,
-                          reg)  # fmt: skip
+            u = solve_newton(
+                r,
+                cgain,
+                u_prev,
+                x,
+                ei,
+                fc,
+                w,
+                rule,
+                law,
+                scale,
+                rc1,
+                rc2,
+                h,
+                g_lo,
+                inv_h,
+                tables,
+                newton_tol,
+                newton_fd,
+                newton_iter,
+                res,
+            )
+        commit_regressors(
+            u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, row, reg
+        )
         pb = 0.0
         pbhat = 0.0
         vxi = 0.0

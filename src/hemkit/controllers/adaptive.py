@@ -227,14 +227,23 @@ class MixtureBasis:
         """The normalised mixture as :class:`DensityParams` (builds the model's grid)."""
         ia = np.ones(self.n_alpha) if interaction_weights is None else interaction_weights
         cb = np.ones(self.n_beta) if coercive_weights is None else coercive_weights
-        return DensityParams(self.coercive_mean, self.coercive_log_std, self.interaction_std,
-                             self.interaction_scales, tuple(ia), self.coercive_scales, tuple(cb))  # fmt: skip
+        return DensityParams(
+            self.coercive_mean,
+            self.coercive_log_std,
+            self.interaction_std,
+            self.interaction_scales,
+            tuple(ia),
+            self.coercive_scales,
+            tuple(cb),
+        )
 
 
 def _quadrature_weights(nodes, combined, pdf, what, length):
     dens = pdf(nodes)
     if (dens <= 0).any():
-        raise ParameterError(f"the model's {what} density vanishes at a node; cannot recover quadrature weights")
+        raise ParameterError(
+            f"the model's {what} density vanishes at a node; cannot recover quadrature weights"
+        )
     q = combined / dens
     # any quadrature rule on [lo, hi] integrates 1 exactly: a wrong density shows up here
     if abs(q.sum() - length) > 1e-8 * length:
@@ -255,8 +264,13 @@ def _factors(model, basis: MixtureBasis):
     if grid is None:  # threshold model: coercive nodes only, built from basis.density_params()
         fc = np.asarray(model.coercive_nodes, dtype=float)
         clo, chi = basis.density_params().coercive_density().default_range()
-        qc = _quadrature_weights(fc, np.asarray(model.coercive_weights, dtype=float),
-                                 basis.density_params().coercive_density().pdf, "coercive", chi - clo)  # fmt: skip
+        qc = _quadrature_weights(
+            fc,
+            np.asarray(model.coercive_weights, dtype=float),
+            basis.density_params().coercive_density().pdf,
+            "coercive",
+            chi - clo,
+        )
         return None, np.ascontiguousarray(basis.coercive_factors(fc) * qc[None, :])
     if not hasattr(dens, "interaction_density"):
         raise ParameterError("the model needs DensityParams densities (its grid weights are divided by them)")
@@ -265,8 +279,9 @@ def _factors(model, basis: MixtureBasis):
     ei, fc = grid.interaction_nodes, grid.coercive_nodes
     ilo, ihi = dens.interaction_density().default_range()
     clo, chi = dens.coercive_density().default_range()
-    qi = _quadrature_weights(ei, grid.interaction_weights, dens.interaction_density().pdf, "interaction",
-                             ihi - ilo)  # fmt: skip
+    qi = _quadrature_weights(
+        ei, grid.interaction_weights, dens.interaction_density().pdf, "interaction", ihi - ilo
+    )
     qc = _quadrature_weights(fc, grid.coercive_weights, dens.coercive_density().pdf, "coercive", chi - clo)
     bi = np.ascontiguousarray(basis.interaction_factors(ei) * qi[None, :])
     bc = np.ascontiguousarray(basis.coercive_factors(fc) * qc[None, :])
@@ -307,17 +322,37 @@ def _plant_arrays(model, basis: MixtureBasis, initial_state) -> _Plant:
         tables = 0.5 * (special.erfc(f[None, :] / (np.sqrt(2) * sd)) - special.erfc(hi / (np.sqrt(2) * sd)))
         x = np.array(model.initial_state(initial_state).thresholds, dtype=float)
         nc = x.size
-        return _Plant(_k.THRESHOLD, RateLaw("athermal", 2, 1.0, 0.0, 0.0), x, np.zeros(1),
-                      np.ascontiguousarray(model.coercive_nodes, dtype=float), np.zeros((basis.n_alpha, 1)),
-                      bc, float(lo), (N_TABULATION - 1) / (hi - lo), np.ascontiguousarray(tables), (nc,))  # fmt: skip
+        return _Plant(
+            _k.THRESHOLD,
+            RateLaw("athermal", 2, 1.0, 0.0, 0.0),
+            x,
+            np.zeros(1),
+            np.ascontiguousarray(model.coercive_nodes, dtype=float),
+            np.zeros((basis.n_alpha, 1)),
+            bc,
+            float(lo),
+            (N_TABULATION - 1) / (hi - lo),
+            np.ascontiguousarray(tables),
+            (nc,),
+        )
     method = getattr(model, "method", None)
     if method not in _RULES:
         raise ParameterError(f"the model's method must be one of {sorted(_RULES)}, got {method!r}")
     law = rate_law_180(model.rates, model.material)
     x = np.ascontiguousarray(model.initial_state(initial_state).fractions, dtype=float).reshape(-1).copy()
-    return _Plant(_RULES[method], law, x, np.ascontiguousarray(model.grid.interaction_nodes, dtype=float),
-                  np.ascontiguousarray(model.grid.coercive_nodes, dtype=float), bi, bc, 0.0, 1.0,
-                  np.zeros((1, 2)), model.grid.shape)  # fmt: skip
+    return _Plant(
+        _RULES[method],
+        law,
+        x,
+        np.ascontiguousarray(model.grid.interaction_nodes, dtype=float),
+        np.ascontiguousarray(model.grid.coercive_nodes, dtype=float),
+        bi,
+        bc,
+        0.0,
+        1.0,
+        np.zeros((1, 2)),
+        model.grid.shape,
+    )
 
 
 def basis_weights(model, basis: MixtureBasis) -> np.ndarray:
@@ -332,9 +367,15 @@ def basis_weights(model, basis: MixtureBasis) -> np.ndarray:
     return np.einsum("ij,ml->mijl", bi, bc).reshape(basis.n_basis, bi.shape[1], bc.shape[1])
 
 
-def build_adaptive_model(stage: AdaptiveStage, basis: MixtureBasis, *, grid: GridParams | None = None,
-                         rates: str = "athermal", method: str = "slow_input",
-                         relaxation_time: float = 1e-3):  # fmt: skip
+def build_adaptive_model(
+    stage: AdaptiveStage,
+    basis: MixtureBasis,
+    *,
+    grid: GridParams | None = None,
+    rates: str = "athermal",
+    method: str = "slow_input",
+    relaxation_time: float = 1e-3,
+):
     """The 180-degree HEM whose grid carries the basis (nodes from the widest components).
 
     Parameters
@@ -361,10 +402,12 @@ def build_adaptive_model(stage: AdaptiveStage, basis: MixtureBasis, *, grid: Gri
         if rates != "athermal":
             raise ParameterError("method='slow_input_threshold' is the athermal rule; use rates='athermal'")
         gp = GridParams(48, 48) if grid is None else grid
-        return SlowInputFerroelectric180(mat, basis.density_params(), n_coercive=gp.n_coercive,
-                                         coercive_rule=gp.coercive_rule or gp.rule)  # fmt: skip
-    return Ferroelectric180(mat, basis.density_params(), GridParams(48, 48) if grid is None else grid,
-                            rates=rates, method=method)  # fmt: skip
+        return SlowInputFerroelectric180(
+            mat, basis.density_params(), n_coercive=gp.n_coercive, coercive_rule=gp.coercive_rule or gp.rule
+        )
+    return Ferroelectric180(
+        mat, basis.density_params(), GridParams(48, 48) if grid is None else grid, rates=rates, method=method
+    )
 
 
 # ------------------------------------------------------------------------- the controller
@@ -441,11 +484,17 @@ class AdaptiveController:
         return cls(adaptation_gain=adaptation_gain, adaptation="noncomposite", **options)
 
     @classmethod
-    def composite(cls, adaptation_gain: float = 0.05, prediction_gain: float = 0.05,
-                  filter_pole: float = 0.1, **options) -> AdaptiveController:  # fmt: skip
+    def composite(
+        cls, adaptation_gain: float = 0.05, prediction_gain: float = 0.05, filter_pole: float = 0.1, **options
+    ) -> AdaptiveController:
         """The seed's composite law (gamma = G = 0.05, filter 1/(s + 0.1))."""
-        return cls(adaptation_gain=adaptation_gain, adaptation="composite",
-                   prediction_gain=prediction_gain, filter_pole=filter_pole, **options)  # fmt: skip
+        return cls(
+            adaptation_gain=adaptation_gain,
+            adaptation="composite",
+            prediction_gain=prediction_gain,
+            filter_pole=filter_pole,
+            **options,
+        )
 
 
 @dataclass(frozen=True)
@@ -561,9 +610,11 @@ class AdaptiveResponse:
     def unbiased_polarization(self) -> np.ndarray:
         """(b/eta) u - b P_R + P_B: the stage force, i.e. b times the polarization (Fig. 5.4)."""
         s = self.stage
-        return self.inputs[0] * s.input_gain / s.inverse_susceptibility - (
-            s.input_gain * s.remanence_polarization
-        ) + self.hysteresis_force
+        return (
+            self.inputs[0] * s.input_gain / s.inverse_susceptibility
+            - (s.input_gain * s.remanence_polarization)
+            + self.hysteresis_force
+        )
 
     def lyapunov(self) -> np.ndarray:
         """L = (z1^2 + z2^2)/2 + |xi - xi_hat|^2 / (2 gamma) (5.8, finite-dimensional form)."""
@@ -619,9 +670,19 @@ def _check_weights(name, xi, n):
     return np.ascontiguousarray(v)
 
 
-def simulate_adaptive(controller: AdaptiveController, stage: AdaptiveStage, model, basis: MixtureBasis,
-                      true_weights, initial_weights, timepts, reference=None, *,
-                      initial_state="depoled", integrator: str = "zoh") -> AdaptiveResponse:  # fmt: skip
+def simulate_adaptive(
+    controller: AdaptiveController,
+    stage: AdaptiveStage,
+    model,
+    basis: MixtureBasis,
+    true_weights,
+    initial_weights,
+    timepts,
+    reference=None,
+    *,
+    initial_state="depoled",
+    integrator: str = "zoh",
+) -> AdaptiveResponse:
     """Run the adaptive closed loop (5.2), (5.4)-(5.7) or (5.13) on uniform ``timepts``.
 
     Parameters
@@ -675,8 +736,11 @@ def simulate_adaptive(controller: AdaptiveController, stage: AdaptiveStage, mode
     xi0 = _check_weights("initial_weights", initial_weights, nb)
     if reference is None:
         reference = SineReference()
-    ref = reference.evaluate(t) if isinstance(reference, SineReference) else as_finite_array("reference",
-                                                                                               reference)  # fmt: skip
+    ref = (
+        reference.evaluate(t)
+        if isinstance(reference, SineReference)
+        else as_finite_array("reference", reference)
+    )
     if ref.shape != (3, t.size):
         raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
     pl = _plant_arrays(model, basis, initial_state)
@@ -705,31 +769,100 @@ def simulate_adaptive(controller: AdaptiveController, stage: AdaptiveStage, mode
     out_eval = np.empty(n)
     composite = c.adaptation == "composite"
     _k.run_adaptive(
-        np.ascontiguousarray(ref[0]), np.ascontiguousarray(ref[1]), np.ascontiguousarray(ref[2]), h,
-        stage.position_coefficient, stage.velocity_coefficient, stage.input_gain,
-        stage.inverse_susceptibility, stage.remanence_polarization, c.tracking_gains[0],
-        c.tracking_gains[1], c.adaptation_gain, c.prediction_gain if composite else 0.0, composite,
-        integrator == "zoh", c.projection, np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad),
-        np.ascontiguousarray(bd), f_decay, f_gain, pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule,
-        pl.law.code, pl.law.scale, pl.law.c1, pl.law.c2, pl.g_lo, pl.inv_h, pl.tables,
-        0 if c.solver == "exact" else 1, c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter,
-        xi_true, xi0.copy(), np.zeros(3), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
-        np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)),
-        np.empty(nb), np.empty(2), out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res,
+        np.ascontiguousarray(ref[0]),
+        np.ascontiguousarray(ref[1]),
+        np.ascontiguousarray(ref[2]),
+        h,
+        stage.position_coefficient,
+        stage.velocity_coefficient,
+        stage.input_gain,
+        stage.inverse_susceptibility,
+        stage.remanence_polarization,
+        c.tracking_gains[0],
+        c.tracking_gains[1],
+        c.adaptation_gain,
+        c.prediction_gain if composite else 0.0,
+        composite,
+        integrator == "zoh",
+        c.projection,
+        np.full(nb, lo),
+        np.full(nb, hi),
+        np.ascontiguousarray(ad),
+        np.ascontiguousarray(bd),
+        f_decay,
+        f_gain,
+        pl.x,
+        pl.ei,
+        pl.fc,
+        pl.bi,
+        pl.bc,
+        pl.rule,
+        pl.law.code,
+        pl.law.scale,
+        pl.law.c1,
+        pl.law.c2,
+        pl.g_lo,
+        pl.inv_h,
+        pl.tables,
+        0 if c.solver == "exact" else 1,
+        c.xtol,
+        c.max_eval,
+        c.newton_tol,
+        c.newton_fd,
+        c.newton_iter,
+        xi_true,
+        xi0.copy(),
+        np.zeros(3),
+        np.zeros(nb),
+        np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
+        np.empty((basis.n_alpha, pl.fc.size)),
+        np.empty(max(basis.n_alpha, basis.n_beta)),
+        np.empty(nb),
+        np.empty(2),
+        out_s,
+        out_u,
+        out_xi,
+        out_w,
+        out_e,
+        out_pb,
+        out_pbhat,
+        out_res,
         out_eval,
-    )  # fmt: skip
+    )
     return AdaptiveResponse(
-        timepts=t, inputs=out_u[None, :], outputs=out_s[:2].copy(), reference=ref, weights=out_xi,
-        true_weights=xi_true, regressors=out_w, prediction_errors=out_e, filtered_known=out_s[2].copy(),
-        hysteresis_force=out_pb, estimated_force=out_pbhat, residuals=out_res,
-        evaluations=out_eval.astype(np.int64), controller=c, stage=stage,
+        timepts=t,
+        inputs=out_u[None, :],
+        outputs=out_s[:2].copy(),
+        reference=ref,
+        weights=out_xi,
+        true_weights=xi_true,
+        regressors=out_w,
+        prediction_errors=out_e,
+        filtered_known=out_s[2].copy(),
+        hysteresis_force=out_pb,
+        estimated_force=out_pbhat,
+        residuals=out_res,
+        evaluations=out_eval.astype(np.int64),
+        controller=c,
+        stage=stage,
         final_state=pl.x.reshape(pl.shape),
-    )  # fmt: skip
+    )
 
 
-def solve_control_input(model, basis: MixtureBasis, weights, state, target: float, *,
-                        previous_input: float = 0.0, gain: float = 1.031e7, dt: float = 1.0,
-                        solver: str = "exact", xtol: float = 1e-6, max_eval: int = 200):  # fmt: skip
+def solve_control_input(
+    model,
+    basis: MixtureBasis,
+    weights,
+    state,
+    target: float,
+    *,
+    previous_input: float = 0.0,
+    gain: float = 1.031e7,
+    dt: float = 1.0,
+    solver: str = "exact",
+    xtol: float = 1e-6,
+    max_eval: int = 200,
+):
     """Solve u + gain * P_hat[u] = gain * target for one step from ``state`` (no update).
 
     P_hat[u] = sum_k xi_k W_k of the state after applying u (the implicit law (5.4) with
@@ -743,19 +876,35 @@ def solve_control_input(model, basis: MixtureBasis, weights, state, target: floa
     w = np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size)
     _k.combined_weights(xi, pl.bi, pl.bc, np.empty((basis.n_alpha, pl.fc.size)), w, pl.rule)
     out = np.empty(2)
-    args = (pl.x, pl.ei, pl.fc, w, pl.rule, pl.law.code, pl.law.scale, pl.law.c1, pl.law.c2, dt, pl.g_lo,
-            pl.inv_h, pl.tables)  # fmt: skip
+    args = (
+        pl.x,
+        pl.ei,
+        pl.fc,
+        w,
+        pl.rule,
+        pl.law.code,
+        pl.law.scale,
+        pl.law.c1,
+        pl.law.c2,
+        dt,
+        pl.g_lo,
+        pl.inv_h,
+        pl.tables,
+    )
     r = gain * check_finite("target", target)
     u0 = check_finite("previous_input", previous_input)
     if solver == "exact":
-        u = _k.solve_exact(r, gain, u0, *args, check_positive("xtol", xtol),
-                           check_int("max_eval", max_eval, minimum=3), out)  # fmt: skip
+        u = _k.solve_exact(
+            r, gain, u0, *args, check_positive("xtol", xtol), check_int("max_eval", max_eval, minimum=3), out
+        )
     else:
         u = _k.solve_newton(r, gain, u0, *args, 1e-6, 1.4901161193847656e-08, 20, out)
     return float(u), float(out[0]), int(out[1])
 
 
-def seed_ch5_setup(grid: GridParams | None = None, n_points: int = 12000, method: str = "slow_input_threshold"):
+def seed_ch5_setup(
+    grid: GridParams | None = None, n_points: int = 12000, method: str = "slow_input_threshold"
+):
     """The simulation set of seed sec. 5.4.1 as a dict of hemkit objects.
 
     Keys: 'stage', 'basis', 'model', 'true_weights', 'initial_weights', 'timepts',

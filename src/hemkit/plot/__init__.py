@@ -13,6 +13,7 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 
 __all__ = [
     "plot_benchmark_study",
@@ -23,4 +24,8 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_adaptive_loops",
+    "plot_adaptive_tracking",
+    "plot_tracking_errors",
+    "plot_weight_error",
 ]

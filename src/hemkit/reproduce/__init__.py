@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..exceptions import HemkitWarning, ParameterError
 from . import ch2, ch3
+from . import ch5 as _ch5
 from ._common import ReportItem
 from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
@@ -30,6 +31,7 @@ _FAST_NOTE = (
 CHAPTERS: dict[str, list[Callable]] = {
     "ch2": ch2.ITEMS,
     "ch3": ch3.ITEMS,
+    "ch5": _ch5.ITEMS,
 }
 
 

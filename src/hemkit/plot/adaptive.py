@@ -1,0 +1,76 @@
+"""Figures of the adaptive closed loop (seed Figs. 5.1-5.4); they recompute nothing."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["plot_adaptive_loops", "plot_adaptive_tracking", "plot_tracking_errors", "plot_weight_error"]
+
+
+def plot_adaptive_tracking(responses: dict):
+    """Fig. 5.1: y1 against the desired trajectory (dashed), one panel per response.
+
+    Parameters
+    ----------
+    responses : dict of str -> AdaptiveResponse
+        Panel title -> result.
+    """
+    fig, axes = plt.subplots(len(responses), 1, figsize=(7, 2.4 * len(responses)), layout="constrained",
+                             sharex=True, squeeze=False)  # fmt: skip
+    for ax, (name, r) in zip(axes[:, 0], responses.items(), strict=True):
+        ax.plot(r.timepts, r.outputs[0], lw=1.0, label="$y_1$")
+        ax.plot(r.timepts, r.reference[0], "k--", lw=0.8, label="$y_d$")
+        ax.set_ylabel("displacement [m]")
+        ax.set_title(name, fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[-1, 0].set_xlabel("time [s]")
+    return fig
+
+
+def plot_tracking_errors(responses: dict):
+    """Fig. 5.2: |y1 - y_d| (top) and |y2 - y_d'| (bottom), log scale, one line per response."""
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), layout="constrained", sharex=True)
+    styles = ["-", "--", ":", "-."]
+    for i, (name, r) in enumerate(responses.items()):
+        err = np.abs(r.state_errors)
+        for row in range(2):
+            axes[row].semilogy(r.timepts, np.maximum(err[row], 1e-12), styles[i % 4], lw=0.9, label=name)
+    axes[0].set_ylabel(r"$|y_1 - y_d|$ [m]")
+    axes[1].set_ylabel(r"$|y_2 - \dot y_d|$ [m/s]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    return fig
+
+
+def plot_weight_error(responses: dict):
+    """Fig. 5.3: l2 norm of the weight error xi_hat - xi over time."""
+    fig, ax = plt.subplots(figsize=(7, 3.4), layout="constrained")
+    styles = ["-", "--", ":", "-."]
+    for i, (name, r) in enumerate(responses.items()):
+        ax.plot(r.timepts, r.weight_error_norm, styles[i % 4], lw=1.1, label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(r"$\|\hat\xi - \xi\|_2$")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_adaptive_loops(responses: dict):
+    """Fig. 5.4: the stage force b P (unbiased polarization) against the field, one panel each."""
+    n = len(responses)
+    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.4), layout="constrained", squeeze=False)
+    for ax, (name, r) in zip(axes[0], responses.items(), strict=True):
+        ax.plot(r.inputs[0] / 1e6, r.unbiased_polarization, lw=0.6)
+        ax.set_xlabel("field u [MV/m]")
+        ax.set_title(name, fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel(r"$b\,P$ = $(b/\eta)u - bP_R + P_B$")
+    return fig

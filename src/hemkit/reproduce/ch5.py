@@ -1,0 +1,250 @@
+"""Chapter 5 of the seed: composite adaptive control of unknown hysteresis (Figs. 5.1-5.4).
+
+Set-up of seed sec. 5.4.1 (:func:`hemkit.controllers.adaptive.seed_ch5_setup`): the stage
+(5.2) with the athermal slow-input 180-degree HEM (threshold form, exact E_I integrals),
+3 x 3 basis weights starting 50% high, y_d = 0.05 sin(0.1 t), 12,000 points on [0, 192 pi].
+The seed gives no numbers for these figures, only statements; each sentence below states
+the measured quantity behind the corresponding statement.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import lru_cache
+
+import numpy as np
+
+from ..controllers.adaptive import SineReference, regressor_gram, seed_ch5_setup, simulate_adaptive
+from ..params import GridParams
+from ._common import ReportItem, md_table, save_figure, write_csv
+
+LAWS = ("noncomposite", "composite")
+#: the richer reference of the excitation test (three tones; same leading tone as the seed)
+RICH_REFERENCE = SineReference((0.05, 0.03, 0.02), (0.1, 0.37, 1.3))
+
+
+def _sizes(fast: bool):
+    return (GridParams(16, 16), 3000) if fast else (GridParams(48, 48), 12000)
+
+
+@lru_cache(maxsize=4)
+def _setup(fast: bool, method: str = "slow_input_threshold"):
+    grid, n = _sizes(fast)
+    return seed_ch5_setup(grid=grid, n_points=n, method=method)
+
+
+def _run(fast, law, *, n_points=None, t_end=None, reference=None, method="slow_input_threshold", **ctrl):
+    s = _setup(fast, method)
+    c = dataclasses.replace(s[law], **ctrl) if ctrl else s[law]
+    t = s["timepts"]
+    if n_points is not None or t_end is not None:
+        t = np.linspace(0.0, t[-1] if t_end is None else t_end, n_points or t.size)
+    return simulate_adaptive(
+        c,
+        s["stage"],
+        s["model"],
+        s["basis"],
+        s["true_weights"],
+        s["initial_weights"],
+        t,
+        reference or s["reference"],
+    )
+
+
+@lru_cache(maxsize=2)
+def _base(fast):
+    return {law: _run(fast, law) for law in LAWS}
+
+
+def _period_rms(r, which=0):
+    """RMS of the state error per reference period (2 pi / 0.1 s)."""
+    period = 2 * np.pi / 0.1
+    k = np.floor(r.timepts / period).astype(int)
+    e = r.state_errors[which]
+    return np.array([np.sqrt(np.mean(e[k == i] ** 2)) for i in range(k.max() + 1) if (k == i).sum() > 10])
+
+
+def _condition(ev):
+    if ev[0] <= 1e-12 * ev[-1]:
+        return f"eigenvalues from {ev[0]:.1e} to {ev[-1]:.1e} (numerically singular)"
+    return f"condition number {ev[-1] / ev[0]:.1e}"
+
+
+def fig_5_1(out, fast):
+    """Fig. 5.1: y1 against y_d for both laws."""
+    from ..plot import plot_adaptive_tracking
+
+    base = _base(fast)
+    fig = plot_adaptive_tracking({f"{law} control": base[law] for law in LAWS})
+    rms = {law: _period_rms(base[law]) for law in LAWS}
+    faster = rms["composite"][0] < rms["noncomposite"][0]
+    later = rms["composite"][-1] < rms["noncomposite"][-1]
+    return ReportItem(
+        "fig5_1",
+        "Fig. 5.1 - displacement y1 against the desired trajectory",
+        [save_figure(fig, out, "fig5_1_tracking.png")],
+        f"Seed: y1 converges to y_d for both laws, the composite much faster. Here the RMS of "
+        f"y1 - y_d over the first reference period is {rms['noncomposite'][0]:.2e} m (non-composite) "
+        f"and {rms['composite'][0]:.2e} m (composite): the composite is "
+        f"{'faster' if faster else 'not faster'} at first; over the last period "
+        f"{rms['noncomposite'][-1]:.2e} vs {rms['composite'][-1]:.2e} m, so the composite is "
+        f"{'also' if later else 'not'} better in the long run"
+        + (
+            ""
+            if later
+            else " (it keeps spikes at the input reversals; cf. the seed's remark that it "
+            "sits slightly above y_d)"
+        )
+        + ".",
+    )
+
+
+def fig_5_2(out, fast):
+    """Fig. 5.2: tracking-error histories."""
+    from ..plot import plot_tracking_errors
+
+    base = _base(fast)
+    fig = plot_tracking_errors({law: base[law] for law in LAWS})
+    rows = []
+    for law in LAWS:
+        r1, r2 = _period_rms(base[law], 0), _period_rms(base[law], 1)
+        rows += [(law, i + 1, f"{a:.3e}", f"{b:.3e}") for i, (a, b) in enumerate(zip(r1, r2, strict=True))]
+    csv = write_csv(
+        out, "fig5_2_period_rms.csv", ["law", "period", "rms_y1_error_m", "rms_y2_error_m_s"], rows
+    )
+    r1n, r1c = _period_rms(base["noncomposite"]), _period_rms(base["composite"])
+    ratio = r1n / r1c
+    return ReportItem(
+        "fig5_2",
+        "Fig. 5.2 - tracking errors of y1 and y2",
+        [save_figure(fig, out, "fig5_2_tracking_errors.png"), csv],
+        f"Per-period RMS of y1 - y_d, non-composite / composite ratio: "
+        f"{', '.join(f'{v:.2f}' for v in ratio)} (periods 1..{ratio.size}; > 1 means the composite "
+        f"tracks better). The composite wins in {int((ratio > 1).sum())} of {ratio.size} periods.",
+        md_table(["law", "period", "RMS y1 err [m]", "RMS y2 err [m/s]"], rows[:: max(1, len(rows) // 12)]),
+    )
+
+
+def fig_5_3(out, fast):
+    """Fig. 5.3: weight-error norm; the three explanations of the stall tested."""
+    from ..plot import plot_weight_error
+
+    base = _base(fast)
+    s = _setup(fast)
+    n, t_end = s["timepts"].size, s["timepts"][-1]
+    runs = {f"{law} (seed)": base[law] for law in LAWS}
+    runs["composite, projection"] = _run(fast, "composite", projection=True, weight_bounds=(0.0, 10.0))
+    runs["noncomposite, projection"] = _run(fast, "noncomposite", projection=True, weight_bounds=(0.0, 10.0))
+    fig = plot_weight_error(runs)
+    e0 = base["noncomposite"].weight_error_norm[0]
+    th = {law: base[law].time_to_fraction(0.8) for law in LAWS}
+    half = {law: base[law].time_to_fraction(0.5) for law in LAWS}
+    fin = {law: base[law].weight_error_norm[-1] for law in LAWS}
+    rows = []
+    refine = 2 if fast else 4
+    for law in LAWS:
+        fine = _run(fast, law, n_points=refine * n)
+        rich = _run(fast, law, reference=RICH_REFERENCE)
+        long = _run(fast, law, n_points=4 * n, t_end=4 * t_end)
+        proj = runs[f"{law}, projection"]
+        ev = np.linalg.eigvalsh(regressor_gram(base[law], start=t_end / 2))
+        evr = np.linalg.eigvalsh(regressor_gram(rich, start=t_end / 2))
+        rows.append(
+            (
+                law,
+                f"{fin[law]:.4f}",
+                f"{fine.weight_error_norm[-1]:.4f}",
+                f"{rich.weight_error_norm[-1]:.4f}",
+                f"{long.weight_error_norm[-1]:.4f}",
+                f"{proj.weight_error_norm[-1]:.4f}",
+                f"{ev[0]:.1e} / {ev[-1]:.1e}",
+                f"{evr[0]:.1e} / {evr[-1]:.1e}",
+            )
+        )
+    header = [
+        "law",
+        "final |err| (seed h)",
+        f"h/{refine}",
+        "3-tone reference",
+        "4x longer",
+        "projection >= 0",
+        "Gram eig min/max",
+        "Gram eig min/max, 3-tone",
+    ]
+    csv = write_csv(out, "fig5_3_stall_tests.csv", header, rows)
+    err = base["noncomposite"].weight_errors[:, -1]
+    big = int(np.argmax(np.abs(err)))
+    g = regressor_gram(base["noncomposite"], start=t_end / 2)
+    ev, vec = np.linalg.eigh(g)
+    share = float(np.sum((vec[:, ev < 1e-2 * ev[-1]].T @ err) ** 2) / np.sum(err**2))
+    f_ref = [float(r[2]) for r in rows]
+    f_rich = [float(r[3]) for r in rows]
+    step_change = max(abs(float(r[1]) - float(r[2])) / float(r[1]) for r in rows)
+    rich_change = max(abs(float(r[1]) - float(r[3])) / float(r[1]) for r in rows)
+    speed = th["noncomposite"] / th["composite"]
+    sentence = (
+        f"Initial weight error {e0:.3f}. Time to reach 80% of it: {th['noncomposite']:.1f} s "
+        f"(non-composite) vs {th['composite']:.1f} s (composite), {speed:.1f}x faster as the seed "
+        f"says; time to halve: {half['noncomposite']:.1f} / {half['composite']:.1f} s (nan = never). "
+        f"Both stall, as in the seed, at {fin['noncomposite']:.3f} and {fin['composite']:.3f}. "
+        f"Tests of the seed's three explanations: (1) integration accuracy - refining the step "
+        f"{refine}x changes the final error by at most {100 * step_change:.1f}% "
+        f"({', '.join(f'{v:.4f}' for v in f_ref)}): not the cause. (2) excitation - a 3-tone "
+        f"reference changes it by at most {100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
+        f"although it raises the smallest Gram eigenvalue; the regressor Gram matrix int W W^T dt has "
+        f"{_condition(ev)} and {100 * share:.0f}% of the final squared error "
+        f"lies in directions with eigenvalue < 1% of the largest: the data carry almost no "
+        f"information on those weight combinations. (3) small weights - the largest error "
+        f"component is xi_{big + 1} (true {s['true_weights'][big]:.2f}, error {err[big]:+.3f}), "
+        f"compensated by negative small weights: it is the near-collinearity of the 9 basis "
+        f"regressors (a parameterisation that is insensitive to these combinations), not the "
+        f"smallness of a weight, that stops the estimate; keeping the weights non-negative "
+        f"(projection) lowers the final error to {float(rows[0][5]):.3f} / {float(rows[1][5]):.3f}."
+    )
+    return ReportItem(
+        "fig5_3",
+        "Fig. 5.3 - l2 norm of the weight error; why it stalls",
+        [save_figure(fig, out, "fig5_3_weight_error.png"), csv],
+        sentence,
+        md_table(header, rows),
+    )
+
+
+def fig_5_4(out, fast):
+    """Fig. 5.4: input-output loops, exact implicit solve vs the seed's Newton."""
+    from ..plot import plot_adaptive_loops
+
+    base = _base(fast)
+    newton = {law: _run(fast, law, solver="newton") for law in LAWS}
+    grid_exact = _run(fast, "noncomposite", method="slow_input")
+    panels = {f"{law}, exact solve": base[law] for law in LAWS}
+    panels.update({f"{law}, Newton (seed)": newton[law] for law in LAWS})
+    fig = plot_adaptive_loops(panels)
+
+    def bad(r):
+        return int((np.abs(r.residuals) > 1e-4).sum())
+
+    ex = max(np.abs(base[law].residuals).max() for law in LAWS)
+    sentence = (
+        f"Seed: irregularities from the inexact Newton solve of (5.4). The exact solve leaves a "
+        f"control-law residual of at most {ex:.1e} (force units) at every step (mean "
+        f"{np.mean([base[law].evaluations.mean() for law in LAWS]):.1f} model evaluations per step) and "
+        f"smooth loops. The seed's Newton iteration from the guess (5.19) (forward-difference "
+        f"slope, 20 iterations, tolerance 1e-6) fails (residual > 1e-4) at "
+        f"{bad(newton['noncomposite'])} (non-composite) and {bad(newton['composite'])} (composite) of "
+        f"{base['noncomposite'].timepts.size} steps, max residual "
+        f"{max(np.abs(newton[law].residuals).max() for law in LAWS):.2f}: u + (eta/b) P_hat[u] is only "
+        f"piecewise smooth, with slope 1 where no cell switches and much steeper where cells do. "
+        f"On an E_I grid "
+        f"instead of exact E_I integrals, P_hat[u] is a staircase and even the exact solve leaves "
+        f"residuals up to {np.abs(grid_exact.residuals).max():.1e} ({bad(grid_exact)} steps > 1e-4)."
+    )
+    return ReportItem(
+        "fig5_4",
+        "Fig. 5.4 - stage force b P against the field: exact solve vs Newton",
+        [save_figure(fig, out, "fig5_4_loops.png")],
+        sentence,
+    )
+
+
+ITEMS = [fig_5_1, fig_5_2, fig_5_3, fig_5_4]

@@ -1,0 +1,317 @@
+"""Adaptive control of unknown hysteresis (seed Ch. 5): kernel, solve, Lyapunov, errors."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy import special
+
+from hemkit import ParameterError
+from hemkit._kernels import adaptive as _k
+from hemkit.controllers.adaptive import (
+    AdaptiveController,
+    AdaptiveStage,
+    MixtureBasis,
+    SineReference,
+    _factors,
+    basis_weights,
+    build_adaptive_model,
+    regressor_gram,
+    seed_ch5_setup,
+    simulate_adaptive,
+    solve_control_input,
+    stage_zoh_matrices,
+)
+from hemkit.params import GridParams
+
+from .tolerances import KERNEL_VS_NAIVE
+
+T_SHORT = 60.0
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return seed_ch5_setup(grid=GridParams(8, 16))
+
+
+@pytest.fixture(scope="module")
+def grid_setup():
+    return seed_ch5_setup(grid=GridParams(8, 8), method="slow_input")
+
+
+def _run(s, law, n=1200, t_end=T_SHORT, **ctrl):
+    c = dataclasses.replace(s[law], **ctrl) if ctrl else s[law]
+    t = np.linspace(0.0, t_end, n)
+    return simulate_adaptive(
+        c, s["stage"], s["model"], s["basis"], s["true_weights"], s["initial_weights"], t, s["reference"]
+    )
+
+
+def _slow_input_numpy(x, ei, fc, u):
+    """Rule (2.18) on a grid state, vectorised: the obviously-correct reference."""
+    ee = ei[:, None] + u
+    return np.where(ee > fc[None, :], 1.0, np.where(ee < -fc[None, :], 0.0, x))
+
+
+# ----------------------------------------------------------------------------- regressors
+def test_regressor_kernel_matches_direct_sum(grid_setup, rng):
+    m, basis = grid_setup["model"], grid_setup["basis"]
+    weights = basis_weights(m, basis)
+    assert weights.shape == (9, 8, 8)
+    x = rng.uniform(size=m.grid.shape)
+    reg = np.empty(9)
+    fi, fcb = _factors(m, basis)
+    _k.basis_integrals(x.reshape(-1), fi, fcb, np.empty(3), reg)
+    assert_allclose(reg, np.einsum("kjl,jl->k", weights, x), **KERNEL_VS_NAIVE)
+    # the state update + regressors of one committed step vs NumPy
+    u = 3.1e5
+    xk = x.reshape(-1).copy()
+    _k.commit_regressors(
+        u,
+        xk,
+        m.grid.interaction_nodes,
+        m.grid.coercive_nodes,
+        fi,
+        fcb,
+        _k.SLOW_INPUT,
+        2,
+        1.0,
+        0.0,
+        0.0,
+        1.0,
+        0.0,
+        1.0,
+        np.zeros((1, 2)),
+        np.empty(3),
+        reg,
+    )
+    xn = _slow_input_numpy(x, m.grid.interaction_nodes, m.grid.coercive_nodes, u)
+    assert_allclose(xk.reshape(x.shape), xn, rtol=0, atol=0)
+    assert_allclose(reg, np.einsum("kjl,jl->k", weights, xn), **KERNEL_VS_NAIVE)
+
+
+def test_basis_weights_sum_to_the_mixture(grid_setup):
+    """sum_k xi_k Phi_k with xi = alpha beta^T / (sum alpha sum beta) is the model's density."""
+    m, basis = grid_setup["model"], grid_setup["basis"]
+    w = basis_weights(m, basis)
+    xi = basis.weights(np.ones(3) / 3, np.ones(3) / 3)
+    assert_allclose(np.tensordot(xi, w, axes=1), m.grid.weights, rtol=1e-12)
+
+
+def test_loop_state_update_equals_the_model(grid_setup, setup):
+    """The loop's HEM update is the model's own: replay u through model.simulate."""
+    for s in (grid_setup, setup):
+        r = _run(s, "noncomposite", n=300)
+        t = np.concatenate([[-1.0], r.timepts])
+        u = np.concatenate([[0.0], r.inputs[0]])
+        fin = s["model"].simulate(t, u, initial_state="depoled").final_state
+        got = fin.fractions if hasattr(fin, "fractions") else fin.thresholds
+        assert_allclose(r.final_state.reshape(got.shape), got, rtol=0, atol=0)
+    # and the last regressors are the direct sum over the final grid state
+    r = _run(grid_setup, "composite", n=300)
+    w = basis_weights(grid_setup["model"], grid_setup["basis"])
+    assert_allclose(r.regressors[:, -1], np.einsum("kjl,jl->k", w, r.final_state), **KERNEL_VS_NAIVE)
+
+
+def test_threshold_regressors_are_exact_ei_integrals(setup):
+    r = _run(setup, "noncomposite", n=200)
+    m, basis = setup["model"], setup["basis"]
+    lo, hi = m.interaction_range
+    sd = np.array(basis.interaction_scales) * basis.interaction_std
+    f = r.final_state
+    g = 0.5 * (
+        special.erfc(np.maximum(f, lo)[None, :] / (np.sqrt(2) * sd[:, None]))
+        - special.erfc(hi / (np.sqrt(2) * sd[:, None]))
+    )
+    _, bc = _factors(m, basis)
+    direct = np.einsum("ml,il->mi", bc, g).ravel()  # k = i + 3 m
+    # linear interpolation of G_i: error <= h^2/8 max|phi_i'| ~ 1.2e-7 for the narrowest phi_i
+    assert_allclose(r.regressors[:, -1], direct, rtol=0, atol=2e-7)
+
+
+def test_implicit_euler_rule_matches_the_model():
+    s = seed_ch5_setup(grid=GridParams(8, 8), method="slow_input")
+    m = build_adaptive_model(
+        s["stage"], s["basis"], grid=GridParams(8, 8), method="implicit_euler", relaxation_time=0.05
+    )
+    s = dict(s, model=m)
+    r = _run(s, "noncomposite", n=200, t_end=20.0)
+    t = np.concatenate([[r.timepts[0] - (r.timepts[1] - r.timepts[0])], r.timepts])
+    u = np.concatenate([[0.0], r.inputs[0]])
+    fin = m.simulate(t, u, initial_state="depoled").final_state.fractions
+    assert_allclose(r.final_state, fin, rtol=1e-12, atol=1e-14)
+    lyap = r.lyapunov()
+    assert lyap[-1] < lyap[0]
+
+
+# ------------------------------------------------------------------------ implicit solve
+def _p_hat_numpy(m, basis, xi, u):
+    """P_hat after applying u to the depoled state, by NumPy (grid) or erfc (thresholds)."""
+    fi, fcb = _factors(m, basis)
+    if fi is None:
+        lo, hi = m.interaction_range
+        fc = m.coercive_nodes
+        f = np.clip(0.0, -fc - u, fc - u)
+        sd = np.array(basis.interaction_scales) * basis.interaction_std
+        g = 0.5 * (
+            special.erfc(np.maximum(f, lo)[None, :] / (np.sqrt(2) * sd[:, None]))
+            - special.erfc(hi / (np.sqrt(2) * sd[:, None]))
+        )
+        return xi @ np.einsum("ml,il->mi", fcb, g).ravel()
+    x0 = m.initial_state("depoled").fractions
+    xn = _slow_input_numpy(x0, m.grid.interaction_nodes, m.grid.coercive_nodes, u)
+    return xi @ np.einsum("kjl,jl->k", basis_weights(m, basis), xn)
+
+
+@pytest.mark.parametrize("method", ["slow_input_threshold", "slow_input"])
+def test_exact_solve_vs_brute_force(method, rng):
+    s = seed_ch5_setup(grid=GridParams(8, 16), method=method)
+    m, basis = s["model"], s["basis"]
+    xi = rng.uniform(0.0, 1.0, 9)
+    gain = 1.031e7
+    us = np.linspace(-3e6, 3e6, 6001)
+    p = np.array([_p_hat_numpy(m, basis, xi, v) for v in us])
+    for target in (0.2, 0.5, 1.0, 1.6):
+        u, res, n_eval = solve_control_input(m, basis, xi, "depoled", target, gain=gain)
+        f = us / gain + p - target  # F(u)/gain, nondecreasing for xi >= 0
+        assert (np.diff(f) >= -1e-15).all()
+        k = int(np.argmax(f >= 0))
+        assert f[0] < 0 <= f[-1]
+        assert us[k - 1] - 1e-6 <= u <= us[k] + 1e-6
+        # the kernel interpolates G_i in tables (error ~1e-7 per regressor); the grid sum is exact
+        tol = 1e-6 if method == "slow_input_threshold" else 1e-12
+        assert res == pytest.approx(u / gain + _p_hat_numpy(m, basis, xi, u) - target, abs=tol)
+        if method == "slow_input_threshold":
+            assert abs(res) < 1e-9  # P_hat continuous: an exact root
+        else:
+            assert abs(res) <= np.abs(np.diff(p)).max() + 1e-12  # at most one staircase jump
+        assert n_eval <= 200
+
+
+def test_newton_is_the_seeds_irregular_solve(setup):
+    exact = _run(setup, "noncomposite", n=600)
+    newton = _run(setup, "noncomposite", n=600, solver="newton")
+    assert np.abs(exact.residuals).max() < 1e-9
+    assert np.abs(newton.residuals).max() > 1e-3
+
+
+# ------------------------------------------------------------------------------ Lyapunov
+@pytest.mark.parametrize("law", ["noncomposite", "composite"])
+def test_lyapunov_nonincreasing_within_integration_error(setup, law):
+    """L (5.8) decreases along the loop; the increases are O(h^2) per step (vanish as h -> 0)."""
+    ups = []
+    for n in (1200, 2400):
+        r = _run(setup, law, n=n)
+        lyap = r.lyapunov()
+        d = np.diff(lyap)
+        ups.append(d[d > 0].sum())
+        assert lyap[-1] < 0.8 * lyap[0]
+        # L(T) - L(0) against the integral of the analytic rate (5.9)/(5.14)
+        rate = r.lyapunov_rate_bound()
+        integral = np.sum(0.5 * (rate[1:] + rate[:-1]) * np.diff(r.timepts))
+        assert lyap[-1] - lyap[0] <= 0.5 * integral  # integral < 0: L falls by at least half of it
+    assert ups[0] < 1e-3 * setup["initial_weights"] @ setup["initial_weights"]
+    assert ups[1] < 0.5 * ups[0]
+
+
+def test_prediction_identity_and_zero_error_at_true_weights(setup):
+    s = dict(setup, initial_weights=setup["true_weights"])
+    r = _run(s, "composite", n=600)
+    assert np.abs(r.prediction_errors).max() < 1e-2
+    assert r.weight_error_norm.max() < 1e-2
+    assert np.abs(r.state_errors[0]).max() < 5e-3
+
+
+# ------------------------------------------------------------------------------- pieces
+def test_stage_zoh_matches_fine_integration():
+    stage = AdaptiveStage(-5.4, -1.2)
+    ad, bd = stage_zoh_matrices(stage, 0.05, 0.1)
+    a = np.array([[0.0, 1.0, 0.0], [-5.4, -1.2, 0.0], [-5.4, -1.1, -0.1]])
+    b = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    x0, w = np.array([0.1, -0.2, 0.3]), np.array([0.7, -0.4])
+    x = x0.copy()
+    hh = 0.05 / 20000
+    for _ in range(20000):  # RK2 reference
+        k1 = a @ x + b @ w
+        k2 = a @ (x + hh * k1) + b @ w
+        x = x + 0.5 * hh * (k1 + k2)
+    assert_allclose(ad @ x0 + bd @ w, x, rtol=1e-9)
+    ad2, bd2 = stage_zoh_matrices(stage, 0.05)
+    assert_allclose(ad2, ad[:2, :2], rtol=1e-14)
+    assert bd2.shape == (2, 1)
+
+
+def test_projection_keeps_weights_in_bounds(setup):
+    r = _run(setup, "composite", n=600, projection=True, weight_bounds=(0.0, 3.0))
+    assert r.weights.min() >= 0.0 and r.weights.max() <= 3.0
+    free = _run(setup, "composite", n=600)
+    assert free.weights.min() < 0.0  # without projection the estimate leaves the admissible set
+
+
+def test_basis_weights_ordering():
+    b = MixtureBasis(1.0, 0.5, 2.0, (0.5, 1.0), (0.25, 0.5, 1.0))
+    xi = b.weights([1.0, 2.0], [10.0, 20.0, 30.0])
+    assert_allclose(xi, [10, 20, 20, 40, 30, 60])  # k = i + n_alpha m
+
+
+def test_corrected_lognormal_integrates_to_one():
+    b = MixtureBasis(1e5, 0.4789, 7.581e5)
+    x = np.linspace(1.0, 3e7, 2_000_001)
+    psi = b.coercive_factors(x)
+    assert_allclose(np.trapezoid(psi, x, axis=1), 1.0, rtol=1e-4)
+    assert x[np.argmax(psi[0])] == pytest.approx(7.581e5 * np.exp(-((0.25 * 0.4789) ** 2)), rel=1e-3)
+
+
+def test_gram_and_reference():
+    ref = SineReference((0.05,), (0.1,)).evaluate(np.array([0.0, np.pi / 0.2]))
+    assert_allclose(ref[:, 1], [0.05, 0.0, -0.0005], atol=1e-15)
+    s = seed_ch5_setup(grid=GridParams(8, 8))
+    r = _run(s, "noncomposite", n=300)
+    g = regressor_gram(r)
+    assert g.shape == (9, 9)
+    assert_allclose(g, g.T)
+    assert np.linalg.eigvalsh(g).min() > -1e-10 * np.abs(g).max()
+
+
+# ------------------------------------------------------------------------------- errors
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"tracking_gains": (0.0, 1.0)}, "tracking_gains"),
+        ({"tracking_gains": (1.0, -1.0)}, "tracking_gains"),
+        ({"adaptation_gain": 0.0}, "gamma"),
+        ({"adaptation_gain": -0.1}, "gamma"),
+        ({"adaptation": "composite", "prediction_gain": 0.0}, "prediction_gain"),
+        ({"filter_pole": 0.0}, "filter_pole"),
+        ({"filter_pole": -0.1}, "filter_pole"),
+        ({"adaptation": "mrac"}, "adaptation law"),
+        ({"solver": "brent"}, "implicit solver"),
+        ({"weight_bounds": (1.0, 0.0)}, "weight_bounds"),
+    ],
+)
+def test_controller_errors(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        AdaptiveController(**kw)
+
+
+def test_simulation_errors(setup):
+    s = setup
+    t = np.linspace(0.0, 1.0, 11)
+    args = (s["noncomposite"], s["stage"], s["model"], s["basis"])
+    with pytest.raises(ParameterError, match="initial_weights must have 9 entries"):
+        simulate_adaptive(*args, s["true_weights"], np.ones(8), t)
+    with pytest.raises(ParameterError, match="true_weights must have 9 entries"):
+        simulate_adaptive(*args, np.ones(10), s["initial_weights"], t)
+    with pytest.raises(ParameterError, match="uniformly spaced"):
+        simulate_adaptive(*args, s["true_weights"], s["initial_weights"], t**2)
+    with pytest.raises(ParameterError, match="reference must have shape"):
+        simulate_adaptive(*args, s["true_weights"], s["initial_weights"], t, np.zeros((2, 11)))
+    with pytest.raises(ParameterError, match="integrator"):
+        simulate_adaptive(*args, s["true_weights"], s["initial_weights"], t, integrator="rk4")
+    with pytest.raises(ParameterError, match="input_gain"):
+        AdaptiveStage(-5.4, -1.2, input_gain=0.0)
+    with pytest.raises(ParameterError, match="filter_pole"):
+        stage_zoh_matrices(s["stage"], 0.1, filter_pole=0.0)
+    with pytest.raises(ParameterError, match="coercive_scales"):
+        MixtureBasis(1.0, 1.0, 1.0, coercive_scales=(0.5, -1.0))
