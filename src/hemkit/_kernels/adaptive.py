@@ -201,8 +201,9 @@ def solve_exact(
     Bracket from u_prev: P(u) >= P(u_prev) above u_prev, so F(r - c P(u_prev)) has the
     opposite sign to F(u_prev). Each round tries both affine corrections r - c P(lo) (an
     upper bound of the root) and r - c P(hi) (a lower bound), which are the root itself when
-    no cell switches between them and the bracket end (the slow-input P is piecewise
-    constant), then bisects. Returns u; ``out`` = (F(u)/c [force units], evaluations).
+    no cell switches between them and the bracket end (the grid slow-input P is piecewise
+    constant), then the secant of the bracket (the root itself once the bracket lies on one
+    linear piece of the threshold plant's P), then bisects if the bracket has not halved. Returns u; ``out`` = (F(u)/c [force units], evaluations).
     If P jumps across the root (no exact solution on the grid) the bracket end with the
     smaller |F| is returned once the bracket is below ``xtol``. Negative weights can make P
     decreasing somewhere; the bracket is then expanded until F changes sign and bisection
@@ -239,13 +240,18 @@ def solve_exact(
     best = lo if -flo < fhi else hi
     fbest = flo if -flo < fhi else fhi
     while n_eval < max_eval and hi - lo > xtol:
-        for stage in range(3):
+        width = hi - lo
+        for stage in range(4):
             if stage == 0:
                 cand = r - c * plo  # affine correction from below (root <= cand)
             elif stage == 1:
                 cand = r - c * phi  # affine correction from above (root >= cand)
+            elif stage == 2:
+                cand = lo - flo * (hi - lo) / (fhi - flo)  # secant: exact on one linear piece
             else:
-                cand = 0.5 * (lo + hi)
+                if hi - lo <= 0.5 * width:
+                    break
+                cand = 0.5 * (lo + hi)  # guarantees the bracket halves every round
             if not (lo < cand < hi):
                 continue
             pc = eval_weighted(cand, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
