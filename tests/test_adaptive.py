@@ -189,11 +189,16 @@ def test_exact_solve_vs_brute_force(method, rng):
         assert n_eval <= 200
 
 
-def test_newton_is_the_seeds_irregular_solve(setup):
+def test_newton_solves_and_the_grid_staircase(setup, grid_setup):
     exact = _run(setup, "noncomposite", n=600)
-    newton = _run(setup, "noncomposite", n=600, solver="newton")
+    damped = _run(setup, "noncomposite", n=600, solver="newton")
+    plain = _run(setup, "noncomposite", n=600, solver="newton_plain")
     assert np.abs(exact.residuals).max() < 1e-9
-    assert np.abs(newton.residuals).max() > 1e-3
+    assert np.abs(damped.residuals).max() <= 1e-6 * (1 + 1e-9)  # its stop tolerance
+    assert np.abs(plain.residuals).max() > 1e-3  # full Newton steps overshoot the hysteresis
+    # on an E_I grid P_hat is piecewise constant: no exact root at many steps, for any solver
+    grid = _run(grid_setup, "noncomposite", n=600)
+    assert (np.abs(grid.residuals) > 1e-4).sum() > 10
 
 
 # ------------------------------------------------------------------------------ Lyapunov

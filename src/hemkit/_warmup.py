@@ -67,4 +67,7 @@ def warmup() -> float:
             mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table="shifted", input_set=q)
             invert(mod, t, mod.simulate(t, u).outputs[-1])
         invert(sma, t, sma.simulate(t, su).strain, stress=2e8)
+    from .controllers.adaptive import warmup_adaptive
+
+    warmup_adaptive()
     return time.perf_counter() - t0

@@ -28,6 +28,7 @@ THRESHOLD = 2
 
 SOLVE_EXACT = 0
 SOLVE_NEWTON = 1
+SOLVE_NEWTON_PLAIN = 2
 
 
 @jit
@@ -203,7 +204,8 @@ def solve_exact(
     upper bound of the root) and r - c P(hi) (a lower bound), which are the root itself when
     no cell switches between them and the bracket end (the grid slow-input P is piecewise
     constant), then the secant of the bracket (the root itself once the bracket lies on one
-    linear piece of the threshold plant's P), then bisects if the bracket has not halved. Returns u; ``out`` = (F(u)/c [force units], evaluations).
+    linear piece of the threshold plant's P), then bisects if the bracket has not halved.
+    Returns u; ``out`` = (F(u)/c [force units], evaluations).
     If P jumps across the root (no exact solution on the grid) the bracket end with the
     smaller |F| is returned once the bracket is below ``xtol``. Negative weights can make P
     decreasing somewhere; the bracket is then expanded until F changes sign and bisection
@@ -276,32 +278,45 @@ def solve_exact(
 
 @jit
 def solve_newton(
-    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, tol, fd_rel, max_iter, out
+    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, tol, fd_rel, max_iter,
+    max_halvings, out
 ):
-    """The seed's solve (sec. 5.4.1): Newton on F(u)/c with a forward-difference slope.
+    """The seed's solve (sec. 5.4.1): damped Newton on F(u) with a forward-difference slope.
 
-    Initial guess (5.19): u0 = r - c P(u_prev). Stops when |F/c| <= ``tol`` (force units)
-    or after ``max_iter`` Newton steps, keeping the last iterate (as a solver with a loose
-    tolerance does). The difference step is ``fd_rel * max(|u|, 1)`` V/m.
+    Initial guess (5.19): u0 = r - c P(u_prev). Each Newton step is halved (up to
+    ``max_halvings`` times) until |F| decreases, as library solvers safeguard their steps;
+    ``max_halvings = 0`` takes every full step (plain Newton). Stops when
+    |F/c| <= ``tol`` (force units), when no decrease is found, or after ``max_iter`` steps,
+    keeping the last iterate. The difference step is ``fd_rel * max(|u|, 1)`` V/m.
     """
     p = eval_weighted(u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
     u = r - c * p
-    n_eval = 1
-    f = 0.0
+    p = eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+    f = u + c * p - r
+    n_eval = 2
     for _ in range(max_iter):
-        p = eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
-        f = u + c * p - r
-        n_eval += 1
         if abs(f) / c <= tol:
             break
         d = fd_rel * max(abs(u), 1.0)
         pd = eval_weighted(u + d, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
         n_eval += 1
         slope = (u + d + c * pd - r - f) / d
-        u = u - f / slope
-    p = eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
-    n_eval += 1
-    out[0] = (u + c * p - r) / c
+        step = -f / slope
+        improved = max_halvings == 0
+        for _ls in range(max(max_halvings, 1)):
+            un = u + step
+            pn = eval_weighted(un, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+            fn = un + c * pn - r
+            n_eval += 1
+            if abs(fn) < abs(f):
+                improved = True
+                break
+            step *= 0.5
+        if not improved:
+            break
+        u = un
+        f = fn
+    out[0] = f / c
     out[1] = n_eval
     return u
 
@@ -436,6 +451,7 @@ def run_adaptive(
                 newton_tol,
                 newton_fd,
                 newton_iter,
+                30 if solver == SOLVE_NEWTON else 0,
                 res,
             )
         commit_regressors(

@@ -56,8 +56,10 @@ ADAPTATION_LAWS = {
 #: Solvers of the implicit control law (5.4).
 IMPLICIT_SOLVERS = {
     "exact": "bracketing solve with exact affine corrections (monotone in u)",
-    "newton": "the seed's Newton iteration from the guess (5.19), forward-difference slope",
+    "newton": "the seed's Newton iteration from the guess (5.19), forward-difference slope, step halving",
+    "newton_plain": "Newton without step control (every full step taken)",
 }
+_SOLVER_CODES = {"exact": _k.SOLVE_EXACT, "newton": _k.SOLVE_NEWTON, "newton_plain": _k.SOLVE_NEWTON_PLAIN}
 _INTEGRATORS = ("zoh", "euler")
 _RULES = {"slow_input": _k.SLOW_INPUT, "implicit_euler": _k.IMPLICIT_EULER}
 
@@ -431,8 +433,9 @@ class AdaptiveController:
         negative). Off by default, as in the seed.
     weight_bounds : (float, float)
         Box of the projection, default (0, inf).
-    solver : {'exact', 'newton'}
-        Solve of the implicit law (5.4); 'newton' reproduces the seed's method.
+    solver : {'exact', 'newton', 'newton_plain'}
+        Solve of the implicit law (5.4); 'newton' is the seed's method (a library-style
+        Newton with step halving), 'newton_plain' the same without step control.
     xtol : float
         Bracket tolerance of the exact solve [V/m].
     max_eval : int
@@ -804,7 +807,7 @@ def simulate_adaptive(
         pl.g_lo,
         pl.inv_h,
         pl.tables,
-        0 if c.solver == "exact" else 1,
+        _SOLVER_CODES[c.solver],
         c.xtol,
         c.max_eval,
         c.newton_tol,
@@ -898,7 +901,8 @@ def solve_control_input(
             r, gain, u0, *args, check_positive("xtol", xtol), check_int("max_eval", max_eval, minimum=3), out
         )
     else:
-        u = _k.solve_newton(r, gain, u0, *args, 1e-6, 1.4901161193847656e-08, 20, out)
+        halvings = 30 if solver == "newton" else 0
+        u = _k.solve_newton(r, gain, u0, *args, 1e-6, 1.4901161193847656e-08, 20, halvings, out)
     return float(u), float(out[0]), int(out[1])
 
 
@@ -927,3 +931,29 @@ def seed_ch5_setup(
         "noncomposite": AdaptiveController.noncomposite(0.1),
         "composite": AdaptiveController.composite(0.05, 0.05, 0.1),
     }
+
+
+def warmup_adaptive() -> None:
+    """Compile the adaptive-loop kernels (every plant rule, both solvers) on a tiny problem."""
+    import dataclasses
+
+    for method in ("slow_input_threshold", "slow_input", "implicit_euler"):
+        s = seed_ch5_setup(
+            grid=GridParams(4, 4), n_points=5, method=method if method != "implicit_euler" else "slow_input"
+        )
+        model = s["model"]
+        if method == "implicit_euler":
+            model = build_adaptive_model(s["stage"], s["basis"], grid=GridParams(4, 4), method=method)
+        for law in ("noncomposite", "composite"):
+            for solver in IMPLICIT_SOLVERS:
+                c = dataclasses.replace(s[law], solver=solver)
+                simulate_adaptive(
+                    c,
+                    s["stage"],
+                    model,
+                    s["basis"],
+                    s["true_weights"],
+                    s["initial_weights"],
+                    s["timepts"],
+                    s["reference"],
+                )

@@ -3,6 +3,7 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 from .figures import (
     plot_benchmark_study,
     plot_error_series,
@@ -13,7 +14,6 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
-from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 
 __all__ = [
     "plot_benchmark_study",

@@ -192,7 +192,7 @@ def fig_5_3(out, fast):
         f"({', '.join(f'{v:.4f}' for v in f_ref)}): not the cause. (2) excitation - a 3-tone "
         f"reference changes it by at most {100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
         f"although it raises the smallest Gram eigenvalue; the regressor Gram matrix int W W^T dt has "
-        f"{_condition(ev)} and {100 * share:.0f}% of the final squared error "
+        f"{_condition(ev)} and {100 * share:.1f}% of the final squared error "
         f"lies in directions with eigenvalue < 1% of the largest: the data carry almost no "
         f"information on those weight combinations. (3) small weights - the largest error "
         f"component is xi_{big + 1} (true {s['true_weights'][big]:.2f}, error {err[big]:+.3f}), "
@@ -211,40 +211,95 @@ def fig_5_3(out, fast):
 
 
 def fig_5_4(out, fast):
-    """Fig. 5.4: input-output loops, exact implicit solve vs the seed's Newton."""
+    """Fig. 5.4: input-output loops; exact solve vs Newton, exact E_I integrals vs an E_I grid."""
     from ..plot import plot_adaptive_loops
 
     base = _base(fast)
-    newton = {law: _run(fast, law, solver="newton") for law in LAWS}
+    newton = _run(fast, "noncomposite", solver="newton")
+    plain = {law: _run(fast, law, solver="newton_plain") for law in LAWS}
     grid_exact = _run(fast, "noncomposite", method="slow_input")
+    grid_newton = _run(fast, "noncomposite", method="slow_input", solver="newton")
     panels = {f"{law}, exact solve": base[law] for law in LAWS}
-    panels.update({f"{law}, Newton (seed)": newton[law] for law in LAWS})
+    panels["noncomposite, E_I grid, Newton"] = grid_newton
+    panels["noncomposite, E_I grid, exact solve"] = grid_exact
     fig = plot_adaptive_loops(panels)
 
     def bad(r):
         return int((np.abs(r.residuals) > 1e-4).sum())
 
-    ex = max(np.abs(base[law].residuals).max() for law in LAWS)
+    def worst(r):
+        return float(np.abs(r.residuals).max())
+
+    n = base["noncomposite"].timepts.size
+    ex = max(worst(base[law]) for law in LAWS)
     sentence = (
-        f"Seed: irregularities from the inexact Newton solve of (5.4). The exact solve leaves a "
-        f"control-law residual of at most {ex:.1e} (force units) at every step (mean "
-        f"{np.mean([base[law].evaluations.mean() for law in LAWS]):.1f} model evaluations per step) and "
-        f"smooth loops. The seed's Newton iteration from the guess (5.19) (forward-difference "
-        f"slope, 20 iterations, tolerance 1e-6) fails (residual > 1e-4) at "
-        f"{bad(newton['noncomposite'])} (non-composite) and {bad(newton['composite'])} (composite) of "
-        f"{base['noncomposite'].timepts.size} steps, max residual "
-        f"{max(np.abs(newton[law].residuals).max() for law in LAWS):.2f}: u + (eta/b) P_hat[u] is only "
-        f"piecewise smooth, with slope 1 where no cell switches and much steeper where cells do. "
-        f"On an E_I grid "
-        f"instead of exact E_I integrals, P_hat[u] is a staircase and even the exact solve leaves "
-        f"residuals up to {np.abs(grid_exact.residuals).max():.1e} ({bad(grid_exact)} steps > 1e-4)."
+        f"Seed: irregular loops, attributed to the inexact Newton solve of (5.4). With exact E_I "
+        f"integrals (threshold plant) the exact solve leaves a control-law residual of at most "
+        f"{ex:.1e} (force units; mean {np.mean([base[law].evaluations.mean() for law in LAWS]):.1f} "
+        f"model evaluations per step) and the loops are smooth; a library-style Newton from the "
+        f"guess (5.19) with step halving does as well here (max residual {worst(newton):.1e}, its "
+        f"tolerance; {bad(newton)} steps > 1e-4), while plain Newton without step control fails "
+        f"at {bad(plain['noncomposite'])} (non-composite) / {bad(plain['composite'])} (composite) of "
+        f"{n} steps (max residual {max(worst(r) for r in plain.values()):.2f}, fields up to "
+        f"{max(np.abs(r.inputs).max() for r in plain.values()) / 1e6:.0f} MV/m). On an E_I "
+        f"quadrature grid (the seed evaluates (5.18) by quadrature rules) P_hat[u] is a staircase in "
+        f"u and (5.4) has no exact root at most steps: the exact solve leaves residuals up to "
+        f"{worst(grid_exact):.1e} ({bad(grid_exact)} steps > 1e-4), Newton {worst(grid_newton):.1e} "
+        f"({bad(grid_newton)} steps), and both loops show jagged steps (right panels). "
     )
+    if bad(grid_newton) > 0 and bad(grid_exact) > 0 and bad(newton) == 0 and ex < 1e-6:
+        sentence += (
+            "So in this reproduction the irregularities come from the staircase, which no solver "
+            "removes, and vanish with exact E_I integrals, with either the exact solve or a damped Newton."
+        )
+    else:
+        sentence += "The solver and the E_I discretisation both contribute (see the counts)."
     return ReportItem(
         "fig5_4",
-        "Fig. 5.4 - stage force b P against the field: exact solve vs Newton",
+        "Fig. 5.4 - stage force b P against the field: solves and plant discretisations",
         [save_figure(fig, out, "fig5_4_loops.png")],
         sentence,
     )
 
 
-ITEMS = [fig_5_1, fig_5_2, fig_5_3, fig_5_4]
+def integration_convergence(out, fast):
+    """Step refinement: exact-ZOH loop vs the seed's explicit Euler, against a fine reference."""
+    s = _setup(fast)
+    n, t_end = s["timepts"].size, s["timepts"][-1]
+    factors = (1, 2, 4)
+    fine = 8
+    rows = []
+    orders = {}
+    for law in LAWS:
+        ref = _run(fast, law, n_points=(n - 1) * fine + 1)
+        y_ref, e_ref = ref.outputs[0][::fine], ref.weight_error_norm[::fine]
+        for integ in ("zoh", "euler"):
+            errs = []
+            for f in factors:
+                c = s[law]
+                t = np.linspace(0.0, t_end, (n - 1) * f + 1)
+                r = simulate_adaptive(c, s["stage"], s["model"], s["basis"], s["true_weights"],
+                                      s["initial_weights"], t, s["reference"], integrator=integ)  # fmt: skip
+                ey = np.abs(r.outputs[0][::f] - y_ref).max()
+                ew = np.abs(r.weight_error_norm[::f] - e_ref).max()
+                errs.append(ey)
+                rows.append((law, integ, f"h/{f}", f"{ey:.2e}", f"{ew:.2e}"))
+            orders[(law, integ)] = errs
+    header = ["law", "integrator", "step", "max |y1 - y1_ref| [m]", "max |weight err - ref|"]
+    csv = write_csv(out, "ch5_integration_convergence.csv", header, rows)
+    gain = {law: orders[(law, "euler")][0] / orders[(law, "zoh")][0] for law in LAWS}
+    rate = {law: orders[(law, "zoh")][0] / orders[(law, "zoh")][1] for law in LAWS}
+    return ReportItem(
+        "ch5_integration",
+        "Ch. 5 integration - convergence under step refinement",
+        [csv],
+        f"Against a reference at h/{fine} (exact ZOH), the exact-ZOH loop at the seed's step "
+        f"({n} points) is {gain['noncomposite']:.1f}x (non-composite) and {gain['composite']:.1f}x "
+        f"(composite) closer than the seed's explicit Euler; halving the step reduces its y1 error by "
+        f"{rate['noncomposite']:.1f}x / {rate['composite']:.1f}x (first order: the control is a "
+        f"sampled-data ZOH signal, exact for the plant but O(h) against the continuous-time law).",
+        md_table(header, rows),
+    )
+
+
+ITEMS = [fig_5_1, fig_5_2, fig_5_3, fig_5_4, integration_convergence]
