@@ -278,8 +278,27 @@ def solve_exact(
 
 @jit
 def solve_newton(
-    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, tol, fd_rel, max_iter,
-    max_halvings, out
+    r,
+    c,
+    u_prev,
+    x,
+    ei,
+    fc,
+    w,
+    rule,
+    law,
+    scale,
+    rc1,
+    rc2,
+    h,
+    g_lo,
+    inv_h,
+    tables,
+    tol,
+    fd_rel,
+    max_iter,
+    max_halvings,
+    out,
 ):
     """The seed's solve (sec. 5.4.1): damped Newton on F(u) with a forward-difference slope.
 
