@@ -91,6 +91,16 @@ def test_regressor_kernel_matches_direct_sum(grid_setup, rng):
     assert_allclose(reg, np.einsum("kjl,jl->k", weights, xn), **KERNEL_VS_NAIVE)
 
 
+def test_regressors_match_the_model_contract_integrals(grid_setup):
+    """W_k of the loop = model.integrals(state, basis weights) (contract-v1)."""
+    r = _run(grid_setup, "noncomposite", n=300)
+    m = grid_setup["model"]
+    w = basis_weights(m, grid_setup["basis"])
+    got = m.integrals(m.initial_state(r.final_state), w)
+    assert got.shape == (1, 9)
+    assert_allclose(r.regressors[:, -1], got[0], **KERNEL_VS_NAIVE)
+
+
 def test_basis_weights_sum_to_the_mixture(grid_setup):
     """sum_k xi_k Phi_k with xi = alpha beta^T / (sum alpha sum beta) is the model's density."""
     m, basis = grid_setup["model"], grid_setup["basis"]

@@ -263,16 +263,11 @@ def _factors(model, basis: MixtureBasis):
     """
     dens = getattr(model, "densities", None)
     grid = getattr(model, "grid", None)
-    if grid is None:  # threshold model: coercive nodes only, built from basis.density_params()
+    if grid is None:  # threshold model: coercive nodes only (the contract's weights, (1, n_c))
         fc = np.asarray(model.coercive_nodes, dtype=float)
-        clo, chi = basis.density_params().coercive_density().default_range()
-        qc = _quadrature_weights(
-            fc,
-            np.asarray(model.coercive_weights, dtype=float),
-            basis.density_params().coercive_density().pdf,
-            "coercive",
-            chi - clo,
-        )
+        cd = (dens if hasattr(dens, "coercive_density") else basis.density_params()).coercive_density()
+        clo, chi = cd.default_range()
+        qc = _quadrature_weights(fc, np.asarray(model.weights, dtype=float)[0], cd.pdf, "coercive", chi - clo)
         return None, np.ascontiguousarray(basis.coercive_factors(fc) * qc[None, :])
     if not hasattr(dens, "interaction_density"):
         raise ParameterError("the model needs DensityParams densities (its grid weights are divided by them)")
