@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import special
 
-from hemkit import ParameterError
+from hemkit import HemkitWarning, ParameterError
 from hemkit._kernels import adaptive as _k
 from hemkit.controllers.adaptive import (
     AdaptiveController,
@@ -40,11 +40,19 @@ def grid_setup():
     return seed_ch5_setup(grid=GridParams(8, 8), method="slow_input")
 
 
-def _run(s, law, n=1200, t_end=T_SHORT, **ctrl):
+def _run(s, law, n=1200, t_end=T_SHORT, integrator="zoh", **ctrl):
     c = dataclasses.replace(s[law], **ctrl) if ctrl else s[law]
     t = np.linspace(0.0, t_end, n)
     return simulate_adaptive(
-        c, s["stage"], s["model"], s["basis"], s["true_weights"], s["initial_weights"], t, s["reference"]
+        c,
+        s["stage"],
+        s["model"],
+        s["basis"],
+        s["true_weights"],
+        s["initial_weights"],
+        t,
+        s["reference"],
+        integrator=integrator,
     )
 
 
@@ -257,6 +265,15 @@ def test_stage_zoh_matches_fine_integration():
     assert bd2.shape == (2, 1)
 
 
+def test_explicit_composite_step_unstable_beyond_its_limit_and_loop_terminates(setup):
+    """h G |V|^2 ~ 7 at h = 0.2: the seed's explicit Euler diverges, the ZOH/implicit step does not."""
+    with pytest.warns(HemkitWarning, match="diverged"):
+        euler = _run(setup, "composite", n=3000, t_end=600.0, integrator="euler")
+    assert not euler.success and "diverged" in euler.message
+    zoh = _run(setup, "composite", n=3000, t_end=600.0)
+    assert zoh.success and np.abs(zoh.weights).max() < 3.0
+
+
 def test_projection_keeps_weights_in_bounds(setup):
     r = _run(setup, "composite", n=600, projection=True, weight_bounds=(0.0, 3.0))
     assert r.weights.min() >= 0.0 and r.weights.max() <= 3.0
@@ -330,3 +347,13 @@ def test_simulation_errors(setup):
         stage_zoh_matrices(s["stage"], 0.1, filter_pole=0.0)
     with pytest.raises(ParameterError, match="coercive_scales"):
         MixtureBasis(1.0, 1.0, 1.0, coercive_scales=(0.5, -1.0))
+
+
+def test_docstring_examples():
+    import doctest
+
+    import hemkit.controllers.adaptive as mod
+
+    result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0
+    assert result.failed == 0

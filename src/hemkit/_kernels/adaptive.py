@@ -243,6 +243,7 @@ def solve_exact(
     fbest = flo if -flo < fhi else fhi
     while n_eval < max_eval and hi - lo > xtol:
         width = hi - lo
+        start = n_eval
         for stage in range(4):
             if stage == 0:
                 cand = r - c * plo  # affine correction from below (root <= cand)
@@ -269,6 +270,8 @@ def solve_exact(
                 hi, phi, fhi = cand, pc, fcand
             if hi - lo <= xtol or n_eval >= max_eval:
                 break
+        if n_eval == start:  # no representable point inside the bracket (|u| so large that
+            break  # its spacing exceeds xtol, e.g. a diverging run): stop, do not spin
         best = lo if -flo < fhi else hi
         fbest = flo if -flo < fhi else fhi
     out[0] = fbest / c

@@ -561,6 +561,9 @@ class AdaptiveResponse:
         k1 - P_B_hat[u] - (b/eta) u reversed in sign: the control-law mismatch (force units).
     evaluations : ndarray (n,)
         Forward evaluations of the implicit solve per step.
+    success, message : bool, str
+        False (with a :class:`~hemkit.exceptions.HemkitWarning`) if the loop diverged to
+        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2.
     """
 
     timepts: np.ndarray
@@ -581,6 +584,8 @@ class AdaptiveResponse:
     final_state: np.ndarray = field(repr=False)
     output_names: tuple[str, ...] = ("displacement", "velocity")
     output_units: tuple[str, ...] = ("m", "m/s")
+    success: bool = True
+    message: str = ""
 
     @property
     def tracking_errors(self) -> np.ndarray:
@@ -827,7 +832,18 @@ def simulate_adaptive(
         out_res,
         out_eval,
     )
+    finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
+    message = ""
+    if not finite.all():
+        import warnings
+
+        from ..exceptions import HemkitWarning
+
+        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
+        warnings.warn(message + "; reduce the step or use integrator='zoh'", HemkitWarning, stacklevel=2)
     return AdaptiveResponse(
+        success=not message,
+        message=message,
         timepts=t,
         inputs=out_u[None, :],
         outputs=out_s[:2].copy(),

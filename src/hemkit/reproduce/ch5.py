@@ -10,11 +10,13 @@ the measured quantity behind the corresponding statement.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from functools import lru_cache
 
 import numpy as np
 
 from ..controllers.adaptive import SineReference, regressor_gram, seed_ch5_setup, simulate_adaptive
+from ..exceptions import HemkitWarning
 from ..params import GridParams
 from ._common import ReportItem, md_table, save_figure, write_csv
 
@@ -278,8 +280,11 @@ def integration_convergence(out, fast):
             for f in factors:
                 c = s[law]
                 t = np.linspace(0.0, t_end, (n - 1) * f + 1)
-                r = simulate_adaptive(c, s["stage"], s["model"], s["basis"], s["true_weights"],
-                                      s["initial_weights"], t, s["reference"], integrator=integ)  # fmt: skip
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", HemkitWarning)  # a diverging Euler run is reported
+                    r = simulate_adaptive(c, s["stage"], s["model"], s["basis"],
+                                          s["true_weights"], s["initial_weights"], t, s["reference"],
+                                          integrator=integ)  # fmt: skip
                 ey = np.abs(r.outputs[0][::f] - y_ref).max()
                 ew = np.abs(r.weight_error_norm[::f] - e_ref).max()
                 errs.append(ey)
@@ -289,15 +294,22 @@ def integration_convergence(out, fast):
     csv = write_csv(out, "ch5_integration_convergence.csv", header, rows)
     gain = {law: orders[(law, "euler")][0] / orders[(law, "zoh")][0] for law in LAWS}
     rate = {law: orders[(law, "zoh")][0] / orders[(law, "zoh")][1] for law in LAWS}
+    diverged = [law for law in LAWS if not orders[(law, "euler")][0] < 1.0]
+
+    def closer(law):
+        return "diverges" if law in diverged else f"is {gain[law]:.1f}x farther from it"
+
     return ReportItem(
         "ch5_integration",
         "Ch. 5 integration - convergence under step refinement",
         [csv],
-        f"Against a reference at h/{fine} (exact ZOH), the exact-ZOH loop at the seed's step "
-        f"({n} points) is {gain['noncomposite']:.1f}x (non-composite) and {gain['composite']:.1f}x "
-        f"(composite) closer than the seed's explicit Euler; halving the step reduces its y1 error by "
-        f"{rate['noncomposite']:.1f}x / {rate['composite']:.1f}x (first order: the control is a "
-        f"sampled-data ZOH signal, exact for the plant but O(h) against the continuous-time law).",
+        f"Against a reference at h/{fine} (exact ZOH), at the seed's step ({n} points) the seed's "
+        f"explicit Euler {closer('noncomposite')} (non-composite) and {closer('composite')} "
+        f"(composite) than the exact-ZOH loop"
+        + (" (its explicit composite step is unstable once h G |V|^2 > 2)" if diverged else "")
+        + f"; halving the step reduces the ZOH loop's y1 error by {rate['noncomposite']:.1f}x / "
+        f"{rate['composite']:.1f}x (first order: the control is a sampled-data ZOH signal, exact "
+        f"for the plant but O(h) against the continuous-time law).",
         md_table(header, rows),
     )
 
