@@ -143,6 +143,7 @@ def fig_5_3(out, fast):
     half = {law: base[law].time_to_fraction(0.5) for law in LAWS}
     fin = {law: base[law].weight_error_norm[-1] for law in LAWS}
     rows = []
+    gram_min = {}
     refine = 2 if fast else 4
     for law in LAWS:
         fine = _run(fast, law, n_points=refine * n)
@@ -151,6 +152,7 @@ def fig_5_3(out, fast):
         proj = runs[f"{law}, projection"]
         ev = np.linalg.eigvalsh(regressor_gram(base[law], start=t_end / 2))
         evr = np.linalg.eigvalsh(regressor_gram(rich, start=t_end / 2))
+        gram_min[law] = (ev[0], evr[0])
         rows.append(
             (
                 law,
@@ -184,23 +186,41 @@ def fig_5_3(out, fast):
     step_change = max(abs(float(r[1]) - float(r[2])) / float(r[1]) for r in rows)
     rich_change = max(abs(float(r[1]) - float(r[3])) / float(r[1]) for r in rows)
     speed = th["noncomposite"] / th["composite"]
+
+    def when(v):
+        return "never" if np.isnan(v) else f"{v:.1f} s"
+
+    g0, g1 = gram_min["noncomposite"]
+    stall = (
+        all(fin[law] > 0.5 * e0 for law in LAWS) and abs(fin["composite"] - fin["noncomposite"]) < 0.1 * e0
+    )
     sentence = (
         f"Initial weight error {e0:.3f}. Time to reach 80% of it: {th['noncomposite']:.1f} s "
-        f"(non-composite) vs {th['composite']:.1f} s (composite), {speed:.1f}x faster as the seed "
-        f"says; time to halve: {half['noncomposite']:.1f} / {half['composite']:.1f} s (nan = never). "
-        f"Both stall, as in the seed, at {fin['noncomposite']:.3f} and {fin['composite']:.3f}. "
-        f"Tests of the seed's three explanations: (1) integration accuracy - refining the step "
+        f"(non-composite) vs {th['composite']:.1f} s (composite), {speed:.1f}x "
+        f"{'faster, as the seed says' if speed > 1 else 'slower, unlike the seed'}; time to halve it: "
+        f"{when(half['noncomposite'])} / {when(half['composite'])}. Final errors "
+        f"{fin['noncomposite']:.3f} and {fin['composite']:.3f}: "
+        + ("both stall at about the same non-zero level, as in the seed. " if stall else "no common stall. ")
+        + "Tests of the seed's three explanations: (1) integration accuracy - refining the step "
         f"{refine}x changes the final error by at most {100 * step_change:.1f}% "
-        f"({', '.join(f'{v:.4f}' for v in f_ref)}): not the cause. (2) excitation - a 3-tone "
+        f"({', '.join(f'{v:.4f}' for v in f_ref)}): "
+        f"{'not the cause' if step_change < 0.02 else 'it matters'}. (2) excitation - a 3-tone "
         f"reference changes it by at most {100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
-        f"although it raises the smallest Gram eigenvalue; the regressor Gram matrix int W W^T dt has "
+        f"({'although it raises' if g1 > g0 else 'and does not raise'} the smallest Gram "
+        f"eigenvalue, {g0:.1e} -> {g1:.1e}); "
+        f"the regressor Gram matrix int W W^T dt has "
         f"{_condition(ev)} and {100 * share:.1f}% of the final squared error "
         f"lies in directions with eigenvalue < 1% of the largest: the data carry almost no "
         f"information on those weight combinations. (3) small weights - the largest error "
         f"component is xi_{big + 1} (true {s['true_weights'][big]:.2f}, error {err[big]:+.3f}), "
-        f"compensated by negative small weights: it is the near-collinearity of the 9 basis "
-        f"regressors (a parameterisation that is insensitive to these combinations), not the "
-        f"smallness of a weight, that stops the estimate; keeping the weights non-negative "
+        + (
+            "compensated by negative small weights: it is the near-collinearity of the 9 basis "
+            "regressors (a parameterisation that is insensitive to these combinations), not the "
+            "smallness of a weight, that stops the estimate; "
+            if s["true_weights"][big] == s["true_weights"].max()
+            else "a small weight: the parameterisation is insensitive to it; "
+        )
+        + f"keeping the weights non-negative "
         f"(projection) lowers the final error to {float(rows[0][5]):.3f} / {float(rows[1][5]):.3f}."
     )
     return ReportItem(
@@ -296,20 +316,23 @@ def integration_convergence(out, fast):
     rate = {law: orders[(law, "zoh")][0] / orders[(law, "zoh")][1] for law in LAWS}
     diverged = [law for law in LAWS if not orders[(law, "euler")][0] < 1.0]
 
-    def closer(law):
-        return "diverges" if law in diverged else f"is {gain[law]:.1f}x farther from it"
+    def compare(law):
+        if law in diverged:
+            return (
+                f"{law}: the explicit Euler run diverges (its explicit composite step is unstable "
+                "once h G |V|^2 > 2)"
+            )
+        return f"{law}: the explicit Euler y1 error is {gain[law]:.1f}x that of the exact-ZOH loop"
 
     return ReportItem(
         "ch5_integration",
         "Ch. 5 integration - convergence under step refinement",
         [csv],
-        f"Against a reference at h/{fine} (exact ZOH), at the seed's step ({n} points) the seed's "
-        f"explicit Euler {closer('noncomposite')} (non-composite) and {closer('composite')} "
-        f"(composite) than the exact-ZOH loop"
-        + (" (its explicit composite step is unstable once h G |V|^2 > 2)" if diverged else "")
-        + f"; halving the step reduces the ZOH loop's y1 error by {rate['noncomposite']:.1f}x / "
-        f"{rate['composite']:.1f}x (first order: the control is a sampled-data ZOH signal, exact "
-        f"for the plant but O(h) against the continuous-time law).",
+        f"Against a reference at h/{fine} (exact ZOH), at the base step ({n} points on [0, 192 pi]; "
+        f"the seed used 12,000): {compare('noncomposite')}; {compare('composite')}. Halving the step "
+        f"reduces the ZOH loop's y1 error by {rate['noncomposite']:.1f}x / {rate['composite']:.1f}x "
+        f"(first order: the control is a sampled-data ZOH signal, exact for the plant but O(h) "
+        f"against the continuous-time law).",
         md_table(header, rows),
     )
 
