@@ -81,6 +81,13 @@ def fig_5_1(out, fast):
     rms = {law: _period_rms(base[law]) for law in LAWS}
     faster = rms["composite"][0] < rms["noncomposite"][0]
     later = rms["composite"][-1] < rms["noncomposite"][-1]
+    # the seed's remark: the composite sits above y_d, "possibly corrected by a higher filter cutoff"
+    wide = _run(fast, "composite", filter_pole=1.0)
+    period = int(round(2 * np.pi / 0.1 / (base["composite"].timepts[1] - base["composite"].timepts[0])))
+    bias = {
+        k: float(r.state_errors[0, -period:].mean()) for k, r in (("0.1", base["composite"]), ("1", wide))
+    }
+    rms_wide = _period_rms(wide)[-1]
     return ReportItem(
         "fig5_1",
         "Fig. 5.1 - displacement y1 against the desired trajectory",
@@ -91,13 +98,17 @@ def fig_5_1(out, fast):
         f"{'faster' if faster else 'not faster'} at first; over the last period "
         f"{rms['noncomposite'][-1]:.2e} vs {rms['composite'][-1]:.2e} m, so the composite is "
         f"{'also' if later else 'not'} better in the long run"
+        + ("" if later else " (it keeps spikes at the input reversals)")
+        + f". The seed notes the composite y1 sits slightly above y_d and suggests a higher filter "
+        f"cutoff: the mean of y1 - y_d over the last period is {bias['0.1']:+.1e} m with the pole at "
+        f"0.1 and {bias['1']:+.1e} m at 1.0 (last-period RMS {rms_wide:.2e} m), "
         + (
-            ""
-            if later
-            else " (it keeps spikes at the input reversals; cf. the seed's remark that it "
-            "sits slightly above y_d)"
+            "confirming it"
+            if abs(bias["1"]) < 0.5 * abs(bias["0.1"]) and bias["0.1"] > 0
+            else "which does not confirm it"
         )
-        + ".",
+        + f"; the price is slower weight adaptation (80% of the initial weight error after "
+        f"{wide.time_to_fraction(0.8):.1f} s instead of {base['composite'].time_to_fraction(0.8):.1f} s).",
     )
 
 
