@@ -357,3 +357,31 @@ def test_docstring_examples():
     result = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0
     assert result.failed == 0
+
+
+@pytest.mark.slow
+def test_seed_experiment_full_size():
+    """The seed's 12,000-step set-up: composite adapts faster, both stall, exact solve exact."""
+    s = seed_ch5_setup()
+    resp = {
+        law: simulate_adaptive(
+            s[law],
+            s["stage"],
+            s["model"],
+            s["basis"],
+            s["true_weights"],
+            s["initial_weights"],
+            s["timepts"],
+            s["reference"],
+        )  # fmt: skip
+        for law in ("noncomposite", "composite")
+    }
+    nc, co = resp["noncomposite"], resp["composite"]
+    assert co.time_to_fraction(0.8) < 0.2 * nc.time_to_fraction(0.8)
+    for r in resp.values():
+        assert np.abs(r.residuals).max() < 1e-9
+        assert 0.6 < r.weight_error_norm[-1] / r.weight_error_norm[0] < 0.8  # the stall
+    t = np.linspace(0, s["timepts"][-1], 48000)
+    fine = simulate_adaptive(s["noncomposite"], s["stage"], s["model"], s["basis"], s["true_weights"],
+                             s["initial_weights"], t, s["reference"])  # fmt: skip
+    assert abs(fine.weight_error_norm[-1] - nc.weight_error_norm[-1]) < 0.01
