@@ -327,6 +327,13 @@ def test_controller_errors(kw, match):
         AdaptiveController(**kw)
 
 
+def test_factory_rejects_unknown_options():
+    with pytest.raises(ParameterError, match="'gain'"):
+        AdaptiveController.composite(gain=1.0)
+    with pytest.raises(ParameterError, match="'adaptation'"):
+        AdaptiveController.noncomposite(adaptation="composite")
+
+
 def test_simulation_errors(setup):
     s = setup
     t = np.linspace(0.0, 1.0, 11)

@@ -477,8 +477,19 @@ class AdaptiveController:
         check_int("newton_iter", self.newton_iter, minimum=1)
 
     @classmethod
+    def _check_options(cls, options, fixed):
+        from dataclasses import fields as _fields
+
+        from .._validate import reject_unknown
+
+        reject_unknown(
+            "AdaptiveController options", options, [f.name for f in _fields(cls) if f.name not in fixed]
+        )
+
+    @classmethod
     def noncomposite(cls, adaptation_gain: float = 0.1, **options) -> AdaptiveController:
         """The seed's non-composite law (gamma = 0.1)."""
+        cls._check_options(options, ("adaptation_gain", "adaptation"))
         return cls(adaptation_gain=adaptation_gain, adaptation="noncomposite", **options)
 
     @classmethod
@@ -486,6 +497,7 @@ class AdaptiveController:
         cls, adaptation_gain: float = 0.05, prediction_gain: float = 0.05, filter_pole: float = 0.1, **options
     ) -> AdaptiveController:
         """The seed's composite law (gamma = G = 0.05, filter 1/(s + 0.1))."""
+        cls._check_options(options, ("adaptation_gain", "adaptation", "prediction_gain", "filter_pole"))
         return cls(
             adaptation_gain=adaptation_gain,
             adaptation="composite",
