@@ -82,6 +82,9 @@ def warmup() -> float:
     ctrl = ControlParameterization(0.02, 2, dt=0.01)  # the adjoint kernels of the optimal control
     plant = RodStrainPlant(mat90, DensityParams(1.2e5, 0.25, 2.5e5), load_preset_actuator(), GridParams(4, 4))
     TrackingProblem(plant, ctrl, np.zeros(3), executor="serial").evaluate(np.array([1e6, -1e6]))
+    from .controllers.adaptive import warmup_adaptive
+
+    warmup_adaptive()
     return time.perf_counter() - t0
 
 

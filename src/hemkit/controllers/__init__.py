@@ -6,6 +6,14 @@ Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()
 ``step(t, reference, measurement) -> (u, info)``.
 """
 
+from .adaptive import (
+    AdaptiveController,
+    AdaptiveResponse,
+    AdaptiveStage,
+    MixtureBasis,
+    SineReference,
+    simulate_adaptive,
+)
 from .base import Controller, ControllerBase
 from .feasibility import (
     FeasibilityResult,
@@ -25,6 +33,12 @@ from .sliding_mode import (
 )
 
 __all__ = [
+    "AdaptiveController",
+    "AdaptiveResponse",
+    "AdaptiveStage",
+    "MixtureBasis",
+    "SineReference",
+    "simulate_adaptive",
     "BoundaryLayerController",
     "ControlParameterization",
     "RodStrainPlant",

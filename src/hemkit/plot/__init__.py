@@ -3,6 +3,7 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
 from .calibration import (
     plot_chains,
@@ -68,4 +69,8 @@ __all__ = [
     "plot_pairs",
     "plot_prediction_bands",
     "plot_residuals",
+    "plot_adaptive_loops",
+    "plot_adaptive_tracking",
+    "plot_tracking_errors",
+    "plot_weight_error",
 ]
