@@ -5,6 +5,7 @@ Forward models of ferroelectric (PZT) actuators with 180- and 90-degree switchin
 Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
+from . import calibrate  # noqa: E402  (hemkit.calibrate: fits, DRAM, prediction bands)
 from ._warmup import warmup
 from .classical import PrandtlIshlinskii, PreisachModel  # noqa: E402
 from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
@@ -106,4 +107,5 @@ __all__ = [
     "RodStrainPlant",
     "TrackingProblem",
     "solve_tracking",
+    "calibrate",
 ]

@@ -3,7 +3,16 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
+from .calibration import (
+    plot_chains,
+    plot_fit,
+    plot_marginals,
+    plot_pairs,
+    plot_prediction_bands,
+    plot_residuals,
+)
 from .control import (
     plot_chatter_comparison,
     plot_closed_loop_field,
@@ -54,4 +63,14 @@ __all__ = [
     "plot_relative_error",
     "plot_sobol",
     "plot_uncertain_tracking",
+    "plot_chains",
+    "plot_fit",
+    "plot_marginals",
+    "plot_pairs",
+    "plot_prediction_bands",
+    "plot_residuals",
+    "plot_adaptive_loops",
+    "plot_adaptive_tracking",
+    "plot_tracking_errors",
+    "plot_weight_error",
 ]
