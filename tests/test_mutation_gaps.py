@@ -429,3 +429,19 @@ def test_reproduce_csv_tables_have_every_row(tmp_path):
     got = _rows(tmp_path / "t.csv")
     assert got[0] == ["a", "b"] and len(got) == 1 + len(rows)
     assert got[-1] == ["6", "36"]
+
+
+# ------------------------------------------------------------------ sliding-mode laws
+
+
+@pytest.mark.parametrize("ratio", [-10.0, -1.5, -0.5, 0.0, 0.5, 1.5, 10.0])
+def test_boundary_layer_saturates_on_both_sides(ratio):
+    """w = -K sat(s / phi) for s on either side of the layer. Kills closedloop.sat-lower."""
+    rod = hk.RodActuator(a=-1.137e5, b=1.124e5)
+    phi = 1e-5
+    c = hk.BoundaryLayerController(rod, lam=10.0, eta=1e-3, e_max=0.5, phi=phi)
+    yd, y = 3e-4, 3e-4 + ratio * phi  # first call: y1 = 0, so s = y - y_d
+    u, info = c.step(0.0, (yd, 0.0), y)
+    assert info["surface"] == pytest.approx(ratio * phi, rel=1e-9, abs=1e-20)
+    want = info["u_eq"] - c.gain * float(np.clip(ratio, -1.0, 1.0)) / rod.b
+    assert u == pytest.approx(want, rel=1e-12, abs=1e-18)
