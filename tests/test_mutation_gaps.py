@@ -445,3 +445,28 @@ def test_boundary_layer_saturates_on_both_sides(ratio):
     assert info["surface"] == pytest.approx(ratio * phi, rel=1e-9, abs=1e-20)
     want = info["u_eq"] - c.gain * float(np.clip(ratio, -1.0, 1.0)) / rod.b
     assert u == pytest.approx(want, rel=1e-12, abs=1e-18)
+
+
+def test_adaptive_plant_rule_at_a_tie():
+    """The adaptive loop's own copy of rule (2.18): strict at ties, commit and read-only evaluation.
+
+    Kills adaptive.commit-slow-tie / adaptive.eval-slow-tie.
+    """
+    from hemkit._kernels import adaptive as _ka
+
+    ei, fc = TIE_INTERACTION, TIE_COERCIVE
+    fi, fcb = np.ones((1, ei.size)), np.ones((1, fc.size))
+    w = np.full(ei.size * fc.size, 0.25)
+    for u in TIE_INPUTS[1:]:
+        x = np.full(ei.size * fc.size, 0.5)
+        ee = ei[:, None] + u
+        want = np.where(ee > fc[None, :], 1.0, np.where(ee < -fc[None, :], 0.0, 0.5)).reshape(-1)
+        got = _ka.eval_weighted(
+            u, x, ei, fc, w, _ka.SLOW_INPUT, 2, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, np.zeros((1, 2))
+        )
+        assert got == float(w @ want), u
+        reg = np.empty(1)
+        _ka.commit_regressors(u, x, ei, fc, fi, fcb, _ka.SLOW_INPUT, 2, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0,
+                              np.zeros((1, 2)), np.empty(1), reg)  # fmt: skip
+        assert_array_equal(x, want)
+        assert reg[0] == want.sum()
