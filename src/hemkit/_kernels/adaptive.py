@@ -10,7 +10,7 @@ W_k = int Phi_k x+ ~ sum_j basis_i[i, j] sum_l basis_c[m, l] x[j, l] (eq. 5.18).
 Cell update ``rule``: 0 = athermal slow-input rule (2.18) (x+ -> 1 above F_c, -> 0 below
 -F_c, unchanged between); 1 = implicit Euler (2.36) with the rate law ``law``;
 2 = the slow-input rule on thresholds (sec. 2.2.3): the state is one threshold f_l per
-coercive node (x+ = 1 for E_I >= f_l) and the E_I integrals are G_i(f) = int_f^hi phi_i,
+coercive node (x+ = 1 for E_I > f_l, 0 below) and the E_I integrals are G_i(f) = int_f^hi phi_i,
 linear interpolation in per-component tables ``tables[i]`` (uniform from ``lo``, spacing
 1/inv_h). On an E_I grid the slow-input P_hat[u] is a staircase in u; with thresholds it is
 continuous, so the implicit law (5.4) has an exact root at every step.
