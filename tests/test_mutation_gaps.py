@@ -470,3 +470,33 @@ def test_adaptive_plant_rule_at_a_tie():
                               np.zeros((1, 2)), np.empty(1), reg)  # fmt: skip
         assert_array_equal(x, want)
         assert reg[0] == want.sum()
+
+
+# ------------------------------------------------------------------ calibration Jacobian
+
+
+def test_lsq_jacobian_matches_central_differences_for_every_parameter():
+    """The analytic columns of the linear coefficients (1/eta enters as 1/x) vs differences.
+
+    Kills lsq.inverse-amplitude-sign (a sign slip there leaves every standard deviation
+    unchanged; only correlations flip).
+    """
+    from hemkit.calibrate import FitProblem, Record
+    from hemkit.calibrate.lsq import jacobian
+
+    u = 1.8e6 * np.sin(np.linspace(0.0, 4 * np.pi, 80))
+    names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean"]
+    prob = FitProblem(Record(u, np.zeros(u.size)), "pzt_180deg_smith2005", names, grid=8, rates="athermal",
+                      method="slow_input")  # fmt: skip
+    assert prob.n_nonlinear == 1  # P_R and 1/eta are linear coefficients, F_c_bar is not
+    z = prob.z0() + 0.05  # off the reference point
+    w = np.full(prob.data().size, 2.0)
+    jac = jacobian(prob, z, w)
+    for k in range(z.size):
+        h = 1e-4 * max(1.0, abs(z[k]))
+        zp, zm = z.copy(), z.copy()
+        zp[k] += h
+        zm[k] -= h
+        col = -w * (prob.predict(zp) - prob.predict(zm)) / (2 * h)
+        tol = dict(rtol=1e-4, atol=1e-9 * np.abs(col).max())
+        np.testing.assert_allclose(jac[:, k], col, **tol, err_msg=prob.names[k])

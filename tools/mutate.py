@@ -392,6 +392,7 @@ MUTANTS = [
     M("lsq.inverse-amplitude-sign", "calibrate/lsq.py",
       "            dc_dx = -1.0 / x**2 if term.kind", "            dc_dx = 1.0 / x**2 if term.kind",
       "d(1/x)/dx with the wrong sign: standard deviations unchanged, correlations flip",
+      f"{G}::test_lsq_jacobian_matches_central_differences_for_every_parameter",
       "tests/test_calibrate.py"),
     M("uq.hermite-recurrence", "uq/pce.py",
       "            p[n + 1] = z * p[n] - n * p[n - 1]\n",
