@@ -457,10 +457,15 @@ class Outcome:
     tests: list = field(default_factory=list)
 
 
+#: the tree mutants are copied from: a snapshot of ROOT taken at start (see ``main``), so a
+#: long run is not affected by edits or merges in the working tree meanwhile
+SOURCE = [ROOT]
+
+
 def _copy_tree(dest: Path) -> None:
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".numba_cache", "*.nbi", "*.nbc")
     for name in COPY:
-        src = ROOT / name
+        src = SOURCE[0] / name
         if src.is_dir():
             shutil.copytree(src, dest / name, ignore=ignore)
         elif src.exists():
@@ -494,6 +499,20 @@ def _apply(m: Mutant, tree: Path) -> str | None:
     return None
 
 
+#: process groups of the pytest runs in flight (each its own session), ended on exit
+RUNNING: set[int] = set()
+
+
+def _stop_running(*_) -> None:
+    for pid in list(RUNNING):
+        try:
+            os.killpg(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    if _:  # called as a signal handler
+        sys.exit(130)
+
+
 def _pytest(tree: Path, tests: list[str], timeout: float) -> tuple[int | None, str, float]:
     env = dict(os.environ)
     env.update(PYTHONPATH=str(tree / "src"), NUMBA_CACHE_DIR=str(tree / ".numba_cache"),
@@ -502,6 +521,7 @@ def _pytest(tree: Path, tests: list[str], timeout: float) -> tuple[int | None, s
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=tree, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)  # fmt: skip
+    RUNNING.add(proc.pid)
     try:
         out, _ = proc.communicate(timeout=timeout)
         rc = proc.returncode
@@ -509,6 +529,8 @@ def _pytest(tree: Path, tests: list[str], timeout: float) -> tuple[int | None, s
         os.killpg(proc.pid, signal.SIGKILL)  # the pytest process group this harness started
         out, _ = proc.communicate()
         rc = None
+    finally:
+        RUNNING.discard(proc.pid)
     return rc, out, time.perf_counter() - t0
 
 
@@ -635,6 +657,19 @@ def main(argv=None) -> int:
         print(f"duplicate mutant names: {sorted(dup)}", file=sys.stderr)
         return 2
     IGNORED.extend(args.ignore)
+    signal.signal(signal.SIGTERM, _stop_running)
+    snapshot = Path(tempfile.mkdtemp(prefix="hemkit-mut-snapshot-"))
+    try:
+        _copy_tree(snapshot)
+        SOURCE[0] = snapshot
+        return _run_all(args, mutants)
+    finally:
+        _stop_running()
+        SOURCE[0] = ROOT
+        shutil.rmtree(snapshot, ignore_errors=True)
+
+
+def _run_all(args, mutants) -> int:
     mode = "all" if args.all_tests else ("named" if args.named_only else "full")
     if not args.no_baseline and not baseline(mutants, mode, args.timeout):
         print("the selected tests fail without any mutation: fix that first", file=sys.stderr)
