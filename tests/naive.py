@@ -130,20 +130,16 @@ K_B = 1.380649e-23
 
 
 def rates_sma(law, s_e, temp, sigma_r, mat):
-    """The four SMA rates written out from docs/sma-model.md (driving forces, F_c, gamma)."""
+    """The six SMA rates written out from docs/sma-model.md (driving forces, F_c, gamma)."""
     eps_t, slope, t0 = mat.transformation_strain, mat.stress_temperature_slope, mat.reference_temperature
     q = 0.5 * s_e**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
-    forces = {
-        "+A": eps_t * (slope * (temp - t0) - s_e) - q,
-        "-A": eps_t * (slope * (temp - t0) + s_e) - q,
-    }
-    forces["A+"] = -forces["+A"]
-    forces["A-"] = -forces["-A"]
+    f_pa = eps_t * (slope * (temp - t0) - s_e) - q
+    f_ma = eps_t * (slope * (temp - t0) + s_e) - q
     fc = eps_t * sigma_r
     gamma = mat.layer_volume / (K_B * temp)
     tau = mat.relaxation_time
 
-    def p(f):
+    def p(f, fc):
         if law == "athermal":
             return 1 / tau if f > fc else 0.0
         if f > fc:
@@ -152,7 +148,18 @@ def rates_sma(law, s_e, temp, sigma_r, mat):
             return math.exp(-gamma * fc) / tau
         return math.exp(-gamma * fc / 4 * (1 - f / fc) ** 2) / tau
 
-    return {k: p(v) for k, v in forces.items()}
+    so = mat.orientation_stress
+    w_plus = 0.5 * math.erfc(-s_e / (math.sqrt(2) * so)) if so > 0 else float(np.sign(s_e) + 1) / 2
+    nucleation = p(max(-f_pa, -f_ma), fc)
+    fc_r = 2 * mat.reorientation_ratio * fc
+    return {
+        "+A": p(f_pa, fc),
+        "-A": p(f_ma, fc),
+        "A+": nucleation * w_plus,
+        "A-": nucleation * (1 - w_plus),
+        "+-": p(-2 * eps_t * s_e, fc_r),
+        "-+": p(2 * eps_t * s_e, fc_r),
+    }
 
 
 def simulate_sma(model, timepts, stress, temp, x0, law):
@@ -168,8 +175,8 @@ def simulate_sma(model, timepts, stress, temp, x0, law):
                 r = rates_sma(law, stress[n] + si, temp[n], sr, model.material)
                 q = np.array(
                     [
-                        [-r["+A"], 0.0, r["A+"]],
-                        [0.0, -r["-A"], r["A-"]],
+                        [-r["+A"] - r["+-"], r["-+"], r["A+"]],
+                        [r["+-"], -r["-A"] - r["-+"], r["A-"]],
                         [r["+A"], r["-A"], -(r["A+"] + r["A-"])],
                     ]
                 )

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -21,6 +23,10 @@ def m90():
 @pytest.fixture(scope="module")
 def sma():
     p = hk.load_preset("sma_niti_illustrative")
+    # sharp variant choice (orientation_stress = 0): the strain is then monotone in T above
+    # monotone_temperature_min; with the preset's partial orientation the unfavoured variant
+    # reverts first on heating under load (docs/sma-model.md sec. 6)
+    p = dataclasses.replace(p, material=dataclasses.replace(p.material, orientation_stress=0.0))
     return hk.ShapeMemoryAlloy.from_preset(
         p, grid=hk.GridParams(8, 8), table="rates", input_set=p.input, dt=0.5
     )
@@ -200,7 +206,10 @@ def test_inverse_errors(m180, m90, sma):
     with pytest.raises(hk.ParameterError, match="uniform steps"):
         hk.invert(m180, [0.0, 0.05, 0.2], [0, 0, 0])
     with pytest.raises(hk.ParameterError, match="not monotone in T below"):
-        hk.invert(sma, [0.0, 0.5, 1.0], [0.05] * 3, stress=1e8, input_range=(273.0, 400.0))
+        unloaded = hk.ShapeMemoryAlloy.from_preset(
+            grid=hk.GridParams(8, 8), table="rates", input_set=hk.SmaInputParams(273.0, 400.0, 16), dt=0.5
+        )  # at zero stress the layers with sigma_I < 0 form M- below ~320 K
+        hk.invert(unloaded, [0.0, 0.5, 1.0], [0.0] * 3, stress=0.0, input_range=(273.0, 400.0))
     with pytest.raises(hk.ParameterError, match="not a tabulated stress"):
         hk.invert(sma, [0.0, 0.5, 1.0], [0.05] * 3, stress=1.5e8)
     with pytest.raises(hk.ParameterError, match="needs the"):

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -50,7 +52,7 @@ def test_algorithm_3_as_printed_is_wrong(preset):
     exact = np.linalg.solve(np.eye(3) - h * q, [xp, xm, 1 - xp - xm])
     from hemkit._kernels.sma import sma_update
 
-    ours = sma_update(r["+A"], r["A+"], r["-A"], r["A-"], h, xp, xm)
+    ours = sma_update(r["+A"], r["A+"], r["-A"], r["A-"], 0.0, 0.0, h, xp, xm)
     assert_allclose(ours, exact[:2], rtol=1e-13)
     a11, a12, a13 = 1 + h * (r["+A"] + r["A+"]), r["A+"] * h, r["A+"] * h
     a21, a22, a23 = r["A-"] * h, 1 + h * (r["-A"] + r["A-"]) * h, r["A-"] * h  # line 5: dt twice
@@ -88,7 +90,7 @@ def test_rate_table_equals_direct_at_tabulated_inputs(preset):
     assert_allclose(got.quantized_inputs, u_exact)
     assert got.n_clamped == 0
     assert_allclose(got.integrals, ref.integrals, rtol=1e-13, atol=1e-15)
-    assert tab.rate_table_bytes == 4 * 4 * 128 * 64 * 8
+    assert tab.rate_table_bytes == 6 * 4 * 128 * 64 * 8
 
 
 def test_rate_table_clamps_and_warns(preset):
@@ -127,7 +129,7 @@ def test_heating_recovers_the_austenite_strain(preset):
     m = model(preset, grid=hk.GridParams(16, 16))
     for sigma in (1e8, 2e8, 4e8):
         t = np.linspace(0, 50, 101)
-        u = np.vstack([np.full(t.size, sigma), np.linspace(293, 420, t.size)])
+        u = np.vstack([np.full(t.size, sigma), np.linspace(293, 460, t.size)])
         r = m.simulate(t, u, "martensite_plus")
         xa = 1 - r.final_state.fractions.sum(axis=0)
         assert xa.min() > 1 - 1e-9
@@ -155,15 +157,21 @@ def _ahead(m, state, sigma, dt, temps):
     return m.step_outputs(np.vstack([np.full(temps.size, sigma), temps]), state, dt)[0]
 
 
+def sharp(preset):
+    """The preset with the sharp variant choice (orientation_stress = 0)."""
+    return dataclasses.replace(preset.material, orientation_stress=0.0)
+
+
 def test_strain_nonincreasing_in_temperature_under_tension(preset):
     """What the temperature inverse needs, from states reached by thermal cycling under load,
-    on T >= monotone_temperature_min(stress) (283 K at 100 MPa, 269 K at 200 MPa)."""
-    m = model(preset, grid=hk.GridParams(16, 16))
+    on T >= monotone_temperature_min(stress) (306 K at 100 MPa, 291 K at 200 MPa, 277 K at
+    300 MPa), for the sharp variant choice."""
+    m = hk.ShapeMemoryAlloy(sharp(preset), preset.densities, hk.GridParams(16, 16))
     dt = 0.5
     for sigma in (1e8, 2e8, 3e8):
-        temps = np.linspace(max(273.0, m.monotone_temperature_min(sigma)), 400.0, 200)
+        temps = np.linspace(max(273.0, m.monotone_temperature_min(sigma)), 420.0, 200)
         t = dt * np.arange(121)
-        temp = 340 + 55 * np.cos(2 * np.pi * t / 30.0)
+        temp = 350 + 60 * np.cos(2 * np.pi * t / 30.0)
         u = np.vstack([np.full(t.size, sigma), temp])
         for init in ("austenite", "martensite_plus"):
             state = m.initial_state(init)
@@ -173,17 +181,41 @@ def test_strain_nonincreasing_in_temperature_under_tension(preset):
 
 
 def test_strain_can_increase_with_temperature_below_the_bound(preset):
-    """Where monotonicity fails: below the bound A -> M- competes with A -> M+ (100 MPa)."""
-    m = model(preset, grid=hk.GridParams(16, 16))
-    bound = m.monotone_temperature_min(1e8)
-    assert 280.0 < bound < 292.0
-    temps = np.linspace(273.0, bound, 60)
-    d = np.diff(_ahead(m, m.initial_state("austenite"), 1e8, 0.5, temps))
-    assert (d > 1e-4).any()
-    # and from twinned martensite (M- present) heating under tension raises the strain
-    temps = np.linspace(bound, 400.0, 100)
+    """Where monotonicity fails: below the bound, layers with sigma + sigma_I < 0 form M- (10 MPa);
+    from states holding M-, heating under tension reverts M- first (100 MPa)."""
+    m = hk.ShapeMemoryAlloy(sharp(preset), preset.densities, hk.GridParams(16, 16))
+    assert m.monotone_temperature_min(1e8) == 0.0  # no layer has sigma + sigma_I < 0
+    bound = m.monotone_temperature_min(1e7)
+    assert 300.0 < bound < 330.0
+    # one step from austenite: some layer forms M- below the bound, none above it
+    def m_minus(temp):
+        u = np.vstack([[1e7, 1e7], [temp, temp]])
+        return m.simulate([0.0, 0.5], u, "austenite").integrals[1, 1]
+
+    assert m_minus(bound - 30.0) > 1e-4
+    assert m_minus(bound + 0.5) < 1e-12
+    temps = np.linspace(273.0, 400.0, 100)
     d = np.diff(_ahead(m, m.initial_state("martensite_twinned"), 1e8, 0.5, temps))
     assert (d > 1e-6).any()
+
+
+def test_partial_orientation_reverts_the_unfavoured_variant_first(preset):
+    """With sigma_O > 0, cooling under 100 MPa leaves some M-; heating reverts it first."""
+    m = model(preset, grid=hk.GridParams(16, 16))
+    t = 0.5 * np.arange(241)
+    temp = np.concatenate([np.linspace(400, 260, 121), np.linspace(260, 400, 121)[1:]])
+    r = m.simulate(t, np.vstack([np.full(t.size, 1e8), temp]), "austenite")
+    mass = m.grid.density_integral
+    x_minus = r.integrals[1, 120] / mass
+    # Phi(-100/70) = 0.077 of the nucleating martensite is M-; the layers with rho sigma_R below
+    # 100 MPa reorient part of it to M+
+    assert 0.03 < x_minus < 0.1
+    heat = r.strain[120:]
+    rise = heat.max() - heat[0]
+    # removing x_M- raises the strain by x_M- (eps_T - sigma (1/E_M - 1/E_A)) before the recovery
+    mat = preset.material
+    gain = x_minus * (mat.transformation_strain - 1e8 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus))
+    assert rise == pytest.approx(gain * mass, rel=0.05)
 
 
 def test_bad_inputs(preset):

@@ -274,6 +274,14 @@ class SmaMaterial:
         V [m^3] of the thermal activation gamma = V / (k_B T).
     relaxation_time : float
         tau [s], > 0.
+    reorientation_ratio : float, default 2.0
+        rho > 0: a layer reorients M+ <-> M- directly at |sigma + sigma_I| = rho sigma_R
+        (critical driving force 2 rho eps_T sigma_R). 2 is the lower envelope of three
+        equal-curvature wells; ``inf`` removes the direct channel.
+    orientation_stress : float, default 0.0
+        sigma_O [Pa] >= 0: austenite transforms to M+ with share Phi((sigma + sigma_I) /
+        sigma_O) and to M- with the rest (a Gaussian self-accommodation stress at nucleation);
+        0 picks the favoured variant only.
     """
 
     austenite_modulus: float
@@ -283,10 +291,21 @@ class SmaMaterial:
     stress_temperature_slope: float
     layer_volume: float
     relaxation_time: float
+    reorientation_ratio: float = 2.0
+    orientation_stress: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):
-            check_positive(f.name, getattr(self, f.name))
+            if f.name == "orientation_stress":
+                v = check_finite(f.name, self.orientation_stress)
+                if v < 0:
+                    raise ParameterError(f"orientation_stress must be >= 0 Pa, got {v!r}")
+            elif f.name == "reorientation_ratio":
+                v = float(self.reorientation_ratio)
+                if not v > 0:
+                    raise ParameterError(f"reorientation_ratio must be > 0 (inf allowed), got {v!r}")
+            else:
+                check_positive(f.name, getattr(self, f.name))
 
 
 @dataclass(frozen=True)

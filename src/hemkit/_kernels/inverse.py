@@ -234,14 +234,11 @@ def _store(k, lev, lev0, u, y, calls, flags, hist, out_u, out_y, out_calls, out_
 @jit
 def _sma_eval(rates, s_level, t_level, h, xp, xm, w, commit):
     """Integrals (sum w x_M+, sum w x_M-) one step ahead; writes the state if ``commit``."""
-    p_pa = rates[0, s_level, t_level]
-    p_ap = rates[1, s_level, t_level]
-    p_ma = rates[2, s_level, t_level]
-    p_am = rates[3, s_level, t_level]
+    r = rates[:, s_level, t_level]
     sp = 0.0
     sm = 0.0
     for i in range(xp.shape[0]):
-        a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
+        a, b = sma_update(r[0, i], r[1, i], r[2, i], r[3, i], r[4, i], r[5, i], h, xp[i], xm[i])
         if commit:
             xp[i] = a
             xm[i] = b

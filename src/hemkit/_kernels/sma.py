@@ -7,34 +7,63 @@ node j and relative-stress node i; x_A = 1 - x_{M+} - x_{M-}. Kernels return
 Rates (derivation in docs/sma-model.md): with effective stress s_e = sigma + sigma_I and
 temperature T, the driving forces of leaving M+ and M- for A are
 F_{+A} = eps_T (slope (T - T0) - s_e) - q,  F_{-A} = eps_T (slope (T - T0) + s_e) - q,
-q = s_e^2 / 2 (1/E_M - 1/E_A), with F_{A+} = -F_{+A}, F_{A-} = -F_{-A}; the critical
-value is F_c = eps_T sigma_R and each rate is the activation-energy law (2.30) with
-gamma = V / (k_B T) (or its athermal limit).
+q = s_e^2 / 2 (1/E_M - 1/E_A), with critical value F_c = eps_T sigma_R. Leaving A: one
+nucleation rate on the lower of the two A/M barriers, F_{AM} = max(-F_{+A}, -F_{-A}), split
+between the variants by w+ = Phi(s_e / sigma_O) (sigma_O = ``orient_std``; 0: the favoured
+variant only). Direct reorientation M+ <-> M-: F_{+-} = -2 eps_T s_e with critical value
+2 rho eps_T sigma_R (switching at |s_e| = rho sigma_R; rho = 2 is the equal-curvature lower
+envelope). Every rate is the activation-energy law (2.30) with gamma = V / (k_B T) (or its
+athermal limit). The six rates are, in this order everywhere (tables too):
+p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}.
 """
 
 from __future__ import annotations
+
+import math
 
 from . import jit
 from .cells import flush, quantize
 from .rates import switch_rate
 
 BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
+N_SMA_RATES = 6
 
 
 @jit
-def sma_rates(law, s_e, temp, sigma_r, inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume):
-    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}) [1/s] of one cell."""
+def variant_share(s_e, orient_std):
+    """Share w+ of A -> M nucleation that goes to M+ (w- = 1 - w+): Phi(s_e / sigma_O)."""
+    if orient_std > 0.0:
+        return 0.5 * math.erfc(-s_e / (math.sqrt(2.0) * orient_std))
+    if s_e > 0.0:
+        return 1.0
+    if s_e < 0.0:
+        return 0.0
+    return 0.5
+
+
+@jit
+def sma_rates(law, s_e, temp, sigma_r, inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume, reo_ratio,
+              orient_std):  # fmt: skip
+    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}) [1/s] of one cell."""
     q = 0.5 * s_e * s_e * (inv_em - inv_ea)
     chem = eps_t * slope * (temp - t0)
     f_pa = chem - eps_t * s_e - q
     f_ma = chem + eps_t * s_e - q
     fc = eps_t * sigma_r
     gamma = volume / (BOLTZMANN * temp)
+    # leaving A: the lower of the two cusps (larger driving force) sets the nucleation rate
+    p_form = switch_rate(law, max(-f_pa, -f_ma), fc, inv_tau, gamma)
+    w_plus = variant_share(s_e, orient_std)
+    # M+ -> M-: g_{M+} - g_{M-} = -2 eps_T s_e (equal moduli: q cancels)
+    f_pm = -2.0 * eps_t * s_e
+    fc_r = 2.0 * reo_ratio * fc
     return (
         switch_rate(law, f_pa, fc, inv_tau, gamma),
-        switch_rate(law, -f_pa, fc, inv_tau, gamma),
+        p_form * w_plus,
         switch_rate(law, f_ma, fc, inv_tau, gamma),
-        switch_rate(law, -f_ma, fc, inv_tau, gamma),
+        p_form * (1.0 - w_plus),
+        switch_rate(law, f_pm, fc_r, inv_tau, gamma),
+        switch_rate(law, -f_pm, fc_r, inv_tau, gamma),
     )
 
 
@@ -50,18 +79,22 @@ def weighted_sums(w, xp, xm):
 
 
 @jit
-def sma_update(p_pa, p_ap, p_ma, p_am, h, xp, xm):
-    """Implicit-Euler step of (3.17) with x_A = 1 - x_{M+} - x_{M-}: new (x_{M+}, x_{M-}).
+def sma_update(p_pa, p_ap, p_ma, p_am, p_pm, p_mp, h, xp, xm):
+    """Implicit-Euler step of (3.17) plus reorientation, x_A = 1 - x_{M+} - x_{M-}.
 
-    (3.22): a11 = 1 + h (p_{+A} + p_{A+}), a12 = h p_{A+}, a13 = h p_{A+},
-    a21 = h p_{A-}, a22 = 1 + h (p_{-A} + p_{A-}), a23 = h p_{A-}; (3.23): Cramer's rule.
+    x+' = -(p_{+A} + p_{+-}) x+ + p_{-+} x- + p_{A+} x_A and the mirror image for x-; with
+    x_A eliminated, (I - hQ) x^{k+1} = x^k + h (p_{A+}, p_{A-}) has a11 = 1 + h (p_{+A} + p_{+-}
+    + p_{A+}), a12 = h (p_{A+} - p_{-+}), a21 = h (p_{A-} - p_{+-}), a22 = 1 + h (p_{-A} + p_{-+}
+    + p_{A-}); solved by Cramer's rule (3.23). With p_{+-} = p_{-+} = 0 this is (3.22).
     (Algorithm 3 prints a22 with a second factor dt, assigns C12 where C22 belongs, and
-    (3.25) uses C13/C23 where C12/C22 belong: errata E12-E14.)
+    (3.25) uses C13/C23 where C12/C22 belong: errata E12-E14.) The solution equals the first
+    two components of the 3-phase implicit-Euler step, whose matrix (I - hQ)^{-1} is
+    stochastic, so fractions stay in [0, 1] although a12, a21 may be negative.
     """
-    a11 = 1.0 + h * (p_pa + p_ap)
-    a12 = h * p_ap
-    a21 = h * p_am
-    a22 = 1.0 + h * (p_ma + p_am)
+    a11 = 1.0 + h * (p_pa + p_pm + p_ap)
+    a12 = h * (p_ap - p_mp)
+    a21 = h * (p_am - p_pm)
+    a22 = 1.0 + h * (p_ma + p_mp + p_am)
     inv_det = 1.0 / (a11 * a22 - a12 * a21)
     r0 = xp + h * p_ap  # x^k + a13
     r1 = xm + h * p_am  # x^k + a23
@@ -70,7 +103,7 @@ def sma_update(p_pa, p_ap, p_ma, p_am, h, xp, xm):
 
 @jit
 def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-               inv_tau, volume, sum_p, sum_m):  # fmt: skip
+               inv_tau, volume, reo_ratio, orient_std, sum_p, sum_m):  # fmt: skip
     """Direct-rate implicit Euler through (stress, temperature) samples."""
     ni = si.shape[0]
     nr = sr.shape[0]
@@ -84,9 +117,9 @@ def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, ep
             base = j * nr
             for k in range(nr):
                 i = base + k
-                p_pa, p_ap, p_ma, p_am = sma_rates(law, s_e, temp[n], sr[k], inv_ea, inv_em, eps_t,
-                                                   t0, slope, inv_tau, volume)  # fmt: skip
-                xpn, xmn = sma_update(p_pa, p_ap, p_ma, p_am, h, xp[i], xm[i])
+                p = sma_rates(law, s_e, temp[n], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
+                              volume, reo_ratio, orient_std)  # fmt: skip
+                xpn, xmn = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], h, xp[i], xm[i])
                 xp[i] = xpn
                 xm[i] = xmn
                 ap += w[i] * xpn
@@ -97,8 +130,8 @@ def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, ep
 
 @jit
 def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em, eps_t, t0,
-                         slope, inv_tau, volume, out):  # fmt: skip
-    """The 4-D rate arrays of Algorithm 3: out[r, l, m, j * nr + k], r = +A, A+, -A, A-."""
+                         slope, inv_tau, volume, reo_ratio, orient_std, out):  # fmt: skip
+    """The 4-D rate arrays of Algorithm 3: out[r, l, m, j * nr + k], r = +A, A+, -A, A-, +-, -+."""
     ni = si.shape[0]
     nr = sr.shape[0]
     for ell in range(stress_levels.shape[0]):
@@ -108,11 +141,9 @@ def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em
                 for k in range(nr):
                     i = j * nr + k
                     p = sma_rates(law, s_e, temp_levels[m], sr[k], inv_ea, inv_em, eps_t, t0,
-                                  slope, inv_tau, volume)  # fmt: skip
-                    out[0, ell, m, i] = p[0]
-                    out[1, ell, m, i] = p[1]
-                    out[2, ell, m, i] = p[2]
-                    out[3, ell, m, i] = p[3]
+                                  slope, inv_tau, volume, reo_ratio, orient_std)  # fmt: skip
+                    for r in range(N_SMA_RATES):
+                        out[r, ell, m, i] = p[r]
 
 
 @jit
@@ -134,14 +165,11 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
     sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
-        p_pa = rates[0, s_idx[n], t_idx[n]]
-        p_ap = rates[1, s_idx[n], t_idx[n]]
-        p_ma = rates[2, s_idx[n], t_idx[n]]
-        p_am = rates[3, s_idx[n], t_idx[n]]
+        r = rates[:, s_idx[n], t_idx[n]]
         ap = 0.0
         am = 0.0
         for i in range(xp.shape[0]):
-            xpn, xmn = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
+            xpn, xmn = sma_update(r[0, i], r[1, i], r[2, i], r[3, i], r[4, i], r[5, i], h, xp[i], xm[i])
             xp[i] = xpn
             xm[i] = xmn
             ap += w[i] * xpn

@@ -99,7 +99,8 @@ class ShapeMemoryAlloy(HysteresisModel):
         self._law = SMA_RATE_LAWS[rates]
         self._consts = (1.0 / m.austenite_modulus, 1.0 / m.martensite_modulus,
                         m.transformation_strain, m.reference_temperature,
-                        m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume)  # fmt: skip
+                        m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume,
+                        m.reorientation_ratio, m.orientation_stress)  # fmt: skip
         self._mass = float(self.grid.weights.sum())
         self.rate_table = None
         if table is not None:
@@ -114,7 +115,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         self.temperature_levels = QuantizedInputs(inputs.temperature_min, inputs.temperature_max,
                                                   inputs.n_temperature_levels)  # fmt: skip
         t_lev = self.temperature_levels.levels
-        out = aligned_empty((4, s.size, t_lev.size, self._w.size))
+        out = aligned_empty((_k.N_SMA_RATES, s.size, t_lev.size, self._w.size))
         t0 = time.perf_counter()
         _k.build_sma_rate_table(s, t_lev, self._ei, self._fc, self._law, *self._consts, out)
         self.table_build_seconds = time.perf_counter() - t0
@@ -123,21 +124,26 @@ class ShapeMemoryAlloy(HysteresisModel):
 
     @property
     def rate_table_bytes(self) -> int:
-        """Bytes of the 4-D rate arrays (0 without a table)."""
+        """Bytes of the six 4-D rate arrays (0 without a table)."""
         return 0 if self.rate_table is None else int(self.rate_table.nbytes)
 
     def monotone_temperature_min(self, stress: float) -> float:
-        """Lowest temperature [K] above which no cell can form M- at constant ``stress`` [Pa].
+        """Lowest temperature [K] above which no layer forms M- from A at constant ``stress`` [Pa].
 
-        M- forms from A when F_{A-} = -eps_T (s (T - T0) + s_e) + q(s_e) exceeds F_c >= 0. With
-        the smallest effective stress of the grid, s_e = stress + min(sigma_I), and F_c -> 0,
-        no cell transforms to M- for T >= T0 + (q(s_e)/eps_T - s_e)/s. Above this bound the
-        strain one step ahead is non-increasing in T (tested); below it, A -> M- competes
-        with A -> M+ and the strain can rise with T, so a temperature inverse must search
-        only above it (cf. Remark 6 for the 90-degree strain).
+        Nucleation from A goes to M+ with share Phi(s_e / sigma_O) (only M+ for s_e > 0 when
+        sigma_O = 0), so a layer's strain can fall on cooling only if s_e = stress + sigma_I
+        < 0, where the nucleation driving force is F_{A-} = -eps_T (s (T - T0) + s_e) + q(s_e)
+        >= F_c >= 0, i.e. T <= T0 + (q(s_e)/eps_T - s_e)/s. With the smallest effective stress
+        of the grid this is the bound; 0.0 if every layer has s_e > 0. Above it the strain one
+        step ahead is non-increasing in T from states without M- (tested); from states holding
+        M- (twinned martensite, or the partial orientation of sigma_O > 0) heating under
+        tension reverts M- first and the strain rises (docs/sma-model.md sec. 6), which a
+        temperature inverse reports as non-monotone brackets.
         """
         m = self.material
         s_e = float(stress) + float(self.grid.interaction_nodes.min())
+        if s_e > 0.0:
+            return 0.0
         q = 0.5 * s_e * s_e * (1.0 / m.martensite_modulus - 1.0 / m.austenite_modulus)
         eps_t = m.transformation_strain
         return m.reference_temperature + (q / eps_t - s_e) / m.stress_temperature_slope
