@@ -187,6 +187,7 @@ def test_strain_can_increase_with_temperature_below_the_bound(preset):
     assert m.monotone_temperature_min(1e8) == 0.0  # no layer has sigma + sigma_I < 0
     bound = m.monotone_temperature_min(1e7)
     assert 300.0 < bound < 330.0
+
     # one step from austenite: some layer forms M- below the bound, none above it
     def m_minus(temp):
         u = np.vstack([[1e7, 1e7], [temp, temp]])
@@ -214,7 +215,9 @@ def test_partial_orientation_reverts_the_unfavoured_variant_first(preset):
     rise = heat.max() - heat[0]
     # removing x_M- raises the strain by x_M- (eps_T - sigma (1/E_M - 1/E_A)) before the recovery
     mat = preset.material
-    gain = x_minus * (mat.transformation_strain - 1e8 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus))
+    gain = x_minus * (
+        mat.transformation_strain - 1e8 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
+    )
     assert rise == pytest.approx(gain * mass, rel=0.05)
 
 

@@ -127,6 +127,24 @@ class ShapeMemoryAlloy(HysteresisModel):
         """Bytes of the six 4-D rate arrays (0 without a table)."""
         return 0 if self.rate_table is None else int(self.rate_table.nbytes)
 
+    @property
+    def entropy_jump(self) -> float:
+        """Entropy of A minus M per unit volume [J/(m^3 K)] the parameters imply: eps_T s.
+
+        From Delta psi(T) = -eps_T s (T - T0) (the A well's free-energy offset): s_A - s_M =
+        -d Delta psi / dT = eps_T s.
+        """
+        m = self.material
+        return m.transformation_strain * m.stress_temperature_slope
+
+    @property
+    def latent_heat(self) -> float:
+        """Latent heat of the stress-free M -> A transformation per unit volume [J/m^3]: T0 eps_T s.
+
+        Divide by the mass density (NiTi: 6450 kg/m^3) for J/kg; the preset gives 15.9 J/g.
+        """
+        return self.material.reference_temperature * self.entropy_jump
+
     def monotone_temperature_min(self, stress: float) -> float:
         """Lowest temperature [K] above which no layer forms M- from A at constant ``stress`` [Pa].
 

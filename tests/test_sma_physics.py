@@ -1,0 +1,216 @@
+"""Physics of the SMA model: phase diagram, hysteresis, pseudoelasticity, shape memory.
+
+The references here are derived by hand from the energy wells of docs/sma-model.md (not
+from tests/naive.py, which re-implements the kernel's formulas): single-layer switching
+stresses in closed form, the Clausius-Clapeyron slope of the transformation lines and the
+thermal hysteresis 2 sigma_R / s of the stress-free transformation.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import hemkit as hk
+
+GRID = hk.GridParams(16, 16)
+
+
+@pytest.fixture(scope="module")
+def preset():
+    return hk.load_preset("sma_niti_illustrative")
+
+
+@pytest.fixture(scope="module")
+def sma(preset):
+    return hk.ShapeMemoryAlloy.from_preset(preset, grid=GRID)
+
+
+def run(m, temps, stresses, init, dt=0.5):
+    """Simulate with dt >> tau (quasi-static) through temperature and stress samples."""
+    temps = np.broadcast_to(np.asarray(temps, float), np.shape(stresses) or np.shape(temps))
+    stresses = np.broadcast_to(np.asarray(stresses, float), temps.shape)
+    t = dt * np.arange(temps.size)
+    return m.simulate(t, np.vstack([stresses, temps]), init)
+
+
+def martensite(m, resp):
+    return resp.integrals.sum(axis=0) / m.grid.density_integral
+
+
+def crossing(x, y, level):
+    """First x where y crosses ``level`` (linear interpolation)."""
+    above = y >= level
+    i = int(np.argmax(above != above[0]))
+    assert i > 0, "no crossing"
+    return x[i - 1] + (level - y[i - 1]) * (x[i] - x[i - 1]) / (y[i] - y[i - 1])
+
+
+# ---------------------------------------------------------------- single layer, by hand
+def single_layer(preset, **material):
+    mat = dataclasses.replace(preset.material, **material)
+    grid = hk.Grid.from_nodes([1.0e8], [1.0], [0.0], [1.0])  # sigma_R = 100 MPa, sigma_I = 0
+    return hk.ShapeMemoryAlloy(mat, None, grid, rates="athermal")
+
+
+def first_switch(m, temp, stresses, init, component, threshold=0.5):
+    r = run(m, temp, stresses, init, dt=1.0)  # dt = 100 tau: a switching layer completes
+    x = r.integrals[component]
+    up = x > threshold if x[0] < threshold else x < threshold
+    return stresses[int(np.argmax(up))]
+
+
+def test_single_layer_switching_stresses_match_hand_computed_values(preset):
+    """A -> M+ and M+ -> A at 340 K, M- -> M+ below M_f, for sigma_R = 100 MPa, sigma_I = 0.
+
+    A -> M+ when eps_T (sigma - s (T - T0)) + q(sigma) > eps_T sigma_R with q = sigma^2/2
+    (1/E_M - 1/E_A): c sigma^2 + sigma = sigma_R + s (T - T0), c = (1/E_M - 1/E_A)/(2 eps_T).
+    With E_A = 67 GPa, E_M = 26.3 GPa, eps_T = 0.05, s = 6.5 MPa/K, T0 = 315 K at 340 K:
+    c = 2.3098e-10 /Pa, right-hand side 262.5 MPa, sigma = 248.26 MPa. M+ -> A when
+    c sigma^2 + sigma < s (T - T0) - sigma_R = 62.5 MPa: sigma = 61.62 MPa. Reorientation
+    M- -> M+ when 2 eps_T sigma > 2 rho eps_T sigma_R: sigma = rho sigma_R = 120 MPa, the
+    same at every temperature where the A route stays closed (M- -> A needs sigma - c sigma^2
+    > sigma_R + s (T0 - T), > 327 MPa at 280 K).
+    """
+    m = single_layer(preset)
+    load = np.arange(0.0, 4.0e8, 1e5)
+    assert first_switch(m, 340.0, load, "austenite", 0) == pytest.approx(248.26e6, abs=0.15e6)
+    unload = load[::-1]
+    assert first_switch(m, 340.0, unload, "martensite_plus", 0) == pytest.approx(61.62e6, abs=0.15e6)
+    for temp in (200.0, 250.0, 280.0):
+        assert first_switch(m, temp, load, "martensite_minus", 0) == pytest.approx(120e6, abs=0.15e6)
+    # without the direct channel the reorientation runs through A and rises on cooling
+    # (M- -> A at sigma - c sigma^2 = sigma_R + s (T0 - T)): the defect the channel removes
+    old = single_layer(preset, reorientation_ratio=math.inf)
+    c = (1 / preset.material.martensite_modulus - 1 / preset.material.austenite_modulus) / 0.1
+    for temp in (290.0, 300.0):
+        rhs = 1e8 + 6.5e6 * (315.0 - temp)
+        expected = (1 - math.sqrt(1 - 4 * c * rhs)) / (2 * c)
+        got = first_switch(old, temp, load, "martensite_minus", 1)
+        assert got == pytest.approx(expected, abs=0.15e6)
+        assert got > 120e6
+
+
+def test_clausius_clapeyron_slope_of_the_upper_plateau(sma, preset):
+    """d sigma / dT of the A -> M+ line = s / (1 + c sigma) (the q term bends it), at 50 %."""
+    load = np.linspace(0.0, 8e8, 801)
+    stresses = []
+    temps = (350.0, 370.0)
+    for temp in temps:
+        r = run(sma, temp, load, "austenite")
+        stresses.append(crossing(load, martensite(sma, r), 0.5))
+    slope = (stresses[1] - stresses[0]) / (temps[1] - temps[0])
+    mat = preset.material
+    c = (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / (2 * mat.transformation_strain)
+    expected = mat.stress_temperature_slope / (1 + 2 * c * 0.5 * sum(stresses))
+    assert slope == pytest.approx(expected, rel=0.03)
+    assert 4.5e6 < slope < 6.5e6
+
+
+def test_thermal_hysteresis_is_two_sigma_r_over_slope(sma, preset):
+    """Stress-free: 50 % points of cooling and heating at T0 -/+ sigma_R,median / s."""
+    temps = np.concatenate([np.linspace(400.0, 250.0, 601), np.linspace(250.0, 400.0, 601)])
+    x = martensite(sma, run(sma, temps, 0.0, "austenite"))
+    t_cool = crossing(temps[:601], x[:601], 0.5)
+    t_heat = crossing(temps[601:], x[601:], 0.5)
+    mat, dens = preset.material, preset.densities
+    width = 2 * dens.relative_stress_mean / mat.stress_temperature_slope
+    # cooling picks the larger of the two driving forces, which moves its thresholds up by
+    # |sigma_I| / s (mean sqrt(2/pi) std_I = 8 MPa, 1.2 K); heating reverts each variant at
+    # its own threshold, +-sigma_I / s, which averages out
+    shift = math.sqrt(2 / math.pi) * dens.interaction_stress_std / mat.stress_temperature_slope
+    assert t_heat - t_cool == pytest.approx(width - shift, abs=0.5)  # 30.8 K - 1.2 K
+    assert t_heat - t_cool == pytest.approx(width, abs=2.0)
+    assert 0.5 * (t_heat + t_cool) == pytest.approx(mat.reference_temperature + 0.5 * shift, abs=0.5)
+
+
+def test_stress_free_transformation_temperatures(sma, preset):
+    """M_s, M_f, A_s, A_f (1 % / 99 %) against the athermal threshold count on the same grid.
+
+    A layer (sigma_R, sigma_I) transforms on cooling below T0 - (sigma_R - |sigma_I| - q/eps_T)/s,
+    into M+ with share w+ = Phi(sigma_I / sigma_O) and M- with the rest; M+ reverts above
+    T0 + (sigma_R + sigma_I + q/eps_T)/s, M- above T0 + (sigma_R - sigma_I + q/eps_T)/s. The
+    fraction transformed is the weight of the layers (and shares) past their threshold.
+    """
+    temps = np.concatenate([np.linspace(400.0, 250.0, 1501), np.linspace(250.0, 400.0, 1501)])
+    x = martensite(sma, run(sma, temps, 0.0, "austenite", dt=0.1))
+    mat = preset.material
+    g = sma.grid
+    si = g.interaction_nodes[:, None]
+    sr = g.coercive_nodes[None, :]
+    q = 0.5 * si**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / mat.transformation_strain
+    t0, slope = mat.reference_temperature, mat.stress_temperature_slope
+    t_form = t0 - (sr - np.abs(si) - q) / slope
+    t_back_plus = t0 + (sr + si + q) / slope
+    t_back_minus = t0 + (sr - si + q) / slope
+    w_plus = np.array([0.5 * math.erfc(-v / (math.sqrt(2) * mat.orientation_stress)) for v in si[:, 0]])
+    w = g.weights / g.weights.sum()
+    tc, th = temps[:1501], temps[1501:]
+    count_cool = np.array([(w * (t_form > T)).sum() for T in tc])
+    count_heat = np.array(
+        [
+            (w * (w_plus[:, None] * (t_back_plus > T) + (1 - w_plus[:, None]) * (t_back_minus > T))).sum()
+            for T in th
+        ]
+    )
+    for lev in (0.01, 0.99):
+        assert crossing(tc, x[:1501], lev) == pytest.approx(crossing(tc, count_cool, lev), abs=0.5)
+        assert crossing(th, x[1501:], 1 - lev) == pytest.approx(crossing(th, count_heat, 1 - lev), abs=0.5)
+    m_s = crossing(tc, x[:1501], 0.01)
+    a_f = crossing(th, x[1501:], 0.01)
+    assert 300 < m_s < 312 and 335 < a_f < 350  # a 70 C wire grade: A_f ~ 340 K
+
+
+def test_pseudoelastic_loop_closes_above_a_f(sma):
+    load = np.concatenate([np.linspace(0.0, 8e8, 401), np.linspace(8e8, 0.0, 401)])
+    for temp in (355.0, 375.0):
+        r = run(sma, temp, load, "austenite")
+        assert r.strain.max() > 0.05  # transformed
+        assert abs(r.strain[-1]) < 1e-12  # no residual strain
+        area = -np.trapezoid(r.strain, load)  # loop area [J/m^3], > 0 for a clockwise loop
+        assert area > 1e6
+
+
+def test_shape_memory_effect_below_m_f(sma):
+    """Cool stress-free, load to 200 MPa and unload below M_f: >= 3 % residual; heat: recovered."""
+    cooled = run(sma, np.linspace(400.0, 250.0, 151), 0.0, "austenite")
+    assert martensite(sma, cooled)[-1] > 0.999
+    assert abs(cooled.strain[-1]) < 5e-3  # self-accommodated: no macroscopic strain
+    load = np.concatenate([np.linspace(0.0, 2e8, 101), np.linspace(2e8, 0.0, 101)])
+    loaded = run(sma, 250.0, load, cooled.final_state)
+    assert loaded.strain[-1] >= 0.03
+    heated = run(sma, np.linspace(250.0, 400.0, 151), 0.0, loaded.final_state)
+    assert abs(heated.strain[-1]) < 1e-9
+    assert martensite(sma, heated)[-1] < 1e-9
+
+
+def test_reorientation_stress_does_not_rise_on_cooling(sma):
+    """Detwinning stress (half of the transformation strain gained) within 5 MPa at 240-280 K."""
+    cooled = run(sma, np.linspace(400.0, 240.0, 161), 0.0, "austenite").final_state
+    load = np.linspace(0.0, 3e8, 301)
+    found = []
+    for temp in (240.0, 260.0, 280.0):
+        r = run(sma, temp, load, cooled)
+        found.append(crossing(load, r.strain, 0.5 * (r.strain.max() + r.strain[0])))
+    assert np.ptp(found) < 5e6
+    assert 1.0e8 < np.mean(found) < 1.8e8  # NiTi detwins at ~100-170 MPa
+
+
+def test_partial_orientation_at_low_stress(sma):
+    """Cooling under 50 MPa gives 2-3 % strain (stress-dependent variant choice), ~5 % at 200."""
+    temps = np.linspace(400.0, 260.0, 141)
+    gained = []
+    for sigma in (5e7, 2e8):
+        r = run(sma, temps, sigma, "austenite")
+        gained.append(r.strain[-1] - r.strain[0])
+    assert 0.02 < gained[0] < 0.03
+    assert gained[1] > 0.045
+
+
+def test_latent_heat_and_entropy_jump(sma, preset):
+    mat = preset.material
+    assert sma.entropy_jump == pytest.approx(mat.transformation_strain * mat.stress_temperature_slope)
+    assert sma.latent_heat == pytest.approx(mat.reference_temperature * sma.entropy_jump)
+    per_gram = sma.latent_heat / 6450.0 / 1e3  # NiTi density 6450 kg/m^3
+    assert 12.0 < per_gram < 25.0  # 15.9 J/g; measured NiTi 15-25 J/g
