@@ -84,6 +84,7 @@ BDF2_MAX_STEP_RATIO = 1.0 + math.sqrt(2.0)
 METHODS = {
     "implicit_euler": "implicit Euler (eq. 2.36), rates at the new input",
     "bdf2": "variable-step BDF2, implicit Euler on the first step",
+    "bdf2_restart": "BDF2 with a per-cell implicit-Euler restart where the slope jumps (180-degree)",
     "slow_input": "athermal slow-input rule (eq. 2.18), no ODE (180-degree, athermal only)",
 }
 
@@ -546,7 +547,7 @@ class HysteresisModel(ModelContract):
     def _run(self, timepts, inputs, state: HemState):
         """Advance ``state`` in place; return (integrals, quantized inputs or None, clamped)."""
         if self.table is None:
-            if self.method == "bdf2":
+            if self.method in ("bdf2", "bdf2_restart"):
                 steps = np.diff(timepts)
                 if state.previous is not None and state.previous_step > 0:
                     steps = np.concatenate([[state.previous_step], steps])
@@ -720,7 +721,7 @@ class HysteresisModel(ModelContract):
         u = np.ascontiguousarray(u)
         self._check_input_values(u[0] if k == 1 else u)
         st = self._check_state(state)
-        if st.previous is not None and self.method == "bdf2" and st.previous_step > 0:
+        if st.previous is not None and self.method in ("bdf2", "bdf2_restart") and st.previous_step > 0:
             check_bdf2_ratios(np.array([st.previous_step, dt]))
         integrals = self._candidate_integrals(u, st, dt)
         return self._outputs(u[0] if k == 1 else u, integrals)

@@ -39,7 +39,7 @@ class Ferroelectric180(HysteresisModel):
         Discretization; default ``GridParams()`` (80 x 80 composite 4-point Gauss).
     rates : {'thermal', 'activation', 'athermal'}, default 'thermal'
         Transition-rate law (eqs. 2.8, 2.12-2.13, 2.16).
-    method : {'implicit_euler', 'bdf2', 'slow_input'}, default 'implicit_euler'
+    method : {'implicit_euler', 'bdf2', 'bdf2_restart', 'slow_input'}, default 'implicit_euler'
         Time integration; ``'slow_input'`` is the athermal rule (2.18) and needs
         ``rates='athermal'``.
     dt : float, optional
@@ -88,6 +88,11 @@ class Ferroelectric180(HysteresisModel):
         self.material = material
         self.law = rate_law_180(rates, material)
         super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
+        if method == "bdf2_restart" and dt is not None:
+            raise ParameterError(
+                "method='bdf2_restart' locates switching instants between input samples and needs "
+                "the previous input: it runs in simulate() only, so construct it without dt"
+            )
         if method == "slow_input" and rates != "athermal":
             raise ParameterError(
                 "method='slow_input' is the athermal rule (2.18); use rates='athermal' with it"
@@ -124,6 +129,14 @@ class Ferroelectric180(HysteresisModel):
             state.previous = state.fractions.copy()
             state.previous_step = 0.0
         law = self.law
+        if self.method == "bdf2_restart":
+            from .._kernels.bdf2 import evolve180_bdf2_restart
+
+            state.previous_step = evolve180_bdf2_restart(
+                timepts, inputs, x, state.previous.reshape(-1), state.previous_step, self._ei, self._fc,
+                self._w, law.code, law.scale, law.c1, law.c2, sums, np.empty(inputs.size, dtype=np.int64),
+            )  # fmt: skip
+            return sums[None, :]
         state.previous_step = _k.evolve180(
             timepts, inputs, x, state.previous.reshape(-1), state.previous_step,
             self._ei, self._fc, self._w, law.code, law.scale, law.c1, law.c2,
@@ -147,6 +160,11 @@ class Ferroelectric180(HysteresisModel):
             prev = x if state.previous is None else state.previous.reshape(-1)
             h_prev = 0.0 if state.previous is None else state.previous_step
             law = self.law
+            if self.method == "bdf2_restart":
+                raise ParameterError(
+                    "method='bdf2_restart' locates switching instants between input samples and "
+                    "needs the previous input: it runs in simulate() only"
+                )
             _kc.candidates180(u, dt, h_prev, x, prev, self._ei, self._fc, self._w, law.code, law.scale,
                               law.c1, law.c2, self.method == "bdf2", out)  # fmt: skip
         return out[None, :]
