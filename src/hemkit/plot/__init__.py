@@ -13,6 +13,15 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .reproduction import (
+    plot_benchmark_time,
+    plot_error_grid,
+    plot_exact_loops,
+    plot_inverse_case,
+    plot_loops_forward_inverse,
+    plot_sma_isobaric,
+    plot_sma_isothermal,
+)
 
 __all__ = [
     "plot_benchmark_study",
@@ -23,4 +32,11 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_benchmark_time",
+    "plot_error_grid",
+    "plot_exact_loops",
+    "plot_inverse_case",
+    "plot_loops_forward_inverse",
+    "plot_sma_isobaric",
+    "plot_sma_isothermal",
 ]

@@ -1,0 +1,211 @@
+"""Figures of the seed reproduction (``hemkit reproduce``): Chapters 2-3.
+
+Each function takes arrays the reproduction computed and returns a matplotlib figure; none
+recomputes anything. One unit per quantity in every figure: field in MV/m, polarization in
+C/m^2, strain in %, stress in MPa, temperature in K, time in s. Forward and inverse panels of
+a figure share their axes limits.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+__all__ = [
+    "QUANTITIES",
+    "plot_benchmark_time",
+    "plot_error_grid",
+    "plot_exact_loops",
+    "plot_inverse_case",
+    "plot_loops_forward_inverse",
+    "plot_sma_isobaric",
+    "plot_sma_isothermal",
+]
+
+#: quantity -> (factor from SI, axis label): the one unit each quantity is shown in
+QUANTITIES = {
+    "field": (1e-6, "field E [MV/m]"),
+    "polarization": (1.0, "polarization P [C/m$^2$]"),
+    "strain": (100.0, "strain [%]"),
+    "stress": (1e-6, "stress [MPa]"),
+    "temperature": (1.0, "temperature T [K]"),
+}
+
+
+def _q(name: str) -> tuple[float, str]:
+    return QUANTITIES[name]
+
+
+def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
+    """The exact periodic solution and numerical solutions against time (seed Fig. 2.2).
+
+    Parameters
+    ----------
+    timepts : array, shape (n,)
+        Times [s].
+    exact : array, shape (n,)
+        Exact int x+ nu_I dE_I.
+    numerical : dict
+        Label -> array of shape (n,).
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 3.4), layout="constrained")
+    ax.plot(timepts, exact, "k", lw=2.5, label="exact")
+    styles = ["C0--", "C1:", "C2-."]
+    for (label, y), st in zip(numerical.items(), styles, strict=False):
+        ax.plot(timepts, y, st, lw=1.3, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(r"$\int x_+ \nu_I\, dE_I$")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def plot_error_grid(panels, row_labels, col_labels, ylim=(1e-10, 1e2)):
+    """Relative errors against time in a grid of panels sharing both axes (seed Figs. 2.3-2.4).
+
+    Parameters
+    ----------
+    panels : list of list of dict
+        ``panels[i][j]`` maps a line label to ``(timepts, relative_error)``.
+    row_labels, col_labels : sequence of str
+        Titles: panel (i, j) is titled ``f"{col_labels[j]}, {row_labels[i]}"``.
+    """
+    n_r, n_c = len(row_labels), len(col_labels)
+    fig, axes = plt.subplots(n_r, n_c, figsize=(3.3 * n_c, 2.5 * n_r + 0.4), layout="constrained",
+                             sharey=True, squeeze=False)  # fmt: skip
+    for i in range(n_r):
+        for j in range(n_c):
+            ax = axes[i, j]
+            for label, (t, err) in panels[i][j].items():
+                ax.semilogy(t, np.maximum(err, ylim[0]), lw=0.8, label=label)
+            ax.set_title(f"{col_labels[j]}, {row_labels[i]}", fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.set_ylim(*ylim)
+            if i == n_r - 1:
+                ax.set_xlabel("time [s]")
+            if j == 0:
+                ax.set_ylabel("relative error")
+    axes[0, 0].legend(fontsize=7)
+    return fig
+
+
+def plot_exact_loops(panels):
+    """Exact periodic loops, one panel per frequency, shared axes (seed Fig. 2.5).
+
+    ``panels``: list of ``(title, input, output)``.
+    """
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2), layout="constrained",
+                             sharex=True, sharey=True, squeeze=False)  # fmt: skip
+    for ax, (title, u, y) in zip(axes[0], panels, strict=True):
+        ax.plot(u, y, lw=1.2)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("input u")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel(r"$\int x_+ \nu_I\, dE_I$")
+    return fig
+
+
+def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_inputs, input_name: str,
+                      output_name: str, infeasible=None, title: str = ""):  # fmt: skip
+    """Seed Figs. 3.8/3.12/3.14/3.16 layout: target vs achieved, inputs, absolute error.
+
+    Parameters
+    ----------
+    timepts : array, shape (n,)
+    targets, outputs : array, shape (n,)
+        Reference output and the forward model's output under the inverse input (SI).
+    reference_inputs : array, shape (n,) or None
+        Input that produced the reference (None for prescribed references).
+    inverse_inputs : array, shape (n,)
+        Inputs the inverse found (SI).
+    input_name, output_name : str
+        Keys of :data:`QUANTITIES`.
+    infeasible : array of bool, optional
+        Steps whose target was outside the reachable range (marked).
+    """
+    fin, lin = _q(input_name)
+    fout, lout = _q(output_name)
+    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.3), layout="constrained", sharex=True)
+    axes[0].plot(timepts, targets * fout, "k", lw=2, label="reference")
+    axes[0].plot(timepts, outputs * fout, "C1--", lw=1, label="inverse, then forward")
+    axes[0].set_ylabel(lout)
+    axes[0].legend(fontsize=7)
+    if reference_inputs is not None:
+        axes[1].plot(timepts, reference_inputs * fin, "k", lw=2, label="reference input")
+    axes[1].plot(timepts, inverse_inputs * fin, "C0--", lw=1, label="inverse")
+    axes[1].set_ylabel(lin)
+    axes[1].legend(fontsize=7)
+    err = np.abs(outputs - targets) * fout
+    err[0] = np.nan
+    zero = err == 0
+    axes[2].semilogy(timepts, np.where(zero, np.nan, err), "C3.", ms=2, label="|error| > 0")
+    n_zero = int(np.count_nonzero(zero[1:]))
+    unit = lout.split("[")[-1].rstrip("]")
+    axes[2].set_ylabel(f"|error| [{unit}]")
+    note = f"error exactly 0 at {n_zero} of {err.size - 1} steps (not drawn)"
+    if infeasible is not None and np.any(infeasible):
+        bad = np.asarray(infeasible, bool)
+        axes[2].semilogy(timepts[bad], np.where(err[bad] > 0, err[bad], np.nan), "kx", ms=4,
+                         label=f"unreachable target ({int(bad.sum())})")  # fmt: skip
+    axes[2].set_title(note, fontsize=8)
+    axes[2].legend(fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("time [s]")
+        ax.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def plot_loops_forward_inverse(forward, inverse, input_name: str, output_name: str, title: str = ""):
+    """Forward and inverse hysteresis loops side by side with shared axes (Figs. 3.9, 3.13, ...).
+
+    ``forward`` and ``inverse`` are ``(inputs, outputs)`` pairs in SI units; for a prescribed
+    reference the forward pair is (inverse input, reference output).
+    """
+    fin, lin = _q(input_name)
+    fout, lout = _q(output_name)
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.7), layout="constrained", sharex=True, sharey=True)
+    for ax, (x, y), name in zip(axes, (forward, inverse), ("forward model", "inverse, then forward"),
+                                strict=True):  # fmt: skip
+        ax.plot(np.asarray(x) * fin, np.asarray(y) * fout, lw=1)
+        ax.set_xlabel(lin)
+        ax.set_title(name, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(lout)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def plot_sma_isothermal(curves, title: str = "isothermal loading"):
+    """Stress-strain curves at constant temperatures.
+
+    ``curves``: list of ``(temperature [K], stress [Pa] array, strain array)``.
+    """
+    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    for temp, sigma, eps in curves:
+        ax.plot(np.asarray(eps) * 100, np.asarray(sigma) * 1e-6, lw=1.2, label=f"T = {temp:g} K")
+    ax.set_xlabel(QUANTITIES["strain"][1])
+    ax.set_ylabel(QUANTITIES["stress"][1])
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress"):
+    """Temperature-strain loops at constant stresses.
+
+    ``curves``: list of ``(stress [Pa], temperature [K] array, strain array)``.
+    """
+    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    for sigma, temp, eps in curves:
+        ax.plot(np.asarray(temp), np.asarray(eps) * 100, lw=1.2, label=f"{sigma * 1e-6:g} MPa")
+    ax.set_xlabel(QUANTITIES["temperature"][1])
+    ax.set_ylabel(QUANTITIES["strain"][1])
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
