@@ -1,7 +1,15 @@
-"""Chapter 3 of the seed: inverse compensation figures and Table 3.2."""
+"""Chapter 3 of the seed: inverse compensation figures, Table 3.2 and the SMA model's loops.
+
+Words used in every sentence: a step is *matched* when the forward model under the inverse
+input reproduces the target to rounding (|error| <= 1e-12 of the output range); the
+*affine correction* is the inverse's use of the output's linear term in the unquantized
+input (Algorithm 1, line 15); a target is *unreachable* when no input in the searched range
+reaches it from the current state (the inverse flags it infeasible and returns the closest).
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 
@@ -10,168 +18,356 @@ import numpy as np
 from ..exceptions import HemkitWarning
 from ..inverse import invert
 from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
-from ..params import GridParams, load_preset
-from ..signals import biased_minor_loops, creep_signal
+from ..params import GridParams, SmaInputParams, load_preset
+from ..signals import biased_minor_loops
 from ..tables import QuantizedInputs
 from ._common import ReportItem, md_table, save_figure, write_csv
 
+#: relative tolerance (of the output range) below which a step counts as matched
+MATCH_RTOL = 1e-12
 
-def _ferro(cls, fast, dt, **kw):
+
+def _ferro(cls, fast, dt, preset=None, **kw):
     grid = GridParams(16, 48) if fast else None
     opts = {"dt": dt, "table": "shifted", **kw}
     if grid is not None:
         opts["grid"] = grid
-    return cls.from_preset(**opts)
+    return cls.from_preset(preset, **opts)
 
 
-def _ferro_inverse_case(out, model, name, tt, ee, init, output, figs, scale, ylabel):
-    """Simulate, invert, write the inverse panels and the loop pair; return (files, inv)."""
-    from ..plot import plot_inverse, plot_loop_pair
+def _with_first_input(inv, first):
+    """The inverse inputs with inputs[0] set to the input that produced the initial state.
 
-    ref = model.simulate(tt, ee, init).output(output)
-    inv = invert(model, tt, ref, initial_state=init)
-    files = [
-        save_figure(plot_inverse(inv, ee), out, f"fig{figs[0]}_{name}.png"),
-        save_figure(
-            plot_loop_pair(ee / 1e6, ref * scale, inv.inputs / 1e6, inv.outputs * scale,
-                           "field [MV/m]", ylabel),
-            out,
-            f"fig{figs[1]}_{name}.png",
-        ),
-    ]  # fmt: skip
-    return files, inv
+    ``invert`` does not invert targets[0] (the initial state sets it) and repeats inputs[1]
+    there; for plots and loops the known first input is the honest value.
+    """
+    u = inv.inputs.copy()
+    u[0] = first
+    return u
+
+
+def _matched(inv) -> tuple[int, int]:
+    scale = max(float(np.ptp(inv.targets)), 1e-300)
+    err = np.abs(inv.residuals[1:])
+    return int(np.count_nonzero(err <= MATCH_RTOL * scale)), err.size
+
+
+def _summary(inv, unit_scale: float, unit: str) -> str:
+    matched, n = _matched(inv)
+    return (
+        f"max |error| {np.abs(inv.residuals[1:]).max() * unit_scale:.1e} {unit}, {matched} of {n} "
+        f"steps matched, affine correction applied at {int(inv.exact[1:].sum())}, "
+        f"{inv.mean_forward_calls:.2f} evaluations per step (worst {int(inv.forward_calls.max())})"
+    )
+
+
+def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_name, output_name, title):
+    """The time-series figure and the forward/inverse loop figure of one inverse run.
+
+    ``ref_inputs`` is the input that produced the reference, or None for a prescribed
+    reference (whose forward loop is then drawn against the inverse input).
+    """
+    from ..plot import plot_inverse_case, plot_loops_forward_inverse
+
+    first = inv.inputs[1] if ref_inputs is None else ref_inputs[0]
+    u = _with_first_input(inv, first)
+    f1 = plot_inverse_case(t, ref_outputs, inv.outputs, ref_inputs, u, input_name, output_name,
+                           inv.infeasible, title)  # fmt: skip
+    fwd = (u if ref_inputs is None else ref_inputs, ref_outputs)
+    f2 = plot_loops_forward_inverse(fwd, (u, inv.outputs), input_name, output_name, title)
+    return [
+        save_figure(f1, out, f"fig{figs[0]}_{name}.png"),
+        save_figure(f2, out, f"fig{figs[1]}_{name}.png"),
+    ]
+
+
+# ------------------------------------------------------------------------ Figs. 3.8-3.9
+def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplitude: float = 1.5e6,
+                n_cycles: int = 2) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Minor loops with creep: fast ramps, holds at +-``coercive_field`` on the rising branch.
+
+    The ramps take tau/2 (fast against tau, so the fractions lag); each hold lasts 10 tau at
+    the median coercive field, where half the cells (by density mass) are past their
+    threshold and still relaxing with time constant tau. A minor loop (back to 0 and up to
+    the hold again) follows the first hold of each cycle.
+    """
+    ramp = max(int(round(0.5 * relaxation_time / dt)), 2)
+    hold = max(int(round(10 * relaxation_time / dt)), 2)
+    ec = coercive_field
+    pieces = []
+    for _ in range(n_cycles):
+        pieces += [np.linspace(-amplitude, ec, ramp), np.full(hold, ec), np.linspace(ec, 0.0, ramp),
+                   np.linspace(0.0, ec, ramp), np.full(hold, ec), np.linspace(ec, amplitude, ramp),
+                   np.linspace(amplitude, -ec, ramp), np.full(hold, -ec),
+                   np.linspace(-ec, -amplitude, ramp)]  # fmt: skip
+    e = np.concatenate(pieces)
+    return dt * np.arange(e.size), e
+
+
+def _hold_creep(t, e, p) -> float:
+    """Largest change of P during a constant-field run of the signal (the creep) [C/m^2]."""
+    flat = np.concatenate([[False], np.diff(e) == 0])
+    best, start = 0.0, None
+    for k in range(1, e.size):
+        if flat[k] and start is None:
+            start = k - 1
+        if start is not None and (not flat[k] or k == e.size - 1):
+            end = k if flat[k] else k - 1
+            best = max(best, abs(p[end] - p[start]))
+            start = None
+    return best
 
 
 def fig_3_8_9(out, fast):
-    """Figs. 3.8-3.9: 180-degree inverse on biased minor loops and creep."""
+    """Figs. 3.8-3.9: 180-degree inverse on biased minor loops and on minor loops with creep."""
     m = _ferro(Ferroelectric180, fast, 0.05)
     t, e = biased_minor_loops()
     mc = _ferro(Ferroelectric180, fast, 5e-3, rates="athermal")
-    tc, ec = creep_signal(mc.material.relaxation_time, 5e-3)
+    ec = mc.densities.coercive_mean
+    tau = mc.material.relaxation_time
+    tc, ecr = creep_field(ec, tau, 5e-3)
     files, sentences = [], []
-    for name, model, tt, ee in (("minor_loops", m, t, e), ("creep", mc, tc, ec)):
-        f, inv = _ferro_inverse_case(out, model, name, tt, ee, "poled", "polarization",
-                                     ("3_8", "3_9"), 1.0, "polarization [C/m$^2$]")  # fmt: skip
-        files += f
-        sentences.append(
-            f"{name.replace('_', ' ')}: max |error| {np.abs(inv.residuals[1:]).max():.1e} "
-            f"C/m^2, {inv.exact[1:].mean() * 100:.0f}% of steps exact, "
-            f"{inv.mean_forward_calls:.2f} evaluations per step"
-        )
+    creep, span = 0.0, 1.0
+    for name, model, tt, ee in (("minor_loops", m, t, e), ("creep", mc, tc, ecr)):
+        ref = model.simulate(tt, ee, "poled").polarization
+        inv = invert(model, tt, ref, initial_state="poled")
+        files += _inverse_figures(out, name, ("3_8", "3_9"), tt, ee, ref, inv, "field", "polarization",
+                                  name.replace("_", " "))  # fmt: skip
+        sentences.append(f"{name.replace('_', ' ')}: {_summary(inv, 1.0, 'C/m^2')}")
+        if name == "creep":
+            creep = _hold_creep(tt, ee, ref)
+            span = float(np.ptp(ref))
     return ReportItem(
         "fig3_8_9",
         "Figs. 3.8-3.9 - 180° polarization inverse (M = 257)",
         files,
-        "As in the seed, the inverse reproduces the reference to rounding: "
-        + "; ".join(sentences)
-        + ". (Creep uses the rate-limited athermal law: the thermal "
-        "Smith fit relaxes within 1 ms and shows no visible creep.)",
+        "; ".join(sentences) + ". Creep set-up (athermal rates, the preset's tau = "
+        f"{tau:g} s): ramps of tau/2, 10-tau holds at +-{ec / 1e6:.3f} MV/m (the median coercive field, "
+        "where half the cells by density mass are past their threshold and relax with time constant "
+        f"tau); P creeps by up to {creep:.3f} C/m^2 during a hold, {100 * creep / span:.0f} % of the "
+        "plotted range (the seed: creep 'evident'). The thermal Smith fit relaxes within a few ms "
+        "and shows no visible creep at these time scales. inputs[0] is the field that produced the "
+        "initial state (the inverse does not invert targets[0]).",
     )
+
+
+# ---------------------------------------------------------------------- Figs. 3.12-3.13
+#: compressive prestress [Pa] of the minor-loop case: below ~-F_c/eps_Delta_R the low-F_c cells
+#: switch + -> 90 at small positive fields, so unipolar loops are hysteretic
+PRESTRESS_MINOR_LOOPS = -150e6
+
+
+def _ninety_signals(dt, n, tau):
+    t = dt * np.arange(n)
+    minor = 1e6 + 0.95e6 * np.sin(2 * np.pi * 1.0 * t) * (0.4 + 0.6 * np.abs(np.cos(2 * np.pi * 0.25 * t)))
+    ramp = int(0.5 * tau / dt)
+    hold = int(5 * tau / dt)
+    pieces, last = [], 0.0
+    for lev in (1.8e6, 0.6e6, 1.4e6):
+        pieces += [np.linspace(last, lev, ramp), np.full(hold, lev)]
+        last = lev
+    creep = np.concatenate(pieces)
+    return t, minor, dt * np.arange(creep.size), creep
 
 
 def fig_3_12_13(out, fast):
-    """Figs. 3.12-3.13: 90-degree strain inverse."""
-    m = _ferro(Ferroelectric90, fast, 1e-3)
-    t = 1e-3 * np.arange(1500 if fast else 4000)
-    minor = 1e6 + 0.95e6 * np.sin(2 * np.pi * 2 * t) * np.exp(-t / t[-1] * 1.5)
-    tau = m.material.relaxation_time
-    ramp = int(0.5 * tau / 1e-3)
-    hold = int(5 * tau / 1e-3)
-    creep = np.concatenate(
-        [
-            np.linspace(0, 1.8e6, ramp),
-            np.full(hold, 1.8e6),
-            np.linspace(1.8e6, 0.6e6, ramp),
-            np.full(hold, 0.6e6),
-            np.linspace(0.6e6, 1.4e6, ramp),
-            np.full(hold, 1.4e6),
-        ]
-    )
-    tc = 1e-3 * np.arange(creep.size)
-    files, sentences = [], []
-    for name, tt, ee in (("minor_loops", t, minor), ("creep", tc, creep)):
-        f, inv = _ferro_inverse_case(out, m, name, tt, ee, "ninety", "strain", ("3_12", "3_13"),
-                                     1e6, "strain [µε]")  # fmt: skip
-        files += f
-        sentences.append(
-            f"{name.replace('_', ' ')}: max |error| {np.abs(inv.residuals[1:]).max():.1e}, "
-            f"{inv.mean_forward_calls:.2f} evaluations per step"
-        )
+    """Figs. 3.12-3.13: 90-degree strain inverse, the seed's set-up and hemkit's."""
+    p = load_preset("pzt_90deg_smith2005")
+    pre = dataclasses.replace(p, material=dataclasses.replace(p.material, prestress=PRESTRESS_MINOR_LOOPS))
+    seed_q = QuantizedInputs(0.0, 2e6, 257)  # the seed: 257 levels on E >= 0, errtol = 0
+    tau = p.material.relaxation_time
+    t, minor, tc, creep = _ninety_signals(1e-3, 1500 if fast else 4000, tau)
+    files, rows, sentences = [], [], []
+    for case, preset, init, tt, ee in (("minor_loops", pre, "poled", t, minor),
+                                       ("creep", p, "ninety", tc, creep)):  # fmt: skip
+        for setup in ("seed", "hemkit"):
+            if setup == "seed":
+                m = _ferro(Ferroelectric90, fast, 1e-3, preset, input_set=seed_q)
+                kw = {"exact": False, "ytol": 0.0}
+            else:
+                m = _ferro(Ferroelectric90, fast, 1e-3, preset)
+                kw = {}
+            ref = m.simulate(tt, ee, init).strain
+            inv = invert(m, tt, ref, initial_state=init, **kw)
+            name = f"{case}_{setup}"
+            label = "seed set-up: 257 levels on [0, 2] MV/m, errtol = 0" if setup == "seed" else (
+                "hemkit: 257 levels on [-2, 2] MV/m, E >= 0 searched (129), affine correction")  # fmt: skip
+            files += _inverse_figures(out, name, ("3_12", "3_13"), tt, ee, ref, inv, "field", "strain",
+                                      f"{case.replace('_', ' ')}, {label}")  # fmt: skip
+            n_lev = int(inv.worst_case_calls)
+            rows.append([case, setup, f"{np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
+                         f"{inv.mean_forward_calls:.3f}", int(inv.forward_calls.max()), n_lev])  # fmt: skip
+            sentences.append(f"{case.replace('_', ' ')}, {setup} set-up: {_summary(inv, 100.0, '% strain')}")
+    header = ["case", "set-up", "max |error|", "steps matched", "mean evaluations", "max", "bound"]
+    seed_rows = [r for r in rows if r[1] == "seed"]
     return ReportItem(
         "fig3_12_13",
-        "Figs. 3.12-3.13 - 90° strain inverse on E >= 0 (M = 129 levels)",
+        "Figs. 3.12-3.13 - 90° strain inverse on E >= 0",
         files,
-        "As in the seed, the strain inverse is accurate with rate dependence and creep: "
-        + "; ".join(sentences)
-        + ". Starting from the 90-degree state, the first loading switches 90 -> + (strain from "
-        "about -400 to +800 microstrain); with these parameters a unipolar field never switches "
-        "dipoles back (F_+90 < 0 for E > 0), so later minor loops retrace almost linearly. The "
-        "strain's unquantized term d E int(x+ - x-) also "
-        "allows exact matching, which the seed's Algorithm 2 did not use.",
+        "; ".join(sentences)
+        + ". With the seed's set-up (errtol = 0) the search runs "
+        + f"{seed_rows[0][4]} and {seed_rows[1][4]} evaluations per step on average (minor loops, "
+        "creep; the seed: always log2(M - 1) = 8); hemkit's search takes one more at the end "
+        "levels (errata E17). The minor-loop case uses "
+        f"a compressive prestress of {PRESTRESS_MINOR_LOOPS / 1e6:g} MPa: with the preset's "
+        f"{p.material.prestress / 1e6:g} MPa a unipolar field never switches dipoles back (F_+90 < 0 "
+        "for E > 0) and the minor loops retrace without hysteresis. The creep case starts from the "
+        "90-degree state.",
+        md_table(header, rows),
     )
+
+
+# ---------------------------------------------------------------------- Figs. 3.14-3.17
+SMA_STRESSES_MAJOR = (1e8, 2e8, 4e8)
+#: the seed's text says 300 MPa for Figs. 3.16-3.17, its captions 400 MPa: hemkit follows the text
+SMA_STRESSES_MINOR = (1e8, 2e8, 3e8)
+#: breakpoints of the prescribed minor-loop reference strain [-] (inner loops inside the major one)
+MINOR_LOOP_STRAINS = (0.048, 0.006, 0.035, 0.015, 0.042, 0.022, 0.032, 0.006, 0.048)
+
+
+def _sma_inverse_model(fast):
+    p = load_preset("sma_niti_illustrative")
+    grid = GridParams(12, 12) if fast else p.grid
+    inputs = SmaInputParams(p.input.temperature_min, p.input.temperature_max, p.input.n_temperature_levels,
+                            (1e8, 2e8, 3e8, 4e8))  # fmt: skip
+    return ShapeMemoryAlloy.from_preset(p, grid=grid, table="rates", input_set=inputs, dt=0.5), p
+
+
+def _reference_major(t, sigma, mat, mass, peak=0.06):
+    low = sigma / mat.austenite_modulus * mass
+    return low + (peak - low) * 0.5 * (1 + np.cos(2 * np.pi * t / t[-1]))
+
+
+def _reference_minor(t):
+    knots = np.linspace(t[0], t[-1], len(MINOR_LOOP_STRAINS))
+    return np.interp(t, knots, MINOR_LOOP_STRAINS)
 
 
 def fig_3_14_17(out, fast):
-    """Figs. 3.14-3.17: SMA inverse."""
-    from ..plot import plot_inverse, plot_loop_pair
-
-    p = load_preset("sma_niti_illustrative")
-    grid = GridParams(12, 12) if fast else p.grid
-    stresses = sorted({1e8, 2e8, 3e8, 4e8})
-    inputs = p.input.__class__(
-        p.input.temperature_min, p.input.temperature_max, p.input.n_temperature_levels, tuple(stresses)
-    )
-    sma = ShapeMemoryAlloy.from_preset(p, grid=grid, table="rates", input_set=inputs, dt=0.5)
-    q = sma.temperature_levels
+    """Figs. 3.14-3.17: SMA temperature inverse at constant stress on prescribed strains."""
+    sma, p = _sma_inverse_model(fast)
+    mat = p.material
+    mass = sma.grid.density_integral
     t = 0.5 * np.arange(300)
-    # from room temperature (martensite under load) up and back, as in the seed; staying
-    # above monotone_temperature_min keeps every target inside the searchable range
-    major = 345 - 52 * np.cos(2 * np.pi * t / t[-1])
-    minor = 345 - 40 * np.cos(2 * np.pi * t / t[-1]) + 8 * np.sin(2 * np.pi * 5 * t / t[-1])
-    files, sentences = [], []
-    for figs, temp, sigmas in (
-        (("3_14", "3_15"), major, (1e8, 2e8, 4e8)),
-        (("3_16", "3_17"), minor, (1e8, 2e8, 3e8)),
-    ):
-        temp_q = q.levels[q.quantize(temp)[0]]
+    files, rows, parts = [], [], {}
+    for figs, kind, sigmas in ((("3_14", "3_15"), "major", SMA_STRESSES_MAJOR),
+                               (("3_16", "3_17"), "minor", SMA_STRESSES_MINOR)):  # fmt: skip
         for sigma in sigmas:
-            u = np.vstack([np.full(t.size, sigma), temp_q])
-            ref = sma.simulate(t, u, "martensite_plus")
+            ref = _reference_major(t, sigma, mat, mass) if kind == "major" else _reference_minor(t)
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", HemkitWarning)
-                inv = invert(sma, t, ref.strain, initial_state="martensite_plus", stress=sigma)
+                warnings.simplefilter("ignore", HemkitWarning)  # counted below
+                inv = invert(sma, t, ref, initial_state="martensite_plus", stress=sigma)
             tag = f"{int(sigma / 1e6)}MPa"
-            files.append(save_figure(plot_inverse(inv, temp_q), out, f"fig{figs[0]}_{tag}.png"))
-            files.append(
-                save_figure(
-                    plot_loop_pair(
-                        temp_q,
-                        ref.strain * 100,
-                        inv.inputs,
-                        inv.outputs * 100,
-                        "temperature [K]",
-                        "strain [%]",
-                    ),
-                    out,
-                    f"fig{figs[1]}_{tag}.png",
-                )
-            )
-            sentences.append(
-                f"{tag}: max |error| {np.abs(inv.residuals[1:]).max():.1e}, worst "
-                f"{inv.forward_calls.max()} evaluations (bound {inv.worst_case_calls}), "
-                f"{int(inv.infeasible.sum())} infeasible"
-            )
+            top = (mat.transformation_strain + sigma / mat.martensite_modulus) * mass
+            files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
+                                      "strain", f"{kind} loop, {sigma / 1e6:g} MPa")  # fmt: skip
+            err = np.abs(inv.residuals[1:])
+            n_bad = int(inv.infeasible[1:].sum())
+            rows.append([kind, f"{sigma / 1e6:g}", f"{100 * ref.max():.2f}", f"{100 * top:.2f}",
+                         f"{100 * inv.outputs.max():.2f}", f"{100 * err.max():.3f}",
+                         f"{100 * err[~inv.infeasible[1:]].max() if n_bad < err.size else np.nan:.2e}",
+                         n_bad, int(inv.nonmonotone[1:].sum()), int(inv.forward_calls.max())])  # fmt: skip
+            parts[(kind, sigma)] = (err.max(), n_bad, top, inv.outputs[1:].max())
+    header = ["reference", "stress [MPa]", "max target [%]", "oriented M+ [%]", "max reached [%]",
+              "max |error| [%]", "max |error| reachable [%]", "unreachable steps", "non-monotone brackets",
+              "max evaluations"]  # fmt: skip
+    worst = max(SMA_STRESSES_MAJOR, key=lambda s: parts[("major", s)][0])
+    short = [s for s in SMA_STRESSES_MAJOR if parts[("major", s)][2] < 0.06]
+    reach400 = parts[("major", 4e8)]
+    sentence = (
+        "Prescribed reference strains as in the seed: a major loop from 6 % down to the austenite strain "
+        "and back (Figs. 3.14-3.15), and one with inner loops between 0.6 % and 4.8 % (Figs. 3.16-3.17, "
+        "at 100/200/300 MPa as the seed's text says; its captions say 400 MPa). Every run starts from "
+        "fully oriented martensite M+ (the state after cooling under load); the first inverse step "
+        f"picks the temperature. Greatest major-loop error at {worst / 1e6:g} MPa "
+        f"({100 * parts[('major', worst)][0]:.2f} % strain). "
+    )
+    if short:
+        sentence += (
+            "The 6 % peak is unreachable at "
+            + ", ".join(
+                f"{s / 1e6:g} MPa (fully oriented M+ gives {100 * parts[('major', s)][2]:.2f} %)"
+                for s in short
+            )  # fmt: skip
+            + "; "
+        )
+    sentence += (
+        f"at 400 MPa the preset reaches {100 * reach400[3]:.2f} % ("
+        + (
+            "so, unlike the seed, where 400 MPa could not produce 6 %, the 400 MPa peak is matched"
+            if reach400[3] >= 0.06 - 1e-4
+            else "short of 6 %, as in the seed"
+        )  # fmt: skip
+        + "), but its low end needs more than the table's 400 K for complete austenite. "
+        "Unreachable steps get the closest tabulated temperature (flagged). Non-monotone brackets "
+        "come from the partial orientation: M- left by cooling reverts before M+ on heating "
+        "(docs/sma-model.md). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels."
+    )
     return ReportItem(
         "fig3_14_17",
         "Figs. 3.14-3.17 - SMA temperature inverse at constant stress",
         files,
-        "Temperature inverse on the major and minor loops (T from 293 K): "
-        + "; ".join(sentences)
-        + " (the seed's Algorithm 4 needs up to 11 "
-        "evaluations for 200 levels). Where the strain saturates (pure austenite, or all "
-        "oriented martensite) every temperature in the plateau gives the same strain, so the "
-        "inverse temperature can differ from the reference there while the strain matches.",
+        sentence,
+        md_table(header, rows),
     )
+
+
+# ---------------------------------------------------------------------------- SMA loops
+SMA_TEMPERATURES = (250.0, 300.0, 350.0, 370.0)
+SMA_ISOBARIC_STRESSES = (5e7, 1.5e8, 3e8)
+
+
+def fig_sma_loops(out, fast):
+    """The SMA model's isothermal stress-strain and isobaric temperature-strain loops."""
+    from ..plot import plot_sma_isobaric, plot_sma_isothermal
+
+    p = load_preset("sma_niti_illustrative")
+    m = ShapeMemoryAlloy.from_preset(p, grid=GridParams(12, 12) if fast else GridParams(24, 24))
+    n = 201 if fast else 601
+    iso, residual = [], {}
+    cool = np.linspace(400.0, min(SMA_TEMPERATURES), n)
+    for temp in SMA_TEMPERATURES:
+        # stress-free cooling from austenite to the test temperature, then load and unload
+        path = cool[cool >= temp]
+        st = m.simulate(0.5 * np.arange(path.size), np.vstack([np.zeros(path.size), path]), "austenite")
+        load = np.concatenate([np.linspace(0.0, 6e8, n), np.linspace(6e8, 0.0, n)])
+        r = m.simulate(0.5 * np.arange(load.size), np.vstack([load, np.full(load.size, temp)]),
+                       st.final_state)  # fmt: skip
+        iso.append((temp, load, r.strain))
+        residual[temp] = float(r.strain[-1])
+    bar = []
+    temps = np.concatenate([np.linspace(400.0, 250.0, n), np.linspace(250.0, 400.0, n)])
+    gained = {}
+    for sigma in SMA_ISOBARIC_STRESSES:
+        r = m.simulate(
+            0.5 * np.arange(temps.size), np.vstack([np.full(temps.size, sigma), temps]), "austenite"
+        )
+        bar.append((sigma, temps, r.strain))
+        gained[sigma] = float(r.strain[n - 1] - r.strain[0])
+    files = [
+        save_figure(plot_sma_isothermal(iso, "isothermal load-unload after stress-free cooling"), out,
+                    "sma_isothermal.png"),
+        save_figure(plot_sma_isobaric(bar), out, "sma_isobaric.png"),
+    ]  # fmt: skip
+    rows = [[f"{t:g} K", f"{100 * residual[t]:.2f}"] for t in SMA_TEMPERATURES]
+    lat = m.latent_heat / 6450.0 / 1e3
+    return ReportItem(
+        "sma_loops",
+        "SMA model - isothermal and isobaric loops (preset sma_niti_illustrative)",
+        files,
+        "Residual strain after loading to 600 MPa and unloading: "
+        + ", ".join(f"{t:g} K {100 * residual[t]:.2f} %" for t in SMA_TEMPERATURES)
+        + " (shape memory below M_f, pseudoelastic closure above A_f). Transformation strain gained "
+        "on cooling under load: "
+        + ", ".join(f"{s / 1e6:g} MPa {100 * g:.2f} %" for s, g in gained.items())
+        + f" (partial orientation at low stress). Latent heat implied: {lat:.1f} J/g (NiTi: 15-25 J/g).",
+        md_table(["temperature", "residual strain [%]"], rows),
+    )
+
+
+# ---------------------------------------------------------------------------- Table 3.2
+#: the seed's Table 3.2: M -> (forward calls per step, inverse/forward time ratio)
+SEED_TABLE_3_2 = {129: (5.0287, 7.8025), 257: (5.9904, 8.7481), 513: (6.9589, 10.010), 1025: (7.9206, 11.336)}
 
 
 def table_3_2(out, fast):
@@ -181,10 +377,10 @@ def table_3_2(out, fast):
     reps = 1 if fast else 8
     e = np.tile(e, reps)
     t = 0.05 * np.arange(e.size)
-    rows = []
-    seed = {129: (5.0287, 7.8025), 257: (5.9904, 8.7481), 513: (6.9589, 10.010), 1025: (7.9206, 11.336)}
+    rows, calls_by_m = [], {}
     for n in (7, 8, 9, 10):
-        q = QuantizedInputs(-2e6, 2e6, 2**n + 1)
+        size = 2**n + 1
+        q = QuantizedInputs(-2e6, 2e6, size)
         g = GridParams(16, 48) if fast else GridParams(40, 40)
         m = Ferroelectric180.from_preset(p, grid=g, dt=0.05, table="shifted", input_set=q)
         ref = m.simulate(t, e, "poled").polarization
@@ -199,33 +395,39 @@ def table_3_2(out, fast):
             ti.append(time.perf_counter() - t0)
         ratio = float(np.median(np.array(ti) / np.array(tf)))
         calls = r.mean_forward_calls
-        rows.append(
-            [
-                2**n + 1,
-                f"{calls:.3f}",
-                f"{calls + 1:.3f}",
-                f"{ratio:.3f}",
-                f"{ratio / (calls + 1):.2f}",
-                f"{seed[2**n + 1][0]} / {seed[2**n + 1][1]}",
-            ]
-        )
-    header = [
-        "M",
-        "avg evaluations",
-        "forward passes (+commit)",
-        "inverse/forward time",
-        "ratio/passes",
-        "seed calls / ratio",
-    ]
+        calls_by_m[size] = (calls, ratio)
+        seed_calls, seed_ratio = SEED_TABLE_3_2[size]
+        rows.append([size, f"{calls:.3f}", f"{seed_calls}", f"{calls - seed_calls:+.3f}", f"{ratio:.3f}",
+                     f"{seed_ratio}", f"{ratio / (calls + 1):.2f}"])  # fmt: skip
+    header = ["M", "avg evaluations", "seed calls", "difference", "inverse/forward time", "seed ratio",
+              "time ratio / (evaluations + 1)"]  # fmt: skip
+    sizes = sorted(calls_by_m)
+    diffs = np.array([calls_by_m[s][0] - SEED_TABLE_3_2[s][0] for s in sizes])
+    growth = np.diff([calls_by_m[s][0] for s in sizes])
+    seed_growth = np.diff([SEED_TABLE_3_2[s][0] for s in sizes])
+    per_pass = np.array([calls_by_m[s][1] / (calls_by_m[s][0] + 1) for s in sizes])
+    seed_per_call = np.array([SEED_TABLE_3_2[s][1] / SEED_TABLE_3_2[s][0] for s in sizes])
     return ReportItem(
         "table3_2",
         "Table 3.2 - 180° inverse cost against M",
         [write_csv(out, "table3_2.csv", header, rows)],
-        "As in the seed, calls and time ratio grow by about one per doubling of M; the time "
-        "ratio stays close to the number of forward passes (the seed's was ~1.5x above its "
-        "call count).",
+        f"Evaluations per step grow by {growth.min():.2f}-{growth.max():.2f} per doubling of M (seed "
+        f"{seed_growth.min():.2f}-{seed_growth.max():.2f}). hemkit's count runs {diffs.min():+.2f} to "
+        f"{diffs.max():+.2f} against the seed's"
+        + (
+            ": about one above, because the seed stops a step's search once the error is below its "
+            "tolerance (Algorithm 1's while condition) while hemkit bisects to the exact level and then "
+            "applies the affine correction"
+            if 0.5 <= diffs.mean() <= 1.5
+            else f" (mean {diffs.mean():+.2f}; the seed's early stop on a tolerance against hemkit's "
+            "bisection to the exact level would predict about +1)"
+        )
+        + ". The inverse/forward time "
+        f"ratio is {per_pass.min():.2f}-{per_pass.max():.2f}x the number of forward passes (evaluations "
+        f"+ the state update), the seed's {seed_per_call.min():.2f}-{seed_per_call.max():.2f}x its call "
+        "count.",
         md_table(header, rows),
     )
 
 
-ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, table_3_2]
+ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, fig_sma_loops, table_3_2]
