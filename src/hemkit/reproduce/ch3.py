@@ -246,6 +246,7 @@ def _reference_minor(t):
 def fig_3_14_17(out, fast):
     """Figs. 3.14-3.17: SMA temperature inverse at constant stress on prescribed strains."""
     sma, p = _sma_inverse_model(fast)
+    tq = sma.temperature_levels
     mat = p.material
     mass = sma.grid.density_integral
     t = 0.5 * np.arange(300)
@@ -299,7 +300,13 @@ def fig_3_14_17(out, fast):
             else "short of 6 %, as in the seed"
         )  # fmt: skip
         + "), but its low end needs more than the table's 400 K for complete austenite. "
-        "Unreachable steps get the closest tabulated temperature (flagged). Non-monotone brackets "
+        "Unreachable steps get the closest tabulated temperature (flagged). The "
+        f"{tq.n_levels} temperature levels are {tq.step:.2f} K apart; where the strain falls "
+        "steeply with T one level moves it by more than a slowly moving target does per step, so "
+        "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
+        "the temperature alternates between heating and cooling while the strain stays within "
+        f"{100 * max(r[0] for k, r in parts.items() if r[1] == 0):.2f} % of fully reachable references. "
+        "Non-monotone brackets "
         "come from the partial orientation: M- left by cooling reverts before M+ on heating "
         "(docs/sma-model.md). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels."
     )
