@@ -18,7 +18,9 @@ from .models import (
     HysteresisResponse,
     ShapeMemoryAlloy,
     SlowInputFerroelectric180,
+    SmaThermalState,
     TableStepper,
+    ThermalShapeMemoryAlloy,
     ThresholdState,
 )
 from .params import (
@@ -32,6 +34,7 @@ from .params import (
     SmaDensityParams,
     SmaInputParams,
     SmaMaterial,
+    SmaThermalParams,
     list_presets,
     load_preset,
 )
@@ -77,4 +80,7 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "SmaThermalParams",
+    "SmaThermalState",
+    "ThermalShapeMemoryAlloy",
 ]

@@ -38,6 +38,7 @@ __all__ = [
     "SmaDensityParams",
     "SmaInputParams",
     "SmaMaterial",
+    "SmaThermalParams",
     "list_presets",
     "load_preset",
 ]
@@ -349,6 +350,49 @@ class SmaDensityParams:
         """nu_I over the interaction stress."""
         return NormalMixture(self.interaction_stress_std, self.interaction_scales,
                              self.interaction_weights)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SmaThermalParams:
+    """Heat balance of a current-driven SMA element (seed Algorithm 3, line 12; SMA bender).
+
+    T' = -h (T - T_inf) + H (x_M+ + x_M-)' + gamma u^2 with the current u [A]: convection to
+    the ambient, latent heat of the phase change (forming martensite releases heat) and Joule
+    heating.
+
+    Parameters
+    ----------
+    convection_rate : float
+        h [1/s] > 0: h_conv A / (rho c V) (a 0.25 mm NiTi wire in still air: ~0.15 1/s).
+    joule_coefficient : float
+        gamma [K/(s A^2)] >= 0: resistivity / (rho c A_cross^2) (0.25 mm wire: ~60).
+    ambient_temperature : float
+        T_inf [K] > 0.
+    latent_heat_rise : float, optional
+        H [K] >= 0, the adiabatic temperature rise of a complete A -> M transformation;
+        default the model's latent heat T0 eps_T s / (rho c) (19 K for the NiTi preset).
+    mass_density : float, default 6450
+        rho [kg/m^3] (NiTi).
+    specific_heat : float, default 837
+        c [J/(kg K)] (NiTi).
+    """
+
+    convection_rate: float
+    joule_coefficient: float
+    ambient_temperature: float
+    latent_heat_rise: float | None = None
+    mass_density: float = 6450.0
+    specific_heat: float = 837.0
+
+    def __post_init__(self):
+        check_positive("convection_rate", self.convection_rate)
+        check_positive("ambient_temperature", self.ambient_temperature)
+        check_positive("mass_density", self.mass_density)
+        check_positive("specific_heat", self.specific_heat)
+        for name in ("joule_coefficient", "latent_heat_rise"):
+            v = getattr(self, name)
+            if v is not None and not (np.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be finite and >= 0, got {v!r}")
 
 
 @dataclass(frozen=True)

@@ -176,3 +176,46 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
             am += w[i] * xmn
         sum_p[n] = ap
         sum_m[n] = am
+
+
+@jit
+def evolve_sma_thermal(timepts, stress, current, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
+                       inv_tau, volume, reo_ratio, orient_std, conv, joule, t_inf, rise, mass, temp,
+                       sum_p, sum_m, temps):  # fmt: skip
+    """Phase fractions and temperature T through (stress, current) samples.
+
+    Heat balance T' = -h (T - T_inf) + H (x_M+ + x_M-)' + gamma u^2 (the SMA-bender plant's),
+    by Lie splitting per step: first heat exchange and Joule heating, implicit in the
+    convective term, T* = (T + dt (h T_inf + gamma u^2)) / (1 + dt h); then the phase step
+    at T*; then the latent heat of the martensite formed, T = T* + H dX / (1 + dt h), with dX
+    the change of int (x_M+ + x_M-) nu / mass. First order in dt. ``temp`` is T at
+    ``timepts[0]``; ``temps`` receives T per sample; returns the final T.
+    """
+    ni = si.shape[0]
+    nr = sr.shape[0]
+    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
+    temps[0] = temp
+    for n in range(1, timepts.shape[0]):
+        h = timepts[n] - timepts[n - 1]
+        damp = 1.0 / (1.0 + h * conv)
+        t_star = (temp + h * (conv * t_inf + joule * current[n] * current[n])) * damp
+        ap = 0.0
+        am = 0.0
+        for j in range(ni):
+            s_e = stress[n] + si[j]
+            base = j * nr
+            for k in range(nr):
+                i = base + k
+                p = sma_rates(law, s_e, t_star, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
+                              reo_ratio, orient_std)  # fmt: skip
+                xpn, xmn = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], h, xp[i], xm[i])
+                xp[i] = xpn
+                xm[i] = xmn
+                ap += w[i] * xpn
+                am += w[i] * xmn
+        formed = (ap + am - sum_p[n - 1] - sum_m[n - 1]) / mass
+        temp = t_star + rise * formed * damp
+        sum_p[n] = ap
+        sum_m[n] = am
+        temps[n] = temp
+    return temp

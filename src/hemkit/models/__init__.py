@@ -4,7 +4,7 @@ from .base import METHODS, HemState, HysteresisModel, HysteresisResponse
 from .ferro90 import Ferroelectric90
 from .ferro180 import Ferroelectric180
 from .realtime import TableStepper
-from .sma import ShapeMemoryAlloy
+from .sma import ShapeMemoryAlloy, SmaThermalState, ThermalShapeMemoryAlloy
 from .threshold import SlowInputFerroelectric180, ThresholdState
 
 __all__ = [
@@ -18,4 +18,6 @@ __all__ = [
     "SlowInputFerroelectric180",
     "TableStepper",
     "ThresholdState",
+    "SmaThermalState",
+    "ThermalShapeMemoryAlloy",
 ]

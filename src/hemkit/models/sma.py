@@ -10,6 +10,7 @@ Inputs are the stress sigma(t) [Pa] and temperature T(t) [K]; the output is the 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,11 +21,11 @@ from .._memory import aligned_empty
 from .._validate import as_finite_array
 from ..exceptions import ParameterError
 from ..grid import Grid
-from ..params import GridParams, SmaDensityParams, SmaInputParams, SmaMaterial
+from ..params import GridParams, SmaDensityParams, SmaInputParams, SmaMaterial, SmaThermalParams
 from ..tables import QuantizedInputs, warn_clamped_range
-from .base import HemState, HysteresisModel
+from .base import HemState, HysteresisModel, HysteresisResponse
 
-__all__ = ["SMA_RATE_LAWS", "ShapeMemoryAlloy"]
+__all__ = ["SMA_RATE_LAWS", "ShapeMemoryAlloy", "SmaThermalState", "ThermalShapeMemoryAlloy"]
 
 SMA_RATE_LAWS = {"thermal": _kr.ACTIVATION, "athermal": _kr.ATHERMAL}
 
@@ -276,3 +277,135 @@ class ShapeMemoryAlloy(HysteresisModel):
             + sigma / m.martensite_modulus * martensite
             + m.transformation_strain * (int_plus - int_minus),
         )
+
+
+@dataclass
+class SmaThermalState(HemState):
+    """:class:`HemState` plus the temperature [K] of a :class:`ThermalShapeMemoryAlloy`."""
+
+    temperature: float = float("nan")
+
+    def copy(self) -> SmaThermalState:
+        """An independent copy."""
+        base = HemState.copy(self)
+        return SmaThermalState(base.fractions, base.previous, base.previous_step, self.temperature)
+
+
+class ThermalShapeMemoryAlloy:
+    """The SMA model with temperature as state: (stress, current) in, (strain, temperature) out.
+
+    The phase fractions evolve as in :class:`ShapeMemoryAlloy`; the temperature follows the
+    heat balance of :class:`~hemkit.params.SmaThermalParams` (convection, latent heat of the
+    phase change, Joule heating by the current), integrated by the Lie splitting documented
+    in ``hemkit._kernels.sma.evolve_sma_thermal`` (first order in dt). This is the plant of
+    the seed's Algorithm 3 (line 12 updates the temperature) and of the SMA bender.
+
+    Parameters
+    ----------
+    model : ShapeMemoryAlloy
+        Material, densities, grid and rate law (its rate table, if any, is not used).
+    thermal : SmaThermalParams
+    dt : float, optional
+        Fixed step [s] for :meth:`step`.
+
+    Examples
+    --------
+    >>> sma = ShapeMemoryAlloy.from_preset(grid=GridParams(8, 8))
+    >>> th = ThermalShapeMemoryAlloy(sma, SmaThermalParams(0.15, 60.0, 295.0))
+    >>> t = np.linspace(0.0, 60.0, 121)
+    >>> u = np.vstack([np.full(121, 1.5e8), np.where(t < 30, 0.6, 0.0)])  # Pa, A
+    >>> resp = th.simulate(t, u, th.initial_state("martensite_plus"))
+    >>> bool(resp.outputs[1].max() > 340.0)  # Joule heating above A_f
+    True
+    """
+
+    input_names = ("stress", "current")
+    input_units = ("Pa", "A")
+    output_names = ("strain", "temperature")
+    output_units = ("-", "K")
+    integral_names = ShapeMemoryAlloy.integral_names
+
+    def __init__(self, model: ShapeMemoryAlloy, thermal: SmaThermalParams, dt: float | None = None):
+        from .._validate import check_positive
+
+        if not isinstance(model, ShapeMemoryAlloy):
+            raise ParameterError(f"model must be a ShapeMemoryAlloy, got {type(model).__name__}")
+        if not isinstance(thermal, SmaThermalParams):
+            raise ParameterError(f"thermal must be a SmaThermalParams, got {type(thermal).__name__}")
+        self.model = model
+        self.thermal = thermal
+        self.dt = None if dt is None else check_positive("dt", dt)
+        th = thermal
+        rise = th.latent_heat_rise
+        if rise is None:
+            rise = model.latent_heat / (th.mass_density * th.specific_heat)
+        self.latent_heat_rise = float(rise)
+
+    @property
+    def state_shape(self) -> tuple[int, ...]:
+        """Shape of the phase fractions."""
+        return self.model.state_shape
+
+    def initial_state(self, kind=None, temperature: float | None = None) -> SmaThermalState:
+        """Phase fractions as :meth:`ShapeMemoryAlloy.initial_state` at ``temperature`` [K].
+
+        Default temperature: the ambient.
+        """
+        from .._validate import check_positive
+
+        s = self.model.initial_state(kind)
+        temp = self.thermal.ambient_temperature if temperature is None else temperature
+        return SmaThermalState(s.fractions, None, 0.0, check_positive("temperature", temp))
+
+    def _check_state(self, state) -> SmaThermalState:
+        if not isinstance(state, SmaThermalState):
+            raise ParameterError(
+                "state must be a SmaThermalState (from ThermalShapeMemoryAlloy.initial_state), "
+                f"got {type(state).__name__}"
+            )
+        self.model._check_state(state)
+        return state
+
+    def simulate(self, timepts, inputs, initial_state=None) -> HysteresisResponse:
+        """Simulate through (stress [Pa], current [A]) samples; outputs strain and temperature [K].
+
+        ``initial_state``: a name, fraction array or :class:`SmaThermalState` (default
+        austenite at the ambient temperature).
+        """
+        from .._validate import as_finite_array, check_timepts
+
+        t = check_timepts(timepts)
+        u = as_finite_array("inputs", inputs)
+        if u.ndim != 2 or u.shape != (2, t.size):
+            raise ParameterError(f"inputs must have shape (2, {t.size}) (stress, current), got {u.shape}")
+        u = np.ascontiguousarray(u)
+        if isinstance(initial_state, SmaThermalState):
+            state = self._check_state(initial_state).copy()
+        else:
+            state = self.initial_state(initial_state)
+        m, th = self.model, self.thermal
+        f = state.fractions
+        out = np.empty((2, t.size))
+        temps = np.empty(t.size)
+        state.temperature = _k.evolve_sma_thermal(
+            t, u[0], u[1], f[0].reshape(-1), f[1].reshape(-1), m._ei, m._fc, m._w, m._law, *m._consts,
+            th.convection_rate, th.joule_coefficient, th.ambient_temperature, self.latent_heat_rise,
+            m._mass, state.temperature, out[0], out[1], temps,
+        )  # fmt: skip
+        strain = m._output_values(u, out[0], out[1])[0]
+        return HysteresisResponse(
+            timepts=t, inputs=u.copy(), outputs=np.vstack([strain, temps]), output_names=self.output_names,
+            output_units=self.output_units, integrals=out, integral_names=self.integral_names,
+            final_state=state, method="implicit_euler", rates=m.rates, input_names=self.input_names,
+            input_units=self.input_units,
+        )  # fmt: skip
+
+    def step(self, u, state: SmaThermalState):
+        """Advance one step ``dt`` to inputs ``u = (stress, current)``; return ([strain, T], state)."""
+        if self.dt is None:
+            raise ParameterError("step() needs a fixed time step: construct with dt=...")
+        v = np.asarray(u, dtype=float)
+        if v.shape != (2,):
+            raise ParameterError(f"u must be (stress [Pa], current [A]), got shape {v.shape}")
+        r = self.simulate([0.0, self.dt], np.repeat(v[:, None], 2, axis=1), self._check_state(state))
+        return r.outputs[:, 1], r.final_state
