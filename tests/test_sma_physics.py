@@ -214,3 +214,70 @@ def test_latent_heat_and_entropy_jump(sma, preset):
     assert sma.latent_heat == pytest.approx(mat.reference_temperature * sma.entropy_jump)
     per_gram = sma.latent_heat / 6450.0 / 1e3  # NiTi density 6450 kg/m^3
     assert 12.0 < per_gram < 25.0  # 15.9 J/g; measured NiTi 15-25 J/g
+
+
+# ------------------------------------------------------------------ temperature as state
+def thermal(sma, **kw):
+    params = {"convection_rate": 0.15, "joule_coefficient": 60.0, "ambient_temperature": 295.0, **kw}
+    return hk.ThermalShapeMemoryAlloy(sma, hk.SmaThermalParams(**params))
+
+
+def test_heat_balance_steady_state_and_time_constant(sma):
+    """Austenite at zero stress (no transformation): T -> T_inf + gamma u^2 / h with rate h."""
+    th = thermal(sma, ambient_temperature=380.0)
+    t = np.linspace(0.0, 40.0, 40001)  # dt = 1 ms: the first-order splitting error is ~h dt
+    u = np.vstack([np.zeros(t.size), np.full(t.size, 0.3)])
+    r = th.simulate(t, u, th.initial_state("austenite", temperature=380.0))
+    steady = 380.0 + 60.0 * 0.09 / 0.15  # 416 K
+    exact = steady + (380.0 - steady) * np.exp(-0.15 * t)
+    np.testing.assert_allclose(r.outputs[1], exact, rtol=0, atol=0.01)
+    assert np.abs(r.integrals).max() < 1e-12
+
+
+def test_latent_heat_raises_the_temperature_by_h_per_transformed_fraction(sma, preset):
+    """Adiabatic (h -> 0, no current) stress-induced transformation: Delta T = H Delta x_M."""
+    th = thermal(sma, convection_rate=1e-12, ambient_temperature=360.0)
+    mat = preset.material
+    expected_rise = mat.reference_temperature * mat.transformation_strain * mat.stress_temperature_slope
+    assert th.latent_heat_rise == pytest.approx(expected_rise / (6450.0 * 837.0))  # 18.96 K
+    load = np.linspace(0.0, 8e8, 801)
+    u = np.vstack([load, np.zeros(load.size)])
+    r = th.simulate(0.5 * np.arange(load.size), u, th.initial_state("austenite", temperature=360.0))
+    x_m = r.integrals.sum(axis=0) / sma.grid.density_integral
+    np.testing.assert_allclose(r.outputs[1] - 360.0, th.latent_heat_rise * x_m, rtol=1e-6, atol=1e-9)
+    # self-heating raises the adiabatic plateau above the isothermal one (Clausius-Clapeyron)
+    iso = run(sma, 360.0, load, "austenite")
+    half_adiabatic = crossing(load, x_m, 0.5)
+    half_iso = crossing(load, martensite(sma, iso), 0.5)
+    assert half_adiabatic - half_iso > 0.3 * th.latent_heat_rise * 4.5e6
+
+
+def test_joule_heating_recovers_the_strain_and_cooling_restores_it(sma):
+    """Actuation under 150 MPa: current on -> above A_f, strain recovered; off -> re-transforms."""
+    th = thermal(sma)
+    t = np.linspace(0.0, 120.0, 1201)
+    u = np.vstack([np.full(t.size, 1.5e8), np.where(t < 40.0, 0.5, 0.0)])
+    r = th.simulate(t, u, th.initial_state("martensite_plus"))
+    strain, temp = r.outputs
+    on, off = t < 40.0, t > 110.0
+    assert temp[on].max() > 360.0 and strain[on][-1] < 0.005
+    assert temp[-1] < 300.0 and strain[off].min() > 0.045
+
+
+def test_thermal_step_matches_simulate_and_rejects_bad_input(sma):
+    th = hk.ThermalShapeMemoryAlloy(sma, hk.SmaThermalParams(0.15, 60.0, 295.0), dt=0.5)
+    t = 0.5 * np.arange(11)
+    u = np.vstack([np.full(11, 1e8), np.linspace(0.0, 0.5, 11)])
+    r = th.simulate(t, u, th.initial_state("martensite_plus"))
+    state = th.initial_state("martensite_plus")
+    for k in range(1, 11):
+        y, state = th.step(u[:, k], state)
+    np.testing.assert_allclose(y, r.outputs[:, -1], rtol=1e-14)
+    with pytest.raises(hk.ParameterError, match=r"shape \(2, 11\)"):
+        th.simulate(t, u[0])
+    with pytest.raises(hk.ParameterError, match="SmaThermalState"):
+        th.step([1e8, 0.1], sma.initial_state("austenite"))
+    with pytest.raises(hk.ParameterError, match="convection_rate must be > 0"):
+        hk.SmaThermalParams(0.0, 60.0, 295.0)
+    with pytest.raises(hk.ParameterError, match="joule_coefficient"):
+        hk.SmaThermalParams(0.1, -1.0, 295.0)
