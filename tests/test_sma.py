@@ -164,8 +164,8 @@ def sharp(preset):
 
 def test_strain_nonincreasing_in_temperature_under_tension(preset):
     """What the temperature inverse needs, from states reached by thermal cycling under load,
-    on T >= monotone_temperature_min(stress) (306 K at 100 MPa, 291 K at 200 MPa, 277 K at
-    300 MPa), for the sharp variant choice."""
+    on T >= monotone_temperature_min(stress) (0 K from 100 MPa up: no layer has sigma + sigma_I
+    < 0 on this grid; so the whole tabulated range 273-420 K), for the sharp variant choice."""
     m = hk.ShapeMemoryAlloy(sharp(preset), preset.densities, hk.GridParams(16, 16))
     dt = 0.5
     for sigma in (1e8, 2e8, 3e8):

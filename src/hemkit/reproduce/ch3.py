@@ -259,18 +259,23 @@ def fig_3_14_17(out, fast):
                 warnings.simplefilter("ignore", HemkitWarning)  # counted below
                 inv = invert(sma, t, ref, initial_state="martensite_plus", stress=sigma)
             tag = f"{int(sigma / 1e6)}MPa"
+            # reachable strains at this stress: oriented M+ (cold) down to the strain after
+            # holding the hottest tabulated temperature
+            hot = sma.simulate(t[:21], np.vstack([np.full(21, sigma), np.full(21, tq.maximum)]),
+                               "martensite_plus").strain[-1]  # fmt: skip
             top = (mat.transformation_strain + sigma / mat.martensite_modulus) * mass
+            reach = (ref[1:] <= top + 1e-9) & (ref[1:] >= hot - 1e-9)
             files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
                                       "strain", f"{kind} loop, {sigma / 1e6:g} MPa")  # fmt: skip
             err = np.abs(inv.residuals[1:])
-            n_bad = int(inv.infeasible[1:].sum())
-            rows.append([kind, f"{sigma / 1e6:g}", f"{100 * ref.max():.2f}", f"{100 * top:.2f}",
-                         f"{100 * inv.outputs.max():.2f}", f"{100 * err.max():.3f}",
-                         f"{100 * err[~inv.infeasible[1:]].max() if n_bad < err.size else np.nan:.2e}",
-                         n_bad, int(inv.nonmonotone[1:].sum()), int(inv.forward_calls.max())])  # fmt: skip
-            parts[(kind, sigma)] = (err.max(), n_bad, top, inv.outputs[1:].max())
-    header = ["reference", "stress [MPa]", "max target [%]", "oriented M+ [%]", "max reached [%]",
-              "max |error| [%]", "max |error| reachable [%]", "unreachable steps", "non-monotone brackets",
+            n_out = int((~reach).sum())
+            err_in = float(err[reach].max()) if reach.any() else float("nan")
+            rows.append([kind, f"{sigma / 1e6:g}", f"{100 * hot:.2f}-{100 * top:.2f}", n_out,
+                         f"{100 * err.max():.3f}", f"{100 * err_in:.3f}", int(inv.infeasible[1:].sum()),
+                         int(inv.nonmonotone[1:].sum()), int(inv.forward_calls.max())])  # fmt: skip
+            parts[(kind, sigma)] = (err.max(), n_out, top, inv.outputs[1:].max(), err_in, hot)
+    header = ["reference", "stress [MPa]", "reachable strain [%]", "unreachable targets", "max |error| [%]",
+              "max |error| reachable [%]", "flagged infeasible", "non-monotone brackets",
               "max evaluations"]  # fmt: skip
     worst = max(SMA_STRESSES_MAJOR, key=lambda s: parts[("major", s)][0])
     short = [s for s in SMA_STRESSES_MAJOR if parts[("major", s)][2] < 0.06]
@@ -281,7 +286,9 @@ def fig_3_14_17(out, fast):
         "at 100/200/300 MPa as the seed's text says; its captions say 400 MPa). Every run starts from "
         "fully oriented martensite M+ (the state after cooling under load); the first inverse step "
         f"picks the temperature. Greatest major-loop error at {worst / 1e6:g} MPa "
-        f"({100 * parts[('major', worst)][0]:.2f} % strain). "
+        f"({100 * parts[('major', worst)][0]:.2f} % strain; on reachable targets "
+        + ", ".join(f"{s / 1e6:g} MPa {100 * parts[('major', s)][4]:.2f} %" for s in SMA_STRESSES_MAJOR)
+        + "). "
     )
     if short:
         sentence += (
@@ -299,16 +306,17 @@ def fig_3_14_17(out, fast):
             if reach400[3] >= 0.06 - 1e-4
             else "short of 6 %, as in the seed"
         )  # fmt: skip
-        + "), but its low end needs more than the table's 400 K for complete austenite. "
-        "Unreachable steps get the closest tabulated temperature (flagged). The "
+        + f"), but its low end is unreachable too: {tq.maximum:g} K leaves {100 * reach400[5]:.2f} % strain "
+        "(complete austenite needs more). Unreachable steps get the closest tabulated temperature. The "
         f"{tq.n_levels} temperature levels are {tq.step:.2f} K apart; where the strain falls "
         "steeply with T one level moves it by more than a slowly moving target does per step, so "
         "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
         "the temperature alternates between heating and cooling while the strain stays within "
-        f"{100 * max(r[0] for k, r in parts.items() if r[1] == 0):.2f} % of fully reachable references. "
+        f"{100 * max(r[4] for r in parts.values()):.2f} % strain on reachable targets. "
         "Non-monotone brackets "
         "come from the partial orientation: M- left by cooling reverts before M+ on heating "
-        "(docs/sma-model.md). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels."
+        "(docs/sma-model.md). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels; "
+        f"hemkit's search needed at most {max(r[-1] for r in rows)} (ceil(log2(201)) = 8 suffice)."
     )
     return ReportItem(
         "fig3_14_17",
