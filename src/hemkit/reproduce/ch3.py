@@ -100,7 +100,8 @@ def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplit
                    np.linspace(0.0, ec, ramp), np.full(hold, ec), np.linspace(ec, amplitude, ramp),
                    np.linspace(amplitude, -ec, ramp), np.full(hold, -ec),
                    np.linspace(-ec, -amplitude, ramp)]  # fmt: skip
-    e = np.concatenate(pieces)
+    # drop each piece's first sample (it repeats the previous piece's last)
+    e = np.concatenate([pieces[0]] + [p[1:] for p in pieces[1:]])
     return dt * np.arange(e.size), e
 
 
