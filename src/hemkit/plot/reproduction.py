@@ -36,6 +36,14 @@ def _q(name: str) -> tuple[float, str]:
     return QUANTITIES[name]
 
 
+def _margins(fig, title: bool = False, **kw) -> None:
+    """Fixed margins: constrained layout costs more than the drawing itself for these figures."""
+    opts = {"left": 0.08, "right": 0.98, "bottom": 0.14, "top": 0.86 if title else 0.9, "wspace": 0.3,
+            "hspace": 0.45}  # fmt: skip
+    opts.update(kw)
+    fig.subplots_adjust(**opts)
+
+
 def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     """The exact periodic solution and numerical solutions against time (seed Fig. 2.2).
 
@@ -48,7 +56,7 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     numerical : dict
         Label -> array of shape (n,).
     """
-    fig, ax = plt.subplots(figsize=(6.5, 3.4), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6.5, 3.4))
     ax.plot(timepts, exact, "k", lw=2.5, label="exact")
     styles = ["C0--", "C1:", "C2-."]
     for (label, y), st in zip(numerical.items(), styles, strict=False):
@@ -58,6 +66,7 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    _margins(fig, left=0.12, bottom=0.15)
     return fig
 
 
@@ -72,7 +81,7 @@ def plot_error_grid(panels, row_labels, col_labels, ylim=(1e-10, 1e2)):
         Titles: panel (i, j) is titled ``f"{col_labels[j]}, {row_labels[i]}"``.
     """
     n_r, n_c = len(row_labels), len(col_labels)
-    fig, axes = plt.subplots(n_r, n_c, figsize=(3.3 * n_c, 2.5 * n_r + 0.4), layout="constrained",
+    fig, axes = plt.subplots(n_r, n_c, figsize=(3.3 * n_c, 2.5 * n_r + 0.4),
                              sharey=True, squeeze=False)  # fmt: skip
     for i in range(n_r):
         for j in range(n_c):
@@ -87,6 +96,7 @@ def plot_error_grid(panels, row_labels, col_labels, ylim=(1e-10, 1e2)):
             if j == 0:
                 ax.set_ylabel("relative error")
     axes[0, 0].legend(fontsize=7)
+    _margins(fig, left=0.09, bottom=0.07, top=0.95, wspace=0.08, hspace=0.35)
     return fig
 
 
@@ -95,7 +105,7 @@ def plot_exact_loops(panels):
 
     ``panels``: list of ``(title, input, output)``.
     """
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2), layout="constrained",
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2),
                              sharex=True, sharey=True, squeeze=False)  # fmt: skip
     for ax, (title, u, y) in zip(axes[0], panels, strict=True):
         ax.plot(u, y, lw=1.2)
@@ -103,6 +113,7 @@ def plot_exact_loops(panels):
         ax.set_xlabel("input u")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel(r"$\int x_+ \nu_I\, dE_I$")
+    _margins(fig, left=0.07, bottom=0.16, wspace=0.08)
     return fig
 
 
@@ -126,7 +137,7 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.3), layout="constrained", sharex=True)
+    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.3), sharex=True)
     axes[0].plot(timepts, targets * fout, "k", lw=2, label="reference")
     axes[0].plot(timepts, outputs * fout, "C1--", lw=1, label="inverse, then forward")
     axes[0].set_ylabel(lout)
@@ -155,6 +166,7 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title, fontsize=10)
+    _margins(fig, bool(title), left=0.07, bottom=0.15, top=0.82 if title else 0.9, wspace=0.3)
     return fig
 
 
@@ -166,7 +178,7 @@ def plot_loops_forward_inverse(forward, inverse, input_name: str, output_name: s
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.7), layout="constrained", sharex=True, sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.7), sharex=True, sharey=True)
     for ax, (x, y), name in zip(axes, (forward, inverse), ("forward model", "inverse, then forward"),
                                 strict=True):  # fmt: skip
         ax.plot(np.asarray(x) * fin, np.asarray(y) * fout, lw=1)
@@ -176,6 +188,7 @@ def plot_loops_forward_inverse(forward, inverse, input_name: str, output_name: s
     axes[0].set_ylabel(lout)
     if title:
         fig.suptitle(title, fontsize=10)
+    _margins(fig, bool(title), left=0.1, bottom=0.14, top=0.82 if title else 0.9, wspace=0.06)
     return fig
 
 
@@ -184,7 +197,7 @@ def plot_sma_isothermal(curves, title: str = "isothermal loading"):
 
     ``curves``: list of ``(temperature [K], stress [Pa] array, strain array)``.
     """
-    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6, 4))
     for temp, sigma, eps in curves:
         ax.plot(np.asarray(eps) * 100, np.asarray(sigma) * 1e-6, lw=1.2, label=f"T = {temp:g} K")
     ax.set_xlabel(QUANTITIES["strain"][1])
@@ -192,6 +205,7 @@ def plot_sma_isothermal(curves, title: str = "isothermal loading"):
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    _margins(fig, left=0.12, bottom=0.12, top=0.93)
     return fig
 
 
@@ -200,7 +214,7 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
 
     ``curves``: list of ``(stress [Pa], temperature [K] array, strain array)``.
     """
-    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6, 4))
     for sigma, temp, eps in curves:
         ax.plot(np.asarray(temp), np.asarray(eps) * 100, lw=1.2, label=f"{sigma * 1e-6:g} MPa")
     ax.set_xlabel(QUANTITIES["temperature"][1])
@@ -208,4 +222,5 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    _margins(fig, left=0.12, bottom=0.12, top=0.93)
     return fig

@@ -21,8 +21,8 @@ from .ch2 import TABLE_2_3_SIZES, time_slow_input
 __all__ = ["CHAPTERS", "TABLE_2_3_SIZES", "ReportItem", "reproduce", "time_slow_input"]
 
 _FAST_NOTE = (
-    "fast (small grids and short signals; the small uniform table grids truncate nu_I, so "
-    "absolute outputs differ from the published grids)"
+    "fast (small grids and short signals, figures for one case of each family; the small uniform "
+    "table grids truncate nu_I, so absolute outputs differ from the published grids)"
 )
 
 #: Chapter key -> the items it reproduces. A chapter is one module in this package with an

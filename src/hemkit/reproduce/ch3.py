@@ -71,10 +71,13 @@ def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_nam
 
     first = inv.inputs[1] if ref_inputs is None else ref_inputs[0]
     u = _with_first_input(inv, first)
-    f1 = plot_inverse_case(t, ref_outputs, inv.outputs, ref_inputs, u, input_name, output_name,
-                           inv.infeasible, title)  # fmt: skip
+    y = inv.outputs.copy()
+    if ref_inputs is not None:
+        y[0] = ref_outputs[0]  # the output of the initial state at the first input
+    f1 = plot_inverse_case(t, ref_outputs, y, ref_inputs, u, input_name, output_name, inv.infeasible,
+                           title)  # fmt: skip
     fwd = (u if ref_inputs is None else ref_inputs, ref_outputs)
-    f2 = plot_loops_forward_inverse(fwd, (u, inv.outputs), input_name, output_name, title)
+    f2 = plot_loops_forward_inverse(fwd, (u, y), input_name, output_name, title)
     return [
         save_figure(f1, out, f"fig{figs[0]}_{name}.png"),
         save_figure(f2, out, f"fig{figs[1]}_{name}.png"),
@@ -193,8 +196,9 @@ def fig_3_12_13(out, fast):
             name = f"{case}_{setup}"
             label = "seed set-up: 257 levels on [0, 2] MV/m, errtol = 0" if setup == "seed" else (
                 "hemkit: 257 levels on [-2, 2] MV/m, E >= 0 searched (129), affine correction")  # fmt: skip
-            files += _inverse_figures(out, name, ("3_12", "3_13"), tt, ee, ref, inv, "field", "strain",
-                                      f"{case.replace('_', ' ')}, {label}")  # fmt: skip
+            if not fast or setup == "hemkit":  # the fast mode draws hemkit's set-up only
+                files += _inverse_figures(out, name, ("3_12", "3_13"), tt, ee, ref, inv, "field",
+                                          "strain", f"{case.replace('_', ' ')}, {label}")  # fmt: skip
             n_lev = int(inv.worst_case_calls)
             rows.append([case, setup, f"{np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
                          f"{inv.mean_forward_calls:.3f}", int(inv.forward_calls.max()), n_lev])  # fmt: skip
@@ -266,8 +270,9 @@ def fig_3_14_17(out, fast):
                                "martensite_plus").strain[-1]  # fmt: skip
             top = (mat.transformation_strain + sigma / mat.martensite_modulus) * mass
             reach = (ref[1:] <= top + 1e-9) & (ref[1:] >= hot - 1e-9)
-            files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
-                                      "strain", f"{kind} loop, {sigma / 1e6:g} MPa")  # fmt: skip
+            if not fast or sigma == 2e8:  # the fast mode draws one stress per reference
+                files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
+                                          "strain", f"{kind} loop, {sigma / 1e6:g} MPa")  # fmt: skip
             err = np.abs(inv.residuals[1:])
             n_out = int((~reach).sum())
             err_in = float(err[reach].max()) if reach.any() else float("nan")
