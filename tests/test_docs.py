@@ -12,6 +12,7 @@ MODULES = [
     "hemkit.models.ferro90",
     "hemkit.tables",
     "hemkit.models.realtime",
+    "hemkit.models.sma",
 ]
 
 

@@ -37,7 +37,7 @@ def test_non_monotone_time(m):
 
 
 def test_unknown_options_list_valid_names():
-    with pytest.raises(hk.ParameterError, match="'implicit_euler', 'bdf2', 'slow_input'"):
+    with pytest.raises(hk.ParameterError, match="'implicit_euler', 'bdf2', 'bdf2_restart', 'slow_input'"):
         hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), method="rk4")
     with pytest.raises(hk.ParameterError, match="'thermal', 'activation', 'athermal'"):
         hk.Ferroelectric180(MAT, DENS, hk.GridParams(8, 8), rates="arrhenius")

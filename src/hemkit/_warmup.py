@@ -26,6 +26,8 @@ def warmup() -> float:
         for method in ("implicit_euler", "bdf2"):
             m = Ferroelectric180(mat, dens, GridParams(4, 4), rates=rates, method=method, dt=1e-3)
             m.step_outputs(u, m.simulate(t, u).final_state)
+    for rates in ("thermal", "athermal"):  # switching-aware BDF2 (simulate only)
+        Ferroelectric180(mat, dens, GridParams(4, 4), rates=rates, method="bdf2_restart").simulate(t, u)
     m = Ferroelectric180(mat, None, benchmark_grid(5), rates="athermal", method="slow_input", dt=1e-3)
     m.step_outputs(u, m.simulate(t, u).final_state)
     mat90 = Ferro90Material(0.18, 4.6e-4, -2e-4, 5e-8, 3.7e-10, 1.9e-11, -1e7, 0.07, 6e-4)
@@ -59,6 +61,11 @@ def warmup() -> float:
         sma = ShapeMemoryAlloy(smat, sden, GridParams(4, 4), rates=rates, table="rates", dt=1e-3,
                                input_set=SmaInputParams(280.0, 400.0, 5, (2e8, 3e8)))  # fmt: skip
         sma.step_outputs(su, sma.simulate(t, su).final_state)
+    from .models import ThermalShapeMemoryAlloy
+    from .params import SmaThermalParams
+
+    th = ThermalShapeMemoryAlloy(m, SmaThermalParams(0.15, 60.0, 295.0))
+    th.simulate(t, np.vstack([np.full(3, 2e8), [0.0, 0.5, 0.2]]), "martensite_plus")
     import warnings
 
     from .exceptions import HemkitWarning

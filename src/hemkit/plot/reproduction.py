@@ -20,6 +20,7 @@ __all__ = [
     "plot_loops_forward_inverse",
     "plot_sma_isobaric",
     "plot_sma_isothermal",
+    "save_figure",
 ]
 
 #: quantity -> (factor from SI, axis label): the one unit each quantity is shown in
@@ -30,6 +31,12 @@ QUANTITIES = {
     "stress": (1e-6, "stress [MPa]"),
     "temperature": (1.0, "temperature T [K]"),
 }
+
+
+def save_figure(fig, path, dpi: int = 110) -> None:
+    """Write ``fig`` as a PNG at ``path`` and close it."""
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
 
 
 def _q(name: str) -> tuple[float, str]:

@@ -22,11 +22,10 @@ class ReportItem:
 
 
 def save_figure(fig, out: Path, name: str) -> str:
-    """Save ``fig`` as ``out/name`` and close it; return ``name``."""
-    import matplotlib.pyplot as plt
+    """Save ``fig`` as ``out/name`` and close it (``hemkit.plot.reproduction``); return ``name``."""
+    from ..plot.reproduction import save_figure as _save
 
-    fig.savefig(out / name, dpi=110)
-    plt.close(fig)
+    _save(fig, out / name)
     return name
 
 
