@@ -284,7 +284,7 @@ def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2
 
     Random-walk input with many nested minor loops. Each algorithm runs enough steps to take
     about ``min_seconds`` (at least 5), measured after a short calibration run, and the best
-    of three repeats is kept: the O(N_c) algorithm needs far more steps than the O(N_I N_c)
+    of five repeats is kept: the O(N_c) algorithm needs far more steps than the O(N_I N_c)
     rule for a stable figure (five steps of it take tens of microseconds).
     """
     p = preset or load_preset("pzt_180deg_smith2005")
@@ -302,8 +302,9 @@ def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2
         steps = int(min(max(5, min_seconds / est), 2_000_000))
         u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
         t = np.arange(steps + 1, dtype=float)
+        model.simulate(t[:2], u[:2], "depoled")  # touch the state's memory once
         best = np.inf
-        for _ in range(3):
+        for _ in range(5):
             t0 = time.perf_counter()
             model.simulate(t, u, "depoled")
             best = min(best, time.perf_counter() - t0)
@@ -344,7 +345,7 @@ def table_2_3(out, fast):
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
         [save_figure(fig, out, "table2_3_speed.png"), write_csv(out, "table2_3.csv", header, rows)],
         f"{shape}. Largest case {big[0]} x {big[1]}: {big[2] / big[3]:,.0f}x faster (the seed, in "
-        "Octave, reported 137x at 8000 x 8000). Each time is the best of three runs of enough steps "
+        "Octave, reported 137x at 8000 x 8000). Each time is the best of five runs of enough steps "
         f"to last {'0.02' if fast else '0.3'} s.",
         md_table(header, rows),
     )
