@@ -177,18 +177,26 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     return fig
 
 
-def plot_loops_forward_inverse(forward, inverse, input_name: str, output_name: str, title: str = ""):
+def plot_loops_forward_inverse(
+    forward,
+    inverse,
+    input_name: str,
+    output_name: str,
+    title: str = "",
+    names=("forward model", "inverse, then forward"),
+    points: bool = False,
+):
     """Forward and inverse hysteresis loops side by side with shared axes (Figs. 3.9, 3.13, ...).
 
-    ``forward`` and ``inverse`` are ``(inputs, outputs)`` pairs in SI units; for a prescribed
-    reference the forward pair is (inverse input, reference output).
+    ``forward`` and ``inverse`` are ``(inputs, outputs)`` pairs in SI units. ``points`` draws
+    the inverse pair as markers (for inverse inputs that jump between hysteresis branches).
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.7), sharex=True, sharey=True)
-    for ax, (x, y), name in zip(axes, (forward, inverse), ("forward model", "inverse, then forward"),
-                                strict=True):  # fmt: skip
-        ax.plot(np.asarray(x) * fin, np.asarray(y) * fout, lw=1)
+    for ax, (x, y), name in zip(axes, (forward, inverse), names, strict=True):
+        style = {"ls": "none", "marker": ".", "ms": 2} if points and ax is axes[1] else {"lw": 1}
+        ax.plot(np.asarray(x) * fin, np.asarray(y) * fout, **style)
         ax.set_xlabel(lin)
         ax.set_title(name, fontsize=9)
         ax.grid(True, alpha=0.3)

@@ -61,11 +61,13 @@ def _summary(inv, unit_scale: float, unit: str) -> str:
     )
 
 
-def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_name, output_name, title):
+def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_name, output_name, title,
+                     forward_loop=None):  # fmt: skip
     """The time-series figure and the forward/inverse loop figure of one inverse run.
 
     ``ref_inputs`` is the input that produced the reference, or None for a prescribed
-    reference (whose forward loop is then drawn against the inverse input).
+    reference; then ``forward_loop`` = (inputs, outputs) of a forward run that shows the
+    model's hysteresis band, and the inverse pair is drawn as points.
     """
     from ..plot import plot_inverse_case, plot_loops_forward_inverse
 
@@ -76,8 +78,12 @@ def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_nam
         y[0] = ref_outputs[0]  # the output of the initial state at the first input
     f1 = plot_inverse_case(t, ref_outputs, y, ref_inputs, u, input_name, output_name, inv.infeasible,
                            title)  # fmt: skip
-    fwd = (u if ref_inputs is None else ref_inputs, ref_outputs)
-    f2 = plot_loops_forward_inverse(fwd, (u, y), input_name, output_name, title)
+    if ref_inputs is None:
+        f2 = plot_loops_forward_inverse(forward_loop, (u, y), input_name, output_name, title,
+                                        ("forward model, thermal cycle", "inverse, then forward"),
+                                        points=True)  # fmt: skip
+    else:
+        f2 = plot_loops_forward_inverse((ref_inputs, ref_outputs), (u, y), input_name, output_name, title)
     return [
         save_figure(f1, out, f"fig{figs[0]}_{name}.png"),
         save_figure(f2, out, f"fig{figs[1]}_{name}.png"),
@@ -271,8 +277,25 @@ def fig_3_14_17(out, fast):
             top = (mat.transformation_strain + sigma / mat.martensite_modulus) * mass
             reach = (ref[1:] <= top + 1e-9) & (ref[1:] >= hot - 1e-9)
             if not fast or sigma == 2e8:  # the fast mode draws one stress per reference
-                files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
-                                          "strain", f"{kind} loop, {sigma / 1e6:g} MPa")  # fmt: skip
+                cyc = np.concatenate(
+                    [np.linspace(tq.minimum, tq.maximum, 255), np.linspace(tq.maximum, tq.minimum, 255)]
+                )
+                band = sma.simulate(
+                    0.5 * np.arange(cyc.size), np.vstack([np.full(cyc.size, sigma), cyc]), "martensite_plus"
+                ).strain
+                files += _inverse_figures(
+                    out,
+                    f"{kind}_{tag}",
+                    figs,
+                    t,
+                    None,
+                    ref,
+                    inv,
+                    "temperature",
+                    "strain",
+                    f"{kind} loop, {sigma / 1e6:g} MPa",
+                    (cyc, band),
+                )
             err = np.abs(inv.residuals[1:])
             n_out = int((~reach).sum())
             err_in = float(err[reach].max()) if reach.any() else float("nan")
