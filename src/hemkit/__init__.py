@@ -6,6 +6,7 @@ Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
 from ._warmup import warmup
+from .classical import PrandtlIshlinskii, PreisachModel  # noqa: E402
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
 from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
@@ -40,6 +41,17 @@ from .params import (
 )
 
 __version__ = "0.1.0"
+
+# Chapter 4 control: actuators, the closed loop, sliding-mode controllers
+from .actuators import LinearActuator, NanopositioningStage, RodActuator  # noqa: E402
+from .controllers import (  # noqa: E402
+    BoundaryLayerController,
+    SlidingModeController,
+    SuperTwistingController,
+    estimate_e_max,
+    sinusoid_feasibility,
+)
+from .loop import ClosedLoopResponse, simulate_closed_loop  # noqa: E402
 
 __all__ = [
     "METHODS",
@@ -83,4 +95,16 @@ __all__ = [
     "SmaThermalParams",
     "SmaThermalState",
     "ThermalShapeMemoryAlloy",
+    "LinearActuator",
+    "NanopositioningStage",
+    "RodActuator",
+    "BoundaryLayerController",
+    "SlidingModeController",
+    "SuperTwistingController",
+    "estimate_e_max",
+    "sinusoid_feasibility",
+    "ClosedLoopResponse",
+    "simulate_closed_loop",
+    "PrandtlIshlinskii",
+    "PreisachModel",
 ]

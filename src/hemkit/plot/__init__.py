@@ -3,6 +3,15 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
+from .control import (
+    plot_chatter_comparison,
+    plot_closed_loop_field,
+    plot_closed_loop_hysteresis,
+    plot_inversion_error,
+    plot_sliding_surface,
+    plot_tracking,
+)
 from .figures import (
     plot_benchmark_study,
     plot_error_series,
@@ -24,6 +33,12 @@ from .reproduction import (
 )
 
 __all__ = [
+    "plot_chatter_comparison",
+    "plot_closed_loop_field",
+    "plot_closed_loop_hysteresis",
+    "plot_inversion_error",
+    "plot_sliding_surface",
+    "plot_tracking",
     "plot_benchmark_study",
     "plot_error_series",
     "plot_inverse",
@@ -39,4 +54,8 @@ __all__ = [
     "plot_loops_forward_inverse",
     "plot_sma_isobaric",
     "plot_sma_isothermal",
+    "plot_compare_creep",
+    "plot_compare_errors",
+    "plot_compare_inverse",
+    "plot_compare_loops",
 ]
