@@ -103,7 +103,10 @@ def plot_error_grid(panels, row_labels, col_labels, ylim=(1e-10, 1e2)):
             if j == 0:
                 ax.set_ylabel("relative error")
     axes[0, 0].legend(fontsize=7)
-    _margins(fig, left=0.09, bottom=0.07, top=0.95, wspace=0.08, hspace=0.35)
+    tall = n_r > 2
+    _margins(
+        fig, left=0.09, bottom=0.07 if tall else 0.17, top=0.95 if tall else 0.88, wspace=0.08, hspace=0.35
+    )
     return fig
 
 
