@@ -31,6 +31,15 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .reproduction import (
+    plot_benchmark_time,
+    plot_error_grid,
+    plot_exact_loops,
+    plot_inverse_case,
+    plot_loops_forward_inverse,
+    plot_sma_isobaric,
+    plot_sma_isothermal,
+)
 from .uq import (
     plot_mc_convergence,
     plot_optimal_inputs,
@@ -54,6 +63,13 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_benchmark_time",
+    "plot_error_grid",
+    "plot_exact_loops",
+    "plot_inverse_case",
+    "plot_loops_forward_inverse",
+    "plot_sma_isobaric",
+    "plot_sma_isothermal",
     "plot_compare_creep",
     "plot_compare_errors",
     "plot_compare_inverse",
