@@ -165,7 +165,7 @@ def test_simulate_sma_signal_and_invert_flags(tmp_path):
         "--mat",
     )
     assert r.returncode == 0, r.stderr
-    assert "1 infeasible" in r.stdout and "warning:" in r.stdout
+    assert "1 infeasible" in r.stdout and r.stderr.count("hemkit: warning: 1 of 3 target(s) were infeasible") == 1
     lines = (tmp_path / "i" / "invert.csv").read_text().splitlines()
     assert lines[0].endswith("forward_calls,infeasible,nonmonotone,exact")
     assert lines[3].split(",")[5] == "1"  # the 0.9 C/m^2 target is beyond saturation
@@ -228,7 +228,7 @@ def test_reproduce_fast_writes_report_with_every_item(tmp_path):
             ("simulate", "pzt_180deg_smith2005"),
             "line 3: u = 'abc' is not a number",
         ),
-        ("time,field\n0,1\n1,2\n2,3\n", ("simulate", "pzt_180deg_smith2005"), "missing column(s) t, u"),
+        ("when,what\n0,1\n1,2\n2,3\n", ("simulate", "pzt_180deg_smith2005"), "missing column(s) t, u"),
         ("t,u\n0,1\n0.1\n0.2,3\n", ("simulate", "pzt_180deg_smith2005"), "line 3: expected 2 values"),
         ("t,u\n0,1\n0.1,nan\n0.2,3\n", ("simulate", "pzt_180deg_smith2005"), "is not finite"),
         (
@@ -239,7 +239,7 @@ def test_reproduce_fast_writes_report_with_every_item(tmp_path):
         (
             "t,y\n0,0\n0.1,0\n0.3,0\n",
             ("invert", "pzt_180deg_smith2005", "--dt", "0.1", "--grid", "8"),
-            "uniform steps",
+            "uniform time steps",
         ),
         (None, ("simulate", "no_such_preset"), "no preset or file named"),
         (None, ("simulate", "pzt_180deg_smith2005", "--dt", "-1"), "--dt must be > 0"),

@@ -1,14 +1,33 @@
 """hemkit command line: a thin layer over the public API.
 
-User errors (HemkitError, missing files) print one line to stderr and exit with status 2;
-nothing else is caught.
+Every user error (HemkitError, a file that cannot be read or written, not enough memory)
+prints one line ``hemkit: error: ...`` to stderr and exits with status 2; Ctrl-C prints one
+line and exits with status 130. Warnings print as one line ``hemkit: warning: ...`` each,
+once per run.
+
+Outputs are all-or-nothing: each file is written to a unique temporary file in the output
+folder and renamed into place only after the whole job succeeded, so an interrupted or
+failed run leaves no partial file, and two concurrent runs never mix their rows. Existing
+outputs are not replaced unless ``--overwrite`` is given (checked before computing).
+
+Each subcommand is one block: a ``_name(args)`` function and a ``_parser_name(sub)`` function
+that adds its parser; :func:`build_parser` calls the parser functions in order.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
+import os
+import re
+import shutil
+import signal
 import sys
+import tempfile
+import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -16,53 +35,619 @@ import numpy as np
 from . import __version__
 from .exceptions import HemkitError, ParameterError
 
+# ---------------------------------------------------------------------------- Ctrl-C
+# Python runs a SIGINT handler at the next bytecode boundary of the main thread. If that
+# boundary lies inside a garbage-collection callback (weakref callbacks of matplotlib's
+# WeakSets, __del__ methods), the KeyboardInterrupt raised there is reported as "Exception
+# ignored in ..." and discarded, and the run went on to exit 0 (the "1 in 16" swallowed
+# Ctrl-C). The handler below therefore also records the interrupt; the CLI checks the flag
+# before committing outputs and before exiting, so a swallowed KeyboardInterrupt is re-raised.
+_SIGINT = {"pending": False, "raise": True}
+
+
+def _on_sigint(signum, frame):
+    _SIGINT["pending"] = True
+    if _SIGINT["raise"]:
+        raise KeyboardInterrupt
+
+
+def checkpoint() -> None:
+    """Raise KeyboardInterrupt if a Ctrl-C arrived (even one swallowed by a GC callback)."""
+    if _SIGINT["pending"]:
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _deferred_interrupts():
+    """Hold Ctrl-C during a commit (a few renames); it is honoured right after."""
+    old = _SIGINT["raise"]
+    _SIGINT["raise"] = False
+    try:
+        yield
+    finally:
+        _SIGINT["raise"] = old
+
+
+# ---------------------------------------------------------------------------- messages
+_NP_REPR = re.compile(r"np\.(?:float|int|uint|bool_?)\d*\(([^()]*)\)")
+
+
+def _clean(text) -> str:
+    """One line without NumPy scalar reprs (``np.float64(0.1)`` -> ``0.1``)."""
+    return " ".join(_NP_REPR.sub(r"\1", str(text)).split())
+
+
+@contextlib.contextmanager
+def _warnings_as_lines():
+    """Show each distinct warning once as ``hemkit: warning: message`` (no path, no source)."""
+    seen: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = _clean(message)
+        if text not in seen:
+            seen.add(text)
+            print(f"hemkit: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = show
+        yield
+
+
+def _warn(text: str) -> None:
+    from .exceptions import HemkitWarning
+
+    warnings.warn(text, HemkitWarning, stacklevel=2)
+
 
 def _say(args, *text):
-    if not args.quiet:
+    if not getattr(args, "quiet", False):
         print(*text)
 
 
+# ---------------------------------------------------------------------------- outputs
+_ACTIVE: list[_Outputs] = []
+
+
+class _Outputs:
+    """The output files of one run: checked before computing, committed together at the end.
+
+    ``stage(name)`` gives a unique temporary path (``tempfile.mkstemp``) in the output folder
+    to write to; ``commit()`` renames every staged file onto its final name; ``discard()``
+    (on error or Ctrl-C) removes them, and the folder too if this run created it empty.
+    """
+
+    def __init__(self, folder, names, *, overwrite: bool, est_bytes: float = 0.0):
+        self.folder = Path(folder)
+        self.overwrite = overwrite
+        self.staged: list[tuple[Path, Path]] = []
+        self.created = False
+        if self.folder.exists() and not self.folder.is_dir():
+            raise ParameterError(f"--out {self.folder} exists and is not a directory")
+        if not self.folder.exists():
+            self.folder.mkdir(parents=True)
+            self.created = True
+        _ACTIVE.append(self)
+        try:  # writable? (before any computation)
+            fd, probe = tempfile.mkstemp(dir=self.folder, prefix=".hemkit-probe-")
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as exc:
+            raise ParameterError(f"cannot write to --out {self.folder}: {exc.strerror or exc}") from None
+        if not overwrite:
+            for n in names:
+                if (self.folder / n).exists():
+                    raise ParameterError(
+                        f"{self.folder / n} already exists; pass --overwrite to replace it or choose "
+                        "another --out"
+                    )
+        free = shutil.disk_usage(self.folder).free
+        if est_bytes > free:
+            from ._memory import format_bytes
+
+            raise ParameterError(
+                f"the outputs need about {format_bytes(est_bytes)} but {self.folder} has "
+                f"{format_bytes(free)} free"
+            )
+
+    def stage(self, name: str) -> Path:
+        """A fresh temporary file in the folder that will become ``name``."""
+        from .io import temp_file
+
+        tmp = temp_file(self.folder, name)
+        self.staged.append((tmp, self.folder / name))
+        return tmp
+
+    def commit(self) -> list[Path]:
+        """Rename every staged file into place (refusing to replace one unless overwrite)."""
+        from .io import commit
+
+        checkpoint()
+        done = []
+        with _deferred_interrupts():
+            for tmp, final in self.staged:
+                if tmp.stat().st_size == 0:
+                    raise ParameterError(f"{final}: nothing was written (0 bytes)")
+            for tmp, final in self.staged:
+                commit(tmp, final, overwrite=self.overwrite)
+                done.append(final)
+            self.staged = []
+        _ACTIVE.remove(self)
+        return done
+
+    def discard(self) -> None:
+        """Remove the staged files (and the folder if this run created it and it is empty)."""
+        for tmp, _ in self.staged:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+        self.staged = []
+        if self.created:
+            with contextlib.suppress(OSError):
+                self.folder.rmdir()
+
+
+def _savefig(fig, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110, format="png")
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------- options
+def _finite(name, value, *, positive=False):
+    if value is None:
+        return None
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be a finite number, got {value}")
+    if positive and value <= 0:
+        raise ParameterError(f"{name} must be > 0, got {value:g}")
+    return value
+
+
+def _memory_scope(args):
+    """The memory check as the user asked (--no-memory-check disables it for this run)."""
+    from . import _memory
+
+    return (
+        _memory.allow_large_allocations()
+        if getattr(args, "no_memory_check", False)
+        else contextlib.nullcontext()
+    )
+
+
+SIGNALS = ("sine", "triangle", "minor-loops", "creep")
+RATES = ("thermal", "activation", "athermal")
+INITIAL_STATES = (
+    "poled",
+    "poled_negative",
+    "depoled",
+    "ninety",
+    "austenite",
+    "martensite_plus",
+    "martensite_minus",
+    "martensite_twinned",
+)
+METHODS = ("implicit_euler", "bdf2", "slow_input")
+#: default --dt [s] of built-in signals
+DEFAULT_DT = 1e-3
+#: an input beyond this multiple of the preset's calibrated range draws a warning
+FAR_OUTSIDE = 2.0
+
+
+def _check_common(args) -> None:
+    """Validate the numeric options before anything is computed."""
+    for name in ("amplitude", "offset", "stress"):
+        _finite(f"--{name}", getattr(args, name, None))
+    for name in ("dt", "duration", "frequency"):
+        _finite(f"--{name}", getattr(args, name, None), positive=True)
+    if getattr(args, "grid", None) is not None and args.grid < 1:
+        raise ParameterError(f"--grid must be a positive integer (N for an N x N grid), got {args.grid}")
+
+
+def _load_preset(args):
+    from .params import load_preset
+
+    return load_preset(args.preset)
+
+
+def _table_layout(args, preset, need_table: bool):
+    if preset.kind == "sma":
+        return "rates" if need_table else None
+    if need_table or args.table:
+        return args.table or "shifted"
+    return None
+
+
+def _estimate(args, preset, n_times: int, layout, n_rows: int) -> dict:
+    """Memory parts [bytes] of a run: grid, table, time series."""
+    from ._memory import grid_bytes, signal_bytes, table_bytes
+
+    n = args.grid or None
+    ni, nc = (n, n) if n else (preset.grid.n_interaction, preset.grid.n_coercive)
+    comps = {"ferro180": 1, "ferro90": 2, "sma": 3}[preset.kind]
+    parts = {
+        f"grid {ni} x {nc}": grid_bytes(ni, nc, comps),
+        f"{n_times} samples": signal_bytes(n_times, n_rows),
+    }
+    if layout and preset.input is not None:
+        levels = getattr(preset.input, "n_levels", None) or preset.input.n_temperature_levels * len(
+            preset.input.stress_levels
+        )
+        lay = "naive" if layout == "naive" else "shifted"
+        parts[f"{layout} table ({levels} levels)"] = table_bytes(lay, ni, nc, levels, min(comps, 2))
+    return parts
+
+
+def _build_model(args, preset, layout, dt):
+    from .models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
+    from .params import GridParams
+
+    cls = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}[preset.kind]
+    opts = {}
+    if args.grid:
+        opts["grid"] = GridParams(args.grid, args.grid)
+    if args.rates:
+        opts["rates"] = args.rates
+    if getattr(args, "method", None):
+        opts["method"] = args.method
+    if layout:
+        opts["table"] = layout
+    if dt is not None:
+        opts["dt"] = dt
+    return cls.from_preset(preset, **opts)
+
+
+def _read_input(args, preset):
+    """(timepts, inputs) from --input FILE, with warnings for the signal options it overrides."""
+    from .io import read_signal
+
+    sma = preset.kind == "sma"
+    ignored = [
+        f"--{n}"
+        for n in ("signal", "amplitude", "offset", "frequency", "duration")
+        if n in args.given
+    ]
+    if ignored:
+        _warn(f"{', '.join(ignored)} ignored: the input comes from --input {args.input}")
+    if sma:
+        d = read_signal(args.input, ("t", "stress", "temperature"))
+        u = np.vstack([d["stress"], d["temperature"]])
+        if args.stress is not None:
+            _warn("--stress ignored: the stress comes from --input")
+    else:
+        d = read_signal(args.input, ("t", "u"))
+        u = d["u"]
+    return d["t"], u
+
+
+def _file_step(t: np.ndarray, args) -> float:
+    """The uniform step [s] of file times (table models need one)."""
+    steps = np.diff(t)
+    dt = float(np.median(steps))
+    if dt <= 0 or np.abs(steps - dt).max() > 1e-6 * dt:
+        raise ParameterError(
+            f"a table-driven model needs uniform time steps; the input's steps range over "
+            f"[{steps.min():.6g}, {steps.max():.6g}] s"
+        )
+    if args.dt is not None and abs(args.dt - dt) > 1e-6 * dt:
+        _warn(f"--dt {args.dt:g} ignored: the input's times have the step {dt:.6g} s")
+    return dt
+
+
+def _signal_defaults(args, preset, command: str):
+    """(amplitude, offset) of the built-in sine/triangle for this preset and command."""
+    sma = preset.kind == "sma"
+    if sma:
+        amp, off = 50.0, 340.0
+    elif preset.kind == "ferro90" and command == "invert" and args.output in (None, "strain"):
+        amp, off = 1e6, 1e6  # the 90-degree strain inverse searches E >= 0 (Remark 6): track E in [0, 2] MV/m
+    else:
+        amp, off = 2e6, 0.0
+    return (args.amplitude if args.amplitude is not None else amp), (
+        args.offset if args.offset is not None else off
+    )
+
+
+def _signal_length(args) -> int:
+    if args.signal in ("minor-loops", "creep"):
+        return 0  # fixed sequences, sized by the generator
+    n = math.floor(args.duration_value / args.dt_value + 0.5) + 1
+    if n < 2:
+        raise ParameterError(
+            f"--duration {args.duration_value:g} s with --dt {args.dt_value:g} s gives {n} sample; "
+            "need at least 2 (choose --dt smaller than --duration)"
+        )
+    if n > 2**40:
+        raise ParameterError(
+            f"--duration {args.duration_value:g} s with --dt {args.dt_value:g} s gives {n:.3g} samples; "
+            "that is too many to store (choose a larger --dt)"
+        )
+    return n
+
+
+def _builtin_signal(args, preset, model, command: str):
+    """(timepts, inputs) of --signal NAME."""
+    from .signals import biased_minor_loops, creep_signal, triangle_wave
+
+    sma = preset.kind == "sma"
+    dt = args.dt_value
+    if args.signal in ("minor-loops", "creep"):
+        ignored = [f"--{n}" for n in ("duration", "frequency", "offset") if getattr(args, n) is not None]
+        if args.signal == "creep" and args.amplitude is not None:
+            ignored.append("--amplitude")
+        if ignored:
+            _warn(
+                f"{', '.join(ignored)} ignored by --signal {args.signal} (a fixed sequence; docs/guide.md)"
+            )
+        if sma:
+            raise ParameterError(
+                f"--signal {args.signal} is a ferroelectric field sequence; use sine or triangle"
+            )
+        if args.signal == "minor-loops":
+            t, u = biased_minor_loops(dt)
+            u = u * (args.amplitude / 2e6) if args.amplitude else u
+        else:
+            t, u = creep_signal(getattr(model.material, "relaxation_time", 0.07), dt)
+    else:
+        n = _signal_length(args)
+        t = dt * np.arange(n)
+        amp, off = _signal_defaults(args, preset, command)
+        f = args.frequency_value
+        if args.signal == "sine":
+            u = off + amp * np.sin(2 * np.pi * f * t)
+        else:
+            u = off + triangle_wave(t, abs(amp) if amp else 1.0, 1.0 / f) * (1.0 if amp else 0.0)
+    if sma:
+        if args.stress is None:
+            raise ParameterError("the SMA model needs --stress PA (constant stress) with --signal")
+        u = np.vstack([np.full(t.size, args.stress), u])
+    return t, u
+
+
+def _resolve_signal_options(args) -> None:
+    args.given = {n for n in ("signal", "amplitude", "offset", "frequency", "duration", "dt")
+                  if getattr(args, n, None) is not None}
+    args.dt_value = args.dt if args.dt is not None else DEFAULT_DT
+    args.duration_value = args.duration if args.duration is not None else 2.0
+    args.frequency_value = args.frequency if args.frequency is not None else 1.0
+    args.signal = args.signal or "sine"
+
+
+def _check_input_range(preset, u) -> None:
+    """Warn when the input lies far outside the preset's calibrated input range."""
+    if preset.input is None:
+        return
+    if preset.kind == "sma":
+        lo, hi, x, unit = preset.input.temperature_min, preset.input.temperature_max, u[-1], "K"
+    else:
+        lo, hi, x, unit = preset.input.field_min, preset.input.field_max, u, "V/m"
+    width = hi - lo
+    xmin, xmax = float(np.min(x)), float(np.max(x))
+    if xmin < lo - FAR_OUTSIDE * width or xmax > hi + FAR_OUTSIDE * width:
+        _warn(
+            f"the input spans [{xmin:.4g}, {xmax:.4g}] {unit}, far outside the preset's calibrated "
+            f"range [{lo:.4g}, {hi:.4g}] {unit}; the outputs are an extrapolation"
+        )
+
+
+def _check_outputs(t, outputs, what: str) -> None:
+    """Refuse outputs that overflowed (inf) or are undefined (NaN)."""
+    bad = ~np.isfinite(outputs)
+    if bad.any():
+        j = int(np.argmax(bad.any(axis=0)))
+        raise ParameterError(
+            f"the {what} overflow or are undefined (first non-finite value at t = {t[j]:.6g} s); "
+            "check the parameter magnitudes and the input range"
+        )
+
+
+def _prepare(args, command: str, names):
+    """Validate everything, check memory and the outputs, build the model and the input.
+
+    Returns (preset, model, timepts, inputs, targets, outputs); with --target (invert) the
+    inputs are None, otherwise the targets are.
+    """
+    from ._memory import check_memory
+
+    _check_common(args)
+    preset = _load_preset(args)
+    need_table = command == "invert"
+    if getattr(args, "method", None) and (need_table or args.table):
+        if args.method != "implicit_euler":
+            raise ParameterError(
+                f"--method {args.method} cannot run with a look-up table (implicit_euler only)"
+            )
+    layout = _table_layout(args, preset, need_table)
+    target = getattr(args, "target", None)
+    if target and args.input:
+        raise ParameterError(
+            "give either --target (the outputs to track) or --input/--signal (whose forward output "
+            "becomes the target), not both"
+        )
+    _resolve_signal_options(args)
+    n_rows = 14 if command == "invert" else 10
+    if args.input or target:
+        t, u = _read_input(args, preset) if args.input else (None, None)
+        if target:
+            t, y = _read_target(args, preset)
+        dt = _file_step(t, args) if (layout and preset.kind != "sma") else args.dt
+        n_times = t.size
+    else:
+        dt = args.dt_value if (layout or args.dt is not None) else None
+        n_times = _signal_length(args) or 3000
+    parts = _estimate(args, preset, n_times, layout, n_rows)
+    out_bytes = 25.0 * n_rows * n_times * (1 + bool(getattr(args, "mat", False)))
+    check_memory(parts, hint="use a smaller --grid, a larger --dt or a shorter --duration")
+    outputs = _Outputs(args.out, names, overwrite=args.overwrite, est_bytes=out_bytes)
+    model = _build_model(args, preset, layout, dt)
+    if not (args.input or target):
+        t, u = _builtin_signal(args, preset, model, command)
+    if target:
+        return preset, model, t, None, y, outputs
+    return preset, model, t, u, None, outputs
+
+
+def _read_target(args, preset):
+    from .io import read_signal
+
+    name = args.output or ("strain" if preset.kind in ("ferro90", "sma") else "polarization")
+    d = read_signal(args.target, ("t", "y"), aliases={"y": (name, f"{name}_C_per_m2", f"target_{name}")})
+    ignored = [
+        f"--{n}"
+        for n in ("signal", "amplitude", "offset", "frequency", "duration")
+        if n in args.given
+    ]
+    if ignored:
+        _warn(f"{', '.join(ignored)} ignored: the target comes from --target {args.target}")
+    return d["t"], d["y"]
+
+
+# ---------------------------------------------------------------------------- progress
+#: cells x steps above which simulate/invert run in chunks under a progress bar (~2 s)
+PROGRESS_WORK = 2e7
+
+
+def _chunks(n: int, quiet: bool, work: float, label: str):
+    """Index ranges [a, b] covering 0..n-1 with shared end points; a rich bar if the job is long."""
+    pieces = 1 if work < PROGRESS_WORK else 40
+    edges = np.unique(np.linspace(0, n - 1, pieces + 1).astype(int))
+    ranges = list(zip(edges[:-1], edges[1:], strict=True))
+    if pieces == 1 or quiet:
+        for r in ranges:
+            checkpoint()
+            yield r
+        return
+    from rich.progress import Progress
+
+    with Progress(transient=True) as bar:
+        task = bar.add_task(label, total=len(ranges))
+        for r in ranges:
+            checkpoint()
+            yield r
+            bar.advance(task)
+
+
+def _join(parts, names, **extra):
+    """One result from chunk results whose first sample repeats the previous chunk's last."""
+    from dataclasses import replace
+
+    def cat(name):
+        first = getattr(parts[0], name)
+        return np.concatenate([first] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1)
+
+    return replace(parts[-1], **{n: cat(n) for n in names}, **extra)
+
+
+def _cells(model) -> int:
+    return int(np.prod(model.state_shape))
+
+
+def _simulate_chunked(model, t, u, initial_state, quiet):
+    """``model.simulate`` in chunks continuing from each final state (same numbers)."""
+    work = t.size * _cells(model)
+    state, parts = initial_state, []
+    for a, b in _chunks(t.size, quiet, work, "simulating"):
+        r = model.simulate(t[a : b + 1], u[..., a : b + 1], initial_state=state)
+        parts.append(r)
+        state = r.final_state
+    if len(parts) == 1:
+        return parts[0]
+    names = ["timepts", "inputs", "outputs", "integrals"]
+    if parts[0].quantized_inputs is not None:
+        names.append("quantized_inputs")
+    return _join(parts, names, n_clamped=sum(p.n_clamped for p in parts))
+
+
+def _response_columns(resp):
+    """CSV column names of a HysteresisResponse (name_unit, as ``to_csv`` writes) and its data."""
+
+    def col(n, u):
+        return f"{n}_{u.replace('/', '_per_').replace('^', '')}" if u != "-" else n
+
+    names = ["time_s"] + [
+        col(n, u)
+        for n, u in zip(
+            resp.input_names + resp.output_names, resp.input_units + resp.output_units, strict=True
+        )
+    ]
+    return names, np.vstack([resp.timepts, resp.inputs, resp.outputs])
+
+
+# ---------------------------------------------------------------------------- demo
 def _demo(args) -> int:
     from .models import Ferroelectric180
     from .params import GridParams, load_preset
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {out} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    _check_common(args)
     preset = load_preset(args.preset)
+    names = ("demo.csv", "demo_loop.png", "demo_timeseries.png")
+    outputs = _Outputs(args.out, names, overwrite=args.overwrite)
+    from ._memory import check_memory, grid_bytes, signal_bytes
+
+    dt = 1e-3
+    n = math.floor(args.duration / dt + 0.5) + 1
+    if n < 3:
+        raise ParameterError(f"--duration {args.duration:g} s is shorter than two steps of {dt:g} s")
+    g = (args.grid, args.grid) if args.grid else (preset.grid.n_interaction, preset.grid.n_coercive)
+    check_memory(
+        {f"grid {g[0]} x {g[1]}": grid_bytes(*g), f"{n} samples": signal_bytes(n, 8)},
+        hint="use a smaller --grid or a shorter --duration",
+    )
     grid = GridParams(args.grid, args.grid) if args.grid else preset.grid
     model = Ferroelectric180.from_preset(preset, grid=grid)
-    # A 1 Hz field whose amplitude decays from 2 to 0.4 MV/m: major loop plus minor loops.
-    dt = 1e-3
-    t = np.arange(0.0, args.duration + dt / 2, dt)
+    # A 1 Hz field whose amplitude decays from 2 to 0.4 MV/m: major loop plus minor loops,
+    # from the same default initial state as simulate/invert (the model's first, 'poled').
+    t = dt * np.arange(n)
     amp = 2e6 * (1.0 - 0.8 * t / t[-1])
     u = amp * np.sin(2 * np.pi * t)
     t0 = time.perf_counter()
-    resp = model.simulate(t, u, initial_state="depoled")
+    model.simulate(t[:2], u[:2])  # loads the compiled kernel (from the cache) or compiles it
+    load = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    resp = model.simulate(t, u)
     elapsed = time.perf_counter() - t0
-
+    _check_outputs(t, resp.outputs, "polarization values")
+    from .io import write_csv
     from .plot import plot_loop, plot_timeseries
 
-    csv_path = resp.to_csv(out / "demo.csv")
+    checkpoint()
+    write_csv(outputs.stage("demo.csv"), *_response_columns(resp))
     fig = plot_loop(resp, lw=1.0)
     ni, nc = model.grid.shape
     fig.axes[0].set_title(f"{preset.name}: {model.rates} rates, {ni}x{nc} grid")
-    fig.savefig(out / "demo_loop.png", dpi=120)
-    fig2 = plot_timeseries(resp)
-    fig2.savefig(out / "demo_timeseries.png", dpi=120)
+    _savefig(fig, outputs.stage("demo_loop.png"))
+    _savefig(plot_timeseries(resp), outputs.stage("demo_timeseries.png"))
+    written = outputs.commit()
     P = resp.polarization
     _say(args, model.describe())
-    _say(args, f"simulated {t.size} steps of {dt * 1e3:g} ms in {elapsed:.2f} s (including compilation)")
     _say(
         args,
-        f"polarization range [{P.min():.4f}, {P.max():.4f}] C/m^2; remanence P(E=0 after +2 MV/m) "
-        f"= {P[np.argmin(np.abs(t - 0.5))]:.4f} C/m^2",
+        f"simulated {t.size} steps of {dt * 1e3:g} ms in {elapsed:.2f} s (kernel load/compile {load:.2f} s)",
     )
-    _say(args, f"wrote {csv_path}, {out / 'demo_loop.png'}, {out / 'demo_timeseries.png'}")
+    line = f"polarization range [{P.min():.4f}, {P.max():.4f}] C/m^2"
+    k = int(np.argmax(u))  # the first positive peak, then the next zero crossing of E
+    down = np.nonzero((u[k:-1] > 0) & (u[k + 1 :] <= 0))[0]
+    if down.size:
+        j = k + int(down[0]) + 1
+        line += (
+            f"; remanence P(E=0 at t = {t[j]:.3f} s, after a {u[k] / 1e6:.2f} MV/m peak) = {P[j]:.4f} C/m^2"
+        )
+    _say(args, line)
+    _say(args, "wrote " + ", ".join(str(w) for w in written))
     return 0
 
 
+def _parser_demo(sub) -> None:
+    d = sub.add_parser("demo", help="simulate the default PZT 180-degree model; write CSV and PNG")
+    d.add_argument("--out", default="hemkit-demo", help="output directory (default: hemkit-demo)")
+    d.add_argument("--preset", default="pzt_180deg_smith2005", help="180-degree preset name or TOML path")
+    d.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
+    _add_run_flags(d)
+    d.set_defaults(func=_demo)
+
+
+# ---------------------------------------------------------------------------- presets
 def _presets(args) -> int:
     from .params import list_presets, load_preset
 
@@ -80,135 +665,34 @@ def _presets(args) -> int:
     return 0
 
 
-SIGNALS = ("sine", "triangle", "minor-loops", "creep")
+def _parser_presets(sub) -> None:
+    p = sub.add_parser("presets", help="list shipped presets, or show one")
+    p.add_argument("name", nargs="?", help="preset to show")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_presets)
 
 
-def _model_from_args(args, *, need_table: bool):
-    from .models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
-    from .params import GridParams, load_preset
-
-    preset = load_preset(args.preset)
-    cls = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}[preset.kind]
-    opts = {}
-    if args.grid:
-        opts["grid"] = GridParams(args.grid, args.grid)
-    if args.rates:
-        opts["rates"] = args.rates
-    if need_table or args.table:
-        opts["table"] = "rates" if preset.kind == "sma" else (args.table or "shifted")
-        opts["dt"] = args.dt
-    elif args.dt:
-        opts["dt"] = args.dt
-    return preset, cls.from_preset(preset, **opts)
-
-
-def _signal(args, preset, model):
-    """(timepts, inputs) from --input FILE or --signal NAME."""
-    from .io import read_signal
-    from .signals import biased_minor_loops, creep_signal, triangle_wave
-
-    sma = preset.kind == "sma"
-    if args.input:
-        cols = ("t", "stress", "temperature") if sma else ("t", "u")
-        d = read_signal(args.input, cols)
-        u = np.vstack([d["stress"], d["temperature"]]) if sma else d["u"]
-        return d["t"], u
-    dt = args.dt
-    if args.duration <= 0 or dt <= 0:
-        raise ParameterError("--duration and --dt must be > 0")
-    if args.signal == "minor-loops":
-        t, u = biased_minor_loops(dt)
-        u = u * (args.amplitude / 2e6) if args.amplitude else u
-    elif args.signal == "creep":
-        t, u = creep_signal(getattr(model.material, "relaxation_time", 0.07), dt)
-    else:
-        t = np.arange(0.0, args.duration + dt / 2, dt)
-        amp = args.amplitude if args.amplitude is not None else (50.0 if sma else 2e6)
-        off = args.offset if args.offset is not None else (340.0 if sma else 0.0)
-        if args.signal == "sine":
-            u = off + amp * np.sin(2 * np.pi * args.frequency * t)
-        else:
-            u = off + triangle_wave(t, amp, 1.0 / args.frequency)
-    if sma:
-        if args.stress is None:
-            raise ParameterError("the SMA model needs --stress PA (constant stress) with --signal")
-        u = np.vstack([np.full(t.size, args.stress), u])
-    return t, u
-
-
-def _prepare_out(path) -> Path:
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {out} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
-
-
-#: cells x steps above which simulate/invert run in chunks under a progress bar (~2 s)
-PROGRESS_WORK = 2e7
-
-
-def _chunks(n: int, quiet: bool, work: float, label: str):
-    """Index ranges [a, b] covering 0..n-1 with shared end points; a rich bar if the job is long."""
-    pieces = 1 if (quiet or work < PROGRESS_WORK) else 40
-    edges = np.unique(np.linspace(0, n - 1, pieces + 1).astype(int))
-    ranges = list(zip(edges[:-1], edges[1:], strict=True))
-    if pieces == 1:
-        yield from ranges
-        return
-    from rich.progress import Progress
-
-    with Progress(transient=True) as bar:
-        task = bar.add_task(label, total=len(ranges))
-        for r in ranges:
-            yield r
-            bar.advance(task)
-
-
-def _join(parts, names, **extra):
-    """One result from chunk results whose first sample repeats the previous chunk's last."""
-    from dataclasses import replace
-
-    def cat(name):
-        first = getattr(parts[0], name)
-        return np.concatenate([first] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1)
-
-    return replace(parts[-1], **{n: cat(n) for n in names}, **extra)
-
-
-def _simulate_chunked(model, t, u, initial_state, quiet):
-    """``model.simulate`` in chunks continuing from each final state (same numbers)."""
-    work = t.size * model._w.size
-    state, parts = initial_state, []
-    for a, b in _chunks(t.size, quiet, work, "simulating"):
-        r = model.simulate(t[a : b + 1], u[..., a : b + 1], initial_state=state)
-        parts.append(r)
-        state = r.final_state
-    if len(parts) == 1:
-        return parts[0]
-    names = ["timepts", "inputs", "outputs", "integrals"]
-    if parts[0].quantized_inputs is not None:
-        names.append("quantized_inputs")
-    return _join(parts, names, n_clamped=sum(p.n_clamped for p in parts))
-
-
+# ---------------------------------------------------------------------------- simulate
 def _simulate(args) -> int:
-    preset, model = _model_from_args(args, need_table=False)
-    t, u = _signal(args, preset, model)
+    names = ["simulate.csv"] + (["simulate.mat"] if args.mat else [])
+    names += ["simulate_loop.png", "simulate_timeseries.png"] if args.plot else []
+    preset, model, t, u, _, outputs = _prepare(args, "simulate", names)
     resp = _simulate_chunked(model, t, u, args.initial_state, args.quiet)
-    out = _prepare_out(args.out)
-    written = [resp.to_csv(out / "simulate.csv")]
+    _check_outputs(t, resp.outputs, "outputs")
+    _check_input_range(preset, u)
+    from .io import write_csv
+
+    checkpoint()
+    write_csv(outputs.stage("simulate.csv"), *_response_columns(resp))
     if args.mat:
         from .io import write_mat
 
-        written.append(
-            write_mat(
-                out / "simulate.mat",
-                t=resp.timepts,
-                inputs=resp.inputs,
-                outputs=resp.outputs,
-                output_names=list(resp.output_names),
-            )
+        write_mat(
+            outputs.stage("simulate.mat"),
+            t=resp.timepts,
+            inputs=resp.inputs,
+            outputs=resp.outputs,
+            output_names=list(resp.output_names),
         )
     if args.plot:
         from .plot import plot_loop, plot_timeseries
@@ -229,34 +713,49 @@ def _simulate(args) -> int:
             )
         else:
             fig = plot_loop(resp, name)
-        fig.savefig(out / "simulate_loop.png", dpi=110)
-        plot_timeseries(resp).savefig(out / "simulate_timeseries.png", dpi=110)
-        written += [out / "simulate_loop.png", out / "simulate_timeseries.png"]
+        _savefig(fig, outputs.stage("simulate_loop.png"))
+        _savefig(plot_timeseries(resp), outputs.stage("simulate_timeseries.png"))
+    written = outputs.commit()
     _say(args, model.describe())
     _say(args, f"simulated {t.size} samples; wrote " + ", ".join(str(w) for w in written))
     return 0
 
 
-def _invert(args) -> int:
-    import warnings
+def _parser_simulate(sub) -> None:
+    sim = sub.add_parser(
+        "simulate",
+        help="run a model on an input signal; write CSV (and .mat, PNG)",
+        description="Run a model on --input FILE or a built-in --signal. " + _OUT_POLICY,
+    )
+    _add_model_args(sim)
+    sim.add_argument(
+        "--table",
+        choices=("naive", "shifted", "interleaved"),
+        help="use a look-up table (the time step is --dt, or the input file's step)",
+    )
+    sim.add_argument(
+        "--method",
+        choices=METHODS,
+        help="time integration (default implicit_euler; bdf2: variable-step BDF2; slow_input: "
+        "the athermal slow-input rule, 180-degree with --rates athermal)",
+    )
+    sim.set_defaults(func=_simulate)
 
+
+# ---------------------------------------------------------------------------- invert
+def _invert(args) -> int:
     from .exceptions import HemkitWarning
     from .inverse import invert
-    from .io import read_signal
 
-    preset, model = _model_from_args(args, need_table=True)
+    names = ["invert.csv"] + (["invert.mat"] if args.mat else []) + (["invert.png"] if args.plot else [])
+    preset, model, t, u, y, outputs = _prepare(args, "invert", names)
     sma = preset.kind == "sma"
-    if args.target:
-        d = read_signal(args.target, ("t", "y"))
-        t, y = d["t"], d["y"]
-    else:
-        t, u = _signal(args, preset, model)
-        ref = model.simulate(t, u, initial_state=args.initial_state)
-        y = (
-            ref.strain
-            if (sma or args.output == "strain" or preset.kind == "ferro90" and not args.output)
-            else ref.polarization
-        )
+    if y is None:  # the target is the forward output of --input / --signal
+        ref = _simulate_chunked(model, t, u, args.initial_state, True)
+        _check_outputs(t, ref.outputs, "forward outputs")
+        _check_input_range(preset, u)
+        kind90 = preset.kind == "ferro90"
+        y = ref.strain if (sma or args.output == "strain" or kind90 and not args.output) else ref.polarization
     kw = {"initial_state": args.initial_state, "warm_start": args.warm_start}
     if args.output:
         kw["output"] = args.output
@@ -265,38 +764,75 @@ def _invert(args) -> int:
             raise ParameterError("the SMA temperature inverse needs --stress PA")
         kw["stress"] = args.stress
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", HemkitWarning)
+        warnings.simplefilter("always")
         resp = _invert_chunked(invert, model, t, y, kw, args.quiet)
-    out = _prepare_out(args.out)
-    written = [resp.to_csv(out / "invert.csv")]
+    # The chunks each warn about their own infeasible steps: report the run's totals once.
+    n_inf, n_non = int(resp.infeasible.sum()), int(resp.nonmonotone.sum())
+    for w in caught:
+        text = str(w.message)
+        if issubclass(w.category, HemkitWarning) and ("infeasible" in text or "non-monotone" in text):
+            continue
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if n_inf:
+        _warn(
+            f"{n_inf} of {t.size - 1} target(s) were infeasible at their step (outside what any input "
+            "level can produce); the saturating input was used (column 'infeasible' of invert.csv)"
+        )
+    if n_non:
+        _warn(
+            f"{n_non} of {t.size - 1} step(s) met a non-monotone bracket; the best input evaluated was "
+            "used (column 'nonmonotone' of invert.csv)"
+        )
+    _check_outputs(t, np.vstack([resp.inputs, resp.outputs]), "inverse inputs/outputs")
+    from .io import write_csv
+
+    checkpoint()
+    cols = [
+        "time_s",
+        f"target_{resp.output_name}",
+        f"input_{resp.input_name}",
+        f"output_{resp.output_name}",
+        "forward_calls",
+        "infeasible",
+        "nonmonotone",
+        "exact",
+    ]
+    data = np.vstack(
+        [
+            resp.timepts,
+            resp.targets,
+            resp.inputs,
+            resp.outputs,
+            resp.forward_calls,
+            resp.infeasible,
+            resp.nonmonotone,
+            resp.exact,
+        ]
+    )
+    write_csv(outputs.stage("invert.csv"), cols, data, int_columns=(4, 5, 6, 7))
     if args.mat:
         from .io import write_mat
 
-        written.append(
-            write_mat(
-                out / "invert.mat",
-                t=resp.timepts,
-                targets=resp.targets,
-                inputs=resp.inputs,
-                outputs=resp.outputs,
-                infeasible=resp.infeasible.astype(np.uint8),
-            )
+        write_mat(
+            outputs.stage("invert.mat"),
+            t=resp.timepts,
+            targets=resp.targets,
+            inputs=resp.inputs,
+            outputs=resp.outputs,
+            infeasible=resp.infeasible.astype(np.uint8),
         )
     if args.plot:
         from .plot import plot_inverse
 
-        plot_inverse(resp).savefig(out / "invert.png", dpi=110)
-        written.append(out / "invert.png")
-    worst = np.abs(resp.residuals[1:]).max()
+        _savefig(plot_inverse(resp), outputs.stage("invert.png"))
+    written = outputs.commit()
+    worst = float(np.abs(resp.residuals[1:]).max())
     _say(
         args,
         f"inverted {t.size - 1} steps: max |residual| {worst:.3e}, "
         f"{resp.mean_forward_calls:.2f} evaluations per step (worst case "
-        f"{resp.worst_case_calls}), {int(resp.infeasible.sum())} infeasible, "
-        f"{int(resp.nonmonotone.sum())} non-monotone",
+        f"{resp.worst_case_calls}), {n_inf} infeasible, {n_non} non-monotone",
     )
-    for w in caught:
-        _say(args, f"warning: {w.message}")
     _say(args, "wrote " + ", ".join(str(w) for w in written))
     return 0
 
@@ -307,8 +843,9 @@ def _invert_chunked(invert, model, t, y, kw, quiet):
     The target at a chunk joint is the previous chunk's last sample, so every target is
     inverted once.
     """
-    work = t.size * model._w.size * 8
+    work = t.size * _cells(model) * 8
     parts = []
+    kw = dict(kw)
     state = kw.pop("initial_state")
     for a, b in _chunks(t.size, quiet, work, "inverting"):
         r = invert(model, t[a : b + 1], y[a : b + 1], initial_state=state, **kw)
@@ -316,50 +853,171 @@ def _invert_chunked(invert, model, t, y, kw, quiet):
         state = r.final_state
     if len(parts) == 1:
         return parts[0]
-    names = ("timepts", "targets", "inputs", "outputs", "forward_calls", "infeasible", "nonmonotone",
-             "exact", "levels")  # fmt: skip
+    names = (
+        "timepts",
+        "targets",
+        "inputs",
+        "outputs",
+        "forward_calls",
+        "infeasible",
+        "nonmonotone",
+        "exact",
+        "levels",
+    )
     return _join(parts, names)
 
 
+def _parser_invert(sub) -> None:
+    inv = sub.add_parser(
+        "invert",
+        help="inverse compensator on a target signal; write CSV with flags",
+        description="Find the inputs that make the model track a target. The target is --target "
+        "(CSV t,y; or a simulate.csv, whose output column is read), or the forward output of --input / "
+        "--signal (not both). Writes invert.csv with the inputs, achieved outputs, forward calls and "
+        "the infeasible/nonmonotone/exact flags. The time step is --dt, or the file's step. "
+        "The default 90-degree signal is a sine in [0, 2] MV/m (the strain inverse searches E >= 0). "
+        + _OUT_POLICY,
+    )
+    _add_model_args(inv)
+    inv.add_argument("--target", help="target CSV with columns t,y (else: the forward output of --signal)")
+    inv.add_argument("--output", choices=("polarization", "strain"), help="output to track")
+    inv.add_argument("--warm-start", dest="warm_start", action="store_true", help="warm-started bisection")
+    inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
+    inv.set_defaults(func=_invert)
+
+
+# ---------------------------------------------------------------------------- reproduce
 def _reproduce(args) -> int:
     from .reproduce import CHAPTERS, reproduce
 
     chapters = list(CHAPTERS) if args.chapter == "all" else [args.chapter]
-    if args.quiet:
-        report = reproduce(chapters, args.out, fast=args.fast)
-    else:
-        from rich.progress import Progress
+    outputs = _Outputs(args.out, ["report.md"], overwrite=args.overwrite)
+    stage = Path(tempfile.mkdtemp(dir=outputs.folder, prefix=".hemkit-reproduce-"))
+    try:
+        if args.quiet:
+            report = reproduce(chapters, stage, fast=args.fast, progress=lambda *a: checkpoint())
+        else:
+            from rich.progress import Progress
 
-        with Progress(transient=True) as bar:
-            task = bar.add_task("reproducing", total=None)
+            with Progress(transient=True) as bar:
+                task = bar.add_task("reproducing", total=None)
 
-            def progress(i, n, name):
-                bar.update(task, total=n, completed=i, description=f"reproducing {name}")
+                def progress(i, n, name):
+                    checkpoint()
+                    bar.update(task, total=n, completed=i, description=f"reproducing {name}")
 
-            report = reproduce(chapters, args.out, fast=args.fast, progress=progress)
-    _say(args, f"wrote {report} and its figures and tables")
+                report = reproduce(chapters, stage, fast=args.fast, progress=progress)
+        checkpoint()
+        files = sorted(p for p in stage.rglob("*") if p.is_file() and p != report)
+        for p in files:  # figures and tables first, report.md last: no report without its figures
+            rel = p.relative_to(stage)
+            (outputs.folder / rel).parent.mkdir(parents=True, exist_ok=True)
+            outputs.staged.append((p, outputs.folder / rel))
+        outputs.staged.append((report, outputs.folder / "report.md"))
+        overwrite = outputs.overwrite
+        outputs.overwrite = True  # figures of the run being replaced (report.md is checked above)
+        written = outputs.commit() if overwrite else _commit_report_last(outputs)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    _say(args, f"wrote {written[-1]} and its {len(written) - 1} figures and tables")
     return 0
+
+
+def _commit_report_last(outputs: _Outputs) -> list[Path]:
+    """Commit with figures replaced and report.md refused if it appeared meanwhile."""
+    from .io import commit
+
+    *figures, (rtmp, rfinal) = outputs.staged
+    outputs.staged = figures
+    done = outputs.commit()
+    _ACTIVE.append(outputs)
+    outputs.staged = [(rtmp, rfinal)]
+    with _deferred_interrupts():
+        commit(rtmp, rfinal, overwrite=False)
+    outputs.staged = []
+    _ACTIVE.remove(outputs)
+    return done + [rfinal]
+
+
+def _parser_reproduce(sub) -> None:
+    rep = sub.add_parser(
+        "reproduce",
+        help="regenerate the seed's Chapter 2-3 figures, tables, report.md",
+        description="Regenerate the seed's figures and tables with report.md. The files "
+        "appear only when every item finished; a folder holding a report.md is refused "
+        "unless --overwrite.",
+    )
+    rep.add_argument("chapter", choices=("ch2", "ch3", "all"))
+    rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
+    rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
+    _add_run_flags(rep, memory=False)
+    rep.set_defaults(func=_reproduce)
+
+
+# ---------------------------------------------------------------------------- parser
+_OUT_POLICY = (
+    "Outputs appear only when the run succeeded (written to temporary files in --out, then renamed); "
+    "existing files are never replaced unless --overwrite."
+)
+
+
+def _add_run_flags(p, *, memory: bool = True) -> None:
+    p.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    if memory:
+        p.add_argument(
+            "--no-memory-check",
+            dest="no_memory_check",
+            action="store_true",
+            help="run even if the memory estimate exceeds the available memory (experts)",
+        )
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
 
 
 def _add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
     src = p.add_mutually_exclusive_group()
     if need_input:
-        src.add_argument("--input", help="input CSV (t,u or t,stress,temperature) or .mat file")
-    src.add_argument("--signal", choices=SIGNALS, default="sine", help="built-in input signal (default sine)")
-    p.add_argument("--amplitude", type=float, help="signal amplitude [V/m or K]")
-    p.add_argument("--offset", type=float, help="signal offset [V/m or K]")
-    p.add_argument("--frequency", type=float, default=1.0, help="signal frequency [Hz] (default 1)")
-    p.add_argument("--duration", type=float, default=2.0, help="signal duration [s] (default 2)")
-    p.add_argument("--dt", type=float, default=1e-3, help="time step [s] (default 1e-3)")
+        src.add_argument(
+            "--input",
+            help="input CSV (columns t,u or t,stress,temperature; the names "
+            "hemkit writes, time_s,field_V_per_m,..., are accepted too) or .mat file",
+        )
+    src.add_argument(
+        "--signal",
+        choices=SIGNALS,
+        default=None,
+        help="built-in input signal: %(choices)s (default sine; minor-loops and creep are "
+        "fixed sequences that ignore --duration/--frequency)",
+    )
+    p.add_argument("--amplitude", type=float, help="signal amplitude [V/m or K] (default 2e6; SMA 50)")
+    p.add_argument("--offset", type=float, help="signal offset [V/m or K] (default 0; SMA 340)")
+    p.add_argument("--frequency", type=float, default=None, help="signal frequency [Hz] (default 1)")
+    p.add_argument("--duration", type=float, default=None, help="signal duration [s] (default 2)")
+    p.add_argument("--dt", type=float, default=None, help=f"time step [s] (default {DEFAULT_DT:g})")
     p.add_argument("--stress", type=float, help="constant stress [Pa] (SMA)")
-    p.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
-    p.add_argument("--rates", help="rate law (default: the preset's)")
-    p.add_argument("--initial-state", dest="initial_state", default=None, help="named initial state")
+    p.add_argument("--grid", type=int, help="N for an N x N grid, N >= 1 (default: the preset's)")
+    p.add_argument(
+        "--rates",
+        choices=RATES,
+        help="rate law: %(choices)s (default: the preset's; "
+        "90-degree: activation/athermal; SMA: thermal/athermal)",
+    )
+    p.add_argument(
+        "--initial-state",
+        dest="initial_state",
+        default=None,
+        choices=INITIAL_STATES,
+        help="initial state: %(choices)s (default: the model's first, 'poled' for ferroelectric "
+        "models and 'austenite' for SMA; 'ninety' is 90-degree only)",
+    )
     p.add_argument("--out", default="hemkit-out", help="output directory (default hemkit-out)")
     p.add_argument("--mat", action="store_true", help="also write a MATLAB .mat file")
     p.add_argument("--plot", action="store_true", help="also write PNG figures")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    _add_run_flags(p)
+
+
+#: subcommand parser builders, in --help order; a new subcommand appends its own function
+PARSERS = [_parser_demo, _parser_simulate, _parser_invert, _parser_reproduce, _parser_presets]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -367,55 +1025,48 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="hemkit", description="Homogenized Energy Model toolkit.")
     ap.add_argument("--version", action="version", version=f"hemkit {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="simulate the default PZT 180-degree model; write CSV and PNG")
-    d.add_argument("--out", default="hemkit-demo", help="output directory (default: hemkit-demo)")
-    d.add_argument("--preset", default="pzt_180deg_smith2005", help="180-degree preset name or TOML path")
-    d.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
-    d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
-    d.add_argument("--quiet", action="store_true", help="print nothing on success")
-    d.set_defaults(func=_demo)
-    sim = sub.add_parser("simulate", help="run a model on an input signal; write CSV (and .mat, PNG)")
-    _add_model_args(sim)
-    sim.add_argument("--table", choices=("naive", "shifted", "interleaved"), help="use a look-up table")
-    sim.set_defaults(func=_simulate)
-    inv = sub.add_parser(
-        "invert",
-        help="inverse compensator on a target signal; write CSV with flags",
-        description="Find the inputs that make the model track a target. The target is --target "
-        "(CSV t,y), or the forward output of --input / --signal. Writes invert.csv with the "
-        "inputs, achieved outputs, forward calls and the infeasible/nonmonotone/exact flags.",
-    )
-    _add_model_args(inv)
-    inv.add_argument("--target", help="target CSV with columns t,y (else: the forward output of --signal)")
-    inv.add_argument("--output", help="output to track (polarization or strain)")
-    inv.add_argument("--warm-start", dest="warm_start", action="store_true", help="warm-started bisection")
-    inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
-    inv.set_defaults(func=_invert)
-    rep = sub.add_parser("reproduce", help="regenerate the seed's Chapter 2-3 figures, tables, report.md")
-    rep.add_argument("chapter", choices=("ch2", "ch3", "all"))
-    rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
-    rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
-    rep.add_argument("--quiet", action="store_true")
-    rep.set_defaults(func=_reproduce)
-    p = sub.add_parser("presets", help="list shipped presets, or show one")
-    p.add_argument("name", nargs="?", help="preset to show")
-    p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_presets)
+    for add in PARSERS:
+        add(sub)
     return ap
 
 
+# ---------------------------------------------------------------------------- main
 def main(argv=None) -> int:
-    """Entry point of the ``hemkit`` command."""
+    """Entry point of the ``hemkit`` command: 0 success, 2 user error, 130 interrupted."""
     args = build_parser().parse_args(argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, _on_sigint) if main_thread else None
+    _SIGINT.update({"pending": False, "raise": True})
     try:
-        if getattr(args, "duration", 1.0) is not None and getattr(args, "duration", 1.0) <= 0:
-            raise ParameterError(f"--duration must be > 0, got {args.duration}")
-        if getattr(args, "dt", 1.0) is not None and getattr(args, "dt", 1.0) <= 0:
-            raise ParameterError(f"--dt must be > 0, got {args.dt}")
-        return args.func(args)
-    except (HemkitError, OSError) as exc:
-        print(f"hemkit: error: {exc}", file=sys.stderr)
+        with _warnings_as_lines(), _memory_scope(args):
+            code = args.func(args)
+        checkpoint()
+        return code
+    except KeyboardInterrupt:
+        _discard_all()
+        print("hemkit: interrupted; partial outputs were removed", file=sys.stderr)
+        return 130
+    except (HemkitError, OSError, MemoryError) as exc:
+        _discard_all()
+        if isinstance(exc, MemoryError):
+            msg = f"out of memory ({exc or 'allocation failed'}); use a smaller --grid or fewer samples"
+        elif isinstance(exc, OSError) and not isinstance(exc, HemkitError):
+            where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            msg = f"{where}{exc.strerror or exc}"
+        else:
+            msg = str(exc)
+        print(f"hemkit: error: {_clean(msg)}", file=sys.stderr)
         return 2
+    finally:
+        _SIGINT["raise"] = False  # from here a Ctrl-C is only recorded: the outputs are complete
+        if main_thread and old is not None:
+            signal.signal(signal.SIGINT, old)
+
+
+def _discard_all() -> None:
+    with _deferred_interrupts():
+        while _ACTIVE:
+            _ACTIVE.pop().discard()
 
 
 if __name__ == "__main__":  # pragma: no cover

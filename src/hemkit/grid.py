@@ -387,6 +387,9 @@ def build_grid(
         raise ParameterError(f"coercive_range must start at >= 0, got [{clo}, {chi}]")
     cn, cq = quadrature(crule, n_coercive, clo, chi)
     inn, iq = quadrature(irule, n_interaction, ilo, ihi)
+    from ._memory import check_memory, grid_bytes  # refuse before the N_I x N_c arrays exist
+
+    check_memory({f"grid {inn.size} x {cn.size}": grid_bytes(inn.size, cn.size)}, hint="use a smaller grid")
     cw = cq * coercive_density.pdf(cn)
     iw = iq * interaction_density.pdf(inn)
     total = float(cw.sum() * iw.sum())

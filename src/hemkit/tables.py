@@ -245,6 +245,11 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     ei = np.ascontiguousarray(model.grid.interaction_nodes, dtype=float)
     fc = np.ascontiguousarray(model.grid.coercive_nodes, dtype=float)
     ni, nc = ei.size, fc.size
+    from ._memory import check_memory, table_bytes  # refuse before allocating the rows and planes
+
+    check_memory({f"{layout} table of {q.n_levels} levels": table_bytes(layout, ni, nc, q.n_levels,
+                                                                        model.n_components)},
+                 hint="use fewer input levels (n_levels) or a smaller grid")  # fmt: skip
     if layout == "naive":
         rows = (q.levels[:, None] + ei[None, :]).ravel()
         row_offsets = np.arange(q.n_levels) * ni
