@@ -21,7 +21,13 @@ __all__ = [
 
 
 def check_finite(name: str, value) -> float:
-    """Return ``value`` as a float, raising if it is not a finite real number."""
+    """Return ``value`` as a float, raising if it is not a finite real number.
+
+    Strings and booleans are refused even when ``float()`` would convert them (a TOML
+    ``"0.3"`` is a typo, not a number).
+    """
+    if isinstance(value, str | bytes | bool | np.str_ | np.bool_):
+        raise ParameterError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

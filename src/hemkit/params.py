@@ -70,6 +70,7 @@ class Ferro180Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
+        _check_magnitudes(self)
         check_positive("remanence_polarization", self.remanence_polarization)
         check_positive("inverse_susceptibility", self.inverse_susceptibility)
         check_positive("relaxation_time", self.relaxation_time)
@@ -116,6 +117,7 @@ class Ferro90Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
+        _check_magnitudes(self)
         check_positive("remanence_polarization", self.remanence_polarization)
         for name in ("remanence_strain_180", "remanence_strain_90", "piezoelectric_constant",
                      "prestress"):  # fmt: skip
@@ -285,6 +287,7 @@ class SmaMaterial:
     relaxation_time: float
 
     def __post_init__(self):
+        _check_magnitudes(self)
         for f in fields(self):
             check_positive(f.name, getattr(self, f.name))
 
@@ -358,6 +361,16 @@ class SmaInputParams:
         object.__setattr__(self, "stress_levels", s)
 
 
+def _check_magnitudes(params) -> None:
+    """Refuse finite parameters so large that the model outputs would overflow."""
+    for f in fields(params):
+        v = getattr(params, f.name)
+        if isinstance(v, int | float) and not isinstance(v, bool) and abs(v) > MAX_MAGNITUDE:
+            raise ParameterError(
+                f"{f.name} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
+            )
+
+
 _KINDS = {"ferro180": Ferro180Material, "ferro90": Ferro90Material, "sma": SmaMaterial}
 
 
@@ -380,9 +393,84 @@ class Preset:
         return dataclasses.replace(self, **changes)
 
 
+#: parameters beyond this magnitude make the outputs overflow (products of a few of them
+#: exceed the float64 range ~1.8e308); no physical HEM parameter comes near it in SI units
+MAX_MAGNITUDE = 1e100
+
+_TOML_TYPES = {bool: "boolean", int: "integer", float: "float", str: "string", list: "array", dict: "table"}
+
+
+def _toml_type(v) -> str:
+    return _TOML_TYPES.get(type(v), type(v).__name__)
+
+
+def _check_value(section: str, key: str, annotation: str, value):
+    """Check a TOML value against a dataclass field annotation; return it converted."""
+    where = f"[{section}] {key}"
+    optional = "None" in annotation
+    base = annotation.replace(" | None", "").strip()
+    if value is None and optional:
+        return None
+    if base == "str":
+        if not isinstance(value, str):
+            raise ParameterError(f"{where} must be a string, got {_toml_type(value)} {value!r}")
+        return value
+    if base == "bool":
+        if not isinstance(value, bool):
+            raise ParameterError(f"{where} must be true or false, got {_toml_type(value)} {value!r}")
+        return value
+    if base in ("float", "int"):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(f"{where} must be a number, got {_toml_type(value)} {value!r}")
+        if base == "int" and not (isinstance(value, int) or float(value).is_integer()):
+            raise ParameterError(f"{where} must be an integer, got {value!r}")
+        if base == "float" and abs(value) > MAX_MAGNITUDE:
+            raise ParameterError(
+                f"{where} = {value!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
+            )
+        return int(value) if base == "int" else value
+    if base.startswith("tuple["):
+        if not isinstance(value, list | tuple):
+            raise ParameterError(f"{where} must be an array of numbers, got {_toml_type(value)} {value!r}")
+        pair = base == "tuple[float, float]"
+        if pair and len(value) != 2:
+            raise ParameterError(
+                f"{where} must be an array of 2 numbers [lo, hi], got {len(value)}: {value!r}"
+            )
+        if not value:
+            raise ParameterError(f"{where} must not be empty")
+        for i, v in enumerate(value):
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ParameterError(
+                    f"{where}[{i}] must be a number, got {_toml_type(v)} {v!r} (a flat array)"
+                )
+            if abs(v) > MAX_MAGNITUDE:
+                raise ParameterError(
+                    f"{where}[{i}] = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow"
+                )
+        return tuple(value)
+    return value  # pragma: no cover - every preset field has one of the annotations above
+
+
+def _section(data: dict, name: str, *, required: bool = False) -> dict | None:
+    """The TOML table ``[name]`` (None if absent and not required)."""
+    if name not in data:
+        if required:
+            raise ParameterError(f"preset: a [{name}] section is required")
+        return None
+    value = data[name]
+    if not isinstance(value, dict):
+        raise ParameterError(
+            f"preset: {name} must be a [{name}] section (a TOML table), got {_toml_type(value)} {value!r}"
+        )
+    return value
+
+
 def _build(cls, section: str, values: dict):
     names = [f.name for f in fields(cls)]
     reject_unknown(f"[{section}]", values, names)
+    types = {f.name: str(f.type) for f in fields(cls)}
+    values = {k: _check_value(section, k, types[k], v) for k, v in values.items()}
     missing = [f.name for f in fields(cls) if f.name not in values
                and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]  # fmt: skip
     if missing:
@@ -425,7 +513,12 @@ def load_preset(name_or_path: str | Path) -> Preset:
             raise ParameterError(
                 f"no preset or file named {name!r}; shipped presets: {', '.join(list_presets())}"
             )
-        text = path.read_text(encoding="utf-8")
+        try:
+            text = path.read_bytes().decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise ParameterError(
+                f"{name_or_path}: not a UTF-8 TOML file ({exc.reason} at byte {exc.start})"
+            ) from None
         name = path.stem
     try:
         data = tomllib.loads(text)
@@ -437,11 +530,11 @@ def load_preset(name_or_path: str | Path) -> Preset:
 def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
     """Build a :class:`Preset` from a TOML-like dict (see :func:`load_preset`)."""
     reject_unknown("preset", data, ["model", "material", "densities", "grid", "input", "actuator"])
-    model = dict(data.get("model", {}))
+    model = dict(_section(data, "model") or {})
     reject_unknown("[model]", model, ["kind", "rates", "source"])
-    material = data.get("material")
-    if not isinstance(material, dict):
-        raise ParameterError("preset: a [material] section is required")
+    for key in model:
+        _check_value("model", key, "str", model[key])
+    material = _section(data, "material", required=True)
     kind = model.get("kind")
     if kind is None:  # infer from the material keys
         if "transformation_strain" in material:
@@ -449,23 +542,20 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
         else:
             kind = "ferro90" if "piezoelectric_constant" in material else "ferro180"
     check_choice("model kind", kind, _KINDS)
-    if "densities" not in data:
-        raise ParameterError("preset: a [densities] section is required")
-    grid = data.get("grid", {})
-    if "coercive_range" in grid or "interaction_range" in grid:
-        grid = {k: (tuple(v) if k.endswith("_range") else v) for k, v in grid.items()}
+    densities = _section(data, "densities", required=True)
+    grid = _section(data, "grid") or {}
+    inputs = _section(data, "input")
+    actuator = _section(data, "actuator")
     return Preset(
         name=name,
         kind=kind,
         material=_build(_KINDS[kind], "material", material),
-        densities=_build(
-            SmaDensityParams if kind == "sma" else DensityParams, "densities", data["densities"]
-        ),  # fmt: skip
+        densities=_build(SmaDensityParams if kind == "sma" else DensityParams, "densities", densities),
         grid=_build(GridParams, "grid", grid),
-        input=_build(SmaInputParams if kind == "sma" else InputParams, "input", data["input"])
-        if "input" in data
+        input=_build(SmaInputParams if kind == "sma" else InputParams, "input", inputs)
+        if inputs is not None
         else None,
-        actuator=_build(ActuatorParams, "actuator", data["actuator"]) if "actuator" in data else None,
+        actuator=_build(ActuatorParams, "actuator", actuator) if actuator is not None else None,
         rates=model.get("rates"),
         source=model.get("source", ""),
     )
