@@ -365,7 +365,7 @@ def _check_magnitudes(params) -> None:
     """Refuse finite parameters so large that the model outputs would overflow."""
     for f in fields(params):
         v = getattr(params, f.name)
-        if isinstance(v, int | float) and not isinstance(v, bool) and abs(v) > MAX_MAGNITUDE:
+        if isinstance(v, int | float) and not isinstance(v, bool) and MAX_MAGNITUDE < abs(v) < np.inf:
             raise ParameterError(
                 f"{f.name} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
             )
