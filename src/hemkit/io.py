@@ -249,18 +249,30 @@ def commit(tmp: Path, path: Path, *, overwrite: bool) -> None:
 
 
 def format_rows(data: np.ndarray, int_columns: Sequence[int] = ()) -> str:
-    """CSV text of the rows of ``data`` (n_rows, n_columns): round-trip exact floats.
+    """CSV text of the rows of ``data`` (n_rows, n_columns), round-trip exact.
 
-    Floats are written in Python's shortest round-trip form (``repr``); ``int_columns`` as
-    integers.
+    Floats get 15, 16 or 17 significant digits (the fewest of these that read back to the
+    same double; identical to ``repr`` for all but ~1 in 20000 values), in ``repr``'s
+    layout; ``int_columns`` are written as integers. A compiled kernel does the work; values
+    it does not handle (|x| < 1e-280 or > 1e290) fall back to ``repr``.
     """
+    from ._kernels.textio import POW10_HI, POW10_LO
+    from ._kernels.textio import format_rows as kernel
+
+    data = np.ascontiguousarray(data, dtype=np.float64)
     n, c = data.shape
-    fmt = ",".join("%d" if j in int_columns else "%r" for j in range(c)) + "\n"
     if not n:
         return ""
+    is_int = np.zeros(c, dtype=np.bool_)
+    is_int[list(int_columns)] = True
+    buf = np.empty(data.size * 27, dtype=np.uint8)
+    size, bad = kernel(data, is_int, buf, POW10_HI, POW10_LO)
+    if bad < 0:
+        return buf[:size].tobytes().decode("ascii")
+    fmt = ",".join("%d" if is_int[j] else "%r" for j in range(c)) + "\n"
     values = data.tolist()
     if int_columns:
-        values = [[int(v) if j in int_columns else v for j, v in enumerate(r)] for r in values]
+        values = [[int(v) if is_int[j] else v for j, v in enumerate(r)] for r in values]
     return (fmt * n) % tuple(v for r in values for v in r)
 
 
