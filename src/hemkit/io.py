@@ -174,7 +174,7 @@ def _read_mat(path: Path, columns, aliases) -> dict[str, np.ndarray]:
         v = v.astype(np.float64).ravel()
         if not np.isfinite(v).all():
             i = int(np.argmax(~np.isfinite(v)))
-            raise ParameterError(f"{path}: variable {key!r} has non-finite values ({key}[{i}] = {v[i]!r})")
+            raise ParameterError(f"{path}: variable {key!r} has non-finite values ({key}[{i}] = {float(v[i])!r})")
         out[c] = v
     sizes = {c: v.size for c, v in out.items()}
     if len(set(sizes.values())) != 1:

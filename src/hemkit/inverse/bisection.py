@@ -11,7 +11,6 @@ input (the structure of the C reference's inverse).
 
 from __future__ import annotations
 
-import csv
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -94,19 +93,14 @@ class InverseResponse:
 
     def to_csv(self, path) -> Path:
         """Write time, target, input, output, calls and flags as CSV; return the path."""
-        path = Path(path)
-        tmp = path.with_name(path.name + ".part")
+        from ..io import write_csv  # unique temporary file + atomic rename, compiled formatting
+
         cols = ["time_s", f"target_{self.output_name}", f"input_{self.input_name}",
                 f"output_{self.output_name}", "forward_calls", "infeasible", "nonmonotone",
                 "exact"]  # fmt: skip
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            for row in zip(self.timepts, self.targets, self.inputs, self.outputs, self.forward_calls,
-                           self.infeasible, self.nonmonotone, self.exact, strict=True):  # fmt: skip
-                w.writerow([repr(float(v)) for v in row[:4]] + [int(v) for v in row[4:]])
-        tmp.replace(path)
-        return path
+        data = np.vstack([self.timepts, self.targets, self.inputs, self.outputs, self.forward_calls,
+                          self.infeasible, self.nonmonotone, self.exact])  # fmt: skip
+        return write_csv(Path(path), cols, data, int_columns=(4, 5, 6, 7))
 
 
 def _affine(fun, scale: float, n_int: int):

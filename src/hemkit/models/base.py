@@ -8,7 +8,6 @@ compiled kernel. Both paths call the same kernel.
 
 from __future__ import annotations
 
-import csv
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -121,16 +120,10 @@ class HysteresisResponse:
 
     def to_csv(self, path) -> Path:
         """Write time, input and outputs as CSV (header line with units); return the path."""
-        path = Path(path)
+        from ..io import write_csv  # unique temporary file + atomic rename, compiled formatting
+
         names, data = self._columns()
-        tmp = path.with_name(path.name + ".part")
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(names)
-            for row in data.T:
-                w.writerow([repr(float(v)) for v in row])
-        tmp.replace(path)  # never leave a half-written file under the final name
-        return path
+        return write_csv(Path(path), names, data)
 
     def to_pandas(self):
         """A pandas DataFrame with one column per signal (requires pandas)."""
