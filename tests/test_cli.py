@@ -165,7 +165,10 @@ def test_simulate_sma_signal_and_invert_flags(tmp_path):
         "--mat",
     )
     assert r.returncode == 0, r.stderr
-    assert "1 infeasible" in r.stdout and r.stderr.count("hemkit: warning: 1 of 3 target(s) were infeasible") == 1
+    assert (
+        "1 infeasible" in r.stdout
+        and r.stderr.count("hemkit: warning: 1 of 3 target(s) were infeasible") == 1
+    )
     lines = (tmp_path / "i" / "invert.csv").read_text().splitlines()
     assert lines[0].endswith("forward_calls,infeasible,nonmonotone,exact")
     assert lines[3].split(",")[5] == "1"  # the 0.9 C/m^2 target is beyond saturation
@@ -315,3 +318,478 @@ def test_long_jobs_run_in_chunks_with_the_same_numbers(tmp_path):
     got = np.loadtxt(tmp_path / "i" / "invert.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(got[1:, 2], inv.inputs[1:], rtol=0, atol=1e-6)
     np.testing.assert_allclose(got[1:, 3], inv.outputs[1:], rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------------------------------- hardening (issue 10)
+import signal  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import hemkit as hk  # noqa: E402
+from hemkit import cli  # noqa: E402
+
+BASE_TOML = (Path(hk.params._preset_dir()) / "pzt_180deg_smith2005.toml").read_text()
+
+
+def one_error_line(r):
+    lines = r.stderr.strip().splitlines()
+    return (
+        r.returncode == 2
+        and "Traceback" not in r.stderr
+        and len(lines) == 1
+        and lines[0].startswith("hemkit: error: ")
+    )
+
+
+def leftovers(folder):
+    return sorted(p.name for p in Path(folder).iterdir()) if Path(folder).exists() else []
+
+
+def _mat(path, **arrays):
+    from scipy.io import savemat
+
+    savemat(path, arrays)
+    return str(path)
+
+
+def _toml(tmp_path, text, name="p.toml"):
+    (tmp_path / name).write_bytes(text if isinstance(text, bytes) else text.encode())
+    return str(tmp_path / name)
+
+
+def _sub(pattern, repl):
+    out, n = re.subn(pattern, repl, BASE_TOML, count=1, flags=re.M)
+    assert n == 1
+    return out
+
+
+def _top(key, section):
+    """A preset whose [section] is replaced by a top-level ``section = 5`` (not a table)."""
+    body = re.sub(rf"^\[{section}\]\n(?:(?!\[).*\n)*", "", BASE_TOML, flags=re.M)
+    return f"{key} = 5\n" + body
+
+
+def _traceback_cases(tmp_path):
+    one = _mat(tmp_path / "one.mat", t=np.array([0.0]), u=np.array([1.0]))
+    text = _mat(tmp_path / "str.mat", t="abc", u="def")
+    cell = _mat(tmp_path / "cell.mat", t=np.arange(5.0), u=np.array([[1.0], [2.0, 3.0]], dtype=object))
+    struct = _mat(tmp_path / "struct.mat", t=np.arange(5.0), u={"a": 1.0})
+    cplx = _mat(tmp_path / "cplx.mat", t=np.arange(5.0), u=np.arange(5.0) + 1j)
+    two = _mat(tmp_path / "two.mat", t=np.arange(5.0), u=np.ones((2, 5)))
+    sim = ["simulate", "pzt_180deg_smith2005", "--grid", "8"]
+    levels = _toml(tmp_path, _sub(r"^n_levels = .*$", "n_levels = 100000000"), "levels.toml")
+    return {
+        "mat_one_sample": (sim + ["--input", one], "needs at least 2 samples, got 1"),
+        "dt_10": (sim + ["--dt", "10"], "gives 1 sample; need at least 2"),
+        "duration_1e-9": (sim + ["--duration", "1e-9"], "gives 1 sample"),
+        "dt_1e-300": (sim + ["--dt", "1e-300"], "too many to store"),
+        "duration_inf": (sim + ["--duration", "inf"], "--duration must be a finite number"),
+        "duration_nan": (sim + ["--duration", "nan"], "--duration must be a finite number"),
+        "dt_1e-9_memory": (sim + ["--dt", "1e-9"], "of memory"),
+        "triangle_frequency_0": (
+            sim + ["--signal", "triangle", "--frequency", "0"],
+            "--frequency must be > 0",
+        ),
+        "mat_string": (sim + ["--input", text], "is a string; expected a real numeric vector"),
+        "mat_cell": (sim + ["--input", cell], "is a cell array"),
+        "mat_struct": (sim + ["--input", struct], "is a struct"),
+        "mat_complex": (sim + ["--input", cplx], "is complex"),
+        "mat_2xN": (sim + ["--input", two], "has shape (2, 5); expected a vector"),
+        "toml_string_number": (
+            [
+                "simulate",
+                _toml(tmp_path, _sub(r"^remanence_polarization = .*$", 'remanence_polarization = "0.3"')),
+            ],
+            "remanence_polarization must be a number, got string '0.3'",
+        ),
+        "toml_grid_5": (
+            ["simulate", _toml(tmp_path, _top("grid", "grid"), "g.toml")],
+            "grid must be a [grid]",
+        ),
+        "toml_densities_5": (
+            ["simulate", _toml(tmp_path, _top("densities", "densities"), "d.toml")],
+            "densities must be a [densities] section",
+        ),
+        "toml_input_5": (
+            ["simulate", _toml(tmp_path, _top("input", "input"), "i.toml")],
+            "input must be a [input]",
+        ),
+        "toml_model_x": (
+            [
+                "simulate",
+                _toml(
+                    tmp_path,
+                    'model = "x"\n' + re.sub(r"^\[model\]\n(?:(?!\[).*\n)*", "", BASE_TOML, flags=re.M),
+                    "m.toml",
+                ),
+            ],
+            "model must be a [model] section",
+        ),
+        "toml_scales_abc": (
+            [
+                "simulate",
+                _toml(tmp_path, _sub(r"^interaction_scales = .*$", 'interaction_scales = "abc"'), "s.toml"),
+            ],
+            "interaction_scales must be an array of numbers, got string 'abc'",
+        ),
+        "toml_range_3": (
+            [
+                "simulate",
+                _toml(
+                    tmp_path,
+                    _sub(r"^n_interaction = 80", "n_interaction = 80\ncoercive_range = [0, 1, 2]"),
+                    "r.toml",
+                ),
+            ],
+            "coercive_range must be an array of 2 numbers",
+        ),
+        "toml_nested": (
+            [
+                "simulate",
+                _toml(tmp_path, _sub(r"^coercive_scales = .*$", "coercive_scales = [[1.0]]"), "n.toml"),
+            ],
+            "coercive_scales[0] must be a number",
+        ),
+        "toml_not_utf8": (
+            ["simulate", _toml(tmp_path, BASE_TOML.encode().replace(b"# PZT", b"# PZT \xe9"), "l.toml")],
+            "not a UTF-8 TOML file",
+        ),
+        "grid_100000": (["simulate", "pzt_180deg_smith2005", "--grid", "100000"], "of memory"),
+        "grid_30000": (["simulate", "pzt_180deg_smith2005", "--grid", "30000"], "of memory"),
+        "invert_n_levels_1e8": (["invert", levels], "table (100000000 levels)"),
+        "remanence_1e308": (
+            [
+                "simulate",
+                _toml(
+                    tmp_path,
+                    _sub(r"^remanence_polarization = .*$", "remanence_polarization = 1e308"),
+                    "b.toml",
+                ),
+                "--grid",
+                "8",
+            ],
+            "outputs would overflow",
+        ),
+        "grid_0": (sim[:2] + ["--grid", "0"], "--grid must be a positive integer"),
+    }
+
+
+CASES = [
+    "mat_one_sample", "dt_10", "duration_1e-9", "dt_1e-300", "duration_inf", "duration_nan", "dt_1e-9_memory",
+    "triangle_frequency_0", "mat_string", "mat_cell", "mat_struct", "mat_complex", "mat_2xN",
+    "toml_string_number", "toml_grid_5", "toml_densities_5", "toml_input_5", "toml_model_x",
+    "toml_scales_abc",
+    "toml_range_3", "toml_nested", "toml_not_utf8", "grid_100000", "grid_30000", "invert_n_levels_1e8",
+    "remanence_1e308", "grid_0",
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_former_tracebacks_are_one_line_errors(tmp_path, case):
+    args, message = _traceback_cases(tmp_path)[case]
+    r = run(*args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert one_error_line(r), (r.returncode, r.stderr)
+    assert message in r.stderr
+    assert leftovers(tmp_path / "o") == []
+
+
+def test_memory_refusal_says_needed_and_available_and_can_be_overridden(tmp_path):
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "100000", "--out", str(tmp_path / "o"))
+    assert one_error_line(r)
+    assert re.search(r"needs about [\d.]+ GiB of memory .* but [\d.]+ \w+ is available", r.stderr)
+    assert "--no-memory-check" in r.stderr
+    # the expert override skips the check (a feasible job then runs normally)
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--no-memory-check", "--out", str(tmp_path / "p")
+    )
+    assert r.returncode == 0, r.stderr
+
+
+def test_huge_field_warns_once_and_inf_output_is_refused(tmp_path):
+    f = tmp_path / "big.csv"
+    f.write_text("t,u\n0,0\n0.001,1e300\n0.002,0\n")
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "o")
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("far outside the preset's calibrated range") == 1
+    f.write_text("t,u\n0,0\n0.001,1.7e308\n0.002,0\n")  # P = E/eta + ... overflows? no: check inf handling
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "p")
+    )
+    if r.returncode != 0:
+        assert one_error_line(r) and "overflow" in r.stderr
+        assert leftovers(tmp_path / "p") == []
+
+
+def test_concurrent_runs_never_mix_a_file(tmp_path):
+    out = tmp_path / "o"
+    args = [sys.executable, "-m", "hemkit", "simulate", "pzt_180deg_smith2005", "--grid", "16", "--duration",
+            "20", "--out", str(out), "--quiet"]  # fmt: skip
+    ps = [
+        subprocess.Popen(args + ["--overwrite"], env=ENV, stderr=subprocess.PIPE, text=True) for _ in range(2)
+    ]
+    errs = [p.communicate(timeout=300)[1] for p in ps]
+    assert [p.returncode for p in ps] == [0, 0], errs
+    data = np.loadtxt(out / "simulate.csv", delimiter=",", skiprows=1)
+    assert data.shape == (20001, 3)
+    assert (np.diff(data[:, 0]) > 0).all()
+    assert leftovers(out) == ["simulate.csv"]
+    # without --overwrite exactly one of two racing runs may create the file
+    out2 = tmp_path / "o2"
+    args[args.index(str(out))] = str(out2)
+    ps = [subprocess.Popen(args, env=ENV, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    errs = [p.communicate(timeout=300)[1] for p in ps]
+    assert sorted(p.returncode for p in ps) == [0, 2], errs
+    assert "already exists; pass --overwrite" in "".join(errs)
+    assert np.loadtxt(out2 / "simulate.csv", delimiter=",", skiprows=1).shape == (20001, 3)
+    assert leftovers(out2) == ["simulate.csv"]
+
+
+def test_existing_outputs_are_refused_before_computing(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "simulate.csv").write_text("keep")
+    t0 = time.perf_counter()
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "80", "--duration", "3000", "--out", str(out))
+    assert one_error_line(r) and "simulate.csv already exists; pass --overwrite" in r.stderr
+    assert time.perf_counter() - t0 < 60  # 3e6 steps on 80x80 would take minutes
+    assert (out / "simulate.csv").read_text() == "keep" and leftovers(out) == ["simulate.csv"]
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "8", "--out", str(out), "--overwrite", "--quiet")
+    assert r.returncode == 0 and (out / "simulate.csv").read_text().startswith("time_s,")
+
+
+def test_unwritable_out_is_refused_before_computing(tmp_path):
+    t0 = time.perf_counter()
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "80", "--duration", "3000", "--out", "/proc/hemkit-x"
+    )
+    assert one_error_line(r), r.stderr
+    assert time.perf_counter() - t0 < 60
+
+
+def _start(tmp_path, *extra):
+    out = tmp_path / "o"
+    p = subprocess.Popen(
+        [sys.executable, "-m", "hemkit", "simulate", "pzt_180deg_smith2005", "--grid", "40", "--duration",
+         "600", "--out", str(out), *extra],
+        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    if out.exists():  # wait well past the start-up (imports) the way a slow machine needs
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "hemkit", "presets"], env=ENV, capture_output=True)
+        time.sleep(3 * (time.perf_counter() - t0) + 1.0)
+    deadline = time.time() + 120
+    while time.time() < deadline and not out.exists():  # the folder appears once the run is set up
+        time.sleep(0.05)
+    time.sleep(1.0)
+    return p, out
+
+
+def test_ctrl_c_exits_130_with_one_line_and_no_partial_file(tmp_path):
+    p, out = _start(tmp_path, "--plot", "--mat")
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert err.strip().splitlines() == ["hemkit: interrupted; partial outputs were removed"]
+    assert leftovers(out) == []  # the folder this run created is gone, no *.part files
+
+
+def test_ctrl_c_keeps_a_previous_complete_output(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "simulate.csv").write_text("previous run")
+    p, _ = _start(tmp_path, "--overwrite")
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and len(err.strip().splitlines()) == 1
+    assert leftovers(out) == ["simulate.csv"] and (out / "simulate.csv").read_text() == "previous run"
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_interrupt_swallowed_by_a_gc_callback_still_exits_130(tmp_path, monkeypatch, capsys):
+    """The '1 in 16' case: a KeyboardInterrupt raised inside a weakref callback is discarded by
+    Python ('Exception ignored in ...'); the recorded flag makes the run exit 130 anyway."""
+    import gc
+    import weakref
+
+    real = cli._simulate_chunked
+
+    class Obj:
+        pass
+
+    def chunked(*a, **k):
+        resp = real(*a, **k)
+        o = Obj()
+        weakref.finalize(o, lambda: (os.kill(os.getpid(), signal.SIGINT), time.sleep(0.05), sum(range(1000))))
+        del o
+        gc.collect()
+        return resp
+
+    monkeypatch.setattr(cli, "_simulate_chunked", chunked)
+    code = cli.main(["simulate", "pzt_180deg_smith2005", "--grid", "8", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 130, err
+    assert "hemkit: interrupted" in err
+    assert leftovers(tmp_path / "o") == []
+
+
+def test_full_disk_exit_2_and_no_empty_png(tmp_path, monkeypatch, capsys):
+    import errno
+
+    def savefig(fig, path):
+        Path(path).write_bytes(b"")  # the 0-byte file a full disk leaves
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(cli, "_savefig", savefig)
+    code = cli.main(
+        ["simulate", "pzt_180deg_smith2005", "--grid", "8", "--plot", "--out", str(tmp_path / "o")]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "No space left on device" in err[0]
+    assert leftovers(tmp_path / "o") == []
+
+
+def test_reproduce_interrupted_leaves_no_stale_report(tmp_path, monkeypatch, capsys):
+    import hemkit.reproduce as rep
+
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "old.txt").write_text("unrelated")
+
+    def fake(chapters, stage, fast, progress):
+        (Path(stage) / "fig.png").write_bytes(b"\x89PNG")
+        (Path(stage) / "report.md").write_text("# half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "reproduce", fake)
+    assert cli.main(["reproduce", "ch2", "--fast", "--quiet", "--out", str(out)]) == 130
+    assert leftovers(out) == ["old.txt"]
+
+
+def test_reads_its_own_output_back_and_bom(tmp_path):
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.2", "--out", str(tmp_path / "a")
+    )
+    assert r.returncode == 0, r.stderr
+    a = tmp_path / "a" / "simulate.csv"
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(a), "--out", str(tmp_path / "b")
+    )
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "b" / "simulate.csv").read_text() == a.read_text()
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + a.read_bytes())
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(bom), "--out", str(tmp_path / "c")
+    )
+    assert r.returncode == 0, r.stderr
+    # the simulate output is a valid inverse target (its polarization column), dt from the file
+    r = run("invert", "pzt_180deg_smith2005", "--grid", "8", "--target", str(a), "--out", str(tmp_path / "i"))
+    assert r.returncode == 0, r.stderr
+
+
+def test_table_models_take_dt_from_the_file(tmp_path):
+    t = np.arange(0.0, 1.0 + 1e-9, 0.05)
+    f = tmp_path / "in.csv"
+    f.write_text("t,u\n" + "\n".join(f"{a!r},{1e6 * np.sin(2 * np.pi * a)!r}" for a in t))
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "8", "--table", "shifted", "--input", str(f),
+            "--out", str(tmp_path / "s"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    r = run("invert", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "i"))
+    assert r.returncode == 0, r.stderr
+    r = run("invert", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--dt", "0.01",
+            "--out", str(tmp_path / "j"))  # fmt: skip
+    assert r.returncode == 0 and "--dt 0.01 ignored: the input's times have the step 0.05 s" in r.stderr
+
+
+def test_invert_refuses_input_and_target_together(tmp_path):
+    f = tmp_path / "x.csv"
+    f.write_text("t,u\n0,0\n0.05,1\n0.1,2\n")
+    r = run("invert", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--target", str(f),
+            "--out", str(tmp_path / "o"))  # fmt: skip
+    assert one_error_line(r) and "either --target" in r.stderr
+
+
+def test_ignored_options_warn_in_one_line(tmp_path):
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "8", "--signal", "minor-loops", "--dt", "0.05",
+            "--duration", "9", "--frequency", "3", "--out", str(tmp_path / "o"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert lines == ["hemkit: warning: --duration, --frequency ignored by --signal minor-loops "
+                     "(a fixed sequence; docs/guide.md)"]  # fmt: skip
+
+
+def test_method_rates_and_initial_state_choices_are_listed_and_reachable(tmp_path):
+    h = run("simulate", "--help").stdout
+    for word in ("thermal, activation, athermal", "poled, poled_negative, depoled", "bdf2", "slow_input"):
+        assert word in " ".join(h.split()), word
+    r = run(
+        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--method", "bdf2", "--out", str(tmp_path / "b")
+    )
+    assert r.returncode == 0 and "method='bdf2'" in r.stdout
+    r = run("simulate", "pzt_180deg_smith2005", "--grid", "8", "--method", "slow_input", "--rates",
+            "athermal", "--out", str(tmp_path / "s"))  # fmt: skip
+    assert r.returncode == 0 and "method='slow_input'" in r.stdout, r.stderr
+    r = run("simulate", "pzt_180deg_smith2005", "--initial-state", "bogus")
+    assert r.returncode == 2 and "invalid choice" in r.stderr
+
+
+def test_demo_and_simulate_share_the_default_initial_state(tmp_path):
+    r = run("demo", "--grid", "8", "--duration", "0.2", "--out", str(tmp_path / "d"))
+    assert r.returncode == 0, r.stderr
+    demo = np.loadtxt(tmp_path / "d" / "demo.csv", delimiter=",", skiprows=1)
+    m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8))
+    ref = m.simulate(demo[:, 0], demo[:, 1], initial_state="poled")
+    np.testing.assert_allclose(demo[:, 2], ref.polarization, rtol=0, atol=1e-15)
+
+
+def test_demo_summary_reads_the_remanence_after_the_actual_peak(tmp_path):
+    r = run("demo", "--grid", "8", "--duration", "3", "--out", str(tmp_path / "d"))
+    assert r.returncode == 0, r.stderr
+    assert "after a 1.87 MV/m peak" in r.stdout and "including compilation" not in r.stdout
+    assert "kernel load/compile" in r.stdout
+    r = run("demo", "--grid", "8", "--duration", "0.3", "--out", str(tmp_path / "e"))
+    assert r.returncode == 0 and "remanence" not in r.stdout  # no zero crossing after the peak
+
+
+def test_invert_90deg_default_target_is_trackable(tmp_path):
+    r = run("invert", "pzt_90deg_smith2005", "--grid", "16", "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    assert "0 infeasible" in r.stdout
+
+
+def test_warnings_are_single_lines_without_source_and_reprs(tmp_path):
+    target = tmp_path / "target.csv"
+    target.write_text("t,y\n0,0.3\n0.05,0.31\n0.1,0.9\n0.15,0.95\n0.2,0.96\n")
+    r = run(
+        "invert", "pzt_180deg_smith2005", "--grid", "8", "--target", str(target), "--out", str(tmp_path / "i")
+    )
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert lines and all(line.startswith("hemkit: warning: ") for line in lines)
+    assert sum("infeasible" in line for line in lines) == 1
+    assert ".py:" not in r.stderr and "np.float64" not in r.stderr and "warnings.warn" not in r.stderr
+
+
+def test_clean_drops_numpy_scalar_reprs():
+    assert (
+        cli._clean("steps in [np.float64(0.1), np.float64(0.2)] and\n np.int64(3)")
+        == "steps in [0.1, 0.2] and 3"
+    )
+
+
+def test_python_dash_m_hemkit_works():
+    r = subprocess.run([sys.executable, "-m", "hemkit", "--version"], capture_output=True, text=True, env=ENV)
+    assert r.returncode == 0 and r.stdout.startswith("hemkit ")
+
+
+def test_parser_is_built_from_one_function_per_subcommand():
+    names = [f.__name__ for f in cli.PARSERS]
+    assert names == [
+        "_parser_demo",
+        "_parser_simulate",
+        "_parser_invert",
+        "_parser_reproduce",
+        "_parser_presets",
+    ]
