@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -93,7 +94,9 @@ def _read_csv(path: Path, columns, aliases) -> dict[str, np.ndarray]:
             header, hline = _read_header(fh, path)
             idx = _column_indices(path, header, columns, aliases)
             try:
-                data = np.loadtxt(fh, delimiter=",", dtype=np.float64, ndmin=2, comments=None, encoding=None)
+                with warnings.catch_warnings():  # "input contained no data": reported below
+                    warnings.simplefilter("ignore", UserWarning)
+                    data = np.loadtxt(fh, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
             except ValueError:
                 data = None  # locate the bad line exactly below
     except UnicodeDecodeError as exc:
@@ -174,7 +177,9 @@ def _read_mat(path: Path, columns, aliases) -> dict[str, np.ndarray]:
         v = v.astype(np.float64).ravel()
         if not np.isfinite(v).all():
             i = int(np.argmax(~np.isfinite(v)))
-            raise ParameterError(f"{path}: variable {key!r} has non-finite values ({key}[{i}] = {float(v[i])!r})")
+            raise ParameterError(
+                f"{path}: variable {key!r} has non-finite values ({key}[{i}] = {float(v[i])!r})"
+            )
         out[c] = v
     sizes = {c: v.size for c, v in out.items()}
     if len(set(sizes.values())) != 1:
