@@ -692,7 +692,7 @@ def test_reads_its_own_output_back_and_bom(tmp_path):
 def test_table_models_take_dt_from_the_file(tmp_path):
     t = np.arange(0.0, 1.0 + 1e-9, 0.05)
     f = tmp_path / "in.csv"
-    f.write_text("t,u\n" + "\n".join(f"{a!r},{1e6 * np.sin(2 * np.pi * a)!r}" for a in t))
+    f.write_text("t,u\n" + "\n".join(f"{float(a)!r},{float(1e6 * np.sin(2 * np.pi * a))!r}" for a in t))
     r = run("simulate", "pzt_180deg_smith2005", "--grid", "8", "--table", "shifted", "--input", str(f),
             "--out", str(tmp_path / "s"))  # fmt: skip
     assert r.returncode == 0, r.stderr

@@ -69,7 +69,7 @@ def _deferred_interrupts():
 
 
 # ---------------------------------------------------------------------------- messages
-_NP_REPR = re.compile(r"np\.(?:float|int|uint|bool_?)\d*\(([^()]*)\)")
+_NP_REPR = re.compile(r"(?<!['\"])np\.(?:float|int|uint|bool_?)\d*\(([^()]*)\)")  # not in quoted user text
 
 
 def _clean(text) -> str:
