@@ -512,7 +512,7 @@ def test_huge_field_warns_once_and_inf_output_is_refused(tmp_path):
         "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "o")
     )
     assert r.returncode == 0, r.stderr
-    assert r.stderr.count("far outside the preset's calibrated range") == 1
+    assert r.stderr.count("1 of 3 input samples lie far outside the preset's calibrated range") == 1
     f.write_text("t,u\n0,0\n0.001,1.7e308\n0.002,0\n")  # P = E/eta + ... overflows? no: check inf handling
     r = run(
         "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "p")

@@ -303,9 +303,7 @@ def _read_input(args, preset):
 
     sma = preset.kind == "sma"
     ignored = [
-        f"--{n}"
-        for n in ("signal", "amplitude", "offset", "frequency", "duration")
-        if n in args.given
+        f"--{n}" for n in ("signal", "amplitude", "offset", "frequency", "duration") if n in args.given
     ]
     if ignored:
         _warn(f"{', '.join(ignored)} ignored: the input comes from --input {args.input}")
@@ -376,9 +374,7 @@ def _builtin_signal(args, preset, model, command: str):
         if args.signal == "creep" and args.amplitude is not None:
             ignored.append("--amplitude")
         if ignored:
-            _warn(
-                f"{', '.join(ignored)} ignored by --signal {args.signal} (a fixed sequence; docs/guide.md)"
-            )
+            _warn(f"{', '.join(ignored)} ignored by --signal {args.signal} (a fixed sequence; docs/guide.md)")
         if sma:
             raise ParameterError(
                 f"--signal {args.signal} is a ferroelectric field sequence; use sine or triangle"
@@ -405,8 +401,11 @@ def _builtin_signal(args, preset, model, command: str):
 
 
 def _resolve_signal_options(args) -> None:
-    args.given = {n for n in ("signal", "amplitude", "offset", "frequency", "duration", "dt")
-                  if getattr(args, n, None) is not None}
+    args.given = {
+        n
+        for n in ("signal", "amplitude", "offset", "frequency", "duration", "dt")
+        if getattr(args, n, None) is not None
+    }
     args.dt_value = args.dt if args.dt is not None else DEFAULT_DT
     args.duration_value = args.duration if args.duration is not None else 2.0
     args.frequency_value = args.frequency if args.frequency is not None else 1.0
@@ -422,11 +421,14 @@ def _check_input_range(preset, u) -> None:
     else:
         lo, hi, x, unit = preset.input.field_min, preset.input.field_max, u, "V/m"
     width = hi - lo
-    xmin, xmax = float(np.min(x)), float(np.max(x))
-    if xmin < lo - FAR_OUTSIDE * width or xmax > hi + FAR_OUTSIDE * width:
+    far = (x < lo - FAR_OUTSIDE * width) | (x > hi + FAR_OUTSIDE * width)
+    n_far = int(np.count_nonzero(far))
+    if n_far:  # counted like the clamps of a quantized input set
+        xmin, xmax = float(np.min(x)), float(np.max(x))
         _warn(
-            f"the input spans [{xmin:.4g}, {xmax:.4g}] {unit}, far outside the preset's calibrated "
-            f"range [{lo:.4g}, {hi:.4g}] {unit}; the outputs are an extrapolation"
+            f"{n_far} of {x.size} input samples lie far outside the preset's calibrated range "
+            f"[{lo:.4g}, {hi:.4g}] {unit} (the input spans [{xmin:.4g}, {xmax:.4g}] {unit}); "
+            "the outputs there are an extrapolation"
         )
 
 
@@ -493,9 +495,7 @@ def _read_target(args, preset):
     name = args.output or ("strain" if preset.kind in ("ferro90", "sma") else "polarization")
     d = read_signal(args.target, ("t", "y"), aliases={"y": (name, f"{name}_C_per_m2", f"target_{name}")})
     ignored = [
-        f"--{n}"
-        for n in ("signal", "amplitude", "offset", "frequency", "duration")
-        if n in args.given
+        f"--{n}" for n in ("signal", "amplitude", "offset", "frequency", "duration") if n in args.given
     ]
     if ignored:
         _warn(f"{', '.join(ignored)} ignored: the target comes from --target {args.target}")
