@@ -172,6 +172,7 @@ class _Outputs:
                 commit(tmp, final, overwrite=self.overwrite)
                 done.append(final)
             self.staged = []
+            _SIGINT["committed"] = True
         _ACTIVE.remove(self)
         return done
 
@@ -251,8 +252,8 @@ def _load_preset(args):
 
 
 def _table_layout(args, preset, need_table: bool):
-    if preset.kind == "sma":
-        return "rates" if need_table else None
+    if preset.kind == "sma":  # the SMA tabulates its rates (any --table choice means that)
+        return "rates" if (need_table or args.table) else None
     if need_table or args.table:
         return args.table or "shifted"
     return None
@@ -1036,7 +1037,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     main_thread = threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGINT, _on_sigint) if main_thread else None
-    _SIGINT.update({"pending": False, "raise": True})
+    _SIGINT.update({"pending": False, "raise": True, "committed": False})
     try:
         with _warnings_as_lines(), _memory_scope(args):
             code = args.func(args)
@@ -1044,7 +1045,10 @@ def main(argv=None) -> int:
         return code
     except KeyboardInterrupt:
         _discard_all()
-        print("hemkit: interrupted; partial outputs were removed", file=sys.stderr)
+        if _SIGINT.get("committed") and not _ACTIVE:  # Ctrl-C held during the final renames
+            print("hemkit: interrupted (the outputs had already been written)", file=sys.stderr)
+        else:
+            print("hemkit: interrupted; partial outputs were removed", file=sys.stderr)
         return 130
     except (HemkitError, OSError, MemoryError) as exc:
         _discard_all()
