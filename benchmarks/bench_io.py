@@ -54,8 +54,11 @@ def old_write(path, names, data):  # HysteresisResponse.to_csv before the rewrit
 what, path, rows = sys.argv[1], sys.argv[2], int(sys.argv[3])
 names = ["time_s", "field_V_per_m", "polarization_C_per_m2"]
 if what.endswith("write"):
-    t = 1e-3 * np.arange(rows)
-    data = np.vstack([t, 2e6 * np.sin(2 * np.pi * t), 0.3 * np.tanh(np.sin(2 * np.pi * t))])
+    data = np.empty((3, rows))  # filled in blocks: no temporaries raise the memory high-water mark
+    for a in range(0, rows, 1 << 20):
+        t = 1e-3 * np.arange(a, min(a + (1 << 20), rows))
+        data[:, a : a + t.size] = [t, 2e6 * np.sin(2 * np.pi * t), 0.3 * np.tanh(np.sin(2 * np.pi * t))]
+    del t
     if what == "new_write":
         write_csv(path + ".warm", names, data[:, :10])  # load the compiled kernel from the cache
 base = rss_mb()
@@ -94,7 +97,8 @@ def main() -> None:
         res["old_read"] = run("old_read", old_f, args.rows)
         res["new_read"] = run("new_read", old_f, args.rows)
         size = old_f.stat().st_size / 2**20
-        old_lines, new_lines = old_f.read_bytes().split(b"\n"), new_f.read_bytes().split(b"\n")
+        old_lines = old_f.read_bytes().replace(b"\r\n", b"\n").split(b"\n")  # csv.writer ends lines with \r\n
+        new_lines = new_f.read_bytes().split(b"\n")
         differ = sum(a != b for a, b in zip(old_lines, new_lines, strict=True))
     print(f"file: {size:.0f} MB; lines differing from the old writer (last-digit ties, both exact): {differ}")
     head = ("operation", "old [s]", "new [s]", "speed-up", "old peak MB", "new peak MB")
