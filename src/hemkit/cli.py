@@ -88,8 +88,13 @@ def _warnings_as_lines():
             seen.add(text)
             print(f"hemkit: warning: {text}", file=sys.stderr)
 
+    from .exceptions import HemkitWarning
+
     with warnings.catch_warnings():
-        warnings.simplefilter("always")
+        warnings.simplefilter("default")
+        for category in (DeprecationWarning, PendingDeprecationWarning):  # library internals
+            warnings.filterwarnings("ignore", category=category)
+        warnings.simplefilter("always", HemkitWarning)  # de-duplicated by show()
         warnings.showwarning = show
         yield
 
