@@ -58,6 +58,10 @@ __all__ = [
     "thermal_sum_of_squares",
     "list_bender_presets",
     "make_experiment",
+    "sine_reference",
+    "square_reference",
+    "tracking_metrics",
+    "TrackingMetrics",
     "load_bender_preset",
     "wire_heat_balance",
 ]
@@ -1018,3 +1022,82 @@ def estimate_heat_balance(data, q0, *, sampler=None) -> ThermalPosterior:
     chain = np.asarray(sampler(lambda q: thermal_sum_of_squares(q, data), qhat, cov, s2, n), dtype=float)
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
     return ThermalPosterior(names, chain.mean(axis=0), iv, math.sqrt(s2), "sampler", np.cov(chain.T), chain, rho)
+
+
+# ----------------------------------------------------------------------------- references, metrics
+def sine_reference(frequency: float, *, low: float = 10.0, high: float = 50.0):
+    """theta_d(t) = mid - amp cos(2 pi f t) [deg] (starts at ``low``), with its derivative."""
+    f = check_positive("frequency [Hz]", frequency)
+    mid, amp = 0.5 * (low + high), 0.5 * (high - low)
+    w = 2.0 * math.pi * f
+
+    def ref(t):
+        t = np.asarray(t, dtype=float)
+        return mid - amp * np.cos(w * t), amp * w * np.sin(w * t)
+
+    return ref
+
+
+def square_reference(frequency: float, *, low: float = 10.0, high: float = 50.0):
+    """Square wave [deg]: ``low`` for the first half period, then ``high`` (seed Fig. 4.7(c):
+    50 -> 10 deg at 10 and 20 s for 0.1 Hz); derivative 0 (the edges are not differentiable)."""
+    period = 1.0 / check_positive("frequency [Hz]", frequency)
+
+    def ref(t):
+        t = np.asarray(t, dtype=float)
+        return np.where((t % period) < 0.5 * period, low, high), np.zeros_like(t)
+
+    return ref
+
+
+@dataclass(frozen=True)
+class TrackingMetrics:
+    """Tracking figures of one closed-loop bender run (true angle, t >= ``t_start``).
+
+    Attributes
+    ----------
+    rms_error, max_error : float
+        [deg].
+    overshoot_down, overshoot_up : ndarray
+        [deg] beyond the new level after each falling / rising reference edge (empty if none).
+    bound_exceeded : float
+        Fraction of controller samples where |true uncertain term of (4.27)| > the bound (NaN
+        without a bound).
+    current_chatter : float
+        RMS of the sample-to-sample current change [A].
+    """
+
+    rms_error: float
+    max_error: float
+    overshoot_down: np.ndarray
+    overshoot_up: np.ndarray
+    bound_exceeded: float
+    current_chatter: float
+
+
+def tracking_metrics(resp: BenderResponse, *, t_start: float = 3.0) -> TrackingMetrics:
+    """:class:`TrackingMetrics` of a closed-loop response."""
+    if resp.reference is None:
+        raise ParameterError("tracking_metrics needs a closed-loop response")
+    t, y, r = resp.timepts, resp.angle, resp.reference
+    m = t >= t_start
+    e = (y - r)[m]
+    jumps = np.flatnonzero(np.abs(np.diff(r)) > 1.0) + 1
+    down, up = [], []
+    for i, j in enumerate(jumps):
+        if t[j] < t_start:
+            continue
+        end = jumps[i + 1] if i + 1 < jumps.size else t.size
+        seg = y[j:end]
+        if r[j] < r[j - 1]:
+            down.append(max(float(np.max(r[j] - seg)), 0.0))
+        else:
+            up.append(max(float(np.max(seg - r[j])), 0.0))
+    b, d = resp.info.get("bound"), resp.info.get("uncertain_true")
+    if b is None or d is None:
+        frac = math.nan
+    else:
+        ok = np.isfinite(b) & np.isfinite(d)
+        frac = float(np.mean(np.abs(d[ok]) > b[ok])) if ok.any() else math.nan
+    return TrackingMetrics(float(np.sqrt(np.mean(e * e))), float(np.max(np.abs(e))), np.array(down), np.array(up),
+                           frac, float(np.sqrt(np.mean(np.diff(resp.current) ** 2))))  # fmt: skip

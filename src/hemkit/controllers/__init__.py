@@ -5,6 +5,7 @@ Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()
 """
 
 from .base import Controller, ControllerBase
+from .bender_sliding_mode import BenderSlidingModeController
 from .feasibility import (
     FeasibilityResult,
     Inequality,
@@ -20,6 +21,8 @@ from .sliding_mode import (
     SuperTwistingController,
     estimate_e_max,
 )
+from .observer import TemperatureObserver, observer_gain_limit
+from .pi import PIController, PITuning, refine_pi, tune_pi
 
 __all__ = [
     "BoundaryLayerController",
@@ -35,4 +38,11 @@ __all__ = [
     "estimate_e_max",
     "sinusoid_feasibility",
     "strain_bounds",
+    "BenderSlidingModeController",
+    "PIController",
+    "PITuning",
+    "TemperatureObserver",
+    "observer_gain_limit",
+    "refine_pi",
+    "tune_pi",
 ]

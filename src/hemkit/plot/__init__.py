@@ -3,6 +3,12 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .bender import (
+    plot_bender_errors,
+    plot_bender_tracking,
+    plot_parameter_densities,
+    plot_uncertainty_bound,
+)
 from .control import (
     plot_chatter_comparison,
     plot_closed_loop_field,
@@ -37,4 +43,8 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_bender_errors",
+    "plot_bender_tracking",
+    "plot_parameter_densities",
+    "plot_uncertainty_bound",
 ]
