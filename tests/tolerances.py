@@ -8,3 +8,5 @@ STEP_VS_SIMULATE = dict(rtol=0.0, atol=1e-14)
 ERFCX_RTOL = 2e-14
 #: phase-fraction bounds may be missed by rounding in the 2x2 Cramer solve only
 FRACTION_ROUNDING = 1e-12
+#: discrete heat balance of the bender: identity up to round-off of ~300 K temperatures
+HEAT_BALANCE_IDENTITY = dict(rtol=0.0, atol=1e-9)

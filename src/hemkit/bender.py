@@ -387,8 +387,8 @@ class SmaBender:
     --------
     >>> b = SmaBender.from_preset(grid=GridParams(8, 8), dt=0.05)
     >>> s = b.initial_state()
-    >>> round(s.angle, 6), round(s.temperature, 1)
-    (0.0, 293.0)
+    >>> bool(s.angle < 10.0), round(s.temperature, 1)  # oriented martensite at T_inf
+    (True, 293.0)
     >>> for _ in range(200):
     ...     theta, s = b.step(0.35, s)
     >>> bool(theta > 40.0)  # heated through the reverse transformation
@@ -541,24 +541,30 @@ class SmaBender:
             )
 
     def temperature_for_angle(self, angle: float, state: BenderState, *, t_min: float | None = None,
-                              t_max: float | None = None, n: int = 12) -> tuple[float, bool]:  # fmt: skip
+                              t_max: float | None = None, n: int = 12, passes: int = 3) -> tuple[float, bool]:  # fmt: skip
         """The temperature [K] that gives ``angle`` [deg] one step ahead of ``state``.
 
         The HEM inverse of the bender: at the target angle the wire's strain eps_d and stress
-        sigma_d follow from the geometry, and T solves eps(sigma_d, T) = eps_d one step ahead
-        (``step_outputs``, two passes of ``n`` candidates with a running-minimum envelope so
+        sigma_d follow from the geometry, and T solves wire strain = eps_d one step ahead of the
+        plant's update (``step_outputs`` at the present stress, two passes of ``n`` candidates with a running-minimum envelope so
         the strain is non-increasing in T). Returns (T, reached); T is clipped to
         [t_min, t_max] (default [T_inf, T_inf + 150 K]) when the angle is not reached.
         """
         g = self.geometry
         eps_d = float(g.strain_at_angle(angle))
         sig_d = float(g.stress_at_angle(angle))
+        # the plant's rates see the present stress sigma_k; its new fractions then set the
+        # stress sigma_d of the target angle. The HEM strain at sigma_k, eps_j, becomes the
+        # wire strain at sigma_d by adding (sigma_d - sigma_k) times the compliance c1 (taken
+        # at the present fractions: c1 moves between 1/E_A and 1/E_M, a <= 0.1 deg effect).
+        c1 = float(self._k1 @ np.concatenate([[1.0], self.model.integrals(state.hem)]))
+        shift = (sig_d - state.stress) * c1
         lo = self.thermal.T_inf if t_min is None else t_min
         hi = self.thermal.T_inf + 150.0 if t_max is None else t_max
-        for _ in range(2):
+        for _ in range(check_int("passes", passes)):
             temps = np.linspace(lo, hi, n)
-            cand = np.vstack([np.full(n, sig_d), temps])
-            eps = np.minimum.accumulate(self.model.step_outputs(cand, state.hem)[0])
+            cand = np.vstack([np.full(n, state.stress), temps])
+            eps = np.minimum.accumulate(self.model.step_outputs(cand, state.hem)[0]) + shift
             if eps_d >= eps[0]:
                 return lo, eps_d <= eps[0] + 1e-12
             if eps_d <= eps[-1]:

@@ -87,14 +87,14 @@ class PIController(ControllerBase):
         t = check_finite("t", t)
         r = as_finite_array("reference", reference, ndim=1)
         y = check_finite("measurement", measurement)
-        integral, t_prev, e_prev, excess = self._state
+        integral, t_prev, e_prev, excess = (float(x) for x in self._state)
         if not math.isnan(t_prev):
             dt = t - t_prev
             if dt <= 0:
                 raise ParameterError(f"t must increase between calls: {t!r} after {t_prev!r}")
             integral += dt * (self.ki * e_prev + excess / self.tracking_time)
         e = float(r[0]) - y
-        v = self.bias + self.kp * e + integral
+        v = float(self.bias + self.kp * e + integral)
         u = min(max(v, self.output_min), self.output_max)
         self._state = np.array([integral, t, e, u - v])
         return u, {"error": e, "integral": integral, "unsaturated": v}

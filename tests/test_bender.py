@@ -1,0 +1,274 @@
+"""SMA bender: heat balance, geometry, inverse, experiment generator, estimation, SMC bounds."""
+
+import doctest
+import importlib
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hemkit import GridParams, ParameterError
+from hemkit.bender import (
+    BenderExperiment,
+    ExperimentSettings,
+    HeatBalance,
+    SmaBender,
+    estimate_heat_balance,
+    list_bender_presets,
+    load_bender_preset,
+    make_experiment,
+    prepare_thermal_data,
+    sine_reference,
+    square_reference,
+    thermal_sum_of_squares,
+    tracking_metrics,
+    wire_heat_balance,
+)
+from hemkit.controllers import BenderSlidingModeController, PIController, TemperatureObserver
+
+from .tolerances import HEAT_BALANCE_IDENTITY
+
+G8 = GridParams(8, 8)
+
+
+@pytest.fixture(scope="module")
+def bender():
+    return SmaBender.from_preset(grid=G8, dt=0.02)
+
+
+def test_preset_and_wire_derivation():
+    assert "niti_bender_illustrative" in list_bender_presets()
+    p = load_bender_preset()
+    hb = p["thermal"]
+    d = p["geometry"].wire_diameter
+    area = math.pi * d * d / 4
+    w = p["raw"]["wire"]
+    assert_allclose(hb.h, 4 * w["film_coefficient"] / (w["density"] * w["specific_heat"] * d), rtol=1e-14)
+    assert_allclose(hb.H, w["latent_heat"] / w["specific_heat"], rtol=1e-14)
+    assert_allclose(hb.gamma, w["resistivity"] / (w["density"] * w["specific_heat"] * area**2), rtol=1e-14)
+
+
+def test_preset_rejects_unknown_keys(tmp_path):
+    f = tmp_path / "b.toml"
+    f.write_text('[bender]\nsma_preset = "sma_niti_illustrative"\nfoo = 1\n[geometry]\n[wire]\n')
+    with pytest.raises(ParameterError, match="foo"):
+        load_bender_preset(f)
+
+
+def test_heat_balance_validation():
+    with pytest.raises(ParameterError, match="h"):
+        HeatBalance(h=-1.0, H=1.0, gamma=1.0, T_inf=293.0)
+    hb = HeatBalance(h=0.5, H=10.0, gamma=400.0, T_inf=293.0)
+    assert_allclose(hb.steady_temperature(hb.current_for_temperature(330.0)), 330.0, rtol=1e-14)
+    with pytest.raises(ParameterError, match="below T_inf"):
+        hb.current_for_temperature(280.0)
+
+
+def test_steady_state_under_constant_current(bender):
+    """Below A_s (no phase change) the temperature settles at T_inf + gamma u^2 / h."""
+    hb = bender.thermal
+    u = 0.2
+    assert hb.steady_temperature(u) < 330.0  # below the reverse transformation at 100 MPa
+    r = bender.simulate(np.full(int(40 / bender.dt), u))
+    assert_allclose(r.temperature[-1], hb.T_inf + hb.gamma * u * u / hb.h, rtol=0, atol=1e-6)
+    assert np.ptp(r.martensite) < 1e-9  # no phase change (m = the grid's density mass throughout)
+
+
+def test_steady_state_after_full_transformation(bender):
+    """Through the transformation, once x_M stops changing the same steady state holds."""
+    hb = bender.thermal
+    u = 0.36
+    r = bender.simulate(np.full(int(40 / bender.dt), u))
+    assert r.martensite[-1] < 1e-3 * r.martensite[0]
+    assert_allclose(r.temperature[-1], hb.steady_temperature(u), atol=1e-3)
+    assert r.angle[-1] > 55.0
+
+
+def test_heating_and_cooling_time_constants(bender):
+    """63.2 % of the step is reached after 1/h (up to the O(h dt) of implicit Euler)."""
+    hb = bender.thermal
+    u = 0.2
+    dt = bender.dt
+    n = int(20 / dt)
+    r = bender.simulate(np.full(n, u))
+    rise = (r.temperature - hb.T_inf) / (hb.steady_temperature(u) - hb.T_inf)
+    t63 = r.timepts[np.argmax(rise >= 1 - math.exp(-1))]
+    assert abs(t63 - 1 / hb.h) <= hb.h * dt / hb.h + dt  # (1 + h dt/2)/h within a step
+    cool = bender.simulate(np.zeros(n), initial_state=r.final_state)
+    fall = (cool.temperature - hb.T_inf) / (cool.temperature[0] - hb.T_inf)
+    t37 = cool.timepts[np.argmax(fall <= math.exp(-1))]
+    assert abs(t37 - 1 / hb.h) <= 2 * dt
+
+
+def test_discrete_energy_balance_through_transformation(bender):
+    """T_{k+1}(1 + h dt) - T_k = dt (h T_inf + gamma u^2) + H (m_{k+1} - m_k) every step."""
+    hb = bender.thermal
+    dt = bender.dt
+    u = np.r_[np.full(300, 0.35), np.zeros(300)]
+    r = bender.simulate(u)
+    lhs = r.temperature[1:] * (1 + hb.h * dt) - r.temperature[:-1]
+    rhs = dt * (hb.h * hb.T_inf + hb.gamma * u**2) + hb.H * np.diff(r.martensite)
+    assert np.ptp(r.martensite) > 0.9  # the run does transform
+    assert_allclose(lhs, rhs, **HEAT_BALANCE_IDENTITY)
+
+
+def test_geometry_stress_and_angle_consistent(bender):
+    g = bender.geometry
+    s = bender.initial_state()
+    assert_allclose(s.stress, g.stress_at_angle(s.angle), rtol=1e-12)
+    lo, hi = bender.angle_range()
+    # full austenite: eps = sigma/E_A (density mass ~ 1), sigma = sigma_b + k (eps_0 - eps)
+    e_a = bender.model.material.austenite_modulus
+    mass = bender.model.weights.sum()
+    k = g.stress_stiffness
+    sigma = (g.bias_stress + k * g.zero_angle_strain) / (1 + k * mass / e_a)
+    assert_allclose(hi, np.degrees(g.lever * (g.zero_angle_strain - sigma * mass / e_a)), rtol=1e-12)
+    assert lo < 10.0 and hi > 50.0  # the seed's 10-50 deg references are reachable
+
+
+def test_negative_current_rejected(bender):
+    s = bender.initial_state()
+    with pytest.raises(ParameterError, match="current must be >= 0"):
+        bender.step(-0.01, s)
+    with pytest.raises(ParameterError, match=r"currents\[1\]"):
+        bender.simulate([0.1, -0.2])
+
+
+def test_unreachable_reference_rejected(bender):
+    lo, hi = bender.angle_range()
+    with pytest.raises(ParameterError, match="unreachable"):
+        bender.check_reference([10.0, hi + 1.0])
+    ex = BenderExperiment(bender, ExperimentSettings(sample_rate=1 / bender.dt), seed=0)
+    pi = PIController(kp=0.01, ki=0.01, output_max=0.45)
+    with pytest.raises(ParameterError, match="unreachable"):
+        ex.run(pi, lambda t: (np.full(t.size, hi + 5.0), np.zeros(t.size)), 1.0)
+
+
+def test_controller_current_outside_limits_rejected(bender):
+    ex = BenderExperiment(bender, ExperimentSettings(sample_rate=1 / bender.dt), seed=0)
+
+    class Bad:
+        def reset(self):
+            pass
+
+        def step(self, t, reference, measurement):
+            return -0.1, {}
+
+    with pytest.raises(ParameterError, match="controller returned current"):
+        ex.run(Bad(), sine_reference(0.1), 0.5)
+
+
+def test_temperature_inverse_hits_the_angle(bender):
+    s = bender.initial_state()
+    for _ in range(int(3.0 / bender.dt)):  # heat into the transformation
+        _, s = bender.step(0.33, s)
+    target = s.angle + 3.0
+    t_d, reached = bender.temperature_for_angle(target, s)
+    assert reached
+    theta, _ = bender.step_temperature(t_d, s)
+    assert abs(theta - target) < 0.3
+
+
+def test_experiment_hides_true_parameters_and_is_seeded():
+    a = make_experiment(grid=G8, seed=4, sample_rate=50.0)
+    b = make_experiment(grid=G8, seed=4, sample_rate=50.0)
+    assert not np.allclose(a.true_thermal.as_array(), a.nominal.thermal.as_array())
+    assert_allclose(a.true_thermal.as_array(), b.true_thermal.as_array(), rtol=0)
+    t0 = a.nominal.model.material.reference_temperature
+    assert a.plant.model.material.reference_temperature == t0 + a.settings.reference_temperature_error
+    r1 = a.thermal_record(heat_time=2.0, cool_time=1.0)
+    r2 = b.thermal_record(heat_time=2.0, cool_time=1.0)
+    assert_allclose(r1.temperature, r2.temperature, rtol=0)
+    assert np.std(r1.temperature - r1.temperature.mean()) > 0
+
+
+def test_sum_of_squares_minimal_at_truth_without_noise():
+    ex = make_experiment(grid=G8, seed=2, sample_rate=50.0, temperature_noise_std=0.0)
+    d = prepare_thermal_data(ex.thermal_record(heat_time=6.0, cool_time=6.0), ex.nominal, oracle=True)
+    q = ex.true_thermal.as_array()
+    assert thermal_sum_of_squares(q, d) < 1e-16
+    assert thermal_sum_of_squares(q * [1.02, 1, 1], d) > 1.0
+    assert thermal_sum_of_squares(-q, d) == math.inf
+
+
+@pytest.fixture(scope="module")
+def repeated_posteriors():
+    """Ten generated experiments, each estimated from its heating/cooling record (oracle F)."""
+    out = []
+    for seed in range(10):
+        ex = make_experiment(grid=G8, seed=seed, sample_rate=50.0)
+        d = prepare_thermal_data(ex.thermal_record(heat_time=6.0, cool_time=6.0), ex.nominal, oracle=True)
+        out.append((ex, estimate_heat_balance(d, ex.nominal.thermal.as_array())))
+    return out
+
+
+def test_interval_coverage_in_repeated_experiments(repeated_posteriors):
+    """With an exact estimation model the 95 % intervals cover the truth ~95 % of the time.
+
+    P(X <= 6) for X ~ Binomial(10, 0.95) is 1e-3: a failure means the intervals are too narrow.
+    """
+    cov = np.array([post.covers(ex.true_thermal.as_array()) for ex, post in repeated_posteriors])
+    assert (cov.sum(axis=0) >= 7).all(), cov.sum(axis=0)
+    assert all(0.2 < post.noise_std / ex.settings.temperature_noise_std < 1.5 for ex, post in repeated_posteriors)
+
+
+def _smc(ex, post, uncertainty, every=2):
+    nb = ex.nominal.with_dt(ex.dt * every)
+    obs = TemperatureObserver(nb, gain=1.0, thermal=post.heat_balance(ex.nominal.thermal.T_inf))
+    return BenderSlidingModeController(obs, uncertainty, lam=4.0, eta=1.0, current_max=ex.settings.current_max)
+
+
+def test_bound_covers_true_uncertain_term_when_intervals_cover(repeated_posteriors):
+    """The analytic bound of (4.27) dominates the true term whenever |q - q_bar| <= Delta."""
+    ex, post = repeated_posteriors[0]
+    delta = np.abs(ex.true_thermal.as_array() - post.mean) * 1.0001
+    r = ex.run(_smc(ex, post, delta), sine_reference(0.1), 4.0, control_every=2)
+    m = tracking_metrics(r, t_start=0.0)
+    assert m.bound_exceeded == 0.0
+    smaller = ex.run(_smc(ex, post, 0.5 * delta), sine_reference(0.1), 4.0, control_every=2)
+    assert tracking_metrics(smaller, t_start=0.0).bound_exceeded > 0.0
+
+
+def test_controller_reset_reproducible(repeated_posteriors):
+    ex, post = repeated_posteriors[1]
+    smc = _smc(ex, post, post.half_widths)
+    a = ex.run(smc, square_reference(0.5), 2.0, control_every=2)
+    b = ex.run(smc, square_reference(0.5), 2.0, control_every=2)
+    assert_allclose(a.current, b.current, rtol=0, atol=0)
+    assert_allclose(a.info["surface"], b.info["surface"], rtol=0, atol=0, equal_nan=True)
+    with pytest.raises(ParameterError, match="observer steps"):
+        ex.run(smc, square_reference(0.5), 0.2, control_every=1)
+
+
+def test_smc_rejects_unreachable_reference_and_bad_bounds(repeated_posteriors):
+    ex, post = repeated_posteriors[0]
+    smc = _smc(ex, post, post.half_widths)
+    hi = ex.nominal.angle_range()[1]
+    with pytest.raises(ParameterError, match="unreachable"):
+        smc.step(0.0, (hi + 1.0, 0.0), 0.0)
+    with pytest.raises(ParameterError, match="Dgamma"):
+        _smc(ex, post, [0.0, 0.0, 2 * post.mean[2]])
+    with pytest.raises(ParameterError, match="three values"):
+        _smc(ex, post, [0.0, -1.0, 0.0])
+
+
+def test_metrics_overshoot_of_square_wave():
+    t = np.linspace(0, 20, 2001)
+    ref = square_reference(0.1)(t)[0]
+    y = ref.copy()
+    y[(t > 10) & (t < 11)] = 8.5  # 1.5 deg below 10 after the 50 -> 10 edge at 10 s
+    from hemkit.bender import BenderResponse
+
+    r = BenderResponse(t, y, t, t, t, np.zeros_like(t), reference=ref, measured_angle=y)
+    m = tracking_metrics(r, t_start=3.0)
+    assert_allclose(m.overshoot_down, [1.5, 0.0])  # edges at 10 s and 20 s (the last sample)
+    assert_allclose(m.overshoot_up, [0.0, 0.0])
+    assert math.isnan(m.bound_exceeded)
+
+
+@pytest.mark.parametrize("name", ["hemkit.bender", "hemkit.controllers.pi", "hemkit.controllers.observer"])
+def test_docstring_examples(name):
+    mod = importlib.import_module(name)
+    res = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 0 and res.failed == 0
