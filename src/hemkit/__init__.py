@@ -6,6 +6,8 @@ Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
 """
 
 from ._warmup import warmup
+from .classical import PrandtlIshlinskii, PreisachModel  # noqa: E402
+from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
 from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
@@ -98,4 +100,10 @@ __all__ = [
     "sinusoid_feasibility",
     "ClosedLoopResponse",
     "simulate_closed_loop",
+    "PrandtlIshlinskii",
+    "PreisachModel",
+    "ControlParameterization",
+    "RodStrainPlant",
+    "TrackingProblem",
+    "solve_tracking",
 ]

@@ -385,6 +385,51 @@ def _control(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from .classical.compare import compare, write_report
+
+    if args.seeds is not None and args.seeds < 1:
+        raise ParameterError(f"--seeds must be >= 1, got {args.seeds}")
+    if args.relaxation_time <= 0:
+        raise ParameterError(f"--relaxation-time must be > 0, got {args.relaxation_time}")
+    out = _prepare_out(args.out)
+    seeds = None if args.seeds is None else list(range(args.seeds))
+    progress = None if args.quiet else (lambda i, n, label: print(f"[{i + 1}/{n}] fitting on {label}"))
+    result = compare(fast=args.fast, seeds=seeds, relaxation_time=args.relaxation_time, progress=progress)
+    report = write_report(result, out)
+    for sentence in result.sentences():
+        _say(args, sentence)
+    _say(args, f"wrote {report}, scores.csv and figures ({result.seconds:.1f} s)")
+    return 0
+
+
+def _optimize(args) -> int:
+    import json
+    import tomllib
+
+    from .controllers.optimal import problem_from_spec, solve_tracking
+    from .plot import plot_uncertain_tracking
+
+    path = Path(args.spec)
+    if not path.is_file():
+        raise ParameterError(f"no spec file {path}")
+    try:
+        spec = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: malformed TOML: {exc}") from None
+    problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
+    out = _prepare_out(args.out)
+    res = solve_tracking(problem, **options)
+    res.to_csv(out / "optimal_control.csv")
+    (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
+    fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
+    fig.savefig(out / "optimal_control.png", dpi=110)
+    _say(args, f"J = {res.value:.4e} (start {res.initial_value:.4e}), {res.n_iterations} iterations, "
+               f"{res.seconds:.1f} s, {res.message}; wrote {out}/optimal_control.csv, summary.json, "
+               "optimal_control.png")  # fmt: skip
+    return 0
+
+
 def _add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
     src = p.add_mutually_exclusive_group()
@@ -436,7 +481,7 @@ def build_parser() -> argparse.ArgumentParser:
     inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
     inv.set_defaults(func=_invert)
     rep = sub.add_parser("reproduce", help="regenerate the seed's Chapter 2-3 figures, tables, report.md")
-    rep.add_argument("chapter", choices=("ch2", "ch3", "ch4", "all"))
+    rep.add_argument("chapter", choices=("ch2", "ch3", "ch4", "ch6", "all"))
     rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
     rep.add_argument("--quiet", action="store_true")
@@ -456,6 +501,20 @@ def build_parser() -> argparse.ArgumentParser:
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
     ctl.add_argument("--quiet", action="store_true", help="print nothing on success")
     ctl.set_defaults(func=_control)
+    cmp_ = sub.add_parser("compare", help="fit HEM, PI, GPI and Preisach to the same records; write a report")
+    cmp_.add_argument("--out", default="hemkit-compare", help="output directory (default hemkit-compare)")
+    cmp_.add_argument("--fast", action="store_true", help="coarse grids, short records (seconds)")
+    cmp_.add_argument("--seeds", type=int, default=None, help="noise seeds (default 2 fast, 3 full)")
+    cmp_.add_argument("--relaxation-time", dest="relaxation_time", type=float, default=7.0,
+                      help="relaxation time tau [s] of the true HEM (default 7)")  # fmt: skip
+    cmp_.add_argument("--quiet", action="store_true", help="print nothing on success")
+    cmp_.set_defaults(func=_compare)
+    opt = sub.add_parser("optimize", help="solve an optimal tracking problem (seed ch. 6) from a TOML spec")
+    opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
+    opt.add_argument("--out", default="hemkit-optimize", help="output directory")
+    opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
+    opt.add_argument("--quiet", action="store_true")
+    opt.set_defaults(func=_optimize)
     p = sub.add_parser("presets", help="list shipped presets, or show one")
     p.add_argument("name", nargs="?", help="preset to show")
     p.add_argument("--quiet", action="store_true")

@@ -1,5 +1,7 @@
 """Controllers for hemkit's closed loops (seed Chapters 4-6).
 
+Optimal (open-loop) control under uncertainty lives in :mod:`hemkit.controllers.optimal`.
+
 Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()`` and
 ``step(t, reference, measurement) -> (u, info)``.
 """
@@ -14,6 +16,7 @@ from .feasibility import (
     sinusoid_feasibility,
     strain_bounds,
 )
+from .optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
 from .sliding_mode import (
     BoundaryLayerController,
     EmaxResult,
@@ -26,6 +29,10 @@ from .pi import PIController, PITuning, refine_pi, tune_pi
 
 __all__ = [
     "BoundaryLayerController",
+    "ControlParameterization",
+    "RodStrainPlant",
+    "TrackingProblem",
+    "solve_tracking",
     "Controller",
     "ControllerBase",
     "EmaxResult",

@@ -3,6 +3,7 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
 from .bender import (
     plot_bender_errors,
     plot_bender_tracking,
@@ -27,6 +28,13 @@ from .figures import (
     plot_table_memory,
     plot_timeseries,
 )
+from .uq import (
+    plot_mc_convergence,
+    plot_optimal_inputs,
+    plot_relative_error,
+    plot_sobol,
+    plot_uncertain_tracking,
+)
 
 __all__ = [
     "plot_chatter_comparison",
@@ -43,6 +51,15 @@ __all__ = [
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
+    "plot_compare_creep",
+    "plot_compare_errors",
+    "plot_compare_inverse",
+    "plot_compare_loops",
+    "plot_mc_convergence",
+    "plot_optimal_inputs",
+    "plot_relative_error",
+    "plot_sobol",
+    "plot_uncertain_tracking",
     "plot_bender_errors",
     "plot_bender_tracking",
     "plot_parameter_densities",
