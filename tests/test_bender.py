@@ -23,7 +23,6 @@ from hemkit.bender import (
     square_reference,
     thermal_sum_of_squares,
     tracking_metrics,
-    wire_heat_balance,
 )
 from hemkit.controllers import BenderSlidingModeController, PIController, TemperatureObserver
 
@@ -210,13 +209,17 @@ def test_interval_coverage_in_repeated_experiments(repeated_posteriors):
     """
     cov = np.array([post.covers(ex.true_thermal.as_array()) for ex, post in repeated_posteriors])
     assert (cov.sum(axis=0) >= 7).all(), cov.sum(axis=0)
-    assert all(0.2 < post.noise_std / ex.settings.temperature_noise_std < 1.5 for ex, post in repeated_posteriors)
+    assert all(
+        0.2 < post.noise_std / ex.settings.temperature_noise_std < 1.5 for ex, post in repeated_posteriors
+    )
 
 
 def _smc(ex, post, uncertainty, every=2):
     nb = ex.nominal.with_dt(ex.dt * every)
     obs = TemperatureObserver(nb, gain=1.0, thermal=post.heat_balance(ex.nominal.thermal.T_inf))
-    return BenderSlidingModeController(obs, uncertainty, lam=4.0, eta=1.0, current_max=ex.settings.current_max)
+    return BenderSlidingModeController(
+        obs, uncertainty, lam=4.0, eta=1.0, current_max=ex.settings.current_max
+    )
 
 
 def test_bound_covers_true_uncertain_term_when_intervals_cover(repeated_posteriors):

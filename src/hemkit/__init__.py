@@ -42,12 +42,19 @@ __version__ = "0.1.0"
 
 # Chapter 4 control: actuators, the closed loop, sliding-mode controllers
 from .actuators import LinearActuator, NanopositioningStage, RodActuator  # noqa: E402
-from .controllers import (  # noqa: E402
+
+# Sec. 4.5: the SMA bender, its observer, PI and sliding mode control
+from .bender import BenderExperiment, HeatBalance, SmaBender, make_experiment  # noqa: E402
+from .controllers import (  # noqa: E402  # noqa: E402
+    BenderSlidingModeController,
     BoundaryLayerController,
+    PIController,
     SlidingModeController,
     SuperTwistingController,
+    TemperatureObserver,
     estimate_e_max,
     sinusoid_feasibility,
+    tune_pi,
 )
 from .loop import ClosedLoopResponse, simulate_closed_loop  # noqa: E402
 
@@ -106,4 +113,12 @@ __all__ = [
     "RodStrainPlant",
     "TrackingProblem",
     "solve_tracking",
+    "BenderExperiment",
+    "HeatBalance",
+    "SmaBender",
+    "make_experiment",
+    "BenderSlidingModeController",
+    "PIController",
+    "TemperatureObserver",
+    "tune_pi",
 ]

@@ -107,7 +107,9 @@ class HeatBalance:
         """The constant current [A] whose steady state is ``temperature`` [K] (>= T_inf)."""
         t = check_finite("temperature", temperature)
         if t < self.T_inf:
-            raise ParameterError(f"temperature {t!r} K is below T_inf = {self.T_inf!r} K: no current reaches it")
+            raise ParameterError(
+                f"temperature {t!r} K is below T_inf = {self.T_inf!r} K: no current reaches it"
+            )
         return math.sqrt(self.h * (t - self.T_inf) / self.gamma)
 
     @property
@@ -121,8 +123,11 @@ class HeatBalance:
         T_{k+1} (1 + h dt) = T_k + dt (h T_inf + gamma u^2 + extra_rate) + H dm.
         ``extra_rate`` [K/s] carries the observer correction L (theta - theta_o) of (4.26).
         """
-        return (temperature + dt * (self.h * self.T_inf + self.gamma * current * current + extra_rate)
-                + self.H * martensite_change) / (1.0 + self.h * dt)  # fmt: skip
+        return (
+            temperature
+            + dt * (self.h * self.T_inf + self.gamma * current * current + extra_rate)
+            + self.H * martensite_change
+        ) / (1.0 + self.h * dt)
 
     def replace(self, **changes) -> HeatBalance:
         """A copy with some of h, H, gamma, T_inf changed."""
@@ -136,8 +141,16 @@ class HeatBalance:
         return np.array([self.h, self.H, self.gamma])
 
 
-def wire_heat_balance(*, diameter: float, density: float, specific_heat: float, latent_heat: float,
-                      resistivity: float, film_coefficient: float, ambient_temperature: float) -> HeatBalance:  # fmt: skip
+def wire_heat_balance(
+    *,
+    diameter: float,
+    density: float,
+    specific_heat: float,
+    latent_heat: float,
+    resistivity: float,
+    film_coefficient: float,
+    ambient_temperature: float,
+) -> HeatBalance:
     """(h, H, gamma, T_inf) of a round wire from its physical properties.
 
     Parameters
@@ -227,7 +240,7 @@ class BenderGeometry:
 
     @property
     def stress_stiffness(self) -> float:
-        """k = E_b I / (A_w d^2) [Pa]: wire stress per unit wire shortening."""
+        """K = E_b I / (A_w d^2) [Pa]: wire stress per unit wire shortening."""
         return self.bending_stiffness / (self.wire_area * self.wire_offset**2)
 
     @property
@@ -236,7 +249,7 @@ class BenderGeometry:
         return self.beam_length / self.wire_offset
 
     def angle_from_strain(self, strain):
-        """theta [deg] = (L/d)(eps_0 - eps) in degrees."""
+        """Theta [deg] = (L/d)(eps_0 - eps) in degrees."""
         return np.degrees(self.lever * (self.zero_angle_strain - np.asarray(strain, dtype=float)))
 
     def strain_at_angle(self, angle):
@@ -245,7 +258,9 @@ class BenderGeometry:
 
     def stress_at_angle(self, angle):
         """Wire stress sigma [Pa] at tip angle ``angle`` [deg] (moment balance)."""
-        return self.bias_stress + self.stress_stiffness * np.radians(np.asarray(angle, dtype=float)) / self.lever
+        return (
+            self.bias_stress + self.stress_stiffness * np.radians(np.asarray(angle, dtype=float)) / self.lever
+        )
 
 
 @dataclass(frozen=True)
@@ -280,8 +295,13 @@ class ExperimentSettings:
     def __post_init__(self):
         check_positive("sample_rate [Hz]", self.sample_rate)
         check_positive("current_max [A]", self.current_max)
-        for name in ("angle_noise_std", "temperature_noise_std", "relative_std_h", "relative_std_H",
-                     "relative_std_gamma"):  # fmt: skip
+        for name in (
+            "angle_noise_std",
+            "temperature_noise_std",
+            "relative_std_h",
+            "relative_std_H",
+            "relative_std_gamma",
+        ):
             check_positive(name, getattr(self, name), allow_zero=True)
         check_finite("reference_temperature_error", self.reference_temperature_error)
 
@@ -325,8 +345,12 @@ def load_bender_preset(name_or_path: str | Path = "niti_bender_illustrative") ->
         if sec not in data:
             raise ParameterError(f"bender preset {name!r}: a [{sec}] section is required")
     b = dict(data["bender"])
-    reject_unknown("[bender]", b, ["sma_preset", "grid"] + [f.name for f in fields(load_preset(
-        b.get("sma_preset", "sma_niti_illustrative")).material)])  # fmt: skip
+    reject_unknown(
+        "[bender]",
+        b,
+        ["sma_preset", "grid"]
+        + [f.name for f in fields(load_preset(b.get("sma_preset", "sma_niti_illustrative")).material)],
+    )
     sma = b.pop("sma_preset", "sma_niti_illustrative")
     grid = b.pop("grid", [16, 16])
     try:
@@ -336,8 +360,15 @@ def load_bender_preset(name_or_path: str | Path = "niti_bender_illustrative") ->
         experiment = ExperimentSettings(**data.get("experiment", {}))
     except TypeError as exc:
         raise ParameterError(f"bender preset {name!r}: {exc}") from None
-    return {"sma_preset": sma, "material_changes": b, "grid": GridParams(int(grid[0]), int(grid[1])),
-            "geometry": geometry, "thermal": thermal, "experiment": experiment, "raw": data}  # fmt: skip
+    return {
+        "sma_preset": sma,
+        "material_changes": b,
+        "grid": GridParams(int(grid[0]), int(grid[1])),
+        "geometry": geometry,
+        "thermal": thermal,
+        "experiment": experiment,
+        "raw": data,
+    }
 
 
 # ----------------------------------------------------------------------------- plant
@@ -418,8 +449,15 @@ class SmaBender:
         self._slope = None
 
     @classmethod
-    def from_preset(cls, preset: str | Path = "niti_bender_illustrative", *, grid: GridParams | None = None,
-                    dt: float = 0.01, thermal: HeatBalance | None = None, **material_changes) -> SmaBender:  # fmt: skip
+    def from_preset(
+        cls,
+        preset: str | Path = "niti_bender_illustrative",
+        *,
+        grid: GridParams | None = None,
+        dt: float = 0.01,
+        thermal: HeatBalance | None = None,
+        **material_changes,
+    ) -> SmaBender:
         """Build from a bender preset; ``material_changes`` override SMA material fields."""
         p = load_bender_preset(preset)
         sma = load_preset(p["sma_preset"])
@@ -431,8 +469,13 @@ class SmaBender:
             material = dataclasses.replace(sma.material, **mat)
         except TypeError as exc:
             raise ParameterError(f"unknown SMA material field: {exc}") from None
-        model = ShapeMemoryAlloy(material, sma.densities, p["grid"] if grid is None else grid,
-                                 rates=sma.rates or "thermal", dt=check_positive("dt [s]", dt))  # fmt: skip
+        model = ShapeMemoryAlloy(
+            material,
+            sma.densities,
+            p["grid"] if grid is None else grid,
+            rates=sma.rates or "thermal",
+            dt=check_positive("dt [s]", dt),
+        )
         return cls(model, p["geometry"], p["thermal"] if thermal is None else thermal)
 
     def with_dt(self, dt: float) -> SmaBender:
@@ -467,11 +510,19 @@ class SmaBender:
     def _check_current(self, current) -> float:
         u = check_finite("current [A]", current)
         if u < 0:
-            raise ParameterError(f"current must be >= 0 A (Joule heating only; cooling is passive), got {u!r}")
+            raise ParameterError(
+                f"current must be >= 0 A (Joule heating only; cooling is passive), got {u!r}"
+            )
         return u
 
-    def step(self, current: float, state: BenderState, *, thermal: HeatBalance | None = None,
-             extra_rate: float = 0.0) -> tuple[float, BenderState]:  # fmt: skip
+    def step(
+        self,
+        current: float,
+        state: BenderState,
+        *,
+        thermal: HeatBalance | None = None,
+        extra_rate: float = 0.0,
+    ) -> tuple[float, BenderState]:
         """Advance one step ``dt`` at constant ``current`` [A]; returns (theta [deg], new state).
 
         ``thermal`` overrides the heat balance for this step (the observer's nominal one) and
@@ -540,13 +591,22 @@ class SmaBender:
                 f"[{lo:.4g}, {hi:.4g}] deg between full martensite and full austenite"
             )
 
-    def temperature_for_angle(self, angle: float, state: BenderState, *, t_min: float | None = None,
-                              t_max: float | None = None, n: int = 12, passes: int = 3) -> tuple[float, bool]:  # fmt: skip
+    def temperature_for_angle(
+        self,
+        angle: float,
+        state: BenderState,
+        *,
+        t_min: float | None = None,
+        t_max: float | None = None,
+        n: int = 12,
+        passes: int = 3,
+    ) -> tuple[float, bool]:
         """The temperature [K] that gives ``angle`` [deg] one step ahead of ``state``.
 
         The HEM inverse of the bender: at the target angle the wire's strain eps_d and stress
         sigma_d follow from the geometry, and T solves wire strain = eps_d one step ahead of the
-        plant's update (``step_outputs`` at the present stress, two passes of ``n`` candidates with a running-minimum envelope so
+        plant's update (``step_outputs`` at the present stress, ``passes`` passes of ``n``
+        candidates with a running-minimum envelope so
         the strain is non-increasing in T). Returns (T, reached); T is clipped to
         [t_min, t_max] (default [T_inf, T_inf + 150 K]) when the angle is not reached.
         """
@@ -576,15 +636,17 @@ class SmaBender:
         return float(lo + f * (hi - lo)), True
 
     def angle_temperature_slope(self) -> float:
-        """max dtheta/dT [deg/K] along quasi-static major heating/cooling loops (cached).
+        """Max dtheta/dT [deg/K] along quasi-static major heating/cooling loops (cached).
 
         The observer's stability limit uses it (``controllers.observer``). Computed on this
         bender's grid (a coarse grid's lumps give a larger, hence conservative, slope).
         """
         if self._slope is None:
             slow = self.with_dt(1.0)
-            temps = np.r_[np.arange(self.thermal.T_inf, self.thermal.T_inf + 110.0, 1.0),
-                          np.arange(self.thermal.T_inf + 110.0, self.thermal.T_inf - 1.0, -1.0)]  # fmt: skip
+            temps = np.r_[
+                np.arange(self.thermal.T_inf, self.thermal.T_inf + 110.0, 1.0),
+                np.arange(self.thermal.T_inf + 110.0, self.thermal.T_inf - 1.0, -1.0),
+            ]
             s = slow.initial_state()
             th = np.empty(temps.size)
             for i, t in enumerate(temps):
@@ -609,8 +671,16 @@ class _Recorder:
         self.current[k] = u
 
     def response(self, t, final, **extra):
-        return BenderResponse(timepts=t, angle=self.angle, temperature=self.temperature, stress=self.stress,
-                              martensite=self.martensite, current=self.current, final_state=final, **extra)  # fmt: skip
+        return BenderResponse(
+            timepts=t,
+            angle=self.angle,
+            temperature=self.temperature,
+            stress=self.stress,
+            martensite=self.martensite,
+            current=self.current,
+            final_state=final,
+            **extra,
+        )
 
 
 @dataclass(frozen=True)
@@ -645,7 +715,7 @@ class BenderResponse:
 
     @property
     def tracking_error(self) -> np.ndarray:
-        """theta - theta_d [deg] (true angle)."""
+        """Theta - theta_d [deg] (true angle)."""
         if self.reference is None:
             raise ParameterError("tracking_error needs a closed-loop response (no reference)")
         return self.angle - self.reference
@@ -654,8 +724,13 @@ class BenderResponse:
         """A DataFrame indexed by time (pandas imported lazily)."""
         import pandas as pd
 
-        cols = {"angle": self.angle, "temperature": self.temperature, "stress": self.stress,
-                "martensite": self.martensite, "current": self.current}  # fmt: skip
+        cols = {
+            "angle": self.angle,
+            "temperature": self.temperature,
+            "stress": self.stress,
+            "martensite": self.martensite,
+            "current": self.current,
+        }
         if self.reference is not None:
             cols.update(reference=self.reference, measured_angle=self.measured_angle)
         cols.update(self.info)
@@ -718,8 +793,14 @@ class BenderExperiment:
     controller never sees :attr:`plant`; it gets noisy angles.
     """
 
-    def __init__(self, nominal: SmaBender, settings: ExperimentSettings | None = None, *, seed: int = 0,
-                 true_thermal: HeatBalance | None = None):  # fmt: skip
+    def __init__(
+        self,
+        nominal: SmaBender,
+        settings: ExperimentSettings | None = None,
+        *,
+        seed: int = 0,
+        true_thermal: HeatBalance | None = None,
+    ):
         self.settings = ExperimentSettings() if settings is None else settings
         if abs(nominal.dt * self.settings.sample_rate - 1.0) > 1e-9:
             raise ParameterError(
@@ -732,8 +813,11 @@ class BenderExperiment:
         st = self.settings
         z = np.clip(rng.standard_normal(3), -3.0, 3.0)
         hb = nominal.thermal
-        drawn = hb.replace(h=hb.h * (1 + st.relative_std_h * z[0]), H=hb.H * (1 + st.relative_std_H * z[1]),
-                           gamma=hb.gamma * (1 + st.relative_std_gamma * z[2]))  # fmt: skip
+        drawn = hb.replace(
+            h=hb.h * (1 + st.relative_std_h * z[0]),
+            H=hb.H * (1 + st.relative_std_H * z[1]),
+            gamma=hb.gamma * (1 + st.relative_std_gamma * z[2]),
+        )
         self.true_thermal = drawn if true_thermal is None else true_thermal
         t0 = nominal.model.material.reference_temperature + st.reference_temperature_error
         self.plant = nominal.replace(thermal=self.true_thermal, reference_temperature=t0)
@@ -747,38 +831,65 @@ class BenderExperiment:
     def _rng(self, stream: int):
         return np.random.default_rng([self._noise_seed, stream])
 
-    def thermal_record(self, *, current: float = 0.32, heat_time: float = 15.0, cool_time: float = 15.0,
-                       stream: int = 0) -> ThermalRecord:  # fmt: skip
+    def thermal_record(
+        self, *, current: float = 0.32, heat_time: float = 15.0, cool_time: float = 15.0, stream: int = 0
+    ) -> ThermalRecord:
         """Heat at constant ``current`` [A] for ``heat_time`` [s], then cool at u = 0."""
         n1 = int(round(check_positive("heat_time", heat_time) / self.dt))
         n2 = int(round(check_positive("cool_time", cool_time) / self.dt))
         u = np.r_[np.full(n1, self.plant._check_current(current)), np.zeros(n2)]
         if current > self.settings.current_max:
-            raise ParameterError(f"current {current!r} A exceeds current_max = {self.settings.current_max!r} A")
+            raise ParameterError(
+                f"current {current!r} A exceeds current_max = {self.settings.current_max!r} A"
+            )
         r = self.plant.simulate(u)
         rng = self._rng(1000 + stream)
         st = self.settings
         n = r.timepts.size
-        return ThermalRecord(r.timepts, r.current, r.temperature + st.temperature_noise_std * rng.standard_normal(n),
-                             r.angle + st.angle_noise_std * rng.standard_normal(n), r.martensite)  # fmt: skip
+        return ThermalRecord(
+            r.timepts,
+            r.current,
+            r.temperature + st.temperature_noise_std * rng.standard_normal(n),
+            r.angle + st.angle_noise_std * rng.standard_normal(n),
+            r.martensite,
+        )
 
-    def step_test(self, *, current_before: float, current_after: float, duration: float = 20.0,
-                  step_time: float = 10.0, stream: int = 0) -> StepRecord:  # fmt: skip
+    def step_test(
+        self,
+        *,
+        current_before: float,
+        current_after: float,
+        duration: float = 20.0,
+        step_time: float = 10.0,
+        stream: int = 0,
+    ) -> StepRecord:
         """Open-loop current step (the PI tuning experiment), measured angle."""
         n = int(round(check_positive("duration", duration) / self.dt))
         k = int(round(check_positive("step_time", step_time) / self.dt))
         for v in (current_before, current_after):
             if not 0 <= v <= self.settings.current_max:
-                raise ParameterError(f"step currents must lie in [0, {self.settings.current_max}] A, got {v!r}")
+                raise ParameterError(
+                    f"step currents must lie in [0, {self.settings.current_max}] A, got {v!r}"
+                )
         u = np.where(np.arange(n) < k, current_before, current_after).astype(float)
         r = self.plant.simulate(u)
         noise = self.settings.angle_noise_std * self._rng(2000 + stream).standard_normal(r.timepts.size)
         return StepRecord(r.timepts, r.current, r.angle + noise, k * self.dt)
 
-    def run(self, controller, reference, duration: float, *, control_every: int = 1, stream: int = 0,
-            label: str = "") -> BenderResponse:  # fmt: skip
-        """Closed loop: ``controller.step(t, (theta_d, dtheta_d/dt), theta_measured)`` every
-        ``control_every`` samples, current held in between (zero-order hold).
+    def run(
+        self,
+        controller,
+        reference,
+        duration: float,
+        *,
+        control_every: int = 1,
+        stream: int = 0,
+        label: str = "",
+    ) -> BenderResponse:
+        """Run a closed loop on the hidden plant with a noisy angle sensor.
+
+        ``controller.step(t, (theta_d, dtheta_d/dt), theta_measured)`` is called every
+        ``control_every`` samples, the current held in between (zero-order hold).
 
         Parameters
         ----------
@@ -811,8 +922,10 @@ class BenderExperiment:
             if k % every == 0:
                 u, inf = controller.step(float(t[k]), (float(yd[k]), float(dyd[k])), float(meas[k]))
                 if not (0.0 <= u <= umax * (1 + 1e-12)):
-                    raise ParameterError(f"controller returned current {u!r} A at t = {t[k]:.4g} s; the "
-                                         f"experiment accepts [0, {umax}] A")  # fmt: skip
+                    raise ParameterError(
+                        f"controller returned current {u!r} A at t = {t[k]:.4g} s; the "
+                        f"experiment accepts [0, {umax}] A"
+                    )
                 for key, v in inf.items():
                     info.setdefault(key, np.full(n, np.nan))[k] = v
                 truth = self._uncertain_term(controller, u)
@@ -831,12 +944,18 @@ class BenderExperiment:
             return None
         tr = self.true_thermal
         tt = obs.state.temperature - nom.T_inf
-        return (-(tr.h - nom.h) * tt + (tr.H - nom.H) * obs.state.martensite_rate
-                + (tr.gamma - nom.gamma) * u * u)  # fmt: skip
+        return (
+            -(tr.h - nom.h) * tt + (tr.H - nom.H) * obs.state.martensite_rate + (tr.gamma - nom.gamma) * u * u
+        )
 
 
-def make_experiment(preset: str | Path = "niti_bender_illustrative", *, grid: GridParams | None = None,
-                    seed: int = 0, **settings) -> BenderExperiment:  # fmt: skip
+def make_experiment(
+    preset: str | Path = "niti_bender_illustrative",
+    *,
+    grid: GridParams | None = None,
+    seed: int = 0,
+    **settings,
+) -> BenderExperiment:
     """A :class:`BenderExperiment` on the preset's nominal bender (dt = 1/sample_rate)."""
     p = load_bender_preset(preset)
     import dataclasses
@@ -876,8 +995,9 @@ class ThermalData:
     T_inf: float
 
 
-def prepare_thermal_data(record: ThermalRecord, nominal: SmaBender, *, smooth: int = 9,
-                         oracle: bool = False) -> ThermalData:  # fmt: skip
+def prepare_thermal_data(
+    record: ThermalRecord, nominal: SmaBender, *, smooth: int = 9, oracle: bool = False
+) -> ThermalData:
     """Phase changes of a record: the nominal bender driven by the measured temperature.
 
     The latent-heat input F = dm/dt of (4.26) is not measured; as in [8] it comes from the
@@ -891,8 +1011,13 @@ def prepare_thermal_data(record: ThermalRecord, nominal: SmaBender, *, smooth: i
         if record.true_martensite is None:
             raise ParameterError("oracle=True needs a record with true_martensite (a simulated record)")
         dm = np.r_[0.0, np.diff(record.true_martensite)]
-        return ThermalData(float(record.timepts[1] - record.timepts[0]), np.asarray(record.current, float), t,
-                           dm, nominal.thermal.T_inf)  # fmt: skip
+        return ThermalData(
+            float(record.timepts[1] - record.timepts[0]),
+            np.asarray(record.current, float),
+            t,
+            dm,
+            nominal.thermal.T_inf,
+        )
     w = check_int("smooth", smooth)
     ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
     dt = float(record.timepts[1] - record.timepts[0])
@@ -973,7 +1098,9 @@ class ThermalPosterior:
 
     def heat_balance(self, T_inf: float) -> HeatBalance:  # noqa: N803 - the seed's symbol
         """The mean values as a :class:`HeatBalance`."""
-        return HeatBalance(h=float(self.mean[0]), H=float(self.mean[1]), gamma=float(self.mean[2]), T_inf=T_inf)
+        return HeatBalance(
+            h=float(self.mean[0]), H=float(self.mean[1]), gamma=float(self.mean[2]), T_inf=T_inf
+        )
 
     def covers(self, q) -> np.ndarray:
         """Whether each of q = (h, H, gamma) lies in its 95 % interval."""
@@ -1027,7 +1154,9 @@ def estimate_heat_balance(data, q0, *, sampler=None) -> ThermalPosterior:
         return ThermalPosterior(names, qhat, iv, math.sqrt(s2), "laplace", cov, None, rho)
     chain = np.asarray(sampler(lambda q: thermal_sum_of_squares(q, data), qhat, cov, s2, n), dtype=float)
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
-    return ThermalPosterior(names, chain.mean(axis=0), iv, math.sqrt(s2), "sampler", np.cov(chain.T), chain, rho)
+    return ThermalPosterior(
+        names, chain.mean(axis=0), iv, math.sqrt(s2), "sampler", np.cov(chain.T), chain, rho
+    )
 
 
 # ----------------------------------------------------------------------------- references, metrics
@@ -1045,8 +1174,11 @@ def sine_reference(frequency: float, *, low: float = 10.0, high: float = 50.0):
 
 
 def square_reference(frequency: float, *, low: float = 10.0, high: float = 50.0):
-    """Square wave [deg]: ``low`` for the first half period, then ``high`` (seed Fig. 4.7(c):
-    50 -> 10 deg at 10 and 20 s for 0.1 Hz); derivative 0 (the edges are not differentiable)."""
+    """Square wave [deg] with its derivative 0 (the edges are not differentiable).
+
+    ``low`` for the first half period, then ``high``: for 0.1 Hz the 50 -> 10 deg edges fall
+    at 10 and 20 s as in seed Fig. 4.7(c).
+    """
     period = 1.0 / check_positive("frequency [Hz]", frequency)
 
     def ref(t):
@@ -1105,5 +1237,11 @@ def tracking_metrics(resp: BenderResponse, *, t_start: float = 3.0) -> TrackingM
     else:
         ok = np.isfinite(b) & np.isfinite(d)
         frac = float(np.mean(np.abs(d[ok]) > b[ok])) if ok.any() else math.nan
-    return TrackingMetrics(float(np.sqrt(np.mean(e * e))), float(np.max(np.abs(e))), np.array(down), np.array(up),
-                           frac, float(np.sqrt(np.mean(np.diff(resp.current) ** 2))))  # fmt: skip
+    return TrackingMetrics(
+        float(np.sqrt(np.mean(e * e))),
+        float(np.max(np.abs(e))),
+        np.array(down),
+        np.array(up),
+        frac,
+        float(np.sqrt(np.mean(np.diff(resp.current) ** 2))),
+    )

@@ -16,7 +16,9 @@ from .feasibility import (
     sinusoid_feasibility,
     strain_bounds,
 )
+from .observer import TemperatureObserver, observer_gain_limit
 from .optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from .pi import PIController, PITuning, refine_pi, tune_pi
 from .sliding_mode import (
     BoundaryLayerController,
     EmaxResult,
@@ -24,8 +26,6 @@ from .sliding_mode import (
     SuperTwistingController,
     estimate_e_max,
 )
-from .observer import TemperatureObserver, observer_gain_limit
-from .pi import PIController, PITuning, refine_pi, tune_pi
 
 __all__ = [
     "BoundaryLayerController",

@@ -62,8 +62,16 @@ class BenderSlidingModeController:
     'gain', 'reached' (1 if the inverse found T_d inside its bracket).
     """
 
-    def __init__(self, observer: TemperatureObserver, uncertainty, *, lam: float, eta: float,
-                 current_max: float, boundary_layer: float = 0.0):  # fmt: skip
+    def __init__(
+        self,
+        observer: TemperatureObserver,
+        uncertainty,
+        *,
+        lam: float,
+        eta: float,
+        current_max: float,
+        boundary_layer: float = 0.0,
+    ):
         if not isinstance(observer, TemperatureObserver):
             raise ParameterError(f"observer must be a TemperatureObserver, got {type(observer).__name__}")
         self.observer = observer
@@ -101,8 +109,8 @@ class BenderSlidingModeController:
         lo, hi = self.angle_range
         if not lo <= r[0] <= hi:
             raise ParameterError(
-                f"reference angle {float(r[0])!r} deg is unreachable: the bender spans [{lo:.4g}, {hi:.4g}] deg "
-                "between full martensite and full austenite"
+                f"reference angle {float(r[0])!r} deg is unreachable: the bender spans "
+                f"[{lo:.4g}, {hi:.4g}] deg between full martensite and full austenite"
             )
         obs = self.observer
         if self._started:
@@ -132,5 +140,12 @@ class BenderSlidingModeController:
         u = math.sqrt(min(max(v, 0.0), self.current_max**2))
         self._u, self._t, self._td, self._started = u, t, td, True
         bound = dh * abs(tt) + dbig * abs(f) + dg * u * u
-        return u, {"surface": s, "desired_temperature": td, "observer_temperature": st.temperature,
-                   "observer_angle": st.angle, "bound": bound, "gain": k, "reached": float(reached)}  # fmt: skip
+        return u, {
+            "surface": s,
+            "desired_temperature": td,
+            "observer_temperature": st.temperature,
+            "observer_angle": st.angle,
+            "bound": bound,
+            "gain": k,
+            "reached": float(reached),
+        }

@@ -54,8 +54,14 @@ class TemperatureObserver:
     True
     """
 
-    def __init__(self, bender: SmaBender, *, gain: float, thermal: HeatBalance | None = None,
-                 initial_temperature: float | None = None):  # fmt: skip
+    def __init__(
+        self,
+        bender: SmaBender,
+        *,
+        gain: float,
+        thermal: HeatBalance | None = None,
+        initial_temperature: float | None = None,
+    ):
         if not isinstance(bender, SmaBender):
             raise ParameterError(f"bender must be a SmaBender, got {type(bender).__name__}")
         self.bender = bender

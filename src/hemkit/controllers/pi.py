@@ -1,6 +1,7 @@
 """PI control of the bender angle with anti-windup, and its step-test tuning (seed sec. 4.5.2).
 
-u = sat(u_0 + k_p e + I), e = theta_d - theta, u_0 a fixed bias (the operating point), with the back-calculation anti-windup
+u = sat(u_0 + k_p e + I), e = theta_d - theta, u_0 a fixed bias (the operating point), with the
+back-calculation anti-windup
 dI/dt = k_i e + (u - v)/T_t, v the unsaturated command and T_t the tracking time, so the
 integral stops growing while the actuator is saturated (u = 0: passive cooling, u = u_max).
 
@@ -68,8 +69,16 @@ class PIController(ControllerBase):
     True
     """
 
-    def __init__(self, *, kp: float, ki: float, output_max: float, output_min: float = 0.0,
-                 tracking_time: float | None = None, bias: float = 0.0):  # fmt: skip
+    def __init__(
+        self,
+        *,
+        kp: float,
+        ki: float,
+        output_max: float,
+        output_min: float = 0.0,
+        tracking_time: float | None = None,
+        bias: float = 0.0,
+    ):
         self.bias = check_finite("bias", bias)
         self.kp = check_positive("kp", kp, allow_zero=True)
         self.ki = check_positive("ki", ki, allow_zero=True)
@@ -77,7 +86,11 @@ class PIController(ControllerBase):
         self.output_min = check_finite("output_min", output_min)
         if self.output_min >= self.output_max:
             raise ParameterError(f"output_min ({self.output_min}) must be < output_max ({self.output_max})")
-        tt = (self.kp / self.ki if self.ki > 0 and self.kp > 0 else 1.0) if tracking_time is None else tracking_time
+        tt = (
+            (self.kp / self.ki if self.ki > 0 and self.kp > 0 else 1.0)
+            if tracking_time is None
+            else tracking_time
+        )
         self.tracking_time = check_positive("tracking_time [s]", tt)
         self._initial = np.array([0.0, np.nan, 0.0, 0.0])  # integral, t_prev, e_prev, saturation excess
         self.reset()
@@ -133,11 +146,14 @@ class PITuning:
 
     def controller(self, output_max: float) -> PIController:
         """The tuned :class:`PIController`."""
-        return PIController(kp=self.kp, ki=self.ki, output_max=output_max, tracking_time=self.tracking_time,
-                            bias=self.bias)  # fmt: skip
+        return PIController(
+            kp=self.kp, ki=self.ki, output_max=output_max, tracking_time=self.tracking_time, bias=self.bias
+        )
 
 
-def tune_pi(timepts, current, angle, step_time: float, *, closed_loop_time_constant: float | None = None) -> PITuning:
+def tune_pi(
+    timepts, current, angle, step_time: float, *, closed_loop_time_constant: float | None = None
+) -> PITuning:
     """SIMC PI gains from an open-loop current step (procedure in the module docstring).
 
     Parameters
@@ -155,7 +171,9 @@ def tune_pi(timepts, current, angle, step_time: float, *, closed_loop_time_const
     u = as_finite_array("current", current, ndim=1)
     y = as_finite_array("angle", angle, ndim=1)
     if not (t.shape == u.shape == y.shape):
-        raise ParameterError(f"timepts, current, angle must have one shape, got {t.shape}, {u.shape}, {y.shape}")
+        raise ParameterError(
+            f"timepts, current, angle must have one shape, got {t.shape}, {u.shape}, {y.shape}"
+        )
     ts = check_finite("step_time", step_time)
     before, after = t < ts, t > ts
     if before.sum() < 2 or after.sum() < 5:
@@ -163,7 +181,7 @@ def tune_pi(timepts, current, angle, step_time: float, *, closed_loop_time_const
     du = float(np.median(u[after]) - np.median(u[before]))
     if du == 0:
         raise ParameterError("the current does not change at step_time")
-    y0 = float(np.mean(y[before][-max(2, before.sum() // 4):]))
+    y0 = float(np.mean(y[before][-max(2, before.sum() // 4) :]))
     ta, ya = t[after] - ts, y[after]
 
     def model(p):
@@ -172,22 +190,34 @@ def tune_pi(timepts, current, angle, step_time: float, *, closed_loop_time_const
         return y0 + k * du * (1.0 - np.exp(-x / tau))
 
     span = float(ta[-1])
-    k0 = (float(np.mean(ya[-max(5, ya.size // 10):])) - y0) / du
-    fit = least_squares(lambda p: model(p) - ya, [k0, span / 5, span / 20],
-                        bounds=([-np.inf, 1e-3, 0.0], [np.inf, 10 * span, span]))  # fmt: skip
+    k0 = (float(np.mean(ya[-max(5, ya.size // 10) :])) - y0) / du
+    fit = least_squares(
+        lambda p: model(p) - ya,
+        [k0, span / 5, span / 20],
+        bounds=([-np.inf, 1e-3, 0.0], [np.inf, 10 * span, span]),
+    )
     k, tau, d = (float(v) for v in fit.x)
     if k <= 0:
         raise ParameterError(f"the step response has a non-positive gain K = {k:.4g} deg/A; check the record")
-    tc = max(d, tau / 4) if closed_loop_time_constant is None else check_positive(
-        "closed_loop_time_constant", closed_loop_time_constant)  # fmt: skip
+    tc = (
+        max(d, tau / 4)
+        if closed_loop_time_constant is None
+        else check_positive("closed_loop_time_constant", closed_loop_time_constant)
+    )
     kp = tau / (k * (tc + d))
     ti = min(tau, 4 * (tc + d))
     bias = 0.5 * float(np.median(u[before]) + np.median(u[after]))
     return PITuning(k, tau, d, tc, kp, kp / ti, ti, bias)
 
 
-def refine_pi(tuning: PITuning, evaluate, *, factors=(1, 2, 4, 8, 16, 32, 64), improvement: float = 0.1,
-              max_chatter: float = float("inf")) -> tuple[PITuning, list]:  # fmt: skip
+def refine_pi(
+    tuning: PITuning,
+    evaluate,
+    *,
+    factors=(1, 2, 4, 8, 16, 32, 64),
+    improvement: float = 0.1,
+    max_chatter: float = float("inf"),
+) -> tuple[PITuning, list]:
     """Step 5 of the procedure: raise the SIMC gains on the bench while it pays off.
 
     Multiplies k_p and k_i (T_i kept) by each factor in turn and keeps the last one whose

@@ -103,7 +103,12 @@ def plot_uncertainty_bound(resp):
     t = resp.timepts[ok]
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), layout="constrained", sharex=True)
     ax = axes[0]
-    ax.plot(t, b[ok], lw=1.0, label="95 % bound $|\\Delta h||\\tilde T_o| + |\\Delta H||F| + |\\Delta\\gamma| u^2$")
+    ax.plot(
+        t,
+        b[ok],
+        lw=1.0,
+        label="95 % bound $|\\Delta h||\\tilde T_o| + |\\Delta H||F| + |\\Delta\\gamma| u^2$",
+    )
     ax.plot(t, np.abs(d[ok]), lw=0.8, label="|true uncertain term|")
     out = np.abs(d[ok]) > b[ok]
     ax.plot(t[out], np.abs(d[ok])[out], "r.", ms=2, label=f"exceeded ({out.mean() * 100:.1f} % of samples)")

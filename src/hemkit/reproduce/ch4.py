@@ -355,25 +355,37 @@ def _bender_campaign(fast: bool):
 
     b = BENDER
     # fast: 8x8 grid, 50 Hz, shorter records and runs (one 50 -> 10 edge)
-    ex = make_experiment(grid=GridParams(8, 8) if fast else None, seed=b["seed"],
-                         **({"sample_rate": 50.0} if fast else {}))  # fmt: skip
+    ex = make_experiment(
+        grid=GridParams(8, 8) if fast else None, seed=b["seed"], **({"sample_rate": 50.0} if fast else {})
+    )
     heat = 6.0 if fast else 15.0
     n_rec = 1 if fast else 2
-    recs = [ex.thermal_record(current=b["record_current"], heat_time=heat, cool_time=heat, stream=i)
-            for i in range(n_rec)]  # fmt: skip
-    post = estimate_heat_balance([prepare_thermal_data(r, ex.nominal) for r in recs], ex.nominal.thermal.as_array())
+    recs = [
+        ex.thermal_record(current=b["record_current"], heat_time=heat, cool_time=heat, stream=i)
+        for i in range(n_rec)
+    ]
+    post = estimate_heat_balance(
+        [prepare_thermal_data(r, ex.nominal) for r in recs], ex.nominal.thermal.as_array()
+    )
     nominal_thermal = post.heat_balance(ex.nominal.thermal.T_inf)
     duration = 11.0 if fast else 30.0
-    refs = {name: (sine_reference(f) if kind == "sine" else square_reference(f)) for name, kind, f in REFERENCES}
+    refs = {
+        name: (sine_reference(f) if kind == "sine" else square_reference(f)) for name, kind, f in REFERENCES
+    }
 
-    sr = ex.step_test(current_before=b["step_currents"][0], current_after=b["step_currents"][1],
-                      duration=10.0 if fast else 20.0, step_time=5.0 if fast else 10.0)  # fmt: skip
+    sr = ex.step_test(
+        current_before=b["step_currents"][0],
+        current_after=b["step_currents"][1],
+        duration=10.0 if fast else 20.0,
+        step_time=5.0 if fast else 10.0,
+    )
     tu0 = tune_pi(sr.timepts, sr.current, sr.angle, sr.step_time)
     umax = ex.settings.current_max
 
     def evaluate(tu):  # the bench trial: 0.1 Hz sine, its own noise stream
-        m = tracking_metrics(ex.run(tu.controller(umax), refs["0.1 Hz sine"], duration, stream=99),
-                             t_start=b["t_start"])  # fmt: skip
+        m = tracking_metrics(
+            ex.run(tu.controller(umax), refs["0.1 Hz sine"], duration, stream=99), t_start=b["t_start"]
+        )
         return m.rms_error, m.current_chatter
 
     tu, log = refine_pi(tu0, evaluate, factors=(1, 8, 64) if fast else (1, 2, 4, 8, 16, 32, 64))
@@ -384,20 +396,37 @@ def _bender_campaign(fast: bool):
         nb = ex.nominal.with_dt(ex.dt * every)
         gains[every] = min(b["observer_gain"], 0.5 * observer_gain_limit(nb, nominal_thermal))
         obs = TemperatureObserver(nb, gain=gains[every], thermal=nominal_thermal)
-        return BenderSlidingModeController(obs, post.half_widths, lam=b["lam"], eta=b["eta"], current_max=umax)
+        return BenderSlidingModeController(
+            obs, post.half_widths, lam=b["lam"], eta=b["eta"], current_max=umax
+        )
 
     runs = {}
     rate = ex.settings.sample_rate
     for name, ref in refs.items():
         runs[name] = [
             ex.run(tu.controller(umax), ref, duration, label=f"PI ({rate:g} Hz)"),
-            ex.run(smc(b["smc_every"]), ref, duration, control_every=b["smc_every"],
-                   label=f"SMC ({rate / b['smc_every']:g} Hz)"),
+            ex.run(
+                smc(b["smc_every"]),
+                ref,
+                duration,
+                control_every=b["smc_every"],
+                label=f"SMC ({rate / b['smc_every']:g} Hz)",
+            ),
             ex.run(smc(1), ref, duration, label=f"SMC ({rate:g} Hz)"),
-        ]  # fmt: skip
+        ]
     metrics = {k: [tracking_metrics(r, t_start=b["t_start"]) for r in v] for k, v in runs.items()}
-    return {"experiment": ex, "posterior": post, "records": recs, "tuning0": tu0, "tuning": tu, "log": log,
-            "runs": runs, "metrics": metrics, "duration": duration, "gains": gains}  # fmt: skip
+    return {
+        "experiment": ex,
+        "posterior": post,
+        "records": recs,
+        "tuning0": tu0,
+        "tuning": tu,
+        "log": log,
+        "runs": runs,
+        "metrics": metrics,
+        "duration": duration,
+        "gains": gains,
+    }
 
 
 def fig_4_6_densities(out, fast):
@@ -410,27 +439,52 @@ def fig_4_6_densities(out, fast):
     files = [save_figure(plot_parameter_densities(post, truth), out, "fig4_6_densities.png")]
     nom = ex.nominal.thermal.as_array()
     cov = post.covers(truth)
-    rows = [[n, f"{nom[i]:.5g}", f"{truth[i]:.5g}", f"{post.mean[i]:.5g}", f"{post.interval[i, 0]:.5g}",
-             f"{post.interval[i, 1]:.5g}", f"{post.half_widths[i]:.3g}", "yes" if cov[i] else "NO"]
-            for i, n in enumerate(post.names)]  # fmt: skip
-    header = ["parameter", "datasheet value", "true (simulated)", "posterior mean", "95% low", "95% high",
-              "Delta", "covers truth"]  # fmt: skip
+    rows = [
+        [
+            n,
+            f"{nom[i]:.5g}",
+            f"{truth[i]:.5g}",
+            f"{post.mean[i]:.5g}",
+            f"{post.interval[i, 0]:.5g}",
+            f"{post.interval[i, 1]:.5g}",
+            f"{post.half_widths[i]:.3g}",
+            "yes" if cov[i] else "NO",
+        ]
+        for i, n in enumerate(post.names)
+    ]
+    header = [
+        "parameter",
+        "datasheet value",
+        "true (simulated)",
+        "posterior mean",
+        "95% low",
+        "95% high",
+        "Delta",
+        "covers truth",
+    ]
     files.append(write_csv(out, "ch4_bender_posterior.csv", header, rows))
     n_cov = int(cov.sum())
     sentence = (
         f"{len(c['records'])} heating/cooling record(s) at {BENDER['record_current']} A, "
         f"{c['records'][0].timepts[-1]:.0f} s each, temperature noise "
-        f"{ex.settings.temperature_noise_std} K; posterior by the {post.method} approximation (residual "
-        f"noise {post.noise_std:.3g} K, lag-1 autocorrelation {post.residual_autocorrelation:.2f} -> covariance x"
-        f"{(1 + post.residual_autocorrelation) / (1 - post.residual_autocorrelation):.2f}). The 95% intervals "
+        f"{ex.settings.temperature_noise_std} K; posterior by the {post.method} approximation "
+        f"(residual noise {post.noise_std:.3g} K, lag-1 autocorrelation "
+        f"{post.residual_autocorrelation:.2f} -> covariance x"
+        f"{(1 + post.residual_autocorrelation) / (1 - post.residual_autocorrelation):.2f}). The 95% "
+        "intervals "
         f"cover {n_cov} of 3 true values ("
         + ", ".join(f"{n} {'in' if cov[i] else 'OUT'}" for i, n in enumerate(post.names))
         + "): the latent-heat input F comes from the nominal HEM driven by the measured temperature, and the "
         f"true wire's T0 is {ex.settings.reference_temperature_error:g} K off, so the model error is larger "
         "than the noise-based intervals. The seed prints no densities' numbers to compare."
     )
-    return ReportItem("ch4_bender_densities", "Fig. 4.6 - densities of gamma, h, H (simulated bender)", files,
-                      sentence, md_table(header, rows))  # fmt: skip
+    return ReportItem(
+        "ch4_bender_densities",
+        "Fig. 4.6 - densities of gamma, h, H (simulated bender)",
+        files,
+        sentence,
+        md_table(header, rows),
+    )
 
 
 def _fmt_os(a):
@@ -444,17 +498,36 @@ def figs_4_7_4_8_tracking(out, fast):
     c = _bender_campaign(fast)
     runs, met = c["runs"], c["metrics"]
     cols = list(runs.items())
-    files = [save_figure(plot_bender_tracking(cols), out, "fig4_7_bender_tracking.png"),
-             save_figure(plot_bender_errors(cols), out, "fig4_8_bender_errors.png"),
-             save_figure(plot_uncertainty_bound(runs["0.1 Hz sine"][1]), out, "ch4_bender_bound.png")]  # fmt: skip
+    files = [
+        save_figure(plot_bender_tracking(cols), out, "fig4_7_bender_tracking.png"),
+        save_figure(plot_bender_errors(cols), out, "fig4_8_bender_errors.png"),
+        save_figure(plot_uncertainty_bound(runs["0.1 Hz sine"][1]), out, "ch4_bender_bound.png"),
+    ]
     rows = []
     for name, rs in runs.items():
         for r, m in zip(rs, met[name], strict=True):
-            rows.append([name, r.label, f"{m.rms_error:.3f}", f"{m.max_error:.2f}", _fmt_os(m.overshoot_down),
-                         _fmt_os(m.overshoot_up), "-" if math.isnan(m.bound_exceeded) else
-                         f"{m.bound_exceeded * 100:.1f}", f"{m.current_chatter:.4f}"])  # fmt: skip
-    header = ["reference", "controller", "rms error [deg]", "max error [deg]", "overshoot 50->10 [deg]",
-              "overshoot 10->50 [deg]", "bound exceeded [% samples]", "current chatter [A]"]  # fmt: skip
+            rows.append(
+                [
+                    name,
+                    r.label,
+                    f"{m.rms_error:.3f}",
+                    f"{m.max_error:.2f}",
+                    _fmt_os(m.overshoot_down),
+                    _fmt_os(m.overshoot_up),
+                    "-" if math.isnan(m.bound_exceeded) else f"{m.bound_exceeded * 100:.1f}",
+                    f"{m.current_chatter:.4f}",
+                ]
+            )
+    header = [
+        "reference",
+        "controller",
+        "rms error [deg]",
+        "max error [deg]",
+        "overshoot 50->10 [deg]",
+        "overshoot 10->50 [deg]",
+        "bound exceeded [% samples]",
+        "current chatter [A]",
+    ]
     files.append(write_csv(out, "ch4_bender_tracking.csv", header, rows))
     sq = met["0.1 Hz square"]
     pi_os, smc_os = sq[0].overshoot_down, sq[1].overshoot_down
@@ -462,16 +535,20 @@ def figs_4_7_4_8_tracking(out, fast):
     if pi_os.size and smc_os.size:
         a, b_ = smc_os.mean(), pi_os.mean()
         verdict = "yes" if a < b_ - 0.01 else ("NO (equal within 0.01 deg)" if abs(a - b_) <= 0.01 else "NO")
-        s1 = (f"{verdict}: at the 50->10 deg edges the SMC (4x slower) goes "
-              f"{smc_os.mean():.2f} deg below 10 deg on average, the PI {pi_os.mean():.2f} deg "
-              f"(SMC at the PI rate: {sq[2].overshoot_down.mean():.2f} deg)")  # fmt: skip
+        s1 = (
+            f"{verdict}: at the 50->10 deg edges the SMC (4x slower) goes "
+            f"{smc_os.mean():.2f} deg below 10 deg on average, the PI {pi_os.mean():.2f} deg "
+            f"(SMC at the PI rate: {sq[2].overshoot_down.mean():.2f} deg)"
+        )
     r1, r2 = met["0.1 Hz sine"], met["0.2 Hz sine"]
     ratio = [r2[i].rms_error / r1[i].rms_error for i in range(3)]
     inc = [r2[i].rms_error - r1[i].rms_error for i in range(3)]
     deg_less = ratio[1] < ratio[0]
-    s2 = (f"{'yes' if deg_less else 'NO'}: from 0.1 to 0.2 Hz the RMS error grows x{ratio[1]:.2f} "
-          f"(+{inc[1]:.2f} deg) for the SMC (4x slower) and x{ratio[0]:.2f} (+{inc[0]:.2f} deg) for the PI "
-          f"(SMC at the PI rate x{ratio[2]:.2f}, +{inc[2]:.2f} deg)")  # fmt: skip
+    s2 = (
+        f"{'yes' if deg_less else 'NO'}: from 0.1 to 0.2 Hz the RMS error grows x{ratio[1]:.2f} "
+        f"(+{inc[1]:.2f} deg) for the SMC (4x slower) and x{ratio[0]:.2f} (+{inc[0]:.2f} deg) for the PI "
+        f"(SMC at the PI rate x{ratio[2]:.2f}, +{inc[2]:.2f} deg)"
+    )
     better = [n for n in runs if met[n][1].rms_error < met[n][0].rms_error]
     exc = [m[1].bound_exceeded for m in met.values()]
     tu0, tu = c["tuning0"], c["tuning"]
@@ -479,16 +556,25 @@ def figs_4_7_4_8_tracking(out, fast):
         f"Seed: 'the SMC has less overshoot at non-smooth points' -> {s1}. Seed: 'the SMC deteriorates less "
         f"from 0.1 to 0.2 Hz' -> {s2}. The slower SMC has the lower RMS error on "
         f"{len(better)} of 3 references ({', '.join(better) if better else 'none'}). The true uncertain line "
-        f"of (4.27) exceeded the 95% bound in {min(exc) * 100:.1f}-{max(exc) * 100:.1f}% of the SMC (4x slower) "
-        f"samples. PI: SIMC from a {tu0.gain:.4g} deg/A, tau {tu0.time_constant:.3g} s, D {tu0.delay:.3g} s "
+        f"of (4.27) exceeded the 95% bound in {min(exc) * 100:.1f}-{max(exc) * 100:.1f}% of the "
+        f"SMC (4x slower) samples. PI: SIMC from a {tu0.gain:.4g} deg/A, tau {tu0.time_constant:.3g} s, "
+        f"D {tu0.delay:.3g} s "
         f"step fit (k_p {tu0.kp:.3g} A/deg), raised x{tu.kp / tu0.kp:g} on the bench (0.1 Hz sine, RMS error "
-        f"per factor: " + ", ".join(f"x{f:g} {e:.2f}" for f, e, _ in c["log"]) + f") to k_p {tu.kp:.3g} A/deg, "
-        f"k_i {tu.ki:.3g} A/(deg s). Runs of {c['duration']:g} s at {c['experiment'].settings.sample_rate:g} Hz, "
-        f"metrics from t = {BENDER['t_start']:g} s; SMC lambda {BENDER['lam']:g} 1/s, eta {BENDER['eta']:g} K/s, "
+        f"per factor: "
+        + ", ".join(f"x{f:g} {e:.2f}" for f, e, _ in c["log"])
+        + f") to k_p {tu.kp:.3g} A/deg, "
+        f"k_i {tu.ki:.3g} A/(deg s). Runs of {c['duration']:g} s at "
+        f"{c['experiment'].settings.sample_rate:g} Hz, metrics from t = {BENDER['t_start']:g} s; SMC lambda "
+        f"{BENDER['lam']:g} 1/s, eta {BENDER['eta']:g} K/s, "
         "observer L " + ", ".join(f"{v:.3g}" for v in c["gains"].values()) + " K/(s deg)."
     )
-    return ReportItem("ch4_bender_tracking", "Figs. 4.7-4.8 - SMC vs PI on the simulated SMA bender", files,
-                      sentence, md_table(header, rows))  # fmt: skip
+    return ReportItem(
+        "ch4_bender_tracking",
+        "Figs. 4.7-4.8 - SMC vs PI on the simulated SMA bender",
+        files,
+        sentence,
+        md_table(header, rows),
+    )
 
 
 ITEMS += [fig_4_6_densities, figs_4_7_4_8_tracking]

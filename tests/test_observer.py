@@ -1,0 +1,75 @@
+"""Temperature observer (4.26): convergence, stability limits, reset."""
+
+import numpy as np
+import pytest
+
+from hemkit import GridParams, ParameterError
+from hemkit.bender import SmaBender
+from hemkit.controllers import TemperatureObserver, observer_gain_limit
+
+
+@pytest.fixture(scope="module")
+def bender():
+    return SmaBender.from_preset(grid=GridParams(8, 8), dt=0.04)
+
+
+def _track(bender, gain, t0_error, current=0.31, seconds=8.0):
+    """Plant and observer (same model) under a constant current; observer starts t0_error off."""
+    plant = bender.initial_state()
+    obs = TemperatureObserver(bender, gain=gain, initial_temperature=bender.thermal.T_inf + t0_error)
+    err = []
+    for _ in range(int(seconds / bender.dt)):
+        theta, plant = bender.step(current, plant)
+        obs.update(current, theta)
+        err.append(obs.temperature - plant.temperature)
+    return np.array(err), plant
+
+
+def test_converges_from_wrong_initial_temperature(bender):
+    e_l, plant = _track(bender, 0.5, -15.0)
+    assert 5.0 < plant.angle < 55.0  # ends inside the transformation, where theta depends on T
+    assert abs(e_l[0]) > 10.0
+    assert np.max(np.abs(e_l[-25:])) < 0.5
+
+
+def test_angle_feedback_speeds_convergence(bender):
+    """Through the transformation L (theta - theta_o) adds to h; without L only h acts."""
+    e_l, _ = _track(bender, 0.5, -15.0)
+    e_0, _ = _track(bender, 0.0, -15.0)
+    n = int(3.0 / bender.dt)
+    assert np.abs(e_l[n:]).mean() < 0.7 * np.abs(e_0[n:]).mean()
+
+
+def test_without_phase_change_error_decays_at_rate_h(bender):
+    """Below A_s, dtheta/dT = 0: e_{k+1} = e_k / (1 + h dt) whatever L."""
+    e, _ = _track(bender, 4.0, 10.0, current=0.0, seconds=2.0)
+    h, dt = bender.thermal.h, bender.dt
+    expect = 10.0 / (1 + h * dt) ** np.arange(1, e.size + 1)
+    np.testing.assert_allclose(e, expect, rtol=1e-9)
+
+
+def test_unstable_gains_rejected(bender):
+    with pytest.raises(ParameterError, match="unstable.*L >= 0"):
+        TemperatureObserver(bender, gain=-0.5)
+    limit = observer_gain_limit(bender)
+    assert np.isfinite(limit) and limit > 0
+    with pytest.raises(ParameterError, match="unstable at the step"):
+        TemperatureObserver(bender, gain=1.01 * limit)
+    TemperatureObserver(bender, gain=0.99 * limit)  # just inside is accepted
+
+
+def test_limit_is_where_the_discrete_error_map_loses_contraction(bender):
+    """At L = limit the multiplier (1 - dt L g_max)/(1 + h dt) equals -1."""
+    g = bender.angle_temperature_slope()
+    lim = observer_gain_limit(bender)
+    mult = (1 - bender.dt * lim * g) / (1 + bender.thermal.h * bender.dt)
+    np.testing.assert_allclose(mult, -1.0, rtol=1e-12)
+
+
+def test_reset_restores_initial_state(bender):
+    obs = TemperatureObserver(bender, gain=1.0, initial_temperature=300.0)
+    for _ in range(5):
+        obs.update(0.3, 5.0)
+    assert obs.temperature != 300.0
+    obs.reset()
+    assert obs.temperature == 300.0 and obs.state.martensite_rate == 0.0
