@@ -543,9 +543,11 @@ def figs_4_7_4_8_tracking(out, fast):
     r1, r2 = met["0.1 Hz sine"], met["0.2 Hz sine"]
     ratio = [r2[i].rms_error / r1[i].rms_error for i in range(3)]
     inc = [r2[i].rms_error - r1[i].rms_error for i in range(3)]
-    deg_less = ratio[1] < ratio[0]
+    by_ratio, by_abs = ratio[1] < ratio[0], inc[1] < inc[0]
+    verdict = "yes" if by_ratio and by_abs else ("NO" if not (by_ratio or by_abs) else "mixed")
+    verdict += f" (relative growth: {'less' if by_ratio else 'more'}; absolute: {'less' if by_abs else 'more'})"
     s2 = (
-        f"{'yes' if deg_less else 'NO'}: from 0.1 to 0.2 Hz the RMS error grows x{ratio[1]:.2f} "
+        f"{verdict}: from 0.1 to 0.2 Hz the RMS error grows x{ratio[1]:.2f} "
         f"(+{inc[1]:.2f} deg) for the SMC (4x slower) and x{ratio[0]:.2f} (+{inc[0]:.2f} deg) for the PI "
         f"(SMC at the PI rate x{ratio[2]:.2f}, +{inc[2]:.2f} deg)"
     )
