@@ -3,12 +3,21 @@
 Every function takes result objects, recomputes nothing, and returns the figure.
 """
 
+from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
 from .bender import (
     plot_bender_errors,
     plot_bender_tracking,
     plot_parameter_densities,
     plot_uncertainty_bound,
+)
+from .calibration import (
+    plot_chains,
+    plot_fit,
+    plot_marginals,
+    plot_pairs,
+    plot_prediction_bands,
+    plot_residuals,
 )
 from .control import (
     plot_chatter_comparison,
@@ -60,6 +69,16 @@ __all__ = [
     "plot_relative_error",
     "plot_sobol",
     "plot_uncertain_tracking",
+    "plot_chains",
+    "plot_fit",
+    "plot_marginals",
+    "plot_pairs",
+    "plot_prediction_bands",
+    "plot_residuals",
+    "plot_adaptive_loops",
+    "plot_adaptive_tracking",
+    "plot_tracking_errors",
+    "plot_weight_error",
     "plot_bender_errors",
     "plot_bender_tracking",
     "plot_parameter_densities",
