@@ -198,7 +198,7 @@ def repeated_posteriors():
     for seed in range(10):
         ex = make_experiment(grid=G8, seed=seed, sample_rate=50.0)
         d = prepare_thermal_data(ex.thermal_record(heat_time=6.0, cool_time=6.0), ex.nominal, oracle=True)
-        out.append((ex, estimate_heat_balance(d, ex.nominal.thermal.as_array())))
+        out.append((ex, estimate_heat_balance(d, ex.nominal.thermal.as_array(), n_samples=2000, seed=seed)))
     return out
 
 
@@ -212,6 +212,19 @@ def test_interval_coverage_in_repeated_experiments(repeated_posteriors):
     assert all(
         0.2 < post.noise_std / ex.settings.temperature_noise_std < 1.5 for ex, post in repeated_posteriors
     )
+
+
+def test_dram_agrees_with_laplace(repeated_posteriors):
+    """The sampler's chain (calibration's DRAM) and the Gaussian approximation agree here."""
+    ex, post = repeated_posteriors[3]
+    assert post.method == "dram" and post.samples.shape == (1600, 3)
+    d = prepare_thermal_data(ex.thermal_record(heat_time=6.0, cool_time=6.0), ex.nominal, oracle=True)
+    lap = estimate_heat_balance(d, ex.nominal.thermal.as_array(), sampler="laplace")
+    sd = np.sqrt(np.diag(lap.cov))
+    assert (np.abs(post.mean - lap.mean) < 0.5 * sd).all()
+    assert_allclose(np.diff(post.interval, axis=1)[:, 0], np.diff(lap.interval, axis=1)[:, 0], rtol=0.3)
+    with pytest.raises(ParameterError, match="unknown sampler"):
+        estimate_heat_balance(d, ex.nominal.thermal.as_array(), sampler="mcmc")
 
 
 def _smc(ex, post, uncertainty, every=2):

@@ -1108,19 +1108,37 @@ class ThermalPosterior:
         return (self.interval[:, 0] <= q) & (q <= self.interval[:, 1])
 
 
-def estimate_heat_balance(data, q0, *, sampler=None) -> ThermalPosterior:
+def estimate_heat_balance(
+    data, q0, *, sampler="dram", n_samples: int = 5000, burn: float = 0.2, seed: int = 0
+) -> ThermalPosterior:
     """Bayesian estimate of (h, H, gamma) from prepared heating/cooling records.
 
     Parameters
     ----------
     data : ThermalData or list of ThermalData
     q0 : array_like, shape (3,)
-        Starting values (h, H, gamma).
-    sampler : callable, optional
-        ``sampler(sum_of_squares, q_start, cov_start, noise_var, n_obs) -> ndarray (n, 3)``
-        (e.g. a DRAM chain). Without it the posterior is the Laplace (Gaussian) approximation
-        at the least-squares estimate, cov = s^2 (J^T J)^-1 — exact for the linear part
-        (H, gamma) and accurate here because the records make h well determined.
+        Starting values (h, H, gamma) of the least-squares fit.
+    sampler : {'dram', 'laplace'} or callable, default 'dram'
+        'dram': :func:`hemkit.calibrate.dram` on SS(q) (flat prior on q > 0, noise variance
+        sampled), started at the least-squares estimate with its covariance; intervals are
+        the chain's 2.5/97.5 % quantiles. 'laplace': the Gaussian approximation at the
+        least-squares estimate, cov = s^2 (J^T J)^-1 (exact in H and gamma, which enter
+        linearly). A callable ``sampler(ss, q_start, cov_start, noise_var, n_obs) -> (n, 3)``
+        is used as given.
+    n_samples : int
+        DRAM chain length (the first ``burn`` fraction is discarded).
+    burn : float
+        Burn-in fraction in [0, 1).
+    seed : int
+        DRAM seed.
+
+    Notes
+    -----
+    Residuals are not white: F comes from the nominal HEM driven by the measured temperature,
+    so model error is correlated in time. They are treated as AR(1) with the residuals' lag-1
+    autocorrelation rho: the effective number of observations is n (1 - rho)/(1 + rho), so
+    both the Laplace covariance and the sampled likelihood (SS and n divided by
+    (1 + rho)/(1 - rho)) are widened by that factor.
 
     Returns
     -------
@@ -1132,6 +1150,11 @@ def estimate_heat_balance(data, q0, *, sampler=None) -> ThermalPosterior:
     q0 = as_finite_array("q0", q0, ndim=1)
     if q0.shape != (3,) or (q0 <= 0).any():
         raise ParameterError(f"q0 must be three positive values (h, H, gamma), got {q0!r}")
+    if not (callable(sampler) or sampler in ("dram", "laplace")):
+        raise ParameterError(f"unknown sampler {sampler!r}; valid: 'dram', 'laplace' or a callable")
+    burn = check_finite("burn", burn)
+    if not 0 <= burn < 1:
+        raise ParameterError(f"burn must be in [0, 1), got {burn!r}")
     scale = q0.copy()
     fit = least_squares(lambda z: thermal_residuals(z * scale, data), np.ones(3), method="lm", x_scale="jac")
     qhat = fit.x * scale
@@ -1139,24 +1162,41 @@ def estimate_heat_balance(data, q0, *, sampler=None) -> ThermalPosterior:
     n = r.size
     s2 = float(r @ r) / (n - 3)
     jac = fit.jac / scale[None, :]
-    # Residuals are not white: the latent-heat input F comes from the nominal HEM driven by the
-    # measured temperature, so model error is correlated in time. Treat them as AR(1) with the
-    # lag-1 autocorrelation rho of the residuals: the effective number of observations is
-    # n (1 - rho)/(1 + rho), which inflates the covariance by (1 + rho)/(1 - rho).
     rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
     inflation = (1.0 + rho) / (1.0 - rho)
     cov = inflation * s2 * np.linalg.inv(jac.T @ jac)
     names = ("h", "H", "gamma")
-    if sampler is None:
+    if sampler == "laplace":
         sd = np.sqrt(np.diag(cov))
         z = norm.ppf(0.975)
         iv = np.column_stack([qhat - z * sd, qhat + z * sd])
         return ThermalPosterior(names, qhat, iv, math.sqrt(s2), "laplace", cov, None, rho)
-    chain = np.asarray(sampler(lambda q: thermal_sum_of_squares(q, data), qhat, cov, s2, n), dtype=float)
+
+    def ss(q):
+        return thermal_sum_of_squares(q, data) / inflation
+
+    if sampler == "dram":
+        from .calibrate import dram
+
+        n_s = check_int("n_samples", n_samples, minimum=100)
+        res = dram(
+            ss,
+            qhat,
+            cov,
+            n_samples=n_s,
+            kind="ss",
+            n_obs=n / inflation,
+            sigma2=s2,
+            lower=np.zeros(3),
+            seed=seed,
+        )
+        chain = res.samples[int(burn * n_s) :]
+        method = "dram"
+    else:
+        chain = np.asarray(sampler(ss, qhat, cov, s2, n / inflation), dtype=float)
+        method = "sampler"
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
-    return ThermalPosterior(
-        names, chain.mean(axis=0), iv, math.sqrt(s2), "sampler", np.cov(chain.T), chain, rho
-    )
+    return ThermalPosterior(names, chain.mean(axis=0), iv, math.sqrt(s2), method, np.cov(chain.T), chain, rho)
 
 
 # ----------------------------------------------------------------------------- references, metrics

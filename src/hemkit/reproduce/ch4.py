@@ -365,7 +365,10 @@ def _bender_campaign(fast: bool):
         for i in range(n_rec)
     ]
     post = estimate_heat_balance(
-        [prepare_thermal_data(r, ex.nominal) for r in recs], ex.nominal.thermal.as_array()
+        [prepare_thermal_data(r, ex.nominal) for r in recs],
+        ex.nominal.thermal.as_array(),
+        n_samples=2000 if fast else 10000,
+        seed=b["seed"],
     )
     nominal_thermal = post.heat_balance(ex.nominal.thermal.T_inf)
     duration = 11.0 if fast else 30.0
@@ -467,7 +470,7 @@ def fig_4_6_densities(out, fast):
     sentence = (
         f"{len(c['records'])} heating/cooling record(s) at {BENDER['record_current']} A, "
         f"{c['records'][0].timepts[-1]:.0f} s each, temperature noise "
-        f"{ex.settings.temperature_noise_std} K; posterior by the {post.method} approximation "
+        f"{ex.settings.temperature_noise_std} K; posterior by {post.method} "
         f"(residual noise {post.noise_std:.3g} K, lag-1 autocorrelation "
         f"{post.residual_autocorrelation:.2f} -> covariance x"
         f"{(1 + post.residual_autocorrelation) / (1 - post.residual_autocorrelation):.2f}). The 95% "
@@ -545,7 +548,9 @@ def figs_4_7_4_8_tracking(out, fast):
     inc = [r2[i].rms_error - r1[i].rms_error for i in range(3)]
     by_ratio, by_abs = ratio[1] < ratio[0], inc[1] < inc[0]
     verdict = "yes" if by_ratio and by_abs else ("NO" if not (by_ratio or by_abs) else "mixed")
-    verdict += f" (relative growth: {'less' if by_ratio else 'more'}; absolute: {'less' if by_abs else 'more'})"
+    verdict += (
+        f" (relative growth: {'less' if by_ratio else 'more'}; absolute: {'less' if by_abs else 'more'})"
+    )
     s2 = (
         f"{verdict}: from 0.1 to 0.2 Hz the RMS error grows x{ratio[1]:.2f} "
         f"(+{inc[1]:.2f} deg) for the SMC (4x slower) and x{ratio[0]:.2f} (+{inc[0]:.2f} deg) for the PI "
