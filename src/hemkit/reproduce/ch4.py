@@ -584,4 +584,72 @@ def figs_4_7_4_8_tracking(out, fast):
     )
 
 
-ITEMS += [fig_4_6_densities, figs_4_7_4_8_tracking]
+def bender_bound_coverage(out, fast):
+    """Repeated generated experiments: interval coverage and how often the bound is exceeded."""
+    from ..bender import estimate_heat_balance, make_experiment, prepare_thermal_data, sine_reference
+    from ..bender import tracking_metrics as metrics
+    from ..controllers import BenderSlidingModeController, TemperatureObserver, observer_gain_limit
+
+    n_exp = 2 if fast else 10
+    extra = {"sample_rate": 50.0} if fast else {}
+    heat, run_s = (6.0, 4.0) if fast else (12.0, 12.0)
+    rows, cover_model, cover_oracle, exceed = [], [], [], []
+    for seed in range(100, 100 + n_exp):
+        ex = make_experiment(grid=GridParams(8, 8) if fast else None, seed=seed, **extra)
+        rec = ex.thermal_record(current=BENDER["record_current"], heat_time=heat, cool_time=heat)
+        q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+        kw = {"n_samples": 2000 if fast else 5000, "seed": seed}
+        post = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
+        cover_model.append(post.covers(truth))
+        cover_oracle.append(orc.covers(truth))
+        every = BENDER["smc_every"]
+        nb = ex.nominal.with_dt(ex.dt * every)
+        hb = post.heat_balance(ex.nominal.thermal.T_inf)
+        obs = TemperatureObserver(
+            nb, gain=min(BENDER["observer_gain"], 0.5 * observer_gain_limit(nb, hb)), thermal=hb
+        )
+        smc = BenderSlidingModeController(
+            obs, post.half_widths, lam=BENDER["lam"], eta=BENDER["eta"], current_max=ex.settings.current_max
+        )
+        m = metrics(ex.run(smc, sine_reference(0.1), run_s, control_every=every), t_start=0.0)
+        exceed.append(m.bound_exceeded)
+        rows.append(
+            [seed]
+            + ["yes" if c else "NO" for c in post.covers(truth)]
+            + ["yes" if c else "NO" for c in orc.covers(truth)]
+            + [f"{m.bound_exceeded * 100:.1f}"]
+        )
+    header = [
+        "experiment seed",
+        "h covered",
+        "H covered",
+        "gamma covered",
+        "h covered (oracle F)",
+        "H covered (oracle F)",
+        "gamma covered (oracle F)",
+        "bound exceeded [% SMC samples]",
+    ]
+    files = [write_csv(out, "ch4_bender_coverage.csv", header, rows)]
+    cm, co = np.mean(cover_model, axis=0), np.mean(cover_oracle, axis=0)
+    ex_arr = np.array(exceed)
+    sentence = (
+        f"{n_exp} generated experiments (seeds 100-{99 + n_exp}): the 95% intervals covered the true "
+        f"(h, H, gamma) in {cm[0] * 100:.0f}%, {cm[1] * 100:.0f}%, {cm[2] * 100:.0f}% of them with F "
+        f"from the nominal HEM, and {co[0] * 100:.0f}%, {co[1] * 100:.0f}%, {co[2] * 100:.0f}% with the "
+        "plant's own F (oracle; the estimation model is then exact). In one 0.1 Hz sine SMC run per "
+        "experiment the true uncertain line of (4.27) never exceeded the bound in "
+        f"{np.mean(ex_arr == 0) * 100:.0f}% of the runs; it exceeded it in a median "
+        f"{np.median(ex_arr) * 100:.1f}% and at most "
+        f"{ex_arr.max() * 100:.1f}% of the samples."
+    )
+    return ReportItem(
+        "ch4_bender_coverage",
+        "Sec. 4.5.1 - coverage of the 95% bounds (repeated experiments)",
+        files,
+        sentence,
+        md_table(header, rows),
+    )
+
+
+ITEMS += [fig_4_6_densities, figs_4_7_4_8_tracking, bender_bound_coverage]
