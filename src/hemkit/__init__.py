@@ -21,7 +21,9 @@ from .models import (
     HysteresisResponse,
     ShapeMemoryAlloy,
     SlowInputFerroelectric180,
+    SmaThermalState,
     TableStepper,
+    ThermalShapeMemoryAlloy,
     ThresholdState,
 )
 from .params import (
@@ -35,6 +37,7 @@ from .params import (
     SmaDensityParams,
     SmaInputParams,
     SmaMaterial,
+    SmaThermalParams,
     list_presets,
     load_preset,
 )
@@ -98,6 +101,9 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "SmaThermalParams",
+    "SmaThermalState",
+    "ThermalShapeMemoryAlloy",
     "LinearActuator",
     "NanopositioningStage",
     "RodActuator",

@@ -113,7 +113,7 @@ def candidates90_table(cands, u_min, inv_step, n_levels, offsets, tab, xp, xm, w
 
 @jit
 def candidates_sma(stress, temp, h, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-                   inv_tau, volume, out_p, out_m):  # fmt: skip
+                   inv_tau, volume, reo_ratio, orient_std, out_p, out_m):  # fmt: skip
     """(sum w x_M+, sum w x_M-) after one step with each candidate (stress[c], temp[c])."""
     ni = si.shape[0]
     nr = sr.shape[0]
@@ -125,9 +125,9 @@ def candidates_sma(stress, temp, h, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_
             base = j * nr
             for k in range(nr):
                 i = base + k
-                p_pa, p_ap, p_ma, p_am = sma_rates(law, s_e, temp[c], sr[k], inv_ea, inv_em, eps_t, t0,
-                                                   slope, inv_tau, volume)  # fmt: skip
-                a, b = sma_update(p_pa, p_ap, p_ma, p_am, h, xp[i], xm[i])
+                p = sma_rates(law, s_e, temp[c], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
+                              volume, reo_ratio, orient_std)  # fmt: skip
+                a, b = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], h, xp[i], xm[i])
                 ap += w[i] * a
                 am += w[i] * b
         out_p[c] = ap
@@ -141,14 +141,11 @@ def candidates_sma_table(stress, temp, h, s_min, s_inv, n_s, t_min, t_inv, n_t, 
     for c in range(stress.shape[0]):
         sl, _ = quantize(stress[c], s_min, s_inv, n_s)
         tl, _ = quantize(temp[c], t_min, t_inv, n_t)
-        p_pa = rates[0, sl, tl]
-        p_ap = rates[1, sl, tl]
-        p_ma = rates[2, sl, tl]
-        p_am = rates[3, sl, tl]
+        r = rates[:, sl, tl]
         ap = 0.0
         am = 0.0
         for i in range(xp.shape[0]):
-            a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
+            a, b = sma_update(r[0, i], r[1, i], r[2, i], r[3, i], r[4, i], r[5, i], h, xp[i], xm[i])
             ap += w[i] * a
             am += w[i] * b
         out_p[c] = ap
