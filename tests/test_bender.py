@@ -288,3 +288,21 @@ def test_docstring_examples(name):
     mod = importlib.import_module(name)
     res = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_plant_uses_the_sma_models_heat_balance(bender):
+    """The plant step (ThermalShapeMemoryAlloy) and the written-out scheme the observer uses agree."""
+    a = b = bender.initial_state()
+    for u in np.r_[np.full(150, 0.35), np.zeros(100)]:
+        _, a = bender.step(u, a)
+        _, b = bender.step(u, b, thermal=bender.thermal)
+    assert_allclose(
+        [a.temperature, a.angle, a.martensite], [b.temperature, b.angle, b.martensite], rtol=1e-11
+    )
+    p = bender.thermal.to_sma_thermal_params()
+    assert (p.convection_rate, p.latent_heat_rise, p.joule_coefficient) == (
+        bender.thermal.h,
+        bender.thermal.H,
+        bender.thermal.gamma,
+    )
+    assert HeatBalance.from_sma_thermal_params(p, 0.0) == bender.thermal

@@ -14,14 +14,14 @@ Geometry
     sigma = sigma_b + k (eps_0 - eps),  k = E_b I / (A_w d^2) [Pa],  sigma_b = -E_b I kappa_0/(A_w d).
 Heat balance (seed eq. 4.26 without the observer term)
     dT/dt = -h (T - T_inf) + H (dx_M+/dt + dx_M-/dt) + gamma u^2, u the current [A].
-Discretisation (step dt)
-    T_{k+1} (1 + h dt) = T_k + dt (h T_inf + gamma u^2 + q) + H (m_{k+1} - m_k), m the martensite
-    integral; the rates see a predicted temperature (latent heat of the previous step) and the
-    stress of the previous step, the stress and angle at t_{k+1} then follow from the new phase
-    fractions exactly. The discrete energy balance above holds to round-off (tested).
-
-The thermal model lives here until the SMA model's own temperature state (branch
-``fidelity``) lands; the parameter names are the same (h, H, gamma, T_inf).
+Discretisation (step dt): the SMA model's own heat balance,
+:class:`~hemkit.models.ThermalShapeMemoryAlloy` (Lie splitting): T* = (T_k + dt (h T_inf +
+gamma u^2)) / (1 + h dt), the phase step at (sigma_k, T*), then T_{k+1} = T* + H (X_{k+1} - X_k)
+/ (1 + h dt), X = int (x_M+ + x_M-) nu / int nu the martensite fraction. So
+T_{k+1} (1 + h dt) = T_k + dt (h T_inf + gamma u^2) + H (X_{k+1} - X_k) holds to round-off
+(tested). The rates see the stress of the previous step; the stress and angle at t_{k+1} then
+follow from the new phase fractions exactly. :class:`HeatBalance` carries the seed's symbols
+(h, H, gamma, T_inf) and converts to :class:`~hemkit.params.SmaThermalParams`.
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ import numpy as np
 
 from ._validate import as_finite_array, check_finite, check_int, check_positive, reject_unknown
 from .exceptions import ParameterError
-from .models import ShapeMemoryAlloy
-from .params import GridParams, load_preset
+from .models import ShapeMemoryAlloy, SmaThermalState, ThermalShapeMemoryAlloy
+from .params import GridParams, SmaThermalParams, load_preset
 
 __all__ = [
     "BenderExperiment",
@@ -139,6 +139,23 @@ class HeatBalance:
     def as_array(self) -> np.ndarray:
         """(h, H, gamma)."""
         return np.array([self.h, self.H, self.gamma])
+
+    def to_sma_thermal_params(self) -> SmaThermalParams:
+        """The same heat balance as the SMA model's :class:`~hemkit.params.SmaThermalParams`."""
+        return SmaThermalParams(
+            convection_rate=self.h,
+            joule_coefficient=self.gamma,
+            ambient_temperature=self.T_inf,
+            latent_heat_rise=self.H,
+        )
+
+    @classmethod
+    def from_sma_thermal_params(cls, params: SmaThermalParams, latent_heat_rise: float) -> HeatBalance:
+        """From the SMA model's parameters (``latent_heat_rise``: the model's default H if None)."""
+        rise = params.latent_heat_rise if params.latent_heat_rise is not None else latent_heat_rise
+        return cls(
+            h=params.convection_rate, H=rise, gamma=params.joule_coefficient, T_inf=params.ambient_temperature
+        )
 
 
 def wire_heat_balance(
@@ -387,9 +404,9 @@ class BenderState:
     angle : float
         Tip angle theta [deg].
     martensite : float
-        m = int (x_M+ + x_M-) [-].
+        X = int (x_M+ + x_M-) nu / int nu [-], the martensite fraction (1: all martensite).
     martensite_rate : float
-        F = dm/dt [1/s] over the last step (0 initially).
+        F = dX/dt [1/s] over the last step (0 initially), the F of eq. (4.27).
     """
 
     hem: object
@@ -447,6 +464,8 @@ class SmaBender:
         self._k0 = k0
         self._k1 = model.output_coefficients((1.0, thermal.T_inf))[0][0] - k0
         self._slope = None
+        self._mass = float(model.weights.sum())
+        self._thermal_model = ThermalShapeMemoryAlloy(model, thermal.to_sma_thermal_params(), dt=self.dt)
 
     @classmethod
     def from_preset(
@@ -505,7 +524,7 @@ class SmaBender:
         hem = self.model.initial_state(phase)
         ints = self.model.integrals(hem)
         sigma, theta = self._stress_angle(ints)
-        return BenderState(hem, t, sigma, theta, float(ints.sum()), 0.0)
+        return BenderState(hem, t, sigma, theta, float(ints.sum()) / self._mass, 0.0)
 
     def _check_current(self, current) -> float:
         u = check_finite("current [A]", current)
@@ -529,27 +548,36 @@ class SmaBender:
         ``extra_rate`` [K/s] is added to dT/dt (the observer correction of eq. 4.26).
         """
         u = self._check_current(current)
-        hb = self.thermal if thermal is None else thermal
         dt = self.dt
-        m_k = state.martensite
-        # predictor: latent heat at the last step's rate F (docs/sma-bender.md, sec. 2)
-        t_pred = hb.advance(state.temperature, u, state.martensite_rate * dt, dt, extra_rate)
-        t_pred = max(t_pred, 1.0)
-        _, hem = self.model.step((state.stress, t_pred), state.hem)
+        x_k = state.martensite
+        if thermal is None and extra_rate == 0.0:
+            # the plant: the SMA model's own heat balance (ThermalShapeMemoryAlloy) at the
+            # present stress
+            y, st = self._thermal_model.step(
+                (state.stress, u), SmaThermalState(state.hem.fractions, None, 0.0, state.temperature)
+            )
+            hem, temp = st, float(y[1])
+        else:
+            # the same Lie splitting written out, with the observer's nominal heat balance and
+            # its correction L (theta - theta_o) entering with the Joule term
+            hb = self.thermal if thermal is None else thermal
+            t_star = max(hb.advance(state.temperature, u, 0.0, dt, extra_rate), 1.0)
+            _, hem = self.model.step((state.stress, t_star), state.hem)
+            x = float(self.model.integrals(hem).sum()) / self._mass
+            temp = t_star + hb.H * (x - x_k) / (1.0 + hb.h * dt)
         ints = self.model.integrals(hem)
-        m = float(ints.sum())
-        temp = hb.advance(state.temperature, u, m - m_k, dt, extra_rate)
+        x = float(ints.sum()) / self._mass
         sigma, theta = self._stress_angle(ints)
-        return theta, BenderState(hem, float(temp), sigma, theta, m, (m - m_k) / dt)
+        return theta, BenderState(hem, float(temp), sigma, theta, x, (x - x_k) / dt)
 
     def step_temperature(self, temperature: float, state: BenderState) -> tuple[float, BenderState]:
         """Advance one step with the temperature [K] prescribed (no heat balance)."""
         t = check_positive("temperature [K]", temperature)
         _, hem = self.model.step((state.stress, t), state.hem)
         ints = self.model.integrals(hem)
-        m = float(ints.sum())
+        x = float(ints.sum()) / self._mass
         sigma, theta = self._stress_angle(ints)
-        return theta, BenderState(hem, t, sigma, theta, m, (m - state.martensite) / self.dt)
+        return theta, BenderState(hem, t, sigma, theta, x, (x - state.martensite) / self.dt)
 
     def simulate(self, currents, initial_state: BenderState | None = None) -> BenderResponse:
         """Open-loop response to currents [A] held over consecutive steps of ``dt``.

@@ -327,7 +327,7 @@ BENDER = {
     "eta": 1.0,  # [K/s] reaching condition (4.8)
     "observer_gain": 4.0,  # L [K/(s deg)] of (4.26), capped at half the stability limit
     "smc_every": 4,  # the seed's SMC ran ~4x slower than the PI loop
-    "record_current": 0.32,  # [A] heating/cooling records for (h, H, gamma)
+    "record_current": 0.35,  # [A] heating/cooling records for (h, H, gamma): through A_f
     "step_currents": (0.29, 0.32),  # [A] PI step test around mid-range
     "t_start": 3.0,  # [s] metrics skip the move from the rest angle to the reference start
 }
