@@ -291,14 +291,22 @@ def test_docstring_examples(name):
 
 
 def test_plant_uses_the_sma_models_heat_balance(bender):
-    """The plant step (ThermalShapeMemoryAlloy) and the written-out scheme the observer uses agree."""
-    a = b = bender.initial_state()
+    """Each plant step (ThermalShapeMemoryAlloy) equals the written-out scheme the observer uses.
+
+    Compared step by step from the same state: over many steps the thermally activated rates
+    amplify round-off differences (same arithmetic, other order).
+    """
+    s = bender.initial_state()
     for u in np.r_[np.full(150, 0.35), np.zeros(100)]:
-        _, a = bender.step(u, a)
-        _, b = bender.step(u, b, thermal=bender.thermal)
-    assert_allclose(
-        [a.temperature, a.angle, a.martensite], [b.temperature, b.angle, b.martensite], rtol=1e-11
-    )
+        _, a = bender.step(u, s)
+        _, b = bender.step(u, s, thermal=bender.thermal)
+        assert_allclose(
+            [a.temperature, a.angle, a.martensite],
+            [b.temperature, b.angle, b.martensite],
+            rtol=1e-12,
+            atol=1e-12,
+        )
+        s = a
     p = bender.thermal.to_sma_thermal_params()
     assert (p.convection_rate, p.latent_heat_rise, p.joule_coefficient) == (
         bender.thermal.h,
