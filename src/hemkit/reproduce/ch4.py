@@ -477,9 +477,15 @@ def fig_4_6_densities(out, fast):
         "intervals "
         f"cover {n_cov} of 3 true values ("
         + ", ".join(f"{n} {'in' if cov[i] else 'OUT'}" for i, n in enumerate(post.names))
-        + "): the latent-heat input F comes from the nominal HEM driven by the measured temperature, and the "
-        f"true wire's T0 is {ex.settings.reference_temperature_error:g} K off, so the model error is larger "
-        "than the noise-based intervals. The seed prints no densities' numbers to compare."
+        + ")"
+        + (
+            ". The seed prints no densities' numbers to compare."
+            if n_cov == 3
+            else ": the latent-heat input F comes from the nominal HEM driven by the measured temperature, "
+            f"and the true wire's T0 is {ex.settings.reference_temperature_error:g} K off, so the model "
+            "error exceeds what the noise-based intervals allow for. The seed prints no densities' numbers "
+            "to compare."
+        )
     )
     return ReportItem(
         "ch4_bender_densities",
