@@ -18,3 +18,5 @@ RECOVERY_SIGMAS = 4.0
 STATES_VS_SIMULATE = dict(rtol=1e-12, atol=1e-14)
 #: calibration: Monte Carlo moments of a sampler vs. the exact Gaussian target (relative)
 SAMPLER_MOMENTS = 0.1
+#: discrete heat balance of the bender: identity up to round-off of ~300 K temperatures
+HEAT_BALANCE_IDENTITY = dict(rtol=0.0, atol=1e-9)

@@ -15,6 +15,7 @@ from .adaptive import (
     simulate_adaptive,
 )
 from .base import Controller, ControllerBase
+from .bender_sliding_mode import BenderSlidingModeController
 from .feasibility import (
     FeasibilityResult,
     Inequality,
@@ -23,7 +24,9 @@ from .feasibility import (
     sinusoid_feasibility,
     strain_bounds,
 )
+from .observer import TemperatureObserver, observer_gain_limit
 from .optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from .pi import PIController, PITuning, refine_pi, tune_pi
 from .sliding_mode import (
     BoundaryLayerController,
     EmaxResult,
@@ -56,4 +59,11 @@ __all__ = [
     "estimate_e_max",
     "sinusoid_feasibility",
     "strain_bounds",
+    "BenderSlidingModeController",
+    "PIController",
+    "PITuning",
+    "TemperatureObserver",
+    "observer_gain_limit",
+    "refine_pi",
+    "tune_pi",
 ]
