@@ -228,6 +228,6 @@ def test_control_cli(tmp_path):
     assert (tmp_path / "o" / "control.csv").is_file() and (tmp_path / "o" / "control.mat").is_file()
     assert "BoundaryLayerController" in r.stdout
     spec.write_text("[controller]\nlaw = 'bang'\n", encoding="utf-8")
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    r = subprocess.run(cmd + ["--overwrite"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stderr.startswith("hemkit: error: unknown [controller] law 'bang'")
     assert "Traceback" not in r.stderr

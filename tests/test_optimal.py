@@ -197,7 +197,7 @@ def test_cli_optimize_writes_results_and_rejects_bad_specs(tmp_path):
     assert len((tmp_path / "o" / "optimal_control.csv").read_text().splitlines()) == 22
     bad = tmp_path / "bad.toml"
     bad.write_text("[control]\nhorizon = 0.2\n[cost]\nobjective = 'median'\n")
-    r = _cli("optimize", str(bad), "--out", str(tmp_path / "o"))
+    r = _cli("optimize", str(bad), "--out", str(tmp_path / "o2"))
     assert r.returncode == 2 and r.stderr.startswith("hemkit: error:") and "objective" in r.stderr
     assert "Traceback" not in r.stderr
 

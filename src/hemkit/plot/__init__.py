@@ -5,6 +5,12 @@ Every function takes result objects, recomputes nothing, and returns the figure.
 
 from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
 from .baselines import plot_compare_creep, plot_compare_errors, plot_compare_inverse, plot_compare_loops
+from .bender import (
+    plot_bender_errors,
+    plot_bender_tracking,
+    plot_parameter_densities,
+    plot_uncertainty_bound,
+)
 from .calibration import (
     plot_chains,
     plot_fit,
@@ -89,4 +95,8 @@ __all__ = [
     "plot_adaptive_tracking",
     "plot_tracking_errors",
     "plot_weight_error",
+    "plot_bender_errors",
+    "plot_bender_tracking",
+    "plot_parameter_densities",
+    "plot_uncertainty_bound",
 ]
