@@ -500,3 +500,87 @@ def test_lsq_jacobian_matches_central_differences_for_every_parameter():
         col = -w * (prob.predict(zp) - prob.predict(zm)) / (2 * h)
         tol = dict(rtol=1e-4, atol=1e-9 * np.abs(col).max())
         np.testing.assert_allclose(jac[:, k], col, **tol, err_msg=prob.names[k])
+
+
+# ------------------------------------------------------------------ CSV writers, direct
+
+
+def test_to_csv_writes_every_row(preset180, tmp_path):
+    """HysteresisResponse / InverseResponse .to_csv (the CLI writes through io.write_csv).
+
+    Kills base.to_csv-drop-last, bisection.to_csv-drop-last.
+    """
+    m = _table_model(preset180, hk.Ferroelectric180)
+    t = m.dt * np.arange(23)
+    resp = m.simulate(t, 5e5 * np.sin(t * 300.0))
+    rows = _rows(resp.to_csv(tmp_path / "s.csv"))
+    assert len(rows) == 1 + t.size and float(rows[-1][0]) == t[-1]
+    inv = hk.invert(m, t, resp.polarization)
+    rows = _rows(inv.to_csv(tmp_path / "i.csv"))
+    assert len(rows) == 1 + t.size and float(rows[-1][0]) == t[-1]
+
+
+def test_write_csv_across_block_boundaries(tmp_path):
+    """The blocked writer (65536 rows per block): every row, in order. Kills io.write_csv-block-edge."""
+    from hemkit.io import WRITE_BLOCK, write_csv
+
+    n = 2 * WRITE_BLOCK + 3
+    data = np.vstack([np.arange(n, dtype=float), np.arange(n) % 2])
+    write_csv(tmp_path / "big.csv", ["k", "flag"], data, int_columns=(1,))
+    lines = (tmp_path / "big.csv").read_text().splitlines()
+    assert len(lines) == 1 + n
+    for k in (WRITE_BLOCK - 1, WRITE_BLOCK, 2 * WRITE_BLOCK - 1, n - 1):
+        assert lines[1 + k] == f"{float(k)!r},{k % 2}"
+
+
+# ------------------------------------------------------------------ bender controllers
+
+
+def test_pi_back_calculation_reduces_the_integral_while_saturated():
+    """dI/dt = k_i e + (u - v)/T_t: one saturated step, by hand. Kills pi.antiwindup-sign."""
+    from hemkit.controllers import PIController
+
+    c = PIController(kp=0.01, ki=0.02, output_max=0.45, tracking_time=0.5)
+    u0, i0 = c.step(0.0, (120.0, 0.0), 20.0)  # e = 100: v = 1.0, saturated at 0.45
+    assert u0 == 0.45 and i0["unsaturated"] == pytest.approx(1.0)
+    _, i1 = c.step(0.1, (120.0, 0.0), 20.0)
+    assert i1["integral"] == pytest.approx(0.1 * (0.02 * 100.0 + (0.45 - 1.0) / 0.5), rel=1e-12)
+
+
+def test_temperature_observer_corrects_towards_the_measured_angle():
+    """L (theta - theta_o) pulls T_o up for a larger measured angle. Kills observer.correction-sign."""
+    from hemkit.bender import SmaBender
+    from hemkit.controllers import TemperatureObserver
+
+    b = SmaBender.from_preset(grid=hk.GridParams(8, 8), dt=0.02)
+    temps = {}
+    for gain in (0.0, 1.0):
+        for offset in (-5.0, 5.0):
+            obs = TemperatureObserver(b, gain=gain, initial_temperature=330.0)
+            temps[gain, offset] = obs.update(0.5, obs.state.angle + offset).temperature
+    assert temps[0.0, -5.0] == temps[0.0, 5.0]
+    assert temps[1.0, 5.0] > temps[0.0, 5.0] > temps[1.0, -5.0]
+
+
+def test_bender_smc_never_drives_current_to_cool():
+    """v < 0 (the target is colder) gives u = 0, v > 0 a current. Kills bender_smc.cooling-current."""
+    from hemkit.bender import SmaBender
+    from hemkit.controllers import BenderSlidingModeController, TemperatureObserver
+
+    b = SmaBender.from_preset(grid=hk.GridParams(8, 8), dt=0.02)
+    lo, hi = b.angle_range()
+    seen = set()
+    for start in (b.thermal.T_inf, b.thermal.T_inf + 80.0):
+        for ref in (lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo)):
+            obs = TemperatureObserver(b, gain=0.0, initial_temperature=start)
+            c = BenderSlidingModeController(obs, (0.0, 0.0, 0.0), lam=5.0, eta=1.0, current_max=2.0)
+            u, info = c.step(0.0, (ref, 0.0), obs.state.angle)
+            colder = info["desired_temperature"] < info["observer_temperature"] - 5.0
+            hotter = info["desired_temperature"] > info["observer_temperature"] + 5.0
+            if colder:
+                assert u == 0.0, (start, ref)
+                seen.add("cool")
+            elif hotter:
+                assert u > 0.0, (start, ref)
+                seen.add("heat")
+    assert seen == {"cool", "heat"}
