@@ -797,3 +797,22 @@ def test_parser_is_built_from_one_function_per_subcommand():
         "_parser_reproduce",
         "_parser_presets",
     ]
+
+
+@pytest.mark.parametrize(
+    "extra,message",
+    [
+        (["--range-margin", "wide"], "--range-margin takes a number >= 1 or 'none'"),
+        (["--samples", "0", "--bayes"], "--samples must be >= 1"),
+    ],
+)
+def test_calibrate_option_errors_before_fitting(tmp_path, extra, message):
+    data = tmp_path / "loop.csv"
+    t = np.linspace(0.0, 1.0, 50)
+    np.savetxt(data, np.c_[t, 1e6 * np.sin(2 * np.pi * t), 0.1 * np.sin(2 * np.pi * t)], delimiter=",",
+               header="t,u,y", comments="")  # fmt: skip
+    r = run("calibrate", str(data), "--model", "pzt_180deg_smith2005", "--fit", "coercive_log_std",
+            "--grid", "8", "--out", str(tmp_path / "cal"), *extra)  # fmt: skip
+    assert r.returncode == 2 and r.stderr.startswith(f"hemkit: error: {message}"), r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "cal").exists()

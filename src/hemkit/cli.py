@@ -1060,6 +1060,9 @@ def _calibrate(args, out: Path) -> int:
     from .calibrate import Nuisance, fit, read_record, sample_posterior
     from .params import load_preset
 
+    for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
+        if getattr(args, name) < 1:
+            raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
     preset = load_preset(args.model)
     sma = preset.kind == "sma"
 
@@ -1120,6 +1123,16 @@ def _calibrate(args, out: Path) -> int:
     for key in ("rates", "method", "nominal_rate"):
         if getattr(args, key) is not None:
             options[key] = getattr(args, key)
+    if args.range_margin is not None:
+        margin = args.range_margin.strip().lower()
+        try:
+            options["range_margin"] = (
+                None if margin == "none" else margin if margin == "auto" else float(margin)
+            )
+        except ValueError:
+            raise ParameterError(
+                f"--range-margin takes a number >= 1 or 'none', got {args.range_margin!r}"
+            ) from None
     t0 = time.perf_counter()
     if args.quiet:
         res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
@@ -1188,6 +1201,15 @@ def _calibrate(args, out: Path) -> int:
         f"model {preset.kind}, rates {res.problem.rates}, method {res.problem.method}, grid "
         f"{res.problem.grid.n_interaction}x{res.problem.grid.n_coercive}; nuisance: "
         f"{', '.join(nuisance.names) or 'none'}.",
+        "",
+        f"Grid ranges held fixed during the fit (--range-margin): F_c in "
+        f"[{res.problem.grid.coercive_range[0]:.4g}, {res.problem.grid.coercive_range[1]:.4g}], "
+        f"E_I in [{res.problem.grid.interaction_range[0]:.4g}, {res.problem.grid.interaction_range[1]:.4g}]. "
+        "The fitted model is the preset on these nodes (fitted.toml keeps them); data simulated on "
+        "other nodes of a coarse grid differ by the quadrature error, which the fit absorbs into the "
+        "parameters: use a finer --grid to make that bias small."
+        if res.problem.grid.coercive_range is not None and res.problem.grid.interaction_range is not None
+        else "Grid ranges: those of the preset (they move with the density parameters).",
         "",
         "## Least squares",
         "",
@@ -1409,6 +1431,14 @@ def _parser_calibrate(sub) -> None:
         "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
     )
     cal.add_argument("--initial-state", dest="initial_state", default=None, help="named initial state")
+    cal.add_argument(
+        "--range-margin",
+        dest="range_margin",
+        help="fix the grid's truncation ranges at this multiple of the start densities' default ranges "
+        "(default 1.5; 'none': the nodes move with the parameters, the same model as simulate; "
+        "'auto': 1.5 for athermal rates and the slow-input rule, whose fits are piecewise constant "
+        "with moving nodes, 'none' otherwise)",
+    )
     cal.add_argument("--starts", type=int, default=1, help="least-squares starts (default 1)")
     cal.add_argument("--samples", type=int, default=10000, help="samples per chain (default 10000)")
     cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")

@@ -86,13 +86,19 @@ class FitProblem:
     check_range : bool, default True
         Reject inputs outside the preset's ``[input]`` range (the range the model and its
         tables were set up for).
-    range_margin : float or None, default 1.5
+    range_margin : float, None or "auto", default 1.5
         Fix the grid's truncation ranges during the fit at ``range_margin`` times the default
         ranges of the start densities (unless the grid sets them). With fixed nodes the
         outputs are smooth in the density parameters, which then only change the weights;
         with moving nodes (None) the athermal and slow-input models are piecewise constant
         in F̄_c and sigma_I (the nodes scale with them and the density weights do not change),
         so finite-difference gradients vanish. The fitted preset keeps the fixed ranges.
+        Fixed nodes make the fitted model a different quadrature of the density than
+        ``simulate`` on the same ``grid`` (on a 16 x 16 grid the difference biased
+        sigma_c by 26 % in a self-fit against data simulated on the preset's moving nodes;
+        use a finer grid or None for such comparisons). ``"auto"`` fixes them (at 1.5)
+        only where moving nodes make the objective piecewise constant: athermal rates or the
+        slow-input rule.
     linear : bool, default True
         Solve output amplitudes (P_R, 1/eta, chi_sigma) in the linear inner problem where
         the rates do not depend on them.
@@ -111,7 +117,7 @@ class FitProblem:
         method=None,
         nominal_rate=None,
         check_range: bool = True,
-        range_margin: float | None = 1.5,
+        range_margin: float | str | None = 1.5,
         linear: bool = True,
     ):
         self.records = (records,) if isinstance(records, Record) else tuple(records)
@@ -149,6 +155,13 @@ class FitProblem:
         self._check_records()
         if start:
             self.preset = apply_values(self.preset, start)
+        if isinstance(range_margin, str):
+            if range_margin != "auto":
+                raise ParameterError(
+                    f"range_margin must be a number >= 1, None or 'auto', got {range_margin!r}"
+                )
+            staircase = self.rates == "athermal" or self.method == "slow_input"
+            range_margin = 1.5 if staircase else None
         if range_margin is not None:
             self.grid = _fixed_ranges(self.grid, self.preset.densities, float(range_margin))
             self.preset = dataclasses.replace(self.preset, grid=self.grid)

@@ -36,8 +36,13 @@ CHAPTERS: dict[str, list[Callable]] = {
 }
 
 
+def _chapter_list(chapters) -> str:
+    nums = [c.removeprefix("ch") for c in chapters]
+    return f"Chapter {nums[0]}" if len(nums) == 1 else "Chapters " + ", ".join(nums[:-1]) + f" and {nums[-1]}"
+
+
 def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | None = None) -> Path:
-    """Run the items of ``chapters`` ('ch2', 'ch3') into ``out_dir``; return report.md's path."""
+    """Run the items of ``chapters`` (keys of :data:`CHAPTERS`) into ``out_dir``; return report.md's path."""
     for c in chapters:
         if c not in CHAPTERS:
             raise ParameterError(f"unknown chapter {c!r}; valid: {', '.join(CHAPTERS)}, all")
@@ -63,7 +68,7 @@ def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | Non
     if progress:
         progress(len(funcs), len(funcs), "report")
     lines = [
-        "# hemkit reproduction of the seed's Chapters 2-3",
+        f"# hemkit reproduction of the seed's {_chapter_list(chapters)}",
         "",
         f"Mode: {_FAST_NOTE if fast else 'full (published grids)'}; "
         f"{sum(i.seconds for i in items):.1f} s in all.",

@@ -78,6 +78,21 @@ def _reference(fast: bool, offset: float = OFFSET):
     return t, AMPLITUDE * np.sin(w * t) + offset, AMPLITUDE * w * np.cos(w * t)
 
 
+def _saturation_sentence(r1, r2) -> str:
+    """Where the largest |e| comes from, computed (saturated steps give e = eps_mat(E_sat) - u)."""
+    parts = []
+    for i, r in enumerate((r1, r2)):
+        feas = r.max_abs_inversion_error_feasible
+        if not np.isfinite(feas):
+            parts.append(f"case {i + 1}: every step has the inverse saturated")
+        elif r.max_abs_inversion_error > feas:
+            parts.append(f"case {i + 1}: the largest |e| comes from the saturated steps "
+                         f"(about K/b there); over the unsaturated steps max |e| is {feas:.3g}")  # fmt: skip
+        else:
+            parts.append(f"case {i + 1}: the largest |e| ({feas:.3g}) occurs on unsaturated steps")
+    return "; ".join(parts) + "."
+
+
 def _where(r):
     """Where the saturated steps' field sits (computed, e.g. 'all at E = 0 MV/m')."""
     e = np.unique(r.field[r.saturated])
@@ -207,9 +222,7 @@ def figs_4_1_to_4_5(out, fast):
     it = r1.iteration_stats()
     sentence = (
         "; ".join(s)
-        + f". The largest |e| comes from the saturated steps (e = eps_mat(E_sat) - u, about K/b there); "
-        f"over the unsaturated steps max |e| is {r1.max_abs_inversion_error_feasible:.3g} and "
-        f"{r2.max_abs_inversion_error_feasible:.3g}. The seed's implicit coupling: fixed-point iteration "
+        + f". {_saturation_sentence(r1, r2)} The seed's implicit coupling: fixed-point iteration "
         "from "
         f"y_k needed {it['mean']:.2f} evaluations per update on average (max {it['max']}); "
         f"{r1.n_not_converged} of {int(r1.update.sum())} updates have no fixed point (the iteration cycles: "

@@ -342,8 +342,9 @@ def integration_convergence(out, fast):
         f"Against a reference at h/{fine} (exact ZOH), at the base step ({n} points on [0, 192 pi]; "
         f"the seed used 12,000): {compare('noncomposite')}; {compare('composite')}. Halving the step "
         f"reduces the ZOH loop's y1 error by {rate['noncomposite']:.1f}x / {rate['composite']:.1f}x "
-        f"(first order: the control is a sampled-data ZOH signal, exact for the plant but O(h) "
-        f"against the continuous-time law).",
+        f"(observed order {np.log2(rate['noncomposite']):.2f} / {np.log2(rate['composite']):.2f}; "
+        f"first order would be 1: the control is a sampled-data ZOH signal, exact for the plant but "
+        f"O(h) against the continuous-time law).",
         md_table(header, rows),
     )
 
