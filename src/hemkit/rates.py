@@ -23,19 +23,21 @@ from .exceptions import ParameterError
 from .params import Ferro90Material, Ferro180Material
 
 __all__ = [
-    "RATE_LAWS_180",
+    "RATE_LAWS",
     "RATE_LAWS_90",
+    "RATE_LAWS_180",
     "RateLaw",
+    "RateLawSpec",
+    "bind_rate_law",
     "rate_law_180",
     "rate_law_90",
+    "rate_laws_for",
     "rates_180",
     "rates_90",
+    "register_rate_law",
     "switch_rate",
     "thermal_constants",
 ]
-
-RATE_LAWS_180 = {"thermal": _k.THERMAL, "activation": _k.ACTIVATION, "athermal": _k.ATHERMAL}
-RATE_LAWS_90 = {"activation": _k.ACTIVATION, "athermal": _k.ATHERMAL}
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,8 @@ class RateLaw:
     """A rate law bound to parameters: kernel code, driving scale and two constants.
 
     The rate of a transition with driving variable f at critical value F_c is
-    ``switch_rate(code, f, F_c, c1, c2)``; ``scale`` maps the effective field to f.
+    ``switch_rate(code, f, F_c, c1, c2)``; ``scale`` maps the effective field to f. Kernels
+    receive ``code`` and the packed :attr:`params`.
     """
 
     name: str
@@ -51,6 +54,51 @@ class RateLaw:
     scale: float
     c1: float
     c2: float
+
+    @property
+    def params(self) -> np.ndarray:
+        """The packed constants (scale, c1, c2) every kernel takes as one argument."""
+        return np.array([self.scale, self.c1, self.c2], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class RateLawSpec:
+    """A registered rate law: name, kernel code, equations and one binder per model kind.
+
+    ``binders[kind](material)`` returns the :class:`RateLaw` for a model of that kind
+    ('ferro180', 'ferro90', 'sma').
+    """
+
+    name: str
+    code: int
+    equations: str
+    binders: dict
+
+
+#: The one registry of transition-rate laws, by name (see :func:`register_rate_law`).
+RATE_LAWS: dict[str, RateLawSpec] = {}
+
+
+def register_rate_law(name: str, code: int, equations: str, **binders) -> RateLawSpec:
+    """Register a rate law: ``binders`` maps model kinds to ``material -> RateLaw``.
+
+    Adding a law is this call plus its branch in ``hemkit._kernels.rates.switch_rate``;
+    models, tables, the inverse and the CLI choices pick it up from :data:`RATE_LAWS`.
+    """
+    spec = RateLawSpec(name, int(code), equations, dict(binders))
+    RATE_LAWS[name] = spec
+    return spec
+
+
+def rate_laws_for(kind: str) -> tuple[str, ...]:
+    """Names of the registered laws a model kind ('ferro180', 'ferro90', 'sma') accepts."""
+    return tuple(n for n, spec in RATE_LAWS.items() if kind in spec.binders)
+
+
+def bind_rate_law(name: str, material, kind: str) -> RateLaw:
+    """The law ``name`` bound to ``material`` for a model of ``kind``."""
+    check_choice(f"rate law ({kind} model)", name, rate_laws_for(kind))
+    return RATE_LAWS[name].binders[kind](material)
 
 
 def thermal_constants(relaxation_time: float, inverse_susceptibility: float, beta: float):
@@ -73,14 +121,77 @@ def thermal_constants(relaxation_time: float, inverse_susceptibility: float, bet
     return g1, g2
 
 
+def _needs(material, attr: str, name: str, what: str):
+    value = getattr(material, attr)
+    if value is None:
+        raise ParameterError(f"rates={name!r} needs material.{attr} ({what})")
+    return value
+
+
+def _thermal180(m: Ferro180Material) -> RateLaw:
+    g1, g2 = thermal_constants(m.relaxation_time, m.inverse_susceptibility,
+                               _needs(m, "thermal_beta", "thermal", "beta, C/m^2"))  # fmt: skip
+    return RateLaw("thermal", _k.THERMAL, 1.0, g1, g2)
+
+
+def _activation180(name: str, code: int):
+    # driving force F = 2 E_e P_R against the energy 2 P_R E_c: c2 = 2 P_R gamma on the E_c grid
+    def bind(m: Ferro180Material) -> RateLaw:
+        gamma = _needs(m, "activation_gamma", name, "m^3/J")
+        return RateLaw(name, code, 1.0, 1.0 / m.relaxation_time, 2.0 * m.remanence_polarization * gamma)
+
+    return bind
+
+
+def _activation90(name: str, code: int):
+    def bind(m: Ferro90Material) -> RateLaw:
+        gamma = _needs(m, "activation_gamma", name, "m^3/J")
+        return RateLaw(name, code, m.field_coupling, 1.0 / m.relaxation_time, gamma)
+
+    return bind
+
+
+def _sma(name: str, code: int):
+    # the SMA kernels form gamma = V/(k_B T) per cell and step from the material (docs/sma-model.md)
+    def bind(m) -> RateLaw:
+        return RateLaw(name, code, 1.0, 0.0 if m is None else 1.0 / m.relaxation_time, 0.0)
+
+    return bind
+
+
+register_rate_law("thermal", _k.THERMAL, "(2.8)-(2.9), gamma_2 corrected (E2)", ferro180=_thermal180,
+                  sma=_sma("thermal", _k.ACTIVATION))  # fmt: skip
+register_rate_law("activation", _k.ACTIVATION, "(2.10)-(2.13), (2.30); capped below -F_c",
+                  ferro180=_activation180("activation", _k.ACTIVATION),
+                  ferro90=_activation90("activation", _k.ACTIVATION))  # fmt: skip
+register_rate_law("athermal", _k.ATHERMAL, "(2.16), (2.32)",
+                  ferro180=lambda m: RateLaw("athermal", _k.ATHERMAL, 1.0, 1.0 / m.relaxation_time, 0.0),
+                  ferro90=lambda m: RateLaw("athermal", _k.ATHERMAL, m.field_coupling,
+                                            1.0 / m.relaxation_time, 0.0),
+                  sma=_sma("athermal", _k.ATHERMAL))  # fmt: skip
+
+register_rate_law(
+    "activation_quadratic",
+    _k.ACTIVATION_QUADRATIC,
+    "(2.12)/(2.30) with the quadratic barrier kept below -F_c (hemtool)",
+    ferro180=_activation180("activation_quadratic", _k.ACTIVATION_QUADRATIC),
+    ferro90=_activation90("activation_quadratic", _k.ACTIVATION_QUADRATIC),
+)
+#: Compatibility views of the registry: name -> kernel code per model kind.
+RATE_LAWS_180 = {n: RATE_LAWS[n].code for n in rate_laws_for("ferro180")}
+RATE_LAWS_90 = {n: RATE_LAWS[n].code for n in rate_laws_for("ferro90")}
+
+
 def rate_law_180(name: str, material: Ferro180Material) -> RateLaw:
     """Bind a 180-degree rate law to ``material``.
 
     Parameters
     ----------
-    name : {'thermal', 'activation', 'athermal'}
+    name : {'thermal', 'activation', 'activation_quadratic', 'athermal'}
         Thermally activated (2.8)-(2.9, needs ``thermal_beta``), activation energy
-        (2.10)-(2.13, needs ``activation_gamma``) or athermal (2.16).
+        (2.10)-(2.13, needs ``activation_gamma``; capped at e^{-gamma F_c}/tau below -F_c as
+        in the seed, or keeping the quadratic barrier there as hemtool does) or athermal
+        (2.16).
     material : Ferro180Material
 
     Notes
@@ -90,19 +201,7 @@ def rate_law_180(name: str, material: Ferro180Material) -> RateLaw:
     F_- = 2 E_e P_R against an energy F_c; with F_c = 2 P_R E_c the ratio F/F_c = E_e/E_c
     and gamma F_c = (2 P_R gamma) E_c, so c2 = 2 P_R gamma and the same E_c grid is used.
     """
-    check_choice("rate law", name, RATE_LAWS_180)
-    tau = material.relaxation_time
-    if name == "thermal":
-        if material.thermal_beta is None:
-            raise ParameterError("rates='thermal' needs material.thermal_beta (beta, C/m^2)")
-        g1, g2 = thermal_constants(tau, material.inverse_susceptibility, material.thermal_beta)
-        return RateLaw(name, _k.THERMAL, 1.0, g1, g2)
-    if name == "activation":
-        if material.activation_gamma is None:
-            raise ParameterError("rates='activation' needs material.activation_gamma (m^3/J)")
-        c2 = 2.0 * material.remanence_polarization * material.activation_gamma
-        return RateLaw(name, _k.ACTIVATION, 1.0, 1.0 / tau, c2)
-    return RateLaw(name, _k.ATHERMAL, 1.0, 1.0 / tau, 0.0)
+    return bind_rate_law(name, material, "ferro180")
 
 
 def rate_law_90(name: str, material: Ferro90Material) -> RateLaw:
@@ -110,14 +209,7 @@ def rate_law_90(name: str, material: Ferro90Material) -> RateLaw:
 
     ``scale`` is d sigma_0 + P_R, the factor of E_e in the driving forces (2.28)-(2.29).
     """
-    check_choice("rate law (90-degree model)", name, RATE_LAWS_90)
-    tau = material.relaxation_time
-    if name == "activation":
-        if material.activation_gamma is None:
-            raise ParameterError("rates='activation' needs material.activation_gamma (m^3/J)")
-        return RateLaw(name, _k.ACTIVATION, material.field_coupling, 1.0 / tau,
-                       material.activation_gamma)  # fmt: skip
-    return RateLaw(name, _k.ATHERMAL, material.field_coupling, 1.0 / tau, 0.0)
+    return bind_rate_law(name, material, "ferro90")
 
 
 def switch_rate(law: RateLaw, driving, critical) -> np.ndarray:

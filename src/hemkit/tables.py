@@ -208,8 +208,9 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
 
     Parameters
     ----------
-    model : Ferroelectric180 or Ferroelectric90
-        Supplies the grid, the rate law and the material constants.
+    model : HysteresisModel
+        A model with ``table_planes`` > 0 (Ferroelectric180: 2, Ferroelectric90: 6); it
+        supplies the grid and fills the coefficient planes (``model.fill_table``).
     input_set : QuantizedInputs or InputParams
         The quantized inputs [V/m].
     layout : {'naive', 'shifted', 'interleaved'}
@@ -228,10 +229,10 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     >>> t.nbytes == seed_table_bytes("shifted", 8, 8, 257)
     True
     """
-    from ._kernels.ferro90 import build_table90
-    from ._kernels.ferro180 import build_table180
-
     check_choice("table layout", layout, TABLE_LAYOUTS)
+    planes = getattr(model, "table_planes", 0)
+    if not planes:
+        raise ParameterError(f"{type(model).__name__} has no implicit-Euler coefficient table")
     q = _as_quantized(input_set)
     dt = model.dt if dt is None else dt
     if dt is None:
@@ -251,17 +252,11 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     else:
         rows, row_offsets = _uniform_rows(ei, q, lmul)
     offsets = (row_offsets * nc).astype(np.int64)
-    law = model.law
     t0 = time.perf_counter()
     n_entries = rows.size * nc
-    planes = 2 if model.n_components == 1 else 6
     coef = aligned_empty((planes, padded_length(n_entries)))
     coef[:, n_entries:] = 0.0
-    if model.n_components == 1:
-        build_table180(rows, fc, law.code, law.scale, law.c1, law.c2, dt, coef[0], coef[1])
-    else:
-        build_table90(rows, fc, law.code, law.scale, model._prestress_force, law.c1, law.c2,
-                      dt, coef)  # fmt: skip
+    model.fill_table(rows, dt, coef)
     elapsed = time.perf_counter() - t0
     # Not flagged read-only: numba compiles read-only arrays to measurably slower code
     # (40x40 shifted step ~370 ns vs ~245 ns); the frozen LookupTable is the guard.

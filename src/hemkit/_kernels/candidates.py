@@ -25,8 +25,11 @@ def _multistep(h, h_prev, bdf2):
 
 
 @jit
-def candidates180(cands, h, h_prev, x, x_prev, ei, fc, w, law, scale, c1, c2, bdf2, out):
+def candidates180(cands, h, h_prev, x, x_prev, ei, fc, w, law, params, bdf2, out):
     """Sum of w x+_new for each candidate field ``cands[c]`` (implicit Euler or BDF2)."""
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     a, b, beta = _multistep(h, h_prev, bdf2)
@@ -75,9 +78,12 @@ def candidates180_table(cands, u_min, inv_step, n_levels, offsets, g_tab, d_tab,
 
 
 @jit
-def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, law, q, e_stress, c1, c2,
-                 bdf2, out_diff, out_total):  # fmt: skip
+def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, law, params, e_stress, bdf2,
+                 out_diff, out_total):  # fmt: skip
     """(sum w (x+ - x-), sum w (x+ + x-)) after one step with each candidate field."""
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     a, b, beta = _multistep(h, h_prev, bdf2)
@@ -135,24 +141,32 @@ def candidates_sma(stress, temp, h, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_
 
 
 @jit
+def sma_eval(rates, s_level, t_level, h, xp, xm, w, commit):
+    """Integrals (sum w x_M+, sum w x_M-) one step ahead; writes the state if ``commit``."""
+    p_pa = rates[0, s_level, t_level]
+    p_ap = rates[1, s_level, t_level]
+    p_ma = rates[2, s_level, t_level]
+    p_am = rates[3, s_level, t_level]
+    sp = 0.0
+    sm = 0.0
+    for i in range(xp.shape[0]):
+        a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
+        if commit:
+            xp[i] = a
+            xm[i] = b
+        sp += w[i] * a
+        sm += w[i] * b
+    return sp, sm
+
+
+@jit
 def candidates_sma_table(stress, temp, h, s_min, s_inv, n_s, t_min, t_inv, n_t, rates, xp, xm, w,
                          out_p, out_m):  # fmt: skip
     """As :func:`candidates_sma` with rates read at the nearest tabulated (stress, temperature)."""
     for c in range(stress.shape[0]):
         sl, _ = quantize(stress[c], s_min, s_inv, n_s)
         tl, _ = quantize(temp[c], t_min, t_inv, n_t)
-        p_pa = rates[0, sl, tl]
-        p_ap = rates[1, sl, tl]
-        p_ma = rates[2, sl, tl]
-        p_am = rates[3, sl, tl]
-        ap = 0.0
-        am = 0.0
-        for i in range(xp.shape[0]):
-            a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
-            ap += w[i] * a
-            am += w[i] * b
-        out_p[c] = ap
-        out_m[c] = am
+        out_p[c], out_m[c] = sma_eval(rates, sl, tl, h, xp, xm, w, False)
 
 
 @jit

@@ -39,14 +39,18 @@ def weighted_sum(w, x):
 
 
 @jit
-def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2, bdf2, sums):
+def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, bdf2, sums):
     """Advance x+ through ``inputs`` by implicit Euler (2.36) or BDF2; fill ``sums``.
 
     ``x`` holds the state at ``timepts[0]`` and is overwritten by the final state;
     ``x_prev`` the state one step earlier (BDF2 only) and ``h_prev`` that step (<= 0: none,
-    the first step is then implicit Euler). Rates are evaluated per cell and step.
+    the first step is then implicit Euler). Rates are evaluated per cell and step; ``law``
+    and ``params`` = (scale, c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
     Returns the last step.
     """
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     sums[0] = weighted_sum(w, x)
@@ -76,8 +80,11 @@ def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2,
 
 
 @jit
-def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
+def build_table180(rows, fc, law, params, h, g_out, d_out):
     """Fill g, d for every effective field ``rows[r]`` and coercive node: entry r*nc + k."""
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         f = scale * rows[r]
@@ -87,9 +94,13 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
             d_out[r * nc + k] = d
 
 
-@jit
+@jit(inline="always")
 def step180_table(offset, g_tab, d_tab, x, w):
     """One table-driven step in place: x <- g x + d; return sum w x.
+
+    Inlined at the numba IR level into its callers (``inline="always"``): called from the
+    generated inverse loops through an evaluate/commit wrapper it otherwise stayed a separate
+    call and the 40x40 inverse ran ~15-20% slower.
 
     In place on purpose: a two-array version called with ``out is x`` makes LLVM's runtime
     alias check fail and run the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40),
@@ -116,7 +127,7 @@ def step180_table(offset, g_tab, d_tab, x, w):
     return acc0 + acc1
 
 
-@jit
+@jit(inline="always")
 def eval180_table(offset, g_tab, d_tab, x, w):
     """Read-only evaluation: sum w (g x + d) for the block at ``offset`` (no stores).
 

@@ -27,13 +27,16 @@ def _sums90(w, xp, xm):
 @jit
 def evolve90(
     timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w,
-    law, q, e_stress, c1, c2, bdf2, sum_diff, sum_total,
+    law, params, e_stress, bdf2, sum_diff, sum_total,
 ):  # fmt: skip
     """Advance (x+, x-) by implicit Euler (2.36) or BDF2 with rates evaluated per cell.
 
-    q = d sigma0 + P_R, e_stress = eps_Delta_R sigma0 (see ``cells.ie90_coefficients``).
-    Returns the last step.
+    ``params`` = (q, c1, c2) with q = d sigma0 + P_R (the law's scale), e_stress =
+    eps_Delta_R sigma0 (see ``cells.ie90_coefficients``). Returns the last step.
     """
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
@@ -71,8 +74,11 @@ def evolve90(
 
 
 @jit
-def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
+def build_table90(rows, fc, law, params, e_stress, h, out):
     """Fill the six planes ``out[0..5]`` for every effective field ``rows[r]``."""
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         qe = q * rows[r]
@@ -87,7 +93,7 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
             out[5, i] = d1
 
 
-@jit
+@jit(inline="always")
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     """One table-driven step in place; return (sum_diff, sum_total).
 
@@ -114,7 +120,7 @@ def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     return sd, st
 
 
-@jit
+@jit(inline="always")
 def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     """Read-only evaluation of (sum_diff, sum_total) for the block at ``o`` (no stores)."""
     n = xp.shape[0]
@@ -134,6 +140,39 @@ def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
         sd += w[i] * (pn - mn)
         st += w[i] * (pn + mn)
     return sd, st
+
+
+@jit(inline="always")
+def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
+    """As :func:`eval90_table` plus sum w E_I (x+ - x-) (``w_ei`` = w E_I), no stores."""
+    n = xp.shape[0]
+    a = t00[o : o + n]
+    b = t01[o : o + n]
+    c = t10[o : o + n]
+    e = t11[o : o + n]
+    f = t0[o : o + n]
+    g = t1[o : o + n]
+    sd = 0.0
+    st = 0.0
+    se = 0.0
+    for i in range(n):
+        p = xp[i]
+        m = xm[i]
+        pn = a[i] * p + b[i] * m + f[i]
+        mn = c[i] * p + e[i] * m + g[i]
+        sd += w[i] * (pn - mn)
+        st += w[i] * (pn + mn)
+        se += w_ei[i] * (pn - mn)
+    return sd, st, se
+
+
+@jit
+def weighted_difference(w_ei, xp, xm):
+    """Sum w_ei (x+ - x-): the E_I-weighted integral of the mesoscopic strain (2.25)."""
+    acc = 0.0
+    for i in range(xp.shape[0]):
+        acc += w_ei[i] * (xp[i] - xm[i])
+    return acc
 
 
 @jit

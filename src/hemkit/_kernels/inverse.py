@@ -6,9 +6,14 @@ state in place once -- the structure of the C reference's ``inv180`` (n read-onl
 plus one state-writing update). Evaluations per step <= ceil(log2(M + 1)).
 
 Outputs are affine in the unquantized input given the candidate state,
-y = A + B u with A = k0 + k1 S1 + k2 S2 and B = m0 + m1 S1 + m2 S2 (S1, S2 the model's two
-integrals), which gives Algorithm 1's exact correction: if u* = (y* - A)/B rounds to the
-candidate level the target is met exactly (line 15 of Algorithm 1, generalised).
+y = A + B u with A = k0 + k1 S1 + k2 S2 + k3 S3 and B = m0 + m1 S1 + m2 S2 + m3 S3 (S the
+model's integrals, ``model.output_coefficients``), which gives Algorithm 1's exact
+correction: if u* = (y* - A)/B rounds to the candidate level the target is met exactly
+(line 15 of Algorithm 1, generalised).
+
+The time loop is written once (:func:`make_inverse_loop`); a model contributes an
+``evaluate``/``commit`` pair and its data tuple (``model.inverse_binding``), and the loops
+``invert180``, ``invert90``, ``invert90_ei`` and ``invert_sma`` are generated from it.
 
 flags: bit 0 infeasible (saturated), bit 1 non-monotone bracket seen, bit 2 exact hit.
 """
@@ -20,8 +25,9 @@ import math
 import numpy as np
 
 from . import jit
+from .candidates import sma_eval
 from .cells import FLUSH_EVERY, flush_array, quantize
-from .ferro90 import eval90_table, step90_table
+from .ferro90 import eval90_table, eval90_table_ei, step90_table
 from .ferro180 import eval180_table, step180_table
 from .search import (
     BEST,
@@ -38,7 +44,6 @@ from .search import (
     search_next,
     search_record,
 )
-from .sma import sma_update
 
 INFEASIBLE = 1
 NONMONOTONE = 2
@@ -49,11 +54,6 @@ R_LO = 0
 R_HI = 1
 R_HIT = 2
 R_BEST = 3
-
-
-@jit
-def _affine(kc, mc, s1, s2):
-    return kc[0] + kc[1] * s1 + kc[2] * s2, mc[0] + mc[1] * s1 + mc[2] * s2
 
 
 @jit
@@ -135,75 +135,114 @@ def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full):
     return lev, u, a_c + b_c * u, flags
 
 
-@jit
-def invert180(targets, u_min, step, n_full, lev0, m, offsets, g_tab, d_tab, x, w, kc, mc,
-              direction, exact, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
-              out_level):  # fmt: skip
-    """Inverse of the table-driven 180-degree model through ``targets``.
+def make_inverse_loop(evaluate, commit):
+    """Compile the one inverse time loop for a model's ``evaluate``/``commit`` pair.
 
-    ``x`` holds the state and receives the final state; ``hist`` = (previous local level,
-    the one before) for the warm start, updated in place.
+    ``evaluate(k, level, *data)`` returns the model's three integrals (zeros where it has
+    fewer) one step ahead at ``level`` without storing anything; ``commit(k, level,
+    flush_now, *data)`` applies the accepted level to the state held in ``data``. The pair is a
+    compile-time constant of the returned loop, so the evaluation inlines as in a hand-written
+    loop (passing the functions as run-time arguments measured ~25% slower at 40x40), and
+    numba's cache keys each loop by its pair.
+
+    The loop: ``loop(a0, ..., a10, targets, u_min, step, n_full, lev0, m, kc, mc, direction, exact,
+    quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags, out_level)``.
+    ``kc``/``mc`` (rows of 4: constant and three integrals) give the affine output A + B u (one
+    row, or one per step); with ``quantized`` the output depends on the level only (B u_l is
+    folded into A), so there is no exact correction inside a cell. ``hist`` = (previous
+    local level, the one before) for the warm start, updated in place.
     """
-    inv_step = 1.0 / step
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    for k in range(targets.shape[0]):
-        target = targets[k]
-        search_init(st, sf, m, _centre(hist, m), warm, half)
-        while True:
-            lev = search_next(st)
-            if lev < 0:
-                break
-            big = lev0 + lev
-            s1 = eval180_table(offsets[big], g_tab, d_tab, x, w)
-            a_c, b_c = _affine(kc, mc, s1, 0.0)
-            _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
-                      inv_step, n_full)  # fmt: skip
-        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
-        step180_table(offsets[lev0 + lev], g_tab, d_tab, x, w)  # commit the accepted level
-        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
-               out_level)  # fmt: skip
-        if (k + 1) % FLUSH_EVERY == 0:
-            flush_array(x)
-    flush_array(x)
+
+    @jit
+    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, u_min, step, n_full, lev0, m, kc, mc,
+             direction, exact, quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
+             out_level):  # fmt: skip
+        inv_step = 1.0 / step
+        st = np.zeros(ST_SIZE, dtype=np.int64)
+        sf = np.zeros(SF_SIZE)
+        ab = np.zeros((4, 2))
+        n = targets.shape[0]
+        per_step = kc.shape[0] > 1
+        for k in range(n):
+            target = targets[k]
+            kk = k if per_step else 0
+            search_init(st, sf, m, _centre(hist, m), warm, half)
+            while True:
+                lev = search_next(st)
+                if lev < 0:
+                    break
+                big = lev0 + lev
+                s1, s2, s3 = evaluate(k, big, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+                a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
+                b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
+                if quantized:
+                    a_c += b_c * (u_min + big * step)
+                    b_c = 0.0
+                _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
+                          inv_step, n_full)  # fmt: skip
+            lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+            flush_now = (k + 1) % FLUSH_EVERY == 0 or k == n - 1
+            commit(k, lev0 + lev, flush_now, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+            _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
+                   out_level)  # fmt: skip
+
+    return loop
 
 
-@jit
-def invert90(targets, u_min, step, n_full, lev0, m, offsets, tab, xp, xm, w, kc, mc, direction,
-             exact, tol, warm, half, hist, out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
-    """Inverse of the table-driven 90-degree model (strain or polarization via kc, mc)."""
-    inv_step = 1.0 / step
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    t00 = tab[0]
-    t01 = tab[1]
-    t10 = tab[2]
-    t11 = tab[3]
-    t0 = tab[4]
-    t1 = tab[5]
-    for k in range(targets.shape[0]):
-        target = targets[k]
-        search_init(st, sf, m, _centre(hist, m), warm, half)
-        while True:
-            lev = search_next(st)
-            if lev < 0:
-                break
-            big = lev0 + lev
-            s1, s2 = eval90_table(offsets[big], t00, t01, t10, t11, t0, t1, xp, xm, w)
-            a_c, b_c = _affine(kc, mc, s1, s2)
-            _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
-                      inv_step, n_full)  # fmt: skip
-        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
-        step90_table(offsets[lev0 + lev], t00, t01, t10, t11, t0, t1, xp, xm, w)
-        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
-               out_level)  # fmt: skip
-        if (k + 1) % FLUSH_EVERY == 0:
-            flush_array(xp)
-            flush_array(xm)
-    flush_array(xp)
-    flush_array(xm)
+# --------------------------------------------------------------- model bindings
+# The loop passes N_SLOTS arrays as separate arguments (the binding's data padded with empty
+# arrays; each function takes what it needs and ignores ``*unused``). Measured at 40x40:
+# indexing a data tuple inside the evaluation ran ~15% slower and star-unpacking it ~50%.
+N_SLOTS = 11
+
+
+@jit(inline="always")
+def evaluate180(k, level, offsets, g_tab, d_tab, x, w, _5, _6, _7, _8, _9, _10):
+    """Read-only sum w (g x + d) at ``level`` (180-degree table)."""
+    return eval180_table(offsets[level], g_tab, d_tab, x, w), 0.0, 0.0
+
+
+@jit(inline="always")
+def commit180(k, level, flush_now, offsets, g_tab, d_tab, x, w, _5, _6, _7, _8, _9, _10):
+    """Apply ``level`` to x in place (periodic subnormal flush, see ``cells.FLUSH``)."""
+    step180_table(offsets[level], g_tab, d_tab, x, w)
+    if flush_now:
+        flush_array(x)
+
+
+@jit(inline="always")
+def evaluate90(k, level, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, _10):
+    """Read-only (sum w (x+ - x-), sum w (x+ + x-), 0) at ``level`` (90-degree table)."""
+    sd, st = eval90_table(offsets[level], t00, t01, t10, t11, t0, t1, xp, xm, w)
+    return sd, st, 0.0
+
+
+@jit(inline="always")
+def commit90(k, level, flush_now, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, _10):
+    """Apply ``level`` to (x+, x-) in place."""
+    step90_table(offsets[level], t00, t01, t10, t11, t0, t1, xp, xm, w)
+    if flush_now:
+        flush_array(xp)
+        flush_array(xm)
+
+
+@jit(inline="always")
+def evaluate90_ei(k, level, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
+    """Read-only (sum w (x+ - x-), sum w (x+ + x-), sum w E_I (x+ - x-)) at ``level``."""
+    return eval90_table_ei(offsets[level], t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei)
+
+
+@jit(inline="always")
+def evaluate_sma(k, level, rates, s_levels, dts, xp, xm, w, _6, _7, _8, _9, _10):
+    """Read-only (sum w x_M+, sum w x_M-, 0) at temperature ``level`` and step k's stress."""
+    sp, sm = sma_eval(rates, s_levels[k], level, dts[k], xp, xm, w, False)
+    return sp, sm, 0.0
+
+
+@jit(inline="always")
+def commit_sma(k, level, flush_now, rates, s_levels, dts, xp, xm, w, _6, _7, _8, _9, _10):
+    """Apply temperature ``level`` at step k's stress (sma_update flushes each value)."""
+    sma_eval(rates, s_levels[k], level, dts[k], xp, xm, w, True)
 
 
 @jit
@@ -231,49 +270,8 @@ def _store(k, lev, lev0, u, y, calls, flags, hist, out_u, out_y, out_calls, out_
     hist[0] = lev
 
 
-@jit
-def _sma_eval(rates, s_level, t_level, h, xp, xm, w, commit):
-    """Integrals (sum w x_M+, sum w x_M-) one step ahead; writes the state if ``commit``."""
-    p_pa = rates[0, s_level, t_level]
-    p_ap = rates[1, s_level, t_level]
-    p_ma = rates[2, s_level, t_level]
-    p_am = rates[3, s_level, t_level]
-    sp = 0.0
-    sm = 0.0
-    for i in range(xp.shape[0]):
-        a, b = sma_update(p_pa[i], p_ap[i], p_ma[i], p_am[i], h, xp[i], xm[i])
-        if commit:
-            xp[i] = a
-            xm[i] = b
-        sp += w[i] * a
-        sm += w[i] * b
-    return sp, sm
-
-
-@jit
-def invert_sma(targets, dts, s_levels, u_min, step, n_full, lev0, m, rates, xp, xm, w, kc,
-               direction, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
-               out_level):  # fmt: skip
-    """Temperature inverse of the SMA model at tabulated stresses ``s_levels[k]`` (per step)."""
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    mc0 = np.zeros(3)
-    inv_step = 1.0 / step
-    for k in range(targets.shape[0]):
-        target = targets[k]
-        sl = s_levels[k]
-        search_init(st, sf, m, _centre(hist, m), warm, half)
-        while True:
-            lev = search_next(st)
-            if lev < 0:
-                break
-            big = lev0 + lev
-            s1, s2 = _sma_eval(rates, sl, big, dts[k], xp, xm, w, False)
-            a_c, _ = _affine(kc[k], mc0, s1, s2)
-            _consider(st, sf, ab, lev, a_c, 0.0, target, direction, False, tol, big, u_min, step,
-                      inv_step, n_full)  # fmt: skip
-        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
-        _sma_eval(rates, sl, lev0 + lev, dts[k], xp, xm, w, True)
-        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
-               out_level)  # fmt: skip
+#: The inverse loops, one per model binding (all from :func:`make_inverse_loop`).
+invert180 = make_inverse_loop(evaluate180, commit180)
+invert90 = make_inverse_loop(evaluate90, commit90)
+invert90_ei = make_inverse_loop(evaluate90_ei, commit90)  # w_ei fills commit90's spare slot
+invert_sma = make_inverse_loop(evaluate_sma, commit_sma)

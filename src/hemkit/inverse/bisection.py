@@ -21,11 +21,8 @@ import numpy as np
 from .._kernels import inverse as _k
 from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
-from ..exceptions import HemkitWarning, InversionError, ParameterError
+from ..exceptions import HemkitWarning, ParameterError
 from ..models.base import HemState, HysteresisModel
-from ..models.ferro90 import Ferroelectric90
-from ..models.ferro180 import Ferroelectric180
-from ..models.sma import ShapeMemoryAlloy
 
 __all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
 
@@ -109,150 +106,70 @@ class InverseResponse:
         return path
 
 
-def _affine(fun, scale: float, n_int: int):
-    """(k, m) with fun(u, S) = k0 + k1 S1 + k2 S2 + u (m0 + m1 S1 + m2 S2), checked."""
-    basis = [np.zeros(n_int)] + [np.eye(n_int)[i] for i in range(n_int)]
-    f0 = [float(fun(0.0, *b)) for b in basis]
-    f1 = [float(fun(scale, *b)) for b in basis]
-    k = np.zeros(3)
-    m = np.zeros(3)
-    k[0] = f0[0]
-    m[0] = (f1[0] - f0[0]) / scale
-    for i in range(n_int):
-        k[i + 1] = f0[i + 1] - f0[0]
-        m[i + 1] = (f1[i + 1] - f0[i + 1]) / scale - m[0]
-    probe = np.array([0.37, 0.58])[:n_int]
-    u = 0.61 * scale
-    want = float(fun(u, *probe))
-    got = k[0] + k[1 : 1 + n_int] @ probe + u * (m[0] + m[1 : 1 + n_int] @ probe)
-    if not np.isclose(got, want, rtol=1e-9, atol=1e-14 * max(1.0, abs(want))):
-        raise InversionError("the model's output is not affine in (input, integrals); no inverse")
-    return k, m
-
-
 class _Plan:
-    """Everything the kernels need for one model/output/range, validated once."""
+    """Everything the kernel needs for one model/output/range, validated once (asks the model)."""
 
-    def __init__(self, model, output, input_range, exact, ytol, warm_start, warm_half_width,
-                 stress):  # fmt: skip
+    def __init__(self, model, output, input_range, exact, ytol, warm_start, warm_half_width):
+        if not hasattr(model, "inverse_binding"):
+            raise ParameterError(f"no inverse for {type(model).__name__}: it has no inverse_binding()")
         self.model = model
-        if isinstance(model, ShapeMemoryAlloy):
-            self._plan_sma(model, output, input_range, ytol, stress)
-        elif isinstance(model, Ferroelectric180 | Ferroelectric90):
-            self._plan_ferro(model, output, input_range, exact, ytol)
-        else:
-            raise ParameterError(f"no inverse for {type(model).__name__}")
-        self.warm = bool(warm_start)
-        self.half = check_int("warm_half_width", warm_half_width, minimum=1)
-        self.worst = None if self.m is None else worst_case_forward_calls(self.m)
-
-    def _levels_in(self, levels: np.ndarray, input_range, name: str):
-        lo, hi = input_range
-        idx = np.nonzero((levels >= lo - 1e-9 * abs(lo)) & (levels <= hi + 1e-9 * abs(hi)))[0]
-        if idx.size < 2:
-            raise ParameterError(f"input_range {input_range} holds fewer than 2 {name} levels")
-        return int(idx[0]), int(idx.size)
-
-    def _plan_ferro(self, model, output, input_range, exact, ytol):
-        if model.table is None:
-            raise ParameterError(
-                "the inverse searches a quantized input set: build the model with table=... "
-                "(e.g. from_preset(dt=..., table='shifted'))"
-            )
+        self.levels = model.inverse_levels()  # QuantizedInputs of the controlled input
         output = output or model.output_names[-1]
         check_choice("output", output, model.output_names)
-        q = model.table.inputs
-        if isinstance(model, Ferroelectric90) and output == "strain":
-            default = (0.0, q.maximum)
-            if input_range is not None and min(input_range) < 0:
-                raise ParameterError(
-                    "the 90-degree strain is not monotone in E for E < 0 (seed Remark 6); "
-                    "use an input_range within E >= 0"
-                )
-        else:
-            default = (q.minimum, q.maximum)
-        rng = default if input_range is None else tuple(check_finite("input_range", v) for v in input_range)
-        self.lev0, self.m = self._levels_in(q.levels, rng, "input")
-        self.u_min, self.step, self.n_full = q.minimum, q.step, q.n_levels
-        idx = model.output_names.index(output)
-        scale = max(abs(q.minimum), abs(q.maximum))
-        n_int = len(model.integral_names)
-        self.kc, self.mc = _affine(lambda u, *s: model._output_values(u, *s)[idx], scale, n_int)
-        self.direction = 1.0
+        self.output, self.input_name = output, model.control_input
+        self.n_other = len(model.input_names) - 1
+        self.input_range = None if input_range is None else tuple(
+            check_finite("input_range", v) for v in input_range)  # fmt: skip
         self.exact = bool(exact)
         self.tol = float(ytol)
-        self.output, self.input_name = output, "field"
+        self.warm = bool(warm_start)
+        self.half = check_int("warm_half_width", warm_half_width, minimum=1)
+        self.lev0 = self.m = self.worst = None
 
-    def _plan_sma(self, model, output, input_range, ytol, stress):
-        if model.rate_table is None:
-            raise ParameterError("the temperature inverse needs the SMA rate table: table='rates'")
-        check_choice("output", output or "strain", ("strain",))
-        if stress is None:
-            raise ParameterError("the SMA temperature inverse needs the (constant) stress [Pa]")
-        tq = model.temperature_levels
-        self.stress_value = stress
-        self.u_min, self.step, self.n_full = tq.minimum, tq.step, tq.n_levels
-        self.direction = -1.0  # strain decreases with temperature
-        self.exact = False
-        self.tol = float(ytol)
-        self.output, self.input_name = "strain", "temperature"
-        self._sma_range = input_range
-        self.lev0, self.m = None, None
+    def check_fixed(self, fixed):
+        if self.n_other and fixed is None:
+            others = [n for n in self.model.input_names if n != self.input_name]
+            raise ParameterError(
+                f"the {self.input_name} inverse of {type(self.model).__name__} needs the (constant) "
+                f"{', '.join(others)} (argument stress=...)"
+            )
 
-    def sma_prepare(self, stress: np.ndarray):
-        """Per-step tabulated stress levels, affine coefficients and the level range."""
-        model = self.model
-        s_vals = np.asarray(model._stress_values)
-        s_idx = np.abs(stress[:, None] - s_vals[None, :]).argmin(axis=1)
-        if not np.allclose(s_vals[s_idx], stress, rtol=1e-12, atol=0.0):
-            i = int(np.argmax(~np.isclose(s_vals[s_idx], stress, rtol=1e-12, atol=0.0)))
-            raise ParameterError(f"stress[{i}] = {stress[i]!r} Pa is not a tabulated stress {list(s_vals)}")
-        t_floor = max(model.monotone_temperature_min(s) for s in np.unique(s_vals[s_idx]))
-        tq = model.temperature_levels
-        if self._sma_range is None:
-            rng = (max(tq.minimum, t_floor), tq.maximum)
+    def prepare(self, fixed) -> None:
+        """Search range (the model's monotone range, or input_range inside it) for ``fixed``."""
+        lo, hi, self.direction, reason = self.model.monotone_range(self.output, fixed)
+        q = self.levels
+        if self.input_range is None:
+            rng = (max(lo, q.minimum), min(hi, q.maximum))
         else:
-            rng = tuple(check_finite("input_range", v) for v in self._sma_range)
-            if rng[0] < t_floor - 1e-9:
-                raise ParameterError(
-                    f"the SMA strain is not monotone in T below {t_floor:.2f} K at these stresses "
-                    "(ShapeMemoryAlloy.monotone_temperature_min); raise input_range[0]"
-                )
-        self.lev0, self.m = self._levels_in(tq.levels, rng, "temperature")
+            rng = self.input_range
+            if min(rng) < lo - 1e-9 * max(1.0, abs(lo)) or max(rng) > hi + 1e-9 * max(1.0, abs(hi)):
+                raise ParameterError(f"{reason}; use an input_range within [{lo:.6g}, {hi:.6g}]")
+        levels = q.levels
+        idx = np.nonzero((levels >= rng[0] - 1e-9 * abs(rng[0])) & (levels <= rng[1] + 1e-9 * abs(rng[1])))[0]
+        if idx.size < 2:
+            raise ParameterError(f"input_range {rng} holds fewer than 2 {self.input_name} levels")
+        self.lev0, self.m = int(idx[0]), int(idx.size)
         self.worst = worst_case_forward_calls(self.m)
-        kc = np.empty((stress.size, 3))
-        for s in np.unique(stress):
-            k, _ = _affine(lambda u, s1, s2, s=s: model._output_values((s, u), s1, s2)[0], 1.0, 2)
-            kc[stress == s] = k
-        return s_idx.astype(np.int64), np.ascontiguousarray(kc)
 
 
-def _run(plan: _Plan, targets: np.ndarray, state: HemState, hist: np.ndarray, dts=None, stress=None):
+def _bind(plan: _Plan, state: HemState, dts: np.ndarray, fixed=None):
+    """Search range and the model's kernel binding for ``state`` (views into its arrays)."""
+    plan.prepare(fixed)
+    return plan.model.inverse_binding(plan.output, state, dts, fixed)
+
+
+def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray):
     """Run the kernel; ``state`` and ``hist`` (last two levels) are updated in place."""
-    model = plan.model
     n = targets.size
     out_u = np.empty(n)
     out_y = np.empty(n)
     calls = np.empty(n, dtype=np.int64)
     flags = np.empty(n, dtype=np.uint8)
     levels = np.empty(n, dtype=np.int64)
-    f = state.fractions
-    search = (plan.tol, plan.warm, plan.half, hist, out_u, out_y, calls, flags, levels)
-    if isinstance(model, ShapeMemoryAlloy):
-        s_idx, kc = plan.sma_prepare(stress)
-        _k.invert_sma(targets, dts, s_idx, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
-                      model.rate_table, f[0].reshape(-1), f[1].reshape(-1), model._w, kc,
-                      plan.direction, *search)  # fmt: skip
-    elif isinstance(model, Ferroelectric180):
-        c = model.table.coefficients
-        _k.invert180(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
-                     model.table.offsets, c[0], c[1], f.reshape(-1), model._w, plan.kc, plan.mc,
-                     plan.direction, plan.exact, *search)  # fmt: skip
-    else:
-        _k.invert90(targets, plan.u_min, plan.step, plan.n_full, plan.lev0, plan.m,
-                    model.table.offsets, model.table.coefficients, f[0].reshape(-1),
-                    f[1].reshape(-1), model._w, plan.kc, plan.mc, plan.direction, plan.exact,
-                    *search)  # fmt: skip
+    q = plan.levels
+    b.loop(*b.slots, targets, q.minimum, q.step, q.n_levels, plan.lev0, plan.m,
+                   b.kc, b.mc, plan.direction, plan.exact and not b.quantized, b.quantized, plan.tol,
+                   plan.warm, plan.half, hist, out_u, out_y, calls, flags, levels)  # fmt: skip
     state.previous, state.previous_step = None, 0.0
     return out_u, out_y, calls, flags, levels
 
@@ -299,29 +216,19 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
         raise ParameterError(f"targets has {y.size} samples but timepts has {t.size}; they must match")
     if ytol < 0 or not np.isfinite(ytol):
         raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
-    plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width, stress)
+    plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width)
+    plan.check_fixed(stress)
     state = model.initial_state(initial_state)
-    sma = isinstance(model, ShapeMemoryAlloy)
-    if not sma:
-        steps = np.diff(t)
-        if np.abs(steps - model.dt).max() > 1e-9 * model.dt:
-            raise ParameterError(
-                f"a table-driven model needs uniform steps equal to dt = {model.dt!r} s; "
-                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
-            )
-        s_arr = None
-    else:
-        s_arr = np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
-    stress_steps = None if s_arr is None else s_arr[1:]
+    fixed = (
+        None if stress is None else np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
+    )
     hist = np.full(2, -1, dtype=np.int64)
-    u, yo, calls, flags, levels = _run(plan, np.ascontiguousarray(y[1:]), state, hist,
-                                       dts=np.diff(t), stress=stress_steps)  # fmt: skip
+    binding = _bind(plan, state, np.diff(t), None if fixed is None else fixed[1:])
+    u, yo, calls, flags, levels = _run(plan, binding, np.ascontiguousarray(y[1:]), state, hist)
     inputs = np.concatenate([[u[0]], u])
     x0 = model.initial_state(initial_state)
-    if sma:
-        y0 = model.simulate(t[:2], np.vstack([s_arr[:2], inputs[:2]]), x0).outputs[0, 0]
-    else:
-        y0 = model.simulate(t[:2], inputs[:2], x0).output(plan.output)[0]
+    first = model.full_inputs(inputs[:2], None if fixed is None else fixed[:2])
+    y0 = model.simulate(t[:2], first, x0).output(plan.output)[0]
     fl = np.concatenate([[0], flags])
     resp = InverseResponse(
         timepts=t, targets=y, inputs=inputs, outputs=np.concatenate([[y0], yo]),
@@ -360,27 +267,23 @@ class InverseCompensator:
 
     def __init__(self, model: HysteresisModel, *, initial_state=None, output=None, input_range=None,
                  exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None):  # fmt: skip
-        if isinstance(model, ShapeMemoryAlloy):
-            if stress is None:
-                raise ParameterError("the SMA temperature inverse needs the (constant) stress [Pa]")
-            if model.dt is None:
-                raise ParameterError("InverseCompensator needs the model's fixed dt")
-        self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width, stress)
+        self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width)
+        self._plan.check_fixed(stress)
+        if model.dt is None:
+            raise ParameterError("InverseCompensator needs the model's fixed dt")
         self.model = model
         self._state = model.initial_state(initial_state)
         self._hist = np.full(2, -1, dtype=np.int64)
-        self._stress = None if stress is None else np.array([float(stress)])
-        self._dts = None if model.dt is None else np.array([model.dt])
-        self.worst_case_calls = self._plan.worst if not isinstance(model, ShapeMemoryAlloy) else None
+        self._fixed = None if stress is None else np.array([check_finite("stress", stress)])
+        self._dts = np.array([model.dt])
+        self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
+        self.worst_case_calls = self._plan.worst
         self.last: dict = {}
 
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
         y = np.array([check_finite("y_desired", y_desired)])
-        u, yo, calls, flags, _ = _run(self._plan, y, self._state, self._hist, dts=self._dts,
-                                      stress=self._stress)  # fmt: skip
-        if self.worst_case_calls is None:
-            self.worst_case_calls = self._plan.worst
+        u, yo, calls, flags, _ = _run(self._plan, self._binding, y, self._state, self._hist)
         f = int(flags[0])
         self.last = {"output": float(yo[0]), "forward_calls": int(calls[0]),
                      "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
@@ -396,3 +299,4 @@ class InverseCompensator:
         state, hist = snap
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
+        self._binding = _bind(self._plan, self._state, self._dts, self._fixed)

@@ -104,6 +104,49 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
         )
 
 
+@dataclass(frozen=True)
+class InverseBinding:
+    """What the compiled inverse loop needs from a model (:meth:`HysteresisModel.inverse_binding`).
+
+    Attributes
+    ----------
+    loop : compiled function
+        The inverse loop for this model (``hemkit._kernels.inverse.make_inverse_loop``),
+        called as ``loop(data, targets, ...)``.
+    data : tuple
+        The model's arrays (tables, state views, weights), passed to both.
+    kc, mc : ndarray, shape (1 or n_steps, 4)
+        Output rows of :meth:`ModelContract.output_coefficients`, padded to 3 integrals.
+    quantized : bool
+        The output depends on the quantized level only (no exact correction in a cell).
+    """
+
+    loop: object
+    data: tuple
+
+    @property
+    def slots(self) -> tuple:
+        """``data`` padded with empty arrays to the loop's fixed number of array arguments."""
+        from .._kernels.inverse import N_SLOTS
+
+        return self.data + (_EMPTY,) * (N_SLOTS - len(self.data))
+
+    kc: np.ndarray
+    mc: np.ndarray
+    quantized: bool = False
+
+
+_EMPTY = np.zeros(0)
+
+
+def pad_coefficients(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pad (n, 1 + n_integrals) coefficient rows with zeros to (n, 4) for the inverse kernel."""
+    out = np.zeros((2, k.shape[0], 4))
+    out[0, :, : k.shape[1]] = k
+    out[1, :, : m.shape[1]] = m
+    return np.ascontiguousarray(out[0]), np.ascontiguousarray(out[1])
+
+
 @dataclass
 class HemState:
     """The model's internal state at one time.
@@ -552,12 +595,7 @@ class HysteresisModel(ModelContract):
                     steps = np.concatenate([[state.previous_step], steps])
                 check_bdf2_ratios(steps)
             return self._advance(timepts, inputs, state), None, 0
-        steps = np.diff(timepts)
-        if np.abs(steps - self.dt).max() > 1e-9 * self.dt:
-            raise ParameterError(
-                f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
-                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
-            )
+        self._check_uniform(np.diff(timepts))
         levels = np.empty(inputs.size, dtype=np.int64)
         integrals, clamped = self._advance_table(inputs, state, levels)
         state.previous, state.previous_step = None, 0.0
@@ -728,6 +766,78 @@ class HysteresisModel(ModelContract):
     @abstractmethod
     def _candidate_integrals(self, candidates: np.ndarray, state: HemState, dt: float) -> np.ndarray:
         """Integrals (n_integrals, n) one step ahead for each column of ``candidates``."""
+
+    # ------------------------------------------------------------------ inverse hooks
+    def inverse_levels(self):
+        """The quantized levels of :attr:`control_input` the inverse searches (QuantizedInputs)."""
+        if self.table is None:
+            raise ParameterError(
+                "the inverse searches a quantized input set: build the model with table=... "
+                "(e.g. from_preset(dt=..., table='shifted'))"
+            )
+        return self.table.inputs
+
+    def monotone_range(self, output: str, fixed=None) -> tuple[float, float, float, str]:
+        """(lo, hi, direction, reason): where ``output`` is monotone in the controlled input.
+
+        ``direction`` is +1 if the output one step ahead increases with the input, -1 if it
+        decreases; ``reason`` names the result that sets the range. ``fixed`` holds the
+        other inputs per step (SMA: stress).
+        """
+        check_choice("output", output, self.output_names)
+        return -math.inf, math.inf, 1.0, ""
+
+    def inverse_binding(self, output: str, state: HemState, dts: np.ndarray, fixed=None) -> InverseBinding:
+        """The compiled evaluate/commit pair and data for :func:`hemkit.invert` (see InverseBinding).
+
+        ``state`` is advanced in place by the inverse through the arrays in ``data``.
+        """
+        raise ParameterError(f"{type(self).__name__} has no compiled inverse")
+
+    def full_inputs(self, control, fixed=None) -> np.ndarray:
+        """Input rows from the controlled input's values and the others' (``fixed``)."""
+        control = np.atleast_1d(np.asarray(control, dtype=float))
+        if len(self.input_names) == 1:
+            return control
+        rows = np.empty((len(self.input_names), control.size))
+        others = np.atleast_2d(np.asarray(fixed, dtype=float))
+        j = 0
+        for i, name in enumerate(self.input_names):
+            if name == self.control_input:
+                rows[i] = control
+            else:
+                rows[i] = np.broadcast_to(others[j], control.shape)
+                j += 1
+        return rows
+
+    def _output_row(self, output: str, inputs=None) -> tuple[np.ndarray, np.ndarray]:
+        check_choice("output", output, self.output_names)
+        i = self.output_names.index(output)
+        k, m = self.output_coefficients(inputs)
+        return k[i : i + 1], m[i : i + 1]
+
+    def _check_uniform(self, steps: np.ndarray) -> None:
+        if steps.size and np.abs(steps - self.dt).max() > 1e-9 * self.dt:
+            raise ParameterError(
+                f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
+                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
+            )
+
+    #: coefficient planes per table entry (0: no implicit-Euler look-up table)
+    table_planes: int = 0
+
+    def fill_table(self, rows: np.ndarray, dt: float, out: np.ndarray) -> None:
+        """Fill ``out[p, r * n_c + k]`` with the step-``dt`` coefficients at effective field ``rows[r]``."""
+        raise ParameterError(f"{type(self).__name__} has no implicit-Euler coefficient table")
+
+    def table_stepper(self, state: HemState):
+        """A function ``advance(u, count) -> (clamped, y)`` stepping ``state`` in place.
+
+        One compiled call per step (quantize, table step, periodic flush) plus the output
+        equations on floats, for :class:`~hemkit.models.TableStepper`; ``count`` is the step
+        number (flush schedule); ``y`` is a float for one output, else a tuple.
+        """
+        raise ParameterError("TableStepper needs a table-driven model (build it with table=...)")
 
     def _table_dt(self, dt: float) -> None:
         if abs(dt - self.dt) > 1e-9 * self.dt:

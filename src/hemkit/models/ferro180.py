@@ -14,7 +14,7 @@ from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import DensityParams, Ferro180Material, GridParams
 from ..rates import rate_law_180
-from .base import HemState, HysteresisModel
+from .base import HemState, HysteresisModel, InverseBinding, pad_coefficients
 
 __all__ = ["Ferroelectric180", "polarization_180"]
 
@@ -87,6 +87,7 @@ class Ferroelectric180(HysteresisModel):
             raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
         self.material = material
         self.law = rate_law_180(rates, material)
+        self._law_params = self.law.params
         super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
         if method == "slow_input" and rates != "athermal":
             raise ParameterError(
@@ -126,8 +127,7 @@ class Ferroelectric180(HysteresisModel):
         law = self.law
         state.previous_step = _k.evolve180(
             timepts, inputs, x, state.previous.reshape(-1), state.previous_step,
-            self._ei, self._fc, self._w, law.code, law.scale, law.c1, law.c2,
-            self.method == "bdf2", sums,
+            self._ei, self._fc, self._w, law.code, self._law_params, self.method == "bdf2", sums,
         )  # fmt: skip
         return sums[None, :]
 
@@ -147,9 +147,43 @@ class Ferroelectric180(HysteresisModel):
             prev = x if state.previous is None else state.previous.reshape(-1)
             h_prev = 0.0 if state.previous is None else state.previous_step
             law = self.law
-            _kc.candidates180(u, dt, h_prev, x, prev, self._ei, self._fc, self._w, law.code, law.scale,
-                              law.c1, law.c2, self.method == "bdf2", out)  # fmt: skip
+            _kc.candidates180(u, dt, h_prev, x, prev, self._ei, self._fc, self._w, law.code,
+                              self._law_params, self.method == "bdf2", out)  # fmt: skip
         return out[None, :]
+
+    table_planes = 2
+
+    def fill_table(self, rows, dt, out):
+        """Planes (g, d) of x_new = g x + d at effective fields ``rows`` [V/m] (eq. 2.36)."""
+        _k.build_table180(rows, self._fc, self.law.code, self._law_params, dt, out[0], out[1])
+
+    def table_stepper(self, state):
+        """One compiled call per step: ``advance(u, count) -> (clamped, P)``."""
+        if self.table is None:
+            return super().table_stepper(state)
+        q, tab = self.table.inputs, self.table
+        args = (q.minimum, q.inverse_step, q.n_levels, tab.offsets, tab.coefficients[0],
+                tab.coefficients[1], state.fractions.reshape(-1), self._w)  # fmt: skip
+        kernel = _k.stream_step180
+        pr = self.material.remanence_polarization
+        eta = self.material.inverse_susceptibility
+
+        def advance(u, count):
+            s, clamped = kernel(u, *args, count)
+            return clamped, u / eta - pr + 2.0 * pr * s  # eq. (2.7), as polarization_180
+
+        return advance
+
+    def inverse_binding(self, output, state, dts, fixed=None):
+        """Table-driven inverse: evaluate/commit the 180-degree table blocks (``_kernels.inverse``)."""
+        from .._kernels import inverse as _ki
+
+        self.inverse_levels()
+        self._check_uniform(dts)
+        c = self.table.coefficients
+        data = (self.table.offsets, c[0], c[1], state.fractions.reshape(-1), self._w)
+        kc, mc = pad_coefficients(*self._output_row(output))
+        return InverseBinding(_ki.invert180, data, kc, mc)
 
     def output_coefficients(self, inputs=None):
         """P = -P_R + 2 P_R S + E (1/eta) (eq. 2.7): K = [[-P_R, 2 P_R]], M = [[1/eta, 0]]."""

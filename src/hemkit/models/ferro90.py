@@ -7,6 +7,8 @@ eps = s_E sigma0 + eps90_R + d E int (x+ - x-) nu + eps_Delta_R int (x+ + x-) nu
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._kernels import candidates as _kc
@@ -15,7 +17,7 @@ from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import DensityParams, Ferro90Material, GridParams
 from ..rates import rate_law_90
-from .base import HemState, HysteresisModel
+from .base import HemState, HysteresisModel, InverseBinding, pad_coefficients
 
 __all__ = ["Ferroelectric90"]
 
@@ -77,6 +79,7 @@ class Ferroelectric90(HysteresisModel):
             raise ParameterError(f"material must be a Ferro90Material, got {type(material).__name__}")
         self.material = material
         self.law = rate_law_90(rates, material)
+        self._law_params = self.law.params
         # eps_Delta_R sigma0 [J/m^3], the stress part of the driving forces (2.28)-(2.29)
         self._prestress_force = material.remanence_strain_delta * material.prestress
         super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
@@ -113,8 +116,8 @@ class Ferroelectric90(HysteresisModel):
         state.previous_step = _k.evolve90(
             timepts, inputs, f[0].reshape(-1), f[1].reshape(-1),
             p[0].reshape(-1), p[1].reshape(-1), state.previous_step,
-            self._ei, self._fc, self._w, law.code, law.scale, self._prestress_force,
-            law.c1, law.c2, self.method == "bdf2", out[0], out[1],
+            self._ei, self._fc, self._w, law.code, self._law_params, self._prestress_force,
+            self.method == "bdf2", out[0], out[1],
         )  # fmt: skip
         return out
 
@@ -136,9 +139,54 @@ class Ferroelectric90(HysteresisModel):
             h_prev = 0.0 if state.previous is None else state.previous_step
             law = self.law
             _kc.candidates90(u, dt, h_prev, xp, xm, p[0].reshape(-1), p[1].reshape(-1), self._ei,
-                             self._fc, self._w, law.code, law.scale, self._prestress_force, law.c1,
-                             law.c2, self.method == "bdf2", out[0], out[1])  # fmt: skip
+                             self._fc, self._w, law.code, self._law_params, self._prestress_force,
+                             self.method == "bdf2", out[0], out[1])  # fmt: skip
         return out
+
+    table_planes = 6
+
+    def fill_table(self, rows, dt, out):
+        """Planes (n00, n01, n10, n11, d0, d1) of X_new = N X + d at effective fields ``rows``."""
+        _k.build_table90(rows, self._fc, self.law.code, self._law_params, self._prestress_force, dt, out)
+
+    def table_stepper(self, state):
+        """One compiled call per step: ``advance(u, count) -> (clamped, (P, strain))``."""
+        if self.table is None:
+            return super().table_stepper(state)
+        q, tab = self.table.inputs, self.table
+        f = state.fractions
+        args = (q.minimum, q.inverse_step, q.n_levels, tab.offsets, tab.coefficients, f[0].reshape(-1),
+                f[1].reshape(-1), self._w)  # fmt: skip
+        kernel = _k.stream_step90
+        m = self.material
+        chi, q, d, e_delta = (m.susceptibility, m.field_coupling, m.piezoelectric_constant,
+                              m.remanence_strain_delta)  # fmt: skip
+        e0 = m.elastic_compliance * m.prestress + m.remanence_strain_90
+
+        def advance(u, count):
+            sd, st, clamped = kernel(u, *args, count)
+            return clamped, (chi * u + q * sd, e0 + d * u * sd + e_delta * st)  # (2.26), (2.27)
+
+        return advance
+
+    def monotone_range(self, output, fixed=None):
+        """The strain is monotone in E only for E >= 0 (seed Remark 6); P everywhere."""
+        lo, hi, direction, reason = super().monotone_range(output, fixed)
+        if output == "strain":
+            return 0.0, math.inf, 1.0, "the 90-degree strain is not monotone in E for E < 0 (seed Remark 6)"
+        return lo, hi, direction, reason
+
+    def inverse_binding(self, output, state, dts, fixed=None):
+        """Table-driven inverse over the six 90-degree coefficient planes."""
+        from .._kernels import inverse as _ki
+
+        self.inverse_levels()
+        self._check_uniform(dts)
+        f = state.fractions
+        planes = tuple(self.table.coefficients[i] for i in range(6))
+        data = (self.table.offsets, *planes, f[0].reshape(-1), f[1].reshape(-1), self._w)
+        kc, mc = pad_coefficients(*self._output_row(output))
+        return InverseBinding(_ki.invert90, data, kc, mc)
 
     def output_coefficients(self, inputs=None):
         """Rows P (2.26) and strain (2.27) in [1, int (x+ - x-), int (x+ + x-)] and E."""

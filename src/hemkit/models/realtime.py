@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 
-from .._kernels import ferro90 as _k90
-from .._kernels import ferro180 as _k180
+import numpy as np
+
 from ..exceptions import ParameterError
 from .base import HemState, HysteresisModel
 
@@ -50,45 +50,30 @@ class TableStepper:
     """
 
     def __init__(self, model: HysteresisModel, initial_state="poled"):
-        if getattr(model, "table", None) is None:
+        if getattr(model, "table", None) is None or not hasattr(model, "table_stepper"):
             raise ParameterError("TableStepper needs a table-driven model (build it with table=...)")
         self.model = model
         self._state = model.initial_state(initial_state)
-        q = model.table.inputs
-        self._q = (q.minimum, q.inverse_step, q.n_levels)
-        self._offsets = model.table.offsets
-        self._coef = model.table.coefficients
-        self._w = model._w
         self._bind()
         self.n_steps = 0
         self.n_clamped = 0
 
     def _bind(self) -> None:
-        f = self._state.fractions
-        self._views = (f.reshape(-1),) if f.ndim == 2 else (f[0].reshape(-1), f[1].reshape(-1))
+        self._advance = self.model.table_stepper(self._state)
 
     def step(self, u: float):
         """Apply input ``u`` [V/m] for one step; return the output(s) at the new time.
 
         Returns P [C/m^2] (180-degree) or (P, strain) (90-degree).
         """
-        u = float(u)
+        if type(u) is not float:
+            u = _as_float(u)
         if not math.isfinite(u):
             raise ParameterError(f"u must be finite, got {u!r}")
         self.n_steps += 1
-        m = self.model
-        mn, inv, k = self._q
-        if len(self._views) == 1:
-            c = self._coef
-            s, clamped = _k180.stream_step180(u, mn, inv, k, self._offsets, c[0], c[1],
-                                              self._views[0], self._w, self.n_steps)  # fmt: skip
-            self.n_clamped += clamped
-            return m._output_values(u, s)[0]
-        sd, st, clamped = _k90.stream_step90(u, mn, inv, k, self._offsets, self._coef,
-                                             self._views[0], self._views[1], self._w,
-                                             self.n_steps)  # fmt: skip
+        clamped, y = self._advance(u, self.n_steps)
         self.n_clamped += clamped
-        return m._output_values(u, sd, st)
+        return y
 
     def snapshot(self) -> HemState:
         """A copy of the current state."""
@@ -98,3 +83,13 @@ class TableStepper:
         """Replace the internal state by a copy of ``state``."""
         self._state = self.model.initial_state(state)
         self._bind()
+
+
+def _as_float(u) -> float:
+    """One real number from ``u`` (a Python or NumPy scalar, or a 0-d array), else ParameterError."""
+    if isinstance(u, bool) or np.ndim(u) != 0:
+        raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}")
+    try:
+        return float(u)
+    except (TypeError, ValueError):
+        raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None

@@ -9,24 +9,26 @@ Inputs are the stress sigma(t) [Pa] and temperature T(t) [K]; the output is the 
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
 
 from .._kernels import candidates as _kc
-from .._kernels import rates as _kr
 from .._kernels import sma as _k
 from .._memory import aligned_empty
-from .._validate import as_finite_array
+from .._validate import as_finite_array, check_choice
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import GridParams, SmaDensityParams, SmaInputParams, SmaMaterial
+from ..rates import RATE_LAWS, bind_rate_law, rate_laws_for
 from ..tables import QuantizedInputs, warn_clamped_range
-from .base import HemState, HysteresisModel
+from .base import HemState, HysteresisModel, InverseBinding, pad_coefficients
 
 __all__ = ["SMA_RATE_LAWS", "ShapeMemoryAlloy"]
 
-SMA_RATE_LAWS = {"thermal": _kr.ACTIVATION, "athermal": _kr.ATHERMAL}
+#: name -> kernel code, a view of the one registry ``hemkit.rates.RATE_LAWS``
+SMA_RATE_LAWS = {n: RATE_LAWS[n].binders["sma"](None).code for n in rate_laws_for("sma")}
 
 
 class ShapeMemoryAlloy(HysteresisModel):
@@ -92,14 +94,14 @@ class ShapeMemoryAlloy(HysteresisModel):
 
         if not isinstance(material, SmaMaterial):
             raise ParameterError(f"material must be a SmaMaterial, got {type(material).__name__}")
-        check_choice("rate law (SMA model)", rates, SMA_RATE_LAWS)
+        law = bind_rate_law(rates, material, "sma")
         if interleave != 1:
             raise ParameterError("interleave does not apply to the SMA model")
         self.material = material
         super().__init__(densities, GridParams(40, 40) if grid is None else grid, rates, method,
                          dt, None, 1, None)  # fmt: skip
         m = material
-        self._law = SMA_RATE_LAWS[rates]
+        self._law = law.code
         self._consts = (1.0 / m.austenite_modulus, 1.0 / m.martensite_modulus,
                         m.transformation_strain, m.reference_temperature,
                         m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume)  # fmt: skip
@@ -223,6 +225,52 @@ class ShapeMemoryAlloy(HysteresisModel):
                                      tq.n_levels, self.rate_table, xp, xm, self._w, out[0],
                                      out[1])  # fmt: skip
         return out
+
+    def inverse_levels(self):
+        """The tabulated temperatures (the temperature inverse searches them)."""
+        if self.rate_table is None:
+            raise ParameterError("the temperature inverse needs the SMA rate table: table='rates'")
+        return self.temperature_levels
+
+    def _stress_indices(self, stress: np.ndarray) -> np.ndarray:
+        s_vals = self._stress_values
+        s_idx = np.abs(stress[:, None] - s_vals[None, :]).argmin(axis=1)
+        bad = ~np.isclose(s_vals[s_idx], stress, rtol=1e-12, atol=0.0)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParameterError(f"stress[{i}] = {stress[i]!r} Pa is not a tabulated stress {list(s_vals)}")
+        return s_idx.astype(np.int64)
+
+    def _fixed_stress(self, fixed) -> np.ndarray:
+        if fixed is None:
+            raise ParameterError("the SMA temperature inverse needs the (constant) stress [Pa]")
+        return np.atleast_1d(as_finite_array("stress", fixed)).astype(float).ravel()
+
+    def monotone_range(self, output, fixed=None):
+        """Strain decreases with T above :meth:`monotone_temperature_min` at the given stresses."""
+        check_choice("output", output, self.output_names)
+        stress = self._fixed_stress(fixed)
+        s_vals = self._stress_values[self._stress_indices(stress)] if self.rate_table is not None else stress
+        t_floor = max(self.monotone_temperature_min(s) for s in np.unique(s_vals))
+        return (t_floor, math.inf, -1.0,
+                f"the SMA strain is not monotone in T below {t_floor:.2f} K at these stresses "
+                "(ShapeMemoryAlloy.monotone_temperature_min)")  # fmt: skip
+
+    def inverse_binding(self, output, state, dts, fixed=None):
+        """Temperature inverse at tabulated stresses ``fixed`` (one per step, or constant)."""
+        from .._kernels import inverse as _ki
+
+        self.inverse_levels()
+        stress = np.broadcast_to(self._fixed_stress(fixed), dts.shape)
+        s_idx = self._stress_indices(np.ascontiguousarray(stress))
+        f = state.fractions
+        data = (self.rate_table, s_idx, np.ascontiguousarray(dts, dtype=float), f[0].reshape(-1),
+                f[1].reshape(-1), self._w)  # fmt: skip
+        kc = np.empty((dts.size, 4))
+        mc = np.zeros((dts.size, 4))
+        for s in np.unique(stress):
+            kc[stress == s] = pad_coefficients(*self._output_row(output, (s, 0.0)))[0]
+        return InverseBinding(_ki.invert_sma, data, kc, mc)
 
     def output_coefficients(self, inputs=None):
         """Strain (3.20) in [1, int x_M+, int x_M-] at the stress ``inputs[0]`` [Pa].
