@@ -50,6 +50,10 @@ def _build(name, densities=None, material=None):
             return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3)
         if name == "90-bdf2":
             return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, method="bdf2")
+        if name == "90-meso":
+            return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, strain="mesoscopic")
+        if name == "90-hemtool-table":
+            return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, table="naive", strain="hemtool")
         if name == "90-table":
             return hk.Ferroelectric90.from_preset(p90, grid=GRID90, dt=1e-3, table="naive")
         if name == "sma":
@@ -62,8 +66,8 @@ def _build(name, densities=None, material=None):
                                             coercive_range=(0.0, 4e6))  # fmt: skip
 
 
-MODELS = ["180-ie", "180-bdf2", "180-slow", "180-table", "90-ie", "90-bdf2", "90-table", "sma", "sma-table",
-          "threshold"]  # fmt: skip
+MODELS = ["180-ie", "180-bdf2", "180-slow", "180-table", "90-ie", "90-bdf2", "90-table", "90-meso",
+          "90-hemtool-table", "sma", "sma-table", "threshold"]  # fmt: skip
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -135,13 +139,13 @@ def test_affine_output_reproduces_the_step_output(model):
     s = _state_after_two_steps(model)
     u = _inputs(model, [_probe(model)[2]])[..., 0]
     y, s1 = model.step(u, s)
-    a, b = model.affine_output(s1, u) if u.ndim else model.affine_output(s1)
+    a, b = model.affine_output(s1, np.atleast_1d(u))
     uc = u[model.input_names.index(model.control_input)] if u.ndim else u
     assert a.shape == b.shape == (len(model.output_names),)
     assert_allclose(a + b * uc, np.atleast_1d(y), rtol=1e-13, atol=1e-15)
 
 
-@pytest.mark.parametrize("name", ["180-table", "90-table"])
+@pytest.mark.parametrize("name", ["180-table", "90-table", "90-hemtool-table"])
 def test_affine_output_matches_finite_differences_of_step_outputs(name):
     """Within one quantization cell the state update is fixed: outputs are exactly A + B u."""
     m = _build(name)
@@ -151,7 +155,7 @@ def test_affine_output_matches_finite_differences_of_step_outputs(name):
     du = 0.3 * q.step
     y = m.step_outputs([u_l - du, u_l, u_l + du], s)
     _, s1 = m.step(u_l, s)
-    a, b = m.affine_output(s1)
+    a, b = m.affine_output(s1, [u_l])
     assert_allclose((y[:, 2] - y[:, 0]) / (2 * du), b, rtol=1e-7, atol=1e-20)
     assert_allclose(y[:, 1], a + b * u_l, rtol=1e-13, atol=1e-16)
 

@@ -33,6 +33,7 @@ from .exceptions import HemkitWarning, ParameterError
 from .params import GridParams, InputParams
 
 __all__ = [
+    "ROUNDING_RULES",
     "TABLE_LAYOUTS",
     "LookupTable",
     "QuantizedInputs",
@@ -44,18 +45,32 @@ __all__ = [
 TABLE_LAYOUTS = ("naive", "shifted", "interleaved")
 
 
+#: Tie rules of the quantizer: name -> kernel code (``hemkit._kernels.cells``).
+ROUNDING_RULES = {"half_even": 0, "half_away": 1}
+
+
 @dataclass(frozen=True)
 class QuantizedInputs:
     """The quantized input set u_l = minimum + l * step, l = 0 .. n_levels - 1 [V/m].
 
-    Quantization rounds to the nearest level (ties to even, ``numpy.rint``). Inputs outside
-    [minimum, maximum] are clamped to the end levels; :meth:`quantize` counts them, and
-    model results report the count and warn.
+    Quantization rounds to the nearest level. An input exactly half-way between two levels
+    goes to the even level with ``rounding='half_even'`` (default, ``numpy.rint``) or to the
+    upper one with ``'half_away'`` (away from zero in the level index, as MATLAB's ``round``
+    in hemtool). Inputs outside [minimum, maximum] are clamped to the end levels;
+    :meth:`quantize` counts them, and model results report the count and warn.
+
+    Examples
+    --------
+    >>> QuantizedInputs(0.0, 8.0, 9).quantize([2.5, 3.5])[0]
+    array([2, 4])
+    >>> QuantizedInputs(0.0, 8.0, 9, rounding="half_away").quantize([2.5, 3.5])[0]
+    array([3, 4])
     """
 
     minimum: float
     maximum: float
     n_levels: int
+    rounding: str = "half_even"
 
     def __post_init__(self):
         lo = check_finite("input minimum", self.minimum)
@@ -63,11 +78,17 @@ class QuantizedInputs:
         if not lo < hi:
             raise ParameterError(f"input minimum must be < maximum, got {lo} and {hi}")
         check_int("n_levels", self.n_levels, minimum=2)
+        check_choice("rounding", self.rounding, ROUNDING_RULES)
+
+    @property
+    def rounding_code(self) -> int:
+        """The kernel code of :attr:`rounding`."""
+        return ROUNDING_RULES[self.rounding]
 
     @classmethod
-    def from_params(cls, params: InputParams) -> QuantizedInputs:
+    def from_params(cls, params: InputParams, rounding: str = "half_even") -> QuantizedInputs:
         """From a preset's ``[input]`` section."""
-        return cls(params.field_min, params.field_max, params.n_levels)
+        return cls(params.field_min, params.field_max, params.n_levels, rounding)
 
     @property
     def step(self) -> float:
@@ -90,7 +111,9 @@ class QuantizedInputs:
 
         u = np.ascontiguousarray(as_finite_array("values", values).ravel())
         levels = np.empty(u.size, dtype=np.int64)
-        clamped = quantize_array(u, self.minimum, self.inverse_step, self.n_levels, levels)
+        clamped = quantize_array(
+            u, self.minimum, self.inverse_step, self.n_levels, levels, self.rounding_code
+        )
         return levels.reshape(np.shape(values)), int(clamped)
 
 

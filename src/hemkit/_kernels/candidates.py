@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from . import jit
 from .cells import flush, ie90_coefficients, ie180_coefficients, quantize
-from .ferro90 import eval90_table
+from .ferro90 import eval90_table_ei
 from .ferro180 import bdf2_coefficients, eval180_table
 from .sma import sma_rates, sma_update
 from .threshold import g_erfc, g_table
@@ -70,17 +70,17 @@ def candidates180_slow(cands, x, ei, fc, w, out):
 
 
 @jit
-def candidates180_table(cands, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, out):
+def candidates180_table(cands, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, out):
     """Sum of w (g x + d) at each candidate's quantized level (table-driven 180-degree model)."""
     for c in range(cands.shape[0]):
-        lev, _ = quantize(cands[c], u_min, inv_step, n_levels)
+        lev, _ = quantize(cands[c], u_min, inv_step, n_levels, rounding)
         out[c] = eval180_table(offsets[lev], g_tab, d_tab, x, w)
 
 
 @jit
-def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, law, params, e_stress, bdf2,
-                 out_diff, out_total):  # fmt: skip
-    """(sum w (x+ - x-), sum w (x+ + x-)) after one step with each candidate field."""
+def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress, bdf2,
+                 out_diff, out_total, out_ei):  # fmt: skip
+    """(sum w (x+ - x-), sum w (x+ + x-), sum w E_I (x+ - x-)) after one step per candidate."""
     q = params[0]
     c1 = params[1]
     c2 = params[2]
@@ -92,6 +92,7 @@ def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, law, par
         u = cands[c]
         sd = 0.0
         st = 0.0
+        se = 0.0
         for j in range(ni):
             qe = q * (ei[j] + u)
             base = j * nc
@@ -104,17 +105,20 @@ def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, law, par
                 xmn = flush(n10 * r0 + n11 * r1 + d1)
                 sd += w[i] * (xpn - xmn)
                 st += w[i] * (xpn + xmn)
+                se += w_ei[i] * (xpn - xmn)
         out_diff[c] = sd
         out_total[c] = st
+        out_ei[c] = se
 
 
 @jit
-def candidates90_table(cands, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, out_diff, out_total):
-    """Table-driven 90-degree integrals at each candidate's quantized level."""
+def candidates90_table(cands, u_min, inv_step, n_levels, rounding, offsets, tab, xp, xm, w, w_ei,
+                       out_diff, out_total, out_ei):  # fmt: skip
+    """Table-driven 90-degree integrals (with the E_I-weighted one) at each candidate's level."""
     for c in range(cands.shape[0]):
-        lev, _ = quantize(cands[c], u_min, inv_step, n_levels)
-        out_diff[c], out_total[c] = eval90_table(offsets[lev], tab[0], tab[1], tab[2], tab[3], tab[4],
-                                                 tab[5], xp, xm, w)  # fmt: skip
+        lev, _ = quantize(cands[c], u_min, inv_step, n_levels, rounding)
+        out_diff[c], out_total[c], out_ei[c] = eval90_table_ei(offsets[lev], tab[0], tab[1], tab[2], tab[3],
+                                                               tab[4], tab[5], xp, xm, w, w_ei)  # fmt: skip
 
 
 @jit

@@ -6,6 +6,8 @@ is bit-for-bit the coefficient the direct loop would use at the same effective f
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import jit
@@ -37,10 +39,26 @@ def flush_array(x):
         x[i] = flush(x[i])
 
 
+#: rounding codes of :func:`quantize`
+HALF_EVEN = 0
+HALF_AWAY = 1
+
+
 @jit
-def quantize(u, u_min, inv_step, n_levels):
-    """Nearest level index of ``u`` (ties to even) and whether it was clamped."""
-    r = np.rint((u - u_min) * inv_step)
+def quantize(u, u_min, inv_step, n_levels, rounding=HALF_EVEN):
+    """Nearest level index of ``u`` and whether it was clamped.
+
+    Ties (exact half-bin inputs) go to the even level (``rounding`` = HALF_EVEN, NumPy's
+    ``rint``) or away from zero in the level index (HALF_AWAY, MATLAB's ``round`` as hemtool
+    uses it); the index r = (u - u_min)/du >= 0 inside the range, so away from zero is up.
+    """
+    s = (u - u_min) * inv_step
+    if rounding == HALF_EVEN:
+        r = np.rint(s)
+    else:
+        r = math.floor(s)
+        if s - r >= 0.5:  # exact for |s| < 2^52, unlike floor(s + 0.5) near 0.5 - ulp
+            r += 1.0
     if r < 0.0:
         return 0, True
     if r > n_levels - 1:
@@ -49,11 +67,11 @@ def quantize(u, u_min, inv_step, n_levels):
 
 
 @jit
-def quantize_array(u, u_min, inv_step, n_levels, levels):
+def quantize_array(u, u_min, inv_step, n_levels, levels, rounding=HALF_EVEN):
     """:func:`quantize` over a 1-D array; fills ``levels`` and returns the clamped count."""
     clamped = 0
     for n in range(u.shape[0]):
-        lev, out = quantize(u[n], u_min, inv_step, n_levels)
+        lev, out = quantize(u[n], u_min, inv_step, n_levels, rounding)
         levels[n] = lev
         clamped += out
     return clamped

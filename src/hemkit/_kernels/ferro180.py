@@ -151,14 +151,14 @@ def eval180_table(offset, g_tab, d_tab, x, w):
 
 
 @jit
-def evolve180_table(inputs, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, levels, sums):
+def evolve180_table(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, levels, sums):
     """Whole time loop: quantize ``inputs[n]``, step from its table block, fill ``sums``.
 
     ``levels`` receives the level indices (levels[0] too; inputs[0] only enters the output).
     Returns the number of clamped samples. The state is flushed every FLUSH_EVERY steps
     and on return (see ``cells.FLUSH``).
     """
-    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
     sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         sums[n] = step180_table(offsets[levels[n]], g_tab, d_tab, x, w)
@@ -191,9 +191,9 @@ def evolve180_slow(inputs, x, ei, fc, w, sums):
 
 
 @jit
-def stream_step180(u, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, count):
+def stream_step180(u, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, count):
     """One real-time step (quantize, table step, periodic flush); return (sum w x, clamped)."""
-    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+    lev, clamped = quantize(u, u_min, inv_step, n_levels, rounding)
     acc = step180_table(offsets[lev], g_tab, d_tab, x, w)
     if count % FLUSH_EVERY == 0:
         flush_array(x)

@@ -25,14 +25,25 @@ def _sums90(w, xp, xm):
 
 
 @jit
+def weighted_difference(w_ei, xp, xm):
+    """Sum w_ei (x+ - x-): the E_I-weighted integral of the mesoscopic strain (2.25)."""
+    acc = 0.0
+    for i in range(xp.shape[0]):
+        acc += w_ei[i] * (xp[i] - xm[i])
+    return acc
+
+
+@jit
 def evolve90(
-    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w,
-    law, params, e_stress, bdf2, sum_diff, sum_total,
+    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w, w_ei,
+    law, params, e_stress, bdf2, sum_diff, sum_total, sum_ei,
 ):  # fmt: skip
     """Advance (x+, x-) by implicit Euler (2.36) or BDF2 with rates evaluated per cell.
 
     ``params`` = (q, c1, c2) with q = d sigma0 + P_R (the law's scale), e_stress =
-    eps_Delta_R sigma0 (see ``cells.ie90_coefficients``). Returns the last step.
+    eps_Delta_R sigma0 (see ``cells.ie90_coefficients``). ``sum_ei`` receives
+    sum w E_I (x+ - x-) (``w_ei`` = w E_I, the mesoscopic strain's extra integral; one FMA per
+    cell in a loop bound by the rate evaluation). Returns the last step.
     """
     q = params[0]
     c1 = params[1]
@@ -40,6 +51,7 @@ def evolve90(
     ni = ei.shape[0]
     nc = fc.shape[0]
     sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    sum_ei[0] = weighted_difference(w_ei, xp, xm)
     for n in range(1, inputs.shape[0]):
         h = timepts[n] - timepts[n - 1]
         u = inputs[n]
@@ -51,6 +63,7 @@ def evolve90(
         hb = beta * h
         sd = 0.0
         st = 0.0
+        se = 0.0
         for j in range(ni):
             qe = q * (ei[j] + u)
             base = j * nc
@@ -67,8 +80,10 @@ def evolve90(
                 xm[i] = xmn
                 sd += w[i] * (xpn - xmn)
                 st += w[i] * (xpn + xmn)
+                se += w_ei[i] * (xpn - xmn)
         sum_diff[n] = sd
         sum_total[n] = st
+        sum_ei[n] = se
         h_prev = h
     return h_prev
 
@@ -167,24 +182,18 @@ def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
 
 
 @jit
-def weighted_difference(w_ei, xp, xm):
-    """Sum w_ei (x+ - x-): the E_I-weighted integral of the mesoscopic strain (2.25)."""
-    acc = 0.0
-    for i in range(xp.shape[0]):
-        acc += w_ei[i] * (xp[i] - xm[i])
-    return acc
-
-
-@jit
-def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, levels,
-                   sum_diff, sum_total):  # fmt: skip
+def evolve90_table(inputs, u_min, inv_step, n_levels, rounding, offsets, tab, xp, xm, w, w_ei, with_ei,
+                   levels, sum_diff, sum_total, sum_ei):  # fmt: skip
     """Whole time loop through the quantized ``inputs``; returns the clamped count.
 
     As ``ferro180.evolve180_table``: levels are written to ``levels`` and the state is flushed
-    every FLUSH_EVERY steps and on return.
+    every FLUSH_EVERY steps and on return. With ``with_ei`` a second pass per step fills
+    ``sum_ei`` = sum w E_I (x+ - x-) (mesoscopic strains); the default path is unchanged.
     """
-    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
     sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    if with_ei:
+        sum_ei[0] = weighted_difference(w_ei, xp, xm)
     t00 = tab[0]
     t01 = tab[1]
     t10 = tab[2]
@@ -194,6 +203,8 @@ def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, l
     for n in range(1, inputs.shape[0]):
         sum_diff[n], sum_total[n] = step90_table(offsets[levels[n]], t00, t01, t10, t11, t0, t1,
                                                  xp, xm, w)  # fmt: skip
+        if with_ei:
+            sum_ei[n] = weighted_difference(w_ei, xp, xm)
         if n % FLUSH_EVERY == 0:
             flush_array(xp)
             flush_array(xm)
@@ -203,11 +214,12 @@ def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, l
 
 
 @jit
-def stream_step90(u, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, count):
-    """One real-time step; return (sum_diff, sum_total, clamped)."""
-    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+def stream_step90(u, u_min, inv_step, n_levels, rounding, offsets, tab, xp, xm, w, w_ei, with_ei, count):
+    """One real-time step; return (sum_diff, sum_total, sum_ei or 0, level, clamped)."""
+    lev, clamped = quantize(u, u_min, inv_step, n_levels, rounding)
     sd, st = step90_table(offsets[lev], tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w)
+    se = weighted_difference(w_ei, xp, xm) if with_ei else 0.0
     if count % FLUSH_EVERY == 0:
         flush_array(xp)
         flush_array(xm)
-    return sd, st, clamped
+    return sd, st, se, lev, clamped

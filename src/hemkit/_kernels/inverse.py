@@ -57,19 +57,19 @@ R_BEST = 3
 
 
 @jit
-def _exact(a_coef, b_coef, target, level, u_min, inv_step, n_full):
+def _exact(a_coef, b_coef, target, level, u_min, inv_step, n_full, rounding):
     """(True, u*) if u* = (target - A)/B rounds to ``level`` without clamping."""
     if b_coef == 0.0:
         return False, 0.0
     u = (target - a_coef) / b_coef
     if not math.isfinite(u):
         return False, 0.0
-    lev, clamped = quantize(u, u_min, inv_step, n_full)
+    lev, clamped = quantize(u, u_min, inv_step, n_full, rounding)
     return (lev == level) and not clamped, u
 
 
 @jit
-def _best_in_cell(a_coef, b_coef, target, level, u_min, step, inv_step, n_full):
+def _best_in_cell(a_coef, b_coef, target, level, u_min, step, inv_step, n_full, rounding):
     """The input inside ``level``'s rounding cell closest to the target (B != 0), or u_l."""
     u_l = u_min + level * step
     if b_coef == 0.0:
@@ -81,13 +81,13 @@ def _best_in_cell(a_coef, b_coef, target, level, u_min, step, inv_step, n_full):
         u = lo
     if u > hi:
         u = hi
-    lev, clamped = quantize(u, u_min, inv_step, n_full)
+    lev, clamped = quantize(u, u_min, inv_step, n_full, rounding)
     return u if (lev == level and not clamped) else u_l
 
 
 @jit
 def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
-              inv_step, n_full):  # fmt: skip
+              inv_step, n_full, rounding):  # fmt: skip
     """Record one evaluated level (affine output a_c + b_c u); keep per-role coefficients."""
     u_l = u_min + big * step
     y = a_c + b_c * u_l
@@ -104,7 +104,7 @@ def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_m
     ab[role, 0] = a_c
     ab[role, 1] = b_c
     if exact and abs(y - target) <= abs(b_c) * step:  # only then can u* round to this level
-        ok, u_star = _exact(a_c, b_c, target, big, u_min, inv_step, n_full)
+        ok, u_star = _exact(a_c, b_c, target, big, u_min, inv_step, n_full, rounding)
         if ok:
             st[HIT] = lev
             sf[U_HIT] = u_star
@@ -117,7 +117,7 @@ def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_m
 
 
 @jit
-def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full):
+def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding):
     """(local level, input, output, flags) of the step."""
     lev, infeasible = search_choose(st, sf, target)
     flags = INFEASIBLE if infeasible else 0
@@ -131,7 +131,7 @@ def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full):
     role = R_BEST if st[NONMONO] else (R_LO if lev == st[LO] else R_HI)
     a_c = ab[role, 0]
     b_c = ab[role, 1]
-    u = _best_in_cell(a_c, b_c, target, lev0 + lev, u_min, step, inv_step, n_full)
+    u = _best_in_cell(a_c, b_c, target, lev0 + lev, u_min, step, inv_step, n_full, rounding)
     return lev, u, a_c + b_c * u, flags
 
 
@@ -145,7 +145,7 @@ def make_inverse_loop(evaluate, commit):
     loop (passing the functions as run-time arguments measured ~25% slower at 40x40), and
     numba's cache keys each loop by its pair.
 
-    The loop: ``loop(a0, ..., a10, targets, u_min, step, n_full, lev0, m, kc, mc, direction, exact,
+    The loop: ``loop(a0, ..., a10, targets, u_min, step, n_full, rounding, lev0, m, kc, mc, direction, exact,
     quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags, out_level)``.
     ``kc``/``mc`` (rows of 4: constant and three integrals) give the affine output A + B u (one
     row, or one per step); with ``quantized`` the output depends on the level only (B u_l is
@@ -154,7 +154,8 @@ def make_inverse_loop(evaluate, commit):
     """
 
     @jit
-    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, u_min, step, n_full, lev0, m, kc, mc,
+    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, u_min, step, n_full, rounding, lev0, m,
+             kc, mc,
              direction, exact, quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
              out_level):  # fmt: skip
         inv_step = 1.0 / step
@@ -179,8 +180,8 @@ def make_inverse_loop(evaluate, commit):
                     a_c += b_c * (u_min + big * step)
                     b_c = 0.0
                 _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
-                          inv_step, n_full)  # fmt: skip
-            lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+                          inv_step, n_full, rounding)  # fmt: skip
+            lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
             flush_now = (k + 1) % FLUSH_EVERY == 0 or k == n - 1
             commit(k, lev0 + lev, flush_now, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
             _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,

@@ -167,7 +167,7 @@ def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray)
     flags = np.empty(n, dtype=np.uint8)
     levels = np.empty(n, dtype=np.int64)
     q = plan.levels
-    b.loop(*b.slots, targets, q.minimum, q.step, q.n_levels, plan.lev0, plan.m,
+    b.loop(*b.slots, targets, q.minimum, q.step, q.n_levels, q.rounding_code, plan.lev0, plan.m,
                    b.kc, b.mc, plan.direction, plan.exact and not b.quantized, b.quantized, plan.tol,
                    plan.warm, plan.half, hist, out_u, out_y, calls, flags, levels)  # fmt: skip
     state.previous, state.previous_step = None, 0.0

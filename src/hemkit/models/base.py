@@ -431,34 +431,56 @@ class HysteresisModel(ModelContract):
                 from ..exceptions import HemkitWarning
 
                 lo, hi = self.grid.interaction_nodes[[0, -1]]
+                scaled = ("it was renormalized to 1 (the density truncated to this range)"
+                          if self.grid.renormalized else "outputs are scaled accordingly")  # fmt: skip
                 warnings.warn(
                     f"the grid carries only {self.grid.density_integral:.3f} of the density mass "
-                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); outputs are scaled accordingly. Use more "
+                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); {scaled}. Use more "
                     "interaction nodes (a uniform table grid spans N_I x interleave x input step)",
                     HemkitWarning,
                     stacklevel=3,
                 )
+
+    #: constructor options of a subclass beyond the common ones (e.g. the 90-degree ``strain``)
+    _extra_options: tuple[str, ...] = ()
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):
         """Build from a shipped preset name, a TOML path or a :class:`Preset`.
 
         ``options`` override the preset's choices: ``grid``, ``rates``, ``method``, ``dt``,
-        ``table``, ``interleave``, ``input_set``. With ``table='shifted'`` or
-        ``'interleaved'`` and a :class:`GridParams` grid, the E_I rule becomes the uniform
-        trapezoid grid the layout needs (:func:`hemkit.tables.table_grid_params`), and the
-        quantized inputs default to the preset's ``[input]`` section.
+        ``table``, ``interleave``, ``input_set`` and the model's own options (90-degree:
+        ``strain``). With ``table='shifted'`` or ``'interleaved'`` and a :class:`GridParams`
+        grid, the E_I rule becomes the uniform trapezoid grid the layout needs
+        (:func:`hemkit.tables.table_grid_params`), and the quantized inputs default to the
+        preset's ``[input]`` section. Two compatibility options:
+
+        ``renormalize`` : bool, default True
+            Divide the discrete density by its mass so it integrates to exactly 1 (as hemtool
+            normalises the product of its two weight vectors): a depoled start then gives
+            P(0) = 0 instead of -P_R (1 - mass). ``False`` keeps the raw quadrature mass; the
+            raw value is always ``model.grid.density_integral``. Applies to a GridParams grid
+            (a ready :class:`~hemkit.grid.Grid` is used as it is).
+        ``rounding`` : {'half_even', 'half_away'}, default 'half_even'
+            Tie rule of the quantized input set (:class:`~hemkit.tables.QuantizedInputs`).
         """
-        from ..tables import table_grid_params
+        import dataclasses as _dc
+
+        from ..tables import QuantizedInputs, table_grid_params
 
         p = load_preset(preset or cls._default_preset) if not isinstance(preset, Preset) else preset
         if p.kind != cls._preset_kind:
             raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls._preset_kind}")
-        valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set"}
+        valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set", "renormalize",
+                 "rounding", *cls._extra_options}  # fmt: skip
         unknown = set(options) - valid
         if unknown:
             raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: {', '.join(sorted(valid))}")
+        renormalize = bool(options.pop("renormalize", True))
+        rounding = options.pop("rounding", None)
         options.setdefault("grid", p.grid)
+        if isinstance(options["grid"], GridParams):
+            options["grid"] = _dc.replace(options["grid"], renormalize=renormalize)
         if p.rates:
             options.setdefault("rates", p.rates)
         if options.get("table") is not None:
@@ -466,10 +488,16 @@ class HysteresisModel(ModelContract):
                 if p.input is None:
                     raise ParameterError(f"preset {p.name!r} has no [input] section; pass input_set")
                 options["input_set"] = p.input
+            if rounding is not None and cls._preset_kind != "sma":
+                q = options["input_set"]
+                q = q if isinstance(q, QuantizedInputs) else QuantizedInputs.from_params(q)
+                options["input_set"] = _dc.replace(q, rounding=rounding)
             if options["table"] in ("shifted", "interleaved") and isinstance(options["grid"], GridParams):
                 options["grid"] = table_grid_params(
                     options["grid"], options["input_set"], options.get("interleave", 1)
                 )
+        elif rounding is not None:
+            raise ParameterError("rounding applies to the quantized inputs of a table: pass table=... too")
         return cls(p.material, p.densities, **options)
 
     def _set_grid(self, grid: Grid) -> None:
@@ -610,8 +638,12 @@ class HysteresisModel(ModelContract):
     def _output_values(self, u, *integrals) -> tuple:
         """The output equations on floats or arrays: one value per output name."""
 
-    def _outputs(self, inputs: np.ndarray, integrals: np.ndarray) -> np.ndarray:
-        """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t)."""
+    def _outputs(self, inputs: np.ndarray, integrals: np.ndarray, quantized=None) -> np.ndarray:
+        """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t).
+
+        ``quantized`` (n_inputs, n_t) holds the levels a table model's state update used, for
+        outputs defined at the level (the 90-degree ``strain='hemtool'``).
+        """
         return np.vstack(self._output_values(inputs, *integrals))
 
     def _check_input_values(self, u: np.ndarray) -> None:  # noqa: B027 - optional hook
@@ -671,7 +703,7 @@ class HysteresisModel(ModelContract):
         return HysteresisResponse(
             timepts=t,
             inputs=np.atleast_2d(u).copy(),
-            outputs=self._outputs(u, integrals),
+            outputs=self._outputs(u, integrals, quantized),
             output_names=self.output_names,
             output_units=self.output_units,
             integrals=integrals,
@@ -702,8 +734,10 @@ class HysteresisModel(ModelContract):
             raise ParameterError("step() needs a fixed time step: construct the model with dt=...")
         inp = self._step_inputs(u)
         new = self._check_state(state).copy()
-        integrals = self._run(np.array([0.0, self.dt]), inp, new)[0]
-        y = self._outputs(inp[..., 1:], integrals[:, 1:])[:, 0]
+        integrals, quantized, _ = self._run(np.array([0.0, self.dt]), inp, new)
+        y = self._outputs(inp[..., 1:], integrals[:, 1:], None if quantized is None else quantized[:, 1:])[
+            :, 0
+        ]
         return (float(y[0]) if y.size == 1 else y), new
 
     def _step_inputs(self, u) -> np.ndarray:
@@ -761,7 +795,11 @@ class HysteresisModel(ModelContract):
         if st.previous is not None and self.method == "bdf2" and st.previous_step > 0:
             check_bdf2_ratios(np.array([st.previous_step, dt]))
         integrals = self._candidate_integrals(u, st, dt)
-        return self._outputs(u[0] if k == 1 else u, integrals)
+        quantized = None
+        if self.table is not None:
+            q = self.table.inputs
+            quantized = q.levels[q.quantize(u[0])[0]][None, :]
+        return self._outputs(u[0] if k == 1 else u, integrals, quantized)
 
     @abstractmethod
     def _candidate_integrals(self, candidates: np.ndarray, state: HemState, dt: float) -> np.ndarray:

@@ -109,7 +109,7 @@ class Ferroelectric180(HysteresisModel):
         q = tab.inputs
         sums = np.empty(inputs.size)
         c = tab.coefficients
-        clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, tab.offsets,
+        clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets,
                                      c[0], c[1], state.fractions.reshape(-1), self._w, levels,
                                      sums)  # fmt: skip
         return sums[None, :], clamped
@@ -139,7 +139,7 @@ class Ferroelectric180(HysteresisModel):
             self._table_dt(dt)
             tab, q = self.table, self.table.inputs
             c = tab.coefficients
-            _kc.candidates180_table(u, q.minimum, q.inverse_step, q.n_levels, tab.offsets, c[0], c[1],
+            _kc.candidates180_table(u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets, c[0], c[1],
                                     x, self._w, out)  # fmt: skip
         elif self.method == "slow_input":
             _kc.candidates180_slow(u, x, self._ei, self._fc, self._w, out)
@@ -162,7 +162,7 @@ class Ferroelectric180(HysteresisModel):
         if self.table is None:
             return super().table_stepper(state)
         q, tab = self.table.inputs, self.table
-        args = (q.minimum, q.inverse_step, q.n_levels, tab.offsets, tab.coefficients[0],
+        args = (q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets, tab.coefficients[0],
                 tab.coefficients[1], state.fractions.reshape(-1), self._w)  # fmt: skip
         kernel = _k.stream_step180
         pr = self.material.remanence_polarization

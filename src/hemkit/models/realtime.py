@@ -46,7 +46,7 @@ class TableStepper:
     >>> s = TableStepper(m, "poled")
     >>> p = s.step(1e5)  # V/m; returns P in C/m^2
     >>> s.n_steps, round(p, 4)
-    (1, 0.3016)
+    (1, 0.3097)
     """
 
     def __init__(self, model: HysteresisModel, initial_state="poled"):
