@@ -29,8 +29,8 @@ def test_quantizer_ties_half_even_and_half_away():
     np.testing.assert_array_equal(even, [0, 2, 2, 4, 4, 6])
     np.testing.assert_array_equal(away, [1, 2, 3, 4, 5, 6])
     below = np.nextafter(half, -np.inf)  # one ulp below the tie: both round down
-    np.testing.assert_array_equal(QuantizedInputs(Q2.minimum, Q2.maximum, 257, "half_away").quantize(below)[0],
-                                  np.arange(6))  # fmt: skip
+    away_below = QuantizedInputs(Q2.minimum, Q2.maximum, 257, "half_away").quantize(below)[0]
+    np.testing.assert_array_equal(away_below, np.arange(6))
     with pytest.raises(hk.ParameterError, match="'half_even', 'half_away'"):
         QuantizedInputs(0.0, 1.0, 3, rounding="up")
 

@@ -109,9 +109,9 @@ class Ferroelectric180(HysteresisModel):
         q = tab.inputs
         sums = np.empty(inputs.size)
         c = tab.coefficients
-        clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets,
-                                     c[0], c[1], state.fractions.reshape(-1), self._w, levels,
-                                     sums)  # fmt: skip
+        clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
+                                     tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
+                                     levels, sums)  # fmt: skip
         return sums[None, :], clamped
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
@@ -139,8 +139,8 @@ class Ferroelectric180(HysteresisModel):
             self._table_dt(dt)
             tab, q = self.table, self.table.inputs
             c = tab.coefficients
-            _kc.candidates180_table(u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets, c[0], c[1],
-                                    x, self._w, out)  # fmt: skip
+            _kc.candidates180_table(u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
+                                    tab.offsets, c[0], c[1], x, self._w, out)  # fmt: skip
         elif self.method == "slow_input":
             _kc.candidates180_slow(u, x, self._ei, self._fc, self._w, out)
         else:
