@@ -211,24 +211,9 @@ def _simulate(args) -> int:
             )
         )
     if args.plot:
-        from .plot import plot_loop, plot_timeseries
+        from .plot import plot_loops, plot_timeseries
 
-        name = resp.output_names[-1]
-        if preset.kind == "sma":
-            from .plot import plot_loop_pair
-
-            titles = ("strain vs temperature", "strain vs stress [MPa]")
-            fig = plot_loop_pair(
-                resp.inputs[1],
-                resp.strain * 100,
-                resp.inputs[0] / 1e6,
-                resp.strain * 100,
-                "temperature [K]",
-                "strain [%]",
-                titles,
-            )
-        else:
-            fig = plot_loop(resp, name)
+        fig = plot_loops(resp)  # every output against every varying input, labels from the result
         fig.savefig(out / "simulate_loop.png", dpi=110)
         plot_timeseries(resp).savefig(out / "simulate_timeseries.png", dpi=110)
         written += [out / "simulate_loop.png", out / "simulate_timeseries.png"]

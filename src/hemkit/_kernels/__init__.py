@@ -7,7 +7,8 @@ other than compile-time constants and never validate: the Python layer does that
 from __future__ import annotations
 
 import os
-import sys
+
+import numba
 
 
 def _prefer_512_bit_vectors() -> None:
@@ -15,8 +16,10 @@ def _prefer_512_bit_vectors() -> None:
 
     The table kernels are bound by L1/L2 bandwidth; zmm loads halve the load count (measured
     1.2-1.4x faster at 40x40, see benchmarks/). Only a tuning preference: results are the same.
-    Skipped if the user set NUMBA_CPU_FEATURES or HEMKIT_PREFER_512=0. If numba already
-    compiled something in this process, its target machine is fixed and this has no effect.
+    Set in this process's ``numba.config`` (read when numba creates its CPU target, at the first
+    compilation), never in ``os.environ``, so child processes are unaffected. Skipped if the
+    user set NUMBA_CPU_FEATURES or HEMKIT_PREFER_512=0. If numba already compiled something in
+    this process, its target machine is fixed and this has no effect.
     """
     if os.environ.get("HEMKIT_PREFER_512", "1") == "0" or os.environ.get("NUMBA_CPU_FEATURES"):
         return
@@ -28,18 +31,10 @@ def _prefer_512_bit_vectors() -> None:
         return
     if "+avx512f" not in features.split(","):
         return
-    features += ",-prefer-256-bit"
-    if "numba" in sys.modules:
-        import numba
-
-        numba.config.CPU_FEATURES = features
-    else:
-        os.environ["NUMBA_CPU_FEATURES"] = features
+    numba.config.CPU_FEATURES = features + ",-prefer-256-bit"
 
 
 _prefer_512_bit_vectors()
-
-import numba  # noqa: E402
 
 __all__ = ["FASTMATH", "jit"]
 

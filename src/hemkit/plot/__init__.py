@@ -1,6 +1,9 @@
 """matplotlib figures of hemkit results (the only place matplotlib is imported).
 
-Every function takes result objects, recomputes nothing, and returns the figure.
+Every function takes result objects, recomputes nothing, and returns a
+``matplotlib.figure.Figure`` built without pyplot, so importing this package never changes
+the user's matplotlib backend. Axis labels come from the result's input/output names and
+units.
 """
 
 from .figures import (
@@ -9,6 +12,7 @@ from .figures import (
     plot_inverse,
     plot_loop,
     plot_loop_pair,
+    plot_loops,
     plot_speed_comparison,
     plot_table_memory,
     plot_timeseries,
@@ -20,6 +24,7 @@ __all__ = [
     "plot_inverse",
     "plot_loop",
     "plot_loop_pair",
+    "plot_loops",
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
