@@ -66,23 +66,27 @@ def _seed_rule(f1, fc, u1, u2):
     return np.where(np.sign(line - f1) != np.sign(du), line, f1)
 
 
-def test_clip_rule_equals_the_seed_rule_except_for_repeated_samples():
+def test_threshold_update_equals_the_seed_rule_except_for_repeated_samples():
+    """hemkit's compiled update (model.step) against (2.44)-(2.45) as printed."""
     rng = np.random.default_rng(3)
-    fc = np.abs(rng.normal(7e5, 2e5, 50))
     m = hk.SlowInputFerroelectric180(
-        hk.Ferro180Material(0.3, 1e7, 0.07), hk.DensityParams(7e5, 0.3, 1.2e5), n_coercive=4
+        hk.Ferro180Material(0.3, 1e7, 0.07), hk.DensityParams(7e5, 0.3, 1.2e5), n_coercive=48
     )
-    f = rng.normal(0, 5e5, 50)
-    for u1, u2 in [(0.0, 1e6), (1e6, -3e5), (-3e5, -1e6), (5e5, 5e5)]:
-        ours = np.clip(f, -fc - u2, fc - u2)
-        seed = _seed_rule(f, fc, u1, u2)
-        if u1 != u2:
-            assert_allclose(ours, seed)
-        else:  # du = 0: the printed rule resets every threshold to -u (errata E11)
-            assert not np.allclose(ours, seed)
-            assert_allclose(ours, np.clip(f, -fc - u2, fc - u2))
-        f = ours
-    del m
+    fc = m.coercive_nodes
+    state = hk.ThresholdState(rng.normal(0, 5e5, fc.size))
+    u_prev = 0.0
+    _, state = m.step(u_prev, state)  # a state reachable at u_prev
+    for u in (1e6, -3e5, -1e6, 4e5):
+        f1 = state.thresholds.copy()
+        _, state = m.step(u, state)
+        assert_allclose(state.thresholds, _seed_rule(f1, fc, u_prev, u), rtol=1e-15, atol=1e-9)
+        u_prev = u
+    # a repeated sample leaves a reachable state unchanged; the printed rule resets every
+    # threshold to -u (errata E11)
+    f1 = state.thresholds.copy()
+    _, again = m.step(u_prev, state)
+    np.testing.assert_array_equal(again.thresholds, f1)
+    assert not np.allclose(_seed_rule(f1, fc, u_prev, u_prev), f1)
 
 
 def test_named_states_and_errors(preset180):

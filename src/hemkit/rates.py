@@ -91,7 +91,16 @@ def register_rate_law(name: str, code: int, equations: str, **binders) -> RateLa
 
 
 def rate_laws_for(kind: str) -> tuple[str, ...]:
-    """Names of the registered laws a model kind ('ferro180', 'ferro90', 'sma') accepts."""
+    """Names of the registered laws a model kind ('ferro180', 'ferro90', 'sma') accepts.
+
+    Examples
+    --------
+    >>> rate_laws_for("ferro90")
+    ('activation', 'athermal', 'activation_quadratic')
+    >>> RATE_LAWS["activation"].code == bind_rate_law("activation", load_preset("pzt_90deg_smith2005").material,
+    ...                                              "ferro90").code
+    True
+    """
     return tuple(n for n, spec in RATE_LAWS.items() if kind in spec.binders)
 
 

@@ -98,8 +98,8 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
         i = int(np.argmax(bad))
         raise ParameterError(
             f"variable-step BDF2 is zero-stable only for step ratios h_n/h_(n-1) < 1 + sqrt(2) "
-            f"= {BDF2_MAX_STEP_RATIO:.6g}; step {i + 1} has ratio {float(r[i]):.6g} "
-            f"({float(steps[i + 1]):.6g} s after {float(steps[i]):.6g} s). Use steps that grow "
+            f"= {BDF2_MAX_STEP_RATIO:.6g}; a step of {float(steps[i + 1]):.6g} s after one of "
+            f"{float(steps[i]):.6g} s has ratio {float(r[i]):.6g}. Use steps that grow "
             "more slowly or method='implicit_euler'"
         )
 
@@ -257,7 +257,24 @@ class HysteresisResponse:
 
 
 class ModelContract(ABC):
-    """The hooks every hemkit model offers (see the module docstring)."""
+    """The hooks every hemkit model offers (see the module docstring).
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-3)
+    >>> s = m.initial_state("depoled")
+    >>> y = m.step_outputs([0.0, 1e6], s)  # read-only look-ahead, shape (n_outputs, 2)
+    >>> p, s1 = m.step(1e6, s)
+    >>> a, b = m.affine_output(s1)  # P = a + b E at the new state
+    >>> bool(abs(a[0] + b[0] * 1e6 - p) < 1e-15), bool(abs(y[0, 1] - p) < 1e-14)
+    (True, True)
+    >>> m.integrals(s1, weights=np.stack([m.weights, 2 * m.weights])).shape  # per basis
+    (1, 2)
+    >>> m2 = m.replace(coercive_log_std=0.3)  # same nodes, new density weights
+    >>> bool((m2.grid.coercive_nodes == m.grid.coercive_nodes).all()), m2.densities.coercive_log_std
+    (True, 0.3)
+    """
 
     output_names: tuple[str, ...] = ()
     output_units: tuple[str, ...] = ()
@@ -594,7 +611,7 @@ class HysteresisModel(ModelContract):
             if not np.isfinite(x).all():
                 i = np.unravel_index(int(np.argmax(~np.isfinite(x))), x.shape)
                 raise ParameterError(
-                    f"state.{name} must be finite; entry {tuple(int(v) for v in i)} is {x[i]!r}"
+                    f"state.{name} must be finite; entry {tuple(int(v) for v in i)} is {float(x[i])!r}"
                 )
         if not math.isfinite(state.previous_step) or state.previous_step < 0:
             raise ParameterError(
@@ -858,7 +875,7 @@ class HysteresisModel(ModelContract):
         if steps.size and np.abs(steps - self.dt).max() > 1e-9 * self.dt:
             raise ParameterError(
                 f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
-                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
+                f"timepts has steps in [{float(steps.min())!r}, {float(steps.max())!r}]"
             )
 
     #: coefficient planes per table entry (0: no implicit-Euler look-up table)

@@ -87,7 +87,7 @@ class TableStepper:
 
 def _as_float(u) -> float:
     """One real number from ``u`` (a Python or NumPy scalar, or a 0-d array), else ParameterError."""
-    if isinstance(u, bool) or np.ndim(u) != 0:
+    if isinstance(u, bool | str | bytes) or np.ndim(u) != 0:
         raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}")
     try:
         return float(u)

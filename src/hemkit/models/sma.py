@@ -152,7 +152,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         bad = temp <= 0
         if bad.any():
             i = int(np.argmax(bad))
-            raise ParameterError(f"temperature must be > 0 K; inputs[1, {i}] = {temp[i]!r}")
+            raise ParameterError(f"temperature must be > 0 K; inputs[1, {i}] = {float(temp[i])!r}")
 
     def _named_state(self, name: str) -> np.ndarray:
         x = np.zeros((2, *self.grid.shape))
@@ -238,7 +238,9 @@ class ShapeMemoryAlloy(HysteresisModel):
         bad = ~np.isclose(s_vals[s_idx], stress, rtol=1e-12, atol=0.0)
         if bad.any():
             i = int(np.argmax(bad))
-            raise ParameterError(f"stress[{i}] = {stress[i]!r} Pa is not a tabulated stress {list(s_vals)}")
+            raise ParameterError(
+                f"stress[{i}] = {float(stress[i])!r} Pa is not a tabulated stress {s_vals.tolist()}"
+            )
         return s_idx.astype(np.int64)
 
     def _fixed_stress(self, fixed) -> np.ndarray:
