@@ -97,8 +97,8 @@ def rate_laws_for(kind: str) -> tuple[str, ...]:
     --------
     >>> rate_laws_for("ferro90")
     ('activation', 'athermal', 'activation_quadratic')
-    >>> RATE_LAWS["activation"].code == bind_rate_law("activation", load_preset("pzt_90deg_smith2005").material,
-    ...                                              "ferro90").code
+    >>> material = load_preset("pzt_90deg_smith2005").material
+    >>> bind_rate_law("activation", material, "ferro90").code == RATE_LAWS["activation"].code
     True
     """
     return tuple(n for n, spec in RATE_LAWS.items() if kind in spec.binders)
