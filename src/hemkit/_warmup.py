@@ -70,8 +70,9 @@ def warmup() -> float:
             d = dens if cls is Ferroelectric180 else DensityParams(1.2e5, 0.25, 2.5e5)
             mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table="shifted", input_set=q)
             invert(mod, t, mod.simulate(t, u).outputs[-1])
-        mod = Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), table_grid_params(GridParams(4, 4), q),
-                              dt=1e-3, table="shifted", input_set=q, strain="mesoscopic")  # fmt: skip
+        g4 = table_grid_params(GridParams(4, 4), q)
+        mod = Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), g4, dt=1e-3, table="shifted",
+                              input_set=q, strain="mesoscopic")  # fmt: skip
         invert(mod, t, mod.simulate(t, np.abs(u)).strain)  # the E_I-weighted inverse loop
         TableStepper(mod).step(0.0)
         invert(sma, t, sma.simulate(t, su).strain, stress=2e8)
