@@ -135,29 +135,46 @@ def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding):
     return lev, u, a_c + b_c * u, flags
 
 
+#: layout of the packed search settings of :func:`make_inverse_loop`'s loop
+SI_N_LEVELS, SI_ROUNDING, SI_LEV0, SI_M, SI_EXACT, SI_QUANTIZED, SI_WARM, SI_HALF = range(8)
+SF_U_MIN, SF_STEP, SF_DIRECTION, SF_TOL = range(4)
+
+
 def make_inverse_loop(evaluate, commit):
     """Compile the one inverse time loop for a model's ``evaluate``/``commit`` pair.
 
-    ``evaluate(k, level, *data)`` returns the model's three integrals (zeros where it has
-    fewer) one step ahead at ``level`` without storing anything; ``commit(k, level,
-    flush_now, *data)`` applies the accepted level to the state held in ``data``. The pair is a
-    compile-time constant of the returned loop, so the evaluation inlines as in a hand-written
-    loop (passing the functions as run-time arguments measured ~25% slower at 40x40), and
-    numba's cache keys each loop by its pair.
+    ``evaluate(k, level, a0, ..., a10)`` returns the model's three integrals (zeros where it
+    has fewer) one step ahead at ``level`` without storing anything; ``commit(k, level,
+    flush_now, a0, ..., a10)`` applies the accepted level to the state held in the arrays. The
+    pair is a compile-time constant of the returned loop, so the evaluation inlines as in a
+    hand-written loop, and numba's cache keys each loop by its pair.
 
-    The loop: ``loop(a0, ..., a10, targets, u_min, step, n_full, rounding, lev0, m, kc, mc, direction, exact,
-    quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags, out_level)``.
-    ``kc``/``mc`` (rows of 4: constant and three integrals) give the affine output A + B u (one
-    row, or one per step); with ``quantized`` the output depends on the level only (B u_l is
-    folded into A), so there is no exact correction inside a cell. ``hist`` = (previous
-    local level, the one before) for the warm start, updated in place.
+    The loop: ``loop(a0, ..., a10, targets, settings, settings_f, kc, mc, hist, out_u, out_y,
+    out_calls, out_flags, out_level)``: ``a0..a10`` the model's arrays (``N_SLOTS``), the
+    search settings packed as int64 ``settings`` (``SI_*``: number of levels, rounding code,
+    first level and number of levels searched, exact correction, level-only output, warm
+    start, warm half width) and float64 ``settings_f`` (``SF_*``: u_min, level step,
+    direction, ytol). ``kc``/``mc`` (rows of 4: constant and three integrals) give the affine
+    output A + B u (one row, or one per step); with the level-only flag B u_l is folded into A,
+    so there is no exact correction inside a cell. ``hist`` = (previous local level, the one
+    before) for the warm start, updated in place.
     """
 
     @jit
-    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, u_min, step, n_full, rounding, lev0, m,
-             kc, mc,
-             direction, exact, quantized, tol, warm, half, hist, out_u, out_y, out_calls, out_flags,
-             out_level):  # fmt: skip
+    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, settings, settings_f, kc, mc, hist,
+             out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
+        n_full = settings[SI_N_LEVELS]
+        rounding = settings[SI_ROUNDING]
+        lev0 = settings[SI_LEV0]
+        m = settings[SI_M]
+        exact = settings[SI_EXACT] != 0
+        quantized = settings[SI_QUANTIZED] != 0
+        warm = settings[SI_WARM] != 0
+        half = settings[SI_HALF]
+        u_min = settings_f[SF_U_MIN]
+        step = settings_f[SF_STEP]
+        direction = settings_f[SF_DIRECTION]
+        tol = settings_f[SF_TOL]
         inv_step = 1.0 / step
         st = np.zeros(ST_SIZE, dtype=np.int64)
         sf = np.zeros(SF_SIZE)
@@ -192,8 +209,9 @@ def make_inverse_loop(evaluate, commit):
 
 # --------------------------------------------------------------- model bindings
 # The loop passes N_SLOTS arrays as separate arguments (the binding's data padded with empty
-# arrays; each function takes what it needs and ignores ``*unused``). Measured at 40x40:
-# indexing a data tuple inside the evaluation ran ~15% slower and star-unpacking it ~50%.
+# arrays; each function names the slots it does not use _5.._10). Measured at 40x40, indexing
+# a data tuple inside the evaluation ran ~15% slower and star-unpacking it ~50%; the pairs
+# and the table eval/step kernels are inlined at the IR level (inline="always").
 N_SLOTS = 11
 
 

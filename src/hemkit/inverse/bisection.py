@@ -167,9 +167,11 @@ def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray)
     flags = np.empty(n, dtype=np.uint8)
     levels = np.empty(n, dtype=np.int64)
     q = plan.levels
-    b.loop(*b.slots, targets, q.minimum, q.step, q.n_levels, q.rounding_code, plan.lev0, plan.m,
-                   b.kc, b.mc, plan.direction, plan.exact and not b.quantized, b.quantized, plan.tol,
-                   plan.warm, plan.half, hist, out_u, out_y, calls, flags, levels)  # fmt: skip
+    exact = plan.exact and not b.quantized
+    settings = np.array([q.n_levels, q.rounding_code, plan.lev0, plan.m, exact, b.quantized, plan.warm,
+                         plan.half], dtype=np.int64)  # fmt: skip
+    settings_f = np.array([q.minimum, q.step, plan.direction, plan.tol])
+    b.loop(*b.slots, targets, settings, settings_f, b.kc, b.mc, hist, out_u, out_y, calls, flags, levels)
     state.previous, state.previous_step = None, 0.0
     return out_u, out_y, calls, flags, levels
 
