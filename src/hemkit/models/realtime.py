@@ -66,7 +66,7 @@ class TableStepper:
 
         Returns P [C/m^2] (180-degree) or (P, strain) (90-degree).
         """
-        if type(u) is not float:
+        if not isinstance(u, float):  # float and np.float64 pass without a call
             u = _as_float(u)
         if not math.isfinite(u):
             raise ParameterError(f"u must be finite, got {u!r}")
