@@ -16,6 +16,7 @@ from .models import (
     HemState,
     HysteresisModel,
     HysteresisResponse,
+    ModelContract,
     ShapeMemoryAlloy,
     SlowInputFerroelectric180,
     TableStepper,
@@ -77,4 +78,5 @@ __all__ = [
     "quadrature",
     "warmup",
     "worst_case_forward_calls",
+    "ModelContract",
 ]

@@ -1,6 +1,6 @@
-"""HEM models: ferroelectric 180-degree and 90-degree."""
+"""HEM models: ferroelectric 180-degree and 90-degree, SMA; the model contract (base.py)."""
 
-from .base import METHODS, HemState, HysteresisModel, HysteresisResponse
+from .base import METHODS, HemState, HysteresisModel, HysteresisResponse, ModelContract
 from .ferro90 import Ferroelectric90
 from .ferro180 import Ferroelectric180
 from .realtime import TableStepper
@@ -14,6 +14,7 @@ __all__ = [
     "HemState",
     "HysteresisModel",
     "HysteresisResponse",
+    "ModelContract",
     "ShapeMemoryAlloy",
     "SlowInputFerroelectric180",
     "TableStepper",
