@@ -9,42 +9,18 @@ corresponding ``step`` up to the summation order of the reduction.
 from __future__ import annotations
 
 from . import jit
-from .cells import flush, ie90_coefficients, ie180_coefficients, quantize
-from .ferro90 import eval90_table_ei
-from .ferro180 import bdf2_coefficients, eval180_table
+from .cells import quantize
+from .ferro90 import direct_step90, eval90_table_ei
+from .ferro180 import direct_step180, eval180_table
 from .sma import sma_rates, sma_update
-from .threshold import g_erfc, g_table
-
-
-@jit
-def _multistep(h, h_prev, bdf2):
-    """(a, b, beta) of the update x_new = coef(a x - b x_prev) with step beta h."""
-    if bdf2 and h_prev > 0.0:
-        return bdf2_coefficients(h, h_prev)
-    return 1.0, 0.0, 1.0
+from .threshold import threshold_step
 
 
 @jit
 def candidates180(cands, h, h_prev, x, x_prev, ei, fc, w, law, params, bdf2, out):
     """Sum of w x+_new for each candidate field ``cands[c]`` (implicit Euler or BDF2)."""
-    scale = params[0]
-    c1 = params[1]
-    c2 = params[2]
-    ni = ei.shape[0]
-    nc = fc.shape[0]
-    a, b, beta = _multistep(h, h_prev, bdf2)
-    hb = beta * h
     for c in range(cands.shape[0]):
-        u = cands[c]
-        acc = 0.0
-        for j in range(ni):
-            f = scale * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
-                acc += w[i] * flush(g * (a * x[i] - b * x_prev[i]) + d)
-        out[c] = acc
+        out[c] = direct_step180(cands[c], h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, False)
 
 
 @jit
@@ -81,34 +57,10 @@ def candidates180_table(cands, u_min, inv_step, n_levels, rounding, offsets, g_t
 def candidates90(cands, h, h_prev, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress, bdf2,
                  out_diff, out_total, out_ei):  # fmt: skip
     """(sum w (x+ - x-), sum w (x+ + x-), sum w E_I (x+ - x-)) after one step per candidate."""
-    q = params[0]
-    c1 = params[1]
-    c2 = params[2]
-    ni = ei.shape[0]
-    nc = fc.shape[0]
-    a, b, beta = _multistep(h, h_prev, bdf2)
-    hb = beta * h
     for c in range(cands.shape[0]):
-        u = cands[c]
-        sd = 0.0
-        st = 0.0
-        se = 0.0
-        for j in range(ni):
-            qe = q * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
-                r0 = a * xp[i] - b * xp_prev[i]
-                r1 = a * xm[i] - b * xm_prev[i]
-                xpn = flush(n00 * r0 + n01 * r1 + d0)
-                xmn = flush(n10 * r0 + n11 * r1 + d1)
-                sd += w[i] * (xpn - xmn)
-                st += w[i] * (xpn + xmn)
-                se += w_ei[i] * (xpn - xmn)
-        out_diff[c] = sd
-        out_total[c] = st
-        out_ei[c] = se
+        out_diff[c], out_total[c], out_ei[c] = direct_step90(cands[c], h, h_prev, bdf2, xp, xm, xp_prev,
+                                                             xm_prev, ei, fc, w, w_ei, law, params,
+                                                             e_stress, False)  # fmt: skip
 
 
 @jit
@@ -177,20 +129,6 @@ def candidates_sma_table(stress, temp, h, s_min, s_inv, n_s, t_min, t_inv, n_t, 
 def candidates_threshold(cands, f, fc, v, mode, lo, hi, weights, inv_sqrt2_std, erfc_hi, inv_h, table,
                          out):  # fmt: skip
     """sum_k v_k G(f_k') with f_k' = clip(f_k, -F_c - u, F_c - u) for each candidate u."""
-    nc = fc.shape[0]
     for c in range(cands.shape[0]):
-        u = cands[c]
-        acc = 0.0
-        for k in range(nc):
-            fk = f[k]
-            top = fc[k] - u
-            bottom = -fc[k] - u
-            if fk > top:
-                fk = top
-            if fk < bottom:
-                fk = bottom
-            if mode == 0:
-                acc += v[k] * g_erfc(fk, lo, hi, weights, inv_sqrt2_std, erfc_hi)
-            else:
-                acc += v[k] * g_table(fk, lo, inv_h, table)
-        out[c] = acc
+        out[c] = threshold_step(cands[c], f, fc, v, mode, lo, hi, weights, inv_sqrt2_std, erfc_hi, inv_h,
+                                table, True, False)  # fmt: skip

@@ -39,42 +39,52 @@ def weighted_sum(w, x):
 
 
 @jit
-def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, bdf2, sums):
-    """Advance x+ through ``inputs`` by implicit Euler (2.36) or BDF2; fill ``sums``.
+def direct_step180(u, h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, store):
+    """One step of every cell to input ``u`` with rates evaluated per cell; return sum w x_new.
 
-    ``x`` holds the state at ``timepts[0]`` and is overwritten by the final state;
-    ``x_prev`` the state one step earlier (BDF2 only) and ``h_prev`` that step (<= 0: none,
-    the first step is then implicit Euler). Rates are evaluated per cell and step; ``law``
-    and ``params`` = (scale, c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
-    Returns the last step.
+    Implicit Euler (2.36), or BDF2 when ``bdf2`` and ``h_prev`` > 0: x_new = g (a x - b x_prev)
+    + d. With ``store`` the new state goes to ``x`` (the old one to ``x_prev``); without, nothing
+    is written (the read-only look-ahead of ``candidates180``). ``law`` and ``params`` = (scale,
+    c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
     """
     scale = params[0]
     c1 = params[1]
     c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
+    a = 1.0
+    b = 0.0
+    beta = 1.0
+    if bdf2 and h_prev > 0.0:
+        a, b, beta = bdf2_coefficients(h, h_prev)
+    hb = beta * h
+    acc = 0.0
+    for j in range(ni):
+        f = scale * (ei[j] + u)
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
+            xn = flush(g * (a * x[i] - b * x_prev[i]) + d)
+            if store:
+                x_prev[i] = x[i]
+                x[i] = xn
+            acc += w[i] * xn
+    return acc
+
+
+@jit
+def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, bdf2, sums):
+    """Advance x+ through ``inputs`` by implicit Euler (2.36) or BDF2; fill ``sums``.
+
+    ``x`` holds the state at ``timepts[0]`` and is overwritten by the final state;
+    ``x_prev`` the state one step earlier (BDF2 only) and ``h_prev`` that step (<= 0: none,
+    the first step is then implicit Euler). Returns the last step.
+    """
     sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         h = timepts[n] - timepts[n - 1]
-        u = inputs[n]
-        a = 1.0
-        b = 0.0
-        beta = 1.0
-        if bdf2 and h_prev > 0.0:
-            a, b, beta = bdf2_coefficients(h, h_prev)
-        hb = beta * h
-        acc = 0.0
-        for j in range(ni):
-            f = scale * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
-                xn = flush(g * (a * x[i] - b * x_prev[i]) + d)
-                x_prev[i] = x[i]
-                x[i] = xn
-                acc += w[i] * xn
-        sums[n] = acc
+        sums[n] = direct_step180(inputs[n], h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, True)
         h_prev = h
     return h_prev
 

@@ -34,56 +34,64 @@ def weighted_difference(w_ei, xp, xm):
 
 
 @jit
-def evolve90(
-    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w, w_ei,
-    law, params, e_stress, bdf2, sum_diff, sum_total, sum_ei,
-):  # fmt: skip
-    """Advance (x+, x-) by implicit Euler (2.36) or BDF2 with rates evaluated per cell.
+def direct_step90(u, h, h_prev, bdf2, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress,
+                  store):  # fmt: skip
+    """One step of every cell to input ``u``; return (sum_diff, sum_total, sum_ei) of the new state.
 
-    ``params`` = (q, c1, c2) with q = d sigma0 + P_R (the law's scale), e_stress =
-    eps_Delta_R sigma0 (see ``cells.ie90_coefficients``). ``sum_ei`` receives
-    sum w E_I (x+ - x-) (``w_ei`` = w E_I, the mesoscopic strain's extra integral; one FMA per
-    cell in a loop bound by the rate evaluation). Returns the last step.
+    Implicit Euler (2.36) or BDF2 with rates evaluated per cell; ``params`` = (q, c1, c2) with
+    q = d sigma0 + P_R (the law's scale), e_stress = eps_Delta_R sigma0 (see
+    ``cells.ie90_coefficients``). ``sum_ei`` = sum w E_I (x+ - x-) (``w_ei`` = w E_I, the
+    mesoscopic strain's extra integral; one FMA per cell in a loop bound by the rate
+    evaluation). With ``store`` the state is updated in place, otherwise nothing is written.
     """
     q = params[0]
     c1 = params[1]
     c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
-    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
-    sum_ei[0] = weighted_difference(w_ei, xp, xm)
-    for n in range(1, inputs.shape[0]):
-        h = timepts[n] - timepts[n - 1]
-        u = inputs[n]
-        a = 1.0
-        b = 0.0
-        beta = 1.0
-        if bdf2 and h_prev > 0.0:
-            a, b, beta = bdf2_coefficients(h, h_prev)
-        hb = beta * h
-        sd = 0.0
-        st = 0.0
-        se = 0.0
-        for j in range(ni):
-            qe = q * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
-                r0 = a * xp[i] - b * xp_prev[i]
-                r1 = a * xm[i] - b * xm_prev[i]
-                xpn = flush(n00 * r0 + n01 * r1 + d0)
-                xmn = flush(n10 * r0 + n11 * r1 + d1)
+    a = 1.0
+    b = 0.0
+    beta = 1.0
+    if bdf2 and h_prev > 0.0:
+        a, b, beta = bdf2_coefficients(h, h_prev)
+    hb = beta * h
+    sd = 0.0
+    st = 0.0
+    se = 0.0
+    for j in range(ni):
+        qe = q * (ei[j] + u)
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
+            r0 = a * xp[i] - b * xp_prev[i]
+            r1 = a * xm[i] - b * xm_prev[i]
+            xpn = flush(n00 * r0 + n01 * r1 + d0)
+            xmn = flush(n10 * r0 + n11 * r1 + d1)
+            if store:
                 xp_prev[i] = xp[i]
                 xm_prev[i] = xm[i]
                 xp[i] = xpn
                 xm[i] = xmn
-                sd += w[i] * (xpn - xmn)
-                st += w[i] * (xpn + xmn)
-                se += w_ei[i] * (xpn - xmn)
-        sum_diff[n] = sd
-        sum_total[n] = st
-        sum_ei[n] = se
+            sd += w[i] * (xpn - xmn)
+            st += w[i] * (xpn + xmn)
+            se += w_ei[i] * (xpn - xmn)
+    return sd, st, se
+
+
+@jit
+def evolve90(
+    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w, w_ei,
+    law, params, e_stress, bdf2, sum_diff, sum_total, sum_ei,
+):  # fmt: skip
+    """Advance (x+, x-) through ``inputs`` (:func:`direct_step90` per sample); return the last step."""
+    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    sum_ei[0] = weighted_difference(w_ei, xp, xm)
+    for n in range(1, inputs.shape[0]):
+        h = timepts[n] - timepts[n - 1]
+        sum_diff[n], sum_total[n], sum_ei[n] = direct_step90(
+            inputs[n], h, h_prev, bdf2, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress, True
+        )
         h_prev = h
     return h_prev
 

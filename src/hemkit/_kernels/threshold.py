@@ -41,28 +41,38 @@ def g_table(f, lo, inv_h, table):
 
 
 @jit
+def threshold_step(u, f, fc, v, mode, lo, hi, weights, inv_sqrt2_std, erfc_hi, inv_h, table, clip, store):
+    """sum_k v_k G(f_k) after the update f_k <- clip(f_k, -F_c - u, F_c - u) (if ``clip``).
+
+    With ``store`` the thresholds are updated in place; without, nothing is written (the
+    read-only look-ahead). mode 0: closed-form erfc (normal mixtures); mode 1: tabulated G.
+    """
+    acc = 0.0
+    for k in range(fc.shape[0]):
+        fk = f[k]
+        if clip:
+            top = fc[k] - u  # cells above F_c - u have switched up
+            bottom = -fc[k] - u  # cells below -F_c - u have switched down
+            if fk > top:
+                fk = top
+            if fk < bottom:
+                fk = bottom
+            if store:
+                f[k] = fk
+        if mode == 0:
+            acc += v[k] * g_erfc(fk, lo, hi, weights, inv_sqrt2_std, erfc_hi)
+        else:
+            acc += v[k] * g_table(fk, lo, inv_h, table)
+    return acc
+
+
+@jit
 def evolve_threshold(inputs, f, fc, v, mode, lo, hi, weights, inv_sqrt2_std, erfc_hi,
                      inv_h, table, sums):  # fmt: skip
     """Advance thresholds ``f`` (n_c) through ``inputs``; sums[n] = sum_k v_k G(f_k).
 
-    mode 0: closed-form erfc (normal mixtures); mode 1: tabulated G.
+    ``inputs[0]`` only enters the output (the state there is the initial one).
     """
-    nc = fc.shape[0]
     for n in range(inputs.shape[0]):
-        u = inputs[n]
-        acc = 0.0
-        for k in range(nc):
-            fk = f[k]
-            if n > 0:
-                top = fc[k] - u  # cells above F_c - u have switched up
-                bottom = -fc[k] - u  # cells below -F_c - u have switched down
-                if fk > top:
-                    fk = top
-                if fk < bottom:
-                    fk = bottom
-                f[k] = fk
-            if mode == 0:
-                acc += v[k] * g_erfc(fk, lo, hi, weights, inv_sqrt2_std, erfc_hi)
-            else:
-                acc += v[k] * g_table(fk, lo, inv_h, table)
-        sums[n] = acc
+        sums[n] = threshold_step(inputs[n], f, fc, v, mode, lo, hi, weights, inv_sqrt2_std, erfc_hi, inv_h,
+                                 table, n > 0, True)  # fmt: skip
