@@ -11,7 +11,7 @@ from __future__ import annotations
 from . import jit
 from .cells import quantize
 from .ferro90 import direct_step90, eval90_table_ei
-from .ferro180 import direct_step180, eval180_table
+from .ferro180 import direct_step180, eval180_table, slow_step180
 from .sma import sma_rates, sma_update
 from .threshold import threshold_step
 
@@ -26,23 +26,8 @@ def candidates180(cands, h, h_prev, x, x_prev, ei, fc, w, law, params, bdf2, out
 @jit
 def candidates180_slow(cands, x, ei, fc, w, out):
     """Sum of w x+_new under the athermal slow-input rule (2.18) for each candidate."""
-    ni = ei.shape[0]
-    nc = fc.shape[0]
     for c in range(cands.shape[0]):
-        u = cands[c]
-        acc = 0.0
-        for j in range(ni):
-            ee = ei[j] + u
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                v = x[i]
-                if ee > fc[k]:
-                    v = 1.0
-                elif ee < -fc[k]:
-                    v = 0.0
-                acc += w[i] * v
-        out[c] = acc
+        out[c] = slow_step180(cands[c], x, ei, fc, w, False)
 
 
 @jit

@@ -179,25 +179,39 @@ def evolve180_table(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab,
 
 
 @jit
-def evolve180_slow(inputs, x, ei, fc, w, sums):
-    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
+def slow_step180(u, x, ei, fc, w, store):
+    """Rule (2.18) at input ``u``: switched cells become 0 or 1; return sum w x_new.
+
+    With ``store`` the state is updated in place, otherwise nothing is written.
+    """
     ni = ei.shape[0]
     nc = fc.shape[0]
+    acc = 0.0
+    for j in range(ni):
+        ee = ei[j] + u
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            if ee > fc[k]:  # stores only where a cell switches, as before the look-ahead existed
+                v = 1.0
+                if store:
+                    x[i] = v
+            elif ee < -fc[k]:
+                v = 0.0
+                if store:
+                    x[i] = v
+            else:
+                v = x[i]
+            acc += w[i] * v
+    return acc
+
+
+@jit
+def evolve180_slow(inputs, x, ei, fc, w, sums):
+    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
     sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
-        u = inputs[n]
-        acc = 0.0
-        for j in range(ni):
-            ee = ei[j] + u
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                if ee > fc[k]:
-                    x[i] = 1.0
-                elif ee < -fc[k]:
-                    x[i] = 0.0
-                acc += w[i] * x[i]
-        sums[n] = acc
+        sums[n] = slow_step180(inputs[n], x, ei, fc, w, True)
 
 
 @jit
