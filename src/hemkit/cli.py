@@ -738,24 +738,9 @@ def _simulate(args) -> int:
             output_names=list(resp.output_names),
         )
     if args.plot:
-        from .plot import plot_loop, plot_timeseries
+        from .plot import plot_loops, plot_timeseries
 
-        name = resp.output_names[-1]
-        if preset.kind == "sma":
-            from .plot import plot_loop_pair
-
-            titles = ("strain vs temperature", "strain vs stress [MPa]")
-            fig = plot_loop_pair(
-                resp.inputs[1],
-                resp.strain * 100,
-                resp.inputs[0] / 1e6,
-                resp.strain * 100,
-                "temperature [K]",
-                "strain [%]",
-                titles,
-            )
-        else:
-            fig = plot_loop(resp, name)
+        fig = plot_loops(resp)  # every output against every varying input, labels from the result
         _savefig(fig, outputs.stage("simulate_loop.png"))
         _savefig(plot_timeseries(resp), outputs.stage("simulate_timeseries.png"))
     written = outputs.commit()

@@ -33,6 +33,7 @@ from .exceptions import HemkitWarning, ParameterError
 from .params import GridParams, InputParams
 
 __all__ = [
+    "ROUNDING_RULES",
     "TABLE_LAYOUTS",
     "LookupTable",
     "QuantizedInputs",
@@ -44,18 +45,32 @@ __all__ = [
 TABLE_LAYOUTS = ("naive", "shifted", "interleaved")
 
 
+#: Tie rules of the quantizer: name -> kernel code (``hemkit._kernels.cells``).
+ROUNDING_RULES = {"half_even": 0, "half_away": 1}
+
+
 @dataclass(frozen=True)
 class QuantizedInputs:
     """The quantized input set u_l = minimum + l * step, l = 0 .. n_levels - 1 [V/m].
 
-    Quantization rounds to the nearest level (ties to even, ``numpy.rint``). Inputs outside
-    [minimum, maximum] are clamped to the end levels; :meth:`quantize` counts them, and
-    model results report the count and warn.
+    Quantization rounds to the nearest level. An input exactly half-way between two levels
+    goes to the even level with ``rounding='half_even'`` (default, ``numpy.rint``) or to the
+    upper one with ``'half_away'`` (away from zero in the level index, as MATLAB's ``round``
+    in hemtool). Inputs outside [minimum, maximum] are clamped to the end levels;
+    :meth:`quantize` counts them, and model results report the count and warn.
+
+    Examples
+    --------
+    >>> QuantizedInputs(0.0, 8.0, 9).quantize([2.5, 3.5])[0]
+    array([2, 4])
+    >>> QuantizedInputs(0.0, 8.0, 9, rounding="half_away").quantize([2.5, 3.5])[0]
+    array([3, 4])
     """
 
     minimum: float
     maximum: float
     n_levels: int
+    rounding: str = "half_even"
 
     def __post_init__(self):
         lo = check_finite("input minimum", self.minimum)
@@ -63,11 +78,17 @@ class QuantizedInputs:
         if not lo < hi:
             raise ParameterError(f"input minimum must be < maximum, got {lo} and {hi}")
         check_int("n_levels", self.n_levels, minimum=2)
+        check_choice("rounding", self.rounding, ROUNDING_RULES)
+
+    @property
+    def rounding_code(self) -> int:
+        """The kernel code of :attr:`rounding`."""
+        return ROUNDING_RULES[self.rounding]
 
     @classmethod
-    def from_params(cls, params: InputParams) -> QuantizedInputs:
+    def from_params(cls, params: InputParams, rounding: str = "half_even") -> QuantizedInputs:
         """From a preset's ``[input]`` section."""
-        return cls(params.field_min, params.field_max, params.n_levels)
+        return cls(params.field_min, params.field_max, params.n_levels, rounding)
 
     @property
     def step(self) -> float:
@@ -90,7 +111,9 @@ class QuantizedInputs:
 
         u = np.ascontiguousarray(as_finite_array("values", values).ravel())
         levels = np.empty(u.size, dtype=np.int64)
-        clamped = quantize_array(u, self.minimum, self.inverse_step, self.n_levels, levels)
+        clamped = quantize_array(
+            u, self.minimum, self.inverse_step, self.n_levels, levels, self.rounding_code
+        )
         return levels.reshape(np.shape(values)), int(clamped)
 
 
@@ -208,8 +231,9 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
 
     Parameters
     ----------
-    model : Ferroelectric180 or Ferroelectric90
-        Supplies the grid, the rate law and the material constants.
+    model : HysteresisModel
+        A model with ``table_planes`` > 0 (Ferroelectric180: 2, Ferroelectric90: 6); it
+        supplies the grid and fills the coefficient planes (``model.fill_table``).
     input_set : QuantizedInputs or InputParams
         The quantized inputs [V/m].
     layout : {'naive', 'shifted', 'interleaved'}
@@ -228,10 +252,10 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     >>> t.nbytes == seed_table_bytes("shifted", 8, 8, 257)
     True
     """
-    from ._kernels.ferro90 import build_table90
-    from ._kernels.ferro180 import build_table180
-
     check_choice("table layout", layout, TABLE_LAYOUTS)
+    planes = getattr(model, "table_planes", 0)
+    if not planes:
+        raise ParameterError(f"{type(model).__name__} has no implicit-Euler coefficient table")
     q = _as_quantized(input_set)
     dt = model.dt if dt is None else dt
     if dt is None:
@@ -256,17 +280,11 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     else:
         rows, row_offsets = _uniform_rows(ei, q, lmul)
     offsets = (row_offsets * nc).astype(np.int64)
-    law = model.law
     t0 = time.perf_counter()
     n_entries = rows.size * nc
-    planes = 2 if model.n_components == 1 else 6
     coef = aligned_empty((planes, padded_length(n_entries)))
     coef[:, n_entries:] = 0.0
-    if model.n_components == 1:
-        build_table180(rows, fc, law.code, law.scale, law.c1, law.c2, dt, coef[0], coef[1])
-    else:
-        build_table90(rows, fc, law.code, law.scale, model._prestress_force, law.c1, law.c2,
-                      dt, coef)  # fmt: skip
+    model.fill_table(rows, dt, coef)
     elapsed = time.perf_counter() - t0
     # Not flagged read-only: numba compiles read-only arrays to measurably slower code
     # (40x40 shifted step ~370 ns vs ~245 ns); the frozen LookupTable is the guard.

@@ -39,45 +39,62 @@ def weighted_sum(w, x):
 
 
 @jit
-def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2, bdf2, sums):
+def direct_step180(u, h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, store):
+    """One step of every cell to input ``u`` with rates evaluated per cell; return sum w x_new.
+
+    Implicit Euler (2.36), or BDF2 when ``bdf2`` and ``h_prev`` > 0: x_new = g (a x - b x_prev)
+    + d. With ``store`` the new state goes to ``x`` (the old one to ``x_prev``); without, nothing
+    is written (the read-only look-ahead of ``candidates180``). ``law`` and ``params`` = (scale,
+    c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
+    """
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
+    ni = ei.shape[0]
+    nc = fc.shape[0]
+    a = 1.0
+    b = 0.0
+    beta = 1.0
+    if bdf2 and h_prev > 0.0:
+        a, b, beta = bdf2_coefficients(h, h_prev)
+    hb = beta * h
+    acc = 0.0
+    for j in range(ni):
+        f = scale * (ei[j] + u)
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
+            xn = flush(g * (a * x[i] - b * x_prev[i]) + d)
+            if store:
+                x_prev[i] = x[i]
+                x[i] = xn
+            acc += w[i] * xn
+    return acc
+
+
+@jit
+def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, bdf2, sums):
     """Advance x+ through ``inputs`` by implicit Euler (2.36) or BDF2; fill ``sums``.
 
     ``x`` holds the state at ``timepts[0]`` and is overwritten by the final state;
     ``x_prev`` the state one step earlier (BDF2 only) and ``h_prev`` that step (<= 0: none,
-    the first step is then implicit Euler). Rates are evaluated per cell and step.
-    Returns the last step.
+    the first step is then implicit Euler). Returns the last step.
     """
-    ni = ei.shape[0]
-    nc = fc.shape[0]
     sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         h = timepts[n] - timepts[n - 1]
-        u = inputs[n]
-        a = 1.0
-        b = 0.0
-        beta = 1.0
-        if bdf2 and h_prev > 0.0:
-            a, b, beta = bdf2_coefficients(h, h_prev)
-        hb = beta * h
-        acc = 0.0
-        for j in range(ni):
-            f = scale * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                g, d = ie180_coefficients(law, f, fc[k], c1, c2, hb)
-                xn = flush(g * (a * x[i] - b * x_prev[i]) + d)
-                x_prev[i] = x[i]
-                x[i] = xn
-                acc += w[i] * xn
-        sums[n] = acc
+        sums[n] = direct_step180(inputs[n], h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, True)
         h_prev = h
     return h_prev
 
 
 @jit
-def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
+def build_table180(rows, fc, law, params, h, g_out, d_out):
     """Fill g, d for every effective field ``rows[r]`` and coercive node: entry r*nc + k."""
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         f = scale * rows[r]
@@ -87,9 +104,13 @@ def build_table180(rows, fc, law, scale, c1, c2, h, g_out, d_out):
             d_out[r * nc + k] = d
 
 
-@jit
+@jit(inline="always")
 def step180_table(offset, g_tab, d_tab, x, w):
     """One table-driven step in place: x <- g x + d; return sum w x.
+
+    Inlined at the numba IR level into its callers (``inline="always"``): called from the
+    generated inverse loops through an evaluate/commit wrapper it otherwise stayed a separate
+    call and the 40x40 inverse ran ~15-20% slower.
 
     In place on purpose: a two-array version called with ``out is x`` makes LLVM's runtime
     alias check fail and run the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40),
@@ -116,7 +137,7 @@ def step180_table(offset, g_tab, d_tab, x, w):
     return acc0 + acc1
 
 
-@jit
+@jit(inline="always")
 def eval180_table(offset, g_tab, d_tab, x, w):
     """Read-only evaluation: sum w (g x + d) for the block at ``offset`` (no stores).
 
@@ -140,14 +161,14 @@ def eval180_table(offset, g_tab, d_tab, x, w):
 
 
 @jit
-def evolve180_table(inputs, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, levels, sums):
+def evolve180_table(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, levels, sums):
     """Whole time loop: quantize ``inputs[n]``, step from its table block, fill ``sums``.
 
     ``levels`` receives the level indices (levels[0] too; inputs[0] only enters the output).
     Returns the number of clamped samples. The state is flushed every FLUSH_EVERY steps
     and on return (see ``cells.FLUSH``).
     """
-    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
     sums[0] = weighted_sum(w, x)
     for n in range(1, inputs.shape[0]):
         sums[n] = step180_table(offsets[levels[n]], g_tab, d_tab, x, w)
@@ -158,31 +179,45 @@ def evolve180_table(inputs, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x,
 
 
 @jit
-def evolve180_slow(inputs, x, ei, fc, w, sums):
-    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
+def slow_step180(u, x, ei, fc, w, store):
+    """Rule (2.18) at input ``u``: switched cells become 0 or 1; return sum w x_new.
+
+    With ``store`` the state is updated in place, otherwise nothing is written.
+    """
     ni = ei.shape[0]
     nc = fc.shape[0]
-    sums[0] = weighted_sum(w, x)
-    for n in range(1, inputs.shape[0]):
-        u = inputs[n]
-        acc = 0.0
-        for j in range(ni):
-            ee = ei[j] + u
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                if ee > fc[k]:
-                    x[i] = 1.0
-                elif ee < -fc[k]:
-                    x[i] = 0.0
-                acc += w[i] * x[i]
-        sums[n] = acc
+    acc = 0.0
+    for j in range(ni):
+        ee = ei[j] + u
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            if ee > fc[k]:  # stores only where a cell switches, as before the look-ahead existed
+                v = 1.0
+                if store:
+                    x[i] = v
+            elif ee < -fc[k]:
+                v = 0.0
+                if store:
+                    x[i] = v
+            else:
+                v = x[i]
+            acc += w[i] * v
+    return acc
 
 
 @jit
-def stream_step180(u, u_min, inv_step, n_levels, offsets, g_tab, d_tab, x, w, count):
+def evolve180_slow(inputs, x, ei, fc, w, sums):
+    """Athermal slow-input rule (2.18), O(ni*nc): each sample sets switched cells to 0 or 1."""
+    sums[0] = weighted_sum(w, x)
+    for n in range(1, inputs.shape[0]):
+        sums[n] = slow_step180(inputs[n], x, ei, fc, w, True)
+
+
+@jit
+def stream_step180(u, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, count):
     """One real-time step (quantize, table step, periodic flush); return (sum w x, clamped)."""
-    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+    lev, clamped = quantize(u, u_min, inv_step, n_levels, rounding)
     acc = step180_table(offsets[lev], g_tab, d_tab, x, w)
     if count % FLUSH_EVERY == 0:
         flush_array(x)
