@@ -74,9 +74,9 @@ def main() -> None:
         xi = inv.initial_state("poled").fractions
         _k.open_loop_inverse90(targets, 10, pp.offsets, pp.coefficients,
                                xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc, pp.mc, pp.u_min,
-                               pp.step, pp.n_full, ip.offsets, ip.coefficients,
+                               pp.step, pp.n_full, pp.rounding, ip.offsets, ip.coefficients,
                                xi[0].reshape(-1), xi[1].reshape(-1), ip.weights, ip.kc, ip.mc, ip.u_min,
-                               ip.step, ip.n_full, ip.lev0, ip.m, True, out)  # fmt: skip
+                               ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m, True, out)  # fmt: skip
 
     open_loop()
     field = np.ascontiguousarray(r_imp.field)

@@ -322,10 +322,12 @@ def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: fl
 class KernelPlan:
     """What the compiled loop reads from a table-driven 90-degree strain model (model contract).
 
-    ``kc``, ``mc``: the strain row of :meth:`output_coefficients` (strain = kc [1, S] + E mc [1, S]);
-    ``weights``: the flat, aligned :attr:`weights`; ``lev0``, ``m``: the first level with E >= 0
-    and the number of levels searched (the 90-degree strain is monotone in E only for E >= 0,
-    seed Remark 6); ``u_min``, ``step``, ``n_full``: the quantized input set.
+    ``kc``, ``mc``: the strain row of :meth:`output_coefficients` padded to [1, S1, S2, S3] as the
+    inverse loop takes it (strain = kc [1, S] + E mc [1, S]); ``weights``: the flat, aligned
+    :attr:`weights`; ``lev0``, ``m``: the first level with E >= 0 and the number of levels searched
+    (the monotone range of :meth:`monotone_range`: the 90-degree strain is monotone in E only for
+    E >= 0, seed Remark 6); ``u_min``, ``step``, ``n_full``, ``rounding``: the quantized input set
+    and its tie rule (kernel code).
     """
 
     def __init__(self, model):
@@ -335,13 +337,16 @@ class KernelPlan:
             raise ParameterError("the closed loop needs table-driven models (build them with table=...)")
         if "strain" not in model.output_names or len(model.integral_names) != 2:
             raise ParameterError(
-                f"the closed loop drives a 90-degree strain model; got {type(model).__name__} with outputs "
-                f"{model.output_names}"
+                "the closed loop drives a 90-degree strain model with the macroscopic strain (2.27) "
+                f"(two integrals); got {type(model).__name__} with outputs {model.output_names} and "
+                f"integrals {model.integral_names}"
             )
+        from .models.base import pad_coefficients
+
         k, m = model.output_coefficients()
         i = model.output_names.index("strain")
-        self.kc = np.ascontiguousarray(k[i], dtype=np.float64)
-        self.mc = np.ascontiguousarray(m[i], dtype=np.float64)
+        kc, mc = pad_coefficients(k[i : i + 1], m[i : i + 1])
+        self.kc, self.mc = kc[0], mc[0]
         self.weights = aligned_copy(np.asarray(model.weights, dtype=np.float64)).reshape(-1)
         q = model.table.inputs
         idx = np.nonzero(q.levels >= -1e-9 * q.step)[0]
@@ -349,6 +354,7 @@ class KernelPlan:
             raise ParameterError("the inverse needs at least 2 input levels with E >= 0")
         self.lev0, self.m = int(idx[0]), int(idx.size)
         self.u_min, self.step, self.n_full = float(q.minimum), float(q.step), int(q.n_levels)
+        self.rounding = int(q.rounding_code)
         self.offsets, self.coefficients = model.table.offsets, model.table.coefficients
 
 
@@ -565,9 +571,9 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
         a["t"], a["yd"], a["dyd"], a["nz"], a["every"], a["implicit"], a["delay"], a["secant"], a["xtol"],
         a["rtol"], a["max_iter"], a["quantize_field"], a["phi"], a["gam"], a["y0"], a["e0"],
         pp.offsets, pp.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), pp.weights,
-        pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full,
+        pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding,
         ip.offsets, ip.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), ip.weights,
-        ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.lev0, ip.m, a["exact"],
+        ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m, a["exact"],
         controller.law, controller.parameters(), cs,
         out["y"], out["eps"], out["field"], out["u"], out["s"], out["iter"], out["flags"], out["evals"],
     )  # fmt: skip
@@ -595,7 +601,7 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
     phi, gam = a["phi"], a["gam"]
     every = a["every"]
     e_held = a["e0"]
-    lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels)
+    lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
     i_strain = plant.output_names.index("strain")
     a0, b0 = plant.affine_output(stepper.snapshot())
     eps0 = float(a0[i_strain] + b0[i_strain] * e_held)
@@ -627,7 +633,7 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
                 e_i = comp.step(u)
                 last = comp.last
                 evals += last["forward_calls"] + 1
-                lev_p, clamp = _quantize(e_i, q.minimum, q.inverse_step, q.n_levels)
+                lev_p, clamp = _quantize(e_i, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
                 e_app = q.minimum + lev_p * q.step if a["quantize_field"] else e_i
                 # trial plant step from the committed state (restored above on retries)
                 st_snap = stepper.snapshot()

@@ -3,9 +3,12 @@
 Table-driven 90-degree plant, rod actuator, bisection inverse and hemkit's sliding-mode laws,
 the whole time loop in one call.
 
-The plant and inverse use the same table kernels as ``simulate`` and ``invert``
-(``ferro90.eval90_table`` read-only, ``ferro90.step90_table`` committing) and the same bisection
-(``search`` / ``inverse._consider`` / ``inverse._finish``); nothing is copied.
+The plant and inverse use the same table kernels as ``simulate`` and ``invert``: the inverse's
+90-degree binding (``inverse.evaluate90`` read-only, ``inverse.commit90`` committing), the plant
+``ferro90.step90_table``, and the same bisection (``search`` / ``inverse._consider`` /
+``inverse._finish``); nothing is copied. Outputs are the model's affine rows
+(``model.output_coefficients`` padded to (1 + 3) entries, ``models.base.pad_coefficients``), as in
+the inverse loop: strain = kc . [1, S1, S2, S3] + E mc . [1, S1, S2, S3].
 
 Sliding-mode law (seed eqs. 4.5-4.13), state ``cs = (y1, v, t_prev, started)``::
 
@@ -30,8 +33,8 @@ import numpy as np
 
 from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize
-from .ferro90 import eval90_table, step90_table
-from .inverse import _affine, _centre, _consider, _finish
+from .ferro90 import _sums90, step90_table
+from .inverse import _centre, _consider, _finish, commit90, evaluate90
 from .search import NEVAL, SF_SIZE, ST_SIZE, search_init, search_next
 
 LAW_SIGN = 0
@@ -99,31 +102,43 @@ def smc_law(law, p, cs, t, yd, dyd, y, cs_new):
     return (dyd - a * y - lam * y2) / b + w / b, s
 
 
+@jit(inline="always")
+def _output(kc, mc, s1, s2, s3):
+    """(A, B) of the output A + B u from a padded coefficient row and the integrals."""
+    return (kc[0] + kc[1] * s1 + kc[2] * s2 + kc[3] * s3,
+            mc[0] + mc[1] * s1 + mc[2] * s2 + mc[3] * s3)  # fmt: skip
+
+
 @jit
-def _inverse90(target, u_min, step, n_full, lev0, m, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w,
-               kc, mc, exact, hist, st, sf, ab):  # fmt: skip
-    """Read-only bisection of the 90-degree model: (global level, input, output, flags, evals)."""
+def _inverse90(target, u_min, step, n_full, rounding, lev0, m, offsets, t00, t01, t10, t11, t0, t1, xp, xm,
+               w, kc, mc, exact, hist, st, sf, ab):  # fmt: skip
+    """Read-only bisection of the 90-degree model: (global level, input, output, flags, evals).
+
+    The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
+    ``_consider``/``_finish``; the accepted level is committed by the caller (``commit90``).
+    """
     inv_step = 1.0 / step
     search_init(st, sf, m, _centre(hist, m), False, 1)
+    empty = xp[:0]
     while True:
         lev = search_next(st)
         if lev < 0:
             break
         big = lev0 + lev
-        s1, s2 = eval90_table(offsets[big], t00, t01, t10, t11, t0, t1, xp, xm, w)
-        a_c, b_c = _affine(kc, mc, s1, s2)
+        s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, empty)
+        a_c, b_c = _output(kc, mc, s1, s2, s3)
         _consider(st, sf, ab, lev, a_c, b_c, target, 1.0, exact, 0.0, big, u_min, step, inv_step,
-                  n_full)  # fmt: skip
-    lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full)
+                  n_full, rounding)  # fmt: skip
+    lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
     return lev0 + lev, u, y, flags, st[NEVAL]
 
 
 @jit
 def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol, rtol, max_iter,
                   quantize_field, phi_a, gam_a, y0, e0,
-                  p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev,
-                  i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_lev0, i_m,
-                  exact, law, cp, cs,
+                  p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round,
+                  i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0,
+                  i_m, exact, law, cp, cs,
                   out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals):  # fmt: skip
     """Run the loop over ``timepts``; states ``p_x*``, ``i_x*``, ``cs`` end at the final time.
 
@@ -152,9 +167,10 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
     cs_trial = np.zeros(cs.shape[0])
     cs_best = np.zeros(cs.shape[0])
     ring = np.zeros(N_RING)
+    empty = p_w[:0]  # the unused E_I-weight slot of the 90-degree binding
     # initial outputs
-    s1, s2 = _sums(p_xp, p_xm, p_w)
-    a0, b0 = _affine(p_kc, p_mc, s1, s2)
+    s1, s2 = _sums90(p_w, p_xp, p_xm)
+    a0, b0 = _output(p_kc, p_mc, s1, s2, 0.0)
     out_y[0] = y0
     out_eps[0] = a0 + b0 * e0
     out_field[0] = e0
@@ -164,7 +180,7 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
     out_flags[0] = 0
     out_evals[0] = 0
     e_held = e0
-    lev_held, clamp_held = quantize(e0, p_umin, p_inv, p_nlev)
+    lev_held, clamp_held = quantize(e0, p_umin, p_inv, p_nlev, p_round)
     u_held = math.nan
     s_held = math.nan
     for k in range(n - 1):
@@ -205,14 +221,15 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
                 else:
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
-                lev_i, e_i, y_i, f_i, ne = _inverse90(u, i_umin, i_step, i_nfull, i_lev0, i_m, i_offsets,
-                                                      r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w,
-                                                      i_kc, i_mc, exact, hist, st, sf, ab)  # fmt: skip
+                lev_i, e_i, y_i, f_i, ne = _inverse90(u, i_umin, i_step, i_nfull, i_round, i_lev0, i_m,
+                                                      i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm,
+                                                      i_w, i_kc, i_mc, exact, hist, st, sf, ab)  # fmt: skip
                 evals += ne + 1
-                lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev)
+                lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
-                s1, s2 = eval90_table(p_offsets[lev_p], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
-                a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+                s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
+                                        empty)  # fmt: skip
+                a_c, b_c = _output(p_kc, p_mc, s1, s2, s3)
                 eps = a_c + b_c * e_app
                 y_new = phi_a * yk + gam_a * eps
                 iters = it + 1
@@ -256,7 +273,7 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
             # commit: controller, inverse model state, held input
             for j in range(cs.shape[0]):
                 cs[j] = cs_best[j]
-            step90_table(i_offsets[best_ilev], r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w)
+            commit90(0, best_ilev, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
             hist[1] = hist[0]
             hist[0] = best_ilev - i_lev0
             e_held = best_e
@@ -265,7 +282,7 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
             u_held = best_u
             s_held = best_s
         s1, s2 = step90_table(p_offsets[lev_held], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
-        a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+        a_c, b_c = _output(p_kc, p_mc, s1, s2, 0.0)
         eps = a_c + b_c * e_held
         if clamp_held:
             flags |= F_CLAMPED
@@ -289,19 +306,9 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
 
 
 @jit
-def _sums(xp, xm, w):
-    sd = 0.0
-    st = 0.0
-    for i in range(xp.shape[0]):
-        sd += w[i] * (xp[i] - xm[i])
-        st += w[i] * (xp[i] + xm[i])
-    return sd, st
-
-
-@jit
 def open_loop_inverse90(targets, every, p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step,
-                        p_nlev, i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull,
-                        i_lev0, i_m, exact, out_eps):  # fmt: skip
+                        p_nlev, p_round, i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step,
+                        i_nfull, i_round, i_lev0, i_m, exact, out_eps):  # fmt: skip
     """Open-loop inverse on the same steps: invert every ``every`` steps, hold, step the plant.
 
     The comparison of the closed loop's cost with plain inverse compensation (no controller,
@@ -317,17 +324,17 @@ def open_loop_inverse90(targets, every, p_offsets, p_tab, p_xp, p_xm, p_w, p_kc,
     e_app = 0.0
     for k in range(n - 1):
         if k % every == 0:
-            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], i_umin, i_step, i_nfull, i_lev0, i_m,
-                                                  i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3],
+            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], i_umin, i_step, i_nfull, i_round, i_lev0,
+                                                  i_m, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3],
                                                   i_tab[4], i_tab[5], i_xp, i_xm, i_w, i_kc, i_mc,
                                                   exact, hist, st, sf, ab)  # fmt: skip
-            step90_table(i_offsets[lev_i], i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
-                         i_xp, i_xm, i_w)  # fmt: skip
-            lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev)
+            commit90(0, lev_i, False, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
+                     i_xp, i_xm, i_w, i_w[:0])  # fmt: skip
+            lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
             e_app = p_umin + lev_p * p_step
         s1, s2 = step90_table(p_offsets[lev_p], p_tab[0], p_tab[1], p_tab[2], p_tab[3], p_tab[4],
                               p_tab[5], p_xp, p_xm, p_w)  # fmt: skip
-        a_c, b_c = _affine(p_kc, p_mc, s1, s2)
+        a_c, b_c = _output(p_kc, p_mc, s1, s2, 0.0)
         out_eps[k + 1] = a_c + b_c * e_app
         if (k + 1) % FLUSH_EVERY == 0:
             flush_array(p_xp)
