@@ -479,7 +479,6 @@ class FitProblem:
             and all(n in density_names for n in simulated)
             and g.coercive_range is not None
             and g.interaction_range is not None
-            and not g.renormalize
             and size <= STATE_BYTES
         )
         self._states = None
@@ -549,6 +548,8 @@ class FitProblem:
         cq, iq = self._quadrature
         cw = cq * d.coercive_density().pdf(g.coercive_nodes)
         iw = iq * d.interaction_density().pdf(g.interaction_nodes)
+        if g.renormalized:  # as build_grid: presets renormalize the density mass by default
+            cw, iw = cw / cw.sum(), iw / iw.sum()
         return self._from_states(base, np.outer(iw, cw).reshape(-1))
 
     def _from_states(self, model, weights=None):
