@@ -1,5 +1,6 @@
 """Property: forward(invert(y)) reproduces feasible targets y, for every model with an inverse."""
 
+import dataclasses
 import warnings
 
 import numpy as np
@@ -21,7 +22,13 @@ M180 = _quiet(hk.Ferroelectric180.from_preset, grid=hk.GridParams(8, 8), dt=1e-3
 M90 = _quiet(hk.Ferroelectric90.from_preset, grid=hk.GridParams(8, 8), dt=1e-3, table="naive")
 M90_MESO = _quiet(hk.Ferroelectric90.from_preset, grid=hk.GridParams(8, 8), dt=1e-3, table="naive",
                   strain="mesoscopic")  # fmt: skip
-SMA_PRESET = hk.load_preset("sma_niti_illustrative")
+# sigma_O = 0: nucleation from A forms only M+ where s_e > 0, so above monotone_temperature_min the
+# strain one step ahead is monotone in T from every reachable state. With the preset's partial
+# orientation (sigma_O = 70 MPa, the six-rate SMA physics) cooling also forms M-, heating under
+# tension then reverts M- first and the strain rises (docs/sma-model.md sec. 6): the temperature
+# inverse meets non-monotone brackets there and the forward(invert(y)) == y property does not hold.
+_NITI = hk.load_preset("sma_niti_illustrative")
+SMA_PRESET = dataclasses.replace(_NITI, material=dataclasses.replace(_NITI.material, orientation_stress=0.0))
 SMA = hk.ShapeMemoryAlloy.from_preset(SMA_PRESET, grid=hk.GridParams(8, 8), dt=0.5, table="rates",
                                       input_set=SMA_PRESET.input)  # fmt: skip
 
