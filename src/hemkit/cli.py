@@ -230,10 +230,7 @@ def _writes_folder(*names: str):
 
 
 def _savefig(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
-
-    fig.savefig(path, dpi=110, format="png")
-    plt.close(fig)
+    fig.savefig(path, dpi=110, format="png")  # hemkit.plot figures are not pyplot-managed
 
 
 # ---------------------------------------------------------------------------- options

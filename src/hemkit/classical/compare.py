@@ -637,8 +637,6 @@ def write_report(comparison: Comparison, out) -> Path:
     """Write report.md, scores.csv and the figures of ``comparison`` into ``out``; return the report."""
     import csv
 
-    import matplotlib.pyplot as plt
-
     from ..plot.baselines import (
         plot_compare_creep,
         plot_compare_errors,
@@ -655,7 +653,6 @@ def write_report(comparison: Comparison, out) -> Path:
     figs["compare_creep_HEM.png"] = plot_compare_creep(comparison, "HEM")
     for name, fig in figs.items():
         fig.savefig(out / name, dpi=110)
-        plt.close(fig)
     with (out / "scores.csv").open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["world", "model", "metric", "seed", "value"])

@@ -216,12 +216,18 @@ class RodStrainPlant:
         check_finite("initial_strain", self.initial_strain)
 
     @classmethod
-    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", grid: GridParams | None = None):
-        """From a 90-degree preset with an [actuator] section."""
+    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", grid: GridParams | None = None,
+                    renormalize: bool = True):  # fmt: skip
+        """From a 90-degree preset with an [actuator] section.
+
+        ``renormalize`` (default True, as ``Ferroelectric90.from_preset``) divides the discrete
+        density by its mass so it integrates to exactly 1; False keeps the raw quadrature mass.
+        """
         p = preset if isinstance(preset, Preset) else load_preset(preset)
         if p.kind != "ferro90" or p.actuator is None:
             raise ParameterError(f"preset {p.name!r} must be a ferro90 model with an [actuator] section")
-        return cls(p.material, p.densities, p.actuator, grid or p.grid)
+        g = dataclasses.replace(grid or p.grid, renormalize=bool(renormalize))
+        return cls(p.material, p.densities, p.actuator, g)
 
     @staticmethod
     def parameter_names() -> tuple[str, ...]:

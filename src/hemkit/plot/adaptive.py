@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .figures import subplots
 
 __all__ = ["plot_adaptive_loops", "plot_adaptive_tracking", "plot_tracking_errors", "plot_weight_error"]
 
@@ -19,7 +17,7 @@ def plot_adaptive_tracking(responses: dict):
     responses : dict of str -> AdaptiveResponse
         Panel title -> result.
     """
-    fig, axes = plt.subplots(len(responses), 1, figsize=(7, 2.4 * len(responses)), layout="constrained",
+    fig, axes = subplots(len(responses), 1, figsize=(7, 2.4 * len(responses)), layout="constrained",
                              sharex=True, squeeze=False)  # fmt: skip
     for ax, (name, r) in zip(axes[:, 0], responses.items(), strict=True):
         ax.plot(r.timepts, r.outputs[0], lw=1.0, label="$y_1$")
@@ -34,7 +32,7 @@ def plot_adaptive_tracking(responses: dict):
 
 def plot_tracking_errors(responses: dict):
     """Fig. 5.2: |y1 - y_d| (top) and |y2 - y_d'| (bottom), log scale, one line per response."""
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), layout="constrained", sharex=True)
+    fig, axes = subplots(2, 1, figsize=(7, 5), layout="constrained", sharex=True)
     styles = ["-", "--", ":", "-."]
     for i, (name, r) in enumerate(responses.items()):
         err = np.abs(r.state_errors)
@@ -51,7 +49,7 @@ def plot_tracking_errors(responses: dict):
 
 def plot_weight_error(responses: dict):
     """Fig. 5.3: l2 norm of the weight error xi_hat - xi over time."""
-    fig, ax = plt.subplots(figsize=(7, 3.4), layout="constrained")
+    fig, ax = subplots(figsize=(7, 3.4), layout="constrained")
     styles = ["-", "--", ":", "-."]
     for i, (name, r) in enumerate(responses.items()):
         ax.plot(r.timepts, r.weight_error_norm, styles[i % 4], lw=1.1, label=name)
@@ -66,7 +64,7 @@ def plot_weight_error(responses: dict):
 def plot_adaptive_loops(responses: dict):
     """Fig. 5.4: the stage force b P (unbiased polarization) against the field, one panel each."""
     n = len(responses)
-    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 3.4), layout="constrained", squeeze=False)
+    fig, axes = subplots(1, n, figsize=(3.6 * n, 3.4), layout="constrained", squeeze=False)
     for ax, (name, r) in zip(axes[0], responses.items(), strict=True):
         ax.plot(r.inputs[0] / 1e6, r.unbiased_polarization, lw=0.6)
         ax.set_xlabel("field u [MV/m]")

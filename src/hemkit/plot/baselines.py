@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .figures import subplots
+
 __all__ = ["plot_compare_creep", "plot_compare_errors", "plot_compare_inverse", "plot_compare_loops"]
 
 _COLORS = {"HEM thermal": "C3", "HEM athermal": "C1", "PI": "C0", "GPI": "C9", "Preisach": "C2"}
@@ -19,10 +21,8 @@ def _models(curves):
 
 def plot_compare_loops(comparison, world: str = "HEM", cases=("train", "minor", "rate")):
     """Loops overlaid: data (grey) and every model's output against the input, one panel per record."""
-    import matplotlib.pyplot as plt
-
     cases = [c for c in cases if (world, c) in comparison.curves]
-    fig, axes = plt.subplots(1, len(cases), figsize=(4.6 * len(cases), 4.2), squeeze=False)
+    fig, axes = subplots(1, len(cases), figsize=(4.6 * len(cases), 4.2), squeeze=False)
     titles = {"train": "training record", "minor": "held-out minor loops", "rate": "10x sweep rate"}
     for ax, case in zip(axes[0], cases, strict=True):
         c = comparison.curves[(world, case)]
@@ -41,11 +41,9 @@ def plot_compare_loops(comparison, world: str = "HEM", cases=("train", "minor", 
 
 def plot_compare_errors(comparison, metrics=("train", "minor", "rate", "inverse")):
     """Bar chart of every error metric per world and model, error bars = std over noise seeds."""
-    import matplotlib.pyplot as plt
-
     from ..classical.compare import MODELS, WORLDS
 
-    fig, axes = plt.subplots(1, len(WORLDS), figsize=(5.0 * len(WORLDS), 4.0), squeeze=False)
+    fig, axes = subplots(1, len(WORLDS), figsize=(5.0 * len(WORLDS), 4.0), squeeze=False)
     width = 0.8 / len(MODELS)
     for ax, world in zip(axes[0], WORLDS, strict=True):
         ms = [m for m in metrics if any(np.isfinite(comparison.mean_std(world, k, m)[0]) for k in MODELS)]
@@ -76,10 +74,8 @@ def plot_compare_errors(comparison, metrics=("train", "minor", "rate", "inverse"
 
 def plot_compare_inverse(comparison, world: str = "HEM"):
     """Inverse compensation: plant output minus target for every model's inverse."""
-    import matplotlib.pyplot as plt
-
     c = comparison.curves[(world, "inverse")]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
+    fig, (a1, a2) = subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
     a1.plot(c["timepts"], c["target"], "k-", lw=1.5, label="target")
     for m in _models(c):
         a1.plot(c["timepts"], c[m], "-", color=_COLORS[m], lw=0.8, label=m)
@@ -97,12 +93,10 @@ def plot_compare_inverse(comparison, world: str = "HEM"):
 
 def plot_compare_creep(comparison, world: str = "HEM"):
     """Polarization during the held field: truth (clean), data and every model."""
-    import matplotlib.pyplot as plt
-
     c = comparison.curves[(world, "creep")]
     t, u = c["timepts"], c["inputs"]
     hold = int(c["hold"])
-    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    fig, ax = subplots(figsize=(7.0, 4.0))
     th = t[hold:] - t[hold]
     ax.plot(th, c["data"][hold:], ".", color="0.6", ms=2, label="data (noisy)")
     ax.plot(th, c["clean"][hold:], "k-", lw=1.5, label="truth")

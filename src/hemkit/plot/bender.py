@@ -6,11 +6,9 @@ recomputes nothing but the densities' curves.
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .figures import subplots
 
 __all__ = ["plot_bender_errors", "plot_bender_tracking", "plot_parameter_densities", "plot_uncertainty_bound"]
 
@@ -26,7 +24,7 @@ def plot_parameter_densities(posterior, truth=None):
     from scipy.stats import gaussian_kde, norm
 
     order = [posterior.names.index(n) for n in ("gamma", "h", "H")]
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), layout="constrained")
+    fig, axes = subplots(1, 3, figsize=(13, 3.6), layout="constrained")
     for ax, i, tag in zip(axes, order, "abc", strict=True):
         name = posterior.names[i]
         lo, hi = posterior.interval[i]
@@ -65,7 +63,7 @@ def _columns(runs):
 def plot_bender_tracking(runs):
     """Fig. 4.7: bending angle vs reference; ``runs`` = [(title, [BenderResponse, ...]), ...]."""
     runs = _columns(runs)
-    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 3.8), layout="constrained", squeeze=False)
+    fig, axes = subplots(1, len(runs), figsize=(5 * len(runs), 3.8), layout="constrained", squeeze=False)
     for ax, (title, resps), tag in zip(axes[0], runs, "abcdef", strict=False):
         ax.plot(resps[0].timepts, resps[0].reference, "k--", lw=1.0, label="reference")
         for r in resps:
@@ -81,7 +79,7 @@ def plot_bender_tracking(runs):
 def plot_bender_errors(runs):
     """Fig. 4.8: absolute tracking error |theta - theta_d| [deg] per reference."""
     runs = _columns(runs)
-    fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 3.8), layout="constrained", squeeze=False)
+    fig, axes = subplots(1, len(runs), figsize=(5 * len(runs), 3.8), layout="constrained", squeeze=False)
     for ax, (title, resps), tag in zip(axes[0], runs, "abcdef", strict=False):
         for r in resps:
             ax.plot(r.timepts, np.abs(r.angle - r.reference), lw=0.8, label=r.label)
@@ -101,7 +99,7 @@ def plot_uncertainty_bound(resp):
     d = resp.info["uncertain_true"]
     ok = np.isfinite(b)
     t = resp.timepts[ok]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), layout="constrained", sharex=True)
+    fig, axes = subplots(2, 1, figsize=(9, 5.5), layout="constrained", sharex=True)
     ax = axes[0]
     ax.plot(
         t,

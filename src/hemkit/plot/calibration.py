@@ -7,11 +7,9 @@ recomputes nothing but kernel density estimates.
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .figures import subplots
 
 __all__ = [
     "plot_chains",
@@ -41,7 +39,7 @@ def plot_fit(fit_result, *, max_records: int = 6):
     panels = [(i, j) for i, r in enumerate(problem.records[:max_records]) for j in range(len(r.output_names))]
     ncol = min(len(panels), 3)
     nrow = int(np.ceil(len(panels) / ncol))
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False
     )
     for ax, (i, j) in zip(axes.flat, panels, strict=False):
@@ -65,7 +63,7 @@ def plot_residuals(fit_result):
     """Residual (data - model) against time (or sample index without a time base)."""
     problem = fit_result.problem
     n = sum(len(r.output_names) for r in problem.records)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 0.6), layout="constrained", squeeze=False)
+    fig, axes = subplots(n, 1, figsize=(7, 1.9 * n + 0.6), layout="constrained", squeeze=False)
     a, k = 0, 0
     for r in problem.records:
         t = r.timepts if r.timepts is not None else np.arange(r.n_times)
@@ -87,7 +85,7 @@ def plot_residuals(fit_result):
 def plot_chains(posterior, *, max_params: int = 8):
     """Trace plots of each parameter (every chain) after burn-in."""
     names = posterior.names[:max_params]
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         len(names), 1, figsize=(7, 1.5 * len(names) + 0.5), layout="constrained", sharex=True, squeeze=False
     )
     for k, name in enumerate(names):
@@ -118,7 +116,7 @@ def plot_marginals(posterior, *, truth: dict | None = None, level: float = 0.95,
     names = posterior.names[:max_params]
     ncol = min(len(names), 3)
     nrow = int(np.ceil(len(names) / ncol))
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         nrow, ncol, figsize=(3.6 * ncol, 2.8 * nrow), layout="constrained", squeeze=False
     )
     flat = posterior.flat
@@ -150,7 +148,7 @@ def plot_pairs(posterior, *, max_params: int = 6, max_points: int = 3000):
     flat = posterior.flat[:, :d]
     if flat.shape[0] > max_points:
         flat = flat[:: int(np.ceil(flat.shape[0] / max_points))]
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         d, d, figsize=(1.9 * d + 0.6, 1.9 * d + 0.6), layout="constrained", squeeze=False
     )
     for i in range(d):
@@ -177,7 +175,7 @@ def plot_prediction_bands(
 ):
     """Mean and band of :class:`~hemkit.calibrate.PredictionBands` against ``x`` (optional data)."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 3.5), layout="constrained")
+        _, ax = subplots(figsize=(6, 3.5), layout="constrained")
     mean = np.atleast_2d(bands.mean)[output]
     lo = np.atleast_2d(bands.lower)[output]
     hi = np.atleast_2d(bands.upper)[output]

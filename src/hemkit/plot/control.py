@@ -6,11 +6,9 @@ case) and returns the figure; nothing is simulated here.
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .figures import subplots
 
 __all__ = [
     "plot_chatter_comparison",
@@ -40,7 +38,7 @@ def _panel_label(i):
 def plot_tracking(cases):
     """Fig. 4.1: output vs reference (top) and relative error (bottom), one column per case."""
     cases = _cases(cases)
-    fig, axes = plt.subplots(2, len(cases), figsize=(5 * len(cases), 6), layout="constrained", squeeze=False)
+    fig, axes = subplots(2, len(cases), figsize=(5 * len(cases), 6), layout="constrained", squeeze=False)
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         ax.plot(r.timepts, r.reference * _MU, "k--", lw=1.0, label="reference $y_d$")
@@ -61,7 +59,7 @@ def plot_tracking(cases):
 def plot_closed_loop_hysteresis(cases):
     """Fig. 4.2: output strain against the applied field."""
     cases = _cases(cases)
-    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
+    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         ax.plot(r.field[1:] / 1e6, r.outputs[1:] * _MU, lw=0.6)
@@ -78,7 +76,7 @@ def plot_inversion_error(cases, e_max=None):
     ``e_max`` : sequence of the bounds on |b e| [1/s] per case (optional).
     """
     cases = _cases(cases)
-    fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
+    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         e = r.inversion_error * _MU
@@ -107,7 +105,7 @@ def plot_inversion_error(cases, e_max=None):
 def plot_closed_loop_field(cases):
     """Fig. 4.4: the applied (quantized) field."""
     cases = _cases(cases)
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
     )
     for j, (label, r) in enumerate(cases):
@@ -123,7 +121,7 @@ def plot_closed_loop_field(cases):
 def plot_sliding_surface(cases, lam: float):
     """Fig. 4.5: s = lam y1 + y2 along the output trajectory (``lam`` [1/s])."""
     cases = _cases(cases)
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
     )
     for j, (label, r) in enumerate(cases):
@@ -139,7 +137,7 @@ def plot_sliding_surface(cases, lam: float):
 def plot_chatter_comparison(cases):
     """Fields (top) and tracking errors (bottom) of several laws on one reference."""
     cases = _cases(cases)
-    fig, axes = plt.subplots(2, len(cases), figsize=(4.2 * len(cases), 5.5), layout="constrained",
+    fig, axes = subplots(2, len(cases), figsize=(4.2 * len(cases), 5.5), layout="constrained",
                              squeeze=False, sharey="row")  # fmt: skip
     for j, (label, r) in enumerate(cases):
         ch = r.chatter()

@@ -17,6 +17,16 @@ def _figure(**kw):
     return Figure(layout="constrained", **kw)
 
 
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kw):
+    """``pyplot.subplots`` without pyplot: (Figure, axes) not registered with any backend.
+
+    ``figsize`` and ``layout`` go to the Figure, everything else to ``Figure.subplots``
+    (``sharex``, ``sharey``, ``squeeze``, ``gridspec_kw``, ...).
+    """
+    fig = Figure(figsize=figsize, layout=layout)
+    return fig, fig.subplots(nrows, ncols, **kw)
+
+
 def _axes(ax, figsize):
     if ax is not None:
         return ax

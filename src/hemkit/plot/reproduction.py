@@ -8,8 +8,9 @@ a figure share their axes limits.
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+
+from .figures import subplots
 
 __all__ = [
     "QUANTITIES",
@@ -34,9 +35,8 @@ QUANTITIES = {
 
 
 def save_figure(fig, path, dpi: int = 110) -> None:
-    """Write ``fig`` as a PNG at ``path`` and close it."""
+    """Write ``fig`` as a PNG at ``path`` (the figure is not pyplot-managed: nothing to close)."""
     fig.savefig(path, dpi=dpi)
-    plt.close(fig)
 
 
 def _q(name: str) -> tuple[float, str]:
@@ -63,7 +63,7 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     numerical : dict
         Label -> array of shape (n,).
     """
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
+    fig, ax = subplots(figsize=(6.5, 3.4))
     ax.plot(timepts, exact, "k", lw=2.5, label="exact")
     styles = ["C0--", "C1:", "C2-."]
     for (label, y), st in zip(numerical.items(), styles, strict=False):
@@ -88,7 +88,7 @@ def plot_error_grid(panels, row_labels, col_labels, ylim=(1e-10, 1e2)):
         Titles: panel (i, j) is titled ``f"{col_labels[j]}, {row_labels[i]}"``.
     """
     n_r, n_c = len(row_labels), len(col_labels)
-    fig, axes = plt.subplots(n_r, n_c, figsize=(3.3 * n_c, 2.5 * n_r + 0.4),
+    fig, axes = subplots(n_r, n_c, figsize=(3.3 * n_c, 2.5 * n_r + 0.4),
                              sharey=True, squeeze=False)  # fmt: skip
     for i in range(n_r):
         for j in range(n_c):
@@ -115,7 +115,7 @@ def plot_exact_loops(panels):
 
     ``panels``: list of ``(title, input, output)``.
     """
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2),
+    fig, axes = subplots(1, len(panels), figsize=(3.6 * len(panels), 3.2),
                              sharex=True, sharey=True, squeeze=False)  # fmt: skip
     for ax, (title, u, y) in zip(axes[0], panels, strict=True):
         ax.plot(u, y, lw=1.2)
@@ -147,7 +147,7 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = plt.subplots(1, 3, figsize=(11.5, 3.3), sharex=True)
+    fig, axes = subplots(1, 3, figsize=(11.5, 3.3), sharex=True)
     axes[0].plot(timepts, targets * fout, "k", lw=2, label="reference")
     axes[0].plot(timepts, outputs * fout, "C1--", lw=1, label="inverse, then forward")
     axes[0].set_ylabel(lout)
@@ -196,7 +196,7 @@ def plot_loops_forward_inverse(
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.7), sharex=True, sharey=True)
+    fig, axes = subplots(1, 2, figsize=(9.5, 3.7), sharex=True, sharey=True)
     for ax, (x, y), name in zip(axes, (forward, inverse), names, strict=True):
         style = {"ls": "none", "marker": ".", "ms": 2} if points and ax is axes[1] else {"lw": 1}
         ax.plot(np.asarray(x) * fin, np.asarray(y) * fout, **style)
@@ -215,7 +215,7 @@ def plot_sma_isothermal(curves, title: str = "isothermal loading"):
 
     ``curves``: list of ``(temperature [K], stress [Pa] array, strain array)``.
     """
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for temp, sigma, eps in curves:
         ax.plot(np.asarray(eps) * 100, np.asarray(sigma) * 1e-6, lw=1.2, label=f"T = {temp:g} K")
     ax.set_xlabel(QUANTITIES["strain"][1])
@@ -232,7 +232,7 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
 
     ``curves``: list of ``(stress [Pa], temperature [K] array, strain array)``.
     """
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for sigma, temp, eps in curves:
         ax.plot(np.asarray(temp), np.asarray(eps) * 100, lw=1.2, label=f"{sigma * 1e-6:g} MPa")
     ax.set_xlabel(QUANTITIES["temperature"][1])

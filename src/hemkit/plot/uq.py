@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .figures import subplots
 
 __all__ = ["plot_mc_convergence", "plot_optimal_inputs", "plot_relative_error", "plot_sobol",
            "plot_uncertain_tracking"]  # fmt: skip
@@ -23,7 +21,7 @@ def plot_uncertain_tracking(grid):
         One panel per result; rows are the random parameters, columns the objectives.
     """
     nr, nc = len(grid), max(len(r) for r in grid)
-    fig, axes = plt.subplots(nr, nc, figsize=(5.2 * nc, 2.6 * nr), squeeze=False, layout="constrained")
+    fig, axes = subplots(nr, nc, figsize=(5.2 * nc, 2.6 * nr), squeeze=False, layout="constrained")
     for i, row in enumerate(grid):
         for j, (title, res) in enumerate(row):
             ax = axes[i, j]
@@ -48,7 +46,7 @@ def plot_relative_error(cases):
 
     ``cases``: list of (label, OptimalControlResult).
     """
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1, len(cases), figsize=(4.2 * len(cases), 3), squeeze=False, layout="constrained"
     )
     for ax, (label, res) in zip(axes[0], cases, strict=True):
@@ -64,7 +62,7 @@ def plot_relative_error(cases):
 def plot_optimal_inputs(cases, ax=None):
     """Fig. 6.3: the optimal fields [MV/m]; ``cases``: list of (label, OptimalControlResult)."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
+        _, ax = subplots(figsize=(7, 3.2), layout="constrained")
     for k, (label, res) in enumerate(cases):
         ax.step(res.timepts, res.inputs / 1e6, where="pre", lw=1.2 - 0.2 * k, label=label)
     ax.set_xlabel("time [s]")
@@ -79,7 +77,7 @@ def plot_mc_convergence(conv, gpc_mean, gpc_variance, label=""):
 
     ``conv``: :meth:`MonteCarloResult.convergence` of a scalar output.
     """
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2), layout="constrained")
+    fig, axes = subplots(1, 2, figsize=(9, 3.2), layout="constrained")
     for ax, key, ref, name in (
         (axes[0], "mean", gpc_mean, "mean"),
         (axes[1], "variance", gpc_variance, "variance"),
@@ -101,7 +99,7 @@ def plot_sobol(names, first, total, qoi_labels):
     """Bar chart of first-order and total Sobol indices: arrays (n_params, n_qoi)."""
     first, total = np.atleast_2d(first), np.atleast_2d(total)
     nq = first.shape[1]
-    fig, axes = plt.subplots(1, nq, figsize=(3.6 * nq, 3), squeeze=False, layout="constrained")
+    fig, axes = subplots(1, nq, figsize=(3.6 * nq, 3), squeeze=False, layout="constrained")
     x = np.arange(len(names))
     for q, ax in enumerate(axes[0]):
         ax.bar(x - 0.18, first[:, q], 0.36, label="first order")

@@ -45,9 +45,6 @@ def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | Non
     if out.exists() and not out.is_dir():
         raise ParameterError(f"output path {out} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     items: list[ReportItem] = []
     funcs = [f for c in chapters for f in CHAPTERS[c]]
     for i, f in enumerate(funcs):
