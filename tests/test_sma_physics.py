@@ -243,7 +243,9 @@ def test_latent_heat_raises_the_temperature_by_h_per_transformed_fraction(sma, p
     load = np.linspace(0.0, 8e8, 801)
     u = np.vstack([load, np.zeros(load.size)])
     r = th.simulate(0.5 * np.arange(load.size), u, th.initial_state("austenite", temperature=360.0))
-    x_m = r.integrals.sum(axis=0) / sma.grid.density_integral
+    # the martensite fraction: the integrals over the mass the weights carry (1 for the presets'
+    # renormalized density; density_integral is the raw quadrature mass before renormalizing)
+    x_m = r.integrals.sum(axis=0) / sma.grid.weights.sum()
     np.testing.assert_allclose(r.outputs[1] - 360.0, th.latent_heat_rise * x_m, rtol=1e-6, atol=1e-9)
     # self-heating raises the adiabatic plateau above the isothermal one (Clausius-Clapeyron)
     iso = run(sma, 360.0, load, "austenite")
