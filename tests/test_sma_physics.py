@@ -36,7 +36,7 @@ def run(m, temps, stresses, init, dt=0.5):
 
 
 def martensite(m, resp):
-    return resp.integrals.sum(axis=0) / m.grid.density_integral
+    return resp.integrals.sum(axis=0) / m.grid.weights.sum()  # the mass the (renormalized) weights carry
 
 
 def crossing(x, y, level):
