@@ -84,9 +84,7 @@ def test_regressor_kernel_matches_direct_sum(grid_setup, rng):
         fcb,
         _k.SLOW_INPUT,
         2,
-        1.0,
-        0.0,
-        0.0,
+        np.array([1.0, 0.0, 0.0]),  # packed (scale, c1, c2); unused by the slow-input rule
         1.0,
         0.0,
         1.0,

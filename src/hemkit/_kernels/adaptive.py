@@ -71,8 +71,14 @@ def clip_threshold(fk, fc, u):
 
 
 @jit
-def eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, lo, inv_h, tables):
-    """Read-only sum_cells w * x_new(u): the one-step-ahead value of int p x+ at input u."""
+def eval_weighted(u, x, ei, fc, w, rule, law, params, h, lo, inv_h, tables):
+    """Read-only sum_cells w * x_new(u): the one-step-ahead value of int p x+ at input u.
+
+    ``law`` and ``params`` = (scale, c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
+    """
+    scale = params[0]
+    rc1 = params[1]
+    rc2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     acc = 0.0
@@ -102,7 +108,7 @@ def eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, lo, inv_h, tab
 
 @jit
 def commit_regressors(
-    u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, lo, inv_h, tables, row, regressors
+    u, x, ei, fc, basis_i, basis_c, rule, law, params, h, lo, inv_h, tables, row, regressors
 ):
     """Apply input ``u`` to ``x`` in place and fill the n_alpha*n_beta regressors W_k (5.18).
 
@@ -110,6 +116,9 @@ def commit_regressors(
     (rule 2: per coercive node the n_alpha table values G_i). ``row`` is scratch of length
     max(n_alpha, n_beta).
     """
+    scale = params[0]
+    rc1 = params[1]
+    rc2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     ka = basis_i.shape[0]
@@ -195,7 +204,7 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
 
 @jit
 def solve_exact(
-    r, c, u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, xtol, max_eval, out
+    r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables, xtol, max_eval, out
 ):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
 
@@ -211,7 +220,7 @@ def solve_exact(
     decreasing somewhere; the bracket is then expanded until F changes sign and bisection
     still converges to a root (possibly one of several).
     """
-    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     f = u_prev + c * p - r
     n_eval = 1
     if abs(f) <= xtol:
@@ -219,7 +228,7 @@ def solve_exact(
         out[1] = n_eval
         return u_prev
     u1 = r - c * p
-    p1 = eval_weighted(u1, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+    p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     f1 = u1 + c * p1 - r
     n_eval += 1
     if abs(f1) <= xtol:
@@ -232,7 +241,7 @@ def solve_exact(
     while (f1 < 0.0) == (f < 0.0) and n_eval < max_eval:
         step *= 2.0
         u1 = u_prev + step
-        p1 = eval_weighted(u1, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+        p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
         f1 = u1 + c * p1 - r
         n_eval += 1
     if f < 0.0:
@@ -257,7 +266,7 @@ def solve_exact(
                 cand = 0.5 * (lo + hi)  # guarantees the bracket halves every round
             if not (lo < cand < hi):
                 continue
-            pc = eval_weighted(cand, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+            pc = eval_weighted(cand, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
             fcand = cand + c * pc - r
             n_eval += 1
             if abs(fcand) <= xtol:
@@ -290,9 +299,7 @@ def solve_newton(
     w,
     rule,
     law,
-    scale,
-    rc1,
-    rc2,
+    params,
     h,
     g_lo,
     inv_h,
@@ -311,23 +318,23 @@ def solve_newton(
     |F/c| <= ``tol`` (force units), when no decrease is found, or after ``max_iter`` steps,
     keeping the last iterate. The difference step is ``fd_rel * max(|u|, 1)`` V/m.
     """
-    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     u = r - c * p
-    p = eval_weighted(u, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     f = u + c * p - r
     n_eval = 2
     for _ in range(max_iter):
         if abs(f) / c <= tol:
             break
         d = fd_rel * max(abs(u), 1.0)
-        pd = eval_weighted(u + d, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+        pd = eval_weighted(u + d, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
         n_eval += 1
         slope = (u + d + c * pd - r - f) / d
         step = -f / slope
         improved = max_halvings == 0
         for _ls in range(max(max_halvings, 1)):
             un = u + step
-            pn = eval_weighted(un, x, ei, fc, w, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables)
+            pn = eval_weighted(un, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
             fn = un + c * pn - r
             n_eval += 1
             if abs(fn) < abs(f):
@@ -374,9 +381,7 @@ def run_adaptive(
     basis_c,
     rule,
     law,
-    scale,
-    rc1,
-    rc2,
+    params,
     g_lo,
     inv_h,
     tables,
@@ -441,9 +446,7 @@ def run_adaptive(
                 w,
                 rule,
                 law,
-                scale,
-                rc1,
-                rc2,
+                params,
                 h,
                 g_lo,
                 inv_h,
@@ -463,9 +466,7 @@ def run_adaptive(
                 w,
                 rule,
                 law,
-                scale,
-                rc1,
-                rc2,
+                params,
                 h,
                 g_lo,
                 inv_h,
@@ -477,7 +478,7 @@ def run_adaptive(
                 res,
             )
         commit_regressors(
-            u, x, ei, fc, basis_i, basis_c, rule, law, scale, rc1, rc2, h, g_lo, inv_h, tables, row, reg
+            u, x, ei, fc, basis_i, basis_c, rule, law, params, h, g_lo, inv_h, tables, row, reg
         )
         pb = 0.0
         pbhat = 0.0

@@ -44,14 +44,18 @@ def _rate_slope(f, fc, c1, c2):
 
 
 @jit
-def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, q, e_stress, c1, c2, sum_diff, sum_total):
+def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, sum_diff, sum_total):
     """Forward run: fill ``sum_diff[n]``, ``sum_total[n]`` for every time n (cell-outer).
 
     ``inputs`` [V/m] has n_times entries, ``inputs[0]`` is the field at t = 0 (it enters no
     step). ``xp0``, ``xm0`` are the initial fractions per cell (j * nc + k), ``w`` the grid
-    weights, q = d sigma0 + P_R [C/m^2], e_stress = eps_Delta_R sigma0 [J/m^3], c1 = 1/tau,
-    c2 = gamma [m^3/J].
+    weights, ``params`` = (q, c1, c2) the packed activation law (``hemkit.rates.rate_law_90``):
+    q = d sigma0 + P_R [C/m^2], c1 = 1/tau, c2 = gamma [m^3/J]; e_stress = eps_Delta_R sigma0
+    [J/m^3].
     """
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nt = inputs.shape[0]
     nc = fc.shape[0]
     for n in range(nt):
@@ -116,15 +120,18 @@ def rod_adjoint(inputs, sum_diff, d, eps_delta, alpha, beta, grad_y, grad_u, g_d
 
 
 @jit
-def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, q, e_stress, c1, c2, g_diff, g_total, grad_u,
+def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_total, grad_u,
                   xp_traj, xm_traj, rates):  # fmt: skip
     """Add dJ/du_n of the cell part to ``grad_u`` given dJ/d sd_n and dJ/d st_n.
 
     Per cell: a forward pass stores x_n and the four rates with slopes in the work arrays
     ``xp_traj``, ``xm_traj`` (n_times,) and ``rates`` (8, n_times), then the backward pass
     (module docstring). Derivatives of the driving forces: d f/du = +q for p90+ and p-90,
-    -q for p+90 and p90-.
+    -q for p+90 and p90-. ``params``, ``e_stress`` as :func:`hem90_sums`.
     """
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nt = inputs.shape[0]
     nc = fc.shape[0]
     for i in range(xp0.shape[0]):

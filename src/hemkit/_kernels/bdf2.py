@@ -34,13 +34,16 @@ def _implicit_euler(x, h, p_minus, p_sum):
 
 
 @jit
-def evolve180_bdf2_restart(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, scale, c1, c2, sums,
-                           restarts):  # fmt: skip
+def evolve180_bdf2_restart(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, sums, restarts):
     """Advance x+ through ``inputs`` by switching-aware BDF2; fill ``sums`` and ``restarts``.
 
     ``restarts[n]`` counts the cells whose rates jumped inside step n (split and restarted).
-    Arguments as :func:`hemkit._kernels.ferro180.evolve180`; returns the last step.
+    Arguments as :func:`hemkit._kernels.ferro180.evolve180` (``law`` and the packed ``params``
+    = (scale, c1, c2) of ``hemkit.rates.RateLaw``); returns the last step.
     """
+    scale = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
     fresh = np.zeros(x.shape[0], dtype=np.uint8)  # 1: implicit Euler on this step (after a kink)

@@ -36,6 +36,7 @@ from .._validate import as_finite_array, check_choice, check_finite, check_int, 
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
 from ..params import ActuatorParams, DensityParams, Ferro90Material, GridParams, Preset, load_preset
+from ..rates import rate_law_90
 from ..uq.distributions import as_distribution
 from ..uq.executors import map_tasks
 from ..uq.quadrature import QuadratureRule, rule_1d, smolyak_grid, tensor_grid
@@ -296,8 +297,9 @@ class RodStrainPlant:
         ei = np.ascontiguousarray(g.interaction_nodes, dtype=float)
         fc = np.ascontiguousarray(g.coercive_nodes, dtype=float)
         w = np.ascontiguousarray(g.weights, dtype=float).reshape(-1)
-        cell = (xp0, xm0, ei, fc, w, m.field_coupling, m.remanence_strain_delta * m.prestress,
-                1.0 / m.relaxation_time, m.activation_gamma)  # fmt: skip
+        # the smooth activation law (2.30) from the one registry: params = (d sigma0 + P_R, 1/tau, gamma)
+        law = rate_law_90("activation", m)
+        cell = (xp0, xm0, ei, fc, w, law.params, m.remanence_strain_delta * m.prestress)
         return cell
 
     def _rod(self, dt):

@@ -135,7 +135,7 @@ class Ferroelectric180(HysteresisModel):
 
             state.previous_step = evolve180_bdf2_restart(
                 timepts, inputs, x, state.previous.reshape(-1), state.previous_step, self._ei, self._fc,
-                self._w, law.code, law.scale, law.c1, law.c2, sums, np.empty(inputs.size, dtype=np.int64),
+                self._w, law.code, self._law_params, sums, np.empty(inputs.size, dtype=np.int64),
             )  # fmt: skip
             return sums[None, :]
         state.previous_step = _k.evolve180(
