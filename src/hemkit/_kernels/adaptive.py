@@ -203,9 +203,7 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
 
 
 @jit
-def solve_exact(
-    r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables, xtol, max_eval, out
-):
+def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables, xtol, max_eval, out):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
 
     Bracket from u_prev: P(u) >= P(u_prev) above u_prev, so F(r - c P(u_prev)) has the
@@ -477,9 +475,7 @@ def run_adaptive(
                 30 if solver == SOLVE_NEWTON else 0,
                 res,
             )
-        commit_regressors(
-            u, x, ei, fc, basis_i, basis_c, rule, law, params, h, g_lo, inv_h, tables, row, reg
-        )
+        commit_regressors(u, x, ei, fc, basis_i, basis_c, rule, law, params, h, g_lo, inv_h, tables, row, reg)
         pb = 0.0
         pbhat = 0.0
         vxi = 0.0

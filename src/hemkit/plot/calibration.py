@@ -39,9 +39,7 @@ def plot_fit(fit_result, *, max_records: int = 6):
     panels = [(i, j) for i, r in enumerate(problem.records[:max_records]) for j in range(len(r.output_names))]
     ncol = min(len(panels), 3)
     nrow = int(np.ceil(len(panels) / ncol))
-    fig, axes = subplots(
-        nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False
-    )
+    fig, axes = subplots(nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), layout="constrained", squeeze=False)
     for ax, (i, j) in zip(axes.flat, panels, strict=False):
         r = problem.records[i]
         ci, (fx, xlabel) = _loop_input(problem, r)
@@ -116,9 +114,7 @@ def plot_marginals(posterior, *, truth: dict | None = None, level: float = 0.95,
     names = posterior.names[:max_params]
     ncol = min(len(names), 3)
     nrow = int(np.ceil(len(names) / ncol))
-    fig, axes = subplots(
-        nrow, ncol, figsize=(3.6 * ncol, 2.8 * nrow), layout="constrained", squeeze=False
-    )
+    fig, axes = subplots(nrow, ncol, figsize=(3.6 * ncol, 2.8 * nrow), layout="constrained", squeeze=False)
     flat = posterior.flat
     q = (0.5 * (1 - level), 0.5 * (1 + level))
     for ax, (k, name) in zip(axes.flat, enumerate(names), strict=False):
@@ -148,9 +144,7 @@ def plot_pairs(posterior, *, max_params: int = 6, max_points: int = 3000):
     flat = posterior.flat[:, :d]
     if flat.shape[0] > max_points:
         flat = flat[:: int(np.ceil(flat.shape[0] / max_points))]
-    fig, axes = subplots(
-        d, d, figsize=(1.9 * d + 0.6, 1.9 * d + 0.6), layout="constrained", squeeze=False
-    )
+    fig, axes = subplots(d, d, figsize=(1.9 * d + 0.6, 1.9 * d + 0.6), layout="constrained", squeeze=False)
     for i in range(d):
         for j in range(d):
             ax = axes[i, j]

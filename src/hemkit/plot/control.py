@@ -105,9 +105,7 @@ def plot_inversion_error(cases, e_max=None):
 def plot_closed_loop_field(cases):
     """Fig. 4.4: the applied (quantized) field."""
     cases = _cases(cases)
-    fig, axes = subplots(
-        1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
-    )
+    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False)
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         ax.step(r.timepts, r.field / 1e6, where="pre", lw=0.7)
@@ -121,9 +119,7 @@ def plot_closed_loop_field(cases):
 def plot_sliding_surface(cases, lam: float):
     """Fig. 4.5: s = lam y1 + y2 along the output trajectory (``lam`` [1/s])."""
     cases = _cases(cases)
-    fig, axes = subplots(
-        1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False
-    )
+    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False)
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         ax.plot(r.timepts, r.trajectory_surface(lam) * _MU, lw=0.7)

@@ -46,9 +46,7 @@ def plot_relative_error(cases):
 
     ``cases``: list of (label, OptimalControlResult).
     """
-    fig, axes = subplots(
-        1, len(cases), figsize=(4.2 * len(cases), 3), squeeze=False, layout="constrained"
-    )
+    fig, axes = subplots(1, len(cases), figsize=(4.2 * len(cases), 3), squeeze=False, layout="constrained")
     for ax, (label, res) in zip(axes[0], cases, strict=True):
         rel = np.abs(res.objective.mean_error[1:]) / np.abs(res.reference[1:]) * 100
         ax.plot(res.timepts[1:], rel, lw=1)
