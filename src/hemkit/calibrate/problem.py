@@ -355,7 +355,11 @@ class FitProblem:
         """
         base = self.__dict__.get("_base_model")
         if base is None:
-            base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method)
+            # Mixture-weight fits are separable only if the outputs are linear in the weights: a
+            # density renormalized by its mass (the presets' default) divides by sum_k c_k m_k,
+            # so those fits keep the raw quadrature mass; all others use the preset default.
+            base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method,
+                                        renormalize=not self.weight_field)  # fmt: skip
             self._base_model = base
         if preset is self.preset:
             return base
