@@ -368,7 +368,11 @@ class FitProblem:
         """
         base = self.__dict__.get("_base_model")
         if base is None:
-            base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method)
+            # Mixture-weight fits are separable only if the outputs are linear in the weights: a
+            # density renormalized by its mass (the presets' default) divides by sum_k c_k m_k,
+            # so those fits keep the raw quadrature mass; all others use the preset default.
+            base = self.cls.from_preset(self.preset, grid=self.grid, rates=self.rates, method=self.method,
+                                        renormalize=not self.weight_field)  # fmt: skip
             self._base_model = base
         if preset is self.preset:
             return base
@@ -492,7 +496,6 @@ class FitProblem:
             and all(n in density_names for n in simulated)
             and g.coercive_range is not None
             and g.interaction_range is not None
-            and not g.renormalize
             and size <= STATE_BYTES
         )
         self._states = None
@@ -562,6 +565,8 @@ class FitProblem:
         cq, iq = self._quadrature
         cw = cq * d.coercive_density().pdf(g.coercive_nodes)
         iw = iq * d.interaction_density().pdf(g.interaction_nodes)
+        if g.renormalized:  # as build_grid: presets renormalize the density mass by default
+            cw, iw = cw / cw.sum(), iw / iw.sum()
         return self._from_states(base, np.outer(iw, cw).reshape(-1))
 
     def _from_states(self, model, weights=None):

@@ -36,6 +36,7 @@ from .._validate import as_finite_array, check_choice, check_finite, check_int, 
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
 from ..params import ActuatorParams, DensityParams, Ferro90Material, GridParams, Preset, load_preset
+from ..rates import rate_law_90
 from ..uq.distributions import as_distribution
 from ..uq.executors import map_tasks
 from ..uq.quadrature import QuadratureRule, rule_1d, smolyak_grid, tensor_grid
@@ -216,12 +217,18 @@ class RodStrainPlant:
         check_finite("initial_strain", self.initial_strain)
 
     @classmethod
-    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", grid: GridParams | None = None):
-        """From a 90-degree preset with an [actuator] section."""
+    def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", grid: GridParams | None = None,
+                    renormalize: bool = True):  # fmt: skip
+        """From a 90-degree preset with an [actuator] section.
+
+        ``renormalize`` (default True, as ``Ferroelectric90.from_preset``) divides the discrete
+        density by its mass so it integrates to exactly 1; False keeps the raw quadrature mass.
+        """
         p = preset if isinstance(preset, Preset) else load_preset(preset)
         if p.kind != "ferro90" or p.actuator is None:
             raise ParameterError(f"preset {p.name!r} must be a ferro90 model with an [actuator] section")
-        return cls(p.material, p.densities, p.actuator, grid or p.grid)
+        g = dataclasses.replace(grid or p.grid, renormalize=bool(renormalize))
+        return cls(p.material, p.densities, p.actuator, g)
 
     @staticmethod
     def parameter_names() -> tuple[str, ...]:
@@ -290,8 +297,9 @@ class RodStrainPlant:
         ei = np.ascontiguousarray(g.interaction_nodes, dtype=float)
         fc = np.ascontiguousarray(g.coercive_nodes, dtype=float)
         w = np.ascontiguousarray(g.weights, dtype=float).reshape(-1)
-        cell = (xp0, xm0, ei, fc, w, m.field_coupling, m.remanence_strain_delta * m.prestress,
-                1.0 / m.relaxation_time, m.activation_gamma)  # fmt: skip
+        # the smooth activation law (2.30) from the one registry: params = (d sigma0 + P_R, 1/tau, gamma)
+        law = rate_law_90("activation", m)
+        cell = (xp0, xm0, ei, fc, w, law.params, m.remanence_strain_delta * m.prestress)
         return cell
 
     def _rod(self, dt):

@@ -98,10 +98,53 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
         i = int(np.argmax(bad))
         raise ParameterError(
             f"variable-step BDF2 is zero-stable only for step ratios h_n/h_(n-1) < 1 + sqrt(2) "
-            f"= {BDF2_MAX_STEP_RATIO:.6g}; step {i + 1} has ratio {float(r[i]):.6g} "
-            f"({float(steps[i + 1]):.6g} s after {float(steps[i]):.6g} s). Use steps that grow "
+            f"= {BDF2_MAX_STEP_RATIO:.6g}; a step of {float(steps[i + 1]):.6g} s after one of "
+            f"{float(steps[i]):.6g} s has ratio {float(r[i]):.6g}. Use steps that grow "
             "more slowly or method='implicit_euler'"
         )
+
+
+@dataclass(frozen=True)
+class InverseBinding:
+    """What the compiled inverse loop needs from a model (:meth:`HysteresisModel.inverse_binding`).
+
+    Attributes
+    ----------
+    loop : compiled function
+        The inverse loop for this model (``hemkit._kernels.inverse.make_inverse_loop``),
+        called as ``loop(data, targets, ...)``.
+    data : tuple
+        The model's arrays (tables, state views, weights), passed to both.
+    kc, mc : ndarray, shape (1 or n_steps, 4)
+        Output rows of :meth:`ModelContract.output_coefficients`, padded to 3 integrals.
+    quantized : bool
+        The output depends on the quantized level only (no exact correction in a cell).
+    """
+
+    loop: object
+    data: tuple
+
+    @property
+    def slots(self) -> tuple:
+        """``data`` padded with empty arrays to the loop's fixed number of array arguments."""
+        from .._kernels.inverse import N_SLOTS
+
+        return self.data + (_EMPTY,) * (N_SLOTS - len(self.data))
+
+    kc: np.ndarray
+    mc: np.ndarray
+    quantized: bool = False
+
+
+_EMPTY = np.zeros(0)
+
+
+def pad_coefficients(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pad (n, 1 + n_integrals) coefficient rows with zeros to (n, 4) for the inverse kernel."""
+    out = np.zeros((2, k.shape[0], 4))
+    out[0, :, : k.shape[1]] = k
+    out[1, :, : m.shape[1]] = m
+    return np.ascontiguousarray(out[0]), np.ascontiguousarray(out[1])
 
 
 @dataclass
@@ -208,7 +251,24 @@ class HysteresisResponse:
 
 
 class ModelContract(ABC):
-    """The hooks every hemkit model offers (see the module docstring)."""
+    """The hooks every hemkit model offers (see the module docstring).
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-3)
+    >>> s = m.initial_state("depoled")
+    >>> y = m.step_outputs([0.0, 1e6], s)  # read-only look-ahead, shape (n_outputs, 2)
+    >>> p, s1 = m.step(1e6, s)
+    >>> a, b = m.affine_output(s1)  # P = a + b E at the new state
+    >>> bool(abs(a[0] + b[0] * 1e6 - p) < 1e-15), bool(abs(y[0, 1] - p) < 1e-14)
+    (True, True)
+    >>> m.integrals(s1, weights=np.stack([m.weights, 2 * m.weights])).shape  # per basis
+    (1, 2)
+    >>> m2 = m.replace(coercive_log_std=0.3)  # same nodes, new density weights
+    >>> bool((m2.grid.coercive_nodes == m.grid.coercive_nodes).all()), m2.densities.coercive_log_std
+    (True, 0.3)
+    """
 
     output_names: tuple[str, ...] = ()
     output_units: tuple[str, ...] = ()
@@ -382,34 +442,56 @@ class HysteresisModel(ModelContract):
                 from ..exceptions import HemkitWarning
 
                 lo, hi = self.grid.interaction_nodes[[0, -1]]
+                scaled = ("it was renormalized to 1 (the density truncated to this range)"
+                          if self.grid.renormalized else "outputs are scaled accordingly")  # fmt: skip
                 warnings.warn(
                     f"the grid carries only {self.grid.density_integral:.3f} of the density mass "
-                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); outputs are scaled accordingly. Use more "
+                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); {scaled}. Use more "
                     "interaction nodes (a uniform table grid spans N_I x interleave x input step)",
                     HemkitWarning,
                     stacklevel=3,
                 )
+
+    #: constructor options of a subclass beyond the common ones (e.g. the 90-degree ``strain``)
+    _extra_options: tuple[str, ...] = ()
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):
         """Build from a shipped preset name, a TOML path or a :class:`Preset`.
 
         ``options`` override the preset's choices: ``grid``, ``rates``, ``method``, ``dt``,
-        ``table``, ``interleave``, ``input_set``. With ``table='shifted'`` or
-        ``'interleaved'`` and a :class:`GridParams` grid, the E_I rule becomes the uniform
-        trapezoid grid the layout needs (:func:`hemkit.tables.table_grid_params`), and the
-        quantized inputs default to the preset's ``[input]`` section.
+        ``table``, ``interleave``, ``input_set`` and the model's own options (90-degree:
+        ``strain``). With ``table='shifted'`` or ``'interleaved'`` and a :class:`GridParams`
+        grid, the E_I rule becomes the uniform trapezoid grid the layout needs
+        (:func:`hemkit.tables.table_grid_params`), and the quantized inputs default to the
+        preset's ``[input]`` section. Two compatibility options:
+
+        ``renormalize`` : bool, default True
+            Divide the discrete density by its mass so it integrates to exactly 1 (as hemtool
+            normalises the product of its two weight vectors): a depoled start then gives
+            P(0) = 0 instead of -P_R (1 - mass). ``False`` keeps the raw quadrature mass; the
+            raw value is always ``model.grid.density_integral``. Applies to a GridParams grid
+            (a ready :class:`~hemkit.grid.Grid` is used as it is).
+        ``rounding`` : {'half_even', 'half_away'}, default 'half_even'
+            Tie rule of the quantized input set (:class:`~hemkit.tables.QuantizedInputs`).
         """
-        from ..tables import table_grid_params
+        import dataclasses as _dc
+
+        from ..tables import QuantizedInputs, table_grid_params
 
         p = load_preset(preset or cls._default_preset) if not isinstance(preset, Preset) else preset
         if p.kind != cls._preset_kind:
             raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls._preset_kind}")
-        valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set"}
+        valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set", "renormalize",
+                 "rounding", *cls._extra_options}  # fmt: skip
         unknown = set(options) - valid
         if unknown:
             raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: {', '.join(sorted(valid))}")
+        renormalize = bool(options.pop("renormalize", True))
+        rounding = options.pop("rounding", None)
         options.setdefault("grid", p.grid)
+        if isinstance(options["grid"], GridParams):
+            options["grid"] = _dc.replace(options["grid"], renormalize=renormalize)
         if p.rates:
             options.setdefault("rates", p.rates)
         if options.get("table") is not None:
@@ -417,10 +499,16 @@ class HysteresisModel(ModelContract):
                 if p.input is None:
                     raise ParameterError(f"preset {p.name!r} has no [input] section; pass input_set")
                 options["input_set"] = p.input
+            if rounding is not None and cls._preset_kind != "sma":
+                q = options["input_set"]
+                q = q if isinstance(q, QuantizedInputs) else QuantizedInputs.from_params(q)
+                options["input_set"] = _dc.replace(q, rounding=rounding)
             if options["table"] in ("shifted", "interleaved") and isinstance(options["grid"], GridParams):
                 options["grid"] = table_grid_params(
                     options["grid"], options["input_set"], options.get("interleave", 1)
                 )
+        elif rounding is not None:
+            raise ParameterError("rounding applies to the quantized inputs of a table: pass table=... too")
         return cls(p.material, p.densities, **options)
 
     def _set_grid(self, grid: Grid) -> None:
@@ -517,7 +605,7 @@ class HysteresisModel(ModelContract):
             if not np.isfinite(x).all():
                 i = np.unravel_index(int(np.argmax(~np.isfinite(x))), x.shape)
                 raise ParameterError(
-                    f"state.{name} must be finite; entry {tuple(int(v) for v in i)} is {x[i]!r}"
+                    f"state.{name} must be finite; entry {tuple(int(v) for v in i)} is {float(x[i])!r}"
                 )
         if not math.isfinite(state.previous_step) or state.previous_step < 0:
             raise ParameterError(
@@ -546,12 +634,7 @@ class HysteresisModel(ModelContract):
                     steps = np.concatenate([[state.previous_step], steps])
                 check_bdf2_ratios(steps)
             return self._advance(timepts, inputs, state), None, 0
-        steps = np.diff(timepts)
-        if np.abs(steps - self.dt).max() > 1e-9 * self.dt:
-            raise ParameterError(
-                f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
-                f"timepts has steps in [{steps.min()!r}, {steps.max()!r}]"
-            )
+        self._check_uniform(np.diff(timepts))
         levels = np.empty(inputs.size, dtype=np.int64)
         integrals, clamped = self._advance_table(inputs, state, levels)
         state.previous, state.previous_step = None, 0.0
@@ -566,8 +649,12 @@ class HysteresisModel(ModelContract):
     def _output_values(self, u, *integrals) -> tuple:
         """The output equations on floats or arrays: one value per output name."""
 
-    def _outputs(self, inputs: np.ndarray, integrals: np.ndarray) -> np.ndarray:
-        """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t)."""
+    def _outputs(self, inputs: np.ndarray, integrals: np.ndarray, quantized=None) -> np.ndarray:
+        """Apply the output equations: (n_t,) inputs, (n_int, n_t) -> (n_out, n_t).
+
+        ``quantized`` (n_inputs, n_t) holds the levels a table model's state update used, for
+        outputs defined at the level (the 90-degree ``strain='hemtool'``).
+        """
         return np.vstack(self._output_values(inputs, *integrals))
 
     def _check_input_values(self, u: np.ndarray) -> None:  # noqa: B027 - optional hook
@@ -627,7 +714,7 @@ class HysteresisModel(ModelContract):
         return HysteresisResponse(
             timepts=t,
             inputs=np.atleast_2d(u).copy(),
-            outputs=self._outputs(u, integrals),
+            outputs=self._outputs(u, integrals, quantized),
             output_names=self.output_names,
             output_units=self.output_units,
             integrals=integrals,
@@ -658,8 +745,10 @@ class HysteresisModel(ModelContract):
             raise ParameterError("step() needs a fixed time step: construct the model with dt=...")
         inp = self._step_inputs(u)
         new = self._check_state(state).copy()
-        integrals = self._run(np.array([0.0, self.dt]), inp, new)[0]
-        y = self._outputs(inp[..., 1:], integrals[:, 1:])[:, 0]
+        integrals, quantized, _ = self._run(np.array([0.0, self.dt]), inp, new)
+        y = self._outputs(inp[..., 1:], integrals[:, 1:], None if quantized is None else quantized[:, 1:])[
+            :, 0
+        ]
         return (float(y[0]) if y.size == 1 else y), new
 
     def _step_inputs(self, u) -> np.ndarray:
@@ -717,11 +806,87 @@ class HysteresisModel(ModelContract):
         if st.previous is not None and self.method in ("bdf2", "bdf2_restart") and st.previous_step > 0:
             check_bdf2_ratios(np.array([st.previous_step, dt]))
         integrals = self._candidate_integrals(u, st, dt)
-        return self._outputs(u[0] if k == 1 else u, integrals)
+        quantized = None
+        if self.table is not None:
+            q = self.table.inputs
+            quantized = q.levels[q.quantize(u[0])[0]][None, :]
+        return self._outputs(u[0] if k == 1 else u, integrals, quantized)
 
     @abstractmethod
     def _candidate_integrals(self, candidates: np.ndarray, state: HemState, dt: float) -> np.ndarray:
         """Integrals (n_integrals, n) one step ahead for each column of ``candidates``."""
+
+    # ------------------------------------------------------------------ inverse hooks
+    def inverse_levels(self):
+        """The quantized levels of :attr:`control_input` the inverse searches (QuantizedInputs)."""
+        if self.table is None:
+            raise ParameterError(
+                "the inverse searches a quantized input set: build the model with table=... "
+                "(e.g. from_preset(dt=..., table='shifted'))"
+            )
+        return self.table.inputs
+
+    def monotone_range(self, output: str, fixed=None) -> tuple[float, float, float, str]:
+        """(lo, hi, direction, reason): where ``output`` is monotone in the controlled input.
+
+        ``direction`` is +1 if the output one step ahead increases with the input, -1 if it
+        decreases; ``reason`` names the result that sets the range. ``fixed`` holds the
+        other inputs per step (SMA: stress).
+        """
+        check_choice("output", output, self.output_names)
+        return -math.inf, math.inf, 1.0, ""
+
+    def inverse_binding(self, output: str, state: HemState, dts: np.ndarray, fixed=None) -> InverseBinding:
+        """The compiled evaluate/commit pair and data for :func:`hemkit.invert` (see InverseBinding).
+
+        ``state`` is advanced in place by the inverse through the arrays in ``data``.
+        """
+        raise ParameterError(f"{type(self).__name__} has no compiled inverse")
+
+    def full_inputs(self, control, fixed=None) -> np.ndarray:
+        """Input rows from the controlled input's values and the others' (``fixed``)."""
+        control = np.atleast_1d(np.asarray(control, dtype=float))
+        if len(self.input_names) == 1:
+            return control
+        rows = np.empty((len(self.input_names), control.size))
+        others = np.atleast_2d(np.asarray(fixed, dtype=float))
+        j = 0
+        for i, name in enumerate(self.input_names):
+            if name == self.control_input:
+                rows[i] = control
+            else:
+                rows[i] = np.broadcast_to(others[j], control.shape)
+                j += 1
+        return rows
+
+    def _output_row(self, output: str, inputs=None) -> tuple[np.ndarray, np.ndarray]:
+        check_choice("output", output, self.output_names)
+        i = self.output_names.index(output)
+        k, m = self.output_coefficients(inputs)
+        return k[i : i + 1], m[i : i + 1]
+
+    def _check_uniform(self, steps: np.ndarray) -> None:
+        if steps.size and np.abs(steps - self.dt).max() > 1e-9 * self.dt:
+            raise ParameterError(
+                f"a table-driven model needs uniform steps equal to dt = {self.dt!r} s; "
+                f"timepts has steps in [{float(steps.min())!r}, {float(steps.max())!r}]"
+            )
+
+    #: coefficient planes per table entry (0: no implicit-Euler look-up table)
+    table_planes: int = 0
+
+    def fill_table(self, rows: np.ndarray, dt: float, out: np.ndarray) -> None:
+        """Fill ``out[p, r * n_c + k]`` with the step-``dt`` coefficients at effective field ``rows[r]``."""
+        raise ParameterError(f"{type(self).__name__} has no implicit-Euler coefficient table")
+
+    def table_stepper(self, state: HemState):
+        """A function ``advance(u, count) -> (clamped, y)`` stepping ``state`` in place.
+
+        One compiled call per step (quantize, table step, periodic flush) plus the output
+        equations on floats, for :class:`~hemkit.models.TableStepper`; ``count`` is the step
+        number (flush schedule); ``y`` is a float for one output, else a tuple.
+        """
+        raise ParameterError("TableStepper needs a table-driven model (build it with table=...)")
 
     def _table_dt(self, dt: float) -> None:
         if abs(dt - self.dt) > 1e-9 * self.dt:
