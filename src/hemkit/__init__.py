@@ -19,6 +19,7 @@ from .models import (
     HemState,
     HysteresisModel,
     HysteresisResponse,
+    ModelContract,
     ShapeMemoryAlloy,
     SlowInputFerroelectric180,
     SmaThermalState,
@@ -129,4 +130,5 @@ __all__ = [
     "PIController",
     "TemperatureObserver",
     "tune_pi",
+    "ModelContract",
 ]

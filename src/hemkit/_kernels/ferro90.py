@@ -25,54 +25,83 @@ def _sums90(w, xp, xm):
 
 
 @jit
-def evolve90(
-    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w,
-    law, q, e_stress, c1, c2, bdf2, sum_diff, sum_total,
-):  # fmt: skip
-    """Advance (x+, x-) by implicit Euler (2.36) or BDF2 with rates evaluated per cell.
+def weighted_difference(w_ei, xp, xm):
+    """Sum w_ei (x+ - x-): the E_I-weighted integral of the mesoscopic strain (2.25)."""
+    acc = 0.0
+    for i in range(xp.shape[0]):
+        acc += w_ei[i] * (xp[i] - xm[i])
+    return acc
 
-    q = d sigma0 + P_R, e_stress = eps_Delta_R sigma0 (see ``cells.ie90_coefficients``).
-    Returns the last step.
+
+@jit
+def direct_step90(u, h, h_prev, bdf2, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress,
+                  store):  # fmt: skip
+    """One step of every cell to input ``u``; return (sum_diff, sum_total, sum_ei) of the new state.
+
+    Implicit Euler (2.36) or BDF2 with rates evaluated per cell; ``params`` = (q, c1, c2) with
+    q = d sigma0 + P_R (the law's scale), e_stress = eps_Delta_R sigma0 (see
+    ``cells.ie90_coefficients``). ``sum_ei`` = sum w E_I (x+ - x-) (``w_ei`` = w E_I, the
+    mesoscopic strain's extra integral; one FMA per cell in a loop bound by the rate
+    evaluation). With ``store`` the state is updated in place, otherwise nothing is written.
     """
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     ni = ei.shape[0]
     nc = fc.shape[0]
-    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
-    for n in range(1, inputs.shape[0]):
-        h = timepts[n] - timepts[n - 1]
-        u = inputs[n]
-        a = 1.0
-        b = 0.0
-        beta = 1.0
-        if bdf2 and h_prev > 0.0:
-            a, b, beta = bdf2_coefficients(h, h_prev)
-        hb = beta * h
-        sd = 0.0
-        st = 0.0
-        for j in range(ni):
-            qe = q * (ei[j] + u)
-            base = j * nc
-            for k in range(nc):
-                i = base + k
-                n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
-                r0 = a * xp[i] - b * xp_prev[i]
-                r1 = a * xm[i] - b * xm_prev[i]
-                xpn = flush(n00 * r0 + n01 * r1 + d0)
-                xmn = flush(n10 * r0 + n11 * r1 + d1)
+    a = 1.0
+    b = 0.0
+    beta = 1.0
+    if bdf2 and h_prev > 0.0:
+        a, b, beta = bdf2_coefficients(h, h_prev)
+    hb = beta * h
+    sd = 0.0
+    st = 0.0
+    se = 0.0
+    for j in range(ni):
+        qe = q * (ei[j] + u)
+        base = j * nc
+        for k in range(nc):
+            i = base + k
+            n00, n01, n10, n11, d0, d1 = ie90_coefficients(law, qe, e_stress, fc[k], c1, c2, hb)
+            r0 = a * xp[i] - b * xp_prev[i]
+            r1 = a * xm[i] - b * xm_prev[i]
+            xpn = flush(n00 * r0 + n01 * r1 + d0)
+            xmn = flush(n10 * r0 + n11 * r1 + d1)
+            if store:
                 xp_prev[i] = xp[i]
                 xm_prev[i] = xm[i]
                 xp[i] = xpn
                 xm[i] = xmn
-                sd += w[i] * (xpn - xmn)
-                st += w[i] * (xpn + xmn)
-        sum_diff[n] = sd
-        sum_total[n] = st
+            sd += w[i] * (xpn - xmn)
+            st += w[i] * (xpn + xmn)
+            se += w_ei[i] * (xpn - xmn)
+    return sd, st, se
+
+
+@jit
+def evolve90(
+    timepts, inputs, xp, xm, xp_prev, xm_prev, h_prev, ei, fc, w, w_ei,
+    law, params, e_stress, bdf2, sum_diff, sum_total, sum_ei,
+):  # fmt: skip
+    """Advance (x+, x-) through ``inputs`` (:func:`direct_step90` per sample); return the last step."""
+    sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    sum_ei[0] = weighted_difference(w_ei, xp, xm)
+    for n in range(1, inputs.shape[0]):
+        h = timepts[n] - timepts[n - 1]
+        sum_diff[n], sum_total[n], sum_ei[n] = direct_step90(
+            inputs[n], h, h_prev, bdf2, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei, law, params, e_stress, True
+        )
         h_prev = h
     return h_prev
 
 
 @jit
-def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
+def build_table90(rows, fc, law, params, e_stress, h, out):
     """Fill the six planes ``out[0..5]`` for every effective field ``rows[r]``."""
+    q = params[0]
+    c1 = params[1]
+    c2 = params[2]
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         qe = q * rows[r]
@@ -87,7 +116,7 @@ def build_table90(rows, fc, law, q, e_stress, c1, c2, h, out):
             out[5, i] = d1
 
 
-@jit
+@jit(inline="always")
 def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     """One table-driven step in place; return (sum_diff, sum_total).
 
@@ -114,7 +143,7 @@ def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     return sd, st
 
 
-@jit
+@jit(inline="always")
 def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     """Read-only evaluation of (sum_diff, sum_total) for the block at ``o`` (no stores)."""
     n = xp.shape[0]
@@ -136,16 +165,43 @@ def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
     return sd, st
 
 
+@jit(inline="always")
+def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
+    """As :func:`eval90_table` plus sum w E_I (x+ - x-) (``w_ei`` = w E_I), no stores."""
+    n = xp.shape[0]
+    a = t00[o : o + n]
+    b = t01[o : o + n]
+    c = t10[o : o + n]
+    e = t11[o : o + n]
+    f = t0[o : o + n]
+    g = t1[o : o + n]
+    sd = 0.0
+    st = 0.0
+    se = 0.0
+    for i in range(n):
+        p = xp[i]
+        m = xm[i]
+        pn = a[i] * p + b[i] * m + f[i]
+        mn = c[i] * p + e[i] * m + g[i]
+        sd += w[i] * (pn - mn)
+        st += w[i] * (pn + mn)
+        se += w_ei[i] * (pn - mn)
+    return sd, st, se
+
+
 @jit
-def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, levels,
-                   sum_diff, sum_total):  # fmt: skip
+def evolve90_table(inputs, u_min, inv_step, n_levels, rounding, offsets, tab, xp, xm, w, w_ei, with_ei,
+                   levels, sum_diff, sum_total, sum_ei):  # fmt: skip
     """Whole time loop through the quantized ``inputs``; returns the clamped count.
 
     As ``ferro180.evolve180_table``: levels are written to ``levels`` and the state is flushed
-    every FLUSH_EVERY steps and on return.
+    every FLUSH_EVERY steps and on return. With ``with_ei`` a second pass per step fills
+    ``sum_ei`` = sum w E_I (x+ - x-) (mesoscopic strains); the default path is unchanged.
     """
-    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels)
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
     sum_diff[0], sum_total[0] = _sums90(w, xp, xm)
+    if with_ei:
+        sum_ei[0] = weighted_difference(w_ei, xp, xm)
     t00 = tab[0]
     t01 = tab[1]
     t10 = tab[2]
@@ -155,6 +211,8 @@ def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, l
     for n in range(1, inputs.shape[0]):
         sum_diff[n], sum_total[n] = step90_table(offsets[levels[n]], t00, t01, t10, t11, t0, t1,
                                                  xp, xm, w)  # fmt: skip
+        if with_ei:
+            sum_ei[n] = weighted_difference(w_ei, xp, xm)
         if n % FLUSH_EVERY == 0:
             flush_array(xp)
             flush_array(xm)
@@ -164,11 +222,12 @@ def evolve90_table(inputs, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, l
 
 
 @jit
-def stream_step90(u, u_min, inv_step, n_levels, offsets, tab, xp, xm, w, count):
-    """One real-time step; return (sum_diff, sum_total, clamped)."""
-    lev, clamped = quantize(u, u_min, inv_step, n_levels)
+def stream_step90(u, u_min, inv_step, n_levels, rounding, offsets, tab, xp, xm, w, w_ei, with_ei, count):
+    """One real-time step; return (sum_diff, sum_total, sum_ei or 0, level, clamped)."""
+    lev, clamped = quantize(u, u_min, inv_step, n_levels, rounding)
     sd, st = step90_table(offsets[lev], tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w)
+    se = weighted_difference(w_ei, xp, xm) if with_ei else 0.0
     if count % FLUSH_EVERY == 0:
         flush_array(xp)
         flush_array(xm)
-    return sd, st, clamped
+    return sd, st, se, lev, clamped

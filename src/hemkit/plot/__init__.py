@@ -1,6 +1,9 @@
 """matplotlib figures of hemkit results (the only place matplotlib is imported).
 
-Every function takes result objects, recomputes nothing, and returns the figure.
+Every function takes result objects, recomputes nothing, and returns a
+``matplotlib.figure.Figure`` built without pyplot, so importing this package never changes
+the user's matplotlib backend. Axis labels come from the result's input/output names and
+units.
 """
 
 from .adaptive import plot_adaptive_loops, plot_adaptive_tracking, plot_tracking_errors, plot_weight_error
@@ -33,6 +36,7 @@ from .figures import (
     plot_inverse,
     plot_loop,
     plot_loop_pair,
+    plot_loops,
     plot_speed_comparison,
     plot_table_memory,
     plot_timeseries,
@@ -66,6 +70,7 @@ __all__ = [
     "plot_inverse",
     "plot_loop",
     "plot_loop_pair",
+    "plot_loops",
     "plot_speed_comparison",
     "plot_table_memory",
     "plot_timeseries",
