@@ -461,13 +461,12 @@ def test_adaptive_plant_rule_at_a_tie():
         x = np.full(ei.size * fc.size, 0.5)
         ee = ei[:, None] + u
         want = np.where(ee > fc[None, :], 1.0, np.where(ee < -fc[None, :], 0.0, 0.5)).reshape(-1)
-        got = _ka.eval_weighted(
-            u, x, ei, fc, w, _ka.SLOW_INPUT, 2, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, np.zeros((1, 2))
-        )
+        params = np.array([1.0, 0.0, 0.0])  # packed (scale, c1, c2); unused by the slow-input rule
+        got = _ka.eval_weighted(u, x, ei, fc, w, _ka.SLOW_INPUT, 2, params, 1.0, 0.0, 1.0, np.zeros((1, 2)))
         assert got == float(w @ want), u
         reg = np.empty(1)
-        _ka.commit_regressors(u, x, ei, fc, fi, fcb, _ka.SLOW_INPUT, 2, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0,
-                              np.zeros((1, 2)), np.empty(1), reg)  # fmt: skip
+        _ka.commit_regressors(u, x, ei, fc, fi, fcb, _ka.SLOW_INPUT, 2, params, 1.0, 0.0, 1.0, np.zeros((1, 2)),
+                              np.empty(1), reg)  # fmt: skip
         assert_array_equal(x, want)
         assert reg[0] == want.sum()
 
