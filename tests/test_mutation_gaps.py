@@ -465,8 +465,8 @@ def test_adaptive_plant_rule_at_a_tie():
         got = _ka.eval_weighted(u, x, ei, fc, w, _ka.SLOW_INPUT, 2, params, 1.0, 0.0, 1.0, np.zeros((1, 2)))
         assert got == float(w @ want), u
         reg = np.empty(1)
-        _ka.commit_regressors(u, x, ei, fc, fi, fcb, _ka.SLOW_INPUT, 2, params, 1.0, 0.0, 1.0, np.zeros((1, 2)),
-                              np.empty(1), reg)  # fmt: skip
+        _ka.commit_regressors(u, x, ei, fc, fi, fcb, _ka.SLOW_INPUT, 2, params, 1.0, 0.0, 1.0,
+                              np.zeros((1, 2)), np.empty(1), reg)  # fmt: skip
         assert_array_equal(x, want)
         assert reg[0] == want.sum()
 
