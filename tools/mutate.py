@@ -413,7 +413,7 @@ MUTANTS = [
       "        jac[:, k] = -w * (problem.predict(zp) - problem.predict(zm)) / (zp[k] - zm[k])\n",
       "        jac[:, k] = -w * (problem.predict(zp) - problem.predict(zm)) / (zp[k] - z[k])\n",
       "central-difference Jacobian divided by the forward step only (covariance 4x too small)",
-      "tests/test_calibrate.py"),
+      f"{G}::test_lsq_jacobian_matches_central_differences_for_every_parameter", "tests/test_calibrate.py"),
     M("lsq.inverse-amplitude-sign", "calibrate/lsq.py",
       "            dc_dx = -1.0 / x**2 if term.kind", "            dc_dx = 1.0 / x**2 if term.kind",
       "d(1/x)/dx with the wrong sign: standard deviations unchanged, correlations flip",
