@@ -43,7 +43,7 @@ from .params import (
     load_preset,
 )
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 # Chapter 4 control: actuators, the closed loop, sliding-mode controllers
 from .actuators import LinearActuator, NanopositioningStage, RodActuator  # noqa: E402

@@ -162,7 +162,8 @@ class ControlParameterization:
 def rod_actuator_coefficients(actuator: ActuatorParams, material: Ferro90Material) -> tuple[float, float]:
     """(a, b) [1/s] of the rod (4.3)/(6.11): a = -(A + s_E L k)/(s_E L c), b = A/(s_E L c).
 
-    Kept here under a clear name so the lead can route it through ``hemkit.actuators``.
+    The same :meth:`ActuatorParams.coefficients` that :class:`hemkit.actuators.RodActuator`
+    is built from, so the adjoint's rod and the closed loop's rod cannot drift apart.
     """
     return actuator.coefficients(material.elastic_compliance)
 
