@@ -15,6 +15,7 @@ from hemkit.classical import (
     Envelope,
     PrandtlIshlinskii,
     PreisachModel,
+    fit_generalized_pi,
     fit_pi,
     fit_preisach,
     fit_preisach_forc,
@@ -364,6 +365,35 @@ def test_preisach_fit_and_smoothness_penalty(rng):
     rough = [np.abs(np.diff(f.model.relay_weights[np.tril_indices(6)])).sum() for f in (plain, smooth)]
     assert rough[1] < rough[0]  # the penalty smooths the plane ...
     assert smooth.rms > plain.rms  # ... at the price of the fit
+
+
+def test_a_calibration_record_gives_the_same_fit_as_the_arrays(rng):
+    from hemkit.calibrate import Nuisance, Record
+
+    true = PrandtlIshlinskii([0.2, 0.6, 1.1], [0.4, 0.3, 0.2], linear_weight=0.25, input_range=(-2, 2))
+    u = 2.0 * np.sin(np.linspace(0, 8 * np.pi, 400)) * np.linspace(1, 0.3, 400)
+    y = true.simulate(_t(400), u).outputs[0] + 0.05 + 0.002 * rng.standard_normal(400)
+    with_offset = Record(u, y, timepts=_t(400), nuisance=Nuisance(offset=True))
+    no_offset = Record(u, y, timepts=_t(400))
+    kw = {"input_range": (-2, 2), "skip": 10}
+    cases = [
+        (fit_pi, {**kw, "thresholds": [0.2, 0.6, 1.1]}),
+        (fit_generalized_pi, {**kw, "n_thresholds": 4, "max_nfev": 5}),
+        (fit_preisach, {**kw, "n_cells": 6}),
+    ]
+    for fn, opts in cases:
+        for rec, offset in ((with_offset, True), (no_offset, False)):
+            a, b = fn(rec, **opts), fn(u, y, offset=offset, **opts)
+            assert a.rms == b.rms and a.model.offset == b.model.offset
+            assert (a.model.offset != 0.0) is offset  # the record's nuisance switches the offset
+        assert fn(no_offset, offset=True, **opts).rms == fn(u, y, **opts).rms  # explicit offset wins
+    assert fit_pi(with_offset, **kw).model.offset == pytest.approx(0.05, abs=0.01)
+    with pytest.raises(ParameterError, match="not both"):
+        fit_pi(with_offset, y)
+    with pytest.raises(ParameterError, match="drift are not supported"):
+        fit_pi(Record(u, y, timepts=_t(400), nuisance=Nuisance(offset=True, drift=True)))
+    with pytest.raises(ParameterError, match="give the outputs"):
+        fit_preisach(u)
 
 
 # ------------------------------------------------------------------------------------------------ errors

@@ -17,6 +17,13 @@ Default grids (documented, data-driven):
 
 ``skip`` drops the first samples from the fit: before the input has visited its extremes
 the model state depends on the unknown initial state, afterwards it does not.
+
+Each fit takes either plain arrays ``(inputs, outputs)`` or one
+:class:`hemkit.calibrate.Record` (the calibration data interface) as ``inputs`` with
+``outputs`` omitted: its single input and output rows are fitted and its
+``Nuisance(offset=True)`` switches on the free output offset (``offset`` then defaults to
+the record's nuisance). The other nuisance terms (drift, leakage, field shift) have no
+counterpart in these linear fits and raise.
 """
 
 from __future__ import annotations
@@ -84,6 +91,31 @@ def _check_size(n_rows: int, n_cols: int) -> None:
             f"the fit would build a {n_rows} x {n_cols} regressor matrix ({need / 1e9:.1f} GB > "
             f"{MAX_REGRESSOR_BYTES / 1e9:.0f} GB): decimate the record or use fewer cells/thresholds"
         )
+
+
+def _unpack(inputs, outputs, offset):
+    """(inputs, outputs, offset) from arrays or a :class:`hemkit.calibrate.Record`."""
+    from ..calibrate.data import Record
+
+    if not isinstance(inputs, Record):
+        if outputs is None:
+            raise ParameterError("give the outputs with the inputs, or a hemkit.calibrate.Record")
+        return inputs, outputs, True if offset is None else bool(offset)
+    rec = inputs
+    if outputs is not None:
+        raise ParameterError("give either a Record or (inputs, outputs), not both")
+    if rec.inputs.shape[0] != 1 or rec.outputs.shape[0] != 1:
+        raise ParameterError(
+            f"record {rec.name!r} has {rec.inputs.shape[0]} input and {rec.outputs.shape[0]} output "
+            "row(s); the classical fits take one of each"
+        )
+    other = [n for n in rec.nuisance.names if n != "offset"]
+    if other:
+        raise ParameterError(
+            f"record {rec.name!r}: nuisance term(s) {', '.join(other)} are not supported by the classical "
+            "fits (only offset)"
+        )
+    return rec.inputs[0], rec.outputs[0], rec.nuisance.offset if offset is None else bool(offset)
 
 
 def _record(inputs, outputs, skip):
@@ -154,11 +186,11 @@ def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> n
 
 def fit_pi(
     inputs,
-    outputs,
+    outputs=None,
     *,
     thresholds=None,
     n_thresholds: int = DEFAULT_N_THRESHOLDS,
-    offset: bool = True,
+    offset: bool | None = None,
     input_range=None,
     initial_state="virgin",
     skip: int = 0,
@@ -171,13 +203,15 @@ def fit_pi(
     Parameters
     ----------
     inputs, outputs : array_like, shape (n_times,)
-        The record (input units, output units).
+        The record (input units, output units); or a :class:`hemkit.calibrate.Record` as
+        ``inputs`` and no ``outputs`` (see the module docstring).
     thresholds : array_like, optional
         Play half-widths r_i > 0, strictly increasing; default :func:`default_pi_thresholds`.
     n_thresholds : int, default 12
         Size of the default grid.
-    offset : bool, default True
-        Fit an output offset.
+    offset : bool, optional
+        Fit an output offset (default True for arrays, the record's ``Nuisance.offset`` for
+        a Record).
     input_range : (float, float), optional
         The identification range (default the data's range); data outside raise.
     initial_state : str, default 'virgin'
@@ -206,6 +240,7 @@ def fit_pi(
     unknown = sorted(set(model_options) - allowed)
     if unknown:
         raise ParameterError(f"fit_pi: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
+    inputs, outputs, offset = _unpack(inputs, outputs, offset)
     u, y, skip = _record(inputs, outputs, skip)
     rng = _range(u, input_range)
     r = (
@@ -251,10 +286,10 @@ def _fit_result_state(model, u, y, skip, res, initial_state):
 
 def fit_generalized_pi(
     inputs,
-    outputs,
+    outputs=None,
     *,
     n_thresholds: int = DEFAULT_N_THRESHOLDS,
-    offset: bool = True,
+    offset: bool | None = None,
     input_range=None,
     initial_state="virgin",
     skip: int = 0,
@@ -266,10 +301,12 @@ def fit_generalized_pi(
     gamma(u) = tanh(a (u - c)) / a (unit slope at c, saturating at c +- 1/a) on both branches;
     a > 0 and c are fitted by :func:`scipy.optimize.least_squares` around the NNLS of
     :func:`fit_pi` (variable projection: the weights are re-solved at every trial envelope).
-    Thresholds: the default grid over the span of gamma(u) on the record.
+    Thresholds: the default grid over the span of gamma(u) on the record. ``inputs`` may be a
+    :class:`hemkit.calibrate.Record` (``outputs`` omitted), as for :func:`fit_pi`.
     """
     from scipy.optimize import least_squares
 
+    inputs, outputs, offset = _unpack(inputs, outputs, offset)
     u, y, skip = _record(inputs, outputs, skip)
     rng = _range(u, input_range)
     half = 0.5 * (rng[1] - rng[0])
@@ -324,13 +361,13 @@ def _difference_matrix(n: int) -> np.ndarray:
 
 def fit_preisach(
     inputs,
-    outputs,
+    outputs=None,
     *,
     n_cells: int = DEFAULT_N_CELLS,
     input_range=None,
     smoothness: float = 0.0,
     linear: bool = True,
-    offset: bool = True,
+    offset: bool | None = None,
     initial_state: str = "negative",
     skip: int = 0,
     **model_options,
@@ -339,7 +376,8 @@ def fit_preisach(
 
     Parameters
     ----------
-    inputs, outputs : array_like, shape (n_times,)
+    inputs, outputs : array_like, shape (n_times,), or a Record as ``inputs``
+        As for :func:`fit_pi`.
     n_cells : int, default 16
         Cells n of the relay grid over ``input_range`` (n (n + 1) / 2 relays).
     input_range : (float, float), optional
@@ -350,8 +388,9 @@ def fit_preisach(
         lambda is dimensionless. Useful with few or noisy data.
     linear : bool, default True
         Fit the reversible term p0 u (p0 >= 0).
-    offset : bool, default True
-        Fit an output offset.
+    offset : bool, optional
+        Fit an output offset (default True for arrays, the record's ``Nuisance.offset`` for
+        a Record).
     initial_state : {'negative', 'positive'}
         Relay states at the first sample.
     skip : int, default 0
@@ -367,6 +406,7 @@ def fit_preisach(
     unknown = sorted(set(model_options) - allowed)
     if unknown:
         raise ParameterError(f"fit_preisach: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
+    inputs, outputs, offset = _unpack(inputs, outputs, offset)
     u, y, skip = _record(inputs, outputs, skip)
     rng = _range(u, input_range)
     lam = check_finite("smoothness", smoothness)
