@@ -16,9 +16,8 @@ waveform at a 10x sweep rate, inverse-compensation error (each model's inverse c
 input, the world's true model is the plant), creep under a held field, the number of fitted
 parameters and the time per step / per inverse step.
 
-HEM fits: hemkit.calibrate is built elsewhere; until it is merged, :func:`fit_hem` fits a few
-log-scaled parameters with :func:`scipy.optimize.least_squares` around ``simulate`` (kept
-small so it can be switched to hemkit.calibrate).
+HEM fits: :func:`fit_hem` calls :func:`hemkit.calibrate.fit` on the training record (the
+output offset as the record's ``Nuisance(offset=True)`` term, data-driven starts).
 """
 
 from __future__ import annotations
@@ -227,6 +226,28 @@ def _initial_guess(u, y, skip, rates):
     return guess, off
 
 
+def _fitted_model(res, dt: float) -> Ferroelectric180:
+    """The fitted model as hemkit.calibrate evaluated it, with the fixed time step ``dt`` [s].
+
+    The fit's model is the start preset's model (its grid nodes) with the fitted values set
+    through ``replace`` (density changes reweight the same nodes): rebuilt here the same way,
+    with ``dt`` so that ``step`` works.
+    """
+    pb = res.problem
+    base = Ferroelectric180.from_preset(pb.preset, grid=pb.grid, rates=pb.rates, method=pb.method, dt=dt)
+    changes = {}
+    for section in ("material", "densities"):
+        new, old = getattr(res.preset, section), getattr(base, section)
+        changes.update(
+            {
+                f.name: getattr(new, f.name)
+                for f in dataclasses.fields(new)
+                if getattr(new, f.name) != getattr(old, f.name)
+            }
+        )
+    return base.replace(**changes) if changes else base
+
+
 def fit_hem(
     timepts,
     inputs,
@@ -238,58 +259,62 @@ def fit_hem(
     max_nfev: int = 200,
     dt: float | None = None,
 ) -> HemFit:
-    """Least-squares fit of a 180-degree HEM to one record (log-scaled parameters + offset).
+    """Least-squares fit of a 180-degree HEM to one record with :func:`hemkit.calibrate.fit`.
 
-    A small stand-in for hemkit.calibrate: parameters ``_HEM_NAMES[rates]`` are fitted as
-    log values with :func:`scipy.optimize.least_squares` (trust-region reflective,
-    finite-difference Jacobian, ``x_scale='jac'``); the output offset is a free linear
-    parameter. ``rates='athermal'`` uses the rate-independent slow-input rule (eq. 2.18);
-    its output is piecewise constant in the parameters at the scale of one cell switching, so
-    it uses central differences with 10 % steps and 9 restarts over (coercive_log_std,
-    interaction_std / coercive_mean) in {0.15, 0.3, 0.5} x {0.1, 0.2, 0.35}.
+    The parameters ``_HEM_NAMES[rates]`` start from a data-driven guess (P_R from the loop
+    height, E_c from the zero crossings, see ``_initial_guess``) within the default bounds of
+    hemkit.calibrate (a factor 10 around the start); the output offset is the record's
+    ``Nuisance(offset=True)`` term, solved exactly with the output amplitudes (P_R; 1/eta for
+    athermal rates) in the separable linear step. The record starts from the depoled state and
+    is fitted from its first sample (``skip`` only sets where the data-driven start looks:
+    hemkit.calibrate fits whole records). ``rates='athermal'`` uses the rate-independent
+    slow-input rule (eq. 2.18) on fixed grid nodes (``range_margin='auto'``), with 9 restarts
+    over (coercive_log_std, interaction_std / coercive_mean) in {0.15, 0.3, 0.5} x
+    {0.1, 0.2, 0.35} from the first fit; the best is kept.
     """
-    from scipy.optimize import least_squares
+    from ..calibrate import Nuisance, fit
+    from ..calibrate import Record as CalRecord
 
     grid = grid or GridParams(16, 16)
     names = _HEM_NAMES[rates]
-    # the athermal rule switches whole cells at sample instants: its output is piecewise constant
-    # in the parameters at the scale of one sample, so its finite differences need larger steps
-    diff_step, jac = (0.1, "3-point") if rates == "athermal" else (1e-3, "2-point")
-    guess, off0 = _initial_guess(inputs, outputs, skip, rates)
-    x0 = np.array([np.log(guess[k]) for k in names] + [off0])
+    method = "slow_input" if rates == "athermal" else "implicit_euler"
+    guess, _ = _initial_guess(inputs, outputs, skip, rates)
     t = np.asarray(timepts, float)
     dt = float(t[1] - t[0]) if dt is None else dt
+    rec = CalRecord(
+        inputs, outputs, timepts=t, name="train", initial_state="depoled", nuisance=Nuisance(offset=True)
+    )
+    preset = load_preset(
+        "pzt_180deg_smith2005"
+    )  # the fixed parts (input range); every fitted value starts from guess
+    opts = {"grid": grid, "rates": rates, "method": method, "range_margin": "auto", "max_nfev": max_nfev}
+    opts["diff_step"] = 1e-5 if rates == "athermal" else 1e-3
 
-    def residual(x):
-        vals = dict(zip(names, np.exp(x[:-1]), strict=True))
-        try:
-            m = _hem_model(rates, vals, grid, dt)
-            y = m.simulate(t, inputs, initial_state="depoled").outputs[0] + x[-1]
-        except Exception:  # an inadmissible trial point: a large, finite residual
-            return np.full(outputs.size - skip, 1e3)
-        return (y - outputs)[skip:]
+    def run(start):
+        return fit(rec, preset, names, start=start, **opts)
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)
-        res = least_squares(residual, x0, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step, jac=jac)
+        # the 95 % intervals of a poorly identified width overflow exp (unused here)
+        warnings.filterwarnings("ignore", "overflow encountered in exp", RuntimeWarning)
+        res = run(guess)
+        nfev = res.nfev
         if rates == "athermal":
-            # the slow-input output is a staircase in the density widths (grid cells switch like
-            # relays), so finite differences barely move them: restart from a small grid of widths
+            # the slow-input output switches whole cells like relays: restart from a small grid of widths
             best = res
             for ls in (0.15, 0.3, 0.5):
                 for ratio in (0.1, 0.2, 0.35):
-                    x1 = res.x.copy()
-                    x1[names.index("coercive_log_std")] = np.log(ls)
-                    x1[names.index("interaction_std")] = np.log(ratio) + x1[names.index("coercive_mean")]
-                    trial = least_squares(
-                        residual, x1, x_scale="jac", max_nfev=max_nfev, diff_step=diff_step, jac=jac
-                    )
+                    start = {n: res.values[n] for n in names}
+                    start.update(coercive_log_std=ls, interaction_std=ratio * start["coercive_mean"])
+                    trial = run(start)
+                    nfev += trial.nfev
                     if trial.cost < best.cost:
                         best = trial
-            best.nfev = int(res.nfev)  # (total evaluations are not tracked across restarts)
             res = best
-    vals = dict(zip(names, np.exp(res.x[:-1]), strict=True))
-    return HemFit(_hem_model(rates, vals, grid, dt), float(res.x[-1]), vals, int(res.nfev), bool(res.success))
+        model = _fitted_model(res, dt)
+    vals = {n: float(res.values[n]) for n in names}
+    offset = float(res.values["offset[train:polarization]"])
+    return HemFit(model, offset, vals, int(nfev), bool(res.success))
 
 
 # ------------------------------------------------------------------------------ fitted models
@@ -698,8 +723,8 @@ def write_report(comparison: Comparison, out) -> Path:
         f"{N_LEVELS} levels (hemkit's shared search kernel); the HEM fits the same bisection through "
         "`step_outputs` for the compensation error, while their µs/inverse step is hemkit's compiled table "
         "inverse (`hemkit.invert`, 257 levels, shifted table) at the fitted grid size (n/a for the athermal "
-        "slow-input rule, which has no table inverse). HEM fits: scipy least_squares around `simulate` "
-        "(a stand-in for hemkit.calibrate). The HEM's µs/step is the direct-rate kernel the fits ran (rates "
+        "slow-input rule, which has no table inverse). HEM fits: `hemkit.calibrate.fit` (offset as a "
+        "nuisance term). The HEM's µs/step is the direct-rate kernel the fits ran (rates "
         "evaluated per cell and step); the table-driven step is much faster (benchmarks/bench_baselines.py).",
     ]
     path = out / "report.md"
