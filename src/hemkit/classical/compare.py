@@ -353,7 +353,18 @@ class Fitted:
 
 
 def _bisect_through_steps(model, initial, targets):
-    """Bisection over N_LEVELS inputs through ``step_outputs`` (the HEM models' generic path)."""
+    """Bisection over N_LEVELS inputs through ``step_outputs`` (the HEM models' generic path).
+
+    Not :func:`hemkit.invert` / :class:`hemkit.InverseCompensator`: those search a table-driven
+    model's quantized input set (``inverse_binding``), and the fitted HEMs here are not
+    table-driven. They run the direct-rate kernel the fits ran (rates evaluated per cell and
+    step; the thermal fit on the Gauss grid of its start densities, the athermal one with the
+    slow-input rule, which has no table form at all). A table-driven copy
+    (``table_grid_params``: a uniform E_I trapezoid rule, 257 quantized inputs) is a different
+    quadrature of the density, so its inverse would compensate another model than the one
+    fitted; ``_hem_table_inverse_time`` uses it for the inverse timing only. This loop drives
+    hemkit's shared search kernel (``_kernels.search``) so the bisection rule is the same.
+    """
     levels = np.linspace(-E_MAX, E_MAX, N_LEVELS)
     st, sf = np.zeros(ST_SIZE, np.int64), np.zeros(SF_SIZE)
     state = model.initial_state(initial)
