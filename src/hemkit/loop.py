@@ -24,7 +24,6 @@ call (``engine='compiled'``) and any Python controller through a Python loop
 
 from __future__ import annotations
 
-import csv
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -238,16 +237,11 @@ class ClosedLoopResponse:
 
     def to_csv(self, path) -> Path:
         """Write every signal as CSV (header with units); return the path."""
-        path = Path(path)
+        from .io import write_csv  # unique temporary file + atomic rename, compiled formatting
+
         names, data = self._columns()
-        tmp = path.with_name(path.name + ".part")
-        with tmp.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(names)
-            for row in zip(*data, strict=True):
-                w.writerow([repr(float(v)) for v in row[:-3]] + [int(v) for v in row[-3:]])
-        tmp.replace(path)
-        return path
+        n = len(names)
+        return write_csv(Path(path), names, data, int_columns=(n - 3, n - 2, n - 1))
 
     def to_mat(self, path) -> Path:
         """Write every signal as MATLAB variables (names as the CSV columns); return the path."""

@@ -11,7 +11,7 @@ respect to all scaled parameters at the optimum, with sigma^2 estimated per outp
 from __future__ import annotations
 
 import math
-from concurrent.futures import Executor, ThreadPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -99,10 +99,10 @@ class FitResult:
             lines.append(f"  {n} = {self.values[n]:.8g} +- {self.std[n]:.3g}")
         text = preset_to_toml(self.preset, header="\n".join(lines))
         if path is not None:
-            path = Path(path)
-            tmp = path.with_name(path.name + ".part")
-            tmp.write_text(text, encoding="utf-8")
-            tmp.replace(path)
+            from ..io import atomic_target  # unique temporary file + atomic rename
+
+            with atomic_target(Path(path)) as tmp:
+                tmp.write_text(text, encoding="utf-8")
         return text
 
     def summary(self) -> str:
@@ -238,13 +238,9 @@ def fit(
     def run_all(weights):
         if len(z_starts) == 1:
             return [_solve_one(problem, z_starts[0], weights, kw)]
-        pool = executor or ThreadPoolExecutor(max_workers=2)
-        try:
-            futs = [pool.submit(_solve_one, problem, zs, weights, kw) for zs in z_starts]
-            return [f.result() for f in futs]
-        finally:
-            if executor is None:
-                pool.shutdown()
+        from ..uq.executors import map_tasks  # threads by default, any Executor, or a dask Client
+
+        return map_tasks(_solve_one, [(problem, zs, weights, kw) for zs in z_starts], executor)
 
     results = run_all(w)
     best = min(results, key=lambda r: r[1])
