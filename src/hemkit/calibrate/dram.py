@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, ThreadPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -470,12 +470,9 @@ def sample_posterior(
     if chains == 1:
         results = [one(0)]
     else:
-        pool = executor or ThreadPoolExecutor(max_workers=2)
-        try:
-            results = [f.result() for f in [pool.submit(one, k) for k in range(chains)]]
-        finally:
-            if executor is None:
-                pool.shutdown()
+        from ..uq.executors import map_tasks  # threads by default, any Executor, or a dask Client
+
+        results = map_tasks(one, [(k,) for k in range(chains)], executor)
     sz = np.stack([c.samples[burn:] for c in results])
     sig = None if results[0].sigma2 is None else np.stack([c.sigma2[burn:] for c in results])
     return Posterior(

@@ -10,7 +10,7 @@ model on new inputs.
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import Executor, ThreadPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,12 +77,9 @@ def predict(
     n = min(check_int("n_draws", n_draws, minimum=2), s.shape[0])
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.choice(s.shape[0], size=n, replace=False))
-    pool = executor or ThreadPoolExecutor(max_workers=2)
-    try:
-        draws = np.stack([f.result() for f in [pool.submit(fun, s[i]) for i in idx]])
-    finally:
-        if executor is None:
-            pool.shutdown()
+    from ..uq.executors import map_tasks  # threads by default, any Executor, or a dask Client
+
+    draws = np.stack(map_tasks(fun, [(s[i],) for i in idx], executor))
     if noise_std is not None:
         draws = draws + np.asarray(noise_std, dtype=float) * rng.standard_normal(draws.shape)
     q = (0.5 * (1 - level), 0.5 * (1 + level))
