@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import check_choice
+from .._validate import check_choice, reject_unknown
 from ..exceptions import ParameterError
 from ..grid import quadrature
 from ..params import GridParams, Preset, load_preset
@@ -748,6 +748,8 @@ class FitProblem:
 
     def with_options(self, **changes) -> FitProblem:
         """A shallow copy with different model options (e.g. ``grid``)."""
+        options = ("records", "grid", "rates", "method", "preset", "nominal_rate", "check_range")
+        reject_unknown("FitProblem.with_options", changes, options)
         new = object.__new__(FitProblem)
         new.__dict__.update(self.__dict__)
         new.__dict__.update(changes)
