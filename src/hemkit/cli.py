@@ -130,8 +130,12 @@ class _Outputs:
         if self.folder.exists() and not self.folder.is_dir():
             raise ParameterError(f"--out {self.folder} exists and is not a directory")
         if not self.folder.exists():
-            self.folder.mkdir(parents=True)
-            self.created = True
+            try:
+                self.folder.mkdir(parents=True)
+                self.created = True
+            except FileExistsError:  # a concurrent run created it meanwhile: not ours to remove
+                if not self.folder.is_dir():
+                    raise ParameterError(f"--out {self.folder} exists and is not a directory") from None
         _ACTIVE.append(self)
         try:  # writable? (before any computation)
             fd, probe = tempfile.mkstemp(dir=self.folder, prefix=".hemkit-probe-")
