@@ -194,3 +194,102 @@ def test_table_errors(preset90):
 def test_table_grid_that_truncates_the_density_warns():
     with pytest.warns(hk.HemkitWarning, match="density mass"):  # 8 nodes: mass ~0.4
         hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-3, table="shifted")
+
+
+# ------------------------------------------------------------------ active band (issue 27)
+SKIPPING_LAWS = ("thermal", "athermal")
+
+def _identity_mask(tab):
+    """Entries equal to the identity update, computed from the planes directly."""
+    c = tab.coefficients[:, : tab.n_entries]
+    ident = (1.0, 0.0) if c.shape[0] == 2 else (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+    return np.all(c == np.array(ident)[:, None], axis=0)
+
+
+@pytest.mark.parametrize("rates", sorted(hk.rates.RATE_LAWS_180))
+@pytest.mark.parametrize("layout,lmul", [("naive", 1), ("shifted", 1), ("interleaved", 2)])
+def test_band_holds_every_entry_that_can_change_a_cell(preset180, rates, layout, lmul):
+    """Outside [band_lo, band_hi) of a row every entry is exactly (g, d) = (1, 0)."""
+    from hemkit.tables import BAND_ALIGN
+
+    q = QuantizedInputs(-2e6, 2e6, 33)
+    grid = table_grid_params(hk.GridParams(24, 12), q, lmul) if layout != "naive" else hk.GridParams(24, 12)
+    m = hk.Ferroelectric180(MAT180, DENS180, grid, rates=rates, dt=1e-4,
+                            table=layout, interleave=lmul, input_set=q)  # fmt: skip
+    tab = m.table
+    nc = 24
+    ident = _identity_mask(tab).reshape(-1, nc)
+    k = np.arange(nc)
+    inside = (k[None, :] >= tab.band_lo[:, None]) & (k[None, :] < tab.band_hi[:, None])
+    assert np.all(ident | inside)  # nothing that changes a cell is skipped
+    assert (~ident).any()
+    if rates in SKIPPING_LAWS:  # the band skips cells (activation laws: no rate underflows to 0)
+        assert ident.any() and (~inside).any()
+    nonempty = tab.band_hi > tab.band_lo
+    assert np.all(tab.band_lo[nonempty] % BAND_ALIGN == 0)
+    assert np.all((tab.band_hi[nonempty] % BAND_ALIGN == 0) | (tab.band_hi[nonempty] == nc))
+    rows = tab.offsets // nc
+    frac = np.array([inside[r : r + 12].sum() / (12 * nc) for r in rows])
+    assert_allclose(tab.level_active, frac, rtol=1e-15, atol=0)  # one division (arcp) per level
+
+
+@pytest.mark.parametrize("rates", sorted(hk.rates.RATE_LAWS_180))
+@pytest.mark.parametrize("layout,lmul", [("naive", 1), ("shifted", 1), ("interleaved", 2)])
+def test_band_step_is_bit_identical_to_the_dense_step(preset180, rates, layout, lmul):
+    """Same state bits after a sine, a held input (creep) and clamped samples; outputs to 1e-14."""
+    q = QuantizedInputs(-2e6, 2e6, 33)
+    grid = table_grid_params(hk.GridParams(24, 12), q, lmul) if layout != "naive" else hk.GridParams(24, 12)
+    m = hk.Ferroelectric180(MAT180, DENS180, grid, rates=rates, dt=1e-4,
+                            table=layout, interleave=lmul, input_set=q)  # fmt: skip
+    n = 150
+    u = 2.3e6 * np.sin(2 * np.pi * np.arange(n) / 60)
+    u[90:] = 7.3e5  # held: cells creep towards their fixed points
+    t = 1e-4 * np.arange(n)
+    dense_tab = m.table.with_band("off")
+    band_tab = m.table.with_band("on")
+    assert band_tab.uses_band and not dense_tab.uses_band
+    m.table = dense_tab
+    with pytest.warns(hk.HemkitWarning, match="clamped"):
+        ref = m.simulate(t, u, "depoled")
+    m.table = band_tab
+    with pytest.warns(hk.HemkitWarning, match="clamped"):
+        got = m.simulate(t, u, "depoled")
+    assert_array_equal(got.final_state.fractions, ref.final_state.fractions)
+    assert got.n_clamped == ref.n_clamped > 0
+    assert_allclose(got.outputs, ref.outputs, rtol=0, atol=1e-14)
+
+
+def test_band_auto_detection(preset90):
+    """'auto' keeps the dense step where the band cannot pay; 90-degree tables are all active."""
+    from hemkit.tables import BAND_MAX_ACTIVE, BAND_ROW_COST
+
+    q = QuantizedInputs(-2e6, 2e6, 65)
+    m90 = hk.Ferroelectric90.from_preset(preset90, grid=hk.GridParams(16, 16), dt=1e-4, table="shifted",
+                                         input_set=q)  # fmt: skip
+    assert not _identity_mask(m90.table).any()
+    assert m90.table.active_fraction == 1.0
+    assert not m90.table.uses_band and not m90.table.with_band("on").uses_band  # no 90-degree band kernel
+    m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(16, 16), dt=1e-4, table="shifted", input_set=q)
+    tab = m.table
+    assert tab.band_cost == pytest.approx(tab.active_fraction + BAND_ROW_COST / 16, rel=1e-15)
+    assert tab.uses_band == (tab.band_cost <= BAND_MAX_ACTIVE)
+    assert not tab.with_band("off").uses_band and tab.with_band("on").uses_band
+    with pytest.raises(hk.ParameterError, match="band"):
+        tab.with_band("sometimes")
+
+
+def test_band_inverse_matches_the_dense_inverse(preset180):
+    q = QuantizedInputs(-2e6, 2e6, 65)
+    m = hk.Ferroelectric180.from_preset(preset180, grid=hk.GridParams(16, 16), dt=1e-4, table="shifted",
+                                        input_set=q)  # fmt: skip
+    t = 1e-4 * np.arange(120)
+    target = 0.25 * np.sin(2 * np.pi * np.arange(120) / 50)
+    out = {}
+    for mode in ("off", "on"):
+        m.table = m.table.with_band(mode)
+        out[mode] = hk.invert(m, t, target, initial_state="depoled", warm_start=True)
+    a, b = out["off"], out["on"]
+    assert_array_equal(b.levels, a.levels)
+    assert_allclose(b.inputs, a.inputs, rtol=1e-12, atol=0)
+    assert_array_equal(b.final_state.fractions, a.final_state.fractions)
+    assert 30 < b.exact.sum() < 119  # both the exact correction and the bracket ends are exercised

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -33,6 +33,8 @@ from .exceptions import HemkitWarning, ParameterError
 from .params import GridParams, InputParams
 
 __all__ = [
+    "BAND_MAX_ACTIVE",
+    "BAND_MODES",
     "ROUNDING_RULES",
     "TABLE_LAYOUTS",
     "LookupTable",
@@ -43,6 +45,27 @@ __all__ = [
 ]
 
 TABLE_LAYOUTS = ("naive", "shifted", "interleaved")
+
+#: ``band`` options of :func:`build_table`: 'auto' uses the active-band kernel when it can pay
+#: (mean active fraction <= BAND_MAX_ACTIVE), 'on' whenever the model has one, 'off' never.
+BAND_MODES = ("auto", "on", "off")
+
+#: 'auto' steps through the band when its estimated cost, (mean active cells per level +
+#: BAND_ROW_COST x N_I) / (N_I N_c), is <= BAND_MAX_ACTIVE. A row of the band costs a loop set-up
+#: and a partial-sum reduction (~16 cells' worth, measured at 40x40 and 80x80 in
+#: benchmarks/bench_tables.py); the 90-degree tables are 100% active (no identity entries).
+BAND_MAX_ACTIVE = 0.9
+BAND_ROW_COST = 16
+
+#: band edges are rounded outwards to multiples of this many cells (whole vectors, no scalar
+#: remainder loop); the extra cells hold identity entries, so the update stays exact
+BAND_ALIGN = 8
+
+#: identity update per plane count: 180-degree (g, d); 90-degree (n00, n01, n10, n11, d0, d1)
+_IDENTITY = {2: (1.0, 0.0), 6: (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)}
+
+#: plane counts that have an active-band kernel (the 180-degree step)
+_BAND_KERNELS = (2,)
 
 
 #: Tie rules of the quantizer: name -> kernel code (``hemkit._kernels.cells``).
@@ -182,6 +205,13 @@ class LookupTable:
         Start of level l's contiguous block of N_I N_c entries.
     build_seconds : float
         Wall time spent filling the table.
+    band_lo, band_hi : ndarray of int64, shape (n_rows,), or None
+        Per table row (effective field), the range of coercive nodes holding every entry that
+        is not the identity update; cells outside it are left unchanged bit for bit.
+    level_active : ndarray, shape (n_levels,), or None
+        Fraction of the N_I N_c cells inside the band, per level.
+    band : {'auto', 'on', 'off'}
+        Whether the models step through the band (see :attr:`uses_band`).
     """
 
     layout: str
@@ -192,6 +222,35 @@ class LookupTable:
     offsets: np.ndarray
     build_seconds: float
     n_entries: int = 0
+    band_lo: np.ndarray | None = None
+    band_hi: np.ndarray | None = None
+    level_active: np.ndarray | None = None
+    band: str = "auto"
+
+    @property
+    def active_fraction(self) -> float:
+        """Mean over levels of the fraction of cells a step can change (1.0 if unknown)."""
+        return 1.0 if self.level_active is None else float(self.level_active.mean())
+
+    @property
+    def band_cost(self) -> float:
+        """Estimated band-step cost relative to the dense step (see ``BAND_ROW_COST``)."""
+        if self.band_lo is None or self.band_lo.size == 0:
+            return math.inf
+        n_c = self.n_entries // self.band_lo.size
+        return self.active_fraction + BAND_ROW_COST / n_c
+
+    @property
+    def uses_band(self) -> bool:
+        """True if the table-driven models step only the active band (exact, see ``band``)."""
+        if self.band_lo is None or self.coefficients.shape[0] not in _BAND_KERNELS or self.band == "off":
+            return False
+        return self.band == "on" or self.band_cost <= BAND_MAX_ACTIVE
+
+    def with_band(self, band: str) -> LookupTable:
+        """The same table with another ``band`` mode ('auto', 'on' or 'off')."""
+        check_choice("band", band, BAND_MODES)
+        return replace(self, band=band)
 
     @property
     def nbytes(self) -> int:
@@ -226,7 +285,7 @@ def _uniform_rows(ei: np.ndarray, q: QuantizedInputs, lmul: int):
 
 
 def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 1,
-                dt: float | None = None) -> LookupTable:  # fmt: skip
+                dt: float | None = None, band: str = "auto") -> LookupTable:  # fmt: skip
     """Tabulate a model's implicit-Euler coefficients over a quantized input set.
 
     Parameters
@@ -241,6 +300,10 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
         L for 'interleaved' (>= 2); the E_I spacing must be L times the input step.
     dt : float, optional
         Time step [s]; default ``model.dt``.
+    band : {'auto', 'on', 'off'}, default 'auto'
+        Step only the cells a level can change (the active band; bit-identical states).
+        'auto' does so when the mean active fraction is <= ``BAND_MAX_ACTIVE`` and the model
+        has a band kernel (180-degree); 'off' keeps the dense step.
 
     Examples
     --------
@@ -253,6 +316,7 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     True
     """
     check_choice("table layout", layout, TABLE_LAYOUTS)
+    check_choice("band", band, BAND_MODES)
     planes = getattr(model, "table_planes", 0)
     if not planes:
         raise ParameterError(f"{type(model).__name__} has no implicit-Euler coefficient table")
@@ -286,9 +350,29 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
     coef[:, n_entries:] = 0.0
     model.fill_table(rows, dt, coef)
     elapsed = time.perf_counter() - t0
+    band_lo = band_hi = level_active = None
+    if planes in _IDENTITY:
+        band_lo, band_hi, level_active = _table_band(coef, n_entries, nc, ni, offsets, _IDENTITY[planes])
     # Not flagged read-only: numba compiles read-only arrays to measurably slower code
     # (40x40 shifted step ~370 ns vs ~245 ns); the frozen LookupTable is the guard.
-    return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed, n_entries)
+    return LookupTable(layout, q, lmul, dt, coef, offsets, elapsed, n_entries, band_lo, band_hi,
+                       level_active, band)  # fmt: skip
+
+
+def _table_band(coef, n_entries, nc, ni, offsets, identity):
+    """(band_lo, band_hi, level_active) of a filled table (``_kernels.band``)."""
+    from ._kernels.band import level_fractions, table_band
+
+    n_rows = n_entries // nc
+    lo = np.empty(n_rows, dtype=np.int64)
+    hi = np.empty(n_rows, dtype=np.int64)
+    table_band(coef, n_entries, nc, np.array(identity), lo, hi)
+    nonempty = hi > lo
+    lo[:] = np.where(nonempty, lo // BAND_ALIGN * BAND_ALIGN, 0)
+    hi[:] = np.where(nonempty, np.minimum(nc, -(-hi // BAND_ALIGN) * BAND_ALIGN), 0)
+    frac = np.empty(offsets.size)
+    level_fractions(offsets, nc, ni, lo, hi, frac)
+    return lo, hi, frac
 
 
 def warn_clamped(table: LookupTable, clamped: int) -> None:

@@ -224,3 +224,79 @@ def stream_step180(u, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab
     if count % FLUSH_EVERY == 0:
         flush_array(x)
     return acc, clamped
+
+
+# ------------------------------------------------------------------ active band
+# An identity entry (g, d) = (1, 0) leaves its cell bit for bit unchanged: fma(1, x, 0) = x
+# (and 1 * x + 0 = x without contraction). ``band.table_band`` records, per table row r, the
+# range [band_lo[r], band_hi[r]) of coercive nodes holding every non-identity entry of the
+# row; a level's block uses rows offset // nc + j, so the band kernels update only those
+# cells and return the change of sum w x. The state stays bit-identical to the dense step;
+# the output integral is the same sum in another order (running sum, resynchronized from the
+# whole state at every flush), see docs/performance-notes.md.
+
+
+@jit(inline="always")
+def step180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
+    """x <- g x + d on the active cells of the block at ``offset``; return sum w (x_new - x_old)."""
+    ni = x.shape[0] // nc
+    r0 = offset // nc
+    delta = 0.0
+    for j in range(ni):
+        lo = int(band_lo[r0 + j])
+        hi = int(band_hi[r0 + j])
+        base = j * nc
+        o = offset + base
+        g = g_tab[o + lo : o + hi]
+        d = d_tab[o + lo : o + hi]
+        xs = x[base + lo : base + hi]
+        ws = w[base + lo : base + hi]
+        for i in range(hi - lo):
+            xo = xs[i]
+            xn = g[i] * xo + d[i]
+            xs[i] = xn
+            delta += ws[i] * (xn - xo)
+    return delta
+
+
+@jit(inline="always")
+def eval180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
+    """Read-only: sum w (g x + d - x) over the active cells of the block at ``offset``."""
+    ni = x.shape[0] // nc
+    r0 = offset // nc
+    delta = 0.0
+    for j in range(ni):
+        lo = int(band_lo[r0 + j])
+        hi = int(band_hi[r0 + j])
+        base = j * nc
+        o = offset + base
+        g = g_tab[o + lo : o + hi]
+        d = d_tab[o + lo : o + hi]
+        xs = x[base + lo : base + hi]
+        ws = w[base + lo : base + hi]
+        for i in range(hi - lo):
+            xo = xs[i]
+            delta += ws[i] * ((g[i] * xo + d[i]) - xo)
+    return delta
+
+
+@jit
+def evolve180_band(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, band_lo,
+                   band_hi, nc, levels, sums):  # fmt: skip
+    """:func:`evolve180_table` through the active band (the same state bit for bit).
+
+    The output integral is carried as a running sum s += sum w (x_new - x_old) and recomputed
+    from the whole state at every flush (every FLUSH_EVERY steps), so it is the dense kernel's
+    sum up to the rounding of at most FLUSH_EVERY increments.
+    """
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
+    s = weighted_sum(w, x)
+    sums[0] = s
+    for n in range(1, inputs.shape[0]):
+        s += step180_band(offsets[levels[n]], g_tab, d_tab, x, w, band_lo, band_hi, nc)
+        sums[n] = s
+        if n % FLUSH_EVERY == 0:
+            flush_array(x)
+            s = weighted_sum(w, x)
+    flush_array(x)
+    return clamped

@@ -28,7 +28,7 @@ from . import jit
 from .candidates import sma_eval
 from .cells import FLUSH_EVERY, flush_array, quantize
 from .ferro90 import eval90_table, eval90_table_ei, step90_table
-from .ferro180 import eval180_table, step180_table
+from .ferro180 import eval180_band, eval180_table, step180_band, step180_table, weighted_sum
 from .search import (
     BEST,
     HIT,
@@ -230,6 +230,24 @@ def commit180(k, level, flush_now, offsets, g_tab, d_tab, x, w, _5, _6, _7, _8, 
 
 
 @jit(inline="always")
+def evaluate180_band(k, level, offsets, g_tab, d_tab, x, w, band_lo, band_hi, running, _8, _9, _10):
+    """Read-only S + sum w (g x + d - x) over level's active band; ``running`` = (S, N_c)."""
+    nc = int(running[1])
+    return running[0] + eval180_band(offsets[level], g_tab, d_tab, x, w, band_lo, band_hi, nc), 0.0, 0.0
+
+
+@jit(inline="always")
+def commit180_band(k, level, flush_now, offsets, g_tab, d_tab, x, w, band_lo, band_hi, running, _8,
+                   _9, _10):  # fmt: skip
+    """Apply ``level`` on its band and update S; at a flush S is recomputed from the state."""
+    nc = int(running[1])
+    running[0] += step180_band(offsets[level], g_tab, d_tab, x, w, band_lo, band_hi, nc)
+    if flush_now:
+        flush_array(x)
+        running[0] = weighted_sum(w, x)
+
+
+@jit(inline="always")
 def evaluate90(k, level, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, _10):
     """Read-only (sum w (x+ - x-), sum w (x+ + x-), 0) at ``level`` (90-degree table)."""
     sd, st = eval90_table(offsets[level], t00, t01, t10, t11, t0, t1, xp, xm, w)
@@ -291,6 +309,7 @@ def _store(k, lev, lev0, u, y, calls, flags, hist, out_u, out_y, out_calls, out_
 
 #: The inverse loops, one per model binding (all from :func:`make_inverse_loop`).
 invert180 = make_inverse_loop(evaluate180, commit180)
+invert180_band = make_inverse_loop(evaluate180_band, commit180_band)
 invert90 = make_inverse_loop(evaluate90, commit90)
 invert90_ei = make_inverse_loop(evaluate90_ei, commit90)  # w_ei fills commit90's spare slot
 invert_sma = make_inverse_loop(evaluate_sma, commit_sma)

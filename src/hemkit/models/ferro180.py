@@ -114,6 +114,11 @@ class Ferroelectric180(HysteresisModel):
         q = tab.inputs
         sums = np.empty(inputs.size)
         c = tab.coefficients
+        if tab.uses_band:  # exact: the cells outside the band keep their bits (hemkit.tables)
+            clamped = _k.evolve180_band(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
+                                        tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
+                                        tab.band_lo, tab.band_hi, self.grid.shape[1], levels, sums)  # fmt: skip
+            return sums[None, :], clamped
         clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
                                      tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
                                      levels, sums)  # fmt: skip
@@ -201,6 +206,10 @@ class Ferroelectric180(HysteresisModel):
         c = self.table.coefficients
         data = (self.table.offsets, c[0], c[1], state.fractions.reshape(-1), self._w)
         kc, mc = pad_coefficients(*self._output_row(output))
+        if self.table.uses_band:  # + band rows and the running sum (S, N_c)
+            tab = self.table
+            running = np.array([_k.weighted_sum(self._w, data[3]), float(self.grid.shape[1])])
+            return InverseBinding(_ki.invert180_band, (*data, tab.band_lo, tab.band_hi, running), kc, mc)
         return InverseBinding(_ki.invert180, data, kc, mc)
 
     def output_coefficients(self, inputs=None):
