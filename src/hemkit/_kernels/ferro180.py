@@ -238,7 +238,7 @@ def stream_step180(u, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab
 
 @jit(inline="always")
 def step180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
-    """x <- g x + d on the active cells of the block at ``offset``; return sum w (x_new - x_old)."""
+    """Update x <- g x + d on the active cells of block ``offset``; return sum w (x_new - x_old)."""
     ni = x.shape[0] // nc
     r0 = offset // nc
     delta = 0.0

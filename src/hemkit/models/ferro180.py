@@ -117,7 +117,8 @@ class Ferroelectric180(HysteresisModel):
         if tab.uses_band:  # exact: the cells outside the band keep their bits (hemkit.tables)
             clamped = _k.evolve180_band(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
                                         tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
-                                        tab.band_lo, tab.band_hi, self.grid.shape[1], levels, sums)  # fmt: skip
+                                        tab.band_lo, tab.band_hi, self.grid.shape[1], levels,
+                                        sums)  # fmt: skip
             return sums[None, :], clamped
         clamped = _k.evolve180_table(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
                                      tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
