@@ -1,9 +1,13 @@
 """Low-overhead real-time stepping of table-driven models.
 
 :meth:`HysteresisModel.step` validates, copies the state and allocates on every call
-(~10-20 µs). :class:`TableStepper` keeps its state in preallocated arrays and makes one
-compiled call per step (quantize, table step, output integral) for control loops at
-tens to hundreds of kHz. It runs the same ``step*_table`` kernels as ``simulate``.
+(~10-40 µs). :class:`TableStepper` validates once, at construction, and then makes one
+compiled call per step on a single flat buffer (:func:`realtime_buffer`: settings, state,
+weights and the table in one float64 array, ``hemkit._kernels.realtime``), through numba's
+compiled entry point, so a call costs little more than the step itself. The same compiled
+functions (:data:`stream_step`, :data:`stream_invert`) can be called with the buffer from a
+user's own ``@njit`` loop (docs/realtime.md). They run the table step kernels ``simulate``
+runs (dense or active band, :attr:`hemkit.tables.LookupTable.uses_band`).
 """
 
 from __future__ import annotations
@@ -12,10 +16,128 @@ import math
 
 import numpy as np
 
+from .._kernels import realtime as _kr
+from .._memory import aligned_empty
 from ..exceptions import ParameterError
 from .base import HemState, HysteresisModel
 
-__all__ = ["TableStepper"]
+__all__ = ["TableStepper", "realtime_buffer", "stream_invert", "stream_step"]
+
+#: ``stream_step(u, buf) -> y0``: the compiled forward step (callable from numba code)
+stream_step = _kr.stream_step
+#: ``stream_invert(y_target, buf) -> u``: the compiled compensator step (callable from numba code)
+stream_invert = _kr.stream_invert
+
+_ALIGN = 8  # doubles: every segment starts on a 64-byte boundary
+
+
+def _padded(n: int) -> int:
+    return -(-n // _ALIGN) * _ALIGN
+
+
+def realtime_buffer(model: HysteresisModel, state: HemState):
+    """The flat float64 buffer of ``model``'s table step at ``state``, or None if unsupported.
+
+    Supported: table-driven models whose table has 2 planes (180-degree, integral sum w x+)
+    or 6 planes (90-degree, integrals sum w (x+ - x-) and sum w (x+ + x-)) and whose outputs
+    are affine in the input with constant coefficients (``model.output_coefficients()``;
+    the 90-degree 'hemtool' strain and the mesoscopic-strain variant are not). The layout is
+    ``hemkit._kernels.realtime``'s header; the state is copied in.
+    """
+    tab = getattr(model, "table", None)
+    if tab is None:
+        return None
+    planes = tab.coefficients.shape[0]
+    if planes not in (2, 6):
+        return None
+    n_int = 1 if planes == 2 else 2
+    try:
+        k, m = (np.asarray(a, dtype=float) for a in model.output_coefficients())
+    except ParameterError:  # outputs that depend on the quantized level
+        return None
+    if k.ndim != 2 or k.shape[1] != 1 + n_int or k.shape[0] > 2 or m.shape != k.shape:
+        return None
+    frac = np.asarray(state.fractions, dtype=float)
+    ni, nc = frac.shape[-2:]
+    n = ni * nc
+    q = tab.inputs
+    stride = tab.coefficients.shape[1]
+    n_rows = tab.n_entries // nc
+    sizes = {_kr.O_X: n, _kr.O_XM: n if planes == 6 else 0, _kr.O_W: n, _kr.O_PLANE0: planes * stride,
+             _kr.O_OFFSETS: q.n_levels, _kr.O_LO: n_rows, _kr.O_HI: n_rows,
+             _kr.O_ST: _kr.N_SEARCH_INT, _kr.O_SF: _kr.N_SEARCH_FLOAT, _kr.O_AB: 8}  # fmt: skip
+    starts = {}
+    pos = _kr.HEADER
+    for slot, size in sizes.items():
+        starts[slot] = pos
+        pos += _padded(size)
+    buf = aligned_empty(pos)
+    buf[:] = 0.0
+    for slot, start in starts.items():
+        buf[slot] = start
+    buf[_kr.O_PLANE_STRIDE] = stride
+    buf[_kr.H_KIND] = 0.0 if planes == 2 else 1.0
+    buf[_kr.H_N] = n
+    buf[_kr.H_NC] = nc
+    buf[_kr.H_NLEV] = q.n_levels
+    buf[_kr.H_UMIN] = q.minimum
+    buf[_kr.H_INVSTEP] = q.inverse_step
+    buf[_kr.H_ROUND] = q.rounding_code
+    buf[_kr.I_STEP] = q.step
+    buf[_kr.H_BAND] = 1.0 if tab.uses_band else 0.0
+    for o in range(k.shape[0]):
+        b = _kr.H_OUT + 8 * o
+        buf[b : b + 1 + n_int] = k[o]
+        buf[b + 4 : b + 5 + n_int] = m[o]
+    buf[starts[_kr.O_W] : starts[_kr.O_W] + n] = np.asarray(model.weights, dtype=float).reshape(-1)
+    p0 = starts[_kr.O_PLANE0]
+    buf[p0 : p0 + planes * stride] = tab.coefficients.reshape(-1)
+    o = starts[_kr.O_OFFSETS]
+    buf[o : o + q.n_levels] = tab.offsets
+    if tab.band_lo is not None:
+        buf[starts[_kr.O_LO] : starts[_kr.O_LO] + n_rows] = tab.band_lo
+        buf[starts[_kr.O_HI] : starts[_kr.O_HI] + n_rows] = tab.band_hi
+    hist = buf[starts[_kr.O_ST] : starts[_kr.O_ST] + _kr.N_SEARCH_INT].view(np.int64)
+    hist[_kr.ST_SIZE :] = -1
+    load_state(buf, frac)
+    return buf
+
+
+def load_state(buf: np.ndarray, fractions: np.ndarray) -> None:
+    """Copy ``fractions`` (180: (N_I, N_c); 90: (2, N_I, N_c)) into the buffer's state."""
+    n = int(buf[_kr.H_N])
+    f = np.asarray(fractions, dtype=float).reshape(-1, n)
+    buf[int(buf[_kr.O_X]) : int(buf[_kr.O_X]) + n] = f[0]
+    if buf[_kr.H_KIND] != 0.0:
+        buf[int(buf[_kr.O_XM]) : int(buf[_kr.O_XM]) + n] = f[1]
+    _kr.resync(buf)
+
+
+def state_of(buf: np.ndarray, shape: tuple) -> HemState:
+    """A copy of the buffer's state as a :class:`HemState` of ``shape``."""
+    n = int(buf[_kr.H_N])
+    x = buf[int(buf[_kr.O_X]) : int(buf[_kr.O_X]) + n]
+    if buf[_kr.H_KIND] != 0.0:
+        xm = buf[int(buf[_kr.O_XM]) : int(buf[_kr.O_XM]) + n]
+        x = np.stack([x, xm])
+    return HemState(np.array(x, dtype=float).reshape(shape))
+
+
+def compiled_entry(kernel):
+    """``kernel``'s compiled ``(float64, float64[::1])`` entry point, skipping numba's type dispatch.
+
+    Calling the entry point unboxes the two arguments and runs the machine code (~0.15 µs);
+    the dispatcher first resolves the argument types (~0.5 µs on the benchmark machine). Falls
+    back to ``kernel`` itself (e.g. with NUMBA_DISABLE_JIT=1).
+    """
+    try:
+        from numba import types
+
+        sig = (types.float64, types.Array(types.float64, 1, "C"))
+        kernel.compile(sig)
+        return kernel.overloads[sig].entry_point
+    except Exception:  # pragma: no cover - pure-Python mode or a numba without the attribute
+        return kernel
 
 
 class TableStepper:
@@ -33,9 +155,18 @@ class TableStepper:
         Steps taken so far.
     n_clamped : int
         Inputs outside the quantized range so far (clamped to the end levels).
+    buffer : ndarray or None
+        The flat buffer (:func:`realtime_buffer`) that :data:`stream_step` steps; None for the
+        models it does not cover (the 90-degree 'hemtool' and mesoscopic strains), which run
+        the model's ``table_stepper`` instead.
 
     Notes
     -----
+    Everything is validated at construction. :meth:`step` is the fast path: the input goes
+    straight to the compiled step, which rejects a non-finite input without touching the
+    state (ParameterError); a bool or a numeric string is not caught there. :meth:`checked_step`
+    validates the input's type first.
+
     The state is explicit: :meth:`snapshot` returns a copy as a :class:`HemState` and
     :meth:`restore` loads one, so a controller can branch and roll back.
 
@@ -53,36 +184,80 @@ class TableStepper:
         if getattr(model, "table", None) is None or not hasattr(model, "table_stepper"):
             raise ParameterError("TableStepper needs a table-driven model (build it with table=...)")
         self.model = model
-        self._state = model.initial_state(initial_state)
-        self._bind()
-        self.n_steps = 0
-        self.n_clamped = 0
+        state = model.initial_state(initial_state)
+        self._shape = state.fractions.shape
+        self._buffer = realtime_buffer(model, state)
+        self._two = len(model.output_names) > 1
+        if self._buffer is None:  # the model's own closure (one dispatch per step)
+            self._state = state
+            self._count = 0
+            self._clamped = 0
+            self._advance = model.table_stepper(state)
+            self.step = self._step_closure
+        else:
+            self._fn = compiled_entry(_kr.stream_step)
 
-    def _bind(self) -> None:
-        self._advance = self.model.table_stepper(self._state)
+    @property
+    def buffer(self):
+        """The flat buffer :data:`stream_step` works on (None for the closure path)."""
+        return self._buffer
+
+    @property
+    def n_steps(self) -> int:
+        """Steps taken so far."""
+        return self._count if self._buffer is None else int(self._buffer[_kr.H_COUNT])
+
+    @property
+    def n_clamped(self) -> int:
+        """Inputs clamped to the end levels so far."""
+        return self._clamped if self._buffer is None else int(self._buffer[_kr.H_CLAMPED])
 
     def step(self, u: float):
         """Apply input ``u`` [V/m] for one step; return the output(s) at the new time.
 
         Returns P [C/m^2] (180-degree) or (P, strain) (90-degree).
         """
+        try:
+            y = self._fn(u, self._buffer)
+        except TypeError:
+            raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
+        if y != y:  # non-finite input: rejected by the kernel, state unchanged
+            raise ParameterError(f"u must be finite, got {u!r}")
+        if self._two:
+            return y, self._buffer[_kr.H_Y1]
+        return y
+
+    def checked_step(self, u):
+        """:meth:`step` after validating ``u`` (one finite real number, not a bool or string)."""
+        u = _as_float(u)
+        if not math.isfinite(u):
+            raise ParameterError(f"u must be finite, got {u!r}")
+        return self.step(u)
+
+    def _step_closure(self, u: float):
         if not isinstance(u, float):  # float and np.float64 pass without a call
             u = _as_float(u)
         if not math.isfinite(u):
             raise ParameterError(f"u must be finite, got {u!r}")
-        self.n_steps += 1
-        clamped, y = self._advance(u, self.n_steps)
-        self.n_clamped += clamped
+        self._count += 1
+        clamped, y = self._advance(u, self._count)
+        self._clamped += clamped
         return y
 
     def snapshot(self) -> HemState:
         """A copy of the current state."""
-        return self._state.copy()
+        if self._buffer is None:
+            return self._state.copy()
+        return state_of(self._buffer, self._shape)
 
     def restore(self, state: HemState) -> None:
         """Replace the internal state by a copy of ``state``."""
-        self._state = self.model.initial_state(state)
-        self._bind()
+        st = self.model.initial_state(state)
+        if self._buffer is None:
+            self._state = st
+            self._advance = self.model.table_stepper(st)
+        else:
+            load_state(self._buffer, st.fractions)
 
 
 def _as_float(u) -> float:
