@@ -18,9 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from .._kernels import inverse as _k
+from .._kernels import realtime as _kr
 from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
+from ..models import realtime as _rt
 from ..models.base import HemState, HysteresisModel
 
 __all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
@@ -251,6 +253,17 @@ class InverseCompensator:
     at every call. ``comp.last`` holds the achieved output, forward calls and flags of the last
     call; ``snapshot()`` / ``restore()`` save and load the internal state.
 
+    Notes
+    -----
+    Everything is validated at construction. For the table-driven ferroelectric models the
+    compensator is one flat buffer (:attr:`buffer`, ``hemkit.models.realtime.realtime_buffer``)
+    and :meth:`step` one call of the compiled :func:`~hemkit.models.realtime.stream_invert`
+    through numba's entry point (the same search as :func:`invert`, the active band when the
+    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself.
+    A non-finite target raises ParameterError and leaves the state untouched; use
+    :meth:`checked_step` to reject bools and strings too. Other models (SMA, the 90-degree
+    'hemtool' strain) run the batch kernel on one sample per call.
+
     Examples
     --------
     >>> import hemkit as hk
@@ -267,6 +280,8 @@ class InverseCompensator:
         self._plan.check_fixed(stress)
         if model.dt is None:
             raise ParameterError("InverseCompensator needs the model's fixed dt")
+        if ytol < 0 or not np.isfinite(ytol):
+            raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
         self.model = model
         self._state = model.initial_state(initial_state)
         self._hist = np.full(2, -1, dtype=np.int64)
@@ -274,20 +289,81 @@ class InverseCompensator:
         self._dts = np.array([model.dt])
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
         self.worst_case_calls = self._plan.worst
-        self.last: dict = {}
+        self._last: dict = {}
+        self._buffer = None
+        if not self._binding.quantized and self._fixed is None:
+            self._buffer = _rt.realtime_buffer(model, self._state)
+        if self._buffer is not None:
+            self._setup_buffer()
+            self._fn = _rt.compiled_entry(_kr.stream_invert)
+        else:
+            self.step = self._step_batch
+
+    def _setup_buffer(self) -> None:
+        b, plan = self._buffer, self._plan
+        b[_kr.I_LEV0] = plan.lev0
+        b[_kr.I_M] = plan.m
+        b[_kr.I_EXACT] = 1.0 if plan.exact else 0.0
+        b[_kr.I_WARM] = 1.0 if plan.warm else 0.0
+        b[_kr.I_HALF] = plan.half
+        b[_kr.I_DIRECTION] = plan.direction
+        b[_kr.I_TOL] = plan.tol
+        b[_kr.I_ROW] = self.model.output_names.index(plan.output)
+        self._set_hist(self._hist)
+
+    def _set_hist(self, hist) -> None:
+        o = int(self._buffer[_kr.O_ST])
+        self._buffer[o : o + _kr.N_SEARCH_INT].view(np.int64)[_kr.ST_SIZE :] = hist
+
+    def _get_hist(self) -> np.ndarray:
+        o = int(self._buffer[_kr.O_ST])
+        return self._buffer[o : o + _kr.N_SEARCH_INT].view(np.int64)[_kr.ST_SIZE :].copy()
+
+    @property
+    def buffer(self):
+        """The flat buffer :func:`~hemkit.models.realtime.stream_invert` works on (or None)."""
+        return self._buffer
+
+    @property
+    def last(self) -> dict:
+        """Achieved output, forward calls and flags of the last step."""
+        b = self._buffer
+        if b is None or b[_kr.H_COUNT] == 0:
+            return self._last
+        f = int(b[_kr.I_FLAGS])
+        return {"output": float(b[_kr.H_Y0]), "forward_calls": int(b[_kr.I_CALLS]),
+                "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
+                "exact": bool(f & _k.EXACT)}  # fmt: skip
 
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
+        try:
+            u = self._fn(y_desired, self._buffer)
+        except (TypeError, ValueError):
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}") from None
+        if u != u:  # non-finite target: rejected by the kernel, state unchanged
+            raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
+        return u
+
+    def checked_step(self, y_desired) -> float:
+        """:meth:`step` after validating ``y_desired`` (one finite real number)."""
+        if isinstance(y_desired, bool | str | bytes) or np.ndim(y_desired) != 0:
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}")
+        return self.step(check_finite("y_desired", y_desired))
+
+    def _step_batch(self, y_desired: float) -> float:
         y = np.array([check_finite("y_desired", y_desired)])
         u, yo, calls, flags, _ = _run(self._plan, self._binding, y, self._state, self._hist)
         f = int(flags[0])
-        self.last = {"output": float(yo[0]), "forward_calls": int(calls[0]),
-                     "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
-                     "exact": bool(f & _k.EXACT)}  # fmt: skip
+        self._last = {"output": float(yo[0]), "forward_calls": int(calls[0]),
+                      "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
+                      "exact": bool(f & _k.EXACT)}  # fmt: skip
         return float(u[0])
 
     def snapshot(self) -> tuple:
         """A copy of the internal state (model state, last two levels of the warm start)."""
+        if self._buffer is not None:
+            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist()
         return self._state.copy(), self._hist.copy()
 
     def restore(self, snap: tuple) -> None:
@@ -295,4 +371,8 @@ class InverseCompensator:
         state, hist = snap
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
+        if self._buffer is not None:
+            _rt.load_state(self._buffer, self._state.fractions)
+            self._set_hist(self._hist)
+            return
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)

@@ -219,7 +219,7 @@ class TableStepper:
         """
         try:
             y = self._fn(u, self._buffer)
-        except TypeError:
+        except (TypeError, ValueError):
             raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
         if y != y:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
