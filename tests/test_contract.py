@@ -261,3 +261,104 @@ def test_table_grid_of_the_fixture_is_the_uniform_one():
     m = _build("180-table")
     g = table_grid_params(GRID180, m.table.inputs)
     assert np.allclose(np.diff(m.grid.interaction_nodes), g.interaction_range[1] * 2 / 7)
+
+
+# ---------------------------------------------------------------- registry and structural hooks
+KIND_PRESETS = {"ferro180": "pzt_180deg_smith2005", "ferro90": "pzt_90deg_smith2005",
+                "sma": "sma_niti_illustrative"}  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", sorted(KIND_PRESETS))
+def test_registry_maps_each_kind_to_the_class_that_loads_its_presets(kind):
+    from hemkit.models.registry import model_class, model_kinds
+
+    assert kind in model_kinds()
+    cls = model_class(kind)
+    p = hk.load_preset(KIND_PRESETS[kind])
+    assert p.kind == kind and cls.kind == kind
+    assert type(p.material) is cls.material_type and type(p.densities) is cls.densities_type
+    assert type(p.input) is cls.input_type
+    assert cls.from_preset(p, grid=hk.GridParams(4, 4)).kind == kind
+    q = p.input
+    expected = (q.temperature_min, q.temperature_max) if kind == "sma" else (q.field_min, q.field_max)
+    assert cls.control_range(q) == expected
+    assert cls.default_rates in hk.rates.rate_laws_for(kind)
+
+
+def test_registry_rejects_unknown_kinds_and_incomplete_classes():
+    from hemkit.models.registry import model_class, register_model, unregister_model
+
+    with pytest.raises(hk.ParameterError, match="unknown model kind 'ferro45'; valid names: 'ferro180'"):
+        model_class("ferro45")
+    with pytest.raises(hk.ParameterError, match="no material_type, densities_type, input_type, from_preset"):
+        register_model("bare", type("Bare", (), {}))
+    with pytest.raises(hk.ParameterError, match="already registered"):
+        register_model("ferro90", hk.Ferroelectric180)
+    with pytest.raises(hk.ParameterError, match="cannot be unregistered"):
+        unregister_model("sma")
+
+
+def test_n_components_is_the_leading_state_axis(model):
+    if isinstance(model, hk.SlowInputFerroelectric180):
+        assert model.n_components == 1
+        return
+    shape = model.initial_state(model._initial_states[0]).fractions.shape
+    assert shape == ((model.n_components, *model.grid.shape) if model.n_components > 1 else model.grid.shape)
+
+
+@pytest.mark.parametrize("law", hk.rates.rate_laws_for("ferro180"))
+def test_linear_parameters_are_exactly_those_the_rate_law_does_not_contain(law):
+    """Oracle: bind the law with the parameter changed; the packed rate constants must not move."""
+    p = hk.load_preset("pzt_180deg_smith2005")
+    mat = dataclasses.replace(p.material, thermal_beta=p.material.thermal_beta or 3.75e-3,
+                              activation_gamma=p.material.activation_gamma or 1e-4)  # fmt: skip
+    linear = {lp.name for lp in hk.Ferroelectric180.linear_parameters(law)}
+    base = hk.rates.rate_law_180(law, mat).params
+    for name in ("remanence_polarization", "inverse_susceptibility"):
+        changed = dataclasses.replace(mat, **{name: 1.7 * getattr(mat, name)})
+        moved = hk.rates.rate_law_180(law, changed).params
+        assert (name in linear) == bool(np.array_equal(moved, base)), (law, name)
+
+
+@pytest.mark.parametrize(
+    ("cls", "rates", "name"),
+    [
+        (hk.Ferroelectric180, "athermal", "remanence_polarization"),
+        (hk.Ferroelectric180, "athermal", "inverse_susceptibility"),
+        (hk.Ferroelectric180, "thermal", "remanence_polarization"),
+        (hk.Ferroelectric90, "activation", "susceptibility"),
+    ],
+)
+def test_linear_parameter_column_predicts_the_change_of_the_output(cls, rates, name):
+    """y(theta') - y(theta) = (c(theta') - c(theta)) column, exactly, for a linear parameter."""
+    grid = GRID180 if cls is hk.Ferroelectric180 else GRID90
+    m = cls.from_preset(grid=grid, rates=rates)
+    (lp,) = [lp for lp in cls.linear_parameters(rates) if lp.name == name]
+    t = np.linspace(0.0, 0.05, 11)
+    u = 2.5e6 * np.sin(2 * np.pi * 20 * t) + 4e5
+    r0 = m.simulate(t, u, initial_state="depoled")
+    old = getattr(m.material, name)
+    r1 = m.replace(**{name: 1.3 * old}).simulate(t, u, initial_state="depoled")
+    row = m.output_names.index(lp.output)
+    dc = lp.coefficient(1.3 * old) - lp.coefficient(old)
+    assert_allclose(r1.outputs[row] - r0.outputs[row], dc * lp.column(u, r0.integrals), rtol=1e-9, atol=1e-12)
+    assert np.ptp(lp.column(u, r0.integrals)) > 0
+    for other in set(m.output_names) - {lp.output}:  # the other outputs do not see it
+        j = m.output_names.index(other)
+        assert_allclose(r1.outputs[j], r0.outputs[j], rtol=1e-13, atol=1e-18)
+
+
+def test_a_parameter_inside_the_rates_is_not_linear():
+    """Both sides: eta in the thermal rates changes the history, so the column does not predict y."""
+    names = {lp.name for lp in hk.Ferroelectric180.linear_parameters("thermal")}
+    assert "inverse_susceptibility" not in names
+    m = hk.Ferroelectric180.from_preset(grid=GRID180, rates="thermal")
+    lp = hk.models.base.LinearParameter("inverse_susceptibility", "polarization", slope=(1.0,),
+                                        reciprocal=True)  # fmt: skip
+    t = np.linspace(0.0, 0.05, 11)
+    u = 2.5e6 * np.sin(2 * np.pi * 20 * t) + 4e5
+    r0 = m.simulate(t, u, initial_state="depoled")
+    eta = m.material.inverse_susceptibility
+    r1 = m.replace(inverse_susceptibility=1.3 * eta).simulate(t, u, initial_state="depoled")
+    pred = (lp.coefficient(1.3 * eta) - lp.coefficient(eta)) * lp.column(u, r0.integrals)
+    assert np.abs(r1.outputs[0] - r0.outputs[0] - pred).max() > 1e-4 * np.ptp(r0.outputs[0])

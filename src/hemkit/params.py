@@ -434,9 +434,6 @@ def _check_magnitudes(params) -> None:
             )
 
 
-_KINDS = {"ferro180": Ferro180Material, "ferro90": Ferro90Material, "sma": SmaMaterial}
-
-
 @dataclass(frozen=True)
 class Preset:
     """A complete parameter set: model kind, material, densities, grid, inputs."""
@@ -604,7 +601,9 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
             kind = "sma"
         else:
             kind = "ferro90" if "piezoelectric_constant" in material else "ferro180"
-    check_choice("model kind", kind, _KINDS)
+    from .models.registry import model_class  # the model names its preset sections' types
+
+    cls = model_class(kind)
     densities = _section(data, "densities", required=True)
     grid = _section(data, "grid") or {}
     inputs = _section(data, "input")
@@ -612,12 +611,10 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
     return Preset(
         name=name,
         kind=kind,
-        material=_build(_KINDS[kind], "material", material),
-        densities=_build(SmaDensityParams if kind == "sma" else DensityParams, "densities", densities),
+        material=_build(cls.material_type, "material", material),
+        densities=_build(cls.densities_type, "densities", densities),
         grid=_build(GridParams, "grid", grid),
-        input=_build(SmaInputParams if kind == "sma" else InputParams, "input", inputs)
-        if inputs is not None
-        else None,
+        input=_build(cls.input_type, "input", inputs) if inputs is not None else None,
         actuator=_build(ActuatorParams, "actuator", actuator) if actuator is not None else None,
         rates=model.get("rates"),
         source=model.get("source", ""),

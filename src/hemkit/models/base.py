@@ -39,6 +39,17 @@ Weights and integrals
     (n_integrals,); with ``weights`` of shape (n_basis, n_interaction, n_coercive) the
     per-basis integrals int Phi_b X, shape (n_integrals, n_basis) (the adaptive
     controller's W_k = int Phi_k x+ of eqs. (5.17)-(5.18)).
+Kind, preset sections and structure (class attributes, readable without an instance)
+    ``kind``, the registry key of :mod:`hemkit.models.registry` (a preset's ``[model] kind``;
+    '' for an unregistered model); ``material_type``, ``densities_type``, ``input_type``, the
+    dataclasses of the preset's ``[material]``, ``[densities]`` and ``[input]`` sections;
+    ``n_components``, the phase-fraction arrays stored per grid cell (1 for 180-degree, 2 for
+    90-degree and SMA); ``default_rates``; ``table_layouts``, the look-up tables ``table=``
+    accepts (() for none); ``control_range(input_params)``, the preset's range of the
+    controlled input; ``linear_parameters(rates)``, the material parameters the outputs
+    depend on linearly at a fixed cell history (:class:`LinearParameter`, for calibration's
+    separable least squares). By convention the last output is the one the inverse tracks by
+    default (``output_names[-1]``).
 Changing parameters
     ``replace(**params)``: a new model with changed material or density parameters (the
     field names of the preset dataclasses, e.g. ``remanence_polarization``,
@@ -72,6 +83,7 @@ __all__ = [
     "HemState",
     "HysteresisModel",
     "HysteresisResponse",
+    "LinearParameter",
     "ModelContract",
 ]
 
@@ -250,6 +262,79 @@ class HysteresisResponse:
         return pd.DataFrame(dict(zip(names, data, strict=True)))
 
 
+@dataclass(frozen=True)
+class LinearParameter:
+    """A material parameter an output depends on linearly at a fixed cell history.
+
+    The output row ``output`` contains the term c (K_c [1, S] + u M_c [1, S]), with the
+    coefficient c = value (or 1/value if ``reciprocal``), the integrals S of the history and the
+    controlled input u; the rest of the output does not depend on the parameter, and neither
+    do the rates (so a simulation at any value gives the same S). Calibration's separable
+    solve fits c by linear least squares on :meth:`column`.
+
+    Attributes
+    ----------
+    name : str
+        Field of the model's material dataclass (e.g. ``remanence_polarization``).
+    output : str
+        The output row it enters.
+    constant, slope : tuple of float
+        K_c and M_c, coefficients of [1, S_1, S_2, ...] (missing trailing entries are 0).
+    reciprocal : bool
+        The output is linear in 1/value (``inverse_susceptibility``: P contains E/eta).
+
+    Examples
+    --------
+    >>> lp = LinearParameter("remanence_polarization", "polarization", constant=(-1.0, 2.0))
+    >>> lp.column(np.array([1e6]), np.array([[0.75]]))  # dP/dP_R = 2 S - 1 (eq. 2.7)
+    array([0.5])
+    """
+
+    name: str
+    output: str
+    constant: tuple[float, ...] = ()
+    slope: tuple[float, ...] = ()
+    reciprocal: bool = False
+
+    def coefficient(self, value: float) -> float:
+        """The linear coefficient c of a physical value."""
+        return 1.0 / value if self.reciprocal else value
+
+    def value(self, coefficient: float) -> float:
+        """The physical value of a linear coefficient c."""
+        return 1.0 / coefficient if self.reciprocal else coefficient
+
+    def column(self, control, integrals) -> np.ndarray:
+        """The output's derivative in c along a history: K_c [1, S] + u M_c [1, S].
+
+        Parameters
+        ----------
+        control : ndarray, shape (n_times,)
+            The controlled input u.
+        integrals : ndarray, shape (n_integrals, n_times)
+            The integrals S (``HysteresisResponse.integrals``).
+
+        Returns
+        -------
+        ndarray, shape (n_times,)
+        """
+        u = np.asarray(control, dtype=float)
+        s = np.asarray(integrals, dtype=float)
+        ones = np.ones_like(u)
+        basis = [ones] + [s[i] for i in range(s.shape[0])]
+
+        def combine(coef):
+            if len(coef) > len(basis):
+                raise ParameterError(f"{self.name}: {len(coef)} coefficients for {len(basis)} basis rows")
+            out = np.zeros_like(u)
+            for c, row in zip(coef, basis, strict=False):
+                if c:
+                    out = out + c * row
+            return out
+
+        return combine(self.constant) + u * combine(self.slope)
+
+
 class ModelContract(ABC):
     """The hooks every hemkit model offers (see the module docstring).
 
@@ -278,6 +363,40 @@ class ModelContract(ABC):
     #: the input the inverse and controllers drive (its affine coefficient is ``B``)
     control_input: str = "field"
     dt: float | None = None
+    #: registry key (:mod:`hemkit.models.registry`): a preset's ``[model] kind``
+    kind: str = ""
+    #: dataclasses of the preset's [material], [densities] and [input] sections
+    material_type: type | None = None
+    densities_type: type | None = None
+    input_type: type | None = None
+    #: phase-fraction arrays stored per grid cell (the state's leading axis when > 1)
+    n_components: int = 1
+    #: the rate law used when neither the caller nor the preset names one
+    default_rates: str = ""
+    #: look-up-table layouts the ``table=`` option accepts (() for none)
+    table_layouts: tuple[str, ...] = ()
+
+    @classmethod
+    def linear_parameters(cls, rates: str | None = None) -> tuple[LinearParameter, ...]:
+        """Material parameters the outputs depend on linearly with rate law ``rates``.
+
+        A parameter qualifies only if the rates do not depend on it (a parameter inside the
+        rates changes the cell history). Default: none.
+        """
+        return ()
+
+    @classmethod
+    def control_range(cls, input_params) -> tuple[float, float] | None:
+        """(lo, hi) of :attr:`control_input` in a preset's ``[input]`` section, or None.
+
+        Default: the section's ``<control_input>_min`` and ``<control_input>_max`` fields
+        (``field_min``/``field_max``; ``temperature_min``/``temperature_max`` for the SMA).
+        """
+        if input_params is None:
+            return None
+        lo = getattr(input_params, f"{cls.control_input}_min", None)
+        hi = getattr(input_params, f"{cls.control_input}_max", None)
+        return None if lo is None or hi is None else (float(lo), float(hi))
 
     @property
     @abstractmethod
@@ -388,11 +507,10 @@ class ModelContract(ABC):
 class HysteresisModel(ModelContract):
     """Base class: grid, rate law, integration method, state handling, step/simulate."""
 
-    n_components: int = 1  # phase-fraction arrays stored per cell
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
     _methods: tuple[str, ...] = tuple(METHODS)
+    table_layouts = ("naive", "shifted", "interleaved")
 
-    _preset_kind: str = ""
     _default_preset: str = ""
     _grid_labels: tuple[str, str] = ("E_I", "F_c")
 
@@ -480,8 +598,8 @@ class HysteresisModel(ModelContract):
         from ..tables import QuantizedInputs, table_grid_params
 
         p = load_preset(preset or cls._default_preset) if not isinstance(preset, Preset) else preset
-        if p.kind != cls._preset_kind:
-            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls._preset_kind}")
+        if p.kind != cls.kind:
+            raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls.kind}")
         valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set", "renormalize",
                  "rounding", *cls._extra_options}  # fmt: skip
         unknown = set(options) - valid
@@ -499,7 +617,7 @@ class HysteresisModel(ModelContract):
                 if p.input is None:
                     raise ParameterError(f"preset {p.name!r} has no [input] section; pass input_set")
                 options["input_set"] = p.input
-            if rounding is not None and cls._preset_kind != "sma":
+            if rounding is not None and options["table"] in ("naive", "shifted", "interleaved"):
                 q = options["input_set"]
                 q = q if isinstance(q, QuantizedInputs) else QuantizedInputs.from_params(q)
                 options["input_set"] = _dc.replace(q, rounding=rounding)

@@ -12,9 +12,9 @@ from .._kernels import candidates as _kc
 from .._kernels import ferro180 as _k
 from ..exceptions import ParameterError
 from ..grid import Grid
-from ..params import DensityParams, Ferro180Material, GridParams
+from ..params import DensityParams, Ferro180Material, GridParams, InputParams
 from ..rates import rate_law_180
-from .base import HemState, HysteresisModel, InverseBinding, pad_coefficients
+from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
 __all__ = ["Ferroelectric180", "polarization_180"]
 
@@ -66,9 +66,31 @@ class Ferroelectric180(HysteresisModel):
     output_names = ("polarization",)
     output_units = ("C/m^2",)
     integral_names = ("int_xplus",)
-    _preset_kind = "ferro180"
+    kind = "ferro180"
+    material_type = Ferro180Material
+    densities_type = DensityParams
+    input_type = InputParams
+    default_rates = "thermal"
     _default_preset = "pzt_180deg_smith2005"
     n_components = 1
+
+    @classmethod
+    def linear_parameters(cls, rates=None):
+        """P_R and 1/eta, each where the rate law does not contain it (eq. 2.7).
+
+        P = E/eta - P_R + 2 P_R S: dP/dP_R = 2 S - 1 and dP/d(1/eta) = E. The thermal rates'
+        gamma_2 = 1/(sqrt(2) beta eta) (eq. 2.9) contains eta; both activation-energy laws
+        weigh the barrier by 2 P_R (eq. 2.12, ``rates._activation180``); the athermal rates
+        contain neither (tests/test_contract.py checks this against every registered law).
+        """
+        rates = rates or cls.default_rates
+        out = []
+        if rates not in ("activation", "activation_quadratic"):
+            out.append(LinearParameter("remanence_polarization", "polarization", constant=(-1.0, 2.0)))
+        if rates != "thermal":
+            eta = LinearParameter("inverse_susceptibility", "polarization", slope=(1.0,), reciprocal=True)
+            out.append(eta)
+        return tuple(out)
 
     def __init__(
         self,

@@ -17,9 +17,9 @@ from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice
 from ..exceptions import ParameterError
 from ..grid import Grid
-from ..params import DensityParams, Ferro90Material, GridParams
+from ..params import DensityParams, Ferro90Material, GridParams, InputParams
 from ..rates import rate_law_90
-from .base import HemState, HysteresisModel, InverseBinding, pad_coefficients
+from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
 __all__ = ["STRAIN_OUTPUTS", "Ferroelectric90"]
 
@@ -90,9 +90,18 @@ class Ferroelectric90(HysteresisModel):
     integral_names = ("int_xplus_minus_xminus", "int_xplus_plus_xminus")
     _ei_integral = "int_EI_xplus_minus_xminus"
     _extra_options = ("strain",)
-    _preset_kind = "ferro90"
+    kind = "ferro90"
+    material_type = Ferro90Material
+    densities_type = DensityParams
+    input_type = InputParams
+    default_rates = "activation"
     _default_preset = "pzt_90deg_smith2005"
     n_components = 2
+
+    @classmethod
+    def linear_parameters(cls, rates=None):
+        """chi_sigma: P = chi E + (d sigma0 + P_R) S1 (eq. 2.26), dP/dchi = E; no rate law uses chi."""
+        return (LinearParameter("susceptibility", "polarization", slope=(1.0,)),)
     _initial_states = ("poled", "poled_negative", "depoled", "ninety")
     _methods = ("implicit_euler", "bdf2")
 

@@ -75,7 +75,9 @@ class ShapeMemoryAlloy(HysteresisModel):
     _initial_states = ("austenite", "martensite_plus", "martensite_minus", "martensite_twinned")
     _methods = ("implicit_euler",)
     _grid_labels = ("sigma_I", "sigma_R")
-    _preset_kind = "sma"
+    kind = "sma"
+    material_type, densities_type, input_type = SmaMaterial, SmaDensityParams, SmaInputParams
+    default_rates, table_layouts = "thermal", ("rates",)
     _default_preset = "sma_niti_illustrative"
 
     def __init__(

@@ -12,8 +12,8 @@ from .._kernels import threshold as _k
 from .._validate import as_finite_array, check_choice, check_int, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import NormalMixture, TabulatedDensity, quadrature
-from ..params import DensityParams, Ferro180Material
-from .base import HysteresisResponse, ModelContract
+from ..params import DensityParams, Ferro180Material, InputParams
+from .base import HysteresisResponse, LinearParameter, ModelContract
 from .ferro180 import polarization_180
 
 __all__ = ["SlowInputFerroelectric180", "ThresholdState"]
@@ -79,6 +79,18 @@ class SlowInputFerroelectric180(ModelContract):
     output_names = ("polarization",)
     output_units = ("C/m^2",)
     integral_names = ("int_xplus",)
+    material_type = Ferro180Material
+    densities_type = DensityParams
+    input_type = InputParams
+    default_rates = "athermal"
+
+    @classmethod
+    def linear_parameters(cls, rates=None):
+        """P_R and 1/eta: P = u/eta - P_R + 2 P_R S (eq. 2.43); the slow-input rule has no rates."""
+        return (
+            LinearParameter("remanence_polarization", "polarization", constant=(-1.0, 2.0)),
+            LinearParameter("inverse_susceptibility", "polarization", slope=(1.0,), reciprocal=True),
+        )
 
     def __init__(self, material: Ferro180Material, densities: DensityParams | None = None, *,
                  n_coercive: int = 80, coercive_rule: str = "gauss4", coercive_range=None,
