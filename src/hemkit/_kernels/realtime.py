@@ -178,7 +178,7 @@ def stream_invert(target, buf):
 
     The bisection of ``inverse.make_inverse_loop`` (same search and exact correction, warm start
     from the last two levels when enabled), then the accepted level is applied to the state.
-    The achieved output is left in buf[H_Y0] (and the inverted row's other output in buf[H_Y1]),
+    The outputs are left in buf[H_Y0], buf[H_Y1] (the inverted one is the search's achieved value),
     evaluations in buf[I_CALLS], flags in buf[I_FLAGS]. A non-finite target returns NaN and
     leaves the state untouched.
     """
@@ -219,9 +219,9 @@ def stream_invert(target, buf):
     count = int(buf[H_COUNT]) + 1
     buf[H_COUNT] = count
     s1, s2 = _advance(buf, lev0 + lev, count)
-    buf[H_Y0] = y
+    buf[H_Y0 + row] = y
     if buf[H_KIND] != 0.0:
-        buf[H_Y1] = _output(buf, 1 - row, s1, s2, u)
+        buf[H_Y0 + 1 - row] = _output(buf, 1 - row, s1, s2, u)
     buf[H_LEVEL] = lev0 + lev
     buf[I_CALLS] = st[NEVAL]
     buf[I_FLAGS] = flags

@@ -331,7 +331,7 @@ class InverseCompensator:
         if b is None or b[_kr.H_COUNT] == 0:
             return self._last
         f = int(b[_kr.I_FLAGS])
-        return {"output": float(b[_kr.H_Y0]), "forward_calls": int(b[_kr.I_CALLS]),
+        return {"output": float(b[_kr.H_Y0 + int(b[_kr.I_ROW])]), "forward_calls": int(b[_kr.I_CALLS]),
                 "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
                 "exact": bool(f & _k.EXACT)}  # fmt: skip
 
