@@ -327,6 +327,7 @@ from pathlib import Path  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit import cli  # noqa: E402
+from hemkit.cli import simulate as cli_simulate  # noqa: E402
 
 BASE_TOML = (Path(hk.params._preset_dir()) / "pzt_180deg_smith2005.toml").read_text()
 
@@ -613,7 +614,7 @@ def test_interrupt_swallowed_by_a_gc_callback_still_exits_130(tmp_path, monkeypa
     import gc
     import weakref
 
-    real = cli._simulate_chunked
+    real = cli_simulate._simulate_chunked
 
     class Obj:
         pass
@@ -626,7 +627,7 @@ def test_interrupt_swallowed_by_a_gc_callback_still_exits_130(tmp_path, monkeypa
         gc.collect()
         return resp
 
-    monkeypatch.setattr(cli, "_simulate_chunked", chunked)
+    monkeypatch.setattr(cli_simulate, "_simulate_chunked", chunked)
     code = cli.main(["simulate", "pzt_180deg_smith2005", "--grid", "8", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 130, err
@@ -641,7 +642,7 @@ def test_full_disk_exit_2_and_no_empty_png(tmp_path, monkeypatch, capsys):
         Path(path).write_bytes(b"")  # the 0-byte file a full disk leaves
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
 
-    monkeypatch.setattr(cli, "_savefig", savefig)
+    monkeypatch.setattr(cli_simulate, "savefig", savefig)
     code = cli.main(
         ["simulate", "pzt_180deg_smith2005", "--grid", "8", "--plot", "--out", str(tmp_path / "o")]
     )

@@ -1,0 +1,273 @@
+"""``hemkit calibrate``: least-squares (and optionally Bayesian) fits to measured records."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..exceptions import ParameterError
+from .options import add_run_flags
+from .runtime import say, writes_folder
+
+
+@writes_folder("fitted.toml", "report.md")
+def _calibrate(args, out: Path) -> int:
+    """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
+    from ..calibrate import Nuisance, fit, read_record, sample_posterior
+    from ..params import load_preset
+
+    for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
+        if getattr(args, name) < 1:
+            raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    preset = load_preset(args.model)
+    sma = preset.kind == "sma"
+
+    def pairs(items, what):
+        out = {}
+        for item in items or []:
+            name, sep, value = item.partition("=")
+            if not sep:
+                form = "NAME=LO:HI" if what == "bounds" else "NAME=VALUE"
+                raise ParameterError(f"--{what} expects {form}, got {item!r}")
+            try:
+                if what == "bounds":
+                    lo, _, hi = value.partition(":")
+                    out[name.strip()] = (float(lo), float(hi))
+                else:
+                    out[name.strip()] = float(value)
+            except ValueError:
+                raise ParameterError(f"--{what} {item!r}: not a number") from None
+        return out
+
+    default_in, default_meas = (
+        (("stress", "temperature"), ("strain",)) if sma else (("u",), ("polarization",))
+    )
+    inputs = tuple(args.inputs.split(",")) if args.inputs else default_in
+    outputs = tuple(args.outputs.split(","))
+    measures = tuple(args.measures.split(",")) if args.measures else default_meas
+    if len(measures) != len(outputs):
+        raise ParameterError(
+            f"--measures names {len(measures)} output(s), --outputs {len(outputs)} column(s)"
+        )
+    in_scale = out_scale = 1.0
+    if args.thickness is not None or args.area is not None:
+        if args.thickness is None or args.area is None or sma:
+            raise ParameterError("charge-voltage data need --thickness [m] and --area [m^2] (ferroelectric)")
+        if args.thickness <= 0 or args.area <= 0:
+            raise ParameterError("--thickness and --area must be > 0")
+        in_scale, out_scale = 1.0 / args.thickness, 1.0 / args.area
+    nuisance = Nuisance.parse(args.nuisance)
+    records = [
+        read_record(
+            path,
+            inputs=inputs,
+            outputs=outputs,
+            output_names=measures,
+            time=args.time,
+            input_scale=in_scale,
+            output_scale=out_scale,
+            nuisance=nuisance,
+            initial_state=args.initial_state,
+        )
+        for path in args.data
+    ]
+    if len({r.name for r in records}) != len(records):
+        records = [r.replace(name=f"{r.name}_{k}") for k, r in enumerate(records)]
+    options = {"bounds": pairs(args.bounds, "bounds"), "start": pairs(args.start, "start")}
+    if args.grid:
+        options["grid"] = args.grid
+    for key in ("rates", "method", "nominal_rate"):
+        if getattr(args, key) is not None:
+            options[key] = getattr(args, key)
+    if args.range_margin is not None:
+        margin = args.range_margin.strip().lower()
+        try:
+            options["range_margin"] = (
+                None if margin == "none" else margin if margin == "auto" else float(margin)
+            )
+        except ValueError:
+            raise ParameterError(
+                f"--range-margin takes a number >= 1 or 'none', got {args.range_margin!r}"
+            ) from None
+    t0 = time.perf_counter()
+    if args.quiet:
+        res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
+    else:
+        from rich.console import Console
+
+        with Console(stderr=True).status("least-squares fit ..."):
+            res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
+    say(args, f"least squares: {res.nfev} simulations in {time.perf_counter() - t0:.2f} s ({res.message})")
+    say(args, res.summary())
+    res.to_toml(out / "fitted.toml")
+    from ..plot import plot_chains, plot_fit, plot_marginals, plot_pairs, plot_residuals
+
+    figs = {"fit.png": plot_fit(res), "residuals.png": plot_residuals(res)}
+    post = None
+    if args.bayes:
+        t1 = time.perf_counter()
+        kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
+        if args.quiet:
+            post = sample_posterior(res, **kw)
+        else:
+            from rich.progress import Progress
+
+            with Progress(transient=True) as bar:
+                task = bar.add_task(f"{args.backend} chain", total=1.0)
+                post = sample_posterior(res, progress=lambda i, n: bar.update(task, completed=i / n), **kw)
+        say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
+        say(args, post.report())
+        post.to_npz(out / "samples.npz")
+        figs.update(
+            {
+                "chains.png": plot_chains(post),
+                "marginals.png": plot_marginals(post),
+                "pairs.png": plot_pairs(post),
+            }
+        )
+        # 95% prediction band of the first record's first output (nuisance terms included)
+        from ..calibrate import predict
+        from ..plot import plot_prediction_bands
+
+        rec0 = records[0]
+        group = rec0.output_names[0]
+        gi = post.groups.index(group)
+        sd = float(np.sqrt(post.sigma2[..., gi].mean())) if post.sigma2 is not None else res.sigma[group]
+        bands = predict(
+            lambda z: res.problem.predictions_by_record(z)[0][0],
+            post.flat_z,
+            n_draws=100,
+            noise_std=sd,
+            seed=args.seed,
+        )
+        x = rec0.timepts if rec0.timepts is not None else np.arange(rec0.n_times)
+        cls = res.problem.cls
+        unit = cls.output_units[cls.output_names.index(rec0.output_names[0])]
+        xlabel = "time [s]" if rec0.timepts is not None else "sample"
+        figs["prediction.png"] = plot_prediction_bands(
+            bands, x, data=rec0.outputs[0], xlabel=xlabel, ylabel=f"{rec0.output_names[0]} [{unit}]"
+        )
+        inside = float(np.mean((bands.lower <= rec0.outputs[0]) & (rec0.outputs[0] <= bands.upper)))
+    for name, fig in figs.items():
+        fig.savefig(out / name, dpi=110)
+    lines = [
+        f"# hemkit calibrate: {preset.name}",
+        "",
+        f"Data: {', '.join(str(p) for p in args.data)} ({sum(r.n_times for r in records)} samples); "
+        f"model {preset.kind}, rates {res.problem.rates}, method {res.problem.method}, grid "
+        f"{res.problem.grid.n_interaction}x{res.problem.grid.n_coercive}; nuisance: "
+        f"{', '.join(nuisance.names) or 'none'}.",
+        "",
+        f"Grid ranges held fixed during the fit (--range-margin): F_c in "
+        f"[{res.problem.grid.coercive_range[0]:.4g}, {res.problem.grid.coercive_range[1]:.4g}], "
+        f"E_I in [{res.problem.grid.interaction_range[0]:.4g}, {res.problem.grid.interaction_range[1]:.4g}]. "
+        "The fitted model is the preset on these nodes (fitted.toml keeps them); data simulated on "
+        "other nodes of a coarse grid differ by the quadrature error, which the fit absorbs into the "
+        "parameters: use a finer --grid to make that bias small."
+        if res.problem.grid.coercive_range is not None and res.problem.grid.interaction_range is not None
+        else "Grid ranges: those of the preset (they move with the density parameters).",
+        "",
+        "## Least squares",
+        "",
+        f"{res.nfev} simulations, {res.elapsed:.2f} s, {res.message}"
+        + (" **Warning: J^T J is singular; some parameters are not identifiable.**" * res.rank_deficient),
+        "",
+        "| parameter | estimate | std | 95% interval |",
+        "|---|---|---|---|",
+    ]
+    lines += [
+        f"| {n} | {res.values[n]:.6g} | {res.std[n]:.3g} | [{res.intervals[n][0]:.6g}, "
+        f"{res.intervals[n][1]:.6g}] |"
+        for n in res.names
+    ]
+    lines += [
+        "",
+        *[f"Noise sigma ({g}): {res.sigma[g]:.4g}; rmse {res.rmse[g]:.4g}." for g in res.sigma],
+        "",
+        "![fit](fit.png)",
+        "",
+        "![residuals](residuals.png)",
+        "",
+    ]
+    if post is not None:
+        s = post.summary()
+        lines += [
+            "## Posterior",
+            "",
+            f"Backend {post.backend}, {len(post.chains)} chain(s), acceptance rate "
+            f"{post.acceptance_rate:.3f}, burn-in {post.burn_in}; samples in samples.npz.",
+            "",
+            "| parameter | mean | std | 95% interval | IAT | ESS | R-hat |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {n} | {v['mean']:.6g} | {v['std']:.3g} | [{v['lower']:.6g}, {v['upper']:.6g}] | "
+            f"{v['iat']:.1f} | {v['ess']:.0f} | {v['rhat']:.3f} |"
+            for n, v in s.items()
+        ]
+        lines += [
+            "",
+            "![marginals](marginals.png)",
+            "",
+            "![chains](chains.png)",
+            "",
+            "![pairs](pairs.png)",
+            "",
+            f"95% prediction band (parameters and noise) of {records[0].name}: it contains "
+            f"{100 * inside:.1f}% of the measured samples.",
+            "",
+            "![prediction](prediction.png)",
+            "",
+        ]
+    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
+    final = Path(args.out)
+    say(args, f"wrote {final / 'fitted.toml'}, {final / 'report.md'} and {len(figs)} figure(s)")
+    return 0
+
+
+def _parser_calibrate(sub) -> None:
+    cal = sub.add_parser(
+        "calibrate",
+        help="fit model parameters to measured records (least squares, optional DRAM posterior)",
+        description="Fit material/density parameters (and nuisance terms) of PRESET to one or more "
+        "measured records (CSV with a header, or .mat). Writes fitted.toml, report.md, figures and "
+        "(--bayes) samples.npz.",
+    )
+    cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
+    cal.add_argument("--model", required=True, help="start preset (name or TOML path)")
+    cal.add_argument("--fit", required=True, help="comma-separated parameter names to fit")
+    cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
+    cal.add_argument("--out", default="hemkit-calibrate", help="output directory")
+    cal.add_argument("--inputs", help="input column(s) (default u; SMA stress,temperature)")
+    cal.add_argument("--outputs", default="y", help="measured column(s) (default y)")
+    cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
+    cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
+    cal.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
+    cal.add_argument("--area", type=float, help="electrode area [m^2]: outputs are coulombs")
+    cal.add_argument("--nuisance", help="comma list of offset, drift, leakage, field_shift")
+    cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
+    cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
+    cal.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
+    cal.add_argument("--rates", help="rate law (default: the preset's)")
+    cal.add_argument("--method", help="implicit_euler, bdf2 or slow_input")
+    cal.add_argument(
+        "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
+    )
+    cal.add_argument("--initial-state", dest="initial_state", default=None, help="named initial state")
+    cal.add_argument(
+        "--range-margin",
+        dest="range_margin",
+        help="fix the grid's truncation ranges at this multiple of the start densities' default ranges "
+        "(default 1.5; 'none': the nodes move with the parameters, the same model as simulate; "
+        "'auto': 1.5 for athermal rates and the slow-input rule, whose fits are piecewise constant "
+        "with moving nodes, 'none' otherwise)",
+    )
+    cal.add_argument("--starts", type=int, default=1, help="least-squares starts (default 1)")
+    cal.add_argument("--samples", type=int, default=10000, help="samples per chain (default 10000)")
+    cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")
+    cal.add_argument("--backend", choices=("dram", "emcee"), default="dram", help="sampler (default dram)")
+    cal.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_run_flags(cal, memory=False)
+    cal.set_defaults(func=_calibrate)

@@ -1,0 +1,106 @@
+"""``hemkit control`` (closed loop from a spec) and ``hemkit optimize`` (optimal tracking)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..exceptions import ParameterError
+from .options import add_run_flags
+from .runtime import savefig, say, writes_folder
+
+
+@writes_folder("control.csv")
+def _control(args, out: Path) -> int:
+    """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
+    from ..io import read_signal
+    from ..loop import load_control_spec, simulate_from_spec
+
+    spec = load_control_spec(args.spec) if args.spec else {}
+    if args.grid is not None:
+        spec.setdefault("plant", {})["grid"] = args.grid
+    ref = None
+    if args.reference:
+        d = read_signal(args.reference, ("t", "y"))
+        ref = (d["t"], d["y"])
+    t0 = time.perf_counter()
+    resp = simulate_from_spec(spec, ref)
+    elapsed = time.perf_counter() - t0
+    resp.to_csv(out / "control.csv")
+    if args.mat:
+        resp.to_mat(out / "control.mat")
+    if args.plot:
+        from ..plot import plot_closed_loop_field, plot_inversion_error, plot_tracking
+
+        case = [("closed loop", resp)]
+        savefig(plot_tracking(case), out / "control_tracking.png")
+        savefig(plot_inversion_error(case), out / "control_inversion_error.png")
+        savefig(plot_closed_loop_field(case), out / "control_field.png")
+    ch = resp.chatter()
+    it = resp.iteration_stats()
+    say(args, f"{resp.controller}: {resp.timepts.size} steps, control every {resp.control_every}, "
+               f"{resp.coupling} coupling ({resp.method}), {resp.engine} engine, "
+               f"{elapsed:.2f} s")  # fmt: skip
+    say(args, f"max |e| = {resp.max_abs_inversion_error:.4g} (b max|e| = {resp.max_abs_be:.4g} 1/s); "
+               f"rms tracking error {ch['rms_tracking_error']:.4g}, "
+               f"max {ch['max_tracking_error']:.4g}")  # fmt: skip
+    say(args, f"field TV {ch['field_total_variation'] / 1e6:.4g} MV/m, {ch['field_reversals_per_s']:.1f} "
+               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}, not converged "
+               f"{it['not_converged']}, saturated steps {int(resp.saturated.sum())}")  # fmt: skip
+    say(args, f"wrote {Path(args.out) / 'control.csv'}")
+    return 0
+
+
+@writes_folder("optimal_control.csv", "summary.json", "optimal_control.png")
+def _optimize(args, out: Path) -> int:
+    """``hemkit optimize``: an optimal tracking problem from a TOML spec."""
+    import json
+    import tomllib
+
+    from ..controllers.optimal import problem_from_spec, solve_tracking
+    from ..plot import plot_uncertain_tracking
+
+    path = Path(args.spec)
+    if not path.is_file():
+        raise ParameterError(f"no spec file {path}")
+    try:
+        spec = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: malformed TOML: {exc}") from None
+    problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
+    res = solve_tracking(problem, **options)
+    res.to_csv(out / "optimal_control.csv")
+    (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
+    fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
+    savefig(fig, out / "optimal_control.png")
+    say(args, f"J = {res.value:.4e} (start {res.initial_value:.4e}), {res.n_iterations} iterations, "
+               f"{res.seconds:.1f} s, {res.message}; wrote {args.out}/optimal_control.csv, summary.json, "
+               "optimal_control.png")  # fmt: skip
+    return 0
+
+
+def _parser_control(sub) -> None:
+    ctl = sub.add_parser(
+        "control",
+        help="closed-loop sliding mode control of the PZT rod from a TOML spec; write CSV",
+        description="Run the sampled-data closed loop (seed Ch. 4) described by a TOML spec with "
+        "[plant], [inverse], [controller], [loop], [reference] sections (docs/control.md); without a "
+        "spec, the seed's sec. 4.4 case 1. Writes control.csv (and .mat, PNG).",
+    )
+    ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
+    ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
+    ctl.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
+    ctl.add_argument("--mat", action="store_true", help="also write control.mat")
+    ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
+    add_run_flags(ctl, memory=False)
+    ctl.set_defaults(func=_control)
+
+
+def _parser_optimize(sub) -> None:
+    opt = sub.add_parser("optimize", help="solve an optimal tracking problem (seed ch. 6) from a TOML spec")
+    opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
+    opt.add_argument("--out", default="hemkit-optimize", help="output directory")
+    opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
+    add_run_flags(opt, memory=False)
+    opt.set_defaults(func=_optimize)

@@ -1,0 +1,113 @@
+"""Options shared by several commands, defined once (choices, defaults, common flags)."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+
+from ..exceptions import ParameterError
+
+
+# ---------------------------------------------------------------------------- options
+def finite(name, value, *, positive=False):
+    """``value`` if it is None or finite (and > 0 with ``positive``); else a ParameterError."""
+    if value is None:
+        return None
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be a finite number, got {value}")
+    if positive and value <= 0:
+        raise ParameterError(f"{name} must be > 0, got {value:g}")
+    return value
+
+
+def memory_scope(args):
+    """The memory check as the user asked (--no-memory-check disables it for this run)."""
+    from .. import _memory
+
+    return (
+        _memory.allow_large_allocations()
+        if getattr(args, "no_memory_check", False)
+        else contextlib.nullcontext()
+    )
+
+
+SIGNALS = ("sine", "triangle", "minor-loops", "creep")
+RATES = ("thermal", "activation", "athermal")
+INITIAL_STATES = (
+    "poled",
+    "poled_negative",
+    "depoled",
+    "ninety",
+    "austenite",
+    "martensite_plus",
+    "martensite_minus",
+    "martensite_twinned",
+)
+METHODS = ("implicit_euler", "bdf2", "slow_input")
+#: default --dt [s] of built-in signals
+DEFAULT_DT = 1e-3
+#: an input beyond this multiple of the preset's calibrated range draws a warning
+FAR_OUTSIDE = 2.0
+
+# ---------------------------------------------------------------------------- parser
+OUT_POLICY = (
+    "Outputs appear only when the run succeeded (written to temporary files in --out, then renamed); "
+    "existing files are never replaced unless --overwrite."
+)
+
+
+def add_run_flags(p, *, memory: bool = True) -> None:
+    """--overwrite, --quiet and (with ``memory``) --no-memory-check."""
+    p.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    if memory:
+        p.add_argument(
+            "--no-memory-check",
+            dest="no_memory_check",
+            action="store_true",
+            help="run even if the memory estimate exceeds the available memory (experts)",
+        )
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def add_model_args(p, need_input: bool = True) -> None:
+    """The model, input-signal and output options of simulate/invert."""
+    p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
+    src = p.add_mutually_exclusive_group()
+    if need_input:
+        src.add_argument(
+            "--input",
+            help="input CSV (columns t,u or t,stress,temperature; the names "
+            "hemkit writes, time_s,field_V_per_m,..., are accepted too) or .mat file",
+        )
+    src.add_argument(
+        "--signal",
+        choices=SIGNALS,
+        default=None,
+        help="built-in input signal: %(choices)s (default sine; minor-loops and creep are "
+        "fixed sequences that ignore --duration/--frequency)",
+    )
+    p.add_argument("--amplitude", type=float, help="signal amplitude [V/m or K] (default 2e6; SMA 50)")
+    p.add_argument("--offset", type=float, help="signal offset [V/m or K] (default 0; SMA 340)")
+    p.add_argument("--frequency", type=float, default=None, help="signal frequency [Hz] (default 1)")
+    p.add_argument("--duration", type=float, default=None, help="signal duration [s] (default 2)")
+    p.add_argument("--dt", type=float, default=None, help=f"time step [s] (default {DEFAULT_DT:g})")
+    p.add_argument("--stress", type=float, help="constant stress [Pa] (SMA)")
+    p.add_argument("--grid", type=int, help="N for an N x N grid, N >= 1 (default: the preset's)")
+    p.add_argument(
+        "--rates",
+        choices=RATES,
+        help="rate law: %(choices)s (default: the preset's; "
+        "90-degree: activation/athermal; SMA: thermal/athermal)",
+    )
+    p.add_argument(
+        "--initial-state",
+        dest="initial_state",
+        default=None,
+        choices=INITIAL_STATES,
+        help="initial state: %(choices)s (default: the model's first, 'poled' for ferroelectric "
+        "models and 'austenite' for SMA; 'ninety' is 90-degree only)",
+    )
+    p.add_argument("--out", default="hemkit-out", help="output directory (default hemkit-out)")
+    p.add_argument("--mat", action="store_true", help="also write a MATLAB .mat file")
+    p.add_argument("--plot", action="store_true", help="also write PNG figures")
+    add_run_flags(p)
