@@ -27,6 +27,7 @@ import sys
 import threading
 
 from .. import __version__
+from ..codegen.command import add_parser as _parser_export_c
 from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
@@ -59,6 +60,7 @@ PARSERS = [
     _parser_compare,
     _parser_reproduce,
     _parser_presets,
+    _parser_export_c,
 ]
 
 
