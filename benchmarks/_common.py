@@ -8,17 +8,17 @@ import re
 import subprocess
 from pathlib import Path
 
+# The benchmarks keep the 512-bit vector preference of the measured ratios (hemkit makes it
+# opt-in); set before any benchmark imports hemkit (they import this module first).
+os.environ.setdefault("HEMKIT_PREFER_512", "1")
+
 
 def _find_refkernel() -> Path:
-    """The C reference's run.sh: $HEMKIT_REFKERNEL, else the first shared/bench/refkernel above."""
+    """The C reference's run.sh: $HEMKIT_REFKERNEL, else the copy shipped in benchmarks/refkernel."""
     env = os.environ.get("HEMKIT_REFKERNEL")
     if env:
         return Path(env)
-    for parent in Path(__file__).resolve().parents:
-        cand = parent / "shared" / "bench" / "refkernel" / "run.sh"
-        if cand.exists():
-            return cand
-    return Path("/nonexistent/refkernel/run.sh")
+    return Path(__file__).resolve().parent / "refkernel" / "run.sh"
 
 
 REFKERNEL = _find_refkernel()
