@@ -8,7 +8,14 @@
    measured in the same run (sine reference over the full range, 1000 steps per period, as
    the C kernel uses).
 
-Run: python benchmarks/bench_inverse.py [--rounds R]
+3. The streaming compensator (issue 27): ``InverseCompensator.step`` called from Python per
+   sample, a numba loop calling ``stream_invert`` on the compensator's buffer, and the batch
+   inverse (cold and warm-started bracket), 180-degree polarization and 90-degree strain.
+4. The generated C library (``hemkit export-c``): ``step`` and ``invert_step`` timed by a C
+   driver (gcc -O3 -march=native -ffp-contract=off), next to hemkit's streaming paths and the
+   C reference, all in this run.
+
+Run: python benchmarks/bench_inverse.py [--rounds R] [--grids 80 40] [--sections 1 2 3 4]
 """
 
 from __future__ import annotations
@@ -106,6 +113,159 @@ def speed(rounds: int) -> None:
     print("(C inv180: 8 read-only evaluations + 1 state-writing update per step)")
 
 
+def _time_fresh(kernel, values, make_buffer, repeats=3) -> float:
+    """Best wall time [s] of ``kernel(values, buf, out)`` with a fresh buffer (untimed) per run."""
+    import time
+
+    out = np.empty(values.size)
+    kernel(values[:2], make_buffer(), out[:2])  # compile / load
+    best = float("inf")
+    for _ in range(repeats):
+        buf = make_buffer()
+        t0 = time.perf_counter()
+        kernel(values, buf, out)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _cases(grids, steps):
+    k = np.arange(steps + 1)
+    cases = []
+    for n in grids:
+        g = hk.GridParams(n, n)
+        m180 = hk.Ferroelectric180.from_preset(grid=g, dt=1e-4, table="shifted")
+        ref = m180.simulate(1e-4 * k, 2e6 * np.sin(2 * np.pi * k / 1000)).polarization
+        cases.append(("180 polarization", n, m180, ref, "polarization"))
+        m90 = hk.Ferroelectric90.from_preset(grid=g, dt=1e-4, table="shifted")
+        ref90 = m90.simulate(1e-4 * k, 1e6 * (1 + np.sin(2 * np.pi * k / 1000))).strain
+        cases.append(("90 strain (E >= 0)", n, m90, ref90, "strain"))
+    return cases
+
+
+def compensator(rounds: int, grids) -> None:
+    from hemkit._kernels.realtime import stream_invert_run
+
+    print("\n## 3. Streaming compensator, M = 257, warm-started bracket (median of alternating rounds)")
+    print("| inverse | grid | band | InverseCompensator.step µs | steps/s | numba loop µs | steps/s | "
+          "batch cold µs | batch warm µs | C inv180 µs |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    steps = 20_000
+    cases = _cases(grids, steps)
+    res = {(c[0], c[1]): {"py": [], "nb": [], "cold": [], "warm": []} for c in cases}
+    theirs = {n: [] for n in grids}
+    for _ in range(rounds):
+        ref_c = c_reference([(n, n) for n in grids], ["inv180_shift"], seconds=0.3, repeats=3)
+        for n in grids:
+            if (n, n, "inv180_shift") in ref_c:
+                theirs[n].append(ref_c[(n, n, "inv180_shift")] / 1e3)
+        for name, n, m, ref, out in cases:
+            t = m.dt * np.arange(ref.size)
+            targets = ref[1:].tolist()
+            comp = hk.InverseCompensator(m, initial_state="poled", output=out, warm_start=True)
+            comp.step(targets[0])
+
+            def run_py(comp=comp, targets=targets):
+                step = comp.step
+                for v in targets:
+                    step(v)
+
+            r = res[(name, n)]
+            r["py"].append(best_of(run_py, 3) / steps * 1e6)
+            new = lambda m=m, out=out: hk.InverseCompensator(  # noqa: E731
+                m, initial_state="poled", output=out, warm_start=True).buffer
+            r["nb"].append(_time_fresh(stream_invert_run, ref[1:], new) / steps * 1e6)
+            hk.invert(m, t[:5], ref[:5], output=out)
+            cold = best_of(lambda m=m, t=t, ref=ref, out=out: hk.invert(m, t, ref, output=out), 3)
+            warm = best_of(lambda m=m, t=t, ref=ref, out=out: hk.invert(m, t, ref, output=out,
+                                                                        warm_start=True), 3)  # fmt: skip
+            r["cold"].append(cold / steps * 1e6)
+            r["warm"].append(warm / steps * 1e6)
+    for name, n, m, *_ in cases:
+        r = {k: float(np.median(v)) for k, v in res[(name, n)].items()}
+        c = f"{np.median(theirs[n]):.2f}" if theirs[n] else "n/a"
+        print(f"| {name} | {n}x{n} | {m.table.uses_band} | {r['py']:.2f} | {1e6 / r['py']:,.0f} | "
+              f"{r['nb']:.2f} | {1e6 / r['nb']:,.0f} | {r['cold']:.2f} | {r['warm']:.2f} | {c} |")
+    print("(C inv180: cold bisection, 8 read-only evaluations + 1 update per step)")
+
+
+_DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "hem.h"
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+int main(int argc, char **argv) {
+    static hem_state st;
+    int n = atoi(argv[1]), reps = atoi(argv[2]), inverse = argv[3][0] == 'i';
+    double *v = malloc(sizeof(double) * n), best = 1e30, sink = 0;
+    for (int i = 0; i < n; i++) if (scanf("%lf", v + i) != 1) return 1;
+    for (int r = 0; r < reps; r++) {
+        hem_init(&st);
+        double t0 = now();
+        if (inverse) for (int i = 0; i < n; i++) sink += hem_invert_step(&st, v[i]);
+        else for (int i = 0; i < n; i++) sink += hem_step(&st, v[i]);
+        double dt = now() - t0;
+        if (dt < best) best = dt;
+    }
+    printf("%.3f %g
+", best / n * 1e9, sink);
+    return 0;
+}
+"""
+
+
+def generated_c(rounds: int, grids) -> None:
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    from hemkit._kernels.realtime import stream_invert_run, stream_run
+    from hemkit.codegen import export_c, generate_c
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    print("\n## 4. Generated C (hemkit export-c) vs hemkit, same run (ns/step, median of rounds)")
+    if cc is None:
+        print("(no C compiler)")
+        return
+    print("| model | grid | band | C step | numba stream_step loop | C step / numba | C invert_step | "
+          "numba stream_invert loop | C invert / numba | const data B |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    steps = 20_000
+    flags = ["-std=c99", "-O3", "-march=native", "-ffp-contract=off"]
+    for name, n, m, ref, out in _cases(grids, steps):
+        k = np.arange(steps + 1)
+        wave = np.sin(2 * np.pi * k / 1000)
+        u = 2e6 * wave if out == "polarization" else 1e6 * (1 + wave)
+        with tempfile.TemporaryDirectory() as d:
+            comp = hk.InverseCompensator(m, initial_state="poled", output=out, warm_start=True)
+            export_c(comp, d)
+            nbytes = generate_c(comp).table_bytes
+            Path(d, "bench.c").write_text(_DRIVER)
+            subprocess.run([cc, *flags, "bench.c", "hem.c", "-lm", "-o", "bench"], cwd=d, check=True)
+            fwd_in = "\n".join(repr(float(v)) for v in u[1:])
+            inv_in = "\n".join(repr(float(v)) for v in ref[1:])
+            res = {"cs": [], "ci": [], "ns": [], "ni": []}
+            for _ in range(rounds):
+                for key, text, mode in (("cs", fwd_in, "s"), ("ci", inv_in, "i")):
+                    r = subprocess.run(["taskset", "-c", "0", "./bench", str(steps), "5", mode], cwd=d,
+                                       input=text, capture_output=True, text=True, check=True)  # fmt: skip
+                    res[key].append(float(r.stdout.split()[0]))
+                fresh = lambda m=m: hk.TableStepper(m, "poled").buffer  # noqa: E731
+                res["ns"].append(_time_fresh(stream_run, u[1:], fresh, 5) / steps * 1e9)
+                fresh_inv = lambda m=m, out=out: hk.InverseCompensator(  # noqa: E731
+                    m, initial_state="poled", output=out, warm_start=True).buffer
+                res["ni"].append(_time_fresh(stream_invert_run, ref[1:], fresh_inv, 5) / steps * 1e9)
+        r = {k2: float(np.median(v)) for k2, v in res.items()}
+        print(f"| {name} | {n}x{n} | {m.table.uses_band} | {r['cs']:.0f} | {r['ns']:.0f} | "
+              f"{r['cs'] / r['ns']:.2f} | {r['ci']:.0f} | {r['ni']:.0f} | {r['ci'] / r['ni']:.2f} | "
+              f"{nbytes:,} |")
+
+
 def main() -> None:
     import warnings
 
@@ -114,14 +274,21 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--grids", type=int, nargs="+", default=[80, 40], help="grids for Table 3.2")
+    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4], help="sections to run")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup: {hk.warmup():.2f} s")
-    for g in args.grids:
-        table_3_2(g, max(args.rounds, 5))
-    speed(args.rounds)
+    if 1 in args.sections:
+        for g in args.grids:
+            table_3_2(g, max(args.rounds, 5))
+    if 2 in args.sections:
+        speed(args.rounds)
+    if 3 in args.sections:
+        compensator(args.rounds, [40, 80])
+    if 4 in args.sections:
+        generated_c(args.rounds, [40, 80])
 
 
 if __name__ == "__main__":

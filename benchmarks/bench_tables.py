@@ -3,9 +3,11 @@
 Prints, for the machine it runs on:
 1. ns/step of ``simulate`` for the shifted-table 180/90 forward step at 40x40 and 80x80
    (K = 257 levels on [-2, 2] MV/m, sine input of 1000 steps per period, as the C kernel)
-   next to ``fwd180_shift`` / ``fwd90_shift`` of shared/bench/refkernel measured in this run;
-2. per-call cost of the streaming paths (TableStepper.step, model.step) and their overhead
-   over the batch kernel;
+   next to ``fwd180_shift`` / ``fwd90_shift`` of benchmarks/refkernel measured in this run;
+1b. the exact active-band step against the dense step and C, per active fraction (table band
+   and cells that change in any bit), with a sine and a held input (creep); the auto choice;
+2. per-call cost of the streaming paths (TableStepper.step, a numba loop calling stream_step,
+   model.step) and their overhead over the batch kernel;
 3. build time and bytes of every table layout;
 4. the Table 2.3 study: O(N_I N_c) slow-input rule vs the O(N_c) threshold algorithm.
 
@@ -62,10 +64,83 @@ def forward_table(quick: bool, rounds: int) -> None:
         print(f"| {name} | {n}x{n} | {m.table.nbytes:,} | {ns:.0f} | {cs} | {ratio} |")
 
 
+def _state_active(m, u, n_from, n_to) -> float:
+    """Mean fraction of cells whose state changes in any bit per step over u[n_from:n_to]."""
+    s = hk.TableStepper(m, "poled")
+    for v in u[1:n_from]:
+        s.step(v)
+    prev = s.snapshot().fractions.copy()
+    frac = []
+    for v in u[n_from:n_to]:
+        s.step(v)
+        cur = s.snapshot().fractions
+        frac.append(float(np.mean(cur != prev)))
+        prev = cur
+    return float(np.mean(frac))
+
+
+def band_table(quick: bool, rounds: int) -> None:
+    """Dense vs active-band 180-degree step, 90-degree auto choice, creep; C in the same run."""
+    print("\n## 1b. Active band (exact) vs dense step, K = 257; C fwd180/fwd90_shift in the same run")
+    print(f"(median of {rounds} alternating rounds; hemkit values best of 5 runs; 'table active' = mean "
+          "band fraction of the levels visited, 'state active' = cells whose state changes in any bit)")
+    print("| model | grid | input | auto uses band | table active | state active | dense ns | band ns | "
+          "C ns | dense/C | band/C | band/dense |")
+    print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    grids = [(40, 40), (80, 80)]
+    cases = []
+    for n, _ in grids:
+        for cls, kern in ((hk.Ferroelectric180, "fwd180_shift"), (hk.Ferroelectric90, "fwd90_shift")):
+            m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
+            steps = (20_000 if n == 40 else 8_000) // (4 if quick else 1)
+            t = 1e-4 * np.arange(steps + 1)
+            sine = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
+            held = sine.copy()
+            held[1000:] = 1.5e6  # one period, then held: creep towards the level's fixed point
+            for label, u in (("sine", sine), ("held", held)):
+                if cls is hk.Ferroelectric90 and label == "held":
+                    continue
+                cases.append((cls.__name__, n, kern, m, t, u, steps, label))
+    res = {c[:2] + (c[-1],): {"dense": [], "band": [], "c": []} for c in cases}
+    auto = {c[:2] + (c[-1],): c[3].table.uses_band for c in cases}
+    tabs = {id(c[3]): c[3].table for c in cases}
+    for _ in range(rounds):
+        ref = c_reference(grids, ["fwd180_shift", "fwd90_shift"], seconds=0.3, repeats=3)
+        for name, n, kern, m, t, u, steps, label in cases:
+            key = (name, n, label)
+            for mode in ("dense", "band"):
+                if mode == "band" and not tabs[id(m)].with_band("on").uses_band:
+                    continue
+                m.table = tabs[id(m)].with_band("off" if mode == "dense" else "on")
+                m.simulate(t[:3], u[:3])
+                res[key][mode].append(best_of(lambda m=m, t=t, u=u: m.simulate(t, u)) / steps * 1e9)
+            m.table = tabs[id(m)]
+            if (n, n, kern) in ref:
+                res[key]["c"].append(ref[(n, n, kern)])
+    for name, n, _kern, m, _t, u, _steps, label in cases:
+        key = (name, n, label)
+        r = {k: (float(np.median(v)) if v else None) for k, v in res[key].items()}
+        tab = tabs[id(m)]
+        lev, _ = tab.inputs.quantize(u[1:])
+        t_act = float(tab.level_active[lev].mean())
+        s_act = _state_active(m, u, 1001, 2001) if n == 40 or not quick else float("nan")
+
+        def f(v, fmt="{:.0f}"):
+            return fmt.format(v) if v is not None else "n/a"
+
+        ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "n/a"  # noqa: E731
+        print(f"| {name} | {n}x{n} | {label} | {auto[key]} | {t_act:.2f} | {s_act:.2f} | {f(r['dense'])} | "
+              f"{f(r['band'])} | {f(r['c'])} | {ratio(r['dense'], r['c'])} | {ratio(r['band'], r['c'])} | "
+              f"{ratio(r['band'], r['dense'])} |")
+
+
 def streaming(quick: bool) -> None:
-    print("\n## 2. Streaming step per call (40x40 and 80x80, shifted table)")
-    print("| model | grid | batch ns/step | TableStepper.step ns/call | overhead ns | model.step µs/call |")
-    print("|---|---|---:|---:|---:|---:|")
+    from hemkit._kernels.realtime import stream_run  # a compiled loop calling stream_step
+
+    print("\n## 2. Streaming step per call (shifted table, table's auto band choice)")
+    print("| model | grid | batch ns/step | TableStepper.step ns/call | overhead ns | numba loop of "
+          "stream_step ns/step | model.step µs/call |")
+    print("|---|---|---:|---:|---:|---:|---:|")
     for n in (40, 80):
         for cls in (hk.Ferroelectric180, hk.Ferroelectric90):
             m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
@@ -73,18 +148,24 @@ def streaming(quick: bool) -> None:
             u = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
             t = 1e-4 * np.arange(steps + 1)
             m.simulate(t[:3], u[:3])
-            batch = best_of(lambda m=m, t=t, u=u: m.simulate(t, u), 3) / steps * 1e9
+            batch = best_of(lambda m=m, t=t, u=u: m.simulate(t, u), 5) / steps * 1e9
             s = hk.TableStepper(m)
             s.step(0.0)
+            ul = u[1:].tolist()
 
-            def run_stepper(s=s, u=u):
-                for v in u[1:]:
-                    s.step(v)
+            def run_stepper(s=s, ul=ul):
+                step = s.step
+                for v in ul:
+                    step(v)
 
-            per = best_of(run_stepper, 3) / steps * 1e9
+            per = best_of(run_stepper, 5) / steps * 1e9
+            s2 = hk.TableStepper(m)
+            out = np.empty(steps)
+            stream_run(u[1:3], s2.buffer, out[:2])
+            in_numba = best_of(lambda s2=s2, u=u, out=out: stream_run(u[1:], s2.buffer, out), 5) / steps * 1e9
             st = m.initial_state()
             m.step(0.0, st)
-            k = 500
+            k = 300
 
             def run_step(m=m, u=u, st=st, k=k):
                 s_ = st
@@ -92,7 +173,8 @@ def streaming(quick: bool) -> None:
                     _, s_ = m.step(v, s_)
 
             slow = best_of(run_step, 3) / k * 1e6
-            print(f"| {cls.__name__} | {n}x{n} | {batch:.0f} | {per:.0f} | {per - batch:.0f} | {slow:.1f} |")
+            print(f"| {cls.__name__} | {n}x{n} | {batch:.0f} | {per:.0f} | {per - batch:.0f} | "
+                  f"{in_numba:.0f} | {slow:.1f} |")
 
 
 def layouts() -> None:
@@ -143,6 +225,7 @@ def main() -> None:
     print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup (compile or load every kernel): {hk.warmup():.2f} s")
     forward_table(args.quick, args.rounds)
+    band_table(args.quick, args.rounds)
     streaming(args.quick)
     layouts()
     table_2_3(args.quick)
