@@ -296,6 +296,7 @@ class InverseCompensator:
         if self._buffer is not None:
             self._setup_buffer()
             self._fn = _rt.compiled_entry(_kr.stream_invert)
+            self.step = _fast_invert(self._fn, self._buffer)
         else:
             self.step = self._step_batch
 
@@ -376,3 +377,19 @@ class InverseCompensator:
             self._set_hist(self._hist)
             return
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
+
+
+def _fast_invert(fn, buf):
+    """The per-call path as a closure (no attribute look-ups)."""
+
+    def step(y_desired):
+        try:
+            u = fn(y_desired, buf)
+        except (TypeError, ValueError):
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}") from None
+        if u != u:  # non-finite target: rejected by the kernel, state unchanged
+            raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
+        return u
+
+    step.__doc__ = InverseCompensator.step.__doc__
+    return step
