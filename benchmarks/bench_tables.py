@@ -11,7 +11,7 @@ Prints, for the machine it runs on:
 3. build time and bytes of every table layout;
 4. the Table 2.3 study: O(N_I N_c) slow-input rule vs the O(N_c) threshold algorithm.
 
-Run: python benchmarks/bench_tables.py [--quick]
+Run: python benchmarks/bench_tables.py [--quick] [--rounds R] [--sections 1 1b 2 3 4]
 """
 
 from __future__ import annotations
@@ -144,11 +144,13 @@ def streaming(quick: bool) -> None:
     for n in (40, 80):
         for cls in (hk.Ferroelectric180, hk.Ferroelectric90):
             m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
-            steps = 20_000 // (5 if quick else 1)
+            # short runs, many repeats: the minimum is the run least disturbed by other load
+            steps = 2_000
+            reps = 10 if quick else 30
             u = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
             t = 1e-4 * np.arange(steps + 1)
             m.simulate(t[:3], u[:3])
-            batch = best_of(lambda m=m, t=t, u=u: m.simulate(t, u), 5) / steps * 1e9
+            batch = best_of(lambda m=m, t=t, u=u: m.simulate(t, u), reps) / steps * 1e9
             s = hk.TableStepper(m)
             s.step(0.0)
             ul = u[1:].tolist()
@@ -158,11 +160,12 @@ def streaming(quick: bool) -> None:
                 for v in ul:
                     step(v)
 
-            per = best_of(run_stepper, 5) / steps * 1e9
+            per = best_of(run_stepper, reps) / steps * 1e9
             s2 = hk.TableStepper(m)
             out = np.empty(steps)
             stream_run(u[1:3], s2.buffer, out[:2])
-            in_numba = best_of(lambda s2=s2, u=u, out=out: stream_run(u[1:], s2.buffer, out), 5) / steps * 1e9
+            run_nb = lambda s2=s2, u=u, out=out: stream_run(u[1:], s2.buffer, out)  # noqa: E731
+            in_numba = best_of(run_nb, reps) / steps * 1e9
             st = m.initial_state()
             m.step(0.0, st)
             k = 300
@@ -219,16 +222,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs, smaller Table 2.3")
     ap.add_argument("--rounds", type=int, default=3, help="alternating C/hemkit rounds")
+    ap.add_argument("--sections", nargs="+", default=["1", "1b", "2", "3", "4"], help="sections to run")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})  # the C reference pins itself to core 0 (run.sh)
     print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup (compile or load every kernel): {hk.warmup():.2f} s")
-    forward_table(args.quick, args.rounds)
-    band_table(args.quick, args.rounds)
-    streaming(args.quick)
-    layouts()
-    table_2_3(args.quick)
+    sections = {"1": lambda: forward_table(args.quick, args.rounds),
+                "1b": lambda: band_table(args.quick, args.rounds), "2": lambda: streaming(args.quick),
+                "3": layouts, "4": lambda: table_2_3(args.quick)}  # fmt: skip
+    for name in args.sections:
+        sections[name]()
 
 
 if __name__ == "__main__":
