@@ -328,13 +328,17 @@ class InverseCompensator:
     @property
     def last(self) -> dict:
         """Achieved output, forward calls and flags of the last step."""
-        b = self._buffer
+        b = getattr(self, "_buffer", None)  # subclasses without the flat buffer keep a dict
         if b is None or b[_kr.H_COUNT] == 0:
-            return self._last
+            return getattr(self, "_last", {})
         f = int(b[_kr.I_FLAGS])
         return {"output": float(b[_kr.H_Y0 + int(b[_kr.I_ROW])]), "forward_calls": int(b[_kr.I_CALLS]),
                 "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
                 "exact": bool(f & _k.EXACT)}  # fmt: skip
+
+    @last.setter
+    def last(self, value: dict) -> None:
+        self._last = value
 
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
