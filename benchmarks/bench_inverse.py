@@ -189,6 +189,7 @@ def compensator(rounds: int, grids) -> None:
 
 
 _DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>

@@ -797,6 +797,7 @@ def test_parser_is_built_from_one_function_per_subcommand():
         "_parser_compare",
         "_parser_reproduce",
         "_parser_presets",
+        "_parser_export_c",
     ]
 
 

@@ -27,7 +27,7 @@ import sys
 import threading
 
 from .. import __version__
-from ..codegen.command import add_parser as _parser_export_c
+from ..codegen.command import add_parser as _add_export_c
 from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
@@ -49,6 +49,11 @@ from .simulate import _parser_demo, _parser_invert, _parser_presets, _parser_sim
 __all__ = ["PARSERS", "PROGRESS_WORK", "build_parser", "checkpoint", "main"]
 
 _clean = clean  # the name the tests and older callers use
+
+def _parser_export_c(sub) -> None:
+    """``export-c`` (hemkit.codegen.command)."""
+    _add_export_c(sub)
+
 
 PARSERS = [
     _parser_demo,
