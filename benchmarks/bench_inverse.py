@@ -212,8 +212,7 @@ int main(int argc, char **argv) {
         double dt = now() - t0;
         if (dt < best) best = dt;
     }
-    printf("%.3f %g
-", best / n * 1e9, sink);
+    printf("%.3f %g\n", best / n * 1e9, sink);
     return 0;
 }
 """
