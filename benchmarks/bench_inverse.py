@@ -113,6 +113,27 @@ def speed(rounds: int) -> None:
     print("(C inv180: 8 read-only evaluations + 1 state-writing update per step)")
 
 
+def _time_calls(make, targets, repeats=15) -> float:
+    """Best wall time [s] of ``short`` Python calls of ``make().step`` (fresh object, untimed)."""
+    import time
+
+    vals = targets[:short].tolist()
+    make().step(vals[0])
+    best = float("inf")
+    for _ in range(repeats):
+        step = make().step
+        t0 = time.perf_counter()
+        for v in vals:
+            step(v)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+#: samples per timed run of the per-call paths (short runs, many repeats: the minimum is the
+#: run least disturbed by other load on a shared machine)
+short = 2000
+
+
 def _time_fresh(kernel, values, make_buffer, repeats=3) -> float:
     """Best wall time [s] of ``kernel(values, buf, out)`` with a fresh buffer (untimed) per run."""
     import time
@@ -145,7 +166,8 @@ def _cases(grids, steps):
 def compensator(rounds: int, grids) -> None:
     from hemkit._kernels.realtime import stream_invert_run
 
-    print("\n## 3. Streaming compensator, M = 257, warm-started bracket (median of alternating rounds)")
+    print("\n## 3. Streaming compensator, M = 257, warm-started bracket (median of alternating rounds; "
+          f"per-call paths: best of 15 runs of {short} steps from a fresh compensator)")
     print("| inverse | grid | band | InverseCompensator.step µs | steps/s | numba loop µs | steps/s | "
           "batch cold µs | batch warm µs | C inv180 µs |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
@@ -160,20 +182,12 @@ def compensator(rounds: int, grids) -> None:
                 theirs[n].append(ref_c[(n, n, "inv180_shift")] / 1e3)
         for name, n, m, ref, out in cases:
             t = m.dt * np.arange(ref.size)
-            targets = ref[1:].tolist()
-            comp = hk.InverseCompensator(m, initial_state="poled", output=out, warm_start=True)
-            comp.step(targets[0])
-
-            def run_py(comp=comp, targets=targets):
-                step = comp.step
-                for v in targets:
-                    step(v)
-
-            r = res[(name, n)]
-            r["py"].append(best_of(run_py, 3) / steps * 1e6)
             new = lambda m=m, out=out: hk.InverseCompensator(  # noqa: E731
-                m, initial_state="poled", output=out, warm_start=True).buffer
-            r["nb"].append(_time_fresh(stream_invert_run, ref[1:], new) / steps * 1e6)
+                m, initial_state="poled", output=out, warm_start=True)
+            r = res[(name, n)]
+            r["py"].append(_time_calls(new, ref[1:]) / short * 1e6)
+            fresh = lambda new=new: new().buffer  # noqa: E731
+            r["nb"].append(_time_fresh(stream_invert_run, ref[1 : short + 1], fresh, 15) / short * 1e6)
             hk.invert(m, t[:5], ref[:5], output=out)
             cold = best_of(lambda m=m, t=t, ref=ref, out=out: hk.invert(m, t, ref, output=out), 3)
             warm = best_of(lambda m=m, t=t, ref=ref, out=out: hk.invert(m, t, ref, output=out,
