@@ -1,78 +1,172 @@
-"""hemkit: the Homogenized Energy Model of hysteretic smart-material actuators.
+"""hemkit: the Homogenized Energy Model (HEM) of hysteretic smart-material actuators.
 
-Forward models of ferroelectric (PZT) actuators with 180- and 90-degree switching
-(McMahan, *Control Applications for Smart Systems Exhibiting Hysteretic
-Nonlinearities*, Ch. 2), their numerics and the exact periodic benchmark.
+After J. A. McMahan, *Control Applications for Smart Systems Exhibiting Hysteretic
+Nonlinearities* (the seed dissertation), chapter by chapter:
+
+- Ch. 2, the models: ferroelectric (PZT) 180- and 90-degree switching and the SMA model
+  (:class:`Ferroelectric180`, :class:`Ferroelectric90`, :class:`ShapeMemoryAlloy`), their
+  rate laws, quadrature grids and integrators, the O(N_c) slow-input threshold model and the
+  exact periodic benchmark (``hemkit.exact``); every model keeps one contract
+  (``hemkit.models.base``, checked by :func:`hemkit.testing.check_model`) and is registered by
+  kind (``hemkit.models.registry``); classical Prandtl-Ishlinskii and Preisach baselines.
+- Ch. 3, inversion: look-up tables (``hemkit.tables``), the bounded bisection inverse
+  :func:`invert` and the streaming :class:`InverseCompensator` for every contract model.
+- Ch. 4, control: rod and linear actuators, the sampled-data sliding-mode loop
+  (:func:`simulate_closed_loop`), trajectory feasibility bounds, and the SMA bender with its
+  temperature observer, PI and sliding-mode controllers.
+- Ch. 5, adaptive control with a mixture basis of the hysteresis (``hemkit.controllers``).
+- Ch. 6, optimal control under parameter uncertainty: polynomial chaos and Monte Carlo
+  (``hemkit.uq``), tracking problems and their solver (:func:`solve_tracking`).
+- Around the chapters: calibration to measured data (``hemkit.calibrate``), plots
+  (``hemkit.plot``, matplotlib only there), the dissertation's figures (``hemkit.reproduce``)
+  and the ``hemkit`` command line (``python -m hemkit``).
+
+Importing the package is cheap: names and subpackages load on first use (PEP 562), so
+``import hemkit`` pulls in neither numba nor scipy. Call :func:`warmup` to compile every
+kernel ahead of timing-sensitive work. hemkit leaves numba's configuration alone unless
+``HEMKIT_PREFER_512=1`` opts in to 512-bit vectors (``hemkit._kernels``).
 """
 
-from . import calibrate  # noqa: E402  (hemkit.calibrate: fits, DRAM, prediction bands)
-from ._warmup import warmup
-from .classical import PrandtlIshlinskii, PreisachModel  # noqa: E402
-from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from __future__ import annotations
+
+import importlib
+
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
-from .grid import Grid, LognormalMixture, NormalMixture, TabulatedDensity, build_grid, quadrature
-from .inverse import InverseCompensator, InverseResponse, invert, worst_case_forward_calls  # noqa: E402
-from .models import (
-    METHODS,
-    Ferroelectric90,
-    Ferroelectric180,
-    HemState,
-    HysteresisModel,
-    HysteresisResponse,
-    ModelContract,
-    ShapeMemoryAlloy,
-    SlowInputFerroelectric180,
-    SmaThermalState,
-    TableStepper,
-    ThermalShapeMemoryAlloy,
-    ThresholdState,
-)
-from .params import (
-    ActuatorParams,
-    DensityParams,
-    Ferro90Material,
-    Ferro180Material,
-    GridParams,
-    InputParams,
-    Preset,
-    SmaDensityParams,
-    SmaInputParams,
-    SmaMaterial,
-    SmaThermalParams,
-    list_presets,
-    load_preset,
-)
 
 __version__ = "0.2.0"
 
-# Chapter 4 control: actuators, the closed loop, sliding-mode controllers
-from .actuators import LinearActuator, NanopositioningStage, RodActuator  # noqa: E402
+#: module -> the public names it defines (imported on first access)
+_EXPORTS = {
+    "_warmup": ("warmup",),
+    "actuators": (
+        "LinearActuator",
+        "NanopositioningStage",
+        "RodActuator",
+    ),
+    "bender": (
+        "BenderExperiment",
+        "HeatBalance",
+        "SmaBender",
+        "make_experiment",
+    ),
+    "classical": (
+        "PrandtlIshlinskii",
+        "PreisachModel",
+    ),
+    "controllers": (
+        "BenderSlidingModeController",
+        "BoundaryLayerController",
+        "PIController",
+        "SlidingModeController",
+        "SuperTwistingController",
+        "TemperatureObserver",
+        "estimate_e_max",
+        "sinusoid_feasibility",
+        "tune_pi",
+    ),
+    "controllers.optimal": (
+        "ControlParameterization",
+        "RodStrainPlant",
+        "TrackingProblem",
+        "solve_tracking",
+    ),
+    "grid": (
+        "Grid",
+        "LognormalMixture",
+        "NormalMixture",
+        "TabulatedDensity",
+        "build_grid",
+        "quadrature",
+    ),
+    "inverse": (
+        "InverseCompensator",
+        "InverseResponse",
+        "invert",
+        "worst_case_forward_calls",
+    ),
+    "loop": (
+        "ClosedLoopResponse",
+        "simulate_closed_loop",
+    ),
+    "models": (
+        "METHODS",
+        "Ferroelectric90",
+        "Ferroelectric180",
+        "HemState",
+        "HysteresisModel",
+        "HysteresisResponse",
+        "ModelContract",
+        "ShapeMemoryAlloy",
+        "SlowInputFerroelectric180",
+        "SmaThermalState",
+        "TableStepper",
+        "ThermalShapeMemoryAlloy",
+        "ThresholdState",
+    ),
+    "models.registry": (
+        "model_class",
+        "register_model",
+    ),
+    "params": (
+        "ActuatorParams",
+        "DensityParams",
+        "Ferro90Material",
+        "Ferro180Material",
+        "GridParams",
+        "InputParams",
+        "Preset",
+        "SmaDensityParams",
+        "SmaInputParams",
+        "SmaMaterial",
+        "SmaThermalParams",
+        "list_presets",
+        "load_preset",
+    ),
+}
+_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
-# Sec. 4.5: the SMA bender, its observer, PI and sliding mode control
-from .bender import BenderExperiment, HeatBalance, SmaBender, make_experiment  # noqa: E402
-from .controllers import (  # noqa: E402  # noqa: E402
-    BenderSlidingModeController,
-    BoundaryLayerController,
-    PIController,
-    SlidingModeController,
-    SuperTwistingController,
-    TemperatureObserver,
-    estimate_e_max,
-    sinusoid_feasibility,
-    tune_pi,
+#: subpackages and modules reachable as attributes (``hemkit.calibrate``, ``hemkit.rates``, ...)
+_SUBMODULES = frozenset(
+    {
+        "actuators",
+        "bender",
+        "calibrate",
+        "classical",
+        "controllers",
+        "exact",
+        "exceptions",
+        "grid",
+        "interop",
+        "inverse",
+        "io",
+        "loop",
+        "models",
+        "params",
+        "plot",
+        "rates",
+        "reproduce",
+        "signals",
+        "tables",
+        "testing",
+        "uq",
+    }
 )
-from .loop import ClosedLoopResponse, simulate_closed_loop  # noqa: E402
 
 __all__ = [
-    "METHODS",
     "ActuatorParams",
+    "BenderExperiment",
+    "BenderSlidingModeController",
+    "BoundaryLayerController",
+    "ClosedLoopResponse",
+    "ControlParameterization",
     "DensityParams",
-    "Ferro90Material",
     "Ferro180Material",
-    "Ferroelectric90",
+    "Ferro90Material",
     "Ferroelectric180",
+    "Ferroelectric90",
     "Grid",
     "GridParams",
+    "HeatBalance",
     "HemState",
     "HemkitError",
     "HemkitWarning",
@@ -82,53 +176,67 @@ __all__ = [
     "InverseCompensator",
     "InverseResponse",
     "InversionError",
+    "LinearActuator",
     "LognormalMixture",
+    "METHODS",
+    "ModelContract",
+    "NanopositioningStage",
     "NormalMixture",
+    "PIController",
     "ParameterError",
+    "PrandtlIshlinskii",
+    "PreisachModel",
+    "Preset",
+    "RodActuator",
+    "RodStrainPlant",
     "ShapeMemoryAlloy",
+    "SlidingModeController",
     "SlowInputFerroelectric180",
+    "SmaBender",
     "SmaDensityParams",
     "SmaInputParams",
     "SmaMaterial",
-    "Preset",
+    "SmaThermalParams",
+    "SmaThermalState",
+    "SuperTwistingController",
     "TableStepper",
     "TabulatedDensity",
+    "TemperatureObserver",
+    "ThermalShapeMemoryAlloy",
     "ThresholdState",
+    "TrackingProblem",
     "__version__",
     "build_grid",
+    "calibrate",
+    "estimate_e_max",
     "invert",
     "list_presets",
     "load_preset",
+    "make_experiment",
+    "model_class",
     "quadrature",
+    "register_model",
+    "simulate_closed_loop",
+    "sinusoid_feasibility",
+    "solve_tracking",
+    "tune_pi",
     "warmup",
     "worst_case_forward_calls",
-    "SmaThermalParams",
-    "SmaThermalState",
-    "ThermalShapeMemoryAlloy",
-    "LinearActuator",
-    "NanopositioningStage",
-    "RodActuator",
-    "BoundaryLayerController",
-    "SlidingModeController",
-    "SuperTwistingController",
-    "estimate_e_max",
-    "sinusoid_feasibility",
-    "ClosedLoopResponse",
-    "simulate_closed_loop",
-    "PrandtlIshlinskii",
-    "PreisachModel",
-    "ControlParameterization",
-    "RodStrainPlant",
-    "TrackingProblem",
-    "solve_tracking",
-    "calibrate",
-    "BenderExperiment",
-    "HeatBalance",
-    "SmaBender",
-    "make_experiment",
-    "BenderSlidingModeController",
-    "PIController",
-    "TemperatureObserver",
-    "tune_pi",
-    "ModelContract",
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name or subpackage on first access (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__) | _SUBMODULES)

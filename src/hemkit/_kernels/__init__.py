@@ -12,16 +12,18 @@ import numba
 
 
 def _prefer_512_bit_vectors() -> None:
-    """Let LLVM use 512-bit vectors on AVX-512 hosts (it prefers 256 bits by default).
+    """Opt in (``HEMKIT_PREFER_512=1``) to 512-bit vectors on AVX-512 hosts.
 
-    The table kernels are bound by L1/L2 bandwidth; zmm loads halve the load count (measured
-    1.2-1.4x faster at 40x40, see benchmarks/). Only a tuning preference: results are the same.
-    Set in this process's ``numba.config`` (read when numba creates its CPU target, at the first
-    compilation), never in ``os.environ``, so child processes are unaffected. Skipped if the
-    user set NUMBA_CPU_FEATURES or HEMKIT_PREFER_512=0. If numba already compiled something in
-    this process, its target machine is fixed and this has no effect.
+    LLVM prefers 256-bit vectors by default. The table kernels are bound by L1/L2 bandwidth
+    and zmm loads halve the load count (measured 1.2-1.4x faster at 40x40, see benchmarks/),
+    but the setting is numba's, for the whole process: hemkit changes it only when asked
+    (the benchmarks ask). It is set in this process's ``numba.config`` (read when numba
+    creates its CPU target, at the first compilation), never in ``os.environ``, so child
+    processes are unaffected; skipped if the user set NUMBA_CPU_FEATURES. If numba already
+    compiled something in this process, its target machine is fixed and this has no effect.
+    Only a tuning preference: results are the same.
     """
-    if os.environ.get("HEMKIT_PREFER_512", "1") == "0" or os.environ.get("NUMBA_CPU_FEATURES"):
+    if os.environ.get("HEMKIT_PREFER_512", "0") != "1" or os.environ.get("NUMBA_CPU_FEATURES"):
         return
     try:
         import llvmlite.binding as llb

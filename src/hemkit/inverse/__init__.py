@@ -1,5 +1,35 @@
-"""Inverse compensation by bounded bisection over quantized inputs (seed Chapter 3)."""
+"""Inverse compensation: the one inversion entry point for every contract model (seed Ch. 3).
 
-from .bisection import InverseCompensator, InverseResponse, invert, worst_case_forward_calls
+:func:`invert` and the streaming :class:`InverseCompensator` take any model that keeps the
+contract (``hemkit.models.base``): table-driven HEM models through their compiled binding
+(``bisection.py``), models with an inverse of their own (the classical Prandtl-Ishlinskii and
+Preisach models) through it, and any other model through a bisection on its read-only
+look-ahead ``step_outputs`` (``contract.py``). This package may import ``hemkit.models``
+and ``hemkit._kernels``, never plants, loops or controllers. Names load on first access.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: module -> the public names it defines (imported on first access)
+_EXPORTS = {
+    "bisection": ("InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"),
+}
+_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
 __all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
+
+
+def __getattr__(name: str):
+    """Import a public name on first access (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

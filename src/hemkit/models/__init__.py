@@ -1,11 +1,34 @@
-"""HEM models: ferroelectric 180-degree and 90-degree, SMA; the model contract (base.py)."""
+"""HEM models: ferroelectric 180- and 90-degree, SMA, the slow-input threshold model.
 
-from .base import METHODS, HemState, HysteresisModel, HysteresisResponse, ModelContract
-from .ferro90 import Ferroelectric90
-from .ferro180 import Ferroelectric180
-from .realtime import TableStepper
-from .sma import ShapeMemoryAlloy, SmaThermalState, ThermalShapeMemoryAlloy
-from .threshold import SlowInputFerroelectric180, ThresholdState
+What lives here: the model contract every model keeps (``base.py``), the kind -> class
+registry (``registry.py``) and one module per model; the real-time table stepper
+(``realtime.py``). Models may import ``hemkit.params``, ``hemkit.grid``, ``hemkit.rates``,
+``hemkit.tables`` and ``hemkit._kernels``, never plants, loops, controllers, the inverse or
+calibration. Names load on first access (PEP 562), so ``hemkit.models.registry`` is cheap.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: module -> the public names it defines (imported on first access)
+_EXPORTS = {
+    "base": (
+        "METHODS",
+        "HemState",
+        "HysteresisModel",
+        "HysteresisResponse",
+        "LinearParameter",
+        "ModelContract",
+    ),
+    "ferro90": ("Ferroelectric90",),
+    "ferro180": ("Ferroelectric180",),
+    "realtime": ("TableStepper",),
+    "registry": ("model_class", "model_kinds", "register_model", "unregister_model"),
+    "sma": ("ShapeMemoryAlloy", "SmaThermalState", "ThermalShapeMemoryAlloy"),
+    "threshold": ("SlowInputFerroelectric180", "ThresholdState"),
+}
+_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "METHODS",
@@ -14,11 +37,30 @@ __all__ = [
     "HemState",
     "HysteresisModel",
     "HysteresisResponse",
+    "LinearParameter",
     "ModelContract",
     "ShapeMemoryAlloy",
     "SlowInputFerroelectric180",
-    "TableStepper",
-    "ThresholdState",
     "SmaThermalState",
+    "TableStepper",
     "ThermalShapeMemoryAlloy",
+    "ThresholdState",
+    "model_class",
+    "model_kinds",
+    "register_model",
+    "unregister_model",
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name on first access (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
