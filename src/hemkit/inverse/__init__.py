@@ -15,10 +15,17 @@ import importlib
 #: module -> the public names it defines (imported on first access)
 _EXPORTS = {
     "bisection": ("InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"),
+    "contract": ("ContractCompensator",),
 }
 _LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
-__all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
+__all__ = [
+    "ContractCompensator",
+    "InverseCompensator",
+    "InverseResponse",
+    "invert",
+    "worst_case_forward_calls",
+]
 
 
 def __getattr__(name: str):

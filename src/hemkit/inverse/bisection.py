@@ -172,12 +172,20 @@ def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray)
 
 def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, output: str | None = None,
            input_range=None, exact: bool = True, ytol: float = 0.0, warm_start: bool = False,
-           warm_half_width: int = 2, stress=None) -> InverseResponse:  # fmt: skip
+           warm_half_width: int = 2, stress=None,
+           n_levels: int | None = None) -> InverseResponse:  # fmt: skip
     """Find inputs that make ``model`` track ``targets`` (bisection per time step).
+
+    Every model that keeps the contract is accepted: table-driven HEM models through their
+    compiled binding (below); models without one (the classical Prandtl-Ishlinskii and
+    Preisach models, a model of your own) through :mod:`hemkit.inverse.contract`, which
+    searches ``n_levels`` evenly spaced inputs over a finite ``input_range``.
 
     Parameters
     ----------
-    model : Ferroelectric180, Ferroelectric90 (table-driven) or ShapeMemoryAlloy (table='rates')
+    model : contract model
+        Ferroelectric180, Ferroelectric90 (table-driven), ShapeMemoryAlloy (table='rates'),
+        or any model without ``inverse_binding`` (see above).
     timepts : array_like, shape (n_times,)
         Times [s] (uniform and equal to ``model.dt`` for table-driven ferroelectric models).
     targets : array_like, shape (n_times,)
@@ -201,11 +209,23 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
         worst-case bound, and the exactness is unchanged.
     stress : float or array_like, optional
         SMA only: the tabulated stress [Pa] per step (constant or array of n_times).
+    n_levels : int, optional
+        Models without a table binding only: evenly spaced inputs searched over
+        ``input_range`` (default 4097); a table-driven model searches its table's levels.
 
     Returns
     -------
     InverseResponse
     """
+    if not hasattr(model, "inverse_binding"):  # no table binding: the contract's generic inverse
+        from .contract import invert_contract
+
+        return invert_contract(model, timepts, targets, initial_state=initial_state, output=output,
+                               input_range=input_range, ytol=ytol, n_levels=n_levels,
+                               stress=stress)  # fmt: skip
+    if n_levels is not None:
+        raise ParameterError("n_levels applies to models without a look-up table; this one searches "
+                             "its table's levels")  # fmt: skip
     t = check_timepts(timepts)
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
@@ -260,6 +280,14 @@ class InverseCompensator:
     >>> comp.last["exact"], comp.last["forward_calls"] <= comp.worst_case_calls
     (True, True)
     """
+
+    def __new__(cls, model=None, **options):
+        """A :class:`~hemkit.inverse.contract.ContractCompensator` for a model without a binding."""
+        if cls is InverseCompensator and not hasattr(model, "inverse_binding"):  # see invert()
+            from .contract import ContractCompensator
+
+            cls = ContractCompensator
+        return super().__new__(cls)
 
     def __init__(self, model: HysteresisModel, *, initial_state=None, output=None, input_range=None,
                  exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None):  # fmt: skip
