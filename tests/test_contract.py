@@ -362,3 +362,32 @@ def test_a_parameter_inside_the_rates_is_not_linear():
     r1 = m.replace(inverse_susceptibility=1.3 * eta).simulate(t, u, initial_state="depoled")
     pred = (lp.coefficient(1.3 * eta) - lp.coefficient(eta)) * lp.column(u, r0.integrals)
     assert np.abs(r1.outputs[0] - r0.outputs[0] - pred).max() > 1e-4 * np.ptp(r0.outputs[0])
+
+
+# ---------------------------------------------------------------- hemkit.testing.check_model
+def test_every_model_passes_check_model(model):
+    from hemkit.testing import check_model
+
+    v = np.array(_probe(model) * 3)[:8]
+    kind = "depoled" if len(model.input_names) == 1 else "austenite"
+    change = _density_change(model)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)  # rebuilt small table grids carry little mass
+        report = check_model(model, inputs=_inputs(model, v), initial_state=kind, change=change)
+    skipped = {k for k, r in report.items() if r != "passed"}
+    expected = {"linear_parameters"} if "stress" in model.input_names else set()  # the SMA declares none
+    if isinstance(model, hk.SlowInputFerroelectric180):
+        expected = {"registry"}  # not a preset kind
+    assert skipped == expected, report
+
+
+@pytest.mark.parametrize("which", ["pi", "preisach"])
+def test_the_classical_models_pass_check_model(which):
+    from hemkit.testing import check_model
+
+    if which == "pi":
+        m = hk.PrandtlIshlinskii([0.5, 1.0], [0.4, 0.2], linear_weight=1.0, input_range=(-2, 2))
+    else:
+        m = hk.PreisachModel(np.tril(np.ones((4, 4))), (-1.0, 1.0), linear_weight=1.0)
+    report = check_model(m, change={"linear_weight": 1.2})
+    assert {k for k, r in report.items() if r != "passed"} == {"registry", "linear_parameters"}

@@ -14,7 +14,7 @@ it without an import cycle). A new model registers itself with one line::
 Examples
 --------
 >>> from hemkit.models.registry import model_class, model_kinds
->>> model_kinds()
+>>> model_kinds()[:3]  # the built-in kinds come first
 ('ferro180', 'ferro90', 'sma')
 >>> model_class("ferro90").__name__
 'Ferroelectric90'
