@@ -89,6 +89,12 @@ def warmup() -> float:
     from .classical import warmup_kernels
 
     warmup_kernels()
+    from ._kernels import search as _s  # called from Python by the contract inverse
+
+    st, sf = np.zeros(_s.ST_SIZE, dtype=np.int64), np.zeros(_s.SF_SIZE)
+    _s.search_init(st, sf, 3, -1, False, 1)
+    _s.search_record(st, sf, int(_s.search_next(st)), 0.0, 0.0, 1.0)
+    _s.search_choose(st, sf, 0.0)
     from .controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem
 
     ctrl = ControlParameterization(0.02, 2, dt=0.01)  # the adjoint kernels of the optimal control
