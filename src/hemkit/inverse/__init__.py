@@ -14,8 +14,13 @@ import importlib
 
 #: module -> the public names it defines (imported on first access)
 _EXPORTS = {
-    "bisection": ("InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"),
-    "contract": ("ContractCompensator",),
+    "bisection": (
+        "ContractCompensator",
+        "InverseCompensator",
+        "InverseResponse",
+        "invert",
+        "worst_case_forward_calls",
+    ),
 }
 _LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 

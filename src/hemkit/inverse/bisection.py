@@ -22,8 +22,10 @@ from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..models.base import HemState, HysteresisModel
+from .contract import ContractStreaming, invert_contract
 
-__all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
+__all__ = ["ContractCompensator", "InverseCompensator", "InverseResponse", "invert",
+           "worst_case_forward_calls"]  # fmt: skip
 
 
 def worst_case_forward_calls(n_levels: int) -> int:
@@ -218,11 +220,9 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
     InverseResponse
     """
     if not hasattr(model, "inverse_binding"):  # no table binding: the contract's generic inverse
-        from .contract import invert_contract
-
-        return invert_contract(model, timepts, targets, initial_state=initial_state, output=output,
-                               input_range=input_range, ytol=ytol, n_levels=n_levels,
-                               stress=stress)  # fmt: skip
+        return invert_contract(model, timepts, targets, response_type=InverseResponse,
+                               initial_state=initial_state, output=output, input_range=input_range,
+                               ytol=ytol, n_levels=n_levels, stress=stress)  # fmt: skip
     if n_levels is not None:
         raise ParameterError("n_levels applies to models without a look-up table; this one searches "
                              "its table's levels")  # fmt: skip
@@ -284,8 +284,6 @@ class InverseCompensator:
     def __new__(cls, model=None, **options):
         """A :class:`~hemkit.inverse.contract.ContractCompensator` for a model without a binding."""
         if cls is InverseCompensator and not hasattr(model, "inverse_binding"):  # see invert()
-            from .contract import ContractCompensator
-
             cls = ContractCompensator
         return super().__new__(cls)
 
@@ -324,3 +322,7 @@ class InverseCompensator:
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
+
+
+class ContractCompensator(ContractStreaming, InverseCompensator):
+    """:class:`InverseCompensator` of a contract model without a table binding (``contract.py``)."""

@@ -25,9 +25,10 @@ import numpy as np
 from .._kernels import search as _s
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
-from .bisection import InverseCompensator, InverseResponse
 
-__all__ = ["DEFAULT_LEVELS", "ContractCompensator", "invert_contract"]
+# This module imports nothing else of hemkit.inverse: bisection.py dispatches here and passes
+# its InverseResponse class, so the two modules form no import cycle.
+__all__ = ["DEFAULT_LEVELS", "ContractStreaming", "invert_contract"]
 
 #: default number of evenly spaced input levels searched (2^12 + 1: at most 13 evaluations)
 DEFAULT_LEVELS = 4097
@@ -149,9 +150,12 @@ def _own_inverse(model) -> bool:
     return callable(getattr(model, "invert", None))
 
 
-def invert_contract(model, timepts, targets, *, initial_state=None, output=None, input_range=None,
-                    ytol: float = 0.0, n_levels=None, stress=None) -> InverseResponse:  # fmt: skip
-    """:func:`hemkit.invert` for a contract model without a table binding (see the module doc)."""
+def invert_contract(model, timepts, targets, *, response_type, initial_state=None, output=None,
+                    input_range=None, ytol: float = 0.0, n_levels=None, stress=None):  # fmt: skip
+    """:func:`hemkit.invert` for a contract model without a table binding (see the module doc).
+
+    ``response_type`` is :class:`~hemkit.inverse.InverseResponse` (passed in by the caller).
+    """
     t = check_timepts(timepts)
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
@@ -179,7 +183,7 @@ def invert_contract(model, timepts, targets, *, initial_state=None, output=None,
     first = search.columns(np.array([u0, u0]), None if fixed is None else fixed[0])
     y0 = model.simulate(t[:2] if t.size > 1 else np.array([0.0, 1.0]), first,
                         initial_state=model.initial_state(initial_state)).outputs[search.row, 0]  # fmt: skip
-    resp = InverseResponse(
+    resp = response_type(
         timepts=t, targets=y, inputs=np.concatenate([[u0], u]), outputs=np.concatenate([[y0], yo]),
         forward_calls=np.concatenate([[0], calls]), infeasible=np.concatenate([[False], bad]),
         nonmonotone=np.concatenate([[False], nonmono]), exact=np.zeros(y.size, dtype=bool),
@@ -196,13 +200,14 @@ def invert_contract(model, timepts, targets, *, initial_state=None, output=None,
     return resp
 
 
-class ContractCompensator(InverseCompensator):
-    """:class:`~hemkit.InverseCompensator` of a contract model without a table binding.
+class ContractStreaming:
+    """The streaming inverse of a contract model without a table binding.
 
-    ``InverseCompensator(model, ...)`` returns one of these for such a model; the options are
-    those of :func:`invert_contract` (``exact`` and the warm start do not apply and are
-    ignored). A model with its own ``invert`` is stepped through it one sample at a time, so
-    the streaming inputs equal the batch ones.
+    The behaviour of :class:`~hemkit.inverse.ContractCompensator`, which
+    ``InverseCompensator(model, ...)`` returns for such a model; the options are those of
+    :func:`invert_contract` (``exact`` and the warm start do not apply and are ignored). A
+    model with its own ``invert`` is stepped through it one sample at a time, so the
+    streaming inputs equal the batch ones.
     """
 
     def __init__(self, model, *, initial_state=None, output=None, input_range=None, exact=True, ytol=0.0,
