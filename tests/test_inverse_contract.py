@@ -81,3 +81,16 @@ def test_table_models_keep_their_own_levels():
         hk.invert(m, t, np.full(5, 0.1), n_levels=65)
     with pytest.raises(hk.ParameterError, match="input_range"):
         hk.invert(m, t, np.full(5, 0.1), input_range=(-np.inf, 1e6))
+
+
+def test_compensators_copy_as_their_own_class():
+    import copy
+
+    table = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 64), dt=1e-3, table="shifted")
+    for m in (table, _pi(input_range=(-2.0, 2.0))):
+        comp = hk.InverseCompensator(m)
+        comp.step(0.1 if m is table else 0.5)
+        twin = copy.deepcopy(comp)
+        assert type(twin) is type(comp)
+        assert twin.step(0.2 if m is table else 0.7) == comp.step(0.2 if m is table else 0.7)
+    assert type(hk.InverseCompensator(table)) is hk.InverseCompensator

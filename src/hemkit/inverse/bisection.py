@@ -283,7 +283,8 @@ class InverseCompensator:
 
     def __new__(cls, model=None, **options):
         """A :class:`~hemkit.inverse.contract.ContractCompensator` for a model without a binding."""
-        if cls is InverseCompensator and not hasattr(model, "inverse_binding"):  # see invert()
+        # model is None when copy/pickle re-create an instance: keep its class then
+        if cls is InverseCompensator and model is not None and not hasattr(model, "inverse_binding"):
             cls = ContractCompensator
         return super().__new__(cls)
 
