@@ -80,10 +80,14 @@ class PlayModel(ModelContract):
         self.radii = densities.radius_step * (k + 1.0)
         self._weights = (densities.weight_scale * np.exp(-densities.weight_decay * k))[None, :]
 
+    #: options callers pass to every model's from_preset that a play model has no use for
+    _IGNORED = ("grid", "rates", "method", "renormalize")
+
     @classmethod
     def from_preset(cls, preset, *, dt=None, **options):
-        if options:
-            raise hk.ParameterError(f"PlayModel takes only dt=..., got {sorted(options)}")
+        unknown = sorted(set(options) - set(cls._IGNORED))
+        if unknown:
+            raise hk.ParameterError(f"PlayModel takes dt=... only, got {unknown}")
         return cls(preset.material, preset.densities, dt=dt)
 
     @classmethod
@@ -92,6 +96,10 @@ class PlayModel(ModelContract):
             LinearParameter("linear_gain", "polarization", slope=(1.0,)),
             LinearParameter("offset", "polarization", constant=(1.0,)),
         )
+
+    @classmethod
+    def initial_state_names(cls):
+        return ("relaxed",)
 
     @property
     def weights(self):
@@ -358,3 +366,11 @@ def test_play_replace_keeps_options(play_preset):
     m = _play_model(play_preset, dt=2e-3)
     new = m.replace(linear_gain=5e-8)
     assert new.dt == 2e-3 and new.material == dataclasses.replace(m.material, linear_gain=5e-8)
+
+
+def test_describe_and_initial_state_names_are_contract_hooks(play_preset):
+    m = _play_model(play_preset)
+    assert m.describe() == "PlayModel(kind='play', field [V/m] -> polarization [C/m^2])"
+    assert PlayModel.initial_state_names() == ("relaxed",)
+    assert hk.SlowInputFerroelectric180.initial_state_names() == ("poled", "poled_negative", "depoled")
+    assert hk.Ferroelectric90.initial_state_names()[-1] == "ninety"

@@ -155,8 +155,14 @@ def check_names_and_units(ctx: ModelCheckContext) -> None:
     assert m.control_input in m.input_names, f"control_input {m.control_input!r} is not in input_names"
     assert isinstance(m.n_components, int) and m.n_components >= 1, "n_components must be an int >= 1"
     for hook in ("affine_output", "step_outputs", "integrals", "replace", "step", "simulate", "initial_state",
-                 "output_coefficients", "linear_parameters", "control_range"):  # fmt: skip
+                 "output_coefficients", "linear_parameters", "control_range", "initial_state_names",
+                 "describe"):  # fmt: skip
         assert callable(getattr(m, hook, None)), f"the contract hook {hook}() is missing"
+    assert isinstance(m.describe(), str) and m.describe(), "describe() must return a non-empty str"
+    names = m.initial_state_names()
+    assert isinstance(names, tuple) and all(isinstance(v, str) for v in names), "initial_state_names()"
+    for name in names:
+        m.initial_state(name)  # every listed name is accepted
 
 
 def check_registry(ctx: ModelCheckContext) -> None:

@@ -386,6 +386,11 @@ class ModelContract(ABC):
         return ()
 
     @classmethod
+    def initial_state_names(cls) -> tuple[str, ...]:
+        """The named states :meth:`initial_state` accepts (the first is the default)."""
+        return tuple(getattr(cls, "_initial_states", ()))
+
+    @classmethod
     def control_range(cls, input_params) -> tuple[float, float] | None:
         """(lo, hi) of :attr:`control_input` in a preset's ``[input]`` section, or None.
 
@@ -502,6 +507,16 @@ class ModelContract(ABC):
 
     @abstractmethod
     def _replaced(self, material, densities, material_changed: bool) -> ModelContract: ...
+
+    def describe(self) -> str:
+        """One-line description: the class, its inputs and outputs with units."""
+
+        def sig(names, units):
+            return ", ".join(f"{n} [{u}]" for n, u in zip(names, units, strict=True))
+
+        kind = f"kind={self.kind!r}, " if self.kind else ""
+        return (f"{type(self).__name__}({kind}{sig(self.input_names, self.input_units)} -> "
+                f"{sig(self.output_names, self.output_units)})")  # fmt: skip
 
 
 class HysteresisModel(ModelContract):

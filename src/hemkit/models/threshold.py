@@ -172,13 +172,16 @@ class SlowInputFerroelectric180(ModelContract):
             vals[i] = out[0]
         return vals
 
+    _initial_states = ("poled", "poled_negative", "depoled")
+
     def initial_state(self, kind="poled") -> ThresholdState:
         """'poled' (f = -inf), 'poled_negative' (f = +inf), 'depoled' (f = 0) or thresholds."""
         if isinstance(kind, ThresholdState):
             return kind.copy()
         nc = self.coercive_nodes.size
+        kind = "poled" if kind is None else kind
         if isinstance(kind, str):
-            check_choice("initial state", kind, ("poled", "poled_negative", "depoled"))
+            check_choice("initial state", kind, self._initial_states)
             value = {"poled": -np.inf, "poled_negative": np.inf, "depoled": 0.0}[kind]
             return ThresholdState(np.full(nc, value))
         f = np.array(kind, dtype=float)
