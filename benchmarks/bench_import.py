@@ -8,7 +8,8 @@ median wall time minus the median of ``python -c pass``. The script also lists w
 modules (numba, scipy, matplotlib, hemkit.calibrate, hemkit.uq) each command leaves in
 ``sys.modules``: none should be there until used.
 
-The package is taken from ``src/`` next to this script (PYTHONPATH is set for the children).
+The package is taken from ``src/`` next to this script, or from ``--src PATH`` (e.g. an
+exported older tree, to compare before/after in one run); PYTHONPATH is set for the children.
 """
 
 from __future__ import annotations
@@ -51,9 +52,9 @@ PROBE = (
 )
 
 
-def _env() -> dict:
+def _env(src: Path) -> dict:
     env = dict(os.environ)
-    env["PYTHONPATH"] = str(SRC) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env["PYTHONPATH"] = str(src)  # only this tree: not a hemkit from the caller's PYTHONPATH
     env.pop("PYTHONSTARTUP", None)
     return env
 
@@ -75,8 +76,9 @@ def main(argv=None) -> int:
     """Run the benchmark and print a table; exit 1 if a budget is exceeded."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=15, help="runs per command (median reported)")
+    ap.add_argument("--src", type=Path, default=SRC, help="the src/ folder holding the hemkit to time")
     args = ap.parse_args(argv)
-    env = _env()
+    env = _env(args.src.resolve())
     for cmd in COMMANDS.values():  # warm the file-system cache and the .pyc files
         _time(cmd, env)
     runs: dict[str, list[float]] = {k: [] for k in COMMANDS}
@@ -86,6 +88,7 @@ def main(argv=None) -> int:
     med = {k: statistics.median(v) for k, v in runs.items()}
     base = med["python -c pass"]
     print(f"machine: {machine()}")
+    print(f"hemkit from {args.src.resolve()}")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}; {args.repeats} runs each")
     print(f"{'command':<20} {'median [s]':>11} {'over pass [s]':>14}  heavy modules imported")
     failed = False
