@@ -220,6 +220,7 @@ class ContractStreaming:
         self.model = model
         self._state = model.initial_state(initial_state)
         self._u_prev = None
+        self._buffer = None  # InverseCompensator's flat real-time buffer: table models only
         self.worst_case_calls = self._search.worst
         self.last: dict = {}
 
