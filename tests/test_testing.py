@@ -374,3 +374,40 @@ def test_describe_and_initial_state_names_are_contract_hooks(play_preset):
     assert PlayModel.initial_state_names() == ("relaxed",)
     assert hk.SlowInputFerroelectric180.initial_state_names() == ("poled", "poled_negative", "depoled")
     assert hk.Ferroelectric90.initial_state_names()[-1] == "ninety"
+
+
+def test_the_package_is_lazy_and_its_surface_complete():
+    """import hemkit loads no heavy module; every __all__ name and listed subpackage resolves."""
+    import subprocess
+    import sys
+
+    code = ("import sys, hemkit; heavy = [m for m in ('numba', 'scipy', 'matplotlib', 'hemkit.calibrate', "
+            "'hemkit.uq', 'hemkit.models.base') if m in sys.modules]; print(heavy)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert hk.__all__ == sorted(hk.__all__) and len(set(hk.__all__)) == len(hk.__all__)
+    for name in hk.__all__:
+        assert getattr(hk, name) is not None
+    for name in hk._SUBMODULES:
+        assert getattr(hk, name).__name__ == f"hemkit.{name}"
+    with pytest.raises(AttributeError, match="has no attribute 'nope'"):
+        hk.nope  # noqa: B018
+    assert set(hk.__all__) <= set(dir(hk))
+
+
+@pytest.mark.parametrize("opt_in", [None, "0", "1"])
+def test_numba_configuration_changes_only_on_opt_in(opt_in):
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("HEMKIT_PREFER_512", "NUMBA_CPU_FEATURES")}
+    if opt_in is not None:
+        env["HEMKIT_PREFER_512"] = opt_in
+    code = ("import numba, llvmlite.binding as llb; before = numba.config.CPU_FEATURES; "
+            "import hemkit._kernels; "
+            "avx512 = '+avx512f' in llb.get_host_cpu_features().flatten().split(','); "
+            "print(before == numba.config.CPU_FEATURES, avx512)")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    unchanged, avx512 = (w == "True" for w in out.stdout.split())
+    assert unchanged == (opt_in != "1" or not avx512)  # (this CI host has no AVX-512: always unchanged)

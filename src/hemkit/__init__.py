@@ -132,6 +132,7 @@ _SUBMODULES = frozenset(
         "bender",
         "calibrate",
         "classical",
+        "cli",
         "controllers",
         "exact",
         "exceptions",
