@@ -73,6 +73,8 @@ def read_signal(path, columns: tuple[str, ...], *, aliases: Mapping[str, Sequenc
         or complex value; the message names the file, line (or variable) and column.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ParameterError(f"input {str(path)!r} is a directory, not a CSV or .mat file")
     if not path.is_file():
         raise ParameterError(f"input file {str(path)!r} not found")
     if path.suffix.lower() == ".mat":

@@ -425,13 +425,23 @@ class SmaInputParams:
 
 
 def _check_magnitudes(params) -> None:
-    """Refuse finite parameters so large that the model outputs would overflow."""
+    """Refuse finite parameters so large, or nonzero ones so small, that the outputs would overflow."""
     for f in fields(params):
         v = getattr(params, f.name)
-        if isinstance(v, int | float) and not isinstance(v, bool) and MAX_MAGNITUDE < abs(v) < np.inf:
-            raise ParameterError(
-                f"{f.name} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
-            )
+        if isinstance(v, int | float) and not isinstance(v, bool):
+            _check_size(f.name, v)
+
+
+def _check_size(where: str, v) -> None:
+    if MAX_MAGNITUDE < abs(v) < np.inf:
+        raise ParameterError(
+            f"{where} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
+        )
+    if 0 < abs(v) < MIN_MAGNITUDE:
+        raise ParameterError(
+            f"{where} = {v!r} is below {MIN_MAGNITUDE:g} in magnitude: dividing by it overflows the "
+            "outputs (check the units; 0 where zero is meant)"
+        )
 
 
 @dataclass(frozen=True)
@@ -456,6 +466,10 @@ class Preset:
 #: parameters beyond this magnitude make the outputs overflow (products of a few of them
 #: exceed the float64 range ~1.8e308); no physical HEM parameter comes near it in SI units
 MAX_MAGNITUDE = 1e100
+#: nonzero parameters below this magnitude overflow the outputs when divided by (an
+#: inverse_susceptibility of 1e-300 divided by zero, 1e-200 gave P ~ 1e204 C/m^2); the smallest
+#: physical HEM parameter in SI units is a layer volume ~1e-23 m^3
+MIN_MAGNITUDE = 1e-100
 
 _TOML_TYPES = {bool: "boolean", int: "integer", float: "float", str: "string", list: "array", dict: "table"}
 
@@ -484,10 +498,8 @@ def _check_value(section: str, key: str, annotation: str, value):
             raise ParameterError(f"{where} must be a number, got {_toml_type(value)} {value!r}")
         if base == "int" and not (isinstance(value, int) or float(value).is_integer()):
             raise ParameterError(f"{where} must be an integer, got {value!r}")
-        if base == "float" and abs(value) > MAX_MAGNITUDE:
-            raise ParameterError(
-                f"{where} = {value!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
-            )
+        if base == "float":
+            _check_size(where, value)
         return int(value) if base == "int" else value
     if base.startswith("tuple["):
         if not isinstance(value, list | tuple):
@@ -504,10 +516,7 @@ def _check_value(section: str, key: str, annotation: str, value):
                 raise ParameterError(
                     f"{where}[{i}] must be a number, got {_toml_type(v)} {v!r} (a flat array)"
                 )
-            if abs(v) > MAX_MAGNITUDE:
-                raise ParameterError(
-                    f"{where}[{i}] = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow"
-                )
+            _check_size(f"{where}[{i}]", v)
         return tuple(value)
     return value  # pragma: no cover - every preset field has one of the annotations above
 

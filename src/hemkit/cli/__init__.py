@@ -22,9 +22,8 @@ functions of :data:`PARSERS` in order; a new subcommand appends its own function
 from __future__ import annotations
 
 import argparse
-import signal
+import re
 import sys
-import threading
 
 from .. import __version__
 from ..exceptions import HemkitError
@@ -37,15 +36,22 @@ from .runtime import (
     ACTIVE,
     PROGRESS_WORK,
     STATE,
-    _on_signal,
+    Terminated,
     checkpoint,
     clean,
     discard_all,
+    install_signal_handlers,
+    restore_signal_handlers,
     warnings_as_lines,
 )
 from .simulate import _parser_demo, _parser_invert, _parser_presets, _parser_simulate
 
 __all__ = ["PARSERS", "PROGRESS_WORK", "build_parser", "checkpoint", "main"]
+
+#: what argparse takes for a negative number (its default misses e-notation such as -1e6)
+NEGATIVE_NUMBER = re.compile(
+    r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|infinity|nan)$", re.IGNORECASE
+)
 
 _clean = clean  # the name the tests and older callers use
 
@@ -69,28 +75,30 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     for add in PARSERS:
         add(sub)
+    for p in (ap, *sub.choices.values()):  # '--offset -1e6': a number, not an option
+        p._negative_number_matcher = NEGATIVE_NUMBER
     return ap
 
 
 # ---------------------------------------------------------------------------- main
 def main(argv=None) -> int:
-    """Entry point of the ``hemkit`` command: 0 success, 2 user error, 130 interrupted."""
+    """Entry point of the ``hemkit`` command: 0 success, 2 user error, 130 interrupted (143 on SIGTERM)."""
     args = build_parser().parse_args(argv)
-    main_thread = threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGINT, _on_signal) if main_thread else None
-    STATE.update({"pending": False, "raise": True, "committed": False})
+    old = install_signal_handlers()
     try:
         with warnings_as_lines(), memory_scope(args):
             code = args.func(args)
         checkpoint()
         return code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         discard_all()
-        if STATE.get("committed") and not ACTIVE:  # Ctrl-C held during the final renames
-            print("hemkit: interrupted (the outputs had already been written)", file=sys.stderr)
+        term = isinstance(exc, Terminated) or STATE.get("signal") == "SIGTERM"
+        what = "terminated (SIGTERM)" if term else "interrupted"
+        if STATE.get("committed") and not ACTIVE:  # the signal was held during the final renames
+            print(f"hemkit: {what} (the outputs had already been written)", file=sys.stderr)
         else:
-            print("hemkit: interrupted; partial outputs were removed", file=sys.stderr)
-        return 130
+            print(f"hemkit: {what}; partial outputs were removed", file=sys.stderr)
+        return 143 if term else 130
     except (HemkitError, OSError, MemoryError) as exc:
         discard_all()
         if isinstance(exc, MemoryError):
@@ -103,9 +111,7 @@ def main(argv=None) -> int:
         print(f"hemkit: error: {clean(msg)}", file=sys.stderr)
         return 2
     finally:
-        STATE["raise"] = False  # from here a Ctrl-C is only recorded: the outputs are complete
-        if main_thread and old is not None:
-            signal.signal(signal.SIGINT, old)
+        restore_signal_handlers(old)
 
 
 if __name__ == "__main__":  # pragma: no cover

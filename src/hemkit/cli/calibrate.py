@@ -9,10 +9,18 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from .options import add_run_flags
-from .runtime import say, writes_folder
+from .runtime import progress_bar, say, spinner, writes_folder
 
 
-@writes_folder("fitted.toml", "report.md")
+def _output_names(args) -> list[str]:
+    """Every file calibrate writes with these options (checked before fitting)."""
+    names = ["fitted.toml", "report.md", "fit.png", "residuals.png"]
+    if args.bayes:
+        names += ["samples.npz", "chains.png", "marginals.png", "pairs.png", "prediction.png"]
+    return names
+
+
+@writes_folder(_output_names)
 def _calibrate(args, out: Path) -> int:
     """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
     from ..calibrate import Nuisance, fit, read_record, sample_posterior
@@ -92,13 +100,8 @@ def _calibrate(args, out: Path) -> int:
                 f"--range-margin takes a number >= 1 or 'none', got {args.range_margin!r}"
             ) from None
     t0 = time.perf_counter()
-    if args.quiet:
+    with spinner("least-squares fit ...", quiet=args.quiet):
         res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
-    else:
-        from rich.console import Console
-
-        with Console(stderr=True).status("least-squares fit ..."):
-            res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
     say(args, f"least squares: {res.nfev} simulations in {time.perf_counter() - t0:.2f} s ({res.message})")
     say(args, res.summary())
     res.to_toml(out / "fitted.toml")
@@ -109,14 +112,8 @@ def _calibrate(args, out: Path) -> int:
     if args.bayes:
         t1 = time.perf_counter()
         kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
-        if args.quiet:
-            post = sample_posterior(res, **kw)
-        else:
-            from rich.progress import Progress
-
-            with Progress(transient=True) as bar:
-                task = bar.add_task(f"{args.backend} chain", total=1.0)
-                post = sample_posterior(res, progress=lambda i, n: bar.update(task, completed=i / n), **kw)
+        with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
+            post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
         say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
         say(args, post.report())
         post.to_npz(out / "samples.npz")
@@ -269,5 +266,5 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")
     cal.add_argument("--backend", choices=("dram", "emcee"), default="dram", help="sampler (default dram)")
     cal.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    add_run_flags(cal, memory=False)
+    add_run_flags(cal)
     cal.set_defaults(func=_calibrate)

@@ -7,10 +7,18 @@ from pathlib import Path
 
 from ..exceptions import ParameterError
 from .options import add_run_flags
-from .runtime import savefig, say, writes_folder
+from .runtime import savefig, say, spinner, writes_folder
 
 
-@writes_folder("control.csv")
+def _control_names(args) -> list[str]:
+    """Every file control writes with these options (checked before the loop runs)."""
+    names = ["control.csv"] + (["control.mat"] if args.mat else [])
+    if args.plot:
+        names += ["control_tracking.png", "control_inversion_error.png", "control_field.png"]
+    return names
+
+
+@writes_folder(_control_names)
 def _control(args, out: Path) -> int:
     """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
     from ..io import read_signal
@@ -24,7 +32,8 @@ def _control(args, out: Path) -> int:
         d = read_signal(args.reference, ("t", "y"))
         ref = (d["t"], d["y"])
     t0 = time.perf_counter()
-    resp = simulate_from_spec(spec, ref)
+    with spinner("closed loop ...", quiet=args.quiet):
+        resp = simulate_from_spec(spec, ref)
     elapsed = time.perf_counter() - t0
     resp.to_csv(out / "control.csv")
     if args.mat:
@@ -68,7 +77,8 @@ def _optimize(args, out: Path) -> int:
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{path}: malformed TOML: {exc}") from None
     problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
-    res = solve_tracking(problem, **options)
+    with spinner("solving the optimal tracking problem ...", quiet=args.quiet):
+        res = solve_tracking(problem, **options)
     res.to_csv(out / "optimal_control.csv")
     (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
     fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
@@ -93,7 +103,7 @@ def _parser_control(sub) -> None:
     ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
     ctl.add_argument("--mat", action="store_true", help="also write control.mat")
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
-    add_run_flags(ctl, memory=False)
+    add_run_flags(ctl)
     ctl.set_defaults(func=_control)
 
 
@@ -102,5 +112,5 @@ def _parser_optimize(sub) -> None:
     opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
     opt.add_argument("--out", default="hemkit-optimize", help="output directory")
     opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
-    add_run_flags(opt, memory=False)
+    add_run_flags(opt)
     opt.set_defaults(func=_optimize)

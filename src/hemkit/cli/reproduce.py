@@ -7,40 +7,34 @@ import tempfile
 from pathlib import Path
 
 from .options import add_run_flags
-from .runtime import Outputs, checkpoint, commit_report_last, say
+from .runtime import Outputs, checkpoint, progress_bar, say, stage_folder
+
+#: the chapter keys of hemkit.reproduce.CHAPTERS (a constant, so that building the parser does
+#: not import every chapter; tests/test_cli.py checks they agree)
+CHAPTER_NAMES = ("ch2", "ch3", "ch4", "ch5", "ch6")
 
 
-# ---------------------------------------------------------------------------- reproduce
 def _reproduce(args) -> int:
-    from ..reproduce import CHAPTERS, reproduce
+    from ..reproduce import CHAPTERS, OUTPUT_PATTERNS, reproduce
 
     chapters = list(CHAPTERS) if args.chapter == "all" else [args.chapter]
-    outputs = Outputs(args.out, ["report.md"], overwrite=args.overwrite)
+    names = ["report.md", *(p for c in chapters for p in OUTPUT_PATTERNS[c])]
+    outputs = Outputs(args.out, names, overwrite=args.overwrite)  # every output name, before computing
     stage = Path(tempfile.mkdtemp(dir=outputs.folder, prefix=".hemkit-reproduce-"))
     try:
         if args.quiet:
-            report = reproduce(chapters, stage, fast=args.fast, progress=lambda *a: checkpoint())
+            reproduce(chapters, stage, fast=args.fast, progress=lambda *a: checkpoint())
         else:
-            from rich.progress import Progress
-
-            with Progress(transient=True) as bar:
-                task = bar.add_task("reproducing", total=None)
+            with progress_bar("reproducing") as bar:
 
                 def progress(i, n, name):
                     checkpoint()
-                    bar.update(task, total=n, completed=i, description=f"reproducing {name}")
+                    bar(i, n, f"reproducing {name}")
 
-                report = reproduce(chapters, stage, fast=args.fast, progress=progress)
+                reproduce(chapters, stage, fast=args.fast, progress=progress)
         checkpoint()
-        files = sorted(p for p in stage.rglob("*") if p.is_file() and p != report)
-        for p in files:  # figures and tables first, report.md last: no report without its figures
-            rel = p.relative_to(stage)
-            (outputs.folder / rel).parent.mkdir(parents=True, exist_ok=True)
-            outputs.staged.append((p, outputs.folder / rel))
-        outputs.staged.append((report, outputs.folder / "report.md"))
-        overwrite = outputs.overwrite
-        outputs.overwrite = True  # figures of the run being replaced (report.md is checked above)
-        written = outputs.commit() if overwrite else commit_report_last(outputs)
+        stage_folder(outputs, stage)  # figures and tables first, report.md last
+        written = outputs.commit()
     finally:
         shutil.rmtree(stage, ignore_errors=True)
     say(args, f"wrote {written[-1]} and its {len(written) - 1} figures and tables")
@@ -52,13 +46,11 @@ def _parser_reproduce(sub) -> None:
         "reproduce",
         help="regenerate the seed's figures and tables (Chapters 2-6) with report.md",
         description="Regenerate the seed's figures and tables with report.md. The files "
-        "appear only when every item finished; a folder holding a report.md is refused "
-        "unless --overwrite.",
+        "appear only when every item finished; a folder already holding report.md or a "
+        "file the chapter writes (e.g. fig5_*) is refused before computing unless --overwrite.",
     )
-    from ..reproduce import CHAPTERS
-
-    rep.add_argument("chapter", choices=(*CHAPTERS, "all"))
+    rep.add_argument("chapter", choices=(*CHAPTER_NAMES, "all"))
     rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
     rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
-    add_run_flags(rep, memory=False)
+    add_run_flags(rep)
     rep.set_defaults(func=_reproduce)

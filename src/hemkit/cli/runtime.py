@@ -16,6 +16,7 @@ import contextlib
 import os
 import re
 import shutil
+import signal
 import sys
 import tempfile
 import warnings
@@ -25,26 +26,52 @@ import numpy as np
 
 from ..exceptions import ParameterError
 
-# ---------------------------------------------------------------------------- Ctrl-C
+# ---------------------------------------------------------------------------- Ctrl-C, SIGTERM
 # Python runs a SIGINT handler at the next bytecode boundary of the main thread. If that
 # boundary lies inside a garbage-collection callback (weakref callbacks of matplotlib's
 # WeakSets, __del__ methods), the KeyboardInterrupt raised there is reported as "Exception
 # ignored in ..." and discarded, and the run went on to exit 0 (the "1 in 16" swallowed
 # Ctrl-C). The handler below therefore also records the interrupt; the CLI checks the flag
 # before committing outputs and before exiting, so a swallowed KeyboardInterrupt is re-raised.
-STATE = {"pending": False, "raise": True}
+# SIGTERM (``kill``, a batch scheduler's time limit) takes the same path as Ctrl-C, so staging
+# files and an --out the run created are removed; the run then exits with 143 (128 + 15).
+STATE = {"pending": False, "raise": True, "signal": None}
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the SIGTERM handler; handled like Ctrl-C (exit status 143)."""
 
 
 def _on_signal(signum, frame):
     STATE["pending"] = True
+    if signum == signal.SIGTERM:
+        STATE["signal"] = "SIGTERM"
     if STATE["raise"]:
-        raise KeyboardInterrupt
+        raise Terminated if STATE["signal"] == "SIGTERM" else KeyboardInterrupt
+
+
+def install_signal_handlers() -> dict:
+    """Install the SIGINT/SIGTERM handlers (main thread only); return the previous ones."""
+    import threading
+
+    STATE.update({"pending": False, "raise": True, "committed": False, "signal": None})
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+
+
+def restore_signal_handlers(old: dict) -> None:
+    """Put back the handlers :func:`install_signal_handlers` replaced."""
+    STATE["raise"] = False  # from here a signal is only recorded: the outputs are complete
+    for s, h in old.items():
+        if h is not None:
+            signal.signal(s, h)
 
 
 def checkpoint() -> None:
-    """Raise KeyboardInterrupt if a Ctrl-C arrived (even one swallowed by a GC callback)."""
+    """Raise KeyboardInterrupt if a Ctrl-C or SIGTERM arrived (even one swallowed by a GC callback)."""
     if STATE["pending"]:
-        raise KeyboardInterrupt
+        raise Terminated if STATE["signal"] == "SIGTERM" else KeyboardInterrupt
 
 
 @contextlib.contextmanager
@@ -109,14 +136,21 @@ ACTIVE: list[Outputs] = []
 class Outputs:
     """The output files of one run: checked before computing, committed together at the end.
 
+    ``names`` are the files the run will write (glob patterns allowed, e.g. ``fig5_*``): any
+    of them present in the folder is refused before computing unless ``overwrite``, except
+    the ``replaceable`` ones (files a command recognised as its own earlier outputs).
     ``stage(name)`` gives a unique temporary path (``tempfile.mkstemp``) in the output folder
-    to write to; ``commit()`` renames every staged file onto its final name; ``discard()``
-    (on error or Ctrl-C) removes them, and the folder too if this run created it empty.
+    to write to; ``commit()`` renames every staged file onto its final name, all or nothing;
+    ``discard()`` (on error, Ctrl-C or SIGTERM) removes them, and the folder too if this run
+    created it and it is empty.
     """
 
-    def __init__(self, folder, names, *, overwrite: bool, est_bytes: float = 0.0):
+    def __init__(self, folder, names, *, overwrite: bool, est_bytes: float = 0.0, replaceable=()):
+        if str(folder).strip() == "":
+            raise ParameterError("--out must name a directory (got an empty string)")
         self.folder = Path(folder)
         self.overwrite = overwrite
+        self.replaceable = set(replaceable)
         self.staged: list[tuple[Path, Path]] = []
         self.created = False
         if self.folder.exists() and not self.folder.is_dir():
@@ -137,11 +171,12 @@ class Outputs:
             raise ParameterError(f"cannot write to --out {self.folder}: {exc.strerror or exc}") from None
         if not overwrite:
             for n in names:
-                if (self.folder / n).exists():
-                    raise ParameterError(
-                        f"{self.folder / n} already exists; pass --overwrite to replace it or choose "
-                        "another --out"
-                    )
+                hits = sorted(self.folder.glob(n)) if any(c in n for c in "*?[") else [self.folder / n]
+                for p in hits:
+                    if (p.exists() or p.is_symlink()) and p.name not in self.replaceable:
+                        raise ParameterError(
+                            f"{p} already exists; pass --overwrite to replace it or choose another --out"
+                        )
         free = shutil.disk_usage(self.folder).free
         if est_bytes > free:
             from .._memory import format_bytes
@@ -159,19 +194,44 @@ class Outputs:
         self.staged.append((tmp, self.folder / name))
         return tmp
 
+    def _may_replace(self, final: Path) -> bool:
+        return self.overwrite or (final.parent == self.folder and final.name in self.replaceable)
+
     def commit(self) -> list[Path]:
-        """Rename every staged file into place (refusing to replace one unless overwrite)."""
+        """Rename every staged file into place, all or nothing.
+
+        Under an exclusive lock on the folder (so concurrent hemkit runs commit one after the
+        other), every final name is checked first; if one exists (and may not be replaced)
+        nothing is renamed. Should a rename still fail, the files this commit created are
+        removed again. ``report.md`` files go last, so a report never lacks its figures.
+        """
         from ..io import commit
 
         checkpoint()
-        done = []
-        with deferred_interrupts():
+        done: list[Path] = []
+        created: list[Path] = []
+        with deferred_interrupts(), _folder_lock(self.folder):
             for tmp, final in self.staged:
                 if tmp.stat().st_size == 0:
                     raise ParameterError(f"{final}: nothing was written (0 bytes)")
-            for tmp, final in self.staged:
-                commit(tmp, final, overwrite=self.overwrite)
-                done.append(final)
+            for _, final in self.staged:
+                if not self._may_replace(final) and (final.exists() or final.is_symlink()):
+                    raise ParameterError(
+                        f"{final} already exists (written meanwhile by another run?); nothing was "
+                        "written; pass --overwrite to replace it or choose another --out"
+                    )
+            try:
+                for tmp, final in self.staged:
+                    existed = final.exists()
+                    commit(tmp, final, overwrite=self._may_replace(final))
+                    if not existed:
+                        created.append(final)
+                    done.append(final)
+            except BaseException:
+                for p in created:
+                    with contextlib.suppress(OSError):
+                        p.unlink()
+                raise
             self.staged = []
             STATE["committed"] = True
         ACTIVE.remove(self)
@@ -188,31 +248,52 @@ class Outputs:
                 self.folder.rmdir()
 
 
-def writes_folder(*names: str):
+@contextlib.contextmanager
+def _folder_lock(folder: Path):
+    """An exclusive advisory lock on ``folder`` itself (no lock file is left behind)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def stage_folder(outputs: Outputs, stage: Path) -> None:
+    """Stage every file under ``stage`` onto the same path under the output folder, reports last."""
+    files = sorted(p for p in stage.rglob("*") if p.is_file())
+    files = [p for p in files if p.name != "report.md"] + [p for p in files if p.name == "report.md"]
+    for p in files:
+        final = outputs.folder / p.relative_to(stage)
+        final.parent.mkdir(parents=True, exist_ok=True)
+        outputs.staged.append((p, final))
+
+
+def writes_folder(*names):
     """Decorate a command ``fn(args, out)`` that writes several files into a folder.
 
     The command writes into a private staging folder inside ``--out``; only when it returned
     are the files moved in together (``report.md`` last, so a report never lacks its figures),
     under the same policy as every other command: ``--out`` is checked before computing, the
-    ``names`` it will hold are refused if they exist unless ``--overwrite``, and an error or
-    Ctrl-C leaves nothing behind.
+    ``names`` it will hold are refused if they exist unless ``--overwrite``, and an error,
+    Ctrl-C or SIGTERM leaves nothing behind. ``names`` are file names or glob patterns, or one
+    callable ``names(args)`` returning them (for outputs that depend on the options).
     """
 
     def decorate(fn):
         def run(args) -> int:
-            outputs = Outputs(args.out, names, overwrite=args.overwrite)
+            wanted = names[0](args) if len(names) == 1 and callable(names[0]) else names
+            outputs = Outputs(args.out, wanted, overwrite=args.overwrite)
             stage = Path(tempfile.mkdtemp(dir=outputs.folder, prefix=f".hemkit-{args.command}-"))
             try:
                 code = fn(args, stage)
                 checkpoint()
-                files = sorted(p for p in stage.rglob("*") if p.is_file())
-                files = [p for p in files if p.name != "report.md"] + [
-                    p for p in files if p.name == "report.md"
-                ]
-                for p in files:
-                    final = outputs.folder / p.relative_to(stage)
-                    final.parent.mkdir(parents=True, exist_ok=True)
-                    outputs.staged.append((p, final))
+                stage_folder(outputs, stage)
                 outputs.commit()
             finally:
                 shutil.rmtree(stage, ignore_errors=True)
@@ -230,22 +311,6 @@ def savefig(fig, path: Path) -> None:
     fig.savefig(path, dpi=110, format="png")  # hemkit.plot figures are not pyplot-managed
 
 
-def commit_report_last(outputs: Outputs) -> list[Path]:
-    """Commit with figures replaced and report.md refused if it appeared meanwhile."""
-    from ..io import commit
-
-    *figures, (rtmp, rfinal) = outputs.staged
-    outputs.staged = figures
-    done = outputs.commit()
-    ACTIVE.append(outputs)
-    outputs.staged = [(rtmp, rfinal)]
-    with deferred_interrupts():
-        commit(rtmp, rfinal, overwrite=False)
-    outputs.staged = []
-    ACTIVE.remove(outputs)
-    return done + [rfinal]
-
-
 # ---------------------------------------------------------------------------- progress
 #: cells x steps above which simulate/invert run in chunks under a progress bar (~2 s)
 PROGRESS_WORK = 2e7
@@ -256,19 +321,58 @@ def chunks(n: int, quiet: bool, work: float, label: str):
     pieces = 1 if work < PROGRESS_WORK else 40
     edges = np.unique(np.linspace(0, n - 1, pieces + 1).astype(int))
     ranges = list(zip(edges[:-1], edges[1:], strict=True))
-    if pieces == 1 or quiet:
-        for r in ranges:
-            checkpoint()
+    with progress_bar(label, quiet=quiet or pieces == 1, total=len(ranges)) as update:
+        for k, r in enumerate(ranges):
+            update(k)
             yield r
+
+
+def interactive(quiet: bool = False) -> bool:
+    """True if progress should show: not --quiet and stderr is a terminal."""
+    try:
+        return not quiet and sys.stderr.isatty()
+    except (AttributeError, ValueError):  # closed or replaced stderr
+        return False
+
+
+@contextlib.contextmanager
+def progress_bar(label: str, *, quiet: bool = False, total: float | None = None):
+    """A progress display on stderr for a long job; yields ``update(completed, total, description)``.
+
+    Shown only on a terminal and without --quiet (otherwise ``update`` does nothing but honour
+    a pending Ctrl-C/SIGTERM). Every command that can run longer than a few seconds uses it.
+    """
+    if not interactive(quiet):
+
+        def update(completed=None, total=None, description=None):
+            checkpoint()
+
+        yield update
         return
+    from rich.console import Console
     from rich.progress import Progress
 
-    with Progress(transient=True) as bar:
-        task = bar.add_task(label, total=len(ranges))
-        for r in ranges:
+    with Progress(console=Console(stderr=True), transient=True) as bar:
+        task = bar.add_task(label, total=total)
+
+        def update(completed=None, total=None, description=None):
             checkpoint()
-            yield r
-            bar.advance(task)
+            kw = {k: v for k, v in (("completed", completed), ("total", total)) if v is not None}
+            bar.update(task, description=description or label, **kw)
+
+        yield update
+
+
+@contextlib.contextmanager
+def spinner(label: str, *, quiet: bool = False):
+    """A spinner with ``label`` on stderr while a job of unknown length runs (terminal only)."""
+    if not interactive(quiet):
+        yield
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(label):
+        yield
 
 
 def discard_all() -> None:

@@ -176,6 +176,7 @@ def _builtin_signal(args, preset, model, command: str):
         t = dt * np.arange(n)
         amp, off = _signal_defaults(args, preset, command)
         f = args.frequency_value
+        _check_sampling(f, dt)
         if args.signal == "sine":
             u = off + amp * np.sin(2 * np.pi * f * t)
         else:
@@ -185,6 +186,54 @@ def _builtin_signal(args, preset, model, command: str):
             raise ParameterError("the SMA model needs --stress PA (constant stress) with --signal")
         u = np.vstack([np.full(t.size, args.stress), u])
     return t, u
+
+
+#: fewer samples per period than this draw a warning (the signal is a coarse polygon)
+MIN_SAMPLES_PER_PERIOD = 8
+
+
+def _check_sampling(f: float, dt: float) -> None:
+    """Refuse a built-in signal above the Nyquist frequency of --dt; warn close to it."""
+    nyquist = 0.5 / dt
+    if f >= nyquist:
+        raise ParameterError(
+            f"--frequency {f:g} Hz is at or above the Nyquist frequency 1/(2 dt) = {nyquist:g} Hz of "
+            f"--dt {dt:g} s: the sampled signal would alias; choose --dt < {0.5 / f:g} s"
+        )
+    if f * dt * MIN_SAMPLES_PER_PERIOD > 1.0:
+        warn(
+            f"--frequency {f:g} Hz with --dt {dt:g} s gives only {1.0 / (f * dt):.3g} samples per "
+            f"period (Nyquist {nyquist:g} Hz); choose --dt <= {1.0 / (MIN_SAMPLES_PER_PERIOD * f):g} s "
+            "for a resolved signal"
+        )
+
+
+#: an input whose largest magnitude is below this fraction of the model's own scale draws a warning
+UNIT_SLIP = 1e-3
+
+
+def _check_units(preset, u) -> None:
+    """Warn when the input is far below the model's own scale (a unit slip such as MV/m as V/m).
+
+    The scales: the median coercive field of the density (ferroelectric, V/m) and the median
+    relative (transformation) stress sigma_R (SMA, Pa).
+    """
+    if preset.kind == "sma":
+        scale = getattr(preset.densities, "relative_stress_mean", None)
+        x, what, unit, hint = u[0], "stress", "Pa", "a stress in MPa given as Pa? (1 MPa = 1e6 Pa)"
+        ref = "the median transformation stress sigma_R"
+    else:
+        scale = getattr(preset.densities, "coercive_mean", None)
+        x, what, unit, hint = u, "field", "V/m", "a field in MV/m given as V/m? (1 MV/m = 1e6 V/m)"
+        ref = "the median coercive field"
+    if not scale:
+        return
+    top = float(np.max(np.abs(x)))
+    if 0.0 < top < UNIT_SLIP * abs(scale):
+        warn(
+            f"the input {what} is at most {top:.4g} {unit}, far below {ref} {abs(scale):.4g} {unit} "
+            f"of {preset.name}: {hint} The outputs barely move"
+        )
 
 
 def _resolve_signal_options(args) -> None:
@@ -219,8 +268,13 @@ def _check_input_range(preset, u) -> None:
         )
 
 
-def _check_outputs(t, outputs, what: str) -> None:
-    """Refuse outputs that overflowed (inf) or are undefined (NaN)."""
+#: output magnitudes no material reaches (|P| [C/m^2], |strain| [-]); beyond them a parameter's
+#: units are wrong (PZT: P_R ~ 0.3 C/m^2, strains ~1e-3; SMA strains ~0.05)
+ABSURD = {"polarization": 100.0, "strain": 1.0}
+
+
+def _check_outputs(t, outputs, what: str, names=()) -> None:
+    """Refuse outputs that overflowed (inf), are undefined (NaN) or are physically absurd."""
     bad = ~np.isfinite(outputs)
     if bad.any():
         j = int(np.argmax(bad.any(axis=0)))
@@ -228,6 +282,14 @@ def _check_outputs(t, outputs, what: str) -> None:
             f"the {what} overflow or are undefined (first non-finite value at t = {t[j]:.6g} s); "
             "check the parameter magnitudes and the input range"
         )
+    for row, name in zip(np.atleast_2d(outputs), names, strict=False):
+        limit = ABSURD.get(name)
+        top = float(np.max(np.abs(row)))
+        if limit is not None and top > limit:
+            raise ParameterError(
+                f"the {name} reaches {top:.4g} (beyond {limit:g}, which no material reaches); check the "
+                "units of the parameters (e.g. inverse_susceptibility in m/F, stresses in Pa)"
+            )
 
 
 def _prepare(args, command: str, names):
@@ -271,8 +333,11 @@ def _prepare(args, command: str, names):
     model = _build_model(args, preset, layout, dt)
     if not (args.input or target):
         t, u = _builtin_signal(args, preset, model, command)
+    if preset.kind != "sma" and getattr(args, "stress", None) is not None:
+        warn(f"--stress ignored: {preset.name} is a ferroelectric model (its input is the field)")
     if target:
         return preset, model, t, None, y, outputs
+    _check_units(preset, u)
     return preset, model, t, u, None, outputs
 
 
@@ -336,14 +401,54 @@ def _response_columns(resp):
 
 
 # ---------------------------------------------------------------------------- demo
+#: demo's default folder, its outputs, and the marker listing the files (with their SHA-256) it wrote
+DEMO_OUT = "hemkit-demo"
+DEMO_NAMES = ("demo.csv", "demo_loop.png", "demo_timeseries.png")
+DEMO_MARKER = ".hemkit-demo.json"
+
+
+def _sha256(path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _own_demo_files(folder) -> set[str]:
+    """The files in ``folder`` an earlier ``hemkit demo`` wrote and nobody changed since.
+
+    Read from the marker that demo writes beside its outputs; a file whose content differs
+    from the recorded SHA-256 (edited, or someone else's) is not demo's to replace.
+    """
+    import json
+    from pathlib import Path
+
+    folder = Path(folder)
+    try:
+        data = json.loads((folder / DEMO_MARKER).read_text(encoding="utf-8"))
+        files = dict(data["files"]) if data.get("written_by") == "hemkit demo" else {}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return set()
+    own = {DEMO_MARKER}
+    for name, digest in files.items():
+        p = folder / name
+        if name in DEMO_NAMES and p.is_file() and not p.is_symlink() and _sha256(p) == digest:
+            own.add(name)
+    return own
+
+
 def _demo(args) -> int:
     from ..models import Ferroelectric180
     from ..params import GridParams, load_preset
 
     _check_common(args)
     preset = load_preset(args.preset)
-    names = ("demo.csv", "demo_loop.png", "demo_timeseries.png")
-    outputs = Outputs(args.out, names, overwrite=args.overwrite)
+    # Re-runnable: in its default folder demo replaces the outputs it wrote itself (marker).
+    own = _own_demo_files(args.out) if args.out == DEMO_OUT else set()
+    outputs = Outputs(args.out, (*DEMO_NAMES, DEMO_MARKER), overwrite=args.overwrite, replaceable=own)
     from .._memory import check_memory, grid_bytes, signal_bytes
 
     dt = 1e-3
@@ -368,7 +473,7 @@ def _demo(args) -> int:
     t0 = time.perf_counter()
     resp = model.simulate(t, u)
     elapsed = time.perf_counter() - t0
-    _check_outputs(t, resp.outputs, "polarization values")
+    _check_outputs(t, resp.outputs, "polarization values", resp.output_names)
     from ..io import write_csv
     from ..plot import plot_loop, plot_timeseries
 
@@ -379,7 +484,13 @@ def _demo(args) -> int:
     fig.axes[0].set_title(f"{preset.name}: {model.rates} rates, {ni}x{nc} grid")
     savefig(fig, outputs.stage("demo_loop.png"))
     savefig(plot_timeseries(resp), outputs.stage("demo_timeseries.png"))
-    written = outputs.commit()
+    import json
+
+    digests = {final.name: _sha256(tmp) for tmp, final in outputs.staged}
+    outputs.stage(DEMO_MARKER).write_text(
+        json.dumps({"written_by": "hemkit demo", "files": digests}, indent=1), encoding="utf-8"
+    )
+    written = outputs.commit()[:-1]  # (the marker is not news)
     P = resp.polarization
     say(args, model.describe())
     say(
@@ -401,7 +512,11 @@ def _demo(args) -> int:
 
 def _parser_demo(sub) -> None:
     d = sub.add_parser("demo", help="simulate the default PZT 180-degree model; write CSV and PNG")
-    d.add_argument("--out", default="hemkit-demo", help="output directory (default: hemkit-demo)")
+    d.add_argument(
+        "--out",
+        default=DEMO_OUT,
+        help=f"output directory (default: {DEMO_OUT}; there a rerun replaces demo's own earlier outputs)",
+    )
     d.add_argument("--preset", default="pzt_180deg_smith2005", help="180-degree preset name or TOML path")
     d.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
     d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
@@ -410,20 +525,88 @@ def _parser_demo(sub) -> None:
 
 
 # ---------------------------------------------------------------------------- presets
+#: units of the preset fields `hemkit presets NAME` shows ("-": dimensionless)
+UNITS = {
+    "remanence_polarization": "C/m^2", "inverse_susceptibility": "m/F", "relaxation_time": "s",
+    "thermal_beta": "C/m^2", "activation_gamma": "m^3/J", "coercive_mean": "V/m", "coercive_log_std": "-",
+    "interaction_std": "V/m", "field_min": "V/m", "field_max": "V/m", "remanence_strain_180": "-",
+    "remanence_strain_90": "-", "susceptibility": "F/m", "piezoelectric_constant": "m/V",
+    "elastic_compliance": "1/Pa", "prestress": "Pa", "austenite_modulus": "Pa", "martensite_modulus": "Pa",
+    "transformation_strain": "-", "reference_temperature": "K", "stress_temperature_slope": "Pa/K",
+    "layer_volume": "m^3", "reorientation_ratio": "-", "orientation_stress": "Pa",
+    "relative_stress_mean": "Pa", "relative_stress_log_std": "-", "interaction_stress_std": "Pa",
+    "temperature_min": "K", "temperature_max": "K", "stress_levels": "Pa", "coercive_range": "V/m",
+    "interaction_range": "V/m", "area": "m^2", "length": "m", "stiffness": "N/m", "damping": "N s/m",
+}  # fmt: skip
+#: the prefix under which `hemkit presets` lists the bender presets (hemkit.bender)
+BENDER_PREFIX = "bender/"
+
+
+def _plain(v) -> str:
+    """A value as a user writes it in TOML (no Python reprs)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(float(v))
+    if isinstance(v, tuple | list):
+        return "[" + ", ".join(_plain(x) for x in v) + "]"
+    if v is None:
+        return "(none)"
+    return str(v)
+
+
+def _show_fields(section: str, value) -> None:
+    import dataclasses
+
+    print(f"  [{section}]")
+    for f in dataclasses.fields(value):
+        v = getattr(value, f.name)
+        note = ""
+        if section == "grid" and f.name == "renormalize":
+            v, note = True, "  (models renormalize by default; from_preset(renormalize=False) turns it off)"
+        unit = UNITS.get(f.name, "")
+        print(f"    {f.name} = {_plain(v)}{f' [{unit}]' if unit else ''}{note}")
+
+
+def _show_bender(name: str) -> None:
+    import re
+
+    from ..bender import _bender_dir
+
+    text = (_bender_dir() / f"{name}.toml").read_text(encoding="utf-8")
+    print(f"{BENDER_PREFIX}{name}: SMA bender (hemkit.bender; docs/sma-bender.md)")
+    for line in text.splitlines():  # the file's own values and the units its comments give
+        head = line.split("#", 1)[0].strip()
+        if head.startswith("["):
+            print(f"  {head}")
+        elif "=" in head:
+            unit = re.search(r"\[([^\]]+)\]", line.split("#", 1)[1]) if "#" in line else None
+            key, _, value = (x.strip() for x in head.partition("="))
+            print(f"    {key} = {value}{f' [{unit.group(1)}]' if unit else ''}")
+
+
 def _presets(args) -> int:
+    from ..bender import list_bender_presets
     from ..params import list_presets, load_preset
 
+    benders = list_bender_presets()
     if args.name:
+        name = args.name.removeprefix(BENDER_PREFIX)
+        if name in benders and (args.name.startswith(BENDER_PREFIX) or name not in list_presets()):
+            _show_bender(name)
+            return 0
         p = load_preset(args.name)
-        print(f"{p.name}: {p.kind}, rates={p.rates}, source: {p.source}")
+        print(f"{p.name}: {p.kind}, rates {p.rates}; source: {p.source}")
         for section in ("material", "densities", "grid", "input", "actuator"):
             value = getattr(p, section)
             if value is not None:
-                print(f"  [{section}] {value}")
+                _show_fields(section, value)
     else:
         for n in list_presets():
             p = load_preset(n)
             print(f"{n}\t{p.kind}\t{p.source}")
+        for n in benders:
+            print(f"{BENDER_PREFIX}{n}\tbender\tSMA bender (hemkit.bender, docs/sma-bender.md)")
     return 0
 
 
@@ -440,7 +623,7 @@ def _simulate(args) -> int:
     names += ["simulate_loop.png", "simulate_timeseries.png"] if args.plot else []
     preset, model, t, u, _, outputs = _prepare(args, "simulate", names)
     resp = _simulate_chunked(model, t, u, args.initial_state, args.quiet)
-    _check_outputs(t, resp.outputs, "outputs")
+    _check_outputs(t, resp.outputs, "outputs", resp.output_names)
     _check_input_range(preset, u)
     from ..io import write_csv
 
@@ -499,7 +682,7 @@ def _invert(args) -> int:
     sma = preset.kind == "sma"
     if y is None:  # the target is the forward output of --input / --signal
         ref = _simulate_chunked(model, t, u, args.initial_state, True)
-        _check_outputs(t, ref.outputs, "forward outputs")
+        _check_outputs(t, ref.outputs, "forward outputs", ref.output_names)
         _check_input_range(preset, u)
         kind90 = preset.kind == "ferro90"
         y = ref.strain if (sma or args.output == "strain" or kind90 and not args.output) else ref.polarization

@@ -18,7 +18,7 @@ from . import ch2, ch3, ch4, ch5, ch6
 from ._common import ReportItem
 from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
-__all__ = ["CHAPTERS", "TABLE_2_3_SIZES", "ReportItem", "reproduce", "time_slow_input"]
+__all__ = ["CHAPTERS", "OUTPUT_PATTERNS", "TABLE_2_3_SIZES", "ReportItem", "reproduce", "time_slow_input"]
 
 _FAST_NOTE = (
     "fast (small grids and short signals, figures for one case of each family; the small uniform "
@@ -33,6 +33,18 @@ CHAPTERS: dict[str, list[Callable]] = {
     "ch4": ch4.ITEMS,
     "ch5": ch5.ITEMS,
     "ch6": ch6.ITEMS,
+}
+
+
+#: Chapter key -> glob patterns covering every file its items write (besides report.md). The
+#: command line refuses a folder holding a matching file before computing (unless
+#: --overwrite), so a chapter's new item must name its files to match (test_reproduce checks).
+OUTPUT_PATTERNS: dict[str, tuple[str, ...]] = {
+    "ch2": ("fig2_*", "table2_*"),
+    "ch3": ("fig3_*", "table3_*", "sma_*"),
+    "ch4": ("fig4_*", "ch4_*"),
+    "ch5": ("fig5_*", "ch5_*"),
+    "ch6": ("fig6_*",),
 }
 
 
