@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
@@ -125,9 +126,25 @@ def _column_indices(path: Path, header: list[str], columns, aliases) -> list[int
         accepted = "; ".join(f"{c}: {' or '.join(_aliases(c, aliases))}" for c in missing)
         raise ParameterError(
             f"{path}: missing column(s) {', '.join(missing)} (accepted names: {accepted}); "
-            f"found {', '.join(header) or 'no names'}"
+            f"found {_describe_header(header)}"
         )
     return idx
+
+
+_NAME = re.compile(r"^[\w .()\[\]/^*+-]{1,64}$")
+
+
+def _describe_header(header: list[str]) -> str:
+    """The header's names, if they look like column names; never a data line of another file.
+
+    A path that points at the wrong file (a log, a key file) must not have its first line
+    echoed into a message (or a batch log).
+    """
+    if not any(header):
+        return "no names"
+    if len(header) <= 32 and all(_NAME.match(h) for h in header if h):
+        return ", ".join(header)
+    return f"no header of column names (the first line has {len(header)} field(s); not shown)"
 
 
 def _diagnose(path: Path, header, hline: int, idx, columns) -> None:

@@ -5,11 +5,31 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ..exceptions import ParameterError
-from .options import add_run_flags
+from .options import GRID_HELP, METHODS, RATES, add_run_flags
 from .runtime import progress_bar, say, spinner, writes_folder
+
+
+def _default_outputs(path, measures) -> tuple[str, ...]:
+    """The measured columns when --outputs is not given.
+
+    ``y``; or, in a file without a ``y`` column (e.g. hemkit's own simulate.csv), the columns named
+    after the measured outputs (io's one column convention: polarization_C_per_m2, strain).
+    """
+    from ..io import COLUMN_ALIASES
+
+    p = Path(path)
+    if p.suffix.lower() == ".mat" or not p.is_file():
+        return ("y",)
+    try:
+        with p.open(encoding="utf-8-sig") as fh:
+            header = next((line for line in fh if line.strip()), "")
+    except (OSError, UnicodeDecodeError):
+        return ("y",)  # read_record reports the file's problem
+    names = {h.strip().lower() for h in header.split(",")}
+    if names & {a.lower() for a in COLUMN_ALIASES["y"]}:
+        return ("y",)
+    return tuple(measures)
 
 
 def _output_names(args) -> list[str]:
@@ -23,6 +43,8 @@ def _output_names(args) -> list[str]:
 @writes_folder(_output_names)
 def _calibrate(args, out: Path) -> int:
     """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
+    import numpy as np
+
     from ..calibrate import Nuisance, fit, read_record, sample_posterior
     from ..params import load_preset
 
@@ -53,8 +75,8 @@ def _calibrate(args, out: Path) -> int:
         (("stress", "temperature"), ("strain",)) if sma else (("u",), ("polarization",))
     )
     inputs = tuple(args.inputs.split(",")) if args.inputs else default_in
-    outputs = tuple(args.outputs.split(","))
     measures = tuple(args.measures.split(",")) if args.measures else default_meas
+    outputs = tuple(args.outputs.split(",")) if args.outputs else _default_outputs(args.data[0], measures)
     if len(measures) != len(outputs):
         raise ParameterError(
             f"--measures names {len(measures)} output(s), --outputs {len(outputs)} column(s)"
@@ -238,7 +260,12 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
     cal.add_argument("--out", default="hemkit-calibrate", help="output directory")
     cal.add_argument("--inputs", help="input column(s) (default u; SMA stress,temperature)")
-    cal.add_argument("--outputs", default="y", help="measured column(s) (default y)")
+    cal.add_argument(
+        "--outputs",
+        default=None,
+        help="measured column(s) (default y; in a file without y, e.g. hemkit's own simulate.csv, "
+        "the column named after each --measures output, such as polarization_C_per_m2)",
+    )
     cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
     cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
     cal.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
@@ -246,9 +273,9 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument("--nuisance", help="comma list of offset, drift, leakage, field_shift")
     cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
     cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
-    cal.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
-    cal.add_argument("--rates", help="rate law (default: the preset's)")
-    cal.add_argument("--method", help="implicit_euler, bdf2 or slow_input")
+    cal.add_argument("--grid", type=int, help=GRID_HELP)
+    cal.add_argument("--rates", choices=RATES, help="rate law: %(choices)s (default: the preset's)")
+    cal.add_argument("--method", choices=METHODS, help="time integration: %(choices)s")
     cal.add_argument(
         "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
     )

@@ -6,8 +6,19 @@ import time
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import add_run_flags
+from .options import GRID_HELP, add_run_flags
 from .runtime import savefig, say, spinner, writes_folder
+
+
+def _resolve_spec_paths(spec: dict, folder: Path) -> None:
+    """Make relative file paths in a spec relative to the spec's folder, not the current one."""
+    ref = spec.get("reference")
+    if isinstance(ref, dict) and isinstance(ref.get("path"), str) and not Path(ref["path"]).is_absolute():
+        ref["path"] = str(folder / ref["path"])
+    plant = spec.get("plant")
+    preset = plant.get("preset") if isinstance(plant, dict) else None
+    if isinstance(preset, str) and preset.endswith(".toml") and not Path(preset).is_absolute():
+        plant["preset"] = str(folder / preset)
 
 
 def _control_names(args) -> list[str]:
@@ -25,6 +36,8 @@ def _control(args, out: Path) -> int:
     from ..loop import load_control_spec, simulate_from_spec
 
     spec = load_control_spec(args.spec) if args.spec else {}
+    if args.spec:
+        _resolve_spec_paths(spec, Path(args.spec).parent)
     if args.grid is not None:
         spec.setdefault("plant", {})["grid"] = args.grid
     ref = None
@@ -99,7 +112,7 @@ def _parser_control(sub) -> None:
     )
     ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
     ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
-    ctl.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
     ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
     ctl.add_argument("--mat", action="store_true", help="also write control.mat")
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")

@@ -32,7 +32,9 @@ def memory_scope(args):
 
 
 SIGNALS = ("sine", "triangle", "minor-loops", "creep")
-RATES = ("thermal", "activation", "athermal")
+#: rate laws (hemkit.rates.RATE_LAWS) and methods (hemkit.models.base.METHODS) as constants, so
+#: that building the parser imports no numerical code; tests/test_cli.py checks they agree
+RATES = ("thermal", "activation", "activation_quadratic", "athermal")
 INITIAL_STATES = (
     "poled",
     "poled_negative",
@@ -43,7 +45,11 @@ INITIAL_STATES = (
     "martensite_minus",
     "martensite_twinned",
 )
-METHODS = ("implicit_euler", "bdf2", "slow_input")
+METHODS = ("implicit_euler", "bdf2", "bdf2_restart", "slow_input")
+#: the --grid help of every command (the default quadrature rule, gauss4, needs a multiple of 4)
+GRID_HELP = (
+    "N for an N x N grid; a multiple of 4 (4, 8, ...) for the default gauss4 rule (default: the preset's)"
+)
 #: default --dt [s] of built-in signals
 DEFAULT_DT = 1e-3
 #: an input beyond this multiple of the preset's calibrated range draws a warning
@@ -92,7 +98,7 @@ def add_model_args(p, need_input: bool = True) -> None:
     p.add_argument("--duration", type=float, default=None, help="signal duration [s] (default 2)")
     p.add_argument("--dt", type=float, default=None, help=f"time step [s] (default {DEFAULT_DT:g})")
     p.add_argument("--stress", type=float, help="constant stress [Pa] (SMA)")
-    p.add_argument("--grid", type=int, help="N for an N x N grid, N >= 1 (default: the preset's)")
+    p.add_argument("--grid", type=int, help=GRID_HELP)
     p.add_argument(
         "--rates",
         choices=RATES,

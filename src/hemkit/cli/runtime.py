@@ -22,8 +22,6 @@ import tempfile
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 from ..exceptions import ParameterError
 
 # ---------------------------------------------------------------------------- Ctrl-C, SIGTERM
@@ -318,6 +316,8 @@ PROGRESS_WORK = 2e7
 
 def chunks(n: int, quiet: bool, work: float, label: str):
     """Index ranges [a, b] covering 0..n-1 with shared end points; a rich bar if the job is long."""
+    import numpy as np
+
     pieces = 1 if work < PROGRESS_WORK else 40
     edges = np.unique(np.linspace(0, n - 1, pieces + 1).astype(int))
     ranges = list(zip(edges[:-1], edges[1:], strict=True))

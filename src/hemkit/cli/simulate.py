@@ -5,13 +5,16 @@ from __future__ import annotations
 import math
 import time
 import warnings
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..exceptions import ParameterError
+
+if TYPE_CHECKING:
+    import numpy as np
 from .options import (
     DEFAULT_DT,
     FAR_OUTSIDE,
+    GRID_HELP,
     METHODS,
     OUT_POLICY,
     add_model_args,
@@ -86,6 +89,8 @@ def _build_model(args, preset, layout, dt):
 
 def _read_input(args, preset):
     """(timepts, inputs) from --input FILE, with warnings for the signal options it overrides."""
+    import numpy as np
+
     from ..io import read_signal
 
     sma = preset.kind == "sma"
@@ -107,6 +112,8 @@ def _read_input(args, preset):
 
 def _file_step(t: np.ndarray, args) -> float:
     """The uniform step [s] of file times (table models need one)."""
+    import numpy as np
+
     steps = np.diff(t)
     dt = float(np.median(steps))
     if dt <= 0 or np.abs(steps - dt).max() > 1e-6 * dt:
@@ -152,6 +159,8 @@ def _signal_length(args) -> int:
 
 def _builtin_signal(args, preset, model, command: str):
     """(timepts, inputs) of --signal NAME."""
+    import numpy as np
+
     from ..signals import biased_minor_loops, creep_signal, triangle_wave
 
     sma = preset.kind == "sma"
@@ -218,6 +227,8 @@ def _check_units(preset, u) -> None:
     The scales: the median coercive field of the density (ferroelectric, V/m) and the median
     relative (transformation) stress sigma_R (SMA, Pa).
     """
+    import numpy as np
+
     if preset.kind == "sma":
         scale = getattr(preset.densities, "relative_stress_mean", None)
         x, what, unit, hint = u[0], "stress", "Pa", "a stress in MPa given as Pa? (1 MPa = 1e6 Pa)"
@@ -250,6 +261,8 @@ def _resolve_signal_options(args) -> None:
 
 def _check_input_range(preset, u) -> None:
     """Warn when the input lies far outside the preset's calibrated input range."""
+    import numpy as np
+
     if preset.input is None:
         return
     if preset.kind == "sma":
@@ -275,6 +288,8 @@ ABSURD = {"polarization": 100.0, "strain": 1.0}
 
 def _check_outputs(t, outputs, what: str, names=()) -> None:
     """Refuse outputs that overflowed (inf), are undefined (NaN) or are physically absurd."""
+    import numpy as np
+
     bad = ~np.isfinite(outputs)
     if bad.any():
         j = int(np.argmax(bad.any(axis=0)))
@@ -358,6 +373,8 @@ def _join(parts, names, **extra):
     """One result from chunk results whose first sample repeats the previous chunk's last."""
     from dataclasses import replace
 
+    import numpy as np
+
     def cat(name):
         first = getattr(parts[0], name)
         return np.concatenate([first] + [getattr(p, name)[..., 1:] for p in parts[1:]], axis=-1)
@@ -366,6 +383,8 @@ def _join(parts, names, **extra):
 
 
 def _cells(model) -> int:
+    import numpy as np
+
     return int(np.prod(model.state_shape))
 
 
@@ -387,6 +406,7 @@ def _simulate_chunked(model, t, u, initial_state, quiet):
 
 def _response_columns(resp):
     """CSV column names of a HysteresisResponse (name_unit, as ``to_csv`` writes) and its data."""
+    import numpy as np
 
     def col(n, u):
         return f"{n}_{u.replace('/', '_per_').replace('^', '')}" if u != "-" else n
@@ -441,6 +461,8 @@ def _own_demo_files(folder) -> set[str]:
 
 
 def _demo(args) -> int:
+    import numpy as np
+
     from ..models import Ferroelectric180
     from ..params import GridParams, load_preset
 
@@ -518,7 +540,7 @@ def _parser_demo(sub) -> None:
         help=f"output directory (default: {DEMO_OUT}; there a rerun replaces demo's own earlier outputs)",
     )
     d.add_argument("--preset", default="pzt_180deg_smith2005", help="180-degree preset name or TOML path")
-    d.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    d.add_argument("--grid", type=int, default=None, help=GRID_HELP)
     d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
     add_run_flags(d)
     d.set_defaults(func=_demo)
@@ -666,14 +688,17 @@ def _parser_simulate(sub) -> None:
     sim.add_argument(
         "--method",
         choices=METHODS,
-        help="time integration (default implicit_euler; bdf2: variable-step BDF2; slow_input: "
-        "the athermal slow-input rule, 180-degree with --rates athermal)",
+        help="time integration (default implicit_euler; bdf2: variable-step BDF2; bdf2_restart: BDF2 "
+        "with an implicit-Euler restart where a cell's slope jumps, 180-degree; slow_input: the "
+        "athermal slow-input rule, 180-degree with --rates athermal)",
     )
     sim.set_defaults(func=_simulate)
 
 
 # ---------------------------------------------------------------------------- invert
 def _invert(args) -> int:
+    import numpy as np
+
     from ..exceptions import HemkitWarning
     from ..inverse import invert
 
