@@ -817,3 +817,374 @@ def test_calibrate_option_errors_before_fitting(tmp_path, extra, message):
     assert r.returncode == 2 and r.stderr.startswith(f"hemkit: error: {message}"), r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "cal").exists()
+
+
+# ---------------------------------------------------------------------------- issue 26
+def _main(capsys, *args):
+    """(exit code, stdout, stderr lines) of one in-process run of the real entry point."""
+    code = cli.main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err.strip().splitlines()
+
+
+def _one_error(code, err, fragment):
+    return code == 2 and len(err) == 1 and err[0].startswith("hemkit: error: ") and fragment in err[0]
+
+
+def test_reproduce_refuses_a_users_file_it_would_write_before_computing(tmp_path, capsys, monkeypatch):
+    import hemkit.reproduce as rep
+
+    def never(*a, **k):  # the check comes first: nothing is computed
+        raise AssertionError("reproduce ran")
+
+    monkeypatch.setattr(rep, "reproduce", never)
+    out = tmp_path / "X"
+    out.mkdir()
+    (out / "fig5_1_tracking.png").write_text("mine")
+    code, _, err = _main(capsys, "reproduce", "ch5", "--fast", "--out", str(out))
+    assert _one_error(code, err, "fig5_1_tracking.png already exists"), err
+    assert leftovers(out) == ["fig5_1_tracking.png"] and (out / "fig5_1_tracking.png").read_text() == "mine"
+    (out / "fig5_1_tracking.png").rename(out / "fig2_2_time_domain.png")  # another chapter's name
+    monkeypatch.setattr(rep, "reproduce", lambda chapters, stage, fast, progress: (Path(stage) / "report.md")
+                        .write_text("# r") or Path(stage) / "report.md")  # fmt: skip
+    code, _, err = _main(capsys, "reproduce", "ch5", "--fast", "--quiet", "--out", str(out))
+    assert code == 0, err
+    assert leftovers(out) == ["fig2_2_time_domain.png", "report.md"]
+
+
+def test_reproduce_patterns_cover_every_file_name_the_chapters_write():
+    """Every literal output name in reproduce/chN.py matches chapter N's OUTPUT_PATTERNS."""
+    from fnmatch import fnmatch
+
+    import hemkit.reproduce as rep
+    from hemkit.cli.reproduce import CHAPTER_NAMES
+
+    assert CHAPTER_NAMES == tuple(rep.CHAPTERS)
+    src = Path(rep.__file__).parent
+    for ch, patterns in rep.OUTPUT_PATTERNS.items():
+        names = set(re.findall(r"\"([A-Za-z0-9_.-]+\.(?:png|csv))\"", (src / f"{ch}.py").read_text()))
+        assert names, ch
+        assert [n for n in names if not any(fnmatch(n, p) for p in patterns)] == [], ch
+        others = [p for c, ps in rep.OUTPUT_PATTERNS.items() if c != ch for p in ps]
+        assert not [n for n in names if any(fnmatch(n, p) for p in others)], ch  # chapters disjoint
+
+
+def _loop_csv(path, n=40):
+    t = np.linspace(0.0, 1.0, n)
+    np.savetxt(path, np.c_[t, 1e6 * np.sin(2 * np.pi * t), 0.1 * np.sin(2 * np.pi * t)], delimiter=",",
+               header="t,u,y", comments="")  # fmt: skip
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "present,extra",
+    [("residuals.png", []), ("fit.png", []), ("prediction.png", ["--bayes", "--samples", "50"])],
+)
+def test_calibrate_checks_every_output_name_before_fitting(tmp_path, capsys, present, extra):
+    data = _loop_csv(tmp_path / "loop.csv")
+    out = tmp_path / "cal"
+    out.mkdir()
+    (out / present).write_text("old")
+    code, stdout, err = _main(capsys, "calibrate", data, "--model", "pzt_180deg_smith2005", "--fit",
+                              "coercive_log_std", "--grid", "8", "--out", str(out), *extra)  # fmt: skip
+    assert _one_error(code, err, f"{present} already exists"), err
+    assert "least squares" not in stdout and leftovers(out) == [present]
+
+
+def test_control_plot_and_compare_check_their_figure_names_first(tmp_path, capsys, monkeypatch):
+    import hemkit.classical.compare as cmpmod
+    import hemkit.loop as loop
+
+    monkeypatch.setattr(loop, "simulate_from_spec", lambda *a: (_ for _ in ()).throw(AssertionError("ran")))
+    monkeypatch.setattr(cmpmod, "compare", lambda **k: (_ for _ in ()).throw(AssertionError("ran")))
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "control_field.png").write_text("old")
+    code, _, err = _main(capsys, "control", "--plot", "--out", str(out))
+    assert _one_error(code, err, "control_field.png already exists"), err
+    (out / "control_field.png").rename(out / "compare_loops_x.png")
+    code, _, err = _main(capsys, "compare", "--fast", "--out", str(out))
+    assert _one_error(code, err, "compare_loops_x.png already exists"), err
+    assert leftovers(out) == ["compare_loops_x.png"]
+
+
+def test_commit_is_all_or_nothing_when_a_name_appears_meanwhile(tmp_path):
+    """A concurrent run that wrote one of our names first: none of our files appear."""
+    from hemkit.cli.runtime import ACTIVE, Outputs
+
+    first = Outputs(tmp_path, ["fig.png", "report.md"], overwrite=False)
+    second = Outputs(tmp_path, ["extra.png", "fig.png", "report.md"], overwrite=False)
+    for o, names in ((first, ["fig.png", "report.md"]), (second, ["extra.png", "fig.png", "report.md"])):
+        for n in names:
+            o.stage(n).write_text(f"{n} of {'first' if o is first else 'second'}")
+    first.commit()
+    with pytest.raises(hk.ParameterError, match="fig.png already exists"):
+        second.commit()
+    second.discard()
+    assert second in ACTIVE
+    ACTIVE.remove(second)
+    assert leftovers(tmp_path) == ["fig.png", "report.md"]
+    assert (tmp_path / "fig.png").read_text() == "fig.png of first"
+
+
+def test_commit_rolls_back_the_files_it_created_when_a_rename_fails(tmp_path, monkeypatch):
+    import errno
+
+    import hemkit.io as hio
+    from hemkit.cli.runtime import ACTIVE, Outputs
+
+    real = hio.commit
+    calls = []
+
+    def failing(tmp, final, *, overwrite):
+        calls.append(final.name)
+        if len(calls) == 2:
+            raise OSError(errno.EIO, "I/O error", str(final))
+        real(tmp, final, overwrite=overwrite)
+
+    monkeypatch.setattr(hio, "commit", failing)
+    (tmp_path / "b.csv").write_text("kept")
+    o = Outputs(tmp_path, ["a.csv", "c.csv"], overwrite=False)
+    for n in ("a.csv", "c.csv"):
+        o.stage(n).write_text(n)
+    with pytest.raises(OSError):
+        o.commit()
+    o.discard()
+    ACTIVE.remove(o)
+    assert calls == ["a.csv", "c.csv"] and leftovers(tmp_path) == ["b.csv"]
+
+
+def test_concurrent_runs_of_different_commands_into_one_folder(tmp_path):
+    out = tmp_path / "shared"
+    cmds = [
+        ["simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.5", "--plot"],
+        ["invert", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.5", "--dt", "0.01"],
+        ["demo", "--grid", "8", "--duration", "0.5"],
+    ]
+    procs = [
+        subprocess.Popen([sys.executable, "-m", "hemkit", *c, "--out", str(out), "--quiet"], env=ENV,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for c in cmds
+    ]  # fmt: skip
+    results = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], results
+    assert leftovers(out) == [
+        ".hemkit-demo.json", "demo.csv", "demo_loop.png", "demo_timeseries.png", "invert.csv",
+        "simulate.csv", "simulate_loop.png", "simulate_timeseries.png",
+    ]  # fmt: skip
+
+
+def _start_cmd(tmp_path, args, out):
+    p = subprocess.Popen([sys.executable, "-m", "hemkit", *args, "--out", str(out)], env=ENV,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    deadline = time.time() + 180
+    while time.time() < deadline and not out.exists():
+        time.sleep(0.05)
+    time.sleep(2.0)  # well into the computation
+    assert p.poll() is None, p.communicate()
+    return p
+
+
+@pytest.mark.parametrize("which", ["simulate", "control"])
+def test_sigterm_cleans_up_like_ctrl_c(tmp_path, which):
+    out = tmp_path / "o"
+    if which == "simulate":
+        args = ["simulate", "pzt_180deg_smith2005", "--grid", "40", "--duration", "600", "--plot"]
+    else:
+        spec = tmp_path / "spec.toml"
+        spec.write_text("[plant]\ngrid = 8\n[reference]\nduration = 500\n", encoding="utf-8")
+        args = ["control", str(spec), "--plot"]
+    p = _start_cmd(tmp_path, args, out)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 143, err
+    assert err.strip().splitlines() == ["hemkit: terminated (SIGTERM); partial outputs were removed"]
+    assert not out.exists()  # staging files and the --out this run created are gone
+
+
+def test_sigterm_keeps_a_folder_the_run_did_not_create(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "mine.txt").write_text("x")
+    spec = tmp_path / "spec.toml"
+    spec.write_text("[plant]\ngrid = 8\n[reference]\nduration = 500\n", encoding="utf-8")
+    p = _start_cmd(tmp_path, ["control", str(spec)], out)
+    p.send_signal(signal.SIGTERM)
+    p.communicate(timeout=120)
+    assert p.returncode == 143 and leftovers(out) == ["mine.txt"]
+
+
+def test_demo_reruns_in_its_default_folder_but_keeps_files_it_did_not_write(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = ("demo", "--grid", "8", "--duration", "0.2", "--quiet")
+    assert _main(capsys, *args)[0] == 0
+    first = (tmp_path / "hemkit-demo" / "demo.csv").read_text()
+    code, _, err = _main(capsys, *args)
+    assert code == 0 and err == []  # its own earlier outputs are replaced
+    assert (tmp_path / "hemkit-demo" / "demo.csv").read_text() == first
+    (tmp_path / "hemkit-demo" / "demo_loop.png").write_bytes(b"edited by the user")
+    code, _, err = _main(capsys, *args)
+    assert _one_error(code, err, "demo_loop.png already exists"), err
+    assert (tmp_path / "hemkit-demo" / "demo_loop.png").read_bytes() == b"edited by the user"
+    other = tmp_path / "elsewhere"  # outside the default folder the usual rule holds
+    assert _main(capsys, *args, "--out", str(other))[0] == 0
+    code, _, err = _main(capsys, *args, "--out", str(other))
+    assert _one_error(code, err, "already exists"), err
+
+
+def _warnings(err):
+    return [e for e in err if e.startswith("hemkit: warning: ")]
+
+
+def test_unit_slips_warn_naming_the_likely_unit(tmp_path, capsys):
+    base = ("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.2", "--quiet")
+    code, _, err = _main(capsys, *base, "--amplitude", "2", "--out", str(tmp_path / "a"))
+    assert code == 0 and any("MV/m given as V/m" in e for e in _warnings(err)), err
+    code, _, err = _main(capsys, *base, "--amplitude", "1e3", "--out", str(tmp_path / "b"))  # 1.3e-3 F_c
+    assert code == 0 and not any("MV/m" in e for e in err), err
+    sma = ("simulate", "sma_niti_illustrative", "--grid", "8", "--duration", "0.2", "--quiet")
+    code, _, err = _main(capsys, *sma, "--stress", "100", "--out", str(tmp_path / "c"))
+    assert code == 0 and any("MPa given as Pa" in e for e in _warnings(err)), err
+    code, _, err = _main(capsys, *sma, "--stress", "100e6", "--out", str(tmp_path / "d"))
+    assert code == 0 and not any("MPa" in e for e in err), err
+
+
+def test_frequencies_above_nyquist_are_refused_and_near_it_warned(tmp_path, capsys):
+    base = ("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1", "--quiet")
+    for f in ("1e9", "600", "500"):
+        code, _, err = _main(capsys, *base, "--frequency", f, "--out", str(tmp_path / "o"))
+        assert _one_error(code, err, "Nyquist frequency 1/(2 dt) = 500 Hz"), (f, err)
+    assert leftovers(tmp_path / "o") == []
+    code, _, err = _main(capsys, *base, "--frequency", "200", "--out", str(tmp_path / "w"))
+    assert code == 0 and any("gives only 5 samples per period" in e for e in err), err
+    code, _, err = _main(capsys, *base, "--frequency", "100", "--out", str(tmp_path / "n"))
+    assert code == 0 and err == [], err  # 10 samples per period: no warning
+
+
+@pytest.mark.parametrize("value,fragment", [("1e-300", "below 1e-100"), ("1e-200", "below 1e-100"),
+                                            ("1e-90", "the polarization reaches")])  # fmt: skip
+def test_tiny_parameters_and_absurd_outputs_are_refused(tmp_path, capsys, value, fragment):
+    text = re.sub(r"inverse_susceptibility = \S+", f"inverse_susceptibility = {value}", BASE_TOML)
+    code, _, err = _main(capsys, "simulate", _toml(tmp_path, text), "--grid", "8", "--duration", "0.1",
+                         "--out", str(tmp_path / "o"))  # fmt: skip
+    assert _one_error(code, err, fragment), err
+    assert leftovers(tmp_path / "o") == []
+
+
+def test_compare_refuses_a_nan_relaxation_time_in_one_line():
+    r = run("compare", "--fast", "--relaxation-time", "nan", "--out", "unused-compare-out")
+    assert one_error_line(r) and "--relaxation-time must be > 0" in r.stderr and r.stdout == ""
+
+
+def test_negative_numbers_in_e_notation_are_option_values(tmp_path, capsys):
+    code, _, err = _main(capsys, "simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "1",
+                         "--dt", "0.01", "--offset", "-1e6", "--amplitude", "2e5", "--quiet",
+                         "--out", str(tmp_path / "o"))  # fmt: skip
+    assert code == 0, err
+    e = np.loadtxt(tmp_path / "o" / "simulate.csv", delimiter=",", skiprows=1)[:, 1]
+    assert e.min() == pytest.approx(-1.2e6, rel=1e-6) and e.max() == pytest.approx(-0.8e6, rel=1e-6)
+    data = _loop_csv(tmp_path / "loop.csv")
+    code, _, err = _main(capsys, "calibrate", data, "--model", "pzt_180deg_smith2005", "--fit",
+                         "coercive_log_std", "--thickness", "-2e-4", "--area", "1e-4", "--out",
+                         str(tmp_path / "c"))  # fmt: skip
+    assert _one_error(code, err, "--thickness and --area must be > 0"), err
+
+
+def test_every_command_offers_no_memory_check():
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction))
+    for name, p in sub.choices.items():
+        if name == "presets":
+            continue
+        assert "--no-memory-check" in p._option_string_actions, name
+
+
+def test_calibrate_reads_hemkits_own_simulate_csv(tmp_path, capsys):
+    code, _, err = _main(capsys, "simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "1",
+                         "--dt", "0.02", "--quiet", "--out", str(tmp_path / "s"))  # fmt: skip
+    assert code == 0, err
+    code, out, err = _main(capsys, "calibrate", str(tmp_path / "s" / "simulate.csv"), "--model",
+                           "pzt_180deg_smith2005", "--fit", "coercive_log_std", "--grid", "8",
+                           "--range-margin", "none", "--initial-state", "poled",
+                           "--out", str(tmp_path / "c"))  # fmt: skip
+    assert code == 0, err
+    # the data are the start model's own polarization column: the residuals vanish (had the field
+    # column or the time been read instead, they would not)
+    assert "rmse = 0\n" in out and "(polarization)" in out, out
+
+
+def test_presets_lists_and_shows_the_bender_with_units(capsys):
+    code, out, _ = _main(capsys, "presets")
+    assert code == 0 and "bender/niti_bender_illustrative" in out
+    code, out, _ = _main(capsys, "presets", "bender/niti_bender_illustrative")
+    assert code == 0 and "beam_modulus = 200.0e9 [Pa]" in out and "[geometry]" in out
+    code, out, _ = _main(capsys, "presets", "pzt_180deg_smith2005")
+    assert "inverse_susceptibility = 10308396.819793936 [m/F]" in out
+    assert "coercive_mean = 758100.230290141 [V/m]" in out and "renormalize = true" in out
+    assert "Ferro180Material(" not in out and "np.float64" not in out
+
+
+def test_help_lists_every_method_and_rate_law_of_the_library():
+    from hemkit.cli.options import METHODS, RATES
+    from hemkit.models.base import METHODS as LIB_METHODS
+    from hemkit.rates import RATE_LAWS
+
+    assert set(METHODS) == set(LIB_METHODS) and set(RATES) == set(RATE_LAWS)
+    h = " ".join(run("simulate", "--help").stdout.split())
+    assert "bdf2_restart" in h and "activation_quadratic" in h and "multiple of 4" in h
+    assert "N >= 1" not in h
+
+
+def test_control_spec_paths_are_relative_to_the_spec_and_errors_quote_no_foreign_line(tmp_path, capsys):
+    d = tmp_path / "specs"
+    d.mkdir()
+    t = 1e-4 * np.arange(51)  # the plant's step
+    (d / "ref.csv").write_text("t,y\n" + "\n".join(f"{float(a)!r},{float(1e-5 + 1e-6 * np.sin(600 * a))!r}" for a in t))
+    (d / "spec.toml").write_text('[plant]\ngrid = 8\n[reference]\nkind = "csv"\npath = "ref.csv"\n')
+    (d / "secret.txt").write_text("password=hunter2 token=abc\nmore\n")
+    (d / "far.csv").write_text("t,y\n0,0.5\n0.0001,0.5\n0.0002,0.5\n")
+    code, _, err = _main(capsys, "control", str(d / "spec.toml"), "--quiet", "--out", str(tmp_path / "o"))
+    assert code == 0, err  # run from another folder: ref.csv found beside the spec
+    (d / "spec.toml").write_text('[plant]\ngrid = 8\n[reference]\nkind = "csv"\npath = "secret.txt"\n')
+    code, _, err = _main(capsys, "control", str(d / "spec.toml"), "--out", str(tmp_path / "p"))
+    assert _one_error(code, err, "missing column"), err
+    assert "hunter2" not in err[0] and "not shown" in err[0]
+    (d / "spec.toml").write_text('[plant]\ngrid = 8\n[reference]\nkind = "csv"\npath = "far.csv"\n')
+    code, _, err = _main(capsys, "control", str(d / "spec.toml"), "--out", str(tmp_path / "q"))
+    assert _one_error(code, err, "reference[0] = 0.5 is outside"), err  # plain numbers
+
+
+def test_small_option_and_input_messages(tmp_path, capsys):
+    base = ("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1")
+    code, _, err = _main(capsys, *base, "--out", "")
+    assert _one_error(code, err, "--out must name a directory"), err
+    code, _, err = _main(capsys, *base[:4], "--input", str(tmp_path), "--out", str(tmp_path / "o"))
+    assert _one_error(code, err, "is a directory, not a CSV or .mat file"), err
+    code, _, err = _main(capsys, *base, "--stress", "1e6", "--quiet", "--out", str(tmp_path / "s"))
+    assert code == 0 and err == ["hemkit: warning: --stress ignored: pzt_180deg_smith2005 is a ferroelectric "
+                                 "model (its input is the field)"], err  # fmt: skip
+
+
+def test_progress_shows_only_on_a_terminal(monkeypatch, capsys):
+    from hemkit.cli import runtime
+
+    class Tty:
+        def __init__(self):
+            self.text = []
+
+        def isatty(self):
+            return True
+
+        def write(self, s):
+            self.text.append(s)
+
+        def flush(self):
+            pass
+
+    assert not runtime.interactive()  # pytest's captured stderr is not a terminal
+    with runtime.progress_bar("job", total=3) as update:
+        update(1)
+    assert capsys.readouterr() == ("", "")
+    fake = Tty()
+    monkeypatch.setattr(sys, "stderr", fake)
+    assert runtime.interactive() and not runtime.interactive(quiet=True)
