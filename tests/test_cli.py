@@ -978,7 +978,10 @@ def _start_cmd(tmp_path, args, out):
     p = subprocess.Popen([sys.executable, "-m", "hemkit", *args, "--out", str(out)], env=ENV,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     deadline = time.time() + 180
-    while time.time() < deadline and not out.exists():
+    def ready():  # control: its staging folder appears once the run is set up
+        return out.exists() and (args[0] != "control" or any(out.glob(".hemkit-*")))
+
+    while time.time() < deadline and not ready():
         time.sleep(0.05)
     time.sleep(2.0)  # well into the computation
     assert p.poll() is None, p.communicate()
@@ -1139,7 +1142,8 @@ def test_control_spec_paths_are_relative_to_the_spec_and_errors_quote_no_foreign
     d = tmp_path / "specs"
     d.mkdir()
     t = 1e-4 * np.arange(51)  # the plant's step
-    (d / "ref.csv").write_text("t,y\n" + "\n".join(f"{float(a)!r},{float(1e-5 + 1e-6 * np.sin(600 * a))!r}" for a in t))
+    rows = (f"{float(a)!r},{float(1e-5 + 1e-6 * np.sin(600 * a))!r}" for a in t)
+    (d / "ref.csv").write_text("t,y\n" + "\n".join(rows))
     (d / "spec.toml").write_text('[plant]\ngrid = 8\n[reference]\nkind = "csv"\npath = "ref.csv"\n')
     (d / "secret.txt").write_text("password=hunter2 token=abc\nmore\n")
     (d / "far.csv").write_text("t,y\n0,0.5\n0.0001,0.5\n0.0002,0.5\n")

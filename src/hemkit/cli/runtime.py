@@ -215,8 +215,8 @@ class Outputs:
             for _, final in self.staged:
                 if not self._may_replace(final) and (final.exists() or final.is_symlink()):
                     raise ParameterError(
-                        f"{final} already exists (written meanwhile by another run?); nothing was "
-                        "written; pass --overwrite to replace it or choose another --out"
+                        f"{final} already exists; pass --overwrite to replace it or choose another "
+                        "--out (it appeared during the run; none of this run's files were written)"
                     )
             try:
                 for tmp, final in self.staged:
