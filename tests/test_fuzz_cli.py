@@ -45,8 +45,8 @@ print(json.dumps(results))
 """
 
 
-def bad_csv(rng: random.Random) -> bytes:
-    good = ["t,u", "0,0", "0.001,1e5", "0.002,2e5", "0.003,1e5"]
+def bad_csv(rng: random.Random, good=None) -> bytes:
+    good = good or ["t,u", "0,0", "0.001,1e5", "0.002,2e5", "0.003,1e5"]
     kind = rng.choice(["garbage", "cell", "ragged", "header", "binary", "nonfinite", "short", "bom-bad",
                        "quote", "sep"])  # fmt: skip
     rows = list(good)
@@ -60,7 +60,7 @@ def bad_csv(rng: random.Random) -> bytes:
     elif kind == "ragged":
         rows[i] = rows[i] + "," + "1" * rng.randrange(1, 3) if rng.random() < 0.5 else rows[i].split(",")[0]
     elif kind == "header":
-        rows[0] = rng.choice(["a,b", "time,volts", "x", ",", "t;u", "t u"])
+        rows[0] = rng.choice(["a,b", "time,volts", "x", ",", "t;u", "t u"]) + ",q" * (len(good[0]) > 3)
     elif kind == "binary":
         return bytes(rng.randrange(256) for _ in range(rng.randrange(1, 200))) + b"\xff\xfe"
     elif kind == "nonfinite":
@@ -139,6 +139,96 @@ def bad_mat(rng: random.Random, path: Path) -> None:
     savemat(path, variables)
 
 
+CONTROL_SPEC = """[plant]
+grid = 8
+[controller]
+law = "saturation"
+phi = 5e-6
+[loop]
+coupling = "explicit"
+max_iter = 20
+[reference]
+duration = 0.002
+offset = 1e-5
+amplitude = 1e-6
+frequency = 10.0
+"""
+
+OPTIMIZE_SPEC = """[grid]
+n_coercive = 8
+n_interaction = 8
+[control]
+horizon = 0.2
+n_pieces = 4
+dt = 0.01
+[cost]
+objective = "var"
+[collocation]
+order = 2
+[solver]
+maxiter = 2
+"""
+
+
+def bad_spec(rng: random.Random, base: str) -> bytes:
+    """A closed-loop or optimal-control spec with one line broken so that it is never valid."""
+    lines = base.splitlines()
+    idx = [i for i, line in enumerate(lines) if "=" in line]
+    i = rng.choice(idx)
+    key, value = (x.strip() for x in lines[i].split("=", 1))
+    numeric = not value.startswith('"')
+    kind = rng.choice(["type", "table", "array", "nonfinite", "syntax", "unknown", "section", "utf8",
+                       "choice" if not numeric else "huge"])  # fmt: skip
+    if kind == "type":
+        lines[i] = f'{key} = "{value}"' if numeric else f"{key} = 3"
+    elif kind == "table":
+        lines[i] = f"{key} = {{ a = 1 }}"
+    elif kind == "array":
+        lines[i] = f"{key} = [[1.0], 2]"
+    elif kind == "nonfinite":
+        lines[i] = f"{key} = {rng.choice(['nan', 'inf', '-inf'])}" if numeric else f'{key} = "nan"'
+    elif kind == "huge":
+        lines[i] = f"{key} = 1e308"
+    elif kind == "choice":
+        lines[i] = f'{key} = "bogus"'
+    elif kind == "syntax":
+        lines[i] = lines[i].replace("=", rng.choice(["==", ":", ""]), 1)
+    elif kind == "unknown":
+        lines.insert(i + 1, "frobnicate = 1")
+    elif kind == "section":
+        lines.insert(0, rng.choice(["[bogus]", "[[plant]]", "plant = 5"]))
+    else:
+        return "\n".join(lines).encode().replace(b"=", b"= \xe9\xff", 1)
+    return "\n".join(lines).encode()
+
+
+RECORD = ["t,u,y", "0,0,0", "0.001,1e5,0.01", "0.002,2e5,0.02", "0.003,1e5,0.01"]
+
+
+def command_cases(tmp_path: Path, n: int):
+    """Malformed inputs of control, optimize, calibrate, compare and reproduce."""
+    rng = random.Random(SEED + 1)
+    out = []
+    for k in range(n):
+        f = tmp_path / f"ctl{k}.toml"
+        f.write_bytes(bad_spec(rng, CONTROL_SPEC))
+        out.append(["control", str(f)])
+        g = tmp_path / f"opt{k}.toml"
+        g.write_bytes(bad_spec(rng, OPTIMIZE_SPEC))
+        out.append(["optimize", str(g)])
+        r = tmp_path / f"rec{k}.csv"
+        r.write_bytes(bad_csv(rng, RECORD))
+        out.append(["calibrate", str(r), "--model", "pzt_180deg_smith2005", "--fit", "coercive_log_std",
+                    "--grid", "8"])  # fmt: skip
+    a_file = tmp_path / "a_file.txt"
+    a_file.write_text("not a folder")
+    out += [["compare", "--fast", "--seeds", v] for v in ("0", "-3")]
+    out += [["compare", "--fast", "--relaxation-time", v] for v in ("nan", "inf", "-1e3", "0")]
+    out += [["reproduce", "ch2", "--fast", "--out", v] for v in ("", str(a_file))]
+    out += [["control", str(tmp_path / "missing.toml")], ["optimize", str(tmp_path)]]
+    return out
+
+
 def cases(tmp_path: Path):
     rng = random.Random(SEED)
     out = []
@@ -155,13 +245,15 @@ def cases(tmp_path: Path):
     return out
 
 
-def test_fuzzed_files_give_one_line_errors_and_leave_nothing(tmp_path):
-    all_cases = cases(tmp_path)
+def _run_cases(tmp_path, all_cases):
+    """Run the cases in one driver process; return the failures (not exactly one error line, or a
+    left-over output folder)."""
     outs = []
     for i, args in enumerate(all_cases):
         o = tmp_path / f"out{i}"
         outs.append(o)
-        args += ["--out", str(o)]
+        if "--out" not in args:
+            args += ["--out", str(o)]
     r = subprocess.run([sys.executable, "-c", DRIVER], input=json.dumps(all_cases), capture_output=True,
                        text=True, env=ENV, timeout=600)  # fmt: skip
     assert r.returncode == 0, r.stderr[-3000:]
@@ -176,7 +268,30 @@ def test_fuzzed_files_give_one_line_errors_and_leave_nothing(tmp_path):
             and "Traceback" not in err
         )
         if not ok or o.exists():
-            bad.append((args[1] if args[1].endswith(".toml") else args[-3], code, err[-400:]))
+            bad.append((args[:2], code, err[-400:]))
+    return bad
+
+
+def test_fuzzed_files_give_one_line_errors_and_leave_nothing(tmp_path):
+    bad = _run_cases(tmp_path, cases(tmp_path))
+    assert not bad, "\n".join(map(str, bad[:5]))
+
+
+#: malformed specs/records per command (control, optimize, calibrate); small to keep the run short
+N_PER_COMMAND = 12
+
+
+def test_fuzzed_specs_and_records_of_every_command(tmp_path):
+    """control, optimize, calibrate specs/records and compare, reproduce options: one line, exit 2."""
+    import tomllib
+
+    from hemkit.controllers.optimal import problem_from_spec
+    from hemkit.loop import load_control_spec
+
+    (tmp_path / "base.toml").write_text(CONTROL_SPEC)  # the bases are valid: each case breaks one thing
+    assert load_control_spec(tmp_path / "base.toml")["plant"]["grid"] == 8
+    problem_from_spec(tomllib.loads(OPTIMIZE_SPEC))
+    bad = _run_cases(tmp_path, command_cases(tmp_path, N_PER_COMMAND))
     assert not bad, "\n".join(map(str, bad[:5]))
 
 

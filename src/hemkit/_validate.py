@@ -46,8 +46,12 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
     return v
 
 
-def check_int(name: str, value, *, minimum: int = 1) -> int:
-    """Return ``value`` as an int, raising unless it is an integer >= ``minimum``."""
+#: the largest integer a compiled kernel takes (int64); larger counts are refused by name
+MAX_INT = 2**63 - 1
+
+
+def check_int(name: str, value, *, minimum: int = 1, maximum: int = MAX_INT) -> int:
+    """Return ``value`` as an int, raising unless it is an integer in [``minimum``, ``maximum``]."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         if isinstance(value, float) and value.is_integer():
             value = int(value)
@@ -55,6 +59,8 @@ def check_int(name: str, value, *, minimum: int = 1) -> int:
             raise ParameterError(f"{name} must be an integer, got {value!r}")
     if value < minimum:
         raise ParameterError(f"{name} must be >= {minimum}, got {value}")
+    if value > maximum:
+        raise ParameterError(f"{name} must be <= {maximum}, got {value:.4g}")
     return int(value)
 
 

@@ -190,6 +190,12 @@ class DensityParams:
         return NormalMixture(self.interaction_std, self.interaction_scales, self.interaction_weights)
 
 
+#: nodes per grid axis beyond which a grid is refused outright (10^6 x 10^6 cells would need
+#: ~40 TB; the memory check refuses far smaller grids, this bound keeps absurd sizes such as
+#: 1e308 from reaching the quadrature rules and the compiled kernels)
+MAX_GRID_NODES = 10**6
+
+
 @dataclass(frozen=True)
 class GridParams:
     """How to discretize the densities (see :func:`hemkit.grid.build_grid`)."""
@@ -206,8 +212,8 @@ class GridParams:
     def __post_init__(self):
         from .grid import QUADRATURE_RULES
 
-        check_int("n_coercive", self.n_coercive)
-        check_int("n_interaction", self.n_interaction)
+        for name in ("n_coercive", "n_interaction"):  # (a float like 1e308 would overflow the kernels)
+            object.__setattr__(self, name, check_int(name, getattr(self, name), maximum=MAX_GRID_NODES))
         for name in ("rule", "coercive_rule", "interaction_rule"):
             value = getattr(self, name)
             if value is not None:

@@ -99,10 +99,12 @@ def main(argv=None) -> int:
         else:
             print(f"hemkit: {what}; partial outputs were removed", file=sys.stderr)
         return 143 if term else 130
-    except (HemkitError, OSError, MemoryError) as exc:
+    except (HemkitError, OSError, MemoryError, UnicodeDecodeError) as exc:
         discard_all()
         if isinstance(exc, MemoryError):
             msg = f"out of memory ({exc or 'allocation failed'}); use a smaller --grid or fewer samples"
+        elif isinstance(exc, UnicodeDecodeError):
+            msg = f"a file is not UTF-8 text ({exc.reason} at byte {exc.start})"
         elif isinstance(exc, OSError) and not isinstance(exc, HemkitError):
             where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
             msg = f"{where}{exc.strerror or exc}"

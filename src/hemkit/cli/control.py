@@ -10,6 +10,16 @@ from .options import GRID_HELP, add_run_flags
 from .runtime import savefig, say, spinner, writes_folder
 
 
+def _check_text(path) -> None:
+    """Refuse a spec that is not UTF-8 text, naming the file (TOML is UTF-8)."""
+    try:
+        Path(path).read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except OSError:
+        pass  # reported by the reader with its own message
+
+
 def _resolve_spec_paths(spec: dict, folder: Path) -> None:
     """Make relative file paths in a spec relative to the spec's folder, not the current one."""
     ref = spec.get("reference")
@@ -35,6 +45,8 @@ def _control(args, out: Path) -> int:
     from ..io import read_signal
     from ..loop import load_control_spec, simulate_from_spec
 
+    if args.spec:
+        _check_text(args.spec)
     spec = load_control_spec(args.spec) if args.spec else {}
     if args.spec:
         _resolve_spec_paths(spec, Path(args.spec).parent)
@@ -85,6 +97,7 @@ def _optimize(args, out: Path) -> int:
     path = Path(args.spec)
     if not path.is_file():
         raise ParameterError(f"no spec file {path}")
+    _check_text(path)
     try:
         spec = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
