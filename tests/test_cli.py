@@ -1192,3 +1192,12 @@ def test_progress_shows_only_on_a_terminal(monkeypatch, capsys):
     fake = Tty()
     monkeypatch.setattr(sys, "stderr", fake)
     assert runtime.interactive() and not runtime.interactive(quiet=True)
+
+
+def test_calibrate_refuses_a_posterior_too_large_to_hold_before_fitting(tmp_path, capsys):
+    data = _loop_csv(tmp_path / "loop.csv")
+    args = ("calibrate", data, "--model", "pzt_180deg_smith2005", "--fit", "coercive_log_std", "--grid", "8",
+            "--bayes", "--chains", "2", "--out", str(tmp_path / "c"))  # fmt: skip
+    code, out, err = _main(capsys, *args, "--samples", str(10**16))  # 2 x 1e16 x 9 x 8 bytes = 1.4 EB
+    assert _one_error(code, err, "2 chain(s) x 10000000000000000 samples"), err
+    assert "--no-memory-check" in err[0] and "least squares" not in out and not (tmp_path / "c").exists()

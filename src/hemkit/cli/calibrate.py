@@ -51,6 +51,14 @@ def _calibrate(args, out: Path) -> int:
     for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
         if getattr(args, name) < 1:
             raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    if args.bayes:  # the chains are stored whole: refuse before the fit what cannot be held
+        from .._memory import check_memory
+
+        n_par = len(args.fit.split(",")) + 8  # fitted parameters, nuisance terms, noise, log-posterior
+        check_memory(
+            {f"{args.chains} chain(s) x {args.samples} samples": 8.0 * args.samples * args.chains * n_par},
+            hint="use fewer --samples or --chains",
+        )
     preset = load_preset(args.model)
     sma = preset.kind == "sma"
 
@@ -134,6 +142,10 @@ def _calibrate(args, out: Path) -> int:
     if args.bayes:
         t1 = time.perf_counter()
         kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
+        per_sim = res.elapsed / max(res.nfev, 1)  # one simulation, as timed by the fit
+        say(args, f"posterior: {args.chains} chain(s) x {args.samples} samples, about "
+                  f"{per_sim * args.samples * args.chains:.3g} s or more ({per_sim * 1e3:.3g} ms per "
+                  "simulation in the fit; delayed rejection adds up to one more per step)")  # fmt: skip
         with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
             post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
         say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")

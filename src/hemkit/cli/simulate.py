@@ -54,7 +54,10 @@ def _estimate(args, preset, n_times: int, layout, n_rows: int) -> dict:
 
     n = args.grid or None
     ni, nc = (n, n) if n else (preset.grid.n_interaction, preset.grid.n_coercive)
-    comps = {"ferro180": 1, "ferro90": 2, "sma": 3}[preset.kind]
+    from ..models.registry import model_class
+
+    cls = model_class(preset.kind)
+    comps = cls.n_components + (cls.table_layouts == ("rates",))  # (+1: a tabulated rate per cell)
     parts = {
         f"grid {ni} x {nc}": grid_bytes(ni, nc, comps),
         f"{n_times} samples": signal_bytes(n_times, n_rows),
@@ -69,10 +72,10 @@ def _estimate(args, preset, n_times: int, layout, n_rows: int) -> dict:
 
 
 def _build_model(args, preset, layout, dt):
-    from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
+    from ..models.registry import model_class
     from ..params import GridParams
 
-    cls = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}[preset.kind]
+    cls = model_class(preset.kind)
     opts = {}
     if args.grid:
         opts["grid"] = GridParams(args.grid, args.grid)
