@@ -1201,3 +1201,24 @@ def test_calibrate_refuses_a_posterior_too_large_to_hold_before_fitting(tmp_path
     code, out, err = _main(capsys, *args, "--samples", str(10**16))  # 2 x 1e16 x 9 x 8 bytes = 1.4 EB
     assert _one_error(code, err, "2 chain(s) x 10000000000000000 samples"), err
     assert "--no-memory-check" in err[0] and "least squares" not in out and not (tmp_path / "c").exists()
+
+
+def test_every_command_names_its_model_with_model(tmp_path, capsys):
+    """--model NAME everywhere (positional MODEL and --preset stay as aliases)."""
+    code, _, err = _main(capsys, "simulate", "--model", "pzt_180deg_smith2005", "--grid", "8", "--duration",
+                         "0.1", "--quiet", "--out", str(tmp_path / "a"))  # fmt: skip
+    assert code == 0, err
+    a = (tmp_path / "a" / "simulate.csv").read_text()
+    code, _, err = _main(capsys, "simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1",
+                         "--quiet", "--out", str(tmp_path / "b"))  # fmt: skip
+    assert code == 0 and (tmp_path / "b" / "simulate.csv").read_text() == a
+    code, _, err = _main(capsys, "invert", "--grid", "8", "--out", str(tmp_path / "c"))
+    assert _one_error(code, err, "name the model: MODEL or --model NAME"), err
+    code, _, err = _main(capsys, "invert", "pzt_180deg_smith2005", "--model", "pzt_90deg_smith2005",
+                         "--out", str(tmp_path / "d"))  # fmt: skip
+    assert _one_error(code, err, "give the model once"), err
+    code, _, err = _main(capsys, "demo", "--model", "pzt_180deg_smith2005", "--grid", "8", "--duration",
+                         "0.2", "--quiet", "--out", str(tmp_path / "e"))  # fmt: skip
+    assert code == 0, err
+    for cmd in ("demo", "simulate", "invert", "calibrate"):
+        assert "--model" in run(cmd, "--help").stdout, cmd

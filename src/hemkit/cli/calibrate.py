@@ -267,7 +267,8 @@ def _parser_calibrate(sub) -> None:
         "(--bayes) samples.npz.",
     )
     cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
-    cal.add_argument("--model", required=True, help="start preset (name or TOML path)")
+    cal.add_argument("--model", "--preset", dest="model", required=True,
+                     help="start model: a preset name or TOML file (--preset is an alias)")  # fmt: skip
     cal.add_argument("--fit", required=True, help="comma-separated parameter names to fit")
     cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
     cal.add_argument("--out", default="hemkit-calibrate", help="output directory")

@@ -50,6 +50,9 @@ METHODS = ("implicit_euler", "bdf2", "bdf2_restart", "slow_input")
 GRID_HELP = (
     "N for an N x N grid; a multiple of 4 (4, 8, ...) for the default gauss4 rule (default: the preset's)"
 )
+#: the one way every command names its model: --model NAME (a preset name or a TOML file);
+#: simulate/invert also take it as the first positional argument, --preset is an alias
+MODEL_HELP = "model: a preset name (hemkit presets) or a TOML parameter file"
 #: default --dt [s] of built-in signals
 DEFAULT_DT = 1e-3
 #: an input beyond this multiple of the preset's calibrated range draws a warning
@@ -77,7 +80,8 @@ def add_run_flags(p, *, memory: bool = True) -> None:
 
 def add_model_args(p, need_input: bool = True) -> None:
     """The model, input-signal and output options of simulate/invert."""
-    p.add_argument("preset", help="preset name (hemkit presets) or TOML parameter file")
+    p.add_argument("preset", nargs="?", default=None, help=f"{MODEL_HELP} (or --model NAME)")
+    p.add_argument("--model", "--preset", dest="model", default=None, help="the same as MODEL")
     src = p.add_mutually_exclusive_group()
     if need_input:
         src.add_argument(

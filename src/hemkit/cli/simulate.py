@@ -37,7 +37,17 @@ def _check_common(args) -> None:
 def _load_preset(args):
     from ..params import load_preset
 
-    return load_preset(args.preset)
+    return load_preset(_model_name(args))
+
+
+def _model_name(args) -> str:
+    """The model of simulate/invert: positional MODEL or --model (one of them)."""
+    if args.preset and args.model and args.preset != args.model:
+        raise ParameterError(f"give the model once: {args.preset!r} and --model {args.model!r} differ")
+    name = args.preset or args.model
+    if not name:
+        raise ParameterError("name the model: MODEL or --model NAME (a preset, see hemkit presets, or TOML)")
+    return name
 
 
 def _table_layout(args, preset, need_table: bool):
@@ -542,7 +552,13 @@ def _parser_demo(sub) -> None:
         default=DEMO_OUT,
         help=f"output directory (default: {DEMO_OUT}; there a rerun replaces demo's own earlier outputs)",
     )
-    d.add_argument("--preset", default="pzt_180deg_smith2005", help="180-degree preset name or TOML path")
+    d.add_argument(
+        "--model",
+        "--preset",
+        dest="preset",
+        default="pzt_180deg_smith2005",
+        help="180-degree model: a preset name or TOML file (default pzt_180deg_smith2005)",
+    )
     d.add_argument("--grid", type=int, default=None, help=GRID_HELP)
     d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
     add_run_flags(d)
