@@ -1181,6 +1181,7 @@ def test_progress_shows_only_on_a_terminal(monkeypatch, capsys):
 
         def write(self, s):
             self.text.append(s)
+            return len(s)
 
         def flush(self):
             pass
@@ -1192,6 +1193,15 @@ def test_progress_shows_only_on_a_terminal(monkeypatch, capsys):
     fake = Tty()
     monkeypatch.setattr(sys, "stderr", fake)
     assert runtime.interactive() and not runtime.interactive(quiet=True)
+    with runtime.progress_bar("jobX", total=3) as update:
+        update(1)
+        update(2)
+    with runtime.spinner("spinY"):
+        pass
+    with runtime.progress_bar("jobZ", total=3, quiet=True) as update:
+        update(1)
+    text = "".join(fake.text)
+    assert "jobX" in text and "67%" in text and "spinY" in text and "jobZ" not in text
 
 
 def test_calibrate_refuses_a_posterior_too_large_to_hold_before_fitting(tmp_path, capsys):

@@ -50,8 +50,20 @@ def _model_name(args) -> str:
     return name
 
 
+def _cls(preset):
+    """The model class of a preset (hemkit.models.registry; the CLI compares no kind strings)."""
+    from ..models.registry import model_class
+
+    return model_class(preset.kind)
+
+
+def _stress_temperature(preset) -> bool:
+    """True for a model driven by (stress, temperature) (the SMA), False for a field-driven one."""
+    return _cls(preset).input_names == ("stress", "temperature")
+
+
 def _table_layout(args, preset, need_table: bool):
-    if preset.kind == "sma":  # the SMA tabulates its rates (any --table choice means that)
+    if _cls(preset).table_layouts == ("rates",):  # it tabulates its rates (any --table means that)
         return "rates" if (need_table or args.table) else None
     if need_table or args.table:
         return args.table or "shifted"
@@ -64,9 +76,7 @@ def _estimate(args, preset, n_times: int, layout, n_rows: int) -> dict:
 
     n = args.grid or None
     ni, nc = (n, n) if n else (preset.grid.n_interaction, preset.grid.n_coercive)
-    from ..models.registry import model_class
-
-    cls = model_class(preset.kind)
+    cls = _cls(preset)
     comps = cls.n_components + (cls.table_layouts == ("rates",))  # (+1: a tabulated rate per cell)
     parts = {
         f"grid {ni} x {nc}": grid_bytes(ni, nc, comps),
@@ -106,7 +116,7 @@ def _read_input(args, preset):
 
     from ..io import read_signal
 
-    sma = preset.kind == "sma"
+    sma = _stress_temperature(preset)
     ignored = [
         f"--{n}" for n in ("signal", "amplitude", "offset", "frequency", "duration") if n in args.given
     ]
@@ -141,10 +151,10 @@ def _file_step(t: np.ndarray, args) -> float:
 
 def _signal_defaults(args, preset, command: str):
     """(amplitude, offset) of the built-in sine/triangle for this preset and command."""
-    sma = preset.kind == "sma"
+    sma = _stress_temperature(preset)
     if sma:
         amp, off = 50.0, 340.0
-    elif preset.kind == "ferro90" and command == "invert" and args.output in (None, "strain"):
+    elif command == "invert" and (args.output or _cls(preset).output_names[-1]) == "strain":
         amp, off = 1e6, 1e6  # the 90-degree strain inverse searches E >= 0 (Remark 6): track E in [0, 2] MV/m
     else:
         amp, off = 2e6, 0.0
@@ -176,7 +186,7 @@ def _builtin_signal(args, preset, model, command: str):
 
     from ..signals import biased_minor_loops, creep_signal, triangle_wave
 
-    sma = preset.kind == "sma"
+    sma = _stress_temperature(preset)
     dt = args.dt_value
     if args.signal in ("minor-loops", "creep"):
         ignored = [f"--{n}" for n in ("duration", "frequency", "offset") if getattr(args, n) is not None]
@@ -242,7 +252,7 @@ def _check_units(preset, u) -> None:
     """
     import numpy as np
 
-    if preset.kind == "sma":
+    if _stress_temperature(preset):
         scale = getattr(preset.densities, "relative_stress_mean", None)
         x, what, unit, hint = u[0], "stress", "Pa", "a stress in MPa given as Pa? (1 MPa = 1e6 Pa)"
         ref = "the median transformation stress sigma_R"
@@ -278,7 +288,7 @@ def _check_input_range(preset, u) -> None:
 
     if preset.input is None:
         return
-    if preset.kind == "sma":
+    if _stress_temperature(preset):
         lo, hi, x, unit = preset.input.temperature_min, preset.input.temperature_max, u[-1], "K"
     else:
         lo, hi, x, unit = preset.input.field_min, preset.input.field_max, u, "V/m"
@@ -349,7 +359,7 @@ def _prepare(args, command: str, names):
         t, u = _read_input(args, preset) if args.input else (None, None)
         if target:
             t, y = _read_target(args, preset)
-        dt = _file_step(t, args) if (layout and preset.kind != "sma") else args.dt
+        dt = _file_step(t, args) if (layout and not _stress_temperature(preset)) else args.dt
         n_times = t.size
     else:
         dt = args.dt_value if (layout or args.dt is not None) else None
@@ -361,7 +371,7 @@ def _prepare(args, command: str, names):
     model = _build_model(args, preset, layout, dt)
     if not (args.input or target):
         t, u = _builtin_signal(args, preset, model, command)
-    if preset.kind != "sma" and getattr(args, "stress", None) is not None:
+    if not _stress_temperature(preset) and getattr(args, "stress", None) is not None:
         warn(f"--stress ignored: {preset.name} is a ferroelectric model (its input is the field)")
     if target:
         return preset, model, t, None, y, outputs
@@ -372,7 +382,7 @@ def _prepare(args, command: str, names):
 def _read_target(args, preset):
     from ..io import read_signal
 
-    name = args.output or ("strain" if preset.kind in ("ferro90", "sma") else "polarization")
+    name = args.output or _cls(preset).output_names[-1]  # the inverse's default output
     d = read_signal(args.target, ("t", "y"), aliases={"y": (name, f"{name}_C_per_m2", f"target_{name}")})
     ignored = [
         f"--{n}" for n in ("signal", "amplitude", "offset", "frequency", "duration") if n in args.given
@@ -723,13 +733,13 @@ def _invert(args) -> int:
 
     names = ["invert.csv"] + (["invert.mat"] if args.mat else []) + (["invert.png"] if args.plot else [])
     preset, model, t, u, y, outputs = _prepare(args, "invert", names)
-    sma = preset.kind == "sma"
+    sma = _stress_temperature(preset)
     if y is None:  # the target is the forward output of --input / --signal
         ref = _simulate_chunked(model, t, u, args.initial_state, True)
         _check_outputs(t, ref.outputs, "forward outputs", ref.output_names)
         _check_input_range(preset, u)
-        kind90 = preset.kind == "ferro90"
-        y = ref.strain if (sma or args.output == "strain" or kind90 and not args.output) else ref.polarization
+        names = _cls(preset).output_names  # the inverse's default output is the last
+        y = getattr(ref, names[-1] if (sma or not args.output) else args.output)
     kw = {"initial_state": args.initial_state, "warm_start": args.warm_start}
     if args.output:
         kw["output"] = args.output
