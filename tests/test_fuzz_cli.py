@@ -1,5 +1,9 @@
 """Fuzz the command line with malformed CSV, TOML and .mat files (seeded generator).
 
+simulate gets broken inputs and parameter files; control and optimize broken specs (each case
+breaks one line of a valid spec), calibrate broken records, compare and reproduce bad option
+values.
+
 Each generated file must give exit code 2, exactly one stderr line ``hemkit: error: ...``,
 no traceback, and leave no file in the output folder. To keep the cost low (~1-2 s of
 start-up per process) all cases of one kind run in ONE subprocess that calls
