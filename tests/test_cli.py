@@ -508,18 +508,21 @@ def test_memory_refusal_says_needed_and_available_and_can_be_overridden(tmp_path
 
 def test_huge_field_warns_once_and_inf_output_is_refused(tmp_path):
     f = tmp_path / "big.csv"
-    f.write_text("t,u\n0,0\n0.001,1e300\n0.002,0\n")
+    f.write_text("t,u\n0,0\n0.001,1e8\n0.002,0\n")  # 50 x the range; P ~ E/eta = 9.7 C/m^2: extrapolated
     r = run(
         "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "o")
     )
     assert r.returncode == 0, r.stderr
     assert r.stderr.count("1 of 3 input samples lie far outside the preset's calibrated range") == 1
-    f.write_text("t,u\n0,0\n0.001,1.7e308\n0.002,0\n")  # P = E/eta + ... overflows? no: check inf handling
-    r = run(
-        "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "p")
-    )
-    if r.returncode != 0:
-        assert one_error_line(r) and "overflow" in r.stderr
+    for big in ("1e300", "1.7e308"):  # P ~ 1e293 C/m^2 (absurd) or inf: refused, after the range warning
+        f.write_text(f"t,u\n0,0\n0.001,{big}\n0.002,0\n")
+        r = run(
+            "simulate", "pzt_180deg_smith2005", "--grid", "8", "--input", str(f), "--out", str(tmp_path / "p")
+        )
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 2 and "Traceback" not in r.stderr, r.stderr
+        assert "far outside the preset's calibrated range" in lines[0]
+        assert lines[1].startswith("hemkit: error: the polarization reaches") or "overflow" in lines[1]
         assert leftovers(tmp_path / "p") == []
 
 
@@ -723,7 +726,8 @@ def test_ignored_options_warn_in_one_line(tmp_path):
 
 def test_method_rates_and_initial_state_choices_are_listed_and_reachable(tmp_path):
     h = run("simulate", "--help").stdout
-    for word in ("thermal, activation, athermal", "poled, poled_negative, depoled", "bdf2", "slow_input"):
+    for word in ("thermal, activation, activation_quadratic, athermal", "poled, poled_negative, depoled",
+                 "bdf2", "slow_input"):  # fmt: skip
         assert word in " ".join(h.split()), word
     r = run(
         "simulate", "pzt_180deg_smith2005", "--grid", "8", "--method", "bdf2", "--out", str(tmp_path / "b")

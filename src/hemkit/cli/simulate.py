@@ -326,7 +326,8 @@ def _check_outputs(t, outputs, what: str, names=()) -> None:
         if limit is not None and top > limit:
             raise ParameterError(
                 f"the {name} reaches {top:.4g} (beyond {limit:g}, which no material reaches); check the "
-                "units of the parameters (e.g. inverse_susceptibility in m/F, stresses in Pa)"
+                "units of the input and the parameters (fields in V/m, stresses in Pa, "
+                "inverse_susceptibility in m/F)"
             )
 
 
@@ -674,8 +675,8 @@ def _simulate(args) -> int:
     names += ["simulate_loop.png", "simulate_timeseries.png"] if args.plot else []
     preset, model, t, u, _, outputs = _prepare(args, "simulate", names)
     resp = _simulate_chunked(model, t, u, args.initial_state, args.quiet)
-    _check_outputs(t, resp.outputs, "outputs", resp.output_names)
     _check_input_range(preset, u)
+    _check_outputs(t, resp.outputs, "outputs", resp.output_names)
     from ..io import write_csv
 
     checkpoint()
@@ -736,8 +737,8 @@ def _invert(args) -> int:
     sma = _stress_temperature(preset)
     if y is None:  # the target is the forward output of --input / --signal
         ref = _simulate_chunked(model, t, u, args.initial_state, True)
-        _check_outputs(t, ref.outputs, "forward outputs", ref.output_names)
         _check_input_range(preset, u)
+        _check_outputs(t, ref.outputs, "forward outputs", ref.output_names)
         names = _cls(preset).output_names  # the inverse's default output is the last
         y = getattr(ref, names[-1] if (sma or not args.output) else args.output)
     kw = {"initial_state": args.initial_state, "warm_start": args.warm_start}
