@@ -123,30 +123,92 @@ class ClosedLoopResponse:
 
     @property
     def n_not_converged(self) -> int:
-        """Update steps whose iteration hit ``max_iter``."""
+        """Update steps whose iteration did not meet its tolerance (cycled or hit ``max_iter``)."""
         return int((~self.converged).sum())
+
+    @property
+    def n_cycled(self) -> int:
+        """Update steps whose fixed-point iteration revisited an iterate (no fixed point exists).
+
+        Expected for the sign law with a quantized field while sliding: g is piecewise constant
+        and the implicit step has no solution (it would need the set-valued sign); the last
+        iterate is kept. Counted, not warned about.
+        """
+        return int(((self.flags & _k.F_CYCLE) > 0).sum())
+
+    @property
+    def n_max_iter(self) -> int:
+        """Update steps whose iteration hit ``max_iter`` without converging or cycling (a real failure)."""
+        return self.n_not_converged - self.n_cycled
 
     @property
     def n_infeasible(self) -> int:
         """Update steps where the inverse saturated (target out of reach)."""
         return int(((self.flags & _k.F_INFEASIBLE) > 0).sum())
 
+    def saturation_windows(self) -> list[tuple[float, float]]:
+        """[(t_start, t_end)] [s] of the runs of consecutive plant steps held at a saturated field."""
+        sat = self.saturated
+        if not sat.any():
+            return []
+        d = np.diff(np.concatenate([[0], sat.astype(np.int8), [0]]))
+        starts, ends = np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1
+        return [(float(self.timepts[a]), float(self.timepts[b])) for a, b in zip(starts, ends, strict=True)]
+
+    def saturation_summary(self) -> str:
+        """One plain sentence on the saturated updates ('' if none): count, windows, the bound hit."""
+        n = self.n_infeasible
+        if n == 0:
+            return ""
+        upd = self.update
+        bad = upd & ((self.flags & _k.F_INFEASIBLE) > 0)
+        idx = np.nonzero(bad)[0]
+        # the held field and strain after each saturated update (the reachable bound that was hit)
+        fields = self.field[idx]
+        u = self.control[idx]
+        eps = self.material_strain[idx]
+        parts = []
+        for lo_side in (True, False):
+            sel = (u < eps) if lo_side else (u >= eps)
+            if not sel.any():
+                continue
+            e_vals = np.unique(fields[sel])
+            e_txt = ", ".join(f"{v:.4g}" for v in e_vals[:3]) + (" ..." if e_vals.size > 3 else "")
+            if lo_side:
+                parts.append(f"{int(sel.sum())} below the reachable minimum (held at E = {e_txt} V/m, strain "
+                             f"there >= {eps[sel].min():.4g}; target down to {u[sel].min():.4g})")
+            else:
+                parts.append(f"{int(sel.sum())} above the reachable maximum (held at E = {e_txt} V/m, strain "
+                             f"there <= {eps[sel].max():.4g}; target up to {u[sel].max():.4g})")
+        win = self.saturation_windows()
+        w_txt = ", ".join(f"{a:.4g}-{b:.4g} s" for a, b in win[:5]) + (" ..." if len(win) > 5 else "")
+        return (f"the inverse saturated on {n} of {int(upd.sum())} updates in {len(win)} window"
+                f"{'s' if len(win) != 1 else ''} ({w_txt}): the target strain was out of reach, "
+                + "; ".join(parts) + f"; max |e| {self.max_abs_inversion_error:.3g} overall, "
+                f"{self.max_abs_inversion_error_feasible:.3g} on the unsaturated steps")  # fmt: skip
+
     @property
     def success(self) -> bool:
-        """Every coupling iteration converged."""
-        return self.n_not_converged == 0
+        """The loop did what it was asked: no saturated inverse and no iteration that hit ``max_iter``.
+
+        Cycling fixed-point iterations (no fixed point, :attr:`n_cycled`) do not count against it.
+        """
+        return self.n_max_iter == 0 and self.n_infeasible == 0
 
     @property
     def message(self) -> str:
-        """Why ``success`` is False, or 'ok'."""
-        if self.success:
-            return "ok"
-        n_cyc = int(((self.flags & _k.F_CYCLE) > 0).sum())
-        return (
-            f"{self.n_not_converged} of {int(self.update.sum())} update steps did not converge: "
-            f"{n_cyc} cycled (no fixed point: the quantized field or the sign law is discontinuous), "
-            f"{self.n_not_converged - n_cyc} hit max_iter"
-        )
+        """Why ``success`` is False, or 'ok'; the cycle count is appended when there are cycles."""
+        parts = []
+        if self.n_infeasible:
+            parts.append(self.saturation_summary())
+        if self.n_max_iter:
+            parts.append(f"{self.n_max_iter} of {int(self.update.sum())} updates hit max_iter without "
+                         "converging")  # fmt: skip
+        text = "; ".join(parts) if parts else "ok"
+        if self.n_cycled:
+            text += (f" ({self.n_cycled} of {int(self.update.sum())} updates had no fixed point: the "
+                     "iteration cycled, expected with a quantized field and the sign law)")  # fmt: skip
+        return text
 
     @property
     def saturated(self) -> np.ndarray:
@@ -190,10 +252,11 @@ class ClosedLoopResponse:
         return lam * y1 + y2
 
     def iteration_stats(self) -> dict:
-        """Mean and max coupling iterations per update, and the non-converged count."""
+        """Mean and max coupling iterations per update; not converged = cycled + hit max_iter."""
         it = self.iterations[self.update]
         return {"mean": float(it.mean()) if it.size else 0.0, "max": int(it.max()) if it.size else 0,
-                "not_converged": self.n_not_converged}  # fmt: skip
+                "not_converged": self.n_not_converged, "cycled": self.n_cycled,
+                "max_iter": self.n_max_iter}  # fmt: skip
 
     def chatter(self) -> dict:
         """Chatter and tracking measures.
@@ -529,8 +592,12 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
         coupling=coupling, method=method, engine="compiled" if use_compiled else "python",
         controller=repr(controller), final_states={"plant": xs_p, "inverse": xs_i},
     )  # fmt: skip
-    if not resp.success:
-        warnings.warn(f"closed loop: {resp.message} (flag: resp.converged)", HemkitWarning, stacklevel=2)
+    if resp.n_infeasible:
+        warnings.warn(f"closed loop: {resp.saturation_summary()}", HemkitWarning, stacklevel=2)
+    if resp.n_max_iter:
+        warnings.warn(f"closed loop: {resp.n_max_iter} of {int(resp.update.sum())} updates hit max_iter="
+                      f"{max_iter} without converging (raise max_iter or use method='secant')",
+                      HemkitWarning, stacklevel=2)  # fmt: skip
     return resp
 
 
@@ -612,6 +679,8 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
             flags |= _k.F_UPDATE
             kc = k + 1 if implicit else k
             snaps = (stepper.snapshot(), comp.snapshot(), controller.snapshot() if implicit else None)
+            aw = bool(getattr(controller, "anti_windup", False)) and hasattr(controller, "snapshot")
+            pre = controller.snapshot() if aw else None
             yj, y_prev, r_prev, converged = yk, 0.0, 0.0, False
             ring = []
             for it in range(a["max_iter"]):
@@ -656,6 +725,10 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
             u_held, s_held, e_held, lev, clamp_held, last = chosen
             if last["infeasible"]:
                 flags |= _k.F_INFEASIBLE
+                if aw:  # conditional integration, as the kernel: y1 and v keep their previous values
+                    st_c = controller.snapshot()
+                    st_c[:2] = pre[:2]
+                    controller.restore(st_c)
             if last["nonmonotone"]:
                 flags |= _k.F_NONMONOTONE
         eps = float(stepper.step(e_held)[1])

@@ -50,7 +50,7 @@ F_CYCLE = 32
 #: iterates remembered for the cycle test of the fixed-point iteration
 N_RING = 8
 
-# controller parameter vector: a, b, lam, K, phi, alpha, beta
+# controller parameter vector: a, b, lam, K, phi, alpha, beta, anti-windup switch
 P_A = 0
 P_B = 1
 P_LAM = 2
@@ -58,7 +58,10 @@ P_K = 3
 P_PHI = 4
 P_ALPHA = 5
 P_BETA = 6
-N_PARAMS = 7
+#: > 0: conditional integration (anti-windup): an update whose inverse saturated keeps the
+#: surface integral y1 (and the super-twisting v) of the previous update
+P_ANTI_WINDUP = 7
+N_PARAMS = 8
 N_CSTATE = 4
 
 
@@ -271,8 +274,10 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
             if best_if & 2:
                 flags |= F_NONMONOTONE
             # commit: controller, inverse model state, held input
+            hold = cp[P_ANTI_WINDUP] > 0.0 and (best_if & 1) != 0
             for j in range(cs.shape[0]):
-                cs[j] = cs_best[j]
+                if not (hold and j < 2):  # conditional integration: y1 and v frozen while saturated
+                    cs[j] = cs_best[j]
             commit90(0, best_ilev, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
             hist[1] = hist[0]
             hist[0] = best_ilev - i_lev0

@@ -21,6 +21,7 @@ from .feasibility import (
     Inequality,
     ReferenceCheck,
     check_reference,
+    reachable_strain_range,
     sinusoid_feasibility,
     strain_bounds,
 )
@@ -57,6 +58,7 @@ __all__ = [
     "SuperTwistingController",
     "check_reference",
     "estimate_e_max",
+    "reachable_strain_range",
     "sinusoid_feasibility",
     "strain_bounds",
     "BenderSlidingModeController",

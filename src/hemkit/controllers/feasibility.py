@@ -36,7 +36,14 @@ from .._validate import as_finite_array, check_finite, check_positive, check_tim
 from ..actuators import RodActuator
 from ..exceptions import ParameterError
 
-__all__ = ["FeasibilityResult", "Inequality", "check_reference", "sinusoid_feasibility", "strain_bounds"]
+__all__ = [
+    "FeasibilityResult",
+    "Inequality",
+    "check_reference",
+    "reachable_strain_range",
+    "sinusoid_feasibility",
+    "strain_bounds",
+]
 
 
 @dataclass(frozen=True)
@@ -103,9 +110,46 @@ def strain_bounds(material, field_max: float) -> tuple[float, float]:
     return base + min(0.0, de - d * e_max), base + d * e_max + de
 
 
+def reachable_strain_range(model, *, duration: float, field_max: float | None = None,
+                           initial_state="poled") -> tuple[float, float]:  # fmt: skip
+    """(eps_lo, eps_hi) [-]: the strain range a 90-degree model reaches from ``initial_state``.
+
+    The bounds of :func:`strain_bounds` hold over all states (fractions anywhere in [0, 1]); from a
+    given state with 0 <= E <= E_max the material reaches much less. Here eps_lo is the lowest
+    strain of E = 0 held for ``duration`` (the remanent strain, relaxing) and eps_hi the highest
+    of E = ``field_max`` held. For the macroscopic strain (2.27) a field E >= 0 adds d E S1 >= 0
+    on a poled state and moves 90-degree cells into the 180-degree states, so no admissible field
+    history goes below the E = 0 hold: checked against random field histories in
+    tests/test_feasibility.py (an empirical check, not a proof). A reference whose required strain
+    (4.15) falls below eps_lo is unreachable at those times, whatever the controller.
+
+    Parameters
+    ----------
+    model : Ferroelectric90
+    duration : float
+        How long [s] the field is held (the reference's length), > 0.
+    field_max : float, optional
+        E_max [V/m]; default the model's input maximum (its table's, if table-driven).
+    initial_state
+        As for ``model.simulate`` (default 'poled').
+    """
+    dur = check_positive("duration", duration)
+    if field_max is None:
+        table = getattr(model, "table", None)
+        if table is None:
+            raise ParameterError("field_max is required for a model without a table")
+        field_max = float(table.inputs.maximum)
+    e_max = check_positive("field_max", field_max)
+    n = max(2, int(math.ceil(dur / model.dt)) + 1)
+    t = model.dt * np.arange(n)
+    lo = model.simulate(t, np.zeros(n), initial_state).strain
+    hi = model.simulate(t, np.full(n, e_max), initial_state).strain
+    return float(lo[1:].min()), float(hi[1:].max())
+
+
 def sinusoid_feasibility(material, actuator: RodActuator, *, amplitude: float, frequency: float,
-                         offset: float, field_max: float,
-                         field_rate_max: float) -> FeasibilityResult:  # fmt: skip
+                         offset: float, field_max: float, field_rate_max: float,
+                         reachable: tuple[float, float] | None = None) -> FeasibilityResult:  # fmt: skip
     """Evaluate the bounds (4.17) and (4.23) (and their re-derived forms) for y_d = A sin(w t) + K.
 
     Parameters
@@ -122,6 +166,10 @@ def sinusoid_feasibility(material, actuator: RodActuator, *, amplitude: float, f
         E_max [V/m] (assumed to saturate the material).
     field_rate_max : float
         dE_max [V/m/s], a bound on |dE/dt| (E_max / control period for a sampled control).
+    reachable : (eps_lo, eps_hi), optional
+        The strain range reachable from the actual initial state (:func:`reachable_strain_range`);
+        adds ``'min_strain (reachable)'`` and ``'max_strain (reachable)'``. The seed's bounds and
+        ``'min_strain'`` hold over all states and miss an unreachable trough.
 
     Examples
     --------
@@ -160,6 +208,13 @@ def sinusoid_feasibility(material, actuator: RodActuator, *, amplitude: float, f
         Inequality("rate upper (re-derived)", r * w, upper),
         Inequality("rate lower (re-derived)", r * w, lower),
     )
+    if reachable is not None:
+        lo, hi = (check_finite("reachable", v) for v in reachable)
+        if lo > hi:
+            raise ParameterError(f"reachable must be (eps_lo, eps_hi) with eps_lo <= eps_hi, got "
+                                 f"{reachable!r}")
+        ineq = ineq + (Inequality("min_strain (reachable)", off - r, lo, ">="),
+                       Inequality("max_strain (reachable)", r + off, hi))  # fmt: skip
     return FeasibilityResult(ineq, r, phase, off)
 
 

@@ -51,6 +51,11 @@ class SlidingModeController(ControllerBase):
         eta > 0 [1/s] of the reaching condition (4.8) (strain per second).
     e_max : float
         Bound on |b e| [1/s], >= 0; the switching gain is K = eta + e_max (4.13).
+    anti_windup : bool, default False
+        Conditional integration: in :func:`hemkit.loop.simulate_closed_loop`, an update whose
+        inverse saturated (the target strain out of reach) does not add to the integral y1
+        (nor, for super-twisting, to v), so the integral does not wind up over an unreachable
+        trough. Not in the seed (False reproduces it); see docs/control.md for the effect.
 
     Notes
     -----
@@ -69,7 +74,11 @@ class SlidingModeController(ControllerBase):
 
     law = _k.LAW_SIGN
 
-    def __init__(self, actuator: RodActuator, *, lam: float, eta: float, e_max: float):
+    def __init__(self, actuator: RodActuator, *, lam: float, eta: float, e_max: float,
+                 anti_windup: bool = False):
+        if not isinstance(anti_windup, bool | np.bool_):
+            raise ParameterError(f"anti_windup must be True or False, got {anti_windup!r}")
+        self.anti_windup = bool(anti_windup)
         if not isinstance(actuator, RodActuator):
             raise ParameterError(f"actuator must be a RodActuator, got {type(actuator).__name__}")
         self.actuator = actuator
@@ -92,6 +101,7 @@ class SlidingModeController(ControllerBase):
         p[_k.P_LAM] = self.lam
         p[_k.P_K] = self.gain
         p[_k.P_PHI] = 1.0
+        p[_k.P_ANTI_WINDUP] = 1.0 if self.anti_windup else 0.0
         return p
 
     def evaluate(self, t: float, reference, measurement: float):
@@ -119,7 +129,8 @@ class SlidingModeController(ControllerBase):
         return self.gain * check_positive("period", period)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(lam={self.lam!r}, eta={self.eta!r}, e_max={self.e_max!r})"
+        aw = ", anti_windup=True" if self.anti_windup else ""
+        return f"{type(self).__name__}(lam={self.lam!r}, eta={self.eta!r}, e_max={self.e_max!r}{aw})"
 
 
 class BoundaryLayerController(SlidingModeController):
@@ -136,9 +147,10 @@ class BoundaryLayerController(SlidingModeController):
 
     law = _k.LAW_SATURATION
 
-    def __init__(self, actuator: RodActuator, *, lam: float, eta: float, e_max: float, phi: float):
+    def __init__(self, actuator: RodActuator, *, lam: float, eta: float, e_max: float, phi: float,
+                 anti_windup: bool = False):
         self.phi = check_positive("phi (boundary layer width)", phi)
-        super().__init__(actuator, lam=lam, eta=eta, e_max=e_max)
+        super().__init__(actuator, lam=lam, eta=eta, e_max=e_max, anti_windup=anti_windup)
 
     def parameters(self) -> np.ndarray:
         """The kernel's parameter vector."""
@@ -149,7 +161,7 @@ class BoundaryLayerController(SlidingModeController):
     def __repr__(self) -> str:
         return (
             f"BoundaryLayerController(lam={self.lam!r}, eta={self.eta!r}, e_max={self.e_max!r}, "
-            f"phi={self.phi!r})"
+            f"phi={self.phi!r}{', anti_windup=True' if self.anti_windup else ''})"
         )
 
 
@@ -174,16 +186,18 @@ class SuperTwistingController(SlidingModeController):
 
     law = _k.LAW_SUPER_TWISTING
 
-    def __init__(self, actuator: RodActuator, *, lam: float, alpha: float, beta: float):
+    def __init__(self, actuator: RodActuator, *, lam: float, alpha: float, beta: float,
+                 anti_windup: bool = False):
         self.alpha = check_positive("alpha (super-twisting)", alpha)
         self.beta = check_positive("beta (super-twisting)", beta)
-        super().__init__(actuator, lam=lam, eta=1.0, e_max=0.0)
+        super().__init__(actuator, lam=lam, eta=1.0, e_max=0.0, anti_windup=anti_windup)
 
     @classmethod
-    def from_bound(cls, actuator: RodActuator, *, lam: float, rate_bound: float) -> SuperTwistingController:
+    def from_bound(cls, actuator: RodActuator, *, lam: float, rate_bound: float,
+                   anti_windup: bool = False) -> SuperTwistingController:
         """Gains alpha = 1.5 sqrt(L), beta = 1.1 L from a bound L on |d(b e)/dt| [1/s^2]."""
         lip = check_positive("rate_bound", rate_bound)
-        return cls(actuator, lam=lam, alpha=1.5 * math.sqrt(lip), beta=1.1 * lip)
+        return cls(actuator, lam=lam, alpha=1.5 * math.sqrt(lip), beta=1.1 * lip, anti_windup=anti_windup)
 
     def parameters(self) -> np.ndarray:
         """The kernel's parameter vector."""
@@ -193,7 +207,8 @@ class SuperTwistingController(SlidingModeController):
         return p
 
     def __repr__(self) -> str:
-        return f"SuperTwistingController(lam={self.lam!r}, alpha={self.alpha!r}, beta={self.beta!r})"
+        aw = ", anti_windup=True" if self.anti_windup else ""
+        return f"SuperTwistingController(lam={self.lam!r}, alpha={self.alpha!r}, beta={self.beta!r}{aw})"
 
 
 class EmaxResult:
