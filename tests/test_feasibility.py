@@ -94,3 +94,55 @@ def test_bad_input(setup):
         with warnings.catch_warnings():
             sinusoid_feasibility(mat, None, amplitude=1e-4, frequency=1.0, offset=0.0, field_max=2e6,
                                  field_rate_max=1e9)  # fmt: skip
+
+
+def test_reachable_range_bounds_random_field_histories():
+    """No admissible field history (0 <= E <= E_max) from the poled state goes below the E = 0 hold."""
+    from hemkit.controllers import reachable_strain_range
+
+    plant, _, _ = models(control_every=1)
+    lo, hi = reachable_strain_range(plant, duration=0.01, field_max=2e6)
+    t = 1e-4 * np.arange(101)
+    zero = plant.simulate(t, np.zeros(t.size), "poled").strain[1:]
+    assert lo == pytest.approx(zero.min(), rel=1e-15)
+    full_lo, full_hi = strain_bounds(plant.material, 2e6)
+    assert full_lo < lo < hi <= full_hi + 1e-15  # tighter than the all-states bound (4.16)
+    rng = np.random.default_rng(7)
+    lows, highs = [], []
+    for _ in range(12):  # piecewise-constant random fields, random switching times
+        e = np.repeat(rng.uniform(0, 2e6, 20), 5)[: t.size - 1]
+        eps = plant.simulate(t, np.concatenate([[0.0], e]), "poled").strain[1:]
+        lows.append(eps.min())
+        highs.append(eps.max())
+    assert min(lows) >= lo - 1e-15 and max(highs) <= hi + 1e-15
+    assert min(lows) < lo + 0.5 * (hi - lo)  # the histories do explore the range
+
+
+def test_reachable_bound_declares_the_seed_trough_infeasible(setup):
+    """Seed reference (K = 3e-4): eps_req down to 2.02e-4 < eps(E = 0) when poled; K = 4e-4 holds."""
+    from hemkit.controllers import reachable_strain_range
+
+    mat, rod = setup
+    plant, _, _ = models(control_every=1)
+    reach = reachable_strain_range(plant, duration=0.5, field_max=2e6)
+    w = 20 * math.pi
+    kw = dict(amplitude=1e-4, frequency=w, field_max=2e6, field_rate_max=2e9, reachable=reach)
+    seed = sinusoid_feasibility(mat, rod, offset=3e-4, **kw)
+    r = 1e-4 * math.hypot(w, rod.a) / rod.b
+    need = -rod.a * 3e-4 / rod.b - r  # hand computation of min eps_req, (4.15)
+    assert seed["min_strain (reachable)"].lhs == pytest.approx(need, rel=1e-14)
+    assert need < reach[0]
+    assert not seed["min_strain (reachable)"].holds and not seed.feasible
+    assert seed["min_strain"].holds  # the all-states bound misses it
+    high = sinusoid_feasibility(mat, rod, offset=4e-4, **kw)
+    assert high["min_strain (reachable)"].holds and high.feasible
+    # the general check through the inverse agrees on both sides
+    t = 1e-4 * np.arange(1000)  # one period: the trough is at 75 ms
+    for offset, feasible in ((3e-4, False), (4e-4, True)):
+        yd = 1e-4 * np.sin(w * t) + offset
+        chk = check_reference(plant, rod, t, yd, reference_derivative=1e-4 * w * np.cos(w * t))
+        assert (chk.n_infeasible == 0) is feasible
+    with pytest.raises(hk.ParameterError, match="eps_lo <= eps_hi"):
+        sinusoid_feasibility(mat, rod, offset=3e-4, **dict(kw, reachable=(1e-3, 1e-4)))
+    with pytest.raises(hk.ParameterError, match="duration must be > 0"):
+        reachable_strain_range(plant, duration=0.0)

@@ -231,3 +231,126 @@ def test_control_cli(tmp_path):
     r = subprocess.run(cmd + ["--overwrite"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stderr.startswith("hemkit: error: unknown [controller] law 'bang'")
     assert "Traceback" not in r.stderr
+
+
+# ---------------------------------------------------------------- results that say when they fail
+def _trough_reference(plant, rod, n_steps=400, freq=50.0):
+    """A sinusoid whose troughs lie below the E = 0 strain reachable from the poled state."""
+    from hemkit.controllers import reachable_strain_range
+
+    lo, _ = reachable_strain_range(plant, duration=n_steps * DT, field_max=2e6)
+    t, yd, dyd = reference(plant, rod, n_steps, freq)
+    amp = 0.5 * (yd.max() - yd.min())
+    shift = rod.static_gain * lo + 0.5 * amp - yd.mean()  # trough = g lo - amp/2, peak = g lo + 3 amp/2
+    return t, yd + shift, dyd, lo
+
+
+def test_reachable_sign_law_run_is_quiet_and_counts_cycles():
+    """A reachable reference: no warning although the sign law has no fixed point while sliding."""
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 300)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", hk.HemkitWarning)
+        # the seed's switching gain: K/b (5e-6) spans several field levels, no fixed point exists
+        c = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+        r = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv)
+    n_upd = int(r.update.sum())
+    cyc = int(((r.flags & 32) > 0).sum())  # bit 5 of the kernel's flags, counted independently
+    assert r.n_infeasible == 0 and 0 < cyc == r.n_cycled <= n_upd
+    assert r.success and r.n_max_iter == 0 and r.saturation_windows() == []
+    assert r.message.startswith("ok") and f"{cyc} of {n_upd} updates had no fixed point" in r.message
+    st = r.iteration_stats()
+    assert st["cycled"] + st["max_iter"] == st["not_converged"] == r.n_not_converged
+
+
+def _seed_gain(rod, anti_windup=False):
+    return SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184, anti_windup=anti_windup)
+
+
+def test_saturation_warns_with_count_windows_and_bound():
+    plant, inv, rod = models()
+    t, yd, dyd, lo = _trough_reference(plant, rod)
+    with pytest.warns(hk.HemkitWarning, match="the inverse saturated on") as rec:
+        r = simulate_closed_loop(plant, rod, _seed_gain(rod), t, yd, reference_derivative=dyd,
+                                 inverse_model=inv)  # fmt: skip
+    assert not any("max_iter" in str(w.message) for w in rec)  # cycles are counted, not warned about
+    upd = np.nonzero(r.update)[0]
+    bad = upd[(r.flags[upd] & 4) > 0]
+    assert r.n_infeasible == bad.size > 0 and not r.success
+    # every update asking for less than the reachable minimum is one of them, held at E = 0
+    assert np.all((r.flags[upd][r.control[upd] < lo] & 4) > 0)
+    assert np.all(r.field[bad] == 0.0) and np.all(r.control[bad] < r.material_strain[bad])
+    # windows: naive count of runs of steps held at a saturated field
+    held = np.zeros(t.size, dtype=bool)
+    for i0, i1 in zip(upd, np.append(upd[1:], t.size), strict=True):
+        held[i0:i1] = (r.flags[i0] & 4) > 0
+    runs = [i for i in range(t.size) if held[i] and (i == 0 or not held[i - 1])]
+    win = r.saturation_windows()
+    assert len(win) == len(runs) >= 2  # one per trough (50 Hz over 40 ms)
+    assert [a for a, _ in win] == pytest.approx(t[runs].tolist())
+    text = str(rec[0].message)
+    assert f"{bad.size} of {upd.size} updates in {len(runs)} windows" in text
+    assert f"{bad.size} below the reachable minimum (held at E = 0 V/m" in text
+
+
+def test_max_iter_is_a_warned_failure():
+    """A continuous law that converges slowly (~0.92 per iteration): max_iter = 2 is a real failure."""
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, 40)
+    kw = dict(reference_derivative=dyd, inverse_model=inv, quantize_field=False, rtol=1e-15)
+    with pytest.warns(hk.HemkitWarning, match=r"hit max_iter=2 without converging"):
+        r = simulate_closed_loop(plant, rod, LAWS["layer"](rod), t, yd, max_iter=2, **kw)
+    assert r.n_max_iter > 0 and r.n_cycled == 0 and not r.success and "hit max_iter" in r.message
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", hk.HemkitWarning)
+        ok = simulate_closed_loop(plant, rod, LAWS["layer"](rod), t, yd, max_iter=500, **kw)
+    assert ok.success and ok.n_max_iter == 0 and ok.message == "ok"
+
+
+def _replay_integral(r, lam, anti_windup):
+    """Surface of the explicit loop rebuilt from the recorded outputs: y1 += dt y2 unless frozen."""
+    upd = np.nonzero(r.update)[0]  # the update at t_k is recorded on step k + 1
+    y1, t_prev, s = 0.0, None, []
+    for k in upd - 1:
+        y2 = r.outputs[k] - r.reference[k]
+        trial = y1 + (0.0 if t_prev is None else r.timepts[k] - t_prev) * y2
+        s.append(lam * trial + y2)
+        t_prev = r.timepts[k]
+        if not (anti_windup and (r.flags[k + 1] & 4)):
+            y1 = trial
+    return np.array(s), upd
+
+
+@pytest.mark.parametrize("engine", ["compiled", "python"])
+def test_anti_windup_is_conditional_integration(engine):
+    plant, inv, rod = models()
+    t, yd, dyd, _ = _trough_reference(plant, rod, 300)
+    runs = {}
+    for aw in (False, True):
+        c = _seed_gain(rod, aw)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hk.HemkitWarning)  # saturation: tested above
+            runs[aw] = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                            coupling="explicit", engine=engine)  # fmt: skip
+    for aw, r in runs.items():
+        assert r.n_infeasible > 0
+        s_right, upd = _replay_integral(r, 10.0, aw)
+        s_wrong, _ = _replay_integral(r, 10.0, not aw)
+        assert_allclose(r.surface[upd], s_right, rtol=1e-12, atol=1e-18)
+        assert np.abs(r.surface[upd] - s_wrong).max() > 1e-3 * np.abs(s_right).max()
+
+
+def test_anti_windup_engines_agree():
+    plant, inv, rod = models()
+    t, yd, dyd, _ = _trough_reference(plant, rod, 300)
+    out = []
+    for engine in ("compiled", "python"):
+        c = _seed_gain(rod, True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hk.HemkitWarning)
+            out.append(simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                            engine=engine))  # fmt: skip
+    assert_allclose(out[0].outputs, out[1].outputs, **ENGINE_AGREEMENT)
+    np.testing.assert_array_equal(out[0].flags, out[1].flags)
+    with pytest.raises(hk.ParameterError, match="anti_windup must be True or False"):
+        SlidingModeController(models()[2], lam=10.0, eta=1e-3, e_max=0.05, anti_windup="yes")
