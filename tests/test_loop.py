@@ -227,6 +227,21 @@ def test_control_cli(tmp_path):
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "o" / "control.csv").is_file() and (tmp_path / "o" / "control.mat").is_file()
     assert "BoundaryLayerController" in r.stdout
+    # offset 1e-5 is far below the poled E = 0 strain: every update saturates, said in one sentence
+    assert "the inverse saturated on 10 of 10 updates in 1 window" in r.stdout
+    assert "no unsaturated step" in r.stdout
+    spec.write_text("[plant]\ngrid = 8\n[reference]\nduration = 0.02\noffset = 4e-4\n", encoding="utf-8")
+    r = subprocess.run(cmd + ["--overwrite"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "SlidingModeController" in r.stdout, r.stderr
+    assert "NOT tracked" not in r.stdout and "warning" not in r.stderr  # reachable: nothing to say
+    # the seed's reference on a small grid: one plain sentence, and anti-windup from the spec
+    spec.write_text("[plant]\ngrid = 8\n[controller]\nanti_windup = true\n[reference]\nduration = 0.1\n",
+                    encoding="utf-8")  # fmt: skip
+    r = subprocess.run(cmd + ["--overwrite"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "anti_windup=True" in r.stdout and "saturated" not in r.stderr
+    line = [x for x in r.stdout.splitlines() if x.startswith("reference NOT tracked")]
+    assert len(line) == 1 and "below the reachable minimum (held at E = 0 V/m" in line[0]
     spec.write_text("[controller]\nlaw = 'bang'\n", encoding="utf-8")
     r = subprocess.run(cmd + ["--overwrite"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stderr.startswith("hemkit: error: unknown [controller] law 'bang'")

@@ -955,6 +955,7 @@ def _reproduce(args) -> int:
 @_writes_folder("control.csv")
 def _control(args, out: Path) -> int:
     """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
+    from .exceptions import HemkitWarning
     from .io import read_signal
     from .loop import load_control_spec, simulate_from_spec
 
@@ -966,7 +967,9 @@ def _control(args, out: Path) -> int:
         d = read_signal(args.reference, ("t", "y"))
         ref = (d["t"], d["y"])
     t0 = time.perf_counter()
-    resp = simulate_from_spec(spec, ref)
+    with warnings.catch_warnings():  # said below in a plain sentence
+        warnings.filterwarnings("ignore", "closed loop: the inverse saturated", HemkitWarning)
+        resp = simulate_from_spec(spec, ref)
     elapsed = time.perf_counter() - t0
     resp.to_csv(out / "control.csv")
     if args.mat:
@@ -987,8 +990,11 @@ def _control(args, out: Path) -> int:
                f"rms tracking error {ch['rms_tracking_error']:.4g}, "
                f"max {ch['max_tracking_error']:.4g}")  # fmt: skip
     _say(args, f"field TV {ch['field_total_variation'] / 1e6:.4g} MV/m, {ch['field_reversals_per_s']:.1f} "
-               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}, not converged "
-               f"{it['not_converged']}, saturated steps {int(resp.saturated.sum())}")  # fmt: skip
+               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}; {it['cycled']} updates "
+               f"without a fixed point (cycled, expected for the sign law), "
+               f"{it['max_iter']} hit max_iter")  # fmt: skip
+    if resp.n_infeasible:
+        _say(args, f"reference NOT tracked where out of reach: {resp.saturation_summary()}")
     _say(args, f"wrote {Path(args.out) / 'control.csv'}")
     return 0
 

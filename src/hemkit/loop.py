@@ -184,8 +184,9 @@ class ClosedLoopResponse:
         w_txt = ", ".join(f"{a:.4g}-{b:.4g} s" for a, b in win[:5]) + (" ..." if len(win) > 5 else "")
         return (f"the inverse saturated on {n} of {int(upd.sum())} updates in {len(win)} window"
                 f"{'s' if len(win) != 1 else ''} ({w_txt}): the target strain was out of reach, "
-                + "; ".join(parts) + f"; max |e| {self.max_abs_inversion_error:.3g} overall, "
-                f"{self.max_abs_inversion_error_feasible:.3g} on the unsaturated steps")  # fmt: skip
+                + "; ".join(parts) + f"; max |e| {self.max_abs_inversion_error:.3g} overall, " + (
+                    f"{self.max_abs_inversion_error_feasible:.3g} on the unsaturated steps"
+                    if n < int(upd.sum()) else "no unsaturated step"))  # fmt: skip
 
     @property
     def success(self) -> bool:
@@ -752,7 +753,7 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
 _SPEC_KEYS = {
     "plant": {"preset", "grid", "dt", "initial_state", "table"},
     "inverse": {"parameter_error", "log_mean_error"},
-    "controller": {"law", "lam", "eta", "e_max", "phi", "alpha", "beta", "rate_bound"},
+    "controller": {"law", "lam", "eta", "e_max", "phi", "alpha", "beta", "rate_bound", "anti_windup"},
     "loop": {
         "control_every",
         "coupling",
@@ -833,17 +834,23 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     law = ctrl_s.pop("law", "sign")
     check_choice("[controller] law", law, LAWS)
     lam = ctrl_s.get("lam", 10.0)
+    aw = ctrl_s.get("anti_windup", False)
+    if not isinstance(aw, bool):
+        raise ParameterError(f"[controller] anti_windup must be true or false, got {aw!r}")
     if law == "super_twisting":
         if "rate_bound" in ctrl_s:
-            ctrl = SuperTwistingController.from_bound(rod, lam=lam, rate_bound=ctrl_s["rate_bound"])
+            ctrl = SuperTwistingController.from_bound(rod, lam=lam, rate_bound=ctrl_s["rate_bound"],
+                                                      anti_windup=aw)  # fmt: skip
         else:
             if "alpha" not in ctrl_s or "beta" not in ctrl_s:
                 raise ParameterError(
                     "[controller] law = 'super_twisting' needs alpha and beta, or rate_bound"
                 )
-            ctrl = SuperTwistingController(rod, lam=lam, alpha=ctrl_s["alpha"], beta=ctrl_s["beta"])
+            ctrl = SuperTwistingController(rod, lam=lam, alpha=ctrl_s["alpha"], beta=ctrl_s["beta"],
+                                           anti_windup=aw)  # fmt: skip
     else:
-        kw = {"lam": lam, "eta": ctrl_s.get("eta", 1e-3), "e_max": ctrl_s.get("e_max", 0.56184)}
+        kw = {"lam": lam, "eta": ctrl_s.get("eta", 1e-3), "e_max": ctrl_s.get("e_max", 0.56184),
+              "anti_windup": aw}  # fmt: skip
         if law == "saturation":
             if "phi" not in ctrl_s:
                 raise ParameterError("[controller] law = 'saturation' needs phi (boundary-layer width)")
