@@ -14,6 +14,7 @@ __all__ = [
     "plot_chatter_comparison",
     "plot_closed_loop_field",
     "plot_closed_loop_hysteresis",
+    "plot_field_strain_loops",
     "plot_inversion_error",
     "plot_sliding_surface",
     "plot_tracking",
@@ -66,6 +67,28 @@ def plot_closed_loop_hysteresis(cases):
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_xlabel("field E [MV/m]")
         ax.set_ylabel("output strain [µε]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_field_strain_loops(curves):
+    """Material strain against field for open-loop field cycles: ``[(label, field, strain), ...]``.
+
+    The Fig. 4.2 variant: one panel per curve, each on its own axes (a loop a fraction of a
+    percent wide is invisible next to one of full width).
+    """
+    curves = list(curves)
+    if not curves:
+        from ..exceptions import ParameterError
+
+        raise ParameterError("plot needs at least one (label, field, strain) curve")
+    fig, axes = subplots(1, len(curves), figsize=(5 * len(curves), 4), layout="constrained", squeeze=False)
+    for j, (label, e, eps) in enumerate(curves):
+        ax = axes[0, j]
+        ax.plot(np.asarray(e) / 1e6, np.asarray(eps) * _MU, lw=0.8)
+        ax.set_title(f"{_panel_label(j)} {label}", fontsize=9)
+        ax.set_xlabel("field E [MV/m]")
+        ax.set_ylabel("material strain [µε]")
         ax.grid(True, alpha=0.3)
     return fig
 

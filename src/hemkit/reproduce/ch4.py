@@ -20,6 +20,7 @@ from ..controllers import (
     SuperTwistingController,
     check_reference,
     estimate_e_max,
+    reachable_strain_range,
     sinusoid_feasibility,
 )
 from ..exceptions import HemkitWarning
@@ -71,8 +72,8 @@ def _inverse_log_mean(fast: bool):
                                          log_mean_error=True)[1]  # fmt: skip
 
 
-def _reference(fast: bool, offset: float = OFFSET):
-    n = 1000 if fast else 5000
+def _reference(fast: bool, offset: float = OFFSET, n_steps: int | None = None):
+    n = n_steps or (1000 if fast else 5000)
     t = DT * np.arange(n)
     w = 2 * np.pi * FREQ
     return t, AMPLITUDE * np.sin(w * t) + offset, AMPLITUDE * w * np.cos(w * t)
@@ -101,9 +102,9 @@ def _where(r):
     return "at E = " + ", ".join(f"{v / 1e6:g}" for v in e[:3]) + " MV/m" + (" ..." if e.size > 3 else "")
 
 
-def _run(fast, inverse, controller, offset=OFFSET, **kw):
+def _run(fast, inverse, controller, offset=OFFSET, n_steps=None, **kw):
     plant, _, _, rod = _models(fast)
-    t, yd, dyd = _reference(fast, offset)
+    t, yd, dyd = _reference(fast, offset, n_steps)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)  # counted in the response and reported
         return simulate_closed_loop(plant, rod, controller, t, yd, reference_derivative=dyd,
@@ -126,8 +127,13 @@ def feasibility_4_3_2(out, fast):
     mat = plant.material
     w = 2 * math.pi * FREQ
     de_max = 2e6 / (N_EVERY * DT)  # E_max / control period: reproduces the seed's 7.8834e-1
+    t, yd, dyd = _reference(fast)
+    reach = reachable_strain_range(plant, duration=float(t[-1]), field_max=2e6, initial_state="poled")
     res = {A: sinusoid_feasibility(mat, rod, amplitude=A, frequency=w, offset=OFFSET, field_max=2e6,
-                                   field_rate_max=de_max) for A in (AMPLITUDE, 2 * AMPLITUDE)}  # fmt: skip
+                                   field_rate_max=de_max, reachable=reach)
+           for A in (AMPLITUDE, 2 * AMPLITUDE)}  # fmt: skip
+    high = sinusoid_feasibility(mat, rod, amplitude=AMPLITUDE, frequency=w, offset=FEASIBLE_OFFSET,
+                                field_max=2e6, field_rate_max=de_max, reachable=reach)  # fmt: skip
     rows = []
     for A, r in res.items():
         for i in r.inequalities:
@@ -136,7 +142,6 @@ def feasibility_4_3_2(out, fast):
             )
     slipped = res[2 * AMPLITUDE].r + rod.a * OFFSET / rod.b
     files = [write_csv(out, "ch4_feasibility.csv", ["A", "inequality", "lhs", "sense", "rhs", "holds"], rows)]
-    t, yd, dyd = _reference(fast)
     chk = check_reference(plant, rod, t, yd, reference_derivative=dyd)
     low_need = float(chk.required_strain.min())
     e0 = plant.simulate(t[:11], np.zeros(11), "poled").strain[-1]
@@ -150,13 +155,56 @@ def feasibility_4_3_2(out, fast):
         f"(the peak-to-peak value) and the sign of -aK/b flipped: {slipped:.4g} and "
         f"{res[2 * AMPLITUDE]['rate (4.23, seed)'].lhs:.4g}; with the described A = 1e-4 and the correct "
         f"sign the left sides are {r1['max_strain (4.17)'].lhs:.4g} and {r1['rate (4.23, seed)'].lhs:.4g} "
-        f"(all bounds {'hold' if r1.feasible else 'do NOT all hold'}). These necessary conditions miss the "
-        f"real limit: the general check via (4.15) needs eps_mat down to {low_need:.4g} while the poled "
-        f"material gives {e0:.4g} at E = 0 (and the inverse searches E >= 0), so {chk.n_infeasible} of "
-        f"{t.size} steps are unreachable ({'feasible' if chk.feasible else 'NOT feasible'} as described)."
+        f"(the seed's bounds and the all-states min_strain "
+        f"{'hold' if all(i.holds for i in r1.inequalities[:5]) else 'do NOT all hold'}). These necessary "
+        f"conditions miss the real limit: the general check via (4.15) needs eps_mat down to "
+        f"{low_need:.4g} while the poled material gives {e0:.4g} at E = 0 (and the inverse searches "
+        f"E >= 0), so {chk.n_infeasible} of {t.size} steps are unreachable "
+        f"({'feasible' if chk.feasible else 'NOT feasible'} as described). The bound from the strain "
+        f"reachable from the poled state with 0 <= E <= 2 MV/m over the run (E = 0 held: "
+        f"{reach[0]:.4g}; not in the seed) {'holds' if r1['min_strain (reachable)'].holds else 'FAILS'}: "
+        f"{r1['min_strain (reachable)'].lhs:.4g} >= {reach[0]:.4g} is "
+        f"{'true' if r1['min_strain (reachable)'].holds else 'false'}, so the seed's reference is "
+        f"{'feasible' if r1.feasible else 'declared infeasible at its troughs'}; with the offset 0.04% it "
+        f"{'holds' if high['min_strain (reachable)'].holds else 'fails'} "
+        f"({high['min_strain (reachable)'].lhs:.4g} >= {reach[0]:.4g})."
     )
     return ReportItem("ch4_feasibility", "Sec. 4.3.2 - feasibility of the reference (4.14)-(4.23)", files,
                       sentence, md_table(["A", "inequality", "lhs", "", "rhs", "holds"], rows))  # fmt: skip
+
+
+def _loop_width(plant, e_lo, e_hi, periods=10, n=1000):
+    """Open-loop field cycle e_lo -> e_hi -> e_lo (raised cosine, n steps a period, from poled).
+
+    Returns (width, span, field, strain) of the last period: width is the largest strain
+    difference between the rising and falling branches at equal field after removing the
+    period's linear drift (the poled state still relaxes), span the strain range.
+    """
+    k = np.arange(periods * n + 1)
+    e = e_lo + (e_hi - e_lo) * 0.5 * (1 - np.cos(2 * np.pi * k / n))
+    eps = plant.simulate(plant.dt * k, e, "poled").strain
+    e, eps = e[-n - 1 :], eps[-n - 1 :]
+    eps = eps - (eps[-1] - eps[0]) * np.arange(n + 1) / n
+    h = n // 2
+    grid = np.linspace(e_lo, e_hi, 201)
+    up = np.interp(grid, e[: h + 1], eps[: h + 1])
+    down = np.interp(grid, e[h:][::-1], eps[h:][::-1])
+    return float(np.abs(up - down).max()), float(eps.max() - eps.min()), e, eps
+
+
+def _parameter_error_effect(fast):
+    """Max strain difference of the exact and the 5%-off inverse models on a probe field cycle."""
+    def diff(inv1, inv2):
+        k = np.arange(201)
+        e = 1e6 * 0.5 * (1 - np.cos(2 * np.pi * k / 100))  # 0-1 MV/m at the inverse's step
+        t = inv1.dt * k
+        return float(np.abs(inv1.simulate(t, e, "poled").strain - inv2.simulate(t, e, "poled").strain).max())
+
+    plant, inv1, inv2, _ = _models(fast)
+    here = diff(inv1, inv2)
+    full = here if not fast else diff(*_models(False)[1:3])
+    level = plant.material.piezoelectric_constant * plant.table.inputs.step
+    return here, full, level
 
 
 def figs_4_1_to_4_5(out, fast):
@@ -180,6 +228,16 @@ def figs_4_1_to_4_5(out, fast):
         save_figure(plot_closed_loop_field(cases), out, "fig4_4_field.png"),
         save_figure(plot_sliding_surface(cases, SEED["lam"]), out, "fig4_5_surface.png"),
     ]
+    # Fig. 4.2: how wide the plant's loop is over the field range the loop used, and a variant
+    from ..plot.control import plot_field_strain_loops
+
+    e_hi = float(r1.field.max())
+    w_cl, span_cl, e_a, eps_a = _loop_width(plant, 0.0, e_hi)
+    w_bi, span_bi, e_b, eps_b = _loop_width(plant, -2e6, 2e6)
+    files.append(save_figure(plot_field_strain_loops([
+        (f"0-{e_hi / 1e6:.3g} MV/m (the closed loop's range): width {w_cl * 1e6:.2g} µε", e_a, eps_a),
+        (f"+-2 MV/m open loop [variant, not in the seed]: width {w_bi * 1e6:.3g} µε", e_b, eps_b)]),
+        out, "fig4_2_variant_loops.png"))  # fmt: skip
     r1.to_csv(out / "ch4_case1.csv")
     r2.to_csv(out / "ch4_case2.csv")
     files += ["ch4_case1.csv", "ch4_case2.csv"]
@@ -203,10 +261,10 @@ def figs_4_1_to_4_5(out, fast):
                      f"{r.max_abs_be:.4g}",
                      f"{ch['rms_tracking_error']:.3g}", f"{ch['max_tracking_error']:.3g}",
                      f"{ch['rms_relative_error'] * 100:.2f}", int(r.saturated.sum()),
-                     f"{it['mean']:.2f}/{it['max']}", r.n_not_converged])  # fmt: skip
+                     f"{it['mean']:.2f}/{it['max']}", r.n_cycled, r.n_max_iter])  # fmt: skip
     header = ["run", "e_max used", "seed max abs e", "max abs e", "max abs e unsaturated", "b max abs e",
               "rms err", "max err", "rms rel err %", "saturated steps", "iter mean/max",
-              "not converged"]  # fmt: skip
+              "no fixed point (cycled)", "hit max_iter"]  # fmt: skip
     files.append(write_csv(out, "ch4_cases.csv", header, rows))
     n = r1.timepts.size
     s = []
@@ -220,16 +278,44 @@ def figs_4_1_to_4_5(out, fast):
             f"relative), {int(r.saturated.sum())} of {n} steps with the inverse saturated ({_where(r)})"
         )  # fmt: skip
     it = r1.iteration_stats()
+    # case 2: is the 5% parameter error visible at this resolution, and what sets its larger max|e|?
+    d_here, d_full, level = _parameter_error_effect(fast)
+    c1_big = _run(fast, inv1, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"],
+                                                    e_max=SEED["e_max"][1]))  # fmt: skip
+    if fast and d_here < 0.1 * d_full:
+        case2 = (f"Case 2 is not supported at fast resolution: on the {plant.grid.shape[0]}x"
+                 f"{plant.grid.shape[1]} grid the 5% error changes the inverse's strain by only "
+                 f"{d_here:.2g} on a 0-1 MV/m probe cycle ({d_full:.2g} on 80 x 80), so its rows differ "
+                 "from case 1 through e_max alone")  # fmt: skip
+    else:
+        case2 = (f"The 5% error changes the inverse's strain by at most {d_here:.2g} on a 0-1 MV/m probe "
+                 f"cycle ({d_here / level:.2g} of one field level's d dE = {level:.3g})")  # fmt: skip
+    case2 += (f"; the exact inverse with case 2's e_max = {SEED['e_max'][1]:g} gives max |e| = "
+              f"{c1_big.max_abs_inversion_error:.3g} (case 2: {r2.max_abs_inversion_error:.3g}): "
+              + ("the larger max |e| of case 2 comes from its larger switching gain, not from the "
+                 "parameter error" if abs(c1_big.max_abs_inversion_error - r2.max_abs_inversion_error)
+                 <= 0.1 * r2.max_abs_inversion_error else "the parameter error itself changes max |e|")
+              + ".")  # fmt: skip
+    visible = w_cl >= 0.01 * span_cl
+    fig42 = (f"Fig. 4.2: the loop applies 0-{e_hi / 1e6:.3g} MV/m; cycling the plant over that range "
+             f"(open loop, 10 Hz, 10 periods from poled, last period, drift removed) opens the "
+             f"strain-field loop by {w_cl:.2g} over a {span_cl:.3g} span ({100 * w_cl / span_cl:.2g}%)"
+             + (": the curves are parallel lines, not loops, so the seed's 'confirming a hysteretic "
+                f"regime' is not supported at {plant.material.prestress / 1e6:g} MPa" if not visible
+                else "") + f"; the variant fig4_2_variant_loops.png cycles the same plant over +-2 MV/m "
+             f"(the compensated loop is confined to E >= 0, Remark 6): width {w_bi:.3g} over "
+             f"{span_bi:.3g}.")  # fmt: skip
     sentence = (
         "; ".join(s)
         + f". {_saturation_sentence(r1, r2)} The seed's implicit coupling: fixed-point iteration "
         "from "
         f"y_k needed {it['mean']:.2f} evaluations per update on average (max {it['max']}); "
-        f"{r1.n_not_converged} of {int(r1.update.sum())} updates have no fixed point (the iteration cycles: "
-        "quantized field and sign law) and keep the last iterate. With the offset raised to 0.04% "
+        f"{r1.n_cycled} of {int(r1.update.sum())} updates have no fixed point (the iteration cycles: "
+        f"quantized field and sign law; a count, not a failure) and keep the last iterate, "
+        f"{r1.n_max_iter} hit max_iter. With the offset raised to 0.04% "
         "(reachable; not in the seed) the rms relative errors are "
         f"{v1.chatter()['rms_relative_error'] * 100:.2f}% and "
-        f"{v2.chatter()['rms_relative_error'] * 100:.2f}%."
+        f"{v2.chatter()['rms_relative_error'] * 100:.2f}%. " + case2 + " " + fig42
     )  # fmt: skip
     return ReportItem("ch4_figs", "Figs. 4.1-4.5 - inverse-compensated sliding mode control (90° PZT rod)",
                       files, sentence, md_table(header, rows))  # fmt: skip
@@ -328,7 +414,76 @@ def chatter_comparison(out, fast):
                       "; ".join(cmp) + ".", md_table(header, rows))  # fmt: skip
 
 
-ITEMS = [feasibility_4_3_2, figs_4_1_to_4_5, e_max_procedure, chatter_comparison]
+def _peak_shortfalls(r, after: float) -> list[float]:
+    """Signed (y_d peak - max y near it)/A [-] for the reference peaks later than ``after`` [s].
+
+    Reference peaks sit at t = (j + 1/4)/f; the output's max over a quarter period either side
+    is compared with the reference peak (positive: the output falls short).
+    """
+    period = 1.0 / FREQ
+    out = []
+    j = 0
+    while (j + 0.5) * period <= r.timepts[-1]:
+        tp = (j + 0.25) * period
+        j += 1
+        if tp <= after:
+            continue
+        near = np.abs(r.timepts - tp) <= 0.25 * period
+        k = int(np.argmin(np.abs(r.timepts - tp)))
+        out.append(float((r.reference[k] - r.outputs[near].max()) / AMPLITUDE))
+    return out
+
+
+def anti_windup_4_4(out, fast):
+    """Integrator windup after the saturated troughs, with and without conditional integration."""
+    plant, inv1, inv2, rod = _models(fast)
+    n_steps = 2000 if fast else None  # the fast run needs a second period: a peak after a trough
+    phi = plant.material.piezoelectric_constant * plant.table.inputs.step * rod.static_gain
+    rows, res = [], {}
+
+    def make(law, **kw):
+        if law == "sign":
+            return SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], **kw)
+        return BoundaryLayerController(rod, lam=SEED["lam"], eta=SEED["eta"], phi=phi, **kw)
+
+    for i, inv in enumerate((inv1, inv2)):
+        e_max = SEED["e_max"][i]
+        runs = [(law, aw, OFFSET) for law in ("sign", "boundary layer") for aw in (False, True)]
+        # the law's own peak error without saturation (reachable offset): the floor
+        runs += [(law, "floor", FEASIBLE_OFFSET) for law in ("sign", "boundary layer")]
+        for law, aw, offset in runs:
+            r = _run(fast, inv, make(law, e_max=e_max, anti_windup=aw is True), offset, n_steps=n_steps)
+            win = r.saturation_windows()
+            # after a saturated trough; for the floor runs, every peak after the first period
+            pk = _peak_shortfalls(r, win[0][1] if win else 1.0 / FREQ)
+            worst = max(pk, key=abs) if pk else float("nan")
+            res[(i, law, aw)] = (worst, pk)
+            name = f"case {i + 1}" + (", offset 0.04% [no saturation]" if aw == "floor" else "")
+            rows.append([name, law, {True: "on", False: "off"}.get(aw, "-"),
+                         ", ".join(f"{100 * v:.2f}" for v in pk), f"{100 * worst:.2f}",
+                         f"{r.chatter()['rms_tracking_error']:.3g}", r.n_infeasible])  # fmt: skip
+    header = ["run", "law", "anti-windup", "peak shortfalls after saturated troughs [% of A]", "worst [%]",
+              "rms err", "saturated updates"]  # fmt: skip
+    files = [write_csv(out, "ch4_anti_windup.csv", header, rows)]
+    s = []
+    for i in range(2):
+        parts = []
+        for law in ("sign", "boundary layer"):
+            off, on, floor = (res[(i, law, k)][0] for k in (False, True, "floor"))
+            parts.append(f"{law} law: worst peak shortfall {100 * off:.2f}% of A without anti-windup, "
+                         f"{100 * on:.2f}% with it ({'within' if abs(on) <= 0.02 else 'NOT within'} the 2% "
+                         f"target; without saturation, offset 0.04%: {100 * floor:.2f}%)")  # fmt: skip
+        s.append(f"case {i + 1}: " + "; ".join(parts))
+    n_pk = len(res[(0, "sign", False)][1])
+    note = " (--fast: two periods on 16 x 16)" if fast else ""
+    sentence = (f"Conditional integration (the surface integral frozen on updates whose inverse saturated; "
+                f"not in the seed), over the {n_pk} peaks that follow a saturated trough{note}: "
+                + "; ".join(s) + ". Positive: the output peak falls short of the reference.")  # fmt: skip
+    return ReportItem("ch4_anti_windup", "Anti-windup: peaks after the saturated troughs (not in the seed)",
+                      files, sentence, md_table(header, rows))  # fmt: skip
+
+
+ITEMS = [feasibility_4_3_2, figs_4_1_to_4_5, e_max_procedure, chatter_comparison, anti_windup_4_4]
 
 
 # ------------------------------------------------------------------ sec. 4.5: the SMA bender
