@@ -369,3 +369,20 @@ def test_anti_windup_engines_agree():
     np.testing.assert_array_equal(out[0].flags, out[1].flags)
     with pytest.raises(hk.ParameterError, match="anti_windup must be True or False"):
         SlidingModeController(models()[2], lam=10.0, eta=1e-3, e_max=0.05, anti_windup="yes")
+
+
+def test_default_plant_is_the_presets_model():
+    """build_sliding_mode_models keeps the preset's grid: its table equals the untabled model."""
+    from hemkit.models import Ferroelectric90
+
+    g = hk.GridParams(12, 12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        plant, _, _ = build_sliding_mode_models(grid=g, dt=DT)
+        shifted, _, _ = build_sliding_mode_models(grid=g, dt=DT, table="shifted")
+        ref = Ferroelectric90.from_preset("pzt_90deg_smith2005", grid=g, dt=DT)
+    t = DT * np.arange(200)
+    e = np.round(4e5 * (1 - np.cos(2 * np.pi * 25 * t)) / 15625) * 15625  # on the field levels
+    eps = ref.simulate(t, e, "poled").strain
+    assert_allclose(plant.simulate(t, e, "poled").strain, eps, rtol=0, atol=1e-15)
+    assert np.abs(shifted.simulate(t, e, "poled").strain - eps).max() > 1e-9  # truncated E_I grid

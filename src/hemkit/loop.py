@@ -326,7 +326,7 @@ class ClosedLoopResponse:
 
 def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: float = 1e-4,
                               control_every: int = 10, inverse_error: float = 0.0,
-                              log_mean_error: bool = False, table: str = "shifted"):  # fmt: skip
+                              log_mean_error: bool = False, table: str = "naive"):  # fmt: skip
     """(plant, inverse_model, rod) for the seed's sec. 4.4 set-up.
 
     Parameters
@@ -344,8 +344,12 @@ def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: fl
     log_mean_error : bool, default False
         Apply the error to mu_c = ln(F_c_bar) (the seed's eq. 2.33 notation) instead of to the
         median F_c_bar (the seed's Ch. 5 usage, mu_c = 7.581e5); see docs/control.md.
-    table : str
-        Table layout of both models.
+    table : str, default 'naive'
+        Table layout of both models. ``'naive'`` keeps the preset's grid (80 x 80 Gauss, E_I over
+        +-0.99 MV/m): the plant is the preset's model (equal to the untabled model to 5e-18 on the
+        seed's run; a 79 MB table at 80 x 80). ``'shifted'`` (1.3 MB) needs a uniform E_I grid
+        spaced by the field step, which truncates E_I to +-617 kV/m: its strain differs from the
+        preset's model by up to 1.95e-6 on the seed's run, a third of a field level (docs/control.md).
     """
     import dataclasses
 
@@ -829,7 +833,7 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
             plant_s.get("preset", "pzt_90deg_smith2005"), grid=grid, dt=dt, control_every=n_every,
             inverse_error=inv_s.get("parameter_error", 0.0),
             log_mean_error=bool(inv_s.get("log_mean_error", False)),
-            table=plant_s.get("table", "shifted"),
+            table=plant_s.get("table", "naive"),
         )  # fmt: skip
     law = ctrl_s.pop("law", "sign")
     check_choice("[controller] law", law, LAWS)
