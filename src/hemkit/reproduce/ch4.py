@@ -350,7 +350,16 @@ def e_max_procedure(out, fast):
             all_steps = (f"does not converge in {len(full.history)} runs (the measured max|b e| follows "
                          f"the bound used, +{growth:.3g} per run on average, "
                          f"last {full.history[-1][1]:.4g})")  # fmt: skip
-        why = f"; {n_sat} steps saturated, where |b e| ~ K" if n_sat else ""
+        if n_sat:
+            lr = full.response
+            be_sat = lr.actuator_gain * float(np.nanmax(np.abs(lr.inversion_error[lr.saturated])))
+            k_last = SEED["eta"] + full.history[-1][0]
+            why = (f"; {n_sat} steps saturated, where b max|e| = {be_sat:.4g} vs that run's K = eta + e_max "
+                   f"= {k_last:.4g}: with the inverse saturated e = eps_mat(E = 0) - u is about K/b, so the "
+                   "measured bound follows the bound used and the procedure is not expected to converge "
+                   "on a reference the inverse cannot reach")  # fmt: skip
+        else:
+            why = ""
         s.append(
             f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the procedure {all_steps}{why}; "
             f"over the unsaturated steps (safety 1.1) it "
@@ -358,7 +367,9 @@ def e_max_procedure(out, fast):
         )
     header = ["case", "measure", "e_max", "converged", "history (used -> measured max abs b e)"]
     files = [write_csv(out, "ch4_e_max.csv", header, rows)]
-    return ReportItem("ch4_e_max", "Sec. 4.4.1 - the e_max procedure", files, "; ".join(s) + ".",
+    lead = ("Convergence is not supported at fast resolution (--fast: at most 4 runs on 16 x 16, where "
+            "case 2's inverse equals case 1's to a few 1e-9): " if fast else "")  # fmt: skip
+    return ReportItem("ch4_e_max", "Sec. 4.4.1 - the e_max procedure", files, lead + "; ".join(s) + ".",
                       md_table(header, rows))  # fmt: skip
 
 
@@ -379,6 +390,12 @@ def chatter_comparison(out, fast):
             rod, lam=SEED["lam"], rate_bound=e_max / period),
         "super-twisting, L = 0.1 e_max/T": lambda: SuperTwistingController.from_bound(
             rod, lam=SEED["lam"], rate_bound=0.1 * e_max / period),
+        "super-twisting, L = 0.3 e_max/T, anti-windup": lambda: SuperTwistingController.from_bound(
+            rod, lam=SEED["lam"], rate_bound=0.3 * e_max / period, anti_windup=True),
+        "super-twisting, L = 0.1 e_max/T, anti-windup": lambda: SuperTwistingController.from_bound(
+            rod, lam=SEED["lam"], rate_bound=0.1 * e_max / period, anti_windup=True),
+        "super-twisting, L = 0.01 e_max/T": lambda: SuperTwistingController.from_bound(
+            rod, lam=SEED["lam"], rate_bound=0.01 * e_max / period),
     }  # fmt: skip
     rows, files, best = [], [], {}
     for offset, tag in ((OFFSET, "seed offset 0.03%"), (FEASIBLE_OFFSET, "offset 0.04% [not in the seed]")):
@@ -410,6 +427,13 @@ def chatter_comparison(out, fast):
             f"rms error {chs[quiet]['rms_tracking_error']:.3g}); "
             f"smallest rms error: {acc} ({chs[acc]['rms_tracking_error']:.3g})"
         )
+        tw = [n for n in chs if n.startswith("super-twisting") and n.endswith("anti-windup")]
+        guide = ", ".join(f"{n.split(', ')[1]}: {chs[n]['field_reversals_per_s']:.0f} reversals/s, rms "
+                          f"{chs[n]['rms_tracking_error'] / sign['rms_tracking_error']:.2f}x the sign law's"
+                          for n in tw)  # fmt: skip
+        weak = chs["super-twisting, L = 0.01 e_max/T"]["rms_tracking_error"] / sign["rms_tracking_error"]
+        cmp.append(f"{tag}, super-twisting with anti-windup: {guide}; with L = 0.01 e_max/T the gains "
+                   f"are too weak to follow (rms {weak:.2f}x)")
     return ReportItem("ch4_chatter", "Chatter: sign law, boundary layer, super-twisting (case 1)", files,
                       "; ".join(cmp) + ".", md_table(header, rows))  # fmt: skip
 
