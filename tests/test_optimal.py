@@ -10,7 +10,7 @@ from hemkit.controllers.optimal import (
     solve_tracking,
 )
 from hemkit.exceptions import ParameterError
-from hemkit.uq import Normal, Uniform, fit_polynomial_chaos, monte_carlo
+from hemkit.uq import LogNormal, Normal, TruncatedNormal, Uniform, fit_polynomial_chaos, monte_carlo
 
 from .tolerances import ADJOINT_VS_FD_RTOL, KERNEL_VS_NAIVE
 
@@ -157,8 +157,12 @@ def test_bad_input(plant):
         small_problem(plant, uncertain={"relaxation_time": Normal(0.07, -0.01)})
     with pytest.raises(ParameterError, match=r"start\[0\].*outside field_bounds"):
         solve_tracking(small_problem(plant, field_bounds=(0.0, 1e6)), start=np.full(10, -5e5))
-    with pytest.raises(ParameterError, match="relaxation_time must be > 0"):
+    with pytest.raises(ParameterError, match=r"relaxation_time must be > 0") as exc:
         small_problem(plant, uncertain={"relaxation_time": Normal(0.07, 0.05)})  # nodes below 0
+    z = -2.3344142183389773  # the lowest 4-point Gauss-Hermite node (probabilists')
+    msg = str(exc.value)
+    assert "collocation node 1 of 4" in msg and "is a quadrature node of the given distribution" in msg
+    assert f"relaxation_time = {0.07 + 0.05 * z:.4g}" in msg and "LogNormal" in msg
     with pytest.raises(ParameterError, match="reference must have"):
         TrackingProblem(plant, ControlParameterization(0.5, 10, dt=0.01), np.zeros(7))
     with pytest.raises(ParameterError, match="control basis"):
@@ -239,3 +243,14 @@ def test_process_pool_receives_plain_parameters(plant):
         got = small_problem(plant, executor=pool, **kw).evaluate(x)
     assert got.value == ref.value
     np.testing.assert_array_equal(got.gradient, ref.gradient)
+
+
+def test_positive_distributions_keep_every_node_in_the_support(plant):
+    """The seed's tau = N(0.07, 0.07) fails; its lognormal and truncated-normal versions run."""
+    with pytest.raises(ParameterError, match="quadrature node of the given distribution"):
+        small_problem(plant, uncertain={"relaxation_time": Normal(0.07, 0.07)})
+    for d in (LogNormal.from_mean_std(0.07, 0.07), TruncatedNormal(0.07, 0.07, 0.0)):
+        prob = small_problem(plant, uncertain={"relaxation_time": d})
+        taus = np.array([p["relaxation_time"] for p in prob.node_parameters()])
+        assert np.all(taus > 0) and prob.rule.n_nodes == 4
+        assert prob.rule.weights @ taus == pytest.approx(d.mean, rel=0.05)  # 4-point rule, mapped

@@ -10,6 +10,7 @@ from hemkit.exceptions import HemkitWarning, ParameterError
 from hemkit.uq import (
     Normal,
     Uniform,
+    as_distribution,
     fit_polynomial_chaos,
     gauss_hermite,
     gauss_legendre,
@@ -191,3 +192,30 @@ def test_bad_input():
         fit_polynomial_chaos(gauss_hermite(4), np.ones(3), ["hermite"], 2)
     with pytest.raises(ParameterError, match="at least 4 samples"):
         monte_carlo(_quad, {"x": Normal(0, 1)}, 2, np.random.default_rng(0))
+
+
+def test_lognormal_and_truncated_normal_moments():
+    """Closed forms: lognormal E Y = exp(mu + s^2/2) (Gauss-Hermite exact in the limit); the
+    half-normal (truncated at the mean) has E Y = m + s sqrt(2/pi), Var = s^2 (1 - 2/pi)."""
+    from hemkit.uq import LogNormal, TruncatedNormal
+
+    ln = LogNormal.from_mean_std(0.07, 0.035)
+    assert ln.mean == pytest.approx(0.07, rel=1e-14) and ln.std == pytest.approx(0.035, rel=1e-13)
+    r = gauss_hermite(20)
+    y = ln.from_standard(r.nodes[0])
+    assert np.all(y > 0)
+    assert r.expect(y) == pytest.approx(0.07, rel=1e-12)
+    assert r.expect((y - 0.07) ** 2) == pytest.approx(0.035**2, rel=1e-8)
+    half = TruncatedNormal(0.07, 0.07, 0.07)
+    assert half.mean == pytest.approx(0.07 + 0.07 * math.sqrt(2 / math.pi), rel=1e-12)
+    assert half.variance == pytest.approx(0.07**2 * (1 - 2 / math.pi), rel=1e-12)
+    g = gauss_legendre(40)
+    yt = half.from_standard(g.nodes[0])
+    assert np.all(yt > 0.07)
+    assert g.expect(yt) == pytest.approx(half.mean, rel=1e-4)  # mapped rule, F^-1 not polynomial
+    assert as_distribution({"lognormal": [-3.0, 0.5]}) == LogNormal(-3.0, 0.5)
+    assert as_distribution({"truncated_normal": [0.07, 0.07, 0.0, 1.0]}).upper == 1.0
+    with pytest.raises(ParameterError, match="sigma must be > 0"):
+        LogNormal(0.0, 0.0)
+    with pytest.raises(ParameterError, match="lower < upper"):
+        TruncatedNormal(0.0, 1.0, 1.0, 0.0)

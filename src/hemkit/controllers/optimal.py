@@ -546,7 +546,19 @@ class TrackingProblem:
         object.__setattr__(self, "uncertain", dists)
         rule = collocation_rule(dists, self.order, sparse_level=self.sparse_level, nested=self.nested)
         object.__setattr__(self, "_rule", rule)
-        plants = [self.plant.replace(**p) for p in self.node_parameters()]  # validates every node
+        plants = []
+        for q, p in enumerate(self.node_parameters()):  # validates every node
+            try:
+                plants.append(self.plant.replace(**p))
+            except ParameterError as exc:
+                bad = ", ".join(f"{k} = {v:.4g} (z = {rule.nodes[i, q]:.4g} of {self.uncertain[k]!r})"
+                                for i, (k, v) in enumerate(p.items()))  # fmt: skip
+                raise ParameterError(
+                    f"collocation node {q + 1} of {rule.n_nodes} ({rule.name}) is outside a parameter's "
+                    f"support: {bad} is a quadrature node of the given distribution, and {exc}. For a "
+                    "positive parameter use hemkit.uq.LogNormal or TruncatedNormal (every node inside "
+                    "the support), or a smaller std"
+                ) from None
         object.__setattr__(self, "_plants", plants)
 
     @property

@@ -1,6 +1,6 @@
 """Uncertainty quantification: quadrature rules, polynomial chaos, Monte Carlo, executors."""
 
-from .distributions import Normal, Uniform, as_distribution
+from .distributions import LogNormal, Normal, TruncatedNormal, Uniform, as_distribution
 from .executors import default_workers, map_tasks
 from .montecarlo import MonteCarloResult, monte_carlo, sample_parameters, sample_statistics
 from .pce import (
@@ -22,9 +22,11 @@ from .quadrature import (
 
 __all__ = [
     "MonteCarloResult",
+    "LogNormal",
     "Normal",
     "PolynomialChaos",
     "QuadratureRule",
+    "TruncatedNormal",
     "Uniform",
     "as_distribution",
     "default_workers",

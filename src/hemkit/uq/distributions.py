@@ -3,6 +3,15 @@
 A distribution maps a standard variable Z to the physical value: Normal uses
 Y = mean + std Z with Z ~ N(0, 1) (Hermite chaos, seed sec. 6.5.1), Uniform uses
 Y = (lower + upper)/2 + (upper - lower)/2 Z with Z ~ U(-1, 1) (Legendre chaos).
+
+For parameters that must stay positive (a Normal's Gauss-Hermite nodes reach mean - 2.33 std
+at 4 points) two mapped rules keep every node in the support:
+
+- LogNormal: Y = exp(mu + sigma Z), Z ~ N(0, 1): Gauss-Hermite nodes and Hermite chaos in Z
+  (the polynomials are orthogonal in Z, not in Y);
+- TruncatedNormal(mean, std, lower, upper): Y = F^-1((1 + Z)/2), Z ~ U(-1, 1), F the truncated
+  normal's CDF: Gauss-Legendre nodes and Legendre chaos in Z (E f(Y) = E f(F^-1(U)) exactly;
+  the quadrature converges as fast as f o F^-1 is smooth).
 """
 
 from __future__ import annotations
@@ -15,7 +24,7 @@ import numpy as np
 from .._validate import check_finite
 from ..exceptions import ParameterError
 
-__all__ = ["Normal", "Uniform", "as_distribution"]
+__all__ = ["LogNormal", "Normal", "TruncatedNormal", "Uniform", "as_distribution"]
 
 
 @dataclass(frozen=True)
@@ -93,13 +102,124 @@ class Uniform:
         return rng.uniform(-1.0, 1.0, n)
 
 
+@dataclass(frozen=True)
+class LogNormal:
+    """Lognormal parameter Y = exp(mu + sigma Z), Z ~ N(0, 1); Y > 0 at every node.
+
+    ``mu`` is ln of the median [ln of the parameter's units], ``sigma`` > 0 [-].
+    :meth:`from_mean_std` builds it from the mean and standard deviation of Y.
+    """
+
+    mu: float
+    sigma: float
+    quadrature_family = "gauss_hermite"
+    polynomial_family = "hermite"
+
+    def __post_init__(self):
+        object.__setattr__(self, "mu", check_finite("LogNormal mu", self.mu))
+        sg = check_finite("LogNormal sigma", self.sigma)
+        if sg <= 0:
+            raise ParameterError(f"LogNormal sigma must be > 0, got {sg!r}")
+        object.__setattr__(self, "sigma", sg)
+
+    @classmethod
+    def from_mean_std(cls, mean: float, std: float) -> LogNormal:
+        """The lognormal with E Y = ``mean`` > 0 and sd Y = ``std`` > 0."""
+        m = check_finite("LogNormal mean", mean)
+        sd = check_finite("LogNormal std", std)
+        if m <= 0 or sd <= 0:
+            raise ParameterError(f"LogNormal needs mean > 0 and std > 0, got {m!r}, {sd!r}")
+        s2 = math.log1p((sd / m) ** 2)
+        return cls(math.log(m) - 0.5 * s2, math.sqrt(s2))
+
+    @property
+    def mean(self) -> float:
+        """exp(mu + sigma^2/2)."""
+        return math.exp(self.mu + 0.5 * self.sigma**2)
+
+    @property
+    def variance(self) -> float:
+        """(exp(sigma^2) - 1) exp(2 mu + sigma^2)."""
+        return math.expm1(self.sigma**2) * math.exp(2 * self.mu + self.sigma**2)
+
+    @property
+    def std(self) -> float:
+        """sqrt(variance)."""
+        return math.sqrt(self.variance)
+
+    def from_standard(self, z) -> np.ndarray:
+        """Physical value(s) at standard node(s) ``z``."""
+        return np.exp(self.mu + self.sigma * np.asarray(z, dtype=float))
+
+    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` independent standard normal variables."""
+        return rng.standard_normal(n)
+
+
+@dataclass(frozen=True)
+class TruncatedNormal:
+    """N(mean, std^2) restricted to [lower, upper] (either may be infinite, not both).
+
+    Mapped rule: Y = F^-1((1 + Z)/2) with Z ~ U(-1, 1) (Gauss-Legendre, Legendre chaos), so
+    every node lies strictly inside (lower, upper). ``mean``/``std`` are the parent normal's.
+    """
+
+    mean_parent: float
+    std_parent: float
+    lower: float = 0.0
+    upper: float = math.inf
+    quadrature_family = "gauss_legendre"
+    polynomial_family = "legendre"
+
+    def __post_init__(self):
+        from scipy.stats import truncnorm
+
+        m = check_finite("TruncatedNormal mean", self.mean_parent)
+        sd = check_finite("TruncatedNormal std", self.std_parent)
+        if sd <= 0:
+            raise ParameterError(f"TruncatedNormal std must be > 0, got {sd!r}")
+        lo, hi = float(self.lower), float(self.upper)
+        if math.isnan(lo) or math.isnan(hi) or not lo < hi or (math.isinf(lo) and math.isinf(hi)):
+            raise ParameterError(f"TruncatedNormal needs lower < upper, not both infinite; got [{lo}, {hi}]")
+        object.__setattr__(self, "mean_parent", m)
+        object.__setattr__(self, "std_parent", sd)
+        object.__setattr__(self, "_dist", truncnorm((lo - m) / sd, (hi - m) / sd, loc=m, scale=sd))
+
+    @property
+    def mean(self) -> float:
+        """E Y of the truncated distribution."""
+        return float(self._dist.mean())
+
+    @property
+    def variance(self) -> float:
+        """Var Y of the truncated distribution."""
+        return float(self._dist.var())
+
+    @property
+    def std(self) -> float:
+        """sqrt(variance)."""
+        return math.sqrt(self.variance)
+
+    def from_standard(self, z) -> np.ndarray:
+        """Physical value(s) at standard node(s) ``z`` in [-1, 1]."""
+        return np.asarray(self._dist.ppf(0.5 * (1.0 + np.asarray(z, dtype=float))), dtype=float)
+
+    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` independent U(-1, 1) variables."""
+        return rng.uniform(-1.0, 1.0, n)
+
+
+_DISTRIBUTIONS = (Normal, Uniform, LogNormal, TruncatedNormal)
+
+
 def as_distribution(value, name: str = "parameter"):
-    """A :class:`Normal` or :class:`Uniform` from itself or a dict/TOML table.
+    """A distribution from itself or a dict/TOML table.
 
     Accepted tables: ``{"normal": [mean, std]}``, ``{"mean": m, "std": s}``,
-    ``{"uniform": [lower, upper]}``, ``{"lower": a, "upper": b}``.
+    ``{"uniform": [lower, upper]}``, ``{"lower": a, "upper": b}``,
+    ``{"lognormal": [mu, sigma]}``, ``{"truncated_normal": [mean, std, lower, upper]}``.
     """
-    if isinstance(value, Normal | Uniform):
+    if isinstance(value, _DISTRIBUTIONS):
         return value
     if isinstance(value, dict):
         keys = set(value)
@@ -107,11 +227,17 @@ def as_distribution(value, name: str = "parameter"):
             return Normal(*value["normal"])
         if keys == {"uniform"}:
             return Uniform(*value["uniform"])
+        if keys == {"lognormal"}:
+            return LogNormal(*value["lognormal"])
+        if keys == {"truncated_normal"}:
+            return TruncatedNormal(*value["truncated_normal"])
         if keys == {"mean", "std"}:
             return Normal(value["mean"], value["std"])
         if keys == {"lower", "upper"}:
             return Uniform(value["lower"], value["upper"])
     raise ParameterError(
-        f"distribution of {name!r} must be Normal(mean, std), Uniform(lower, upper) or a table "
-        f"{{mean, std}} / {{lower, upper}} / {{normal = [m, s]}} / {{uniform = [a, b]}}; got {value!r}"
+        f"distribution of {name!r} must be Normal(mean, std), Uniform(lower, upper), LogNormal(mu, "
+        f"sigma), TruncatedNormal(mean, std, lower, upper) or a table {{mean, std}} / {{lower, upper}} / "
+        f"{{normal = [m, s]}} / {{uniform = [a, b]}} / {{lognormal = [mu, sigma]}} / "
+        f"{{truncated_normal = [m, s, lower, upper]}}; got {value!r}"
     )
