@@ -60,6 +60,8 @@ def fd_gradient(problem, x, idx, step=20.0):
         ("constant", {}),
         ("linear", {"final_weight": 0.3, "effort_weight": 1e-6}),
         ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var", "c2": 1e5}),
+        ("linear", {"uncertain": {"piezoelectric_constant": Normal(3.74e-10, 3e-11)}, "objective": "std",
+                    "c2": 3.0, "final_weight": 0.2}),
         ("constant", {"uncertain": {"remanence_strain_delta": Uniform(6e-4, 7e-4),
                                     "piezoelectric_constant": Normal(3.74e-10, 2e-11)}, "order": 2}),
         ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007),
@@ -254,3 +256,27 @@ def test_positive_distributions_keep_every_node_in_the_support(plant):
         taus = np.array([p["relaxation_time"] for p in prob.node_parameters()])
         assert np.all(taus > 0) and prob.rule.n_nodes == 4
         assert prob.rule.weights @ taus == pytest.approx(d.mean, rel=0.05)  # 4-point rule, mapped
+
+
+def test_std_objective_is_the_norm_of_the_standard_deviation(plant):
+    """J_std = c1 ||avg|| + c2 ||sd|| with sd computed by hand from the node strains."""
+    d = {"piezoelectric_constant": Normal(3.74e-10, 3e-11)}
+    prob = small_problem(plant, uncertain=d, objective="std", c2=3.0, final_weight=0.2)
+    x = np.linspace(-5e5, 1.5e6, prob.control.n_params)
+    o = prob.evaluate(x, gradient=False)
+    y = np.array([plant.replace(**p).simulate(prob.control.dt, prob.control.field(x))["strain"]
+                  for p in prob.node_parameters()])  # fmt: skip
+    w = prob.rule.weights
+    err = y - prob.reference
+    avg = w @ err
+    sd = np.sqrt(w @ (err - avg) ** 2)
+    h = prob.control.dt
+
+    def norm(v):
+        return np.sqrt(h * np.sum(v[1:] ** 2) + 0.2 * v[-1] ** 2)
+
+    assert o.value == pytest.approx(norm(avg) + 3.0 * norm(sd), rel=1e-10)
+    assert 3.0 * norm(sd) > 0.1 * norm(avg)  # both terms matter at these values
+    pv = small_problem(plant, uncertain=d, objective="var", c2=3.0, final_weight=0.2)
+    var = pv.evaluate(x, gradient=False)
+    assert var.value == pytest.approx(norm(avg) + 3.0 * norm(sd**2), rel=1e-10) and var.value < o.value

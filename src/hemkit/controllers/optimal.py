@@ -16,6 +16,9 @@ over the collocation rule (nodes z_q, weights w_q):
 * ytilde_var,n = sum_q w_q (ytilde_n(z_q) - ytilde_avg,n)^2  (6.21)
 * J_avg = ||ytilde_avg||                                    (6.22)
 * J_var = c1 ||ytilde_avg|| + c2 ||ytilde_var||             (6.23), seed c1 = 1, c2 = 10
+* J_std = c1 ||ytilde_avg|| + c2 ||sqrt(ytilde_var)||       (not in the seed): the standard
+  deviation is a strain like the tracking error, so c2 weighs like against like; (6.23) adds a
+  strain to a strain^2 (~1e-8 here), which is why it needs c2 ~ 1e6 to matter
 
 plus an optional control effort effort_weight sqrt(h sum u_n^2) with u in MV/m. Without
 random parameters the rule is one node of weight 1 and J_avg is the deterministic (6.14).
@@ -58,7 +61,7 @@ __all__ = [
 FIELD_SCALE = 1.0e6
 
 BASES = {"constant": "piecewise constant on each piece", "linear": "piecewise linear, continuous"}
-OBJECTIVES = {"avg": "J_avg (6.22)", "var": "J_var (6.23)"}
+OBJECTIVES = {"avg": "J_avg (6.22)", "var": "J_var (6.23)", "std": "c1 ||avg|| + c2 ||standard deviation||"}
 
 
 # ------------------------------------------------------------------------ parameterisation
@@ -490,9 +493,10 @@ class TrackingProblem:
         y_D [-] at ``control.timepts``.
     uncertain : dict of name -> Normal / Uniform, optional
         Random parameters (names from :meth:`RodStrainPlant.parameter_names`).
-    objective : {'avg', 'var'}, default 'avg'
+    objective : {'avg', 'var', 'std'}, default 'avg'
+        'std' replaces the variance of (6.23) by the standard deviation (same units as the error).
     c1, c2 : float, default 1, 10
-        Weights of J_var (6.23).
+        Weights of J_var (6.23) (or J_std).
     tracking_weight, final_weight, effort_weight : float, default 1, 0, 0
         Weights of the L2 tracking term, the final-position error and the control effort.
     field_bounds : (float, float), default (-2e6, 2e6)
@@ -600,10 +604,18 @@ class TrackingProblem:
         if self.objective == "avg":
             value = na
             seeds = np.outer(w, ga)
-        else:
+        elif self.objective == "var":
             value = self.c1 * na + self.c2 * nv
             # d var_n / d err_qn = 2 w_q (err_qn - avg_n) since sum_q w_q dev_qn = 0
             seeds = self.c1 * np.outer(w, ga) + self.c2 * 2.0 * w[:, None] * dev * gv
+        else:
+            sd = np.sqrt(np.maximum(var, 0.0))
+            ns, gs = self._norm(sd)
+            value = self.c1 * na + self.c2 * ns
+            # d sd_n / d err_qn = w_q dev_qn / sd_n (0 where sd_n = 0: no spread, no direction)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dsd = np.where(sd > 0, dev / sd, 0.0)
+            seeds = self.c1 * np.outer(w, ga) + self.c2 * w[:, None] * dsd * gs
         effort_grad = 0.0
         if self.effort_weight > 0:
             us = u / FIELD_SCALE
