@@ -214,13 +214,23 @@ def sensitivity(out, fast):
     short = ControlParameterization(0.5, 10, dt=0.01)
     sref = plant.simulate(short.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * short.timepts))["strain"]
     c2 = 1e6
-    regime = {}
-    for n in RANDOM:
-        prob = TrackingProblem(plant, short, sref, uncertain={n: dists[n]}, objective="var", c2=c2,
-                               tracking_weight=1.0, final_weight=1.0)  # fmt: skip
-        regime[n] = solve_tracking(prob, maxiter=15 if fast else 200)  # default start: 0 V/m
-    P = np.array([regime[n].params for n in RANDOM]) / 1e6
-    spread = float(np.abs(P - P.mean(axis=0)).max())
+
+    def solve_regime(objective, c2_, final):
+        sols_ = {}
+        for n in RANDOM:
+            prob = TrackingProblem(plant, short, sref, uncertain={n: dists[n]}, objective=objective, c2=c2_,
+                                   tracking_weight=1.0, final_weight=final)  # fmt: skip
+            sols_[n] = solve_tracking(prob, maxiter=15 if fast else 200)  # default start: 0 V/m
+        params = np.array([sols_[n].params for n in RANDOM]) / 1e6
+        return sols_, float(np.abs(params - params.mean(axis=0)).max())
+
+    regime, spread = solve_regime("var", c2, 1.0)
+    # which ingredient makes the optima parameter-dependent: the large c2 or the final-position term?
+    abl_c2, spread_c2_small = solve_regime("var", 10.0, 1.0)
+    abl_final, spread_no_final = solve_regime("var", c2, 0.0)
+    std_sols, spread_std = solve_regime("std", 10.0, 1.0)
+    extra = [r for d_ in (abl_c2, abl_final, std_sols) for r in d_.values()]
+    n_stopped = sum(not r.success for r in extra)
     Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
     spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
     files.append(save_figure(plot_optimal_inputs([(f"{LABELS[n]} random", regime[n]) for n in RANDOM]), out,
@@ -257,7 +267,19 @@ def sensitivity(out, fast):
         f"{regime['piezoelectric_constant'].objective.norm_variance:.2e} "
         f"vs {regime['relaxation_time'].objective.norm_variance:.2e} with τ random). Mean optimal field: "
         + ", ".join(f"{LABELS[n]} random {regime[n].params.mean() / 1e6:.2f} MV/m" for n in RANDOM)
-        + f" ({why})."
+        + f" ({why}). Which ingredient does it: with c2 = 10 and the final-position term the optima "
+        f"differ by {spread_c2_small:.3g} MV/m, with c2 = {c2:g} and no final-position term by "
+        f"{spread_no_final:.3g} MV/m, so "
+        + ("the large variance weight c2, not the final-position error, makes the optimum depend on the "
+           "parameter" if spread_no_final > 5 * spread_c2_small else
+           "the final-position error, not the variance weight, makes the optimum depend on the parameter"
+           if spread_c2_small > 5 * spread_no_final else "both ingredients contribute")
+        + f". With the standard deviation in place of the variance (J_std, units of the tracking error, "
+        f"c2 = 10, final-position term on; not in the seed) the optima differ by {spread_std:.3g} MV/m: "
+        + ("the conclusion holds without an extreme weight" if spread_std > 5 * spread_t else
+           "at the seed's c2 = 10 the optimum is again insensitive")
+        + (f" ({n_stopped} of these {len(extra)} solves stopped before converging"
+           + (", maxiter 15 in --fast" if fast else "") + ")" if n_stopped else "") + "."
     )
     title = "Sensitivity: Sobol indices and a parameter-dependent optimum"
     return ReportItem("fig6_sensitivity", title, files, sentence, table)
