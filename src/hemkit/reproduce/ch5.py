@@ -35,7 +35,8 @@ def _setup(fast: bool, method: str = "slow_input_threshold"):
     return seed_ch5_setup(grid=grid, n_points=n, method=method)
 
 
-def _run(fast, law, *, n_points=None, t_end=None, reference=None, method="slow_input_threshold", **ctrl):
+def _run(fast, law, *, n_points=None, t_end=None, reference=None, method="slow_input_threshold",
+         initial_state="depoled", **ctrl):  # fmt: skip
     s = _setup(fast, method)
     c = dataclasses.replace(s[law], **ctrl) if ctrl else s[law]
     t = s["timepts"]
@@ -50,6 +51,7 @@ def _run(fast, law, *, n_points=None, t_end=None, reference=None, method="slow_i
         s["initial_weights"],
         t,
         reference or s["reference"],
+        initial_state=initial_state,
     )
 
 
@@ -99,16 +101,22 @@ def fig_5_1(out, fast):
         f"{rms['noncomposite'][-1]:.2e} vs {rms['composite'][-1]:.2e} m, so the composite is "
         f"{'also' if later else 'not'} better in the long run"
         + ("" if later else " (it keeps spikes at the input reversals)")
-        + f". The seed notes the composite y1 sits slightly above y_d and suggests a higher filter "
-        f"cutoff: the mean of y1 - y_d over the last period is {bias['0.1']:+.1e} m with the pole at "
-        f"0.1 and {bias['1']:+.1e} m at 1.0 (last-period RMS {rms_wide:.2e} m), "
+        + f". The seed notes the composite y1 sits slightly above y_d: the mean of y1 - y_d over the last "
+        f"period is {bias['0.1']:+.1e} m ({'above' if bias['0.1'] > 0 else 'below, not above,'} y_d), "
+        f"and its last-period RMS is {rms['composite'][-1] / rms['noncomposite'][-1]:.1f}x the "
+        "non-composite's, "
+        + ("so 'slightly' understates it" if rms["composite"][-1] > 1.5 * rms["noncomposite"][-1]
+           else "a small difference")
+        + f". The seed's suggested higher filter cutoff (pole 1.0 instead of 0.1) gives a mean of "
+        f"{bias['1']:+.1e} m and a last-period RMS of {rms_wide:.2e} m, "
         + (
-            "confirming it"
+            "removing the bias"
             if abs(bias["1"]) < 0.5 * abs(bias["0.1"]) and bias["0.1"] > 0
-            else "which does not confirm it"
+            else "which does not remove the bias"
         )
         + f"; the price is slower weight adaptation (80% of the initial weight error after "
-        f"{wide.time_to_fraction(0.8):.1f} s instead of {base['composite'].time_to_fraction(0.8):.1f} s).",
+        f"{wide.time_to_fraction(0.8):.1f} s instead of {base['composite'].time_to_fraction(0.8):.1f} s). "
+        "All variants side by side: item fig5_variants.",
     )
 
 
@@ -202,6 +210,22 @@ def fig_5_3(out, fast):
         return "never" if np.isnan(v) else f"{v:.1f} s"
 
     g0, g1 = gram_min["noncomposite"]
+    # the excitation split over the whole run: excited directions (eigenvalue >= 1e-3 of the largest)
+    g_all = regressor_gram(base["noncomposite"])
+    ev_a, vec_a = np.linalg.eigh(g_all)
+    exc = ev_a >= 1e-3 * ev_a[-1]
+    err0 = base["noncomposite"].weight_errors[:, 0]
+    in_exc = (np.linalg.norm(vec_a[:, exc].T @ err0), np.linalg.norm(vec_a[:, exc].T @ err))
+    out_exc = (np.linalg.norm(vec_a[:, ~exc].T @ err0), np.linalg.norm(vec_a[:, ~exc].T @ err))
+    moved = abs(out_exc[1] - out_exc[0]) / out_exc[0]
+    excitation = (
+        f"The stall is an excitation effect: only {int(exc.sum())} of the {ev_a.size} eigenvalues of "
+        f"the regressor Gram matrix int_0^T W W^T dt are >= 1e-3 of the largest; the (non-composite) "
+        f"error in those {int(exc.sum())} excited directions falls from {in_exc[0]:.3f} to {in_exc[1]:.3f}, "
+        f"the error in the other {int((~exc).sum())} goes from {out_exc[0]:.3f} to {out_exc[1]:.3f} "
+        f"({100 * moved:.1f}% change): the data carry no information on them, whatever the adaptation "
+        "law. "
+    )
     stall = (
         all(fin[law] > 0.5 * e0 for law in LAWS) and abs(fin["composite"] - fin["noncomposite"]) < 0.1 * e0
     )
@@ -212,13 +236,15 @@ def fig_5_3(out, fast):
         f"{when(half['noncomposite'])} / {when(half['composite'])}. Final errors "
         f"{fin['noncomposite']:.3f} and {fin['composite']:.3f}: "
         + ("both stall at about the same non-zero level, as in the seed. " if stall else "no common stall. ")
-        + "Tests of the seed's three explanations: (1) integration accuracy - refining the step "
+        + excitation
+        + "The seed's three explanations tested: (1) integration accuracy - refining the step "
         f"{refine}x changes the final error by at most {100 * step_change:.1f}% "
         f"({', '.join(f'{v:.4f}' for v in f_ref)}): "
-        f"{'not the cause' if step_change < 0.02 else 'it matters'}. (2) excitation - a 3-tone "
-        f"reference changes it by at most {100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
-        f"({'although it raises' if g1 > g0 else 'and does not raise'} the smallest Gram "
-        f"eigenvalue, {g0:.1e} -> {g1:.1e}); "
+        f"{'not the cause' if step_change < 0.02 else 'it matters'}. (2) excitation - the cause (above); "
+        f"a richer 3-tone reference does not cure it: the final error changes by at most "
+        f"{100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
+        f"({'although it raises' if g1 > g0 else 'and it does not raise'} the smallest Gram "
+        f"eigenvalue, {g0:.1e} -> {g1:.1e}), so these three tones do not excite the missing directions; "
         f"the regressor Gram matrix int W W^T dt has "
         f"{_condition(ev)} and {100 * share:.1f}% of the final squared error "
         f"lies in directions with eigenvalue < 1% of the largest: the data carry almost no "
@@ -349,4 +375,55 @@ def integration_convergence(out, fast):
     )
 
 
-ITEMS = [fig_5_1, fig_5_2, fig_5_3, fig_5_4, integration_convergence]
+def adaptive_variants(out, fast):
+    """Every adaptation variant side by side (the seed's two laws and the fixes), and the start state."""
+    base = _base(fast)
+    period = 2 * np.pi / 0.1
+    variants = {
+        "non-composite (seed)": base["noncomposite"],
+        "composite (seed, filter pole 0.1)": base["composite"],
+        "composite, filter pole 1.0 [seed's suggested fix]": _run(fast, "composite", filter_pole=1.0),
+        "composite, projection >= 0, filter pole 0.1": _run(fast, "composite", projection=True),
+        "composite, projection >= 0, filter pole 1.0": _run(fast, "composite", projection=True,
+                                                            filter_pole=1.0),
+        "non-composite, projection >= 0": _run(fast, "noncomposite", projection=True),
+    }  # fmt: skip
+    rows, stats = [], {}
+    for name, r in variants.items():
+        last = r.timepts >= r.timepts[-1] - period
+        e = r.state_errors[0, last]
+        stats[name] = (float(np.sqrt(np.mean(e**2))), r.time_to_fraction(0.8), float(r.weight_error_norm[-1]))
+        rows.append([name, f"{stats[name][0]:.3e}", f"{float(e.mean()):+.2e}", f"{stats[name][1]:.1f}",
+                     f"{stats[name][2]:.3f}"])  # fmt: skip
+    # the start state, which the seed leaves open
+    start = {}
+    for law in LAWS:
+        for st in ("depoled", "poled"):
+            r = base[law] if st == "depoled" else _run(fast, law, initial_state=st)
+            start[law, st] = float(r.weight_error_norm[-1])
+        rows.append([f"{law}, start poled (default depoled)", "", "", "", f"{start[law, 'poled']:.3f}"])
+    header = ["variant", "last-period RMS y1 - y_d [m]", "last-period mean [m]", "80% time [s]",
+              "final weight error"]  # fmt: skip
+    csv = write_csv(out, "fig5_variants.csv", header, rows)
+    best = min(stats, key=lambda k: stats[k][0])
+    nc = stats["non-composite (seed)"]
+    pc = stats["composite, projection >= 0, filter pole 0.1"]
+    fix = "composite, filter pole 1.0 [seed's suggested fix]"
+    dep = {law: abs(start[law, "poled"] - start[law, "depoled"]) / start[law, "depoled"] for law in LAWS}
+    sentence = (
+        f"Smallest last-period RMS: {best} ({stats[best][0]:.2e} m). The composite law with projection "
+        f"onto non-negative weights at the seed's filter pole: RMS {pc[0]:.2e} m "
+        f"({'better' if pc[0] < nc[0] else 'worse'} than the non-composite {nc[0]:.2e} m), 80% time "
+        f"{pc[1]:.1f} s, final weight error {pc[2]:.3f}; the seed's suggested fix (pole 1.0, no "
+        f"projection) needs {stats[fix][1]:.1f} s to reach 80%. The stall level depends on the "
+        f"starting dipole state, which the seed leaves open: "
+        f"final weight error {start['noncomposite', 'depoled']:.3f} (depoled) vs "
+        f"{start['noncomposite', 'poled']:.3f} (poled) for the non-composite law "
+        f"({100 * dep['noncomposite']:.1f}%), {start['composite', 'depoled']:.3f} vs "
+        f"{start['composite', 'poled']:.3f} for the composite ({100 * dep['composite']:.1f}%)."
+    )
+    return ReportItem("fig5_variants", "Adaptation variants side by side; the start state", [csv], sentence,
+                      md_table(header, rows))  # fmt: skip
+
+
+ITEMS = [fig_5_1, fig_5_2, fig_5_3, adaptive_variants, fig_5_4, integration_convergence]
