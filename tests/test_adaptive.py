@@ -146,6 +146,43 @@ def test_threshold_regressors_are_exact_ei_integrals(setup):
     assert_allclose(r.regressors[:, -1], direct, rtol=0, atol=2e-7)
 
 
+def _fine_regressors(basis, inputs, n_coercive=2000):
+    """Independent reference: the slow-input relay rule as a play operator on the threshold f per
+    coercive node (x+ = 1 for E_I > f), exact E_I tails (scipy ndtr), and an n-point Gauss-Legendre
+    rule in ln F_c over +-9 of the widest log-std; depoled start f = 0. Returns (9, n_times)."""
+    mu = np.log(basis.coercive_mean)
+    half = 9 * basis.coercive_log_std * max(basis.coercive_scales)
+    x, w = np.polynomial.legendre.leggauss(n_coercive)
+    lnf = mu + half * x
+    fc = np.exp(lnf)
+    sc = np.array(basis.coercive_scales)[:, None] * basis.coercive_log_std
+    g = np.exp(-0.5 * ((lnf - mu) / sc) ** 2) / (np.sqrt(2 * np.pi) * sc) * half * w  # psi_m dF_c
+    si = np.array(basis.interaction_scales)[:, None] * basis.interaction_std
+    f = np.zeros(n_coercive)
+    hist = np.empty((inputs.size, n_coercive))
+    for n, u in enumerate(inputs):
+        f = np.maximum(np.minimum(f, fc - u), -fc - u)  # switch up where E_I >= F_c - u, down <= -F_c - u
+        hist[n] = f
+    tail = special.ndtr(-hist[None, :, :] / si[:, :, None])  # P(E_I > f) per interaction component
+    return np.einsum("mc,itc->mit", g, tail).reshape(-1, inputs.size)  # k = i + n_alpha m
+
+
+@pytest.mark.slow  # two 1250-step runs at the default resolution and a 2000/3000-node reference
+def test_default_regressors_within_0p01_of_a_fine_reference():
+    """Seed's run (first period, 1250 of 12,000 steps): default 192 coercive nodes <= 0.01; 48 not."""
+    errs = {}
+    for grid in (None, GridParams(48, 48)):
+        s = seed_ch5_setup(grid=grid)
+        r = simulate_adaptive(s["composite"], s["stage"], s["model"], s["basis"], s["true_weights"],
+                              s["initial_weights"], s["timepts"][:1250], s["reference"])  # fmt: skip
+        ref = _fine_regressors(s["basis"], r.inputs[0])
+        if grid is None:  # the reference has converged
+            assert np.abs(ref - _fine_regressors(s["basis"], r.inputs[0], 3000)).max() < 1e-3
+        errs[grid] = np.abs(r.regressors - ref).max()
+    assert s["model"].coercive_nodes.size == 48
+    assert errs[None] <= 0.01 < errs[GridParams(48, 48)]
+
+
 def test_implicit_euler_rule_matches_the_model():
     s = seed_ch5_setup(grid=GridParams(8, 8), method="slow_input")
     m = build_adaptive_model(

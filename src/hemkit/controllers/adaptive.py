@@ -381,7 +381,9 @@ def build_adaptive_model(
         Supplies P_R and eta.
     basis : MixtureBasis
     grid : GridParams, optional
-        Default ``GridParams(48, 48)``.
+        Default ``GridParams(48, 48)`` on a grid; for ``method='slow_input_threshold'`` 192
+        coercive nodes (only ``n_coercive`` is used), which keeps the nine regressors within 0.01
+        of a fine reference (0.11 at 48 nodes: the narrow sigma_I/4 component puts steep steps in them).
     rates, method : str
         As for :class:`~hemkit.models.Ferroelectric180`: the seed uses the athermal rates
         with the slow-input rule; ``method='implicit_euler'`` with any rate law also works.
@@ -398,7 +400,9 @@ def build_adaptive_model(
     if method == "slow_input_threshold":
         if rates != "athermal":
             raise ParameterError("method='slow_input_threshold' is the athermal rule; use rates='athermal'")
-        gp = GridParams(48, 48) if grid is None else grid
+        # 192 coercive nodes: the regressors are within 0.01 of an exact-E_I, 2000-node reference
+        # along the seed's run (48 nodes: 0.11; tests/test_adaptive.py, docs/adaptive-control.md)
+        gp = GridParams(192, 192) if grid is None else grid
         return SlowInputFerroelectric180(
             mat, basis.density_params(), n_coercive=gp.n_coercive, coercive_rule=gp.coercive_rule or gp.rule
         )

@@ -26,7 +26,8 @@ RICH_REFERENCE = SineReference((0.05, 0.03, 0.02), (0.1, 0.37, 1.3))
 
 
 def _sizes(fast: bool):
-    return (GridParams(16, 16), 3000) if fast else (GridParams(48, 48), 12000)
+    # full: the models' defaults (192 coercive nodes on the threshold plant, 48 x 48 on a grid)
+    return (GridParams(16, 16), 3000) if fast else (None, 12000)
 
 
 @lru_cache(maxsize=4)
