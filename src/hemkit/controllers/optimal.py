@@ -750,7 +750,7 @@ def problem_from_spec(spec: dict, *, executor=None) -> tuple[TrackingProblem, di
         [reference]   kind = "field_sinusoid" (nominal rod strain for the field
                       offset + amplitude sin(2 pi frequency t), V/m) or "strain_sinusoid" (strain
                       directly); offset, amplitude, frequency [Hz]
-        [cost]        objective ("avg"/"var"), c1, c2, tracking_weight, final_weight, effort_weight
+        [cost]        objective ("avg"/"var"/"std"), c1, c2, tracking_weight, final_weight, effort_weight
         [uncertain]   name = {normal = [mean, std]} or {uniform = [lower, upper]}
         [collocation] order, sparse_level, nested
         [solver]      method, maxiter, ftol, gtol
