@@ -391,9 +391,9 @@ def adaptive_variants(out, fast):
     }  # fmt: skip
     rows, stats = [], {}
     for name, r in variants.items():
-        last = r.timepts >= r.timepts[-1] - period
-        e = r.state_errors[0, last]
-        stats[name] = (float(np.sqrt(np.mean(e**2))), r.time_to_fraction(0.8), float(r.weight_error_norm[-1]))
+        n_per = int(round(period / (r.timepts[1] - r.timepts[0])))
+        e = r.state_errors[0, -n_per:]  # the last 2 pi/0.1 s, as Fig. 5.1's mean
+        stats[name] = (float(_period_rms(r)[-1]), r.time_to_fraction(0.8), float(r.weight_error_norm[-1]))
         rows.append([name, f"{stats[name][0]:.3e}", f"{float(e.mean()):+.2e}", f"{stats[name][1]:.1f}",
                      f"{stats[name][2]:.3f}"])  # fmt: skip
     # the start state, which the seed leaves open
@@ -403,8 +403,8 @@ def adaptive_variants(out, fast):
             r = base[law] if st == "depoled" else _run(fast, law, initial_state=st)
             start[law, st] = float(r.weight_error_norm[-1])
         rows.append([f"{law}, start poled (default depoled)", "", "", "", f"{start[law, 'poled']:.3f}"])
-    header = ["variant", "last-period RMS y1 - y_d [m]", "last-period mean [m]", "80% time [s]",
-              "final weight error"]  # fmt: skip
+    header = ["variant", "last-period RMS y1 - y_d [m] (as Fig. 5.2)", "mean over the last 2 pi/0.1 s [m]",
+              "80% time [s]", "final weight error"]  # fmt: skip
     csv = write_csv(out, "fig5_variants.csv", header, rows)
     best = min(stats, key=lambda k: stats[k][0])
     nc = stats["non-composite (seed)"]
