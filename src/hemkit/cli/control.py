@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 from ..exceptions import ParameterError
@@ -42,6 +43,7 @@ def _control_names(args) -> list[str]:
 @writes_folder(_control_names)
 def _control(args, out: Path) -> int:
     """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
+    from ..exceptions import HemkitWarning
     from ..io import read_signal
     from ..loop import load_control_spec, simulate_from_spec
 
@@ -57,7 +59,8 @@ def _control(args, out: Path) -> int:
         d = read_signal(args.reference, ("t", "y"))
         ref = (d["t"], d["y"])
     t0 = time.perf_counter()
-    with spinner("closed loop ...", quiet=args.quiet):
+    with spinner("closed loop ...", quiet=args.quiet), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "closed loop: the inverse saturated", HemkitWarning)  # said below
         resp = simulate_from_spec(spec, ref)
     elapsed = time.perf_counter() - t0
     resp.to_csv(out / "control.csv")
@@ -79,8 +82,11 @@ def _control(args, out: Path) -> int:
                f"rms tracking error {ch['rms_tracking_error']:.4g}, "
                f"max {ch['max_tracking_error']:.4g}")  # fmt: skip
     say(args, f"field TV {ch['field_total_variation'] / 1e6:.4g} MV/m, {ch['field_reversals_per_s']:.1f} "
-               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}, not converged "
-               f"{it['not_converged']}, saturated steps {int(resp.saturated.sum())}")  # fmt: skip
+               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}; {it['cycled']} updates "
+               f"without a fixed point (cycled, expected for the sign law), "
+               f"{it['max_iter']} hit max_iter")  # fmt: skip
+    if resp.n_infeasible:
+        say(args, f"reference NOT tracked where out of reach: {resp.saturation_summary()}")
     say(args, f"wrote {Path(args.out) / 'control.csv'}")
     return 0
 
