@@ -10,7 +10,7 @@ from hemkit.controllers.optimal import (
     solve_tracking,
 )
 from hemkit.exceptions import ParameterError
-from hemkit.uq import Normal, Uniform, fit_polynomial_chaos, monte_carlo
+from hemkit.uq import LogNormal, Normal, TruncatedNormal, Uniform, fit_polynomial_chaos, monte_carlo
 
 from .tolerances import ADJOINT_VS_FD_RTOL, KERNEL_VS_NAIVE
 
@@ -60,6 +60,8 @@ def fd_gradient(problem, x, idx, step=20.0):
         ("constant", {}),
         ("linear", {"final_weight": 0.3, "effort_weight": 1e-6}),
         ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007)}, "objective": "var", "c2": 1e5}),
+        ("linear", {"uncertain": {"piezoelectric_constant": Normal(3.74e-10, 3e-11)}, "objective": "std",
+                    "c2": 3.0, "final_weight": 0.2}),
         ("constant", {"uncertain": {"remanence_strain_delta": Uniform(6e-4, 7e-4),
                                     "piezoelectric_constant": Normal(3.74e-10, 2e-11)}, "order": 2}),
         ("constant", {"uncertain": {"relaxation_time": Normal(0.07, 0.007),
@@ -157,8 +159,12 @@ def test_bad_input(plant):
         small_problem(plant, uncertain={"relaxation_time": Normal(0.07, -0.01)})
     with pytest.raises(ParameterError, match=r"start\[0\].*outside field_bounds"):
         solve_tracking(small_problem(plant, field_bounds=(0.0, 1e6)), start=np.full(10, -5e5))
-    with pytest.raises(ParameterError, match="relaxation_time must be > 0"):
+    with pytest.raises(ParameterError, match=r"relaxation_time must be > 0") as exc:
         small_problem(plant, uncertain={"relaxation_time": Normal(0.07, 0.05)})  # nodes below 0
+    z = -2.3344142183389773  # the lowest 4-point Gauss-Hermite node (probabilists')
+    msg = str(exc.value)
+    assert "collocation node 1 of 4" in msg and "is a quadrature node of the given distribution" in msg
+    assert f"relaxation_time = {0.07 + 0.05 * z:.4g}" in msg and "LogNormal" in msg
     with pytest.raises(ParameterError, match="reference must have"):
         TrackingProblem(plant, ControlParameterization(0.5, 10, dt=0.01), np.zeros(7))
     with pytest.raises(ParameterError, match="control basis"):
@@ -239,3 +245,38 @@ def test_process_pool_receives_plain_parameters(plant):
         got = small_problem(plant, executor=pool, **kw).evaluate(x)
     assert got.value == ref.value
     np.testing.assert_array_equal(got.gradient, ref.gradient)
+
+
+def test_positive_distributions_keep_every_node_in_the_support(plant):
+    """The seed's tau = N(0.07, 0.07) fails; its lognormal and truncated-normal versions run."""
+    with pytest.raises(ParameterError, match="quadrature node of the given distribution"):
+        small_problem(plant, uncertain={"relaxation_time": Normal(0.07, 0.07)})
+    for d in (LogNormal.from_mean_std(0.07, 0.07), TruncatedNormal(0.07, 0.07, 0.0)):
+        prob = small_problem(plant, uncertain={"relaxation_time": d})
+        taus = np.array([p["relaxation_time"] for p in prob.node_parameters()])
+        assert np.all(taus > 0) and prob.rule.n_nodes == 4
+        assert prob.rule.weights @ taus == pytest.approx(d.mean, rel=0.05)  # 4-point rule, mapped
+
+
+def test_std_objective_is_the_norm_of_the_standard_deviation(plant):
+    """J_std = c1 ||avg|| + c2 ||sd|| with sd computed by hand from the node strains."""
+    d = {"piezoelectric_constant": Normal(3.74e-10, 3e-11)}
+    prob = small_problem(plant, uncertain=d, objective="std", c2=3.0, final_weight=0.2)
+    x = np.linspace(-5e5, 1.5e6, prob.control.n_params)
+    o = prob.evaluate(x, gradient=False)
+    y = np.array([plant.replace(**p).simulate(prob.control.dt, prob.control.field(x))["strain"]
+                  for p in prob.node_parameters()])  # fmt: skip
+    w = prob.rule.weights
+    err = y - prob.reference
+    avg = w @ err
+    sd = np.sqrt(w @ (err - avg) ** 2)
+    h = prob.control.dt
+
+    def norm(v):
+        return np.sqrt(h * np.sum(v[1:] ** 2) + 0.2 * v[-1] ** 2)
+
+    assert o.value == pytest.approx(norm(avg) + 3.0 * norm(sd), rel=1e-10)
+    assert 3.0 * norm(sd) > 0.1 * norm(avg)  # both terms matter at these values
+    pv = small_problem(plant, uncertain=d, objective="var", c2=3.0, final_weight=0.2)
+    var = pv.evaluate(x, gradient=False)
+    assert var.value == pytest.approx(norm(avg) + 3.0 * norm(sd**2), rel=1e-10) and var.value < o.value
