@@ -252,16 +252,15 @@ def evaluate90_ei(k, level, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei
 
 
 @jit(inline="always")
-def evaluate_sma(k, level, rates, s_levels, dts, xp, xm, w, _6, _7, _8, _9, _10):
-    """Read-only (sum w x_M+, sum w x_M-, 0) at temperature ``level`` and step k's stress."""
-    sp, sm = sma_eval(rates, s_levels[k], level, dts[k], xp, xm, w, False)
-    return sp, sm, 0.0
+def evaluate_sma(k, level, rates, s_levels, dts, xp, xm, xt, w, _7, _8, _9, _10):
+    """Read-only (sum w x_M+, sum w x_M-, sum w x_Mt) at temperature ``level`` and step k's stress."""
+    return sma_eval(rates, s_levels[k], level, dts[k], xp, xm, xt, w, False)
 
 
 @jit(inline="always")
-def commit_sma(k, level, flush_now, rates, s_levels, dts, xp, xm, w, _6, _7, _8, _9, _10):
+def commit_sma(k, level, flush_now, rates, s_levels, dts, xp, xm, xt, w, _7, _8, _9, _10):
     """Apply temperature ``level`` at step k's stress (sma_update flushes each value)."""
-    sma_eval(rates, s_levels[k], level, dts[k], xp, xm, w, True)
+    sma_eval(rates, s_levels[k], level, dts[k], xp, xm, xt, w, True)
 
 
 @jit

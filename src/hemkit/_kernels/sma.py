@@ -1,20 +1,25 @@
 """Time loops of the uniaxial SMA model (seed sec. 3.4, eqs. 3.17-3.25, Algorithm 3).
 
-State layout: ``xp[j * nr + i]`` = x_{M+} and ``xm[j * nr + i]`` = x_{M-} at interaction-stress
-node j and relative-stress node i; x_A = 1 - x_{M+} - x_{M-}. Kernels return
-``sum w x_{M+}`` and ``sum w x_{M-}`` per time; the strain is applied by the model.
+State layout: ``xp[j * nr + i]`` = x_{M+}, ``xm[...]`` = x_{M-} and ``xt[...]`` = x_{Mt}
+(twinned, self-accommodated martensite, zero transformation strain) at interaction-stress
+node j and relative-stress node i; x_A = 1 - x_{M+} - x_{M-} - x_{Mt}. Kernels return
+``sum w x_{M+}``, ``sum w x_{M-}`` and ``sum w x_{Mt}`` per time; the strain is applied by
+the model.
 
 Rates (derivation in docs/sma-model.md): with effective stress s_e = sigma + sigma_I and
-temperature T, the driving forces of leaving M+ and M- for A are
+temperature T, the driving forces of leaving M+, M- and Mt for A are
 F_{+A} = eps_T (slope (T - T0) - s_e) - q,  F_{-A} = eps_T (slope (T - T0) + s_e) - q,
-q = s_e^2 / 2 (1/E_M - 1/E_A), with critical value F_c = eps_T sigma_R. Leaving A: one
-nucleation rate on the lower of the two A/M barriers, F_{AM} = max(-F_{+A}, -F_{-A}), split
-between the variants by w+ = Phi(s_e / sigma_O) (sigma_O = ``orient_std``; 0: the favoured
-variant only). Direct reorientation M+ <-> M-: F_{+-} = -2 eps_T s_e with critical value
-2 rho eps_T sigma_R (switching at |s_e| = rho sigma_R; rho = 2 is the equal-curvature lower
-envelope). Every rate is the activation-energy law (2.30) with gamma = V / (k_B T) (or its
-athermal limit). The six rates are, in this order everywhere (tables too):
-p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}.
+F_{tA} = eps_T slope (T - T0) - q,  q = s_e^2 / 2 (1/E_M - 1/E_A), with critical value
+F_c = eps_T sigma_R. Leaving A: one nucleation rate on the lowest A/M barrier,
+F_{AM} = max(-F_{+A}, -F_{-A}) (>= -F_{tA}), split by the local stress s_e + sigma_b at
+nucleation (sigma_b ~ N(0, sigma_O^2), sigma_O = ``orient_std``): of the shares
+w+ = Phi(s_e / sigma_O) and w- = 1 - w+ the matched part 2 min(w+, w-) self-accommodates into
+Mt and the excess |w+ - w-| forms the favoured variant. Reorientation M+ <-> M-:
+F_{+-} = -2 eps_T s_e with critical value 2 rho eps_T sigma_R (switching at |s_e| = rho sigma_R).
+Detwinning Mt -> M+ is the reorientation of Mt's M- lamellae, so it runs at p_{-+} (and
+Mt -> M- at p_{+-}). Every rate is the activation-energy law (2.30) with gamma = V / (k_B T)
+(or its athermal limit). The eight rates are, in this order everywhere (tables too):
+p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}, p_{tA}, p_{At}.
 """
 
 from __future__ import annotations
@@ -26,12 +31,12 @@ from .cells import flush, quantize
 from .rates import switch_rate
 
 BOLTZMANN = 1.380649e-23  # J/K (exact, SI 2019)
-N_SMA_RATES = 6
+N_SMA_RATES = 8
 
 
 @jit
 def variant_share(s_e, orient_std):
-    """Share w+ of A -> M nucleation that goes to M+ (w- = 1 - w+): Phi(s_e / sigma_O)."""
+    """P(s_e + sigma_b > 0) = Phi(s_e / sigma_O) (sigma_O = 0: the sign of s_e, 1/2 at 0)."""
     if orient_std > 0.0:
         return 0.5 * math.erfc(-s_e / (math.sqrt(2.0) * orient_std))
     if s_e > 0.0:
@@ -42,76 +47,106 @@ def variant_share(s_e, orient_std):
 
 
 @jit
+def nucleation_shares(s_e, orient_std):
+    """(w_{A+}, w_{A-}, w_{At}) of A -> M nucleation: excess to the favoured variant, rest twinned."""
+    d = 2.0 * variant_share(s_e, orient_std) - 1.0  # w+ - w-
+    if d >= 0.0:
+        return d, 0.0, 1.0 - d
+    return 0.0, -d, 1.0 + d
+
+
+@jit
 def sma_rates(law, s_e, temp, sigma_r, inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume, reo_ratio,
               orient_std):  # fmt: skip
-    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}) [1/s] of one cell."""
+    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}, p_{tA}, p_{At}) [1/s] of one cell."""
     q = 0.5 * s_e * s_e * (inv_em - inv_ea)
     chem = eps_t * slope * (temp - t0)
-    f_pa = chem - eps_t * s_e - q
-    f_ma = chem + eps_t * s_e - q
+    f_ta = chem - q
+    f_pa = f_ta - eps_t * s_e
+    f_ma = f_ta + eps_t * s_e
     fc = eps_t * sigma_r
     gamma = volume / (BOLTZMANN * temp)
-    # leaving A: the lower of the two cusps (larger driving force) sets the nucleation rate
+    # leaving A: the lowest of the cusps (largest driving force) sets the nucleation rate
     p_form = switch_rate(law, max(-f_pa, -f_ma), fc, inv_tau, gamma)
-    w_plus = variant_share(s_e, orient_std)
+    w_p, w_m, w_t = nucleation_shares(s_e, orient_std)
     # M+ -> M-: g_{M+} - g_{M-} = -2 eps_T s_e (equal moduli: q cancels)
     f_pm = -2.0 * eps_t * s_e
     fc_r = 2.0 * reo_ratio * fc
     return (
         switch_rate(law, f_pa, fc, inv_tau, gamma),
-        p_form * w_plus,
+        p_form * w_p,
         switch_rate(law, f_ma, fc, inv_tau, gamma),
-        p_form * (1.0 - w_plus),
+        p_form * w_m,
         switch_rate(law, f_pm, fc_r, inv_tau, gamma),
         switch_rate(law, -f_pm, fc_r, inv_tau, gamma),
+        switch_rate(law, f_ta, fc, inv_tau, gamma),
+        p_form * w_t,
     )
 
 
 @jit
-def weighted_sums(w, xp, xm):
-    """(sum w x_{M+}, sum w x_{M-})."""
+def weighted_sums(w, xp, xm, xt):
+    """(sum w x_{M+}, sum w x_{M-}, sum w x_{Mt})."""
     ap = 0.0
     am = 0.0
+    at = 0.0
     for i in range(xp.shape[0]):
         ap += w[i] * xp[i]
         am += w[i] * xm[i]
-    return ap, am
+        at += w[i] * xt[i]
+    return ap, am, at
 
 
 @jit
-def sma_update(p_pa, p_ap, p_ma, p_am, p_pm, p_mp, h, xp, xm):
-    """Implicit-Euler step of (3.17) plus reorientation, x_A = 1 - x_{M+} - x_{M-}.
+def sma_update(p_pa, p_ap, p_ma, p_am, p_pm, p_mp, p_ta, p_at, h, xp, xm, xt):
+    """Implicit-Euler step of (3.17) with reorientation and twinned martensite.
 
-    x+' = -(p_{+A} + p_{+-}) x+ + p_{-+} x- + p_{A+} x_A and the mirror image for x-; with
-    x_A eliminated, (I - hQ) x^{k+1} = x^k + h (p_{A+}, p_{A-}) has a11 = 1 + h (p_{+A} + p_{+-}
-    + p_{A+}), a12 = h (p_{A+} - p_{-+}), a21 = h (p_{A-} - p_{+-}), a22 = 1 + h (p_{-A} + p_{-+}
-    + p_{A-}); solved by Cramer's rule (3.23). With p_{+-} = p_{-+} = 0 this is (3.22).
-    (Algorithm 3 prints a22 with a second factor dt, assigns C12 where C22 belongs, and
-    (3.25) uses C13/C23 where C12/C22 belong: errata E12-E14.) The solution equals the first
-    two components of the 3-phase implicit-Euler step, whose matrix (I - hQ)^{-1} is
-    stochastic, so fractions stay in [0, 1] although a12, a21 may be negative.
+    x+' = -(p_{+A} + p_{+-}) x+ + p_{-+} (x- + xt) + p_{A+} x_A,
+    x-' = -(p_{-A} + p_{-+}) x- + p_{+-} (x+ + xt) + p_{A-} x_A,
+    xt' = -(p_{tA} + p_{+-} + p_{-+}) xt + p_{At} x_A, x_A = 1 - x+ - x- - xt;
+    with x_A eliminated, (I - hQ) x^{k+1} = x^k + h (p_{A+}, p_{A-}, p_{At}) with rows
+    (1 + h (p_{+A} + p_{+-} + p_{A+}), h (p_{A+} - p_{-+}), h (p_{A+} - p_{-+})),
+    (h (p_{A-} - p_{+-}), 1 + h (p_{-A} + p_{-+} + p_{A-}), h (p_{A-} - p_{+-})),
+    (h p_{At}, h p_{At}, 1 + h (p_{tA} + p_{+-} + p_{-+} + p_{At})), solved by Cramer's rule.
+    With p_{tA} = p_{At} = 0 and xt = 0 the first two rows are (3.22)-(3.23) plus
+    reorientation. (Algorithm 3 prints a22 with a second factor dt, assigns C12 where C22
+    belongs, and (3.25) uses C13/C23 where C12/C22 belong: errata E12-E14.) The solution
+    equals the first three components of the 4-phase implicit-Euler step, whose matrix
+    (I - hQ)^{-1} is stochastic, so fractions stay in [0, 1] although off-diagonal entries
+    may be negative.
     """
     a11 = 1.0 + h * (p_pa + p_pm + p_ap)
     a12 = h * (p_ap - p_mp)
     a21 = h * (p_am - p_pm)
     a22 = 1.0 + h * (p_ma + p_mp + p_am)
-    inv_det = 1.0 / (a11 * a22 - a12 * a21)
-    r0 = xp + h * p_ap  # x^k + a13
-    r1 = xm + h * p_am  # x^k + a23
-    return flush((a22 * r0 - a12 * r1) * inv_det), flush((a11 * r1 - a21 * r0) * inv_det)
+    a31 = h * p_at
+    a33 = 1.0 + h * (p_ta + p_pm + p_mp + p_at)
+    # columns 2 and 3 of rows 1-2 are equal (a13 = a12, a23 = a21) and a32 = a31
+    r1 = xp + h * p_ap
+    r2 = xm + h * p_am
+    r3 = xt + h * p_at
+    m11 = a22 * a33 - a21 * a31  # minors of the first row
+    m12 = a21 * a33 - a21 * a31
+    m13 = a21 * a31 - a22 * a31
+    inv_det = 1.0 / (a11 * m11 - a12 * m12 + a12 * m13)
+    x1 = (r1 * m11 - a12 * (r2 * a33 - a21 * r3) + a12 * (r2 * a31 - a22 * r3)) * inv_det
+    x2 = (a11 * (r2 * a33 - a21 * r3) - r1 * m12 + a12 * (a21 * r3 - r2 * a31)) * inv_det
+    x3 = (a11 * (a22 * r3 - r2 * a31) - a12 * (a21 * r3 - r2 * a31) + r1 * m13) * inv_det
+    return flush(x1), flush(x2), flush(x3)
 
 
 @jit
-def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-               inv_tau, volume, reo_ratio, orient_std, sum_p, sum_m):  # fmt: skip
+def evolve_sma(timepts, stress, temp, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
+               inv_tau, volume, reo_ratio, orient_std, sum_p, sum_m, sum_t):  # fmt: skip
     """Direct-rate implicit Euler through (stress, temperature) samples."""
     ni = si.shape[0]
     nr = sr.shape[0]
-    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
+    sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
         ap = 0.0
         am = 0.0
+        at = 0.0
         for j in range(ni):
             s_e = stress[n] + si[j]
             base = j * nr
@@ -119,19 +154,22 @@ def evolve_sma(timepts, stress, temp, xp, xm, si, sr, w, law, inv_ea, inv_em, ep
                 i = base + k
                 p = sma_rates(law, s_e, temp[n], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
                               volume, reo_ratio, orient_std)  # fmt: skip
-                xpn, xmn = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], h, xp[i], xm[i])
-                xp[i] = xpn
-                xm[i] = xmn
-                ap += w[i] * xpn
-                am += w[i] * xmn
+                a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
+                xp[i] = a
+                xm[i] = b
+                xt[i] = c
+                ap += w[i] * a
+                am += w[i] * b
+                at += w[i] * c
         sum_p[n] = ap
         sum_m[n] = am
+        sum_t[n] = at
 
 
 @jit
 def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em, eps_t, t0,
                          slope, inv_tau, volume, reo_ratio, orient_std, out):  # fmt: skip
-    """The 4-D rate arrays of Algorithm 3: out[r, l, m, j * nr + k], r = +A, A+, -A, A-, +-, -+."""
+    """The 4-D rate arrays of Algorithm 3: out[r, l, m, j * nr + k], r in the order above."""
     ni = si.shape[0]
     nr = sr.shape[0]
     for ell in range(stress_levels.shape[0]):
@@ -147,8 +185,15 @@ def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em
 
 
 @jit
+def table_update(r, i, h, xp, xm, xt):
+    """sma_update of cell i with its eight rates read from ``r[:, i]``."""
+    return sma_update(r[0, i], r[1, i], r[2, i], r[3, i], r[4, i], r[5, i], r[6, i], r[7, i], h,
+                      xp[i], xm[i], xt[i])  # fmt: skip
+
+
+@jit
 def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t, rates, xp, xm,
-                     w, s_idx, t_idx, flags, sum_p, sum_m):  # fmt: skip
+                     xt, w, s_idx, t_idx, flags, sum_p, sum_m, sum_t):  # fmt: skip
     """Algorithm 3 (corrected) through (stress, temperature) samples.
 
     Nearest tabulated (stress, temperature), rates read from ``rates``, implicit-Euler
@@ -162,38 +207,42 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
         s_idx[n] = a
         t_idx[n] = b
         flags[n] = 1 if (ca or cb) else 0
-    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
+    sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
         r = rates[:, s_idx[n], t_idx[n]]
         ap = 0.0
         am = 0.0
+        at = 0.0
         for i in range(xp.shape[0]):
-            xpn, xmn = sma_update(r[0, i], r[1, i], r[2, i], r[3, i], r[4, i], r[5, i], h, xp[i], xm[i])
-            xp[i] = xpn
-            xm[i] = xmn
-            ap += w[i] * xpn
-            am += w[i] * xmn
+            a, b, c = table_update(r, i, h, xp, xm, xt)
+            xp[i] = a
+            xm[i] = b
+            xt[i] = c
+            ap += w[i] * a
+            am += w[i] * b
+            at += w[i] * c
         sum_p[n] = ap
         sum_m[n] = am
+        sum_t[n] = at
 
 
 @jit
-def evolve_sma_thermal(timepts, stress, current, xp, xm, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-                       inv_tau, volume, reo_ratio, orient_std, conv, joule, t_inf, rise, mass, temp,
-                       sum_p, sum_m, temps):  # fmt: skip
+def evolve_sma_thermal(timepts, stress, current, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0,
+                       slope, inv_tau, volume, reo_ratio, orient_std, conv, joule, t_inf, rise, mass, temp,
+                       sum_p, sum_m, sum_t, temps):  # fmt: skip
     """Phase fractions and temperature T through (stress, current) samples.
 
-    Heat balance T' = -h (T - T_inf) + H (x_M+ + x_M-)' + gamma u^2 (the SMA-bender plant's),
-    by Lie splitting per step: first heat exchange and Joule heating, implicit in the
+    Heat balance T' = -h (T - T_inf) + H (x_M+ + x_M- + x_Mt)' + gamma u^2 (the SMA-bender
+    plant's), by Lie splitting per step: first heat exchange and Joule heating, implicit in the
     convective term, T* = (T + dt (h T_inf + gamma u^2)) / (1 + dt h); then the phase step
     at T*; then the latent heat of the martensite formed, T = T* + H dX / (1 + dt h), with dX
-    the change of int (x_M+ + x_M-) nu / mass. First order in dt. ``temp`` is T at
+    the change of int (x_M+ + x_M- + x_Mt) nu / mass. First order in dt. ``temp`` is T at
     ``timepts[0]``; ``temps`` receives T per sample; returns the final T.
     """
     ni = si.shape[0]
     nr = sr.shape[0]
-    sum_p[0], sum_m[0] = weighted_sums(w, xp, xm)
+    sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     temps[0] = temp
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
@@ -201,6 +250,7 @@ def evolve_sma_thermal(timepts, stress, current, xp, xm, si, sr, w, law, inv_ea,
         t_star = (temp + h * (conv * t_inf + joule * current[n] * current[n])) * damp
         ap = 0.0
         am = 0.0
+        at = 0.0
         for j in range(ni):
             s_e = stress[n] + si[j]
             base = j * nr
@@ -208,14 +258,17 @@ def evolve_sma_thermal(timepts, stress, current, xp, xm, si, sr, w, law, inv_ea,
                 i = base + k
                 p = sma_rates(law, s_e, t_star, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
                               reo_ratio, orient_std)  # fmt: skip
-                xpn, xmn = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], h, xp[i], xm[i])
-                xp[i] = xpn
-                xm[i] = xmn
-                ap += w[i] * xpn
-                am += w[i] * xmn
-        formed = (ap + am - sum_p[n - 1] - sum_m[n - 1]) / mass
+                a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
+                xp[i] = a
+                xm[i] = b
+                xt[i] = c
+                ap += w[i] * a
+                am += w[i] * b
+                at += w[i] * c
+        formed = (ap + am + at - sum_p[n - 1] - sum_m[n - 1] - sum_t[n - 1]) / mass
         temp = t_star + rise * formed * damp
         sum_p[n] = ap
         sum_m[n] = am
+        sum_t[n] = at
         temps[n] = temp
     return temp

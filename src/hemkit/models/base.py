@@ -588,8 +588,8 @@ class HysteresisModel(ModelContract):
             raise ParameterError("state fractions must be finite (got NaN or inf)")
         if (x < -tol).any() or (x > 1 + tol).any():
             raise ParameterError("initial state fractions must lie in [0, 1]")
-        if self.n_components == 2 and (x.sum(axis=0) > 1 + tol).any():
-            raise ParameterError("initial state must satisfy x+ + x- <= 1")
+        if self.n_components >= 2 and (x.sum(axis=0) > 1 + tol).any():
+            raise ParameterError("initial state must satisfy x+ + x- <= 1 (sum of the components)")
 
     def _check_state(self, state) -> HemState:
         if not isinstance(state, HemState):

@@ -1,6 +1,8 @@
-"""Uniaxial shape-memory-alloy HEM: austenite and two martensite variants (seed sec. 3.4).
+"""Uniaxial shape-memory-alloy HEM: austenite, two martensite variants and twinned martensite.
 
-Phase fractions x_{M+}, x_{M-} (x_A = 1 - x_{M+} - x_{M-}, eq. 3.18) are distributed over the
+Phase fractions x_{M+}, x_{M-} (the seed's sec. 3.4) and x_{Mt} (twinned, self-accommodated
+martensite with zero transformation strain; docs/sma-model.md) with x_A = 1 - x_{M+} - x_{M-}
+- x_{Mt} (eq. 3.18 extended) are distributed over the
 interaction stress sigma_I (normal mixture) and the relative stress sigma_R (lognormal
 mixture) and evolve by (3.17) with thermally activated rates derived in docs/sma-model.md.
 Inputs are the stress sigma(t) [Pa] and temperature T(t) [K]; the output is the strain
@@ -49,7 +51,7 @@ class ShapeMemoryAlloy(HysteresisModel):
     dt : float, optional
         Fixed step [s] for :meth:`step`.
     table : {None, 'rates'}, optional
-        Tabulate the four rates over ``input_set`` (the 4-D arrays of Algorithm 3); inputs are
+        Tabulate the eight rates over ``input_set`` (the 4-D arrays of Algorithm 3); inputs are
         rounded to the nearest tabulated stress and temperature (clamped outside, counted,
         warned). Steps may vary: the implicit-Euler coefficients are formed each step.
     input_set : SmaInputParams, optional
@@ -70,8 +72,8 @@ class ShapeMemoryAlloy(HysteresisModel):
     input_names = ("stress", "temperature")
     input_units = ("Pa", "K")
     control_input = "temperature"
-    integral_names = ("int_xMplus", "int_xMminus")
-    n_components = 2
+    integral_names = ("int_xMplus", "int_xMminus", "int_xMtwinned")
+    n_components = 3
     _initial_states = ("austenite", "martensite_plus", "martensite_minus", "martensite_twinned")
     _methods = ("implicit_euler",)
     _grid_labels = ("sigma_I", "sigma_R")
@@ -130,7 +132,7 @@ class ShapeMemoryAlloy(HysteresisModel):
 
     @property
     def rate_table_bytes(self) -> int:
-        """Bytes of the six 4-D rate arrays (0 without a table)."""
+        """Bytes of the eight 4-D rate arrays (0 without a table)."""
         return 0 if self.rate_table is None else int(self.rate_table.nbytes)
 
     @property
@@ -180,20 +182,20 @@ class ShapeMemoryAlloy(HysteresisModel):
             raise ParameterError(f"temperature must be > 0 K; inputs[1, {i}] = {float(temp[i])!r}")
 
     def _named_state(self, name: str) -> np.ndarray:
-        x = np.zeros((2, *self.grid.shape))
+        x = np.zeros((3, *self.grid.shape))
         if name == "martensite_plus":
             x[0] = 1.0
         elif name == "martensite_minus":
             x[1] = 1.0
         elif name == "martensite_twinned":
-            x[:] = 0.5
+            x[2] = 1.0
         return x  # 'austenite': x_A = 1
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         f = state.fractions
-        out = np.empty((2, timepts.size))
-        _k.evolve_sma(timepts, inputs[0], inputs[1], f[0].reshape(-1), f[1].reshape(-1),
-                      self._ei, self._fc, self._w, self._law, *self._consts, out[0], out[1])  # fmt: skip
+        out = np.empty((3, timepts.size))
+        _k.evolve_sma(timepts, inputs[0], inputs[1], *self._flat(f), self._ei, self._fc, self._w,
+                      self._law, *self._consts, out[0], out[1], out[2])  # fmt: skip
         return out
 
     def _run(self, timepts, inputs, state: HemState):
@@ -207,11 +209,11 @@ class ShapeMemoryAlloy(HysteresisModel):
         # one tabulated stress: every sample maps to it (index 0); others count as clamped
         s_min, s_inv, n_s = (sq.minimum, sq.inverse_step, sq.n_levels) if sq else (0.0, 0.0, 1)
         flags = np.empty(n, dtype=np.uint8)
-        out = np.empty((2, n))
+        out = np.empty((3, n))
         _k.evolve_sma_table(
             timepts, inputs[0], inputs[1], s_min, s_inv, n_s, tq.minimum, tq.inverse_step,
-            tq.n_levels, self.rate_table, f[0].reshape(-1), f[1].reshape(-1), self._w, s_idx,
-            t_idx, flags, out[0], out[1],
+            tq.n_levels, self.rate_table, *self._flat(f), self._w, s_idx, t_idx, flags, out[0],
+            out[1], out[2],
         )  # fmt: skip
         clamped = flags.astype(bool)
         if sq is None:
@@ -237,18 +239,17 @@ class ShapeMemoryAlloy(HysteresisModel):
     def _candidate_integrals(self, candidates, state: HemState, dt: float) -> np.ndarray:
         stress = np.ascontiguousarray(candidates[0])
         temp = np.ascontiguousarray(candidates[1])
-        out = np.empty((2, stress.size))
-        f = state.fractions
-        xp, xm = f[0].reshape(-1), f[1].reshape(-1)
+        out = np.empty((3, stress.size))
+        x = self._flat(state.fractions)
         if self.rate_table is None:
-            _kc.candidates_sma(stress, temp, dt, xp, xm, self._ei, self._fc, self._w, self._law,
-                               *self._consts, out[0], out[1])  # fmt: skip
+            _kc.candidates_sma(stress, temp, dt, *x, self._ei, self._fc, self._w, self._law,
+                               *self._consts, out[0], out[1], out[2])  # fmt: skip
         else:
             sq, tq = self.stress_levels, self.temperature_levels
             s_min, s_inv, n_s = (sq.minimum, sq.inverse_step, sq.n_levels) if sq else (0.0, 0.0, 1)
             _kc.candidates_sma_table(stress, temp, dt, s_min, s_inv, n_s, tq.minimum, tq.inverse_step,
-                                     tq.n_levels, self.rate_table, xp, xm, self._w, out[0],
-                                     out[1])  # fmt: skip
+                                     tq.n_levels, self.rate_table, *x, self._w, out[0], out[1],
+                                     out[2])  # fmt: skip
         return out
 
     def inverse_levels(self):
@@ -290,9 +291,8 @@ class ShapeMemoryAlloy(HysteresisModel):
         self.inverse_levels()
         stress = np.broadcast_to(self._fixed_stress(fixed), dts.shape)
         s_idx = self._stress_indices(np.ascontiguousarray(stress))
-        f = state.fractions
-        data = (self.rate_table, s_idx, np.ascontiguousarray(dts, dtype=float), f[0].reshape(-1),
-                f[1].reshape(-1), self._w)  # fmt: skip
+        data = (self.rate_table, s_idx, np.ascontiguousarray(dts, dtype=float),
+                *self._flat(state.fractions), self._w)  # fmt: skip
         kc = np.empty((dts.size, 4))
         mc = np.zeros((dts.size, 4))
         for s in np.unique(stress):
@@ -300,7 +300,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         return InverseBinding(_ki.invert_sma, data, kc, mc)
 
     def output_coefficients(self, inputs=None):
-        """Strain (3.20) in [1, int x_M+, int x_M-] at the stress ``inputs[0]`` [Pa].
+        """Strain (3.20) in [1, int x_M+, int x_M-, int x_Mt] at the stress ``inputs[0]`` [Pa].
 
         The controlled input is the temperature, which enters the strain only through the
         phase fractions: M = 0.
@@ -314,14 +314,22 @@ class ShapeMemoryAlloy(HysteresisModel):
         sigma = float(v[0])
         soft = sigma * (1.0 / m.martensite_modulus - 1.0 / m.austenite_modulus)
         eps = m.transformation_strain
-        k = np.array([[sigma / m.austenite_modulus * self._mass, soft + eps, soft - eps]])
-        return k, np.zeros((1, 3))
+        k = np.array([[sigma / m.austenite_modulus * self._mass, soft + eps, soft - eps, soft]])
+        return k, np.zeros((1, 4))
 
-    def _output_values(self, u, int_plus, int_minus):
-        """Strain (3.20) with the local law below (3.18), applied stress in the elastic terms."""
+    @staticmethod
+    def _flat(f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flat views (x_M+, x_M-, x_Mt) of a (3, n_I, n_c) state for the kernels."""
+        return f[0].reshape(-1), f[1].reshape(-1), f[2].reshape(-1)
+
+    def _output_values(self, u, int_plus, int_minus, int_twinned):
+        """Strain (3.20) with the local law below (3.18), applied stress in the elastic terms.
+
+        Twinned martensite carries the martensite compliance and no transformation strain.
+        """
         m = self.material
         sigma = u[0]
-        martensite = int_plus + int_minus
+        martensite = int_plus + int_minus + int_twinned
         return (
             sigma / m.austenite_modulus * (self._mass - martensite)
             + sigma / m.martensite_modulus * martensite
@@ -434,15 +442,14 @@ class ThermalShapeMemoryAlloy:
         else:
             state = self.initial_state(initial_state)
         m, th = self.model, self.thermal
-        f = state.fractions
-        out = np.empty((2, t.size))
+        out = np.empty((3, t.size))
         temps = np.empty(t.size)
         state.temperature = _k.evolve_sma_thermal(
-            t, u[0], u[1], f[0].reshape(-1), f[1].reshape(-1), m._ei, m._fc, m._w, m._law, *m._consts,
+            t, u[0], u[1], *m._flat(state.fractions), m._ei, m._fc, m._w, m._law, *m._consts,
             th.convection_rate, th.joule_coefficient, th.ambient_temperature, self.latent_heat_rise,
-            m._mass, state.temperature, out[0], out[1], temps,
+            m._mass, state.temperature, out[0], out[1], out[2], temps,
         )  # fmt: skip
-        strain = m._output_values(u, out[0], out[1])[0]
+        strain = m._output_values(u, out[0], out[1], out[2])[0]
         return HysteresisResponse(
             timepts=t, inputs=u.copy(), outputs=np.vstack([strain, temps]), output_names=self.output_names,
             output_units=self.output_units, integrals=out, integral_names=self.integral_names,
