@@ -130,11 +130,12 @@ K_B = 1.380649e-23
 
 
 def rates_sma(law, s_e, temp, sigma_r, mat):
-    """The six SMA rates written out from docs/sma-model.md (driving forces, F_c, gamma)."""
+    """The eight SMA rates written out from docs/sma-model.md (driving forces, F_c, gamma)."""
     eps_t, slope, t0 = mat.transformation_strain, mat.stress_temperature_slope, mat.reference_temperature
     q = 0.5 * s_e**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
     f_pa = eps_t * (slope * (temp - t0) - s_e) - q
     f_ma = eps_t * (slope * (temp - t0) + s_e) - q
+    f_ta = eps_t * slope * (temp - t0) - q  # twinned: no transformation strain
     fc = eps_t * sigma_r
     gamma = mat.layer_volume / (K_B * temp)
     tau = mat.relaxation_time
@@ -150,39 +151,45 @@ def rates_sma(law, s_e, temp, sigma_r, mat):
 
     so = mat.orientation_stress
     w_plus = 0.5 * math.erfc(-s_e / (math.sqrt(2) * so)) if so > 0 else float(np.sign(s_e) + 1) / 2
+    w_minus = 1 - w_plus
+    twinned = 2 * min(w_plus, w_minus)  # matched M+/M- nuclei self-accommodate
     nucleation = p(max(-f_pa, -f_ma), fc)
     fc_r = 2 * mat.reorientation_ratio * fc
     return {
         "+A": p(f_pa, fc),
         "-A": p(f_ma, fc),
-        "A+": nucleation * w_plus,
-        "A-": nucleation * (1 - w_plus),
+        "tA": p(f_ta, fc),
+        "A+": nucleation * (w_plus - twinned / 2),
+        "A-": nucleation * (w_minus - twinned / 2),
+        "At": nucleation * twinned,
         "+-": p(-2 * eps_t * s_e, fc_r),
         "-+": p(2 * eps_t * s_e, fc_r),
     }
 
 
+def generator_sma(r):
+    """4-phase generator Q (y' = Q y) for y = (x_M+, x_M-, x_Mt, x_A); detwinning Mt -> M+ at p_{-+}."""
+    return np.array(
+        [
+            [-r["+A"] - r["+-"], r["-+"], r["-+"], r["A+"]],
+            [r["+-"], -r["-A"] - r["-+"], r["+-"], r["A-"]],
+            [0.0, 0.0, -(r["tA"] + r["+-"] + r["-+"]), r["At"]],
+            [r["+A"], r["-A"], r["tA"], -(r["A+"] + r["A-"] + r["At"])],
+        ]
+    )
+
+
 def simulate_sma(model, timepts, stress, temp, x0, law):
-    """Implicit Euler on the full 3-phase generator, y = (x_M+, x_M-, x_A)."""
+    """Implicit Euler on the full 4-phase generator, y = (x_M+, x_M-, x_Mt, x_A)."""
     g = model.grid
-    xp, xm = np.array(x0[0], float), np.array(x0[1], float)
-    sp = [float((g.weights * xp).sum())]
-    sm = [float((g.weights * xm).sum())]
+    x = np.array(x0, float)
+    sums = [[float((g.weights * x[c]).sum()) for c in range(3)]]
     for n in range(1, len(timepts)):
         h = timepts[n] - timepts[n - 1]
         for j, si in enumerate(g.interaction_nodes):
             for k, sr in enumerate(g.coercive_nodes):
-                r = rates_sma(law, stress[n] + si, temp[n], sr, model.material)
-                q = np.array(
-                    [
-                        [-r["+A"] - r["+-"], r["-+"], r["A+"]],
-                        [r["+-"], -r["-A"] - r["-+"], r["A-"]],
-                        [r["+A"], r["-A"], -(r["A+"] + r["A-"])],
-                    ]
-                )
-                y = np.array([xp[j, k], xm[j, k], 1 - xp[j, k] - xm[j, k]])
-                y1 = np.linalg.solve(np.eye(3) - h * q, y)
-                xp[j, k], xm[j, k] = y1[0], y1[1]
-        sp.append(float((g.weights * xp).sum()))
-        sm.append(float((g.weights * xm).sum()))
-    return np.array(sp), np.array(sm)
+                q = generator_sma(rates_sma(law, stress[n] + si, temp[n], sr, model.material))
+                y = np.append(x[:, j, k], 1 - x[:, j, k].sum())
+                x[:, j, k] = np.linalg.solve(np.eye(4) - h * q, y)[:3]
+        sums.append([float((g.weights * x[c]).sum()) for c in range(3)])
+    return np.array(sums).T

@@ -1,4 +1,5 @@
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -29,16 +30,56 @@ def thermal_cycle(n=40, sigma=2e8):
     return t, np.vstack([np.full(n, sigma) + 2e7 * np.sin(t), temp])
 
 
+def mixed_state(m, rng):
+    """A state holding all four phases in every cell (fractions sum to < 1)."""
+    x = rng.dirichlet([1.0, 1.0, 1.0, 1.0], size=m.grid.shape).transpose(2, 0, 1)[:3]
+    return m.initial_state(np.ascontiguousarray(x))
+
+
 @pytest.mark.parametrize("rates", ["thermal", "athermal"])
-def test_kernel_matches_full_three_phase_system(preset, rates):
+def test_kernel_matches_full_four_phase_system(preset, rates):
     m = model(preset, rates)
     t, u = thermal_cycle()
     t[20:] += 0.3  # a longer step
-    x0 = m.initial_state("martensite_twinned").fractions
-    sp, sm = naive.simulate_sma(m, t, u[0], u[1], x0, rates)
-    r = m.simulate(t, u, "martensite_twinned")
-    assert_allclose(r.integrals[0], sp, **KERNEL_VS_NAIVE)
-    assert_allclose(r.integrals[1], sm, **KERNEL_VS_NAIVE)
+    u[0, 25:] *= -1  # compression too: M+ -> M- and Mt -> M-
+    x0 = mixed_state(m, np.random.default_rng(4))
+    ref = naive.simulate_sma(m, t, u[0], u[1], x0.fractions, rates)
+    r = m.simulate(t, u, x0)
+    for c in range(3):
+        assert_allclose(r.integrals[c], ref[c], **KERNEL_VS_NAIVE)
+    assert np.ptp(r.integrals[2]) > 0.1  # the twinned phase took part
+
+
+def test_single_cell_step_against_hand_derived_closed_forms():
+    """sma_update with one channel open at a time (implicit Euler by hand), then all eight
+    rates against the 4-phase generator solved by LU (numpy), an independent linear solve."""
+    from hemkit._kernels.sma import sma_update
+
+    h, xp, xm, xt = 0.1, 0.2, 0.3, 0.15
+    xa = 1 - xp - xm - xt
+    z = (0.0,) * 8
+
+    def only(idx, rate):
+        p = list(z)
+        p[idx] = rate
+        return sma_update(*p, h, xp, xm, xt)
+
+    r = 3.0
+    # Mt -> A only: xt' = -r xt -> xt / (1 + h r)
+    assert_allclose(only(6, r), (xp, xm, xt / (1 + h * r)), rtol=1e-15)
+    # A -> Mt only: x_A' = -r x_A -> x_A / (1 + h r), the rest joins Mt
+    assert_allclose(only(7, r), (xp, xm, xt + h * r * xa / (1 + h * r)), rtol=1e-15)
+    # detwinning/reorientation to M+ only (p_{-+}): x- and xt decay as 1/(1 + h r) into M+
+    d = 1 / (1 + h * r)
+    assert_allclose(only(5, r), (xp + (xm + xt) * (1 - d), xm * d, xt * d), rtol=1e-14)
+    # ... and to M- (p_{+-})
+    assert_allclose(only(4, r), (xp * d, xm + (xp + xt) * (1 - d), xt * d), rtol=1e-14)
+    rates = {"+A": 2.0, "A+": 3.0, "-A": 5.0, "A-": 0.7, "+-": 1.1, "-+": 0.4, "tA": 1.9, "At": 2.3}
+    order = ("+A", "A+", "-A", "A-", "+-", "-+", "tA", "At")
+    exact = np.linalg.solve(np.eye(4) - h * naive.generator_sma(rates), [xp, xm, xt, xa])
+    ours = sma_update(*(rates[k] for k in order), h, xp, xm, xt)
+    assert_allclose(ours, exact[:3], rtol=1e-13)
+    assert min(ours) > 0 and sum(ours) < 1
 
 
 def test_algorithm_3_as_printed_is_wrong(preset):
@@ -52,8 +93,9 @@ def test_algorithm_3_as_printed_is_wrong(preset):
     exact = np.linalg.solve(np.eye(3) - h * q, [xp, xm, 1 - xp - xm])
     from hemkit._kernels.sma import sma_update
 
-    ours = sma_update(r["+A"], r["A+"], r["-A"], r["A-"], 0.0, 0.0, h, xp, xm)
-    assert_allclose(ours, exact[:2], rtol=1e-13)
+    ours = sma_update(r["+A"], r["A+"], r["-A"], r["A-"], 0.0, 0.0, 0.0, 0.0, h, xp, xm, 0.0)
+    assert_allclose(ours[:2], exact[:2], rtol=1e-13)
+    assert ours[2] == 0.0
     a11, a12, a13 = 1 + h * (r["+A"] + r["A+"]), r["A+"] * h, r["A+"] * h
     a21, a22, a23 = r["A-"] * h, 1 + h * (r["-A"] + r["A-"]) * h, r["A-"] * h  # line 5: dt twice
     det = a11 * a22 - a12 * a21
@@ -90,7 +132,7 @@ def test_rate_table_equals_direct_at_tabulated_inputs(preset):
     assert_allclose(got.quantized_inputs, u_exact)
     assert got.n_clamped == 0
     assert_allclose(got.integrals, ref.integrals, rtol=1e-13, atol=1e-15)
-    assert tab.rate_table_bytes == 6 * 4 * 128 * 64 * 8
+    assert tab.rate_table_bytes == 8 * 4 * 128 * 64 * 8
 
 
 def test_rate_table_clamps_and_warns(preset):
@@ -182,7 +224,7 @@ def test_strain_nonincreasing_in_temperature_under_tension(preset):
 
 def test_strain_can_increase_with_temperature_below_the_bound(preset):
     """Where monotonicity fails: below the bound, layers with sigma + sigma_I < 0 form M- (10 MPa);
-    from states holding M-, heating under tension reverts M- first (100 MPa)."""
+    from states holding M- (left by compression), heating under tension reverts M- first."""
     m = hk.ShapeMemoryAlloy(sharp(preset), preset.densities, hk.GridParams(16, 16))
     assert m.monotone_temperature_min(1e8) == 0.0  # no layer has sigma + sigma_I < 0
     bound = m.monotone_temperature_min(1e7)
@@ -196,29 +238,31 @@ def test_strain_can_increase_with_temperature_below_the_bound(preset):
     assert m_minus(bound - 30.0) > 1e-4
     assert m_minus(bound + 0.5) < 1e-12
     temps = np.linspace(273.0, 400.0, 100)
-    d = np.diff(_ahead(m, m.initial_state("martensite_twinned"), 1e8, 0.5, temps))
+    d = np.diff(_ahead(m, m.initial_state("martensite_minus"), 1e8, 0.5, temps))
     assert (d > 1e-6).any()
+    # twinned martensite carries no transformation strain: from it heating reverts Mt (down by
+    # the compliance change); the only rise is the thermally activated detwinning of layers just
+    # below rho sigma_R, whose rate grows with T through gamma = V / (k_B T): ~1e-7 per level
+    y = _ahead(m, m.initial_state("martensite_twinned"), 1e8, 0.5, temps)
+    assert 0 < np.diff(y).max() < 1e-6
+    assert y[0] - y[-1] > 1e8 * (1 / preset.material.martensite_modulus - 1 / preset.material.austenite_modulus) * 0.5
 
 
-def test_partial_orientation_reverts_the_unfavoured_variant_first(preset):
-    """With sigma_O > 0, cooling under 100 MPa leaves some M-; heating reverts it first."""
+def test_partial_orientation_leaves_twinned_not_m_minus(preset):
+    """With sigma_O > 0, cooling under 100 MPa splits nucleation into M+ (share 2 Phi - 1) and
+    twinned martensite (the rest), no M-; heating then contracts monotonically."""
     m = model(preset, grid=hk.GridParams(16, 16))
     t = 0.5 * np.arange(241)
     temp = np.concatenate([np.linspace(400, 260, 121), np.linspace(260, 400, 121)[1:]])
     r = m.simulate(t, np.vstack([np.full(t.size, 1e8), temp]), "austenite")
     mass = m.grid.density_integral
-    x_minus = r.integrals[1, 120] / mass
-    # Phi(-100/70) = 0.077 of the nucleating martensite is M-; the layers with rho sigma_R below
-    # 100 MPa reorient part of it to M+
-    assert 0.03 < x_minus < 0.1
-    heat = r.strain[120:]
-    rise = heat.max() - heat[0]
-    # removing x_M- raises the strain by x_M- (eps_T - sigma (1/E_M - 1/E_A)) before the recovery
-    mat = preset.material
-    gain = x_minus * (
-        mat.transformation_strain - 1e8 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
-    )
-    assert rise == pytest.approx(gain * mass, rel=0.05)
+    assert r.integrals[1, 120] < 1e-12 * mass
+    # twinned share 2 (1 - Phi(100/70)) = 0.153 of the nucleating martensite; the layers with
+    # rho sigma_R below 100 MPa + sigma_I detwin part of it to M+
+    x_twin = r.integrals[2, 120] / mass
+    assert 0.05 < x_twin < 2 * (1 - 0.5 * math.erfc(-1e8 / (math.sqrt(2) * 7e7)))
+    assert np.diff(r.strain[120:]).max() <= 1e-12
+    assert r.strain[120] - r.strain[-1] > 0.04
 
 
 def test_bad_inputs(preset):
