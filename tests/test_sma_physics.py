@@ -125,41 +125,146 @@ def test_thermal_hysteresis_is_two_sigma_r_over_slope(sma, preset):
     assert 0.5 * (t_heat + t_cool) == pytest.approx(mat.reference_temperature + 0.5 * shift, abs=0.5)
 
 
-def test_stress_free_transformation_temperatures(sma, preset):
-    """M_s, M_f, A_s, A_f (1 % / 99 %) against the athermal threshold count on the same grid.
+def threshold_counts(m, mat, sigma=0.0):
+    """Athermal threshold temperatures of every layer at stress ``sigma`` and nucleation shares.
 
-    A layer (sigma_R, sigma_I) transforms on cooling below T0 - (sigma_R - |sigma_I| - q/eps_T)/s,
-    into M+ with share w+ = Phi(sigma_I / sigma_O) and M- with the rest; M+ reverts above
-    T0 + (sigma_R + sigma_I + q/eps_T)/s, M- above T0 + (sigma_R - sigma_I + q/eps_T)/s. The
-    fraction transformed is the weight of the layers (and shares) past their threshold.
+    A layer (sigma_R, sigma_I), s_e = sigma + sigma_I, transforms on cooling below
+    T0 - (sigma_R - |s_e| - q/eps_T)/s into M+ (share max(2 w+ - 1, 0), w+ = Phi(s_e/sigma_O)),
+    M- (max(1 - 2 w+, 0)) and twinned martensite (the rest); M+ reverts above
+    T0 + (sigma_R + s_e + q/eps_T)/s, M- above T0 + (sigma_R - s_e + q/eps_T)/s and the twinned
+    phase above T0 + (sigma_R + q/eps_T)/s (no transformation strain: no stress term).
     """
+    g = m.grid
+    s_e = sigma + g.interaction_nodes[:, None]
+    sr = g.coercive_nodes[None, :]
+    q = 0.5 * s_e**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / mat.transformation_strain
+    t0, slope = mat.reference_temperature, mat.stress_temperature_slope
+    w_plus = 0.5 * np.vectorize(math.erfc)(-s_e / (math.sqrt(2) * mat.orientation_stress))
+    d = 2 * w_plus - 1
+    shares = (np.maximum(d, 0), np.maximum(-d, 0), 1 - np.abs(d))
+    back = (t0 + (sr + s_e + q) / slope, t0 + (sr - s_e + q) / slope, t0 + (sr + q) / slope)
+    return t0 - (sr - np.abs(s_e) - q) / slope, shares, back
+
+
+def test_stress_free_transformation_temperatures(sma, preset):
+    """M_s, M_f, A_s, A_f (1 % / 99 %) against the athermal threshold count on the same grid."""
     temps = np.concatenate([np.linspace(400.0, 250.0, 1501), np.linspace(250.0, 400.0, 1501)])
     x = martensite(sma, run(sma, temps, 0.0, "austenite", dt=0.1))
-    mat = preset.material
-    g = sma.grid
-    si = g.interaction_nodes[:, None]
-    sr = g.coercive_nodes[None, :]
-    q = 0.5 * si**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / mat.transformation_strain
-    t0, slope = mat.reference_temperature, mat.stress_temperature_slope
-    t_form = t0 - (sr - np.abs(si) - q) / slope
-    t_back_plus = t0 + (sr + si + q) / slope
-    t_back_minus = t0 + (sr - si + q) / slope
-    w_plus = np.array([0.5 * math.erfc(-v / (math.sqrt(2) * mat.orientation_stress)) for v in si[:, 0]])
-    w = g.weights / g.weights.sum()
+    t_form, shares, back = threshold_counts(sma, preset.material)
+    w = sma.grid.weights / sma.grid.weights.sum()
     tc, th = temps[:1501], temps[1501:]
     count_cool = np.array([(w * (t_form > T)).sum() for T in tc])
-    count_heat = np.array(
-        [
-            (w * (w_plus[:, None] * (t_back_plus > T) + (1 - w_plus[:, None]) * (t_back_minus > T))).sum()
-            for T in th
-        ]
-    )
+    count_heat = np.array([(w * sum(f * (b > T) for f, b in zip(shares, back))).sum() for T in th])
     for lev in (0.01, 0.99):
         assert crossing(tc, x[:1501], lev) == pytest.approx(crossing(tc, count_cool, lev), abs=0.5)
         assert crossing(th, x[1501:], 1 - lev) == pytest.approx(crossing(th, count_heat, 1 - lev), abs=0.5)
     m_s = crossing(tc, x[:1501], 0.01)
     a_f = crossing(th, x[1501:], 0.01)
     assert 300 < m_s < 312 and 335 < a_f < 350  # a 70 C wire grade: A_f ~ 340 K
+
+
+@pytest.mark.parametrize("sigma", [2.5e7, 5e7, 1e8, 2e8, 4e8])
+def test_isobaric_heating_only_contracts(sma, preset, sigma):
+    """Cool under constant tension, heat back: the strain never rises (within 0.01 %), and the
+    oriented strain gained on cooling, eps_T int (2 Phi(s_e/sigma_O) - 1)^+ (the favoured
+    variant's share of the nucleating martensite; detwinned further where s_e > rho sigma_R), is
+    recovered."""
+    temps = np.linspace(470.0, 250.0, 441)  # above A_f at 400 MPa (~430 K)
+    cooled = run(sma, temps, sigma, "austenite")
+    heated = run(sma, temps[::-1], sigma, cooled.final_state)
+    assert np.diff(heated.strain).max() <= 1e-4
+    assert heated.strain.max() - heated.strain[0] <= 1e-4
+    mat = preset.material
+    g = sma.grid
+    _, shares, _ = threshold_counts(sma, mat, sigma)
+    s_e = sigma + g.interaction_nodes[:, None]
+    detwinned = s_e > mat.reorientation_ratio * g.coercive_nodes[None, :]
+    oriented = np.where(detwinned, shares[0] + shares[2], shares[0]) - shares[1]
+    soft = sigma * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
+    gained = (g.weights * (mat.transformation_strain * oriented + soft)).sum()
+    assert cooled.strain[-1] - cooled.strain[0] == pytest.approx(gained, rel=0.01)
+    assert heated.strain[0] - heated.strain[-1] == pytest.approx(gained, rel=0.01)
+    assert abs(heated.strain[-1] - sigma / mat.austenite_modulus * g.weights.sum()) < 1e-9
+
+
+def test_forward_and_reverse_clausius_clapeyron_slopes_agree_with_the_latent_heat(sma, preset):
+    """50 % points of isobaric cooling (A -> M+) and heating (M+ -> A) at 150-300 MPa.
+
+    Both lines are T = T0 + (sigma + c sigma^2 -/+ sigma_R)/s with c = (1/E_M - 1/E_A)/(2 eps_T),
+    so d sigma/dT = s/(1 + 2 c sigma) on both; s itself is L / (T0 eps_T) with the latent heat
+    L = T0 eps_T s of the model (Clausius-Clapeyron: d sigma/dT = Delta S / Delta eps).
+    """
+    mat = preset.material
+    s_latent = sma.latent_heat / (mat.reference_temperature * mat.transformation_strain)
+    c = (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / (2 * mat.transformation_strain)
+    stresses = np.array([1.5e8, 2e8, 2.5e8, 3e8])
+    temps = np.linspace(420.0, 260.0, 801)
+    fwd, rev = [], []
+    for sigma in stresses:
+        cooled = run(sma, temps, sigma, "austenite", dt=0.2)
+        heated = run(sma, temps[::-1], sigma, cooled.final_state, dt=0.2)
+        fwd.append(crossing(temps, martensite(sma, cooled), 0.5))
+        rev.append(crossing(temps[::-1], martensite(sma, heated), 0.5))
+    for line in (fwd, rev):
+        slope = np.diff(stresses) / np.diff(line)
+        expected = s_latent / (1 + c * (stresses[1:] + stresses[:-1]))
+        np.testing.assert_allclose(slope, expected, rtol=0.03)
+    # the same stress-free hysteresis width at every stress (parallel lines)
+    width = np.array(rev) - np.array(fwd)
+    assert np.ptp(width) < 0.5
+    assert width.mean() == pytest.approx(2 * preset.densities.relative_stress_mean / s_latent, abs=1.5)
+
+
+def test_detwinning_stresses_match_the_threshold_count_at_every_temperature(sma, preset):
+    """Loading twinned martensite below M_f: a layer detwins (Mt, M- -> M+) where
+    sigma + sigma_I > rho sigma_R, whatever T; the strain at each stress is that count."""
+    mat = preset.material
+    g = sma.grid
+    cooled = run(sma, np.linspace(400.0, 240.0, 161), 0.0, "austenite").final_state
+    x0 = cooled.fractions
+    load = np.linspace(0.0, 2.5e8, 501)
+    res = []
+    for temp in (240.0, 260.0, 280.0):
+        r = run(sma, temp, load, cooled)
+        found = [crossing(load, r.strain, e) for e in (0.01, 0.025, 0.04)]
+        res.append(found)
+    res = np.array(res)
+    assert np.ptp(res, axis=0).max() < 2e6  # independent of T
+    count = []
+    for sigma in load:
+        on = (sigma + g.interaction_nodes[:, None]) > mat.reorientation_ratio * g.coercive_nodes[None, :]
+        plus = np.where(on, x0.sum(axis=0), x0[0])
+        minus = np.where(on, 0.0, x0[1])
+        count.append((g.weights * (mat.transformation_strain * (plus - minus))).sum()
+                     + sigma / mat.martensite_modulus * g.weights.sum())
+    expected = [crossing(load, np.array(count), e) for e in (0.01, 0.025, 0.04)]
+    np.testing.assert_allclose(res.mean(axis=0), expected, atol=2e6)
+    assert 1.0e8 < res[0, 1] < 1.7e8  # NiTi detwins at ~100-170 MPa (Brinson 1993)
+
+
+def test_shape_memory_recovery_on_heating_matches_the_reversion_count(sma, preset):
+    """Detwinned at 250 K to 600 MPa, unloaded: the residual strain reverts on stress-free
+    heating as M+ layers pass T0 + (sigma_R + sigma_I + q/eps_T)/s (1 % / 99 % points)."""
+    mat = preset.material
+    cooled = run(sma, np.linspace(400.0, 250.0, 151), 0.0, "austenite")
+    load = np.concatenate([np.linspace(0.0, 6e8, 201), np.linspace(6e8, 0.0, 201)])
+    loaded = run(sma, 250.0, load, cooled.final_state)
+    residual = loaded.strain[-1]
+    x0 = loaded.final_state.fractions
+    # detwinned almost everywhere (the few layers with sigma_I < -rho sigma_R turn back to M-
+    # on unloading): ~5 % residual, all of it transformation strain
+    assert residual > 0.9 * mat.transformation_strain * sma.grid.weights.sum()
+    w = sma.grid.weights
+    assert residual == pytest.approx(mat.transformation_strain * (w * (x0[0] - x0[1])).sum(), rel=1e-9)
+    temps = np.linspace(250.0, 400.0, 1501)
+    heated = run(sma, temps, 0.0, loaded.final_state, dt=0.1)
+    _, _, back = threshold_counts(sma, mat)
+    count = np.array([(w * (x0[0] * (back[0] > T) - x0[1] * (back[1] > T))).sum() for T in temps])
+    count *= mat.transformation_strain
+    frac = heated.strain / residual
+    for lev in (0.99, 0.01):
+        assert crossing(temps, frac, lev) == pytest.approx(crossing(temps, count / residual, lev), abs=0.5)
+    assert abs(heated.strain[-1]) < 1e-9
 
 
 def test_pseudoelastic_loop_closes_above_a_f(sma):
