@@ -1,0 +1,96 @@
+"""The NiTi preset's material numbers, as a materials-physics review measures them.
+
+Run: ``python examples/sma_material_review.py [n_grid]`` (default 40 x 40, quasi-static dt).
+Prints the stress-free transformation temperatures, Clausius-Clapeyron slopes, detwinning
+stresses, shape-memory residual and recovery, pseudoelastic closure and the largest strain
+rise on isobaric heating. docs/sma-model.md quotes these numbers.
+"""
+
+import sys
+
+import numpy as np
+
+import hemkit as hk
+
+
+def crossing(x, y, level):
+    above = y >= level
+    i = int(np.argmax(above != above[0]))
+    return x[i - 1] + (level - y[i - 1]) * (x[i] - x[i - 1]) / (y[i] - y[i - 1])
+
+
+def main(n=40):
+    m = hk.ShapeMemoryAlloy.from_preset(grid=hk.GridParams(n, n))
+    mass = m.grid.weights.sum()
+
+    def run(temps, stress, init, dt=0.5):
+        temps = np.atleast_1d(np.asarray(temps, float))
+        stress = np.atleast_1d(np.asarray(stress, float))
+        k = max(temps.size, stress.size)
+        u = np.vstack([np.broadcast_to(stress, (k,)), np.broadcast_to(temps, (k,))])
+        return m.simulate(dt * np.arange(k), u, init)
+
+    def mart(r):
+        return r.integrals.sum(axis=0) / mass
+
+    cool = np.linspace(400.0, 250.0, 1501)
+    c = run(cool, 0.0, "austenite", 0.1)
+    h = run(cool[::-1], 0.0, c.final_state, 0.1)
+    xc, xh = mart(c), mart(h)
+    ms, mf = crossing(cool, xc, 0.01), crossing(cool, xc, 0.99)
+    as_, af = crossing(cool[::-1], xh, 0.99), crossing(cool[::-1], xh, 0.01)
+    hyst = crossing(cool[::-1], xh, 0.5) - crossing(cool, xc, 0.5)
+    print(f"stress-free M_s {ms:.1f} K, M_f {mf:.1f} K, A_s {as_:.1f} K, A_f {af:.1f} K; hysteresis {hyst:.1f} K")
+
+    temps = np.linspace(470.0, 250.0, 881)
+    fwd, rev, rises = [], [], {}
+    for sigma in (2.5e7, 5e7, 1e8, 1.5e8, 2e8, 3e8):
+        c = run(temps, sigma, "austenite", 0.2)
+        h = run(temps[::-1], sigma, c.final_state, 0.2)
+        rises[sigma] = (float(h.strain.max() - h.strain[0]), float(c.strain[-1] - c.strain[0]))
+        if sigma >= 1.5e8:
+            fwd.append(crossing(temps, mart(c), 0.5))
+            rev.append(crossing(temps[::-1], mart(h), 0.5))
+    for s, (rise, gain) in rises.items():
+        print(f"isobaric {s / 1e6:5.0f} MPa: strain gained on cooling {100 * gain:.2f} %, "
+              f"largest rise on heating {100 * rise:+.4f} %")
+    st = np.array([1.5e8, 2e8, 3e8])
+    print("Clausius-Clapeyron slopes (150-200, 200-300 MPa) forward",
+          ", ".join(f"{v / 1e6:.2f}" for v in np.diff(st) / np.diff(fwd)), "reverse",
+          ", ".join(f"{v / 1e6:.2f}" for v in np.diff(st) / np.diff(rev)), "MPa/K")
+    lat = m.latent_heat
+    mat = m.material
+    print(f"latent heat {lat / 6450 / 1e3:.1f} J/g -> s = L/(T0 eps_T) = "
+          f"{lat / (mat.reference_temperature * mat.transformation_strain) / 1e6:.2f} MPa/K")
+
+    cooled = run(np.linspace(400.0, 240.0, 161), 0.0, "austenite").final_state
+    load = np.linspace(0.0, 3e8, 1201)
+    for temp in (240.0, 260.0, 280.0):
+        r = run(temp, load, cooled)
+        print(f"detwinning at {temp:.0f} K: " + ", ".join(
+            f"{100 * e:g} % at {crossing(load, r.strain, e) / 1e6:.0f} MPa" for e in (0.01, 0.025, 0.04)))
+
+    c250 = run(np.linspace(400.0, 250.0, 151), 0.0, "austenite").final_state
+    for peak in (2e8, 6e8):
+        ld = np.concatenate([np.linspace(0.0, peak, 401), np.linspace(peak, 0.0, 401)])
+        r = run(250.0, ld, c250)
+        heat = np.linspace(250.0, 400.0, 1501)
+        hr = run(heat, 0.0, r.final_state, 0.1)
+        f = hr.strain / r.strain[-1]
+        print(f"load to {peak / 1e6:.0f} MPa at 250 K: residual {100 * r.strain[-1]:.2f} %, recovered "
+              f"between {crossing(heat, f, 0.99):.1f} and {crossing(heat, f, 0.01):.1f} K")
+
+    for temp in (350.0, 370.0):
+        path = np.linspace(400.0, temp, 101)
+        st0 = run(path, 0.0, "austenite").final_state
+        ld = np.concatenate([np.linspace(0.0, 6e8, 1201), np.linspace(6e8, 0.0, 1201)])
+        r = run(temp, ld, st0)
+        x = mart(r)
+        up, dn = slice(0, 1201), slice(1200, None)
+        print(f"pseudoelastic {temp:.0f} K: upper plateau {crossing(ld[up], x[up], 0.1) / 1e6:.0f}-"
+              f"{crossing(ld[up], x[up], 0.9) / 1e6:.0f} MPa, lower {crossing(ld[dn], x[dn], 0.9) / 1e6:.0f}-"
+              f"{crossing(ld[dn], x[dn], 0.1) / 1e6:.0f} MPa, residual {100 * r.strain[-1]:.2e} %")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)
