@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import hemkit as hk
 from hemkit import GridParams, ParameterError
 from hemkit.bender import (
     BenderExperiment,
@@ -44,7 +45,14 @@ def test_preset_and_wire_derivation():
     area = math.pi * d * d / 4
     w = p["raw"]["wire"]
     assert_allclose(hb.h, 4 * w["film_coefficient"] / (w["density"] * w["specific_heat"] * d), rtol=1e-14)
-    assert_allclose(hb.H, w["latent_heat"] / w["specific_heat"], rtol=1e-14)
+    # one latent heat per material: the SMA model's T0 eps_T s per unit mass, over c
+    mat = hk.load_preset("sma_niti_illustrative").material
+    latent = mat.reference_temperature * mat.transformation_strain * mat.stress_temperature_slope
+    assert_allclose(hb.H, latent / w["density"] / w["specific_heat"], rtol=1e-14)
+    assert 18.0 < hb.H < 20.0  # 15.9 J/g / 837 J/(kg K) = 19.0 K
+    sma = hk.ShapeMemoryAlloy.from_preset(grid=G8)
+    th = hk.ThermalShapeMemoryAlloy(sma, hk.SmaThermalParams(1.0, 1.0, 293.0))
+    assert_allclose(hb.H, th.latent_heat_rise, rtol=1e-12)  # the bender and the model agree
     assert_allclose(hb.gamma, w["resistivity"] / (w["density"] * w["specific_heat"] * area**2), rtol=1e-14)
 
 

@@ -26,6 +26,7 @@ follow from the new phase fractions exactly. :class:`HeatBalance` carries the se
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass, field, fields
@@ -340,7 +341,8 @@ def load_bender_preset(name_or_path: str | Path = "niti_bender_illustrative") ->
     -------
     dict
         ``geometry`` -> :class:`BenderGeometry`, ``thermal`` -> :class:`HeatBalance` (from
-        ``[wire]`` and the wire diameter), ``experiment`` -> :class:`ExperimentSettings`,
+        ``[wire]``, the wire diameter and the SMA material's latent heat T0 eps_T s / density),
+        ``experiment`` -> :class:`ExperimentSettings`,
         ``sma_preset``, ``material_changes`` (dict), ``grid`` (GridParams), ``raw`` (the TOML).
     """
     name = str(name_or_path)
@@ -373,6 +375,16 @@ def load_bender_preset(name_or_path: str | Path = "niti_bender_illustrative") ->
     try:
         geometry = BenderGeometry(**data["geometry"])
         wire = dict(data["wire"])
+        if "latent_heat" in wire:
+            raise ParameterError(
+                f"bender preset {name!r}: [wire] latent_heat is not an input; the bender uses its SMA "
+                "material's own latent heat T0 eps_T s / density (one latent heat per material)"
+            )
+        # one latent heat per material: the SMA model's T0 eps_T s [J/m^3] (docs/sma-model.md
+        # sec. 1) per unit mass; a data-sheet value would imply another Clausius-Clapeyron slope
+        mat = dataclasses.replace(load_preset(sma).material, **b)
+        volumetric = mat.reference_temperature * mat.transformation_strain * mat.stress_temperature_slope
+        wire["latent_heat"] = volumetric / check_positive("[wire] density [kg/m^3]", wire.get("density", 0.0))
         thermal = wire_heat_balance(diameter=geometry.wire_diameter, **wire)
         experiment = ExperimentSettings(**data.get("experiment", {}))
     except TypeError as exc:
