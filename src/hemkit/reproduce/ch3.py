@@ -298,14 +298,18 @@ def fig_3_14_17(out, fast):
                 )
             err = np.abs(inv.residuals[1:])
             n_out = int((~reach).sum())
+            jumps = np.diff(inv.inputs)
+            moving = np.sign(jumps[jumps != 0.0])
+            reversals = int(np.count_nonzero(moving[1:] != moving[:-1]))
             err_in = float(err[reach].max()) if reach.any() else float("nan")
             rows.append([kind, f"{sigma / 1e6:g}", f"{100 * hot:.2f}-{100 * top:.2f}", n_out,
                          f"{100 * err.max():.3f}", f"{100 * err_in:.3f}", int(inv.infeasible[1:].sum()),
-                         int(inv.nonmonotone[1:].sum()), int(inv.forward_calls.max())])  # fmt: skip
+                         int(inv.nonmonotone[1:].sum()), reversals, f"{np.abs(jumps).max():.1f}",
+                         int(inv.forward_calls.max())])  # fmt: skip
             parts[(kind, sigma)] = (err.max(), n_out, top, inv.outputs[1:].max(), err_in, hot)
     header = ["reference", "stress [MPa]", "reachable strain [%]", "unreachable targets", "max |error| [%]",
               "max |error| reachable [%]", "flagged infeasible", "non-monotone brackets",
-              "max evaluations"]  # fmt: skip
+              "temperature reversals", "max jump [K]", "max evaluations"]  # fmt: skip
     worst = max(SMA_STRESSES_MAJOR, key=lambda s: parts[("major", s)][0])
     short = [s for s in SMA_STRESSES_MAJOR if parts[("major", s)][2] < 0.06]
     reach400 = parts[("major", 4e8)]
@@ -342,9 +346,11 @@ def fig_3_14_17(out, fast):
         "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
         "the temperature alternates between heating and cooling while the strain stays within "
         f"{100 * max(r[4] for r in parts.values()):.2f} % strain on reachable targets. "
-        "Non-monotone brackets "
-        "come from the partial orientation: M- left by cooling reverts before M+ on heating "
-        "(docs/sma-model.md). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels; "
+        "Temperature reversals count the changes of direction of the commanded temperature "
+        "(a heater and passive cooling cannot follow fast ones). The twinned martensite of "
+        "docs/sma-model.md carries no strain, so heating under tension only contracts; the "
+        "remaining non-monotone brackets come from thermally activated detwinning near rho sigma_R "
+        "(order 1e-7 strain per level). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels; "
         f"hemkit's search needed at most {max(r[-1] for r in rows)} (ceil(log2(201)) = 8 suffice)."
     )
     return ReportItem(
