@@ -17,6 +17,7 @@ import numpy as np
 
 from ..exceptions import HemkitWarning
 from ..inverse import invert
+from ..inverse.rate_limited import count_reversals, invert_rate_limited
 from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
 from ..params import GridParams, SmaInputParams, load_preset
 from ..signals import biased_minor_loops
@@ -236,6 +237,28 @@ SMA_STRESSES_MINOR = (1e8, 2e8, 3e8)
 MINOR_LOOP_STRAINS = (0.048, 0.006, 0.035, 0.015, 0.042, 0.022, 0.032, 0.006, 0.048)
 
 
+#: heating / cooling rate limits [K/s] of the rate-limited study (Joule heating of a thin wire is
+#: fast, passive cooling slower); FIG_3_17_RATES is the pair Figs. 3.16-3.17 show
+RATE_LIMITS = ((1.0, 0.5), (2.0, 1.0), (5.0, 2.5), (10.0, 5.0), (20.0, 10.0))
+FIG_3_17_RATES = (5.0, 2.5)
+
+
+def _inner_loop_path(cyc, band, n):
+    """A temperature path with inner loops inside the band of the thermal cycle ``(cyc, band)``.
+
+    Full heating, then partial cooling and heating between the 50 % points of the two branches
+    (each reversal inside the band), then complete cooling and heating.
+    """
+    half = cyc.size // 2
+    mid = 0.5 * (band.max() + band.min())
+    t_heat = float(np.interp(mid, band[:half][::-1], cyc[:half][::-1]))  # strain falls on heating
+    t_cool = float(np.interp(mid, band[half:], cyc[half:]))
+    w = t_heat - t_cool
+    knots = [cyc.min(), cyc.max(), t_cool - 0.1 * w, t_heat - 0.2 * w, t_cool + 0.15 * w, t_heat - 0.35 * w,
+             cyc.min(), cyc.max()]  # fmt: skip
+    return np.interp(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, len(knots)), knots)
+
+
 def _sma_inverse_model(fast):
     p = load_preset("sma_niti_illustrative")
     grid = GridParams(12, 12) if fast else p.grid
@@ -252,6 +275,28 @@ def _reference_major(t, sigma, mat, mass, peak=0.06):
 def _reference_minor(t):
     knots = np.linspace(t[0], t[-1], len(MINOR_LOOP_STRAINS))
     return np.interp(t, knots, MINOR_LOOP_STRAINS)
+
+
+def _minor_loop_figures(out, name, figs, sma, t, ref, sigma, cyc, band):
+    """Figs. 3.16-3.17 with the rate-limited inverse: a forward run through inner loops beside it."""
+    from ..plot import plot_inverse_case, plot_loops_forward_inverse
+
+    up, down = FIG_3_17_RATES
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)  # counted in sma_rate_limited's table
+        r = invert_rate_limited(sma, t, ref, heating_rate=up, cooling_rate=down,
+                                initial_state="martensite_plus", stress=sigma)  # fmt: skip
+    path = _inner_loop_path(cyc, band, cyc.size)
+    fwd = sma.simulate(0.5 * np.arange(path.size), np.vstack([np.full(path.size, sigma), path]),
+                       "martensite_plus").strain  # fmt: skip
+    title = (f"minor loop, {sigma / 1e6:g} MPa, rate-limited inverse ({up:g} K/s heating, "
+             f"{down:g} K/s cooling)")
+    f1 = plot_inverse_case(t, ref, r.outputs, None, r.inputs, "temperature", "strain", r.limited, title)
+    f2 = plot_loops_forward_inverse((path, fwd), (r.inputs, r.outputs), "temperature", "strain", title,
+                                    ("forward model, thermal cycle with inner loops",
+                                     "rate-limited inverse, then forward"))  # fmt: skip
+    return [save_figure(f1, out, f"fig{figs[0]}_{name}.png"),
+            save_figure(f2, out, f"fig{figs[1]}_{name}.png")]  # fmt: skip
 
 
 def fig_3_14_17(out, fast):
@@ -283,24 +328,16 @@ def fig_3_14_17(out, fast):
                 band = sma.simulate(
                     0.5 * np.arange(cyc.size), np.vstack([np.full(cyc.size, sigma), cyc]), "martensite_plus"
                 ).strain
-                files += _inverse_figures(
-                    out,
-                    f"{kind}_{tag}",
-                    figs,
-                    t,
-                    None,
-                    ref,
-                    inv,
-                    "temperature",
-                    "strain",
-                    f"{kind} loop, {sigma / 1e6:g} MPa",
-                    (cyc, band),
-                )
+                if kind == "minor":  # Figs. 3.16-3.17: the rate-limited inverse, inner loops on both sides
+                    files += _minor_loop_figures(out, f"{kind}_{tag}", figs, sma, t, ref, sigma, cyc, band)
+                else:
+                    files += _inverse_figures(out, f"{kind}_{tag}", figs, t, None, ref, inv, "temperature",
+                                              "strain", f"{kind} loop, {sigma / 1e6:g} MPa",
+                                              (cyc, band))  # fmt: skip
             err = np.abs(inv.residuals[1:])
             n_out = int((~reach).sum())
             jumps = np.diff(inv.inputs)
-            moving = np.sign(jumps[jumps != 0.0])
-            reversals = int(np.count_nonzero(moving[1:] != moving[:-1]))
+            reversals = count_reversals(inv.inputs)
             err_in = float(err[reach].max()) if reach.any() else float("nan")
             rows.append([kind, f"{sigma / 1e6:g}", f"{100 * hot:.2f}-{100 * top:.2f}", n_out,
                          f"{100 * err.max():.3f}", f"{100 * err_in:.3f}", int(inv.infeasible[1:].sum()),
@@ -346,6 +383,9 @@ def fig_3_14_17(out, fast):
         "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
         "the temperature alternates between heating and cooling while the strain stays within "
         f"{100 * max(r[4] for r in parts.values()):.2f} % strain on reachable targets. "
+        f"Figs. 3.16-3.17 show the rate-limited inverse ({FIG_3_17_RATES[0]:g} K/s heating, "
+        f"{FIG_3_17_RATES[1]:g} K/s cooling; item sma_rate_limited), whose temperature path traces "
+        "inner loops; the table's rows are the unlimited bisection inverse. "
         "Temperature reversals count the changes of direction of the commanded temperature "
         "(a heater and passive cooling cannot follow fast ones). The twinned martensite of "
         "docs/sma-model.md carries no strain, so heating under tension only contracts; the "
@@ -358,6 +398,57 @@ def fig_3_14_17(out, fast):
         "Figs. 3.14-3.17 - SMA temperature inverse at constant stress",
         files,
         sentence,
+        md_table(header, rows),
+    )
+
+
+# ------------------------------------------------------------- rate-limited inverse study
+def sma_rate_limited(out, fast):
+    """Tracking error and temperature reversals of the rate-limited SMA inverse against the limit."""
+    sma, p = _sma_inverse_model(fast)
+    mat = p.material
+    mass = sma.grid.density_integral
+    t = 0.5 * np.arange(300)
+    cases = (("major", 2e8), ("minor", 1e8), ("minor", 2e8))
+    header = ["reference", "stress [MPa]", "heating / cooling limit [K/s]", "RMS error [%]",
+              "max |error| [%]", "temperature reversals", "max step [K]", "limited steps"]  # fmt: skip
+    rows, rms = [], {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)  # counted in the table
+        for kind, sigma in cases:
+            ref = _reference_major(t, sigma, mat, mass) if kind == "major" else _reference_minor(t)
+            inv = invert(sma, t, ref, initial_state="martensite_plus", stress=sigma)
+            res = inv.residuals[1:]
+            rows.append([kind, f"{sigma / 1e6:g}", "none (bisection)",
+                         f"{100 * np.sqrt(np.mean(res**2)):.3f}", f"{100 * np.abs(res).max():.3f}",
+                         count_reversals(inv.inputs), f"{np.abs(np.diff(inv.inputs)).max():.1f}",
+                         int(inv.infeasible[1:].sum())])  # fmt: skip
+            for up, down in RATE_LIMITS:
+                r = invert_rate_limited(sma, t, ref, heating_rate=up, cooling_rate=down,
+                                        initial_state="martensite_plus", stress=sigma)  # fmt: skip
+                rms[(kind, sigma, up)] = r.rms_error
+                rows.append([kind, f"{sigma / 1e6:g}", f"{up:g} / {down:g}", f"{100 * r.rms_error:.3f}",
+                             f"{100 * r.max_abs_error:.3f}", r.reversals,
+                             f"{np.abs(np.diff(r.inputs)).max():.2f}", int(r.limited[1:].sum())])  # fmt: skip
+    slow, fast_lim = RATE_LIMITS[0][0], RATE_LIMITS[-1][0]
+    falls = all(rms[(k, s, RATE_LIMITS[i][0])] > rms[(k, s, RATE_LIMITS[i + 1][0])]
+                for k, s in cases for i in range(len(RATE_LIMITS) - 1))  # fmt: skip
+    return ReportItem(
+        "sma_rate_limited",
+        "SMA temperature inverse with heating/cooling rate limits",
+        [write_csv(out, "sma_rate_limited.csv", header, rows)],
+        "The rate-limited inverse (hemkit.inverse.invert_rate_limited) searches only the temperature "
+        "levels reachable within the 0.5 s step from the previous commanded temperature and takes the "
+        "closest strain; through the flat part of the hysteresis band it ramps at the full rate. "
+        "RMS strain error on the minor loop at 100 MPa: "
+        + ", ".join(f"{up:g} K/s {100 * rms[('minor', 1e8, up)]:.2f} %" for up, _ in RATE_LIMITS)
+        + f". Between {slow:g} and {fast_lim:g} K/s heating the error "
+        + ("falls" if falls else "does not always fall")
+        + " as the limit rises (every case); the unlimited bisection inverse is more accurate but "
+        "commands jumps of tens of kelvin. Reversals remain where the strain is steep in T: one "
+        "level moves the strain more than the target moves per step, so the closest output "
+        "alternates between neighbouring levels (a deadband, "
+        "ytol=..., trades error for fewer reversals).",
         md_table(header, rows),
     )
 
@@ -480,4 +571,4 @@ def table_3_2(out, fast):
     )
 
 
-ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, fig_sma_loops, table_3_2]
+ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, sma_rate_limited, fig_sma_loops, table_3_2]
