@@ -322,3 +322,16 @@ def test_plant_uses_the_sma_models_heat_balance(bender):
         bender.thermal.gamma,
     )
     assert HeatBalance.from_sma_thermal_params(p, 0.0) == bender.thermal
+
+
+def test_second_heating_only_raises_the_angle():
+    """Heat, cool, heat again under the bias stress: twinned martensite formed on cooling carries
+    no strain, so the angle cannot dip before it rises (the model without the twinned phase dipped
+    0.27 deg here: its M- layers reverted first and lengthened the wire)."""
+    b = SmaBender.from_preset(grid=G8, dt=0.05)
+    t = 0.05 * np.arange(1801)
+    r = b.simulate(np.where((t % 45) < 22.5, 0.3, 0.0)[1:])
+    second = r.angle[(t >= 45) & (t < 67.5)]
+    assert second[0] - second.min() < 1e-3
+    assert second.max() - second[0] > 20.0  # it did actuate
+    assert r.martensite[t.searchsorted(45.0)] > 0.5  # and had re-transformed on cooling
