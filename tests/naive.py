@@ -134,7 +134,8 @@ def rates_sma(law, s_e, temp, sigma_r, mat):
     eps_t, slope, t0 = mat.transformation_strain, mat.stress_temperature_slope, mat.reference_temperature
     q = 0.5 * s_e**2 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
     f_pa = eps_t * (slope * (temp - t0) - s_e) - q
-    f_ma = eps_t * (slope * (temp - t0) + s_e) - q
+    kappa = mat.compression_strain_ratio  # M- well at -kappa eps_T
+    f_ma = eps_t * (slope * (temp - t0) + kappa * s_e) - q
     f_ta = eps_t * slope * (temp - t0) - q  # twinned: no transformation strain
     fc = eps_t * sigma_r
     gamma = mat.layer_volume / (K_B * temp)
@@ -152,18 +153,20 @@ def rates_sma(law, s_e, temp, sigma_r, mat):
     so = mat.orientation_stress
     w_plus = 0.5 * math.erfc(-s_e / (math.sqrt(2) * so)) if so > 0 else float(np.sign(s_e) + 1) / 2
     w_minus = 1 - w_plus
-    twinned = 2 * min(w_plus, w_minus)  # matched M+/M- nuclei self-accommodate
+    # strain-matched M+/M- nuclei self-accommodate: eps_T a = kappa eps_T b, a + b twinned
+    net = w_plus - kappa * w_minus  # net nucleation strain / eps_T
+    share_p, share_m = (net, 0.0) if net >= 0 else (0.0, -net / kappa)
     nucleation = p(max(-f_pa, -f_ma), fc)
-    fc_r = 2 * mat.reorientation_ratio * fc
+    fc_r = (1 + kappa) * mat.reorientation_ratio * fc  # switching at |s_e| = rho sigma_R
     return {
         "+A": p(f_pa, fc),
         "-A": p(f_ma, fc),
         "tA": p(f_ta, fc),
-        "A+": nucleation * (w_plus - twinned / 2),
-        "A-": nucleation * (w_minus - twinned / 2),
-        "At": nucleation * twinned,
-        "+-": p(-2 * eps_t * s_e, fc_r),
-        "-+": p(2 * eps_t * s_e, fc_r),
+        "A+": nucleation * share_p,
+        "A-": nucleation * share_m,
+        "At": nucleation * (1 - share_p - share_m),
+        "+-": p(-(1 + kappa) * eps_t * s_e, fc_r),
+        "-+": p((1 + kappa) * eps_t * s_e, fc_r),
     }
 
 

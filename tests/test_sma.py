@@ -50,6 +50,24 @@ def test_kernel_matches_full_four_phase_system(preset, rates):
     assert np.ptp(r.integrals[2]) > 0.1  # the twinned phase took part
 
 
+@pytest.mark.parametrize("rates", ["thermal", "athermal"])
+def test_kernel_matches_four_phase_system_with_asymmetry(preset, rates):
+    mat = dataclasses.replace(preset.material, compression_strain_ratio=0.7)
+    m = hk.ShapeMemoryAlloy(mat, preset.densities, SMALL, rates=rates)
+    t, u = thermal_cycle()
+    u[0, 15:] *= -1.5  # into compression: A -> M-, M+ -> M-, Mt -> M-
+    x0 = mixed_state(m, np.random.default_rng(5))
+    ref = naive.simulate_sma(m, t, u[0], u[1], x0.fractions, rates)
+    r = m.simulate(t, u, x0)
+    for c in range(3):
+        assert_allclose(r.integrals[c], ref[c], **KERNEL_VS_NAIVE)
+    assert r.integrals[1].max() > 0.5  # M- took part
+    strain = (u[0] / mat.austenite_modulus * (m.grid.weights.sum() - r.integrals.sum(axis=0))
+              + u[0] / mat.martensite_modulus * r.integrals.sum(axis=0)
+              + mat.transformation_strain * (r.integrals[0] - 0.7 * r.integrals[1]))  # fmt: skip
+    assert_allclose(r.strain, strain, rtol=1e-12, atol=1e-15)
+
+
 def test_single_cell_step_against_hand_derived_closed_forms():
     """sma_update with one channel open at a time (implicit Euler by hand), then all eight
     rates against the 4-phase generator solved by LU (numpy), an independent linear solve."""
@@ -245,7 +263,8 @@ def test_strain_can_increase_with_temperature_below_the_bound(preset):
     # below rho sigma_R, whose rate grows with T through gamma = V / (k_B T): ~1e-7 per level
     y = _ahead(m, m.initial_state("martensite_twinned"), 1e8, 0.5, temps)
     assert 0 < np.diff(y).max() < 1e-6
-    assert y[0] - y[-1] > 1e8 * (1 / preset.material.martensite_modulus - 1 / preset.material.austenite_modulus) * 0.5
+    mat = preset.material
+    assert y[0] - y[-1] > 0.5 * 1e8 * (1 / mat.martensite_modulus - 1 / mat.austenite_modulus)
 
 
 def test_partial_orientation_leaves_twinned_not_m_minus(preset):

@@ -92,6 +92,40 @@ def test_single_layer_switching_stresses_match_hand_computed_values(preset):
         assert got > 120e6
 
 
+def test_tension_compression_asymmetry_single_layer_by_hand(preset):
+    """kappa = 0.7: the M- well at -kappa eps_T with the same latent heat. A -> M- when
+    -F_{-A} > F_c, i.e. c sigma^2 + kappa |sigma| > sigma_R + s (T - T0) (c as above), M- -> A
+    when c sigma^2 + kappa |sigma| < s (T - T0) - sigma_R; tension is unchanged. At 340 K
+    (right-hand sides 262.5 and 62.5 MPa): |sigma| = 337.43 and 86.80 MPa against 248.26 and
+    61.62 MPa in tension; the strain of M- is -(kappa eps_T + |sigma|/E_M)."""
+    kappa = 0.7
+    m = single_layer(preset, compression_strain_ratio=kappa)
+    mat = m.material
+    c = (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / (2 * mat.transformation_strain)
+
+    def root(rhs, k):
+        return (-k + math.sqrt(k * k + 4 * c * rhs)) / (2 * c)
+
+    load = -np.arange(0.0, 6.0e8, 1e5)
+    fwd = first_switch(m, 340.0, load, "austenite", 1)
+    assert -fwd == pytest.approx(root(262.5e6, kappa), abs=0.15e6)
+    assert root(262.5e6, kappa) == pytest.approx(337.43e6, abs=0.01e6)
+    assert root(62.5e6, kappa) == pytest.approx(86.80e6, abs=0.01e6)
+    back = first_switch(m, 340.0, load[::-1], "martensite_minus", 1)
+    assert -back == pytest.approx(root(62.5e6, kappa), abs=0.15e6)
+    r = run(m, 340.0, load, "austenite", dt=1.0)
+    oriented = -(kappa * mat.transformation_strain - load[-1] / mat.martensite_modulus)
+    assert r.strain[-1] == pytest.approx(oriented, rel=1e-9)
+    # tension is untouched by kappa
+    assert first_switch(m, 340.0, -load, "austenite", 0) == pytest.approx(248.26e6, abs=0.15e6)
+    # Clausius-Clapeyron in compression: d|sigma|/dT = s / (kappa + 2 c |sigma|), steeper than tension
+    s360 = -first_switch(m, 360.0, load, "austenite", 1)
+    slope = (s360 + fwd) / 20.0
+    sig = 0.5 * (s360 - fwd)
+    assert slope == pytest.approx(mat.stress_temperature_slope / (kappa + 2 * c * sig), rel=0.02)
+    assert slope > mat.stress_temperature_slope / (1 + 2 * c * sig)
+
+
 def test_clausius_clapeyron_slope_of_the_upper_plateau(sma, preset):
     """d sigma / dT of the A -> M+ line = s / (1 + c sigma) (the q term bends it), at 50 %."""
     load = np.linspace(0.0, 8e8, 801)
@@ -154,7 +188,8 @@ def test_stress_free_transformation_temperatures(sma, preset):
     w = sma.grid.weights / sma.grid.weights.sum()
     tc, th = temps[:1501], temps[1501:]
     count_cool = np.array([(w * (t_form > T)).sum() for T in tc])
-    count_heat = np.array([(w * sum(f * (b > T) for f, b in zip(shares, back))).sum() for T in th])
+    pairs = list(zip(shares, back, strict=True))
+    count_heat = np.array([(w * sum(f * (b > T) for f, b in pairs)).sum() for T in th])
     for lev in (0.01, 0.99):
         assert crossing(tc, x[:1501], lev) == pytest.approx(crossing(tc, count_cool, lev), abs=0.5)
         assert crossing(th, x[1501:], 1 - lev) == pytest.approx(crossing(th, count_heat, 1 - lev), abs=0.5)

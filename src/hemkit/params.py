@@ -285,6 +285,11 @@ class SmaMaterial:
         sigma_O [Pa] >= 0: austenite transforms to M+ with share Phi((sigma + sigma_I) /
         sigma_O) and to M- with the rest (a Gaussian self-accommodation stress at nucleation);
         0 picks the favoured variant only.
+    compression_strain_ratio : float, default 1.0
+        kappa > 0: the M- (compression) variant's transformation strain is kappa eps_T, with the
+        same latent heat, so compression transforms at stress thresholds 1/kappa times higher
+        with a Clausius-Clapeyron slope s/kappa (NiTi: kappa ~ 0.6-0.8; docs/sma-model.md sec. 10).
+        1 is the symmetric model.
     """
 
     austenite_modulus: float
@@ -296,6 +301,7 @@ class SmaMaterial:
     relaxation_time: float
     reorientation_ratio: float = 2.0
     orientation_stress: float = 0.0
+    compression_strain_ratio: float = 1.0
 
     def __post_init__(self):
         _check_magnitudes(self)

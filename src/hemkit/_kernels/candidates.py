@@ -60,7 +60,7 @@ def candidates90_table(cands, u_min, inv_step, n_levels, rounding, offsets, tab,
 
 @jit
 def candidates_sma(stress, temp, h, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-                   inv_tau, volume, reo_ratio, orient_std, out_p, out_m, out_t):  # fmt: skip
+                   inv_tau, volume, reo_ratio, orient_std, kappa, out_p, out_m, out_t):  # fmt: skip
     """(sum w x_M+, sum w x_M-, sum w x_Mt) after one step with each candidate (stress[c], temp[c])."""
     ni = si.shape[0]
     nr = sr.shape[0]
@@ -74,7 +74,7 @@ def candidates_sma(stress, temp, h, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, 
             for k in range(nr):
                 i = base + k
                 p = sma_rates(law, s_e, temp[c], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
-                              volume, reo_ratio, orient_std)  # fmt: skip
+                              volume, reo_ratio, orient_std, kappa)  # fmt: skip
                 a, b, d = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
                 ap += w[i] * a
                 am += w[i] * b

@@ -17,8 +17,10 @@ w+ = Phi(s_e / sigma_O) and w- = 1 - w+ the matched part 2 min(w+, w-) self-acco
 Mt and the excess |w+ - w-| forms the favoured variant. Reorientation M+ <-> M-:
 F_{+-} = -2 eps_T s_e with critical value 2 rho eps_T sigma_R (switching at |s_e| = rho sigma_R).
 Detwinning Mt -> M+ is the reorientation of Mt's M- lamellae, so it runs at p_{-+} (and
-Mt -> M- at p_{+-}). Every rate is the activation-energy law (2.30) with gamma = V / (k_B T)
-(or its athermal limit). The eight rates are, in this order everywhere (tables too):
+Mt -> M- at p_{+-}). Tension-compression asymmetry: the M- well may sit at -kappa eps_T
+(``kappa`` = compression_strain_ratio; F_{-A} = F_{tA} + kappa eps_T s_e). Every rate is the
+activation-energy law (2.30) with gamma = V / (k_B T) (or its athermal limit). The eight rates
+are, in this order everywhere (tables too):
 p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}, p_{tA}, p_{At}.
 """
 
@@ -47,31 +49,44 @@ def variant_share(s_e, orient_std):
 
 
 @jit
-def nucleation_shares(s_e, orient_std):
-    """(w_{A+}, w_{A-}, w_{At}) of A -> M nucleation: excess to the favoured variant, rest twinned."""
-    d = 2.0 * variant_share(s_e, orient_std) - 1.0  # w+ - w-
+def nucleation_shares(s_e, orient_std, kappa):
+    """(w_{A+}, w_{A-}, w_{At}) of A -> M nucleation: excess to the favoured variant, rest twinned.
+
+    Nuclei would be M+ (strain eps_T) with w+ = Phi(s_e / sigma_O) and M- (strain -kappa eps_T)
+    with w- = 1 - w+; strain-matched pairs form twinned martensite and the net strain
+    eps_T (w+ - kappa w-) goes to the favoured variant: M+ share w+ - kappa w- if >= 0, else
+    M- share w- - w+ / kappa.
+    """
+    w_p = variant_share(s_e, orient_std)
+    w_m = 1.0 - w_p
+    d = w_p - kappa * w_m
     if d >= 0.0:
         return d, 0.0, 1.0 - d
-    return 0.0, -d, 1.0 + d
+    d = w_m - w_p / kappa
+    return 0.0, d, 1.0 - d
 
 
 @jit
 def sma_rates(law, s_e, temp, sigma_r, inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume, reo_ratio,
-              orient_std):  # fmt: skip
-    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}, p_{tA}, p_{At}) [1/s] of one cell."""
+              orient_std, kappa):  # fmt: skip
+    """(p_{+A}, p_{A+}, p_{-A}, p_{A-}, p_{+-}, p_{-+}, p_{tA}, p_{At}) [1/s] of one cell.
+
+    ``kappa``: the M- well sits at -kappa eps_T (tension-compression asymmetry; 1 symmetric).
+    """
     q = 0.5 * s_e * s_e * (inv_em - inv_ea)
     chem = eps_t * slope * (temp - t0)
     f_ta = chem - q
     f_pa = f_ta - eps_t * s_e
-    f_ma = f_ta + eps_t * s_e
+    f_ma = f_ta + kappa * eps_t * s_e
     fc = eps_t * sigma_r
     gamma = volume / (BOLTZMANN * temp)
     # leaving A: the lowest of the cusps (largest driving force) sets the nucleation rate
     p_form = switch_rate(law, max(-f_pa, -f_ma), fc, inv_tau, gamma)
-    w_p, w_m, w_t = nucleation_shares(s_e, orient_std)
-    # M+ -> M-: g_{M+} - g_{M-} = -2 eps_T s_e (equal moduli: q cancels)
-    f_pm = -2.0 * eps_t * s_e
-    fc_r = 2.0 * reo_ratio * fc
+    w_p, w_m, w_t = nucleation_shares(s_e, orient_std, kappa)
+    # M+ -> M-: g_{M+} - g_{M-} = -(1 + kappa) eps_T s_e (equal moduli: q cancels); the critical
+    # value (1 + kappa) rho eps_T sigma_R keeps the switching stress at |s_e| = rho sigma_R
+    f_pm = -(1.0 + kappa) * eps_t * s_e
+    fc_r = (1.0 + kappa) * reo_ratio * fc
     return (
         switch_rate(law, f_pa, fc, inv_tau, gamma),
         p_form * w_p,
@@ -137,7 +152,7 @@ def sma_update(p_pa, p_ap, p_ma, p_am, p_pm, p_mp, p_ta, p_at, h, xp, xm, xt):
 
 @jit
 def evolve_sma(timepts, stress, temp, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
-               inv_tau, volume, reo_ratio, orient_std, sum_p, sum_m, sum_t):  # fmt: skip
+               inv_tau, volume, reo_ratio, orient_std, kappa, sum_p, sum_m, sum_t):  # fmt: skip
     """Direct-rate implicit Euler through (stress, temperature) samples."""
     ni = si.shape[0]
     nr = sr.shape[0]
@@ -153,7 +168,7 @@ def evolve_sma(timepts, stress, temp, xp, xm, xt, si, sr, w, law, inv_ea, inv_em
             for k in range(nr):
                 i = base + k
                 p = sma_rates(law, s_e, temp[n], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
-                              volume, reo_ratio, orient_std)  # fmt: skip
+                              volume, reo_ratio, orient_std, kappa)  # fmt: skip
                 a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
                 xp[i] = a
                 xm[i] = b
@@ -168,7 +183,7 @@ def evolve_sma(timepts, stress, temp, xp, xm, xt, si, sr, w, law, inv_ea, inv_em
 
 @jit
 def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em, eps_t, t0,
-                         slope, inv_tau, volume, reo_ratio, orient_std, out):  # fmt: skip
+                         slope, inv_tau, volume, reo_ratio, orient_std, kappa, out):  # fmt: skip
     """The 4-D rate arrays of Algorithm 3: out[r, l, m, j * nr + k], r in the order above."""
     ni = si.shape[0]
     nr = sr.shape[0]
@@ -179,7 +194,7 @@ def build_sma_rate_table(stress_levels, temp_levels, si, sr, law, inv_ea, inv_em
                 for k in range(nr):
                     i = j * nr + k
                     p = sma_rates(law, s_e, temp_levels[m], sr[k], inv_ea, inv_em, eps_t, t0,
-                                  slope, inv_tau, volume, reo_ratio, orient_std)  # fmt: skip
+                                  slope, inv_tau, volume, reo_ratio, orient_std, kappa)  # fmt: skip
                     for r in range(N_SMA_RATES):
                         out[r, ell, m, i] = p[r]
 
@@ -229,8 +244,8 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
 
 @jit
 def evolve_sma_thermal(timepts, stress, current, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0,
-                       slope, inv_tau, volume, reo_ratio, orient_std, conv, joule, t_inf, rise, mass, temp,
-                       sum_p, sum_m, sum_t, temps):  # fmt: skip
+                       slope, inv_tau, volume, reo_ratio, orient_std, kappa, conv, joule, t_inf, rise, mass,
+                       temp, sum_p, sum_m, sum_t, temps):  # fmt: skip
     """Phase fractions and temperature T through (stress, current) samples.
 
     Heat balance T' = -h (T - T_inf) + H (x_M+ + x_M- + x_Mt)' + gamma u^2 (the SMA-bender
@@ -257,7 +272,7 @@ def evolve_sma_thermal(timepts, stress, current, xp, xm, xt, si, sr, w, law, inv
             for k in range(nr):
                 i = base + k
                 p = sma_rates(law, s_e, t_star, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
-                              reo_ratio, orient_std)  # fmt: skip
+                              reo_ratio, orient_std, kappa)  # fmt: skip
                 a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
                 xp[i] = a
                 xm[i] = b

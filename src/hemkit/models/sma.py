@@ -110,7 +110,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         self._consts = (1.0 / m.austenite_modulus, 1.0 / m.martensite_modulus,
                         m.transformation_strain, m.reference_temperature,
                         m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume,
-                        m.reorientation_ratio, m.orientation_stress)  # fmt: skip
+                        m.reorientation_ratio, m.orientation_stress, m.compression_strain_ratio)  # fmt: skip
         self._options.update(table=table, interleave=interleave, input_set=input_set)
         self.rate_table = None
         if table is not None:
@@ -174,7 +174,8 @@ class ShapeMemoryAlloy(HysteresisModel):
             return 0.0
         q = 0.5 * s_e * s_e * (1.0 / m.martensite_modulus - 1.0 / m.austenite_modulus)
         eps_t = m.transformation_strain
-        return m.reference_temperature + (q / eps_t - s_e) / m.stress_temperature_slope
+        kappa = m.compression_strain_ratio  # F_{A-} = -eps_T (s (T - T0) + kappa s_e) + q
+        return m.reference_temperature + (q / eps_t - kappa * s_e) / m.stress_temperature_slope
 
     def _check_input_values(self, u: np.ndarray) -> None:
         temp = u[1]
@@ -316,7 +317,8 @@ class ShapeMemoryAlloy(HysteresisModel):
         sigma = float(v[0])
         soft = sigma * (1.0 / m.martensite_modulus - 1.0 / m.austenite_modulus)
         eps = m.transformation_strain
-        k = np.array([[sigma / m.austenite_modulus * self._mass, soft + eps, soft - eps, soft]])
+        k = np.array([[sigma / m.austenite_modulus * self._mass, soft + eps,
+                       soft - m.compression_strain_ratio * eps, soft]])  # fmt: skip
         return k, np.zeros((1, 4))
 
     @staticmethod
@@ -335,7 +337,7 @@ class ShapeMemoryAlloy(HysteresisModel):
         return (
             sigma / m.austenite_modulus * (self._mass - martensite)
             + sigma / m.martensite_modulus * martensite
-            + m.transformation_strain * (int_plus - int_minus),
+            + m.transformation_strain * (int_plus - m.compression_strain_ratio * int_minus),
         )
 
 
