@@ -73,3 +73,46 @@ def test_reset_restores_initial_state(bender):
     assert obs.temperature != 300.0
     obs.reset()
     assert obs.temperature == 300.0 and obs.state.martensite_rate == 0.0
+
+
+def test_observability_limit_inside_the_band_and_the_heat_balance_fallback(bender):
+    """Martensite below A_s: the angle does not depend on T. A constant angle mismatch dtheta
+    drives the plain observer to T_ss + L dtheta / h (closed form of 0 = -h (T - T_ss) + L dtheta);
+    with the observability weight it follows the heat-balance recursion from the current alone,
+    T_{k+1} = (T_k + dt (h T_inf + gamma u^2)) / (1 + h dt), to round-off."""
+    hb = bender.thermal
+    u = hb.current_for_temperature(315.0)  # T_ss = 315 K, below A_s at the bias stress
+    gain, offset = 0.5, 2.0  # K/(s deg), deg
+    plain = TemperatureObserver(bender, gain=gain, initial_temperature=300.0)
+    gated = TemperatureObserver(bender, gain=gain, initial_temperature=300.0, observability_slope=0.05)
+    assert gated.local_slope() == 0.0
+    theta0 = plain.state.angle
+    temp = 300.0
+    for _ in range(int(20.0 / bender.dt)):  # 20 s = 15 time constants 1/h
+        plain.update(u, theta0 + offset)
+        gated.update(u, theta0 + offset)
+        temp = (temp + bender.dt * (hb.h * hb.T_inf + hb.gamma * u * u)) / (1 + hb.h * bender.dt)
+    assert plain.state.angle == pytest.approx(theta0, abs=1e-12)  # still in the band
+    assert plain.temperature == pytest.approx(315.0 + gain * offset / hb.h, abs=0.05)
+    assert gated.temperature == pytest.approx(temp, abs=1e-9)
+    assert temp == pytest.approx(315.0, abs=0.01)
+
+
+def test_observability_weight_passes_the_correction_in_the_transformation_range(bender):
+    """Heating through the transformation the local slope g >> g_0: the weight g / (g + g_0)
+    is near 1 and both observers agree closely."""
+    plain = TemperatureObserver(bender, gain=0.5, initial_temperature=bender.thermal.T_inf)
+    gated = TemperatureObserver(bender, gain=0.5, initial_temperature=bender.thermal.T_inf,
+                                observability_slope=0.05)  # fmt: skip
+    plant = bender.initial_state()
+    for _ in range(int(8.0 / bender.dt)):
+        theta, plant = bender.step(0.31, plant)
+        plain.update(0.31, theta)
+        gated.update(0.31, theta)
+    assert 5.0 < plant.angle < 55.0  # inside the transformation
+    g = gated.local_slope()
+    assert g / (g + 0.05) > 0.9
+    assert abs(gated.temperature - plain.temperature) < 0.5
+    assert abs(gated.temperature - plant.temperature) < 0.5
+    with pytest.raises(ParameterError, match="observability_slope"):
+        TemperatureObserver(bender, gain=0.5, observability_slope=0.0)

@@ -11,6 +11,17 @@ e = T_o - T obeys de/dt = -(h + L g) e: every L >= 0 is stable, and L < 0 is uns
 (1 + h dt), which is stable for all g in [0, g_max] iff 0 <= L < (2 + h dt) / (dt g_max), with
 g_max the bender's largest slope (``SmaBender.angle_temperature_slope``). Gains outside are
 rejected.
+
+Observability. Inside the hysteresis band (fully martensitic below A_s on heating, fully
+austenitic above M_s on cooling) the angle does not depend on T: g = 0 and the angle error
+carries no information about e. A persistent angle mismatch dtheta there (parameter error,
+sensor offset, a different phase history) then drives T_o to the fixed point of
+0 = -h (T_o - T_ss) + L dtheta, i.e. an offset L dtheta / h from the heat-balance steady state
+T_ss = T_inf + gamma u^2 / h (docs/sma-bender.md sec. 8). With ``observability_slope`` g_0 the
+correction is weighted by g / (g + g_0), g the local slope one step ahead: inside the band the
+observer runs on what is observable there, the heat-balance prediction from the applied
+current, and in the transformation range (g >> g_0) it corrects as before. The weight is in
+[0, 1], so the stability bound above still holds.
 """
 
 from __future__ import annotations
@@ -43,6 +54,10 @@ class TemperatureObserver:
         bender's own.
     initial_temperature : float, optional
         T_o(0) [K]; default T_inf.
+    observability_slope : float, optional
+        g_0 [deg/K] > 0: weight the correction by g / (g + g_0) with g = |theta(T_o + 1 K) -
+        theta(T_o - 1 K)| / 2 K one step ahead of the observer's state (module docstring);
+        default None, the plain correction of (4.26).
 
     Examples
     --------
@@ -61,6 +76,7 @@ class TemperatureObserver:
         gain: float,
         thermal: HeatBalance | None = None,
         initial_temperature: float | None = None,
+        observability_slope: float | None = None,
     ):
         if not isinstance(bender, SmaBender):
             raise ParameterError(f"bender must be a SmaBender, got {type(bender).__name__}")
@@ -82,6 +98,8 @@ class TemperatureObserver:
                 f"{bender.angle_temperature_slope():.4g} deg/K; lower L or the observer step"
             )
         self.gain = lg
+        self.observability_slope = (None if observability_slope is None
+                                    else check_positive("observability_slope [deg/K]", observability_slope))
         self.dt = bender.dt
         t0 = self.thermal.T_inf if initial_temperature is None else initial_temperature
         self.initial_temperature = check_positive("initial_temperature [K]", t0)
@@ -104,5 +122,18 @@ class TemperatureObserver:
         """
         th = check_finite("measured_angle [deg]", measured_angle)
         corr = self.gain * (th - self.state.angle)
+        if self.observability_slope is not None and corr != 0.0:
+            g = self.local_slope()
+            corr *= g / (g + self.observability_slope)
         _, self.state = self.bender.step(current, self.state, thermal=self.thermal, extra_rate=corr)
         return self.state
+
+    def local_slope(self, delta: float = 1.0) -> float:
+        """|theta(T_o + delta) - theta(T_o - delta)| / (2 delta) [deg/K] one step ahead (read-only).
+
+        0 inside the hysteresis band, where the angle does not depend on the temperature.
+        """
+        t = self.state.temperature
+        hi, _ = self.bender.step_temperature(t + delta, self.state)
+        lo, _ = self.bender.step_temperature(max(t - delta, 1.0), self.state)
+        return abs(hi - lo) / (2.0 * delta)
