@@ -158,15 +158,16 @@ class ShapeMemoryAlloy(HysteresisModel):
     def monotone_temperature_min(self, stress: float) -> float:
         """Lowest temperature [K] above which no layer forms M- from A at constant ``stress`` [Pa].
 
-        Nucleation from A goes to M+ with share Phi(s_e / sigma_O) (only M+ for s_e > 0 when
-        sigma_O = 0), so a layer's strain can fall on cooling only if s_e = stress + sigma_I
-        < 0, where the nucleation driving force is F_{A-} = -eps_T (s (T - T0) + s_e) + q(s_e)
-        >= F_c >= 0, i.e. T <= T0 + (q(s_e)/eps_T - s_e)/s. With the smallest effective stress
-        of the grid this is the bound; 0.0 if every layer has s_e > 0. Above it the strain one
-        step ahead is non-increasing in T from states without M- (tested); from states holding
-        M- (twinned martensite, or the partial orientation of sigma_O > 0) heating under
-        tension reverts M- first and the strain rises (docs/sma-model.md sec. 6), which a
-        temperature inverse reports as non-monotone brackets.
+        Nucleation from A goes to M+ and twinned martensite where s_e = stress + sigma_I > 0
+        (M- only where s_e < 0), so a layer's strain can fall on cooling only if s_e < 0,
+        where the nucleation driving force is F_{A-} = -eps_T (s (T - T0) + kappa s_e) + q(s_e)
+        >= F_c >= 0, i.e. T <= T0 + (q(s_e)/eps_T - kappa s_e)/s. With the smallest effective
+        stress of the grid this is the bound; 0.0 if every layer has s_e > 0. Above it the
+        strain one step ahead is non-increasing in T from states without M- (tested; twinned
+        martensite carries no strain), up to thermally activated detwinning of order 1e-7 per
+        level; from states holding M- (left by compression) heating under tension reverts M-
+        first and the strain rises (docs/sma-model.md sec. 6), which a temperature inverse
+        reports as non-monotone brackets.
         """
         m = self.material
         s_e = float(stress) + float(self.grid.interaction_nodes.min())
