@@ -40,7 +40,8 @@ def main(n=40):
     ms, mf = crossing(cool, xc, 0.01), crossing(cool, xc, 0.99)
     as_, af = crossing(cool[::-1], xh, 0.99), crossing(cool[::-1], xh, 0.01)
     hyst = crossing(cool[::-1], xh, 0.5) - crossing(cool, xc, 0.5)
-    print(f"stress-free M_s {ms:.1f} K, M_f {mf:.1f} K, A_s {as_:.1f} K, A_f {af:.1f} K; hysteresis {hyst:.1f} K")
+    print(f"stress-free M_s {ms:.1f} K, M_f {mf:.1f} K, A_s {as_:.1f} K, A_f {af:.1f} K; "
+          f"hysteresis {hyst:.1f} K")
 
     temps = np.linspace(470.0, 250.0, 881)
     fwd, rev, rises = [], [], {}
