@@ -241,6 +241,9 @@ MINOR_LOOP_STRAINS = (0.048, 0.006, 0.035, 0.015, 0.042, 0.022, 0.032, 0.006, 0.
 #: fast, passive cooling slower); FIG_3_17_RATES is the pair Figs. 3.16-3.17 show
 RATE_LIMITS = ((1.0, 0.5), (2.0, 1.0), (5.0, 2.5), (10.0, 5.0), (20.0, 10.0))
 FIG_3_17_RATES = (5.0, 2.5)
+#: deadbands ytol [-] of the study (strain differences below them count as ties) at DEADBAND_RATES
+DEADBANDS = (2e-4, 1e-3)
+DEADBAND_RATES = (10.0, 5.0)
 
 
 def _inner_loop_path(cyc, band, n):
@@ -430,6 +433,13 @@ def sma_rate_limited(out, fast):
                 rows.append([kind, f"{sigma / 1e6:g}", f"{up:g} / {down:g}", f"{100 * r.rms_error:.3f}",
                              f"{100 * r.max_abs_error:.3f}", r.reversals,
                              f"{np.abs(np.diff(r.inputs)).max():.2f}", int(r.limited[1:].sum())])  # fmt: skip
+            up, down = DEADBAND_RATES
+            for ytol in DEADBANDS:  # strain differences below ytol count as ties
+                r = invert_rate_limited(sma, t, ref, heating_rate=up, cooling_rate=down, ytol=ytol,
+                                        initial_state="martensite_plus", stress=sigma)  # fmt: skip
+                rows.append([kind, f"{sigma / 1e6:g}", f"{up:g} / {down:g}, ytol {100 * ytol:g} %",
+                             f"{100 * r.rms_error:.3f}", f"{100 * r.max_abs_error:.3f}", r.reversals,
+                             f"{np.abs(np.diff(r.inputs)).max():.2f}", int(r.limited[1:].sum())])  # fmt: skip
     slow, fast_lim = RATE_LIMITS[0][0], RATE_LIMITS[-1][0]
     falls = all(rms[(k, s, RATE_LIMITS[i][0])] > rms[(k, s, RATE_LIMITS[i + 1][0])]
                 for k, s in cases for i in range(len(RATE_LIMITS) - 1))  # fmt: skip
@@ -447,8 +457,8 @@ def sma_rate_limited(out, fast):
         + " as the limit rises (every case); the unlimited bisection inverse is more accurate but "
         "commands jumps of tens of kelvin. Reversals remain where the strain is steep in T: one "
         "level moves the strain more than the target moves per step, so the closest output "
-        "alternates between neighbouring levels (a deadband, "
-        "ytol=..., trades error for fewer reversals).",
+        "alternates between neighbouring levels; a deadband (ytol, last rows per case) counts small "
+        "strain differences as ties, which also lets the ramp through nearly flat stretches.",
         md_table(header, rows),
     )
 
