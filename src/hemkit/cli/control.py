@@ -3,20 +3,55 @@
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import add_run_flags
-from .runtime import savefig, say, writes_folder
+from .options import GRID_HELP, add_run_flags
+from .runtime import savefig, say, spinner, writes_folder
 
 
-@writes_folder("control.csv")
+def _check_text(path) -> None:
+    """Refuse a spec that is not UTF-8 text, naming the file (TOML is UTF-8)."""
+    try:
+        Path(path).read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    except OSError:
+        pass  # reported by the reader with its own message
+
+
+def _resolve_spec_paths(spec: dict, folder: Path) -> None:
+    """Make relative file paths in a spec relative to the spec's folder, not the current one."""
+    ref = spec.get("reference")
+    if isinstance(ref, dict) and isinstance(ref.get("path"), str) and not Path(ref["path"]).is_absolute():
+        ref["path"] = str(folder / ref["path"])
+    plant = spec.get("plant")
+    preset = plant.get("preset") if isinstance(plant, dict) else None
+    if isinstance(preset, str) and preset.endswith(".toml") and not Path(preset).is_absolute():
+        plant["preset"] = str(folder / preset)
+
+
+def _control_names(args) -> list[str]:
+    """Every file control writes with these options (checked before the loop runs)."""
+    names = ["control.csv"] + (["control.mat"] if args.mat else [])
+    if args.plot:
+        names += ["control_tracking.png", "control_inversion_error.png", "control_field.png"]
+    return names
+
+
+@writes_folder(_control_names)
 def _control(args, out: Path) -> int:
     """Closed loop from a TOML spec (``hemkit control spec.toml``); see docs/control.md."""
+    from ..exceptions import HemkitWarning
     from ..io import read_signal
     from ..loop import load_control_spec, simulate_from_spec
 
+    if args.spec:
+        _check_text(args.spec)
     spec = load_control_spec(args.spec) if args.spec else {}
+    if args.spec:
+        _resolve_spec_paths(spec, Path(args.spec).parent)
     if args.grid is not None:
         spec.setdefault("plant", {})["grid"] = args.grid
     ref = None
@@ -24,7 +59,9 @@ def _control(args, out: Path) -> int:
         d = read_signal(args.reference, ("t", "y"))
         ref = (d["t"], d["y"])
     t0 = time.perf_counter()
-    resp = simulate_from_spec(spec, ref)
+    with spinner("closed loop ...", quiet=args.quiet), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "closed loop: the inverse saturated", HemkitWarning)  # said below
+        resp = simulate_from_spec(spec, ref)
     elapsed = time.perf_counter() - t0
     resp.to_csv(out / "control.csv")
     if args.mat:
@@ -45,8 +82,11 @@ def _control(args, out: Path) -> int:
                f"rms tracking error {ch['rms_tracking_error']:.4g}, "
                f"max {ch['max_tracking_error']:.4g}")  # fmt: skip
     say(args, f"field TV {ch['field_total_variation'] / 1e6:.4g} MV/m, {ch['field_reversals_per_s']:.1f} "
-               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}, not converged "
-               f"{it['not_converged']}, saturated steps {int(resp.saturated.sum())}")  # fmt: skip
+               f"reversals/s; iterations mean {it['mean']:.2f} max {it['max']}; {it['cycled']} updates "
+               f"without a fixed point (cycled, expected for the sign law), "
+               f"{it['max_iter']} hit max_iter")  # fmt: skip
+    if resp.n_infeasible:
+        say(args, f"reference NOT tracked where out of reach: {resp.saturation_summary()}")
     say(args, f"wrote {Path(args.out) / 'control.csv'}")
     return 0
 
@@ -63,12 +103,14 @@ def _optimize(args, out: Path) -> int:
     path = Path(args.spec)
     if not path.is_file():
         raise ParameterError(f"no spec file {path}")
+    _check_text(path)
     try:
         spec = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{path}: malformed TOML: {exc}") from None
     problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
-    res = solve_tracking(problem, **options)
+    with spinner("solving the optimal tracking problem ...", quiet=args.quiet):
+        res = solve_tracking(problem, **options)
     res.to_csv(out / "optimal_control.csv")
     (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
     fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
@@ -89,11 +131,11 @@ def _parser_control(sub) -> None:
     )
     ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
     ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
-    ctl.add_argument("--grid", type=int, default=None, help="N for an N x N grid (default: preset's)")
+    ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
     ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
     ctl.add_argument("--mat", action="store_true", help="also write control.mat")
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
-    add_run_flags(ctl, memory=False)
+    add_run_flags(ctl)
     ctl.set_defaults(func=_control)
 
 
@@ -102,5 +144,5 @@ def _parser_optimize(sub) -> None:
     opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
     opt.add_argument("--out", default="hemkit-optimize", help="output directory")
     opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
-    add_run_flags(opt, memory=False)
+    add_run_flags(opt)
     opt.set_defaults(func=_optimize)

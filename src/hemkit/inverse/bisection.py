@@ -22,8 +22,10 @@ from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..models.base import HemState, HysteresisModel
+from .contract import ContractStreaming, invert_contract
 
-__all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
+__all__ = ["ContractCompensator", "InverseCompensator", "InverseResponse", "invert",
+           "worst_case_forward_calls"]  # fmt: skip
 
 
 def worst_case_forward_calls(n_levels: int) -> int:
@@ -172,12 +174,20 @@ def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray)
 
 def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, output: str | None = None,
            input_range=None, exact: bool = True, ytol: float = 0.0, warm_start: bool = False,
-           warm_half_width: int = 2, stress=None) -> InverseResponse:  # fmt: skip
+           warm_half_width: int = 2, stress=None,
+           n_levels: int | None = None) -> InverseResponse:  # fmt: skip
     """Find inputs that make ``model`` track ``targets`` (bisection per time step).
+
+    Every model that keeps the contract is accepted: table-driven HEM models through their
+    compiled binding (below); models without one (the classical Prandtl-Ishlinskii and
+    Preisach models, a model of your own) through :mod:`hemkit.inverse.contract`, which
+    searches ``n_levels`` evenly spaced inputs over a finite ``input_range``.
 
     Parameters
     ----------
-    model : Ferroelectric180, Ferroelectric90 (table-driven) or ShapeMemoryAlloy (table='rates')
+    model : contract model
+        Ferroelectric180, Ferroelectric90 (table-driven), ShapeMemoryAlloy (table='rates'),
+        or any model without ``inverse_binding`` (see above).
     timepts : array_like, shape (n_times,)
         Times [s] (uniform and equal to ``model.dt`` for table-driven ferroelectric models).
     targets : array_like, shape (n_times,)
@@ -201,11 +211,21 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
         worst-case bound, and the exactness is unchanged.
     stress : float or array_like, optional
         SMA only: the tabulated stress [Pa] per step (constant or array of n_times).
+    n_levels : int, optional
+        Models without a table binding only: evenly spaced inputs searched over
+        ``input_range`` (default 4097); a table-driven model searches its table's levels.
 
     Returns
     -------
     InverseResponse
     """
+    if not hasattr(model, "inverse_binding"):  # no table binding: the contract's generic inverse
+        return invert_contract(model, timepts, targets, response_type=InverseResponse,
+                               initial_state=initial_state, output=output, input_range=input_range,
+                               ytol=ytol, n_levels=n_levels, stress=stress)  # fmt: skip
+    if n_levels is not None:
+        raise ParameterError("n_levels applies to models without a look-up table; this one searches "
+                             "its table's levels")  # fmt: skip
     t = check_timepts(timepts)
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
@@ -261,6 +281,13 @@ class InverseCompensator:
     (True, True)
     """
 
+    def __new__(cls, model=None, **options):
+        """A :class:`~hemkit.inverse.contract.ContractCompensator` for a model without a binding."""
+        # model is None when copy/pickle re-create an instance: keep its class then
+        if cls is InverseCompensator and model is not None and not hasattr(model, "inverse_binding"):
+            cls = ContractCompensator
+        return super().__new__(cls)
+
     def __init__(self, model: HysteresisModel, *, initial_state=None, output=None, input_range=None,
                  exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None):  # fmt: skip
         self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width)
@@ -296,3 +323,7 @@ class InverseCompensator:
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
+
+
+class ContractCompensator(ContractStreaming, InverseCompensator):
+    """:class:`InverseCompensator` of a contract model without a table binding (``contract.py``)."""
