@@ -335,3 +335,64 @@ def test_second_heating_only_raises_the_angle():
     assert second[0] - second.min() < 1e-3
     assert second.max() - second[0] > 20.0  # it did actuate
     assert r.martensite[t.searchsorted(45.0)] > 0.5  # and had re-transformed on cooling
+
+
+def _sign_changes(s):
+    s = np.asarray(s)
+    sg = np.sign(s[~np.isnan(s) & (s != 0)])
+    return int(np.count_nonzero(sg[1:] != sg[:-1]))
+
+
+SLIDING = {"rate_limited": True, "anti_windup": True, "boundary_layer": 1.0, "angle_integral": 0.5}
+
+
+def test_rate_limited_desired_temperature_stays_within_the_wires_rates(repeated_posteriors):
+    """T_d moves per step by at most h_bar (T_d - T_inf) dt down and (gamma_bar u_max^2 - that) dt up.
+
+    The seed's inverse jumps across the hysteresis band when the square wave turns (contrast).
+    """
+    ex, post = repeated_posteriors[0]
+    nom = post.heat_balance(ex.nominal.thermal.T_inf)
+    runs = {}
+    for name, opts in (("seed", {}), ("limited", {"rate_limited": True})):
+        nb = ex.nominal.with_dt(ex.dt * 2)
+        c = BenderSlidingModeController(TemperatureObserver(nb, gain=1.0, thermal=nom),
+                                        post.half_widths, lam=4.0, eta=1.0,
+                                        current_max=ex.settings.current_max, **opts)  # fmt: skip
+        r = ex.run(c, square_reference(0.25), 6.0, control_every=2)
+        runs[name] = r.info["desired_temperature"][::2]
+    td = runs["limited"]
+    dt = 2 * ex.dt
+    cool = nom.h * (td[:-1] - nom.T_inf) * dt
+    heat = nom.gamma * ex.settings.current_max**2 * dt - cool
+    d = np.diff(td)
+    assert (d <= heat + 1e-9).all() and (-d <= cool + 1e-9).all()
+    assert d.max() > 0.5 * heat.max() and (-d).max() > 0.5 * cool[np.argmax(-d)]  # it does ramp at the rate
+    d0 = np.diff(runs["seed"])
+    assert np.abs(d0).max() > 3 * max(heat.max(), cool.max())
+
+
+@pytest.mark.slow
+def test_sliding_smc_slides_and_removes_the_steady_state_error():
+    """Constant 30 deg on the 16 x 16 grid: s changes sign and |theta - theta_d| <= 0.2 deg at rest.
+
+    The seed's law (no anti-windup, jumps of T_d, integral on the temperature only) settles with
+    s of one sign and an angle offset of the nominal-vs-true mismatch (contrast).
+    """
+    ex = make_experiment(seed=1)
+    d = prepare_thermal_data(ex.thermal_record(current=0.35, heat_time=15.0, cool_time=15.0), ex.nominal)
+    post = estimate_heat_balance(d, ex.nominal.thermal.as_array(), sampler="laplace")
+    nom = post.heat_balance(ex.nominal.thermal.T_inf)
+    nb = ex.nominal.with_dt(ex.dt * 4)
+    ref = lambda t: (np.full(np.shape(t), 30.0), np.zeros(np.shape(t)))  # noqa: E731
+    out = {}
+    for name, opts in (("seed", {}), ("sliding", SLIDING)):
+        c = BenderSlidingModeController(TemperatureObserver(nb, gain=4.0, thermal=nom),
+                                        post.half_widths, lam=4.0, eta=1.0,
+                                        current_max=ex.settings.current_max, **opts)  # fmt: skip
+        r = ex.run(c, ref, 30.0, control_every=4)
+        last = r.timepts >= 25.0
+        out[name] = (_sign_changes(r.info["surface"][r.timepts >= 15.0]), np.mean(r.angle[last] - 30.0))
+    assert out["sliding"][0] >= 10, out
+    assert abs(out["sliding"][1]) <= 0.2, out
+    assert out["seed"][0] == 0 and abs(out["seed"][1]) > 0.5, out

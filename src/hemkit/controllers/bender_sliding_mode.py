@@ -17,6 +17,22 @@ Design, following sec. 4.3 with the temperature as the controlled state:
    Dh, DH, Dgamma are the half-widths of the 95 % posterior intervals (sec. 4.5.1).
 6. Current: u = sqrt(clip(v, 0, u_max^2)) (Joule heating cannot cool: v < 0 gives u = 0).
 
+Options that make the surface slide (issue 23; not in the seed, all off by default):
+
+- ``rate_limited``: T_d from the inverse restricted to the temperatures the wire can reach
+  within a step, T_d,k in [T_d,k-1 - r_cool dt, T_d,k-1 + r_heat dt] with the nominal
+  r_cool = h_bar (T_d,k-1 - T_inf) (no current) and r_heat = gamma_bar u_max^2 - r_cool (full
+  current), the rule of :func:`hemkit.inverse.invert_rate_limited` (closest reachable level;
+  where the angle is flat in T, inside the hysteresis band, the full-rate ramp towards it).
+  Without it T_d jumps across the band (tens of K) when the reference turns.
+- ``anti_windup``: conditional integration of y2: y1 is frozen on a step whose v lies outside
+  [0, u_max^2] unless y2 drives s towards 0 (sign(y2) != sign(s)).
+- ``angle_integral`` k_theta [1/s]: the inverse is asked for theta_d + k_theta int(theta_d -
+  theta) dt (the measured angle; clipped to the bender's range, integrated conditionally as
+  y1). The surface only drives T_o to T_d; a nominal-vs-true mismatch of the heat balance or the
+  HEM leaves an angle offset (theta - theta_o = (h_bar Tt - gamma_bar u^2)/L at rest) that only
+  an integral of the angle error removes.
+
 The bound reported per step is b = |Dh||Tt| + |DH||F| + |Dgamma| u^2 at the applied current,
 to compare with the true uncertain term (``BenderExperiment`` records it).
 """
@@ -52,6 +68,12 @@ class BenderSlidingModeController:
         u_max [A].
     boundary_layer : float
         phi >= 0 [K]: sat(s/phi) instead of sign(s) inside |s| < phi (0: the seed's sign law).
+    rate_limited : bool
+        Rate-limited desired temperature (module docstring); default False (the seed's inverse).
+    anti_windup : bool
+        Conditional integration of the surface integral; default False.
+    angle_integral : float
+        k_theta >= 0 [1/s] of the angle-error integral on the inverse's target; default 0.
 
     Notes
     -----
@@ -71,6 +93,9 @@ class BenderSlidingModeController:
         eta: float,
         current_max: float,
         boundary_layer: float = 0.0,
+        rate_limited: bool = False,
+        anti_windup: bool = False,
+        angle_integral: float = 0.0,
     ):
         if not isinstance(observer, TemperatureObserver):
             raise ParameterError(f"observer must be a TemperatureObserver, got {type(observer).__name__}")
@@ -89,6 +114,9 @@ class BenderSlidingModeController:
         self.eta = check_positive("eta [K/s]", eta)
         self.current_max = check_positive("current_max [A]", current_max)
         self.boundary_layer = check_positive("boundary_layer [K]", boundary_layer, allow_zero=True)
+        self.rate_limited = bool(rate_limited)
+        self.anti_windup = bool(anti_windup)
+        self.angle_integral = check_positive("angle_integral [1/s]", angle_integral, allow_zero=True)
         self.angle_range = observer.bender.angle_range()
         self.reset()
 
@@ -100,6 +128,8 @@ class BenderSlidingModeController:
         self._t = math.nan
         self._y1 = 0.0
         self._td = math.nan
+        self._ei = 0.0  # int (theta_d - theta) dt
+        self._sat = 0  # -1 / +1: the previous step's v fell below 0 / above u_max^2
 
     def step(self, t: float, reference, measurement: float) -> tuple[float, dict]:
         """Current u [A] at ``t`` [s]; ``reference = (theta_d, dtheta_d/dt)`` [deg, deg/s]."""
@@ -123,11 +153,30 @@ class BenderSlidingModeController:
             obs.update(self._u, y)
         st = obs.state
         hb = self.nominal_thermal
-        td, reached = obs.bender.temperature_for_angle(float(r[0]), st)
+        if self._started and self.angle_integral > 0:
+            e = float(r[0]) - y
+            # conditional: frozen while the current saturated in the direction the error asks for
+            if not ((self._sat > 0 and e > 0) or (self._sat < 0 and e < 0)):
+                self._ei += obs.dt * e
+        target = float(r[0]) + self.angle_integral * self._ei
+        if not lo <= target <= hi:  # the integral cannot ask for more than the bender spans
+            target = min(max(target, lo), hi)
+            if self.angle_integral > 0:
+                self._ei = (target - float(r[0])) / self.angle_integral
+        if self.rate_limited and self._started:
+            cool = hb.h * max(self._td - hb.T_inf, 0.0)
+            heat = max(hb.gamma * self.current_max**2 - cool, 0.0)
+            td, reached = obs.bender.temperature_for_angle(
+                target, st, t_min=self._td - cool * obs.dt, t_max=self._td + heat * obs.dt
+            )
+        else:
+            td, reached = obs.bender.temperature_for_angle(target, st)
         dtd = (td - self._td) / obs.dt if self._started else 0.0
         y2 = st.temperature - td
         if self._started:
-            self._y1 += obs.dt * y2
+            s_prev = self.lam * self._y1 + y2
+            if not (self.anti_windup and self._sat != 0 and np.sign(y2) == np.sign(s_prev)):
+                self._y1 += obs.dt * y2
         s = self.lam * self._y1 + y2
         tt = st.temperature - hb.T_inf
         f = st.martensite_rate
@@ -137,6 +186,7 @@ class BenderSlidingModeController:
         k = (self.eta + dh * abs(tt) + dbig * abs(f) + dg * abs(v_eq)) / (1.0 - dg / hb.gamma)
         sw = np.sign(s) if self.boundary_layer == 0 else min(max(s / self.boundary_layer, -1.0), 1.0)
         v = v_eq - k * sw / hb.gamma
+        self._sat = -1 if v < 0.0 else (1 if v > self.current_max**2 else 0)
         u = math.sqrt(min(max(v, 0.0), self.current_max**2))
         self._u, self._t, self._td, self._started = u, t, td, True
         bound = dh * abs(tt) + dbig * abs(f) + dg * u * u
@@ -148,4 +198,5 @@ class BenderSlidingModeController:
             "bound": bound,
             "gain": k,
             "reached": float(reached),
+            "target_angle": target,
         }

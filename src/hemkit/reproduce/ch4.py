@@ -522,8 +522,21 @@ BENDER = {
     "record_current": 0.35,  # [A] heating/cooling records for (h, H, gamma): through A_f
     "step_currents": (0.29, 0.32),  # [A] PI step test around mid-range
     "t_start": 3.0,  # [s] metrics skip the move from the rest angle to the reference start
+    # issue 23 (not in the seed): rate-limited T_d, conditional integration, boundary layer
+    # phi [K], integral of the angle error k_theta [1/s] on the inverse's target
+    # (docs/sma-bender.md sec. 5; examples/bender_smc_sliding.py compares with the seed's law)
+    "sliding": {"rate_limited": True, "anti_windup": True, "boundary_layer": 1.0, "angle_integral": 0.5},
 }
 REFERENCES = (("0.1 Hz sine", "sine", 0.1), ("0.2 Hz sine", "sine", 0.2), ("0.1 Hz square", "square", 0.1))
+
+
+def _surface_sign_changes(resp) -> str:
+    """Sign changes of the SMC's surface s over the run ('-' for the PI)."""
+    s = resp.info.get("surface")
+    if s is None:
+        return "-"
+    s = s[~np.isnan(s) & (s != 0)]
+    return str(int(np.count_nonzero(np.sign(s[1:]) != np.sign(s[:-1]))))
 
 
 @lru_cache(maxsize=2)
@@ -592,7 +605,7 @@ def _bender_campaign(fast: bool):
         gains[every] = min(b["observer_gain"], 0.5 * observer_gain_limit(nb, nominal_thermal))
         obs = TemperatureObserver(nb, gain=gains[every], thermal=nominal_thermal)
         return BenderSlidingModeController(
-            obs, post.half_widths, lam=b["lam"], eta=b["eta"], current_max=umax
+            obs, post.half_widths, lam=b["lam"], eta=b["eta"], current_max=umax, **b["sliding"]
         )
 
     runs = {}
@@ -717,6 +730,7 @@ def figs_4_7_4_8_tracking(out, fast):
                     _fmt_os(m.overshoot_up),
                     "-" if math.isnan(m.bound_exceeded) else f"{m.bound_exceeded * 100:.1f}",
                     f"{m.current_chatter:.4f}",
+                    _surface_sign_changes(r),
                 ]
             )
     header = [
@@ -728,6 +742,7 @@ def figs_4_7_4_8_tracking(out, fast):
         "overshoot 10->50 [deg]",
         "bound exceeded [% samples]",
         "current chatter [A]",
+        "sign changes of s",
     ]
     files.append(write_csv(out, "ch4_bender_tracking.csv", header, rows))
     sq = met["0.1 Hz square"]
@@ -808,7 +823,8 @@ def bender_bound_coverage(out, fast):
             nb, gain=min(BENDER["observer_gain"], 0.5 * observer_gain_limit(nb, hb)), thermal=hb
         )
         smc = BenderSlidingModeController(
-            obs, post.half_widths, lam=BENDER["lam"], eta=BENDER["eta"], current_max=ex.settings.current_max
+            obs, post.half_widths, lam=BENDER["lam"], eta=BENDER["eta"], current_max=ex.settings.current_max,
+            **BENDER["sliding"],
         )
         m = metrics(ex.run(smc, sine_reference(0.1), run_s, control_every=every), t_start=0.0)
         exceed.append(m.bound_exceeded)
