@@ -26,9 +26,11 @@ from hemkit.bender import (
 )
 from hemkit.controllers import BenderSlidingModeController, TemperatureObserver, observer_gain_limit
 
-VARIANTS = {
-    "seed SMC": {},
-    "sliding": {"rate_limited": True, "anti_windup": True, "boundary_layer": 1.0, "angle_integral": 0.5},
+SLIDING = {"rate_limited": True, "anti_windup": True, "boundary_layer": 1.0, "angle_integral": 0.5}
+VARIANTS = {  # name: (controller options, observer options)
+    "seed SMC": ({}, {}),
+    "sliding": (SLIDING, {}),
+    "sliding+g0": (SLIDING, {"observability_slope": 0.1}),  # the ch4 campaign's setting
 }
 
 
@@ -51,8 +53,8 @@ def main(fast: bool = False):
     print(f"{'reference':14s} {'variant':10s} {'s sign changes':>15s} {'samples':>8s} "
           f"{'err [deg]':>10s} {'max dT_d [K]':>13s}")
     for name, ref in refs.items():
-        for vname, opts in VARIANTS.items():
-            c = BenderSlidingModeController(TemperatureObserver(nb, gain=gain, thermal=nom),
+        for vname, (opts, oopts) in VARIANTS.items():
+            c = BenderSlidingModeController(TemperatureObserver(nb, gain=gain, thermal=nom, **oopts),
                                             post.half_widths, lam=4.0, eta=1.0,
                                             current_max=ex.settings.current_max, **opts)  # fmt: skip
             r = ex.run(c, ref, 30.0, control_every=every)

@@ -116,3 +116,38 @@ def test_observability_weight_passes_the_correction_in_the_transformation_range(
     assert abs(gated.temperature - plant.temperature) < 0.5
     with pytest.raises(ParameterError, match="observability_slope"):
         TemperatureObserver(bender, gain=0.5, observability_slope=0.0)
+
+
+def test_fallback_removes_the_band_offset_on_the_generated_experiment():
+    """Hidden plant, noisy sensor, nominal = datasheet: hold in the reversal band after a current drop.
+
+    The plain observer settles LΔθ/h̄ below the heat-balance fixed point (Δθ = θ - θ_o, the
+    nominal's different phase history); the weighted one sits at the heat-balance offset
+    γ̄u²/h̄ - γu²/h of the nominal parameters (examples/bender_observer_band.py, 16 x 16).
+    """
+    from hemkit.bender import make_experiment
+
+    ex = make_experiment(grid=GridParams(8, 8), seed=1, sample_rate=50.0)
+    nom = ex.nominal.thermal
+    nb = ex.nominal.with_dt(2 * ex.dt)
+    gain = 2.0
+    obs = {"plain": TemperatureObserver(nb, gain=gain),
+           "weighted": TemperatureObserver(nb, gain=gain, observability_slope=0.1)}  # fmt: skip
+    plant, u_lo = ex.plant.initial_state(), 0.30
+    rng = np.random.default_rng(0)
+    res = {k: [] for k in obs}
+    for k in range(int(45.0 / nb.dt)):
+        u = 0.33 if k * nb.dt < 20.0 else u_lo
+        for _ in range(2):
+            _, plant = ex.plant.step(u, plant)
+        y = plant.angle + 0.1 * rng.standard_normal()
+        for name, o in obs.items():
+            o.update(u, y)
+            if k * nb.dt >= 40.0:
+                res[name].append((o.state.temperature - plant.temperature, y - o.state.angle))
+    plain, weighted = (np.mean(res[k], axis=0) for k in obs)
+    hb_offset = nom.gamma * u_lo**2 / nom.h - ex.true_thermal.gamma * u_lo**2 / ex.true_thermal.h
+    assert abs(plain[1]) > 0.1  # an angle mismatch the band hides from the observer
+    assert abs(plain[0] - (hb_offset + gain * plain[1] / nom.h)) < 0.1
+    assert abs(weighted[0] - hb_offset) < 0.05
+    assert abs(plain[0] - hb_offset) > 5 * abs(weighted[0] - hb_offset)

@@ -525,6 +525,8 @@ BENDER = {
     # issue 23 (not in the seed): rate-limited T_d, conditional integration, boundary layer
     # phi [K], integral of the angle error k_theta [1/s] on the inverse's target
     # (docs/sma-bender.md sec. 5; examples/bender_smc_sliding.py compares with the seed's law)
+    # g_0 [deg/K] of the observer's heat-balance fallback inside the hysteresis band (sec. 3)
+    "observability_slope": 0.1,
     "sliding": {"rate_limited": True, "anti_windup": True, "boundary_layer": 1.0, "angle_integral": 0.5},
 }
 REFERENCES = (("0.1 Hz sine", "sine", 0.1), ("0.2 Hz sine", "sine", 0.2), ("0.1 Hz square", "square", 0.1))
@@ -603,7 +605,9 @@ def _bender_campaign(fast: bool):
     def smc(every):
         nb = ex.nominal.with_dt(ex.dt * every)
         gains[every] = min(b["observer_gain"], 0.5 * observer_gain_limit(nb, nominal_thermal))
-        obs = TemperatureObserver(nb, gain=gains[every], thermal=nominal_thermal)
+        obs = TemperatureObserver(
+            nb, gain=gains[every], thermal=nominal_thermal, observability_slope=b["observability_slope"]
+        )
         return BenderSlidingModeController(
             obs, post.half_widths, lam=b["lam"], eta=b["eta"], current_max=umax, **b["sliding"]
         )
@@ -820,7 +824,8 @@ def bender_bound_coverage(out, fast):
         nb = ex.nominal.with_dt(ex.dt * every)
         hb = post.heat_balance(ex.nominal.thermal.T_inf)
         obs = TemperatureObserver(
-            nb, gain=min(BENDER["observer_gain"], 0.5 * observer_gain_limit(nb, hb)), thermal=hb
+            nb, gain=min(BENDER["observer_gain"], 0.5 * observer_gain_limit(nb, hb)), thermal=hb,
+            observability_slope=BENDER["observability_slope"],
         )
         smc = BenderSlidingModeController(
             obs, post.half_widths, lam=BENDER["lam"], eta=BENDER["eta"], current_max=ex.settings.current_max,
