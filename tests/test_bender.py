@@ -396,3 +396,21 @@ def test_sliding_smc_slides_and_removes_the_steady_state_error():
     assert out["sliding"][0] >= 10, out
     assert abs(out["sliding"][1]) <= 0.2, out
     assert out["seed"][0] == 0 and abs(out["seed"][1]) > 0.5, out
+
+
+def test_angle_sensor_lag_is_a_first_order_filter():
+    """ExperimentSettings.angle_lag: the noiseless reading is the implicit-Euler low-pass of theta."""
+    from scipy.signal import lfilter
+
+    ex = make_experiment(grid=G8, seed=2, sample_rate=50.0, angle_noise_std=0.0, angle_lag=0.2)
+    pi = PIController(kp=0.05, ki=0.02, output_max=ex.settings.current_max, bias=0.3)
+    r = ex.run(pi, square_reference(0.25), 4.0)
+    a = ex.dt / (0.2 + ex.dt)
+    want = lfilter([a], [1.0, a - 1.0], r.angle, zi=[(1 - a) * r.angle[0]])[0]
+    assert_allclose(r.measured_angle, want, rtol=0, atol=1e-12)
+    assert np.abs(r.measured_angle - r.angle).max() > 1.0  # the lag matters on this run
+    ex0 = make_experiment(grid=G8, seed=2, sample_rate=50.0, angle_noise_std=0.0)
+    r0 = ex0.run(pi, square_reference(0.25), 4.0)
+    assert_allclose(r0.measured_angle, r0.angle, rtol=0, atol=0)
+    with pytest.raises(ParameterError, match="angle_lag"):
+        make_experiment(grid=G8, angle_lag=-0.1)

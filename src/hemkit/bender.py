@@ -299,6 +299,10 @@ class ExperimentSettings:
         Relative spread of the true plant's h, H, gamma about the nominal ones.
     reference_temperature_error : float
         [K] added to the true wire's T0 (the controller's model does not know it).
+    angle_lag : float
+        Time constant [s] >= 0 of a first-order angle sensor (0: none): the sensor reads
+        a_k = a_{k-1} + dt/(tau + dt) (theta_k - a_{k-1}) (implicit Euler of tau da/dt = theta - a,
+        a_0 = theta_0), plus the white noise.
     """
 
     sample_rate: float = 100.0
@@ -309,9 +313,11 @@ class ExperimentSettings:
     relative_std_H: float = 0.15
     relative_std_gamma: float = 0.05
     reference_temperature_error: float = 1.0
+    angle_lag: float = 0.0
 
     def __post_init__(self):
         check_positive("sample_rate [Hz]", self.sample_rate)
+        check_positive("angle_lag [s]", self.angle_lag, allow_zero=True)
         check_positive("current_max [A]", self.current_max)
         for name in (
             "angle_noise_std",
@@ -957,8 +963,11 @@ class BenderExperiment:
         u = 0.0
         umax = self.settings.current_max
         rec.put(0, s, 0.0)
+        lag = self.dt / (self.settings.angle_lag + self.dt)
+        sensed = s.angle
         for k in range(n):
-            meas[k] = s.angle + noise[k]
+            sensed += lag * (s.angle - sensed)
+            meas[k] = sensed + noise[k]
             if k % every == 0:
                 u, inf = controller.step(float(t[k]), (float(yd[k]), float(dyd[k])), float(meas[k]))
                 if not (0.0 <= u <= umax * (1 + 1e-12)):
