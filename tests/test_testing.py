@@ -411,3 +411,21 @@ def test_numba_configuration_changes_only_on_opt_in(opt_in):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
     unchanged, avx512 = (w == "True" for w in out.stdout.split())
     assert unchanged == (opt_in != "1" or not avx512)  # (this CI host has no AVX-512: always unchanged)
+
+
+# ---------------------------------------------------------------------------- the command line
+def test_hemkit_simulate_runs_the_play_model(play_kind, tmp_path):
+    """The command line builds the registered model from the preset file (in-process: the
+    registration lives in this test module) and writes what the model computes."""
+    from hemkit.cli import main
+
+    path = tmp_path / "play.toml"
+    path.write_text(PLAY_TOML)
+    out = tmp_path / "out"
+    args = ["--duration", "0.1", "--dt", "1e-3", "--frequency", "20", "--amplitude", "2e6"]
+    assert main(["simulate", str(path), "--out", str(out), "--quiet", *args]) == 0
+    data = np.genfromtxt(out / "simulate.csv", delimiter=",", names=True)
+    t, u, y = data["time_s"], data["field_V_per_m"], data["polarization_C_per_m2"]
+    assert t.size == 101 and np.ptp(u) > 3.9e6
+    ref = _play_model(hk.load_preset(path)).simulate(t, u).outputs[0]
+    assert_allclose(y, ref, rtol=1e-12, atol=1e-15)
