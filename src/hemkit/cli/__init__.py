@@ -26,6 +26,7 @@ import re
 import sys
 
 from .. import __version__
+from ..codegen.command import add_parser as _add_export_c
 from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
@@ -55,6 +56,11 @@ NEGATIVE_NUMBER = re.compile(
 
 _clean = clean  # the name the tests and older callers use
 
+def _parser_export_c(sub) -> None:
+    """``export-c`` (hemkit.codegen.command)."""
+    _add_export_c(sub)
+
+
 PARSERS = [
     _parser_demo,
     _parser_simulate,
@@ -65,6 +71,7 @@ PARSERS = [
     _parser_compare,
     _parser_reproduce,
     _parser_presets,
+    _parser_export_c,
 ]
 
 
