@@ -84,13 +84,14 @@ def test_table_models_keep_their_own_levels():
 
 
 def test_compensators_copy_as_their_own_class():
+    """__new__ dispatches on the model only for a new compensator, not when copy re-creates one."""
     import copy
 
     table = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 64), dt=1e-3, table="shifted")
-    for m in (table, _pi(input_range=(-2.0, 2.0))):
-        comp = hk.InverseCompensator(m)
-        comp.step(0.1 if m is table else 0.5)
-        twin = copy.deepcopy(comp)
-        assert type(twin) is type(comp)
-        assert twin.step(0.2 if m is table else 0.7) == comp.step(0.2 if m is table else 0.7)
-    assert type(hk.InverseCompensator(table)) is hk.InverseCompensator
+    assert type(copy.deepcopy(hk.InverseCompensator(table))) is hk.InverseCompensator
+    comp = hk.InverseCompensator(_pi(input_range=(-2.0, 2.0)))
+    comp.step(0.5)
+    twin = copy.deepcopy(comp)
+    assert type(twin) is type(comp) is hk.inverse.ContractCompensator
+    assert twin.step(0.7) == comp.step(0.7)  # independent states, same answer
+    assert twin.step(-0.4) == comp.step(-0.4)
