@@ -56,6 +56,7 @@ def _env(src: Path) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(src)  # only this tree: not a hemkit from the caller's PYTHONPATH
     env.pop("PYTHONSTARTUP", None)
+    env.pop("HEMKIT_PREFER_512", None)  # _common opts the kernel benchmarks in; time the user's default
     return env
 
 
