@@ -404,11 +404,19 @@ class FitProblem:
 
     def _design(self, z):
         """(base, D) for the nonlinear part of ``z``: y_model = base + D @ coefficients (cached)."""
-        key = tuple(np.round(np.asarray(z[: self.n_nonlinear], dtype=float), 15))
+        zn = np.asarray(z[: self.n_nonlinear], dtype=float)
+        key = tuple(np.round(zn, 15))
         with self._lock:
             hit = self._cache.get(key)
         if hit is not None:
             return hit
+        # Simulate with the linear parameters at their reference values (z = 0), never at the
+        # caller's: the entry must be a function of the key alone. Built from the caller's P_R
+        # and 1/eta, ``base = outputs - P_R (2I - 1) - E/eta`` differed in its rounding between
+        # callers, and which caller filled the entry depended on thread timing (the cache is
+        # shared by the multi-start threads and cleared when full): multi-start fits on threads
+        # then ended in different optima (issue 29, item 1; tests/test_calibrate.py).
+        z = np.concatenate([zn, np.zeros(len(self.linear))])
         vals = self.values(z)
         fast = self._fast_path()
         if fast:  # density-only: weights on the stored histories, no model is built
