@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import check_int
+from .._validate import check_choice, check_int
 from ..exceptions import ParameterError
 from ..params import Preset
 from .data import Record
@@ -62,8 +62,27 @@ class FitResult:
     starts : list of float
         Final cost of each start.
     rank_deficient : bool
-        Whether J^T J was numerically singular (a pseudo-inverse was used; some parameters
-        are not identifiable from these data).
+        Whether the Fisher information J^T J was numerically singular (some parameters are
+        not identifiable from these data; see ``flags``).
+    flags : dict
+        Per parameter a tuple of flags: ``'not identifiable'`` (the data do not determine it:
+        zero sensitivity, or a direction of the Fisher information with a negligible
+        eigenvalue that it dominates; its std is inf and its interval the bounds),
+        ``'poorly identified'`` (the 95% interval covers more than the bound box),
+        ``'at lower bound'`` / ``'at upper bound'``.
+    fisher_rank, fisher_condition : int, float
+        Rank and condition number of the column-normalized Fisher information.
+    sensitivity : dict
+        Per parameter the norm of its Jacobian column in noise units (|d r / d z|): 0 means
+        the output does not depend on it.
+    noise_model : str
+        ``'white'`` or ``'ar1'`` (residuals modelled as AR(1) within each record row).
+    autocorrelation : dict
+        Lag-1 autocorrelation of the residuals per output group.
+    effective_samples : dict
+        Effective sample size per output group, n (1 - rho) / (1 + rho).
+    rmse_percent : dict
+        RMS residual in % of the loop height (the peak-to-peak range of the data) per group.
     """
 
     names: list
@@ -85,6 +104,14 @@ class FitResult:
     residuals: np.ndarray = field(repr=False)
     predictions: list = field(repr=False)
     elapsed: float = 0.0
+    flags: dict = field(default_factory=dict)
+    fisher_rank: int = 0
+    fisher_condition: float = 1.0
+    sensitivity: dict = field(default_factory=dict)
+    noise_model: str = "white"
+    autocorrelation: dict = field(default_factory=dict)
+    effective_samples: dict = field(default_factory=dict)
+    rmse_percent: dict = field(default_factory=dict)
 
     @property
     def correlation(self) -> np.ndarray:
@@ -106,15 +133,96 @@ class FitResult:
         return text
 
     def summary(self) -> str:
-        """A plain-text table of the estimates."""
+        """A plain-text table of the estimates, flags and fit statistics."""
         w = max(len(n) for n in self.names)
-        rows = [f"{'parameter':<{w}}  {'estimate':>13}  {'std':>10}  95% interval"]
+        rows = [f"{'parameter':<{w}}  {'estimate':>13}  {'std':>10}  95% interval{'':<26}  flags"]
         for n in self.names:
             lo, hi = self.intervals[n]
-            rows.append(f"{n:<{w}}  {self.values[n]:>13.6g}  {self.std[n]:>10.3g}  [{lo:.6g}, {hi:.6g}]")
+            iv = f"[{lo:.6g}, {hi:.6g}]"
+            unit = self.problem.unit_of(n)
+            rows.append(
+                f"{n:<{w}}  {self.values[n]:>13.6g}  {self.std[n]:>10.3g}  {iv:<38}  "
+                f"{', '.join(self.flags.get(n, ())) or '-'}{f'  [{unit}]' if unit else ''}"
+            )
         for g in self.sigma:
-            rows.append(f"noise sigma ({g}) = {self.sigma[g]:.4g}, rmse = {self.rmse[g]:.4g}")
+            pct = self.rmse_percent.get(g)
+            rows.append(
+                f"noise sigma ({g}) = {self.sigma[g]:.4g}, rmse = {self.rmse[g]:.4g}"
+                + (f" ({pct:.2f}% of the loop height)" if pct is not None else "")
+            )
+            if g in self.autocorrelation:
+                rows.append(
+                    f"residual lag-1 autocorrelation ({g}) = {self.autocorrelation[g]:.3f}, effective "
+                    f"sample size {self.effective_samples[g]:.0f}; noise model {self.noise_model}"
+                )
+        rows.append(
+            f"Fisher information: rank {self.fisher_rank} of {len(self.names)}, condition "
+            f"{self.fisher_condition:.3g}"
+        )
+        bad = [n for n in self.names if "not identifiable" in self.flags.get(n, ())]
+        if bad:
+            rows.append(f"not identifiable from these data: {', '.join(bad)} (fix them or change the data)")
+        strong = self.strong_correlations()
+        if strong:
+            rows.append("strong correlations: " + "; ".join(f"{a}~{b} {c:+.3f}" for a, b, c in strong))
         return "\n".join(rows)
+
+    def strong_correlations(self, threshold: float = 0.95) -> list:
+        """Pairs of identifiable parameters with |correlation| > ``threshold``."""
+        c = self.correlation
+        ok = [k for k, n in enumerate(self.names) if "not identifiable" not in self.flags.get(n, ())]
+        out = []
+        for i in ok:
+            for j in ok:
+                if j > i and abs(c[i, j]) > threshold:
+                    out.append((self.names[i], self.names[j], float(c[i, j])))
+        return out
+
+    def report_lines(self) -> list[str]:
+        """Markdown of the least-squares results (table with flags, correlations, residual stats)."""
+        lines = [
+            "| parameter | estimate | std | 95% interval | unit | flags |",
+            "|---|---|---|---|---|---|",
+        ]
+        for n in self.names:
+            lo, hi = self.intervals[n]
+            flags = ", ".join(self.flags.get(n, ())) or "-"
+            lines.append(
+                f"| {n} | {self.values[n]:.6g} | {self.std[n]:.3g} | [{lo:.6g}, {hi:.6g}] | "
+                f"{self.problem.unit_of(n) or '-'} | {flags} |"
+            )
+        lines += ["", f"Fisher information (column-normalized): rank {self.fisher_rank} of "
+                  f"{len(self.names)}, condition number {self.fisher_condition:.3g}."]  # fmt: skip
+        bad = [n for n in self.names if "not identifiable" in self.flags.get(n, ())]
+        if bad:
+            lines.append(
+                f"**Not identifiable from these data: {', '.join(bad)}.** The output does not "
+                "(or only through a combination with other parameters) depend on them; their "
+                "intervals are the bounds. Fix them at known values or use data that excite them."
+            )
+        at = [n for n in self.names if any(f.startswith("at ") for f in self.flags.get(n, ()))]
+        if at:
+            lines.append(f"**At a bound: {', '.join(at)}** (the interval is one-sided; widen the bounds "
+                         "or check the model).")  # fmt: skip
+        lines += ["", "Noise and residuals:", ""]
+        for g in self.sigma:
+            pct = self.rmse_percent.get(g, float("nan"))
+            lines.append(
+                f"- {g}: sigma {self.sigma[g]:.4g}, RMS {self.rmse[g]:.4g} ({pct:.2f}% of the loop "
+                f"height), lag-1 autocorrelation {self.autocorrelation.get(g, float('nan')):.3f}, "
+                f"effective sample size {self.effective_samples.get(g, float('nan')):.0f}"
+            )
+        why = " (residuals autocorrelated: AR(1) sandwich covariance)" if self.noise_model == "ar1" else ""
+        lines.append(f"- noise model for the intervals: {self.noise_model}{why}")
+        c = self.correlation
+        ok = {k for k, n in enumerate(self.names) if "not identifiable" not in self.flags.get(n, ())}
+        if len(self.names) > 1:
+            head = " | ".join(f"{k}" for k in range(len(self.names)))
+            lines += ["", "Correlations:", "", f"| | {head} |", "|---|" + "---|" * len(self.names)]
+            for i, n in enumerate(self.names):
+                cells = [f"{c[i, j]:+.2f}" if i in ok and j in ok else "-" for j in range(len(self.names))]
+                lines.append(f"| {i} {n} | " + " | ".join(cells) + " |")
+        return lines
 
 
 def _weights(problem: FitProblem, sigma_groups=None) -> np.ndarray:
@@ -184,6 +292,7 @@ def fit(
     ftol: float = 1e-8,
     max_nfev: int | None = None,
     diff_step: float = 1e-5,
+    noise: str = "auto",
     **problem_options,
 ) -> FitResult:
     """Least-squares fit of model parameters (and nuisance terms) to measured records.
@@ -206,6 +315,12 @@ def fit(
         ``starts > 1``). Results do not depend on the executor.
     xtol, ftol, max_nfev, diff_step
         Passed to ``scipy.optimize.least_squares``.
+    noise : {'auto', 'white', 'ar1'}, default 'auto'
+        Noise model of the covariance. ``'white'``: independent errors, sigma^2 (J^T J)^-1.
+        ``'ar1'``: errors AR(1) within each record row with the lag-1 autocorrelation rho of
+        the residuals, the sandwich (J^T J)^-1 J^T R J (J^T J)^-1 with R_ij = rho^|i-j|.
+        ``'auto'``: AR(1) when rho exceeds the white-noise 95% band 1.96 / sqrt(n) in some
+        group (residuals of a misfitted hysteresis loop are smooth: rho ~ 0.95).
 
     Returns
     -------
@@ -214,6 +329,7 @@ def fit(
     import time
 
     t0 = time.perf_counter()
+    check_choice("noise", noise, ("auto", "white", "ar1"))
     if isinstance(data, FitProblem):
         if preset is not None or fit or problem_options:
             raise ParameterError("give either a FitProblem or records with preset/fit options, not both")
@@ -257,20 +373,61 @@ def fit(
     if problem.known_sigma() is None:
         w = _weights(problem, sig)  # residuals / sigma_hat: J^T J is then the Fisher information
     jac = jacobian(problem, z, w)
-    jtj = jac.T @ jac
-    cond = np.linalg.cond(jtj) if jtj.size else 1.0
-    rank_def = not np.isfinite(cond) or cond > 1e14
-    cov = np.linalg.pinv(jtj) if rank_def else np.linalg.inv(jtj)
     res = problem.residuals(z)
-    sd_z = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    values = problem.values(z)
-    std, intervals = {}, {}
-    for k, s in enumerate(problem.specs):
-        std[s.name] = abs(s.dx_dz(z[k])) * sd_z[k]
-        a, b = float(s.from_z(z[k] - Z95 * sd_z[k])), float(s.from_z(z[k] + Z95 * sd_z[k]))
-        intervals[s.name] = (min(a, b), max(a, b))
     g = problem.group_index()
+    blocks = _row_blocks(problem)
+    rho = {n: _lag1(res, [b for b in blocks if g[b.start] == k]) for k, n in enumerate(problem.groups)}
+    n_g = {n: int(np.sum(g == k)) for k, n in enumerate(problem.groups)}
+    if noise == "auto":
+        noise = "ar1" if any(rho[n] > Z95 / math.sqrt(n_g[n]) for n in rho) else "white"
+    ident = _identifiability(problem, z, jac)
+    keep = ident["keep"]
+    cov = np.zeros((problem.n_params, problem.n_params))
+    if keep.size:
+        js = jac[:, keep]
+        a_inv = np.linalg.inv(js.T @ js)
+        if noise == "ar1":
+            rg = np.array([rho[problem.groups[gk]] for gk in g])
+            meat = js.T @ _ar1_apply(js, rg, blocks)
+            cov_s = a_inv @ meat @ a_inv
+        else:
+            cov_s = a_inv
+        cov[np.ix_(keep, keep)] = 0.5 * (cov_s + cov_s.T)
+    lo_z, hi_z = problem.z_bounds()
+    values = problem.values(z)
+    std, intervals, flags = {}, {}, {}
+    for k, s in enumerate(problem.specs):
+        f = []
+        if k not in keep:
+            f.append("not identifiable")
+            # no information: a uniform prior on the (finite) box, for the samplers' proposals
+            width = hi_z[k] - lo_z[k] if np.isfinite(hi_z[k] - lo_z[k]) else 1.0
+            cov[k, k] = width**2 / 12.0
+            std[s.name] = math.inf
+            intervals[s.name] = (float(s.lower), float(s.upper))
+        else:
+            sd = math.sqrt(max(cov[k, k], 0.0))
+            std[s.name] = abs(s.dx_dz(z[k])) * sd
+            a = max(z[k] - Z95 * sd, lo_z[k])  # intervals never cross the bounds
+            b = min(z[k] + Z95 * sd, hi_z[k])
+            xa, xb = float(s.from_z(a)), float(s.from_z(b))
+            intervals[s.name] = (min(xa, xb), max(xa, xb))
+            if z[k] - Z95 * sd <= lo_z[k] and z[k] + Z95 * sd >= hi_z[k]:
+                f.append("poorly identified")
+        tol = 1e-6 * max(1.0, abs(z[k]))
+        if z[k] <= lo_z[k] + tol:
+            f.append("at lower bound")
+        elif z[k] >= hi_z[k] - tol:
+            f.append("at upper bound")
+        flags[s.name] = tuple(f)
+    rank_def = bool(ident["rank"] < problem.n_params)
     rmse = {n: float(np.sqrt(np.mean(res[g == k] ** 2))) for k, n in enumerate(problem.groups)}
+    y = problem.data()
+    pct = {}
+    for k, n in enumerate(problem.groups):
+        height = float(np.ptp(y[g == k]))
+        pct[n] = 100.0 * rmse[n] / height if height > 0 else math.nan
+    ess = {n: n_g[n] * (1 - rho[n]) / (1 + rho[n]) if rho[n] > 0 else float(n_g[n]) for n in rho}
     return FitResult(
         names=problem.names,
         values=values,
@@ -286,11 +443,19 @@ def fit(
         cost=float(best[1]),
         nfev=int(nfev),
         starts=[float(r[1]) for r in results],
-        rank_deficient=bool(rank_def),
+        rank_deficient=rank_def,
         problem=problem,
         residuals=res,
         predictions=problem.predictions_by_record(z),
         elapsed=time.perf_counter() - t0,
+        flags=flags,
+        fisher_rank=int(ident["rank"]),
+        fisher_condition=float(ident["condition"]),
+        sensitivity=dict(zip(problem.names, map(float, ident["sensitivity"]), strict=True)),
+        noise_model=noise,
+        autocorrelation=rho,
+        effective_samples=ess,
+        rmse_percent=pct,
     )
 
 
@@ -306,3 +471,73 @@ def _group_sigma(problem: FitProblem, z) -> np.ndarray:
         dof = max(rk.size - p * rk.size / n, 1.0)
         out.append(math.sqrt(float(rk @ rk) / dof) or 1e-300)
     return np.array(out)
+
+
+#: eigenvalues of the column-normalized Fisher information below this fraction of the largest
+#: are a non-identifiable direction (relative double-precision noise of J^T J is ~1e-16 cond)
+FISHER_RTOL = 1e-10
+
+
+def _identifiability(problem: FitProblem, z, jac) -> dict:
+    """Sensitivities, rank and condition of the Fisher information; the identifiable subset.
+
+    Columns with zero norm (the output does not depend on the parameter) are dropped first;
+    then, while the column-normalized information D^-1 J^T J D^-1 has an eigenvalue below
+    ``FISHER_RTOL`` times the largest, the parameter with the largest component in that
+    eigenvector is dropped (it is the one the data cannot separate from the others).
+    """
+    sens = np.linalg.norm(jac, axis=0)
+    n = sens.size
+    top = float(sens.max()) if n else 0.0
+    keep = [k for k in range(n) if top > 0 and sens[k] > 1e-12 * top]
+
+    def normalized_eigh(cols):
+        js = jac[:, cols] / sens[cols]
+        return np.linalg.eigh(js.T @ js)
+
+    if len(keep) < n:
+        cond = math.inf
+    else:
+        ev = normalized_eigh(keep)[0]
+        cond = float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+    while keep:
+        ev, vec = normalized_eigh(keep)
+        if ev[0] > FISHER_RTOL * ev[-1]:
+            break
+        keep.pop(int(np.argmax(np.abs(vec[:, 0]))))
+    return {"keep": np.array(keep, dtype=int), "rank": len(keep), "condition": cond, "sensitivity": sens}
+
+
+def _row_blocks(problem: FitProblem) -> list[slice]:
+    """Slices of the stacked data, one per record row (errors are correlated within a row)."""
+    out, a = [], 0
+    for r in problem.records:
+        for _ in r.output_names:
+            out.append(slice(a, a + r.n_times))
+            a += r.n_times
+    return out
+
+
+def _lag1(res, blocks) -> float:
+    """Pooled lag-1 autocorrelation sum r_t r_{t-1} / sum r_t^2 of the residual blocks."""
+    num = sum(float(res[b][1:] @ res[b][:-1]) for b in blocks)
+    den = sum(float(res[b] @ res[b]) for b in blocks)
+    return float(np.clip(num / den, -0.999, 0.999)) if den > 0 else 0.0
+
+
+def _ar1_apply(x, rho, blocks) -> np.ndarray:
+    """R x for the block-diagonal AR(1) correlation R_ij = rho^|i-j| (x of shape (n, p)).
+
+    Within a block (R x)_i = sum_j rho^|i-j| x_j = f_i + b_i - x_i with the forward and
+    backward recursions f_i = x_i + rho f_{i-1}, b_i = x_i + rho b_{i+1}: O(n p), no n x n matrix.
+    """
+    from scipy.signal import lfilter
+
+    out = np.empty_like(x)
+    for blk in blocks:
+        xb = x[blk]
+        r = float(rho[blk.start])
+        f = lfilter([1.0], [1.0, -r], xb, axis=0)
+        b = lfilter([1.0], [1.0, -r], xb[::-1], axis=0)[::-1]
+        out[blk] = f + b - xb
+    return out

@@ -279,16 +279,37 @@ class FitProblem:
                 if nz.leakage and out == "polarization":
                     t = r.time_base(self.nominal_rate)
                     q = float(np.abs(_cumtrapz(r.inputs[0], t)).max()) or 1.0
-                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q)
+                    # a conductivity is >= 0 (J = g E): a negative g is the fit trading
+                    # hysteresis for an unphysical gain, not a leakage (issue 29, item 5)
+                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q, lower=0.0)
         self.weight_field = weights[0] if weights else None
         self.specs = self.nonlinear + self.linear
         names = [s.name for s in self.specs]
         if len(set(names)) != len(names):
             raise ParameterError(f"record names must be distinct (parameter names {names})")
 
-    def _add_lin(self, name, kind, record, row, output, scale) -> None:
-        self.linear.append(FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale))
+    def _add_lin(self, name, kind, record, row, output, scale, lower=-np.inf) -> None:
+        spec = FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale)
+        if lower > -np.inf:  # linear terms may start on a bound: the bounded linear solve
+            object.__setattr__(spec, "lower", float(lower))  # (BVLS) never needs an interior start
+        self.linear.append(spec)
         self.terms.append(LinearTerm(name, kind, record, row, output))
+
+    def unit_of(self, name: str) -> str:
+        """SI unit of a fitted scalar (nuisance units follow the time base: per second or per sample)."""
+        base, _, rest = name.partition("[")
+        out_units = dict(zip(self.cls.output_names, self.cls.output_units, strict=True))
+        timed = all(r.timepts is not None for r in self.records) or self.nominal_rate is not None
+        per = "s" if timed else "sample"
+        if base == "offset":
+            return out_units.get(rest.rstrip("]").split(":")[-1], "")
+        if base == "drift":
+            return f"{out_units.get(rest.rstrip(']').split(':')[-1], '')}/{per}"
+        if base == "leakage":
+            return "S/m" if timed else "S/m x s/sample (no time base)"
+        if base == "field_shift":
+            return "V/m"
+        return _PARAMETER_UNITS.get(base, "")
 
     # ------------------------------------------------------------------ layout
     @property
@@ -783,6 +804,19 @@ class FitProblem:
     def __setstate__(self, d):
         self.__dict__.update(d)
         self._lock = threading.Lock()
+
+
+#: units of the common fitted parameters (the dataclass docstrings give all of them)
+_PARAMETER_UNITS = {
+    "remanence_polarization": "C/m^2",
+    "inverse_susceptibility": "m/F",
+    "coercive_mean": "V/m",
+    "coercive_log_std": "-",
+    "interaction_std": "V/m",
+    "relaxation_time": "s",
+    "thermal_beta": "C/m^2",
+    "susceptibility": "F/m",
+}
 
 
 def _cumtrapz(u, t) -> np.ndarray:
