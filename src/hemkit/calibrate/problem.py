@@ -233,7 +233,7 @@ class FitProblem:
             "susceptibility": "amplitude",
         }
         if p.kind == "ferro180":
-            if self.rates == "activation":
+            if self.rates in ("activation", "activation_quadratic"):  # barrier 2 P_R gamma
                 lin_amp.pop("remanence_polarization")
             if self.rates == "thermal":
                 lin_amp.pop("inverse_susceptibility")
