@@ -14,7 +14,9 @@ conditional after every step.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
@@ -25,8 +27,19 @@ import numpy as np
 
 from .._validate import as_finite_array, check_choice, check_int, check_positive
 from ..exceptions import ParameterError
+from .diagnostics import summarize
 
-__all__ = ["Chain", "Posterior", "dram", "sample_posterior"]
+__all__ = ["Chain", "Posterior", "SamplingInterrupted", "dram", "sample_posterior"]
+
+#: samples between two checks of the stop flag (a few ms of model evaluations)
+STOP_CHECK = 10
+#: convergence thresholds of the posterior warnings (Vehtari et al. 2021: R-hat < 1.01, ESS > 400)
+RHAT_MAX = 1.01
+ESS_MIN = 400.0
+
+
+class SamplingInterrupted(KeyboardInterrupt):
+    """A chain stopped by its stop flag (Ctrl-C in the thread that runs the sampler)."""
 
 
 @dataclass(frozen=True)
@@ -91,6 +104,7 @@ def dram(
     scale: float | None = None,
     seed=0,
     progress: Callable | None = None,
+    stop=None,
 ) -> Chain:
     """Sample with delayed-rejection adaptive Metropolis.
 
@@ -129,6 +143,9 @@ def dram(
     seed : int or numpy.random.Generator
     progress : callable, optional
         ``progress(i, n_samples)`` every 1% of the chain.
+    stop : threading.Event, optional
+        Checked every ``STOP_CHECK`` samples; when set, the chain raises
+        :class:`SamplingInterrupted` (how Ctrl-C reaches chains running on worker threads).
 
     Returns
     -------
@@ -204,6 +221,8 @@ def dram(
     count = 1
     tick = max(n // 100, 1)
     for i in range(n):
+        if stop is not None and i % STOP_CHECK == 0 and stop.is_set():
+            raise SamplingInterrupted(f"sampling stopped at sample {i} of {n}")
         cur = logpost(ss, lp)
         y1 = x + chol @ rng.standard_normal(d)
         v1, lp1 = target_parts(y1)
@@ -286,6 +305,12 @@ class Posterior:
     chains : list of Chain
     burn_in : int
     backend : str
+    noise_model : str
+        ``'white'`` or ``'ar1'`` (the likelihood of AR(1) errors at the fit's lag-1
+        autocorrelation, see :func:`sample_posterior`).
+    diagnostics : tuple of str
+        Convergence problems found (R-hat > 1.01 or ESS < 400 for a parameter); each was
+        also issued as a :class:`~hemkit.exceptions.HemkitWarning`.
     """
 
     names: list
@@ -298,6 +323,8 @@ class Posterior:
     backend: str = "dram"
     problem: object = field(default=None, repr=False)
     elapsed: float = 0.0
+    noise_model: str = "white"
+    diagnostics: tuple = ()
 
     @property
     def flat(self) -> np.ndarray:
@@ -341,6 +368,8 @@ class Posterior:
         if self.sigma2 is not None:
             for k, g in enumerate(self.groups):
                 rows.append(f"noise sigma ({g}): posterior mean {np.sqrt(self.sigma2[..., k]).mean():.4g}")
+        rows.append(f"noise model {self.noise_model}")
+        rows += [f"WARNING: {d}" for d in self.diagnostics]
         return "\n".join(rows)
 
     def to_npz(self, path) -> Path:
@@ -359,10 +388,29 @@ class Posterior:
         return path
 
 
-def _problem_ss(problem, known):
+def _problem_ss(problem, known, rho=None):
+    """Per-group sums of squares of z (AR(1)-whitened with ``rho`` per group), and n per group.
+
+    With AR(1) errors of marginal variance sigma^2 and lag-1 correlation rho within a record
+    row, r' R^-1 r = r_0^2 + sum_{t>=1} (r_t - rho r_{t-1})^2 / (1 - rho^2): the Gaussian
+    likelihood is that of independent errors with this SS (det R is constant for fixed rho),
+    so the conjugate variance update and emcee's integrated likelihood apply unchanged.
+    """
     g = problem.group_index()
     data = problem.data()
     ng = len(problem.groups)
+    blocks = []
+    a = 0
+    for r in problem.records:
+        for _ in r.output_names:
+            blocks.append(slice(a, a + r.n_times))
+            a += r.n_times
+    if rho is not None:
+        rv = np.array([rho[n] for n in problem.groups])
+        rr = rv[g]
+        lag = np.ones(g.size, dtype=bool)
+        for b in blocks:
+            lag[b.start] = False  # the first sample of a row has no predecessor
 
     def ss(z):
         if not problem.feasible(z):
@@ -373,9 +421,38 @@ def _problem_ss(problem, known):
             return np.full(ng, np.inf)
         if known is not None:
             r = r / known
+        if rho is not None:
+            e = r.copy()
+            e[1:] = np.where(lag[1:], (r[1:] - rr[1:] * r[:-1]) / np.sqrt(1.0 - rr[1:] ** 2), r[1:])
+            r = e
         return np.bincount(g, weights=r * r, minlength=ng)
 
     return ss, np.bincount(g, minlength=ng)
+
+
+def _convergence_warnings(summary: dict, backend: str) -> tuple:
+    """Messages for parameters with R-hat > RHAT_MAX or ESS < ESS_MIN (also warned)."""
+    import warnings
+
+    from ..exceptions import HemkitWarning
+
+    bad = []
+    for name, v in summary.items():
+        why = []
+        if not v["rhat"] <= RHAT_MAX:
+            why.append(f"R-hat {v['rhat']:.3f} > {RHAT_MAX}")
+        if not v["ess"] >= ESS_MIN:
+            why.append(f"ESS {v['ess']:.0f} < {ESS_MIN:.0f}")
+        if why:
+            bad.append(f"{name}: {', '.join(why)}")
+    if not bad:
+        return ()
+    msg = (
+        f"{backend} posterior not converged for {len(bad)} parameter(s) ({'; '.join(bad)}); "
+        "run longer chains (n_samples), more chains, or fix poorly identified parameters"
+    )
+    warnings.warn(msg, HemkitWarning, stacklevel=3)
+    return (msg,)
 
 
 def sample_posterior(
@@ -388,6 +465,7 @@ def sample_posterior(
     seed: int = 0,
     executor: Executor | None = None,
     progress: Callable | None = None,
+    noise: str | None = None,
     **options,
 ) -> Posterior:
     """Sample the posterior of a least-squares fit (uniform priors on the scaled box).
@@ -413,6 +491,9 @@ def sample_posterior(
         Default a local thread pool when ``chains > 1``.
     progress : callable, optional
         ``progress(done, total)`` (chain 0 for DRAM).
+    noise : {'white', 'ar1'}, optional
+        Likelihood: independent errors, or AR(1) errors within each record row at the fit's
+        lag-1 residual autocorrelation (default: the fit's ``noise_model``).
     options
         Passed to :func:`dram` (``adapt_start``, ``adapt_interval``, ``dr_scale``,
         ``prior_n0``); unknown names are rejected.
@@ -426,8 +507,11 @@ def sample_posterior(
     bad = set(options) - valid
     if bad:
         raise ParameterError(f"unknown option(s) {sorted(bad)}; valid: {', '.join(sorted(valid))}")
+    noise = getattr(fit_result, "noise_model", "white") if noise is None else noise
+    check_choice("noise", noise, ("white", "ar1"))
     known = problem.known_sigma()
-    ss_fun, n_obs = _problem_ss(problem, known)
+    rho = fit_result.autocorrelation if noise == "ar1" else None
+    ss_fun, n_obs = _problem_ss(problem, known, rho)
     lo, hi = problem.z_bounds()
     z0 = np.asarray(fit_result.z, dtype=float)
     d = z0.size
@@ -438,7 +522,9 @@ def sample_posterior(
     if not 0 <= burn < n:
         raise ParameterError(f"burn_in must be in [0, n_samples), got {burn}")
     if backend == "emcee":
-        return _emcee(problem, fit_result, ss_fun, n_obs, lo, hi, n, burn, seed, progress, t0)
+        post = _emcee(problem, fit_result, ss_fun, n_obs, lo, hi, n, burn, seed, progress, t0)
+        diag = _convergence_warnings(post.summary(), "emcee")
+        return dataclasses.replace(post, noise_model=noise, diagnostics=diag)
     sigma2 = [fit_result.sigma[g] ** 2 for g in problem.groups] if known is None else np.ones(len(n_obs))
 
     def one(k):
@@ -464,15 +550,23 @@ def sample_posterior(
             upper=hi,
             seed=rng,
             progress=progress if k == 0 else None,
+            stop=stop,
             **options,
         )
 
+    stop = threading.Event()
     if chains == 1:
         results = [one(0)]
+    elif executor is None:
+        results = _run_interruptible(one, chains, stop)
     else:
-        from ..uq.executors import map_tasks  # threads by default, any Executor, or a dask Client
+        from ..uq.executors import map_tasks  # any Executor, or a dask Client
 
-        results = map_tasks(one, [(k,) for k in range(chains)], executor)
+        try:
+            results = map_tasks(one, [(k,) for k in range(chains)], executor)
+        except KeyboardInterrupt:
+            stop.set()  # chains on threads of a caller's pool stop at their next check
+            raise
     sz = np.stack([c.samples[burn:] for c in results])
     sig = None if results[0].sigma2 is None else np.stack([c.sigma2[burn:] for c in results])
     return Posterior(
@@ -486,7 +580,38 @@ def sample_posterior(
         "dram",
         problem,
         time.perf_counter() - t0,
+        noise,
+        _convergence_warnings(summarize(sz, problem.names), "DRAM"),
     )
+
+
+def _run_interruptible(one, chains, stop):
+    """Chains on a local thread pool; Ctrl-C sets ``stop`` so the workers end within a chunk.
+
+    ``ThreadPoolExecutor.__exit__`` would wait for every chain to finish (33 s at 8,000
+    samples in issue 29): wait in short slices instead, and on KeyboardInterrupt set the
+    flag, wait for the workers (each checks it every STOP_CHECK samples) and re-raise.
+    """
+    from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
+
+    from ..uq.executors import default_workers
+
+    pool = ThreadPoolExecutor(max_workers=min(default_workers(), chains))
+    futures = [pool.submit(one, k) for k in range(chains)]
+    try:
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=0.1, return_when=FIRST_EXCEPTION)
+            for f in done:
+                if f.exception() is not None:
+                    stop.set()
+                    raise f.exception()
+        return [f.result() for f in futures]
+    except KeyboardInterrupt:
+        stop.set()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _physical(problem, sz):

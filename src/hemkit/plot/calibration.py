@@ -80,19 +80,27 @@ def plot_residuals(fit_result):
     return fig
 
 
-def plot_chains(posterior, *, max_params: int = 8):
-    """Trace plots of each parameter (every chain) after burn-in."""
-    names = posterior.names[:max_params]
-    fig, axes = subplots(
-        len(names), 1, figsize=(7, 1.5 * len(names) + 0.5), layout="constrained", sharex=True, squeeze=False
-    )
+def plot_chains(posterior, *, max_params: int | None = None):
+    """Trace plots of every parameter (every chain) after burn-in, in columns of <= 10 panels.
+
+    ``max_params`` limits the number of panels (default: all parameters).
+    """
+    names = posterior.names if max_params is None else posterior.names[:max_params]
+    ncol = int(np.ceil(len(names) / 10))
+    nrow = int(np.ceil(len(names) / ncol))
+    fig, axes = subplots(nrow, ncol, figsize=(6 * ncol, 1.5 * nrow + 0.5), layout="constrained",
+                         sharex=True, squeeze=False)  # fmt: skip
     for k, name in enumerate(names):
-        ax = axes[k, 0]
+        ax = axes[k % nrow, k // nrow]
         for c in range(posterior.samples.shape[0]):
             ax.plot(posterior.samples[c, :, k], lw=0.4, alpha=0.8)
         ax.set_ylabel(name, fontsize=7)
+        ax.tick_params(labelsize=7)
         ax.grid(True, alpha=0.3)
-    axes[-1, 0].set_xlabel("iteration after burn-in")
+    for k in range(len(names), nrow * ncol):
+        axes[k % nrow, k // nrow].set_visible(False)
+    for c in range(ncol):
+        axes[-1, c].set_xlabel("iteration after burn-in")
     return fig
 
 
@@ -109,10 +117,15 @@ def _kde(x, grid):
     return np.exp(-0.5 * z * z).sum(axis=1) / (sub.size * h * np.sqrt(2 * np.pi))
 
 
-def plot_marginals(posterior, *, truth: dict | None = None, level: float = 0.95, max_params: int = 9):
-    """Marginal posterior densities with mean and equal-tailed interval (seed Fig. 4.6 style)."""
-    names = posterior.names[:max_params]
-    ncol = min(len(names), 3)
+def plot_marginals(
+    posterior, *, truth: dict | None = None, level: float = 0.95, max_params: int | None = None
+):
+    """Marginal posterior densities with mean and equal-tailed interval (seed Fig. 4.6 style).
+
+    One panel per parameter (all of them unless ``max_params`` is given), up to 4 per row.
+    """
+    names = posterior.names if max_params is None else posterior.names[:max_params]
+    ncol = min(len(names), 3 if len(names) <= 9 else 4)
     nrow = int(np.ceil(len(names) / ncol))
     fig, axes = subplots(nrow, ncol, figsize=(3.6 * ncol, 2.8 * nrow), layout="constrained", squeeze=False)
     flat = posterior.flat
