@@ -527,7 +527,7 @@ def sample_posterior(
         return dataclasses.replace(post, noise_model=noise, diagnostics=diag)
     sigma2 = [fit_result.sigma[g] ** 2 for g in problem.groups] if known is None else np.ones(len(n_obs))
 
-    def one(k):
+    def one(k, stop=None):  # no Event in the closure: it must pickle for dask and processes
         rng = np.random.default_rng([seed, k])
         x0 = z0.copy()
         if k > 0:  # over-dispersed start: a draw from 2 x the LSQ covariance, kept feasible
@@ -554,19 +554,14 @@ def sample_posterior(
             **options,
         )
 
-    stop = threading.Event()
     if chains == 1:
         results = [one(0)]
     elif executor is None:
-        results = _run_interruptible(one, chains, stop)
-    else:
-        from ..uq.executors import map_tasks  # any Executor, or a dask Client
+        results = _run_interruptible(one, chains, threading.Event())
+    else:  # a caller's Executor or dask Client: interrupted as that executor handles it
+        from ..uq.executors import map_tasks
 
-        try:
-            results = map_tasks(one, [(k,) for k in range(chains)], executor)
-        except KeyboardInterrupt:
-            stop.set()  # chains on threads of a caller's pool stop at their next check
-            raise
+        results = map_tasks(one, [(k,) for k in range(chains)], executor)
     sz = np.stack([c.samples[burn:] for c in results])
     sig = None if results[0].sigma2 is None else np.stack([c.sigma2[burn:] for c in results])
     return Posterior(
@@ -597,7 +592,7 @@ def _run_interruptible(one, chains, stop):
     from ..uq.executors import default_workers
 
     pool = ThreadPoolExecutor(max_workers=min(default_workers(), chains))
-    futures = [pool.submit(one, k) for k in range(chains)]
+    futures = [pool.submit(one, k, stop) for k in range(chains)]
     try:
         pending = set(futures)
         while pending:

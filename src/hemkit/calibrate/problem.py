@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import check_choice, reject_unknown
+from .._validate import reject_unknown
 from ..exceptions import ParameterError
 from ..grid import quadrature
 from ..params import GridParams, Preset, load_preset
@@ -39,12 +39,10 @@ STATE_BYTES = 64 * 2**20
 
 
 def model_class(kind: str):
-    """The model class of a preset kind."""
-    from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
+    """The model class of a preset kind (the model registry's)."""
+    from ..models.registry import model_class as registered
 
-    classes = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}
-    check_choice("model kind", kind, classes)
-    return classes[kind]
+    return registered(kind)
 
 
 @dataclass(frozen=True)
@@ -128,9 +126,7 @@ class FitProblem:
         if isinstance(grid, int):
             grid = GridParams(grid, grid)
         self.grid = grid if grid is not None else self.preset.grid
-        self.rates = (
-            rates or self.preset.rates or ("thermal" if self.preset.kind != "ferro90" else "activation")
-        )
+        self.rates = rates or self.preset.rates or self.cls.default_rates
         self.method = method or "implicit_euler"
         self.nominal_rate = nominal_rate
         if isinstance(fit, str):
@@ -199,26 +195,27 @@ class FitProblem:
                 )
             if r.nuisance.leakage and "polarization" not in r.output_names:
                 raise ParameterError(f"record {r.name!r}: leakage needs a measured polarization")
-            if (r.nuisance.leakage or r.nuisance.field_shift) and self.preset.kind == "sma":
+            field = m.control_input == "field"
+            if (r.nuisance.leakage or r.nuisance.field_shift) and not field:
                 raise ParameterError("leakage and field_shift apply to ferroelectric records only")
-            inp = self.preset.input if self.check_range else None
-            if inp is not None and self.preset.kind != "sma":
-                lo, hi = inp.field_min, inp.field_max
-                u = r.inputs[0]
+            span = m.control_range(self.preset.input) if self.check_range else None
+            if span is not None:
+                lo, hi = span
+                ci = m.input_names.index(m.control_input)
+                unit = m.input_units[ci]
+                u = r.inputs[ci]
                 tol = 1e-9 * (hi - lo)
                 if u.min() < lo - tol or u.max() > hi + tol:
-                    raise ParameterError(
-                        f"record {r.name!r}: the field spans [{u.min():.6g}, {u.max():.6g}] V/m, outside the "
-                        f"model's input range [{lo:.6g}, {hi:.6g}] V/m ([input] of preset "
-                        f"{self.preset.name!r}); check the units (thickness, V vs V/m) or widen the range"
+                    hint = (
+                        "check the units (thickness, V vs V/m) or widen the range"
+                        if field
+                        else "check the units or widen the range"
                     )
-            elif inp is not None:
-                temp = r.inputs[1]
-                lo, hi = inp.temperature_min, inp.temperature_max
-                if temp.min() < lo or temp.max() > hi:
                     raise ParameterError(
-                        f"record {r.name!r}: the temperature spans [{temp.min():.6g}, {temp.max():.6g}] K, "
-                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] K"
+                        f"record {r.name!r}: the {m.control_input} spans [{u.min():.6g}, "
+                        f"{u.max():.6g}] {unit}, "
+                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] {unit} ([input] of preset "
+                        f"{self.preset.name!r}); {hint}"
                     )
 
     def _build_terms(self, fit, bounds, linear) -> None:
@@ -227,21 +224,8 @@ class FitProblem:
         if len(weights) > 1:
             raise ParameterError(f"fit one mixture-weight vector at a time, got {weights}")
         amp_ok = linear and not weights
-        lin_amp = {
-            "remanence_polarization": "amplitude",
-            "inverse_susceptibility": "inverse_amplitude",
-            "susceptibility": "amplitude",
-        }
-        if p.kind == "ferro180":
-            if self.rates in ("activation", "activation_quadratic"):  # barrier 2 P_R gamma
-                lin_amp.pop("remanence_polarization")
-            if self.rates == "thermal":
-                lin_amp.pop("inverse_susceptibility")
-            lin_amp.pop("susceptibility")
-        elif p.kind == "ferro90":
-            lin_amp = {"susceptibility": "amplitude"}
-        else:
-            lin_amp = {}
+        # output amplitudes the rates do not contain, from the model (eq. 2.7, eq. 2.26)
+        self.linear_params = {lp.name: lp for lp in self.cls.linear_parameters(self.rates)}
         self.nonlinear: list[FitParameter] = []
         self.linear: list[FitParameter] = []
         self.terms: list[LinearTerm] = []
@@ -255,9 +239,11 @@ class FitProblem:
                     self.terms.append(LinearTerm(f"{n}[{k}]", "weight", field=n, index=k))
                 continue
             spec = FitParameter.default(n, preset_value(p, n), bounds.get(n))
-            if amp_ok and n in lin_amp:
+            lp = self.linear_params.get(n)
+            if amp_ok and lp is not None:
                 self.linear.append(spec)
-                self.terms.append(LinearTerm(n, lin_amp[n], output="polarization"))
+                kind = "inverse_amplitude" if lp.reciprocal else "amplitude"
+                self.terms.append(LinearTerm(n, kind, output=lp.output))
             else:
                 self.nonlinear.append(spec)
         for i, r in enumerate(self.records):
@@ -417,7 +403,7 @@ class FitProblem:
         out = []
         for i, r in enumerate(self.records):
             u = r.inputs.copy()
-            u[0] -= self._shift(vals, i) if self.preset.kind != "sma" else 0.0
+            u[0] -= self._shift(vals, i) if self.cls.control_input == "field" else 0.0
             t = r.time_base(self.nominal_rate)
             resp = model.simulate(t, u[0] if u.shape[0] == 1 else u, initial_state=r.initial_state)
             out.append((resp.outputs, resp.integrals, u[0]))
@@ -470,8 +456,8 @@ class FitProblem:
                 for c, term in enumerate(self.terms):
                     if term.kind == "weight":
                         d[:, c] = comps[term.index][i][0][o] - last_out[o]
-                    elif term.kind in ("amplitude", "inverse_amplitude") and name == "polarization":
-                        col = self._amplitude_column(term.name, u, last_int)
+                    elif term.kind in ("amplitude", "inverse_amplitude") and name == term.output:
+                        col = self.linear_params[term.name].column(u, last_int)
                         cur = self._coefficient(term, getattr(material, term.name))
                         base -= cur * col
                         d[:, c] = col
@@ -518,7 +504,7 @@ class FitProblem:
         simulated = [s.name.split("[")[0] for s in self.nonlinear] + (
             [self.weight_field] if self.weight_field else []
         )
-        cells = g.n_coercive * g.n_interaction * (1 if self.preset.kind == "ferro180" else 2)
+        cells = g.n_coercive * g.n_interaction * self.cls.n_components
         size = 8 * cells * sum(r.n_times for r in self.records)
         self._weights_only = bool(
             simulated
@@ -646,11 +632,6 @@ class FitProblem:
                 outputs = (k0 @ s1) + sig * ((k1 - k0) @ s1) + u[ci] * ((m0 @ s1) + sig * ((m1 - m0) @ s1))
             out.append((outputs, integrals, u[0]))
         return out
-
-    def _amplitude_column(self, name, u, integrals):
-        if name == "remanence_polarization":
-            return 2.0 * integrals[0] - 1.0  # P = E/eta + P_R (2 int x+ nu - 1), eq. (2.7)
-        return u  # E/eta (eq. 2.7) or chi E (eq. 2.26)
 
     @staticmethod
     def _coefficient(term: LinearTerm, value):
