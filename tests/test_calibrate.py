@@ -334,9 +334,15 @@ def test_bounds_excluding_start():
 
 def test_sweep_outside_input_range():
     rec = Record(quasi_static_loop(20) * 2.0, np.zeros(20))  # 3.6 MV/m > the preset's 2 MV/m
+    opts = dict(rates="athermal", method="slow_input")
     with pytest.raises(ParameterError, match="outside the model's input range"):
-        FitProblem(rec, P180, ["coercive_mean"], rates="athermal", method="slow_input")
-    FitProblem(rec, P180, ["coercive_mean"], rates="athermal", method="slow_input", check_range=False)
+        FitProblem(rec, P180, ["coercive_mean"], check_range=True, **opts)
+    assert FitProblem(rec, P180, ["coercive_mean"], check_range=False, **opts).range_widened is None
+    wide = FitProblem(rec, P180, ["coercive_mean"], **opts)  # default 'auto': widened to the data
+    assert wide.range_widened == (rec.inputs.min(), rec.inputs.max())
+    assert wide.preset.input.field_max == rec.inputs.max() and wide.preset.input.field_min == rec.inputs.min()
+    inside = FitProblem(Record(quasi_static_loop(20), np.zeros(20)), P180, ["coercive_mean"], **opts)
+    assert inside.range_widened is None and inside.preset.input.field_max == 2e6
 
 
 def test_no_time_base_needs_rule_or_rate():

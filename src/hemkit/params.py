@@ -447,6 +447,8 @@ class Preset:
     actuator: ActuatorParams | None = None
     rates: str | None = None
     source: str = ""
+    method: str | None = None  # integration rule of a fitted preset (calibrate writes it)
+    initial_state: str | None = None  # named start state of a fitted preset
 
     def replace(self, **changes: Any) -> Preset:
         """A copy with some fields replaced (validated again)."""
@@ -591,7 +593,7 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
     """Build a :class:`Preset` from a TOML-like dict (see :func:`load_preset`)."""
     reject_unknown("preset", data, ["model", "material", "densities", "grid", "input", "actuator"])
     model = dict(_section(data, "model") or {})
-    reject_unknown("[model]", model, ["kind", "rates", "source"])
+    reject_unknown("[model]", model, ["kind", "rates", "source", "method", "initial_state"])
     for key in model:
         _check_value("model", key, "str", model[key])
     material = _section(data, "material", required=True)
@@ -618,4 +620,6 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
         actuator=_build(ActuatorParams, "actuator", actuator) if actuator is not None else None,
         rates=model.get("rates"),
         source=model.get("source", ""),
+        method=model.get("method"),
+        initial_state=model.get("initial_state"),
     )

@@ -10,7 +10,7 @@
 - :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples.
 """
 
-from .data import Nuisance, Record, read_record, record_from_charge
+from .data import Nuisance, Record, detect_settling, read_record, record_from_charge
 from .diagnostics import effective_sample_size, integrated_autocorr_time, rhat, summarize
 from .dram import Chain, Posterior, dram, sample_posterior
 from .lsq import FitResult, fit
@@ -27,6 +27,7 @@ __all__ = [
     "Posterior",
     "PredictionBands",
     "Record",
+    "detect_settling",
     "dram",
     "effective_sample_size",
     "fit",

@@ -28,7 +28,7 @@ import numpy as np
 from .._validate import as_finite_array, check_positive
 from ..exceptions import ParameterError
 
-__all__ = ["Nuisance", "Record", "read_record", "record_from_charge"]
+__all__ = ["Nuisance", "Record", "detect_settling", "read_record", "record_from_charge"]
 
 #: the fewest samples a record may have (a loop needs more; this only catches empty files)
 MIN_SAMPLES = 8
@@ -92,7 +92,9 @@ class Record:
         Known measurement standard deviation per output row (same units); default
         estimated from the residuals.
     initial_state : str, optional
-        Named model state at the first sample (default the model's first, 'poled').
+        Named model state at the first sample (default the model's first, 'poled');
+        ``'auto'``: :func:`~hemkit.calibrate.fit` tries each named state of the model and
+        keeps the best (stated in the result).
     """
 
     inputs: np.ndarray
@@ -151,6 +153,18 @@ class Record:
         """Number of samples."""
         return self.inputs.shape[1]
 
+    def skip(self, n: int) -> Record:
+        """The record without its first ``n`` samples (settling rows; times keep their origin)."""
+        n = int(n)
+        if not 0 <= n <= self.n_times - MIN_SAMPLES:
+            raise ParameterError(
+                f"record {self.name!r}: cannot skip {n} of {self.n_times} samples (keep >= {MIN_SAMPLES})"
+            )
+        if n == 0:
+            return self
+        t = None if self.timepts is None else self.timepts[n:]
+        return self.replace(inputs=self.inputs[:, n:], outputs=self.outputs[:, n:], timepts=t)
+
     def time_base(self, nominal_rate: float | None = None) -> np.ndarray:
         """Times [s] for the simulation: ``timepts``, or a nominal one for a quasi-static sweep.
 
@@ -174,6 +188,30 @@ class Record:
         from dataclasses import replace
 
         return replace(self, **changes)
+
+
+def detect_settling(inputs, tol: float = 0.02) -> int:
+    """Number of leading settling rows: samples held near the start before the sweep begins.
+
+    Instrument files often start with rows at (nearly) constant input while the tester
+    settles. The sweep begins at the first sample whose input differs from the first one by
+    more than ``tol`` times the input's peak-to-peak range; the rows before it, except the
+    last (the sweep's own starting point), are settling rows. Returns 0 if the sweep starts
+    at once.
+
+    Examples
+    --------
+    >>> u = np.concatenate([np.zeros(5), np.sin(np.linspace(0, 6.3, 50))])
+    >>> detect_settling(u)
+    5
+    """
+    u = np.asarray(inputs, dtype=float)
+    u = u[0] if u.ndim == 2 else u
+    span = float(np.ptp(u))
+    if span == 0:
+        return 0
+    moved = np.flatnonzero(np.abs(u - u[0]) > tol * span)
+    return max(int(moved[0]) - 1, 0) if moved.size else 0
 
 
 def record_from_charge(
@@ -208,6 +246,7 @@ def read_record(
     time: str | None = "t",
     input_scale: float = 1.0,
     output_scale: float = 1.0,
+    skip: int | str = 0,
     **kw,
 ) -> Record:
     """Read a record from CSV (header names the columns) or ``.mat`` (variables).
@@ -225,6 +264,9 @@ def read_record(
     input_scale, output_scale : float
         Factors to SI (e.g. ``input_scale=1/thickness`` for volts, ``output_scale=1/area``
         for coulombs).
+    skip : int or 'auto', default 0
+        Leading rows to drop (settling rows before the sweep); ``'auto'``: as found by
+        :func:`detect_settling`.
     """
     from ..io import read_signal
 
@@ -243,4 +285,8 @@ def read_record(
     y = np.vstack([d[c] for c in outputs]) * output_scale
     t = d[time] if time is not None else None
     kw.setdefault("name", path.stem)
-    return Record(u, y, tuple(output_names), t, **kw)
+    if isinstance(skip, str):
+        if skip != "auto":
+            raise ParameterError(f"skip must be a number of rows or 'auto', got {skip!r}")
+        skip = detect_settling(u[0])
+    return Record(u, y, tuple(output_names), t, **kw).skip(skip)

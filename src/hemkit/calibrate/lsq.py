@@ -10,6 +10,7 @@ respect to all scaled parameters at the optimum, with sigma^2 estimated per outp
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -83,6 +84,11 @@ class FitResult:
         Effective sample size per output group, n (1 - rho) / (1 + rho).
     rmse_percent : dict
         RMS residual in % of the loop height (the peak-to-peak range of the data) per group.
+    initial_states : dict
+        The named initial state of each record (chosen by the fit where it was ``'auto'``).
+    initial_state_costs : dict
+        For ``'auto'``: the profile deviance sum_g n_g ln(RMS_g^2) of each candidate state
+        (lower is better; empty otherwise).
     """
 
     names: list
@@ -112,6 +118,8 @@ class FitResult:
     autocorrelation: dict = field(default_factory=dict)
     effective_samples: dict = field(default_factory=dict)
     rmse_percent: dict = field(default_factory=dict)
+    initial_states: dict = field(default_factory=dict)
+    initial_state_costs: dict = field(default_factory=dict)
 
     @property
     def correlation(self) -> np.ndarray:
@@ -159,6 +167,7 @@ class FitResult:
             f"Fisher information: rank {self.fisher_rank} of {len(self.names)}, condition "
             f"{self.fisher_condition:.3g}"
         )
+        rows.append(self._initial_state_text())
         bad = [n for n in self.names if "not identifiable" in self.flags.get(n, ())]
         if bad:
             rows.append(f"not identifiable from these data: {', '.join(bad)} (fix them or change the data)")
@@ -166,6 +175,14 @@ class FitResult:
         if strong:
             rows.append("strong correlations: " + "; ".join(f"{a}~{b} {c:+.3f}" for a, b, c in strong))
         return "\n".join(rows)
+
+    def _initial_state_text(self) -> str:
+        states = ", ".join(f"{k}: {v}" for k, v in self.initial_states.items())
+        text = f"initial state {states}"
+        if self.initial_state_costs:
+            costs = ", ".join(f"{k} {v:.4g}" for k, v in self.initial_state_costs.items())
+            text += f" (fitted among named states; deviance {costs})"
+        return text
 
     def strong_correlations(self, threshold: float = 0.95) -> list:
         """Pairs of identifiable parameters with |correlation| > ``threshold``."""
@@ -191,6 +208,12 @@ class FitResult:
                 f"| {n} | {self.values[n]:.6g} | {self.std[n]:.3g} | [{lo:.6g}, {hi:.6g}] | "
                 f"{self.problem.unit_of(n) or '-'} | {flags} |"
             )
+        lines += ["", f"Model: rates {self.problem.rates}, method {self.problem.method}; "
+                  f"{self._initial_state_text()}."]  # fmt: skip
+        if self.problem.range_widened is not None:
+            lo, hi = self.problem.range_widened
+            lines.append(f"The data exceed the preset's input range: widened to [{lo:.6g}, {hi:.6g}].")
+        lines += [f"**Unit check:** {w}" for w in self.problem.unit_warnings]
         lines += ["", f"Fisher information (column-normalized): rank {self.fisher_rank} of "
                   f"{len(self.names)}, condition number {self.fisher_condition:.3g}."]  # fmt: skip
         bad = [n for n in self.names if "not identifiable" in self.flags.get(n, ())]
@@ -341,6 +364,25 @@ def fit(
             raise ParameterError("fit(records, preset, fit=...) needs a preset")
         problem = FitProblem(data, preset, fit, **problem_options)
     starts = check_int("starts", starts)
+    auto = [r.initial_state == "auto" for r in problem.records]
+    if any(auto):  # the start state as a discrete parameter: fit each named state, keep the best
+        runs = {}
+        for state in problem.cls.initial_state_names():
+            recs = [r.replace(initial_state=state) if a else r
+                    for r, a in zip(problem.records, auto, strict=True)]  # fmt: skip
+            runs[state] = _fit(problem.with_options(records=tuple(recs)), starts, seed, executor,
+                               xtol, ftol, max_nfev, diff_step, noise, t0)  # fmt: skip
+        # compare by the profile deviance sum_g n_g ln(SS_g / n_g) (the cost's weights differ
+        # between candidates when several output groups are re-weighted by their sigma)
+        dev = {k: _deviance(v) for k, v in runs.items()}
+        best = min(dev, key=dev.get)
+        return dataclasses.replace(runs[best], initial_state_costs=dev, elapsed=time.perf_counter() - t0)
+    return _fit(problem, starts, seed, executor, xtol, ftol, max_nfev, diff_step, noise, t0)
+
+
+def _fit(problem, starts, seed, executor, xtol, ftol, max_nfev, diff_step, noise, t0) -> FitResult:
+    import time
+
     nn = problem.n_nonlinear
     lo, hi = problem.z_bounds()
     rng = np.random.default_rng(seed)
@@ -437,7 +479,7 @@ def fit(
         intervals=intervals,
         sigma=dict(zip(problem.groups, map(float, sig), strict=True)),
         rmse=rmse,
-        preset=problem.preset_at(z),
+        preset=problem.fitted_preset(z),
         success=bool(best[3]),
         message=str(best[4]),
         cost=float(best[1]),
@@ -456,7 +498,17 @@ def fit(
         autocorrelation=rho,
         effective_samples=ess,
         rmse_percent=pct,
+        initial_states={
+            r.name: r.initial_state or problem.cls.initial_state_names()[0] for r in problem.records
+        },
     )
+
+
+def _deviance(res: FitResult) -> float:
+    """sum_g n_g ln(mean squared residual_g): -2 log profile likelihood up to a constant."""
+    g = res.problem.group_index()
+    return float(sum(np.sum(g == k) * math.log(max(res.rmse[n] ** 2, 1e-300))
+                     for k, n in enumerate(res.problem.groups)))  # fmt: skip
 
 
 def _group_sigma(problem: FitProblem, z) -> np.ndarray:

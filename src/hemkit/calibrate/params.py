@@ -200,6 +200,9 @@ def preset_to_toml(preset: Preset, header: str = "") -> str:
     lines += ["[model]", f"kind = {_toml_value(preset.kind)}"]
     if preset.rates:
         lines.append(f"rates = {_toml_value(preset.rates)}")
+    for key in ("method", "initial_state"):
+        if getattr(preset, key, None):
+            lines.append(f"{key} = {_toml_value(getattr(preset, key))}")
     if preset.source:
         lines.append(f"source = {_toml_value(preset.source)}")
     for section in ("material", "densities", "grid", "input", "actuator"):

@@ -36,6 +36,11 @@ __all__ = ["FitProblem", "model_class"]
 
 #: largest stored cell history of a density-only fit [bytes]
 STATE_BYTES = 64 * 2**20
+#: plausible max|E| / start coercive field of a record (outside: a unit-slip warning); a
+#: MV/m-as-V/m slip gives 1e-6, volts without the thickness 1e-4 for a 0.1 mm sample
+FIELD_RATIO = (0.05, 300.0)
+#: plausible half loop height / start P_R (uC/cm^2 given as C/m^2 gives ~100)
+POLARIZATION_RATIO = (0.02, 20.0)
 
 
 def model_class(kind: str):
@@ -81,9 +86,13 @@ class FitProblem:
         base and no ``nominal_rate`` need ``rates='athermal', method='slow_input'``).
     nominal_rate : float, optional
         Sweep rate |du/dt| [input unit / s] assumed for records without a time base.
-    check_range : bool, default True
-        Reject inputs outside the preset's ``[input]`` range (the range the model and its
-        tables were set up for).
+    check_range : bool or 'auto', default 'auto'
+        ``True``: reject inputs outside the preset's ``[input]`` range (the range the model
+        and its tables were set up for); ``'auto'``: widen that range to the data
+        (``range_widened``; the fitted preset keeps it); ``False``: no check. Whatever the
+        choice, records whose magnitudes are far from the model's own scales (|E| against
+        the start coercive field, |P| against the start P_R) raise a HemkitWarning naming
+        the likely unit slip (``unit_warnings``).
     range_margin : float, None or "auto", default 1.5
         Fix the grid's truncation ranges during the fit at ``range_margin`` times the default
         ranges of the start densities (unless the grid sets them). With fixed nodes the
@@ -114,7 +123,7 @@ class FitProblem:
         rates=None,
         method=None,
         nominal_rate=None,
-        check_range: bool = True,
+        check_range: bool | str = "auto",
         range_margin: float | str | None = 1.5,
         linear: bool = True,
     ):
@@ -147,10 +156,14 @@ class FitProblem:
                 raise ParameterError(
                     f"the {self.preset.kind} model has no parameter {n!r}; valid names: {', '.join(valid)}"
                 )
+        if check_range not in (True, False, "auto"):
+            raise ParameterError(f"check_range must be True, False or 'auto', got {check_range!r}")
         self.check_range = check_range
+        self.range_widened = None
         self._check_records()
         if start:
             self.preset = apply_values(self.preset, start)
+        self.unit_warnings = self._check_units()
         if isinstance(range_margin, str):
             if range_margin != "auto":
                 raise ParameterError(
@@ -205,7 +218,14 @@ class FitProblem:
                 unit = m.input_units[ci]
                 u = r.inputs[ci]
                 tol = 1e-9 * (hi - lo)
-                if u.min() < lo - tol or u.max() > hi + tol:
+                outside = u.min() < lo - tol or u.max() > hi + tol
+                if outside and self.check_range == "auto":  # widen to the data (a note, no error)
+                    lo, hi = min(lo, float(u.min())), max(hi, float(u.max()))
+                    wide = {f"{m.control_input}_min": lo, f"{m.control_input}_max": hi}
+                    wide_input = dataclasses.replace(self.preset.input, **wide)
+                    self.preset = dataclasses.replace(self.preset, input=wide_input)
+                    self.range_widened = (lo, hi)
+                elif outside:
                     hint = (
                         "check the units (thickness, V vs V/m) or widen the range"
                         if field
@@ -217,6 +237,48 @@ class FitProblem:
                         f"outside the model's input range [{lo:.6g}, {hi:.6g}] {unit} ([input] of preset "
                         f"{self.preset.name!r}); {hint}"
                     )
+
+    def _check_units(self) -> list[str]:
+        """Warn when a record's magnitude suggests a unit slip (compared with the start values)."""
+        import warnings
+
+        from ..exceptions import HemkitWarning
+
+        m = self.cls
+        fc = getattr(self.preset.densities, "coercive_mean", None)
+        pr = getattr(self.preset.material, "remanence_polarization", None)
+        out = []
+        for r in self.records:
+            if m.control_input == "field" and fc:
+                e = float(np.abs(r.inputs[m.input_names.index("field")]).max())
+                ratio = e / fc
+                if ratio < FIELD_RATIO[0] or ratio > FIELD_RATIO[1]:
+                    out.append(
+                        f"record {r.name!r}: the field reaches {e:.3g} V/m, {ratio:.3g} x the start "
+                        f"coercive field {fc:.3g} V/m: "
+                        + (
+                            "MV/m given as V/m, or volts without --thickness?"
+                            if ratio < 1
+                            else "if the units are right, start coercive_mean near the data's coercive field"
+                        )
+                    )
+            if "polarization" in r.output_names and pr:
+                y = r.outputs[r.output_names.index("polarization")]
+                half = 0.5 * float(np.ptp(y))
+                ratio = half / pr
+                if half > 0 and ratio < POLARIZATION_RATIO[0] or ratio > POLARIZATION_RATIO[1]:
+                    out.append(
+                        f"record {r.name!r}: the loop's half height {half:.3g} C/m^2 is {ratio:.3g} x the "
+                        f"start P_R {pr:.3g} C/m^2: "
+                        + (
+                            "uC/cm^2 given as C/m^2 (1 uC/cm^2 = 0.01 C/m^2)?"
+                            if ratio > 1
+                            else "coulombs without --area, or a start P_R far from the data?"
+                        )
+                    )
+        for msg in out:
+            warnings.warn(msg, HemkitWarning, stacklevel=4)
+        return out
 
     def _build_terms(self, fit, bounds, linear) -> None:
         p = self.preset
@@ -366,6 +428,17 @@ class FitProblem:
             model_vals[self.weight_field] = tuple(w / w.sum())
         out = apply_values(self.preset, model_vals)
         return out if out.rates == self.rates else dataclasses.replace(out, rates=self.rates)
+
+    def fitted_preset(self, z) -> Preset:
+        """:meth:`preset_at` that also names the fit's method and (common) initial state.
+
+        So ``load_preset`` + ``from_preset`` reproduce the fitted model (issue 29: without the
+        method a slow-input fit reloaded as implicit Euler moved the output by 0.13 % of the
+        loop height).
+        """
+        states = {r.initial_state or self.cls.initial_state_names()[0] for r in self.records}
+        state = states.pop() if len(states) == 1 else None
+        return dataclasses.replace(self.preset_at(z), method=self.method, initial_state=state)
 
     def build_model(self, preset: Preset):
         """A model for ``preset`` with this problem's grid, rates and method.
@@ -770,8 +843,9 @@ class FitProblem:
             for key in ("_base_model", "_fast", "_quadrature", "_amap", "_coef"):
                 new.__dict__.pop(key, None)
             new._states = None
-        if "records" not in changes or any(
-            not np.array_equal(a.inputs, b.inputs) for a, b in zip(self.records, new.records, strict=True)
+        if "records" not in changes or any(  # stored histories depend on the inputs and start
+            not np.array_equal(a.inputs, b.inputs) or a.initial_state != b.initial_state
+            for a, b in zip(self.records, new.records, strict=True)
         ):
             new._states = None
         return new

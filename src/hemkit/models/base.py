@@ -511,6 +511,11 @@ class HysteresisModel(ModelContract):
     _methods: tuple[str, ...] = tuple(METHODS)
     table_layouts = ("naive", "shifted", "interleaved")
 
+    @classmethod
+    def initial_state_names(cls) -> tuple[str, ...]:
+        """The named states :meth:`initial_state` accepts (the first is the default)."""
+        return tuple(cls._initial_states)
+
     _default_preset: str = ""
     _grid_labels: tuple[str, str] = ("E_I", "F_c")
 
@@ -612,6 +617,8 @@ class HysteresisModel(ModelContract):
             options["grid"] = _dc.replace(options["grid"], renormalize=renormalize)
         if p.rates:
             options.setdefault("rates", p.rates)
+        if p.method:  # a fitted preset names the rule it was fitted with
+            options.setdefault("method", p.method)
         if options.get("table") is not None:
             if options.get("input_set") is None:
                 if p.input is None:
