@@ -368,8 +368,11 @@ def test_output_and_nuisance_names_checked():
 def test_sma_temperature_outside_range():
     t = np.linspace(0.0, 1.0, 20)
     u = np.vstack([np.full(20, 2e8), np.linspace(300.0, 450.0, 20)])  # preset tabulates 273-400 K
+    rec = Record(u, np.zeros(20), ("strain",), timepts=t)
     with pytest.raises(ParameterError, match=r"temperature spans \[300, 450\] K, outside"):
-        FitProblem(Record(u, np.zeros(20), ("strain",), timepts=t), PSMA, ["relative_stress_mean"], grid=8)
+        FitProblem(rec, PSMA, ["relative_stress_mean"], grid=8, check_range=True)
+    wide = FitProblem(rec, PSMA, ["relative_stress_mean"], grid=8)  # 'auto': widened to the data
+    assert wide.range_widened == (273.0, 450.0) and wide.preset.input.temperature_max == 450.0
 
 
 def test_nominal_time_base_is_increasing_with_held_inputs():
