@@ -58,8 +58,8 @@ class Nuisance:
 
     @classmethod
     def parse(cls, text: str | None) -> Nuisance:
-        """From a comma list such as ``'offset,drift'`` (``''``/None: none)."""
-        names = [n.strip() for n in (text or "").split(",") if n.strip()]
+        """From a comma list such as ``'offset,drift'`` (``''``, ``'none'`` or None: none)."""
+        names = [n.strip() for n in (text or "").split(",") if n.strip() and n.strip() != "none"]
         valid = [f for f in cls.__dataclass_fields__]
         bad = [n for n in names if n not in valid]
         if bad:

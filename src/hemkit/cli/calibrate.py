@@ -21,8 +21,10 @@ def _calibrate(args, out: Path) -> int:
     for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
         if getattr(args, name) < 1:
             raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    from ..models.registry import model_class
+
     preset = load_preset(args.model)
-    sma = preset.kind == "sma"
+    sma = model_class(preset.kind).control_input != "field"  # not E from volts: SMA columns
 
     def pairs(items, what):
         out = {}
@@ -58,7 +60,18 @@ def _calibrate(args, out: Path) -> int:
         if args.thickness <= 0 or args.area <= 0:
             raise ParameterError("--thickness and --area must be > 0")
         in_scale, out_scale = 1.0 / args.thickness, 1.0 / args.area
-    nuisance = Nuisance.parse(args.nuisance)
+    if args.nuisance is None or args.nuisance.strip() == "auto":
+        # measured loops do not close: charge offset, drift and leakage (g >= 0) by default
+        loop = "polarization" in measures
+        nuisance = Nuisance(offset=True, drift=True, leakage=True) if loop else Nuisance()
+    else:
+        nuisance = Nuisance.parse(args.nuisance)
+    skip = args.skip.strip()
+    if skip != "auto":
+        try:
+            skip = int(skip)
+        except ValueError:
+            raise ParameterError(f"--skip takes a number of rows or 'auto', got {args.skip!r}") from None
     records = [
         read_record(
             path,
@@ -70,12 +83,14 @@ def _calibrate(args, out: Path) -> int:
             output_scale=out_scale,
             nuisance=nuisance,
             initial_state=args.initial_state,
+            skip=skip,
         )
         for path in args.data
     ]
     if len({r.name for r in records}) != len(records):
         records = [r.replace(name=f"{r.name}_{k}") for k, r in enumerate(records)]
-    options = {"bounds": pairs(args.bounds, "bounds"), "start": pairs(args.start, "start")}
+    options = {"bounds": pairs(args.bounds, "bounds"), "start": pairs(args.start, "start"),
+               "noise": args.noise, "check_range": True if args.strict_range else "auto"}  # fmt: skip
     if args.grid:
         options["grid"] = args.grid
     for key in ("rates", "method", "nominal_rate"):
@@ -171,20 +186,9 @@ def _calibrate(args, out: Path) -> int:
         "",
         "## Least squares",
         "",
-        f"{res.nfev} simulations, {res.elapsed:.2f} s, {res.message}"
-        + (" **Warning: J^T J is singular; some parameters are not identifiable.**" * res.rank_deficient),
+        f"{res.nfev} simulations, {res.elapsed:.2f} s, {res.message.rstrip('.')}.",
         "",
-        "| parameter | estimate | std | 95% interval |",
-        "|---|---|---|---|",
-    ]
-    lines += [
-        f"| {n} | {res.values[n]:.6g} | {res.std[n]:.3g} | [{res.intervals[n][0]:.6g}, "
-        f"{res.intervals[n][1]:.6g}] |"
-        for n in res.names
-    ]
-    lines += [
-        "",
-        *[f"Noise sigma ({g}): {res.sigma[g]:.4g}; rmse {res.rmse[g]:.4g}." for g in res.sigma],
+        *res.report_lines(),
         "",
         "![fit](fit.png)",
         "",
@@ -207,6 +211,8 @@ def _calibrate(args, out: Path) -> int:
             f"{v['iat']:.1f} | {v['ess']:.0f} | {v['rhat']:.3f} |"
             for n, v in s.items()
         ]
+        lines += ["", f"Likelihood noise model: {post.noise_model}."]
+        lines += [f"**Warning: {d}.**" for d in post.diagnostics]
         lines += [
             "",
             "![marginals](marginals.png)",
@@ -246,7 +252,26 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
     cal.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
     cal.add_argument("--area", type=float, help="electrode area [m^2]: outputs are coulombs")
-    cal.add_argument("--nuisance", help="comma list of offset, drift, leakage, field_shift")
+    cal.add_argument(
+        "--nuisance",
+        help="comma list of offset, drift, leakage, field_shift, or 'none' (default auto: offset,drift,"
+        "leakage for polarization records, none otherwise)",
+    )
+    cal.add_argument(
+        "--skip", default="auto", help="leading settling rows to drop (default auto: detected)"
+    )
+    cal.add_argument(
+        "--noise",
+        choices=("auto", "white", "ar1"),
+        default="auto",
+        help="noise model of the intervals (default auto: AR(1) when the residuals are autocorrelated)",
+    )
+    cal.add_argument(
+        "--strict-range",
+        dest="strict_range",
+        action="store_true",
+        help="reject data outside the preset's [input] range (default: widen it to the data)",
+    )
     cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
     cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
     cal.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
@@ -255,7 +280,12 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument(
         "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
     )
-    cal.add_argument("--initial-state", dest="initial_state", default=None, help="named initial state")
+    cal.add_argument(
+        "--initial-state",
+        dest="initial_state",
+        default="auto",
+        help="named initial state, or auto (default: fitted among the model's named states)",
+    )
     cal.add_argument(
         "--range-margin",
         dest="range_margin",
