@@ -194,10 +194,11 @@ def detect_settling(inputs, tol: float = 0.02) -> int:
     """Number of leading settling rows: samples held near the start before the sweep begins.
 
     Instrument files often start with rows at (nearly) constant input while the tester
-    settles. The sweep begins at the first sample whose input differs from the first one by
-    more than ``tol`` times the input's peak-to-peak range; the rows before it, except the
-    last (the sweep's own starting point), are settling rows. Returns 0 if the sweep starts
-    at once.
+    settles. The sweep has clearly begun at the first sample whose input differs from the
+    first one by more than ``tol`` times the input's peak-to-peak range; from there the
+    detection steps back while the input moves monotonically away from the start, to the
+    sweep's own starting point. The rows before it are settling rows (0 if the sweep starts
+    at once).
 
     Examples
     --------
@@ -210,8 +211,17 @@ def detect_settling(inputs, tol: float = 0.02) -> int:
     span = float(np.ptp(u))
     if span == 0:
         return 0
-    moved = np.flatnonzero(np.abs(u - u[0]) > tol * span)
-    return max(int(moved[0]) - 1, 0) if moved.size else 0
+    dev = np.abs(u - u[0])
+    moved = np.flatnonzero(dev > tol * span)
+    if not moved.size:
+        return 0
+    # back from the first clear departure along the sweep's monotone start (a slow start
+    # stays inside the tolerance band for a few samples); the settling noise ends it
+    k = int(moved[0])
+    direction = np.sign(u[k] - u[k - 1])
+    while k > 0 and np.sign(u[k] - u[k - 1]) == direction and dev[k - 1] < dev[k]:
+        k -= 1
+    return k
 
 
 def record_from_charge(
