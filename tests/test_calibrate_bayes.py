@@ -337,12 +337,14 @@ def test_cli_calibrate_writes_preset_report_and_samples(qv_csv, tmp_path):
         (["--fit", "coercive_mean", "--bounds", "coercive_mean=1e6:2e6"], "exclude the start"),
         (["--fit", "coercive_mean", "--nuisance", "imprint"], "unknown nuisance term"),
         (
-            ["--fit", "coercive_mean", "--thickness", "1e-6", "--area", "1e-4"],
+            ["--fit", "coercive_mean", "--thickness", "1e-6", "--area", "1e-4", "--strict-range"],
             "outside the model's input range",
         ),
     ],
 )
 def test_cli_user_errors_are_one_line(qv_csv, tmp_path, extra, message):
+    if "--thickness" not in extra:  # volts: without the thickness the unit check warns first
+        extra = [*extra, "--thickness", "2e-4", "--area", "1e-4"]
     r = cli(
         str(qv_csv),
         "--model",

@@ -55,7 +55,7 @@ def test_block_finder_sees_marks():
     assert [(n, s) for n, _, s in python_blocks(text)] == [(3, False), (7, True)]
 
 
-@pytest.mark.parametrize("doc", ["README.md", "docs/guide.md"])
+@pytest.mark.parametrize("doc", ["README.md", "docs/guide.md", "docs/calibration.md"])
 def test_markdown_python_blocks_run(doc, tmp_path, monkeypatch):
     text = (ROOT / doc).read_text(encoding="utf-8")
     blocks = list(python_blocks(text))
