@@ -7,8 +7,16 @@
 3. ``--coverage N``: N repeated synthetic experiments (new noise each) on a 16x16, 400-sample
    version of problem 1; the fraction of DRAM 95% intervals (and of the least-squares
    intervals) that contain the truth, per parameter.
+4. Issue 29 targets: one fit of the 1000-sample loop on 48x48 with four starts (< 10 s), and
+   the 20,000-sample DRAM chain (< 30 s, item 2).
+5. ``--validation N``: 95% prediction intervals on held-out data from a *different* model:
+   each experiment's data come from the thermal-rate model on a 64x64 grid with moving nodes
+   (random P_R, F_c, sigma_c around the preset), plus offset, drift, leakage and noise; the
+   athermal slow-input model on 24x24 is fitted to the first 60% of the record and predicts the
+   rest; the interval is prediction +- 1.96 sqrt(parameter variance + sigma_hat^2). Reports
+   the fraction of held-out samples inside, per noise model (white / AR(1)).
 
-Run: python benchmarks/bench_calibrate.py [--coverage N] [--samples S]
+Run: python benchmarks/bench_calibrate.py [--coverage N] [--samples S] [--validation N] [--only-validation]
 """
 
 from __future__ import annotations
@@ -174,12 +182,97 @@ def coverage(n_rep: int, samples: int) -> None:
     )
 
 
+def target_fit_48(prob) -> None:
+    """Issue 29: a 1000-sample loop on 48x48 with four starts, < 10 s."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = fit(prob.records, P180, list(TRUTH), start=START, grid=48, rates="athermal", method="slow_input",
+              starts=4, seed=0)  # fmt: skip
+    el, cpu = time.perf_counter() - t0, time.process_time() - c0
+    print(
+        f"4. athermal slow-input, 1000 samples, 48x48, 4 starts: {el:.2f} s (CPU {cpu:.2f} s, "
+        f"{res.nfev} simulations; target < 10 s: {'met' if el < 10 else 'MISSED'}); final costs "
+        + ", ".join(f"{c:.6g}" for c in res.starts)
+    )
+
+
+def _validation_world(rng, n=1000):
+    """One 'measured' record from the thermal 64x64 model with nuisance terms and noise."""
+    import dataclasses
+
+    from hemkit.calibrate import Nuisance
+
+    p = hk.load_preset(P180)
+    mat = dataclasses.replace(p.material, remanence_polarization=0.3 * rng.uniform(0.85, 1.15))
+    dens = dataclasses.replace(p.densities, coercive_mean=7.581e5 * rng.uniform(0.9, 1.1),
+                               coercive_log_std=0.3387 * rng.uniform(0.85, 1.2))  # fmt: skip
+    world = hk.Ferroelectric180.from_preset(dataclasses.replace(p, material=mat, densities=dens),
+                                            grid=hk.GridParams(64, 64))  # fmt: skip
+    t = np.linspace(0.0, 4.0, n)  # two periods at 0.5 Hz
+    e = 1.8e6 * np.sin(np.pi * t) * np.minimum(1.0, 0.4 + t / 2)
+    pol = world.simulate(t, e, initial_state="depoled").polarization
+    q = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
+    y = pol + rng.normal(0, 0.01) + 2e-3 * t + 3e-9 * q + 5e-4 * rng.standard_normal(n)  # model error dominates
+    return Record(e, y, timepts=t, name="pv", initial_state="depoled",
+                  nuisance=Nuisance(offset=True, drift=True, leakage=True))  # fmt: skip
+
+
+def validation(n_rep: int) -> None:
+    """Prediction-interval coverage on held-out data from a different (thermal 64x64) model."""
+    from hemkit.calibrate.lsq import jacobian
+
+    names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+             "interaction_std"]  # fmt: skip
+    opts = dict(grid=24, rates="athermal", method="slow_input")
+    cover = {"white": [], "ar1": []}
+    rho = []
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(29)
+    for _ in range(n_rep):
+        full_rec = _validation_world(rng)
+        m = int(0.6 * full_rec.n_times)
+        cal = full_rec.replace(inputs=full_rec.inputs[:, :m], outputs=full_rec.outputs[:, :m],
+                               timepts=full_rec.timepts[:m])  # fmt: skip
+        for noise in ("white", "ar1"):
+            res = fit(cal, P180, names, noise=noise, **opts)
+            full = FitProblem(full_rec, P180, names, **opts)
+            full = full.with_options(grid=res.problem.grid)  # the fit's fixed nodes
+            z = full.z_of(res.values)
+            # scaled covariance of the fit -> the full problem's scaling (same names, same order)
+            d = np.array([s_fit.dx_dz(zf) / s_full.dx_dz(zz) for s_fit, s_full, zf, zz
+                          in zip(res.problem.specs, full.specs, res.z, z, strict=True)])  # fmt: skip
+            cov = res.covariance_z * np.outer(d, d)
+            jac = -jacobian(full, z, np.ones(full_rec.n_times))  # d prediction / dz
+            var = np.einsum("ij,jk,ik->i", jac, cov, jac)
+            pred = full.predict(z)
+            half = 1.959964 * np.sqrt(var + res.sigma["polarization"] ** 2)
+            y = full_rec.outputs[0]
+            inside = np.abs(y[m:] - pred[m:]) <= half[m:]
+            cover[noise].append(float(inside.mean()))
+            if noise == "ar1":
+                rho.append(res.autocorrelation["polarization"])
+    el = time.perf_counter() - t0
+    print(
+        f"\n5. 95% prediction intervals on held-out data, {n_rep} experiments ({el:.0f} s): data from the "
+        "thermal 64x64 model + offset, drift, leakage, noise 5e-4; athermal slow-input 24x24 fit on the "
+        f"first 60%; residual lag-1 autocorrelation {np.mean(rho):.3f} (mean)"
+    )
+    for noise, c in cover.items():
+        c = np.array(c)
+        print(f"    noise model {noise:5s}: held-out coverage mean {c.mean():.3f}, min {c.min():.3f}, "
+              f"median {np.median(c):.3f}")  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--coverage", type=int, default=0, help="repeated experiments for the coverage study")
     ap.add_argument("--samples", type=int, default=20000, help="DRAM chain length")
+    ap.add_argument("--validation", type=int, default=0, help="experiments of the held-out study")
+    ap.add_argument("--only-validation", action="store_true", help="run only the held-out study")
     args = ap.parse_args()
     print(machine())
+    if args.only_validation:
+        validation(args.validation or 10)
+        return
     t0 = time.perf_counter()
     hk.warmup()
     print(f"kernel warm-up (compile or cache load): {time.perf_counter() - t0:.2f} s")
@@ -190,6 +283,7 @@ def main() -> None:
     res = fit(prob.records, P180, list(TRUTH), start=START, grid=32, rates="athermal", method="slow_input")
     print(f"   (fit CPU time {time.process_time() - c0:.3f} s)")
     report_fit("1. athermal slow-input, 1000 samples, 32x32, 5 parameters", res, TRUTH, target=2.0)
+    target_fit_48(prob)
     tprob, ttruth = thermal_problem()
     tres = fit(tprob)
     report_fit("   thermal rates, 1000 samples at 0.5 kHz, 32x32, 5 parameters", tres, ttruth)
@@ -239,6 +333,8 @@ def main() -> None:
     realistic_pv_loop()
     if args.coverage:
         coverage(args.coverage, 4000)
+    if args.validation:
+        validation(args.validation)
 
 
 if __name__ == "__main__":
