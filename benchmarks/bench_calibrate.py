@@ -196,7 +196,7 @@ def target_fit_48(prob) -> None:
 
 
 def _validation_world(rng, n=1000):
-    """One 'measured' record from the thermal 64x64 model with nuisance terms and noise."""
+    """One "measured" record from the thermal 64x64 model with nuisance terms and (small) noise."""
     import dataclasses
 
     from hemkit.calibrate import Nuisance
@@ -211,7 +211,7 @@ def _validation_world(rng, n=1000):
     e = 1.8e6 * np.sin(np.pi * t) * np.minimum(1.0, 0.4 + t / 2)
     pol = world.simulate(t, e, initial_state="depoled").polarization
     q = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
-    y = pol + rng.normal(0, 0.01) + 2e-3 * t + 3e-9 * q + 5e-4 * rng.standard_normal(n)  # model error dominates
+    y = pol + rng.normal(0, 0.01) + 2e-3 * t + 3e-9 * q + 5e-4 * rng.standard_normal(n)
     return Record(e, y, timepts=t, name="pv", initial_state="depoled",
                   nuisance=Nuisance(offset=True, drift=True, leakage=True))  # fmt: skip
 
