@@ -462,3 +462,35 @@ def test_other_bad_input():
         fit_preisach(
             np.zeros(2_000_000) + np.r_[-1.0, 1.0, np.zeros(1_999_998)], np.zeros(2_000_000), n_cells=64
         )
+
+
+# ---------------------------------------------------------------------------- issue 21 leftovers
+
+
+def test_inverse_with_infinite_default_range_is_refused():
+    pi = PrandtlIshlinskii([0.5, 1.0], [0.4, 0.2], linear_weight=1.0)  # default (-inf, inf)
+    t = np.arange(4.0)
+    y = pi.simulate(t, np.array([0.0, 1.0, -1.0, 0.5])).outputs[0]
+    with pytest.raises(ParameterError, match="must be finite"):
+        pi.invert(t, y)
+    res = pi.invert(t, y, input_range=(-2.0, 2.0))  # a finite range given at the call works
+    assert np.all(np.isfinite(res.inputs))
+
+
+def test_classical_and_compare_modules_import_without_cycles():
+    """_base must not import pi/preisach, nor plot/baselines classical/compare (issue 21)."""
+    import ast
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src" / "hemkit"
+
+    def imported(path):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        return {(n.module or "") for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+
+    assert not {"pi", "preisach"} & imported(src / "classical" / "_base.py")
+    assert not any("classical" in m for m in imported(src / "plot" / "baselines.py"))
+    from hemkit.calibrate import Record
+    from hemkit.classical import compare
+
+    assert not hasattr(compare, "Record") and compare.ComparisonRecord is not Record

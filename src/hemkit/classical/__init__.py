@@ -5,7 +5,9 @@ Both follow hemkit's model contract (``initial_state``, ``step``, ``simulate``,
 HEM (``hemkit compare``) take them as the hysteresis model.
 """
 
-from ._base import ClassicalCompensator, ClassicalModel, ClassicalState, warmup_kernels
+import numpy as _np
+
+from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
 from .identify import (
     ClassicalFit,
     default_pi_thresholds,
@@ -36,3 +38,22 @@ __all__ = [
     "relay_thresholds",
     "warmup_kernels",
 ]
+
+
+def warmup_kernels() -> None:
+    """Compile (or load) every classical-model kernel on a tiny problem (see :func:`hemkit.warmup`)."""
+    t = _np.arange(3.0)
+    u = _np.array([0.0, 1.0, -1.0])
+    env = Envelope(2.0, 0.5)
+    for m in (
+        PrandtlIshlinskii([0.5], [1.0], linear_weight=1.0, input_range=(-1, 1)),
+        PrandtlIshlinskii(
+            [0.5], [1.0], linear_weight=1.0, input_range=(-1, 1), loading_envelope=env, unloading_envelope=env
+        ),
+        PreisachModel(_np.tril(_np.ones((2, 2))), (-1, 1), linear_weight=1.0),
+    ):
+        y = m.simulate(t, u).outputs[0]
+        m.invert(t, y, n_levels=5)
+        m.step_outputs(u, m.initial_state())
+    PrandtlIshlinskii([0.5], [1.0], input_range=(-1, 1)).play_outputs(u)
+    PreisachModel(_np.tril(_np.ones((2, 2))), (-1, 1)).relay_states(u)

@@ -19,7 +19,7 @@ from ..exceptions import HemkitWarning, ParameterError
 from ..inverse import InverseResponse
 from ..models.base import HysteresisResponse, ModelContract
 
-__all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState", "warmup_kernels"]
+__all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
 
 #: default number of input levels searched by the bisection inverses (2^12 + 1: 13 evaluations)
 DEFAULT_INVERSE_LEVELS = 4097
@@ -204,6 +204,11 @@ class ClassicalModel(ModelContract):
         lo, hi = (
             self.input_range if input_range is None else (check_finite("input_range", v) for v in input_range)
         )
+        if not (np.isfinite(lo) and np.isfinite(hi)):  # the default (-inf, inf) gave NaN inputs
+            raise ParameterError(
+                f"the inverse searches levels over input_range, which must be finite, got ({lo!r}, {hi!r}); "
+                "pass input_range=(lo, hi) here or when building the model"
+            )
         if not hi > lo:
             raise ParameterError(f"input_range must be increasing, got ({lo!r}, {hi!r})")
         return np.linspace(lo, hi, m)
@@ -335,25 +340,3 @@ class ClassicalCompensator:
             "infeasible": bool(flags[0] & 1),
         }
         return float(o_u[0])
-
-
-def warmup_kernels() -> None:
-    """Compile (or load) every classical-model kernel on a tiny problem (see :func:`hemkit.warmup`)."""
-    from .pi import Envelope, PrandtlIshlinskii
-    from .preisach import PreisachModel
-
-    t = np.arange(3.0)
-    u = np.array([0.0, 1.0, -1.0])
-    env = Envelope(2.0, 0.5)
-    for m in (
-        PrandtlIshlinskii([0.5], [1.0], linear_weight=1.0, input_range=(-1, 1)),
-        PrandtlIshlinskii(
-            [0.5], [1.0], linear_weight=1.0, input_range=(-1, 1), loading_envelope=env, unloading_envelope=env
-        ),
-        PreisachModel(np.tril(np.ones((2, 2))), (-1, 1), linear_weight=1.0),
-    ):
-        y = m.simulate(t, u).outputs[0]
-        m.invert(t, y, n_levels=5)
-        m.step_outputs(u, m.initial_state())
-    PrandtlIshlinskii([0.5], [1.0], input_range=(-1, 1)).play_outputs(u)
-    PreisachModel(np.tril(np.ones((2, 2))), (-1, 1)).relay_states(u)

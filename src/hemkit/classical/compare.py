@@ -51,7 +51,7 @@ SMOOTHNESS = 1e-4
 
 # ------------------------------------------------------------------------------ records
 @dataclass(frozen=True)
-class Record:
+class ComparisonRecord:
     """One input/output record (the outputs noisy, with offset)."""
 
     name: str
@@ -133,7 +133,7 @@ def make_records(
 
     Returns
     -------
-    records : dict of Record
+    records : dict of ComparisonRecord
     truth : the true model (the plant of the inverse-compensation test)
     initial : its initial state name
     """
@@ -152,7 +152,8 @@ def make_records(
         if height is None:
             height = float(np.ptp(clean[skip:]))
         y = clean + offset + noise * height * rng.standard_normal(clean.size)
-        out[name] = Record(name, tt, uu, y, clean + offset, skip, offset, hold if name == "creep" else -1)
+        hold_at = hold if name == "creep" else -1
+        out[name] = ComparisonRecord(name, tt, uu, y, clean + offset, skip, offset, hold_at)
     return out, truth, init
 
 
@@ -384,7 +385,7 @@ def _bisect_through_steps(model, initial, targets):
     return out
 
 
-def _fit_all(rec: Record, fast: bool, dt: float) -> list[Fitted]:
+def _fit_all(rec: ComparisonRecord, fast: bool, dt: float) -> list[Fitted]:
     grid = GridParams(8, 8) if fast else GridParams(16, 16)
     nfev = 30 if fast else 150
     fits = []
@@ -412,7 +413,7 @@ def _rms_pct(a, b, skip, height):
     return 100.0 * float(np.sqrt(np.mean((a - b)[skip:] ** 2))) / height
 
 
-def _time_per_step(f: Fitted, rec: Record) -> tuple[float, float]:
+def _time_per_step(f: Fitted, rec: ComparisonRecord) -> tuple[float, float]:
     """(µs per forward step, µs per inverse step) of the model's compiled paths."""
     t, u = rec.timepts, rec.inputs
     f.simulate(t[:3], u[:3])
@@ -433,7 +434,7 @@ def _timed(fn) -> float:
     return time.perf_counter() - t0
 
 
-def _hem_table_inverse_time(m: Ferroelectric180, rec: Record) -> float:
+def _hem_table_inverse_time(m: Ferroelectric180, rec: ComparisonRecord) -> float:
     """µs per step of hemkit's compiled table inverse (``hemkit.invert``) at the fitted grid size.
 
     The athermal slow-input rule has no table inverse: NaN.
@@ -473,6 +474,8 @@ class Comparison:
     creep_fraction: float = float("nan")  # thermal HEM creep / true creep (first seed)
     hold_seconds: float = float("nan")
     loop_height: float = float("nan")  # C/m^2, HEM world training record
+    models: tuple = MODELS  # the plots read the order from here (plot/ never imports classical/)
+    worlds: tuple = WORLDS
 
     METRICS = {
         "train": "training RMS [% of loop height]",

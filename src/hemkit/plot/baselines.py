@@ -41,7 +41,7 @@ def plot_compare_loops(comparison, world: str = "HEM", cases=("train", "minor", 
 
 def plot_compare_errors(comparison, metrics=("train", "minor", "rate", "inverse")):
     """Bar chart of every error metric per world and model, error bars = std over noise seeds."""
-    from ..classical.compare import MODELS, WORLDS
+    MODELS, WORLDS = comparison.models, comparison.worlds  # noqa: N806 - the comparison's order
 
     fig, axes = subplots(1, len(WORLDS), figsize=(5.0 * len(WORLDS), 4.0), squeeze=False)
     width = 0.8 / len(MODELS)
