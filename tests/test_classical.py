@@ -22,7 +22,7 @@ from hemkit.classical import (
     forc_inputs,
 )
 
-from .tolerances import KERNEL_VS_NAIVE, STEP_VS_SIMULATE
+from .tolerances import BOUC_WEN_RK4, KERNEL_VS_NAIVE, STEP_VS_SIMULATE
 
 ROUNDING = dict(rtol=0.0, atol=1e-12)
 PROPS = settings(deadline=None, max_examples=40)
@@ -494,3 +494,116 @@ def test_classical_and_compare_modules_import_without_cycles():
     from hemkit.classical import compare
 
     assert not hasattr(compare, "Record") and compare.ComparisonRecord is not Record
+
+
+# ---------------------------------------------------------------------------- Bouc-Wen
+
+
+def test_bouc_wen_n1_matches_closed_form_through_the_kink():
+    """n = 1: dw/dx = rho (1 - (2 sigma - 1) w) for w < 0, rho (1 - w) for w >= 0 (dx > 0)."""
+    from hemkit.classical import BoucWen
+
+    rho, sigma, w0 = 2.0, 0.9, -0.5
+    bw = BoucWen(rho, sigma, 1.0, 1.0, input_range=(-3, 3))
+    x = np.linspace(0.0, 3.0, 31)
+    a = 2 * sigma - 1
+    xs = np.log(1 - a * w0) / (rho * a)  # where w reaches 0
+    ref = np.where(x < xs, 1 / a - (1 / a - w0) * np.exp(-rho * a * x), 1 - np.exp(-rho * (x - xs)))
+    assert (x < xs).sum() >= 2 and (x > xs).sum() >= 2  # both branches are exercised
+    assert_allclose(bw.hysteretic_states(x, w0), ref, **BOUC_WEN_RK4)
+    # decreasing input: the mirror image (w -> -w, x -> -x)
+    assert_allclose(bw.hysteretic_states(-x, -w0), -ref, **BOUC_WEN_RK4)
+
+
+def test_bouc_wen_n2_sigma1_is_a_tanh():
+    """sigma = 1, n = 2: dw/dx = rho (1 - w^2) on loading from w >= 0, so w = tanh(rho x + atanh w0)."""
+    from hemkit.classical import BoucWen
+
+    bw = BoucWen(1.5, 1.0, 2.0, 0.7, kappa_x=0.1, offset=-0.2, input_range=(-4, 4))
+    x = np.linspace(0.0, 2.0, 21)
+    w = np.tanh(1.5 * x + np.arctanh(0.3))
+    y = bw.simulate(np.arange(x.size, dtype=float), x, initial_state=0.3).outputs[0]
+    assert_allclose(y, -0.2 + 0.1 * x + 0.7 * w, **BOUC_WEN_RK4)
+
+
+def test_bouc_wen_step_equals_simulate_and_step_outputs_is_read_only():
+    from hemkit.classical import BoucWen
+
+    bw = BoucWen(2e-6, 1.3, 1.6, 0.2, kappa_x=3e-8, offset=0.01, input_range=(-2e6, 2e6))
+    rng = np.random.default_rng(4)
+    u = np.cumsum(rng.normal(0, 3e5, 60)).clip(-2e6, 2e6)
+    t = np.arange(u.size, dtype=float)
+    resp = bw.simulate(t, u, initial_state="negative")
+    state = bw.initial_state("negative")
+    ys = []
+    for v in u:
+        before = state.copy()
+        ahead = bw.step_outputs([v, -v], state)
+        assert np.array_equal(state.values, before.values)  # read-only
+        y, state = bw.step(v, state)
+        assert ahead[0, 0] == pytest.approx(y, abs=STEP_VS_SIMULATE["atol"])
+        ys.append(y)
+    assert_allclose(ys, resp.outputs[0], **STEP_VS_SIMULATE)
+
+
+def test_bouc_wen_identification_recovers_the_parameters():
+    from hemkit.classical import BoucWen, fit_bouc_wen
+
+    true = BoucWen(3e-6, 1.2, 1.7, 0.25, kappa_x=2e-8, offset=0.01, input_range=(-2e6, 2e6))
+    t = np.linspace(0, 1, 400)
+    u = 1.8e6 * np.sin(4 * np.pi * t) * np.minimum(1, 0.3 + t)
+    y = true.simulate(t, u, initial_state="demagnetized").outputs[0]
+    y = y + 1e-3 * np.random.default_rng(0).standard_normal(t.size)
+    f = fit_bouc_wen(u, y)
+    m = f.model
+    for got, want in ((m.rho, 3e-6), (m.sigma, 1.2), (m.n, 1.7), (m.kappa_w, 0.25), (m.kappa_x, 2e-8)):
+        assert got == pytest.approx(want, rel=0.03)
+    assert f.rms == pytest.approx(1e-3, rel=0.15)  # down to the noise
+    assert m.n_parameters == 6
+
+
+def test_bouc_wen_inverse_reproduces_targets_within_quantization():
+    from hemkit.classical import BoucWen
+
+    bw = BoucWen(3e-6, 1.2, 1.7, 0.25, kappa_x=2e-8, input_range=(-2e6, 2e6))
+    t = np.linspace(0, 1, 120)
+    u = 1.5e6 * np.sin(4 * np.pi * t)
+    y = bw.simulate(t, u, initial_state="demagnetized").outputs[0]
+    inv = bw.invert(t, y, initial_state="demagnetized", n_levels=4097)
+    assert not inv.infeasible.any()
+    fwd = bw.simulate(t, inv.inputs, initial_state="demagnetized").outputs[0]
+    # one level step of the input moves y by at most max slope x step
+    step = 4e6 / 4096
+    slope = 2e-8 + 0.25 * 3e-6 * (1 + 1.2)  # kappa_x + kappa_w max |dw/du|
+    assert np.abs(fwd - y)[1:].max() <= slope * step
+    with pytest.raises(ParameterError, match="must be finite"):
+        BoucWen(1.0, 1.0, 1.0, 1.0).invert(t, y)
+
+
+def test_bouc_wen_bad_parameters():
+    from hemkit.classical import BoucWen
+
+    with pytest.raises(ParameterError, match="sigma must be >= 1/2"):
+        BoucWen(1.0, 0.4, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="n must be >= 1"):
+        BoucWen(1.0, 1.0, 0.5, 1.0)
+    with pytest.raises(ParameterError, match="rho"):
+        BoucWen(-1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ParameterError, match=r"\[-1, 1\]"):
+        BoucWen(1.0, 1.0, 1.0, 1.0).initial_state(1.5)
+
+
+def test_preisach_demagnetized_regressors_match_the_memory_algorithm():
+    from hemkit.classical import fit_preisach
+
+    rng = np.random.default_rng(0)
+    n = 6
+    m = PreisachModel(rng.uniform(0, 1, n * (n + 1) // 2), (-1, 1))
+    u = 0.8 * np.sin(np.linspace(0, 7, 50))
+    g = m.relay_states(u, "demagnetized")
+    y = m.simulate(np.arange(50.0), u, initial_state="demagnetized").outputs[0]
+    mu = m.weights[np.tril_indices(n)] if m.weights.ndim == 2 else m.weights
+    assert_allclose(np.asarray(mu).reshape(-1) @ g, y, **KERNEL_VS_NAIVE)
+    assert not np.allclose(y, m.simulate(np.arange(50.0), u, initial_state="negative").outputs[0])
+    fitted = fit_preisach(u, y, n_cells=n, input_range=(-1, 1), initial_state="demagnetized", linear=False)
+    assert fitted.rms < 1e-8

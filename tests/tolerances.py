@@ -20,3 +20,5 @@ STATES_VS_SIMULATE = dict(rtol=1e-12, atol=1e-14)
 SAMPLER_MOMENTS = 0.1
 #: discrete heat balance of the bender: identity up to round-off of ~300 K temperatures
 HEAT_BALANCE_IDENTITY = dict(rtol=0.0, atol=1e-9)
+#: Bouc-Wen RK4 in the input (substeps rho h <= 0.02: global error ~1e-9) vs. closed forms
+BOUC_WEN_RK4 = dict(rtol=0.0, atol=1e-8)

@@ -248,3 +248,91 @@ def preisach_invert(
         out_y[k] = offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, thr, u_min, inv_h, n)
         out_calls[k] = sst[NEVAL]
         out_flags[k] = flags
+
+
+# ---------------------------------------------------------------------------- Bouc-Wen
+# Normalized Bouc-Wen (Ikhouane and Rodellar, Systems with Hysteresis, Wiley 2007, eq. 2.4):
+# dw/dt = rho (dx/dt - sigma |dx/dt| |w|^(n-1) w + (sigma - 1) dx/dt |w|^n), rate independent,
+# so along an input increment dw/dx = rho (1 - sigma s |w|^(n-1) w + (sigma - 1) |w|^n) with
+# s = sign(dx); w = +-1 are its fixed points (the saturated states).
+BW_H = 0.02  # largest RK4 substep in rho x (global error ~1e-9 on smooth paths)
+BW_SATURATED = 60.0  # rho a x beyond which w sits on its fixed point to e^-60
+
+
+@jit
+def bw_rhs(w, s, rho, sigma, n):
+    """dw/dx of the normalized Bouc-Wen model along an increment of sign s."""
+    aw = abs(w)
+    p = 1.0 if n == 1.0 else aw ** (n - 1.0)  # |w|^(n-1)
+    return rho * (1.0 - sigma * s * p * w + (sigma - 1.0) * p * aw)
+
+
+@jit
+def bw_advance(w, du, rho, sigma, n):
+    """The state w after an input increment du (classical RK4 in x, substeps rho h <= BW_H)."""
+    if not (du > 0.0 or du < 0.0):  # zero, or NaN (no previous input): no increment
+        return w
+    s = 1.0 if du > 0.0 else -1.0
+    a = max(min(2.0 * sigma - 1.0, 1.0), 0.02)  # slowest approach rate / rho (from the far side)
+    length = min(abs(du), BW_SATURATED / (rho * a))  # the rest of the path stays saturated
+    m = max(int(math.ceil(rho * length / BW_H)), 1)
+    h = s * length / m
+    for _ in range(m):
+        new = bw_rk4(w, h, s, rho, sigma, n)
+        if w * new < 0.0:  # |w| has a kink at 0 (n = 1): RK4 is O(h^2) there, refine the step
+            for _ in range(32):
+                w = bw_rk4(w, h / 32.0, s, rho, sigma, n)
+        else:
+            w = new
+    return w
+
+
+@jit
+def bw_rk4(w, h, s, rho, sigma, n):
+    """One classical Runge-Kutta step of dw/dx over dx = h."""
+    k1 = bw_rhs(w, s, rho, sigma, n)
+    k2 = bw_rhs(w + 0.5 * h * k1, s, rho, sigma, n)
+    k3 = bw_rhs(w + 0.5 * h * k2, s, rho, sigma, n)
+    k4 = bw_rhs(w + h * k3, s, rho, sigma, n)
+    return w + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+
+
+@jit
+def bw_run(u, state, rho, sigma, n, out_w):
+    """Advance state = (w, last input) over the series u in place; out_w[k] = w after step k."""
+    w = state[0]
+    last = state[1]
+    for k in range(u.shape[0]):
+        w = bw_advance(w, u[k] - last, rho, sigma, n)
+        last = u[k]
+        out_w[k] = w
+    state[0] = w
+    state[1] = last
+
+
+@jit
+def bw_invert(targets, levels, rho, sigma, n, kx, kw, offset, state, tol, st, sf,
+              out_u, out_y, out_calls, out_flags):  # fmt: skip
+    """Bisection inverse of a Bouc-Wen model over the input ``levels`` (as :func:`pi_invert`)."""
+    m = levels.shape[0]
+    for k in range(targets.shape[0]):
+        target = targets[k]
+        search_init(st, sf, m, -1, False, 1)
+        while True:
+            lev = search_next(st)
+            if lev < 0:
+                break
+            y = offset + kx * levels[lev] + kw * bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
+            search_record(st, sf, lev, y, target, 1.0)
+            if abs(y - target) <= tol:
+                st[HIT] = lev
+        lev, infeasible = search_choose(st, sf, target)
+        flags = INFEASIBLE if infeasible else 0
+        if st[NONMONO]:
+            flags |= NONMONOTONE
+        state[0] = bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
+        state[1] = levels[lev]
+        out_u[k] = levels[lev]
+        out_y[k] = offset + kx * levels[lev] + kw * state[0]
+        out_calls[k] = st[NEVAL]
+        out_flags[k] = flags

@@ -1,4 +1,4 @@
-"""Classical rate-independent hysteresis models: Prandtl-Ishlinskii and Preisach.
+"""Classical rate-independent hysteresis models: Prandtl-Ishlinskii, Preisach and Bouc-Wen.
 
 Both follow hemkit's model contract (``initial_state``, ``step``, ``simulate``,
 ``step_outputs``, ``affine_output``, ``invert``), so controllers and the comparison with the
@@ -8,6 +8,7 @@ HEM (``hemkit compare``) take them as the hysteresis model.
 import numpy as _np
 
 from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
+from .bouc_wen import BoucWen, fit_bouc_wen
 from .identify import (
     ClassicalFit,
     default_pi_thresholds,
@@ -21,6 +22,8 @@ from .pi import Envelope, PrandtlIshlinskii, check_thresholds
 from .preisach import PreisachModel, relay_thresholds
 
 __all__ = [
+    "BoucWen",
+    "fit_bouc_wen",
     "ClassicalFit",
     "default_pi_thresholds",
     "fit_generalized_pi",
@@ -51,6 +54,7 @@ def warmup_kernels() -> None:
             [0.5], [1.0], linear_weight=1.0, input_range=(-1, 1), loading_envelope=env, unloading_envelope=env
         ),
         PreisachModel(_np.tril(_np.ones((2, 2))), (-1, 1), linear_weight=1.0),
+        BoucWen(1.0, 1.0, 1.5, 1.0, kappa_x=0.1, input_range=(-1, 1)),
     ):
         y = m.simulate(t, u).outputs[0]
         m.invert(t, y, n_levels=5)

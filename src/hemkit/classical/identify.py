@@ -391,8 +391,9 @@ def fit_preisach(
     offset : bool, optional
         Fit an output offset (default True for arrays, the record's ``Nuisance.offset`` for
         a Record).
-    initial_state : {'negative', 'positive'}
-        Relay states at the first sample.
+    initial_state : {'negative', 'positive', 'demagnetized'}
+        Relay states at the first sample (``'demagnetized'``: after an AC demagnetization,
+        the start of a measured virgin loop).
     skip : int, default 0
         Leading samples left out of the fit.
     **model_options
@@ -437,8 +438,7 @@ def fit_preisach(
         offset=coef[-1] if offset else 0.0,
         **model_options,
     )
-    start = "negative" if initial_state == "negative" else "positive"
-    return _fit_result_state(model, u, y, skip, res, start)
+    return _fit_result_state(model, u, y, skip, res, initial_state)  # the state fitted from
 
 
 def forc_inputs(reversals, input_range, points_per_curve: int = 50):

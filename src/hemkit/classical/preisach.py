@@ -193,17 +193,20 @@ class PreisachModel(ClassicalModel):
             if kind == "positive":
                 mem[0] = np.inf
                 return ClassicalState(mem, float("nan"), 1)
-            # AC demagnetization: alternating extrema shrinking by one cell onto the centre
-            lo, hi = self.input_range
-            c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-            amps = half * (1.0 - np.arange(self.n_cells + 1) / (self.n_cells + 1))
-            seq = np.ravel(np.column_stack([c + amps, c - amps]))
             state = ClassicalState(mem, float("nan"), 0)
-            self._run(np.ascontiguousarray(np.concatenate([[np.inf], seq, [c]])), state)
+            self._run(self._demagnetizing_inputs(), state)
             return state
         raise ParameterError(
             f"initial state must be one of {', '.join(map(repr, self._initial_states))} or a ClassicalState"
         )
+
+    def _demagnetizing_inputs(self) -> np.ndarray:
+        """AC demagnetization from positive saturation: extrema shrinking by a cell onto the centre."""
+        lo, hi = self.input_range
+        c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        amps = half * (1.0 - np.arange(self.n_cells + 1) / (self.n_cells + 1))
+        seq = np.ravel(np.column_stack([c + amps, c - amps]))
+        return np.ascontiguousarray(np.concatenate([[np.inf], seq, [c]]))
 
     # ------------------------------------------------------------------ running
     def _run(self, u, state):
@@ -229,15 +232,19 @@ class PreisachModel(ClassicalModel):
         """Every relay output gamma_ij(t_k) in {-1, +1}, shape (n_relays, n_times) (regressors).
 
         The relay-by-relay O(relays) reference of the memory algorithm; ``initial_state``
-        'negative' (default) or 'positive'.
+        'negative' (default), 'positive' or 'demagnetized' (the relays run through the AC
+        demagnetizing sequence of :meth:`initial_state` first).
         """
         u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
         kind = "negative" if initial_state is None else initial_state
-        if kind not in ("negative", "positive"):
+        if kind not in ("negative", "positive", "demagnetized"):
             raise ParameterError(
-                f"relay_states starts from 'negative' or 'positive' saturation, got {kind!r}"
+                f"relay_states starts from 'negative', 'positive' or 'demagnetized', got {kind!r}"
             )
-        gamma = np.full(self.alpha.size, -1.0 if kind == "negative" else 1.0)
+        gamma = np.full(self.alpha.size, 1.0 if kind == "positive" else -1.0)
+        if kind == "demagnetized":
+            pre = self._demagnetizing_inputs()
+            _k.preisach_relays(pre, self.alpha, self.beta, gamma, np.empty((self.alpha.size, pre.size)))
         out = np.empty((self.alpha.size, u.size))
         _k.preisach_relays(u, self.alpha, self.beta, gamma, out)
         return out
