@@ -103,3 +103,51 @@ def test_cli_compare_user_errors(tmp_path):
     )
     assert r.returncode == 2 and "hemkit: error: --seeds must be >= 1" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+# ---------------------------------------------------------------------------- the user's own records
+
+
+def test_compare_records_on_the_shipped_instrument_loops(tmp_path):
+    """Train on loop 1, hold out loop 2 (the same device after cycling); CLI and library."""
+    from pathlib import Path
+
+    from hemkit.calibrate import read_record
+    from hemkit.classical.own_data import DATA_MODELS, compare_records
+    from hemkit.cli import main
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    kw = dict(inputs=("Vforce",), outputs=("Charge",), time="Time", input_scale=1 / 2e-4,
+              output_scale=1 / 1e-4, skip="auto")  # fmt: skip
+    recs = [read_record(data / f"pzt_disc_loop{k}.csv", **kw) for k in (1, 2)]
+    res = compare_records(recs, grid=12)
+    assert set(res.n_parameters) == set(DATA_MODELS)
+    assert res.n_parameters["HEM"] == 6 and res.n_parameters["Bouc-Wen"] == 6
+    assert res.n_parameters["Preisach"] == 16 * 17 // 2 + 2
+    train, held = (r.name for r in recs)
+    # the HEM describes a ferroelectric loop with 6 numbers better than PI's 22 and BW's 6
+    assert res.rms_percent[("HEM", train)] < 0.5 * res.rms_percent[("PI", train)]
+    assert res.rms_percent[("HEM", train)] < 0.5 * res.rms_percent[("Bouc-Wen", train)]
+    # the device changed: every model does worse on the held-out loop
+    for m in DATA_MODELS:
+        assert res.rms_percent[(m, held)] > res.rms_percent[(m, train)]
+    assert "held out" in res.table()
+    out = tmp_path / "cmp"
+    rc = main(["compare", str(data / "pzt_disc_loop1.csv"), "--held-out", str(data / "pzt_disc_loop2.csv"),
+               "--inputs", "Vforce", "--outputs", "Charge", "--time", "Time", "--thickness", "2e-4",
+               "--area", "1e-4", "--grid", "12", "--out", str(out), "--quiet"])  # fmt: skip
+    assert rc == 0
+    rows = (out / "scores.csv").read_text().splitlines()
+    assert rows[0] == f"model,parameters,fit_seconds,{train},{held}" and len(rows) == 1 + len(DATA_MODELS)
+    assert "Bouc-Wen" in (out / "report.md").read_text()
+
+
+def test_held_out_residual_refits_the_offset():
+    from hemkit.classical.own_data import _pct
+
+    rng = np.random.default_rng(1)
+    y = np.sin(np.linspace(0, 6, 50))
+    pred = y + 0.3 + 0.01 * rng.standard_normal(50)
+    best = min(np.sqrt(np.mean((y - pred - c) ** 2)) for c in np.linspace(-0.5, 0.0, 5001))
+    assert _pct(y, pred, True) == pytest.approx(100 * best / np.ptp(y), rel=1e-4)
+    assert _pct(y, pred, False) > 10 * _pct(y, pred, True)  # training: the offset is the model's own

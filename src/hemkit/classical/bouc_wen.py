@@ -37,7 +37,11 @@ class BoucWen(ClassicalModel):
     n : float
         n >= 1 [-]: sharpness of the transition.
     kappa_w : float
-        Hysteretic gain [output unit]; >= 0 for an output increasing with the input.
+        Hysteretic gain [output unit]. w lags the input like an elasto-plastic spring force
+        (its loop against u is clockwise), so the counter-clockwise loops of piezoelectric
+        actuators and P-E data have kappa_w < 0 with kappa_x > 0 (y = d u - h in the piezo
+        literature); the output is increasing in u if kappa_x + min(kappa_w, 0) 2 sigma rho >= 0
+        (dw/du <= 2 sigma rho).
     kappa_x : float, default 0
         Linear gain [output unit / input unit].
     offset : float, default 0
@@ -181,10 +185,12 @@ class BoucWen(ClassicalModel):
         state.values[0], state.last_input = pair[0], float(pair[1])
 
     def _check_monotone(self) -> None:
-        # dw/du >= 0 on |w| <= 1 for sigma >= 1/2, so y is monotone if both gains are >= 0
-        if self.linear_weight < 0 or self.kappa_w < 0:
+        # 0 <= dw/du <= rho (1 + (2 sigma - 1)) = 2 sigma rho on |w| <= 1 (sigma >= 1/2)
+        worst = self.linear_weight + min(self.kappa_w, 0.0) * 2.0 * self.sigma * self.rho
+        if self.linear_weight < 0 or worst < 0:
             raise ParameterError(
-                "the bisection inverse needs kappa_x >= 0 and kappa_w >= 0 (an increasing output)"
+                "the bisection inverse needs an output increasing in the input: kappa_x >= 0 and "
+                f"kappa_x + min(kappa_w, 0) 2 sigma rho >= 0, got {worst:.6g}"
             )
 
 
@@ -202,7 +208,7 @@ def fit_bouc_wen(
     """Identify a normalized Bouc-Wen model: rho, sigma, n by least squares, the gains linearly.
 
     For fixed (rho, sigma, n) the output offset + kappa_x u + kappa_w w is linear in the gains,
-    which are solved exactly (bounded: kappa_x, kappa_w >= 0) inside every outer iteration
+    which are solved exactly (kappa_x >= 0, kappa_w of either sign) inside every outer iteration
     (variable projection); the outer problem runs in log variables rho = e^a,
     sigma = 1/2 + e^b, n = 1 + e^c from a few starts.
 
@@ -247,7 +253,7 @@ def fit_bouc_wen(
         rho, sigma, n = params(theta)
         w = BoucWen(rho, sigma, n, 1.0, input_range=rng).hysteretic_states(u, initial_state)
         cols = [w[skip:], u[skip:]] + ([np.ones(u.size - skip)] if offset else [])
-        lower = [0.0, 0.0] + ([-np.inf] if offset else [])
+        lower = [-np.inf, 0.0] + ([-np.inf] if offset else [])
         coef, _ = _solve(cols, y[skip:], lower)
         return coef, np.column_stack(cols) @ coef - y[skip:]
 
