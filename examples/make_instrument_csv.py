@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from hemkit import load_preset
-from hemkit.params import GridParams
 from hemkit.models import Ferroelectric180
+from hemkit.params import GridParams
 
 THICKNESS = 2e-4  # [m]
 AREA = 1e-4  # [m^2]
