@@ -5,22 +5,60 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ..exceptions import ParameterError
-from .options import add_run_flags
-from .runtime import say, writes_folder
+from .options import GRID_HELP, METHODS, RATES, add_run_flags
+from .runtime import progress_bar, say, spinner, writes_folder
 
 
-@writes_folder("fitted.toml", "report.md")
+def _default_outputs(path, measures) -> tuple[str, ...]:
+    """The measured columns when --outputs is not given.
+
+    ``y``; or, in a file without a ``y`` column (e.g. hemkit's own simulate.csv), the columns named
+    after the measured outputs (io's one column convention: polarization_C_per_m2, strain).
+    """
+    from ..io import COLUMN_ALIASES
+
+    p = Path(path)
+    if p.suffix.lower() == ".mat" or not p.is_file():
+        return ("y",)
+    try:
+        with p.open(encoding="utf-8-sig") as fh:
+            header = next((line for line in fh if line.strip()), "")
+    except (OSError, UnicodeDecodeError):
+        return ("y",)  # read_record reports the file's problem
+    names = {h.strip().lower() for h in header.split(",")}
+    if names & {a.lower() for a in COLUMN_ALIASES["y"]}:
+        return ("y",)
+    return tuple(measures)
+
+
+def _output_names(args) -> list[str]:
+    """Every file calibrate writes with these options (checked before fitting)."""
+    names = ["fitted.toml", "report.md", "fit.png", "residuals.png"]
+    if args.bayes:
+        names += ["samples.npz", "chains.png", "marginals.png", "pairs.png", "prediction.png"]
+    return names
+
+
+@writes_folder(_output_names)
 def _calibrate(args, out: Path) -> int:
     """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
+    import numpy as np
+
     from ..calibrate import Nuisance, fit, read_record, sample_posterior
     from ..params import load_preset
 
     for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
         if getattr(args, name) < 1:
             raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    if args.bayes:  # the chains are stored whole: refuse before the fit what cannot be held
+        from .._memory import check_memory
+
+        n_par = len(args.fit.split(",")) + 8  # fitted parameters, nuisance terms, noise, log-posterior
+        check_memory(
+            {f"{args.chains} chain(s) x {args.samples} samples": 8.0 * args.samples * args.chains * n_par},
+            hint="use fewer --samples or --chains",
+        )
     from ..models.registry import model_class
 
     preset = load_preset(args.model)
@@ -47,8 +85,8 @@ def _calibrate(args, out: Path) -> int:
         (("stress", "temperature"), ("strain",)) if sma else (("u",), ("polarization",))
     )
     inputs = tuple(args.inputs.split(",")) if args.inputs else default_in
-    outputs = tuple(args.outputs.split(","))
     measures = tuple(args.measures.split(",")) if args.measures else default_meas
+    outputs = tuple(args.outputs.split(",")) if args.outputs else _default_outputs(args.data[0], measures)
     if len(measures) != len(outputs):
         raise ParameterError(
             f"--measures names {len(measures)} output(s), --outputs {len(outputs)} column(s)"
@@ -107,13 +145,8 @@ def _calibrate(args, out: Path) -> int:
                 f"--range-margin takes a number >= 1 or 'none', got {args.range_margin!r}"
             ) from None
     t0 = time.perf_counter()
-    if args.quiet:
+    with spinner("least-squares fit ...", quiet=args.quiet):
         res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
-    else:
-        from rich.console import Console
-
-        with Console(stderr=True).status("least-squares fit ..."):
-            res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
     say(args, f"least squares: {res.nfev} simulations in {time.perf_counter() - t0:.2f} s ({res.message})")
     say(args, res.summary())
     res.to_toml(out / "fitted.toml")
@@ -124,14 +157,12 @@ def _calibrate(args, out: Path) -> int:
     if args.bayes:
         t1 = time.perf_counter()
         kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
-        if args.quiet:
-            post = sample_posterior(res, **kw)
-        else:
-            from rich.progress import Progress
-
-            with Progress(transient=True) as bar:
-                task = bar.add_task(f"{args.backend} chain", total=1.0)
-                post = sample_posterior(res, progress=lambda i, n: bar.update(task, completed=i / n), **kw)
+        per_sim = res.elapsed / max(res.nfev, 1)  # one simulation, as timed by the fit
+        say(args, f"posterior: {args.chains} chain(s) x {args.samples} samples, about "
+                  f"{per_sim * args.samples * args.chains:.3g} s or more ({per_sim * 1e3:.3g} ms per "
+                  "simulation in the fit; delayed rejection adds up to one more per step)")  # fmt: skip
+        with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
+            post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
         say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
         say(args, post.report())
         post.to_npz(out / "samples.npz")
@@ -242,12 +273,18 @@ def _parser_calibrate(sub) -> None:
         "(--bayes) samples.npz.",
     )
     cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
-    cal.add_argument("--model", required=True, help="start preset (name or TOML path)")
+    cal.add_argument("--model", "--preset", dest="model", required=True,
+                     help="start model: a preset name or TOML file (--preset is an alias)")  # fmt: skip
     cal.add_argument("--fit", required=True, help="comma-separated parameter names to fit")
     cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
     cal.add_argument("--out", default="hemkit-calibrate", help="output directory")
     cal.add_argument("--inputs", help="input column(s) (default u; SMA stress,temperature)")
-    cal.add_argument("--outputs", default="y", help="measured column(s) (default y)")
+    cal.add_argument(
+        "--outputs",
+        default=None,
+        help="measured column(s) (default y; in a file without y, e.g. hemkit's own simulate.csv, "
+        "the column named after each --measures output, such as polarization_C_per_m2)",
+    )
     cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
     cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
     cal.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
@@ -274,9 +311,9 @@ def _parser_calibrate(sub) -> None:
     )
     cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
     cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
-    cal.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
-    cal.add_argument("--rates", help="rate law (default: the preset's)")
-    cal.add_argument("--method", help="implicit_euler, bdf2 or slow_input")
+    cal.add_argument("--grid", type=int, help=GRID_HELP)
+    cal.add_argument("--rates", choices=RATES, help="rate law: %(choices)s (default: the preset's)")
+    cal.add_argument("--method", choices=METHODS, help="time integration: %(choices)s")
     cal.add_argument(
         "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
     )
@@ -299,5 +336,5 @@ def _parser_calibrate(sub) -> None:
     cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")
     cal.add_argument("--backend", choices=("dram", "emcee"), default="dram", help="sampler (default dram)")
     cal.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    add_run_flags(cal, memory=False)
+    add_run_flags(cal)
     cal.set_defaults(func=_calibrate)

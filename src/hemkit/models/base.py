@@ -386,6 +386,11 @@ class ModelContract(ABC):
         return ()
 
     @classmethod
+    def initial_state_names(cls) -> tuple[str, ...]:
+        """The named states :meth:`initial_state` accepts (the first is the default)."""
+        return tuple(getattr(cls, "_initial_states", ()))
+
+    @classmethod
     def control_range(cls, input_params) -> tuple[float, float] | None:
         """(lo, hi) of :attr:`control_input` in a preset's ``[input]`` section, or None.
 
@@ -503,6 +508,16 @@ class ModelContract(ABC):
     @abstractmethod
     def _replaced(self, material, densities, material_changed: bool) -> ModelContract: ...
 
+    def describe(self) -> str:
+        """One-line description: the class, its inputs and outputs with units."""
+
+        def sig(names, units):
+            return ", ".join(f"{n} [{u}]" for n, u in zip(names, units, strict=True))
+
+        kind = f"kind={self.kind!r}, " if self.kind else ""
+        return (f"{type(self).__name__}({kind}{sig(self.input_names, self.input_units)} -> "
+                f"{sig(self.output_names, self.output_units)})")  # fmt: skip
+
 
 class HysteresisModel(ModelContract):
     """Base class: grid, rate law, integration method, state handling, step/simulate."""
@@ -510,11 +525,6 @@ class HysteresisModel(ModelContract):
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
     _methods: tuple[str, ...] = tuple(METHODS)
     table_layouts = ("naive", "shifted", "interleaved")
-
-    @classmethod
-    def initial_state_names(cls) -> tuple[str, ...]:
-        """The named states :meth:`initial_state` accepts (the first is the default)."""
-        return tuple(cls._initial_states)
 
     _default_preset: str = ""
     _grid_labels: tuple[str, str] = ("E_I", "F_c")
