@@ -154,10 +154,9 @@ class FitResult:
             )
         for g in self.sigma:
             pct = self.rmse_percent.get(g)
-            rows.append(
-                f"noise sigma ({g}) = {self.sigma[g]:.4g}, rmse = {self.rmse[g]:.4g}"
-                + (f" ({pct:.2f}% of the loop height)" if pct is not None else "")
-            )
+            rows.append(f"noise sigma ({g}) = {self.sigma[g]:.4g}, rmse = {self.rmse[g]:.4g}")
+            if pct is not None:
+                rows.append(f"rmse ({g}) = {pct:.2f}% of the loop height")
             if g in self.autocorrelation:
                 rows.append(
                     f"residual lag-1 autocorrelation ({g}) = {self.autocorrelation[g]:.3f}, effective "
@@ -521,7 +520,9 @@ def _group_sigma(problem: FitProblem, z) -> np.ndarray:
     for k in range(len(problem.groups)):
         rk = res[g == k]
         dof = max(rk.size - p * rk.size / n, 1.0)
-        out.append(math.sqrt(float(rk @ rk) / dof) or 1e-300)
+        # floor for exact fits: weights 1/sigma must stay finite (J^T J would overflow)
+        floor = 1e-12 * (float(np.std(problem.data()[g == k])) or 1.0)
+        out.append(max(math.sqrt(float(rk @ rk) / dof), floor))
     return np.array(out)
 
 
