@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import check_choice, reject_unknown
+from .._validate import reject_unknown
 from ..exceptions import ParameterError
 from ..grid import quadrature
 from ..params import GridParams, Preset, load_preset
@@ -36,15 +36,18 @@ __all__ = ["FitProblem", "model_class"]
 
 #: largest stored cell history of a density-only fit [bytes]
 STATE_BYTES = 64 * 2**20
+#: plausible max|E| / start coercive field of a record (outside: a unit-slip warning); a
+#: MV/m-as-V/m slip gives 1e-6, volts without the thickness 1e-4 for a 0.1 mm sample
+FIELD_RATIO = (0.05, 300.0)
+#: plausible half loop height / start P_R (uC/cm^2 given as C/m^2 gives ~100)
+POLARIZATION_RATIO = (0.02, 20.0)
 
 
 def model_class(kind: str):
-    """The model class of a preset kind."""
-    from ..models import Ferroelectric90, Ferroelectric180, ShapeMemoryAlloy
+    """The model class of a preset kind (the model registry's)."""
+    from ..models.registry import model_class as registered
 
-    classes = {"ferro180": Ferroelectric180, "ferro90": Ferroelectric90, "sma": ShapeMemoryAlloy}
-    check_choice("model kind", kind, classes)
-    return classes[kind]
+    return registered(kind)
 
 
 @dataclass(frozen=True)
@@ -83,9 +86,13 @@ class FitProblem:
         base and no ``nominal_rate`` need ``rates='athermal', method='slow_input'``).
     nominal_rate : float, optional
         Sweep rate |du/dt| [input unit / s] assumed for records without a time base.
-    check_range : bool, default True
-        Reject inputs outside the preset's ``[input]`` range (the range the model and its
-        tables were set up for).
+    check_range : bool or 'auto', default 'auto'
+        ``True``: reject inputs outside the preset's ``[input]`` range (the range the model
+        and its tables were set up for); ``'auto'``: widen that range to the data
+        (``range_widened``; the fitted preset keeps it); ``False``: no check. Whatever the
+        choice, records whose magnitudes are far from the model's own scales (|E| against
+        the start coercive field, |P| against the start P_R) raise a HemkitWarning naming
+        the likely unit slip (``unit_warnings``).
     range_margin : float, None or "auto", default 1.5
         Fix the grid's truncation ranges during the fit at ``range_margin`` times the default
         ranges of the start densities (unless the grid sets them). With fixed nodes the
@@ -116,7 +123,7 @@ class FitProblem:
         rates=None,
         method=None,
         nominal_rate=None,
-        check_range: bool = True,
+        check_range: bool | str = "auto",
         range_margin: float | str | None = 1.5,
         linear: bool = True,
     ):
@@ -128,9 +135,7 @@ class FitProblem:
         if isinstance(grid, int):
             grid = GridParams(grid, grid)
         self.grid = grid if grid is not None else self.preset.grid
-        self.rates = (
-            rates or self.preset.rates or ("thermal" if self.preset.kind != "ferro90" else "activation")
-        )
+        self.rates = rates or self.preset.rates or self.cls.default_rates
         self.method = method or "implicit_euler"
         self.nominal_rate = nominal_rate
         if isinstance(fit, str):
@@ -151,10 +156,14 @@ class FitProblem:
                 raise ParameterError(
                     f"the {self.preset.kind} model has no parameter {n!r}; valid names: {', '.join(valid)}"
                 )
+        if check_range not in (True, False, "auto"):
+            raise ParameterError(f"check_range must be True, False or 'auto', got {check_range!r}")
         self.check_range = check_range
+        self.range_widened = None
         self._check_records()
         if start:
             self.preset = apply_values(self.preset, start)
+        self.unit_warnings = self._check_units()
         if isinstance(range_margin, str):
             if range_margin != "auto":
                 raise ParameterError(
@@ -199,27 +208,77 @@ class FitProblem:
                 )
             if r.nuisance.leakage and "polarization" not in r.output_names:
                 raise ParameterError(f"record {r.name!r}: leakage needs a measured polarization")
-            if (r.nuisance.leakage or r.nuisance.field_shift) and self.preset.kind == "sma":
+            field = m.control_input == "field"
+            if (r.nuisance.leakage or r.nuisance.field_shift) and not field:
                 raise ParameterError("leakage and field_shift apply to ferroelectric records only")
-            inp = self.preset.input if self.check_range else None
-            if inp is not None and self.preset.kind != "sma":
-                lo, hi = inp.field_min, inp.field_max
-                u = r.inputs[0]
+            span = m.control_range(self.preset.input) if self.check_range else None
+            if span is not None:
+                lo, hi = span
+                ci = m.input_names.index(m.control_input)
+                unit = m.input_units[ci]
+                u = r.inputs[ci]
                 tol = 1e-9 * (hi - lo)
-                if u.min() < lo - tol or u.max() > hi + tol:
-                    raise ParameterError(
-                        f"record {r.name!r}: the field spans [{u.min():.6g}, {u.max():.6g}] V/m, outside the "
-                        f"model's input range [{lo:.6g}, {hi:.6g}] V/m ([input] of preset "
-                        f"{self.preset.name!r}); check the units (thickness, V vs V/m) or widen the range"
+                outside = u.min() < lo - tol or u.max() > hi + tol
+                if outside and self.check_range == "auto":  # widen to the data (a note, no error)
+                    lo, hi = min(lo, float(u.min())), max(hi, float(u.max()))
+                    wide = {f"{m.control_input}_min": lo, f"{m.control_input}_max": hi}
+                    wide_input = dataclasses.replace(self.preset.input, **wide)
+                    self.preset = dataclasses.replace(self.preset, input=wide_input)
+                    self.range_widened = (lo, hi)
+                elif outside:
+                    hint = (
+                        "check the units (thickness, V vs V/m) or widen the range"
+                        if field
+                        else "check the units or widen the range"
                     )
-            elif inp is not None:
-                temp = r.inputs[1]
-                lo, hi = inp.temperature_min, inp.temperature_max
-                if temp.min() < lo or temp.max() > hi:
                     raise ParameterError(
-                        f"record {r.name!r}: the temperature spans [{temp.min():.6g}, {temp.max():.6g}] K, "
-                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] K"
+                        f"record {r.name!r}: the {m.control_input} spans [{u.min():.6g}, "
+                        f"{u.max():.6g}] {unit}, "
+                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] {unit} ([input] of preset "
+                        f"{self.preset.name!r}); {hint}"
                     )
+
+    def _check_units(self) -> list[str]:
+        """Warn when a record's magnitude suggests a unit slip (compared with the start values)."""
+        import warnings
+
+        from ..exceptions import HemkitWarning
+
+        m = self.cls
+        fc = getattr(self.preset.densities, "coercive_mean", None)
+        pr = getattr(self.preset.material, "remanence_polarization", None)
+        out = []
+        for r in self.records:
+            if m.control_input == "field" and fc:
+                e = float(np.abs(r.inputs[m.input_names.index("field")]).max())
+                ratio = e / fc
+                if ratio < FIELD_RATIO[0] or ratio > FIELD_RATIO[1]:
+                    out.append(
+                        f"record {r.name!r}: the field reaches {e:.3g} V/m, {ratio:.3g} x the start "
+                        f"coercive field {fc:.3g} V/m: "
+                        + (
+                            "MV/m given as V/m, or volts without --thickness?"
+                            if ratio < 1
+                            else "if the units are right, start coercive_mean near the data's coercive field"
+                        )
+                    )
+            if "polarization" in r.output_names and pr:
+                y = r.outputs[r.output_names.index("polarization")]
+                half = 0.5 * float(np.ptp(y))
+                ratio = half / pr
+                if half > 0 and ratio < POLARIZATION_RATIO[0] or ratio > POLARIZATION_RATIO[1]:
+                    out.append(
+                        f"record {r.name!r}: the loop's half height {half:.3g} C/m^2 is {ratio:.3g} x the "
+                        f"start P_R {pr:.3g} C/m^2: "
+                        + (
+                            "uC/cm^2 given as C/m^2 (1 uC/cm^2 = 0.01 C/m^2)?"
+                            if ratio > 1
+                            else "coulombs without --area, or a start P_R far from the data?"
+                        )
+                    )
+        for msg in out:
+            warnings.warn(msg, HemkitWarning, stacklevel=4)
+        return out
 
     def _build_terms(self, fit, bounds, linear) -> None:
         p = self.preset
@@ -227,21 +286,8 @@ class FitProblem:
         if len(weights) > 1:
             raise ParameterError(f"fit one mixture-weight vector at a time, got {weights}")
         amp_ok = linear and not weights
-        lin_amp = {
-            "remanence_polarization": "amplitude",
-            "inverse_susceptibility": "inverse_amplitude",
-            "susceptibility": "amplitude",
-        }
-        if p.kind == "ferro180":
-            if self.rates == "activation":
-                lin_amp.pop("remanence_polarization")
-            if self.rates == "thermal":
-                lin_amp.pop("inverse_susceptibility")
-            lin_amp.pop("susceptibility")
-        elif p.kind == "ferro90":
-            lin_amp = {"susceptibility": "amplitude"}
-        else:
-            lin_amp = {}
+        # output amplitudes the rates do not contain, from the model (eq. 2.7, eq. 2.26)
+        self.linear_params = {lp.name: lp for lp in self.cls.linear_parameters(self.rates)}
         self.nonlinear: list[FitParameter] = []
         self.linear: list[FitParameter] = []
         self.terms: list[LinearTerm] = []
@@ -255,9 +301,11 @@ class FitProblem:
                     self.terms.append(LinearTerm(f"{n}[{k}]", "weight", field=n, index=k))
                 continue
             spec = FitParameter.default(n, preset_value(p, n), bounds.get(n))
-            if amp_ok and n in lin_amp:
+            lp = self.linear_params.get(n)
+            if amp_ok and lp is not None:
                 self.linear.append(spec)
-                self.terms.append(LinearTerm(n, lin_amp[n], output="polarization"))
+                kind = "inverse_amplitude" if lp.reciprocal else "amplitude"
+                self.terms.append(LinearTerm(n, kind, output=lp.output))
             else:
                 self.nonlinear.append(spec)
         for i, r in enumerate(self.records):
@@ -279,16 +327,37 @@ class FitProblem:
                 if nz.leakage and out == "polarization":
                     t = r.time_base(self.nominal_rate)
                     q = float(np.abs(_cumtrapz(r.inputs[0], t)).max()) or 1.0
-                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q)
+                    # a conductivity is >= 0 (J = g E): a negative g is the fit trading
+                    # hysteresis for an unphysical gain, not a leakage (issue 29, item 5)
+                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q, lower=0.0)
         self.weight_field = weights[0] if weights else None
         self.specs = self.nonlinear + self.linear
         names = [s.name for s in self.specs]
         if len(set(names)) != len(names):
             raise ParameterError(f"record names must be distinct (parameter names {names})")
 
-    def _add_lin(self, name, kind, record, row, output, scale) -> None:
-        self.linear.append(FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale))
+    def _add_lin(self, name, kind, record, row, output, scale, lower=-np.inf) -> None:
+        spec = FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale)
+        if lower > -np.inf:  # linear terms may start on a bound: the bounded linear solve
+            object.__setattr__(spec, "lower", float(lower))  # (BVLS) never needs an interior start
+        self.linear.append(spec)
         self.terms.append(LinearTerm(name, kind, record, row, output))
+
+    def unit_of(self, name: str) -> str:
+        """SI unit of a fitted scalar (nuisance units follow the time base: per second or per sample)."""
+        base, _, rest = name.partition("[")
+        out_units = dict(zip(self.cls.output_names, self.cls.output_units, strict=True))
+        timed = all(r.timepts is not None for r in self.records) or self.nominal_rate is not None
+        per = "s" if timed else "sample"
+        if base == "offset":
+            return out_units.get(rest.rstrip("]").split(":")[-1], "")
+        if base == "drift":
+            return f"{out_units.get(rest.rstrip(']').split(':')[-1], '')}/{per}"
+        if base == "leakage":
+            return "S/m" if timed else "S/m x s/sample (no time base)"
+        if base == "field_shift":
+            return "V/m"
+        return _PARAMETER_UNITS.get(base, "")
 
     # ------------------------------------------------------------------ layout
     @property
@@ -360,6 +429,17 @@ class FitProblem:
         out = apply_values(self.preset, model_vals)
         return out if out.rates == self.rates else dataclasses.replace(out, rates=self.rates)
 
+    def fitted_preset(self, z) -> Preset:
+        """:meth:`preset_at` that also names the fit's method and (common) initial state.
+
+        So ``load_preset`` + ``from_preset`` reproduce the fitted model (issue 29: without the
+        method a slow-input fit reloaded as implicit Euler moved the output by 0.13 % of the
+        loop height).
+        """
+        states = {r.initial_state or self.cls.initial_state_names()[0] for r in self.records}
+        state = states.pop() if len(states) == 1 else None
+        return dataclasses.replace(self.preset_at(z), method=self.method, initial_state=state)
+
     def build_model(self, preset: Preset):
         """A model for ``preset`` with this problem's grid, rates and method.
 
@@ -396,7 +476,7 @@ class FitProblem:
         out = []
         for i, r in enumerate(self.records):
             u = r.inputs.copy()
-            u[0] -= self._shift(vals, i) if self.preset.kind != "sma" else 0.0
+            u[0] -= self._shift(vals, i) if self.cls.control_input == "field" else 0.0
             t = r.time_base(self.nominal_rate)
             resp = model.simulate(t, u[0] if u.shape[0] == 1 else u, initial_state=r.initial_state)
             out.append((resp.outputs, resp.integrals, u[0]))
@@ -404,11 +484,19 @@ class FitProblem:
 
     def _design(self, z):
         """(base, D) for the nonlinear part of ``z``: y_model = base + D @ coefficients (cached)."""
-        key = tuple(np.round(np.asarray(z[: self.n_nonlinear], dtype=float), 15))
+        zn = np.asarray(z[: self.n_nonlinear], dtype=float)
+        key = tuple(np.round(zn, 15))
         with self._lock:
             hit = self._cache.get(key)
         if hit is not None:
             return hit
+        # Simulate with the linear parameters at their reference values (z = 0), never at the
+        # caller's: the entry must be a function of the key alone. Built from the caller's P_R
+        # and 1/eta, ``base = outputs - P_R (2I - 1) - E/eta`` differed in its rounding between
+        # callers, and which caller filled the entry depended on thread timing (the cache is
+        # shared by the multi-start threads and cleared when full): multi-start fits on threads
+        # then ended in different optima (issue 29, item 1; tests/test_calibrate.py).
+        z = np.concatenate([zn, np.zeros(len(self.linear))])
         vals = self.values(z)
         fast = self._fast_path()
         if fast:  # density-only: weights on the stored histories, no model is built
@@ -441,8 +529,8 @@ class FitProblem:
                 for c, term in enumerate(self.terms):
                     if term.kind == "weight":
                         d[:, c] = comps[term.index][i][0][o] - last_out[o]
-                    elif term.kind in ("amplitude", "inverse_amplitude") and name == "polarization":
-                        col = self._amplitude_column(term.name, u, last_int)
+                    elif term.kind in ("amplitude", "inverse_amplitude") and name == term.output:
+                        col = self.linear_params[term.name].column(u, last_int)
                         cur = self._coefficient(term, getattr(material, term.name))
                         base -= cur * col
                         d[:, c] = col
@@ -489,7 +577,7 @@ class FitProblem:
         simulated = [s.name.split("[")[0] for s in self.nonlinear] + (
             [self.weight_field] if self.weight_field else []
         )
-        cells = g.n_coercive * g.n_interaction * (1 if self.preset.kind == "ferro180" else 2)
+        cells = g.n_coercive * g.n_interaction * self.cls.n_components
         size = 8 * cells * sum(r.n_times for r in self.records)
         self._weights_only = bool(
             simulated
@@ -617,11 +705,6 @@ class FitProblem:
                 outputs = (k0 @ s1) + sig * ((k1 - k0) @ s1) + u[ci] * ((m0 @ s1) + sig * ((m1 - m0) @ s1))
             out.append((outputs, integrals, u[0]))
         return out
-
-    def _amplitude_column(self, name, u, integrals):
-        if name == "remanence_polarization":
-            return 2.0 * integrals[0] - 1.0  # P = E/eta + P_R (2 int x+ nu - 1), eq. (2.7)
-        return u  # E/eta (eq. 2.7) or chi E (eq. 2.26)
 
     @staticmethod
     def _coefficient(term: LinearTerm, value):
@@ -760,8 +843,9 @@ class FitProblem:
             for key in ("_base_model", "_fast", "_quadrature", "_amap", "_coef"):
                 new.__dict__.pop(key, None)
             new._states = None
-        if "records" not in changes or any(
-            not np.array_equal(a.inputs, b.inputs) for a, b in zip(self.records, new.records, strict=True)
+        if "records" not in changes or any(  # stored histories depend on the inputs and start
+            not np.array_equal(a.inputs, b.inputs) or a.initial_state != b.initial_state
+            for a, b in zip(self.records, new.records, strict=True)
         ):
             new._states = None
         return new
@@ -775,6 +859,19 @@ class FitProblem:
     def __setstate__(self, d):
         self.__dict__.update(d)
         self._lock = threading.Lock()
+
+
+#: units of the common fitted parameters (the dataclass docstrings give all of them)
+_PARAMETER_UNITS = {
+    "remanence_polarization": "C/m^2",
+    "inverse_susceptibility": "m/F",
+    "coercive_mean": "V/m",
+    "coercive_log_std": "-",
+    "interaction_std": "V/m",
+    "relaxation_time": "s",
+    "thermal_beta": "C/m^2",
+    "susceptibility": "F/m",
+}
 
 
 def _cumtrapz(u, t) -> np.ndarray:
