@@ -627,6 +627,8 @@ class HysteresisModel(ModelContract):
             options["grid"] = _dc.replace(options["grid"], renormalize=renormalize)
         if p.rates:
             options.setdefault("rates", p.rates)
+        if p.method:  # a fitted preset names the rule it was fitted with
+            options.setdefault("method", p.method)
         if options.get("table") is not None:
             if options.get("input_set") is None:
                 if p.input is None:
