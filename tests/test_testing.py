@@ -429,3 +429,21 @@ def test_hemkit_simulate_runs_the_play_model(play_kind, tmp_path):
     assert t.size == 101 and np.ptp(u) > 3.9e6
     ref = _play_model(hk.load_preset(path)).simulate(t, u).outputs[0]
     assert_allclose(y, ref, rtol=1e-12, atol=1e-15)
+
+
+# ---------------------------------------------------------------------------- calibration
+def test_the_play_model_calibrates_from_a_perturbed_start(play_preset):
+    """Noise-free data of the true model: the fit recovers r, p0 and the offset; p0 and the offset
+    go to the separable linear solve because the model declares them linear_parameters."""
+    m = _play_model(play_preset)
+    t = np.arange(161) * 1e-3
+    u = 2e6 * np.sin(2 * np.pi * 8 * t) + 3e5 * np.sin(2 * np.pi * 19 * t)
+    y = m.simulate(t, u).outputs[0]
+    rec = hk.calibrate.Record(inputs=u[None, :], outputs=y[None, :], timepts=t, initial_state="relaxed")
+    start = {"radius_step": 3.5e5, "linear_gain": 2e-8, "offset": 0.002}
+    prob = hk.calibrate.FitProblem(rec, play_preset, fit=list(start), start=start, range_margin=None)
+    assert {s.name for s in prob.linear} == {"linear_gain", "offset"}
+    res = hk.calibrate.fit(prob)
+    assert res.success
+    assert_allclose([res.values[n] for n in start], [5e5, 3e-8, 0.01], rtol=1e-6)
+    assert res.preset.kind == "play" and isinstance(res.preset.material, PlayMaterial)
