@@ -427,3 +427,28 @@ def test_seed_experiment_full_size():
     fine = simulate_adaptive(s["noncomposite"], s["stage"], s["model"], s["basis"], s["true_weights"],
                              s["initial_weights"], t, s["reference"])  # fmt: skip
     assert abs(fine.weight_error_norm[-1] - nc.weight_error_norm[-1]) < 0.01
+
+
+def test_basis_factors_take_the_grids_quadrature_weights(grid_setup):
+    """Issue 21: the basis weights are quadrature x basis density, not weights / model density."""
+    from hemkit.grid import quadrature
+
+    m, basis = grid_setup["model"], grid_setup["basis"]
+    dens = m.densities
+    _, qc = quadrature("gauss4", 8, *dens.coercive_density().default_range())
+    _, qi = quadrature("gauss4", 8, *dens.interaction_density().default_range())
+    fi, fcb = _factors(m, basis)
+    assert_allclose(fcb, basis.coercive_factors(m.grid.coercive_nodes) * qc[None, :], rtol=1e-15, atol=0)
+    assert_allclose(fi, basis.interaction_factors(m.grid.interaction_nodes) * qi[None, :], rtol=1e-15, atol=0)
+    # a grid without stored quadrature weights still recovers them from the density, to rounding
+    g = m.grid
+    explicit = dataclasses.replace(g, coercive_quadrature=None, interaction_quadrature=None)
+    m2 = m.__class__.__new__(m.__class__)
+    m2.__dict__.update(m.__dict__, grid=explicit)
+    fi2, fcb2 = _factors(m2, basis)
+    assert_allclose(fcb2, fcb, rtol=1e-13, atol=0)
+    assert_allclose(fi2, fi, rtol=1e-13, atol=0)
+    # and refuses a model whose weights are not quadrature x its density
+    m2.__dict__["grid"] = dataclasses.replace(explicit, coercive_weights=2.0 * g.coercive_weights)
+    with pytest.raises(ParameterError, match="not quadrature"):
+        _factors(m2, basis)

@@ -16,31 +16,31 @@ adjoint of one cell needs only that cell's trajectory (a few kB, kept in cache),
 whole grid history. With lam_n the cell adjoint (lam_{N} = g_N), the recursion is
 mu_n = M(u_n)^{-T} lam_n, lam_{n-1} = g_{n-1} + mu_n, and
 dJ/du_n += mu_n . (h dB/du - (dM/du) x_n), from differentiating M x_n = x_{n-1} + h B.
+
+The cell step is the forward kernels' own (``cells.ie90_coefficients`` / ``ie90_solve``,
+x_n = N x_{n-1} + d with the same flushing), and the rate is ``rates.switch_rate`` law 1.
 """
 
 from __future__ import annotations
 
-import math
-
 from . import jit
+from .cells import flush, ie90_coefficients, ie90_solve
+from .rates import ACTIVATION, switch_rate
 
 
 @jit
 def _rate_slope(f, fc, c1, c2):
     """Activation-energy rate (2.30) and its derivative d rate / d f (units 1/s, 1/(s J/m^3)).
 
-    As ``rates.switch_rate`` law 1: 1/tau above fc, the Gaussian
+    The rate is ``rates.switch_rate`` law 1: 1/tau above fc, the Gaussian
     (1/tau) exp(-c2 fc/4 (1 - f/fc)^2) on |f| <= fc, (1/tau) exp(-c2 fc) below -fc. The
     slope of the Gaussian is rate * c2/2 (1 - f/fc); it is continuous at f = fc (0) and
     jumps at f = -fc from c2 exp(-c2 fc)/tau (~1e-31 1/s for the PZT data) to 0.
     """
-    if f >= fc:
-        return c1, 0.0
-    if f <= -fc:
-        return c1 * math.exp(-c2 * fc), 0.0
-    r = 1.0 - f / fc
-    p = c1 * math.exp(-0.25 * c2 * fc * r * r)
-    return p, p * 0.5 * c2 * r
+    p = switch_rate(ACTIVATION, f, fc, c1, c2)
+    if f >= fc or f <= -fc:
+        return p, 0.0
+    return p, p * 0.5 * c2 * (1.0 - f / fc)
 
 
 @jit
@@ -71,19 +71,8 @@ def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, sum_diff, sum_t
         sum_total[0] += wi * (xp + xm)
         for n in range(1, nt):
             qe = q * (ei[j] + inputs[n])
-            p9p, _ = _rate_slope(qe + e_stress, fck, c1, c2)
-            pp9, _ = _rate_slope(-qe - e_stress, fck, c1, c2)
-            pm9, _ = _rate_slope(qe - e_stress, fck, c1, c2)
-            p9m, _ = _rate_slope(-qe + e_stress, fck, c1, c2)
-            m00 = 1.0 + h * (p9p + pp9)
-            m01 = h * p9p
-            m10 = h * p9m
-            m11 = 1.0 + h * (pm9 + p9m)
-            r0 = xp + h * p9p
-            r1 = xm + h * p9m
-            inv_det = 1.0 / (m00 * m11 - m01 * m10)
-            xp = (m11 * r0 - m01 * r1) * inv_det
-            xm = (m00 * r1 - m10 * r0) * inv_det
+            n00, n01, n10, n11, d0, d1 = ie90_coefficients(ACTIVATION, qe, e_stress, fck, c1, c2, h)
+            xp, xm = flush(n00 * xp + n01 * xm + d0), flush(n10 * xp + n11 * xm + d1)
             sum_diff[n] += wi * (xp - xm)
             sum_total[n] += wi * (xp + xm)
 
@@ -124,8 +113,9 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
                   xp_traj, xm_traj, rates):  # fmt: skip
     """Add dJ/du_n of the cell part to ``grad_u`` given dJ/d sd_n and dJ/d st_n.
 
-    Per cell: a forward pass stores x_n and the four rates with slopes in the work arrays
-    ``xp_traj``, ``xm_traj`` (n_times,) and ``rates`` (8, n_times), then the backward pass
+    Per cell: a forward pass stores x_n, N = M^{-1} (rows 0-3) and the four rate slopes times
+    df/du (rows 4-7) in the work arrays ``xp_traj``, ``xm_traj`` (n_times,) and ``rates``
+    (8, n_times), then the backward pass
     (module docstring). Derivatives of the driving forces: d f/du = +q for p90+ and p-90,
     -q for p+90 and p90-. ``params``, ``e_stress`` as :func:`hem90_sums`.
     """
@@ -148,21 +138,14 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
             pp9, sp9 = _rate_slope(-qe - e_stress, fck, c1, c2)
             pm9, sm9 = _rate_slope(qe - e_stress, fck, c1, c2)
             p9m, s9m = _rate_slope(-qe + e_stress, fck, c1, c2)
-            m00 = 1.0 + h * (p9p + pp9)
-            m01 = h * p9p
-            m10 = h * p9m
-            m11 = 1.0 + h * (pm9 + p9m)
-            r0 = xp + h * p9p
-            r1 = xm + h * p9m
-            inv_det = 1.0 / (m00 * m11 - m01 * m10)
-            xp = (m11 * r0 - m01 * r1) * inv_det
-            xm = (m00 * r1 - m10 * r0) * inv_det
+            n00, n01, n10, n11, d0, d1 = ie90_solve(p9p, pp9, pm9, p9m, h)
+            xp, xm = flush(n00 * xp + n01 * xm + d0), flush(n10 * xp + n11 * xm + d1)
             xp_traj[n] = xp
             xm_traj[n] = xm
-            rates[0, n] = p9p
-            rates[1, n] = pp9
-            rates[2, n] = pm9
-            rates[3, n] = p9m
+            rates[0, n] = n00
+            rates[1, n] = n01
+            rates[2, n] = n10
+            rates[3, n] = n11
             rates[4, n] = s9p * q
             rates[5, n] = -sp9 * q
             rates[6, n] = sm9 * q
@@ -173,18 +156,9 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
             # lam_n = g_n + mu_{n+1}; g_n = w (dJ/dsd (1, -1) + dJ/dst (1, 1))
             lp += wi * (g_diff[n] + g_total[n])
             lm += wi * (g_total[n] - g_diff[n])
-            p9p = rates[0, n]
-            pp9 = rates[1, n]
-            pm9 = rates[2, n]
-            p9m = rates[3, n]
-            m00 = 1.0 + h * (p9p + pp9)
-            m01 = h * p9p
-            m10 = h * p9m
-            m11 = 1.0 + h * (pm9 + p9m)
-            inv_det = 1.0 / (m00 * m11 - m01 * m10)
-            # mu = M^{-T} lam
-            mp = (m11 * lp - m10 * lm) * inv_det
-            mm = (m00 * lm - m01 * lp) * inv_det
+            # mu = M^{-T} lam = N^T lam with N = M^{-1} from the forward pass
+            mp = rates[0, n] * lp + rates[2, n] * lm
+            mm = rates[1, n] * lp + rates[3, n] * lm
             d9p = rates[4, n]
             dp9 = rates[5, n]
             dm9 = rates[6, n]

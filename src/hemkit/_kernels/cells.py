@@ -106,6 +106,16 @@ def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     p_9p = switch_rate(law, -f_p9, fc, c1, c2)  # 90 -> +
     p_m9 = switch_rate(law, f_m9, fc, c1, c2)  # - -> 90
     p_9m = switch_rate(law, -f_m9, fc, c1, c2)  # 90 -> -
+    return ie90_solve(p_9p, p_p9, p_m9, p_9m, hb)
+
+
+@jit
+def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
+    """(n00, n01, n10, n11, d0, d1) of :func:`ie90_coefficients` from the four rates.
+
+    Split out so the Chapter 6 adjoint (``_kernels/adjoint.py``), which also needs the rates'
+    slopes, solves the cell with the same operations as the forward kernels.
+    """
     m00 = 1.0 + hb * (p_9p + p_p9)
     m01 = hb * p_9p
     m10 = hb * p_9m

@@ -265,15 +265,23 @@ def _factors(model, basis: MixtureBasis):
     grid = getattr(model, "grid", None)
     if grid is None:  # threshold model: coercive nodes only (the contract's weights, (1, n_c))
         fc = np.asarray(model.coercive_nodes, dtype=float)
+        cq = getattr(model, "coercive_quadrature", None)
+        if cq is not None:
+            return None, np.ascontiguousarray(basis.coercive_factors(fc) * cq[None, :])
         cd = (dens if hasattr(dens, "coercive_density") else basis.density_params()).coercive_density()
         clo, chi = cd.default_range()
         qc = _quadrature_weights(fc, np.asarray(model.weights, dtype=float)[0], cd.pdf, "coercive", chi - clo)
         return None, np.ascontiguousarray(basis.coercive_factors(fc) * qc[None, :])
-    if not hasattr(dens, "interaction_density"):
-        raise ParameterError("the model needs DensityParams densities (its grid weights are divided by them)")
     if grid.renormalized:
         raise ParameterError("use a grid without renormalize=True (the basis weights are absolute)")
     ei, fc = grid.interaction_nodes, grid.coercive_nodes
+    if grid.can_reweight:  # the grid keeps its quadrature weights: no division by the density
+        bi = np.ascontiguousarray(basis.interaction_factors(ei) * grid.interaction_quadrature[None, :])
+        bc = np.ascontiguousarray(basis.coercive_factors(fc) * grid.coercive_quadrature[None, :])
+        return bi, bc
+    # an explicit grid (Grid.from_nodes) has no quadrature weights: recover them from the density
+    if not hasattr(dens, "interaction_density"):
+        raise ParameterError("the model needs DensityParams densities (its grid weights are divided by them)")
     ilo, ihi = dens.interaction_density().default_range()
     clo, chi = dens.coercive_density().default_range()
     qi = _quadrature_weights(

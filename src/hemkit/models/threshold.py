@@ -120,6 +120,7 @@ class SlowInputFerroelectric180(ModelContract):
         self._options["coercive_range"] = (clo, chi)  # replace() keeps these nodes
         self.coercive_nodes = np.ascontiguousarray(nodes)
         self.coercive_weights = np.ascontiguousarray(q * cdens.pdf(nodes))
+        self.coercive_quadrature = np.ascontiguousarray(q)  # the adaptive law's basis weights use it
         lo, hi = (interaction_range if interaction_range is not None
                   else interaction_density.default_range())  # fmt: skip
         if not lo < hi:
