@@ -20,8 +20,9 @@ import time
 sys.path.insert(0, os.path.dirname(__file__))
 from _common import best_of, machine  # noqa: E402
 
-from hemkit.controllers.adaptive import seed_ch5_setup, simulate_adaptive  # noqa: E402
+from hemkit.loops.adaptive import simulate_adaptive  # noqa: E402
 from hemkit.params import GridParams  # noqa: E402
+from hemkit.reproduce.ch5 import seed_ch5_setup  # noqa: E402
 
 
 def main() -> None:

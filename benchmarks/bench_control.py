@@ -27,7 +27,7 @@ from _common import best_of, c_reference, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit._kernels import closedloop as _k  # noqa: E402
-from hemkit.loop import KernelPlan, build_sliding_mode_models, simulate_closed_loop  # noqa: E402
+from hemkit.loops.sliding_mode import KernelPlan, build_sliding_mode_models, simulate_closed_loop  # noqa: E402
 
 
 def main() -> None:
@@ -72,11 +72,11 @@ def main() -> None:
     def open_loop():
         xp = plant.initial_state("poled").fractions
         xi = inv.initial_state("poled").fractions
-        _k.open_loop_inverse90(targets, 10, pp.offsets, pp.coefficients,
-                               xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc, pp.mc, pp.u_min,
-                               pp.step, pp.n_full, pp.rounding, ip.offsets, ip.coefficients,
-                               xi[0].reshape(-1), xi[1].reshape(-1), ip.weights, ip.kc, ip.mc, ip.u_min,
-                               ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m, True, out)  # fmt: skip
+        plant_t = (pp.offsets, pp.coefficients, xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc,
+                   pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding)  # fmt: skip
+        inverse_t = (ip.offsets, ip.coefficients, xi[0].reshape(-1), xi[1].reshape(-1), ip.weights, ip.kc,
+                     ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m)  # fmt: skip
+        _k.open_loop_inverse90(targets, 10, plant_t, inverse_t, True, out)
 
     open_loop()
     field = np.ascontiguousarray(r_imp.field)

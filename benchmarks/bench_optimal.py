@@ -103,7 +103,7 @@ def main():
         )
     )
     # Monte Carlo forward samples
-    from hemkit.controllers.optimal import _forward_task
+    from hemkit.plants.rod_strain import _forward_task
 
     samples = [
         plant.replace(relaxation_time=v)

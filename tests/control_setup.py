@@ -8,7 +8,7 @@ from functools import lru_cache
 import numpy as np
 
 import hemkit as hk
-from hemkit.loop import build_sliding_mode_models
+from hemkit.loops.sliding_mode import build_sliding_mode_models
 
 #: the compiled loop vs. the Python loop with the same controller (same kernels, same order)
 ENGINE_AGREEMENT = dict(rtol=1e-12, atol=1e-18)

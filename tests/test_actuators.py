@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from scipy.linalg import expm
 
 import hemkit as hk
-from hemkit.actuators import LinearActuator, NanopositioningStage, RodActuator
+from hemkit.plants import LinearActuator, NanopositioningStage, RodActuator
 
 from .control_setup import ZOH_VS_EXPM
 
@@ -82,7 +82,13 @@ def test_stage_forcing_and_bad_input():
 
 
 @pytest.mark.parametrize(
-    "name", ["hemkit.actuators", "hemkit.controllers.sliding_mode", "hemkit.controllers.feasibility"]
+    "name",
+    [
+        "hemkit.plants.linear",
+        "hemkit.plants.stage",
+        "hemkit.controllers.sliding_mode",
+        "hemkit.controllers.feasibility",
+    ],
 )
 def test_docstring_examples(name):
     import doctest

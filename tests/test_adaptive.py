@@ -11,19 +11,16 @@ from hemkit import HemkitWarning, ParameterError
 from hemkit._kernels import adaptive as _k
 from hemkit.controllers.adaptive import (
     AdaptiveController,
-    AdaptiveStage,
     MixtureBasis,
-    SineReference,
     _factors,
     basis_weights,
     build_adaptive_model,
-    regressor_gram,
-    seed_ch5_setup,
-    simulate_adaptive,
     solve_control_input,
-    stage_zoh_matrices,
 )
+from hemkit.loops.adaptive import SineReference, regressor_gram, simulate_adaptive
 from hemkit.params import GridParams
+from hemkit.plants.stage import AdaptiveStage, stage_zoh_matrices
+from hemkit.reproduce.ch5 import seed_ch5_setup
 
 from .tolerances import KERNEL_VS_NAIVE
 

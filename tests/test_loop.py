@@ -14,7 +14,7 @@ from hemkit.controllers import (
     SuperTwistingController,
 )
 from hemkit.inverse import InverseCompensator
-from hemkit.loop import build_sliding_mode_models, simulate_closed_loop
+from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
 
 from .control_setup import DT, ENGINE_AGREEMENT, ITERATION_AGREEMENT, models, reference
 

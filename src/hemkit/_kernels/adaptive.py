@@ -349,65 +349,7 @@ def solve_newton(
 
 
 @jit
-def run_adaptive(
-    yd,
-    yd1,
-    yd2,
-    h,
-    a1,
-    a2,
-    b,
-    eta,
-    pr,
-    c1,
-    c2,
-    gamma,
-    gpred,
-    composite,
-    implicit_prediction,
-    project,
-    xi_min,
-    xi_max,
-    ad,
-    bd,
-    f_decay,
-    f_gain,
-    x,
-    ei,
-    fc,
-    basis_i,
-    basis_c,
-    rule,
-    law,
-    params,
-    g_lo,
-    inv_h,
-    tables,
-    solver,
-    xtol,
-    max_eval,
-    newton_tol,
-    newton_fd,
-    newton_iter,
-    xi_true,
-    xi,
-    s,
-    v,
-    w,
-    tmp,
-    row,
-    reg,
-    res,
-    out_s,
-    out_u,
-    out_xi,
-    out_w,
-    out_e,
-    out_pb,
-    out_pbhat,
-    out_res,
-    out_eval,
-):
+def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
     """Whole closed-loop time loop (eqs. 5.2, 5.4-5.7, 5.10-5.13) on a uniform step ``h``.
 
     ``s`` = (y1, y2, K): stage state and the filtered known part K = H[k + lam y2] with
@@ -418,7 +360,25 @@ def run_adaptive(
     term -G V e, e = V xi - (y2 - K), explicitly or (``implicit_prediction``) linearly
     implicitly; then clipped to [xi_min, xi_max] if ``project``. Outputs per time n: s, u, xi (before
     the update at n), W, e, P_B, P_B_hat, the control-law residual and solver evaluations.
+
+    Packed arguments (tuples, unpacked once here; built by ``hemkit.loops.adaptive``):
+
+    - ``reference`` = (yd, yd', yd'');
+    - ``loop`` = (h, a1, a2, b, eta, P_R, c1, c2, gamma, G, composite, implicit_prediction,
+      project, xi_min, xi_max, ad, bd, f_decay, f_gain);
+    - ``plant`` = (x, ei, fc, basis_i, basis_c, rule, law, params, g_lo, inv_h, tables);
+    - ``solve`` = (solver, xtol, max_eval, newton_tol, newton_fd, newton_iter);
+    - ``weights`` = (xi_true, xi); ``work`` = (s, v, w, tmp, row, reg, res);
+    - ``outputs`` = (s, u, xi, W, e, P_B, P_B_hat, residual, evaluations).
     """
+    yd, yd1, yd2 = reference
+    (h, a1, a2, b, eta, pr, c1, c2, gamma, gpred, composite, implicit_prediction, project,
+     xi_min, xi_max, ad, bd, f_decay, f_gain) = loop  # fmt: skip
+    x, ei, fc, basis_i, basis_c, rule, law, params, g_lo, inv_h, tables = plant
+    solver, xtol, max_eval, newton_tol, newton_fd, newton_iter = solve
+    xi_true, xi = weights
+    s, v, w, tmp, row, reg, res = work
+    out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval = outputs
     nt = yd.shape[0]
     nb = xi.shape[0]
     cgain = eta / b

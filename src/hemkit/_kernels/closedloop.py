@@ -137,18 +137,31 @@ def _inverse90(target, u_min, step, n_full, rounding, lev0, m, offsets, t00, t01
 
 
 @jit
-def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol, rtol, max_iter,
-                  quantize_field, phi_a, gam_a, y0, e0,
-                  p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round,
-                  i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0,
-                  i_m, exact, law, cp, cs,
-                  out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals):  # fmt: skip
+def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     """Run the loop over ``timepts``; states ``p_x*``, ``i_x*``, ``cs`` end at the final time.
 
     Step k -> k+1 applies field E_{k+1}, y_{k+1} = phi_a y_k + gam_a eps_{k+1}. Control updates
     happen on steps with k % every == 0: explicit, u from the measurement at t_k; implicit, u
     from the measurement at t_{k+1}, solved by fixed-point (or secant) iteration from y_k.
+
+    Packed arguments (tuples, unpacked once here; built by ``hemkit.loops.sliding_mode``):
+
+    - ``signals`` = (timepts, yd, dyd, noise);
+    - ``settings`` = (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
+      phi_a, gam_a, y0, e0, exact);
+    - ``plant`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_levels, rounding) of the
+      table-driven 90-degree plant;
+    - ``inverse`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m);
+    - ``controller`` = (law, parameters, state);
+    - ``outputs`` = (y, eps, field, u, s, iter, flags, evals), filled per plant step.
     """
+    timepts, yd, dyd, noise = signals
+    (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
+     phi_a, gam_a, y0, e0, exact) = settings  # fmt: skip
+    p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round = plant
+    i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
+    law, cp, cs = controller
+    out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals = outputs
     n = timepts.shape[0]
     p_inv = 1.0 / p_step
     q00 = p_tab[0]
@@ -311,14 +324,15 @@ def closed_loop90(timepts, yd, dyd, noise, every, implicit, delay, secant, xtol,
 
 
 @jit
-def open_loop_inverse90(targets, every, p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step,
-                        p_nlev, p_round, i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step,
-                        i_nfull, i_round, i_lev0, i_m, exact, out_eps):  # fmt: skip
+def open_loop_inverse90(targets, every, plant, inverse, exact, out_eps):
     """Open-loop inverse on the same steps: invert every ``every`` steps, hold, step the plant.
 
     The comparison of the closed loop's cost with plain inverse compensation (no controller,
-    no fixed point): ``targets[k]`` is the material strain wanted over step k -> k+1.
+    no fixed point): ``targets[k]`` is the material strain wanted over step k -> k+1. ``plant``
+    and ``inverse`` are packed as in :func:`closed_loop90`.
     """
+    p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round = plant
+    i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
     n = targets.shape[0]
     p_inv = 1.0 / p_step
     st = np.zeros(ST_SIZE, dtype=np.int64)

@@ -2,18 +2,16 @@
 
 Optimal (open-loop) control under uncertainty lives in :mod:`hemkit.controllers.optimal`.
 
+Control laws only (issue 21 rooms): plants are in :mod:`hemkit.plants`, loops in
+:mod:`hemkit.loops`; a controller never imports a loop. The old names ``AdaptiveStage``,
+``AdaptiveResponse``, ``SineReference``, ``simulate_adaptive`` and ``RodStrainPlant`` still
+resolve here, on first use.
+
 Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()`` and
 ``step(t, reference, measurement) -> (u, info)``.
 """
 
-from .adaptive import (
-    AdaptiveController,
-    AdaptiveResponse,
-    AdaptiveStage,
-    MixtureBasis,
-    SineReference,
-    simulate_adaptive,
-)
+from .adaptive import AdaptiveController, MixtureBasis
 from .base import Controller, ControllerBase
 from .bender_sliding_mode import BenderSlidingModeController
 from .feasibility import (
@@ -26,7 +24,7 @@ from .feasibility import (
     strain_bounds,
 )
 from .observer import TemperatureObserver, observer_gain_limit
-from .optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from .optimal import ControlParameterization, TrackingProblem, solve_tracking
 from .pi import PIController, PITuning, refine_pi, tune_pi
 from .sliding_mode import (
     BoundaryLayerController,
@@ -69,3 +67,21 @@ __all__ = [
     "refine_pi",
     "tune_pi",
 ]
+
+#: names that moved to plants/ and loops/ in issue 21 (resolved lazily: no import of a loop here)
+_MOVED = {
+    "AdaptiveStage": "hemkit.plants.stage",
+    "RodStrainPlant": "hemkit.plants.rod_strain",
+    "AdaptiveResponse": "hemkit.loops.adaptive",
+    "SineReference": "hemkit.loops.adaptive",
+    "simulate_adaptive": "hemkit.loops.adaptive",
+}
+
+
+def __getattr__(name):
+    mod = _MOVED.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(mod), name)

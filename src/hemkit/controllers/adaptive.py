@@ -15,18 +15,22 @@ non-negative, so it is solved by a bracketing solve with exact affine correction
 Adaptation: non-composite (5.7) xi' = gamma W z2; composite (5.13)
 xi' = gamma W z2 - G V e with V = H[W], H = 1/(s + lambda) (5.10) and the prediction error
 e = V xi_hat - (y2 - K) (5.11), K = H[k + lambda y2] (see the Notes of
-:func:`simulate_adaptive` for why K carries lambda y2).
+:func:`hemkit.loops.adaptive.simulate_adaptive` for why K carries lambda y2).
+
+This module holds the control law and its parameterisation only (issue 21 rooms): the stage
+is :class:`hemkit.plants.NanopositioningStage`, the loop :mod:`hemkit.loops.adaptive` and the
+seed's set-up :func:`hemkit.reproduce.ch5.seed_ch5_setup`. Their old names here
+(``AdaptiveStage``, ``simulate_adaptive``, ``seed_ch5_setup``, ...) still resolve, on first use.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from .._kernels import adaptive as _k
-from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive, check_timepts
+from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
 from ..exceptions import ParameterError
 from ..params import DensityParams, Ferro180Material, GridParams
 from ..rates import rate_law_180
@@ -35,17 +39,10 @@ __all__ = [
     "ADAPTATION_LAWS",
     "IMPLICIT_SOLVERS",
     "AdaptiveController",
-    "AdaptiveResponse",
-    "AdaptiveStage",
     "MixtureBasis",
-    "SineReference",
     "basis_weights",
     "build_adaptive_model",
-    "regressor_gram",
-    "seed_ch5_setup",
-    "simulate_adaptive",
     "solve_control_input",
-    "stage_zoh_matrices",
 ]
 
 #: Adaptation laws by name.
@@ -62,83 +59,6 @@ IMPLICIT_SOLVERS = {
 _SOLVER_CODES = {"exact": _k.SOLVE_EXACT, "newton": _k.SOLVE_NEWTON, "newton_plain": _k.SOLVE_NEWTON_PLAIN}
 _INTEGRATORS = ("zoh", "euler")
 _RULES = {"slow_input": _k.SLOW_INPUT, "implicit_euler": _k.IMPLICIT_EULER}
-
-
-# ----------------------------------------------------------------------------- the plant
-@dataclass(frozen=True)
-class AdaptiveStage:
-    """Lumped stage (5.2) driven by the HEM polarization integral.
-
-    Parameters
-    ----------
-    position_coefficient : float
-        a1 [1/s^2] (stiffness term, negative for a stable spring).
-    velocity_coefficient : float
-        a2 [1/s] (damping term, negative).
-    input_gain : float
-        b [m/s^2 per unit polarization] (> 0).
-    inverse_susceptibility : float
-        eta [V m/C] (> 0): the field enters as (b/eta) u.
-    remanence_polarization : float
-        P_R [C/m^2] (> 0).
-    """
-
-    position_coefficient: float
-    velocity_coefficient: float
-    input_gain: float = 1.0
-    inverse_susceptibility: float = 1.031e7
-    remanence_polarization: float = 1.0
-
-    def __post_init__(self):
-        check_finite("position_coefficient", self.position_coefficient)
-        check_finite("velocity_coefficient", self.velocity_coefficient)
-        check_positive("input_gain", self.input_gain)
-        check_positive("inverse_susceptibility", self.inverse_susceptibility)
-        check_positive("remanence_polarization", self.remanence_polarization)
-
-
-def _zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of x' = a x + b w (w held): (e^{a dt}, int e^{a s} b)."""
-    n, m = b.shape
-    blk = np.zeros((n + m, n + m))
-    blk[:n, :n] = a
-    blk[:n, n:] = b
-    e = expm(blk * dt)
-    return e[:n, :n].copy(), e[:n, n:].copy()
-
-
-def stage_zoh_matrices(stage: AdaptiveStage, dt: float, filter_pole: float | None = None):
-    """Exact ZOH matrices of the stage (5.2), optionally with the prediction filter state K.
-
-    Parameters
-    ----------
-    stage : AdaptiveStage
-    dt : float
-        Step [s]; the force is held constant over each step.
-    filter_pole : float, optional
-        lambda [1/s] of H = 1/(s + lambda). If given, the state is (y1, y2, K) with
-        K' = -lambda K + a1 y1 + (a2 + lambda) y2 + f0 and the inputs are (F, f0):
-        F = (b/eta) u - b P_R + P_B (the stage force) and f0 = F - P_B (its known part).
-
-    Returns
-    -------
-    ad : ndarray, shape (2, 2) or (3, 3)
-    bd : ndarray, shape (2, 1) or (3, 2)
-
-    Examples
-    --------
-    >>> ad, bd = stage_zoh_matrices(AdaptiveStage(-5.4, -1.2), 0.05)
-    >>> ad.shape, bd.shape
-    ((2, 2), (2, 1))
-    """
-    dt = check_positive("dt", dt)
-    a1, a2 = stage.position_coefficient, stage.velocity_coefficient
-    if filter_pole is None:
-        return _zoh(np.array([[0.0, 1.0], [a1, a2]]), np.array([[0.0], [1.0]]), dt)
-    lam = check_positive("filter_pole", filter_pole)
-    a = np.array([[0.0, 1.0, 0.0], [a1, a2, 0.0], [a1, a2 + lam, -lam]])
-    b = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    return _zoh(a, b, dt)
 
 
 # ------------------------------------------------------------------ density parameterisation
@@ -165,6 +85,12 @@ class MixtureBasis:
         mu_c [V/m], the median of F_c.
     interaction_scales, coercive_scales : sequence of float
         Multipliers of sigma_I and sigma_c (the seed: 1/4, 1/2, 1).
+
+    Examples
+    --------
+    >>> b = MixtureBasis(1.222e5, 0.4789, 7.581e5)  # the basis of seed sec. 5.4.1
+    >>> b.n_alpha, b.n_beta, b.n_basis
+    (3, 3, 9)
     """
 
     interaction_std: float
@@ -373,7 +299,7 @@ def basis_weights(model, basis: MixtureBasis) -> np.ndarray:
 
 
 def build_adaptive_model(
-    stage: AdaptiveStage,
+    stage,
     basis: MixtureBasis,
     *,
     grid: GridParams | None = None,
@@ -385,7 +311,7 @@ def build_adaptive_model(
 
     Parameters
     ----------
-    stage : AdaptiveStage
+    stage : hemkit.plants.NanopositioningStage
         Supplies P_R and eta.
     basis : MixtureBasis
     grid : GridParams, optional
@@ -519,370 +445,11 @@ class AdaptiveController:
         )
 
 
-@dataclass(frozen=True)
-class SineReference:
-    """y_d(t) = sum_i A_i sin(omega_i t + phase_i) [m], with its first two derivatives.
-
-    Examples
-    --------
-    >>> SineReference((0.05,), (0.1,)).evaluate([0.0])[:, 0]
-    array([0.   , 0.005, 0.   ])
-    """
-
-    amplitudes: tuple[float, ...] = (0.05,)
-    angular_frequencies: tuple[float, ...] = (0.1,)
-    phases: tuple[float, ...] | None = None
-
-    def __post_init__(self):
-        a = as_finite_array("amplitudes", self.amplitudes, ndim=1)
-        w = as_finite_array("angular_frequencies", self.angular_frequencies, ndim=1)
-        p = np.zeros(a.size) if self.phases is None else as_finite_array("phases", self.phases, ndim=1)
-        if not a.size == w.size == p.size or a.size == 0:
-            raise ParameterError("amplitudes, angular_frequencies and phases need the same non-zero length")
-        object.__setattr__(self, "amplitudes", tuple(a))
-        object.__setattr__(self, "angular_frequencies", tuple(w))
-        object.__setattr__(self, "phases", tuple(p))
-
-    def evaluate(self, timepts) -> np.ndarray:
-        """(y_d, y_d', y_d'') at ``timepts``, shape (3, n)."""
-        t = np.asarray(timepts, dtype=float)
-        out = np.zeros((3, t.size))
-        for a, w, p in zip(self.amplitudes, self.angular_frequencies, self.phases, strict=True):
-            ph = w * t + p
-            out[0] += a * np.sin(ph)
-            out[1] += a * w * np.cos(ph)
-            out[2] -= a * w * w * np.sin(ph)
-        return out
-
-
-# ----------------------------------------------------------------------------- the result
-@dataclass(frozen=True)
-class AdaptiveResponse:
-    """Result of :func:`simulate_adaptive`; signals are (n_signals, n_times), time last.
-
-    Attributes
-    ----------
-    timepts : ndarray (n,)
-        Times [s].
-    inputs : ndarray (1, n)
-        The field u [V/m] applied over [t_n, t_{n+1}).
-    outputs : ndarray (2, n)
-        y1 [m] and y2 [m/s].
-    reference : ndarray (3, n)
-        y_d, y_d', y_d''.
-    weights : ndarray (n_basis, n)
-        Estimated xi at t_n (before the update of step n).
-    true_weights : ndarray (n_basis,)
-    regressors : ndarray (n_basis, n)
-        W_k after applying u_n.
-    prediction_errors : ndarray (n,)
-        e (5.11) (composite: drives the adaptation; computed for both laws).
-    filtered_known : ndarray (n,)
-        K of y2 = K + V xi.
-    hysteresis_force, estimated_force : ndarray (n,)
-        P_B and P_B_hat after applying u_n.
-    residuals : ndarray (n,)
-        k1 - P_B_hat[u] - (b/eta) u reversed in sign: the control-law mismatch (force units).
-    evaluations : ndarray (n,)
-        Forward evaluations of the implicit solve per step.
-    success, message : bool, str
-        False (with a :class:`~hemkit.exceptions.HemkitWarning`) if the loop diverged to
-        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2.
-    """
-
-    timepts: np.ndarray
-    inputs: np.ndarray
-    outputs: np.ndarray
-    reference: np.ndarray
-    weights: np.ndarray
-    true_weights: np.ndarray
-    regressors: np.ndarray
-    prediction_errors: np.ndarray
-    filtered_known: np.ndarray
-    hysteresis_force: np.ndarray
-    estimated_force: np.ndarray
-    residuals: np.ndarray
-    evaluations: np.ndarray
-    controller: AdaptiveController = field(repr=False)
-    stage: AdaptiveStage = field(repr=False)
-    final_state: np.ndarray = field(repr=False)
-    output_names: tuple[str, ...] = ("displacement", "velocity")
-    output_units: tuple[str, ...] = ("m", "m/s")
-    success: bool = True
-    message: str = ""
-
-    @property
-    def tracking_errors(self) -> np.ndarray:
-        """(z1, z2) of (5.6), shape (2, n)."""
-        c1 = self.controller.tracking_gains[0]
-        z1 = self.outputs[0] - self.reference[0]
-        return np.vstack([z1, self.outputs[1] - self.reference[1] + c1 * z1])
-
-    @property
-    def state_errors(self) -> np.ndarray:
-        """(y1 - y_d, y2 - y_d') (Fig. 5.2), shape (2, n)."""
-        return self.outputs - self.reference[:2]
-
-    @property
-    def weight_errors(self) -> np.ndarray:
-        """xi_hat - xi, shape (n_basis, n)."""
-        return self.weights - self.true_weights[:, None]
-
-    @property
-    def weight_error_norm(self) -> np.ndarray:
-        """l2 norm of xi_hat - xi over time (Fig. 5.3), shape (n,)."""
-        return np.linalg.norm(self.weight_errors, axis=0)
-
-    @property
-    def unbiased_polarization(self) -> np.ndarray:
-        """(b/eta) u - b P_R + P_B: the stage force, i.e. b times the polarization (Fig. 5.4)."""
-        s = self.stage
-        return (
-            self.inputs[0] * s.input_gain / s.inverse_susceptibility
-            - (s.input_gain * s.remanence_polarization)
-            + self.hysteresis_force
-        )
-
-    def lyapunov(self) -> np.ndarray:
-        """L = (z1^2 + z2^2)/2 + |xi - xi_hat|^2 / (2 gamma) (5.8, finite-dimensional form)."""
-        z = self.tracking_errors
-        return 0.5 * (z**2).sum(axis=0) + 0.5 / self.controller.adaptation_gain * (self.weight_errors**2).sum(
-            axis=0
-        )
-
-    def lyapunov_rate_bound(self) -> np.ndarray:
-        """The analytic L' of (5.9)/(5.14): -c1 z1^2 - c2 z2^2 [- (G/gamma) e^2], shape (n,)."""
-        c = self.controller
-        z = self.tracking_errors
-        rate = -c.tracking_gains[0] * z[0] ** 2 - c.tracking_gains[1] * z[1] ** 2
-        if c.adaptation == "composite":
-            rate = rate - c.prediction_gain / c.adaptation_gain * self.prediction_errors**2
-        return rate
-
-    def time_to_fraction(self, fraction: float = 0.5) -> float:
-        """First time [s] the weight-error norm falls to ``fraction`` of its initial value (nan if never)."""
-        e = self.weight_error_norm
-        hit = np.nonzero(e <= fraction * e[0])[0]
-        return float(self.timepts[hit[0]]) if hit.size else float("nan")
-
-
-def regressor_gram(resp: AdaptiveResponse, signal: str = "regressors", start: float = 0.0) -> np.ndarray:
-    """Excitation Gram matrix int_{start}^{T} s s^T dt of the regressors W (or the filtered V).
-
-    Its small eigenvalues are the weight directions the run carries no information about:
-    the non-composite update moves xi only along W, the composite one also along V.
-    """
-    check_choice("signal", signal, ("regressors", "filtered"))
-    t = resp.timepts
-    s = resp.regressors
-    if signal == "filtered":
-        lam = resp.controller.filter_pole
-        h = t[1] - t[0]
-        decay = np.exp(-lam * h)
-        v = np.zeros_like(s)
-        for n in range(1, s.shape[1]):
-            v[:, n] = decay * v[:, n - 1] + (1 - decay) / lam * s[:, n - 1]
-        s = v
-    sel = t >= start
-    dt = np.gradient(t)[sel]
-    ss = s[:, sel]
-    return (ss * dt) @ ss.T
-
-
-# ------------------------------------------------------------------------- running a loop
 def _check_weights(name, xi, n):
     v = as_finite_array(name, xi, ndim=1)
     if v.size != n:
         raise ParameterError(f"{name} must have {n} entries (n_alpha * n_beta), got {v.size}")
     return np.ascontiguousarray(v)
-
-
-def simulate_adaptive(
-    controller: AdaptiveController,
-    stage: AdaptiveStage,
-    model,
-    basis: MixtureBasis,
-    true_weights,
-    initial_weights,
-    timepts,
-    reference=None,
-    *,
-    initial_state="depoled",
-    integrator: str = "zoh",
-) -> AdaptiveResponse:
-    """Run the adaptive closed loop (5.2), (5.4)-(5.7) or (5.13) on uniform ``timepts``.
-
-    Parameters
-    ----------
-    controller : AdaptiveController
-    stage : AdaptiveStage
-    model : Ferroelectric180
-        The HEM (method 'slow_input' with athermal rates, or 'implicit_euler'); its grid and
-        densities define the quadrature of the basis (see :func:`basis_weights`).
-    basis : MixtureBasis
-    true_weights, initial_weights : array_like (n_basis,)
-        xi of the plant and the estimate at t = 0.
-    timepts : array_like (n,)
-        Uniform times [s] from 0 (the seed: 12,000 points on [0, 192 pi]).
-    reference : SineReference or array (3, n), optional
-        y_d and two derivatives; default the seed's 0.05 sin(0.1 t).
-    initial_state : str or array
-        HEM state at t = 0 (``model.initial_state``); the stage starts at rest.
-    integrator : {'zoh', 'euler'}
-        'zoh' (default): exact zero-order hold of the stage and the filters (exact for the
-        slow-input rule, where P_B is constant while u is held) and a linearly implicit step
-        of the composite term; 'euler': the seed's explicit Euler for the same sampled loop
-        (its composite step is stable only while h G |V|^2 < 2; |V|^2 reaches ~700 here, so
-        h G |V|^2 ~ 1.8 at the seed's step).
-
-    Returns
-    -------
-    AdaptiveResponse
-
-    Notes
-    -----
-    The seed's (5.10)-(5.11) filter y2' = k + w xi with H = 1/(s + lambda) and write
-    y = K + V xi with "K, V the filtered k, w". Since H[y2'] = y2 - lambda H[y2] (zero
-    initial conditions), the identity holds with K = H[k + lambda y2], which is what is
-    integrated here; with K = H[k] the prediction error would not vanish at xi_hat = xi.
-    The control u_n is computed from the sampled state at t_n and held; the HEM state
-    is updated at u_n, then the stage (and K, V) advance over the step, then xi (explicit
-    Euler).
-    """
-    if not isinstance(controller, AdaptiveController):
-        raise ParameterError(f"controller must be an AdaptiveController, got {type(controller).__name__}")
-    if not isinstance(stage, AdaptiveStage):
-        raise ParameterError(f"stage must be an AdaptiveStage, got {type(stage).__name__}")
-    check_choice("integrator", integrator, _INTEGRATORS)
-    t = check_timepts(timepts)
-    h = float(t[1] - t[0])
-    if np.abs(np.diff(t) - h).max() > 1e-9 * max(h, abs(t[-1])):
-        raise ParameterError("timepts must be uniformly spaced (the loop uses one exact ZOH step)")
-    nb = basis.n_basis
-    xi_true = _check_weights("true_weights", true_weights, nb)
-    xi0 = _check_weights("initial_weights", initial_weights, nb)
-    if reference is None:
-        reference = SineReference()
-    ref = (
-        reference.evaluate(t)
-        if isinstance(reference, SineReference)
-        else as_finite_array("reference", reference)
-    )
-    if ref.shape != (3, t.size):
-        raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
-    pl = _plant_arrays(model, basis, initial_state)
-    lam = controller.filter_pole
-    if integrator == "zoh":
-        ad, bd = stage_zoh_matrices(stage, h, lam)
-        f_decay = float(np.exp(-lam * h))
-        f_gain = float(-np.expm1(-lam * h) / lam)
-    else:
-        a1, a2 = stage.position_coefficient, stage.velocity_coefficient
-        a = np.array([[0.0, 1.0, 0.0], [a1, a2, 0.0], [a1, a2 + lam, -lam]])
-        ad = np.eye(3) + h * a
-        bd = h * np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-        f_decay, f_gain = 1.0 - h * lam, h
-    c = controller
-    lo, hi = (float(v) for v in c.weight_bounds)
-    n = t.size
-    out_s = np.empty((3, n))
-    out_u = np.empty(n)
-    out_xi = np.empty((nb, n))
-    out_w = np.empty((nb, n))
-    out_e = np.empty(n)
-    out_pb = np.empty(n)
-    out_pbhat = np.empty(n)
-    out_res = np.empty(n)
-    out_eval = np.empty(n)
-    composite = c.adaptation == "composite"
-    _k.run_adaptive(
-        np.ascontiguousarray(ref[0]),
-        np.ascontiguousarray(ref[1]),
-        np.ascontiguousarray(ref[2]),
-        h,
-        stage.position_coefficient,
-        stage.velocity_coefficient,
-        stage.input_gain,
-        stage.inverse_susceptibility,
-        stage.remanence_polarization,
-        c.tracking_gains[0],
-        c.tracking_gains[1],
-        c.adaptation_gain,
-        c.prediction_gain if composite else 0.0,
-        composite,
-        integrator == "zoh",
-        c.projection,
-        np.full(nb, lo),
-        np.full(nb, hi),
-        np.ascontiguousarray(ad),
-        np.ascontiguousarray(bd),
-        f_decay,
-        f_gain,
-        pl.x,
-        pl.ei,
-        pl.fc,
-        pl.bi,
-        pl.bc,
-        pl.rule,
-        pl.law.code,
-        pl.law.params,
-        pl.g_lo,
-        pl.inv_h,
-        pl.tables,
-        _SOLVER_CODES[c.solver],
-        c.xtol,
-        c.max_eval,
-        c.newton_tol,
-        c.newton_fd,
-        c.newton_iter,
-        xi_true,
-        xi0.copy(),
-        np.zeros(3),
-        np.zeros(nb),
-        np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
-        np.empty((basis.n_alpha, pl.fc.size)),
-        np.empty(max(basis.n_alpha, basis.n_beta)),
-        np.empty(nb),
-        np.empty(2),
-        out_s,
-        out_u,
-        out_xi,
-        out_w,
-        out_e,
-        out_pb,
-        out_pbhat,
-        out_res,
-        out_eval,
-    )
-    finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
-    message = ""
-    if not finite.all():
-        import warnings
-
-        from ..exceptions import HemkitWarning
-
-        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
-        warnings.warn(message + "; reduce the step or use integrator='zoh'", HemkitWarning, stacklevel=2)
-    return AdaptiveResponse(
-        success=not message,
-        message=message,
-        timepts=t,
-        inputs=out_u[None, :],
-        outputs=out_s[:2].copy(),
-        reference=ref,
-        weights=out_xi,
-        true_weights=xi_true,
-        regressors=out_w,
-        prediction_errors=out_e,
-        filtered_known=out_s[2].copy(),
-        hysteresis_force=out_pb,
-        estimated_force=out_pbhat,
-        residuals=out_res,
-        evaluations=out_eval.astype(np.int64),
-        controller=c,
-        stage=stage,
-        final_state=pl.x.reshape(pl.shape),
-    )
 
 
 def solve_control_input(
@@ -937,54 +504,25 @@ def solve_control_input(
     return float(u), float(out[0]), int(out[1])
 
 
-def seed_ch5_setup(
-    grid: GridParams | None = None, n_points: int = 12000, method: str = "slow_input_threshold"
-):
-    """The simulation set of seed sec. 5.4.1 as a dict of hemkit objects.
-
-    Keys: 'stage', 'basis', 'model', 'true_weights', 'initial_weights', 'timepts',
-    'reference', 'noncomposite', 'composite'. a1 = -8.1/1.5 and a2 = -1.8/1.5 (the seed
-    prints "a1 = -8, 1/1.5", read as -8.1/1.5; /work/shared/params/adaptive_ch5.toml).
-    """
-    stage = AdaptiveStage(-8.1 / 1.5, -1.8 / 1.5, 1.0, 1.031e7, 1.0)
-    basis = MixtureBasis(1.222e5, 0.4789, 7.581e5)
-    alpha = np.array([0.1, 0.1, 1.0])
-    beta = np.array([0.1, 0.1, 1.0])
-    n = check_int("n_points", n_points, minimum=2)
-    return {
-        "stage": stage,
-        "basis": basis,
-        "model": build_adaptive_model(stage, basis, grid=grid, method=method),
-        "true_weights": basis.weights(alpha, beta),
-        "initial_weights": basis.weights(1.5 * alpha, 1.5 * beta),
-        "timepts": np.linspace(0.0, 192.0 * np.pi, n),
-        "reference": SineReference((0.05,), (0.1,)),
-        "noncomposite": AdaptiveController.noncomposite(0.1),
-        "composite": AdaptiveController.composite(0.05, 0.05, 0.1),
-    }
+# ------------------------------------------------------------------- old import paths (lazy)
+#: Names that moved out of this module in issue 21, resolved on first use so that importing
+#: the control law never imports a loop (the loop imports this module).
+_MOVED = {
+    "AdaptiveStage": "hemkit.plants.stage",
+    "stage_zoh_matrices": "hemkit.plants.stage",
+    "SineReference": "hemkit.loops.adaptive",
+    "AdaptiveResponse": "hemkit.loops.adaptive",
+    "regressor_gram": "hemkit.loops.adaptive",
+    "simulate_adaptive": "hemkit.loops.adaptive",
+    "warmup_adaptive": "hemkit.loops.adaptive",
+    "seed_ch5_setup": "hemkit.reproduce.ch5",
+}
 
 
-def warmup_adaptive() -> None:
-    """Compile the adaptive-loop kernels (every plant rule, both solvers) on a tiny problem."""
-    import dataclasses
+def __getattr__(name):
+    mod = _MOVED.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
 
-    for method in ("slow_input_threshold", "slow_input", "implicit_euler"):
-        s = seed_ch5_setup(
-            grid=GridParams(4, 4), n_points=5, method=method if method != "implicit_euler" else "slow_input"
-        )
-        model = s["model"]
-        if method == "implicit_euler":
-            model = build_adaptive_model(s["stage"], s["basis"], grid=GridParams(4, 4), method=method)
-        for law in ("noncomposite", "composite"):
-            for solver in IMPLICIT_SOLVERS:
-                c = dataclasses.replace(s[law], solver=solver)
-                simulate_adaptive(
-                    c,
-                    s["stage"],
-                    model,
-                    s["basis"],
-                    s["true_weights"],
-                    s["initial_weights"],
-                    s["timepts"],
-                    s["reference"],
-                )
+    return getattr(importlib.import_module(mod), name)

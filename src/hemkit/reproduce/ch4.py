@@ -24,7 +24,7 @@ from ..controllers import (
     sinusoid_feasibility,
 )
 from ..exceptions import HemkitWarning
-from ..loop import build_sliding_mode_models, simulate_closed_loop
+from ..loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
 from ..params import GridParams
 from ._common import ReportItem, md_table, save_figure, write_csv
 
@@ -458,6 +458,17 @@ def _peak_shortfalls(r, after: float) -> list[float]:
     return out
 
 
+def anti_windup_part(law: str, off: float, on: float, floor: float) -> str:
+    """One law's clause of the anti-windup sentence: worst peak shortfalls as fractions of A.
+
+    ``off``/``on``: without / with anti-windup; ``floor``: the unsaturated run (offset 0.04 %).
+    The 2 % target is met when |on| <= 0.02.
+    """
+    return (f"{law} law: worst peak shortfall {100 * off:.2f}% of A without anti-windup, "
+            f"{100 * on:.2f}% with it ({'within' if abs(on) <= 0.02 else 'NOT within'} the 2% "
+            f"target; without saturation, offset 0.04%: {100 * floor:.2f}%)")  # fmt: skip
+
+
 def anti_windup_4_4(out, fast):
     """Integrator windup after the saturated troughs, with and without conditional integration."""
     plant, inv1, inv2, rod = _models(fast)
@@ -494,9 +505,7 @@ def anti_windup_4_4(out, fast):
         parts = []
         for law in ("sign", "boundary layer"):
             off, on, floor = (res[(i, law, k)][0] for k in (False, True, "floor"))
-            parts.append(f"{law} law: worst peak shortfall {100 * off:.2f}% of A without anti-windup, "
-                         f"{100 * on:.2f}% with it ({'within' if abs(on) <= 0.02 else 'NOT within'} the 2% "
-                         f"target; without saturation, offset 0.04%: {100 * floor:.2f}%)")  # fmt: skip
+            parts.append(anti_windup_part(law, off, on, floor))
         s.append(f"case {i + 1}: " + "; ".join(parts))
     n_pk = len(res[(0, "sign", False)][1])
     note = " (--fast: two periods on 16 x 16)" if fast else ""

@@ -1,6 +1,6 @@
 """Chapter 5 of the seed: composite adaptive control of unknown hysteresis (Figs. 5.1-5.4).
 
-Set-up of seed sec. 5.4.1 (:func:`hemkit.controllers.adaptive.seed_ch5_setup`): the stage
+Set-up of seed sec. 5.4.1 (:func:`seed_ch5_setup`, here since issue 21): the stage
 (5.2) with the athermal slow-input 180-degree HEM (threshold form, exact E_I integrals),
 3 x 3 basis weights starting 50% high, y_d = 0.05 sin(0.1 t), 12,000 points on [0, 192 pi].
 The seed gives no numbers for these figures, only statements; each sentence below states
@@ -15,14 +15,44 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..controllers.adaptive import SineReference, regressor_gram, seed_ch5_setup, simulate_adaptive
+from .._validate import check_int
+from ..controllers.adaptive import AdaptiveController, MixtureBasis, build_adaptive_model
 from ..exceptions import HemkitWarning
+from ..loops.adaptive import SineReference, regressor_gram, simulate_adaptive
 from ..params import GridParams
+from ..plants.stage import NanopositioningStage
 from ._common import ReportItem, md_table, save_figure, write_csv
 
 LAWS = ("noncomposite", "composite")
 #: the richer reference of the excitation test (three tones; same leading tone as the seed)
 RICH_REFERENCE = SineReference((0.05, 0.03, 0.02), (0.1, 0.37, 1.3))
+
+
+def seed_ch5_setup(
+    grid: GridParams | None = None, n_points: int = 12000, method: str = "slow_input_threshold"
+):
+    """The simulation set of seed sec. 5.4.1 as a dict of hemkit objects.
+
+    Keys: 'stage', 'basis', 'model', 'true_weights', 'initial_weights', 'timepts',
+    'reference', 'noncomposite', 'composite'. a1 = -8.1/1.5 and a2 = -1.8/1.5 (the seed
+    prints "a1 = -8, 1/1.5", read as -8.1/1.5; /work/shared/params/adaptive_ch5.toml).
+    """
+    stage = NanopositioningStage(-8.1 / 1.5, -1.8 / 1.5, 1.0, 1.031e7, 1.0)
+    basis = MixtureBasis(1.222e5, 0.4789, 7.581e5)
+    alpha = np.array([0.1, 0.1, 1.0])
+    beta = np.array([0.1, 0.1, 1.0])
+    n = check_int("n_points", n_points, minimum=2)
+    return {
+        "stage": stage,
+        "basis": basis,
+        "model": build_adaptive_model(stage, basis, grid=grid, method=method),
+        "true_weights": basis.weights(alpha, beta),
+        "initial_weights": basis.weights(1.5 * alpha, 1.5 * beta),
+        "timepts": np.linspace(0.0, 192.0 * np.pi, n),
+        "reference": SineReference((0.05,), (0.1,)),
+        "noncomposite": AdaptiveController.noncomposite(0.1),
+        "composite": AdaptiveController.composite(0.05, 0.05, 0.1),
+    }
 
 
 def _sizes(fast: bool):
@@ -75,26 +105,18 @@ def _condition(ev):
     return f"condition number {ev[-1] / ev[0]:.1e}"
 
 
-def fig_5_1(out, fast):
-    """Fig. 5.1: y1 against y_d for both laws."""
-    from ..plot import plot_adaptive_tracking
+def fig_5_1_sentence(rms_noncomposite, rms_composite, bias, bias_wide, rms_wide, t80_wide, t80):
+    """The Fig. 5.1 sentence from its numbers (a function so that tests can feed both sides).
 
-    base = _base(fast)
-    fig = plot_adaptive_tracking({f"{law} control": base[law] for law in LAWS})
-    rms = {law: _period_rms(base[law]) for law in LAWS}
+    ``rms_*``: per-period RMS of y1 - y_d (first and last entries used); ``bias``/``bias_wide``:
+    mean of y1 - y_d over the last period with filter pole 0.1 / 1.0; ``rms_wide``: last-period
+    RMS with pole 1.0; ``t80_wide``/``t80``: time to 80 % of the initial weight error.
+    """
+    rms = {"noncomposite": rms_noncomposite, "composite": rms_composite}
     faster = rms["composite"][0] < rms["noncomposite"][0]
     later = rms["composite"][-1] < rms["noncomposite"][-1]
-    # the seed's remark: the composite sits above y_d, "possibly corrected by a higher filter cutoff"
-    wide = _run(fast, "composite", filter_pole=1.0)
-    period = int(round(2 * np.pi / 0.1 / (base["composite"].timepts[1] - base["composite"].timepts[0])))
-    bias = {
-        k: float(r.state_errors[0, -period:].mean()) for k, r in (("0.1", base["composite"]), ("1", wide))
-    }
-    rms_wide = _period_rms(wide)[-1]
-    return ReportItem(
-        "fig5_1",
-        "Fig. 5.1 - displacement y1 against the desired trajectory",
-        [save_figure(fig, out, "fig5_1_tracking.png")],
+    bias = {"0.1": bias, "1": bias_wide}
+    return (
         f"Seed: y1 converges to y_d for both laws, the composite much faster. Here the RMS of "
         f"y1 - y_d over the first reference period is {rms['noncomposite'][0]:.2e} m (non-composite) "
         f"and {rms['composite'][0]:.2e} m (composite): the composite is "
@@ -116,8 +138,31 @@ def fig_5_1(out, fast):
             else "which does not remove the bias"
         )
         + f"; the price is slower weight adaptation (80% of the initial weight error after "
-        f"{wide.time_to_fraction(0.8):.1f} s instead of {base['composite'].time_to_fraction(0.8):.1f} s). "
-        "All variants side by side: item fig5_variants.",
+        f"{t80_wide:.1f} s instead of {t80:.1f} s). "
+        "All variants side by side: item fig5_variants."
+    )
+
+
+def fig_5_1(out, fast):
+    """Fig. 5.1: y1 against y_d for both laws."""
+    from ..plot import plot_adaptive_tracking
+
+    base = _base(fast)
+    fig = plot_adaptive_tracking({f"{law} control": base[law] for law in LAWS})
+    rms = {law: _period_rms(base[law]) for law in LAWS}
+    # the seed's remark: the composite sits above y_d, "possibly corrected by a higher filter cutoff"
+    wide = _run(fast, "composite", filter_pole=1.0)
+    period = int(round(2 * np.pi / 0.1 / (base["composite"].timepts[1] - base["composite"].timepts[0])))
+    bias = {
+        k: float(r.state_errors[0, -period:].mean()) for k, r in (("0.1", base["composite"]), ("1", wide))
+    }
+    rms_wide = _period_rms(wide)[-1]
+    return ReportItem(
+        "fig5_1",
+        "Fig. 5.1 - displacement y1 against the desired trajectory",
+        [save_figure(fig, out, "fig5_1_tracking.png")],
+        fig_5_1_sentence(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"], rms_wide,
+                         wide.time_to_fraction(0.8), base["composite"].time_to_fraction(0.8)),  # fmt: skip
     )
 
 

@@ -13,8 +13,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem, solve_tracking
+from ..controllers.optimal import ControlParameterization, TrackingProblem, solve_tracking
 from ..params import GridParams
+from ..plants.rod_strain import RodStrainPlant
 from ..uq import Normal, fit_polynomial_chaos, monte_carlo, smolyak_grid, tensor_grid
 from ..uq.quadrature import gauss_hermite
 from ._common import ReportItem, md_table, save_figure, write_csv
@@ -137,6 +138,24 @@ class _SampleStrain:
         return self.plant.replace(**params).simulate(self.dt, self.inputs)["strain"]
 
 
+def mc_sentence(n_times, z_mean, z_variance, n_mc, slope, rel_variance):
+    """The Monte Carlo check's sentence from its numbers (tests feed both sides of the criterion).
+
+    ``z_mean``/``z_variance``: the largest |GPC - MC| over the times in MC standard errors;
+    agreement means both < 4. ``slope``: fitted exponent of the MC half-width against N;
+    ``rel_variance``: |GPC/MC - 1| of the final variance.
+    """
+    return (
+        f"With d random, at the J_avg optimum: over all {n_times} times the 4-point GPC mean lies within "
+        f"{z_mean:.2f} and the GPC variance within {z_variance:.2f} Monte Carlo standard errors of "
+        f"{n_mc} samples ("
+        f"{'agreement' if max(z_mean, z_variance) < 4 else 'disagreement'} by the criterion "
+        "'within 4 MC standard errors at every time'); "
+        f"the MC interval half-width falls like N^{slope:.2f} (theory N^-0.5). Relative GPC-MC difference "
+        f"of the final variance: {rel_variance * 100:.2g} %."
+    )
+
+
 def monte_carlo_check(out, fast):
     """GPC (4-point collocation) vs Monte Carlo at the J_avg optimum with d random."""
     from ..plot import plot_mc_convergence
@@ -165,15 +184,8 @@ def monte_carlo_check(out, fast):
                            conv_T["variance"], conv_T["variance_halfwidth"], strict=True)))  # fmt: skip
     hw = conv_T["mean_halfwidth"]
     slope = float(np.polyfit(np.log(conv_T["n"]), np.log(hw), 1)[0])
-    sentence = (
-        f"With d random, at the J_avg optimum: over all {zm.size} times the 4-point GPC mean lies within "
-        f"{zm.max():.2f} and the GPC variance within {zv.max():.2f} Monte Carlo standard errors of "
-        f"{n_mc} samples ("
-        f"{'agreement' if max(zm.max(), zv.max()) < 4 else 'disagreement'} by the criterion "
-        "'within 4 MC standard errors at every time'); "
-        f"the MC interval half-width falls like N^{slope:.2f} (theory N^-0.5). Relative GPC-MC difference "
-        f"of the final variance: {abs(pce.variance[-1] / mc.variance[-1] - 1) * 100:.2g} %."
-    )
+    rel_var = abs(pce.variance[-1] / mc.variance[-1] - 1)
+    sentence = mc_sentence(zm.size, float(zm.max()), float(zv.max()), n_mc, slope, rel_var)
     return ReportItem("fig6_mc", "Monte Carlo check of the collocation statistics", files, sentence)
 
 

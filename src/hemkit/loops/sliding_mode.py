@@ -1,0 +1,496 @@
+"""Sampled-data closed loop: hysteresis model -> rod actuator, inverse compensator, controller.
+
+Plant (seed eqs. 4.1, 4.3): the table-driven 90-degree model gives the material strain
+eps_mat[E]; the rod integrates dy/dt = a y + b eps_mat over each plant step h by
+y_{k+1} = Phi y_k + Gamma eps_{k+1} (implicit Euler (4.24)-(4.25) or exact ZOH, see
+:mod:`hemkit.plants.linear`). Every ``control_every`` = N plant steps the controller computes the
+desired material strain u, the inverse (its own model, step N h) returns the field E, which is
+quantized to the plant's input levels and held for N steps.
+
+Coupling at an update step k -> k+1:
+
+- ``'implicit'`` (the seed's sec. 4.4.2): u is evaluated at t_{k+1} from y_{k+1}, which depends
+  on E_{k+1} = inverse(u); y_{k+1} = g(y_{k+1}) is solved by iteration from y_k
+  (``method='fixed_point'`` as the seed, or ``'secant'``) with |g(y) - y| <= xtol + rtol |y|,
+  at most ``max_iter`` evaluations; non-convergence is flagged, never looped on.
+- ``'explicit'``: u from the measurement at t_k (a real, causal controller; one evaluation).
+
+Recorded per plant step: output y, material strain, applied field, held control u, inversion
+error e = eps_mat - u (the seed's e, a strain; e_max bounds |b e|), surface s, iterations,
+flags. :func:`simulate_closed_loop` runs hemkit's sliding-mode controllers in one compiled
+call (``engine='compiled'``) and any Python controller through a Python loop
+(``engine='python'``, ~100x slower; same numbers for hemkit's controllers).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .._kernels import closedloop as _k
+from .._kernels.cells import quantize as _quantize
+from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive, check_timepts
+from ..exceptions import HemkitWarning, ParameterError
+from ..plants.linear import DISCRETIZATIONS, RodActuator
+from .response import ClosedLoopResponse
+
+__all__ = [
+    "COUPLINGS",
+    "KernelPlan",
+    "build_sliding_mode_models",
+    "simulate_closed_loop",
+    "warmup_closed_loop",
+]
+
+#: Coupling forms by name.
+COUPLINGS = {
+    "implicit": "control at t_{k+1} from y_{k+1}, solved by iteration (seed sec. 4.4.2)",
+    "explicit": "control at t_k from the measurement at t_k, held one control period",
+}
+_METHODS = ("fixed_point", "secant")
+_ENGINES = ("auto", "compiled", "python")
+
+
+def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: float = 1e-4,
+                              control_every: int = 10, inverse_error: float = 0.0,
+                              log_mean_error: bool = False, table: str = "naive"):  # fmt: skip
+    """(plant, inverse_model, rod) for the seed's sec. 4.4 set-up.
+
+    Parameters
+    ----------
+    preset : str or Preset
+        A 90-degree preset with an ``[actuator]`` section.
+    grid : GridParams, optional
+        Default the preset's (80 x 80).
+    dt : float
+        Plant step h [s].
+    control_every : int
+        N; the inverse's model steps N h.
+    inverse_error : float
+        Relative error of the inverse's mu_c, sigma_c and sigma_I (0.05 for the seed's case 2).
+    log_mean_error : bool, default False
+        Apply the error to mu_c = ln(F_c_bar) (the seed's eq. 2.33 notation) instead of to the
+        median F_c_bar (the seed's Ch. 5 usage, mu_c = 7.581e5); see docs/control.md.
+    table : str, default 'naive'
+        Table layout of both models. ``'naive'`` keeps the preset's grid (80 x 80 Gauss, E_I over
+        +-0.99 MV/m): the plant is the preset's model (equal to the untabled model to 5e-18 on the
+        seed's run; a 79 MB table at 80 x 80). ``'shifted'`` (1.3 MB) needs a uniform E_I grid
+        spaced by the field step, which truncates E_I to +-617 kV/m: its strain differs from the
+        preset's model by up to 1.95e-6 on the seed's run, a third of a field level (docs/control.md).
+    """
+    import dataclasses
+
+    from ..models import Ferroelectric90
+    from ..params import Preset, load_preset
+
+    p = preset if isinstance(preset, Preset) else load_preset(preset)
+    if p.actuator is None:
+        raise ParameterError(f"preset {p.name!r} has no [actuator] section")
+    n = check_int("control_every", control_every)
+    err = check_finite("inverse_error", inverse_error)
+    if err <= -1:
+        raise ParameterError(f"inverse_error must be > -1, got {err!r}")
+    opts = {"dt": dt, "table": table}
+    if grid is not None:
+        opts["grid"] = grid
+    plant = Ferroelectric90.from_preset(p, **opts)
+    d = p.densities
+    fc = np.exp((1 + err) * np.log(d.coercive_mean)) if log_mean_error else (1 + err) * d.coercive_mean
+    dens = dataclasses.replace(d, coercive_mean=float(fc), coercive_log_std=(1 + err) * d.coercive_log_std,
+                               interaction_std=(1 + err) * d.interaction_std)  # fmt: skip
+    p_inv = dataclasses.replace(p, densities=dens)
+    opts_i = dict(opts, dt=n * dt)
+    if grid is None:
+        opts_i["grid"] = p.grid
+    # same E_I/F_c grid rule; the nodes move with the perturbed densities (a model of its own)
+    inverse_model = Ferroelectric90.from_preset(p_inv, **opts_i)
+    rod = RodActuator.from_params(p.actuator, p.material.elastic_compliance)
+    return plant, inverse_model, rod
+
+
+class KernelPlan:
+    """What the compiled loop reads from a table-driven 90-degree strain model (model contract).
+
+    ``kc``, ``mc``: the strain row of :meth:`output_coefficients` padded to [1, S1, S2, S3] as the
+    inverse loop takes it (strain = kc [1, S] + E mc [1, S]); ``weights``: the flat, aligned
+    :attr:`weights`; ``lev0``, ``m``: the first level with E >= 0 and the number of levels searched
+    (the monotone range of :meth:`monotone_range`: the 90-degree strain is monotone in E only for
+    E >= 0, seed Remark 6); ``u_min``, ``step``, ``n_full``, ``rounding``: the quantized input set
+    and its tie rule (kernel code).
+    """
+
+    def __init__(self, model):
+        from .._memory import aligned_copy
+
+        if getattr(model, "table", None) is None:
+            raise ParameterError("the closed loop needs table-driven models (build them with table=...)")
+        if "strain" not in model.output_names or len(model.integral_names) != 2:
+            raise ParameterError(
+                "the closed loop drives a 90-degree strain model with the macroscopic strain (2.27) "
+                f"(two integrals); got {type(model).__name__} with outputs {model.output_names} and "
+                f"integrals {model.integral_names}"
+            )
+        from ..models.base import pad_coefficients
+
+        k, m = model.output_coefficients()
+        i = model.output_names.index("strain")
+        kc, mc = pad_coefficients(k[i : i + 1], m[i : i + 1])
+        self.kc, self.mc = kc[0], mc[0]
+        self.weights = aligned_copy(np.asarray(model.weights, dtype=np.float64)).reshape(-1)
+        q = model.table.inputs
+        idx = np.nonzero(q.levels >= -1e-9 * q.step)[0]
+        if idx.size < 2:
+            raise ParameterError("the inverse needs at least 2 input levels with E >= 0")
+        self.lev0, self.m = int(idx[0]), int(idx.size)
+        self.u_min, self.step, self.n_full = float(q.minimum), float(q.step), int(q.n_levels)
+        self.rounding = int(q.rounding_code)
+        self.offsets, self.coefficients = model.table.offsets, model.table.coefficients
+
+
+_plan = KernelPlan
+
+
+def _reference(t, reference, reference_derivative):
+    if callable(reference):
+        yd = as_finite_array("reference(timepts)", reference(t), ndim=1)
+    else:
+        yd = as_finite_array("reference", reference, ndim=1)
+    if yd.size != t.size:
+        raise ParameterError(f"reference has {yd.size} samples but timepts has {t.size}; they must match")
+    if reference_derivative is None:
+        dyd = np.gradient(yd, t)
+    elif callable(reference_derivative):
+        dyd = as_finite_array("reference_derivative(timepts)", reference_derivative(t), ndim=1)
+    else:
+        dyd = as_finite_array("reference_derivative", reference_derivative, ndim=1)
+    if dyd.size != t.size:
+        raise ParameterError(f"reference_derivative has {dyd.size} samples; timepts has {t.size}")
+    return np.ascontiguousarray(yd), np.ascontiguousarray(dyd)
+
+
+def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, reference, *,
+                         reference_derivative=None, inverse_model=None, control_every: int = 10,
+                         control_period: float | None = None, coupling: str = "implicit",
+                         method: str = "fixed_point", xtol: float = 0.0, rtol: float = 1e-12,
+                         max_iter: int = 100, discretization: str = "implicit_euler",
+                         quantize_field: bool = True, exact: bool = True, noise_std: float = 0.0,
+                         noise=None, seed=None, delay: int = 0, initial_state="poled",
+                         initial_output: float | None = None, initial_field: float = 0.0,
+                         engine: str = "auto") -> ClosedLoopResponse:  # fmt: skip
+    """Run the sampled-data closed loop (see the module docstring).
+
+    Parameters
+    ----------
+    plant : Ferroelectric90
+        Table-driven (``table=...``) with step ``plant.dt`` = h [s].
+    actuator : RodActuator
+        The rod (4.3) the plant drives.
+    controller : Controller
+        hemkit's sliding-mode controllers run compiled; any object with ``reset()``,
+        ``step(t, (y_d, dy_d), y) -> (u, info)`` (and ``snapshot()``/``restore()`` for the
+        implicit coupling) runs in the Python loop. The controller is ``reset()`` first.
+    timepts : array_like, shape (n_times,)
+        Uniform times [s] with step ``plant.dt``.
+    reference : array_like or callable
+        y_d at ``timepts`` [-] (or a function of the time array).
+    reference_derivative : array_like or callable, optional
+        dy_d/dt [1/s]; default ``numpy.gradient`` of ``reference``.
+    inverse_model : Ferroelectric90, optional
+        The inverse's model (may differ from the plant), table-driven with dt = N h; default the
+        plant when N = 1.
+    control_every : int, default 10
+        N: plant steps per control update.
+    control_period : float, optional
+        Alternatively the control period [s]; must be a multiple of ``plant.dt``.
+    coupling : {'implicit', 'explicit'}
+    method : {'fixed_point', 'secant'}
+        Iteration of the implicit coupling.
+    xtol, rtol : float
+        Stop when |g(y) - y| <= xtol + rtol |g(y)|.
+    max_iter : int
+        Cap on evaluations per update (non-convergence is flagged).
+    discretization : {'implicit_euler', 'zoh'}
+        Of the rod over one plant step.
+    quantize_field : bool, default True
+        Apply the field as its quantized level (a DAC); else the inverse's unquantized input.
+    exact : bool
+        The inverse's exact affine correction (see :func:`hemkit.invert`).
+    noise_std : float
+        Standard deviation of white measurement noise [-] (``seed`` for the generator), or
+        pass ``noise`` (array of n_times samples).
+    delay : int
+        Measurement delay in plant steps (>= 0; with delay > 0 the implicit coupling needs no
+        iteration, the measurement being known).
+    initial_state
+        Plant and inverse initial HEM state (default 'poled').
+    initial_output : float, optional
+        y(t_0); default y_d(t_0) (the seed matches the reference's initial condition).
+    initial_field : float
+        E before the first update [V/m].
+    engine : {'auto', 'compiled', 'python'}
+
+    Returns
+    -------
+    ClosedLoopResponse
+    """
+    from ..controllers.sliding_mode import SlidingModeController
+
+    if not isinstance(actuator, RodActuator):
+        raise ParameterError(f"actuator must be a RodActuator, got {type(actuator).__name__}")
+    for name in ("reset", "step"):
+        if not callable(getattr(controller, name, None)):
+            raise ParameterError(f"controller needs a {name}() method (see hemkit.controllers.base)")
+    check_choice("coupling", coupling, COUPLINGS)
+    check_choice("method", method, _METHODS)
+    check_choice("discretization", discretization, DISCRETIZATIONS)
+    check_choice("engine", engine, _ENGINES)
+    p_plan = _plan(plant)
+    h = plant.dt
+    if control_period is not None:
+        cp = check_positive("control_period", control_period)
+        ratio = cp / h
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ParameterError(
+                f"control_period {cp!r} s is not a multiple of the plant step {h!r} s (ratio {ratio!r})"
+            )
+        control_every = int(round(ratio))
+    n_every = check_int("control_every", control_every)
+    if inverse_model is None:
+        if n_every != 1:
+            raise ParameterError(
+                "pass inverse_model (a table-driven model with dt = control_every * plant.dt); "
+                "hemkit.loop.build_sliding_mode_models builds one"
+            )
+        inverse_model = plant
+    i_plan = _plan(inverse_model)
+    if abs(inverse_model.dt - n_every * h) > 1e-9 * n_every * h:
+        raise ParameterError(
+            f"inverse_model.dt = {inverse_model.dt!r} s must equal control_every * plant.dt = "
+            f"{n_every * h!r} s"
+        )
+    t = check_timepts(timepts)
+    steps = np.diff(t)
+    if np.abs(steps - h).max() > 1e-9 * h:
+        raise ParameterError(f"timepts must be uniform with step plant.dt = {h!r} s")
+    yd, dyd = _reference(t, reference, reference_derivative)
+    xtol = check_positive("xtol", xtol, allow_zero=True)
+    rtol = check_positive("rtol", rtol, allow_zero=True)
+    max_iter = check_int("max_iter", max_iter)
+    delay = check_int("delay", delay, minimum=0)
+    if noise is not None:
+        nz = as_finite_array("noise", noise, ndim=1)
+        if nz.size != t.size:
+            raise ParameterError(f"noise has {nz.size} samples but timepts has {t.size}")
+    else:
+        sd = check_positive("noise_std", noise_std, allow_zero=True)
+        nz = np.random.default_rng(seed).normal(0.0, sd, t.size) if sd > 0 else np.zeros(t.size)
+    nz = np.ascontiguousarray(nz, dtype=np.float64)
+    # the inverse only searches E >= 0 (Remark 6): a reference needing more strain than the
+    # model's maximum, or less than its E = 0 strain at saturation, is flagged by the inverse.
+    q = plant.table.inputs
+    _check_reference_range(plant, actuator, yd, q.maximum)
+    e0 = check_finite("initial_field", initial_field)
+    if not q.minimum <= e0 <= q.maximum:
+        raise ParameterError(
+            f"initial_field {e0!r} V/m is outside the input range [{q.minimum}, {q.maximum}]"
+        )
+    y0 = float(yd[0]) if initial_output is None else check_finite("initial_output", initial_output)
+    phi, gam = actuator.discretize(h, discretization)
+    # a subclass that overrides the law's Python methods must run in the Python loop
+    compiled_ok = (isinstance(controller, SlidingModeController)
+                   and type(controller).step is SlidingModeController.step
+                   and type(controller).evaluate is SlidingModeController.evaluate)  # fmt: skip
+    if engine == "compiled" and not compiled_ok:
+        raise ParameterError(
+            f"engine='compiled' runs hemkit's sliding-mode controllers only; {type(controller).__name__} "
+            "needs engine='python'"
+        )
+    use_compiled = compiled_ok and engine != "python"
+    controller.reset()
+    xs_p = plant.initial_state(initial_state)
+    xs_i = inverse_model.initial_state(initial_state)
+    args = dict(t=t, yd=yd, dyd=dyd, nz=nz, every=n_every, implicit=coupling == "implicit", delay=delay,
+                secant=method == "secant", xtol=xtol, rtol=rtol, max_iter=max_iter,
+                quantize_field=bool(quantize_field), phi=float(phi[0, 0]), gam=float(gam[0]), y0=y0, e0=e0,
+                exact=bool(exact))  # fmt: skip
+    if use_compiled:
+        out = _run_compiled(plant, p_plan, xs_p, inverse_model, i_plan, xs_i, controller, args)
+    else:
+        out = _run_python(plant, xs_p, inverse_model, xs_i, controller, args)
+    resp = ClosedLoopResponse(
+        timepts=t, reference=yd, reference_derivative=dyd, outputs=out["y"], material_strain=out["eps"],
+        field=out["field"], control=out["u"], surface=out["s"], iterations=out["iter"],
+        evaluations=out["evals"], flags=out["flags"], actuator_gain=actuator.b, control_every=n_every,
+        coupling=coupling, method=method, engine="compiled" if use_compiled else "python",
+        controller=repr(controller), final_states={"plant": xs_p, "inverse": xs_i},
+    )  # fmt: skip
+    if resp.n_infeasible:
+        warnings.warn(f"closed loop: {resp.saturation_summary()}", HemkitWarning, stacklevel=2)
+    if resp.n_max_iter:
+        warnings.warn(f"closed loop: {resp.n_max_iter} of {int(resp.update.sum())} updates hit max_iter="
+                      f"{max_iter} without converging (raise max_iter or use method='secant')",
+                      HemkitWarning, stacklevel=2)  # fmt: skip
+    return resp
+
+
+def _check_reference_range(plant, actuator, yd, e_max):
+    """Reject a reference outside the static output range the plant can reach with 0 <= E <= E_max."""
+    from ..controllers.feasibility import strain_bounds
+
+    lo, hi = strain_bounds(plant.material, e_max)
+    g = actuator.static_gain
+    lo, hi = sorted((g * lo, g * hi))
+    i_hi, i_lo = int(np.argmax(yd)), int(np.argmin(yd))
+    if yd[i_hi] > hi or yd[i_lo] < lo:
+        i = i_hi if yd[i_hi] > hi else i_lo
+        raise ParameterError(
+            f"reference[{i}] = {yd[i]!r} is outside the output range [{lo:.6g}, {hi:.6g}] the plant can "
+            f"reach with 0 <= E <= {e_max:g} V/m (static gain -b/a times the strain bounds, eq. 4.16)"
+        )
+
+
+def _arrays(n):
+    return {"y": np.empty(n), "eps": np.empty(n), "field": np.empty(n), "u": np.empty(n), "s": np.empty(n),
+            "iter": np.zeros(n, dtype=np.int64), "flags": np.zeros(n, dtype=np.uint8),
+            "evals": np.zeros(n, dtype=np.int64)}  # fmt: skip
+
+
+def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
+    out = _arrays(a["t"].size)
+    fp = xs_p.fractions
+    fi = xs_i.fractions
+    cs = controller.snapshot()
+    signals = (a["t"], a["yd"], a["dyd"], a["nz"])
+    settings = (a["every"], a["implicit"], a["delay"], a["secant"], a["xtol"], a["rtol"], a["max_iter"],
+                a["quantize_field"], a["phi"], a["gam"], a["y0"], a["e0"], a["exact"])  # fmt: skip
+    plant_t = (pp.offsets, pp.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), pp.weights,
+               pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding)  # fmt: skip
+    inverse_t = (ip.offsets, ip.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), ip.weights,
+                 ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m)  # fmt: skip
+    outputs = tuple(out[k] for k in ("y", "eps", "field", "u", "s", "iter", "flags", "evals"))
+    _k.closed_loop90(signals, settings, plant_t, inverse_t, (controller.law, controller.parameters(), cs),
+                     outputs)  # fmt: skip
+    controller.restore(cs)
+    return out
+
+
+def _run_python(plant, xs_p, inv, xs_i, controller, a):
+    """The same loop step by step in Python, for any controller (slower)."""
+    from ..inverse import InverseCompensator
+    from ..models import TableStepper
+
+    t, yd, dyd, nz = a["t"], a["yd"], a["dyd"], a["nz"]
+    n = t.size
+    out = _arrays(n)
+    implicit, delay = a["implicit"], a["delay"]
+    if implicit and delay == 0 and not (hasattr(controller, "snapshot") and hasattr(controller, "restore")):
+        raise ParameterError(
+            "the implicit coupling evaluates the controller at trial outputs: it needs snapshot() and "
+            "restore() (derive from hemkit.controllers.ControllerBase) or use coupling='explicit'"
+        )
+    stepper = TableStepper(plant, xs_p)
+    comp = InverseCompensator(inv, initial_state=xs_i, output="strain", exact=a["exact"])
+    q = plant.table.inputs
+    phi, gam = a["phi"], a["gam"]
+    every = a["every"]
+    e_held = a["e0"]
+    lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
+    i_strain = plant.output_names.index("strain")
+    a0, b0 = plant.affine_output(stepper.snapshot())
+    eps0 = float(a0[i_strain] + b0[i_strain] * e_held)
+    out["y"][0] = a["y0"]
+    out["eps"][0] = eps0
+    out["field"][0] = e_held
+    out["u"][0] = out["s"][0] = np.nan
+    u_held = s_held = np.nan
+    for k in range(n - 1):
+        flags = 0
+        iters = evals = 0
+        yk = out["y"][k]
+        if k % every == 0:
+            flags |= _k.F_UPDATE
+            kc = k + 1 if implicit else k
+            snaps = (stepper.snapshot(), comp.snapshot(), controller.snapshot() if implicit else None)
+            aw = bool(getattr(controller, "anti_windup", False)) and hasattr(controller, "snapshot")
+            pre = controller.snapshot() if aw else None
+            yj, y_prev, r_prev, converged = yk, 0.0, 0.0, False
+            ring = []
+            for it in range(a["max_iter"]):
+                if it > 0:
+                    stepper.restore(snaps[0])
+                    comp.restore(snaps[1])
+                    controller.restore(snaps[2])
+                if delay == 0 and implicit:
+                    meas = yj + nz[kc]
+                else:
+                    meas = out["y"][max(kc - delay, 0)] + nz[kc]
+                u, info = controller.step(float(t[kc]), np.array([yd[kc], dyd[kc]]), float(meas))
+                e_i = comp.step(u)
+                last = comp.last
+                evals += last["forward_calls"] + 1
+                lev_p, clamp = _quantize(e_i, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
+                e_app = q.minimum + lev_p * q.step if a["quantize_field"] else e_i
+                # trial plant step from the committed state (restored above on retries)
+                st_snap = stepper.snapshot()
+                eps = float(stepper.step(e_app)[1])
+                stepper.restore(st_snap)
+                y_new = phi * yk + gam * eps
+                iters = it + 1
+                chosen = (u, info.get("surface", np.nan), e_app, lev_p, clamp, last)
+                if not implicit or delay > 0:
+                    converged = True
+                    break
+                r = y_new - yj
+                if abs(r) <= a["xtol"] + a["rtol"] * abs(y_new):
+                    converged = True
+                    break
+                ring = ([yj] + ring)[: _k.N_RING]
+                if not a["secant"] and y_new in ring:
+                    flags |= _k.F_CYCLE
+                    break
+                y_next = (
+                    yj - r * (yj - y_prev) / (r - r_prev) if a["secant"] and it > 0 and r != r_prev else y_new
+                )
+                y_prev, r_prev, yj = yj, r, y_next
+            if not converged:
+                flags |= _k.F_NOT_CONVERGED
+            u_held, s_held, e_held, lev, clamp_held, last = chosen
+            if last["infeasible"]:
+                flags |= _k.F_INFEASIBLE
+                if aw:  # conditional integration, as the kernel: y1 and v keep their previous values
+                    st_c = controller.snapshot()
+                    st_c[:2] = pre[:2]
+                    controller.restore(st_c)
+            if last["nonmonotone"]:
+                flags |= _k.F_NONMONOTONE
+        eps = float(stepper.step(e_held)[1])
+        if clamp_held:
+            flags |= _k.F_CLAMPED
+        out["eps"][k + 1] = eps
+        out["y"][k + 1] = phi * yk + gam * eps
+        out["field"][k + 1] = e_held
+        out["u"][k + 1] = u_held
+        out["s"][k + 1] = s_held
+        out["iter"][k + 1] = iters
+        out["flags"][k + 1] = flags
+        out["evals"][k + 1] = evals
+    fin_p = stepper.snapshot()
+    xs_p.fractions[...] = fin_p.fractions
+    xs_i.fractions[...] = comp.snapshot()[0].fractions
+    return out
+
+
+def warmup_closed_loop() -> None:
+    """Compile the closed-loop kernels on a tiny problem (called by :func:`hemkit.warmup`)."""
+    from ..controllers import SlidingModeController
+    from ..params import GridParams
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HemkitWarning)
+        plant, inv, rod = build_sliding_mode_models(grid=GridParams(4, 4), dt=1e-4, control_every=2)
+        t = 1e-4 * np.arange(6)
+        yd = np.full(6, rod.static_gain * plant.simulate(t[:2], np.zeros(2)).strain[-1])
+        ctrl = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.1)
+        simulate_closed_loop(plant, rod, ctrl, t, yd, inverse_model=inv, control_every=2)
+        ctrl.step(0.0, (yd[0], 0.0), yd[0])

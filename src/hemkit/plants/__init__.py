@@ -1,0 +1,46 @@
+"""Plants: the physical systems a hysteresis model drives, without any control law.
+
+What lives here
+---------------
+- :mod:`~hemkit.plants.linear`: :class:`LinearActuator` (dx/dt = F x + G w, y = C x), its
+  discretisations and :class:`RodActuator`, the rod of seed eq. (4.3) (Chapter 4's plant).
+- :mod:`~hemkit.plants.stage`: :class:`NanopositioningStage`, the stage of eq. (5.2), also
+  discretised with the adaptive loop's prediction filter (Chapter 5's plant).
+- :mod:`~hemkit.plants.rod_strain`: :class:`RodStrainPlant`, the rod with the 90-degree strain
+  HEM and its discrete adjoint (Chapter 6's plant).
+
+The SMA bender (``hemkit.bender``) is a plant too but stays where it is (the SMA area).
+
+What it may import
+------------------
+Parameters, validation, grids, rate laws, models and kernels. A plant never imports a
+controller, a loop (``hemkit.loops``), ``uq`` or ``reproduce``; loops import plants.
+
+Names are loaded on first use, so ``import hemkit.plants`` does not compile the adjoint.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "linear": ("DISCRETIZATIONS", "LinearActuator", "RodActuator", "zoh"),
+    "stage": ("AdaptiveStage", "NanopositioningStage", "STAGE_DISCRETIZATIONS", "stage_zoh_matrices"),
+    "rod_strain": ("RodStrainPlant", "rod_actuator_coefficients"),
+}
+_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'hemkit.plants' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
