@@ -97,3 +97,36 @@ def test_docstring_examples(name):
     mod = importlib.import_module(name)
     res = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_stage_discretizes_itself_with_the_prediction_filter():
+    """One stage class (issue 21): the adaptive loop's filter-augmented steps, written out by hand."""
+    from scipy.linalg import expm
+
+    from hemkit.plants import AdaptiveStage, stage_zoh_matrices
+
+    st = NanopositioningStage(-5.4, -1.2, 2.0, 4.0, 0.5)
+    h, lam = 0.05, 0.3
+    f = np.array([[0.0, 1.0, 0.0], [-5.4, -1.2, 0.0], [-5.4, -0.9, -0.3]])
+    g = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    phi, gam = st.discretize(h, "explicit_euler", filter_pole=lam)
+    np.testing.assert_allclose(phi, np.eye(3) + h * f, rtol=1e-15, atol=0)  # -1.2 + 0.3 != -0.9 exactly
+    np.testing.assert_array_equal(gam, h * g)
+    phi, gam = st.discretize(h, "implicit_euler", filter_pole=lam)
+    m = np.linalg.inv(np.eye(3) - h * f)
+    np.testing.assert_allclose(phi, m, rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(gam, h * m @ g, rtol=1e-14, atol=1e-16)
+    big = expm(np.block([[f, g], [np.zeros((2, 5))]]) * h)
+    phi, gam = st.discretize(h, "zoh", filter_pole=lam)
+    np.testing.assert_allclose(phi, big[:3, :3], rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(gam, big[:3, 3:], rtol=1e-14, atol=1e-16)
+    # without the filter: the plain stage, and the Chapter 5 constructor builds the same class
+    ad, bd = stage_zoh_matrices(AdaptiveStage(-5.4, -1.2, 2.0, 4.0, 0.5), h)
+    p2, g2 = st.discretize(h, "zoh")
+    np.testing.assert_array_equal(ad, p2)
+    np.testing.assert_array_equal(bd[:, 0], g2)
+    assert isinstance(AdaptiveStage(-5.4, -1.2), NanopositioningStage)
+    with pytest.raises(hk.ParameterError, match="filter_pole"):
+        st.discretize(h, "zoh", filter_pole=-1.0)
+    with pytest.raises(hk.ParameterError, match="remanence_polarization"):
+        AdaptiveStage(-5.4, -1.2, remanence_polarization=0.0)

@@ -113,23 +113,40 @@ def _output(kc, mc, s1, s2, s3):
 
 
 @jit
-def _inverse90(target, u_min, step, n_full, rounding, lev0, m, offsets, t00, t01, t10, t11, t0, t1, xp, xm,
-               w, kc, mc, exact, hist, st, sf, ab):  # fmt: skip
+def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp):
     """Read-only bisection of the 90-degree model: (global level, input, output, flags, evals).
 
     The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
     ``_consider``/``_finish``; the accepted level is committed by the caller (``commit90``).
+    ``inverse`` is packed as in :func:`closed_loop90`. ``cache`` = (a, b, id) memoises the
+    output coefficients per local level for the current state: entries with id == ``stamp``
+    are reused (the implicit coupling's iterations search the same, uncommitted state, so their
+    bisection paths share most levels); the result is bit-for-bit the uncached one and ``evals``
+    still counts every level the search considered. The search is warm-started (half-width 1)
+    at the extrapolated previous level ``_centre(hist)``, as ``InverseCompensator(warm_start=
+    True)``: on the seed's case this halves the evaluations (9738 -> 5164) with bit-identical
+    outputs (benchmarks/bench_control.py; a non-monotone model may pick another level).
     """
+    offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m = inverse
+    cache_a, cache_b, cache_id = cache
+    t00, t01, t10, t11, t0, t1 = tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
     inv_step = 1.0 / step
-    search_init(st, sf, m, _centre(hist, m), False, 1)
+    search_init(st, sf, m, _centre(hist, m), True, 1)
     empty = xp[:0]
     while True:
         lev = search_next(st)
         if lev < 0:
             break
         big = lev0 + lev
-        s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, empty)
-        a_c, b_c = _output(kc, mc, s1, s2, s3)
+        if cache_id[lev] == stamp:
+            a_c = cache_a[lev]
+            b_c = cache_b[lev]
+        else:
+            s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, empty)
+            a_c, b_c = _output(kc, mc, s1, s2, s3)
+            cache_a[lev] = a_c
+            cache_b[lev] = b_c
+            cache_id[lev] = stamp
         _consider(st, sf, ab, lev, a_c, b_c, target, 1.0, exact, 0.0, big, u_min, step, inv_step,
                   n_full, rounding)  # fmt: skip
     lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
@@ -184,6 +201,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     cs_best = np.zeros(cs.shape[0])
     ring = np.zeros(N_RING)
     empty = p_w[:0]  # the unused E_I-weight slot of the 90-degree binding
+    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))
     # initial outputs
     s1, s2 = _sums90(p_w, p_xp, p_xm)
     a0, b0 = _output(p_kc, p_mc, s1, s2, 0.0)
@@ -229,6 +247,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             best_clamp = False
             best_ilev = i_lev0
             y_new = yk
+            last_lev = -1
+            last_a = 0.0
+            last_b = 0.0
             for it in range(max_iter):
                 if implicit and delay == 0:
                     meas = yj + nz
@@ -237,15 +258,17 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 else:
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
-                lev_i, e_i, y_i, f_i, ne = _inverse90(u, i_umin, i_step, i_nfull, i_round, i_lev0, i_m,
-                                                      i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm,
-                                                      i_w, i_kc, i_mc, exact, hist, st, sf, ab)  # fmt: skip
+                lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k)
                 evals += ne + 1
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
-                s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
-                                        empty)  # fmt: skip
-                a_c, b_c = _output(p_kc, p_mc, s1, s2, s3)
+                if lev_p != last_lev:  # the plant state is not advanced during the iteration
+                    s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
+                                            empty)  # fmt: skip
+                    last_a, last_b = _output(p_kc, p_mc, s1, s2, s3)
+                    last_lev = lev_p
+                a_c = last_a
+                b_c = last_b
                 eps = a_c + b_c * e_app
                 y_new = phi_a * yk + gam_a * eps
                 iters = it + 1
@@ -339,14 +362,12 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, out_eps):
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
     hist = np.full(2, -1, dtype=np.int64)
+    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))  # one search per stamp k
     lev_p = 0
     e_app = 0.0
     for k in range(n - 1):
         if k % every == 0:
-            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], i_umin, i_step, i_nfull, i_round, i_lev0,
-                                                  i_m, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3],
-                                                  i_tab[4], i_tab[5], i_xp, i_xm, i_w, i_kc, i_mc,
-                                                  exact, hist, st, sf, ab)  # fmt: skip
+            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k)
             commit90(0, lev_i, False, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
                      i_xp, i_xm, i_w, i_w[:0])  # fmt: skip
             lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
