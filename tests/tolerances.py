@@ -20,3 +20,9 @@ STATES_VS_SIMULATE = dict(rtol=1e-12, atol=1e-14)
 SAMPLER_MOMENTS = 0.1
 #: discrete heat balance of the bender: identity up to round-off of ~300 K temperatures
 HEAT_BALANCE_IDENTITY = dict(rtol=0.0, atol=1e-9)
+
+# ---- oracle tests (issue 22): closed forms and hand-computed steps
+#: a closed form evaluated in another order (a few ulps of accumulated rounding)
+CLOSED_FORM = dict(rtol=1e-12, atol=0.0)
+#: a dense-sampling or brute-force oracle of a smooth extremum (sampling error ~1e-8 relative)
+DENSE_SAMPLING = dict(rtol=1e-7, atol=0.0)
