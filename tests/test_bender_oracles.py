@@ -1,0 +1,138 @@
+"""The SMA bender's heat balance, its experiment's noise and the Laplace estimate (issue 22).
+
+Closed forms: the steady state T_inf + gamma u^2 / h and its inverse, the step response of
+the discrete heat balance T_k = T_ss + (T_inf - T_ss) / (1 + h dt)^k, one step with latent heat
+by hand; the generated thermocouple and angle noise against their settings (chi-square
+bounds); the Laplace posterior's noise variance RSS / (n - 3), its AR(1) inflation and its
+97.5 % quantile, with the Jacobian by independent central differences.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import hemkit as hk
+from hemkit.bender import (
+    HeatBalance,
+    ThermalData,
+    estimate_heat_balance,
+    heat_balance_temperature,
+    make_experiment,
+    thermal_residuals,
+)
+
+from .tolerances import CLOSED_FORM
+
+HB = HeatBalance(h=0.35, H=12.0, gamma=180.0, T_inf=295.0)  # h != 1, H != 0: every term matters
+
+
+def test_steady_state_current_and_temperature_are_inverse_closed_forms():
+    t_ss = HB.steady_temperature(0.3)
+    np.testing.assert_allclose(t_ss, 295.0 + 180.0 * 0.09 / 0.35, **CLOSED_FORM)
+    np.testing.assert_allclose(HB.current_for_temperature(t_ss), 0.3, **CLOSED_FORM)
+    np.testing.assert_allclose(
+        HB.current_for_temperature(340.0), math.sqrt(0.35 * 45.0 / 180.0), **CLOSED_FORM
+    )
+
+
+def test_heat_balance_step_with_latent_heat_by_hand():
+    """(T + dt (h T_inf + gamma u^2 + L e) + H dX) / (1 + h dt) with dX = -0.02 (reverse transformation)."""
+    got = HB.advance(310.0, 0.4, -0.02, 0.05, extra_rate=1.5)
+    want = (310.0 + 0.05 * (0.35 * 295.0 + 180.0 * 0.16 + 1.5) + 12.0 * -0.02) / (1.0 + 0.35 * 0.05)
+    np.testing.assert_allclose(got, want, **CLOSED_FORM)
+
+
+def _data(n=400, dt=0.05, current=0.3, dm=None, temperature=None):
+    u = np.full(n, current)
+    dmv = np.zeros(n) if dm is None else dm
+    temp = np.zeros(n) if temperature is None else temperature
+    return ThermalData(dt, u, temp, dmv, 295.0)
+
+
+def test_estimator_recursion_is_the_discrete_step_response():
+    d = _data()
+    q = (HB.h, HB.H, HB.gamma)
+    t_ss = HB.steady_temperature(0.3)
+    k = np.arange(d.current.size)
+    want = t_ss + (295.0 - t_ss) / (1.0 + HB.h * d.dt) ** k
+    np.testing.assert_allclose(heat_balance_temperature(q, d), want, rtol=1e-13)
+
+
+def test_estimator_recursion_with_latent_heat_matches_the_plant_step():
+    n = 60
+    dm = -0.01 * np.exp(-(((np.arange(n) - 30) / 8.0) ** 2))
+    d = _data(n=n, dm=dm, current=0.0)
+    d.current[10:] = 0.45
+    temps = [295.0]
+    for k in range(1, n):
+        temps.append(HB.advance(temps[-1], d.current[k], dm[k], d.dt))
+    np.testing.assert_allclose(heat_balance_temperature((HB.h, HB.H, HB.gamma), d), temps, rtol=1e-13)
+
+
+def test_generated_records_carry_each_sensors_own_noise():
+    """Thermocouple sd 0.3 K, angle sd 0.1 deg (unequal): sample sds within 5 % (3000 samples).
+
+    The relative standard error of a sample sd is 1/sqrt(2 n) = 1.3 %.
+    """
+    exp = make_experiment(grid=hk.GridParams(8, 8), seed=3, temperature_noise_std=0.3, angle_noise_std=0.1)
+    rec = exp.thermal_record(current=0.32, heat_time=15.0, cool_time=15.0)
+    truth = exp.plant.simulate(np.r_[np.full(1500, 0.32), np.zeros(1500)])  # the hidden plant, noise-free
+    dt_noise = rec.temperature - truth.temperature
+    da_noise = rec.angle - truth.angle
+    assert dt_noise.size == 3001
+    assert abs(dt_noise.std(ddof=1) / 0.3 - 1.0) < 0.05
+    assert abs(da_noise.std(ddof=1) / 0.1 - 1.0) < 0.05
+    assert abs(dt_noise.mean()) < 4 * 0.3 / math.sqrt(3000)
+
+
+@pytest.fixture(scope="module")
+def laplace():
+    """An exactly known heat balance + AR(1) noise (rho 0.4): the Laplace estimate and its inputs."""
+    n, dt = 1500, 0.05
+    rng = np.random.default_rng(17)
+    u = np.where((np.arange(n) // 300) % 2 == 0, 0.35, 0.05)
+    dm = -0.004 * np.sin(np.arange(n) / 40.0)
+    d0 = ThermalData(dt, u, np.zeros(n), dm, 295.0)
+    q_true = np.array([HB.h, HB.H, HB.gamma])
+    e = rng.standard_normal(n)
+    noise = np.empty(n)
+    noise[0] = e[0]
+    for k in range(1, n):
+        noise[k] = 0.4 * noise[k - 1] + e[k]
+    data = ThermalData(dt, u, heat_balance_temperature(q_true, d0) + 0.2 * noise, dm, 295.0)
+    post = estimate_heat_balance(data, q_true * np.array([1.2, 0.8, 1.1]), sampler="laplace")
+    return data, post
+
+
+def test_laplace_noise_variance_has_three_degrees_of_freedom(laplace):
+    data, post = laplace
+    r = thermal_residuals(post.mean, data)
+    np.testing.assert_allclose(post.noise_std**2, (r @ r) / (r.size - 3), rtol=1e-8)
+
+
+def test_laplace_covariance_is_inflated_by_the_ar1_factor(laplace):
+    data, post = laplace
+    r = thermal_residuals(post.mean, data)
+    rho = float(r[1:] @ r[:-1]) / float(r @ r)
+    assert 0.3 < rho < 0.5
+    np.testing.assert_allclose(post.residual_autocorrelation, rho, rtol=1e-8)
+    jac = np.empty((r.size, 3))
+    for k in range(3):
+        h = 1e-5 * post.mean[k]
+        qp, qm = post.mean.copy(), post.mean.copy()
+        qp[k] += h
+        qm[k] -= h
+        jac[:, k] = (thermal_residuals(qp, data) - thermal_residuals(qm, data)) / (2 * h)
+    s2 = (r @ r) / (r.size - 3)
+    cov = (1 + rho) / (1 - rho) * s2 * np.linalg.inv(jac.T @ jac)
+    np.testing.assert_allclose(post.cov, cov, rtol=1e-4)
+
+
+def test_laplace_interval_uses_the_two_sided_quantile(laplace):
+    _, post = laplace
+    half = stats.norm.ppf(0.975) * np.sqrt(np.diag(post.cov))
+    np.testing.assert_allclose(
+        post.interval, np.column_stack([post.mean - half, post.mean + half]), rtol=1e-12
+    )
