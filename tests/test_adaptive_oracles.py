@@ -185,3 +185,17 @@ def test_sine_reference_derivatives_are_the_closed_form():
     dy = 0.05 * 0.3 * np.cos(0.3 * t + 1.0) + 0.02 * 2.5 * np.cos(2.5 * t - 0.4)
     ddy = -0.05 * 0.09 * np.sin(0.3 * t + 1.0) - 0.02 * 6.25 * np.sin(2.5 * t - 0.4)
     np.testing.assert_allclose(out, np.stack([y, dy, ddy]), rtol=1e-13, atol=1e-16)
+
+
+def test_stage_zoh_matrices_are_the_closed_form_of_a_damped_mass():
+    """a1 = 0, a2 = -c, e = exp(-c h).
+
+    Ad = [[1, (1 - e)/c], [0, e]], Bd = [[(h - (1 - e)/c)/c], [(1 - e)/c]].
+    """
+    from hemkit.controllers.adaptive import AdaptiveStage, stage_zoh_matrices
+
+    c, h = 1.7, 0.3
+    ad, bd = stage_zoh_matrices(AdaptiveStage(0.0, -c), h)
+    e = np.exp(-c * h)
+    np.testing.assert_allclose(ad, [[1.0, (1 - e) / c], [0.0, e]], rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(bd, [[(h - (1 - e) / c) / c], [(1 - e) / c]], rtol=1e-13)

@@ -136,3 +136,38 @@ def test_laplace_interval_uses_the_two_sided_quantile(laplace):
     np.testing.assert_allclose(
         post.interval, np.column_stack([post.mean - half, post.mean + half]), rtol=1e-12
     )
+
+
+def test_wire_heat_balance_from_the_lumped_wire_equation():
+    """h = 4 h_c / (rho c D), H = L / c, gamma = rho_e / (rho c A^2), A = pi D^2 / 4."""
+    from hemkit.bender import wire_heat_balance
+
+    d, rho, c, lat, rho_e, hc = 2.0e-4, 6450.0, 837.0, 24.2e3, 8e-7, 150.0
+    hb = wire_heat_balance(diameter=d, density=rho, specific_heat=c, latent_heat=lat, resistivity=rho_e,
+                           film_coefficient=hc, ambient_temperature=300.0)  # fmt: skip
+    area = math.pi * d * d / 4
+    np.testing.assert_allclose([hb.h, hb.H, hb.gamma, hb.T_inf],
+                               [4 * hc / (rho * c * d), lat / c, rho_e / (rho * c * area**2), 300.0],
+                               rtol=1e-13)  # fmt: skip
+
+
+def test_references_are_the_closed_forms():
+    from hemkit.bender import sine_reference, square_reference
+
+    t = np.linspace(0.0, 12.0, 61)
+    y, dy = sine_reference(0.2, low=12.0, high=44.0)(t)
+    w = 2 * math.pi * 0.2
+    np.testing.assert_allclose(y, 28.0 - 16.0 * np.cos(w * t), rtol=1e-14)
+    np.testing.assert_allclose(dy, 16.0 * w * np.sin(w * t), rtol=1e-13, atol=1e-13)
+    y, dy = square_reference(0.1, low=12.0, high=44.0)(np.array([0.0, 4.9, 5.1, 9.9, 10.1, 14.9, 15.1]))
+    np.testing.assert_array_equal(y, [12.0, 12.0, 44.0, 44.0, 12.0, 12.0, 44.0])
+    np.testing.assert_array_equal(dy, np.zeros(7))
+
+
+def test_thermal_sum_of_squares_is_the_residual_norm(laplace):
+    from hemkit.bender import thermal_sum_of_squares
+
+    data, post = laplace
+    r = thermal_residuals(post.mean, data)
+    np.testing.assert_allclose(thermal_sum_of_squares(post.mean, data), r @ r, rtol=1e-14)
+    assert thermal_sum_of_squares([-1.0, 1.0, 1.0], data) == math.inf

@@ -63,3 +63,28 @@ def test_generalised_play_admits_envelope_gaps_up_to_twice_the_first_threshold(g
     else:
         with pytest.raises(hk.ParameterError, match="thresholds"):
             PrandtlIshlinskii([0.2, 0.6], [0.5, 0.4], **kw)
+
+
+def test_default_thresholds_and_relay_grid_by_hand():
+    from hemkit.classical import default_pi_thresholds, relay_thresholds
+
+    u = np.array([-1.0, 3.0, 0.5])  # span 4: r_i = i 4 / (2 (n + 1))
+    np.testing.assert_allclose(default_pi_thresholds(u, 3), [0.5, 1.0, 1.5], **CLOSED_FORM)
+    alpha, beta = relay_thresholds(2, (-1.0, 1.0))  # cell centres -0.5, 0.5; alpha >= beta
+    np.testing.assert_allclose(alpha, [-0.5, 0.5, 0.5], **CLOSED_FORM)
+    np.testing.assert_allclose(beta, [-0.5, -0.5, 0.5], **CLOSED_FORM)
+
+
+def test_fit_pi_recovers_a_known_operator_from_its_record():
+    """Noise-free record of a PI operator whose thresholds are the fit's: exact weights."""
+    from hemkit.classical import fit_pi
+
+    r = np.array([0.3, 0.7, 1.1])
+    truth = PrandtlIshlinskii(r, [0.4, 0.25, 0.1], linear_weight=0.6, offset=0.2)
+    t = np.arange(300.0)
+    u = 2.0 * np.sin(0.05 * t) * (1 + 0.3 * np.sin(0.011 * t))
+    y = truth.simulate(t, u, initial_state="virgin").outputs[0]
+    res = fit_pi(u, y, thresholds=r, offset=True)
+    np.testing.assert_allclose(res.model.play_weights, [0.4, 0.25, 0.1], rtol=1e-8)
+    np.testing.assert_allclose([res.model.linear_weight, res.model.offset], [0.6, 0.2], rtol=1e-8)
+    assert res.rms < 1e-9

@@ -74,3 +74,22 @@ def test_outputs_get_the_mode_a_plain_open_would(tmp_path, umask):
     finally:
         os.umask(old)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask == plain.stat().st_mode & 0o777
+
+
+def test_read_signal_reads_a_hand_written_csv_in_any_column_order(tmp_path):
+    p = tmp_path / "rec.csv"
+    p.write_text("value,time\n0.5,0.0\n-1.25e-3,1e-4\n3,2e-4\n", encoding="utf-8")
+    got = hio.read_signal(p, ("time", "value"))
+    np.testing.assert_array_equal(got["time"], [0.0, 1e-4, 2e-4])
+    np.testing.assert_array_equal(got["value"], [0.5, -1.25e-3, 3.0])
+
+
+def test_write_mat_round_trips_through_scipy(tmp_path):
+    from scipy.io import loadmat
+
+    a = np.array([[1.0, 2.0, 3.0]])
+    out = hio.write_mat(tmp_path / "x.mat", a=a, b=np.arange(4.0))
+    m = loadmat(out)
+    np.testing.assert_array_equal(m["a"], a)
+    np.testing.assert_array_equal(m["b"].ravel(), np.arange(4.0))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.mat"]

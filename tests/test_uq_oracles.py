@@ -131,3 +131,13 @@ def test_sobol_first_order_excludes_interactions():
     np.testing.assert_allclose(pce.sobol_total(), [2 / 6, 5 / 6], rtol=1e-12)
     mean, var = quadrature_moments(rule, z1 + 2.0 * z2 + z1 * z2)
     np.testing.assert_allclose([mean, var], [0.0, 6.0], rtol=1e-12, atol=1e-13)
+
+
+@pytest.mark.parametrize(("d", "p"), [(1, 4), (2, 3), (3, 2)])
+def test_total_degree_index_set_has_binomial_size_and_order(d, p):
+    from hemkit.uq import total_degree_indices
+
+    idx = total_degree_indices(d, p)
+    assert idx.shape == (math.comb(d + p, d), d)
+    assert (idx.sum(axis=1) <= p).all() and len({tuple(a) for a in idx}) == idx.shape[0]
+    assert (np.diff(idx.sum(axis=1)) >= 0).all() and (idx[0] == 0).all()
