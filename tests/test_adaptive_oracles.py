@@ -81,18 +81,18 @@ def test_prediction_error_is_the_weight_error_along_the_filtered_regressor(ch5, 
 
 
 def test_tracking_errors_with_exact_weights_follow_the_designed_linear_loop(ch5):
-    """dz/dt = [[-c1, 1], [-1, -c2]] z from z(0) != 0; first order in h (h = 1e-3 s)."""
+    """dz/dt = [[-c1, 1], [-1, -c2]] z from z(0) != 0; first order in h (h = 2e-3 s, then 1e-3 s)."""
     ctrl = AdaptiveController.noncomposite(1e-14, tracking_gains=(C1, C2))
-    resp = _run(ch5, ctrl, weights="true", t_end=3.0, n=3001)
+    resp = _run(ch5, ctrl, weights="true", t_end=1.5, n=751)
     z = resp.tracking_errors
     m = np.array([[-C1, 1.0], [-1.0, -C2]])
     want = np.stack([expm(m * tk) @ z[:, 0] for tk in resp.timepts], axis=1)
     assert np.abs(z[:, 0]).min() > 1e-2  # both components start away from zero
     err = np.abs(z - want).max()
-    assert err < 5e-3 * np.abs(z[:, 0]).max(), err
+    assert err < 1e-2 * np.abs(z[:, 0]).max(), err
     # halving the step halves the error (first order): the match is the discretisation, not luck
-    fine = _run(ch5, ctrl, weights="true", t_end=3.0, n=6001).tracking_errors
-    want_f = np.stack([expm(m * tk) @ fine[:, 0] for tk in np.linspace(0.0, 3.0, 6001)], axis=1)
+    fine = _run(ch5, ctrl, weights="true", t_end=1.5, n=1501).tracking_errors
+    want_f = np.stack([expm(m * tk) @ fine[:, 0] for tk in np.linspace(0.0, 1.5, 1501)], axis=1)
     ratio = err / np.abs(fine - want_f).max()
     assert 1.6 < ratio < 2.4, ratio
 

@@ -267,6 +267,7 @@ def test_dram_noise_variance_update_with_an_informative_prior():
         np.testing.assert_allclose(ch.log_target[0], -0.5 * ss([x])[0] / s2, rtol=1e-13)
 
 
+@pytest.mark.slow  # 80000 DRAM steps; the stage decisions are checked exactly by the replay test
 def test_dram_chain_moments_on_a_skewed_target():
     """gamma(3, 0.5): mean 1.5, variance 0.75; bounds 4 standard errors from the chain's ESS.
 

@@ -199,6 +199,7 @@ def test_invert_from_signal(tmp_path):
     assert "0 infeasible" in r.stdout and (tmp_path / "w" / "invert.png").exists()
 
 
+@pytest.mark.slow  # every reproduction item end to end (~2 min loaded); the items have their own tests
 def test_reproduce_fast_writes_report_with_every_item(tmp_path):
     r = run("reproduce", "all", "--fast", "--quiet", "--out", str(tmp_path / "rep"))
     assert r.returncode == 0, r.stderr

@@ -70,6 +70,7 @@ def test_fit_hem_recovers_athermal_parameters():
     assert fit.parameters["coercive_mean"] == pytest.approx(p.densities.coercive_mean, rel=0.03)
 
 
+@pytest.mark.slow  # the whole comparison campaign through the CLI (~70 s loaded)
 def test_cli_compare_fast(tmp_path):
     out = tmp_path / "cmp"
     r = subprocess.run(

@@ -2,8 +2,6 @@
 
 import csv
 import os
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -20,14 +18,21 @@ def _table_model(preset, cls):
 
 # ------------------------------------------------------------------ CSV row counts of the CLI
 
-ENV = {**os.environ, "PYTHONWARNINGS": "ignore"}
 
 
 def _cli(*args, cwd):
-    r = subprocess.run([sys.executable, "-m", "hemkit.cli", *args, "--quiet"], capture_output=True,
-                       text=True, cwd=cwd, env=ENV, timeout=300)  # fmt: skip
-    assert r.returncode == 0, r.stderr
-    return r
+    """Run the command line in this process (start-up is tested by tests/test_cli.py)."""
+    from hemkit.cli import main
+
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rc = main([*args, "--quiet"])
+    finally:
+        os.chdir(old)
+    assert rc == 0
 
 
 def _rows(path):
