@@ -19,7 +19,6 @@ def _table_model(preset, cls):
 # ------------------------------------------------------------------ CSV row counts of the CLI
 
 
-
 def _cli(*args, cwd):
     """Run the command line in this process (start-up is tested by tests/test_cli.py)."""
     from hemkit.cli import main
