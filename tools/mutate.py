@@ -913,7 +913,7 @@ def _copy_tree(dest: Path) -> None:
 
 
 #: test files left out of every selection (``--ignore``), e.g. to see what the suite without
-#: tests/test_mutation_gaps.py kills
+#: the issue-22 oracle files kills
 IGNORED: list[str] = []
 
 
