@@ -370,9 +370,10 @@ MUTANTS = [
       "positional layout for 1e-5 <= |x| < 1e-4 (repr switches to 1e-05 there)",
       "tests/test_io.py"),
     M("loop.to_csv-drop-last", "loop.py",
-      "            for row in zip(*data, strict=True):\n",
-      "            for row in list(zip(*data, strict=True))[:-1]:\n",
-      "ClosedLoopResponse.to_csv loses its last row",
+      "        return write_csv(Path(path), names, data, int_columns=(n - 3, n - 2, n - 1))\n",
+      "        return write_csv(Path(path), names, [d[:-1] for d in data], "
+      "int_columns=(n - 3, n - 2, n - 1))\n",
+      "ClosedLoopResponse.to_csv loses its last row (re-pointed: it writes through io.write_csv now)",
       f"{CSV}::test_cli_demo_and_control_csv_row_counts"),
     M("reproduce.write_csv-drop-last", "reproduce/_common.py",
       "        w.writerows(rows)\n", "        w.writerows(rows[:-1])\n",
