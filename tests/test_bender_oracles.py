@@ -171,3 +171,21 @@ def test_thermal_sum_of_squares_is_the_residual_norm(laplace):
     r = thermal_residuals(post.mean, data)
     np.testing.assert_allclose(thermal_sum_of_squares(post.mean, data), r @ r, rtol=1e-14)
     assert thermal_sum_of_squares([-1.0, 1.0, 1.0], data) == math.inf
+
+
+def test_closed_loop_measurement_noise_is_the_angle_sensors_and_independent_of_the_thermocouple():
+    """run(): measured - true angle has sd angle_noise_std (7.5 % bound on 1001 samples: 3.4 se)."""
+    from hemkit.bender import sine_reference
+    from hemkit.controllers import PIController
+
+    exp = make_experiment(grid=hk.GridParams(8, 8), seed=5, temperature_noise_std=0.3, angle_noise_std=0.15)
+    c = PIController(kp=0.002, ki=0.001, output_max=exp.settings.current_max)
+    resp = exp.run(c, sine_reference(0.1), 10.0)
+    noise = resp.measured_angle - resp.angle
+    assert noise.size == 1001
+    assert abs(noise.std(ddof=1) / 0.15 - 1.0) < 0.075
+    assert abs(noise.mean()) < 4 * 0.15 / math.sqrt(noise.size)
+    rec = exp.thermal_record(current=0.32, heat_time=10.0, cool_time=10.0)
+    truth = exp.plant.simulate(np.r_[np.full(1000, 0.32), np.zeros(1000)])
+    dt_noise, da_noise = rec.temperature - truth.temperature, rec.angle - truth.angle
+    assert abs(np.corrcoef(dt_noise, da_noise)[0, 1]) < 4 / math.sqrt(dt_noise.size)
