@@ -147,3 +147,25 @@ def test_check_reference_required_strain_is_the_closed_form():
     np.testing.assert_allclose(chk.required_strain, want, **CLOSED_FORM)
     tol = 0.5 * model.table.inputs.step * model.material.piezoelectric_constant
     np.testing.assert_allclose(chk.tolerance, tol, **CLOSED_FORM)
+
+
+def test_check_reference_without_a_derivative_differentiates_in_time_and_flags_on_both_sides():
+    """np.gradient in t (dt = 1e-4, not 1): second-order close to the exact derivative.
+
+    The verdict is max_residual <= tolerance, so equality (0 <= 0 here) is feasible.
+    """
+    with pytest.warns(hk.HemkitWarning):  # a small table grid truncates nu_I
+        model = hk.Ferroelectric90.from_preset("pzt_90deg_smith2005", grid=hk.GridParams(8, 8), dt=1e-4,
+                                               table="shifted")  # fmt: skip
+    rod = RodActuator.from_preset(hk.load_preset("pzt_90deg_smith2005"))
+    t = 1e-4 * np.arange(40)
+    w, amp, k = 300.0, 2e-5, 3e-4
+    yd = amp * np.sin(w * t) + k
+    chk = check_reference(model, rod, t, yd)
+    want = (amp * w * np.cos(w * t) - rod.a * yd) / rod.b
+    interior = slice(1, -1)  # central differences: error ~ (w dt)^2 / 6 of the derivative term
+    err = np.abs(chk.required_strain - want)[interior].max()
+    assert err < 0.5 * (w * 1e-4) ** 2 * amp * w / abs(rod.b)
+    # the exact inverse leaves no residual: feasible even at tolerance 0 (max_residual <= tol)
+    assert chk.max_residual == 0.0 and chk.n_infeasible == 0
+    assert check_reference(model, rod, t, yd, tolerance=0.0).feasible
