@@ -176,6 +176,8 @@ def test_posterior_agrees_with_lsq_and_covers_truth(small_fit):
     assert_allclose(post.samples, again.samples, rtol=0, atol=0)
 
 
+@pytest.mark.slow  # 10 fits + chains (~15 s loaded); >= 7 of 10 cannot see a 5 % bias: the interval
+# constants and each DRAM stage's acceptance are checked exactly in tests/test_calibrate_oracles.py
 def test_posterior_coverage_small_study():
     """95% intervals cover the truth in most of 10 repeated synthetic experiments.
 
