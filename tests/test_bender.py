@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import hemkit as hk
 from hemkit import GridParams, ParameterError
 from hemkit.bender import (
     BenderExperiment,
@@ -44,7 +45,14 @@ def test_preset_and_wire_derivation():
     area = math.pi * d * d / 4
     w = p["raw"]["wire"]
     assert_allclose(hb.h, 4 * w["film_coefficient"] / (w["density"] * w["specific_heat"] * d), rtol=1e-14)
-    assert_allclose(hb.H, w["latent_heat"] / w["specific_heat"], rtol=1e-14)
+    # one latent heat per material: the SMA model's T0 eps_T s per unit mass, over c
+    mat = hk.load_preset("sma_niti_illustrative").material
+    latent = mat.reference_temperature * mat.transformation_strain * mat.stress_temperature_slope
+    assert_allclose(hb.H, latent / w["density"] / w["specific_heat"], rtol=1e-14)
+    assert 18.0 < hb.H < 20.0  # 15.9 J/g / 837 J/(kg K) = 19.0 K
+    sma = hk.ShapeMemoryAlloy.from_preset(grid=G8)
+    th = hk.ThermalShapeMemoryAlloy(sma, hk.SmaThermalParams(1.0, 1.0, 293.0))
+    assert_allclose(hb.H, th.latent_heat_rise, rtol=1e-12)  # the bender and the model agree
     assert_allclose(hb.gamma, w["resistivity"] / (w["density"] * w["specific_heat"] * area**2), rtol=1e-14)
 
 
@@ -314,3 +322,16 @@ def test_plant_uses_the_sma_models_heat_balance(bender):
         bender.thermal.gamma,
     )
     assert HeatBalance.from_sma_thermal_params(p, 0.0) == bender.thermal
+
+
+def test_second_heating_only_raises_the_angle():
+    """Heat, cool, heat again under the bias stress: twinned martensite formed on cooling carries
+    no strain, so the angle cannot dip before it rises (the model without the twinned phase dipped
+    0.27 deg here: its M- layers reverted first and lengthened the wire)."""
+    b = SmaBender.from_preset(grid=G8, dt=0.05)
+    t = 0.05 * np.arange(1801)
+    r = b.simulate(np.where((t % 45) < 22.5, 0.3, 0.0)[1:])
+    second = r.angle[(t >= 45) & (t < 67.5)]
+    assert second[0] - second.min() < 1e-3
+    assert second.max() - second[0] > 20.0  # it did actuate
+    assert r.martensite[t.searchsorted(45.0)] > 0.5  # and had re-transformed on cooling

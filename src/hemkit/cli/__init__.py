@@ -22,11 +22,11 @@ functions of :data:`PARSERS` in order; a new subcommand appends its own function
 from __future__ import annotations
 
 import argparse
-import signal
+import re
 import sys
-import threading
 
 from .. import __version__
+from ..codegen.command import add_parser as _add_export_c
 from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
@@ -37,17 +37,29 @@ from .runtime import (
     ACTIVE,
     PROGRESS_WORK,
     STATE,
-    _on_signal,
+    Terminated,
     checkpoint,
     clean,
     discard_all,
+    install_signal_handlers,
+    restore_signal_handlers,
     warnings_as_lines,
 )
 from .simulate import _parser_demo, _parser_invert, _parser_presets, _parser_simulate
 
 __all__ = ["PARSERS", "PROGRESS_WORK", "build_parser", "checkpoint", "main"]
 
+#: what argparse takes for a negative number (its default misses e-notation such as -1e6)
+NEGATIVE_NUMBER = re.compile(
+    r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-(?:inf|infinity|nan)$", re.IGNORECASE
+)
+
 _clean = clean  # the name the tests and older callers use
+
+def _parser_export_c(sub) -> None:
+    """``export-c`` (hemkit.codegen.command)."""
+    _add_export_c(sub)
+
 
 PARSERS = [
     _parser_demo,
@@ -59,6 +71,7 @@ PARSERS = [
     _parser_compare,
     _parser_reproduce,
     _parser_presets,
+    _parser_export_c,
 ]
 
 
@@ -69,32 +82,36 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     for add in PARSERS:
         add(sub)
+    for p in (ap, *sub.choices.values()):  # '--offset -1e6': a number, not an option
+        p._negative_number_matcher = NEGATIVE_NUMBER
     return ap
 
 
 # ---------------------------------------------------------------------------- main
 def main(argv=None) -> int:
-    """Entry point of the ``hemkit`` command: 0 success, 2 user error, 130 interrupted."""
+    """Entry point of the ``hemkit`` command: 0 success, 2 user error, 130 interrupted (143 on SIGTERM)."""
     args = build_parser().parse_args(argv)
-    main_thread = threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGINT, _on_signal) if main_thread else None
-    STATE.update({"pending": False, "raise": True, "committed": False})
+    old = install_signal_handlers()
     try:
         with warnings_as_lines(), memory_scope(args):
             code = args.func(args)
         checkpoint()
         return code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         discard_all()
-        if STATE.get("committed") and not ACTIVE:  # Ctrl-C held during the final renames
-            print("hemkit: interrupted (the outputs had already been written)", file=sys.stderr)
+        term = isinstance(exc, Terminated) or STATE.get("signal") == "SIGTERM"
+        what = "terminated (SIGTERM)" if term else "interrupted"
+        if STATE.get("committed") and not ACTIVE:  # the signal was held during the final renames
+            print(f"hemkit: {what} (the outputs had already been written)", file=sys.stderr)
         else:
-            print("hemkit: interrupted; partial outputs were removed", file=sys.stderr)
-        return 130
-    except (HemkitError, OSError, MemoryError) as exc:
+            print(f"hemkit: {what}; partial outputs were removed", file=sys.stderr)
+        return 143 if term else 130
+    except (HemkitError, OSError, MemoryError, UnicodeDecodeError) as exc:
         discard_all()
         if isinstance(exc, MemoryError):
             msg = f"out of memory ({exc or 'allocation failed'}); use a smaller --grid or fewer samples"
+        elif isinstance(exc, UnicodeDecodeError):
+            msg = f"a file is not UTF-8 text ({exc.reason} at byte {exc.start})"
         elif isinstance(exc, OSError) and not isinstance(exc, HemkitError):
             where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
             msg = f"{where}{exc.strerror or exc}"
@@ -103,9 +120,7 @@ def main(argv=None) -> int:
         print(f"hemkit: error: {clean(msg)}", file=sys.stderr)
         return 2
     finally:
-        STATE["raise"] = False  # from here a Ctrl-C is only recorded: the outputs are complete
-        if main_thread and old is not None:
-            signal.signal(signal.SIGINT, old)
+        restore_signal_handlers(old)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,12 +18,16 @@ from pathlib import Path
 import numpy as np
 
 from .._kernels import inverse as _k
+from .._kernels import realtime as _kr
 from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
+from ..models import realtime as _rt
 from ..models.base import HemState, HysteresisModel
+from .contract import ContractStreaming, invert_contract
 
-__all__ = ["InverseCompensator", "InverseResponse", "invert", "worst_case_forward_calls"]
+__all__ = ["ContractCompensator", "InverseCompensator", "InverseResponse", "invert",
+           "worst_case_forward_calls"]  # fmt: skip
 
 
 def worst_case_forward_calls(n_levels: int) -> int:
@@ -172,12 +176,20 @@ def _run(plan: _Plan, b, targets: np.ndarray, state: HemState, hist: np.ndarray)
 
 def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, output: str | None = None,
            input_range=None, exact: bool = True, ytol: float = 0.0, warm_start: bool = False,
-           warm_half_width: int = 2, stress=None) -> InverseResponse:  # fmt: skip
+           warm_half_width: int = 2, stress=None,
+           n_levels: int | None = None) -> InverseResponse:  # fmt: skip
     """Find inputs that make ``model`` track ``targets`` (bisection per time step).
+
+    Every model that keeps the contract is accepted: table-driven HEM models through their
+    compiled binding (below); models without one (the classical Prandtl-Ishlinskii and
+    Preisach models, a model of your own) through :mod:`hemkit.inverse.contract`, which
+    searches ``n_levels`` evenly spaced inputs over a finite ``input_range``.
 
     Parameters
     ----------
-    model : Ferroelectric180, Ferroelectric90 (table-driven) or ShapeMemoryAlloy (table='rates')
+    model : contract model
+        Ferroelectric180, Ferroelectric90 (table-driven), ShapeMemoryAlloy (table='rates'),
+        or any model without ``inverse_binding`` (see above).
     timepts : array_like, shape (n_times,)
         Times [s] (uniform and equal to ``model.dt`` for table-driven ferroelectric models).
     targets : array_like, shape (n_times,)
@@ -201,11 +213,21 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
         worst-case bound, and the exactness is unchanged.
     stress : float or array_like, optional
         SMA only: the tabulated stress [Pa] per step (constant or array of n_times).
+    n_levels : int, optional
+        Models without a table binding only: evenly spaced inputs searched over
+        ``input_range`` (default 4097); a table-driven model searches its table's levels.
 
     Returns
     -------
     InverseResponse
     """
+    if not hasattr(model, "inverse_binding"):  # no table binding: the contract's generic inverse
+        return invert_contract(model, timepts, targets, response_type=InverseResponse,
+                               initial_state=initial_state, output=output, input_range=input_range,
+                               ytol=ytol, n_levels=n_levels, stress=stress)  # fmt: skip
+    if n_levels is not None:
+        raise ParameterError("n_levels applies to models without a look-up table; this one searches "
+                             "its table's levels")  # fmt: skip
     t = check_timepts(timepts)
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
@@ -251,6 +273,17 @@ class InverseCompensator:
     at every call. ``comp.last`` holds the achieved output, forward calls and flags of the last
     call; ``snapshot()`` / ``restore()`` save and load the internal state.
 
+    Notes
+    -----
+    Everything is validated at construction. For the table-driven ferroelectric models the
+    compensator is one flat buffer (:attr:`buffer`, ``hemkit.models.realtime.realtime_buffer``)
+    and :meth:`step` one call of the compiled :func:`~hemkit.models.realtime.stream_invert`
+    through numba's entry point (the same search as :func:`invert`, the active band when the
+    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself.
+    A non-finite target raises ParameterError and leaves the state untouched; use
+    :meth:`checked_step` to reject bools and strings too. Other models (SMA, the 90-degree
+    'hemtool' strain) run the batch kernel on one sample per call.
+
     Examples
     --------
     >>> import hemkit as hk
@@ -261,12 +294,21 @@ class InverseCompensator:
     (True, True)
     """
 
+    def __new__(cls, model=None, **options):
+        """A :class:`~hemkit.inverse.contract.ContractCompensator` for a model without a binding."""
+        # model is None when copy/pickle re-create an instance: keep its class then
+        if cls is InverseCompensator and model is not None and not hasattr(model, "inverse_binding"):
+            cls = ContractCompensator
+        return super().__new__(cls)
+
     def __init__(self, model: HysteresisModel, *, initial_state=None, output=None, input_range=None,
                  exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None):  # fmt: skip
         self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width)
         self._plan.check_fixed(stress)
         if model.dt is None:
             raise ParameterError("InverseCompensator needs the model's fixed dt")
+        if ytol < 0 or not np.isfinite(ytol):
+            raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
         self.model = model
         self._state = model.initial_state(initial_state)
         self._hist = np.full(2, -1, dtype=np.int64)
@@ -274,20 +316,86 @@ class InverseCompensator:
         self._dts = np.array([model.dt])
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
         self.worst_case_calls = self._plan.worst
-        self.last: dict = {}
+        self._last: dict = {}
+        self._buffer = None
+        if not self._binding.quantized and self._fixed is None:
+            self._buffer = _rt.realtime_buffer(model, self._state)
+        if self._buffer is not None:
+            self._setup_buffer()
+            self._fn = _rt.compiled_entry(_kr.stream_invert)
+            self.step = _fast_invert(self._fn, self._buffer)
+        else:
+            self.step = self._step_batch
+
+    def _setup_buffer(self) -> None:
+        b, plan = self._buffer, self._plan
+        b[_kr.I_LEV0] = plan.lev0
+        b[_kr.I_M] = plan.m
+        b[_kr.I_EXACT] = 1.0 if plan.exact else 0.0
+        b[_kr.I_WARM] = 1.0 if plan.warm else 0.0
+        b[_kr.I_HALF] = plan.half
+        b[_kr.I_DIRECTION] = plan.direction
+        b[_kr.I_TOL] = plan.tol
+        b[_kr.I_ROW] = self.model.output_names.index(plan.output)
+        self._set_hist(self._hist)
+
+    def _set_hist(self, hist) -> None:
+        o = int(self._buffer[_kr.O_ST])
+        self._buffer[o : o + _kr.N_SEARCH_INT].view(np.int64)[_kr.ST_SIZE :] = hist
+
+    def _get_hist(self) -> np.ndarray:
+        o = int(self._buffer[_kr.O_ST])
+        return self._buffer[o : o + _kr.N_SEARCH_INT].view(np.int64)[_kr.ST_SIZE :].copy()
+
+    @property
+    def buffer(self):
+        """The flat buffer :func:`~hemkit.models.realtime.stream_invert` works on (or None)."""
+        return getattr(self, "_buffer", None)
+
+    @property
+    def last(self) -> dict:
+        """Achieved output, forward calls and flags of the last step."""
+        b = getattr(self, "_buffer", None)  # subclasses without the flat buffer keep a dict
+        if b is None or b[_kr.H_COUNT] == 0:
+            return getattr(self, "_last", {})
+        f = int(b[_kr.I_FLAGS])
+        return {"output": float(b[_kr.H_Y0 + int(b[_kr.I_ROW])]), "forward_calls": int(b[_kr.I_CALLS]),
+                "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
+                "exact": bool(f & _k.EXACT)}  # fmt: skip
+
+    @last.setter
+    def last(self, value: dict) -> None:
+        self._last = value
 
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
+        try:
+            u = self._fn(y_desired, self._buffer)
+        except (TypeError, ValueError):
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}") from None
+        if u != u:  # non-finite target: rejected by the kernel, state unchanged
+            raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
+        return u
+
+    def checked_step(self, y_desired) -> float:
+        """:meth:`step` after validating ``y_desired`` (one finite real number)."""
+        if isinstance(y_desired, bool | str | bytes) or np.ndim(y_desired) != 0:
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}")
+        return self.step(check_finite("y_desired", y_desired))
+
+    def _step_batch(self, y_desired: float) -> float:
         y = np.array([check_finite("y_desired", y_desired)])
         u, yo, calls, flags, _ = _run(self._plan, self._binding, y, self._state, self._hist)
         f = int(flags[0])
-        self.last = {"output": float(yo[0]), "forward_calls": int(calls[0]),
-                     "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
-                     "exact": bool(f & _k.EXACT)}  # fmt: skip
+        self._last = {"output": float(yo[0]), "forward_calls": int(calls[0]),
+                      "infeasible": bool(f & _k.INFEASIBLE), "nonmonotone": bool(f & _k.NONMONOTONE),
+                      "exact": bool(f & _k.EXACT)}  # fmt: skip
         return float(u[0])
 
     def snapshot(self) -> tuple:
         """A copy of the internal state (model state, last two levels of the warm start)."""
+        if self._buffer is not None:
+            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist()
         return self._state.copy(), self._hist.copy()
 
     def restore(self, snap: tuple) -> None:
@@ -295,4 +403,28 @@ class InverseCompensator:
         state, hist = snap
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
+        if self._buffer is not None:
+            _rt.load_state(self._buffer, self._state.fractions)
+            self._set_hist(self._hist)
+            return
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
+
+
+class ContractCompensator(ContractStreaming, InverseCompensator):
+    """:class:`InverseCompensator` of a contract model without a table binding (``contract.py``)."""
+
+
+def _fast_invert(fn, buf):
+    """The per-call path as a closure (no attribute look-ups)."""
+
+    def step(y_desired):
+        try:
+            u = fn(y_desired, buf)
+        except (TypeError, ValueError):
+            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}") from None
+        if u != u:  # non-finite target: rejected by the kernel, state unchanged
+            raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
+        return u
+
+    step.__doc__ = InverseCompensator.step.__doc__
+    return step
