@@ -25,8 +25,9 @@ Options that make the surface slide (issue 23; not in the seed, all off by defau
   current), the rule of :func:`hemkit.inverse.invert_rate_limited` (closest reachable level;
   where the angle is flat in T, inside the hysteresis band, the full-rate ramp towards it).
   Without it T_d jumps across the band (tens of K) when the reference turns.
-- ``anti_windup``: conditional integration of y2: y1 is frozen on a step whose v lies outside
-  [0, u_max^2] unless y2 drives s towards 0 (sign(y2) != sign(s)).
+- ``anti_windup``: conditional integration of y2: y1 is frozen on the step after one whose v
+  fell outside [0, u_max^2] (the current saturated) unless y2 drives s towards 0
+  (sign(y2) != sign(s)).
 - ``angle_integral`` k_theta [1/s]: the inverse is asked for theta_d + k_theta int(theta_d -
   theta) dt (the measured angle; clipped to the bender's range, integrated conditionally as
   y1). The surface only drives T_o to T_d; a nominal-vs-true mismatch of the heat balance or the
