@@ -62,6 +62,44 @@ def _winners(study):
     return np.array(study.methods)[stack.argmin(axis=0)]
 
 
+#: observed orders closer than this count as "converges as fast"
+ORDER_MARGIN = 0.1
+
+
+def bdf2_vs_euler_sentence(freqs, order_euler, order_bdf2, error_euler, error_bdf2) -> str:
+    """The seed's claim "BDF2 converges faster than implicit Euler", checked per frequency.
+
+    ``order_*``: observed order of the mean relative error on the finest refinement, one per
+    frequency; ``error_*``: mean relative error, shape (n_freq, n_steps). BDF2 converges
+    faster at a frequency when its order exceeds implicit Euler's by more than
+    :data:`ORDER_MARGIN`; the error comparison is reported at every step.
+    """
+    faster, other = [], []
+    for f, oe, ob, ee, eb in zip(freqs, order_euler, order_bdf2, error_euler, error_bdf2, strict=True):
+        ratio = np.asarray(ee, float) / np.asarray(eb, float)
+        if (ratio > 1).all():
+            err = f"its error {ratio.min():.2g}-{ratio.max():.2g}x smaller at every step"
+        elif (ratio < 1).all():
+            err = f"its error {1 / ratio.max():.2g}-{1 / ratio.min():.2g}x larger at every step"
+        else:
+            err = f"its error smaller at {int((ratio > 1).sum())} of {ratio.size} steps"
+        desc = f"{f:g} Hz (order {ob:.2f} vs {oe:.2f}, {err})"
+        (faster if ob > oe + ORDER_MARGIN else other).append(desc)
+    why = (
+        " (once a cell stops switching, BDF2's two-step formula keeps moving it by a third of the "
+        "previous increment, and the kink after each threshold crossing costs O(h))"
+    )
+    if not other:
+        return ("As the seed states, plain BDF2 converges faster than implicit Euler on the finest "
+                "refinement at every frequency: " + "; ".join(faster) + ".")  # fmt: skip
+    if not faster:
+        return ("Unlike the seed's statement, plain BDF2 converges no faster than implicit Euler on the "
+                "finest refinement at any frequency: " + "; ".join(other) + why + ".")  # fmt: skip
+    return ("The seed's statement that plain BDF2 converges faster than implicit Euler holds on the "
+            "finest refinement at " + "; ".join(faster) + "; it does not at " + "; ".join(other)
+            + why + ".")  # fmt: skip
+
+
 def fig_2_3(out, fast):
     """Fig. 2.3: relative error under step refinement, three methods."""
     from ..plot import plot_error_grid
@@ -93,15 +131,9 @@ def fig_2_3(out, fast):
         o = orders[m][:, j]
         return f"{o.min():.2f}-{o.max():.2f}"
 
-    ie, bd = orders["implicit_euler"], orders["bdf2"]
-    faster = bool((bd[:, -1] > ie[:, -1]).all())
-    seed_claim = (
-        "as the seed states, plain BDF2 converges faster than implicit Euler on every period"
-        if faster
-        else "unlike the seed's statement, plain BDF2 does not converge faster than implicit Euler on "
-        "the finest refinement (once a cell stops switching, its two-step formula keeps moving it by a "
-        "third of the previous increment, and the kink after each threshold crossing costs O(h))"
-    )
+    seed_claim = bdf2_vs_euler_sentence(
+        [1 / p for p in periods], orders["implicit_euler"][:, -1], orders["bdf2"][:, -1],
+        study.mean_error["implicit_euler"], study.mean_error["bdf2"])  # fmt: skip
     win = _winners(study)
     steps = study.steps_per_period
     where = "; ".join(
@@ -113,7 +145,7 @@ def fig_2_3(out, fast):
         f"Observed orders of the mean relative error per tenfold refinement (first, second): implicit "
         f"Euler {rng('implicit_euler', 0)}, {rng('implicit_euler', 1)}; BDF2 {rng('bdf2', 0)}, "
         f"{rng('bdf2', 1)}; switching-aware BDF2 {rng('bdf2_restart', 0)}, {rng('bdf2_restart', 1)}. "
-        f"{seed_claim[0].upper()}{seed_claim[1:]}. The switching-aware variant (method='bdf2_restart': "
+        f"{seed_claim} The switching-aware variant (method='bdf2_restart': "
         "each threshold crossing located inside its step, implicit-Euler sub-steps, one implicit-Euler "
         f"restart) is {ratio.min():.0f}-{ratio.max():.0f}x more accurate than BDF2 at h = 2T/{steps[-1]}. "
         f"Smallest mean error: {where}."
@@ -279,74 +311,154 @@ TABLE_2_3_SIZES = ((80, 80), (160, 80), (240, 80), (320, 80), (8000, 80), (80, 1
 TABLE_2_3_FAST = ((80, 80), (320, 80), (80, 320), (1000, 1000))
 
 
-def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2) -> tuple[float, float]:
-    """Seconds per step of the O(N_I N_c) slow-input rule and of the O(N_c) algorithm.
+#: reruns of one timing must agree within this ratio (max / min) before a time is reported
+TIMING_SPREAD = 1.2
 
-    Random-walk input with many nested minor loops. Each algorithm runs enough steps to take
-    about ``min_seconds`` (at least 5), measured after a short calibration run, and the best
-    of five repeats is kept: the O(N_c) algorithm needs far more steps than the O(N_I N_c)
-    rule for a stable figure (five steps of it take tens of microseconds).
+
+def time_slow_input_spread(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2,
+                           repeats: int = 5, max_doublings: int = 3):  # fmt: skip
+    """Seconds per step over ``repeats`` reruns of the O(N_I N_c) rule and of the O(N_c) algorithm.
+
+    Stationary random input with many nested minor loops (a mean-reverting AR(1) walk through
+    tanh: a plain random walk drifts into saturation on long runs, where steps get cheaper, so
+    the time per step would depend on the run length). Each algorithm runs enough steps to take
+    about ``min_seconds`` (at least 5), measured after a short calibration run; the run is
+    repeated ``repeats`` times. While the reruns disagree by more than :data:`TIMING_SPREAD`
+    (max / min), the number of steps doubles (at most ``max_doublings`` times). Returns two
+    arrays of ``repeats`` seconds per step (slow rule, O(N_c) algorithm).
     """
     p = preset or load_preset("pzt_180deg_smith2005")
     grid = GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
     slow = Ferroelectric180(p.material, p.densities, grid, rates="athermal", method="slow_input")
     fast_m = SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
 
+    def field(n):
+        from scipy.signal import lfilter
+
+        # AR(1), phi = 0.995: stationary std 1e5 / sqrt(1 - phi^2) = 1 MV/m, correlation ~200 steps
+        x = lfilter([1.0], [1.0, -0.995], rng.normal(0.0, 1e5, n))
+        return 2e6 * np.tanh(x / 2e6)
+
     def per_step(model, n_min):
         probe = max(5, n_min)
-        u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, probe + 1)) / 2e6)
+        u = field(probe + 1)
         model.simulate(np.arange(3.0), u[:3])  # compile / warm the caches
         t0 = time.perf_counter()
         model.simulate(np.arange(probe + 1.0), u, "depoled")
         est = max((time.perf_counter() - t0) / probe, 1e-9)
         steps = int(min(max(5, min_seconds / est), 2_000_000))
-        u = 2e6 * np.tanh(np.cumsum(rng.normal(0, 3e5, steps + 1)) / 2e6)
-        t = np.arange(steps + 1, dtype=float)
-        model.simulate(t[:2], u[:2], "depoled")  # touch the state's memory once
-        best = np.inf
-        for _ in range(5):
-            t0 = time.perf_counter()
-            model.simulate(t, u, "depoled")
-            best = min(best, time.perf_counter() - t0)
-        return best / steps
+        for _ in range(max_doublings + 1):
+            u = field(steps + 1)
+            t = np.arange(steps + 1, dtype=float)
+            model.simulate(t[:2], u[:2], "depoled")  # touch the state's memory once
+            runs = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                model.simulate(t, u, "depoled")
+                runs.append((time.perf_counter() - t0) / steps)
+            runs = np.array(runs)
+            if runs.max() <= TIMING_SPREAD * runs.min() or steps >= 2_000_000:
+                break
+            steps = min(2 * steps, 2_000_000)
+        return runs
 
     return per_step(slow, 5), per_step(fast_m, 1000)
 
 
+def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2) -> tuple[float, float]:
+    """Best-of-reruns seconds per step of the O(N_I N_c) rule and the O(N_c) algorithm."""
+    ts, tf = time_slow_input_spread(ni, nc, rng, preset, min_seconds)
+    return float(ts.min()), float(tf.min())
+
+
+def _differ(a, b) -> bool:
+    """Whether two timings ``(min, median, max)`` differ beyond the timing resolution.
+
+    The resolution is the larger of :data:`TIMING_SPREAD` and either row's own rerun spread.
+    """
+    resolution = max(TIMING_SPREAD, a[2] / a[0], b[2] / b[0])
+    return max(a[1], b[1]) > resolution * min(a[1], b[1])
+
+
+def scaling_sentence(n_interaction, slow_times, fast_times) -> str:
+    """Table 2.3's claim (the O(N_I N_c) time grows with N_I, the O(N_c) time does not), at one N_c.
+
+    ``n_interaction``: N_I per row; ``*_times``: (min, median, max) seconds per step over the
+    reruns of each row. A change is claimed only where two rows differ beyond the timing
+    resolution (:func:`_differ`), flatness only where no two rows do.
+    """
+    order = np.argsort(n_interaction)
+    ni = np.asarray(n_interaction)[order]
+    slow = np.asarray(slow_times, float)[order]
+    fast_ = np.asarray(fast_times, float)[order]
+    grows = all(slow[k + 1, 1] > slow[k, 1] and _differ(slow[k], slow[k + 1]) for k in range(len(ni) - 1))
+    text = (
+        "As in the seed, the O(N_I N_c) time grows with N_I beyond the timing spread"
+        if grows
+        else "Unlike the seed, the O(N_I N_c) time does not grow with N_I beyond the timing spread "
+        "at every step"
+    )
+    span = f"N_I = {ni[0]:g}-{ni[-1]:g}"
+    pairs = [(a, b) for a in range(len(ni)) for b in range(a + 1, len(ni)) if _differ(fast_[a], fast_[b])]
+    lo, hi = int(fast_[:, 1].argmin()), int(fast_[:, 1].argmax())
+    medians = (f"medians {1e6 * fast_[lo, 1]:.3g} µs/step at N_I = {ni[lo]:g} to {1e6 * fast_[hi, 1]:.3g} "
+               f"at {ni[hi]:g}")  # fmt: skip
+    if not pairs:
+        text += f"; as in the seed, the O(N_c) time is flat in {span} within the timing spread ({medians})"
+    else:
+        text += (f"; unlike the seed, the O(N_c) time changes with N_I beyond the timing spread in "
+                 f"{len(pairs)} pair(s) of rows ({medians})")  # fmt: skip
+    return text
+
+
+def _us(spread) -> str:
+    lo, hi = 1e6 * spread[0], 1e6 * spread[-1]
+    return f"{lo:,.3g}-{hi:,.3g}"
+
+
 def table_2_3(out, fast):
-    """Table 2.3: O(N_I N_c) vs O(N_c) slow-input timing."""
+    """Table 2.3: O(N_I N_c) vs O(N_c) slow-input timing, with the spread over reruns."""
     p = load_preset("pzt_180deg_smith2005")
-    rng = np.random.default_rng(0)
     combos = TABLE_2_3_FAST if fast else TABLE_2_3_SIZES
-    rows, times = [], []
+    rows, times, medians = [], [], []
     for ni, nc in combos:
-        ts, tf = time_slow_input(ni, nc, rng, p, min_seconds=0.02 if fast else 0.3)
-        times.append((ni, nc, ts, tf))
-        rows.append([ni, nc, f"{ts * 1e6:,.1f}", f"{tf * 1e6:,.2f}", f"{ts / tf:,.0f}x"])
+        # the same input statistics in every row: a fresh generator with one seed
+        ts, tf = time_slow_input_spread(ni, nc, np.random.default_rng(0), p,
+                                        min_seconds=0.02 if fast else 0.3)  # fmt: skip
+        s_sp, f_sp = (ts.min(), np.median(ts), ts.max()), (tf.min(), np.median(tf), tf.max())
+        times.append((ni, nc, s_sp, f_sp))
+        medians.append((float(np.median(ts)), float(np.median(tf))))
+        ms, mf = medians[-1]
+        rows.append([ni, nc, f"{ms * 1e6:,.2f}", _us(s_sp), f"{mf * 1e6:,.3f}", _us(f_sp),
+                     f"{ms / mf:,.0f}x"])  # fmt: skip
     from ..plot import plot_speed_comparison
 
-    fig = plot_speed_comparison([f"{r[0]}x{r[1]}" for r in rows], [r[2] * 1e6 for r in times],
-                                [r[3] * 1e6 for r in times])  # fmt: skip
-    header = ["N_I", "N_c", "O(N_I N_c) µs/step", "O(N_c) µs/step", "speed-up"]
-    # the seed's claim: the O(N_I N_c) time grows with N_I, the O(N_c) time does not
-    same_nc = sorted((ni, ts, tf) for ni, nc, ts, tf in times if nc == 80)
-    grows = all(b[1] > a[1] for a, b in zip(same_nc, same_nc[1:], strict=False))
-    flat = max(r[2] for r in same_nc) / min(r[2] for r in same_nc)
-    ni_span = same_nc[-1][0] / same_nc[0][0]
-    shape = (
-        "As in the seed, the O(N_I N_c) time grows with N_I"
-        if grows
-        else "Unlike the seed, the O(N_I N_c) time does not grow monotonically with N_I"
+    fig = plot_speed_comparison([f"{r[0]}x{r[1]}" for r in rows], [1e6 * m[0] for m in medians],
+                                [1e6 * m[1] for m in medians])  # fmt: skip
+    header = ["N_I", "N_c", "O(N_I N_c) µs/step (median)", "min-max", "O(N_c) µs/step (median)", "min-max",
+              "speed-up"]  # fmt: skip
+    same_nc = [(ni, s, f) for ni, nc, s, f in times if nc == 80]
+    shape = scaling_sentence([r[0] for r in same_nc], [r[1] for r in same_nc], [r[2] for r in same_nc])
+    wide = [f"{ni} x {nc}" for ni, nc, s, f in times
+            if s[2] > TIMING_SPREAD * s[0] or f[2] > TIMING_SPREAD * f[0]]  # fmt: skip
+    spread_note = (
+        f"all reruns agree within {100 * (TIMING_SPREAD - 1):.0f} %"
+        if not wide
+        else f"reruns disagree by more than {100 * (TIMING_SPREAD - 1):.0f} % at " + ", ".join(wide)
+        + " even after doubling the run (machine load)"
     )
-    shape += f" while the O(N_c) time changes by {flat:.2f}x over a {ni_span:g}x range of N_I (N_c = 80)"
     big = times[-1]
+    speedup = medians[-1][0] / medians[-1][1]
     return ReportItem(
         "table2_3",
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
         [save_figure(fig, out, "table2_3_speed.png"), write_csv(out, "table2_3.csv", header, rows)],
-        f"{shape}. Largest case {big[0]} x {big[1]}: {big[2] / big[3]:,.0f}x faster (the seed, in "
-        "Octave, reported 137x at 8000 x 8000). Each time is the best of five runs of enough steps "
-        f"to last {'0.02' if fast else '0.3'} s.",
+        f"{shape} (N_c = 80). Largest case {big[0]} x {big[1]}: {speedup:,.0f}x faster (ratio of medians; "
+        "the seed, in Octave, reported 137x at 8000 x 8000"
+        + ("" if big[0] == 8000 else "; 8000 x 8000 is not run at fast resolution")
+        + f"). Each time is the median of five reruns of enough steps to last {'0.02' if fast else '0.3'} s, "
+        f"the min-max column their spread; {spread_note}. A change is claimed only where two medians differ "
+        f"by more than {TIMING_SPREAD:g}x (or the rows' own spread, if larger).",
         md_table(header, rows),
     )
 
