@@ -114,18 +114,49 @@ def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplit
     return dt * np.arange(e.size), e
 
 
-def _hold_creep(t, e, p) -> float:
-    """Largest change of P during a constant-field run of the signal (the creep) [C/m^2]."""
+def _holds(e) -> list[tuple[int, int]]:
+    """(first, last) sample index of each constant-field run of the signal."""
     flat = np.concatenate([[False], np.diff(e) == 0])
-    best, start = 0.0, None
+    runs, start = [], None
     for k in range(1, e.size):
         if flat[k] and start is None:
             start = k - 1
         if start is not None and (not flat[k] or k == e.size - 1):
-            end = k if flat[k] else k - 1
-            best = max(best, abs(p[end] - p[start]))
+            runs.append((start, k if flat[k] else k - 1))
             start = None
+    return runs
+
+
+def _hold_creep(t, e, p, skip: float = 0.0) -> float:
+    """Largest change of P during a constant-field run of the signal (the creep) [C/m^2].
+
+    ``skip`` [s]: measure from that long after the hold's start (the late creep).
+    """
+    best = 0.0
+    for start, end in _holds(e):
+        k = min(int(np.searchsorted(t, t[start] + skip - 1e-12)), end)
+        best = max(best, abs(p[end] - p[k]))
     return best
+
+
+#: creep below this fraction of the plotted polarization range is "not visible"
+VISIBLE_CREEP = 0.01
+
+
+def thermal_creep_sentence(total: float, late: float, skip: float, span: float) -> str:
+    """What the thermal Smith fit's creep on the same holds is, from the numbers.
+
+    ``total``/``late``: largest change of P during a hold, from its start and from ``skip``
+    seconds after it [C/m^2]; ``span``: the plotted range of P. Creep is visible when the late
+    part is at least :data:`VISIBLE_CREEP` of the range.
+    """
+    nums = (f"P changes by up to {total:.3f} C/m^2 per hold ({100 * total / span:.1f} % of the range), "
+            f"{late:.3f} of it after the first {1e3 * skip:g} ms ({100 * late / span:.1f} %)")  # fmt: skip
+    if late >= VISIBLE_CREEP * span:
+        return f"The thermal Smith fit (the preset's rates) creeps too on the same holds: {nums}"
+    return (f"The thermal Smith fit (the preset's rates) shows no visible creep after the first "
+            f"{1e3 * skip:g} ms on the same holds: {nums}, below {100 * VISIBLE_CREEP:g} % of the "
+            "range")  # fmt: skip
 
 
 def fig_3_8_9(out, fast):
@@ -147,6 +178,9 @@ def fig_3_8_9(out, fast):
         if name == "creep":
             creep = _hold_creep(tt, ee, ref)
             span = float(np.ptp(ref))
+    thermal = _ferro(Ferroelectric180, fast, 5e-3).simulate(tc, ecr, "poled").polarization
+    thermal_text = thermal_creep_sentence(_hold_creep(tc, ecr, thermal), _hold_creep(tc, ecr, thermal, 0.05),
+                                          0.05, float(np.ptp(thermal)))  # fmt: skip
     return ReportItem(
         "fig3_8_9",
         "Figs. 3.8-3.9 - 180° polarization inverse (M = 257)",
@@ -155,9 +189,8 @@ def fig_3_8_9(out, fast):
         f"{tau:g} s): ramps of tau/2, 10-tau holds at +-{ec / 1e6:.3f} MV/m (the median coercive field, "
         "where half the cells by density mass are past their threshold and relax with time constant "
         f"tau); P creeps by up to {creep:.3f} C/m^2 during a hold, {100 * creep / span:.0f} % of the "
-        "plotted range (the seed: creep 'evident'). The thermal Smith fit relaxes within a few ms "
-        "and shows no visible creep at these time scales. inputs[0] is the field that produced the "
-        "initial state (the inverse does not invert targets[0]).",
+        f"plotted range (the seed: creep 'evident'). {thermal_text}. inputs[0] is the field that "
+        "produced the initial state (the inverse does not invert targets[0]).",
     )
 
 
