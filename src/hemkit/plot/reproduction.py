@@ -19,6 +19,7 @@ __all__ = [
     "plot_exact_loops",
     "plot_inverse_case",
     "plot_loops_forward_inverse",
+    "plot_monotonicity",
     "plot_sma_isobaric",
     "plot_sma_isothermal",
     "save_figure",
@@ -241,4 +242,37 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     _margins(fig, left=0.12, bottom=0.12, top=0.93)
+    return fig
+
+
+def plot_monotonicity(series, levels, maps):
+    """Seed Fig. 3.2: P against a time-varying E, and the one-step maps E -> P(E, T).
+
+    Parameters
+    ----------
+    series : tuple
+        ``(field, polarization, timepts)`` of the time series [SI].
+    levels : array
+        Candidate fields of the one-step maps [V/m].
+    maps : list of tuple
+        ``(T, E(T), P(T), P(levels, T))`` per fixed time.
+    """
+    fin, lin = _q("field")
+    fout, lout = _q("polarization")
+    fig, axes = subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    e, p, _ = series
+    axes[0].plot(np.asarray(e) * fin, np.asarray(p) * fout, "k", lw=1)
+    axes[0].set_title("(a) P against the time-varying input E(t)", fontsize=9)
+    for k, (tk, ek, pk, pe) in enumerate(maps):
+        axes[0].plot(ek * fin, pk * fout, "o", color=f"C{k}", ms=5)
+        axes[1].plot(np.asarray(levels) * fin, np.asarray(pe) * fout, color=f"C{k}", lw=1.3,
+                     label=f"T = {tk:g} s")  # fmt: skip
+        axes[1].plot(ek * fin, pk * fout, "o", color=f"C{k}", ms=5)
+    axes[1].set_title("(c) one step from the state at T: P(E, T)", fontsize=9)
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for ax in axes:
+        ax.set_xlabel(lin)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(lout)
+    _margins(fig, left=0.08, right=0.86, bottom=0.14, top=0.9, wspace=0.08)
     return fig

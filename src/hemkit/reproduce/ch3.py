@@ -90,6 +90,68 @@ def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_nam
     ]
 
 
+# ------------------------------------------------------------------------------- Fig. 3.2
+def monotonicity_sentence(n_against: int, n_steps: int, n_decreasing, n_levels: int, times) -> str:
+    """Fig. 3.2's two claims, from the counts.
+
+    ``n_against``: steps of the time series where P moves against E(t) (dP dE < 0);
+    ``n_decreasing``: per fixed time T, how many of the ``n_levels - 1`` level-to-level
+    differences of the one-step map E -> P(E, T) are negative.
+    """
+    if n_against:
+        a = (f"As in the seed's Fig. 3.2(a), P is not monotone in the time-varying input E(t): it "
+             f"moves against E at {n_against} of {n_steps} steps (cells still relaxing after a "
+             "reversal)")  # fmt: skip
+    else:
+        a = (f"Unlike the seed's Fig. 3.2(a), P never moves against E(t) in these {n_steps} steps (it is "
+             "multivalued in E only through the loop)")  # fmt: skip
+    when = ", ".join(f"{t:g}" for t in times)
+    bad = [f"{t:g} s ({n})" for t, n in zip(times, n_decreasing, strict=True) if n]
+    if not bad:
+        c = (f"as in Fig. 3.2(c), at each fixed time T = {when} s the one-step map E -> P(E, T) from "
+             f"the state at T is nondecreasing over all {n_levels} candidate fields, so bisection "
+             "applies")  # fmt: skip
+    else:
+        c = ("unlike the seed's Fig. 3.2(c), the one-step map E -> P(E, T) decreases between levels at "
+             + ", ".join(bad) + f" of {n_levels - 1} level pairs")
+    return f"{a}; {c}."
+
+
+#: fixed times [s] at which Fig. 3.2's one-step map is evaluated
+FIG_3_2_TIMES = (0.15, 0.3, 0.55)
+
+
+def fig_3_2(out, fast):
+    """Fig. 3.2: P is not monotone in E(t), but P(E, T) at a fixed time T is monotone in E."""
+    from ..plot.reproduction import plot_monotonicity
+
+    m = _ferro(Ferroelectric180, fast, 1e-3, rates="athermal")
+    t = 1e-3 * np.arange(751)
+    e = 2e6 * np.sin(2 * np.pi * 2.0 * t)  # 2 Hz: fast enough against tau that cells lag
+    p = m.simulate(t, e, "poled").polarization
+    dp, de = np.diff(p), np.diff(e)
+    tol = MATCH_RTOL * float(np.ptp(p))  # changes below rounding do not count
+    against = int(np.count_nonzero((dp * de < 0) & (np.abs(dp) > tol)))
+    levels = np.linspace(-2e6, 2e6, 65 if fast else 257)
+    maps, n_dec = [], []
+    for tk in FIG_3_2_TIMES:
+        k = int(round(tk / 1e-3))
+        state = m.simulate(t[: k + 1], e[: k + 1], "poled").final_state
+        pk = np.array([m.simulate(t[k : k + 2], np.array([e[k], lv]), state).polarization[-1]
+                       for lv in levels])  # fmt: skip
+        maps.append((tk, e[k], p[k], pk))
+        n_dec.append(int(np.count_nonzero(np.diff(pk) < -tol)))
+    fig = plot_monotonicity((e, p, t), levels, maps)
+    return ReportItem(
+        "fig3_2",
+        "Fig. 3.2 - P against E(t) and the one-step map P(E, T) at fixed times",
+        [save_figure(fig, out, "fig3_2_monotonicity.png")],
+        monotonicity_sentence(against, dp.size, n_dec, levels.size, FIG_3_2_TIMES)
+        + " Set-up: the 180° preset with athermal rates (tau = "
+        f"{m.material.relaxation_time:g} s), a 2 Hz, 2 MV/m sine from the poled state, h = 1 ms.",
+    )
+
+
 # ------------------------------------------------------------------------ Figs. 3.8-3.9
 def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplitude: float = 1.5e6,
                 n_cycles: int = 2) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
@@ -507,4 +569,4 @@ def table_3_2(out, fast):
     )
 
 
-ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, fig_sma_loops, table_3_2]
+ITEMS = [fig_3_2, fig_3_8_9, fig_3_12_13, fig_3_14_17, fig_sma_loops, table_3_2]
