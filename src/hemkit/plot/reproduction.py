@@ -20,6 +20,7 @@ __all__ = [
     "plot_inverse_case",
     "plot_loops_forward_inverse",
     "plot_monotonicity",
+    "plot_prestress_loops",
     "plot_sma_isobaric",
     "plot_sma_isothermal",
     "save_figure",
@@ -64,7 +65,7 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     numerical : dict
         Label -> array of shape (n,).
     """
-    fig, ax = subplots(figsize=(6.5, 3.4))
+    fig, ax = subplots(figsize=(8.0, 3.4))
     ax.plot(timepts, exact, "k", lw=2.5, label="exact")
     styles = ["C0--", "C1:", "C2-."]
     for (label, y), st in zip(numerical.items(), styles, strict=False):
@@ -72,9 +73,9 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"$\int x_+ \nu_I\, dE_I$")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: the lines fill the axes
     ax.grid(alpha=0.3)
-    _margins(fig, left=0.12, bottom=0.15)
+    _margins(fig, left=0.1, right=0.74, bottom=0.15)
     return fig
 
 
@@ -148,16 +149,17 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = subplots(1, 3, figsize=(11.5, 3.3), sharex=True)
+    fig, axes = subplots(1, 3, figsize=(11.5, 3.8), sharex=True)
+    below = {"fontsize": 7, "loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncol": 2}  # off the data
     axes[0].plot(timepts, targets * fout, "k", lw=2, label="reference")
     axes[0].plot(timepts, outputs * fout, "C1--", lw=1, label="inverse, then forward")
     axes[0].set_ylabel(lout)
-    axes[0].legend(fontsize=7)
+    axes[0].legend(**below)
     if reference_inputs is not None:
         axes[1].plot(timepts, reference_inputs * fin, "k", lw=2, label="reference input")
     axes[1].plot(timepts, inverse_inputs * fin, "C0--", lw=1, label="inverse")
     axes[1].set_ylabel(lin)
-    axes[1].legend(fontsize=7)
+    axes[1].legend(**below)
     err = np.abs(outputs - targets) * fout
     err[0] = np.nan
     zero = err == 0
@@ -171,13 +173,13 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
         axes[2].semilogy(timepts[bad], np.where(err[bad] > 0, err[bad], np.nan), "kx", ms=4,
                          label=f"unreachable target ({int(bad.sum())})")  # fmt: skip
     axes[2].set_title(note, fontsize=8)
-    axes[2].legend(fontsize=7)
+    axes[2].legend(**below)
     for ax in axes:
         ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title, fontsize=10)
-    _margins(fig, bool(title), left=0.07, bottom=0.15, top=0.82 if title else 0.9, wspace=0.3)
+    _margins(fig, bool(title), left=0.07, bottom=0.3, top=0.84 if title else 0.92, wspace=0.3)
     return fig
 
 
@@ -275,4 +277,25 @@ def plot_monotonicity(series, levels, maps):
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel(lout)
     _margins(fig, left=0.08, right=0.86, bottom=0.14, top=0.9, wspace=0.08)
+    return fig
+
+
+def plot_prestress_loops(curves):
+    """90° strain loops at several prestresses, one panel each (own strain axis, shared field).
+
+    ``curves``: list of ``(prestress [Pa], (field, strain) of a unipolar cycle, (field, strain)
+    of the minor-loop signal)``.
+    """
+    fin, lin = _q("field")
+    fout, lout = _q("strain")
+    fig, axes = subplots(1, len(curves), figsize=(4.6 * len(curves), 3.6), sharex=True, squeeze=False)
+    for ax, (ps, (e1, s1), (e2, s2)) in zip(axes[0], curves, strict=True):
+        ax.plot(np.asarray(e2) * fin, np.asarray(s2) * fout, "C0", lw=0.8, label="minor-loop signal")
+        ax.plot(np.asarray(e1) * fin, np.asarray(s1) * fout, "k--", lw=1, label="0-2 MV/m cycle")
+        ax.set_title(f"prestress {ps * 1e-6:g} MPa", fontsize=9)
+        ax.set_xlabel(lin)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].set_ylabel(lout)
+    axes[0, -1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    _margins(fig, left=0.08, right=0.8, bottom=0.14, top=0.9, wspace=0.3)
     return fig

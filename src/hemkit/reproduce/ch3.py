@@ -275,6 +275,45 @@ def _ninety_signals(dt, n, tau):
     return t, minor, dt * np.arange(creep.size), creep
 
 
+#: a branch gap below this fraction of the cycle's strain span counts as "retraces"
+HYSTERETIC_GAP = 0.05
+
+
+def prestress_sentence(cases) -> str:
+    """Why the 90° minor loops use -150 MPa, from the branch gaps at both prestresses.
+
+    ``cases``: list of ``(prestress [Pa], gap, span)``: the strain difference between the
+    falling and rising branch at 1 MV/m on a 0-2 MV/m unipolar cycle, and the cycle's strain
+    span. A loop is hysteretic when the gap is at least :data:`HYSTERETIC_GAP` of the span.
+    """
+    parts = []
+    for ps, gap, span in cases:
+        kind = "hysteretic" if abs(gap) >= HYSTERETIC_GAP * span else "it retraces"
+        parts.append(f"{ps / 1e6:g} MPa {100 * gap:.2g} % strain ({100 * abs(gap) / span:.2g} % of the "
+                     f"cycle's span: {kind})")  # fmt: skip
+    return ("Falling minus rising branch at 1 MV/m on a 0-2 MV/m unipolar cycle (third cycle): "
+            + "; ".join(parts))  # fmt: skip
+
+
+def _prestress_loops(preset, fast, prestresses, minor_t, minor):
+    """Branch gap of a unipolar cycle and the minor-loop response at each prestress."""
+    n = 500
+    cyc = np.concatenate([np.linspace(0.0, 2e6, n), np.linspace(2e6, 0.0, n)[1:]])
+    e = np.concatenate([cyc, cyc[1:], cyc[1:]])
+    t = 1e-3 * np.arange(e.size)
+    cases, curves = [], []
+    for ps in prestresses:
+        pre = dataclasses.replace(preset, material=dataclasses.replace(preset.material, prestress=ps))
+        m = _ferro(Ferroelectric90, fast, 1e-3, pre)
+        strain = m.simulate(t, e, "poled").strain[-cyc.size :]
+        el = e[-cyc.size :]
+        up = np.interp(1e6, el[:n], strain[:n])
+        down = np.interp(1e6, el[n - 1 :][::-1], strain[n - 1 :][::-1])
+        cases.append((ps, float(down - up), float(np.ptp(strain))))
+        curves.append((ps, (el, strain), (minor, m.simulate(minor_t, minor, "poled").strain)))
+    return cases, curves
+
+
 def fig_3_12_13(out, fast):
     """Figs. 3.12-3.13: 90-degree strain inverse, the seed's set-up and hemkit's."""
     p = load_preset("pzt_90deg_smith2005")
@@ -301,10 +340,15 @@ def fig_3_12_13(out, fast):
                 files += _inverse_figures(out, name, ("3_12", "3_13"), tt, ee, ref, inv, "field",
                                           "strain", f"{case.replace('_', ' ')}, {label}")  # fmt: skip
             n_lev = int(inv.worst_case_calls)
-            rows.append([case, setup, f"{np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
+            rows.append([case, setup, f"{100 * np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
                          f"{inv.mean_forward_calls:.3f}", int(inv.forward_calls.max()), n_lev])  # fmt: skip
             sentences.append(f"{case.replace('_', ' ')}, {setup} set-up: {_summary(inv, 100.0, '% strain')}")
-    header = ["case", "set-up", "max |error|", "steps matched", "mean evaluations", "max", "bound"]
+    from ..plot.reproduction import plot_prestress_loops
+
+    cases, curves = _prestress_loops(p, fast, (p.material.prestress, PRESTRESS_MINOR_LOOPS), t, minor)
+    files.append(save_figure(plot_prestress_loops(curves), out, "fig3_12_prestress.png"))
+    header = ["case", "set-up", "max abs. error [% strain]", "steps matched", "mean evaluations", "max",
+              "bound"]  # fmt: skip
     seed_rows = [r for r in rows if r[1] == "seed"]
     return ReportItem(
         "fig3_12_13",
@@ -315,10 +359,12 @@ def fig_3_12_13(out, fast):
         + f"{seed_rows[0][4]} and {seed_rows[1][4]} evaluations per step on average (minor loops, "
         "creep; the seed: always log2(M - 1) = 8); hemkit's search takes one more at the end "
         "levels (errata E17). The minor-loop case uses "
-        f"a compressive prestress of {PRESTRESS_MINOR_LOOPS / 1e6:g} MPa: with the preset's "
+        f"a compressive prestress of {PRESTRESS_MINOR_LOOPS / 1e6:g} MPa where the seed uses the preset's "
+        f"{p.material.prestress / 1e6:g} MPa (both drawn in fig3_12_prestress.png): with "
         f"{p.material.prestress / 1e6:g} MPa a unipolar field never switches dipoles back (F_+90 < 0 "
-        "for E > 0) and the minor loops retrace without hysteresis. The creep case starts from the "
-        "90-degree state.",
+        "for E > 0), so the minor loops have almost no hysteresis for the inverse to undo. "
+        + prestress_sentence(cases)
+        + ". The creep case starts from the 90-degree state.",
         md_table(header, rows),
     )
 
