@@ -1,0 +1,150 @@
+"""The computed sentences of ``hemkit reproduce ch2/ch3``: each claim on both sides of its threshold.
+
+Every sentence that compares with the seed is a small function of numbers; these tests feed it
+hand-made numbers just inside and just outside each threshold and check the claim flips.
+"""
+
+import numpy as np
+import pytest
+
+from hemkit.reproduce import ch2, ch3
+
+# ------------------------------------------------------------------ Fig. 2.3: BDF2 vs Euler
+
+
+def _bdf2(order_bdf2, error_ratio=(2.0, 6.0, 4.0)):
+    err_euler = np.array([[1e-2, 1e-3, 1e-4]])
+    err_bdf2 = err_euler / np.array(error_ratio)
+    return ch2.bdf2_vs_euler_sentence([1.0], [1.01], [order_bdf2], err_euler, err_bdf2)
+
+
+def test_bdf2_faster_only_beyond_the_order_margin():
+    above = _bdf2(1.01 + ch2.ORDER_MARGIN + 0.01)
+    below = _bdf2(1.01 + ch2.ORDER_MARGIN - 0.01)
+    assert above.startswith("As the seed states, plain BDF2 converges faster")
+    assert below.startswith("Unlike the seed's statement, plain BDF2 converges no faster")
+    assert "once a cell stops switching" in below and "once a cell stops switching" not in above
+
+
+def test_bdf2_sentence_per_frequency_names_where_it_holds():
+    # the issue's numbers: at 1 Hz order 1.40 vs 1.01 and 2-6x smaller errors; at 10 Hz not faster
+    err_e = np.array([[6e-2, 3e-3, 2e-4], [1e-2, 1e-3, 1e-4]])
+    err_b = err_e / np.array([[2.0, 6.0, 3.0], [0.5, 2.0, 1.5]])
+    text = ch2.bdf2_vs_euler_sentence([1.0, 10.0], [1.01, 0.95], [1.40, 0.74], err_e, err_b)
+    holds = "holds on the finest refinement at 1 Hz (order 1.40 vs 1.01, its error 2-6x smaller at every step"
+    assert holds in text
+    assert "it does not at 10 Hz (order 0.74 vs 0.95, its error smaller at 2 of 3 steps)" in text
+
+
+def test_bdf2_sentence_reports_larger_errors():
+    text = _bdf2(0.5, error_ratio=(0.5, 0.25, 0.8))
+    # error_bdf2 / error_euler = 2, 4, 1.25: larger at every step by 1.25-4x
+    assert "its error 1.2-4x larger at every step" in text
+
+
+# ----------------------------------------------------------------------- Table 2.3: timing
+
+
+def _row(median, spread=1.02):
+    return (median / spread**0.5, median, median * spread**0.5)
+
+
+def test_timings_differ_only_beyond_the_resolution():
+    assert not ch2._differ(_row(1.0), _row(0.99 * ch2.TIMING_SPREAD))
+    assert ch2._differ(_row(1.0), _row(1.01 * ch2.TIMING_SPREAD))
+    # a row whose own reruns spread by 1.5x widens the resolution to 1.5
+    assert not ch2._differ(_row(1.0, 1.5), _row(1.4))
+    assert ch2._differ(_row(1.0, 1.5), _row(1.6))
+
+
+def test_scaling_sentence_flat_and_not_flat():
+    slow = [_row(8e-6), _row(30e-6), _row(60e-6)]
+    flat = ch2.scaling_sentence([80, 320, 160], slow, [_row(1.0e-6), _row(1.15e-6), _row(1.1e-6)])
+    changes = ch2.scaling_sentence([80, 320, 160], slow, [_row(1.0e-6), _row(1.3e-6), _row(1.1e-6)])
+    assert "the O(N_c) time is flat in N_I = 80-320 within the timing spread" in flat
+    assert "medians 1 µs/step at N_I = 80 to 1.15 at 320" in flat
+    assert "changes with N_I beyond the timing spread in 1 pair(s) of rows" in changes
+    assert "medians 1 µs/step at N_I = 80 to 1.3 at 320" in changes
+
+
+def test_scaling_sentence_growth_needs_each_step_beyond_the_spread():
+    fast = [_row(1e-6)] * 3
+    grows = ch2.scaling_sentence([80, 160, 320], [_row(8e-6), _row(10e-6), _row(30e-6)], fast)
+    stalls = ch2.scaling_sentence([80, 160, 320], [_row(8e-6), _row(9e-6), _row(30e-6)], fast)
+    assert grows.startswith("As in the seed, the O(N_I N_c) time grows with N_I")
+    assert stalls.startswith("Unlike the seed, the O(N_I N_c) time does not grow")
+
+
+def test_table_2_3_sentence_follows_synthetic_timings(monkeypatch, tmp_path):
+    """Feed table_2_3 synthetic reruns: the O(N_c) column flat, then not; the sentence follows."""
+
+    def fake(fast_times):
+        def timing(ni, nc, rng, preset=None, min_seconds=0.2):
+            slow = 1e-9 * ni * nc * np.array([1.0, 1.01, 1.02])
+            return slow, fast_times.get(ni, 1e-6) * np.array([1.0, 1.01, 1.02])
+
+        return timing
+
+    monkeypatch.setattr(ch2, "time_slow_input_spread", fake({80: 1.0e-6, 320: 1.1e-6}))
+    flat = ch2.table_2_3(tmp_path, True).sentence
+    monkeypatch.setattr(ch2, "time_slow_input_spread", fake({80: 1.0e-6, 320: 2.0e-6}))
+    changed = ch2.table_2_3(tmp_path, True).sentence
+    assert "the O(N_c) time is flat in N_I = 80-320" in flat
+    assert "changes with N_I beyond the timing spread" in changed
+    assert "all reruns agree within 20 %" in flat
+    assert "8000 x 8000 is not run at fast resolution" in flat
+    # largest fast case 1000 x 1000: slow 1e-9 * 1e6 * 1.01 s over fast 1e-6 * 1.01 s = 1000x
+    assert "1000 x 1000: 1,000x faster" in flat
+
+
+# ------------------------------------------------------------------- Figs. 3.8-3.9: creep
+
+
+def test_thermal_creep_visible_only_above_one_percent_of_the_range():
+    span = 1.0
+    visible = ch3.thermal_creep_sentence(0.059, 1.01 * ch3.VISIBLE_CREEP * span, 0.05, span)
+    hidden = ch3.thermal_creep_sentence(0.059, 0.99 * ch3.VISIBLE_CREEP * span, 0.05, span)
+    assert "creeps too" in visible and "no visible creep" not in visible
+    assert "shows no visible creep after the first 50 ms" in hidden
+    assert "up to 0.059 C/m^2 per hold (5.9 % of the range)" in visible
+
+
+def test_hold_creep_after_a_skip():
+    # hold from sample 1 to 5 (dt = 0.01 s); P rises 0.2 at first, then 0.05 after 20 ms
+    t = 0.01 * np.arange(7)
+    e = np.array([0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0])
+    p = np.array([0.0, 0.1, 0.3, 0.35, 0.37, 0.40, 0.5])
+    assert ch3._hold_creep(t, e, p) == pytest.approx(0.30)
+    assert ch3._hold_creep(t, e, p, skip=0.02) == pytest.approx(0.40 - 0.35)
+
+
+# ------------------------------------------------------------------------ Fig. 3.2
+
+
+def test_monotonicity_sentence_both_claims_flip():
+    ok = ch3.monotonicity_sentence(84, 750, [0, 0, 0], 257, (0.15, 0.3, 0.55))
+    no_lag = ch3.monotonicity_sentence(0, 750, [0, 0, 0], 257, (0.15, 0.3, 0.55))
+    broken = ch3.monotonicity_sentence(84, 750, [0, 2, 0], 257, (0.15, 0.3, 0.55))
+    assert "P is not monotone in the time-varying input E(t): it moves against E at 84 of 750 steps" in ok
+    assert "nondecreasing over all 257 candidate fields" in ok
+    assert "P never moves against E(t) in these 750 steps" in no_lag
+    assert "decreases between levels at 0.3 s (2) of 256 level pairs" in broken
+
+
+def test_one_step_map_is_monotone_and_the_series_is_not(tmp_path):
+    """The model's own Fig. 3.2 on the fast grid: both counts computed, figure written."""
+    item = ch3.fig_3_2(tmp_path, True)
+    assert "moves against E at" in item.sentence and "nondecreasing over all 65" in item.sentence
+    assert (tmp_path / "fig3_2_monotonicity.png").stat().st_size > 0
+
+
+# ------------------------------------------------------------- Figs. 3.12-3.13: prestress
+
+
+def test_prestress_sentence_hysteretic_threshold():
+    span = 1e-3
+    just_above = (ch3.HYSTERETIC_GAP + 0.001) * span
+    just_below = (ch3.HYSTERETIC_GAP - 0.001) * span
+    text = ch3.prestress_sentence([(-10.6e6, just_below, span), (-150e6, just_above, span)])
+    assert "-10.6 MPa 0.0049 % strain (4.9 % of the cycle's span: it retraces)" in text
+    assert "-150 MPa 0.0051 % strain (5.1 % of the cycle's span: hysteretic)" in text
