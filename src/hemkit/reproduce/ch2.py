@@ -96,7 +96,7 @@ def bdf2_vs_euler_sentence(freqs, order_euler, order_bdf2, error_euler, error_bd
         return ("Unlike the seed's statement, plain BDF2 converges no faster than implicit Euler on the "
                 "finest refinement at any frequency: " + "; ".join(other) + why + ".")  # fmt: skip
     return ("The seed's statement that plain BDF2 converges faster than implicit Euler holds on the "
-            "finest refinement at " + "; ".join(faster) + "; it does not at " + "; ".join(other)
+            "finest refinement at " + "; at ".join(faster) + "; it does not at " + "; nor at ".join(other)
             + why + ".")  # fmt: skip
 
 
@@ -323,9 +323,11 @@ def time_slow_input_spread(ni: int, nc: int, rng, preset=None, min_seconds: floa
     tanh: a plain random walk drifts into saturation on long runs, where steps get cheaper, so
     the time per step would depend on the run length). Each algorithm runs enough steps to take
     about ``min_seconds`` (at least 5), measured after a short calibration run; the run is
-    repeated ``repeats`` times. While the reruns disagree by more than :data:`TIMING_SPREAD`
-    (max / min), the number of steps doubles (at most ``max_doublings`` times). Returns two
-    arrays of ``repeats`` seconds per step (slow rule, O(N_c) algorithm).
+    repeated ``repeats`` times, each rerun the best of three back-to-back runs (the machine is
+    shared: a run that lost the CPU measures the load, not the code). While the reruns
+    disagree by more than :data:`TIMING_SPREAD` (max / min), the number of steps doubles (at
+    most ``max_doublings`` times). Returns two arrays of ``repeats`` seconds per step (slow
+    rule, O(N_c) algorithm).
     """
     p = preset or load_preset("pzt_180deg_smith2005")
     grid = GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
@@ -353,9 +355,12 @@ def time_slow_input_spread(ni: int, nc: int, rng, preset=None, min_seconds: floa
             model.simulate(t[:2], u[:2], "depoled")  # touch the state's memory once
             runs = []
             for _ in range(repeats):
-                t0 = time.perf_counter()
-                model.simulate(t, u, "depoled")
-                runs.append((time.perf_counter() - t0) / steps)
+                best = np.inf  # a rerun is the best of three: a preempted run says nothing of the code
+                for _ in range(3):
+                    t0 = time.perf_counter()
+                    model.simulate(t, u, "depoled")
+                    best = min(best, time.perf_counter() - t0)
+                runs.append(best / steps)
             runs = np.array(runs)
             if runs.max() <= TIMING_SPREAD * runs.min() or steps >= 2_000_000:
                 break
@@ -453,10 +458,12 @@ def table_2_3(out, fast):
         "table2_3",
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
         [save_figure(fig, out, "table2_3_speed.png"), write_csv(out, "table2_3.csv", header, rows)],
-        f"{shape} (N_c = 80). Largest case {big[0]} x {big[1]}: {speedup:,.0f}x faster (ratio of medians; "
+        f"At N_c = 80, {shape[0].lower()}{shape[1:]}. Largest case {big[0]} x {big[1]}: {speedup:,.0f}x "
+        "faster (ratio of medians; "
         "the seed, in Octave, reported 137x at 8000 x 8000"
         + ("" if big[0] == 8000 else "; 8000 x 8000 is not run at fast resolution")
-        + f"). Each time is the median of five reruns of enough steps to last {'0.02' if fast else '0.3'} s, "
+        + f"). Each time is the median of five reruns (each the best of three runs) of enough steps "
+        f"to last {'0.02' if fast else '0.3'} s, "
         f"the min-max column their spread; {spread_note}. A change is claimed only where two medians differ "
         f"by more than {TIMING_SPREAD:g}x (or the rows' own spread, if larger).",
         md_table(header, rows),
