@@ -167,13 +167,21 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     n_zero = int(np.count_nonzero(zero[1:]))
     unit = lout.split("[")[-1].rstrip("]")
     axes[2].set_ylabel(f"|error| [{unit}]")
-    note = f"error exactly 0 at {n_zero} of {err.size - 1} steps (not drawn)"
+    n_steps = err.size - 1
+    note = f"error exactly 0 at {n_zero} of {n_steps} steps (not drawn)" if n_zero else ""
+    if n_zero == n_steps:  # nothing to draw on a log axis: say so instead of an empty decade
+        note = f"error exactly 0 at all {n_steps} steps"
+        axes[2].text(0.5, 0.5, "error exactly 0\nat every step", ha="center", va="center",
+                     transform=axes[2].transAxes, fontsize=9)  # fmt: skip
+        axes[2].set_yticks([])
+        axes[2].minorticks_off()
     if infeasible is not None and np.any(infeasible):
         bad = np.asarray(infeasible, bool)
         axes[2].semilogy(timepts[bad], np.where(err[bad] > 0, err[bad], np.nan), "kx", ms=4,
                          label=f"unreachable target ({int(bad.sum())})")  # fmt: skip
     axes[2].set_title(note, fontsize=8)
-    axes[2].legend(**below)
+    if n_zero < n_steps or (infeasible is not None and np.any(infeasible)):
+        axes[2].legend(**below)
     for ax in axes:
         ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
