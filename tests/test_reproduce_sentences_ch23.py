@@ -148,3 +148,28 @@ def test_prestress_sentence_hysteretic_threshold():
     text = ch3.prestress_sentence([(-10.6e6, just_below, span), (-150e6, just_above, span)])
     assert "-10.6 MPa 0.0049 % strain (4.9 % of the cycle's span: it retraces)" in text
     assert "-150 MPa 0.0051 % strain (5.1 % of the cycle's span: hysteretic)" in text
+
+
+# ------------------------------------------------------------ fast and full agree (slow)
+
+
+def _verdicts(sentence: str, phrases) -> list[bool]:
+    return [p in sentence for p in phrases]
+
+
+@pytest.mark.slow  # the full-resolution Chapter 3 ferroelectric items: about a minute under load
+@pytest.mark.parametrize(
+    ("item", "phrases"),
+    [
+        ("fig_3_2", ("is not monotone in the time-varying input", "nondecreasing over all")),
+        ("fig_3_8_9", ("creeps too on the same holds", "shows no visible creep")),
+        ("fig_3_12_13", ("span: it retraces); -150 MPa", "span: hysteretic). The creep")),
+    ],
+)
+def test_fast_mode_reaches_the_full_runs_conclusions(tmp_path, item, phrases):
+    func = getattr(ch3, item)
+    results = {}
+    for name, fast in (("fast", True), ("full", False)):
+        (tmp_path / name).mkdir()
+        results[name] = func(tmp_path / name, fast).sentence
+    assert _verdicts(results["fast"], phrases) == _verdicts(results["full"], phrases)
