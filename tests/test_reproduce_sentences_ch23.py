@@ -63,7 +63,8 @@ def test_scaling_sentence_flat_and_not_flat():
     changes = ch2.scaling_sentence([80, 320, 160], slow, [_row(1.0e-6), _row(1.3e-6), _row(1.1e-6)])
     assert "the O(N_c) time is flat in N_I = 80-320 within the timing spread" in flat
     assert "medians 1 µs/step at N_I = 80 to 1.15 at 320" in flat
-    assert "changes with N_I beyond the timing spread in 1 pair(s) of rows" in changes
+    assert "the O(N_c) rows differ beyond their reruns' spread in 1 pair(s)" in changes
+    assert "the 1.30x is drift of the shared machine between rows" in changes
     assert "medians 1 µs/step at N_I = 80 to 1.3 at 320" in changes
 
 
@@ -90,7 +91,7 @@ def test_table_2_3_sentence_follows_synthetic_timings(monkeypatch, tmp_path):
     monkeypatch.setattr(ch2, "time_slow_input_spread", fake({80: 1.0e-6, 320: 2.0e-6}))
     changed = ch2.table_2_3(tmp_path, True).sentence
     assert "the O(N_c) time is flat in N_I = 80-320" in flat
-    assert "changes with N_I beyond the timing spread" in changed
+    assert "the 2.00x is drift of the shared machine" in changed
     assert "all reruns agree within 20 %" in flat
     assert "8000 x 8000 is not run at fast resolution" in flat
     # largest fast case 1000 x 1000: slow 1e-9 * 1e6 * 1.01 s over fast 1e-6 * 1.01 s = 1000x

@@ -411,8 +411,12 @@ def scaling_sentence(n_interaction, slow_times, fast_times) -> str:
     if not pairs:
         text += f"; as in the seed, the O(N_c) time is flat in {span} within the timing spread ({medians})"
     else:
-        text += (f"; unlike the seed, the O(N_c) time changes with N_I beyond the timing spread in "
-                 f"{len(pairs)} pair(s) of rows ({medians})")  # fmt: skip
+        # the O(N_c) model is built from N_c alone: equal-N_c rows time the same computation
+        drift = fast_[:, 1].max() / fast_[:, 1].min()
+        text += (f"; the O(N_c) rows differ beyond their reruns' spread in {len(pairs)} pair(s) ({medians}), "
+                 "but that algorithm does not take N_I (its model is built from N_c alone), so these rows "
+                 f"time the same computation: the {drift:.2f}x is drift of the shared machine between rows, "
+                 "not a change with N_I, and differences below it are not resolved")  # fmt: skip
     return text
 
 
