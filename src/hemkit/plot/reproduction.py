@@ -19,6 +19,8 @@ __all__ = [
     "plot_exact_loops",
     "plot_inverse_case",
     "plot_loops_forward_inverse",
+    "plot_monotonicity",
+    "plot_prestress_loops",
     "plot_sma_isobaric",
     "plot_sma_isothermal",
     "save_figure",
@@ -63,7 +65,7 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     numerical : dict
         Label -> array of shape (n,).
     """
-    fig, ax = subplots(figsize=(6.5, 3.4))
+    fig, ax = subplots(figsize=(8.0, 3.4))
     ax.plot(timepts, exact, "k", lw=2.5, label="exact")
     styles = ["C0--", "C1:", "C2-."]
     for (label, y), st in zip(numerical.items(), styles, strict=False):
@@ -71,9 +73,9 @@ def plot_benchmark_time(timepts, exact, numerical: dict, title: str = ""):
     ax.set_xlabel("time [s]")
     ax.set_ylabel(r"$\int x_+ \nu_I\, dE_I$")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: the lines fill the axes
     ax.grid(alpha=0.3)
-    _margins(fig, left=0.12, bottom=0.15)
+    _margins(fig, left=0.1, right=0.74, bottom=0.15)
     return fig
 
 
@@ -147,16 +149,17 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     """
     fin, lin = _q(input_name)
     fout, lout = _q(output_name)
-    fig, axes = subplots(1, 3, figsize=(11.5, 3.3), sharex=True)
+    fig, axes = subplots(1, 3, figsize=(11.5, 3.8), sharex=True)
+    below = {"fontsize": 7, "loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncol": 2}  # off the data
     axes[0].plot(timepts, targets * fout, "k", lw=2, label="reference")
     axes[0].plot(timepts, outputs * fout, "C1--", lw=1, label="inverse, then forward")
     axes[0].set_ylabel(lout)
-    axes[0].legend(fontsize=7)
+    axes[0].legend(**below)
     if reference_inputs is not None:
         axes[1].plot(timepts, reference_inputs * fin, "k", lw=2, label="reference input")
     axes[1].plot(timepts, inverse_inputs * fin, "C0--", lw=1, label="inverse")
     axes[1].set_ylabel(lin)
-    axes[1].legend(fontsize=7)
+    axes[1].legend(**below)
     err = np.abs(outputs - targets) * fout
     err[0] = np.nan
     zero = err == 0
@@ -164,19 +167,27 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
     n_zero = int(np.count_nonzero(zero[1:]))
     unit = lout.split("[")[-1].rstrip("]")
     axes[2].set_ylabel(f"|error| [{unit}]")
-    note = f"error exactly 0 at {n_zero} of {err.size - 1} steps (not drawn)"
+    n_steps = err.size - 1
+    note = f"error exactly 0 at {n_zero} of {n_steps} steps (not drawn)" if n_zero else ""
+    if n_zero == n_steps:  # nothing to draw on a log axis: say so instead of an empty decade
+        note = f"error exactly 0 at all {n_steps} steps"
+        axes[2].text(0.5, 0.5, "error exactly 0\nat every step", ha="center", va="center",
+                     transform=axes[2].transAxes, fontsize=9)  # fmt: skip
+        axes[2].set_yticks([])
+        axes[2].minorticks_off()
     if infeasible is not None and np.any(infeasible):
         bad = np.asarray(infeasible, bool)
         axes[2].semilogy(timepts[bad], np.where(err[bad] > 0, err[bad], np.nan), "kx", ms=4,
                          label=f"unreachable target ({int(bad.sum())})")  # fmt: skip
     axes[2].set_title(note, fontsize=8)
-    axes[2].legend(fontsize=7)
+    if n_zero < n_steps or (infeasible is not None and np.any(infeasible)):
+        axes[2].legend(**below)
     for ax in axes:
         ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title, fontsize=10)
-    _margins(fig, bool(title), left=0.07, bottom=0.15, top=0.82 if title else 0.9, wspace=0.3)
+    _margins(fig, bool(title), left=0.07, bottom=0.3, top=0.84 if title else 0.92, wspace=0.3)
     return fig
 
 
@@ -241,4 +252,58 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     _margins(fig, left=0.12, bottom=0.12, top=0.93)
+    return fig
+
+
+def plot_monotonicity(series, levels, maps):
+    """Seed Fig. 3.2: P against a time-varying E, and the one-step maps E -> P(E, T).
+
+    Parameters
+    ----------
+    series : tuple
+        ``(field, polarization, timepts)`` of the time series [SI].
+    levels : array
+        Candidate fields of the one-step maps [V/m].
+    maps : list of tuple
+        ``(T, E(T), P(T), P(levels, T))`` per fixed time.
+    """
+    fin, lin = _q("field")
+    fout, lout = _q("polarization")
+    fig, axes = subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    e, p, _ = series
+    axes[0].plot(np.asarray(e) * fin, np.asarray(p) * fout, "k", lw=1)
+    axes[0].set_title("(a) P against the time-varying input E(t)", fontsize=9)
+    for k, (tk, ek, pk, pe) in enumerate(maps):
+        axes[0].plot(ek * fin, pk * fout, "o", color=f"C{k}", ms=5)
+        axes[1].plot(np.asarray(levels) * fin, np.asarray(pe) * fout, color=f"C{k}", lw=1.3,
+                     label=f"T = {tk:g} s")  # fmt: skip
+        axes[1].plot(ek * fin, pk * fout, "o", color=f"C{k}", ms=5)
+    axes[1].set_title("(c) one step from the state at T: P(E, T)", fontsize=9)
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for ax in axes:
+        ax.set_xlabel(lin)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(lout)
+    _margins(fig, left=0.08, right=0.86, bottom=0.14, top=0.9, wspace=0.08)
+    return fig
+
+
+def plot_prestress_loops(curves):
+    """90° strain loops at several prestresses, one panel each (own strain axis, shared field).
+
+    ``curves``: list of ``(prestress [Pa], (field, strain) of a unipolar cycle, (field, strain)
+    of the minor-loop signal)``.
+    """
+    fin, lin = _q("field")
+    fout, lout = _q("strain")
+    fig, axes = subplots(1, len(curves), figsize=(4.6 * len(curves), 3.6), sharex=True, squeeze=False)
+    for ax, (ps, (e1, s1), (e2, s2)) in zip(axes[0], curves, strict=True):
+        ax.plot(np.asarray(e2) * fin, np.asarray(s2) * fout, "C0", lw=0.8, label="minor-loop signal")
+        ax.plot(np.asarray(e1) * fin, np.asarray(s1) * fout, "k--", lw=1, label="0-2 MV/m cycle")
+        ax.set_title(f"prestress {ps * 1e-6:g} MPa", fontsize=9)
+        ax.set_xlabel(lin)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].set_ylabel(lout)
+    axes[0, -1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    _margins(fig, left=0.08, right=0.8, bottom=0.14, top=0.9, wspace=0.3)
     return fig

@@ -91,6 +91,68 @@ def _inverse_figures(out, name, figs, t, ref_inputs, ref_outputs, inv, input_nam
     ]
 
 
+# ------------------------------------------------------------------------------- Fig. 3.2
+def monotonicity_sentence(n_against: int, n_steps: int, n_decreasing, n_levels: int, times) -> str:
+    """Fig. 3.2's two claims, from the counts.
+
+    ``n_against``: steps of the time series where P moves against E(t) (dP dE < 0);
+    ``n_decreasing``: per fixed time T, how many of the ``n_levels - 1`` level-to-level
+    differences of the one-step map E -> P(E, T) are negative.
+    """
+    if n_against:
+        a = (f"As in the seed's Fig. 3.2(a), P is not monotone in the time-varying input E(t): it "
+             f"moves against E at {n_against} of {n_steps} steps (cells still relaxing after a "
+             "reversal)")  # fmt: skip
+    else:
+        a = (f"Unlike the seed's Fig. 3.2(a), P never moves against E(t) in these {n_steps} steps (it is "
+             "multivalued in E only through the loop)")  # fmt: skip
+    when = ", ".join(f"{t:g}" for t in times)
+    bad = [f"{t:g} s ({n})" for t, n in zip(times, n_decreasing, strict=True) if n]
+    if not bad:
+        c = (f"as in Fig. 3.2(c), at each fixed time T = {when} s the one-step map E -> P(E, T) from "
+             f"the state at T is nondecreasing over all {n_levels} candidate fields, so bisection "
+             "applies")  # fmt: skip
+    else:
+        c = ("unlike the seed's Fig. 3.2(c), the one-step map E -> P(E, T) decreases between levels at "
+             + ", ".join(bad) + f" of {n_levels - 1} level pairs")
+    return f"{a}; {c}."
+
+
+#: fixed times [s] at which Fig. 3.2's one-step map is evaluated
+FIG_3_2_TIMES = (0.15, 0.3, 0.55)
+
+
+def fig_3_2(out, fast):
+    """Fig. 3.2: P is not monotone in E(t), but P(E, T) at a fixed time T is monotone in E."""
+    from ..plot.reproduction import plot_monotonicity
+
+    m = _ferro(Ferroelectric180, fast, 1e-3, rates="athermal")
+    t = 1e-3 * np.arange(751)
+    e = 2e6 * np.sin(2 * np.pi * 2.0 * t)  # 2 Hz: fast enough against tau that cells lag
+    p = m.simulate(t, e, "poled").polarization
+    dp, de = np.diff(p), np.diff(e)
+    tol = MATCH_RTOL * float(np.ptp(p))  # changes below rounding do not count
+    against = int(np.count_nonzero((dp * de < 0) & (np.abs(dp) > tol)))
+    levels = np.linspace(-2e6, 2e6, 65 if fast else 257)
+    maps, n_dec = [], []
+    for tk in FIG_3_2_TIMES:
+        k = int(round(tk / 1e-3))
+        state = m.simulate(t[: k + 1], e[: k + 1], "poled").final_state
+        pk = np.array([m.simulate(t[k : k + 2], np.array([e[k], lv]), state).polarization[-1]
+                       for lv in levels])  # fmt: skip
+        maps.append((tk, e[k], p[k], pk))
+        n_dec.append(int(np.count_nonzero(np.diff(pk) < -tol)))
+    fig = plot_monotonicity((e, p, t), levels, maps)
+    return ReportItem(
+        "fig3_2",
+        "Fig. 3.2 - P against E(t) and the one-step map P(E, T) at fixed times",
+        [save_figure(fig, out, "fig3_2_monotonicity.png")],
+        monotonicity_sentence(against, dp.size, n_dec, levels.size, FIG_3_2_TIMES)
+        + " Set-up: the 180° preset with athermal rates (tau = "
+        f"{m.material.relaxation_time:g} s), a 2 Hz, 2 MV/m sine from the poled state, h = 1 ms.",
+    )
+
+
 # ------------------------------------------------------------------------ Figs. 3.8-3.9
 def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplitude: float = 1.5e6,
                 n_cycles: int = 2) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
@@ -115,18 +177,49 @@ def creep_field(coercive_field: float, relaxation_time: float, dt: float, amplit
     return dt * np.arange(e.size), e
 
 
-def _hold_creep(t, e, p) -> float:
-    """Largest change of P during a constant-field run of the signal (the creep) [C/m^2]."""
+def _holds(e) -> list[tuple[int, int]]:
+    """(first, last) sample index of each constant-field run of the signal."""
     flat = np.concatenate([[False], np.diff(e) == 0])
-    best, start = 0.0, None
+    runs, start = [], None
     for k in range(1, e.size):
         if flat[k] and start is None:
             start = k - 1
         if start is not None and (not flat[k] or k == e.size - 1):
-            end = k if flat[k] else k - 1
-            best = max(best, abs(p[end] - p[start]))
+            runs.append((start, k if flat[k] else k - 1))
             start = None
+    return runs
+
+
+def _hold_creep(t, e, p, skip: float = 0.0) -> float:
+    """Largest change of P during a constant-field run of the signal (the creep) [C/m^2].
+
+    ``skip`` [s]: measure from that long after the hold's start (the late creep).
+    """
+    best = 0.0
+    for start, end in _holds(e):
+        k = min(int(np.searchsorted(t, t[start] + skip - 1e-12)), end)
+        best = max(best, abs(p[end] - p[k]))
     return best
+
+
+#: creep below this fraction of the plotted polarization range is "not visible"
+VISIBLE_CREEP = 0.01
+
+
+def thermal_creep_sentence(total: float, late: float, skip: float, span: float) -> str:
+    """What the thermal Smith fit's creep on the same holds is, from the numbers.
+
+    ``total``/``late``: largest change of P during a hold, from its start and from ``skip``
+    seconds after it [C/m^2]; ``span``: the plotted range of P. Creep is visible when the late
+    part is at least :data:`VISIBLE_CREEP` of the range.
+    """
+    nums = (f"P changes by up to {total:.3f} C/m^2 per hold ({100 * total / span:.1f} % of the range), "
+            f"{late:.3f} of it after the first {1e3 * skip:g} ms ({100 * late / span:.1f} %)")  # fmt: skip
+    if late >= VISIBLE_CREEP * span:
+        return f"The thermal Smith fit (the preset's rates) creeps too on the same holds: {nums}"
+    return (f"The thermal Smith fit (the preset's rates) shows no visible creep after the first "
+            f"{1e3 * skip:g} ms on the same holds: {nums}, below {100 * VISIBLE_CREEP:g} % of the "
+            "range")  # fmt: skip
 
 
 def fig_3_8_9(out, fast):
@@ -148,6 +241,9 @@ def fig_3_8_9(out, fast):
         if name == "creep":
             creep = _hold_creep(tt, ee, ref)
             span = float(np.ptp(ref))
+    thermal = _ferro(Ferroelectric180, fast, 5e-3).simulate(tc, ecr, "poled").polarization
+    thermal_text = thermal_creep_sentence(_hold_creep(tc, ecr, thermal), _hold_creep(tc, ecr, thermal, 0.05),
+                                          0.05, float(np.ptp(thermal)))  # fmt: skip
     return ReportItem(
         "fig3_8_9",
         "Figs. 3.8-3.9 - 180° polarization inverse (M = 257)",
@@ -156,9 +252,8 @@ def fig_3_8_9(out, fast):
         f"{tau:g} s): ramps of tau/2, 10-tau holds at +-{ec / 1e6:.3f} MV/m (the median coercive field, "
         "where half the cells by density mass are past their threshold and relax with time constant "
         f"tau); P creeps by up to {creep:.3f} C/m^2 during a hold, {100 * creep / span:.0f} % of the "
-        "plotted range (the seed: creep 'evident'). The thermal Smith fit relaxes within a few ms "
-        "and shows no visible creep at these time scales. inputs[0] is the field that produced the "
-        "initial state (the inverse does not invert targets[0]).",
+        f"plotted range (the seed: creep 'evident'). {thermal_text}. inputs[0] is the field that "
+        "produced the initial state (the inverse does not invert targets[0]).",
     )
 
 
@@ -179,6 +274,45 @@ def _ninety_signals(dt, n, tau):
         last = lev
     creep = np.concatenate(pieces)
     return t, minor, dt * np.arange(creep.size), creep
+
+
+#: a branch gap below this fraction of the cycle's strain span counts as "retraces"
+HYSTERETIC_GAP = 0.05
+
+
+def prestress_sentence(cases) -> str:
+    """Why the 90° minor loops use -150 MPa, from the branch gaps at both prestresses.
+
+    ``cases``: list of ``(prestress [Pa], gap, span)``: the strain difference between the
+    falling and rising branch at 1 MV/m on a 0-2 MV/m unipolar cycle, and the cycle's strain
+    span. A loop is hysteretic when the gap is at least :data:`HYSTERETIC_GAP` of the span.
+    """
+    parts = []
+    for ps, gap, span in cases:
+        kind = "hysteretic" if abs(gap) >= HYSTERETIC_GAP * span else "it retraces"
+        parts.append(f"{ps / 1e6:g} MPa {100 * gap:.2g} % strain ({100 * abs(gap) / span:.2g} % of the "
+                     f"cycle's span: {kind})")  # fmt: skip
+    return ("Falling minus rising branch at 1 MV/m on a 0-2 MV/m unipolar cycle (third cycle): "
+            + "; ".join(parts))  # fmt: skip
+
+
+def _prestress_loops(preset, fast, prestresses, minor_t, minor):
+    """Branch gap of a unipolar cycle and the minor-loop response at each prestress."""
+    n = 500
+    cyc = np.concatenate([np.linspace(0.0, 2e6, n), np.linspace(2e6, 0.0, n)[1:]])
+    e = np.concatenate([cyc, cyc[1:], cyc[1:]])
+    t = 1e-3 * np.arange(e.size)
+    cases, curves = [], []
+    for ps in prestresses:
+        pre = dataclasses.replace(preset, material=dataclasses.replace(preset.material, prestress=ps))
+        m = _ferro(Ferroelectric90, fast, 1e-3, pre)
+        strain = m.simulate(t, e, "poled").strain[-cyc.size :]
+        el = e[-cyc.size :]
+        up = np.interp(1e6, el[:n], strain[:n])
+        down = np.interp(1e6, el[n - 1 :][::-1], strain[n - 1 :][::-1])
+        cases.append((ps, float(down - up), float(np.ptp(strain))))
+        curves.append((ps, (el, strain), (minor, m.simulate(minor_t, minor, "poled").strain)))
+    return cases, curves
 
 
 def fig_3_12_13(out, fast):
@@ -207,10 +341,15 @@ def fig_3_12_13(out, fast):
                 files += _inverse_figures(out, name, ("3_12", "3_13"), tt, ee, ref, inv, "field",
                                           "strain", f"{case.replace('_', ' ')}, {label}")  # fmt: skip
             n_lev = int(inv.worst_case_calls)
-            rows.append([case, setup, f"{np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
+            rows.append([case, setup, f"{100 * np.abs(inv.residuals[1:]).max():.2e}", _matched(inv)[0],
                          f"{inv.mean_forward_calls:.3f}", int(inv.forward_calls.max()), n_lev])  # fmt: skip
             sentences.append(f"{case.replace('_', ' ')}, {setup} set-up: {_summary(inv, 100.0, '% strain')}")
-    header = ["case", "set-up", "max |error|", "steps matched", "mean evaluations", "max", "bound"]
+    from ..plot.reproduction import plot_prestress_loops
+
+    cases, curves = _prestress_loops(p, fast, (p.material.prestress, PRESTRESS_MINOR_LOOPS), t, minor)
+    files.append(save_figure(plot_prestress_loops(curves), out, "fig3_12_prestress.png"))
+    header = ["case", "set-up", "max abs. error [% strain]", "steps matched", "mean evaluations", "max",
+              "bound"]  # fmt: skip
     seed_rows = [r for r in rows if r[1] == "seed"]
     return ReportItem(
         "fig3_12_13",
@@ -221,10 +360,12 @@ def fig_3_12_13(out, fast):
         + f"{seed_rows[0][4]} and {seed_rows[1][4]} evaluations per step on average (minor loops, "
         "creep; the seed: always log2(M - 1) = 8); hemkit's search takes one more at the end "
         "levels (errata E17). The minor-loop case uses "
-        f"a compressive prestress of {PRESTRESS_MINOR_LOOPS / 1e6:g} MPa: with the preset's "
+        f"a compressive prestress of {PRESTRESS_MINOR_LOOPS / 1e6:g} MPa where the seed uses the preset's "
+        f"{p.material.prestress / 1e6:g} MPa (both drawn in fig3_12_prestress.png): with "
         f"{p.material.prestress / 1e6:g} MPa a unipolar field never switches dipoles back (F_+90 < 0 "
-        "for E > 0) and the minor loops retrace without hysteresis. The creep case starts from the "
-        "90-degree state.",
+        "for E > 0), so the minor loops have almost no hysteresis for the inverse to undo. "
+        + prestress_sentence(cases)
+        + ". The creep case starts from the 90-degree state.",
         md_table(header, rows),
     )
 
@@ -581,4 +722,4 @@ def table_3_2(out, fast):
     )
 
 
-ITEMS = [fig_3_8_9, fig_3_12_13, fig_3_14_17, sma_rate_limited, fig_sma_loops, table_3_2]
+ITEMS = [fig_3_2, fig_3_8_9, fig_3_12_13, fig_3_14_17, sma_rate_limited, fig_sma_loops, table_3_2]
