@@ -27,31 +27,35 @@ def _cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hemkit", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def _model(preset, band="auto"):
+def _model(preset, band="auto", grid=GRID):
     p = hk.load_preset(preset)
     q = QuantizedInputs(p.input.field_min, p.input.field_max, LEVELS)
     cls = hk.Ferroelectric180 if p.kind == "ferro180" else hk.Ferroelectric90
-    m = cls.from_preset(p, grid=hk.GridParams(GRID, GRID), dt=1e-4, table="shifted", input_set=q)
+    m = cls.from_preset(p, grid=hk.GridParams(grid, grid), dt=1e-4, table="shifted", input_set=q)
     m.table = m.table.with_band(band)
     return m
 
 
-def _export_and_build(tmp_path, preset, *extra):
-    assert CC is not None, "the system C compiler (cc or gcc) is required (issue 27)"
-    out = tmp_path / "c"
-    r = _cli("export-c", preset, "--out", str(out), "--grid", str(GRID), "--levels", str(LEVELS), *extra)
-    assert r.returncode == 0, r.stderr
-    assert sorted(p.name for p in out.iterdir()) == ["hem.c", "hem.h", "main.c"]
-    cmd = [CC, "-std=c99", "-O2", "-Wall", "-Werror", "-pedantic", "-ffp-contract=off", "main.c", "hem.c",
-           "-lm", "-o", "demo"]  # fmt: skip
+def _build(out, *opt, exe="demo"):
+    cmd = [CC, "-std=c99", *opt, "-Wall", "-Werror", "-pedantic", "-ffp-contract=off", "main.c", "hem.c",
+           "-lm", "-o", exe]  # fmt: skip
     b = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
     assert b.returncode == 0, b.stderr
+
+
+def _export_and_build(tmp_path, preset, *extra, grid=GRID):
+    assert CC is not None, "the system C compiler (cc or gcc) is required (issue 27)"
+    out = tmp_path / "c"
+    r = _cli("export-c", preset, "--out", str(out), "--grid", str(grid), "--levels", str(LEVELS), *extra)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["hem.c", "hem.h", "main.c"]
+    _build(out, "-O2")
     return out
 
 
-def _run(folder, values, *flags):
+def _run(folder, values, *flags, exe="demo"):
     text = "\n".join(repr(float(v)) for v in values)
-    r = subprocess.run(["./demo", *flags, "-s"], cwd=folder, input=text, capture_output=True, text=True)
+    r = subprocess.run([f"./{exe}", *flags, "-s"], cwd=folder, input=text, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()
     rows = np.array([[float(v) for v in ln.split()] for ln in lines if not ln.startswith("state")])
@@ -96,6 +100,43 @@ def test_c_forward_and_inverse_180_match_hemkit(tmp_path, band):
     assert_array_equal(rows[:, 3], got[:, 2])
     assert_array_equal(state[0], comp.snapshot()[0].fractions.reshape(-1))
     assert (rows[:, 2].astype(int) & 4).sum() > 50  # exact hits exercised
+
+
+@pytest.mark.parametrize("band", ["on", "off"])
+def test_c_180_state_is_hemkits_at_O2_and_O3_with_partial_vectors(tmp_path, band):
+    """10x10 Gauss grid: N = 100 and N_c = 10 are not multiples of the 8 lanes, so the dense
+    tail (N % 8 = 4 cells) and the band's per-row remainder loops run; -O3 -march=native must
+    give the same state bit for bit and the same outputs as -O2 (no reassociation either way)."""
+    from hemkit.codegen import export_c
+
+    assert CC is not None, "the system C compiler (cc or gcc) is required (issue 27)"
+    p = hk.load_preset("pzt_180deg_smith2005")
+    q = QuantizedInputs(p.input.field_min, p.input.field_max, LEVELS)
+    m = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(10, 10, rule="gauss"), dt=1e-4, table="shifted",
+                                        input_set=q)  # fmt: skip
+    m.table = m.table.with_band(band)
+    assert m.table.uses_band == (band == "on")
+    assert m.weights.size % 8 == 4
+    export_c(hk.InverseCompensator(m, initial_state="depoled", warm_start=True), tmp_path)
+    _build(tmp_path, "-O2")
+    _build(tmp_path, "-O3", "-march=native", exe="demo3")
+    u = 2.1e6 * np.sin(2 * np.pi * np.arange(160) / 45)
+    u[120:] = -3.3e5  # held
+    s = hk.TableStepper(m, "depoled")
+    ref = np.array([s.step(v) for v in u])
+    comp = hk.InverseCompensator(m, initial_state="depoled", warm_start=True)
+    inv = np.array([comp.step(v) for v in ref])
+    got = []
+    for exe in ("demo", "demo3"):
+        rows, state = _run(tmp_path, u, exe=exe)
+        assert_array_equal(state[0], s.snapshot().fractions.reshape(-1))
+        assert (np.abs(rows[:, 1] - ref) <= _sum_bound(m, u)[0]).all()
+        rows_i, state_i = _run(tmp_path, ref, "-i", exe=exe)
+        assert_array_equal(state_i[0], comp.snapshot()[0].fractions.reshape(-1))
+        np.testing.assert_allclose(rows_i[:, 0], inv, rtol=0, atol=1e-13 * 2e6)
+        got.append((rows, rows_i))
+    assert_array_equal(got[1][0], got[0][0])  # -O3 outputs == -O2 outputs, bit for bit
+    assert_array_equal(got[1][1], got[0][1])
 
 
 def test_c_forward_and_strain_inverse_90_match_hemkit(tmp_path):
