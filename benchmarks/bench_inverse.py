@@ -12,7 +12,7 @@
    sample, a numba loop calling ``stream_invert`` on the compensator's buffer, and the batch
    inverse (cold and warm-started bracket), 180-degree polarization and 90-degree strain.
 4. The generated C library (``hemkit export-c``): ``step`` and ``invert_step`` timed by a C
-   driver (gcc -O3 -march=native -ffp-contract=off), next to hemkit's streaming paths and the
+   driver (gcc -O2 and -O3, -march=native -ffp-contract=off), next to hemkit's streaming paths and the
    C reference, all in this run.
 
 Run: python benchmarks/bench_inverse.py [--rounds R] [--grids 80 40] [--sections 1 2 3 4]
@@ -246,11 +246,12 @@ def generated_c(rounds: int, grids) -> None:
     if cc is None:
         print("(no C compiler)")
         return
-    print("| model | grid | band | C step | numba stream_step loop | C step / numba | C invert_step | "
+    print("(C: gcc -std=c99 -O2 or -O3 -march=native -ffp-contract=off; numba: stream loops, fresh buffer)")
+    print("| model | grid | band | opt | C step | numba stream_step loop | C step / numba | C invert_step | "
           "numba stream_invert loop | C invert / numba | const data B |")
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
     steps = 20_000
-    flags = ["-std=c99", "-O3", "-march=native", "-ffp-contract=off"]
+    opts = ("-O2", "-O3")
     for name, n, m, ref, out in _cases(grids, steps):
         k = np.arange(steps + 1)
         wave = np.sin(2 * np.pi * k / 1000)
@@ -260,24 +261,28 @@ def generated_c(rounds: int, grids) -> None:
             export_c(comp, d)
             nbytes = generate_c(comp).table_bytes
             Path(d, "bench.c").write_text(_DRIVER)
-            subprocess.run([cc, *flags, "bench.c", "hem.c", "-lm", "-o", "bench"], cwd=d, check=True)
+            for o in opts:
+                cmd = [cc, "-std=c99", o, "-march=native", "-ffp-contract=off", "bench.c", "hem.c", "-lm"]
+                subprocess.run([*cmd, "-o", f"bench{o}"], cwd=d, check=True)
             fwd_in = "\n".join(repr(float(v)) for v in u[1:])
             inv_in = "\n".join(repr(float(v)) for v in ref[1:])
-            res = {"cs": [], "ci": [], "ns": [], "ni": []}
+            res = {"ns": [], "ni": [], **{f"{key}{o}": [] for key in ("cs", "ci") for o in opts}}
             for _ in range(rounds):
-                for key, text, mode in (("cs", fwd_in, "s"), ("ci", inv_in, "i")):
-                    r = subprocess.run(["taskset", "-c", "0", "./bench", str(steps), "5", mode], cwd=d,
-                                       input=text, capture_output=True, text=True, check=True)  # fmt: skip
-                    res[key].append(float(r.stdout.split()[0]))
+                for o in opts:
+                    for key, text, mode in (("cs", fwd_in, "s"), ("ci", inv_in, "i")):
+                        cmd = ["taskset", "-c", "0", f"./bench{o}", str(steps), "5", mode]
+                        r = subprocess.run(cmd, cwd=d, input=text, capture_output=True, text=True, check=True)
+                        res[f"{key}{o}"].append(float(r.stdout.split()[0]))
                 fresh = lambda m=m: hk.TableStepper(m, "poled").buffer  # noqa: E731
                 res["ns"].append(_time_fresh(stream_run, u[1:], fresh, 5) / steps * 1e9)
                 fresh_inv = lambda m=m, out=out: hk.InverseCompensator(  # noqa: E731
                     m, initial_state="poled", output=out, warm_start=True).buffer
                 res["ni"].append(_time_fresh(stream_invert_run, ref[1:], fresh_inv, 5) / steps * 1e9)
         r = {k2: float(np.median(v)) for k2, v in res.items()}
-        print(f"| {name} | {n}x{n} | {m.table.uses_band} | {r['cs']:.0f} | {r['ns']:.0f} | "
-              f"{r['cs'] / r['ns']:.2f} | {r['ci']:.0f} | {r['ni']:.0f} | {r['ci'] / r['ni']:.2f} | "
-              f"{nbytes:,} |")
+        for o in opts:
+            cs, ci = r[f"cs{o}"], r[f"ci{o}"]
+            print(f"| {name} | {n}x{n} | {m.table.uses_band} | {o} | {cs:.0f} | {r['ns']:.0f} | "
+                  f"{cs / r['ns']:.2f} | {ci:.0f} | {r['ni']:.0f} | {ci / r['ni']:.2f} | {nbytes:,} |")
 
 
 def main() -> None:
