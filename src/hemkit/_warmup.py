@@ -69,7 +69,7 @@ def warmup() -> float:
     import warnings
 
     from .exceptions import HemkitWarning
-    from .inverse import invert
+    from .inverse import InverseCompensator, invert
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)
@@ -77,6 +77,7 @@ def warmup() -> float:
             d = dens if cls is Ferroelectric180 else DensityParams(1.2e5, 0.25, 2.5e5)
             mod = cls(m_, d, table_grid_params(GridParams(4, 4), q), dt=1e-3, table="shifted", input_set=q)
             invert(mod, t, mod.simulate(t, u).outputs[-1])
+            InverseCompensator(mod).step(0.0)  # compiles stream_invert (the per-call path)
         g4 = table_grid_params(GridParams(4, 4), q)
         mod = Ferroelectric90(mat90, DensityParams(1.2e5, 0.25, 2.5e5), g4, dt=1e-3, table="shifted",
                               input_set=q, strain="mesoscopic")  # fmt: skip

@@ -173,6 +173,17 @@ def stream_step(u, buf):
 
 
 @jit
+def stream_step2(u, buf):
+    """:func:`stream_step` returning both outputs as a tuple (90-degree: (P, strain)).
+
+    From Python this is cheaper than reading output 1 back from ``buf`` (a NumPy scalar index
+    costs ~0.1-0.2 us per call on the benchmark machine; boxing a 2-tuple far less).
+    """
+    y0 = stream_step(u, buf)
+    return y0, buf[H_Y1]
+
+
+@jit
 def stream_invert(target, buf):
     """One compensator step: the input [V/m] whose one-step-ahead output is closest to ``target``.
 

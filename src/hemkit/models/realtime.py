@@ -195,7 +195,9 @@ class TableStepper:
             self._advance = model.table_stepper(state)
             self.step = self._step_closure
         else:
-            self._fn = compiled_entry(_kr.stream_step)
+            # two outputs: a kernel returning the (P, strain) tuple (~45 ns less per call than
+            # reading output 1 back from the buffer, bench_tables.py section 2)
+            self._fn = compiled_entry(_kr.stream_step2 if self._two else _kr.stream_step)
             self.step = _fast_step(self._fn, self._buffer, self._two)
 
     @property
@@ -222,10 +224,9 @@ class TableStepper:
             y = self._fn(u, self._buffer)
         except (TypeError, ValueError):
             raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
-        if y != y:  # non-finite input: rejected by the kernel, state unchanged
+        y0 = y[0] if self._two else y
+        if y0 != y0:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
-        if self._two:
-            return y, self._buffer[_kr.H_Y1]
         return y
 
     def checked_step(self, u):
@@ -262,8 +263,20 @@ class TableStepper:
 
 
 def _fast_step(fn, buf, two: bool):
-    """The per-call path as a closure (no attribute look-ups; ~30 ns less than the method)."""
-    y1 = _kr.H_Y1
+    """The per-call path as a closure (no attribute look-ups; ~30 ns less than the method).
+
+    ``fn`` is the entry point of ``_kernels.realtime.stream_step2`` (a (y0, y1) tuple) when
+    ``two``, else of :data:`stream_step` (y0).
+    """
+
+    def step2(u):
+        try:
+            y = fn(u, buf)
+        except (TypeError, ValueError):
+            raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
+        if y[0] != y[0]:  # non-finite input: rejected by the kernel, state unchanged
+            raise ParameterError(f"u must be finite, got {u!r}")
+        return y
 
     def step(u):
         try:
@@ -272,7 +285,10 @@ def _fast_step(fn, buf, two: bool):
             raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
         if y != y:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
-        return (y, buf[y1]) if two else y
+        return y
+
+    if two:
+        step = step2
 
     step.__doc__ = TableStepper.step.__doc__
     return step
