@@ -141,6 +141,7 @@ def streaming(quick: bool) -> None:
     print("| model | grid | batch ns/step | TableStepper.step ns/call | overhead ns | numba loop of "
           "stream_step ns/step | model.step µs/call |")
     print("|---|---|---:|---:|---:|---:|---:|")
+    ab90 = {}
     for n in (40, 80):
         for cls in (hk.Ferroelectric180, hk.Ferroelectric90):
             m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
@@ -161,6 +162,20 @@ def streaming(quick: bool) -> None:
                     step(v)
 
             per = best_of(run_stepper, reps) / steps * 1e9
+            if s.buffer is not None and cls is hk.Ferroelectric90:
+                # A/B, same run: the earlier per-call path (stream_step, then output 1 read back
+                # from the buffer) against TableStepper's stream_step2 (one (P, strain) tuple)
+                from hemkit._kernels.realtime import H_Y1, stream_step
+                from hemkit.models.realtime import compiled_entry
+
+                fn, buf = compiled_entry(stream_step), hk.TableStepper(m).buffer
+
+                def run_old(fn=fn, buf=buf, ul=ul):
+                    for v in ul:
+                        y = fn(v, buf)
+                        (y, buf[H_Y1])
+
+                ab90[n] = (best_of(run_old, reps) / steps * 1e9, per)
             s2 = hk.TableStepper(m)
             out = np.empty(steps)
             stream_run(u[1:3], s2.buffer, out[:2])
@@ -178,6 +193,9 @@ def streaming(quick: bool) -> None:
             slow = best_of(run_step, 3) / k * 1e6
             print(f"| {cls.__name__} | {n}x{n} | {batch:.0f} | {per:.0f} | {per - batch:.0f} | "
                   f"{in_numba:.0f} | {slow:.1f} |")
+    for n, (old_ns, new_ns) in ab90.items():
+        print(f"(90-degree {n}x{n}, same run: stream_step + buffer read {old_ns:.0f} ns/call, "
+              f"TableStepper.step via stream_step2 {new_ns:.0f} ns/call)")
 
 
 def layouts() -> None:
