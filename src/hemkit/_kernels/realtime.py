@@ -176,8 +176,8 @@ def stream_step(u, buf):
 def stream_step2(u, buf):
     """:func:`stream_step` returning both outputs as a tuple (90-degree: (P, strain)).
 
-    From Python this is cheaper than reading output 1 back from ``buf`` (a NumPy scalar index
-    costs ~0.1-0.2 us per call on the benchmark machine; boxing a 2-tuple far less).
+    From Python this is a little cheaper than reading output 1 back from ``buf`` (a NumPy
+    scalar index, ~0.14 us on the benchmark machine, against ~0.09 us for boxing the tuple).
     """
     y0 = stream_step(u, buf)
     return y0, buf[H_Y1]

@@ -195,8 +195,9 @@ class TableStepper:
             self._advance = model.table_stepper(state)
             self.step = self._step_closure
         else:
-            # two outputs: a kernel returning the (P, strain) tuple (~45 ns less per call than
-            # reading output 1 back from the buffer, bench_tables.py section 2)
+            # two outputs: a kernel returning the (P, strain) tuple instead of reading output 1
+            # back from the buffer (a NumPy scalar index): 45-80 ns less per call in an isolated
+            # A/B at 40x40; bench_tables.py section 2's A/B line is within that run's noise
             self._fn = compiled_entry(_kr.stream_step2 if self._two else _kr.stream_step)
             self.step = _fast_step(self._fn, self._buffer, self._two)
 
