@@ -176,6 +176,8 @@ def test_posterior_agrees_with_lsq_and_covers_truth(small_fit):
     assert_allclose(post.samples, again.samples, rtol=0, atol=0)
 
 
+@pytest.mark.slow  # 10 fits + chains (~15 s loaded); >= 7 of 10 cannot see a 5 % bias: the interval
+# constants and each DRAM stage's acceptance are checked exactly in tests/test_calibrate_oracles.py
 def test_posterior_coverage_small_study():
     """95% intervals cover the truth in most of 10 repeated synthetic experiments.
 
@@ -337,12 +339,14 @@ def test_cli_calibrate_writes_preset_report_and_samples(qv_csv, tmp_path):
         (["--fit", "coercive_mean", "--bounds", "coercive_mean=1e6:2e6"], "exclude the start"),
         (["--fit", "coercive_mean", "--nuisance", "imprint"], "unknown nuisance term"),
         (
-            ["--fit", "coercive_mean", "--thickness", "1e-6", "--area", "1e-4"],
+            ["--fit", "coercive_mean", "--thickness", "1e-6", "--area", "1e-4", "--strict-range"],
             "outside the model's input range",
         ),
     ],
 )
 def test_cli_user_errors_are_one_line(qv_csv, tmp_path, extra, message):
+    if "--thickness" not in extra:  # volts: without the thickness the unit check warns first
+        extra = [*extra, "--thickness", "2e-4", "--area", "1e-4"]
     r = cli(
         str(qv_csv),
         "--model",

@@ -291,6 +291,11 @@ class SmaMaterial:
         sigma_O [Pa] >= 0: austenite transforms to M+ with share Phi((sigma + sigma_I) /
         sigma_O) and to M- with the rest (a Gaussian self-accommodation stress at nucleation);
         0 picks the favoured variant only.
+    compression_strain_ratio : float, default 1.0
+        kappa > 0: the M- (compression) variant's transformation strain is kappa eps_T, with the
+        same latent heat, so compression transforms at stress thresholds 1/kappa times higher
+        with a Clausius-Clapeyron slope s/kappa (NiTi: kappa ~ 0.6-0.8; docs/sma-model.md sec. 10).
+        1 is the symmetric model.
     """
 
     austenite_modulus: float
@@ -302,6 +307,7 @@ class SmaMaterial:
     relaxation_time: float
     reorientation_ratio: float = 2.0
     orientation_stress: float = 0.0
+    compression_strain_ratio: float = 1.0
 
     def __post_init__(self):
         _check_magnitudes(self)
@@ -463,6 +469,8 @@ class Preset:
     actuator: ActuatorParams | None = None
     rates: str | None = None
     source: str = ""
+    method: str | None = None  # integration rule of a fitted preset (calibrate writes it)
+    initial_state: str | None = None  # named start state of a fitted preset
 
     def replace(self, **changes: Any) -> Preset:
         """A copy with some fields replaced (validated again)."""
@@ -606,7 +614,7 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
     """Build a :class:`Preset` from a TOML-like dict (see :func:`load_preset`)."""
     reject_unknown("preset", data, ["model", "material", "densities", "grid", "input", "actuator"])
     model = dict(_section(data, "model") or {})
-    reject_unknown("[model]", model, ["kind", "rates", "source"])
+    reject_unknown("[model]", model, ["kind", "rates", "source", "method", "initial_state"])
     for key in model:
         _check_value("model", key, "str", model[key])
     material = _section(data, "material", required=True)
@@ -633,4 +641,6 @@ def preset_from_dict(data: dict, *, name: str = "custom") -> Preset:
         actuator=_build(ActuatorParams, "actuator", actuator) if actuator is not None else None,
         rates=model.get("rates"),
         source=model.get("source", ""),
+        method=model.get("method"),
+        initial_state=model.get("initial_state"),
     )

@@ -21,6 +21,7 @@ _EXPORTS = {
         "invert",
         "worst_case_forward_calls",
     ),
+    "rate_limited": ("RateLimitedInverseResponse", "count_reversals", "invert_rate_limited"),
 }
 _LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
@@ -28,7 +29,10 @@ __all__ = [
     "ContractCompensator",
     "InverseCompensator",
     "InverseResponse",
+    "RateLimitedInverseResponse",
+    "count_reversals",
     "invert",
+    "invert_rate_limited",
     "worst_case_forward_calls",
 ]
 

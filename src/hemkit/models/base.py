@@ -627,6 +627,8 @@ class HysteresisModel(ModelContract):
             options["grid"] = _dc.replace(options["grid"], renormalize=renormalize)
         if p.rates:
             options.setdefault("rates", p.rates)
+        if p.method:  # a fitted preset names the rule it was fitted with
+            options.setdefault("method", p.method)
         if options.get("table") is not None:
             if options.get("input_set") is None:
                 if p.input is None:
@@ -721,8 +723,8 @@ class HysteresisModel(ModelContract):
             raise ParameterError("state fractions must be finite (got NaN or inf)")
         if (x < -tol).any() or (x > 1 + tol).any():
             raise ParameterError("initial state fractions must lie in [0, 1]")
-        if self.n_components == 2 and (x.sum(axis=0) > 1 + tol).any():
-            raise ParameterError("initial state must satisfy x+ + x- <= 1")
+        if self.n_components >= 2 and (x.sum(axis=0) > 1 + tol).any():
+            raise ParameterError("initial state must satisfy x+ + x- <= 1 (sum of the components)")
 
     def _check_state(self, state) -> HemState:
         if not isinstance(state, HemState):
