@@ -191,3 +191,44 @@ def test_compensator_snapshot_restore_and_rejection():
     with pytest.raises(hk.ParameterError, match="real number"):
         comp.checked_step("0.1")
     assert [comp.step(v) for v in (0.14, 0.1)] == a
+
+
+@pytest.mark.parametrize("cls", ["180", "90"])
+def test_fast_paths_reject_bool_and_string_and_deepcopy_is_independent(cls):
+    """The one-call paths reject a bool, a numeric string and a list (ParameterError, state
+    untouched), accept NumPy and int scalars as floats, and a deep copy steps its own buffer."""
+    import copy
+
+    from hemkit.exceptions import ParameterError
+
+    kind = hk.Ferroelectric180 if cls == "180" else hk.Ferroelectric90
+    m = kind.from_preset(grid=hk.GridParams(8, 16), dt=1e-3, table="shifted")
+    s = hk.TableStepper(m)
+    c = hk.InverseCompensator(m)
+    assert s.buffer is not None and c.buffer is not None
+    s.step(1e5)
+    c.step(0.1 if cls == "180" else 1e-4)
+    before_s, before_c = s.snapshot().fractions.copy(), c.snapshot()[0].fractions.copy()
+    for bad in ("1e6", True, [1.0]):
+        with pytest.raises(ParameterError):
+            s.step(bad)
+        with pytest.raises(ParameterError):
+            c.step(bad)
+    np.testing.assert_array_equal(s.snapshot().fractions, before_s)
+    np.testing.assert_array_equal(c.snapshot()[0].fractions, before_c)
+    assert s.n_steps == 1
+    # a NumPy scalar and an int step exactly like the same Python float
+    twin = copy.deepcopy(s)
+    assert np.all(np.asarray(twin.step(np.float64(2e5))) == np.asarray(s.step(2e5)))
+    assert np.all(np.asarray(twin.step(300000)) == np.asarray(s.step(3e5)))
+    # deep copies are independent: stepping the copy leaves the original unchanged
+    ct = copy.deepcopy(c)
+    snap = c.snapshot()[0].fractions.copy()
+    y = 0.2 if cls == "180" else 2e-4
+    u_t = ct.step(y)
+    np.testing.assert_array_equal(c.snapshot()[0].fractions, snap)
+    ct.step(y)  # the copy steps on; the original has not moved
+    assert c.step(y) == u_t  # the original, one step behind the copy, gives the copy's first answer
+    st = copy.deepcopy(s)
+    st.step(-4e5)
+    assert not np.array_equal(st.snapshot().fractions, s.snapshot().fractions)

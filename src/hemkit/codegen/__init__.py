@@ -15,10 +15,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from .._kernels import realtime as _kr
 from ..exceptions import ParameterError
+
+# numpy and the numba kernels are imported inside the functions: the CLI imports
+# hemkit.codegen.command (and so this package) while building its parser, and `hemkit --version`
+# must not pay for numba (bench_import.py).
 
 __all__ = ["CExport", "export_c", "generated_files"]
 
@@ -59,12 +60,16 @@ def _check_prefix(prefix: str) -> str:
 
 def _hex(values) -> str:
     """C99 hexadecimal literals (exact), 4 per line."""
+    import numpy as np
+
     vals = [float(v).hex() for v in np.asarray(values, dtype=float).ravel()]
     lines = [", ".join(vals[i : i + 4]) for i in range(0, len(vals), 4)]
     return ",\n    ".join(lines) if lines else "0"
 
 
 def _ints(values) -> str:
+    import numpy as np
+
     vals = [str(int(v)) for v in np.asarray(values).ravel()]
     lines = [", ".join(vals[i : i + 16]) for i in range(0, len(vals), 16)]
     return ",\n    ".join(lines) if lines else "0"
@@ -83,6 +88,10 @@ def generate_c(compensator, *, prefix: str = "hem", description: str = "") -> CE
     description : str
         One line for the file headers (model, preset, grid).
     """
+    import numpy as np
+
+    from .._kernels import realtime as _kr
+
     prefix = _check_prefix(prefix)
     buf = compensator.buffer
     if buf is None:

@@ -369,6 +369,8 @@ class InverseCompensator:
 
     def step(self, y_desired: float) -> float:
         """The input for the next step that makes the output closest to ``y_desired``."""
+        if y_desired.__class__ is not float:
+            y_desired = _as_target(y_desired)
         try:
             u = self._fn(y_desired, self._buffer)
         except (TypeError, ValueError):
@@ -376,6 +378,10 @@ class InverseCompensator:
         if u != u:  # non-finite target: rejected by the kernel, state unchanged
             raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
         return u
+
+    def __deepcopy__(self, memo):
+        """An independent copy: its own buffer, and a fast step bound to that buffer."""
+        return _rt._deepcopy_rebinding(self, memo, lambda new: _fast_invert(new._fn, new._buffer))
 
     def checked_step(self, y_desired) -> float:
         """:meth:`step` after validating ``y_desired`` (one finite real number)."""
@@ -414,10 +420,22 @@ class ContractCompensator(ContractStreaming, InverseCompensator):
     """:class:`InverseCompensator` of a contract model without a table binding (``contract.py``)."""
 
 
+def _as_target(y) -> float:
+    """One real number from ``y`` (a Python or NumPy scalar, 0-d array), else ParameterError."""
+    if isinstance(y, bool | str | bytes) or np.ndim(y) != 0:
+        raise ParameterError(f"y_desired must be one real number, got {y!r}")
+    try:
+        return float(y)
+    except (TypeError, ValueError):
+        raise ParameterError(f"y_desired must be one real number, got {y!r}") from None
+
+
 def _fast_invert(fn, buf):
     """The per-call path as a closure (no attribute look-ups)."""
 
     def step(y_desired):
+        if y_desired.__class__ is not float:  # a Python float passes with one compare
+            y_desired = _as_target(y_desired)
         try:
             u = fn(y_desired, buf)
         except (TypeError, ValueError):

@@ -221,6 +221,8 @@ class TableStepper:
 
         Returns P [C/m^2] (180-degree) or (P, strain) (90-degree).
         """
+        if u.__class__ is not float:
+            u = _as_float(u)
         try:
             y = self._fn(u, self._buffer)
         except (TypeError, ValueError):
@@ -229,6 +231,10 @@ class TableStepper:
         if y0 != y0:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
         return y
+
+    def __deepcopy__(self, memo):
+        """An independent copy: its own buffer, and a fast step bound to that buffer."""
+        return _deepcopy_rebinding(self, memo, lambda new: _fast_step(new._fn, new._buffer, new._two))
 
     def checked_step(self, u):
         """:meth:`step` after validating ``u`` (one finite real number, not a bool or string)."""
@@ -271,6 +277,8 @@ def _fast_step(fn, buf, two: bool):
     """
 
     def step2(u):
+        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
+            u = _as_float(u)
         try:
             y = fn(u, buf)
         except (TypeError, ValueError):
@@ -280,6 +288,8 @@ def _fast_step(fn, buf, two: bool):
         return y
 
     def step(u):
+        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
+            u = _as_float(u)
         try:
             y = fn(u, buf)
         except (TypeError, ValueError):
@@ -293,6 +303,27 @@ def _fast_step(fn, buf, two: bool):
 
     step.__doc__ = TableStepper.step.__doc__
     return step
+
+
+def _deepcopy_rebinding(obj, memo, make_step):
+    """Deep copy of a stepper/compensator whose ``step`` is an instance closure over its buffer.
+
+    Every attribute is deep-copied except the closure and the compiled entry point (shared);
+    the copy's ``step`` is then rebuilt on the copy's buffer (``make_step(new)``), so the two
+    no longer share state.
+    """
+    import copy
+
+    new = object.__new__(obj.__class__)
+    memo[id(obj)] = new
+    fast = obj.__dict__.get("_buffer") is not None and "step" in obj.__dict__
+    for k, v in obj.__dict__.items():
+        if fast and k == "step":
+            continue
+        new.__dict__[k] = v if k == "_fn" else copy.deepcopy(v, memo)
+    if fast:
+        new.step = make_step(new)
+    return new
 
 
 def _as_float(u) -> float:
