@@ -39,8 +39,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--band", choices=("auto", "on", "off"), default="auto",
                    help="180-degree active-band step (exact; default auto)")  # fmt: skip
     p.add_argument("--prefix", default="hem", help="C identifier prefix and file stem (default hem)")
-    p.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    from ..cli.options import add_run_flags
+
+    add_run_flags(p)  # --overwrite, --no-memory-check (every command has it), --quiet
     p.set_defaults(func=run)
 
 
