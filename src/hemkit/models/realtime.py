@@ -195,7 +195,10 @@ class TableStepper:
             self._advance = model.table_stepper(state)
             self.step = self._step_closure
         else:
-            self._fn = compiled_entry(_kr.stream_step)
+            # two outputs: a kernel returning the (P, strain) tuple instead of reading output 1
+            # back from the buffer (a NumPy scalar index): 45-80 ns less per call in an isolated
+            # A/B at 40x40; bench_tables.py section 2's A/B line is within that run's noise
+            self._fn = compiled_entry(_kr.stream_step2 if self._two else _kr.stream_step)
             self.step = _fast_step(self._fn, self._buffer, self._two)
 
     @property
@@ -218,15 +221,20 @@ class TableStepper:
 
         Returns P [C/m^2] (180-degree) or (P, strain) (90-degree).
         """
+        if u.__class__ is not float:
+            u = _as_float(u)
         try:
             y = self._fn(u, self._buffer)
         except (TypeError, ValueError):
             raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
-        if y != y:  # non-finite input: rejected by the kernel, state unchanged
+        y0 = y[0] if self._two else y
+        if y0 != y0:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
-        if self._two:
-            return y, self._buffer[_kr.H_Y1]
         return y
+
+    def __deepcopy__(self, memo):
+        """An independent copy: its own buffer, and a fast step bound to that buffer."""
+        return _deepcopy_rebinding(self, memo, lambda new: _fast_step(new._fn, new._buffer, new._two))
 
     def checked_step(self, u):
         """:meth:`step` after validating ``u`` (one finite real number, not a bool or string)."""
@@ -262,20 +270,60 @@ class TableStepper:
 
 
 def _fast_step(fn, buf, two: bool):
-    """The per-call path as a closure (no attribute look-ups; ~30 ns less than the method)."""
-    y1 = _kr.H_Y1
+    """The per-call path as a closure (no attribute look-ups; ~30 ns less than the method).
+
+    ``fn`` is the entry point of ``_kernels.realtime.stream_step2`` (a (y0, y1) tuple) when
+    ``two``, else of :data:`stream_step` (y0).
+    """
+
+    def step2(u):
+        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
+            u = _as_float(u)
+        try:
+            y = fn(u, buf)
+        except (TypeError, ValueError):
+            raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
+        if y[0] != y[0]:  # non-finite input: rejected by the kernel, state unchanged
+            raise ParameterError(f"u must be finite, got {u!r}")
+        return y
 
     def step(u):
+        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
+            u = _as_float(u)
         try:
             y = fn(u, buf)
         except (TypeError, ValueError):
             raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
         if y != y:  # non-finite input: rejected by the kernel, state unchanged
             raise ParameterError(f"u must be finite, got {u!r}")
-        return (y, buf[y1]) if two else y
+        return y
+
+    if two:
+        step = step2
 
     step.__doc__ = TableStepper.step.__doc__
     return step
+
+
+def _deepcopy_rebinding(obj, memo, make_step):
+    """Deep copy of a stepper/compensator whose ``step`` is an instance closure over its buffer.
+
+    Every attribute is deep-copied except the closure and the compiled entry point (shared);
+    the copy's ``step`` is then rebuilt on the copy's buffer (``make_step(new)``), so the two
+    no longer share state.
+    """
+    import copy
+
+    new = object.__new__(obj.__class__)
+    memo[id(obj)] = new
+    fast = obj.__dict__.get("_buffer") is not None and "step" in obj.__dict__
+    for k, v in obj.__dict__.items():
+        if fast and k == "step":
+            continue
+        new.__dict__[k] = v if k == "_fn" else copy.deepcopy(v, memo)
+    if fast:
+        new.step = make_step(new)
+    return new
 
 
 def _as_float(u) -> float:
