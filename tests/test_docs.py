@@ -61,6 +61,8 @@ def test_markdown_python_blocks_run(doc, tmp_path, monkeypatch):
     blocks = list(python_blocks(text))
     assert blocks, f"{doc} has no python blocks"
     monkeypatch.chdir(tmp_path)
+    # the docs run their examples from the repository root (examples/data/...), as a user would
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
     namespace = {"__name__": "__docs__"}
     ran = 0
     for line, code, skipped in blocks:
