@@ -1164,6 +1164,22 @@ def test_control_spec_paths_are_relative_to_the_spec_and_errors_quote_no_foreign
     assert _one_error(code, err, "reference[0] = 0.5 is outside"), err  # plain numbers
 
 
+def test_control_spec_names_the_model_with_model_relative_to_the_spec(tmp_path):
+    d = tmp_path / "specs"
+    d.mkdir()
+    src = Path(hk.__file__).parent / "presets" / "pzt_90deg_smith2005.toml"
+    (d / "mine.toml").write_text(src.read_text(encoding="utf-8"), encoding="utf-8")
+    spec = '[plant]\nmodel = "mine.toml"\ngrid = 8\n[loop]\ncoupling = "explicit"\n'
+    (d / "spec.toml").write_text(spec + "[reference]\nduration = 0.005\noffset = 4e-4\n", encoding="utf-8")
+    r = run("control", str(d / "spec.toml"), "--out", str(tmp_path / "o"), "--quiet", cwd=tmp_path)
+    assert r.returncode == 0 and (tmp_path / "o" / "control.csv").is_file(), r.stderr
+    (d / "spec.toml").write_text('[plant]\nmodel = "mine.toml"\npreset = "pzt_90deg_smith2005"\n',
+                                 encoding="utf-8")  # fmt: skip
+    r = run("control", str(d / "spec.toml"), "--out", str(tmp_path / "p"), cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "give the model once" in r.stderr, r.stderr
+    assert not (tmp_path / "p").exists()
+
+
 def test_small_option_and_input_messages(tmp_path, capsys):
     base = ("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1")
     code, _, err = _main(capsys, *base, "--out", "")

@@ -1,7 +1,10 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import hemkit as hk
 from hemkit import Ferroelectric90, GridParams
 from hemkit.controllers.optimal import (
     ControlParameterization,
@@ -280,3 +283,24 @@ def test_std_objective_is_the_norm_of_the_standard_deviation(plant):
     pv = small_problem(plant, uncertain=d, objective="var", c2=3.0, final_weight=0.2)
     var = pv.evaluate(x, gradient=False)
     assert var.value == pytest.approx(norm(avg) + 3.0 * norm(sd**2), rel=1e-10) and var.value < o.value
+
+
+def test_spec_names_the_model_with_model_and_keeps_preset_as_alias(tmp_path):
+    from hemkit.controllers.optimal import problem_from_spec
+
+    base = {"grid": {"n_coercive": 8, "n_interaction": 8}, "control": {"horizon": 0.1, "n_pieces": 2}}
+    # a 90-degree TOML file with a different piezoelectric constant: the plant must come from it
+    src = (Path(hk.__file__).parent / "presets" / "pzt_90deg_smith2005.toml").read_text(encoding="utf-8")
+    assert "piezoelectric_constant" in src
+    new = [ln if not ln.strip().startswith("piezoelectric_constant") else "piezoelectric_constant = 1e-10"
+           for ln in src.splitlines()]
+    other = tmp_path / "other.toml"
+    other.write_text("\n".join(new) + "\n", encoding="utf-8")
+    by_model, _ = problem_from_spec({**base, "model": str(other)})
+    by_preset, _ = problem_from_spec({**base, "preset": str(other)})
+    default, _ = problem_from_spec(base)
+    assert by_model.plant.material.piezoelectric_constant == 1e-10
+    assert by_preset.plant.material.piezoelectric_constant == 1e-10
+    assert default.plant.material.piezoelectric_constant != 1e-10
+    with pytest.raises(hk.ParameterError, match="give the model once"):
+        problem_from_spec({**base, "model": str(other), "preset": "pzt_90deg_smith2005"})

@@ -27,9 +27,10 @@ def _resolve_spec_paths(spec: dict, folder: Path) -> None:
     if isinstance(ref, dict) and isinstance(ref.get("path"), str) and not Path(ref["path"]).is_absolute():
         ref["path"] = str(folder / ref["path"])
     plant = spec.get("plant")
-    preset = plant.get("preset") if isinstance(plant, dict) else None
-    if isinstance(preset, str) and preset.endswith(".toml") and not Path(preset).is_absolute():
-        plant["preset"] = str(folder / preset)
+    for key in ("model", "preset"):  # `preset` is the old name of `model`
+        name = plant.get(key) if isinstance(plant, dict) else None
+        if isinstance(name, str) and name.endswith(".toml") and not Path(name).is_absolute():
+            plant[key] = str(folder / name)
 
 
 def _control_names(args) -> list[str]:

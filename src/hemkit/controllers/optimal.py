@@ -519,7 +519,9 @@ def solve_tracking(
 
 
 # ---------------------------------------------------------------------------- TOML spec
-_SPEC_SECTIONS = ("preset", "grid", "control", "reference", "cost", "uncertain", "collocation", "solver")
+_SPEC_SECTIONS = (
+    "model", "preset", "grid", "control", "reference", "cost", "uncertain", "collocation", "solver",
+)  # fmt: skip
 
 
 def _section(spec, name, keys):
@@ -537,7 +539,7 @@ def problem_from_spec(spec: dict, *, executor=None) -> tuple[TrackingProblem, di
 
     Sections (all optional except [control].horizon)::
 
-        preset = "pzt_90deg_smith2005"
+        model = "pzt_90deg_smith2005"   (``preset`` is accepted as its old name)
         [grid]        n_coercive, n_interaction
         [control]     horizon [s], n_pieces, dt [s], basis, field_bounds [V/m], rate_bound [V/m/s]
         [reference]   kind = "field_sinusoid" (nominal rod strain for the field
@@ -558,7 +560,9 @@ def problem_from_spec(spec: dict, *, executor=None) -> tuple[TrackingProblem, di
     if unknown:
         raise ParameterError(f"spec: unknown section(s) {unknown}; valid: {', '.join(_SPEC_SECTIONS)}")
     g = _section(spec, "grid", ("n_coercive", "n_interaction"))
-    preset = load_preset(spec.get("preset", "pzt_90deg_smith2005"))
+    if "model" in spec and "preset" in spec:  # one name per concept: `model`, `preset` its alias
+        raise ParameterError("spec: give the model once (model = ...; preset is its old name)")
+    preset = load_preset(spec.get("model", spec.get("preset", "pzt_90deg_smith2005")))
     grid = dataclasses.replace(preset.grid, **g) if g else None
     plant = RodStrainPlant.from_preset(preset, grid=grid)
     c = _section(spec, "control", ("horizon", "n_pieces", "dt", "basis", "field_bounds", "rate_bound"))

@@ -17,7 +17,7 @@ __all__ = ["LAWS", "load_control_spec", "simulate_from_spec"]
 
 # ---------------------------------------------------------------------------- TOML specification
 _SPEC_KEYS = {
-    "plant": {"preset", "grid", "dt", "initial_state", "table"},
+    "plant": {"model", "preset", "grid", "dt", "initial_state", "table"},
     "inverse": {"parameter_error", "log_mean_error"},
     "controller": {"law", "lam", "eta", "e_max", "phi", "alpha", "beta", "rate_bound", "anti_windup"},
     "loop": {
@@ -59,6 +59,9 @@ def load_control_spec(path) -> dict:
             if not isinstance(spec[sec], dict):
                 raise ParameterError(f"{path}: [{sec}] must be a table")
             reject_unknown(f"{path} [{sec}]", spec[sec], keys)
+    plant = spec.get("plant", {})
+    if "model" in plant and "preset" in plant:  # one name per concept: `model`, `preset` its alias
+        raise ParameterError(f"{path} [plant]: give the model once (model = ...; preset is its old name)")
     return spec
 
 
@@ -92,7 +95,8 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)  # small grids: stated in the docs
         plant, inv, rod = build_sliding_mode_models(
-            plant_s.get("preset", "pzt_90deg_smith2005"), grid=grid, dt=dt, control_every=n_every,
+            plant_s.get("model", plant_s.get("preset", "pzt_90deg_smith2005")),
+            grid=grid, dt=dt, control_every=n_every,
             inverse_error=inv_s.get("parameter_error", 0.0),
             log_mean_error=bool(inv_s.get("log_mean_error", False)),
             table=plant_s.get("table", "naive"),
