@@ -10,7 +10,7 @@ and ``hemkit._kernels``, never plants, loops or controllers. Names load on first
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import attach
 
 #: module -> the public names it defines (imported on first access)
 _EXPORTS = {
@@ -23,7 +23,6 @@ _EXPORTS = {
     ),
     "rate_limited": ("RateLimitedInverseResponse", "count_reversals", "invert_rate_limited"),
 }
-_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "ContractCompensator",
@@ -36,16 +35,4 @@ __all__ = [
     "worst_case_forward_calls",
 ]
 
-
-def __getattr__(name: str):
-    """Import a public name on first access (PEP 562)."""
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = attach(__name__, _EXPORTS)

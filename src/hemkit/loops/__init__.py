@@ -22,7 +22,7 @@ Names are loaded on first use (``import hemkit.loops`` compiles nothing).
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import attach
 
 _EXPORTS = {
     "sliding_mode": ("COUPLINGS", "KernelPlan", "build_sliding_mode_models", "simulate_closed_loop"),
@@ -30,19 +30,7 @@ _EXPORTS = {
     "spec": ("LAWS", "load_control_spec", "simulate_from_spec"),
     "adaptive": ("AdaptiveResponse", "SineReference", "regressor_gram", "simulate_adaptive"),
 }
-_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
 
-__all__ = sorted(_WHERE)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 
-
-def __getattr__(name):
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'hemkit.loops' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = attach(__name__, _EXPORTS)

@@ -9,7 +9,7 @@ calibration. Names load on first access (PEP 562), so ``hemkit.models.registry``
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import attach
 
 #: module -> the public names it defines (imported on first access)
 _EXPORTS = {
@@ -28,7 +28,6 @@ _EXPORTS = {
     "sma": ("ShapeMemoryAlloy", "SmaThermalState", "ThermalShapeMemoryAlloy"),
     "threshold": ("SlowInputFerroelectric180", "ThresholdState"),
 }
-_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
 
 __all__ = [
     "METHODS",
@@ -51,16 +50,4 @@ __all__ = [
     "unregister_model",
 ]
 
-
-def __getattr__(name: str):
-    """Import a public name on first access (PEP 562)."""
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = attach(__name__, _EXPORTS)

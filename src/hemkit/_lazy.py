@@ -1,0 +1,29 @@
+"""Lazily loaded package namespaces (PEP 562), written once for every subpackage.
+
+``__getattr__, __dir__ = attach(__name__, {"module": ("Name", ...)})`` in a package's
+``__init__`` imports ``package.module`` only when one of its names is first accessed, and caches
+the value in the package namespace so later look-ups cost nothing (scipy's pattern).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+
+def attach(package: str, exports: dict[str, tuple[str, ...]]):
+    """PEP 562 ``__getattr__`` and ``__dir__`` for ``package`` from ``module -> names``."""
+    where = {name: module for module, names in exports.items() for name in names}
+
+    def __getattr__(name: str):
+        module = where.get(name)
+        if module is None:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        value = getattr(importlib.import_module(f"{package}.{module}"), name)
+        setattr(sys.modules[package], name, value)
+        return value
+
+    def __dir__():
+        return sorted(set(vars(sys.modules[package])) | set(where))
+
+    return __getattr__, __dir__
