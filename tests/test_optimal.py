@@ -304,3 +304,18 @@ def test_spec_names_the_model_with_model_and_keeps_preset_as_alias(tmp_path):
     assert default.plant.material.piezoelectric_constant != 1e-10
     with pytest.raises(hk.ParameterError, match="give the model once"):
         problem_from_spec({**base, "model": str(other), "preset": "pzt_90deg_smith2005"})
+
+
+def test_rod_strain_plant_needs_the_90_degree_material_and_an_actuator(tmp_path):
+    from hemkit.plants import RodStrainPlant
+
+    assert RodStrainPlant.from_preset("pzt_90deg_smith2005", grid=GridParams(8, 8)) is not None
+    with pytest.raises(ParameterError, match="must be a ferro90 model with an \\[actuator\\] section"):
+        RodStrainPlant.from_preset("pzt_180deg_smith2005")
+    src = (Path(hk.__file__).parent / "presets" / "pzt_90deg_smith2005.toml").read_text(encoding="utf-8")
+    head, sep, _ = src.partition("[actuator]")
+    assert sep  # the preset has the section this test removes
+    bare = tmp_path / "no_actuator.toml"
+    bare.write_text(head, encoding="utf-8")
+    with pytest.raises(ParameterError, match="must be a ferro90 model with an \\[actuator\\] section"):
+        RodStrainPlant.from_preset(str(bare))

@@ -91,7 +91,7 @@ class RodStrainPlant:
         density by its mass so it integrates to exactly 1; False keeps the raw quadrature mass.
         """
         p = preset if isinstance(preset, Preset) else load_preset(preset)
-        if p.kind != "ferro90" or p.actuator is None:
+        if not isinstance(p.material, Ferro90Material) or p.actuator is None:  # the 90-degree strain HEM
             raise ParameterError(f"preset {p.name!r} must be a ferro90 model with an [actuator] section")
         g = dataclasses.replace(grid or p.grid, renormalize=bool(renormalize))
         return cls(p.material, p.densities, p.actuator, g)
