@@ -29,8 +29,7 @@ kernel ahead of timing-sensitive work. hemkit leaves numba's configuration alone
 
 from __future__ import annotations
 
-import importlib
-
+from ._lazy import attach
 from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
 
 __version__ = "0.2.0"
@@ -123,8 +122,6 @@ _EXPORTS = {
         "load_preset",
     ),
 }
-_LAZY = {name: module for module, names in _EXPORTS.items() for name in names}
-
 #: subpackages and modules reachable as attributes (``hemkit.calibrate``, ``hemkit.rates``, ...)
 _SUBMODULES = frozenset(
     {
@@ -225,19 +222,4 @@ __all__ = [
     "worst_case_forward_calls",
 ]
 
-
-def __getattr__(name: str):
-    """Import a public name or subpackage on first access (PEP 562)."""
-    module = _LAZY.get(name)
-    if module is not None:
-        value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    elif name in _SUBMODULES:
-        value = importlib.import_module(f"{__name__}.{name}")
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value  # later lookups skip this function
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__) | _SUBMODULES)
+__getattr__, __dir__ = attach(__name__, _EXPORTS, _SUBMODULES)

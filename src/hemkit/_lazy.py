@@ -11,19 +11,25 @@ import importlib
 import sys
 
 
-def attach(package: str, exports: dict[str, tuple[str, ...]]):
-    """PEP 562 ``__getattr__`` and ``__dir__`` for ``package`` from ``module -> names``."""
+def attach(package: str, exports: dict[str, tuple[str, ...]], submodules=frozenset()):
+    """PEP 562 ``__getattr__`` and ``__dir__`` for ``package`` from ``module -> names``.
+
+    ``submodules`` names subpackages/modules reachable as attributes (imported on access).
+    """
     where = {name: module for module, names in exports.items() for name in names}
 
     def __getattr__(name: str):
         module = where.get(name)
-        if module is None:
+        if module is not None:
+            value = getattr(importlib.import_module(f"{package}.{module}"), name)
+        elif name in submodules:
+            value = importlib.import_module(f"{package}.{name}")
+        else:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
-        value = getattr(importlib.import_module(f"{package}.{module}"), name)
-        setattr(sys.modules[package], name, value)
+        setattr(sys.modules[package], name, value)  # later look-ups skip __getattr__
         return value
 
     def __dir__():
-        return sorted(set(vars(sys.modules[package])) | set(where))
+        return sorted(set(vars(sys.modules[package])) | set(where) | set(submodules))
 
     return __getattr__, __dir__
