@@ -11,6 +11,7 @@ from .exceptions import ParameterError
 
 __all__ = [
     "as_finite_array",
+    "as_real_scalar",
     "check_choice",
     "check_finite",
     "check_int",
@@ -35,6 +36,20 @@ def check_finite(name: str, value) -> float:
     if not math.isfinite(v):
         raise ParameterError(f"{name} must be finite, got {v!r}")
     return v
+
+
+def as_real_scalar(name: str, value, hint: str = "") -> float:
+    """One real number from ``value`` (a Python or NumPy scalar, or a 0-d array), else ParameterError.
+
+    Bools, strings and arrays with elements are refused; finiteness is the caller's check (the
+    streaming kernels reject a non-finite value themselves). ``hint`` follows "one real number".
+    """
+    if isinstance(value, bool | str | bytes) or np.ndim(value) != 0:
+        raise ParameterError(f"{name} must be one real number{hint}, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be one real number{hint}, got {value!r}") from None
 
 
 def check_positive(name: str, value, *, allow_zero: bool = False) -> float:

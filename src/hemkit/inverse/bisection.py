@@ -20,7 +20,7 @@ import numpy as np
 from .._kernels import inverse as _k
 from .._kernels import realtime as _kr
 from .._kernels.search import ceil_log2
-from .._validate import as_finite_array, check_choice, check_finite, check_int, check_timepts
+from .._validate import as_finite_array, as_real_scalar, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..models import realtime as _rt
 from ..models.base import HemState, HysteresisModel
@@ -421,13 +421,8 @@ class ContractCompensator(ContractStreaming, InverseCompensator):
 
 
 def _as_target(y) -> float:
-    """One real number from ``y`` (a Python or NumPy scalar, 0-d array), else ParameterError."""
-    if isinstance(y, bool | str | bytes) or np.ndim(y) != 0:
-        raise ParameterError(f"y_desired must be one real number, got {y!r}")
-    try:
-        return float(y)
-    except (TypeError, ValueError):
-        raise ParameterError(f"y_desired must be one real number, got {y!r}") from None
+    """One real number from ``y`` (the desired output), else ParameterError."""
+    return as_real_scalar("y_desired", y)
 
 
 def _fast_invert(fn, buf):

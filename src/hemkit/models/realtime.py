@@ -18,6 +18,7 @@ import numpy as np
 
 from .._kernels import realtime as _kr
 from .._memory import aligned_empty
+from .._validate import as_real_scalar
 from ..exceptions import ParameterError
 from .base import HemState, HysteresisModel
 
@@ -327,10 +328,5 @@ def _deepcopy_rebinding(obj, memo, make_step):
 
 
 def _as_float(u) -> float:
-    """One real number from ``u`` (a Python or NumPy scalar, or a 0-d array), else ParameterError."""
-    if isinstance(u, bool | str | bytes) or np.ndim(u) != 0:
-        raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}")
-    try:
-        return float(u)
-    except (TypeError, ValueError):
-        raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
+    """One real number from ``u`` (the input [V/m]), else ParameterError."""
+    return as_real_scalar("u", u, " (the input [V/m])")
