@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from hemkit.reproduce import ch2, ch3
+from hemkit.reproduce import _inverse_case, ch2, ch3
 
 
 def test_table_2_2_sentence_is_computed_from_the_bytes():
@@ -43,7 +43,7 @@ def test_hold_creep_measures_the_change_at_constant_field():
 
 def test_first_inverse_input_is_the_one_that_made_the_initial_state():
     inv = SimpleNamespace(inputs=np.array([-1.0, -1.0, 0.5]))
-    u = ch3._with_first_input(inv, -1.5)
+    u = _inverse_case._with_first_input(inv, -1.5)
     assert u.tolist() == [-1.5, -1.0, 0.5] and inv.inputs[0] == -1.0
 
 
