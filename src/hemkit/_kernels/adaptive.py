@@ -203,7 +203,7 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
 
 
 @jit
-def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables, xtol, max_eval, out):
+def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
 
     Bracket from u_prev: P(u) >= P(u_prev) above u_prev, so F(r - c P(u_prev)) has the
@@ -217,7 +217,11 @@ def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, t
     smaller |F| is returned once the bracket is below ``xtol``. Negative weights can make P
     decreasing somewhere; the bracket is then expanded until F changes sign and bisection
     still converges to a root (possibly one of several).
+
+    ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables): the plant's grid and
+    cell rule as :func:`eval_weighted` takes them (packed, issue 21).
     """
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
     p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     f = u_prev + c * p - r
     n_eval = 1
@@ -287,27 +291,7 @@ def solve_exact(r, c, u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, t
 
 
 @jit
-def solve_newton(
-    r,
-    c,
-    u_prev,
-    x,
-    ei,
-    fc,
-    w,
-    rule,
-    law,
-    params,
-    h,
-    g_lo,
-    inv_h,
-    tables,
-    tol,
-    fd_rel,
-    max_iter,
-    max_halvings,
-    out,
-):
+def solve_newton(r, c, u_prev, x, w, cells, newton, out):
     """The seed's solve (sec. 5.4.1): damped Newton on F(u) with a forward-difference slope.
 
     Initial guess (5.19): u0 = r - c P(u_prev). Each Newton step is halved (up to
@@ -315,7 +299,10 @@ def solve_newton(
     ``max_halvings = 0`` takes every full step (plain Newton). Stops when
     |F/c| <= ``tol`` (force units), when no decrease is found, or after ``max_iter`` steps,
     keeping the last iterate. The difference step is ``fd_rel * max(|u|, 1)`` V/m.
+    ``cells`` as :func:`solve_exact`; ``newton`` = (tol, fd_rel, max_iter, max_halvings).
     """
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
+    tol, fd_rel, max_iter, max_halvings = newton
     p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     u = r - c * p
     p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
@@ -376,6 +363,8 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
      xi_min, xi_max, ad, bd, f_decay, f_gain) = loop  # fmt: skip
     x, ei, fc, basis_i, basis_c, rule, law, params, g_lo, inv_h, tables = plant
     solver, xtol, max_eval, newton_tol, newton_fd, newton_iter = solve
+    cells = (ei, fc, rule, law, params, h, g_lo, inv_h, tables)
+    newton = (newton_tol, newton_fd, newton_iter, 30 if solver == SOLVE_NEWTON else 0)
     xi_true, xi = weights
     s, v, w, tmp, row, reg, res = work
     out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval = outputs
@@ -394,47 +383,9 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
         combined_weights(xi, basis_i, basis_c, tmp, w, rule)
         r = cgain * k1
         if solver == SOLVE_EXACT:
-            u = solve_exact(
-                r,
-                cgain,
-                u_prev,
-                x,
-                ei,
-                fc,
-                w,
-                rule,
-                law,
-                params,
-                h,
-                g_lo,
-                inv_h,
-                tables,
-                xtol,
-                max_eval,
-                res,
-            )
+            u = solve_exact(r, cgain, u_prev, x, w, cells, xtol, max_eval, res)
         else:
-            u = solve_newton(
-                r,
-                cgain,
-                u_prev,
-                x,
-                ei,
-                fc,
-                w,
-                rule,
-                law,
-                params,
-                h,
-                g_lo,
-                inv_h,
-                tables,
-                newton_tol,
-                newton_fd,
-                newton_iter,
-                30 if solver == SOLVE_NEWTON else 0,
-                res,
-            )
+            u = solve_newton(r, cgain, u_prev, x, w, cells, newton, res)
         commit_regressors(u, x, ei, fc, basis_i, basis_c, rule, law, params, h, g_lo, inv_h, tables, row, reg)
         pb = 0.0
         pbhat = 0.0

@@ -479,28 +479,15 @@ def solve_control_input(
     w = np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size)
     _k.combined_weights(xi, pl.bi, pl.bc, np.empty((basis.n_alpha, pl.fc.size)), w, pl.rule)
     out = np.empty(2)
-    args = (
-        pl.x,
-        pl.ei,
-        pl.fc,
-        w,
-        pl.rule,
-        pl.law.code,
-        pl.law.params,
-        dt,
-        pl.g_lo,
-        pl.inv_h,
-        pl.tables,
-    )
+    cells = (pl.ei, pl.fc, pl.rule, pl.law.code, pl.law.params, dt, pl.g_lo, pl.inv_h, pl.tables)
     r = gain * check_finite("target", target)
     u0 = check_finite("previous_input", previous_input)
     if solver == "exact":
-        u = _k.solve_exact(
-            r, gain, u0, *args, check_positive("xtol", xtol), check_int("max_eval", max_eval, minimum=3), out
-        )
+        xtol = check_positive("xtol", xtol)
+        u = _k.solve_exact(r, gain, u0, pl.x, w, cells, xtol, check_int("max_eval", max_eval, minimum=3), out)
     else:
-        halvings = 30 if solver == "newton" else 0
-        u = _k.solve_newton(r, gain, u0, *args, 1e-6, 1.4901161193847656e-08, 20, halvings, out)
+        newton = (1e-6, 1.4901161193847656e-08, 20, 30 if solver == "newton" else 0)
+        u = _k.solve_newton(r, gain, u0, pl.x, w, cells, newton, out)
     return float(u), float(out[0]), int(out[1])
 
 
