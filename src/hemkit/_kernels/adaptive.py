@@ -1,6 +1,7 @@
 """Closed loop of the composite adaptive controller (seed Ch. 5), compiled.
 
-Plant: the stage (5.2) driven by the 180-degree HEM. State layout as in ``ferro180``:
+Plant: an n-state linear system (the stage (5.2) is n = 2) driven by the 180-degree HEM's
+force; the controller's design model is the stage. HEM state layout as in ``ferro180``:
 ``x[j * nc + l]`` is x+ at interaction node j and coercive node l. The density basis
 Phi_k(E_I, F_c) = phi_i(E_I) psi_m(F_c) (eq. 5.16) enters through the separable quadrature
 factors ``basis_i[i, j] = q_j phi_i(E_I^j)`` and ``basis_c[m, l] = q_l psi_m(F_c^l)``; the
@@ -339,10 +340,12 @@ def solve_newton(r, c, u_prev, x, w, cells, newton, out):
 def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
     """Whole closed-loop time loop (eqs. 5.2, 5.4-5.7, 5.10-5.13) on a uniform step ``h``.
 
-    ``s`` = (y1, y2, K): stage state and the filtered known part K = H[k + lam y2] with
-    H = 1/(s + lam), so that y2 = K + V xi exactly (V = H[W]); ``s`` advances by
-    s <- ad s + bd (F, f0) with F = (b/eta) u - b P_R + P_B the stage force and
-    f0 = (b/eta) u - b P_R (ZOH: exact for inputs held over the step). ``v`` = V, advanced
+    ``s`` = (plant state, K): the n plant states and the filtered known part
+    K = H[k + lam y2] with H = 1/(s + lam), so that y2 = K + V xi exactly (V = H[W]); the
+    measured (y1, y2) = ``c_out`` s (for the stage (5.2) s = (y1, y2, K) and ``c_out`` picks
+    the first two entries); ``s`` advances by s <- ad s + bd (F, f0) with
+    F = (b/eta) u - b P_R + P_B the force and f0 = (b/eta) u - b P_R (ZOH: exact for inputs
+    held over the step). ``v`` = V, advanced
     by v <- f_decay v + f_gain W. Adaptation: explicit Euler of gamma W z2; the composite
     term -G V e, e = V xi - (y2 - K), explicitly or (``implicit_prediction``) linearly
     implicitly; then clipped to [xi_min, xi_max] if ``project``. Outputs per time n: s, u, xi (before
@@ -352,29 +355,35 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
 
     - ``reference`` = (yd, yd', yd'');
     - ``loop`` = (h, a1, a2, b, eta, P_R, c1, c2, gamma, G, composite, implicit_prediction,
-      project, xi_min, xi_max, ad, bd, f_decay, f_gain);
+      project, xi_min, xi_max, ad, bd, c_out, f_decay, f_gain) with ad (n + 1, n + 1),
+      bd (n + 1, 2), c_out (2, n + 1);
     - ``plant`` = (x, ei, fc, basis_i, basis_c, rule, law, params, g_lo, inv_h, tables);
     - ``solve`` = (solver, xtol, max_eval, newton_tol, newton_fd, newton_iter);
-    - ``weights`` = (xi_true, xi); ``work`` = (s, v, w, tmp, row, reg, res);
+    - ``weights`` = (xi_true, xi); ``work`` = (s, v, w, tmp, row, reg, res, s_new);
     - ``outputs`` = (s, u, xi, W, e, P_B, P_B_hat, residual, evaluations).
     """
     yd, yd1, yd2 = reference
     (h, a1, a2, b, eta, pr, c1, c2, gamma, gpred, composite, implicit_prediction, project,
-     xi_min, xi_max, ad, bd, f_decay, f_gain) = loop  # fmt: skip
+     xi_min, xi_max, ad, bd, c_out, f_decay, f_gain) = loop  # fmt: skip
     x, ei, fc, basis_i, basis_c, rule, law, params, g_lo, inv_h, tables = plant
     solver, xtol, max_eval, newton_tol, newton_fd, newton_iter = solve
     cells = (ei, fc, rule, law, params, h, g_lo, inv_h, tables)
     newton = (newton_tol, newton_fd, newton_iter, 30 if solver == SOLVE_NEWTON else 0)
     xi_true, xi = weights
-    s, v, w, tmp, row, reg, res = work
+    s, v, w, tmp, row, reg, res, s_new = work
     out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval = outputs
     nt = yd.shape[0]
     nb = xi.shape[0]
+    ns = s.shape[0]
+    kf = ns - 1  # index of the filter state K
     cgain = eta / b
     u_prev = 0.0
     for n in range(nt):
-        y1 = s[0]
-        y2 = s[1]
+        y1 = 0.0
+        y2 = 0.0
+        for j in range(ns):
+            y1 += c_out[0, j] * s[j]
+            y2 += c_out[1, j] * s[j]
         z1 = y1 - yd[n]
         alpha1 = -c1 * z1
         z2 = y2 - yd1[n] - alpha1
@@ -394,10 +403,10 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
             pb += xi_true[k] * reg[k]
             pbhat += xi[k] * reg[k]
             vxi += v[k] * xi[k]
-        e = vxi - (y2 - s[2])  # (5.11)
+        e = vxi - (y2 - s[kf])  # (5.11)
         out_s[0, n] = y1
         out_s[1, n] = y2
-        out_s[2, n] = s[2]
+        out_s[2, n] = s[kf]
         out_u[n] = u
         out_e[n] = e
         out_pb[n] = pb
@@ -410,15 +419,16 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
         u_prev = u
         if n == nt - 1:
             break
-        s_k = s[2]
+        s_k = s[kf]
         f0 = u / cgain - b * pr
         force = f0 + pb
-        s0 = ad[0, 0] * y1 + ad[0, 1] * y2 + ad[0, 2] * s[2] + bd[0, 0] * force + bd[0, 1] * f0
-        s1 = ad[1, 0] * y1 + ad[1, 1] * y2 + ad[1, 2] * s[2] + bd[1, 0] * force + bd[1, 1] * f0
-        s2 = ad[2, 0] * y1 + ad[2, 1] * y2 + ad[2, 2] * s[2] + bd[2, 0] * force + bd[2, 1] * f0
-        s[0] = s0
-        s[1] = s1
-        s[2] = s2
+        for i in range(ns):
+            acc = 0.0
+            for j in range(ns):
+                acc += ad[i, j] * s[j]
+            s_new[i] = acc + bd[i, 0] * force + bd[i, 1] * f0
+        for i in range(ns):
+            s[i] = s_new[i]
         for k in range(nb):
             xi[k] += h * gamma * reg[k] * z2
         if composite:

@@ -26,6 +26,7 @@ from ..controllers.adaptive import (
 )
 from ..exceptions import ParameterError
 from ..params import GridParams
+from ..plants.linear import LinearActuator
 from ..plants.stage import NanopositioningStage
 
 __all__ = ["AdaptiveResponse", "SineReference", "regressor_gram", "simulate_adaptive", "warmup_adaptive"]
@@ -79,7 +80,7 @@ class AdaptiveResponse:
     inputs : ndarray (1, n)
         The field u [V/m] applied over [t_n, t_{n+1}).
     outputs : ndarray (2, n)
-        y1 [m] and y2 [m/s].
+        y1 [m] and y2 [m/s] (the plant's measured displacement and velocity).
     reference : ndarray (3, n)
         y_d, y_d', y_d''.
     weights : ndarray (n_basis, n)
@@ -97,6 +98,8 @@ class AdaptiveResponse:
         k1 - P_B_hat[u] - (b/eta) u reversed in sign: the control-law mismatch (force units).
     evaluations : ndarray (n,)
         Forward evaluations of the implicit solve per step.
+    plant : LinearActuator
+        The plant the loop ran on (the stage unless ``simulate_adaptive(plant=...)``).
     success, message : bool, str
         False (with a :class:`~hemkit.exceptions.HemkitWarning`) if the loop diverged to
         non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2.
@@ -118,6 +121,7 @@ class AdaptiveResponse:
     controller: AdaptiveController = field(repr=False)
     stage: NanopositioningStage = field(repr=False)
     final_state: np.ndarray = field(repr=False)
+    plant: LinearActuator | None = field(default=None, repr=False)
     output_names: tuple[str, ...] = ("displacement", "velocity")
     output_units: tuple[str, ...] = ("m", "m/s")
     success: bool = True
@@ -214,6 +218,7 @@ def simulate_adaptive(
     *,
     initial_state="depoled",
     integrator: str = "zoh",
+    plant: LinearActuator | None = None,
 ) -> AdaptiveResponse:
     """Run the adaptive closed loop (5.2), (5.4)-(5.7) or (5.13) on uniform ``timepts``.
 
@@ -239,6 +244,12 @@ def simulate_adaptive(
         of the composite term; 'euler': the seed's explicit Euler for the same sampled loop
         (its composite step is stable only while h G |V|^2 < 2; |V|^2 reaches ~700 here, so
         h G |V|^2 ~ 1.8 at the seed's step).
+    plant : LinearActuator, optional
+        The plant the loop runs on, dx/dt = F x + G w driven by the force
+        w = (b/eta) u - b P_R + P_B with displacement output y1 = c x (relative degree >= 2,
+        velocity y2 = c F x), e.g. a distributed actuator's reduced form. Default: ``stage``.
+        The controller keeps ``stage`` as its design model either way (its a1, a2 in (5.5)
+        and in the filter of K); the plant starts at rest.
 
     Returns
     -------
@@ -279,14 +290,16 @@ def simulate_adaptive(
         raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
     pl = _plant_arrays(model, basis, initial_state)
     lam = controller.filter_pole
-    # the stage's own discretisation of itself with the prediction filter state K
+    # the plant (default: the stage itself) with the design stage's prediction filter state K
+    _, _, c_out = stage.loop_system(lam, plant)
     if integrator == "zoh":
-        ad, bd = stage.discretize(h, "zoh", filter_pole=lam)
+        ad, bd = stage.discretize(h, "zoh", filter_pole=lam, plant=plant)
         f_decay = float(np.exp(-lam * h))
         f_gain = float(-np.expm1(-lam * h) / lam)
     else:
-        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam)
+        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam, plant=plant)
         f_decay, f_gain = 1.0 - h * lam, h
+    ns = ad.shape[0]
     c = controller
     lo, hi = (float(v) for v in c.weight_bounds)
     n = t.size
@@ -305,13 +318,13 @@ def simulate_adaptive(
               c.tracking_gains[0], c.tracking_gains[1], c.adaptation_gain,
               c.prediction_gain if composite else 0.0, composite, integrator == "zoh", c.projection,
               np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad), np.ascontiguousarray(bd),
-              f_decay, f_gain)  # fmt: skip
+              np.ascontiguousarray(c_out), f_decay, f_gain)  # fmt: skip
     plant_t = (pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule, pl.law.code, pl.law.params, pl.g_lo, pl.inv_h,
                pl.tables)  # fmt: skip
     solve_t = (_SOLVER_CODES[c.solver], c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter)
-    work = (np.zeros(3), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
+    work = (np.zeros(ns), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
             np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)), np.empty(nb),
-            np.empty(2))  # fmt: skip
+            np.empty(2), np.empty(ns))  # fmt: skip
     outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
     _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
     finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
@@ -342,6 +355,7 @@ def simulate_adaptive(
         controller=c,
         stage=stage,
         final_state=pl.x.reshape(pl.shape),
+        plant=stage if plant is None else plant,
     )
 
 

@@ -6,6 +6,9 @@ prediction filter H = 1/(s + lambda) of (5.24) with the stage: its state K obeys
 K' = -lambda K + a1 y1 + (a2 + lambda) y2 + f0, and :meth:`NanopositioningStage.discretize`
 with ``filter_pole=lambda`` returns that augmented system's step (state (y1, y2, K), forcings
 (F, f0) with F the stage force and f0 = F - P_B its known part).
+:meth:`NanopositioningStage.loop_system` builds the same augmentation for any n-state
+:class:`~hemkit.plants.linear.LinearActuator` driven by the stage force (a distributed
+plant's reduced form), the stage staying the controller's design model.
 
 Before issue 21 there were two classes (``actuators.NanopositioningStage`` and
 ``controllers.adaptive.AdaptiveStage``) with bit-identical ZOH matrices; ``AdaptiveStage`` is
@@ -17,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import check_choice, check_finite, check_positive
+from ..exceptions import ParameterError
 from .linear import DISCRETIZATIONS, LinearActuator, zoh
 
 __all__ = ["AdaptiveStage", "NanopositioningStage", "STAGE_DISCRETIZATIONS", "stage_zoh_matrices"]
@@ -85,11 +89,75 @@ class NanopositioningStage(LinearActuator):
         g = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
         return f, g
 
-    def discretize(self, h: float, method: str = "implicit_euler", filter_pole: float | None = None):
+    def loop_system(self, filter_pole: float, plant: LinearActuator | None = None):
+        """(F, G, C) of a plant driven by the stage force with this stage's prediction filter.
+
+        The adaptive law keeps this stage as its design model: the filter state K obeys
+        K' = -lambda K + a1 y1 + (a2 + lambda) y2 + f0 with this stage's a1, a2 and the
+        *measured* displacement y1 = c x and velocity y2 = c F_p x of ``plant``
+        (dx/dt = F_p x + G_p w, w the force (b/eta) u - b P_R + P_B). The augmented state is
+        (x, K), the forcings (w, f0), and C (2, n + 1) gives (y1, y2). Without ``plant`` the
+        plant is this stage (n = 2, the matrices of :meth:`filter_system`).
+
+        Parameters
+        ----------
+        filter_pole : float
+            lambda [1/s], > 0.
+        plant : LinearActuator, optional
+            n-state plant whose output is a displacement [m] with relative degree >= 2 from
+            the force (c G_p = 0), so that its velocity is c F_p x.
+
+        Returns
+        -------
+        F : ndarray (n + 1, n + 1)
+        G : ndarray (n + 1, 2)
+        C : ndarray (2, n + 1)
+
+        Raises
+        ------
+        ParameterError
+            If ``plant`` is not a LinearActuator or its output has c G_p != 0 (the velocity
+            would jump with the force).
+
+        Examples
+        --------
+        >>> st = NanopositioningStage(-5.4, -1.2)
+        >>> f, g, c = st.loop_system(0.1)
+        >>> bool((f == st.filter_system(0.1)[0]).all()), c.tolist()
+        (True, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        """
+        lam = check_positive("filter_pole", filter_pole)
+        p = self if plant is None else plant
+        if not isinstance(p, LinearActuator):
+            raise ParameterError(f"plant must be a LinearActuator (dx/dt = F x + G w), got {type(p).__name__}")
+        fp, gp, cp = p.state_matrix, p.input_vector, p.output_vector
+        cg = float(cp @ gp)
+        if abs(cg) > 1e-12 * float(np.abs(cp).sum() * np.abs(gp).sum()):
+            raise ParameterError(
+                f"the plant's output must have relative degree >= 2 from the force (C G = 0, a "
+                f"displacement), got C G = {cg:.6g}: its velocity C F x would jump with the force"
+            )
+        cv = cp @ fp
+        n = fp.shape[0]
+        f = np.zeros((n + 1, n + 1))
+        f[:n, :n] = fp
+        f[n, :n] = self.a1 * cp + (self.a2 + lam) * cv
+        f[n, n] = -lam
+        g = np.zeros((n + 1, 2))
+        g[:n, 0] = gp
+        g[n, 1] = 1.0
+        c = np.zeros((2, n + 1))
+        c[0, :n] = cp
+        c[1, :n] = cv
+        return f, g, c
+
+    def discretize(self, h: float, method: str = "implicit_euler", filter_pole: float | None = None,
+                   plant: LinearActuator | None = None):  # fmt: skip
         """(Phi, Gamma) of one step ``h`` [s]; with ``filter_pole`` the filter-augmented system.
 
         ``method`` is one of :data:`STAGE_DISCRETIZATIONS`. Without ``filter_pole`` Gamma has
-        shape (2,) (one forcing) as for every :class:`LinearActuator`; with it (3, 2).
+        shape (2,) (one forcing) as for every :class:`LinearActuator`; with it (3, 2), or
+        (n + 1, 2) for an n-state ``plant`` under this stage's filter (:meth:`loop_system`).
         """
         if filter_pole is None and method != "explicit_euler":
             return super().discretize(h, method)
@@ -97,8 +165,10 @@ class NanopositioningStage(LinearActuator):
         check_choice("discretization", method, STAGE_DISCRETIZATIONS)
         if filter_pole is None:
             f, g = self.state_matrix, self.input_vector
-        else:
+        elif plant is None:
             f, g = self.filter_system(filter_pole)
+        else:
+            f, g, _ = self.loop_system(filter_pole, plant)
         n = f.shape[0]
         if method == "zoh":
             return zoh(f, g, h)
