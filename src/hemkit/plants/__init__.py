@@ -6,6 +6,9 @@ What lives here
   discretisations and :class:`RodActuator`, the rod of seed eq. (4.3) (Chapter 4's plant).
 - :mod:`~hemkit.plants.stage`: :class:`NanopositioningStage`, the stage of eq. (5.2), also
   discretised with the adaptive loop's prediction filter (Chapter 5's plant).
+- :mod:`~hemkit.plants.distributed`: :class:`DistributedRod`, the rod as a longitudinal elastic
+  continuum (linear finite elements, tip mass/spring/dashpot, HEM eigenstrain on [0, L_p]) and
+  its modal reduction (seed Ch. 7 future work; docs/distributed-plant.md).
 - :mod:`~hemkit.plants.rod_strain`: :class:`RodStrainPlant`, the rod with the 90-degree strain
   HEM and its discrete adjoint (Chapter 6's plant).
 
@@ -27,6 +30,7 @@ _EXPORTS = {
     "linear": ("DISCRETIZATIONS", "LinearActuator", "RodActuator", "zoh"),
     "stage": ("AdaptiveStage", "NanopositioningStage", "STAGE_DISCRETIZATIONS", "stage_zoh_matrices"),
     "rod_strain": ("RodStrainPlant", "rod_actuator_coefficients"),
+    "distributed": ("DistributedRod",),
 }
 
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)

@@ -5,13 +5,18 @@ dy/dt = a y + b eps_mat[E], with a = -(A + s_E L k)/(s_E L c) and b = A/(s_E L c
 of eq. (5.2) is :class:`hemkit.plants.stage.NanopositioningStage`.
 
 Both are linear systems dx/dt = F x + G w in a scalar forcing w (the material strain for the
-rod, the field/polarization forcing for the stage), observed through y = C x. Two exact-in-form
-one-step discretisations over a step h, both of the form x_{k+1} = Phi x_k + Gamma w_{k+1}:
+rod, the field/polarization forcing for the stage), observed through y = C x + D w (D = 0 for
+the lumped plants; the reduced distributed rod, :mod:`hemkit.plants.distributed`, carries its
+static correction in D). Three one-step discretisations over a step h, all of the form
+x_{k+1} = Phi x_k + Gamma w_{k+1}:
 
 - ``'implicit_euler'`` (seed eqs. 4.24-4.25): Phi = (I - h F)^{-1}, Gamma = h (I - h F)^{-1} G;
 - ``'zoh'``: the exact solution when w is held constant over the step (w_{k+1} on
   (t_k, t_{k+1}]): Phi = expm(F h), Gamma = int_0^h expm(F s) ds G, from one augmented
-  matrix exponential (valid for singular F).
+  matrix exponential (valid for singular F);
+- ``'trapezoidal'``: x_{k+1} - x_k = h F (x_k + x_{k+1})/2 + h G w_{k+1}: Phi = (I - hF/2)^{-1}
+  (I + hF/2), Gamma = h (I - hF/2)^{-1} G. A-stable and, for an undamped mechanical system,
+  energy-conserving (the Newmark average-acceleration rule; docs/distributed-plant.md).
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ __all__ = ["DISCRETIZATIONS", "LinearActuator", "RodActuator", "zoh"]
 DISCRETIZATIONS = {
     "implicit_euler": "x_{k+1} = (I - hF)^{-1} (x_k + h G w_{k+1}) (seed eqs. 4.24-4.25)",
     "zoh": "exact for w held constant over the step (matrix exponential)",
+    "trapezoidal": "x_{k+1} - x_k = h F (x_k + x_{k+1})/2 + h G w_{k+1} (energy-conserving)",
 }
 
 
@@ -44,12 +50,15 @@ class LinearActuator:
     input_vector : ndarray, shape (n,)
         G (units of x per unit w per second).
     output_vector : ndarray, shape (n,)
-        C: y = C x.
+        C: y = C x + D w.
+    feedthrough : float, default 0
+        D (units of y per unit w): the direct term, e.g. a reduced model's static correction.
     """
 
     state_matrix: np.ndarray
     input_vector: np.ndarray
     output_vector: np.ndarray
+    feedthrough: float = 0.0
 
     def __post_init__(self):
         f = as_finite_array("state_matrix", self.state_matrix)
@@ -64,11 +73,50 @@ class LinearActuator:
         object.__setattr__(self, "state_matrix", f)
         object.__setattr__(self, "input_vector", g)
         object.__setattr__(self, "output_vector", c)
+        object.__setattr__(self, "feedthrough", check_finite("feedthrough", self.feedthrough))
 
     @property
     def n_states(self) -> int:
         """Number of states n."""
         return self.state_matrix.shape[0]
+
+    @property
+    def static_gain(self) -> float:
+        """DC gain -C F^{-1} G + D: the steady output per unit constant forcing (inf if F is singular)."""
+        try:
+            xs = np.linalg.solve(self.state_matrix, self.input_vector)
+        except np.linalg.LinAlgError:
+            return float("inf")
+        return float(-(self.output_vector @ xs) + self.feedthrough)
+
+    def equilibrium_state(self, output: float) -> np.ndarray:
+        """The equilibrium state x (F x + G w = 0 for a constant w) whose C x equals ``output``.
+
+        The loop starts the plant here (the seed starts the rod on the reference, y(0) = y_d(0)).
+        For one state with C = 1 this is exactly ``[output]``. Raises ParameterError when no
+        equilibrium has C x != 0 (F singular or C orthogonal to the static shape).
+        """
+        y = check_finite("output", output)
+        try:
+            xs = -np.linalg.solve(self.state_matrix, self.input_vector)
+        except np.linalg.LinAlgError:
+            xs = None
+        cx = None if xs is None else float(self.output_vector @ xs)
+        if not cx:
+            if self.n_states == 1 and self.output_vector[0] != 0.0:  # a = 0: any x is an equilibrium
+                return np.array([y / self.output_vector[0]])
+            raise ParameterError("the plant has no equilibrium with a non-zero output C x (F singular?)")
+        return (xs / cx) * y
+
+    def frequency_response(self, omega) -> np.ndarray:
+        """G(j omega) = C (j omega I - F)^{-1} G + D at angular frequencies ``omega`` [rad/s]."""
+        w = as_finite_array("omega", omega, ndim=1)
+        n = self.n_states
+        out = np.empty(w.size, dtype=complex)
+        for i, wi in enumerate(w):
+            out[i] = self.output_vector @ np.linalg.solve(1j * wi * np.eye(n) - self.state_matrix,
+                                                          self.input_vector) + self.feedthrough  # fmt: skip
+        return out
 
     def discretize(self, h: float, method: str = "implicit_euler") -> tuple[np.ndarray, np.ndarray]:
         """(Phi, Gamma) of x_{k+1} = Phi x_k + Gamma w_{k+1} over a step ``h`` [s].
@@ -77,7 +125,7 @@ class LinearActuator:
         ----------
         h : float
             Step [s], > 0.
-        method : {'implicit_euler', 'zoh'}
+        method : {'implicit_euler', 'zoh', 'trapezoidal'}
 
         Returns
         -------
@@ -99,6 +147,9 @@ class LinearActuator:
             m = np.eye(n) - h * f
             phi = np.linalg.solve(m, np.eye(n))
             return phi, h * (phi @ g)
+        if method == "trapezoidal":
+            m = np.eye(n) - 0.5 * h * f
+            return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), h * np.linalg.solve(m, g)
         return zoh(f, g, h)
 
     def simulate(self, timepts, forcing, initial_state=None, method: str = "implicit_euler") -> np.ndarray:
