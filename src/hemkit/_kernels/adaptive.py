@@ -348,8 +348,9 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
     held over the step). ``v`` = V, advanced
     by v <- f_decay v + f_gain W. Adaptation: explicit Euler of gamma W z2; the composite
     term -G V e, e = V xi - (y2 - K), explicitly or (``implicit_prediction``) linearly
-    implicitly; then clipped to [xi_min, xi_max] if ``project``. Outputs per time n: s, u, xi (before
-    the update at n), W, e, P_B, P_B_hat, the control-law residual and solver evaluations.
+    implicitly; then clipped to [xi_min, xi_max] if ``project``. Outputs per time n: (y1, y2, s)
+    (``out_s`` has n + 3 rows), u, xi (before the update at n), W, e, P_B, P_B_hat, the
+    control-law residual and solver evaluations.
 
     Packed arguments (tuples, unpacked once here; built by ``hemkit.loops.adaptive``):
 
@@ -406,7 +407,8 @@ def run_adaptive(reference, loop, plant, solve, weights, work, outputs):
         e = vxi - (y2 - s[kf])  # (5.11)
         out_s[0, n] = y1
         out_s[1, n] = y2
-        out_s[2, n] = s[kf]
+        for j in range(ns):
+            out_s[2 + j, n] = s[j]
         out_u[n] = u
         out_e[n] = e
         out_pb[n] = pb

@@ -171,3 +171,67 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
             grad_u[n] += mp * v0 + mm * v1
             lp = mp
             lm = mm
+
+
+@jit
+def lti_strain(inputs, sum_diff, sum_total, material, linear, eps_mat, y, x):
+    """Material strain (2.27) into an n-state linear part (implicit Euler); y[0] = y0.
+
+    ``material`` = (c0, d, eps_Delta_R) as :func:`rod_strain`; ``linear`` = (phi, gamma, c,
+    dt, x0, y0): x_n = phi x_{n-1} + gamma eps_n, y_n = c . x_n + dt eps_n (n >= 1) from
+    x_0 = x0, phi = (I - hF)^{-1}, gamma = h phi G (the rod (6.11) is n = 1, phi = alpha,
+    gamma = beta, c = 1, dt = 0). ``x`` is scratch of 2 n.
+    """
+    c0, d, eps_delta = material
+    phi, gamma, c, dt, x0, y0 = linear
+    nt = inputs.shape[0]
+    ns = x0.shape[0]
+    for n in range(nt):
+        eps_mat[n] = c0 + d * inputs[n] * sum_diff[n] + eps_delta * sum_total[n]
+    for i in range(ns):
+        x[i] = x0[i]
+    y[0] = y0
+    for n in range(1, nt):
+        e = eps_mat[n]
+        for i in range(ns):
+            acc = gamma[i] * e
+            for j in range(ns):
+                acc += phi[i, j] * x[j]
+            x[ns + i] = acc
+        acc = dt * e
+        for i in range(ns):
+            x[i] = x[ns + i]
+            acc += c[i] * x[i]
+        y[n] = acc
+
+
+@jit
+def lti_adjoint(inputs, sum_diff, material, linear, grad_y, grad_u, g_diff, g_total, p):
+    """Adjoint of :func:`lti_strain`: seeds ``grad_y[n]`` = dJ/dy_n -> sums and direct terms.
+
+    p_n = dJ/dx_n = c grad_y[n] + phi^T p_{n+1} (p_{N+1} = 0) and
+    dJ/d eps_n = gamma . p_n + dt grad_y[n]; then as :func:`rod_adjoint`. ``p`` is scratch
+    of 2 n.
+    """
+    c0, d, eps_delta = material
+    phi, gamma, c, dt, x0, y0 = linear
+    nt = inputs.shape[0]
+    ns = x0.shape[0]
+    for i in range(2 * ns):
+        p[i] = 0.0
+    g_diff[0] = 0.0
+    g_total[0] = 0.0
+    for n in range(nt - 1, 0, -1):
+        gy = grad_y[n]
+        ge = dt * gy
+        for i in range(ns):
+            acc = c[i] * gy
+            for j in range(ns):
+                acc += phi[j, i] * p[j]
+            p[ns + i] = acc
+        for i in range(ns):
+            p[i] = p[ns + i]
+            ge += gamma[i] * p[i]
+        g_diff[n] = ge * d * inputs[n]
+        g_total[n] = ge * eps_delta
+        grad_u[n] += ge * d * sum_diff[n]

@@ -83,6 +83,9 @@ class AdaptiveResponse:
         y1 [m] and y2 [m/s] (the plant's measured displacement and velocity).
     reference : ndarray (3, n)
         y_d, y_d', y_d''.
+    states : ndarray (n_states, n)
+        The plant's state at t_n ((y1, y2) for the stage; modal coordinates for a reduced
+        distributed plant, whose true output is ``plant.output_vector @ states``).
     weights : ndarray (n_basis, n)
         Estimated xi at t_n (before the update of step n).
     true_weights : ndarray (n_basis,)
@@ -109,6 +112,7 @@ class AdaptiveResponse:
     inputs: np.ndarray
     outputs: np.ndarray
     reference: np.ndarray
+    states: np.ndarray
     weights: np.ndarray
     true_weights: np.ndarray
     regressors: np.ndarray
@@ -303,7 +307,7 @@ def simulate_adaptive(
     c = controller
     lo, hi = (float(v) for v in c.weight_bounds)
     n = t.size
-    out_s = np.empty((3, n))
+    out_s = np.empty((ns + 2, n))
     out_u = np.empty(n)
     out_xi = np.empty((nb, n))
     out_w = np.empty((nb, n))
@@ -342,12 +346,13 @@ def simulate_adaptive(
         timepts=t,
         inputs=out_u[None, :],
         outputs=out_s[:2].copy(),
+        states=out_s[2:-1].copy(),
         reference=ref,
         weights=out_xi,
         true_weights=xi_true,
         regressors=out_w,
         prediction_errors=out_e,
-        filtered_known=out_s[2].copy(),
+        filtered_known=out_s[-1].copy(),
         hysteresis_force=out_pb,
         estimated_force=out_pbhat,
         residuals=out_res,

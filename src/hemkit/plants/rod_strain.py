@@ -20,6 +20,7 @@ from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
 from ..params import ActuatorParams, DensityParams, Ferro90Material, GridParams, Preset, load_preset
 from ..rates import rate_law_90
+from .linear import LinearActuator
 
 __all__ = ["RodStrainPlant", "rod_actuator_coefficients"]
 
@@ -60,6 +61,13 @@ class RodStrainPlant:
     grid : GridParams, default 80 x 80
     initial_strain : float, default 0
         y(0) [-]; the rod's time constant 1/|a| ~ 9 us makes it irrelevant after one step.
+    linear_part : LinearActuator, optional
+        Replaces the rod (6.11) by an n-state linear system dx/dt = F x + G eps_mat,
+        y = C x + D eps_mat driven by the material strain, e.g. the reduced distributed rod
+        (:meth:`hemkit.plants.DistributedRod.reduce`), advanced by the same implicit Euler
+        step; it starts at the equilibrium with y = ``initial_strain`` (at rest for 0). Its
+        matrices are fixed: the actuator parameters (``area``, ``stiffness``, ...) then do
+        not enter, and :meth:`replace` rejects them.
 
     Notes
     -----
@@ -72,6 +80,7 @@ class RodStrainPlant:
     actuator: ActuatorParams
     grid: GridParams = field(default_factory=GridParams)
     initial_strain: float = 0.0
+    linear_part: LinearActuator | None = field(default=None, compare=False)
 
     def __post_init__(self):
         if not isinstance(self.material, Ferro90Material):
@@ -81,20 +90,26 @@ class RodStrainPlant:
                 "the adjoint needs the smooth activation rates: set material.activation_gamma"
             )
         check_finite("initial_strain", self.initial_strain)
+        if self.linear_part is not None and not isinstance(self.linear_part, LinearActuator):
+            raise ParameterError(
+                f"linear_part must be a LinearActuator (e.g. DistributedRod.reduce(n)), got "
+                f"{type(self.linear_part).__name__}"
+            )
 
     @classmethod
     def from_preset(cls, preset: str | Preset = "pzt_90deg_smith2005", grid: GridParams | None = None,
-                    renormalize: bool = True):  # fmt: skip
+                    renormalize: bool = True, linear_part: LinearActuator | None = None):  # fmt: skip
         """From a 90-degree preset with an [actuator] section.
 
         ``renormalize`` (default True, as ``Ferroelectric90.from_preset``) divides the discrete
         density by its mass so it integrates to exactly 1; False keeps the raw quadrature mass.
+        ``linear_part`` replaces the lumped rod (see the class docstring).
         """
         p = preset if isinstance(preset, Preset) else load_preset(preset)
         if not isinstance(p.material, Ferro90Material) or p.actuator is None:  # the 90-degree strain HEM
             raise ParameterError(f"preset {p.name!r} must be a ferro90 model with an [actuator] section")
         g = dataclasses.replace(grid or p.grid, renormalize=bool(renormalize))
-        return cls(p.material, p.densities, p.actuator, g)
+        return cls(p.material, p.densities, p.actuator, g, linear_part=linear_part)
 
     @staticmethod
     def parameter_names() -> tuple[str, ...]:
@@ -134,6 +149,12 @@ class RodStrainPlant:
             elif hasattr(self.material, name):
                 mat[name] = value
             elif hasattr(self.actuator, name):
+                if self.linear_part is not None:
+                    raise ParameterError(
+                        f"{name!r} is an actuator parameter of the lumped rod; this plant's linear part "
+                        "is a fixed LinearActuator (linear_part), so it does not enter: vary the material "
+                        "or density parameters, or rebuild the linear part"
+                    )
                 act[name] = value
             else:
                 den[name] = value
@@ -151,6 +172,7 @@ class RodStrainPlant:
             dataclasses.replace(self.actuator, **act) if act else self.actuator,
             grid,
             self.initial_strain,
+            self.linear_part,
         )
 
     # ---------------------------------------------------------------- kernel arguments
@@ -192,11 +214,39 @@ class RodStrainPlant:
         return _gradient(self, dt, u, sim, gy)
 
 
+def _linear(plant: RodStrainPlant, dt: float):
+    """Kernel operands of the n-state linear part (phi, gamma, c, d, x0, y0), cached per step."""
+    key = (id(plant.linear_part), dt, plant.initial_strain)
+    hit = _LINEAR_CACHE.get(key)
+    if hit is not None and hit[0] is plant.linear_part:
+        return hit[1]
+    lp = plant.linear_part
+    phi, gam = lp.discretize(dt, "implicit_euler")
+    y0 = plant.initial_strain
+    x0 = np.zeros(lp.n_states) if y0 == 0.0 else lp.equilibrium_state(y0)
+    ops = (np.ascontiguousarray(phi), np.ascontiguousarray(gam), np.ascontiguousarray(lp.output_vector),
+           float(lp.feedthrough), np.ascontiguousarray(x0, dtype=float), float(y0))  # fmt: skip
+    if len(_LINEAR_CACHE) > 8:
+        _LINEAR_CACHE.clear()
+    _LINEAR_CACHE[key] = (lp, ops)
+    return ops
+
+
+_LINEAR_CACHE: dict = {}
+
+
 def _simulate(plant: RodStrainPlant, dt: float, u: np.ndarray) -> dict:
     n = u.size
     sd, st = np.empty(n), np.empty(n)
     _k.hem90_sums(dt, u, *plant._args(), sd, st)
     m = plant.material
+    if plant.linear_part is not None:
+        eps, y = np.empty(n), np.empty(n)
+        c0 = m.elastic_compliance * m.prestress + m.remanence_strain_90
+        lin = _linear(plant, dt)
+        _k.lti_strain(u, sd, st, (c0, m.piezoelectric_constant, m.remanence_strain_delta), lin, eps, y,
+                      np.empty(2 * lin[4].size))  # fmt: skip
+        return {"strain": y, "material_strain": eps, "sum_diff": sd, "sum_total": st}
     alpha, beta = plant._rod(dt)
     eps, y = np.empty(n), np.empty(n)
     c0 = m.elastic_compliance * m.prestress + m.remanence_strain_90
@@ -208,11 +258,16 @@ def _simulate(plant: RodStrainPlant, dt: float, u: np.ndarray) -> dict:
 def _gradient(plant: RodStrainPlant, dt: float, u: np.ndarray, sim: dict, gy: np.ndarray) -> np.ndarray:
     n = u.size
     m = plant.material
-    alpha, beta = plant._rod(dt)
     grad_u = np.zeros(n)
     g_diff, g_total = np.empty(n), np.empty(n)
-    _k.rod_adjoint(u, sim["sum_diff"], m.piezoelectric_constant, m.remanence_strain_delta, alpha, beta,
-                   gy, grad_u, g_diff, g_total)  # fmt: skip
+    if plant.linear_part is not None:
+        lin = _linear(plant, dt)
+        mat = (0.0, m.piezoelectric_constant, m.remanence_strain_delta)
+        _k.lti_adjoint(u, sim["sum_diff"], mat, lin, gy, grad_u, g_diff, g_total, np.empty(2 * lin[4].size))
+    else:
+        alpha, beta = plant._rod(dt)
+        _k.rod_adjoint(u, sim["sum_diff"], m.piezoelectric_constant, m.remanence_strain_delta, alpha, beta,
+                       gy, grad_u, g_diff, g_total)  # fmt: skip
     _k.hem90_adjoint(dt, u, *plant._args(), g_diff, g_total, grad_u, np.empty(n), np.empty(n),
                      np.empty((8, n)))  # fmt: skip
     return grad_u

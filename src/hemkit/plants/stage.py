@@ -116,8 +116,8 @@ class NanopositioningStage(LinearActuator):
         Raises
         ------
         ParameterError
-            If ``plant`` is not a LinearActuator or its output has c G_p != 0 (the velocity
-            would jump with the force).
+            If ``plant`` is not a LinearActuator, has a feedthrough D != 0, or its output has
+            c G_p != 0 (the velocity would jump with the force).
 
         Examples
         --------
@@ -131,6 +131,12 @@ class NanopositioningStage(LinearActuator):
         if not isinstance(p, LinearActuator):
             raise ParameterError(f"plant must be a LinearActuator (dx/dt = F x + G w), got {type(p).__name__}")
         fp, gp, cp = p.state_matrix, p.input_vector, p.output_vector
+        if p.feedthrough != 0.0:
+            raise ParameterError(
+                f"the plant's output has a feedthrough D = {p.feedthrough:.6g}: a measured displacement "
+                "cannot respond instantly to the force; reduce without the static correction "
+                "(DistributedRod.reduce(n, static_correction=False)) or keep more modes"
+            )
         cg = float(cp @ gp)
         if abs(cg) > 1e-12 * float(np.abs(cp).sum() * np.abs(gp).sum()):
             raise ParameterError(
