@@ -319,3 +319,60 @@ def test_rod_strain_plant_needs_the_90_degree_material_and_an_actuator(tmp_path)
     bare.write_text(head, encoding="utf-8")
     with pytest.raises(ParameterError, match="must be a ferro90 model with an \\[actuator\\] section"):
         RodStrainPlant.from_preset(str(bare))
+
+
+def test_progress_reports_every_iteration_with_its_cost(plant):
+    prob = small_problem(plant)
+    calls, iterates = [], []
+    res = solve_tracking(prob, maxiter=6, progress=lambda k, cost: calls.append((k, cost)),
+                         callback=lambda z: iterates.append(z.copy()))  # fmt: skip
+    assert res.n_iterations >= 2
+    assert [k for k, _ in calls] == list(range(1, res.n_iterations + 1))
+    assert len(iterates) == len(calls)
+    for (_, cost), z in zip(calls, iterates, strict=True):  # the cost at that iterate, in SI units
+        assert_allclose(cost, prob.evaluate(z * 1e6, gradient=False).value, rtol=1e-12)
+    costs = np.array([c for _, c in calls])
+    assert np.all(np.diff(costs) <= 0) and costs[0] < res.initial_value  # L-BFGS-B decreases J
+    assert_allclose(costs[-1], res.value, rtol=1e-12)
+
+
+def _optimize_spec(tmp_path, maxiter=4):
+    spec = tmp_path / "p.toml"
+    spec.write_text(
+        "[grid]\nn_coercive = 8\nn_interaction = 8\n[control]\nhorizon = 0.5\nn_pieces = 10\ndt = 0.01\n"
+        f"[solver]\nmaxiter = {maxiter}\n"
+    )
+    return spec
+
+
+def test_cli_optimize_shows_progress_only_on_a_terminal(tmp_path):
+    import os
+    import pty
+    import re
+    import subprocess
+    import sys
+
+    spec = _optimize_spec(tmp_path)
+    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"))  # pipes: not a terminal
+    assert r.returncode == 0, r.stderr
+    assert "iteration" not in r.stderr and "solving" not in r.stderr and "iteration 1," not in r.stdout
+    assert r.stdout.startswith("J = ")
+    # the same command with stderr on a pseudo-terminal shows the iteration and the cost
+    master, slave = pty.openpty()
+    env = {**os.environ, "PYTHONPATH": str(Path(hk.__file__).parents[1]), "MPLBACKEND": "Agg", "COLUMNS": "120"}
+    p = subprocess.Popen([sys.executable, "-m", "hemkit.cli", "optimize", str(spec), "--out", str(tmp_path / "t")],
+                         stdout=subprocess.PIPE, stderr=slave, env=env)  # fmt: skip
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    p.wait()
+    os.close(master)
+    assert p.returncode == 0
+    assert re.search(rb"iteration \d+, J = \d\.\d{4}e", seen), seen[-400:]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..exceptions import ParameterError
 from .options import GRID_HELP, add_run_flags
-from .runtime import savefig, say, spinner, writes_folder
+from .runtime import progress_bar, savefig, say, spinner, writes_folder
 
 
 def _check_text(path) -> None:
@@ -110,8 +110,10 @@ def _optimize(args, out: Path) -> int:
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{path}: malformed TOML: {exc}") from None
     problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
-    with spinner("solving the optimal tracking problem ...", quiet=args.quiet):
-        res = solve_tracking(problem, **options)
+    label = "solving the optimal tracking problem"
+    with progress_bar(label, quiet=args.quiet, total=options.get("maxiter", 200)) as update:
+        res = solve_tracking(problem, **options, progress=lambda k, cost: update(
+            k, description=f"{label}: iteration {k}, J = {cost:.4e}"))
     res.to_csv(out / "optimal_control.csv")
     (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
     fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])

@@ -442,6 +442,7 @@ def solve_tracking(
     ftol: float = 1e-10,
     gtol: float = 1e-8,
     callback=None,
+    progress=None,
 ) -> OptimalControlResult:
     """Minimise the problem's cost with ``scipy.optimize.minimize`` and the exact gradient.
 
@@ -455,6 +456,12 @@ def solve_tracking(
         'L-BFGS-B' (default; bounds only) or 'SLSQP' (default when ``rate_bound`` is set:
         the rate limits become linear inequality constraints).
     maxiter, ftol, gtol : SciPy options.
+    callback : callable, optional
+        SciPy's ``callback(xk)`` with the scaled variables (MV/m), once per iteration.
+    progress : callable, optional
+        ``progress(iteration, cost)`` once per solver iteration: the iteration number (1, 2,
+        ...) and J at the new iterate (SI units, as :attr:`OptimalControlResult.value`), e.g.
+        for a progress display (``hemkit optimize`` on a terminal).
 
     Notes
     -----
@@ -501,6 +508,17 @@ def solve_tracking(
         r = cache[key]
         return r.value / scale, r.gradient * (FIELD_SCALE / scale)
 
+    iteration = [0]
+
+    def on_iteration(z):
+        iteration[0] += 1
+        if progress is not None:
+            key = z.tobytes()  # the solver's last evaluation is normally the new iterate
+            r = cache[key] if key in cache else problem.evaluate(z * FIELD_SCALE, gradient=False)
+            progress(iteration[0], float(r.value))
+        if callback is not None:
+            callback(z)
+
     options = {"maxiter": maxiter}
     if method == "L-BFGS-B":
         options.update(ftol=ftol, gtol=gtol)
@@ -508,7 +526,7 @@ def solve_tracking(
         options.update(ftol=ftol)
     res = minimize(fun, x0 / FIELD_SCALE, jac=True, method=method,
                    bounds=[(lo / FIELD_SCALE, hi / FIELD_SCALE)] * ctrl.n_params,
-                   constraints=constraints, options=options, callback=callback)  # fmt: skip
+                   constraints=constraints, options=options, callback=on_iteration)  # fmt: skip
     params = np.clip(res.x * FIELD_SCALE, lo, hi)
     final = problem.evaluate(params)
     return OptimalControlResult(
