@@ -359,9 +359,10 @@ def test_cli_optimize_shows_progress_only_on_a_terminal(tmp_path):
     assert r.stdout.startswith("J = ")
     # the same command with stderr on a pseudo-terminal shows the iteration and the cost
     master, slave = pty.openpty()
-    env = {**os.environ, "PYTHONPATH": str(Path(hk.__file__).parents[1]), "MPLBACKEND": "Agg", "COLUMNS": "120"}
-    p = subprocess.Popen([sys.executable, "-m", "hemkit.cli", "optimize", str(spec), "--out", str(tmp_path / "t")],
-                         stdout=subprocess.PIPE, stderr=slave, env=env)  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": str(Path(hk.__file__).parents[1]), "MPLBACKEND": "Agg",
+           "COLUMNS": "120"}  # fmt: skip
+    cmd = [sys.executable, "-m", "hemkit.cli", "optimize", str(spec), "--out", str(tmp_path / "t")]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=slave, env=env)
     os.close(slave)
     seen = b""
     while True:

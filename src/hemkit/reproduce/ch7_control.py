@@ -320,30 +320,39 @@ def adaptive_tracking(out, fast):
     mf = [stats["non-collocated, first-mode measurement", law, w] for law in LAWS for w in SWEEP]
     mf_ok = sum(not m[0] for m in mf)
     mf_ratio = [m[2] / lm[2] for m, lm in zip(mf, lum, strict=True) if not m[0]]
+    bad = [f"{law} at {w} rad/s" for law in LAWS for w in SWEEP if stats[ADAPTIVE_CASES[2][0], law, w][0]]
+    h = float(runs["lumped", LAWS[0], 0.1][0].timepts[1])
+    p_non = _plants(fast)["non-collocated"][1]
+    w2 = float(np.sqrt(-p_non.state_matrix[N_MODES + 1, 1]))
     sentence = (
-        f"Collocated (actuator along the whole rod, tip measured): the last-period RMS of the tip error is within "
-        f"{worst * 100:.1f} % of the lumped stage's for both laws at every reference frequency "
-        f"{', '.join(str(w) for w in SWEEP)} rad/s (largest difference at {worst_w} rad/s), and the final weights "
-        f"differ from the lumped run's by at most {drift * 100:.1f} % of the lumped run's weight error: with the "
-        f"first mode matched, the higher modes are not excited. Non-collocated (actuator on half the rod, tip "
-        f"measured): {sum(nc)} of {len(nc)} runs diverge"
+        "Collocated (actuator along the whole rod, tip measured): the last-period RMS of the tip error is "
+        f"within {worst * 100:.1f} % of the lumped stage's for both laws at every reference frequency "
+        f"{', '.join(str(w) for w in SWEEP)} rad/s (largest difference at {worst_w} rad/s), and the final "
+        f"weights differ from the lumped run's by at most {drift * 100:.1f} % of the lumped run's weight "
+        "error: with the first mode matched, the higher modes are not excited. Non-collocated (actuator on "
+        f"half the rod, tip measured): {sum(nc)} of {len(nc)} runs diverge"
         + (" (every one, at every frequency, both laws)" if all(nc) else "")
-        + ": the velocity y2 = c F x the law feeds back contains the second mode with the opposite sign, which the "
-        f"backstepping gains destabilise (spillover). Measuring only the first mode's displacement (a modal filter, "
-        f"the design model's mode) keeps {mf_ok} of {len(mf)} runs bounded"
+        + ": the velocity y2 = c F x the law feeds back contains the second mode with the opposite sign, "
+        "which the backstepping gains destabilise (spillover). Measuring only the first mode's displacement "
+        f"(a modal filter, the design model's mode) keeps {mf_ok} of {len(mf)} runs bounded"
         + (
             ""
-            if mf_ok == len(mf)
-            else f" (diverging: {', '.join(f'{law} at {w} rad/s' for law in LAWS for w in SWEEP if stats['non-collocated, first-mode measurement', law, w][0])})"
+            if not bad
+            else f" (diverging: {', '.join(bad)}; the sampling's Nyquist frequency pi/h = {np.pi / h:.1f} "
+            f"rad/s is at the second mode's {w2:.1f} rad/s)"
         )
         + (
-            f"; the true tip error is then {min(mf_ratio):.2f}-{max(mf_ratio):.2f}x the lumped one (the unmeasured "
-            "higher modes add their quasi-static part)"
+            f"; the true tip error is then {min(mf_ratio):.2f}-{max(mf_ratio):.2f}x the lumped one"
+            + (
+                " (the unmeasured higher modes add their quasi-static part)"
+                if max(mf_ratio) > 1.05
+                else " (the unmeasured higher modes add little)"
+            )
             if mf_ratio
             else ""
         )
-        + ". So the law needs a change the seed anticipates only for a non-collocated output: the design model "
-        "taken from the first mode, with the measurement filtered to that mode."
+        + ". So the law needs a change the seed anticipates only for a non-collocated output: the design "
+        "model taken from the first mode, with the measurement filtered to that mode."
     )
     return ReportItem(
         "ch7_adaptive_tracking",
@@ -465,22 +474,29 @@ def optimal_compare(out, fast):
     lu = runs["lumped", "d random, J_avg"]
     nc = runs["distributed, non-collocated", "deterministic"]
     w = plants["distributed"].linear_part
-    rod = RodStrainPlant.from_preset()
-    a, _ = rod.actuator.coefficients(rod.material.elastic_compliance)
-    modes = np.abs(np.linalg.eigvals(w.state_matrix))
+    lumped = plants["lumped"]
+    a, b = lumped.actuator.coefficients(lumped.material.elastic_compliance)
+    rates = np.abs(np.linalg.eigvals(w.state_matrix))
+    gain_ratio = plants["distributed, non-collocated"].linear_part.static_gain / (-b / a)
+    hi = TrackingProblem.__dataclass_fields__["field_bounds"].default[1]
+    at_bound = float(np.mean(np.isclose(nc.params, hi, rtol=1e-9)))
+    d_det = np.abs(dd.inputs - ld.inputs).max() / 1e6
+    d_unc = np.abs(du.inputs - lu.inputs).max() / 1e6
     sentence = (
         f"The adjoint gradient on the {w.n_states}-state distributed plant equals central differences to "
-        f"{gerr:.1e} (relative). The reduced rod's modes ({modes.min():.3g}-{modes.max():.3g} rad/s) and the "
-        f"lumped rod's pole ({abs(a):.3g} 1/s) are all far above the 1 Hz reference and 1/dt = {1 / ctrl.dt:.0f} 1/s, "
-        f"so at this step the implicit Euler rod is quasi-static and only the static gain matters: the deterministic "
-        f"optimum costs J = {dd.value:.4e} on the distributed plant against {ld.value:.4e} on the lumped one "
-        f"(fields differ by at most {np.abs(dd.inputs - ld.inputs).max() / 1e6:.2g} MV/m), and with d random "
-        f"(10 %, J_avg) {du.value:.4e} against {lu.value:.4e} (fields within "
-        f"{np.abs(du.inputs - lu.inputs).max() / 1e6:.2g} MV/m). The non-collocated rod (actuator on half the "
-        f"length, tip strain) has half the static gain, so the lumped reference is out of reach within the field "
-        f"bounds: J = {nc.value:.4e} ({nc.value / ref_norm * 100:.1f} % of ||y_D||, field at its bound "
-        f"{np.mean(np.isclose(nc.params, 2e6)) * 100:.0f} % of the pieces). The problem needs no change of the "
-        "algorithm; it would at a horizon comparable to the rod's period (microseconds)."
+        f"{gerr:.1e} (relative). The reduced rod's eigenvalues ({rates.min():.3g}-{rates.max():.3g} 1/s in "
+        f"magnitude) and the lumped rod's pole ({abs(a):.3g} 1/s) are all far above the 1 Hz reference and "
+        f"1/dt = {1 / ctrl.dt:.0f} 1/s, so at this step the implicit-Euler rod is quasi-static and only the "
+        f"static gain matters (the distributed one, with its static correction, is {w.static_gain / (-b / a):.6f} "
+        "of the lumped -b/a): the "
+        f"deterministic optimum costs J = {dd.value:.4e} on the distributed plant against {ld.value:.4e} on "
+        f"the lumped one (fields differ by at most {d_det:.2g} MV/m), and with d random (10 %, J_avg) "
+        f"{du.value:.4e} against {lu.value:.4e} (fields within {d_unc:.2g} MV/m). The non-collocated rod "
+        f"(actuator on half the length, tip strain) has {gain_ratio:.3f} of the lumped static gain, so the "
+        f"lumped reference is {'out of reach' if at_bound > 0 else 'still reachable'} within the field "
+        f"bounds: J = {nc.value:.4e} ({nc.value / ref_norm * 100:.1f} % of ||y_D||, field at the upper bound "
+        f"on {at_bound * 100:.0f} % of the pieces). The algorithm needs no change on this problem; the "
+        f"continuum's dynamics could matter only on time scales near 1/{rates.min():.3g} s, far below dt."
     )
     return ReportItem(
         "ch7_optimal_compare",
