@@ -4,7 +4,9 @@ Times ``simulate_adaptive`` for the seed's set-up (12,000 points on [0, 192 pi])
 non-composite and composite laws, the exact implicit solve and the seed's Newton solve, on
 the threshold plant (exact E_I integrals, N_c coercive nodes) and on an N_I x N_c grid.
 Goal (issue 13): < 1 s per run after compilation. There is no C reference for this loop;
-per step the cost is ~(evaluations + 1) passes over the plant state.
+per step the cost is ~(evaluations + 1) passes over the plant state. The last table runs the
+same loop on the reduced distributed stage (``hemkit.reproduce.ch7_control.distributed_stage``,
+issue 25's goal: within 3x the lumped run of the same length).
 
 Run: python benchmarks/bench_adaptive.py [--repeats R]
 """
@@ -65,6 +67,26 @@ def main() -> None:
                     f"| {label} | {law} | {solver} | {sec:.3f} | {1e6 * sec / n:.1f} | "
                     f"{r.evaluations.mean():.1f} | {'yes' if sec < 1 else 'NO'} |"
                 )
+    # issue 25: the same loop on the reduced distributed stage (3 modes, 6 + 1 states instead of 2 + 1)
+    from hemkit.reproduce.ch7_control import distributed_stage
+
+    s = seed_ch5_setup(grid=GridParams(48, 48))
+    plant = distributed_stage(s["stage"])
+    print("\n| plant (threshold, N_c = 48) | law | s per 12,000 steps | distributed / lumped (goal <= 3) |")
+    print("|---|---|---:|---:|")
+    for law in ("noncomposite", "composite"):
+        secs = {}
+        for name, p in (("lumped stage", None), ("distributed stage, 3 modes", plant)):
+
+            def run(p=p, law=law):
+                args_ = (s["model"], s["basis"], s["true_weights"], s["initial_weights"], s["timepts"])
+                return simulate_adaptive(s[law], s["stage"], *args_, s["reference"], plant=p)
+
+            run()
+            secs[name] = best_of(run, args.repeats)
+        ratio = secs["distributed stage, 3 modes"] / secs["lumped stage"]
+        for name, sec in secs.items():
+            print(f"| {name} | {law} | {sec:.3f} | {ratio:.2f} |")
 
 
 if __name__ == "__main__":
