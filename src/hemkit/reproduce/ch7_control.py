@@ -236,12 +236,8 @@ def adaptive_plant(out, fast):
     )
 
 
-def adaptive_tracking(out, fast):
-    """The seed's Ch. 5 case on the lumped and the distributed stage (both laws, a frequency sweep)."""
-    from ..plot import plot_tracking_errors
-
-    runs = _adaptive_runs(fast)
-    lumped = {law: runs["lumped", law, 0.1][0] for law in LAWS}
+def _tracking_table(runs):
+    """Per run: (diverged, per-period RMS, last-period RMS, weight drift vs the lumped run), rows."""
     rows, csv_rows, stats = [], [], {}
     for label in ("lumped", *(c[0] for c in ADAPTIVE_CASES)):
         for law in LAWS:
@@ -288,24 +284,11 @@ def adaptive_tracking(out, fast):
                         drift,
                     ]
                 )
-    csv = write_csv(
-        out,
-        "ch7_adaptive_tracking.csv",
-        [
-            "plant",
-            "law",
-            "reference_rad_s",
-            "diverged",
-            "rms_first_period_m",
-            "rms_last_period_m",
-            "weight_error_norm_end",
-            "weight_drift_vs_lumped",
-        ],
-        csv_rows,
-    )
-    shown = {f"{law}, lumped": lumped[law] for law in LAWS}
-    shown.update({f"{law}, distributed collocated": runs["collocated", law, 0.1][0] for law in LAWS})
-    fig = save_figure(plot_tracking_errors(shown), out, "ch7_adaptive_tracking.png")
+    return stats, rows, csv_rows
+
+
+def _tracking_sentence(fast, runs, stats):
+    """The computed sentence of :func:`adaptive_tracking`."""
     col = [stats["collocated", law, w] for law in LAWS for w in SWEEP]
     lum = [stats["lumped", law, w] for law in LAWS for w in SWEEP]
     worst = max(abs(c[2] / lm[2] - 1) for c, lm in zip(col, lum, strict=True))
@@ -323,7 +306,7 @@ def adaptive_tracking(out, fast):
     bad = [f"{law} at {w} rad/s" for law in LAWS for w in SWEEP if stats[ADAPTIVE_CASES[2][0], law, w][0]]
     h = float(runs["lumped", LAWS[0], 0.1][0].timepts[1])
     p_non = _plants(fast)["non-collocated"][1]
-    w2 = float(np.sqrt(-p_non.state_matrix[N_MODES + 1, 1]))
+    w2 = float(np.sort(np.abs(np.linalg.eigvals(p_non.state_matrix)))[2])  # |lambda| of the second mode
     sentence = (
         "Collocated (actuator along the whole rod, tip measured): the last-period RMS of the tip error is "
         f"within {worst * 100:.1f} % of the lumped stage's for both laws at every reference frequency "
@@ -354,6 +337,35 @@ def adaptive_tracking(out, fast):
         + ". So the law needs a change the seed anticipates only for a non-collocated output: the design "
         "model taken from the first mode, with the measurement filtered to that mode."
     )
+    return sentence
+
+
+def adaptive_tracking(out, fast):
+    """The seed's Ch. 5 case on the lumped and the distributed stage (both laws, a frequency sweep)."""
+    from ..plot import plot_tracking_errors
+
+    runs = _adaptive_runs(fast)
+    lumped = {law: runs["lumped", law, 0.1][0] for law in LAWS}
+    stats, rows, csv_rows = _tracking_table(runs)
+    csv = write_csv(
+        out,
+        "ch7_adaptive_tracking.csv",
+        [
+            "plant",
+            "law",
+            "reference_rad_s",
+            "diverged",
+            "rms_first_period_m",
+            "rms_last_period_m",
+            "weight_error_norm_end",
+            "weight_drift_vs_lumped",
+        ],
+        csv_rows,
+    )
+    shown = {f"{law}, lumped": lumped[law] for law in LAWS}
+    shown.update({f"{law}, distributed collocated": runs["collocated", law, 0.1][0] for law in LAWS})
+    fig = save_figure(plot_tracking_errors(shown), out, "ch7_adaptive_tracking.png")
+    sentence = _tracking_sentence(fast, runs, stats)
     return ReportItem(
         "ch7_adaptive_tracking",
         "Ch. 7 - the adaptive law on the distributed stage",
