@@ -146,6 +146,12 @@ def test_non_collocated_output_destabilises_the_law_and_collocated_does_not(setu
     rl = np.sqrt(np.mean(lump.state_errors[0, last] ** 2))
     assert abs(ra / rl - 1) < 0.05
     assert not np.isfinite(b.state_errors[0]).all() or np.abs(b.state_errors[0]).max() > 10.0
+    assert a.success and lump.success and not b.success and "diverged" in b.message
+    with pytest.warns(HemkitWarning, match="non-collocated"):  # finite but unbounded is flagged too
+        s = setup
+        t = np.linspace(0.0, 120.0, 600)
+        args = (s["model"], s["basis"], s["true_weights"], s["initial_weights"], t)
+        simulate_adaptive(s["noncomposite"], st, *args, SineReference((0.05,), (0.1,)), plant=non)
 
 
 # ------------------------------------------------------------------- optimal-control plant

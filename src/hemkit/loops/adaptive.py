@@ -105,7 +105,8 @@ class AdaptiveResponse:
         The plant the loop ran on (the stage unless ``simulate_adaptive(plant=...)``).
     success, message : bool, str
         False (with a :class:`~hemkit.exceptions.HemkitWarning`) if the loop diverged to
-        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2.
+        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2, or to a
+        tracking error above 1e3 times the reference's peak.
     """
 
     timepts: np.ndarray
@@ -332,14 +333,23 @@ def simulate_adaptive(
     outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
     _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
     finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
-    message = ""
+    # finite but unbounded (e.g. spillover on a non-collocated plant): an error 1e3 times the
+    # reference's peak is no tracking at all
+    bound = 1e3 * max(float(np.abs(ref[0]).max()), np.finfo(float).tiny)
+    runaway = finite & ~(np.abs(out_s[0] - ref[0]) <= bound)
+    message, hint = "", "; reduce the step or use integrator='zoh'"
     if not finite.all():
+        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
+    elif runaway.any():
+        message = (f"the closed loop diverged (|y1 - y_d| > 1e3 x the reference's peak from "
+                   f"t = {t[np.argmax(runaway)]:.6g} s)")  # fmt: skip
+        hint = "" if plant is None else "; with a non-collocated output, measure the design model's mode"
+    if message:
         import warnings
 
         from ..exceptions import HemkitWarning
 
-        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
-        warnings.warn(message + "; reduce the step or use integrator='zoh'", HemkitWarning, stacklevel=2)
+        warnings.warn(message + hint, HemkitWarning, stacklevel=2)
     return AdaptiveResponse(
         success=not message,
         message=message,
