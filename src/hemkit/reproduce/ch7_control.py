@@ -225,7 +225,7 @@ def adaptive_plant(out, fast):
         f"(stage: {lumped_w:.3f} rad/s, {-st.a2 / (2 * lumped_w):.4f}) and the stage's static gain "
         f"{p0.static_gain:.6f} m per unit force (stage {-1 / st.a1:.6f}); its higher modes lie at "
         f"{float(rows[1][2]) / lumped_w:.1f}x and {float(rows[2][2]) / lumped_w:.1f}x the first, lightly "
-        f"damped (ζ = {float(rows[1][3]):.3f}, {float(rows[2][3]):.3f}). With the actuator on half the rod "
+        f"damped (ζ = {float(rows[1][3]):.2g}, {float(rows[2][3]):.2g}). With the actuator on half the rod "
         f"(non-collocated tip output) the second mode's share of the static gain is {float(rows[4][4]):+.3f} "
         f"(collocated: {float(rows[1][4]):+.3f}): "
         + ("opposite in sign to the first mode's, " if float(rows[4][4]) < 0 else "")
@@ -327,7 +327,7 @@ def _tracking_sentence(fast, runs, stats):
         + (
             f"; the true tip error is then {min(mf_ratio):.2f}-{max(mf_ratio):.2f}x the lumped one"
             + (
-                " (the unmeasured higher modes add their quasi-static part)"
+                " (the unmeasured higher modes add to it)"
                 if max(mf_ratio) > 1.05
                 else " (the unmeasured higher modes add little)"
             )
