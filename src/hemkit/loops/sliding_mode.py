@@ -334,6 +334,10 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     return resp
 
 
+#: a reference beyond this multiple of the reachable output range gets a unit hint in its error
+REFERENCE_UNIT_SLIP = 10.0
+
+
 def _check_reference_range(plant, actuator, yd, e_max):
     """Reject a reference outside the static output range the plant can reach with 0 <= E <= E_max."""
     from ..controllers.feasibility import strain_bounds
@@ -344,10 +348,14 @@ def _check_reference_range(plant, actuator, yd, e_max):
     i_hi, i_lo = int(np.argmax(yd)), int(np.argmin(yd))
     if yd[i_hi] > hi or yd[i_lo] < lo:
         i = i_hi if yd[i_hi] > hi else i_lo
+        # far beyond the range (x10): the likely cause is a strain in % or microstrain given as a fraction
+        slip = abs(yd[i]) > REFERENCE_UNIT_SLIP * max(abs(lo), abs(hi))
         raise ParameterError(
-            f"reference[{i}] = {yd[i]!r} is outside the output range [{lo:.6g}, {hi:.6g}] the plant can "
-            f"reach with 0 <= E <= {e_max:g} V/m (static gain -b/a times the strain bounds, eq. 4.16)"
-        )
+            f"reference[{i}] = {float(yd[i])!r} is outside the output range [{lo:.6g}, {hi:.6g}] the plant "
+            f"can reach with 0 <= E <= {e_max:g} V/m (static gain -b/a times the strain bounds, eq. 4.16)"
+            + ("; a strain in % or microstrain given as a fraction? (strains are dimensionless: "
+               "0.03 % = 3e-4, 300 microstrain = 3e-4)" if slip else "")
+        )  # fmt: skip
 
 
 def _arrays(n):
