@@ -100,3 +100,88 @@ def test_control_reference_just_out_of_reach_gets_no_unit_hint(tmp_path):
     assert r.returncode == 2
     (line,) = r.stderr.strip().splitlines()
     assert "is outside the output range" in line and "microstrain" not in line
+
+
+# ------------------------------------------------------------------ the user's view of issue 26's fixes
+# Each check below also has a faster in-process twin in test_cli.py; these run the installed
+# entry point exactly as a user types it, one process per command.
+PRESETS = Path(__file__).resolve().parents[1] / "src" / "hemkit" / "presets"
+
+
+def hemkit(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "hemkit", *args], env=ENV, capture_output=True, text=True,
+                          timeout=300, cwd=cwd)  # fmt: skip
+
+
+def _one_error(r, fragment):
+    lines = r.stderr.strip().splitlines()
+    one = len(lines) == 1 and lines[0].startswith("hemkit: error: ")
+    return r.returncode == 2 and one and fragment in lines[0]
+
+
+def test_reproduce_refuses_to_replace_a_users_figure(tmp_path):
+    out = tmp_path / "X"
+    out.mkdir()
+    (out / "fig5_1_tracking.png").write_text("mine")
+    r = hemkit("reproduce", "ch5", "--fast", "--out", str(out))
+    assert _one_error(r, "fig5_1_tracking.png already exists"), r.stderr
+    assert sorted(q.name for q in out.iterdir()) == ["fig5_1_tracking.png"]
+    assert (out / "fig5_1_tracking.png").read_text() == "mine"
+
+
+def test_calibrate_refuses_an_old_figure_before_fitting(tmp_path):
+    data = _record(tmp_path / "loop.csv")
+    out = tmp_path / "cal"
+    out.mkdir()
+    (out / "residuals.png").write_text("old")
+    r = hemkit("calibrate", str(data), "--model", "pzt_180deg_smith2005", "--fit", "coercive_log_std",
+               "--grid", "8", "--out", str(out))  # fmt: skip
+    assert _one_error(r, "residuals.png already exists"), r.stderr
+    assert "wrote" not in r.stdout and sorted(q.name for q in out.iterdir()) == ["residuals.png"]
+
+
+def test_simulate_field_in_mv_per_m_warns_and_nyquist_is_refused(tmp_path):
+    base = ("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1", "--quiet")
+    r = hemkit(*base, "--amplitude", "2", "--out", str(tmp_path / "a"))
+    assert r.returncode == 0 and "MV/m given as V/m" in r.stderr, r.stderr
+    r = hemkit(*base, "--frequency", "1e9", "--out", str(tmp_path / "b"))
+    assert _one_error(r, "Nyquist frequency 1/(2 dt) = 500 Hz"), r.stderr
+    assert not (tmp_path / "b").exists()
+
+
+def test_tiny_parameter_in_a_toml_is_one_line_not_a_traceback(tmp_path):
+    text = (PRESETS / "pzt_180deg_smith2005.toml").read_text(encoding="utf-8")
+    path = tmp_path / "tiny.toml"
+    path.write_text(text.replace("inverse_susceptibility = 1.0308396819793936e7",
+                                 "inverse_susceptibility = 1e-300"), encoding="utf-8")  # fmt: skip
+    assert path.read_text(encoding="utf-8") != text
+    r = hemkit("simulate", str(path), "--grid", "8", "--duration", "0.1", "--out", str(tmp_path / "o"))
+    assert _one_error(r, "below 1e-100"), r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "o").exists()
+
+
+def test_negative_e_notation_offset_and_bad_out_and_directory_input(tmp_path):
+    r = hemkit("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "1", "--dt", "0.01",
+               "--offset", "-1e6", "--amplitude", "2e5", "--quiet", "--out", str(tmp_path / "o"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    e = np.loadtxt(tmp_path / "o" / "simulate.csv", delimiter=",", skiprows=1)[:, 1]
+    assert e.min() == pytest.approx(-1.2e6, rel=1e-6) and e.max() == pytest.approx(-0.8e6, rel=1e-6)
+    r = hemkit("simulate", "pzt_180deg_smith2005", "--grid", "8", "--out", "")
+    assert _one_error(r, "--out must name a directory"), r.stderr
+    r = hemkit("simulate", "pzt_180deg_smith2005", "--input", str(tmp_path), "--out", str(tmp_path / "d"))
+    assert _one_error(r, "is a directory, not a CSV or .mat file"), r.stderr
+
+
+def test_the_main_job_can_be_run_twice_but_keeps_a_users_file(tmp_path):
+    args = ("demo", "--grid", "8", "--duration", "0.2", "--quiet")
+    assert hemkit(*args, cwd=tmp_path).returncode == 0
+    first = (tmp_path / "hemkit-demo" / "demo.csv").read_text()
+    r = hemkit(*args, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "hemkit-demo" / "demo.csv").read_text() == first
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "demo.csv").write_text("mine")
+    r = hemkit(*args, "--out", str(mine))
+    assert _one_error(r, "demo.csv already exists"), r.stderr
+    assert (mine / "demo.csv").read_text() == "mine"
