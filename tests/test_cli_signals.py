@@ -185,3 +185,28 @@ def test_the_main_job_can_be_run_twice_but_keeps_a_users_file(tmp_path):
     r = hemkit(*args, "--out", str(mine))
     assert _one_error(r, "demo.csv already exists"), r.stderr
     assert (mine / "demo.csv").read_text() == "mine"
+
+
+def test_chain_time_estimate_times_uncached_simulations_inside_the_bounds():
+    """The estimate must time real simulations: the problem caches by the nonlinear parameters,
+    so timing the optimum itself measured a cache hit (0.06 ms against 2 ms per chain step)."""
+    from types import SimpleNamespace
+
+    from hemkit.cli.calibrate import _time_one_simulation
+
+    seen = []
+
+    class Problem:
+        n_nonlinear = 2
+
+        def feasible(self, z):
+            return bool(z[0] <= 1.0)  # the first parameter sits at its upper bound
+
+        def predict(self, z):
+            seen.append(z.copy())
+
+    z = np.array([1.0, 0.5, 7.0])  # two nonlinear entries, then a linear one
+    assert _time_one_simulation(SimpleNamespace(problem=Problem(), z=z)) >= 0.0
+    assert len(seen) == 2
+    assert all(s[0] < 1.0 and s[1] != 0.5 and s[2] == 7.0 for s in seen)  # moved, feasible, linear kept
+    assert not np.array_equal(seen[0], seen[1])  # two distinct cache keys

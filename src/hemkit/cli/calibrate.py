@@ -157,10 +157,10 @@ def _calibrate(args, out: Path) -> int:
     if args.bayes:
         t1 = time.perf_counter()
         kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
-        per_sim = res.elapsed / max(res.nfev, 1)  # one simulation, as timed by the fit
+        per_sim = _time_one_simulation(res)
         say(args, f"posterior: {args.chains} chain(s) x {args.samples} samples, about "
                   f"{per_sim * args.samples * args.chains:.3g} s or more ({per_sim * 1e3:.3g} ms per "
-                  "simulation in the fit; delayed rejection adds up to one more per step)")  # fmt: skip
+                  "simulation near the optimum; delayed rejection adds up to one more per step)")  # fmt: skip
         with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
             post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
         say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
@@ -262,6 +262,29 @@ def _calibrate(args, out: Path) -> int:
     final = Path(args.out)
     say(args, f"wrote {final / 'fitted.toml'}, {final / 'report.md'} and {len(figs)} figure(s)")
     return 0
+
+
+def _time_one_simulation(res) -> float:
+    """Seconds per simulation near the fit's optimum, warm (best of two uncached calls).
+
+    The fit's own ``elapsed / nfev`` also counts compilation and the initial-state selection,
+    which overestimated the chain's time about 60x on an 8 x 8 grid; the problem caches its
+    last simulations by the nonlinear parameters, so each timed call moves them a little.
+    """
+    import numpy as np
+
+    problem = res.problem
+    best = float("inf")
+    for k in (1, 2):
+        for sign in (1.0, -1.0):
+            z = np.array(res.z, dtype=float)
+            z[: problem.n_nonlinear] += sign * 1e-7 * k
+            if problem.feasible(z):
+                break
+        t0 = time.perf_counter()
+        problem.predict(z)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _parser_calibrate(sub) -> None:
