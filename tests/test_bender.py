@@ -291,11 +291,34 @@ def test_metrics_overshoot_of_square_wave():
     assert math.isnan(m.bound_exceeded)
 
 
-@pytest.mark.parametrize("name", ["hemkit.bender", "hemkit.controllers.pi", "hemkit.controllers.observer"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "hemkit.plants.bender",
+        "hemkit.plants.bender_params",
+        "hemkit.controllers.pi",
+        "hemkit.controllers.observer",
+    ],
+)
 def test_docstring_examples(name):
     mod = importlib.import_module(name)
     res = doctest.testmod(mod, extraglobs={"np": np}, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert res.attempted > 0 and res.failed == 0
+
+
+def test_bender_shim_reexports_every_room():
+    """hemkit.bender keeps the old import paths: each name is the object of its new room."""
+    import hemkit.bender as shim
+
+    rooms = [
+        importlib.import_module(f"hemkit.{m}")
+        for m in ("plants.bender", "plants.bender_params", "loops.bender", "calibrate.thermal")
+    ]
+    homes = {name: room for room in rooms for name in room.__all__}
+    assert set(shim.__all__) == set(homes)  # nothing lost, nothing extra
+    for name in shim.__all__:
+        assert getattr(shim, name) is getattr(homes[name], name), name
+    assert hk.plants.SmaBender is shim.SmaBender and hk.loops.make_experiment is shim.make_experiment
 
 
 def test_plant_uses_the_sma_models_heat_balance(bender):

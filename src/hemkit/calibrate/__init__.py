@@ -7,7 +7,8 @@
 - :mod:`~hemkit.calibrate.dram`: :func:`dram`, a delayed-rejection adaptive Metropolis
   sampler, and :func:`sample_posterior` for a fit (DRAM or emcee);
 - :mod:`~hemkit.calibrate.diagnostics`: acceptance, autocorrelation time, ESS, R-hat, summaries;
-- :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples.
+- :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples;
+- :mod:`~hemkit.calibrate.thermal`: the SMA bender's heat balance (h, H, gamma) (not imported here).
 """
 
 from .data import Nuisance, Record, detect_settling, read_record, record_from_charge

@@ -27,8 +27,9 @@ current, and in the transformation range (g >> g_0) it corrects as before. The w
 from __future__ import annotations
 
 from .._validate import check_finite, check_positive
-from ..bender import BenderState, HeatBalance, SmaBender
 from ..exceptions import ParameterError
+from ..plants.bender import BenderState, SmaBender
+from ..plants.bender_params import HeatBalance
 
 __all__ = ["TemperatureObserver", "observer_gain_limit"]
 

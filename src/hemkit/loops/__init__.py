@@ -10,6 +10,8 @@ What lives here
 - :mod:`~hemkit.loops.response`: :class:`ClosedLoopResponse`, the loop's result.
 - :mod:`~hemkit.loops.spec`: the loop from a TOML specification (``hemkit control``).
 - :mod:`~hemkit.loops.adaptive`: the Chapter 5 adaptive loop (:func:`simulate_adaptive`).
+- :mod:`~hemkit.loops.bender`: the simulated SMA-bender laboratory of seed sec. 4.5
+  (:class:`BenderExperiment`, :func:`make_experiment`), its reference signals and metrics.
 
 What it may import
 ------------------
@@ -29,6 +31,7 @@ _EXPORTS = {
     "response": ("ClosedLoopResponse",),
     "spec": ("LAWS", "load_control_spec", "simulate_from_spec"),
     "adaptive": ("AdaptiveResponse", "SineReference", "regressor_gram", "simulate_adaptive"),
+    "bender": ("BenderExperiment", "make_experiment", "tracking_metrics"),
 }
 
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)

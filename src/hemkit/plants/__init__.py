@@ -9,7 +9,9 @@ What lives here
 - :mod:`~hemkit.plants.rod_strain`: :class:`RodStrainPlant`, the rod with the 90-degree strain
   HEM and its discrete adjoint (Chapter 6's plant).
 
-The SMA bender (``hemkit.bender``) is a plant too but stays where it is (the SMA area).
+- :mod:`~hemkit.plants.bender`: :class:`SmaBender`, the SMA-wire bender of seed sec. 4.5
+  (current in, tip angle out), with its parameters in :mod:`~hemkit.plants.bender_params`
+  (heat balance, geometry, presets). ``hemkit.bender`` re-exports the whole bender area.
 
 What it may import
 ------------------
@@ -27,6 +29,8 @@ _EXPORTS = {
     "linear": ("DISCRETIZATIONS", "LinearActuator", "RodActuator", "zoh"),
     "stage": ("AdaptiveStage", "NanopositioningStage", "STAGE_DISCRETIZATIONS", "stage_zoh_matrices"),
     "rod_strain": ("RodStrainPlant", "rod_actuator_coefficients"),
+    "bender": ("BenderResponse", "BenderState", "SmaBender"),
+    "bender_params": ("BenderGeometry", "HeatBalance", "load_bender_preset", "wire_heat_balance"),
 }
 
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)

@@ -47,14 +47,7 @@ def _surface_sign_changes(resp) -> str:
 @lru_cache(maxsize=2)
 def _bender_campaign(fast: bool):
     """Estimation, PI tuning and the nine closed-loop runs of sec. 4.5 (cached per mode)."""
-    from ..bender import (
-        estimate_heat_balance,
-        make_experiment,
-        prepare_thermal_data,
-        sine_reference,
-        square_reference,
-        tracking_metrics,
-    )
+    from ..calibrate.thermal import estimate_heat_balance, prepare_thermal_data
     from ..controllers import (
         BenderSlidingModeController,
         TemperatureObserver,
@@ -62,6 +55,7 @@ def _bender_campaign(fast: bool):
         refine_pi,
         tune_pi,
     )
+    from ..loops.bender import make_experiment, sine_reference, square_reference, tracking_metrics
 
     b = BENDER
     # fast: 8x8 grid, 50 Hz, shorter records and runs (one 50 -> 10 edge)
@@ -306,9 +300,10 @@ def figs_4_7_4_8_tracking(out, fast):
 
 def bender_bound_coverage(out, fast):
     """Repeated generated experiments: interval coverage and how often the bound is exceeded."""
-    from ..bender import estimate_heat_balance, make_experiment, prepare_thermal_data, sine_reference
-    from ..bender import tracking_metrics as metrics
+    from ..calibrate.thermal import estimate_heat_balance, prepare_thermal_data
     from ..controllers import BenderSlidingModeController, TemperatureObserver, observer_gain_limit
+    from ..loops.bender import make_experiment, sine_reference
+    from ..loops.bender import tracking_metrics as metrics
 
     n_exp = 2 if fast else 10
     extra = {"sample_rate": 50.0} if fast else {}
