@@ -437,3 +437,61 @@ def test_angle_sensor_lag_is_a_first_order_filter():
     assert_allclose(r0.measured_angle, r0.angle, rtol=0, atol=0)
     with pytest.raises(ParameterError, match="angle_lag"):
         make_experiment(grid=G8, angle_lag=-0.1)
+
+
+def test_phase_step_sees_the_temperature_after_its_latent_heat(bender):
+    """The plant's phase step runs at T_{k+1} (what a thermocouple records), not at T*.
+
+    Oracle: the SMA model stepped by hand at (sigma_k, T_{k+1}) gives the plant's fractions;
+    at the explicit T* = (T_k + dt (h T_inf + gamma u^2)) / (1 + h dt) it does not.
+    """
+    hb, dt = bender.thermal, bender.dt
+    s = bender.initial_state()
+    gaps, worst_at_t, best_at_tstar = [], 0.0, 0.0
+    for u in np.r_[np.full(300, 0.35), np.zeros(300)]:
+        _, new = bender.step(u, s)
+        t_star = (s.temperature + dt * (hb.h * hb.T_inf + hb.gamma * u * u)) / (1 + hb.h * dt)
+        x_at_t = bender.model.integrals(bender.model.step((s.stress, new.temperature), s.hem)[1]).sum()
+        x_at_star = bender.model.integrals(bender.model.step((s.stress, t_star), s.hem)[1]).sum()
+        x_plant = bender.model.integrals(new.hem).sum()
+        worst_at_t = max(worst_at_t, abs(x_at_t - x_plant))
+        best_at_tstar = max(best_at_tstar, abs(x_at_star - x_plant))
+        gaps.append(abs(new.temperature - t_star))
+        s = new
+    mass = float(bender.model.weights.sum())
+    assert max(gaps) > 0.1  # the latent heat of a step moves T by > 0.1 K somewhere
+    assert worst_at_t / mass < 1e-9
+    assert best_at_tstar / mass > 1e-4
+
+
+def test_replaying_the_recorded_temperature_gives_the_plants_phase_change():
+    """Noise-free record, nominal = true material: prepare_thermal_data's F is the plant's."""
+    ex = make_experiment(
+        grid=G8, seed=3, sample_rate=50.0, temperature_noise_std=0.0, reference_temperature_error=0.0
+    )
+    rec = ex.thermal_record(heat_time=6.0, cool_time=6.0)
+    d = prepare_thermal_data(rec, ex.nominal, smooth=1, sensitivity=False)
+    o = prepare_thermal_data(rec, ex.nominal, oracle=True)
+    assert np.abs(o.martensite_change).max() > 0.01  # the record transforms
+    assert_allclose(d.martensite_change, o.martensite_change, rtol=0, atol=1e-9)
+
+
+def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
+    """A T0 error d of the wire: delta = -d is fitted and (h, H, gamma) come out right.
+
+    Noise-free record, so the only error in F is the T0 error; delta = -1 K is a node of the
+    sensitivity replays. Without the offset (F taken as exact) H is off by more than 1 %.
+    """
+    ex = make_experiment(
+        grid=G8, seed=4, sample_rate=50.0, temperature_noise_std=0.0, reference_temperature_error=1.0
+    )
+    rec = ex.thermal_record(heat_time=6.0, cool_time=6.0)
+    q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+    fitted = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, smooth=1), q0, sampler="laplace")
+    plain = estimate_heat_balance(
+        prepare_thermal_data(rec, ex.nominal, smooth=1, sensitivity=False), q0, sampler="laplace"
+    )
+    assert plain.temperature_offset is None and fitted.temperature_offset.shape == (3,)
+    assert abs(fitted.temperature_offset[0] + 1.0) < 0.05
+    assert_allclose(fitted.mean, truth, rtol=2e-3)
+    assert abs(plain.mean[1] / truth[1] - 1) > 0.01

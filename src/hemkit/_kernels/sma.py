@@ -243,47 +243,87 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
 
 
 @jit
+def thermal_phase_pass(stress, temp, h, write, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
+                       inv_tau, volume, reo_ratio, orient_std, kappa):  # fmt: skip
+    """Sum w (x_M+ + x_M- + x_Mt) after one phase step at (stress, temp); stored if ``write``."""
+    ni = si.shape[0]
+    nr = sr.shape[0]
+    total = 0.0
+    for j in range(ni):
+        s_e = stress + si[j]
+        base = j * nr
+        for k in range(nr):
+            i = base + k
+            p = sma_rates(law, s_e, temp, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
+                          reo_ratio, orient_std, kappa)  # fmt: skip
+            a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
+            if write:
+                xp[i] = a
+                xm[i] = b
+                xt[i] = c
+            total += w[i] * (a + b + c)
+    return total
+
+
+@jit
 def evolve_sma_thermal(timepts, stress, current, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0,
                        slope, inv_tau, volume, reo_ratio, orient_std, kappa, conv, joule, t_inf, rise, mass,
                        temp, sum_p, sum_m, sum_t, temps):  # fmt: skip
     """Phase fractions and temperature T through (stress, current) samples.
 
     Heat balance T' = -h (T - T_inf) + H (x_M+ + x_M- + x_Mt)' + gamma u^2 (the SMA-bender
-    plant's), by Lie splitting per step: first heat exchange and Joule heating, implicit in the
-    convective term, T* = (T + dt (h T_inf + gamma u^2)) / (1 + dt h); then the phase step
-    at T*; then the latent heat of the martensite formed, T = T* + H dX / (1 + dt h), with dX
-    the change of int (x_M+ + x_M- + x_Mt) nu / mass. First order in dt. ``temp`` is T at
-    ``timepts[0]``; ``temps`` receives T per sample; returns the final T.
+    plant's), implicit Euler in the convection and the latent heat: with
+    T* = (T_k + dt (h T_inf + gamma u^2)) / (1 + dt h) (heat exchange and Joule heating),
+    T_{k+1} = T* + H (X(T_{k+1}) - X_k) / (1 + dt h), where X(T) is the martensite fraction
+    int (x_M+ + x_M- + x_Mt) nu / mass after the phase step at temperature T. So the phase
+    step sees the temperature *after* its own latent heat, the temperature a thermocouple
+    records at t_{k+1}: the HEM driven by the recorded T reproduces the plant's phase change.
+    g(T) = T - T* - H (X(T) - X_k) / (1 + dt h) is increasing (X does not increase with T
+    over one step), so its root is bracketed by T* and the explicit (Lie) value
+    T* + H (X(T*) - X_k) / (1 + dt h); Illinois regula falsi finds it to 1e-11 K. First order
+    in dt. ``temp`` is T at ``timepts[0]``; ``temps`` receives T per sample; returns the final T.
     """
-    ni = si.shape[0]
-    nr = sr.shape[0]
     sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     temps[0] = temp
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
         damp = 1.0 / (1.0 + h * conv)
         t_star = (temp + h * (conv * t_inf + joule * current[n] * current[n])) * damp
-        ap = 0.0
-        am = 0.0
-        at = 0.0
-        for j in range(ni):
-            s_e = stress[n] + si[j]
-            base = j * nr
-            for k in range(nr):
-                i = base + k
-                p = sma_rates(law, s_e, t_star, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
-                              reo_ratio, orient_std, kappa)  # fmt: skip
-                a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
-                xp[i] = a
-                xm[i] = b
-                xt[i] = c
-                ap += w[i] * a
-                am += w[i] * b
-                at += w[i] * c
-        formed = (ap + am + at - sum_p[n - 1] - sum_m[n - 1] - sum_t[n - 1]) / mass
-        temp = t_star + rise * formed * damp
-        sum_p[n] = ap
-        sum_m[n] = am
-        sum_t[n] = at
+        x_k = sum_p[n - 1] + sum_m[n - 1] + sum_t[n - 1]
+        gain = rise * damp / mass
+        t_new = t_star
+        if gain != 0.0:
+            t_a = t_star
+            g_a = -gain * (thermal_phase_pass(stress[n], t_a, h, False, xp, xm, xt, si, sr, w, law, inv_ea,
+                                              inv_em, eps_t, t0, slope, inv_tau, volume, reo_ratio,
+                                              orient_std, kappa) - x_k)  # fmt: skip
+            t_new = t_a - g_a  # the explicit (Lie) value
+            if abs(g_a) > 1e-11:
+                t_b = t_new
+                g_b = t_b - t_star - gain * (thermal_phase_pass(stress[n], t_b, h, False, xp, xm, xt, si, sr,
+                                                                w, law, inv_ea, inv_em, eps_t, t0, slope,
+                                                                inv_tau, volume, reo_ratio, orient_std,
+                                                                kappa) - x_k)  # fmt: skip
+                t_new = t_b
+                for _ in range(100):
+                    if abs(g_b) <= 1e-11 or g_a * g_b > 0.0:  # converged (or not bracketed: keep t_b)
+                        break
+                    t_c = t_b - g_b * (t_b - t_a) / (g_b - g_a)
+                    g_c = t_c - t_star - gain * (thermal_phase_pass(stress[n], t_c, h, False, xp, xm, xt, si,
+                                                                    sr, w, law, inv_ea, inv_em, eps_t, t0,
+                                                                    slope, inv_tau, volume, reo_ratio,
+                                                                    orient_std, kappa) - x_k)  # fmt: skip
+                    if g_c * g_b < 0.0:
+                        t_a, g_a = t_b, g_b
+                    else:
+                        g_a *= 0.5  # Illinois: halve the retained end's value
+                    t_b, g_b = t_c, g_c
+                    t_new = t_b
+        formed = thermal_phase_pass(stress[n], t_new, h, True, xp, xm, xt, si, sr, w, law, inv_ea,
+                                    inv_em, eps_t, t0, slope, inv_tau, volume, reo_ratio, orient_std,
+                                    kappa) - x_k  # fmt: skip
+        # T_{k+1} (1 + h dt) = T_k + dt (h T_inf + gamma u^2) + H dX to round-off
+        temp = t_star + gain * formed
+        sum_p[n], sum_m[n], sum_t[n] = weighted_sums(w, xp, xm, xt)
         temps[n] = temp
     return temp

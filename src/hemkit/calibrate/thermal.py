@@ -35,8 +35,13 @@ __all__ = [
 # ----------------------------------------------------------------------------- estimation
 # The boundary for the Bayesian estimation of (h, H, gamma) (seed sec. 4.5.1): a sum of
 # squares of the heat balance against heating/cooling records. Any sampler plugs in here: the
-# posterior of q = (h, H, gamma) with a flat prior and Gaussian noise of variance s^2 is
-# exp(-SS(q) / (2 s^2)).
+# posterior of q = (h, H, gamma[, delta]) with a flat prior and Gaussian noise of variance s^2
+# is exp(-SS(q) / (2 s^2)).
+#: [K] half-step of the central difference dm/dT of prepare_thermal_data (the size of the
+#: offsets it linearises: the 1 K T0 error of the generated experiments)
+SENSITIVITY_STEP = 1.0
+
+
 @dataclass(frozen=True)
 class ThermalData:
     """A heating/cooling record prepared for estimation.
@@ -53,6 +58,14 @@ class ThermalData:
         dm over the step ending at each sample (nominal HEM driven by the smoothed measured T).
     T_inf : float
         [K].
+    martensite_sensitivity : ndarray or None
+        d(dm)/d(delta) [1/K] per step: how dm changes when the temperature driving the nominal
+        HEM is offset by delta (central difference over +-``SENSITIVITY_STEP``). None: F is
+        taken as exact (no offset fitted).
+    martensite_curvature : ndarray or None
+        d^2(dm)/d(delta)^2 / 2 [1/K^2] per step (the same three replays), so
+        dm(delta) = dm + delta sensitivity + delta^2 curvature is exact at delta = 0 and
+        +-``SENSITIVITY_STEP``.
     """
 
     dt: float
@@ -60,54 +73,91 @@ class ThermalData:
     temperature: np.ndarray
     martensite_change: np.ndarray
     T_inf: float
+    martensite_sensitivity: np.ndarray | None = None
+    martensite_curvature: np.ndarray | None = None
+
+
+def _replay_martensite(bender: SmaBender, temps: np.ndarray) -> np.ndarray:
+    """Martensite fraction m_k of the nominal bender driven by the temperatures [K] ``temps``."""
+    s = bender.initial_state(temperature=float(temps[0]))
+    m = np.empty(temps.size)
+    m[0] = s.martensite
+    for k in range(1, temps.size):
+        _, s = bender.step_temperature(float(temps[k]), s)
+        m[k] = s.martensite
+    return m
 
 
 def prepare_thermal_data(
-    record: ThermalRecord, nominal: SmaBender, *, smooth: int = 9, oracle: bool = False
+    record: ThermalRecord,
+    nominal: SmaBender,
+    *,
+    smooth: int = 9,
+    oracle: bool = False,
+    sensitivity: bool = True,
 ) -> ThermalData:
     """Phase changes of a record: the nominal bender driven by the measured temperature.
 
     The latent-heat input F = dm/dt of (4.26) is not measured; as in [8] it comes from the
     SMA model, here driven by the measured temperature smoothed by a centred moving average
     of ``smooth`` samples (so thermocouple noise does not drive spurious minor loops).
+    The plant's phase step sees the temperature after its own latent heat (the temperature
+    the thermocouple records; ``hemkit._kernels.sma.evolve_sma_thermal``), so with the true
+    material and the noise-free record this replay gives the plant's m(t) exactly (tested).
+    ``sensitivity=True`` also replays at the smoothed temperature +- ``SENSITIVITY_STEP`` K
+    and stores the quadratic in delta through the three replays, so the estimator can fit an
+    offset delta of the temperature that drives the nominal HEM (errors in F: a T0 error of
+    the wire, the smoothing).
     ``oracle=True`` uses the hidden plant's m(t) instead (simulation only: with it the
     estimation model is exact, which checks the estimator's statistics).
+
+    Raises
+    ------
+    ParameterError
+        ``oracle=True`` on a record without ``true_martensite``; a non-finite temperature.
     """
     t = as_finite_array("record.temperature", record.temperature, ndim=1)
+    dt = float(record.timepts[1] - record.timepts[0])
+    current = np.asarray(record.current, float)
     if oracle:
         if record.true_martensite is None:
             raise ParameterError("oracle=True needs a record with true_martensite (a simulated record)")
         dm = np.r_[0.0, np.diff(record.true_martensite)]
-        return ThermalData(
-            float(record.timepts[1] - record.timepts[0]),
-            np.asarray(record.current, float),
-            t,
-            dm,
-            nominal.thermal.T_inf,
-        )
+        return ThermalData(dt, current, t, dm, nominal.thermal.T_inf)
     w = check_int("smooth", smooth)
     ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
-    dt = float(record.timepts[1] - record.timepts[0])
     b = nominal if abs(nominal.dt - dt) < 1e-12 else nominal.with_dt(dt)
-    s = b.initial_state(temperature=float(ts[0]))
-    dm = np.zeros(t.size)
-    for k in range(1, t.size):
-        m0 = s.martensite
-        _, s = b.step_temperature(float(ts[k]), s)
-        dm[k] = s.martensite - m0
-    return ThermalData(dt, np.asarray(record.current, float), t, dm, nominal.thermal.T_inf)
+    dm = np.r_[0.0, np.diff(_replay_martensite(b, ts))]
+    sens = curv = None
+    if sensitivity:
+        d = SENSITIVITY_STEP
+        up, down = _replay_martensite(b, ts + d), _replay_martensite(b, ts - d)
+        sens = np.r_[0.0, np.diff(up - down)] / (2.0 * d)
+        curv = np.r_[0.0, np.diff(up + down)] / (2.0 * d * d) - dm / (d * d)
+    return ThermalData(dt, current, t, dm, nominal.thermal.T_inf, sens, curv)
 
 
 def heat_balance_temperature(q, data: ThermalData) -> np.ndarray:
-    """Model temperature [K] of the record for q = (h, H, gamma) (the plant's recursion).
+    """Model temperature [K] of the record for q = (h, H, gamma[, delta]) (the plant's recursion).
 
-    T_{k+1} = (T_k + dt (h T_inf + gamma u_{k+1}^2) + H dm_{k+1}) / (1 + h dt), T_0 = T_inf.
+    T_{k+1} = (T_k + dt (h T_inf + gamma u_{k+1}^2) + H dm_{k+1}) / (1 + h dt), T_0 = T_inf,
+    with dm = dm_nominal + delta sensitivity + delta^2 curvature when a fourth value delta [K]
+    is given (the offset of the temperature driving the nominal HEM, interpolated between the
+    replays at 0 and +-``SENSITIVITY_STEP``; needs ``data.martensite_sensitivity``).
     """
     from scipy.signal import lfilter
 
-    h, big_h, gamma = (float(v) for v in q)
+    h, big_h, gamma = (float(v) for v in q[:3])
+    dm = data.martensite_change
+    if len(q) > 3:
+        if data.martensite_sensitivity is None:
+            raise ParameterError("a temperature offset needs data prepared with sensitivity=True")
+        off = float(q[3])
+        dm = dm + off * data.martensite_sensitivity
+        if data.martensite_curvature is not None:
+            dm = dm + off * off * data.martensite_curvature
     c = 1.0 / (1.0 + h * data.dt)
-    x = c * (data.dt * (h * data.T_inf + gamma * data.current**2) + big_h * data.martensite_change)
+    x = c * (data.dt * (h * data.T_inf + gamma * data.current**2) + big_h * dm)
     x[0] = 0.0
     return lfilter([1.0], [1.0, -c], x, zi=[data.T_inf])[0]
 
@@ -119,8 +169,11 @@ def thermal_residuals(q, data) -> np.ndarray:
 
 
 def thermal_sum_of_squares(q, data) -> float:
-    """SS(q) = sum of squared temperature residuals [K^2] (the sampler's target)."""
-    if np.any(np.asarray(q, dtype=float) <= 0):
+    """SS(q) = sum of squared temperature residuals [K^2] (the sampler's target).
+
+    q = (h, H, gamma) or (h, H, gamma, delta); h, H, gamma must be > 0 (else SS = inf).
+    """
+    if np.any(np.asarray(q, dtype=float)[:3] <= 0):
         return math.inf
     r = thermal_residuals(q, data)
     return float(r @ r)
@@ -137,16 +190,19 @@ class ThermalPosterior:
     mean : ndarray, shape (3,)
         Posterior means (h [1/s], H [K], gamma [K/(A^2 s)]).
     interval : ndarray, shape (3, 2)
-        Central 95 % intervals.
+        Central 95 % intervals (marginal over the offset delta when it was fitted).
     noise_std : float
         Estimated temperature noise [K].
     method : str
         'laplace' (Gaussian at the least-squares estimate) or the sampler's name.
     samples : ndarray or None
-        Chain (n, 3) if a sampler was used.
+        Chain (n, 3) of (h, H, gamma) if a sampler was used.
     cov : ndarray, shape (3, 3)
     residual_autocorrelation : float
         Lag-1 autocorrelation rho of the residuals (covariance inflated by (1+rho)/(1-rho)).
+    temperature_offset : ndarray or None
+        (mean, 2.5 %, 97.5 %) [K] of the fitted offset delta of the temperature driving the
+        nominal HEM (None when F was taken as exact).
     """
 
     names: tuple
@@ -157,6 +213,7 @@ class ThermalPosterior:
     cov: np.ndarray
     samples: np.ndarray | None = None
     residual_autocorrelation: float = 0.0
+    temperature_offset: np.ndarray | None = None
 
     @property
     def half_widths(self) -> np.ndarray:
@@ -175,6 +232,22 @@ class ThermalPosterior:
         return (self.interval[:, 0] <= q) & (q <= self.interval[:, 1])
 
 
+def _least_squares_fit(data, q0, n_par):
+    """Least-squares (h, H, gamma[, delta]), residuals and Jacobian in the natural units."""
+    from scipy.optimize import least_squares
+
+    scale = np.r_[q0, 1.0][:n_par]  # h, H, gamma relative to q0; delta [K] as is
+    start = np.r_[np.ones(3), 0.0][:n_par]
+    fit = least_squares(lambda z: thermal_residuals(z * scale, data), start, method="lm", x_scale="jac")
+    return fit.x * scale, fit.fun, fit.jac / scale[None, :]
+
+
+def _summary(chain_or_mean, interval, cov, n_par):
+    """Split (h, H, gamma) from the offset delta (4th parameter) if there is one."""
+    offset = np.r_[chain_or_mean[3], interval[3]] if n_par == 4 else None
+    return chain_or_mean[:3], interval[:3], cov[:3, :3], offset
+
+
 def estimate_heat_balance(
     data, q0, *, sampler="dram", n_samples: int = 5000, burn: float = 0.2, seed: int = 0
 ) -> ThermalPosterior:
@@ -186,12 +259,12 @@ def estimate_heat_balance(
     q0 : array_like, shape (3,)
         Starting values (h, H, gamma) of the least-squares fit.
     sampler : {'dram', 'laplace'} or callable, default 'dram'
-        'dram': :func:`hemkit.calibrate.dram` on SS(q) (flat prior on q > 0, noise variance
-        sampled), started at the least-squares estimate with its covariance; intervals are
-        the chain's 2.5/97.5 % quantiles. 'laplace': the Gaussian approximation at the
-        least-squares estimate, cov = s^2 (J^T J)^-1 (exact in H and gamma, which enter
-        linearly). A callable ``sampler(ss, q_start, cov_start, noise_var, n_obs) -> (n, 3)``
-        is used as given.
+        'dram': :func:`hemkit.calibrate.dram` on SS(q) (flat prior on h, H, gamma > 0 and on
+        delta, noise variance sampled), started at the least-squares estimate with its
+        covariance; intervals are the chain's 2.5/97.5 % quantiles. 'laplace': the Gaussian
+        approximation at the least-squares estimate, cov = s^2 (J^T J)^-1. A callable
+        ``sampler(ss, q_start, cov_start, noise_var, n_obs) -> (n, p)`` (p = 3, or 4 with
+        delta) is used as given.
     n_samples : int
         DRAM chain length (the first ``burn`` fraction is discarded).
     burn : float
@@ -199,19 +272,32 @@ def estimate_heat_balance(
     seed : int
         DRAM seed.
 
-    Notes
-    -----
-    Residuals are not white: F comes from the nominal HEM driven by the measured temperature,
-    so model error is correlated in time. They are treated as AR(1) with the residuals' lag-1
-    autocorrelation rho: the effective number of observations is n (1 - rho)/(1 + rho), so
-    both the Laplace covariance and the sampled likelihood (SS and n divided by
-    (1 + rho)/(1 - rho)) are widened by that factor.
-
     Returns
     -------
     ThermalPosterior
+
+    Raises
+    ------
+    ParameterError
+        Non-positive ``q0``, an unknown sampler, ``burn`` outside [0, 1).
+
+    Notes
+    -----
+    Errors in F. F comes from the nominal HEM driven by the measured temperature, so it is
+    wrong where the nominal material is (the wire's T0, unknown to the controller, shifts
+    every transformation temperature) and where the smoothed record is. To first order a
+    T0 error d shifts the temperature at which the nominal HEM transforms, m_true(t) =
+    m_nominal(T(t) + delta) with delta = -d, so when every record carries
+    ``martensite_sensitivity`` the estimate is of (h, H, gamma, delta) with
+    dm = dm_nominal + delta d(dm)/d(delta) (errors-in-variables: the error in the input F
+    is a parameter of the likelihood, and the reported intervals of (h, H, gamma) are
+    marginal over it). A zero-mean error in the temperature that drives F does not vanish
+    with delta: it enters the residual as H (dm/dT) times the smoothed noise, correlated
+    over the smoothing window. The residuals are therefore treated as AR(1) with their
+    lag-1 autocorrelation rho: the effective number of observations is n (1 - rho)/(1 + rho),
+    so both the Laplace covariance and the sampled likelihood (SS and n divided by
+    (1 + rho)/(1 - rho)) are widened by that factor.
     """
-    from scipy.optimize import least_squares
     from scipy.stats import norm
 
     q0 = as_finite_array("q0", q0, ndim=1)
@@ -222,13 +308,11 @@ def estimate_heat_balance(
     burn = check_finite("burn", burn)
     if not 0 <= burn < 1:
         raise ParameterError(f"burn must be in [0, 1), got {burn!r}")
-    scale = q0.copy()
-    fit = least_squares(lambda z: thermal_residuals(z * scale, data), np.ones(3), method="lm", x_scale="jac")
-    qhat = fit.x * scale
-    r = fit.fun
+    items = data if isinstance(data, list | tuple) else [data]
+    n_par = 4 if all(d.martensite_sensitivity is not None for d in items) else 3
+    qhat, r, jac = _least_squares_fit(data, q0, n_par)
     n = r.size
-    s2 = float(r @ r) / (n - 3)
-    jac = fit.jac / scale[None, :]
+    s2 = float(r @ r) / (n - n_par)
     rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
     inflation = (1.0 + rho) / (1.0 - rho)
     cov = inflation * s2 * np.linalg.inv(jac.T @ jac)
@@ -236,8 +320,8 @@ def estimate_heat_balance(
     if sampler == "laplace":
         sd = np.sqrt(np.diag(cov))
         z = norm.ppf(0.975)
-        iv = np.column_stack([qhat - z * sd, qhat + z * sd])
-        return ThermalPosterior(names, qhat, iv, math.sqrt(s2), "laplace", cov, None, rho)
+        mean, iv, c3, off = _summary(qhat, np.column_stack([qhat - z * sd, qhat + z * sd]), cov, n_par)
+        return ThermalPosterior(names, mean, iv, math.sqrt(s2), "laplace", c3, None, rho, off)
 
     def ss(q):
         return thermal_sum_of_squares(q, data) / inflation
@@ -254,7 +338,7 @@ def estimate_heat_balance(
             kind="ss",
             n_obs=n / inflation,
             sigma2=s2,
-            lower=np.zeros(3),
+            lower=np.r_[np.zeros(3), -np.inf][:n_par],
             seed=seed,
         )
         chain = res.samples[int(burn * n_s) :]
@@ -263,5 +347,5 @@ def estimate_heat_balance(
         chain = np.asarray(sampler(ss, qhat, cov, s2, n / inflation), dtype=float)
         method = "sampler"
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
-    return ThermalPosterior(names, chain.mean(axis=0), iv, math.sqrt(s2), method, np.cov(chain.T), chain, rho)
-
+    mean, iv, c3, off = _summary(chain.mean(axis=0), iv, np.atleast_2d(np.cov(chain.T)), n_par)
+    return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off)

@@ -359,8 +359,10 @@ class ThermalShapeMemoryAlloy:
 
     The phase fractions evolve as in :class:`ShapeMemoryAlloy`; the temperature follows the
     heat balance of :class:`~hemkit.params.SmaThermalParams` (convection, latent heat of the
-    phase change, Joule heating by the current), integrated by the Lie splitting documented
-    in ``hemkit._kernels.sma.evolve_sma_thermal`` (first order in dt). This is the plant of
+    phase change, Joule heating by the current), implicit Euler in the convection and the
+    latent heat as documented in ``hemkit._kernels.sma.evolve_sma_thermal`` (first order in
+    dt): each phase step runs at the temperature after its own latent heat, so the HEM driven
+    by the resulting temperature record reproduces the phase fractions. This is the plant of
     the seed's Algorithm 3 (line 12 updates the temperature) and of the SMA bender.
 
     Parameters

@@ -15,12 +15,17 @@ Geometry
 Heat balance (seed eq. 4.26 without the observer term)
     dT/dt = -h (T - T_inf) + H (dx_M+/dt + dx_M-/dt + dx_Mt/dt) + gamma u^2, u the current [A].
 Discretisation (step dt): the SMA model's own heat balance,
-:class:`~hemkit.models.ThermalShapeMemoryAlloy` (Lie splitting): T* = (T_k + dt (h T_inf +
-gamma u^2)) / (1 + h dt), the phase step at (sigma_k, T*), then T_{k+1} = T* + H (X_{k+1} - X_k)
-/ (1 + h dt), X = int (x_M+ + x_M- + x_Mt) nu / int nu the martensite fraction. So
-T_{k+1} (1 + h dt) = T_k + dt (h T_inf + gamma u^2) + H (X_{k+1} - X_k) holds to round-off
-(tested). The rates see the stress of the previous step; the stress and angle at t_{k+1} then
-follow from the new phase fractions exactly. :class:`HeatBalance` carries the seed's symbols
+:class:`~hemkit.models.ThermalShapeMemoryAlloy`: T* = (T_k + dt (h T_inf + gamma u^2)) /
+(1 + h dt), then T_{k+1} = T* + H (X(T_{k+1}) - X_k) / (1 + h dt), X(T) = int (x_M+ + x_M- +
+x_Mt) nu / int nu the martensite fraction after the phase step at (sigma_k, T), solved for
+T_{k+1} (``hemkit._kernels.sma.evolve_sma_thermal``). The phase step thus sees the temperature
+after its own latent heat, the one a thermocouple records at t_{k+1}: the HEM driven by the
+recorded temperature reproduces the plant's phase change (tested), which is what the
+estimation of (h, H, gamma) assumes (:mod:`hemkit.calibrate.thermal`). (Until issue 23 the phase
+step saw T*, up to 0.56 K from the recorded T.) T_{k+1} (1 + h dt) = T_k + dt (h T_inf +
+gamma u^2) + H (X_{k+1} - X_k) holds to round-off (tested). The rates see the stress of the
+previous step; the stress and angle at t_{k+1} then follow from the new phase fractions
+exactly. :class:`HeatBalance` carries the seed's symbols
 (h, H, gamma, T_inf) and converts to :class:`~hemkit.params.SmaThermalParams`.
 """
 
@@ -199,27 +204,21 @@ class SmaBender:
         ``extra_rate`` [K/s] is added to dT/dt (the observer correction of eq. 4.26).
         """
         u = self._check_current(current)
-        dt = self.dt
         x_k = state.martensite
-        if thermal is None and extra_rate == 0.0:
-            # the plant: the SMA model's own heat balance (ThermalShapeMemoryAlloy) at the
-            # present stress
-            y, st = self._thermal_model.step(
-                (state.stress, u), SmaThermalState(state.hem.fractions, None, 0.0, state.temperature)
-            )
-            hem, temp = st, float(y[1])
-        else:
-            # the same Lie splitting written out, with the observer's nominal heat balance and
-            # its correction L (theta - theta_o) entering with the Joule term
+        model, t_k = self._thermal_model, state.temperature
+        if thermal is not None or extra_rate != 0.0:
+            # the observer: the same scheme with its nominal heat balance. Its correction
+            # e = L (theta - theta_o) enters T* = (T_k + dt (h T_inf + gamma u^2 + e)) / (1 + h dt)
+            # like a start from T_k + dt e (kept >= 1 K)
             hb = self.thermal if thermal is None else thermal
-            t_star = max(hb.advance(state.temperature, u, 0.0, dt, extra_rate), 1.0)
-            _, hem = self.model.step((state.stress, t_star), state.hem)
-            x = float(self.model.integrals(hem).sum()) / self._mass
-            temp = t_star + hb.H * (x - x_k) / (1.0 + hb.h * dt)
+            t_k = max(t_k + self.dt * check_finite("extra_rate [K/s]", extra_rate), 1.0)
+            model = ThermalShapeMemoryAlloy(self.model, hb.to_sma_thermal_params(), dt=self.dt)
+        y, hem = model.step((state.stress, u), SmaThermalState(state.hem.fractions, None, 0.0, t_k))
+        temp = float(y[1])
         ints = self.model.integrals(hem)
         x = float(ints.sum()) / self._mass
         sigma, theta = self._stress_angle(ints)
-        return theta, BenderState(hem, float(temp), sigma, theta, x, (x - x_k) / dt)
+        return theta, BenderState(hem, temp, sigma, theta, x, (x - x_k) / self.dt)
 
     def step_temperature(self, temperature: float, state: BenderState) -> tuple[float, BenderState]:
         """Advance one step with the temperature [K] prescribed (no heat balance)."""
