@@ -135,3 +135,45 @@ def test_bad_arguments(sma):
                             heating_rate=1.0, stress=SIGMA)  # fmt: skip
     with pytest.warns(hk.HemkitWarning, match="rate limits"):
         invert_rate_limited(sma, t, np.full(5, 0.2), heating_rate=1.0, stress=SIGMA)
+
+
+def _search(outputs, target):
+    """Run the shared bisection (``_kernels.search``) over levels with the given outputs."""
+    from hemkit._kernels import search as ks
+
+    st = np.zeros(ks.ST_SIZE, dtype=np.int64)
+    sf = np.zeros(ks.SF_SIZE)
+    ks.search_init(st, sf, len(outputs), -1, False, 0)
+    seen = []
+    while (lev := ks.search_next(st)) >= 0:
+        seen.append(lev)
+        ks.search_record(st, sf, lev, outputs[lev], target, 1.0)
+    return seen, bool(st[ks.NONMONO]), ks.search_choose(st, sf, target)
+
+
+def test_non_monotone_bracket_with_an_unreachable_target_is_infeasible():
+    """Issue 23: a non-monotone search that ends beyond the top level is flagged infeasible.
+
+    Hand-traced on y = (0, 1, 2, 5, 6, 4, 7, 7.5): the bisection visits 3 (5), then 5 (4 < 5:
+    non-monotone), 6, 7. Target 10 lies above every level: infeasible, best level 7. Target
+    6.5 is bracketed by levels 5 and 6 after the same non-monotone step: not infeasible.
+    """
+    y = np.array([0.0, 1.0, 2.0, 5.0, 6.0, 4.0, 7.0, 7.5])
+    seen, nonmono, (lev, infeasible) = _search(y, 10.0)
+    assert seen == [3, 5, 6, 7] and nonmono
+    assert infeasible and lev == 7
+    seen, nonmono, (lev, infeasible) = _search(y, 6.5)
+    assert seen == [3, 5, 6] and nonmono
+    assert not infeasible and lev == 6  # |7 - 6.5| = 0.5 < |4 - 6.5|
+
+
+def test_every_target_above_the_oriented_martensite_ceiling_is_flagged(sma):
+    """Targets above eps_T + sigma/E_M (fully oriented M+) are unreachable: all flagged infeasible."""
+    mat = sma.material
+    top = (mat.transformation_strain + SIGMA / mat.martensite_modulus) * sma.grid.density_integral
+    t = 0.5 * np.arange(40)
+    ref = np.where(np.arange(40) % 2 == 0, top + 0.004, 0.5 * top)  # above the ceiling, then inside
+    inv = quiet(hk.invert, sma, t, ref, initial_state="martensite_plus", stress=SIGMA)
+    above = ref[1:] > top
+    assert inv.infeasible[1:][above].all()
+    assert not inv.infeasible[1:][~above].any()

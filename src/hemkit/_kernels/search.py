@@ -134,12 +134,14 @@ def search_choose(st, sf, target):
     """Final local level and whether the target was infeasible.
 
     The hit if any, else the closer bracket end (or the best evaluated level if the output
-    was not monotone).
+    was not monotone). A non-monotone search that still ends beyond an end level (the end
+    level evaluated and short of the target) is infeasible too.
     """
     if st[HIT] >= 0:
         return st[HIT], False
     if st[NONMONO]:
-        return st[BEST], False
+        beyond = st[LO] < 0 or st[HI] >= st[M_LEVELS]
+        return st[BEST], beyond and sf[BEST_ERR] > ROUNDING * (abs(target) + abs(sf[Y_BEST]))
     a = st[LO]
     b = st[HI]
     m = st[M_LEVELS]

@@ -216,7 +216,7 @@ class BenderExperiment:
         lag = self.dt / (self.settings.angle_lag + self.dt)
         sensed = s.angle
         for k in range(n):
-            sensed += lag * (s.angle - sensed)
+            sensed = s.angle if lag == 1.0 else sensed + lag * (s.angle - sensed)  # lag 0: exact
             meas[k] = sensed + noise[k]
             if k % every == 0:
                 u, inf = controller.step(float(t[k]), (float(yd[k]), float(dyd[k])), float(meas[k]))
