@@ -1,6 +1,7 @@
 """Compiled sampled-data closed loop of the 90-degree plant, rod, inverse and SMC laws.
 
-Table-driven 90-degree plant, rod actuator, bisection inverse and hemkit's sliding-mode laws,
+Table-driven 90-degree plant, a linear actuator (the lumped rod (4.3) or any discrete n-state
+LTI plant, e.g. the reduced distributed rod), bisection inverse and hemkit's sliding-mode laws,
 the whole time loop in one call.
 
 The plant and inverse use the same table kernels as ``simulate`` and ``invert``: the inverse's
@@ -157,15 +158,20 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp):
 def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     """Run the loop over ``timepts``; states ``p_x*``, ``i_x*``, ``cs`` end at the final time.
 
-    Step k -> k+1 applies field E_{k+1}, y_{k+1} = phi_a y_k + gam_a eps_{k+1}. Control updates
-    happen on steps with k % every == 0: explicit, u from the measurement at t_k; implicit, u
-    from the measurement at t_{k+1}, solved by fixed-point (or secant) iteration from y_k.
+    Step k -> k+1 applies field E_{k+1} to the discrete n-state linear plant
+    x_{k+1} = Phi x_k + Gam eps_{k+1}, y_{k+1} = C x_{k+1} + D eps_{k+1} = C Phi x_k + cb eps_{k+1}
+    with cb = C Gam + D (the lumped rod (4.3) is n = 1, C = 1, D = 0: y_{k+1} = phi y_k +
+    gam eps_{k+1}). Control updates happen on steps with k % every == 0: explicit, u from the
+    measurement at t_k; implicit, u from the measurement at t_{k+1}, solved by fixed-point (or
+    secant) iteration from y_k; C Phi x_k is computed once per step, so an iteration costs the
+    same for any n.
 
     Packed arguments (tuples, unpacked once here; built by ``hemkit.loops.sliding_mode``):
 
     - ``signals`` = (timepts, yd, dyd, noise);
     - ``settings`` = (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
-      phi_a, gam_a, y0, e0, exact);
+      lti, y0, e0, exact) with ``lti`` = (Phi (n, n), Gam (n,), C (n,), cb, x (n,)); ``x`` holds
+      x_0 on entry and the final state on exit;
     - ``plant`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_levels, rounding) of the
       table-driven 90-degree plant;
     - ``inverse`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m);
@@ -174,7 +180,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     """
     timepts, yd, dyd, noise = signals
     (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
-     phi_a, gam_a, y0, e0, exact) = settings  # fmt: skip
+     lti, y0, e0, exact) = settings  # fmt: skip
+    l_phi, l_gam, l_c, l_cb, l_x = lti
+    n_x = l_x.shape[0]
+    l_ax = np.zeros(n_x)
     p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round = plant
     i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
     law, cp, cs = controller
@@ -222,6 +231,15 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
         iters = 0
         evals = 0
         yk = out_y[k]
+        # y_{k+1} = C Phi x_k + cb eps_{k+1}: the state part once per step
+        for i in range(n_x):
+            acc = 0.0
+            for j in range(n_x):
+                acc += l_phi[i, j] * l_x[j]
+            l_ax[i] = acc
+        y_free = 0.0
+        for i in range(n_x):
+            y_free += l_c[i] * l_ax[i]
         if k % every == 0:
             flags |= F_UPDATE
             if implicit:
@@ -234,7 +252,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 ydc = yd[k]
                 dydc = dyd[k]
                 nz = noise[k]
-            # trial loop: g(yj) = phi y_k + gam eps(E(u(yj)))
+            # trial loop: g(yj) = C Phi x_k + cb eps(E(u(yj)))
             yj = yk
             y_prev = 0.0
             r_prev = 0.0
@@ -270,7 +288,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 a_c = last_a
                 b_c = last_b
                 eps = a_c + b_c * e_app
-                y_new = phi_a * yk + gam_a * eps
+                y_new = y_free + l_cb * eps
                 iters = it + 1
                 best_lev = lev_p
                 best_e = e_app
@@ -328,7 +346,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
         if clamp_held:
             flags |= F_CLAMPED
         out_eps[k + 1] = eps
-        out_y[k + 1] = phi_a * yk + gam_a * eps
+        out_y[k + 1] = y_free + l_cb * eps
+        for i in range(n_x):
+            l_x[i] = l_ax[i] + l_gam[i] * eps
         out_field[k + 1] = e_held
         out_u[k + 1] = u_held
         out_s[k + 1] = s_held

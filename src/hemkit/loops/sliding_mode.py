@@ -32,7 +32,7 @@ from .._kernels import closedloop as _k
 from .._kernels.cells import quantize as _quantize
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
-from ..plants.linear import DISCRETIZATIONS, RodActuator
+from ..plants.linear import DISCRETIZATIONS, LinearActuator, RodActuator
 from .response import ClosedLoopResponse
 
 __all__ = [
@@ -184,8 +184,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     ----------
     plant : Ferroelectric90
         Table-driven (``table=...``) with step ``plant.dt`` = h [s].
-    actuator : RodActuator
-        The rod (4.3) the plant drives.
+    actuator : RodActuator or LinearActuator
+        The linear dynamics the material strain drives: the rod (4.3), or any n-state
+        dx/dt = F x + G eps, y = C x + D eps such as the reduced distributed rod
+        (:meth:`hemkit.plants.DistributedRod.reduce`). The controller keeps its own design
+        model (its ``actuator``); the plant starts in the equilibrium with C x = y(t_0).
     controller : Controller
         hemkit's sliding-mode controllers run compiled; any object with ``reset()``,
         ``step(t, (y_d, dy_d), y) -> (u, info)`` (and ``snapshot()``/``restore()`` for the
@@ -236,8 +239,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     """
     from ..controllers.sliding_mode import SlidingModeController
 
-    if not isinstance(actuator, RodActuator):
-        raise ParameterError(f"actuator must be a RodActuator, got {type(actuator).__name__}")
+    if not isinstance(actuator, LinearActuator):
+        raise ParameterError(
+            f"actuator must be a RodActuator or a LinearActuator (e.g. DistributedRod.reduce(n)), got "
+            f"{type(actuator).__name__}"
+        )
     for name in ("reset", "step"):
         if not callable(getattr(controller, name, None)):
             raise ParameterError(f"controller needs a {name}() method (see hemkit.controllers.base)")
@@ -297,6 +303,9 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
         )
     y0 = float(yd[0]) if initial_output is None else check_finite("initial_output", initial_output)
     phi, gam = actuator.discretize(h, discretization)
+    x0 = actuator.equilibrium_state(y0)
+    lti = (np.ascontiguousarray(phi), np.ascontiguousarray(gam), np.ascontiguousarray(actuator.output_vector),
+           float(actuator.output_vector @ gam + actuator.feedthrough), np.ascontiguousarray(x0, dtype=float))
     # a subclass that overrides the law's Python methods must run in the Python loop
     compiled_ok = (isinstance(controller, SlidingModeController)
                    and type(controller).step is SlidingModeController.step
@@ -312,8 +321,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     xs_i = inverse_model.initial_state(initial_state)
     args = dict(t=t, yd=yd, dyd=dyd, nz=nz, every=n_every, implicit=coupling == "implicit", delay=delay,
                 secant=method == "secant", xtol=xtol, rtol=rtol, max_iter=max_iter,
-                quantize_field=bool(quantize_field), phi=float(phi[0, 0]), gam=float(gam[0]), y0=y0, e0=e0,
-                exact=bool(exact))  # fmt: skip
+                quantize_field=bool(quantize_field), lti=lti, y0=y0, e0=e0, exact=bool(exact))  # fmt: skip
     if use_compiled:
         out = _run_compiled(plant, p_plan, xs_p, inverse_model, i_plan, xs_i, controller, args)
     else:
@@ -321,9 +329,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     resp = ClosedLoopResponse(
         timepts=t, reference=yd, reference_derivative=dyd, outputs=out["y"], material_strain=out["eps"],
         field=out["field"], control=out["u"], surface=out["s"], iterations=out["iter"],
-        evaluations=out["evals"], flags=out["flags"], actuator_gain=actuator.b, control_every=n_every,
+        evaluations=out["evals"], flags=out["flags"], actuator_gain=_design_gain(controller, actuator),
+        control_every=n_every,
         coupling=coupling, method=method, engine="compiled" if use_compiled else "python",
-        controller=repr(controller), final_states={"plant": xs_p, "inverse": xs_i},
+        controller=repr(controller),
+        final_states={"plant": xs_p, "inverse": xs_i, "actuator": out["x"]},
     )  # fmt: skip
     if resp.n_infeasible:
         warnings.warn(f"closed loop: {resp.saturation_summary()}", HemkitWarning, stacklevel=2)
@@ -332,6 +342,14 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
                       f"{max_iter} without converging (raise max_iter or use method='secant')",
                       HemkitWarning, stacklevel=2)  # fmt: skip
     return resp
+
+
+def _design_gain(controller, actuator) -> float:
+    """b [1/s] of the design model: the controller's rod (4.3), else the plant's if it is one."""
+    design = getattr(controller, "actuator", None)
+    if isinstance(design, RodActuator):
+        return design.b
+    return actuator.b if isinstance(actuator, RodActuator) else float("nan")
 
 
 def _check_reference_range(plant, actuator, yd, e_max):
@@ -362,8 +380,10 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
     fi = xs_i.fractions
     cs = controller.snapshot()
     signals = (a["t"], a["yd"], a["dyd"], a["nz"])
+    phi, gam, c, cb, x0 = a["lti"]
+    lti = (phi, gam, c, cb, x0.copy())
     settings = (a["every"], a["implicit"], a["delay"], a["secant"], a["xtol"], a["rtol"], a["max_iter"],
-                a["quantize_field"], a["phi"], a["gam"], a["y0"], a["e0"], a["exact"])  # fmt: skip
+                a["quantize_field"], lti, a["y0"], a["e0"], a["exact"])  # fmt: skip
     plant_t = (pp.offsets, pp.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), pp.weights,
                pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding)  # fmt: skip
     inverse_t = (ip.offsets, ip.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), ip.weights,
@@ -372,6 +392,7 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
     _k.closed_loop90(signals, settings, plant_t, inverse_t, (controller.law, controller.parameters(), cs),
                      outputs)  # fmt: skip
     controller.restore(cs)
+    out["x"] = lti[4]
     return out
 
 
@@ -392,7 +413,8 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
     stepper = TableStepper(plant, xs_p)
     comp = InverseCompensator(inv, initial_state=xs_i, output="strain", exact=a["exact"])
     q = plant.table.inputs
-    phi, gam = a["phi"], a["gam"]
+    phi, gam, c_out, cb, x = a["lti"]
+    x = x.copy()
     every = a["every"]
     e_held = a["e0"]
     lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
@@ -408,6 +430,8 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
         flags = 0
         iters = evals = 0
         yk = out["y"][k]
+        ax = phi @ x
+        y_free = float(c_out @ ax)  # y_{k+1} = C Phi x_k + cb eps_{k+1}, as the kernel
         if k % every == 0:
             flags |= _k.F_UPDATE
             kc = k + 1 if implicit else k
@@ -435,7 +459,7 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
                 st_snap = stepper.snapshot()
                 eps = float(stepper.step(e_app)[1])
                 stepper.restore(st_snap)
-                y_new = phi * yk + gam * eps
+                y_new = y_free + cb * eps
                 iters = it + 1
                 chosen = (u, info.get("surface", np.nan), e_app, lev_p, clamp, last)
                 if not implicit or delay > 0:
@@ -468,7 +492,8 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
         if clamp_held:
             flags |= _k.F_CLAMPED
         out["eps"][k + 1] = eps
-        out["y"][k + 1] = phi * yk + gam * eps
+        out["y"][k + 1] = y_free + cb * eps
+        x = ax + gam * eps
         out["field"][k + 1] = e_held
         out["u"][k + 1] = u_held
         out["s"][k + 1] = s_held
@@ -478,6 +503,7 @@ def _run_python(plant, xs_p, inv, xs_i, controller, a):
     fin_p = stepper.snapshot()
     xs_p.fractions[...] = fin_p.fractions
     xs_i.fractions[...] = comp.snapshot()[0].fractions
+    out["x"] = x
     return out
 
 
