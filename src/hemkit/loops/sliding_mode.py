@@ -345,7 +345,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
 
 
 def _design_gain(controller, actuator) -> float:
-    """b [1/s] of the design model: the controller's rod (4.3), else the plant's if it is one."""
+    """The design model's b [1/s]: the controller's rod (4.3), else the plant's if it is one."""
     design = getattr(controller, "actuator", None)
     if isinstance(design, RodActuator):
         return design.b

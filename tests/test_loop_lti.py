@@ -1,0 +1,96 @@
+"""The closed loop on an n-state linear plant (the reduced distributed rod) vs the scalar rod.
+
+Oracles: the rod recursion y_{k+1} = phi y_k + gam eps_{k+1} written out in Python (the seed's
+(4.24)-(4.25)); the LTI recursion x_{k+1} = Phi x_k + Gam eps_{k+1}, y = C x + D eps replayed in
+NumPy on the loop's own recorded material strain; a plant augmented by a decoupled,
+unobservable state, which must not change a single bit.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+import hemkit as hk
+from hemkit.controllers import SlidingModeController
+from hemkit.exceptions import ParameterError
+from hemkit.loops.sliding_mode import simulate_closed_loop
+from hemkit.plants import DistributedRod, LinearActuator
+
+from .control_setup import ENGINE_AGREEMENT, models, reference
+
+#: compiled recursion (LLVM may contract a*b + c into one FMA) vs the same recursion in Python
+FMA_ROUNDING = dict(rtol=1e-14, atol=1e-20)
+
+
+def _run(act, engine="compiled", n_steps=300, **kw):
+    plant, inv, rod = models()
+    t, yd, dyd = reference(plant, rod, n_steps)
+    ctrl = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.5)  # the lumped design model
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        return simulate_closed_loop(plant, act, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                    control_every=10, engine=engine, **kw)  # fmt: skip
+
+
+def test_scalar_rod_follows_the_seed_recursion():
+    _, _, rod = models()
+    phi, gam = rod.discretize(1e-4)
+    phi, gam = float(phi[0, 0]), float(gam[0])
+    for engine, tol in (("python", None), ("compiled", FMA_ROUNDING)):
+        r = _run(rod, engine)
+        y = [r.outputs[0]]
+        for e in r.material_strain[1:]:
+            y.append(phi * y[-1] + gam * e)
+        if tol is None:  # plain float arithmetic: the same operations, bit for bit
+            assert_array_equal(r.outputs, y)
+        else:
+            assert_allclose(r.outputs, y, **tol)
+        assert r.final_states["actuator"][0] == r.outputs[-1]
+
+
+def test_an_unobservable_decoupled_state_changes_no_bit():
+    _, _, rod = models()
+    f = np.array([[rod.a, 0.0], [0.0, -3.0e4]])
+    aug = LinearActuator(f, np.array([rod.b, 0.0]), np.array([1.0, 0.0]))
+    for engine in ("compiled", "python"):
+        r1, r2 = _run(rod, engine, coupling="implicit"), _run(aug, engine, coupling="implicit")
+        for name in ("outputs", "material_strain", "field", "control", "iterations", "evaluations", "flags"):
+            assert_array_equal(getattr(r2, name), getattr(r1, name), err_msg=name)
+
+
+@pytest.fixture(scope="module")
+def reduced():
+    # a tip mass brings the first resonance to ~170 Hz, so the dynamics are visible at h = 0.1 ms
+    return DistributedRod.from_preset(tip_mass=200.0, n_elements=8, kelvin_voigt=50.0).reduce(3)
+
+
+def test_reduced_distributed_plant_output_is_its_lti_recursion(reduced):
+    r = _run(reduced, discretization="zoh")
+    phi, gam = reduced.discretize(1e-4, "zoh")
+    x = reduced.equilibrium_state(r.outputs[0])
+    assert_allclose(reduced.output_vector @ x, r.outputs[0], rtol=1e-14)
+    y = [r.outputs[0]]
+    for e in r.material_strain[1:]:
+        x = phi @ x + gam * e
+        y.append(reduced.output_vector @ x + reduced.feedthrough * e)
+    assert_allclose(r.outputs, y, rtol=1e-12, atol=1e-18)
+    assert_allclose(r.final_states["actuator"], x, rtol=1e-12, atol=1e-18)
+    # the resonance is really there: the output is not the lumped rod's
+    lumped = _run(models()[2], discretization="zoh")
+    assert np.max(np.abs(r.outputs - lumped.outputs)) > 1e-3 * np.ptp(lumped.reference)
+
+
+def test_engines_agree_on_the_reduced_plant(reduced):
+    for coupling in ("implicit", "explicit"):
+        rc, rp = _run(reduced, "compiled", coupling=coupling), _run(reduced, "python", coupling=coupling)
+        assert_allclose(rp.outputs, rc.outputs, **ENGINE_AGREEMENT)
+        assert_array_equal(rp.field, rc.field)
+
+
+def test_loop_rejects_a_non_linear_plant():
+    with pytest.raises(ParameterError, match="LinearActuator"):
+        _run(DistributedRod.from_preset(n_elements=4))  # the rod itself, not its state space
