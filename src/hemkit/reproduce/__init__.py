@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..exceptions import HemkitWarning, ParameterError
-from . import ch2, ch3, ch4, ch5, ch6
+from . import ch2, ch3, ch4, ch5, ch6, ch7
 from ._common import ReportItem
 from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
@@ -33,6 +33,7 @@ CHAPTERS: dict[str, list[Callable]] = {
     "ch4": ch4.ITEMS,
     "ch5": ch5.ITEMS,
     "ch6": ch6.ITEMS,
+    "ch7": ch7.ITEMS,
 }
 
 
@@ -45,6 +46,7 @@ OUTPUT_PATTERNS: dict[str, tuple[str, ...]] = {
     "ch4": ("fig4_*", "ch4_*"),
     "ch5": ("fig5_*", "ch5_*"),
     "ch6": ("fig6_*",),
+    "ch7": ("fig7_*", "ch7_*"),
 }
 
 
