@@ -94,3 +94,45 @@ def test_engines_agree_on_the_reduced_plant(reduced):
 def test_loop_rejects_a_non_linear_plant():
     with pytest.raises(ParameterError, match="LinearActuator"):
         _run(DistributedRod.from_preset(n_elements=4))  # the rod itself, not its state space
+
+
+def test_spec_distributed_plant_is_the_reduced_rod():
+    from hemkit.loops.spec import simulate_from_spec
+
+    spec = {"plant": {"grid": 8, "kind": "distributed", "n_elements": 6, "n_modes": 2, "tip_mass": 200.0},
+            "reference": {"duration": 0.01, "offset": 4e-4}}  # fmt: skip
+    r = simulate_from_spec(spec)
+    plant, inv, rod = models(8)
+    act = DistributedRod.from_preset(n_elements=6, tip_mass=200.0).reduce(2)
+    t = 1e-4 * np.arange(100)
+    w = 2 * np.pi * 10.0
+    yd, dyd = 1e-4 * np.sin(w * t) + 4e-4, 1e-4 * w * np.cos(w * t)
+    ctrl = SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        ref = simulate_closed_loop(plant, act, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv)
+    assert_array_equal(r.outputs, ref.outputs)
+    lumped = simulate_from_spec({"plant": {"grid": 8}, "reference": spec["reference"]})
+    assert np.max(np.abs(r.outputs - lumped.outputs)) > 1e-7  # the 170 Hz resonance is visible
+    with pytest.raises(ParameterError, match=r"\[plant\] n_elements, tip_mass need kind = 'distributed'"):
+        simulate_from_spec({"plant": {"n_elements": 4, "tip_mass": 1.0}})
+    with pytest.raises(ParameterError, match="unknown \\[controller\\] design 'exact'"):
+        simulate_from_spec({"controller": {"design": "exact"}})
+
+
+def test_control_cli_selects_the_plant(tmp_path):
+    import subprocess
+    import sys
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[plant]\ngrid = 8\nn_elements = 4\nn_modes = 2\n[controller]\ndesign = "dc_matched"\n'
+                    "[reference]\nduration = 0.01\noffset = 4e-4\n", encoding="utf-8")  # fmt: skip
+    out = str(tmp_path / "o")
+    cmd = [sys.executable, "-m", "hemkit.cli", "control", str(spec), "--out", out, "--overwrite"]
+    r = subprocess.run(cmd + ["--plant", "distributed"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "o" / "control.csv").is_file() and "SlidingModeController" in r.stdout
+    spec.write_text('[plant]\nkind = "distributed"\nn_elements = 4\nn_modes = 5\n', encoding="utf-8")
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert r.stderr.startswith("hemkit: error: [plant] kind = 'distributed': n_modes must be <= 4")

@@ -55,6 +55,8 @@ def _control(args, out: Path) -> int:
         _resolve_spec_paths(spec, Path(args.spec).parent)
     if args.grid is not None:
         spec.setdefault("plant", {})["grid"] = args.grid
+    if args.plant is not None:  # overrides [plant] kind (the choices are checked by argparse)
+        spec.setdefault("plant", {})["kind"] = args.plant
     ref = None
     if args.reference:
         d = read_signal(args.reference, ("t", "y"))
@@ -133,6 +135,9 @@ def _parser_control(sub) -> None:
     ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
     ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
     ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
+    ctl.add_argument("--plant", choices=("lumped", "distributed"), default=None,
+                     help="the rod (4.3) or the reduced distributed rod (overrides [plant] kind; "
+                     "docs/distributed-plant.md)")  # fmt: skip
     ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
     ctl.add_argument("--mat", action="store_true", help="also write control.mat")
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")

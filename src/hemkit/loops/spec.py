@@ -12,14 +12,16 @@ from ..exceptions import HemkitWarning, ParameterError
 from .response import ClosedLoopResponse
 from .sliding_mode import build_sliding_mode_models, simulate_closed_loop
 
-__all__ = ["LAWS", "load_control_spec", "simulate_from_spec"]
+__all__ = ["DESIGNS", "LAWS", "PLANT_KINDS", "load_control_spec", "simulate_from_spec"]
 
 
 # ---------------------------------------------------------------------------- TOML specification
 _SPEC_KEYS = {
-    "plant": {"model", "preset", "grid", "dt", "initial_state", "table"},
+    "plant": {"model", "preset", "grid", "dt", "initial_state", "table", "kind", "n_elements", "n_modes",
+              "active_length", "tip_mass", "density", "kelvin_voigt", "output"},  # fmt: skip
     "inverse": {"parameter_error", "log_mean_error"},
-    "controller": {"law", "lam", "eta", "e_max", "phi", "alpha", "beta", "rate_bound", "anti_windup"},
+    "controller": {"law", "lam", "eta", "e_max", "phi", "alpha", "beta", "rate_bound", "anti_windup",
+                   "design"},  # fmt: skip
     "loop": {
         "control_every",
         "coupling",
@@ -38,6 +40,42 @@ _SPEC_KEYS = {
 }
 #: controller laws of a TOML spec
 LAWS = ("sign", "saturation", "super_twisting")
+#: plant kinds of a TOML spec ([plant] kind)
+PLANT_KINDS = {
+    "lumped": "the rod (4.3), dy/dt = a y + b eps_mat (the seed's plant)",
+    "distributed": "the rod as a linear-FE continuum, modally reduced (docs/distributed-plant.md)",
+}
+#: [plant] keys of the distributed rod (DistributedRod fields, plus n_modes of its reduction)
+_DISTRIBUTED_KEYS = ("n_elements", "n_modes", "active_length", "tip_mass", "density", "kelvin_voigt",
+                     "output")  # fmt: skip
+#: [controller] design models: the lumped rod's (a, b), or b scaled to the plant's DC gain
+DESIGNS = ("lumped", "dc_matched")
+
+
+def _actuator(plant_s: dict, preset):
+    """The distributed rod's reduced model from [plant] (None for kind = 'lumped'), validated."""
+    from ..plants.distributed import DistributedRod
+
+    kind = plant_s.get("kind", "lumped")
+    check_choice("[plant] kind", kind, PLANT_KINDS)
+    given = [k for k in _DISTRIBUTED_KEYS if k in plant_s]
+    if kind == "lumped":
+        if given:
+            raise ParameterError(f"[plant] {', '.join(given)} need kind = 'distributed'")
+        return None
+    opts = {k: plant_s[k] for k in given if k != "n_modes"}
+    for k in ("n_elements",):
+        if k in opts:
+            opts[k] = check_int(f"[plant] {k}", opts[k])
+    for k in ("active_length", "tip_mass", "density", "kelvin_voigt"):
+        if k in opts:
+            opts[k] = check_finite(f"[plant] {k}", opts[k])
+    try:
+        rod_d = DistributedRod.from_preset(preset, **opts)
+        n_modes = check_int("n_modes", plant_s.get("n_modes", 4), maximum=rod_d.n_elements)
+    except ParameterError as exc:
+        raise ParameterError(f"[plant] kind = 'distributed': {exc}") from None
+    return rod_d.reduce(n_modes)
 
 
 def load_control_spec(path) -> dict:
@@ -73,7 +111,11 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     spec : dict
         As returned by :func:`load_control_spec`: sections ``[plant]``, ``[inverse]``,
         ``[controller]``, ``[loop]``, ``[reference]`` (all optional; defaults are the seed's
-        sec. 4.4 case 1).
+        sec. 4.4 case 1). ``[plant] kind = "distributed"`` (see :data:`PLANT_KINDS`) runs the
+        modally reduced :class:`~hemkit.plants.DistributedRod` with the keys ``n_elements``,
+        ``n_modes`` (default 4), ``active_length``, ``tip_mass``, ``density``, ``kelvin_voigt``,
+        ``output``; the controller keeps the lumped design model unless ``[controller] design =
+        "dc_matched"`` (b = -a G_dc, the plant's DC gain G_dc).
     reference : (timepts, y_d), optional
         Overrides ``[reference]`` (e.g. read from a CSV with columns t,y); the times must be
         uniform with the plant step.
@@ -92,15 +134,24 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     grid = (
         None if grid is None else GridParams(check_int("[plant] grid", grid), check_int("[plant] grid", grid))
     )
+    preset = plant_s.get("model", plant_s.get("preset", "pzt_90deg_smith2005"))
+    actuator = _actuator(plant_s, preset)  # before the tables are built: bad options fail fast
+    design = ctrl_s.pop("design", "lumped")
+    check_choice("[controller] design", design, DESIGNS)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", HemkitWarning)  # small grids: stated in the docs
         plant, inv, rod = build_sliding_mode_models(
-            plant_s.get("model", plant_s.get("preset", "pzt_90deg_smith2005")),
+            preset,
             grid=grid, dt=dt, control_every=n_every,
             inverse_error=inv_s.get("parameter_error", 0.0),
             log_mean_error=bool(inv_s.get("log_mean_error", False)),
             table=plant_s.get("table", "naive"),
         )  # fmt: skip
+    actuator = rod if actuator is None else actuator
+    if design == "dc_matched":  # same time constant 1/|a|, b = -a G_dc so that -b/a is the plant's DC gain
+        from ..plants.linear import RodActuator
+
+        rod = RodActuator(rod.a, -rod.a * actuator.static_gain)
     law = ctrl_s.pop("law", "sign")
     check_choice("[controller] law", law, LAWS)
     lam = ctrl_s.get("lam", 10.0)
@@ -153,6 +204,6 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     if t.size < 2:
         raise ParameterError("the reference needs at least 2 samples")
     loop_kw = {k: loop_s[k] for k in loop_s}
-    return simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
+    return simulate_closed_loop(plant, actuator, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
                                 control_every=n_every, initial_state=plant_s.get("initial_state", "poled"),
                                 **loop_kw)  # fmt: skip
