@@ -195,3 +195,22 @@ def test_bad_reduction_and_preset_options_raise():
         _rod(n_elements=4).reduce(5)
     with pytest.raises(ParameterError, match="unknown DistributedRod option"):
         DistributedRod.from_preset(n_modes=3)
+
+
+def test_hankel_singular_values_are_coordinate_free_and_bound_the_gain():
+    from scipy.linalg import solve_continuous_lyapunov
+
+    rod = DistributedRod(1.0, 1.0, 2.0, 1.5, tip_mass=0.7, tip_stiffness=0.4, tip_damping=0.3,
+                         kelvin_voigt=0.05, n_elements=3)  # fmt: skip
+    s = rod.hankel_singular_values()
+    ss = rod.state_space()  # physical coordinates [q, q'], not the code's scaled modal ones
+    f, g, c = ss.state_matrix, ss.input_vector, ss.output_vector
+    p = solve_continuous_lyapunov(f, -np.outer(g, g))
+    q = solve_continuous_lyapunov(f.T, -np.outer(c, c))
+    naive = np.sort(np.sqrt(np.abs(np.linalg.eigvals(p @ q))))[::-1]
+    assert_allclose(s, naive, rtol=1e-8, atol=1e-12 * s[0])
+    omega = np.linspace(0.0, 5 * rod.natural_frequencies()[-1], 20001)
+    peak = np.abs(rod.frequency_response(omega)).max()
+    assert s[0] <= peak <= 2 * s.sum()  # sigma_1 <= ||G||_inf <= 2 sum sigma_i
+    with pytest.raises(ParameterError, match="undamped rod has no Gramians"):
+        _rod(n_elements=3).hankel_singular_values()

@@ -312,6 +312,37 @@ class DistributedRod:
             d = self.static_gain - float((out @ ph) @ ((ph.T @ b) / w[:n] ** 2))
         return LinearActuator(f, g, co, d)
 
+    def hankel_singular_values(self) -> np.ndarray:
+        """Hankel singular values of the full mesh's eps -> y map, descending (2N values).
+
+        They bound what any reduced model of order r can achieve: the H-inf error of a
+        truncation is >= sigma_{r+1} and that of balanced truncation <= 2 sum_{i>r} sigma_i. Computed
+        in modal coordinates scaled to z = [Omega eta, eta'] (F = [[0, Omega], [-Omega, -Phi'C Phi]]),
+        where the two Gramians' Lyapunov equations are well conditioned.
+        """
+        import warnings
+
+        from scipy.linalg import solve_continuous_lyapunov
+
+        if not (self.tip_damping > 0 or self.kelvin_voigt > 0):
+            raise ParameterError("the undamped rod has no Gramians: set tip_damping or kelvin_voigt > 0")
+        w, phi = self._modes
+        _, c, _, b, out = self._matrices
+        n = w.size
+        f = np.block([[np.zeros((n, n)), np.diag(w)], [-np.diag(w), -(phi.T @ c @ phi)]])
+        g = np.concatenate([np.zeros(n), phi.T @ b])
+        h = np.concatenate([(out @ phi) / w, np.zeros(n)])
+        with warnings.catch_warnings():  # scipy's note on eigenvalue pairs of lightly damped modes;
+            warnings.simplefilter("ignore", RuntimeWarning)  # the residual is checked below instead
+            p = solve_continuous_lyapunov(f, -np.outer(g, g))
+            q = solve_continuous_lyapunov(f.T, -np.outer(h, h))
+        for x, rhs in ((p, np.outer(g, g)), (q.T, np.outer(h, h))):
+            res = f @ x + x @ f.T + rhs if x is p else f.T @ q + q @ f + rhs
+            if np.abs(res).max() > 1e-8 * np.abs(rhs).max():
+                raise ParameterError("the Gramians are inaccurate (a nearly undamped mode?): add damping")
+        ev = np.linalg.eigvals(0.5 * (p + p.T) @ (0.5 * (q + q.T)))
+        return np.sort(np.sqrt(np.maximum(ev.real, 0.0)))[::-1]
+
     def frequency_response(self, omega) -> np.ndarray:
         """G(j omega) = c . (K - omega^2 M + j omega C)^{-1} B of the full mesh (omega [rad/s])."""
         from .._validate import as_finite_array

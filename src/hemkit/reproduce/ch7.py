@@ -97,42 +97,56 @@ def _chirp_error(rod, reduced, f_end):
 
 
 def reduction(out, fast):
-    """Modal truncation (+ static correction) against the full mesh: H-inf on a band, chirp error."""
+    """Modal truncation (+ static correction) against the full mesh: H-inf on two bands, chirp error."""
     from ..plot.distributed import plot_reduction
 
     ne = 16 if fast else 32
     modes = (1, 2, 4, 8)
-    rows, figs_data = [], None
+    nyquist = 2 * math.pi / (2 * DT)  # the loop's plant step h = 0.1 ms: the band the loop can see
+    rows, figs_data, hsv = [], None, {}
     for label, mass in (("preset rod, M_L = 0", 0.0), ("tip mass 200 kg", 200.0)):
         rod = DistributedRod.from_preset(tip_mass=mass, n_elements=ne)
         w1 = rod.natural_frequencies(1)[0]
+        hsv[label] = rod.hankel_singular_values()
         band = np.concatenate([[0.0], np.geomspace(1e-3 * w1, 3.0 * w1, 400)])
-        full = rod.frequency_response(band)
+        loop = np.concatenate([[0.0], np.geomspace(1.0, nyquist, 200)])
+        full, full_l = rod.frequency_response(band), rod.frequency_response(loop)
         red = [rod.reduce(n) for n in modes]
         raw = [rod.reduce(n, static_correction=False) for n in modes]
         chirp = _chirp_error(rod, red, 3.0 * w1 / (2 * math.pi))
         for n, r, r0, c in zip(modes, red, raw, chirp, strict=True):
-            hinf = np.max(np.abs(r.frequency_response(band) - full)) / abs(full[0])
-            hinf0 = np.max(np.abs(r0.frequency_response(band) - full)) / abs(full[0])
+            cases = ((r, band, full), (r0, band, full), (r, loop, full_l), (r0, loop, full_l))
+            err = [np.max(np.abs(x.frequency_response(om) - g)) / abs(g[0]) for x, om, g in cases]
             dc = abs(r.static_gain / rod.static_gain - 1)
-            rows.append([label, f"{w1 / 2 / math.pi:.4g}", n, f"{hinf:.3e}", f"{hinf0:.3e}", f"{c:.3e}",
-                         f"{dc:.1e}"])  # fmt: skip
+            rows.append([label, f"{w1 / 2 / math.pi:.4g}", n] + [f"{e:.3e}" for e in err]
+                        + [f"{c:.3e}", f"{dc:.1e}"])  # fmt: skip
         if figs_data is None:
             figs_data = (band, full, {f"{n} mode{'s' if n > 1 else ''}": r.frequency_response(band)
                                       for n, r in zip(modes, red, strict=True)})  # fmt: skip
-    header = ["plant", "f1 [Hz]", "modes", "H-inf error on [0, 3 f1] (rel.)", "same, no static correction",
-              "chirp error 0 -> 3 f1 (rel.)", "DC gain error"]  # fmt: skip
+    header = ["plant", "f1 [Hz]", "modes", "H-inf error on [0, 3 f1]", "same, no static correction",
+              "H-inf error on [0, 5 kHz]", "same, no static correction", "chirp error 0 -> 3 f1",
+              "DC gain error"]  # fmt: skip
     files = [write_csv(out, "ch7_reduction.csv", header, rows),
              save_figure(plot_reduction(*figs_data, title="preset rod (M_L = 0): full mesh vs modal "
                                         "truncation"), out, "fig7_reduction.png")]  # fmt: skip
     first = [r for r in rows if r[0].startswith("preset")]
+    s0 = hsv["preset rod, M_L = 0"]
+    z = DistributedRod.from_preset()
+    impedance = z.area * math.sqrt(z.elastic_modulus * z.density)
     sentence = (
-        "Modal truncation with the static correction keeps the DC gain to "
-        f"{max(float(r[6]) for r in rows):.0e} "
-        f"and its H-inf error on [0, 3 f1] of the preset rod falls from {first[0][3]} (1 mode) to "
-        f"{first[-1][3]} (8 modes) relative to the DC gain (without the correction: {first[0][4]} to "
-        f"{first[-1][4]}); with a 200 kg tip mass the first mode dominates and one mode gives "
-        f"{rows[len(modes)][3]}. The closed-loop runs use {N_MODES} modes of a {N_ELEMENTS}-element mesh."
+        "Errors are relative to the DC gain. Modal truncation with the static correction keeps the DC gain "
+        f"to {max(float(r[8]) for r in rows):.0e}. On the preset rod its H-inf error on [0, 3 f1] falls only "
+        f"like 1/n, from {first[0][3]} (1 mode) to {first[-1][3]} (8 modes), and the correction does not "
+        f"lower it there ({first[0][4]} to {first[-1][4]} without); in the band the loop sees (up to the "
+        f"5 kHz Nyquist frequency of h = 0.1 ms) it gives {first[0][5]} to {first[-1][5]} against "
+        f"{first[0][6]} to {first[-1][6]} without. The slow decay is physical: the tip dashpot c = "
+        f"{z.tip_damping:g} N s/m is {z.tip_damping / impedance:.2f}x the rod's wave impedance "
+        f"A sqrt(E rho) = "
+        f"{impedance:.0f} N s/m, so waves are nearly absorbed at the tip and the rod is no low-order system "
+        f"(Hankel singular values / sigma_1 = {', '.join(f'{v / s0[0]:.3f}' for v in s0[1:5])}: no model "
+        f"of order r beats sigma_(r+1)); the undamped modal basis couples through the concentrated damper. "
+        f"With a 200 kg tip mass the first mode dominates and one mode gives {rows[len(modes)][3]}. The "
+        f"closed-loop runs use {N_MODES} modes of a {N_ELEMENTS}-element mesh."
     )
     return ReportItem("ch7_reduction", "Distributed rod: reduced-order model error", files, sentence,
                       md_table(header, rows))  # fmt: skip
