@@ -201,17 +201,24 @@ def smc_on_distributed(out, fast):
             if case == 1 and offset == FEASIBLE_OFFSET:
                 fig_cases = [("lumped rod (4.3)", rl), (f"distributed rod ({N_MODES} modes)", rd)]
     # resonance sweep: case 1, the reachable offset
-    ratios, rms_l, rms_half = [], [], []
+    ratios, rms_l, rms_half, rms_4, zetas = [], [], [], [], []
     for mass in SWEEP_MASSES:
         d = DistributedRod.from_preset(tip_mass=mass, n_elements=N_ELEMENTS)
         f1 = d.natural_frequencies(1)[0] / (2 * math.pi)
         red = d.reduce(N_MODES)
         ratios.append(f1 / FREQ)
-        rms_l.append(add(f"distributed, M_L = {mass:g} kg", "lumped", 1, FEASIBLE_OFFSET, f1,
+        lam = np.linalg.eigvals(red.state_matrix)
+        lam = lam[lam.imag > 1e-9 * np.abs(lam)]
+        zeta = -lam[np.argmin(np.abs(lam))].real / np.abs(lam).min() if lam.size else math.nan
+        zetas.append(zeta)
+        label = f"distributed, M_L = {mass:g} kg (zeta1 = {zeta:.2g})"
+        rms_l.append(add(label, "lumped", 1, FEASIBLE_OFFSET, f1,
                          _run(fast, red, rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
-        rms_half.append(add(f"distributed, M_L = {mass:g} kg", "lumped, K/2", 1, FEASIBLE_OFFSET, f1,
+        rms_half.append(add(label, "lumped, e_max/2", 1, FEASIBLE_OFFSET, f1,
                             _run(fast, red, rod, inv1, 0.5 * SEED["e_max"][0],
                                  FEASIBLE_OFFSET))[0])  # fmt: skip
+        rms_4.append(add(label, "lumped, 4 e_max", 1, FEASIBLE_OFFSET, f1,
+                         _run(fast, red, rod, inv1, 4 * SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
     # non-collocated: the HEM strain on the first half, the tip strain measured
     half = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length)
     red_h = half.reduce(N_MODES)
@@ -229,7 +236,7 @@ def smc_on_distributed(out, fast):
                 _run(fast, col.reduce(N_MODES), matched_c, inv1, SEED["e_max"][0],
                      FEASIBLE_OFFSET))  # fmt: skip
     r_half = _run(fast, rod, rod, inv1, 0.5 * SEED["e_max"][0], FEASIBLE_OFFSET)
-    lumped_half = add("lumped (4.3)", "lumped, K/2", 1, FEASIBLE_OFFSET, math.inf, r_half)
+    lumped_half = add("lumped (4.3)", "lumped, e_max/2", 1, FEASIBLE_OFFSET, math.inf, r_half)
     keep = (
         r_half.timepts >= 1.0 / FREQ
         if r_half.timepts[-1] > 2.0 / FREQ
@@ -241,12 +248,17 @@ def smc_on_distributed(out, fast):
     budget = abs(rod.b * (1.0 / rod.static_gain - 1.0 / col.static_gain)) * (FEASIBLE_OFFSET + AMPLITUDE)
     files = [write_csv(out, "ch7_smc.csv", header, rows),
              save_figure(plot_tracking(fig_cases), out, "fig7_smc_tracking.png"),
-             save_figure(plot_resonance_sweep(ratios, {"lumped design model": rms_l,
-                                                       "lumped design, switching gain K/2": rms_half},
+             save_figure(plot_resonance_sweep(ratios, {"lumped design model (seed's e_max)": rms_l,
+                                                       "same, e_max / 2": rms_half,
+                                                       "same, 4 e_max": rms_4},
                                               FREQ, 1.0 / (N_EVERY * DT)),
                          out, "fig7_resonance_sweep.png")]  # fmt: skip
     (l1, d1), (l4, d4) = res[(1, OFFSET)], res[(1, FEASIBLE_OFFSET)]
     worst = int(np.argmax(rms_l))
+    gain = SEED["eta"] + SEED["e_max"][0]
+    thr = math.sqrt(AMPLITUDE * rod.b / gain)
+    thr4 = math.sqrt(AMPLITUDE * rod.b / (SEED["eta"] + 4 * SEED["e_max"][0]))
+    fail = next((i for i, e in enumerate(rms_l) if e > 2 * l4[0]), len(rms_l) - 1)
     ok = [i for i, e in enumerate(rms_l) if e <= 2 * l4[0]]
     lowest_ok = min(ratios[i] for i in ok) if ok else math.nan
     sentence = (
@@ -257,14 +269,20 @@ def smc_on_distributed(out, fast):
         f"{d1[0]:.3g}% vs "
         f"{l1[0]:.3g}% on the seed's offset 0.03% whose troughs saturate ({d1[2]} vs {l1[2]} saturated "
         "updates). "
-        f"A tip mass that lowers f1 keeps the error within 2x the lumped value down to f1/f_ref = "
-        f"{lowest_ok:.3g}; the worst case is f1/f_ref = {ratios[worst]:.3g} with {rms_l[worst]:.3g}% "
-        f"(halving the switching gain K = eta + e_max gives {rms_half[worst]:.3g}% there, "
-        f"{rms_half[0]:.3g}% at "
-        f"M_L = 0 and {lumped_half[0]:.3g}% on the lumped rod, whose output then spans only {stall:.3g}% "
-        "of the "
-        "reference's range after the first period: the loop stalls, so a lower switching gain is not the "
-        "cure). "
+        f"A tip mass that lowers f1 (the lowest pole pair's damping ratio falls from {zetas[1]:.2g} at "
+        f"M_L = {SWEEP_MASSES[1]:g} kg to {zetas[-1]:.2g} at {SWEEP_MASSES[-1]:g} kg: the tip dashpot "
+        f"cannot damp a heavy mass) keeps the error within 2x the lumped value down to f1/f_ref = "
+        f"{lowest_ok:.3g}; the worst case is f1/f_ref = {ratios[worst]:.3g} with {rms_l[worst]:.3g}%"
+        f". Why: the law's -a y/b term sets u ~ y/G_design at every update and the switching term moves u "
+        f"at most K/b = {gain / rod.b:.2g} ({gain / rod.b / AMPLITUDE * 100:.0f}% of the amplitude) away "
+        f"from it, while below its resonance a mass-loaded rod needs the command to lead its static output "
+        f"by about A (f_ref/f1)^2; so tracking fails once f1/f_ref < sqrt(A b/K) = {thr:.2g} (observed "
+        f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). Four times e_max moves that limit to "
+        f"{thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from {rms_l[fail]:.3g}% to "
+        f"{rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of {rms_l[0]:.3g}% at "
+        f"M_L = 0). Halving e_max stalls the loop on every plant ({rms_half[0]:.3g}% at M_L = 0, "
+        f"{lumped_half[0]:.3g}% on the lumped rod, whose output then spans only {stall:.3g}% of the "
+        "reference's range after the first period). "
         f"Non-collocated (HEM strain on the first half, tip strain measured): the lumped design model "
         f"overstates the DC gain by 1/{half.static_gain:.3g}, so the loop saturates ({nc_l[2]} saturated "
         "updates, "
