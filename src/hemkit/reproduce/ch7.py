@@ -219,6 +219,19 @@ def smc_on_distributed(out, fast):
                                  FEASIBLE_OFFSET))[0])  # fmt: skip
         rms_4.append(add(label, "lumped, 4 e_max", 1, FEASIBLE_OFFSET, f1,
                          _run(fast, red, rod, inv1, 4 * SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
+    # two changes that do not help at f1/f_ref ~ 4.4: internal damping, a first-mode design model
+    m_x = 3e3
+    d_x = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS)
+    w1x = d_x.natural_frequencies(1)[0]
+    d_kv = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS,
+                                      kelvin_voigt=2 * 0.2 * d_x.elastic_modulus / w1x)  # zeta1 ~ 0.2
+    kv = add(f"distributed, M_L = {m_x:g} kg, Kelvin-Voigt zeta1 ~ 0.2", "lumped", 1, FEASIBLE_OFFSET,
+             w1x / (2 * math.pi), _run(fast, d_kv.reduce(N_MODES), rod, inv1, SEED["e_max"][0],
+                                       FEASIBLE_OFFSET))  # fmt: skip
+    first_mode = RodActuator(-w1x, w1x * d_x.static_gain)  # time constant 1/omega_1, the rod's DC gain
+    fm = add(f"distributed, M_L = {m_x:g} kg", "first-mode a = -omega1", 1, FEASIBLE_OFFSET,
+             w1x / (2 * math.pi), _run(fast, d_x.reduce(N_MODES), first_mode, inv1, SEED["e_max"][0],
+                                       FEASIBLE_OFFSET))  # fmt: skip
     # non-collocated: the HEM strain on the first half, the tip strain measured
     half = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length)
     red_h = half.reduce(N_MODES)
@@ -280,7 +293,9 @@ def smc_on_distributed(out, fast):
         f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). Four times e_max moves that limit to "
         f"{thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from {rms_l[fail]:.3g}% to "
         f"{rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of {rms_l[0]:.3g}% at "
-        f"M_L = 0). Halving e_max stalls the loop on every plant ({rms_half[0]:.3g}% at M_L = 0, "
+        f"M_L = 0); neither Kelvin-Voigt damping (zeta1 ~ 0.2: {kv[0]:.3g}%) nor a first-mode design model "
+        f"(a = -omega1, b = omega1 G_dc: {fm[0]:.3g}%) helps at f1/f_ref = {w1x / 2 / math.pi / FREQ:.3g}. "
+        f"Halving e_max stalls the loop on every plant ({rms_half[0]:.3g}% at M_L = 0, "
         f"{lumped_half[0]:.3g}% on the lumped rod, whose output then spans only {stall:.3g}% of the "
         "reference's range after the first period). "
         f"Non-collocated (HEM strain on the first half, tip strain measured): the lumped design model "
