@@ -11,7 +11,7 @@ from .runtime import Outputs, checkpoint, progress_bar, say, stage_folder
 
 #: the chapter keys of hemkit.reproduce.CHAPTERS (a constant, so that building the parser does
 #: not import every chapter; tests/test_cli.py checks they agree)
-CHAPTER_NAMES = ("ch2", "ch3", "ch4", "ch5", "ch6")
+CHAPTER_NAMES = ("ch2", "ch3", "ch4", "ch5", "ch6", "ch7")
 
 
 def _reproduce(args) -> int:
