@@ -132,7 +132,15 @@ def test_control_cli_selects_the_plant(tmp_path):
     r = subprocess.run(cmd + ["--plant", "distributed"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "o" / "control.csv").is_file() and "SlidingModeController" in r.stdout
+
+
+
+def test_control_cli_bad_plant_option_is_one_line(tmp_path, capsys):
+    from hemkit import cli
+
+    spec = tmp_path / "spec.toml"
     spec.write_text('[plant]\nkind = "distributed"\nn_elements = 4\nn_modes = 5\n', encoding="utf-8")
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert r.stderr.startswith("hemkit: error: [plant] kind = 'distributed': n_modes must be <= 4")
+    assert cli.main(["control", str(spec), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("hemkit: error: [plant] kind = 'distributed': n_modes must be <= 4, got 5")
