@@ -144,3 +144,21 @@ def test_control_cli_bad_plant_option_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1, err
     assert err.startswith("hemkit: error: [plant] kind = 'distributed': n_modes must be <= 4, got 5")
+
+
+def test_trapezoidal_rule_matches_its_closed_form_for_the_rod_and_the_filtered_stage():
+    from hemkit.plants import NanopositioningStage, RodActuator
+
+    a, b, h = -3.0e3, 2.0e3, 1e-4
+    phi, gam = RodActuator(a, b).discretize(h, "trapezoidal")
+    den = 1 - h * a / 2
+    assert_allclose([phi[0, 0], gam[0]], [(1 + h * a / 2) / den, h * b / den], rtol=1e-14)
+    st = NanopositioningStage(-4.0e6, -1.2e3, 3.0)
+    f, g = st.filter_system(5.0e2)
+    phi, gam = st.discretize(h, "trapezoidal", filter_pole=5.0e2)
+    # (I - hF/2) Phi = I + hF/2 and (I - hF/2) Gam = h G, checked as residuals
+    m = np.eye(3) - 0.5 * h * f
+    assert_allclose(m @ phi, np.eye(3) + 0.5 * h * f, atol=1e-13)
+    assert_allclose(m @ gam, h * g, atol=1e-13 * np.abs(h * g).max())
+    ie, _ = st.discretize(h, "implicit_euler", filter_pole=5.0e2)
+    assert np.abs(phi - ie).max() > 1e-3  # not the implicit-Euler fall-through

@@ -104,6 +104,9 @@ class NanopositioningStage(LinearActuator):
             return zoh(f, g, h)
         if method == "explicit_euler":
             return np.eye(n) + h * f, h * g
+        if method == "trapezoidal":  # as LinearActuator.discretize, for the filter-augmented system too
+            m = np.eye(n) - 0.5 * h * f
+            return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), h * np.linalg.solve(m, g)
         phi = np.linalg.solve(np.eye(n) - h * f, np.eye(n))
         return phi, h * (phi @ g)
 
