@@ -103,6 +103,39 @@ def load_control_spec(path) -> dict:
     return spec
 
 
+def _controller(ctrl_s: dict, rod):
+    """The controller a [controller] section describes, on the design model ``rod``."""
+    from ..controllers import BoundaryLayerController, SlidingModeController, SuperTwistingController
+
+    law = ctrl_s.pop("law", "sign")
+    check_choice("[controller] law", law, LAWS)
+    lam = ctrl_s.get("lam", 10.0)
+    aw = ctrl_s.get("anti_windup", False)
+    if not isinstance(aw, bool):
+        raise ParameterError(f"[controller] anti_windup must be true or false, got {aw!r}")
+    if law == "super_twisting":
+        if "rate_bound" in ctrl_s:
+            ctrl = SuperTwistingController.from_bound(rod, lam=lam, rate_bound=ctrl_s["rate_bound"],
+                                                      anti_windup=aw)  # fmt: skip
+        else:
+            if "alpha" not in ctrl_s or "beta" not in ctrl_s:
+                raise ParameterError(
+                    "[controller] law = 'super_twisting' needs alpha and beta, or rate_bound"
+                )
+            ctrl = SuperTwistingController(rod, lam=lam, alpha=ctrl_s["alpha"], beta=ctrl_s["beta"],
+                                           anti_windup=aw)  # fmt: skip
+    else:
+        kw = {"lam": lam, "eta": ctrl_s.get("eta", 1e-3), "e_max": ctrl_s.get("e_max", 0.56184),
+              "anti_windup": aw}  # fmt: skip
+        if law == "saturation":
+            if "phi" not in ctrl_s:
+                raise ParameterError("[controller] law = 'saturation' needs phi (boundary-layer width)")
+            ctrl = BoundaryLayerController(rod, phi=ctrl_s["phi"], **kw)
+        else:
+            ctrl = SlidingModeController(rod, **kw)
+    return ctrl
+
+
 def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     """Run the closed loop a specification describes.
 
@@ -120,7 +153,6 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
         Overrides ``[reference]`` (e.g. read from a CSV with columns t,y); the times must be
         uniform with the plant step.
     """
-    from ..controllers import BoundaryLayerController, SlidingModeController, SuperTwistingController
     from ..params import GridParams
 
     plant_s = dict(spec.get("plant", {}))
@@ -152,32 +184,7 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
         from ..plants.linear import RodActuator
 
         rod = RodActuator(rod.a, -rod.a * actuator.static_gain)
-    law = ctrl_s.pop("law", "sign")
-    check_choice("[controller] law", law, LAWS)
-    lam = ctrl_s.get("lam", 10.0)
-    aw = ctrl_s.get("anti_windup", False)
-    if not isinstance(aw, bool):
-        raise ParameterError(f"[controller] anti_windup must be true or false, got {aw!r}")
-    if law == "super_twisting":
-        if "rate_bound" in ctrl_s:
-            ctrl = SuperTwistingController.from_bound(rod, lam=lam, rate_bound=ctrl_s["rate_bound"],
-                                                      anti_windup=aw)  # fmt: skip
-        else:
-            if "alpha" not in ctrl_s or "beta" not in ctrl_s:
-                raise ParameterError(
-                    "[controller] law = 'super_twisting' needs alpha and beta, or rate_bound"
-                )
-            ctrl = SuperTwistingController(rod, lam=lam, alpha=ctrl_s["alpha"], beta=ctrl_s["beta"],
-                                           anti_windup=aw)  # fmt: skip
-    else:
-        kw = {"lam": lam, "eta": ctrl_s.get("eta", 1e-3), "e_max": ctrl_s.get("e_max", 0.56184),
-              "anti_windup": aw}  # fmt: skip
-        if law == "saturation":
-            if "phi" not in ctrl_s:
-                raise ParameterError("[controller] law = 'saturation' needs phi (boundary-layer width)")
-            ctrl = BoundaryLayerController(rod, phi=ctrl_s["phi"], **kw)
-        else:
-            ctrl = SlidingModeController(rod, **kw)
+    ctrl = _controller(ctrl_s, rod)
     dyd = None
     if reference is not None:
         t, yd = (as_finite_array("reference times", reference[0], ndim=1),

@@ -171,36 +171,8 @@ def _run(fast, act, design, inverse, e_max, offset, amplitude=AMPLITUDE):
                                     control_every=N_EVERY)  # fmt: skip
 
 
-def smc_on_distributed(out, fast):
-    """Sec. 4.4's SMC on the reduced distributed rod vs the lumped rod; resonance and non-collocation."""
-    from ..plot.control import plot_tracking
-    from ..plot.distributed import plot_resonance_sweep
-
-    _, inv1, inv2, rod = _models(fast)
-    header = ["plant", "design model", "case", "offset", "f1 [Hz]", "RMS error [% of A]",
-              "max error [% of A]", "saturated updates"]  # fmt: skip
-    rows = []
-
-    def add(plant_label, design_label, case, offset, f1, r, amplitude=AMPLITUDE):
-        rms, mx, sat = _metrics(r, amplitude)
-        rows.append(
-            [plant_label, design_label, case, f"{offset:g}", f"{f1:.4g}", f"{rms:.3g}", f"{mx:.3g}", sat]
-        )
-        return rms, mx, sat
-
-    dist0 = DistributedRod.from_preset(n_elements=N_ELEMENTS)
-    red0 = dist0.reduce(N_MODES)
-    f10 = dist0.natural_frequencies(1)[0] / (2 * math.pi)
-    res = {}
-    for case, inv, e_max in ((1, inv1, SEED["e_max"][0]), (2, inv2, SEED["e_max"][1])):
-        for offset in (OFFSET, FEASIBLE_OFFSET):
-            rl = _run(fast, rod, rod, inv, e_max, offset)
-            rd = _run(fast, red0, rod, inv, e_max, offset)
-            res[(case, offset)] = (add("lumped (4.3)", "lumped", case, offset, math.inf, rl),
-                                   add("distributed, M_L = 0", "lumped", case, offset, f10, rd))  # fmt: skip
-            if case == 1 and offset == FEASIBLE_OFFSET:
-                fig_cases = [("lumped rod (4.3)", rl), (f"distributed rod ({N_MODES} modes)", rd)]
-    # resonance sweep: case 1, the reachable offset
+def _resonance_sweep(fast, rod, inv, add):
+    """Case 1 at the reachable offset with a tip mass moving f1 down: three switching gains."""
     ratios, rms_l, rms_half, rms_4, zetas = [], [], [], [], []
     for mass in SWEEP_MASSES:
         d = DistributedRod.from_preset(tip_mass=mass, n_elements=N_ELEMENTS)
@@ -213,43 +185,21 @@ def smc_on_distributed(out, fast):
         zetas.append(zeta)
         label = f"distributed, M_L = {mass:g} kg (zeta1 = {zeta:.2g})"
         rms_l.append(add(label, "lumped", 1, FEASIBLE_OFFSET, f1,
-                         _run(fast, red, rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
+                         _run(fast, red, rod, inv, SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
         rms_half.append(add(label, "lumped, e_max/2", 1, FEASIBLE_OFFSET, f1,
-                            _run(fast, red, rod, inv1, 0.5 * SEED["e_max"][0],
+                            _run(fast, red, rod, inv, 0.5 * SEED["e_max"][0],
                                  FEASIBLE_OFFSET))[0])  # fmt: skip
         rms_4.append(add(label, "lumped, 4 e_max", 1, FEASIBLE_OFFSET, f1,
-                         _run(fast, red, rod, inv1, 4 * SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
-    # two changes that do not help at f1/f_ref ~ 4.4: internal damping, a first-mode design model
-    m_x = 3e3
-    d_x = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS)
-    w1x = d_x.natural_frequencies(1)[0]
-    d_kv = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS,
-                                      kelvin_voigt=2 * 0.2 * d_x.elastic_modulus / w1x)  # zeta1 ~ 0.2
-    kv = add(f"distributed, M_L = {m_x:g} kg, Kelvin-Voigt zeta1 ~ 0.2", "lumped", 1, FEASIBLE_OFFSET,
-             w1x / (2 * math.pi), _run(fast, d_kv.reduce(N_MODES), rod, inv1, SEED["e_max"][0],
-                                       FEASIBLE_OFFSET))  # fmt: skip
-    first_mode = RodActuator(-w1x, w1x * d_x.static_gain)  # time constant 1/omega_1, the rod's DC gain
-    fm = add(f"distributed, M_L = {m_x:g} kg", "first-mode a = -omega1", 1, FEASIBLE_OFFSET,
-             w1x / (2 * math.pi), _run(fast, d_x.reduce(N_MODES), first_mode, inv1, SEED["e_max"][0],
-                                       FEASIBLE_OFFSET))  # fmt: skip
-    # non-collocated: the HEM strain on the first half, the tip strain measured
-    half = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length)
-    red_h = half.reduce(N_MODES)
-    matched = RodActuator(rod.a, -rod.a * half.static_gain)  # same time constant, the rod's DC gain
-    f1h = half.natural_frequencies(1)[0] / (2 * math.pi)
-    nc_l = add("passive half, tip output", "lumped", 1, FEASIBLE_OFFSET, f1h,
-               _run(fast, red_h, rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
-    nc_m = add("passive half, tip output", "DC-matched b", 1, FEASIBLE_OFFSET, f1h,
-               _run(fast, red_h, matched, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
-    col = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length, output="active")
-    nc_c = add("passive half, active-segment output", "lumped", 1, FEASIBLE_OFFSET, f1h,
-               _run(fast, col.reduce(N_MODES), rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
-    matched_c = RodActuator(rod.a, -rod.a * col.static_gain)
-    nc_cm = add("passive half, active-segment output", "DC-matched b", 1, FEASIBLE_OFFSET, f1h,
-                _run(fast, col.reduce(N_MODES), matched_c, inv1, SEED["e_max"][0],
-                     FEASIBLE_OFFSET))  # fmt: skip
-    r_half = _run(fast, rod, rod, inv1, 0.5 * SEED["e_max"][0], FEASIBLE_OFFSET)
-    lumped_half = add("lumped (4.3)", "lumped, e_max/2", 1, FEASIBLE_OFFSET, math.inf, r_half)
+                         _run(fast, red, rod, inv, 4 * SEED["e_max"][0], FEASIBLE_OFFSET))[0])  # fmt: skip
+    return ratios, rms_l, rms_half, rms_4, zetas
+
+
+def _smc_sentence(v: dict) -> str:
+    """The computed sentence of :func:`smc_on_distributed` from its runs (``v``: its locals)."""
+    names = ("r_half rod col res zetas ratios rms_l rms_half rms_4 kv fm w1x lumped_half half nc_l nc_m nc_c "
+             "nc_cm f10").split()  # fmt: skip
+    (r_half, rod, col, res, zetas, ratios, rms_l, rms_half, rms_4, kv, fm, w1x, lumped_half, half, nc_l,
+     nc_m, nc_c, nc_cm, f10) = (v[k] for k in names)  # fmt: skip
     keep = (
         r_half.timepts >= 1.0 / FREQ
         if r_half.timepts[-1] > 2.0 / FREQ
@@ -259,13 +209,6 @@ def smc_on_distributed(out, fast):
     # what a DC-gain error costs the switching budget: the law's -a y/b term is a static feedback
     # of gain -a/b = 1/G_design, so a plant gain G shifts u by y (1/G_design - 1/G); times b
     budget = abs(rod.b * (1.0 / rod.static_gain - 1.0 / col.static_gain)) * (FEASIBLE_OFFSET + AMPLITUDE)
-    files = [write_csv(out, "ch7_smc.csv", header, rows),
-             save_figure(plot_tracking(fig_cases), out, "fig7_smc_tracking.png"),
-             save_figure(plot_resonance_sweep(ratios, {"lumped design model (seed's e_max)": rms_l,
-                                                       "same, e_max / 2": rms_half,
-                                                       "same, 4 e_max": rms_4},
-                                              FREQ, 1.0 / (N_EVERY * DT)),
-                         out, "fig7_resonance_sweep.png")]  # fmt: skip
     (l1, d1), (l4, d4) = res[(1, OFFSET)], res[(1, FEASIBLE_OFFSET)]
     worst = int(np.argmax(rms_l))
     gain = SEED["eta"] + SEED["e_max"][0]
@@ -274,7 +217,7 @@ def smc_on_distributed(out, fast):
     fail = next((i for i, e in enumerate(rms_l) if e > 2 * l4[0]), len(rms_l) - 1)
     ok = [i for i, e in enumerate(rms_l) if e <= 2 * l4[0]]
     lowest_ok = min(ratios[i] for i in ok) if ok else math.nan
-    sentence = (
+    return (
         f"On the preset geometry (f1 = {f10 / 1e3:.1f} kHz, {f10 / FREQ:.0f}x the {FREQ:g} Hz reference and "
         f"{f10 * N_EVERY * DT:.0f}x the {1 / (N_EVERY * DT):g} Hz control rate) the "
         "reduced distributed rod tracks like the lumped rod with the lumped design model: RMS error "
@@ -312,6 +255,77 @@ def smc_on_distributed(out, fast):
         f"budget e_max = {SEED['e_max'][0]:g}: the design model's DC gain must match the measured "
         "output's."
     )
+
+
+def smc_on_distributed(out, fast):
+    """Sec. 4.4's SMC on the reduced distributed rod vs the lumped rod; resonance and non-collocation."""
+    from ..plot.control import plot_tracking
+    from ..plot.distributed import plot_resonance_sweep
+
+    _, inv1, inv2, rod = _models(fast)
+    header = ["plant", "design model", "case", "offset", "f1 [Hz]", "RMS error [% of A]",
+              "max error [% of A]", "saturated updates"]  # fmt: skip
+    rows = []
+
+    def add(plant_label, design_label, case, offset, f1, r, amplitude=AMPLITUDE):
+        rms, mx, sat = _metrics(r, amplitude)
+        rows.append(
+            [plant_label, design_label, case, f"{offset:g}", f"{f1:.4g}", f"{rms:.3g}", f"{mx:.3g}", sat]
+        )
+        return rms, mx, sat
+
+    dist0 = DistributedRod.from_preset(n_elements=N_ELEMENTS)
+    red0 = dist0.reduce(N_MODES)
+    f10 = dist0.natural_frequencies(1)[0] / (2 * math.pi)
+    res = {}
+    for case, inv, e_max in ((1, inv1, SEED["e_max"][0]), (2, inv2, SEED["e_max"][1])):
+        for offset in (OFFSET, FEASIBLE_OFFSET):
+            rl = _run(fast, rod, rod, inv, e_max, offset)
+            rd = _run(fast, red0, rod, inv, e_max, offset)
+            res[(case, offset)] = (add("lumped (4.3)", "lumped", case, offset, math.inf, rl),
+                                   add("distributed, M_L = 0", "lumped", case, offset, f10, rd))  # fmt: skip
+            if case == 1 and offset == FEASIBLE_OFFSET:
+                fig_cases = [("lumped rod (4.3)", rl), (f"distributed rod ({N_MODES} modes)", rd)]
+    ratios, rms_l, rms_half, rms_4, zetas = _resonance_sweep(fast, rod, inv1, add)
+    # two changes that do not help at f1/f_ref ~ 4.4: internal damping, a first-mode design model
+    m_x = 3e3
+    d_x = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS)
+    w1x = d_x.natural_frequencies(1)[0]
+    d_kv = DistributedRod.from_preset(tip_mass=m_x, n_elements=N_ELEMENTS,
+                                      kelvin_voigt=2 * 0.2 * d_x.elastic_modulus / w1x)  # zeta1 ~ 0.2
+    kv = add(f"distributed, M_L = {m_x:g} kg, Kelvin-Voigt zeta1 ~ 0.2", "lumped", 1, FEASIBLE_OFFSET,
+             w1x / (2 * math.pi), _run(fast, d_kv.reduce(N_MODES), rod, inv1, SEED["e_max"][0],
+                                       FEASIBLE_OFFSET))  # fmt: skip
+    first_mode = RodActuator(-w1x, w1x * d_x.static_gain)  # time constant 1/omega_1, the rod's DC gain
+    fm = add(f"distributed, M_L = {m_x:g} kg", "first-mode a = -omega1", 1, FEASIBLE_OFFSET,
+             w1x / (2 * math.pi), _run(fast, d_x.reduce(N_MODES), first_mode, inv1, SEED["e_max"][0],
+                                       FEASIBLE_OFFSET))  # fmt: skip
+    # non-collocated: the HEM strain on the first half, the tip strain measured
+    half = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length)
+    red_h = half.reduce(N_MODES)
+    matched = RodActuator(rod.a, -rod.a * half.static_gain)  # same time constant, the rod's DC gain
+    f1h = half.natural_frequencies(1)[0] / (2 * math.pi)
+    nc_l = add("passive half, tip output", "lumped", 1, FEASIBLE_OFFSET, f1h,
+               _run(fast, red_h, rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
+    nc_m = add("passive half, tip output", "DC-matched b", 1, FEASIBLE_OFFSET, f1h,
+               _run(fast, red_h, matched, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
+    col = DistributedRod.from_preset(n_elements=N_ELEMENTS, active_length=0.5 * dist0.length, output="active")
+    nc_c = add("passive half, active-segment output", "lumped", 1, FEASIBLE_OFFSET, f1h,
+               _run(fast, col.reduce(N_MODES), rod, inv1, SEED["e_max"][0], FEASIBLE_OFFSET))  # fmt: skip
+    matched_c = RodActuator(rod.a, -rod.a * col.static_gain)
+    nc_cm = add("passive half, active-segment output", "DC-matched b", 1, FEASIBLE_OFFSET, f1h,
+                _run(fast, col.reduce(N_MODES), matched_c, inv1, SEED["e_max"][0],
+                     FEASIBLE_OFFSET))  # fmt: skip
+    r_half = _run(fast, rod, rod, inv1, 0.5 * SEED["e_max"][0], FEASIBLE_OFFSET)
+    lumped_half = add("lumped (4.3)", "lumped, e_max/2", 1, FEASIBLE_OFFSET, math.inf, r_half)
+    files = [write_csv(out, "ch7_smc.csv", header, rows),
+             save_figure(plot_tracking(fig_cases), out, "fig7_smc_tracking.png"),
+             save_figure(plot_resonance_sweep(ratios, {"lumped design model (seed's e_max)": rms_l,
+                                                       "same, e_max / 2": rms_half,
+                                                       "same, 4 e_max": rms_4},
+                                              FREQ, 1.0 / (N_EVERY * DT)),
+                         out, "fig7_resonance_sweep.png")]  # fmt: skip
+    sentence = _smc_sentence(locals())
     title = "Sec. 4.4's SMC on the distributed rod (lumped design model)"
     return ReportItem("ch7_smc", title, files, sentence, md_table(header, rows))
 
