@@ -370,7 +370,8 @@ def _check_reference_range(plant, actuator, yd, e_max):
         slip = abs(yd[i]) > REFERENCE_UNIT_SLIP * max(abs(lo), abs(hi))
         raise ParameterError(
             f"reference[{i}] = {float(yd[i])!r} is outside the output range [{lo:.6g}, {hi:.6g}] the plant "
-            f"can reach with 0 <= E <= {e_max:g} V/m (static gain -b/a times the strain bounds, eq. 4.16)"
+            f"can reach with 0 <= E <= {e_max:g} V/m (the plant's static gain, -b/a for the rod, times the "
+            "strain bounds, eq. 4.16)"
             + ("; a strain in % or microstrain given as a fraction? (strains are dimensionless: "
                "0.03 % = 3e-4, 300 microstrain = 3e-4)" if slip else "")
         )  # fmt: skip
