@@ -162,3 +162,16 @@ def test_trapezoidal_rule_matches_its_closed_form_for_the_rod_and_the_filtered_s
     assert_allclose(m @ gam, h * g, atol=1e-13 * np.abs(h * g).max())
     ie, _ = st.discretize(h, "implicit_euler", filter_pole=5.0e2)
     assert np.abs(phi - ie).max() > 1e-3  # not the implicit-Euler fall-through
+
+
+def test_linear_actuator_equilibrium_and_feedthrough():
+    # dx/dt = F x + G w, y = C x + D w, statics by hand: -2 x1 + 2 = 0, x1 - 4 x2 = 0: x_s = (1, 0.25)
+    f = np.array([[-2.0, 0.0], [1.0, -4.0]])
+    act = LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), 0.25)
+    assert_allclose(act.static_gain, 1.0 + 4.0 * 0.25 + 0.25, rtol=1e-15)
+    assert_allclose(act.equilibrium_state(6.0), [3.0, 0.75], rtol=1e-15)  # C x = 6 on the static shape
+    assert_allclose(act.frequency_response([0.0]), [2.25], rtol=1e-15)
+    with pytest.raises(ParameterError, match="feedthrough must be finite"):
+        LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), float("nan"))
+    with pytest.raises(ParameterError, match="no equilibrium"):
+        LinearActuator(f, np.array([2.0, 0.0]), np.array([-0.25, 1.0])).equilibrium_state(1.0)  # C x_s = 0
