@@ -11,7 +11,6 @@ What lives here
   its modal reduction (seed Ch. 7 future work; docs/distributed-plant.md).
 - :mod:`~hemkit.plants.rod_strain`: :class:`RodStrainPlant`, the rod with the 90-degree strain
   HEM and its discrete adjoint (Chapter 6's plant).
-
 - :mod:`~hemkit.plants.bender`: :class:`SmaBender`, the SMA-wire bender of seed sec. 4.5
   (current in, tip angle out), with its parameters in :mod:`~hemkit.plants.bender_params`
   (heat balance, geometry, presets). ``hemkit.bender`` re-exports the whole bender area.
