@@ -270,86 +270,23 @@ def simulate_adaptive(
     is updated at u_n, then the stage (and K, V) advance over the step, then xi (explicit
     Euler).
     """
-    if not isinstance(controller, AdaptiveController):
-        raise ParameterError(f"controller must be an AdaptiveController, got {type(controller).__name__}")
-    if not isinstance(stage, NanopositioningStage):
-        raise ParameterError(
-            f"stage must be a NanopositioningStage (hemkit.plants), got {type(stage).__name__}"
-        )
-    check_choice("integrator", integrator, _INTEGRATORS)
-    t = check_timepts(timepts)
-    h = float(t[1] - t[0])
-    if np.abs(np.diff(t) - h).max() > 1e-9 * max(h, abs(t[-1])):
-        raise ParameterError("timepts must be uniformly spaced (the loop uses one exact ZOH step)")
+    t, h = _check_loop(controller, stage, integrator, timepts)
     nb = basis.n_basis
     xi_true = _check_weights("true_weights", true_weights, nb)
     xi0 = _check_weights("initial_weights", initial_weights, nb)
-    if reference is None:
-        reference = SineReference()
-    ref = (
-        reference.evaluate(t)
-        if isinstance(reference, SineReference)
-        else as_finite_array("reference", reference)
-    )
-    if ref.shape != (3, t.size):
-        raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
+    ref = _reference_array(reference, t)
     pl = _plant_arrays(model, basis, initial_state)
-    lam = controller.filter_pole
-    # the plant (default: the stage itself) with the design stage's prediction filter state K
-    _, _, c_out = stage.loop_system(lam, plant)
-    if integrator == "zoh":
-        ad, bd = stage.discretize(h, "zoh", filter_pole=lam, plant=plant)
-        f_decay = float(np.exp(-lam * h))
-        f_gain = float(-np.expm1(-lam * h) / lam)
-    else:
-        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam, plant=plant)
-        f_decay, f_gain = 1.0 - h * lam, h
-    ns = ad.shape[0]
     c = controller
-    lo, hi = (float(v) for v in c.weight_bounds)
+    loop_t = _loop_tuple(c, stage, plant, h, integrator, nb)
+    ns = loop_t[15].shape[0]  # (n + 1) states: the plant's and K
     n = t.size
-    out_s = np.empty((ns + 2, n))
-    out_u = np.empty(n)
-    out_xi = np.empty((nb, n))
-    out_w = np.empty((nb, n))
-    out_e = np.empty(n)
-    out_pb = np.empty(n)
-    out_pbhat = np.empty(n)
-    out_res = np.empty(n)
-    out_eval = np.empty(n)
-    composite = c.adaptation == "composite"
+    out_s, out_xi, out_w = np.empty((ns + 2, n)), np.empty((nb, n)), np.empty((nb, n))
+    out_u, out_e, out_pb, out_pbhat, out_res, out_eval = (np.empty(n) for _ in range(6))
     reference_t = tuple(np.ascontiguousarray(ref[i]) for i in range(3))
-    loop_t = (h, stage.a1, stage.a2, stage.b, stage.eta, stage.remanence_polarization,
-              c.tracking_gains[0], c.tracking_gains[1], c.adaptation_gain,
-              c.prediction_gain if composite else 0.0, composite, integrator == "zoh", c.projection,
-              np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad), np.ascontiguousarray(bd),
-              np.ascontiguousarray(c_out), f_decay, f_gain)  # fmt: skip
-    plant_t = (pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule, pl.law.code, pl.law.params, pl.g_lo, pl.inv_h,
-               pl.tables)  # fmt: skip
-    solve_t = (_SOLVER_CODES[c.solver], c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter)
-    work = (np.zeros(ns), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
-            np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)), np.empty(nb),
-            np.empty(2), np.empty(ns))  # fmt: skip
+    plant_t, solve_t, work = _kernel_tuples(pl, c, basis, ns)
     outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
     _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
-    finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
-    # finite but unbounded (e.g. spillover on a non-collocated plant): an error 1e3 times the
-    # reference's peak is no tracking at all
-    bound = 1e3 * max(float(np.abs(ref[0]).max()), np.finfo(float).tiny)
-    runaway = finite & ~(np.abs(out_s[0] - ref[0]) <= bound)
-    message, hint = "", "; reduce the step or use integrator='zoh'"
-    if not finite.all():
-        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
-    elif runaway.any():
-        message = (f"the closed loop diverged (|y1 - y_d| > 1e3 x the reference's peak from "
-                   f"t = {t[np.argmax(runaway)]:.6g} s)")  # fmt: skip
-        hint = "" if plant is None else "; with a non-collocated output, measure the design model's mode"
-    if message:
-        import warnings
-
-        from ..exceptions import HemkitWarning
-
-        warnings.warn(message + hint, HemkitWarning, stacklevel=2)
+    message = _divergence(t, ref, out_s, out_xi, plant)
     return AdaptiveResponse(
         success=not message,
         message=message,
@@ -372,6 +309,92 @@ def simulate_adaptive(
         final_state=pl.x.reshape(pl.shape),
         plant=stage if plant is None else plant,
     )
+
+
+def _check_loop(controller, stage, integrator, timepts):
+    """Validated (timepts, step) of :func:`simulate_adaptive` (uniform times)."""
+    if not isinstance(controller, AdaptiveController):
+        raise ParameterError(f"controller must be an AdaptiveController, got {type(controller).__name__}")
+    if not isinstance(stage, NanopositioningStage):
+        raise ParameterError(
+            f"stage must be a NanopositioningStage (hemkit.plants), got {type(stage).__name__}"
+        )
+    check_choice("integrator", integrator, _INTEGRATORS)
+    t = check_timepts(timepts)
+    h = float(t[1] - t[0])
+    if np.abs(np.diff(t) - h).max() > 1e-9 * max(h, abs(t[-1])):
+        raise ParameterError("timepts must be uniformly spaced (the loop uses one exact ZOH step)")
+    return t, h
+
+
+def _kernel_tuples(pl, c: AdaptiveController, basis: MixtureBasis, ns: int):
+    """The kernel's ``plant``, ``solve`` and ``work`` tuples (``ns`` = plant states + 1)."""
+    nb = basis.n_basis
+    plant_t = (pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule, pl.law.code, pl.law.params, pl.g_lo, pl.inv_h,
+               pl.tables)  # fmt: skip
+    solve_t = (_SOLVER_CODES[c.solver], c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter)
+    work = (np.zeros(ns), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
+            np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)), np.empty(nb),
+            np.empty(2), np.empty(ns))  # fmt: skip
+    return plant_t, solve_t, work
+
+
+def _reference_array(reference, t) -> np.ndarray:
+    """(y_d, y_d', y_d'') at ``t``, shape (3, n): a SineReference (default the seed's) or an array."""
+    if reference is None:
+        reference = SineReference()
+    ref = (
+        reference.evaluate(t)
+        if isinstance(reference, SineReference)
+        else as_finite_array("reference", reference)
+    )
+    if ref.shape != (3, t.size):
+        raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
+    return ref
+
+
+def _loop_tuple(c: AdaptiveController, stage, plant, h, integrator, nb) -> tuple:
+    """The kernel's ``loop`` tuple: the law's constants and the plant's step with the filter K."""
+    lam = c.filter_pole
+    # the plant (default: the stage itself) with the design stage's prediction filter state K
+    _, _, c_out = stage.loop_system(lam, plant)
+    if integrator == "zoh":
+        ad, bd = stage.discretize(h, "zoh", filter_pole=lam, plant=plant)
+        f_decay = float(np.exp(-lam * h))
+        f_gain = float(-np.expm1(-lam * h) / lam)
+    else:
+        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam, plant=plant)
+        f_decay, f_gain = 1.0 - h * lam, h
+    lo, hi = (float(v) for v in c.weight_bounds)
+    composite = c.adaptation == "composite"
+    return (h, stage.a1, stage.a2, stage.b, stage.eta, stage.remanence_polarization,
+            c.tracking_gains[0], c.tracking_gains[1], c.adaptation_gain,
+            c.prediction_gain if composite else 0.0, composite, integrator == "zoh", c.projection,
+            np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad), np.ascontiguousarray(bd),
+            np.ascontiguousarray(c_out), f_decay, f_gain)  # fmt: skip
+
+
+def _divergence(t, ref, out_s, out_xi, plant) -> str:
+    """The divergence message ('' if none), warned as a HemkitWarning with a hint."""
+    finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
+    # finite but unbounded (e.g. spillover on a non-collocated plant): an error 1e3 times the
+    # reference's peak is no tracking at all
+    bound = 1e3 * max(float(np.abs(ref[0]).max()), np.finfo(float).tiny)
+    runaway = finite & ~(np.abs(out_s[0] - ref[0]) <= bound)
+    message, hint = "", "; reduce the step or use integrator='zoh'"
+    if not finite.all():
+        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
+    elif runaway.any():
+        message = (f"the closed loop diverged (|y1 - y_d| > 1e3 x the reference's peak from "
+                   f"t = {t[np.argmax(runaway)]:.6g} s)")  # fmt: skip
+        hint = "" if plant is None else "; with a non-collocated output, measure the design model's mode"
+    if message:
+        import warnings
+
+        from ..exceptions import HemkitWarning
+
+        warnings.warn(message + hint, HemkitWarning, stacklevel=3)
+    return message
 
 
 def warmup_adaptive() -> None:
