@@ -129,7 +129,9 @@ class NanopositioningStage(LinearActuator):
         lam = check_positive("filter_pole", filter_pole)
         p = self if plant is None else plant
         if not isinstance(p, LinearActuator):
-            raise ParameterError(f"plant must be a LinearActuator (dx/dt = F x + G w), got {type(p).__name__}")
+            raise ParameterError(
+                f"plant must be a LinearActuator (dx/dt = F x + G w), got {type(p).__name__}"
+            )
         fp, gp, cp = p.state_matrix, p.input_vector, p.output_vector
         if p.feedthrough != 0.0:
             raise ParameterError(
