@@ -198,8 +198,10 @@ def test_cli_optimize_writes_results_and_rejects_bad_specs(tmp_path):
         "[cost]\nobjective = 'var'\n[uncertain]\npiezoelectric_constant = { normal = [3.74e-10, 2e-11] }\n"
         "[collocation]\norder = 2\n[solver]\nmaxiter = 5\n"
     )
-    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"), "--quiet")
+    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"))  # pipes, not a terminal: no progress
     assert r.returncode == 0, r.stderr
+    assert "iteration" not in r.stderr and "solving" not in r.stderr and "iteration 1," not in r.stdout
+    assert r.stdout.startswith("J = ")
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["value"] < summary["initial_value"]
     assert (tmp_path / "o" / "optimal_control.png").exists()
@@ -345,7 +347,9 @@ def _optimize_spec(tmp_path, maxiter=4):
     return spec
 
 
-def test_cli_optimize_shows_progress_only_on_a_terminal(tmp_path):
+@pytest.mark.slow
+def test_cli_optimize_shows_progress_on_a_terminal(tmp_path):
+    """The other side of the non-terminal check in test_cli_optimize_writes_results_...: a pty."""
     import os
     import pty
     import re
@@ -353,11 +357,6 @@ def test_cli_optimize_shows_progress_only_on_a_terminal(tmp_path):
     import sys
 
     spec = _optimize_spec(tmp_path)
-    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"))  # pipes: not a terminal
-    assert r.returncode == 0, r.stderr
-    assert "iteration" not in r.stderr and "solving" not in r.stderr and "iteration 1," not in r.stdout
-    assert r.stdout.startswith("J = ")
-    # the same command with stderr on a pseudo-terminal shows the iteration and the cost
     master, slave = pty.openpty()
     env = {**os.environ, "PYTHONPATH": str(Path(hk.__file__).parents[1]), "MPLBACKEND": "Agg",
            "COLUMNS": "120"}  # fmt: skip
