@@ -128,3 +128,25 @@ def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
     d0 = flush(hb * (n00 * p_9p + n01 * p_9m))
     d1 = flush(hb * (n10 * p_9p + n11 * p_9m))
     return n00, n01, n10, n11, d0, d1
+
+
+def specialize(template, name: str, namespace: dict, cache: bool = True, **options):
+    """Compile a copy of the plain function ``template`` that reads its globals from ``namespace``.
+
+    The kernel factories (``inverse.make_inverse_loop``, ``tracking.make_tracking_loop``) bind
+    a model's evaluate/commit pair this way instead of through a closure: numba keys a cached
+    closure by the pickled cell contents, and a dispatcher pickles with a fresh id in every
+    process, so a cached closure never hits its cache and recompiles at every start (measured
+    ~2-7 s CPU per loop). A function with globals and its own ``name`` (the cache file's name)
+    is keyed by its bytecode and signature only. As for any cached numba function, editing a
+    function it calls in another file does not invalidate its cache (clear ``NUMBA_CACHE_DIR``).
+    """
+    import types
+
+    from . import jit as _jit
+
+    fn = types.FunctionType(template.__code__, namespace, name, template.__defaults__)
+    fn.__qualname__ = name
+    fn.__module__ = namespace["__name__"]
+    fn.__doc__ = template.__doc__
+    return _jit(fn, cache=cache, **options)

@@ -4,8 +4,10 @@
 contract (``hemkit.models.base``): table-driven HEM models through their compiled binding
 (``bisection.py``), models with an inverse of their own (the classical Prandtl-Ishlinskii and
 Preisach models) through it, and any other model through a bisection on its read-only
-look-ahead ``step_outputs`` (``contract.py``). This package may import ``hemkit.models``
-and ``hemkit._kernels``, never plants, loops or controllers. Names load on first access.
+look-ahead ``step_outputs`` (``contract.py``). :func:`invert_tracking` treats the inversion
+as a tracking-control problem on the same compiled model step (``tracking.py``). This package
+may import ``hemkit.models`` and ``hemkit._kernels``, never plants, loops or controllers.
+Names load on first access.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ _EXPORTS = {
         "worst_case_forward_calls",
     ),
     "rate_limited": ("RateLimitedInverseResponse", "count_reversals", "invert_rate_limited"),
+    "tracking": ("TrackingResponse", "invert_tracking"),
 }
 
 __all__ = [
@@ -29,9 +32,11 @@ __all__ = [
     "InverseCompensator",
     "InverseResponse",
     "RateLimitedInverseResponse",
+    "TrackingResponse",
     "count_reversals",
     "invert",
     "invert_rate_limited",
+    "invert_tracking",
     "worst_case_forward_calls",
 ]
 
