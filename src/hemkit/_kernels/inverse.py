@@ -26,7 +26,7 @@ import numpy as np
 
 from . import jit
 from .candidates import sma_eval
-from .cells import FLUSH_EVERY, flush_array, quantize
+from .cells import FLUSH_EVERY, flush_array, quantize, specialize
 from .ferro90 import eval90_table, eval90_table_ei, step90_table
 from .ferro180 import eval180_band, eval180_table, step180_band, step180_table, weighted_sum
 from .search import (
@@ -140,14 +140,14 @@ SI_N_LEVELS, SI_ROUNDING, SI_LEV0, SI_M, SI_EXACT, SI_QUANTIZED, SI_WARM, SI_HAL
 SF_U_MIN, SF_STEP, SF_DIRECTION, SF_TOL = range(4)
 
 
-def make_inverse_loop(evaluate, commit):
+def make_inverse_loop(evaluate, commit, name=None):
     """Compile the one inverse time loop for a model's ``evaluate``/``commit`` pair.
 
     ``evaluate(k, level, a0, ..., a10)`` returns the model's three integrals (zeros where it
     has fewer) one step ahead at ``level`` without storing anything; ``commit(k, level,
     flush_now, a0, ..., a10)`` applies the accepted level to the state held in the arrays. The
     pair is a compile-time constant of the returned loop, so the evaluation inlines as in a
-    hand-written loop, and numba's cache keys each loop by its pair.
+    hand-written loop.
 
     The loop: ``loop(a0, ..., a10, targets, settings, settings_f, kc, mc, hist, out_u, out_y,
     out_calls, out_flags, out_level)``: ``a0..a10`` the model's arrays (``N_SLOTS``), the
@@ -157,54 +157,63 @@ def make_inverse_loop(evaluate, commit):
     direction, ytol). ``kc``/``mc`` (rows of 4: constant and three integrals) give the affine
     output A + B u (one row, or one per step); with the level-only flag B u_l is folded into A,
     so there is no exact correction inside a cell. ``hist`` = (previous local level, the one
-    before) for the warm start, updated in place.
+    before) for the warm start, updated in place. ``name`` names the cached compiled loop
+    (``cells.specialize``; a closure would recompile in every process); without one it is
+    not cached.
     """
+    ns = dict(globals())
+    ns.update(evaluate=evaluate, commit=commit)
+    return specialize(_loop, name or "inverse_loop", ns, cache=name is not None)
 
-    @jit
-    def loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, settings, settings_f, kc, mc, hist,
-             out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
-        n_full = settings[SI_N_LEVELS]
-        rounding = settings[SI_ROUNDING]
-        lev0 = settings[SI_LEV0]
-        m = settings[SI_M]
-        exact = settings[SI_EXACT] != 0
-        quantized = settings[SI_QUANTIZED] != 0
-        warm = settings[SI_WARM] != 0
-        half = settings[SI_HALF]
-        u_min = settings_f[SF_U_MIN]
-        step = settings_f[SF_STEP]
-        direction = settings_f[SF_DIRECTION]
-        tol = settings_f[SF_TOL]
-        inv_step = 1.0 / step
-        st = np.zeros(ST_SIZE, dtype=np.int64)
-        sf = np.zeros(SF_SIZE)
-        ab = np.zeros((4, 2))
-        n = targets.shape[0]
-        per_step = kc.shape[0] > 1
-        for k in range(n):
-            target = targets[k]
-            kk = k if per_step else 0
-            search_init(st, sf, m, _centre(hist, m), warm, half)
-            while True:
-                lev = search_next(st)
-                if lev < 0:
-                    break
-                big = lev0 + lev
-                s1, s2, s3 = evaluate(k, big, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
-                a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
-                b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
-                if quantized:
-                    a_c += b_c * (u_min + big * step)
-                    b_c = 0.0
-                _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
-                          inv_step, n_full, rounding)  # fmt: skip
-            lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
-            flush_now = (k + 1) % FLUSH_EVERY == 0 or k == n - 1
-            commit(k, lev0 + lev, flush_now, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
-            _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
-                   out_level)  # fmt: skip
 
-    return loop
+# ``_loop`` reads ``evaluate`` and ``commit`` as globals of the namespace ``make_inverse_loop``
+# compiles it in (``cells.specialize``); these module-level names are placeholders.
+evaluate = commit = None
+
+
+def _loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, settings, settings_f, kc, mc, hist,
+         out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
+    n_full = settings[SI_N_LEVELS]
+    rounding = settings[SI_ROUNDING]
+    lev0 = settings[SI_LEV0]
+    m = settings[SI_M]
+    exact = settings[SI_EXACT] != 0
+    quantized = settings[SI_QUANTIZED] != 0
+    warm = settings[SI_WARM] != 0
+    half = settings[SI_HALF]
+    u_min = settings_f[SF_U_MIN]
+    step = settings_f[SF_STEP]
+    direction = settings_f[SF_DIRECTION]
+    tol = settings_f[SF_TOL]
+    inv_step = 1.0 / step
+    st = np.zeros(ST_SIZE, dtype=np.int64)
+    sf = np.zeros(SF_SIZE)
+    ab = np.zeros((4, 2))
+    n = targets.shape[0]
+    per_step = kc.shape[0] > 1
+    for k in range(n):
+        target = targets[k]
+        kk = k if per_step else 0
+        search_init(st, sf, m, _centre(hist, m), warm, half)
+        while True:
+            lev = search_next(st)
+            if lev < 0:
+                break
+            big = lev0 + lev
+            s1, s2, s3 = evaluate(k, big, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+            a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
+            b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
+            if quantized:
+                a_c += b_c * (u_min + big * step)
+                b_c = 0.0
+            _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
+                      inv_step, n_full, rounding)  # fmt: skip
+        lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
+        flush_now = (k + 1) % FLUSH_EVERY == 0 or k == n - 1
+        commit(k, lev0 + lev, flush_now, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+        _store(k, lev, lev0, u, y, st[NEVAL], flags, hist, out_u, out_y, out_calls, out_flags,
+               out_level)  # fmt: skip
+
 
 
 # --------------------------------------------------------------- model bindings
@@ -307,8 +316,8 @@ def _store(k, lev, lev0, u, y, calls, flags, hist, out_u, out_y, out_calls, out_
 
 
 #: The inverse loops, one per model binding (all from :func:`make_inverse_loop`).
-invert180 = make_inverse_loop(evaluate180, commit180)
-invert180_band = make_inverse_loop(evaluate180_band, commit180_band)
-invert90 = make_inverse_loop(evaluate90, commit90)
-invert90_ei = make_inverse_loop(evaluate90_ei, commit90)  # w_ei fills commit90's spare slot
-invert_sma = make_inverse_loop(evaluate_sma, commit_sma)
+invert180 = make_inverse_loop(evaluate180, commit180, "invert180")
+invert180_band = make_inverse_loop(evaluate180_band, commit180_band, "invert180_band")
+invert90 = make_inverse_loop(evaluate90, commit90, "invert90")
+invert90_ei = make_inverse_loop(evaluate90_ei, commit90, "invert90_ei")  # w_ei fills commit90's spare slot
+invert_sma = make_inverse_loop(evaluate_sma, commit_sma, "invert_sma")
