@@ -1,0 +1,91 @@
+"""Inversion as tracking control (issue 25 part 2) against the bisection inverse.
+
+1. The Table 3.2 cases (180-degree thermal preset, shifted table, biased minor loops x 8,
+   M = 129 ... 1025) and one 90-degree strain case (sine on [0, 2] MV/m, 1000 steps a period,
+   20,000 steps, M = 257): bisection (cold), bisection with the warm-started bracket, and the
+   one-step-ahead tracking controller (``invert_tracking``, rho = 0, horizon 1): max/rms error,
+   evaluations per step, µs per step (best of 3 per round, median of the rounds), with the C
+   reference's ``inv180_shift`` (8 read-only evaluations + 1 update per step) in the same run.
+2. Rate penalty and horizon on the biased minor loops' reference with 0.5% noise (M = 257):
+   rms error against the clean and the noisy reference, rms input step, evaluations, µs/step.
+
+Run: python benchmarks/bench_tracking_inverse.py [--grid 40] [--rounds 3] [--sections 1 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+from _common import c_reference, machine  # noqa: E402
+
+from hemkit.reproduce import ch7_tracking as ct  # noqa: E402
+
+
+def _median_rows(make_rows, rounds, time_col, key_cols):
+    """Rows of the first round with column ``time_col`` replaced by the median over ``rounds``."""
+    runs = [make_rows() for _ in range(rounds)]
+    rows = runs[0]
+    for i, r in enumerate(rows):
+        r[time_col] = float(np.median([run[i][time_col] for run in runs]))
+        assert all(run[i][:key_cols] == r[:key_cols] for run in runs)
+    return rows
+
+
+def comparison(grid: int, rounds: int) -> None:
+    fast = grid != 40
+    size = "16x48" if fast else "40x40"
+    print(f"\n## 1. Tracking (one-step) vs bisection, {size}, median of {rounds} rounds")
+    ref_c = [c_reference([(40, 40)], ["inv180_shift"], seconds=0.3, repeats=3) for _ in range(rounds)]
+    c_us = [r[(40, 40, "inv180_shift")] / 1e3 for r in ref_c if (40, 40, "inv180_shift") in r]
+    rows = _median_rows(lambda: ct.comparison_rows(fast), rounds, 7, 3)
+    print("| case | M | method | max |error| | rms error | evaluations/step | max evaluations | µs/step | "
+          "levels = bisection's |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---|")
+    for r in rows:
+        print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.2e} | {r[4]:.2e} | {r[5]:.3f} | {r[6]} | {r[7]:.2f} | "
+              f"{'yes' if r[8] else 'no'} |")
+    if c_us:
+        print(f"(C reference inv180_shift, 40x40, M = 257, sine reference: {np.median(c_us):.2f} µs/step "
+              "in this run)")
+    else:
+        print("(C reference not available on this machine)")
+
+
+def tradeoff(grid: int, rounds: int) -> None:
+    fast = grid != 40
+    print(f"\n## 2. Rate penalty and horizon on a noisy reference ({100 * ct.NOISE:g}% of the range), "
+          "M = 257")
+    runs = [ct.tradeoff_rows(fast) for _ in range(rounds)]
+    rows, s = runs[0]
+    for i, r in enumerate(rows):
+        r[7] = float(np.median([run[0][i][7] for run in runs]))
+    print(f"(s = median |dP/dE| of the clean reference = {s:.4g} C/m^2 per V/m; window 2 for horizon >= 2)")
+    print("| variant | rho / s^2 | horizon | rms error vs clean | rms error vs noisy | "
+          "rms input step [V/m] | evaluations/step | µs/step |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for r in rows:
+        print(f"| {r[0]} | {r[1]:g} | {r[2]} | {r[3]:.3e} | {r[4]:.3e} | {r[5]:.4g} | {r[6]:.2f} | "
+              f"{r[7]:.2f} |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", type=int, default=40, choices=(16, 40),
+                    help="40: 40x40 (the Table 3.2 grid); 16: the fast 16x48 grid")  # fmt: skip
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2])
+    a = ap.parse_args()
+    print("#", machine())
+    if 1 in a.sections:
+        comparison(a.grid, a.rounds)
+    if 2 in a.sections:
+        tradeoff(a.grid, a.rounds)
+
+
+if __name__ == "__main__":
+    main()
