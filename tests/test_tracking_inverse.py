@@ -116,7 +116,8 @@ def _toy_restore(a0, x, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
     x[0] = buf[0]
 
 
-_toy_loop = kt.make_tracking_loop(_toy_eval, _toy_commit, _toy_save, _toy_restore)  # not cached
+# cached under a name with the toy functions' bytecode digest: editing them compiles anew
+_toy_loop = kt.make_tracking_loop(_toy_eval, _toy_commit, _toy_save, _toy_restore, "test_toy")
 LV = np.linspace(-1.0, 1.0, 201)  # levels, step 0.01
 
 

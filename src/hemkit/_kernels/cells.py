@@ -130,21 +130,38 @@ def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
     return n00, n01, n10, n11, d0, d1
 
 
-def specialize(template, name: str, namespace: dict, cache: bool = True, **options):
+def code_digest(*funcs) -> str:
+    """8 hex digits of the bytecode and constants of ``funcs`` (plain or numba-dispatched)."""
+    import hashlib
+
+    h = hashlib.sha1()
+    for f in funcs:
+        code = getattr(f, "py_func", f).__code__
+        h.update(code.co_code)
+        h.update(repr(code.co_consts).encode())
+        h.update(repr(code.co_names).encode())
+    return h.hexdigest()[:8]
+
+
+def specialize(template, name: str, namespace: dict, cache: bool = True, deps=(), **options):
     """Compile a copy of the plain function ``template`` that reads its globals from ``namespace``.
 
     The kernel factories (``inverse.make_inverse_loop``, ``tracking.make_tracking_loop``) bind
     a model's evaluate/commit pair this way instead of through a closure: numba keys a cached
     closure by the pickled cell contents, and a dispatcher pickles with a fresh id in every
     process, so a cached closure never hits its cache and recompiles at every start (measured
-    ~2-7 s CPU per loop). A function with globals and its own ``name`` (the cache file's name)
-    is keyed by its bytecode and signature only. As for any cached numba function, editing a
-    function it calls in another file does not invalidate its cache (clear ``NUMBA_CACHE_DIR``).
+    ~2.5 s CPU for the 40x40 ``invert180`` on this machine). A function with globals and its
+    own ``name`` (the cache file's name) is keyed by its bytecode and signature. The bytecode of
+    ``deps`` (the bound pair) is hashed into the name, so editing one of them compiles anew; as
+    for any cached numba function, editing a function *they* call in another file does not
+    (clear ``NUMBA_CACHE_DIR``).
     """
     import types
 
     from . import jit as _jit
 
+    if deps:
+        name = f"{name}_{code_digest(*deps)}"
     fn = types.FunctionType(template.__code__, namespace, name, template.__defaults__)
     fn.__qualname__ = name
     fn.__module__ = namespace["__name__"]

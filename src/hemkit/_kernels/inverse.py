@@ -163,7 +163,7 @@ def make_inverse_loop(evaluate, commit, name=None):
     """
     ns = dict(globals())
     ns.update(evaluate=evaluate, commit=commit)
-    return specialize(_loop, name or "inverse_loop", ns, cache=name is not None)
+    return specialize(_loop, name or "inverse_loop", ns, cache=name is not None, deps=(evaluate, commit))
 
 
 # ``_loop`` reads ``evaluate`` and ``commit`` as globals of the namespace ``make_inverse_loop``

@@ -104,15 +104,16 @@ def make_tracking_loop(evaluate, commit, save, restore, name=None):
     ``loop(a0, ..., a10, targets, settings, settings_f, kc, mc, hist, scratch, out_u, out_y,
     out_calls, out_flags, out_level)`` with ``settings`` (``TI_*``) and ``settings_f``
     (``TF_*``); ``kc``/``mc`` and ``hist`` as in ``inverse.make_inverse_loop``. ``name``
-    names the cached compiled functions (``cells.specialize``); without one nothing is cached
-    (a pair defined elsewhere, e.g. in a test, would not invalidate this file's cache).
+    names the cached compiled functions (``cells.specialize``, with a digest of the four
+    functions' bytecode); without one nothing is cached.
     """
     ns = dict(globals())
+    pair = (evaluate, commit, save, restore)
     ns.update(evaluate=evaluate, commit=commit, save=save, restore=restore)
     base = name or "tracking_loop"
     for key in ("affine", "solve", "penalize", "one_step"):
-        ns[key] = specialize(ns["_" + key], f"{base}_{key}", ns, cache=name is not None)
-    return specialize(_loop, base, ns, cache=name is not None)
+        ns[key] = specialize(ns["_" + key], f"{base}_{key}", ns, cache=name is not None, deps=pair)
+    return specialize(_loop, base, ns, cache=name is not None, deps=pair)
 
 
 # The templates below read ``evaluate``, ``commit``, ``save``, ``restore`` and each other
