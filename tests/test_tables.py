@@ -257,6 +257,42 @@ def test_band_step_is_bit_identical_to_the_dense_step(preset180, rates, layout, 
     assert_array_equal(got.final_state.fractions, ref.final_state.fractions)
     assert got.n_clamped == ref.n_clamped > 0
     assert_allclose(got.outputs, ref.outputs, rtol=0, atol=1e-14)
+    m.table = band_tab.with_band("settle")  # + the state-based skip of held levels
+    assert m.table.uses_settle and not band_tab.uses_settle
+    with pytest.warns(hk.HemkitWarning, match="clamped"):
+        got = m.simulate(t, u, "depoled")
+    assert_array_equal(got.final_state.fractions.view(np.uint64), ref.final_state.fractions.view(np.uint64))
+    assert_allclose(got.outputs, ref.outputs, rtol=0, atol=1e-14)
+
+
+def test_settle_skip_is_bit_identical_and_skips_on_a_held_input(preset180):
+    """Held input: every state bit equals the dense loop's at every step while the updated cells
+    fall well below the band's; a sine keeps most band cells active (both sides)."""
+    from hemkit._kernels import ferro180 as k
+
+    q = QuantizedInputs(-2e6, 2e6, 33)
+    m = hk.Ferroelectric180(MAT180, DENS180, table_grid_params(hk.GridParams(24, 12), q, 1), rates="thermal",
+                            dt=1e-4, table="shifted", input_set=q)  # fmt: skip
+    tab, nc, w = m.table, 24, m._w
+    x0 = m.initial_state("depoled").fractions.reshape(-1)
+    n = 400
+    sine = 1.7e6 * np.sin(2 * np.pi * np.arange(n) / 50)
+    held = sine.copy()
+    held[30:] = 6.1e5
+    for u, most in ((held, False), (sine, True)):
+        args = (q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets, *tab.coefficients[:2])
+        xd, xs = x0.copy(), x0.copy()
+        lev, sd, ss = np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
+        work = np.zeros(1, dtype=np.int64)
+        for j in (2, 17, 33, 100, n):  # bit-identical after prefixes around flushes (every 16 steps)
+            xd[:], xs[:] = x0, x0
+            k.evolve180_table(u[:j], *args, xd, w, lev[:j], sd[:j])
+            work[0] = 0
+            k.evolve180_settle(u[:j], *args, xs, w, tab.band_lo, tab.band_hi, nc, lev[:j], ss[:j], work)
+            assert_array_equal(xs.view(np.uint64), xd.view(np.uint64))
+        assert_allclose(ss, sd, rtol=0, atol=1e-14)
+        band_cells = sum(tab.level_active[v] for v in lev[1:]) * x0.size
+        assert (work[0] > 0.5 * band_cells) == most
 
 
 def test_band_auto_detection(preset90):

@@ -47,8 +47,11 @@ __all__ = [
 TABLE_LAYOUTS = ("naive", "shifted", "interleaved")
 
 #: ``band`` options of :func:`build_table`: 'auto' uses the active-band kernel when it can pay
-#: (mean active fraction <= BAND_MAX_ACTIVE), 'on' whenever the model has one, 'off' never.
-BAND_MODES = ("auto", "on", "off")
+#: (mean active fraction <= BAND_MAX_ACTIVE), 'on' whenever the model has one, 'off' never;
+#: 'settle' is 'on' plus the state-based skip of the batch forward loop (cells a held level
+#: leaves unchanged bit for bit are skipped; for held or slowly varying inputs, see
+#: docs/performance-notes.md).
+BAND_MODES = ("auto", "on", "off", "settle")
 
 #: 'auto' steps through the band when its estimated cost, (mean active cells per level +
 #: BAND_ROW_COST x N_I) / (N_I N_c), is <= BAND_MAX_ACTIVE. A row of the band costs a loop set-up
@@ -210,7 +213,7 @@ class LookupTable:
         is not the identity update; cells outside it are left unchanged bit for bit.
     level_active : ndarray, shape (n_levels,), or None
         Fraction of the N_I N_c cells inside the band, per level.
-    band : {'auto', 'on', 'off'}
+    band : {'auto', 'on', 'off', 'settle'}
         Whether the models step through the band (see :attr:`uses_band`).
     """
 
@@ -245,10 +248,15 @@ class LookupTable:
         """True if the table-driven models step only the active band (exact, see ``band``)."""
         if self.band_lo is None or self.coefficients.shape[0] not in _BAND_KERNELS or self.band == "off":
             return False
-        return self.band == "on" or self.band_cost <= BAND_MAX_ACTIVE
+        return self.band in ("on", "settle") or self.band_cost <= BAND_MAX_ACTIVE
+
+    @property
+    def uses_settle(self) -> bool:
+        """True if the batch forward loop also skips the cells a held level leaves unchanged."""
+        return self.band == "settle" and self.uses_band
 
     def with_band(self, band: str) -> LookupTable:
-        """The same table with another ``band`` mode ('auto', 'on' or 'off')."""
+        """The same table with another ``band`` mode ('auto', 'on', 'off' or 'settle')."""
         check_choice("band", band, BAND_MODES)
         return replace(self, band=band)
 
@@ -300,7 +308,7 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
         L for 'interleaved' (>= 2); the E_I spacing must be L times the input step.
     dt : float, optional
         Time step [s]; default ``model.dt``.
-    band : {'auto', 'on', 'off'}, default 'auto'
+    band : {'auto', 'on', 'off', 'settle'}, default 'auto'
         Step only the cells a level can change (the active band; bit-identical states).
         'auto' does so when the mean active fraction is <= ``BAND_MAX_ACTIVE`` and the model
         has a band kernel (180-degree); 'off' keeps the dense step.

@@ -13,8 +13,10 @@ only the offsets differ.
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import jit
-from .cells import FLUSH_EVERY, flush, flush_array, ie180_coefficients, quantize, quantize_array
+from .cells import FLUSH, FLUSH_EVERY, flush, flush_array, ie180_coefficients, quantize, quantize_array
 
 
 @jit
@@ -299,4 +301,124 @@ def evolve180_band(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab, 
             flush_array(x)
             s = weighted_sum(w, x)
     flush_array(x)
+    return clamped
+
+
+# ------------------------------------------------------- state-based skip (held input)
+# Exact by determinism: at an unchanged level a cell's update x <- g x + d uses the same (g, d)
+# as in the last step, so a cell that the last update left bit for bit unchanged is unchanged
+# again. Per row the kernel keeps the range [act_lo, act_hi) that spans every cell changed by
+# the last update (a superset: unchanged cells inside it are recomputed, which is exact too).
+# A new level resets the ranges to the level's table band; a flush re-activates every cell
+# it changes. Leading and trailing unchanged cells of a range are found by a scan that stores
+# nothing, the interior is updated as in the band step.
+
+
+@jit(inline="always")
+def settle_step180(offset, g_tab, d_tab, x, w, nc, act_lo, act_hi, shrink, work):
+    """One step on the rows' active ranges, first shrinking them if ``shrink``; return delta S.
+
+    Shrinking drops the leading and trailing cells of a range that this step leaves unchanged
+    (found by a scan that stores nothing; they are fixed points of the level's update).
+    ``work[0]`` += cells updated.
+    """
+    ni = x.shape[0] // nc
+    delta = 0.0
+    updated = 0
+    for j in range(ni):
+        lo = act_lo[j]
+        hi = act_hi[j]
+        if lo >= hi:
+            continue
+        base = j * nc
+        o = offset + base
+        if shrink:
+            while lo < hi:  # leading cells the step leaves unchanged
+                xo = x[base + lo]
+                if g_tab[o + lo] * xo + d_tab[o + lo] != xo:
+                    break
+                lo += 1
+            while hi > lo:  # trailing unchanged cells
+                xo = x[base + hi - 1]
+                if g_tab[o + hi - 1] * xo + d_tab[o + hi - 1] != xo:
+                    break
+                hi -= 1
+            act_lo[j] = lo
+            act_hi[j] = hi
+        g = g_tab[o + lo : o + hi]
+        d = d_tab[o + lo : o + hi]
+        xs = x[base + lo : base + hi]
+        ws = w[base + lo : base + hi]
+        for c in range(hi - lo):
+            xo = xs[c]
+            xn = g[c] * xo + d[c]
+            xs[c] = xn
+            delta += ws[c] * (xn - xo)
+        updated += hi - lo
+    work[0] += updated
+    return delta
+
+
+@jit
+def settle_reset(offset, band_lo, band_hi, nc, ni, act_lo, act_hi):
+    """Active ranges = the table band of the level whose block starts at ``offset``."""
+    r0 = offset // nc
+    for j in range(ni):
+        act_lo[j] = band_lo[r0 + j]
+        act_hi[j] = band_hi[r0 + j]
+
+
+@jit
+def settle_flush(x, nc, act_lo, act_hi):
+    """:func:`cells.flush_array` that widens each row's range over the cells it changes."""
+    ni = x.shape[0] // nc
+    for j in range(ni):
+        base = j * nc
+        for k in range(nc):
+            v = x[base + k]
+            if v != 0.0 and abs(v) < FLUSH:
+                x[base + k] = 0.0
+                if act_lo[j] >= act_hi[j]:
+                    act_lo[j] = k
+                    act_hi[j] = k + 1
+                else:
+                    if k < act_lo[j]:
+                        act_lo[j] = k
+                    if k + 1 > act_hi[j]:
+                        act_hi[j] = k + 1
+
+
+#: steps between the shrink scans of the held-input skip (the scan costs about a step of the range)
+SHRINK_EVERY = 8
+
+
+@jit
+def evolve180_settle(inputs, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab, x, w, band_lo,
+                     band_hi, nc, levels, sums, work):  # fmt: skip
+    """:func:`evolve180_table` skipping the cells a held level leaves unchanged (same state bits).
+
+    Output integral as :func:`evolve180_band` (running sum, recomputed at every flush).
+    The ranges shrink every SHRINK_EVERY steps (a scan per row end). ``work`` (int64, 1): cells
+    updated over the run (the active fraction is its ratio to (n - 1) N_I N_c). Returns the
+    number of clamped samples.
+    """
+    clamped = quantize_array(inputs, u_min, inv_step, n_levels, levels, rounding)
+    ni = x.shape[0] // nc
+    act_lo = np.zeros(ni, dtype=np.int64)
+    act_hi = np.zeros(ni, dtype=np.int64)
+    s = weighted_sum(w, x)
+    sums[0] = s
+    prev = -1
+    for n in range(1, inputs.shape[0]):
+        lev = levels[n]
+        off = offsets[lev]
+        if lev != prev:
+            settle_reset(off, band_lo, band_hi, nc, ni, act_lo, act_hi)
+            prev = lev
+        s += settle_step180(off, g_tab, d_tab, x, w, nc, act_lo, act_hi, n % SHRINK_EVERY == 1, work)
+        sums[n] = s
+        if n % FLUSH_EVERY == 0:
+            settle_flush(x, nc, act_lo, act_hi)
+            s = weighted_sum(w, x)
+    settle_flush(x, nc, act_lo, act_hi)
     return clamped

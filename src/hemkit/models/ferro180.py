@@ -136,6 +136,12 @@ class Ferroelectric180(HysteresisModel):
         q = tab.inputs
         sums = np.empty(inputs.size)
         c = tab.coefficients
+        if tab.uses_settle:  # exact: + the cells a held level leaves unchanged (hemkit.tables)
+            clamped = _k.evolve180_settle(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
+                                          tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
+                                          tab.band_lo, tab.band_hi, self.grid.shape[1], levels, sums,
+                                          np.zeros(1, dtype=np.int64))  # fmt: skip
+            return sums[None, :], clamped
         if tab.uses_band:  # exact: the cells outside the band keep their bits (hemkit.tables)
             clamped = _k.evolve180_band(inputs, q.minimum, q.inverse_step, q.n_levels, q.rounding_code,
                                         tab.offsets, c[0], c[1], state.fractions.reshape(-1), self._w,
