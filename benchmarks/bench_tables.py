@@ -9,9 +9,12 @@ Prints, for the machine it runs on:
 2. per-call cost of the streaming paths (TableStepper.step, a numba loop calling stream_step,
    model.step) and their overhead over the batch kernel;
 3. build time and bytes of every table layout;
-4. the Table 2.3 study: O(N_I N_c) slow-input rule vs the O(N_c) threshold algorithm.
+4. the Table 2.3 study: O(N_I N_c) slow-input rule vs the O(N_c) threshold algorithm;
+1c. (not in the default set) held and slowly varying inputs: the state-based skip
+    (band='settle') against the band, the dense step and C (same run), with the fraction of
+    cells it updates.
 
-Run: python benchmarks/bench_tables.py [--quick] [--rounds R] [--sections 1 1b 2 3 4]
+Run: python benchmarks/bench_tables.py [--quick] [--rounds R] [--sections 1 1b 1c 2 3 4]
 """
 
 from __future__ import annotations
@@ -134,6 +137,59 @@ def band_table(quick: bool, rounds: int) -> None:
               f"{ratio(r['band'], r['dense'])} |")
 
 
+def settle_table(quick: bool, rounds: int) -> None:
+    """Held and slow inputs: dense vs band vs state-based skip (band='settle'); C in the same run."""
+    print("\n## 1c. Held / slow input: state-based skip (band='settle', exact) vs band and dense, K = 257; "
+          "C fwd180_shift in the same run")
+    print(f"(median of {rounds} alternating rounds, hemkit values best of 5 runs; 'updated' = cells the "
+          "settle loop updates per step / N_I N_c, 'band' = mean table band of the levels visited)")
+    print("| grid | input | band | updated | dense ns | band ns | settle ns | C ns | settle/dense | "
+          "settle/C | settle/band |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    from hemkit._kernels import ferro180 as k
+
+    grids = [(40, 40), (80, 80)]
+    cases = []
+    for n, _ in grids:
+        m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
+        steps = (20_000 if n == 40 else 8_000) // (4 if quick else 1)
+        i = np.arange(steps + 1)
+        held = 2e6 * np.sin(2 * np.pi * i / 1000)
+        held[1000:] = 1.5e6  # one period, then held (creep)
+        slow = 2e6 * np.sin(2 * np.pi * i / 20_000)  # a slow sine: each level held ~12 steps
+        for label, u in (("held", held), ("slow sine", slow)):
+            cases.append((n, m, 1e-4 * i, u, steps, label))
+    res = {(c[0], c[-1]): {"dense": [], "band": [], "settle": [], "c": []} for c in cases}
+    tabs = {id(c[1]): c[1].table for c in cases}
+    for _ in range(rounds):
+        ref = c_reference(grids, ["fwd180_shift"], seconds=0.3, repeats=3)
+        for n, m, t, u, steps, label in cases:
+            for mode in ("dense", "band", "settle"):
+                m.table = tabs[id(m)].with_band({"dense": "off", "band": "on", "settle": "settle"}[mode])
+                m.simulate(t[:3], u[:3])
+                res[(n, label)][mode].append(best_of(lambda m=m, t=t, u=u: m.simulate(t, u)) / steps * 1e9)
+            m.table = tabs[id(m)]
+            if (n, n, "fwd180_shift") in ref:
+                res[(n, label)]["c"].append(ref[(n, n, "fwd180_shift")])
+    for n, m, _t, u, steps, label in cases:
+        tab = tabs[id(m)]
+        q = tab.inputs
+        x = m.initial_state().fractions.reshape(-1).copy()
+        lev, sums, work = np.empty(u.size, dtype=np.int64), np.empty(u.size), np.zeros(1, dtype=np.int64)
+        k.evolve180_settle(u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets,
+                           tab.coefficients[0], tab.coefficients[1], x, m._w, tab.band_lo, tab.band_hi, n,
+                           lev, sums, work)  # fmt: skip
+        upd = work[0] / (steps * x.size)
+        band = float(tab.level_active[lev[1:]].mean())
+        r = {kk: (float(np.median(v)) if v else None) for kk, v in res[(n, label)].items()}
+        c = r["c"]
+        cs = f"{c:.0f}" if c else "n/a"
+        vs_c = f"{r['settle'] / c:.2f}x" if c else "n/a"
+        print(f"| {n}x{n} | {label} | {band:.2f} | {upd:.3f} | {r['dense']:.0f} | {r['band']:.0f} | "
+              f"{r['settle']:.0f} | {cs} | {r['settle'] / r['dense']:.2f}x | {vs_c} | "
+              f"{r['settle'] / r['band']:.2f}x |")
+
+
 def streaming(quick: bool) -> None:
     from hemkit._kernels.realtime import stream_run  # a compiled loop calling stream_step
 
@@ -247,7 +303,8 @@ def main() -> None:
     print(f"# machine: {machine()}; pinned to core 0 like the C reference")
     print(f"# warmup (compile or load every kernel): {hk.warmup():.2f} s")
     sections = {"1": lambda: forward_table(args.quick, args.rounds),
-                "1b": lambda: band_table(args.quick, args.rounds), "2": lambda: streaming(args.quick),
+                "1b": lambda: band_table(args.quick, args.rounds),
+                "1c": lambda: settle_table(args.quick, args.rounds), "2": lambda: streaming(args.quick),
                 "3": layouts, "4": lambda: table_2_3(args.quick)}  # fmt: skip
     for name in args.sections:
         sections[name]()

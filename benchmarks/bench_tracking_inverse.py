@@ -9,7 +9,10 @@
 2. Rate penalty and horizon on the biased minor loops' reference with 0.5% noise (M = 257):
    rms error against the clean and the noisy reference, rms input step, evaluations, µs/step.
 
-Run: python benchmarks/bench_tracking_inverse.py [--grid 40] [--rounds 3] [--sections 1 2]
+3. Batch steps/s on bench_inverse.py's 180-degree sine case (40x40, M = 257) for the three
+   inverses, next to the C forward step of the same run (the bound on an inverse step).
+
+Run: python benchmarks/bench_tracking_inverse.py [--grid 40] [--rounds 3] [--sections 1 2 3]
 """
 
 from __future__ import annotations
@@ -73,18 +76,58 @@ def tradeoff(grid: int, rounds: int) -> None:
               f"{r[7]:.2f} |")
 
 
+def sine_rate(rounds: int) -> None:
+    """Steps/s on bench_inverse's 180-degree sine case (40x40, M = 257), next to the C step."""
+    from _common import best_of
+
+    import hemkit as hk
+
+    print("\n## 3. Batch inverse steps/s, 180-degree polarization, 40x40, M = 257, sine reference "
+          "(1000 steps a period, 20,000 steps; bench_inverse's case); C fwd180_shift / inv180_shift "
+          "in the same run")
+    k = np.arange(20_001)
+    m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(40, 40), dt=1e-4, table="shifted")
+    t = 1e-4 * k
+    ref = m.simulate(t, 2e6 * np.sin(2 * np.pi * k / 1000)).polarization
+    runs = {"bisection": lambda: hk.invert(m, t, ref),
+            "warm bisection": lambda: hk.invert(m, t, ref, warm_start=True),
+            "one-step": lambda: ct.invert_tracking(m, t, ref)}  # fmt: skip
+    res = {name: [] for name in runs}
+    fwd, inv = [], []
+    calls = {name: fn().mean_forward_calls for name, fn in runs.items()}
+    for _ in range(rounds):
+        c = c_reference([(40, 40)], ["fwd180_shift", "inv180_shift"], seconds=0.3, repeats=3)
+        if (40, 40, "fwd180_shift") in c:
+            fwd.append(c[(40, 40, "fwd180_shift")])
+            inv.append(c[(40, 40, "inv180_shift")])
+        for name, fn in runs.items():
+            res[name].append(best_of(fn, 3) / 20_000 * 1e9)
+    print("| inverse | evaluations/step | ns/step | steps/s | x C forward step |")
+    print("|---|---:|---:|---:|---:|")
+    cf = float(np.median(fwd)) if fwd else None
+    for name in runs:
+        ns = float(np.median(res[name]))
+        print(f"| {name} | {calls[name]:.2f} | {ns:.0f} | {1e9 / ns:,.0f} | "
+              f"{(f'{ns / cf:.2f}' if cf else 'n/a')} |")
+    if cf:
+        print(f"(C fwd180_shift {cf:.0f} ns/step, inv180_shift {np.median(inv):.0f} ns/step in this run; "
+              f"1 MHz needs <= 1000 ns/step)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=40, choices=(16, 40),
                     help="40: 40x40 (the Table 3.2 grid); 16: the fast 16x48 grid")  # fmt: skip
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3])
     a = ap.parse_args()
     print("#", machine())
     if 1 in a.sections:
         comparison(a.grid, a.rounds)
     if 2 in a.sections:
         tradeoff(a.grid, a.rounds)
+    if 3 in a.sections:
+        sine_rate(a.rounds)
 
 
 if __name__ == "__main__":
