@@ -110,7 +110,7 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     >>> import numpy as np, hemkit as hk
     >>> from hemkit.tables import QuantizedInputs
     >>> from hemkit.inverse.tracking import invert_tracking
-    >>> m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(6, 6), dt=0.05, table="shifted",
+    >>> m = hk.Ferroelectric180.from_preset(dt=0.05, table="shifted",
     ...                                     input_set=QuantizedInputs(-2e6, 2e6, 65))
     >>> t = 0.05 * np.arange(40)
     >>> ref = m.simulate(t, 1.5e6 * np.sin(t), "poled").polarization
