@@ -14,7 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..exceptions import HemkitWarning, ParameterError
-from . import ch2, ch3, ch4, ch5, ch6, ch7, ch7_control
+from . import ch2, ch3, ch4, ch5, ch6, ch7, ch7_control, ch7_tracking
 from ._common import ReportItem
 from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
@@ -33,7 +33,7 @@ CHAPTERS: dict[str, list[Callable]] = {
     "ch4": ch4.ITEMS,
     "ch5": ch5.ITEMS,
     "ch6": ch6.ITEMS,
-    "ch7": ch7.ITEMS + ch7_control.ITEMS,
+    "ch7": ch7.ITEMS + ch7_control.ITEMS + ch7_tracking.ITEMS,
 }
 
 
