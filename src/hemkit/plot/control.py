@@ -20,7 +20,7 @@ __all__ = [
     "plot_tracking",
 ]
 
-_MU = 1e6  # strain in microstrain
+_MU = 100.0  # strain in % (the unit of Chapters 3, 4 and 6)
 
 
 def _cases(cases):
@@ -45,12 +45,12 @@ def plot_tracking(cases):
         ax.plot(r.timepts, r.reference * _MU, "k--", lw=1.0, label="reference $y_d$")
         ax.plot(r.timepts, r.outputs * _MU, lw=1.0, label="output $y$")
         ax.set_title(f"{_panel_label(j)} {label}")
-        ax.set_ylabel("strain [µε]")
+        ax.set_ylabel("strain [%]")
         ax.legend(fontsize=8)
         ax = axes[1, j]
         ax.plot(r.timepts, r.relative_error * 100, lw=0.8)
-        ax.set_title(f"{_panel_label(j + len(cases))} relative error, {label}")
-        ax.set_ylabel("(y - y_d)/y_d [%]")
+        ax.set_title(f"{_panel_label(j + len(cases))} relative error (column's case)")
+        ax.set_ylabel("$(y - y_d)/y_d$ [%]")
         ax.set_xlabel("time [s]")
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
@@ -66,7 +66,7 @@ def plot_closed_loop_hysteresis(cases):
         ax.plot(r.field[1:] / 1e6, r.outputs[1:] * _MU, lw=0.6)
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_xlabel("field E [MV/m]")
-        ax.set_ylabel("output strain [µε]")
+        ax.set_ylabel("output strain [%]")
         ax.grid(True, alpha=0.3)
     return fig
 
@@ -88,7 +88,7 @@ def plot_field_strain_loops(curves):
         ax.plot(np.asarray(e) / 1e6, np.asarray(eps) * _MU, lw=0.8)
         ax.set_title(f"{_panel_label(j)} {label}", fontsize=9)
         ax.set_xlabel("field E [MV/m]")
-        ax.set_ylabel("material strain [µε]")
+        ax.set_ylabel("material strain [%]")
         ax.grid(True, alpha=0.3)
     return fig
 
@@ -119,7 +119,7 @@ def plot_inversion_error(cases, e_max=None):
             ax.axhline(-bound, color="k", ls="--", lw=0.8)
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("inversion error e [µε]")
+        ax.set_ylabel("inversion error e [%]")
         ax.legend(fontsize=7)
         ax.grid(True, alpha=0.3)
     return fig
@@ -148,7 +148,7 @@ def plot_sliding_surface(cases, lam: float):
         ax.plot(r.timepts, r.trajectory_surface(lam) * _MU, lw=0.7)
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("s [µε]")
+        ax.set_ylabel("s [%]")
         ax.grid(True, alpha=0.3)
     return fig
 
@@ -167,9 +167,9 @@ def plot_chatter_comparison(cases):
         ax.set_ylabel("field E [MV/m]")
         ax = axes[1, j]
         ax.plot(r.timepts, r.tracking_error * _MU, lw=0.6)
-        ax.set_title(f"rms error {ch['rms_tracking_error'] * _MU:.2f} µε", fontsize=9)
+        ax.set_title(f"rms error {ch['rms_tracking_error'] * _MU:.2g} %", fontsize=9)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("y - y_d [µε]")
+        ax.set_ylabel("$y - y_d$ [%]")
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
     return fig

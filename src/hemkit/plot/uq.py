@@ -60,12 +60,13 @@ def plot_relative_error(cases):
 def plot_optimal_inputs(cases, ax=None):
     """Fig. 6.3: the optimal fields [MV/m]; ``cases``: list of (label, OptimalControlResult)."""
     if ax is None:
-        _, ax = subplots(figsize=(7, 3.2), layout="constrained")
+        _, ax = subplots(figsize=(8.5, 3.2), layout="constrained")
     for k, (label, res) in enumerate(cases):
         ax.step(res.timepts, res.inputs / 1e6, where="pre", lw=1.2 - 0.2 * k, label=label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("optimal field E [MV/m]")
-    ax.legend(fontsize=8)
+    # outside the axes: the curves fill the whole time range (a legend inside covered them)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(True, alpha=0.3)
     return ax.figure
 

@@ -8,6 +8,7 @@ published 80 x 80 grids and the seed's Table 2.3 sizes (minutes).
 
 from __future__ import annotations
 
+import sys
 import time
 import warnings
 from collections.abc import Callable
@@ -20,10 +21,8 @@ from .ch2 import TABLE_2_3_SIZES, time_slow_input
 
 __all__ = ["CHAPTERS", "OUTPUT_PATTERNS", "TABLE_2_3_SIZES", "ReportItem", "reproduce", "time_slow_input"]
 
-_FAST_NOTE = (
-    "fast (small grids and short signals, figures for one case of each family; the small uniform "
-    "table grids truncate nu_I, so absolute outputs differ from the published grids)"
-)
+#: What --fast changes, for a chapter module without its own ``FAST_CHANGES`` string.
+_FAST_GENERIC = "small grids and short signals"
 
 #: Chapter key -> the items it reproduces. A chapter is one module in this package with an
 #: ``ITEMS`` list of functions ``item(out: Path, fast: bool) -> ReportItem``.
@@ -53,6 +52,18 @@ def _chapter_list(chapters) -> str:
     return f"Chapter {nums[0]}" if len(nums) == 1 else "Chapters " + ", ".join(nums[:-1]) + f" and {nums[-1]}"
 
 
+def fast_note(chapters) -> str:
+    """The report's fast-mode banner: what --fast changes in each chapter (its ``FAST_CHANGES``)."""
+    parts = []
+    for c in chapters:
+        mod = sys.modules.get(f"{__name__}.{c}")
+        parts.append(f"{c}: {getattr(mod, 'FAST_CHANGES', _FAST_GENERIC)}")
+    return (
+        "fast; what it changes: " + "; ".join(parts) + ". Conclusions the fast set-up cannot decide "
+        "say 'not supported at fast resolution'"
+    )
+
+
 def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | None = None) -> Path:
     """Run the items of ``chapters`` (keys of :data:`CHAPTERS`) into ``out_dir``; return report.md's path."""
     for c in chapters:
@@ -79,7 +90,7 @@ def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | Non
     lines = [
         f"# hemkit reproduction of the seed's {_chapter_list(chapters)}",
         "",
-        f"Mode: {_FAST_NOTE if fast else 'full (published grids)'}; "
+        f"Mode: {fast_note(chapters) if fast else 'full (published grids)'}; "
         f"{sum(i.seconds for i in items):.1f} s in all.",
         "",
     ]

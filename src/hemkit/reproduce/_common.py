@@ -6,12 +6,20 @@ import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["ReportItem", "md_table", "save_figure", "write_csv"]
+__all__ = ["NOT_AT_FAST", "ReportItem", "md_table", "save_figure", "write_csv"]
+
+#: the value of a conclusion that the fast mode cannot decide (and says so in its sentence)
+NOT_AT_FAST = "not supported at fast resolution"
 
 
 @dataclass
 class ReportItem:
-    """One reproduced figure or table."""
+    """One reproduced figure or table.
+
+    ``conclusions`` maps a short name to the verdict its sentence states (e.g. ``"above"``,
+    ``"converges"``), or to :data:`NOT_AT_FAST` where the fast mode cannot decide it; the slow
+    tests check that the fast and full runs reach the same verdicts.
+    """
 
     key: str
     title: str
@@ -19,6 +27,7 @@ class ReportItem:
     sentence: str = ""
     table_md: str = ""
     seconds: float = 0.0
+    conclusions: dict[str, str] = field(default_factory=dict)
 
 
 def save_figure(fig, out: Path, name: str) -> str:

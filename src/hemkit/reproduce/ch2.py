@@ -310,6 +310,10 @@ TABLE_2_3_SIZES = ((80, 80), (160, 80), (240, 80), (320, 80), (8000, 80), (80, 1
                    (80, 320), (80, 8000), (8000, 8000))  # fmt: skip
 TABLE_2_3_FAST = ((80, 80), (320, 80), (80, 320), (1000, 1000))
 
+#: What ``--fast`` changes in this chapter (the report's banner).
+FAST_CHANGES = ("Table 2.3 times 4 of its sizes (largest 1000 x 1000, not 8000 x 8000) for 0.02 s per "
+                "rerun instead of 0.3 s; Figs. 2.2-2.5 and Table 2.2 are unchanged")
+
 
 #: reruns of one timing must agree within this ratio (max / min) before a time is reported
 TIMING_SPREAD = 1.2

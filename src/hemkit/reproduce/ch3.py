@@ -25,6 +25,12 @@ from ._common import ReportItem, md_table, save_figure, write_csv
 from ._inverse_case import MATCH_RTOL, _inverse_figures, _matched, _summary
 from .ch3_sma import fig_3_14_17, fig_sma_loops, sma_rate_limited
 
+#: What ``--fast`` changes in this chapter (the report's banner).
+FAST_CHANGES = ("16 x 48 table grids instead of the presets' (the small uniform grids truncate nu_I, so "
+                "absolute outputs differ), 65 instead of 257 candidate fields in Fig. 3.2, 1500 instead "
+                "of 4000 steps for the 90-degree loops, one repetition in Table 3.2, a 12 x 12 SMA grid, "
+                "and figures for one case of each family")
+
 
 def _ferro(cls, fast, dt, preset=None, **kw):
     grid = GridParams(16, 48) if fast else None

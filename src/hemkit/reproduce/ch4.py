@@ -26,7 +26,7 @@ from ..controllers import (
 from ..exceptions import HemkitWarning
 from ..loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
 from ..params import GridParams
-from ._common import ReportItem, md_table, save_figure, write_csv
+from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
 
 #: numbers printed in the seed's sec. 4.4
 SEED = {
@@ -46,6 +46,12 @@ AMPLITUDE = 1e-4  # 0.02 % peak-to-peak
 OFFSET = 3e-4  # 0.03 %
 #: not in the seed: an offset at which the trough is reachable with E >= 0 (labelled as such)
 FEASIBLE_OFFSET = 4e-4
+#: runs of the e_max procedure (sec. 4.4.1) from the low guess 0.01
+E_MAX_RUNS = 40
+#: What ``--fast`` changes in this chapter (the report's banner).
+FAST_CHANGES = ("16 x 16 plant and inverse grids instead of the preset's 80 x 80 (the same 5000 steps); "
+                "case 2 is marked not supported where the 5 % parameter error cannot move the 16 x 16 "
+                "inverse; the bender items (Figs. 4.6-4.8) use an 8 x 8 grid, 50 Hz and shorter records")
 
 
 def _rel(ours, seed):
@@ -73,7 +79,7 @@ def _inverse_log_mean(fast: bool):
 
 
 def _reference(fast: bool, offset: float = OFFSET, n_steps: int | None = None):
-    n = n_steps or (1000 if fast else 5000)
+    n = n_steps or 5000  # both modes: five periods (the troughs and the peaks after them)
     t = DT * np.arange(n)
     w = 2 * np.pi * FREQ
     return t, AMPLITUDE * np.sin(w * t) + offset, AMPLITUDE * w * np.cos(w * t)
@@ -169,8 +175,15 @@ def feasibility_4_3_2(out, fast):
         f"{'holds' if high['min_strain (reachable)'].holds else 'fails'} "
         f"({high['min_strain (reachable)'].lhs:.4g} >= {reach[0]:.4g})."
     )
+    conclusions = {
+        "seed's bounds (A = 1e-4)": "hold" if all(i.holds for i in r1.inequalities[:5]) else "fail",
+        "general check (4.15)": "feasible" if chk.feasible else "not feasible",
+        "reachable bound": "holds" if r1["min_strain (reachable)"].holds else "fails",
+        "reachable bound, offset 0.04%": "holds" if high["min_strain (reachable)"].holds else "fails",
+    }
     return ReportItem("ch4_feasibility", "Sec. 4.3.2 - feasibility of the reference (4.14)-(4.23)", files,
-                      sentence, md_table(["A", "inequality", "lhs", "", "rhs", "holds"], rows))  # fmt: skip
+                      sentence, md_table(["A", "inequality", "lhs", "", "rhs", "holds"], rows),
+                      conclusions=conclusions)  # fmt: skip
 
 
 def _loop_width(plant, e_lo, e_hi, periods=10, n=1000):
@@ -190,6 +203,34 @@ def _loop_width(plant, e_lo, e_hi, periods=10, n=1000):
     up = np.interp(grid, e[: h + 1], eps[: h + 1])
     down = np.interp(grid, e[h:][::-1], eps[h:][::-1])
     return float(np.abs(up - down).max()), float(eps.max() - eps.min()), e, eps
+
+
+def fig_4_2_sentence(e_hi, width, span, width_bipolar, span_bipolar, prestress) -> str:
+    """Fig. 4.2's sentence: whether the closed loop's strain-field curve is a hysteresis loop.
+
+    ``e_hi`` [V/m]: the largest field the loop applied; ``width``/``span`` [-]: the open-loop
+    loop width and strain span over 0..e_hi (:func:`_loop_width`); ``*_bipolar``: the same over
+    +-2 MV/m; ``prestress`` [Pa]. The seed says the figure confirms "a hysteretic regime"; a loop
+    counts as open when its width is at least 1 % of its span.
+    """
+    rel = 100 * width / span
+    head = (f"Fig. 4.2: the loop applies 0-{e_hi / 1e6:.3g} MV/m; cycling the plant over that range "
+            f"(open loop, 10 Hz, 10 periods from poled, last period, drift removed) opens the "
+            f"strain-field loop by {width * 1e2:.2g} % strain over a {span * 1e2:.3g} % span "
+            f"({rel:.2g}% of it)")
+    if fig_4_2_verdict(width, span) == "hysteretic":
+        head += ": a visible loop, confirming the seed's 'hysteretic regime'"
+    else:
+        head += (": the curves are parallel lines, not loops, so the seed's 'confirming a hysteretic "
+                 f"regime' is not supported at {prestress / 1e6:g} MPa")
+    return head + (f"; the variant fig4_2_variant_loops.png cycles the same plant over +-2 MV/m (the "
+                   f"compensated loop is confined to E >= 0, Remark 6): width {width_bipolar * 1e2:.3g} % "
+                   f"over {span_bipolar * 1e2:.3g} %.")  # fmt: skip
+
+
+def fig_4_2_verdict(width, span) -> str:
+    """'hysteretic' when the loop's width is at least 1 % of its strain span, else 'anhysteretic'."""
+    return "hysteretic" if width >= 0.01 * span else "anhysteretic"
 
 
 def _parameter_error_effect(fast):
@@ -219,7 +260,7 @@ def figs_4_1_to_4_5(out, fast):
 
     plant, inv1, inv2, rod = _models(fast)
     r1, r2 = _cases(fast)
-    labels = ("case 1 (exact inverse)", "case 2 (5% error in mu_c, sigma_c, sigma_I)")
+    labels = ("case 1 (exact inverse)", r"case 2 (5 % error in $\mu_c$, $\sigma_c$, $\sigma_I$)")
     cases = list(zip(labels, (r1, r2), strict=True))
     files = [
         save_figure(plot_tracking(cases), out, "fig4_1_tracking.png"),
@@ -235,8 +276,8 @@ def figs_4_1_to_4_5(out, fast):
     w_cl, span_cl, e_a, eps_a = _loop_width(plant, 0.0, e_hi)
     w_bi, span_bi, e_b, eps_b = _loop_width(plant, -2e6, 2e6)
     files.append(save_figure(plot_field_strain_loops([
-        (f"0-{e_hi / 1e6:.3g} MV/m (the closed loop's range): width {w_cl * 1e6:.2g} µε", e_a, eps_a),
-        (f"+-2 MV/m open loop [variant, not in the seed]: width {w_bi * 1e6:.3g} µε", e_b, eps_b)]),
+        (f"0-{e_hi / 1e6:.3g} MV/m (the closed loop's range): width {w_cl * 1e2:.2g} %", e_a, eps_a),
+        (f"±2 MV/m open loop [variant, not in the seed]: width {w_bi * 1e2:.3g} %", e_b, eps_b)]),
         out, "fig4_2_variant_loops.png"))  # fmt: skip
     r1.to_csv(out / "ch4_case1.csv")
     r2.to_csv(out / "ch4_case2.csv")
@@ -282,7 +323,10 @@ def figs_4_1_to_4_5(out, fast):
     d_here, d_full, level = _parameter_error_effect(fast)
     c1_big = _run(fast, inv1, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"],
                                                     e_max=SEED["e_max"][1]))  # fmt: skip
-    if fast and d_here < 0.1 * d_full:
+    case2_supported = not (fast and d_here < 0.1 * d_full)
+    same_gain = (abs(c1_big.max_abs_inversion_error - r2.max_abs_inversion_error)
+                 <= 0.1 * r2.max_abs_inversion_error)
+    if not case2_supported:
         case2 = (f"Case 2 is not supported at fast resolution: on the {plant.grid.shape[0]}x"
                  f"{plant.grid.shape[1]} grid the 5% error changes the inverse's strain by only "
                  f"{d_here:.2g} on a 0-1 MV/m probe cycle ({d_full:.2g} on 80 x 80), so its rows differ "
@@ -293,18 +337,9 @@ def figs_4_1_to_4_5(out, fast):
     case2 += (f"; the exact inverse with case 2's e_max = {SEED['e_max'][1]:g} gives max |e| = "
               f"{c1_big.max_abs_inversion_error:.3g} (case 2: {r2.max_abs_inversion_error:.3g}): "
               + ("the larger max |e| of case 2 comes from its larger switching gain, not from the "
-                 "parameter error" if abs(c1_big.max_abs_inversion_error - r2.max_abs_inversion_error)
-                 <= 0.1 * r2.max_abs_inversion_error else "the parameter error itself changes max |e|")
+                 "parameter error" if same_gain else "the parameter error itself changes max |e|")
               + ".")  # fmt: skip
-    visible = w_cl >= 0.01 * span_cl
-    fig42 = (f"Fig. 4.2: the loop applies 0-{e_hi / 1e6:.3g} MV/m; cycling the plant over that range "
-             f"(open loop, 10 Hz, 10 periods from poled, last period, drift removed) opens the "
-             f"strain-field loop by {w_cl:.2g} over a {span_cl:.3g} span ({100 * w_cl / span_cl:.2g}%)"
-             + (": the curves are parallel lines, not loops, so the seed's 'confirming a hysteretic "
-                f"regime' is not supported at {plant.material.prestress / 1e6:g} MPa" if not visible
-                else "") + f"; the variant fig4_2_variant_loops.png cycles the same plant over +-2 MV/m "
-             f"(the compensated loop is confined to E >= 0, Remark 6): width {w_bi:.3g} over "
-             f"{span_bi:.3g}.")  # fmt: skip
+    fig42 = fig_4_2_sentence(e_hi, w_cl, span_cl, w_bi, span_bi, plant.material.prestress)
     sentence = (
         "; ".join(s)
         + f". {_saturation_sentence(r1, r2)} The seed's implicit coupling: fixed-point iteration "
@@ -317,8 +352,18 @@ def figs_4_1_to_4_5(out, fast):
         f"{v1.chatter()['rms_relative_error'] * 100:.2f}% and "
         f"{v2.chatter()['rms_relative_error'] * 100:.2f}%. " + case2 + " " + fig42
     )  # fmt: skip
+    conclusions = {}
+    for i, r in enumerate((r1, r2)):
+        conclusions[f"case {i + 1}: b max|e| vs the seed's e_max"] = (
+            "within" if r.max_abs_be <= SEED["e_max"][i] else "above")
+        conclusions[f"case {i + 1}: largest |e| on"] = (
+            "saturated steps" if r.max_abs_inversion_error > r.max_abs_inversion_error_feasible
+            else "unsaturated steps")
+    conclusions["case 2's larger max|e| from"] = (
+        NOT_AT_FAST if not case2_supported else "switching gain" if same_gain else "parameter error")
+    conclusions["Fig. 4.2"] = fig_4_2_verdict(w_cl, span_cl)
     return ReportItem("ch4_figs", "Figs. 4.1-4.5 - inverse-compensated sliding mode control (90° PZT rod)",
-                      files, sentence, md_table(header, rows))  # fmt: skip
+                      files, sentence, md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
 def e_max_procedure(out, fast):
@@ -326,6 +371,7 @@ def e_max_procedure(out, fast):
     plant, inv1, inv2, rod = _models(fast)
     rows = []
     s = []
+    conclusions = {}
     for i, (inv, offset) in enumerate(((inv1, OFFSET), (inv2, OFFSET), (inv1, FEASIBLE_OFFSET),
                                        (inv2, FEASIBLE_OFFSET))):  # fmt: skip
         case = f"case {i % 2 + 1}" + ("" if offset == OFFSET else ", offset 0.04% [not in the seed]")
@@ -335,8 +381,9 @@ def e_max_procedure(out, fast):
                 fast, inv, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=e), offset
             )
 
-        full = estimate_e_max(run, initial=0.01, max_runs=4 if fast else 40)
-        unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=4 if fast else 40,
+        # 40 runs in both modes (the fast runs take about 0.05 s each): with 4, nothing converged
+        full = estimate_e_max(run, initial=0.01, max_runs=E_MAX_RUNS)
+        unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=E_MAX_RUNS,
                                measure=lambda r: r.actuator_gain
                                * r.max_abs_inversion_error_feasible)  # fmt: skip
         for name, res in (("all steps", full), ("unsaturated steps, safety 1.1", unsat)):
@@ -360,6 +407,8 @@ def e_max_procedure(out, fast):
                    "on a reference the inverse cannot reach")  # fmt: skip
         else:
             why = ""
+        conclusions[f"{case}, all steps"] = "converges" if full.converged else "does not converge"
+        conclusions[f"{case}, unsaturated steps"] = "converges" if unsat.converged else "does not converge"
         s.append(
             f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the procedure {all_steps}{why}; "
             f"over the unsaturated steps (safety 1.1) it "
@@ -367,10 +416,8 @@ def e_max_procedure(out, fast):
         )
     header = ["case", "measure", "e_max", "converged", "history (used -> measured max abs b e)"]
     files = [write_csv(out, "ch4_e_max.csv", header, rows)]
-    lead = ("Convergence is not supported at fast resolution (--fast: at most 4 runs on 16 x 16, where "
-            "case 2's inverse equals case 1's to a few 1e-9): " if fast else "")  # fmt: skip
-    return ReportItem("ch4_e_max", "Sec. 4.4.1 - the e_max procedure", files, lead + "; ".join(s) + ".",
-                      md_table(header, rows))  # fmt: skip
+    return ReportItem("ch4_e_max", "Sec. 4.4.1 - the e_max procedure", files, "; ".join(s) + ".",
+                      md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
 def chatter_comparison(out, fast):
@@ -415,11 +462,14 @@ def chatter_comparison(out, fast):
               "max err", "saturated steps"]  # fmt: skip
     files.append(write_csv(out, "ch4_chatter.csv", header, rows))
     cmp = []
+    conclusions = {}
     for tag, cases in best.items():
         chs = {n: r.chatter() for n, r in cases}
         sign = chs["sign (4.13)"]
         quiet = min(chs, key=lambda n: chs[n]["field_reversals_per_s"])
         acc = min(chs, key=lambda n: chs[n]["rms_tracking_error"])
+        conclusions[f"{tag}: fewest reversals"] = quiet
+        conclusions[f"{tag}: smallest rms error"] = acc
         cmp.append(
             f"{tag}: the sign law reverses the field {sign['field_reversals_per_s']:.0f} times/s "
             f"(rms error {sign['rms_tracking_error']:.3g}); fewest reversals: {quiet} "
@@ -435,7 +485,7 @@ def chatter_comparison(out, fast):
         cmp.append(f"{tag}, super-twisting with anti-windup: {guide}; with L = 0.01 e_max/T the gains "
                    f"are too weak to follow (rms {weak:.2f}x)")
     return ReportItem("ch4_chatter", "Chatter: sign law, boundary layer, super-twisting (case 1)", files,
-                      "; ".join(cmp) + ".", md_table(header, rows))  # fmt: skip
+                      "; ".join(cmp) + ".", md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
 def _peak_shortfalls(r, after: float) -> list[float]:
@@ -472,7 +522,6 @@ def anti_windup_part(law: str, off: float, on: float, floor: float) -> str:
 def anti_windup_4_4(out, fast):
     """Integrator windup after the saturated troughs, with and without conditional integration."""
     plant, inv1, inv2, rod = _models(fast)
-    n_steps = 2000 if fast else None  # the fast run needs a second period: a peak after a trough
     phi = plant.material.piezoelectric_constant * plant.table.inputs.step * rod.static_gain
     rows, res = [], {}
 
@@ -487,7 +536,7 @@ def anti_windup_4_4(out, fast):
         # the law's own peak error without saturation (reachable offset): the floor
         runs += [(law, "floor", FEASIBLE_OFFSET) for law in ("sign", "boundary layer")]
         for law, aw, offset in runs:
-            r = _run(fast, inv, make(law, e_max=e_max, anti_windup=aw is True), offset, n_steps=n_steps)
+            r = _run(fast, inv, make(law, e_max=e_max, anti_windup=aw is True), offset)
             win = r.saturation_windows()
             # after a saturated trough; for the floor runs, every peak after the first period
             pk = _peak_shortfalls(r, win[0][1] if win else 1.0 / FREQ)
@@ -501,19 +550,22 @@ def anti_windup_4_4(out, fast):
               "rms err", "saturated updates"]  # fmt: skip
     files = [write_csv(out, "ch4_anti_windup.csv", header, rows)]
     s = []
+    conclusions = {}
     for i in range(2):
         parts = []
         for law in ("sign", "boundary layer"):
             off, on, floor = (res[(i, law, k)][0] for k in (False, True, "floor"))
             parts.append(anti_windup_part(law, off, on, floor))
+            conclusions[f"case {i + 1}, {law}: 2% target with anti-windup"] = (
+                "met" if abs(on) <= 0.02 else "not met")
         s.append(f"case {i + 1}: " + "; ".join(parts))
     n_pk = len(res[(0, "sign", False)][1])
-    note = " (--fast: two periods on 16 x 16)" if fast else ""
+    note = " (--fast: on 16 x 16)" if fast else ""
     sentence = (f"Conditional integration (the surface integral frozen on updates whose inverse saturated; "
                 f"not in the seed), over the {n_pk} peaks that follow a saturated trough{note}: "
                 + "; ".join(s) + ". Positive: the output peak falls short of the reference.")  # fmt: skip
     return ReportItem("ch4_anti_windup", "Anti-windup: peaks after the saturated troughs (not in the seed)",
-                      files, sentence, md_table(header, rows))  # fmt: skip
+                      files, sentence, md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
 ITEMS = [feasibility_4_3_2, figs_4_1_to_4_5, e_max_procedure, chatter_comparison, anti_windup_4_4]

@@ -21,7 +21,7 @@ from ..exceptions import HemkitWarning
 from ..loops.adaptive import SineReference, regressor_gram, simulate_adaptive
 from ..params import GridParams
 from ..plants.stage import NanopositioningStage
-from ._common import ReportItem, md_table, save_figure, write_csv
+from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
 
 LAWS = ("noncomposite", "composite")
 #: the richer reference of the excitation test (three tones; same leading tone as the seed)
@@ -55,9 +55,22 @@ def seed_ch5_setup(
     }
 
 
+#: What ``--fast`` changes in this chapter (the report's banner).
+FAST_CHANGES = ("3000 instead of 12,000 points on the seed's [0, 192 pi] (a 4x step) with the full "
+                "basis resolution (192 coercive nodes; 16 nodes made the narrow basis components "
+                "integrate to 0.85-0.91 and reversed Fig. 5.1's verdicts); the step refinement of the "
+                "integration item is h/2 instead of h/4; rankings closer than "
+                "25 % and the integration item's comparisons are not supported at fast resolution")
+#: the fast mode's 4x step moves the last-period RMS of a variant by up to about 20 % (measured:
+#: composite 1.89e-2 full vs 2.05e-2 fast, projection 4.51e-3 vs 5.23e-3), so closer rankings
+#: are not decided in fast mode
+FAST_RANK_MARGIN = 1.25
+
+
 def _sizes(fast: bool):
-    # full: the models' defaults (192 coercive nodes on the threshold plant, 48 x 48 on a grid)
-    return (GridParams(16, 16), 3000) if fast else (None, 12000)
+    # both: the models' defaults (192 coercive nodes on the threshold plant, 48 x 48 on a grid);
+    # fast: a 4x step, the same horizon (the stall and the last period need the whole run)
+    return (None, 3000) if fast else (None, 12000)
 
 
 @lru_cache(maxsize=4)
@@ -105,6 +118,19 @@ def _condition(ev):
     return f"condition number {ev[-1] / ev[0]:.1e}"
 
 
+def fig_5_1_verdicts(rms_noncomposite, rms_composite, bias, bias_wide) -> dict[str, str]:
+    """The verdicts of :func:`fig_5_1_sentence` (same arguments), as short words."""
+    nc, co = rms_noncomposite, rms_composite
+    return {
+        "composite faster at first": "yes" if co[0] < nc[0] else "no",
+        "composite better in the long run": "yes" if co[-1] < nc[-1] else "no",
+        "composite mean vs y_d": "above" if bias > 0 else "below",
+        "'slightly'": "understates" if co[-1] > 1.5 * nc[-1] else "fits",
+        "filter pole 1.0": "removes the bias" if abs(bias_wide) < 0.5 * abs(bias) and bias > 0
+        else "does not remove the bias",
+    }
+
+
 def fig_5_1_sentence(rms_noncomposite, rms_composite, bias, bias_wide, rms_wide, t80_wide, t80):
     """The Fig. 5.1 sentence from its numbers (a function so that tests can feed both sides).
 
@@ -113,30 +139,26 @@ def fig_5_1_sentence(rms_noncomposite, rms_composite, bias, bias_wide, rms_wide,
     RMS with pole 1.0; ``t80_wide``/``t80``: time to 80 % of the initial weight error.
     """
     rms = {"noncomposite": rms_noncomposite, "composite": rms_composite}
-    faster = rms["composite"][0] < rms["noncomposite"][0]
-    later = rms["composite"][-1] < rms["noncomposite"][-1]
+    v = fig_5_1_verdicts(rms_noncomposite, rms_composite, bias, bias_wide)
+    later = v["composite better in the long run"] == "yes"
     bias = {"0.1": bias, "1": bias_wide}
     return (
         f"Seed: y1 converges to y_d for both laws, the composite much faster. Here the RMS of "
         f"y1 - y_d over the first reference period is {rms['noncomposite'][0]:.2e} m (non-composite) "
         f"and {rms['composite'][0]:.2e} m (composite): the composite is "
-        f"{'faster' if faster else 'not faster'} at first; over the last period "
-        f"{rms['noncomposite'][-1]:.2e} vs {rms['composite'][-1]:.2e} m, so the composite is "
+        f"{'faster' if v['composite faster at first'] == 'yes' else 'not faster'} at first; over the "
+        f"last period {rms['noncomposite'][-1]:.2e} vs {rms['composite'][-1]:.2e} m, so the composite is "
         f"{'also' if later else 'not'} better in the long run"
         + ("" if later else " (it keeps spikes at the input reversals)")
         + f". The seed notes the composite y1 sits slightly above y_d: the mean of y1 - y_d over the last "
         f"period is {bias['0.1']:+.1e} m ({'above' if bias['0.1'] > 0 else 'below, not above,'} y_d), "
         f"and its last-period RMS is {rms['composite'][-1] / rms['noncomposite'][-1]:.1f}x the "
         "non-composite's, "
-        + ("so 'slightly' understates it" if rms["composite"][-1] > 1.5 * rms["noncomposite"][-1]
-           else "a small difference")
+        + ("so 'slightly' understates it" if v["'slightly'"] == "understates" else "a small difference")
         + f". The seed's suggested higher filter cutoff (pole 1.0 instead of 0.1) gives a mean of "
         f"{bias['1']:+.1e} m and a last-period RMS of {rms_wide:.2e} m, "
-        + (
-            "removing the bias"
-            if abs(bias["1"]) < 0.5 * abs(bias["0.1"]) and bias["0.1"] > 0
-            else "which does not remove the bias"
-        )
+        + ("removing the bias" if v["filter pole 1.0"] == "removes the bias"
+           else "which does not remove the bias")
         + f"; the price is slower weight adaptation (80% of the initial weight error after "
         f"{t80_wide:.1f} s instead of {t80:.1f} s). "
         "All variants side by side: item fig5_variants."
@@ -163,6 +185,7 @@ def fig_5_1(out, fast):
         [save_figure(fig, out, "fig5_1_tracking.png")],
         fig_5_1_sentence(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"], rms_wide,
                          wide.time_to_fraction(0.8), base["composite"].time_to_fraction(0.8)),  # fmt: skip
+        conclusions=fig_5_1_verdicts(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"]),
     )
 
 
@@ -189,6 +212,7 @@ def fig_5_2(out, fast):
         f"{', '.join(f'{v:.2f}' for v in ratio)} (periods 1..{ratio.size}; > 1 means the composite "
         f"tracks better). The composite wins in {int((ratio > 1).sum())} of {ratio.size} periods.",
         md_table(["law", "period", "RMS y1 err [m]", "RMS y2 err [m/s]"], rows[:: max(1, len(rows) // 12)]),
+        conclusions={"periods the composite wins": str(int((ratio > 1).sum()))},
     )
 
 
@@ -306,12 +330,23 @@ def fig_5_3(out, fast):
         + f"keeping the weights non-negative "
         f"(projection) lowers the final error to {float(rows[0][5]):.3f} / {float(rows[1][5]):.3f}."
     )
+    conclusions = {
+        "composite reaches 80% first": "yes" if speed > 1 else "no",
+        "common stall": "yes" if stall else "no",
+        "excited Gram directions": str(int(exc.sum())),
+        "integration accuracy": "not the cause" if step_change < 0.02 else "matters",
+        "3-tone reference raises the smallest eigenvalue": "yes" if g1 > g0 else "no",
+        "Gram matrix": "numerically singular" if ev[0] <= 1e-12 * ev[-1] else "regular",
+        "largest error component": f"xi_{big + 1}",
+        "projection lowers the final error": "yes" if float(rows[0][5]) < fin["noncomposite"] else "no",
+    }
     return ReportItem(
         "fig5_3",
         "Fig. 5.3 - l2 norm of the weight error; why it stalls",
         [save_figure(fig, out, "fig5_3_weight_error.png"), csv],
         sentence,
         md_table(header, rows),
+        conclusions=conclusions,
     )
 
 
@@ -352,7 +387,8 @@ def fig_5_4(out, fast):
         f"{worst(grid_exact):.1e} ({bad(grid_exact)} steps > 1e-4), Newton {worst(grid_newton):.1e} "
         f"({bad(grid_newton)} steps), and both loops show jagged steps (right panels). "
     )
-    if bad(grid_newton) > 0 and bad(grid_exact) > 0 and bad(newton) == 0 and ex < 1e-6:
+    staircase = bad(grid_newton) > 0 and bad(grid_exact) > 0 and bad(newton) == 0 and ex < 1e-6
+    if staircase:
         sentence += (
             "So in this reproduction the irregularities come from the staircase, which no solver "
             "removes, and vanish with exact E_I integrals, with either the exact solve or a damped Newton."
@@ -364,6 +400,10 @@ def fig_5_4(out, fast):
         "Fig. 5.4 - stage force b P against the field: solves and plant discretisations",
         [save_figure(fig, out, "fig5_4_loops.png")],
         sentence,
+        conclusions={
+            "irregular loops come from": "the E_I staircase" if staircase else "solver and staircase",
+            "plain Newton fails on some steps": "yes" if bad(plain["noncomposite"]) > 0 else "no",
+        },
     )
 
 
@@ -399,6 +439,23 @@ def integration_convergence(out, fast):
     rate = {law: orders[(law, "zoh")][0] / orders[(law, "zoh")][1] for law in LAWS}
     diverged = [law for law in LAWS if not orders[(law, "euler")][0] < 1.0]
 
+    def verdict(law):
+        if law in diverged:
+            return "diverges"
+        return "larger error" if gain[law] > 1.2 else "comparable error"
+
+    conclusions = {f"explicit Euler, {law}": verdict(law) for law in LAWS}
+    conclusions["ZOH loop converges under refinement"] = "yes" if min(rate.values()) > 1.2 else "no"
+    lead = ""
+    if fast:
+        # the fast step is 4x the seed's: the explicit composite step's stability (h G |V|^2 < 2)
+        # and the observed orders depend on it (measured: the composite Euler run diverges at the
+        # fast step and not at the seed's; orders 0.12/0.71 vs 1.33/1.22)
+        conclusions = dict.fromkeys(conclusions, NOT_AT_FAST)
+        lead = ("The comparisons below are not supported at fast resolution (4x the seed's step, where "
+                "the stability of the explicit composite step and the observed orders differ from the "
+                "seed's step). ")
+
     def compare(law):
         if law in diverged:
             return (
@@ -411,13 +468,14 @@ def integration_convergence(out, fast):
         "ch5_integration",
         "Ch. 5 integration - convergence under step refinement",
         [csv],
-        f"Against a reference at h/{fine} (exact ZOH), at the base step ({n} points on [0, 192 pi]; "
+        lead + f"Against a reference at h/{fine} (exact ZOH), at the base step ({n} points on [0, 192 pi]; "
         f"the seed used 12,000): {compare('noncomposite')}; {compare('composite')}. Halving the step "
         f"reduces the ZOH loop's y1 error by {rate['noncomposite']:.1f}x / {rate['composite']:.1f}x "
         f"(observed order {np.log2(rate['noncomposite']):.2f} / {np.log2(rate['composite']):.2f}; "
         f"first order would be 1: the control is a sampled-data ZOH signal, exact for the plant but "
         f"O(h) against the continuous-time law).",
         md_table(header, rows),
+        conclusions=conclusions,
     )
 
 
@@ -456,10 +514,28 @@ def adaptive_variants(out, fast):
     pc = stats["composite, projection >= 0, filter pole 0.1"]
     fix = "composite, filter pole 1.0 [seed's suggested fix]"
     dep = {law: abs(start[law, "poled"] - start[law, "depoled"]) / start[law, "depoled"] for law in LAWS}
+    ranked = sorted(stats, key=lambda k: stats[k][0])
+    close = stats[ranked[1]][0] < FAST_RANK_MARGIN * stats[best][0]
+    if fast and close:
+        best_text = (f"Smallest last-period RMS: not supported at fast resolution ({best}, "
+                     f"{stats[best][0]:.2e} m, and {ranked[1]}, {stats[ranked[1]][0]:.2e} m, are within "
+                     f"{100 * (FAST_RANK_MARGIN - 1):.0f} %, which the 4x step can reverse)")  # fmt: skip
+        best_verdict = NOT_AT_FAST
+    else:
+        best_text = f"Smallest last-period RMS: {best} ({stats[best][0]:.2e} m)"
+        best_verdict = best
+    if fast and max(pc[0], nc[0]) < FAST_RANK_MARGIN * min(pc[0], nc[0]):
+        pc_verdict = NOT_AT_FAST
+        pc_text = f"within {100 * (FAST_RANK_MARGIN - 1):.0f} % of"
+    else:
+        pc_verdict = "better" if pc[0] < nc[0] else "worse"
+        pc_text = f"{pc_verdict} than"
     sentence = (
-        f"Smallest last-period RMS: {best} ({stats[best][0]:.2e} m). The composite law with projection "
+        f"{best_text}. The composite law with projection "
         f"onto non-negative weights at the seed's filter pole: RMS {pc[0]:.2e} m "
-        f"({'better' if pc[0] < nc[0] else 'worse'} than the non-composite {nc[0]:.2e} m), 80% time "
+        f"({pc_text} the non-composite {nc[0]:.2e} m"
+        + ("; which is smaller is not supported at fast resolution" if pc_verdict == NOT_AT_FAST else "")
+        + "), 80% time "
         f"{pc[1]:.1f} s, final weight error {pc[2]:.3f}; the seed's suggested fix (pole 1.0, no "
         f"projection) needs {stats[fix][1]:.1f} s to reach 80%. The stall level depends on the "
         f"starting dipole state, which the seed leaves open: "
@@ -468,8 +544,10 @@ def adaptive_variants(out, fast):
         f"({100 * dep['noncomposite']:.1f}%), {start['composite', 'depoled']:.3f} vs "
         f"{start['composite', 'poled']:.3f} for the composite ({100 * dep['composite']:.1f}%)."
     )
+    conclusions = {"smallest last-period RMS": best_verdict,
+                   "composite with projection vs non-composite": pc_verdict}
     return ReportItem("fig5_variants", "Adaptation variants side by side; the start state", [csv], sentence,
-                      md_table(header, rows))  # fmt: skip
+                      md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
 ITEMS = [fig_5_1, fig_5_2, fig_5_3, adaptive_variants, fig_5_4, integration_convergence]

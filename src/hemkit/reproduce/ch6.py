@@ -22,8 +22,20 @@ from ._common import ReportItem, md_table, save_figure, write_csv
 
 #: Random parameters of the reproduction (preset mean, 10 % standard deviation).
 RANDOM = ("relaxation_time", "remanence_strain_delta", "piezoelectric_constant")
-LABELS = {"relaxation_time": "τ", "remanence_strain_delta": "ε_R^Δ", "piezoelectric_constant": "d"}
+#: the parameters' symbols in report text (Markdown: HTML sub/superscripts) and in figures (mathtext)
+LABELS = {"relaxation_time": "τ", "remanence_strain_delta": "ε<sub>R</sub><sup>Δ</sup>",
+          "piezoelectric_constant": "d"}  # fmt: skip
+TEX = {"relaxation_time": r"$\tau$", "remanence_strain_delta": r"$\varepsilon_R^\Delta$",
+       "piezoelectric_constant": r"$d$"}  # fmt: skip
 CV = 0.10
+#: degree + 1 of the Sobol PCE (Gauss-Hermite points per parameter) in both modes: with 2 points
+#: (degree 1) the fast run gave tau a first-order index of 0.30 on the tracking error, which
+#: degree 2 (and the full run) put at 0.000; a norm is not linear in the parameters
+SOBOL_POINTS = 3
+#: What ``--fast`` changes in this chapter (the report's banner).
+FAST_CHANGES = ("an 8 x 8 grid instead of the preset's, a 1 s horizon with 20 pieces instead of 5 s "
+                "with 100, at most 15 optimiser iterations instead of 200, 32 instead of 400 Monte "
+                "Carlo samples; the Sobol indices use the same 27-point rule")
 
 
 def _setup(fast: bool):
@@ -60,9 +72,9 @@ def fig_6_1_2_3(out, fast):
     from ..plot import plot_optimal_inputs, plot_relative_error, plot_uncertain_tracking
 
     plant, ctrl, ref, field, det, sols = _solutions(fast)
-    grid = [[(f"{LABELS[n]} random, minimise J_{o}", sols[n, o]) for o in ("avg", "var")] for n in RANDOM]
+    grid = [[(f"{TEX[n]} random, minimise $J_{{{o}}}$", sols[n, o]) for o in ("avg", "var")] for n in RANDOM]
     files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png")]
-    avg = [(LABELS[n], sols[n, "avg"]) for n in RANDOM]
+    avg = [(TEX[n], sols[n, "avg"]) for n in RANDOM]
     files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png"))
     files.append(
         save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png")
@@ -122,10 +134,19 @@ def fig_6_1_2_3(out, fast):
         f"at most {spread:.2g} MV/m ("
         f"{'insensitive, as the seed found' if spread < 0.05 else 'a visible difference, unlike the seed'}). "
         f"With τ random the output standard deviation grows {growth:.3g}-fold from the first step to T "
-        f"(the seed: little variance at first, growing as dipoles switch); with d and ε_R^Δ it is "
+        f"(the seed: little variance at first, growing as dipoles switch); with d and "
+        f"{LABELS['remanence_strain_delta']} it is "
         f"large from the first step (they scale the output directly)."
     )
-    return ReportItem("fig6_1_3", "Figs. 6.1-6.3 - uncertain optimal tracking", files, sentence, table)
+    conclusions = {
+        "Fig. 6.2 peak vs the seed's axis": "above" if rel * 100 > 0.16 else "within",
+        "J_avg and J_var optima": "the same" if max_av < 1e-3 else "different",
+        "c2 = 10": "cannot matter" if ratio < 0.05 else "matters",
+        "optima across the random parameter": "insensitive" if spread < 0.05 else "different",
+        "std with tau random": "grows" if growth > 1 else "does not grow",
+    }
+    return ReportItem("fig6_1_3", "Figs. 6.1-6.3 - uncertain optimal tracking", files, sentence, table,
+                      conclusions=conclusions)
 
 
 class _SampleStrain:
@@ -186,7 +207,9 @@ def monte_carlo_check(out, fast):
     slope = float(np.polyfit(np.log(conv_T["n"]), np.log(hw), 1)[0])
     rel_var = abs(pce.variance[-1] / mc.variance[-1] - 1)
     sentence = mc_sentence(zm.size, float(zm.max()), float(zv.max()), n_mc, slope, rel_var)
-    return ReportItem("fig6_mc", "Monte Carlo check of the collocation statistics", files, sentence)
+    verdict = "agreement" if max(float(zm.max()), float(zv.max())) < 4 else "disagreement"
+    return ReportItem("fig6_mc", "Monte Carlo check of the collocation statistics", files, sentence,
+                      conclusions={"GPC vs Monte Carlo": verdict})
 
 
 def sensitivity(out, fast):
@@ -195,7 +218,7 @@ def sensitivity(out, fast):
 
     plant, ctrl, ref, field, det, sols = _solutions(fast)
     dists = {n: _dist(plant, n) for n in RANDOM}
-    order = 2 if fast else 3
+    order = SOBOL_POINTS
     rule = tensor_grid([gauss_hermite(order)] * 3)
     u = det.inputs
     qoi = []
@@ -207,7 +230,8 @@ def sensitivity(out, fast):
     s1, st = pce.sobol_first(), pce.sobol_total()
     names = [LABELS[n] for n in RANDOM]
     qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
-    files = [save_figure(plot_sobol(names, s1, st, qlabels), out, "fig6_sobol.png")]
+    tex_q = [r"tracking error $\|y - y_D\|$", "final strain $y(T)$", "strain $y(T/10)$"]
+    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png")]
     sp = smolyak_grid(["genz_keister"] * 3, 2, warn=False)
     sp_vals = []
     for q in range(sp.n_nodes):
@@ -245,7 +269,7 @@ def sensitivity(out, fast):
     n_stopped = sum(not r.success for r in extra)
     Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
     spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
-    files.append(save_figure(plot_optimal_inputs([(f"{LABELS[n]} random", regime[n]) for n in RANDOM]), out,
+    files.append(save_figure(plot_optimal_inputs([(f"{TEX[n]} random", regime[n]) for n in RANDOM]), out,
                              "fig6_sensitive_regime_inputs.png"))  # fmt: skip
     rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
     table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
@@ -256,8 +280,9 @@ def sensitivity(out, fast):
     why = "; ".join([
         "d enters the variance as (d u sd)^2, so a small field cuts it" if lower["piezoelectric_constant"]
         else "with d random the field is not lowered",
-        "ε_R^Δ scales int (x+ + x-), which a negative field lowers by 90° switching"
-        if lower["remanence_strain_delta"] else "with ε_R^Δ random no lower-field optimum was found",
+        f"{LABELS['remanence_strain_delta']} scales int (x+ + x-), which a negative field lowers by 90° "
+        "switching" if lower["remanence_strain_delta"]
+        else f"with {LABELS['remanence_strain_delta']} random no lower-field optimum was found",
         "τ acts only through switching, so with τ random the input tracks",
     ])  # fmt: skip
     verdict = "the optimal input does depend on which parameter is uncertain" if dep else "still insensitive"
@@ -294,7 +319,17 @@ def sensitivity(out, fast):
            + (", maxiter 15 in --fast" if fast else "") + ")" if n_stopped else "") + "."
     )
     title = "Sensitivity: Sobol indices and a parameter-dependent optimum"
-    return ReportItem("fig6_sensitivity", title, files, sentence, table)
+    ingredient = ("c2" if spread_no_final > 5 * spread_c2_small else
+                  "final-position error" if spread_c2_small > 5 * spread_no_final else "both")
+    conclusions = {
+        "tracking error dominated by": top[0],
+        "final strain dominated by": top[1],
+        "tau's total index on the tracking error": "below 0.01" if st[0, 0] < 0.01 else "0.01 or more",
+        "optimum with J_var, c2 = 1e6, final term": "depends" if dep else "insensitive",
+        "what makes it depend": ingredient,
+        "J_std at c2 = 10": "depends" if spread_std > 5 * spread_t else "insensitive",
+    }
+    return ReportItem("fig6_sensitivity", title, files, sentence, table, conclusions=conclusions)
 
 
 def infeasible_reference(out, fast):
@@ -319,7 +354,9 @@ def infeasible_reference(out, fast):
         f"({res.value / np.sqrt(ctrl.dt * np.sum(big[1:] ** 2)) * 100:.1f} % of ||y_ref||), max strain "
         f"reached {y.max() * 100:.3f} % (solver: {res.message})."
     )
-    return ReportItem("fig6_infeasible", "An infeasible reference", files, sentence)
+    return ReportItem("fig6_infeasible", "An infeasible reference", files, sentence,
+                      conclusions={"reference vs reachable strain": "above" if big.max() > top else "below",
+                                   "pieces on the upper bound": "some" if at_bound > 0 else "none"})
 
 
 ITEMS = [fig_6_1_2_3, monte_carlo_check, sensitivity, infeasible_reference]
