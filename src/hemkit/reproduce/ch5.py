@@ -479,6 +479,20 @@ def integration_convergence(out, fast):
     )
 
 
+def smallest_rms_clause(rms: dict[str, float], fast: bool) -> tuple[str, str]:
+    """The variant with the smallest last-period RMS [m]: (clause, verdict).
+
+    In fast mode a winner closer than :data:`FAST_RANK_MARGIN` to the runner-up is not decided
+    (the verdict is :data:`NOT_AT_FAST`): the fast 4x step moves these RMS values by up to ~20 %.
+    """
+    first, second = sorted(rms, key=rms.get)[:2]
+    if fast and rms[second] < FAST_RANK_MARGIN * rms[first]:
+        return (f"Smallest last-period RMS: not supported at fast resolution ({first}, {rms[first]:.2e} m, "
+                f"and {second}, {rms[second]:.2e} m, are within {100 * (FAST_RANK_MARGIN - 1):.0f} %, "
+                "which the 4x step can reverse)", NOT_AT_FAST)  # fmt: skip
+    return f"Smallest last-period RMS: {first} ({rms[first]:.2e} m)", first
+
+
 def adaptive_variants(out, fast):
     """Every adaptation variant side by side (the seed's two laws and the fixes), and the start state."""
     base = _base(fast)
@@ -509,21 +523,11 @@ def adaptive_variants(out, fast):
     header = ["variant", "last-period RMS y1 - y_d [m] (as Fig. 5.2)", "mean over the last 2 pi/0.1 s [m]",
               "80% time [s]", "final weight error"]  # fmt: skip
     csv = write_csv(out, "fig5_variants.csv", header, rows)
-    best = min(stats, key=lambda k: stats[k][0])
     nc = stats["non-composite (seed)"]
     pc = stats["composite, projection >= 0, filter pole 0.1"]
     fix = "composite, filter pole 1.0 [seed's suggested fix]"
     dep = {law: abs(start[law, "poled"] - start[law, "depoled"]) / start[law, "depoled"] for law in LAWS}
-    ranked = sorted(stats, key=lambda k: stats[k][0])
-    close = stats[ranked[1]][0] < FAST_RANK_MARGIN * stats[best][0]
-    if fast and close:
-        best_text = (f"Smallest last-period RMS: not supported at fast resolution ({best}, "
-                     f"{stats[best][0]:.2e} m, and {ranked[1]}, {stats[ranked[1]][0]:.2e} m, are within "
-                     f"{100 * (FAST_RANK_MARGIN - 1):.0f} %, which the 4x step can reverse)")  # fmt: skip
-        best_verdict = NOT_AT_FAST
-    else:
-        best_text = f"Smallest last-period RMS: {best} ({stats[best][0]:.2e} m)"
-        best_verdict = best
+    best_text, best_verdict = smallest_rms_clause({k: v[0] for k, v in stats.items()}, fast)
     if fast and max(pc[0], nc[0]) < FAST_RANK_MARGIN * min(pc[0], nc[0]):
         pc_verdict = NOT_AT_FAST
         pc_text = f"within {100 * (FAST_RANK_MARGIN - 1):.0f} % of"
