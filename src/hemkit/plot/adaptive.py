@@ -17,8 +17,9 @@ def plot_adaptive_tracking(responses: dict):
     responses : dict of str -> AdaptiveResponse
         Panel title -> result.
     """
+    # shared axes: the panels compare the laws' tracking at one scale
     fig, axes = subplots(len(responses), 1, figsize=(7, 2.4 * len(responses)), layout="constrained",
-                             sharex=True, squeeze=False)  # fmt: skip
+                             sharex=True, sharey=True, squeeze=False)  # fmt: skip
     for ax, (name, r) in zip(axes[:, 0], responses.items(), strict=True):
         ax.plot(r.timepts, r.outputs[0], lw=1.0, label="$y_1$")
         ax.plot(r.timepts, r.reference[0], "k--", lw=0.8, label="$y_d$")
@@ -64,7 +65,9 @@ def plot_weight_error(responses: dict):
 def plot_adaptive_loops(responses: dict):
     """Fig. 5.4: the stage force b P (unbiased polarization) against the field, one panel each."""
     n = len(responses)
-    fig, axes = subplots(1, n, figsize=(3.6 * n, 3.4), layout="constrained", squeeze=False)
+    # shared axes: the solves and discretisations compared at one scale
+    fig, axes = subplots(1, n, figsize=(3.6 * n, 3.4), layout="constrained", squeeze=False, sharex=True,
+                         sharey=True)  # fmt: skip
     for ax, (name, r) in zip(axes[0], responses.items(), strict=True):
         ax.plot(r.inputs[0] / 1e6, r.unbiased_polarization, lw=0.6)
         ax.set_xlabel("field u [MV/m]")

@@ -366,12 +366,15 @@ def figs_4_1_to_4_5(out, fast):
                       files, sentence, md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
-def e_max_procedure(out, fast):
-    """Sec. 4.4.1: the e_max procedure run from a low guess, for both cases."""
+@lru_cache(maxsize=2)
+def e_max_runs(fast: bool) -> list:
+    """The e_max procedure from 0.01 for both cases and offsets: [(case, seed index, all, unsat)].
+
+    ``all``/``unsat``: :func:`estimate_e_max` results measured over all steps / over the
+    unsaturated steps (safety 1.1), at most :data:`E_MAX_RUNS` runs each.
+    """
     plant, inv1, inv2, rod = _models(fast)
-    rows = []
-    s = []
-    conclusions = {}
+    out = []
     for i, (inv, offset) in enumerate(((inv1, OFFSET), (inv2, OFFSET), (inv1, FEASIBLE_OFFSET),
                                        (inv2, FEASIBLE_OFFSET))):  # fmt: skip
         case = f"case {i % 2 + 1}" + ("" if offset == OFFSET else ", offset 0.04% [not in the seed]")
@@ -386,6 +389,16 @@ def e_max_procedure(out, fast):
         unsat = estimate_e_max(run, initial=0.01, safety=1.1, max_runs=E_MAX_RUNS,
                                measure=lambda r: r.actuator_gain
                                * r.max_abs_inversion_error_feasible)  # fmt: skip
+        out.append((case, i % 2, full, unsat))
+    return out
+
+
+def e_max_procedure(out, fast):
+    """Sec. 4.4.1: the e_max procedure run from a low guess, for both cases."""
+    rows = []
+    s = []
+    conclusions = {}
+    for case, i, full, unsat in e_max_runs(fast):
         for name, res in (("all steps", full), ("unsaturated steps, safety 1.1", unsat)):
             hist = ", ".join(f"{a:.3g}->{b:.3g}" for a, b in res.history)
             rows.append([case, name, f"{res.e_max:.4g}", "yes" if res.converged else "no", hist])
@@ -410,7 +423,7 @@ def e_max_procedure(out, fast):
         conclusions[f"{case}, all steps"] = "converges" if full.converged else "does not converge"
         conclusions[f"{case}, unsaturated steps"] = "converges" if unsat.converged else "does not converge"
         s.append(
-            f"{case} (seed e_max {SEED['e_max'][i % 2]:g}): over all steps the procedure {all_steps}{why}; "
+            f"{case} (seed e_max {SEED['e_max'][i]:g}): over all steps the procedure {all_steps}{why}; "
             f"over the unsaturated steps (safety 1.1) it "
             f"{'converges to' if unsat.converged else 'does not converge, last'} e_max = {unsat.e_max:.4g}"
         )
@@ -420,10 +433,13 @@ def e_max_procedure(out, fast):
                       md_table(header, rows), conclusions=conclusions)  # fmt: skip
 
 
-def chatter_comparison(out, fast):
-    """Sign law vs boundary layer vs super-twisting (seed sec. 4.6 future work), both offsets."""
-    from ..plot import plot_chatter_comparison
+#: the chatter comparison's references: (offset, tag)
+CHATTER_REFERENCES = ((OFFSET, "seed offset 0.03%"), (FEASIBLE_OFFSET, "offset 0.04% [not in the seed]"))
 
+
+@lru_cache(maxsize=2)
+def chatter_runs(fast: bool) -> dict[str, list]:
+    """The chatter comparison's closed loops: reference tag -> [(law name, response), ...] (case 1)."""
     plant, inv1, _, rod = _models(fast)
     e_max = SEED["e_max"][0]
     period = N_EVERY * DT
@@ -444,18 +460,23 @@ def chatter_comparison(out, fast):
         "super-twisting, L = 0.01 e_max/T": lambda: SuperTwistingController.from_bound(
             rod, lam=SEED["lam"], rate_bound=0.01 * e_max / period),
     }  # fmt: skip
-    rows, files, best = [], [], {}
-    for offset, tag in ((OFFSET, "seed offset 0.03%"), (FEASIBLE_OFFSET, "offset 0.04% [not in the seed]")):
-        cases = []
-        for name, make in laws.items():
-            r = _run(fast, inv1, make(), offset)
+    return {tag: [(name, _run(fast, inv1, make(), offset)) for name, make in laws.items()]
+            for offset, tag in CHATTER_REFERENCES}  # fmt: skip
+
+
+def chatter_comparison(out, fast):
+    """Sign law vs boundary layer vs super-twisting (seed sec. 4.6 future work), both offsets."""
+    from ..plot import plot_chatter_comparison
+
+    rows, files, best = [], [], chatter_runs(fast)
+    for offset, tag in CHATTER_REFERENCES:
+        cases = best[tag]
+        for name, r in cases:
             ch = r.chatter()
-            cases.append((name, r))
             rows.append([tag, name, f"{ch['field_total_variation'] / 1e6:.3g}",
                          f"{ch['field_reversals_per_s']:.0f}",
                          f"{ch['surface_sign_changes_per_s']:.0f}", f"{ch['rms_tracking_error']:.3g}",
                          f"{ch['max_tracking_error']:.3g}", int(r.saturated.sum())])  # fmt: skip
-        best[tag] = cases
         fname = "ch4_chatter.png" if offset == OFFSET else "ch4_chatter_offset004.png"
         files.append(save_figure(plot_chatter_comparison(cases), out, fname))
     header = ["reference", "law", "TV(E) [MV/m]", "field reversals/s", "sign changes of s /s", "rms err",

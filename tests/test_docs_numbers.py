@@ -1,0 +1,76 @@
+"""The numbers README.md and docs/*.md quote equal what hemkit computes (issue 24).
+
+``tools/docs_numbers.py`` keeps the computed values in ``docs/_numbers.json``. The default run
+checks every quote against that file (to the printed precision) and recomputes the cheap
+groups; the slow tests recompute the full-resolution groups.
+"""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "tools" / "docs_numbers.py")
+dn = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(dn)
+
+DATA = dn.load_data()
+VALUES = dn.values_of(DATA)
+
+
+def test_parse_reads_the_printed_precision():
+    assert dn.parse("2.414e-4") == (2.414e-4, pytest.approx(0.5e-7))
+    assert dn.parse("1,840") == (1840.0, 0.5)
+    assert dn.parse("\u22125.5") == (-5.5, pytest.approx(0.05))
+    assert dn.parse("0.0129") == (0.0129, pytest.approx(0.00005))
+
+
+def test_a_stale_quote_is_reported(tmp_path):
+    (tmp_path / "doc.md").write_text("the rms is 10.1 % here and 8.5 % there\n", encoding="utf-8")
+    values = {"rms_rel_case1_pct": 10.06}
+    ok = dn.Quote("doc.md", "the rms is {rms_rel_case1_pct} % here")
+    stale = dn.Quote("doc.md", "and {rms_rel_case1_pct} % there")
+    assert dn.check_quote(ok, values, root=tmp_path) == []
+    # 10.06 prints as 10.1 (within 0.05); 8.5 is 1.56 off
+    assert dn.check_quote(stale, values, root=tmp_path) == [
+        "doc.md: rms_rel_case1_pct printed 8.5, computed 10.06 (tolerance 0.05)"
+    ]
+    # just outside half a unit in the last digit: 10.16 is not "10.1"
+    assert dn.check_quote(ok, {"rms_rel_case1_pct": 10.1501}, root=tmp_path) != []
+    missing = dn.Quote("doc.md", "nowhere {rms_rel_case1_pct}")
+    assert "found 0 times" in dn.check_quote(missing, values, root=tmp_path)[0]
+
+
+def test_every_number_is_in_the_data_file_with_how_it_was_computed():
+    assert set(DATA["numbers"]) == set(dn.NUMBERS)
+    for key, entry in DATA["numbers"].items():
+        assert entry["computed_by"] and entry["what"], key
+        assert math.isfinite(entry["value"]), key
+    quoted = {k for q in dn.QUOTES for k in q.regex()[1]}
+    assert quoted == set(dn.NUMBERS)  # nothing computed that no document quotes, and vice versa
+    assert any(q.file == "README.md" for q in dn.QUOTES)
+
+
+@pytest.mark.parametrize("quote", dn.QUOTES, ids=lambda q: f"{q.file}:{q.template[:40]}")
+def test_each_quoted_number_equals_the_computed_value(quote):
+    assert dn.check_quote(quote, VALUES) == []
+
+
+def _recompute(name):
+    got = dn.compute([name])
+    for key, value in got.items():
+        rtol = max(dn.NUMBERS[key].rtol, 1e-6)
+        assert value == pytest.approx(VALUES[key], rel=rtol, abs=1e-15), key
+
+
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if not g.slow])
+def test_cheap_groups_recompute_to_the_data_file(name):
+    _recompute(name)
+
+
+@pytest.mark.slow  # full-resolution Chapter 4-5 runs: 10-15 min under load
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow])
+def test_slow_groups_recompute_to_the_data_file(name):
+    _recompute(name)
