@@ -39,21 +39,23 @@ def _panel_label(i):
 def plot_tracking(cases):
     """Fig. 4.1: output vs reference (top) and relative error (bottom), one column per case."""
     cases = _cases(cases)
-    fig, axes = subplots(2, len(cases), figsize=(5 * len(cases), 6), layout="constrained", squeeze=False)
+    fig, axes = subplots(2, len(cases), figsize=(5 * len(cases), 6), layout="constrained", squeeze=False,
+                         sharey="row")
     for j, (label, r) in enumerate(cases):
         ax = axes[0, j]
         ax.plot(r.timepts, r.reference * _MU, "k--", lw=1.0, label="reference $y_d$")
         ax.plot(r.timepts, r.outputs * _MU, lw=1.0, label="output $y$")
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_ylabel("strain [%]")
-        ax.legend(fontsize=8)
         ax = axes[1, j]
         ax.plot(r.timepts, r.relative_error * 100, lw=0.8)
-        ax.set_title(f"{_panel_label(j + len(cases))} relative error (column's case)")
+        ax.set_title(f"{_panel_label(j + len(cases))} relative error, {label.split(' (')[0]}")
         ax.set_ylabel("$(y - y_d)/y_d$ [%]")
         ax.set_xlabel("time [s]")
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
+    # one legend above the panels: inside, it covered the tracking curves
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper center", ncol=2, fontsize=8)
     return fig
 
 

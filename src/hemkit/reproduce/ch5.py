@@ -360,8 +360,8 @@ def fig_5_4(out, fast):
     grid_exact = _run(fast, "noncomposite", method="slow_input")
     grid_newton = _run(fast, "noncomposite", method="slow_input", solver="newton")
     panels = {f"{law}, exact solve": base[law] for law in LAWS}
-    panels["noncomposite, E_I grid, Newton"] = grid_newton
-    panels["noncomposite, E_I grid, exact solve"] = grid_exact
+    panels[r"noncomposite, $E_I$ grid, Newton"] = grid_newton
+    panels[r"noncomposite, $E_I$ grid, exact solve"] = grid_exact
     fig = plot_adaptive_loops(panels)
 
     def bad(r):
