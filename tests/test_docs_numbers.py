@@ -7,6 +7,7 @@ groups; the slow tests recompute the full-resolution groups.
 
 import importlib.util
 import math
+import sys
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("docs_numbers", ROOT / "tools" / "docs_numbers.py")
 dn = importlib.util.module_from_spec(_spec)
+sys.modules["docs_numbers"] = dn  # its dataclasses look their module up
 _spec.loader.exec_module(dn)
 
 DATA = dn.load_data()

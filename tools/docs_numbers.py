@@ -537,6 +537,14 @@ QUOTES: list[Quote] = [
 ]
 
 
+# a group may compute more than the documents quote (e.g. every super-twisting ratio); only
+# the quoted numbers are kept and checked
+_QUOTED = {k for q in QUOTES for k in q.regex()[1]}
+for _g in GROUPS.values():
+    _g.numbers = [n for n in _g.numbers if n.key in _QUOTED]
+NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED}
+
+
 # ---------------------------------------------------------------------------- checking
 def parse(text: str) -> tuple[float, float]:
     """A printed number and half a unit in its last printed digit."""
@@ -583,9 +591,9 @@ def compute(names) -> dict[str, float]:
     for name in names:
         got = GROUPS[name].func()
         expected = {n.key for n in GROUPS[name].numbers}
-        if set(got) != expected:
-            raise RuntimeError(f"group {name} returned {sorted(set(got) ^ expected)} unexpectedly")
-        out.update(got)
+        if not expected <= set(got):
+            raise RuntimeError(f"group {name} did not return {sorted(expected - set(got))}")
+        out.update({k: got[k] for k in expected})
     return out
 
 
