@@ -117,7 +117,7 @@ def plot_inversion_error(cases, e_max=None):
             )
         if e_max is not None:
             bound = e_max[j] / r.actuator_gain * _MU
-            ax.axhline(bound, color="k", ls="--", lw=0.8, label="±e_max/b")
+            ax.axhline(bound, color="k", ls="--", lw=0.8, label=r"$\pm e_{max}/b$")
             ax.axhline(-bound, color="k", ls="--", lw=0.8)
         ax.set_title(f"{_panel_label(j)} {label}")
         ax.set_xlabel("time [s]")
