@@ -405,6 +405,49 @@ for _k, _h in [
     number(_k, "ch5_seed_run", _h)
 
 
+#: fig5_variants' rows as docs/adaptive-control.md names them -> (short key, ch5 run options)
+CH5_VARIANTS = {
+    "non-composite (seed)": ("nc", "noncomposite", {}),
+    "composite (seed, filter pole 0.1)": ("co", "composite", {}),
+    "composite, filter pole 1.0 (seed's suggested fix)": ("co_pole1", "composite", {"filter_pole": 1.0}),
+    "composite, projection ≥ 0, pole 0.1": ("co_proj", "composite", {"projection": True}),
+    "composite, projection ≥ 0, pole 1.0": (
+        "co_proj_pole1",
+        "composite",
+        {"projection": True, "filter_pole": 1.0},
+    ),
+    "non-composite, projection ≥ 0": ("nc_proj", "noncomposite", {"projection": True}),
+}
+
+
+@group("ch5_variants", slow=True, how="hemkit.reproduce.ch5 adaptive_variants' runs (full, 192 nodes)")
+def ch5_variants() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.reproduce import ch5
+
+    base = ch5._base(False)
+    out = {}
+    for short, law, opts in CH5_VARIANTS.values():
+        r = ch5._run(False, law, **opts) if opts else base[law]
+        n_per = int(round(2 * np.pi / 0.1 / (r.timepts[1] - r.timepts[0])))
+        out[f"v_{short}_rms"] = float(ch5._period_rms(r)[-1])
+        out[f"v_{short}_mean"] = float(r.state_errors[0, -n_per:].mean())
+        out[f"v_{short}_t80"] = float(r.time_to_fraction(0.8))
+        out[f"v_{short}_final"] = float(r.weight_error_norm[-1])
+    return out
+
+
+for _name, (_short, _, _) in CH5_VARIANTS.items():
+    for _q, _h in (
+        ("rms", "last-period RMS of y1 - y_d [m]"),
+        ("mean", "mean over the last period [m]"),
+        ("t80", "time to 80 % of the initial weight error [s]"),
+        ("final", "final weight error"),
+    ):
+        number(f"v_{_short}_{_q}", "ch5_variants", f"{_name}: {_h}")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -534,6 +577,13 @@ QUOTES: list[Quote] = [
         "last-period RMS {ch5_rms_last_composite} m vs {ch5_rms_last_noncomposite} m for the non-composite "
         "law ({ch5_rms_last_ratio}x), with a mean\n  offset of {ch5_bias_composite} m over the last period.",
     ),
+    *[
+        Quote(
+            A,
+            f"| {name} | {{v_{short}_rms}} | {{v_{short}_mean}} | {{v_{short}_t80}} | {{v_{short}_final}} |",
+        )
+        for name, (short, _, _) in CH5_VARIANTS.items()
+    ],
 ]
 
 
