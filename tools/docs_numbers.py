@@ -448,6 +448,54 @@ for _name, (_short, _, _) in CH5_VARIANTS.items():
     ):
         number(f"v_{_short}_{_q}", "ch5_variants", f"{_name}: {_h}")
 
+
+@group("ch5_stall", slow=True, how="hemkit.reproduce.ch5 fig_5_3's excitation split and the start state")
+def ch5_stall() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.loops.adaptive import regressor_gram
+    from hemkit.reproduce import ch5
+
+    r = ch5._base(False)["noncomposite"]
+    ev, vec = np.linalg.eigh(regressor_gram(r))  # as fig_5_3: the whole run's Gram matrix
+    exc = ev >= 1e-3 * ev[-1]
+    e0, e1 = r.weight_errors[:, 0], r.weight_errors[:, -1]
+    out = {
+        "stall_excited": float(exc.sum()),
+        "stall_excited_from": float(np.linalg.norm(vec[:, exc].T @ e0)),
+        "stall_excited_to": float(np.linalg.norm(vec[:, exc].T @ e1)),
+        "stall_other_from": float(np.linalg.norm(vec[:, ~exc].T @ e0)),
+        "stall_other_to": float(np.linalg.norm(vec[:, ~exc].T @ e1)),
+    }
+    out["stall_other_change_pct"] = (
+        100 * abs(out["stall_other_to"] - out["stall_other_from"]) / out["stall_other_from"]
+    )
+    base = ch5._base(False)
+    for law, short in (("noncomposite", "nc"), ("composite", "co")):
+        dep = float(base[law].weight_error_norm[-1])
+        pol = float(ch5._run(False, law, initial_state="poled").weight_error_norm[-1])
+        out[f"start_{short}_depoled"], out[f"start_{short}_poled"] = dep, pol
+        out[f"start_{short}_change_pct"] = 100 * abs(pol - dep) / dep
+    return out
+
+
+for _k, _h in [
+    ("stall_excited", "Gram eigenvalues >= 1e-3 of the largest"),
+    ("stall_excited_from", "non-composite weight error in the excited directions, start"),
+    ("stall_excited_to", "the same at the end"),
+    ("stall_other_from", "the error in the other directions, start"),
+    ("stall_other_to", "the same at the end"),
+    ("stall_other_change_pct", "its change [%]"),
+    ("start_nc_depoled", "final weight error, non-composite, depoled start"),
+    ("start_nc_poled", "the same, poled start"),
+    ("start_nc_change_pct", "their difference [%]"),
+    ("start_co_depoled", "final weight error, composite, depoled start"),
+    ("start_co_poled", "the same, poled start"),
+    ("start_co_change_pct", "their difference [%]"),
+]:
+    number(_k, "ch5_stall", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -584,6 +632,18 @@ QUOTES: list[Quote] = [
         )
         for name, (short, _, _) in CH5_VARIANTS.items()
     ],
+    Quote(A, "Only {stall_excited} of the 9 eigenvalues of the regressor Gram matrix"),
+    Quote(
+        A,
+        "falls from {stall_excited_from} to {stall_excited_to}; in the other 7 it goes from "
+        "{stall_other_from} to {stall_other_to} ({stall_other_change_pct} %)",
+    ),
+    Quote(
+        A,
+        "a poled start gives final weight errors {start_nc_poled} (non-composite) and {start_co_poled}\n"
+        "  (composite) instead of {start_nc_depoled} and {start_co_depoled}: {start_nc_change_pct} % and "
+        "{start_co_change_pct} %",
+    ),
 ]
 
 
