@@ -57,10 +57,9 @@ def seed_ch5_setup(
 
 #: What ``--fast`` changes in this chapter (the report's banner).
 FAST_CHANGES = ("3000 instead of 12,000 points on the seed's [0, 192 pi] (a 4x step) with the full "
-                "basis resolution (192 coercive nodes; 16 nodes made the narrow basis components "
-                "integrate to 0.85-0.91 and reversed Fig. 5.1's verdicts); the step refinement of the "
-                "integration item is h/2 instead of h/4; rankings closer than "
-                "25 % and the integration item's comparisons are not supported at fast resolution")
+                "basis resolution (192 coercive nodes; 16 nodes reversed Fig. 5.1's verdicts); Fig. "
+                "5.3 refines the step 2x instead of 4x; rankings closer than 25 % and the integration "
+                "item's comparisons are not supported at fast resolution")
 #: the fast mode's 4x step moves the last-period RMS of a variant by up to about 20 % (measured:
 #: composite 1.89e-2 full vs 2.05e-2 fast, projection 4.51e-3 vs 5.23e-3), so closer rankings
 #: are not decided in fast mode
@@ -424,12 +423,15 @@ def integration_convergence(out, fast):
                 c = s[law]
                 t = np.linspace(0.0, t_end, (n - 1) * f + 1)
                 with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", HemkitWarning)  # a diverging Euler run is reported
+                    # a diverging Euler run is reported in the sentence; its huge weights overflow
+                    # in the norm (numpy's RuntimeWarning), which says nothing more
+                    warnings.simplefilter("ignore", HemkitWarning)
+                    warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)
                     r = simulate_adaptive(c, s["stage"], s["model"], s["basis"],
                                           s["true_weights"], s["initial_weights"], t, s["reference"],
                                           integrator=integ)  # fmt: skip
-                ey = np.abs(r.outputs[0][::f] - y_ref).max()
-                ew = np.abs(r.weight_error_norm[::f] - e_ref).max()
+                    ey = np.abs(r.outputs[0][::f] - y_ref).max()
+                    ew = np.abs(r.weight_error_norm[::f] - e_ref).max()
                 errs.append(ey)
                 rows.append((law, integ, f"h/{f}", f"{ey:.2e}", f"{ew:.2e}"))
             orders[(law, integ)] = errs
