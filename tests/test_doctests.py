@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["hemkit.inverse.bisection", "hemkit.rates", "hemkit.models.base"]
+MODULES = ["hemkit.inverse.bisection", "hemkit.rates", "hemkit.models.contract"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -7,7 +7,7 @@ Nonlinearities* (the seed dissertation), chapter by chapter:
   (:class:`Ferroelectric180`, :class:`Ferroelectric90`, :class:`ShapeMemoryAlloy`), their
   rate laws, quadrature grids and integrators, the O(N_c) slow-input threshold model and the
   exact periodic benchmark (``hemkit.exact``); every model keeps one contract
-  (``hemkit.models.base``, checked by :func:`hemkit.testing.check_model`) and is registered by
+  (``hemkit.models.contract``, checked by :func:`hemkit.testing.check_model`) and is registered by
   kind (``hemkit.models.registry``); classical Prandtl-Ishlinskii and Preisach baselines.
 - Ch. 3, inversion: look-up tables (``hemkit.tables``), the bounded bisection inverse
   :func:`invert` and the streaming :class:`InverseCompensator` for every contract model.

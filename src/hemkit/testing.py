@@ -3,7 +3,7 @@
 :func:`check_model` runs every check of :data:`CHECKS` on a model instance and raises an
 ``AssertionError`` naming the first check that fails; the project's own contract tests
 (tests/test_contract.py) run it on every shipped model. The checks use only the contract
-(``hemkit.models.base``): names and units, ``initial_state``, ``step``, ``simulate``,
+(``hemkit.models.contract``): names and units, ``initial_state``, ``step``, ``simulate``,
 ``step_outputs``, ``affine_output``, ``output_coefficients``, ``weights``, ``integrals``,
 ``replace``, ``linear_parameters`` and the registry entry of the model's ``kind``.
 

@@ -1,7 +1,7 @@
 """Shared contract layer of the classical (rate-independent) hysteresis models.
 
 The models follow hemkit's model contract: ``initial_state``, ``step``, ``simulate`` (a
-:class:`~hemkit.models.base.HysteresisResponse`), ``step_outputs``, ``affine_output`` and an
+:class:`~hemkit.models.contract.HysteresisResponse`), ``step_outputs``, ``affine_output`` and an
 ``invert`` returning an :class:`~hemkit.inverse.InverseResponse`. They are rate-independent:
 ``dt`` and the time vector only label the samples.
 """
@@ -17,7 +17,7 @@ from .._kernels.search import SF_SIZE, ST_SIZE, ceil_log2
 from .._validate import as_finite_array, check_finite, check_int, check_positive, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..inverse import InverseResponse
-from ..models.base import HysteresisResponse, ModelContract
+from ..models.contract import HysteresisResponse, ModelContract
 
 __all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
 

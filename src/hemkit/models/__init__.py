@@ -1,6 +1,7 @@
 """HEM models: ferroelectric 180- and 90-degree, SMA, the slow-input threshold model.
 
-What lives here: the model contract every model keeps (``base.py``), the kind -> class
+What lives here: the model contract every model keeps (``contract.py``), the grid-based HEM machinery
+(``base.py``), the kind -> class
 registry (``registry.py``) and one module per model; the real-time table stepper
 (``realtime.py``). Models may import ``hemkit.params``, ``hemkit.grid``, ``hemkit.rates``,
 ``hemkit.tables`` and ``hemkit._kernels``, never plants, loops, controllers, the inverse or
@@ -13,14 +14,8 @@ from .._lazy import attach
 
 #: module -> the public names it defines (imported on first access)
 _EXPORTS = {
-    "base": (
-        "METHODS",
-        "HemState",
-        "HysteresisModel",
-        "HysteresisResponse",
-        "LinearParameter",
-        "ModelContract",
-    ),
+    "base": ("METHODS", "HysteresisModel"),
+    "contract": ("HemState", "HysteresisResponse", "LinearParameter", "ModelContract"),
     "ferro90": ("Ferroelectric90",),
     "ferro180": ("Ferroelectric180",),
     "realtime": ("TableStepper",),

@@ -70,7 +70,7 @@ def register_model(kind: str, cls: type | None = None, *, replace: bool = False)
     kind : str
         The preset's ``[model] kind`` (a non-empty identifier-like string).
     cls : type, optional
-        A model class keeping the contract (:class:`~hemkit.models.base.ModelContract`) that
+        A model class keeping the contract (:class:`~hemkit.models.contract.ModelContract`) that
         names its preset sections in ``material_type``, ``densities_type`` and ``input_type``
         (None where the model has no such section) and builds from a preset with
         ``from_preset``. The class's ``kind`` attribute is set to ``kind``.

@@ -13,7 +13,7 @@ from .._validate import as_finite_array, check_choice, check_int, check_positive
 from ..exceptions import ParameterError
 from ..grid import NormalMixture, TabulatedDensity, quadrature
 from ..params import DensityParams, Ferro180Material, InputParams
-from .base import HysteresisResponse, LinearParameter, ModelContract
+from .contract import HysteresisResponse, LinearParameter, ModelContract
 from .ferro180 import polarization_180
 
 __all__ = ["SlowInputFerroelectric180", "ThresholdState"]
@@ -70,7 +70,7 @@ class SlowInputFerroelectric180(ModelContract):
 
     Notes
     -----
-    Model contract (``hemkit.models.base``): :attr:`weights` has shape (1, n_coercive) (the
+    Model contract (``hemkit.models.contract``): :attr:`weights` has shape (1, n_coercive) (the
     coercive weights v_k; the E_I integral is done exactly by G) and the integrand of
     ``int_xplus`` at node k is G(f_k), so per-basis integrals take weights of shape
     (n_basis, 1, n_coercive).
