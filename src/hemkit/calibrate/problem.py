@@ -21,26 +21,19 @@ from __future__ import annotations
 import copy
 import dataclasses
 import threading
-from dataclasses import dataclass
 
 import numpy as np
 
 from .._validate import reject_unknown
 from ..exceptions import ParameterError
-from ..grid import quadrature
 from ..params import GridParams, Preset, load_preset
+from ._checks import FIELD_RATIO, POLARIZATION_RATIO, RecordChecks  # noqa: F401 - re-exported
+from ._histories import STATE_BYTES, StoredHistories  # noqa: F401 - re-exported
+from ._terms import LinearTerm, LinearTerms  # noqa: F401 - re-exported
 from .data import Record
-from .params import WEIGHT_FIELDS, FitParameter, apply_values, model_parameter_names, preset_value
+from .params import apply_values, model_parameter_names
 
 __all__ = ["FitProblem", "model_class"]
-
-#: largest stored cell history of a density-only fit [bytes]
-STATE_BYTES = 64 * 2**20
-#: plausible max|E| / start coercive field of a record (outside: a unit-slip warning); a
-#: MV/m-as-V/m slip gives 1e-6, volts without the thickness 1e-4 for a 0.1 mm sample
-FIELD_RATIO = (0.05, 300.0)
-#: plausible half loop height / start P_R (uC/cm^2 given as C/m^2 gives ~100)
-POLARIZATION_RATIO = (0.02, 20.0)
 
 
 def model_class(kind: str):
@@ -50,20 +43,7 @@ def model_class(kind: str):
     return registered(kind)
 
 
-@dataclass(frozen=True)
-class LinearTerm:
-    """A linear coefficient: what it is, where its column lives, how it maps to a parameter."""
-
-    name: str
-    kind: str  # offset | drift | leakage | amplitude | inverse_amplitude | weight
-    record: int = -1  # -1: all records
-    row: int = -1  # output row within the record (-1: by output name)
-    output: str = ""
-    field: str = ""  # weight vector name for kind == 'weight'
-    index: int = 0  # component index for kind == 'weight'
-
-
-class FitProblem:
+class FitProblem(RecordChecks, LinearTerms, StoredHistories):
     """Records, a preset and the fitted parameter names, with residuals in scaled variables.
 
     Parameters
@@ -185,179 +165,8 @@ class FitProblem:
                 "parameters; give longer records or fit fewer parameters"
             )
 
-    # ------------------------------------------------------------------ set-up
-    def _check_records(self) -> None:
-        m = self.cls
-        k = len(m.input_names)
-        for r in self.records:
-            if r.inputs.shape[0] != k:
-                raise ParameterError(
-                    f"record {r.name!r} has {r.inputs.shape[0]} input row(s); the "
-                    f"{self.preset.kind} model takes {k} ({', '.join(m.input_names)})"
-                )
-            for n in r.output_names:
-                if n not in m.output_names:
-                    raise ParameterError(
-                        f"record {r.name!r} measures {n!r}; the {self.preset.kind} model "
-                        f"outputs {', '.join(m.output_names)}"
-                    )
-            if r.timepts is None and self.nominal_rate is None and self.method != "slow_input":
-                raise ParameterError(
-                    f"record {r.name!r} has no time base: pass nominal_rate=... (sweep rate) "
-                    "or use rates='athermal', method='slow_input'"
-                )
-            if r.nuisance.leakage and "polarization" not in r.output_names:
-                raise ParameterError(f"record {r.name!r}: leakage needs a measured polarization")
-            field = m.control_input == "field"
-            if (r.nuisance.leakage or r.nuisance.field_shift) and not field:
-                raise ParameterError("leakage and field_shift apply to ferroelectric records only")
-            span = m.control_range(self.preset.input) if self.check_range else None
-            if span is not None:
-                lo, hi = span
-                ci = m.input_names.index(m.control_input)
-                unit = m.input_units[ci]
-                u = r.inputs[ci]
-                tol = 1e-9 * (hi - lo)
-                outside = u.min() < lo - tol or u.max() > hi + tol
-                if outside and self.check_range == "auto":  # widen to the data (a note, no error)
-                    lo, hi = min(lo, float(u.min())), max(hi, float(u.max()))
-                    wide = {f"{m.control_input}_min": lo, f"{m.control_input}_max": hi}
-                    wide_input = dataclasses.replace(self.preset.input, **wide)
-                    self.preset = dataclasses.replace(self.preset, input=wide_input)
-                    self.range_widened = (lo, hi)
-                elif outside:
-                    hint = (
-                        "check the units (thickness, V vs V/m) or widen the range"
-                        if field
-                        else "check the units or widen the range"
-                    )
-                    raise ParameterError(
-                        f"record {r.name!r}: the {m.control_input} spans [{u.min():.6g}, "
-                        f"{u.max():.6g}] {unit}, "
-                        f"outside the model's input range [{lo:.6g}, {hi:.6g}] {unit} ([input] of preset "
-                        f"{self.preset.name!r}); {hint}"
-                    )
-
-    def _check_units(self) -> list[str]:
-        """Warn when a record's magnitude suggests a unit slip (compared with the start values)."""
-        import warnings
-
-        from ..exceptions import HemkitWarning
-
-        m = self.cls
-        fc = getattr(self.preset.densities, "coercive_mean", None)
-        pr = getattr(self.preset.material, "remanence_polarization", None)
-        out = []
-        for r in self.records:
-            if m.control_input == "field" and fc:
-                e = float(np.abs(r.inputs[m.input_names.index("field")]).max())
-                ratio = e / fc
-                if ratio < FIELD_RATIO[0] or ratio > FIELD_RATIO[1]:
-                    out.append(
-                        f"record {r.name!r}: the field reaches {e:.3g} V/m, {ratio:.3g} x the start "
-                        f"coercive field {fc:.3g} V/m: "
-                        + (
-                            "MV/m given as V/m, or volts without --thickness?"
-                            if ratio < 1
-                            else "if the units are right, start coercive_mean near the data's coercive field"
-                        )
-                    )
-            if "polarization" in r.output_names and pr:
-                y = r.outputs[r.output_names.index("polarization")]
-                half = 0.5 * float(np.ptp(y))
-                ratio = half / pr
-                if half > 0 and ratio < POLARIZATION_RATIO[0] or ratio > POLARIZATION_RATIO[1]:
-                    out.append(
-                        f"record {r.name!r}: the loop's half height {half:.3g} C/m^2 is {ratio:.3g} x the "
-                        f"start P_R {pr:.3g} C/m^2: "
-                        + (
-                            "uC/cm^2 given as C/m^2 (1 uC/cm^2 = 0.01 C/m^2)?"
-                            if ratio > 1
-                            else "coulombs without --area, or a start P_R far from the data?"
-                        )
-                    )
-        for msg in out:
-            warnings.warn(msg, HemkitWarning, stacklevel=4)
-        return out
-
-    def _build_terms(self, fit, bounds, linear) -> None:
-        p = self.preset
-        weights = [n for n in fit if n in WEIGHT_FIELDS]
-        if len(weights) > 1:
-            raise ParameterError(f"fit one mixture-weight vector at a time, got {weights}")
-        amp_ok = linear and not weights
-        # output amplitudes the rates do not contain, from the model (eq. 2.7, eq. 2.26)
-        self.linear_params = {lp.name: lp for lp in self.cls.linear_parameters(self.rates)}
-        self.nonlinear: list[FitParameter] = []
-        self.linear: list[FitParameter] = []
-        self.terms: list[LinearTerm] = []
-        for n in fit:
-            if n in WEIGHT_FIELDS:
-                w = np.asarray(preset_value(p, n), dtype=float)
-                w = w / w.sum()
-                w = np.clip(w, 1e-6, 1 - 1e-6)
-                for k in range(w.size - 1):  # the last weight is 1 - sum of the others
-                    self.linear.append(FitParameter(f"{n}[{k}]", float(w[k]), 0.0, 1.0, "linear", 0.1))
-                    self.terms.append(LinearTerm(f"{n}[{k}]", "weight", field=n, index=k))
-                continue
-            spec = FitParameter.default(n, preset_value(p, n), bounds.get(n))
-            lp = self.linear_params.get(n)
-            if amp_ok and lp is not None:
-                self.linear.append(spec)
-                kind = "inverse_amplitude" if lp.reciprocal else "amplitude"
-                self.terms.append(LinearTerm(n, kind, output=lp.output))
-            else:
-                self.nonlinear.append(spec)
-        for i, r in enumerate(self.records):
-            nz = r.nuisance
-            if nz.field_shift:
-                span = float(np.ptp(r.inputs[0]))
-                self.nonlinear.append(
-                    FitParameter(
-                        f"field_shift[{r.name}]", 0.0, -0.5 * span, 0.5 * span, "linear", 0.05 * span
-                    )
-                )
-            for j, out in enumerate(r.output_names):
-                s = float(np.std(r.outputs[j])) or 1.0
-                if nz.offset:
-                    self._add_lin(f"offset[{r.name}:{out}]", "offset", i, j, out, s)
-                if nz.drift:
-                    dur = float(np.ptp(r.time_base(self.nominal_rate))) or 1.0
-                    self._add_lin(f"drift[{r.name}:{out}]", "drift", i, j, out, s / dur)
-                if nz.leakage and out == "polarization":
-                    t = r.time_base(self.nominal_rate)
-                    q = float(np.abs(_cumtrapz(r.inputs[0], t)).max()) or 1.0
-                    # a conductivity is >= 0 (J = g E): a negative g is the fit trading
-                    # hysteresis for an unphysical gain, not a leakage (issue 29, item 5)
-                    self._add_lin(f"leakage[{r.name}]", "leakage", i, j, out, s / q, lower=0.0)
-        self.weight_field = weights[0] if weights else None
-        self.specs = self.nonlinear + self.linear
-        names = [s.name for s in self.specs]
-        if len(set(names)) != len(names):
-            raise ParameterError(f"record names must be distinct (parameter names {names})")
-
-    def _add_lin(self, name, kind, record, row, output, scale, lower=-np.inf) -> None:
-        spec = FitParameter(name, 0.0, -np.inf, np.inf, "linear", scale)
-        if lower > -np.inf:  # linear terms may start on a bound: the bounded linear solve
-            object.__setattr__(spec, "lower", float(lower))  # (BVLS) never needs an interior start
-        self.linear.append(spec)
-        self.terms.append(LinearTerm(name, kind, record, row, output))
-
-    def unit_of(self, name: str) -> str:
-        """SI unit of a fitted scalar (nuisance units follow the time base: per second or per sample)."""
-        base, _, rest = name.partition("[")
-        out_units = dict(zip(self.cls.output_names, self.cls.output_units, strict=True))
-        timed = all(r.timepts is not None for r in self.records) or self.nominal_rate is not None
-        per = "s" if timed else "sample"
-        if base == "offset":
-            return out_units.get(rest.rstrip("]").split(":")[-1], "")
-        if base == "drift":
-            return f"{out_units.get(rest.rstrip(']').split(':')[-1], '')}/{per}"
-        if base == "leakage":
-            return "S/m" if timed else "S/m x s/sample (no time base)"
-        if base == "field_shift":
-            return "V/m"
-        return _PARAMETER_UNITS.get(base, "")
+    # set-up: record checks in _checks.RecordChecks, fitted terms in _terms.LinearTerms,
+    # stored histories of density-only fits in _histories.StoredHistories
 
     # ------------------------------------------------------------------ layout
     @property
@@ -543,178 +352,6 @@ class FitProblem:
             self._cache[key] = res
         return res
 
-    def _nuisance_columns(self, i: int, j: int) -> np.ndarray:
-        """Design columns of the offset, drift and leakage terms of record i, row j (cached)."""
-        cache = self.__dict__.setdefault("_nuisance_cols", {})
-        d = cache.get((i, j))
-        if d is None:
-            r = self.records[i]
-            t = r.time_base(self.nominal_rate)
-            d = np.zeros((r.n_times, len(self.linear)))
-            for c, term in enumerate(self.terms):
-                if term.record == i and term.row == j:
-                    if term.kind == "offset":
-                        d[:, c] = 1.0
-                    elif term.kind == "drift":
-                        d[:, c] = t - t[0]
-                    elif term.kind == "leakage":
-                        d[:, c] = _cumtrapz(r.inputs[0], t)
-            cache[(i, j)] = d
-        return d
-
-    # ------------------------------------------------------------------ density-only fits
-    def _setup_states(self) -> None:
-        """Decide whether the cell histories can be stored and reused (density-only fits).
-
-        The cells evolve independently of the density: with fixed nodes and fixed material
-        parameters the per-cell states X(t) are the same for every density, and the
-        integrals of a new density are the matrix-vector products X(t) w (the contract's
-        ``integrals(state, weights)``). Used when every simulated parameter is a density
-        parameter and the histories fit in ``STATE_BYTES``.
-        """
-        g = self.grid
-        density_names = {f.name for f in dataclasses.fields(self.preset.densities)}
-        simulated = [s.name.split("[")[0] for s in self.nonlinear] + (
-            [self.weight_field] if self.weight_field else []
-        )
-        cells = g.n_coercive * g.n_interaction * self.cls.n_components
-        size = 8 * cells * sum(r.n_times for r in self.records)
-        self._weights_only = bool(
-            simulated
-            and all(n in density_names for n in simulated)
-            and g.coercive_range is not None
-            and g.interaction_range is not None
-            and size <= STATE_BYTES
-        )
-        self._states = None
-
-    def _record_states(self, model) -> list[np.ndarray]:
-        """Per record: cell states after each sample, shape (n_times, n_components, n_cells)."""
-        out = []
-        for r in self.records:
-            t = r.time_base(self.nominal_rate)
-            u = r.inputs[0] if r.inputs.shape[0] == 1 else r.inputs
-            state = model.initial_state(r.initial_state)
-            xs = np.empty((r.n_times, model.n_components, state.fractions.size // model.n_components))
-            xs[0] = state.fractions.reshape(model.n_components, -1)
-            for k in range(1, r.n_times):
-                state = model.simulate(
-                    t[k - 1 : k + 1], u[..., k - 1 : k + 1], initial_state=state
-                ).final_state
-                xs[k] = state.fractions.reshape(model.n_components, -1)
-            out.append(_compress_history(xs))
-        return out
-
-    def _fast_densities(self, vals):
-        """The start densities with the density values of ``vals`` set (no re-validation).
-
-        The values come from the scaled box (bounds checked); the mixture objects built from
-        the result validate what the pdfs need.
-        """
-        d = copy.copy(self.preset.densities)
-        names = {f.name for f in dataclasses.fields(d)}
-        for name, v in vals.items():
-            base, _, idx = name.partition("[")
-            if base not in names:
-                continue
-            if idx:
-                cur = list(getattr(d, base))
-                cur[int(idx[:-1])] = float(v)
-                object.__setattr__(d, base, tuple(cur))
-            else:
-                object.__setattr__(d, base, float(v))
-        return d
-
-    def _fast_path(self) -> bool:
-        """Density-only fit whose output coefficients do not depend on the weights (cached)."""
-        fast = self.__dict__.get("_fast")
-        if fast is None:
-            fast = False
-            if self._weights_only:
-                base = self.build_model(self.preset)
-                d = self.preset.densities
-                other = base.replace(**{f.name: getattr(d, f.name) * 1.1 for f in dataclasses.fields(d)[:1]})
-                probe = None if len(base.input_names) == 1 else np.ones(len(base.input_names)) * 1e8
-                pairs = zip(base.output_coefficients(probe), other.output_coefficients(probe), strict=True)
-                fast = all(np.array_equal(a, b) for a, b in pairs)
-            self._fast = fast
-        return fast and self._weights_only
-
-    def _fast_outputs(self, d):
-        """Outputs for densities ``d`` from the stored histories and the base coefficients."""
-        base = self.build_model(self.preset)
-        g = base.grid
-        key = "_quadrature"
-        if key not in self.__dict__:
-            gp = self.grid
-            cq = quadrature(gp.coercive_rule or gp.rule, gp.n_coercive, *gp.coercive_range)[1]
-            iq = quadrature(gp.interaction_rule or gp.rule, gp.n_interaction, *gp.interaction_range)[1]
-            self._quadrature = (cq, iq)
-        cq, iq = self._quadrature
-        cw = cq * d.coercive_density().pdf(g.coercive_nodes)
-        iw = iq * d.interaction_density().pdf(g.interaction_nodes)
-        if g.renormalized:  # as build_grid: presets renormalize the density mass by default
-            cw, iw = cw / cw.sum(), iw / iw.sum()
-        return self._from_states(base, np.outer(iw, cw).reshape(-1))
-
-    def _from_states(self, model, weights=None):
-        """Outputs and integrals from the stored histories (contract integrals and coefficients)."""
-        if self._states is None:
-            states = self._record_states(model)
-            with self._lock:
-                self._states = states
-        w = np.asarray(model.weights).reshape(-1) if weights is None else weights
-        shape = model.state_shape
-        # integrals are linear in the component fractions: S = A C with C_c = int x_c nu
-        ncomp = 1 if len(shape) == 2 else shape[0]
-        amap = self.__dict__.get("_amap")
-        for c in range(ncomp if amap is None else 0):
-            if c == 0:
-                amap = np.empty((len(model.integral_names), ncomp))
-            f = np.zeros(shape)
-            if ncomp == 1:
-                f[:] = 1.0
-            else:
-                f[c] = 1.0
-            amap[:, c] = model.integrals(model.initial_state(f), np.ones(shape[-2:])) / np.prod(shape[-2:])
-        self._amap = amap
-        out = []
-        ci = model.input_names.index(model.control_input)
-        for r, xs in zip(self.records, self._states, strict=True):
-            u = r.inputs
-            integrals = amap @ _history_integrals(xs, w)  # (n_integrals, n_times)
-            s1 = np.vstack([np.ones(r.n_times), integrals])
-            if u.shape[0] == 1:
-                if weights is None:
-                    k, m = model.output_coefficients()
-                else:  # fast path: the base model's coefficients, fixed during the fit
-                    if "_coef" not in self.__dict__:
-                        self._coef = model.output_coefficients()
-                    k, m = self._coef
-                outputs = k @ s1 + u[ci] * (m @ s1)
-            else:  # coefficients affine in the other input (the SMA stress, eq. 3.20)
-                other = [j for j in range(u.shape[0]) if j != ci][0]
-                # probe at 0 and at the largest |value| (a unit probe loses digits to cancellation)
-                ref = float(np.abs(u[other]).max()) or 1.0
-                probe = np.zeros(u.shape[0])
-                probe[ci] = 1.0
-                k0, m0 = model.output_coefficients(probe)
-                probe[other] = ref
-                k1, m1 = model.output_coefficients(probe)
-                sig = u[other] / ref
-                outputs = (k0 @ s1) + sig * ((k1 - k0) @ s1) + u[ci] * ((m0 @ s1) + sig * ((m1 - m0) @ s1))
-            out.append((outputs, integrals, u[0]))
-        return out
-
-    @staticmethod
-    def _coefficient(term: LinearTerm, value):
-        """Physical value -> linear coefficient (1/eta for the inverse susceptibility)."""
-        return 1.0 / value if term.kind == "inverse_amplitude" else value
-
-    @staticmethod
-    def _value(term: LinearTerm, coefficient):
-        return 1.0 / coefficient if term.kind == "inverse_amplitude" else coefficient
-
     # ------------------------------------------------------------------ residuals
     def data(self) -> np.ndarray:
         """All measured values stacked (record by record, row by row)."""
@@ -859,48 +496,6 @@ class FitProblem:
     def __setstate__(self, d):
         self.__dict__.update(d)
         self._lock = threading.Lock()
-
-
-#: units of the common fitted parameters (the dataclass docstrings give all of them)
-_PARAMETER_UNITS = {
-    "remanence_polarization": "C/m^2",
-    "inverse_susceptibility": "m/F",
-    "coercive_mean": "V/m",
-    "coercive_log_std": "-",
-    "interaction_std": "V/m",
-    "relaxation_time": "s",
-    "thermal_beta": "C/m^2",
-    "susceptibility": "F/m",
-}
-
-
-def _cumtrapz(u, t) -> np.ndarray:
-    """int_{t_0}^{t} u dt' by the trapezoid rule, starting at 0."""
-    return np.concatenate([[0.0], np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(t))])
-
-
-def _compress_history(xs: np.ndarray):
-    """Store a cell history (n_times, n_components, n_cells) densely, or as sparse increments.
-
-    Athermal and slow-input states switch few cells per step: the increments x(t_n) - x(t_{n-1})
-    are then sparse and sum w x(t) = sum w x(t_0) + cumsum(dX w) costs O(nnz), not O(n N).
-    """
-    from scipy import sparse
-
-    d = np.diff(xs, axis=0)
-    nnz = np.count_nonzero(d)
-    if nnz > 0.1 * d.size:
-        return ("dense", xs)
-    return ("sparse", xs[0].copy(), [sparse.csr_matrix(d[:, c, :]) for c in range(xs.shape[1])])
-
-
-def _history_integrals(history, w) -> np.ndarray:
-    """Per-component integrals sum_i w_i x_i(t), shape (n_components, n_times)."""
-    if history[0] == "dense":
-        return (history[1] @ w).T
-    _, x0, incs = history
-    start = x0 @ w
-    return np.vstack([np.concatenate([[start[c]], start[c] + np.cumsum(m @ w)]) for c, m in enumerate(incs)])
 
 
 def _fixed_ranges(grid: GridParams, densities, margin: float) -> GridParams:
