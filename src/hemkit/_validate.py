@@ -126,3 +126,35 @@ def reject_unknown(where: str, given: Mapping, allowed: Iterable[str]) -> None:
             f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
             f"valid keys: {', '.join(sorted(map(repr, allowed)))}"
         )
+
+
+#: parameters beyond this magnitude make the outputs overflow (products of a few of them
+#: exceed the float64 range ~1.8e308); no physical HEM parameter comes near it in SI units
+MAX_MAGNITUDE = 1e100
+#: nonzero parameters below this magnitude overflow the outputs when divided by (an
+#: inverse_susceptibility of 1e-300 divided by zero, 1e-200 gave P ~ 1e204 C/m^2); the smallest
+#: physical HEM parameter in SI units is a layer volume ~1e-23 m^3
+MIN_MAGNITUDE = 1e-100
+
+
+def check_magnitudes(params) -> None:
+    """Refuse finite parameters so large, or nonzero ones so small, that the outputs would overflow."""
+    from dataclasses import fields
+
+    for f in fields(params):
+        v = getattr(params, f.name)
+        if isinstance(v, int | float) and not isinstance(v, bool):
+            check_size(f.name, v)
+
+
+def check_size(where: str, v) -> None:
+    """Refuse a finite ``v`` beyond +-MAX_MAGNITUDE or a nonzero one below MIN_MAGNITUDE."""
+    if MAX_MAGNITUDE < abs(v) < np.inf:
+        raise ParameterError(
+            f"{where} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
+        )
+    if 0 < abs(v) < MIN_MAGNITUDE:
+        raise ParameterError(
+            f"{where} = {v!r} is below {MIN_MAGNITUDE:g} in magnitude: dividing by it overflows the "
+            "outputs (check the units; 0 where zero is meant)"
+        )

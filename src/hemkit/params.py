@@ -17,11 +17,21 @@ from typing import Any
 
 import numpy as np
 
+from ._sma_params import (  # noqa: F401 - re-exported: hemkit.params is their public home
+    SmaDensityParams,
+    SmaInputParams,
+    SmaMaterial,
+    SmaThermalParams,
+)
 from ._validate import (
+    MAX_MAGNITUDE,  # noqa: F401 - re-exported
+    MIN_MAGNITUDE,  # noqa: F401 - re-exported
     check_choice,
     check_finite,
     check_int,
+    check_magnitudes,
     check_positive,
+    check_size,
     reject_unknown,
 )
 from .exceptions import ParameterError
@@ -71,7 +81,7 @@ class Ferro180Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
-        _check_magnitudes(self)
+        check_magnitudes(self)
         check_positive("remanence_polarization", self.remanence_polarization)
         check_positive("inverse_susceptibility", self.inverse_susceptibility)
         check_positive("relaxation_time", self.relaxation_time)
@@ -118,7 +128,7 @@ class Ferro90Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
-        _check_magnitudes(self)
+        check_magnitudes(self)
         check_positive("remanence_polarization", self.remanence_polarization)
         for name in ("remanence_strain_180", "remanence_strain_90", "piezoelectric_constant",
                      "prestress"):  # fmt: skip
@@ -264,199 +274,6 @@ class ActuatorParams:
 
 
 @dataclass(frozen=True)
-class SmaMaterial:
-    """Uniaxial shape-memory-alloy parameters (seed sec. 3.4).
-
-    Constitutive choices and the derivation of the rates: docs/sma-model.md.
-
-    Parameters
-    ----------
-    austenite_modulus, martensite_modulus : float
-        E_A, E_M [Pa], > 0.
-    transformation_strain : float
-        eps_T [-], > 0: the M+/M- wells sit at +/- eps_T.
-    reference_temperature : float
-        T0 [K] at which austenite and martensite have equal free energy at zero stress.
-    stress_temperature_slope : float
-        d sigma / d T of the transformation lines [Pa/K], > 0 (Clausius-Clapeyron).
-    layer_volume : float
-        V [m^3] of the thermal activation gamma = V / (k_B T).
-    relaxation_time : float
-        tau [s], > 0.
-    reorientation_ratio : float, default 2.0
-        rho > 0: a layer reorients M+ <-> M- directly at |sigma + sigma_I| = rho sigma_R
-        (critical driving force 2 rho eps_T sigma_R). 2 is the lower envelope of three
-        equal-curvature wells; ``inf`` removes the direct channel.
-    orientation_stress : float, default 0.0
-        sigma_O [Pa] >= 0: austenite transforms to M+ with share Phi((sigma + sigma_I) /
-        sigma_O) and to M- with the rest (a Gaussian self-accommodation stress at nucleation);
-        0 picks the favoured variant only.
-    compression_strain_ratio : float, default 1.0
-        kappa > 0: the M- (compression) variant's transformation strain is kappa eps_T, with the
-        same latent heat, so compression transforms at stress thresholds 1/kappa times higher
-        with a Clausius-Clapeyron slope s/kappa (NiTi: kappa ~ 0.6-0.8; docs/sma-model.md sec. 10).
-        1 is the symmetric model.
-    """
-
-    austenite_modulus: float
-    martensite_modulus: float
-    transformation_strain: float
-    reference_temperature: float
-    stress_temperature_slope: float
-    layer_volume: float
-    relaxation_time: float
-    reorientation_ratio: float = 2.0
-    orientation_stress: float = 0.0
-    compression_strain_ratio: float = 1.0
-
-    def __post_init__(self):
-        _check_magnitudes(self)
-        for f in fields(self):
-            if f.name == "orientation_stress":
-                v = check_finite(f.name, self.orientation_stress)
-                if v < 0:
-                    raise ParameterError(f"orientation_stress must be >= 0 Pa, got {v!r}")
-            elif f.name == "reorientation_ratio":
-                v = float(self.reorientation_ratio)
-                if not v > 0:
-                    raise ParameterError(f"reorientation_ratio must be > 0 (inf allowed), got {v!r}")
-            else:
-                check_positive(f.name, getattr(self, f.name))
-
-
-@dataclass(frozen=True)
-class SmaDensityParams:
-    """Relative-stress (lognormal mixture) and interaction-stress (normal mixture) densities.
-
-    Parameters
-    ----------
-    relative_stress_mean : float
-        Median of sigma_R [Pa] (exp(mu_R)); sigma_R is the half-width of a layer's
-        hysteresis in stress.
-    relative_stress_log_std : float
-        Standard deviation of ln sigma_R.
-    interaction_stress_std : float
-        sigma_I standard deviation [Pa].
-    interaction_scales, interaction_weights, relative_scales, relative_weights : sequence
-        Mixture components as in :class:`DensityParams` (eq. 3.19).
-    """
-
-    relative_stress_mean: float
-    relative_stress_log_std: float
-    interaction_stress_std: float
-    interaction_scales: tuple[float, ...] = (1.0,)
-    interaction_weights: tuple[float, ...] = (1.0,)
-    relative_scales: tuple[float, ...] = (1.0,)
-    relative_weights: tuple[float, ...] = (1.0,)
-
-    def __post_init__(self):
-        for name in ("interaction_scales", "interaction_weights", "relative_scales",
-                     "relative_weights"):  # fmt: skip
-            object.__setattr__(self, name, tuple(float(v) for v in np.atleast_1d(getattr(self, name))))
-        self.coercive_density()
-        self.interaction_density()
-
-    def coercive_density(self) -> LognormalMixture:
-        """nu_R over the relative stress (plays the role of the coercive density)."""
-        return LognormalMixture(self.relative_stress_mean, self.relative_stress_log_std,
-                                self.relative_scales, self.relative_weights)  # fmt: skip
-
-    def interaction_density(self) -> NormalMixture:
-        """nu_I over the interaction stress."""
-        return NormalMixture(self.interaction_stress_std, self.interaction_scales,
-                             self.interaction_weights)  # fmt: skip
-
-
-@dataclass(frozen=True)
-class SmaThermalParams:
-    """Heat balance of a current-driven SMA element (seed Algorithm 3, line 12; SMA bender).
-
-    T' = -h (T - T_inf) + H (x_M+ + x_M-)' + gamma u^2 with the current u [A]: convection to
-    the ambient, latent heat of the phase change (forming martensite releases heat) and Joule
-    heating.
-
-    Parameters
-    ----------
-    convection_rate : float
-        h [1/s] > 0: h_conv A / (rho c V) (a 0.25 mm NiTi wire in still air: ~0.15 1/s).
-    joule_coefficient : float
-        gamma [K/(s A^2)] >= 0: resistivity / (rho c A_cross^2) (0.25 mm wire: ~60).
-    ambient_temperature : float
-        T_inf [K] > 0.
-    latent_heat_rise : float, optional
-        H [K] >= 0, the adiabatic temperature rise of a complete A -> M transformation;
-        default the model's latent heat T0 eps_T s / (rho c) (19 K for the NiTi preset).
-    mass_density : float, default 6450
-        rho [kg/m^3] (NiTi).
-    specific_heat : float, default 837
-        c [J/(kg K)] (NiTi).
-    """
-
-    convection_rate: float
-    joule_coefficient: float
-    ambient_temperature: float
-    latent_heat_rise: float | None = None
-    mass_density: float = 6450.0
-    specific_heat: float = 837.0
-
-    def __post_init__(self):
-        check_positive("convection_rate", self.convection_rate)
-        check_positive("ambient_temperature", self.ambient_temperature)
-        check_positive("mass_density", self.mass_density)
-        check_positive("specific_heat", self.specific_heat)
-        for name in ("joule_coefficient", "latent_heat_rise"):
-            v = getattr(self, name)
-            if v is not None and not (np.isfinite(v) and v >= 0):
-                raise ParameterError(f"{name} must be finite and >= 0, got {v!r}")
-
-
-@dataclass(frozen=True)
-class SmaInputParams:
-    """Tabulated inputs of the SMA rate arrays (Algorithm 3): temperatures [K] and stresses [Pa]."""
-
-    temperature_min: float
-    temperature_max: float
-    n_temperature_levels: int = 200
-    stress_levels: tuple[float, ...] = (0.0,)
-
-    def __post_init__(self):
-        lo = check_positive("temperature_min", self.temperature_min)
-        hi = check_positive("temperature_max", self.temperature_max)
-        if not lo < hi:
-            raise ParameterError(f"temperature_min must be < temperature_max, got {lo} and {hi}")
-        check_int("n_temperature_levels", self.n_temperature_levels, minimum=2)
-        s = tuple(check_finite(f"stress_levels[{i}]", v)
-                  for i, v in enumerate(np.atleast_1d(self.stress_levels)))  # fmt: skip
-        if (
-            len(s) > 1
-            and not np.allclose(np.diff(s), s[1] - s[0], rtol=1e-9)
-            or (len(s) > 1 and s[1] <= s[0])
-        ):
-            raise ParameterError(f"stress_levels must be increasing and uniformly spaced, got {s}")
-        object.__setattr__(self, "stress_levels", s)
-
-
-def _check_magnitudes(params) -> None:
-    """Refuse finite parameters so large, or nonzero ones so small, that the outputs would overflow."""
-    for f in fields(params):
-        v = getattr(params, f.name)
-        if isinstance(v, int | float) and not isinstance(v, bool):
-            _check_size(f.name, v)
-
-
-def _check_size(where: str, v) -> None:
-    if MAX_MAGNITUDE < abs(v) < np.inf:
-        raise ParameterError(
-            f"{where} = {v!r} is beyond +-{MAX_MAGNITUDE:g}: outputs would overflow (check the units)"
-        )
-    if 0 < abs(v) < MIN_MAGNITUDE:
-        raise ParameterError(
-            f"{where} = {v!r} is below {MIN_MAGNITUDE:g} in magnitude: dividing by it overflows the "
-            "outputs (check the units; 0 where zero is meant)"
-        )
-
-
-@dataclass(frozen=True)
 class Preset:
     """A complete parameter set: model kind, material, densities, grid, inputs."""
 
@@ -476,14 +293,6 @@ class Preset:
         """A copy with some fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 
-
-#: parameters beyond this magnitude make the outputs overflow (products of a few of them
-#: exceed the float64 range ~1.8e308); no physical HEM parameter comes near it in SI units
-MAX_MAGNITUDE = 1e100
-#: nonzero parameters below this magnitude overflow the outputs when divided by (an
-#: inverse_susceptibility of 1e-300 divided by zero, 1e-200 gave P ~ 1e204 C/m^2); the smallest
-#: physical HEM parameter in SI units is a layer volume ~1e-23 m^3
-MIN_MAGNITUDE = 1e-100
 
 _TOML_TYPES = {bool: "boolean", int: "integer", float: "float", str: "string", list: "array", dict: "table"}
 
@@ -513,7 +322,7 @@ def _check_value(section: str, key: str, annotation: str, value):
         if base == "int" and not (isinstance(value, int) or float(value).is_integer()):
             raise ParameterError(f"{where} must be an integer, got {value!r}")
         if base == "float":
-            _check_size(where, value)
+            check_size(where, value)
         return int(value) if base == "int" else value
     if base.startswith("tuple["):
         if not isinstance(value, list | tuple):
@@ -530,7 +339,7 @@ def _check_value(section: str, key: str, annotation: str, value):
                 raise ParameterError(
                     f"{where}[{i}] must be a number, got {_toml_type(v)} {v!r} (a flat array)"
                 )
-            _check_size(f"{where}[{i}]", v)
+            check_size(f"{where}[{i}]", v)
         return tuple(value)
     return value  # pragma: no cover - every preset field has one of the annotations above
 
