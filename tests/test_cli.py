@@ -898,7 +898,7 @@ def test_calibrate_checks_every_output_name_before_fitting(tmp_path, capsys, pre
 
 
 def test_control_plot_and_compare_check_their_figure_names_first(tmp_path, capsys, monkeypatch):
-    import hemkit.classical.compare as cmpmod
+    import hemkit.reproduce.baselines as cmpmod
     import hemkit.loop as loop
 
     monkeypatch.setattr(loop, "simulate_from_spec", lambda *a: (_ for _ in ()).throw(AssertionError("ran")))

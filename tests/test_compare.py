@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from hemkit.classical.compare import MODELS, Comparison, fit_hem, make_records
+from hemkit.reproduce.baselines import MODELS, Comparison, fit_hem, make_records
 
 ENV = {**os.environ, "PYTHONWARNINGS": "ignore", "MPLBACKEND": "Agg"}
 

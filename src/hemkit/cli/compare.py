@@ -63,7 +63,7 @@ def _compare_data(args, out: Path) -> int:
 @writes_folder("report.md", "scores.csv", "compare_*.png")
 def _compare(args, out: Path) -> int:
     """``hemkit compare``: HEM, PI, GPI and Preisach fitted to the same records."""
-    from ..classical.compare import compare, write_report
+    from ..reproduce.baselines import compare, write_report
 
     if args.data or args.held_out:
         if not args.data:

@@ -1,6 +1,6 @@
-"""Figures of the HEM-vs-classical comparison (:func:`hemkit.classical.compare`).
+"""Figures of the HEM-vs-classical comparison (:func:`hemkit.reproduce.baselines.compare`).
 
-Every function takes a :class:`~hemkit.classical.compare.Comparison`, recomputes nothing and
+Every function takes a :class:`~hemkit.reproduce.baselines.Comparison`, recomputes nothing and
 returns the figure.
 """
 
