@@ -426,7 +426,7 @@ def test_dram_loglik_kind_for_other_helpers(rng):
     assert ch.samples[2000:, 0].mean() == pytest.approx(np.median(y), abs=0.1)
 
 
-@pytest.mark.parametrize("name", ["hemkit.calibrate.dram", "hemkit.calibrate.diagnostics"])
+@pytest.mark.parametrize("name", ["hemkit.calibrate.sampler", "hemkit.calibrate.diagnostics"])
 def test_docstring_examples(name):
     import doctest
     import importlib

@@ -2,10 +2,14 @@
 
 - :mod:`~hemkit.calibrate.data`: measured :class:`Record` objects and :class:`Nuisance` terms;
 - :mod:`~hemkit.calibrate.params`: fit-parameter specs (bounds, log/linear transforms);
-- :mod:`~hemkit.calibrate.problem`: :class:`FitProblem` (residuals, separable linear part);
-- :mod:`~hemkit.calibrate.lsq`: :func:`fit` (multi-start least squares, covariance);
-- :mod:`~hemkit.calibrate.dram`: :func:`dram`, a delayed-rejection adaptive Metropolis
-  sampler, and :func:`sample_posterior` for a fit (DRAM or emcee);
+- :mod:`~hemkit.calibrate.problem`: :class:`FitProblem` (residuals, separable linear part;
+  its record checks, linear terms and stored histories in ``_checks``, ``_terms``,
+  ``_histories``);
+- :mod:`~hemkit.calibrate.lsq`: :func:`fit` (multi-start least squares, covariance), whose
+  :class:`FitResult` is in :mod:`~hemkit.calibrate.result`;
+- :mod:`~hemkit.calibrate.sampler`: :func:`dram`, a delayed-rejection adaptive Metropolis
+  sampler of any target;
+- :mod:`~hemkit.calibrate.dram`: :func:`sample_posterior` for a fit (DRAM or emcee);
 - :mod:`~hemkit.calibrate.diagnostics`: acceptance, autocorrelation time, ESS, R-hat, summaries;
 - :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples.
 """
