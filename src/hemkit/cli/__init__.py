@@ -8,7 +8,8 @@ once per run. Outputs are all-or-nothing (see :mod:`hemkit.cli.runtime`).
 Layout: one module per command group, each holding a ``_name(args)`` function and a
 ``_parser_name(sub)`` function that adds its parser:
 
-- :mod:`.simulate` -- ``demo``, ``simulate``, ``invert``, ``presets``
+- :mod:`.simulate` -- ``simulate``, ``invert`` (what they share with ``demo``: :mod:`.prepare`)
+- :mod:`.demo` -- ``demo``; :mod:`.presets` -- ``presets``
 - :mod:`.control` -- ``control``, ``optimize``
 - :mod:`.calibrate` -- ``calibrate``
 - :mod:`.compare` -- ``compare``
@@ -31,7 +32,9 @@ from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
 from .control import _parser_control, _parser_optimize
-from .options import memory_scope
+from .demo import _parser_demo
+from .options import add_run_flags, memory_scope
+from .presets import _parser_presets
 from .reproduce import _parser_reproduce
 from .runtime import (
     ACTIVE,
@@ -45,7 +48,7 @@ from .runtime import (
     restore_signal_handlers,
     warnings_as_lines,
 )
-from .simulate import _parser_demo, _parser_invert, _parser_presets, _parser_simulate
+from .simulate import _parser_invert, _parser_simulate
 
 __all__ = ["PARSERS", "PROGRESS_WORK", "build_parser", "checkpoint", "main"]
 
@@ -57,8 +60,9 @@ NEGATIVE_NUMBER = re.compile(
 _clean = clean  # the name the tests and older callers use
 
 def _parser_export_c(sub) -> None:
-    """``export-c`` (hemkit.codegen.command)."""
+    """``export-c`` (hemkit.codegen.command) with the run flags every command has."""
     _add_export_c(sub)
+    add_run_flags(sub.choices["export-c"])  # here, so that hemkit.codegen imports nothing of the CLI
 
 
 PARSERS = [

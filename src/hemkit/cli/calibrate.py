@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import GRID_HELP, METHODS, RATES, add_run_flags
+from .options import GRID_HELP, METHODS, RATES, add_charge_args, add_run_flags, charge_scales, parse_skip
 from .runtime import progress_bar, say, spinner, writes_folder
 
 
@@ -40,15 +40,28 @@ def _output_names(args) -> list[str]:
     return names
 
 
-@writes_folder(_output_names)
-def _calibrate(args, out: Path) -> int:
-    """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
-    import numpy as np
+def _pairs(items, what: str) -> dict:
+    """``--bounds NAME=LO:HI`` or ``--start NAME=VALUE`` items as a dict."""
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            form = "NAME=LO:HI" if what == "bounds" else "NAME=VALUE"
+            raise ParameterError(f"--{what} expects {form}, got {item!r}")
+        try:
+            if what == "bounds":
+                lo, _, hi = value.partition(":")
+                out[name.strip()] = (float(lo), float(hi))
+            else:
+                out[name.strip()] = float(value)
+        except ValueError:
+            raise ParameterError(f"--{what} {item!r}: not a number") from None
+    return out
 
-    from ..calibrate import Nuisance, fit, read_record, sample_posterior
-    from ..params import load_preset
 
-    for name in ("samples", "chains", "starts"):  # checked before the (long) least-squares fit
+def _check_counts(args) -> None:
+    """--samples/--chains/--starts >= 1, and (--bayes) the chains fit in memory: before the fit."""
+    for name in ("samples", "chains", "starts"):
         if getattr(args, name) < 1:
             raise ParameterError(f"--{name} must be >= 1, got {getattr(args, name)}")
     if args.bayes:  # the chains are stored whole: refuse before the fit what cannot be held
@@ -59,27 +72,11 @@ def _calibrate(args, out: Path) -> int:
             {f"{args.chains} chain(s) x {args.samples} samples": 8.0 * args.samples * args.chains * n_par},
             hint="use fewer --samples or --chains",
         )
-    from ..models.registry import model_class
 
-    preset = load_preset(args.model)
-    sma = model_class(preset.kind).control_input != "field"  # not E from volts: SMA columns
 
-    def pairs(items, what):
-        out = {}
-        for item in items or []:
-            name, sep, value = item.partition("=")
-            if not sep:
-                form = "NAME=LO:HI" if what == "bounds" else "NAME=VALUE"
-                raise ParameterError(f"--{what} expects {form}, got {item!r}")
-            try:
-                if what == "bounds":
-                    lo, _, hi = value.partition(":")
-                    out[name.strip()] = (float(lo), float(hi))
-                else:
-                    out[name.strip()] = float(value)
-            except ValueError:
-                raise ParameterError(f"--{what} {item!r}: not a number") from None
-        return out
+def _read_records(args, sma: bool):
+    """The records of ``args.data`` (columns, units, nuisance terms, settling) and their Nuisance."""
+    from ..calibrate import Nuisance, read_record
 
     default_in, default_meas = (
         (("stress", "temperature"), ("strain",)) if sma else (("u",), ("polarization",))
@@ -91,25 +88,14 @@ def _calibrate(args, out: Path) -> int:
         raise ParameterError(
             f"--measures names {len(measures)} output(s), --outputs {len(outputs)} column(s)"
         )
-    in_scale = out_scale = 1.0
-    if args.thickness is not None or args.area is not None:
-        if args.thickness is None or args.area is None or sma:
-            raise ParameterError("charge-voltage data need --thickness [m] and --area [m^2] (ferroelectric)")
-        if args.thickness <= 0 or args.area <= 0:
-            raise ParameterError("--thickness and --area must be > 0")
-        in_scale, out_scale = 1.0 / args.thickness, 1.0 / args.area
+    in_scale, out_scale = charge_scales(args, ferroelectric=not sma)
     if args.nuisance is None or args.nuisance.strip() == "auto":
         # measured loops do not close: charge offset, drift and leakage (g >= 0) by default
         loop = "polarization" in measures
         nuisance = Nuisance(offset=True, drift=True, leakage=True) if loop else Nuisance()
     else:
         nuisance = Nuisance.parse(args.nuisance)
-    skip = args.skip.strip()
-    if skip != "auto":
-        try:
-            skip = int(skip)
-        except ValueError:
-            raise ParameterError(f"--skip takes a number of rows or 'auto', got {args.skip!r}") from None
+    skip = parse_skip(args.skip)
     records = [
         read_record(
             path,
@@ -127,7 +113,12 @@ def _calibrate(args, out: Path) -> int:
     ]
     if len({r.name for r in records}) != len(records):
         records = [r.replace(name=f"{r.name}_{k}") for k, r in enumerate(records)]
-    options = {"bounds": pairs(args.bounds, "bounds"), "start": pairs(args.start, "start"),
+    return records, nuisance
+
+
+def _fit_options(args) -> dict:
+    """Keyword arguments of :func:`hemkit.calibrate.fit` from the command line."""
+    options = {"bounds": _pairs(args.bounds, "bounds"), "start": _pairs(args.start, "start"),
                "noise": args.noise, "check_range": True if args.strict_range else "auto"}  # fmt: skip
     if args.grid:
         options["grid"] = args.grid
@@ -144,75 +135,114 @@ def _calibrate(args, out: Path) -> int:
             raise ParameterError(
                 f"--range-margin takes a number >= 1 or 'none', got {args.range_margin!r}"
             ) from None
+    return options
+
+
+@writes_folder(_output_names)
+def _calibrate(args, out: Path) -> int:
+    """``hemkit calibrate``: least-squares (and optionally Bayesian) fit to measured records."""
+    from ..calibrate import fit
+    from ..models.registry import model_class
+    from ..params import load_preset
+
+    _check_counts(args)
+    preset = load_preset(args.model)
+    sma = model_class(preset.kind).control_input != "field"  # not E from volts: SMA columns
+    records, nuisance = _read_records(args, sma)
+    options = _fit_options(args)
     t0 = time.perf_counter()
     with spinner("least-squares fit ...", quiet=args.quiet):
         res = fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **options)
     say(args, f"least squares: {res.nfev} simulations in {time.perf_counter() - t0:.2f} s ({res.message})")
     say(args, res.summary())
     res.to_toml(out / "fitted.toml")
-    from ..plot import plot_chains, plot_fit, plot_marginals, plot_pairs, plot_residuals
+    from ..plot import plot_fit, plot_residuals
 
     figs = {"fit.png": plot_fit(res), "residuals.png": plot_residuals(res)}
-    post = None
+    post = inside = None
     if args.bayes:
-        t1 = time.perf_counter()
-        kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
-        per_sim = res.elapsed / max(res.nfev, 1)  # one simulation, as timed by the fit
-        say(args, f"posterior: {args.chains} chain(s) x {args.samples} samples, about "
-                  f"{per_sim * args.samples * args.chains:.3g} s or more ({per_sim * 1e3:.3g} ms per "
-                  "simulation in the fit; delayed rejection adds up to one more per step)")  # fmt: skip
-        with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
-            post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
-        say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
-        say(args, post.report())
-        post.to_npz(out / "samples.npz")
-        figs.update(
-            {
-                "chains.png": plot_chains(post),
-                "marginals.png": plot_marginals(post),
-                "pairs.png": plot_pairs(post),
-            }
-        )
-        # 95% prediction band of the first record's first output (nuisance terms included)
-        from ..calibrate import predict
-        from ..plot import plot_prediction_bands
-
-        rec0 = records[0]
-        group = rec0.output_names[0]
-        gi = post.groups.index(group)
-        sd = float(np.sqrt(post.sigma2[..., gi].mean())) if post.sigma2 is not None else res.sigma[group]
-        bands = predict(
-            lambda z: res.problem.predictions_by_record(z)[0][0],
-            post.flat_z,
-            n_draws=100,
-            noise_std=sd,
-            seed=args.seed,
-        )
-        x = rec0.timepts if rec0.timepts is not None else np.arange(rec0.n_times)
-        cls = res.problem.cls
-        unit = cls.output_units[cls.output_names.index(rec0.output_names[0])]
-        xlabel = "time [s]" if rec0.timepts is not None else "sample"
-        figs["prediction.png"] = plot_prediction_bands(
-            bands, x, data=rec0.outputs[0], xlabel=xlabel, ylabel=f"{rec0.output_names[0]} [{unit}]"
-        )
-        inside = float(np.mean((bands.lower <= rec0.outputs[0]) & (rec0.outputs[0] <= bands.upper)))
+        post, inside = _posterior(args, res, records, out, figs)
     for name, fig in figs.items():
         fig.savefig(out / name, dpi=110)
-    lines = [
+    lines = _report(args, preset, records, nuisance, res)
+    if post is not None:
+        lines += _posterior_report(post, records, inside)
+    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
+    final = Path(args.out)
+    say(args, f"wrote {final / 'fitted.toml'}, {final / 'report.md'} and {len(figs)} figure(s)")
+    return 0
+
+
+def _posterior(args, res, records, out: Path, figs: dict):
+    """Sample the posterior of ``res``, write samples.npz, add its figures to ``figs``.
+
+    Returns the Posterior and the fraction of the first record's samples inside its 95 %
+    prediction band.
+    """
+    import numpy as np
+
+    from ..calibrate import predict, sample_posterior
+    from ..plot import plot_chains, plot_marginals, plot_pairs, plot_prediction_bands
+
+    t1 = time.perf_counter()
+    kw = {"n_samples": args.samples, "chains": args.chains, "backend": args.backend, "seed": args.seed}
+    per_sim = res.elapsed / max(res.nfev, 1)  # one simulation, as timed by the fit
+    say(args, f"posterior: {args.chains} chain(s) x {args.samples} samples, about "
+              f"{per_sim * args.samples * args.chains:.3g} s or more ({per_sim * 1e3:.3g} ms per "
+              "simulation in the fit; delayed rejection adds up to one more per step)")  # fmt: skip
+    with progress_bar(f"{args.backend} chain", quiet=args.quiet, total=1.0) as bar:
+        post = sample_posterior(res, progress=lambda i, n: bar(i / n), **kw)
+    say(args, f"posterior: {post.flat.shape[0]} kept samples in {time.perf_counter() - t1:.1f} s")
+    say(args, post.report())
+    post.to_npz(out / "samples.npz")
+    figs.update(
+        {
+            "chains.png": plot_chains(post),
+            "marginals.png": plot_marginals(post),
+            "pairs.png": plot_pairs(post),
+        }
+    )
+    # 95% prediction band of the first record's first output (nuisance terms included)
+    rec0 = records[0]
+    group = rec0.output_names[0]
+    gi = post.groups.index(group)
+    sd = float(np.sqrt(post.sigma2[..., gi].mean())) if post.sigma2 is not None else res.sigma[group]
+    bands = predict(
+        lambda z: res.problem.predictions_by_record(z)[0][0],
+        post.flat_z,
+        n_draws=100,
+        noise_std=sd,
+        seed=args.seed,
+    )
+    x = rec0.timepts if rec0.timepts is not None else np.arange(rec0.n_times)
+    cls = res.problem.cls
+    unit = cls.output_units[cls.output_names.index(rec0.output_names[0])]
+    xlabel = "time [s]" if rec0.timepts is not None else "sample"
+    figs["prediction.png"] = plot_prediction_bands(
+        bands, x, data=rec0.outputs[0], xlabel=xlabel, ylabel=f"{rec0.output_names[0]} [{unit}]"
+    )
+    inside = float(np.mean((bands.lower <= rec0.outputs[0]) & (rec0.outputs[0] <= bands.upper)))
+    return post, inside
+
+
+def _report(args, preset, records, nuisance, res) -> list[str]:
+    """The report.md lines of the least-squares fit."""
+    grid = res.problem.grid
+    return [
         f"# hemkit calibrate: {preset.name}",
         "",
         f"Data: {', '.join(str(p) for p in args.data)} ({sum(r.n_times for r in records)} samples); "
         f"model {preset.kind}, rates {res.problem.rates}, method {res.problem.method}, grid "
-        f"{res.problem.grid.n_interaction}x{res.problem.grid.n_coercive}; nuisance: "
+        f"{grid.n_interaction}x{grid.n_coercive}; nuisance: "
         f"{', '.join(nuisance.names) or 'none'}.",
         "",
         f"Grid ranges held fixed during the fit (--range-margin): F_c in "
-        f"[{res.problem.grid.coercive_range[0]:.4g}, {res.problem.grid.coercive_range[1]:.4g}], "
-        f"E_I in [{res.problem.grid.interaction_range[0]:.4g}, {res.problem.grid.interaction_range[1]:.4g}]. "
+        f"[{grid.coercive_range[0]:.4g}, {grid.coercive_range[1]:.4g}], "
+        f"E_I in [{grid.interaction_range[0]:.4g}, {grid.interaction_range[1]:.4g}]. "
         "The fitted model is the preset on these nodes (fitted.toml keeps them); data simulated on "
         "other nodes of a coarse grid differ by the quadrature error, which the fit absorbs into the "
         "parameters: use a finer --grid to make that bias small."
-        if res.problem.grid.coercive_range is not None and res.problem.grid.interaction_range is not None
+        if grid.coercive_range is not None and grid.interaction_range is not None
         else "Grid ranges: those of the preset (they move with the density parameters).",
         "",
         "## Least squares",
@@ -226,42 +256,42 @@ def _calibrate(args, out: Path) -> int:
         "![residuals](residuals.png)",
         "",
     ]
-    if post is not None:
-        s = post.summary()
-        lines += [
-            "## Posterior",
-            "",
-            f"Backend {post.backend}, {len(post.chains)} chain(s), acceptance rate "
-            f"{post.acceptance_rate:.3f}, burn-in {post.burn_in}; samples in samples.npz.",
-            "",
-            "| parameter | mean | std | 95% interval | IAT | ESS | R-hat |",
-            "|---|---|---|---|---|---|---|",
-        ]
-        lines += [
-            f"| {n} | {v['mean']:.6g} | {v['std']:.3g} | [{v['lower']:.6g}, {v['upper']:.6g}] | "
-            f"{v['iat']:.1f} | {v['ess']:.0f} | {v['rhat']:.3f} |"
-            for n, v in s.items()
-        ]
-        lines += ["", f"Likelihood noise model: {post.noise_model}."]
-        lines += [f"**Warning: {d}.**" for d in post.diagnostics]
-        lines += [
-            "",
-            "![marginals](marginals.png)",
-            "",
-            "![chains](chains.png)",
-            "",
-            "![pairs](pairs.png)",
-            "",
-            f"95% prediction band (parameters and noise) of {records[0].name}: it contains "
-            f"{100 * inside:.1f}% of the measured samples.",
-            "",
-            "![prediction](prediction.png)",
-            "",
-        ]
-    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
-    final = Path(args.out)
-    say(args, f"wrote {final / 'fitted.toml'}, {final / 'report.md'} and {len(figs)} figure(s)")
-    return 0
+
+
+def _posterior_report(post, records, inside: float) -> list[str]:
+    """The report.md lines of the posterior."""
+    s = post.summary()
+    lines = [
+        "## Posterior",
+        "",
+        f"Backend {post.backend}, {len(post.chains)} chain(s), acceptance rate "
+        f"{post.acceptance_rate:.3f}, burn-in {post.burn_in}; samples in samples.npz.",
+        "",
+        "| parameter | mean | std | 95% interval | IAT | ESS | R-hat |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {n} | {v['mean']:.6g} | {v['std']:.3g} | [{v['lower']:.6g}, {v['upper']:.6g}] | "
+        f"{v['iat']:.1f} | {v['ess']:.0f} | {v['rhat']:.3f} |"
+        for n, v in s.items()
+    ]
+    lines += ["", f"Likelihood noise model: {post.noise_model}."]
+    lines += [f"**Warning: {d}.**" for d in post.diagnostics]
+    lines += [
+        "",
+        "![marginals](marginals.png)",
+        "",
+        "![chains](chains.png)",
+        "",
+        "![pairs](pairs.png)",
+        "",
+        f"95% prediction band (parameters and noise) of {records[0].name}: it contains "
+        f"{100 * inside:.1f}% of the measured samples.",
+        "",
+        "![prediction](prediction.png)",
+        "",
+    ]
+    return lines
 
 
 def _parser_calibrate(sub) -> None:
@@ -287,8 +317,7 @@ def _parser_calibrate(sub) -> None:
     )
     cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
     cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
-    cal.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
-    cal.add_argument("--area", type=float, help="electrode area [m^2]: outputs are coulombs")
+    add_charge_args(cal)
     cal.add_argument(
         "--nuisance",
         help="comma list of offset, drift, leakage, field_shift, or 'none' (default auto: offset,drift,"

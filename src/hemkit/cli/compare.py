@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import add_run_flags
+from .options import add_charge_args, add_run_flags, charge_scales, parse_skip
 from .runtime import say, writes_folder
 
 
@@ -15,18 +15,8 @@ def _compare_data(args, out: Path) -> int:
     from ..calibrate import read_record
     from ..classical.own_data import compare_records
 
-    if (args.thickness is None) != (args.area is None):
-        raise ParameterError("charge-voltage data need both --thickness [m] and --area [m^2]")
-    if args.thickness is not None and (args.thickness <= 0 or args.area <= 0):
-        raise ParameterError("--thickness and --area must be > 0")
-    in_scale = 1.0 if args.thickness is None else 1.0 / args.thickness
-    out_scale = 1.0 if args.area is None else 1.0 / args.area
-    skip = args.skip.strip()
-    if skip != "auto":
-        try:
-            skip = int(skip)
-        except ValueError:
-            raise ParameterError(f"--skip takes a number of rows or 'auto', got {args.skip!r}") from None
+    in_scale, out_scale = charge_scales(args)
+    skip = parse_skip(args.skip)
     paths = list(args.data) + list(args.held_out or [])
     records = [
         read_record(p, inputs=(args.inputs,), outputs=(args.outputs,), time=args.time, input_scale=in_scale,
@@ -98,8 +88,7 @@ def _parser_compare(sub) -> None:
     cmp_.add_argument("--inputs", default="u", help="input column (default u)")
     cmp_.add_argument("--outputs", default="y", help="measured polarization/charge column (default y)")
     cmp_.add_argument("--time", default="t", help="time column (default t; may be absent)")
-    cmp_.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
-    cmp_.add_argument("--area", type=float, help="electrode area [m^2]: outputs are coulombs")
+    add_charge_args(cmp_)
     cmp_.add_argument("--skip", default="auto", help="leading settling rows to drop (default auto)")
     cmp_.add_argument("--out", default="hemkit-compare", help="output directory (default hemkit-compare)")
     cmp_.add_argument("--fast", action="store_true", help="coarse grids, short records (seconds)")

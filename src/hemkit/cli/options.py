@@ -20,6 +20,31 @@ def finite(name, value, *, positive=False):
     return value
 
 
+def parse_skip(text: str):
+    """``--skip``: 'auto' or a number of leading settling rows (ParameterError otherwise)."""
+    skip = text.strip()
+    if skip == "auto":
+        return skip
+    try:
+        return int(skip)
+    except ValueError:
+        raise ParameterError(f"--skip takes a number of rows or 'auto', got {text!r}") from None
+
+
+def charge_scales(args, *, ferroelectric: bool = True) -> tuple[float, float]:
+    """(input scale, output scale) of ``--thickness``/``--area``: volts -> V/m, coulombs -> C/m^2.
+
+    Both or neither must be given, both > 0, and only for a ferroelectric model; (1, 1) without.
+    """
+    if args.thickness is None and args.area is None:
+        return 1.0, 1.0
+    if args.thickness is None or args.area is None or not ferroelectric:
+        raise ParameterError("charge-voltage data need both --thickness [m] and --area [m^2] (ferroelectric)")
+    if args.thickness <= 0 or args.area <= 0:
+        raise ParameterError("--thickness and --area must be > 0")
+    return 1.0 / args.thickness, 1.0 / args.area
+
+
 def memory_scope(args):
     """The memory check as the user asked (--no-memory-check disables it for this run)."""
     from .. import _memory
@@ -76,6 +101,12 @@ def add_run_flags(p, *, memory: bool = True) -> None:
             help="run even if the memory estimate exceeds the available memory (experts)",
         )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def add_charge_args(p) -> None:
+    """--thickness and --area of charge-voltage records (see :func:`charge_scales`)."""
+    p.add_argument("--thickness", type=float, help="sample thickness [m]: inputs are volts")
+    p.add_argument("--area", type=float, help="electrode area [m^2]: outputs are coulombs")
 
 
 def add_model_args(p, need_input: bool = True) -> None:

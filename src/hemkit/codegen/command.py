@@ -39,10 +39,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--band", choices=("auto", "on", "off"), default="auto",
                    help="180-degree active-band step (exact; default auto)")  # fmt: skip
     p.add_argument("--prefix", default="hem", help="C identifier prefix and file stem (default hem)")
-    from ..cli.options import add_run_flags
-
-    add_run_flags(p)  # --overwrite, --no-memory-check (every command has it), --quiet
-    p.set_defaults(func=run)
+    p.set_defaults(func=run)  # the CLI adds its run flags (--overwrite, --quiet, ...)
 
 
 def run(args) -> int:
@@ -74,7 +71,8 @@ def _compensator(args):
     from ..tables import QuantizedInputs
 
     preset = load_preset(args.preset)
-    if preset.kind not in ("ferro180", "ferro90"):
+    cls = model_class(preset.kind)  # ask the model class, not its kind string
+    if cls.control_input != "field" or args.table not in cls.table_layouts:
         raise ParameterError(
             f"export-c needs a ferroelectric preset (180 or 90 degree), got kind {preset.kind!r}"
         )
@@ -92,9 +90,9 @@ def _compensator(args):
         opts["grid"] = GridParams(args.grid, args.grid)
     if args.rates:
         opts["rates"] = args.rates
-    model = model_class(preset.kind).from_preset(preset, **opts)
+    model = cls.from_preset(preset, **opts)
     model.table = model.table.with_band(args.band)
-    if args.initial_state == "ninety" and preset.kind != "ferro90":
+    if args.initial_state not in cls.initial_state_names():  # 'ninety' on a 180-degree preset
         raise ParameterError("--initial-state ninety is 90-degree only")
     comp = InverseCompensator(model, initial_state=args.initial_state, output=args.output,
                               warm_start=args.warm_start)  # fmt: skip
