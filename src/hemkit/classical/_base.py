@@ -68,7 +68,20 @@ class ClassicalModel(ModelContract):
     integral_names: tuple[str, ...] = ()
     _initial_states: tuple[str, ...] = ()
 
-    def _set_signals(self, input_name, input_unit, output_name, output_unit, dt):
+    @staticmethod
+    def _increasing_range(input_range) -> tuple[float, float]:
+        """``input_range`` as floats (lo, hi) with lo < hi (+-inf allowed, NaN not)."""
+        lo, hi = (float(v) for v in input_range)
+        if np.isnan(lo) or np.isnan(hi) or not hi > lo:
+            raise ParameterError(f"input_range must be an increasing pair, got {input_range!r}")
+        return lo, hi
+
+    def _set_signals(self, input_name, input_unit, output_name, output_unit, dt, **params):
+        """Validate and set the signal names, units and ``dt``; record the constructor arguments.
+
+        ``params`` are the model's own constructor arguments; with the signal arguments they are
+        what :meth:`replace` rebuilds the model from.
+        """
         for label, v in (
             ("input_name", input_name),
             ("input_unit", input_unit),
@@ -80,6 +93,8 @@ class ClassicalModel(ModelContract):
         self.input_names, self.input_units = (input_name,), (input_unit,)
         self.output_names, self.output_units = (output_name,), (output_unit,)
         self.dt = None if dt is None else check_positive("dt", dt)
+        self._init_kwargs = dict(params, dt=self.dt, input_name=input_name, input_unit=input_unit,
+                                 output_name=output_name, output_unit=output_unit)  # fmt: skip
 
     # -------------------------------------------------------------- hooks of the subclasses
     def _run(self, u: np.ndarray, state: ClassicalState) -> np.ndarray:

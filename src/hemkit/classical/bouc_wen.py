@@ -95,16 +95,10 @@ class BoucWen(ClassicalModel):
         self.kappa_w = check_finite("kappa_w", kappa_w)
         self.linear_weight = check_finite("kappa_x", kappa_x)
         self.offset = check_finite("offset", offset)
-        lo, hi = (float(v) for v in input_range)
-        if np.isnan(lo) or np.isnan(hi) or not hi > lo:
-            raise ParameterError(f"input_range must be an increasing pair, got {input_range!r}")
-        self.input_range = (lo, hi)
-        self._set_signals(input_name, input_unit, output_name, output_unit, dt)
-        self._init_kwargs = dict(
-            rho=self.rho, sigma=self.sigma, n=self.n, kappa_w=self.kappa_w, kappa_x=self.linear_weight,
-            offset=self.offset, input_range=self.input_range, dt=self.dt, input_name=input_name,
-            input_unit=input_unit, output_name=output_name, output_unit=output_unit,
-        )  # fmt: skip
+        self.input_range = self._increasing_range(input_range)
+        self._set_signals(input_name, input_unit, output_name, output_unit, dt, rho=self.rho,
+                          sigma=self.sigma, n=self.n, kappa_w=self.kappa_w, kappa_x=self.linear_weight,
+                          offset=self.offset, input_range=self.input_range)  # fmt: skip
 
     @property
     def kappa_x(self) -> float:
@@ -233,15 +227,10 @@ def fit_bouc_wen(
     """
     from scipy.optimize import least_squares
 
-    from .identify import _fit_result_state, _range, _record, _solve, _unpack
+    from .identify import _fit_record, _fit_result_state, _solve
 
-    allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
-    unknown = sorted(set(model_options) - allowed)
-    if unknown:
-        raise ParameterError(f"fit_bouc_wen: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
-    inputs, outputs, offset = _unpack(inputs, outputs, offset)
-    u, y, skip = _record(inputs, outputs, skip)
-    rng = _range(u, input_range)
+    u, y, skip, offset, rng = _fit_record("fit_bouc_wen", model_options, inputs, outputs, offset, skip,
+                                          input_range)  # fmt: skip
     span = rng[1] - rng[0]
     unit = BoucWen(1.0, 1.0, 1.0, 1.0, input_range=rng)
     unit.initial_state(initial_state)  # validate once

@@ -93,6 +93,23 @@ def _check_size(n_rows: int, n_cols: int) -> None:
         )
 
 
+#: the model options every fit passes on to the fitted model
+MODEL_OPTIONS = ("dt", "input_name", "input_unit", "output_name", "output_unit")
+
+
+def _fit_record(where, model_options, inputs, outputs, offset, skip, input_range):
+    """What every fit starts with: known model options, the record, its skip and input range.
+
+    Returns ``(u, y, skip, offset, input_range)``.
+    """
+    unknown = sorted(set(model_options) - set(MODEL_OPTIONS))
+    if unknown:
+        raise ParameterError(f"{where}: unknown keyword(s) {unknown}; valid: {sorted(MODEL_OPTIONS)}")
+    inputs, outputs, offset = _unpack(inputs, outputs, offset)
+    u, y, skip = _record(inputs, outputs, skip)
+    return u, y, skip, offset, _range(u, input_range)
+
+
 def _unpack(inputs, outputs, offset):
     """(inputs, outputs, offset) from arrays or a :class:`hemkit.calibrate.Record`."""
     from ..calibrate.data import Record
@@ -236,13 +253,8 @@ def fit_pi(
     >>> np.round(fit.model.play_weights, 6).tolist(), round(fit.model.linear_weight, 6)
     ([0.5, 0.3, 0.2], 0.4)
     """
-    allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
-    unknown = sorted(set(model_options) - allowed)
-    if unknown:
-        raise ParameterError(f"fit_pi: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
-    inputs, outputs, offset = _unpack(inputs, outputs, offset)
-    u, y, skip = _record(inputs, outputs, skip)
-    rng = _range(u, input_range)
+    u, y, skip, offset, rng = _fit_record("fit_pi", model_options, inputs, outputs, offset, skip,
+                                          input_range)  # fmt: skip
     r = (
         default_pi_thresholds(u, n_thresholds)
         if thresholds is None
@@ -403,13 +415,8 @@ def fit_preisach(
     -------
     ClassicalFit
     """
-    allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
-    unknown = sorted(set(model_options) - allowed)
-    if unknown:
-        raise ParameterError(f"fit_preisach: unknown keyword(s) {unknown}; valid: {sorted(allowed)}")
-    inputs, outputs, offset = _unpack(inputs, outputs, offset)
-    u, y, skip = _record(inputs, outputs, skip)
-    rng = _range(u, input_range)
+    u, y, skip, offset, rng = _fit_record("fit_preisach", model_options, inputs, outputs, offset, skip,
+                                          input_range)  # fmt: skip
     lam = check_finite("smoothness", smoothness)
     if lam < 0:
         raise ParameterError(f"smoothness must be >= 0, got {lam!r}")

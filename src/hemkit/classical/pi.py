@@ -154,10 +154,7 @@ class PrandtlIshlinskii(ClassicalModel):
         self.play_weights = np.ascontiguousarray(w)
         self.linear_weight = check_finite("linear_weight", linear_weight)
         self.offset = check_finite("offset", offset)
-        lo, hi = (float(v) for v in input_range)
-        if np.isnan(lo) or np.isnan(hi) or not hi > lo:
-            raise ParameterError(f"input_range must be an increasing pair, got {input_range!r}")
-        self.input_range = (lo, hi)
+        self.input_range = lo, hi = self._increasing_range(input_range)
         if (loading_envelope is None) != (unloading_envelope is None):
             raise ParameterError("give both loading_envelope and unloading_envelope, or neither")
         for label, env in (
@@ -177,8 +174,12 @@ class PrandtlIshlinskii(ClassicalModel):
                     f"gamma_l(u) - gamma_u(u) reaches {gap.max():.6g} > 2 r_1 = {2 * self.thresholds[0]:.6g} "
                     "on input_range: the generalised play is then not a play; widen thresholds[0]"
                 )
-        self._set_signals(input_name, input_unit, output_name, output_unit, dt)
-        self._init_kwargs = dict(
+        self._set_signals(
+            input_name,
+            input_unit,
+            output_name,
+            output_unit,
+            dt,
             thresholds=self.thresholds,
             weights=self.play_weights,
             linear_weight=self.linear_weight,
@@ -186,11 +187,6 @@ class PrandtlIshlinskii(ClassicalModel):
             input_range=self.input_range,
             loading_envelope=loading_envelope,
             unloading_envelope=unloading_envelope,
-            dt=self.dt,
-            input_name=input_name,
-            input_unit=input_unit,
-            output_name=output_name,
-            output_unit=output_unit,
         )
 
     @property

@@ -113,17 +113,16 @@ class PreisachModel(ClassicalModel):
         self._thr = np.ascontiguousarray(lo + (np.arange(self.n_cells) + 0.5) * self.cell_width)
         i, j = np.tril_indices(self.n_cells)
         self.alpha, self.beta = self._thr[i], self._thr[j]  # the very numbers the memory kernel compares
-        self._set_signals(input_name, input_unit, output_name, output_unit, dt)
-        self._init_kwargs = dict(
+        self._set_signals(
+            input_name,
+            input_unit,
+            output_name,
+            output_unit,
+            dt,
             weights=mu,
             input_range=self.input_range,
             linear_weight=self.linear_weight,
             offset=self.offset,
-            dt=self.dt,
-            input_name=input_name,
-            input_unit=input_unit,
-            output_name=output_name,
-            output_unit=output_unit,
         )
 
     @property
