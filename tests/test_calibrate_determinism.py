@@ -1,4 +1,4 @@
-"""Calibration is bit-identical across serial runs, thread pools and a dask cluster (issue 29)."""
+"""Calibration is bit-identical across serial runs, thread pools and a dask cluster."""
 
 from concurrent.futures import ThreadPoolExecutor
 

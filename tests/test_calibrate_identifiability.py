@@ -1,4 +1,4 @@
-"""Identifiability flags, bounds, sign constraints and the AR(1) noise model of fit() (issue 29)."""
+"""Identifiability flags, bounds, sign constraints and the AR(1) noise model of fit()."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Calibration statistics against exact constants, closed forms and replayed MCMC steps (issue 22).
+"""Calibration statistics against exact constants, closed forms and replayed MCMC steps.
 
 * least squares: sigma^2 = RSS / (n - p) and cov = sigma^2 (D^T D)^-1 with D by independent
   central differences; 95 % intervals with the 97.5 % normal quantile;

@@ -464,7 +464,7 @@ def test_other_bad_input():
         )
 
 
-# ---------------------------------------------------------------------------- issue 21 leftovers
+# ---------------------------------------------------------------------------- inverse range, import layout
 
 
 def test_inverse_with_infinite_default_range_is_refused():
@@ -478,7 +478,7 @@ def test_inverse_with_infinite_default_range_is_refused():
 
 
 def test_classical_and_compare_modules_import_without_cycles():
-    """_base must not import pi/preisach, nor plot/baselines classical/compare (issue 21)."""
+    """_base must not import pi/preisach, nor plot/baselines classical/compare."""
     import ast
     from pathlib import Path
 

@@ -1,4 +1,4 @@
-"""Classical baselines against textbook closed forms (issue 22).
+"""Classical baselines against textbook closed forms.
 
 The exact inverse of a Prandtl-Ishlinskii operator (Krejci; Al Janaideh & Krejci 2013) with
 two plays by hand, the inverse's initial state, the envelope's inverse with a rate != 1, and

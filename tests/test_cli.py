@@ -321,7 +321,7 @@ def test_long_jobs_run_in_chunks_with_the_same_numbers(tmp_path):
     np.testing.assert_allclose(got[1:, 3], inv.outputs[1:], rtol=0, atol=1e-15)
 
 
-# ---------------------------------------------------------------------------- hardening (issue 10)
+# ---------------------------------------------------------------------------- hardening: signals, disk
 import signal  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -825,7 +825,7 @@ def test_calibrate_option_errors_before_fitting(tmp_path, extra, message):
     assert not (tmp_path / "cal").exists()
 
 
-# ---------------------------------------------------------------------------- issue 26
+# ---------------------------------------------------------------------------- refusals before work, commits
 def _main(capsys, *args):
     """(exit code, stdout, stderr lines) of one in-process run of the real entry point."""
     code = cli.main(list(args))
@@ -898,8 +898,8 @@ def test_calibrate_checks_every_output_name_before_fitting(tmp_path, capsys, pre
 
 
 def test_control_plot_and_compare_check_their_figure_names_first(tmp_path, capsys, monkeypatch):
-    import hemkit.reproduce.baselines as cmpmod
     import hemkit.loop as loop
+    import hemkit.reproduce.baselines as cmpmod
 
     monkeypatch.setattr(loop, "simulate_from_spec", lambda *a: (_ for _ in ()).throw(AssertionError("ran")))
     monkeypatch.setattr(cmpmod, "compare", lambda **k: (_ for _ in ()).throw(AssertionError("ran")))

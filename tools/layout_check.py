@@ -232,6 +232,7 @@ def check(
 
 
 def main(argv=None) -> int:
+    """Command line: print the findings, one a line; exit status 1 if there are any."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("src", nargs="?", default=str(Path(__file__).resolve().parents[1] / "src"))
     ap.add_argument("--max-module", type=int, default=MAX_MODULE_LINES)

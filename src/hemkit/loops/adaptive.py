@@ -124,11 +124,20 @@ class AdaptiveResponse:
     message: str = ""
 
     @property
-    def tracking_errors(self) -> np.ndarray:
-        """(z1, z2) of (5.6), shape (2, n)."""
+    def tracking_error(self) -> np.ndarray:
+        """(z1, z2) of (5.6), shape (2, n) (the name ClosedLoopResponse uses for its error)."""
         c1 = self.controller.tracking_gains[0]
         z1 = self.outputs[0] - self.reference[0]
         return np.vstack([z1, self.outputs[1] - self.reference[1] + c1 * z1])
+
+    @property
+    def tracking_errors(self) -> np.ndarray:
+        """Deprecated alias of :attr:`tracking_error` (one word per concept)."""
+        import warnings
+
+        warnings.warn("AdaptiveResponse.tracking_errors is deprecated; use tracking_error",
+                      DeprecationWarning, stacklevel=2)  # fmt: skip
+        return self.tracking_error
 
     @property
     def state_errors(self) -> np.ndarray:
@@ -157,7 +166,7 @@ class AdaptiveResponse:
 
     def lyapunov(self) -> np.ndarray:
         """L = (z1^2 + z2^2)/2 + |xi - xi_hat|^2 / (2 gamma) (5.8, finite-dimensional form)."""
-        z = self.tracking_errors
+        z = self.tracking_error
         return 0.5 * (z**2).sum(axis=0) + 0.5 / self.controller.adaptation_gain * (self.weight_errors**2).sum(
             axis=0
         )
@@ -165,7 +174,7 @@ class AdaptiveResponse:
     def lyapunov_rate_bound(self) -> np.ndarray:
         """The analytic L' of (5.9)/(5.14): -c1 z1^2 - c2 z2^2 [- (G/gamma) e^2], shape (n,)."""
         c = self.controller
-        z = self.tracking_errors
+        z = self.tracking_error
         rate = -c.tracking_gains[0] * z[0] ** 2 - c.tracking_gains[1] * z[1] ** 2
         if c.adaptation == "composite":
             rate = rate - c.prediction_gain / c.adaptation_gain * self.prediction_errors**2
