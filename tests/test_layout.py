@@ -85,3 +85,24 @@ def test_checker_finds_model_kind_comparisons_outside_models(tmp_path):
     _write(tmp_path, "pkg/cli.py", "\n".join(lines) + "\n")  # only a and b compare a kind with a model kind
     found = sorted((f.path, f.line) for f in layout.check(tmp_path) if f.check == "kind")
     assert found == [("pkg/cli.py", 1), ("pkg/cli.py", 2)]
+
+
+def test_rooms_import_only_what_the_house_rules_allow():
+    """Models ask nothing of plants, loops, controllers, the inverse or calibration; plants no
+    controller or loop; plot only matplotlib (and exceptions); kernels nothing of hemkit."""
+    deps = layout.rooms(ROOT / "src")
+    assert not deps["models"] & {"plants", "loops", "controllers", "inverse", "calibrate", "cli"}
+    assert not deps["plants"] & {"controllers", "loops", "cli"}
+    assert deps["plot"] <= {"exceptions"}
+    assert deps["_kernels"] == set()
+    assert "cli" not in set().union(*(d for r, d in deps.items() if r not in ("cli", "__main__")))
+
+
+def test_rooms_sees_deferred_imports_between_rooms(tmp_path):
+    _write(tmp_path, "pkg/__init__.py", "")
+    _write(tmp_path, "pkg/a/__init__.py", "from . import x\n")
+    _write(tmp_path, "pkg/a/x.py", "def f():\n    from ..b.y import g\n")
+    _write(tmp_path, "pkg/b/__init__.py", "")
+    _write(tmp_path, "pkg/b/y.py", "from ..c import h\n")
+    _write(tmp_path, "pkg/c.py", "")
+    assert layout.rooms(tmp_path) == {"a": {"b"}, "b": {"c"}, "c": set()}

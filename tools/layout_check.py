@@ -231,13 +231,38 @@ def check(
     return findings
 
 
+def rooms(src: Path | str) -> dict[str, set[str]]:
+    """Which other top-level rooms (subpackages and modules of the package) each room imports.
+
+    Counts every import, deferred ones included; used to keep the package tree of
+    docs/guide.md true (``python tools/layout_check.py --rooms``).
+    """
+    src = Path(src)
+    modules = _modules(src)
+    out: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        if "." not in name:
+            continue
+        imports = _imports(name, path.name == "__init__.py", ast.parse(path.read_text()), set(modules))
+        room = name.split(".")[1]
+        out.setdefault(room, set()).update(
+            i.split(".")[1] for i in imports if "." in i and i.split(".")[1] != room
+        )
+    return out
+
+
 def main(argv=None) -> int:
     """Command line: print the findings, one a line; exit status 1 if there are any."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("src", nargs="?", default=str(Path(__file__).resolve().parents[1] / "src"))
     ap.add_argument("--max-module", type=int, default=MAX_MODULE_LINES)
     ap.add_argument("--max-function", type=int, default=MAX_FUNCTION_LINES)
+    ap.add_argument("--rooms", action="store_true", help="print which rooms each room imports, and exit")
     args = ap.parse_args(argv)
+    if args.rooms:
+        for room, deps in sorted(rooms(args.src).items()):
+            print(f"{room:14s} {', '.join(sorted(deps)) or '-'}")
+        return 0
     findings = check(args.src, max_module=args.max_module, max_function=args.max_function)
     for f in findings:
         print(f)
