@@ -9,7 +9,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ._validate import check_finite, check_int, check_magnitudes, check_positive
+from ._validate import check_finite, check_int, check_magnitudes, check_positive, freeze_float_tuples
 from .exceptions import ParameterError
 from .grid import LognormalMixture, NormalMixture
 
@@ -103,9 +103,8 @@ class SmaDensityParams:
     relative_weights: tuple[float, ...] = (1.0,)
 
     def __post_init__(self):
-        for name in ("interaction_scales", "interaction_weights", "relative_scales",
-                     "relative_weights"):  # fmt: skip
-            object.__setattr__(self, name, tuple(float(v) for v in np.atleast_1d(getattr(self, name))))
+        freeze_float_tuples(self, "interaction_scales", "interaction_weights", "relative_scales",
+                            "relative_weights")  # fmt: skip
         self.coercive_density()
         self.interaction_density()
 

@@ -158,3 +158,9 @@ def check_size(where: str, v) -> None:
             f"{where} = {v!r} is below {MIN_MAGNITUDE:g} in magnitude: dividing by it overflows the "
             "outputs (check the units; 0 where zero is meant)"
         )
+
+
+def freeze_float_tuples(obj, *names: str) -> None:
+    """Set each field ``names`` of the frozen dataclass ``obj`` to a tuple of floats (mixture vectors)."""
+    for name in names:
+        object.__setattr__(obj, name, tuple(float(v) for v in np.atleast_1d(getattr(obj, name))))

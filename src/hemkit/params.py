@@ -15,8 +15,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ._sma_params import (  # noqa: F401 - re-exported: hemkit.params is their public home
     SmaDensityParams,
     SmaInputParams,
@@ -32,6 +30,7 @@ from ._validate import (
     check_magnitudes,
     check_positive,
     check_size,
+    freeze_float_tuples,
     reject_unknown,
 )
 from .exceptions import ParameterError
@@ -182,9 +181,8 @@ class DensityParams:
     coercive_weights: tuple[float, ...] = (1.0,)
 
     def __post_init__(self):
-        for name in ("interaction_scales", "interaction_weights", "coercive_scales",
-                     "coercive_weights"):  # fmt: skip
-            object.__setattr__(self, name, tuple(float(v) for v in np.atleast_1d(getattr(self, name))))
+        freeze_float_tuples(self, "interaction_scales", "interaction_weights", "coercive_scales",
+                            "coercive_weights")  # fmt: skip
         # The density classes validate values and the mixture lengths.
         self.coercive_density()
         self.interaction_density()

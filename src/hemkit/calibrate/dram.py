@@ -22,15 +22,9 @@ import numpy as np
 from .._validate import check_choice, check_int
 from ..exceptions import ParameterError
 from .diagnostics import summarize
-from .sampler import (  # noqa: F401 - re-exported: the sampler's home before it had a module
-    STOP_CHECK,
-    Chain,
-    SamplingInterrupted,
-    _chol,
-    as_finite_array_inf,
-    dram,
-)
+from .sampler import STOP_CHECK, Chain, SamplingInterrupted, _chol, as_finite_array_inf, dram  # noqa: F401
 
+#: the sampler's names above are re-exported: this module was their home before sampler.py
 __all__ = ["Chain", "Posterior", "SamplingInterrupted", "dram", "sample_posterior"]
 
 #: convergence thresholds of the posterior warnings (Vehtari et al. 2021: R-hat < 1.01, ESS > 400)

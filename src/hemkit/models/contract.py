@@ -68,14 +68,8 @@ from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice
 from ..exceptions import ParameterError
 
-__all__ = [
-    "HemState",
-    "HysteresisResponse",
-    "InverseBinding",
-    "LinearParameter",
-    "ModelContract",
-    "pad_coefficients",
-]
+__all__ = ["HemState", "HysteresisResponse", "InverseBinding", "LinearParameter", "ModelContract",
+           "pad_coefficients"]  # fmt: skip
 
 
 @dataclass(frozen=True)
