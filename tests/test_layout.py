@@ -13,11 +13,10 @@ _spec.loader.exec_module(layout)
 #: findings in modules other engineers are splitting this round (owner in the comment); a new
 #: finding anywhere else fails. Keyed by (check, path, function or '' for a module).
 KNOWN = {
-    ("module", "hemkit/bender.py", ""),  # sma: split into plants/loops/calibrate
+    ("function", "hemkit/calibrate/thermal.py", "estimate_heat_balance"),  # sma
     ("function", "hemkit/inverse/rate_limited.py", "invert_rate_limited"),  # sma
-    ("function", "hemkit/loops/adaptive.py", "simulate_adaptive"),  # lti
-    ("function", "hemkit/loops/sliding_mode.py", "simulate_closed_loop"),  # fem
-    ("function", "hemkit/loops/sliding_mode.py", "_run_python"),  # fem
+    ("function", "hemkit/loops/sliding_mode.py", "simulate_closed_loop"),  # cl
+    ("function", "hemkit/loops/sliding_mode.py", "_run_python"),  # cl
     ("function", "hemkit/reproduce/ch3_sma.py", "fig_3_14_17"),  # sma
     ("function", "hemkit/reproduce/ch4.py", "figs_4_1_to_4_5"),  # repro
     ("function", "hemkit/reproduce/ch5.py", "fig_5_3"),  # repro

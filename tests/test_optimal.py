@@ -198,8 +198,10 @@ def test_cli_optimize_writes_results_and_rejects_bad_specs(tmp_path):
         "[cost]\nobjective = 'var'\n[uncertain]\npiezoelectric_constant = { normal = [3.74e-10, 2e-11] }\n"
         "[collocation]\norder = 2\n[solver]\nmaxiter = 5\n"
     )
-    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"), "--quiet")
+    r = _cli("optimize", str(spec), "--out", str(tmp_path / "o"))  # pipes, not a terminal: no progress
     assert r.returncode == 0, r.stderr
+    assert "iteration" not in r.stderr and "solving" not in r.stderr and "iteration 1," not in r.stdout
+    assert r.stdout.startswith("J = ")
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["value"] < summary["initial_value"]
     assert (tmp_path / "o" / "optimal_control.png").exists()
@@ -319,3 +321,58 @@ def test_rod_strain_plant_needs_the_90_degree_material_and_an_actuator(tmp_path)
     bare.write_text(head, encoding="utf-8")
     with pytest.raises(ParameterError, match="must be a ferro90 model with an \\[actuator\\] section"):
         RodStrainPlant.from_preset(str(bare))
+
+
+def test_progress_reports_every_iteration_with_its_cost(plant):
+    prob = small_problem(plant)
+    calls, iterates = [], []
+    res = solve_tracking(prob, maxiter=6, progress=lambda k, cost: calls.append((k, cost)),
+                         callback=lambda z: iterates.append(z.copy()))  # fmt: skip
+    assert res.n_iterations >= 2
+    assert [k for k, _ in calls] == list(range(1, res.n_iterations + 1))
+    assert len(iterates) == len(calls)
+    for (_, cost), z in zip(calls, iterates, strict=True):  # the cost at that iterate, in SI units
+        assert_allclose(cost, prob.evaluate(z * 1e6, gradient=False).value, rtol=1e-12)
+    costs = np.array([c for _, c in calls])
+    assert np.all(np.diff(costs) <= 0) and costs[0] < res.initial_value  # L-BFGS-B decreases J
+    assert_allclose(costs[-1], res.value, rtol=1e-12)
+
+
+def _optimize_spec(tmp_path, maxiter=4):
+    spec = tmp_path / "p.toml"
+    spec.write_text(
+        "[grid]\nn_coercive = 8\nn_interaction = 8\n[control]\nhorizon = 0.5\nn_pieces = 10\ndt = 0.01\n"
+        f"[solver]\nmaxiter = {maxiter}\n"
+    )
+    return spec
+
+
+@pytest.mark.slow
+def test_cli_optimize_shows_progress_on_a_terminal(tmp_path):
+    """The other side of the non-terminal check in test_cli_optimize_writes_results_...: a pty."""
+    import os
+    import pty
+    import re
+    import subprocess
+    import sys
+
+    spec = _optimize_spec(tmp_path)
+    master, slave = pty.openpty()
+    env = {**os.environ, "PYTHONPATH": str(Path(hk.__file__).parents[1]), "MPLBACKEND": "Agg",
+           "COLUMNS": "120"}  # fmt: skip
+    cmd = [sys.executable, "-m", "hemkit.cli", "optimize", str(spec), "--out", str(tmp_path / "t")]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=slave, env=env)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    p.wait()
+    os.close(master)
+    assert p.returncode == 0
+    assert re.search(rb"iteration \d+, J = \d\.\d{4}e", seen), seen[-400:]

@@ -11,7 +11,8 @@
   sampler of any target;
 - :mod:`~hemkit.calibrate.dram`: :func:`sample_posterior` for a fit (DRAM or emcee);
 - :mod:`~hemkit.calibrate.diagnostics`: acceptance, autocorrelation time, ESS, R-hat, summaries;
-- :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples.
+- :mod:`~hemkit.calibrate.predict`: prediction bands from posterior samples;
+- :mod:`~hemkit.calibrate.thermal`: the SMA bender's heat balance (h, H, gamma) (not imported here).
 """
 
 from .data import Nuisance, Record, detect_settling, read_record, record_from_charge
