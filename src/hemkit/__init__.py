@@ -80,7 +80,9 @@ _EXPORTS = {
     "inverse": (
         "InverseCompensator",
         "InverseResponse",
+        "TrackingResponse",
         "invert",
+        "invert_tracking",
         "worst_case_forward_calls",
     ),
     "loop": (
@@ -121,6 +123,7 @@ _EXPORTS = {
         "list_presets",
         "load_preset",
     ),
+    "plants.distributed": ("DistributedRod",),
 }
 #: subpackages and modules reachable as attributes (``hemkit.calibrate``, ``hemkit.rates``, ...)
 _SUBMODULES = frozenset(
@@ -158,6 +161,7 @@ __all__ = [
     "ClosedLoopResponse",
     "ControlParameterization",
     "DensityParams",
+    "DistributedRod",
     "Ferro180Material",
     "Ferro90Material",
     "Ferroelectric180",
@@ -203,11 +207,13 @@ __all__ = [
     "ThermalShapeMemoryAlloy",
     "ThresholdState",
     "TrackingProblem",
+    "TrackingResponse",
     "__version__",
     "build_grid",
     "calibrate",
     "estimate_e_max",
     "invert",
+    "invert_tracking",
     "list_presets",
     "load_preset",
     "make_experiment",
