@@ -36,7 +36,7 @@ from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize
 from .ferro90 import _sums90, step90_table
 from .inverse import _centre, _consider, _finish, commit90, evaluate90
-from .search import NEVAL, SF_SIZE, ST_SIZE, search_init, search_next
+from .search import HIT, LO, PHASE, Q2, SF_SIZE, ST_SIZE, search_init, search_next
 
 LAW_SIGN = 0
 LAW_SATURATION = 1
@@ -113,45 +113,82 @@ def _output(kc, mc, s1, s2, s3):
             mc[0] + mc[1] * s1 + mc[2] * s2 + mc[3] * s3)  # fmt: skip
 
 
+#: warm-start modes of the loop's inverse (``settings``' ``warm``)
+WARM_OFF = 0  # cold bisection over all levels
+WARM_WINDOW = 1  # search.py's window: probe c - 1 and c + 1 first (InverseCompensator's warm start)
+WARM_CENTRE = 2  # probe c, then its neighbour on the target's side, then bisect what is left
+
+
+@jit(inline="always")
+def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
+    """Evaluate (or recall) local level ``lev`` and record it in the search; 1 if it was a grid pass."""
+    offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m = inverse
+    cache_a, cache_b, cache_id = cache
+    big = lev0 + lev
+    passes = 0
+    if cache_id[lev] == stamp:
+        a_c = cache_a[lev]
+        b_c = cache_b[lev]
+    else:
+        s1, s2, s3 = evaluate90(0, big, offsets, tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w,
+                                xp[:0])  # fmt: skip
+        a_c, b_c = _output(kc, mc, s1, s2, s3)
+        cache_a[lev] = a_c
+        cache_b[lev] = b_c
+        cache_id[lev] = stamp
+        passes = 1
+    _consider(st, sf, ab, lev, a_c, b_c, target, 1.0, exact, 0.0, big, u_min, step, 1.0 / step, n_full,
+              rounding)  # fmt: skip
+    return passes
+
+
 @jit
-def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp):
-    """Read-only bisection of the 90-degree model: (global level, input, output, flags, evals).
+def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm):
+    """Read-only bisection of the 90-degree model: (global level, input, output, flags, passes).
 
     The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
     ``_consider``/``_finish``; the accepted level is committed by the caller (``commit90``).
     ``inverse`` is packed as in :func:`closed_loop90`. ``cache`` = (a, b, id) memoises the
     output coefficients per local level for the current state: entries with id == ``stamp``
     are reused (the implicit coupling's iterations search the same, uncommitted state, so their
-    bisection paths share most levels); the result is bit-for-bit the uncached one and ``evals``
-    still counts every level the search considered. The search is warm-started (half-width 1)
-    at the extrapolated previous level ``_centre(hist)``, as ``InverseCompensator(warm_start=
-    True)``: on the seed's case this halves the evaluations (9738 -> 5164) with bit-identical
-    outputs (benchmarks/bench_control.py; a non-monotone model may pick another level).
+    bisection paths share most levels); the result is bit-for-bit the uncached one. ``passes``
+    counts the grid passes made (memoised levels are not passes).
+
+    ``warm`` (``WARM_*``) starts the search at c = ``_centre(hist)`` (the extrapolated previous
+    level). ``WARM_CENTRE`` evaluates c first and then the neighbour on the target's side, so a
+    target in c's cell (with the exact correction) costs one pass and one in an adjacent gap two,
+    against three for ``WARM_WINDOW`` (c - 1, c + 1, then c). Why the level is the cold search's:
+    every search keeps a bracket (a, b) with y(a) < y* < y(b) and stops when b = a + 1 or a level
+    is hit; for a strictly increasing y the final gap is the unique one containing y*, whatever
+    levels were probed, and the level and input chosen in it depend only on y and the affine
+    coefficients at a and b (the same numbers, cached or not). A start that probes other levels
+    can differ only where the search stops early at an exact hit (u* = (y* - A)/B rounds to a
+    probed level) and another level also admits one, or where y is not monotone (then ``BEST``
+    is over different probes); ``tests/test_loop_warm.py`` checks bit-identity on the seed's
+    cases. The worst case is the cold bound + 2 passes.
     """
-    offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m = inverse
-    cache_a, cache_b, cache_id = cache
-    t00, t01, t10, t11, t0, t1 = tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
-    inv_step = 1.0 / step
-    search_init(st, sf, m, _centre(hist, m), True, 1)
-    empty = xp[:0]
+    m = inverse[12]
+    passes = 0
+    c = _centre(hist, m) if warm != WARM_OFF else -1
+    if warm == WARM_WINDOW:
+        search_init(st, sf, m, c, True, 1)
+    else:
+        search_init(st, sf, m, -1, False, 1)
+        if c >= 0:
+            passes += _level90(c, target, inverse, exact, st, sf, ab, cache, stamp)
+            q = c + 1 if st[LO] == c else c - 1
+            if st[HIT] < 0 and 0 <= q < m:
+                st[Q2] = q  # search_next probes Q2 first when it lies inside the bracket
+                st[PHASE] = 1
     while True:
         lev = search_next(st)
         if lev < 0:
             break
-        big = lev0 + lev
-        if cache_id[lev] == stamp:
-            a_c = cache_a[lev]
-            b_c = cache_b[lev]
-        else:
-            s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, empty)
-            a_c, b_c = _output(kc, mc, s1, s2, s3)
-            cache_a[lev] = a_c
-            cache_b[lev] = b_c
-            cache_id[lev] = stamp
-        _consider(st, sf, ab, lev, a_c, b_c, target, 1.0, exact, 0.0, big, u_min, step, inv_step,
-                  n_full, rounding)  # fmt: skip
-    lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
-    return lev0 + lev, u, y, flags, st[NEVAL]
+        passes += _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp)
+    lev0 = inverse[11]
+    u_min, step, n_full, rounding = inverse[7], inverse[8], inverse[9], inverse[10]
+    lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, 1.0 / step, n_full, rounding)
+    return lev0 + lev, u, y, flags, passes
 
 
 @jit
@@ -170,17 +207,19 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
 
     - ``signals`` = (timepts, yd, dyd, noise);
     - ``settings`` = (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
-      lti, y0, e0, exact) with ``lti`` = (Phi (n, n), Gam (n,), C (n,), cb, x (n,)); ``x`` holds
-      x_0 on entry and the final state on exit;
+      lti, y0, e0, exact, warm) with ``lti`` = (Phi (n, n), Gam (n,), C (n,), cb, x (n,)); ``x``
+      holds x_0 on entry and the final state on exit; ``warm`` the inverse's ``WARM_*`` start;
     - ``plant`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_levels, rounding) of the
       table-driven 90-degree plant;
     - ``inverse`` = (offsets, tab, xp, xm, w, kc, mc, u_min, step, n_full, rounding, lev0, m);
     - ``controller`` = (law, parameters, state);
-    - ``outputs`` = (y, eps, field, u, s, iter, flags, evals), filled per plant step.
+    - ``outputs`` = (y, eps, field, u, s, iter, flags, evals), filled per plant step; ``evals``
+      counts the grid passes of the update's read-only evaluations (the inverse's levels not
+      memoised and the plant's distinct levels), not the commit and the plant step.
     """
     timepts, yd, dyd, noise = signals
     (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
-     lti, y0, e0, exact) = settings  # fmt: skip
+     lti, y0, e0, exact, warm) = settings  # fmt: skip
     l_phi, l_gam, l_c, l_cb, l_x = lti
     n_x = l_x.shape[0]
     l_ax = np.zeros(n_x)
@@ -276,8 +315,8 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 else:
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
-                lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k)
-                evals += ne + 1
+                lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm)
+                evals += ne
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
                 if lev_p != last_lev:  # the plant state is not advanced during the iteration
@@ -285,6 +324,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                                             empty)  # fmt: skip
                     last_a, last_b = _output(p_kc, p_mc, s1, s2, s3)
                     last_lev = lev_p
+                    evals += 1
                 a_c = last_a
                 b_c = last_b
                 eps = a_c + b_c * e_app
@@ -367,12 +407,13 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
 
 
 @jit
-def open_loop_inverse90(targets, every, plant, inverse, exact, out_eps):
+def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     """Open-loop inverse on the same steps: invert every ``every`` steps, hold, step the plant.
 
     The comparison of the closed loop's cost with plain inverse compensation (no controller,
     no fixed point): ``targets[k]`` is the material strain wanted over step k -> k+1. ``plant``
-    and ``inverse`` are packed as in :func:`closed_loop90`.
+    and ``inverse`` are packed as in :func:`closed_loop90`, ``warm`` is the inverse's ``WARM_*``
+    start. Returns the grid passes of the searches.
     """
     p_offsets, p_tab, p_xp, p_xm, p_w, p_kc, p_mc, p_umin, p_step, p_nlev, p_round = plant
     i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
@@ -385,9 +426,14 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, out_eps):
     cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))  # one search per stamp k
     lev_p = 0
     e_app = 0.0
+    passes = 0
     for k in range(n - 1):
         if k % every == 0:
-            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k)
+            lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k,
+                                                  warm)  # fmt: skip
+            passes += ne
+            hist[1] = hist[0]
+            hist[0] = lev_i - i_lev0
             commit90(0, lev_i, False, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
                      i_xp, i_xm, i_w, i_w[:0])  # fmt: skip
             lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
@@ -401,3 +447,4 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, out_eps):
             flush_array(p_xm)
             flush_array(i_xp)
             flush_array(i_xm)
+    return passes

@@ -50,6 +50,8 @@ COUPLINGS = {
 }
 _METHODS = ("fixed_point", "secant")
 _ENGINES = ("auto", "compiled", "python")
+#: the compiled inverse's warm-start modes (``_kernels.closedloop.WARM_*``)
+_WARM = {"centre": _k.WARM_CENTRE, "window": _k.WARM_WINDOW, "off": _k.WARM_OFF}
 
 
 def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: float = 1e-4,
@@ -177,7 +179,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
                          quantize_field: bool = True, exact: bool = True, noise_std: float = 0.0,
                          noise=None, seed=None, delay: int = 0, initial_state="poled",
                          initial_output: float | None = None, initial_field: float = 0.0,
-                         engine: str = "auto") -> ClosedLoopResponse:  # fmt: skip
+                         engine: str = "auto", warm_start: str = "centre") -> ClosedLoopResponse:  # fmt: skip
     """Run the sampled-data closed loop (see the module docstring).
 
     Parameters
@@ -232,6 +234,13 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     initial_field : float
         E before the first update [V/m].
     engine : {'auto', 'compiled', 'python'}
+    warm_start : {'centre', 'window', 'off'}, default 'centre'
+        Where the compiled loop's inverse starts its bisection: at the extrapolated previous level c
+        ('centre': c, then its neighbour on the target's side; 'window': c - 1 and c + 1, as
+        ``InverseCompensator(warm_start=True)``) or cold over all levels ('off', as the Python
+        engine's compensator). The level found is the cold search's wherever the inverse's
+        output is monotone and at most one level admits an exact hit (see
+        ``_kernels.closedloop._inverse90``); only the work differs.
 
     Returns
     -------
@@ -251,6 +260,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     check_choice("method", method, _METHODS)
     check_choice("discretization", discretization, DISCRETIZATIONS)
     check_choice("engine", engine, _ENGINES)
+    check_choice("warm_start", warm_start, tuple(_WARM))
     p_plan = _plan(plant)
     h = plant.dt
     if control_period is not None:
@@ -321,7 +331,8 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     xs_i = inverse_model.initial_state(initial_state)
     args = dict(t=t, yd=yd, dyd=dyd, nz=nz, every=n_every, implicit=coupling == "implicit", delay=delay,
                 secant=method == "secant", xtol=xtol, rtol=rtol, max_iter=max_iter,
-                quantize_field=bool(quantize_field), lti=lti, y0=y0, e0=e0, exact=bool(exact))  # fmt: skip
+                quantize_field=bool(quantize_field), lti=lti, y0=y0, e0=e0, exact=bool(exact),
+                warm=_WARM[warm_start])  # fmt: skip
     if use_compiled:
         out = _run_compiled(plant, p_plan, xs_p, inverse_model, i_plan, xs_i, controller, args)
     else:
@@ -392,7 +403,7 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
     phi, gam, c, cb, x0 = a["lti"]
     lti = (phi, gam, c, cb, x0.copy())
     settings = (a["every"], a["implicit"], a["delay"], a["secant"], a["xtol"], a["rtol"], a["max_iter"],
-                a["quantize_field"], lti, a["y0"], a["e0"], a["exact"])  # fmt: skip
+                a["quantize_field"], lti, a["y0"], a["e0"], a["exact"], a["warm"])  # fmt: skip
     plant_t = (pp.offsets, pp.coefficients, fp[0].reshape(-1), fp[1].reshape(-1), pp.weights,
                pp.kc, pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding)  # fmt: skip
     inverse_t = (ip.offsets, ip.coefficients, fi[0].reshape(-1), fi[1].reshape(-1), ip.weights,
