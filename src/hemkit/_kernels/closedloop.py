@@ -250,6 +250,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     ring = np.zeros(N_RING)
     empty = p_w[:0]  # the unused E_I-weight slot of the 90-degree binding
     cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))
+    p_memo_a = np.zeros(p_nlev)  # the plant's (A, B) per level within the update k = p_memo_id
+    p_memo_b = np.zeros(p_nlev)
+    p_memo_id = np.full(p_nlev, -1, dtype=np.int64)
     # initial outputs
     s1, s2 = _sums90(p_w, p_xp, p_xm)
     a0, b0 = _output(p_kc, p_mc, s1, s2, 0.0)
@@ -304,9 +307,6 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             best_clamp = False
             best_ilev = i_lev0
             y_new = yk
-            last_lev = -1
-            last_a = 0.0
-            last_b = 0.0
             for it in range(max_iter):
                 if implicit and delay == 0:
                     meas = yj + nz
@@ -319,14 +319,16 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 evals += ne
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
-                if lev_p != last_lev:  # the plant state is not advanced during the iteration
+                # the plant state is not advanced during the iteration: one evaluation per level
+                # and update (a cycle L1 -> L2 -> L1 reuses L1's)
+                if p_memo_id[lev_p] != k:
                     s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
                                             empty)  # fmt: skip
-                    last_a, last_b = _output(p_kc, p_mc, s1, s2, s3)
-                    last_lev = lev_p
+                    p_memo_a[lev_p], p_memo_b[lev_p] = _output(p_kc, p_mc, s1, s2, s3)
+                    p_memo_id[lev_p] = k
                     evals += 1
-                a_c = last_a
-                b_c = last_b
+                a_c = p_memo_a[lev_p]
+                b_c = p_memo_b[lev_p]
                 eps = a_c + b_c * e_app
                 y_new = y_free + l_cb * eps
                 iters = it + 1
