@@ -4,10 +4,13 @@ The seed's case: 90-degree PZT model on the published 80 x 80 grid, 5000 plant s
 control (and the inverse, on its own model with step 1 ms) every 10 steps, sliding mode law
 (4.13), implicit coupling solved by fixed-point iteration. Target: < 0.1 s after compilation.
 
-Rows: compiled implicit (fixed point), compiled explicit, the open-loop inverse on the same steps
-(invert every 10 steps, hold, step the plant: no controller, no iteration), the plant forward
-alone, and the Python loop (any controller) on a shorter run. The work model: (plant steps +
-table evaluations) x the C reference's ``fwd90_shift`` ns/step measured in the same run.
+Rows: compiled implicit (fixed point) and explicit, each with the inverse's warm start off (cold
+bisection), 'window' (c - 1, c + 1 first) and 'centre' (the default: c, then its neighbour), the
+open-loop inverse on the same steps (invert every 10 steps, hold, step the plant: no controller,
+no iteration), the plant forward alone (the open-loop simulate the 1.5x target refers to), and
+the Python loop (any controller) on a shorter run. Grid passes = plant steps + read-only table
+evaluations (memoised levels not counted) + one inverse commit per update; the work model is
+grid passes x the C reference's ``fwd90_shift`` ns/step measured in the same run.
 
 Run: python benchmarks/bench_control.py [--grid 80] [--repeats 5]
 """
@@ -56,68 +59,85 @@ def main() -> None:
     def ctrl():
         return hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
 
-    def closed(coupling="implicit", engine="auto", steps=t.size):
+    def closed(coupling="implicit", engine="auto", steps=t.size, warm="centre"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", hk.HemkitWarning)
             return simulate_closed_loop(plant, rod, ctrl(), t[:steps], yd[:steps],
                                         reference_derivative=dyd[:steps], inverse_model=inv,
-                                        coupling=coupling, engine=engine)  # fmt: skip
+                                        coupling=coupling, engine=engine, warm_start=warm)  # fmt: skip
 
-    r_imp = closed()
-    r_exp = closed("explicit")
+    runs = {(c, w): closed(c, warm=w) for c in ("implicit", "explicit") for w in ("off", "window", "centre")}
+    r_imp = runs["implicit", "centre"]
+    for (c, w), r in runs.items():  # every warm start finds the cold search's levels
+        same = all(np.array_equal(getattr(r, a), getattr(runs[c, "off"], a), equal_nan=True)
+                   for a in ("outputs", "field", "control", "iterations", "flags"))  # fmt: skip
+        if not same:
+            print(f"# WARNING: {c}, warm start {w!r} differs from the cold search")
     targets = np.ascontiguousarray(np.nan_to_num(r_imp.control, nan=r_imp.control[1]))
     pp, ip = KernelPlan(plant), KernelPlan(inv)
     out = np.empty(t.size)
+    n_upd = int(r_imp.update.sum())
+    ol_passes = {}
 
-    def open_loop():
+    def open_loop(warm=_k.WARM_CENTRE):
         xp = plant.initial_state("poled").fractions
         xi = inv.initial_state("poled").fractions
         plant_t = (pp.offsets, pp.coefficients, xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc,
                    pp.mc, pp.u_min, pp.step, pp.n_full, pp.rounding)  # fmt: skip
         inverse_t = (ip.offsets, ip.coefficients, xi[0].reshape(-1), xi[1].reshape(-1), ip.weights, ip.kc,
                      ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m)  # fmt: skip
-        _k.open_loop_inverse90(targets, 10, plant_t, inverse_t, True, out)
+        ol_passes[warm] = _k.open_loop_inverse90(targets, 10, plant_t, inverse_t, True, warm, out)
 
     open_loop()
     field = np.ascontiguousarray(r_imp.field)
-    rows = []
     rep = args.repeats
-    timings = {
-        "closed loop, implicit (fixed point)": (best_of(closed, rep), r_imp),
-        "closed loop, explicit": (best_of(lambda: closed("explicit"), rep), r_exp),
-        "open-loop inverse, same steps": (best_of(open_loop, rep), None),
-        "plant forward only (5000 steps)": (best_of(lambda: plant.simulate(t, field, "poled"), rep), None),
-    }
+    timings = {}
+    for c in ("implicit", "explicit"):
+        for w in ("off", "window", "centre"):
+            sec = best_of(lambda c=c, w=w: closed(c, warm=w), rep)
+            timings[f"closed loop, {c}, warm start {w!r}"] = (sec, runs[c, w])
+    ol_name = "open-loop inverse, same steps, warm start 'centre'"
+    timings[ol_name] = (best_of(open_loop, rep), None)
+    t_fwd = best_of(lambda: plant.simulate(t, field, "poled"), rep)
+    timings["plant forward only (open-loop simulate, 5000 steps)"] = (t_fwd, None)
     n_py = 500
     t_py = best_of(lambda: closed(engine="python", steps=n_py), 1)
     ref = c_reference([(n, n)], ["fwd90_shift"], seconds=0.3, repeats=3)
     c_ns = ref.get((n, n, "fwd90_shift"))
     print(f"# C reference fwd90_shift {n}x{n}: " + (f"{c_ns:.0f} ns/step" if c_ns else "not available"))
+    print(f"# {n_upd} control updates; grid passes = plant steps + read-only evaluations (plant and inverse, "
+          "memoised levels not counted) + one inverse commit per update")  # fmt: skip
     print()
-    print("| run | time [ms] | evaluations | iterations/update | C work model [ms] | ratio |")
-    print("|---|---:|---:|---:|---:|---:|")
-    n_inv_evals = 500 * hk.worst_case_forward_calls(ip.m)
+    print("| run | time [ms] | grid passes | evaluations/update | iterations/update | C work model [ms] | "
+          "ratio to C model | x open-loop simulate |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, (sec, r) in timings.items():
         if r is not None:
-            evals = int(r.evaluations.sum()) + t.size
+            ev = int(r.evaluations.sum())
             its = f"{r.iteration_stats()['mean']:.2f}"
+            passes, per = t.size - 1 + ev + n_upd, f"{ev / n_upd:.2f}"
         elif name.startswith("open"):
-            evals, its = t.size + n_inv_evals, "-"
+            ev = int(ol_passes[_k.WARM_CENTRE])
+            passes, per, its = t.size - 1 + ev + n_upd, f"{ev / n_upd:.2f}", "-"
         else:
-            evals, its = t.size, "-"
-        model = evals * c_ns * 1e-6 if c_ns else float("nan")
-        rows.append((name, sec))
-        print(f"| {name} | {sec * 1e3:.1f} | {evals} | {its} | {model:.1f} | {sec * 1e3 / model:.2f} |")
-    per_step = t_py / timings["closed loop, implicit (fixed point)"][0] * t.size / n_py
-    print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | "
+            passes, per, its = t.size - 1, "-", "-"
+        model = passes * c_ns * 1e-6 if c_ns else float("nan")
+        print(f"| {name} | {sec * 1e3:.1f} | {passes} | {per} | {its} | {model:.1f} | "
+              f"{sec * 1e3 / model:.2f} | {sec / t_fwd:.2f} |")  # fmt: skip
+    target = timings["closed loop, implicit, warm start 'centre'"][0]
+    per_step = t_py / target * t.size / n_py
+    print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | | | "
           f"{per_step:.0f}x the compiled loop per step |")  # fmt: skip
-    target = timings["closed loop, implicit (fixed point)"][0]
+    ev = int(r_imp.evaluations.sum())
+    bound = (t.size - 1 + ev + n_upd) / (t.size - 1)
     print()
+    ratio = target / t_fwd
     print(f"seed case (5000 steps, {n}x{n}, inverse every 10 steps): {target * 1e3:.1f} ms "
-          f"({'meets' if target < 0.1 else 'MISSES'} the < 0.1 s target); "
-          f"{target / timings['open-loop inverse, same steps'][0]:.2f}x the open-loop inverse on the "
-          "same steps")  # fmt: skip
-
+          f"({'meets' if target < 0.1 else 'MISSES'} the < 0.1 s target); {ratio:.2f}x an open-loop "
+          f"simulate of the same length ({'meets' if ratio <= 1.5 else 'MISSES'} the <= 1.5x target); "
+          f"{target / timings[ol_name][0]:.2f}x the open-loop inverse on the same steps")  # fmt: skip
+    print(f"bound at equal cost per grid pass: (plant steps + evaluations + commits) / plant steps = "
+          f"{bound:.3f}x ({ev / n_upd:.2f} evaluations + 1 commit per {t.size // n_upd} plant steps)")
 
 if __name__ == "__main__":
     main()
