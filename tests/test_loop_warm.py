@@ -107,7 +107,7 @@ def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
         st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
         cache = (np.zeros(ip.m), np.zeros(ip.m), np.full(ip.m, -1, dtype=np.int64))
         hist = np.array([p, p], dtype=np.int64)
-        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm)
+        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1)
 
     lev, u, yy, flags, passes = search(y, _k.WARM_CENTRE)
     assert (lev, passes) == (ip.lev0 + p, 1) and flags & 4  # exact hit at the centre

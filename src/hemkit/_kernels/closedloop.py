@@ -143,7 +143,7 @@ def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
 
 
 @jit
-def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm):
+def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, centre):
     """Read-only bisection of the 90-degree model: (global level, input, output, flags, passes).
 
     The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
@@ -154,22 +154,27 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm):
     bisection paths share most levels); the result is bit-for-bit the uncached one. ``passes``
     counts the grid passes made (memoised levels are not passes).
 
-    ``warm`` (``WARM_*``) starts the search at c = ``_centre(hist)`` (the extrapolated previous
-    level). ``WARM_CENTRE`` evaluates c first and then the neighbour on the target's side, so a
-    target in c's cell (with the exact correction) costs one pass and one in an adjacent gap two,
-    against three for ``WARM_WINDOW`` (c - 1, c + 1, then c). Why the level is the cold search's:
-    every search keeps a bracket (a, b) with y(a) < y* < y(b) and stops when b = a + 1 or a level
-    is hit; for a strictly increasing y the final gap is the unique one containing y*, whatever
-    levels were probed, and the level and input chosen in it depend only on y and the affine
-    coefficients at a and b (the same numbers, cached or not). A start that probes other levels
-    can differ only where the search stops early at an exact hit (u* = (y* - A)/B rounds to a
-    probed level) and another level also admits one, or where y is not monotone (then ``BEST``
-    is over different probes); ``tests/test_loop_warm.py`` checks bit-identity on the seed's
-    cases. The worst case is the cold bound + 2 passes.
+    ``warm`` (``WARM_*``) starts the search at c = ``centre`` if >= 0 (the loop passes the
+    previous fixed-point iterate's level, whose evaluation is memoised), else c = ``_centre(hist)``
+    (the extrapolated previous update's level). ``WARM_CENTRE`` evaluates c first and then the
+    neighbour on the target's side, so a target in c's cell (with the exact correction) costs one
+    pass and one in an adjacent gap two, against three for ``WARM_WINDOW`` (c - 1, c + 1, then c).
+
+    Why the level is the cold search's: every search keeps a bracket (a, b) with
+    y(a) < y* < y(b) and stops when b = a + 1 or a level is hit; for a strictly increasing y the
+    final gap is the unique one containing y*, whatever levels were probed, and the level and
+    input chosen in it depend only on y and the affine coefficients at a and b (the same
+    numbers, memoised or not). A start that probes other levels can differ only where the
+    search stops early at an exact hit (u* = (y* - A)/B rounds to a probed level) and another
+    level also admits one, or where y is not monotone (then ``BEST`` is over different probes);
+    ``tests/test_loop_warm.py`` checks bit-identity on the seed's cases. The worst case is the
+    cold bound + 2 passes.
     """
     m = inverse[12]
     passes = 0
-    c = _centre(hist, m) if warm != WARM_OFF else -1
+    c = -1
+    if warm != WARM_OFF:
+        c = centre if 0 <= centre < m else _centre(hist, m)
     if warm == WARM_WINDOW:
         search_init(st, sf, m, c, True, 1)
     else:
@@ -315,7 +320,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 else:
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
-                lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm)
+                # iterations after the first start at the previous iterate's level (memoised)
+                c_it = best_ilev - i_lev0 if it > 0 and warm == WARM_CENTRE else -1
+                lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm,
+                                                      c_it)  # fmt: skip
                 evals += ne
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
@@ -432,7 +440,7 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     for k in range(n - 1):
         if k % every == 0:
             lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k,
-                                                  warm)  # fmt: skip
+                                                  warm, -1)  # fmt: skip
             passes += ne
             hist[1] = hist[0]
             hist[0] = lev_i - i_lev0
