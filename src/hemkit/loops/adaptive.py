@@ -26,6 +26,7 @@ from ..controllers.adaptive import (
 )
 from ..exceptions import ParameterError
 from ..params import GridParams
+from ..plants.linear import LinearActuator
 from ..plants.stage import NanopositioningStage
 
 __all__ = ["AdaptiveResponse", "SineReference", "regressor_gram", "simulate_adaptive", "warmup_adaptive"]
@@ -79,9 +80,12 @@ class AdaptiveResponse:
     inputs : ndarray (1, n)
         The field u [V/m] applied over [t_n, t_{n+1}).
     outputs : ndarray (2, n)
-        y1 [m] and y2 [m/s].
+        y1 [m] and y2 [m/s] (the plant's measured displacement and velocity).
     reference : ndarray (3, n)
         y_d, y_d', y_d''.
+    states : ndarray (n_states, n)
+        The plant's state at t_n ((y1, y2) for the stage; modal coordinates for a reduced
+        distributed plant, whose true output is ``plant.output_vector @ states``).
     weights : ndarray (n_basis, n)
         Estimated xi at t_n (before the update of step n).
     true_weights : ndarray (n_basis,)
@@ -97,15 +101,19 @@ class AdaptiveResponse:
         k1 - P_B_hat[u] - (b/eta) u reversed in sign: the control-law mismatch (force units).
     evaluations : ndarray (n,)
         Forward evaluations of the implicit solve per step.
+    plant : LinearActuator
+        The plant the loop ran on (the stage unless ``simulate_adaptive(plant=...)``).
     success, message : bool, str
         False (with a :class:`~hemkit.exceptions.HemkitWarning`) if the loop diverged to
-        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2.
+        non-finite values, e.g. the explicit composite step beyond h G |V|^2 = 2, or to a
+        tracking error above 1e3 times the reference's peak.
     """
 
     timepts: np.ndarray
     inputs: np.ndarray
     outputs: np.ndarray
     reference: np.ndarray
+    states: np.ndarray
     weights: np.ndarray
     true_weights: np.ndarray
     regressors: np.ndarray
@@ -118,17 +126,27 @@ class AdaptiveResponse:
     controller: AdaptiveController = field(repr=False)
     stage: NanopositioningStage = field(repr=False)
     final_state: np.ndarray = field(repr=False)
+    plant: LinearActuator | None = field(default=None, repr=False)
     output_names: tuple[str, ...] = ("displacement", "velocity")
     output_units: tuple[str, ...] = ("m", "m/s")
     success: bool = True
     message: str = ""
 
     @property
-    def tracking_errors(self) -> np.ndarray:
-        """(z1, z2) of (5.6), shape (2, n)."""
+    def tracking_error(self) -> np.ndarray:
+        """(z1, z2) of (5.6), shape (2, n) (the name ClosedLoopResponse uses for its error)."""
         c1 = self.controller.tracking_gains[0]
         z1 = self.outputs[0] - self.reference[0]
         return np.vstack([z1, self.outputs[1] - self.reference[1] + c1 * z1])
+
+    @property
+    def tracking_errors(self) -> np.ndarray:
+        """Deprecated alias of :attr:`tracking_error` (one word per concept)."""
+        import warnings
+
+        warnings.warn("AdaptiveResponse.tracking_errors is deprecated; use tracking_error",
+                      DeprecationWarning, stacklevel=2)  # fmt: skip
+        return self.tracking_error
 
     @property
     def state_errors(self) -> np.ndarray:
@@ -157,7 +175,7 @@ class AdaptiveResponse:
 
     def lyapunov(self) -> np.ndarray:
         """L = (z1^2 + z2^2)/2 + |xi - xi_hat|^2 / (2 gamma) (5.8, finite-dimensional form)."""
-        z = self.tracking_errors
+        z = self.tracking_error
         return 0.5 * (z**2).sum(axis=0) + 0.5 / self.controller.adaptation_gain * (self.weight_errors**2).sum(
             axis=0
         )
@@ -165,7 +183,7 @@ class AdaptiveResponse:
     def lyapunov_rate_bound(self) -> np.ndarray:
         """The analytic L' of (5.9)/(5.14): -c1 z1^2 - c2 z2^2 [- (G/gamma) e^2], shape (n,)."""
         c = self.controller
-        z = self.tracking_errors
+        z = self.tracking_error
         rate = -c.tracking_gains[0] * z[0] ** 2 - c.tracking_gains[1] * z[1] ** 2
         if c.adaptation == "composite":
             rate = rate - c.prediction_gain / c.adaptation_gain * self.prediction_errors**2
@@ -214,6 +232,7 @@ def simulate_adaptive(
     *,
     initial_state="depoled",
     integrator: str = "zoh",
+    plant: LinearActuator | None = None,
 ) -> AdaptiveResponse:
     """Run the adaptive closed loop (5.2), (5.4)-(5.7) or (5.13) on uniform ``timepts``.
 
@@ -239,6 +258,12 @@ def simulate_adaptive(
         of the composite term; 'euler': the seed's explicit Euler for the same sampled loop
         (its composite step is stable only while h G |V|^2 < 2; |V|^2 reaches ~700 here, so
         h G |V|^2 ~ 1.8 at the seed's step).
+    plant : LinearActuator, optional
+        The plant the loop runs on, dx/dt = F x + G w driven by the force
+        w = (b/eta) u - b P_R + P_B with displacement output y1 = c x (relative degree >= 2,
+        velocity y2 = c F x), e.g. a distributed actuator's reduced form. Default: ``stage``.
+        The controller keeps ``stage`` as its design model either way (its a1, a2 in (5.5)
+        and in the filter of K); the plant starts at rest.
 
     Returns
     -------
@@ -254,6 +279,49 @@ def simulate_adaptive(
     is updated at u_n, then the stage (and K, V) advance over the step, then xi (explicit
     Euler).
     """
+    t, h = _check_loop(controller, stage, integrator, timepts)
+    nb = basis.n_basis
+    xi_true = _check_weights("true_weights", true_weights, nb)
+    xi0 = _check_weights("initial_weights", initial_weights, nb)
+    ref = _reference_array(reference, t)
+    pl = _plant_arrays(model, basis, initial_state)
+    c = controller
+    loop_t = _loop_tuple(c, stage, plant, h, integrator, nb)
+    ns = loop_t[15].shape[0]  # (n + 1) states: the plant's and K
+    n = t.size
+    out_s, out_xi, out_w = np.empty((ns + 2, n)), np.empty((nb, n)), np.empty((nb, n))
+    out_u, out_e, out_pb, out_pbhat, out_res, out_eval = (np.empty(n) for _ in range(6))
+    reference_t = tuple(np.ascontiguousarray(ref[i]) for i in range(3))
+    plant_t, solve_t, work = _kernel_tuples(pl, c, basis, ns)
+    outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
+    _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
+    message = _divergence(t, ref, out_s, out_xi, plant)
+    return AdaptiveResponse(
+        success=not message,
+        message=message,
+        timepts=t,
+        inputs=out_u[None, :],
+        outputs=out_s[:2].copy(),
+        states=out_s[2:-1].copy(),
+        reference=ref,
+        weights=out_xi,
+        true_weights=xi_true,
+        regressors=out_w,
+        prediction_errors=out_e,
+        filtered_known=out_s[-1].copy(),
+        hysteresis_force=out_pb,
+        estimated_force=out_pbhat,
+        residuals=out_res,
+        evaluations=out_eval.astype(np.int64),
+        controller=c,
+        stage=stage,
+        final_state=pl.x.reshape(pl.shape),
+        plant=stage if plant is None else plant,
+    )
+
+
+def _check_loop(controller, stage, integrator, timepts):
+    """Validated (timepts, step) of :func:`simulate_adaptive` (uniform times)."""
     if not isinstance(controller, AdaptiveController):
         raise ParameterError(f"controller must be an AdaptiveController, got {type(controller).__name__}")
     if not isinstance(stage, NanopositioningStage):
@@ -265,9 +333,23 @@ def simulate_adaptive(
     h = float(t[1] - t[0])
     if np.abs(np.diff(t) - h).max() > 1e-9 * max(h, abs(t[-1])):
         raise ParameterError("timepts must be uniformly spaced (the loop uses one exact ZOH step)")
+    return t, h
+
+
+def _kernel_tuples(pl, c: AdaptiveController, basis: MixtureBasis, ns: int):
+    """The kernel's ``plant``, ``solve`` and ``work`` tuples (``ns`` = plant states + 1)."""
     nb = basis.n_basis
-    xi_true = _check_weights("true_weights", true_weights, nb)
-    xi0 = _check_weights("initial_weights", initial_weights, nb)
+    plant_t = (pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule, pl.law.code, pl.law.params, pl.g_lo, pl.inv_h,
+               pl.tables)  # fmt: skip
+    solve_t = (_SOLVER_CODES[c.solver], c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter)
+    work = (np.zeros(ns), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
+            np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)), np.empty(nb),
+            np.empty(2), np.empty(ns))  # fmt: skip
+    return plant_t, solve_t, work
+
+
+def _reference_array(reference, t) -> np.ndarray:
+    """(y_d, y_d', y_d'') at ``t``, shape (3, n): a SineReference (default the seed's) or an array."""
     if reference is None:
         reference = SineReference()
     ref = (
@@ -277,72 +359,51 @@ def simulate_adaptive(
     )
     if ref.shape != (3, t.size):
         raise ParameterError(f"reference must have shape (3, {t.size}) (y_d, y_d', y_d''), got {ref.shape}")
-    pl = _plant_arrays(model, basis, initial_state)
-    lam = controller.filter_pole
-    # the stage's own discretisation of itself with the prediction filter state K
+    return ref
+
+
+def _loop_tuple(c: AdaptiveController, stage, plant, h, integrator, nb) -> tuple:
+    """The kernel's ``loop`` tuple: the law's constants and the plant's step with the filter K."""
+    lam = c.filter_pole
+    # the plant (default: the stage itself) with the design stage's prediction filter state K
+    _, _, c_out = stage.loop_system(lam, plant)
     if integrator == "zoh":
-        ad, bd = stage.discretize(h, "zoh", filter_pole=lam)
+        ad, bd = stage.discretize(h, "zoh", filter_pole=lam, plant=plant)
         f_decay = float(np.exp(-lam * h))
         f_gain = float(-np.expm1(-lam * h) / lam)
     else:
-        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam)
+        ad, bd = stage.discretize(h, "explicit_euler", filter_pole=lam, plant=plant)
         f_decay, f_gain = 1.0 - h * lam, h
-    c = controller
     lo, hi = (float(v) for v in c.weight_bounds)
-    n = t.size
-    out_s = np.empty((3, n))
-    out_u = np.empty(n)
-    out_xi = np.empty((nb, n))
-    out_w = np.empty((nb, n))
-    out_e = np.empty(n)
-    out_pb = np.empty(n)
-    out_pbhat = np.empty(n)
-    out_res = np.empty(n)
-    out_eval = np.empty(n)
     composite = c.adaptation == "composite"
-    reference_t = tuple(np.ascontiguousarray(ref[i]) for i in range(3))
-    loop_t = (h, stage.a1, stage.a2, stage.b, stage.eta, stage.remanence_polarization,
-              c.tracking_gains[0], c.tracking_gains[1], c.adaptation_gain,
-              c.prediction_gain if composite else 0.0, composite, integrator == "zoh", c.projection,
-              np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad), np.ascontiguousarray(bd),
-              f_decay, f_gain)  # fmt: skip
-    plant_t = (pl.x, pl.ei, pl.fc, pl.bi, pl.bc, pl.rule, pl.law.code, pl.law.params, pl.g_lo, pl.inv_h,
-               pl.tables)  # fmt: skip
-    solve_t = (_SOLVER_CODES[c.solver], c.xtol, c.max_eval, c.newton_tol, c.newton_fd, c.newton_iter)
-    work = (np.zeros(3), np.zeros(nb), np.empty(max(pl.ei.size, basis.n_alpha) * pl.fc.size),
-            np.empty((basis.n_alpha, pl.fc.size)), np.empty(max(basis.n_alpha, basis.n_beta)), np.empty(nb),
-            np.empty(2))  # fmt: skip
-    outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
-    _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
+    return (h, stage.a1, stage.a2, stage.b, stage.eta, stage.remanence_polarization,
+            c.tracking_gains[0], c.tracking_gains[1], c.adaptation_gain,
+            c.prediction_gain if composite else 0.0, composite, integrator == "zoh", c.projection,
+            np.full(nb, lo), np.full(nb, hi), np.ascontiguousarray(ad), np.ascontiguousarray(bd),
+            np.ascontiguousarray(c_out), f_decay, f_gain)  # fmt: skip
+
+
+def _divergence(t, ref, out_s, out_xi, plant) -> str:
+    """The divergence message ('' if none), warned as a HemkitWarning with a hint."""
     finite = np.isfinite(out_s).all(axis=0) & np.isfinite(out_xi).all(axis=0)
-    message = ""
+    # finite but unbounded (e.g. spillover on a non-collocated plant): an error 1e3 times the
+    # reference's peak is no tracking at all
+    bound = 1e3 * max(float(np.abs(ref[0]).max()), np.finfo(float).tiny)
+    runaway = finite & ~(np.abs(out_s[0] - ref[0]) <= bound)
+    message, hint = "", "; reduce the step or use integrator='zoh'"
     if not finite.all():
+        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
+    elif runaway.any():
+        message = (f"the closed loop diverged (|y1 - y_d| > 1e3 x the reference's peak from "
+                   f"t = {t[np.argmax(runaway)]:.6g} s)")  # fmt: skip
+        hint = "" if plant is None else "; with a non-collocated output, measure the design model's mode"
+    if message:
         import warnings
 
         from ..exceptions import HemkitWarning
 
-        message = f"the closed loop diverged (non-finite state from t = {t[np.argmin(finite)]:.6g} s)"
-        warnings.warn(message + "; reduce the step or use integrator='zoh'", HemkitWarning, stacklevel=2)
-    return AdaptiveResponse(
-        success=not message,
-        message=message,
-        timepts=t,
-        inputs=out_u[None, :],
-        outputs=out_s[:2].copy(),
-        reference=ref,
-        weights=out_xi,
-        true_weights=xi_true,
-        regressors=out_w,
-        prediction_errors=out_e,
-        filtered_known=out_s[2].copy(),
-        hysteresis_force=out_pb,
-        estimated_force=out_pbhat,
-        residuals=out_res,
-        evaluations=out_eval.astype(np.int64),
-        controller=c,
-        stage=stage,
-        final_state=pl.x.reshape(pl.shape),
-    )
+        warnings.warn(message + hint, HemkitWarning, stacklevel=3)
+    return message
 
 
 def warmup_adaptive() -> None:
