@@ -11,18 +11,24 @@ per-mutant timeout and prints a kill table:
 ``timeout``     the tests hung past ``--timeout`` (counted as killed: a hang is detected);
 ``survived``    every selected test passed: a gap in the suite, unless the mutant carries a
                 written equivalence argument (then ``equivalent``);
-``stale``       the original snippet no longer occurs exactly once in the file (the code
-                moved on): update the entry, it is never skipped silently;
+``stale``       the original snippet no longer occurs exactly once in the recorded file
+                nor in exactly one other file of the package (the code changed, or a move
+                left two copies): update the entry, it is never skipped silently;
 ``error``       the tests could not run (collection error, no tests selected).
 
 Usage (from the repository root; never part of the default test run)::
 
     python tools/mutate.py --list
+    python tools/mutate.py --check              # where each snippet and named test is now
     python tools/mutate.py --only cells.quantize-upper-clamp
     python tools/mutate.py                      # all mutants: named tests + the files' tests
     python tools/mutate.py --named-only -j 2    # only each mutant's named tests, 2 at a time
     python tools/mutate.py --all-tests          # the full default suite per mutant (slow)
     python tools/mutate.py --markdown           # table as Markdown (docs/testing.md)
+
+A mutant's ``file`` is where its snippet was written; when that code has moved to another
+module (a file split, a new subpackage) the snippet is looked up in every source file and used
+where it occurs exactly once (``locate``). Absent or ambiguous snippets are ``stale``.
 
 Exit status: 0 when every mutant is killed or documented as equivalent, 1 otherwise.
 """
@@ -387,12 +393,12 @@ MUTANTS = [
       "tests/test_optimal.py::test_cli_optimize_writes_results_and_rejects_bad_specs"),
     # ---------------------------------------------------------------- optimal control (ch. 6)
     M("adjoint.mu-transpose", "_kernels/adjoint.py",
-      "            mp = (m11 * lp - m10 * lm) * inv_det\n",
-      "            mp = (m11 * lp - m01 * lm) * inv_det\n",
+      "            mp = rates[0, n] * lp + rates[2, n] * lm\n",
+      "            mp = rates[0, n] * lp + rates[1, n] * lm\n",
       "cell adjoint with M^-1 instead of M^-T (first component)",
       "tests/test_optimal.py"),
     M("adjoint.rate-slope", "_kernels/adjoint.py",
-      "    return p, p * 0.5 * c2 * r\n", "    return p, p * 0.25 * c2 * r\n",
+      "    return p, p * 0.5 * c2 * (1.0 - f / fc)\n", "    return p, p * 0.25 * c2 * (1.0 - f / fc)\n",
       "derivative of the activation-energy rate off by a factor 2",
       "tests/test_optimal.py"),
     M("adjoint.rod-lambda", "_kernels/adjoint.py",
@@ -918,26 +924,88 @@ def _copy_tree(dest: Path) -> None:
 IGNORED: list[str] = []
 
 
+def locate(m: Mutant, root: Path) -> tuple[str | None, str]:
+    """Find the one source file holding ``m.original`` under ``root``.
+
+    The recorded ``m.file`` wins when the snippet occurs there exactly once. When the file is
+    gone or no longer holds the snippet (code moved to another module), every ``.py`` file of
+    the package is searched: the snippet must occur exactly once in exactly one file. Returns
+    ``(file relative to src/hemkit, note)``; ``file`` is None when the mutant is stale (the
+    note then says why: absent, or ambiguous with the places it occurs).
+    """
+    pkg = root / PKG
+    recorded = pkg / m.file
+    if recorded.exists():
+        n = recorded.read_text(encoding="utf-8").count(m.original)
+        if n == 1:
+            return m.file, ""
+        if n > 1:
+            return None, f"original snippet occurs {n} times in {PKG}/{m.file} (expected exactly once)"
+    hits = []
+    for path in sorted(pkg.rglob("*.py")):
+        n = path.read_text(encoding="utf-8").count(m.original)
+        if n:
+            hits.append((path.relative_to(pkg).as_posix(), n))
+    where = f"{PKG}/{m.file} " + ("no longer holds it" if recorded.exists() else "does not exist")
+    if not hits:
+        return None, f"original snippet not found anywhere in {PKG} ({where})"
+    if len(hits) > 1 or hits[0][1] > 1:
+        places = ", ".join(f"{f} x{n}" for f, n in hits)
+        return None, f"original snippet ambiguous ({where}): occurs in {places}"
+    return hits[0][0], f"moved from {m.file}"
+
+
+#: where each mutant's snippet lives in the snapshot: name -> (file or None, note); filled
+#: by ``main`` before anything runs, so the selection and the application agree
+RESOLVED: dict[str, tuple[str | None, str]] = {}
+
+
+def _file(m: Mutant) -> str:
+    return RESOLVED.get(m.name, (m.file, ""))[0] or m.file
+
+
 def _selection(m: Mutant, mode: str) -> list[str]:
     if mode == "all":
         return [f"--ignore={p}" for p in IGNORED]  # the default suite (pyproject deselects 'slow')
     tests = list(m.tests)
     if mode == "full" or not [t for t in tests if t.split("::")[0] not in IGNORED]:
-        tests += [t for t in FILE_TESTS.get(m.file, []) if t not in tests]
+        extra = FILE_TESTS.get(_file(m), []) or FILE_TESTS.get(m.file, [])
+        tests += [t for t in extra if t not in tests]
     return [t for t in tests if t.split("::")[0] not in IGNORED]
 
 
 def _apply(m: Mutant, tree: Path) -> str | None:
     """Write the mutant into ``tree``; None on success, else the reason it is stale."""
-    path = tree / PKG / m.file
-    if not path.exists():
-        return f"{PKG}/{m.file} does not exist"
+    rel, note = locate(m, tree)
+    if rel is None:
+        return note
+    path = tree / PKG / rel
     text = path.read_text(encoding="utf-8")
-    n = text.count(m.original)
-    if n != 1:
-        return f"original snippet occurs {n} times in {PKG}/{m.file} (expected exactly once)"
     path.write_text(text.replace(m.original, m.mutated), encoding="utf-8")
     return None
+
+
+def check(mutants, root: Path) -> int:
+    """Locate every snippet and every named test without running anything; 1 if any is off."""
+    bad = 0
+    for m in mutants:
+        rel, note = locate(m, root)
+        missing = []
+        for t in m.tests:
+            path, _, func = t.partition("::")
+            fp = root / path
+            if not fp.exists():
+                missing.append(f"{path} does not exist")
+            elif func and f"def {func.split('[')[0]}(" not in fp.read_text(encoding="utf-8"):
+                missing.append(f"{t} not defined")
+        status = "stale" if rel is None else ("moved" if note else "ok")
+        if rel is None or missing:
+            bad += 1
+            status = status if rel is None else "tests?"
+        detail = "; ".join([x for x in [note, *missing] if x])
+        print(f"{status:7s} {m.name:38s} {rel or m.file:34s} {detail}")
+    print(f"\n{len(mutants)} mutants: {bad} need updating")
+    return 1 if bad else 0
 
 
 #: process groups of the pytest runs in flight (each its own session), ended on exit
@@ -1028,8 +1096,8 @@ def baseline(mutants, mode: str, timeout: float) -> bool:
 
 def table(outcomes, markdown: bool) -> str:
     """The kill table as plain text or Markdown."""
-    rows = [(o.mutant.name, o.mutant.file, o.status, f"{o.seconds:.0f}", o.detail or o.mutant.equivalent[:60])
-            for o in outcomes]  # fmt: skip
+    rows = [(o.mutant.name, _file(o.mutant), o.status, f"{o.seconds:.0f}",
+             o.detail or o.mutant.equivalent[:60]) for o in outcomes]  # fmt: skip
     head = ("mutant", "file", "status", "s", "killed by / note")
     if markdown:
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -1052,6 +1120,11 @@ def main(argv=None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument(
+        "--check",
+        action="store_true",
+        help="locate every snippet (following moved code) and named test, run nothing",
+    )
     ap.add_argument(
         "--only",
         action="append",
@@ -1087,6 +1160,8 @@ def main(argv=None) -> int:
         if unknown or not mutants:
             print(f"unknown mutant(s): {', '.join(unknown or names)}; see --list", file=sys.stderr)
             return 2
+    if args.check:
+        return check(mutants, ROOT)
     if args.list:
         for m in mutants:
             eq = " [equivalent]" if m.equivalent else ""
@@ -1103,6 +1178,11 @@ def main(argv=None) -> int:
     try:
         _copy_tree(snapshot)
         SOURCE[0] = snapshot
+        RESOLVED.update({m.name: locate(m, snapshot) for m in mutants})
+        for m in mutants:
+            rel, note = RESOLVED[m.name]
+            if rel is not None and note:
+                print(f"{m.name}: snippet found in {rel} ({note})", flush=True)
         return _run_all(args, mutants)
     finally:
         _stop_running()
