@@ -1020,7 +1020,11 @@ MUTANTS = [
       "    s = b.initial_state(temperature=float(ts[0]))\n",
       "    s = b.initial_state(temperature=float(t[0]))\n",
       "SMA start state from the raw (noisy) first temperature instead of the smoothed one",
-      THD, "tests/test_bender.py"),
+      THD, "tests/test_bender.py",
+      equivalent="SmaBender.initial_state(temperature) only stores T in the BenderState; the phase "
+                 "state is the named one ('martensite_plus') whatever T, and step_temperature "
+                 "prescribes the next T and reads only the stress and the HEM state, so every dm "
+                 "is the same (found when writing the test, after the mutant)"),
     M("thermal.record-dt-ignored", "bender.py",
       "    b = nominal if abs(nominal.dt - dt) < 1e-12 else nominal.with_dt(dt)\n", "    b = nominal\n",
       "phase changes computed on the nominal bender's step, not the record's",
