@@ -36,6 +36,7 @@ Exit status: 0 when every mutant is killed or documented as equivalent, 1 otherw
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import shutil
 import signal
@@ -1205,6 +1206,9 @@ def check(mutants, root: Path) -> int:
     return 1 if bad else 0
 
 
+#: pytest options that keep each run in one process when pytest-xdist is installed
+XDIST_OFF = ("-n", "0") if importlib.util.find_spec("xdist") else ()
+
 #: process groups of the pytest runs in flight (each its own session), ended on exit
 RUNNING: set[int] = set()
 
@@ -1223,7 +1227,9 @@ def _pytest(tree: Path, tests: list[str], timeout: float) -> tuple[int | None, s
     env = dict(os.environ)
     env.update(PYTHONPATH=str(tree / "src"), NUMBA_CACHE_DIR=str(tree / ".numba_cache"),
                MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")  # fmt: skip
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider", *tests]
+    # -n 0: pyproject's addopts start xdist workers, and xdist reports a -x stop as an
+    # interruption (exit 2, read as "error"); each mutant is one process (parallelism is -j)
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider", *XDIST_OFF, *tests]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=tree, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)  # fmt: skip
