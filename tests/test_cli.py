@@ -1,8 +1,12 @@
+import contextlib
 import csv
+import io
 import os
 import re
 import subprocess
 import sys
+import traceback
+import warnings
 
 import numpy as np
 import pytest
@@ -11,14 +15,33 @@ ENV = {**os.environ, "PYTHONWARNINGS": "ignore"}
 
 
 def run(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "hemkit.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=ENV,
-        timeout=300,
-    )
+    """``python -m hemkit.cli *args`` in this process: (returncode, stdout, stderr) as a subprocess.
+
+    A process per call cost ~1.5 s CPU of interpreter, import and numba-cache start-up, most of
+    this file's time (issue 22); tests that need a process of their own (signals, concurrent
+    runs, the environment) start one with ``subprocess`` directly.
+    """
+    from hemkit.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the subprocess's PYTHONWARNINGS=ignore
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse, --help, --version
+                code = exc.code if isinstance(exc.code, int) else int(exc.code is not None)
+                if isinstance(exc.code, str):
+                    print(exc.code, file=sys.stderr)
+            except Exception:  # an uncaught error: what the interpreter would print, exit 1
+                traceback.print_exc()
+                code = 1
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 def test_demo_writes_csv_and_pngs(tmp_path):
