@@ -11,18 +11,24 @@ per-mutant timeout and prints a kill table:
 ``timeout``     the tests hung past ``--timeout`` (counted as killed: a hang is detected);
 ``survived``    every selected test passed: a gap in the suite, unless the mutant carries a
                 written equivalence argument (then ``equivalent``);
-``stale``       the original snippet no longer occurs exactly once in the file (the code
-                moved on): update the entry, it is never skipped silently;
+``stale``       the original snippet no longer occurs exactly once in the recorded file
+                nor in exactly one other file of the package (the code changed, or a move
+                left two copies): update the entry, it is never skipped silently;
 ``error``       the tests could not run (collection error, no tests selected).
 
 Usage (from the repository root; never part of the default test run)::
 
     python tools/mutate.py --list
+    python tools/mutate.py --check              # where each snippet and named test is now
     python tools/mutate.py --only cells.quantize-upper-clamp
     python tools/mutate.py                      # all mutants: named tests + the files' tests
     python tools/mutate.py --named-only -j 2    # only each mutant's named tests, 2 at a time
     python tools/mutate.py --all-tests          # the full default suite per mutant (slow)
     python tools/mutate.py --markdown           # table as Markdown (docs/testing.md)
+
+A mutant's ``file`` is where its snippet was written; when that code has moved to another
+module (a file split, a new subpackage) the snippet is looked up in every source file and used
+where it occurs exactly once (``locate``). Absent or ambiguous snippets are ``stale``.
 
 Exit status: 0 when every mutant is killed or documented as equivalent, 1 otherwise.
 """
@@ -30,6 +36,7 @@ Exit status: 0 when every mutant is killed or documented as equivalent, 1 otherw
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import shutil
 import signal
@@ -55,6 +62,13 @@ F90 = "tests/test_ferro90_prestress.py"
 CSV = "tests/test_csv_row_counts.py"
 CO = "tests/test_controllers_oracles.py"
 CAL = "tests/test_calibrate_oracles.py"
+#: issue 22, round 2: the oracle files of the second mutant block
+ORC = "tests/test_solve_tracking_oracles.py"
+POST = "tests/test_posterior_oracles.py"
+PRE = "tests/test_preisach_oracles.py"
+THD = "tests/test_thermal_data_oracles.py"
+TRM = "tests/test_tracking_metrics_oracles.py"
+REO = "tests/test_reorientation_oracles.py"
 
 #: test files exercising each source file; a full run adds them to each mutant's own tests
 FILE_TESTS = {
@@ -100,6 +114,8 @@ FILE_TESTS = {
     "calibrate/dram.py": ["tests/test_calibrate.py", "tests/test_calibrate_oracles.py"],
     "classical/pi.py": ["tests/test_classical.py", "tests/test_classical_oracles.py"],
     "bender.py": ["tests/test_bender.py", "tests/test_bender_oracles.py"],
+    "classical/identify.py": ["tests/test_classical.py"],
+    "classical/preisach.py": ["tests/test_classical.py"],
 }
 
 
@@ -389,12 +405,12 @@ MUTANTS = [
       "tests/test_optimal.py::test_cli_optimize_writes_results_and_rejects_bad_specs"),
     # ---------------------------------------------------------------- optimal control (ch. 6)
     M("adjoint.mu-transpose", "_kernels/adjoint.py",
-      "            mp = (m11 * lp - m10 * lm) * inv_det\n",
-      "            mp = (m11 * lp - m01 * lm) * inv_det\n",
+      "            mp = rates[0, n] * lp + rates[2, n] * lm\n",
+      "            mp = rates[0, n] * lp + rates[1, n] * lm\n",
       "cell adjoint with M^-1 instead of M^-T (first component)",
       "tests/test_optimal.py"),
     M("adjoint.rate-slope", "_kernels/adjoint.py",
-      "    return p, p * 0.5 * c2 * r\n", "    return p, p * 0.25 * c2 * r\n",
+      "    return p, p * 0.5 * c2 * (1.0 - f / fc)\n", "    return p, p * 0.25 * c2 * (1.0 - f / fc)\n",
       "derivative of the activation-energy rate off by a factor 2",
       "tests/test_optimal.py"),
     M("adjoint.rod-lambda", "_kernels/adjoint.py",
@@ -694,7 +710,7 @@ MUTANTS = [
       "adaptation law (5.7) driven by z1 instead of z2",
       "tests/test_adaptive_oracles.py", "tests/test_adaptive.py"),
     M("adaptive_k.prediction-error-sign", "_kernels/adaptive.py",
-      "        e = vxi - (y2 - s[2])  # (5.11)\n", "        e = vxi - (y2 + s[2])  # (5.11)\n",
+      "        e = vxi - (y2 - s[kf])  # (5.11)\n", "        e = vxi - (y2 + s[kf])  # (5.11)\n",
       "prediction error (5.11) with + on the filtered known signal",
       "tests/test_adaptive_oracles.py", "tests/test_adaptive.py"),
     M("adaptive_k.remanence-sign", "_kernels/adaptive.py",
@@ -858,8 +874,8 @@ MUTANTS = [
       "latent heat of the heat balance with the wrong sign",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
     M("bender.heat-record-scale", "bender.py",
-      "    x = c * (data.dt * (h * data.T_inf + gamma * data.current**2) + big_h * data.martensite_change)\n",
-      "    x = data.dt * (h * data.T_inf + gamma * data.current**2) + c * big_h * data.martensite_change\n",
+      "    x = c * (data.dt * (h * data.T_inf + gamma * data.current**2) + big_h * dm)\n",
+      "    x = data.dt * (h * data.T_inf + gamma * data.current**2) + c * big_h * dm\n",
       "heat-balance recursion of the estimator missing 1/(1 + h dt) on the source",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
     M("bender.current-for-temperature-h", "bender.py",
@@ -873,7 +889,7 @@ MUTANTS = [
       "thermocouple noise drawn with the angle sensor's standard deviation",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
     M("bender.laplace-dof", "bender.py",
-      "    s2 = float(r @ r) / (n - 3)\n", "    s2 = float(r @ r) / n\n",
+      "    s2 = float(r @ r) / (n - n_par)\n", "    s2 = float(r @ r) / n\n",
       "heat-balance noise variance without the 3 degrees of freedom of q",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
     M("bender.ar1-inflation-inverted", "bender.py",
@@ -884,6 +900,195 @@ MUTANTS = [
       "        z = norm.ppf(0.975)\n", "        z = norm.ppf(0.95)\n",
       "Laplace 95% interval with the 95% quantile",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
+    # ---------------------------------------------------------------- issue 22, round 2: written
+    # from the source before the tests that target them (optimal tracking, posterior sampling
+    # and prediction, Preisach identification, the bender's thermal data and tracking
+    # figures, SMA reorientation)
+    M("opt.norm-counts-t0", "controllers/optimal.py",
+      "        wt[0] = 0.0\n        wt[-1] += self.final_weight\n", "        wt[-1] += self.final_weight\n",
+      "tracking norm (6.14) counts the error at t = 0 (fixed by y(0), not by the control)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.final-weight-overwrites", "controllers/optimal.py",
+      "        wt[-1] += self.final_weight\n", "        wt[-1] = self.final_weight\n",
+      "final-position weight replaces the last sample's tracking weight instead of adding to it",
+      ORC, "tests/test_optimal.py"),
+    M("opt.avg-unweighted", "controllers/optimal.py",
+      "        avg = w @ err\n", "        avg = err.mean(axis=0)\n",
+      "(6.20) mean error as a plain average over collocation nodes (equal only for 2-point rules)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.var-c1-dropped", "controllers/optimal.py",
+      "            value = self.c1 * na + self.c2 * nv\n", "            value = na + self.c2 * nv\n",
+      "J_var (6.23) without c1 (invisible at the seed's c1 = 1)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.std-norm-of-variance", "controllers/optimal.py",
+      "            ns, gs = self._norm(sd)\n", "            ns, gs = self._norm(var)\n",
+      "J_std takes the norm of the variance instead of the standard deviation",
+      ORC, "tests/test_optimal.py"),
+    M("opt.effort-counts-t0", "controllers/optimal.py",
+      "            eff = math.sqrt(dt * float(np.dot(us[1:], us[1:])))\n",
+      "            eff = math.sqrt(dt * float(np.dot(us, us)))\n",
+      "control effort includes the field at t = 0 (the gradient does not)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.effort-grad-unscaled", "controllers/optimal.py",
+      "effort_grad[1:] = self.effort_weight * dt * us[1:] / eff / FIELD_SCALE",
+      "effort_grad[1:] = self.effort_weight * dt * us[1:] / eff",
+      "effort gradient in 1/(MV/m) instead of 1/(V/m)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.solver-gradient-unscaled", "controllers/optimal.py",
+      "        return r.value / scale, r.gradient * (FIELD_SCALE / scale)\n",
+      "        return r.value / scale, r.gradient / scale\n",
+      "the solver works in MV/m but gets the gradient per V/m (1e6 too small: stops early)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.rate-bound-one-sided", "controllers/optimal.py",
+      "        constraints = (LinearConstraint(D, -rb, rb),)\n",
+      "        constraints = (LinearConstraint(D, -np.inf, rb),)\n",
+      "rate bound only on rising fields",
+      ORC, "tests/test_optimal.py"),
+    M("opt.rate-matrix-per-step", "controllers/optimal.py",
+      "        step = self.horizon / self.n_pieces\n", "        step = self.dt\n",
+      "field rate between pieces divided by the simulation step instead of the piece length",
+      ORC, "tests/test_optimal.py"),
+    M("opt.bounds-unscaled", "controllers/optimal.py",
+      "bounds=[(lo / FIELD_SCALE, hi / FIELD_SCALE)] * ctrl.n_params,",
+      "bounds=[(lo, hi)] * ctrl.n_params,",
+      "field bounds given to the solver in V/m while its variables are MV/m (bounds never active)",
+      ORC, "tests/test_optimal.py"),
+    M("opt.constant-piece-shift", "controllers/optimal.py",
+      "            piece = np.clip((idx - 1) // s, 0, n - 1)\n",
+      "            piece = np.clip(idx // s, 0, n - 1)\n",
+      "piecewise-constant field on [t_k, t_{k+1}) instead of (t_k, t_{k+1}] (implicit Euler uses u_n)",
+      ORC, "tests/test_optimal.py"),
+    M("post.known-sigma-ignored", "calibrate/dram.py",
+      "        if known is not None:\n            r = r / known\n", "",
+      "posterior with known measurement sigma: residuals not whitened (sigma^2 = 1 assumed)",
+      POST, "tests/test_calibrate_bayes.py"),
+    M("post.proposal-scale-not-squared", "calibrate/dram.py",
+      "            cov * 2.38**2 / d,\n", "            cov * 2.38 / d,\n",
+      "proposal covariance scaled by 2.38/d instead of 2.38^2/d",
+      POST, "tests/test_calibrate_bayes.py"),
+    M("post.ar1-whitening-no-sqrt", "calibrate/dram.py",
+      "(r[1:] - rr[1:] * r[:-1]) / np.sqrt(1.0 - rr[1:] ** 2)",
+      "(r[1:] - rr[1:] * r[:-1]) / (1.0 - rr[1:] ** 2)",
+      "AR(1) innovations divided by 1 - rho^2 instead of its square root",
+      POST, "tests/test_calibrate_bayes.py"),
+    M("predict.noise-sd-of-mean-variance", "calibrate/predict.py",
+      "        sd = np.sqrt(posterior.sigma2.reshape(-1, len(posterior.groups))).mean(axis=0)\n",
+      "        sd = np.sqrt(posterior.sigma2.reshape(-1, len(posterior.groups)).mean(axis=0))\n",
+      "prediction noise sqrt(E sigma^2) instead of the documented posterior-mean sd E sigma",
+      POST, "tests/test_calibrate_bayes.py"),
+    M("predict.samples-physical-as-z", "calibrate/predict.py",
+      "    zs = posterior.flat_z\n", "    zs = posterior.flat\n",
+      "physical posterior samples used as scaled variables",
+      POST, "tests/test_calibrate_bayes.py"),
+    M("preisach.thresholds-on-nodes", "classical/preisach.py",
+      "        self._thr = np.ascontiguousarray(lo + (np.arange(self.n_cells) + 0.5) * self.cell_width)\n",
+      "        self._thr = np.ascontiguousarray(lo + (np.arange(self.n_cells) + 1.0) * self.cell_width)\n",
+      "relay thresholds on the cells' upper nodes instead of their centres",
+      PRE, "tests/test_classical.py"),
+    M("identify.free-part-sign", "classical/identify.py",
+      "    coef[free] -= x[a.shape[1] :]\n", "    coef[free] += x[a.shape[1] :]\n",
+      "free coefficient (offset) rebuilt as positive part + negative part",
+      PRE, "tests/test_classical.py"),
+    M("identify.penalty-no-sample-count", "classical/identify.py",
+      "gam.shape[0]))]) * np.sqrt(lam * t)\n",
+      "gam.shape[0]))]) * np.sqrt(lam)\n",
+      "smoothness penalty against the sum (not the mean) of squared residuals",
+      PRE, "tests/test_classical.py"),
+    M("identify.penalty-not-rescaled", "classical/identify.py",
+      "        a = np.vstack([a, penalty / norms])\n", "        a = np.vstack([a, penalty])\n",
+      "penalty rows not divided by the column norms (penalises the scaled coefficients)",
+      PRE, "tests/test_classical.py"),
+    M("identify.difference-one-direction", "classical/identify.py",
+      "        for a, b in ((i + 1, j), (i, j + 1)):\n", "        for a, b in ((i + 1, j),):\n",
+      "smoothness differences only along alpha, not along beta",
+      PRE, "tests/test_classical.py"),
+    M("identify.forc-penalty-record-length", "classical/identify.py",
+      "* np.sqrt(lam * idx.size)", "* np.sqrt(lam * u.size)",
+      "FORC penalty scaled by the record length instead of the fitted samples",
+      PRE, "tests/test_classical.py"),
+    M("identify.rms-includes-skipped", "classical/identify.py",
+      "    resid = (pred - y)[skip:]\n", "    resid = pred - y\n",
+      "reported rms includes the skipped leading samples",
+      PRE, "tests/test_classical.py"),
+    M("thermal.pad-order", "bender.py",
+      'np.pad(t, (w // 2, w - 1 - w // 2), mode="edge")', 'np.pad(t, (w - 1 - w // 2, w // 2), mode="edge")',
+      "moving-average window shifted by one sample for an even width",
+      THD, "tests/test_bender.py"),
+    M("thermal.pad-reflect", "bender.py",
+      'np.pad(t, (w // 2, w - 1 - w // 2), mode="edge")',
+      'np.pad(t, (w // 2, w - 1 - w // 2), mode="reflect")',
+      "ends of the smoothed temperature padded by reflection, not the end value",
+      THD, "tests/test_bender.py"),
+    M("thermal.initial-state-raw", "bender.py",
+      "    s = bender.initial_state(temperature=float(temps[0]))\n",
+      "    s = bender.initial_state()\n",
+      "SMA start state at T_inf instead of the first (smoothed) temperature (re-pointed after "
+      "sma's replay helper, 2026-12-18)",
+      THD, "tests/test_bender.py",
+      equivalent="SmaBender.initial_state(temperature) only stores T in the BenderState; the phase "
+                 "state is the named one ('martensite_plus') whatever T, and step_temperature "
+                 "prescribes the next T and reads only the stress and the HEM state, so every dm "
+                 "is the same (found when writing the test, after the mutant)"),
+    M("thermal.record-dt-ignored", "bender.py",
+      "    b = nominal if abs(nominal.dt - dt) < 1e-12 else nominal.with_dt(dt)\n", "    b = nominal\n",
+      "phase changes computed on the nominal bender's step, not the record's",
+      THD, "tests/test_bender.py"),
+    M("metrics.rms-is-std", "bender.py",
+      "        float(np.sqrt(np.mean(e * e))),\n", "        float(np.std(e)),\n",
+      "rms tracking error without the mean error (a constant offset disappears)",
+      TRM, "tests/test_bender.py"),
+    M("metrics.max-one-sided", "bender.py",
+      "        float(np.max(np.abs(e))),\n", "        float(np.max(e)),\n",
+      "max error only above the reference",
+      TRM, "tests/test_bender.py"),
+    M("metrics.jump-index", "bender.py",
+      "    jumps = np.flatnonzero(np.abs(np.diff(r)) > 1.0) + 1\n",
+      "    jumps = np.flatnonzero(np.abs(np.diff(r)) > 1.0)\n",
+      "reference edges located one sample early (the old level)",
+      TRM, "tests/test_bender.py"),
+    M("metrics.segment-to-end", "bender.py",
+      "        end = jumps[i + 1] if i + 1 < jumps.size else t.size\n", "        end = t.size\n",
+      "overshoot searched to the end of the run instead of to the next edge",
+      TRM, "tests/test_bender.py"),
+    M("metrics.bound-one-sided", "bender.py",
+      "np.mean(np.abs(d[ok]) > b[ok])", "np.mean(d[ok] > b[ok])",
+      "bound exceedance counted only for a positive uncertain term",
+      TRM, "tests/test_bender.py"),
+    M("metrics.bound-counts-idle-samples", "bender.py",
+      "np.mean(np.abs(d[ok]) > b[ok])", "np.sum(np.abs(d[ok]) > b[ok]) / d.size",
+      "bound exceedance per sample of the run instead of per controller sample",
+      TRM, "tests/test_bender.py"),
+    M("metrics.window-strict", "bender.py",
+      "    m = t >= t_start\n", "    m = t > t_start\n",
+      "error window leaves out the sample at t_start",
+      TRM, "tests/test_bender.py"),
+    M("sma.reo-force-kappa", "_kernels/sma.py",
+      "    f_pm = -(1.0 + kappa) * eps_t * s_e\n", "    f_pm = -2.0 * eps_t * s_e\n",
+      "M+ -> M- driving force without the asymmetry (right at kappa = 1 only)",
+      REO, "tests/test_sma.py"),
+    M("sma.reo-critical-no-kappa", "_kernels/sma.py",
+      "    fc_r = (1.0 + kappa) * reo_ratio * fc\n", "    fc_r = 2.0 * reo_ratio * fc\n",
+      "reorientation critical force without the asymmetry (right at kappa = 1 only)",
+      REO, "tests/test_sma.py"),
+    M("sma.reo-direction", "_kernels/sma.py",
+      "        switch_rate(law, f_pm, fc_r, inv_tau, gamma),\n"
+      "        switch_rate(law, -f_pm, fc_r, inv_tau, gamma),\n",
+      "        switch_rate(law, -f_pm, fc_r, inv_tau, gamma),\n"
+      "        switch_rate(law, f_pm, fc_r, inv_tau, gamma),\n",
+      "p_{+-} and p_{-+} swapped (reorientation against the stress)",
+      REO, "tests/test_sma.py"),
+    M("sma.gamma-at-t0", "_kernels/sma.py",
+      "    gamma = volume / (BOLTZMANN * temp)\n", "    gamma = volume / (BOLTZMANN * t0)\n",
+      "activation gamma = V/(k_B T) at the reference temperature instead of the current one",
+      REO, "tests/test_sma.py"),
+    M("sma.detwin-one-way", "_kernels/sma.py",
+      "    a33 = 1.0 + h * (p_ta + p_pm + p_mp + p_at)\n", "    a33 = 1.0 + h * (p_ta + p_mp + p_at)\n",
+      "twinned martensite leaves only towards M+ in its own row",
+      REO, "tests/test_sma.py"),
+    M("sma.nucleation-kappa", "_kernels/sma.py",
+      "    d = w_p - kappa * w_m\n", "    d = w_p - w_m\n",
+      "favoured-variant share without the strain ratio kappa",
+      REO, "tests/test_sma.py"),
 ]
 # fmt: on
 
@@ -920,27 +1125,92 @@ def _copy_tree(dest: Path) -> None:
 IGNORED: list[str] = []
 
 
+def locate(m: Mutant, root: Path) -> tuple[str | None, str]:
+    """Find the one source file holding ``m.original`` under ``root``.
+
+    The recorded ``m.file`` wins when the snippet occurs there exactly once. When the file is
+    gone or no longer holds the snippet (code moved to another module), every ``.py`` file of
+    the package is searched: the snippet must occur exactly once in exactly one file. Returns
+    ``(file relative to src/hemkit, note)``; ``file`` is None when the mutant is stale (the
+    note then says why: absent, or ambiguous with the places it occurs).
+    """
+    pkg = root / PKG
+    recorded = pkg / m.file
+    if recorded.exists():
+        n = recorded.read_text(encoding="utf-8").count(m.original)
+        if n == 1:
+            return m.file, ""
+        if n > 1:
+            return None, f"original snippet occurs {n} times in {PKG}/{m.file} (expected exactly once)"
+    hits = []
+    for path in sorted(pkg.rglob("*.py")):
+        n = path.read_text(encoding="utf-8").count(m.original)
+        if n:
+            hits.append((path.relative_to(pkg).as_posix(), n))
+    where = f"{PKG}/{m.file} " + ("no longer holds it" if recorded.exists() else "does not exist")
+    if not hits:
+        return None, f"original snippet not found anywhere in {PKG} ({where})"
+    if len(hits) > 1 or hits[0][1] > 1:
+        places = ", ".join(f"{f} x{n}" for f, n in hits)
+        return None, f"original snippet ambiguous ({where}): occurs in {places}"
+    return hits[0][0], f"moved from {m.file}"
+
+
+#: where each mutant's snippet lives in the snapshot: name -> (file or None, note); filled
+#: by ``main`` before anything runs, so the selection and the application agree
+RESOLVED: dict[str, tuple[str | None, str]] = {}
+
+
+def _file(m: Mutant) -> str:
+    return RESOLVED.get(m.name, (m.file, ""))[0] or m.file
+
+
 def _selection(m: Mutant, mode: str) -> list[str]:
     if mode == "all":
         return [f"--ignore={p}" for p in IGNORED]  # the default suite (pyproject deselects 'slow')
     tests = list(m.tests)
     if mode == "full" or not [t for t in tests if t.split("::")[0] not in IGNORED]:
-        tests += [t for t in FILE_TESTS.get(m.file, []) if t not in tests]
+        extra = FILE_TESTS.get(_file(m), []) or FILE_TESTS.get(m.file, [])
+        tests += [t for t in extra if t not in tests]
     return [t for t in tests if t.split("::")[0] not in IGNORED]
 
 
 def _apply(m: Mutant, tree: Path) -> str | None:
     """Write the mutant into ``tree``; None on success, else the reason it is stale."""
-    path = tree / PKG / m.file
-    if not path.exists():
-        return f"{PKG}/{m.file} does not exist"
+    rel, note = locate(m, tree)
+    if rel is None:
+        return note
+    path = tree / PKG / rel
     text = path.read_text(encoding="utf-8")
-    n = text.count(m.original)
-    if n != 1:
-        return f"original snippet occurs {n} times in {PKG}/{m.file} (expected exactly once)"
     path.write_text(text.replace(m.original, m.mutated), encoding="utf-8")
     return None
 
+
+def check(mutants, root: Path) -> int:
+    """Locate every snippet and every named test without running anything; 1 if any is off."""
+    bad = 0
+    for m in mutants:
+        rel, note = locate(m, root)
+        missing = []
+        for t in m.tests:
+            path, _, func = t.partition("::")
+            fp = root / path
+            if not fp.exists():
+                missing.append(f"{path} does not exist")
+            elif func and f"def {func.split('[')[0]}(" not in fp.read_text(encoding="utf-8"):
+                missing.append(f"{t} not defined")
+        status = "stale" if rel is None else ("moved" if note else "ok")
+        if rel is None or missing:
+            bad += 1
+            status = status if rel is None else "tests?"
+        detail = "; ".join([x for x in [note, *missing] if x])
+        print(f"{status:7s} {m.name:38s} {rel or m.file:34s} {detail}")
+    print(f"\n{len(mutants)} mutants: {bad} need updating")
+    return 1 if bad else 0
+
+
+#: pytest options that keep each run in one process when pytest-xdist is installed
+XDIST_OFF = ("-n", "0") if importlib.util.find_spec("xdist") else ()
 
 #: process groups of the pytest runs in flight (each its own session), ended on exit
 RUNNING: set[int] = set()
@@ -960,7 +1230,9 @@ def _pytest(tree: Path, tests: list[str], timeout: float) -> tuple[int | None, s
     env = dict(os.environ)
     env.update(PYTHONPATH=str(tree / "src"), NUMBA_CACHE_DIR=str(tree / ".numba_cache"),
                MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")  # fmt: skip
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider", *tests]
+    # -n 0: pyproject's addopts start xdist workers, and xdist reports a -x stop as an
+    # interruption (exit 2, read as "error"); each mutant is one process (parallelism is -j)
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider", *XDIST_OFF, *tests]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=tree, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)  # fmt: skip
@@ -1030,8 +1302,8 @@ def baseline(mutants, mode: str, timeout: float) -> bool:
 
 def table(outcomes, markdown: bool) -> str:
     """The kill table as plain text or Markdown."""
-    rows = [(o.mutant.name, o.mutant.file, o.status, f"{o.seconds:.0f}", o.detail or o.mutant.equivalent[:60])
-            for o in outcomes]  # fmt: skip
+    rows = [(o.mutant.name, _file(o.mutant), o.status, f"{o.seconds:.0f}",
+             o.detail or o.mutant.equivalent[:60]) for o in outcomes]  # fmt: skip
     head = ("mutant", "file", "status", "s", "killed by / note")
     if markdown:
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -1054,6 +1326,11 @@ def main(argv=None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument(
+        "--check",
+        action="store_true",
+        help="locate every snippet (following moved code) and named test, run nothing",
+    )
     ap.add_argument(
         "--only",
         action="append",
@@ -1089,6 +1366,8 @@ def main(argv=None) -> int:
         if unknown or not mutants:
             print(f"unknown mutant(s): {', '.join(unknown or names)}; see --list", file=sys.stderr)
             return 2
+    if args.check:
+        return check(mutants, ROOT)
     if args.list:
         for m in mutants:
             eq = " [equivalent]" if m.equivalent else ""
@@ -1105,6 +1384,11 @@ def main(argv=None) -> int:
     try:
         _copy_tree(snapshot)
         SOURCE[0] = snapshot
+        RESOLVED.update({m.name: locate(m, snapshot) for m in mutants})
+        for m in mutants:
+            rel, note = RESOLVED[m.name]
+            if rel is not None and note:
+                print(f"{m.name}: snippet found in {rel} ({note})", flush=True)
         return _run_all(args, mutants)
     finally:
         _stop_running()
