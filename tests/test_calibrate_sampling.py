@@ -104,6 +104,35 @@ def test_ctrl_c_stops_threaded_chains_long_before_they_end(linear_fit):
     assert threading.active_count() <= 2  # no worker left running (pytest may hold one more)
 
 
+def test_ctrl_c_swallowed_by_a_finalizer_still_stops_the_chains(linear_fit, monkeypatch):
+    """A KeyboardInterrupt raised inside a finalizer is discarded by Python ("Exception
+    ignored"); the wait loop must still stop the chains from the recorded interrupt."""
+    import concurrent.futures as cf
+
+    real_wait = cf.wait
+
+    def swallowing_wait(*a, **k):  # the interrupt lands in code that discards it
+        try:
+            return real_wait(*a, **k)
+        except KeyboardInterrupt:
+            return set(), set(a[0])
+
+    monkeypatch.setattr(cf, "wait", swallowing_wait)
+    done = []
+
+    def progress(i, n):
+        done.append(i)
+        if len(done) == 1:
+            _thread.interrupt_main()
+
+    with pytest.raises(KeyboardInterrupt):
+        sample_posterior(linear_fit, 100000, chains=2, progress=progress, seed=2)
+    assert max(done) < 100000 // 10
+    import signal
+
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+
+
 def _ar1(rng, n, rho, sd):
     e = np.empty(n)
     e[0] = sd * rng.standard_normal()

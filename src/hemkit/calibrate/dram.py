@@ -344,17 +344,38 @@ def _run_interruptible(one, chains, stop):
     ``ThreadPoolExecutor.__exit__`` would wait for every chain to finish (33 s at 8,000
     samples in issue 29): wait in short slices instead, and on KeyboardInterrupt set the
     flag, wait for the workers (each checks it every STOP_CHECK samples) and re-raise.
+
+    The SIGINT handler is wrapped for the wait so that the interrupt is also *recorded*: the
+    KeyboardInterrupt a handler raises lands wherever the main thread is, and inside a
+    finalizer or GC callback Python reports it as "Exception ignored" and discards it (seen
+    in a long test session: the chains then ran to their end). The wait loop re-raises a
+    recorded interrupt. A handler that is not callable (SIG_IGN, SIG_DFL) is left alone.
     """
+    import signal
+    import threading
     from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 
     from ..uq.executors import default_workers
 
+    interrupted = []
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        handler = signal.getsignal(signal.SIGINT)
+        if callable(handler):
+
+            def record(signum, frame):
+                interrupted.append(signum)
+                handler(signum, frame)  # Python's default raises KeyboardInterrupt
+
+            previous = signal.signal(signal.SIGINT, record)
     pool = ThreadPoolExecutor(max_workers=min(default_workers(), chains))
     futures = [pool.submit(one, k, stop) for k in range(chains)]
     try:
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.1, return_when=FIRST_EXCEPTION)
+            if interrupted:  # raised and swallowed somewhere: raise it here
+                raise KeyboardInterrupt
             for f in done:
                 if f.exception() is not None:
                     stop.set()
@@ -364,6 +385,8 @@ def _run_interruptible(one, chains, stop):
         stop.set()
         raise
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
         pool.shutdown(wait=True, cancel_futures=True)
 
 
