@@ -25,6 +25,7 @@ __all__ = [
     "ThermalData",
     "ThermalPosterior",
     "estimate_heat_balance",
+    "fit_heat_balance",
     "heat_balance_temperature",
     "prepare_thermal_data",
     "thermal_residuals",
@@ -95,6 +96,7 @@ def prepare_thermal_data(
     smooth: int = 9,
     oracle: bool = False,
     sensitivity: bool = True,
+    driving_temperature=None,
 ) -> ThermalData:
     """Phase changes of a record: the nominal bender driven by the measured temperature.
 
@@ -108,8 +110,11 @@ def prepare_thermal_data(
     and stores the quadratic in delta through the three replays, so the estimator can fit an
     offset delta of the temperature that drives the nominal HEM (errors in F: a T0 error of
     the wire, the smoothing).
-    ``oracle=True`` uses the hidden plant's m(t) instead (simulation only: with it the
-    estimation model is exact, which checks the estimator's statistics).
+    ``driving_temperature`` [K] (one per sample) drives the nominal HEM instead of the
+    smoothed record: :func:`fit_heat_balance` passes the fitted model temperature, which
+    carries no thermocouple noise. ``oracle=True`` uses the hidden plant's m(t) instead
+    (simulation only: with it the estimation model is exact, which checks the estimator's
+    statistics).
 
     Raises
     ------
@@ -124,8 +129,13 @@ def prepare_thermal_data(
             raise ParameterError("oracle=True needs a record with true_martensite (a simulated record)")
         dm = np.r_[0.0, np.diff(record.true_martensite)]
         return ThermalData(dt, current, t, dm, nominal.thermal.T_inf)
-    w = check_int("smooth", smooth)
-    ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    if driving_temperature is None:
+        w = check_int("smooth", smooth)
+        ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    else:
+        ts = as_finite_array("driving_temperature", driving_temperature, ndim=1)
+        if ts.shape != t.shape:
+            raise ParameterError(f"driving_temperature must have shape {t.shape}, got {ts.shape}")
     b = nominal if abs(nominal.dt - dt) < 1e-12 else nominal.with_dt(dt)
     dm = np.r_[0.0, np.diff(_replay_martensite(b, ts))]
     sens = curv = None
@@ -349,3 +359,48 @@ def estimate_heat_balance(
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
     mean, iv, c3, off = _summary(chain.mean(axis=0), iv, np.atleast_2d(np.cov(chain.T)), n_par)
     return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off)
+
+
+def fit_heat_balance(records, nominal: SmaBender, q0, *, smooth: int = 9, **estimate) -> ThermalPosterior:
+    """Estimate (h, H, gamma) from records, F from the nominal HEM driven by the fitted temperature.
+
+    Two passes: F from the HEM driven by the smoothed records (:func:`prepare_thermal_data`),
+    a fit (:func:`estimate_heat_balance` with ``estimate``); then F again, from the HEM driven
+    by that fit's model temperature, and the final fit.
+
+    Parameters
+    ----------
+    records : ThermalRecord or list of ThermalRecord
+    nominal : SmaBender
+        The bender the controller believes in (its material drives F).
+    q0 : array_like, shape (3,)
+        Starting (h, H, gamma).
+    smooth : int
+        Moving-average width [samples] of the first pass.
+    **estimate
+        Passed to :func:`estimate_heat_balance` (``sampler``, ``n_samples``, ``burn``, ``seed``).
+
+    Returns
+    -------
+    ThermalPosterior
+
+    Notes
+    -----
+    Errors in variables. F is a regressor of the heat balance computed from a noisy
+    temperature: the smoothed thermocouple noise (0.3 K / sqrt(9) = 0.1 K here) moves the
+    replayed transformation, and least squares with an error in the regressor attenuates its
+    coefficient H (regression dilution; in the generated experiments of
+    examples/bender_coverage_study.py H came out about one standard deviation low with the
+    smoothed record). The model temperature of the first fit estimates the true temperature
+    without that noise (its error is the fit's, a smooth O(0.05 K)), so the second pass's F
+    carries no thermocouple noise.
+    """
+    items = list(records) if isinstance(records, list | tuple) else [records]
+    first = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
+    post = estimate_heat_balance(first, q0, **estimate)
+    q = np.r_[post.mean, post.temperature_offset[0]]
+    second = [
+        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d))
+        for r, d in zip(items, first, strict=True)
+    ]
+    return estimate_heat_balance(second, q0, **estimate)

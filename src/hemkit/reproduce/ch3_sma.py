@@ -38,16 +38,21 @@ DEADBAND_RATES = (10.0, 5.0)
 def _inner_loop_path(cyc, band, n):
     """A temperature path with inner loops inside the band of the thermal cycle ``(cyc, band)``.
 
-    Full heating, then partial cooling and heating between the 50 % points of the two branches
-    (each reversal inside the band), then complete cooling and heating.
+    Every reversal lies on a major branch, where the strain moves (a reversal inside the flat
+    band would only draw a line): heat to where the major heating branch has recovered 60 %
+    of the strain, cool to where the cooling branch is 40 % recovered, heat to 80 %, cool to
+    20 %, then complete heating and cooling.
     """
     half = cyc.size // 2
-    mid = 0.5 * (band.max() + band.min())
-    t_heat = float(np.interp(mid, band[:half][::-1], cyc[:half][::-1]))  # strain falls on heating
-    t_cool = float(np.interp(mid, band[half:], cyc[half:]))
-    w = t_heat - t_cool
-    knots = [cyc.min(), cyc.max(), t_cool - 0.1 * w, t_heat - 0.2 * w, t_cool + 0.15 * w, t_heat - 0.35 * w,
-             cyc.min(), cyc.max()]  # fmt: skip
+    hi, lo = band.max(), band.min()
+
+    def heating(f):  # T on the heating branch with a fraction f of the strain recovered
+        return float(np.interp(hi - f * (hi - lo), band[:half][::-1], cyc[:half][::-1]))
+
+    def cooling(f):  # T on the cooling branch with a fraction f still recovered
+        return float(np.interp(hi - f * (hi - lo), band[half:], cyc[half:]))
+
+    knots = [cyc.min(), heating(0.6), cooling(0.4), heating(0.8), cooling(0.2), cyc.max(), cyc.min()]
     return np.interp(np.linspace(0.0, 1.0, n), np.linspace(0.0, 1.0, len(knots)), knots)
 
 
