@@ -47,7 +47,7 @@ def _surface_sign_changes(resp) -> str:
 @lru_cache(maxsize=2)
 def _bender_campaign(fast: bool):
     """Estimation, PI tuning and the nine closed-loop runs of sec. 4.5 (cached per mode)."""
-    from ..calibrate.thermal import estimate_heat_balance, prepare_thermal_data
+    from ..calibrate.thermal import fit_heat_balance
     from ..controllers import (
         BenderSlidingModeController,
         TemperatureObserver,
@@ -68,11 +68,8 @@ def _bender_campaign(fast: bool):
         ex.thermal_record(current=b["record_current"], heat_time=heat, cool_time=heat, stream=i)
         for i in range(n_rec)
     ]
-    post = estimate_heat_balance(
-        [prepare_thermal_data(r, ex.nominal) for r in recs],
-        ex.nominal.thermal.as_array(),
-        n_samples=2000 if fast else 10000,
-        seed=b["seed"],
+    post = fit_heat_balance(
+        recs, ex.nominal, ex.nominal.thermal.as_array(), n_samples=2000 if fast else 10000, seed=b["seed"]
     )
     nominal_thermal = post.heat_balance(ex.nominal.thermal.T_inf)
     duration = 11.0 if fast else 30.0
@@ -184,14 +181,10 @@ def fig_4_6_densities(out, fast):
         f"cover {n_cov} of 3 true values ("
         + ", ".join(f"{n} {'in' if cov[i] else 'OUT'}" for i, n in enumerate(post.names))
         + ")"
-        + (
-            ". The seed prints no densities' numbers to compare."
-            if n_cov == 3
-            else ": the latent-heat input F comes from the nominal HEM driven by the measured temperature, "
-            f"and the true wire's T0 is {ex.settings.reference_temperature_error:g} K off, so the model "
-            "error exceeds what the noise-based intervals allow for. The seed prints no densities' numbers "
-            "to compare."
-        )
+        + f". F comes from the nominal HEM with a fitted offset of the temperature driving it "
+        f"(errors in F; the true wire's T0 is {ex.settings.reference_temperature_error:g} K off): "
+        f"delta = {post.temperature_offset[0]:+.2f} K [{post.temperature_offset[1]:+.2f}, "
+        f"{post.temperature_offset[2]:+.2f}]. The seed prints no densities' numbers to compare."
     )
     return ReportItem(
         "ch4_bender_densities",
@@ -300,7 +293,7 @@ def figs_4_7_4_8_tracking(out, fast):
 
 def bender_bound_coverage(out, fast):
     """Repeated generated experiments: interval coverage and how often the bound is exceeded."""
-    from ..calibrate.thermal import estimate_heat_balance, prepare_thermal_data
+    from ..calibrate.thermal import estimate_heat_balance, fit_heat_balance, prepare_thermal_data
     from ..controllers import BenderSlidingModeController, TemperatureObserver, observer_gain_limit
     from ..loops.bender import make_experiment, sine_reference
     from ..loops.bender import tracking_metrics as metrics
@@ -314,7 +307,7 @@ def bender_bound_coverage(out, fast):
         rec = ex.thermal_record(current=BENDER["record_current"], heat_time=heat, cool_time=heat)
         q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
         kw = {"n_samples": 2000 if fast else 5000, "seed": seed}
-        post = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        post = fit_heat_balance(rec, ex.nominal, q0, **kw)
         orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
         cover_model.append(post.covers(truth))
         cover_oracle.append(orc.covers(truth))
