@@ -6,8 +6,10 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 12 s cooling run at 0.35 A (16x16 grid, 100 Hz, 0.3 K thermocouple noise) and estimates
 (h, H, gamma) twice:
 
-- ``model``: F from the nominal HEM driven by the measured temperature, with the fitted
-  offset delta of that temperature (``prepare_thermal_data``'s sensitivity replays);
+- ``model``: F from the nominal HEM, with the fitted offset delta of the temperature that
+  drives it, in two passes (``fit_heat_balance``: smoothed record, then the first fit's
+  model temperature);
+- ``one pass``: the same with only the first pass (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
 Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv]``
@@ -23,7 +25,7 @@ import time
 import numpy as np
 from scipy.stats import beta
 
-from hemkit.calibrate.thermal import estimate_heat_balance, prepare_thermal_data
+from hemkit.calibrate.thermal import estimate_heat_balance, fit_heat_balance, prepare_thermal_data
 from hemkit.loops.bender import make_experiment
 
 
@@ -35,33 +37,41 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
 
 
 def main(n: int = 50, sampler: str = "laplace", csv: str | None = None) -> dict:
-    rows, model, oracle = [], [], []
+    rows, model, single, oracle = [], [], [], []
     for seed in range(100, 100 + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
         rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
         q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
         kw = {"sampler": sampler, "n_samples": 5000, "seed": seed}
-        post = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        one = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        post = fit_heat_balance(rec, ex.nominal, q0, first=one, **kw)
         orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
+        single.append(one.covers(truth))
         model.append(post.covers(truth))
         oracle.append(orc.covers(truth))
         z = (post.mean - truth) / (post.half_widths / 1.96)
-        rows.append([seed, *post.covers(truth), *orc.covers(truth), *z, post.temperature_offset[0]])
+        z1 = (one.mean - truth) / (one.half_widths / 1.96)
+        rows.append([seed, *post.covers(truth), *orc.covers(truth), *one.covers(truth), *z, *z1,
+                     post.temperature_offset[0]])  # fmt: skip
         print(
-            f"seed {seed}: covers {post.covers(truth).astype(int)} (oracle {orc.covers(truth).astype(int)}), "
-            f"z {np.round(z, 2)}, delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
+            f"seed {seed}: covers {post.covers(truth).astype(int)} "
+            f"(one pass {one.covers(truth).astype(int)}, "
+            f"oracle {orc.covers(truth).astype(int)}), z {np.round(z, 2)} (one pass {np.round(z1, 2)}), "
+            f"delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
             flush=True,
         )
     out = {}
-    for name, cov in (("model", np.array(model)), ("oracle", np.array(oracle))):
+    for name, cov in (("two passes", np.array(model)), ("one pass", np.array(single)),
+                      ("oracle", np.array(oracle))):  # fmt: skip
         k = cov.sum(axis=0)
         out[name] = k / n
         names = ("h", "H", "gamma")
         cis = ", ".join(f"{p} {kk}/{n} {clopper_pearson(int(kk), n)}" for p, kk in zip(names, k, strict=True))
         print(f"{name}: {cis}")
     if csv:
-        head = "seed,h,H,gamma,h_oracle,H_oracle,gamma_oracle,z_h,z_H,z_gamma,delta_K"
+        head = ("seed,h,H,gamma,h_oracle,H_oracle,gamma_oracle,h_one,H_one,gamma_one,z_h,z_H,z_gamma,"
+                "z1_h,z1_H,z1_gamma,delta_K")
         np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=head, comments="", fmt="%.6g")
     return out
 

@@ -474,6 +474,10 @@ def test_replaying_the_recorded_temperature_gives_the_plants_phase_change():
     o = prepare_thermal_data(rec, ex.nominal, oracle=True)
     assert np.abs(o.martensite_change).max() > 0.01  # the record transforms
     assert_allclose(d.martensite_change, o.martensite_change, rtol=0, atol=1e-9)
+    given = prepare_thermal_data(rec, ex.nominal, driving_temperature=rec.temperature, sensitivity=False)
+    assert_allclose(given.martensite_change, o.martensite_change, rtol=0, atol=1e-9)
+    with pytest.raises(ParameterError, match="driving_temperature must have shape"):
+        prepare_thermal_data(rec, ex.nominal, driving_temperature=rec.temperature[1:])
 
 
 def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
@@ -495,3 +499,23 @@ def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
     assert abs(fitted.temperature_offset[0] + 1.0) < 0.05
     assert_allclose(fitted.mean, truth, rtol=2e-3)
     assert abs(plain.mean[1] / truth[1] - 1) > 0.01
+
+
+@pytest.mark.slow
+def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F():
+    """Issue 23: with F from the nominal HEM (not the plant's) the 95 % intervals still cover.
+
+    30 generated experiments (seeds 200-229, the preset's 16x16 grid at 100 Hz, one 12 s + 12 s
+    record each: the set-up of examples/bender_coverage_study.py on other seeds). Each
+    parameter must be covered in >= 27 of 30: P(>= 27 | true coverage 0.75) = 0.037, so a
+    75 % method fails; a 95 % method passes with probability 0.94.
+    """
+    covered = np.zeros(3, dtype=int)
+    for seed in range(200, 230):
+        ex = make_experiment(seed=seed)
+        rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
+        post = estimate_heat_balance(
+            prepare_thermal_data(rec, ex.nominal), ex.nominal.thermal.as_array(), sampler="laplace"
+        )
+        covered += post.covers(ex.true_thermal.as_array())
+    assert (covered >= 27).all(), covered

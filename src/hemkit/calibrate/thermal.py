@@ -361,7 +361,9 @@ def estimate_heat_balance(
     return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off)
 
 
-def fit_heat_balance(records, nominal: SmaBender, q0, *, smooth: int = 9, **estimate) -> ThermalPosterior:
+def fit_heat_balance(
+    records, nominal: SmaBender, q0, *, smooth: int = 9, first: ThermalPosterior | None = None, **estimate
+) -> ThermalPosterior:
     """Estimate (h, H, gamma) from records, F from the nominal HEM driven by the fitted temperature.
 
     Two passes: F from the HEM driven by the smoothed records (:func:`prepare_thermal_data`),
@@ -377,6 +379,9 @@ def fit_heat_balance(records, nominal: SmaBender, q0, *, smooth: int = 9, **esti
         Starting (h, H, gamma).
     smooth : int
         Moving-average width [samples] of the first pass.
+    first : ThermalPosterior, optional
+        The first pass's estimate if already computed (from these records prepared with
+        ``smooth``); it is not recomputed.
     **estimate
         Passed to :func:`estimate_heat_balance` (``sampler``, ``n_samples``, ``burn``, ``seed``).
 
@@ -396,11 +401,13 @@ def fit_heat_balance(records, nominal: SmaBender, q0, *, smooth: int = 9, **esti
     carries no thermocouple noise.
     """
     items = list(records) if isinstance(records, list | tuple) else [records]
-    first = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
-    post = estimate_heat_balance(first, q0, **estimate)
+    prepared = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
+    post = estimate_heat_balance(prepared, q0, **estimate) if first is None else first
+    if post.temperature_offset is None:
+        raise ParameterError("the first pass must fit the temperature offset (sensitivity=True)")
     q = np.r_[post.mean, post.temperature_offset[0]]
     second = [
         prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d))
-        for r, d in zip(items, first, strict=True)
+        for r, d in zip(items, prepared, strict=True)
     ]
     return estimate_heat_balance(second, q0, **estimate)
