@@ -12,8 +12,8 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 - ``one pass``: the same with only the first pass (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
-Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv]``
-(defaults 50, laplace, no CSV). Prints one line per experiment and the coverage with a
+Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed]``
+(defaults 50, laplace, no CSV, seeds from 100). Prints one line per experiment and the coverage with a
 Clopper-Pearson 95 % interval. docs/sma-bender.md sec. 4 quotes its output.
 """
 
@@ -36,9 +36,9 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def main(n: int = 50, sampler: str = "laplace", csv: str | None = None) -> dict:
+def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100) -> dict:
     rows, model, single, oracle = [], [], [], []
-    for seed in range(100, 100 + n):
+    for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
         rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
@@ -78,4 +78,5 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None) -> dict:
 
 if __name__ == "__main__":
     a = sys.argv[1:]
-    main(int(a[0]) if a else 50, a[1] if len(a) > 1 else "laplace", a[2] if len(a) > 2 else None)
+    main(int(a[0]) if a else 50, a[1] if len(a) > 1 else "laplace", a[2] if len(a) > 2 else None,
+         int(a[3]) if len(a) > 3 else 100)  # fmt: skip
