@@ -293,20 +293,15 @@ def estimate_heat_balance(
 
     Notes
     -----
-    Errors in F. F comes from the nominal HEM driven by the measured temperature, so it is
-    wrong where the nominal material is (the wire's T0, unknown to the controller, shifts
-    every transformation temperature) and where the smoothed record is. To first order a
-    T0 error d shifts the temperature at which the nominal HEM transforms, m_true(t) =
-    m_nominal(T(t) + delta) with delta = -d, so when every record carries
-    ``martensite_sensitivity`` the estimate is of (h, H, gamma, delta) with
-    dm = dm_nominal + delta d(dm)/d(delta) (errors-in-variables: the error in the input F
-    is a parameter of the likelihood, and the reported intervals of (h, H, gamma) are
-    marginal over it). A zero-mean error in the temperature that drives F does not vanish
-    with delta: it enters the residual as H (dm/dT) times the smoothed noise, correlated
-    over the smoothing window. The residuals are therefore treated as AR(1) with their
-    lag-1 autocorrelation rho: the effective number of observations is n (1 - rho)/(1 + rho),
-    so both the Laplace covariance and the sampled likelihood (SS and n divided by
-    (1 + rho)/(1 - rho)) are widened by that factor.
+    Errors in F (F comes from the nominal HEM, not from the plant). A T0 error d of the wire
+    shifts the nominal transformation, m_true(t) = m_nominal(T(t) + delta) with delta = -d to
+    first order, so when every record carries ``martensite_sensitivity`` the estimate is of
+    (h, H, gamma, delta) (errors-in-variables: the input error is a likelihood parameter; the
+    intervals of (h, H, gamma) are marginal over delta). The rest of the model error is
+    correlated in time: the residuals are treated as AR(1) with their lag-1 autocorrelation
+    rho, i.e. n (1 - rho)/(1 + rho) effective observations, which widens both the Laplace
+    covariance and the sampled likelihood (SS and n divided by (1 + rho)/(1 - rho)).
+    :func:`fit_heat_balance` also removes the thermocouple noise from F's driving temperature.
     """
     from scipy.stats import norm
 
