@@ -519,3 +519,21 @@ def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_ow
         )
         covered += post.covers(ex.true_thermal.as_array())
     assert (covered >= 27).all(), covered
+
+
+@pytest.mark.slow
+def test_two_pass_fit_recovers_an_offset_between_the_replay_nodes():
+    """fit_heat_balance re-centres the replays at the first delta: a 0.6 K T0 error (not a node
+    of the +-1 K replays) is recovered, and (h, H, gamma) with it (noise-free record, the
+    preset's 16x16 grid at 100 Hz; on an 8x8 grid the lumpy F makes the offset model poor)."""
+    from hemkit.calibrate.thermal import fit_heat_balance
+
+    ex = make_experiment(seed=4, temperature_noise_std=0.0, reference_temperature_error=0.6)
+    rec = ex.thermal_record(heat_time=12.0, cool_time=12.0)
+    q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+    post = fit_heat_balance(rec, ex.nominal, q0, smooth=1, sampler="laplace")
+    assert abs(post.temperature_offset[0] + 0.6) < 0.03
+    assert_allclose(post.mean, truth, rtol=1e-3)
+    one = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, smooth=1), q0, sampler="laplace")
+    assert abs(one.temperature_offset[0] + 0.6) > 0.03  # the first pass alone is off between nodes
+    assert np.max(np.abs(one.mean / truth - 1)) > np.max(np.abs(post.mean / truth - 1))

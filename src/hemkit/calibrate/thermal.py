@@ -7,6 +7,7 @@ intervals of (h, H, gamma) give the bound (4.27) of the bender's sliding-mode co
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -362,8 +363,10 @@ def fit_heat_balance(
     """Estimate (h, H, gamma) from records, F from the nominal HEM driven by the fitted temperature.
 
     Two passes: F from the HEM driven by the smoothed records (:func:`prepare_thermal_data`),
-    a fit (:func:`estimate_heat_balance` with ``estimate``); then F again, from the HEM driven
-    by that fit's model temperature, and the final fit.
+    a fit (:func:`estimate_heat_balance` with ``estimate``) of (h, H, gamma) and the offset
+    delta; then F again, from the HEM driven by that fit's model temperature plus delta (the
+    sensitivity replays re-centred there), and the final fit, whose offset is reported
+    relative to the nominal HEM (first delta + the correction).
 
     Parameters
     ----------
@@ -393,16 +396,20 @@ def fit_heat_balance(
     examples/bender_coverage_study.py H came out about one standard deviation low with the
     smoothed record). The model temperature of the first fit estimates the true temperature
     without that noise (its error is the fit's, a smooth O(0.05 K)), so the second pass's F
-    carries no thermocouple noise.
+    carries no thermocouple noise. Re-centring the replays at delta makes dm exact there,
+    whatever the offset (the first pass's quadratic in delta is exact only at 0 and
+    +-``SENSITIVITY_STEP``).
     """
     items = list(records) if isinstance(records, list | tuple) else [records]
     prepared = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
     post = estimate_heat_balance(prepared, q0, **estimate) if first is None else first
     if post.temperature_offset is None:
         raise ParameterError("the first pass must fit the temperature offset (sensitivity=True)")
-    q = np.r_[post.mean, post.temperature_offset[0]]
+    offset = float(post.temperature_offset[0])
+    q = np.r_[post.mean, offset]
     second = [
-        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d))
+        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d) + offset)
         for r, d in zip(items, prepared, strict=True)
     ]
-    return estimate_heat_balance(second, q0, **estimate)
+    final = estimate_heat_balance(second, q0, **estimate)
+    return dataclasses.replace(final, temperature_offset=final.temperature_offset + offset)
