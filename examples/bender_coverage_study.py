@@ -6,10 +6,11 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 12 s cooling run at 0.35 A (16x16 grid, 100 Hz, 0.3 K thermocouple noise) and estimates
 (h, H, gamma) twice:
 
-- ``model``: F from the nominal HEM, with the fitted offset delta of the temperature that
+- ``two``: F from the nominal HEM, with the fitted offset delta of the temperature that
   drives it, in two passes (``fit_heat_balance``: smoothed record, then the first fit's
-  model temperature);
-- ``one pass``: the same with only the first pass (F from the smoothed record);
+  model temperature plus delta), AR(1) likelihood widening; ``two_hac``: the same with the
+  Newey-West covariance (``covariance="hac"``);
+- ``one``, ``one_hac``: the first pass only (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
 Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed]``
@@ -37,41 +38,39 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
 
 
 def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100) -> dict:
-    rows, model, single, oracle = [], [], [], []
+    rows = []
+    cover = {key: [] for key in ("two", "two_hac", "one", "one_hac", "oracle")}
     for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
         rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
         q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
         kw = {"sampler": sampler, "n_samples": 5000, "seed": seed}
-        one = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        d1 = prepare_thermal_data(rec, ex.nominal)
+        one = estimate_heat_balance(d1, q0, **kw)
         post = fit_heat_balance(rec, ex.nominal, q0, first=one, **kw)
+        post_h = fit_heat_balance(rec, ex.nominal, q0, first=one, covariance="hac", **kw)
+        one_h = estimate_heat_balance(d1, q0, covariance="hac", **kw)
         orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
-        single.append(one.covers(truth))
-        model.append(post.covers(truth))
-        oracle.append(orc.covers(truth))
+        for key, p in (("two", post), ("two_hac", post_h), ("one", one), ("one_hac", one_h), ("oracle", orc)):
+            cover[key].append(p.covers(truth))
         z = (post.mean - truth) / (post.half_widths / 1.96)
-        z1 = (one.mean - truth) / (one.half_widths / 1.96)
-        rows.append([seed, *post.covers(truth), *orc.covers(truth), *one.covers(truth), *z, *z1,
-                     post.temperature_offset[0]])  # fmt: skip
+        rows.append([seed, *(c for key in cover for c in cover[key][-1]), *z, post.temperature_offset[0]])
         print(
-            f"seed {seed}: covers {post.covers(truth).astype(int)} "
-            f"(one pass {one.covers(truth).astype(int)}, "
-            f"oracle {orc.covers(truth).astype(int)}), z {np.round(z, 2)} (one pass {np.round(z1, 2)}), "
-            f"delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
+            f"seed {seed}: " + ", ".join(f"{key} {cover[key][-1].astype(int)}" for key in cover)
+            + f", z {np.round(z, 2)}, delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
             flush=True,
         )
     out = {}
-    for name, cov in (("two passes", np.array(model)), ("one pass", np.array(single)),
-                      ("oracle", np.array(oracle))):  # fmt: skip
-        k = cov.sum(axis=0)
-        out[name] = k / n
+    for key, cov in cover.items():
+        k = np.array(cov).sum(axis=0)
+        out[key] = k / n
         names = ("h", "H", "gamma")
         cis = ", ".join(f"{p} {kk}/{n} {clopper_pearson(int(kk), n)}" for p, kk in zip(names, k, strict=True))
-        print(f"{name}: {cis}")
+        print(f"{key}: {cis}")
     if csv:
-        head = ("seed,h,H,gamma,h_oracle,H_oracle,gamma_oracle,h_one,H_one,gamma_one,z_h,z_H,z_gamma,"
-                "z1_h,z1_H,z1_gamma,delta_K")
+        head = ",".join(["seed"] + [f"{p}_{key}" for key in cover for p in ("h", "H", "gamma")]
+                        + ["z_h", "z_H", "z_gamma", "delta_K"])  # fmt: skip
         np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=head, comments="", fmt="%.6g")
     return out
 

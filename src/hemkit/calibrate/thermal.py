@@ -253,6 +253,44 @@ def _least_squares_fit(data, q0, n_par):
     return fit.x * scale, fit.fun, fit.jac / scale[None, :]
 
 
+def _hac_covariance(r, jac, items, h):
+    """Newey-West (Bartlett) sandwich covariance of the least-squares estimate, per record.
+
+    cov = A^-1 Omega A^-1, A = J^T J, Omega = sum over lags |l| <= L of (1 - |l|/(L+1)) times
+    sum_k (J_k r_k)(J_{k+l} r_{k+l})^T, within each record (records are independent), with
+    L = ceil(1 / (h dt)) samples: an error in F reaches the residual through the heat balance,
+    a first-order filter of time constant 1/h, so that is the residuals' correlation time.
+    With white residuals of variance s^2, Omega -> s^2 A and cov -> s^2 A^-1.
+    """
+    a_inv = np.linalg.inv(jac.T @ jac)
+    omega = np.zeros_like(a_inv)
+    start = 0
+    for d in items:
+        n = d.temperature.size
+        sc = jac[start : start + n] * r[start : start + n, None]  # scores J_k r_k
+        start += n
+        lags = min(math.ceil(1.0 / (h * d.dt)), n - 1)
+        omega += sc.T @ sc
+        for lag in range(1, lags + 1):
+            g = sc[:-lag].T @ sc[lag:]
+            omega += (1.0 - lag / (lags + 1.0)) * (g + g.T)
+    return a_inv @ omega @ a_inv
+
+
+def _covariance(r, jac, items, qhat, n_par, covariance):
+    """(s^2, rho, likelihood inflation, covariance) of the least-squares estimate."""
+    s2 = float(r @ r) / (r.size - n_par)
+    rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
+    white = s2 * np.linalg.inv(jac.T @ jac)
+    if covariance == "ar1":
+        inflation = (1.0 + rho) / (1.0 - rho)
+        return s2, rho, inflation, inflation * white
+    if covariance != "hac":
+        raise ParameterError(f"unknown covariance {covariance!r}; valid: 'ar1', 'hac'")
+    cov = _hac_covariance(r, jac, items, float(qhat[0]))
+    return s2, rho, max(float(np.max(np.diag(cov)[:3] / np.diag(white)[:3])), 1.0), cov
+
+
 def _summary(chain_or_mean, interval, cov, n_par):
     """Split (h, H, gamma) from the offset delta (4th parameter) if there is one."""
     offset = np.r_[chain_or_mean[3], interval[3]] if n_par == 4 else None
@@ -260,7 +298,14 @@ def _summary(chain_or_mean, interval, cov, n_par):
 
 
 def estimate_heat_balance(
-    data, q0, *, sampler="dram", n_samples: int = 5000, burn: float = 0.2, seed: int = 0
+    data,
+    q0,
+    *,
+    sampler="dram",
+    n_samples: int = 5000,
+    burn: float = 0.2,
+    seed: int = 0,
+    covariance: str = "ar1",
 ) -> ThermalPosterior:
     """Bayesian estimate of (h, H, gamma) from prepared heating/cooling records.
 
@@ -276,12 +321,13 @@ def estimate_heat_balance(
         approximation at the least-squares estimate, cov = s^2 (J^T J)^-1. A callable
         ``sampler(ss, q_start, cov_start, noise_var, n_obs) -> (n, p)`` (p = 3, or 4 with
         delta) is used as given.
-    n_samples : int
-        DRAM chain length (the first ``burn`` fraction is discarded).
-    burn : float
-        Burn-in fraction in [0, 1).
-    seed : int
-        DRAM seed.
+    n_samples, burn, seed : int, float, int
+        DRAM chain length, burn-in fraction in [0, 1) discarded, seed.
+    covariance : {'ar1', 'hac'}
+        How correlated residuals widen the likelihood: 'ar1' by (1 + rho)/(1 - rho) from
+        the lag-1 autocorrelation rho; 'hac' the Newey-West sandwich covariance over one
+        thermal time constant 1/h (Laplace: that covariance; DRAM: SS and n divided by the
+        largest ratio of its variances to the white-noise ones, at least 1).
 
     Returns
     -------
@@ -290,19 +336,16 @@ def estimate_heat_balance(
     Raises
     ------
     ParameterError
-        Non-positive ``q0``, an unknown sampler, ``burn`` outside [0, 1).
+        Non-positive ``q0``, an unknown sampler or covariance, ``burn`` outside [0, 1).
 
     Notes
     -----
-    Errors in F (F comes from the nominal HEM, not from the plant). A T0 error d of the wire
-    shifts the nominal transformation, m_true(t) = m_nominal(T(t) + delta) with delta = -d to
-    first order, so when every record carries ``martensite_sensitivity`` the estimate is of
-    (h, H, gamma, delta) (errors-in-variables: the input error is a likelihood parameter; the
-    intervals of (h, H, gamma) are marginal over delta). The rest of the model error is
-    correlated in time: the residuals are treated as AR(1) with their lag-1 autocorrelation
-    rho, i.e. n (1 - rho)/(1 + rho) effective observations, which widens both the Laplace
-    covariance and the sampled likelihood (SS and n divided by (1 + rho)/(1 - rho)).
-    :func:`fit_heat_balance` also removes the thermocouple noise from F's driving temperature.
+    Errors in F (F comes from the nominal HEM, not the plant). A T0 error d of the wire
+    shifts the nominal transformation, m_true(t) = m_nominal(T(t) + delta), delta = -d to first
+    order: with ``martensite_sensitivity`` on every record the estimate is of (h, H, gamma,
+    delta) (errors-in-variables: the input error is a likelihood parameter; the intervals of
+    (h, H, gamma) are marginal over it). The remaining model error is correlated in time
+    (``covariance``). :func:`fit_heat_balance` also removes the noise from F's temperature.
     """
     from scipy.stats import norm
 
@@ -318,10 +361,7 @@ def estimate_heat_balance(
     n_par = 4 if all(d.martensite_sensitivity is not None for d in items) else 3
     qhat, r, jac = _least_squares_fit(data, q0, n_par)
     n = r.size
-    s2 = float(r @ r) / (n - n_par)
-    rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
-    inflation = (1.0 + rho) / (1.0 - rho)
-    cov = inflation * s2 * np.linalg.inv(jac.T @ jac)
+    s2, rho, inflation, cov = _covariance(r, jac, items, qhat, n_par, covariance)
     names = ("h", "H", "gamma")
     if sampler == "laplace":
         sd = np.sqrt(np.diag(cov))
