@@ -8,9 +8,8 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 
 - ``two``: F from the nominal HEM, with the fitted offset delta of the temperature that
   drives it, in two passes (``fit_heat_balance``: smoothed record, then the first fit's
-  model temperature plus delta), AR(1) likelihood widening; ``two_hac``: the same with the
-  Newey-West covariance (``covariance="hac"``);
-- ``one``, ``one_hac``: the first pass only (F from the smoothed record);
+  model temperature plus delta), AR(1) likelihood widening;
+- ``one``: the first pass only (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
 Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed]``
@@ -39,7 +38,7 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
 
 def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100) -> dict:
     rows = []
-    cover = {key: [] for key in ("two", "two_hac", "one", "one_hac", "oracle")}
+    cover = {key: [] for key in ("two", "one", "oracle")}
     for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
@@ -49,10 +48,8 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
         d1 = prepare_thermal_data(rec, ex.nominal)
         one = estimate_heat_balance(d1, q0, **kw)
         post = fit_heat_balance(rec, ex.nominal, q0, first=one, **kw)
-        post_h = fit_heat_balance(rec, ex.nominal, q0, first=one, covariance="hac", **kw)
-        one_h = estimate_heat_balance(d1, q0, covariance="hac", **kw)
         orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
-        for key, p in (("two", post), ("two_hac", post_h), ("one", one), ("one_hac", one_h), ("oracle", orc)):
+        for key, p in (("two", post), ("one", one), ("oracle", orc)):
             cover[key].append(p.covers(truth))
         z = (post.mean - truth) / (post.half_widths / 1.96)
         rows.append([seed, *(c for key in cover for c in cover[key][-1]), *z, post.temperature_offset[0]])

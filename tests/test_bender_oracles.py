@@ -189,3 +189,53 @@ def test_closed_loop_measurement_noise_is_the_angle_sensors_and_independent_of_t
     truth = exp.plant.simulate(np.r_[np.full(1000, 0.32), np.zeros(1000)])
     dt_noise, da_noise = rec.temperature - truth.temperature, rec.angle - truth.angle
     assert abs(np.corrcoef(dt_noise, da_noise)[0, 1]) < 4 / math.sqrt(dt_noise.size)
+
+
+def test_hac_covariance_is_the_newey_west_sandwich(laplace):
+    """covariance='hac' equals a hand-written Bartlett double sum over lags <= ceil(1/(h dt)).
+
+    Naive reference: finite-difference Jacobian, scores J_k r_k, an explicit loop over lags.
+    On AR(1) noise with rho = 0.4 its variances exceed the white-noise ones (> 1.5 here; the
+    long-run ratio is at most (1 + rho)/(1 - rho) = 2.33, and the Bartlett estimate over
+    L = 58 lags of 1500 samples scatters about it); on white noise they do not (next test).
+    """
+    data, _ = laplace
+    q_true = np.array([HB.h, HB.H, HB.gamma])
+    start = q_true * np.array([1.2, 0.8, 1.1])
+    post = estimate_heat_balance(data, start, sampler="laplace", covariance="hac")
+    r = thermal_residuals(post.mean, data)
+    jac = np.empty((r.size, 3))
+    for k in range(3):
+        step = 1e-5 * post.mean[k]
+        qp, qm = post.mean.copy(), post.mean.copy()
+        qp[k] += step
+        qm[k] -= step
+        jac[:, k] = (thermal_residuals(qp, data) - thermal_residuals(qm, data)) / (2 * step)
+    lags = math.ceil(1.0 / (post.mean[0] * data.dt))
+    omega = np.zeros((3, 3))
+    for i in range(r.size):  # row i of the double sum, its lags |i - j| <= L at once
+        j = np.arange(max(0, i - lags), min(r.size, i + lags + 1))
+        w = (1 - np.abs(i - j) / (lags + 1)) * r[i] * r[j]
+        omega += np.outer(jac[i], w @ jac[j])
+    a_inv = np.linalg.inv(jac.T @ jac)
+    np.testing.assert_allclose(post.cov, a_inv @ omega @ a_inv, rtol=1e-4)
+    ratio = np.diag(post.cov) / np.diag((r @ r) / (r.size - 3) * a_inv)
+    assert (ratio > 1.5).all(), ratio
+    with pytest.raises(hk.ParameterError, match="unknown covariance"):
+        estimate_heat_balance(data, q_true, sampler="laplace", covariance="bartlett")
+
+
+def test_hac_covariance_stays_near_the_white_one_on_white_noise():
+    n, dt = 1500, 0.05
+    u = np.where((np.arange(n) // 300) % 2 == 0, 0.35, 0.05)
+    dm = -0.004 * np.sin(np.arange(n) / 40.0)
+    q_true = np.array([HB.h, HB.H, HB.gamma])
+    clean = heat_balance_temperature(q_true, ThermalData(dt, u, np.zeros(n), dm, 295.0))
+    noisy = clean + 0.2 * np.random.default_rng(5).standard_normal(n)
+    data = ThermalData(dt, u, noisy, dm, 295.0)
+    hac = estimate_heat_balance(data, q_true, sampler="laplace", covariance="hac")
+    white = estimate_heat_balance(data, q_true, sampler="laplace")
+    ratio = np.diag(hac.cov) / np.diag(white.cov) * (1 + white.residual_autocorrelation) / (
+        1 - white.residual_autocorrelation
+    )
+    assert (ratio > 0.6).all() and (ratio < 1.5).all(), ratio
