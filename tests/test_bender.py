@@ -503,14 +503,14 @@ def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
 
 @pytest.mark.slow
 def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F():
-    """Issue 23: with F from the nominal HEM (not the plant's) the 95 % intervals cover far
-    more often than before (fit_heat_balance; before it, 74/52/74 % over 50 experiments).
+    """Issue 23: with F from the nominal HEM (not the plant's) the 95 % intervals still cover.
 
     30 generated experiments (seeds 100-129 of examples/bender_coverage_study.py: the preset's
-    16x16 grid at 100 Hz, one 12 s + 12 s record each). Each parameter must be covered in
-    >= 24 of 30: P(>= 24 | true coverage 0.52, the old H) = 0.0015. This bound does NOT
-    establish the issue's >= 90 % (a 75 % method passes with probability 0.35); the study
-    measures 83-86 %, docs/sma-bender.md sec. 4.
+    16x16 grid at 100 Hz, one 12 s + 12 s record each, fit_heat_balance). Each parameter must
+    be covered in >= 27 of 30: P(>= 27 | true coverage 0.75) = 0.037, so a 75 % method fails
+    (before issue 23: 74/52/74 %). Measured 27/27/27 on these seeds, at the bound; over all 50
+    seeds of the study the coverage is 86 % each (docs/sma-bender.md sec. 4), so >= 90 % is
+    not established.
     """
     from hemkit.calibrate.thermal import fit_heat_balance
 
@@ -520,7 +520,7 @@ def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_ow
         rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
         post = fit_heat_balance(rec, ex.nominal, ex.nominal.thermal.as_array(), sampler="laplace")
         covered += post.covers(ex.true_thermal.as_array())
-    assert (covered >= 24).all(), covered
+    assert (covered >= 27).all(), covered
 
 
 @pytest.mark.slow
