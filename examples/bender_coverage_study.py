@@ -6,12 +6,14 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 12 s cooling run at 0.35 A (16x16 grid, 100 Hz, 0.3 K thermocouple noise) and estimates
 (h, H, gamma) twice:
 
-- ``model``: F from the nominal HEM driven by the measured temperature, with the fitted
-  offset delta of that temperature (``prepare_thermal_data``'s sensitivity replays);
+- ``two``: F from the nominal HEM, with the fitted offset delta of the temperature that
+  drives it, in two passes (``fit_heat_balance``: smoothed record, then the first fit's
+  model temperature plus delta), AR(1) likelihood widening;
+- ``one``: the first pass only (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
-Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv]``
-(defaults 50, laplace, no CSV). Prints one line per experiment and the coverage with a
+Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed]``
+(defaults 50, laplace, no CSV, seeds from 100). Prints one line per experiment and the coverage with a
 Clopper-Pearson 95 % interval. docs/sma-bender.md sec. 4 quotes its output.
 """
 
@@ -23,7 +25,7 @@ import time
 import numpy as np
 from scipy.stats import beta
 
-from hemkit.calibrate.thermal import estimate_heat_balance, prepare_thermal_data
+from hemkit.calibrate.thermal import estimate_heat_balance, fit_heat_balance, prepare_thermal_data
 from hemkit.loops.bender import make_experiment
 
 
@@ -34,38 +36,43 @@ def clopper_pearson(k: int, n: int) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def main(n: int = 50, sampler: str = "laplace", csv: str | None = None) -> dict:
-    rows, model, oracle = [], [], []
-    for seed in range(100, 100 + n):
+def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100) -> dict:
+    rows = []
+    cover = {key: [] for key in ("two", "one", "oracle")}
+    for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
         rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
         q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
         kw = {"sampler": sampler, "n_samples": 5000, "seed": seed}
-        post = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal), q0, **kw)
+        d1 = prepare_thermal_data(rec, ex.nominal)
+        one = estimate_heat_balance(d1, q0, **kw)
+        post = fit_heat_balance(rec, ex.nominal, q0, first=one, **kw)
         orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
-        model.append(post.covers(truth))
-        oracle.append(orc.covers(truth))
+        for key, p in (("two", post), ("one", one), ("oracle", orc)):
+            cover[key].append(p.covers(truth))
         z = (post.mean - truth) / (post.half_widths / 1.96)
-        rows.append([seed, *post.covers(truth), *orc.covers(truth), *z, post.temperature_offset[0]])
+        rows.append([seed, *(c for key in cover for c in cover[key][-1]), *z, post.temperature_offset[0]])
         print(
-            f"seed {seed}: covers {post.covers(truth).astype(int)} (oracle {orc.covers(truth).astype(int)}), "
-            f"z {np.round(z, 2)}, delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
+            f"seed {seed}: " + ", ".join(f"{key} {cover[key][-1].astype(int)}" for key in cover)
+            + f", z {np.round(z, 2)}, delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
             flush=True,
         )
     out = {}
-    for name, cov in (("model", np.array(model)), ("oracle", np.array(oracle))):
-        k = cov.sum(axis=0)
-        out[name] = k / n
+    for key, cov in cover.items():
+        k = np.array(cov).sum(axis=0)
+        out[key] = k / n
         names = ("h", "H", "gamma")
         cis = ", ".join(f"{p} {kk}/{n} {clopper_pearson(int(kk), n)}" for p, kk in zip(names, k, strict=True))
-        print(f"{name}: {cis}")
+        print(f"{key}: {cis}")
     if csv:
-        head = "seed,h,H,gamma,h_oracle,H_oracle,gamma_oracle,z_h,z_H,z_gamma,delta_K"
+        head = ",".join(["seed"] + [f"{p}_{key}" for key in cover for p in ("h", "H", "gamma")]
+                        + ["z_h", "z_H", "z_gamma", "delta_K"])  # fmt: skip
         np.savetxt(csv, np.array(rows, dtype=float), delimiter=",", header=head, comments="", fmt="%.6g")
     return out
 
 
 if __name__ == "__main__":
     a = sys.argv[1:]
-    main(int(a[0]) if a else 50, a[1] if len(a) > 1 else "laplace", a[2] if len(a) > 2 else None)
+    main(int(a[0]) if a else 50, a[1] if len(a) > 1 else "laplace", a[2] if len(a) > 2 else None,
+         int(a[3]) if len(a) > 3 else 100)  # fmt: skip

@@ -474,6 +474,10 @@ def test_replaying_the_recorded_temperature_gives_the_plants_phase_change():
     o = prepare_thermal_data(rec, ex.nominal, oracle=True)
     assert np.abs(o.martensite_change).max() > 0.01  # the record transforms
     assert_allclose(d.martensite_change, o.martensite_change, rtol=0, atol=1e-9)
+    given = prepare_thermal_data(rec, ex.nominal, driving_temperature=rec.temperature, sensitivity=False)
+    assert_allclose(given.martensite_change, o.martensite_change, rtol=0, atol=1e-9)
+    with pytest.raises(ParameterError, match="driving_temperature must have shape"):
+        prepare_thermal_data(rec, ex.nominal, driving_temperature=rec.temperature[1:])
 
 
 def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
@@ -495,3 +499,43 @@ def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
     assert abs(fitted.temperature_offset[0] + 1.0) < 0.05
     assert_allclose(fitted.mean, truth, rtol=2e-3)
     assert abs(plain.mean[1] / truth[1] - 1) > 0.01
+
+
+@pytest.mark.slow
+def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F():
+    """Issue 23: with F from the nominal HEM (not the plant's) the 95 % intervals still cover.
+
+    30 generated experiments (seeds 100-129 of examples/bender_coverage_study.py: the preset's
+    16x16 grid at 100 Hz, one 12 s + 12 s record each, fit_heat_balance). Each parameter must
+    be covered in >= 27 of 30: P(>= 27 | true coverage 0.75) = 0.037, so a 75 % method fails
+    (before issue 23: 74/52/74 %). Measured 27/27/27 on these seeds, at the bound; over all 50
+    seeds of the study the coverage is 86 % each (docs/sma-bender.md sec. 4), so >= 90 % is
+    not established.
+    """
+    from hemkit.calibrate.thermal import fit_heat_balance
+
+    covered = np.zeros(3, dtype=int)
+    for seed in range(100, 130):
+        ex = make_experiment(seed=seed)
+        rec = ex.thermal_record(current=0.35, heat_time=12.0, cool_time=12.0)
+        post = fit_heat_balance(rec, ex.nominal, ex.nominal.thermal.as_array(), sampler="laplace")
+        covered += post.covers(ex.true_thermal.as_array())
+    assert (covered >= 27).all(), covered
+
+
+@pytest.mark.slow
+def test_two_pass_fit_recovers_an_offset_between_the_replay_nodes():
+    """fit_heat_balance re-centres the replays at the first delta: a 0.6 K T0 error (not a node
+    of the +-1 K replays) is recovered, and (h, H, gamma) with it (noise-free record, the
+    preset's 16x16 grid at 100 Hz; on an 8x8 grid the lumpy F makes the offset model poor)."""
+    from hemkit.calibrate.thermal import fit_heat_balance
+
+    ex = make_experiment(seed=4, temperature_noise_std=0.0, reference_temperature_error=0.6)
+    rec = ex.thermal_record(heat_time=12.0, cool_time=12.0)
+    q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+    post = fit_heat_balance(rec, ex.nominal, q0, smooth=1, sampler="laplace")
+    assert abs(post.temperature_offset[0] + 0.6) < 0.03
+    assert_allclose(post.mean, truth, rtol=1e-3)
+    one = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, smooth=1), q0, sampler="laplace")
+    assert abs(one.temperature_offset[0] + 0.6) > 0.03  # the first pass alone is off between nodes
+    assert np.max(np.abs(one.mean / truth - 1)) > np.max(np.abs(post.mean / truth - 1))

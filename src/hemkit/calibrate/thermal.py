@@ -7,6 +7,7 @@ intervals of (h, H, gamma) give the bound (4.27) of the bender's sliding-mode co
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -25,6 +26,7 @@ __all__ = [
     "ThermalData",
     "ThermalPosterior",
     "estimate_heat_balance",
+    "fit_heat_balance",
     "heat_balance_temperature",
     "prepare_thermal_data",
     "thermal_residuals",
@@ -95,6 +97,7 @@ def prepare_thermal_data(
     smooth: int = 9,
     oracle: bool = False,
     sensitivity: bool = True,
+    driving_temperature=None,
 ) -> ThermalData:
     """Phase changes of a record: the nominal bender driven by the measured temperature.
 
@@ -108,8 +111,11 @@ def prepare_thermal_data(
     and stores the quadratic in delta through the three replays, so the estimator can fit an
     offset delta of the temperature that drives the nominal HEM (errors in F: a T0 error of
     the wire, the smoothing).
-    ``oracle=True`` uses the hidden plant's m(t) instead (simulation only: with it the
-    estimation model is exact, which checks the estimator's statistics).
+    ``driving_temperature`` [K] (one per sample) drives the nominal HEM instead of the
+    smoothed record: :func:`fit_heat_balance` passes the fitted model temperature, which
+    carries no thermocouple noise. ``oracle=True`` uses the hidden plant's m(t) instead
+    (simulation only: with it the estimation model is exact, which checks the estimator's
+    statistics).
 
     Raises
     ------
@@ -124,8 +130,13 @@ def prepare_thermal_data(
             raise ParameterError("oracle=True needs a record with true_martensite (a simulated record)")
         dm = np.r_[0.0, np.diff(record.true_martensite)]
         return ThermalData(dt, current, t, dm, nominal.thermal.T_inf)
-    w = check_int("smooth", smooth)
-    ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    if driving_temperature is None:
+        w = check_int("smooth", smooth)
+        ts = np.convolve(np.pad(t, (w // 2, w - 1 - w // 2), mode="edge"), np.ones(w) / w, mode="valid")
+    else:
+        ts = as_finite_array("driving_temperature", driving_temperature, ndim=1)
+        if ts.shape != t.shape:
+            raise ParameterError(f"driving_temperature must have shape {t.shape}, got {ts.shape}")
     b = nominal if abs(nominal.dt - dt) < 1e-12 else nominal.with_dt(dt)
     dm = np.r_[0.0, np.diff(_replay_martensite(b, ts))]
     sens = curv = None
@@ -242,6 +253,44 @@ def _least_squares_fit(data, q0, n_par):
     return fit.x * scale, fit.fun, fit.jac / scale[None, :]
 
 
+def _hac_covariance(r, jac, items, h):
+    """Newey-West (Bartlett) sandwich covariance of the least-squares estimate, per record.
+
+    cov = A^-1 Omega A^-1, A = J^T J, Omega = sum over lags |l| <= L of (1 - |l|/(L+1)) times
+    sum_k (J_k r_k)(J_{k+l} r_{k+l})^T, within each record (records are independent), with
+    L = ceil(1 / (h dt)) samples: an error in F reaches the residual through the heat balance,
+    a first-order filter of time constant 1/h, so that is the residuals' correlation time.
+    With white residuals of variance s^2, Omega -> s^2 A and cov -> s^2 A^-1.
+    """
+    a_inv = np.linalg.inv(jac.T @ jac)
+    omega = np.zeros_like(a_inv)
+    start = 0
+    for d in items:
+        n = d.temperature.size
+        sc = jac[start : start + n] * r[start : start + n, None]  # scores J_k r_k
+        start += n
+        lags = min(math.ceil(1.0 / (h * d.dt)), n - 1)
+        omega += sc.T @ sc
+        for lag in range(1, lags + 1):
+            g = sc[:-lag].T @ sc[lag:]
+            omega += (1.0 - lag / (lags + 1.0)) * (g + g.T)
+    return a_inv @ omega @ a_inv
+
+
+def _covariance(r, jac, items, qhat, n_par, covariance):
+    """(s^2, rho, likelihood inflation, covariance) of the least-squares estimate."""
+    s2 = float(r @ r) / (r.size - n_par)
+    rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
+    white = s2 * np.linalg.inv(jac.T @ jac)
+    if covariance == "ar1":
+        inflation = (1.0 + rho) / (1.0 - rho)
+        return s2, rho, inflation, inflation * white
+    if covariance != "hac":
+        raise ParameterError(f"unknown covariance {covariance!r}; valid: 'ar1', 'hac'")
+    cov = _hac_covariance(r, jac, items, float(qhat[0]))
+    return s2, rho, max(float(np.max(np.diag(cov)[:3] / np.diag(white)[:3])), 1.0), cov
+
+
 def _summary(chain_or_mean, interval, cov, n_par):
     """Split (h, H, gamma) from the offset delta (4th parameter) if there is one."""
     offset = np.r_[chain_or_mean[3], interval[3]] if n_par == 4 else None
@@ -249,7 +298,14 @@ def _summary(chain_or_mean, interval, cov, n_par):
 
 
 def estimate_heat_balance(
-    data, q0, *, sampler="dram", n_samples: int = 5000, burn: float = 0.2, seed: int = 0
+    data,
+    q0,
+    *,
+    sampler="dram",
+    n_samples: int = 5000,
+    burn: float = 0.2,
+    seed: int = 0,
+    covariance: str = "ar1",
 ) -> ThermalPosterior:
     """Bayesian estimate of (h, H, gamma) from prepared heating/cooling records.
 
@@ -265,12 +321,13 @@ def estimate_heat_balance(
         approximation at the least-squares estimate, cov = s^2 (J^T J)^-1. A callable
         ``sampler(ss, q_start, cov_start, noise_var, n_obs) -> (n, p)`` (p = 3, or 4 with
         delta) is used as given.
-    n_samples : int
-        DRAM chain length (the first ``burn`` fraction is discarded).
-    burn : float
-        Burn-in fraction in [0, 1).
-    seed : int
-        DRAM seed.
+    n_samples, burn, seed : int, float, int
+        DRAM chain length, burn-in fraction in [0, 1) discarded, seed.
+    covariance : {'ar1', 'hac'}
+        How correlated residuals widen the likelihood: 'ar1' by (1 + rho)/(1 - rho) from
+        the lag-1 autocorrelation rho; 'hac' the Newey-West sandwich covariance over one
+        thermal time constant 1/h (Laplace: that covariance; DRAM: SS and n divided by the
+        largest ratio of its variances to the white-noise ones, at least 1).
 
     Returns
     -------
@@ -279,24 +336,16 @@ def estimate_heat_balance(
     Raises
     ------
     ParameterError
-        Non-positive ``q0``, an unknown sampler, ``burn`` outside [0, 1).
+        Non-positive ``q0``, an unknown sampler or covariance, ``burn`` outside [0, 1).
 
     Notes
     -----
-    Errors in F. F comes from the nominal HEM driven by the measured temperature, so it is
-    wrong where the nominal material is (the wire's T0, unknown to the controller, shifts
-    every transformation temperature) and where the smoothed record is. To first order a
-    T0 error d shifts the temperature at which the nominal HEM transforms, m_true(t) =
-    m_nominal(T(t) + delta) with delta = -d, so when every record carries
-    ``martensite_sensitivity`` the estimate is of (h, H, gamma, delta) with
-    dm = dm_nominal + delta d(dm)/d(delta) (errors-in-variables: the error in the input F
-    is a parameter of the likelihood, and the reported intervals of (h, H, gamma) are
-    marginal over it). A zero-mean error in the temperature that drives F does not vanish
-    with delta: it enters the residual as H (dm/dT) times the smoothed noise, correlated
-    over the smoothing window. The residuals are therefore treated as AR(1) with their
-    lag-1 autocorrelation rho: the effective number of observations is n (1 - rho)/(1 + rho),
-    so both the Laplace covariance and the sampled likelihood (SS and n divided by
-    (1 + rho)/(1 - rho)) are widened by that factor.
+    Errors in F (F comes from the nominal HEM, not the plant). A T0 error d of the wire
+    shifts the nominal transformation, m_true(t) = m_nominal(T(t) + delta), delta = -d to first
+    order: with ``martensite_sensitivity`` on every record the estimate is of (h, H, gamma,
+    delta) (errors-in-variables: the input error is a likelihood parameter; the intervals of
+    (h, H, gamma) are marginal over it). The remaining model error is correlated in time
+    (``covariance``). :func:`fit_heat_balance` also removes the noise from F's temperature.
     """
     from scipy.stats import norm
 
@@ -312,10 +361,7 @@ def estimate_heat_balance(
     n_par = 4 if all(d.martensite_sensitivity is not None for d in items) else 3
     qhat, r, jac = _least_squares_fit(data, q0, n_par)
     n = r.size
-    s2 = float(r @ r) / (n - n_par)
-    rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
-    inflation = (1.0 + rho) / (1.0 - rho)
-    cov = inflation * s2 * np.linalg.inv(jac.T @ jac)
+    s2, rho, inflation, cov = _covariance(r, jac, items, qhat, n_par, covariance)
     names = ("h", "H", "gamma")
     if sampler == "laplace":
         sd = np.sqrt(np.diag(cov))
@@ -349,3 +395,61 @@ def estimate_heat_balance(
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
     mean, iv, c3, off = _summary(chain.mean(axis=0), iv, np.atleast_2d(np.cov(chain.T)), n_par)
     return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off)
+
+
+def fit_heat_balance(
+    records, nominal: SmaBender, q0, *, smooth: int = 9, first: ThermalPosterior | None = None, **estimate
+) -> ThermalPosterior:
+    """Estimate (h, H, gamma) from records, F from the nominal HEM driven by the fitted temperature.
+
+    Two passes: F from the HEM driven by the smoothed records (:func:`prepare_thermal_data`),
+    a fit (:func:`estimate_heat_balance` with ``estimate``) of (h, H, gamma) and the offset
+    delta; then F again, from the HEM driven by that fit's model temperature plus delta (the
+    sensitivity replays re-centred there), and the final fit, whose offset is reported
+    relative to the nominal HEM (first delta + the correction).
+
+    Parameters
+    ----------
+    records : ThermalRecord or list of ThermalRecord
+    nominal : SmaBender
+        The bender the controller believes in (its material drives F).
+    q0 : array_like, shape (3,)
+        Starting (h, H, gamma).
+    smooth : int
+        Moving-average width [samples] of the first pass.
+    first : ThermalPosterior, optional
+        The first pass's estimate if already computed (from these records prepared with
+        ``smooth``); it is not recomputed.
+    **estimate
+        Passed to :func:`estimate_heat_balance` (``sampler``, ``n_samples``, ``burn``, ``seed``).
+
+    Returns
+    -------
+    ThermalPosterior
+
+    Notes
+    -----
+    Errors in variables. F is a regressor of the heat balance computed from a noisy
+    temperature: the smoothed thermocouple noise (0.3 K / sqrt(9) = 0.1 K here) moves the
+    replayed transformation, and least squares with an error in the regressor attenuates its
+    coefficient H (regression dilution; in the generated experiments of
+    examples/bender_coverage_study.py H came out about one standard deviation low with the
+    smoothed record). The model temperature of the first fit estimates the true temperature
+    without that noise (its error is the fit's, a smooth O(0.05 K)), so the second pass's F
+    carries no thermocouple noise. Re-centring the replays at delta makes dm exact there,
+    whatever the offset (the first pass's quadratic in delta is exact only at 0 and
+    +-``SENSITIVITY_STEP``).
+    """
+    items = list(records) if isinstance(records, list | tuple) else [records]
+    prepared = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
+    post = estimate_heat_balance(prepared, q0, **estimate) if first is None else first
+    if post.temperature_offset is None:
+        raise ParameterError("the first pass must fit the temperature offset (sensitivity=True)")
+    offset = float(post.temperature_offset[0])
+    q = np.r_[post.mean, offset]
+    second = [
+        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d) + offset)
+        for r, d in zip(items, prepared, strict=True)
+    ]
+    final = estimate_heat_balance(second, q0, **estimate)
+    return dataclasses.replace(final, temperature_offset=final.temperature_offset + offset)
