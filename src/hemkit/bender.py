@@ -14,6 +14,7 @@ Geometry
     sigma = sigma_b + k (eps_0 - eps),  k = E_b I / (A_w d^2) [Pa],  sigma_b = -E_b I kappa_0/(A_w d).
 Heat balance (seed eq. 4.26 without the observer term)
     dT/dt = -h (T - T_inf) + H (dx_M+/dt + dx_M-/dt + dx_Mt/dt) + gamma u^2, u the current [A].
+
 Discretisation (step dt): the SMA model's own heat balance,
 :class:`~hemkit.models.ThermalShapeMemoryAlloy` (Lie splitting): T* = (T_k + dt (h T_inf +
 gamma u^2)) / (1 + h dt), the phase step at (sigma_k, T*), then T_{k+1} = T* + H (X_{k+1} - X_k)
