@@ -29,7 +29,16 @@ __all__ = ["LogNormal", "Normal", "TruncatedNormal", "Uniform", "as_distribution
 
 @dataclass(frozen=True)
 class Normal:
-    """Gaussian parameter N(mean, std^2); ``std`` > 0 in the parameter's units."""
+    """Gaussian parameter N(mean, std^2); ``std`` > 0 in the parameter's units.
+
+    Examples
+    --------
+    >>> tau = Normal(0.07, 0.007)                    # s
+    >>> round(tau.variance, 12)
+    4.9e-05
+    >>> tau.from_standard([-1.0, 0.0, 1.0])          # mean + std z
+    array([0.063, 0.07 , 0.077])
+    """
 
     mean: float
     std: float
@@ -63,7 +72,16 @@ class Normal:
 
 @dataclass(frozen=True)
 class Uniform:
-    """Uniform parameter on [lower, upper]."""
+    """Uniform parameter on [lower, upper].
+
+    Examples
+    --------
+    >>> u = Uniform(1.0, 3.0)
+    >>> u.mean, round(u.std ** 2, 12)                 # (a + b)/2, (b - a)^2/12
+    (2.0, 0.333333333333)
+    >>> u.from_standard([-1.0, 1.0])                  # the ends of [-1, 1] map to the bounds
+    array([1., 3.])
+    """
 
     lower: float
     upper: float
@@ -108,6 +126,14 @@ class LogNormal:
 
     ``mu`` is ln of the median [ln of the parameter's units], ``sigma`` > 0 [-].
     :meth:`from_mean_std` builds it from the mean and standard deviation of Y.
+
+    Examples
+    --------
+    >>> y = LogNormal.from_mean_std(2.0, 0.5)
+    >>> round(y.mean, 12), round(y.std, 12)
+    (2.0, 0.5)
+    >>> bool(y.from_standard([-8.0]) > 0)             # positive even far in the tail
+    True
     """
 
     mu: float
@@ -162,6 +188,14 @@ class TruncatedNormal:
 
     Mapped rule: Y = F^-1((1 + Z)/2) with Z ~ U(-1, 1) (Gauss-Legendre, Legendre chaos), so
     every node lies strictly inside (lower, upper). ``mean``/``std`` are the parent normal's.
+
+    Examples
+    --------
+    >>> half = TruncatedNormal(0.0, 1.0, lower=0.0)   # the half-normal
+    >>> round(half.mean, 10)                          # sqrt(2/pi)
+    0.7978845608
+    >>> bool(np.all(half.from_standard(np.linspace(-0.99, 0.99, 5)) > 0.0))
+    True
     """
 
     mean_parent: float
@@ -218,6 +252,13 @@ def as_distribution(value, name: str = "parameter"):
     Accepted tables: ``{"normal": [mean, std]}``, ``{"mean": m, "std": s}``,
     ``{"uniform": [lower, upper]}``, ``{"lower": a, "upper": b}``,
     ``{"lognormal": [mu, sigma]}``, ``{"truncated_normal": [mean, std, lower, upper]}``.
+
+    Examples
+    --------
+    >>> as_distribution({"normal": [0.07, 0.007]})
+    Normal(mean=0.07, std=0.007)
+    >>> as_distribution({"lower": 1.0, "upper": 2.0})
+    Uniform(lower=1.0, upper=2.0)
     """
     if isinstance(value, _DISTRIBUTIONS):
         return value

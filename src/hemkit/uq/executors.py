@@ -27,7 +27,13 @@ __all__ = ["default_workers", "map_tasks"]
 
 
 def default_workers() -> int:
-    """Threads of the default pool: the cores this process may use."""
+    """Threads of the default pool: the cores this process may use.
+
+    Examples
+    --------
+    >>> default_workers() >= 1
+    True
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - non-Linux

@@ -64,7 +64,14 @@ class MonteCarloResult:
 
 
 def sample_statistics(samples, confidence: float = 0.95):
-    """(mean, variance, mean half-width, variance half-width) of ``samples`` (n, ...)."""
+    """(mean, variance, mean half-width, variance half-width) of ``samples`` (n, ...).
+
+    Examples
+    --------
+    >>> mean, var, mean_hw, var_hw = sample_statistics(np.array([1.0, 2.0, 3.0, 4.0]))
+    >>> float(mean), float(var)                      # the unbiased variance 5/3
+    (2.5, 1.6666666666666667)
+    """
     from scipy.stats import norm
 
     x = np.asarray(samples, dtype=float)
@@ -82,7 +89,18 @@ def sample_statistics(samples, confidence: float = 0.95):
 
 
 def sample_parameters(distributions: Mapping, n: int, rng: np.random.Generator) -> dict:
-    """``n`` independent draws of each parameter: name -> ndarray (n,)."""
+    """``n`` independent draws of each parameter: name -> ndarray (n,).
+
+    Examples
+    --------
+    >>> from hemkit.uq import Normal, Uniform
+    >>> draws = sample_parameters({"tau": Normal(0.07, 0.007), "k": Uniform(1.0, 2.0)}, 4,
+    ...                           np.random.default_rng(0))
+    >>> sorted(draws), draws["tau"].shape
+    (['k', 'tau'], (4,))
+    >>> bool(np.all((draws["k"] >= 1.0) & (draws["k"] <= 2.0)))
+    True
+    """
     n = check_int("n_samples", n)
     if not isinstance(rng, np.random.Generator):
         raise ParameterError("rng must be a numpy.random.Generator (numpy.random.default_rng(seed))")

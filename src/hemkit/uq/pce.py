@@ -46,6 +46,13 @@ def orthonormal_polynomials(family: str, degree: int, z) -> np.ndarray:
     'hermite': He_n(z)/sqrt(n!) for Z ~ N(0, 1), from He_{n+1} = z He_n - n He_{n-1} for
     n >= 1 (eq. 6.27 holds from n = 1, not n = 2); 'legendre': sqrt(2n + 1) P_n(z) for
     Z ~ U(-1, 1), from (n + 1) P_{n+1} = (2n + 1) z P_n - n P_{n-1}.
+
+    Examples
+    --------
+    >>> orthonormal_polynomials("hermite", 2, [0.0, 1.0])   # 1, z, (z^2 - 1)/sqrt(2)
+    array([[ 1.        ,  1.        ],
+           [ 0.        ,  1.        ],
+           [-0.70710678,  0.        ]])
     """
     check_choice("polynomial family", family, POLYNOMIAL_FAMILIES)
     degree = check_int("polynomial degree", degree, minimum=0)
@@ -65,7 +72,18 @@ def orthonormal_polynomials(family: str, degree: int, z) -> np.ndarray:
 
 
 def total_degree_indices(n_dims: int, degree: int) -> np.ndarray:
-    """Multi-indices alpha with |alpha| <= degree, shape (n_terms, n_dims), graded order."""
+    """Multi-indices alpha with |alpha| <= degree, shape (n_terms, n_dims), graded order.
+
+    Examples
+    --------
+    >>> total_degree_indices(2, 2)                   # 1, z1, z2, z1^2, z1 z2, z2^2
+    array([[0, 0],
+           [1, 0],
+           [0, 1],
+           [2, 0],
+           [1, 1],
+           [0, 2]])
+    """
     n_dims = check_int("n_dims", n_dims)
     degree = check_int("degree", degree, minimum=0)
     idx = [a for a in itertools.product(range(degree + 1), repeat=n_dims) if sum(a) <= degree]
@@ -78,6 +96,14 @@ def quadrature_moments(rule: QuadratureRule, values) -> tuple[np.ndarray, np.nda
 
     ``values`` has shape (n_nodes, ...). Exact when f and (f - mean)^2 are polynomials
     the rule integrates exactly (degree <= 7 for 4-point Gauss-Hermite, i.e. f of degree <= 3).
+
+    Examples
+    --------
+    >>> from hemkit.uq import rule_1d
+    >>> r = rule_1d("gauss_hermite", 4)
+    >>> mean, var = quadrature_moments(r, 2.0 + 3.0 * r.nodes[0])   # f = 2 + 3 Z
+    >>> round(float(mean), 12), round(float(var), 12)
+    (2.0, 9.0)
     """
     v = np.asarray(values, dtype=float)
     mean = rule.expect(v)
@@ -163,6 +189,15 @@ def fit_polynomial_chaos(rule: QuadratureRule, values, families, degree: int) ->
     degree : int
         Total degree. Projection is exact if f Phi_alpha is integrated exactly, e.g. an
         n-point Gauss rule and f of degree <= n - 1 for every degree <= n - 1.
+
+    Examples
+    --------
+    >>> from hemkit.uq import rule_1d
+    >>> r = rule_1d("gauss_hermite", 4)
+    >>> z = r.nodes[0]
+    >>> pce = fit_polynomial_chaos(r, z**2, ["hermite"], 2)   # Z^2 = 1 + sqrt(2) Psi_2
+    >>> np.round(pce.coefficients, 12)
+    array([1.        , 0.        , 1.41421356])
     """
     families = tuple(families)
     if len(families) != rule.n_dims:

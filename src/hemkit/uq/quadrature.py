@@ -51,6 +51,12 @@ class QuadratureRule:
         Weights summing to 1 (up to rounding).
     name : str
         Description, e.g. ``'gauss_hermite(4)'``.
+
+    Examples
+    --------
+    >>> r = QuadratureRule(np.array([[-1.0, 1.0]]), np.array([0.5, 0.5]), name="two-point")
+    >>> float(r.weights @ r.nodes[0] ** 2)           # E Z^2 of Z = +-1
+    1.0
     """
 
     nodes: np.ndarray
@@ -100,7 +106,16 @@ def gauss_hermite(n: int) -> QuadratureRule:
 
 
 def gauss_legendre(n: int) -> QuadratureRule:
-    """Gauss-Legendre rule with ``n`` points for Z ~ U(-1, 1) (weights summing to 1)."""
+    """Gauss-Legendre rule with ``n`` points for Z ~ U(-1, 1) (weights summing to 1).
+
+    Examples
+    --------
+    >>> r = gauss_legendre(3)                        # nodes 0, +-sqrt(3/5); weights 5/18, 8/18, 5/18
+    >>> r.nodes
+    array([[-0.77459667,  0.        ,  0.77459667]])
+    >>> r.weights * 18
+    array([5., 8., 5.])
+    """
     n = check_int("number of Gauss-Legendre points", n)
     z, w = np.polynomial.legendre.leggauss(n)
     return QuadratureRule(z[None, :], w / 2.0, f"gauss_legendre({n})")
@@ -160,6 +175,13 @@ def genz_keister(level: int) -> QuadratureRule:
     Each level's nodes contain the previous level's, so a Smolyak grid built on it reuses
     model runs. The 19-point rule has one negative weight (-0.011 at |x| = 2.02 before
     scaling) - a property of the published rule.
+
+    Examples
+    --------
+    >>> genz_keister(2).nodes                        # the 3-point Gauss-Hermite nodes 0, +-sqrt(3)
+    array([[-1.73205081,  0.        ,  1.73205081]])
+    >>> bool(np.isin(genz_keister(2).nodes, genz_keister(3).nodes).all())   # nested
+    True
     """
     level = check_int("Genz-Keister level", level)
     if level > len(_GK_SIZES):
@@ -183,7 +205,14 @@ RULES_1D = {"gauss_hermite": _gh_level, "gauss_legendre": _gl_level, "genz_keist
 
 
 def rule_1d(family: str, level: int) -> QuadratureRule:
-    """The 1-D rule of ``family`` (see :data:`RULES_1D`) at ``level``."""
+    """The 1-D rule of ``family`` (see :data:`RULES_1D`) at ``level``.
+
+    Examples
+    --------
+    >>> r = rule_1d("gauss_hermite", 2)
+    >>> float(r.weights @ r.nodes[0] ** 2)           # E Z^2 = 1 for Z ~ N(0, 1)
+    1.0
+    """
     check_choice("quadrature family", family, RULES_1D)
     return RULES_1D[family](level)
 
@@ -192,6 +221,14 @@ def tensor_grid(rules) -> QuadratureRule:
     """The product of 1-D rules (one per random variable); n_nodes = prod of sizes.
 
     The first rule varies slowest (``itertools.product`` order).
+
+    Examples
+    --------
+    >>> g = tensor_grid([gauss_legendre(2), rule_1d("gauss_hermite", 3)])
+    >>> g.nodes.shape                                # 2 x 3 nodes in 2 dimensions
+    (2, 6)
+    >>> round(float(g.weights.sum()), 12)
+    1.0
     """
     rules = list(rules)
     if not rules:
