@@ -36,6 +36,11 @@ def triangle_wave(timepts, amplitude: float, period: float) -> np.ndarray:
         a (input units, e.g. V/m).
     period : float
         2T [s].
+
+    Examples
+    --------
+    >>> triangle_wave([0.0, 0.25, 0.5, 1.0], amplitude=2.0, period=1.0)
+    array([-2.,  0.,  2., -2.])
     """
     a = check_positive("amplitude", amplitude)
     p = check_positive("period", period)
@@ -130,7 +135,14 @@ def exact_periodic_fraction(
 
 
 def benchmark_grid(n_interaction: int = 201, coercive_field: float = 5.0, field_range: float = 5.0) -> Grid:
-    """The seed's benchmark grid: one F_c, trapezoid in E_I on [-5, 5], nu_I standard normal."""
+    """The seed's benchmark grid: one F_c, trapezoid in E_I on [-5, 5], nu_I standard normal.
+
+    Examples
+    --------
+    >>> g = benchmark_grid(11)
+    >>> g.coercive_nodes, g.interaction_nodes.shape
+    (array([5.]), (11,))
+    """
     n = check_int("n_interaction", n_interaction, minimum=2)
     ei, w = quadrature("trapezoid", n, -field_range, field_range)
     nu = np.exp(-0.5 * ei**2) / np.sqrt(2 * np.pi)

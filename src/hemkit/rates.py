@@ -124,6 +124,12 @@ def thermal_constants(relaxation_time: float, inverse_susceptibility: float, bet
     (E + E_c)/(sqrt(2) beta eta): gamma_2 = 1/(sqrt(2) beta eta), a factor 2 smaller.
     The published beta (3.75e-3 C/m^2, Smith 2005) was fitted with this form
     (docs/seed-errata.md, E2).
+
+    Examples
+    --------
+    >>> g1, g2 = thermal_constants(1e-3, 2.0, 0.5)   # tau [s], eta [m/F], beta [C/m^2]
+    >>> round(g1, 4), round(g2, 6)                   # sqrt(2/pi)/(beta tau), 1/(sqrt(2) beta eta)
+    (1595.7691, 0.707107)
     """
     g1 = math.sqrt(2.0 / math.pi) / (beta * relaxation_time)
     g2 = 1.0 / (math.sqrt(2.0) * beta * inverse_susceptibility)
@@ -236,6 +242,16 @@ def rates_180(law: RateLaw, effective_field, coercive_field) -> tuple[np.ndarray
     """(p_+, p_-) [1/s] of the 180-degree model at E_e [V/m] and F_c (eqs. 2.8, 2.12, 2.16).
 
     p_+ is the plus-to-minus rate, p_- the minus-to-plus rate.
+
+    Examples
+    --------
+    Athermal rates (eq. 2.16) switch at 1/tau once |E_e| exceeds F_c, and not at all below:
+
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> p_plus, p_minus = rates_180(law, np.array([0.0, 2e6, -2e6]), 1e6)   # tau = 0.07 s
+    >>> p_plus, p_minus
+    (array([ 0.        ,  0.        , 14.28571429]), array([ 0.        , 14.28571429,  0.        ]))
     """
     f = law.scale * np.asarray(effective_field, float)
     return switch_rate(law, -f, coercive_field), switch_rate(law, f, coercive_field)

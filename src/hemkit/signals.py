@@ -20,6 +20,12 @@ def biased_minor_loops(dt: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     """The piecewise-linear biased-minor-loop field: (timepts [s], field [V/m]), 1461 samples.
 
     Each segment's last sample is dropped except for the final segment (inputs.md).
+
+    Examples
+    --------
+    >>> t, field = biased_minor_loops()
+    >>> t.shape, float(field.min()), float(field.max())   # V/m
+    ((1461,), -2000000.0, 2000000.0)
     """
     parts = []
     last = len(BIASED_MINOR_LOOP_SEGMENTS) - 1

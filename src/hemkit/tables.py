@@ -173,6 +173,15 @@ def seed_table_bytes(layout: str, n_interaction: int, n_coercive: int, n_levels:
     naive: c K N_I N_c; shifted: c (N_I + K - 1) N_c; interleaved: c (N_I + J - 1) N_c L with
     J = ceil(K / L); c = itemsize x coefficients per cell (16 B for 180-degree, 48 B for
     90-degree in double precision).
+
+    Examples
+    --------
+    Table 2.2's 180-degree layouts at N_I = N_c = 80 and K = 257 levels (16 B per cell):
+
+    >>> seed_table_bytes("naive", 80, 80, 257)        # 16 K N_I N_c
+    26316800
+    >>> seed_table_bytes("shifted", 80, 80, 257)      # 16 (N_I + K - 1) N_c
+    430080
     """
     check_choice("table layout", layout, TABLE_LAYOUTS)
     c = itemsize * n_coefficients

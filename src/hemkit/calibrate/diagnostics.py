@@ -35,7 +35,13 @@ def _chains(x) -> np.ndarray:
 
 
 def autocorrelation(x) -> np.ndarray:
-    """Normalized autocorrelation rho_k, k = 0..n-1, of a 1-D series (by FFT)."""
+    """Normalized autocorrelation rho_k, k = 0..n-1, of a 1-D series (by FFT).
+
+    Examples
+    --------
+    >>> autocorrelation(np.array([1.0, -1.0, 1.0, -1.0]))    # (n - k)/n with alternating sign
+    array([ 1.  , -0.75,  0.5 , -0.25])
+    """
     x = np.asarray(x, dtype=float) - np.mean(x)
     n = x.size
     f = np.fft.rfft(x, n=2 * n)
@@ -82,7 +88,13 @@ def rhat(x) -> float:
 
 
 def acceptance_rate(chain) -> float:
-    """Fraction of iterations that moved, from a chain of shape (n_samples, n_params)."""
+    """Fraction of iterations that moved, from a chain of shape (n_samples, n_params).
+
+    Examples
+    --------
+    >>> acceptance_rate(np.array([[0.0], [0.0], [1.0], [1.0]]))   # one move in three steps
+    0.3333333333333333
+    """
     c = np.asarray(chain, dtype=float)
     c = c[:, None] if c.ndim == 1 else c
     return float(np.mean(np.any(np.diff(c, axis=0) != 0, axis=1)))

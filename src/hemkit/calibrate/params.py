@@ -39,6 +39,13 @@ def model_parameter_names(preset: Preset) -> list[str]:
 
     Scalars by field name; mixture scales by element (``'coercive_scales[1]'``); mixture
     weight vectors whole (``'coercive_weights'``, fitted linearly).
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> names = model_parameter_names(hk.load_preset("pzt_180deg_smith2005"))
+    >>> names[:3]
+    ['remanence_polarization', 'inverse_susceptibility', 'relaxation_time']
     """
     out = []
     for _, obj in _sections(preset):
@@ -68,7 +75,14 @@ def _locate(preset: Preset, name: str):
 
 
 def preset_value(preset: Preset, name: str):
-    """The preset's current value of ``name`` (a float, or a tuple for weight vectors)."""
+    """The preset's current value of ``name`` (a float, or a tuple for weight vectors).
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> preset_value(hk.load_preset("pzt_180deg_smith2005"), "coercive_log_std")
+    0.3386563
+    """
     section, base, index = _locate(preset, name)
     v = getattr(getattr(preset, section), base)
     if v is None:

@@ -175,7 +175,13 @@ def _solve(columns, y, lower, penalty=None):
 
 
 def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:
-    """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units)."""
+    """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units).
+
+    Examples
+    --------
+    >>> default_pi_thresholds([-1.0, 1.0], n_thresholds=3)   # i (u_max - u_min) / 8
+    array([0.25, 0.5 , 0.75])
+    """
     u = as_finite_array("inputs", inputs, ndim=1)
     n = check_int("n_thresholds", n_thresholds, minimum=1)
     span = float(np.ptp(u))

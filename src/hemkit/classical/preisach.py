@@ -31,7 +31,16 @@ __all__ = ["PreisachModel", "relay_thresholds"]
 
 
 def relay_thresholds(n_cells: int, input_range) -> tuple[np.ndarray, np.ndarray]:
-    """(alpha, beta) of the n (n + 1) / 2 relays, ordered row by row (i, then j <= i)."""
+    """(alpha, beta) of the n (n + 1) / 2 relays, ordered row by row (i, then j <= i).
+
+    Examples
+    --------
+    Two cells on [-1, 1]: three relays (alpha_i >= beta_j) at the cell centres:
+
+    >>> alpha, beta = relay_thresholds(2, (-1.0, 1.0))
+    >>> alpha, beta
+    (array([-0.5,  0.5,  0.5]), array([-0.5, -0.5,  0.5]))
+    """
     n = check_int("n_cells", n_cells, minimum=1)
     lo, hi = (check_finite("input_range", v) for v in input_range)
     if not hi > lo:

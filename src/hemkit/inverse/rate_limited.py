@@ -30,7 +30,13 @@ __all__ = ["RateLimitedInverseResponse", "count_reversals", "invert_rate_limited
 
 
 def count_reversals(inputs) -> int:
-    """Number of changes of direction of a signal (steps without change are skipped)."""
+    """Number of changes of direction of a signal (steps without change are skipped).
+
+    Examples
+    --------
+    >>> count_reversals([0, 1, 2, 2, 1, 0, 1])       # up, (hold), down, up
+    2
+    """
     d = np.diff(np.asarray(inputs, dtype=float))
     s = np.sign(d[d != 0.0])
     return int(np.count_nonzero(s[1:] != s[:-1]))

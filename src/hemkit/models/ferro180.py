@@ -20,7 +20,17 @@ __all__ = ["Ferroelectric180", "polarization_180"]
 
 
 def polarization_180(material: Ferro180Material, field, int_xplus):
-    """Eq. (2.7): P = E/eta - P_R + 2 P_R int x+ nu [C/m^2]; floats or arrays."""
+    """Eq. (2.7): P = E/eta - P_R + 2 P_R int x+ nu [C/m^2]; floats or arrays.
+
+    Examples
+    --------
+    All dipoles up (int x+ nu = 1) at E = 0 gives the remanence P_R:
+
+    >>> import hemkit as hk
+    >>> material = hk.load_preset("pzt_180deg_smith2005").material
+    >>> polarization_180(material, 0.0, 1.0), material.remanence_polarization
+    (0.3, 0.3)
+    """
     pr = material.remanence_polarization
     return field / material.inverse_susceptibility - pr + 2.0 * pr * int_xplus
 

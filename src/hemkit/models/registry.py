@@ -38,7 +38,13 @@ _REQUIRED = ("material_type", "densities_type", "input_type")
 
 
 def model_kinds() -> tuple[str, ...]:
-    """The registered kinds, in registration order."""
+    """The registered kinds, in registration order.
+
+    Examples
+    --------
+    >>> model_kinds()[:3]
+    ('ferro180', 'ferro90', 'sma')
+    """
     return tuple(_MODELS)
 
 
@@ -49,6 +55,11 @@ def model_class(kind: str) -> type:
     ------
     ParameterError
         ``kind`` is not registered (the message lists the registered kinds).
+
+    Examples
+    --------
+    >>> model_class("ferro180").__name__
+    'Ferroelectric180'
     """
     entry = _MODELS.get(kind) if isinstance(kind, str) else None
     if entry is None:

@@ -204,6 +204,14 @@ def zoh(f: np.ndarray, g: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]
 
     expm([[F, G], [0, 0]] h) = [[Phi, Gamma], [0, I]], valid for singular F. ``g`` is a vector
     (one forcing, Gamma of shape (n,)) or an (n, m) matrix (m forcings, Gamma (n, m)).
+
+    Examples
+    --------
+    dx/dt = -2 x + w over h = 0.5 s: Phi = exp(-1), Gamma = (1 - exp(-1))/2:
+
+    >>> phi, gamma = zoh(np.array([[-2.0]]), np.array([1.0]), 0.5)
+    >>> phi, gamma
+    (array([[0.36787944]]), array([0.31606028]))
     """
     from scipy.linalg import expm
 
