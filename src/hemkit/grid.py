@@ -65,6 +65,14 @@ class NormalMixture:
         Component k has standard deviation ``scales[k] * std``.
     weights : sequence of float
         Mixture weights alpha_k (normalized to sum 1, eq. 2.34).
+
+    Examples
+    --------
+    >>> nu = NormalMixture(std=2.0)
+    >>> nu.pdf(np.array([0.0])), 1.0 / (2.0 * np.sqrt(2.0 * np.pi))   # N(0, 4) at 0
+    (array([0.19947114]), np.float64(0.19947114020071635))
+    >>> nu.sf(np.array([0.0]))                         # half the mass lies above 0
+    array([0.5])
     """
 
     std: float
@@ -113,6 +121,14 @@ class LognormalMixture:
         Base standard deviation sigma_c of ln(F_c) (dimensionless).
     scales, weights : sequence of float
         Component k has log-standard deviation ``scales[k] * log_std`` and weight beta_k.
+
+    Examples
+    --------
+    At the median the lognormal density is 1 / (median sigma_c sqrt(2 pi)):
+
+    >>> nu_c = LognormalMixture(median=1e6, log_std=0.3)
+    >>> bool(np.isclose(nu_c.pdf(np.array([1e6]))[0], 1.0 / (1e6 * 0.3 * np.sqrt(2.0 * np.pi))))
+    True
     """
 
     median: float
@@ -154,6 +170,14 @@ class TabulatedDensity:
     values : array_like, shape (n,)
         Non-negative density values at ``nodes``. Not renormalized: the grid reports
         the discrete integral and :func:`build_grid` can renormalize.
+
+    Examples
+    --------
+    A triangular density on [0, 2], interpolated between its samples:
+
+    >>> tri = TabulatedDensity(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]))
+    >>> tri.pdf(np.array([0.5, 1.0, 3.0]))             # zero outside the nodes
+    array([0.5, 1. , 0. ])
     """
 
     nodes: np.ndarray

@@ -215,6 +215,13 @@ def rate_law_180(name: str, material: Ferro180Material) -> RateLaw:
     with the coercive field F_c. For the activation-energy law the seed's driving force is
     F_- = 2 E_e P_R against an energy F_c; with F_c = 2 P_R E_c the ratio F/F_c = E_e/E_c
     and gamma F_c = (2 P_R gamma) E_c, so c2 = 2 P_R gamma and the same E_c grid is used.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> law.name, round(law.c1, 6)                      # 1/tau with tau = 0.07 s
+    ('athermal', 14.285714)
     """
     return bind_rate_law(name, material, "ferro180")
 
@@ -228,7 +235,15 @@ def rate_law_90(name: str, material: Ferro90Material) -> RateLaw:
 
 
 def switch_rate(law: RateLaw, driving, critical) -> np.ndarray:
-    """Evaluate ``law`` at driving variable(s) ``driving`` and critical value(s) ``critical``."""
+    """Evaluate ``law`` at driving variable(s) ``driving`` and critical value(s) ``critical``.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> switch_rate(law, np.array([0.5e6, 1.5e6]), 1e6)   # 0 below F_c, 1/tau above
+    array([ 0.        , 14.28571429])
+    """
     f, fc = np.broadcast_arrays(np.asarray(driving, float), np.asarray(critical, float))
     shape = f.shape
     f = np.ascontiguousarray(f).ravel()

@@ -42,6 +42,12 @@ def creep_signal(relaxation_time: float, dt: float, amplitude: float = 1.5e6,
 
     The ramps are fast against tau, so the phase fractions lag and keep relaxing during the
     holds: the polarization creeps at constant field.
+
+    Examples
+    --------
+    >>> t, field = creep_signal(relaxation_time=0.01, dt=1e-3)
+    >>> float(field.max()), float(field.min())         # V/m, +-amplitude
+    (1500000.0, -1500000.0)
     """
     ramp = max(int(round(0.5 * relaxation_time / dt)), 2)  # fast against tau: the state lags
     hold_n = max(int(round(10 * relaxation_time / dt)), 2)

@@ -49,6 +49,11 @@ class Nuisance:
         Leakage conductivity g [S/m]: ``g int E dt`` added to the polarization.
     field_shift : bool
         Imprint E_b [V/m] subtracted from the field before the model sees it.
+
+    Examples
+    --------
+    >>> Nuisance(offset=True, leakage=True)
+    Nuisance(offset=True, drift=False, leakage=True, field_shift=False)
     """
 
     offset: bool = False
@@ -95,6 +100,13 @@ class Record:
         Named model state at the first sample (default the model's first, 'poled');
         ``'auto'``: :func:`~hemkit.calibrate.fit` tries each named state of the model and
         keeps the best (stated in the result).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 9)
+    >>> rec = Record(2e6 * np.sin(2 * np.pi * t), 0.1 * np.sin(2 * np.pi * t), ("polarization",), timepts=t)
+    >>> rec.output_names, rec.inputs.shape          # stored as (n_inputs, n_times)
+    (('polarization',), (1, 9))
     """
 
     inputs: np.ndarray

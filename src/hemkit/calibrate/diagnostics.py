@@ -68,13 +68,31 @@ def integrated_autocorr_time(x, c: float = 5.0) -> float:
 
 
 def effective_sample_size(x) -> float:
-    """ESS = (n_chains n_samples) / tau."""
+    """ESS = (n_chains n_samples) / tau.
+
+    Examples
+    --------
+    Uncorrelated draws: the ESS is of the order of the number of draws (4000 here):
+
+    >>> chains = np.random.default_rng(0).normal(size=(4, 1000))
+    >>> bool(3000 < effective_sample_size(chains) < 5000)
+    True
+    """
     a = _chains(x)
     return float(a.size / integrated_autocorr_time(a))
 
 
 def rhat(x) -> float:
-    """Split R-hat of chains of shape (n_chains, n_samples) (1 chain: split in halves)."""
+    """Split R-hat of chains of shape (n_chains, n_samples) (1 chain: split in halves).
+
+    Examples
+    --------
+    Independent draws of one distribution in every chain give R-hat close to 1:
+
+    >>> chains = np.random.default_rng(0).normal(size=(4, 1000))
+    >>> bool(abs(rhat(chains) - 1.0) < 0.01)
+    True
+    """
     a = _chains(x)
     half = a.shape[1] // 2
     s = np.concatenate([a[:, :half], a[:, half : 2 * half]])

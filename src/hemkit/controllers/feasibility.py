@@ -102,7 +102,15 @@ class FeasibilityResult:
 
 
 def strain_bounds(material, field_max: float) -> tuple[float, float]:
-    """(eps_min, eps_max) [-] of the 90-degree strain (2.27) over 0 <= E <= ``field_max``."""
+    """(eps_min, eps_max) [-] of the 90-degree strain (2.27) over 0 <= E <= ``field_max``.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> lo, hi = strain_bounds(hk.load_preset("pzt_90deg_smith2005").material, 1e6)
+    >>> bool(lo < 0.0 < hi)
+    True
+    """
     e_max = check_positive("field_max", field_max)
     base = material.elastic_compliance * material.prestress + material.remanence_strain_90
     d = material.piezoelectric_constant

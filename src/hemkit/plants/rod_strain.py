@@ -29,6 +29,17 @@ def rod_actuator_coefficients(actuator: ActuatorParams, material: Ferro90Materia
 
     The same :meth:`ActuatorParams.coefficients` that :class:`hemkit.actuators.RodActuator`
     is built from, so the adjoint's rod and the closed loop's rod cannot drift apart.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> p = hk.load_preset("pzt_90deg_smith2005")
+    >>> a, b = rod_actuator_coefficients(p.actuator, p.material)
+    >>> s, r = p.material.elastic_compliance, p.actuator
+    >>> bool(np.isclose(b, r.area / (s * r.length * r.damping)))
+    True
+    >>> bool(np.isclose(a, -(r.area + s * r.length * r.stiffness) / (s * r.length * r.damping)))
+    True
     """
     return actuator.coefficients(material.elastic_compliance)
 

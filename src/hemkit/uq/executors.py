@@ -47,6 +47,15 @@ def map_tasks(func: Callable, args: Sequence[tuple], executor=None) -> list:
     ------
     ParameterError
         If ``executor`` is none of the accepted kinds.
+
+    Examples
+    --------
+    >>> map_tasks(pow, [(2, 3), (3, 2)])               # the default thread pool, order kept
+    [8, 9]
+    >>> from concurrent.futures import ThreadPoolExecutor
+    >>> with ThreadPoolExecutor(2) as pool:
+    ...     map_tasks(pow, [(2, 3), (3, 2)], executor=pool)
+    [8, 9]
     """
     args = list(args)
     if executor == "serial" or len(args) <= 1 and executor is None:
