@@ -75,7 +75,7 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", "hemkit_gallery.scrape_figures"),
+    "image_scrapers": ("hemkit_gallery.scrape_figures", "matplotlib"),  # ours first: it skips pyplot figures while they are open
 }
 
 #: the API reference's pages, in the order an object is documented: an object exported by
@@ -136,7 +136,7 @@ def _write_api_pages() -> None:
                     canonical[id(obj)] = f"{modname}.{name}"
                     own.append(name)
             else:
-                other.append(f"- ``{modname}.{name}`` = ``{obj!r}``"[:200])
+                other.append(f"- ``{modname}.{name}`` ({type(obj).__name__})")
         lines = [f"``{modname}``: {title}", "=" * (len(modname) + len(title) + 6), "",
                  f".. automodule:: {modname}", "   :no-members:", "", f".. currentmodule:: {modname}", ""]
         if own:

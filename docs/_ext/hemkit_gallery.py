@@ -3,7 +3,8 @@
 hemkit.plot builds its figures with ``matplotlib.figure.Figure`` (never pyplot), so
 sphinx-gallery's own matplotlib scraper, which asks pyplot for its open figures, does not see
 them. This scraper saves every new ``Figure`` bound to a name in the example's namespace
-after each code block, once per figure.
+after each code block, once per figure; it runs before the matplotlib scraper and skips
+the figures pyplot manages (that scraper saves and closes those).
 """
 
 from __future__ import annotations

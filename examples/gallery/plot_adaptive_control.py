@@ -7,7 +7,9 @@ The controller represents it by a mixture basis (9 weights) and adapts the weigh
 while tracking a slow sinusoid; the composite law also feeds the prediction error back into
 the adaptation. The stage and basis are those of the seed's sec. 5.4.1; the run is shorter
 (24 pi instead of 192 pi) and on 2,000 points, and the grid is 16 x 32, so the weights are
-still converging at its end (``hemkit reproduce ch5`` runs the full case).
+still converging at its end: in this first eighth of the seed's run the composite law has
+pulled the output onto the reference and the non-composite one has not yet
+(``hemkit reproduce ch5`` runs the full case).
 """
 
 import numpy as np

@@ -6,7 +6,7 @@ Section 4.5's experiment on an illustrative NiTi-wire bender: a simulated "true"
 noisy 100 Hz angle sensor. The heat balance is estimated from a heating/cooling record, a
 temperature observer reconstructs the wire temperature, and a sliding-mode controller with
 the estimated uncertainty bounds drives the tip angle along a slow sinusoid. A 12 x 12 grid
-and a 10 s run keep the example short.
+and a 10 s run keep the example short; on this coarse grid the angle moves in visible steps.
 """
 
 import numpy as np
