@@ -101,6 +101,13 @@ class Record:
         ``'auto'``: :func:`~hemkit.calibrate.fit` tries each named state of the model and
         keeps the best (stated in the result).
 
+    Raises
+    ------
+    ParameterError
+        If inputs or outputs are not 1- or 2-D, their sample counts differ, the record has fewer
+        than 8 samples, ``timepts`` does not match or does not increase strictly, ``sigma`` does not
+        give one value per output, or ``nuisance`` is not a :class:`Nuisance`.
+
     Examples
     --------
     >>> t = np.linspace(0.0, 1.0, 9)
@@ -289,6 +296,12 @@ def read_record(
     skip : int or 'auto', default 0
         Leading rows to drop (settling rows before the sweep); ``'auto'``: as found by
         :func:`detect_settling`.
+
+    Raises
+    ------
+    ParameterError
+        If ``skip`` is neither a row count nor ``'auto'``, or the file or its columns are invalid
+        (the messages of :func:`hemkit.io.read_signal` and :class:`Record`).
     """
     from ..io import read_signal
 

@@ -125,6 +125,12 @@ def summarize(samples, names, level: float = 0.95) -> dict:
     ----------
     samples : array_like, shape (n_chains, n_samples, n_params) or (n_samples, n_params)
     names : sequence of str
+
+    Raises
+    ------
+    ParameterError
+        If the number of ``names`` differs from the number of parameters, or ``level`` is outside
+        (0, 1).
     """
     s = np.asarray(samples, dtype=float)
     s = s[None] if s.ndim == 2 else s

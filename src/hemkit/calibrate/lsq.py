@@ -347,6 +347,12 @@ def fit(
     Returns
     -------
     FitResult
+
+    Raises
+    ------
+    ParameterError
+        If both a :class:`FitProblem` and records with preset/fit options are given, or records
+        without a preset; and for invalid records, parameter names or bounds.
     """
     import time
 

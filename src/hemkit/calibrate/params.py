@@ -77,6 +77,12 @@ def _locate(preset: Preset, name: str):
 def preset_value(preset: Preset, name: str):
     """The preset's current value of ``name`` (a float, or a tuple for weight vectors).
 
+    Raises
+    ------
+    ParameterError
+        If the preset does not set ``name`` (unused by its rates) or an element index is out of
+        range.
+
     Examples
     --------
     >>> import hemkit as hk
@@ -127,6 +133,12 @@ class FitParameter:
         ``'log'`` needs ``lower > 0``.
     scale : float, optional
         s of the linear transform; default ``|initial|``, or ``(upper - lower) / 4``.
+
+    Raises
+    ------
+    ParameterError
+        If ``lower >= upper``, the bounds exclude ``initial``, or a log transform has ``lower <=
+        0``.
     """
 
     name: str

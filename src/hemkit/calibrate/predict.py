@@ -68,6 +68,11 @@ def predict(
         Adds N(0, noise_std^2) to each draw (broadcast to a prediction's shape).
     executor : concurrent.futures.Executor, optional
         Default a local thread pool of 2 workers. The result does not depend on it.
+
+    Raises
+    ------
+    ParameterError
+        If ``samples`` is not of shape (n_samples >= 2, n_params) or ``level`` is outside (0, 1).
     """
     s = np.asarray(samples, dtype=float)
     if s.ndim != 2 or s.shape[0] < 2:
@@ -104,6 +109,12 @@ def simulate_samples(
     Each draw builds the model from the sample's preset (nuisance terms are not applied: the
     band is of the material response). With ``noise=True`` the posterior-mean noise standard
     deviation of each output group is added (outputs not fitted get none).
+
+    Raises
+    ------
+    ParameterError
+        If ``noise=True`` but the samples carry no noise variances (only the DRAM backend samples
+        them).
     """
     problem = posterior.problem
     zs = posterior.flat_z

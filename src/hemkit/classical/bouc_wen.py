@@ -51,6 +51,11 @@ class BoucWen(ClassicalModel):
     dt, input_name, input_unit, output_name, output_unit
         As for :class:`~hemkit.classical.PrandtlIshlinskii`.
 
+    Raises
+    ------
+    ParameterError
+        If ``sigma < 1/2``, ``n < 1`` or ``input_range`` is not an increasing pair.
+
     Notes
     -----
     Initial states: ``'demagnetized'`` (w = 0 at u = 0, or at the centre of a range without
@@ -230,6 +235,12 @@ def fit_bouc_wen(
     Returns
     -------
     ClassicalFit
+
+    Raises
+    ------
+    ParameterError
+        If a keyword is unknown (the message lists the valid ones) or the start values violate rho >
+        0, sigma > 1/2, n > 1.
     """
     from scipy.optimize import least_squares
 

@@ -177,6 +177,11 @@ def _solve(columns, y, lower, penalty=None):
 def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:
     """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units).
 
+    Raises
+    ------
+    ParameterError
+        If the input record is constant.
+
     Examples
     --------
     >>> default_pi_thresholds([-1.0, 1.0], n_thresholds=3)   # i (u_max - u_min) / 8
@@ -232,6 +237,12 @@ def fit_pi(
     Returns
     -------
     ClassicalFit
+
+    Raises
+    ------
+    ParameterError
+        If a keyword is unknown (the message lists the valid ones), or the thresholds or the record
+        are invalid.
 
     Examples
     --------
@@ -408,6 +419,11 @@ def fit_preisach(
     Returns
     -------
     ClassicalFit
+
+    Raises
+    ------
+    ParameterError
+        If a keyword is unknown (the message lists the valid ones) or ``smoothness < 0``.
     """
     allowed = {"dt", "input_name", "input_unit", "output_name", "output_unit"}
     unknown = sorted(set(model_options) - allowed)
@@ -459,6 +475,11 @@ def forc_inputs(reversals, input_range, points_per_curve: int = 50):
     inputs : ndarray, shape (n_times,)
     curves : list of ndarray of int
         Indices into ``inputs`` of each measured curve.
+
+    Raises
+    ------
+    ParameterError
+        If a reversal lies outside [u_min, u_max).
     """
     lo, hi = (check_finite("input_range", v) for v in input_range)
     ur = as_finite_array("reversals", reversals, ndim=1)
@@ -494,6 +515,12 @@ def fit_preisach_forc(
     samples of the measured ascending curves (``curves``: index arrays) enter the NNLS fit.
     This is the least-squares form of the classical FORC identification
     mu ~ (1/2) d^2 y / (d u d u_r) (Mayergoyz 1991): it needs no differentiation of noisy data.
+
+    Raises
+    ------
+    ParameterError
+        If inputs and outputs differ in length, ``curves`` holds fewer than 3 valid indices, or
+        ``smoothness < 0``.
     """
     u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
     y = as_finite_array("outputs", outputs, ndim=1)

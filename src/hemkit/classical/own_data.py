@@ -93,6 +93,12 @@ def compare_records(records, *, preset="pzt_180deg_smith2005", grid: int = 32, n
         PI/GPI play count, Preisach cells and smoothness penalty.
     progress : callable, optional
         ``progress(i, n, label)`` before each model's fit.
+
+    Raises
+    ------
+    ParameterError
+        If ``records`` is empty, their names are not distinct, or a record is not a field ->
+        polarization record.
     """
     from ..calibrate import Nuisance, Record, fit
     from .bouc_wen import fit_bouc_wen

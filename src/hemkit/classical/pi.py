@@ -34,7 +34,13 @@ __all__ = ["Envelope", "PrandtlIshlinskii", "check_thresholds"]
 
 
 def check_thresholds(name: str, thresholds, *, allow_zero: bool = False) -> np.ndarray:
-    """Validate a threshold grid: 1-D, finite, > 0 (or >= 0), strictly increasing."""
+    """Validate a threshold grid: 1-D, finite, > 0 (or >= 0), strictly increasing.
+
+    Raises
+    ------
+    ParameterError
+        If ``thresholds`` is empty, not > 0 (>= 0 with ``allow_zero``), or not strictly increasing.
+    """
     r = as_finite_array(name, thresholds, ndim=1)
     if r.size == 0:
         raise ParameterError(f"{name} must hold at least one threshold")
@@ -112,6 +118,13 @@ class PrandtlIshlinskii(ClassicalModel):
         Sample time [s] of the streaming API (the operator is rate-independent).
     input_name, input_unit, output_name, output_unit : str
         Signal names for the contract (default field [V/m] -> polarization [C/m^2]).
+
+    Raises
+    ------
+    ParameterError
+        If the weights do not match the thresholds in shape, ``input_range`` is not increasing, only
+        one envelope is given, an envelope is not an :class:`Envelope`, a generalised operator has
+        no finite ``input_range``, or the envelopes' gap exceeds 2 r_1.
 
     Examples
     --------

@@ -33,6 +33,11 @@ __all__ = ["PreisachModel", "relay_thresholds"]
 def relay_thresholds(n_cells: int, input_range) -> tuple[np.ndarray, np.ndarray]:
     """(alpha, beta) of the n (n + 1) / 2 relays, ordered row by row (i, then j <= i).
 
+    Raises
+    ------
+    ParameterError
+        If ``input_range`` is not increasing.
+
     Examples
     --------
     Two cells on [-1, 1]: three relays (alpha_i >= beta_j) at the cell centres:
@@ -66,6 +71,12 @@ class PreisachModel(ClassicalModel):
         Constant output offset.
     dt, input_name, input_unit, output_name, output_unit
         As for :class:`~hemkit.classical.PrandtlIshlinskii`.
+
+    Raises
+    ------
+    ParameterError
+        If ``weights`` is neither a square (n, n) array with zeros above the diagonal nor a flat
+        triangle of n (n + 1) / 2 values.
 
     Examples
     --------

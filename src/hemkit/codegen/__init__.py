@@ -180,6 +180,12 @@ def export_c(compensator, out, *, prefix: str = "hem", overwrite: bool = False,
 
     Each file is written atomically (``hemkit.io.atomic_target``); existing files are refused
     (ParameterError) before anything is written unless ``overwrite``.
+
+    Raises
+    ------
+    ParameterError
+        If the output folder exists and is not a directory, or a file to write exists and
+        ``overwrite`` is false.
     """
     from ..io import atomic_target
 

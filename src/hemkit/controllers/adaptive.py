@@ -86,6 +86,11 @@ class MixtureBasis:
     interaction_scales, coercive_scales : sequence of float
         Multipliers of sigma_I and sigma_c (the seed: 1/4, 1/2, 1).
 
+    Raises
+    ------
+    ParameterError
+        If a parameter is not a non-empty sequence of values > 0.
+
     Examples
     --------
     >>> b = MixtureBasis(1.222e5, 0.4789, 7.581e5)  # the basis of seed sec. 5.4.1
@@ -291,6 +296,11 @@ def basis_weights(model, basis: MixtureBasis) -> np.ndarray:
 
     ``sum(weights[k] * x)`` is W_k = int Phi_k x+ (5.18) for a state ``x`` of the model;
     this is the ``weights`` argument of the model contract's ``integrals(state, weights)``.
+
+    Raises
+    ------
+    ParameterError
+        If the model has no E_I grid (a threshold model).
     """
     bi, bc = _factors(model, basis)
     if bi is None:
@@ -327,6 +337,11 @@ def build_adaptive_model(
         staircase and (5.4) has no exact root at most steps).
     relaxation_time : float
         tau [s] of the rate laws (unused by the slow-input rule).
+
+    Raises
+    ------
+    ParameterError
+        If ``method='slow_input_threshold'`` is combined with rates other than ``'athermal'``.
     """
     from ..models import Ferroelectric180, SlowInputFerroelectric180
 
@@ -376,6 +391,11 @@ class AdaptiveController:
     newton_tol, newton_fd, newton_iter : float, float, int
         Newton stop tolerance on |k1 - P_hat - (b/eta) u| (force units), relative difference
         step and iteration cap.
+
+    Raises
+    ------
+    ParameterError
+        If ``tracking_gains`` is not two values > 0 or ``weight_bounds`` has lo >= hi.
     """
 
     tracking_gains: tuple[float, float] = (1.0, 1.0)

@@ -76,6 +76,12 @@ class BenderSlidingModeController:
     angle_integral : float
         k_theta >= 0 [1/s] of the angle-error integral on the inverse's target; default 0.
 
+    Raises
+    ------
+    ParameterError
+        If ``observer`` is not a TemperatureObserver, ``uncertainty`` is not three values >= 0, or
+        Dgamma >= gamma (the sign of the control gain would be uncertain).
+
     Notes
     -----
     ``step(t, (theta_d, dtheta_d/dt), theta)`` first advances the observer with the current

@@ -140,6 +140,11 @@ def reachable_strain_range(model, *, duration: float, field_max: float | None = 
         E_max [V/m]; default the model's input maximum (its table's, if table-driven).
     initial_state
         As for ``model.simulate`` (default 'poled').
+
+    Raises
+    ------
+    ParameterError
+        If the model has no table and ``field_max`` is not given.
     """
     dur = check_positive("duration", duration)
     if field_max is None:
@@ -178,6 +183,12 @@ def sinusoid_feasibility(material, actuator: RodActuator, *, amplitude: float, f
         The strain range reachable from the actual initial state (:func:`reachable_strain_range`);
         adds ``'min_strain (reachable)'`` and ``'max_strain (reachable)'``. The seed's bounds and
         ``'min_strain'`` hold over all states and miss an unreachable trough.
+
+    Raises
+    ------
+    ParameterError
+        If ``actuator`` is not a RodActuator, eps_Delta_R < 0 (seed assumption 4), or ``reachable``
+        is not an ordered pair.
 
     Examples
     --------
@@ -267,6 +278,12 @@ def check_reference(model, actuator: RodActuator, timepts, reference, *, referen
     tolerance : float, optional
         Accepted max residual [-]; default half the field quantization step times d (the strain
         one level of the d E term spans).
+
+    Raises
+    ------
+    ParameterError
+        If ``actuator`` is not a RodActuator or the reference (or its derivative) does not match
+        ``timepts`` in length.
     """
     import warnings
 

@@ -59,6 +59,13 @@ class TemperatureObserver:
         theta(T_o - 1 K)| / 2 K one step ahead of the observer's state (module docstring);
         default None, the plain correction of (4.26).
 
+    Raises
+    ------
+    ParameterError
+        If ``bender`` is not a SmaBender, ``thermal`` not a HeatBalance, or the gain L is negative
+        or above the stability limit (2 + h dt)/(dt g_max) of the explicit step
+        (:func:`observer_gain_limit`).
+
     Examples
     --------
     >>> from hemkit import GridParams

@@ -78,6 +78,11 @@ class ControlParameterization:
     basis : {'constant', 'linear'}
         'constant': n parameters, E(t) = E_k on piece k (t in (t_k, t_{k+1}], t = 0 in
         piece 0); 'linear': n + 1 nodal values at t_k = k T/n, linear in between.
+
+    Raises
+    ------
+    ParameterError
+        If the horizon is not a whole number of pieces of whole steps ``dt``.
     """
 
     horizon: float
@@ -300,6 +305,13 @@ class TrackingProblem:
         Gauss points per random parameter; ``sparse_level``/``nested`` select a Smolyak grid.
     executor : optional
         Where the collocation runs go (:func:`hemkit.uq.map_tasks`).
+
+    Raises
+    ------
+    ParameterError
+        If the reference does not have ``control.n_times`` samples, ``tracking_weight`` and
+        ``final_weight`` are both 0, ``field_bounds`` is not ordered, or a collocation node lies
+        outside a parameter's support.
     """
 
     plant: RodStrainPlant
@@ -456,6 +468,11 @@ def solve_tracking(
         the rate limits become linear inequality constraints).
     maxiter, ftol, gtol : SciPy options.
 
+    Raises
+    ------
+    ParameterError
+        If ``start`` has the wrong size, lies outside ``field_bounds`` or violates ``rate_bound``.
+
     Notes
     -----
     The variables are scaled to MV/m and the cost by its value at the start, so the solver
@@ -555,6 +572,12 @@ def problem_from_spec(spec: dict, *, executor=None) -> tuple[TrackingProblem, di
     problem : TrackingProblem
     options : dict
         Keyword arguments of :func:`solve_tracking`.
+
+    Raises
+    ------
+    ParameterError
+        If the spec has unknown sections, names the model twice, lacks the horizon, or has a
+        malformed [uncertain], field_bounds or [reference] entry.
     """
     unknown = sorted(set(spec) - set(_SPEC_SECTIONS))
     if unknown:

@@ -53,6 +53,11 @@ class PIController(ControllerBase):
     bias : float
         u_0 added to the PI terms (operating point), default 0.
 
+    Raises
+    ------
+    ParameterError
+        If ``output_min >= output_max``.
+
     Notes
     -----
     The integral is advanced by the time since the previous call (0 at the first call), so
@@ -164,6 +169,12 @@ def tune_pi(
         t_s [s] of the step.
     closed_loop_time_constant : float, optional
         tau_c [s]; default max(D, tau/4).
+
+    Raises
+    ------
+    ParameterError
+        If the arrays differ in shape, there are no samples on both sides of ``step_time``, the
+        current does not step there, or the identified gain is not positive.
     """
     from scipy.optimize import least_squares
 

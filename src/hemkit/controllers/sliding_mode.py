@@ -57,6 +57,11 @@ class SlidingModeController(ControllerBase):
         (nor, for super-twisting, to v), so the integral does not wind up over an unreachable
         trough. Not in the seed (False reproduces it); see docs/control.md for the effect.
 
+    Raises
+    ------
+    ParameterError
+        If ``actuator`` is not a RodActuator or ``anti_windup`` is not a bool.
+
     Notes
     -----
     The integral (4.7) is the backward rectangle y1(t) = y1(t_prev) + (t - t_prev) y2(t); the
@@ -258,6 +263,11 @@ def estimate_e_max(run: Callable, *, initial: float, safety: float = 1.0, max_ru
     -------
     EmaxResult
         Stops when max |b e| <= e_max of that run (the bound held) or after ``max_runs``.
+
+    Raises
+    ------
+    ParameterError
+        If ``safety < 1``.
     """
     e = check_positive("initial", initial)
     safety = check_finite("safety", safety)
