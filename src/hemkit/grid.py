@@ -171,6 +171,12 @@ class TabulatedDensity:
         Non-negative density values at ``nodes``. Not renormalized: the grid reports
         the discrete integral and :func:`build_grid` can renormalize.
 
+    Raises
+    ------
+    ParameterError
+        If there are fewer than 2 nodes or as many values, the nodes do not increase strictly, or a
+        value is negative.
+
     Examples
     --------
     A triangular density on [0, 2], interpolated between its samples:
@@ -261,6 +267,11 @@ def quadrature(rule: str, n: int, lo: float, hi: float) -> tuple[np.ndarray, np.
     lo, hi : float
         Integration limits, ``lo < hi``.
 
+    Raises
+    ------
+    ParameterError
+        If the range is not finite with lo < hi (and for an unknown rule name).
+
     Examples
     --------
     >>> x, w = quadrature("gauss4", 8, 0.0, 1.0)
@@ -300,6 +311,12 @@ class Grid:
         The quadrature-rule weights alone (without the density), when the grid was built by
         :func:`build_grid`; :meth:`reweighted` uses them to put new densities on the same
         nodes.
+
+    Raises
+    ------
+    ParameterError
+        If a direction has no nodes, a weight array does not match its nodes, a coercive node is
+        negative, or a quadrature array has the wrong length.
     """
 
     coercive_nodes: np.ndarray
@@ -447,6 +464,11 @@ def build_grid(
     renormalize : bool, default False
         Divide the weights by their sum so the discrete density integrates to exactly 1.
         The raw integral is always reported as ``Grid.density_integral``.
+
+    Raises
+    ------
+    ParameterError
+        If the coercive range starts below 0 or the density has zero mass on the grid.
 
     Examples
     --------

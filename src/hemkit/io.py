@@ -315,6 +315,11 @@ def write_csv(path, names: Sequence[str], data, *, int_columns: Sequence[int] = 
         Columns written as integers (flags, counts).
     overwrite : bool, default True
         Replace an existing file (False: refuse, see :func:`atomic_target`).
+
+    Raises
+    ------
+    ParameterError
+        If ``data`` is not of shape (len(names), n_rows).
     """
     data = np.asarray(data, dtype=np.float64)
     if data.ndim != 2 or data.shape[0] != len(names):

@@ -82,6 +82,11 @@ class QuantizedInputs:
     in hemtool). Inputs outside [minimum, maximum] are clamped to the end levels;
     :meth:`quantize` counts them, and model results report the count and warn.
 
+    Raises
+    ------
+    ParameterError
+        If ``minimum >= maximum``.
+
     Examples
     --------
     >>> QuantizedInputs(0.0, 8.0, 9).quantize([2.5, 3.5])[0]
@@ -313,6 +318,12 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
         Step only the cells a level can change (the active band; bit-identical states).
         'auto' does so when the mean active fraction is <= ``BAND_MAX_ACTIVE`` and the model
         has a band kernel (180-degree); 'off' keeps the dense step.
+
+    Raises
+    ------
+    ParameterError
+        If the model has no implicit-Euler coefficient table, no time step is known, or
+        ``interleave`` does not fit the layout (>= 2 for 'interleaved' only).
 
     Examples
     --------

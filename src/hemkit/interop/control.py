@@ -52,6 +52,12 @@ def to_control_system(model, actuator: RodActuator, *, discretization: str = "im
     -------
     control.NonlinearIOSystem
         States ``n = 2 + 2 n_cells``, input ``E``, outputs ``y``, ``material_strain``.
+
+    Raises
+    ------
+    ParameterError
+        If ``actuator`` is not a RodActuator, the model has no fixed ``dt`` or is not a 90-degree
+        strain model, or python-control is not installed.
     """
     try:
         import control

@@ -220,6 +220,12 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
     Returns
     -------
     InverseResponse
+
+    Raises
+    ------
+    ParameterError
+        If ``targets`` and ``timepts`` differ in length, ``ytol`` is not a finite number >= 0, or
+        ``n_levels`` is given for a table-driven model.
     """
     if not hasattr(model, "inverse_binding"):  # no table binding: the contract's generic inverse
         return invert_contract(model, timepts, targets, response_type=InverseResponse,
@@ -272,6 +278,11 @@ class InverseCompensator:
     Parameters are those of :func:`invert`; the model is advanced with the accepted input
     at every call. ``comp.last`` holds the achieved output, forward calls and flags of the last
     call; ``snapshot()`` / ``restore()`` save and load the internal state.
+
+    Raises
+    ------
+    ParameterError
+        If the model has no fixed ``dt`` or ``ytol`` is not a finite number >= 0.
 
     Notes
     -----

@@ -155,6 +155,11 @@ def invert_contract(model, timepts, targets, *, response_type, initial_state=Non
     """:func:`hemkit.invert` for a contract model without a table binding (see the module doc).
 
     ``response_type`` is :class:`~hemkit.inverse.InverseResponse` (passed in by the caller).
+
+    Raises
+    ------
+    ParameterError
+        If ``targets`` and ``timepts`` differ in length.
     """
     t = check_timepts(timepts)
     y = as_finite_array("targets", targets, ndim=1)

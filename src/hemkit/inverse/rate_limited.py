@@ -140,6 +140,13 @@ def invert_rate_limited(model, timepts, targets, *, heating_rate: float, cooling
     -------
     RateLimitedInverseResponse
 
+    Raises
+    ------
+    ParameterError
+        If the model has no (rate-limited) inverse binding, ``targets`` and ``timepts`` differ in
+        length or have fewer than 2 samples, ``output`` is not one of the model's outputs, or the
+        other inputs (``stress=``) are missing.
+
     Notes
     -----
     The commanded input is continuous, u_k in [u_{k-1} - r_cool dt_k, u_{k-1} + r_heat dt_k];

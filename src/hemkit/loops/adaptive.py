@@ -35,6 +35,11 @@ __all__ = ["AdaptiveResponse", "SineReference", "regressor_gram", "simulate_adap
 class SineReference:
     """y_d(t) = sum_i A_i sin(omega_i t + phase_i) [m], with its first two derivatives.
 
+    Raises
+    ------
+    ParameterError
+        If amplitudes, angular frequencies and phases are empty or differ in length.
+
     Examples
     --------
     >>> SineReference((0.05,), (0.1,)).evaluate([0.0])[:, 0]
@@ -243,6 +248,12 @@ def simulate_adaptive(
     Returns
     -------
     AdaptiveResponse
+
+    Raises
+    ------
+    ParameterError
+        If ``controller`` is not an AdaptiveController, ``stage`` not a NanopositioningStage,
+        ``timepts`` not uniform, or the reference not of shape (3, n_times).
 
     Notes
     -----

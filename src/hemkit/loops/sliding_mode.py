@@ -78,6 +78,11 @@ def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: fl
         seed's run; a 79 MB table at 80 x 80). ``'shifted'`` (1.3 MB) needs a uniform E_I grid
         spaced by the field step, which truncates E_I to +-617 kV/m: its strain differs from the
         preset's model by up to 1.95e-6 on the seed's run, a third of a field level (docs/control.md).
+
+    Raises
+    ------
+    ParameterError
+        If the preset has no [actuator] section or ``inverse_error <= -1``.
     """
     import dataclasses
 
@@ -233,6 +238,15 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     Returns
     -------
     ClosedLoopResponse
+
+    Raises
+    ------
+    ParameterError
+        If ``actuator`` is not a RodActuator; ``inverse_model`` is missing or its ``dt`` is not
+        ``control_every * plant.dt``; ``timepts`` is not uniform with step ``plant.dt``;
+        ``control_period`` is not a multiple of it; ``initial_field`` is outside the input range;
+        ``noise`` does not match ``timepts``; or the controller lacks a method the loop calls (or
+        needs ``engine='python'``).
     """
     from ..controllers.sliding_mode import SlidingModeController
 

@@ -41,7 +41,14 @@ LAWS = ("sign", "saturation", "super_twisting")
 
 
 def load_control_spec(path) -> dict:
-    """Read and check a closed-loop TOML specification (see docs/control.md); unknown keys are errors."""
+    """Read and check a closed-loop TOML specification (see docs/control.md); unknown keys are errors.
+
+    Raises
+    ------
+    ParameterError
+        If the file is missing or not valid TOML, a section is not a table, or [plant] names the
+        model twice.
+    """
     import tomllib
 
     path = Path(path)
@@ -77,6 +84,11 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     reference : (timepts, y_d), optional
         Overrides ``[reference]`` (e.g. read from a CSV with columns t,y); the times must be
         uniform with the plant step.
+
+    Raises
+    ------
+    ParameterError
+        If [controller] or [reference] entries are missing or malformed (the message names the key).
     """
     from ..controllers import BoundaryLayerController, SlidingModeController, SuperTwistingController
     from ..params import GridParams

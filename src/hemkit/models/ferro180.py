@@ -64,6 +64,13 @@ class Ferroelectric180(HysteresisModel):
     input_set : QuantizedInputs or InputParams, optional
         Quantized input set of the table.
 
+    Raises
+    ------
+    ParameterError
+        If ``material`` is not a Ferro180Material, ``method='bdf2_restart'`` is combined with
+        ``dt``, or ``method='slow_input'`` with rates other than ``'athermal'``; and for invalid
+        densities, grids or tables.
+
     Examples
     --------
     >>> m = Ferroelectric180.from_preset("pzt_180deg_smith2005", grid=GridParams(8, 8))

@@ -55,6 +55,11 @@ class Ferroelectric90(HysteresisModel):
     strain : {'macroscopic', 'mesoscopic', 'hemtool'}, default 'macroscopic'
         Which strain output (see Notes).
 
+    Raises
+    ------
+    ParameterError
+        If ``material`` is not a Ferro90Material; and for invalid densities, grids or tables.
+
     Notes
     -----
     Strain outputs. The local strain of a cell with effective field E_e = E + E_I is

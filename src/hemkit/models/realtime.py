@@ -161,6 +161,11 @@ class TableStepper:
         models it does not cover (the 90-degree 'hemtool' and mesoscopic strains), which run
         the model's ``table_stepper`` instead.
 
+    Raises
+    ------
+    ParameterError
+        If the model has no look-up table.
+
     Notes
     -----
     Everything is validated at construction. :meth:`step` is the fast path: the input goes

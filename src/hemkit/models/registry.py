@@ -91,6 +91,12 @@ def register_model(kind: str, cls: type | None = None, *, replace: bool = False)
     Returns
     -------
     cls, or a decorator registering the class it decorates.
+
+    Raises
+    ------
+    ParameterError
+        If ``kind`` is not an identifier, the class is not a class or lacks a hook the registry
+        needs, or ``kind`` is registered already and ``replace`` is false.
     """
     from ..exceptions import ParameterError
 
@@ -113,7 +119,13 @@ def register_model(kind: str, cls: type | None = None, *, replace: bool = False)
 
 
 def unregister_model(kind: str) -> None:
-    """Remove a registration (a test's temporary model); built-in kinds cannot be removed."""
+    """Remove a registration (a test's temporary model); built-in kinds cannot be removed.
+
+    Raises
+    ------
+    ParameterError
+        If ``kind`` is built in or not registered.
+    """
     from ..exceptions import ParameterError
 
     if kind in ("ferro180", "ferro90", "sma"):

@@ -57,6 +57,12 @@ class ShapeMemoryAlloy(HysteresisModel):
     input_set : SmaInputParams, optional
         Tabulated temperatures and stresses (needed with ``table='rates'``).
 
+    Raises
+    ------
+    ParameterError
+        If ``material`` is not a SmaMaterial, ``interleave`` is given, or ``table='rates'`` lacks
+        ``input_set``.
+
     Examples
     --------
     >>> m = ShapeMemoryAlloy.from_preset(grid=GridParams(8, 8))
@@ -370,6 +376,11 @@ class ThermalShapeMemoryAlloy:
     thermal : SmaThermalParams
     dt : float, optional
         Fixed step [s] for :meth:`step`.
+
+    Raises
+    ------
+    ParameterError
+        If ``model`` is not a ShapeMemoryAlloy or ``thermal`` not a SmaThermalParams.
 
     Examples
     --------

@@ -68,6 +68,14 @@ class SlowInputFerroelectric180(ModelContract):
         Nominal step [s] of :meth:`step`; the slow-input rule is rate independent, so it only
         labels the time axis.
 
+    Raises
+    ------
+    ParameterError
+        If ``material`` is not a Ferro180Material, the coercive densities are missing, neither
+        densities nor ``interaction_density`` is given (or it is of another type),
+        ``interaction_range`` is not ordered, or ``interaction_integral='erfc'`` is used without a
+        NormalMixture.
+
     Notes
     -----
     Model contract (``hemkit.models.base``): :attr:`weights` has shape (1, n_coercive) (the

@@ -45,6 +45,11 @@ class LinearActuator:
         G (units of x per unit w per second).
     output_vector : ndarray, shape (n,)
         C: y = C x.
+
+    Raises
+    ------
+    ParameterError
+        If the state matrix is not square or a vector does not have n entries.
     """
 
     state_matrix: np.ndarray

@@ -72,6 +72,12 @@ class RodStrainPlant:
     initial_strain : float, default 0
         y(0) [-]; the rod's time constant 1/|a| ~ 9 us makes it irrelevant after one step.
 
+    Raises
+    ------
+    ParameterError
+        If the material is not a Ferro90Material or lacks ``activation_gamma`` (the adjoint needs
+        the smooth activation rates).
+
     Notes
     -----
     Only plain parameter dataclasses live here, so a plant pickles cheaply to workers; the

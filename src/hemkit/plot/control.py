@@ -76,6 +76,11 @@ def plot_field_strain_loops(curves):
 
     The Fig. 4.2 variant: one panel per curve, each on its own axes (a loop a fraction of a
     percent wide is invisible next to one of full width).
+
+    Raises
+    ------
+    ParameterError
+        If no curve is given.
     """
     curves = list(curves)
     if not curves:

@@ -31,6 +31,11 @@ __all__ = ["LogNormal", "Normal", "TruncatedNormal", "Uniform", "as_distribution
 class Normal:
     """Gaussian parameter N(mean, std^2); ``std`` > 0 in the parameter's units.
 
+    Raises
+    ------
+    ParameterError
+        If ``std <= 0``.
+
     Examples
     --------
     >>> tau = Normal(0.07, 0.007)                    # s
@@ -73,6 +78,11 @@ class Normal:
 @dataclass(frozen=True)
 class Uniform:
     """Uniform parameter on [lower, upper].
+
+    Raises
+    ------
+    ParameterError
+        If ``lower >= upper``.
 
     Examples
     --------
@@ -126,6 +136,11 @@ class LogNormal:
 
     ``mu`` is ln of the median [ln of the parameter's units], ``sigma`` > 0 [-].
     :meth:`from_mean_std` builds it from the mean and standard deviation of Y.
+
+    Raises
+    ------
+    ParameterError
+        If ``sigma <= 0``.
 
     Examples
     --------
@@ -188,6 +203,11 @@ class TruncatedNormal:
 
     Mapped rule: Y = F^-1((1 + Z)/2) with Z ~ U(-1, 1) (Gauss-Legendre, Legendre chaos), so
     every node lies strictly inside (lower, upper). ``mean``/``std`` are the parent normal's.
+
+    Raises
+    ------
+    ParameterError
+        If ``std <= 0``, ``lower >= upper`` or both bounds are infinite.
 
     Examples
     --------
@@ -252,6 +272,11 @@ def as_distribution(value, name: str = "parameter"):
     Accepted tables: ``{"normal": [mean, std]}``, ``{"mean": m, "std": s}``,
     ``{"uniform": [lower, upper]}``, ``{"lower": a, "upper": b}``,
     ``{"lognormal": [mu, sigma]}``, ``{"truncated_normal": [mean, std, lower, upper]}``.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is neither a distribution nor one of the accepted tables.
 
     Examples
     --------

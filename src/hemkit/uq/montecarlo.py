@@ -66,6 +66,11 @@ class MonteCarloResult:
 def sample_statistics(samples, confidence: float = 0.95):
     """(mean, variance, mean half-width, variance half-width) of ``samples`` (n, ...).
 
+    Raises
+    ------
+    ParameterError
+        If there are fewer than 4 samples or ``confidence`` is outside (0, 1).
+
     Examples
     --------
     >>> mean, var, mean_hw, var_hw = sample_statistics(np.array([1.0, 2.0, 3.0, 4.0]))
@@ -90,6 +95,11 @@ def sample_statistics(samples, confidence: float = 0.95):
 
 def sample_parameters(distributions: Mapping, n: int, rng: np.random.Generator) -> dict:
     """``n`` independent draws of each parameter: name -> ndarray (n,).
+
+    Raises
+    ------
+    ParameterError
+        If ``rng`` is not a numpy.random.Generator.
 
     Examples
     --------

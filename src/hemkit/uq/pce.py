@@ -190,6 +190,12 @@ def fit_polynomial_chaos(rule: QuadratureRule, values, families, degree: int) ->
         Total degree. Projection is exact if f Phi_alpha is integrated exactly, e.g. an
         n-point Gauss rule and f of degree <= n - 1 for every degree <= n - 1.
 
+    Raises
+    ------
+    ParameterError
+        If ``families`` does not give one family per variable or ``values`` does not have one row
+        per node.
+
     Examples
     --------
     >>> from hemkit.uq import rule_1d

@@ -176,6 +176,11 @@ def genz_keister(level: int) -> QuadratureRule:
     model runs. The 19-point rule has one negative weight (-0.011 at |x| = 2.02 before
     scaling) - a property of the published rule.
 
+    Raises
+    ------
+    ParameterError
+        If ``level`` is not 1-4.
+
     Examples
     --------
     >>> genz_keister(2).nodes                        # the 3-point Gauss-Hermite nodes 0, +-sqrt(3)
@@ -222,6 +227,11 @@ def tensor_grid(rules) -> QuadratureRule:
 
     The first rule varies slowest (``itertools.product`` order).
 
+    Raises
+    ------
+    ParameterError
+        If no rule is given or a rule is not 1-D.
+
     Examples
     --------
     >>> g = tensor_grid([gauss_legendre(2), rule_1d("gauss_hermite", 3)])
@@ -250,6 +260,11 @@ def smolyak_grid(families, level: int, *, warn: bool = True) -> QuadratureRule:
     are dropped. Gauss rules (non-nested) and even
     Genz-Keister grids produce negative weights; a :class:`HemkitWarning` says so when
     ``warn`` (the moments are still exact on the polynomial space the grid integrates).
+
+    Raises
+    ------
+    ParameterError
+        If no variable is given.
 
     Examples
     --------
