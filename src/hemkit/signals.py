@@ -1,4 +1,4 @@
-"""Input signals behind the seed's figures (shared/params/inputs.md)."""
+"""Input signals behind the seed's figures (its fixed input sequences of Chapters 2-3)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ BIASED_MINOR_LOOP_SEGMENTS = (
 def biased_minor_loops(dt: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     """The piecewise-linear biased-minor-loop field: (timepts [s], field [V/m]), 1461 samples.
 
-    Each segment's last sample is dropped except for the final segment (inputs.md).
+    Each segment's last sample is dropped except for the final segment (the seed's sequence).
 
     Examples
     --------
@@ -38,7 +38,7 @@ def biased_minor_loops(dt: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
 
 def creep_signal(relaxation_time: float, dt: float, amplitude: float = 1.5e6,
                  hold: float = 0.3e6, n_cycles: int = 2) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """Ramps of tau/2 between +-amplitude with 10-tau holds at ``hold`` [V/m] (inputs.md, creep).
+    """Ramps of tau/2 between +-amplitude with 10-tau holds at ``hold`` [V/m] (the seed's creep input).
 
     The ramps are fast against tau, so the phase fractions lag and keep relaxing during the
     holds: the polarization creeps at constant field.

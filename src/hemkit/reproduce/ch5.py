@@ -35,7 +35,7 @@ def seed_ch5_setup(
 
     Keys: 'stage', 'basis', 'model', 'true_weights', 'initial_weights', 'timepts',
     'reference', 'noncomposite', 'composite'. a1 = -8.1/1.5 and a2 = -1.8/1.5 (the seed
-    prints "a1 = -8, 1/1.5", read as -8.1/1.5; /work/shared/params/adaptive_ch5.toml).
+    prints "a1 = -8, 1/1.5", read as -8.1/1.5; docs/seed-errata.md E-adaptive-8).
     """
     stage = NanopositioningStage(-8.1 / 1.5, -1.8 / 1.5, 1.0, 1.031e7, 1.0)
     basis = MixtureBasis(1.222e5, 0.4789, 7.581e5)

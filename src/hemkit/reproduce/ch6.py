@@ -3,7 +3,7 @@
 Set-up (docs/optimal-control.md): rod + 90-degree strain model (pzt_90deg_smith2005, direct
 activation rates, x+ = 1 at t = 0), horizon 5 s, 100 constant pieces, dt = 0.01 s; reference =
 the nominal rod strain for the field 0.5 + 0.25 sin(2 pi t) MV/m (the seed's "peak-to-peak
-0.5 MV/m, offset 0.5 MV/m", inputs.md); tau, eps_Delta_R and d Gaussian with the preset value
+0.5 MV/m, offset 0.5 MV/m", the seed's input set); tau, eps_Delta_R and d Gaussian with the preset value
 as mean and a 10 % standard deviation; 4-point Gauss-Hermite collocation; c1 = 1, c2 = 10.
 """
 
