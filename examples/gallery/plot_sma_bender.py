@@ -12,8 +12,9 @@ and a 10 s run keep the example short; on this coarse grid the angle moves in vi
 import numpy as np
 
 import hemkit as hk
-from hemkit.bender import estimate_heat_balance, make_experiment, prepare_thermal_data, sine_reference
+from hemkit.calibrate.thermal import estimate_heat_balance, prepare_thermal_data
 from hemkit.controllers import BenderSlidingModeController, TemperatureObserver
+from hemkit.loops.bender import make_experiment, sine_reference
 from hemkit.plot import plot_bender_tracking
 
 ex = make_experiment(seed=1, grid=hk.GridParams(12, 12))  # hidden plant + noisy sensor
