@@ -320,6 +320,18 @@ def write_csv(path, names: Sequence[str], data, *, int_columns: Sequence[int] = 
     ------
     ParameterError
         If ``data`` is not of shape (len(names), n_rows).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "signal.csv"
+    >>> _ = write_csv(path, ["t", "u"], np.array([[0.0, 0.1], [1.0, 2.0]]))
+    >>> print(path.read_text(), end="")
+    t,u
+    0.0,1.0
+    0.1,2.0
+    >>> read_signal(path, ("t", "u"))
+    {'t': array([0. , 0.1]), 'u': array([1., 2.])}
     """
     data = np.asarray(data, dtype=np.float64)
     if data.ndim != 2 or data.shape[0] != len(names):

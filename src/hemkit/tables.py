@@ -161,6 +161,15 @@ def table_grid_params(grid: GridParams, input_set, interleave: int = 1) -> GridP
 
     The E_I nodes become ``grid.n_interaction`` trapezoid points with spacing
     ``interleave * input_set.step``, centred on 0. The coercive rule is unchanged.
+
+    Examples
+    --------
+    16 trapezoid E_I nodes at the 62.5 kV/m step of 65 levels on [-2, 2] MV/m, centred on 0:
+
+    >>> import hemkit as hk
+    >>> g = table_grid_params(hk.GridParams(16, 16), QuantizedInputs(-2e6, 2e6, 65))
+    >>> g.interaction_rule, g.interaction_range                # +-7.5 steps
+    ('trapezoid', (-468750.0, 468750.0))
     """
     q = _as_quantized(input_set)
     lmul = check_int("interleave", interleave)

@@ -139,6 +139,16 @@ class FitParameter:
     ParameterError
         If ``lower >= upper``, the bounds exclude ``initial``, or a log transform has ``lower <=
         0``.
+
+    Examples
+    --------
+    The log transform measures a parameter in e-folds from its start:
+
+    >>> p = FitParameter("coercive_mean", 1e6, 1e5, 1e7)   # V/m
+    >>> float(p.to_z(1e6)), float(p.from_z(p.to_z(2e6)))
+    (0.0, 2000000.0)
+    >>> np.round(p.z_bounds, 6)                             # -+ ln 10
+    array([-2.302585,  2.302585])
     """
 
     name: str

@@ -480,6 +480,14 @@ def forc_inputs(reversals, input_range, points_per_curve: int = 50):
     ------
     ParameterError
         If a reversal lies outside [u_min, u_max).
+
+    Examples
+    --------
+    Two curves from u_max = 1, reversing at 0 and at -0.5:
+
+    >>> u, curves = forc_inputs([0.0, -0.5], (-1.0, 1.0), points_per_curve=4)
+    >>> [u[c].round(3).tolist() for c in curves]              # the ascending branches
+    [[0.333, 0.667, 1.0], [0.0, 0.5, 1.0]]
     """
     lo, hi = (check_finite("input_range", v) for v in input_range)
     ur = as_finite_array("reversals", reversals, ndim=1)

@@ -40,6 +40,15 @@ def check_thresholds(name: str, thresholds, *, allow_zero: bool = False) -> np.n
     ------
     ParameterError
         If ``thresholds`` is empty, not > 0 (>= 0 with ``allow_zero``), or not strictly increasing.
+
+    Examples
+    --------
+    >>> check_thresholds("thresholds", [0.1, 0.2])
+    array([0.1, 0.2])
+    >>> check_thresholds("thresholds", [0.2, 0.1])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    hemkit.exceptions.ParameterError: thresholds must be strictly increasing; thresholds[1] = ...
     """
     r = as_finite_array(name, thresholds, ndim=1)
     if r.size == 0:

@@ -83,6 +83,12 @@ class ControlParameterization:
     ------
     ParameterError
         If the horizon is not a whole number of pieces of whole steps ``dt``.
+
+    Examples
+    --------
+    >>> ctrl = ControlParameterization(1.0, 4, dt=0.25)  # 4 constant pieces of one step each
+    >>> ctrl.n_params, ctrl.timepts
+    (4, array([0.  , 0.25, 0.5 , 0.75, 1.  ]))
     """
 
     horizon: float

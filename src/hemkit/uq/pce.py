@@ -122,6 +122,16 @@ class PolynomialChaos:
         c_alpha; trailing axes are the output's (e.g. time).
     families : tuple of str
         Polynomial family per variable.
+
+    Examples
+    --------
+    Z^2 for Z ~ N(0, 1) has mean 1 and variance 2:
+
+    >>> from hemkit.uq import rule_1d
+    >>> r = rule_1d("gauss_hermite", 4)
+    >>> pce = fit_polynomial_chaos(r, r.nodes[0] ** 2, ["hermite"], 2)
+    >>> round(float(pce.mean), 12), round(float(pce.variance), 12)
+    (1.0, 2.0)
     """
 
     indices: np.ndarray
