@@ -33,6 +33,8 @@ def _modules_with_examples() -> list[str]:
 
 
 MODULES = ["hemkit", *_modules_with_examples()]
+#: modules whose examples take seconds (a rate-limited SMA inverse: ~4 s CPU): run with -m slow
+SLOW = {"hemkit.inverse.rate_limited"}
 
 
 def test_examples_are_found():
@@ -41,7 +43,9 @@ def test_examples_are_found():
         assert name in MODULES
 
 
-@pytest.mark.parametrize("name", MODULES)
+@pytest.mark.parametrize(
+    "name", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m for m in MODULES]
+)
 def test_docstring_examples(name):
     mod = importlib.import_module(name)
     result = doctest.testmod(
