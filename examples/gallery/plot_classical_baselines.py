@@ -30,4 +30,4 @@ for label, f, start in [("Prandtl-Ishlinskii", pi_fit, "virgin"), ("Preisach", p
     ax.plot(u / 1e6, y_fit, "--", label=f"{label}: rms {f.rms_percent:.1f} %")
     print(f"{label}: rms error {f.rms_percent:.2f} % of the output range")
 ax.set(xlabel="field E [MV/m]", ylabel="P [C/m$^2$]", title="classical fits to HEM data")
-ax.legend(loc="lower right")
+ax.legend(loc="upper left")

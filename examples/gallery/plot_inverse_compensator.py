@@ -33,5 +33,5 @@ ax1.set(ylabel="computed field [MV/m]", title="inverse of a biased minor-loop ta
 ax2.plot(t * 1e3, target, label="target")
 ax2.plot(t * 1e3, achieved, "--", label="model(inverse(target))")
 ax2.set(xlabel="time [ms]", ylabel="P [C/m$^2$]")
-ax2.legend(loc="lower right")
+ax2.legend(loc="lower left")
 print(f"max |P(inverse) - target| = {np.abs(achieved - target).max():.2e} C/m^2")

@@ -26,11 +26,14 @@ stepper = hk.TableStepper(model, "poled")
 streamed = np.array([stepper.step(e) for e in field[1:]])  # one call per sample
 batch = model.simulate(t, field, initial_state="poled").polarization
 
+diff = np.abs(streamed - batch[1:]).max()  # C/m^2
+
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.5), layout="constrained")
 ax1.plot(field / 1e6, batch, label="simulate (batch)")
 ax1.plot(field[1:] / 1e6, streamed, "--", label="TableStepper.step")
 ax1.set(xlabel="field E [MV/m]", ylabel="P [C/m$^2$]", title="table model, 16 x 16 grid")
-ax1.legend(loc="lower right")
-ax2.semilogy(t[1:], np.abs(streamed - batch[1:]) + 1e-18)
-ax2.set(xlabel="time [s]", ylabel="|stream - batch| [C/m$^2$]", title="streaming vs batch")
-print(f"largest difference stream - batch: {np.abs(streamed - batch[1:]).max():.1e} C/m^2")
+ax1.legend(loc="upper left")
+ax2.plot(t, batch, label="simulate (batch)")
+ax2.plot(t[1:], streamed, "--", label="TableStepper.step")
+ax2.set(xlabel="time [s]", ylabel="P [C/m$^2$]", title=f"max |stream - batch| = {diff:.1e} C/m$^2$")
+print(f"largest difference stream - batch: {diff:.1e} C/m^2")
