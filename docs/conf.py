@@ -75,7 +75,8 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
-    "image_scrapers": ("hemkit_gallery.scrape_figures", "matplotlib"),  # ours first: it skips pyplot figures while they are open
+    # ours first: it skips the pyplot figures, which are still open then
+    "image_scrapers": ("hemkit_gallery.scrape_figures", "matplotlib"),
 }
 
 #: the API reference's pages, in the order an object is documented: an object exported by

@@ -35,7 +35,8 @@ for label, ctrl in [
     ("composite", AdaptiveController.composite(0.05, 0.05, 0.1)),
 ]:
     runs[label] = simulate_adaptive(ctrl, stage, model, basis, true_w, start_w, t, ref)
-    print(f"{label}: weight error {runs[label].weight_error_norm[0]:.3g} -> {runs[label].weight_error_norm[-1]:.3g}")
+    err = runs[label].weight_error_norm
+    print(f"{label}: weight error {err[0]:.3g} -> {err[-1]:.3g}")
 
 fig1 = plot_adaptive_tracking(runs)
 fig2 = plot_weight_error(runs)

@@ -6,8 +6,8 @@ Chapter 6: find the field that makes a PZT rod's strain track a reference when t
 relaxation time tau is uncertain (normal, 10 % standard deviation). The cost is evaluated
 by stochastic collocation (Gauss-Hermite nodes in tau) and its exact gradient by the
 discrete adjoint. The objective "var" weighs the mean output's tracking error (c1) and
-the output's variance (c2); the figure shows the mean strain with its +-2 sigma band. A 16 x 16 grid and a 1 s horizon of
-20 pieces keep the example short.
+the output's variance (c2); the figure shows the mean strain with its +-2 sigma band.
+A 16 x 16 grid and a 1 s horizon of 20 pieces keep the example short.
 """
 
 import numpy as np
