@@ -141,7 +141,7 @@ def _write_api_pages() -> None:
         lines = [f"``{modname}``: {title}", "=" * (len(modname) + len(title) + 6), "",
                  f".. automodule:: {modname}", "   :no-members:", "", f".. currentmodule:: {modname}", ""]
         if own:
-            lines += [".. autosummary::", "   :toctree: generated", "   :template: object.rst", ""]
+            lines += [".. autosummary::", "   :toctree: generated", ""]
             lines += [f"   {n}" for n in own] + [""]
         if linked:
             lines += ["Also exported here (documented with their first module):", "",

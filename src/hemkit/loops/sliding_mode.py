@@ -123,6 +123,12 @@ class KernelPlan:
     (the monotone range of :meth:`monotone_range`: the 90-degree strain is monotone in E only for
     E >= 0, seed Remark 6); ``u_min``, ``step``, ``n_full``, ``rounding``: the quantized input set
     and its tie rule (kernel code).
+
+    Raises
+    ------
+    ParameterError
+        If a model has no look-up table, the plant model is not a 90-degree strain model with the
+        macroscopic strain (2.27), or the inverse has fewer than 2 input levels with E >= 0.
     """
 
     def __init__(self, model):
