@@ -167,11 +167,16 @@ def _write_api_pages() -> None:
 _write_api_pages()
 
 # hemkit's docstrings are plain-text maths in numpydoc layout: |x| is an absolute value and
-# p_- a rate, which reStructuredText would read as a substitution and a link target. Escape
-# just those two constructs outside ``literals`` and doctest lines, before numpydoc parses.
+# p_- a rate, which reStructuredText would read as a substitution and a link target, and
+# (n, *shape) a shape, not emphasis. Escape just those constructs outside ``literals`` and
+# doctest lines, before numpydoc parses.
 _BAR = re.compile(r"(?<![\\\w`])\|(?=\S)")
 _TRAILING_UNDERSCORE = re.compile(r"(?<=[A-Za-z0-9])_(?=[\s\-+,.;:)\]}/]|$)")
 _LITERAL = re.compile(r"(``.+?``|`[^`]+`_?)")
+
+
+#: a star-unpacked shape, "(n_basis, *weights.shape)", that no closing star follows
+_UNPACK_STAR = re.compile(r"(?:(?<=\()|(?<=, ))\*(?=[A-Za-z_][^*]*$)")
 
 
 def _escape_plain_maths(line: str) -> str:
@@ -179,7 +184,8 @@ def _escape_plain_maths(line: str) -> str:
         return line
     parts = _LITERAL.split(line)
     for i in range(0, len(parts), 2):  # even parts lie outside literals and roles
-        parts[i] = _TRAILING_UNDERSCORE.sub(r"\\_", _BAR.sub(r"\\|", parts[i]))
+        text = _TRAILING_UNDERSCORE.sub(r"\\_", _BAR.sub(r"\\|", parts[i]))
+        parts[i] = _UNPACK_STAR.sub(r"\\*", text)
     return "".join(parts)
 
 

@@ -44,15 +44,6 @@ class SineReference:
     --------
     >>> SineReference((0.05,), (0.1,)).evaluate([0.0])[:, 0]
     array([0.   , 0.005, 0.   ])
-
-    Examples
-    --------
-    y_d = 0.05 sin(0.1 t) and its two derivatives at t = 0:
-
-    >>> SineReference((0.05,), (0.1,)).evaluate(np.array([0.0]))
-    array([[0.   ],
-           [0.005],
-           [0.   ]])
     """
 
     amplitudes: tuple[float, ...] = (0.05,)
