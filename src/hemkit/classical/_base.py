@@ -1,7 +1,7 @@
 """Shared contract layer of the classical (rate-independent) hysteresis models.
 
 The models follow hemkit's model contract: ``initial_state``, ``step``, ``simulate`` (a
-:class:`~hemkit.models.base.HysteresisResponse`), ``step_outputs``, ``affine_output`` and an
+:class:`~hemkit.models.contract.HysteresisResponse`), ``step_outputs``, ``affine_output`` and an
 ``invert`` returning an :class:`~hemkit.inverse.InverseResponse`. They are rate-independent:
 ``dt`` and the time vector only label the samples.
 """
@@ -17,7 +17,7 @@ from .._kernels.search import SF_SIZE, ST_SIZE, ceil_log2
 from .._validate import as_finite_array, check_finite, check_int, check_positive, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..inverse import InverseResponse
-from ..models.base import HysteresisResponse, ModelContract
+from ..models.contract import HysteresisResponse, ModelContract
 
 __all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
 
@@ -68,7 +68,20 @@ class ClassicalModel(ModelContract):
     integral_names: tuple[str, ...] = ()
     _initial_states: tuple[str, ...] = ()
 
-    def _set_signals(self, input_name, input_unit, output_name, output_unit, dt):
+    @staticmethod
+    def _increasing_range(input_range) -> tuple[float, float]:
+        """``input_range`` as floats (lo, hi) with lo < hi (+-inf allowed, NaN not)."""
+        lo, hi = (float(v) for v in input_range)
+        if np.isnan(lo) or np.isnan(hi) or not hi > lo:
+            raise ParameterError(f"input_range must be an increasing pair, got {input_range!r}")
+        return lo, hi
+
+    def _set_signals(self, input_name, input_unit, output_name, output_unit, dt, **params):
+        """Validate and set the signal names, units and ``dt``; record the constructor arguments.
+
+        ``params`` are the model's own constructor arguments; with the signal arguments they are
+        what :meth:`replace` rebuilds the model from.
+        """
         for label, v in (
             ("input_name", input_name),
             ("input_unit", input_unit),
@@ -80,6 +93,8 @@ class ClassicalModel(ModelContract):
         self.input_names, self.input_units = (input_name,), (input_unit,)
         self.output_names, self.output_units = (output_name,), (output_unit,)
         self.dt = None if dt is None else check_positive("dt", dt)
+        self._init_kwargs = dict(params, dt=self.dt, input_name=input_name, input_unit=input_unit,
+                                 output_name=output_name, output_unit=output_unit)  # fmt: skip
 
     # -------------------------------------------------------------- hooks of the subclasses
     def _run(self, u: np.ndarray, state: ClassicalState) -> np.ndarray:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..exceptions import ParameterError
 from .options import GRID_HELP, add_run_flags
-from .runtime import savefig, say, spinner, writes_folder
+from .runtime import progress_bar, savefig, say, spinner, writes_folder
 
 
 def _check_text(path) -> None:
@@ -55,6 +55,8 @@ def _control(args, out: Path) -> int:
         _resolve_spec_paths(spec, Path(args.spec).parent)
     if args.grid is not None:
         spec.setdefault("plant", {})["grid"] = args.grid
+    if args.plant is not None:  # overrides [plant] kind (the choices are checked by argparse)
+        spec.setdefault("plant", {})["kind"] = args.plant
     ref = None
     if args.reference:
         d = read_signal(args.reference, ("t", "y"))
@@ -110,8 +112,10 @@ def _optimize(args, out: Path) -> int:
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{path}: malformed TOML: {exc}") from None
     problem, options = problem_from_spec(spec, executor="serial" if args.serial else None)
-    with spinner("solving the optimal tracking problem ...", quiet=args.quiet):
-        res = solve_tracking(problem, **options)
+    label = "solving the optimal tracking problem"
+    with progress_bar(label, quiet=args.quiet, total=options.get("maxiter", 200)) as update:
+        res = solve_tracking(problem, **options, progress=lambda k, cost: update(
+            k, description=f"{label}: iteration {k}, J = {cost:.4e}"))
     res.to_csv(out / "optimal_control.csv")
     (out / "summary.json").write_text(json.dumps(res.summary(), indent=2), encoding="utf-8")
     fig = plot_uncertain_tracking([[(f"{path.stem}: J = {res.value:.3e}", res)]])
@@ -133,6 +137,9 @@ def _parser_control(sub) -> None:
     ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
     ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
     ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
+    ctl.add_argument("--plant", choices=("lumped", "distributed"), default=None,
+                     help="the rod (4.3) or the reduced distributed rod (overrides [plant] kind; "
+                     "docs/distributed-plant.md)")  # fmt: skip
     ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
     ctl.add_argument("--mat", action="store_true", help="also write control.mat")
     ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
