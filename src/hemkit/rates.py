@@ -124,6 +124,12 @@ def thermal_constants(relaxation_time: float, inverse_susceptibility: float, bet
     (E + E_c)/(sqrt(2) beta eta): gamma_2 = 1/(sqrt(2) beta eta), a factor 2 smaller.
     The published beta (3.75e-3 C/m^2, Smith 2005) was fitted with this form
     (docs/seed-errata.md, E2).
+
+    Examples
+    --------
+    >>> g1, g2 = thermal_constants(1e-3, 2.0, 0.5)   # tau [s], eta [m/F], beta [C/m^2]
+    >>> round(g1, 4), round(g2, 6)                   # sqrt(2/pi)/(beta tau), 1/(sqrt(2) beta eta)
+    (1595.7691, 0.707107)
     """
     g1 = math.sqrt(2.0 / math.pi) / (beta * relaxation_time)
     g2 = 1.0 / (math.sqrt(2.0) * beta * inverse_susceptibility)
@@ -209,6 +215,13 @@ def rate_law_180(name: str, material: Ferro180Material) -> RateLaw:
     with the coercive field F_c. For the activation-energy law the seed's driving force is
     F_- = 2 E_e P_R against an energy F_c; with F_c = 2 P_R E_c the ratio F/F_c = E_e/E_c
     and gamma F_c = (2 P_R gamma) E_c, so c2 = 2 P_R gamma and the same E_c grid is used.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> law.name, round(law.c1, 6)                      # 1/tau with tau = 0.07 s
+    ('athermal', 14.285714)
     """
     return bind_rate_law(name, material, "ferro180")
 
@@ -222,7 +235,15 @@ def rate_law_90(name: str, material: Ferro90Material) -> RateLaw:
 
 
 def switch_rate(law: RateLaw, driving, critical) -> np.ndarray:
-    """Evaluate ``law`` at driving variable(s) ``driving`` and critical value(s) ``critical``."""
+    """Evaluate ``law`` at driving variable(s) ``driving`` and critical value(s) ``critical``.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> switch_rate(law, np.array([0.5e6, 1.5e6]), 1e6)   # 0 below F_c, 1/tau above
+    array([ 0.        , 14.28571429])
+    """
     f, fc = np.broadcast_arrays(np.asarray(driving, float), np.asarray(critical, float))
     shape = f.shape
     f = np.ascontiguousarray(f).ravel()
@@ -236,6 +257,16 @@ def rates_180(law: RateLaw, effective_field, coercive_field) -> tuple[np.ndarray
     """(p_+, p_-) [1/s] of the 180-degree model at E_e [V/m] and F_c (eqs. 2.8, 2.12, 2.16).
 
     p_+ is the plus-to-minus rate, p_- the minus-to-plus rate.
+
+    Examples
+    --------
+    Athermal rates (eq. 2.16) switch at 1/tau once |E_e| exceeds F_c, and not at all below:
+
+    >>> import hemkit as hk
+    >>> law = rate_law_180("athermal", hk.load_preset("pzt_180deg_smith2005").material)
+    >>> p_plus, p_minus = rates_180(law, np.array([0.0, 2e6, -2e6]), 1e6)   # tau = 0.07 s
+    >>> p_plus, p_minus
+    (array([ 0.        ,  0.        , 14.28571429]), array([ 0.        , 14.28571429,  0.        ]))
     """
     f = law.scale * np.asarray(effective_field, float)
     return switch_rate(law, -f, coercive_field), switch_rate(law, f, coercive_field)

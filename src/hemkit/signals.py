@@ -1,4 +1,4 @@
-"""Input signals behind the seed's figures (shared/params/inputs.md)."""
+"""Input signals behind the seed's figures (its fixed input sequences of Chapters 2-3)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,13 @@ BIASED_MINOR_LOOP_SEGMENTS = (
 def biased_minor_loops(dt: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
     """The piecewise-linear biased-minor-loop field: (timepts [s], field [V/m]), 1461 samples.
 
-    Each segment's last sample is dropped except for the final segment (inputs.md).
+    Each segment's last sample is dropped except for the final segment (the seed's sequence).
+
+    Examples
+    --------
+    >>> t, field = biased_minor_loops()
+    >>> t.shape, float(field.min()), float(field.max())   # V/m
+    ((1461,), -2000000.0, 2000000.0)
     """
     parts = []
     last = len(BIASED_MINOR_LOOP_SEGMENTS) - 1
@@ -32,10 +38,16 @@ def biased_minor_loops(dt: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
 
 def creep_signal(relaxation_time: float, dt: float, amplitude: float = 1.5e6,
                  hold: float = 0.3e6, n_cycles: int = 2) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """Ramps of tau/2 between +-amplitude with 10-tau holds at ``hold`` [V/m] (inputs.md, creep).
+    """Ramps of tau/2 between +-amplitude with 10-tau holds at ``hold`` [V/m] (the seed's creep input).
 
     The ramps are fast against tau, so the phase fractions lag and keep relaxing during the
     holds: the polarization creeps at constant field.
+
+    Examples
+    --------
+    >>> t, field = creep_signal(relaxation_time=0.01, dt=1e-3)
+    >>> float(field.max()), float(field.min())         # V/m, +-amplitude
+    (1500000.0, -1500000.0)
     """
     ramp = max(int(round(0.5 * relaxation_time / dt)), 2)  # fast against tau: the state lags
     hold_n = max(int(round(10 * relaxation_time / dt)), 2)

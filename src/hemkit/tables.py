@@ -85,6 +85,11 @@ class QuantizedInputs:
     in hemtool). Inputs outside [minimum, maximum] are clamped to the end levels;
     :meth:`quantize` counts them, and model results report the count and warn.
 
+    Raises
+    ------
+    ParameterError
+        If ``minimum >= maximum``.
+
     Examples
     --------
     >>> QuantizedInputs(0.0, 8.0, 9).quantize([2.5, 3.5])[0]
@@ -159,6 +164,15 @@ def table_grid_params(grid: GridParams, input_set, interleave: int = 1) -> GridP
 
     The E_I nodes become ``grid.n_interaction`` trapezoid points with spacing
     ``interleave * input_set.step``, centred on 0. The coercive rule is unchanged.
+
+    Examples
+    --------
+    16 trapezoid E_I nodes at the 62.5 kV/m step of 65 levels on [-2, 2] MV/m, centred on 0:
+
+    >>> import hemkit as hk
+    >>> g = table_grid_params(hk.GridParams(16, 16), QuantizedInputs(-2e6, 2e6, 65))
+    >>> g.interaction_rule, g.interaction_range                # +-7.5 steps
+    ('trapezoid', (-468750.0, 468750.0))
     """
     q = _as_quantized(input_set)
     lmul = check_int("interleave", interleave)
@@ -176,6 +190,15 @@ def seed_table_bytes(layout: str, n_interaction: int, n_coercive: int, n_levels:
     naive: c K N_I N_c; shifted: c (N_I + K - 1) N_c; interleaved: c (N_I + J - 1) N_c L with
     J = ceil(K / L); c = itemsize x coefficients per cell (16 B for 180-degree, 48 B for
     90-degree in double precision).
+
+    Examples
+    --------
+    Table 2.2's 180-degree layouts at N_I = N_c = 80 and K = 257 levels (16 B per cell):
+
+    >>> seed_table_bytes("naive", 80, 80, 257)        # 16 K N_I N_c
+    26316800
+    >>> seed_table_bytes("shifted", 80, 80, 257)      # 16 (N_I + K - 1) N_c
+    430080
     """
     check_choice("table layout", layout, TABLE_LAYOUTS)
     c = itemsize * n_coefficients
@@ -312,6 +335,12 @@ def build_table(model, input_set, layout: str = "shifted", *, interleave: int = 
         Step only the cells a level can change (the active band; bit-identical states).
         'auto' does so when the mean active fraction is <= ``BAND_MAX_ACTIVE`` and the model
         has a band kernel (180-degree); 'off' keeps the dense step.
+
+    Raises
+    ------
+    ParameterError
+        If the model has no implicit-Euler coefficient table, no time step is known, or
+        ``interleave`` does not fit the layout (>= 2 for 'interleaved' only).
 
     Examples
     --------

@@ -35,7 +35,13 @@ def _chains(x) -> np.ndarray:
 
 
 def autocorrelation(x) -> np.ndarray:
-    """Normalized autocorrelation rho_k, k = 0..n-1, of a 1-D series (by FFT)."""
+    """Normalized autocorrelation rho_k, k = 0..n-1, of a 1-D series (by FFT).
+
+    Examples
+    --------
+    >>> autocorrelation(np.array([1.0, -1.0, 1.0, -1.0]))    # (n - k)/n with alternating sign
+    array([ 1.  , -0.75,  0.5 , -0.25])
+    """
     x = np.asarray(x, dtype=float) - np.mean(x)
     n = x.size
     f = np.fft.rfft(x, n=2 * n)
@@ -62,13 +68,31 @@ def integrated_autocorr_time(x, c: float = 5.0) -> float:
 
 
 def effective_sample_size(x) -> float:
-    """ESS = (n_chains n_samples) / tau."""
+    """ESS = (n_chains n_samples) / tau.
+
+    Examples
+    --------
+    Uncorrelated draws: the ESS is of the order of the number of draws (4000 here):
+
+    >>> chains = np.random.default_rng(0).normal(size=(4, 1000))
+    >>> bool(3000 < effective_sample_size(chains) < 5000)
+    True
+    """
     a = _chains(x)
     return float(a.size / integrated_autocorr_time(a))
 
 
 def rhat(x) -> float:
-    """Split R-hat of chains of shape (n_chains, n_samples) (1 chain: split in halves)."""
+    """Split R-hat of chains of shape (n_chains, n_samples) (1 chain: split in halves).
+
+    Examples
+    --------
+    Independent draws of one distribution in every chain give R-hat close to 1:
+
+    >>> chains = np.random.default_rng(0).normal(size=(4, 1000))
+    >>> bool(abs(rhat(chains) - 1.0) < 0.01)
+    True
+    """
     a = _chains(x)
     half = a.shape[1] // 2
     s = np.concatenate([a[:, :half], a[:, half : 2 * half]])
@@ -82,7 +106,13 @@ def rhat(x) -> float:
 
 
 def acceptance_rate(chain) -> float:
-    """Fraction of iterations that moved, from a chain of shape (n_samples, n_params)."""
+    """Fraction of iterations that moved, from a chain of shape (n_samples, n_params).
+
+    Examples
+    --------
+    >>> acceptance_rate(np.array([[0.0], [0.0], [1.0], [1.0]]))   # one move in three steps
+    0.3333333333333333
+    """
     c = np.asarray(chain, dtype=float)
     c = c[:, None] if c.ndim == 1 else c
     return float(np.mean(np.any(np.diff(c, axis=0) != 0, axis=1)))
@@ -95,6 +125,12 @@ def summarize(samples, names, level: float = 0.95) -> dict:
     ----------
     samples : array_like, shape (n_chains, n_samples, n_params) or (n_samples, n_params)
     names : sequence of str
+
+    Raises
+    ------
+    ParameterError
+        If the number of ``names`` differs from the number of parameters, or ``level`` is outside
+        (0, 1).
     """
     s = np.asarray(samples, dtype=float)
     s = s[None] if s.ndim == 2 else s

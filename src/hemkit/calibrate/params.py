@@ -39,6 +39,13 @@ def model_parameter_names(preset: Preset) -> list[str]:
 
     Scalars by field name; mixture scales by element (``'coercive_scales[1]'``); mixture
     weight vectors whole (``'coercive_weights'``, fitted linearly).
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> names = model_parameter_names(hk.load_preset("pzt_180deg_smith2005"))
+    >>> names[:3]
+    ['remanence_polarization', 'inverse_susceptibility', 'relaxation_time']
     """
     out = []
     for _, obj in _sections(preset):
@@ -68,7 +75,20 @@ def _locate(preset: Preset, name: str):
 
 
 def preset_value(preset: Preset, name: str):
-    """The preset's current value of ``name`` (a float, or a tuple for weight vectors)."""
+    """The preset's current value of ``name`` (a float, or a tuple for weight vectors).
+
+    Raises
+    ------
+    ParameterError
+        If the preset does not set ``name`` (unused by its rates) or an element index is out of
+        range.
+
+    Examples
+    --------
+    >>> import hemkit as hk
+    >>> preset_value(hk.load_preset("pzt_180deg_smith2005"), "coercive_log_std")
+    0.3386563
+    """
     section, base, index = _locate(preset, name)
     v = getattr(getattr(preset, section), base)
     if v is None:
@@ -113,6 +133,22 @@ class FitParameter:
         ``'log'`` needs ``lower > 0``.
     scale : float, optional
         s of the linear transform; default ``|initial|``, or ``(upper - lower) / 4``.
+
+    Raises
+    ------
+    ParameterError
+        If ``lower >= upper``, the bounds exclude ``initial``, or a log transform has ``lower <=
+        0``.
+
+    Examples
+    --------
+    The log transform measures a parameter in e-folds from its start:
+
+    >>> p = FitParameter("coercive_mean", 1e6, 1e5, 1e7)   # V/m
+    >>> float(p.to_z(1e6)), float(p.from_z(p.to_z(2e6)))
+    (0.0, 2000000.0)
+    >>> np.round(p.z_bounds, 6)                             # -+ ln 10
+    array([-2.302585,  2.302585])
     """
 
     name: str

@@ -192,7 +192,18 @@ def _solve(columns, y, lower, penalty=None):
 
 
 def default_pi_thresholds(inputs, n_thresholds: int = DEFAULT_N_THRESHOLDS) -> np.ndarray:
-    """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units)."""
+    """r_i = i (u_max - u_min) / (2 (n + 1)), i = 1..n (input units).
+
+    Raises
+    ------
+    ParameterError
+        If the input record is constant.
+
+    Examples
+    --------
+    >>> default_pi_thresholds([-1.0, 1.0], n_thresholds=3)   # i (u_max - u_min) / 8
+    array([0.25, 0.5 , 0.75])
+    """
     u = as_finite_array("inputs", inputs, ndim=1)
     n = check_int("n_thresholds", n_thresholds, minimum=1)
     span = float(np.ptp(u))
@@ -243,6 +254,12 @@ def fit_pi(
     Returns
     -------
     ClassicalFit
+
+    Raises
+    ------
+    ParameterError
+        If a keyword is unknown (the message lists the valid ones), or the thresholds or the record
+        are invalid.
 
     Examples
     --------
@@ -414,6 +431,11 @@ def fit_preisach(
     Returns
     -------
     ClassicalFit
+
+    Raises
+    ------
+    ParameterError
+        If a keyword is unknown (the message lists the valid ones) or ``smoothness < 0``.
     """
     u, y, skip, offset, rng = _fit_record("fit_preisach", model_options, inputs, outputs, offset, skip,
                                           input_range)  # fmt: skip
@@ -460,6 +482,19 @@ def forc_inputs(reversals, input_range, points_per_curve: int = 50):
     inputs : ndarray, shape (n_times,)
     curves : list of ndarray of int
         Indices into ``inputs`` of each measured curve.
+
+    Raises
+    ------
+    ParameterError
+        If a reversal lies outside [u_min, u_max).
+
+    Examples
+    --------
+    Two curves from u_max = 1, reversing at 0 and at -0.5:
+
+    >>> u, curves = forc_inputs([0.0, -0.5], (-1.0, 1.0), points_per_curve=4)
+    >>> [u[c].round(3).tolist() for c in curves]              # the ascending branches
+    [[0.333, 0.667, 1.0], [0.0, 0.5, 1.0]]
     """
     lo, hi = (check_finite("input_range", v) for v in input_range)
     ur = as_finite_array("reversals", reversals, ndim=1)
@@ -495,6 +530,12 @@ def fit_preisach_forc(
     samples of the measured ascending curves (``curves``: index arrays) enter the NNLS fit.
     This is the least-squares form of the classical FORC identification
     mu ~ (1/2) d^2 y / (d u d u_r) (Mayergoyz 1991): it needs no differentiation of noisy data.
+
+    Raises
+    ------
+    ParameterError
+        If inputs and outputs differ in length, ``curves`` holds fewer than 3 valid indices, or
+        ``smoothness < 0``.
     """
     u = np.ascontiguousarray(as_finite_array("inputs", inputs, ndim=1))
     y = as_finite_array("outputs", outputs, ndim=1)

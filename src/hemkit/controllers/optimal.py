@@ -75,6 +75,17 @@ class ControlParameterization:
     basis : {'constant', 'linear'}
         'constant': n parameters, E(t) = E_k on piece k (t in (t_k, t_{k+1}], t = 0 in
         piece 0); 'linear': n + 1 nodal values at t_k = k T/n, linear in between.
+
+    Raises
+    ------
+    ParameterError
+        If the horizon is not a whole number of pieces of whole steps ``dt``.
+
+    Examples
+    --------
+    >>> ctrl = ControlParameterization(1.0, 4, dt=0.25)  # 4 constant pieces of one step each
+    >>> ctrl.n_params, ctrl.timepts
+    (4, array([0.  , 0.25, 0.5 , 0.75, 1.  ]))
     """
 
     horizon: float
@@ -297,6 +308,13 @@ class TrackingProblem:
         Gauss points per random parameter; ``sparse_level``/``nested`` select a Smolyak grid.
     executor : optional
         Where the collocation runs go (:func:`hemkit.uq.map_tasks`).
+
+    Raises
+    ------
+    ParameterError
+        If the reference does not have ``control.n_times`` samples, ``tracking_weight`` and
+        ``final_weight`` are both 0, ``field_bounds`` is not ordered, or a collocation node lies
+        outside a parameter's support.
     """
 
     plant: RodStrainPlant
@@ -475,6 +493,11 @@ def solve_tracking(
         ``progress(iteration, cost)`` once per solver iteration: the iteration number (1, 2,
         ...) and J at the new iterate (SI units, as :attr:`OptimalControlResult.value`), e.g.
         for a progress display (``hemkit optimize`` on a terminal).
+
+    Raises
+    ------
+    ParameterError
+        If ``start`` has the wrong size, lies outside ``field_bounds`` or violates ``rate_bound``.
 
     Notes
     -----

@@ -54,6 +54,12 @@ def problem_from_spec(spec: dict, *, executor=None) -> tuple[TrackingProblem, di
     problem : TrackingProblem
     options : dict
         Keyword arguments of :func:`solve_tracking`.
+
+    Raises
+    ------
+    ParameterError
+        If the spec has unknown sections or keys, a section that is not a table, the model named
+        twice, no horizon, or a malformed [uncertain], field_bounds or [reference] entry.
     """
     unknown = sorted(set(spec) - set(_SPEC_SECTIONS))
     if unknown:

@@ -79,7 +79,14 @@ def _actuator(plant_s: dict, preset):
 
 
 def load_control_spec(path) -> dict:
-    """Read and check a closed-loop TOML specification (see docs/control.md); unknown keys are errors."""
+    """Read and check a closed-loop TOML specification (see docs/control.md); unknown keys are errors.
+
+    Raises
+    ------
+    ParameterError
+        If the file is missing or not valid TOML, a section is not a table, or [plant] names the
+        model twice.
+    """
     import tomllib
 
     path = Path(path)
@@ -152,6 +159,12 @@ def simulate_from_spec(spec: dict, reference=None) -> ClosedLoopResponse:
     reference : (timepts, y_d), optional
         Overrides ``[reference]`` (e.g. read from a CSV with columns t,y); the times must be
         uniform with the plant step.
+
+    Raises
+    ------
+    ParameterError
+        If the [reference] is malformed (kind 'csv' without a path, fewer than 2 samples) or
+        the [controller] section is (the message names the key).
     """
     from ..params import GridParams
 

@@ -38,7 +38,13 @@ _REQUIRED = ("material_type", "densities_type", "input_type")
 
 
 def model_kinds() -> tuple[str, ...]:
-    """The registered kinds, in registration order."""
+    """The registered kinds, in registration order.
+
+    Examples
+    --------
+    >>> model_kinds()[:3]
+    ('ferro180', 'ferro90', 'sma')
+    """
     return tuple(_MODELS)
 
 
@@ -49,6 +55,11 @@ def model_class(kind: str) -> type:
     ------
     ParameterError
         ``kind`` is not registered (the message lists the registered kinds).
+
+    Examples
+    --------
+    >>> model_class("ferro180").__name__
+    'Ferroelectric180'
     """
     entry = _MODELS.get(kind) if isinstance(kind, str) else None
     if entry is None:
@@ -80,6 +91,12 @@ def register_model(kind: str, cls: type | None = None, *, replace: bool = False)
     Returns
     -------
     cls, or a decorator registering the class it decorates.
+
+    Raises
+    ------
+    ParameterError
+        If ``kind`` is not an identifier, the class is not a class or lacks a hook the registry
+        needs, or ``kind`` is registered already and ``replace`` is false.
     """
     from ..exceptions import ParameterError
 
@@ -102,7 +119,13 @@ def register_model(kind: str, cls: type | None = None, *, replace: bool = False)
 
 
 def unregister_model(kind: str) -> None:
-    """Remove a registration (a test's temporary model); built-in kinds cannot be removed."""
+    """Remove a registration (a test's temporary model); built-in kinds cannot be removed.
+
+    Raises
+    ------
+    ParameterError
+        If ``kind`` is built in or not registered.
+    """
     from ..exceptions import ParameterError
 
     if kind in ("ferro180", "ferro90", "sma"):

@@ -53,6 +53,11 @@ class LinearActuator:
         C: y = C x + D w.
     feedthrough : float, default 0
         D (units of y per unit w): the direct term, e.g. a reduced model's static correction.
+
+    Raises
+    ------
+    ParameterError
+        If the state matrix is not square or a vector does not have n entries.
     """
 
     state_matrix: np.ndarray
@@ -255,6 +260,14 @@ def zoh(f: np.ndarray, g: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]
 
     expm([[F, G], [0, 0]] h) = [[Phi, Gamma], [0, I]], valid for singular F. ``g`` is a vector
     (one forcing, Gamma of shape (n,)) or an (n, m) matrix (m forcings, Gamma (n, m)).
+
+    Examples
+    --------
+    dx/dt = -2 x + w over h = 0.5 s: Phi = exp(-1), Gamma = (1 - exp(-1))/2:
+
+    >>> phi, gamma = zoh(np.array([[-2.0]]), np.array([1.0]), 0.5)
+    >>> phi, gamma
+    (array([[0.36787944]]), array([0.31606028]))
     """
     from scipy.linalg import expm
 
