@@ -117,57 +117,16 @@ def build_table90(rows, fc, law, params, e_stress, h, out):
 
 
 @jit(inline="always")
-def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
-    """One table-driven step in place; return (sum_diff, sum_total).
+def table90_block(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei, store, with_ei):
+    """The table-driven step of the block at ``o``: (sum_diff, sum_total, sum_ei or 0) of the new state.
 
-    In place on purpose, as ``ferro180.step180_table``.
+    The one source of the 90-degree table update x+ <- n00 x+ + n01 x- + d0,
+    x- <- n10 x+ + n11 x- + d1. With ``store`` the new state is written in place (as
+    ``ferro180.step180_table``), otherwise nothing is stored; with ``with_ei`` the third sum
+    is sum w E_I (x+ - x-) (``w_ei`` = w E_I; pass any array of the state's length without it).
+    Callers pass literal flags: after inlining LLVM folds the branches, so each wrapper below
+    compiles to its own loop as before.
     """
-    n = xp.shape[0]
-    a = t00[o : o + n]
-    b = t01[o : o + n]
-    c = t10[o : o + n]
-    e = t11[o : o + n]
-    f = t0[o : o + n]
-    g = t1[o : o + n]
-    sd = 0.0
-    st = 0.0
-    for i in range(n):
-        p = xp[i]
-        m = xm[i]
-        pn = a[i] * p + b[i] * m + f[i]
-        mn = c[i] * p + e[i] * m + g[i]
-        xp[i] = pn
-        xm[i] = mn
-        sd += w[i] * (pn - mn)
-        st += w[i] * (pn + mn)
-    return sd, st
-
-
-@jit(inline="always")
-def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
-    """Read-only evaluation of (sum_diff, sum_total) for the block at ``o`` (no stores)."""
-    n = xp.shape[0]
-    a = t00[o : o + n]
-    b = t01[o : o + n]
-    c = t10[o : o + n]
-    e = t11[o : o + n]
-    f = t0[o : o + n]
-    g = t1[o : o + n]
-    sd = 0.0
-    st = 0.0
-    for i in range(n):
-        p = xp[i]
-        m = xm[i]
-        pn = a[i] * p + b[i] * m + f[i]
-        mn = c[i] * p + e[i] * m + g[i]
-        sd += w[i] * (pn - mn)
-        st += w[i] * (pn + mn)
-    return sd, st
-
-
-@jit(inline="always")
-def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
-    """As :func:`eval90_table` plus sum w E_I (x+ - x-) (``w_ei`` = w E_I), no stores."""
     n = xp.shape[0]
     a = t00[o : o + n]
     b = t01[o : o + n]
@@ -183,10 +142,34 @@ def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
         m = xm[i]
         pn = a[i] * p + b[i] * m + f[i]
         mn = c[i] * p + e[i] * m + g[i]
+        if store:
+            xp[i] = pn
+            xm[i] = mn
         sd += w[i] * (pn - mn)
         st += w[i] * (pn + mn)
-        se += w_ei[i] * (pn - mn)
+        if with_ei:
+            se += w_ei[i] * (pn - mn)
     return sd, st, se
+
+
+@jit(inline="always")
+def step90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
+    """One table-driven step in place; return (sum_diff, sum_total) (:func:`table90_block`)."""
+    sd, st, _ = table90_block(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w, True, False)
+    return sd, st
+
+
+@jit(inline="always")
+def eval90_table(o, t00, t01, t10, t11, t0, t1, xp, xm, w):
+    """Read-only evaluation of (sum_diff, sum_total) for the block at ``o`` (no stores)."""
+    sd, st, _ = table90_block(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w, False, False)
+    return sd, st
+
+
+@jit(inline="always")
+def eval90_table_ei(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei):
+    """As :func:`eval90_table` plus sum w E_I (x+ - x-) (``w_ei`` = w E_I), no stores."""
+    return table90_block(o, t00, t01, t10, t11, t0, t1, xp, xm, w, w_ei, False, True)
 
 
 @jit
