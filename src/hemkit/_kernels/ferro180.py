@@ -107,16 +107,20 @@ def build_table180(rows, fc, law, params, h, g_out, d_out):
 
 
 @jit(inline="always")
-def step180_table(offset, g_tab, d_tab, x, w):
-    """One table-driven step in place: x <- g x + d; return sum w x.
+def table180_block(offset, g_tab, d_tab, x, w, store):
+    """Sum w (g x + d) for the table block at ``offset``; with ``store`` also x <- g x + d.
 
-    Inlined at the numba IR level into its callers (``inline="always"``): called from the
-    generated inverse loops through an evaluate/commit wrapper it otherwise stayed a separate
-    call and the 40x40 inverse ran ~15-20% slower.
+    The one source of the 180-degree table update. Inlined at the numba IR level into its
+    callers (``inline="always"``): called from the generated inverse loops through an
+    evaluate/commit wrapper it otherwise stayed a separate call and the 40x40 inverse ran
+    ~15-20% slower. Callers pass a literal ``store``, which LLVM folds after inlining.
 
     In place on purpose: a two-array version called with ``out is x`` makes LLVM's runtime
     alias check fail and run the scalar fallback loop (measured ~1000 vs ~270 ns at 40x40),
-    and writing into a second buffer costs ~2x (write-allocate traffic).
+    and writing into a second buffer costs ~2x (write-allocate traffic). The read-only form
+    (``store`` false) is what the inverse evaluates candidates with, applying the accepted
+    level in place once: stores to a second buffer cost ~2x per evaluation (write-allocate
+    traffic and an L1 working set of three arrays), measured at 40x40.
     """
     n = x.shape[0]
     half = n // 2
@@ -128,38 +132,29 @@ def step180_table(offset, g_tab, d_tab, x, w):
         j = i + half
         x0 = g[i] * x[i] + d[i]
         x1 = g[j] * x[j] + d[j]
-        x[i] = x0
-        x[j] = x1
+        if store:
+            x[i] = x0
+            x[j] = x1
         acc0 += w[i] * x0
         acc1 += w[j] * x1
     for i in range(2 * half, n):
         xn = g[i] * x[i] + d[i]
-        x[i] = xn
+        if store:
+            x[i] = xn
         acc0 += w[i] * xn
     return acc0 + acc1
 
 
 @jit(inline="always")
-def eval180_table(offset, g_tab, d_tab, x, w):
-    """Read-only evaluation: sum w (g x + d) for the block at ``offset`` (no stores).
+def step180_table(offset, g_tab, d_tab, x, w):
+    """One table-driven step in place: x <- g x + d; return sum w x (:func:`table180_block`)."""
+    return table180_block(offset, g_tab, d_tab, x, w, True)
 
-    The inverse evaluates candidates this way and then applies the accepted level in place
-    once: stores to a second buffer cost ~2x per evaluation (write-allocate traffic and an
-    L1 working set of three arrays), measured at 40x40.
-    """
-    n = x.shape[0]
-    half = n // 2
-    g = g_tab[offset : offset + n]
-    d = d_tab[offset : offset + n]
-    acc0 = 0.0
-    acc1 = 0.0
-    for i in range(half):
-        j = i + half
-        acc0 += w[i] * (g[i] * x[i] + d[i])
-        acc1 += w[j] * (g[j] * x[j] + d[j])
-    for i in range(2 * half, n):
-        acc0 += w[i] * (g[i] * x[i] + d[i])
-    return acc0 + acc1
+
+@jit(inline="always")
+def eval180_table(offset, g_tab, d_tab, x, w):
+    """Read-only evaluation: sum w (g x + d) for the block at ``offset`` (no stores)."""
+    return table180_block(offset, g_tab, d_tab, x, w, False)
 
 
 @jit
@@ -239,8 +234,32 @@ def stream_step180(u, u_min, inv_step, n_levels, rounding, offsets, g_tab, d_tab
 
 
 @jit(inline="always")
-def step180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
-    """Update x <- g x + d on the active cells of block ``offset``; return sum w (x_new - x_old)."""
+def row_update(g_tab, d_tab, x, w, o, base, lo, hi, store, delta):
+    """``delta`` + sum w (g x + d - x) over cells [lo, hi) of the row at state ``base``, table entry ``o``.
+
+    With ``store`` (a literal at every call, folded after inlining) also x <- g x + d there.
+    The row loop of the band and held-input (settle) kernels; the running ``delta`` is carried
+    in so that the additions happen in the same order as in one loop over all rows.
+    """
+    g = g_tab[o + lo : o + hi]
+    d = d_tab[o + lo : o + hi]
+    xs = x[base + lo : base + hi]
+    ws = w[base + lo : base + hi]
+    for i in range(hi - lo):
+        xo = xs[i]
+        xn = g[i] * xo + d[i]
+        if store:
+            xs[i] = xn
+        delta += ws[i] * (xn - xo)
+    return delta
+
+
+@jit(inline="always")
+def band180_block(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc, store):
+    """Sum w (g x + d - x) over the active cells of block ``offset``; with ``store`` also x <- g x + d.
+
+    The one source of the band update; callers pass a literal ``store`` (folded after inlining).
+    """
     ni = x.shape[0] // nc
     r0 = offset // nc
     delta = 0.0
@@ -248,38 +267,20 @@ def step180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
         lo = int(band_lo[r0 + j])
         hi = int(band_hi[r0 + j])
         base = j * nc
-        o = offset + base
-        g = g_tab[o + lo : o + hi]
-        d = d_tab[o + lo : o + hi]
-        xs = x[base + lo : base + hi]
-        ws = w[base + lo : base + hi]
-        for i in range(hi - lo):
-            xo = xs[i]
-            xn = g[i] * xo + d[i]
-            xs[i] = xn
-            delta += ws[i] * (xn - xo)
+        delta = row_update(g_tab, d_tab, x, w, offset + base, base, lo, hi, store, delta)
     return delta
+
+
+@jit(inline="always")
+def step180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
+    """Update x <- g x + d on the active cells of block ``offset``; return sum w (x_new - x_old)."""
+    return band180_block(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc, True)
 
 
 @jit(inline="always")
 def eval180_band(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc):
     """Read-only: sum w (g x + d - x) over the active cells of the block at ``offset``."""
-    ni = x.shape[0] // nc
-    r0 = offset // nc
-    delta = 0.0
-    for j in range(ni):
-        lo = int(band_lo[r0 + j])
-        hi = int(band_hi[r0 + j])
-        base = j * nc
-        o = offset + base
-        g = g_tab[o + lo : o + hi]
-        d = d_tab[o + lo : o + hi]
-        xs = x[base + lo : base + hi]
-        ws = w[base + lo : base + hi]
-        for i in range(hi - lo):
-            xo = xs[i]
-            delta += ws[i] * ((g[i] * xo + d[i]) - xo)
-    return delta
+    return band180_block(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc, False)
 
 
 @jit
@@ -345,15 +346,7 @@ def settle_step180(offset, g_tab, d_tab, x, w, nc, act_lo, act_hi, shrink, work)
                 hi -= 1
             act_lo[j] = lo
             act_hi[j] = hi
-        g = g_tab[o + lo : o + hi]
-        d = d_tab[o + lo : o + hi]
-        xs = x[base + lo : base + hi]
-        ws = w[base + lo : base + hi]
-        for c in range(hi - lo):
-            xo = xs[c]
-            xn = g[c] * xo + d[c]
-            xs[c] = xn
-            delta += ws[c] * (xn - xo)
+        delta = row_update(g_tab, d_tab, x, w, o, base, lo, hi, True, delta)
         updated += hi - lo
     work[0] += updated
     return delta
