@@ -39,15 +39,15 @@ from .search import (
     ST_SIZE,
     U_HIT,
     Y_HIT,
-    search_choose,
+    search_flags,
     search_init,
     search_next,
     search_record,
 )
+from .search import INFEASIBLE as INFEASIBLE  # flag bits, re-exported for hemkit.inverse
+from .search import NONMONOTONE as NONMONOTONE
 
-INFEASIBLE = 1
-NONMONOTONE = 2
-EXACT = 4
+EXACT = 4  # flag bit beside search.INFEASIBLE and search.NONMONOTONE
 
 # per-role affine coefficients: 0 low end, 1 high end, 2 hit, 3 best
 R_LO = 0
@@ -119,10 +119,7 @@ def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_m
 @jit
 def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding):
     """(local level, input, output, flags) of the step."""
-    lev, infeasible = search_choose(st, sf, target)
-    flags = INFEASIBLE if infeasible else 0
-    if st[NONMONO]:
-        flags |= NONMONOTONE
+    lev, flags = search_flags(st, sf, target)
     if st[HIT] >= 0:
         u = sf[U_HIT]
         if math.isnan(u):  # within tolerance
@@ -135,9 +132,39 @@ def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding):
     return lev, u, a_c + b_c * u, flags
 
 
-#: layout of the packed search settings of :func:`make_inverse_loop`'s loop
+#: layout of the packed search settings of :func:`make_inverse_loop`'s loop (the first six int
+#: and four float entries are shared with the tracking loops, see :func:`search_settings`)
 SI_N_LEVELS, SI_ROUNDING, SI_LEV0, SI_M, SI_EXACT, SI_QUANTIZED, SI_WARM, SI_HALF = range(8)
 SF_U_MIN, SF_STEP, SF_DIRECTION, SF_TOL = range(4)
+
+
+@jit(inline="always")
+def search_settings(ints, flts):
+    """The search's settings from the packed arrays (the ``SI_*``/``SF_*`` prefix).
+
+    (n_full, rounding, lev0, m, exact, quantized, u_min, step, direction, tol, inv_step):
+    number of levels of the table, rounding code, first level and number of levels searched,
+    exact in-cell correction, level-only output, u_min, level step, output direction, ytol
+    and 1/step.
+    """
+    step = flts[SF_STEP]
+    return (ints[SI_N_LEVELS], ints[SI_ROUNDING], ints[SI_LEV0], ints[SI_M], ints[SI_EXACT] != 0,
+            ints[SI_QUANTIZED] != 0, flts[SF_U_MIN], step, flts[SF_DIRECTION], flts[SF_TOL],
+            1.0 / step)  # fmt: skip
+
+
+@jit(inline="always")
+def affine_output(kc, mc, kk, s1, s2, s3, quantized, u_l):
+    """(A, B) of the output A + B u from the integrals (s1, s2, s3) with row ``kk`` of kc/mc.
+
+    With ``quantized`` (level-only output) B u_l is folded into A and B = 0.
+    """
+    a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
+    b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
+    if quantized:
+        a_c += b_c * u_l
+        b_c = 0.0
+    return a_c, b_c
 
 
 def make_inverse_loop(evaluate, commit, name=None):
@@ -173,19 +200,11 @@ evaluate = commit = None
 
 def _loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, settings, settings_f, kc, mc, hist,
          out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
-    n_full = settings[SI_N_LEVELS]
-    rounding = settings[SI_ROUNDING]
-    lev0 = settings[SI_LEV0]
-    m = settings[SI_M]
-    exact = settings[SI_EXACT] != 0
-    quantized = settings[SI_QUANTIZED] != 0
+    n_full, rounding, lev0, m, exact, quantized, u_min, step, direction, tol, inv_step = search_settings(
+        settings, settings_f
+    )
     warm = settings[SI_WARM] != 0
     half = settings[SI_HALF]
-    u_min = settings_f[SF_U_MIN]
-    step = settings_f[SF_STEP]
-    direction = settings_f[SF_DIRECTION]
-    tol = settings_f[SF_TOL]
-    inv_step = 1.0 / step
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
@@ -201,11 +220,7 @@ def _loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, settings, settin
                 break
             big = lev0 + lev
             s1, s2, s3 = evaluate(k, big, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
-            a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
-            b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
-            if quantized:
-                a_c += b_c * (u_min + big * step)
-                b_c = 0.0
+            a_c, b_c = affine_output(kc, mc, kk, s1, s2, s3, quantized, u_min + big * step)
             _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step,
                       inv_step, n_full, rounding)  # fmt: skip
         lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)

@@ -49,6 +49,7 @@ from .inverse import (
     _centre,
     _consider,
     _finish,
+    affine_output,
     commit90,
     commit180,
     commit180_band,
@@ -58,10 +59,12 @@ from .inverse import (
     evaluate180,
     evaluate180_band,
     evaluate_sma,
+    search_settings,
 )
 from .search import HI, HIT, LO, NEVAL, SF_SIZE, ST_SIZE, Y_HI, Y_LO, search_init
 
-#: layout of the packed int64 settings of a tracking loop
+#: layout of the packed int64 settings of a tracking loop (the first six entries, like the first
+#: four float ones, are the inverse loop's ``SI_*``/``SF_*``: ``inverse.search_settings`` reads them)
 (TI_N_LEVELS, TI_ROUNDING, TI_LEV0, TI_M, TI_EXACT, TI_QUANTIZED, TI_HORIZON, TI_WINDOW,
  TI_HAS_U0, TI_SIZE) = range(10)  # fmt: skip
 #: layout of the packed float64 settings
@@ -126,27 +129,14 @@ def _affine(k, big, kc, mc, quantized, u_min, step, a0, a1, a2, a3, a4, a5, a6, 
     """(A, B) of the one-step-ahead output y = A + B u at level ``big`` (read-only)."""
     kk = k if kc.shape[0] > 1 else 0
     s1, s2, s3 = evaluate(k, big, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
-    a_c = kc[kk, 0] + kc[kk, 1] * s1 + kc[kk, 2] * s2 + kc[kk, 3] * s3
-    b_c = mc[kk, 0] + mc[kk, 1] * s1 + mc[kk, 2] * s2 + mc[kk, 3] * s3
-    if quantized:
-        a_c += b_c * (u_min + big * step)
-        b_c = 0.0
-    return a_c, b_c
+    return affine_output(kc, mc, kk, s1, s2, s3, quantized, u_min + big * step)
 
 def _solve(k, target, centre, slope_mem, st, sf, ab, ints, flts, kc, mc, a0, a1, a2, a3, a4, a5, a6,
           a7, a8, a9, a10):  # fmt: skip
     """Safeguarded secant search: (local level, u, y, flags, slope dy/dl, evaluations)."""
-    n_full = ints[TI_N_LEVELS]
-    rounding = ints[TI_ROUNDING]
-    lev0 = ints[TI_LEV0]
-    m = ints[TI_M]
-    exact = ints[TI_EXACT] != 0
-    quantized = ints[TI_QUANTIZED] != 0
-    u_min = flts[TF_U_MIN]
-    step = flts[TF_STEP]
-    direction = flts[TF_DIRECTION]
-    tol = flts[TF_TOL]
-    inv_step = 1.0 / step
+    n_full, rounding, lev0, m, exact, quantized, u_min, step, direction, tol, inv_step = search_settings(
+        ints, flts
+    )
     search_init(st, sf, m, -1, False, 1)
     p = centre if 0 <= centre < m else (m - 1) // 2
     last_l = -1
