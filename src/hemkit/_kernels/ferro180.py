@@ -31,6 +31,27 @@ def bdf2_coefficients(h, h_prev):
     return (1.0 + r) * (1.0 + r) / d, r * r / d, (1.0 + r) / d
 
 
+@jit(inline="always")
+def step_weights(bdf2, h, h_prev):
+    """(a, b, beta h) of a step: x_new = g (a x - b x_prev) + d with the cell solved for beta h.
+
+    Implicit Euler (1, 0, h), or variable-step BDF2 (:func:`bdf2_coefficients`) when ``bdf2``
+    and a previous step ``h_prev`` > 0 exists. Shared by the 180- and 90-degree direct steps.
+    """
+    a = 1.0
+    b = 0.0
+    beta = 1.0
+    if bdf2 and h_prev > 0.0:
+        a, b, beta = bdf2_coefficients(h, h_prev)
+    return a, b, beta * h
+
+
+@jit(inline="always")
+def law_constants(params):
+    """(scale, c1, c2) of the packed rate law ``params`` (``hemkit.rates.RateLaw``)."""
+    return params[0], params[1], params[2]
+
+
 @jit
 def weighted_sum(w, x):
     """sum(w * x) over equal-length 1-D arrays."""
@@ -49,17 +70,10 @@ def direct_step180(u, h, h_prev, bdf2, x, x_prev, ei, fc, w, law, params, store)
     is written (the read-only look-ahead of ``candidates180``). ``law`` and ``params`` = (scale,
     c1, c2) are the packed rate law (``hemkit.rates.RateLaw``).
     """
-    scale = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    scale, c1, c2 = law_constants(params)
     ni = ei.shape[0]
     nc = fc.shape[0]
-    a = 1.0
-    b = 0.0
-    beta = 1.0
-    if bdf2 and h_prev > 0.0:
-        a, b, beta = bdf2_coefficients(h, h_prev)
-    hb = beta * h
+    a, b, hb = step_weights(bdf2, h, h_prev)
     acc = 0.0
     for j in range(ni):
         f = scale * (ei[j] + u)
@@ -94,9 +108,7 @@ def evolve180(timepts, inputs, x, x_prev, h_prev, ei, fc, w, law, params, bdf2, 
 @jit
 def build_table180(rows, fc, law, params, h, g_out, d_out):
     """Fill g, d for every effective field ``rows[r]`` and coercive node: entry r*nc + k."""
-    scale = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    scale, c1, c2 = law_constants(params)
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         f = scale * rows[r]

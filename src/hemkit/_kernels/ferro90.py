@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from . import jit
 from .cells import FLUSH_EVERY, flush, flush_array, ie90_coefficients, quantize, quantize_array
-from .ferro180 import bdf2_coefficients
+from .ferro180 import law_constants, step_weights
 
 
 @jit
@@ -44,17 +44,10 @@ def direct_step90(u, h, h_prev, bdf2, xp, xm, xp_prev, xm_prev, ei, fc, w, w_ei,
     mesoscopic strain's extra integral; one FMA per cell in a loop bound by the rate
     evaluation). With ``store`` the state is updated in place, otherwise nothing is written.
     """
-    q = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    q, c1, c2 = law_constants(params)
     ni = ei.shape[0]
     nc = fc.shape[0]
-    a = 1.0
-    b = 0.0
-    beta = 1.0
-    if bdf2 and h_prev > 0.0:
-        a, b, beta = bdf2_coefficients(h, h_prev)
-    hb = beta * h
+    a, b, hb = step_weights(bdf2, h, h_prev)
     sd = 0.0
     st = 0.0
     se = 0.0
@@ -99,9 +92,7 @@ def evolve90(
 @jit
 def build_table90(rows, fc, law, params, e_stress, h, out):
     """Fill the six planes ``out[0..5]`` for every effective field ``rows[r]``."""
-    q = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    q, c1, c2 = law_constants(params)
     nc = fc.shape[0]
     for r in range(rows.shape[0]):
         qe = q * rows[r]
