@@ -244,26 +244,42 @@ def invert(model: HysteresisModel, timepts, targets, *, initial_state=None, outp
     binding = _bind(plan, state, np.diff(t), None if fixed is None else fixed[1:])
     u, yo, calls, flags, levels = _run(plan, binding, np.ascontiguousarray(y[1:]), state, hist)
     inputs = np.concatenate([[u[0]], u])
+    resp = InverseResponse(
+        **_response_fields(model, plan, t, y, inputs, yo, calls, flags, state, initial_state, fixed),
+        levels=np.concatenate([[levels[0]], levels]),
+    )
+    _warn_flags(resp)
+    return resp
+
+
+def _response_fields(model, plan, t, y, inputs, yo, calls, flags, state, initial_state, fixed) -> dict:
+    """The :class:`InverseResponse` fields of a kernel run (outputs from step 1) but ``levels``.
+
+    Step 0 is prepended: its output is simulated from ``initial_state`` with ``inputs[0]``, no
+    forward calls and no flags. Shared by :func:`invert` and ``tracking.invert_tracking``.
+    """
     x0 = model.initial_state(initial_state)
     first = model.full_inputs(inputs[:2], None if fixed is None else fixed[:2])
     y0 = model.simulate(t[:2], first, x0).output(plan.output)[0]
     fl = np.concatenate([[0], flags])
-    resp = InverseResponse(
+    return dict(
         timepts=t, targets=y, inputs=inputs, outputs=np.concatenate([[y0], yo]),
         forward_calls=np.concatenate([[0], calls]), infeasible=(fl & _k.INFEASIBLE) > 0,
-        nonmonotone=(fl & _k.NONMONOTONE) > 0, exact=(fl & _k.EXACT) > 0,
-        levels=np.concatenate([[levels[0]], levels]), final_state=state, output_name=plan.output,
-        input_name=plan.input_name, worst_case_calls=plan.worst,
+        nonmonotone=(fl & _k.NONMONOTONE) > 0, exact=(fl & _k.EXACT) > 0, final_state=state,
+        output_name=plan.output, input_name=plan.input_name, worst_case_calls=plan.worst,
     )  # fmt: skip
+
+
+def _warn_flags(resp) -> None:
+    """HemkitWarning for infeasible targets and non-monotone brackets, at the inverse's caller."""
     n_bad = int(resp.infeasible.sum())
     if n_bad:
         warnings.warn(f"{n_bad} target(s) were infeasible at their step; the saturating input was "
-                      "returned (flag: resp.infeasible)", HemkitWarning, stacklevel=2)  # fmt: skip
+                      "returned (flag: resp.infeasible)", HemkitWarning, stacklevel=3)  # fmt: skip
     if resp.nonmonotone.any():
         warnings.warn(f"{int(resp.nonmonotone.sum())} step(s) met a non-monotone bracket; the best "
                       "input evaluated was returned (flag: resp.nonmonotone)", HemkitWarning,
-                      stacklevel=2)  # fmt: skip
-    return resp
+                      stacklevel=3)  # fmt: skip
 
 
 class InverseCompensator:

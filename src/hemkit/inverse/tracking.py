@@ -14,7 +14,6 @@ and the comparison with the bisection inverse.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,9 +21,9 @@ import numpy as np
 from .._kernels import inverse as _ki
 from .._kernels import tracking as _kt
 from .._validate import as_finite_array, check_int, check_timepts
-from ..exceptions import HemkitWarning, ParameterError
+from ..exceptions import ParameterError
 from ..models.base import HysteresisModel
-from .bisection import InverseResponse, _bind, _Plan
+from .bisection import InverseResponse, _bind, _Plan, _response_fields, _warn_flags
 
 __all__ = ["TrackingResponse", "invert_tracking"]
 
@@ -169,24 +168,10 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     loop(*slots, targets_k, ints, flts, b.kc, b.mc, hist, scratch, u, yo, calls, flags, levels)
     state.previous, state.previous_step = None, 0.0
     inputs = np.concatenate([[u[0] if n else q.minimum], u])
-    x0 = model.initial_state(initial_state)
-    first = model.full_inputs(inputs[:2], None if fixed is None else fixed[:2])
-    y0 = model.simulate(t[:2], first, x0).output(plan.output)[0]
-    fl = np.concatenate([[0], flags])
     resp = TrackingResponse(
-        timepts=t, targets=y, inputs=inputs, outputs=np.concatenate([[y0], yo]),
-        forward_calls=np.concatenate([[0], calls]), infeasible=(fl & _ki.INFEASIBLE) > 0,
-        nonmonotone=(fl & _ki.NONMONOTONE) > 0, exact=(fl & _ki.EXACT) > 0,
-        levels=np.concatenate([[levels[0] if n else 0], levels]), final_state=state,
-        output_name=plan.output, input_name=plan.input_name, worst_case_calls=plan.worst,
-        rate_penalty=float(rate_penalty), horizon=horizon, window=window if horizon >= 2 else 0,
+        **_response_fields(model, plan, t, y, inputs, yo, calls, flags, state, initial_state, fixed),
+        levels=np.concatenate([[levels[0] if n else 0], levels]), rate_penalty=float(rate_penalty),
+        horizon=horizon, window=window if horizon >= 2 else 0,
     )  # fmt: skip
-    n_bad = int(resp.infeasible.sum())
-    if n_bad:
-        warnings.warn(f"{n_bad} target(s) were infeasible at their step; the saturating input was "
-                      "returned (flag: resp.infeasible)", HemkitWarning, stacklevel=2)  # fmt: skip
-    if resp.nonmonotone.any():
-        warnings.warn(f"{int(resp.nonmonotone.sum())} step(s) met a non-monotone bracket; the best "
-                      "input evaluated was returned (flag: resp.nonmonotone)", HemkitWarning,
-                      stacklevel=2)  # fmt: skip
+    _warn_flags(resp)
     return resp
