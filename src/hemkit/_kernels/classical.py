@@ -25,10 +25,9 @@ from __future__ import annotations
 import math
 
 from . import jit
-from .search import HIT, NEVAL, NONMONO, search_choose, search_init, search_next, search_record
-
-INFEASIBLE = 1
-NONMONOTONE = 2
+from .search import INFEASIBLE as INFEASIBLE  # flag bits, re-exported
+from .search import NEVAL, search_flags, search_init, search_next, search_record_tol
+from .search import NONMONOTONE as NONMONOTONE
 
 
 # ---------------------------------------------------------------------------- play operators
@@ -87,13 +86,8 @@ def pi_invert(
             if lev < 0:
                 break
             y = offset + p0 * levels[lev] + play_eval(gl_lev[lev], gr_lev[lev], r, w, z)
-            search_record(st, sf, lev, y, target, 1.0)
-            if abs(y - target) <= tol:
-                st[HIT] = lev
-        lev, infeasible = search_choose(st, sf, target)
-        flags = INFEASIBLE if infeasible else 0
-        if st[NONMONO]:
-            flags |= NONMONOTONE
+            search_record_tol(st, sf, lev, y, target, tol)
+        lev, flags = search_flags(st, sf, target)
         s = 0.0
         for i in range(n):
             v = max(gl_lev[lev] - r[i], min(gr_lev[lev] + r[i], z[i]))
@@ -233,13 +227,8 @@ def preisach_invert(
             v = levels[lev]
             j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
             y = offset + p0 * v + preisach_sum(mem, j, v, cum, thr, u_min, inv_h, n)
-            search_record(sst, ssf, lev, y, target, 1.0)
-            if abs(y - target) <= tol:
-                sst[HIT] = lev
-        lev, infeasible = search_choose(sst, ssf, target)
-        flags = INFEASIBLE if infeasible else 0
-        if sst[NONMONO]:
-            flags |= NONMONOTONE
+            search_record_tol(sst, ssf, lev, y, target, tol)
+        lev, flags = search_flags(sst, ssf, target)
         v = levels[lev]
         j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
         mem[j] = v
@@ -323,13 +312,8 @@ def bw_invert(targets, levels, rho, sigma, n, kx, kw, offset, state, tol, st, sf
             if lev < 0:
                 break
             y = offset + kx * levels[lev] + kw * bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
-            search_record(st, sf, lev, y, target, 1.0)
-            if abs(y - target) <= tol:
-                st[HIT] = lev
-        lev, infeasible = search_choose(st, sf, target)
-        flags = INFEASIBLE if infeasible else 0
-        if st[NONMONO]:
-            flags |= NONMONOTONE
+            search_record_tol(st, sf, lev, y, target, tol)
+        lev, flags = search_flags(st, sf, target)
         state[0] = bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
         state[1] = levels[lev]
         out_u[k] = levels[lev]

@@ -39,15 +39,15 @@ from .search import (
     ST_SIZE,
     U_HIT,
     Y_HIT,
-    search_choose,
+    search_flags,
     search_init,
     search_next,
     search_record,
 )
+from .search import INFEASIBLE as INFEASIBLE  # flag bits, re-exported for hemkit.inverse
+from .search import NONMONOTONE as NONMONOTONE
 
-INFEASIBLE = 1
-NONMONOTONE = 2
-EXACT = 4
+EXACT = 4  # flag bit beside search.INFEASIBLE and search.NONMONOTONE
 
 # per-role affine coefficients: 0 low end, 1 high end, 2 hit, 3 best
 R_LO = 0
@@ -119,10 +119,7 @@ def _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_m
 @jit
 def _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding):
     """(local level, input, output, flags) of the step."""
-    lev, infeasible = search_choose(st, sf, target)
-    flags = INFEASIBLE if infeasible else 0
-    if st[NONMONO]:
-        flags |= NONMONOTONE
+    lev, flags = search_flags(st, sf, target)
     if st[HIT] >= 0:
         u = sf[U_HIT]
         if math.isnan(u):  # within tolerance

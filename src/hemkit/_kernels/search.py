@@ -40,6 +40,10 @@ SF_SIZE = 6
 #: relative difference below which a target beyond an end level counts as reached
 ROUNDING = 1e-12
 
+#: bits of an inverse step's flags (``hemkit.inverse``'s ``flags`` output)
+INFEASIBLE = 1
+NONMONOTONE = 2
+
 
 @jit
 def ceil_log2(v):
@@ -153,3 +157,25 @@ def search_choose(st, sf, target):
     if abs(sf[Y_LO] - target) <= abs(sf[Y_HI] - target):
         return a, False
     return b, False
+
+
+@jit
+def search_flags(st, sf, target):
+    """(local level, flags) at the end of a search: :func:`search_choose` with the flag bits.
+
+    ``flags`` has INFEASIBLE where the target was beyond the range and NONMONOTONE where the
+    evaluated outputs were not monotone in the level.
+    """
+    lev, infeasible = search_choose(st, sf, target)
+    flags = INFEASIBLE if infeasible else 0
+    if st[NONMONO]:
+        flags |= NONMONOTONE
+    return lev, flags
+
+
+@jit
+def search_record_tol(st, sf, lev, y, target, tol):
+    """:func:`search_record` (increasing output) that also ends the search within ``tol``."""
+    search_record(st, sf, lev, y, target, 1.0)
+    if abs(y - target) <= tol:
+        st[HIT] = lev
