@@ -124,16 +124,7 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
         raise ParameterError(f"targets has {y.size} samples but timepts has {t.size}; they must match")
-    if not (isinstance(ytol, (int, float)) and math.isfinite(ytol) and ytol >= 0):
-        raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
-    if not (isinstance(rate_penalty, (int, float)) and math.isfinite(rate_penalty) and rate_penalty >= 0):
-        raise ParameterError(f"rate_penalty must be a finite number >= 0, got {rate_penalty!r}")
-    horizon = check_int("horizon", horizon, minimum=1)
-    window = check_int("window", window, minimum=0)
-    if initial_input is not None and not (
-        isinstance(initial_input, (int, float)) and math.isfinite(initial_input)
-    ):
-        raise ParameterError(f"initial_input must be a finite number, got {initial_input!r}")
+    horizon, window = _check_settings(ytol, rate_penalty, horizon, window, initial_input)
     plan = _Plan(model, output, input_range, exact, ytol, False, 2)
     plan.check_fixed(stress)
     state = model.initial_state(initial_state)
@@ -141,24 +132,15 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
         None if stress is None else np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
     )
     b = _bind(plan, state, np.diff(t), None if fixed is None else fixed[1:])
-    try:
-        loop, state_slots = _LOOPS[b.loop]
-    except KeyError:
-        raise ParameterError(f"no tracking inverse for the binding of {type(model).__name__}") from None
+    if b.loop not in _LOOPS:
+        raise ParameterError(f"no tracking inverse for the binding of {type(model).__name__}")
+    loop, state_slots = _LOOPS[b.loop]
     slots = b.slots
     scratch = np.empty(sum(slots[i].size for i in state_slots) if horizon >= 2 else 0)
     q = plan.levels
     targets_k = np.ascontiguousarray(y[1:])
     n = targets_k.size
-    ints = np.zeros(_kt.TI_SIZE, dtype=np.int64)
-    ints[[_kt.TI_N_LEVELS, _kt.TI_ROUNDING, _kt.TI_LEV0, _kt.TI_M, _kt.TI_EXACT, _kt.TI_QUANTIZED,
-          _kt.TI_HORIZON, _kt.TI_WINDOW, _kt.TI_HAS_U0]] = [
-        q.n_levels, q.rounding_code, plan.lev0, plan.m, plan.exact and not b.quantized, b.quantized,
-        horizon, window, initial_input is not None]  # fmt: skip
-    flts = np.zeros(_kt.TF_SIZE)
-    flts[[_kt.TF_U_MIN, _kt.TF_STEP, _kt.TF_DIRECTION, _kt.TF_TOL, _kt.TF_RHO, _kt.TF_U0]] = [
-        q.minimum, q.step, plan.direction, plan.tol, float(rate_penalty),
-        0.0 if initial_input is None else float(initial_input)]  # fmt: skip
+    ints, flts = _pack_settings(plan, b, horizon, window, rate_penalty, initial_input)
     hist = np.full(2, -1, dtype=np.int64)
     u = np.empty(n)
     yo = np.empty(n)
@@ -175,3 +157,33 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     )  # fmt: skip
     _warn_flags(resp)
     return resp
+
+
+def _check_settings(ytol, rate_penalty, horizon, window, initial_input):
+    """Validate :func:`invert_tracking`'s controller settings; return (horizon, window) as ints."""
+    if not (isinstance(ytol, (int, float)) and math.isfinite(ytol) and ytol >= 0):
+        raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
+    if not (isinstance(rate_penalty, (int, float)) and math.isfinite(rate_penalty) and rate_penalty >= 0):
+        raise ParameterError(f"rate_penalty must be a finite number >= 0, got {rate_penalty!r}")
+    horizon = check_int("horizon", horizon, minimum=1)
+    window = check_int("window", window, minimum=0)
+    if initial_input is not None and not (
+        isinstance(initial_input, (int, float)) and math.isfinite(initial_input)
+    ):
+        raise ParameterError(f"initial_input must be a finite number, got {initial_input!r}")
+    return horizon, window
+
+
+def _pack_settings(plan, b, horizon, window, rate_penalty, initial_input):
+    """The tracking loop's int64 (``TI_*``) and float64 (``TF_*``) settings arrays."""
+    q = plan.levels
+    ints = np.zeros(_kt.TI_SIZE, dtype=np.int64)
+    ints[[_kt.TI_N_LEVELS, _kt.TI_ROUNDING, _kt.TI_LEV0, _kt.TI_M, _kt.TI_EXACT, _kt.TI_QUANTIZED,
+          _kt.TI_HORIZON, _kt.TI_WINDOW, _kt.TI_HAS_U0]] = [
+        q.n_levels, q.rounding_code, plan.lev0, plan.m, plan.exact and not b.quantized, b.quantized,
+        horizon, window, initial_input is not None]  # fmt: skip
+    flts = np.zeros(_kt.TF_SIZE)
+    flts[[_kt.TF_U_MIN, _kt.TF_STEP, _kt.TF_DIRECTION, _kt.TF_TOL, _kt.TF_RHO, _kt.TF_U0]] = [
+        q.minimum, q.step, plan.direction, plan.tol, float(rate_penalty),
+        0.0 if initial_input is None else float(initial_input)]  # fmt: skip
+    return ints, flts
