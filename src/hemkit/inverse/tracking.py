@@ -14,7 +14,6 @@ and the comparison with the bisection inverse.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,9 +21,9 @@ import numpy as np
 from .._kernels import inverse as _ki
 from .._kernels import tracking as _kt
 from .._validate import as_finite_array, check_int, check_timepts
-from ..exceptions import HemkitWarning, ParameterError
+from ..exceptions import ParameterError
 from ..models.base import HysteresisModel
-from .bisection import InverseResponse, _bind, _Plan
+from .bisection import InverseResponse, _bind, _Plan, _response_fields, _warn_flags
 
 __all__ = ["TrackingResponse", "invert_tracking"]
 
@@ -125,6 +124,43 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     y = as_finite_array("targets", targets, ndim=1)
     if y.size != t.size:
         raise ParameterError(f"targets has {y.size} samples but timepts has {t.size}; they must match")
+    horizon, window = _check_settings(ytol, rate_penalty, horizon, window, initial_input)
+    plan = _Plan(model, output, input_range, exact, ytol, False, 2)
+    plan.check_fixed(stress)
+    state = model.initial_state(initial_state)
+    fixed = (
+        None if stress is None else np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
+    )
+    b = _bind(plan, state, np.diff(t), None if fixed is None else fixed[1:])
+    if b.loop not in _LOOPS:
+        raise ParameterError(f"no tracking inverse for the binding of {type(model).__name__}")
+    loop, state_slots = _LOOPS[b.loop]
+    slots = b.slots
+    scratch = np.empty(sum(slots[i].size for i in state_slots) if horizon >= 2 else 0)
+    q = plan.levels
+    targets_k = np.ascontiguousarray(y[1:])
+    n = targets_k.size
+    ints, flts = _pack_settings(plan, b, horizon, window, rate_penalty, initial_input)
+    hist = np.full(2, -1, dtype=np.int64)
+    u = np.empty(n)
+    yo = np.empty(n)
+    calls = np.empty(n, dtype=np.int64)
+    flags = np.empty(n, dtype=np.uint8)
+    levels = np.empty(n, dtype=np.int64)
+    loop(*slots, targets_k, ints, flts, b.kc, b.mc, hist, scratch, u, yo, calls, flags, levels)
+    state.previous, state.previous_step = None, 0.0
+    inputs = np.concatenate([[u[0] if n else q.minimum], u])
+    resp = TrackingResponse(
+        **_response_fields(model, plan, t, y, inputs, yo, calls, flags, state, initial_state, fixed),
+        levels=np.concatenate([[levels[0] if n else 0], levels]), rate_penalty=float(rate_penalty),
+        horizon=horizon, window=window if horizon >= 2 else 0,
+    )  # fmt: skip
+    _warn_flags(resp)
+    return resp
+
+
+def _check_settings(ytol, rate_penalty, horizon, window, initial_input):
+    """Validate :func:`invert_tracking`'s controller settings; return (horizon, window) as ints."""
     if not (isinstance(ytol, (int, float)) and math.isfinite(ytol) and ytol >= 0):
         raise ParameterError(f"ytol must be a finite number >= 0, got {ytol!r}")
     if not (isinstance(rate_penalty, (int, float)) and math.isfinite(rate_penalty) and rate_penalty >= 0):
@@ -135,22 +171,12 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
         isinstance(initial_input, (int, float)) and math.isfinite(initial_input)
     ):
         raise ParameterError(f"initial_input must be a finite number, got {initial_input!r}")
-    plan = _Plan(model, output, input_range, exact, ytol, False, 2)
-    plan.check_fixed(stress)
-    state = model.initial_state(initial_state)
-    fixed = (
-        None if stress is None else np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
-    )
-    b = _bind(plan, state, np.diff(t), None if fixed is None else fixed[1:])
-    try:
-        loop, state_slots = _LOOPS[b.loop]
-    except KeyError:
-        raise ParameterError(f"no tracking inverse for the binding of {type(model).__name__}") from None
-    slots = b.slots
-    scratch = np.empty(sum(slots[i].size for i in state_slots) if horizon >= 2 else 0)
+    return horizon, window
+
+
+def _pack_settings(plan, b, horizon, window, rate_penalty, initial_input):
+    """The tracking loop's int64 (``TI_*``) and float64 (``TF_*``) settings arrays."""
     q = plan.levels
-    targets_k = np.ascontiguousarray(y[1:])
-    n = targets_k.size
     ints = np.zeros(_kt.TI_SIZE, dtype=np.int64)
     ints[[_kt.TI_N_LEVELS, _kt.TI_ROUNDING, _kt.TI_LEV0, _kt.TI_M, _kt.TI_EXACT, _kt.TI_QUANTIZED,
           _kt.TI_HORIZON, _kt.TI_WINDOW, _kt.TI_HAS_U0]] = [
@@ -160,33 +186,4 @@ def invert_tracking(model: HysteresisModel, timepts, targets, *, initial_state=N
     flts[[_kt.TF_U_MIN, _kt.TF_STEP, _kt.TF_DIRECTION, _kt.TF_TOL, _kt.TF_RHO, _kt.TF_U0]] = [
         q.minimum, q.step, plan.direction, plan.tol, float(rate_penalty),
         0.0 if initial_input is None else float(initial_input)]  # fmt: skip
-    hist = np.full(2, -1, dtype=np.int64)
-    u = np.empty(n)
-    yo = np.empty(n)
-    calls = np.empty(n, dtype=np.int64)
-    flags = np.empty(n, dtype=np.uint8)
-    levels = np.empty(n, dtype=np.int64)
-    loop(*slots, targets_k, ints, flts, b.kc, b.mc, hist, scratch, u, yo, calls, flags, levels)
-    state.previous, state.previous_step = None, 0.0
-    inputs = np.concatenate([[u[0] if n else q.minimum], u])
-    x0 = model.initial_state(initial_state)
-    first = model.full_inputs(inputs[:2], None if fixed is None else fixed[:2])
-    y0 = model.simulate(t[:2], first, x0).output(plan.output)[0]
-    fl = np.concatenate([[0], flags])
-    resp = TrackingResponse(
-        timepts=t, targets=y, inputs=inputs, outputs=np.concatenate([[y0], yo]),
-        forward_calls=np.concatenate([[0], calls]), infeasible=(fl & _ki.INFEASIBLE) > 0,
-        nonmonotone=(fl & _ki.NONMONOTONE) > 0, exact=(fl & _ki.EXACT) > 0,
-        levels=np.concatenate([[levels[0] if n else 0], levels]), final_state=state,
-        output_name=plan.output, input_name=plan.input_name, worst_case_calls=plan.worst,
-        rate_penalty=float(rate_penalty), horizon=horizon, window=window if horizon >= 2 else 0,
-    )  # fmt: skip
-    n_bad = int(resp.infeasible.sum())
-    if n_bad:
-        warnings.warn(f"{n_bad} target(s) were infeasible at their step; the saturating input was "
-                      "returned (flag: resp.infeasible)", HemkitWarning, stacklevel=2)  # fmt: skip
-    if resp.nonmonotone.any():
-        warnings.warn(f"{int(resp.nonmonotone.sum())} step(s) met a non-monotone bracket; the best "
-                      "input evaluated was returned (flag: resp.nonmonotone)", HemkitWarning,
-                      stacklevel=2)  # fmt: skip
-    return resp
+    return ints, flts
