@@ -210,3 +210,46 @@ def test_chain_time_estimate_times_uncached_simulations_inside_the_bounds():
     assert len(seen) == 2
     assert all(s[0] < 1.0 and s[1] != 0.5 and s[2] == 7.0 for s in seen)  # moved, feasible, linear kept
     assert not np.array_equal(seen[0], seen[1])  # two distinct cache keys
+
+
+def test_control_plot_and_compare_refuse_an_old_figure_before_computing(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "control_field.png").write_text("old")
+    r = hemkit("control", "--plot", "--out", str(out))
+    assert _one_error(r, "control_field.png already exists"), r.stderr
+    (out / "control_field.png").rename(out / "compare_loops_x.png")
+    r = hemkit("compare", "--fast", "--out", str(out))
+    assert _one_error(r, "compare_loops_x.png already exists"), r.stderr
+    assert sorted(q.name for q in out.iterdir()) == ["compare_loops_x.png"]
+
+
+def test_sma_stress_in_mpa_warns_and_stress_for_a_ferroelectric_is_said_ignored(tmp_path):
+    r = hemkit("simulate", "sma_niti_illustrative", "--grid", "8", "--duration", "0.2", "--stress", "100",
+               "--quiet", "--out", str(tmp_path / "s"))  # fmt: skip
+    assert r.returncode == 0 and "MPa given as Pa" in r.stderr, r.stderr
+    r = hemkit("simulate", "pzt_180deg_smith2005", "--grid", "8", "--duration", "0.1", "--stress", "1e6",
+               "--quiet", "--out", str(tmp_path / "f"))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "hemkit: warning: --stress ignored: pzt_180deg_smith2005 is a ferroelectric model "
+        "(its input is the field)"
+    ]
+
+
+def test_the_model_is_named_with_model_and_presets_show_the_bender(tmp_path):
+    out = str(tmp_path / "d")
+    r = hemkit("invert", "pzt_180deg_smith2005", "--model", "pzt_90deg_smith2005", "--out", out)
+    assert _one_error(r, "give the model once"), r.stderr
+    r = hemkit("presets", "bender/niti_bender_illustrative")
+    assert r.returncode == 0 and "beam_modulus = 200.0e9 [Pa]" in r.stdout and "np.float64" not in r.stdout
+
+
+def test_a_spec_reference_path_is_relative_to_the_spec_and_its_error_quotes_no_line(tmp_path):
+    d = tmp_path / "specs"
+    d.mkdir()
+    (d / "secret.txt").write_text("password=hunter2\nmore\n")
+    (d / "spec.toml").write_text('[plant]\ngrid = 8\n[reference]\nkind = "csv"\npath = "secret.txt"\n')
+    r = hemkit("control", str(d / "spec.toml"), "--out", str(tmp_path / "p"), cwd=tmp_path)
+    assert _one_error(r, "missing column"), r.stderr  # found beside the spec, not in cwd
+    assert "hunter2" not in r.stderr and not (tmp_path / "p").exists()
