@@ -72,7 +72,8 @@ def test_reduced_distributed_plant_output_is_its_lti_recursion(reduced):
     r = _run(reduced, discretization="zoh")
     phi, gam = reduced.discretize(1e-4, "zoh")
     x = reduced.equilibrium_state(r.outputs[0])
-    assert_allclose(reduced.output_vector @ x, r.outputs[0], rtol=1e-14)
+    w0 = r.outputs[0] / reduced.static_gain  # the equilibrium's constant strain: C x + D w0 = y(0)
+    assert_allclose(reduced.output_vector @ x + reduced.feedthrough * w0, r.outputs[0], rtol=1e-14)
     y = [r.outputs[0]]
     for e in r.material_strain[1:]:
         x = phi @ x + gam * e
@@ -169,7 +170,7 @@ def test_linear_actuator_equilibrium_and_feedthrough():
     f = np.array([[-2.0, 0.0], [1.0, -4.0]])
     act = LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), 0.25)
     assert_allclose(act.static_gain, 1.0 + 4.0 * 0.25 + 0.25, rtol=1e-15)
-    assert_allclose(act.equilibrium_state(6.0), [3.0, 0.75], rtol=1e-15)  # C x = 6 on the static shape
+    assert_allclose(act.equilibrium_state(6.0), np.array([1.0, 0.25]) * 6.0 / 2.25, rtol=1e-15)  # C x + D w = 6
     assert_allclose(act.frequency_response([0.0]), [2.25], rtol=1e-15)
     with pytest.raises(ParameterError, match="feedthrough must be finite"):
         LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), float("nan"))

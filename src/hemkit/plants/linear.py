@@ -90,23 +90,30 @@ class LinearActuator:
         return float(-(self.output_vector @ xs) + self.feedthrough)
 
     def equilibrium_state(self, output: float) -> np.ndarray:
-        """The equilibrium state x (F x + G w = 0 for a constant w) whose C x equals ``output``.
+        """The equilibrium state x (F x + G w = 0 for a constant w) whose output C x + D w is ``output``.
 
         The loop starts the plant here (the seed starts the rod on the reference, y(0) = y_d(0)).
-        For one state with C = 1 this is exactly ``[output]``. Raises ParameterError when no
-        equilibrium has C x != 0 (F singular or C orthogonal to the static shape).
+        x = -F^{-1} G w with w = output / static_gain, so a reduced model with a static
+        correction D starts in the modal projection of the full mesh's equilibrium (not in the
+        state whose C x alone is ``output``). For one state with C = 1 and D = 0 this is exactly
+        ``[output]``.
+
+        Raises
+        ------
+        ParameterError
+            When no equilibrium has a non-zero output (F singular, or a zero static gain).
         """
         y = check_finite("output", output)
         try:
             xs = -np.linalg.solve(self.state_matrix, self.input_vector)
         except np.linalg.LinAlgError:
             xs = None
-        cx = None if xs is None else float(self.output_vector @ xs)
-        if not cx:
-            if self.n_states == 1 and self.output_vector[0] != 0.0:  # a = 0: any x is an equilibrium
+        gain = None if xs is None else float(self.output_vector @ xs) + self.feedthrough  # D = 0: C xs
+        if not gain:
+            if self.n_states == 1 and self.output_vector[0] != 0.0:  # a = 0: any x is an equilibrium (w = 0)
                 return np.array([y / self.output_vector[0]])
-            raise ParameterError("the plant has no equilibrium with a non-zero output C x (F singular?)")
-        return (xs / cx) * y
+            raise ParameterError("the plant has no equilibrium with a non-zero output (F singular?)")
+        return (xs / gain) * y
 
     def frequency_response(self, omega) -> np.ndarray:
         """G(j omega) = C (j omega I - F)^{-1} G + D at angular frequencies ``omega`` [rad/s]."""
