@@ -28,6 +28,8 @@ N_ELEMENTS = 16
 #: tip masses [kg] of the resonance sweep (they stand in for any softer or heavier structure:
 #: the 1 cm stack is so stiff that only tonnes bring f1 near 10 Hz)
 SWEEP_MASSES = (0.0, 1.0, 10.0, 100.0, 1e3, 3e3, 1e4, 3e4, 1e5)
+#: RMS error [% of the amplitude] above which a run has lost the reference (the sentence's "fails")
+LOST = 50.0
 
 
 def _beta_roots(mu, n):
@@ -217,6 +219,10 @@ def _smc_sentence(v: dict) -> str:
     fail = next((i for i, e in enumerate(rms_l) if e > 2 * l4[0]), len(rms_l) - 1)
     ok = [i for i, e in enumerate(rms_l) if e <= 2 * l4[0]]
     lowest_ok = min(ratios[i] for i in ok) if ok else math.nan
+    # where four times e_max still loses the reference (RMS > LOST % of the amplitude) although the
+    # estimate says it should track (f1/f_ref >= thr4); the highest such ratio first
+    bad4 = sorted((i for i, r in enumerate(ratios) if r >= thr4 and rms_4[i] > LOST),
+                  key=lambda i: -ratios[i])  # fmt: skip
     return (
         f"On the preset geometry (f1 = {f10 / 1e3:.1f} kHz, {f10 / FREQ:.0f}x the {FREQ:g} Hz reference and "
         f"{f10 * N_EVERY * DT:.0f}x the {1 / (N_EVERY * DT):g} Hz control rate) the "
@@ -233,16 +239,24 @@ def _smc_sentence(v: dict) -> str:
         f"at most K/b = {gain / rod.b:.2g} ({gain / rod.b / AMPLITUDE * 100:.0f}% of the amplitude) away "
         f"from it, while below its resonance a mass-loaded rod needs the command to lead its static output "
         f"by about A (f_ref/f1)^2; so tracking fails once f1/f_ref < sqrt(A b/K) = {thr:.2g} (observed "
-        f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). Four times e_max moves that limit to "
-        f"{thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from {rms_l[fail]:.3g}% to "
-        f"{rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of {rms_l[0]:.3g}% at "
-        f"M_L = 0); neither Kelvin-Voigt damping (zeta1 ~ 0.2: {kv[0]:.3g}%) nor a first-mode design model "
-        f"(a = -omega1, b = omega1 G_dc: {fm[0]:.3g}%) helps at f1/f_ref = {w1x / 2 / math.pi / FREQ:.3g}. "
+        f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). By the same estimate four times e_max "
+        f"would move that limit to {thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from "
+        f"{rms_l[fail]:.3g}% to {rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of "
+        f"{rms_l[0]:.3g}% at M_L = 0)"
+        + (f", but the estimate is only a rough bound: at f1/f_ref = {ratios[bad4[0]]:.3g}, above "
+           f"{thr4:.2g}, it still loses the reference ({rms_4[bad4[0]]:.3g}%)" if bad4
+           else ", and the sweep agrees")
+        + f"; neither Kelvin-Voigt damping (zeta1 ~ 0.2: {kv[0]:.3g}%) nor a first-mode design model "
+        f"(a = -omega1, b = omega1 G_dc: {fm[0]:.3g}%) "
+        + ("brings the error back within 2x the lumped value"
+           if min(kv[0], fm[0]) > 2 * l4[0] else "fully cures it (see the table)")
+        + f" at f1/f_ref = {w1x / 2 / math.pi / FREQ:.3g}. "
         f"Halving e_max stalls the loop on every plant ({rms_half[0]:.3g}% at M_L = 0, "
         f"{lumped_half[0]:.3g}% on the lumped rod, whose output then spans only {stall:.3g}% of the "
         "reference's range after the first period). "
         f"Non-collocated (HEM strain on the first half, tip strain measured): the lumped design model "
-        f"overstates the DC gain by 1/{half.static_gain:.3g}, so the loop saturates ({nc_l[2]} saturated "
+        f"overstates the DC gain by a factor {rod.static_gain / half.static_gain:.3g} ({rod.static_gain:.4g} "
+        f"vs {half.static_gain:.3g}), so the loop saturates ({nc_l[2]} saturated "
         "updates, "
         f"RMS {nc_l[0]:.3g}%); the lumped law with b scaled to the rod's DC gain (b = -a G_dc, a change the "
         f"distributed model supplies) recovers {nc_m[0]:.3g}% ({nc_m[2]} saturated). Measuring the active "

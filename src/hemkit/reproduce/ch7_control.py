@@ -309,7 +309,7 @@ def _tracking_sentence(fast, runs, stats):
     w2 = float(np.sort(np.abs(np.linalg.eigvals(p_non.state_matrix)))[2])  # |lambda| of the second mode
     sentence = (
         "Collocated (actuator along the whole rod, tip measured): the last-period RMS of the tip error is "
-        f"within {worst * 100:.1f} % of the lumped stage's for both laws at every reference frequency "
+        f"within {worst * 100:.2g} % of the lumped stage's for both laws at every reference frequency "
         f"{', '.join(str(w) for w in SWEEP)} rad/s (largest difference at {worst_w} rad/s), and the final "
         f"weights differ from the lumped run's by at most {drift * 100:.1f} % of the lumped run's weight "
         "error: with the first mode matched, the higher modes are not excited. Non-collocated (actuator on "
