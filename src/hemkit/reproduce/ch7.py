@@ -19,7 +19,7 @@ from ..controllers import SlidingModeController
 from ..exceptions import HemkitWarning
 from ..loops.sliding_mode import simulate_closed_loop
 from ..plants import DistributedRod, RodActuator
-from ._common import ReportItem, md_table, save_figure, write_csv
+from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
 from .ch4 import AMPLITUDE, DT, FEASIBLE_OFFSET, FREQ, N_EVERY, OFFSET, SEED, _models, _reference
 
 #: reduced-model size of the closed-loop runs (the first modes plus the static correction)
@@ -28,6 +28,15 @@ N_ELEMENTS = 16
 #: tip masses [kg] of the resonance sweep (they stand in for any softer or heavier structure:
 #: the 1 cm stack is so stiff that only tonnes bring f1 near 10 Hz)
 SWEEP_MASSES = (0.0, 1.0, 10.0, 100.0, 1e3, 3e3, 1e4, 3e4, 1e5)
+#: What ``--fast`` changes in this chapter (the report's banner; covers ch7_control and ch7_tracking too).
+FAST_CHANGES = ("frequency convergence on 4-16 instead of 4-64 elements and the reduction on a 16- instead "
+                "of a 32-element mesh; the SMC runs on 16 x 16 plant and inverse grids instead of the "
+                "preset's 80 x 80 (the same 5000 steps); the adaptive items on the Ch. 5 fast set-up "
+                "(3000 instead of 12,000 points, h = 0.2 s, whose Nyquist frequency equals the distributed "
+                "stage's second mode); the optimal-control items on an 8 x 8 grid with a 1 s horizon, 20 "
+                "pieces and at most 15 iterations (5 s, 100, 200); the tracking-inverse comparison on "
+                "16 x 48 instead of 40 x 40 grids, 1 instead of 8 minor-loop repetitions and 2000 instead "
+                "of 20,000 strain steps")
 #: RMS error [% of the amplitude] above which a run has lost the reference (the sentence's "fails")
 LOST = 50.0
 
@@ -196,8 +205,8 @@ def _resonance_sweep(fast, rod, inv, add):
     return ratios, rms_l, rms_half, rms_4, zetas
 
 
-def _smc_sentence(v: dict) -> str:
-    """The computed sentence of :func:`smc_on_distributed` from its runs (``v``: its locals)."""
+def _smc_sentence(v: dict) -> tuple[str, dict]:
+    """The computed sentence and verdicts of :func:`smc_on_distributed` (``v``: its locals)."""
     names = ("r_half rod col res zetas ratios rms_l rms_half rms_4 kv fm w1x lumped_half half nc_l nc_m nc_c "
              "nc_cm f10").split()  # fmt: skip
     (r_half, rod, col, res, zetas, ratios, rms_l, rms_half, rms_4, kv, fm, w1x, lumped_half, half, nc_l,
@@ -223,6 +232,15 @@ def _smc_sentence(v: dict) -> str:
     # estimate says it should track (f1/f_ref >= thr4); the highest such ratio first
     bad4 = sorted((i for i, r in enumerate(ratios) if r >= thr4 and rms_4[i] > LOST),
                   key=lambda i: -ratios[i])  # fmt: skip
+    conclusions = {
+        "preset rod vs lumped": "same" if abs(d4[0] / l4[0] - 1) < 0.1 else "differs",
+        # the 16 x 16 fast grids put M_L = 1000 kg at 2.2x the lumped error, right at the 2x line
+        "resonance limit sqrt(A b/K) bracketed": NOT_AT_FAST if v["fast"]
+        else ("yes" if ratios[fail] < thr <= ratios[fail - 1] else "no"),
+        "4 e_max limit estimate": "contradicted" if bad4 else "holds",
+        "non-collocated, lumped design": "loses the reference" if nc_l[0] > LOST else "tracks",
+        "non-collocated, DC-matched design": "tracks" if nc_m[0] <= 2 * l4[0] else "fails",
+    }
     return (
         f"On the preset geometry (f1 = {f10 / 1e3:.1f} kHz, {f10 / FREQ:.0f}x the {FREQ:g} Hz reference and "
         f"{f10 * N_EVERY * DT:.0f}x the {1 / (N_EVERY * DT):g} Hz control rate) the "
@@ -268,7 +286,7 @@ def _smc_sentence(v: dict) -> str:
         f"gain error shifts u by b |1/G_design - 1/G| y <= {budget:.3g} [1/s], a large part of the switching "
         f"budget e_max = {SEED['e_max'][0]:g}: the design model's DC gain must match the measured "
         "output's."
-    )
+    ), conclusions
 
 
 def smc_on_distributed(out, fast):
@@ -339,9 +357,9 @@ def smc_on_distributed(out, fast):
                                                        "same, 4 e_max": rms_4},
                                               FREQ, 1.0 / (N_EVERY * DT)),
                          out, "fig7_resonance_sweep.png")]  # fmt: skip
-    sentence = _smc_sentence(locals())
+    sentence, conclusions = _smc_sentence(locals())
     title = "Sec. 4.4's SMC on the distributed rod (lumped design model)"
-    return ReportItem("ch7_smc", title, files, sentence, md_table(header, rows))
+    return ReportItem("ch7_smc", title, files, sentence, md_table(header, rows), conclusions=conclusions)
 
 
 ITEMS = [plant_checks, reduction, smc_on_distributed]
