@@ -170,7 +170,7 @@ def test_linear_actuator_equilibrium_and_feedthrough():
     f = np.array([[-2.0, 0.0], [1.0, -4.0]])
     act = LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), 0.25)
     assert_allclose(act.static_gain, 1.0 + 4.0 * 0.25 + 0.25, rtol=1e-15)
-    assert_allclose(act.equilibrium_state(6.0), np.array([1.0, 0.25]) * 6.0 / 2.25, rtol=1e-15)  # C x + D w = 6
+    assert_allclose(act.equilibrium_state(6.0), np.array([1.0, 0.25]) * 6.0 / 2.25, rtol=1e-15)  # C x + D w
     assert_allclose(act.frequency_response([0.0]), [2.25], rtol=1e-15)
     with pytest.raises(ParameterError, match="feedthrough must be finite"):
         LinearActuator(f, np.array([2.0, 0.0]), np.array([1.0, 4.0]), float("nan"))
