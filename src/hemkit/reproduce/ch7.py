@@ -19,7 +19,7 @@ from ..controllers import SlidingModeController
 from ..exceptions import HemkitWarning
 from ..loops.sliding_mode import simulate_closed_loop
 from ..plants import DistributedRod, RodActuator
-from ._common import ReportItem, md_table, save_figure, write_csv
+from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
 from .ch4 import AMPLITUDE, DT, FEASIBLE_OFFSET, FREQ, N_EVERY, OFFSET, SEED, _models, _reference
 
 #: reduced-model size of the closed-loop runs (the first modes plus the static correction)
@@ -28,6 +28,17 @@ N_ELEMENTS = 16
 #: tip masses [kg] of the resonance sweep (they stand in for any softer or heavier structure:
 #: the 1 cm stack is so stiff that only tonnes bring f1 near 10 Hz)
 SWEEP_MASSES = (0.0, 1.0, 10.0, 100.0, 1e3, 3e3, 1e4, 3e4, 1e5)
+#: What ``--fast`` changes in this chapter (the report's banner; covers ch7_control and ch7_tracking too).
+FAST_CHANGES = ("frequency convergence on 4-16 instead of 4-64 elements and the reduction on a 16- instead "
+                "of a 32-element mesh; the SMC runs on 16 x 16 plant and inverse grids instead of the "
+                "preset's 80 x 80 (the same 5000 steps); the adaptive items on the Ch. 5 fast set-up "
+                "(3000 instead of 12,000 points, h = 0.2 s, whose Nyquist frequency equals the distributed "
+                "stage's second mode); the optimal-control items on an 8 x 8 grid with a 1 s horizon, 20 "
+                "pieces and at most 15 iterations (5 s, 100, 200); the tracking-inverse comparison on "
+                "16 x 48 instead of 40 x 40 grids, 1 instead of 8 minor-loop repetitions and 2000 instead "
+                "of 20,000 strain steps")
+#: RMS error [% of the amplitude] above which a run has lost the reference (the sentence's "fails")
+LOST = 50.0
 
 
 def _beta_roots(mu, n):
@@ -194,8 +205,8 @@ def _resonance_sweep(fast, rod, inv, add):
     return ratios, rms_l, rms_half, rms_4, zetas
 
 
-def _smc_sentence(v: dict) -> str:
-    """The computed sentence of :func:`smc_on_distributed` from its runs (``v``: its locals)."""
+def _smc_sentence(v: dict) -> tuple[str, dict]:
+    """The computed sentence and verdicts of :func:`smc_on_distributed` (``v``: its locals)."""
     names = ("r_half rod col res zetas ratios rms_l rms_half rms_4 kv fm w1x lumped_half half nc_l nc_m nc_c "
              "nc_cm f10").split()  # fmt: skip
     (r_half, rod, col, res, zetas, ratios, rms_l, rms_half, rms_4, kv, fm, w1x, lumped_half, half, nc_l,
@@ -217,6 +228,19 @@ def _smc_sentence(v: dict) -> str:
     fail = next((i for i, e in enumerate(rms_l) if e > 2 * l4[0]), len(rms_l) - 1)
     ok = [i for i, e in enumerate(rms_l) if e <= 2 * l4[0]]
     lowest_ok = min(ratios[i] for i in ok) if ok else math.nan
+    # where four times e_max still loses the reference (RMS > LOST % of the amplitude) although the
+    # estimate says it should track (f1/f_ref >= thr4); the highest such ratio first
+    bad4 = sorted((i for i, r in enumerate(ratios) if r >= thr4 and rms_4[i] > LOST),
+                  key=lambda i: -ratios[i])  # fmt: skip
+    conclusions = {
+        "preset rod vs lumped": "same" if abs(d4[0] / l4[0] - 1) < 0.1 else "differs",
+        # the 16 x 16 fast grids put M_L = 1000 kg at 2.2x the lumped error, right at the 2x line
+        "resonance limit sqrt(A b/K) bracketed": NOT_AT_FAST if v["fast"]
+        else ("yes" if ratios[fail] < thr <= ratios[fail - 1] else "no"),
+        "4 e_max limit estimate": "contradicted" if bad4 else "holds",
+        "non-collocated, lumped design": "loses the reference" if nc_l[0] > LOST else "tracks",
+        "non-collocated, DC-matched design": "tracks" if nc_m[0] <= 2 * l4[0] else "fails",
+    }
     return (
         f"On the preset geometry (f1 = {f10 / 1e3:.1f} kHz, {f10 / FREQ:.0f}x the {FREQ:g} Hz reference and "
         f"{f10 * N_EVERY * DT:.0f}x the {1 / (N_EVERY * DT):g} Hz control rate) the "
@@ -233,16 +257,24 @@ def _smc_sentence(v: dict) -> str:
         f"at most K/b = {gain / rod.b:.2g} ({gain / rod.b / AMPLITUDE * 100:.0f}% of the amplitude) away "
         f"from it, while below its resonance a mass-loaded rod needs the command to lead its static output "
         f"by about A (f_ref/f1)^2; so tracking fails once f1/f_ref < sqrt(A b/K) = {thr:.2g} (observed "
-        f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). Four times e_max moves that limit to "
-        f"{thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from {rms_l[fail]:.3g}% to "
-        f"{rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of {rms_l[0]:.3g}% at "
-        f"M_L = 0); neither Kelvin-Voigt damping (zeta1 ~ 0.2: {kv[0]:.3g}%) nor a first-mode design model "
-        f"(a = -omega1, b = omega1 G_dc: {fm[0]:.3g}%) helps at f1/f_ref = {w1x / 2 / math.pi / FREQ:.3g}. "
+        f"between {ratios[fail]:.3g} and {ratios[fail - 1]:.3g}). By the same estimate four times e_max "
+        f"would move that limit to {thr4:.2g}: at f1/f_ref = {ratios[fail]:.3g} the error falls from "
+        f"{rms_l[fail]:.3g}% to {rms_4[fail]:.3g}%, at the price of chatter ({rms_4[0]:.3g}% instead of "
+        f"{rms_l[0]:.3g}% at M_L = 0)"
+        + (f", but the estimate is only a rough bound: at f1/f_ref = {ratios[bad4[0]]:.3g}, above "
+           f"{thr4:.2g}, it still loses the reference ({rms_4[bad4[0]]:.3g}%)" if bad4
+           else ", and the sweep agrees")
+        + f"; neither Kelvin-Voigt damping (zeta1 ~ 0.2: {kv[0]:.3g}%) nor a first-mode design model "
+        f"(a = -omega1, b = omega1 G_dc: {fm[0]:.3g}%) "
+        + ("brings the error back within 2x the lumped value"
+           if min(kv[0], fm[0]) > 2 * l4[0] else "fully cures it (see the table)")
+        + f" at f1/f_ref = {w1x / 2 / math.pi / FREQ:.3g}. "
         f"Halving e_max stalls the loop on every plant ({rms_half[0]:.3g}% at M_L = 0, "
         f"{lumped_half[0]:.3g}% on the lumped rod, whose output then spans only {stall:.3g}% of the "
         "reference's range after the first period). "
         f"Non-collocated (HEM strain on the first half, tip strain measured): the lumped design model "
-        f"overstates the DC gain by 1/{half.static_gain:.3g}, so the loop saturates ({nc_l[2]} saturated "
+        f"overstates the DC gain by a factor {rod.static_gain / half.static_gain:.3g} ({rod.static_gain:.4g} "
+        f"vs {half.static_gain:.3g}), so the loop saturates ({nc_l[2]} saturated "
         "updates, "
         f"RMS {nc_l[0]:.3g}%); the lumped law with b scaled to the rod's DC gain (b = -a G_dc, a change the "
         f"distributed model supplies) recovers {nc_m[0]:.3g}% ({nc_m[2]} saturated). Measuring the active "
@@ -254,7 +286,7 @@ def _smc_sentence(v: dict) -> str:
         f"gain error shifts u by b |1/G_design - 1/G| y <= {budget:.3g} [1/s], a large part of the switching "
         f"budget e_max = {SEED['e_max'][0]:g}: the design model's DC gain must match the measured "
         "output's."
-    )
+    ), conclusions
 
 
 def smc_on_distributed(out, fast):
@@ -325,9 +357,9 @@ def smc_on_distributed(out, fast):
                                                        "same, 4 e_max": rms_4},
                                               FREQ, 1.0 / (N_EVERY * DT)),
                          out, "fig7_resonance_sweep.png")]  # fmt: skip
-    sentence = _smc_sentence(locals())
+    sentence, conclusions = _smc_sentence(locals())
     title = "Sec. 4.4's SMC on the distributed rod (lumped design model)"
-    return ReportItem("ch7_smc", title, files, sentence, md_table(header, rows))
+    return ReportItem("ch7_smc", title, files, sentence, md_table(header, rows), conclusions=conclusions)
 
 
 ITEMS = [plant_checks, reduction, smc_on_distributed]
