@@ -307,6 +307,13 @@ def simulate_adaptive(
     outputs = (out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval)
     _k.run_adaptive(reference_t, loop_t, plant_t, solve_t, (xi_true, xi0.copy()), work, outputs)
     message = _divergence(t, ref, out_s, out_xi, plant)
+    return _response(message, t, ref, outputs, (xi_true, c, stage, plant), pl)
+
+
+def _response(message, t, ref, outputs, setup, pl) -> AdaptiveResponse:
+    """The :class:`AdaptiveResponse` of one :func:`simulate_adaptive` run from its output arrays."""
+    out_s, out_u, out_xi, out_w, out_e, out_pb, out_pbhat, out_res, out_eval = outputs
+    xi_true, c, stage, plant = setup
     return AdaptiveResponse(
         success=not message,
         message=message,
