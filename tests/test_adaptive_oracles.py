@@ -84,14 +84,14 @@ def test_tracking_errors_with_exact_weights_follow_the_designed_linear_loop(ch5)
     """dz/dt = [[-c1, 1], [-1, -c2]] z from z(0) != 0; first order in h (h = 2e-3 s, then 1e-3 s)."""
     ctrl = AdaptiveController.noncomposite(1e-14, tracking_gains=(C1, C2))
     resp = _run(ch5, ctrl, weights="true", t_end=1.5, n=751)
-    z = resp.tracking_errors
+    z = resp.tracking_error
     m = np.array([[-C1, 1.0], [-1.0, -C2]])
     want = np.stack([expm(m * tk) @ z[:, 0] for tk in resp.timepts], axis=1)
     assert np.abs(z[:, 0]).min() > 1e-2  # both components start away from zero
     err = np.abs(z - want).max()
     assert err < 1e-2 * np.abs(z[:, 0]).max(), err
     # halving the step halves the error (first order): the match is the discretisation, not luck
-    fine = _run(ch5, ctrl, weights="true", t_end=1.5, n=1501).tracking_errors
+    fine = _run(ch5, ctrl, weights="true", t_end=1.5, n=1501).tracking_error
     want_f = np.stack([expm(m * tk) @ fine[:, 0] for tk in np.linspace(0.0, 1.5, 1501)], axis=1)
     ratio = err / np.abs(fine - want_f).max()
     assert 1.6 < ratio < 2.4, ratio
@@ -116,7 +116,7 @@ def test_composite_update_by_hand(ch5, integrator):
     resp = _run(ch5, _composite(gamma, pred), integrator=integrator, n=201)
     h = resp.timepts[1] - resp.timepts[0]
     v = _filtered(resp, integrator)
-    z2 = resp.tracking_errors[1]
+    z2 = resp.tracking_error[1]
     q = resp.outputs[1] - resp.filtered_known
     for n in (0, 10, 57, 150, 199):
         xi, w, vn = resp.weights[:, n], resp.regressors[:, n], v[:, n]
@@ -132,7 +132,7 @@ def test_composite_update_by_hand(ch5, integrator):
 def test_lyapunov_function_and_rate_bound_by_hand(ch5):
     gamma, pred = 0.3, 0.8
     resp = _run(ch5, _composite(gamma, pred), n=101)
-    z = resp.tracking_errors
+    z = resp.tracking_error
     xe = resp.weights - resp.true_weights[:, None]
     v_want = 0.5 * (z**2).sum(axis=0) + 0.5 / gamma * (xe**2).sum(axis=0)
     np.testing.assert_allclose(resp.lyapunov(), v_want, rtol=1e-13)
