@@ -146,7 +146,8 @@ def _write_api_pages() -> None:
         if linked:
             lines += ["Also exported here (documented with their first module):", "",
                       ".. autosummary::", ""]
-            lines += [f"   ~{n}" for n in linked] + [""]
+            # relative to the current module (Sphinx >= 7.4 warns on items that repeat it)
+            lines += [f"   ~{n.removeprefix(modname + '.')}" for n in linked] + [""]
         if other:
             lines += ["Other public names:", "", *other, ""]
         text = "\n".join(lines)
