@@ -277,13 +277,25 @@ def _response_fields(model, plan, t, y, inputs, yo, calls, flags, state, initial
 
 
 def _warn_flags(resp) -> None:
-    """HemkitWarning for infeasible targets and non-monotone brackets, at the inverse's caller."""
-    n_bad = int(resp.infeasible.sum())
-    if n_bad:
-        warnings.warn(f"{n_bad} target(s) were infeasible at their step; the saturating input was "
+    """HemkitWarning for infeasible targets and non-monotone brackets, at the inverse's caller.
+
+    A step flagged both ways (the search ran past an end level of a non-monotone bracket) is
+    said as "not reached", not as saturated: on an output that is not monotone in the input, a
+    level the bisection did not evaluate may still reach the target.
+    """
+    both = resp.infeasible & resp.nonmonotone
+    n_sat = int((resp.infeasible & ~both).sum())
+    if n_sat:
+        warnings.warn(f"{n_sat} target(s) were infeasible at their step; the saturating input was "
                       "returned (flag: resp.infeasible)", HemkitWarning, stacklevel=3)  # fmt: skip
-    if resp.nonmonotone.any():
-        warnings.warn(f"{int(resp.nonmonotone.sum())} step(s) met a non-monotone bracket; the best "
+    if both.any():
+        warnings.warn(f"{int(both.sum())} target(s) were not reached where the bracket was non-monotone "
+                      "(a level the bisection did not evaluate may reach them); the best input "
+                      "evaluated was returned (flags: resp.infeasible, resp.nonmonotone)", HemkitWarning,
+                      stacklevel=3)  # fmt: skip
+    n_non = int((resp.nonmonotone & ~both).sum())
+    if n_non:
+        warnings.warn(f"{n_non} step(s) met a non-monotone bracket; the best "
                       "input evaluated was returned (flag: resp.nonmonotone)", HemkitWarning,
                       stacklevel=3)  # fmt: skip
 
