@@ -49,6 +49,12 @@ class SmaMaterial:
         same latent heat, so compression transforms at stress thresholds 1/kappa times higher
         with a Clausius-Clapeyron slope s/kappa (NiTi: kappa ~ 0.6-0.8; docs/sma-model.md sec. 10).
         1 is the symmetric model.
+
+    Raises
+    ------
+    ParameterError
+        If a field is not finite or not of its required sign (orientation_stress >= 0 Pa,
+        reorientation_ratio > 0, the positive fields > 0), or its magnitude is absurd for its unit.
     """
 
     austenite_modulus: float
@@ -142,6 +148,12 @@ class SmaThermalParams:
         rho [kg/m^3] (NiTi).
     specific_heat : float, default 837
         c [J/(kg K)] (NiTi).
+
+    Raises
+    ------
+    ParameterError
+        If convection_rate, ambient_temperature, mass_density or specific_heat is not > 0, or
+        another coefficient is not finite and >= 0.
     """
 
     convection_rate: float
@@ -164,7 +176,14 @@ class SmaThermalParams:
 
 @dataclass(frozen=True)
 class SmaInputParams:
-    """Tabulated inputs of the SMA rate arrays (Algorithm 3): temperatures [K] and stresses [Pa]."""
+    """Tabulated inputs of the SMA rate arrays (Algorithm 3): temperatures [K] and stresses [Pa].
+
+    Raises
+    ------
+    ParameterError
+        If a temperature bound is not > 0 K, temperature_min >= temperature_max, fewer than 2
+        temperature levels, or stress_levels not finite, increasing and uniformly spaced.
+    """
 
     temperature_min: float
     temperature_max: float

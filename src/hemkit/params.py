@@ -114,6 +114,13 @@ class Ferro90Material:
         tau [s], > 0.
     activation_gamma : float, optional
         gamma = V/(kT) [m^3/J]; required for ``rates='activation'``.
+
+    Raises
+    ------
+    ParameterError
+        If a field is not finite, a positive field (remanence_polarization, susceptibility,
+        elastic_compliance, relaxation_time, activation_gamma) is not > 0, or a magnitude is absurd
+        for its unit.
     """
 
     remanence_polarization: float
@@ -206,7 +213,14 @@ MAX_GRID_NODES = 10**6
 
 @dataclass(frozen=True)
 class GridParams:
-    """How to discretize the densities (see :func:`hemkit.grid.build_grid`)."""
+    """How to discretize the densities (see :func:`hemkit.grid.build_grid`).
+
+    Raises
+    ------
+    ParameterError
+        If a node count is not an integer of at most 10^6, a quadrature rule is unknown, or a
+        range is not finite with lo < hi.
+    """
 
     n_coercive: int = 80
     n_interaction: int = 80
@@ -237,7 +251,13 @@ class GridParams:
 
 @dataclass(frozen=True)
 class InputParams:
-    """Quantized input set: ``n_levels`` equally spaced fields on [field_min, field_max] [V/m]."""
+    """Quantized input set: ``n_levels`` equally spaced fields on [field_min, field_max] [V/m].
+
+    Raises
+    ------
+    ParameterError
+        If field_min or field_max is not finite, field_min >= field_max, or n_levels < 2.
+    """
 
     field_min: float
     field_max: float
@@ -387,6 +407,12 @@ def load_preset(name_or_path: str | Path) -> Preset:
     ----------
     name_or_path : str or path
         A name from :func:`list_presets` (e.g. ``'pzt_180deg_smith2005'``) or a path.
+
+    Raises
+    ------
+    ParameterError
+        If no shipped preset or file has that name, the file is not UTF-8 or is malformed TOML, or
+        its sections and values are invalid (unknown keys, out-of-range numbers).
 
     Examples
     --------

@@ -141,6 +141,15 @@ def dram(
     -------
     Chain
 
+    Raises
+    ------
+    ParameterError
+        If ``cov0`` does not have shape (d, d), ``x0`` is outside [lower, upper], the target is not
+        finite at ``x0``, ``kind='ss'`` lacks ``n_obs`` (or its size differs from the sums of
+        squares), or a setting is out of range.
+    SamplingInterrupted
+        If ``stop`` is set while sampling (a KeyboardInterrupt subclass).
+
     Notes
     -----
     Long by design: one iteration updates the chain point, its sums of squares and log prior,

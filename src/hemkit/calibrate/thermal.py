@@ -155,6 +155,11 @@ def heat_balance_temperature(q, data: ThermalData) -> np.ndarray:
     with dm = dm_nominal + delta sensitivity + delta^2 curvature when a fourth value delta [K]
     is given (the offset of the temperature driving the nominal HEM, interpolated between the
     replays at 0 and +-``SENSITIVITY_STEP``; needs ``data.martensite_sensitivity``).
+
+    Raises
+    ------
+    ParameterError
+        If a temperature offset is given but the data were prepared without ``sensitivity=True``.
     """
     from scipy.signal import lfilter
 
@@ -426,6 +431,12 @@ def fit_heat_balance(
     Returns
     -------
     ThermalPosterior
+
+    Raises
+    ------
+    ParameterError
+        If the first pass did not fit the temperature offset (data prepared without
+        ``sensitivity=True``).
 
     Notes
     -----

@@ -318,7 +318,13 @@ class TrackingMetrics:
 
 
 def tracking_metrics(resp: BenderResponse, *, t_start: float = 3.0) -> TrackingMetrics:
-    """:class:`TrackingMetrics` of a closed-loop response."""
+    """:class:`TrackingMetrics` of a closed-loop response.
+
+    Raises
+    ------
+    ParameterError
+        If ``resp`` is not a closed-loop response (it has no reference).
+    """
     if resp.reference is None:
         raise ParameterError("tracking_metrics needs a closed-loop response")
     t, y, r = resp.timepts, resp.angle, resp.reference

@@ -311,6 +311,13 @@ def load_bender_preset(name_or_path: str | Path = "niti_bender_illustrative") ->
         ``[wire]``, the wire diameter and the SMA material's latent heat T0 eps_T s / density),
         ``experiment`` -> :class:`ExperimentSettings`,
         ``sma_preset``, ``material_changes`` (dict), ``grid`` (GridParams), ``raw`` (the TOML).
+
+    Raises
+    ------
+    ParameterError
+        If no shipped bender preset or file has that name, the TOML is malformed, a required
+        section ([bender], [geometry], [wire], [experiment]) is missing, a key is unknown, or
+        ``[wire] latent_heat`` is given (the bender takes it from its SMA material).
     """
     name = str(name_or_path)
     if name in list_bender_presets():

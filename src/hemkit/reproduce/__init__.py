@@ -67,7 +67,13 @@ def fast_note(chapters) -> str:
 
 
 def reproduce(chapters, out_dir, *, fast: bool = False, progress: Callable | None = None) -> Path:
-    """Run the items of ``chapters`` (keys of :data:`CHAPTERS`) into ``out_dir``; return report.md's path."""
+    """Run the items of ``chapters`` (keys of :data:`CHAPTERS`) into ``out_dir``; return report.md's path.
+
+    Raises
+    ------
+    ParameterError
+        If a chapter is not a key of :data:`CHAPTERS`, or ``out_dir`` exists and is not a folder.
+    """
     for c in chapters:
         if c not in CHAPTERS:
             raise ParameterError(f"unknown chapter {c!r}; valid: {', '.join(CHAPTERS)}, all")
