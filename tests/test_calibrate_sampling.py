@@ -133,6 +133,41 @@ def test_ctrl_c_swallowed_by_a_finalizer_still_stops_the_chains(linear_fit, monk
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
 
 
+def test_ctrl_c_while_the_chains_are_submitted_stops_the_first_and_restores_the_handler(monkeypatch):
+    """A fast chain reports (and Ctrl-C arrives) before the last chain is submitted: the first
+    chain must still be told to stop and the SIGINT handler put back (a CI run left both)."""
+    import concurrent.futures as cf
+    import signal
+    import time
+
+    from hemkit.calibrate.dram import _run_interruptible
+
+    real_submit = cf.ThreadPoolExecutor.submit
+    calls = []
+
+    def submit(self, fn, *a, **k):
+        calls.append(a)
+        if len(calls) == 2:  # Ctrl-C lands in the main thread between two submits
+            raise KeyboardInterrupt
+        return real_submit(self, fn, *a, **k)
+
+    monkeypatch.setattr(cf.ThreadPoolExecutor, "submit", submit)
+    stopped = []
+
+    def one(k, stop):
+        t0 = time.perf_counter()
+        while not stop.is_set() and time.perf_counter() - t0 < 5.0:
+            time.sleep(0.001)
+        stopped.append(stop.is_set())
+
+    stop = threading.Event()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        _run_interruptible(one, 2, stop)
+    assert stopped == [True] and time.perf_counter() - t0 < 4.0  # told to stop, not run out
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def _ar1(rng, n, rho, sd):
     e = np.empty(n)
     e[0] = sd * rng.standard_normal()

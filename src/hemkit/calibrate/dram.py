@@ -358,7 +358,7 @@ def _run_interruptible(one, chains, stop):
     from ..uq.executors import default_workers
 
     interrupted = []
-    previous = None
+    handler = record = None
     if threading.current_thread() is threading.main_thread():
         handler = signal.getsignal(signal.SIGINT)
         if callable(handler):
@@ -367,10 +367,11 @@ def _run_interruptible(one, chains, stop):
                 interrupted.append(signum)
                 handler(signum, frame)  # Python's default raises KeyboardInterrupt
 
-            previous = signal.signal(signal.SIGINT, record)
     pool = ThreadPoolExecutor(max_workers=min(default_workers(), chains))
-    futures = [pool.submit(one, k, stop) for k in range(chains)]
-    try:
+    try:  # a chain may report (and a Ctrl-C arrive) before the last one is submitted
+        if record is not None:
+            signal.signal(signal.SIGINT, record)
+        futures = [pool.submit(one, k, stop) for k in range(chains)]
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.1, return_when=FIRST_EXCEPTION)
@@ -385,8 +386,8 @@ def _run_interruptible(one, chains, stop):
         stop.set()
         raise
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+        if record is not None and signal.getsignal(signal.SIGINT) is record:
+            signal.signal(signal.SIGINT, handler)
         pool.shutdown(wait=True, cancel_futures=True)
 
 
