@@ -79,3 +79,28 @@ def c_reference(grids, kernels=None, seconds=0.3, repeats=3) -> dict:
                 ni, nc = (int(v) for v in parts[0].split("x"))
                 out[(ni, nc, parts[1])] = float(parts[3])
     return out
+
+
+def closed_loop_run_setup(doc: str):
+    """Shared start of the closed-loop benchmarks: ``--grid``/``--repeats``, one core, warm kernels.
+
+    Parses the arguments, pins the process to core 0 where the OS allows it, prints the machine
+    and the warm-up time, and returns the parsed arguments.
+    """
+    import argparse
+    import os
+    import time
+
+    import hemkit as hk
+
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--grid", type=int, default=80)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})
+    print(f"# machine: {machine()}")
+    t0 = time.perf_counter()
+    hk.warmup()
+    print(f"# warmup (compile or cache load of every kernel): {time.perf_counter() - t0:.2f} s")
+    return args

@@ -13,16 +13,14 @@ Run: python benchmarks/bench_distributed.py [--grid 80] [--repeats 5]
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
-import time
 import warnings
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import best_of, c_reference, machine  # noqa: E402
+from _common import best_of, c_reference, closed_loop_run_setup  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop  # noqa: E402
@@ -30,16 +28,7 @@ from hemkit.plants import DistributedRod  # noqa: E402
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grid", type=int, default=80)
-    ap.add_argument("--repeats", type=int, default=5)
-    args = ap.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {0})
-    print(f"# machine: {machine()}")
-    t0 = time.perf_counter()
-    hk.warmup()
-    print(f"# warmup (compile or cache load of every kernel): {time.perf_counter() - t0:.2f} s")
+    args = closed_loop_run_setup(__doc__)
     n = args.grid
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", hk.HemkitWarning)
