@@ -12,7 +12,7 @@ from . import jit
 from .cells import quantize
 from .ferro90 import direct_step90, eval90_table_ei
 from .ferro180 import direct_step180, eval180_table, slow_step180
-from .sma import sma_rates, sma_update, table_update
+from .sma import sma_direct_pass, sma_eval
 from .threshold import threshold_step
 
 
@@ -62,45 +62,10 @@ def candidates90_table(cands, u_min, inv_step, n_levels, rounding, offsets, tab,
 def candidates_sma(stress, temp, h, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
                    inv_tau, volume, reo_ratio, orient_std, kappa, out_p, out_m, out_t):  # fmt: skip
     """(sum w x_M+, sum w x_M-, sum w x_Mt) after one step with each candidate (stress[c], temp[c])."""
-    ni = si.shape[0]
-    nr = sr.shape[0]
     for c in range(stress.shape[0]):
-        ap = 0.0
-        am = 0.0
-        at = 0.0
-        for j in range(ni):
-            s_e = stress[c] + si[j]
-            base = j * nr
-            for k in range(nr):
-                i = base + k
-                p = sma_rates(law, s_e, temp[c], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
-                              volume, reo_ratio, orient_std, kappa)  # fmt: skip
-                a, b, d = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
-                ap += w[i] * a
-                am += w[i] * b
-                at += w[i] * d
-        out_p[c] = ap
-        out_m[c] = am
-        out_t[c] = at
-
-
-@jit
-def sma_eval(rates, s_level, t_level, h, xp, xm, xt, w, commit):
-    """Integrals (sum w x_M+, sum w x_M-, sum w x_Mt) one step ahead; writes the state if ``commit``."""
-    r = rates[:, s_level, t_level]  # the eight rates (order of hemkit._kernels.sma)
-    sp = 0.0
-    sm = 0.0
-    st = 0.0
-    for i in range(xp.shape[0]):
-        a, b, d = table_update(r, i, h, xp, xm, xt)
-        if commit:
-            xp[i] = a
-            xm[i] = b
-            xt[i] = d
-        sp += w[i] * a
-        sm += w[i] * b
-        st += w[i] * d
-    return sp, sm, st
+        out_p[c], out_m[c], out_t[c], _ = sma_direct_pass(stress[c], temp[c], h, xp, xm, xt, si, sr, w, law,
+                                                          inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
+                                                          reo_ratio, orient_std, kappa, False)  # fmt: skip
 
 
 @jit

@@ -150,35 +150,57 @@ def sma_update(p_pa, p_ap, p_ma, p_am, p_pm, p_mp, p_ta, p_at, h, xp, xm, xt):
     return flush(x1), flush(x2), flush(x3)
 
 
+@jit(inline="always")
+def store_cell(store, i, a, b, c, xp, xm, xt):
+    """Write cell i's new fractions (x_M+, x_M-, x_Mt) = (a, b, c) if ``store``."""
+    if store:
+        xp[i] = a
+        xm[i] = b
+        xt[i] = c
+
+
+@jit
+def sma_direct_pass(stress, temp, h, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope, inv_tau,
+                    volume, reo_ratio, orient_std, kappa, store):  # fmt: skip
+    """One implicit-Euler step of every cell at (stress, temp) with rates evaluated per cell.
+
+    Returns (sum w x_M+, sum w x_M-, sum w x_Mt, sum w (x_M+ + x_M- + x_Mt)) after the step:
+    the three integrals and, summed cell by cell, the martensite integral of the heat balance
+    (``evolve_sma_thermal``). With ``store`` the new fractions go to ``xp``, ``xm``, ``xt``;
+    without, nothing is written (the read-only look-ahead of ``candidates_sma``).
+    """
+    ni = si.shape[0]
+    nr = sr.shape[0]
+    ap = 0.0
+    am = 0.0
+    at = 0.0
+    total = 0.0
+    for j in range(ni):
+        s_e = stress + si[j]
+        base = j * nr
+        for k in range(nr):
+            i = base + k
+            p = sma_rates(law, s_e, temp, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
+                          volume, reo_ratio, orient_std, kappa)  # fmt: skip
+            a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
+            store_cell(store, i, a, b, c, xp, xm, xt)
+            ap += w[i] * a
+            am += w[i] * b
+            at += w[i] * c
+            total += w[i] * (a + b + c)
+    return ap, am, at, total
+
+
 @jit
 def evolve_sma(timepts, stress, temp, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
                inv_tau, volume, reo_ratio, orient_std, kappa, sum_p, sum_m, sum_t):  # fmt: skip
     """Direct-rate implicit Euler through (stress, temperature) samples."""
-    ni = si.shape[0]
-    nr = sr.shape[0]
     sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
-        ap = 0.0
-        am = 0.0
-        at = 0.0
-        for j in range(ni):
-            s_e = stress[n] + si[j]
-            base = j * nr
-            for k in range(nr):
-                i = base + k
-                p = sma_rates(law, s_e, temp[n], sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau,
-                              volume, reo_ratio, orient_std, kappa)  # fmt: skip
-                a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
-                xp[i] = a
-                xm[i] = b
-                xt[i] = c
-                ap += w[i] * a
-                am += w[i] * b
-                at += w[i] * c
-        sum_p[n] = ap
-        sum_m[n] = am
-        sum_t[n] = at
+        sum_p[n], sum_m[n], sum_t[n], _ = sma_direct_pass(stress[n], temp[n], h, xp, xm, xt, si, sr, w, law,
+                                                          inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
+                                                          reo_ratio, orient_std, kappa, True)  # fmt: skip
 
 
 @jit
@@ -207,6 +229,26 @@ def table_update(r, i, h, xp, xm, xt):
 
 
 @jit
+def sma_eval(rates, s_level, t_level, h, xp, xm, xt, w, store):
+    """Integrals (sum w x_M+, sum w x_M-, sum w x_Mt) one step ahead at tabulated rates.
+
+    The eight rates of every cell are read at (``s_level``, ``t_level``) of ``rates`` (order
+    above); with ``store`` the new fractions are written to the state.
+    """
+    r = rates[:, s_level, t_level]
+    sp = 0.0
+    sm = 0.0
+    st = 0.0
+    for i in range(xp.shape[0]):
+        a, b, d = table_update(r, i, h, xp, xm, xt)
+        store_cell(store, i, a, b, d, xp, xm, xt)
+        sp += w[i] * a
+        sm += w[i] * b
+        st += w[i] * d
+    return sp, sm, st
+
+
+@jit
 def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t, rates, xp, xm,
                      xt, w, s_idx, t_idx, flags, sum_p, sum_m, sum_t):  # fmt: skip
     """Algorithm 3 (corrected) through (stress, temperature) samples.
@@ -225,44 +267,15 @@ def evolve_sma_table(timepts, stress, temp, s_min, s_inv, n_s, t_min, t_inv, n_t
     sum_p[0], sum_m[0], sum_t[0] = weighted_sums(w, xp, xm, xt)
     for n in range(1, timepts.shape[0]):
         h = timepts[n] - timepts[n - 1]
-        r = rates[:, s_idx[n], t_idx[n]]
-        ap = 0.0
-        am = 0.0
-        at = 0.0
-        for i in range(xp.shape[0]):
-            a, b, c = table_update(r, i, h, xp, xm, xt)
-            xp[i] = a
-            xm[i] = b
-            xt[i] = c
-            ap += w[i] * a
-            am += w[i] * b
-            at += w[i] * c
-        sum_p[n] = ap
-        sum_m[n] = am
-        sum_t[n] = at
+        sum_p[n], sum_m[n], sum_t[n] = sma_eval(rates, s_idx[n], t_idx[n], h, xp, xm, xt, w, True)
 
 
 @jit
 def thermal_phase_pass(stress, temp, h, write, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
                        inv_tau, volume, reo_ratio, orient_std, kappa):  # fmt: skip
     """Sum w (x_M+ + x_M- + x_Mt) after one phase step at (stress, temp); stored if ``write``."""
-    ni = si.shape[0]
-    nr = sr.shape[0]
-    total = 0.0
-    for j in range(ni):
-        s_e = stress + si[j]
-        base = j * nr
-        for k in range(nr):
-            i = base + k
-            p = sma_rates(law, s_e, temp, sr[k], inv_ea, inv_em, eps_t, t0, slope, inv_tau, volume,
-                          reo_ratio, orient_std, kappa)  # fmt: skip
-            a, b, c = sma_update(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], h, xp[i], xm[i], xt[i])
-            if write:
-                xp[i] = a
-                xm[i] = b
-                xt[i] = c
-            total += w[i] * (a + b + c)
-    return total
+    return sma_direct_pass(stress, temp, h, xp, xm, xt, si, sr, w, law, inv_ea, inv_em, eps_t, t0, slope,
+                           inv_tau, volume, reo_ratio, orient_std, kappa, write)[3]  # fmt: skip
 
 
 @jit
