@@ -67,8 +67,6 @@ def test_regressor_kernel_matches_direct_sum(grid_setup, rng):
     x = rng.uniform(size=m.grid.shape)
     reg = np.empty(9)
     fi, fcb = _factors(m, basis)
-    _k.basis_integrals(x.reshape(-1), fi, fcb, np.empty(3), reg)
-    assert_allclose(reg, np.einsum("kjl,jl->k", weights, x), **KERNEL_VS_NAIVE)
     # the state update + regressors of one committed step vs NumPy
     u = 3.1e5
     xk = x.reshape(-1).copy()

@@ -153,27 +153,6 @@ def commit_regressors(
 
 
 @jit
-def basis_integrals(x, basis_i, basis_c, row, regressors):
-    """The regressors of a given state (no update): sum Phi_k-weights * x per basis k."""
-    ni = basis_i.shape[1]
-    nc = basis_c.shape[1]
-    ka = basis_i.shape[0]
-    kb = basis_c.shape[0]
-    for k in range(regressors.shape[0]):
-        regressors[k] = 0.0
-    for j in range(ni):
-        base = j * nc
-        for m in range(kb):
-            row[m] = 0.0
-        for k in range(nc):
-            for m in range(kb):
-                row[m] += basis_c[m, k] * x[base + k]
-        for m in range(kb):
-            for i in range(ka):
-                regressors[i + ka * m] += basis_i[i, j] * row[m]
-
-
-@jit
 def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
     """Cell weights w[j, l] = sum_k xi_k Phi_k-weight[j, l] of the estimate (5.16), in place.
 
@@ -203,6 +182,25 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
             w[base + k] = acc
 
 
+@jit(inline="always")
+def residual(u, r, c, x, w, cells):
+    """(P(u), F(u)) of the implicit law (5.4), F(u) = u + c P(u) - r, P = :func:`eval_weighted`.
+
+    ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables) as :func:`solve_exact`.
+    """
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
+    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    return p, u + c * p - r
+
+
+@jit(inline="always")
+def solved(out, u, f, c, n_eval):
+    """Return the solve's ``u``, with ``out`` = (F(u)/c [force units], evaluations)."""
+    out[0] = f / c
+    out[1] = n_eval
+    return u
+
+
 @jit
 def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
@@ -222,30 +220,22 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables): the plant's grid and
     cell rule as :func:`eval_weighted` takes them (packed, issue 21).
     """
-    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
-    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-    f = u_prev + c * p - r
+    p, f = residual(u_prev, r, c, x, w, cells)
     n_eval = 1
     if abs(f) <= xtol:
-        out[0] = f / c
-        out[1] = n_eval
-        return u_prev
+        return solved(out, u_prev, f, c, n_eval)
     u1 = r - c * p
-    p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-    f1 = u1 + c * p1 - r
+    p1, f1 = residual(u1, r, c, x, w, cells)
     n_eval += 1
     if abs(f1) <= xtol:
-        out[0] = f1 / c
-        out[1] = n_eval
-        return u1
+        return solved(out, u1, f1, c, n_eval)
     # With non-negative weights F(u1) has the sign opposite to F(u_prev). Negative weights
     # (possible without projection) can break monotonicity: expand until the sign changes.
     step = u1 - u_prev
     while (f1 < 0.0) == (f < 0.0) and n_eval < max_eval:
         step *= 2.0
         u1 = u_prev + step
-        p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-        f1 = u1 + c * p1 - r
+        p1, f1 = residual(u1, r, c, x, w, cells)
         n_eval += 1
     if f < 0.0:
         lo, plo, flo, hi, phi, fhi = u_prev, p, f, u1, p1, f1
@@ -269,13 +259,10 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
                 cand = 0.5 * (lo + hi)  # guarantees the bracket halves every round
             if not (lo < cand < hi):
                 continue
-            pc = eval_weighted(cand, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-            fcand = cand + c * pc - r
+            pc, fcand = residual(cand, r, c, x, w, cells)
             n_eval += 1
             if abs(fcand) <= xtol:
-                out[0] = fcand / c
-                out[1] = n_eval
-                return cand
+                return solved(out, cand, fcand, c, n_eval)
             if fcand < 0.0:
                 lo, plo, flo = cand, pc, fcand
             else:
@@ -286,9 +273,7 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
             break  # its spacing exceeds xtol, e.g. a diverging run): stop, do not spin
         best = lo if -flo < fhi else hi
         fbest = flo if -flo < fhi else fhi
-    out[0] = fbest / c
-    out[1] = n_eval
-    return best
+    return solved(out, best, fbest, c, n_eval)
 
 
 @jit
@@ -302,26 +287,23 @@ def solve_newton(r, c, u_prev, x, w, cells, newton, out):
     keeping the last iterate. The difference step is ``fd_rel * max(|u|, 1)`` V/m.
     ``cells`` as :func:`solve_exact`; ``newton`` = (tol, fd_rel, max_iter, max_halvings).
     """
-    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
     tol, fd_rel, max_iter, max_halvings = newton
-    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    p, _ = residual(u_prev, r, c, x, w, cells)
     u = r - c * p
-    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-    f = u + c * p - r
+    p, f = residual(u, r, c, x, w, cells)
     n_eval = 2
     for _ in range(max_iter):
         if abs(f) / c <= tol:
             break
         d = fd_rel * max(abs(u), 1.0)
-        pd = eval_weighted(u + d, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+        _, fd = residual(u + d, r, c, x, w, cells)
         n_eval += 1
-        slope = (u + d + c * pd - r - f) / d
+        slope = (fd - f) / d
         step = -f / slope
         improved = max_halvings == 0
         for _ls in range(max(max_halvings, 1)):
             un = u + step
-            pn = eval_weighted(un, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-            fn = un + c * pn - r
+            _, fn = residual(un, r, c, x, w, cells)
             n_eval += 1
             if abs(fn) < abs(f):
                 improved = True
@@ -331,9 +313,7 @@ def solve_newton(r, c, u_prev, x, w, cells, newton, out):
             break
         u = un
         f = fn
-    out[0] = f / c
-    out[1] = n_eval
-    return u
+    return solved(out, u, f, c, n_eval)
 
 
 @jit
