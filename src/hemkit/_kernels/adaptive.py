@@ -182,25 +182,6 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
             w[base + k] = acc
 
 
-@jit(inline="always")
-def residual(u, r, c, x, w, cells):
-    """(P(u), F(u)) of the implicit law (5.4), F(u) = u + c P(u) - r, P = :func:`eval_weighted`.
-
-    ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables) as :func:`solve_exact`.
-    """
-    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
-    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-    return p, u + c * p - r
-
-
-@jit(inline="always")
-def solved(out, u, f, c, n_eval):
-    """Return the solve's ``u``, with ``out`` = (F(u)/c [force units], evaluations)."""
-    out[0] = f / c
-    out[1] = n_eval
-    return u
-
-
 @jit
 def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
@@ -220,22 +201,30 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables): the plant's grid and
     cell rule as :func:`eval_weighted` takes them (packed, issue 21).
     """
-    p, f = residual(u_prev, r, c, x, w, cells)
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
+    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    f = u_prev + c * p - r
     n_eval = 1
     if abs(f) <= xtol:
-        return solved(out, u_prev, f, c, n_eval)
+        out[0] = f / c
+        out[1] = n_eval
+        return u_prev
     u1 = r - c * p
-    p1, f1 = residual(u1, r, c, x, w, cells)
+    p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    f1 = u1 + c * p1 - r
     n_eval += 1
     if abs(f1) <= xtol:
-        return solved(out, u1, f1, c, n_eval)
+        out[0] = f1 / c
+        out[1] = n_eval
+        return u1
     # With non-negative weights F(u1) has the sign opposite to F(u_prev). Negative weights
     # (possible without projection) can break monotonicity: expand until the sign changes.
     step = u1 - u_prev
     while (f1 < 0.0) == (f < 0.0) and n_eval < max_eval:
         step *= 2.0
         u1 = u_prev + step
-        p1, f1 = residual(u1, r, c, x, w, cells)
+        p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+        f1 = u1 + c * p1 - r
         n_eval += 1
     if f < 0.0:
         lo, plo, flo, hi, phi, fhi = u_prev, p, f, u1, p1, f1
@@ -259,10 +248,13 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
                 cand = 0.5 * (lo + hi)  # guarantees the bracket halves every round
             if not (lo < cand < hi):
                 continue
-            pc, fcand = residual(cand, r, c, x, w, cells)
+            pc = eval_weighted(cand, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+            fcand = cand + c * pc - r
             n_eval += 1
             if abs(fcand) <= xtol:
-                return solved(out, cand, fcand, c, n_eval)
+                out[0] = fcand / c
+                out[1] = n_eval
+                return cand
             if fcand < 0.0:
                 lo, plo, flo = cand, pc, fcand
             else:
@@ -273,7 +265,9 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
             break  # its spacing exceeds xtol, e.g. a diverging run): stop, do not spin
         best = lo if -flo < fhi else hi
         fbest = flo if -flo < fhi else fhi
-    return solved(out, best, fbest, c, n_eval)
+    out[0] = fbest / c
+    out[1] = n_eval
+    return best
 
 
 @jit
@@ -287,23 +281,26 @@ def solve_newton(r, c, u_prev, x, w, cells, newton, out):
     keeping the last iterate. The difference step is ``fd_rel * max(|u|, 1)`` V/m.
     ``cells`` as :func:`solve_exact`; ``newton`` = (tol, fd_rel, max_iter, max_halvings).
     """
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
     tol, fd_rel, max_iter, max_halvings = newton
-    p, _ = residual(u_prev, r, c, x, w, cells)
+    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
     u = r - c * p
-    p, f = residual(u, r, c, x, w, cells)
+    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    f = u + c * p - r
     n_eval = 2
     for _ in range(max_iter):
         if abs(f) / c <= tol:
             break
         d = fd_rel * max(abs(u), 1.0)
-        _, fd = residual(u + d, r, c, x, w, cells)
+        pd = eval_weighted(u + d, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
         n_eval += 1
-        slope = (fd - f) / d
+        slope = (u + d + c * pd - r - f) / d
         step = -f / slope
         improved = max_halvings == 0
         for _ls in range(max(max_halvings, 1)):
             un = u + step
-            _, fn = residual(un, r, c, x, w, cells)
+            pn = eval_weighted(un, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+            fn = un + c * pn - r
             n_eval += 1
             if abs(fn) < abs(f):
                 improved = True
@@ -313,7 +310,9 @@ def solve_newton(r, c, u_prev, x, w, cells, newton, out):
             break
         u = un
         f = fn
-    return solved(out, u, f, c, n_eval)
+    out[0] = f / c
+    out[1] = n_eval
+    return u
 
 
 @jit
