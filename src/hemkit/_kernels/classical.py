@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 
 from . import jit
-from .cells import specialize
 from .search import INFEASIBLE as INFEASIBLE  # flag bits, re-exported
 from .search import NEVAL, search_flags, search_init, search_next, search_record_tol
 from .search import NONMONOTONE as NONMONOTONE
@@ -68,23 +67,36 @@ def play_eval(lo, hi, r, w, z):
     return s
 
 
-@jit(inline="always")
-def pi_evaluate(lev, levels, model):
-    """PI output one step ahead at input level ``lev``, read-only."""
-    gl_lev, gr_lev, r, w, p0, offset, z = model
-    return offset + p0 * levels[lev] + play_eval(gl_lev[lev], gr_lev[lev], r, w, z)
+@jit
+def pi_invert(
+    targets, levels, gl_lev, gr_lev, r, w, p0, offset, z, tol, st, sf, out_u, out_y, out_calls, out_flags
+):
+    """Bisection inverse of a (generalised) PI operator over the input ``levels``.
 
-
-@jit(inline="always")
-def pi_commit(lev, levels, model):
-    """Advance the plays ``z`` to level ``lev`` in place; return the PI output."""
-    gl_lev, gr_lev, r, w, p0, offset, z = model
-    s = 0.0
-    for i in range(r.shape[0]):
-        x = max(gl_lev[lev] - r[i], min(gr_lev[lev] + r[i], z[i]))
-        z[i] = x
-        s += w[i] * x
-    return offset + p0 * levels[lev] + s
+    Each candidate level is evaluated read-only from the committed plays; the chosen level is
+    then applied once. At most ceil(log2(M + 1)) evaluations per step.
+    """
+    m = levels.shape[0]
+    n = r.shape[0]
+    for k in range(targets.shape[0]):
+        target = targets[k]
+        search_init(st, sf, m, -1, False, 1)
+        while True:
+            lev = search_next(st)
+            if lev < 0:
+                break
+            y = offset + p0 * levels[lev] + play_eval(gl_lev[lev], gr_lev[lev], r, w, z)
+            search_record_tol(st, sf, lev, y, target, tol)
+        lev, flags = search_flags(st, sf, target)
+        s = 0.0
+        for i in range(n):
+            v = max(gl_lev[lev] - r[i], min(gr_lev[lev] + r[i], z[i]))
+            z[i] = v
+            s += w[i] * v
+        out_u[k] = levels[lev]
+        out_y[k] = offset + p0 * levels[lev] + s
+        out_calls[k] = st[NEVAL]
+        out_flags[k] = flags
 
 
 # ---------------------------------------------------------------------------- Preisach memory
@@ -181,24 +193,50 @@ def preisach_relays(inputs, alpha, beta, gamma, out):
             out[q, k] = gamma[q]
 
 
-@jit(inline="always")
-def preisach_evaluate(lev, levels, model):
-    """Preisach output one step ahead at input level ``lev``, read-only (memory mem[:st[0]])."""
-    p0, offset, mem, st, cum, thr, u_min, inv_h, n = model
-    v = levels[lev]
-    j = preisach_top(mem, st[0], v, thr, u_min, inv_h, n)
-    return offset + p0 * v + preisach_sum(mem, j, v, cum, thr, u_min, inv_h, n)
-
-
-@jit(inline="always")
-def preisach_commit(lev, levels, model):
-    """Apply input level ``lev`` to the memory (mem, st[0] = length) in place; return the output."""
-    p0, offset, mem, st, cum, thr, u_min, inv_h, n = model
-    v = levels[lev]
-    j = preisach_top(mem, st[0], v, thr, u_min, inv_h, n)
-    mem[j] = v
-    st[0] = j + 1
-    return offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, thr, u_min, inv_h, n)
+@jit
+def preisach_invert(
+    targets,
+    levels,
+    p0,
+    offset,
+    mem,
+    st,
+    cum,
+    thr,
+    u_min,
+    inv_h,
+    n,
+    tol,
+    sst,
+    ssf,
+    out_u,
+    out_y,
+    out_calls,
+    out_flags,
+):
+    """Bisection inverse of the Preisach model over input ``levels`` (O(memory) per evaluation)."""
+    m = levels.shape[0]
+    for k in range(targets.shape[0]):
+        target = targets[k]
+        length = st[0]
+        search_init(sst, ssf, m, -1, False, 1)
+        while True:
+            lev = search_next(sst)
+            if lev < 0:
+                break
+            v = levels[lev]
+            j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
+            y = offset + p0 * v + preisach_sum(mem, j, v, cum, thr, u_min, inv_h, n)
+            search_record_tol(sst, ssf, lev, y, target, tol)
+        lev, flags = search_flags(sst, ssf, target)
+        v = levels[lev]
+        j = preisach_top(mem, length, v, thr, u_min, inv_h, n)
+        mem[j] = v
+        st[0] = j + 1
+        out_u[k] = v
+        out_y[k] = offset + p0 * v + preisach_sum(mem, j + 1, math.nan, cum, thr, u_min, inv_h, n)
+        out_calls[k] = sst[NEVAL]
+        out_flags[k] = flags
 
 
 # ---------------------------------------------------------------------------- Bouc-Wen
@@ -261,51 +299,10 @@ def bw_run(u, state, rho, sigma, n, out_w):
     state[1] = last
 
 
-@jit(inline="always")
-def bw_evaluate(lev, levels, model):
-    """Bouc-Wen output one step ahead at input level ``lev``, read-only (state = (w, last input))."""
-    rho, sigma, n, kx, kw, offset, state = model
-    return offset + kx * levels[lev] + kw * bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
-
-
-@jit(inline="always")
-def bw_commit(lev, levels, model):
-    """Advance state = (w, last input) to input level ``lev`` in place; return the output."""
-    rho, sigma, n, kx, kw, offset, state = model
-    state[0] = bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
-    state[1] = levels[lev]
-    return offset + kx * levels[lev] + kw * state[0]
-
-
-# ---------------------------------------------------------------------------- the inverse loop
-def make_level_inverse(evaluate, commit, name):
-    """Compile the bisection inverse loop of a classical model's ``evaluate``/``commit`` pair.
-
-    ``evaluate(lev, levels, model)`` returns the output one step ahead at input level ``lev``
-    (value ``levels[lev]``) without changing the state; ``commit(lev, levels, model)`` applies
-    the level to the state held in ``model`` (a tuple of the model's arrays and constants)
-    and returns the output. They read ``levels[lev]`` where the hand-written loops did:
-    LLVM's reassociation orders a sum's terms by where they are defined, so loading the
-    level before the play loop changed the PI output in the last bit.
-
-    The returned loop ``loop(targets, levels, tol, st, sf, out_u, out_y, out_calls,
-    out_flags, model)`` bisects the level of each target (at most ceil(log2(M + 1))
-    evaluations per step, search state ``st``/``sf`` of ``hemkit._kernels.search``), applies
-    the chosen level once and stores its input, output, evaluation count and flags. It is
-    compiled per pair as ``inverse.make_inverse_loop`` does (``cells.specialize``, cached
-    under ``name``).
-    """
-    ns = dict(globals())
-    ns.update(evaluate=evaluate, commit=commit)
-    return specialize(_level_loop, name, ns, deps=(evaluate, commit))
-
-
-# ``_level_loop`` reads ``evaluate`` and ``commit`` from the namespace ``make_level_inverse``
-# compiles it in; these module-level names are placeholders.
-evaluate = commit = None
-
-
-def _level_loop(targets, levels, tol, st, sf, out_u, out_y, out_calls, out_flags, model):
+@jit
+def bw_invert(targets, levels, rho, sigma, n, kx, kw, offset, state, tol, st, sf,
+              out_u, out_y, out_calls, out_flags):  # fmt: skip
+    """Bisection inverse of a Bouc-Wen model over the input ``levels`` (as :func:`pi_invert`)."""
     m = levels.shape[0]
     for k in range(targets.shape[0]):
         target = targets[k]
@@ -314,15 +311,12 @@ def _level_loop(targets, levels, tol, st, sf, out_u, out_y, out_calls, out_flags
             lev = search_next(st)
             if lev < 0:
                 break
-            search_record_tol(st, sf, lev, evaluate(lev, levels, model), target, tol)
+            y = offset + kx * levels[lev] + kw * bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
+            search_record_tol(st, sf, lev, y, target, tol)
         lev, flags = search_flags(st, sf, target)
-        y = commit(lev, levels, model)
+        state[0] = bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
+        state[1] = levels[lev]
         out_u[k] = levels[lev]
-        out_y[k] = y
+        out_y[k] = offset + kx * levels[lev] + kw * state[0]
         out_calls[k] = st[NEVAL]
         out_flags[k] = flags
-
-
-pi_invert = make_level_inverse(pi_evaluate, pi_commit, "pi_invert")
-preisach_invert = make_level_inverse(preisach_evaluate, preisach_commit, "preisach_invert")
-bw_invert = make_level_inverse(bw_evaluate, bw_commit, "bw_invert")

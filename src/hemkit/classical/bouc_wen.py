@@ -179,8 +179,8 @@ class BoucWen(ClassicalModel):
         pair = self._state_pair(state)
         if not np.isfinite(pair[1]):  # a named state sits at the input invert() starts from
             pair[1] = 0.5 * (levels[0] + levels[-1])
-        model = (self.rho, self.sigma, self.n, self.linear_weight, self.kappa_w, self.offset, pair)
-        _k.bw_invert(targets, levels, tol, st, sf, out_u, out_y, calls, flags, model)
+        _k.bw_invert(targets, levels, self.rho, self.sigma, self.n, self.linear_weight, self.kappa_w,
+                     self.offset, pair, tol, st, sf, out_u, out_y, calls, flags)  # fmt: skip
         state.values[0], state.last_input = pair[0], float(pair[1])
 
     def _check_monotone(self) -> None:

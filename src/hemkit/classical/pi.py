@@ -331,9 +331,24 @@ class PrandtlIshlinskii(ClassicalModel):
     def _invert_kernel(self, targets, levels, state, tol, out_u, out_y, calls, flags):
         gl, gr = self._envelopes(levels)
         st, sf = self._search_arrays()
-        model = (np.ascontiguousarray(gl), np.ascontiguousarray(gr), self.thresholds, self.play_weights,
-                 self.linear_weight, self.offset, state.values)  # fmt: skip
-        _k.pi_invert(targets, levels, tol, st, sf, out_u, out_y, calls, flags, model)
+        _k.pi_invert(
+            targets,
+            levels,
+            np.ascontiguousarray(gl),
+            np.ascontiguousarray(gr),
+            self.thresholds,
+            self.play_weights,
+            self.linear_weight,
+            self.offset,
+            state.values,
+            tol,
+            st,
+            sf,
+            out_u,
+            out_y,
+            calls,
+            flags,
+        )
         if targets.size:
             state.last_input = float(out_u[-1])
 

@@ -271,9 +271,26 @@ class PreisachModel(ClassicalModel):
     def _invert_kernel(self, targets, levels, state, tol, out_u, out_y, calls, flags):
         st = np.array([state.length], dtype=np.int64)
         sst, ssf = self._search_arrays()
-        model = (self.linear_weight, self.offset, state.values, st, self._cum, self._thr, self.input_range[0],
-                 self._inv_h, self.n_cells)  # fmt: skip
-        _k.preisach_invert(targets, levels, tol, sst, ssf, out_u, out_y, calls, flags, model)
+        _k.preisach_invert(
+            targets,
+            levels,
+            self.linear_weight,
+            self.offset,
+            state.values,
+            st,
+            self._cum,
+            self._thr,
+            self.input_range[0],
+            self._inv_h,
+            self.n_cells,
+            tol,
+            sst,
+            ssf,
+            out_u,
+            out_y,
+            calls,
+            flags,
+        )
         state.length = int(st[0])
         if targets.size:
             state.last_input = float(out_u[-1])
