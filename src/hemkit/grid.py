@@ -35,9 +35,10 @@ __all__ = [
 # ---------------------------------------------------------------------------- densities
 
 
-def _mixture(name: str, scales, weights) -> tuple[np.ndarray, np.ndarray]:
-    scales = as_finite_array(f"{name}_scales", scales, ndim=1)
-    weights = as_finite_array(f"{name}_weights", weights, ndim=1)
+def _set_mixture(density, name: str) -> None:
+    """Validate a frozen mixture's ``scales``/``weights`` and store them (weights normalized, eq. 2.34)."""
+    scales = as_finite_array(f"{name}_scales", density.scales, ndim=1)
+    weights = as_finite_array(f"{name}_weights", density.weights, ndim=1)
     if scales.size == 0:
         raise ParameterError(f"{name}_scales must not be empty")
     if scales.size != weights.size:
@@ -50,7 +51,8 @@ def _mixture(name: str, scales, weights) -> tuple[np.ndarray, np.ndarray]:
         raise ParameterError(f"{name}_scales must be > 0; {name}_scales[{i}] = {scales[i]}")
     if (weights < 0).any() or weights.sum() <= 0:
         raise ParameterError(f"{name}_weights must be >= 0 with a positive sum, got {weights}")
-    return scales, weights / weights.sum()  # c1, c2 of eq. (2.34)
+    object.__setattr__(density, "scales", tuple(scales))
+    object.__setattr__(density, "weights", tuple(weights / weights.sum()))  # c1, c2 of eq. (2.34)
 
 
 @dataclass(frozen=True)
@@ -81,9 +83,7 @@ class NormalMixture:
 
     def __post_init__(self):
         check_positive("interaction_std", self.std)
-        s, w = _mixture("interaction", self.scales, self.weights)
-        object.__setattr__(self, "scales", tuple(s))
-        object.__setattr__(self, "weights", tuple(w))
+        _set_mixture(self, "interaction")
 
     def pdf(self, x) -> np.ndarray:
         """Density at ``x``."""
@@ -139,9 +139,7 @@ class LognormalMixture:
     def __post_init__(self):
         check_positive("coercive_mean", self.median)
         check_positive("coercive_log_std", self.log_std)
-        s, w = _mixture("coercive", self.scales, self.weights)
-        object.__setattr__(self, "scales", tuple(s))
-        object.__setattr__(self, "weights", tuple(w))
+        _set_mixture(self, "coercive")
 
     def pdf(self, x) -> np.ndarray:
         """Density at ``x`` (0 for x <= 0)."""
