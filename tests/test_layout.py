@@ -19,8 +19,6 @@ KNOWN = {
     ("function", "hemkit/loops/sliding_mode.py", "_run_python"),  # cl
     ("function", "hemkit/reproduce/ch3_sma.py", "fig_3_14_17"),  # sma
     ("function", "hemkit/reproduce/ch4.py", "figs_4_1_to_4_5"),  # repro
-    ("function", "hemkit/reproduce/ch5.py", "fig_5_3"),  # repro
-    ("function", "hemkit/reproduce/ch6.py", "sensitivity"),  # repro
 }
 
 

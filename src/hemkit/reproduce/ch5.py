@@ -22,6 +22,7 @@ from ..loops.adaptive import SineReference, regressor_gram, simulate_adaptive
 from ..params import GridParams
 from ..plants.stage import NanopositioningStage
 from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
+from .ch5_stall import STALL_HEADER, StallFindings, excitation_split, fig_5_3_sentence, fig_5_3_verdicts
 
 LAWS = ("noncomposite", "composite")
 #: the richer reference of the excitation test (three tones; same leading tone as the seed)
@@ -109,12 +110,6 @@ def _period_rms(r, which=0):
     k = np.floor(r.timepts / period).astype(int)
     e = r.state_errors[which]
     return np.array([np.sqrt(np.mean(e[k == i] ** 2)) for i in range(k.max() + 1) if (k == i).sum() > 10])
-
-
-def _condition(ev):
-    if ev[0] <= 1e-12 * ev[-1]:
-        return f"eigenvalues from {ev[0]:.1e} to {ev[-1]:.1e} (numerically singular)"
-    return f"condition number {ev[-1] / ev[0]:.1e}"
 
 
 def fig_5_1_verdicts(rms_noncomposite, rms_composite, bias, bias_wide) -> dict[str, str]:
@@ -215,137 +210,73 @@ def fig_5_2(out, fast):
     )
 
 
+def _stall_tests(fast, base, projected):
+    """Fig. 5.3's stall tests: (table rows, smallest Gram eigenvalue seed/3-tone per law, refine).
+
+    Each law's final weight error on the seed run, with a ``refine``-times finer step, on the
+    3-tone reference, on a 4x longer run and with projection (``projected[law]``), and the
+    eigenvalue range of the regressor Gram matrix over the second half (seed and 3-tone).
+    """
+    s = _setup(fast)
+    n, t_end = s["timepts"].size, s["timepts"][-1]
+    refine = 2 if fast else 4
+    rows, gram_min = [], {}
+    for law in LAWS:
+        fine = _run(fast, law, n_points=refine * n)
+        rich = _run(fast, law, reference=RICH_REFERENCE)
+        long = _run(fast, law, n_points=4 * n, t_end=4 * t_end)
+        ev = np.linalg.eigvalsh(regressor_gram(base[law], start=t_end / 2))
+        evr = np.linalg.eigvalsh(regressor_gram(rich, start=t_end / 2))
+        gram_min[law] = (ev[0], evr[0])
+        finals = (base[law], fine, rich, long, projected[law])
+        rows.append(
+            (law, *(f"{r.weight_error_norm[-1]:.4f}" for r in finals),
+             f"{ev[0]:.1e} / {ev[-1]:.1e}", f"{evr[0]:.1e} / {evr[-1]:.1e}")
+        )  # fmt: skip
+    return rows, gram_min, refine
+
+
+def _stall_findings(fast, base, projected) -> StallFindings:
+    """Measure everything Fig. 5.3 states (see :class:`StallFindings`)."""
+    s = _setup(fast)
+    t_end = s["timepts"][-1]
+    rows, gram_min, refine = _stall_tests(fast, base, projected)
+    err = base["noncomposite"].weight_errors[:, -1]
+    big = int(np.argmax(np.abs(err)))
+    ev, vec = np.linalg.eigh(regressor_gram(base["noncomposite"], start=t_end / 2))
+    share = float(np.sum((vec[:, ev < 1e-2 * ev[-1]].T @ err) ** 2) / np.sum(err**2))
+    return StallFindings(
+        e0=base["noncomposite"].weight_error_norm[0],
+        t80={law: base[law].time_to_fraction(0.8) for law in LAWS},
+        t50={law: base[law].time_to_fraction(0.5) for law in LAWS},
+        final={law: base[law].weight_error_norm[-1] for law in LAWS},
+        refine=refine, rows=rows, gram_min=gram_min, ev=ev, share=share,
+        big=big, err_big=float(err[big]), true_weights=s["true_weights"],
+        excited=excitation_split(base["noncomposite"]),
+    )  # fmt: skip
+
+
 def fig_5_3(out, fast):
     """Fig. 5.3: weight-error norm; the three explanations of the stall tested."""
     from ..plot import plot_weight_error
 
     base = _base(fast)
-    s = _setup(fast)
-    n, t_end = s["timepts"].size, s["timepts"][-1]
     runs = {f"{law} (seed)": base[law] for law in LAWS}
-    runs["composite, projection"] = _run(fast, "composite", projection=True, weight_bounds=(0.0, 10.0))
-    runs["noncomposite, projection"] = _run(fast, "noncomposite", projection=True, weight_bounds=(0.0, 10.0))
-    fig = plot_weight_error(runs)
-    e0 = base["noncomposite"].weight_error_norm[0]
-    th = {law: base[law].time_to_fraction(0.8) for law in LAWS}
-    half = {law: base[law].time_to_fraction(0.5) for law in LAWS}
-    fin = {law: base[law].weight_error_norm[-1] for law in LAWS}
-    rows = []
-    gram_min = {}
-    refine = 2 if fast else 4
-    for law in LAWS:
-        fine = _run(fast, law, n_points=refine * n)
-        rich = _run(fast, law, reference=RICH_REFERENCE)
-        long = _run(fast, law, n_points=4 * n, t_end=4 * t_end)
-        proj = runs[f"{law}, projection"]
-        ev = np.linalg.eigvalsh(regressor_gram(base[law], start=t_end / 2))
-        evr = np.linalg.eigvalsh(regressor_gram(rich, start=t_end / 2))
-        gram_min[law] = (ev[0], evr[0])
-        rows.append(
-            (
-                law,
-                f"{fin[law]:.4f}",
-                f"{fine.weight_error_norm[-1]:.4f}",
-                f"{rich.weight_error_norm[-1]:.4f}",
-                f"{long.weight_error_norm[-1]:.4f}",
-                f"{proj.weight_error_norm[-1]:.4f}",
-                f"{ev[0]:.1e} / {ev[-1]:.1e}",
-                f"{evr[0]:.1e} / {evr[-1]:.1e}",
-            )
-        )
-    header = [
-        "law",
-        "final |err| (seed h)",
-        f"h/{refine}",
-        "3-tone reference",
-        "4x longer",
-        "projection >= 0",
-        "Gram eig min/max",
-        "Gram eig min/max, 3-tone",
-    ]
-    csv = write_csv(out, "fig5_3_stall_tests.csv", header, rows)
-    err = base["noncomposite"].weight_errors[:, -1]
-    big = int(np.argmax(np.abs(err)))
-    g = regressor_gram(base["noncomposite"], start=t_end / 2)
-    ev, vec = np.linalg.eigh(g)
-    share = float(np.sum((vec[:, ev < 1e-2 * ev[-1]].T @ err) ** 2) / np.sum(err**2))
-    f_ref = [float(r[2]) for r in rows]
-    f_rich = [float(r[3]) for r in rows]
-    step_change = max(abs(float(r[1]) - float(r[2])) / float(r[1]) for r in rows)
-    rich_change = max(abs(float(r[1]) - float(r[3])) / float(r[1]) for r in rows)
-    speed = th["noncomposite"] / th["composite"]
-
-    def when(v):
-        return "never" if np.isnan(v) else f"{v:.1f} s"
-
-    g0, g1 = gram_min["noncomposite"]
-    # the excitation split over the whole run: excited directions (eigenvalue >= 1e-3 of the largest)
-    g_all = regressor_gram(base["noncomposite"])
-    ev_a, vec_a = np.linalg.eigh(g_all)
-    exc = ev_a >= 1e-3 * ev_a[-1]
-    err0 = base["noncomposite"].weight_errors[:, 0]
-    in_exc = (np.linalg.norm(vec_a[:, exc].T @ err0), np.linalg.norm(vec_a[:, exc].T @ err))
-    out_exc = (np.linalg.norm(vec_a[:, ~exc].T @ err0), np.linalg.norm(vec_a[:, ~exc].T @ err))
-    moved = abs(out_exc[1] - out_exc[0]) / out_exc[0]
-    excitation = (
-        f"The stall is an excitation effect: only {int(exc.sum())} of the {ev_a.size} eigenvalues of "
-        f"the regressor Gram matrix int_0^T W W^T dt are >= 1e-3 of the largest; the (non-composite) "
-        f"error in those {int(exc.sum())} excited directions falls from {in_exc[0]:.3f} to {in_exc[1]:.3f}, "
-        f"the error in the other {int((~exc).sum())} goes from {out_exc[0]:.3f} to {out_exc[1]:.3f} "
-        f"({100 * moved:.1f}% change): the data carry no information on them, whatever the adaptation "
-        "law. "
-    )
-    stall = (
-        all(fin[law] > 0.5 * e0 for law in LAWS) and abs(fin["composite"] - fin["noncomposite"]) < 0.1 * e0
-    )
-    sentence = (
-        f"Initial weight error {e0:.3f}. Time to reach 80% of it: {th['noncomposite']:.1f} s "
-        f"(non-composite) vs {th['composite']:.1f} s (composite), {speed:.1f}x "
-        f"{'faster, as the seed says' if speed > 1 else 'slower, unlike the seed'}; time to halve it: "
-        f"{when(half['noncomposite'])} / {when(half['composite'])}. Final errors "
-        f"{fin['noncomposite']:.3f} and {fin['composite']:.3f}: "
-        + ("both stall at about the same non-zero level, as in the seed. " if stall else "no common stall. ")
-        + excitation
-        + "The seed's three explanations tested: (1) integration accuracy - refining the step "
-        f"{refine}x changes the final error by at most {100 * step_change:.1f}% "
-        f"({', '.join(f'{v:.4f}' for v in f_ref)}): "
-        f"{'not the cause' if step_change < 0.02 else 'it matters'}. (2) excitation - the cause (above); "
-        f"a richer 3-tone reference does not cure it: the final error changes by at most "
-        f"{100 * rich_change:.1f}% ({', '.join(f'{v:.4f}' for v in f_rich)}) "
-        f"({'although it raises' if g1 > g0 else 'and it does not raise'} the smallest Gram "
-        f"eigenvalue, {g0:.1e} -> {g1:.1e}), so these three tones do not excite the missing directions; "
-        f"the regressor Gram matrix int W W^T dt has "
-        f"{_condition(ev)} and {100 * share:.1f}% of the final squared error "
-        f"lies in directions with eigenvalue < 1% of the largest: the data carry almost no "
-        f"information on those weight combinations. (3) small weights - the largest error "
-        f"component is xi_{big + 1} (true {s['true_weights'][big]:.2f}, error {err[big]:+.3f}), "
-        + (
-            "compensated by negative small weights: it is the near-collinearity of the 9 basis "
-            "regressors (a parameterisation that is insensitive to these combinations), not the "
-            "smallness of a weight, that stops the estimate; "
-            if s["true_weights"][big] == s["true_weights"].max()
-            else "a small weight: the parameterisation is insensitive to it; "
-        )
-        + f"keeping the weights non-negative "
-        f"(projection) lowers the final error to {float(rows[0][5]):.3f} / {float(rows[1][5]):.3f}."
-    )
-    conclusions = {
-        "composite reaches 80% first": "yes" if speed > 1 else "no",
-        "common stall": "yes" if stall else "no",
-        "excited Gram directions": str(int(exc.sum())),
-        "integration accuracy": "not the cause" if step_change < 0.02 else "matters",
-        "3-tone reference raises the smallest eigenvalue": "yes" if g1 > g0 else "no",
-        "Gram matrix": "numerically singular" if ev[0] <= 1e-12 * ev[-1] else "regular",
-        "largest error component": f"xi_{big + 1}",
-        "projection lowers the final error": "yes" if float(rows[0][5]) < fin["noncomposite"] else "no",
+    projected = {  # the legend's order: the composite first
+        law: _run(fast, law, projection=True, weight_bounds=(0.0, 10.0)) for law in LAWS[::-1]
     }
+    runs.update({f"{law}, projection": r for law, r in projected.items()})
+    fig = plot_weight_error(runs)
+    m = _stall_findings(fast, base, projected)
+    header = ["law", *(h.format(refine=m.refine) for h in STALL_HEADER)]
+    csv = write_csv(out, "fig5_3_stall_tests.csv", header, m.rows)
     return ReportItem(
         "fig5_3",
         "Fig. 5.3 - l2 norm of the weight error; why it stalls",
         [save_figure(fig, out, "fig5_3_weight_error.png"), csv],
-        sentence,
-        md_table(header, rows),
-        conclusions=conclusions,
+        fig_5_3_sentence(m),
+        md_table(header, m.rows),
+        conclusions=fig_5_3_verdicts(m),
     )
 
 

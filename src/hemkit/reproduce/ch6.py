@@ -9,6 +9,7 @@ as mean and a 10 % standard deviation; 4-point Gauss-Hermite collocation; c1 = 1
 
 from __future__ import annotations
 
+import dataclasses
 from functools import lru_cache
 
 import numpy as np
@@ -212,39 +213,67 @@ def monte_carlo_check(out, fast):
                       conclusions={"GPC vs Monte Carlo": verdict})
 
 
-def sensitivity(out, fast):
-    """Sobol indices (joint 3-parameter PCE) and a regime where the optimum depends on them."""
-    from ..plot import plot_optimal_inputs, plot_sobol
+def _node_params(dists, nodes, q) -> dict[str, float]:
+    """The parameters of :data:`RANDOM` at node ``q`` of a rule on the standard variables."""
+    return {n: float(dists[n].from_standard(nodes[i, q])) for i, n in enumerate(RANDOM)}
 
-    plant, ctrl, ref, field, det, sols = _solutions(fast)
-    dists = {n: _dist(plant, n) for n in RANDOM}
+
+def _sobol(plant, ctrl, ref, dists, u):
+    """(tensor rule, PCE, first-order, total indices) of three outputs at the input ``u``.
+
+    The outputs: the tracking error ||y - y_D||, the final strain y(T) and the strain at T/10,
+    on the :data:`SOBOL_POINTS`-point Gauss-Hermite tensor grid of the three random
+    parameters; indices of shape (3 parameters, 3 outputs).
+    """
     order = SOBOL_POINTS
     rule = tensor_grid([gauss_hermite(order)] * 3)
-    u = det.inputs
+    sample = _SampleStrain(plant, ctrl.dt, u)
     qoi = []
     for q in range(rule.n_nodes):
-        p = {n: float(dists[n].from_standard(rule.nodes[i, q])) for i, n in enumerate(RANDOM)}
-        y = plant.replace(**p).simulate(ctrl.dt, u)["strain"]
+        y = sample(**_node_params(dists, rule.nodes, q))
         qoi.append([np.sqrt(ctrl.dt * np.sum((y - ref)[1:] ** 2)), y[-1], y[len(y) // 10]])
     pce = fit_polynomial_chaos(rule, np.array(qoi), ["hermite"] * 3, order - 1)
-    s1, st = pce.sobol_first(), pce.sobol_total()
-    names = [LABELS[n] for n in RANDOM]
-    qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
-    tex_q = [r"tracking error $\|y - y_D\|$", "final strain $y(T)$", "strain $y(T/10)$"]
-    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png")]
+    return rule, pce, pce.sobol_first(), pce.sobol_total()
+
+
+def _sparse_final_moments(plant, ctrl, dists, u):
+    """(rule, mean, variance) of y(T) at ``u`` on the level-2 nested Genz-Keister Smolyak grid."""
     sp = smolyak_grid(["genz_keister"] * 3, 2, warn=False)
-    sp_vals = []
-    for q in range(sp.n_nodes):
-        p = {n: float(dists[n].from_standard(sp.nodes[i, q])) for i, n in enumerate(RANDOM)}
-        sp_vals.append(plant.replace(**p).simulate(ctrl.dt, u)["strain"][-1])
-    sp_mean, sp_var = (
-        sp.expect(np.array(sp_vals)),
-        sp.expect((np.array(sp_vals) - sp.expect(np.array(sp_vals))) ** 2),
-    )
-    # All three random at once, on the nested sparse grid (positive weights at level 2)
-    joint = TrackingProblem(plant, ctrl, ref, uncertain=dists, objective="var", sparse_level=2, nested=True)
-    jres = solve_tracking(joint, start=det.params, maxiter=15 if fast else 200)
-    jdiff = float(np.abs(jres.params - det.params).max() / 1e6)
+    sample = _SampleStrain(plant, ctrl.dt, u)
+    vals = np.array([sample(**_node_params(dists, sp.nodes, q))[-1] for q in range(sp.n_nodes)])
+    mean = sp.expect(vals)
+    return sp, mean, sp.expect((vals - mean) ** 2)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Regime:
+    """The short-horizon regime where the optimum depends on the random parameter, and its ablations.
+
+    Each ``spread*`` is the largest difference [MV/m] between the optima with one parameter of
+    :data:`RANDOM` random at a time: ``spread`` for J_var with ``c2`` and the final-position term,
+    ``spread_c2_small`` with c2 = 10, ``spread_no_final`` without the final-position term,
+    ``spread_std`` for J_std with c2 = 10; ``solutions`` the first case's optima per parameter.
+    """
+
+    c2: float
+    solutions: dict
+    spread: float
+    spread_c2_small: float
+    spread_no_final: float
+    spread_std: float
+    n_stopped: int
+    n_extra: int
+
+    @property
+    def ingredient(self) -> str:
+        """Which ingredient makes the optima parameter-dependent (a five-fold larger spread)."""
+        if self.spread_no_final > 5 * self.spread_c2_small:
+            return "c2"
+        return "final-position error" if self.spread_c2_small > 5 * self.spread_no_final else "both"
+
+
+def _sensitive_regime(plant, dists, fast) -> _Regime:
+    """J_var on tracking plus final-position error, T = 0.5 s, 10 pieces (see :class:`_Regime`)."""
     # A regime where the optimum depends on the random parameter: short horizon, tracking plus
     # final-position error, c2 large enough for the variance (strain^2) to count.
     short = ControlParameterization(0.5, 10, dt=0.01)
@@ -266,14 +295,13 @@ def sensitivity(out, fast):
     abl_final, spread_no_final = solve_regime("var", c2, 0.0)
     std_sols, spread_std = solve_regime("std", 10.0, 1.0)
     extra = [r for d_ in (abl_c2, abl_final, std_sols) for r in d_.values()]
-    n_stopped = sum(not r.success for r in extra)
-    Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
-    spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
-    files.append(save_figure(plot_optimal_inputs([(f"{TEX[n]} random", regime[n]) for n in RANDOM]), out,
-                             "fig6_sensitive_regime_inputs.png"))  # fmt: skip
-    rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
-    table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
-    top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
+    return _Regime(c2, regime, spread, spread_c2_small, spread_no_final, spread_std,
+                   sum(not r.success for r in extra), len(extra))  # fmt: skip
+
+
+def _regime_clause(reg: _Regime, spread_t: float, fast: bool) -> str:
+    """The sentence's second half: the regime, why the fields differ, and the ablations."""
+    regime, c2, spread = reg.solutions, reg.c2, reg.spread
     dep = spread > 5 * spread_t
     mean_field = {n: regime[n].params.mean() / 1e6 for n in RANDOM}
     lower = {n: mean_field[n] < mean_field["relaxation_time"] - 0.1 for n in RANDOM}
@@ -286,17 +314,7 @@ def sensitivity(out, fast):
         "τ acts only through switching, so with τ random the input tracks",
     ])  # fmt: skip
     verdict = "the optimal input does depend on which parameter is uncertain" if dep else "still insensitive"
-    sentence = (
-        f"Sobol indices from a degree-{order - 1} PCE on the {rule.n_nodes}-point Gauss-Hermite tensor grid "
-        f"(10 % standard deviations): the tracking error is dominated by {top[0]}, the final strain "
-        f"by {top[1]}. "
-        f"A nested Genz-Keister Smolyak grid with {sp.n_nodes} nodes gives the mean and variance of y(T) "
-        f"within {abs(sp_mean / pce.mean[1] - 1):.1e} and {abs(sp_var / pce.variance[1] - 1):.1e} "
-        f"(relative) of the tensor grid. Jointly random (J_var on the {joint.rule.n_nodes}-node nested "
-        f"grid, {jres.n_iterations} iterations, {jres.seconds:.1f} s): J_var = {jres.value:.3e}, optimum "
-        f"within {jdiff:.2g} MV/m of the deterministic one. Tracking optima (Fig. 6.3) differ across the "
-        f"random parameter "
-        f"by at most {spread_t:.2g} MV/m; "
+    return (
         f"with J_var on tracking plus final-position error (T = 0.5 s, 10 pieces, c2 = {c2:g}) they differ "
         f"by "
         f"{spread:.2g} MV/m: "
@@ -305,29 +323,68 @@ def sensitivity(out, fast):
         f"vs {regime['relaxation_time'].objective.norm_variance:.2e} with τ random). Mean optimal field: "
         + ", ".join(f"{LABELS[n]} random {regime[n].params.mean() / 1e6:.2f} MV/m" for n in RANDOM)
         + f" ({why}). Which ingredient does it: with c2 = 10 and the final-position term the optima "
-        f"differ by {spread_c2_small:.3g} MV/m, with c2 = {c2:g} and no final-position term by "
-        f"{spread_no_final:.3g} MV/m, so "
-        + ("the large variance weight c2, not the final-position error, makes the optimum depend on the "
-           "parameter" if spread_no_final > 5 * spread_c2_small else
-           "the final-position error, not the variance weight, makes the optimum depend on the parameter"
-           if spread_c2_small > 5 * spread_no_final else "both ingredients contribute")
+        f"differ by {reg.spread_c2_small:.3g} MV/m, with c2 = {c2:g} and no final-position term by "
+        f"{reg.spread_no_final:.3g} MV/m, so "
+        + {"c2": "the large variance weight c2, not the final-position error, makes the optimum depend on "
+                 "the parameter",
+           "final-position error": "the final-position error, not the variance weight, makes the optimum "
+                                   "depend on the parameter",
+           "both": "both ingredients contribute"}[reg.ingredient]
         + f". With the standard deviation in place of the variance (J_std, units of the tracking error, "
-        f"c2 = 10, final-position term on; not in the seed) the optima differ by {spread_std:.3g} MV/m: "
-        + ("the conclusion holds without an extreme weight" if spread_std > 5 * spread_t else
+        f"c2 = 10, final-position term on; not in the seed) the optima differ by {reg.spread_std:.3g} MV/m: "
+        + ("the conclusion holds without an extreme weight" if reg.spread_std > 5 * spread_t else
            "at the seed's c2 = 10 the optimum is again insensitive")
-        + (f" ({n_stopped} of these {len(extra)} solves stopped before converging"
-           + (", maxiter 15 in --fast" if fast else "") + ")" if n_stopped else "") + "."
+        + (f" ({reg.n_stopped} of these {reg.n_extra} solves stopped before converging"
+           + (", maxiter 15 in --fast" if fast else "") + ")" if reg.n_stopped else "") + "."
+    )  # fmt: skip
+
+
+def sensitivity(out, fast):
+    """Sobol indices (joint 3-parameter PCE) and a regime where the optimum depends on them."""
+    from ..plot import plot_optimal_inputs, plot_sobol
+
+    plant, ctrl, ref, field, det, sols = _solutions(fast)
+    dists = {n: _dist(plant, n) for n in RANDOM}
+    u = det.inputs
+    rule, pce, s1, st = _sobol(plant, ctrl, ref, dists, u)
+    names = [LABELS[n] for n in RANDOM]
+    qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
+    tex_q = [r"tracking error $\|y - y_D\|$", "final strain $y(T)$", "strain $y(T/10)$"]
+    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png")]
+    sp, sp_mean, sp_var = _sparse_final_moments(plant, ctrl, dists, u)
+    # All three random at once, on the nested sparse grid (positive weights at level 2)
+    joint = TrackingProblem(plant, ctrl, ref, uncertain=dists, objective="var", sparse_level=2, nested=True)
+    jres = solve_tracking(joint, start=det.params, maxiter=15 if fast else 200)
+    jdiff = float(np.abs(jres.params - det.params).max() / 1e6)
+    reg = _sensitive_regime(plant, dists, fast)
+    Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
+    spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
+    files.append(save_figure(plot_optimal_inputs([(f"{TEX[n]} random", reg.solutions[n]) for n in RANDOM]),
+                             out, "fig6_sensitive_regime_inputs.png"))  # fmt: skip
+    rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
+    table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
+    top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
+    sentence = (
+        f"Sobol indices from a degree-{SOBOL_POINTS - 1} PCE on the {rule.n_nodes}-point Gauss-Hermite "
+        f"tensor grid (10 % standard deviations): the tracking error is dominated by {top[0]}, the final "
+        f"strain by {top[1]}. "
+        f"A nested Genz-Keister Smolyak grid with {sp.n_nodes} nodes gives the mean and variance of y(T) "
+        f"within {abs(sp_mean / pce.mean[1] - 1):.1e} and {abs(sp_var / pce.variance[1] - 1):.1e} "
+        f"(relative) of the tensor grid. Jointly random (J_var on the {joint.rule.n_nodes}-node nested "
+        f"grid, {jres.n_iterations} iterations, {jres.seconds:.1f} s): J_var = {jres.value:.3e}, optimum "
+        f"within {jdiff:.2g} MV/m of the deterministic one. Tracking optima (Fig. 6.3) differ across the "
+        f"random parameter "
+        f"by at most {spread_t:.2g} MV/m; "
+        + _regime_clause(reg, spread_t, fast)
     )
     title = "Sensitivity: Sobol indices and a parameter-dependent optimum"
-    ingredient = ("c2" if spread_no_final > 5 * spread_c2_small else
-                  "final-position error" if spread_c2_small > 5 * spread_no_final else "both")
     conclusions = {
         "tracking error dominated by": top[0],
         "final strain dominated by": top[1],
         "tau's total index on the tracking error": "below 0.01" if st[0, 0] < 0.01 else "0.01 or more",
-        "optimum with J_var, c2 = 1e6, final term": "depends" if dep else "insensitive",
-        "what makes it depend": ingredient,
-        "J_std at c2 = 10": "depends" if spread_std > 5 * spread_t else "insensitive",
+        "optimum with J_var, c2 = 1e6, final term": "depends" if reg.spread > 5 * spread_t else "insensitive",
+        "what makes it depend": reg.ingredient,
+        "J_std at c2 = 10": "depends" if reg.spread_std > 5 * spread_t else "insensitive",
     }
     return ReportItem("fig6_sensitivity", title, files, sentence, table, conclusions=conclusions)
 
