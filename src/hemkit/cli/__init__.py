@@ -15,9 +15,11 @@ Layout: one module per command group, each holding a ``_name(args)`` function an
 - :mod:`.compare` -- ``compare``
 - :mod:`.reproduce` -- ``reproduce``
 
-Shared options are defined once in :mod:`.options`; signals, messages, staging/atomic
-outputs and progress live in :mod:`.runtime`. :func:`build_parser` calls the parser
-functions of :data:`PARSERS` in order; a new subcommand appends its own function.
+Shared options are defined once in :mod:`.options`, and every parser function registers its
+command through :func:`.options.command` (the parser, the run flags, the handler); signals,
+messages, staging/atomic outputs and progress live in :mod:`.runtime`. :func:`build_parser`
+calls the parser functions of :data:`PARSERS` in order; a new subcommand appends its own
+function. ``export-c`` keeps its options beside its handler in :mod:`hemkit.codegen.command`.
 """
 
 from __future__ import annotations
@@ -27,13 +29,13 @@ import re
 import sys
 
 from .. import __version__
-from ..codegen.command import add_parser as _add_export_c
+from ..codegen import command as _export_c
 from ..exceptions import HemkitError
 from .calibrate import _parser_calibrate
 from .compare import _parser_compare
 from .control import _parser_control, _parser_optimize
 from .demo import _parser_demo
-from .options import add_run_flags, memory_scope
+from .options import command, memory_scope
 from .presets import _parser_presets
 from .reproduce import _parser_reproduce
 from .runtime import (
@@ -59,10 +61,11 @@ NEGATIVE_NUMBER = re.compile(
 
 _clean = clean  # the name the tests and older callers use
 
+
 def _parser_export_c(sub) -> None:
-    """``export-c`` (hemkit.codegen.command) with the run flags every command has."""
-    _add_export_c(sub)
-    add_run_flags(sub.choices["export-c"])  # here, so that hemkit.codegen imports nothing of the CLI
+    """``export-c``: its options and handler live in hemkit.codegen.command, which imports no CLI."""
+    with command(sub, "export-c", _export_c.run, help=_export_c.HELP, description=_export_c.DESCRIPTION) as p:
+        _export_c.add_arguments(p)
 
 
 PARSERS = [

@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import GRID_HELP, METHODS, RATES, add_charge_args, add_run_flags, charge_scales, parse_skip
+from .options import GRID_HELP, METHODS, RATES, add_charge_args, charge_scales, command, parse_skip
 from .runtime import progress_bar, say, spinner, writes_folder
 
 
@@ -318,75 +318,72 @@ def _time_one_simulation(res) -> float:
 
 
 def _parser_calibrate(sub) -> None:
-    cal = sub.add_parser(
-        "calibrate",
+    with command(
+        sub, "calibrate", _calibrate,
         help="fit model parameters to measured records (least squares, optional DRAM posterior)",
         description="Fit material/density parameters (and nuisance terms) of PRESET to one or more "
         "measured records (CSV with a header, or .mat). Writes fitted.toml, report.md, figures and "
         "(--bayes) samples.npz.",
-    )
-    cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
-    cal.add_argument("--model", "--preset", dest="model", required=True,
-                     help="start model: a preset name or TOML file (--preset is an alias)")  # fmt: skip
-    cal.add_argument("--fit", required=True, help="comma-separated parameter names to fit")
-    cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
-    cal.add_argument("--out", default="hemkit-calibrate", help="output directory")
-    cal.add_argument("--inputs", help="input column(s) (default u; SMA stress,temperature)")
-    cal.add_argument(
-        "--outputs",
-        default=None,
-        help="measured column(s) (default y; in a file without y, e.g. hemkit's own simulate.csv, "
-        "the column named after each --measures output, such as polarization_C_per_m2)",
-    )
-    cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
-    cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
-    add_charge_args(cal)
-    cal.add_argument(
-        "--nuisance",
-        help="comma list of offset, drift, leakage, field_shift, or 'none' (default auto: offset,drift,"
-        "leakage for polarization records, none otherwise)",
-    )
-    cal.add_argument(
-        "--skip", default="auto", help="leading settling rows to drop (default auto: detected)"
-    )
-    cal.add_argument(
-        "--noise",
-        choices=("auto", "white", "ar1"),
-        default="auto",
-        help="noise model of the intervals (default auto: AR(1) when the residuals are autocorrelated)",
-    )
-    cal.add_argument(
-        "--strict-range",
-        dest="strict_range",
-        action="store_true",
-        help="reject data outside the preset's [input] range (default: widen it to the data)",
-    )
-    cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
-    cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
-    cal.add_argument("--grid", type=int, help=GRID_HELP)
-    cal.add_argument("--rates", choices=RATES, help="rate law: %(choices)s (default: the preset's)")
-    cal.add_argument("--method", choices=METHODS, help="time integration: %(choices)s")
-    cal.add_argument(
-        "--nominal-rate", dest="nominal_rate", type=float, help="sweep rate [1/s units] if no time"
-    )
-    cal.add_argument(
-        "--initial-state",
-        dest="initial_state",
-        default="auto",
-        help="named initial state, or auto (default: fitted among the model's named states)",
-    )
-    cal.add_argument(
-        "--range-margin",
-        dest="range_margin",
-        help="fix the grid's truncation ranges at this multiple of the start densities' default ranges "
-        "(default 1.5; 'none': the nodes move with the parameters, the same model as simulate; "
-        "'auto': 1.5 for athermal rates and the slow-input rule, whose fits are piecewise constant "
-        "with moving nodes, 'none' otherwise)",
-    )
-    cal.add_argument("--starts", type=int, default=1, help="least-squares starts (default 1)")
-    cal.add_argument("--samples", type=int, default=10000, help="samples per chain (default 10000)")
-    cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")
-    cal.add_argument("--backend", choices=("dram", "emcee"), default="dram", help="sampler (default dram)")
-    cal.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    add_run_flags(cal)
-    cal.set_defaults(func=_calibrate)
+    ) as cal:
+        cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
+        cal.add_argument("--model", "--preset", dest="model", required=True,
+                         help="start model: a preset name or TOML file (--preset is an alias)")  # fmt: skip
+        cal.add_argument("--fit", required=True, help="comma-separated parameter names to fit")
+        cal.add_argument("--bayes", action="store_true", help="also sample the posterior (DRAM)")
+        cal.add_argument("--out", default="hemkit-calibrate", help="output directory")
+        cal.add_argument("--inputs", help="input column(s) (default u; SMA stress,temperature)")
+        cal.add_argument(
+            "--outputs",
+            default=None,
+            help="measured column(s) (default y; in a file without y, e.g. hemkit's own simulate.csv, "
+            "the column named after each --measures output, such as polarization_C_per_m2)",
+        )
+        cal.add_argument("--measures", help="model output(s) measured (default polarization; SMA strain)")
+        cal.add_argument("--time", default="t", help="time column (default t; absent: quasi-static sweep)")
+        add_charge_args(cal)
+        cal.add_argument(
+            "--nuisance",
+            help="comma list of offset, drift, leakage, field_shift, or 'none' (default auto: offset,drift,"
+            "leakage for polarization records, none otherwise)",
+        )
+        cal.add_argument(
+            "--skip", default="auto", help="leading settling rows to drop (default auto: detected)"
+        )
+        cal.add_argument(
+            "--noise",
+            choices=("auto", "white", "ar1"),
+            default="auto",
+            help="noise model of the intervals (default auto: AR(1) when the residuals are autocorrelated)",
+        )
+        cal.add_argument(
+            "--strict-range",
+            action="store_true",
+            help="reject data outside the preset's [input] range (default: widen it to the data)",
+        )
+        cal.add_argument("--bounds", action="append", help="NAME=LO:HI (repeatable)")
+        cal.add_argument("--start", action="append", help="NAME=VALUE start value (repeatable)")
+        cal.add_argument("--grid", type=int, help=GRID_HELP)
+        cal.add_argument("--rates", choices=RATES, help="rate law: %(choices)s (default: the preset's)")
+        cal.add_argument("--method", choices=METHODS, help="time integration: %(choices)s")
+        cal.add_argument(
+            "--nominal-rate", type=float, help="sweep rate [1/s units] if no time"
+        )
+        cal.add_argument(
+            "--initial-state",
+            default="auto",
+            help="named initial state, or auto (default: fitted among the model's named states)",
+        )
+        cal.add_argument(
+            "--range-margin",
+            help="fix the grid's truncation ranges at this multiple of the start densities' default ranges "
+            "(default 1.5; 'none': the nodes move with the parameters, the same model as simulate; "
+            "'auto': 1.5 for athermal rates and the slow-input rule, whose fits are piecewise constant "
+            "with moving nodes, 'none' otherwise)",
+        )
+        cal.add_argument("--starts", type=int, default=1, help="least-squares starts (default 1)")
+        cal.add_argument("--samples", type=int, default=10000, help="samples per chain (default 10000)")
+        cal.add_argument("--chains", type=int, default=2, help="chains (default 2)")
+        cal.add_argument(
+            "--backend", choices=("dram", "emcee"), default="dram", help="sampler (default dram)"
+        )
+        cal.add_argument("--seed", type=int, default=0, help="random seed (default 0)")

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import add_charge_args, add_run_flags, charge_scales, parse_skip
+from .options import add_charge_args, charge_scales, command, parse_skip
 from .runtime import say, writes_folder
 
 
@@ -75,25 +75,25 @@ def _compare(args, out: Path) -> int:
 
 
 def _parser_compare(sub) -> None:
-    cmp_ = sub.add_parser(
-        "compare",
+    with command(
+        sub, "compare", _compare,
         help="fit HEM, PI, GPI, Preisach (and on DATA Bouc-Wen) to the same records; write a report",
         description="Without DATA: the synthetic worlds study. With DATA: every model fitted to the "
         "first record and scored on all of them (the others and --held-out files are held out).",
-    )
-    cmp_.add_argument("data", nargs="*", help="measured CSV/.mat records (the first one trains)")
-    cmp_.add_argument("--held-out", dest="held_out", action="append", help="record scored only (repeatable)")
-    cmp_.add_argument("--model", default="pzt_180deg_smith2005", help="HEM start preset (DATA mode)")
-    cmp_.add_argument("--grid", type=int, default=32, help="HEM grid N x N (DATA mode, default 32)")
-    cmp_.add_argument("--inputs", default="u", help="input column (default u)")
-    cmp_.add_argument("--outputs", default="y", help="measured polarization/charge column (default y)")
-    cmp_.add_argument("--time", default="t", help="time column (default t; may be absent)")
-    add_charge_args(cmp_)
-    cmp_.add_argument("--skip", default="auto", help="leading settling rows to drop (default auto)")
-    cmp_.add_argument("--out", default="hemkit-compare", help="output directory (default hemkit-compare)")
-    cmp_.add_argument("--fast", action="store_true", help="coarse grids, short records (seconds)")
-    cmp_.add_argument("--seeds", type=int, default=None, help="noise seeds (default 2 fast, 3 full)")
-    cmp_.add_argument("--relaxation-time", dest="relaxation_time", type=float, default=7.0,
-                      help="relaxation time tau [s] of the true HEM (default 7)")  # fmt: skip
-    add_run_flags(cmp_)
-    cmp_.set_defaults(func=_compare)
+    ) as cmp_:
+        cmp_.add_argument("data", nargs="*", help="measured CSV/.mat records (the first one trains)")
+        cmp_.add_argument(
+            "--held-out", action="append", help="record scored only (repeatable)"
+        )
+        cmp_.add_argument("--model", default="pzt_180deg_smith2005", help="HEM start preset (DATA mode)")
+        cmp_.add_argument("--grid", type=int, default=32, help="HEM grid N x N (DATA mode, default 32)")
+        cmp_.add_argument("--inputs", default="u", help="input column (default u)")
+        cmp_.add_argument("--outputs", default="y", help="measured polarization/charge column (default y)")
+        cmp_.add_argument("--time", default="t", help="time column (default t; may be absent)")
+        add_charge_args(cmp_)
+        cmp_.add_argument("--skip", default="auto", help="leading settling rows to drop (default auto)")
+        cmp_.add_argument("--out", default="hemkit-compare", help="output directory (default hemkit-compare)")
+        cmp_.add_argument("--fast", action="store_true", help="coarse grids, short records (seconds)")
+        cmp_.add_argument("--seeds", type=int, default=None, help="noise seeds (default 2 fast, 3 full)")
+        cmp_.add_argument("--relaxation-time", type=float, default=7.0,
+                          help="relaxation time tau [s] of the true HEM (default 7)")  # fmt: skip

@@ -7,7 +7,7 @@ import warnings
 from pathlib import Path
 
 from ..exceptions import ParameterError
-from .options import GRID_HELP, add_run_flags
+from .options import GRID_HELP, command
 from .runtime import progress_bar, savefig, say, spinner, writes_folder
 
 
@@ -127,30 +127,27 @@ def _optimize(args, out: Path) -> int:
 
 
 def _parser_control(sub) -> None:
-    ctl = sub.add_parser(
-        "control",
+    with command(
+        sub, "control", _control,
         help="closed-loop sliding mode control of the PZT rod from a TOML spec; write CSV",
         description="Run the sampled-data closed loop (seed Ch. 4) described by a TOML spec with "
         "[plant], [inverse], [controller], [loop], [reference] sections (docs/control.md); without a "
         "spec, the seed's sec. 4.4 case 1. Writes control.csv (and .mat, PNG).",
-    )
-    ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
-    ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
-    ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
-    ctl.add_argument("--plant", choices=("lumped", "distributed"), default=None,
-                     help="the rod (4.3) or the reduced distributed rod (overrides [plant] kind; "
-                     "docs/distributed-plant.md)")  # fmt: skip
-    ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
-    ctl.add_argument("--mat", action="store_true", help="also write control.mat")
-    ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
-    add_run_flags(ctl)
-    ctl.set_defaults(func=_control)
+    ) as ctl:
+        ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
+        ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
+        ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
+        ctl.add_argument("--plant", choices=("lumped", "distributed"), default=None,
+                         help="the rod (4.3) or the reduced distributed rod (overrides [plant] kind; "
+                         "docs/distributed-plant.md)")  # fmt: skip
+        ctl.add_argument("--out", default="hemkit-control", help="output directory (default: hemkit-control)")
+        ctl.add_argument("--mat", action="store_true", help="also write control.mat")
+        ctl.add_argument("--plot", action="store_true", help="also write tracking/error/field PNGs")
 
 
 def _parser_optimize(sub) -> None:
-    opt = sub.add_parser("optimize", help="solve an optimal tracking problem (seed ch. 6) from a TOML spec")
-    opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
-    opt.add_argument("--out", default="hemkit-optimize", help="output directory")
-    opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")
-    add_run_flags(opt)
-    opt.set_defaults(func=_optimize)
+    help_ = "solve an optimal tracking problem (seed ch. 6) from a TOML spec"
+    with command(sub, "optimize", _optimize, help=help_) as opt:
+        opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
+        opt.add_argument("--out", default="hemkit-optimize", help="output directory")
+        opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")

@@ -12,7 +12,7 @@ if TYPE_CHECKING:
     pass
 from .options import (
     GRID_HELP,
-    add_run_flags,
+    command,
 )
 from .prepare import _check_common, _check_outputs
 from .runtime import Outputs, checkpoint, savefig, say
@@ -129,20 +129,19 @@ def _demo(args) -> int:
 
 
 def _parser_demo(sub) -> None:
-    d = sub.add_parser("demo", help="simulate the default PZT 180-degree model; write CSV and PNG")
-    d.add_argument(
-        "--out",
-        default=DEMO_OUT,
-        help=f"output directory (default: {DEMO_OUT}; there a rerun replaces demo's own earlier outputs)",
-    )
-    d.add_argument(
-        "--model",
-        "--preset",
-        dest="preset",
-        default="pzt_180deg_smith2005",
-        help="180-degree model: a preset name or TOML file (default pzt_180deg_smith2005)",
-    )
-    d.add_argument("--grid", type=int, default=None, help=GRID_HELP)
-    d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
-    add_run_flags(d)
-    d.set_defaults(func=_demo)
+    help_ = "simulate the default PZT 180-degree model; write CSV and PNG"
+    with command(sub, "demo", _demo, help=help_) as d:
+        d.add_argument(
+            "--out",
+            default=DEMO_OUT,
+            help=f"output directory (default: {DEMO_OUT}; there a rerun replaces demo's own earlier outputs)",
+        )
+        d.add_argument(
+            "--model",
+            "--preset",
+            dest="preset",
+            default="pzt_180deg_smith2005",
+            help="180-degree model: a preset name or TOML file (default pzt_180deg_smith2005)",
+        )
+        d.add_argument("--grid", type=int, default=None, help=GRID_HELP)
+        d.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")

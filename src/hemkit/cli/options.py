@@ -90,13 +90,39 @@ OUT_POLICY = (
 )
 
 
+@contextlib.contextmanager
+def command(sub, name: str, func, *, help: str, description: str | None = None, run_flags: bool = True):
+    """Register the subcommand ``name``, run by ``func(args)``; the ``with`` block adds its options.
+
+    The one registration every command module uses: ``sub.add_parser(name, help=...,
+    description=...)``, then the block's own options, then (with ``run_flags``) the run flags
+    every writing command ends with (:func:`add_run_flags`), and ``func`` as the handler.
+    ``run_flags=False`` where the block adds them itself (:func:`add_model_args`) or the command
+    writes nothing.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> sub = argparse.ArgumentParser(prog="hemkit").add_subparsers()
+    >>> with command(sub, "hello", len, help="say hello") as p:
+    ...     _ = p.add_argument("--out", default="hemkit-hello")
+    >>> args = p.parse_args(["--quiet"])
+    >>> args.out, args.quiet, args.overwrite, args.func is len
+    ('hemkit-hello', True, False, True)
+    """
+    p = sub.add_parser(name, help=help, description=description)
+    yield p
+    if run_flags:
+        add_run_flags(p)
+    p.set_defaults(func=func)
+
+
 def add_run_flags(p, *, memory: bool = True) -> None:
     """--overwrite, --quiet and (with ``memory``) --no-memory-check."""
     p.add_argument("--overwrite", action="store_true", help="replace existing output files")
     if memory:
         p.add_argument(
             "--no-memory-check",
-            dest="no_memory_check",
             action="store_true",
             help="run even if the memory estimate exceeds the available memory (experts)",
         )
@@ -142,7 +168,6 @@ def add_model_args(p, need_input: bool = True) -> None:
     )
     p.add_argument(
         "--initial-state",
-        dest="initial_state",
         default=None,
         choices=INITIAL_STATES,
         help="initial state: %(choices)s (default: the model's first, 'poled' for ferroelectric "

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .options import command
+
 if TYPE_CHECKING:
     pass
 
@@ -95,7 +97,7 @@ def _presets(args) -> int:
 
 
 def _parser_presets(sub) -> None:
-    p = sub.add_parser("presets", help="list shipped presets, or show one")
-    p.add_argument("name", nargs="?", help="preset to show")
-    p.add_argument("--quiet", action="store_true")
-    p.set_defaults(func=_presets)
+    # writes nothing: no --overwrite/--no-memory-check, only a bare --quiet
+    with command(sub, "presets", _presets, help="list shipped presets, or show one", run_flags=False) as p:
+        p.add_argument("name", nargs="?", help="preset to show")
+        p.add_argument("--quiet", action="store_true")

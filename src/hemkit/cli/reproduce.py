@@ -6,7 +6,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .options import add_run_flags
+from .options import command
 from .runtime import Outputs, checkpoint, progress_bar, say, stage_folder
 
 #: the chapter keys of hemkit.reproduce.CHAPTERS (a constant, so that building the parser does
@@ -42,15 +42,13 @@ def _reproduce(args) -> int:
 
 
 def _parser_reproduce(sub) -> None:
-    rep = sub.add_parser(
-        "reproduce",
+    with command(
+        sub, "reproduce", _reproduce,
         help="regenerate the seed's figures and tables (Chapters 2-6) with report.md",
         description="Regenerate the seed's figures and tables with report.md. The files "
         "appear only when every item finished; a folder already holding report.md or a "
         "file the chapter writes (e.g. fig5_*) is refused before computing unless --overwrite.",
-    )
-    rep.add_argument("chapter", choices=(*CHAPTER_NAMES, "all"))
-    rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
-    rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")
-    add_run_flags(rep)
-    rep.set_defaults(func=_reproduce)
+    ) as rep:
+        rep.add_argument("chapter", choices=(*CHAPTER_NAMES, "all"))
+        rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
+        rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")

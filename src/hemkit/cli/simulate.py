@@ -13,6 +13,7 @@ from .options import (
     METHODS,
     OUT_POLICY,
     add_model_args,
+    command,
 )
 from .prepare import (
     _cells,
@@ -28,6 +29,16 @@ from .runtime import checkpoint, chunks, savefig, say, warn
 
 
 # ---------------------------------------------------------------------------- simulate
+def _stage_csv_mat(args, staged, resp, stem: str, /, **arrays) -> None:
+    """Stage ``stem.csv`` (``resp.to_csv``) and, with --mat, ``stem.mat`` of ``t`` and ``arrays``."""
+    checkpoint()
+    resp.to_csv(staged.stage(f"{stem}.csv"))
+    if args.mat:
+        from ..io import write_mat
+
+        write_mat(staged.stage(f"{stem}.mat"), t=resp.timepts, **arrays)
+
+
 def _simulate(args) -> int:
     names = ["simulate.csv"] + (["simulate.mat"] if args.mat else [])
     names += ["simulate_loop.png", "simulate_timeseries.png"] if args.plot else []
@@ -36,18 +47,9 @@ def _simulate(args) -> int:
     _check_input_range(preset, u)
     _check_outputs(t, resp.outputs, "outputs", resp.output_names)
 
-    checkpoint()
-    resp.to_csv(outputs.stage("simulate.csv"))  # the columns HysteresisResponse.to_csv writes
-    if args.mat:
-        from ..io import write_mat
-
-        write_mat(
-            outputs.stage("simulate.mat"),
-            t=resp.timepts,
-            inputs=resp.inputs,
-            outputs=resp.outputs,
-            output_names=list(resp.output_names),
-        )
+    # the columns HysteresisResponse.to_csv writes
+    _stage_csv_mat(args, outputs, resp, "simulate", inputs=resp.inputs, outputs=resp.outputs,
+                   output_names=list(resp.output_names))  # fmt: skip
     if args.plot:
         from ..plot import plot_loops, plot_timeseries
 
@@ -61,25 +63,25 @@ def _simulate(args) -> int:
 
 
 def _parser_simulate(sub) -> None:
-    sim = sub.add_parser(
-        "simulate",
+    with command(
+        sub, "simulate", _simulate,
         help="run a model on an input signal; write CSV (and .mat, PNG)",
         description="Run a model on --input FILE or a built-in --signal. " + OUT_POLICY,
-    )
-    add_model_args(sim)
-    sim.add_argument(
-        "--table",
-        choices=("naive", "shifted", "interleaved"),
-        help="use a look-up table (the time step is --dt, or the input file's step)",
-    )
-    sim.add_argument(
-        "--method",
-        choices=METHODS,
-        help="time integration (default implicit_euler; bdf2: variable-step BDF2; bdf2_restart: BDF2 "
-        "with an implicit-Euler restart where a cell's slope jumps, 180-degree; slow_input: the "
-        "athermal slow-input rule, 180-degree with --rates athermal)",
-    )
-    sim.set_defaults(func=_simulate)
+        run_flags=False,  # add_model_args adds them
+    ) as sim:
+        add_model_args(sim)
+        sim.add_argument(
+            "--table",
+            choices=("naive", "shifted", "interleaved"),
+            help="use a look-up table (the time step is --dt, or the input file's step)",
+        )
+        sim.add_argument(
+            "--method",
+            choices=METHODS,
+            help="time integration (default implicit_euler; bdf2: variable-step BDF2; bdf2_restart: BDF2 "
+            "with an implicit-Euler restart where a cell's slope jumps, 180-degree; slow_input: the "
+            "athermal slow-input rule, 180-degree with --rates athermal)",
+        )
 
 
 # ---------------------------------------------------------------------------- invert
@@ -126,19 +128,9 @@ def _invert(args) -> int:
             "used (column 'nonmonotone' of invert.csv)"
         )
     _check_outputs(t, np.vstack([resp.inputs, resp.outputs]), "inverse inputs/outputs")
-    checkpoint()
-    resp.to_csv(outputs.stage("invert.csv"))  # InverseResponse.to_csv: time, target, input, output, flags
-    if args.mat:
-        from ..io import write_mat
-
-        write_mat(
-            outputs.stage("invert.mat"),
-            t=resp.timepts,
-            targets=resp.targets,
-            inputs=resp.inputs,
-            outputs=resp.outputs,
-            infeasible=resp.infeasible.astype(np.uint8),
-        )
+    # InverseResponse.to_csv: time, target, input, output, flags
+    _stage_csv_mat(args, outputs, resp, "invert", targets=resp.targets, inputs=resp.inputs,
+                   outputs=resp.outputs, infeasible=resp.infeasible.astype(np.uint8))  # fmt: skip
     if args.plot:
         from ..plot import plot_inverse
 
@@ -186,8 +178,8 @@ def _invert_chunked(invert, model, t, y, kw, quiet):
 
 
 def _parser_invert(sub) -> None:
-    inv = sub.add_parser(
-        "invert",
+    with command(
+        sub, "invert", _invert,
         help="inverse compensator on a target signal; write CSV with flags",
         description="Find the inputs that make the model track a target. The target is --target "
         "(CSV t,y; or a simulate.csv, whose output column is read), or the forward output of --input / "
@@ -195,10 +187,14 @@ def _parser_invert(sub) -> None:
         "the infeasible/nonmonotone/exact flags. The time step is --dt, or the file's step. "
         "The default 90-degree signal is a sine in [0, 2] MV/m (the strain inverse searches E >= 0). "
         + OUT_POLICY,
-    )
-    add_model_args(inv)
-    inv.add_argument("--target", help="target CSV with columns t,y (else: the forward output of --signal)")
-    inv.add_argument("--output", choices=("polarization", "strain"), help="output to track")
-    inv.add_argument("--warm-start", dest="warm_start", action="store_true", help="warm-started bisection")
-    inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")
-    inv.set_defaults(func=_invert)
+        run_flags=False,  # add_model_args adds them
+    ) as inv:
+        add_model_args(inv)
+        inv.add_argument(
+            "--target", help="target CSV with columns t,y (else: the forward output of --signal)"
+        )
+        inv.add_argument("--output", choices=("polarization", "strain"), help="output to track")
+        inv.add_argument(
+            "--warm-start", action="store_true", help="warm-started bisection"
+        )
+        inv.add_argument("--table", choices=("naive", "shifted"), help="table layout (default shifted)")

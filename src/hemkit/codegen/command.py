@@ -14,16 +14,22 @@ from ..exceptions import ParameterError
 _STATES = ("poled", "poled_negative", "depoled", "ninety")
 
 
-def add_parser(subparsers) -> None:
-    """Register the ``export-c`` command."""
-    p = subparsers.add_parser(
-        "export-c",
-        help="write a self-contained C99 library (forward step + compensator) for a preset",
-        description="Generate <prefix>.h, <prefix>.c (the look-up table, weights and initial state "
-        "as const arrays; libm only) and an example main.c for a table-driven 180- or 90-degree "
-        "model: init/reset/step/invert_step on a state struct (docs/realtime.md). Existing files "
-        "are never replaced unless --overwrite.",
-    )
+#: the ``export-c`` command's one-line help and description (hemkit.cli registers it)
+HELP = "write a self-contained C99 library (forward step + compensator) for a preset"
+DESCRIPTION = (
+    "Generate <prefix>.h, <prefix>.c (the look-up table, weights and initial state "
+    "as const arrays; libm only) and an example main.c for a table-driven 180- or 90-degree "
+    "model: init/reset/step/invert_step on a state struct (docs/realtime.md). Existing files "
+    "are never replaced unless --overwrite."
+)
+
+
+def add_arguments(p) -> None:
+    """Add the ``export-c`` options to the parser ``p`` (the CLI adds the run flags and :func:`run`).
+
+    The CLI registers the command (``hemkit.cli.options.command``), so that this module imports
+    nothing of the CLI.
+    """
     p.add_argument("preset", help="ferroelectric preset name (hemkit presets) or TOML parameter file")
     p.add_argument("--out", default="hemkit-c", help="output directory (default hemkit-c)")
     p.add_argument("--grid", type=int, help="N for an N x N grid (default: the preset's)")
@@ -39,7 +45,6 @@ def add_parser(subparsers) -> None:
     p.add_argument("--band", choices=("auto", "on", "off"), default="auto",
                    help="180-degree active-band step (exact; default auto)")  # fmt: skip
     p.add_argument("--prefix", default="hem", help="C identifier prefix and file stem (default hem)")
-    p.set_defaults(func=run)  # the CLI adds its run flags (--overwrite, --quiet, ...)
 
 
 def run(args) -> int:
