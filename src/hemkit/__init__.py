@@ -30,7 +30,12 @@ kernel ahead of timing-sensitive work. hemkit leaves numba's configuration alone
 from __future__ import annotations
 
 from ._lazy import attach
-from .exceptions import HemkitError, HemkitWarning, InversionError, ParameterError
+
+# re-exported: the "as" form tells linters so, as __all__ is computed below
+from .exceptions import HemkitError as HemkitError
+from .exceptions import HemkitWarning as HemkitWarning
+from .exceptions import InversionError as InversionError
+from .exceptions import ParameterError as ParameterError
 
 __version__ = "0.2.0"
 
@@ -153,79 +158,10 @@ _SUBMODULES = frozenset(
     }
 )
 
-__all__ = [
-    "ActuatorParams",
-    "BenderExperiment",
-    "BenderSlidingModeController",
-    "BoundaryLayerController",
-    "ClosedLoopResponse",
-    "ControlParameterization",
-    "DensityParams",
-    "DistributedRod",
-    "Ferro180Material",
-    "Ferro90Material",
-    "Ferroelectric180",
-    "Ferroelectric90",
-    "Grid",
-    "GridParams",
-    "HeatBalance",
-    "HemState",
-    "HemkitError",
-    "HemkitWarning",
-    "HysteresisModel",
-    "HysteresisResponse",
-    "InputParams",
-    "InverseCompensator",
-    "InverseResponse",
-    "InversionError",
-    "LinearActuator",
-    "LognormalMixture",
-    "METHODS",
-    "ModelContract",
-    "NanopositioningStage",
-    "NormalMixture",
-    "PIController",
-    "ParameterError",
-    "PrandtlIshlinskii",
-    "PreisachModel",
-    "Preset",
-    "RodActuator",
-    "RodStrainPlant",
-    "ShapeMemoryAlloy",
-    "SlidingModeController",
-    "SlowInputFerroelectric180",
-    "SmaBender",
-    "SmaDensityParams",
-    "SmaInputParams",
-    "SmaMaterial",
-    "SmaThermalParams",
-    "SmaThermalState",
-    "SuperTwistingController",
-    "TableStepper",
-    "TabulatedDensity",
-    "TemperatureObserver",
-    "ThermalShapeMemoryAlloy",
-    "ThresholdState",
-    "TrackingProblem",
-    "TrackingResponse",
-    "__version__",
-    "build_grid",
-    "calibrate",
-    "estimate_e_max",
-    "invert",
-    "invert_tracking",
-    "list_presets",
-    "load_preset",
-    "make_experiment",
-    "model_class",
-    "quadrature",
-    "register_model",
-    "simulate_closed_loop",
-    "sinusoid_feasibility",
-    "solve_tracking",
-    "tune_pi",
-    "warmup",
-    "worst_case_forward_calls",
-]
+#: the lazily loaded names, the exceptions (imported above), the version and ``hemkit.calibrate``
+__all__ = sorted(
+    [name for names in _EXPORTS.values() for name in names]
+    + ["HemkitError", "HemkitWarning", "InversionError", "ParameterError", "__version__", "calibrate"]
+)
 
 __getattr__, __dir__ = attach(__name__, _EXPORTS, _SUBMODULES)

@@ -27,17 +27,6 @@ _EXPORTS = {
     "tracking": ("TrackingResponse", "invert_tracking"),
 }
 
-__all__ = [
-    "ContractCompensator",
-    "InverseCompensator",
-    "InverseResponse",
-    "RateLimitedInverseResponse",
-    "TrackingResponse",
-    "count_reversals",
-    "invert",
-    "invert_rate_limited",
-    "invert_tracking",
-    "worst_case_forward_calls",
-]
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)  # one list: _EXPORTS
 
 __getattr__, __dir__ = attach(__name__, _EXPORTS)

@@ -24,25 +24,6 @@ _EXPORTS = {
     "threshold": ("SlowInputFerroelectric180", "ThresholdState"),
 }
 
-__all__ = [
-    "METHODS",
-    "Ferroelectric90",
-    "Ferroelectric180",
-    "HemState",
-    "HysteresisModel",
-    "HysteresisResponse",
-    "LinearParameter",
-    "ModelContract",
-    "ShapeMemoryAlloy",
-    "SlowInputFerroelectric180",
-    "SmaThermalState",
-    "TableStepper",
-    "ThermalShapeMemoryAlloy",
-    "ThresholdState",
-    "model_class",
-    "model_kinds",
-    "register_model",
-    "unregister_model",
-]
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)  # one list: _EXPORTS
 
 __getattr__, __dir__ = attach(__name__, _EXPORTS)
