@@ -33,3 +33,19 @@ def attach(package: str, exports: dict[str, tuple[str, ...]], submodules=frozens
         return sorted(set(vars(sys.modules[package])) | set(where) | set(submodules))
 
     return __getattr__, __dir__
+
+
+def moved(package: str, homes: dict[str, str]):
+    """PEP 562 ``__getattr__`` for names that moved out of ``package``: ``name -> new module``.
+
+    ``from package import name`` keeps working; the new module is imported on first access
+    only (so the old home imports nothing of the new one, and no cycle appears).
+    """
+
+    def __getattr__(name: str):
+        home = homes.get(name)
+        if home is None:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        return getattr(importlib.import_module(home), name)
+
+    return __getattr__

@@ -11,6 +11,7 @@ Every controller follows :class:`~hemkit.controllers.base.Controller`: ``reset()
 ``step(t, reference, measurement) -> (u, info)``.
 """
 
+from .._lazy import moved
 from .adaptive import AdaptiveController, MixtureBasis
 from .base import Controller, ControllerBase
 from .bender_sliding_mode import BenderSlidingModeController
@@ -77,11 +78,4 @@ _MOVED = {
     "simulate_adaptive": "hemkit.loops.adaptive",
 }
 
-
-def __getattr__(name):
-    mod = _MOVED.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    return getattr(importlib.import_module(mod), name)
+__getattr__ = moved(__name__, _MOVED)

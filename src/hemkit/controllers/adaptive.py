@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._kernels import adaptive as _k
+from .._lazy import moved
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
 from ..exceptions import ParameterError
 from ..params import DensityParams, Ferro180Material, GridParams
@@ -525,11 +526,4 @@ _MOVED = {
     "seed_ch5_setup": "hemkit.reproduce.ch5",
 }
 
-
-def __getattr__(name):
-    mod = _MOVED.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    return getattr(importlib.import_module(mod), name)
+__getattr__ = moved(__name__, _MOVED)

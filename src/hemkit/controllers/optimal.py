@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._lazy import moved
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
 from ..exceptions import ParameterError
 from ..plants.rod_strain import RodStrainPlant, _adjoint_task, _forward_task, rod_actuator_coefficients
@@ -567,11 +568,4 @@ def solve_tracking(
 #: under the house's 600 lines); resolved on first use, so there is no import cycle.
 _MOVED = {"problem_from_spec": "hemkit.controllers.optimal_spec"}
 
-
-def __getattr__(name):
-    mod = _MOVED.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    return getattr(importlib.import_module(mod), name)
+__getattr__ = moved(__name__, _MOVED)
