@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import subplots
+from .figures import _label_axes, subplots
 
 __all__ = [
     "plot_chatter_comparison",
@@ -36,6 +36,12 @@ def _panel_label(i):
     return f"({chr(ord('a') + i)})"
 
 
+def _panel_row(items, height):
+    """A figure with one row of 5-inch panels, ``height`` inches tall; (fig, [(j, ax, item)])."""
+    fig, axes = subplots(1, len(items), figsize=(5 * len(items), height), layout="constrained", squeeze=False)
+    return fig, [(j, axes[0, j], item) for j, item in enumerate(items)]
+
+
 def plot_tracking(cases):
     """Fig. 4.1: output vs reference (top) and relative error (bottom), one column per case."""
     cases = _cases(cases)
@@ -61,15 +67,10 @@ def plot_tracking(cases):
 
 def plot_closed_loop_hysteresis(cases):
     """Fig. 4.2: output strain against the applied field."""
-    cases = _cases(cases)
-    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
-    for j, (label, r) in enumerate(cases):
-        ax = axes[0, j]
+    fig, panels = _panel_row(_cases(cases), 4)
+    for j, ax, (label, r) in panels:
         ax.plot(r.field[1:] / 1e6, r.outputs[1:] * _MU, lw=0.6)
-        ax.set_title(f"{_panel_label(j)} {label}")
-        ax.set_xlabel("field E [MV/m]")
-        ax.set_ylabel("output strain [%]")
-        ax.grid(True, alpha=0.3)
+        _label_axes(ax, f"{_panel_label(j)} {label}", "field E [MV/m]", "output strain [%]")
     return fig
 
 
@@ -89,14 +90,10 @@ def plot_field_strain_loops(curves):
         from ..exceptions import ParameterError
 
         raise ParameterError("plot needs at least one (label, field, strain) curve")
-    fig, axes = subplots(1, len(curves), figsize=(5 * len(curves), 4), layout="constrained", squeeze=False)
-    for j, (label, e, eps) in enumerate(curves):
-        ax = axes[0, j]
+    fig, panels = _panel_row(curves, 4)
+    for j, ax, (label, e, eps) in panels:
         ax.plot(np.asarray(e) / 1e6, np.asarray(eps) * _MU, lw=0.8)
-        ax.set_title(f"{_panel_label(j)} {label}", fontsize=9)
-        ax.set_xlabel("field E [MV/m]")
-        ax.set_ylabel("material strain [%]")
-        ax.grid(True, alpha=0.3)
+        _label_axes(ax, f"{_panel_label(j)} {label}", "field E [MV/m]", "material strain [%]", fontsize=9)
     return fig
 
 
@@ -105,10 +102,8 @@ def plot_inversion_error(cases, e_max=None):
 
     ``e_max`` : sequence of the bounds on |b e| [1/s] per case (optional).
     """
-    cases = _cases(cases)
-    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 4), layout="constrained", squeeze=False)
-    for j, (label, r) in enumerate(cases):
-        ax = axes[0, j]
+    fig, panels = _panel_row(_cases(cases), 4)
+    for j, ax, (label, r) in panels:
         e = r.inversion_error * _MU
         sat = r.saturated
         ax.plot(r.timepts, np.where(sat, np.nan, e), lw=0.7, label="e (inverse reached u)")
@@ -124,39 +119,26 @@ def plot_inversion_error(cases, e_max=None):
             bound = e_max[j] / r.actuator_gain * _MU
             ax.axhline(bound, color="k", ls="--", lw=0.8, label=r"$\pm e_{max}/b$")
             ax.axhline(-bound, color="k", ls="--", lw=0.8)
-        ax.set_title(f"{_panel_label(j)} {label}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("inversion error e [%]")
+        _label_axes(ax, f"{_panel_label(j)} {label}", "time [s]", "inversion error e [%]")
         ax.legend(fontsize=7)
-        ax.grid(True, alpha=0.3)
     return fig
 
 
 def plot_closed_loop_field(cases):
     """Fig. 4.4: the applied (quantized) field."""
-    cases = _cases(cases)
-    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False)
-    for j, (label, r) in enumerate(cases):
-        ax = axes[0, j]
+    fig, panels = _panel_row(_cases(cases), 3.6)
+    for j, ax, (label, r) in panels:
         ax.step(r.timepts, r.field / 1e6, where="pre", lw=0.7)
-        ax.set_title(f"{_panel_label(j)} {label}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("field E [MV/m]")
-        ax.grid(True, alpha=0.3)
+        _label_axes(ax, f"{_panel_label(j)} {label}", "time [s]", "field E [MV/m]")
     return fig
 
 
 def plot_sliding_surface(cases, lam: float):
     """Fig. 4.5: s = lam y1 + y2 along the output trajectory (``lam`` [1/s])."""
-    cases = _cases(cases)
-    fig, axes = subplots(1, len(cases), figsize=(5 * len(cases), 3.6), layout="constrained", squeeze=False)
-    for j, (label, r) in enumerate(cases):
-        ax = axes[0, j]
+    fig, panels = _panel_row(_cases(cases), 3.6)
+    for j, ax, (label, r) in panels:
         ax.plot(r.timepts, r.trajectory_surface(lam) * _MU, lw=0.7)
-        ax.set_title(f"{_panel_label(j)} {label}")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("s [%]")
-        ax.grid(True, alpha=0.3)
+        _label_axes(ax, f"{_panel_label(j)} {label}", "time [s]", "s [%]")
     return fig
 
 

@@ -27,6 +27,14 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kw)
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
+def _label_axes(ax, title: str, xlabel: str, ylabel: str, **title_kw) -> None:
+    """Title (``title_kw``: e.g. ``fontsize``), axis labels and the light grid of a panel."""
+    ax.set_title(title, **title_kw)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+
+
 def _axes(ax, figsize):
     if ax is not None:
         return ax

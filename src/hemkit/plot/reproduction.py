@@ -226,16 +226,10 @@ def plot_sma_isothermal(curves, title: str = "isothermal loading"):
 
     ``curves``: list of ``(temperature [K], stress [Pa] array, strain array)``.
     """
-    fig, ax = subplots(figsize=(6, 4))
-    for temp, sigma, eps in curves:
-        ax.plot(np.asarray(eps) * 100, np.asarray(sigma) * 1e-6, lw=1.2, label=f"T = {temp:g} K")
-    ax.set_xlabel(QUANTITIES["strain"][1])
-    ax.set_ylabel(QUANTITIES["stress"][1])
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    _margins(fig, left=0.12, bottom=0.12, top=0.93)
-    return fig
+    lines = [
+        (np.asarray(eps) * 100, np.asarray(sigma) * 1e-6, f"T = {temp:g} K") for temp, sigma, eps in curves
+    ]
+    return _sma_curves(lines, "strain", "stress", title)
 
 
 def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress"):
@@ -243,11 +237,19 @@ def plot_sma_isobaric(curves, title: str = "thermal cycling at constant stress")
 
     ``curves``: list of ``(stress [Pa], temperature [K] array, strain array)``.
     """
+    lines = [
+        (np.asarray(temp), np.asarray(eps) * 100, f"{sigma * 1e-6:g} MPa") for sigma, temp, eps in curves
+    ]
+    return _sma_curves(lines, "temperature", "strain", title)
+
+
+def _sma_curves(lines, x: str, y: str, title: str):
+    """One axes of labelled curves ``[(x values, y values, label)]``; axis labels of QUANTITIES."""
     fig, ax = subplots(figsize=(6, 4))
-    for sigma, temp, eps in curves:
-        ax.plot(np.asarray(temp), np.asarray(eps) * 100, lw=1.2, label=f"{sigma * 1e-6:g} MPa")
-    ax.set_xlabel(QUANTITIES["temperature"][1])
-    ax.set_ylabel(QUANTITIES["strain"][1])
+    for xs, ys, label in lines:
+        ax.plot(xs, ys, lw=1.2, label=label)
+    ax.set_xlabel(QUANTITIES[x][1])
+    ax.set_ylabel(QUANTITIES[y][1])
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)

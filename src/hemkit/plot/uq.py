@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import subplots
+from .figures import _label_axes, subplots
 
 __all__ = ["plot_mc_convergence", "plot_optimal_inputs", "plot_relative_error", "plot_sobol",
            "plot_uncertain_tracking"]  # fmt: skip
@@ -33,10 +33,7 @@ def plot_uncertain_tracking(grid):
             ax.plot(t, mean, "C0", lw=1.2, label="mean")
             ax.plot(t, mean + 2 * sd, "C3:", lw=1, label="±2σ")
             ax.plot(t, mean - 2 * sd, "C3:", lw=1)
-            ax.set_title(title, fontsize=9)
-            ax.set_xlabel("time [s]")
-            ax.set_ylabel("strain [%]")
-            ax.grid(True, alpha=0.3)
+            _label_axes(ax, title, "time [s]", "strain [%]", fontsize=9)
     axes[0, 0].legend(fontsize=7)
     return fig
 
@@ -50,10 +47,8 @@ def plot_relative_error(cases):
     for ax, (label, res) in zip(axes[0], cases, strict=True):
         rel = np.abs(res.objective.mean_error[1:]) / np.abs(res.reference[1:]) * 100
         ax.plot(res.timepts[1:], rel, lw=1)
-        ax.set_title(f"relative error, {label} random", fontsize=9)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("relative error of the mean [%]")
-        ax.grid(True, alpha=0.3)
+        _label_axes(ax, f"relative error, {label} random", "time [s]", "relative error of the mean [%]",
+                    fontsize=9)  # fmt: skip
     return fig
 
 
