@@ -14,6 +14,8 @@ __all__ = [
     "as_real_scalar",
     "check_choice",
     "check_finite",
+    "check_increasing",
+    "check_instance",
     "check_int",
     "check_positive",
     "check_timepts",
@@ -100,13 +102,32 @@ def check_timepts(timepts) -> np.ndarray:
     t = as_finite_array("timepts", timepts, ndim=1)
     if t.size < 2:
         raise ParameterError(f"timepts must have at least 2 points, got {t.size}")
-    steps = np.diff(t)
+    return check_increasing("timepts", t)
+
+
+def check_increasing(name: str, values):
+    """Return the 1-D sequence ``values`` if it is strictly increasing; else name the first bad pair.
+
+    Raises
+    ------
+    ParameterError
+        If some ``values[i + 1] <= values[i]``.
+
+    Examples
+    --------
+    >>> check_increasing("r", [0.5, 1.0, 1.0])
+    Traceback (most recent call last):
+    ...
+    hemkit.exceptions.ParameterError: r must be strictly increasing; r[2] = 1.0 <= r[1] = 1.0
+    """
+    steps = np.diff(values)
     if (steps <= 0).any():
         i = int(np.argmax(steps <= 0))
         raise ParameterError(
-            f"timepts must be strictly increasing; timepts[{i + 1}] = {t[i + 1]!r} <= timepts[{i}] = {t[i]!r}"
+            f"{name} must be strictly increasing; {name}[{i + 1}] = {values[i + 1]!r} <= {name}[{i}] = "
+            f"{values[i]!r}"
         )
-    return t
+    return values
 
 
 def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
@@ -114,6 +135,28 @@ def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
     choices = list(choices)
     if not isinstance(value, str) or value not in choices:
         raise ParameterError(f"unknown {name} {value!r}; valid names: {', '.join(repr(c) for c in choices)}")
+    return value
+
+
+def check_instance(name: str, value, cls: type):
+    """Return ``value`` if it is a ``cls``; otherwise say what was received.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not an instance of ``cls``.
+
+    Examples
+    --------
+    >>> check_instance("options", {}, dict)
+    {}
+    >>> check_instance("options", None, dict)
+    Traceback (most recent call last):
+    ...
+    hemkit.exceptions.ParameterError: options must be a dict, got NoneType
+    """
+    if not isinstance(value, cls):
+        raise ParameterError(f"{name} must be a {cls.__name__}, got {type(value).__name__}")
     return value
 
 

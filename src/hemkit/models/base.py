@@ -19,7 +19,7 @@ from abc import abstractmethod
 import numpy as np
 
 from .._memory import aligned_copy
-from .._validate import as_finite_array, check_choice, check_positive, check_timepts
+from .._validate import as_finite_array, check_choice, check_instance, check_positive, check_timepts
 from ..exceptions import ParameterError
 from ..grid import Grid, build_grid
 from ..params import GridParams, Preset, load_preset
@@ -279,8 +279,7 @@ class HysteresisModel(ModelContract):
             raise ParameterError("initial state must satisfy x+ + x- <= 1 (sum of the components)")
 
     def _check_state(self, state) -> HemState:
-        if not isinstance(state, HemState):
-            raise ParameterError(f"state must be a HemState, got {type(state).__name__}")
+        check_instance("state", state, HemState)
         for name in ("fractions", "previous"):
             x = getattr(state, name)
             if x is None and name == "previous":

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._kernels import candidates as _kc
 from .._kernels import ferro180 as _k
+from .._validate import check_instance
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import DensityParams, Ferro180Material, GridParams, InputParams
@@ -122,8 +123,7 @@ class Ferroelectric180(HysteresisModel):
         interleave: int = 1,
         input_set=None,
     ):
-        if not isinstance(material, Ferro180Material):
-            raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
+        check_instance("material", material, Ferro180Material)
         self.material = material
         self.law = rate_law_180(rates, material)
         self._law_params = self.law.params

@@ -14,7 +14,7 @@ import numpy as np
 from .._kernels import candidates as _kc
 from .._kernels import ferro90 as _k
 from .._memory import aligned_copy
-from .._validate import as_finite_array, check_choice
+from .._validate import as_finite_array, check_choice, check_instance
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import DensityParams, Ferro90Material, GridParams, InputParams
@@ -124,8 +124,7 @@ class Ferroelectric90(HysteresisModel):
         input_set=None,
         strain: str = "macroscopic",
     ):
-        if not isinstance(material, Ferro90Material):
-            raise ParameterError(f"material must be a Ferro90Material, got {type(material).__name__}")
+        check_instance("material", material, Ferro90Material)
         self.strain_output = check_choice("strain", strain, STRAIN_OUTPUTS)
         self._with_ei = strain != "macroscopic"
         if self._with_ei:  # the variants integrate E_I (x+ - x-) too

@@ -20,7 +20,7 @@ import numpy as np
 from .._kernels import candidates as _kc
 from .._kernels import sma as _k
 from .._memory import aligned_empty
-from .._validate import as_finite_array, check_choice
+from .._validate import as_finite_array, check_choice, check_instance
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import GridParams, SmaDensityParams, SmaInputParams, SmaMaterial, SmaThermalParams
@@ -103,8 +103,7 @@ class ShapeMemoryAlloy(HysteresisModel):
     ):
         from .._validate import check_choice
 
-        if not isinstance(material, SmaMaterial):
-            raise ParameterError(f"material must be a SmaMaterial, got {type(material).__name__}")
+        check_instance("material", material, SmaMaterial)
         law = bind_rate_law(rates, material, "sma")
         if interleave != 1:
             raise ParameterError("interleave does not apply to the SMA model")
@@ -404,10 +403,8 @@ class ThermalShapeMemoryAlloy:
     def __init__(self, model: ShapeMemoryAlloy, thermal: SmaThermalParams, dt: float | None = None):
         from .._validate import check_positive
 
-        if not isinstance(model, ShapeMemoryAlloy):
-            raise ParameterError(f"model must be a ShapeMemoryAlloy, got {type(model).__name__}")
-        if not isinstance(thermal, SmaThermalParams):
-            raise ParameterError(f"thermal must be a SmaThermalParams, got {type(thermal).__name__}")
+        check_instance("model", model, ShapeMemoryAlloy)
+        check_instance("thermal", thermal, SmaThermalParams)
         self.model = model
         self.thermal = thermal
         self.dt = None if dt is None else check_positive("dt", dt)

@@ -9,7 +9,14 @@ from scipy import special
 
 from .._kernels import candidates as _kc
 from .._kernels import threshold as _k
-from .._validate import as_finite_array, check_choice, check_int, check_positive, check_timepts
+from .._validate import (
+    as_finite_array,
+    check_choice,
+    check_instance,
+    check_int,
+    check_positive,
+    check_timepts,
+)
 from ..exceptions import ParameterError
 from ..grid import NormalMixture, TabulatedDensity, quadrature
 from ..params import DensityParams, Ferro180Material, InputParams
@@ -105,8 +112,7 @@ class SlowInputFerroelectric180(ModelContract):
                  interaction_range=None, interaction_density=None,
                  interaction_integral: str = "erfc", n_tabulation: int = 16385,
                  dt: float | None = None):  # fmt: skip
-        if not isinstance(material, Ferro180Material):
-            raise ParameterError(f"material must be a Ferro180Material, got {type(material).__name__}")
+        check_instance("material", material, Ferro180Material)
         check_choice("interaction_integral", interaction_integral, G_METHODS)
         self.material = material
         self.densities = densities
@@ -212,8 +218,7 @@ class SlowInputFerroelectric180(ModelContract):
         return w
 
     def _check_state(self, state) -> ThresholdState:
-        if not isinstance(state, ThresholdState):
-            raise ParameterError(f"state must be a ThresholdState, got {type(state).__name__}")
+        check_instance("state", state, ThresholdState)
         f = np.asarray(state.thresholds)
         if f.shape != self.state_shape or np.isnan(f).any():
             raise ParameterError(f"thresholds must be a NaN-free array of shape {self.state_shape}")
