@@ -829,6 +829,26 @@ def test_parser_is_built_from_one_function_per_subcommand():
     ]
 
 
+def test_every_command_is_registered_with_its_handler_and_the_run_flags():
+    """options.command: the handler as func and --overwrite/--no-memory-check/--quiet last."""
+    from hemkit.codegen import command as export_c
+
+    sub = cli.build_parser()._subparsers._group_actions[0]
+    run_flags = ["--overwrite", "--no-memory-check", "--quiet"]
+    for name, p in sub.choices.items():
+        assert callable(p.get_default("func")), name
+        opts = [a.option_strings[0] for a in p._actions if a.option_strings and a.dest != "help"]
+        if name == "presets":  # writes nothing: a bare --quiet, no run flags
+            assert opts == ["--quiet"]
+        elif name in ("simulate", "invert"):  # add_model_args puts them before the command's own
+            i = opts.index("--overwrite")
+            assert opts[i : i + 3] == run_flags and i + 3 < len(opts), name
+        else:
+            assert opts[-3:] == run_flags, name
+    assert sub.choices["export-c"].get_default("func") is export_c.run
+    assert sub.choices["simulate"].get_default("func") is cli_simulate._simulate
+
+
 @pytest.mark.parametrize(
     "extra,message",
     [

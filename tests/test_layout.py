@@ -13,7 +13,6 @@ _spec.loader.exec_module(layout)
 #: findings in modules other engineers are splitting this round (owner in the comment); a new
 #: finding anywhere else fails. Keyed by (check, path, function or '' for a module).
 KNOWN = {
-    ("function", "hemkit/calibrate/thermal.py", "estimate_heat_balance"),  # sma
     ("function", "hemkit/inverse/rate_limited.py", "invert_rate_limited"),  # sma
     ("function", "hemkit/loops/sliding_mode.py", "simulate_closed_loop"),  # cl
     ("function", "hemkit/loops/sliding_mode.py", "_run_python"),  # cl
@@ -103,3 +102,19 @@ def test_rooms_sees_deferred_imports_between_rooms(tmp_path):
     _write(tmp_path, "pkg/b/y.py", "from ..c import h\n")
     _write(tmp_path, "pkg/c.py", "")
     assert layout.rooms(tmp_path) == {"a": {"b"}, "b": {"c"}, "c": set()}
+
+
+def test_moved_names_resolve_to_their_new_home_and_unknown_names_still_fail():
+    """hemkit._lazy.moved: the old import paths of names moved in issue 21 give the new objects."""
+    import pytest
+
+    import hemkit.controllers as controllers
+    import hemkit.controllers.adaptive as adaptive
+    from hemkit.loops import adaptive as loop
+    from hemkit.plants import stage
+
+    assert controllers.simulate_adaptive is loop.simulate_adaptive
+    assert adaptive.AdaptiveStage is stage.AdaptiveStage
+    assert adaptive.regressor_gram is loop.regressor_gram
+    with pytest.raises(AttributeError, match="'hemkit.controllers.adaptive' has no attribute 'nothing'"):
+        adaptive.nothing  # noqa: B018

@@ -4,6 +4,7 @@ import pytest
 
 import hemkit as hk
 from hemkit.params import preset_from_dict
+from hemkit.tables import QuantizedInputs
 
 
 def test_shipped_presets_load(preset180, preset90):
@@ -98,3 +99,42 @@ def test_user_toml_roundtrip(tmp_path):
     )
     p = hk.load_preset(f)
     assert p.kind == "ferro180" and p.name == "mine" and p.grid.interaction_range == (-4e5, 4e5)
+
+
+# ------------------------------------------------ shared validators (_validate, issue 21)
+@pytest.mark.parametrize(
+    "make,low,high",
+    [
+        (lambda lo, hi: hk.InputParams(lo, hi), "field_min", "field_max"),
+        (lambda lo, hi: hk.SmaInputParams(lo, hi), "temperature_min", "temperature_max"),
+        (lambda lo, hi: QuantizedInputs(lo, hi, 3), "input minimum", "input maximum"),
+    ],
+)
+def test_every_input_range_needs_its_low_end_below_its_high_end(make, low, high):
+    make(290.0, 290.5)  # low < high: accepted
+    for lo, hi in ((290.0, 290.0), (300.0, 290.0)):  # equal and reversed: refused, both ends named
+        with pytest.raises(hk.ParameterError, match=rf"^{low} must be < {high}, got {lo} and {hi}$"):
+            make(lo, hi)
+    with pytest.raises(hk.ParameterError, match=f"^{high} must be "):  # each end checked on its own
+        make(290.0, math.inf)
+
+
+def test_sma_temperatures_must_be_positive_field_ends_only_finite():
+    assert hk.InputParams(-2e6, -1e6).field_min == -2e6  # a field range may lie below zero
+    with pytest.raises(hk.ParameterError, match="^temperature_min must be > 0"):
+        hk.SmaInputParams(-10.0, 300.0)
+
+
+def test_models_name_the_wrong_material_type():
+    preset = hk.load_preset("pzt_180deg_smith2005")
+    with pytest.raises(hk.ParameterError, match="^material must be a Ferro180Material, got DensityParams$"):
+        hk.Ferroelectric180(preset.densities)
+    with pytest.raises(hk.ParameterError, match="^material must be a SmaMaterial, got Ferro180Material$"):
+        hk.ShapeMemoryAlloy(preset.material)
+
+
+def test_timepts_name_the_first_pair_out_of_order():
+    preset = hk.load_preset("pzt_180deg_smith2005")
+    model = hk.Ferroelectric180(preset.material, preset.densities, hk.GridParams(4, 4))
+    with pytest.raises(hk.ParameterError, match=r"timepts\[3\] = .*0\.2.* <= timepts\[2\] = .*0\.2"):
+        model.simulate([0.0, 0.1, 0.2, 0.2, 0.3], [0.0, 1e5, 2e5, 3e5, 4e5])

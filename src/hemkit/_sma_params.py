@@ -9,7 +9,14 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ._validate import check_finite, check_int, check_magnitudes, check_positive, freeze_float_tuples
+from ._validate import (
+    check_finite,
+    check_int,
+    check_interval,
+    check_magnitudes,
+    check_positive,
+    freeze_float_tuples,
+)
 from .exceptions import ParameterError
 from .grid import LognormalMixture, NormalMixture
 
@@ -191,10 +198,8 @@ class SmaInputParams:
     stress_levels: tuple[float, ...] = (0.0,)
 
     def __post_init__(self):
-        lo = check_positive("temperature_min", self.temperature_min)
-        hi = check_positive("temperature_max", self.temperature_max)
-        if not lo < hi:
-            raise ParameterError(f"temperature_min must be < temperature_max, got {lo} and {hi}")
+        check_interval("temperature_min", self.temperature_min, "temperature_max", self.temperature_max,
+                       check=check_positive)  # fmt: skip
         check_int("n_temperature_levels", self.n_temperature_levels, minimum=2)
         s = tuple(check_finite(f"stress_levels[{i}]", v)
                   for i, v in enumerate(np.atleast_1d(self.stress_levels)))  # fmt: skip

@@ -17,6 +17,7 @@ __all__ = [
     "check_increasing",
     "check_instance",
     "check_int",
+    "check_interval",
     "check_positive",
     "check_timepts",
     "reject_unknown",
@@ -65,6 +66,32 @@ def check_positive(name: str, value, *, allow_zero: bool = False) -> float:
 
 #: the largest integer a compiled kernel takes (int64); larger counts are refused by name
 MAX_INT = 2**63 - 1
+
+
+def check_interval(low_name: str, low, high_name: str, high, *, check=check_finite) -> tuple[float, float]:
+    """Return ``(low, high)`` as floats if each passes ``check`` and ``low < high``.
+
+    ``check`` validates each end (:func:`check_finite` by default; :func:`check_positive` for
+    absolute temperatures).
+
+    Raises
+    ------
+    ParameterError
+        If an end fails ``check``, or ``low >= high``.
+
+    Examples
+    --------
+    >>> check_interval("field_min", -1.0, "field_max", 2.0)
+    (-1.0, 2.0)
+    >>> check_interval("field_min", 2.0, "field_max", 2.0)
+    Traceback (most recent call last):
+    ...
+    hemkit.exceptions.ParameterError: field_min must be < field_max, got 2.0 and 2.0
+    """
+    lo, hi = check(low_name, low), check(high_name, high)
+    if not lo < hi:
+        raise ParameterError(f"{low_name} must be < {high_name}, got {lo} and {hi}")
+    return lo, hi
 
 
 def check_int(name: str, value, *, minimum: int = 1, maximum: int = MAX_INT) -> int:

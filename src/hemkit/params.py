@@ -27,6 +27,7 @@ from ._validate import (
     check_choice,
     check_finite,
     check_int,
+    check_interval,
     check_magnitudes,
     check_positive,
     check_size,
@@ -264,10 +265,7 @@ class InputParams:
     n_levels: int = 257
 
     def __post_init__(self):
-        lo = check_finite("field_min", self.field_min)
-        hi = check_finite("field_max", self.field_max)
-        if not lo < hi:
-            raise ParameterError(f"field_min must be < field_max, got {lo} and {hi}")
+        check_interval("field_min", self.field_min, "field_max", self.field_max)
         check_int("n_levels", self.n_levels, minimum=2)
 
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ._memory import aligned_empty, padded_length
-from ._validate import as_finite_array, check_choice, check_finite, check_int, check_positive
+from ._validate import as_finite_array, check_choice, check_int, check_interval, check_positive
 from .exceptions import HemkitWarning, ParameterError
 from .params import GridParams, InputParams
 
@@ -104,10 +104,7 @@ class QuantizedInputs:
     rounding: str = "half_even"
 
     def __post_init__(self):
-        lo = check_finite("input minimum", self.minimum)
-        hi = check_finite("input maximum", self.maximum)
-        if not lo < hi:
-            raise ParameterError(f"input minimum must be < maximum, got {lo} and {hi}")
+        check_interval("input minimum", self.minimum, "input maximum", self.maximum)
         check_int("n_levels", self.n_levels, minimum=2)
         check_choice("rounding", self.rounding, ROUNDING_RULES)
 
