@@ -76,3 +76,40 @@ def test_cheap_groups_recompute_to_the_data_file(name):
 @pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow])
 def test_slow_groups_recompute_to_the_data_file(name):
     _recompute(name)
+
+
+def test_a_plugin_module_adds_its_groups_numbers_and_quotes(tmp_path):
+    (tmp_path / "doc.md").write_text("the demo gives 2.50 here\n", encoding="utf-8")
+    (tmp_path / "numbers_zz_demo.py").write_text(
+        "from docs_numbers import group, number, quote\n"
+        "@group('zz_demo', slow=False, how='a constant')\n"
+        "def zz_demo():\n"
+        "    return {'zz_demo_x': 2.5, 'zz_demo_unquoted': 1.0}\n"
+        "number('zz_demo_x', 'zz_demo', 'x [-]')\n"
+        "quote('doc.md', 'the demo gives {zz_demo_x} here')\n",
+        encoding="utf-8",
+    )
+    (tmp_path / "other.py").write_text("raise RuntimeError('not a plug-in: never imported')\n")
+    n_quotes, plugins = len(dn.QUOTES), list(dn.PLUGINS)
+    try:
+        dn._load_plugins(tmp_path)
+        assert dn.PLUGINS[len(plugins) :] == ["numbers_zz_demo.py"]
+        q = dn.QUOTES[-1]
+        assert len(dn.QUOTES) == n_quotes + 1 and q.file == "doc.md"
+        assert [n.key for n in dn.GROUPS["zz_demo"].numbers] == ["zz_demo_x"]
+        dn.NUMBERS["zz_demo_x"] = dn.GROUPS["zz_demo"].numbers[0]
+        assert dn.compute(["zz_demo"]) == {"zz_demo_x": 2.5}
+        assert dn.check_quote(q, {"zz_demo_x": 2.5}, root=tmp_path) == []
+        assert dn.check_quote(q, {"zz_demo_x": 2.6}, root=tmp_path) != []
+        # a second plug-in declaring the same group is refused
+        (tmp_path / "numbers_zz_demo2.py").write_text(
+            (tmp_path / "numbers_zz_demo.py").read_text().replace("quote(", "0 and quote(")
+        )
+        (tmp_path / "numbers_zz_demo.py").unlink()
+        with pytest.raises(RuntimeError, match="declared twice"):
+            dn._load_plugins(tmp_path)
+    finally:
+        del dn.QUOTES[n_quotes:]
+        dn.PLUGINS[:] = plugins
+        dn.GROUPS.pop("zz_demo", None)
+        dn.NUMBERS.pop("zz_demo_x", None)

@@ -20,6 +20,19 @@ Usage (from the repository root; PYTHONPATH=src)::
     python tools/docs_numbers.py --check         # only compare the documents with the data file
     python tools/docs_numbers.py --list          # the numbers, their groups and where quoted
 
+Other engineers add their own groups without editing this file: every ``tools/numbers_*.py`` is
+imported after the groups here (in name order) and declares its groups, numbers and quotes with
+the same decorators::
+
+    from docs_numbers import group, number, quote
+
+    @group("sma_creep", slow=False, how="hemkit.reproduce.ch3_sma ... (what is run)")
+    def sma_creep() -> dict[str, float]:
+        return {"sma_creep_per_hold": ...}
+
+    number("sma_creep_per_hold", "sma_creep", "creep per hold [C/m^2]")
+    quote("docs/sma-model.md", "creeps {sma_creep_per_hold} C/m² per hold")
+
 After changing code that moves a number: rerun its group, then edit the documents until
 ``--check`` passes. README.md is edited by the coordinator: ``--check`` lists its stale quotes.
 Timing numbers (benchmarks) are not listed: they are machine-dependent and come from
@@ -91,6 +104,8 @@ def group(name: str, *, slow: bool, how: str):
 
     def deco(func):
         """Register ``func``."""
+        if name in GROUPS:
+            raise RuntimeError(f"group {name!r} is declared twice")
         GROUPS[name] = Group(name, func, slow, how)
         return func
 
@@ -646,6 +661,43 @@ QUOTES: list[Quote] = [
     ),
 ]
 
+
+
+def quote(file: str, template: str) -> Quote:
+    """Declare a quote (for plug-ins; same as appending ``Quote(file, template)`` to QUOTES)."""
+    q = Quote(file, template)
+    QUOTES.append(q)
+    return q
+
+
+# ---------------------------------------------------------------------------- plug-ins
+#: plug-in modules: every ``tools/numbers_*.py``, imported in name order. Each declares its own
+#: groups, numbers and quotes with this module's ``group``/``number``/``quote`` (import them with
+#: ``from docs_numbers import group, number, quote``) and may also list quotes in a module-level
+#: ``QUOTES``. A plug-in owns its documents: two plug-ins must not define the same group or key.
+PLUGINS: list[str] = []
+
+
+def _load_plugins(folder: Path = ROOT / "tools") -> None:
+    """Import every ``numbers_*.py`` in ``folder`` (a duplicate group or number raises)."""
+    import importlib.util
+
+    sys.modules.setdefault("docs_numbers", sys.modules[__name__])  # also when run as a script
+    for path in sorted(folder.glob("numbers_*.py")):
+        spec = importlib.util.spec_from_file_location(f"docs_numbers_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = mod
+        spec.loader.exec_module(mod)
+        QUOTES.extend(q for q in getattr(mod, "QUOTES", []) if q not in QUOTES)
+        keys = [n.key for g in GROUPS.values() for n in g.numbers]
+        if len(set(keys)) != len(keys):
+            dup = sorted({k for k in keys if keys.count(k) > 1})
+            raise RuntimeError(f"{path.name} declares numbers that already exist: {dup}")
+        PLUGINS.append(path.name)
+
+
+_load_plugins()
+NUMBERS = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # a group may compute more than the documents quote (e.g. every super-twisting ratio); only
 # the quoted numbers are kept and checked
