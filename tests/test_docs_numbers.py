@@ -97,6 +97,7 @@ def test_a_plugin_module_adds_its_groups_numbers_and_quotes(tmp_path):
         q = dn.QUOTES[-1]
         assert len(dn.QUOTES) == n_quotes + 1 and q.file == "doc.md"
         assert [n.key for n in dn.GROUPS["zz_demo"].numbers] == ["zz_demo_x"]
+        assert dn.GROUPS["zz_demo"].data == tmp_path.parent / "docs" / "_numbers_zz_demo.json"
         dn.NUMBERS["zz_demo_x"] = dn.GROUPS["zz_demo"].numbers[0]
         assert dn.compute(["zz_demo"]) == {"zz_demo_x": 2.5}
         assert dn.check_quote(q, {"zz_demo_x": 2.5}, root=tmp_path) == []

@@ -94,9 +94,11 @@ class Group:
     slow: bool
     how: str
     numbers: list[Number] = field(default_factory=list)
+    data: Path = DATA  # the data file its values are kept in
 
 
 GROUPS: dict[str, Group] = {}
+_DATA_OF_NEW_GROUPS = [DATA]  # a plug-in's groups go to its own data file
 
 
 def group(name: str, *, slow: bool, how: str):
@@ -106,7 +108,7 @@ def group(name: str, *, slow: bool, how: str):
         """Register ``func``."""
         if name in GROUPS:
             raise RuntimeError(f"group {name!r} is declared twice")
-        GROUPS[name] = Group(name, func, slow, how)
+        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1])
         return func
 
     return deco
@@ -674,7 +676,9 @@ def quote(file: str, template: str) -> Quote:
 #: plug-in modules: every ``tools/numbers_*.py``, imported in name order. Each declares its own
 #: groups, numbers and quotes with this module's ``group``/``number``/``quote`` (import them with
 #: ``from docs_numbers import group, number, quote``) and may also list quotes in a module-level
-#: ``QUOTES``. A plug-in owns its documents: two plug-ins must not define the same group or key.
+#: ``QUOTES``. Its values are kept in its own data file, ``docs/_numbers_<name>.json`` for
+#: ``tools/numbers_<name>.py`` (no merge conflicts between owners). Two plug-ins must not define
+#: the same group or key.
 PLUGINS: list[str] = []
 
 
@@ -687,7 +691,11 @@ def _load_plugins(folder: Path = ROOT / "tools") -> None:
         spec = importlib.util.spec_from_file_location(f"docs_numbers_{path.stem}", path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[spec.name] = mod
-        spec.loader.exec_module(mod)
+        _DATA_OF_NEW_GROUPS.append(folder.parent / "docs" / f"_{path.stem}.json")
+        try:
+            spec.loader.exec_module(mod)
+        finally:
+            _DATA_OF_NEW_GROUPS.pop()
         QUOTES.extend(q for q in getattr(mod, "QUOTES", []) if q not in QUOTES)
         keys = [n.key for g in GROUPS.values() for n in g.numbers]
         if len(set(keys)) != len(keys):
@@ -737,9 +745,18 @@ def check_quote(q: Quote, values: dict[str, float], root: Path = ROOT) -> list[s
     return problems
 
 
-def load_data(path: Path = DATA) -> dict:
-    """The data file as a dict."""
-    return json.loads(path.read_text(encoding="utf-8"))
+def data_files() -> list[Path]:
+    """The data files: ``docs/_numbers.json`` and one per plug-in with groups."""
+    return sorted({DATA} | {g.data for g in GROUPS.values()})
+
+
+def load_data(paths=None) -> dict:
+    """The data files (default: all of them) merged into one dict."""
+    numbers = {}
+    for path in [paths] if isinstance(paths, Path) else (paths or data_files()):
+        if path.exists():
+            numbers.update(json.loads(path.read_text(encoding="utf-8"))["numbers"])
+    return {"numbers": numbers}
 
 
 def values_of(data: dict) -> dict[str, float]:
@@ -759,33 +776,37 @@ def compute(names) -> dict[str, float]:
     return out
 
 
-def write_data(values: dict[str, float], path: Path = DATA) -> None:
-    """Write ``values`` (and the old values of groups not rerun) to the data file."""
-    old = load_data(path)["numbers"] if path.exists() else {}
-    numbers = {}
-    for key, n in NUMBERS.items():
-        if key in values:
-            v = values[key]
-        elif key in old:
-            v = old[key]["value"]
-        else:
-            continue
-        g = GROUPS[n.group]
-        numbers[key] = {
-            "value": v,
-            "what": n.how,
-            "group": n.group,
-            "computed_by": g.how,
-            "cost": "slow" if g.slow else "cheap",
-            "rtol": n.rtol,
-            "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+def write_data(values: dict[str, float]) -> None:
+    """Write ``values`` (and the old values of groups not rerun) to the data files."""
+    for path in data_files():
+        old = load_data(path)["numbers"]
+        numbers = {}
+        for key, n in NUMBERS.items():
+            g = GROUPS[n.group]
+            if g.data != path:
+                continue
+            if key in values:
+                v = values[key]
+            elif key in old:
+                v = old[key]["value"]
+            else:
+                continue
+            numbers[key] = {
+                "value": v,
+                "what": n.how,
+                "group": n.group,
+                "computed_by": g.how,
+                "cost": "slow" if g.slow else "cheap",
+                "rtol": n.rtol,
+                "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+            }
+        data = {
+            "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
+            "check": "tests/test_docs_numbers.py: printed == value to the printed precision (+ rtol)",
+            "numbers": numbers,
         }
-    data = {
-        "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
-        "check": "tests/test_docs_numbers.py: printed == value to the printed precision (+ rtol)",
-        "numbers": numbers,
-    }
-    path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        if numbers or path.exists():
+            path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
 def main(argv=None) -> int:
