@@ -65,7 +65,7 @@ def _same(a, b):
 def test_warm_starts_are_bit_identical_to_the_cold_search(law, opts):
     cold = _run(law, "off", **opts)
     assert np.unique(_levels(cold)).size >= 5  # the searches differ from update to update
-    for warm in ("window", "centre"):
+    for warm in ("window", "centre", "secant"):
         r = _run(law, warm, **opts)
         _same(r, cold)
     if not opts:  # the default implicit case: the centre start saves passes (hand count below)
@@ -76,7 +76,7 @@ def test_fast_reference_changes_are_bit_identical():
     for law in sorted(LAWS):
         cold = _run(law, "off", ref=_jumps)
         assert np.abs(np.diff(_levels(cold))).max() >= 4  # beyond the warm probes' reach
-        for warm in ("window", "centre"):
+        for warm in ("window", "centre", "secant"):
             _same(_run(law, warm, ref=_jumps), cold)
 
 
@@ -107,7 +107,7 @@ def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
         st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
         cache = (np.zeros(ip.m), np.zeros(ip.m), np.full(ip.m, -1, dtype=np.int64))
         hist = np.array([p, p], dtype=np.int64)
-        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1)
+        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1, np.full(1, np.nan))
 
     lev, u, yy, flags, passes = search(y, _k.WARM_CENTRE)
     assert (lev, passes) == (ip.lev0 + p, 1) and flags & 4  # exact hit at the centre
@@ -118,6 +118,46 @@ def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
     cold = search(target, _k.WARM_OFF)
     assert res[:4] == cold[:4]
     assert res[4] <= 2 < cold[4]
+
+
+def test_secant_start_reaches_a_level_two_below_the_centre_in_two_passes():
+    """Hand-traced search for the level turning back (the extrapolation misses by 2): with hist =
+    (p, p), the remembered slope s = (y(p) - y(p - 2)) / 2 and the target y(p - 2), the secant
+    start probes p (above the target) and then p + (y* - y(p)) / s = p - 2, an exact hit; the
+    centre start probes p, p - 1 and then bisects the levels below p - 1."""
+    plant, inv, _ = models()
+    ip = KernelPlan(inv)
+    xi = inv.initial_state("poled").fractions
+    pack = (ip.offsets, ip.coefficients, xi[0].reshape(-1).copy(), xi[1].reshape(-1).copy(), ip.weights,
+            ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m)  # fmt: skip
+    p = ip.m // 3
+
+    def y_at(lev):
+        u = ip.u_min + (ip.lev0 + lev) * ip.step
+        return inv.simulate(np.array([0.0, inv.dt]), np.array([0.0, u]), "poled").strain[-1]
+
+    target = y_at(p - 2)
+    slope = (y_at(p) - target) / 2
+    assert slope > 0
+
+    def search(warm, slope_mem):
+        st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
+        cache = (np.zeros(ip.m), np.zeros(ip.m), np.full(ip.m, -1, dtype=np.int64))
+        hist = np.array([p, p], dtype=np.int64)
+        mem = np.array([slope_mem])
+        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1, mem), mem[0]
+
+    cold, _ = search(_k.WARM_OFF, np.nan)
+    sec, mem = search(_k.WARM_SECANT, slope)
+    centre, _ = search(_k.WARM_CENTRE, np.nan)
+    assert cold[0] == ip.lev0 + p - 2 and cold[3] & 4  # the exact hit the probes must find
+    assert sec[:4] == cold[:4] and centre[:4] == cold[:4]
+    assert sec[4] == 2
+    assert centre[4] >= 2 + ceil_log2(p - 1)  # p, p - 1, then a bisection over levels 0 .. p - 2
+    # no remembered slope: the second probe is c's neighbour (as 'centre'), whose slope steers the third
+    nos, mem2 = search(_k.WARM_SECANT, np.nan)
+    assert nos[:4] == cold[:4] and nos[4] == 3
+    assert 0.5 * slope < mem2 < 2.0 * slope  # the slope of the last two probes is remembered
 
 
 @pytest.mark.slow
@@ -134,11 +174,11 @@ def test_seed_case_warm_equals_cold_on_the_published_grid():
             return simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
                                         warm_start=w)  # fmt: skip
 
-        runs = {w: run(w) for w in ("off", "window", "centre")}
-    for w in ("window", "centre"):
+        runs = {w: run(w) for w in ("off", "window", "centre", "secant")}
+    for w in ("window", "centre", "secant"):
         _same(runs[w], runs["off"])
     passes = {w: r.evaluations.sum() / r.update.sum() for w, r in runs.items()}
-    assert passes["centre"] < passes["window"] < passes["off"]
+    assert passes["secant"] < passes["centre"] < passes["window"] < passes["off"]
 
 
 def test_bad_warm_start():

@@ -36,7 +36,7 @@ from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize
 from .ferro90 import _sums90, step90_table
 from .inverse import _centre, _consider, _finish, commit90, evaluate90
-from .search import HIT, LO, PHASE, Q2, SF_SIZE, ST_SIZE, search_init, search_next
+from .search import HI, HIT, LO, PHASE, Q2, SF_SIZE, ST_SIZE, Y_HI, Y_LO, search_init, search_next
 
 LAW_SIGN = 0
 LAW_SATURATION = 1
@@ -117,6 +117,9 @@ def _output(kc, mc, s1, s2, s3):
 WARM_OFF = 0  # cold bisection over all levels
 WARM_WINDOW = 1  # search.py's window: probe c - 1 and c + 1 first (InverseCompensator's warm start)
 WARM_CENTRE = 2  # probe c, then its neighbour on the target's side, then bisect what is left
+WARM_SECANT = 3  # probe c, then secant / regula falsi steps with the remembered slope dy/dl
+#: secant proposals in a row that may fail to halve the bracket before the search bisects
+SLOW_SECANT = 2
 
 
 @jit(inline="always")
@@ -143,7 +146,75 @@ def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
 
 
 @jit
-def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, centre):
+def _secant90(c, target, inverse, exact, st, sf, ab, cache, stamp, slope_mem):
+    """Safeguarded secant search from local level ``c``; returns the grid passes made.
+
+    The probes of ``tracking._solve`` (docs/tracking-inverse.md) on the memoised evaluations:
+    c first; then, while the bracket (a, b) is open, regula falsi between a and b when both
+    are levels, else a secant step r = p + (y* - y(p)) / s from the last probe p with the
+    slope s = dy/dl of the last two probes (``slope_mem[0]``, the previous search's final
+    bracket slope, before the second probe); with no usable slope the neighbour of c on the
+    target's side. Every proposal is rounded and clamped strictly inside (a, b); after
+    ``SLOW_SECANT`` proposals in a row that fail to halve the bracket the next one bisects, so
+    the search ends in at most about 2 ceil(log2(m + 1)) + 1 evaluations. Only the order of
+    the probes differs from the bisection (see :func:`_inverse90`). ``slope_mem[0]`` is
+    updated for the next search.
+    """
+    cache_a, cache_b, _id = cache
+    u_min, step, lev0, m = inverse[7], inverse[8], inverse[11], inverse[12]
+    passes = 0
+    p = c
+    last_l = -1
+    last_y = 0.0
+    slope = slope_mem[0]
+    width = m + 1
+    slow = 0
+    was_secant = False
+    while True:
+        passes += _level90(p, target, inverse, exact, st, sf, ab, cache, stamp)
+        lo = st[LO]
+        hi = st[HI]
+        if st[HIT] >= 0 or hi - lo <= 1:
+            break
+        y = cache_a[p] + cache_b[p] * (u_min + (lev0 + p) * step)
+        new_width = hi - lo
+        if was_secant:
+            slow = slow + 1 if 2 * new_width > width else 0
+        width = new_width
+        if last_l >= 0:
+            slope = (y - last_y) / (p - last_l)
+        last_l = p
+        last_y = y
+        r = math.nan
+        if slow < SLOW_SECANT:
+            if lo >= 0 and hi < m:
+                dy = sf[Y_HI] - sf[Y_LO]
+                if dy > 0.0:
+                    r = lo + (target - sf[Y_LO]) * (hi - lo) / dy
+            elif slope > 0.0:
+                r = p + (target - y) / slope
+            elif p == c:
+                r = c + 1.0 if lo == c else c - 1.0
+        if math.isfinite(r):
+            if r < lo + 1.0:
+                r = lo + 1.0
+            if r > hi - 1.0:
+                r = hi - 1.0
+            p = int(math.floor(r + 0.5))
+            was_secant = True
+        else:
+            p = (lo + hi) // 2
+            was_secant = False
+            slow = 0
+    if st[LO] >= 0 and st[HI] < m:
+        slope = (sf[Y_HI] - sf[Y_LO]) / (st[HI] - st[LO])
+    if slope > 0.0:
+        slope_mem[0] = slope
+    return passes
+
+
+@jit
+def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, centre, slope_mem):
     """Read-only bisection of the 90-degree model: (global level, input, output, flags, passes).
 
     The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
@@ -159,6 +230,10 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     (the extrapolated previous update's level). ``WARM_CENTRE`` evaluates c first and then the
     neighbour on the target's side, so a target in c's cell (with the exact correction) costs one
     pass and one in an adjacent gap two, against three for ``WARM_WINDOW`` (c - 1, c + 1, then c).
+    ``WARM_SECANT`` evaluates c and then steps by secant / regula falsi (:func:`_secant90`, the
+    slope remembered in ``slope_mem``): where the extrapolation misses by two levels (the level
+    turning back), the second probe lands on the target's level instead of starting a bisection
+    over the half-range beyond c's neighbour.
 
     Why the level is the cold search's: every search keeps a bracket (a, b) with
     y(a) < y* < y(b) and stops when b = a + 1 or a level is hit; for a strictly increasing y the
@@ -168,7 +243,7 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     search stops early at an exact hit (u* = (y* - A)/B rounds to a probed level) and another
     level also admits one, or where y is not monotone (then ``BEST`` is over different probes);
     ``tests/test_loop_warm.py`` checks bit-identity on the seed's cases. The worst case is the
-    cold bound + 2 passes.
+    cold bound + 2 passes ('centre', 'window'), about twice the cold bound + 1 ('secant').
     """
     m = inverse[12]
     passes = 0
@@ -177,6 +252,9 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
         c = centre if 0 <= centre < m else _centre(hist, m)
     if warm == WARM_WINDOW:
         search_init(st, sf, m, c, True, 1)
+    elif warm == WARM_SECANT and c >= 0:
+        search_init(st, sf, m, -1, False, 1)
+        passes += _secant90(c, target, inverse, exact, st, sf, ab, cache, stamp, slope_mem)
     else:
         search_init(st, sf, m, -1, False, 1)
         if c >= 0:
@@ -250,6 +328,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
     hist = np.full(2, -1, dtype=np.int64)
+    slope_mem = np.full(1, math.nan)  # the secant start's remembered dy/dl
     cs_trial = np.zeros(cs.shape[0])
     cs_best = np.zeros(cs.shape[0])
     ring = np.zeros(N_RING)
@@ -321,9 +400,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
                 # iterations after the first start at the previous iterate's level (memoised)
-                c_it = best_ilev - i_lev0 if it > 0 and warm == WARM_CENTRE else -1
+                c_it = best_ilev - i_lev0 if it > 0 and warm >= WARM_CENTRE else -1
                 lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm,
-                                                      c_it)  # fmt: skip
+                                                      c_it, slope_mem)  # fmt: skip
                 evals += ne
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
@@ -433,6 +512,7 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
     hist = np.full(2, -1, dtype=np.int64)
+    slope_mem = np.full(1, math.nan)
     cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))  # one search per stamp k
     lev_p = 0
     e_app = 0.0
@@ -440,7 +520,7 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     for k in range(n - 1):
         if k % every == 0:
             lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k,
-                                                  warm, -1)  # fmt: skip
+                                                  warm, -1, slope_mem)  # fmt: skip
             passes += ne
             hist[1] = hist[0]
             hist[0] = lev_i - i_lev0

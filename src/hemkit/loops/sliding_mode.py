@@ -51,7 +51,7 @@ COUPLINGS = {
 _METHODS = ("fixed_point", "secant")
 _ENGINES = ("auto", "compiled", "python")
 #: the compiled inverse's warm-start modes (``_kernels.closedloop.WARM_*``)
-_WARM = {"centre": _k.WARM_CENTRE, "window": _k.WARM_WINDOW, "off": _k.WARM_OFF}
+_WARM = {"secant": _k.WARM_SECANT, "centre": _k.WARM_CENTRE, "window": _k.WARM_WINDOW, "off": _k.WARM_OFF}
 
 
 def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: float = 1e-4,
@@ -190,7 +190,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
                          quantize_field: bool = True, exact: bool = True, noise_std: float = 0.0,
                          noise=None, seed=None, delay: int = 0, initial_state="poled",
                          initial_output: float | None = None, initial_field: float = 0.0,
-                         engine: str = "auto", warm_start: str = "centre") -> ClosedLoopResponse:  # fmt: skip
+                         engine: str = "auto", warm_start: str = "secant") -> ClosedLoopResponse:  # fmt: skip
     """Run the sampled-data closed loop (see the module docstring).
 
     Parameters
@@ -245,12 +245,13 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     initial_field : float
         E before the first update [V/m].
     engine : {'auto', 'compiled', 'python'}
-    warm_start : {'centre', 'window', 'off'}, default 'centre'
-        Where the compiled loop's inverse starts its bisection: at the extrapolated previous level c
-        ('centre': c, then its neighbour on the target's side; 'window': c - 1 and c + 1, as
-        ``InverseCompensator(warm_start=True)``) or cold over all levels ('off', as the Python
-        engine's compensator). The level found is the cold search's wherever the inverse's
-        output is monotone and at most one level admits an exact hit (see
+    warm_start : {'secant', 'centre', 'window', 'off'}, default 'secant'
+        Where the compiled loop's inverse starts its search: at the extrapolated previous level c
+        ('secant': c, then secant / regula falsi steps with the remembered slope dy/dl, as the
+        tracking inverse; 'centre': c, then its neighbour on the target's side, then bisection;
+        'window': c - 1 and c + 1, as ``InverseCompensator(warm_start=True)``) or cold over all
+        levels ('off', as the Python engine's compensator). The level found is the cold search's
+        wherever the inverse's output is monotone and at most one level admits an exact hit (see
         ``_kernels.closedloop._inverse90``); only the work differs.
 
     Returns
