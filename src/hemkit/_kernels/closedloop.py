@@ -113,6 +113,12 @@ def _output(kc, mc, s1, s2, s3):
             mc[0] + mc[1] * s1 + mc[2] * s2 + mc[3] * s3)  # fmt: skip
 
 
+@jit(inline="always")
+def _planes(tab):
+    """The six planes (n00, n01, n10, n11, d0, d1) of a 90-degree table (``ferro90.table90_block``)."""
+    return tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
+
+
 #: warm-start modes of the loop's inverse (``settings``' ``warm``)
 WARM_OFF = 0  # cold bisection over all levels
 WARM_WINDOW = 1  # search.py's window: probe c - 1 and c + 1 first (InverseCompensator's warm start)
@@ -133,8 +139,8 @@ def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
         a_c = cache_a[lev]
         b_c = cache_b[lev]
     else:
-        s1, s2, s3 = evaluate90(0, big, offsets, tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w,
-                                xp[:0])  # fmt: skip
+        t00, t01, t10, t11, t0, t1 = _planes(tab)
+        s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, xp[:0])
         a_c, b_c = _output(kc, mc, s1, s2, s3)
         cache_a[lev] = a_c
         cache_b[lev] = b_c
@@ -312,18 +318,8 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals = outputs
     n = timepts.shape[0]
     p_inv = 1.0 / p_step
-    q00 = p_tab[0]
-    q01 = p_tab[1]
-    q10 = p_tab[2]
-    q11 = p_tab[3]
-    q0 = p_tab[4]
-    q1 = p_tab[5]
-    r00 = i_tab[0]
-    r01 = i_tab[1]
-    r10 = i_tab[2]
-    r11 = i_tab[3]
-    r0 = i_tab[4]
-    r1 = i_tab[5]
+    q00, q01, q10, q11, q0, q1 = _planes(p_tab)
+    r00, r01, r10, r11, r0, r1 = _planes(i_tab)
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
@@ -508,6 +504,8 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
     n = targets.shape[0]
     p_inv = 1.0 / p_step
+    q00, q01, q10, q11, q0, q1 = _planes(p_tab)
+    r00, r01, r10, r11, r0, r1 = _planes(i_tab)
     st = np.zeros(ST_SIZE, dtype=np.int64)
     sf = np.zeros(SF_SIZE)
     ab = np.zeros((4, 2))
@@ -524,12 +522,10 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
             passes += ne
             hist[1] = hist[0]
             hist[0] = lev_i - i_lev0
-            commit90(0, lev_i, False, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
-                     i_xp, i_xm, i_w, i_w[:0])  # fmt: skip
+            commit90(0, lev_i, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, i_w[:0])
             lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
             e_app = p_umin + lev_p * p_step
-        s1, s2 = step90_table(p_offsets[lev_p], p_tab[0], p_tab[1], p_tab[2], p_tab[3], p_tab[4],
-                              p_tab[5], p_xp, p_xm, p_w)  # fmt: skip
+        s1, s2 = step90_table(p_offsets[lev_p], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
         a_c, b_c = _output(p_kc, p_mc, s1, s2, 0.0)
         out_eps[k + 1] = a_c + b_c * e_app
         if (k + 1) % FLUSH_EVERY == 0:

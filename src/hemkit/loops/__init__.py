@@ -7,7 +7,8 @@ What lives here
   compensator and a sliding-mode law) and :func:`build_sliding_mode_models`, which builds the
   plant/inverse/rod triple from any 90-degree preset (it stays here, not in ``reproduce``,
   because the control spec and ``hemkit control`` use it for every preset, not only the seed's).
-- :mod:`~hemkit.loops.response`: :class:`ClosedLoopResponse`, the loop's result.
+- :mod:`~hemkit.loops.response`: :class:`ClosedLoopResponse`, the loop's result;
+  ``loops._python_engine``: the same loop step by step in Python (``engine='python'``).
 - :mod:`~hemkit.loops.spec`: the loop from a TOML specification (``hemkit control``).
 - :mod:`~hemkit.loops.adaptive`: the Chapter 5 adaptive loop (:func:`simulate_adaptive`).
 - :mod:`~hemkit.loops.bender`: the simulated SMA-bender laboratory of seed sec. 4.5

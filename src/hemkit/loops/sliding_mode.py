@@ -29,10 +29,10 @@ import warnings
 import numpy as np
 
 from .._kernels import closedloop as _k
-from .._kernels.cells import quantize as _quantize
 from .._validate import as_finite_array, check_choice, check_finite, check_int, check_positive, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
 from ..plants.linear import DISCRETIZATIONS, LinearActuator, RodActuator
+from ._python_engine import arrays, run_python
 from .response import ClosedLoopResponse
 
 __all__ = [
@@ -164,19 +164,21 @@ class KernelPlan:
 _plan = KernelPlan
 
 
+def _signal(name, value, t):
+    """``value`` (an array, or a function of the time array ``t``) as a finite 1-D array."""
+    if callable(value):
+        return as_finite_array(f"{name}(timepts)", value(t), ndim=1)
+    return as_finite_array(name, value, ndim=1)
+
+
 def _reference(t, reference, reference_derivative):
-    if callable(reference):
-        yd = as_finite_array("reference(timepts)", reference(t), ndim=1)
-    else:
-        yd = as_finite_array("reference", reference, ndim=1)
+    yd = _signal("reference", reference, t)
     if yd.size != t.size:
         raise ParameterError(f"reference has {yd.size} samples but timepts has {t.size}; they must match")
     if reference_derivative is None:
         dyd = np.gradient(yd, t)
-    elif callable(reference_derivative):
-        dyd = as_finite_array("reference_derivative(timepts)", reference_derivative(t), ndim=1)
     else:
-        dyd = as_finite_array("reference_derivative", reference_derivative, ndim=1)
+        dyd = _signal("reference_derivative", reference_derivative, t)
     if dyd.size != t.size:
         raise ParameterError(f"reference_derivative has {dyd.size} samples; timepts has {t.size}")
     return np.ascontiguousarray(yd), np.ascontiguousarray(dyd)
@@ -198,14 +200,13 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     plant : Ferroelectric90
         Table-driven (``table=...``) with step ``plant.dt`` = h [s].
     actuator : RodActuator or LinearActuator
-        The linear dynamics the material strain drives: the rod (4.3), or any n-state
-        dx/dt = F x + G eps, y = C x + D eps such as the reduced distributed rod
-        (:meth:`hemkit.plants.DistributedRod.reduce`). The controller keeps its own design
-        model (its ``actuator``); the plant starts in the equilibrium with C x = y(t_0).
+        What the material strain drives: the rod (4.3) or any n-state dx/dt = F x + G eps,
+        y = C x + D eps (e.g. :meth:`hemkit.plants.DistributedRod.reduce`), started in the
+        equilibrium with C x = y(t_0); the controller keeps its own design model.
     controller : Controller
-        hemkit's sliding-mode controllers run compiled; any object with ``reset()``,
+        hemkit's sliding-mode laws run compiled; any object with ``reset()`` (called first),
         ``step(t, (y_d, dy_d), y) -> (u, info)`` (and ``snapshot()``/``restore()`` for the
-        implicit coupling) runs in the Python loop. The controller is ``reset()`` first.
+        implicit coupling) runs in the Python loop.
     timepts : array_like, shape (n_times,)
         Uniform times [s] with step ``plant.dt``.
     reference : array_like or callable
@@ -213,19 +214,16 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     reference_derivative : array_like or callable, optional
         dy_d/dt [1/s]; default ``numpy.gradient`` of ``reference``.
     inverse_model : Ferroelectric90, optional
-        The inverse's model (may differ from the plant), table-driven with dt = N h; default the
-        plant when N = 1.
+        The inverse's own table-driven model with dt = N h; default the plant when N = 1.
     control_every : int, default 10
         N: plant steps per control update.
     control_period : float, optional
         Alternatively the control period [s]; must be a multiple of ``plant.dt``.
     coupling : {'implicit', 'explicit'}
     method : {'fixed_point', 'secant'}
-        Iteration of the implicit coupling.
-    xtol, rtol : float
-        Stop when |g(y) - y| <= xtol + rtol |g(y)|.
-    max_iter : int
-        Cap on evaluations per update (non-convergence is flagged).
+        The implicit coupling's iteration.
+    xtol, rtol, max_iter : float, float, int
+        Stop when |g(y) - y| <= xtol + rtol |g(y)|, or (flagged) after max_iter evaluations.
     discretization : {'implicit_euler', 'zoh'}
         Of the rod over one plant step.
     quantize_field : bool, default True
@@ -236,8 +234,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
         Standard deviation of white measurement noise [-] (``seed`` for the generator), or
         pass ``noise`` (array of n_times samples).
     delay : int
-        Measurement delay in plant steps (>= 0; with delay > 0 the implicit coupling needs no
-        iteration, the measurement being known).
+        Measurement delay in plant steps (>= 0; > 0 needs no iteration: the measurement is known).
     initial_state
         Plant and inverse initial HEM state (default 'poled').
     initial_output : float, optional
@@ -246,13 +243,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
         E before the first update [V/m].
     engine : {'auto', 'compiled', 'python'}
     warm_start : {'secant', 'centre', 'window', 'off'}, default 'secant'
-        Where the compiled loop's inverse starts its search: at the extrapolated previous level c
-        ('secant': c, then secant / regula falsi steps with the remembered slope dy/dl, as the
-        tracking inverse; 'centre': c, then its neighbour on the target's side, then bisection;
-        'window': c - 1 and c + 1, as ``InverseCompensator(warm_start=True)``) or cold over all
-        levels ('off', as the Python engine's compensator). The level found is the cold search's
-        wherever the inverse's output is monotone and at most one level admits an exact hit (see
-        ``_kernels.closedloop._inverse90``); only the work differs.
+        The compiled inverse's first probes: the extrapolated previous level c, then secant steps
+        with the remembered slope dy/dl ('secant'), c's neighbour and bisection ('centre'), c - 1
+        and c + 1 ('window', as ``InverseCompensator(warm_start=True)``), or a cold bisection
+        ('off'). Only the work differs: the level is the cold search's where the output is
+        monotone and one level at most admits an exact hit (``_kernels.closedloop._inverse90``).
 
     Returns
     -------
@@ -267,8 +262,67 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
         ``noise`` does not match ``timepts``; or the controller lacks a method the loop calls (or
         needs ``engine='python'``).
     """
-    from ..controllers.sliding_mode import SlidingModeController
+    _check_parts(actuator, controller, coupling, method, discretization, engine, warm_start)
+    p_plan = _plan(plant)
+    n_every = _control_every(plant.dt, control_every, control_period)
+    inverse_model, i_plan = _inverse_for(plant, inverse_model, n_every)
+    t, yd, dyd = _signals(plant.dt, timepts, reference, reference_derivative)
+    tols = _tolerances(xtol, rtol, max_iter, delay)
+    nz = _noise(t, noise, noise_std, seed)
+    y0, e0 = _initial_values(plant, actuator, yd, initial_output, initial_field)
+    use_compiled = _use_compiled(controller, engine)
+    controller.reset()
+    xs_p = plant.initial_state(initial_state)
+    xs_i = inverse_model.initial_state(initial_state)
+    args = dict(t=t, yd=yd, dyd=dyd, nz=nz, every=n_every, implicit=coupling == "implicit",
+                secant=method == "secant", quantize_field=bool(quantize_field), y0=y0, e0=e0,
+                lti=_lti(actuator, plant.dt, discretization, y0), exact=bool(exact), warm=_WARM[warm_start],
+                **tols)  # fmt: skip
+    if use_compiled:
+        out = _run_compiled(plant, p_plan, xs_p, inverse_model, i_plan, xs_i, controller, args)
+    else:
+        out = run_python(plant, xs_p, inverse_model, xs_i, controller, args)
+    return _response(out, args, coupling, method, use_compiled, controller, actuator, xs_p, xs_i)
 
+
+def _response(out, a, coupling, method, use_compiled, controller, actuator, xs_p, xs_i):
+    """The ClosedLoopResponse; HemkitWarning for saturated updates and for updates at ``max_iter``."""
+    resp = ClosedLoopResponse(
+        timepts=a["t"], reference=a["yd"], reference_derivative=a["dyd"], outputs=out["y"],
+        material_strain=out["eps"], field=out["field"], control=out["u"], surface=out["s"],
+        iterations=out["iter"], evaluations=out["evals"], flags=out["flags"],
+        actuator_gain=_design_gain(controller, actuator), control_every=a["every"],
+        coupling=coupling, method=method, engine="compiled" if use_compiled else "python",
+        controller=repr(controller), final_states={"plant": xs_p, "inverse": xs_i, "actuator": out["x"]},
+    )  # fmt: skip
+    max_iter = a["max_iter"]
+    if resp.n_infeasible:
+        warnings.warn(f"closed loop: {resp.saturation_summary()}", HemkitWarning, stacklevel=3)
+    if resp.n_max_iter:
+        warnings.warn(f"closed loop: {resp.n_max_iter} of {int(resp.update.sum())} updates hit max_iter="
+                      f"{max_iter} without converging (raise max_iter or use method='secant')",
+                      HemkitWarning, stacklevel=3)  # fmt: skip
+    return resp
+
+
+def _tolerances(xtol, rtol, max_iter, delay):
+    """The implicit coupling's stopping rule and the measurement delay, checked."""
+    xtol = check_positive("xtol", xtol, allow_zero=True)
+    rtol = check_positive("rtol", rtol, allow_zero=True)
+    return dict(xtol=xtol, rtol=rtol, max_iter=check_int("max_iter", max_iter),
+                delay=check_int("delay", delay, minimum=0))  # fmt: skip
+
+
+def _signals(h, timepts, reference, reference_derivative):
+    """(t, y_d, dy_d/dt): uniform times with step ``h`` and the reference at them."""
+    t = check_timepts(timepts)
+    if np.abs(np.diff(t) - h).max() > 1e-9 * h:
+        raise ParameterError(f"timepts must be uniform with step plant.dt = {h!r} s")
+    return (t, *_reference(t, reference, reference_derivative))
+
+
+def _check_parts(actuator, controller, coupling, method, discretization, engine, warm_start):
+    """The actuator's type, the controller's methods and the choice arguments (ParameterError)."""
     if not isinstance(actuator, LinearActuator):
         raise ParameterError(
             f"actuator must be a RodActuator or a LinearActuator (e.g. DistributedRod.reduce(n)), got "
@@ -282,8 +336,10 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     check_choice("discretization", discretization, DISCRETIZATIONS)
     check_choice("engine", engine, _ENGINES)
     check_choice("warm_start", warm_start, tuple(_WARM))
-    p_plan = _plan(plant)
-    h = plant.dt
+
+
+def _control_every(h, control_every, control_period):
+    """N, the plant steps per control update, from ``control_every`` or ``control_period`` [s]."""
     if control_period is not None:
         cp = check_positive("control_period", control_period)
         ratio = cp / h
@@ -292,7 +348,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
                 f"control_period {cp!r} s is not a multiple of the plant step {h!r} s (ratio {ratio!r})"
             )
         control_every = int(round(ratio))
-    n_every = check_int("control_every", control_every)
+    return check_int("control_every", control_every)
+
+
+def _inverse_for(plant, inverse_model, n_every):
+    """(inverse model, its KernelPlan): the plant itself when N = 1; its dt must be N h."""
     if inverse_model is None:
         if n_every != 1:
             raise ParameterError(
@@ -301,20 +361,17 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
             )
         inverse_model = plant
     i_plan = _plan(inverse_model)
+    h = plant.dt
     if abs(inverse_model.dt - n_every * h) > 1e-9 * n_every * h:
         raise ParameterError(
             f"inverse_model.dt = {inverse_model.dt!r} s must equal control_every * plant.dt = "
             f"{n_every * h!r} s"
         )
-    t = check_timepts(timepts)
-    steps = np.diff(t)
-    if np.abs(steps - h).max() > 1e-9 * h:
-        raise ParameterError(f"timepts must be uniform with step plant.dt = {h!r} s")
-    yd, dyd = _reference(t, reference, reference_derivative)
-    xtol = check_positive("xtol", xtol, allow_zero=True)
-    rtol = check_positive("rtol", rtol, allow_zero=True)
-    max_iter = check_int("max_iter", max_iter)
-    delay = check_int("delay", delay, minimum=0)
+    return inverse_model, i_plan
+
+
+def _noise(t, noise, noise_std, seed):
+    """The measurement noise per sample: ``noise`` as given, else white with ``noise_std``."""
     if noise is not None:
         nz = as_finite_array("noise", noise, ndim=1)
         if nz.size != t.size:
@@ -322,7 +379,11 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
     else:
         sd = check_positive("noise_std", noise_std, allow_zero=True)
         nz = np.random.default_rng(seed).normal(0.0, sd, t.size) if sd > 0 else np.zeros(t.size)
-    nz = np.ascontiguousarray(nz, dtype=np.float64)
+    return np.ascontiguousarray(nz, dtype=np.float64)
+
+
+def _initial_values(plant, actuator, yd, initial_output, initial_field):
+    """(y0, E0) after checking the reference's range and the initial field's."""
     # the inverse only searches E >= 0 (Remark 6): a reference needing more strain than the
     # model's maximum, or less than its E = 0 strain at saturation, is flagged by the inverse.
     q = plant.table.inputs
@@ -333,10 +394,22 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
             f"initial_field {e0!r} V/m is outside the input range [{q.minimum}, {q.maximum}]"
         )
     y0 = float(yd[0]) if initial_output is None else check_finite("initial_output", initial_output)
+    return y0, e0
+
+
+def _lti(actuator, h, discretization, y0):
+    """(Phi, Gam, C, cb = C Gam + D, x0) of the actuator over one plant step, from equilibrium at y0."""
     phi, gam = actuator.discretize(h, discretization)
     x0 = actuator.equilibrium_state(y0)
-    lti = (np.ascontiguousarray(phi), np.ascontiguousarray(gam), np.ascontiguousarray(actuator.output_vector),
-           float(actuator.output_vector @ gam + actuator.feedthrough), np.ascontiguousarray(x0, dtype=float))
+    c = actuator.output_vector
+    return (np.ascontiguousarray(phi), np.ascontiguousarray(gam), np.ascontiguousarray(c),
+            float(c @ gam + actuator.feedthrough), np.ascontiguousarray(x0, dtype=float))
+
+
+def _use_compiled(controller, engine):
+    """Whether the compiled loop runs ``controller`` (hemkit's sliding-mode laws, not overridden)."""
+    from ..controllers.sliding_mode import SlidingModeController
+
     # a subclass that overrides the law's Python methods must run in the Python loop
     compiled_ok = (isinstance(controller, SlidingModeController)
                    and type(controller).step is SlidingModeController.step
@@ -346,34 +419,7 @@ def simulate_closed_loop(plant, actuator: RodActuator, controller, timepts, refe
             f"engine='compiled' runs hemkit's sliding-mode controllers only; {type(controller).__name__} "
             "needs engine='python'"
         )
-    use_compiled = compiled_ok and engine != "python"
-    controller.reset()
-    xs_p = plant.initial_state(initial_state)
-    xs_i = inverse_model.initial_state(initial_state)
-    args = dict(t=t, yd=yd, dyd=dyd, nz=nz, every=n_every, implicit=coupling == "implicit", delay=delay,
-                secant=method == "secant", xtol=xtol, rtol=rtol, max_iter=max_iter,
-                quantize_field=bool(quantize_field), lti=lti, y0=y0, e0=e0, exact=bool(exact),
-                warm=_WARM[warm_start])  # fmt: skip
-    if use_compiled:
-        out = _run_compiled(plant, p_plan, xs_p, inverse_model, i_plan, xs_i, controller, args)
-    else:
-        out = _run_python(plant, xs_p, inverse_model, xs_i, controller, args)
-    resp = ClosedLoopResponse(
-        timepts=t, reference=yd, reference_derivative=dyd, outputs=out["y"], material_strain=out["eps"],
-        field=out["field"], control=out["u"], surface=out["s"], iterations=out["iter"],
-        evaluations=out["evals"], flags=out["flags"], actuator_gain=_design_gain(controller, actuator),
-        control_every=n_every,
-        coupling=coupling, method=method, engine="compiled" if use_compiled else "python",
-        controller=repr(controller),
-        final_states={"plant": xs_p, "inverse": xs_i, "actuator": out["x"]},
-    )  # fmt: skip
-    if resp.n_infeasible:
-        warnings.warn(f"closed loop: {resp.saturation_summary()}", HemkitWarning, stacklevel=2)
-    if resp.n_max_iter:
-        warnings.warn(f"closed loop: {resp.n_max_iter} of {int(resp.update.sum())} updates hit max_iter="
-                      f"{max_iter} without converging (raise max_iter or use method='secant')",
-                      HemkitWarning, stacklevel=2)  # fmt: skip
-    return resp
+    return compiled_ok and engine != "python"
 
 
 def _design_gain(controller, actuator) -> float:
@@ -409,14 +455,8 @@ def _check_reference_range(plant, actuator, yd, e_max):
         )  # fmt: skip
 
 
-def _arrays(n):
-    return {"y": np.empty(n), "eps": np.empty(n), "field": np.empty(n), "u": np.empty(n), "s": np.empty(n),
-            "iter": np.zeros(n, dtype=np.int64), "flags": np.zeros(n, dtype=np.uint8),
-            "evals": np.zeros(n, dtype=np.int64)}  # fmt: skip
-
-
 def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
-    out = _arrays(a["t"].size)
+    out = arrays(a["t"].size)
     fp = xs_p.fractions
     fi = xs_i.fractions
     cs = controller.snapshot()
@@ -434,117 +474,6 @@ def _run_compiled(plant, pp, xs_p, inv, ip, xs_i, controller, a):
                      outputs)  # fmt: skip
     controller.restore(cs)
     out["x"] = lti[4]
-    return out
-
-
-def _run_python(plant, xs_p, inv, xs_i, controller, a):
-    """The same loop step by step in Python, for any controller (slower)."""
-    from ..inverse import InverseCompensator
-    from ..models import TableStepper
-
-    t, yd, dyd, nz = a["t"], a["yd"], a["dyd"], a["nz"]
-    n = t.size
-    out = _arrays(n)
-    implicit, delay = a["implicit"], a["delay"]
-    if implicit and delay == 0 and not (hasattr(controller, "snapshot") and hasattr(controller, "restore")):
-        raise ParameterError(
-            "the implicit coupling evaluates the controller at trial outputs: it needs snapshot() and "
-            "restore() (derive from hemkit.controllers.ControllerBase) or use coupling='explicit'"
-        )
-    stepper = TableStepper(plant, xs_p)
-    comp = InverseCompensator(inv, initial_state=xs_i, output="strain", exact=a["exact"])
-    q = plant.table.inputs
-    phi, gam, c_out, cb, x = a["lti"]
-    x = x.copy()
-    every = a["every"]
-    e_held = a["e0"]
-    lev, clamp_held = _quantize(e_held, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
-    i_strain = plant.output_names.index("strain")
-    a0, b0 = plant.affine_output(stepper.snapshot())
-    eps0 = float(a0[i_strain] + b0[i_strain] * e_held)
-    out["y"][0] = a["y0"]
-    out["eps"][0] = eps0
-    out["field"][0] = e_held
-    out["u"][0] = out["s"][0] = np.nan
-    u_held = s_held = np.nan
-    for k in range(n - 1):
-        flags = 0
-        iters = evals = 0
-        yk = out["y"][k]
-        ax = phi @ x
-        y_free = float(c_out @ ax)  # y_{k+1} = C Phi x_k + cb eps_{k+1}, as the kernel
-        if k % every == 0:
-            flags |= _k.F_UPDATE
-            kc = k + 1 if implicit else k
-            snaps = (stepper.snapshot(), comp.snapshot(), controller.snapshot() if implicit else None)
-            aw = bool(getattr(controller, "anti_windup", False)) and hasattr(controller, "snapshot")
-            pre = controller.snapshot() if aw else None
-            yj, y_prev, r_prev, converged = yk, 0.0, 0.0, False
-            ring = []
-            for it in range(a["max_iter"]):
-                if it > 0:
-                    stepper.restore(snaps[0])
-                    comp.restore(snaps[1])
-                    controller.restore(snaps[2])
-                if delay == 0 and implicit:
-                    meas = yj + nz[kc]
-                else:
-                    meas = out["y"][max(kc - delay, 0)] + nz[kc]
-                u, info = controller.step(float(t[kc]), np.array([yd[kc], dyd[kc]]), float(meas))
-                e_i = comp.step(u)
-                last = comp.last
-                evals += last["forward_calls"] + 1
-                lev_p, clamp = _quantize(e_i, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
-                e_app = q.minimum + lev_p * q.step if a["quantize_field"] else e_i
-                # trial plant step from the committed state (restored above on retries)
-                st_snap = stepper.snapshot()
-                eps = float(stepper.step(e_app)[1])
-                stepper.restore(st_snap)
-                y_new = y_free + cb * eps
-                iters = it + 1
-                chosen = (u, info.get("surface", np.nan), e_app, lev_p, clamp, last)
-                if not implicit or delay > 0:
-                    converged = True
-                    break
-                r = y_new - yj
-                if abs(r) <= a["xtol"] + a["rtol"] * abs(y_new):
-                    converged = True
-                    break
-                ring = ([yj] + ring)[: _k.N_RING]
-                if not a["secant"] and y_new in ring:
-                    flags |= _k.F_CYCLE
-                    break
-                y_next = (
-                    yj - r * (yj - y_prev) / (r - r_prev) if a["secant"] and it > 0 and r != r_prev else y_new
-                )
-                y_prev, r_prev, yj = yj, r, y_next
-            if not converged:
-                flags |= _k.F_NOT_CONVERGED
-            u_held, s_held, e_held, lev, clamp_held, last = chosen
-            if last["infeasible"]:
-                flags |= _k.F_INFEASIBLE
-                if aw:  # conditional integration, as the kernel: y1 and v keep their previous values
-                    st_c = controller.snapshot()
-                    st_c[:2] = pre[:2]
-                    controller.restore(st_c)
-            if last["nonmonotone"]:
-                flags |= _k.F_NONMONOTONE
-        eps = float(stepper.step(e_held)[1])
-        if clamp_held:
-            flags |= _k.F_CLAMPED
-        out["eps"][k + 1] = eps
-        out["y"][k + 1] = y_free + cb * eps
-        x = ax + gam * eps
-        out["field"][k + 1] = e_held
-        out["u"][k + 1] = u_held
-        out["s"][k + 1] = s_held
-        out["iter"][k + 1] = iters
-        out["flags"][k + 1] = flags
-        out["evals"][k + 1] = evals
-    fin_p = stepper.snapshot()
-    xs_p.fractions[...] = fin_p.fractions
-    xs_i.fractions[...] = comp.snapshot()[0].fractions
-    out["x"] = x
     return out
 
 
