@@ -36,7 +36,21 @@ from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize
 from .ferro90 import _sums90, step90_table
 from .inverse import _centre, _consider, _finish, commit90, evaluate90
-from .search import HI, HIT, LO, PHASE, Q2, SF_SIZE, ST_SIZE, Y_HI, Y_LO, search_init, search_next
+from .search import (
+    HI,
+    HIT,
+    LO,
+    PHASE,
+    Q2,
+    SF_SIZE,
+    SLOW_SECANT,
+    ST_SIZE,
+    Y_HI,
+    Y_LO,
+    search_init,
+    search_next,
+    secant_proposal,
+)
 
 LAW_SIGN = 0
 LAW_SATURATION = 1
@@ -124,8 +138,6 @@ WARM_OFF = 0  # cold bisection over all levels
 WARM_WINDOW = 1  # search.py's window: probe c - 1 and c + 1 first (InverseCompensator's warm start)
 WARM_CENTRE = 2  # probe c, then its neighbour on the target's side, then bisect what is left
 WARM_SECANT = 3  # probe c, then secant / regula falsi steps with the remembered slope dy/dl
-#: secant proposals in a row that may fail to halve the bracket before the search bisects
-SLOW_SECANT = 2
 
 
 @jit(inline="always")
@@ -191,22 +203,11 @@ def _secant90(c, target, inverse, exact, st, sf, ab, cache, stamp, slope_mem):
             slope = (y - last_y) / (p - last_l)
         last_l = p
         last_y = y
-        r = math.nan
-        if slow < SLOW_SECANT:
-            if lo >= 0 and hi < m:
-                dy = sf[Y_HI] - sf[Y_LO]
-                if dy > 0.0:
-                    r = lo + (target - sf[Y_LO]) * (hi - lo) / dy
-            elif slope > 0.0:
-                r = p + (target - y) / slope
-            elif p == c:
-                r = c + 1.0 if lo == c else c - 1.0
-        if math.isfinite(r):
-            if r < lo + 1.0:
-                r = lo + 1.0
-            if r > hi - 1.0:
-                r = hi - 1.0
-            p = int(math.floor(r + 0.5))
+        q = secant_proposal(st, sf, p, y, slope, slow, target, 1.0)
+        if q < 0 and p == c and slow < SLOW_SECANT:  # no slope yet: c's neighbour on the target's side
+            q = c + 1 if lo == c else c - 1
+        if q >= 0:
+            p = q
             was_secant = True
         else:
             p = (lo + hi) // 2
@@ -280,6 +281,15 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     return lev0 + lev, u, y, flags, passes
 
 
+@jit(inline="always")
+def _search_scratch(m):
+    """(st, sf, ab, hist, slope_mem, cache) of :func:`_inverse90` for ``m`` levels, empty."""
+    cache = (np.zeros(m), np.zeros(m), np.full(m, -1, dtype=np.int64))
+    st = np.zeros(ST_SIZE, dtype=np.int64)
+    hist = np.full(2, -1, dtype=np.int64)
+    return st, np.zeros(SF_SIZE), np.zeros((4, 2)), hist, np.full(1, math.nan), cache
+
+
 @jit
 def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     """Run the loop over ``timepts``; states ``p_x*``, ``i_x*``, ``cs`` end at the final time.
@@ -320,16 +330,11 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     p_inv = 1.0 / p_step
     q00, q01, q10, q11, q0, q1 = _planes(p_tab)
     r00, r01, r10, r11, r0, r1 = _planes(i_tab)
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    hist = np.full(2, -1, dtype=np.int64)
-    slope_mem = np.full(1, math.nan)  # the secant start's remembered dy/dl
+    st, sf, ab, hist, slope_mem, cache = _search_scratch(i_m)
     cs_trial = np.zeros(cs.shape[0])
     cs_best = np.zeros(cs.shape[0])
     ring = np.zeros(N_RING)
     empty = p_w[:0]  # the unused E_I-weight slot of the 90-degree binding
-    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))
     p_memo_a = np.zeros(p_nlev)  # the plant's (A, B) per level within the update k = p_memo_id
     p_memo_b = np.zeros(p_nlev)
     p_memo_id = np.full(p_nlev, -1, dtype=np.int64)
@@ -506,12 +511,7 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     p_inv = 1.0 / p_step
     q00, q01, q10, q11, q0, q1 = _planes(p_tab)
     r00, r01, r10, r11, r0, r1 = _planes(i_tab)
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    hist = np.full(2, -1, dtype=np.int64)
-    slope_mem = np.full(1, math.nan)
-    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))  # one search per stamp k
+    st, sf, ab, hist, slope_mem, cache = _search_scratch(i_m)  # one search per stamp k
     lev_p = 0
     e_app = 0.0
     passes = 0

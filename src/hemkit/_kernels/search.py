@@ -179,3 +179,35 @@ def search_record_tol(st, sf, lev, y, target, tol):
     search_record(st, sf, lev, y, target, 1.0)
     if abs(y - target) <= tol:
         st[HIT] = lev
+
+
+#: secant proposals in a row that may fail to halve the bracket before a search bisects
+SLOW_SECANT = 2
+
+
+@jit
+def secant_proposal(st, sf, p, y, slope, slow, target, direction):
+    """The next level of a safeguarded secant search after probing ``p`` (output ``y``), or -1.
+
+    Regula falsi between the bracket ends a and b when both are levels, else a secant step
+    p + (y* - y) / ``slope`` (dy/dl); rounded and clamped strictly inside (a, b). -1 (bisect)
+    when ``slow`` >= SLOW_SECANT (proposals in a row that failed to halve the bracket) or no
+    step has the output's direction. Used by ``tracking._solve`` and ``closedloop._secant90``.
+    """
+    lo = st[LO]
+    hi = st[HI]
+    r = math.nan
+    if slow < SLOW_SECANT:
+        if lo >= 0 and hi < st[M_LEVELS]:
+            dy = sf[Y_HI] - sf[Y_LO]
+            if direction * dy > 0.0:
+                r = lo + (target - sf[Y_LO]) * (hi - lo) / dy
+        elif direction * slope > 0.0:
+            r = p + (target - y) / slope
+    if not math.isfinite(r):
+        return -1
+    if r < lo + 1.0:
+        r = lo + 1.0
+    if r > hi - 1.0:
+        r = hi - 1.0
+    return int(math.floor(r + 0.5))
