@@ -14,8 +14,6 @@ _spec.loader.exec_module(layout)
 #: finding anywhere else fails. Keyed by (check, path, function or '' for a module).
 KNOWN = {
     ("function", "hemkit/inverse/rate_limited.py", "invert_rate_limited"),  # sma
-    ("function", "hemkit/loops/sliding_mode.py", "simulate_closed_loop"),  # cl
-    ("function", "hemkit/loops/sliding_mode.py", "_run_python"),  # cl
     ("function", "hemkit/reproduce/ch3_sma.py", "fig_3_14_17"),  # sma
     ("function", "hemkit/reproduce/ch4.py", "figs_4_1_to_4_5"),  # repro
 }
