@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import _label_axes, subplots
+from .figures import _label_axes, _nonempty, subplots
 
 __all__ = [
     "plot_chatter_comparison",
@@ -24,12 +24,7 @@ _MU = 100.0  # strain in % (the unit of Chapters 3, 4 and 6)
 
 
 def _cases(cases):
-    cases = list(cases)
-    if not cases:
-        from ..exceptions import ParameterError
-
-        raise ParameterError("plot needs at least one (label, response) pair")
-    return cases
+    return _nonempty(cases, "(label, response) pair")
 
 
 def _panel_label(i):
@@ -85,12 +80,7 @@ def plot_field_strain_loops(curves):
     ParameterError
         If no curve is given.
     """
-    curves = list(curves)
-    if not curves:
-        from ..exceptions import ParameterError
-
-        raise ParameterError("plot needs at least one (label, field, strain) curve")
-    fig, panels = _panel_row(curves, 4)
+    fig, panels = _panel_row(_nonempty(curves, "(label, field, strain) curve"), 4)
     for j, ax, (label, e, eps) in panels:
         ax.plot(np.asarray(e) / 1e6, np.asarray(eps) * _MU, lw=0.8)
         _label_axes(ax, f"{_panel_label(j)} {label}", "field E [MV/m]", "material strain [%]", fontsize=9)

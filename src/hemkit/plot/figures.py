@@ -27,6 +27,16 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kw)
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
+def _nonempty(items, what: str) -> list:
+    """``list(items)``; a ParameterError ``plot needs at least one <what>`` if it is empty."""
+    items = list(items)
+    if not items:
+        from ..exceptions import ParameterError
+
+        raise ParameterError(f"plot needs at least one {what}")
+    return items
+
+
 def _label_axes(ax, title: str, xlabel: str, ylabel: str, **title_kw) -> None:
     """Title (``title_kw``: e.g. ``fontsize``), axis labels and the light grid of a panel."""
     ax.set_title(title, **title_kw)
