@@ -47,6 +47,15 @@ DEFAULT_DENSITY = 7500.0
 MAX_ELEMENTS = 4000
 
 
+def _copy_of(index: int, doc: str) -> property:
+    """A read-only property: a copy of ``self._matrices[index]`` (an ndarray), documented by ``doc``."""
+
+    def get(self) -> np.ndarray:
+        return self._matrices[index].copy()
+
+    return property(get, doc=doc)
+
+
 @dataclass(frozen=True)
 class DistributedRod:
     """Fixed-free PZT rod with a tip mass, spring and dashpot; linear finite elements.
@@ -195,30 +204,18 @@ class DistributedRod:
             out[self.active_node - 1] = 1.0 / self.active_length
         return m[free, free].copy(), c[free, free].copy(), k[free, free].copy(), b[free].copy(), out
 
-    @property
-    def mass_matrix(self) -> np.ndarray:
-        """M [kg], (N, N): consistent element masses rho A h/6 [[2, 1], [1, 2]] plus M_L at the tip."""
-        return self._matrices[0].copy()
-
-    @property
-    def damping_matrix(self) -> np.ndarray:
-        """C [N s/m], (N, N): (c_KV/E) times the rod's stiffness plus c_L at the tip."""
-        return self._matrices[1].copy()
-
-    @property
-    def stiffness_matrix(self) -> np.ndarray:
-        """K [N/m], (N, N): element stiffnesses E A/h [[1, -1], [-1, 1]] plus k_L at the tip."""
-        return self._matrices[2].copy()
-
-    @property
-    def load_vector(self) -> np.ndarray:
-        """B [N per unit strain], (N,): int_0^{L_p} E A N_i' dx (= E A at the node x = L_p)."""
-        return self._matrices[3].copy()
-
-    @property
-    def output_vector(self) -> np.ndarray:
-        """c, (N,): y = c . q (1/L at the tip node, or 1/L_p at the node x = L_p)."""
-        return self._matrices[4].copy()
+    # the five arrays of _matrices, each as a property returning a copy (the rod stays frozen)
+    mass_matrix = _copy_of(
+        0, "M [kg], (N, N): consistent element masses rho A h/6 [[2, 1], [1, 2]] plus M_L at the tip."
+    )
+    damping_matrix = _copy_of(1, "C [N s/m], (N, N): (c_KV/E) times the rod's stiffness plus c_L at the tip.")
+    stiffness_matrix = _copy_of(
+        2, "K [N/m], (N, N): element stiffnesses E A/h [[1, -1], [-1, 1]] plus k_L at the tip."
+    )
+    load_vector = _copy_of(
+        3, "B [N per unit strain], (N,): int_0^{L_p} E A N_i' dx (= E A at the node x = L_p)."
+    )
+    output_vector = _copy_of(4, "c, (N,): y = c . q (1/L at the tip node, or 1/L_p at the node x = L_p).")
 
     @cached_property
     def _modes(self):
