@@ -395,7 +395,44 @@ def _preset_dir():
 
 def list_presets() -> list[str]:
     """Names of the shipped presets."""
-    return sorted(p.name[:-5] for p in _preset_dir().iterdir() if p.name.endswith(".toml"))
+    return _shipped(_preset_dir())
+
+
+def _shipped(folder) -> list[str]:
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def read_toml(name_or_path: str | Path, folder, what: str = "preset") -> tuple[dict, str]:
+    """The TOML of a shipped ``folder/<name>.toml`` or of a file: ``(data, name)``.
+
+    ``name`` is the shipped name, or the file's stem. A file may start with a UTF-8 byte-order
+    mark. Every preset loader reads through here (:func:`load_preset`, the bender's).
+
+    Raises
+    ------
+    ParameterError
+        If there is no shipped ``what`` or file of that name (the message lists the shipped
+        ones), the file is not UTF-8, or it is malformed TOML.
+    """
+    name = str(name_or_path)
+    shipped = _shipped(folder)
+    if name in shipped:
+        text = (folder / f"{name}.toml").read_text(encoding="utf-8")
+    else:
+        path = Path(name)
+        if not path.is_file():
+            raise ParameterError(f"no {what} or file named {name!r}; shipped {what}s: {', '.join(shipped)}")
+        try:
+            text = path.read_bytes().decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            raise ParameterError(
+                f"{name_or_path}: not a UTF-8 TOML file ({exc.reason} at byte {exc.start})"
+            ) from None
+        name = path.stem
+    try:
+        return tomllib.loads(text), name
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{name_or_path}: malformed TOML: {exc}") from None
 
 
 def load_preset(name_or_path: str | Path) -> Preset:
@@ -418,26 +455,7 @@ def load_preset(name_or_path: str | Path) -> Preset:
     >>> p.kind, p.material.remanence_polarization
     ('ferro90', 0.1773)
     """
-    name = str(name_or_path)
-    if name in list_presets():
-        text = (_preset_dir() / f"{name}.toml").read_text(encoding="utf-8")
-    else:
-        path = Path(name)
-        if not path.is_file():
-            raise ParameterError(
-                f"no preset or file named {name!r}; shipped presets: {', '.join(list_presets())}"
-            )
-        try:
-            text = path.read_bytes().decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise ParameterError(
-                f"{name_or_path}: not a UTF-8 TOML file ({exc.reason} at byte {exc.start})"
-            ) from None
-        name = path.stem
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{name_or_path}: malformed TOML: {exc}") from None
+    data, name = read_toml(name_or_path, _preset_dir())
     return preset_from_dict(data, name=name)
 
 
