@@ -138,3 +138,25 @@ def test_timepts_name_the_first_pair_out_of_order():
     model = hk.Ferroelectric180(preset.material, preset.densities, hk.GridParams(4, 4))
     with pytest.raises(hk.ParameterError, match=r"timepts\[3\] = .*0\.2.* <= timepts\[2\] = .*0\.2"):
         model.simulate([0.0, 0.1, 0.2, 0.2, 0.3], [0.0, 1e5, 2e5, 3e5, 4e5])
+
+
+def test_read_toml_takes_a_shipped_name_or_a_path_and_names_the_shipped_ones(tmp_path):
+    from hemkit.params import read_toml
+
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    (shipped / "b.toml").write_text("x = 2\n", encoding="utf-8")
+    (shipped / "a.toml").write_text("x = 1\n", encoding="utf-8")
+    (shipped / "notes.txt").write_text("not a preset", encoding="utf-8")
+    assert read_toml("a", shipped, "thing") == ({"x": 1}, "a")
+    own = tmp_path / "mine.toml"
+    own.write_bytes(b"\xef\xbb\xbfx = 3\n")  # a byte-order mark is accepted
+    assert read_toml(own, shipped, "thing") == ({"x": 3}, "mine")
+    with pytest.raises(hk.ParameterError, match=r"^no thing or file named 'c'; shipped things: a, b$"):
+        read_toml("c", shipped, "thing")
+    own.write_bytes(b"x = \xff\n")
+    with pytest.raises(hk.ParameterError, match="mine.toml: not a UTF-8 TOML file"):
+        read_toml(own, shipped, "thing")
+    own.write_text("x = \n", encoding="utf-8")
+    with pytest.raises(hk.ParameterError, match="mine.toml: malformed TOML"):
+        read_toml(own, shipped, "thing")
