@@ -9,6 +9,14 @@ from ..exceptions import ParameterError
 from .options import GRID_HELP, METHODS, RATES, add_charge_args, charge_scales, command, parse_skip
 from .runtime import progress_bar, say, spinner, writes_folder
 
+#: ``hemkit calibrate``: the one-line help (``hemkit --help``) and the description of its --help
+HELP = "fit model parameters to measured records (least squares, optional DRAM posterior)"
+DESCRIPTION = (
+    "Fit material/density parameters (and nuisance terms) of PRESET to one or more "
+    "measured records (CSV with a header, or .mat). Writes fitted.toml, report.md, figures and "
+    "(--bayes) samples.npz."
+)
+
 
 def _default_outputs(path, measures) -> tuple[str, ...]:
     """The measured columns when --outputs is not given.
@@ -318,13 +326,7 @@ def _time_one_simulation(res) -> float:
 
 
 def _parser_calibrate(sub) -> None:
-    with command(
-        sub, "calibrate", _calibrate,
-        help="fit model parameters to measured records (least squares, optional DRAM posterior)",
-        description="Fit material/density parameters (and nuisance terms) of PRESET to one or more "
-        "measured records (CSV with a header, or .mat). Writes fitted.toml, report.md, figures and "
-        "(--bayes) samples.npz.",
-    ) as cal:
+    with command(sub, "calibrate", _calibrate, help=HELP, description=DESCRIPTION) as cal:
         cal.add_argument("data", nargs="+", help="CSV or .mat record(s), fitted jointly")
         cal.add_argument("--model", "--preset", dest="model", required=True,
                          help="start model: a preset name or TOML file (--preset is an alias)")  # fmt: skip

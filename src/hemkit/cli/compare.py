@@ -9,6 +9,13 @@ from ..exceptions import ParameterError
 from .options import add_charge_args, charge_scales, command, parse_skip
 from .runtime import say, writes_folder
 
+#: ``hemkit compare``: the one-line help (``hemkit --help``) and the description of its --help
+HELP = "fit HEM, PI, GPI, Preisach (and on DATA Bouc-Wen) to the same records; write a report"
+DESCRIPTION = (
+    "Without DATA: the synthetic worlds study. With DATA: every model fitted to the "
+    "first record and scored on all of them (the others and --held-out files are held out)."
+)
+
 
 def _compare_data(args, out: Path) -> int:
     """``hemkit compare DATA...``: the five models on the user's records (first trains)."""
@@ -75,16 +82,9 @@ def _compare(args, out: Path) -> int:
 
 
 def _parser_compare(sub) -> None:
-    with command(
-        sub, "compare", _compare,
-        help="fit HEM, PI, GPI, Preisach (and on DATA Bouc-Wen) to the same records; write a report",
-        description="Without DATA: the synthetic worlds study. With DATA: every model fitted to the "
-        "first record and scored on all of them (the others and --held-out files are held out).",
-    ) as cmp_:
+    with command(sub, "compare", _compare, help=HELP, description=DESCRIPTION) as cmp_:
         cmp_.add_argument("data", nargs="*", help="measured CSV/.mat records (the first one trains)")
-        cmp_.add_argument(
-            "--held-out", action="append", help="record scored only (repeatable)"
-        )
+        cmp_.add_argument("--held-out", action="append", help="record scored only (repeatable)")
         cmp_.add_argument("--model", default="pzt_180deg_smith2005", help="HEM start preset (DATA mode)")
         cmp_.add_argument("--grid", type=int, default=32, help="HEM grid N x N (DATA mode, default 32)")
         cmp_.add_argument("--inputs", default="u", help="input column (default u)")

@@ -10,6 +10,15 @@ from ..exceptions import ParameterError
 from .options import GRID_HELP, command
 from .runtime import progress_bar, savefig, say, spinner, writes_folder
 
+#: ``hemkit control`` and ``hemkit optimize``: one-line helps (``hemkit --help``) and description
+CONTROL_HELP = "closed-loop sliding mode control of the PZT rod from a TOML spec; write CSV"
+CONTROL_DESCRIPTION = (
+    "Run the sampled-data closed loop (seed Ch. 4) described by a TOML spec with "
+    "[plant], [inverse], [controller], [loop], [reference] sections (docs/control.md); without a "
+    "spec, the seed's sec. 4.4 case 1. Writes control.csv (and .mat, PNG)."
+)
+OPTIMIZE_HELP = "solve an optimal tracking problem (seed ch. 6) from a TOML spec"
+
 
 def _check_text(path) -> None:
     """Refuse a spec that is not UTF-8 text, naming the file (TOML is UTF-8)."""
@@ -127,13 +136,7 @@ def _optimize(args, out: Path) -> int:
 
 
 def _parser_control(sub) -> None:
-    with command(
-        sub, "control", _control,
-        help="closed-loop sliding mode control of the PZT rod from a TOML spec; write CSV",
-        description="Run the sampled-data closed loop (seed Ch. 4) described by a TOML spec with "
-        "[plant], [inverse], [controller], [loop], [reference] sections (docs/control.md); without a "
-        "spec, the seed's sec. 4.4 case 1. Writes control.csv (and .mat, PNG).",
-    ) as ctl:
+    with command(sub, "control", _control, help=CONTROL_HELP, description=CONTROL_DESCRIPTION) as ctl:
         ctl.add_argument("spec", nargs="?", help="TOML controller/loop specification")
         ctl.add_argument("--reference", help="reference CSV with columns t,y (overrides [reference])")
         ctl.add_argument("--grid", type=int, default=None, help=GRID_HELP)
@@ -146,8 +149,7 @@ def _parser_control(sub) -> None:
 
 
 def _parser_optimize(sub) -> None:
-    help_ = "solve an optimal tracking problem (seed ch. 6) from a TOML spec"
-    with command(sub, "optimize", _optimize, help=help_) as opt:
+    with command(sub, "optimize", _optimize, help=OPTIMIZE_HELP) as opt:
         opt.add_argument("spec", help="TOML problem spec (docs/optimal-control.md)")
         opt.add_argument("--out", default="hemkit-optimize", help="output directory")
         opt.add_argument("--serial", action="store_true", help="no thread pool for the collocation runs")

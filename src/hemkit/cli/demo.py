@@ -22,6 +22,8 @@ from .runtime import Outputs, checkpoint, savefig, say
 DEMO_OUT = "hemkit-demo"
 DEMO_NAMES = ("demo.csv", "demo_loop.png", "demo_timeseries.png")
 DEMO_MARKER = ".hemkit-demo.json"
+#: ``hemkit demo``: the one-line help (``hemkit --help``)
+DEMO_HELP = "simulate the default PZT 180-degree model; write CSV and PNG"
 
 
 def _sha256(path) -> str:
@@ -129,8 +131,7 @@ def _demo(args) -> int:
 
 
 def _parser_demo(sub) -> None:
-    help_ = "simulate the default PZT 180-degree model; write CSV and PNG"
-    with command(sub, "demo", _demo, help=help_) as d:
+    with command(sub, "demo", _demo, help=DEMO_HELP) as d:
         d.add_argument(
             "--out",
             default=DEMO_OUT,

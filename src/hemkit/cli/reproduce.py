@@ -9,6 +9,14 @@ from pathlib import Path
 from .options import command
 from .runtime import Outputs, checkpoint, progress_bar, say, stage_folder
 
+#: ``hemkit reproduce``: the one-line help (``hemkit --help``) and the description of its --help
+HELP = "regenerate the seed's figures and tables (Chapters 2-6) with report.md"
+DESCRIPTION = (
+    "Regenerate the seed's figures and tables with report.md. The files "
+    "appear only when every item finished; a folder already holding report.md or a "
+    "file the chapter writes (e.g. fig5_*) is refused before computing unless --overwrite."
+)
+
 #: the chapter keys of hemkit.reproduce.CHAPTERS (a constant, so that building the parser does
 #: not import every chapter; tests/test_cli.py checks they agree)
 CHAPTER_NAMES = ("ch2", "ch3", "ch4", "ch5", "ch6", "ch7")
@@ -42,13 +50,7 @@ def _reproduce(args) -> int:
 
 
 def _parser_reproduce(sub) -> None:
-    with command(
-        sub, "reproduce", _reproduce,
-        help="regenerate the seed's figures and tables (Chapters 2-6) with report.md",
-        description="Regenerate the seed's figures and tables with report.md. The files "
-        "appear only when every item finished; a folder already holding report.md or a "
-        "file the chapter writes (e.g. fig5_*) is refused before computing unless --overwrite.",
-    ) as rep:
+    with command(sub, "reproduce", _reproduce, help=HELP, description=DESCRIPTION) as rep:
         rep.add_argument("chapter", choices=(*CHAPTER_NAMES, "all"))
         rep.add_argument("--out", default="hemkit-reproduce", help="output directory")
         rep.add_argument("--fast", action="store_true", help="small grids and short signals (seconds)")

@@ -27,6 +27,19 @@ from .prepare import (
 )
 from .runtime import checkpoint, chunks, savefig, say, warn
 
+#: ``hemkit simulate`` and ``hemkit invert``: one-line helps (``hemkit --help``) and descriptions
+SIMULATE_HELP = "run a model on an input signal; write CSV (and .mat, PNG)"
+SIMULATE_DESCRIPTION = "Run a model on --input FILE or a built-in --signal. " + OUT_POLICY
+INVERT_HELP = "inverse compensator on a target signal; write CSV with flags"
+INVERT_DESCRIPTION = (
+    "Find the inputs that make the model track a target. The target is --target "
+    "(CSV t,y; or a simulate.csv, whose output column is read), or the forward output of --input / "
+    "--signal (not both). Writes invert.csv with the inputs, achieved outputs, forward calls and "
+    "the infeasible/nonmonotone/exact flags. The time step is --dt, or the file's step. "
+    "The default 90-degree signal is a sine in [0, 2] MV/m (the strain inverse searches E >= 0). "
+    + OUT_POLICY
+)
+
 
 # ---------------------------------------------------------------------------- simulate
 def _stage_csv_mat(args, staged, resp, stem: str, /, **arrays) -> None:
@@ -63,12 +76,9 @@ def _simulate(args) -> int:
 
 
 def _parser_simulate(sub) -> None:
-    with command(
-        sub, "simulate", _simulate,
-        help="run a model on an input signal; write CSV (and .mat, PNG)",
-        description="Run a model on --input FILE or a built-in --signal. " + OUT_POLICY,
-        run_flags=False,  # add_model_args adds them
-    ) as sim:
+    # run_flags=False: add_model_args adds them, before the command's own options
+    with command(sub, "simulate", _simulate, help=SIMULATE_HELP, description=SIMULATE_DESCRIPTION,
+                 run_flags=False) as sim:  # fmt: skip
         add_model_args(sim)
         sim.add_argument(
             "--table",
@@ -178,17 +188,9 @@ def _invert_chunked(invert, model, t, y, kw, quiet):
 
 
 def _parser_invert(sub) -> None:
-    with command(
-        sub, "invert", _invert,
-        help="inverse compensator on a target signal; write CSV with flags",
-        description="Find the inputs that make the model track a target. The target is --target "
-        "(CSV t,y; or a simulate.csv, whose output column is read), or the forward output of --input / "
-        "--signal (not both). Writes invert.csv with the inputs, achieved outputs, forward calls and "
-        "the infeasible/nonmonotone/exact flags. The time step is --dt, or the file's step. "
-        "The default 90-degree signal is a sine in [0, 2] MV/m (the strain inverse searches E >= 0). "
-        + OUT_POLICY,
-        run_flags=False,  # add_model_args adds them
-    ) as inv:
+    # run_flags=False: add_model_args adds them, before the command's own options
+    with command(sub, "invert", _invert, help=INVERT_HELP, description=INVERT_DESCRIPTION,
+                 run_flags=False) as inv:  # fmt: skip
         add_model_args(inv)
         inv.add_argument(
             "--target", help="target CSV with columns t,y (else: the forward output of --signal)"
