@@ -22,11 +22,13 @@ import math
 import numpy as np
 
 from . import jit
-from .cells import FLUSH_EVERY, flush_array, quantize
+from .cells import FLUSH_EVERY, flush_array, quantize, specialize
 from .ferro90 import eval90_table, step90_table
 from .ferro180 import eval180_band, eval180_table, step180_band, step180_table, weighted_sum
 from .inverse import EXACT, INFEASIBLE, NONMONOTONE, _centre, _consider, _finish
 from .search import NEVAL, SF_SIZE, ST_SIZE, search_init, search_next
+from .tracking import TF_SIZE, TI_LEV0, TI_M, TI_SIZE
+from .tracking import _solve as _tracking_solve
 
 # ---- header layout (indices into buf)
 H_KIND = 0  # 0: 180-degree, 1: 90-degree
@@ -67,7 +69,17 @@ I_FLAGS = 50
 O_ST = 51  # search scratch: int64 state (ST_SIZE + 2 history slots), floats, 4 x 2 affine rows
 O_SF = 52
 O_AB = 53
+O_TI = 54  # tracking search settings: int64 (tracking.TI_*) and float64 (tracking.TF_*) segments
+O_TF = 55
+I_SEARCH = 56  # compensator search: SEARCH_BISECTION or SEARCH_TRACKING
+I_SLOPE = 57  # tracking: slope dy/dl remembered from the last step (NaN: none)
 HEADER = 64
+#: values of buf[I_SEARCH]
+SEARCH_BISECTION = 0
+SEARCH_TRACKING = 1
+#: sizes of the tracking settings segments
+N_TRACK_INT = TI_SIZE
+N_TRACK_FLOAT = TF_SIZE
 #: int64 slots of the search segment: the search state, then the warm-start history
 N_SEARCH_INT = ST_SIZE + 2
 N_SEARCH_FLOAT = SF_SIZE
@@ -196,6 +208,8 @@ def stream_invert(target, buf):
     if not (target - target == 0.0):
         buf[H_REJECTED] += 1.0
         return math.nan
+    if buf[I_SEARCH] == SEARCH_TRACKING:
+        return _stream_track(target, buf)
     o_st = int(buf[O_ST])
     ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
     st = ints[:ST_SIZE]
@@ -227,6 +241,14 @@ def stream_invert(target, buf):
         _consider(st, sf, ab, lev, a_c, b_c, target, direction, exact, tol, big, u_min, step, inv_step,
                   n_full, rounding)  # fmt: skip
     lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, inv_step, n_full, rounding)
+    _commit(buf, hist, lev0, lev, u, y, flags, st[NEVAL])
+    return u
+
+
+@jit(inline="always")
+def _commit(buf, hist, lev0, lev, u, y, flags, calls):
+    """Apply the accepted local level ``lev`` (input ``u``, inverted output ``y``) and record the step."""
+    row = int(buf[I_ROW])
     count = int(buf[H_COUNT]) + 1
     buf[H_COUNT] = count
     s1, s2 = _advance(buf, lev0 + lev, count)
@@ -234,10 +256,60 @@ def stream_invert(target, buf):
     if buf[H_KIND] != 0.0:
         buf[H_Y0 + 1 - row] = _output(buf, 1 - row, s1, s2, u)
     buf[H_LEVEL] = lev0 + lev
-    buf[I_CALLS] = st[NEVAL]
+    buf[I_CALLS] = calls
     buf[I_FLAGS] = flags
     hist[1] = hist[0]
     hist[0] = lev
+
+
+# ------------------------------------------------ one-step tracking (secant) search
+# The compensator's second search: ``tracking._solve`` (the one-step safeguarded secant of
+# ``hemkit.inverse.invert_tracking`` with rate penalty 0), compiled here with an ``affine``
+# that evaluates on the buffer. Its eleven state arguments a0..a10 are all the buffer (only
+# ``_buf_affine`` reads them) and kc/mc are unused placeholders (the output rows are in the
+# header).
+
+
+@jit(inline="always")
+def _buf_affine(k, big, kc, mc, quantized, u_min, step, a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10):
+    """(A, B) of the inverted output A + B u one step ahead at level ``big`` (read-only), on buffer a0."""
+    s1, s2 = _evaluate(a0, big)
+    b = H_OUT + 8 * int(a0[I_ROW])
+    return a0[b] + a0[b + 1] * s1 + a0[b + 2] * s2, a0[b + 4] + a0[b + 5] * s1 + a0[b + 6] * s2
+
+
+def _make_stream_solve():
+    from . import tracking
+
+    ns = dict(vars(tracking))
+    ns["affine"] = _buf_affine
+    deps = (_buf_affine, _evaluate, _tracking_solve)
+    return specialize(_tracking_solve, "stream_track_solve", ns, deps=deps)
+
+
+_stream_solve = _make_stream_solve()
+
+
+@jit
+def _stream_track(target, buf):
+    """:func:`stream_invert` with the one-step secant search (buf[I_SEARCH] == SEARCH_TRACKING)."""
+    o_st = int(buf[O_ST])
+    ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
+    st = ints[:ST_SIZE]
+    hist = ints[ST_SIZE:]
+    sf = _seg(buf, O_SF, N_SEARCH_FLOAT)
+    o_ab = int(buf[O_AB])
+    ab = buf[o_ab : o_ab + 8].reshape((4, 2))
+    o_ti = int(buf[O_TI])
+    ti = buf[o_ti : o_ti + N_TRACK_INT].view(np.int64)
+    tf = _seg(buf, O_TF, N_TRACK_FLOAT)
+    lev0 = ti[TI_LEV0]
+    centre = _centre(hist, ti[TI_M])
+    b = buf
+    lev, u, y, flags, slope, ne = _stream_solve(0, target, centre, buf[I_SLOPE], st, sf, ab, ti, tf, ab, ab,
+                                                b, b, b, b, b, b, b, b, b, b, b)  # fmt: skip
+    buf[I_SLOPE] = slope
+    _commit(buf, hist, lev0, lev, u, y, flags, ne)
     return u
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from .._kernels import inverse as _k
 from .._kernels import realtime as _kr
+from .._kernels import tracking as _kt
 from .._kernels.search import ceil_log2
 from .._validate import as_finite_array, as_real_scalar, check_choice, check_finite, check_int, check_timepts
 from ..exceptions import HemkitWarning, ParameterError
@@ -300,6 +301,31 @@ def _warn_flags(resp) -> None:
                       stacklevel=3)  # fmt: skip
 
 
+#: ``search`` options of :class:`InverseCompensator`
+SEARCHES = ("bisection", "tracking")
+
+
+def tracking_worst_case(m: int) -> int:
+    """Bound on the evaluations of one step of the one-step secant search over ``m`` levels.
+
+    The search (``_kernels/tracking._solve``) keeps the gap bracket (a, b) over the m + 1 gaps
+    and evaluates strictly inside it, so every evaluation narrows it by at least one gap: at
+    most m evaluations. Of any three evaluations after the first, one halves it (two secant
+    proposals in a row that do not halve it are followed by a bisection), and ceil(log2(m + 1))
+    + 1 halvings close any bracket: at most 3 (ceil(log2(m + 1)) + 1) + 1. The smaller bound is
+    returned. This is a guarantee, not a typical count (1.3-1.9 on the benchmark cases,
+    docs/tracking-inverse.md): for a budget set by the worst case keep the bisection.
+
+    Examples
+    --------
+    >>> tracking_worst_case(257)
+    31
+    >>> tracking_worst_case(5)
+    5
+    """
+    return int(min(m, 3 * (ceil_log2(m + 1) + 1) + 1))
+
+
 class InverseCompensator:
     """Streaming inverse: ``u = comp.step(y_desired)`` per control step, fixed worst-case cost.
 
@@ -307,10 +333,20 @@ class InverseCompensator:
     at every call. ``comp.last`` holds the achieved output, forward calls and flags of the last
     call; ``snapshot()`` / ``restore()`` save and load the internal state.
 
+    ``search='tracking'`` (table-driven ferroelectric models) replaces the bisection by the
+    one-step safeguarded secant search of :func:`hemkit.inverse.invert_tracking` (rate penalty
+    0): it starts at the previous level and remembers the slope, so it needs fewer
+    evaluations on a smooth target (about 1.3-1.9 against 3.3-3.9 for the warm bisection,
+    docs/tracking-inverse.md) and picks the same level on a monotone output; its worst case is
+    larger (:func:`tracking_worst_case`, in ``worst_case_calls``). ``warm_start`` does not
+    apply to it. :meth:`restore` clears its slope memory.
+
     Raises
     ------
     ParameterError
-        If the model has no fixed ``dt`` or ``ytol`` is not a finite number >= 0.
+        If the model has no fixed ``dt``, ``ytol`` is not a finite number >= 0, ``search`` is
+        not 'bisection' or 'tracking', or ``search='tracking'`` is asked of a model without the
+        flat real-time buffer.
 
     Notes
     -----
@@ -341,7 +377,10 @@ class InverseCompensator:
         return super().__new__(cls)
 
     def __init__(self, model: HysteresisModel, *, initial_state=None, output=None, input_range=None,
-                 exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None):  # fmt: skip
+                 exact=True, ytol=0.0, warm_start=False, warm_half_width=2, stress=None,
+                 search="bisection"):  # fmt: skip
+        check_choice("search", search, SEARCHES)
+        self.search = search
         self._plan = _Plan(model, output, input_range, exact, ytol, warm_start, warm_half_width)
         self._plan.check_fixed(stress)
         if model.dt is None:
@@ -359,12 +398,17 @@ class InverseCompensator:
         self._buffer = None
         if not self._binding.quantized and self._fixed is None:
             self._buffer = _rt.realtime_buffer(model, self._state)
+        if search == "tracking" and self._buffer is None:
+            raise ParameterError("search='tracking' needs a table-driven ferroelectric model with outputs "
+                                 "affine in the input (the flat real-time buffer); use search='bisection'")
         if self._buffer is not None:
             self._setup_buffer()
             self._fn = _rt.compiled_entry(_kr.stream_invert)
             self.step = _fast_invert(self._fn, self._buffer)
         else:
             self.step = self._step_batch
+        if search == "tracking":
+            self.worst_case_calls = tracking_worst_case(self._plan.m)
 
     def _setup_buffer(self) -> None:
         b, plan = self._buffer, self._plan
@@ -376,6 +420,16 @@ class InverseCompensator:
         b[_kr.I_DIRECTION] = plan.direction
         b[_kr.I_TOL] = plan.tol
         b[_kr.I_ROW] = self.model.output_names.index(plan.output)
+        b[_kr.I_SEARCH] = _kr.SEARCH_TRACKING if self.search == "tracking" else _kr.SEARCH_BISECTION
+        o = int(b[_kr.O_TI])
+        ti = b[o : o + _kr.N_TRACK_INT].view(np.int64)
+        ti[[_kt.TI_N_LEVELS, _kt.TI_ROUNDING, _kt.TI_LEV0, _kt.TI_M, _kt.TI_EXACT]] = [
+            plan.levels.n_levels, plan.levels.rounding_code, plan.lev0, plan.m, plan.exact]  # fmt: skip
+        o = int(b[_kr.O_TF])
+        b[o + _kt.TF_U_MIN] = plan.levels.minimum
+        b[o + _kt.TF_STEP] = plan.levels.step
+        b[o + _kt.TF_DIRECTION] = plan.direction
+        b[o + _kt.TF_TOL] = plan.tol
         self._set_hist(self._hist)
 
     def _set_hist(self, hist) -> None:
@@ -451,6 +505,7 @@ class InverseCompensator:
         if self._buffer is not None:
             _rt.load_state(self._buffer, self._state.fractions)
             self._set_hist(self._hist)
+            self._buffer[_kr.I_SLOPE] = np.nan  # the secant search's slope memory starts afresh
             return
         self._binding = _bind(self._plan, self._state, self._dts, self._fixed)
 

@@ -66,7 +66,8 @@ def realtime_buffer(model: HysteresisModel, state: HemState):
     n_rows = tab.n_entries // nc
     sizes = {_kr.O_X: n, _kr.O_XM: n if planes == 6 else 0, _kr.O_W: n, _kr.O_PLANE0: planes * stride,
              _kr.O_OFFSETS: q.n_levels, _kr.O_LO: n_rows, _kr.O_HI: n_rows,
-             _kr.O_ST: _kr.N_SEARCH_INT, _kr.O_SF: _kr.N_SEARCH_FLOAT, _kr.O_AB: 8}  # fmt: skip
+             _kr.O_ST: _kr.N_SEARCH_INT, _kr.O_SF: _kr.N_SEARCH_FLOAT, _kr.O_AB: 8,
+             _kr.O_TI: _kr.N_TRACK_INT, _kr.O_TF: _kr.N_TRACK_FLOAT}  # fmt: skip
     starts = {}
     pos = _kr.HEADER
     for slot, size in sizes.items():
@@ -86,6 +87,7 @@ def realtime_buffer(model: HysteresisModel, state: HemState):
     buf[_kr.H_ROUND] = q.rounding_code
     buf[_kr.I_STEP] = q.step
     buf[_kr.H_BAND] = 1.0 if tab.uses_band else 0.0
+    buf[_kr.I_SLOPE] = math.nan
     for o in range(k.shape[0]):
         b = _kr.H_OUT + 8 * o
         buf[b : b + 1 + n_int] = k[o]
