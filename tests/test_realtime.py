@@ -232,3 +232,72 @@ def test_fast_paths_reject_bool_and_string_and_deepcopy_is_independent(cls):
     st = copy.deepcopy(s)
     st.step(-4e5)
     assert not np.array_equal(st.snapshot().fractions, s.snapshot().fractions)
+
+
+@pytest.mark.parametrize("band", ["off", "on"])
+def test_tracking_compensator_matches_the_bisection_with_fewer_evaluations(band):
+    """search='tracking' (the one-step secant of invert_tracking, streaming): on the monotone
+    180-degree output it picks the bisection's input bit for bit (oracle: the batch bisection
+    hk.invert, another search), with the same flags, its evaluation counts equal the batch
+    invert_tracking's, are within the bound and fewer than the cold bisection's; the state
+    after the run is the bisection compensator's, bit for bit."""
+    m = _m180(band)
+    n = 90
+    t = 1e-4 * np.arange(n)
+    target = 0.27 * np.sin(2 * np.pi * np.arange(n) / 40) + 0.02
+    target[60:70] = 5.0  # beyond reach: saturates (infeasible), then back
+    with pytest.warns(hk.HemkitWarning, match="infeasible"):
+        bis = hk.invert(m, t, target, initial_state="depoled")
+    with pytest.warns(hk.HemkitWarning, match="infeasible"):
+        trk = hk.inverse.invert_tracking(m, t, target, initial_state="depoled")
+    comp = hk.InverseCompensator(m, initial_state="depoled", search="tracking")
+    ref = hk.InverseCompensator(m, initial_state="depoled")
+    us, us_ref, calls, flags = [], [], [], []
+    for v in target[1:]:
+        us.append(comp.step(v))
+        us_ref.append(ref.step(v))
+        last = comp.last
+        calls.append(last["forward_calls"])
+        flags.append((last["exact"], last["infeasible"], last["nonmonotone"]))
+    # the streaming bisection: bit for bit on the dense step; through the band the output sum's
+    # order follows the inlining context (docs/realtime.md), observed <= 6.3e-16 relative
+    assert_allclose(us, us_ref, rtol=0 if band == "off" else 1e-14, atol=0)
+    assert_allclose(us, bis.inputs[1:], rtol=1e-13, atol=0)  # the batch one (band: running sum)
+    assert flags == list(zip(bis.exact[1:], bis.infeasible[1:], bis.nonmonotone[1:], strict=True))
+    assert_array_equal(calls, trk.forward_calls[1:])
+    assert max(calls) <= comp.worst_case_calls == 3 * (6 + 1) + 1  # M = 33: ceil(log2 34) = 6
+    assert np.mean(calls) < 0.6 * np.mean(bis.forward_calls[1:])
+    assert_array_equal(comp.snapshot()[0].fractions, ref.snapshot()[0].fractions)
+    # a restored compensator repeats the inputs (the slope memory only steers the search; the
+    # band's running sum is recomputed from the state on restore, hence rounding-level changes)
+    snap = comp.snapshot()
+    a = [comp.step(v) for v in target[5:15]]
+    comp.restore(snap)
+    assert_allclose([comp.step(v) for v in target[5:15]], a, rtol=1e-13, atol=0)
+
+
+def test_tracking_compensator_90_strain_from_numba_and_bad_search():
+    m = hk.Ferroelectric90.from_preset(grid=hk.GridParams(8, 8), dt=1e-4, table="shifted", input_set=Q33)
+    n = 60
+    t = 1e-4 * np.arange(n)
+    e = 0.9e6 * (1 - np.cos(2 * np.pi * np.arange(n) / 30))  # E >= 0
+    target = m.simulate(t, e, "depoled").strain
+    bis = hk.invert(m, t, target, initial_state="depoled", output="strain")
+    comp = hk.InverseCompensator(m, initial_state="depoled", output="strain", search="tracking")
+
+    @numba.njit
+    def user_loop(targets, buf, out):
+        for k in range(targets.shape[0]):
+            out[k] = stream_invert(targets[k], buf)
+
+    out = np.empty(n - 1)
+    user_loop(target[1:], comp.buffer, out)
+    assert_array_equal(out, bis.inputs[1:])
+    fwd = m.simulate(t, np.concatenate([[0.0], out]), "depoled").strain  # forward path meets the hits
+    assert_allclose(fwd[bis.exact], target[bis.exact], rtol=1e-12, atol=0)
+    with pytest.raises(hk.ParameterError, match="search"):
+        hk.InverseCompensator(m, output="strain", search="secant")
+    hemtool = hk.Ferroelectric90.from_preset(grid=hk.GridParams(8, 8), dt=1e-4, table="shifted",
+                                             input_set=Q33, strain="hemtool")  # fmt: skip
+    with pytest.raises(hk.ParameterError, match="tracking"):
+        hk.InverseCompensator(hemtool, output="strain", search="tracking")
