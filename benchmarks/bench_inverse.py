@@ -14,8 +14,13 @@
 4. The generated C library (``hemkit export-c``): ``step`` and ``invert_step`` timed by a C
    driver (gcc -O2 and -O3, -march=native -ffp-contract=off), next to hemkit's streaming paths and the
    C reference, all in this run.
+5. Issue 27 item 3 (>= 1 MHz inverse at 40x40): the compensator with the one-step secant search
+   (``search='tracking'``) against the warm bisection, from Python and from a numba loop, with
+   the cost of one read-only evaluation pass and one state-writing pass measured in the same
+   run (ns and cycles at the clock /proc/cpuinfo reports), the evaluations per step, and the
+   bound they set: (evaluations x eval pass + commit pass) against the 1000 ns of 1 MHz.
 
-Run: python benchmarks/bench_inverse.py [--rounds R] [--grids 80 40] [--sections 1 2 3 4]
+Run: python benchmarks/bench_inverse.py [--rounds R] [--grids 80 40] [--sections 1 2 3 4 5]
 """
 
 from __future__ import annotations
@@ -202,6 +207,114 @@ def compensator(rounds: int, grids) -> None:
     print("(C inv180: cold bisection, 8 read-only evaluations + 1 update per step)")
 
 
+def _clock_mhz() -> float | None:
+    """The core clock /proc/cpuinfo reports [MHz] (None where it is not available)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("cpu mhz"):
+                    return float(line.split(":")[1])
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def _pass_kernels():
+    """numba loops timing one read-only evaluation pass and one state-writing pass on a buffer."""
+    from hemkit._kernels import jit
+    from hemkit._kernels.realtime import _evaluate, stream_step
+
+    # hemkit's kernel options (NaN-safe fast math): ``_evaluate`` is inlined into the caller and
+    # takes its flags; without reassociation its reduction runs scalar (~2x slower)
+    @jit(cache=False)
+    def eval_passes(levels, buf):
+        acc = 0.0
+        for k in range(levels.shape[0]):
+            s1, s2 = _evaluate(buf, levels[k])
+            acc += s1 + s2
+        return acc
+
+    @jit(cache=False)
+    def step_passes(inputs, buf):
+        acc = 0.0
+        for k in range(inputs.shape[0]):
+            acc += stream_step(inputs[k], buf)
+        return acc
+
+    return eval_passes, step_passes
+
+
+def megahertz(rounds: int, grids) -> None:
+    """Section 5: tracking vs warm-bisection compensator, per-pass costs and the 1 MHz bound."""
+    import time
+
+    from hemkit._kernels.realtime import I_CALLS, stream_invert_run
+
+    eval_passes, step_passes = _pass_kernels()
+    mhz = _clock_mhz()
+    print("\n## 5. >= 1 MHz inverse (issue 27 item 3): one-step secant (search='tracking') vs warm "
+          f"bisection, M = 257 (median of {rounds} rounds; each value best of 15 runs of {short} steps)")
+    print(f"(clock as /proc/cpuinfo reports it: {mhz} MHz; AVX2 machine: 4 doubles per vector)" if mhz else
+          "(clock not available)")
+    print("| inverse | grid | search | evals/step | step() µs | steps/s | numba µs | steps/s | "
+          "eval pass ns | commit pass ns | bound ns | bound steps/s |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    steps = 4 * short
+    cases = _cases(grids, steps)
+    res = {}
+    for _ in range(rounds):
+        for name, n, m, ref, out in cases:
+            sine = 2e6 * np.sin(2 * np.pi * np.arange(short) / 1000)
+            lev = m.table.inputs.quantize(sine)[0]
+            u_fwd = m.table.inputs.levels[lev]
+            for search in ("bisection", "tracking"):
+                new = lambda m=m, out=out, search=search: hk.InverseCompensator(  # noqa: E731
+                    m, initial_state="poled", output=out, warm_start=True, search=search)
+                r = res.setdefault((name, n, search), {"py": [], "nb": [], "ev": [], "cm": [], "calls": []})
+                r["py"].append(_time_calls(new, ref[1:]) / short * 1e6)
+                fresh = lambda new=new: new().buffer  # noqa: E731
+                r["nb"].append(_time_fresh(stream_invert_run, ref[1 : short + 1], fresh, 15) / short * 1e6)
+                comp = new()
+                calls = []
+                for v in ref[1 : short + 1].tolist():
+                    comp.step(v)
+                    calls.append(comp.buffer[I_CALLS])
+                r["calls"].append(float(np.mean(calls)))
+                buf = new().buffer
+                eval_passes(lev[:2], buf)
+                step_passes(u_fwd[:2], buf)
+                best_e = best_s = float("inf")
+                for _ in range(15):
+                    t0 = time.perf_counter()
+                    eval_passes(lev, buf)
+                    best_e = min(best_e, time.perf_counter() - t0)
+                    t0 = time.perf_counter()
+                    step_passes(u_fwd, buf)
+                    best_s = min(best_s, time.perf_counter() - t0)
+                r["ev"].append(best_e / short * 1e9)
+                r["cm"].append(best_s / short * 1e9)
+    for (name, n, search), r in res.items():
+        v = {k: float(np.median(x)) for k, x in r.items()}
+        bound = v["calls"] * v["ev"] + v["cm"]
+        print(f"| {name} | {n}x{n} | {search} | {v['calls']:.2f} | {v['py']:.2f} | {1e6 / v['py']:,.0f} | "
+              f"{v['nb']:.2f} | {1e6 / v['nb']:,.0f} | {v['ev']:.0f} | {v['cm']:.0f} | {bound:.0f} | "
+              f"{1e9 / bound:,.0f} |")
+    if mhz:
+        for (name, n, search), r in res.items():
+            if search != "tracking":
+                continue
+            v = {k: float(np.median(x)) for k, x in r.items()}
+            cells = n * n
+            cyc_e = v["ev"] * mhz / 1e3
+            cyc_c = v["cm"] * mhz / 1e3
+            need = mhz / (v["calls"] + 1) / cells
+            print(f"- {name} {n}x{n}: eval pass {cyc_e:.0f} cycles ({cyc_e / cells:.2f}/cell), commit pass "
+                  f"{cyc_c:.0f} cycles ({cyc_c / cells:.2f}/cell); 1 MHz needs {v['calls']:.2f} x eval + "
+                  f"commit <= {mhz:.0f} cycles, i.e. <= {need:.2f} cycles/cell/pass")
+    print("(bound = evals/step x eval pass + commit pass, the kernel work of one compensator step "
+          "without the search logic and call; 'numba' = stream_invert in a compiled loop)")
+
+
 _DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -308,6 +421,8 @@ def main() -> None:
         compensator(args.rounds, [40, 80])
     if 4 in args.sections:
         generated_c(args.rounds, [40, 80])
+    if 5 in args.sections:
+        megahertz(args.rounds, [40])
 
 
 if __name__ == "__main__":
