@@ -13,8 +13,14 @@ Prints, for the machine it runs on:
 1c. (not in the default set) held and slowly varying inputs: the state-based skip
     (band='settle') against the band, the dense step and C (same run), with the fraction of
     cells it updates.
+1d. (not in the default set) proportionality of the band step: band and dense ns/step on sines
+    of several amplitudes (different active fractions), with the per-row cost that the
+    difference implies, (band - active x dense) / N_I, in ns and cycles.
+2b. (not in the default set) the per-call path taken apart on a 4x8 grid, where the step itself
+    costs ~0.1 µs: numba loop of stream_step, bare compiled entry point (float / tuple return),
+    TableStepper.step and InverseCompensator.step (tracking search), best of 30 runs.
 
-Run: python benchmarks/bench_tables.py [--quick] [--rounds R] [--sections 1 1b 1c 2 3 4]
+Run: python benchmarks/bench_tables.py [--quick] [--rounds R] [--sections 1 1b 1c 1d 2 2b 3 4]
 """
 
 from __future__ import annotations
@@ -190,6 +196,113 @@ def settle_table(quick: bool, rounds: int) -> None:
               f"{r['settle'] / r['band']:.2f}x |")
 
 
+def band_proportionality(quick: bool, rounds: int) -> None:
+    """Band vs dense step on sines of several amplitudes: time per step against the active fraction."""
+    mhz = _clock_mhz()
+    print("\n## 1d. Band step vs active fraction (180-degree, K = 257, sine of 1000 steps per period)")
+    print(f"(best of {5 * rounds} alternating runs; 'active' = mean table band of the levels visited; "
+          f"row cost = (band - active x dense) / N_I; clock {mhz} MHz from /proc/cpuinfo)")
+    print("| grid | amplitude MV/m | active | dense ns | band ns | band/dense | row cost ns | "
+          "row cost cycles |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for n in (40, 80):
+        m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
+        steps = (10_000 if n == 40 else 4_000) // (4 if quick else 1)
+        for amp in (0.5e6, 1.0e6, 1.5e6, 2.0e6):
+            _band_row(m, n, amp, steps, rounds, mhz)
+
+
+def _band_row(m, n, amp, steps, rounds, mhz) -> None:
+    from hemkit._kernels import ferro180 as k
+
+    tab = m.table
+    q = tab.inputs
+    c = tab.coefficients
+    u = amp * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
+    lev, sums = np.empty(u.size, dtype=np.int64), np.empty(u.size)
+    x0 = m.initial_state().fractions.reshape(-1).copy()
+    a = (u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets, c[0], c[1])
+    runs = {"dense": lambda x: k.evolve180_table(*a, x, m._w, lev, sums),
+            "band": lambda x: k.evolve180_band(*a, x, m._w, tab.band_lo, tab.band_hi, n, lev, sums)}
+    best = {}
+    for _ in range(5 * rounds):
+        for name, f in runs.items():
+            x = x0.copy()
+            best[name] = min(best.get(name, np.inf), best_of(lambda f=f, x=x: f(x), 1) / steps * 1e9)
+    act = float(tab.level_active[lev[1:]].mean())
+    row = (best["band"] - act * best["dense"]) / n
+    cyc = f"{row * mhz / 1e3:.1f}" if mhz else "n/a"
+    print(f"| {n}x{n} | {amp / 1e6:.1f} | {act:.2f} | {best['dense']:.0f} | {best['band']:.0f} | "
+          f"{best['band'] / best['dense']:.2f}x | {row:.1f} | {cyc} |")
+
+
+def _clock_mhz() -> float | None:
+    """The core clock /proc/cpuinfo reports [MHz] (None where it is not available)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("cpu mhz"):
+                    return float(line.split(":")[1])
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def call_path() -> None:
+    """The per-call cost taken apart on a tiny grid (the step itself ~0.1 µs)."""
+    print("\n## 2b. Per-call path on a 4x8 grid, ns per call (best of 30 runs of 2000 calls)")
+    print("| model | numba loop (step) | entry point, float | entry point, tuple | TableStepper.step | "
+          "overhead over numba loop | InverseCompensator.step (tracking) | its numba loop | overhead |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for cls in (hk.Ferroelectric180, hk.Ferroelectric90):
+        _call_path_row(cls)
+    print("(the Python loop itself costs ~30 ns per call; the entry point unboxes the buffer "
+          "array and boxes the result)")
+
+
+def _best_per_call(fn, reps=30) -> float:
+    import time
+
+    b = float("inf")
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        b = min(b, time.perf_counter() - t0)
+    return b / 2000 * 1e9
+
+
+def _call_path_row(cls) -> None:
+    from hemkit._kernels import realtime as kr
+    from hemkit.models.realtime import compiled_entry
+
+    m = cls.from_preset(grid=hk.GridParams(4, 8), dt=1e-4, table="shifted")
+    s = hk.TableStepper(m, "poled")
+    buf = s.buffer
+    vals = (1e5 * np.sin(np.arange(2000) / 50)).tolist()
+    arr = np.array(vals)
+    out = np.empty(2000)
+    e1 = compiled_entry(kr.stream_step)
+    e2 = compiled_entry(kr.stream_step2)
+    kr.stream_run(arr, buf, out)
+    loop = _best_per_call(lambda: kr.stream_run(arr, buf, out))
+    ent1 = _best_per_call(lambda: [e1(v, buf) for v in vals])
+    ent2 = _best_per_call(lambda: [e2(v, buf) for v in vals])
+    step = s.step
+    st = _best_per_call(lambda: [step(v) for v in vals])
+    if cls is hk.Ferroelectric180:
+        output, y = "polarization", out.copy()
+    else:
+        output, y = "strain", np.array([s.step(abs(v))[1] for v in vals])
+    comp = hk.InverseCompensator(m, initial_state="poled", output=output, search="tracking")
+    cbuf = comp.buffer
+    ys = y.tolist()
+    cstep = comp.step
+    inv = _best_per_call(lambda: [cstep(v) for v in ys])
+    inv_loop = _best_per_call(lambda: kr.stream_invert_run(y, cbuf, out))
+    print(f"| {cls.__name__} | {loop:.0f} | {ent1:.0f} | {ent2:.0f} | {st:.0f} | {st - loop:.0f} | "
+          f"{inv:.0f} | {inv_loop:.0f} | {inv - inv_loop:.0f} |")
+
+
 def streaming(quick: bool) -> None:
     from hemkit._kernels.realtime import stream_run  # a compiled loop calling stream_step
 
@@ -305,6 +418,7 @@ def main() -> None:
     sections = {"1": lambda: forward_table(args.quick, args.rounds),
                 "1b": lambda: band_table(args.quick, args.rounds),
                 "1c": lambda: settle_table(args.quick, args.rounds), "2": lambda: streaming(args.quick),
+                "1d": lambda: band_proportionality(args.quick, args.rounds), "2b": call_path,
                 "3": layouts, "4": lambda: table_2_3(args.quick)}  # fmt: skip
     for name in args.sections:
         sections[name]()

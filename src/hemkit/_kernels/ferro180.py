@@ -271,6 +271,10 @@ def band180_block(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc, store):
     """Sum w (g x + d - x) over the active cells of block ``offset``; with ``store`` also x <- g x + d.
 
     The one source of the band update; callers pass a literal ``store`` (folded after inlining).
+    Each row's sum starts from 0 and is added afterwards: carried through the rows, the running
+    sum put every row's vector reduction on one dependency chain (the band step at 40x40 ran
+    1.1-1.9x the dense step; per row: 0.85-1.1x in the scratch A/B of docs/performance-notes.md).
+    Empty rows (the table's identity rows) are skipped.
     """
     ni = x.shape[0] // nc
     r0 = offset // nc
@@ -278,8 +282,9 @@ def band180_block(offset, g_tab, d_tab, x, w, band_lo, band_hi, nc, store):
     for j in range(ni):
         lo = int(band_lo[r0 + j])
         hi = int(band_hi[r0 + j])
-        base = j * nc
-        delta = row_update(g_tab, d_tab, x, w, offset + base, base, lo, hi, store, delta)
+        if hi > lo:
+            base = j * nc
+            delta += row_update(g_tab, d_tab, x, w, offset + base, base, lo, hi, store, 0.0)
     return delta
 
 
