@@ -520,18 +520,5 @@ def _as_target(y) -> float:
 
 
 def _fast_invert(fn, buf):
-    """The per-call path as a closure (no attribute look-ups)."""
-
-    def step(y_desired):
-        if y_desired.__class__ is not float:  # a Python float passes with one compare
-            y_desired = _as_target(y_desired)
-        try:
-            u = fn(y_desired, buf)
-        except (TypeError, ValueError):
-            raise ParameterError(f"y_desired must be one real number, got {y_desired!r}") from None
-        if u != u:  # non-finite target: rejected by the kernel, state unchanged
-            raise ParameterError(f"y_desired must be finite, got {y_desired!r}")
-        return u
-
-    step.__doc__ = InverseCompensator.step.__doc__
-    return step
+    """The per-call path (``models.realtime.fast_call``): no attribute look-ups."""
+    return _rt.fast_call(fn, buf, _as_target, "y_desired", InverseCompensator.step.__doc__)

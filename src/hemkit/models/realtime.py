@@ -278,39 +278,35 @@ class TableStepper:
 
 
 def _fast_step(fn, buf, two: bool):
-    """The per-call path as a closure (no attribute look-ups; ~30 ns less than the method).
+    """TableStepper's per-call path (:func:`fast_call`).
 
     ``fn`` is the entry point of ``_kernels.realtime.stream_step2`` (a (y0, y1) tuple) when
-    ``two``, else of :data:`stream_step` (y0).
+    ``two``, else of :data:`stream_step` (y0); the closure is the same for both.
+    """
+    return fast_call(fn, buf, _as_float, "u", TableStepper.step.__doc__)
+
+
+def fast_call(fn, buf, convert, name: str, doc: str | None = None):
+    """The per-call path of a streaming object as a closure over its entry point and buffer.
+
+    ``fn(value, buf)`` is a compiled entry point (:func:`compiled_entry`); ``convert`` turns
+    anything but a Python float into one or raises ParameterError (a Python float passes with
+    one compare). A non-finite value is still handed to the kernel, which counts it in
+    buf[H_REJECTED] and leaves the state untouched, and then raises ParameterError naming
+    ``name``. Checking the input instead of the output (NaN) serves float and tuple results
+    alike, and no attribute is looked up per call (~30 ns less than a method).
     """
 
-    def step2(u):
-        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
-            u = _as_float(u)
-        try:
-            y = fn(u, buf)
-        except (TypeError, ValueError):
-            raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
-        if y[0] != y[0]:  # non-finite input: rejected by the kernel, state unchanged
-            raise ParameterError(f"u must be finite, got {u!r}")
-        return y
+    def call(value):
+        if value.__class__ is not float:
+            value = convert(value)
+        if value - value != 0.0:  # inf or NaN
+            fn(value, buf)
+            raise ParameterError(f"{name} must be finite, got {value!r}")
+        return fn(value, buf)
 
-    def step(u):
-        if u.__class__ is not float:  # a Python float passes with one compare; bool/str rejected
-            u = _as_float(u)
-        try:
-            y = fn(u, buf)
-        except (TypeError, ValueError):
-            raise ParameterError(f"u must be one real number (the input [V/m]), got {u!r}") from None
-        if y != y:  # non-finite input: rejected by the kernel, state unchanged
-            raise ParameterError(f"u must be finite, got {u!r}")
-        return y
-
-    if two:
-        step = step2
-
-    step.__doc__ = TableStepper.step.__doc__
-    return step
+    call.__doc__ = doc
+    return call
 
 
 def _deepcopy_rebinding(obj, memo, make_step):
