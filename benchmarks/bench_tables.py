@@ -200,14 +200,14 @@ def band_proportionality(quick: bool, rounds: int) -> None:
     """Band vs dense step on sines of several amplitudes: time per step against the active fraction."""
     mhz = _clock_mhz()
     print("\n## 1d. Band step vs active fraction (180-degree, K = 257, sine of 1000 steps per period)")
-    print(f"(best of {5 * rounds} alternating runs; 'active' = mean table band of the levels visited; "
-          f"row cost = (band - active x dense) / N_I; clock {mhz} MHz from /proc/cpuinfo)")
+    print(f"(best of {10 * rounds} alternating runs of one period; 'active' = mean table band of the "
+          f"levels visited; row cost = (band - active x dense) / N_I; clock {mhz} MHz from /proc/cpuinfo)")
     print("| grid | amplitude MV/m | active | dense ns | band ns | band/dense | row cost ns | "
           "row cost cycles |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for n in (40, 80):
         m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table="shifted", input_set=Q)
-        steps = (10_000 if n == 40 else 4_000) // (4 if quick else 1)
+        steps = 1000  # one period; short runs, many repeats: the best is the least disturbed
         for amp in (0.5e6, 1.0e6, 1.5e6, 2.0e6):
             _band_row(m, n, amp, steps, rounds, mhz)
 
@@ -225,7 +225,7 @@ def _band_row(m, n, amp, steps, rounds, mhz) -> None:
     runs = {"dense": lambda x: k.evolve180_table(*a, x, m._w, lev, sums),
             "band": lambda x: k.evolve180_band(*a, x, m._w, tab.band_lo, tab.band_hi, n, lev, sums)}
     best = {}
-    for _ in range(5 * rounds):
+    for _ in range(10 * rounds):
         for name, f in runs.items():
             x = x0.copy()
             best[name] = min(best.get(name, np.inf), best_of(lambda f=f, x=x: f(x), 1) / steps * 1e9)
