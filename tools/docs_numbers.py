@@ -20,6 +20,19 @@ Usage (from the repository root; PYTHONPATH=src)::
     python tools/docs_numbers.py --check         # only compare the documents with the data file
     python tools/docs_numbers.py --list          # the numbers, their groups and where quoted
 
+Other engineers add their own groups without editing this file: every ``tools/numbers_*.py`` is
+imported after the groups here (in name order) and declares its groups, numbers and quotes with
+the same decorators::
+
+    from docs_numbers import group, number, quote
+
+    @group("sma_creep", slow=False, how="hemkit.reproduce.ch3_sma ... (what is run)")
+    def sma_creep() -> dict[str, float]:
+        return {"sma_creep_per_hold": ...}
+
+    number("sma_creep_per_hold", "sma_creep", "creep per hold [C/m^2]")
+    quote("docs/sma-model.md", "creeps {sma_creep_per_hold} C/m² per hold")
+
 After changing code that moves a number: rerun its group, then edit the documents until
 ``--check`` passes. README.md is edited by the coordinator: ``--check`` lists its stale quotes.
 Timing numbers (benchmarks) are not listed: they are machine-dependent and come from
@@ -81,9 +94,11 @@ class Group:
     slow: bool
     how: str
     numbers: list[Number] = field(default_factory=list)
+    data: Path = DATA  # the data file its values are kept in
 
 
 GROUPS: dict[str, Group] = {}
+_DATA_OF_NEW_GROUPS = [DATA]  # a plug-in's groups go to its own data file
 
 
 def group(name: str, *, slow: bool, how: str):
@@ -91,7 +106,9 @@ def group(name: str, *, slow: bool, how: str):
 
     def deco(func):
         """Register ``func``."""
-        GROUPS[name] = Group(name, func, slow, how)
+        if name in GROUPS:
+            raise RuntimeError(f"group {name!r} is declared twice")
+        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1])
         return func
 
     return deco
@@ -647,6 +664,49 @@ QUOTES: list[Quote] = [
 ]
 
 
+
+def quote(file: str, template: str) -> Quote:
+    """Declare a quote (for plug-ins; same as appending ``Quote(file, template)`` to QUOTES)."""
+    q = Quote(file, template)
+    QUOTES.append(q)
+    return q
+
+
+# ---------------------------------------------------------------------------- plug-ins
+#: plug-in modules: every ``tools/numbers_*.py``, imported in name order. Each declares its own
+#: groups, numbers and quotes with this module's ``group``/``number``/``quote`` (import them with
+#: ``from docs_numbers import group, number, quote``) and may also list quotes in a module-level
+#: ``QUOTES``. Its values are kept in its own data file, ``docs/_numbers_<name>.json`` for
+#: ``tools/numbers_<name>.py`` (no merge conflicts between owners). Two plug-ins must not define
+#: the same group or key.
+PLUGINS: list[str] = []
+
+
+def _load_plugins(folder: Path = ROOT / "tools") -> None:
+    """Import every ``numbers_*.py`` in ``folder`` (a duplicate group or number raises)."""
+    import importlib.util
+
+    sys.modules.setdefault("docs_numbers", sys.modules[__name__])  # also when run as a script
+    for path in sorted(folder.glob("numbers_*.py")):
+        spec = importlib.util.spec_from_file_location(f"docs_numbers_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = mod
+        _DATA_OF_NEW_GROUPS.append(folder.parent / "docs" / f"_{path.stem}.json")
+        try:
+            spec.loader.exec_module(mod)
+        finally:
+            _DATA_OF_NEW_GROUPS.pop()
+        QUOTES.extend(q for q in getattr(mod, "QUOTES", []) if q not in QUOTES)
+        keys = [n.key for g in GROUPS.values() for n in g.numbers]
+        if len(set(keys)) != len(keys):
+            dup = sorted({k for k in keys if keys.count(k) > 1})
+            raise RuntimeError(f"{path.name} declares numbers that already exist: {dup}")
+        PLUGINS.append(path.name)
+
+
+_load_plugins()
+NUMBERS = {n.key: n for g in GROUPS.values() for n in g.numbers}
+
 # a group may compute more than the documents quote (e.g. every super-twisting ratio); only
 # the quoted numbers are kept and checked
 _QUOTED = {k for q in QUOTES for k in q.regex()[1]}
@@ -685,9 +745,18 @@ def check_quote(q: Quote, values: dict[str, float], root: Path = ROOT) -> list[s
     return problems
 
 
-def load_data(path: Path = DATA) -> dict:
-    """The data file as a dict."""
-    return json.loads(path.read_text(encoding="utf-8"))
+def data_files() -> list[Path]:
+    """The data files: ``docs/_numbers.json`` and one per plug-in with groups."""
+    return sorted({DATA} | {g.data for g in GROUPS.values()})
+
+
+def load_data(paths=None) -> dict:
+    """The data files (default: all of them) merged into one dict."""
+    numbers = {}
+    for path in [paths] if isinstance(paths, Path) else (paths or data_files()):
+        if path.exists():
+            numbers.update(json.loads(path.read_text(encoding="utf-8"))["numbers"])
+    return {"numbers": numbers}
 
 
 def values_of(data: dict) -> dict[str, float]:
@@ -707,33 +776,37 @@ def compute(names) -> dict[str, float]:
     return out
 
 
-def write_data(values: dict[str, float], path: Path = DATA) -> None:
-    """Write ``values`` (and the old values of groups not rerun) to the data file."""
-    old = load_data(path)["numbers"] if path.exists() else {}
-    numbers = {}
-    for key, n in NUMBERS.items():
-        if key in values:
-            v = values[key]
-        elif key in old:
-            v = old[key]["value"]
-        else:
-            continue
-        g = GROUPS[n.group]
-        numbers[key] = {
-            "value": v,
-            "what": n.how,
-            "group": n.group,
-            "computed_by": g.how,
-            "cost": "slow" if g.slow else "cheap",
-            "rtol": n.rtol,
-            "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+def write_data(values: dict[str, float]) -> None:
+    """Write ``values`` (and the old values of groups not rerun) to the data files."""
+    for path in data_files():
+        old = load_data(path)["numbers"]
+        numbers = {}
+        for key, n in NUMBERS.items():
+            g = GROUPS[n.group]
+            if g.data != path:
+                continue
+            if key in values:
+                v = values[key]
+            elif key in old:
+                v = old[key]["value"]
+            else:
+                continue
+            numbers[key] = {
+                "value": v,
+                "what": n.how,
+                "group": n.group,
+                "computed_by": g.how,
+                "cost": "slow" if g.slow else "cheap",
+                "rtol": n.rtol,
+                "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+            }
+        data = {
+            "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
+            "check": "tests/test_docs_numbers.py: printed == value to the printed precision (+ rtol)",
+            "numbers": numbers,
         }
-    data = {
-        "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
-        "check": "tests/test_docs_numbers.py: printed == value to the printed precision (+ rtol)",
-        "numbers": numbers,
-    }
-    path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        if numbers or path.exists():
+            path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
 def main(argv=None) -> int:
