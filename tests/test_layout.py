@@ -83,11 +83,11 @@ def test_checker_finds_model_kind_comparisons_outside_models(tmp_path):
 
 def test_rooms_import_only_what_the_house_rules_allow():
     """Models ask nothing of plants, loops, controllers, the inverse or calibration; plants no
-    controller or loop; plot only matplotlib (and exceptions); kernels nothing of hemkit."""
+    controller or loop; plot only matplotlib (and exceptions, _lazy); kernels nothing of hemkit."""
     deps = layout.rooms(ROOT / "src")
     assert not deps["models"] & {"plants", "loops", "controllers", "inverse", "calibrate", "cli"}
     assert not deps["plants"] & {"controllers", "loops", "cli"}
-    assert deps["plot"] <= {"exceptions"}
+    assert deps["plot"] <= {"exceptions", "_lazy"}  # _lazy: the lazy namespace every room may use
     assert deps["_kernels"] == set()
     assert "cli" not in set().union(*(d for r, d in deps.items() if r not in ("cli", "__main__")))
 
