@@ -5,12 +5,20 @@ control (and the inverse, on its own model with step 1 ms) every 10 steps, slidi
 (4.13), implicit coupling solved by fixed-point iteration. Target: < 0.1 s after compilation.
 
 Rows: compiled implicit (fixed point) and explicit, each with the inverse's warm start off (cold
-bisection), 'window' (c - 1, c + 1 first) and 'centre' (the default: c, then its neighbour), the
-open-loop inverse on the same steps (invert every 10 steps, hold, step the plant: no controller,
-no iteration), the plant forward alone (the open-loop simulate the 1.5x target refers to), and
-the Python loop (any controller) on a shorter run. Grid passes = plant steps + read-only table
-evaluations (memoised levels not counted) + one inverse commit per update; the work model is
-grid passes x the C reference's ``fwd90_shift`` ns/step measured in the same run.
+bisection), 'window' (c - 1, c + 1 first), 'centre' (c, then its neighbour, then bisection) and
+'secant' (the default: c, then secant steps with the remembered slope), the open-loop inverse on
+the same steps (invert every 10 steps, hold, step the plant: no controller, no iteration), the
+plant forward alone (the open-loop simulate the 1.5x target refers to), and the Python loop (any
+controller) on a shorter run. Grid passes = plant steps + read-only table evaluations (memoised
+levels not counted) + one inverse commit per update; the work model is grid passes x the C
+reference's ``fwd90_shift`` ns/step measured in the same run. The runs are timed interleaved
+(one of each per round, min over the rounds), so a load change hits all rows alike.
+
+Cost model (printed last): a least-squares fit over the eight closed-loop rows of
+time = T0 + c_eval x (read-only evaluations) gives the marginal cost of an update's evaluation
+and, with T0 - (forward time), the fixed cost of an update (commit, controller, the cache misses
+of switching between the plant's and the inverse's tables); from them, the evaluations per update
+that the 1.5x target allows.
 
 Run: python benchmarks/bench_control.py [--grid 80] [--repeats 5]
 """
@@ -49,15 +57,16 @@ def main() -> None:
     def ctrl():
         return hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
 
-    def closed(coupling="implicit", engine="auto", steps=t.size, warm="centre"):
+    def closed(coupling="implicit", engine="auto", steps=t.size, warm="secant"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", hk.HemkitWarning)
             return simulate_closed_loop(plant, rod, ctrl(), t[:steps], yd[:steps],
                                         reference_derivative=dyd[:steps], inverse_model=inv,
                                         coupling=coupling, engine=engine, warm_start=warm)  # fmt: skip
 
-    runs = {(c, w): closed(c, warm=w) for c in ("implicit", "explicit") for w in ("off", "window", "centre")}
-    r_imp = runs["implicit", "centre"]
+    warms = ("off", "window", "centre", "secant")
+    runs = {(c, w): closed(c, warm=w) for c in ("implicit", "explicit") for w in warms}
+    r_imp = runs["implicit", "secant"]
     for (c, w), r in runs.items():  # every warm start finds the cold search's levels
         same = all(np.array_equal(getattr(r, a), getattr(runs[c, "off"], a), equal_nan=True)
                    for a in ("outputs", "field", "control", "iterations", "flags"))  # fmt: skip
@@ -69,7 +78,7 @@ def main() -> None:
     n_upd = int(r_imp.update.sum())
     ol_passes = {}
 
-    def open_loop(warm=_k.WARM_CENTRE):
+    def open_loop(warm=_k.WARM_SECANT):
         xp = plant.initial_state("poled").fractions
         xi = inv.initial_state("poled").fractions
         plant_t = (pp.offsets, pp.coefficients, xp[0].reshape(-1), xp[1].reshape(-1), pp.weights, pp.kc,
@@ -80,16 +89,23 @@ def main() -> None:
 
     open_loop()
     field = np.ascontiguousarray(r_imp.field)
-    rep = args.repeats
+    ol_name = "open-loop inverse, same steps, warm start 'secant'"
+    fwd_name = "plant forward only (open-loop simulate, 5000 steps)"
+    jobs = {f"closed loop, {c}, warm start {w!r}": (lambda c=c, w=w: closed(c, warm=w))
+            for c in ("implicit", "explicit") for w in warms}  # fmt: skip
+    jobs[ol_name] = open_loop
+    jobs[fwd_name] = lambda: plant.simulate(t, field, "poled")
+    best = dict.fromkeys(jobs, float("inf"))
+    for _ in range(args.repeats):  # interleaved rounds: min per row
+        for name, fn in jobs.items():
+            best[name] = min(best[name], best_of(fn, 1))
     timings = {}
-    for c in ("implicit", "explicit"):
-        for w in ("off", "window", "centre"):
-            sec = best_of(lambda c=c, w=w: closed(c, warm=w), rep)
-            timings[f"closed loop, {c}, warm start {w!r}"] = (sec, runs[c, w])
-    ol_name = "open-loop inverse, same steps, warm start 'centre'"
-    timings[ol_name] = (best_of(open_loop, rep), None)
-    t_fwd = best_of(lambda: plant.simulate(t, field, "poled"), rep)
-    timings["plant forward only (open-loop simulate, 5000 steps)"] = (t_fwd, None)
+    for c, w in runs:
+        name = f"closed loop, {c}, warm start {w!r}"
+        timings[name] = (best[name], runs[c, w])
+    timings[ol_name] = (best[ol_name], None)
+    t_fwd = best[fwd_name]
+    timings[fwd_name] = (t_fwd, None)
     n_py = 500
     t_py = best_of(lambda: closed(engine="python", steps=n_py), 1)
     ref = c_reference([(n, n)], ["fwd90_shift"], seconds=0.3, repeats=3)
@@ -107,14 +123,14 @@ def main() -> None:
             its = f"{r.iteration_stats()['mean']:.2f}"
             passes, per = t.size - 1 + ev + n_upd, f"{ev / n_upd:.2f}"
         elif name.startswith("open"):
-            ev = int(ol_passes[_k.WARM_CENTRE])
+            ev = int(ol_passes[_k.WARM_SECANT])
             passes, per, its = t.size - 1 + ev + n_upd, f"{ev / n_upd:.2f}", "-"
         else:
             passes, per, its = t.size - 1, "-", "-"
         model = passes * c_ns * 1e-6 if c_ns else float("nan")
         print(f"| {name} | {sec * 1e3:.1f} | {passes} | {per} | {its} | {model:.1f} | "
               f"{sec * 1e3 / model:.2f} | {sec / t_fwd:.2f} |")  # fmt: skip
-    target = timings["closed loop, implicit, warm start 'centre'"][0]
+    target = timings["closed loop, implicit, warm start 'secant'"][0]
     per_step = t_py / target * t.size / n_py
     print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | | | "
           f"{per_step:.0f}x the compiled loop per step |")  # fmt: skip
@@ -128,6 +144,22 @@ def main() -> None:
           f"{target / timings[ol_name][0]:.2f}x the open-loop inverse on the same steps")  # fmt: skip
     print(f"bound at equal cost per grid pass: (plant steps + evaluations + commits) / plant steps = "
           f"{bound:.3f}x ({ev / n_upd:.2f} evaluations + 1 commit per {t.size // n_upd} plant steps)")
+    _cost_model(timings, t_fwd, t.size - 1, n_upd)
+
+
+def _cost_model(timings, t_fwd, n_steps, n_upd):
+    """Fit time = T0 + c_eval x evaluations over the closed-loop rows; print what 1.5x allows."""
+    rows = [(sec, int(r.evaluations.sum()), name) for name, (sec, r) in timings.items() if r is not None]
+    for coupling in ("implicit", "explicit"):
+        sel = [(sec, ev) for sec, ev, name in rows if f", {coupling}," in name]
+        sec, ev = np.array(sel).T
+        c_eval, t0 = np.polyfit(ev, sec, 1)
+        fixed = (t0 - t_fwd) / n_upd
+        allowed = (0.5 * t_fwd - (t0 - t_fwd)) / (c_eval * n_upd)
+        print(f"cost model, {coupling}: forward pass {t_fwd / n_steps * 1e6:.1f} us; marginal evaluation "
+              f"{c_eval * 1e6:.1f} us ({c_eval * n_steps / t_fwd:.2f} forward passes); fixed cost per update "
+              f"{fixed * 1e6:.1f} us ({fixed * n_steps / t_fwd:.2f} forward passes); 1.5x allows "
+              f"{allowed:.2f} evaluations per update (secant: {ev[-1] / n_upd:.2f})")  # fmt: skip
 
 if __name__ == "__main__":
     main()

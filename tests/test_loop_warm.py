@@ -81,14 +81,63 @@ def test_fast_reference_changes_are_bit_identical():
 
 
 def test_cold_search_work_is_the_bisection_bound():
-    """Cold, explicit: one search (<= ceil(log2(m + 1)) passes) and one plant pass per update."""
+    """Cold, explicit: one search (<= ceil(log2(m + 1)) passes) and no plant pass per update (the
+    trial output only decides the implicit iteration; the plant step applies the one input)."""
     plant, inv, _ = models()
     m = KernelPlan(inv).m
     r = _run("layer", "off", coupling="explicit")
     ev = r.evaluations[r.update]
-    assert ev.max() <= ceil_log2(m + 1) + 1
-    assert ev.min() >= 2  # at least one level of the inverse and the plant's
+    assert ev.max() == ceil_log2(m + 1)  # a full bisection, with nothing added
+    assert ev.min() >= 1
     assert_array_equal(r.evaluations[~r.update], 0)
+    imp = _run("layer", "off")  # implicit: each iteration adds the plant's trial level
+    assert imp.evaluations[imp.update].max() > ceil_log2(m + 1)
+
+
+def test_flush_window_rule_against_brute_force():
+    """_flush_due(k, every, n): a periodic flush (after plant step j, j % FLUSH_EVERY == 0) falls in
+    j = k + 1 .. min(k + every, n - 1) -- enumerated over every small case, both answers seen."""
+    from hemkit._kernels.cells import FLUSH_EVERY
+
+    seen = set()
+    for n in (2, 15, 17, 40):
+        for every in (1, 3, 10, 16, 17, 40):
+            for k in range(0, n - 1, every):
+                want = any(j % FLUSH_EVERY == 0 for j in range(k + 1, min(k + every, n - 1) + 1))
+                assert _k._flush_due(k, every, n) == want, (k, every, n)
+                seen.add(want)
+    assert seen == {True, False}
+
+
+@pytest.mark.parametrize("coupling", ["implicit", "explicit"])
+def test_deferred_commits_leave_the_inverse_state_of_eager_commits(coupling):
+    """The loop commits an explicit update's level right after its search and an implicit one's at
+    the next update, flushing with the commit when a periodic flush falls before the next read.
+    Oracle: the eager schedule replayed with the kernels -- commit every accepted level at its update,
+    flush every FLUSH_EVERY plant steps and at the end -- gives the same state, bit for bit."""
+    from hemkit._kernels.cells import FLUSH_EVERY, flush_array
+    from hemkit._kernels.inverse import commit90
+
+    plant, inv, _ = models()
+    ip = KernelPlan(inv)
+    r = _run("sign", "secant", coupling=coupling, n_steps=250)  # 250 - 1 steps: the last window is cut
+    assert np.unique(_levels(r)).size >= 5
+    xi = inv.initial_state("poled").fractions
+    xp, xm = xi[0].reshape(-1).copy(), xi[1].reshape(-1).copy()
+    tab = ip.coefficients
+    levels = iter(_levels(r).astype(np.int64))
+    for k in range(r.timepts.size - 1):
+        if r.update[k + 1]:
+            commit90(0, next(levels), False, ip.offsets, tab[0], tab[1], tab[2], tab[3], tab[4], tab[5],
+                     xp, xm, ip.weights, ip.weights[:0])  # fmt: skip
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(xp)
+            flush_array(xm)
+    flush_array(xp)
+    flush_array(xm)
+    fin = r.final_states["inverse"].fractions
+    assert_array_equal(fin[0].reshape(-1), xp)
+    assert_array_equal(fin[1].reshape(-1), xm)
 
 
 def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():

@@ -282,6 +282,19 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
 
 
 @jit(inline="always")
+def _flush_due(k, every, n):
+    """Whether a flush of the inverse state is due in the window of the update at step k.
+
+    The state committed at update k is read next at update k + every; a periodic flush (after
+    plant step j, j % FLUSH_EVERY == 0) in j = k + 1 .. min(k + every, n - 1) flushes it, so
+    flushing right after its commit is the same (flush is idempotent, and nothing reads the
+    state in between).
+    """
+    first = (k + FLUSH_EVERY) // FLUSH_EVERY * FLUSH_EVERY
+    return first <= min(k + every, n - 1)
+
+
+@jit(inline="always")
 def _search_scratch(m):
     """(st, sf, ab, hist, slope_mem, cache) of :func:`_inverse90` for ``m`` levels, empty."""
     cache = (np.zeros(m), np.zeros(m), np.full(m, -1, dtype=np.int64))
@@ -353,6 +366,8 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     lev_held, clamp_held = quantize(e0, p_umin, p_inv, p_nlev, p_round)
     u_held = math.nan
     s_held = math.nan
+    pending = -1  # inverse level accepted by the last iterated update, not yet committed
+    pending_flush = False
     for k in range(n - 1):
         flags = 0
         iters = 0
@@ -392,6 +407,11 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             best_clamp = False
             best_ilev = i_lev0
             y_new = yk
+            iterate = implicit and delay == 0
+            if pending >= 0:  # the previous update's level, committed now that its state is needed
+                commit90(0, pending, pending_flush, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w,
+                         empty)  # fmt: skip
+                pending = -1
             for it in range(max_iter):
                 if implicit and delay == 0:
                     meas = yj + nz
@@ -405,20 +425,23 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm,
                                                       c_it, slope_mem)  # fmt: skip
                 evals += ne
+                if not iterate:  # the only search of the update: commit while its data is in cache
+                    due = _flush_due(k, every, n)
+                    commit90(0, lev_i, due, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
-                # the plant state is not advanced during the iteration: one evaluation per level
-                # and update (a cycle L1 -> L2 -> L1 reuses L1's)
-                if p_memo_id[lev_p] != k:
-                    s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
-                                            empty)  # fmt: skip
-                    p_memo_a[lev_p], p_memo_b[lev_p] = _output(p_kc, p_mc, s1, s2, s3)
-                    p_memo_id[lev_p] = k
-                    evals += 1
-                a_c = p_memo_a[lev_p]
-                b_c = p_memo_b[lev_p]
-                eps = a_c + b_c * e_app
-                y_new = y_free + l_cb * eps
+                # the trial output y_{k+1} = g(y_j) only decides the iteration (an explicit or delayed
+                # update applies its one input, found by the plant step itself). The plant state is
+                # not advanced during the iteration: one evaluation per level and update (a cycle
+                # L1 -> L2 -> L1 reuses L1's)
+                if iterate:
+                    if p_memo_id[lev_p] != k:
+                        s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm,
+                                                p_w, empty)  # fmt: skip
+                        p_memo_a[lev_p], p_memo_b[lev_p] = _output(p_kc, p_mc, s1, s2, s3)
+                        p_memo_id[lev_p] = k
+                        evals += 1
+                    y_new = y_free + l_cb * (p_memo_a[lev_p] + p_memo_b[lev_p] * e_app)
                 iters = it + 1
                 best_lev = lev_p
                 best_e = e_app
@@ -429,7 +452,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 best_ilev = lev_i
                 for j in range(cs.shape[0]):
                     cs_best[j] = cs_trial[j]
-                if not implicit or (implicit and delay > 0):
+                if not iterate:
                     converged = True
                     break
                 r = y_new - yj
@@ -462,7 +485,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             for j in range(cs.shape[0]):
                 if not (hold and j < 2):  # conditional integration: y1 and v frozen while saturated
                     cs[j] = cs_best[j]
-            commit90(0, best_ilev, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
+            if iterate:  # committed at the next update (or the end): no search reads the state before
+                pending = best_ilev
+                pending_flush = _flush_due(k, every, n)
             hist[1] = hist[0]
             hist[0] = best_ilev - i_lev0
             e_held = best_e
@@ -486,10 +511,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
         out_flags[k + 1] = flags
         out_evals[k + 1] = evals
         if (k + 1) % FLUSH_EVERY == 0:
-            flush_array(p_xp)
+            flush_array(p_xp)  # the inverse state's flushes are its commits' (_flush_due)
             flush_array(p_xm)
-            flush_array(i_xp)
-            flush_array(i_xm)
+    if pending >= 0:
+        commit90(0, pending, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
     flush_array(p_xp)
     flush_array(p_xm)
     flush_array(i_xp)

@@ -102,19 +102,19 @@ def _update(k, y_free, cb, out, stepper, comp, controller, q, a):
         u, info = controller.step(float(t[kc]), np.array([yd[kc], dyd[kc]]), float(meas))
         e_i = comp.step(u)
         last = comp.last
-        evals += last["forward_calls"] + 1
+        evals += last["forward_calls"] + (1 if implicit and delay == 0 else 0)
         lev_p, clamp = _quantize(e_i, q.minimum, q.inverse_step, q.n_levels, q.rounding_code)
         e_app = q.minimum + lev_p * q.step if a["quantize_field"] else e_i
+        iters = it + 1
+        chosen = (u, info.get("surface", np.nan), e_app, lev_p, clamp)
+        if not implicit or delay > 0:  # one input, no trial output needed (as the kernel)
+            converged = True
+            break
         # trial plant step from the committed state (restored above on retries)
         st_snap = stepper.snapshot()
         eps = float(stepper.step(e_app)[1])
         stepper.restore(st_snap)
         y_new = y_free + cb * eps
-        iters = it + 1
-        chosen = (u, info.get("surface", np.nan), e_app, lev_p, clamp)
-        if not implicit or delay > 0:
-            converged = True
-            break
         r = y_new - yj
         if abs(r) <= a["xtol"] + a["rtol"] * abs(y_new):
             converged = True
