@@ -11,11 +11,13 @@ the same steps (invert every 10 steps, hold, step the plant: no controller, no i
 plant forward alone (the open-loop simulate the 1.5x target refers to), and the Python loop (any
 controller) on a shorter run. Grid passes = plant steps + read-only table evaluations (memoised
 levels not counted) + one inverse commit per update; the work model is grid passes x the C
-reference's ``fwd90_shift`` ns/step measured in the same run. The runs are timed interleaved
+reference's ``fwd90_shift`` ns/step measured in the same run (wall time). The runs are timed interleaved
 (one of each per round, min over the rounds), so a load change hits all rows alike.
 
-Cost model (printed last): a least-squares fit over the eight closed-loop rows of
-time = T0 + c_eval x (read-only evaluations) gives the marginal cost of an update's evaluation
+Each row reports the min wall time and the min CPU time of the thread (``time.thread_time``: on a
+loaded machine the wall time includes waits for the core, the CPU time does not). Cost model
+(printed last): a least-squares fit per coupling over the four closed-loop rows of
+CPU time = T0 + c_eval x (read-only evaluations) gives the marginal cost of an update's evaluation
 and, with T0 - (forward time), the fixed cost of an update (commit, controller, the cache misses
 of switching between the plant's and the inverse's tables); from them, the evaluations per update
 that the 1.5x target allows.
@@ -95,16 +97,20 @@ def main() -> None:
             for c in ("implicit", "explicit") for w in warms}  # fmt: skip
     jobs[ol_name] = open_loop
     jobs[fwd_name] = lambda: plant.simulate(t, field, "poled")
-    best = dict.fromkeys(jobs, float("inf"))
-    for _ in range(args.repeats):  # interleaved rounds: min per row
+    wall = dict.fromkeys(jobs, float("inf"))
+    cpu = dict.fromkeys(jobs, float("inf"))
+    for _ in range(args.repeats):  # interleaved rounds: min per row, of the wall and the thread's CPU time
         for name, fn in jobs.items():
-            best[name] = min(best[name], best_of(fn, 1))
+            w0, c0 = time.perf_counter(), time.thread_time()
+            fn()
+            cpu[name] = min(cpu[name], time.thread_time() - c0)
+            wall[name] = min(wall[name], time.perf_counter() - w0)
     timings = {}
     for c, w in runs:
         name = f"closed loop, {c}, warm start {w!r}"
-        timings[name] = (best[name], runs[c, w])
-    timings[ol_name] = (best[ol_name], None)
-    t_fwd = best[fwd_name]
+        timings[name] = (wall[name], runs[c, w])
+    timings[ol_name] = (wall[ol_name], None)
+    t_fwd = wall[fwd_name]
     timings[fwd_name] = (t_fwd, None)
     n_py = 500
     t_py = best_of(lambda: closed(engine="python", steps=n_py), 1)
@@ -114,9 +120,9 @@ def main() -> None:
     print(f"# {n_upd} control updates; grid passes = plant steps + read-only evaluations (plant and inverse, "
           "memoised levels not counted) + one inverse commit per update")  # fmt: skip
     print()
-    print("| run | time [ms] | grid passes | evaluations/update | iterations/update | C work model [ms] | "
-          "ratio to C model | x open-loop simulate |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("| run | time [ms] | CPU [ms] | grid passes | evaluations/update | iterations/update | "
+          "C work model [ms] | ratio to C model | x open-loop simulate | x open-loop simulate, CPU |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for name, (sec, r) in timings.items():
         if r is not None:
             ev = int(r.evaluations.sum())
@@ -128,12 +134,13 @@ def main() -> None:
         else:
             passes, per, its = t.size - 1, "-", "-"
         model = passes * c_ns * 1e-6 if c_ns else float("nan")
-        print(f"| {name} | {sec * 1e3:.1f} | {passes} | {per} | {its} | {model:.1f} | "
-              f"{sec * 1e3 / model:.2f} | {sec / t_fwd:.2f} |")  # fmt: skip
+        print(f"| {name} | {sec * 1e3:.1f} | {cpu[name] * 1e3:.1f} | {passes} | {per} | {its} | "
+              f"{model:.1f} | {sec * 1e3 / model:.2f} | {sec / t_fwd:.2f} | "
+              f"{cpu[name] / cpu[fwd_name]:.2f} |")  # fmt: skip
     target = timings["closed loop, implicit, warm start 'secant'"][0]
     per_step = t_py / target * t.size / n_py
-    print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | | | "
-          f"{per_step:.0f}x the compiled loop per step |")  # fmt: skip
+    print(f"| Python loop (any controller), {n_py} steps | {t_py * 1e3:.0f} | | | | | | | "
+          f"{per_step:.0f}x the compiled loop per step | |")  # fmt: skip
     ev = int(r_imp.evaluations.sum())
     bound = (t.size - 1 + ev + n_upd) / (t.size - 1)
     print()
@@ -142,13 +149,18 @@ def main() -> None:
           f"({'meets' if target < 0.1 else 'MISSES'} the < 0.1 s target); {ratio:.2f}x an open-loop "
           f"simulate of the same length ({'meets' if ratio <= 1.5 else 'MISSES'} the <= 1.5x target); "
           f"{target / timings[ol_name][0]:.2f}x the open-loop inverse on the same steps")  # fmt: skip
+    for c in ("implicit", "explicit"):
+        r_cpu = cpu[f"closed loop, {c}, warm start 'secant'"] / cpu[fwd_name]
+        print(f"in CPU time (the thread's, immune to preemption on a loaded machine), {c}: {r_cpu:.2f}x an "
+              f"open-loop simulate ({'meets' if r_cpu <= 1.5 else 'MISSES'} the <= 1.5x target)")  # fmt: skip
     print(f"bound at equal cost per grid pass: (plant steps + evaluations + commits) / plant steps = "
           f"{bound:.3f}x ({ev / n_upd:.2f} evaluations + 1 commit per {t.size // n_upd} plant steps)")
-    _cost_model(timings, t_fwd, t.size - 1, n_upd)
+    cpu_rows = {name: (cpu[name], r) for name, (sec, r) in timings.items()}
+    _cost_model(cpu_rows, cpu[fwd_name], t.size - 1, n_upd)
 
 
 def _cost_model(timings, t_fwd, n_steps, n_upd):
-    """Fit time = T0 + c_eval x evaluations over the closed-loop rows; print what 1.5x allows."""
+    """Fit CPU time = T0 + c_eval x evaluations over the closed-loop rows; print what 1.5x allows."""
     rows = [(sec, int(r.evaluations.sum()), name) for name, (sec, r) in timings.items() if r is not None]
     for coupling in ("implicit", "explicit"):
         sel = [(sec, ev) for sec, ev, name in rows if f", {coupling}," in name]
@@ -156,9 +168,9 @@ def _cost_model(timings, t_fwd, n_steps, n_upd):
         c_eval, t0 = np.polyfit(ev, sec, 1)
         fixed = (t0 - t_fwd) / n_upd
         allowed = (0.5 * t_fwd - (t0 - t_fwd)) / (c_eval * n_upd)
-        print(f"cost model, {coupling}: forward pass {t_fwd / n_steps * 1e6:.1f} us; marginal evaluation "
-              f"{c_eval * 1e6:.1f} us ({c_eval * n_steps / t_fwd:.2f} forward passes); fixed cost per update "
-              f"{fixed * 1e6:.1f} us ({fixed * n_steps / t_fwd:.2f} forward passes); 1.5x allows "
+        print(f"cost model (CPU), {coupling}: forward pass {t_fwd / n_steps * 1e6:.1f} us; marginal "
+              f"evaluation {c_eval * 1e6:.1f} us ({c_eval * n_steps / t_fwd:.2f} forward passes); fixed cost "
+              f"per update {fixed * 1e6:.1f} us ({fixed * n_steps / t_fwd:.2f} forward passes); 1.5x allows "
               f"{allowed:.2f} evaluations per update (secant: {ev[-1] / n_upd:.2f})")  # fmt: skip
 
 if __name__ == "__main__":
