@@ -327,7 +327,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     - ``controller`` = (law, parameters, state);
     - ``outputs`` = (y, eps, field, u, s, iter, flags, evals), filled per plant step; ``evals``
       counts the grid passes of the update's read-only evaluations (the inverse's levels not
-      memoised and the plant's distinct levels), not the commit and the plant step.
+      memoised and, where the update iterates, the plant's distinct levels), not the commit and
+      the plant step. An update that does not iterate (explicit, or a delayed measurement)
+      commits the inverse right after its search; an iterating one commits at the next update
+      (``pending``), the state's periodic flushes done with the commit (:func:`_flush_due`).
     """
     timepts, yd, dyd, noise = signals
     (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,

@@ -31,8 +31,9 @@ class ClosedLoopResponse:
     control : held control u [-] (desired material strain; NaN before the first update)
     surface : sliding surface s [-] at the last update (NaN before; NaN for non-SMC laws)
     iterations : coupling evaluations at update steps (0 elsewhere)
-    evaluations : read-only forward-model table evaluations at update steps (inverse + plant;
-        the compiled loop counts grid passes: a level memoised within the update is not one)
+    evaluations : read-only forward-model table evaluations at update steps (the inverse's, plus
+        the plant's trial levels where the implicit coupling iterates; the compiled loop counts
+        grid passes: a level memoised within the update is not one)
     flags : uint8 bits (see ``_kernels.closedloop``: update, not converged, infeasible,
         non-monotone, clamped)
     actuator_gain : b [1/s]
