@@ -65,7 +65,7 @@ def _same(a, b):
 def test_warm_starts_are_bit_identical_to_the_cold_search(law, opts):
     cold = _run(law, "off", **opts)
     assert np.unique(_levels(cold)).size >= 5  # the searches differ from update to update
-    for warm in ("window", "centre"):
+    for warm in ("window", "centre", "secant"):
         r = _run(law, warm, **opts)
         _same(r, cold)
     if not opts:  # the default implicit case: the centre start saves passes (hand count below)
@@ -76,19 +76,68 @@ def test_fast_reference_changes_are_bit_identical():
     for law in sorted(LAWS):
         cold = _run(law, "off", ref=_jumps)
         assert np.abs(np.diff(_levels(cold))).max() >= 4  # beyond the warm probes' reach
-        for warm in ("window", "centre"):
+        for warm in ("window", "centre", "secant"):
             _same(_run(law, warm, ref=_jumps), cold)
 
 
 def test_cold_search_work_is_the_bisection_bound():
-    """Cold, explicit: one search (<= ceil(log2(m + 1)) passes) and one plant pass per update."""
+    """Cold, explicit: one search (<= ceil(log2(m + 1)) passes) and no plant pass per update (the
+    trial output only decides the implicit iteration; the plant step applies the one input)."""
     plant, inv, _ = models()
     m = KernelPlan(inv).m
     r = _run("layer", "off", coupling="explicit")
     ev = r.evaluations[r.update]
-    assert ev.max() <= ceil_log2(m + 1) + 1
-    assert ev.min() >= 2  # at least one level of the inverse and the plant's
+    assert ev.max() == ceil_log2(m + 1)  # a full bisection, with nothing added
+    assert ev.min() >= 1
     assert_array_equal(r.evaluations[~r.update], 0)
+    imp = _run("layer", "off")  # implicit: each iteration adds the plant's trial level
+    assert imp.evaluations[imp.update].max() > ceil_log2(m + 1)
+
+
+def test_flush_window_rule_against_brute_force():
+    """_flush_due(k, every, n): a periodic flush (after plant step j, j % FLUSH_EVERY == 0) falls in
+    j = k + 1 .. min(k + every, n - 1) -- enumerated over every small case, both answers seen."""
+    from hemkit._kernels.cells import FLUSH_EVERY
+
+    seen = set()
+    for n in (2, 15, 17, 40):
+        for every in (1, 3, 10, 16, 17, 40):
+            for k in range(0, n - 1, every):
+                want = any(j % FLUSH_EVERY == 0 for j in range(k + 1, min(k + every, n - 1) + 1))
+                assert _k._flush_due(k, every, n) == want, (k, every, n)
+                seen.add(want)
+    assert seen == {True, False}
+
+
+@pytest.mark.parametrize("coupling", ["implicit", "explicit"])
+def test_deferred_commits_leave_the_inverse_state_of_eager_commits(coupling):
+    """The loop commits an explicit update's level right after its search and an implicit one's at
+    the next update, flushing with the commit when a periodic flush falls before the next read.
+    Oracle: the eager schedule replayed with the kernels -- commit every accepted level at its update,
+    flush every FLUSH_EVERY plant steps and at the end -- gives the same state, bit for bit."""
+    from hemkit._kernels.cells import FLUSH_EVERY, flush_array
+    from hemkit._kernels.inverse import commit90
+
+    plant, inv, _ = models()
+    ip = KernelPlan(inv)
+    r = _run("sign", "secant", coupling=coupling, n_steps=250)  # 250 - 1 steps: the last window is cut
+    assert np.unique(_levels(r)).size >= 5
+    xi = inv.initial_state("poled").fractions
+    xp, xm = xi[0].reshape(-1).copy(), xi[1].reshape(-1).copy()
+    tab = ip.coefficients
+    levels = iter(_levels(r).astype(np.int64))
+    for k in range(r.timepts.size - 1):
+        if r.update[k + 1]:
+            commit90(0, next(levels), False, ip.offsets, tab[0], tab[1], tab[2], tab[3], tab[4], tab[5],
+                     xp, xm, ip.weights, ip.weights[:0])  # fmt: skip
+        if (k + 1) % FLUSH_EVERY == 0:
+            flush_array(xp)
+            flush_array(xm)
+    flush_array(xp)
+    flush_array(xm)
+    fin = r.final_states["inverse"].fractions
+    assert_array_equal(fin[0].reshape(-1), xp)
+    assert_array_equal(fin[1].reshape(-1), xm)
 
 
 def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
@@ -107,7 +156,7 @@ def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
         st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
         cache = (np.zeros(ip.m), np.zeros(ip.m), np.full(ip.m, -1, dtype=np.int64))
         hist = np.array([p, p], dtype=np.int64)
-        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1)
+        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1, np.full(1, np.nan))
 
     lev, u, yy, flags, passes = search(y, _k.WARM_CENTRE)
     assert (lev, passes) == (ip.lev0 + p, 1) and flags & 4  # exact hit at the centre
@@ -118,6 +167,46 @@ def test_centre_start_costs_one_pass_on_a_hit_of_the_centre():
     cold = search(target, _k.WARM_OFF)
     assert res[:4] == cold[:4]
     assert res[4] <= 2 < cold[4]
+
+
+def test_secant_start_reaches_a_level_two_below_the_centre_in_two_passes():
+    """Hand-traced search for the level turning back (the extrapolation misses by 2): with hist =
+    (p, p), the remembered slope s = (y(p) - y(p - 2)) / 2 and the target y(p - 2), the secant
+    start probes p (above the target) and then p + (y* - y(p)) / s = p - 2, an exact hit; the
+    centre start probes p, p - 1 and then bisects the levels below p - 1."""
+    plant, inv, _ = models()
+    ip = KernelPlan(inv)
+    xi = inv.initial_state("poled").fractions
+    pack = (ip.offsets, ip.coefficients, xi[0].reshape(-1).copy(), xi[1].reshape(-1).copy(), ip.weights,
+            ip.kc, ip.mc, ip.u_min, ip.step, ip.n_full, ip.rounding, ip.lev0, ip.m)  # fmt: skip
+    p = ip.m // 3
+
+    def y_at(lev):
+        u = ip.u_min + (ip.lev0 + lev) * ip.step
+        return inv.simulate(np.array([0.0, inv.dt]), np.array([0.0, u]), "poled").strain[-1]
+
+    target = y_at(p - 2)
+    slope = (y_at(p) - target) / 2
+    assert slope > 0
+
+    def search(warm, slope_mem):
+        st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
+        cache = (np.zeros(ip.m), np.zeros(ip.m), np.full(ip.m, -1, dtype=np.int64))
+        hist = np.array([p, p], dtype=np.int64)
+        mem = np.array([slope_mem])
+        return _k._inverse90(target, pack, True, hist, st, sf, ab, cache, 0, warm, -1, mem), mem[0]
+
+    cold, _ = search(_k.WARM_OFF, np.nan)
+    sec, mem = search(_k.WARM_SECANT, slope)
+    centre, _ = search(_k.WARM_CENTRE, np.nan)
+    assert cold[0] == ip.lev0 + p - 2 and cold[3] & 4  # the exact hit the probes must find
+    assert sec[:4] == cold[:4] and centre[:4] == cold[:4]
+    assert sec[4] == 2
+    assert centre[4] >= 2 + ceil_log2(p - 1)  # p, p - 1, then a bisection over levels 0 .. p - 2
+    # no remembered slope: the second probe is c's neighbour (as 'centre'), whose slope steers the third
+    nos, mem2 = search(_k.WARM_SECANT, np.nan)
+    assert nos[:4] == cold[:4] and nos[4] == 3
+    assert 0.5 * slope < mem2 < 2.0 * slope  # the slope of the last two probes is remembered
 
 
 @pytest.mark.slow
@@ -134,11 +223,11 @@ def test_seed_case_warm_equals_cold_on_the_published_grid():
             return simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv,
                                         warm_start=w)  # fmt: skip
 
-        runs = {w: run(w) for w in ("off", "window", "centre")}
-    for w in ("window", "centre"):
+        runs = {w: run(w) for w in ("off", "window", "centre", "secant")}
+    for w in ("window", "centre", "secant"):
         _same(runs[w], runs["off"])
     passes = {w: r.evaluations.sum() / r.update.sum() for w, r in runs.items()}
-    assert passes["centre"] < passes["window"] < passes["off"]
+    assert passes["secant"] < passes["centre"] < passes["window"] < passes["off"]
 
 
 def test_bad_warm_start():

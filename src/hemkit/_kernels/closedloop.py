@@ -36,7 +36,21 @@ from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize
 from .ferro90 import _sums90, step90_table
 from .inverse import _centre, _consider, _finish, commit90, evaluate90
-from .search import HIT, LO, PHASE, Q2, SF_SIZE, ST_SIZE, search_init, search_next
+from .search import (
+    HI,
+    HIT,
+    LO,
+    PHASE,
+    Q2,
+    SF_SIZE,
+    SLOW_SECANT,
+    ST_SIZE,
+    Y_HI,
+    Y_LO,
+    search_init,
+    search_next,
+    secant_proposal,
+)
 
 LAW_SIGN = 0
 LAW_SATURATION = 1
@@ -113,10 +127,17 @@ def _output(kc, mc, s1, s2, s3):
             mc[0] + mc[1] * s1 + mc[2] * s2 + mc[3] * s3)  # fmt: skip
 
 
+@jit(inline="always")
+def _planes(tab):
+    """The six planes (n00, n01, n10, n11, d0, d1) of a 90-degree table (``ferro90.table90_block``)."""
+    return tab[0], tab[1], tab[2], tab[3], tab[4], tab[5]
+
+
 #: warm-start modes of the loop's inverse (``settings``' ``warm``)
 WARM_OFF = 0  # cold bisection over all levels
 WARM_WINDOW = 1  # search.py's window: probe c - 1 and c + 1 first (InverseCompensator's warm start)
 WARM_CENTRE = 2  # probe c, then its neighbour on the target's side, then bisect what is left
+WARM_SECANT = 3  # probe c, then secant / regula falsi steps with the remembered slope dy/dl
 
 
 @jit(inline="always")
@@ -130,8 +151,8 @@ def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
         a_c = cache_a[lev]
         b_c = cache_b[lev]
     else:
-        s1, s2, s3 = evaluate90(0, big, offsets, tab[0], tab[1], tab[2], tab[3], tab[4], tab[5], xp, xm, w,
-                                xp[:0])  # fmt: skip
+        t00, t01, t10, t11, t0, t1 = _planes(tab)
+        s1, s2, s3 = evaluate90(0, big, offsets, t00, t01, t10, t11, t0, t1, xp, xm, w, xp[:0])
         a_c, b_c = _output(kc, mc, s1, s2, s3)
         cache_a[lev] = a_c
         cache_b[lev] = b_c
@@ -143,7 +164,64 @@ def _level90(lev, target, inverse, exact, st, sf, ab, cache, stamp):
 
 
 @jit
-def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, centre):
+def _secant90(c, target, inverse, exact, st, sf, ab, cache, stamp, slope_mem):
+    """Safeguarded secant search from local level ``c``; returns the grid passes made.
+
+    The probes of ``tracking._solve`` (docs/tracking-inverse.md) on the memoised evaluations:
+    c first; then, while the bracket (a, b) is open, regula falsi between a and b when both
+    are levels, else a secant step r = p + (y* - y(p)) / s from the last probe p with the
+    slope s = dy/dl of the last two probes (``slope_mem[0]``, the previous search's final
+    bracket slope, before the second probe); with no usable slope the neighbour of c on the
+    target's side. Every proposal is rounded and clamped strictly inside (a, b); after
+    ``SLOW_SECANT`` proposals in a row that fail to halve the bracket the next one bisects, so
+    the search ends in at most about 2 ceil(log2(m + 1)) + 1 evaluations. Only the order of
+    the probes differs from the bisection (see :func:`_inverse90`). ``slope_mem[0]`` is
+    updated for the next search.
+    """
+    cache_a, cache_b, _id = cache
+    u_min, step, lev0, m = inverse[7], inverse[8], inverse[11], inverse[12]
+    passes = 0
+    p = c
+    last_l = -1
+    last_y = 0.0
+    slope = slope_mem[0]
+    width = m + 1
+    slow = 0
+    was_secant = False
+    while True:
+        passes += _level90(p, target, inverse, exact, st, sf, ab, cache, stamp)
+        lo = st[LO]
+        hi = st[HI]
+        if st[HIT] >= 0 or hi - lo <= 1:
+            break
+        y = cache_a[p] + cache_b[p] * (u_min + (lev0 + p) * step)
+        new_width = hi - lo
+        if was_secant:
+            slow = slow + 1 if 2 * new_width > width else 0
+        width = new_width
+        if last_l >= 0:
+            slope = (y - last_y) / (p - last_l)
+        last_l = p
+        last_y = y
+        q = secant_proposal(st, sf, p, y, slope, slow, target, 1.0)
+        if q < 0 and p == c and slow < SLOW_SECANT:  # no slope yet: c's neighbour on the target's side
+            q = c + 1 if lo == c else c - 1
+        if q >= 0:
+            p = q
+            was_secant = True
+        else:
+            p = (lo + hi) // 2
+            was_secant = False
+            slow = 0
+    if st[LO] >= 0 and st[HI] < m:
+        slope = (sf[Y_HI] - sf[Y_LO]) / (st[HI] - st[LO])
+    if slope > 0.0:
+        slope_mem[0] = slope
+    return passes
+
+
+@jit
+def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, centre, slope_mem):
     """Read-only bisection of the 90-degree model: (global level, input, output, flags, passes).
 
     The evaluations are the inverse loop's (``inverse.evaluate90``) and the search its
@@ -159,6 +237,10 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     (the extrapolated previous update's level). ``WARM_CENTRE`` evaluates c first and then the
     neighbour on the target's side, so a target in c's cell (with the exact correction) costs one
     pass and one in an adjacent gap two, against three for ``WARM_WINDOW`` (c - 1, c + 1, then c).
+    ``WARM_SECANT`` evaluates c and then steps by secant / regula falsi (:func:`_secant90`, the
+    slope remembered in ``slope_mem``): where the extrapolation misses by two levels (the level
+    turning back), the second probe lands on the target's level instead of starting a bisection
+    over the half-range beyond c's neighbour.
 
     Why the level is the cold search's: every search keeps a bracket (a, b) with
     y(a) < y* < y(b) and stops when b = a + 1 or a level is hit; for a strictly increasing y the
@@ -168,7 +250,7 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     search stops early at an exact hit (u* = (y* - A)/B rounds to a probed level) and another
     level also admits one, or where y is not monotone (then ``BEST`` is over different probes);
     ``tests/test_loop_warm.py`` checks bit-identity on the seed's cases. The worst case is the
-    cold bound + 2 passes.
+    cold bound + 2 passes ('centre', 'window'), about twice the cold bound + 1 ('secant').
     """
     m = inverse[12]
     passes = 0
@@ -177,6 +259,9 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
         c = centre if 0 <= centre < m else _centre(hist, m)
     if warm == WARM_WINDOW:
         search_init(st, sf, m, c, True, 1)
+    elif warm == WARM_SECANT and c >= 0:
+        search_init(st, sf, m, -1, False, 1)
+        passes += _secant90(c, target, inverse, exact, st, sf, ab, cache, stamp, slope_mem)
     else:
         search_init(st, sf, m, -1, False, 1)
         if c >= 0:
@@ -194,6 +279,28 @@ def _inverse90(target, inverse, exact, hist, st, sf, ab, cache, stamp, warm, cen
     u_min, step, n_full, rounding = inverse[7], inverse[8], inverse[9], inverse[10]
     lev, u, y, flags = _finish(st, sf, ab, target, lev0, u_min, step, 1.0 / step, n_full, rounding)
     return lev0 + lev, u, y, flags, passes
+
+
+@jit(inline="always")
+def _flush_due(k, every, n):
+    """Whether a flush of the inverse state is due in the window of the update at step k.
+
+    The state committed at update k is read next at update k + every; a periodic flush (after
+    plant step j, j % FLUSH_EVERY == 0) in j = k + 1 .. min(k + every, n - 1) flushes it, so
+    flushing right after its commit is the same (flush is idempotent, and nothing reads the
+    state in between).
+    """
+    first = (k + FLUSH_EVERY) // FLUSH_EVERY * FLUSH_EVERY
+    return first <= min(k + every, n - 1)
+
+
+@jit(inline="always")
+def _search_scratch(m):
+    """(st, sf, ab, hist, slope_mem, cache) of :func:`_inverse90` for ``m`` levels, empty."""
+    cache = (np.zeros(m), np.zeros(m), np.full(m, -1, dtype=np.int64))
+    st = np.zeros(ST_SIZE, dtype=np.int64)
+    hist = np.full(2, -1, dtype=np.int64)
+    return st, np.zeros(SF_SIZE), np.zeros((4, 2)), hist, np.full(1, math.nan), cache
 
 
 @jit
@@ -220,7 +327,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     - ``controller`` = (law, parameters, state);
     - ``outputs`` = (y, eps, field, u, s, iter, flags, evals), filled per plant step; ``evals``
       counts the grid passes of the update's read-only evaluations (the inverse's levels not
-      memoised and the plant's distinct levels), not the commit and the plant step.
+      memoised and, where the update iterates, the plant's distinct levels), not the commit and
+      the plant step. An update that does not iterate (explicit, or a delayed measurement)
+      commits the inverse right after its search; an iterating one commits at the next update
+      (``pending``), the state's periodic flushes done with the commit (:func:`_flush_due`).
     """
     timepts, yd, dyd, noise = signals
     (every, implicit, delay, secant, xtol, rtol, max_iter, quantize_field,
@@ -234,27 +344,13 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     out_y, out_eps, out_field, out_u, out_s, out_iter, out_flags, out_evals = outputs
     n = timepts.shape[0]
     p_inv = 1.0 / p_step
-    q00 = p_tab[0]
-    q01 = p_tab[1]
-    q10 = p_tab[2]
-    q11 = p_tab[3]
-    q0 = p_tab[4]
-    q1 = p_tab[5]
-    r00 = i_tab[0]
-    r01 = i_tab[1]
-    r10 = i_tab[2]
-    r11 = i_tab[3]
-    r0 = i_tab[4]
-    r1 = i_tab[5]
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    hist = np.full(2, -1, dtype=np.int64)
+    q00, q01, q10, q11, q0, q1 = _planes(p_tab)
+    r00, r01, r10, r11, r0, r1 = _planes(i_tab)
+    st, sf, ab, hist, slope_mem, cache = _search_scratch(i_m)
     cs_trial = np.zeros(cs.shape[0])
     cs_best = np.zeros(cs.shape[0])
     ring = np.zeros(N_RING)
     empty = p_w[:0]  # the unused E_I-weight slot of the 90-degree binding
-    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))
     p_memo_a = np.zeros(p_nlev)  # the plant's (A, B) per level within the update k = p_memo_id
     p_memo_b = np.zeros(p_nlev)
     p_memo_id = np.full(p_nlev, -1, dtype=np.int64)
@@ -273,6 +369,8 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
     lev_held, clamp_held = quantize(e0, p_umin, p_inv, p_nlev, p_round)
     u_held = math.nan
     s_held = math.nan
+    pending = -1  # inverse level accepted by the last iterated update, not yet committed
+    pending_flush = False
     for k in range(n - 1):
         flags = 0
         iters = 0
@@ -312,6 +410,11 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             best_clamp = False
             best_ilev = i_lev0
             y_new = yk
+            iterate = implicit and delay == 0
+            if pending >= 0:  # the previous update's level, committed now that its state is needed
+                commit90(0, pending, pending_flush, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w,
+                         empty)  # fmt: skip
+                pending = -1
             for it in range(max_iter):
                 if implicit and delay == 0:
                     meas = yj + nz
@@ -321,24 +424,27 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                     meas = out_y[k - delay] + nz if k - delay >= 0 else out_y[0] + nz
                 u, s = smc_law(law, cp, cs, t_c, ydc, dydc, meas, cs_trial)
                 # iterations after the first start at the previous iterate's level (memoised)
-                c_it = best_ilev - i_lev0 if it > 0 and warm == WARM_CENTRE else -1
+                c_it = best_ilev - i_lev0 if it > 0 and warm >= WARM_CENTRE else -1
                 lev_i, e_i, y_i, f_i, ne = _inverse90(u, inverse, exact, hist, st, sf, ab, cache, k, warm,
-                                                      c_it)  # fmt: skip
+                                                      c_it, slope_mem)  # fmt: skip
                 evals += ne
+                if not iterate:  # the only search of the update: commit while its data is in cache
+                    due = _flush_due(k, every, n)
+                    commit90(0, lev_i, due, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
                 lev_p, clamp = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
                 e_app = p_umin + lev_p * p_step if quantize_field else e_i
-                # the plant state is not advanced during the iteration: one evaluation per level
-                # and update (a cycle L1 -> L2 -> L1 reuses L1's)
-                if p_memo_id[lev_p] != k:
-                    s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w,
-                                            empty)  # fmt: skip
-                    p_memo_a[lev_p], p_memo_b[lev_p] = _output(p_kc, p_mc, s1, s2, s3)
-                    p_memo_id[lev_p] = k
-                    evals += 1
-                a_c = p_memo_a[lev_p]
-                b_c = p_memo_b[lev_p]
-                eps = a_c + b_c * e_app
-                y_new = y_free + l_cb * eps
+                # the trial output y_{k+1} = g(y_j) only decides the iteration (an explicit or delayed
+                # update applies its one input, found by the plant step itself). The plant state is
+                # not advanced during the iteration: one evaluation per level and update (a cycle
+                # L1 -> L2 -> L1 reuses L1's)
+                if iterate:
+                    if p_memo_id[lev_p] != k:
+                        s1, s2, s3 = evaluate90(0, lev_p, p_offsets, q00, q01, q10, q11, q0, q1, p_xp, p_xm,
+                                                p_w, empty)  # fmt: skip
+                        p_memo_a[lev_p], p_memo_b[lev_p] = _output(p_kc, p_mc, s1, s2, s3)
+                        p_memo_id[lev_p] = k
+                        evals += 1
+                    y_new = y_free + l_cb * (p_memo_a[lev_p] + p_memo_b[lev_p] * e_app)
                 iters = it + 1
                 best_lev = lev_p
                 best_e = e_app
@@ -349,7 +455,7 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
                 best_ilev = lev_i
                 for j in range(cs.shape[0]):
                     cs_best[j] = cs_trial[j]
-                if not implicit or (implicit and delay > 0):
+                if not iterate:
                     converged = True
                     break
                 r = y_new - yj
@@ -382,7 +488,9 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
             for j in range(cs.shape[0]):
                 if not (hold and j < 2):  # conditional integration: y1 and v frozen while saturated
                     cs[j] = cs_best[j]
-            commit90(0, best_ilev, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
+            if iterate:  # committed at the next update (or the end): no search reads the state before
+                pending = best_ilev
+                pending_flush = _flush_due(k, every, n)
             hist[1] = hist[0]
             hist[0] = best_ilev - i_lev0
             e_held = best_e
@@ -406,10 +514,10 @@ def closed_loop90(signals, settings, plant, inverse, controller, outputs):
         out_flags[k + 1] = flags
         out_evals[k + 1] = evals
         if (k + 1) % FLUSH_EVERY == 0:
-            flush_array(p_xp)
+            flush_array(p_xp)  # the inverse state's flushes are its commits' (_flush_due)
             flush_array(p_xm)
-            flush_array(i_xp)
-            flush_array(i_xm)
+    if pending >= 0:
+        commit90(0, pending, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, empty)
     flush_array(p_xp)
     flush_array(p_xm)
     flush_array(i_xp)
@@ -429,27 +537,23 @@ def open_loop_inverse90(targets, every, plant, inverse, exact, warm, out_eps):
     i_offsets, i_tab, i_xp, i_xm, i_w, i_kc, i_mc, i_umin, i_step, i_nfull, i_round, i_lev0, i_m = inverse
     n = targets.shape[0]
     p_inv = 1.0 / p_step
-    st = np.zeros(ST_SIZE, dtype=np.int64)
-    sf = np.zeros(SF_SIZE)
-    ab = np.zeros((4, 2))
-    hist = np.full(2, -1, dtype=np.int64)
-    cache = (np.zeros(i_m), np.zeros(i_m), np.full(i_m, -1, dtype=np.int64))  # one search per stamp k
+    q00, q01, q10, q11, q0, q1 = _planes(p_tab)
+    r00, r01, r10, r11, r0, r1 = _planes(i_tab)
+    st, sf, ab, hist, slope_mem, cache = _search_scratch(i_m)  # one search per stamp k
     lev_p = 0
     e_app = 0.0
     passes = 0
     for k in range(n - 1):
         if k % every == 0:
             lev_i, e_i, y_i, f_i, ne = _inverse90(targets[k + 1], inverse, exact, hist, st, sf, ab, cache, k,
-                                                  warm, -1)  # fmt: skip
+                                                  warm, -1, slope_mem)  # fmt: skip
             passes += ne
             hist[1] = hist[0]
             hist[0] = lev_i - i_lev0
-            commit90(0, lev_i, False, i_offsets, i_tab[0], i_tab[1], i_tab[2], i_tab[3], i_tab[4], i_tab[5],
-                     i_xp, i_xm, i_w, i_w[:0])  # fmt: skip
+            commit90(0, lev_i, False, i_offsets, r00, r01, r10, r11, r0, r1, i_xp, i_xm, i_w, i_w[:0])
             lev_p, _c = quantize(e_i, p_umin, p_inv, p_nlev, p_round)
             e_app = p_umin + lev_p * p_step
-        s1, s2 = step90_table(p_offsets[lev_p], p_tab[0], p_tab[1], p_tab[2], p_tab[3], p_tab[4],
-                              p_tab[5], p_xp, p_xm, p_w)  # fmt: skip
+        s1, s2 = step90_table(p_offsets[lev_p], q00, q01, q10, q11, q0, q1, p_xp, p_xm, p_w)
         a_c, b_c = _output(p_kc, p_mc, s1, s2, 0.0)
         out_eps[k + 1] = a_c + b_c * e_app
         if (k + 1) % FLUSH_EVERY == 0:
