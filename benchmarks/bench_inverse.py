@@ -118,11 +118,11 @@ def speed(rounds: int) -> None:
     print("(C inv180: 8 read-only evaluations + 1 state-writing update per step)")
 
 
-def _time_calls(make, targets, repeats=15) -> float:
-    """Best wall time [s] of ``short`` Python calls of ``make().step`` (fresh object, untimed)."""
+def _time_calls(make, targets, repeats=15, n=None) -> float:
+    """Best wall time [s] of ``n`` (default ``short``) calls of ``make().step`` (fresh object, untimed)."""
     import time
 
-    vals = targets[:short].tolist()
+    vals = targets[: n or short].tolist()
     make().step(vals[0])
     best = float("inf")
     for _ in range(repeats):
@@ -252,31 +252,31 @@ def megahertz(rounds: int, grids) -> None:
 
     eval_passes, step_passes = _pass_kernels()
     mhz = _clock_mhz()
+    n_run = 500  # short runs, many repeats: on a shared machine the best is the least disturbed
     print("\n## 5. >= 1 MHz inverse (issue 27 item 3): one-step secant (search='tracking') vs warm "
-          f"bisection, M = 257 (median of {rounds} rounds; each value best of 15 runs of {short} steps)")
+          f"bisection, M = 257 (median of {rounds} rounds; each value best of 40 runs of {n_run} steps)")
     print(f"(clock as /proc/cpuinfo reports it: {mhz} MHz; AVX2 machine: 4 doubles per vector)" if mhz else
           "(clock not available)")
     print("| inverse | grid | search | evals/step | step() µs | steps/s | numba µs | steps/s | "
           "eval pass ns | commit pass ns | bound ns | bound steps/s |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    steps = 4 * short
-    cases = _cases(grids, steps)
+    cases = _cases(grids, 4 * short)
     res = {}
     for _ in range(rounds):
         for name, n, m, ref, out in cases:
-            sine = 2e6 * np.sin(2 * np.pi * np.arange(short) / 1000)
+            sine = 2e6 * np.sin(2 * np.pi * np.arange(n_run) / 1000)
             lev = m.table.inputs.quantize(sine)[0]
             u_fwd = m.table.inputs.levels[lev]
             for search in ("bisection", "tracking"):
                 new = lambda m=m, out=out, search=search: hk.InverseCompensator(  # noqa: E731
                     m, initial_state="poled", output=out, warm_start=True, search=search)
                 r = res.setdefault((name, n, search), {"py": [], "nb": [], "ev": [], "cm": [], "calls": []})
-                r["py"].append(_time_calls(new, ref[1:]) / short * 1e6)
+                r["py"].append(_time_calls(new, ref[1:], 40, n_run) / n_run * 1e6)
                 fresh = lambda new=new: new().buffer  # noqa: E731
-                r["nb"].append(_time_fresh(stream_invert_run, ref[1 : short + 1], fresh, 15) / short * 1e6)
+                r["nb"].append(_time_fresh(stream_invert_run, ref[1 : n_run + 1], fresh, 40) / n_run * 1e6)
                 comp = new()
                 calls = []
-                for v in ref[1 : short + 1].tolist():
+                for v in ref[1 : n_run + 1].tolist():
                     comp.step(v)
                     calls.append(comp.buffer[I_CALLS])
                 r["calls"].append(float(np.mean(calls)))
@@ -284,15 +284,15 @@ def megahertz(rounds: int, grids) -> None:
                 eval_passes(lev[:2], buf)
                 step_passes(u_fwd[:2], buf)
                 best_e = best_s = float("inf")
-                for _ in range(15):
+                for _ in range(40):
                     t0 = time.perf_counter()
                     eval_passes(lev, buf)
                     best_e = min(best_e, time.perf_counter() - t0)
                     t0 = time.perf_counter()
                     step_passes(u_fwd, buf)
                     best_s = min(best_s, time.perf_counter() - t0)
-                r["ev"].append(best_e / short * 1e9)
-                r["cm"].append(best_s / short * 1e9)
+                r["ev"].append(best_e / n_run * 1e9)
+                r["cm"].append(best_s / n_run * 1e9)
     for (name, n, search), r in res.items():
         v = {k: float(np.median(x)) for k, x in r.items()}
         bound = v["calls"] * v["ev"] + v["cm"]
