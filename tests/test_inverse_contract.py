@@ -95,3 +95,20 @@ def test_compensators_copy_as_their_own_class():
     assert type(twin) is type(comp) is hk.inverse.ContractCompensator
     assert twin.step(0.7) == comp.step(0.7)  # independent states, same answer
     assert twin.step(-0.4) == comp.step(-0.4)
+
+
+def test_contract_compensator_refuses_the_tracking_search_and_copies_keep_it():
+    """search='tracking' needs the flat buffer: a contract model says so by name; a table
+    compensator built with it deep-copies with it (same inputs from the copy)."""
+    import copy
+
+    with pytest.raises(hk.ParameterError, match="search='tracking' needs a table-driven"):
+        hk.InverseCompensator(_pi(input_range=(-2.0, 2.0)), search="tracking")
+    with pytest.raises(hk.ParameterError, match="unknown search 'newton'"):
+        hk.InverseCompensator(_pi(input_range=(-2.0, 2.0)), search="newton")
+    table = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 64), dt=1e-3, table="shifted")
+    comp = hk.InverseCompensator(table, initial_state="poled", search="tracking")
+    comp.step(0.2)
+    twin = copy.deepcopy(comp)
+    assert twin.search == "tracking"
+    assert [twin.step(v) for v in (0.25, 0.1)] == [comp.step(v) for v in (0.25, 0.1)]

@@ -212,11 +212,17 @@ class ContractStreaming:
     ``InverseCompensator(model, ...)`` returns for such a model; the options are those of
     :func:`invert_contract` (``exact`` and the warm start do not apply and are ignored). A
     model with its own ``invert`` is stepped through it one sample at a time, so the
-    streaming inputs equal the batch ones.
+    streaming inputs equal the batch ones. ``search`` must be 'bisection' (the one-step secant
+    search needs a table model's flat buffer).
     """
 
     def __init__(self, model, *, initial_state=None, output=None, input_range=None, exact=True, ytol=0.0,
-                 warm_start=False, warm_half_width=2, stress=None, n_levels=None):  # fmt: skip
+                 warm_start=False, warm_half_width=2, stress=None, n_levels=None,
+                 search="bisection"):  # fmt: skip
+        if check_choice("search", search, ("bisection", "tracking")) != "bisection":
+            raise ParameterError("search='tracking' needs a table-driven ferroelectric model (the flat "
+                                 "real-time buffer); a contract model has the bisection only")
+        self.search = search
         self._search = _Search(model, output, input_range, ytol, n_levels, stress)
         if self._search.n_inputs > 1:
             self._other = np.atleast_1d(np.asarray([check_finite("stress", stress)]))
