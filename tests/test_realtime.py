@@ -176,13 +176,19 @@ def test_fast_compensator_90_strain_and_numba_loop():
     assert_array_equal(out, us)
 
 
-def test_compensator_snapshot_restore_and_rejection():
-    m = _m180("on")
+@pytest.mark.parametrize("band", ["off", "on"])
+def test_compensator_snapshot_restore_and_rejection(band):
+    """restore() returns to the snapshot: the same state bit for bit afterwards and the same
+    inputs -- bit for bit on the dense step; through the band within its output contract
+    (restore recomputes the running sum from the state, which the uninterrupted run carried:
+    1 ulp apart observed, depending on how the kernels were compiled)."""
+    m = _m180(band)
     comp = hk.InverseCompensator(m, initial_state="depoled", warm_start=True)
     for v in (0.05, 0.1, 0.12):
         comp.step(v)
     snap = comp.snapshot()
     a = [comp.step(v) for v in (0.14, 0.1)]
+    after = comp.snapshot()[0].fractions.copy()
     comp.restore(snap)
     with pytest.raises(hk.ParameterError, match="finite"):
         comp.step(float("nan"))
@@ -190,7 +196,9 @@ def test_compensator_snapshot_restore_and_rejection():
         comp.step([0.1, 0.2])
     with pytest.raises(hk.ParameterError, match="real number"):
         comp.checked_step("0.1")
-    assert [comp.step(v) for v in (0.14, 0.1)] == a
+    b = [comp.step(v) for v in (0.14, 0.1)]
+    assert_allclose(b, a, rtol=0 if band == "off" else 1e-14, atol=0)
+    assert_array_equal(comp.snapshot()[0].fractions, after)
 
 
 @pytest.mark.parametrize("cls", ["180", "90"])
