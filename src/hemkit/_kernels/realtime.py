@@ -19,10 +19,7 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
-from numba import types
-from numba.extending import intrinsic
 
 from . import jit
 from .cells import FLUSH_EVERY, flush_array, quantize, specialize
@@ -76,7 +73,6 @@ O_TI = 54  # tracking search settings: int64 (tracking.TI_*) and float64 (tracki
 O_TF = 55
 I_SEARCH = 56  # compensator search: SEARCH_BISECTION or SEARCH_TRACKING
 I_SLOPE = 57  # tracking: slope dy/dl remembered from the last step (NaN: none)
-H_SIZE = 58  # length of the whole buffer (for the address entry points, ``*_at``)
 HEADER = 64
 #: values of buf[I_SEARCH]
 SEARCH_BISECTION = 0
@@ -336,47 +332,3 @@ def resync(buf):
     """Recompute the running S1 from the state (after the state was written from outside)."""
     n = int(buf[H_N])
     buf[H_S] = weighted_sum(_seg(buf, O_W, n), _seg(buf, O_X, n))
-
-
-# ------------------------------------------------ address entry points (Python per-call path)
-# numba's entry point unboxes an array argument through an NRT meminfo (a small allocation per
-# call); an int64 address unboxes for the price of an int. ``TableStepper``/``InverseCompensator``
-# call the ``*_at`` kernels with their buffer's address and keep the buffer alive themselves
-# (``models.realtime.fast_call``): 40-45 ns less per call on the benchmark machine (188 vs 232 ns
-# for the bare call at 4x8). numba code calls the array functions above.
-
-
-@intrinsic
-def _address_as_pointer(typingctx, addr):
-    """float64* from an int64 address (``ndarray.ctypes.data``)."""
-    sig = types.CPointer(types.float64)(addr)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-
-    return sig, codegen
-
-
-@jit(inline="always")
-def _buffer_at(addr):
-    """The buffer starting at ``addr`` (its length from the header's H_SIZE slot)."""
-    head = numba.carray(_address_as_pointer(addr), HEADER)
-    return numba.carray(_address_as_pointer(addr), int(head[H_SIZE]))
-
-
-@jit
-def stream_step_at(u, addr):
-    """:func:`stream_step` on the buffer at address ``addr``."""
-    return stream_step(u, _buffer_at(addr))
-
-
-@jit
-def stream_step2_at(u, addr):
-    """:func:`stream_step2` on the buffer at address ``addr``."""
-    return stream_step2(u, _buffer_at(addr))
-
-
-@jit
-def stream_invert_at(target, addr):
-    """:func:`stream_invert` on the buffer at address ``addr``."""
-    return stream_invert(target, _buffer_at(addr))

@@ -404,8 +404,7 @@ class InverseCompensator:
         if self._buffer is not None:
             self._setup_buffer()
             self._fn = _rt.compiled_entry(_kr.stream_invert)
-            self._fn_at = _rt.compiled_entry(_kr.stream_invert_at, True)
-            self.step = _fast_invert(self)
+            self.step = _fast_invert(self._fn, self._buffer)
         else:
             self.step = self._step_batch
         if search == "tracking":
@@ -475,7 +474,7 @@ class InverseCompensator:
 
     def __deepcopy__(self, memo):
         """An independent copy: its own buffer, and a fast step bound to that buffer."""
-        return _rt._deepcopy_rebinding(self, memo, _fast_invert)
+        return _rt._deepcopy_rebinding(self, memo, lambda new: _fast_invert(new._fn, new._buffer))
 
     def checked_step(self, y_desired) -> float:
         """:meth:`step` after validating ``y_desired`` (one finite real number)."""
@@ -520,7 +519,6 @@ def _as_target(y) -> float:
     return as_real_scalar("y_desired", y)
 
 
-def _fast_invert(comp: InverseCompensator):
-    """The per-call path (``models.realtime.fast_call``) on the compensator's buffer."""
-    return _rt.fast_call(comp._fn, comp._buffer, _as_target, "y_desired", InverseCompensator.step.__doc__,
-                         comp._fn_at)  # fmt: skip
+def _fast_invert(fn, buf):
+    """The per-call path (``models.realtime.fast_call``): no attribute look-ups."""
+    return _rt.fast_call(fn, buf, _as_target, "y_desired", InverseCompensator.step.__doc__)

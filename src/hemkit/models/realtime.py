@@ -75,7 +75,6 @@ def realtime_buffer(model: HysteresisModel, state: HemState):
         pos += _padded(size)
     buf = aligned_empty(pos)
     buf[:] = 0.0
-    buf[_kr.H_SIZE] = pos
     for slot, start in starts.items():
         buf[slot] = start
     buf[_kr.O_PLANE_STRIDE] = stride
@@ -127,24 +126,21 @@ def state_of(buf: np.ndarray, shape: tuple) -> HemState:
     return HemState(np.array(x, dtype=float).reshape(shape))
 
 
-def compiled_entry(kernel, address: bool = False):
-    """``kernel``'s compiled entry point, skipping numba's type dispatch.
+def compiled_entry(kernel):
+    """``kernel``'s compiled ``(float64, float64[::1])`` entry point, skipping numba's type dispatch.
 
-    The signature is ``(float64, float64[::1])`` (value, buffer), or ``(float64, int64)`` with
-    ``address`` (value, buffer address: the ``_kernels.realtime.*_at`` kernels). Calling the
-    entry point unboxes the two arguments and runs the machine code (~0.15-0.2 µs); the
-    dispatcher first resolves the argument types (~0.5 µs on the benchmark machine). Falls
-    back to ``kernel`` itself (e.g. with NUMBA_DISABLE_JIT=1), or None for ``address``.
+    Calling the entry point unboxes the two arguments and runs the machine code (~0.15 µs);
+    the dispatcher first resolves the argument types (~0.5 µs on the benchmark machine). Falls
+    back to ``kernel`` itself (e.g. with NUMBA_DISABLE_JIT=1).
     """
     try:
         from numba import types
 
-        second = types.int64 if address else types.Array(types.float64, 1, "C")
-        sig = (types.float64, second)
+        sig = (types.float64, types.Array(types.float64, 1, "C"))
         kernel.compile(sig)
         return kernel.overloads[sig].entry_point
     except Exception:  # pragma: no cover - pure-Python mode or a numba without the attribute
-        return None if address else kernel
+        return kernel
 
 
 class TableStepper:
@@ -211,8 +207,7 @@ class TableStepper:
             # back from the buffer (a NumPy scalar index): 45-80 ns less per call in an isolated
             # A/B at 40x40; bench_tables.py section 2's A/B line is within that run's noise
             self._fn = compiled_entry(_kr.stream_step2 if self._two else _kr.stream_step)
-            self._fn_at = compiled_entry(_kr.stream_step2_at if self._two else _kr.stream_step_at, True)
-            self.step = _fast_step(self)
+            self.step = _fast_step(self._fn, self._buffer, self._two)
 
     @property
     def buffer(self):
@@ -247,7 +242,7 @@ class TableStepper:
 
     def __deepcopy__(self, memo):
         """An independent copy: its own buffer, and a fast step bound to that buffer."""
-        return _deepcopy_rebinding(self, memo, _fast_step)
+        return _deepcopy_rebinding(self, memo, lambda new: _fast_step(new._fn, new._buffer, new._two))
 
     def checked_step(self, u):
         """:meth:`step` after validating ``u`` (one finite real number, not a bool or string)."""
@@ -282,41 +277,35 @@ class TableStepper:
             load_state(self._buffer, st.fractions)
 
 
-def _fast_step(stepper: TableStepper):
-    """TableStepper's per-call path (:func:`fast_call`) on its buffer.
+def _fast_step(fn, buf, two: bool):
+    """TableStepper's per-call path (:func:`fast_call`).
 
-    The kernels are ``_kernels.realtime.stream_step2`` (a (P, strain) tuple) for two outputs,
-    else :data:`stream_step` (one float), called through their address entry points.
+    ``fn`` is the entry point of ``_kernels.realtime.stream_step2`` (a (y0, y1) tuple) when
+    ``two``, else of :data:`stream_step` (y0); the closure is the same for both.
     """
-    return fast_call(stepper._fn, stepper._buffer, _as_float, "u", TableStepper.step.__doc__, stepper._fn_at)
+    return fast_call(fn, buf, _as_float, "u", TableStepper.step.__doc__)
 
 
-def fast_call(fn, buf, convert, name: str, doc: str | None = None, fn_at=None):
+def fast_call(fn, buf, convert, name: str, doc: str | None = None):
     """The per-call path of a streaming object as a closure over its entry point and buffer.
 
-    ``fn(value, buf)`` is a compiled entry point (:func:`compiled_entry`); with ``fn_at`` (the
-    address entry point of the same kernel, or None) the closure calls ``fn_at(value, address
-    of buf)`` instead, and keeps ``buf`` alive (``call.buffer``). ``convert`` turns anything but
-    a Python float into one or raises ParameterError (a Python float passes with one compare).
-    A non-finite value is still handed to the kernel, which counts it in buf[H_REJECTED] and
-    leaves the state untouched, and then raises ParameterError naming ``name``. Checking the
-    input instead of the output (NaN) serves float and tuple results alike, and no attribute
-    is looked up per call (~30 ns less than a method).
+    ``fn(value, buf)`` is a compiled entry point (:func:`compiled_entry`); ``convert`` turns
+    anything but a Python float into one or raises ParameterError (a Python float passes with
+    one compare). A non-finite value is still handed to the kernel, which counts it in
+    buf[H_REJECTED] and leaves the state untouched, and then raises ParameterError naming
+    ``name``. Checking the input instead of the output (NaN) serves float and tuple results
+    alike, and no attribute is looked up per call (~30 ns less than a method).
     """
-    arg = buf
-    if fn_at is not None:
-        fn, arg = fn_at, buf.ctypes.data
 
     def call(value):
         if value.__class__ is not float:
             value = convert(value)
         if value - value != 0.0:  # inf or NaN
-            fn(value, arg)
+            fn(value, buf)
             raise ParameterError(f"{name} must be finite, got {value!r}")
-        return fn(value, arg)
+        return fn(value, buf)
 
     call.__doc__ = doc
-    call.buffer = buf  # the address is only valid while the buffer lives
     return call
 
 
@@ -335,7 +324,7 @@ def _deepcopy_rebinding(obj, memo, make_step):
     for k, v in obj.__dict__.items():
         if fast and k == "step":
             continue
-        new.__dict__[k] = v if k in ("_fn", "_fn_at") else copy.deepcopy(v, memo)
+        new.__dict__[k] = v if k == "_fn" else copy.deepcopy(v, memo)
     if fast:
         new.step = make_step(new)
     return new
