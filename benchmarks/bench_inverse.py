@@ -248,7 +248,7 @@ def megahertz(rounds: int, grids) -> None:
     """Section 5: tracking vs warm-bisection compensator, per-pass costs and the 1 MHz bound."""
     import time
 
-    from hemkit._kernels.realtime import I_CALLS, stream_invert_run
+    from hemkit._kernels.realtime import I_CALLS, stream_invert_run, stream_track_run
 
     eval_passes, step_passes = _pass_kernels()
     mhz = _clock_mhz()
@@ -273,7 +273,8 @@ def megahertz(rounds: int, grids) -> None:
                 r = res.setdefault((name, n, search), {"py": [], "nb": [], "ev": [], "cm": [], "calls": []})
                 r["py"].append(_time_calls(new, ref[1:], 40, n_run) / n_run * 1e6)
                 fresh = lambda new=new: new().buffer  # noqa: E731
-                r["nb"].append(_time_fresh(stream_invert_run, ref[1 : n_run + 1], fresh, 40) / n_run * 1e6)
+                run = stream_track_run if search == "tracking" else stream_invert_run
+                r["nb"].append(_time_fresh(run, ref[1 : n_run + 1], fresh, 40) / n_run * 1e6)
                 comp = new()
                 calls = []
                 for v in ref[1 : n_run + 1].tolist():
@@ -312,7 +313,7 @@ def megahertz(rounds: int, grids) -> None:
                   f"{cyc_c:.0f} cycles ({cyc_c / cells:.2f}/cell); 1 MHz needs {v['calls']:.2f} x eval + "
                   f"commit <= {mhz:.0f} cycles, i.e. <= {need:.2f} cycles/cell/pass")
     print("(bound = evals/step x eval pass + commit pass, the kernel work of one compensator step "
-          "without the search logic and call; 'numba' = stream_invert in a compiled loop)")
+          "without the search logic and call; 'numba' = stream_invert / stream_track in a compiled loop)")
 
 
 _DRIVER = r"""

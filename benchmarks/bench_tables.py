@@ -298,7 +298,7 @@ def _call_path_row(cls) -> None:
     ys = y.tolist()
     cstep = comp.step
     inv = _best_per_call(lambda: [cstep(v) for v in ys])
-    inv_loop = _best_per_call(lambda: kr.stream_invert_run(y, cbuf, out))
+    inv_loop = _best_per_call(lambda: kr.stream_track_run(y, cbuf, out))
     print(f"| {cls.__name__} | {loop:.0f} | {ent1:.0f} | {ent2:.0f} | {st:.0f} | {st - loop:.0f} | "
           f"{inv:.0f} | {inv_loop:.0f} | {inv - inv_loop:.0f} |")
 

@@ -4,7 +4,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 import hemkit as hk
-from hemkit.models.realtime import stream_invert, stream_step
+from hemkit.models.realtime import stream_invert, stream_step, stream_track
 from hemkit.tables import QuantizedInputs
 from tests.tolerances import STEP_VS_SIMULATE
 
@@ -296,7 +296,7 @@ def test_tracking_compensator_90_strain_from_numba_and_bad_search():
     @numba.njit
     def user_loop(targets, buf, out):
         for k in range(targets.shape[0]):
-            out[k] = stream_invert(targets[k], buf)
+            out[k] = stream_track(targets[k], buf)
 
     out = np.empty(n - 1)
     user_loop(target[1:], comp.buffer, out)

@@ -208,8 +208,6 @@ def stream_invert(target, buf):
     if not (target - target == 0.0):
         buf[H_REJECTED] += 1.0
         return math.nan
-    if buf[I_SEARCH] == SEARCH_TRACKING:
-        return _stream_track(target, buf)
     o_st = int(buf[O_ST])
     ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
     st = ints[:ST_SIZE]
@@ -291,8 +289,18 @@ _stream_solve = _make_stream_solve()
 
 
 @jit
-def _stream_track(target, buf):
-    """:func:`stream_invert` with the one-step secant search (buf[I_SEARCH] == SEARCH_TRACKING)."""
+def stream_track(target, buf):
+    """:func:`stream_invert` with the one-step secant search of ``tracking._solve`` (rate penalty 0).
+
+    For a compensator built with ``search='tracking'`` (buf[I_SEARCH] == SEARCH_TRACKING; its
+    settings segments filled). A separate kernel rather than a branch of :func:`stream_invert`,
+    so that a bisection compensator does not compile the secant search (~9 s CPU in a fresh
+    cache). Same outputs, flags and state layout as :func:`stream_invert`; a non-finite target
+    returns NaN and leaves the state untouched.
+    """
+    if not (target - target == 0.0):
+        buf[H_REJECTED] += 1.0
+        return math.nan
     o_st = int(buf[O_ST])
     ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
     st = ints[:ST_SIZE]
@@ -325,6 +333,13 @@ def stream_invert_run(targets, buf, out):
     """:func:`stream_invert` over an array (a compiled loop calling the compensator step)."""
     for k in range(targets.shape[0]):
         out[k] = stream_invert(targets[k], buf)
+
+
+@jit
+def stream_track_run(targets, buf, out):
+    """:func:`stream_track` over an array (a compiled loop calling the tracking compensator step)."""
+    for k in range(targets.shape[0]):
+        out[k] = stream_track(targets[k], buf)
 
 
 @jit

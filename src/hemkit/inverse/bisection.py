@@ -354,7 +354,8 @@ class InverseCompensator:
     compensator is one flat buffer (:attr:`buffer`, ``hemkit.models.realtime.realtime_buffer``)
     and :meth:`step` one call of the compiled :func:`~hemkit.models.realtime.stream_invert`
     through numba's entry point (the same search as :func:`invert`, the active band when the
-    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself.
+    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself
+    (``stream_track`` for ``search='tracking'``).
     A non-finite target raises ParameterError and leaves the state untouched; use
     :meth:`checked_step` to reject bools and strings too. Other models (SMA, the 90-degree
     'hemtool' strain) run the batch kernel on one sample per call.
@@ -403,7 +404,7 @@ class InverseCompensator:
                                  "affine in the input (the flat real-time buffer); use search='bisection'")
         if self._buffer is not None:
             self._setup_buffer()
-            self._fn = _rt.compiled_entry(_kr.stream_invert)
+            self._fn = _rt.compiled_entry(_kr.stream_track if search == "tracking" else _kr.stream_invert)
             self.step = _fast_invert(self._fn, self._buffer)
         else:
             self.step = self._step_batch

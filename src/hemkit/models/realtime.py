@@ -22,12 +22,14 @@ from .._validate import as_real_scalar
 from ..exceptions import ParameterError
 from .base import HemState, HysteresisModel
 
-__all__ = ["TableStepper", "realtime_buffer", "stream_invert", "stream_step"]
+__all__ = ["TableStepper", "realtime_buffer", "stream_invert", "stream_step", "stream_track"]
 
 #: ``stream_step(u, buf) -> y0``: the compiled forward step (callable from numba code)
 stream_step = _kr.stream_step
 #: ``stream_invert(y_target, buf) -> u``: the compiled compensator step (callable from numba code)
 stream_invert = _kr.stream_invert
+#: ``stream_track(y_target, buf) -> u``: the same with the one-step secant search (``search='tracking'``)
+stream_track = _kr.stream_track
 
 _ALIGN = 8  # doubles: every segment starts on a 64-byte boundary
 
