@@ -294,9 +294,10 @@ def stream_track(target, buf):
 
     For a compensator built with ``search='tracking'`` (buf[I_SEARCH] == SEARCH_TRACKING; its
     settings segments filled). A separate kernel rather than a branch of :func:`stream_invert`,
-    so that a bisection compensator does not compile the secant search (~9 s CPU in a fresh
-    cache). Same outputs, flags and state layout as :func:`stream_invert`; a non-finite target
-    returns NaN and leaves the state untouched.
+    so that a bisection compensator does not compile the secant search (first step in a fresh
+    numba cache 20.6 s CPU with both in one kernel, 13.8 s now; docs/realtime.md). Same
+    outputs, flags and state layout as :func:`stream_invert`; a non-finite target returns NaN
+    and leaves the state untouched.
     """
     if not (target - target == 0.0):
         buf[H_REJECTED] += 1.0
