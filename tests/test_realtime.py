@@ -178,10 +178,9 @@ def test_fast_compensator_90_strain_and_numba_loop():
 
 @pytest.mark.parametrize("band", ["off", "on"])
 def test_compensator_snapshot_restore_and_rejection(band):
-    """restore() returns to the snapshot: the same state bit for bit afterwards and the same
-    inputs -- bit for bit on the dense step; through the band within its output contract
-    (restore recomputes the running sum from the state, which the uninterrupted run carried:
-    1 ulp apart observed, depending on how the kernels were compiled)."""
+    """restore() returns to the snapshot: the same state and the same inputs bit for bit
+    afterwards, on the dense step and through the band (the snapshot carries the band's running
+    output sum and the flush phase; recomputing the sum from the state is 1 ulp off at times)."""
     m = _m180(band)
     comp = hk.InverseCompensator(m, initial_state="depoled", warm_start=True)
     for v in (0.05, 0.1, 0.12):
@@ -197,7 +196,7 @@ def test_compensator_snapshot_restore_and_rejection(band):
     with pytest.raises(hk.ParameterError, match="real number"):
         comp.checked_step("0.1")
     b = [comp.step(v) for v in (0.14, 0.1)]
-    assert_allclose(b, a, rtol=0 if band == "off" else 1e-14, atol=0)
+    assert b == a
     assert_array_equal(comp.snapshot()[0].fractions, after)
 
 

@@ -493,18 +493,26 @@ class InverseCompensator:
         return float(u[0])
 
     def snapshot(self) -> tuple:
-        """A copy of the internal state (model state, last two levels of the warm start)."""
+        """A copy of the internal state (model state, last two levels of the warm start).
+
+        On the streaming path a third entry holds the band step's running output sum and the
+        step counter of the flush schedule, so that :meth:`restore` continues bit for bit as the
+        uninterrupted run would (recomputing the sum from the state can differ by an ulp).
+        """
         if self._buffer is not None:
-            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist()
+            sync = np.array([self._buffer[_kr.H_S], self._buffer[_kr.H_COUNT]])
+            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist(), sync
         return self._state.copy(), self._hist.copy()
 
     def restore(self, snap: tuple) -> None:
-        """Load a :meth:`snapshot`."""
-        state, hist = snap
+        """Load a :meth:`snapshot` (a 2-tuple (state, history) is accepted too)."""
+        state, hist = snap[0], snap[1]
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
         if self._buffer is not None:
             _rt.load_state(self._buffer, self._state.fractions)
+            if len(snap) > 2:  # the running sum and flush phase of the snapshot (see snapshot)
+                self._buffer[_kr.H_S], self._buffer[_kr.H_COUNT] = (float(v) for v in snap[2])
             self._set_hist(self._hist)
             self._buffer[_kr.I_SLOPE] = np.nan  # the secant search's slope memory starts afresh
             return
