@@ -114,3 +114,68 @@ def test_a_plugin_module_adds_its_groups_numbers_and_quotes(tmp_path):
         dn.PLUGINS[:] = plugins
         dn.GROUPS.pop("zz_demo", None)
         dn.NUMBERS.pop("zz_demo_x", None)
+
+
+_SAMPLE = """# Results (Chapter 4)
+
+Fig. 3.8 and Figs. 3.12–3.13 show it; eq. (4.15) and (2.44)-(2.45) hold on an 80 x 80 grid.
+The rms error is 10.27 % (case 1) and 8.5 % (case 2), `code 42` aside; see [x](a/1.md).
+1. a list item at 0.7 Hz
+
+## Speed
+
+Machine: 2-vCPU Xeon, `benchmarks/bench_x.py`: one step takes 275 ns.
+
+| grid | ns/step | error |
+|---|---:|---:|
+| 40×40 | 1599 | 3.1e-9 |
+
+## Other
+
+This step takes 12 µs (no machine, no script named here).
+"""
+
+
+def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "a.md").write_text(_SAMPLE, encoding="utf-8")
+    q = dn.Quote("docs/a.md", "The rms error is {rms_rel_case1_pct} % (case 1)")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/a.md", tmp_path, quotes=[q])]
+    assert got == [
+        ("4", "heading"),
+        ("3.8", "reference"),
+        ("3.12", "reference"),
+        ("3.13", "reference"),
+        ("4.15", "reference"),
+        ("2.44", "reference"),
+        ("2.45", "reference"),
+        ("80", "input"),
+        ("80", "input"),
+        ("10.27", "quoted"),
+        ("1", ""),  # "(case 1)" after the quote: a label, but not one the check can tell from a result
+        ("8.5", ""),  # the stale number the check exists for
+        ("2", ""),
+        ("1", "list"),
+        ("0.7", ""),
+        ("2", ""),  # "2-vCPU": the machine, not a time (so it needs the pending list)
+        ("275", "timing"),  # in a section naming the machine and a benchmark script
+        ("40", "input"),
+        ("40", "input"),
+        ("1599", "timing"),  # its table column is ns/step
+        ("3.1e-9", ""),  # the error column is a result, not a timing
+        ("12", ""),  # a timing with neither machine nor script: not allowed
+    ]
+    assert dn.new_uncovered(tmp_path, pending={}) != []
+    pending = {"docs/a.md": {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1}}
+    assert dn.new_uncovered(tmp_path, pending=pending) == []  # README.md is absent: nothing there
+    pending["docs/a.md"]["8.5"] = 0
+    assert dn.new_uncovered(tmp_path, pending=pending) == [
+        "docs/a.md:4: 8.5 is not quoted: The rms error is 10.27 % (case 1) and 8.5 % (case 2), `code 42` "
+        "aside; see [x](a/1.md)."
+    ]
+
+
+def test_no_document_prints_a_number_beyond_the_pending_list():
+    """Every number in README.md and docs/*.md is quoted (checked above), not a result (a
+    reference, an input, a timing with its machine and script) or on docs/_numbers_pending.json."""
+    assert dn.new_uncovered() == []

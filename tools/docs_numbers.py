@@ -42,6 +42,8 @@ Timing numbers (benchmarks) are not listed: they are machine-dependent and come 
 from __future__ import annotations
 
 import argparse
+import bisect
+import functools
 import json
 import math
 import re
@@ -716,6 +718,186 @@ NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED}
 
 
 # ---------------------------------------------------------------------------- checking
+
+# ---------------------------------------------------------------------------- coverage
+#: the documents whose every number must be quoted or be a non-result (README.md is the
+#: coordinator's; it is checked like the rest)
+def documents(root: Path = ROOT) -> list[str]:
+    """README.md and docs/*.md (relative paths)."""
+    readme = ["README.md"] if (root / "README.md").exists() else []
+    return [*readme, *sorted(str(p.relative_to(root)) for p in (root / "docs").glob("*.md"))]
+
+
+#: a number as the coverage check finds it: not part of a word or name (ch4, E-smc-8, L2, x86)
+TOKEN_RE = re.compile(r"(?<![\w.\-/#\u2212])[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])")
+#: what is masked before numbers are looked for: code (fenced, inline), link targets, comments
+_MASK_RE = re.compile(r"```.*?```|`[^`\n]*`|\]\([^)\n]*\)|<!--.*?-->|https?://\S+", re.S)
+#: numbers that are not results, by the text just before them (references to the seed and to
+#: the code's own names, ranges of them: "Figs. 3.8–3.9", "(4.13)-(4.15)", "issue 24")
+_REF_BEFORE = re.compile(
+    r"(?:\b(?:[Ff]igs?|[Ff]igures?|[Tt]ables?|[Ee]qs?|[Ee]quations?|[Ss]ec|[Ss]ections?|[Cc]hapters?|"
+    r"[Cc]h|[Aa]lgorithms?|[Rr]emarks?|[Ll]ines?|[Ii]ssues?|[Ii]tems?|[Pp]p?|[Aa]ppendix|[Rr]ounds?|"
+    r"[Pp]ython|[Nn]um[Pp]y|[Ss]ci[Pp]y|numba|[Ss]phinx|docutils|gcc|clang|[Vv]ersion|pp?\.)\.?\s*|§\s*)"
+    r"(?:\(?[\d.]+[a-z]?\)?\s*(?:[–,&\-]|and|to|or)\s*)*\(?$"
+)
+#: an equation number in parentheses: "(4.15)", "(2.44)-(2.45)", "(5.1a)"
+_EQ_BEFORE = re.compile(r"\((?:\d+\.\d+[a-z]?\)\s*(?:[–,\-]|and|to)\s*\()*$")
+_EQ_AFTER = re.compile(r"^[a-z]?\)")
+#: grid sizes, node counts given as inputs ("80 x 80", "16×16"), dates, clock times
+_INPUT_RE = re.compile(
+    r"\d+\s*[x×]\s*\d+(?:\s*[x×]\s*\d+)?|\b20\d\d-\d\d-\d\d\b|\b\d\d?:\d\d\b(?:\s*UTC)?"
+)
+#: a timing: a number with a time unit (ns, µs, ms, min, s per ...) or in a table whose header
+#: names one; allowed only in a section that names the machine and a ``benchmarks/`` script
+_TIME_UNIT_RE = re.compile(r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU)\b")
+_TIME_HEADER_RE = re.compile(r"ns/step|µs|ns\b|ms\b|/step|time|wall|CPU")
+
+
+@dataclass(frozen=True)
+class Found:
+    """A number in a document: where, as printed, and why it needs no quote (``kind``)."""
+
+    file: str
+    line: int
+    text: str
+    kind: str  # quoted | reference | input | heading | list | timing | (empty: uncovered)
+    context: str
+
+
+def _sections(lines: list[str]) -> list[int]:
+    """The index of the heading each line is under (-1 before the first)."""
+    out, cur = [], -1
+    for i, ln in enumerate(lines):
+        if ln.startswith("#"):
+            cur = i
+        out.append(cur)
+    return out
+
+
+def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
+    """Every number printed in ``file`` with its kind (see :class:`Found`)."""
+    raw = (root / file).read_text(encoding="utf-8")
+    covered = []
+    for q in QUOTES if quotes is None else quotes:
+        if q.file == file:
+            rx, _ = q.regex()
+            covered += [(m.start(i), m.end(i)) for m in rx.finditer(raw) for i in range(1, rx.groups + 1)]
+    text = _MASK_RE.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), raw)
+    inputs = [m.span() for m in _INPUT_RE.finditer(text)]
+    lines = text.split("\n")
+    starts = [0]
+    for ln in lines:
+        starts.append(starts[-1] + len(ln) + 1)
+    section = _sections(lines)
+    # a section may quote timings if it (or the document's preamble) names a machine and a script
+    @functools.cache
+    def timed_ok_section(sec: int) -> bool:
+        return timed_ok(sec + 1 if sec >= 0 else 0)
+
+    def timed_ok(i: int) -> bool:
+        lo = section[i] + 1 if section[i] >= 0 else 0
+        hi = next((j for j in range(i + 1, len(lines)) if lines[j].startswith("#")), len(lines))
+        body = raw.split("\n")
+        here = "\n".join(body[lo:hi])
+        head = "\n".join(body[: next((j for j, ln in enumerate(lines) if ln.startswith("## ")), 0) or 0])
+        both = here + head
+        return "benchmarks/" in both and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
+    header_of_table: dict[int, str] = {}
+    out = []
+    for m in TOKEN_RE.finditer(text):
+        pos = m.start()
+        i = bisect.bisect_right(starts, pos) - 1
+        line = lines[i]
+        col = pos - starts[i]
+        before = line[:col]
+        after = line[m.end() - starts[i] :]
+        if any(a <= pos < b for a, b in covered):
+            kind = "quoted"
+        elif line.startswith("#"):
+            kind = "heading"
+        elif re.match(r"^\s*\d+\.\s", line) and col == len(line) - len(line.lstrip()):
+            kind = "list"
+        elif (_REF_BEFORE.search(before) and not _TIME_UNIT_RE.match(after)) or (
+            _EQ_BEFORE.search(before) and _EQ_AFTER.match(after) and re.fullmatch(r"[1-7]\.\d\d?", m.group(0))
+        ):
+            kind = "reference"
+        elif any(a <= pos < b for a, b in inputs):
+            kind = "input"
+        else:
+            kind = ""
+            if line.lstrip().startswith("|"):
+                if i not in header_of_table:
+                    h = i
+                    while h > 0 and lines[h - 1].lstrip().startswith("|"):
+                        h -= 1
+                    header_of_table[i] = lines[h]
+                cells = line.split("|")
+                cell = line[:col].count("|")
+                hdr = header_of_table[i].split("|")
+                head = hdr[cell] if cell < len(hdr) else ""
+                timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
+                del cells
+            else:
+                timed = bool(_TIME_UNIT_RE.match(after))
+            if timed and timed_ok_section(section[i]):
+                kind = "timing"
+        out.append(Found(file, i + 1, m.group(0), kind, raw.split("\n")[i].strip()[:160]))
+    return out
+
+
+def uncovered_counts(root: Path = ROOT) -> dict[str, dict[str, int]]:
+    """File -> printed number -> how often it is printed without a quote or a non-result kind."""
+    out: dict[str, dict[str, int]] = {}
+    for f in documents(root):
+        for n in find_numbers(f, root):
+            if not n.kind:
+                out.setdefault(f, {}).setdefault(n.text, 0)
+                out[f][n.text] += 1
+    return out
+
+
+#: numbers in the documents not yet generated by a group: file -> printed number -> count, with
+#: why. The check fails when a document prints a number more often than listed here (a new
+#: result without a quote); ``--uncovered --update`` rewrites it (justify new entries).
+PENDING = ROOT / "docs" / "_numbers_pending.json"
+PENDING_WHY = (
+    "Numbers printed in the documents that no group computes yet (issue 24, open): results of "
+    "runs and tests described in prose, seed values cited for comparison, parameter values given "
+    "as inputs. A document may print each at most this often; a new number needs a quote "
+    "(tools/docs_numbers.py or a tools/numbers_*.py plug-in) or, if it is not a result, an "
+    "entry here via `python tools/docs_numbers.py --uncovered --update`."
+)
+
+
+def load_pending(path: Path = PENDING) -> dict[str, dict[str, int]]:
+    """The pending list: file -> printed number -> allowed count."""
+    return json.loads(path.read_text(encoding="utf-8"))["pending"] if path.exists() else {}
+
+
+def write_pending(counts: dict[str, dict[str, int]], path: Path = PENDING) -> None:
+    """Write the pending list (sorted, so that a diff shows what changed)."""
+    data = {
+        "why": PENDING_WHY,
+        "total": sum(sum(c.values()) for c in counts.values()),
+        "pending": {f: dict(sorted(c.items())) for f, c in sorted(counts.items())},
+    }
+    path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+
+
+def new_uncovered(root: Path = ROOT, pending=None) -> list[str]:
+    """Numbers printed more often than the pending list allows (with their lines)."""
+    pending = load_pending() if pending is None else pending
+    problems = []
+    for f in documents(root):
+        seen: dict[str, int] = {}
+        for n in find_numbers(f, root):
+            if n.kind:
+                continue
+            seen[n.text] = seen.get(n.text, 0) + 1
+            if seen[n.text] > pending.get(f, {}).get(n.text, 0):
+                problems.append(f"{f}:{n.line}: {n.text} is not quoted: {n.context[:100]}")
+    return problems
+
 def parse(text: str) -> tuple[float, float]:
     """A printed number and half a unit in its last printed digit."""
     s = text.replace(",", "").replace("\u2212", "-")
@@ -815,7 +997,23 @@ def main(argv=None) -> int:
     ap.add_argument("--groups", help="comma-separated groups to recompute (default: all)")
     ap.add_argument("--check", action="store_true", help="only compare the documents with the data file")
     ap.add_argument("--list", action="store_true", help="list the numbers and where they are quoted")
+    ap.add_argument(
+        "--uncovered", action="store_true", help="list the printed numbers that no quote covers"
+    )
+    ap.add_argument("--update", action="store_true", help="with --uncovered: rewrite the pending list")
     args = ap.parse_args(argv)
+    if args.uncovered:
+        counts = uncovered_counts()
+        if args.update:
+            write_pending(counts)
+        for f in documents():
+            kinds: dict[str, int] = {}
+            for n in find_numbers(f):
+                kinds[n.kind or "uncovered"] = kinds.get(n.kind or "uncovered", 0) + 1
+            print(f"{f}: " + ", ".join(f"{k} {v}" for k, v in sorted(kinds.items())))
+        problems = new_uncovered()
+        print("\n".join(problems) if problems else "no number beyond the pending list")
+        return 1 if problems else 0
     if args.list:
         for g in GROUPS.values():
             print(f"{g.name} ({'slow' if g.slow else 'cheap'}): {g.how}")
