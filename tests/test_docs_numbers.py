@@ -165,11 +165,11 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("3.1e-9", ""),  # the error column is a result, not a timing
         ("12", ""),  # a timing with neither machine nor script: not allowed
     ]
-    assert dn.new_uncovered(tmp_path, pending={}) != []
+    assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
     pending = {"docs/a.md": {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1}}
-    assert dn.new_uncovered(tmp_path, pending=pending) == []  # README.md is absent: nothing there
+    assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
-    assert dn.new_uncovered(tmp_path, pending=pending) == [
+    assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == [
         "docs/a.md:4: 8.5 is not quoted: The rms error is 10.27 % (case 1) and 8.5 % (case 2), `code 42` "
         "aside; see [x](a/1.md)."
     ]

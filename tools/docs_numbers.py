@@ -884,13 +884,13 @@ def write_pending(counts: dict[str, dict[str, int]], path: Path = PENDING) -> No
     path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
-def new_uncovered(root: Path = ROOT, pending=None) -> list[str]:
+def new_uncovered(root: Path = ROOT, pending=None, quotes=None) -> list[str]:
     """Numbers printed more often than the pending list allows (with their lines)."""
     pending = load_pending() if pending is None else pending
     problems = []
     for f in documents(root):
         seen: dict[str, int] = {}
-        for n in find_numbers(f, root):
+        for n in find_numbers(f, root, quotes):
             if n.kind:
                 continue
             seen[n.text] = seen.get(n.text, 0) + 1
