@@ -26,6 +26,7 @@ from ..controllers import (
 from ..exceptions import HemkitWarning
 from ..loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
 from ..params import GridParams
+from ._ch4_fig42 import _loop_width, fig_4_2_sentence, fig_4_2_verdict
 from ._common import NOT_AT_FAST, ReportItem, md_table, save_figure, write_csv
 
 #: numbers printed in the seed's sec. 4.4
@@ -186,53 +187,6 @@ def feasibility_4_3_2(out, fast):
                       conclusions=conclusions)  # fmt: skip
 
 
-def _loop_width(plant, e_lo, e_hi, periods=10, n=1000):
-    """Open-loop field cycle e_lo -> e_hi -> e_lo (raised cosine, n steps a period, from poled).
-
-    Returns (width, span, field, strain) of the last period: width is the largest strain
-    difference between the rising and falling branches at equal field after removing the
-    period's linear drift (the poled state still relaxes), span the strain range.
-    """
-    k = np.arange(periods * n + 1)
-    e = e_lo + (e_hi - e_lo) * 0.5 * (1 - np.cos(2 * np.pi * k / n))
-    eps = plant.simulate(plant.dt * k, e, "poled").strain
-    e, eps = e[-n - 1 :], eps[-n - 1 :]
-    eps = eps - (eps[-1] - eps[0]) * np.arange(n + 1) / n
-    h = n // 2
-    grid = np.linspace(e_lo, e_hi, 201)
-    up = np.interp(grid, e[: h + 1], eps[: h + 1])
-    down = np.interp(grid, e[h:][::-1], eps[h:][::-1])
-    return float(np.abs(up - down).max()), float(eps.max() - eps.min()), e, eps
-
-
-def fig_4_2_sentence(e_hi, width, span, width_bipolar, span_bipolar, prestress) -> str:
-    """Fig. 4.2's sentence: whether the closed loop's strain-field curve is a hysteresis loop.
-
-    ``e_hi`` [V/m]: the largest field the loop applied; ``width``/``span`` [-]: the open-loop
-    loop width and strain span over 0..e_hi (:func:`_loop_width`); ``*_bipolar``: the same over
-    +-2 MV/m; ``prestress`` [Pa]. The seed says the figure confirms "a hysteretic regime"; a loop
-    counts as open when its width is at least 1 % of its span.
-    """
-    rel = 100 * width / span
-    head = (f"Fig. 4.2: the loop applies 0-{e_hi / 1e6:.3g} MV/m; cycling the plant over that range "
-            f"(open loop, 10 Hz, 10 periods from poled, last period, drift removed) opens the "
-            f"strain-field loop by {width * 1e2:.2g} % strain over a {span * 1e2:.3g} % span "
-            f"({rel:.2g}% of it)")
-    if fig_4_2_verdict(width, span) == "hysteretic":
-        head += ": a visible loop, confirming the seed's 'hysteretic regime'"
-    else:
-        head += (": the curves are parallel lines, not loops, so the seed's 'confirming a hysteretic "
-                 f"regime' is not supported at {prestress / 1e6:g} MPa")
-    return head + (f"; the variant fig4_2_variant_loops.png cycles the same plant over +-2 MV/m (the "
-                   f"compensated loop is confined to E >= 0, Remark 6): width {width_bipolar * 1e2:.3g} % "
-                   f"over {span_bipolar * 1e2:.3g} %.")  # fmt: skip
-
-
-def fig_4_2_verdict(width, span) -> str:
-    """'hysteretic' when the loop's width is at least 1 % of its strain span, else 'anhysteretic'."""
-    return "hysteretic" if width >= 0.01 * span else "anhysteretic"
-
-
 def _parameter_error_effect(fast):
     """Max strain difference of the exact and the 5%-off inverse models on a probe field cycle."""
     def diff(inv1, inv2):
@@ -248,8 +202,8 @@ def _parameter_error_effect(fast):
     return here, full, level
 
 
-def figs_4_1_to_4_5(out, fast):
-    """Figs. 4.1-4.5: the two cases of sec. 4.4 (exact and 5%-off inverse parameters)."""
+def _figs_4_1_to_4_5_plots(out, plant, cases) -> tuple[list, tuple]:
+    """The five figures and the Fig. 4.2 variant; the loop widths (closed-loop range, bipolar)."""
     from ..plot import (
         plot_closed_loop_field,
         plot_closed_loop_hysteresis,
@@ -257,11 +211,8 @@ def figs_4_1_to_4_5(out, fast):
         plot_sliding_surface,
         plot_tracking,
     )
+    from ..plot.control import plot_field_strain_loops
 
-    plant, inv1, inv2, rod = _models(fast)
-    r1, r2 = _cases(fast)
-    labels = ("case 1 (exact inverse)", r"case 2 (5 % error in $\mu_c$, $\sigma_c$, $\sigma_I$)")
-    cases = list(zip(labels, (r1, r2), strict=True))
     files = [
         save_figure(plot_tracking(cases), out, "fig4_1_tracking.png"),
         save_figure(plot_closed_loop_hysteresis(cases), out, "fig4_2_hysteresis.png"),
@@ -270,18 +221,23 @@ def figs_4_1_to_4_5(out, fast):
         save_figure(plot_sliding_surface(cases, SEED["lam"]), out, "fig4_5_surface.png"),
     ]
     # Fig. 4.2: how wide the plant's loop is over the field range the loop used, and a variant
-    from ..plot.control import plot_field_strain_loops
-
-    e_hi = float(r1.field.max())
+    e_hi = float(cases[0][1].field.max())
     w_cl, span_cl, e_a, eps_a = _loop_width(plant, 0.0, e_hi)
     w_bi, span_bi, e_b, eps_b = _loop_width(plant, -2e6, 2e6)
     files.append(save_figure(plot_field_strain_loops([
         (f"0-{e_hi / 1e6:.3g} MV/m (the closed loop's range): width {w_cl * 1e2:.2g} %", e_a, eps_a),
         (f"±2 MV/m open loop [variant, not in the seed]: width {w_bi * 1e2:.3g} %", e_b, eps_b)]),
         out, "fig4_2_variant_loops.png"))  # fmt: skip
-    r1.to_csv(out / "ch4_case1.csv")
-    r2.to_csv(out / "ch4_case2.csv")
-    files += ["ch4_case1.csv", "ch4_case2.csv"]
+    return files, (e_hi, w_cl, span_cl, w_bi, span_bi)
+
+
+_CASES_HEADER = ["run", "e_max used", "seed max abs e", "max abs e", "max abs e unsaturated", "b max abs e",
+                 "rms err", "max err", "rms rel err %", "saturated steps", "iter mean/max",
+                 "no fixed point (cycled)", "hit max_iter"]  # fmt: skip
+
+
+def _cases_table(fast, inv1, inv2, rod, r1, r2) -> tuple[list, tuple]:
+    """ch4_cases.csv's rows: the two cases, the ln(F_c_bar) reading, the reachable offset."""
     # extra rows, labelled: the 5% applied to mu_c = ln(F_c_bar) (eq. 2.33 notation); the
     # reachable-offset variant of both cases
     c2 = SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"], e_max=SEED["e_max"][1])
@@ -303,10 +259,11 @@ def figs_4_1_to_4_5(out, fast):
                      f"{ch['rms_tracking_error']:.3g}", f"{ch['max_tracking_error']:.3g}",
                      f"{ch['rms_relative_error'] * 100:.2f}", int(r.saturated.sum()),
                      f"{it['mean']:.2f}/{it['max']}", r.n_cycled, r.n_max_iter])  # fmt: skip
-    header = ["run", "e_max used", "seed max abs e", "max abs e", "max abs e unsaturated", "b max abs e",
-              "rms err", "max err", "rms rel err %", "saturated steps", "iter mean/max",
-              "no fixed point (cycled)", "hit max_iter"]  # fmt: skip
-    files.append(write_csv(out, "ch4_cases.csv", header, rows))
+    return rows, (v1, v2)
+
+
+def _case_sentences(r1, r2) -> list[str]:
+    """One sentence per case: max |e| and b max|e| against the seed, rms error, saturation."""
     n = r1.timepts.size
     s = []
     for i, r in enumerate((r1, r2)):
@@ -318,8 +275,15 @@ def figs_4_1_to_4_5(out, fast):
             f"{r.chatter()['rms_tracking_error']:.3g} ({r.chatter()['rms_relative_error'] * 100:.1f}% "
             f"relative), {int(r.saturated.sum())} of {n} steps with the inverse saturated ({_where(r)})"
         )  # fmt: skip
-    it = r1.iteration_stats()
-    # case 2: is the 5% parameter error visible at this resolution, and what sets its larger max|e|?
+    return s
+
+
+def _case2_sentence(fast, plant, inv1, rod, r2) -> tuple[str, bool, bool]:
+    """Case 2's sentence: is its 5% parameter error visible here, what sets its larger max|e|.
+
+    Returns the sentence, whether case 2 is supported at this resolution and whether the exact
+    inverse with case 2's e_max gives the same max |e| (within 10 %).
+    """
     d_here, d_full, level = _parameter_error_effect(fast)
     c1_big = _run(fast, inv1, SlidingModeController(rod, lam=SEED["lam"], eta=SEED["eta"],
                                                     e_max=SEED["e_max"][1]))  # fmt: skip
@@ -339,9 +303,42 @@ def figs_4_1_to_4_5(out, fast):
               + ("the larger max |e| of case 2 comes from its larger switching gain, not from the "
                  "parameter error" if same_gain else "the parameter error itself changes max |e|")
               + ".")  # fmt: skip
+    return case2, case2_supported, same_gain
+
+
+def _figs_conclusions(r1, r2, case2_supported, same_gain, w_cl, span_cl) -> dict[str, str]:
+    """The item's conclusions (compared between fast and full runs)."""
+    conclusions = {}
+    for i, r in enumerate((r1, r2)):
+        conclusions[f"case {i + 1}: b max|e| vs the seed's e_max"] = (
+            "within" if r.max_abs_be <= SEED["e_max"][i] else "above")
+        conclusions[f"case {i + 1}: largest |e| on"] = (
+            "saturated steps" if r.max_abs_inversion_error > r.max_abs_inversion_error_feasible
+            else "unsaturated steps")  # fmt: skip
+    conclusions["case 2's larger max|e| from"] = (
+        NOT_AT_FAST if not case2_supported else "switching gain" if same_gain else "parameter error")
+    conclusions["Fig. 4.2"] = fig_4_2_verdict(w_cl, span_cl)
+    return conclusions
+
+
+def figs_4_1_to_4_5(out, fast):
+    """Figs. 4.1-4.5: the two cases of sec. 4.4 (exact and 5%-off inverse parameters)."""
+    plant, inv1, inv2, rod = _models(fast)
+    r1, r2 = _cases(fast)
+    labels = ("case 1 (exact inverse)", r"case 2 (5 % error in $\mu_c$, $\sigma_c$, $\sigma_I$)")
+    files, (e_hi, w_cl, span_cl, w_bi, span_bi) = _figs_4_1_to_4_5_plots(
+        out, plant, list(zip(labels, (r1, r2), strict=True))
+    )
+    r1.to_csv(out / "ch4_case1.csv")
+    r2.to_csv(out / "ch4_case2.csv")
+    files += ["ch4_case1.csv", "ch4_case2.csv"]
+    rows, (v1, v2) = _cases_table(fast, inv1, inv2, rod, r1, r2)
+    files.append(write_csv(out, "ch4_cases.csv", _CASES_HEADER, rows))
+    it = r1.iteration_stats()
+    case2, case2_supported, same_gain = _case2_sentence(fast, plant, inv1, rod, r2)
     fig42 = fig_4_2_sentence(e_hi, w_cl, span_cl, w_bi, span_bi, plant.material.prestress)
     sentence = (
-        "; ".join(s)
+        "; ".join(_case_sentences(r1, r2))
         + f". {_saturation_sentence(r1, r2)} The seed's implicit coupling: fixed-point iteration "
         "from "
         f"y_k needed {it['mean']:.2f} evaluations per update on average (max {it['max']}); "
@@ -352,18 +349,9 @@ def figs_4_1_to_4_5(out, fast):
         f"{v1.chatter()['rms_relative_error'] * 100:.2f}% and "
         f"{v2.chatter()['rms_relative_error'] * 100:.2f}%. " + case2 + " " + fig42
     )  # fmt: skip
-    conclusions = {}
-    for i, r in enumerate((r1, r2)):
-        conclusions[f"case {i + 1}: b max|e| vs the seed's e_max"] = (
-            "within" if r.max_abs_be <= SEED["e_max"][i] else "above")
-        conclusions[f"case {i + 1}: largest |e| on"] = (
-            "saturated steps" if r.max_abs_inversion_error > r.max_abs_inversion_error_feasible
-            else "unsaturated steps")
-    conclusions["case 2's larger max|e| from"] = (
-        NOT_AT_FAST if not case2_supported else "switching gain" if same_gain else "parameter error")
-    conclusions["Fig. 4.2"] = fig_4_2_verdict(w_cl, span_cl)
+    conclusions = _figs_conclusions(r1, r2, case2_supported, same_gain, w_cl, span_cl)
     return ReportItem("ch4_figs", "Figs. 4.1-4.5 - inverse-compensated sliding mode control (90° PZT rod)",
-                      files, sentence, md_table(header, rows), conclusions=conclusions)  # fmt: skip
+                      files, sentence, md_table(_CASES_HEADER, rows), conclusions=conclusions)  # fmt: skip
 
 
 @lru_cache(maxsize=2)
