@@ -31,20 +31,42 @@ def plot_adaptive_tracking(responses: dict):
     return fig
 
 
-def plot_tracking_errors(responses: dict):
-    """Fig. 5.2: |y1 - y_d| (top) and |y2 - y_d'| (bottom), log scale, one line per response."""
-    fig, axes = subplots(2, 1, figsize=(7, 5), layout="constrained", sharex=True)
+def plot_tracking_errors(responses: dict, title: str | None = None):
+    """Fig. 5.2: |y1 - y_d| (top) and |y2 - y_d'| (bottom), log scale, one line per response.
+
+    Parameters
+    ----------
+    responses : dict of str -> AdaptiveResponse
+        Legend label -> result.
+    title : str, optional
+        The figure's title.
+
+    The legend sits below the panels (it covered the error curves inside them), and the
+    y axes start a decade below the smallest error after the first sample: the run starts on
+    the reference, and the exact zero there (drawn at 1e-12) stretched the axis by decades.
+    """
+    fig, axes = subplots(2, 1, figsize=(7, 5.6), layout="constrained", sharex=True)
     styles = ["-", "--", ":", "-."]
+    low = [np.inf, np.inf]
     for i, (name, r) in enumerate(responses.items()):
         err = np.abs(r.state_errors)
         for row in range(2):
             axes[row].semilogy(r.timepts, np.maximum(err[row], 1e-12), styles[i % 4], lw=0.9, label=name)
+            later = err[row, 1:]
+            if np.any(later > 0):
+                low[row] = min(low[row], float(later[later > 0].min()))
+    for row in range(2):
+        if np.isfinite(low[row]):
+            axes[row].set_ylim(bottom=max(low[row] / 10, 1e-12))
     axes[0].set_ylabel(r"$|y_1 - y_d|$ [m]")
     axes[1].set_ylabel(r"$|y_2 - \dot y_d|$ [m/s]")
     axes[1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 2), fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
     return fig
 
 

@@ -193,7 +193,7 @@ def fig_5_2(out, fast):
     from ..plot import plot_tracking_errors
 
     base = _base(fast)
-    fig = plot_tracking_errors({law: base[law] for law in LAWS})
+    fig = plot_tracking_errors({law: base[law] for law in LAWS}, "Fig. 5.2: tracking errors of the two laws")
     rows = []
     for law in LAWS:
         r1, r2 = _period_rms(base[law], 0), _period_rms(base[law], 1)

@@ -364,7 +364,8 @@ def adaptive_tracking(out, fast):
     )
     shown = {f"{law}, lumped": lumped[law] for law in LAWS}
     shown.update({f"{law}, distributed collocated": runs["collocated", law, 0.1][0] for law in LAWS})
-    fig = save_figure(plot_tracking_errors(shown), out, "ch7_adaptive_tracking.png")
+    title = "Ch. 7: the seed's adaptive laws on the lumped and the distributed (collocated) stage"
+    fig = save_figure(plot_tracking_errors(shown, title), out, "ch7_adaptive_tracking.png")
     sentence = _tracking_sentence(fast, runs, stats)
     return ReportItem(
         "ch7_adaptive_tracking",
