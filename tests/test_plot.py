@@ -70,9 +70,10 @@ def test_ninety_degree_loops_show_polarization_and_strain(tmp_path):
     resp = m.simulate(t, 1e6 * (1 - np.cos(4 * np.pi * t)), "depoled")
     fig = plot_loops(resp)
     ylabels, xlabels = _labels(fig)
-    assert ylabels == ["polarization P [C/m$^2$]", "strain ε [µε]"]
+    assert ylabels == ["polarization P [C/m$^2$]", "strain ε [%]"]  # % in every figure, even < 0.1 %
     assert xlabels == ["field E [MV/m]"] * 2
-    assert np.allclose(fig.axes[1].lines[0].get_ydata(), resp.strain * 1e6)
+    assert np.abs(resp.strain).max() < 1e-3
+    assert np.allclose(fig.axes[1].lines[0].get_ydata(), resp.strain * 100)
     ylabels, _ = _labels(plot_timeseries(resp))
     assert ylabels[0] == "field E [MV/m]"
     fig.savefig(tmp_path / "loops90.png", dpi=60)

@@ -20,7 +20,7 @@ __all__ = [
     "plot_residuals",
 ]
 
-_UNIT = {"polarization": (1.0, "P [C/m$^2$]"), "strain": (1e6, "strain [µε]")}
+_UNIT = {"polarization": (1.0, "P [C/m$^2$]"), "strain": (100.0, "strain [%]")}
 _INPUT = {"field": (1e-6, "E [MV/m]"), "stress": (1e-6, "stress [MPa]"), "temperature": (1.0, "T [K]")}
 
 

@@ -35,9 +35,8 @@ def _axes(ax, figsize):
 
 def _scale(name: str, unit: str, values) -> tuple[float, str]:
     """(factor, axis label) for a signal: SI values times factor in the label's unit."""
-    if unit == "-":  # dimensionless strain: percent if it reaches 0.1 %, else microstrain
-        big = np.nanmax(np.abs(values)) >= 1e-3 if np.size(values) else False
-        factor, text = (100.0, "%") if big else (1e6, "µε")
+    if unit == "-":  # dimensionless strain: in % in every figure (issue 24: one unit throughout)
+        factor, text = 100.0, "%"
     else:
         factor, text = _UNITS.get(unit, (1.0, unit))
     sym = _SYMBOLS.get(name)
