@@ -41,6 +41,12 @@ FAST_CHANGES = ("frequency convergence on 4-16 instead of 4-64 elements and the 
 LOST = 50.0
 
 
+
+def _titled(fig, title: str):
+    """``fig`` with a title (the plot functions leave the figure's title to the caller)."""
+    fig.suptitle(title, fontsize=10)
+    return fig
+
 def _beta_roots(mu, n):
     """Beta tan(beta) = mu (fixed rod, tip mass M with rho A L / M = mu), one root per branch."""
     from scipy.optimize import brentq
@@ -352,10 +358,11 @@ def smc_on_distributed(out, fast):
     lumped_half = add("lumped (4.3)", "lumped, e_max/2", 1, FEASIBLE_OFFSET, math.inf, r_half)
     files = [write_csv(out, "ch7_smc.csv", header, rows),
              save_figure(plot_tracking(fig_cases), out, "fig7_smc_tracking.png"),
-             save_figure(plot_resonance_sweep(ratios, {"lumped design model (seed's e_max)": rms_l,
-                                                       "same, e_max / 2": rms_half,
-                                                       "same, 4 e_max": rms_4},
-                                              FREQ, 1.0 / (N_EVERY * DT)),
+             save_figure(_titled(plot_resonance_sweep(ratios, {"lumped design model (seed's e_max)": rms_l,
+                                                               "same, e_max / 2": rms_half,
+                                                               "same, 4 e_max": rms_4},
+                                                      FREQ, 1.0 / (N_EVERY * DT)),
+                                 "Ch. 7: SMC tracking error against the rod's first resonance"),
                          out, "fig7_resonance_sweep.png")]  # fmt: skip
     sentence, conclusions = _smc_sentence(locals())
     title = "Sec. 4.4's SMC on the distributed rod (lumped design model)"

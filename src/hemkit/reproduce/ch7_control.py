@@ -475,11 +475,9 @@ def optimal_compare(out, fast):
         ],
         rows,
     )
-    fig = save_figure(
-        plot_optimal_inputs([(f"{lab}, {case}", r) for (lab, case), r in runs.items()]),
-        out,
-        "ch7_optimal_inputs.png",
-    )
+    fig = plot_optimal_inputs([(f"{lab}, {case}", r) for (lab, case), r in runs.items()])
+    fig.suptitle("Ch. 7: sec. 6.6's optimal fields on the lumped and the distributed rod", fontsize=10)
+    fig = save_figure(fig, out, "ch7_optimal_inputs.png")
     gerr = _gradient_check(fast)
     dd = runs["distributed", "deterministic"]
     ld = runs["lumped", "deterministic"]
