@@ -89,6 +89,19 @@ class FitProblem(RecordChecks, LinearTerms, StoredHistories):
     linear : bool, default True
         Solve output amplitudes (P_R, 1/eta, chi_sigma) in the linear inner problem where
         the rates do not depend on them.
+
+    Raises
+    ------
+    ParameterError
+        If ``records`` is empty or not Records; nothing is fitted (no parameter, no nuisance
+        term); ``bounds``/``start`` name a parameter that is not fitted; a fitted name is not
+        a parameter of the preset's model; ``check_range`` or ``range_margin`` is not one of
+        its allowed values; a record's inputs or outputs do not fit the model (number of
+        input rows, output names, no time base without ``nominal_rate`` or the slow-input
+        rule, leakage without a measured polarization, leakage or field shift on a
+        non-ferroelectric record, inputs outside the model's range with
+        ``check_range=True``); two records share a name; more than one mixture-weight vector
+        is fitted; or the records hold no more measured values than fitted parameters.
     """
 
     def __init__(

@@ -67,7 +67,15 @@ def restore_signal_handlers(old: dict) -> None:
 
 
 def checkpoint() -> None:
-    """Raise KeyboardInterrupt if a Ctrl-C or SIGTERM arrived (even one swallowed by a GC callback)."""
+    """Raise KeyboardInterrupt if a Ctrl-C or SIGTERM arrived (even one swallowed by a GC callback).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        If a Ctrl-C arrived since the handlers were installed (and was not yet honoured).
+    Terminated
+        If a SIGTERM arrived (a KeyboardInterrupt subclass; the CLI exits 143).
+    """
     if STATE["pending"]:
         raise Terminated if STATE["signal"] == "SIGTERM" else KeyboardInterrupt
 

@@ -24,7 +24,14 @@ __all__ = ["Controller", "ControllerBase"]
 
 @runtime_checkable
 class Controller(Protocol):
-    """Structural type of a closed-loop controller (see the module docstring)."""
+    """Structural type of a closed-loop controller (see the module docstring).
+
+    Raises
+    ------
+    TypeError
+        If instantiated: a Protocol only describes the methods; implement them (any class
+        with ``reset`` and ``step`` is a Controller) or subclass :class:`ControllerBase`.
+    """
 
     def reset(self) -> None:
         """Return to the initial internal state."""

@@ -72,7 +72,16 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
 
 
 class HysteresisModel(ModelContract):
-    """Base class: grid, rate law, integration method, state handling, step/simulate."""
+    """Base class: grid, rate law, integration method, state handling, step/simulate.
+
+    Raises
+    ------
+    ParameterError
+        From the constructor: if ``method`` is not one of the model's methods; ``dt`` is not
+        positive; ``grid`` is neither a Grid nor a GridParams; ``densities`` is not a
+        DensityParams while ``grid`` is not a built Grid; or a ``table`` is asked for with a
+        method other than implicit Euler, without ``dt`` or without ``input_set``.
+    """
 
     _initial_states: tuple[str, ...] = ("poled", "poled_negative", "depoled")
     _methods: tuple[str, ...] = tuple(METHODS)
