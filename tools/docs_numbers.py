@@ -515,6 +515,90 @@ for _k, _h in [
 ]:
     number(_k, "ch5_stall", _h)
 
+@group("errata_closed_form", slow=False, how="closed forms and hemkit functions the errata entries cite")
+def errata_closed_form() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.controllers import sinusoid_feasibility
+    from hemkit.loops.sliding_mode import build_sliding_mode_models
+    from hemkit.params import GridParams, load_preset
+    from hemkit.reproduce import ch4, ch5
+    from hemkit.tables import seed_table_bytes
+    from hemkit.uq import gauss_hermite
+
+    out = {}
+    # E4 and Table 2.2: the seed's formula at N_I = N_c = 40 (the built tables match it, ch2)
+    for layout, k, lmul in (("naive", 100, 1), ("shifted", 100, 1), ("interleaved", 400, 4)):
+        for deg, coef in (("180", 2), ("90", 6)):
+            out[f"t22_{layout}_{deg}"] = float(seed_table_bytes(layout, 40, 40, k, lmul, coef))
+    out["t22_interleaved_90_mib"] = out["t22_interleaved_90"] / 2**20
+    for key in [k for k in out if not k.endswith("_mib")]:
+        out[key + "_ki_or_mib"] = out[key] / (2**20 if out[key] >= 2**20 else 2**10)
+    # E-smc-7: the bounds (4.17), (4.23) for the described A = 1e-4 and the slipped A = 2e-4
+    plant, _, rod = build_sliding_mode_models(grid=GridParams(8, 8), dt=ch4.DT, control_every=ch4.N_EVERY)
+    w = 2 * np.pi * ch4.FREQ
+    res = {
+        a: sinusoid_feasibility(plant.material, rod, amplitude=a, frequency=w, offset=ch4.OFFSET,
+                                field_max=2e6, field_rate_max=2e6 / (ch4.N_EVERY * ch4.DT))
+        for a in (ch4.AMPLITUDE, 2 * ch4.AMPLITUDE)
+    }  # fmt: skip
+    r1, r2 = res[ch4.AMPLITUDE], res[2 * ch4.AMPLITUDE]
+    out["smc7_r"] = r1.r
+    out["smc7_minus_ak_b"] = -rod.a * ch4.OFFSET / rod.b
+    out["smc7_lhs_max"] = r1["max_strain (4.17)"].lhs
+    out["smc7_lhs_rate"] = r1["rate (4.23, seed)"].lhs
+    out["smc7_r_2a"] = r2.r
+    out["smc7_slipped"] = r2.r + rod.a * ch4.OFFSET / rod.b
+    out["smc7_lhs_rate_2a"] = r2["rate (4.23, seed)"].lhs
+    out["smc7_eps_max"] = r1["max_strain (4.17)"].rhs
+    out["smc7_rate_rhs"] = r1["rate (4.23, seed)"].rhs
+    out["smc7_de_max"] = 2e6 / (ch4.N_EVERY * ch4.DT)
+    # E-smc-9: 5 % of ln F_c_bar as a factor on F_c_bar
+    fc = load_preset("pzt_90deg_smith2005").densities.coercive_mean
+    out["smc9_ln_fc"] = float(np.log(fc))
+    out["smc9_factor"] = float(np.exp(0.05 * np.log(fc)))
+    # E-optimal-6: the probabilists' 4-point Gauss-Hermite nodes
+    nodes = np.sort(np.abs(gauss_hermite(4).nodes.ravel()))
+    out["gh4_inner"], out["gh4_outer"] = float(nodes[0]), float(nodes[-1])
+    # E-fidelity-4: an order-preserving search over M levels needs ceil(log2(M + 1)) evaluations
+    out["search_200_levels"] = float(np.ceil(np.log2(201)))
+    # E-adaptive-8 and -3: the Ch. 5 stage and the true weights
+    setup = ch5.seed_ch5_setup(GridParams(8, 8), n_points=2)
+    out["ch5_a1"], out["ch5_a2"] = setup["stage"].a1, setup["stage"].a2
+    out["ch5_true_weight_sum"] = float(np.sum(setup["true_weights"]))
+    return {k: float(v) for k, v in out.items()}
+
+
+for _k, _h in [
+    ("t22_interleaved_90", "Table 2.2 interleaved 90-degree table (N_I = N_c = 40, J = 100, L = 4) [B]"),
+    ("t22_interleaved_90_mib", "the same [MiB]"),
+    ("t22_naive_180_ki_or_mib", "Table 2.2 naive 180-degree [MiB]"),
+    ("t22_naive_90_ki_or_mib", "Table 2.2 naive 90-degree [MiB]"),
+    ("t22_shifted_180_ki_or_mib", "Table 2.2 shifted 180-degree [KiB]"),
+    ("t22_shifted_90_ki_or_mib", "Table 2.2 shifted 90-degree [KiB]"),
+    ("t22_interleaved_180_ki_or_mib", "Table 2.2 interleaved 180-degree [KiB]"),
+    ("smc7_r", "r = A sqrt(w^2 + a^2)/b for A = 1e-4 [-]"),
+    ("smc7_minus_ak_b", "-aK/b [-]"),
+    ("smc7_lhs_max", "left side of (4.17), A = 1e-4 [-]"),
+    ("smc7_lhs_rate", "left side of (4.23), r w, A = 1e-4 [1/s]"),
+    ("smc7_r_2a", "r for A = 2e-4 [-]"),
+    ("smc7_slipped", "r - (-aK/b) for A = 2e-4 (the seed's sign slip) [-]"),
+    ("smc7_lhs_rate_2a", "r w for A = 2e-4 [1/s]"),
+    ("smc7_eps_max", "eps_max (4.16) [-]"),
+    ("smc7_rate_rhs", "right side of the seed's (4.23) [1/s]"),
+    ("smc7_de_max", "dE_max = E_max / (10 h) [V/(m s)]"),
+    ("smc9_ln_fc", "ln F_c_bar of the 90-degree preset (F_c_bar in V/m)"),
+    ("smc9_factor", "exp(0.05 ln F_c_bar): 5 % on ln F_c_bar as a factor on F_c_bar"),
+    ("gh4_inner", "inner 4-point Gauss-Hermite node (standard normal)"),
+    ("gh4_outer", "outer 4-point Gauss-Hermite node"),
+    ("search_200_levels", "ceil(log2(201)): worst-case evaluations over 200 levels"),
+    ("ch5_a1", "Ch. 5 stage a1"),
+    ("ch5_a2", "Ch. 5 stage a2"),
+    ("ch5_true_weight_sum", "sum of the Ch. 5 true weights xi"),
+]:
+    number(_k, "errata_closed_form", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -632,6 +716,26 @@ QUOTES: list[Quote] = [
         "{saturated_updates_case1} of {updates} updates ({saturated_steps_case1} of {steps} steps, five "
         "windows, case 1)",
     ),
+    Quote(
+        E,
+        "48 (N_I + J − 1) N_c L = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = {t22_interleaved_90_mib} MiB "
+        "(digits transposed; the other entries are MiB/KiB: {t22_naive_180_ki_or_mib} MiB, "
+        "{t22_naive_90_ki_or_mib} MiB, {t22_shifted_180_ki_or_mib} KiB, {t22_shifted_90_ki_or_mib} KiB, "
+        "{t22_interleaved_180_ki_or_mib} KiB)",
+    ),
+    Quote(
+        E,
+        "r − aK/b = {smc7_r} + {smc7_minus_ak_b} = {smc7_lhs_max} and rω = {smc7_lhs_rate}. The printed "
+        "numbers follow from A = 2e-4 (the peak-to-peak value used as the amplitude) and the sign of −aK/b "
+        "flipped: {smc7_r_2a} − {smc7_minus_ak_b} = {smc7_slipped}, {smc7_r_2a}·20π = {smc7_lhs_rate_2a}. "
+        "The right sides reproduce: ε_max = {smc7_eps_max} (4.16), and {smc7_rate_rhs} with ∆E_max = "
+        "E_max/(10 h) = {smc7_de_max} V/(m s)",
+    ),
+    Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
+    Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
+    Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
+    Quote(E, "a1 = −8.1/1.5 = {ch5_a1}, a2 = −1.8/1.5 = {ch5_a2}"),
+    Quote(E, "(α_i β_j, Σξ = {ch5_true_weight_sum})"),
     Quote(
         A,
         "the weight error falls to 80% of its initial {ch5_initial_weight_error} in "
