@@ -599,12 +599,103 @@ for _k, _h in [
 ]:
     number(_k, "errata_closed_form", _h)
 
+_BENCH_METHODS = ("implicit_euler", "bdf2", "bdf2_restart")
+
+
+def _mean_rel_error(t, method) -> float:
+    """Mean relative error of the Fig. 2.3 benchmark (seed settings, 10 Hz) on the times ``t``."""
+    import numpy as np
+
+    from hemkit import exact as ex
+    from hemkit.models import Ferroelectric180
+    from hemkit.params import Ferro180Material
+
+    grid = ex.benchmark_grid(201, 5.0)
+    xe = ex.exact_periodic_fraction(t, grid.interaction_nodes, 5.0, 10.0, 0.1, 0.05)
+    exact = grid.interaction_weights @ xe
+    m = Ferroelectric180(Ferro180Material(1.0, 1.0, 0.05), None, grid, rates="athermal", method=method)
+    num = m.simulate(t, ex.triangle_wave(t, 10.0, 0.1), initial_state=xe[:, 0][:, None]).integrals[0]
+    return float((np.abs(num - exact) / np.abs(exact))[1:].mean())
+
+
+@group("benchmark_study", slow=False, how="hemkit.exact.run_benchmark_study (Fig. 2.3, the seed's settings)")
+def benchmark_study() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.exact import run_benchmark_study
+
+    st = run_benchmark_study(methods=_BENCH_METHODS)
+    out = {}
+    short = {"implicit_euler": "ie", "bdf2": "bdf2", "bdf2_restart": "rs"}
+    order = {m: st.observed_order(m, "mean") for m in _BENCH_METHODS}
+    for m in ("implicit_euler", "bdf2"):
+        for i in range(3):
+            for j in range(3):
+                out[f"bs_{short[m]}_{i}_{j}"] = st.mean_error[m][i, j]
+            out[f"bs_{short[m]}_order2_{i}"] = order[m][i, 1]
+    ie = order["implicit_euler"]
+    out["bs_ie_order_min"], out["bs_ie_order_max"] = ie.min(), ie.max()
+    for j in (0, 1):
+        col = order["bdf2"][:, j]
+        out[f"bs_bdf2_order{j + 1}_min"], out[f"bs_bdf2_order{j + 1}_max"] = col.min(), col.max()
+    ratio = st.mean_error["implicit_euler"] / st.mean_error["bdf2"]
+    for i in range(3):
+        out[f"bs_ie_over_bdf2_min_{i}"], out[f"bs_ie_over_bdf2_max_{i}"] = ratio[i].min(), ratio[i].max()
+    rs = order["bdf2_restart"]
+    out["bs_rs_order_min"], out["bs_rs_order_max"] = rs.min(), rs.max()
+    gain = st.mean_error["bdf2"][:, -1] / st.mean_error["bdf2_restart"][:, -1]
+    out["bs_rs_gain_min"], out["bs_rs_gain_max"] = gain.min(), gain.max()
+    # E-fidelity-7: one ulp in the end time (0.3 vs 3 x 0.1) at 10 Hz, h = 2T/1000
+    for m in _BENCH_METHODS:
+        a = _mean_rel_error(np.linspace(0.0, 0.3, 3001), m)
+        b = _mean_rel_error(np.linspace(0.0, 3 * 0.1, 3001), m)
+        out[f"ulp_{short[m]}_03"], out[f"ulp_{short[m]}_3x01"] = a, b
+        out[f"ulp_{short[m]}_change_pct"] = 100 * abs(b - a) / a  # relative to t_end = 0.3
+    return {k: float(v) for k, v in out.items()}
+
+
+_PERIODS = ("1 s", "0.1 s", "0.01 s")
+for _k in ("ie", "bdf2"):
+    for _i, _p in enumerate(_PERIODS):
+        for _j, _h in enumerate(("2T/10", "2T/100", "2T/1000")):
+            number(f"bs_{_k}_{_i}_{_j}", "benchmark_study", f"{_k}: mean relative error, 2T = {_p}, h = {_h}")
+        number(f"bs_{_k}_order2_{_i}", "benchmark_study", f"{_k}: observed order, 2T = {_p}, 2nd refinement")
+for _k, _h in [
+    ("bs_ie_order_min", "implicit Euler: smallest observed mean-error order"),
+    ("bs_ie_order_max", "its largest"),
+    ("bs_bdf2_order1_min", "BDF2: smallest order on the first tenfold refinement"),
+    ("bs_bdf2_order1_max", "its largest"),
+    ("bs_bdf2_order2_min", "BDF2: smallest order on the second refinement"),
+    ("bs_bdf2_order2_max", "its largest"),
+    *[
+        (f"bs_ie_over_bdf2_{b}_{i}", f"{b} over the steps of IE / BDF2 mean error, 2T = {p}")
+        for i, p in enumerate(_PERIODS)
+        for b in ("min", "max")
+    ],
+    ("bs_rs_order_min", "switching-aware BDF2: smallest observed order"),
+    ("bs_rs_order_max", "its largest"),
+    ("bs_rs_gain_min", "BDF2 / switching-aware BDF2 mean error at h = 2T/1000: smallest"),
+    ("bs_rs_gain_max", "largest"),
+    *[
+        (f"ulp_{k}_{e}", f"{k}: mean relative error at 10 Hz, h = 2T/1000, t_end = {e}")
+        for k in ("ie", "bdf2", "rs")
+        for e in ("03", "3x01")
+    ],
+    *[
+        (f"ulp_{k}_change_pct", f"{k}: its change from t_end = 0.3 to 3 x 0.1, relative to the first [%]")
+        for k in ("ie", "bdf2", "rs")
+    ],
+]:
+    number(_k, "benchmark_study", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
 C = "docs/control.md"
 E = "docs/seed-errata.md"
 A = "docs/adaptive-control.md"
+G = "docs/guide.md"
 QUOTES: list[Quote] = [
     Quote("README.md", "(here σ_c {readme_sigma_c_fit} vs {readme_sigma_c_preset})"),
     Quote(C, "infeasible at its troughs (required {required_min} < reachable {reachable_min} over 0.5 s)"),
@@ -730,6 +821,39 @@ QUOTES: list[Quote] = [
         "flipped: {smc7_r_2a} − {smc7_minus_ak_b} = {smc7_slipped}, {smc7_r_2a}·20π = {smc7_lhs_rate_2a}. "
         "The right sides reproduce: ε_max = {smc7_eps_max} (4.16), and {smc7_rate_rhs} with ∆E_max = "
         "E_max/(10 h) = {smc7_de_max} V/(m s)",
+    ),
+    Quote(G, "| 1 s | {bs_ie_0_0} | {bs_ie_0_1} | {bs_ie_0_2} | implicit Euler |"),
+    Quote(G, "| 0.1 s | {bs_ie_1_0} | {bs_ie_1_1} | {bs_ie_1_2} | implicit Euler |"),
+    Quote(G, "| 0.01 s | {bs_ie_2_0} | {bs_ie_2_1} | {bs_ie_2_2} | implicit Euler |"),
+    Quote(G, "| 1 s | {bs_bdf2_0_0} | {bs_bdf2_0_1} | {bs_bdf2_0_2} | BDF2 |"),
+    Quote(G, "| 0.1 s | {bs_bdf2_1_0} | {bs_bdf2_1_1} | {bs_bdf2_1_2} | BDF2 |"),
+    Quote(G, "| 0.01 s | {bs_bdf2_2_0} | {bs_bdf2_2_1} | {bs_bdf2_2_2} | BDF2 |"),
+    Quote(
+        E,
+        "Observed mean-error orders (Fig. 2.3 settings): implicit Euler {bs_ie_order_min}–{bs_ie_order_max}; "
+        "BDF2 {bs_bdf2_order1_min}–{bs_bdf2_order1_max} on\n  the first tenfold refinement, "
+        "{bs_bdf2_order2_min}–{bs_bdf2_order2_max} on the second.",
+    ),
+    Quote(
+        E,
+        "plain BDF2's observed order of the mean relative error is {bs_bdf2_order2_0} at 1 Hz against "
+        "implicit Euler's {bs_ie_order2_0}, but {bs_bdf2_order2_1} and {bs_bdf2_order2_2} at 10 and 100 Hz (implicit "
+        "Euler {bs_ie_order2_1}, {bs_ie_order2_2}). Its mean error is still below implicit Euler's at every "
+        "step and frequency ({bs_ie_over_bdf2_min_0}–{bs_ie_over_bdf2_max_0}× at 1 Hz, "
+        "{bs_ie_over_bdf2_min_1}–{bs_ie_over_bdf2_max_1}× at 10 Hz, {bs_ie_over_bdf2_min_2}–"
+        "{bs_ie_over_bdf2_max_2}× at 100 Hz)",
+    ),
+    Quote(
+        E,
+        "restores order {bs_rs_order_min}–{bs_rs_order_max} (errors {bs_rs_gain_min}–{bs_rs_gain_max}× below "
+        "BDF2 at h = 2T/1000)",
+    ),
+    Quote(
+        E,
+        "changes the mean relative error of implicit Euler by {ulp_ie_change_pct} % and of BDF2 by "
+        "{ulp_bdf2_change_pct} % ({ulp_ie_03} / {ulp_ie_3x01}, {ulp_bdf2_03} / {ulp_bdf2_3x01}); the "
+        "switching-aware BDF2, which locates the crossing, changes by {ulp_rs_change_pct} % ({ulp_rs_03} / "
+        "{ulp_rs_3x01})",
     ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
