@@ -838,8 +838,8 @@ QUOTES: list[Quote] = [
         E,
         "plain BDF2's observed order of the mean relative error is {bs_bdf2_order2_0} at 1 Hz against "
         "implicit Euler's {bs_ie_order2_0}, but {bs_bdf2_order2_1} and {bs_bdf2_order2_2} at 10 and 100 Hz "
-        "(implicit Euler {bs_ie_order2_1}, {bs_ie_order2_2}). Its mean error is still below implicit Euler's at every "
-        "step and frequency ({bs_ie_over_bdf2_min_0}–{bs_ie_over_bdf2_max_0}× at 1 Hz, "
+        "(implicit Euler {bs_ie_order2_1}, {bs_ie_order2_2}). Its mean error is still below implicit Euler's "
+        "at every step and frequency ({bs_ie_over_bdf2_min_0}–{bs_ie_over_bdf2_max_0}× at 1 Hz, "
         "{bs_ie_over_bdf2_min_1}–{bs_ie_over_bdf2_max_1}× at 10 Hz, {bs_ie_over_bdf2_min_2}–"
         "{bs_ie_over_bdf2_max_2}× at 100 Hz)",
     ),
