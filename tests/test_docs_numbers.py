@@ -133,6 +133,7 @@ Machine: 2-vCPU Xeon, `benchmarks/bench_x.py`: one step takes 275 ns.
 ## Other
 
 This step takes 12 µs (no machine, no script named here).
+The 90° model's rates (2.8–2.9) and 90 cells.
 """
 
 
@@ -164,9 +165,13 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("1599", "timing"),  # its table column is ns/step
         ("3.1e-9", ""),  # the error column is a result, not a timing
         ("12", ""),  # a timing with neither machine nor script: not allowed
+        ("90", "reference"),  # a model's name
+        ("2.8", "reference"),
+        ("2.9", "reference"),
+        ("90", ""),  # a count, not a name
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    pending = {"docs/a.md": {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1}}
+    pending = {"docs/a.md": {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1}}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == [

@@ -971,6 +971,10 @@ _REF_BEFORE = re.compile(
 #: an equation number in parentheses: "(4.15)", "(2.44)-(2.45)", "(5.1a)"
 _EQ_BEFORE = re.compile(r"\((?:\d+\.\d+[a-z]?\)\s*(?:[–,\-]|and|to)\s*\()*$")
 _EQ_AFTER = re.compile(r"^[a-z]?\)")
+#: equation numbers and ranges inside parentheses: "(2.8–2.9)", "(2.27; ...", "(2.35–2.36)"
+_EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[a-z]?)?(?=[);,])")
+#: the 180° and 90° models' names (a number directly followed by the degree sign)
+_NAME_RE = re.compile(r"\b(?:180|90)°")
 #: grid sizes, node counts given as inputs ("80 x 80", "16×16"), dates, clock times
 _INPUT_RE = re.compile(
     r"\d+\s*[x×]\s*\d+(?:\s*[x×]\s*\d+)?|\b20\d\d-\d\d-\d\d\b|\b\d\d?:\d\d\b(?:\s*UTC)?"
@@ -1012,6 +1016,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
             covered += [(m.start(i), m.end(i)) for m in rx.finditer(raw) for i in range(1, rx.groups + 1)]
     text = _MASK_RE.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
+    refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
     lines = text.split("\n")
     starts = [0]
     for ln in lines:
@@ -1045,6 +1050,8 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
             kind = "heading"
         elif re.match(r"^\s*\d+\.\s", line) and col == len(line) - len(line.lstrip()):
             kind = "list"
+        elif any(a <= pos < b for a, b in refs):
+            kind = "reference"
         elif (_REF_BEFORE.search(before) and not _TIME_UNIT_RE.match(after)) or (
             _EQ_BEFORE.search(before) and _EQ_AFTER.match(after) and re.fullmatch(r"[1-7]\.\d\d?", m.group(0))
         ):
