@@ -213,6 +213,7 @@ def ch4_closed_loop() -> dict[str, float]:
     }
     v1 = ch4._run(False, inv1, c[0], ch4.FEASIBLE_OFFSET)
     v2 = ch4._run(False, inv2, c[1], ch4.FEASIBLE_OFFSET)
+    r2_log = ch4._run(False, ch4._inverse_log_mean(False), c[1])  # E-smc-9: 5 % on ln F_c_bar
     d_here, _, level = ch4._parameter_error_effect(False)
     d_fast, _, _ = ch4._parameter_error_effect(True)
     e_hi = float(r1.field.max())
@@ -225,6 +226,8 @@ def ch4_closed_loop() -> dict[str, float]:
         "be_case2": r2.max_abs_be,
         "rms_rel_case1_pct": 100 * r1.chatter()["rms_relative_error"],
         "rms_rel_case2_pct": 100 * r2.chatter()["rms_relative_error"],
+        "max_e_case2_log": r2_log.max_abs_inversion_error,
+        "rms_rel_case2_log_pct": 100 * r2_log.chatter()["rms_relative_error"],
         "rms_rel_case1_offset004_pct": 100 * v1.chatter()["rms_relative_error"],
         "rms_rel_case2_offset004_pct": 100 * v2.chatter()["rms_relative_error"],
         "saturated_steps_case1": int(r1.saturated.sum()),
@@ -252,6 +255,8 @@ for _k, _h in [
     ("be_case2", "b max|e|, case 2"),
     ("rms_rel_case1_pct", "rms relative tracking error, case 1 [%]"),
     ("rms_rel_case2_pct", "rms relative tracking error, case 2 [%]"),
+    ("max_e_case2_log", "max |e|, case 2 with the 5 % on ln F_c_bar (E-smc-9) [-]"),
+    ("rms_rel_case2_log_pct", "its rms relative tracking error [%]"),
     ("rms_rel_case1_offset004_pct", "the same, offset 0.04 %, case 1 [%]"),
     ("rms_rel_case2_offset004_pct", "the same, offset 0.04 %, case 2 [%]"),
     ("saturated_steps_case1", "steps with the inverse saturated, case 1"),
@@ -689,6 +694,79 @@ for _k, _h in [
 ]:
     number(_k, "benchmark_study", _h)
 
+_OPT_ROWS = {
+    ("lumped", "deterministic"): "lumped_det",
+    ("lumped", "d random, J_avg"): "lumped_rand",
+    ("distributed", "deterministic"): "dist_det",
+    ("distributed", "d random, J_avg"): "dist_rand",
+    ("distributed, non-collocated", "deterministic"): "noncol_det",
+}
+
+
+@group("ch7_optimal", slow=True, how="hemkit.reproduce.ch7_control.optimal_compare (full), its CSV")
+def ch7_optimal() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import csv
+
+    from hemkit.reproduce import ch7_control
+
+    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch7_control.optimal_compare(tmp, False)
+    out = {}
+    with (tmp / "ch7_optimal_compare.csv").open(encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            key = _OPT_ROWS[row["plant"], row["problem"]]
+            out[f"opt_{key}_j"] = float(row["J"])
+            out[f"opt_{key}_j_pct"] = float(row["J_over_ref_norm_percent"])
+            out[f"opt_{key}_diff"] = float(row["max_field_diff_vs_lumped_MV_m"])
+            out[f"opt_{key}_iter"] = float(row["iterations"])
+    return out
+
+
+for _key in _OPT_ROWS.values():
+    for _q, _h in (
+        ("j", "J at the optimum"),
+        ("j_pct", "J / ||y_D|| [%] (CSV, 3 decimals)"),
+        ("diff", "max |E - E_lumped| [MV/m] (CSV, 3 digits)"),
+        ("iter", "iterations"),
+    ):
+        number(f"opt_{_key}_{_q}", "ch7_optimal", f"{_key}: {_h}")
+
+
+@group("optimal_setup", slow=False, how="the Ch. 6 rod (preset [actuator]), the 4-point Gauss-Hermite rule")
+def optimal_setup() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.params import load_preset
+    from hemkit.plants import rod_actuator_coefficients
+    from hemkit.uq import gauss_hermite
+
+    p = load_preset("pzt_90deg_smith2005")
+    a, b = rod_actuator_coefficients(p.actuator, p.material)
+    z = float(np.abs(gauss_hermite(4).nodes).max())
+    return {
+        "opt_rod_a": a,
+        "opt_rod_b": b,
+        "opt_rod_tau_us": 1e6 / abs(a),
+        "opt_tau_node_005": 0.07 - z * 0.05,
+        "opt_tau_node_z": -z,
+        "opt_tau_node_007": 0.07 - z * 0.07,
+    }
+
+
+for _k, _h in [
+    ("opt_rod_a", "rod a [1/s]"),
+    ("opt_rod_b", "rod b [1/s]"),
+    ("opt_rod_tau_us", "rod time constant 1/|a| [us]"),
+    ("opt_tau_node_005", "lowest 4-point node of Normal(0.07, 0.05) [s]"),
+    ("opt_tau_node_z", "its z"),
+    ("opt_tau_node_007", "lowest 4-point node of Normal(0.07, 0.07) [s]"),
+]:
+    number(_k, "optimal_setup", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -696,6 +774,7 @@ C = "docs/control.md"
 E = "docs/seed-errata.md"
 A = "docs/adaptive-control.md"
 G = "docs/guide.md"
+OC = "docs/optimal-control.md"
 QUOTES: list[Quote] = [
     Quote("README.md", "(here σ_c {readme_sigma_c_fit} vs {readme_sigma_c_preset})"),
     Quote(C, "infeasible at its troughs (required {required_min} < reachable {reachable_min} over 0.5 s)"),
@@ -854,6 +933,44 @@ QUOTES: list[Quote] = [
         "{ulp_bdf2_change_pct} % ({ulp_ie_03} / {ulp_ie_3x01}, {ulp_bdf2_03} / {ulp_bdf2_3x01}); the "
         "switching-aware BDF2, which locates the crossing, changes by {ulp_rs_change_pct} % ({ulp_rs_03} / "
         "{ulp_rs_3x01})",
+    ),
+    Quote(
+        OC,
+        "| lumped rod (6.11) | deterministic | "
+        "{opt_lumped_det_j} | {opt_lumped_det_j_pct} % | {opt_lumped_det_diff} | {opt_lumped_det_iter} |",
+    ),
+    Quote(
+        OC,
+        "| lumped rod | d random (10 %), J_avg | "
+        "{opt_lumped_rand_j} | {opt_lumped_rand_j_pct} % | {opt_lumped_rand_diff} | {opt_lumped_rand_iter} |",
+    ),
+    Quote(
+        OC,
+        "| distributed, collocated | deterministic | "
+        "{opt_dist_det_j} | {opt_dist_det_j_pct} % | {opt_dist_det_diff} | {opt_dist_det_iter} |",
+    ),
+    Quote(
+        OC,
+        "| distributed, collocated | d random (10 %), J_avg | "
+        "{opt_dist_rand_j} | {opt_dist_rand_j_pct} % | {opt_dist_rand_diff} | {opt_dist_rand_iter} |",
+    ),
+    Quote(
+        OC,
+        "| distributed, actuator on half the rod | deterministic | "
+        "{opt_noncol_det_j} | {opt_noncol_det_j_pct} % | {opt_noncol_det_diff} | {opt_noncol_det_iter} |",
+    ),
+    Quote(OC, "a = {opt_rod_a} 1/s,\nb = {opt_rod_b} 1/s with c = 2.0e3 N s/m"),
+    Quote(OC, "the rod's time constant ({opt_rod_tau_us} µs)"),
+    Quote(
+        OC,
+        "relaxation_time = {opt_tau_node_005} (z = {opt_tau_node_z} of Normal(mean=0.07, std=0.05))",
+    ),
+    Quote(OC, "the 4-point rule's lowest\nnode is {opt_tau_node_007} s."),
+    Quote(
+        E,
+        "its case-2 max\\|e\\| of 1.5e-5 is matched, {max_e_case2}) and reports the ln F̄c reading beside it "
+        "(`log_mean_error=True`: max\\|e\\| {max_e_case2_log}, rms relative tracking error "
+        "{rms_rel_case2_log_pct} % vs {rms_rel_case2_pct} %)",
     ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
