@@ -1114,7 +1114,9 @@ _INPUT_RE = re.compile(
 #: a timing: a number with a time unit (ns, µs, ms, min, s per ...) or in a table whose header
 #: names one; allowed only in a section that names the machine and a ``benchmarks/`` script
 _TIME_UNIT_RE = re.compile(r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU)\b")
-_TIME_HEADER_RE = re.compile(r"ns/step|µs|ns\b|ms\b|/step|time|wall|CPU")
+_TIME_HEADER_RE = re.compile(
+    r"[nµm]s/step|µs|\bns\b|\bms\b|\btime|wall|CPU|(?<![/\w])step\b|ratio|speed-up|C/numba|\bC ref"
+)
 
 
 @dataclass(frozen=True)
