@@ -782,6 +782,22 @@ for _k, _h in [
 ]:
     number(_k, "optimal_setup", _h)
 
+@group("realtime_tables", slow=False, how="hemkit.tables.seed_table_bytes: shifted tables, K = 257")
+def realtime_tables() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.tables import seed_table_bytes
+
+    return {
+        f"rt_table_{deg}_{n}": float(seed_table_bytes("shifted", n, n, 257, 1, coef))
+        for deg, coef in (("180", 2), ("90", 6))
+        for n in (16, 40, 80)
+    }
+
+
+for _d in ("180", "90"):
+    for _n in (16, 40, 80):
+        number(f"rt_table_{_d}_{_n}", "realtime_tables", f"{_d}-degree shifted table, {_n}x{_n}, K = 257 [B]")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -790,6 +806,7 @@ E = "docs/seed-errata.md"
 A = "docs/adaptive-control.md"
 G = "docs/guide.md"
 OC = "docs/optimal-control.md"
+RT = "docs/realtime.md"
 QUOTES: list[Quote] = [
     Quote("README.md", "(here σ_c {readme_sigma_c_fit} vs {readme_sigma_c_preset})"),
     Quote(C, "infeasible at its troughs (required {required_min} < reachable {reachable_min} over 0.5 s)"),
@@ -987,6 +1004,12 @@ QUOTES: list[Quote] = [
         "(`log_mean_error=True`: max\\|e\\| {max_e_case2_log}, rms relative tracking error "
         "{rms_rel_case2_log_pct} % vs {rms_rel_case2_pct} %)",
     ),
+    Quote(RT, "| 180° | 16x16 | {rt_table_180_16} |"),
+    Quote(RT, "| 180° | 40x40 | {rt_table_180_40} |"),
+    Quote(RT, "| 180° | 80x80 | {rt_table_180_80} |"),
+    Quote(RT, "| 90° | 16x16 | {rt_table_90_16} |"),
+    Quote(RT, "| 90° | 40x40 | {rt_table_90_40} |"),
+    Quote(RT, "| 90° | 80x80 | {rt_table_90_80} |"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
