@@ -798,6 +798,35 @@ for _d in ("180", "90"):
     for _n in (16, 40, 80):
         number(f"rt_table_{_d}_{_n}", "realtime_tables", f"{_d}-degree shifted table, {_n}x{_n}, K = 257 [B]")
 
+@group("baseline_sizes", slow=False, how="n_parameters of hemkit.classical models on the default grids")
+def baseline_sizes() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.classical import PrandtlIshlinskii, PreisachModel, default_pi_thresholds
+
+    span = np.array([-2e6, 2e6])
+    out = {}
+    for n in (12, 50):
+        pi = PrandtlIshlinskii(default_pi_thresholds(span, n), np.ones(n))
+        out[f"bl_pi_{n}_params"] = float(pi.n_parameters)
+    for n in (16, 64):
+        pm = PreisachModel(np.ones(n * (n + 1) // 2), tuple(span))
+        out[f"bl_preisach_{n}_params"] = float(pm.n_parameters)
+        out[f"bl_preisach_{n}_relays"] = float(pm.n_parameters - 2)
+    return out
+
+
+for _k, _h in [
+    ("bl_pi_12_params", "PI, 12 plays: fitted numbers"),
+    ("bl_pi_50_params", "PI, 50 plays: fitted numbers"),
+    ("bl_preisach_16_params", "Preisach, 16 cells: fitted numbers"),
+    ("bl_preisach_16_relays", "Preisach, 16 cells: relays"),
+    ("bl_preisach_64_params", "Preisach, 64 cells: fitted numbers"),
+    ("bl_preisach_64_relays", "Preisach, 64 cells: relays"),
+]:
+    number(_k, "baseline_sizes", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -807,6 +836,7 @@ A = "docs/adaptive-control.md"
 G = "docs/guide.md"
 OC = "docs/optimal-control.md"
 RT = "docs/realtime.md"
+BL = "docs/baselines.md"
 QUOTES: list[Quote] = [
     Quote("README.md", "(here σ_c {readme_sigma_c_fit} vs {readme_sigma_c_preset})"),
     Quote(C, "infeasible at its troughs (required {required_min} < reachable {reachable_min} over 0.5 s)"),
@@ -1010,6 +1040,11 @@ QUOTES: list[Quote] = [
     Quote(RT, "| 90° | 16x16 | {rt_table_90_16} |"),
     Quote(RT, "| 90° | 40x40 | {rt_table_90_40} |"),
     Quote(RT, "| 90° | 80x80 | {rt_table_90_80} |"),
+    Quote(BL, "| PI, 12 plays | {bl_pi_12_params} |"),
+    Quote(BL, "| PI, 50 plays | {bl_pi_50_params} |"),
+    Quote(BL, "| Preisach, 16 cells ({bl_preisach_16_relays} relays) | {bl_preisach_16_params} |"),
+    Quote(BL, "| Preisach, 64 cells ({bl_preisach_64_relays} relays) | {bl_preisach_64_params} |"),
+    Quote(E, "non-physical parameters\": {bl_pi_12_params} (PI, 12 plays) and {bl_preisach_16_params}"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
