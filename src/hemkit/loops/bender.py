@@ -82,6 +82,12 @@ class BenderExperiment:
     true_thermal : HeatBalance, optional
         Override the drawn true heat balance.
 
+    Raises
+    ------
+    ParameterError
+        If the nominal bender's ``dt`` is not ``1 / settings.sample_rate`` or ``seed`` is not
+        a non-negative integer.
+
     Notes
     -----
     The true (h, H, gamma) are the nominal ones times (1 + relative_std * N(0, 1)) (clipped

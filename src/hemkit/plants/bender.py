@@ -85,6 +85,12 @@ class SmaBender:
     geometry : BenderGeometry
     thermal : HeatBalance
 
+    Raises
+    ------
+    ParameterError
+        If ``model`` has no fixed time step (``dt``), ``geometry`` is not a BenderGeometry or
+        ``thermal`` is not a HeatBalance.
+
     Notes
     -----
     State update: see the module docstring. Use :meth:`from_preset` for the shipped set.
