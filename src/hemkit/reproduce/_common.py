@@ -30,10 +30,19 @@ class ReportItem:
     conclusions: dict[str, str] = field(default_factory=dict)
 
 
-def save_figure(fig, out: Path, name: str) -> str:
-    """Save ``fig`` as ``out/name`` and close it (``hemkit.plot.reproduction``); return ``name``."""
+def save_figure(fig, out: Path, name: str, title: str | None = None) -> str:
+    """Save ``fig`` as ``out/name`` and close it (``hemkit.plot.reproduction``); return ``name``.
+
+    ``title``: the figure's title (for figures whose plot function leaves it to the caller);
+    a figure with fixed margins gets room for it above the axes' own titles.
+    """
     from ..plot.reproduction import save_figure as _save
 
+    if title:
+        fig.suptitle(title, fontsize=10)
+        if fig.get_layout_engine() is None:
+            top = fig.subplotpars.top
+            fig.subplots_adjust(top=min(top, 1.0 - 0.62 / fig.get_figheight()))
     _save(fig, out / name)
     return name
 

@@ -188,7 +188,8 @@ def fig_2_4(out, fast):
     return ReportItem(
         "fig2_4",
         "Fig. 2.4 - implicit Euler error at a fixed step, three frequencies",
-        [save_figure(fig, out, "fig2_4_fixed_step.png")],
+        [save_figure(fig, out, "fig2_4_fixed_step.png",
+                     "Fig. 2.4: implicit Euler's relative error at the fixed step h = 1e-4 s")],  # fmt: skip
         f"Min and max relative error: {s}; {verdict}.",
     )
 
@@ -214,7 +215,8 @@ def fig_2_5(out, fast):
     return ReportItem(
         "fig2_5",
         "Fig. 2.5 - exact periodic hysteresis at 1, 10, 100 Hz",
-        [save_figure(fig, out, "fig2_5_exact_loops.png")],
+        [save_figure(fig, out, "fig2_5_exact_loops.png",
+                     "Fig. 2.5: the benchmark's exact periodic loops (athermal 180° model)")],  # fmt: skip
         f"{verdict} (output span {spans[0]:.3f}, {spans[1]:.3f}, {spans[2]:.3f}). What sets it is "
         f"the time per period a cell spends beyond its threshold, (a - F_c) T / a for E_I = 0 (2T the "
         f"period): "

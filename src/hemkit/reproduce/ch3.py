@@ -95,7 +95,9 @@ def fig_3_2(out, fast):
     return ReportItem(
         "fig3_2",
         "Fig. 3.2 - P against E(t) and the one-step map P(E, T) at fixed times",
-        [save_figure(fig, out, "fig3_2_monotonicity.png")],
+        [save_figure(fig, out, "fig3_2_monotonicity.png",
+                     "Fig. 3.2: P along a run against E(t), and one step ahead from fixed "
+                     "states")],  # fmt: skip
         monotonicity_sentence(against, dp.size, n_dec, levels.size, FIG_3_2_TIMES)
         + " Set-up: the 180° preset with athermal rates (tau = "
         f"{m.material.relaxation_time:g} s), a 2 Hz, 2 MV/m sine from the poled state, h = 1 ms.",
@@ -185,7 +187,8 @@ def fig_3_8_9(out, fast):
         ref = model.simulate(tt, ee, "poled").polarization
         inv = invert(model, tt, ref, initial_state="poled")
         files += _inverse_figures(out, name, ("3_8", "3_9"), tt, ee, ref, inv, "field", "polarization",
-                                  name.replace("_", " "))  # fmt: skip
+                                  "180° polarization inverse (M = 257): "
+                                  + name.replace("_", " "))  # fmt: skip
         sentences.append(f"{name.replace('_', ' ')}: {_summary(inv, 1.0, 'C/m^2')}")
         if name == "creep":
             creep = _hold_creep(tt, ee, ref)
@@ -296,7 +299,9 @@ def fig_3_12_13(out, fast):
     from ..plot.reproduction import plot_prestress_loops
 
     cases, curves = _prestress_loops(p, fast, (p.material.prestress, PRESTRESS_MINOR_LOOPS), t, minor)
-    files.append(save_figure(plot_prestress_loops(curves), out, "fig3_12_prestress.png"))
+    files.append(save_figure(plot_prestress_loops(curves), out, "fig3_12_prestress.png",
+                             "90° strain against the field at the seed's prestress and at the minor-loop "
+                             "runs' (at -10.6 MPa the curves coincide)"))  # fmt: skip
     header = ["case", "set-up", "max abs. error [% strain]", "steps matched", "mean evaluations", "max",
               "bound"]  # fmt: skip
     seed_rows = [r for r in rows if r[1] == "seed"]
