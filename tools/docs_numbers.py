@@ -827,6 +827,43 @@ for _k, _h in [
 ]:
     number(_k, "baseline_sizes", _h)
 
+@group("ch3_creep", slow=True, how="hemkit.reproduce.ch3 fig_3_8_9's creep set-up, full grid")
+def ch3_creep() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.models import Ferroelectric180
+    from hemkit.reproduce import ch3
+
+    mc = ch3._ferro(Ferroelectric180, False, 5e-3, rates="athermal")
+    ec, tau = mc.densities.coercive_mean, mc.material.relaxation_time
+    tc, ecr = ch3.creep_field(ec, tau, 5e-3)
+    ref = mc.simulate(tc, ecr, "poled").polarization
+    th = ch3._ferro(Ferroelectric180, False, 5e-3).simulate(tc, ecr, "poled").polarization
+    creep, span = ch3._hold_creep(tc, ecr, ref), float(np.ptp(ref))
+    total, late, span_th = ch3._hold_creep(tc, ecr, th), ch3._hold_creep(tc, ecr, th, 0.05), float(np.ptp(th))
+    return {
+        "creep_thermal_total": total,
+        "creep_thermal_total_pct": 100 * total / span_th,
+        "creep_thermal_late": late,
+        "creep_thermal_late_pct": 100 * late / span_th,
+        "creep_median_fc_mv": ec / 1e6,
+        "creep_athermal": creep,
+        "creep_athermal_pct": 100 * creep / span,
+    }
+
+
+for _k, _h in [
+    ("creep_thermal_total", "thermal Smith fit: largest P change during a 10-tau hold [C/m^2]"),
+    ("creep_thermal_total_pct", "the same, % of the thermal run's P range"),
+    ("creep_thermal_late", "the part after the first 50 ms [C/m^2]"),
+    ("creep_thermal_late_pct", "the same, % of the range"),
+    ("creep_median_fc_mv", "median coercive field of the 180-degree preset [MV/m]"),
+    ("creep_athermal", "athermal (rate-limited) law: largest P change during a hold [C/m^2]"),
+    ("creep_athermal_pct", "the same, % of that run's P range"),
+]:
+    number(_k, "ch3_creep", _h)
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -1045,6 +1082,14 @@ QUOTES: list[Quote] = [
     Quote(BL, "| Preisach, 16 cells ({bl_preisach_16_relays} relays) | {bl_preisach_16_params} |"),
     Quote(BL, "| Preisach, 64 cells ({bl_preisach_64_relays} relays) | {bl_preisach_64_params} |"),
     Quote(E, "non-physical parameters\": {bl_pi_12_params} (PI, 12 plays) and {bl_preisach_16_params}"),
+    Quote(
+        E,
+        "P changes by up to {creep_thermal_total} C/m² ({creep_thermal_total_pct} % of the plotted range), "
+        "{creep_thermal_late} C/m² ({creep_thermal_late_pct} %) of that after the first 50 ms. The clearly "
+        "evident creep of the figure needs the rate-limited athermal law and holds where cells are still "
+        "switching (at the median coercive field, {creep_median_fc_mv} MV/m): P then creeps by "
+        "{creep_athermal} C/m² ({creep_athermal_pct} % of the plotted range) per hold.",
+    ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
