@@ -864,6 +864,39 @@ for _k, _h in [
 ]:
     number(_k, "ch3_creep", _h)
 
+
+@group("ch3_seed_search", slow=True, how="hemkit.reproduce.ch3 fig_3_12_13's seed set-up, full grid")
+def ch3_seed_search() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import dataclasses
+
+    from hemkit.inverse import invert
+    from hemkit.models import Ferroelectric90
+    from hemkit.params import load_preset
+    from hemkit.reproduce import ch3
+    from hemkit.tables import QuantizedInputs
+
+    p = load_preset("pzt_90deg_smith2005")
+    mat = dataclasses.replace(p.material, prestress=ch3.PRESTRESS_MINOR_LOOPS)
+    pre = dataclasses.replace(p, material=mat)
+    t, minor, tc, creep = ch3._ninety_signals(1e-3, 4000, p.material.relaxation_time)
+    means, peaks = [], []
+    for preset, init, tt, ee in ((pre, "poled", t, minor), (p, "ninety", tc, creep)):
+        m = ch3._ferro(Ferroelectric90, False, 1e-3, preset, input_set=QuantizedInputs(0.0, 2e6, 257))
+        inv = invert(m, tt, m.simulate(tt, ee, init).strain, initial_state=init, exact=False, ytol=0.0)
+        means.append(float(inv.mean_forward_calls))
+        peaks.append(float(inv.forward_calls.max()))
+    return {
+        "seed_search_mean_lo": min(means),
+        "seed_search_mean_hi": max(means),
+        "seed_search_max": max(peaks),
+    }
+
+
+number("seed_search_mean_lo", "ch3_seed_search", "mean evaluations per step, seed set-up (the lower case)")
+number("seed_search_mean_hi", "ch3_seed_search", "the higher of the two")
+number("seed_search_max", "ch3_seed_search", "largest evaluations in a step, both cases")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -1089,6 +1122,10 @@ QUOTES: list[Quote] = [
         "evident creep of the figure needs the rate-limited athermal law and holds where cells are still "
         "switching (at the median coercive field, {creep_median_fc_mv} MV/m): P then creeps by "
         "{creep_athermal} C/m² ({creep_athermal_pct} % of the plotted range) per hold.",
+    ),
+    Quote(
+        E,
+        "errtol = 0): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
     ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
