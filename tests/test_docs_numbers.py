@@ -134,6 +134,7 @@ Machine: 2-vCPU Xeon, `benchmarks/bench_x.py`: one step takes 275 ns.
 
 This step takes 12 µs (no machine, no script named here).
 The 90° model's rates (2.8–2.9) and 90 cells.
+Max |e| 5.06e-6 (seed bound 5e-6), the seed's e_max 0.56184, the seed's run (79 MB).
 """
 
 
@@ -169,9 +170,14 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("2.8", "reference"),
         ("2.9", "reference"),
         ("90", ""),  # a count, not a name
+        ("5.06e-6", ""),
+        ("5e-6", "seed"),  # the seed's value, cited for comparison
+        ("0.56184", "seed"),
+        ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    pending = {"docs/a.md": {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1}}
+    counts = {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == [

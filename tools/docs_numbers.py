@@ -39,7 +39,8 @@ After changing code that moves a number: rerun its group, then edit the document
 Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md (outside code)
 and sorts it: *quoted* (a template above covers it), *reference* (equation, figure, section,
 chapter, issue numbers, versions, the 180°/90° model names), *input* (grid sizes such as
-``80 x 80``, dates, clock times), *heading*, *list* (item numbers) and *timing* (below); the
+``80 x 80``, dates, clock times), *seed* (a value the dissertation prints, cited right after
+"seed"), *heading*, *list* (item numbers) and *timing* (below); the
 rest are results that no group computes yet. Those are counted per document and number in
 ``docs/_numbers_pending.json``, and the test fails when a document prints a number more often
 than listed there: a new result needs a quote (or, if it is not a result, ``--uncovered
@@ -1247,6 +1248,8 @@ _EQ_AFTER = re.compile(r"^[a-z]?\)")
 _EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[a-z]?)?(?=[);,])")
 #: the 180° and 90° models' names (a number directly followed by the degree sign)
 _NAME_RE = re.compile(r"\b(?:180|90)°")
+#: a value the seed prints, cited for comparison: "(seed 1.5e-5)", "the seed's e_max 0.56184"
+_SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
 #: grid sizes, node counts given as inputs ("80 x 80", "16×16"), dates, clock times
 _INPUT_RE = re.compile(
     r"\d+\s*[x×]\s*\d+(?:\s*[x×]\s*\d+)?|\b20\d\d-\d\d-\d\d\b|\b\d\d?:\d\d\b(?:\s*UTC)?"
@@ -1266,7 +1269,7 @@ class Found:
     file: str
     line: int
     text: str
-    kind: str  # quoted | reference | input | heading | list | timing | (empty: uncovered)
+    kind: str  # quoted | reference | input | seed | heading | list | timing | (empty: uncovered)
     context: str
 
 
@@ -1332,6 +1335,8 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
             kind = "reference"
         elif any(a <= pos < b for a, b in inputs):
             kind = "input"
+        elif _SEED_BEFORE.search(before):
+            kind = "seed"
         else:
             kind = ""
             if line.lstrip().startswith("|"):
