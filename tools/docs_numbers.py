@@ -770,6 +770,9 @@ def optimal_setup() -> dict[str, float]:
         "opt_tau_node_005": 0.07 - z * 0.05,
         "opt_tau_node_z": -z,
         "opt_tau_node_007": 0.07 - z * 0.07,
+        "rod_gain": -b / a,
+        # the implicit coupling's map y <- g(y) at h = 1e-4 s, lambda = 10: its contraction factor
+        "rod_contraction": 1e-4 * (-a - 10.0) / (1 - 1e-4 * a),
     }
 
 
@@ -780,6 +783,8 @@ for _k, _h in [
     ("opt_tau_node_005", "lowest 4-point node of Normal(0.07, 0.05) [s]"),
     ("opt_tau_node_z", "its z"),
     ("opt_tau_node_007", "lowest 4-point node of Normal(0.07, 0.07) [s]"),
+    ("rod_gain", "the rod's static gain -b/a"),
+    ("rod_contraction", "contraction factor h(-a - lambda)/(1 - h a) of the fixed point, h = 0.1 ms"),
 ]:
     number(_k, "optimal_setup", _h)
 
@@ -1128,6 +1133,14 @@ QUOTES: list[Quote] = [
         E,
         "errtol = 0): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
     ),
+    Quote(
+        C,
+        "The 90° preset gives a = {opt_rod_a} 1/s, b = {opt_rod_b} 1/s (c = 2.0e3 N s/m, the\n  preset's "
+        "`[actuator]` section). The rod is stiff: its time constant 1/|a| = {opt_rod_tau_us} µs is far below "
+        "the\n  0.1 ms step, so y ≈ (−b/a) ε_mat = {rod_gain} ε_mat within one step.",
+    ),
+    Quote(C, "The contraction factor of g is h(−a − λ)/(1 − h a) ≈ {rod_contraction} for the PZT rod"),
+    Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
