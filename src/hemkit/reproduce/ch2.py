@@ -154,7 +154,8 @@ def fig_2_3(out, fast):
         "fig2_3",
         "Fig. 2.3 - relative error under step refinement",
         [
-            save_figure(fig, out, "fig2_3_relative_error.png"),
+            save_figure(fig, out, "fig2_3_relative_error.png",
+                        "Fig. 2.3: relative error of the benchmark under step refinement, three methods"),
             write_csv(out, "fig2_3_errors.csv", header, rows),
         ],
         sentence,
@@ -274,7 +275,8 @@ def table_2_2(out, fast):
     return ReportItem(
         "table2_2",
         "Table 2.2 - look-up table memory",
-        [save_figure(fig, out, "table2_2_memory.png"), write_csv(out, "table2_2.csv", header, rows)],
+        [save_figure(fig, out, "table2_2_memory.png", "Table 2.2: look-up table memory by layout"),
+         write_csv(out, "table2_2.csv", header, rows)],  # fmt: skip
         _table_2_2_sentence(mem180, mem90),
         md_table(header, rows),
     )

@@ -181,7 +181,7 @@ def fig_5_1(out, fast):
     return ReportItem(
         "fig5_1",
         "Fig. 5.1 - displacement y1 against the desired trajectory",
-        [save_figure(fig, out, "fig5_1_tracking.png")],
+        [save_figure(fig, out, "fig5_1_tracking.png", "Fig. 5.1: y1 against y_d, both laws")],
         fig_5_1_sentence(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"], rms_wide,
                          wide.time_to_fraction(0.8), base["composite"].time_to_fraction(0.8)),  # fmt: skip
         conclusions=fig_5_1_verdicts(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"]),
@@ -342,7 +342,7 @@ def fig_5_3(out, fast):
     return ReportItem(
         "fig5_3",
         "Fig. 5.3 - l2 norm of the weight error; why it stalls",
-        [save_figure(fig, out, "fig5_3_weight_error.png"), csv],
+        [save_figure(fig, out, "fig5_3_weight_error.png", "Fig. 5.3: weight error"), csv],
         sentence,
         md_table(header, rows),
         conclusions=conclusions,
@@ -397,7 +397,7 @@ def fig_5_4(out, fast):
     return ReportItem(
         "fig5_4",
         "Fig. 5.4 - stage force b P against the field: solves and plant discretisations",
-        [save_figure(fig, out, "fig5_4_loops.png")],
+        [save_figure(fig, out, "fig5_4_loops.png", "Fig. 5.4: the stage force against the field")],
         sentence,
         conclusions={
             "irregular loops come from": "the E_I staircase" if staircase else "solver and staircase",
