@@ -73,11 +73,14 @@ def fig_6_1_2_3(out, fast):
 
     plant, ctrl, ref, field, det, sols = _solutions(fast)
     grid = [[(f"{TEX[n]} random, minimise $J_{{{o}}}$", sols[n, o]) for o in ("avg", "var")] for n in RANDOM]
-    files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png")]
+    files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png",
+                         "Fig. 6.1: strain at the optima under one random parameter each")]
     avg = [(TEX[n], sols[n, "avg"]) for n in RANDOM]
-    files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png"))
+    files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png",
+                              "Fig. 6.2: relative error of the mean strain (J_avg optima)"))
     files.append(
-        save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png")
+        save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png",
+                    "Fig. 6.3: optimal fields, deterministic and J_avg")
     )
     rows, csv_rows = [], []
     ref_norm = float(np.sqrt(ctrl.dt * np.sum(ref[1:] ** 2)))
@@ -231,7 +234,8 @@ def sensitivity(out, fast):
     names = [LABELS[n] for n in RANDOM]
     qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
     tex_q = [r"tracking error $\|y - y_D\|$", "final strain $y(T)$", "strain $y(T/10)$"]
-    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png")]
+    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png",
+                         "Sobol indices of three outputs (first order and total)")]
     sp = smolyak_grid(["genz_keister"] * 3, 2, warn=False)
     sp_vals = []
     for q in range(sp.n_nodes):
