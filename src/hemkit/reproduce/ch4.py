@@ -214,11 +214,14 @@ def _figs_4_1_to_4_5_plots(out, plant, cases) -> tuple[list, tuple]:
     from ..plot.control import plot_field_strain_loops
 
     files = [
-        save_figure(plot_tracking(cases), out, "fig4_1_tracking.png"),
-        save_figure(plot_closed_loop_hysteresis(cases), out, "fig4_2_hysteresis.png"),
-        save_figure(plot_inversion_error(cases, SEED["e_max"]), out, "fig4_3_inversion_error.png"),
-        save_figure(plot_closed_loop_field(cases), out, "fig4_4_field.png"),
-        save_figure(plot_sliding_surface(cases, SEED["lam"]), out, "fig4_5_surface.png"),
+        save_figure(plot_tracking(cases), out, "fig4_1_tracking.png"),  # no title: its legend is on top
+        save_figure(plot_closed_loop_hysteresis(cases), out, "fig4_2_hysteresis.png",
+                    "Fig. 4.2: output strain against the field in the closed loop"),
+        save_figure(plot_inversion_error(cases, SEED["e_max"]), out, "fig4_3_inversion_error.png",
+                    "Fig. 4.3: inversion error e"),
+        save_figure(plot_closed_loop_field(cases), out, "fig4_4_field.png", "Fig. 4.4: the applied field"),
+        save_figure(plot_sliding_surface(cases, SEED["lam"]), out, "fig4_5_surface.png",
+                    "Fig. 4.5: the sliding surface"),
     ]
     # Fig. 4.2: how wide the plant's loop is over the field range the loop used, and a variant
     e_hi = float(cases[0][1].field.max())
@@ -227,7 +230,8 @@ def _figs_4_1_to_4_5_plots(out, plant, cases) -> tuple[list, tuple]:
     files.append(save_figure(plot_field_strain_loops([
         (f"0-{e_hi / 1e6:.3g} MV/m (the closed loop's range): width {w_cl * 1e2:.2g} %", e_a, eps_a),
         (f"±2 MV/m open loop [variant, not in the seed]: width {w_bi * 1e2:.3g} %", e_b, eps_b)]),
-        out, "fig4_2_variant_loops.png"))  # fmt: skip
+        out, "fig4_2_variant_loops.png",
+        "Fig. 4.2 variant: the plant's open-loop strain-field loops"))  # fmt: skip
     return files, (e_hi, w_cl, span_cl, w_bi, span_bi)
 
 
@@ -466,7 +470,8 @@ def chatter_comparison(out, fast):
                          f"{ch['surface_sign_changes_per_s']:.0f}", f"{ch['rms_tracking_error']:.3g}",
                          f"{ch['max_tracking_error']:.3g}", int(r.saturated.sum())])  # fmt: skip
         fname = "ch4_chatter.png" if offset == OFFSET else "ch4_chatter_offset004.png"
-        files.append(save_figure(plot_chatter_comparison(cases), out, fname))
+        files.append(save_figure(plot_chatter_comparison(cases), out, fname,
+                                 f"Chatter: the field and the tracking error of each law ({tag})"))
     header = ["reference", "law", "TV(E) [MV/m]", "field reversals/s", "sign changes of s /s", "rms err",
               "max err", "saturated steps"]  # fmt: skip
     files.append(write_csv(out, "ch4_chatter.csv", header, rows))
