@@ -187,7 +187,7 @@ def plot_inverse_case(timepts, targets, outputs, reference_inputs, inverse_input
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title, fontsize=10)
-    _margins(fig, bool(title), left=0.07, bottom=0.3, top=0.84 if title else 0.92, wspace=0.3)
+    _margins(fig, bool(title), left=0.085, bottom=0.3, top=0.84 if title else 0.92, wspace=0.3)
     return fig
 
 
