@@ -903,6 +903,27 @@ number("seed_search_mean_lo", "ch3_seed_search", "mean evaluations per step, see
 number("seed_search_mean_hi", "ch3_seed_search", "the higher of the two")
 number("seed_search_max", "ch3_seed_search", "largest evaluations in a step, both cases")
 
+@group("guide_grids", slow=False, how="the presets' grids: 90-degree shifted-table grid, 180-degree raw mass")
+def guide_grids() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import hemkit as hk
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g90 = hk.Ferroelectric90.from_preset(table="shifted", dt=1e-4).grid
+        m180 = hk.Ferroelectric180.from_preset(renormalize=False)
+    mass = m180.grid.density_integral
+    return {
+        "g90_shifted_span_kv": float(g90.interaction_nodes[-1]) / 1e3,
+        "g90_shifted_mass": float(g90.density_integral),
+        "p180_depoled_raw": -m180.material.remanence_polarization * (1 - mass),
+    }
+
+
+number("g90_shifted_span_kv", "guide_grids", "E_I half-span, 90-degree preset's shifted-table grid [kV/m]")
+number("g90_shifted_mass", "guide_grids", "its density mass")
+number("p180_depoled_raw", "guide_grids", "depoled P of the 180-degree preset without renormalizing [C/m^2]")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -1141,6 +1162,10 @@ QUOTES: list[Quote] = [
     ),
     Quote(C, "The contraction factor of g is h(−a − λ)/(1 − h a) ≈ {rod_contraction} for the PZT rod"),
     Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
+    Quote(
+        G, "the 90° preset on its 80-point shifted grid, ±{g90_shifted_span_kv} kV/m, carries {g90_shifted_mass})"
+    ),
+    Quote(G, "the depoled polarization is −P_R(1 − mass) ({p180_depoled_raw} C/m² on the 180° preset grid)"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
