@@ -1163,7 +1163,9 @@ QUOTES: list[Quote] = [
     Quote(C, "The contraction factor of g is h(−a − λ)/(1 − h a) ≈ {rod_contraction} for the PZT rod"),
     Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
     Quote(
-        G, "the 90° preset on its 80-point shifted grid, ±{g90_shifted_span_kv} kV/m, carries {g90_shifted_mass})"
+        G,
+        "the 90° preset on its 80-point shifted grid, ±{g90_shifted_span_kv} kV/m, carries "
+        "{g90_shifted_mass})",
     ),
     Quote(G, "the depoled polarization is −P_R(1 − mass) ({p180_depoled_raw} C/m² on the 180° preset grid)"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
