@@ -364,7 +364,8 @@ def sensitivity(out, fast):
     Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
     spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
     files.append(save_figure(plot_optimal_inputs([(f"{TEX[n]} random", reg.solutions[n]) for n in RANDOM]),
-                             out, "fig6_sensitive_regime_inputs.png"))  # fmt: skip
+                             out, "fig6_sensitive_regime_inputs.png",
+                             "Optimal fields where the optimum depends on the random parameter"))  # fmt: skip
     rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
     table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
     top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
@@ -406,7 +407,8 @@ def infeasible_reference(out, fast):
     y = res.reference + res.objective.mean_error
     at_bound = float(np.mean(np.isclose(res.params, 2.0e6)))
     cases = [(f"{factor:.2g} x amplitude", res), ("feasible reference", det)]
-    files = [save_figure(plot_optimal_inputs(cases), out, "fig6_infeasible_inputs.png")]
+    files = [save_figure(plot_optimal_inputs(cases), out, "fig6_infeasible_inputs.png",
+                         "Optimal fields for an infeasible and the feasible reference")]
     sentence = (
         f"Reference with {factor:.3g}x the amplitude of y_D about its mean peaks at {big.max() * 100:.3f} % "
         f"strain, {'above' if big.max() > top else 'below'} the {top * 100:.3f} % the rod reaches with "
