@@ -78,10 +78,10 @@ def fig_6_1_2_3(out, fast):
                          "Fig. 6.1: strain at the optima under one random parameter each")]
     avg = [(TEX[n], sols[n, "avg"]) for n in RANDOM]
     files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png",
-                              "Fig. 6.2: relative error of the mean strain (J_avg optima)"))
+                              "Fig. 6.2: relative error of the mean strain ($J_{avg}$ optima)"))
     files.append(
         save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png",
-                    "Fig. 6.3: optimal fields, deterministic and J_avg")
+                    "Fig. 6.3: optimal fields, deterministic and $J_{avg}$")
     )
     rows, csv_rows = [], []
     ref_norm = float(np.sqrt(ctrl.dt * np.sum(ref[1:] ** 2)))
