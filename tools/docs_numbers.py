@@ -924,6 +924,39 @@ number("g90_shifted_span_kv", "guide_grids", "E_I half-span, 90-degree preset's 
 number("g90_shifted_mass", "guide_grids", "its density mass")
 number("p180_depoled_raw", "guide_grids", "depoled P of the 180-degree preset without renormalizing [C/m^2]")
 
+_RED_PLANTS = {"preset rod, M_L = 0": "red_rod", "tip mass 200 kg": "red_tip"}
+_RED_COLS = ("hinf_3f1", "hinf_3f1_nostatic", "hinf_5k", "hinf_5k_nostatic", "chirp")
+
+
+@group("ch7_reduction", slow=True, how="hemkit.reproduce.ch7.reduction (full, 32 elements), its CSV")
+def ch7_reduction() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import csv
+
+    from hemkit.reproduce import ch7
+
+    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch7.reduction(tmp, False)
+    out = {}
+    with (tmp / "ch7_reduction.csv").open(encoding="utf-8") as fh:
+        for row in csv.reader(fh):
+            if row[0] not in _RED_PLANTS:
+                continue
+            key = f"{_RED_PLANTS[row[0]]}_{row[2]}"
+            out[f"{_RED_PLANTS[row[0]]}_f1"] = float(row[1])
+            for col, text in zip(_RED_COLS, row[3:8], strict=True):
+                out[f"{key}_{col}"] = float(text)
+    return out
+
+
+for _p in _RED_PLANTS.values():
+    number(f"{_p}_f1", "ch7_reduction", f"{_p}: first resonance [Hz] (CSV, 4 digits)")
+    for _m in (1, 2, 4, 8):
+        for _c in _RED_COLS:
+            number(f"{_p}_{_m}_{_c}", "ch7_reduction", f"{_p}, {_m} modes: {_c} (relative to the DC gain)")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -934,6 +967,7 @@ G = "docs/guide.md"
 OC = "docs/optimal-control.md"
 RT = "docs/realtime.md"
 BL = "docs/baselines.md"
+DP = "docs/distributed-plant.md"
 QUOTES: list[Quote] = [
     Quote("README.md", "(here σ_c {readme_sigma_c_fit} vs {readme_sigma_c_preset})"),
     Quote(C, "infeasible at its troughs (required {required_min} < reachable {reachable_min} over 0.5 s)"),
@@ -1168,6 +1202,54 @@ QUOTES: list[Quote] = [
         "{g90_shifted_mass})",
     ),
     Quote(G, "the depoled polarization is −P_R(1 − mass) ({p180_depoled_raw} C/m² on the 180° preset grid)"),
+    Quote(
+        DP,
+        "| preset rod, M_L = 0 | "
+        "{red_rod_f1} | 1 | {red_rod_1_hinf_3f1} | {red_rod_1_hinf_3f1_nostatic} | "
+        "{red_rod_1_hinf_5k} | {red_rod_1_hinf_5k_nostatic} | {red_rod_1_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| preset rod, M_L = 0 | "
+        "{red_rod_f1} | 2 | {red_rod_2_hinf_3f1} | {red_rod_2_hinf_3f1_nostatic} | "
+        "{red_rod_2_hinf_5k} | {red_rod_2_hinf_5k_nostatic} | {red_rod_2_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| preset rod, M_L = 0 | "
+        "{red_rod_f1} | 4 | {red_rod_4_hinf_3f1} | {red_rod_4_hinf_3f1_nostatic} | "
+        "{red_rod_4_hinf_5k} | {red_rod_4_hinf_5k_nostatic} | {red_rod_4_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| preset rod, M_L = 0 | "
+        "{red_rod_f1} | 8 | {red_rod_8_hinf_3f1} | {red_rod_8_hinf_3f1_nostatic} | "
+        "{red_rod_8_hinf_5k} | {red_rod_8_hinf_5k_nostatic} | {red_rod_8_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| tip mass 200 kg | "
+        "{red_tip_f1} | 1 | {red_tip_1_hinf_3f1} | {red_tip_1_hinf_3f1_nostatic} | "
+        "{red_tip_1_hinf_5k} | {red_tip_1_hinf_5k_nostatic} | {red_tip_1_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| tip mass 200 kg | "
+        "{red_tip_f1} | 2 | {red_tip_2_hinf_3f1} | {red_tip_2_hinf_3f1_nostatic} | "
+        "{red_tip_2_hinf_5k} | {red_tip_2_hinf_5k_nostatic} | {red_tip_2_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| tip mass 200 kg | "
+        "{red_tip_f1} | 4 | {red_tip_4_hinf_3f1} | {red_tip_4_hinf_3f1_nostatic} | "
+        "{red_tip_4_hinf_5k} | {red_tip_4_hinf_5k_nostatic} | {red_tip_4_chirp} |",
+    ),
+    Quote(
+        DP,
+        "| tip mass 200 kg | "
+        "{red_tip_f1} | 8 | {red_tip_8_hinf_3f1} | {red_tip_8_hinf_3f1_nostatic} | "
+        "{red_tip_8_hinf_5k} | {red_tip_8_hinf_5k_nostatic} | {red_tip_8_chirp} |",
+    ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
