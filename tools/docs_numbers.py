@@ -948,9 +948,15 @@ def ch7_reduction() -> dict[str, float]:
             out[f"{_RED_PLANTS[row[0]]}_f1"] = float(row[1])
             for col, text in zip(_RED_COLS, row[3:8], strict=True):
                 out[f"{key}_{col}"] = float(text)
+    out["red_rod_f1_khz"] = out["red_rod_f1"] / 1e3
+    out["red_rod_f1_over_ref"] = out["red_rod_f1"] / 10.0  # the seed's 10 Hz reference
+    out["red_rod_f1_over_rate"] = out["red_rod_f1"] / 1e3  # the 1 kHz control rate
     return out
 
 
+number("red_rod_f1_khz", "ch7_reduction", "preset rod's first resonance [kHz]")
+number("red_rod_f1_over_ref", "ch7_reduction", "its ratio to the seed's 10 Hz reference")
+number("red_rod_f1_over_rate", "ch7_reduction", "its ratio to the 1 kHz control rate")
 for _p in _RED_PLANTS.values():
     number(f"{_p}_f1", "ch7_reduction", f"{_p}: first resonance [Hz] (CSV, 4 digits)")
     for _m in (1, 2, 4, 8):
@@ -1249,6 +1255,11 @@ QUOTES: list[Quote] = [
         "| tip mass 200 kg | "
         "{red_tip_f1} | 8 | {red_tip_8_hinf_3f1} | {red_tip_8_hinf_3f1_nostatic} | "
         "{red_tip_8_hinf_5k} | {red_tip_8_hinf_5k_nostatic} | {red_tip_8_chirp} |",
+    ),
+    Quote(
+        DP,
+        "has f1 = {red_rod_f1_khz} kHz: {red_rod_f1_over_ref} times the seed's\n10 Hz reference and "
+        "{red_rod_f1_over_rate} times the 1 kHz control rate",
     ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
