@@ -963,6 +963,28 @@ for _p in _RED_PLANTS.values():
         for _c in _RED_COLS:
             number(f"{_p}_{_m}_{_c}", "ch7_reduction", f"{_p}, {_m} modes: {_c} (relative to the DC gain)")
 
+@group("control_tables", slow=False, how="the Ch. 4 models' input set; seed_table_bytes at 80 x 80")
+def control_tables() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.loops.sliding_mode import build_sliding_mode_models
+    from hemkit.params import GridParams
+    from hemkit.tables import seed_table_bytes
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plant, _, _ = build_sliding_mode_models(grid=GridParams(8, 8), dt=1e-4, control_every=10)
+    q = plant.table.inputs
+    return {
+        "ctl_naive_mb": seed_table_bytes("naive", 80, 80, q.n_levels, 1, 6) / 1e6,
+        "ctl_shifted_mb": seed_table_bytes("shifted", 80, 80, q.n_levels, 1, 6) / 1e6,
+        "ctl_field_level": plant.material.piezoelectric_constant * q.step,
+    }
+
+
+number("ctl_naive_mb", "control_tables", "naive 90-degree table at 80 x 80 over the Ch. 4 input set [MB]")
+number("ctl_shifted_mb", "control_tables", "the shifted one [MB]")
+number("ctl_field_level", "control_tables", "one field level's strain d dE [-]")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -1261,6 +1283,9 @@ QUOTES: list[Quote] = [
         "has f1 = {red_rod_f1_khz} kHz: {red_rod_f1_over_ref} times the seed's\n10 Hz reference and "
         "{red_rod_f1_over_rate} times the 1 kHz control rate",
     ),
+    Quote(C, "on the seed's run ({ctl_naive_mb} MB of table at 80 x 80"),
+    Quote(C, "default was `table='shifted'` ({ctl_shifted_mb} MB)"),
+    Quote(C, "a third of a field level ({ctl_field_level})"),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
