@@ -985,6 +985,61 @@ number("ctl_naive_mb", "control_tables", "naive 90-degree table at 80 x 80 over 
 number("ctl_shifted_mb", "control_tables", "the shifted one [MB]")
 number("ctl_field_level", "control_tables", "one field level's strain d dE [-]")
 
+#: ch7_adaptive_tracking.csv's plants -> (short key, docs/adaptive-control.md's row name)
+_ADAPT_PLANTS = {
+    "lumped": ("lumped", "lumped stage"),
+    "collocated": ("col", "distributed, collocated"),
+    "non-collocated, first-mode measurement": ("firstmode", "non-collocated, first-mode measurement"),
+}
+_ADAPT_LAWS = {"noncomposite": "non-composite", "composite": "composite"}
+_ADAPT_FREQS = ("0.1", "0.5", "1.0", "2.0")
+
+
+@group("ch7_adaptive", slow=True, how="hemkit.reproduce.ch7_control.adaptive_tracking (full), its CSV")
+def ch7_adaptive() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import csv
+
+    from hemkit.reproduce import ch7_control
+
+    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch7_control.adaptive_tracking(tmp, False)
+    out = {}
+    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            if row["plant"] in _ADAPT_PLANTS and row["diverged"] == "False":
+                freq = row["reference_rad_s"].replace(".", "")
+                key = f"ad7_{_ADAPT_PLANTS[row['plant']][0]}_{row['law']}_{freq}"
+                out[key] = float(row["rms_last_period_m"])
+    return out
+
+
+for _p, (_k, _name) in _ADAPT_PLANTS.items():
+    for _law in _ADAPT_LAWS:
+        for _f in _ADAPT_FREQS:
+            number(f"ad7_{_k}_{_law}_{_f.replace('.', '')}", "ch7_adaptive", f"{_name}, {_law}, {_f} rad/s: "
+                   "RMS tip error over the last reference period [m]")  # fmt: skip
+
+
+@group("ch5_stage", slow=False, how="hemkit.reproduce.ch5.seed_ch5_setup's stage (5.2)")
+def ch5_stage() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.params import GridParams
+    from hemkit.reproduce import ch5
+
+    st = ch5.seed_ch5_setup(GridParams(8, 8), n_points=2)["stage"]
+    wn = float(np.sqrt(-st.a1))
+    return {"stage_wn": wn, "stage_zeta": -st.a2 / (2 * wn), "stage_gain": -st.b / st.a1}
+
+
+number("stage_wn", "ch5_stage", "natural frequency sqrt(-a1) of the Ch. 5 stage [rad/s]")
+number("stage_zeta", "ch5_stage", "its damping ratio -a2/(2 wn)")
+number("stage_gain", "ch5_stage", "its static gain -b/a1 [m per unit force]")
+
 NUMBERS: dict[str, Number] = {n.key: n for g in GROUPS.values() for n in g.numbers}
 
 # ---------------------------------------------------------------------------- the quotes
@@ -1286,6 +1341,47 @@ QUOTES: list[Quote] = [
     Quote(C, "on the seed's run ({ctl_naive_mb} MB of table at 80 x 80"),
     Quote(C, "default was `table='shifted'` ({ctl_shifted_mb} MB)"),
     Quote(C, "a third of a field level ({ctl_field_level})"),
+    Quote(
+        A,
+        "| lumped stage | non-composite | "
+        "{ad7_lumped_noncomposite_01} | {ad7_lumped_noncomposite_05} | "
+        "{ad7_lumped_noncomposite_10} | {ad7_lumped_noncomposite_20} |",
+    ),
+    Quote(
+        A,
+        "| lumped stage | composite | "
+        "{ad7_lumped_composite_01} | {ad7_lumped_composite_05} | "
+        "{ad7_lumped_composite_10} | {ad7_lumped_composite_20} |",
+    ),
+    Quote(
+        A,
+        "| distributed, collocated | non-composite | "
+        "{ad7_col_noncomposite_01} | {ad7_col_noncomposite_05} | "
+        "{ad7_col_noncomposite_10} | {ad7_col_noncomposite_20} |",
+    ),
+    Quote(
+        A,
+        "| distributed, collocated | composite | "
+        "{ad7_col_composite_01} | {ad7_col_composite_05} | "
+        "{ad7_col_composite_10} | {ad7_col_composite_20} |",
+    ),
+    Quote(
+        A,
+        "| non-collocated, first-mode measurement | non-composite | "
+        "{ad7_firstmode_noncomposite_01} | {ad7_firstmode_noncomposite_05} | "
+        "{ad7_firstmode_noncomposite_10} | {ad7_firstmode_noncomposite_20} |",
+    ),
+    Quote(
+        A,
+        "| non-collocated, first-mode measurement | composite | "
+        "{ad7_firstmode_composite_01} | {ad7_firstmode_composite_05} | "
+        "{ad7_firstmode_composite_10} | {ad7_firstmode_composite_20} |",
+    ),
+    Quote(
+        A,
+        "first natural frequency ({stage_wn} rad/s),\ndamping ratio ({stage_zeta}) and the static gain "
+        "({stage_gain} m per unit force)",
+    ),
     Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
     Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
