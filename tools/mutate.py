@@ -70,6 +70,12 @@ THD = "tests/test_thermal_data_oracles.py"
 TRM = "tests/test_tracking_metrics_oracles.py"
 REO = "tests/test_reorientation_oracles.py"
 
+#: the distributed rod (round 3 review's 19 hand-applied mutants, /work/coord/old2/reports/review.md)
+DIO = "tests/test_distributed_oracles.py"
+DPL = "tests/test_distributed_plant.py"
+DCT = "tests/test_distributed_control.py"
+LTI = "tests/test_loop_lti.py"
+
 #: test files exercising each source file; a full run adds them to each mutant's own tests
 FILE_TESTS = {
     "_kernels/cells.py": ["tests/test_tables.py", "tests/test_ferro180.py", "tests/test_ferro90.py"],
@@ -116,6 +122,9 @@ FILE_TESTS = {
     "bender.py": ["tests/test_bender.py", "tests/test_bender_oracles.py"],
     "classical/identify.py": ["tests/test_classical.py"],
     "classical/preisach.py": ["tests/test_classical.py"],
+    "plants/distributed.py": [DPL, DIO],
+    "plants/linear.py": [LTI, DIO],
+    "plants/stage.py": [DCT, LTI],
 }
 
 
@@ -1089,6 +1098,92 @@ MUTANTS = [
       "    d = w_p - kappa * w_m\n", "    d = w_p - w_m\n",
       "favoured-variant share without the strain ratio kappa",
       REO, "tests/test_sma.py"),
+    # ---------------------------------------------------------------- distributed rod (FE mesh,
+    # modal reduction, LTI recursion and its adjoint): the review's 19 mutants, killed by DIO
+    M("dist.mass-factor", "plants/distributed.py",
+      "[[2.0, 1.0], [1.0, 2.0]]) / 6.0", "[[2.0, 1.0], [1.0, 2.0]]) / 3.0",
+      "consistent element mass rho A h/3 [[2,1],[1,2]] instead of rho A h/6 (twice the mass)",
+      f"{DIO}::test_one_element_mesh_by_hand", DPL),
+    M("dist.mass-lumped-wrong", "plants/distributed.py",
+      "[[2.0, 1.0], [1.0, 2.0]]) / 6.0", "[[2.0, 2.0], [2.0, 2.0]]) / 6.0",
+      "element mass with the off-diagonal of the diagonal (singular element mass)",
+      f"{DIO}::test_two_unequal_elements_with_a_passive_segment_by_hand", DPL),
+    M("dist.kv-wrong-modulus", "plants/distributed.py",
+      "(self.kelvin_voigt / self.elastic_modulus) * k",
+      "(self.kelvin_voigt / (self.elastic_modulus * self.area)) * k",
+      "Kelvin-Voigt damping c_KV/(E A) K instead of (c_KV/E) K (area divided twice)",
+      f"{DIO}::test_one_element_mesh_by_hand", DPL),
+    M("dist.kv-includes-tip-spring", "plants/distributed.py",
+      "        c = (self.kelvin_voigt / self.elastic_modulus) * k\n"
+      "        m[n, n] += self.tip_mass\n        k[n, n] += self.tip_stiffness\n",
+      "        m[n, n] += self.tip_mass\n        k[n, n] += self.tip_stiffness\n"
+      "        c = (self.kelvin_voigt / self.elastic_modulus) * k\n",
+      "material damping proportional to K after the tip spring k_L was added (the spring damps)",
+      f"{DIO}::test_one_element_mesh_by_hand", DPL),
+    M("dist.tip-dashpot-omitted", "plants/distributed.py",
+      "c[n, n] += self.tip_damping", "c[n, n] += 0.0 * self.tip_damping",
+      "the tip dashpot c_L left out of the damping matrix",
+      f"{DIO}::test_one_element_mesh_by_hand", DPL),
+    M("dist.static-corr-double-count", "plants/distributed.py",
+      "d = self.static_gain - float(", "d = self.static_gain + 0.0 * float(",
+      "static correction D = C K^-1 B without subtracting the retained modes' DC gain (counted twice)",
+      f"{DIO}::test_frequency_response_at_zero_and_at_a_mode_vs_the_modal_formula", DPL),
+    M("dist.modal-damping-diagonalised", "plants/distributed.py",
+      "cn = ph.T @ c @ ph", "cn = np.diag(np.diag(ph.T @ c @ ph))",
+      "modal damping Phi^T C Phi truncated to its diagonal (wrong with a tip dashpot)",
+      f"{DIO}::test_frequency_response_with_the_tip_dashpot_is_not_modal_but_matches_the_mesh", DPL),
+    M("dist.load-last-active-dropped", "plants/distributed.py",
+      "active = x[1:] <= self.active_length * (1 + 1e-12)",
+      "active = x[1:] < self.active_length * (1 - 1e-12)",
+      "the element ending exactly at the active length is treated as passive",
+      f"{DIO}::test_one_element_mesh_by_hand", DPL),
+    M("dist.load-no-telescoping", "plants/distributed.py",
+      "b[sl] += ea * np.array([-1.0, 1.0])", "b[sl] += ea * np.array([0.0, 1.0])",
+      "active element load E A (-1, 1) without its left-node half (no telescoping to the tip)",
+      f"{DIO}::test_two_equal_active_elements_telescope_the_load_to_the_tip", DPL),
+    M("dist.active-output-length", "plants/distributed.py",
+      "out[self.active_node - 1] = 1.0 / self.active_length",
+      "out[self.active_node - 1] = 1.0 / self.length",
+      "active-strain output divided by the rod length instead of the active length",
+      f"{DIO}::test_two_unequal_elements_with_a_passive_segment_by_hand", DPL),
+    M("dist.ss-input-no-minv", "plants/distributed.py",
+      "g = np.concatenate([np.zeros(n), np.linalg.solve(m, b)])",
+      "g = np.concatenate([np.zeros(n), b])",
+      "state-space input vector B instead of M^-1 B",
+      f"{DIO}::test_frequency_response_at_zero_and_at_a_mode_vs_the_modal_formula", DPL),
+    M("dist.mesh-freqresp-damping-sign", "plants/distributed.py",
+      "k - wi * wi * m + 1j * wi * c", "k - wi * wi * m - 1j * wi * c",
+      "mesh frequency response (K - w^2 M - i w C)^-1: damping with the wrong sign",
+      f"{DIO}::test_frequency_response_at_zero_and_at_a_mode_vs_the_modal_formula", DPL),
+    M("lin.trap-gamma-half", "plants/linear.py",
+      "return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), h * np.linalg.solve(m, g)",
+      "return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), 0.5 * h * np.linalg.solve(m, g)",
+      "trapezoidal input matrix Gamma = h (I - h F/2)^-1 G halved",
+      f"{DIO}::test_scalar_trapezoidal_and_implicit_euler_steps_by_hand", LTI),
+    M("lin.freqresp-no-feedthrough", "plants/linear.py",
+      "self.input_vector) + self.feedthrough", "self.input_vector) + 0.0",
+      "frequency response C (i w I - F)^-1 G without the feedthrough D",
+      f"{DIO}::test_frequency_response_at_zero_and_at_a_mode_vs_the_modal_formula", LTI),
+    M("lin.equilibrium-ignores-feedthrough", "plants/linear.py",
+      "+ self.feedthrough  # D = 0: C xs", "+ 0.0  # D = 0: C xs",
+      "equilibrium state solved for C x = y, ignoring D w (the pre-fix code)",
+      f"{DIO}::test_reduced_equilibrium_is_the_mesh_equilibrium_projected_on_the_modes", LTI),
+    M("adjoint.lti-feedthrough-sign", "_kernels/adjoint.py",
+      "        ge = dt * gy\n", "        ge = -dt * gy\n",
+      "adjoint of the LTI strain: the feedthrough term's gradient with the wrong sign",
+      f"{DIO}::test_lti_adjoint_is_exact_against_central_differences", DCT),
+    M("adjoint.lti-phi-not-transposed", "_kernels/adjoint.py",
+      "acc += phi[j, i] * p[j]", "acc += phi[i, j] * p[j]",
+      "adjoint recursion p <- Phi p instead of Phi^T p",
+      f"{DIO}::test_lti_adjoint_is_exact_against_central_differences", DCT),
+    M("adjoint.lti-forward-feedthrough-dropped", "_kernels/adjoint.py",
+      "        acc = dt * e\n", "        acc = 0.0 * e\n",
+      "forward LTI strain y = C x + D w without D w",
+      f"{DIO}::test_lti_strain_is_the_hand_recursion_with_feedthrough", DCT),
+    M("stage.cg-check-loose", "plants/stage.py",
+      "if abs(cg) > 1e-12 * float(", "if abs(cg) > 1e-3 * float(",
+      "the loop's relative-degree check C G = 0 loosened from 1e-12 to 1e-3 (accepts C G != 0)",
+      f"{DIO}::test_loop_system_refuses_a_plant_with_c_g_nonzero_and_accepts_c_g_zero", DCT),
 ]
 # fmt: on
 
