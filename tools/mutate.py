@@ -230,24 +230,22 @@ MUTANTS = [
       "slow-input rule (2.18) switching down at a tie E + E_I = -F_c",
       f"{TIE}::test_slow_input_tie_keeps_the_state_exactly_as_naive"),
     M("ferro180.table-odd-tail", "_kernels/ferro180.py",
-      "        xn = g[i] * x[i] + d[i]\n        x[i] = xn\n        acc0 += w[i] * xn\n",
-      "        xn = g[i] * x[i] + d[i]\n        x[i] = xn\n",
-      "the unrolled table step forgets the last cell's weight when N_I N_c is odd",
+      "        xn = g[i] * x[i] + d[i]\n        if store:\n            x[i] = xn\n"
+      "        acc0 += w[i] * xn\n",
+      "        xn = g[i] * x[i] + d[i]\n        if store:\n            x[i] = xn\n",
+      "the unrolled table block (step and evaluation share it since issue 21) forgets the last "
+      "cell's weight when N_I N_c is odd",
       f"{TS}::test_table_step_with_an_odd_cell_count"),
     M("ferro180.eval-mixed-index", "_kernels/ferro180.py",
-      "        acc1 += w[j] * (g[j] * x[j] + d[j])\n    for i in range(2 * half, n):\n"
-      "        acc0 += w[i] * (g[i] * x[i] + d[i])\n",
-      "        acc1 += w[j] * (g[j] * x[j] + d[i])\n    for i in range(2 * half, n):\n"
-      "        acc0 += w[i] * (g[i] * x[i] + d[i])\n",
-      "read-only evaluation (inverse candidates) reading d of the wrong cell in the second half",
+      "        x1 = g[j] * x[j] + d[j]\n", "        x1 = g[j] * x[j] + d[i]\n",
+      "table block reading d of the wrong cell in the second half (re-pointed in issue 21: the "
+      "read-only evaluation of the inverse candidates and the step are one function now)",
       "tests/test_inverse.py", "tests/test_contract.py"),
     # ---------------------------------------------------------------- 90-degree loops
     M("ferro90.eval-wrong-plane", "_kernels/ferro90.py",
-      "        mn = c[i] * p + e[i] * m + g[i]\n        sd += w[i] * (pn - mn)\n"
-      "        st += w[i] * (pn + mn)\n    return sd, st\n\n\n@jit(inline=\"always\")\ndef eval90_table_ei",
-      "        mn = c[i] * p + b[i] * m + g[i]\n        sd += w[i] * (pn - mn)\n"
-      "        st += w[i] * (pn + mn)\n    return sd, st\n\n\n@jit(inline=\"always\")\ndef eval90_table_ei",
-      "read-only 90-degree evaluation using n01 where n11 belongs",
+      "        mn = c[i] * p + e[i] * m + g[i]\n", "        mn = c[i] * p + b[i] * m + g[i]\n",
+      "90-degree table block (evaluation and step share it since issue 21) using n01 where n11 "
+      "belongs",
       "tests/test_inverse.py", "tests/test_contract.py"),
     M("ferro90.bdf2-history-swap", "_kernels/ferro90.py",
       "            r1 = a * xm[i] - b * xm_prev[i]\n",
@@ -897,8 +895,8 @@ MUTANTS = [
       "            r.temperature + st.angle_noise_std * rng.standard_normal(n),\n",
       "thermocouple noise drawn with the angle sensor's standard deviation",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
-    M("bender.laplace-dof", "bender.py",
-      "    s2 = float(r @ r) / (n - n_par)\n", "    s2 = float(r @ r) / n\n",
+    M("bender.laplace-dof", "calibrate/thermal.py",
+      "    s2 = float(r @ r) / (r.size - n_par)\n", "    s2 = float(r @ r) / r.size\n",
       "heat-balance noise variance without the 3 degrees of freedom of q",
       "tests/test_bender_oracles.py", "tests/test_bender.py"),
     M("bender.ar1-inflation-inverted", "bender.py",
