@@ -1178,6 +1178,18 @@ MUTANTS = [
       "        acc = dt * e\n", "        acc = 0.0 * e\n",
       "forward LTI strain y = C x + D w without D w",
       f"{DIO}::test_lti_strain_is_the_hand_recursion_with_feedthrough", DCT),
+    M("stage.trap-gamma-half", "plants/stage.py",
+      "        if method == \"trapezoidal\":  # as LinearActuator.discretize, for the filter-augmented "
+      "system too\n"
+      "            m = np.eye(n) - 0.5 * h * f\n"
+      "            return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), h * np.linalg.solve(m, g)\n",
+      "        if method == \"trapezoidal\":  # as LinearActuator.discretize, for the filter-augmented "
+      "system too\n"
+      "            m = np.eye(n) - 0.5 * h * f\n"
+      "            return np.linalg.solve(m, np.eye(n) + 0.5 * h * f), 0.5 * h * np.linalg.solve(m, g)\n",
+      "the stage's own copy of the trapezoidal rule (lin.trap-gamma-half mutates the actuator's): "
+      "Gamma halved for the filter-augmented system",
+      f"{LTI}::test_trapezoidal_rule_matches_its_closed_form_for_the_rod_and_the_filtered_stage"),
     M("stage.cg-check-loose", "plants/stage.py",
       "if abs(cg) > 1e-12 * float(", "if abs(cg) > 1e-3 * float(",
       "the loop's relative-degree check C G = 0 loosened from 1e-12 to 1e-3 (accepts C G != 0)",
