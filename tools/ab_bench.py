@@ -168,10 +168,10 @@ def _optimal(quick):
     from hemkit.controllers.optimal import ControlParameterization, RodStrainPlant, TrackingProblem
 
     plant = RodStrainPlant.from_preset(grid=GridParams(24, 24))
-    ctrl = ControlParameterization(5.0, 40, dt=0.01)
+    ctrl = ControlParameterization(5.0, 50, dt=0.01)
     ref = plant.simulate(ctrl.dt, 0.5e6 + 0.25e6 * np.sin(2 * np.pi * ctrl.timepts))["strain"]
     prob = TrackingProblem(plant, ctrl, ref, executor="serial")
-    x = np.full(40, 0.45e6) + 2e4 * np.sin(np.arange(40))
+    x = np.full(50, 0.45e6) + 2e4 * np.sin(np.arange(50))
 
     def run():
         r = prob.evaluate(x)
@@ -348,7 +348,8 @@ def worker(args) -> int:
     t0 = time.perf_counter()
     import hemkit as hk
 
-    hk.warmup()
+    if args.warm:  # compile (or load) every kernel into this revision's cache once
+        hk.warmup()
     result = {"warmup_s": time.perf_counter() - t0, "ops": {}, "hemkit": hk.__file__}
     ops = operations()
     names = args.ops.split(",")
