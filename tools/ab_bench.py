@@ -116,7 +116,14 @@ def _invert_steps(quick):
     return 4_000 // (4 if quick else 1)
 
 
-def _smc(quick):
+def _smc(table):
+    def setup(quick):
+        return _smc_setup(quick, table)
+
+    return setup
+
+
+def _smc_setup(quick, table):
     import warnings
 
     import numpy as np
@@ -126,7 +133,8 @@ def _smc(quick):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", hk.HemkitWarning)
-        plant, inv, rod = build_sliding_mode_models(grid=hk.GridParams(80, 80), dt=1e-4, control_every=10)
+        plant, inv, rod = build_sliding_mode_models(grid=hk.GridParams(80, 80), dt=1e-4, control_every=10,
+                                                    table=table)  # fmt: skip
     t = 1e-4 * np.arange(_smc_steps(quick))
     w = 20 * np.pi
     yd = 1e-4 * np.sin(w * t) + 3e-4
@@ -270,7 +278,9 @@ def operations():
                                                   _forward(kind, layout, n))  # fmt: skip
     ops["invert.cold"] = ("inv180_shift", 40, _invert_steps, _invert(False))
     ops["invert.warm"] = ("inv180_shift", 40, _invert_steps, _invert(True))
-    ops["smc.ch4"] = ("fwd90_shift", 80, _smc_steps, _smc)
+    # the table layout is explicit: main's default became 'naive' (5dc34bd's was 'shifted')
+    ops["smc.ch4.shifted"] = ("fwd90_shift", 80, _smc_steps, _smc("shifted"))
+    ops["smc.ch4.naive"] = ("fwd90_shift", 80, _smc_steps, _smc("naive"))
     ops["adaptive.ch5"] = ("fwd180_shift", 40, _adaptive_steps, _adaptive)
     ops["optimal.costgrad"] = ("fwd90_shift", 40, lambda q: 501, _optimal)
     ops["sma.simulate"] = ("fwd90_shift", 40, _sma_steps, _sma)
@@ -493,6 +503,18 @@ def _xs(vals):
     return f"{statistics.median(vals):.2f}" if vals else "n/a"
 
 
+def _verdict(ratios, tol=0.03):
+    """'within 3 %' (median), else slower/faster 'in every round' or 'within noise'."""
+    med = statistics.median(ratios)
+    if abs(med - 1.0) <= tol:
+        return f"within {100 * tol:.0f} %"
+    if min(ratios) > 1.0:
+        return f"{100 * (med - 1):+.0f} %, slower in every round"
+    if max(ratios) < 1.0:
+        return f"{100 * (med - 1):+.0f} %, faster in every round"
+    return f"{100 * (med - 1):+.0f} %, within noise"
+
+
 def _fmt_spread(vals):
     if not vals:
         return "n/a"
@@ -572,8 +594,8 @@ def parent(args) -> int:
 def _table(names, ops, data, run_dir, args):
     rows = [
         "| operation | C kernel | A ms (CPU) | B ms (CPU) | A x C | B x C | B/A CPU, median [min-max] | "
-        "B/A x C, median [min-max] | A vs B outputs |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---|",
+        "B/A x C, median [min-max] | CPU verdict | A vs B outputs |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---|---|",
     ]
     for name in names:
         kern, n, nsteps, _ = ops[name]
@@ -594,7 +616,7 @@ def _table(names, ops, data, run_dir, args):
                 xc.append(rec["wall"] / (steps * statistics.mean(c) * 1e-9) if c else None)
             per[label] = (cpu, xc)
         if errors:
-            rows.append(f"| {name} | {kern} {n}x{n} | | | | | | | FAILED {errors[0]} |")
+            rows.append(f"| {name} | {kern} {n}x{n} | | | | | | | | FAILED {errors[0]} |")
             continue
         (ca, xa), (cb, xb) = per["A"], per["B"]
         r_cpu = [b / a for a, b in zip(ca, cb, strict=True)]
@@ -602,7 +624,7 @@ def _table(names, ops, data, run_dir, args):
         med = statistics.median
 
         rows.append(f"| {name} | {kern} {n}x{n} | {1e3 * med(ca):.1f} | {1e3 * med(cb):.1f} | {_xs(xa)} | "
-                    f"{_xs(xb)} | {_fmt_spread(r_cpu)} | {_fmt_spread(r_xc)} | "
+                    f"{_xs(xb)} | {_fmt_spread(r_cpu)} | {_fmt_spread(r_xc)} | {_verdict(r_cpu)} | "
                     f"{_compare(run_dir / 'outA.npz', run_dir / 'outB.npz', name)} |")  # fmt: skip
     return rows
 
