@@ -74,13 +74,15 @@ def _quantized():
     return QuantizedInputs(-2e6, 2e6, 257)
 
 
-def _forward(kind, layout, n):
+def _forward(kind, layout, n, dense=False):
     def setup(quick):
         import hemkit as hk
 
         cls = hk.Ferroelectric180 if kind == "180" else hk.Ferroelectric90
         extra = {"interleave": 4} if layout == "interleaved" else {}
         m = cls.from_preset(grid=hk.GridParams(n, n), dt=1e-4, table=layout, input_set=_quantized(), **extra)
+        if dense and hasattr(m.table, "with_band"):  # main's active-band step off (5dc34bd has none)
+            m.table = m.table.with_band("off")
         t, u = _sine(_forward_steps(n, quick))
         return lambda: m.simulate(t, u).outputs
 
@@ -276,6 +278,10 @@ def operations():
             for n in (40, 80):
                 ops[f"fwd{kind}.{layout}.{n}"] = (ckern, n, lambda q, n=n: _forward_steps(n, q),
                                                   _forward(kind, layout, n))  # fmt: skip
+    for layout in ("naive", "shifted"):  # the dense step alone, where main's auto choice takes the band
+        ops[f"fwd180.{layout}.80.dense"] = ("fwd180_naive" if layout == "naive" else "fwd180_shift", 80,
+                                            lambda q: _forward_steps(80, q),
+                                            _forward("180", layout, 80, dense=True))  # fmt: skip
     ops["invert.cold"] = ("inv180_shift", 40, _invert_steps, _invert(False))
     ops["invert.warm"] = ("inv180_shift", 40, _invert_steps, _invert(True))
     # the table layout is explicit: main's default became 'naive' (5dc34bd's was 'shifted')
