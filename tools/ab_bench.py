@@ -512,6 +512,8 @@ def _xs(vals):
 def _verdict(ratios, tol=0.03):
     """'within 3 %' (median), else slower/faster 'in every round' or 'within noise'."""
     med = statistics.median(ratios)
+    if len(ratios) < 3:
+        return f"{100 * (med - 1):+.0f} %, {len(ratios)} round(s): no verdict"
     if abs(med - 1.0) <= tol:
         return f"within {100 * tol:.0f} %"
     if min(ratios) > 1.0:
