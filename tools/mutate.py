@@ -70,7 +70,7 @@ THD = "tests/test_thermal_data_oracles.py"
 TRM = "tests/test_tracking_metrics_oracles.py"
 REO = "tests/test_reorientation_oracles.py"
 
-#: the distributed rod (round 3 review's 19 hand-applied mutants, /work/coord/old2/reports/review.md)
+#: the distributed rod (the round-3 review's 19 hand-applied mutants)
 DIO = "tests/test_distributed_oracles.py"
 DPL = "tests/test_distributed_plant.py"
 DCT = "tests/test_distributed_control.py"
