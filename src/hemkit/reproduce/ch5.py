@@ -176,7 +176,7 @@ def fig_5_1(out, fast):
     return ReportItem(
         "fig5_1",
         "Fig. 5.1 - displacement y1 against the desired trajectory",
-        [save_figure(fig, out, "fig5_1_tracking.png")],
+        [save_figure(fig, out, "fig5_1_tracking.png", "Fig. 5.1: y1 against y_d, both laws")],
         fig_5_1_sentence(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"], rms_wide,
                          wide.time_to_fraction(0.8), base["composite"].time_to_fraction(0.8)),  # fmt: skip
         conclusions=fig_5_1_verdicts(rms["noncomposite"], rms["composite"], bias["0.1"], bias["1"]),
@@ -188,7 +188,7 @@ def fig_5_2(out, fast):
     from ..plot import plot_tracking_errors
 
     base = _base(fast)
-    fig = plot_tracking_errors({law: base[law] for law in LAWS})
+    fig = plot_tracking_errors({law: base[law] for law in LAWS}, "Fig. 5.2: tracking errors of the two laws")
     rows = []
     for law in LAWS:
         r1, r2 = _period_rms(base[law], 0), _period_rms(base[law], 1)
@@ -273,7 +273,7 @@ def fig_5_3(out, fast):
     return ReportItem(
         "fig5_3",
         "Fig. 5.3 - l2 norm of the weight error; why it stalls",
-        [save_figure(fig, out, "fig5_3_weight_error.png"), csv],
+        [save_figure(fig, out, "fig5_3_weight_error.png", "Fig. 5.3: weight error"), csv],
         fig_5_3_sentence(m),
         md_table(header, m.rows),
         conclusions=fig_5_3_verdicts(m),
@@ -328,7 +328,7 @@ def fig_5_4(out, fast):
     return ReportItem(
         "fig5_4",
         "Fig. 5.4 - stage force b P against the field: solves and plant discretisations",
-        [save_figure(fig, out, "fig5_4_loops.png")],
+        [save_figure(fig, out, "fig5_4_loops.png", "Fig. 5.4: the stage force against the field")],
         sentence,
         conclusions={
             "irregular loops come from": "the E_I staircase" if staircase else "solver and staircase",

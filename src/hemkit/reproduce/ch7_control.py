@@ -364,7 +364,8 @@ def adaptive_tracking(out, fast):
     )
     shown = {f"{law}, lumped": lumped[law] for law in LAWS}
     shown.update({f"{law}, distributed collocated": runs["collocated", law, 0.1][0] for law in LAWS})
-    fig = save_figure(plot_tracking_errors(shown), out, "ch7_adaptive_tracking.png")
+    title = "Ch. 7: the seed's adaptive laws on the lumped and the distributed (collocated) stage"
+    fig = save_figure(plot_tracking_errors(shown, title), out, "ch7_adaptive_tracking.png")
     sentence = _tracking_sentence(fast, runs, stats)
     return ReportItem(
         "ch7_adaptive_tracking",
@@ -474,11 +475,9 @@ def optimal_compare(out, fast):
         ],
         rows,
     )
-    fig = save_figure(
-        plot_optimal_inputs([(f"{lab}, {case}", r) for (lab, case), r in runs.items()]),
-        out,
-        "ch7_optimal_inputs.png",
-    )
+    fig = plot_optimal_inputs([(f"{lab}, {case}", r) for (lab, case), r in runs.items()])
+    fig.suptitle("Ch. 7: sec. 6.6's optimal fields on the lumped and the distributed rod", fontsize=10)
+    fig = save_figure(fig, out, "ch7_optimal_inputs.png")
     gerr = _gradient_check(fast)
     dd = runs["distributed", "deterministic"]
     ld = runs["lumped", "deterministic"]
