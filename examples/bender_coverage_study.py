@@ -8,13 +8,17 @@ plant (h, H, gamma and a 1 K T0 error, ``make_experiment``), records one 12 s he
 
 - ``two``: F from the nominal HEM, with the fitted offset delta of the temperature that
   drives it, in two passes (``fit_heat_balance``: smoothed record, then the first fit's
-  model temperature plus delta), AR(1) likelihood widening;
+  model temperature plus delta), AR(1) likelihood widening, the first pass's uncertainty
+  propagated into the intervals (``propagate=True``, the default);
+- ``naive`` (only with a fifth argument ``naive``): the same two passes with
+  ``propagate=False`` (the second pass's intervals as if its F were exact);
 - ``one``: the first pass only (F from the smoothed record);
 - ``oracle``: the plant's own F (the estimation model is exact).
 
-Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed]``
-(defaults 50, laplace, no CSV, seeds from 100). Prints one line per experiment and the coverage with a
-Clopper-Pearson 95 % interval. docs/sma-bender.md sec. 4 quotes its output.
+Usage: ``python examples/bender_coverage_study.py [n_experiments] [sampler] [csv] [first_seed] [naive]``
+(defaults 50, laplace, no CSV, seeds from 100). Prints one line per experiment, the coverage with a
+Wilson 95 % interval and the standard deviation of the z-scores (estimate - truth) / (half-width / 1.96)
+of each variant. docs/sma-bender.md sec. 4 quotes its output.
 """
 
 from __future__ import annotations
@@ -23,22 +27,24 @@ import sys
 import time
 
 import numpy as np
-from scipy.stats import beta
 
 from hemkit.calibrate.thermal import estimate_heat_balance, fit_heat_balance, prepare_thermal_data
 from hemkit.loops.bender import make_experiment
 
 
-def clopper_pearson(k: int, n: int) -> tuple[float, float]:
-    """Exact two-sided 95 % interval of a binomial proportion k/n."""
-    lo = beta.ppf(0.025, k, n - k + 1) if k > 0 else 0.0
-    hi = beta.ppf(0.975, k + 1, n - k) if k < n else 1.0
-    return float(lo), float(hi)
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """Wilson score 95 % interval of a binomial proportion k/n."""
+    p, z2 = k / n, z * z
+    mid = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return round(float(mid - half), 3), round(float(mid + half), 3)
 
 
-def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100) -> dict:
+def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_seed: int = 100,
+         naive: bool = False) -> dict:  # fmt: skip
     rows = []
-    cover = {key: [] for key in ("two", "one", "oracle")}
+    cover = {key: [] for key in ("two", "naive", "one", "oracle") if naive or key != "naive"}
+    zs = {key: [] for key in cover}
     for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
@@ -48,10 +54,15 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
         d1 = prepare_thermal_data(rec, ex.nominal)
         one = estimate_heat_balance(d1, q0, **kw)
         post = fit_heat_balance(rec, ex.nominal, q0, first=one, **kw)
-        orc = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
-        for key, p in (("two", post), ("one", one), ("oracle", orc)):
+        fits = {"two": post, "one": one}
+        if naive:
+            fits["naive"] = fit_heat_balance(rec, ex.nominal, q0, first=one, propagate=False, **kw)
+        fits["oracle"] = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, oracle=True), q0, **kw)
+        for key in cover:
+            p = fits[key]
             cover[key].append(p.covers(truth))
-        z = (post.mean - truth) / (post.half_widths / 1.96)
+            zs[key].append((p.mean - truth) / (p.half_widths / 1.96))
+        z = zs["two"][-1]
         rows.append([seed, *(c for key in cover for c in cover[key][-1]), *z, post.temperature_offset[0]])
         print(
             f"seed {seed}: " + ", ".join(f"{key} {cover[key][-1].astype(int)}" for key in cover)
@@ -63,8 +74,8 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
         k = np.array(cov).sum(axis=0)
         out[key] = k / n
         names = ("h", "H", "gamma")
-        cis = ", ".join(f"{p} {kk}/{n} {clopper_pearson(int(kk), n)}" for p, kk in zip(names, k, strict=True))
-        print(f"{key}: {cis}")
+        cis = ", ".join(f"{p} {kk}/{n} {wilson(int(kk), n)}" for p, kk in zip(names, k, strict=True))
+        print(f"{key}: {cis}; z-score SD {np.round(np.std(zs[key], axis=0), 2)}")
     if csv:
         head = ",".join(["seed"] + [f"{p}_{key}" for key in cover for p in ("h", "H", "gamma")]
                         + ["z_h", "z_H", "z_gamma", "delta_K"])  # fmt: skip
@@ -75,4 +86,4 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
 if __name__ == "__main__":
     a = sys.argv[1:]
     main(int(a[0]) if a else 50, a[1] if len(a) > 1 else "laplace", a[2] if len(a) > 2 else None,
-         int(a[3]) if len(a) > 3 else 100)  # fmt: skip
+         int(a[3]) if len(a) > 3 else 100, len(a) > 4 and a[4] == "naive")  # fmt: skip

@@ -1,5 +1,6 @@
 """SMA bender: heat balance, geometry, inverse, experiment generator, estimation, SMC bounds."""
 
+import dataclasses
 import doctest
 import importlib
 import math
@@ -16,6 +17,7 @@ from hemkit.bender import (
     HeatBalance,
     SmaBender,
     estimate_heat_balance,
+    fit_heat_balance,
     list_bender_presets,
     load_bender_preset,
     make_experiment,
@@ -501,6 +503,41 @@ def test_fitted_temperature_offset_absorbs_the_wires_T0_error():
     assert abs(plain.mean[1] / truth[1] - 1) > 0.01
 
 
+def test_two_pass_influence_predicts_how_the_whole_fit_moves_with_the_record():
+    """The propagated influence B_2 + D B_1 of fit_heat_balance (a generated regressor) against
+    rerunning both passes on a perturbed record.
+
+    The perturbation (+0.3 K on samples 5-14, before the transformation starts; the first pass's
+    F is unchanged, checked) reaches the second pass only through the first estimate and the
+    second fit itself, so to first order the rerun moves theta_2 by (B_2 + D B_1) eps. The
+    second pass's own influence B_2 (the old intervals' assumption that F is known) misses the
+    D B_1 part: measured errors 0.06 sd against 0.02 sd with the propagation (16x16, 25 Hz).
+    """
+    from hemkit.calibrate import thermal as th
+
+    ex = make_experiment(grid=GridParams(16, 16), seed=3, sample_rate=25.0)
+    rec = ex.thermal_record(current=0.35, heat_time=6.0, cool_time=6.0)
+    q0 = ex.nominal.thermal.as_array()
+    prep = [prepare_thermal_data(rec, ex.nominal)]
+    one = estimate_heat_balance(prep, q0, sampler="laplace")
+    theta1 = np.r_[one.mean, one.temperature_offset[0]]
+    fit = th._least_squares_fit(th._recentred([rec], prep, ex.nominal, theta1), q0, 4)
+    new = th._two_pass_influence([rec], prep, ex.nominal, q0, theta1, fit)
+    old = th._influence(fit[2])
+    eps = np.zeros(rec.temperature.size)
+    eps[5:15] = 0.3
+    moved = dataclasses.replace(rec, temperature=rec.temperature + eps)
+    dm_moved = prepare_thermal_data(moved, ex.nominal).martensite_change
+    assert np.abs(dm_moved - prep[0].martensite_change).max() < 1e-12
+    post = fit_heat_balance(moved, ex.nominal, q0, sampler="laplace", propagate=False)
+    shift = np.r_[post.mean, post.temperature_offset[0]] - (fit[0] + np.r_[0, 0, 0, theta1[3]])
+    sd = np.sqrt(np.diag(np.linalg.inv(fit[2].T @ fit[2]) * (fit[1] @ fit[1]) / (fit[1].size - 4)))
+    assert np.abs(shift / sd).max() > 0.3  # the perturbation matters
+    err_new = np.abs((shift - new @ eps) / sd).max()
+    err_old = np.abs((shift - old @ eps) / sd).max()
+    assert err_new < 0.04 and err_new < 0.5 * err_old, (err_new, err_old)
+
+
 @pytest.mark.slow
 def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F():
     """Issue 23: with F from the nominal HEM (not the plant's) the 95 % intervals still cover.
@@ -512,8 +549,6 @@ def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_ow
     seeds of the study the coverage is 86 % each (docs/sma-bender.md sec. 4), so >= 90 % is
     not established.
     """
-    from hemkit.calibrate.thermal import fit_heat_balance
-
     covered = np.zeros(3, dtype=int)
     for seed in range(100, 130):
         ex = make_experiment(seed=seed)
@@ -528,8 +563,6 @@ def test_two_pass_fit_recovers_an_offset_between_the_replay_nodes():
     """fit_heat_balance re-centres the replays at the first delta: a 0.6 K T0 error (not a node
     of the +-1 K replays) is recovered, and (h, H, gamma) with it (noise-free record, the
     preset's 16x16 grid at 100 Hz; on an 8x8 grid the lumpy F makes the offset model poor)."""
-    from hemkit.calibrate.thermal import fit_heat_balance
-
     ex = make_experiment(seed=4, temperature_noise_std=0.0, reference_temperature_error=0.6)
     rec = ex.thermal_record(heat_time=12.0, cool_time=12.0)
     q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()

@@ -258,41 +258,60 @@ def _least_squares_fit(data, q0, n_par):
     return fit.x * scale, fit.fun, fit.jac / scale[None, :]
 
 
-def _hac_covariance(r, jac, items, h):
-    """Newey-West (Bartlett) sandwich covariance of the least-squares estimate, per record.
+def _influence(jac) -> np.ndarray:
+    """(p, n) influence matrix d(theta)/d(y) of a least-squares estimate, residual r = y - model.
 
-    cov = A^-1 Omega A^-1, A = J^T J, Omega = sum over lags |l| <= L of (1 - |l|/(L+1)) times
-    sum_k (J_k r_k)(J_{k+l} r_{k+l})^T, within each record (records are independent), with
+    From J^T r = 0 at the estimate and dr = dy + J dtheta: dtheta = -(J^T J)^-1 J^T dy.
+    """
+    return np.linalg.solve(jac.T @ jac, -jac.T)
+
+
+def _hac_covariance(r, influence, items, h):
+    """Newey-West (Bartlett) covariance of an estimate with (p, n) ``influence`` d(theta)/d(y).
+
+    cov = sum over lags |l| <= L of (1 - |l|/(L+1)) sum_k (b_k r_k)(b_{k+l} r_{k+l})^T, b_k the
+    influence column of sample k, within each record (records are independent), with
     L = ceil(1 / (h dt)) samples: an error in F reaches the residual through the heat balance,
     a first-order filter of time constant 1/h, so that is the residuals' correlation time.
-    With white residuals of variance s^2, Omega -> s^2 A and cov -> s^2 A^-1.
+    For least squares, b_k = -(J^T J)^-1 J_k and this is the sandwich A^-1 Omega A^-1,
+    A = J^T J, Omega the scores' long-run covariance; with white residuals of variance s^2,
+    cov -> s^2 A^-1.
     """
-    a_inv = np.linalg.inv(jac.T @ jac)
-    omega = np.zeros_like(a_inv)
+    p = influence.shape[0]
+    cov = np.zeros((p, p))
     start = 0
     for d in items:
         n = d.temperature.size
-        sc = jac[start : start + n] * r[start : start + n, None]  # scores J_k r_k
+        sc = influence[:, start : start + n].T * r[start : start + n, None]  # b_k r_k
         start += n
         lags = min(math.ceil(1.0 / (h * d.dt)), n - 1)
-        omega += sc.T @ sc
+        cov += sc.T @ sc
         for lag in range(1, lags + 1):
             g = sc[:-lag].T @ sc[lag:]
-            omega += (1.0 - lag / (lags + 1.0)) * (g + g.T)
-    return a_inv @ omega @ a_inv
+            cov += (1.0 - lag / (lags + 1.0)) * (g + g.T)
+    return cov
 
 
-def _covariance(r, jac, items, qhat, n_par, covariance):
-    """(s^2, rho, likelihood inflation, covariance) of the least-squares estimate."""
+def _covariance(r, jac, items, qhat, n_par, covariance, influence=None):
+    """(s^2, rho, likelihood inflation, covariance) of the estimate.
+
+    ``influence`` (p, n): d(theta)/d(y) of the whole estimator when it is not the plain least
+    squares on these residuals (the two-pass fit, :func:`_two_pass_influence`); the inflation
+    (which widens a sampler's likelihood) is then the largest ratio of the covariance's
+    variances of (h, H, gamma) to the white-noise least-squares ones, at least 1.
+    """
     s2 = float(r @ r) / (r.size - n_par)
     rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
     white = s2 * np.linalg.inv(jac.T @ jac)
+    if covariance not in ("ar1", "hac"):
+        raise ParameterError(f"unknown covariance {covariance!r}; valid: 'ar1', 'hac'")
     if covariance == "ar1":
         inflation = (1.0 + rho) / (1.0 - rho)
-        return s2, rho, inflation, inflation * white
-    if covariance != "hac":
-        raise ParameterError(f"unknown covariance {covariance!r}; valid: 'ar1', 'hac'")
-    cov = _hac_covariance(r, jac, items, float(qhat[0]))
+        if influence is None:
+            return s2, rho, inflation, inflation * white
+        cov = inflation * s2 * (influence @ influence.T)
+    else:
+        cov = _hac_covariance(r, _influence(jac) if influence is None else influence, items, float(qhat[0]))
     return s2, rho, max(float(np.max(np.diag(cov)[:3] / np.diag(white)[:3])), 1.0), cov
 
 
@@ -352,8 +371,16 @@ def estimate_heat_balance(
     (h, H, gamma) are marginal over it). The remaining model error is correlated in time
     (``covariance``). :func:`fit_heat_balance` also removes the noise from F's temperature.
     """
-    from scipy.stats import norm
+    q0, items, n_par = _check_estimate(data, q0, sampler, burn)
+    fit = _least_squares_fit(data, q0, n_par)
+    return _posterior(
+        data, items, fit, n_par, sampler=sampler, n_samples=n_samples, burn=burn, seed=seed,
+        covariance=covariance,
+    )  # fmt: skip
 
+
+def _check_estimate(data, q0, sampler, burn):
+    """Validated (q0, list of records, number of parameters: 4 when every record can fit delta)."""
     q0 = as_finite_array("q0", q0, ndim=1)
     if q0.shape != (3,) or (q0 <= 0).any():
         raise ParameterError(f"q0 must be three positive values (h, H, gamma), got {q0!r}")
@@ -362,11 +389,22 @@ def estimate_heat_balance(
     burn = check_finite("burn", burn)
     if not 0 <= burn < 1:
         raise ParameterError(f"burn must be in [0, 1), got {burn!r}")
-    items = data if isinstance(data, list | tuple) else [data]
+    items = list(data) if isinstance(data, list | tuple) else [data]
     n_par = 4 if all(d.martensite_sensitivity is not None for d in items) else 3
-    qhat, r, jac = _least_squares_fit(data, q0, n_par)
+    return q0, items, n_par
+
+
+def _posterior(data, items, fit, n_par, *, sampler, n_samples, burn, seed, covariance, influence=None):
+    """The posterior of (h, H, gamma[, delta]) from a least-squares ``fit`` (qhat, r, jac).
+
+    Laplace: the Gaussian at qhat with the covariance of :func:`_covariance` (``influence``:
+    the whole estimator's d(theta)/d(y), see there). A sampler: the chain on SS / inflation.
+    """
+    from scipy.stats import norm
+
+    qhat, r, jac = fit
     n = r.size
-    s2, rho, inflation, cov = _covariance(r, jac, items, qhat, n_par, covariance)
+    s2, rho, inflation, cov = _covariance(r, jac, items, qhat, n_par, covariance, influence)
     names = ("h", "H", "gamma")
     if sampler == "laplace":
         sd = np.sqrt(np.diag(cov))
@@ -403,7 +441,14 @@ def estimate_heat_balance(
 
 
 def fit_heat_balance(
-    records, nominal: SmaBender, q0, *, smooth: int = 9, first: ThermalPosterior | None = None, **estimate
+    records,
+    nominal: SmaBender,
+    q0,
+    *,
+    smooth: int = 9,
+    first: ThermalPosterior | None = None,
+    propagate: bool = True,
+    **estimate,
 ) -> ThermalPosterior:
     """Estimate (h, H, gamma) from records, F from the nominal HEM driven by the fitted temperature.
 
@@ -425,8 +470,12 @@ def fit_heat_balance(
     first : ThermalPosterior, optional
         The first pass's estimate if already computed (from these records prepared with
         ``smooth``); it is not recomputed.
+    propagate : bool, default True
+        Widen the final intervals by the first pass's uncertainty, which moves the second
+        pass's F (Notes). False: the second pass's own intervals, as if F were exact.
     **estimate
-        Passed to :func:`estimate_heat_balance` (``sampler``, ``n_samples``, ``burn``, ``seed``).
+        Passed to :func:`estimate_heat_balance` (``sampler``, ``n_samples``, ``burn``, ``seed``,
+        ``covariance``).
 
     Returns
     -------
@@ -450,17 +499,77 @@ def fit_heat_balance(
     carries no thermocouple noise. Re-centring the replays at delta makes dm exact there,
     whatever the offset (the first pass's quadratic in delta is exact only at 0 and
     +-``SENSITIVITY_STEP``).
+
+    A generated regressor. The second pass's F is a function of the first estimate theta_1
+    = (h, H, gamma, delta), itself a function of the record y, so the final estimate is
+    theta_2(y, theta_1(y)) and, to first order, d(theta_2)/dy = B_2 + D B_1 with B_i =
+    -(J_i^T J_i)^-1 J_i^T the influence of y on pass i's least squares (J_i its residuals'
+    Jacobian) and D = d(theta_2)/d(theta_1), here by one-sided differences along the principal
+    axes of theta_1's covariance (re-centring and refitting four times). ``propagate``
+    uses the covariance of that whole map, s^2 B B^T with B = B_2 + D B_1 (times the AR(1)
+    factor, or the Newey-West sum over B's columns), instead of the second pass's s^2 (J_2^T
+    J_2)^-1, which treats F as known (the Murphy-Topel correction of two-step estimators).
+    The first pass pulls the second (a first estimate off along the data's correlated
+    directions gives a driving temperature that moves the second the same way), so ignoring
+    D makes the intervals too narrow. The first pass's own error in F (the smoothed noise in
+    its driving temperature) is not propagated.
     """
     items = list(records) if isinstance(records, list | tuple) else [records]
+    opts = _estimate_options(estimate)
     prepared = [prepare_thermal_data(r, nominal, smooth=smooth) for r in items]
-    post = estimate_heat_balance(prepared, q0, **estimate) if first is None else first
+    q0, _, _ = _check_estimate(prepared, q0, opts["sampler"], opts["burn"])
+    post = estimate_heat_balance(prepared, q0, **opts) if first is None else first
     if post.temperature_offset is None:
         raise ParameterError("the first pass must fit the temperature offset (sensitivity=True)")
     offset = float(post.temperature_offset[0])
-    q = np.r_[post.mean, offset]
-    second = [
-        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(q, d) + offset)
+    theta1 = np.r_[post.mean, offset]
+    second = _recentred(items, prepared, nominal, theta1)
+    fit = _least_squares_fit(second, q0, 4)
+    influence = _two_pass_influence(items, prepared, nominal, q0, theta1, fit) if propagate else None
+    final = _posterior(second, second, fit, 4, **opts, influence=influence)
+    return dataclasses.replace(final, temperature_offset=final.temperature_offset + offset)
+
+
+def _estimate_options(estimate: dict) -> dict:
+    """:func:`estimate_heat_balance`'s keyword defaults, updated by ``estimate``."""
+    opts = {"sampler": "dram", "n_samples": 5000, "burn": 0.2, "seed": 0, "covariance": "ar1"}
+    unknown = set(estimate) - set(opts)
+    if unknown:
+        raise TypeError(f"unexpected keyword argument(s) {sorted(unknown)}")
+    return {**opts, **estimate}
+
+
+def _recentred(items, prepared, nominal, theta) -> list[ThermalData]:
+    """The records prepared with the HEM driven by the model temperature of theta plus delta."""
+    return [
+        prepare_thermal_data(r, nominal, driving_temperature=heat_balance_temperature(theta, d) + theta[3])
         for r, d in zip(items, prepared, strict=True)
     ]
-    final = estimate_heat_balance(second, q0, **estimate)
-    return dataclasses.replace(final, temperature_offset=final.temperature_offset + offset)
+
+
+def _two_pass_influence(items, prepared, nominal, q0, theta1, fit) -> np.ndarray:
+    """(4, n) influence d(theta_2)/d(y) = B_2 + D B_1 of the two-pass fit (fit_heat_balance Notes).
+
+    D by one-sided differences along the principal axes of the first pass's covariance V_1
+    (theta_1 + P e_j, P P^T = V_1: each a one-standard-deviation move the data allow; the
+    coordinate axes would move h alone, far outside the thin, strongly correlated (h, gamma)
+    ellipse, where the re-centred F is not linear in theta_1), D = [dtheta_2] P^-1 (each
+    perturbed pass replays its own delta sensitivity: reusing the unperturbed one moved the
+    prediction of delta by 0.2 standard deviations). theta_2's offset is the total one (the
+    re-centring's delta plus the correction).
+    """
+    _, r1, jac1 = _least_squares_fit(prepared, q0, 4)
+    v1 = float(r1 @ r1) / (r1.size - 4) * np.linalg.inv(jac1.T @ jac1)
+    w, u = np.linalg.eigh(v1)
+    axes = u * np.sqrt(np.maximum(w, 0.0))
+
+    def total(theta, f):
+        return f[0] + np.r_[0.0, 0.0, 0.0, theta[3]]
+
+    base = total(theta1, fit)
+    moved = np.empty((4, 4))
+    for j in range(4):
+        th = theta1 + axes[:, j]
+        refit = _least_squares_fit(_recentred(items, prepared, nominal, th), q0, 4)
+        moved[:, j] = total(th, refit) - base
+    return _influence(fit[2]) + moved @ np.linalg.solve(axes, _influence(jac1))

@@ -170,29 +170,10 @@ def invert_rate_limited(model, timepts, targets, *, heating_rate: float, cooling
     >>> bool(rise <= 4.0 + 1e-9 and fall <= 2.0 + 1e-9)
     True
     """
-    if not hasattr(model, "inverse_binding"):
-        raise ParameterError(f"no inverse for {type(model).__name__}: it has no inverse_binding()")
-    t = check_timepts(timepts)
-    y = as_finite_array("targets", targets, ndim=1)
-    if y.size != t.size:
-        raise ParameterError(f"targets has {y.size} samples but timepts has {t.size}; they must match")
-    if t.size < 2:
-        raise ParameterError("the inverse needs at least 2 samples")
-    up_rate = check_positive("heating_rate", heating_rate)
-    down_rate = up_rate if cooling_rate is None else check_positive("cooling_rate", cooling_rate)
+    t, y, up_rate, down_rate, output, fixed = _checked_arguments(
+        model, timepts, targets, heating_rate, cooling_rate, output, stress
+    )
     q = model.inverse_levels()
-    output = output or model.output_names[-1]
-    if output not in model.output_names:
-        raise ParameterError(f"output must be one of {model.output_names}, got {output!r}")
-    others = [n for n in model.input_names if n != model.control_input]
-    if others and stress is None:
-        raise ParameterError(
-            f"the {model.control_input} inverse of {type(model).__name__} needs the (constant) "
-            f"{', '.join(others)} (argument stress=...)"
-        )
-    fixed = None
-    if stress is not None:
-        fixed = np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
     state = model.initial_state(initial_state)
     dts = np.diff(t)
     binding = model.inverse_binding(output, state, dts, None if fixed is None else fixed[1:])
@@ -212,6 +193,48 @@ def invert_rate_limited(model, timepts, targets, *, heating_rate: float, cooling
          down_rate, q.n_levels, q.minimum, q.step, direction, tol, binding.kc, binding.mc, out_u, out_y,
          levels, calls, flags)  # fmt: skip
     state.previous, state.previous_step = None, 0.0
+    resp = _response(model, initial_state, t, y, fixed, q, u0, (out_u, out_y, levels, calls, flags),
+                     (up_rate, down_rate), state, output)  # fmt: skip
+    limited = resp.limited
+    n_lim = int(limited.sum())
+    if n_lim:
+        warnings.warn(f"{n_lim} target(s) lay outside what the rate limits allow at their step; the "
+                      "closest reachable output was returned (flag: resp.limited)", HemkitWarning,
+                      stacklevel=2)  # fmt: skip
+    return resp
+
+
+def _checked_arguments(model, timepts, targets, heating_rate, cooling_rate, output, stress):
+    """Validated (t, y, heating rate, cooling rate, output name, stress per sample or None)."""
+    if not hasattr(model, "inverse_binding"):
+        raise ParameterError(f"no inverse for {type(model).__name__}: it has no inverse_binding()")
+    t = check_timepts(timepts)
+    y = as_finite_array("targets", targets, ndim=1)
+    if y.size != t.size:
+        raise ParameterError(f"targets has {y.size} samples but timepts has {t.size}; they must match")
+    if t.size < 2:
+        raise ParameterError("the inverse needs at least 2 samples")
+    up_rate = check_positive("heating_rate", heating_rate)
+    down_rate = up_rate if cooling_rate is None else check_positive("cooling_rate", cooling_rate)
+    output = output or model.output_names[-1]
+    if output not in model.output_names:
+        raise ParameterError(f"output must be one of {model.output_names}, got {output!r}")
+    others = [n for n in model.input_names if n != model.control_input]
+    if others and stress is None:
+        raise ParameterError(
+            f"the {model.control_input} inverse of {type(model).__name__} needs the (constant) "
+            f"{', '.join(others)} (argument stress=...)"
+        )
+    fixed = None
+    if stress is not None:
+        fixed = np.broadcast_to(as_finite_array("stress", stress), t.shape).astype(float)
+    return t, y, up_rate, down_rate, output, fixed
+
+
+def _response(model, initial_state, t, y, fixed, q, u0, loop_out, rates, state, output):
+    """The :class:`RateLimitedInverseResponse` from the kernel loop's outputs (sample 0 added)."""
+    out_u, out_y, levels, calls, flags = loop_out
+    up_rate, down_rate = rates
     inputs = np.concatenate([[out_u[0] if math.isnan(u0) else u0], out_u])
     x0 = model.initial_state(initial_state)
     first = model.full_inputs(inputs[:2], None if fixed is None else fixed[:2])
@@ -223,9 +246,4 @@ def invert_rate_limited(model, timepts, targets, *, heating_rate: float, cooling
         forward_calls=np.concatenate([[0], calls]), limited=limited, heating_rate=up_rate,
         cooling_rate=down_rate, final_state=state, output_name=output, input_name=model.control_input,
     )  # fmt: skip
-    n_lim = int(limited.sum())
-    if n_lim:
-        warnings.warn(f"{n_lim} target(s) lay outside what the rate limits allow at their step; the "
-                      "closest reachable output was returned (flag: resp.limited)", HemkitWarning,
-                      stacklevel=2)  # fmt: skip
     return resp

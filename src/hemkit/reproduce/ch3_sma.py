@@ -96,6 +96,57 @@ def _minor_loop_figures(out, name, figs, sma, t, ref, sigma, cyc, band):
             save_figure(f2, out, f"fig{figs[1]}_{name}.png")]  # fmt: skip
 
 
+def _fig_3_14_17_sentence(parts, rows, tq) -> str:
+    """The report sentence of Figs. 3.14-3.17 from the per-run summaries ``parts`` and table ``rows``."""
+    worst = max(SMA_STRESSES_MAJOR, key=lambda s: parts[("major", s)][0])
+    short = [s for s in SMA_STRESSES_MAJOR if parts[("major", s)][2] < 0.06]
+    reach400 = parts[("major", 4e8)]
+    sentence = (
+        "Prescribed reference strains as in the seed: a major loop from 6 % down to the austenite strain "
+        "and back (Figs. 3.14-3.15), and one with inner loops between 0.6 % and 4.8 % (Figs. 3.16-3.17, "
+        "at 100/200/300 MPa as the seed's text says; its captions say 400 MPa). Every run starts from "
+        "fully oriented martensite M+ (the state after cooling under load); the first inverse step "
+        f"picks the temperature. Greatest major-loop error at {worst / 1e6:g} MPa "
+        f"({100 * parts[('major', worst)][0]:.2f} % strain; on reachable targets "
+        + ", ".join(f"{s / 1e6:g} MPa {100 * parts[('major', s)][4]:.2f} %" for s in SMA_STRESSES_MAJOR)
+        + "). "
+    )
+    if short:
+        sentence += (
+            "The 6 % peak is unreachable at "
+            + ", ".join(
+                f"{s / 1e6:g} MPa (fully oriented M+ gives {100 * parts[('major', s)][2]:.2f} %)"
+                for s in short
+            )  # fmt: skip
+            + "; "
+        )
+    sentence += (
+        f"at 400 MPa the preset reaches {100 * reach400[3]:.2f} % ("
+        + (
+            "so, unlike the seed, where 400 MPa could not produce 6 %, the 400 MPa peak is matched"
+            if reach400[3] >= 0.06 - 1e-4
+            else "short of 6 %, as in the seed"
+        )  # fmt: skip
+        + f"), but its low end is unreachable too: {tq.maximum:g} K leaves {100 * reach400[5]:.2f} % strain "
+        "(complete austenite needs more). Unreachable steps get the closest tabulated temperature. The "
+        f"{tq.n_levels} temperature levels are {tq.step:.2f} K apart; where the strain falls "
+        "steeply with T one level moves it by more than a slowly moving target does per step, so "
+        "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
+        "the temperature alternates between heating and cooling while the strain stays within "
+        f"{100 * max(r[4] for r in parts.values()):.2f} % strain on reachable targets. "
+        f"Figs. 3.16-3.17 show the rate-limited inverse ({FIG_3_17_RATES[0]:g} K/s heating, "
+        f"{FIG_3_17_RATES[1]:g} K/s cooling; item sma_rate_limited), whose temperature path traces "
+        "inner loops; the table's rows are the unlimited bisection inverse. "
+        "Temperature reversals count the changes of direction of the commanded temperature "
+        "(a heater and passive cooling cannot follow fast ones). The twinned martensite of "
+        "docs/sma-model.md carries no strain, so heating under tension only contracts; the "
+        "remaining non-monotone brackets come from thermally activated detwinning near rho sigma_R "
+        "(order 1e-7 strain per level). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels; "
+        f"hemkit's search needed at most {max(r[-1] for r in rows)} (ceil(log2(201)) = 8 suffice)."
+    )
+    return sentence
+
+
 def fig_3_14_17(out, fast):
     """Figs. 3.14-3.17: SMA temperature inverse at constant stress on prescribed strains."""
     sma, p = _sma_inverse_model(fast)
@@ -144,52 +195,7 @@ def fig_3_14_17(out, fast):
     header = ["reference", "stress [MPa]", "reachable strain [%]", "unreachable targets", "max |error| [%]",
               "max |error| reachable [%]", "flagged infeasible", "non-monotone brackets",
               "temperature reversals", "max jump [K]", "max evaluations"]  # fmt: skip
-    worst = max(SMA_STRESSES_MAJOR, key=lambda s: parts[("major", s)][0])
-    short = [s for s in SMA_STRESSES_MAJOR if parts[("major", s)][2] < 0.06]
-    reach400 = parts[("major", 4e8)]
-    sentence = (
-        "Prescribed reference strains as in the seed: a major loop from 6 % down to the austenite strain "
-        "and back (Figs. 3.14-3.15), and one with inner loops between 0.6 % and 4.8 % (Figs. 3.16-3.17, "
-        "at 100/200/300 MPa as the seed's text says; its captions say 400 MPa). Every run starts from "
-        "fully oriented martensite M+ (the state after cooling under load); the first inverse step "
-        f"picks the temperature. Greatest major-loop error at {worst / 1e6:g} MPa "
-        f"({100 * parts[('major', worst)][0]:.2f} % strain; on reachable targets "
-        + ", ".join(f"{s / 1e6:g} MPa {100 * parts[('major', s)][4]:.2f} %" for s in SMA_STRESSES_MAJOR)
-        + "). "
-    )
-    if short:
-        sentence += (
-            "The 6 % peak is unreachable at "
-            + ", ".join(
-                f"{s / 1e6:g} MPa (fully oriented M+ gives {100 * parts[('major', s)][2]:.2f} %)"
-                for s in short
-            )  # fmt: skip
-            + "; "
-        )
-    sentence += (
-        f"at 400 MPa the preset reaches {100 * reach400[3]:.2f} % ("
-        + (
-            "so, unlike the seed, where 400 MPa could not produce 6 %, the 400 MPa peak is matched"
-            if reach400[3] >= 0.06 - 1e-4
-            else "short of 6 %, as in the seed"
-        )  # fmt: skip
-        + f"), but its low end is unreachable too: {tq.maximum:g} K leaves {100 * reach400[5]:.2f} % strain "
-        "(complete austenite needs more). Unreachable steps get the closest tabulated temperature. The "
-        f"{tq.n_levels} temperature levels are {tq.step:.2f} K apart; where the strain falls "
-        "steeply with T one level moves it by more than a slowly moving target does per step, so "
-        "the greedy one-step inverse overshoots and corrects on the other branch of the hysteresis: "
-        "the temperature alternates between heating and cooling while the strain stays within "
-        f"{100 * max(r[4] for r in parts.values()):.2f} % strain on reachable targets. "
-        f"Figs. 3.16-3.17 show the rate-limited inverse ({FIG_3_17_RATES[0]:g} K/s heating, "
-        f"{FIG_3_17_RATES[1]:g} K/s cooling; item sma_rate_limited), whose temperature path traces "
-        "inner loops; the table's rows are the unlimited bisection inverse. "
-        "Temperature reversals count the changes of direction of the commanded temperature "
-        "(a heater and passive cooling cannot follow fast ones). The twinned martensite of "
-        "docs/sma-model.md carries no strain, so heating under tension only contracts; the "
-        "remaining non-monotone brackets come from thermally activated detwinning near rho sigma_R "
-        "(order 1e-7 strain per level). The seed's Algorithm 4 needs up to 11 evaluations for 200 levels; "
-        f"hemkit's search needed at most {max(r[-1] for r in rows)} (ceil(log2(201)) = 8 suffice)."
-    )
+    sentence = _fig_3_14_17_sentence(parts, rows, tq)
     return ReportItem(
         "fig3_14_17",
         "Figs. 3.14-3.17 - SMA temperature inverse at constant stress",
