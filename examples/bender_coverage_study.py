@@ -69,7 +69,7 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
             + f", z {np.round(z, 2)}, delta {post.temperature_offset[0]:+.2f} K, {time.time() - t0:.0f} s",
             flush=True,
         )
-    out = {}
+    out = {"z_sd": {key: np.std(z, axis=0) for key, z in zs.items()}}
     for key, cov in cover.items():
         k = np.array(cov).sum(axis=0)
         out[key] = k / n

@@ -3,7 +3,8 @@
 Run: ``python examples/sma_material_review.py [n_grid]`` (default 40 x 40, quasi-static dt).
 Prints the stress-free transformation temperatures, Clausius-Clapeyron slopes, detwinning
 stresses, shape-memory residual and recovery, pseudoelastic closure and the largest strain
-rise on isobaric heating. docs/sma-model.md quotes these numbers.
+rise on isobaric heating. docs/sma-model.md quotes these numbers; ``main`` also returns them
+(tools/numbers_sma.py, group ``sma_material``, checks the quotes).
 """
 
 import sys
@@ -19,7 +20,8 @@ def crossing(x, y, level):
     return x[i - 1] + (level - y[i - 1]) * (x[i] - x[i - 1]) / (y[i] - y[i - 1])
 
 
-def main(n=40):
+def main(n=40) -> dict[str, float]:
+    out = {}
     m = hk.ShapeMemoryAlloy.from_preset(grid=hk.GridParams(n, n))
     mass = m.grid.weights.sum()
 
@@ -42,6 +44,7 @@ def main(n=40):
     hyst = crossing(cool[::-1], xh, 0.5) - crossing(cool, xc, 0.5)
     print(f"stress-free M_s {ms:.1f} K, M_f {mf:.1f} K, A_s {as_:.1f} K, A_f {af:.1f} K; "
           f"hysteresis {hyst:.1f} K")
+    out.update(sma_ms=ms, sma_mf=mf, sma_as=as_, sma_af=af, sma_hysteresis=hyst)
 
     temps = np.linspace(470.0, 250.0, 881)
     fwd, rev, rises = [], [], {}
@@ -53,14 +56,19 @@ def main(n=40):
             fwd.append(crossing(temps, mart(c), 0.5))
             rev.append(crossing(temps[::-1], mart(h), 0.5))
     for s, (rise, gain) in rises.items():
+        out[f"sma_rise_{s / 1e6:.0f}"], out[f"sma_gain_{s / 1e6:.0f}"] = 100 * rise, 100 * gain
         print(f"isobaric {s / 1e6:5.0f} MPa: strain gained on cooling {100 * gain:.2f} %, "
               f"largest rise on heating {100 * rise:+.4f} %")
     st = np.array([1.5e8, 2e8, 3e8])
+    for name, v in (("fwd", np.diff(st) / np.diff(fwd)), ("rev", np.diff(st) / np.diff(rev))):
+        out[f"sma_cc_{name}_low"], out[f"sma_cc_{name}_high"] = v / 1e6
     print("Clausius-Clapeyron slopes (150-200, 200-300 MPa) forward",
           ", ".join(f"{v / 1e6:.2f}" for v in np.diff(st) / np.diff(fwd)), "reverse",
           ", ".join(f"{v / 1e6:.2f}" for v in np.diff(st) / np.diff(rev)), "MPa/K")
     lat = m.latent_heat
     mat = m.material
+    out["sma_latent_j_per_g"] = lat / 6450 / 1e3
+    out["sma_cc_from_latent"] = lat / (mat.reference_temperature * mat.transformation_strain) / 1e6
     print(f"latent heat {lat / 6450 / 1e3:.1f} J/g -> s = L/(T0 eps_T) = "
           f"{lat / (mat.reference_temperature * mat.transformation_strain) / 1e6:.2f} MPa/K")
 
@@ -68,6 +76,8 @@ def main(n=40):
     load = np.linspace(0.0, 3e8, 1201)
     for temp in (240.0, 260.0, 280.0):
         r = run(temp, load, cooled)
+        for e in (0.01, 0.025, 0.04):
+            out[f"sma_detwin_{temp:.0f}_{1000 * e:.0f}"] = crossing(load, r.strain, e) / 1e6
         print(f"detwinning at {temp:.0f} K: " + ", ".join(
             f"{100 * e:g} % at {crossing(load, r.strain, e) / 1e6:.0f} MPa" for e in (0.01, 0.025, 0.04)))
 
@@ -78,6 +88,9 @@ def main(n=40):
         heat = np.linspace(250.0, 400.0, 1501)
         hr = run(heat, 0.0, r.final_state, 0.1)
         f = hr.strain / r.strain[-1]
+        out[f"sma_residual_{peak / 1e6:.0f}"] = 100 * r.strain[-1]
+        out[f"sma_recovery_start_{peak / 1e6:.0f}"] = crossing(heat, f, 0.99)
+        out[f"sma_recovery_end_{peak / 1e6:.0f}"] = crossing(heat, f, 0.01)
         print(f"load to {peak / 1e6:.0f} MPa at 250 K: residual {100 * r.strain[-1]:.2f} %, recovered "
               f"between {crossing(heat, f, 0.99):.1f} and {crossing(heat, f, 0.01):.1f} K")
 
@@ -88,9 +101,13 @@ def main(n=40):
         r = run(temp, ld, st0)
         x = mart(r)
         up, dn = slice(0, 1201), slice(1200, None)
+        for name, sl, lo, hi in (("upper", up, 0.1, 0.9), ("lower", dn, 0.9, 0.1)):
+            out[f"sma_pe_{temp:.0f}_{name}_start"] = crossing(ld[sl], x[sl], lo) / 1e6
+            out[f"sma_pe_{temp:.0f}_{name}_end"] = crossing(ld[sl], x[sl], hi) / 1e6
         print(f"pseudoelastic {temp:.0f} K: upper plateau {crossing(ld[up], x[up], 0.1) / 1e6:.0f}-"
               f"{crossing(ld[up], x[up], 0.9) / 1e6:.0f} MPa, lower {crossing(ld[dn], x[dn], 0.9) / 1e6:.0f}-"
               f"{crossing(ld[dn], x[dn], 0.1) / 1e6:.0f} MPa, residual {100 * r.strain[-1]:.2e} %")
+    return {k: float(v) for k, v in out.items()}
 
 
 if __name__ == "__main__":
