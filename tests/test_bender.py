@@ -511,7 +511,8 @@ def test_two_pass_influence_predicts_how_the_whole_fit_moves_with_the_record():
     F is unchanged, checked) reaches the second pass only through the first estimate and the
     second fit itself, so to first order the rerun moves theta_2 by (B_2 + D B_1) eps. The
     second pass's own influence B_2 (the old intervals' assumption that F is known) misses the
-    D B_1 part: measured errors 0.06 sd against 0.02 sd with the propagation (16x16, 25 Hz).
+    D B_1 part: measured errors 0.43 sd against 0.018 sd with the propagation, for a move of
+    up to 1.14 sd (16x16, 25 Hz).
     """
     from hemkit.calibrate import thermal as th
 
