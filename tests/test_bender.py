@@ -546,9 +546,9 @@ def test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_ow
     30 generated experiments (seeds 100-129 of examples/bender_coverage_study.py: the preset's
     16x16 grid at 100 Hz, one 12 s + 12 s record each, fit_heat_balance). Each parameter must
     be covered in >= 27 of 30: P(>= 27 | true coverage 0.75) = 0.037, so a 75 % method fails
-    (before issue 23: 74/52/74 %). Measured 27/27/27 on these seeds, at the bound; over all 50
-    seeds of the study the coverage is 86 % each (docs/sma-bender.md sec. 4), so >= 90 % is
-    not established.
+    (before issue 23: 74/52/74 %). These seeds give 28/27/28 with the propagated re-centring
+    (27/27/27 without it), at the bound for H; over all 50 seeds of the study the coverage is
+    94/90/94 % (docs/sma-bender.md sec. 4).
     """
     covered = np.zeros(3, dtype=int)
     for seed in range(100, 130):

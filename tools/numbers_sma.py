@@ -120,3 +120,20 @@ for _k, _what in (("two", "fit_heat_balance (propagated)"), ("one", "first pass"
     for _p in ("h", "big_h", "gamma"):
         number(f"sma_cover_{_k}_{_p}", "sma_coverage", f"coverage of {_p}'s 95 % interval, {_what} [%]")
         number(f"sma_zsd_{_k}_{_p}", "sma_coverage", f"z-score standard deviation of {_p}, {_what} [-]")
+
+quote(
+    BENDER,
+    "**47/50 = {sma_cover_two_h} %** [84, 98] | **45/50 = {sma_cover_two_big_h} %** [79, 96] | "
+    "**47/50 = {sma_cover_two_gamma} %** [84, 98] | {sma_zsd_two_h} / {sma_zsd_two_big_h} / "
+    "{sma_zsd_two_gamma} |",
+)
+quote(
+    BENDER,
+    "| first pass only (offset δ, F from the smoothed record) | 47/50 = {sma_cover_one_h} % [84, 98] | "
+    "43/50 = {sma_cover_one_big_h} % [74, 93] | 47/50 = {sma_cover_one_gamma} % [84, 98] |",
+)
+quote(
+    BENDER,
+    "| the plant's own F (oracle) | 47/50 = {sma_cover_oracle_h} % [84, 98] | "
+    "45/50 = {sma_cover_oracle_big_h} % [79, 96] | 45/50 = {sma_cover_oracle_gamma} % [79, 96] |",
+)
