@@ -153,27 +153,6 @@ def commit_regressors(
 
 
 @jit
-def basis_integrals(x, basis_i, basis_c, row, regressors):
-    """The regressors of a given state (no update): sum Phi_k-weights * x per basis k."""
-    ni = basis_i.shape[1]
-    nc = basis_c.shape[1]
-    ka = basis_i.shape[0]
-    kb = basis_c.shape[0]
-    for k in range(regressors.shape[0]):
-        regressors[k] = 0.0
-    for j in range(ni):
-        base = j * nc
-        for m in range(kb):
-            row[m] = 0.0
-        for k in range(nc):
-            for m in range(kb):
-                row[m] += basis_c[m, k] * x[base + k]
-        for m in range(kb):
-            for i in range(ka):
-                regressors[i + ka * m] += basis_i[i, j] * row[m]
-
-
-@jit
 def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
     """Cell weights w[j, l] = sum_k xi_k Phi_k-weight[j, l] of the estimate (5.16), in place.
 

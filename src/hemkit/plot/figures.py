@@ -27,6 +27,16 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kw)
     return fig, fig.subplots(nrows, ncols, **kw)
 
 
+def _nonempty(items, what: str) -> list:
+    """``list(items)``; a ParameterError ``plot needs at least one <what>`` if it is empty."""
+    items = list(items)
+    if not items:
+        from ..exceptions import ParameterError
+
+        raise ParameterError(f"plot needs at least one {what}")
+    return items
+
+
 def _label_axes(ax, title: str, xlabel: str, ylabel: str, **title_kw) -> None:
     """Title (``title_kw``: e.g. ``fontsize``), axis labels and the light grid of a panel."""
     ax.set_title(title, **title_kw)
@@ -43,9 +53,8 @@ def _axes(ax, figsize):
 
 def _scale(name: str, unit: str, values) -> tuple[float, str]:
     """(factor, axis label) for a signal: SI values times factor in the label's unit."""
-    if unit == "-":  # dimensionless strain: percent if it reaches 0.1 %, else microstrain
-        big = np.nanmax(np.abs(values)) >= 1e-3 if np.size(values) else False
-        factor, text = (100.0, "%") if big else (1e6, "µε")
+    if unit == "-":  # dimensionless strain: in % in every figure (issue 24: one unit throughout)
+        factor, text = 100.0, "%"
     else:
         factor, text = _UNITS.get(unit, (1.0, unit))
     sym = _SYMBOLS.get(name)
