@@ -124,14 +124,15 @@ def test_secant_proposal_matches_the_definition_on_random_brackets():
 
 
 # --------------------------------------------------------------------------- _inverse90
-def _pack(v, b):
+def _pack(v, b, m=M):
     """One-cell 90-degree inverse whose level l outputs y_l = v[l] + b u_l (module docstring)."""
-    tab = np.zeros((6, N_FULL))
+    n_full = len(v)
+    tab = np.zeros((6, n_full))
     tab[4] = v
-    offsets = np.arange(N_FULL, dtype=np.int64)
+    offsets = np.arange(n_full, dtype=np.int64)
     kc = np.array([0.0, 1.0, 0.0, 0.0])
     mc = np.array([b, 0.0, 0.0, 0.0])
-    return (offsets, tab, np.zeros(1), np.zeros(1), np.ones(1), kc, mc, U_MIN, STEP, N_FULL, 0, LEV0, M)
+    return (offsets, tab, np.zeros(1), np.zeros(1), np.ones(1), kc, mc, U_MIN, STEP, n_full, 0, LEV0, m)
 
 
 def _outputs(v, b):
@@ -149,10 +150,11 @@ def _level_of(u):
     return int(r), False
 
 
-def _brute(v, b, target, exact):
-    """(global level, u, y, flags) of the inverse of a strictly increasing y, from all levels."""
+def _brute(v, b, target, exact, direction=1.0):
+    """(global level, u, y, flags) of the inverse of a strictly monotone y (increasing for
+    ``direction`` 1, decreasing for -1), from all levels."""
     a, y, u = _outputs(v, b)
-    assert np.all(np.diff(y) > 0)
+    assert np.all(direction * np.diff(y) > 0)
     hit = [i for i in range(M) if y[i] == target]
     if hit:
         return LEV0 + hit[0], u[hit[0]], y[hit[0]], EXACT  # y(u_l) == y*: an exact hit
@@ -167,7 +169,7 @@ def _brute(v, b, target, exact):
         if ok:
             i, us = ok[0]
             return LEV0 + i, us, a[i] + b * us, EXACT
-    below = [i for i in range(M) if y[i] < target]
+    below = [i for i in range(M) if direction * (y[i] - target) < 0]  # the bracket's low side
     lo = below[-1] if below else -1
     hi = lo + 1
     if lo < 0:
@@ -192,8 +194,9 @@ def _same_as(got, want):
 
 
 def _search(pack, target, exact, warm, hist, centre=-1, slope=math.nan):
+    m = pack[-1]
     st, sf, ab = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE), np.zeros((4, 2))
-    cache = (np.zeros(M), np.zeros(M), np.full(M, -1, dtype=np.int64))
+    cache = (np.zeros(m), np.zeros(m), np.full(m, -1, dtype=np.int64))
     slope_mem = np.full(1, slope)
     hist = np.array(hist, dtype=np.int64)
     lev, u, y, flags, passes = _k._inverse90(target, pack, exact, hist, st, sf, ab, cache, 0, warm, centre,
@@ -277,7 +280,10 @@ def test_secant_steps_with_the_true_slope_land_on_the_target_gap():
     pack = _pack(v, 0.0)
     (lev, _, y, flags), passes, slope_after = _search(pack, 6.5, False, _k.WARM_SECANT, (1, 1), slope=1.0)
     assert (lev, y, flags) == (LEV0 + 6, 6.0, 0) and passes == 3
-    assert slope_after == 1.0  # final bracket (6, 7): slope 1
+    # a remembered slope of 0.5: r = 1 + 5.5/0.5 = 12, clamped to 7; the slope of the probes
+    # (1) then drives regula falsi to 6: 3 passes, and the memory holds the final bracket's 1
+    (lev, _, y, flags), passes, slope_after = _search(pack, 6.5, False, _k.WARM_SECANT, (1, 1), slope=0.5)
+    assert (lev, passes, slope_after) == (LEV0 + 6, 3, 1.0)
     assert _search(pack, 6.5, False, _k.WARM_OFF, (-1, -1))[1] == 4
     assert _search(pack, 6.5, False, _k.WARM_CENTRE, (1, 1))[1] == 5
     # a remembered slope of the wrong sign: the second probe is c's neighbour 2 (counted as a
@@ -323,3 +329,66 @@ def test_non_monotone_outputs_end_in_a_true_bracket_or_say_so():
                           or (i + 1 < M and y[i] < target < y[i + 1])
                           or (i >= 1 and y[i - 1] < target < y[i]))  # fmt: skip
                     assert ok, (v, target, warm, hist, lev)
+
+
+def _secant_probes(y, target, c, slope, m):
+    """The probe sequence of the documented secant rule (``_secant90``'s docstring), naively.
+
+    Probe c; while the bracket (a, b) (virtual ends -1, M) is open: regula falsi between two
+    level ends, else a secant step from the last probe with the slope of the last two probes
+    (the remembered one before the second probe), else c's neighbour on the target's side
+    (second probe only); round half up, clamp into [a + 1, b - 1]. A proposal that leaves more
+    than half of the bracket is slow; after two slow proposals in a row the next probe bisects.
+    """
+    a, b = -1, m
+    probes = []
+    p, slow, last, proposal = c, 0, None, False
+    while True:
+        probes.append(p)
+        if y[p] == target:
+            return probes
+        width = b - a
+        if y[p] < target:
+            a = p
+        else:
+            b = p
+        if b - a <= 1:
+            return probes
+        if proposal:
+            slow = slow + 1 if 2 * (b - a) > width else 0
+        if last is not None:
+            slope = (y[p] - y[last]) / (p - last)
+        last = p
+        r = None
+        if slow < SLOW_SECANT:
+            if a >= 0 and b < m:
+                if y[b] > y[a]:
+                    r = a + (target - y[a]) * (b - a) / (y[b] - y[a])
+            elif slope > 0:
+                r = p + (target - y[p]) / slope
+        if r is not None and math.isfinite(r):
+            p, proposal = int(math.floor(min(max(r, a + 1.0), b - 1.0) + 0.5)), True
+        elif len(probes) == 1 and slow < SLOW_SECANT:
+            p, proposal = (c + 1 if a == c else c - 1), True
+        else:
+            p, proposal, slow = (a + b) // 2, False, 0
+
+
+def test_secant_search_makes_the_documented_probes():
+    """The work of the secant start, probe for probe, on level-only outputs (no exact stop),
+    over 8 and 16 levels (16: searches long enough that a halving proposal between two slow
+    ones must reset the slow count)."""
+    for m in (M, 16):
+        ls = np.arange(m + 4, dtype=float) - LEV0
+        curves = {"linear": ls, "convex": np.expm1(ls * 6.0 / (m - 1)), "exp": np.exp(1.5 * ls),
+                  "concave": -np.expm1(-ls * 6.0 / (m - 1)), "cubic": (ls - m / 3) ** 3}  # fmt: skip
+        for name, v in curves.items():
+            pack = _pack(v, 0.0, m)
+            y = v[LEV0 : LEV0 + m]
+            assert np.all(np.diff(y) > 0)
+            for target in _targets(y):
+                for c in range(m):
+                    for slope in (math.nan, 0.05, 0.3, 3.0, -1.0):
+                        _, passes, _ = _search(pack, target, False, _k.WARM_SECANT, (c, c), slope=slope)
+                        want = len(_secant_probes(y, target, c, slope, m))
+                        assert passes == want, (m, name, target, c, slope)
