@@ -25,7 +25,18 @@ from hemkit.inverse.bisection import tracking_worst_case
 from hemkit.tables import QuantizedInputs
 
 from . import test_secant_search_oracles as _o
-from .test_secant_search_oracles import CURVES, LEV0, STEP, U_MIN, M, _brute, _outputs, _same_as, _targets
+from .test_secant_search_oracles import (
+    CURVES,
+    LEV0,
+    STEP,
+    U_MIN,
+    M,
+    _brute,
+    _outputs,
+    _same_as,
+    _secant_probes,
+    _targets,
+)
 
 
 @jit(inline="always")
@@ -92,6 +103,20 @@ def test_worst_case_bound_holds_on_creeping_outputs_and_is_tight_for_few_levels(
                     _same_as(got, _brute(v, 0.0, target, False))
                     worst = max(worst, ne)
     assert ceil_log2(M + 1) < worst <= tracking_worst_case(M)
+
+
+def test_solve_makes_the_documented_probes():
+    """The work of ``_solve``, probe for probe: the secant rule of ``_secant90`` without the
+    neighbour probe (no usable slope: bisect); an invalid centre starts at (M - 1) // 2."""
+    for name in ("linear", "convex", "concave", "step"):
+        v, _ = CURVES[name]
+        _, y, _ = _outputs(v, 0.0)
+        for target in _targets(y):
+            for centre in range(-1, M):
+                for slope in (math.nan, 0.05, 0.3, 3.0, -1.0):
+                    _, ne = _solve(v, 0.0, target, False, 1.0, centre, slope)
+                    c = centre if centre >= 0 else (M - 1) // 2
+                    assert ne == len(_secant_probes(y, target, c, slope, M, neighbour=False)), (name, target)
 
 
 # ------------------------------------------------------------------ the public compensator

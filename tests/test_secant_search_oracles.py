@@ -331,14 +331,15 @@ def test_non_monotone_outputs_end_in_a_true_bracket_or_say_so():
                     assert ok, (v, target, warm, hist, lev)
 
 
-def _secant_probes(y, target, c, slope, m):
+def _secant_probes(y, target, c, slope, m, neighbour=True):
     """The probe sequence of the documented secant rule (``_secant90``'s docstring), naively.
 
-    Probe c; while the bracket (a, b) (virtual ends -1, M) is open: regula falsi between two
+    Probe c; while the bracket (a, b) (virtual ends -1, m) is open: regula falsi between two
     level ends, else a secant step from the last probe with the slope of the last two probes
     (the remembered one before the second probe), else c's neighbour on the target's side
-    (second probe only); round half up, clamp into [a + 1, b - 1]. A proposal that leaves more
-    than half of the bracket is slow; after two slow proposals in a row the next probe bisects.
+    (second probe only; with ``neighbour=False``, as ``tracking._solve``: bisect); round half
+    up, clamp into [a + 1, b - 1]. A proposal that leaves more than half of the bracket is
+    slow; after two slow proposals in a row the next probe bisects.
     """
     a, b = -1, m
     probes = []
@@ -368,7 +369,7 @@ def _secant_probes(y, target, c, slope, m):
                 r = p + (target - y[p]) / slope
         if r is not None and math.isfinite(r):
             p, proposal = int(math.floor(min(max(r, a + 1.0), b - 1.0) + 0.5)), True
-        elif len(probes) == 1 and slow < SLOW_SECANT:
+        elif neighbour and len(probes) == 1 and slow < SLOW_SECANT:
             p, proposal = (c + 1 if a == c else c - 1), True
         else:
             p, proposal, slow = (a + b) // 2, False, 0
