@@ -354,7 +354,8 @@ class InverseCompensator:
     compensator is one flat buffer (:attr:`buffer`, ``hemkit.models.realtime.realtime_buffer``)
     and :meth:`step` one call of the compiled :func:`~hemkit.models.realtime.stream_invert`
     through numba's entry point (the same search as :func:`invert`, the active band when the
-    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself.
+    table uses it); a user's ``@njit`` loop can call ``stream_invert(y, comp.buffer)`` itself
+    (``stream_track`` for ``search='tracking'``).
     A non-finite target raises ParameterError and leaves the state untouched; use
     :meth:`checked_step` to reject bools and strings too. Other models (SMA, the 90-degree
     'hemtool' strain) run the batch kernel on one sample per call.
@@ -403,7 +404,7 @@ class InverseCompensator:
                                  "affine in the input (the flat real-time buffer); use search='bisection'")
         if self._buffer is not None:
             self._setup_buffer()
-            self._fn = _rt.compiled_entry(_kr.stream_invert)
+            self._fn = _rt.compiled_entry(_kr.stream_track if search == "tracking" else _kr.stream_invert)
             self.step = _fast_invert(self._fn, self._buffer)
         else:
             self.step = self._step_batch
@@ -492,18 +493,26 @@ class InverseCompensator:
         return float(u[0])
 
     def snapshot(self) -> tuple:
-        """A copy of the internal state (model state, last two levels of the warm start)."""
+        """A copy of the internal state (model state, last two levels of the warm start).
+
+        On the streaming path a third entry holds the band step's running output sum and the
+        step counter of the flush schedule, so that :meth:`restore` continues bit for bit as the
+        uninterrupted run would (recomputing the sum from the state can differ by an ulp).
+        """
         if self._buffer is not None:
-            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist()
+            sync = np.array([self._buffer[_kr.H_S], self._buffer[_kr.H_COUNT]])
+            return _rt.state_of(self._buffer, self._state.fractions.shape), self._get_hist(), sync
         return self._state.copy(), self._hist.copy()
 
     def restore(self, snap: tuple) -> None:
-        """Load a :meth:`snapshot`."""
-        state, hist = snap
+        """Load a :meth:`snapshot` (a 2-tuple (state, history) is accepted too)."""
+        state, hist = snap[0], snap[1]
         self._state = self.model.initial_state(state)
         self._hist = np.array(hist, dtype=np.int64).reshape(2)
         if self._buffer is not None:
             _rt.load_state(self._buffer, self._state.fractions)
+            if len(snap) > 2:  # the running sum and flush phase of the snapshot (see snapshot)
+                self._buffer[_kr.H_S], self._buffer[_kr.H_COUNT] = (float(v) for v in snap[2])
             self._set_hist(self._hist)
             self._buffer[_kr.I_SLOPE] = np.nan  # the secant search's slope memory starts afresh
             return

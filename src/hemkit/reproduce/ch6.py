@@ -74,11 +74,14 @@ def fig_6_1_2_3(out, fast):
 
     plant, ctrl, ref, field, det, sols = _solutions(fast)
     grid = [[(f"{TEX[n]} random, minimise $J_{{{o}}}$", sols[n, o]) for o in ("avg", "var")] for n in RANDOM]
-    files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png")]
+    files = [save_figure(plot_uncertain_tracking(grid), out, "fig6_1_uncertain_tracking.png",
+                         "Fig. 6.1: strain at the optima under one random parameter each")]
     avg = [(TEX[n], sols[n, "avg"]) for n in RANDOM]
-    files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png"))
+    files.append(save_figure(plot_relative_error(avg), out, "fig6_2_relative_error.png",
+                              "Fig. 6.2: relative error of the mean strain ($J_{avg}$ optima)"))
     files.append(
-        save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png")
+        save_figure(plot_optimal_inputs([("deterministic", det), *avg]), out, "fig6_3_optimal_inputs.png",
+                    "Fig. 6.3: optimal fields, deterministic and $J_{avg}$")
     )
     rows, csv_rows = [], []
     ref_norm = float(np.sqrt(ctrl.dt * np.sum(ref[1:] ** 2)))
@@ -350,7 +353,8 @@ def sensitivity(out, fast):
     names = [LABELS[n] for n in RANDOM]
     qlabels = ["tracking error ||y - y_D||", "final strain y(T)", "strain y(T/10)"]
     tex_q = [r"tracking error $\|y - y_D\|$", "final strain $y(T)$", "strain $y(T/10)$"]
-    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png")]
+    files = [save_figure(plot_sobol([TEX[n] for n in RANDOM], s1, st, tex_q), out, "fig6_sobol.png",
+                         "Sobol indices of three outputs (first order and total)")]
     sp, sp_mean, sp_var = _sparse_final_moments(plant, ctrl, dists, u)
     # All three random at once, on the nested sparse grid (positive weights at level 2)
     joint = TrackingProblem(plant, ctrl, ref, uncertain=dists, objective="var", sparse_level=2, nested=True)
@@ -360,7 +364,8 @@ def sensitivity(out, fast):
     Pt = np.array([sols[n, "avg"].params for n in RANDOM]) / 1e6
     spread_t = float(np.abs(Pt - Pt.mean(axis=0)).max())
     files.append(save_figure(plot_optimal_inputs([(f"{TEX[n]} random", reg.solutions[n]) for n in RANDOM]),
-                             out, "fig6_sensitive_regime_inputs.png"))  # fmt: skip
+                             out, "fig6_sensitive_regime_inputs.png",
+                             "Optimal fields where the optimum depends on the random parameter"))  # fmt: skip
     rows = [[qlabels[q]] + [f"{s1[i, q]:.3f} / {st[i, q]:.3f}" for i in range(3)] for q in range(3)]
     table = md_table(["quantity (at the deterministic optimum)"] + [f"S / T of {x}" for x in names], rows)
     top = [names[int(np.argmax(st[:, q]))] for q in range(3)]
@@ -402,7 +407,8 @@ def infeasible_reference(out, fast):
     y = res.reference + res.objective.mean_error
     at_bound = float(np.mean(np.isclose(res.params, 2.0e6)))
     cases = [(f"{factor:.2g} x amplitude", res), ("feasible reference", det)]
-    files = [save_figure(plot_optimal_inputs(cases), out, "fig6_infeasible_inputs.png")]
+    files = [save_figure(plot_optimal_inputs(cases), out, "fig6_infeasible_inputs.png",
+                         "Optimal fields for an infeasible and the feasible reference")]
     sentence = (
         f"Reference with {factor:.3g}x the amplitude of y_D about its mean peaks at {big.max() * 100:.3f} % "
         f"strain, {'above' if big.max() > top else 'below'} the {top * 100:.3f} % the rod reaches with "
