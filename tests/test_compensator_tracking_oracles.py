@@ -192,3 +192,33 @@ def test_tracking_compensator_inverts_like_brute_force_over_the_levels():
         assert 1 <= comp.last["forward_calls"] <= comp.worst_case_calls
         fwd.step(u)  # advance the forward model with the applied input
     assert comp.worst_case_calls == tracking_worst_case(Q.n_levels) == 17  # min(17, 3 (5 + 1) + 1)
+
+
+def test_tracking_compensator_work_follows_the_rule_with_the_slope_carried_over():
+    """Evaluations per step, from the measured level outputs: the documented probe rule from
+    the centre extrapolated from the last two levels, with the previous step's final bracket
+    slope (dy/dl) carried over (restore() drops it). exact=False and targets off the level
+    outputs, so no step stops early on a hit."""
+    m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(8, 8), dt=1e-4, table="shifted", input_set=Q)
+    comp = hk.InverseCompensator(m, initial_state="depoled", search="tracking", exact=False)
+    fwd = hk.TableStepper(m, "depoled")
+    levels = Q.minimum + Q.step * np.arange(Q.n_levels)
+    n = levels.size
+    hist = [-1, -1]
+    slope = math.nan
+    for k in range(40):
+        a, b = _measure(fwd, levels)
+        y = a + b * levels
+        frac = 0.3 + 0.4 * (0.5 + 0.5 * math.sin(2 * math.pi * k / 13))
+        i = int(np.clip(n // 2 + round(6 * math.sin(2 * math.pi * k / 20)), 0, n - 2))
+        target = float(y[i] + frac * (y[i + 1] - y[i]))
+        if hist[0] < 0:
+            c = (n - 1) // 2
+        else:
+            c = min(max(2 * hist[0] - hist[1] if hist[1] >= 0 else hist[0], 0), n - 1)
+        probes, slope = _secant_probes(y, target, c, slope, n, neighbour=False, final_slope=True)
+        u = comp.step(target)
+        assert comp.last["forward_calls"] == len(probes), k
+        lev = int(np.rint((u - Q.minimum) / Q.step))
+        hist = [lev, hist[0]]
+        fwd.step(u)

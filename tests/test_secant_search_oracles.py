@@ -331,7 +331,7 @@ def test_non_monotone_outputs_end_in_a_true_bracket_or_say_so():
                     assert ok, (v, target, warm, hist, lev)
 
 
-def _secant_probes(y, target, c, slope, m, neighbour=True):
+def _secant_probes(y, target, c, slope, m, neighbour=True, final_slope=False):
     """The probe sequence of the documented secant rule (``_secant90``'s docstring), naively.
 
     Probe c; while the bracket (a, b) (virtual ends -1, m) is open: regula falsi between two
@@ -347,14 +347,14 @@ def _secant_probes(y, target, c, slope, m, neighbour=True):
     while True:
         probes.append(p)
         if y[p] == target:
-            return probes
+            break
         width = b - a
         if y[p] < target:
             a = p
         else:
             b = p
         if b - a <= 1:
-            return probes
+            break
         if proposal:
             slow = slow + 1 if 2 * (b - a) > width else 0
         if last is not None:
@@ -373,6 +373,9 @@ def _secant_probes(y, target, c, slope, m, neighbour=True):
             p, proposal = (c + 1 if a == c else c - 1), True
         else:
             p, proposal, slow = (a + b) // 2, False, 0
+    if final_slope:  # the slope handed to the next search: the final bracket's, else the last
+        return probes, (y[b] - y[a]) / (b - a) if a >= 0 and b < m else slope
+    return probes
 
 
 def test_secant_search_makes_the_documented_probes():
