@@ -177,3 +177,14 @@ def test_export_c_errors(tmp_path):
     r = _cli("export-c", "pzt_180deg_smith2005", "--out", str(out), "--grid", "8", "--levels", "17",
              "--overwrite")  # fmt: skip
     assert r.returncode == 0 and (out / "hem.c").read_bytes() != before
+
+
+def test_generate_c_refuses_a_tracking_compensator():
+    """The generated invert_step is the bisection: a search='tracking' compensator is refused by
+    name rather than exported as a different search; the same model with the bisection exports."""
+    from hemkit.codegen import generate_c
+
+    m = _model("pzt_180deg_smith2005", grid=4)
+    with pytest.raises(hk.ParameterError, match="search='tracking'"):
+        generate_c(hk.InverseCompensator(m, initial_state="depoled", search="tracking"))
+    assert "invert_step" in generate_c(hk.InverseCompensator(m, initial_state="depoled")).source

@@ -87,6 +87,13 @@ def generate_c(compensator, *, prefix: str = "hem", description: str = "") -> CE
         C identifier prefix and file stem.
     description : str
         One line for the file headers (model, preset, grid).
+
+    Raises
+    ------
+    ParameterError
+        If ``prefix`` is not a C identifier, the compensator has no table-driven fast path
+        (``compensator.buffer`` is None), or it uses ``search='tracking'`` (the generated
+        ``invert_step`` is the bounded-cost bisection).
     """
     import numpy as np
 
@@ -98,6 +105,14 @@ def generate_c(compensator, *, prefix: str = "hem", description: str = "") -> CE
         raise ParameterError(
             "export-c supports the table-driven 180- and 90-degree models with affine outputs "
             "(not the 'hemtool' or mesoscopic 90-degree strains, nor the SMA)"
+        )
+    if getattr(compensator, "search", "bisection") != "bisection":
+        # the generated invert_step is the bounded-cost bisection (its worst case is what a
+        # real-time budget is sized by); exporting it for a tracking compensator would change
+        # the work per step without saying so
+        raise ParameterError(
+            f"export-c generates the bisection compensator; this one has "
+            f"search={compensator.search!r} (build it with search='bisection' to export)"
         )
     b = buf
     kind90 = b[_kr.H_KIND] != 0.0
