@@ -250,8 +250,9 @@ def row_update(g_tab, d_tab, x, w, o, base, lo, hi, store, delta):
     """``delta`` + sum w (g x + d - x) over cells [lo, hi) of the row at state ``base``, table entry ``o``.
 
     With ``store`` (a literal at every call, folded after inlining) also x <- g x + d there.
-    The row loop of the band and held-input (settle) kernels; the running ``delta`` is carried
-    in so that the additions happen in the same order as in one loop over all rows.
+    The row loop of the band and held-input (settle) kernels. ``delta`` is what the sum starts
+    from: :func:`band180_block` passes 0.0 and adds the row sums afterwards (one short
+    reduction chain per row); a caller that carries a running sum through the rows passes it.
     """
     g = g_tab[o + lo : o + hi]
     d = d_tab[o + lo : o + hi]
