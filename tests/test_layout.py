@@ -15,7 +15,6 @@ _spec.loader.exec_module(layout)
 KNOWN = {
     ("function", "hemkit/inverse/rate_limited.py", "invert_rate_limited"),  # sma
     ("function", "hemkit/reproduce/ch3_sma.py", "fig_3_14_17"),  # sma
-    ("function", "hemkit/reproduce/ch4.py", "figs_4_1_to_4_5"),  # repro
 }
 
 
