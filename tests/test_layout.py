@@ -10,12 +10,10 @@ layout = importlib.util.module_from_spec(_spec)
 sys.modules["layout_check"] = layout
 _spec.loader.exec_module(layout)
 
-#: findings in modules other engineers are splitting this round (owner in the comment); a new
-#: finding anywhere else fails. Keyed by (check, path, function or '' for a module).
-KNOWN = {
-    ("function", "hemkit/inverse/rate_limited.py", "invert_rate_limited"),  # sma
-    ("function", "hemkit/reproduce/ch3_sma.py", "fig_3_14_17"),  # sma
-}
+#: findings in modules other engineers are still splitting (owner in a comment); a finding
+#: anywhere else fails. Keyed by (check, path, function or '' for a module). Empty: issue 21's
+#: long functions are all split.
+KNOWN: set[tuple[str, str, str]] = set()
 
 
 def _key(f):
