@@ -396,3 +396,21 @@ def test_secant_search_makes_the_documented_probes():
                         _, passes, _ = _search(pack, target, False, _k.WARM_SECANT, (c, c), slope=slope)
                         want = len(_secant_probes(y, target, c, slope, m))
                         assert passes == want, (m, name, target, c, slope)
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_monotone_check_ignores_rounding_but_not_a_real_step_back(direction):
+    """search_record flags a level inside the bracket whose output goes back past an end, unless
+    it goes back by rounding only (MONOTONE_SLACK of the two values: a 1-ulp step back of a sum
+    is not a non-monotone output; 1e-13 relative is)."""
+    from hemkit._kernels.search import MONOTONE_SLACK, NONMONO, search_init, search_record
+
+    y_lo = direction * 0.05277948661019576
+    for back, flagged in ((0.0, False), (1.0, False), (2.0, False), (1e3, True)):
+        st, sf = np.zeros(ST_SIZE, dtype=np.int64), np.zeros(SF_SIZE)
+        search_init(st, sf, 9, -1, False, 0)
+        search_record(st, sf, 2, y_lo, direction * 1.0, direction)  # low end at level 2
+        y = y_lo - direction * back * math.ulp(abs(y_lo))  # back ulps below y(2), in the direction
+        search_record(st, sf, 5, y, direction * 1.0, direction)
+        assert bool(st[NONMONO]) is flagged, (back, flagged)
+    assert 2 * math.ulp(0.053) < MONOTONE_SLACK * 2 * 0.053 < 1e3 * math.ulp(0.053)

@@ -40,6 +40,12 @@ SF_SIZE = 6
 #: relative difference below which a target beyond an end level counts as reached
 ROUNDING = 1e-12
 
+#: relative slack of the monotone check: outputs that go back by less than this (a few ulps of
+#: the two values compared) are rounding of a monotone sum, not a non-monotone output. Without
+#: it, the SMA strain on adjacent temperature levels (a 1-ulp step back, 6.9e-18 on 0.053, in
+#: one compilation of the kernels but not another) raised a non-monotone warning.
+MONOTONE_SLACK = 4e-16
+
 #: bits of an inverse step's flags (``hemkit.inverse``'s ``flags`` output)
 INFEASIBLE = 1
 NONMONOTONE = 2
@@ -114,10 +120,11 @@ def search_record(st, sf, lev, y, target, direction):
         st[BEST] = lev
         sf[Y_BEST] = y
     s = direction * (y - target)
-    # monotone check: a new level inside (a, b) must give a value between y(a) and y(b)
-    if st[LO] >= 0 and direction * (y - sf[Y_LO]) < 0.0:
+    # monotone check: a new level inside (a, b) must give a value between y(a) and y(b), up to
+    # rounding (MONOTONE_SLACK)
+    if st[LO] >= 0 and direction * (y - sf[Y_LO]) < -MONOTONE_SLACK * (abs(y) + abs(sf[Y_LO])):
         st[NONMONO] = 1
-    if st[HI] < st[M_LEVELS] and direction * (y - sf[Y_HI]) > 0.0:
+    if st[HI] < st[M_LEVELS] and direction * (y - sf[Y_HI]) > MONOTONE_SLACK * (abs(y) + abs(sf[Y_HI])):
         st[NONMONO] = 1
     if s < 0.0:
         st[LO] = lev
