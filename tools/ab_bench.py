@@ -32,7 +32,8 @@ skips the compilation (``--clean`` starts afresh). Only ``src/`` of each revisio
 
 Run (from the repository root)::
 
-    python tools/ab_bench.py                      # 5dc34bd vs HEAD, 5 rounds (~10 min loaded)
+    python tools/ab_bench.py                      # 5dc34bd vs HEAD, 5 rounds (867 s at load 15, 367 s
+                                                  # of it compiling B's fresh cache)
     python tools/ab_bench.py --quick              # 3 rounds, shorter series
     python tools/ab_bench.py --a main~3 --b HEAD --only fwd180 --rounds 7
     python tools/ab_bench.py --list               # the operations
