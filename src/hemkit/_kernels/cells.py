@@ -91,7 +91,7 @@ def ie180_coefficients(law, f, fc, c1, c2, hb):
     return flush(g), flush(hb * p_minus * g)
 
 
-@jit
+@jit(inline="always")
 def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     """(n00, n01, n10, n11, d0, d1): X_new = N rhs + d for the 90-degree cell.
 
@@ -109,7 +109,7 @@ def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     return ie90_solve(p_9p, p_p9, p_m9, p_9m, hb)
 
 
-@jit
+@jit(inline="always")
 def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
     """(n00, n01, n10, n11, d0, d1) of :func:`ie90_coefficients` from the four rates.
 
