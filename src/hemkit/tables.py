@@ -57,7 +57,10 @@ BAND_MODES = ("auto", "on", "off", "settle")
 #: BAND_ROW_COST x N_I) / (N_I N_c), is <= BAND_MAX_ACTIVE. A row of the band costs a loop set-up
 #: and a partial-sum reduction (~16 cells' worth, measured at 40x40 and 80x80 in
 #: benchmarks/bench_tables.py); the 90-degree tables are 100% active (no identity entries).
-BAND_MAX_ACTIVE = 0.9
+#: 0.75, not 0.9: the thermal preset's 80x80 tables (estimated 0.83) ran 1.20-1.31x slower
+#: through the band on the naive layout and no faster on the shifted one in the same-run A/B of
+#: benchmarks/bench_ab.md (2-core AVX2 EPYC), so 'auto' keeps them on the dense step.
+BAND_MAX_ACTIVE = 0.75
 BAND_ROW_COST = 16
 
 #: band edges are rounded outwards to multiples of this many cells (whole vectors, no scalar
