@@ -75,6 +75,25 @@ def _ints(values) -> str:
     return ",\n    ".join(lines) if lines else "0"
 
 
+def _exportable_buffer(compensator):
+    """The compensator's streaming buffer, or ParameterError if export-c cannot generate it."""
+    buf = compensator.buffer
+    if buf is None:
+        raise ParameterError(
+            "export-c supports the table-driven 180- and 90-degree models with affine outputs "
+            "(not the 'hemtool' or mesoscopic 90-degree strains, nor the SMA)"
+        )
+    if getattr(compensator, "search", "bisection") != "bisection":
+        # the generated invert_step is the bounded-cost bisection (its worst case is what a
+        # real-time budget is sized by); exporting it for a tracking compensator would change
+        # the work per step without saying so
+        raise ParameterError(
+            f"export-c generates the bisection compensator; this one has "
+            f"search={compensator.search!r} (build it with search='bisection' to export)"
+        )
+    return buf
+
+
 def generate_c(compensator, *, prefix: str = "hem", description: str = "") -> CExport:
     """The C sources of ``compensator``'s model, inverse settings and current state.
 
@@ -100,21 +119,7 @@ def generate_c(compensator, *, prefix: str = "hem", description: str = "") -> CE
     from .._kernels import realtime as _kr
 
     prefix = _check_prefix(prefix)
-    buf = compensator.buffer
-    if buf is None:
-        raise ParameterError(
-            "export-c supports the table-driven 180- and 90-degree models with affine outputs "
-            "(not the 'hemtool' or mesoscopic 90-degree strains, nor the SMA)"
-        )
-    if getattr(compensator, "search", "bisection") != "bisection":
-        # the generated invert_step is the bounded-cost bisection (its worst case is what a
-        # real-time budget is sized by); exporting it for a tracking compensator would change
-        # the work per step without saying so
-        raise ParameterError(
-            f"export-c generates the bisection compensator; this one has "
-            f"search={compensator.search!r} (build it with search='bisection' to export)"
-        )
-    b = buf
+    b = _exportable_buffer(compensator)
     kind90 = b[_kr.H_KIND] != 0.0
     n = int(b[_kr.H_N])
     nc = int(b[_kr.H_NC])
