@@ -203,7 +203,8 @@ def monte_carlo_check(out, fast):
     conv = mc.convergence()
     conv_T = {k: (v[:, -1] if v.ndim == 2 else v) for k, v in conv.items()}
     files = [save_figure(plot_mc_convergence(conv_T, pce.mean[-1], pce.variance[-1], "of y(T)"), out,
-                         "fig6_mc_convergence.png")]  # fmt: skip
+                         "fig6_mc_convergence.png",
+                         "Monte Carlo against polynomial chaos: final strain")]  # fmt: skip
     files.append(write_csv(out, "fig6_mc_convergence.csv", ["n", "mean", "mean_halfwidth", "variance",
                            "variance_halfwidth"], zip(conv_T["n"], conv_T["mean"], conv_T["mean_halfwidth"],
                            conv_T["variance"], conv_T["variance_halfwidth"], strict=True)))  # fmt: skip
