@@ -43,6 +43,18 @@ def machine() -> str:
     )
 
 
+def clock_mhz() -> float | None:
+    """The core clock /proc/cpuinfo reports [MHz] (None where it is not available)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("cpu mhz"):
+                    return float(line.split(":")[1])
+    except (OSError, ValueError):
+        pass
+    return None
+
+
 def best_of(fn, repeats=5) -> float:
     """The shortest wall time [s] of ``repeats`` calls of ``fn``."""
     import time

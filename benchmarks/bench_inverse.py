@@ -32,7 +32,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import best_of, c_reference, machine  # noqa: E402
+from _common import best_of, c_reference, clock_mhz, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit.signals import biased_minor_loops  # noqa: E402
@@ -207,18 +207,6 @@ def compensator(rounds: int, grids) -> None:
     print("(C inv180: cold bisection, 8 read-only evaluations + 1 update per step)")
 
 
-def _clock_mhz() -> float | None:
-    """The core clock /proc/cpuinfo reports [MHz] (None where it is not available)."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.lower().startswith("cpu mhz"):
-                    return float(line.split(":")[1])
-    except (OSError, ValueError):
-        pass
-    return None
-
-
 def _pass_kernels():
     """numba loops timing one read-only evaluation pass and one state-writing pass on a buffer."""
     from hemkit._kernels import jit
@@ -251,7 +239,7 @@ def megahertz(rounds: int, grids) -> None:
     from hemkit._kernels.realtime import I_CALLS, stream_invert_run, stream_track_run
 
     eval_passes, step_passes = _pass_kernels()
-    mhz = _clock_mhz()
+    mhz = clock_mhz()
     n_run = 500  # short runs, many repeats: on a shared machine the best is the least disturbed
     print("\n## 5. >= 1 MHz inverse (issue 27 item 3): one-step secant (search='tracking') vs warm "
           f"bisection, M = 257 (median of {rounds} rounds; each value best of 40 runs of {n_run} steps)")

@@ -32,7 +32,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import best_of, c_reference, machine  # noqa: E402
+from _common import best_of, c_reference, clock_mhz, machine  # noqa: E402
 
 import hemkit as hk  # noqa: E402
 from hemkit.reproduce.ch2 import TABLE_2_3_SIZES, time_slow_input  # noqa: E402
@@ -198,7 +198,7 @@ def settle_table(quick: bool, rounds: int) -> None:
 
 def band_proportionality(quick: bool, rounds: int) -> None:
     """Band vs dense step on sines of several amplitudes: time per step against the active fraction."""
-    mhz = _clock_mhz()
+    mhz = clock_mhz()
     print("\n## 1d. Band step vs active fraction (180-degree, K = 257, sine of 1000 steps per period)")
     print(f"(best of {10 * rounds} alternating runs of one period; 'active' = mean table band of the "
           f"levels visited; row cost = (band - active x dense) / N_I; clock {mhz} MHz from /proc/cpuinfo)")
@@ -234,18 +234,6 @@ def _band_row(m, n, amp, steps, rounds, mhz) -> None:
     cyc = f"{row * mhz / 1e3:.1f}" if mhz else "n/a"
     print(f"| {n}x{n} | {amp / 1e6:.1f} | {act:.2f} | {best['dense']:.0f} | {best['band']:.0f} | "
           f"{best['band'] / best['dense']:.2f}x | {row:.1f} | {cyc} |")
-
-
-def _clock_mhz() -> float | None:
-    """The core clock /proc/cpuinfo reports [MHz] (None where it is not available)."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.lower().startswith("cpu mhz"):
-                    return float(line.split(":")[1])
-    except (OSError, ValueError):
-        pass
-    return None
 
 
 def call_path() -> None:
