@@ -195,6 +195,16 @@ def stream_step2(u, buf):
     return y0, buf[H_Y1]
 
 
+@jit(inline="always")
+def _search_scratch(buf):
+    """Views of the search scratch in ``buf``: int64 state, warm-start history, floats, affine rows."""
+    o_st = int(buf[O_ST])
+    ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
+    o_ab = int(buf[O_AB])
+    ab = buf[o_ab : o_ab + 8].reshape((4, 2))
+    return ints[:ST_SIZE], ints[ST_SIZE:], _seg(buf, O_SF, N_SEARCH_FLOAT), ab
+
+
 @jit
 def stream_invert(target, buf):
     """One compensator step: the input [V/m] whose one-step-ahead output is closest to ``target``.
@@ -208,13 +218,7 @@ def stream_invert(target, buf):
     if not (target - target == 0.0):
         buf[H_REJECTED] += 1.0
         return math.nan
-    o_st = int(buf[O_ST])
-    ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
-    st = ints[:ST_SIZE]
-    hist = ints[ST_SIZE:]
-    sf = _seg(buf, O_SF, N_SEARCH_FLOAT)
-    o_ab = int(buf[O_AB])
-    ab = buf[o_ab : o_ab + 8].reshape((4, 2))
+    st, hist, sf, ab = _search_scratch(buf)
     n_full = int(buf[H_NLEV])
     rounding = int(buf[H_ROUND])
     lev0 = int(buf[I_LEV0])
@@ -302,13 +306,7 @@ def stream_track(target, buf):
     if not (target - target == 0.0):
         buf[H_REJECTED] += 1.0
         return math.nan
-    o_st = int(buf[O_ST])
-    ints = buf[o_st : o_st + N_SEARCH_INT].view(np.int64)
-    st = ints[:ST_SIZE]
-    hist = ints[ST_SIZE:]
-    sf = _seg(buf, O_SF, N_SEARCH_FLOAT)
-    o_ab = int(buf[O_AB])
-    ab = buf[o_ab : o_ab + 8].reshape((4, 2))
+    st, hist, sf, ab = _search_scratch(buf)
     o_ti = int(buf[O_TI])
     ti = buf[o_ti : o_ti + N_TRACK_INT].view(np.int64)
     tf = _seg(buf, O_TF, N_TRACK_FLOAT)
