@@ -51,7 +51,10 @@ def test_every_number_is_in_the_data_file_with_how_it_was_computed():
         assert entry["computed_by"] and entry["what"], key
         assert math.isfinite(entry["value"]), key
     quoted = {k for q in dn.QUOTES for k in q.regex()[1]}
-    assert quoted == set(dn.NUMBERS)  # nothing computed that no document quotes, and vice versa
+    # nothing computed that no document quotes (except catalogues such as the presets'
+    # parameters, kept whole), and nothing quoted that is not computed
+    assert quoted <= set(dn.NUMBERS)
+    assert all(dn.GROUPS[dn.NUMBERS[k].group].keep_all for k in set(dn.NUMBERS) - quoted)
     assert any(q.file == "README.md" for q in dn.QUOTES)
 
 
@@ -190,3 +193,113 @@ def test_no_document_prints_a_number_beyond_the_pending_list():
     """Every number in README.md and docs/*.md is quoted (checked above), not a result (a
     reference, an input, a timing with its machine and script) or on docs/_numbers_pending.json."""
     assert dn.new_uncovered() == []
+
+
+_MARKUP = r"""Inline $a = 2.5 b$ and a formula over two lines $c = 3
+times d$ end 11.
+
+It costs $5 in prose, a lone dollar: 12 stays.
+
+One $ here
+
+and one $ in the next paragraph: 13 stays (a blank line ends the inline block).
+
+Escaped \$14 and 15\$ are text; so is an empty pair $$ 16.
+
+$$
+x = 17
+$$
+
+$$ y = 18 $$ (eq-label)
+
+| $19 | 20$ |
+|---|---|
+
+- an item $21
+- the next item 22$ (each item is its own inline block)
+
+Under a paragraph
+    23 is a lazy continuation, not code.
+
+    24 after a blank line is an indented code block,
+  25 but a less indented line ends it.
+
+1. a list item
+
+   26 continues it (indented to its content);
+
+    27 indented 4, still inside the item's content (column 3), not code;
+
+       28 indented 3 + 4: a code block inside the item.
+
+30 is prose again.
+"""
+
+
+def test_math_and_indented_code_are_masked_as_myst_parses_them(tmp_path):
+    """Math (myst dollarmath, the site's parser) and indented code are not results. The
+    oracle is CommonMark's and dollarmath's rules, case by case (the sample's text says which);
+    the expected list was checked against markdown-it-py + mdit_py_plugins.dollarmath with
+    docs/conf.py's (myst's default) options, which render exactly these numbers as text."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "m.md").write_text(_MARKUP, encoding="utf-8")
+    got = [n.text for n in dn.find_numbers("docs/m.md", tmp_path, quotes=[])]
+    assert got == ["11", "5", "12", "13", "14", "15", "16", "19", "20", "21", "22",
+                   "23", "25", "1", "26", "27", "4", "3", "30"]  # fmt: skip
+    # the masked text keeps every line's length (positions and line numbers are the raw ones)
+    masked = dn.mask_markup(_MARKUP)
+    assert [len(x) for x in masked.split("\n")] == [len(x) for x in _MARKUP.split("\n")]
+    assert "2.5" not in masked and "18" not in masked and "eq-label" not in masked
+    # myst would read "$5 and $6" as the math "5 and " followed by the text 6
+    assert dn.mask_markup("costs $5 and $6 here").split() == ["costs", "6", "here"]
+
+
+def test_a_scaled_placeholder_quotes_a_value_printed_in_other_units(tmp_path):
+    text = "a prestress of \u221210.6 MPa, 10.6 MPa compressive\n"
+    (tmp_path / "doc.md").write_text(text, encoding="utf-8")
+    values = {"p_x_prestress": -10.6e6}
+    signed = dn.Quote("doc.md", "a prestress of {p_x_prestress*1e-6} MPa")
+    magnitude = dn.Quote("doc.md", ", {p_x_prestress*-1e-6} MPa compressive")
+    assert signed.placeholders() == [("p_x_prestress", 1e-6)]
+    assert dn.check_quote(signed, values, root=tmp_path) == []
+    assert dn.check_quote(magnitude, values, root=tmp_path) == []
+    assert dn.check_quote(signed, {"p_x_prestress": -10.66e6}, root=tmp_path) != []  # 10.66 is not "10.6"
+    unscaled = dn.Quote("doc.md", ", {p_x_prestress} MPa compressive")
+    assert dn.check_quote(unscaled, values, root=tmp_path) != []  # 10.6 is not -1.06e7
+
+
+def _flat(prefix, table, out):
+    for k, v in table.items():
+        if isinstance(v, list):
+            out.update({f"{prefix}_{k}_{i}": float(x) for i, x in enumerate(v)})
+        elif isinstance(v, int | float) and not isinstance(v, bool):
+            out[f"{prefix}_{k}"] = float(v)
+
+
+def test_the_params_catalogue_holds_every_number_of_the_shipped_preset_files():
+    """Oracle: the TOML files themselves, read with tomllib (not through hemkit.params)."""
+    import tomllib
+
+    presets = ROOT / "src" / "hemkit" / "presets"
+    expected = {}
+    for path in sorted(presets.glob("*.toml")):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        for sec in ("material", "densities", "grid", "input", "actuator"):
+            _flat(f"p_{path.stem}", data.get(sec, {}), expected)
+    for path in sorted((presets / "bender").glob("*.toml")):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        for sec in ("geometry", "experiment", "wire", "bender"):
+            _flat(f"p_{path.stem}", data.get(sec, {}), expected)
+    assert len(expected) > 80
+    assert {k: VALUES.get(k) for k in expected} == expected
+    # derived values, by hand from the 90-degree preset's TOML: eps_R^+ - eps_R^90, and the rod's
+    # a = -(A + s_E L k)/(s_E L c), b = A/(s_E L c) (eq. 4.3; the file's comment: -1.1372e5, 1.1237e5)
+    p90 = "p_pzt_90deg_smith2005"
+    assert VALUES[f"{p90}_remanence_strain_delta"] == pytest.approx(4.638e-4 + 2.0e-4, rel=1e-12)
+    s_l_c = 1.88e-11 * 1.0e-2 * 2.0e3
+    a = -(4.225e-5 + 1.88e-11 * 1.0e-2 * 2.7e6) / s_l_c
+    assert VALUES[f"{p90}_actuator_a"] == pytest.approx(a, rel=1e-12)
+    assert VALUES[f"{p90}_actuator_b"] == pytest.approx(4.225e-5 / s_l_c, rel=1e-12)
+    assert VALUES[f"{p90}_actuator_a"] == pytest.approx(-1.1372e5, rel=1e-4)
+    # defaults the TOML leaves out are what the model uses (GridParams' renormalize = False)
+    assert VALUES["p_pzt_180deg_smith2005_n_coercive"] == 80.0

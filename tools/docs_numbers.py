@@ -36,8 +36,14 @@ the same decorators::
 After changing code that moves a number: rerun its group, then edit the documents until
 ``--check`` passes. README.md is edited by the coordinator: ``--check`` lists its stale quotes.
 
-Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md (outside code)
-and sorts it: *quoted* (a template above covers it), *reference* (equation, figure, section,
+Quote templates: ``{key}`` stands for the value as computed, ``{key*scale}`` for the value
+times ``scale`` (units: ``{p_pzt_90deg_smith2005_prestress*1e-6} MPa`` quotes "-10.6 MPa").
+Preset parameters (inputs) are quoted from ``tools/numbers_params.py`` (keys
+``p_<preset>_<field>``; ``python tools/numbers_params.py [word]`` lists them).
+
+Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md outside code
+and math (fenced and indented code blocks, code spans, ``$...$`` and ``$$...$$`` as myst's
+dollarmath parses them, link targets, HTML comments; :func:`mask_markup`) and sorts it: *quoted* (a template above covers it), *reference* (equation, figure, section,
 chapter, issue numbers, versions, the 180°/90° model names), *input* (grid sizes such as
 ``80 x 80``, dates, clock times), *seed* (a value the dissertation prints, cited right after
 "seed"), *heading*, *list* (item numbers) and *timing* (below); the
@@ -78,19 +84,35 @@ DATA = ROOT / "docs" / "_numbers.json"
 NUMBER_RE = r"([-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?)"
 
 
+#: a placeholder of a quote template: ``{key}``, or ``{key*scale}`` for a value printed in
+#: other units than computed (``{p_pzt_90deg_smith2005_prestress*1e-6} MPa`` prints -10.6)
+PLACEHOLDER_RE = re.compile(r"\{([A-Za-z0-9_]+)(?:\*([-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?))?\}")
+
+
 @dataclass(frozen=True)
 class Quote:
-    """Where a document prints numbers: ``template`` is its text with ``{key}`` placeholders."""
+    """Where a document prints numbers: ``template`` is its text with ``{key}`` placeholders.
+
+    A placeholder ``{key*scale}`` prints the value times ``scale`` (units: ``*1e-6`` for Pa
+    printed in MPa, ``*100`` for a fraction printed in %, ``*-1e-6`` for a signed value printed
+    as a magnitude).
+    """
 
     file: str
     template: str
 
+    def placeholders(self) -> list[tuple[str, float]]:
+        """``(key, scale)`` of each placeholder, in order."""
+        return [(m.group(1), float(m.group(2) or 1.0)) for m in PLACEHOLDER_RE.finditer(self.template)]
+
     def regex(self) -> tuple[re.Pattern, list[str]]:
         """The template as a regex (one group per placeholder) and its keys."""
-        parts = re.split(r"\{([a-z0-9_]+)\}", self.template)
-        keys = parts[1::2]
-        pattern = "".join(re.escape(p) if i % 2 == 0 else NUMBER_RE for i, p in enumerate(parts))
-        return re.compile(pattern), keys
+        pieces, pos = [], 0
+        for m in PLACEHOLDER_RE.finditer(self.template):
+            pieces += [re.escape(self.template[pos : m.start()]), NUMBER_RE]
+            pos = m.end()
+        pieces.append(re.escape(self.template[pos:]))
+        return re.compile("".join(pieces)), [k for k, _ in self.placeholders()]
 
 
 @dataclass(frozen=True)
@@ -113,20 +135,25 @@ class Group:
     how: str
     numbers: list[Number] = field(default_factory=list)
     data: Path = DATA  # the data file its values are kept in
+    keep_all: bool = False  # keep (and write) its numbers that no document quotes yet
 
 
 GROUPS: dict[str, Group] = {}
 _DATA_OF_NEW_GROUPS = [DATA]  # a plug-in's groups go to its own data file
 
 
-def group(name: str, *, slow: bool, how: str):
-    """Register a group function under ``name``."""
+def group(name: str, *, slow: bool, how: str, keep_all: bool = False):
+    """Register a group function under ``name``.
+
+    ``keep_all``: the data file keeps all its numbers, quoted or not (a catalogue such as
+    every preset parameter, tools/numbers_params.py), so that quoting one needs no rerun.
+    """
 
     def deco(func):
         """Register ``func``."""
         if name in GROUPS:
             raise RuntimeError(f"group {name!r} is declared twice")
-        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1])
+        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1], keep_all=keep_all)
         return func
 
     return deco
@@ -1468,8 +1495,8 @@ NUMBERS = {n.key: n for g in GROUPS.values() for n in g.numbers}
 # the quoted numbers are kept and checked
 _QUOTED = {k for q in QUOTES for k in q.regex()[1]}
 for _g in GROUPS.values():
-    _g.numbers = [n for n in _g.numbers if n.key in _QUOTED]
-NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED}
+    _g.numbers = [n for n in _g.numbers if n.key in _QUOTED or _g.keep_all]
+NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED or GROUPS[n.group].keep_all}
 
 
 # ---------------------------------------------------------------------------- checking
@@ -1484,9 +1511,172 @@ def documents(root: Path = ROOT) -> list[str]:
 
 
 #: a number as the coverage check finds it: not part of a word or name (ch4, E-smc-8, L2, x86)
-TOKEN_RE = re.compile(r"(?<![\w.\-/#\u2212])[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])")
+#: (a comma after it is punctuation: "4, 5" prints 4 and 5, "1,840" one number)
+TOKEN_RE = re.compile(
+    r"(?<![\w.\-/#\u2212])[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])"
+)
 #: what is masked before numbers are looked for: code (fenced, inline), link targets, comments
+#: (then :func:`mask_markup` masks indented code blocks and math)
 _MASK_RE = re.compile(r"```.*?```|`[^`\n]*`|\]\([^)\n]*\)|<!--.*?-->|https?://\S+", re.S)
+_BLOCKS_RE = re.compile(r"```.*?```|<!--.*?-->", re.S)
+#: a list item's marker: its content starts at the end of the match (CommonMark: 1-4 spaces)
+_LIST_MARKER_RE = re.compile(r"^ *(?:[-*+]|\d{1,9}[.)]) {1,4}(?=\S)")
+#: a block-math line of myst's dollarmath: ``$$`` at the start (at most 3 spaces in)
+_BLOCK_MATH_RE = re.compile(r"^ {0,3}\$\$")
+#: the end of a block-math line, optionally with a label: ``... $$`` or ``... $$ (eq1)``
+_BLOCK_MATH_END_RE = re.compile(r"\$\$\s*(?:\([^)$\n]+\))?\s*$")
+
+
+def _indent(line: str) -> int:
+    """The line's indentation in columns (a tab counts 4)."""
+    stripped = line.lstrip(" \t")
+    return len(line[: len(line) - len(stripped)].expandtabs(4))
+
+
+def _indented_code_lines(lines: list[str]) -> list[int]:
+    """The lines of Markdown indented code blocks (CommonMark 4.4), with list items respected.
+
+    A code block starts at a line indented 4 or more columns beyond the innermost open list
+    item's content (0 outside lists) that follows a blank line, a heading or the document's
+    start (it cannot interrupt a paragraph), and goes on while lines are blank or at least that
+    indented. A list item's continuation paragraph (indented to its content) is not code.
+    """
+    out: list[int] = []
+    items: list[int] = []  # content columns of the open list items
+    prev_blank, prev_heading, code_at = True, False, None
+    for i, ln in enumerate(lines):
+        if not ln.strip():
+            prev_blank, prev_heading = True, False
+            continue
+        ind = _indent(ln)
+        if code_at is not None:
+            if ind >= code_at:
+                out.append(i)
+                prev_blank = False
+                continue
+            code_at = None
+        if prev_blank:  # a line after a blank line closes the items it is not indented into
+            while items and ind < items[-1]:
+                items.pop()
+        base = items[-1] if items else 0
+        if (prev_blank or prev_heading) and ind >= base + 4:
+            code_at = base + 4
+            out.append(i)
+            prev_blank = prev_heading = False
+            continue
+        m = _LIST_MARKER_RE.match(ln.expandtabs(4))
+        if m:
+            while items and ind < items[-1]:
+                items.pop()
+            items.append(m.end())
+        prev_heading = ln.lstrip().startswith("#")
+        prev_blank = False
+    return out
+
+
+def _escaped(s: str, pos: int) -> bool:
+    """Whether the character at ``pos`` is escaped by an odd number of backslashes."""
+    n = 0
+    while pos - n - 1 >= 0 and s[pos - n - 1] == "\\":
+        n += 1
+    return n % 2 == 1
+
+
+def _inline_math_spans(s: str, offset: int) -> list[tuple[int, int]]:
+    """Inline math ``$...$`` in one inline block, as myst's dollarmath parses it.
+
+    hemkit's docs/conf.py uses myst's defaults: spaces and digits beside the dollars are
+    allowed and ``$$`` is not inline math. A ``$`` opens math when it is not escaped and an
+    unescaped ``$`` follows in the same inline block (paragraph, heading, list item, table
+    cell) with something between them; a lone ``$`` ("costs $5") is text.
+    """
+    out, pos = [], 0
+    while (j := s.find("$", pos)) >= 0:
+        if _escaped(s, j):
+            pos = j + 1
+            continue
+        k = j + 1
+        while (k := s.find("$", k)) >= 0 and _escaped(s, k):
+            k += 1
+        if k < 0:
+            break  # no closing dollar: this and every later one is text
+        if k == j + 1:  # "$$": empty, the second dollar may open math
+            pos = j + 1
+            continue
+        out.append((offset + j, offset + k + 1))
+        pos = k + 1
+    return out
+
+
+def _math_spans(lines: list[str], starts: list[int]) -> list[tuple[int, int]]:
+    """Block math (``$$ ... $$`` lines) and inline math of the (already code-masked) lines."""
+    spans: list[tuple[int, int]] = []
+    block: list[int] = []  # the lines of the current inline block (a paragraph)
+
+    def flush():
+        if block:
+            spans.extend(_inline_math_spans("\n".join(lines[j] for j in block), starts[block[0]]))
+            block.clear()
+
+    i = 0
+    while i < len(lines):
+        ln = lines[i]
+        if _BLOCK_MATH_RE.match(ln):
+            flush()
+            end = i
+            rest = ln.lstrip()[2:]
+            if not (rest.strip() and _BLOCK_MATH_END_RE.search(rest)):
+                closing = (j for j in range(i + 1, len(lines)) if _BLOCK_MATH_END_RE.search(lines[j]))
+                end = next(closing, len(lines) - 1)
+            spans.append((starts[i], starts[end] + len(lines[end])))
+            i = end + 1
+            continue
+        if not ln.strip():
+            flush()
+        elif ln.lstrip().startswith("|"):  # a table row: each cell is its own inline block
+            flush()
+            cells = re.finditer(r"(?:\\.|[^|\\])+", ln)
+            for c in cells:
+                spans.extend(_inline_math_spans(c.group(0), starts[i] + c.start()))
+        elif ln.lstrip().startswith("#"):
+            flush()
+            spans.extend(_inline_math_spans(ln, starts[i]))
+        else:
+            if _LIST_MARKER_RE.match(ln):
+                flush()
+            block.append(i)
+        i += 1
+    flush()
+    return spans
+
+
+def _blank(s: str) -> str:
+    """``s`` with every character but newlines replaced by a space."""
+    return re.sub(r"[^\n]", " ", s)
+
+
+def mask_markup(raw: str) -> str:
+    """``raw`` with everything that is not prose blanked out (same length, same lines).
+
+    Masked: fenced code and code spans, link targets, HTML comments, URLs, Markdown indented
+    code blocks (:func:`_indented_code_lines`) and math as myst's dollarmath parses it
+    (``$$ ... $$`` blocks, ``$...$`` inline; :func:`_inline_math_spans`). A formula is not a
+    result: its numbers are constants of the formula, so they are not looked for.
+    """
+    text = _MASK_RE.sub(lambda m: _blank(m.group(0)), raw)
+    lines = text.split("\n")
+    # the block structure from the text with only fences and comments blanked (a code span at
+    # the start of a line does not indent it)
+    blocks = _BLOCKS_RE.sub(lambda m: _blank(m.group(0)), raw).split("\n")
+    for i in _indented_code_lines(blocks):
+        lines[i] = _blank(lines[i])
+    starts = [0]
+    for ln in lines:
+        starts.append(starts[-1] + len(ln) + 1)
+    text = "\n".join(lines)
+    for a, b in sorted(_math_spans(lines, starts), reverse=True):
+        text = text[:a] + _blank(text[a:b]) + text[b:]
+    return text
 #: numbers that are not results, by the text just before them (references to the seed and to
 #: the code's own names, ranges of them: "Figs. 3.8–3.9", "(4.13)-(4.15)", "issue 24")
 _REF_BEFORE = re.compile(
@@ -1545,7 +1735,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         if q.file == file:
             rx, _ = q.regex()
             covered += [(m.start(i), m.end(i)) for m in rx.finditer(raw) for i in range(1, rx.groups + 1)]
-    text = _MASK_RE.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), raw)
+    text = mask_markup(raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
     refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
     lines = text.split("\n")
@@ -1639,7 +1829,13 @@ PENDING_WHY = (
 
 def load_pending(path: Path = PENDING) -> dict[str, dict[str, int]]:
     """The pending list: file -> printed number -> allowed count."""
-    return json.loads(path.read_text(encoding="utf-8"))["pending"] if path.exists() else {}
+    raw = json.loads(path.read_text(encoding="utf-8"))["pending"] if path.exists() else {}
+    out: dict[str, dict[str, int]] = {}
+    for f, counts in raw.items():
+        for text, n in counts.items():  # lists written before a trailing comma was punctuation
+            key = text.rstrip(",")
+            out.setdefault(f, {})[key] = out.get(f, {}).get(key, 0) + n
+    return out
 
 
 def write_pending(counts: dict[str, dict[str, int]], path: Path = PENDING) -> None:
@@ -1683,13 +1879,14 @@ def check_quote(q: Quote, values: dict[str, float], root: Path = ROOT) -> list[s
     if len(hits) != 1:
         return [f"{q.file}: template found {len(hits)} times (expected once): {q.template[:70]!r}..."]
     problems = []
-    for key, printed in zip(keys, hits[0].groups(), strict=True):
+    for (key, scale), printed in zip(q.placeholders(), hits[0].groups(), strict=True):
         if key not in values:
             problems.append(f"{q.file}: {key} is not in the data file")
             continue
-        v = values[key]
+        v = values[key] * scale
         got, half = parse(printed)
-        tol = half * (1 + 1e-9) + NUMBERS[key].rtol * abs(v)
+        rtol = NUMBERS[key].rtol if key in NUMBERS else 0.0
+        tol = half * (1 + 1e-9) + rtol * abs(v)
         if not (math.isfinite(v) and abs(got - v) <= tol):
             problems.append(f"{q.file}: {key} printed {printed}, computed {v:.6g} (tolerance {tol:.2g})")
     return problems
@@ -1748,7 +1945,7 @@ def write_data(values: dict[str, float]) -> None:
                 "computed_by": g.how,
                 "cost": "slow" if g.slow else "cheap",
                 "rtol": n.rtol,
-                "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+                "quoted_in": sorted({q.file for q in QUOTES if key in q.regex()[1]}),
             }
         data = {
             "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
