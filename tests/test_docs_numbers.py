@@ -303,3 +303,56 @@ def test_the_params_catalogue_holds_every_number_of_the_shipped_preset_files():
     assert VALUES[f"{p90}_actuator_a"] == pytest.approx(-1.1372e5, rel=1e-4)
     # defaults the TOML leaves out are what the model uses (GridParams' renormalize = False)
     assert VALUES["p_pzt_180deg_smith2005_n_coercive"] == 80.0
+
+
+_RULES = """# Sources and set-ups
+
+E_A = 67 GPa (Brinson 1993, J. Intell. Mater. Syst. Struct. 4:229); Liu et al. 1998: 100–170 MPa.
+From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190–210 GPa).
+L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
+The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
+It converged in 7 steps; 499 steps were saturated, 7 evaluations per step.
+
+## Speed
+
+Machine: 2-core Xeon, `benchmarks/bench_x.py`: the band step ran at 0.59× the dense step, 2.1× faster;
+its error is 4× smaller.
+"""
+
+
+def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(tmp_path):
+    """The rules requested on the board (nsma, nctl, nperf), each with a result that must stay."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "r.md").write_text(_RULES, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/r.md", tmp_path, quotes=[])]
+    assert got == [
+        ("67", ""),  # the value the citation supports is the document's own input/result
+        ("1993", "reference"),
+        ("4", "reference"),  # volume:page after a cited year
+        ("229", "reference"),
+        ("1998", "reference"),
+        ("100", "literature"),  # "Author YEAR: value", a range
+        ("170", "literature"),
+        ("2000", ""),  # not a year: a word follows
+        ("31", ""),
+        ("3", ""),  # a ratio, not volume:page
+        ("1", ""),
+        ("120", ""),
+        ("190", "literature"),
+        ("210", "literature"),
+        ("15.9", ""),
+        ("15", "literature"),
+        ("25", "literature"),
+        ("17", ""),  # "measured here" is not another source
+        ("16", "input"),
+        ("4", "input"),
+        ("10", "input"),
+        ("5000", "input"),
+        ("7", ""),  # a result, though a count of steps
+        ("499", ""),
+        ("7", ""),
+        ("2", ""),
+        ("0.59", "timing"),  # a time ratio where timings are allowed
+        ("2.1", "timing"),
+        ("4", ""),  # a ratio of errors in the same section is a result
+    ]

@@ -43,10 +43,14 @@ Preset parameters (inputs) are quoted from ``tools/numbers_params.py`` (keys
 
 Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md outside code
 and math (fenced and indented code blocks, code spans, ``$...$`` and ``$$...$$`` as myst's
-dollarmath parses them, link targets, HTML comments; :func:`mask_markup`) and sorts it: *quoted* (a template above covers it), *reference* (equation, figure, section,
-chapter, issue numbers, versions, the 180°/90° model names), *input* (grid sizes such as
-``80 x 80``, dates, clock times), *seed* (a value the dissertation prints, cited right after
-"seed"), *heading*, *list* (item numbers) and *timing* (below); the
+dollarmath parses them, link targets, HTML comments; :func:`mask_markup`) and sorts it:
+*quoted* (a template above covers it), *reference* (equation, figure, section,
+chapter, issue numbers, versions, the 180°/90° model names, citations "Brinson 1993" and their
+volume:page), *input* (grid sizes such as ``80 x 80``, a run's discretisation counts stated as
+its set-up, "(16 elements, 4 modes)", dates, clock times), *seed* (a value the dissertation
+prints, cited right after "seed"), *literature* (a value another source prints, cited right
+after "Author YEAR:", "handbook", "data sheet", "measured for X:"), *heading*, *list* (item
+numbers) and *timing* (below, including same-run time ratios "0.59× the dense step"); the
 rest are results that no group computes yet. Those are counted per document and number in
 ``docs/_numbers_pending.json``, and the test fails when a document prints a number more often
 than listed there: a new result needs a quote (or, if it is not a result, ``--uncovered
@@ -1511,7 +1515,9 @@ def documents(root: Path = ROOT) -> list[str]:
 
 
 #: a number as the coverage check finds it: not part of a word or name (ch4, E-smc-8, L2, x86)
-#: (a comma after it is punctuation: "4, 5" prints 4 and 5, "1,840" one number)
+#: (a comma after it is punctuation: "4, 5" prints 4 and 5, "1,840" one number). A ratio is
+#: written with the multiplication sign, "0.45×" (a letter x after digits makes a name: "0.45x"
+#: is read as 0, "2x" not at all; changing that would re-key the pending list)
 TOKEN_RE = re.compile(
     r"(?<![\w.\-/#\u2212])[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])"
 )
@@ -1694,6 +1700,37 @@ _EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[
 _NAME_RE = re.compile(r"\b(?:180|90)°")
 #: a value the seed prints, cited for comparison: "(seed 1.5e-5)", "the seed's e_max 0.56184"
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
+#: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
+#: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
+#: after it on the same line ("JMPS 43:1243", "Acta Mater. 46:4325"). It identifies a source,
+#: like a figure number, so it is a *reference*. Not a year: "From 2000 samples" (a word follows).
+_CITE_YEAR_RE = re.compile(r"\b[A-Z][\w'’\-]+(?: et al\.)? ((?:19|20)\d\d)(?=[):;,]| \(|$)", re.M)
+_CITE_PAGES_RE = re.compile(r"(?<=[A-Za-z.] )(\d{1,3}):(\d{3,5})\b")
+#: a value another source prints, cited for comparison (kind *literature*, as *seed* for the
+#: dissertation): right after "Author YEAR:", or after "handbook", "data sheet", "literature",
+#: "DSC values" or "measured for <material>:" (within a few words, no punctuation between);
+#: the second number of a range ("15–25") goes with the first
+_CITED_BEFORE = re.compile(
+    r"(?:\b(?:19|20)\d\d:\s*|\b(?:handbook|data ?sheet|literature|DSC values?)\b[^.,;:()\d|]{0,24}"
+    r"|\bmeasured for [\w\- ]{1,20}:\s*)$"
+)
+_RANGE_BETWEEN = re.compile(r"^\s*(?:\([A-Za-z]{1,3}\)\s*)?(?:[–\-]|to)\s*$")
+#: a discretisation count of a run (an input, like "80 x 80"): a count of elements, modes,
+#: nodes, pieces, points, steps or samples stated as the run's set-up -- inside parentheses or
+#: after "every", "of", "on", "with", "into", "over" ("(16 elements, 4 modes)", "every 10
+#: steps", "a run of 5000 steps"). Results stay results: "converged in 7 steps", "; 499 steps
+#: were saturated", "7 evaluations per step".
+_COUNT_AFTER = re.compile(
+    r"^\s+(?:(?:coercive|interaction|Gauss|Monte Carlo|finite|time|quadrature|sample)\s+)?"
+    r"(?:elements|modes|nodes|pieces|points|steps|samples)\b"
+)
+_COUNT_BEFORE = re.compile(r"(?:\(|\b(?:every|of|on|with|into|over))\s*$")
+#: a same-run time ratio in prose ("0.59× the dense step", "2.1× faster"): a number followed by
+#: × on a line about time; a timing where timings are allowed. Not: "its error is 2–6× smaller".
+_RATIO_AFTER = re.compile(r"^×")
+_TIME_WORDS_RE = re.compile(
+    r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
+)
 #: grid sizes, node counts given as inputs ("80 x 80", "16×16"), dates, clock times
 _INPUT_RE = re.compile(
     r"\d+\s*[x×]\s*\d+(?:\s*[x×]\s*\d+)?|\b20\d\d-\d\d-\d\d\b|\b\d\d?:\d\d\b(?:\s*UTC)?"
@@ -1713,7 +1750,7 @@ class Found:
     file: str
     line: int
     text: str
-    kind: str  # quoted | reference | input | seed | heading | list | timing | (empty: uncovered)
+    kind: str  # quoted | reference | input | seed | literature | heading | list | timing | (empty: uncovered)
     context: str
 
 
@@ -1738,6 +1775,11 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
     text = mask_markup(raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
     refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
+    years = [m.span(1) for m in _CITE_YEAR_RE.finditer(text)]
+    refs += years
+    for m in _CITE_PAGES_RE.finditer(text):  # volume:page after a cited year on its line
+        if any(a < m.start() and "\n" not in text[a : m.start()] for a, _ in years):
+            refs += [m.span(1), m.span(2)]
     lines = text.split("\n")
     starts = [0]
     for ln in lines:
@@ -1758,6 +1800,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         return "benchmarks/" in both and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
     header_of_table: dict[int, str] = {}
     out = []
+    prev_end, prev_kind = -1, ""
     for m in TOKEN_RE.finditer(text):
         pos = m.start()
         i = bisect.bisect_right(starts, pos) - 1
@@ -1781,6 +1824,14 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
             kind = "input"
         elif _SEED_BEFORE.search(before):
             kind = "seed"
+        elif _CITED_BEFORE.search(text[max(0, pos - 60) : pos].replace("\n", " ")) or (
+            prev_kind == "literature" and _RANGE_BETWEEN.match(text[prev_end:pos])
+        ):
+            kind = "literature"
+        elif _COUNT_AFTER.match(after) and (
+            _COUNT_BEFORE.search(before) or before.count("(") > before.count(")")
+        ):
+            kind = "input"
         else:
             kind = ""
             if line.lstrip().startswith("|"):
@@ -1796,9 +1847,12 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
                 del cells
             else:
-                timed = bool(_TIME_UNIT_RE.match(after))
+                timed = bool(_TIME_UNIT_RE.match(after)) or bool(
+                    _RATIO_AFTER.match(after) and _TIME_WORDS_RE.search(line)
+                )
             if timed and timed_ok_section(section[i]):
                 kind = "timing"
+        prev_end, prev_kind = m.end(), kind
         out.append(Found(file, i + 1, m.group(0), kind, raw.split("\n")[i].strip()[:160]))
     return out
 
