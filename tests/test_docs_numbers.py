@@ -162,7 +162,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("2", ""),
         ("1", "list"),
         ("0.7", ""),
-        ("2", ""),  # "2-vCPU": the machine, not a time (so it needs the pending list)
+        ("2", "timing"),  # "2-vCPU": the machine the timings were measured on
         ("275", "timing"),  # in a section naming the machine and a benchmark script
         ("40", "input"),
         ("40", "input"),
@@ -179,7 +179,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    counts = {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    counts = {"1": 1, "8.5": 1, "2": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
     pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
@@ -351,8 +351,43 @@ def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(
         ("7", ""),  # a result, though a count of steps
         ("499", ""),
         ("7", ""),
-        ("2", ""),
+        ("2", "timing"),  # the machine
         ("0.59", "timing"),  # a time ratio where timings are allowed
         ("2.1", "timing"),
         ("4", ""),  # a ratio of errors in the same section is a result
+    ]
+
+
+_TIMED = """## Cost
+
+Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 shared cores
+(load ~3–6 before): the run takes 0.04-0.05 s after compilation (1.3 s under that load),
+0.06–0.21 s on a larger grid. A period T = 5 s, h = 0.2 s, a 5 s run; the error is 0.5 %.
+
+## Elsewhere
+
+On 2 cores it takes 0.3 s after compilation (no script named).
+"""
+
+
+def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_allowed(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "t.md").write_text(_TIMED, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/t.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),  # the machine
+        ("9", "timing"),
+        ("2", "timing"),
+        ("3", "timing"),
+        ("6", "timing"),  # the range's second number goes with the first
+        ("0.04", "timing"),  # "0.04-0.05 s": the range's unit (0.05 is not a token after '-')
+        ("1.3", "timing"),
+        ("0.06", "timing"),
+        ("0.21", "timing"),
+        ("5", ""),  # stated durations are set-up or results, not timings
+        ("0.2", ""),
+        ("5", ""),
+        ("0.5", ""),
+        ("2", ""),  # outside a section naming the machine and a benchmarks/ script
+        ("0.3", ""),
     ]

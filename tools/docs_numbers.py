@@ -1728,6 +1728,22 @@ _COUNT_BEFORE = re.compile(r"(?:\(|\b(?:every|of|on|with|into|over))\s*$")
 #: a same-run time ratio in prose ("0.59× the dense step", "2.1× faster"): a number followed by
 #: × on a line about time; a timing where timings are allowed. Not: "its error is 2–6× smaller".
 _RATIO_AFTER = re.compile(r"^×")
+#: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
+_RANGE_TAIL = re.compile(r"^\s*(?:[-–]|to)\s*\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?")
+#: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
+#: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
+_MACHINE_AFTER = re.compile(
+    r"^(?:-|\s+)(?:shared\s+|physical\s+|logical\s+)?(?:cores?|vCPUs?|CPUs?|threads?)\b"
+)
+#: seconds measured ("takes 0.04-0.05 s after compilation", "(1.3 s under that load)") -- in a
+#: section where timings are allowed, and not a stated duration ("T = 5 s", "a 5 s run", "h = 0.2 s")
+_SECONDS_AFTER = re.compile(
+    r"^\s+s(?:\s+(?:after|against|under|on|with|for|in|per|each|total)\b|\s*[),;]|\.\s|$)"
+)
+_DURATION_BEFORE = re.compile(
+    r"(?:[=≈<>≤≥]|\b(?:a|an|of|every|period|horizon|over|for|to|until|first|last|T|h|dt))\s*$"
+)
+_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$")
 _TIME_WORDS_RE = re.compile(
     r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
 )
@@ -1850,6 +1866,13 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 timed = bool(_TIME_UNIT_RE.match(after)) or bool(
                     _RATIO_AFTER.match(after) and _TIME_WORDS_RE.search(line)
                 )
+            tail = _RANGE_TAIL.match(after)
+            unit_after = after[tail.end() :] if tail else after
+            timed = timed or bool(tail and _TIME_UNIT_RE.match(unit_after))
+            timed = timed or bool(_SECONDS_AFTER.match(unit_after) and not _DURATION_BEFORE.search(before))
+            timed = timed or bool(_MACHINE_AFTER.match(after) or _MACHINE_BEFORE.search(before))
+            if not timed and prev_kind == "timing" and _RANGE_BETWEEN.match(text[prev_end:pos]):
+                timed = True  # the second number of a timed range ("load ~3–6")
             if timed and timed_ok_section(section[i]):
                 kind = "timing"
         prev_end, prev_kind = m.end(), kind
