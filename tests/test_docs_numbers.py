@@ -6,6 +6,7 @@ groups; the slow tests recompute the full-resolution groups.
 """
 
 import importlib.util
+import json
 import math
 import sys
 from pathlib import Path
@@ -391,3 +392,52 @@ def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_
         ("2", ""),  # outside a section naming the machine and a benchmarks/ script
         ("0.3", ""),
     ]
+
+
+def test_generated_blocks_of_the_documents_equal_their_generators_output():
+    assert dn.check_generated() == []
+    blocks = [b for f in dn.documents() for b in dn.generated_blocks(f)]
+    assert {b[2] for b in blocks} >= {"mutants"}
+
+
+def test_a_generated_block_is_regenerated_from_its_artifact_and_its_numbers_are_quoted(tmp_path):
+    (tmp_path / "docs").mkdir()
+    art = tmp_path / "docs" / "run.json"
+    rows = [
+        {"mutant": "a.x", "file": "f.py", "status": "killed", "seconds": 27, "note": "t.py::t[0.5]"},
+        {"mutant": "b.y", "file": "g.py", "status": "equivalent", "seconds": 3, "note": "same numbers"},
+    ]
+    art.write_text(json.dumps({"rows": rows}), encoding="utf-8")
+    table = (  # what tools/mutate.py --markdown prints, written out by hand
+        "| mutant | file | status | s | killed by / note |\n|---|---|---|---|---|\n"
+        "| `a.x` | `f.py` | killed | 27 | t.py::t[0.5] |\n"
+        "| `b.y` | `g.py` | equivalent | 3 | same numbers |\n"
+        "\n2 mutants: 1 equivalent, 1 killed\n"
+    )
+    doc = tmp_path / "docs" / "g.md"
+    block = f"<!-- generated: mutants docs/run.json -->\n{table}<!-- end generated -->"
+    doc.write_text(f"Run of 12 mutants.\n\n{block}")
+    assert dn.check_generated(tmp_path) == []
+    kinds = [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    assert kinds == [("12", ""), ("27", "quoted"), ("0.5", "quoted"), ("3", "quoted"), ("2", "quoted"),
+                     ("1", "quoted"), ("1", "quoted")]  # fmt: skip
+    # a changed cell no longer matches: reported, and its numbers are unchecked results again
+    doc.write_text(doc.read_text().replace("| 27 |", "| 28 |"))
+    problems = dn.check_generated(tmp_path)
+    assert len(problems) == 1 and "docs/g.md:6: generated block mutants docs/run.json differs" in problems[0]
+    assert "'| `a.x` | `f.py` | killed | 28 |" in problems[0] and "killed | 27 |" in problems[0]
+    assert ("28", "") in [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    doc.write_text("<!-- generated: nosuch docs/run.json -->\nx\n<!-- end generated -->\n")
+    assert "no generator 'nosuch'" in dn.check_generated(tmp_path)[0]
+
+
+def test_mutate_prints_the_same_markdown_live_and_from_its_json_record():
+    mut = dn._tool("mutate")
+    m = mut.MUTANTS[0]
+    outs = [mut.Outcome(m, "killed", 26.6, "t.py::t"), mut.Outcome(m, "survived", 3.4)]
+    live = mut.table(outs, markdown=True)
+    rec = mut.record(outs, argv=["--named-only"], started="s", ended="e", baseline_line="b")
+    assert mut.markdown_of_record(rec) == live
+    assert live.split("\n")[2] == f"| `{m.name}` | `{mut._file(m)}` | killed | 27 | t.py::t |"
+    assert live.split("\n")[-1] == "2 mutants: 1 killed, 1 survived"
+    assert rec["run"] == {"argv": ["--named-only"], "started_utc": "s", "ended_utc": "e", "baseline": "b"}

@@ -1460,6 +1460,115 @@ def quote(file: str, template: str) -> Quote:
     return q
 
 
+# ---------------------------------------------------------------------------- generated blocks
+#: generators of Markdown blocks: name -> ``func(root, *args) -> str``. A document marks a block
+#: a script's recorded output printed::
+#:
+#:     <!-- generated: NAME ARG ... -->
+#:     (the Markdown, exactly as ``func(root, *ARGS)`` returns it)
+#:     <!-- end generated -->
+#:
+#: ARGs are usually the repository path of a recorded artifact (a JSON file the measuring
+#: script wrote, kept in the repository). The check regenerates each block and compares it
+#: exactly (trailing whitespace of lines aside); the numbers inside a matching block are
+#: *quoted*. A plug-in registers its own generators with ``@generator("name")``.
+GENERATORS: dict[str, Callable[..., str]] = {}
+GENERATED_RE = re.compile(r"<!-- generated: (\S+)((?: [^\s>]+)*) -->\n(.*?)<!-- end generated -->", re.S)
+
+
+def generator(name: str):
+    """Register a block generator ``func(root: Path, *args) -> str`` under ``name``."""
+
+    def deco(func):
+        """Register ``func``."""
+        if name in GENERATORS:
+            raise RuntimeError(f"generator {name!r} is declared twice")
+        GENERATORS[name] = func
+        return func
+
+    return deco
+
+
+def _norm_block(text: str) -> str:
+    return "\n".join(ln.rstrip() for ln in text.strip("\n").split("\n"))
+
+
+def generated_blocks(file: str, root: Path = ROOT) -> list[tuple[int, int, str, list[str], bool, str]]:
+    """The generated blocks of ``file``: ``(start, end, name, args, matches, problem)``.
+
+    ``start``/``end`` delimit the block's body in the raw text; ``matches`` says whether it
+    equals its generator's output; ``problem`` says why not (the first differing line).
+    """
+    raw = (root / file).read_text(encoding="utf-8")
+    out = []
+    for m in GENERATED_RE.finditer(raw):
+        name, args, body = m.group(1), m.group(2).split(), m.group(3)
+        where = f"{file}:{raw.count(chr(10), 0, m.start()) + 1}"
+        if name not in GENERATORS:
+            out.append((m.start(3), m.end(3), name, args, False, f"{where}: no generator {name!r}"))
+            continue
+        try:
+            want = _norm_block(GENERATORS[name](root, *args))
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            out.append((m.start(3), m.end(3), name, args, False, f"{where}: {name} {args}: {exc!r}"))
+            continue
+        got = _norm_block(body)
+        problem = ""
+        if got != want:
+            a, b = got.split("\n"), want.split("\n")
+            i = next((k for k, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), min(len(a), len(b)))
+            line = raw.count("\n", 0, m.start(3)) + 1 + i
+            printed, wanted = (x[i] if i < len(x) else "<end>" for x in (a, b))
+            problem = (f"{file}:{line}: generated block {name} {' '.join(args)} differs: printed "
+                       f"{printed[:90]!r}, generated {wanted[:90]!r}")  # fmt: skip
+        out.append((m.start(3), m.end(3), name, args, not problem, problem))
+    return out
+
+
+def check_generated(root: Path = ROOT) -> list[str]:
+    """Problems with the generated blocks of every document (empty when all match)."""
+    return [b[5] for f in documents(root) for b in generated_blocks(f, root) if not b[4]]
+
+
+def _tool(name: str):
+    """Import ``tools/<name>.py`` (once)."""
+    import importlib.util
+
+    key = f"_docs_numbers_tool_{name}"
+    if key not in sys.modules:
+        spec = importlib.util.spec_from_file_location(key, ROOT / "tools" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[key] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[key]
+
+
+@generator("mutants")
+def _mutants_table(root: Path, path: str) -> str:
+    """The kill table of a recorded ``tools/mutate.py --json`` run (``markdown_of_record``)."""
+    data = json.loads((root / path).read_text(encoding="utf-8"))
+    return _tool("mutate").markdown_of_record(data)
+
+
+@generator("json_table")
+def _json_table(root: Path, path: str, *selector: str) -> str:
+    """A Markdown table from a JSON artifact: ``{"columns": [...], "rows": [[...], ...]}``.
+
+    Cells are printed as stored (a script writes them formatted, as its own table printed
+    them: strings). ``selector`` keys pick a nested object first (``json_table f.json sec1``
+    reads ``data["sec1"]``). Optional ``"align"``: one of ``l``/``r`` per column.
+    """
+    data = json.loads((root / path).read_text(encoding="utf-8"))
+    for key in selector:
+        data = data[key]
+    cols, rows = data["columns"], data["rows"]
+    align = data.get("align", ["l"] * len(cols))
+    rule = "|" + "".join("---:|" if a == "r" else "---|" for a in align)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", rule]
+    lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------------------- plug-ins
 #: plug-in modules: every ``tools/numbers_*.py``, imported in name order. Each declares its own
 #: groups, numbers and quotes with this module's ``group``/``number``/``quote`` (import them with
@@ -1788,6 +1897,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         if q.file == file:
             rx, _ = q.regex()
             covered += [(m.start(i), m.end(i)) for m in rx.finditer(raw) for i in range(1, rx.groups + 1)]
+    covered += [(a, b) for a, b, _, _, ok, _ in generated_blocks(file, root) if ok]
     text = mask_markup(raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
     refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
@@ -2069,7 +2179,7 @@ def main(argv=None) -> int:
             ap.error(f"unknown group(s) {', '.join(unknown)}; valid: {', '.join(GROUPS)}")
         write_data(compute(names))
     values = values_of(load_data())
-    problems = [p for q in QUOTES for p in check_quote(q, values)]
+    problems = [p for q in QUOTES for p in check_quote(q, values)] + check_generated()
     print("\n".join(problems) if problems else f"{len(QUOTES)} quotes match {len(values)} numbers")
     return 1 if problems else 0
 

@@ -25,6 +25,12 @@ Usage (from the repository root; never part of the default test run)::
     python tools/mutate.py --named-only -j 2    # only each mutant's named tests, 2 at a time
     python tools/mutate.py --all-tests          # the full default suite per mutant (slow)
     python tools/mutate.py --markdown           # table as Markdown (docs/testing.md)
+    python tools/mutate.py --named-only --json docs/_mutants/<run>.json   # also record the run
+    python tools/mutate.py --markdown-from docs/_mutants/<run>.json       # its table again
+
+A recorded run (``--json``) is what docs/testing.md's kill tables are generated from: each
+table sits in a ``<!-- generated: mutants docs/_mutants/<run>.json -->`` block that
+``tools/docs_numbers.py`` regenerates with :func:`markdown_of_record` and compares exactly.
 
 A mutant's ``file`` is where its snippet was written; when that code has moved to another
 module (a file split, a new subpackage) the snippet is looked up in every source file and used
@@ -36,7 +42,9 @@ Exit status: 0 when every mutant is killed or documented as equivalent, 1 otherw
 from __future__ import annotations
 
 import argparse
+import datetime
 import importlib.util
+import json
 import os
 import shutil
 import signal
@@ -1388,6 +1396,10 @@ def run_mutant(m: Mutant, mode: str, timeout: float, keep: bool) -> Outcome:
             shutil.rmtree(tree, ignore_errors=True)
 
 
+#: the baseline's printed line of this run (recorded by ``--json``)
+BASELINE: list[str] = []
+
+
 def baseline(mutants, mode: str, timeout: float) -> bool:
     """Run the union of the selected tests on the unmutated copy; they must pass."""
     tests = sorted({t for m in mutants for t in _selection(m, mode)})
@@ -1398,32 +1410,63 @@ def baseline(mutants, mode: str, timeout: float) -> bool:
     finally:
         shutil.rmtree(tree, ignore_errors=True)
     ok = rc == 0
-    print(f"baseline ({len(tests) or 'default suite'} selections, unmutated): "
-          f"{'pass' if ok else 'FAIL'} in {secs:.0f} s", flush=True)  # fmt: skip
+    BASELINE[:] = [f"baseline ({len(tests) or 'default suite'} selections, unmutated): "
+                   f"{'pass' if ok else 'FAIL'} in {secs:.0f} s"]  # fmt: skip
+    print(BASELINE[0], flush=True)
     if not ok:
         print(out[-3000:])
     return ok
 
 
+def _row(o: Outcome) -> dict:
+    """One outcome as the kill table prints it (the JSON record's row)."""
+    return {"mutant": o.mutant.name, "file": _file(o.mutant), "status": o.status,
+            "seconds": round(o.seconds), "note": o.detail or o.mutant.equivalent[:60]}  # fmt: skip
+
+
+def record(outcomes, *, argv: list[str], started: str, ended: str, baseline_line: str = "") -> dict:
+    """A run's results as the JSON ``--json`` writes (and ``markdown_of_record`` reads).
+
+    ``rows``: one per mutant, the kill table's cells (seconds rounded as printed); ``run``: the
+    command line, the UTC start and end, the baseline's printed line.
+    """
+    return {
+        "generated_by": "python tools/mutate.py " + " ".join(argv),
+        "run": {"argv": list(argv), "started_utc": started, "ended_utc": ended, "baseline": baseline_line},
+        "rows": [_row(o) for o in outcomes],
+    }
+
+
+def _summary(statuses: list[str]) -> str:
+    counts: dict[str, int] = {}
+    for st in statuses:
+        counts[st] = counts.get(st, 0) + 1
+    return f"{len(statuses)} mutants: " + ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
+
+
+def markdown_of_record(data: dict) -> str:
+    """The Markdown kill table of a recorded run (exactly what ``--markdown`` printed)."""
+    head = ("mutant", "file", "status", "s", "killed by / note")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in data["rows"]:
+        cells = (f"`{r['mutant']}`", f"`{r['file']}`", r["status"], str(r["seconds"]), r["note"])
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", _summary([r["status"] for r in data["rows"]])]
+    return "\n".join(lines)
+
+
 def table(outcomes, markdown: bool) -> str:
     """The kill table as plain text or Markdown."""
-    rows = [(o.mutant.name, _file(o.mutant), o.status, f"{o.seconds:.0f}",
-             o.detail or o.mutant.equivalent[:60]) for o in outcomes]  # fmt: skip
-    head = ("mutant", "file", "status", "s", "killed by / note")
     if markdown:
-        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        lines += ["| " + " | ".join(f"`{c}`" if i < 2 else c for i, c in enumerate(r)) + " |" for r in rows]
-    else:
-        widths = [max(len(str(r[i])) for r in [head, *rows]) for i in range(len(head))]
-        fmt = "  ".join(f"{{:<{w}}}" for w in widths)
-        lines = [fmt.format(*head), fmt.format(*("-" * w for w in widths))]
-        lines += [fmt.format(*r) for r in rows]
-    counts = {}
-    for o in outcomes:
-        counts[o.status] = counts.get(o.status, 0) + 1
-    summary = ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
-    lines.append("")
-    lines.append(f"{len(outcomes)} mutants: {summary}")
+        return markdown_of_record({"rows": [_row(o) for o in outcomes]})
+    rows = [(r["mutant"], r["file"], r["status"], str(r["seconds"]), r["note"])
+            for r in map(_row, outcomes)]  # fmt: skip
+    head = ("mutant", "file", "status", "s", "killed by / note")
+    widths = [max(len(str(r[i])) for r in [head, *rows]) for i in range(len(head))]
+    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
+    lines = [fmt.format(*head), fmt.format(*("-" * w for w in widths))]
+    lines += [fmt.format(*r) for r in rows]
+    lines += ["", _summary([o.status for o in outcomes])]
     return "\n".join(lines)
 
 
@@ -1457,7 +1500,15 @@ def main(argv=None) -> int:
     ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated baseline run")
     ap.add_argument("--keep", action="store_true", help="keep the temporary trees")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown")
+    ap.add_argument("--json", metavar="PATH", help="also write the run's results as JSON (docs/_mutants/)")
+    ap.add_argument(
+        "--markdown-from", metavar="PATH", help="print the Markdown table of a recorded --json run and exit"
+    )
     args = ap.parse_args(argv)  # fmt: skip
+    if args.markdown_from:
+        print(markdown_of_record(json.loads(Path(args.markdown_from).read_text(encoding="utf-8"))))
+        return 0
+    ARGV[:] = list(sys.argv[1:] if argv is None else argv)
 
     names = [n for item in args.only for n in item.split(",") if n]
     mutants = MUTANTS
@@ -1501,6 +1552,14 @@ def main(argv=None) -> int:
         shutil.rmtree(snapshot, ignore_errors=True)
 
 
+#: this run's command-line arguments (recorded by ``--json``)
+ARGV: list[str] = []
+
+
+def _utc_now() -> str:
+    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+
+
 def _run_all(args, mutants) -> int:
     mode = "all" if args.all_tests else ("named" if args.named_only else "full")
     if not args.no_baseline and not baseline(mutants, mode, args.timeout):
@@ -1512,10 +1571,16 @@ def _run_all(args, mutants) -> int:
         print(f"{o.status:10s} {m.name:34s} {o.seconds:6.0f} s  {o.detail}", flush=True)
         return o
 
+    started = _utc_now()
     with ThreadPoolExecutor(max(1, args.jobs)) as pool:
         outcomes = list(pool.map(one, mutants))
     print()
     print(table(outcomes, args.markdown))
+    if args.json:
+        data = record(outcomes, argv=ARGV, started=started, ended=_utc_now(),
+                      baseline_line=BASELINE[0] if BASELINE else "")  # fmt: skip
+        Path(args.json).write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
     bad = [o for o in outcomes if o.status in ("survived", "stale", "error")]
     return 1 if bad else 0
 
