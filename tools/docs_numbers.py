@@ -1208,12 +1208,11 @@ QUOTES: list[Quote] = [
         "The right sides reproduce: ε_max = {smc7_eps_max} (4.16), and {smc7_rate_rhs} with ∆E_max = "
         "E_max/(10 h) = {smc7_de_max} V/(m s)",
     ),
-    Quote(G, "| 1 s | {bs_ie_0_0} | {bs_ie_0_1} | {bs_ie_0_2} | implicit Euler |"),
-    Quote(G, "| 0.1 s | {bs_ie_1_0} | {bs_ie_1_1} | {bs_ie_1_2} | implicit Euler |"),
-    Quote(G, "| 0.01 s | {bs_ie_2_0} | {bs_ie_2_1} | {bs_ie_2_2} | implicit Euler |"),
-    Quote(G, "| 1 s | {bs_bdf2_0_0} | {bs_bdf2_0_1} | {bs_bdf2_0_2} | BDF2 |"),
-    Quote(G, "| 0.1 s | {bs_bdf2_1_0} | {bs_bdf2_1_1} | {bs_bdf2_1_2} | BDF2 |"),
-    Quote(G, "| 0.01 s | {bs_bdf2_2_0} | {bs_bdf2_2_1} | {bs_bdf2_2_2} | BDF2 |"),
+    # the whole table in one template (its rows repeat the periods, so a row alone is not unique)
+    Quote(G, "\n".join(
+        f"| {{study_period_{i}}} s | {{bs_{k}_{i}_0}} | {{bs_{k}_{i}_1}} | {{bs_{k}_{i}_2}} | {name} |"
+        for k, name in (("ie", "implicit Euler"), ("bdf2", "BDF2")) for i in range(3)
+    )),
     Quote(
         E,
         "Observed mean-error orders (Fig. 2.3 settings): implicit Euler {bs_ie_order_min}–{bs_ie_order_max}; "
@@ -1312,10 +1311,10 @@ QUOTES: list[Quote] = [
     Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
     Quote(
         G,
-        "the 90° preset on its 80-point shifted grid, ±{g90_shifted_span_kv} kV/m, carries "
-        "{g90_shifted_mass})",
+        "the 90° preset on its {p_pzt_90deg_smith2005_n_interaction}-point shifted grid, "
+        "±{g90_shifted_span_kv} kV/m, carries {g90_shifted_mass})",
     ),
-    Quote(G, "the depoled polarization is −P_R(1 − mass) ({p180_depoled_raw} C/m² on the 180° preset grid)"),
+    Quote(G, "the depoled polarization is $-P_R(1 - m)$ ({p180_depoled_raw} C/m² on the 180° preset grid)"),
     Quote(
         DP,
         "| preset rod, M_L = 0 | "
@@ -1624,11 +1623,12 @@ def documents(root: Path = ROOT) -> list[str]:
 
 
 #: a number as the coverage check finds it: not part of a word or name (ch4, E-smc-8, L2, x86)
+#: nor a unit's exponent (C/m^2)
 #: (a comma after it is punctuation: "4, 5" prints 4 and 5, "1,840" one number). A ratio is
 #: written with the multiplication sign, "0.45×" (a letter x after digits makes a name: "0.45x"
 #: is read as 0, "2x" not at all; changing that would re-key the pending list)
 TOKEN_RE = re.compile(
-    r"(?<![\w.\-/#\u2212])[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])"
+    r"(?<![\w.\-/#\u2212^])[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])"
 )
 #: what is masked before numbers are looked for: code (fenced, inline), link targets, comments
 #: (then :func:`mask_markup` masks indented code blocks and math)
@@ -1796,7 +1796,7 @@ def mask_markup(raw: str) -> str:
 #: the code's own names, ranges of them: "Figs. 3.8–3.9", "(4.13)-(4.15)", "issue 24")
 _REF_BEFORE = re.compile(
     r"(?:\b(?:[Ff]igs?|[Ff]igures?|[Tt]ables?|[Ee]qs?|[Ee]quations?|[Ss]ec|[Ss]ections?|[Cc]hapters?|"
-    r"[Cc]h|[Aa]lgorithms?|[Rr]emarks?|[Ll]ines?|[Ii]ssues?|[Ii]tems?|[Pp]p?|[Aa]ppendix|[Rr]ounds?|"
+    r"[Cc]h|[Aa]lgorithms?|[Rr]emarks?|[Ll]ines?|[Rr]ows?|PEPs?|[Ii]ssues?|[Ii]tems?|[Pp]p?|[Aa]ppendix|[Rr]ounds?|"
     r"[Pp]ython|[Nn]um[Pp]y|[Ss]ci[Pp]y|numba|[Ss]phinx|docutils|gcc|clang|[Vv]ersion|pp?\.)\.?\s*|§\s*)"
     r"(?:\(?[\d.]+[a-z]?\)?\s*(?:[–,&\-]|and|to|or)\s*)*\(?$"
 )
@@ -2132,8 +2132,9 @@ def write_data(values: dict[str, float]) -> None:
                 "computed_by": g.how,
                 "cost": "slow" if g.slow else "cheap",
                 "rtol": n.rtol,
-                "quoted_in": sorted({q.file for q in QUOTES if key in q.regex()[1]}),
             }
+            if not g.keep_all:  # a catalogue's file stays the same whoever quotes it (no merge conflicts)
+                numbers[key]["quoted_in"] = sorted({q.file for q in QUOTES if key in q.regex()[1]})
         data = {
             "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
             "check": "tests/test_docs_numbers.py: printed == value to the printed precision (+ rtol)",

@@ -1,0 +1,283 @@
+"""numinfra's groups of tools/docs_numbers.py: numbers quoted in docs/guide.md and docs/testing.md.
+
+Loaded by ``tools/docs_numbers.py`` (its plug-in hook); values in ``docs/_numbers_infra.json``.
+Every value is read from the code the sentence describes (a constant, a default, a class
+attribute, a function's result on the documented arguments) or from a recorded artifact
+(``docs/_mutants/*.json``, written by ``tools/mutate.py --json``):
+
+- ``guide_cli``: the command line's defaults, limits and exit statuses (``hemkit.cli``);
+- ``guide_api``: the model classes' and helpers' constants the guide cites (quadrature rule,
+  tolerances of tests/tolerances.py, the inverse's worst case, the layout check's limits);
+- ``testing_mutants``: counts of ``tools/mutate.py``'s list and of the recorded runs.
+
+    PYTHONPATH=src python tools/docs_numbers.py --groups guide_cli,guide_api,testing_mutants
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib.util
+import inspect
+import re
+import sys
+from pathlib import Path
+
+from docs_numbers import group, number, quote
+
+ROOT = Path(__file__).resolve().parents[1]
+G, T = "docs/guide.md", "docs/testing.md"
+
+
+def _load(path: Path, name: str):
+    """Import a file of the repository as a module (tests/tolerances.py, tools/layout_check.py)."""
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[name]
+
+
+# ----------------------------------------------------------------------------- the command line
+def _exit_status(argv: list[str]) -> int:
+    """The status ``hemkit.cli.main(argv)`` returns (its output discarded)."""
+    import contextlib
+    import io
+
+    from hemkit.cli import main
+
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            return int(main(argv))
+        except SystemExit as exc:  # argparse's own errors
+            return int(exc.code)
+
+
+def _interrupted_status(exc: type[BaseException]) -> int:
+    """The status of a run whose job raises ``exc`` (Ctrl-C, SIGTERM), through ``main``."""
+    from unittest import mock
+
+    import hemkit.cli as cli
+
+    parser = cli.build_parser()
+
+    def job(args):
+        raise exc()
+
+    real = parser.parse_args
+
+    def parse(argv=None):
+        args = real(argv)
+        args.func = job
+        return args
+
+    with mock.patch.object(parser, "parse_args", parse), mock.patch.object(cli, "build_parser", lambda: parser):  # noqa: E501
+        return _exit_status(["presets"])
+
+
+_CLI_HOW = "hemkit.cli: parser defaults, hemkit.cli.prepare's limits, main's exit statuses"
+
+
+@group("guide_cli", slow=False, how=_CLI_HOW)
+def guide_cli() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit import _validate
+    from hemkit.cli import build_parser
+    from hemkit.cli import prepare as prep
+    from hemkit.cli.runtime import Terminated
+    from hemkit.params import load_preset
+
+    args = build_parser().parse_args(["simulate", "pzt_180deg_smith2005"])
+    prep._resolve_signal_options(args)
+    amp, off = prep._signal_defaults(args, load_preset("pzt_180deg_smith2005"), "simulate")
+    inv = build_parser().parse_args(["invert", "pzt_90deg_smith2005"])
+    prep._resolve_signal_options(inv)
+    amp90, off90 = prep._signal_defaults(inv, load_preset("pzt_90deg_smith2005"), "invert")
+    return {
+        "cli_sine_amplitude_mv": amp / 1e6,
+        "cli_sine_offset": off,
+        "cli_sine_frequency": args.frequency_value,
+        "cli_sine_duration": args.duration_value,
+        "cli_dt": args.dt_value,
+        "cli_invert90_low_mv": (off90 - amp90) / 1e6,
+        "cli_invert90_high_mv": (off90 + amp90) / 1e6,
+        "cli_unit_slip": prep.UNIT_SLIP,
+        "cli_min_samples_per_period": prep.MIN_SAMPLES_PER_PERIOD,
+        "cli_absurd_polarization": prep.ABSURD["polarization"],
+        "cli_absurd_strain": prep.ABSURD["strain"],
+        "min_magnitude": _validate.MIN_MAGNITUDE,
+        "max_magnitude": _validate.MAX_MAGNITUDE,
+        "exit_ok": _exit_status(["presets"]),
+        "exit_user_error": _exit_status(["simulate", "pzt_180deg_smith2005", "--grid", "0"]),
+        "exit_ctrl_c": _interrupted_status(KeyboardInterrupt),
+        "exit_sigterm": _interrupted_status(Terminated),
+        "float_digits_min": sys.float_info.dig,  # every 15-digit decimal survives a round trip
+        "float_digits_max": len(repr(0.1 + 0.2).split(".")[1]),  # 0.30000000000000004: 17 digits
+    }
+
+
+for _k, _h in [
+    ("cli_sine_amplitude_mv", "built-in sine amplitude, ferroelectric simulate [MV/m]"),
+    ("cli_sine_offset", "its offset [V/m]"),
+    ("cli_sine_frequency", "its frequency [Hz]"),
+    ("cli_sine_duration", "its duration [s]"),
+    ("cli_dt", "default --dt [s]"),
+    ("cli_invert90_low_mv", "the 90-degree strain invert's sine: lowest field [MV/m]"),
+    ("cli_invert90_high_mv", "its highest field [MV/m]"),
+    ("cli_unit_slip", "unit-slip warning below this fraction of the model's scale [-]"),
+    ("cli_min_samples_per_period", "fewer samples per period than this draw a warning"),
+    ("cli_absurd_polarization", "|P| refused above [C/m^2]"),
+    ("cli_absurd_strain", "|strain| refused above [-]"),
+    ("min_magnitude", "nonzero parameters refused below this magnitude"),
+    ("max_magnitude", "parameters refused beyond this magnitude"),
+    ("exit_ok", "exit status of a successful run (hemkit presets)"),
+    ("exit_user_error", "exit status of a user error (--grid 0)"),
+    ("exit_ctrl_c", "exit status after KeyboardInterrupt (Ctrl-C)"),
+    ("exit_sigterm", "exit status after SIGTERM"),
+    ("float_digits_min", "decimal digits a double always keeps (sys.float_info.dig)"),
+    ("float_digits_max", "most significant digits of a shortest round-trip repr (0.1 + 0.2)"),
+]:
+    number(_k, "guide_cli", _h)
+
+QUOTES = [
+    quote(G, "The built-in sine is\n±{cli_sine_amplitude_mv} MV/m at {cli_sine_frequency} Hz for "
+             "{cli_sine_duration} s with `--dt 1e-3`; for `invert` of the 90° strain it is a sine on\n"
+             "[{cli_invert90_low_mv}, {cli_invert90_high_mv}] MV/m"),
+    quote(G, "the shortest of {float_digits_min}–{float_digits_max} significant digits"),
+    quote(G, "**Exit status.** {exit_ok} on success; {exit_user_error} with one line"),
+    quote(G, "job\nthat would not fit in memory or on disk); {exit_ctrl_c} with one line after Ctrl-C and "
+             "{exit_sigterm} after\nSIGTERM"),
+    quote(G, "An input whose largest magnitude is below {cli_unit_slip} of the model's own"),
+    quote(G, "one with fewer than {cli_min_samples_per_period} samples per period draws a warning. Nonzero\n"
+             "parameters below {min_magnitude} in magnitude are refused like those beyond {max_magnitude}, "
+             "and a run whose\npolarization exceeds {cli_absurd_polarization} C/m^2 or whose strain exceeds "
+             "{cli_absurd_strain} is refused"),
+    quote(G, "The CLI prints one line and exits with status {exit_user_error}."),
+]
+
+
+# ----------------------------------------------------------------------------- the API
+def _points_per_panel() -> int:
+    """The smallest point count rule 'gauss4' accepts (its points per panel)."""
+    from hemkit.exceptions import ParameterError
+    from hemkit.grid import quadrature
+
+    for n in range(1, 9):
+        try:
+            quadrature("gauss4", n, 0.0, 1.0)
+            return n
+        except ParameterError:
+            continue
+    raise RuntimeError("gauss4 accepts no point count up to 8")
+
+
+def _density_warning_level() -> float:
+    """The density mass below which a shifted-grid model warns (models/base.py's test)."""
+    src = (ROOT / "src" / "hemkit" / "models" / "base.py").read_text(encoding="utf-8")
+    (level,) = re.findall(r"self\.grid\.density_integral < ([0-9.]+)", src)
+    return float(level)
+
+
+_API_HOW = "hemkit's classes, tests/tolerances.py, tools/layout_check.py, the inverse"
+
+
+@group("guide_api", slow=False, how=_API_HOW)
+def guide_api() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import hemkit as hk
+    from hemkit.exact import run_benchmark_study
+    from hemkit.inverse import worst_case_forward_calls
+    from hemkit.params import load_preset
+
+    tol = _load(ROOT / "tests" / "tolerances.py", "_numbers_infra_tolerances")
+    layout = _load(ROOT / "tools" / "layout_check.py", "_numbers_infra_layout_check")
+    study = inspect.signature(run_benchmark_study).parameters
+    tree = ast.parse((ROOT / "tests" / "test_testing.py").read_text(encoding="utf-8"))
+    (play,) = [c for c in tree.body if isinstance(c, ast.ClassDef) and c.name == "PlayModel"]
+    n_levels = load_preset("pzt_180deg_smith2005").input.n_levels
+    return {
+        "gauss4_points": _points_per_panel(),
+        "step_vs_simulate_atol": tol.STEP_VS_SIMULATE["atol"],
+        "study_cycles": study["n_cycles"].default,
+        "study_coercive": study["coercive_field"].default,
+        "study_tau": study["relaxation_time"].default,
+        "study_amplitude": study["amplitude"].default,
+        "study_period_0": study["periods"].default[0],
+        "study_period_1": study["periods"].default[1],
+        "study_period_2": study["periods"].default[2],
+        "worst_calls_257": worst_case_forward_calls(n_levels),
+        "n_levels_180": n_levels,
+        "n_components_180": hk.Ferroelectric180.n_components,
+        "n_components_90": hk.Ferroelectric90.n_components,
+        "n_components_sma": hk.ShapeMemoryAlloy.n_components,
+        "layout_max_module": layout.MAX_MODULE_LINES,
+        "layout_max_function": layout.MAX_FUNCTION_LINES,
+        "play_class_lines": play.end_lineno - play.lineno + 1,
+        "density_warning_level": _density_warning_level(),
+    }
+
+
+for _k, _h in [
+    ("gauss4_points", "points per panel of rule gauss4"),
+    ("step_vs_simulate_atol", "tests/tolerances.py STEP_VS_SIMULATE atol"),
+    ("study_cycles", "run_benchmark_study default n_cycles"),
+    ("study_coercive", "its coercive_field"),
+    ("study_tau", "its relaxation_time [s]"),
+    ("study_amplitude", "its amplitude"),
+    ("study_period_0", "its first period 2T [s]"),
+    ("study_period_1", "its second period [s]"),
+    ("study_period_2", "its third period [s]"),
+    ("worst_calls_257", "worst_case_forward_calls(M) for the 180-degree preset's M"),
+    ("n_levels_180", "the 180-degree preset's M (input n_levels)"),
+    ("n_components_180", "Ferroelectric180.n_components"),
+    ("n_components_90", "Ferroelectric90.n_components"),
+    ("n_components_sma", "ShapeMemoryAlloy.n_components"),
+    ("layout_max_module", "tools/layout_check.py MAX_MODULE_LINES"),
+    ("layout_max_function", "tools/layout_check.py MAX_FUNCTION_LINES"),
+    ("play_class_lines", "lines of tests/test_testing.py's play-operator model class"),
+    ("density_warning_level", "shifted-grid density mass below which a model warns"),
+]:
+    number(_k, "guide_api", _h)
+
+QUOTES += [
+    quote(G, "`gauss4` (composite Gauss–Legendre, {gauss4_points} points on each of\n"
+             "$N/{gauss4_points}$ panels"),
+    quote(G, "(tests assert agreement to {step_vs_simulate_atol});"),
+    quote(G, "over {study_cycles} periods, F_c = {study_coercive}, τ = {study_tau}, a = {study_amplitude}):"),
+    quote(G, "(At 2T = {study_period_0} s the solution decays nearly to zero"),
+    quote(G, "forward evaluations per step ({worst_calls_257} for M = {n_levels_180})"),
+    quote(G, "({n_components_180} for 180°, {n_components_90} for 90°, {n_components_sma} for the SMA)"),
+    quote(G, "a {play_class_lines}-line class plus its three parameter dataclasses"),
+    quote(G, "no module over {layout_max_module} lines and no\nfunction over {layout_max_function} lines"),
+    quote(G, "a `HemkitWarning` is issued below\n{density_warning_level} —"),
+]
+
+
+_MESO_HOW = "tests/test_compat.py's set-up on the preset grid: 90-degree, depoled"
+
+
+@group("guide_mesoscopic", slow=True, how=_MESO_HOW)
+def guide_mesoscopic() -> dict[str, float]:
+    """The mesoscopic strain's E_I term relative to the strain (docs/guide.md, strain variants)."""
+    import warnings
+
+    import numpy as np
+
+    import hemkit as hk
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = hk.Ferroelectric90.from_preset(dt=1e-3, strain="mesoscopic")
+    t, e_max, f = 1e-3 * np.arange(121), 2e6, 5.0
+    r = m.simulate(t, 0.5 * e_max * (1.0 - np.cos(2 * np.pi * f * t)), "depoled")  # 0 .. e_max
+    term = np.abs(m.material.piezoelectric_constant * r.integrals[2]).max()
+    return {"meso_term_pct": 100 * term / np.abs(r.strain).max(), "meso_e_min": 0.0,
+            "meso_e_max_mv": e_max / 1e6, "meso_freq": f}  # fmt: skip
+
+
+number("meso_term_pct", "guide_mesoscopic", "max |d int E_I (x+ - x-) nu| / max |strain| [%]")
+number("meso_e_min", "guide_mesoscopic", "its input's lowest field [V/m]")
+number("meso_e_max_mv", "guide_mesoscopic", "its input's highest field [MV/m]")
+number("meso_freq", "guide_mesoscopic", "its input's frequency [Hz]")
+QUOTES.append(quote(G, "after a depoled start ({meso_e_min} to {meso_e_max_mv} MV/m at {meso_freq} Hz, the\n"
+                       "  preset's grid) the extra term reaches {meso_term_pct} % of the largest strain."))
