@@ -158,9 +158,9 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("80", "input"),
         ("80", "input"),
         ("10.27", "quoted"),
-        ("1", ""),  # "(case 1)" after the quote: a label, but not one the check can tell from a result
+        ("1", "reference"),  # "(case 1)": the seed's case label, like a figure number
         ("8.5", ""),  # the stale number the check exists for
-        ("2", ""),
+        ("2", "reference"),  # "(case 2)"
         ("1", "list"),
         ("0.7", ""),
         ("2", "timing"),  # "2-vCPU": the machine the timings were measured on
@@ -180,7 +180,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    counts = {"1": 1, "8.5": 1, "2": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    counts = {"8.5": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
     pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
@@ -312,7 +312,7 @@ E_A = 67 GPa (Brinson 1993, J. Intell. Mater. Syst. Struct. 4:229); Liu et al. 1
 From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190–210 GPa).
 L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
 The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
-It converged in 7 steps; 499 steps were saturated, 7 evaluations per step.
+It converged in 7 steps; 499 steps were saturated, 7 evaluations per step; case 2 failed in 3 cases.
 
 ## Speed
 
@@ -352,6 +352,8 @@ def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(
         ("7", ""),  # a result, though a count of steps
         ("499", ""),
         ("7", ""),
+        ("2", "reference"),  # the seed's case label
+        ("3", ""),  # a count of cases is a result
         ("2", "timing"),  # the machine
         ("0.59", "timing"),  # a time ratio where timings are allowed
         ("2.1", "timing"),

@@ -169,7 +169,7 @@ def number(key: str, grp: str, how: str, rtol: float = 0.0) -> None:
 
 
 # ---------------------------------------------------------------------------- the groups
-@group("readme_calibration", slow=False, how="README's calibration example, run as printed")
+@group("readme_calibration", slow=True, how="README's calibration example, run as printed")
 def readme_calibration() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     import numpy as np
@@ -670,7 +670,7 @@ def _mean_rel_error(t, method) -> float:
     return float((np.abs(num - exact) / np.abs(exact))[1:].mean())
 
 
-@group("benchmark_study", slow=False, how="hemkit.exact.run_benchmark_study (Fig. 2.3, the seed's settings)")
+@group("benchmark_study", slow=True, how="hemkit.exact.run_benchmark_study (Fig. 2.3, the seed's settings)")
 def benchmark_study() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     import numpy as np
@@ -1808,6 +1808,9 @@ _EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[
 #: the 180° and 90° models' names (a number directly followed by the degree sign)
 _NAME_RE = re.compile(r"\b(?:180|90)°")
 #: a value the seed prints, cited for comparison: "(seed 1.5e-5)", "the seed's e_max 0.56184"
+#: the seed's case labels: "case 1", "cases 1 and 2" (an identifier, like a figure number);
+#: not "in 3 cases" (a count), nor a number after a closing bracket ("(case 1) and 8.5")
+_CASE_BEFORE = re.compile(r"\b[Cc]ases?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
 #: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
 #: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
@@ -1945,6 +1948,8 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         elif (_REF_BEFORE.search(before) and not _TIME_UNIT_RE.match(after)) or (
             _EQ_BEFORE.search(before) and _EQ_AFTER.match(after) and re.fullmatch(r"[1-7]\.\d\d?", m.group(0))
         ):
+            kind = "reference"
+        elif _CASE_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0)):
             kind = "reference"
         elif any(a <= pos < b for a, b in inputs):
             kind = "input"
