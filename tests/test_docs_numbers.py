@@ -313,6 +313,7 @@ From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190
 L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
 The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
 It converged in 7 steps; 499 steps were saturated, 7 evaluations per step; case 2 failed in 3 cases.
+The AR(1) noise (see secs. 3, 10) has rho = 0.4.
 
 ## Speed
 
@@ -354,6 +355,10 @@ def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(
         ("7", ""),
         ("2", "reference"),  # the seed's case label
         ("3", ""),  # a count of cases is a result
+        ("1", "reference"),  # a model's name
+        ("3", "reference"),
+        ("10", "reference"),
+        ("0.4", ""),
         ("2", "timing"),  # the machine
         ("0.59", "timing"),  # a time ratio where timings are allowed
         ("2.1", "timing"),
@@ -366,6 +371,10 @@ _TIMED = """## Cost
 Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 shared cores
 (load ~3–6 before): the run takes 0.04-0.05 s after compilation (1.3 s under that load),
 0.06–0.21 s on a larger grid. A period T = 5 s, h = 0.2 s, a 5 s run; the error is 0.5 %.
+
+## Suite
+
+On the 2-core machine, `python -m pytest -q --durations=0`: 848 passed in 418 s wall.
 
 ## Elsewhere
 
@@ -391,6 +400,9 @@ def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_
         ("0.2", ""),
         ("5", ""),
         ("0.5", ""),
+        ("2", "timing"),  # the test suite's run time, measured by pytest --durations on this machine
+        ("848", ""),  # a count of tests is a result
+        ("418", "timing"),
         ("2", ""),  # outside a section naming the machine and a benchmarks/ script
         ("0.3", ""),
     ]

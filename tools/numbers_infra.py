@@ -18,6 +18,7 @@ from __future__ import annotations
 import ast
 import importlib.util
 import inspect
+import json
 import re
 import sys
 from pathlib import Path
@@ -281,3 +282,69 @@ number("meso_e_max_mv", "guide_mesoscopic", "its input's highest field [MV/m]")
 number("meso_freq", "guide_mesoscopic", "its input's frequency [Hz]")
 QUOTES.append(quote(G, "after a depoled start ({meso_e_min} to {meso_e_max_mv} MV/m at {meso_freq} Hz, the\n"
                        "  preset's grid) the extra term reaches {meso_term_pct} % of the largest strain."))
+
+
+# ----------------------------------------------------------------------------- docs/testing.md
+def _run(name: str) -> dict:
+    """A recorded ``tools/mutate.py --json`` run of docs/_mutants/."""
+    return json.loads((ROOT / "docs" / "_mutants" / f"{name}.json").read_text(encoding="utf-8"))
+
+
+def _counts(run: dict) -> tuple[int, int, int, int, float]:
+    """(mutants, killed, equivalent, baseline selections, baseline seconds) of a recorded run."""
+    st = [r["status"] for r in run["rows"]]
+    m = re.search(r"baseline \((\d+) selections, unmutated\): pass in (\d+) s", run["run"]["baseline"])
+    sel, secs = (int(m.group(1)), float(m.group(2))) if m else (-1, float("nan"))
+    return len(st), st.count("killed") + st.count("timeout"), st.count("equivalent"), sel, secs
+
+
+@group("testing_mutants", slow=False, how="docs/_mutants/*.json (tools/mutate.py --json) and mutate.MUTANTS")
+def testing_mutants() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    mutate = _load(ROOT / "tools" / "mutate.py", "_numbers_infra_mutate")
+    out: dict[str, float] = {}
+    for key, name in (("c", "2026-12-18-complete"), ("r2", "2026-12-18-round2-oracles"),
+                      ("rp", "2026-12-18-repointed")):  # fmt: skip
+        n, killed, equiv, sel, secs = _counts(_run(name))
+        out.update({f"{key}_n": n, f"{key}_killed": killed, f"{key}_equiv": equiv, f"{key}_noneq": n - equiv,
+                    f"{key}_base_sel": sel, f"{key}_base_s": secs})  # fmt: skip
+    rod = ("dist.", "lin.", "adjoint.lti-", "stage.cg-")
+    out["dist_n"] = sum(m.name.startswith(rod) for m in mutate.MUTANTS)
+    out["mutants_listed"] = len(mutate.MUTANTS)
+    return {k: float(v) for k, v in out.items()}
+
+
+for _k, _h in [
+    ("c_n", "mutants in the recorded complete run (2026-12-18)"),
+    ("c_killed", "killed (or timed out) in it"),
+    ("c_equiv", "equivalent in it"),
+    ("c_base_sel", "its baseline's selections"),
+    ("c_base_s", "its baseline's wall time [s] (printed by the run)"),
+    ("r2_n", "mutants in the recorded round-2 oracle run"),
+    ("r2_killed", "killed in it"),
+    ("r2_equiv", "equivalent in it"),
+    ("r2_noneq", "its non-equivalent mutants"),
+    ("rp_n", "mutants in the recorded re-run of moved and re-pointed mutants"),
+    ("rp_killed", "killed in it"),
+    ("rp_base_sel", "its baseline's selections"),
+    ("rp_base_s", "its baseline's wall time [s] (printed by the run)"),
+    ("dist_n", "MUTANTS rows of the distributed rod (dist.*, lin.*, adjoint.lti-*, stage.cg-*)"),
+    ("mutants_listed", "rows of tools/mutate.py's MUTANTS"),
+]:
+    number(_k, "testing_mutants", _h)
+
+QUOTES += [
+    quote(T, "baseline of the {c_base_sel} selections unmutated: pass in {c_base_s} s)"),
+    quote(T, "{r2_n} more mutants (the third block of `MUTANTS`"),
+    quote(T, "--only\n<the {r2_n}> --ignore"),
+    quote(T, "**{r2_killed} killed, {r2_equiv}\nequivalent**"),
+    quote(T, "the same {r2_n} mutants against each module's *own* test file"),
+    quote(T, "of the {r2_noneq} non-equivalent mutants killed"),
+    quote(T, "{rp_n} run through the relocation"),
+    quote(T, "baseline of the {rp_base_sel}\nselections unmutated: pass in {rp_base_s} s)"),
+    quote(T, "The round-3 review applied {dist_n} mutants to the distributed rod"),
+    quote(T, "pass): **19 of {dist_n} killed**"),
+    quote(T, "14:45-15:00): 19 of {dist_n} killed."),
+    quote(T, "The whole list after these changes ({c_n} mutants, the kill table above): {c_killed} killed, "
+             "{c_equiv}\nequivalent"),
+]
