@@ -1,0 +1,522 @@
+"""The performance groups of tools/docs_numbers.py: what the benchmark documents print besides timings.
+
+The documents: docs/performance-notes.md, docs/realtime.md and docs/tracking-inverse.md.
+
+Loaded by ``tools/docs_numbers.py`` (its plug-in hook); values in ``docs/_numbers_perf.json``.
+Timings are not recomputed here (they are machine-dependent; the documents name the machine and
+the ``benchmarks/`` script of each table). What a benchmark prints *besides* its timings is
+deterministic and is computed here the way the benchmark computes it (same preset, grid,
+signal, levels), mostly by calling the benchmark's or the reproduction's own functions:
+
+- ``perf_tracking`` (slow): ``hemkit.reproduce.ch7_tracking.comparison_rows`` and
+  ``tradeoff_rows`` (what ``benchmarks/bench_tracking_inverse.py`` sections 1-2 print), full
+  40 x 40 cases, one timing repeat (the times are not used): errors, evaluations per step,
+  maximum evaluations, the noise case's rms errors and input steps; also Table 3.2's
+  evaluation counts in docs/performance-notes.md (``benchmarks/bench_inverse.py`` section 1:
+  the same biased minor loops x 8 and models at 40 x 40);
+- ``perf_codegen`` (slow): ``hemkit export-c``'s compensator built as the command builds it
+  (``hemkit.codegen.command._compensator``, default options), ``generate_c``'s
+  ``table_bytes`` / ``state_bytes`` and the length of ``hem.c``, with
+  ``hemkit.tables.seed_table_bytes`` for the seed-formula table bytes;
+- ``perf_bands`` (slow): the band fractions of ``benchmarks/bench_tables.py`` sections 1b, 1c
+  and 1d (mean table band of the levels visited, cells whose state changes in any bit, cells the
+  settle loop updates), computed with the benchmark's own inputs and helpers;
+- ``perf_evals`` (slow): evaluations per step of ``benchmarks/bench_inverse.py`` sections 2
+  and 5 and ``bench_tracking_inverse.py`` section 3 (a compensator or batch inverse on the
+  benchmark's sine references);
+- ``perf_consts`` (cheap): constants of the code the documents quote (the worst-case bounds,
+  ``BAND_MAX_ACTIVE``, the flush interval).
+
+    PYTHONPATH=src python tools/docs_numbers.py --groups perf_tracking,perf_codegen
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+import warnings
+from pathlib import Path
+
+from docs_numbers import group, number, quote
+
+ROOT = Path(__file__).resolve().parents[1]
+PERF, RT, TI = "docs/performance-notes.md", "docs/realtime.md", "docs/tracking-inverse.md"
+
+
+def _bench(name: str):
+    """Import ``benchmarks/<name>.py`` as a module (its ``_common`` helpers on the path)."""
+    folder = str(ROOT / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    spec = importlib.util.spec_from_file_location(f"_numbers_perf_{name}", ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# ----------------------------------------------------------------------------- the tracking inverse
+#: (tag, printed case, M) of bench_tracking_inverse's section 1, in the order of comparison_rows
+_CASES = (("p129", "180° P", 129), ("p257", "180° P", 257), ("p513", "180° P", 513),
+          ("p1025", "180° P", 1025), ("s257", "90° strain", 257))  # fmt: skip
+_METHODS = (("bis", "bisection"), ("warm", "warm bisection"), ("one", "one-step"))
+#: (tag, printed variant, rho/s^2 tag) of section 2, in the order of tradeoff_rows
+_TRADE = (("bis", "bisection", "0", 1), *((f"{v}_{f}_{h}", "one-step" if h == 1 else "predictive", f, h)
+          for f in ("0p1", "1", "10") for h, v in ((1, "one"), (2, "pred"), (3, "pred"))))  # fmt: skip
+
+
+@group(
+    "perf_tracking",
+    slow=True,
+    how="hemkit.reproduce.ch7_tracking comparison_rows(False) and tradeoff_rows(False) (40 x 40, "
+    "biased minor loops x 8, M = 129-1025; 90° sine 20,000 steps; noise case seed 1), one repeat",
+)
+def perf_tracking() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.reproduce import ch7_tracking as ct
+
+    out: dict[str, float] = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rows = ct.comparison_rows(False, repeats=1)
+        trade, s = ct.tradeoff_rows(False, repeats=1)
+    it = iter(rows)
+    same = 0
+    for tag, _, m in _CASES:
+        for mt, _ in _METHODS:
+            r = next(it)
+            out[f"ti_m_{tag}"] = float(r[1])
+            out[f"ti_err_{tag}_{mt}"] = r[3]
+            out[f"ti_rms_{tag}_{mt}"] = r[4]
+            out[f"ti_ev_{tag}_{mt}"] = r[5]
+            out[f"ti_max_{tag}_{mt}"] = float(r[6])
+            same += mt == "one" and bool(r[8])
+            assert r[1] == m, (r[1], m)
+    out["ti_same_levels_cases"] = float(same)
+    p = [c[0] for c in _CASES if c[0].startswith("p")]
+    one = [out[f"ti_ev_{c}_one"] for c in p + ["s257"]]
+    bis = [out[f"ti_ev_{c}_bis"] for c in p + ["s257"]]
+    warm = [out[f"ti_ev_{c}_warm"] for c in p + ["s257"]]
+    out["ti_one_ev_min"], out["ti_one_ev_max"] = min(one), max(one)
+    out["ti_bis_ev_min"], out["ti_bis_ev_max"] = min(bis), max(bis)
+    out["ti_warm_ev_min"], out["ti_warm_ev_max"] = min(warm), max(warm)
+    rb = [a / b for a, b in zip(one, bis, strict=True)]
+    rw = [a / b for a, b in zip(one, warm, strict=True)]
+    out["ti_one_vs_bis_min"], out["ti_one_vs_bis_max"] = min(rb), max(rb)
+    out["ti_one_vs_warm_min"], out["ti_one_vs_warm_max"] = min(rw), max(rw)
+    worst = [out[f"ti_max_{c}_one"] for c in p]
+    out["ti_one_worst_min"], out["ti_one_worst_max"] = min(worst), max(worst)
+    rms180 = [out[f"ti_rms_{c}_{mt}"] for c in p for mt, _ in _METHODS]
+    out["ti_rms180_min"], out["ti_rms180_max"] = min(rms180), max(rms180)
+    out["ti_rms90"] = max(out[f"ti_rms_s257_{mt}"] for mt, _ in _METHODS)
+    out["ti_rms90_min"] = min(out[f"ti_rms_s257_{mt}"] for mt, _ in _METHODS)
+    from hemkit.signals import biased_minor_loops
+
+    out["ti_steps_180"] = float(8 * biased_minor_loops()[1].size - 1)  # comparison_rows: reps = 8
+    out["tt_noise_pct"] = 100 * ct.NOISE
+    # the trade-off case
+    out["ti_s"] = s
+    for (tag, _, ftag, _h), r in zip(_TRADE, trade, strict=True):
+        assert (r[1], r[2]) == (float(ftag.replace("p", ".")), _h), (r[1], r[2], ftag)
+        out[f"tt_clean_{tag}"] = r[3]
+        out[f"tt_noisy_{tag}"] = r[4]
+        out[f"tt_du_{tag}"] = r[5]
+        out[f"tt_ev_{tag}"] = r[6]
+    # the clean inverse's rms input step (the exact inverse of the clean reference)
+    m, t, clean, _e = ct.case180(257, False, 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rc = ct.invert(m, t, clean, initial_state="poled")
+    du = np.diff(rc.inputs[1:])
+    out["tt_du_clean"] = float(np.sqrt(np.mean(du * du)))
+    out["tt_du_noise_ratio"] = out["tt_du_bis"] / out["tt_du_clean"]
+    out["tt_du_ratio_10_3"] = out["tt_du_pred_10_3"] / out["tt_du_bis"]
+    ev = [out[f"tt_ev_pred_{f}_{h}"] / out[f"tt_ev_one_{f}_1"] for f in ("0p1", "1", "10") for h in (2, 3)]
+    out["tt_horizon_ev_ratio_min"], out["tt_horizon_ev_ratio_max"] = min(ev), max(ev)
+    evs = [out[f"tt_ev_pred_{f}_{h}"] for f in ("0p1", "1", "10") for h in (2, 3)]
+    out["tt_horizon_ev_min"], out["tt_horizon_ev_max"] = min(evs), max(evs)
+    # Table 3.2 of performance-notes (bench_inverse section 1: the same model and input at 40 x 40)
+    for tag, _, m_ in _CASES[:4]:
+        out[f"t32_worst_{tag}"] = float(math.ceil(math.log2(m_ + 1)))
+        out[f"t32_passes_{tag}"] = out[f"ti_ev_{tag}_bis"] + 1.0
+    return out
+
+
+for _tag, _case, _m in _CASES:
+    number(f"ti_m_{_tag}", "perf_tracking", "number of input levels M of the case [-]")
+    for _mt, _meth in _METHODS:
+        number(f"ti_err_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: max |error| [C/m^2 or -]")
+        number(f"ti_rms_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: rms error [C/m^2 or -]")
+        number(f"ti_ev_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: mean evaluations per step")
+        number(f"ti_max_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: max evaluations in a step")
+        quote(TI, f"| {_case} | {_m} | {_meth} | {{ti_err_{_tag}_{_mt}}} | {{ti_ev_{_tag}_{_mt}}} | "
+                  f"{{ti_max_{_tag}_{_mt}}} |")  # fmt: skip
+for _k, _what in (
+    ("ti_same_levels_cases", "cases where one-step chose the bisection's level at every step"),
+    ("ti_one_ev_min", "one-step: smallest mean evaluations per step over the five cases"),
+    ("ti_one_ev_max", "one-step: largest mean evaluations per step"),
+    ("ti_bis_ev_min", "cold bisection: smallest mean evaluations per step"),
+    ("ti_bis_ev_max", "cold bisection: largest mean evaluations per step"),
+    ("ti_warm_ev_min", "warm bisection: smallest mean evaluations per step"),
+    ("ti_warm_ev_max", "warm bisection: largest mean evaluations per step"),
+    ("ti_one_vs_bis_min", "one-step / cold bisection mean evaluations, smallest over the cases"),
+    ("ti_one_vs_bis_max", "one-step / cold bisection mean evaluations, largest"),
+    ("ti_one_vs_warm_min", "one-step / warm bisection mean evaluations, smallest"),
+    ("ti_one_vs_warm_max", "one-step / warm bisection mean evaluations, largest"),
+    ("ti_one_worst_min", "one-step: smallest per-case maximum evaluations, 180° cases"),
+    ("ti_one_worst_max", "one-step: largest per-case maximum evaluations, 180° cases"),
+    ("ti_rms180_min", "180° cases: smallest rms error of the three methods [C/m^2]"),
+    ("ti_rms180_max", "180° cases: largest rms error of the three methods [C/m^2]"),
+    ("ti_rms90", "90° case: largest rms strain error of the three methods [-]"),
+    ("ti_rms90_min", "90° case: smallest rms strain error of the three methods [-]"),
+    ("ti_s", "trade-off case: s = median |dP/dE| of the clean reference [C/m^2 per V/m]"),
+    ("tt_du_clean", "trade-off case: rms input step of the exact inverse of the clean reference [V/m]"),
+    ("tt_du_noise_ratio", "rms input step of the bisection on the noisy reference / on the clean one"),
+    ("tt_du_ratio_10_3", "rms input step, predictive rho = 10 s^2 N = 3 / bisection"),
+    ("tt_horizon_ev_ratio_min", "predictive / one-step evaluations at the same rho, smallest"),
+    ("tt_horizon_ev_ratio_max", "predictive / one-step evaluations at the same rho, largest"),
+    ("tt_horizon_ev_min", "predictive variants: smallest evaluations per step"),
+    ("tt_horizon_ev_max", "predictive variants: largest evaluations per step"),
+):
+    number(_k, "perf_tracking", _what)
+for _tag, _var, _f, _h in _TRADE:
+    for _c, _what in (("clean", "rms error vs clean [C/m^2]"),
+                      ("noisy", "rms error vs noisy [C/m^2]"), ("du", "rms input step [V/m]"),
+                      ("ev", "mean evaluations per step")):  # fmt: skip
+        number(f"tt_{_c}_{_tag}", "perf_tracking", f"trade-off {_var} ({_tag}): {_what}")
+    quote(TI, f"| {_var} | {_f.replace('p', '.')} | {_h} | {{tt_clean_{_tag}}} | {{tt_noisy_{_tag}}} | "
+              f"{{tt_du_{_tag}}} | {{tt_ev_{_tag}}} |")  # fmt: skip
+for _tag, _, _m in _CASES[:4]:
+    number(f"t32_worst_{_tag}", "perf_tracking", f"bisection worst case ceil(log2(M + 1)), M = {_m}")
+    number(f"t32_passes_{_tag}", "perf_tracking", f"bisection mean passes (evaluations + commit), M = {_m}")
+    quote(PERF, f"| {_m} | {{t32_worst_{_tag}}} | {{ti_ev_{_tag}_bis}} | {{t32_passes_{_tag}}} | "
+                f"{{ti_ev_{_tag}_warm}} |")
+
+
+# ----------------------------------------------------------------------------- generated C
+#: (tag, preset, printed model, grid) of docs/realtime.md's memory table
+_EXPORTS = tuple((f"{k}_{n}", p, lab, n) for n in (16, 40, 80)
+                 for k, p, lab in (("p180", "pzt_180deg_smith2005", "180°"),
+                                   ("p90", "pzt_90deg_smith2005", "90°")))  # fmt: skip
+
+
+@group(
+    "perf_codegen",
+    slow=True,
+    how="hemkit export-c's default compensator (codegen.command._compensator: K = 257, shifted, depoled, "
+    "warm start, band auto) per preset and grid; generate_c's table_bytes / state_bytes, len(hem.c)",
+)
+def perf_codegen() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from argparse import Namespace
+
+    from hemkit.codegen import generate_c
+    from hemkit.codegen.command import _compensator
+    from hemkit.tables import seed_table_bytes
+
+    out = {}
+    for tag, preset, _, n in _EXPORTS:
+        args = Namespace(preset=preset, grid=n, levels=None, dt=1e-4, table="shifted", rates=None,
+                         output=None, initial_state="depoled", warm_start=True, band="auto")  # fmt: skip
+        comp, desc = _compensator(args)
+        gen = generate_c(comp, prefix="hem", description=desc)
+        lmul = 3 if tag.startswith("p90") else 1
+        k = comp.model.table.inputs.n_levels
+        out[f"cx_seed_{tag}"] = float(lmul * seed_table_bytes("shifted", n, n, k))
+        out[f"cx_const_{tag}"] = float(gen.table_bytes)
+        out[f"cx_state_{tag}"] = float(gen.state_bytes)
+        out[f"cx_text_{tag}"] = len(gen.source.encode()) / 1e6
+        out[f"cx_levels_{tag}"] = float(k)
+    return out
+
+
+for _tag, _p, _lab, _n in _EXPORTS:
+    number(f"cx_seed_{_tag}", "perf_codegen", f"{_lab} {_n}x{_n}: table bytes by the seed formula [B]")
+    number(f"cx_const_{_tag}", "perf_codegen", f"{_lab} {_n}x{_n}: generate_c table_bytes [B]")
+    number(f"cx_state_{_tag}", "perf_codegen", f"{_lab} {_n}x{_n}: generate_c state_bytes [B]")
+    number(f"cx_text_{_tag}", "perf_codegen", f"{_lab} {_n}x{_n}: size of the generated hem.c [MB]")
+    quote(RT, f"| {_lab} | {_n}x{_n} | {{cx_seed_{_tag}}} | {{cx_const_{_tag}}} | {{cx_state_{_tag}}} | "
+              f"{{cx_text_{_tag}}} MB |")  # fmt: skip
+number("cx_levels_p180_40", "perf_codegen", "levels K of the exported default table [-]")
+quote(RT, "(K = {cx_levels_p180_40} levels, shifted table; const data adds")
+
+
+# ----------------------------------------------------------------------------- code constants
+@group("perf_consts", slow=False, how="constants of hemkit's code (inverse.bisection, tables, _kernels)")
+def perf_consts() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit._kernels.cells import FLUSH, FLUSH_EVERY
+    from hemkit._kernels.realtime import H_Y0, H_Y1
+    from hemkit.inverse.bisection import tracking_worst_case
+    from hemkit.tables import BAND_MAX_ACTIVE, BAND_ROW_COST
+
+    return {
+        "pc_worst_257": float(tracking_worst_case(257)),
+        "pc_worst_129": float(tracking_worst_case(129)),
+        "pc_bis_worst_129": float(math.ceil(math.log2(130))),
+        "pc_band_max_active": BAND_MAX_ACTIVE,
+        "pc_band_row_cost": float(BAND_ROW_COST),
+        "pc_flush_every": float(FLUSH_EVERY),
+        "pc_flush": FLUSH,
+        "pc_h_y0": float(H_Y0),
+        "pc_h_y1": float(H_Y1),
+    }
+
+
+number("pc_worst_257", "perf_consts", "tracking_worst_case(257) [evaluations]")
+number("pc_worst_129", "perf_consts", "tracking_worst_case(129) [evaluations]")
+number("pc_bis_worst_129", "perf_consts", "bisection bound ceil(log2(130)) [evaluations]")
+number("pc_band_max_active", "perf_consts", "hemkit.tables.BAND_MAX_ACTIVE [-]")
+number("pc_band_row_cost", "perf_consts", "hemkit.tables.BAND_ROW_COST [cells per row]")
+number("pc_flush_every", "perf_consts", "_kernels.cells.FLUSH_EVERY [steps]")
+number("pc_h_y0", "perf_consts", "_kernels.realtime.H_Y0 (buffer slot of output 0)")
+number("pc_h_y1", "perf_consts", "_kernels.realtime.H_Y1 (buffer slot of output 1)")
+
+
+# ----------------------------------------------------------------------------- tracking-inverse prose
+quote(TI, "biased minor loops × 8 ({ti_steps_180} steps)")
+quote(TI, "`E = 1 + sin(2π k / 1000)` MV/m, 20,000 steps (`ch7_tracking.case90(False, 20_000)`), "
+          "M = {ti_m_s257}.")
+quote(TI, "rms errors {ti_rms180_min}–{ti_rms180_max} C/m² and {ti_rms90} for all three methods")
+quote(TI, "at every step on all {ti_same_levels_cases} cases.)")
+quote(TI, "{ti_one_ev_min}–{ti_one_ev_max} per step against {ti_bis_ev_min}–{ti_bis_ev_max} for\n  the cold "
+          "bisection ({ti_one_vs_bis_min}–{ti_one_vs_bis_max}x) and {ti_warm_ev_min}–{ti_warm_ev_max} "
+          "for the "
+          "warm-started bracket ({ti_one_vs_warm_min}–{ti_one_vs_warm_max}x)")  # fmt: skip
+quote(TI, "worst steps took {ti_one_worst_min}–{ti_one_worst_max} evaluations here, more than the bound at\n"
+          "  M = {ti_m_p129} ({ti_max_p129_one} vs {ti_max_p129_bis})")  # fmt: skip
+quote(TI, "halves it): {pc_worst_257} at M = {ti_m_p257}, about")
+quote(TI, "with {tt_noise_pct}% Gaussian\nnoise (seeded), M = {ti_m_p257}, s = {ti_s} C/m² per V/m")
+quote(TI, "its input steps are {tt_du_noise_ratio}x those of the clean inverse\n  "
+          "({tt_du_clean} V/m per step)")
+quote(TI, "halves the rms input step ({tt_du_bis} → {tt_du_one_1_1} V/m)")
+quote(TI, "reference ({tt_clean_bis} → {tt_clean_one_1_1} C/m²)")
+quote(TI, "lags (error {tt_clean_one_10_1}); the horizon")
+quote(TI, "gives {tt_clean_pred_10_3} (the bisection's error")
+quote(TI, "with {tt_du_ratio_10_3}x its input steps")
+quote(TI, "The horizon costs {tt_horizon_ev_ratio_min}–{tt_horizon_ev_ratio_max}x the one-step controller's "
+          "evaluations ({tt_horizon_ev_min}–{tt_horizon_ev_max} per step")  # fmt: skip
+number("ti_steps_180", "perf_tracking", "steps of the Table 3.2 case (biased minor loops x 8) [-]")
+number("tt_noise_pct", "perf_tracking", "trade-off reference noise, % of its range (NOISE)")
+
+
+# ----------------------------------------------------------------------------- realtime prose
+quote(RT, "(`hemkit._kernels.realtime.H_Y0` = {pc_h_y0}, `H_Y1` = {pc_h_y1})")
+quote(RT, "recomputed from the whole state\nat every flush (every {pc_flush_every} steps)")
+quote(RT, "is at most `BAND_MAX_ACTIVE` = {pc_band_max_active}")
+
+
+# ----------------------------------------------------------------------------- band fractions
+def _band_models():
+    """bench_tables' models: (n, 180-degree model, 90-degree model), K = 257 on [-2, 2] MV/m."""
+    import hemkit as hk
+
+    bt = _bench("bench_tables")
+    out = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for n in (40, 80):
+            kw = {"grid": hk.GridParams(n, n), "dt": 1e-4, "table": "shifted", "input_set": bt.Q}
+            out.append((n, hk.Ferroelectric180.from_preset(**kw), hk.Ferroelectric90.from_preset(**kw)))
+    return bt, out
+
+
+@group(
+    "perf_bands",
+    slow=True,
+    how="benchmarks/bench_tables.py sections 1b, 1c, 1d without the timings: its models (K = 257, shifted, "
+    "40x40 and 80x80), inputs and definitions of the table band, state-active and updated fractions",
+)
+def perf_bands() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit._kernels import ferro180 as k
+    from hemkit._kernels.band import level_fractions, table_band
+    from hemkit.tables import _IDENTITY
+
+    bt, models = _band_models()
+    out: dict[str, float] = {}
+    for n, m180, m90 in models:
+        # section 1b: sine of 1000 steps a period (20,000 / 8,000 steps), held at 1.5 MV/m after one period
+        steps = 20_000 if n == 40 else 8_000
+        sine = 2e6 * np.sin(2 * np.pi * np.arange(steps + 1) / 1000)
+        held = sine.copy()
+        held[1000:] = 1.5e6
+        for lab, m, u in (("p180_sine", m180, sine), ("p180_held", m180, held), ("p90_sine", m90, sine)):
+            tab = m.table
+            lev, _ = tab.inputs.quantize(u[1:])
+            out[f"bf_table_{lab}_{n}"] = float(tab.level_active[lev].mean())
+            out[f"bf_table_pct_{lab}_{n}"] = 100 * out[f"bf_table_{lab}_{n}"]
+            if n == 40:
+                out[f"bf_state_{lab}_{n}"] = bt._state_active(m, u, 1001, 2001)
+        out[f"bf_mean_{n}"] = m180.table.active_fraction  # all levels, after rounding to vectors
+        # the same band before the rounding to whole vectors (tables._table_band without it)
+        tab = m180.table
+        nc = m180.weights.shape[1]
+        ni = m180.weights.shape[0]
+        coef = tab.coefficients
+        n_rows = tab.n_entries // nc
+        lo, hi = np.empty(n_rows, dtype=np.int64), np.empty(n_rows, dtype=np.int64)
+        table_band(coef, tab.n_entries, nc, np.array(_IDENTITY[coef.shape[0]]), lo, hi)
+        lo, hi = np.where(hi > lo, lo, 0), np.where(hi > lo, hi, 0)
+        frac = np.empty(tab.offsets.size)
+        level_fractions(tab.offsets, nc, ni, lo, hi, frac)
+        out[f"bf_mean_unrounded_{n}"] = float(frac.mean())
+        # section 1c: the settle loop's updated cells
+        i = np.arange(steps + 1)
+        held_c = 2e6 * np.sin(2 * np.pi * i / 1000)
+        held_c[1000:] = 1.5e6
+        slow = 2e6 * np.sin(2 * np.pi * i / 20_000)
+        for lab, u in (("held", held_c), ("slow", slow)):
+            q = tab.inputs
+            x = m180.initial_state().fractions.reshape(-1).copy()
+            lev = np.empty(u.size, dtype=np.int64)
+            sums, work = np.empty(u.size), np.zeros(1, dtype=np.int64)
+            k.evolve180_settle(u, q.minimum, q.inverse_step, q.n_levels, q.rounding_code, tab.offsets,
+                               coef[0], coef[1], x, m180._w, tab.band_lo, tab.band_hi, n, lev, sums,
+                               work)  # fmt: skip
+            out[f"bs_band_{lab}_{n}"] = float(tab.level_active[lev[1:]].mean())
+            out[f"bs_upd_{lab}_{n}"] = work[0] / (steps * x.size)
+        # section 1d: sines of 1000 steps (one period) at four amplitudes
+        for amp in (5, 10, 15, 20):
+            u = amp * 1e5 * np.sin(2 * np.pi * np.arange(1001) / 1000)
+            lev, _ = tab.inputs.quantize(u[1:])
+            out[f"bd_act_{amp}_{n}"] = float(tab.level_active[lev].mean())
+    upd = [out[f"bs_upd_{lab}_{n}"] for lab in ("held", "slow") for n in (40, 80)]
+    out["bs_upd_min_pct"], out["bs_upd_max_pct"] = 100 * min(upd), 100 * max(upd)
+    out["bs_upd_min"], out["bs_upd_max"] = min(upd), max(upd)
+    return out
+
+
+for _n in (40, 80):
+    for _lab in ("p180_sine", "p180_held", "p90_sine"):
+        number(f"bf_table_{_lab}_{_n}", "perf_bands", f"bench_tables 1b {_lab} {_n}x{_n}: mean table band of "
+               "the levels visited [fraction of cells]")  # fmt: skip
+        if _n == 40:
+            number(f"bf_state_{_lab}_{_n}", "perf_bands", f"1b {_lab} {_n}x{_n}: cells whose state "
+                   "changes in any bit per step, steps 1001-2000 [fraction]")  # fmt: skip
+    number(f"bf_mean_{_n}", "perf_bands", f"180° {_n}x{_n}: mean band over all levels, rounded")
+    number(f"bf_mean_unrounded_{_n}", "perf_bands", f"180° {_n}x{_n}: the same before rounding to vectors")
+    for _lab in ("held", "slow"):
+        number(f"bs_band_{_lab}_{_n}", "perf_bands", f"1c {_lab} {_n}x{_n}: table band [fraction]")
+        number(f"bs_upd_{_lab}_{_n}", "perf_bands", f"1c {_lab} {_n}x{_n}: cells updated [fraction]")
+    for _a in (5, 10, 15, 20):
+        number(f"bd_act_{_a}_{_n}", "perf_bands", f"bench_tables 1d {_a / 10:g} MV/m {_n}x{_n}: table band")
+number("bs_upd_min_pct", "perf_bands", "settle loop: smallest updated fraction of the four 1c cases [%]")
+number("bs_upd_max_pct", "perf_bands", "settle loop: largest updated fraction of the four 1c cases [%]")
+
+
+# ----------------------------------------------------------------------------- evaluation counts
+@group(
+    "perf_evals",
+    slow=True,
+    how="evaluations per step of benchmarks/bench_inverse.py section 2 (batch hk.invert, 20,000-step sines, "
+    "40x40 and 80x80) and section 5 (warm-start / tracking InverseCompensator, 500 steps, 40x40), and "
+    "bench_tracking_inverse.py section 3 (180° sine, 40x40: cold, warm, one-step)",
+)
+def perf_evals() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit._kernels.realtime import I_CALLS
+    from hemkit.inverse.tracking import invert_tracking
+
+    bi = _bench("bench_inverse")
+    out: dict[str, float] = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        # section 2: the batch inverse's mean evaluations (cold bracket)
+        for name, n, m, ref, outp in bi._cases([40, 80], 20_000):
+            tag = f"{'p180' if name.startswith('180') else 'p90'}_{n}"
+            t = m.dt * np.arange(ref.size)
+            out[f"ev_batch_{tag}"] = hk.invert(m, t, ref, output=outp).mean_forward_calls
+            if n == 40 and tag.startswith("p180"):  # bench_tracking_inverse section 3 (the same case)
+                out["ev_sine_warm_p180_40"] = hk.invert(m, t, ref, warm_start=True).mean_forward_calls
+                out["ev_sine_one_p180_40"] = invert_tracking(m, t, ref).mean_forward_calls
+            if n == 40:  # section 5: the compensator on the first 500 targets
+                for search in ("bisection", "tracking"):
+                    comp = hk.InverseCompensator(m, initial_state="poled", output=outp, warm_start=True,
+                                                 search=search)  # fmt: skip
+                    calls = []
+                    for v in ref[1:501].tolist():
+                        comp.step(v)
+                        calls.append(comp.buffer[I_CALLS])
+                    out[f"ev_comp_{search}_{tag}"] = float(np.mean(calls))
+    out["ev_passes_tracking_p180_40"] = out["ev_comp_tracking_p180_40"] + 1.0
+    return out
+
+
+for _t in ("p180_40", "p90_40", "p180_80", "p90_80"):
+    number(f"ev_batch_{_t}", "perf_evals", f"bench_inverse 2 {_t}: hk.invert mean evaluations/step")
+for _t in ("p180_40", "p90_40"):
+    for _s in ("bisection", "tracking"):
+        number(f"ev_comp_{_s}_{_t}", "perf_evals", f"bench_inverse section 5 {_t} {_s}: evaluations per step")
+number("ev_sine_warm_p180_40", "perf_evals", "bench_tracking_inverse 3: warm bisection evaluations/step")
+number("ev_sine_one_p180_40", "perf_evals", "bench_tracking_inverse section 3: one-step evaluations/step")
+quote(RT, "Evaluations per step on the benchmark sine (40x40, M = 257): {ev_comp_tracking_p180_40} "
+          "(180°) and "
+          "{ev_comp_tracking_p90_40} (90°\n  strain) against {ev_comp_bisection_p180_40} and "
+          "{ev_comp_bisection_p90_40} for the warm bisection")  # fmt: skip
+quote(RT, "the mean band fraction is {bf_mean_40} (40x40) and {bf_mean_80}\n(80x80)")
+quote(RT, "It updates {bs_upd_min_pct}–{bs_upd_max_pct}% of the cells")
+
+
+# ----------------------------------------------------------------------------- performance-notes tables
+for _lab, _t in (("180° polarization", "p180"), ("90° strain (`E ≥ 0`)", "p90")):
+    for _n in (40, 80):
+        quote(PERF, f"| {_lab} | {_n}×{_n} | {{ev_batch_{_t}_{_n}}} |")
+for _row in ("| 180° | 40x40 | sine | no | {bf_table_p180_sine_40} | {bf_state_p180_sine_40} |",
+             "| 180° | 40x40 | held | no | {bf_table_p180_held_40} | {bf_state_p180_held_40} |",
+             "| 90° | 40x40 | sine | no | {bf_table_p90_sine_40} | {bf_state_p90_sine_40} |",
+             "| 180° | 80x80 | sine | yes | {bf_table_p180_sine_80} | — |",
+             "| 180° | 80x80 | held | yes | {bf_table_p180_held_80} | — |",
+             "| 90° | 80x80 | sine | no | {bf_table_p90_sine_80} | — |"):
+    quote(PERF, _row)
+for _lab, _t in (("180° polarization", "p180"), ("90° strain", "p90")):
+    for _n, _b in ((40, "no"), (80, "yes" if _t == "p180" else "no")):
+        quote(PERF, f"| {_lab} | {_n}x{_n} | {_b} | {{cx_const_{_t}_{_n}}} B |")
+for _n in (40, 80):
+    for _lab, _k in (("held", "held"), ("slow sine", "slow")):
+        quote(PERF, f"| {_n}x{_n} | {_lab} | {{bs_band_{_k}_{_n}}} | {{bs_upd_{_k}_{_n}}} |")
+    for _a in (5, 10, 15, 20):
+        quote(PERF, f"| {_n}x{_n} | {_a / 10:.1f} | {{bd_act_{_a}_{_n}}} |")
+for _lab, _t in (("180° P", "p180"), ("90° strain", "p90")):
+    for _s, _k in (("warm bisection", "bisection"), ("tracking", "tracking")):
+        quote(PERF, f"| {_lab} | {_s} | {{ev_comp_{_k}_{_t}_40}} |")
+
+
+# ----------------------------------------------------------------------------- performance-notes prose
+quote(PERF, "Flushing every {pc_flush_every} steps (and on return)")
+quote(PERF, "a fraction at {pc_flush} needs more than {pc_flush_every} steps to decay")
+quote(PERF, "out to whole 8-cell vectors: {bf_mean_unrounded_40} → {bf_mean_40} of the cells averaged "
+            "over all "
+            "levels at 40x40)")  # fmt: skip
+quote(PERF, "issue's measure; {bf_state_p180_sine_40} here on the 2 MV/m sine, {bf_state_p180_held_40} "
+            "on the "
+            "held input)")  # fmt: skip
+quote(PERF, "state-dependent fraction falls to {bf_state_p180_held_40} but a skip by state")
+quote(PERF, "(every cell changes, {bf_state_p90_sine_40} change in any bit)")
+quote(PERF, "still updates {bf_table_p180_held_40} of the cells of the row ranges while only "
+            "{bf_state_p180_held_40} change")  # fmt: skip
+quote(PERF, "and cuts the cells updated to {bs_upd_min_pct}–{bs_upd_max_pct}%")
+quote(PERF, "proportional to the updated cells) is {bs_upd_min}–{bs_upd_max}x")
+quote(PERF, "cold bisection 25.1 µs/step ({ev_batch_p180_40}\n  evaluations), warm bracket 13.4 µs "
+            "({ev_sine_warm_p180_40}), one-step tracking 9.9 µs ({ev_sine_one_p180_40} "
+            "evaluations")  # fmt: skip
+quote(PERF, "benchmark's 2 MV/m sine is {bf_table_p180_sine_40} (40x40) / {bf_table_p180_sine_80} (80x80) of "
+            "the cells")  # fmt: skip
+quote(PERF, "\"change in any bit\" ({bf_state_p180_sine_40} here, `state active`)")
+quote(PERF, "held input, whose band is {bf_table_pct_p180_held_80}% wide.")
+number("bf_table_pct_p180_held_80", "perf_bands", "bench_tables 1b held 80x80: mean table band [%]")
+quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} to 0.67 (40x40) and "
+            "{bf_table_p180_sine_80} to 0.61")  # fmt: skip
+quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations + 1 commit")
+quote(PERF, "the same {ev_passes_tracking_p180_40} passes would take")
+number("pc_flush", "perf_consts", "_kernels.cells.FLUSH, the magnitude flushed to zero [-]")
+number("bs_upd_min", "perf_bands", "settle loop: smallest updated fraction of the four 1c cases [-]")
+number("bs_upd_max", "perf_bands", "settle loop: largest updated fraction of the four 1c cases [-]")
+number("ev_passes_tracking_p180_40", "perf_evals", "bench_inverse 5, 180° tracking: evaluations + 1")
