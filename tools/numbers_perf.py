@@ -250,7 +250,9 @@ def perf_consts() -> dict[str, float]:
     from hemkit._kernels.cells import FLUSH, FLUSH_EVERY
     from hemkit._kernels.realtime import H_Y0, H_Y1
     from hemkit.inverse.bisection import tracking_worst_case
-    from hemkit.tables import BAND_MAX_ACTIVE, BAND_ROW_COST
+    from hemkit._kernels.ferro180 import SHRINK_EVERY
+    from hemkit.models.realtime import _ALIGN
+    from hemkit.tables import BAND_ALIGN, BAND_MAX_ACTIVE, BAND_ROW_COST
 
     return {
         "pc_worst_257": float(tracking_worst_case(257)),
@@ -260,6 +262,9 @@ def perf_consts() -> dict[str, float]:
         "pc_band_row_cost": float(BAND_ROW_COST),
         "pc_flush_every": float(FLUSH_EVERY),
         "pc_flush": FLUSH,
+        "pc_align_bytes": float(8 * _ALIGN),
+        "pc_band_align": float(BAND_ALIGN),
+        "pc_shrink_every": float(SHRINK_EVERY),
         "pc_h_y0": float(H_Y0),
         "pc_h_y1": float(H_Y1),
     }
@@ -492,7 +497,7 @@ for _lab, _t in (("180° P", "p180"), ("90° strain", "p90")):
 # ----------------------------------------------------------------------------- performance-notes prose
 quote(PERF, "Flushing every {pc_flush_every} steps (and on return)")
 quote(PERF, "a fraction at {pc_flush} needs more than {pc_flush_every} steps to decay")
-quote(PERF, "out to whole 8-cell vectors: {bf_mean_unrounded_40} → {bf_mean_40} of the cells averaged "
+quote(PERF, "out to whole {pc_band_align}-cell vectors: {bf_mean_unrounded_40} → {bf_mean_40} of the cells averaged "
             "over all "
             "levels at 40x40)")  # fmt: skip
 quote(PERF, "issue's measure; {bf_state_p180_sine_40} here on the 2 MV/m sine, {bf_state_p180_held_40} "
@@ -516,7 +521,68 @@ quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} 
             "{bf_table_p180_sine_80} to 0.61")  # fmt: skip
 quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations + 1 commit")
 quote(PERF, "the same {ev_passes_tracking_p180_40} passes would take")
+number("pc_align_bytes", "perf_consts", "models.realtime._ALIGN x 8: alignment of the buffer's segments [B]")
+number("pc_band_align", "perf_consts", "tables.BAND_ALIGN: the band is rounded to whole vectors of this [cells]")
+number("pc_shrink_every", "perf_consts", "_kernels.ferro180.SHRINK_EVERY: settle ranges shrink every [steps]")
+quote(RT, "search scratch) into one {pc_align_bytes}-byte-aligned float64 array")
+quote(RT, "rounded outwards to whole {pc_band_align}-cell vectors")
+quote(RT, "and shrinks it every {pc_shrink_every} steps by scanning")
+quote(PERF, "shrunk every {pc_shrink_every}\nsteps by an end scan")
 number("pc_flush", "perf_consts", "_kernels.cells.FLUSH, the magnitude flushed to zero [-]")
 number("bs_upd_min", "perf_bands", "settle loop: smallest updated fraction of the four 1c cases [-]")
 number("bs_upd_max", "perf_bands", "settle loop: largest updated fraction of the four 1c cases [-]")
 number("ev_passes_tracking_p180_40", "perf_evals", "bench_inverse 5, 180° tracking: evaluations + 1")
+
+
+# ----------------------------------------------------------------------------- rounding of the band's sum
+@group(
+    "perf_band_rounding",
+    slow=True,
+    how="the cases of tests/test_tables.py::test_band_step_is_bit_identical_to_the_dense_step (every 180° rate "
+    "law and layout, 24 x 12, band 'on' and 'settle' vs 'off') and tests/test_realtime.py::"
+    "test_tracking_compensator_matches_the_bisection_with_fewer_evaluations (band 'on'), rerun",
+)
+def perf_band_rounding() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.tables import QuantizedInputs, table_grid_params
+
+    mat = hk.Ferro180Material(0.3, 1.0308e7, 0.07, thermal_beta=3.75e-3, activation_gamma=5e-5)
+    dens = hk.DensityParams(7.581e5, 0.3387, 1.2217e5)
+    q = QuantizedInputs(-2e6, 2e6, 33)
+    worst = 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for rates in sorted(hk.rates.RATE_LAWS_180):
+            for layout, lmul in (("naive", 1), ("shifted", 1), ("interleaved", 2)):
+                g = hk.GridParams(24, 12)
+                grid = table_grid_params(g, q, lmul) if layout != "naive" else g
+                m = hk.Ferroelectric180(mat, dens, grid, rates=rates, dt=1e-4, table=layout, interleave=lmul,
+                                        input_set=q)  # fmt: skip
+                u = 2.3e6 * np.sin(2 * np.pi * np.arange(150) / 60)
+                u[90:] = 7.3e5
+                t = 1e-4 * np.arange(150)
+                tab = m.table
+                m.table = tab.with_band("off")
+                ref = m.simulate(t, u, "depoled").outputs
+                for mode in ("on", "settle"):
+                    m.table = tab.with_band(mode)
+                    worst = max(worst, float(np.abs(m.simulate(t, u, "depoled").outputs - ref).max()))
+        m = hk.Ferroelectric180.from_preset(grid=hk.GridParams(16, 8), dt=1e-4, table="shifted", input_set=q)
+        m.table = m.table.with_band("on")
+        target = 0.27 * np.sin(2 * np.pi * np.arange(90) / 40) + 0.02
+        target[60:70] = 5.0
+        comp = hk.InverseCompensator(m, initial_state="depoled", search="tracking")
+        bis = hk.InverseCompensator(m, initial_state="depoled")
+        us = np.array([comp.step(v) for v in target[1:]])
+        ub = np.array([bis.step(v) for v in target[1:]])
+    nz = ub != 0
+    return {"br_band_out_abs": worst, "br_track_rel": float(np.max(np.abs(us - ub)[nz] / np.abs(ub[nz])))}
+
+
+number("br_band_out_abs", "perf_band_rounding", "max |band output - dense output| over the test's cases [C/m^2]")
+number("br_track_rel", "perf_band_rounding", "max relative difference tracking vs bisection compensator inputs, band")
+quote(RT, "within rounding (<= {br_track_rel} relative observed")
+quote(RT, "observed\n  <= {br_band_out_abs} C/m² in P")
