@@ -248,9 +248,9 @@ quote(RT, "(K = {cx_levels_p180_40} levels, shifted table; const data adds")
 def perf_consts() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     from hemkit._kernels.cells import FLUSH, FLUSH_EVERY
+    from hemkit._kernels.ferro180 import SHRINK_EVERY
     from hemkit._kernels.realtime import H_Y0, H_Y1
     from hemkit.inverse.bisection import tracking_worst_case
-    from hemkit._kernels.ferro180 import SHRINK_EVERY
     from hemkit.models.realtime import _ALIGN
     from hemkit.tables import BAND_ALIGN, BAND_MAX_ACTIVE, BAND_ROW_COST
 
