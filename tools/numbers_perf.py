@@ -497,7 +497,8 @@ for _lab, _t in (("180° P", "p180"), ("90° strain", "p90")):
 # ----------------------------------------------------------------------------- performance-notes prose
 quote(PERF, "Flushing every {pc_flush_every} steps (and on return)")
 quote(PERF, "a fraction at {pc_flush} needs more than {pc_flush_every} steps to decay")
-quote(PERF, "out to whole {pc_band_align}-cell vectors: {bf_mean_unrounded_40} → {bf_mean_40} of the cells averaged "
+quote(PERF, "out to whole {pc_band_align}-cell vectors: {bf_mean_unrounded_40} → {bf_mean_40} of the cells "
+            "averaged "
             "over all "
             "levels at 40x40)")  # fmt: skip
 quote(PERF, "issue's measure; {bf_state_p180_sine_40} here on the 2 MV/m sine, {bf_state_p180_held_40} "
@@ -522,7 +523,7 @@ quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} 
 quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations + 1 commit")
 quote(PERF, "the same {ev_passes_tracking_p180_40} passes would take")
 number("pc_align_bytes", "perf_consts", "models.realtime._ALIGN x 8: alignment of the buffer's segments [B]")
-number("pc_band_align", "perf_consts", "tables.BAND_ALIGN: the band is rounded to whole vectors of this [cells]")
+number("pc_band_align", "perf_consts", "tables.BAND_ALIGN: band rounded to whole vectors of [cells]")
 number("pc_shrink_every", "perf_consts", "_kernels.ferro180.SHRINK_EVERY: settle ranges shrink every [steps]")
 quote(RT, "search scratch) into one {pc_align_bytes}-byte-aligned float64 array")
 quote(RT, "rounded outwards to whole {pc_band_align}-cell vectors")
@@ -538,7 +539,8 @@ number("ev_passes_tracking_p180_40", "perf_evals", "bench_inverse 5, 180° track
 @group(
     "perf_band_rounding",
     slow=True,
-    how="the cases of tests/test_tables.py::test_band_step_is_bit_identical_to_the_dense_step (every 180° rate "
+    how="the cases of tests/test_tables.py::test_band_step_is_bit_identical_to_the_dense_step (every 180° "
+    "rate "
     "law and layout, 24 x 12, band 'on' and 'settle' vs 'off') and tests/test_realtime.py::"
     "test_tracking_compensator_matches_the_bisection_with_fewer_evaluations (band 'on'), rerun",
 )
@@ -582,7 +584,7 @@ def perf_band_rounding() -> dict[str, float]:
     return {"br_band_out_abs": worst, "br_track_rel": float(np.max(np.abs(us - ub)[nz] / np.abs(ub[nz])))}
 
 
-number("br_band_out_abs", "perf_band_rounding", "max |band output - dense output| over the test's cases [C/m^2]")
-number("br_track_rel", "perf_band_rounding", "max relative difference tracking vs bisection compensator inputs, band")
+number("br_band_out_abs", "perf_band_rounding", "max |band - dense output| over the cases [C/m^2]")
+number("br_track_rel", "perf_band_rounding", "max rel. difference tracking vs bisection inputs, band")
 quote(RT, "within rounding (<= {br_track_rel} relative observed")
 quote(RT, "observed\n  <= {br_band_out_abs} C/m² in P")
