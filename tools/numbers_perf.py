@@ -518,8 +518,6 @@ quote(PERF, "benchmark's 2 MV/m sine is {bf_table_p180_sine_40} (40x40) / {bf_ta
 quote(PERF, "\"change in any bit\" ({bf_state_p180_sine_40} here, `state active`)")
 quote(PERF, "held input, whose band is {bf_table_pct_p180_held_80}% wide.")
 number("bf_table_pct_p180_held_80", "perf_bands", "bench_tables 1b held 80x80: mean table band [%]")
-quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} to 0.67 (40x40) and "
-            "{bf_table_p180_sine_80} to 0.61")  # fmt: skip
 quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations + 1 commit")
 quote(PERF, "the same {ev_passes_tracking_p180_40} passes would take")
 number("pc_align_bytes", "perf_consts", "models.realtime._ALIGN x 8: alignment of the buffer's segments [B]")
@@ -588,3 +586,77 @@ number("br_band_out_abs", "perf_band_rounding", "max |band - dense output| over 
 number("br_track_rel", "perf_band_rounding", "max rel. difference tracking vs bisection inputs, band")
 quote(RT, "within rounding (<= {br_track_rel} relative observed")
 quote(RT, "observed\n  <= {br_band_out_abs} C/m² in P")
+
+
+# ----------------------------------------------------------------------------- fixed points of the state
+@group(
+    "perf_fixed_points",
+    slow=True,
+    how="bench_tables 1b's 180° sine (2 MV/m, 1000 steps a period, K = 257) through a TableStepper from "
+    "'poled', steps 1001-2000: cells unchanged bit for bit split by their entry and value; the band rows "
+    "trimmed of end runs of unchanged cells at exactly 0 or 1, rounded out to BAND_ALIGN",
+)
+def perf_fixed_points() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.tables import BAND_ALIGN
+
+    _, models = _band_models()
+    out: dict[str, float] = {}
+    for n, m, _ in models:
+        tab = m.table
+        cells, nc = n * n, n
+        g_tab, d_tab = tab.coefficients[0], tab.coefficients[1]
+        u = 2e6 * np.sin(2 * np.pi * np.arange(2001) / 1000)
+        s = hk.TableStepper(m, "poled")
+        for v in u[1:1001]:
+            s.step(v)
+        prev = s.snapshot().fractions.reshape(-1).copy()
+        acc, trim = np.zeros(4), []
+        levels = tab.inputs.quantize(u)[0]
+        for k in range(1001, 2001):
+            s.step(u[k])
+            cur = s.snapshot().fractions.reshape(-1).copy()
+            off = int(tab.offsets[levels[k]])
+            ident = (g_tab[off : off + cells] == 1.0) & (d_tab[off : off + cells] == 0.0)
+            same = cur == prev
+            other = same & ~ident
+            acc += [ident.mean(), (other & (prev == 1.0)).mean(), (other & (prev == 0.0)).mean(),
+                    (other & (prev != 0.0) & (prev != 1.0)).mean()]  # fmt: skip
+            sat = same & ((prev == 0.0) | (prev == 1.0))
+            kept = 0
+            for i in range(n):
+                row = off // nc + i
+                a, b = int(tab.band_lo[row]), int(tab.band_hi[row])
+                ss = sat[i * nc : (i + 1) * nc]
+                while a < b and ss[a]:
+                    a += 1
+                while b > a and ss[b - 1]:
+                    b -= 1
+                if b > a:
+                    kept += min(nc, -(-b // BAND_ALIGN) * BAND_ALIGN) - a // BAND_ALIGN * BAND_ALIGN
+            trim.append(kept / cells)
+            prev = cur
+        acc /= 1000
+        if n == 40:
+            out.update(fp_identity_40=acc[0], fp_at_one_40=acc[1], fp_at_zero_40=acc[2], fp_other_40=acc[3])
+        out[f"fp_trimmed_{n}"] = float(np.mean(trim))
+    return out
+
+
+for _k, _what in (("fp_identity_40", "identity entries"),
+                  ("fp_at_one_40", "unchanged at exactly 1, not identity"),
+                  ("fp_at_zero_40", "unchanged at exactly 0, not identity"),
+                  ("fp_other_40", "other unchanged cells, not identity"),
+                  ("fp_trimmed_40", "band trimmed of saturated end runs, 40x40"),
+                  ("fp_trimmed_80", "band trimmed of saturated end runs, 80x80")):  # fmt: skip
+    number(_k, "perf_fixed_points", f"{_what} [fraction of cells per step]")
+quote(PERF, "is a property of the state: {fp_at_one_40} of the cells\nsit at exactly `1.0` and {fp_at_zero_40} "
+            "at "
+            "exactly `0.0` with an entry that keeps them there, and {fp_other_40} are")  # fmt: skip
+quote(PERF, "; {fp_identity_40} are identity entries)")
+quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} to {fp_trimmed_40} (40x40) "
+            "and "
+            "{bf_table_p180_sine_80} to {fp_trimmed_80}\n(80x80)")  # fmt: skip
