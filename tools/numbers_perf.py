@@ -654,7 +654,8 @@ for _k, _what in (("fp_identity_40", "identity entries"),
                   ("fp_trimmed_80", "band trimmed of saturated end runs, 80x80")):  # fmt: skip
     number(_k, "perf_fixed_points", f"{_what} [fraction of cells per step]")
 quote(PERF, "is a property of the state: {fp_at_one_40} of the cells\nsit at exactly `1.0` and "
-            "{fp_at_zero_40} at exactly `0.0` with an entry that keeps them there, and {fp_other_40} are")  # fmt: skip
+            "{fp_at_zero_40} at exactly `0.0` with an entry that keeps them there, and "
+            "{fp_other_40} are")  # fmt: skip
 quote(PERF, "; {fp_identity_40} are identity entries)")
 quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} to {fp_trimmed_40} (40x40) "
             "and "
