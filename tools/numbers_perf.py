@@ -282,7 +282,7 @@ number("pc_h_y1", "perf_consts", "_kernels.realtime.H_Y1 (buffer slot of output 
 
 # ----------------------------------------------------------------------------- tracking-inverse prose
 quote(TI, "biased minor loops × 8 ({ti_steps_180} steps)")
-quote(TI, "`E = 1 + sin(2π k / 1000)` MV/m, 20,000 steps (`ch7_tracking.case90(False, 20_000)`), "
+quote(TI, "`E = 1 + sin(2π k / 1000)` MV/m for `ch7_tracking.case90(False, steps=20_000)` steps, "
           "M = {ti_m_s257}.")
 quote(TI, "rms errors {ti_rms180_min}–{ti_rms180_max} C/m² and {ti_rms90} for all three methods")
 quote(TI, "at every step on all {ti_same_levels_cases} cases.)")
@@ -451,6 +451,7 @@ def perf_evals() -> dict[str, float]:
                         comp.step(v)
                         calls.append(comp.buffer[I_CALLS])
                     out[f"ev_comp_{search}_{tag}"] = float(np.mean(calls))
+                    out["ev_levels"] = float(comp.model.inverse_levels().n_levels)
     out["ev_passes_tracking_p180_40"] = out["ev_comp_tracking_p180_40"] + 1.0
     return out
 
@@ -462,7 +463,8 @@ for _t in ("p180_40", "p90_40"):
         number(f"ev_comp_{_s}_{_t}", "perf_evals", f"bench_inverse section 5 {_t} {_s}: evaluations per step")
 number("ev_sine_warm_p180_40", "perf_evals", "bench_tracking_inverse 3: warm bisection evaluations/step")
 number("ev_sine_one_p180_40", "perf_evals", "bench_tracking_inverse section 3: one-step evaluations/step")
-quote(RT, "Evaluations per step on the benchmark sine (40x40, M = 257): {ev_comp_tracking_p180_40} "
+number("ev_levels", "perf_evals", "levels M of bench_inverse section 5's compensators [-]")
+quote(RT, "Evaluations per step on the benchmark sine (40x40, M = {ev_levels}): {ev_comp_tracking_p180_40} "
           "(180°) and "
           "{ev_comp_tracking_p90_40} (90°\n  strain) against {ev_comp_bisection_p180_40} and "
           "{ev_comp_bisection_p90_40} for the warm bisection")  # fmt: skip
@@ -660,3 +662,92 @@ quote(PERF, "; {fp_identity_40} are identity entries)")
 quote(PERF, "would lower the updated fraction only from {bf_table_p180_sine_40} to {fp_trimmed_40} (40x40) "
             "and "
             "{bf_table_p180_sine_80} to {fp_trimmed_80}\n(80x80)")  # fmt: skip
+
+
+# ----------------------------------------------------------------------------- generated C against hemkit
+def _c_case(tmp, preset, *extra):
+    """Export ``preset`` at 16 x 16, K = 33 (tests/test_codegen.py's case), build with cc -O2; the folder."""
+    import os
+    import shutil
+    import subprocess
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise RuntimeError("perf_codegen_c needs the system C compiler (cc or gcc)")
+    out = tmp / preset
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    subprocess.run([sys.executable, "-m", "hemkit", "export-c", preset, "--out", str(out), "--grid", "16",
+                    "--levels", "33", *extra], check=True, capture_output=True, env=env)  # fmt: skip
+    subprocess.run([cc, "-std=c99", "-O2", "-ffp-contract=off", "main.c", "hem.c", "-lm", "-o", "demo"],
+                   cwd=out, check=True, capture_output=True)  # fmt: skip
+    return out
+
+
+def _c_run(folder, values, *flags):
+    """Rows printed by the generated demo for ``values`` (one per line)."""
+    import subprocess
+
+    import numpy as np
+
+    text = "\n".join(repr(float(v)) for v in values)
+    r = subprocess.run(["./demo", *flags], cwd=folder, input=text, capture_output=True, text=True, check=True)
+    lines = [ln for ln in r.stdout.splitlines() if not ln.startswith("state")]
+    return np.array([[float(v) for v in ln.split()] for ln in lines])
+
+
+@group(
+    "perf_codegen_c",
+    slow=True,
+    how="the cases of tests/test_codegen.py (16 x 16, K = 33; 180° band on/off: 300-sample sine + hold, "
+    "compensator on the forward output; 90° strain: 200-sample sine, compensator on a 120-sample E >= 0 "
+    "reference): hemkit export-c built with cc -O2 -ffp-contract=off, against TableStepper / "
+    "InverseCompensator",
+)
+def perf_codegen_c() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import tempfile
+
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.tables import QuantizedInputs
+
+    def model(preset, band="auto"):
+        p = hk.load_preset(preset)
+        q = QuantizedInputs(p.input.field_min, p.input.field_max, 33)
+        cls = hk.Ferroelectric180 if p.kind == "ferro180" else hk.Ferroelectric90
+        m = cls.from_preset(p, grid=hk.GridParams(16, 16), dt=1e-4, table="shifted", input_set=q)
+        m.table = m.table.with_band(band)
+        return m, q.maximum - q.minimum
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_perf_c_"))
+    fwd = inv180 = 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for band in ("on", "off"):
+            out = _c_case(tmp / band, "pzt_180deg_smith2005", "--band", band)
+            m, span = model("pzt_180deg_smith2005", band)
+            u = 2.3e6 * np.sin(2 * np.pi * np.arange(300) / 70)
+            u[200:] = 4.1e5
+            s = hk.TableStepper(m, "depoled")
+            ref = np.array([s.step(v) for v in u])
+            fwd = max(fwd, float(np.abs(_c_run(out, u)[:, 1] - ref).max() / np.abs(ref).max()))
+            comp = hk.InverseCompensator(m, initial_state="depoled", warm_start=True)
+            us = np.array([comp.step(v) for v in ref])
+            inv180 = max(inv180, float(np.abs(_c_run(out, ref, "-i")[:, 0] - us).max() / span))
+        out = _c_case(tmp / "s90", "pzt_90deg_smith2005", "--output", "strain")
+        m, span = model("pzt_90deg_smith2005")
+        e = 0.9e6 * (1 - np.cos(2 * np.pi * np.arange(120) / 40))
+        s2 = hk.TableStepper(m, "depoled")
+        target = np.array([s2.step(v)[1] for v in e])
+        comp = hk.InverseCompensator(m, initial_state="depoled", output="strain", warm_start=True)
+        us = np.array([comp.step(v) for v in target])
+        inv90 = float(np.abs(_c_run(out, target, "-i")[:, 0] - us).max() / span)
+    return {"cc_fwd_rel": fwd, "cc_inv180_span": inv180, "cc_inv90_span": inv90}
+
+
+number("cc_fwd_rel", "perf_codegen_c", "max |P_C - P_hemkit| / max |P|, 180° band on and off [-]")
+number("cc_inv180_span", "perf_codegen_c", "max |u_C - u_hemkit| / field range, 180° compensator [-]")
+number("cc_inv90_span", "perf_codegen_c", "max |u_C - u_hemkit| / field range, 90° strain compensator [-]")
+quote(RT, "(<= {cc_fwd_rel} relative to max |P|\nobserved)")
+quote(RT, "(<= {cc_inv180_span} of the field\nrange for 180°, <= {cc_inv90_span} for the 90° strain")
