@@ -439,3 +439,475 @@ for _label, _tag, _mass in (("preset rod, M_L = {dp_tip_mass}", "rod", ""), ("ti
         _cols = ("hinf_3f1", "hinf_3f1_nostatic", "hinf_5k", "hinf_5k_nostatic", "chirp")
         _cells = " | ".join(f"{{red_{_tag}_{_n}_{_c}}}" for _c in _cols)
         quote(DP, f"| {_label} | {{red_{_tag}_f1}} | {_n} | {_cells} | {{dp_red_dc_{_tag}_{_n}}} |")
+
+
+# ----------------------------------------------------------------------- adaptive: the distributed stage
+@group(
+    "ad_tracking",
+    slow=True,
+    how="hemkit.reproduce.ch7_control.adaptive_tracking(out, fast=False): its CSV's final weight errors and "
+    "weight drifts (the RMS columns are group ch7_adaptive's)",
+)
+def ad_tracking() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import math
+
+    from hemkit.reproduce import ch7_control
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch7_control.adaptive_tracking(tmp, False)
+    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["diverged"] == "False"]
+    col = [r for r in rows if r["plant"] == "collocated"]
+    lumped = [r for r in rows if r["plant"] == "lumped"]
+    first = [r for r in rows if r["plant"] == "non-collocated, first-mode measurement"]
+    norms = [float(r["weight_error_norm_end"]) for r in col + lumped]
+    drift = [float(r["weight_drift_vs_lumped"]) for r in col]
+    drift_fm = [float(r["weight_drift_vs_lumped"]) for r in first]
+    return {
+        "ad_norm_min": min(norms) if norms else math.nan,
+        "ad_norm_max": max(norms) if norms else math.nan,
+        "ad_drift_col_max_pct": 100 * max(drift) if drift else math.nan,
+        "ad_drift_fm_min_pct": 100 * min(drift_fm) if drift_fm else math.nan,
+        "ad_drift_fm_max_pct": 100 * max(drift_fm) if drift_fm else math.nan,
+        "ad_fm_runs": float(len(first)),
+    }
+
+
+for _k, _what in (
+    ("ad_norm_min", "smallest final weight-error norm, lumped and collocated runs"),
+    ("ad_norm_max", "largest"),
+    (
+        "ad_drift_col_max_pct",
+        "largest final-weight drift collocated vs lumped [% of the lumped weight error]",
+    ),
+    ("ad_drift_fm_min_pct", "smallest drift, first-mode measurement [%]"),
+    ("ad_drift_fm_max_pct", "largest drift, first-mode measurement [%]"),
+    ("ad_fm_runs", "bounded first-mode-measurement runs"),
+):
+    number(_k, "ad_tracking", _what)
+
+
+@group(
+    "ad_stall",
+    slow=True,
+    how="hemkit.reproduce.ch5 fig_5_3's stall tests (full: 4x finer step, 3-tone reference, 4x longer run) "
+    "and the seed run's implicit solve (evaluations, residuals)",
+)
+def ad_stall() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.reproduce import ch5
+
+    base = ch5._base(False)
+    projected = {law: ch5._run(False, law, projection=True, weight_bounds=(0.0, 10.0)) for law in ch5.LAWS}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = ch5._stall_findings(False, base, projected)
+    final = {row[0]: [float(x) for x in row[1:6]] for row in m.rows}  # seed, finer, 3-tone, longer, projected
+    fine = max(abs(f[1] / f[0] - 1) for f in final.values())
+    rich = max(abs(f[2] / f[0] - 1) for f in final.values())
+    return {
+        "ad_refine": float(m.refine),
+        "ad_fine_change_pct": 100 * fine,
+        "ad_rich_change_pct": 100 * rich,
+        "ad_gram_min_seed": float(m.gram_min["noncomposite"][0]),
+        "ad_gram_min_rich": float(m.gram_min["noncomposite"][1]),
+        "ad_big_index": float(m.big + 1),
+        "ad_big_error": float(m.err_big),
+        "ad_evals_mean": float(np.mean([base[law].evaluations.mean() for law in ch5.LAWS])),
+        "ad_residual_max": float(max(np.abs(base[law].residuals).max() for law in ch5.LAWS)),
+    }
+
+
+for _k, _what in (
+    ("ad_refine", "step refinement factor of the stall test"),
+    ("ad_fine_change_pct", "largest change of the final weight error with the finer step [%], both laws"),
+    ("ad_rich_change_pct", "largest change with the 3-tone reference [%], both laws"),
+    ("ad_gram_min_seed", "smallest Gram eigenvalue (second half), non-composite, seed reference"),
+    ("ad_gram_min_rich", "the same, 3-tone reference"),
+    ("ad_big_index", "index (1-based) of the largest final weight error, non-composite"),
+    ("ad_big_error", "that error"),
+    ("ad_evals_mean", "model evaluations per step of the exact implicit solve, mean of both laws"),
+    ("ad_residual_max", "largest control-law residual of the exact solve, both laws [force units]"),
+):
+    number(_k, "ad_stall", _what)
+
+
+def _ad_setup() -> dict[str, float]:
+    """The Ch. 5 set-up, the fast mode and the distributed stage (closed forms, no run)."""
+    import inspect
+
+    import numpy as np
+    from docs_numbers import CH5_VARIANTS
+
+    from hemkit.controllers.adaptive import N_TABULATION
+    from hemkit.reproduce import ch5, ch7_control
+
+    s = ch5.seed_ch5_setup(n_points=2)
+    st = s["stage"]
+    n_fast = ch5._sizes(True)[1]
+    t_end = float(ch5.seed_ch5_setup(n_points=2)["timepts"][-1])
+    h_fast = t_end / (n_fast - 1)
+    out = {
+        "ad_nodes": float(np.size(s["model"].coercive_nodes)),
+        "ad_full_points": float(ch5._sizes(False)[1]),
+        "ad_fast_points": float(n_fast),
+        "ad_fast_margin_pct": 100 * (ch5.FAST_RANK_MARGIN - 1),
+        "ad_tab": float(N_TABULATION),
+        "ad_horizon_pi": t_end / np.pi,
+        "ad_period": 2 * np.pi / s["reference"].angular_frequencies[0],
+        "ad_newton_tol": s["noncomposite"].newton_tol,
+        "ad_pole_seed": s["composite"].filter_pole,
+        "ad_pole_fix": CH5_VARIANTS["composite, filter pole 1.0 (seed's suggested fix)"][2]["filter_pole"],
+        "ad_proj_lower": s["composite"].weight_bounds[0],
+        "ad_n_weights": float(s["true_weights"].size),
+        "ad_h_fast": h_fast,
+        "ad_nyquist_fast": np.pi / h_fast,
+        "ad_stage_elements": float(
+            inspect.signature(ch7_control.distributed_stage).parameters["n_elements"].default
+        ),
+        "ad_stage_modes": float(ch7_control.N_MODES),
+        "ad_sweep_max": float(max(ch7_control.SWEEP)),
+        **{f"ad_sweep_{i}": float(w) for i, w in enumerate(ch7_control.SWEEP)},
+    }
+    n = ch7_control.N_MODES
+    for tag, frac in (("col", 1.0), ("half", 0.5)):
+        p = ch7_control.distributed_stage(st, active_fraction=frac)  # as adaptive_plant's table
+        ev = np.linalg.eigvals(p.state_matrix)
+        ev = ev[np.imag(ev) > 0]
+        ev = ev[np.argsort(np.abs(ev))]
+        omega2 = -np.diag(p.state_matrix[n:, :n])
+        share = p.output_vector[:n] * p.input_vector[n:] / omega2 * (-st.a1)
+        for i in range(n):
+            out[f"ad_{tag}_w{i + 1}"] = float(abs(ev[i]))
+            out[f"ad_{tag}_zeta{i + 1}"] = float(-ev[i].real / abs(ev[i]))
+            out[f"ad_{tag}_share{i + 1}"] = float(share[i])
+    return out
+
+
+@group("ad_setup", slow=False, how="hemkit.reproduce.ch5.seed_ch5_setup (2 points), its fast sizes, "
+       "ch7_control.distributed_stage as adaptive_plant tabulates it")  # fmt: skip
+def ad_setup() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    return _ad_setup()
+
+
+for _k, _what in (
+    ("ad_nodes", "coercive nodes of the threshold plant (seed_ch5_setup's default)"),
+    ("ad_full_points", "points of the full run"),
+    ("ad_fast_points", "points of the fast run"),
+    ("ad_fast_margin_pct", "rankings closer than this are not decided in fast mode [%]"),
+    ("ad_tab", "points of the E_I integral tables"),
+    ("ad_horizon_pi", "horizon / pi"),
+    ("ad_period", "reference period [s]"),
+    ("ad_newton_tol", "the Newton solver's tolerance"),
+    ("ad_pole_seed", "the composite law's filter pole (seed)"),
+    ("ad_pole_fix", "the suggested fix's filter pole"),
+    ("ad_proj_lower", "lower weight bound of the projection"),
+    ("ad_n_weights", "basis weights"),
+    ("ad_h_fast", "fast-mode step [s]"),
+    ("ad_nyquist_fast", "its Nyquist frequency pi/h [rad/s]"),
+    ("ad_stage_elements", "elements of the distributed stage's rod"),
+    ("ad_stage_modes", "its modes"),
+    ("ad_sweep_max", "highest reference frequency of the sweep [rad/s]"),
+    *((f"ad_sweep_{i}", f"reference frequency {i} of the sweep [rad/s]") for i in range(4)),
+    *((f"ad_{t}_{q}{i}", f"distributed stage ({t}), mode {i}: {q}") for t in ("col", "half")
+      for q in ("w", "zeta", "share") for i in (1, 2, 3)),
+):  # fmt: skip
+    number(_k, "ad_setup", _what)
+
+
+@group(
+    "ad_derived",
+    slow=False,
+    how="arithmetic on the values of groups ch5_variants, ch5_stall and ch7_adaptive as kept in "
+    "docs/_numbers.json (themselves recomputed by the slow tests)",
+)
+def ad_derived() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import json
+
+    v = {
+        k: x["value"] for k, x in json.loads((ROOT / "docs" / "_numbers.json").read_text())["numbers"].items()
+    }
+    pairs = [(law, f) for law in ("noncomposite", "composite") for f in ("01", "05", "10", "20")]
+    col = [v[f"ad7_col_{law}_{f}"] / v[f"ad7_lumped_{law}_{f}"] for law, f in pairs]
+    fm = [v[f"ad7_firstmode_{law}_{f}"] / v[f"ad7_lumped_{law}_{f}"] for law, f in pairs]
+    return {
+        "ad_proj_above_pct": 100 * (v["v_co_proj_rms"] / v["v_nc_rms"] - 1),
+        "ad_col_within_pct": 100 * max(abs(r - 1) for r in col),
+        "ad_fm_ratio_min": min(fm),
+        "ad_fm_ratio_max": max(fm),
+        "ad_fm_runs_total": float(len(pairs)),
+        "ad_other_dirs": _ad_setup()["ad_n_weights"] - v["stall_excited"],
+    }
+
+
+for _k, _what in (
+    ("ad_proj_above_pct", "composite with projection: last-period RMS above the non-composite's [%]"),
+    ("ad_col_within_pct", "largest |collocated / lumped - 1| of the tip error, 8 runs [%]"),
+    ("ad_fm_ratio_min", "smallest first-mode-measurement / lumped tip error"),
+    ("ad_fm_ratio_max", "largest"),
+    ("ad_fm_runs_total", "runs per plant in the sweep (2 laws x 4 frequencies)"),
+    ("ad_other_dirs", "weights minus the excited Gram directions"),
+):
+    number(_k, "ad_derived", _what)
+
+
+# ----------------------------------------------------------------------------- adaptive-control.md's quotes
+quote(AD, "`--fast` keeps the {ad_nodes}\ncoercive nodes and takes a 4x step ({ad_fast_points} points)")
+quote(AD, "for rankings closer than {ad_fast_margin_pct} % and")
+quote(AD, "linear interpolation\n  in {ad_tab}-point tables")
+quote(AD, "{ad_evals_mean} evaluations per step on average;\n  residual at most {ad_residual_max}.")
+quote(AD, "step halving until |F| decreases, tolerance {ad_newton_tol})")
+quote(AD, "| variant | last-period RMS y1 − y_d [m] | mean, last {ad_period} s [m] |")
+quote(AD, "| composite (seed, filter pole {ad_pole_seed}) |")
+quote(AD, "| composite, filter pole {ad_pole_fix} (seed's suggested fix) |")
+quote(
+    AD,
+    "| composite, projection ≥ {ad_proj_lower}, pole {ad_pole_seed} | {v_co_proj_rms} | {v_co_proj_mean} | "
+    "{v_co_proj_t80} | {v_co_proj_final} |\n  | composite, projection ≥ "
+    "{ad_proj_lower}, pole {ad_pole_fix} |",
+)
+quote(AD, "| non-composite, projection ≥ {ad_proj_lower} |")
+quote(
+    AD,
+    "adaptation ({v_co_proj_t80} s) and its best final weight error ({v_co_proj_final}) and brings its "
+    "last-period RMS to\n  {v_co_proj_rms} m, near the non-composite's "
+    "{v_nc_rms} (at {ad_nodes} coercive nodes "
+    "it is {ad_proj_above_pct} % above;",
+)
+quote(AD, "The filter-pole fix alone costs {v_co_pole1_t80} s to 80 %.")
+quote(AD, "of the {ad_n_weights} eigenvalues of the regressor Gram matrix")
+quote(AD, "in the other {ad_other_dirs} it goes from")
+quote(
+    AD,
+    "a {ad_refine}x finer step changes the final error by {ad_fine_change_pct} %; a 3-tone reference raises "
+    "the smallest\n  Gram eigenvalue ({ad_gram_min_seed} → "
+    "{ad_gram_min_rich}) but changes the final error by "
+    "at most {ad_rich_change_pct} %",
+)
+quote(AD, "in the *largest* weight (ξ{ad_big_index},\n  {ad_big_error})")
+quote(AD, "Projection lowers the final error to {v_nc_proj_final} / {v_co_proj_final}.")
+quote(AD, "(the preset's PZT rod,\n{ad_stage_elements} linear elements, no tip spring)")
+quote(AD, "its first {ad_stage_modes} modes (no static\ncorrection)")
+quote(AD, "(zeta = {ad_col_zeta2}, {ad_col_zeta3})")
+quote(AD, "the second mode carries {ad_col_share2} of the static gain")
+quote(AD, "non-collocated) it carries {ad_half_share2},")
+quote(
+    AD,
+    "{ad_full_points} points on [0, {ad_horizon_pi} pi], "
+    "{ad_nodes}\ncoercive nodes; item ch7_adaptive_tracking",
+)
+quote(AD, "| plant | law | {ad_sweep_0} rad/s (seed) | {ad_sweep_1} | {ad_sweep_2} | {ad_sweep_3} |")
+quote(AD, "The tip error is within {ad_col_within_pct} % of the lumped stage's")
+quote(
+    AD,
+    "at every reference frequency up to {ad_sweep_max} rad/s (just below "
+    "the first resonance, {stage_wn} rad/s)",
+)
+quote(
+    AD,
+    "by at most {ad_drift_col_max_pct} % of the lumped weight error\n  "
+    "(the weight-error norms at T are the same "
+    "to three digits, {ad_norm_min} to {ad_norm_max})",
+)
+quote(AD, "even at {ad_sweep_max} rad/s, just below the first resonance.")
+quote(
+    AD,
+    "keeps all {ad_fm_runs} runs bounded, and the true tip error is {ad_fm_ratio_min} to {ad_fm_ratio_max} "
+    "times the\n  lumped one; the final weights drift from the lumped run's by {ad_drift_fm_min_pct} to "
+    "{ad_drift_fm_max_pct} % of the lumped weight",
+)
+quote(AD, "(the first mode holds {ad_half_share1} of the static gain")
+quote(AD, "({ad_fast_points} points, h = {ad_h_fast} s) one of these {ad_fm_runs_total} runs")
+quote(
+    AD, "Nyquist frequency pi/h = {ad_nyquist_fast} rad/s coincides with the second mode ({ad_col_w2} rad/s)"
+)
+
+
+# ----------------------------------------------------------------------------- optimal-control.md
+def _gk_exactness(rule) -> int:
+    """Highest degree d with every monomial z^k, k <= d, integrated exactly (standard normal)."""
+    import math
+
+    import numpy as np
+
+    z, w = np.asarray(rule.nodes).ravel(), np.asarray(rule.weights)
+    d = -1
+    for k in range(0, 60):
+        exact = 0.0 if k % 2 else float(math.prod(range(k - 1, 0, -2)))  # (k-1)!! for even k
+        if abs(w @ z**k - exact) > 1e-10 * (np.abs(w) @ np.abs(z) ** k):  # relative to the sum's terms
+            break
+        d = k
+    return d
+
+
+@group(
+    "oc_setup",
+    slow=True,
+    how="hemkit.reproduce.ch6._setup and ch7_control._ch6 (full: the preset's grid), the defaults of "
+    "ControlParameterization/TrackingProblem, hemkit.uq.genz_keister, ch7_control._gradient_check",
+)
+def oc_setup() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import dataclasses
+    import inspect
+
+    import numpy as np
+
+    from hemkit.controllers.optimal import ControlParameterization, TrackingProblem
+    from hemkit.params import load_preset
+    from hemkit.reproduce import ch6, ch7_control
+    from hemkit.uq import genz_keister
+
+    defaults = {f.name: f.default for f in dataclasses.fields(TrackingProblem)}
+    _, ctrl, _, field = ch6._setup(False)
+    spec = np.abs(np.fft.rfft(field - field.mean()))
+    plants, ctrl7, _ = ch7_control._ch6(False)
+    lp = plants["distributed"].linear_part
+    ev = np.abs(np.linalg.eigvals(lp.state_matrix))
+    act = load_preset("pzt_90deg_smith2005").actuator
+    from hemkit.plants import rod_actuator_coefficients
+
+    a, b = rod_actuator_coefficients(act, load_preset("pzt_90deg_smith2005").material)
+    half = plants["distributed, non-collocated"].linear_part
+    out = {
+        "oc_c": act.damping,
+        "oc_pieces_default": float(inspect.signature(ControlParameterization).parameters["n_pieces"].default),
+        "oc_dt_seed": ControlParameterization(5.0, 100).dt,
+        "oc_c1": defaults["c1"],
+        "oc_c2": defaults["c2"],
+        "oc_field_bound_mv": defaults["field_bounds"][1] / 1e6,
+        "oc_order": float(defaults["order"]),
+        "oc_horizon": ctrl.horizon,
+        "oc_pieces": float(ctrl.n_pieces),
+        "oc_field_offset_mv": (field.max() + field.min()) / 2e6,
+        "oc_field_amp_mv": (field.max() - field.min()) / 2e6,
+        "oc_ref_hz": float(np.argmax(spec)) / (ctrl.timepts[-1] - ctrl.timepts[0]),
+        "oc_cv_pct": 100 * ch6.CV,
+        "oc_sobol_points": float(ch6.SOBOL_POINTS),
+        "oc_sobol_rule": float(ch6.SOBOL_POINTS ** len(ch6.RANDOM)),
+        "oc_n_random": float(len(ch6.RANDOM)),
+        "oc_dist_states": float(lp.state_matrix.shape[0]),
+        "oc_dist_modes": float(lp.state_matrix.shape[0] // 2),
+        "oc_dist_elements": float(
+            inspect.signature(ch7_control.distributed_rod_strain).parameters["n_elements"].default
+        ),
+        "oc_eig_min": float(ev.min()),
+        "oc_eig_max": float(ev.max()),
+        "oc_lumped_pole": abs(a),
+        "oc_inv_dt": 1.0 / ctrl7.dt,
+        "oc_static_ratio": float(lp.static_gain / (-b / a)),
+        "oc_half_ratio": float(half.static_gain / lp.static_gain),
+        "oc_rod_time": 1.0 / abs(a),
+        "oc_grad_err": ch7_control._gradient_check(False),
+        "oc7_horizon": ctrl7.horizon,
+        "oc7_pieces": float(ctrl7.n_pieces),
+        "oc7_dt": ctrl7.dt,
+    }
+    for level in (1, 2, 3, 4):
+        r = genz_keister(level)
+        out[f"oc_gk_{level}_n"] = float(np.size(r.weights))
+        out[f"oc_gk_{level}_deg"] = float(_gk_exactness(r))
+    return out
+
+
+for _k, _what in (
+    ("oc_c", "the preset's actuator damping c [N s/m]"),
+    ("oc_pieces_default", "ControlParameterization's default n_pieces"),
+    ("oc_dt_seed", "its default dt for T = 5 s, 100 pieces [s]"),
+    ("oc_c1", "TrackingProblem's default c1"),
+    ("oc_c2", "its default c2"),
+    ("oc_field_bound_mv", "its default field bound [MV/m]"),
+    ("oc_order", "its default collocation order"),
+    ("oc_horizon", "ch6 full horizon [s]"),
+    ("oc_pieces", "ch6 full pieces"),
+    ("oc_field_offset_mv", "ch6 reference field offset [MV/m]"),
+    ("oc_field_amp_mv", "ch6 reference field amplitude [MV/m]"),
+    ("oc_ref_hz", "its frequency [Hz] (FFT peak)"),
+    ("oc_cv_pct", "standard deviation of the random parameters [% of the preset value]"),
+    ("oc_sobol_points", "Gauss-Hermite points per parameter of the Sobol PCE"),
+    ("oc_sobol_rule", "points of its tensor rule"),
+    ("oc_n_random", "random parameters of ch6"),
+    ("oc_dist_states", "states of the reduced distributed rod (ch7_control)"),
+    ("oc_dist_modes", "its modes"),
+    ("oc_dist_elements", "its elements"),
+    ("oc_eig_min", "smallest |eigenvalue| of the reduced rod [1/s]"),
+    ("oc_eig_max", "largest [1/s]"),
+    ("oc_lumped_pole", "lumped rod pole |a| [1/s]"),
+    ("oc_inv_dt", "1/dt [1/s]"),
+    ("oc_static_ratio", "reduced rod's static gain / lumped -b/a"),
+    ("oc_half_ratio", "non-collocated static gain / collocated"),
+    ("oc_rod_time", "rod time constant 1/|a| [s]"),
+    ("oc7_horizon", "ch7_control optimal horizon [s]"),
+    ("oc7_pieces", "its pieces"),
+    ("oc7_dt", "its step [s]"),
+    ("oc_grad_err", "adjoint vs central differences on the distributed plant, 5 pieces (relative)"),
+    *((f"oc_gk_{lv}_{q}", f"Genz-Keister level {lv}: {q}") for lv in (1, 2, 3, 4) for q in ("n", "deg")),
+):
+    number(_k, "oc_setup", _what)
+
+
+@group(
+    "oc_derived",
+    slow=False,
+    how="arithmetic on the values of group ch7_optimal as kept in docs/_numbers.json (recomputed by the "
+    "slow tests)",
+)
+def oc_derived() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import json
+
+    v = {
+        k: x["value"] for k, x in json.loads((ROOT / "docs" / "_numbers.json").read_text())["numbers"].items()
+    }
+    rel = [abs(v[f"opt_dist_{c}_j"] / v[f"opt_lumped_{c}_j"] - 1) for c in ("det", "rand")]
+    return {"oc_cost_within_pct": 100 * max(rel)}
+
+
+number("oc_cost_within_pct", "oc_derived", "largest |J_distributed / J_lumped - 1|, both problems [%]")
+
+quote(OC, "with c = {oc_c} N s/m, the preset's")
+quote(OC, "$,\n{oc_dt_seed} s for the seed's 5 s and {oc_pieces_default} pieces)")
+quote(OC, "(6.23), default c1 = {oc_c1}, c2 = {oc_c2};")
+quote(OC, "(default ±{oc_field_bound_mv} MV/m, the preset's input range)")
+quote(OC, "default {oc_order} as the seed")
+quote(
+    OC,
+    "({oc_gk_1_n}, {oc_gk_2_n}, {oc_gk_3_n}, {oc_gk_4_n}\npoints, exact to "
+    "degree {oc_gk_1_deg}, {oc_gk_2_deg}, "
+    "{oc_gk_3_deg}, {oc_gk_4_deg})",
+)
+quote(OC, "its Sobol indices use the same {oc_sobol_rule}-point\nrule")
+quote(OC, "(0.000 at {oc_sobol_points} points)")
+quote(
+    OC,
+    "E(t) = {oc_field_offset_mv} + {oc_field_amp_mv} sin(2πt) MV/m\n  ({oc_ref_hz} Hz, five periods in "
+    "the {oc_horizon} s of Fig. 6.2)",
+)
+quote(OC, "the remaining\n  error is the {oc_pieces}-piece approximation")
+quote(OC, "and a {oc_cv_pct} % standard\n  deviation")
+quote(OC, "from a joint {oc_n_random}-parameter PCE")
+quote(OC, "T = {oc7_horizon} s, {oc7_pieces} constant pieces, dt = {oc7_dt} s, reference from the lumped")
+quote(
+    OC,
+    "distributed = the preset's rod on {oc_dist_elements}\nelements, {oc_dist_modes} modes with the static",
+)
+quote(OC, "on the {oc_dist_states}-state distributed plant equals central differences to {oc_grad_err}")
+quote(OC, "(fields within {opt_dist_det_diff} MV/m, costs within {oc_cost_within_pct} %)")
+quote(
+    OC,
+    "eigenvalues ({oc_eig_min} to {oc_eig_max} 1/s in magnitude) and the "
+    "lumped rod's pole ({oc_lumped_pole} 1/s)",
+)
+quote(OC, "above the {oc_ref_hz} Hz reference and 1/dt = {oc_inv_dt} 1/s")
+quote(OC, "(ratio\n  {oc_static_ratio})")
+quote(OC, "the rod's own time scale (~{oc_rod_time} s).")
+quote(OC, "is {oc_half_ratio} of the lumped one")
+quote(OC, "(the field sits at its {oc_field_bound_mv} MV/m bound")
+quote(OC, "warm-started at the deterministic optimum, {opt_lumped_rand_iter} iterations)")
