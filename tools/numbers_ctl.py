@@ -572,6 +572,8 @@ def _ad_setup() -> dict[str, float]:
         ),
         "ad_stage_modes": float(ch7_control.N_MODES),
         "ad_sweep_max": float(max(ch7_control.SWEEP)),
+        "ad_rich_tones": float(len(ch5.RICH_REFERENCE.amplitudes)),
+        "ad_t0": float(ch5.seed_ch5_setup(n_points=2)["timepts"][0]),
         **{f"ad_sweep_{i}": float(w) for i, w in enumerate(ch7_control.SWEEP)},
     }
     n = ch7_control.N_MODES
@@ -586,6 +588,8 @@ def _ad_setup() -> dict[str, float]:
             out[f"ad_{tag}_w{i + 1}"] = float(abs(ev[i]))
             out[f"ad_{tag}_zeta{i + 1}"] = float(-ev[i].real / abs(ev[i]))
             out[f"ad_{tag}_share{i + 1}"] = float(share[i])
+    out["ad_col_w2_ratio"] = out["ad_col_w2"] / out["ad_col_w1"]
+    out["ad_col_w3_ratio"] = out["ad_col_w3"] / out["ad_col_w1"]
     return out
 
 
@@ -614,6 +618,10 @@ for _k, _what in (
     ("ad_stage_elements", "elements of the distributed stage's rod"),
     ("ad_stage_modes", "its modes"),
     ("ad_sweep_max", "highest reference frequency of the sweep [rad/s]"),
+    ("ad_rich_tones", "tones of the richer reference"),
+    ("ad_t0", "start time [s]"),
+    ("ad_col_w2_ratio", "second mode / first mode frequency, distributed stage"),
+    ("ad_col_w3_ratio", "third mode / first mode frequency"),
     *((f"ad_sweep_{i}", f"reference frequency {i} of the sweep [rad/s]") for i in range(4)),
     *((f"ad_{t}_{q}{i}", f"distributed stage ({t}), mode {i}: {q}") for t in ("col", "half")
       for q in ("w", "zeta", "share") for i in (1, 2, 3)),
@@ -684,9 +692,12 @@ quote(
 quote(AD, "The filter-pole fix alone costs {v_co_pole1_t80} s to 80 %.")
 quote(AD, "of the {ad_n_weights} eigenvalues of the regressor Gram matrix")
 quote(AD, "in the other {ad_other_dirs} it goes from")
+quote(AD, "in those {stall_excited} excited directions")
+quote(AD, "the continuum: the second and third modes at {ad_col_w2_ratio}× and {ad_col_w3_ratio}× the first")
 quote(
     AD,
-    "a {ad_refine}x finer step changes the final error by {ad_fine_change_pct} %; a 3-tone reference raises "
+    "a {ad_refine}x finer step changes the final error by {ad_fine_change_pct} %; a {ad_rich_tones}-tone "
+    "reference raises "
     "the smallest\n  Gram eigenvalue ({ad_gram_min_seed} → "
     "{ad_gram_min_rich}) but changes the final error by "
     "at most {ad_rich_change_pct} %",
@@ -700,7 +711,7 @@ quote(AD, "the second mode carries {ad_col_share2} of the static gain")
 quote(AD, "non-collocated) it carries {ad_half_share2},")
 quote(
     AD,
-    "{ad_full_points} points on [0, {ad_horizon_pi} pi], "
+    "{ad_full_points} points on [{ad_t0}, {ad_horizon_pi} pi], "
     "{ad_nodes}\ncoercive nodes; item ch7_adaptive_tracking",
 )
 quote(AD, "| plant | law | {ad_sweep_0} rad/s (seed) | {ad_sweep_1} | {ad_sweep_2} | {ad_sweep_3} |")
@@ -867,10 +878,16 @@ def oc_derived() -> dict[str, float]:
         k: x["value"] for k, x in json.loads((ROOT / "docs" / "_numbers.json").read_text())["numbers"].items()
     }
     rel = [abs(v[f"opt_dist_{c}_j"] / v[f"opt_lumped_{c}_j"] - 1) for c in ("det", "rand")]
-    return {"oc_cost_within_pct": 100 * max(rel)}
+    return {
+        "oc_cost_within_pct": 100 * max(rel),
+        "oc_noncol_j_ratio": v["opt_noncol_det_j"] / v["opt_lumped_det_j"],
+    }
 
 
 number("oc_cost_within_pct", "oc_derived", "largest |J_distributed / J_lumped - 1|, both problems [%]")
+number("oc_noncol_j_ratio", "oc_derived", "J non-collocated / J lumped, deterministic")
+quote(OC, "and J is {oc_noncol_j_ratio} times larger.")
+quote(OC, "the {oc_order}-point rule's lowest")
 
 quote(OC, "with c = {oc_c} N s/m, the preset's")
 quote(OC, "$,\n{oc_dt_seed} s for the seed's 5 s and {oc_pieces_default} pieces)")
@@ -911,3 +928,24 @@ quote(OC, "the rod's own time scale (~{oc_rod_time} s).")
 quote(OC, "is {oc_half_ratio} of the lumped one")
 quote(OC, "(the field sits at its {oc_field_bound_mv} MV/m bound")
 quote(OC, "warm-started at the deterministic optimum, {opt_lumped_rand_iter} iterations)")
+
+
+@group("ad_newton", slow=True, how="hemkit.reproduce.ch5 fig_5_4's plain-Newton runs (full, both laws)")
+def ad_newton() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.reproduce import ch5
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plain = [ch5._run(False, law, solver="newton_plain") for law in ch5.LAWS]
+    return {"ad_plain_field_mv": max(float(np.abs(r.inputs).max()) for r in plain) / 1e6}
+
+
+number(
+    "ad_plain_field_mv",
+    "ad_newton",
+    "largest field of the plain-Newton runs [MV/m] (fig_5_4 prints it as %.0f)",
+)
+quote(AD, "Plain Newton without step control diverges to fields of ~{ad_plain_field_mv} MV/m.")
