@@ -588,6 +588,11 @@ def _ad_setup() -> dict[str, float]:
             out[f"ad_{tag}_w{i + 1}"] = float(abs(ev[i]))
             out[f"ad_{tag}_zeta{i + 1}"] = float(-ev[i].real / abs(ev[i]))
             out[f"ad_{tag}_share{i + 1}"] = float(share[i])
+    # linear interpolation of G_i = int phi_i: error <= h^2/8 max|phi_i'| for the narrowest component
+    lo, hi = s["model"].interaction_range
+    h = (hi - lo) / (N_TABULATION - 1)
+    sd = min(s["basis"].interaction_scales) * s["basis"].interaction_std
+    out["ad_tab_err"] = h**2 / 8 * np.exp(-0.5) / (sd**2 * np.sqrt(2 * np.pi))
     out["ad_col_w2_ratio"] = out["ad_col_w2"] / out["ad_col_w1"]
     out["ad_col_w3_ratio"] = out["ad_col_w3"] / out["ad_col_w1"]
     return out
@@ -619,6 +624,7 @@ for _k, _what in (
     ("ad_stage_modes", "its modes"),
     ("ad_sweep_max", "highest reference frequency of the sweep [rad/s]"),
     ("ad_rich_tones", "tones of the richer reference"),
+    ("ad_tab_err", "interpolation error bound h^2/8 max|phi_i'| of the E_I tables, narrowest component"),
     ("ad_t0", "start time [s]"),
     ("ad_col_w2_ratio", "second mode / first mode frequency, distributed stage"),
     ("ad_col_w3_ratio", "third mode / first mode frequency"),
@@ -650,7 +656,6 @@ def ad_derived() -> dict[str, float]:
         "ad_col_within_pct": 100 * max(abs(r - 1) for r in col),
         "ad_fm_ratio_min": min(fm),
         "ad_fm_ratio_max": max(fm),
-        "ad_fm_runs_total": float(len(pairs)),
         "ad_other_dirs": _ad_setup()["ad_n_weights"] - v["stall_excited"],
     }
 
@@ -660,7 +665,6 @@ for _k, _what in (
     ("ad_col_within_pct", "largest |collocated / lumped - 1| of the tip error, 8 runs [%]"),
     ("ad_fm_ratio_min", "smallest first-mode-measurement / lumped tip error"),
     ("ad_fm_ratio_max", "largest"),
-    ("ad_fm_runs_total", "runs per plant in the sweep (2 laws x 4 frequencies)"),
     ("ad_other_dirs", "weights minus the excited Gram directions"),
 ):
     number(_k, "ad_derived", _what)
@@ -669,7 +673,7 @@ for _k, _what in (
 # ----------------------------------------------------------------------------- adaptive-control.md's quotes
 quote(AD, "`--fast` keeps the {ad_nodes}\ncoercive nodes and takes a 4x step ({ad_fast_points} points)")
 quote(AD, "for rankings closer than {ad_fast_margin_pct} % and")
-quote(AD, "linear interpolation\n  in {ad_tab}-point tables")
+quote(AD, "linear interpolation\n  in {ad_tab}-point tables, error <= {ad_tab_err} per regressor)")
 quote(AD, "{ad_evals_mean} evaluations per step on average;\n  residual at most {ad_residual_max}.")
 quote(AD, "step halving until |F| decreases, tolerance {ad_newton_tol})")
 quote(AD, "| variant | last-period RMS y1 − y_d [m] | mean, last {ad_period} s [m] |")
@@ -735,7 +739,6 @@ quote(
     "{ad_drift_fm_max_pct} % of the lumped weight",
 )
 quote(AD, "(the first mode holds {ad_half_share1} of the static gain")
-quote(AD, "({ad_fast_points} points, h = {ad_h_fast} s) one of these {ad_fm_runs_total} runs")
 quote(
     AD, "Nyquist frequency pi/h = {ad_nyquist_fast} rad/s coincides with the second mode ({ad_col_w2} rad/s)"
 )
@@ -817,6 +820,8 @@ def oc_setup() -> dict[str, float]:
         "oc_half_ratio": float(half.static_gain / lp.static_gain),
         "oc_rod_time": 1.0 / abs(a),
         "oc_grad_err": ch7_control._gradient_check(False),
+        "oc_fast_horizon": ch6._setup(True)[1].horizon,
+        "oc_fast_pieces": float(ch6._setup(True)[1].n_pieces),
         "oc7_horizon": ctrl7.horizon,
         "oc7_pieces": float(ctrl7.n_pieces),
         "oc7_dt": ctrl7.dt,
@@ -855,6 +860,8 @@ for _k, _what in (
     ("oc_static_ratio", "reduced rod's static gain / lumped -b/a"),
     ("oc_half_ratio", "non-collocated static gain / collocated"),
     ("oc_rod_time", "rod time constant 1/|a| [s]"),
+    ("oc_fast_horizon", "ch6 fast horizon [s]"),
+    ("oc_fast_pieces", "ch6 fast pieces"),
     ("oc7_horizon", "ch7_control optimal horizon [s]"),
     ("oc7_pieces", "its pieces"),
     ("oc7_dt", "its step [s]"),
@@ -894,6 +901,7 @@ quote(OC, "$,\n{oc_dt_seed} s for the seed's 5 s and {oc_pieces_default} pieces)
 quote(OC, "(6.23), default c1 = {oc_c1}, c2 = {oc_c2};")
 quote(OC, "(default ±{oc_field_bound_mv} MV/m, the preset's input range)")
 quote(OC, "default {oc_order} as the seed")
+quote(OC, "`--fast` (8 x 8, {oc_fast_horizon} s and {oc_fast_pieces} pieces,")
 quote(
     OC,
     "({oc_gk_1_n}, {oc_gk_2_n}, {oc_gk_3_n}, {oc_gk_4_n}\npoints, exact to "
@@ -940,7 +948,11 @@ def ad_newton() -> dict[str, float]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         plain = [ch5._run(False, law, solver="newton_plain") for law in ch5.LAWS]
-    return {"ad_plain_field_mv": max(float(np.abs(r.inputs).max()) for r in plain) / 1e6}
+        grid_exact = ch5._run(False, "noncomposite", method="slow_input")  # fig_5_4's E_I grid, exact solve
+    return {
+        "ad_plain_field_mv": max(float(np.abs(r.inputs).max()) for r in plain) / 1e6,
+        "ad_grid_residual": float(np.abs(grid_exact.residuals).max()),
+    }
 
 
 number(
@@ -948,4 +960,48 @@ number(
     "ad_newton",
     "largest field of the plain-Newton runs [MV/m] (fig_5_4 prints it as %.0f)",
 )
+number("ad_grid_residual", "ad_newton", "largest control-law residual, exact solve on the 48 x 48 E_I grid")
+quote(AD, "(residual up to one cell's\n  weight, {ad_grid_residual} in force units at 48 x 48)")
 quote(AD, "Plain Newton without step control diverges to fields of ~{ad_plain_field_mv} MV/m.")
+
+
+@group(
+    "ad_fast",
+    slow=True,
+    how="hemkit.reproduce.ch7_control.adaptive_tracking(out, fast=True): the first-mode-measurement runs",
+)
+def ad_fast() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import math
+
+    from hemkit.reproduce import ch7_control
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch7_control.adaptive_tracking(tmp, True)
+    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    first = {
+        (r["law"], r["reference_rad_s"]): r
+        for r in rows
+        if r["plant"] == "non-collocated, first-mode measurement"
+    }
+    lumped = {(r["law"], r["reference_rad_s"]): r for r in rows if r["plant"] == "lumped"}
+    bounded = [k for k, r in first.items() if r["diverged"] == "False"]
+    ratio = [float(first[k]["rms_last_period_m"]) / float(lumped[k]["rms_last_period_m"]) for k in bounded]
+    return {
+        "ad_fast_bounded": float(len(bounded)),
+        "ad_fast_ratio_min": min(ratio) if ratio else math.nan,
+        "ad_fast_ratio_max": max(ratio) if ratio else math.nan,
+    }
+
+
+number("ad_fast_bounded", "ad_fast", "bounded first-mode-measurement runs in fast mode")
+number("ad_fast_ratio_min", "ad_fast", "smallest last-period tip error first-mode / lumped, fast mode")
+number("ad_fast_ratio_max", "ad_fast", "largest")
+quote(
+    AD,
+    "({ad_fast_points} points, h = {ad_h_fast} s) all {ad_fast_bounded} runs stay bounded too, but the "
+    "tip error is {ad_fast_ratio_min}\n  to {ad_fast_ratio_max} times the lumped one; at this step the",
+)
