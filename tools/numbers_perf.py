@@ -32,6 +32,7 @@ signal, levels), mostly by calling the benchmark's or the reproduction's own fun
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
 import sys
@@ -683,6 +684,17 @@ def _c_case(tmp, preset, *extra):
     return out
 
 
+@contextlib.contextmanager
+def _removed(folder: Path):
+    """Remove ``folder`` (a temporary build directory) when the block ends."""
+    import shutil
+
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def _c_run(folder, values, *flags):
     """Rows printed by the generated demo for ``values`` (one per line)."""
     import subprocess
@@ -722,7 +734,7 @@ def perf_codegen_c() -> dict[str, float]:
 
     tmp = Path(tempfile.mkdtemp(prefix="numbers_perf_c_"))
     fwd = inv180 = 0.0
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), _removed(tmp):
         warnings.simplefilter("ignore")
         for band in ("on", "off"):
             out = _c_case(tmp / band, "pzt_180deg_smith2005", "--band", band)
