@@ -6,6 +6,7 @@ groups; the slow tests recompute the full-resolution groups.
 """
 
 import importlib.util
+import json
 import math
 import sys
 from pathlib import Path
@@ -162,7 +163,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("2", ""),
         ("1", "list"),
         ("0.7", ""),
-        ("2", ""),  # "2-vCPU": the machine, not a time (so it needs the pending list)
+        ("2", "timing"),  # "2-vCPU": the machine the timings were measured on
         ("275", "timing"),  # in a section naming the machine and a benchmark script
         ("40", "input"),
         ("40", "input"),
@@ -179,7 +180,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    counts = {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    counts = {"1": 1, "8.5": 1, "2": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
     pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
@@ -303,3 +304,140 @@ def test_the_params_catalogue_holds_every_number_of_the_shipped_preset_files():
     assert VALUES[f"{p90}_actuator_a"] == pytest.approx(-1.1372e5, rel=1e-4)
     # defaults the TOML leaves out are what the model uses (GridParams' renormalize = False)
     assert VALUES["p_pzt_180deg_smith2005_n_coercive"] == 80.0
+
+
+_RULES = """# Sources and set-ups
+
+E_A = 67 GPa (Brinson 1993, J. Intell. Mater. Syst. Struct. 4:229); Liu et al. 1998: 100–170 MPa.
+From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190–210 GPa).
+L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
+The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
+It converged in 7 steps; 499 steps were saturated, 7 evaluations per step.
+
+## Speed
+
+Machine: 2-core Xeon, `benchmarks/bench_x.py`: the band step ran at 0.59× the dense step, 2.1× faster;
+its error is 4× smaller.
+"""
+
+
+def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(tmp_path):
+    """The rules requested on the board (nsma, nctl, nperf), each with a result that must stay."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "r.md").write_text(_RULES, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/r.md", tmp_path, quotes=[])]
+    assert got == [
+        ("67", ""),  # the value the citation supports is the document's own input/result
+        ("1993", "reference"),
+        ("4", "reference"),  # volume:page after a cited year
+        ("229", "reference"),
+        ("1998", "reference"),
+        ("100", "literature"),  # "Author YEAR: value", a range
+        ("170", "literature"),
+        ("2000", ""),  # not a year: a word follows
+        ("31", ""),
+        ("3", ""),  # a ratio, not volume:page
+        ("1", ""),
+        ("120", ""),
+        ("190", "literature"),
+        ("210", "literature"),
+        ("15.9", ""),
+        ("15", "literature"),
+        ("25", "literature"),
+        ("17", ""),  # "measured here" is not another source
+        ("16", "input"),
+        ("4", "input"),
+        ("10", "input"),
+        ("5000", "input"),
+        ("7", ""),  # a result, though a count of steps
+        ("499", ""),
+        ("7", ""),
+        ("2", "timing"),  # the machine
+        ("0.59", "timing"),  # a time ratio where timings are allowed
+        ("2.1", "timing"),
+        ("4", ""),  # a ratio of errors in the same section is a result
+    ]
+
+
+_TIMED = """## Cost
+
+Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 shared cores
+(load ~3–6 before): the run takes 0.04-0.05 s after compilation (1.3 s under that load),
+0.06–0.21 s on a larger grid. A period T = 5 s, h = 0.2 s, a 5 s run; the error is 0.5 %.
+
+## Elsewhere
+
+On 2 cores it takes 0.3 s after compilation (no script named).
+"""
+
+
+def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_allowed(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "t.md").write_text(_TIMED, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/t.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),  # the machine
+        ("9", "timing"),
+        ("2", "timing"),
+        ("3", "timing"),
+        ("6", "timing"),  # the range's second number goes with the first
+        ("0.04", "timing"),  # "0.04-0.05 s": the range's unit (0.05 is not a token after '-')
+        ("1.3", "timing"),
+        ("0.06", "timing"),
+        ("0.21", "timing"),
+        ("5", ""),  # stated durations are set-up or results, not timings
+        ("0.2", ""),
+        ("5", ""),
+        ("0.5", ""),
+        ("2", ""),  # outside a section naming the machine and a benchmarks/ script
+        ("0.3", ""),
+    ]
+
+
+def test_generated_blocks_of_the_documents_equal_their_generators_output():
+    assert dn.check_generated() == []
+    blocks = [b for f in dn.documents() for b in dn.generated_blocks(f)]
+    assert {b[2] for b in blocks} >= {"mutants"}
+
+
+def test_a_generated_block_is_regenerated_from_its_artifact_and_its_numbers_are_quoted(tmp_path):
+    (tmp_path / "docs").mkdir()
+    art = tmp_path / "docs" / "run.json"
+    rows = [
+        {"mutant": "a.x", "file": "f.py", "status": "killed", "seconds": 27, "note": "t.py::t[0.5]"},
+        {"mutant": "b.y", "file": "g.py", "status": "equivalent", "seconds": 3, "note": "same numbers"},
+    ]
+    art.write_text(json.dumps({"rows": rows}), encoding="utf-8")
+    table = (  # what tools/mutate.py --markdown prints, written out by hand
+        "| mutant | file | status | s | killed by / note |\n|---|---|---|---|---|\n"
+        "| `a.x` | `f.py` | killed | 27 | t.py::t[0.5] |\n"
+        "| `b.y` | `g.py` | equivalent | 3 | same numbers |\n"
+        "\n2 mutants: 1 equivalent, 1 killed\n"
+    )
+    doc = tmp_path / "docs" / "g.md"
+    block = f"<!-- generated: mutants docs/run.json -->\n{table}<!-- end generated -->"
+    doc.write_text(f"Run of 12 mutants.\n\n{block}")
+    assert dn.check_generated(tmp_path) == []
+    kinds = [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    assert kinds == [("12", ""), ("27", "quoted"), ("0.5", "quoted"), ("3", "quoted"), ("2", "quoted"),
+                     ("1", "quoted"), ("1", "quoted")]  # fmt: skip
+    # a changed cell no longer matches: reported, and its numbers are unchecked results again
+    doc.write_text(doc.read_text().replace("| 27 |", "| 28 |"))
+    problems = dn.check_generated(tmp_path)
+    assert len(problems) == 1 and "docs/g.md:6: generated block mutants docs/run.json differs" in problems[0]
+    assert "'| `a.x` | `f.py` | killed | 28 |" in problems[0] and "killed | 27 |" in problems[0]
+    assert ("28", "") in [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    doc.write_text("<!-- generated: nosuch docs/run.json -->\nx\n<!-- end generated -->\n")
+    assert "no generator 'nosuch'" in dn.check_generated(tmp_path)[0]
+
+
+def test_mutate_prints_the_same_markdown_live_and_from_its_json_record():
+    mut = dn._tool("mutate")
+    m = mut.MUTANTS[0]
+    outs = [mut.Outcome(m, "killed", 26.6, "t.py::t"), mut.Outcome(m, "survived", 3.4)]
+    live = mut.table(outs, markdown=True)
+    rec = mut.record(outs, argv=["--named-only"], started="s", ended="e", baseline_line="b")
+    assert mut.markdown_of_record(rec) == live
+    assert live.split("\n")[2] == f"| `{m.name}` | `{mut._file(m)}` | killed | 27 | t.py::t |"
+    assert live.split("\n")[-1] == "2 mutants: 1 killed, 1 survived"
+    assert rec["run"] == {"argv": ["--named-only"], "started_utc": "s", "ended_utc": "e", "baseline": "b"}
