@@ -391,6 +391,10 @@ def perf_bands() -> dict[str, float]:
             u = amp * 1e5 * np.sin(2 * np.pi * np.arange(1001) / 1000)
             lev, _ = tab.inputs.quantize(u[1:])
             out[f"bd_act_{amp}_{n}"] = float(tab.level_active[lev].mean())
+    # the slow sine's levels: mean and shortest hold (runs of one level over the full period)
+    lev = models[0][1].table.inputs.quantize(2e6 * np.sin(2 * np.pi * np.arange(1, 20_001) / 20_000))[0]
+    runs = np.diff(np.concatenate([[0], np.flatnonzero(np.diff(lev)) + 1, [lev.size]]))
+    out["bs_slow_hold_mean"], out["bs_slow_hold_min"] = float(runs.mean()), float(runs[1:-1].min())
     upd = [out[f"bs_upd_{lab}_{n}"] for lab in ("held", "slow") for n in (40, 80)]
     out["bs_upd_min_pct"], out["bs_upd_max_pct"] = 100 * min(upd), 100 * max(upd)
     out["bs_upd_min"], out["bs_upd_max"] = min(upd), max(upd)
@@ -411,6 +415,9 @@ for _n in (40, 80):
         number(f"bs_upd_{_lab}_{_n}", "perf_bands", f"1c {_lab} {_n}x{_n}: cells updated [fraction]")
     for _a in (5, 10, 15, 20):
         number(f"bd_act_{_a}_{_n}", "perf_bands", f"bench_tables 1d {_a / 10:g} MV/m {_n}x{_n}: table band")
+number("bs_slow_hold_mean", "perf_bands", "1c slow sine: mean steps a level is held (K = 257) [steps]")
+number("bs_slow_hold_min", "perf_bands", "1c slow sine: shortest hold of a level, ends excluded [steps]")
+quote(PERF, "(each level held {bs_slow_hold_mean} steps on\naverage, at least {bs_slow_hold_min}).")
 number("bs_upd_min_pct", "perf_bands", "settle loop: smallest updated fraction of the four 1c cases [%]")
 number("bs_upd_max_pct", "perf_bands", "settle loop: largest updated fraction of the four 1c cases [%]")
 
