@@ -395,6 +395,8 @@ def perf_bands() -> dict[str, float]:
     lev = models[0][1].table.inputs.quantize(2e6 * np.sin(2 * np.pi * np.arange(1, 20_001) / 20_000))[0]
     runs = np.diff(np.concatenate([[0], np.flatnonzero(np.diff(lev)) + 1, [lev.size]]))
     out["bs_slow_hold_mean"], out["bs_slow_hold_min"] = float(runs.mean()), float(runs[1:-1].min())
+    out["bf_row_cells_40"] = 40 * out["bf_table_p180_sine_40"]  # band cells per row, sine levels
+    out["bf_row_cells_80"] = 80 * out["bf_table_p180_sine_80"]
     upd = [out[f"bs_upd_{lab}_{n}"] for lab in ("held", "slow") for n in (40, 80)]
     out["bs_upd_min_pct"], out["bs_upd_max_pct"] = 100 * min(upd), 100 * max(upd)
     out["bs_upd_min"], out["bs_upd_max"] = min(upd), max(upd)
@@ -415,6 +417,10 @@ for _n in (40, 80):
         number(f"bs_upd_{_lab}_{_n}", "perf_bands", f"1c {_lab} {_n}x{_n}: cells updated [fraction]")
     for _a in (5, 10, 15, 20):
         number(f"bd_act_{_a}_{_n}", "perf_bands", f"bench_tables 1d {_a / 10:g} MV/m {_n}x{_n}: table band")
+number("bf_row_cells_40", "perf_bands", "1b sine 40x40: band cells per row (table active x N_c) [cells]")
+number("bf_row_cells_80", "perf_bands", "1b sine 80x80: band cells per row (table active x N_c) [cells]")
+quote(PERF, "comparable to the ~{bf_row_cells_40} cells it updates on the sine. At 80x80 (rows of "
+            "~{bf_row_cells_80} active cells)")  # fmt: skip
 number("bs_slow_hold_mean", "perf_bands", "1c slow sine: mean steps a level is held (K = 257) [steps]")
 number("bs_slow_hold_min", "perf_bands", "1c slow sine: shortest hold of a level, ends excluded [steps]")
 quote(PERF, "(each level held {bs_slow_hold_mean} steps on\naverage, at least {bs_slow_hold_min}).")
