@@ -1005,3 +1005,73 @@ quote(
     "({ad_fast_points} points, h = {ad_h_fast} s) all {ad_fast_bounded} runs stay bounded too, but the "
     "tip error is {ad_fast_ratio_min}\n  to {ad_fast_ratio_max} times the lumped one; at this step the",
 )
+
+
+# ------------------------------------------------------------------------- sec. 10: the benchmark's counts
+@group(
+    "dp_bench",
+    slow=True,
+    how="benchmarks/bench_distributed.py's runs without the timing (80 x 80, 5000 steps, implicit coupling): "
+    "table evaluations (+ one per plant step) and fixed-point iterations per update",
+)
+def dp_bench() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
+    from hemkit.plants import DistributedRod
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        plant, inv, rod = build_sliding_mode_models(grid=hk.GridParams(80, 80), dt=1e-4, control_every=10)
+    t = 1e-4 * np.arange(5000)
+    w = 20 * np.pi
+    yd, dyd = 1e-4 * np.sin(w * t) + 4e-4, 1e-4 * w * np.cos(w * t)
+    dist = DistributedRod.from_preset(n_elements=16)
+    plants = {"rod": (rod, 1), **{f"m{m}": (dist.reduce(m), m) for m in (1, 4, 8)}}
+    plants["full"] = (dist.state_space(), 0)
+    out = {}
+    for key, (act, m) in plants.items():
+        ctrl = hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hk.HemkitWarning)
+            r = simulate_closed_loop(plant, act, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv)
+        out[f"dpb_{key}_evals"] = float(int(r.evaluations.sum()) + t.size)
+        out[f"dpb_{key}_its"] = float(r.iteration_stats()["mean"])
+        out[f"dpb_{key}_states"] = float(act.n_states)
+        out[f"dpb_{key}_modes"] = float(m)
+    out["dpb_full_elements"] = float(dist.n_elements)
+    return out
+
+
+for _key in ("rod", "m1", "m4", "m8", "full"):
+    for _q, _what in (("evals", "table evaluations + plant steps"), ("its", "fixed-point iterations/update"),
+                      ("states", "plant states"), ("modes", "modes")):  # fmt: skip
+        number(f"dpb_{_key}_{_q}", "dp_bench", f"bench_distributed, {_key}: {_what}")
+number("dpb_full_elements", "dp_bench", "elements of the full mesh")
+quote(DP, "| lumped rod (4.3), {dpb_rod_states} state | 204.9 | 1.00 | {dpb_rod_evals} | {dpb_rod_its} |")
+quote(
+    DP,
+    "| distributed, {dpb_m1_modes} mode ({dpb_m1_states} states) | 208.9 | 1.02 | "
+    "{dpb_m1_evals} | {dpb_m1_its} |",
+)
+quote(
+    DP,
+    "| distributed, {dpb_m4_modes} modes ({dpb_m4_states} states) | 207.2 | 1.01 | "
+    "{dpb_m4_evals} | {dpb_m4_its} |",
+)
+quote(
+    DP,
+    "| distributed, {dpb_m8_modes} modes ({dpb_m8_states} states) | 217.9 | 1.06 | "
+    "{dpb_m8_evals} | {dpb_m8_its} |",
+)
+quote(
+    DP,
+    "| distributed, full {dpb_full_elements}-element mesh ({dpb_full_states} states) | 224.5 | 1.10 | "
+    "{dpb_full_evals} | {dpb_full_its} |",
+)
+quote(AD, "now default to {ad_nodes}\ncoercive nodes on the threshold plant")
+quote(AD, "the numbers below are at {ad_nodes}.")
+quote(AD, "At\n{ad_nodes} nodes they are within")
+quote(DP, "The evaluation counts, {dpb_m1_evals} to {dpb_rod_evals} per run")
