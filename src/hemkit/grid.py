@@ -18,18 +18,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
+from . import _EXPORTS
 from ._validate import as_finite_array, check_choice, check_int, check_positive
 from .exceptions import ParameterError
 
-__all__ = [
-    "QUADRATURE_RULES",
-    "Grid",
-    "LognormalMixture",
-    "NormalMixture",
-    "TabulatedDensity",
-    "build_grid",
-    "quadrature",
-]
+#: the package's lazy-export table lists the public names, re-exported as ``hemkit.<name>``
+__all__ = ["QUADRATURE_RULES", *_EXPORTS["grid"]]
 
 
 # ---------------------------------------------------------------------------- densities

@@ -15,6 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from . import _EXPORTS
 from ._sma_params import (  # noqa: F401 - re-exported: hemkit.params is their public home
     SmaDensityParams,
     SmaInputParams,
@@ -37,21 +38,8 @@ from ._validate import (
 from .exceptions import ParameterError
 from .grid import LognormalMixture, NormalMixture
 
-__all__ = [
-    "ActuatorParams",
-    "DensityParams",
-    "Ferro180Material",
-    "Ferro90Material",
-    "GridParams",
-    "InputParams",
-    "Preset",
-    "SmaDensityParams",
-    "SmaInputParams",
-    "SmaMaterial",
-    "SmaThermalParams",
-    "list_presets",
-    "load_preset",
-]
+#: the package's lazy-export table is the one list of this module's public names
+__all__ = list(_EXPORTS["params"])
 
 
 @dataclass(frozen=True)

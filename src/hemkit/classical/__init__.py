@@ -7,9 +7,10 @@ HEM (``hemkit compare``) take them as the hysteresis model.
 
 import numpy as _np
 
+from . import identify as _identify
 from ._base import ClassicalCompensator, ClassicalModel, ClassicalState
 from .bouc_wen import BoucWen, fit_bouc_wen
-from .identify import (
+from .identify import (  # noqa: F401 - re-exported through identify.__all__
     ClassicalFit,
     default_pi_thresholds,
     fit_generalized_pi,
@@ -24,13 +25,7 @@ from .preisach import PreisachModel, relay_thresholds
 __all__ = [
     "BoucWen",
     "fit_bouc_wen",
-    "ClassicalFit",
-    "default_pi_thresholds",
-    "fit_generalized_pi",
-    "fit_pi",
-    "fit_preisach",
-    "fit_preisach_forc",
-    "forc_inputs",
+    *_identify.__all__,
     "ClassicalCompensator",
     "ClassicalModel",
     "ClassicalState",
