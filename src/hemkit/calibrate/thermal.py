@@ -356,6 +356,7 @@ def estimate_heat_balance(
     Returns
     -------
     ThermalPosterior
+        ``temperature_offset`` is set when the data were prepared with ``sensitivity=True``.
 
     Raises
     ------
@@ -480,6 +481,7 @@ def fit_heat_balance(
     Returns
     -------
     ThermalPosterior
+        The second pass; ``temperature_offset`` relative to the nominal HEM.
 
     Raises
     ------

@@ -229,6 +229,7 @@ def fit_bouc_wen(
     Returns
     -------
     ClassicalFit
+        ``model`` is a :class:`BoucWen`; ``success``, ``message``: the best start's outer solve.
 
     Raises
     ------

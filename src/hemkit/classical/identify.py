@@ -254,6 +254,7 @@ def fit_pi(
     Returns
     -------
     ClassicalFit
+        ``model`` is a :class:`PrandtlIshlinskii` (a generalised one when envelopes are given).
 
     Raises
     ------
@@ -418,8 +419,7 @@ def fit_preisach(
     linear : bool, default True
         Fit the reversible term p0 u (p0 >= 0).
     offset : bool, optional
-        Fit an output offset (default True for arrays, the record's ``Nuisance.offset`` for
-        a Record).
+        As for :func:`fit_pi`.
     initial_state : {'negative', 'positive', 'demagnetized'}
         Relay states at the first sample (``'demagnetized'``: after an AC demagnetization,
         the start of a measured virgin loop).
@@ -431,6 +431,7 @@ def fit_preisach(
     Returns
     -------
     ClassicalFit
+        ``model`` is a :class:`PreisachModel` on the relay grid over ``input_range``.
 
     Raises
     ------
