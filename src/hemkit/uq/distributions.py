@@ -21,14 +21,37 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import check_finite
+from .._validate import check_finite, check_positive
 from ..exceptions import ParameterError
 
 __all__ = ["LogNormal", "Normal", "TruncatedNormal", "Uniform", "as_distribution"]
 
 
+class _NormalStandard:
+    """Z ~ N(0, 1) as the standard variable: Gauss-Hermite rules, Hermite chaos."""
+
+    #: 1-D quadrature family and polynomial chaos family of the standard variable.
+    quadrature_family = "gauss_hermite"
+    polynomial_family = "hermite"
+
+    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` independent standard normal variables."""
+        return rng.standard_normal(n)
+
+
+class _UniformStandard:
+    """Z ~ U(-1, 1) as the standard variable: Gauss-Legendre rules, Legendre chaos."""
+
+    quadrature_family = "gauss_legendre"
+    polynomial_family = "legendre"
+
+    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` independent U(-1, 1) variables."""
+        return rng.uniform(-1.0, 1.0, n)
+
+
 @dataclass(frozen=True)
-class Normal:
+class Normal(_NormalStandard):
     """Gaussian parameter N(mean, std^2); ``std`` > 0 in the parameter's units.
 
     Raises
@@ -47,10 +70,6 @@ class Normal:
 
     mean: float
     std: float
-    #: 1-D quadrature family and polynomial chaos family of the standard variable.
-    quadrature_family = "gauss_hermite"
-    polynomial_family = "hermite"
-
     def __post_init__(self):
         object.__setattr__(self, "mean", check_finite("Normal mean", self.mean))
         std = check_finite("Normal std", self.std)
@@ -70,13 +89,9 @@ class Normal:
         """Physical value(s) at standard node(s) ``z``."""
         return self.mean + self.std * np.asarray(z, dtype=float)
 
-    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` independent standard variables."""
-        return rng.standard_normal(n)
-
 
 @dataclass(frozen=True)
-class Uniform:
+class Uniform(_UniformStandard):
     """Uniform parameter on [lower, upper].
 
     Raises
@@ -95,9 +110,6 @@ class Uniform:
 
     lower: float
     upper: float
-    quadrature_family = "gauss_legendre"
-    polynomial_family = "legendre"
-
     def __post_init__(self):
         lo = check_finite("Uniform lower", self.lower)
         hi = check_finite("Uniform upper", self.upper)
@@ -125,13 +137,9 @@ class Uniform:
         """Physical value(s) at standard node(s) ``z`` in [-1, 1]."""
         return self.mean + 0.5 * (self.upper - self.lower) * np.asarray(z, dtype=float)
 
-    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` independent U(-1, 1) variables."""
-        return rng.uniform(-1.0, 1.0, n)
-
 
 @dataclass(frozen=True)
-class LogNormal:
+class LogNormal(_NormalStandard):
     """Lognormal parameter Y = exp(mu + sigma Z), Z ~ N(0, 1); Y > 0 at every node.
 
     ``mu`` is ln of the median [ln of the parameter's units], ``sigma`` > 0 [-].
@@ -153,15 +161,9 @@ class LogNormal:
 
     mu: float
     sigma: float
-    quadrature_family = "gauss_hermite"
-    polynomial_family = "hermite"
-
     def __post_init__(self):
         object.__setattr__(self, "mu", check_finite("LogNormal mu", self.mu))
-        sg = check_finite("LogNormal sigma", self.sigma)
-        if sg <= 0:
-            raise ParameterError(f"LogNormal sigma must be > 0, got {sg!r}")
-        object.__setattr__(self, "sigma", sg)
+        object.__setattr__(self, "sigma", check_positive("LogNormal sigma", self.sigma))
 
     @classmethod
     def from_mean_std(cls, mean: float, std: float) -> LogNormal:
@@ -192,13 +194,9 @@ class LogNormal:
         """Physical value(s) at standard node(s) ``z``."""
         return np.exp(self.mu + self.sigma * np.asarray(z, dtype=float))
 
-    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` independent standard normal variables."""
-        return rng.standard_normal(n)
-
 
 @dataclass(frozen=True)
-class TruncatedNormal:
+class TruncatedNormal(_UniformStandard):
     """N(mean, std^2) restricted to [lower, upper] (either may be infinite, not both).
 
     Mapped rule: Y = F^-1((1 + Z)/2) with Z ~ U(-1, 1) (Gauss-Legendre, Legendre chaos), so
@@ -222,16 +220,11 @@ class TruncatedNormal:
     std_parent: float
     lower: float = 0.0
     upper: float = math.inf
-    quadrature_family = "gauss_legendre"
-    polynomial_family = "legendre"
-
     def __post_init__(self):
         from scipy.stats import truncnorm
 
         m = check_finite("TruncatedNormal mean", self.mean_parent)
-        sd = check_finite("TruncatedNormal std", self.std_parent)
-        if sd <= 0:
-            raise ParameterError(f"TruncatedNormal std must be > 0, got {sd!r}")
+        sd = check_positive("TruncatedNormal std", self.std_parent)
         lo, hi = float(self.lower), float(self.upper)
         if math.isnan(lo) or math.isnan(hi) or not lo < hi or (math.isinf(lo) and math.isinf(hi)):
             raise ParameterError(f"TruncatedNormal needs lower < upper, not both infinite; got [{lo}, {hi}]")
@@ -257,10 +250,6 @@ class TruncatedNormal:
     def from_standard(self, z) -> np.ndarray:
         """Physical value(s) at standard node(s) ``z`` in [-1, 1]."""
         return np.asarray(self._dist.ppf(0.5 * (1.0 + np.asarray(z, dtype=float))), dtype=float)
-
-    def sample_standard(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` independent U(-1, 1) variables."""
-        return rng.uniform(-1.0, 1.0, n)
 
 
 _DISTRIBUTIONS = (Normal, Uniform, LogNormal, TruncatedNormal)
