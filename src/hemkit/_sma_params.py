@@ -171,10 +171,8 @@ class SmaThermalParams:
     specific_heat: float = 837.0
 
     def __post_init__(self):
-        check_positive("convection_rate", self.convection_rate)
-        check_positive("ambient_temperature", self.ambient_temperature)
-        check_positive("mass_density", self.mass_density)
-        check_positive("specific_heat", self.specific_heat)
+        for name in ("convection_rate", "ambient_temperature", "mass_density", "specific_heat"):
+            check_positive(name, getattr(self, name))
         for name in ("joule_coefficient", "latent_heat_rise"):
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v) and v >= 0):
