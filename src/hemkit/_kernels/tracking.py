@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import literal_unroll
 
 from . import jit
 from .cells import FLUSH_EVERY, quantize, specialize
@@ -188,17 +189,18 @@ def _solve(k, target, centre, slope_mem, st, sf, ab, ints, flts, kc, mc, a0, a1,
         slope = (sf[Y_HI] - sf[Y_LO]) / (st[HI] - st[LO])
     return lev, u, y, flags, slope, st[NEVAL]
 
+
+@jit(inline="always")
+def _settings(ints, flts):
+    """(n_full, rounding, lev0, m, quantized, u_min, step, rho) from the ``TI_*``/``TF_*`` settings."""
+    return (ints[TI_N_LEVELS], ints[TI_ROUNDING], ints[TI_LEV0], ints[TI_M], ints[TI_QUANTIZED] != 0,
+            flts[TF_U_MIN], flts[TF_STEP], flts[TF_RHO])  # fmt: skip
+
+
 def _penalize(k, target, big_star, u_star, y_star, u_prev, slope_u, ints, flts, kc, mc, a0, a1, a2, a3,
              a4, a5, a6, a7, a8, a9, a10):  # fmt: skip
     """Rate-penalised level between u_prev's and ``big_star``: (level, u, y, J, evaluations)."""
-    n_full = ints[TI_N_LEVELS]
-    rounding = ints[TI_ROUNDING]
-    lev0 = ints[TI_LEV0]
-    m = ints[TI_M]
-    quantized = ints[TI_QUANTIZED] != 0
-    u_min = flts[TF_U_MIN]
-    step = flts[TF_STEP]
-    rho = flts[TF_RHO]
+    n_full, rounding, lev0, m, quantized, u_min, step, rho = _settings(ints, flts)
     inv_step = 1.0 / step
     e = y_star - target
     du = u_star - u_prev
@@ -274,17 +276,10 @@ def _one_step(k, target, centre, slope_mem, u_prev, has_prev, st, sf, ab, ints, 
 
 def _loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, ints, flts, kc, mc, hist, scratch,
          out_u, out_y, out_calls, out_flags, out_level):  # fmt: skip
-    n_full = ints[TI_N_LEVELS]
-    rounding = ints[TI_ROUNDING]
-    lev0 = ints[TI_LEV0]
-    m = ints[TI_M]
-    quantized = ints[TI_QUANTIZED] != 0
+    n_full, rounding, lev0, m, quantized, u_min, step, rho = _settings(ints, flts)
     horizon = ints[TI_HORIZON]
     window = ints[TI_WINDOW]
     has_prev = ints[TI_HAS_U0] != 0
-    u_min = flts[TF_U_MIN]
-    step = flts[TF_STEP]
-    rho = flts[TF_RHO]
     u_prev = flts[TF_U0]
     inv_step = 1.0 / step
     st = np.zeros(ST_SIZE, dtype=np.int64)
@@ -357,7 +352,15 @@ def _loop(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, targets, ints, flts, kc, 
 # ------------------------------------------------- state copies of the bindings (rollout)
 # Which of the binding's arrays are state (``models/*.inverse_binding``): 180-degree x (slot 3);
 # its band variant also the running sum (slot 7); 90-degree x+, x- (slots 7, 8); SMA x_M+,
-# x_M-, x_Mt (slots 3, 4, 5).
+# x_M-, x_Mt (slots 3, 4, 5). These tuples are the one statement of it: the rollout's
+# ``save``/``restore`` are compiled from them (:func:`state_copies`), and the Python side sizes
+# the scratch buffer from them (``hemkit.inverse.tracking``).
+
+#: state slots per tracking loop (the scratch buffer holds their concatenation)
+STATE_SLOTS_180 = (3,)
+STATE_SLOTS_180_BAND = (3, 7)
+STATE_SLOTS_90 = (7, 8)
+STATE_SLOTS_SMA = (3, 4, 5)
 
 
 @jit(inline="always")
@@ -374,55 +377,45 @@ def _copy_from(src, off, dst):
     return off + dst.shape[0]
 
 
-@jit(inline="always")
-def save180(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_into(buf, 0, a3)
+SLOTS = ()  # placeholder: state_copies compiles the templates below with the loop's own slots
 
 
-@jit(inline="always")
-def restore180(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_from(buf, 0, a3)
+def _save(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
+    """Copy the state arrays ``args[s]``, s in ``SLOTS``, one after another into ``buf``."""
+    args = (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+    off = 0
+    for s in literal_unroll(SLOTS):
+        off = _copy_into(buf, off, args[s])
 
 
-@jit(inline="always")
-def save180_band(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_into(buf, _copy_into(buf, 0, a3), a7)
+def _restore(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
+    """Copy ``buf`` back into the state arrays ``args[s]``, s in ``SLOTS`` (inverse of ``_save``)."""
+    args = (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10)
+    off = 0
+    for s in literal_unroll(SLOTS):
+        off = _copy_from(buf, off, args[s])
 
 
-@jit(inline="always")
-def restore180_band(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_from(buf, _copy_from(buf, 0, a3), a7)
+def state_copies(slots, name: str):
+    """``(save, restore)`` of a binding whose state arrays are ``a{s}``, s in ``slots``.
+
+    Compiled inline from the ``_save``/``_restore`` templates with ``SLOTS = slots`` (the slot
+    numbers are compile-time constants, so the loops over them unroll); ``name`` names the cached
+    functions.
+    """
+    ns = dict(globals())
+    ns["SLOTS"] = tuple(int(s) for s in slots)
+    tag = "_".join(str(s) for s in ns["SLOTS"])
+    return tuple(specialize(t, f"{name}_{t.__name__[1:]}_{tag}", ns, inline="always")
+                 for t in (_save, _restore))  # fmt: skip
 
 
-@jit(inline="always")
-def save90(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_into(buf, _copy_into(buf, 0, a7), a8)
+def _tracking_loop(evaluate, commit, slots, name):
+    return make_tracking_loop(evaluate, commit, *state_copies(slots, name), name)
 
 
-@jit(inline="always")
-def restore90(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_from(buf, _copy_from(buf, 0, a7), a8)
-
-
-@jit(inline="always")
-def save_sma(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_into(buf, _copy_into(buf, _copy_into(buf, 0, a3), a4), a5)
-
-
-@jit(inline="always")
-def restore_sma(a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, buf):
-    _copy_from(buf, _copy_from(buf, _copy_from(buf, 0, a3), a4), a5)
-
-
-#: state slots per tracking loop (the scratch buffer holds their concatenation)
-STATE_SLOTS_180 = (3,)
-STATE_SLOTS_180_BAND = (3, 7)
-STATE_SLOTS_90 = (7, 8)
-STATE_SLOTS_SMA = (3, 4, 5)
-
-track180 = make_tracking_loop(evaluate180, commit180, save180, restore180, "track180")
-track180_band = make_tracking_loop(evaluate180_band, commit180_band, save180_band, restore180_band,
-                                   "track180_band")  # fmt: skip
-track90 = make_tracking_loop(evaluate90, commit90, save90, restore90, "track90")
-track90_ei = make_tracking_loop(evaluate90_ei, commit90, save90, restore90, "track90_ei")
-track_sma = make_tracking_loop(evaluate_sma, commit_sma, save_sma, restore_sma, "track_sma")
+track180 = _tracking_loop(evaluate180, commit180, STATE_SLOTS_180, "track180")
+track180_band = _tracking_loop(evaluate180_band, commit180_band, STATE_SLOTS_180_BAND, "track180_band")
+track90 = _tracking_loop(evaluate90, commit90, STATE_SLOTS_90, "track90")
+track90_ei = _tracking_loop(evaluate90_ei, commit90, STATE_SLOTS_90, "track90_ei")
+track_sma = _tracking_loop(evaluate_sma, commit_sma, STATE_SLOTS_SMA, "track_sma")
