@@ -214,3 +214,34 @@ def test_mismatched_targets_and_a_model_without_table_inverse_raise(m180):
     pi = PrandtlIshlinskii(np.linspace(0.1, 1, 5), np.full(5, 0.2), input_range=(-3.0, 3.0))
     with pytest.raises(ParameterError, match="no tracking inverse"):
         invert_tracking(pi, np.arange(3.0), np.zeros(3))
+
+
+def test_state_copies_save_the_listed_slots_in_order_and_restore_them():
+    """save/restore compiled from a slot tuple: buf is the concatenation of those arrays (numpy
+    oracle), the other arguments are untouched, and restore writes the same values back."""
+    save, restore = kt.state_copies((4, 1), "test_state_copies")
+
+    @njit
+    def round_trip(a, b, c, buf):
+        save(0.0, a, 0.0, 0.0, b, 0.0, 0.0, c, 0.0, 0.0, 0.0, buf)
+        a[:] = -1.0
+        b[:] = -1.0
+        restore(0.0, a, 0.0, 0.0, b, 0.0, 0.0, c, 0.0, 0.0, 0.0, buf)
+
+    a, b, c = np.array([1.0, 2.0]), np.array([3.0, 4.0, 5.0]), np.array([6.0])
+    buf = np.zeros(6)
+    round_trip(a, b, c, buf)
+    assert buf.tolist() == [3.0, 4.0, 5.0, 1.0, 2.0, 0.0]  # slot 4 (b) first, then slot 1 (a)
+    assert a.tolist() == [1.0, 2.0] and b.tolist() == [3.0, 4.0, 5.0] and c.tolist() == [6.0]
+
+
+def test_predictive_rollout_leaves_the_state_of_the_chosen_inputs(m180):
+    """horizon 3 commits trial moves and restores the state: the final state and outputs are
+    those of a plain forward simulation of the inputs it chose (an unrestored rollout leaves
+    the trial moves in the state)."""
+    t = m180.dt * np.arange(40)
+    ref = m180.simulate(t, _field(t.size), "poled").polarization * 0.9
+    r = invert_tracking(m180, t, ref, initial_state="poled", rate_penalty=1e-16, horizon=3)
+    sim = m180.simulate(t, r.inputs, "poled")
+    np.testing.assert_array_equal(r.final_state.fractions, sim.final_state.fractions)
+    np.testing.assert_allclose(r.outputs[1:], sim.polarization[1:], rtol=1e-12, atol=0.0)
