@@ -65,9 +65,9 @@ def main():
                                            angle_integral=0.5 * f)  # fmt: skip
 
     train = sine_reference(0.15, low=15.0, high=45.0)
-    best = {}
+    best, out = {}, {"train": {}, "test": {}}
     for name, make in (("PI", pi), ("SMC", smc)):
-        errs = []
+        errs = out["train"][name] = []
         for f in FACTORS:
             m = tracking_metrics(ex.run(make(f), train, 20.0, control_every=EVERY, stream=7), t_start=3.0)
             errs.append(m.rms_error)
@@ -83,10 +83,13 @@ def main():
         for name, make in (("PI", pi), ("SMC", smc)):
             m = tracking_metrics(ex.run(make(best[name]), ref, 30.0, control_every=EVERY), t_start=3.0)
             os_ = f"{m.overshoot_down.mean():.2f}" if m.overshoot_down.size else "-"
+            out["test"][rname, name] = m
             print(f"| {rname} | {name} x{best[name]:g} | {m.rms_error:.3f} | {m.max_error:.2f} | {os_} | "
                   f"{m.current_chatter:.4f} |")  # fmt: skip
             sys.stdout.flush()
     print(f"total {time.time() - t0:.0f} s")
+    out["best"] = best
+    return out  # training RMS errors per factor, the chosen factors, the held-out TrackingMetrics
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ Open loop: ``u_hi`` for 20 s (into the transformation), then ``u_lo`` for 25 s. 
 current drop the wire cools inside its reversal band, where the angle does not depend on T
 (g = 0): the plain observer (4.26) settles at T_ss + L dtheta/h_bar, the weighted one
 (``observability_slope`` g_0) follows the heat balance. Prints the settled (last 5 s) mean
-observer-minus-true angle and temperature and the local slope g, for both.
+observer-minus-true angle and temperature and the local slope g, for both (``main`` returns them).
 
     PYTHONPATH=src python examples/bender_observer_band.py [g_0 [deg/K], default 0.1]
 """
@@ -61,13 +61,18 @@ def main(g0: float = 0.1, u_hi: float = 0.32, u_lo: float = 0.30):
     print(f"L = {gain:.3g} K/(s deg), g_0 = {g0:g} deg/K, u {u_hi:g} -> {u_lo:g} A; true angle "
           f"{r.angle[last].mean():.2f} deg (moved {np.ptp(r.angle[r.timepts >= 25.0]):.3f} deg after 25 s), "
           f"true T {r.temperature[last].mean():.2f} K")  # fmt: skip
+    out = {"gain": float(gain)}  # the observer's L [K/(s deg)] and, per observer, the settled offsets
     for name in obs:
         dth = np.mean(r.info[f"theta_{name}"][last] - r.angle[last])
         dT = np.mean(r.info[f"T_{name}"][last] - r.temperature[last])
         print(f"{name:9s}: observer - true: angle {dth:+.3f} deg, temperature {dT:+.3f} K; "
               f"L dtheta/h_bar = {gain * -dth / nom.h:+.3f} K")
-    print(f"heat-balance offset gamma_bar u^2/h_bar - gamma u^2/h = "
-          f"{nom.gamma * u_lo**2 / nom.h - ex.true_thermal.gamma * u_lo**2 / ex.true_thermal.h:+.3f} K")
+        out[name] = {"angle": float(dth), "temperature": float(dT),
+                     "l_dtheta_over_h": float(gain * -dth / nom.h)}  # fmt: skip
+    true = ex.true_thermal
+    out["hb_offset"] = float(nom.gamma * u_lo**2 / nom.h - true.gamma * u_lo**2 / true.h)
+    print(f"heat-balance offset gamma_bar u^2/h_bar - gamma u^2/h = {out['hb_offset']:+.3f} K")
+    return out
 
 
 if __name__ == "__main__":

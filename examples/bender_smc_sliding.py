@@ -4,7 +4,7 @@ Same experiment as ``hemkit reproduce ch4`` (seed 1, 16x16 grid, 100 Hz), the he
 posterior from the Laplace approximation (fast; the campaign uses DRAM), constant references
 and the campaign's three references, SMC at 25 Hz. Prints one row per (reference, variant):
 sign changes of s over the run, steady-state error = mean(theta - theta_d) over the last 5 s
-(constant references) or the RMS error for t >= 3 s.
+(constant references) or the RMS error for t >= 3 s. ``main`` returns them by (reference, variant).
 
     PYTHONPATH=src python examples/bender_smc_sliding.py [--fast]
 """
@@ -52,6 +52,7 @@ def main(fast: bool = False):
                  "0.1 Hz square": square_reference(0.1)})  # fmt: skip
     print(f"{'reference':14s} {'variant':10s} {'s sign changes':>15s} {'samples':>8s} "
           f"{'err [deg]':>10s} {'max dT_d [K]':>13s}")
+    out = {}  # (reference, variant) -> (sign changes, samples, err [deg], max |dT_d| [K])
     for name, ref in refs.items():
         for vname, (opts, oopts) in VARIANTS.items():
             c = BenderSlidingModeController(TemperatureObserver(nb, gain=gain, thermal=nom, **oopts),
@@ -70,6 +71,8 @@ def main(fast: bool = False):
             jump = np.max(np.abs(np.diff(td)))
             print(f"{name:14s} {vname:10s} {changes:15d} {s.size:8d} {err:10.3f} {jump:13.2f}")
             sys.stdout.flush()
+            out[name, vname] = (changes, int(s.size), float(err), float(jump))
+    return out
 
 
 if __name__ == "__main__":
