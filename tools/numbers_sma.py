@@ -36,7 +36,15 @@ def _example(name: str):
 @group("sma_material", slow=True, how="examples/sma_material_review.py main(40): 40 x 40 grid, quasi-static")
 def sma_material() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    return _example("sma_material_review").main(40)
+    out = _example("sma_material_review").main(40)
+    # the conditions the script ran, read back from its keys (sma_rise_<MPa>, sma_pe_<K>_...)
+    for k in [k for k in out if k.startswith("sma_rise_")]:
+        out[f"sma_stress_{k[9:]}"] = float(k[9:])
+    for t in {k.split("_")[2] for k in out if k.startswith("sma_pe_")}:
+        out[f"sma_pe_temp_{t}"] = float(t)
+    out["sma_ms_minus_mf"] = out["sma_ms"] - out["sma_mf"]
+    out["sma_reverse_range"] = out["sma_af"] - out["sma_as"]
+    return out
 
 
 for _key, _what in (
@@ -66,38 +74,14 @@ for _t in (350, 370):
 for _t in (240, 260, 280):
     for _e in (10, 25, 40):
         number(f"sma_detwin_{_t}_{_e}", "sma_material", f"detwinning stress, {_e / 10:g} % at {_t} K [MPa]")
-
-quote(MODEL, "- stress-free M_s {sma_ms} K, M_f {sma_mf} K, A_s {sma_as} K (324.6 K before), A_f {sma_af} K")
-quote(MODEL, "thermal hysteresis of the 50 % points {sma_hysteresis} K (29.4 K)")
-quote(
-    MODEL,
-    "the largest strain *rise* is {sma_rise_25} / {sma_rise_50} /\n  {sma_rise_100} / {sma_rise_150} / "
-    "{sma_rise_200} % at 25 / 50 / 100 / 150 / 200 MPa",
-)
-quote(
-    MODEL,
-    "the strain gained on cooling is {sma_gain_25} / {sma_gain_50} / {sma_gain_100} / {sma_gain_150} / "
-    "{sma_gain_200} %",
-)
-quote(
-    MODEL,
-    "50 %-point slopes {sma_cc_fwd_low} / {sma_cc_fwd_high} MPa/K forward (A → M+) and {sma_cc_rev_low} / "
-    "{sma_cc_rev_high}\n  MPa/K reverse",
-)
-quote(MODEL, "s = L/(T0 ε_T) = {sma_cc_from_latent} MPa/K from the latent heat {sma_latent_j_per_g} J/g")
-quote(
-    MODEL,
-    "- pseudoelastic at 350 K: upper plateau {sma_pe_350_upper_start}–{sma_pe_350_upper_end} MPa (10–90 % "
-    "transformed), lower {sma_pe_350_lower_start}–{sma_pe_350_lower_end} MPa,\n  closes with zero residual; "
-    "at 370 K: {sma_pe_370_upper_start}–{sma_pe_370_upper_end} / {sma_pe_370_lower_start}–"
-    "{sma_pe_370_lower_end} MPa",
-)
-quote(
-    MODEL,
-    "{sma_residual_200} % residual\n  strain after loading to 200 or 600 MPa at 250 K, recovered on "
-    "stress-free heating between\n  {sma_recovery_start_200} K (1 %) and {sma_recovery_end_200} K (99 %)",
-)
-
+for _s in (25, 50, 100, 150, 200, 300):
+    number(f"sma_stress_{_s}", "sma_material", "stress of an isobaric run [MPa] (input)")
+number("sma_gain_300", "sma_material", "strain gained on cooling at 300 MPa [%]")
+for _t in (350, 370):
+    number(f"sma_pe_temp_{_t}", "sma_material", "temperature of a pseudoelastic run [K] (input)")
+number("sma_ms_minus_mf", "sma_material", "M_s - M_f [K]")
+number("sma_reverse_range", "sma_material", "A_f - A_s [K]")
+number("sma_residual_600", "sma_material", "residual strain after loading to 600 MPa at 250 K [%]")
 
 # ----------------------------------------------------------------------------- the bender's intervals
 @group(
@@ -136,4 +120,745 @@ quote(
     BENDER,
     "| the plant's own F (oracle) | 47/50 = {sma_cover_oracle_h} % [84, 98] | "
     "45/50 = {sma_cover_oracle_big_h} % [79, 96] | 45/50 = {sma_cover_oracle_gamma} % [79, 96] |",
+)
+
+
+# ----------------------------------------------------------------------------- closed forms of the presets
+@group("sma_closed", slow=False, how="closed forms of the sma_niti_illustrative and bender presets (API)")
+def sma_closed() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import dataclasses
+    import math
+
+    import hemkit as hk
+    from hemkit.bender import load_bender_preset
+
+    m = hk.ShapeMemoryAlloy.from_preset(table=None)  # closed forms need no rate table
+    mat, dens = m.material, m.densities
+    wire = load_bender_preset()["raw"]["wire"]
+    rho, c = wire["density"], wire["specific_heat"]
+    out = {
+        "sma_entropy_jump": m.entropy_jump,
+        "sma_latent_volume": m.latent_heat,
+        "sma_latent_per_gram": m.latent_heat / rho / 1e3,
+        "sma_wire_density": rho,
+        "sma_wire_specific_heat": c,
+        "sma_latent_rise": m.latent_heat / (rho * c),
+        "sma_tmono_0": m.monotone_temperature_min(0.0),
+        "sma_tmono_100": m.monotone_temperature_min(1e8),
+    }
+    # the previous preset (eps_T = 0.045, s = 7 MPa/K, T0 = 293 K): its latent heat per gram
+    old = dataclasses.replace(
+        mat, transformation_strain=0.045, stress_temperature_slope=7e6, reference_temperature=293.0
+    )
+    out.update(sma_old_eps_t=old.transformation_strain, sma_old_slope=old.stress_temperature_slope / 1e6,
+               sma_old_t0=old.reference_temperature)  # fmt: skip
+    out["sma_old_latent_per_gram"] = (
+        old.reference_temperature * old.transformation_strain * old.stress_temperature_slope / rho / 1e3
+    )
+    # barrier: F_c = eps_T sigma_R, two-well curvature k = 2 sigma_R / eps_T, gamma F_c at 300 K and
+    # the stress width sqrt(2 F_c / gamma) / eps_T of one layer's thermally activated switching
+    sig_r, eps_t = dens.relative_stress_mean, mat.transformation_strain
+    fc = eps_t * sig_r
+    gam = mat.layer_volume / (1.380649e-23 * 300.0)
+    out.update(sma_sigma_r=sig_r / 1e6, sma_barrier_curvature=2 * sig_r / eps_t / 1e9, sma_gamma_fc=gam * fc,
+               sma_thermal_width=math.sqrt(2 * fc / gam) / eps_t / 1e6,
+               sma_gamma_temperature=300.0)  # fmt: skip
+    # fully oriented martensite: (eps_T + sigma/E_M) x the grid's density mass
+    mass = m.grid.weights.sum()
+    for s in (100, 200, 400):
+        out[f"sma_oriented_{s}"] = 100 * (eps_t + s * 1e6 / mat.martensite_modulus) * mass
+        out[f"sma_oriented_stress_{s}"] = float(s)
+    # single layer (sigma_R = 100 MPa, sigma_I = 0) at 340 K: athermal switching stresses, the roots of
+    # c sigma^2 + kappa |sigma| = rhs with c = (1/E_M - 1/E_A)/(2 eps_T), rhs = +-sigma_R + s (T - T0)
+    cq = (1 / mat.martensite_modulus - 1 / mat.austenite_modulus) / (2 * eps_t)
+    temp, kappa = 340.0, 0.7
+    fwd = sig_r + mat.stress_temperature_slope * (temp - mat.reference_temperature)
+    back = mat.stress_temperature_slope * (temp - mat.reference_temperature) - sig_r
+    for name, k in (("tension", 1.0), ("compression", kappa)):
+        for branch, rhs in (("fwd", fwd), ("back", back)):
+            out[f"sma_switch_{name}_{branch}"] = (-k + math.sqrt(k * k + 4 * cq * rhs)) / (2 * cq) / 1e6
+    out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa)
+    return {k: float(v) for k, v in out.items()}
+
+
+for _key, _what in (
+    ("sma_entropy_jump", "entropy jump eps_T s [J/(m^3 K)]"),
+    ("sma_latent_volume", "latent heat T0 eps_T s [J/m^3]"),
+    ("sma_latent_per_gram", "latent heat per mass with the bender preset's wire density [J/g]"),
+    ("sma_wire_density", "the bender preset's wire density [kg/m^3]"),
+    ("sma_wire_specific_heat", "the bender preset's wire specific heat [J/(kg K)]"),
+    ("sma_latent_rise", "adiabatic rise of a complete transformation L/(rho c) [K]"),
+    ("sma_tmono_0", "ShapeMemoryAlloy.monotone_temperature_min(0) [K]"),
+    ("sma_tmono_100", "ShapeMemoryAlloy.monotone_temperature_min(100 MPa) [K]"),
+    ("sma_old_eps_t", "the previous preset's eps_T [-] (input of the old-preset latent heat)"),
+    ("sma_old_slope", "the previous preset's s [MPa/K] (input)"),
+    ("sma_old_t0", "the previous preset's T0 [K] (input)"),
+    ("sma_old_latent_per_gram", "the previous preset's latent heat per mass [J/g]"),
+    ("sma_sigma_r", "the preset's sigma_R median [MPa]"),
+    ("sma_barrier_curvature", "two-well curvature k = 2 sigma_R/eps_T [GPa]"),
+    ("sma_gamma_fc", "gamma F_c = V eps_T sigma_R/(k_B 300 K) [-]"),
+    ("sma_thermal_width", "thermal smoothing width sqrt(2 F_c/gamma)/eps_T at 300 K [MPa]"),
+    ("sma_gamma_temperature", "temperature of the gamma F_c estimate [K] (input)"),
+    ("sma_switch_temperature", "single-layer switching example: temperature [K] (input)"),
+    ("sma_switch_kappa", "single-layer switching example: compression_strain_ratio [-] (input)"),
+):
+    number(_key, "sma_closed", _what)
+for _s in (100, 200, 400):
+    number(f"sma_oriented_{_s}", "sma_closed", f"fully oriented martensite strain at {_s} MPa [%]")
+    number(f"sma_oriented_stress_{_s}", "sma_closed", "its stress [MPa] (input)")
+for _n in ("tension", "compression"):
+    for _b in ("fwd", "back"):
+        number(f"sma_switch_{_n}_{_b}", "sma_closed", f"one layer at 340 K, {_n}, {_b} switch [MPa]")
+
+
+# ----------------------------------------------------------------------------- Chapter 3 SMA items
+def _ch3_item(name: str, fast: bool = False):
+    """Run a Chapter 3 item (full mode unless ``fast``) into a temporary folder."""
+    import tempfile
+    import warnings
+
+    from hemkit.reproduce import ch3
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_sma_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return getattr(ch3, name)(tmp, fast), tmp
+
+
+def _md_rows(table_md: str) -> list[list[str]]:
+    """The body rows of a Markdown table as lists of cell strings."""
+    lines = [ln for ln in table_md.strip().splitlines() if ln.startswith("|")][2:]
+    return [[c.strip() for c in ln.strip("|").split("|")] for ln in lines]
+
+
+@group(
+    "sma_rate_limited",
+    slow=True,
+    how="hemkit.reproduce.ch3 item sma_rate_limited, full mode (40 x 40, 200 levels, dt 0.5 s): its CSV",
+)
+def sma_rate_limited() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import csv
+
+    from hemkit.reproduce import ch3_sma
+
+    _, tmp = _ch3_item("sma_rate_limited")
+    out = {}
+    with open(tmp / "sma_rate_limited.csv", encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            lim = row["heating / cooling limit [K/s]"]
+            tag = "bis" if lim.startswith("none") else lim.split(" /")[0]
+            if "ytol" in lim:  # "10 / 5, ytol 0.1 %"
+                tag += "_ytol" + lim.split("ytol ")[1].split(" ")[0].replace(".", "p")
+            case = f"{row['reference']}_{row['stress [MPa]']}"
+            out[f"sma_rl_{case}_{tag}_rms"] = float(row["RMS error [%]"])
+            out[f"sma_rl_{case}_{tag}_rev"] = float(row["temperature reversals"])
+            out[f"sma_rl_{case}_{tag}_step"] = float(row["max step [K]"])
+    for i, (up, down) in enumerate(ch3_sma.RATE_LIMITS):
+        out[f"sma_rl_limit_{i}"], out[f"sma_rl_cool_{i}"] = up, down
+    out["sma_rl_ytol"] = 100 * ch3_sma.DEADBANDS[1]
+    out["sma_rl_dt"] = 0.5  # the item's step (t = 0.5 arange(300)), checked below
+    return out
+
+
+_RL_TAGS = ("bis", "1", "2", "5", "10", "20", "10_ytol0p02", "10_ytol0p1")
+for _case in ("major_200", "minor_100", "minor_200"):
+    for _t in _RL_TAGS:
+        for _q, _u in (("rms", "RMS strain error [%]"), ("rev", "reversals"), ("step", "max step [K]")):
+            number(f"sma_rl_{_case}_{_t}_{_q}", "sma_rate_limited", f"{_case}, limit {_t}: {_u}")
+for _i in range(5):
+    number(f"sma_rl_limit_{_i}", "sma_rate_limited", "heating limit of the study [K/s] (input, RATE_LIMITS)")
+    number(f"sma_rl_cool_{_i}", "sma_rate_limited", "cooling limit of the study [K/s] (input, RATE_LIMITS)")
+number("sma_rl_ytol", "sma_rate_limited", "the larger deadband ytol [%] (input, DEADBANDS)")
+number("sma_rl_dt", "sma_rate_limited", "step of the study [s] (input)")
+
+
+def _fig314(fast: bool) -> dict[str, float]:
+    item, _ = _ch3_item("fig_3_14_17", fast)
+    out = {}
+    mode = "fast" if fast else "full"
+    for row in _md_rows(item.table_md):
+        kind, stress = row[0], row[1]
+        case = f"sma_f314_{mode}_{kind}_{stress}"
+        out[f"{case}_unreach"] = float(row[3])
+        out[f"{case}_flag"] = float(row[6])
+        out[f"{case}_nonmono"] = float(row[7])
+        out[f"{case}_rev"] = float(row[8])
+        out[f"{case}_jump"] = float(row[9])
+    rev = [v for k, v in out.items() if k.endswith("_rev")]
+    jump = [v for k, v in out.items() if k.endswith("_jump")]
+    out[f"sma_f314_{mode}_rev_min"], out[f"sma_f314_{mode}_rev_max"] = min(rev), max(rev)
+    out[f"sma_f314_{mode}_jump_max"] = max(jump)
+    return out
+
+
+@group("sma_fig314", slow=True, how="hemkit.reproduce.ch3 item fig3_14_17, full mode (40 x 40): its table")
+def sma_fig314() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    return _fig314(False)
+
+
+@group("sma_fig314_fast", slow=True, how="hemkit.reproduce.ch3 item fig3_14_17, fast mode (12 x 12): table")
+def sma_fig314_fast() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    return _fig314(True)
+
+
+for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
+    for _case in ("major_100", "major_200", "major_400", "minor_100", "minor_200", "minor_300"):
+        for _q, _u in (("unreach", "unreachable targets"), ("flag", "flagged infeasible"),
+                       ("nonmono", "non-monotone brackets"), ("rev", "temperature reversals"),
+                       ("jump", "max jump [K]")):  # fmt: skip
+            number(f"sma_f314_{_mode}_{_case}_{_q}", _grp, f"fig3_14_17 {_mode}, {_case} MPa: {_u}")
+    number(f"sma_f314_{_mode}_rev_min", _grp, "fewest temperature reversals of the six references")
+    number(f"sma_f314_{_mode}_rev_max", _grp, "most temperature reversals of the six references")
+    number(f"sma_f314_{_mode}_jump_max", _grp, "largest temperature jump of the six references [K]")
+
+
+# ----------------------------------------------------------------------------- the bender: preset (table 1)
+@group("bender_preset", slow=False, how="presets/bender/niti_bender_illustrative.toml via hemkit.bender")
+def bender_preset() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.bender import SmaBender, load_bender_preset
+
+    p = load_bender_preset()
+    raw, g, hb, ex = p["raw"], p["geometry"], p["thermal"], p["experiment"]
+    geo, wire = raw["geometry"], raw["wire"]
+    lo, hi = SmaBender.from_preset().angle_range()  # 16 x 16: all oriented martensite -> all austenite
+    out = {
+        "bender_beam_modulus": geo["beam_modulus"] / 1e9,
+        "bender_beam_width": geo["beam_width"] * 1e3,
+        "bender_beam_thickness": geo["beam_thickness"] * 1e3,
+        "bender_beam_length": geo["beam_length"] * 1e3,
+        "bender_wire_diameter": geo["wire_diameter"] * 1e3,
+        "bender_wire_offset": geo["wire_offset"] * 1e3,
+        "bender_bias_stress": geo["bias_stress"] / 1e6,
+        "bender_zero_angle_strain": geo["zero_angle_strain"],
+        "bender_stiffness": g.stress_stiffness / 1e9,
+        "bender_lever": g.lever,
+        "bender_stress_top": g.stress_at_angle(hi) / 1e6,
+        "bender_angle_min": lo,
+        "bender_angle_max": hi,
+        "bender_resistivity": wire["resistivity"] * 1e8,
+        "bender_film": wire["film_coefficient"],
+        "bender_t_inf": hb.T_inf,
+        "bender_h": hb.h,
+        "bender_big_h": hb.H,
+        "bender_gamma": hb.gamma,
+        "bender_rate": ex.sample_rate,
+        "bender_umax": ex.current_max,
+        "bender_t_umax": hb.T_inf + hb.gamma * ex.current_max**2 / hb.h,
+        "bender_angle_noise": ex.angle_noise_std,
+        "bender_t_noise": ex.temperature_noise_std,
+        "bender_sd_h": 100 * ex.relative_std_h,
+        "bender_sd_big_h": 100 * ex.relative_std_H,
+        "bender_sd_gamma": 100 * ex.relative_std_gamma,
+        "bender_t0_error": ex.reference_temperature_error,
+        # tests/test_observer.py's plain-observer case: T_ss + L dtheta / h_bar, datasheet h_bar
+        "bender_obs_test_gain": 0.5,
+        "bender_obs_test_dtheta": 2.0,
+        "bender_obs_test_tss": 315.0,
+        "bender_obs_test_settle": 315.0 + 0.5 * 2.0 / hb.h,
+    }
+    return {k: float(v) for k, v in out.items()}
+
+for _key, _what in (
+    ("bender_beam_modulus", "strip modulus E_b [GPa] (preset)"),
+    ("bender_beam_width", "strip width b [mm] (preset)"),
+    ("bender_beam_thickness", "strip thickness t [mm] (preset)"),
+    ("bender_beam_length", "strip length L [mm] (preset)"),
+    ("bender_wire_diameter", "wire diameter D [mm] (preset)"),
+    ("bender_wire_offset", "wire offset d [mm] (preset)"),
+    ("bender_bias_stress", "bias stress sigma_b [MPa] (preset)"),
+    ("bender_zero_angle_strain", "wire strain at theta = 0, eps_0 [-] (preset)"),
+    ("bender_stiffness", "k = E_b I/(A_w d^2) [GPa]"),
+    ("bender_lever", "L/d [-]"),
+    ("bender_stress_top", "wire stress at the largest angle [MPa]"),
+    ("bender_angle_min", "SmaBender.angle_range() lower end [deg]"),
+    ("bender_angle_max", "SmaBender.angle_range() upper end [deg]"),
+    ("bender_resistivity", "wire resistivity [micro-Ohm cm] (preset)"),
+    ("bender_film", "film coefficient h_c [W/(m^2 K)] (preset)"),
+    ("bender_t_inf", "ambient temperature T_inf [K] (preset)"),
+    ("bender_h", "h = 4 h_c/(rho c D) [1/s]"),
+    ("bender_big_h", "H = latent/c [K]"),
+    ("bender_gamma", "gamma = rho_e/(rho c A^2) [K/(A^2 s)]"),
+    ("bender_rate", "sample rate [Hz] (preset)"),
+    ("bender_umax", "u_max [A] (preset)"),
+    ("bender_t_umax", "steady state at u_max, T_inf + gamma u_max^2/h [K]"),
+    ("bender_angle_noise", "angle sensor noise [deg] (preset)"),
+    ("bender_t_noise", "thermocouple noise [K] (preset)"),
+    ("bender_sd_h", "true-plant spread of h [%] (preset)"),
+    ("bender_sd_big_h", "true-plant spread of H [%] (preset)"),
+    ("bender_sd_gamma", "true-plant spread of gamma [%] (preset)"),
+    ("bender_t0_error", "true wire's T0 offset [K] (preset)"),
+    ("bender_obs_test_gain", "test_observer's L [K/(s deg)] (input)"),
+    ("bender_obs_test_dtheta", "test_observer's angle mismatch [deg] (input)"),
+    ("bender_obs_test_tss", "test_observer's steady state [K] (input)"),
+    ("bender_obs_test_settle", "T_ss + L dtheta/h_bar with the datasheet h_bar [K]"),
+):
+    number(_key, "bender_preset", _what)
+
+
+# ----------------------------------------------------------------------------- the bender: examples
+_SMC_REFS = {"15 deg": "c15", "30 deg": "c30", "45 deg": "c45",
+             "0.1 Hz sine": "sine1", "0.2 Hz sine": "sine2", "0.1 Hz square": "square"}  # fmt: skip
+_SMC_VARIANTS = {"seed SMC": "seed", "sliding": "sliding", "sliding+g0": "g0"}
+
+
+@group("bender_smc", slow=True, how="examples/bender_smc_sliding.py main(): seed 1, 16 x 16, SMC at 25 Hz")
+def bender_smc() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    res = _example("bender_smc_sliding").main()
+    out = {}
+    for (ref, var), (changes, samples, err, jump) in res.items():
+        out[f"bender_smc_ref_{_SMC_REFS[ref]}"] = float(ref.split(" ")[0])  # the angle or frequency run
+        tag = f"bender_smc_{_SMC_REFS[ref]}_{_SMC_VARIANTS[var]}"
+        out[f"{tag}_changes"], out[f"{tag}_err"], out[f"{tag}_jump"] = changes, err, jump
+        out["bender_smc_samples"] = samples
+    sliding = [out[f"bender_smc_{r}_{v}_changes"] for r in ("c15", "c30", "c45", "sine1", "sine2")
+               for v in ("sliding", "g0")]  # fmt: skip
+    square = [out[f"bender_smc_square_{v}_changes"] for v in ("sliding", "g0")]
+    seed = [out[f"bender_smc_{r}_seed_changes"] for r in _SMC_REFS.values()]
+    const = [abs(out[f"bender_smc_{r}_{v}_err"]) for r in ("c15", "c30", "c45") for v in ("sliding", "g0")]
+    g0 = [out[f"bender_smc_{r}_g0_changes"] for r in ("c15", "c30", "c45")]
+    seed_err = [out[f"bender_smc_{r}_seed_err"] for r in ("c15", "c30", "c45")]
+    jumps = [out[f"bender_smc_{r}_{v}_jump"] for r in _SMC_REFS.values() for v in ("sliding", "g0")]
+    seed_jumps = [out[f"bender_smc_{r}_seed_jump"] for r in _SMC_REFS.values()]
+    drops = [100 * (1 - out[f"bender_smc_{r}_{v}_err"] / out[f"bender_smc_{r}_seed_err"])
+             for r in ("sine1", "sine2") for v in ("sliding", "g0")]  # fmt: skip
+    out.update(
+        bender_smc_sliding_changes_min=min(sliding), bender_smc_sliding_changes_max=max(sliding),
+        bender_smc_square_changes_min=min(square), bender_smc_square_changes_max=max(square),
+        bender_smc_seed_changes_min=min(seed), bender_smc_seed_changes_max=max(seed),
+        bender_smc_const_err_max=max(const),
+        bender_smc_g0_changes_min=min(g0), bender_smc_g0_changes_max=max(g0),
+        bender_smc_seed_err_least=max(seed_err), bender_smc_seed_err_most=min(seed_err),
+        bender_smc_jump_max=max(jumps), bender_smc_seed_jump_min=min(seed_jumps),
+        bender_smc_seed_jump_max=max(seed_jumps),
+        bender_smc_drop_min=min(drops), bender_smc_drop_max=max(drops),
+    )  # fmt: skip
+    return {k: float(v) for k, v in out.items()}
+
+
+for _r in _SMC_REFS.values():
+    number(f"bender_smc_ref_{_r}", "bender_smc", "the reference's angle [deg] or frequency [Hz] (input)")
+    for _v in _SMC_VARIANTS.values():
+        for _q, _u in (("changes", "sign changes of s"), ("err", "steady-state or RMS error [deg]"),
+                       ("jump", "largest |T_d step| [K]")):  # fmt: skip
+            number(f"bender_smc_{_r}_{_v}_{_q}", "bender_smc", f"{_r}, {_v}: {_u}")
+for _key, _what in (
+    ("samples", "controller samples per 30 s run"),
+    ("sliding_changes_min", "fewest sign changes with the sliding options (not the square wave)"),
+    ("sliding_changes_max", "most sign changes with the sliding options"),
+    ("square_changes_min", "fewest sign changes with the sliding options, square wave"),
+    ("square_changes_max", "most sign changes with the sliding options, square wave"),
+    ("seed_changes_min", "fewest sign changes, seed law"),
+    ("seed_changes_max", "most sign changes, seed law"),
+    ("const_err_max", "largest |steady-state error| with the sliding options [deg]"),
+    ("g0_changes_min", "fewest sign changes, sliding + g0, constant references"),
+    ("g0_changes_max", "most sign changes, sliding + g0, constant references"),
+    ("seed_err_least", "seed law's steady-state error closest to 0 [deg]"),
+    ("seed_err_most", "seed law's most negative steady-state error [deg]"),
+    ("jump_max", "largest T_d step with the sliding options [K]"),
+    ("seed_jump_min", "smallest of the seed law's largest T_d steps [K]"),
+    ("seed_jump_max", "largest T_d step of the seed law [K]"),
+    ("drop_min", "smallest drop of the sine RMS error against the seed law [%]"),
+    ("drop_max", "largest drop of the sine RMS error against the seed law [%]"),
+):
+    number(f"bender_smc_{_key}", "bender_smc", _what)
+
+
+@group("bender_observer", slow=True, how="examples/bender_observer_band.py main(): seed 1, 0.32 -> 0.30 A")
+def bender_observer() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    res = _example("bender_observer_band").main()
+    return {
+        "bender_obs_gain": res["gain"],
+        "bender_obs_plain_t": res["plain"]["temperature"],
+        "bender_obs_plain_angle": res["plain"]["angle"],
+        "bender_obs_plain_ldh": res["plain"]["l_dtheta_over_h"],
+        "bender_obs_weighted_t": res["weighted"]["temperature"],
+        "bender_obs_weighted_angle": res["weighted"]["angle"],
+        "bender_obs_hb_offset": res["hb_offset"],
+    }
+
+
+@group("bender_observer_alt", slow=True, how="examples/bender_observer_band.py main(0.1, 0.34, 0.29)")
+def bender_observer_alt() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    res = _example("bender_observer_band").main(0.1, 0.34, 0.29)
+    return {
+        "bender_obs_alt_plain_t": res["plain"]["temperature"],
+        "bender_obs_alt_plain_angle": res["plain"]["angle"],
+        "bender_obs_alt_weighted_t": res["weighted"]["temperature"],
+        "bender_obs_alt_weighted_angle": res["weighted"]["angle"],
+    }
+
+
+number("bender_obs_alt_plain_t", "bender_observer_alt", "0.34 -> 0.29 A: plain observer, settled T_o - T [K]")
+number("bender_obs_alt_plain_angle", "bender_observer_alt", "0.34 -> 0.29 A: plain, theta_o - theta [deg]")
+number("bender_obs_alt_weighted_t", "bender_observer_alt", "0.34 -> 0.29 A: weighted, settled T_o - T [K]")
+number("bender_obs_alt_weighted_angle", "bender_observer_alt", "0.34 -> 0.29 A: weighted, angle offset [deg]")
+for _key, _what in (
+    ("gain", "observer gain L at 25 Hz [K/(s deg)]"),
+    ("plain_t", "plain observer, settled T_o - T [K]"),
+    ("plain_angle", "plain observer, settled theta_o - theta [deg]"),
+    ("plain_ldh", "plain observer, L (theta - theta_o)/h_bar [K]"),
+    ("weighted_t", "weighted observer, settled T_o - T [K]"),
+    ("weighted_angle", "weighted observer, settled theta_o - theta [deg]"),
+    ("hb_offset", "heat-balance offset gamma_bar u^2/h_bar - gamma u^2/h [K]"),
+):
+    number(f"bender_obs_{_key}", "bender_observer", _what)
+
+
+# ----------------------------------------------------------------------------- quotes in docs/sma-model.md
+quote(
+    MODEL,
+    "- stress-free M_s {sma_ms} K, M_f {sma_mf} K, A_s {sma_as} K, A_f {sma_af} K\n  (1 % / 99 %); thermal "
+    "hysteresis of the 50 % points {sma_hysteresis} K",
+)
+quote(MODEL, "without the $±σ_I/s$ spread the M± layers\n  had: A_f − A_s = {sma_reverse_range} K;")
+quote(
+    MODEL,
+    "the largest strain *rise* is {sma_rise_25} / {sma_rise_50} /\n  {sma_rise_100} / {sma_rise_150} / "
+    "{sma_rise_200} % at {sma_stress_25} / {sma_stress_50} / {sma_stress_100} / {sma_stress_150} / "
+    "{sma_stress_200} MPa;",
+)
+quote(
+    MODEL,
+    "the strain gained on cooling is {sma_gain_25} / {sma_gain_50} / {sma_gain_100} / {sma_gain_150} / "
+    "{sma_gain_200}\n  / {sma_gain_300} % (also at {sma_stress_300} MPa)",
+)
+quote(
+    MODEL,
+    "50 %-point slopes {sma_cc_fwd_low} / {sma_cc_fwd_high} MPa/K forward (A → M+) and {sma_cc_rev_low} / "
+    "{sma_cc_rev_high}\n  MPa/K reverse over {sma_stress_150}–{sma_stress_200} / {sma_stress_200}–"
+    "{sma_stress_300} MPa",
+)
+quote(MODEL, "$s = L/(T_0 ε_T)$ = {sma_cc_from_latent} MPa/K from the latent heat {sma_latent_j_per_g} J/g")
+quote(
+    MODEL,
+    "- pseudoelastic at {sma_pe_temp_350} K: upper plateau "
+    "{sma_pe_350_upper_start}–{sma_pe_350_upper_end} MPa "
+    "(10–90 % transformed), lower {sma_pe_350_lower_start}–{sma_pe_350_lower_end} MPa,\n  closes with zero "
+    "residual; at {sma_pe_temp_370} K: {sma_pe_370_upper_start}–{sma_pe_370_upper_end} / "
+    "{sma_pe_370_lower_start}–{sma_pe_370_lower_end} MPa",
+)
+quote(
+    MODEL,
+    "- below M_f, detwinning: strain 1 / 2.5 / 4 % at {sma_detwin_240_10} / {sma_detwin_240_25} / "
+    "{sma_detwin_240_40} MPa at 240 K,\n  {sma_detwin_260_10} / {sma_detwin_260_25} / "
+    "{sma_detwin_260_40} MPa "
+    "at 260 K and {sma_detwin_280_10} / {sma_detwin_280_25} / {sma_detwin_280_40} MPa at 280 K;\n  "
+    "{sma_residual_200} % residual strain after loading to 200 MPa at 250 K ({sma_residual_600} % after "
+    "600 MPa),\n  recovered on stress-free heating between {sma_recovery_start_200} K (1 %) and "
+    "{sma_recovery_end_200} K (99 %).",
+)
+quote(MODEL, "(so σ_O = 70 MPa still gives {sma_gain_50} % at {sma_stress_50} MPa and {sma_gain_150} % at")
+quote(MODEL, "{sma_stress_150} MPa, a\nstress-dependent")
+quote(MODEL, "narrow transformation ranges (M_s − M_f ≈ {sma_ms_minus_mf} K)")
+quote(MODEL, "puts the stress-free A_f near {sma_af} K")
+
+# the closed forms (sma_closed)
+quote(
+    MODEL,
+    "The preset gives\nΔs = {sma_entropy_jump} J/(m³ K) and L = {sma_latent_volume} J/m³ = "
+    "{sma_latent_per_gram} "
+    "J/g with NiTi's {sma_wire_density} kg/m³",
+)
+quote(
+    MODEL,
+    "The previous preset ($ε_T$ = {sma_old_eps_t}, s = {sma_old_slope} MPa/K, $T_0$ = {sma_old_t0} K) gave "
+    "{sma_old_latent_per_gram} J/g.",
+)
+quote(MODEL, "(≈ {sma_barrier_curvature} GPa for σ_R = {sma_sigma_r} MPa)")
+quote(MODEL, "(γF_c ≈ {sma_gamma_fc}) the")
+quote(
+    MODEL,
+    "γF_c ≈ {sma_gamma_fc} at {sma_gamma_temperature} K: thermal\nactivation only smooths each layer's "
+    "switching over ~{sma_thermal_width} MPa",
+)
+quote(
+    MODEL,
+    "gives $(ε_T + σ/E_M)$ × mass: {sma_oriented_100} % at\n{sma_oriented_stress_100} MPa, "
+    "{sma_oriented_200} % "
+    "at {sma_oriented_stress_200} MPa, {sma_oriented_400} % at {sma_oriented_stress_400} MPa "
+    "with the preset.",
+)
+quote(MODEL, "{sma_tmono_0} K at zero stress, {sma_tmono_100} K from 100 MPa up with the preset")
+quote(
+    MODEL,
+    "heat over ρc: {sma_latent_volume} / ({sma_wire_density} × {sma_wire_specific_heat}) = "
+    "{sma_latent_rise} K "
+    "for the preset.",
+)
+quote(
+    MODEL,
+    "at {sma_switch_temperature} K with κ = {sma_switch_kappa} switches at the hand-computed "
+    "{sma_switch_compression_fwd} / {sma_switch_compression_back} MPa in compression (tension\nunchanged at "
+    "{sma_switch_tension_fwd} / {sma_switch_tension_back} MPa)",
+)
+quote(MODEL, "the four-phase reference with κ = {sma_switch_kappa} in compression.")
+quote(MODEL, "the {sma_oriented_100} % ceiling")
+
+# the Chapter 3 items (sma_rate_limited, sma_fig314, sma_fig314_fast)
+quote(
+    MODEL,
+    "Fig. 3.14–3.17 references it commands {sma_f314_full_rev_min}–{sma_f314_full_rev_max} temperature "
+    "reversals in 299 steps and single\nsteps of up to {sma_f314_full_jump_max} K (`hemkit "
+    "reproduce ch3` full "
+    "mode, table of item fig3_14_17: {sma_f314_full_major_100_rev} reversals and\n"
+    "{sma_f314_full_major_100_jump} K at 100 MPa on the major loop).",
+)
+quote(
+    MODEL,
+    "grid, 200 levels, dt = {sma_rl_dt} s, cooling limit half the heating limit):\n\n"
+    "| reference | bisection (no limit) | {sma_rl_limit_0} K/s | {sma_rl_limit_1} K/s | "
+    "{sma_rl_limit_2} K/s | "
+    "{sma_rl_limit_3} K/s | {sma_rl_limit_4} K/s |",
+)
+for _c, _label in (("minor_100", "minor loop 100 MPa"), ("major_200", "major loop 200 MPa")):
+    quote(
+        MODEL,
+        f"| {_label}: RMS error [%] | "
+        + " | ".join(f"{{sma_rl_{_c}_{t}_rms}}" for t in _RL_TAGS[:6])
+        + " |\n| reversals | "
+        + " | ".join(f"{{sma_rl_{_c}_{t}_rev}}" for t in _RL_TAGS[:6])
+        + " |",
+    )
+quote(
+    MODEL,
+    "The largest temperature step is then r_heat dt ({sma_rl_major_200_1_step}–{sma_rl_major_200_20_step} K) "
+    "instead of {sma_rl_minor_100_bis_step}–{sma_rl_major_200_bis_step} K.",
+)
+quote(
+    MODEL,
+    "halves them at {sma_rl_limit_3} / {sma_rl_cool_3} K/s: {sma_rl_minor_100_10_rev} → "
+    "{sma_rl_minor_100_10_ytol0p1_rev} reversals on the\n100 MPa minor loop with RMS error "
+    "{sma_rl_minor_100_10_rms} → {sma_rl_minor_100_10_ytol0p1_rms} % (ytol = {sma_rl_ytol} %;",
+)
+quote(
+    MODEL,
+    "band), {sma_rl_major_200_10_rev} → {sma_rl_major_200_10_ytol0p1_rev} with {sma_rl_major_200_10_rms} → "
+    "{sma_rl_major_200_10_ytol0p1_rms} % on the 200 MPa major loop (same item). Figs. "
+    "3.16–3.17 now show this "
+    "inverse at {sma_rl_limit_2} / {sma_rl_cool_2} K/s",
+)
+quote(
+    MODEL,
+    "so the counts ({sma_f314_full_major_100_nonmono} / {sma_f314_full_major_200_nonmono} / "
+    "{sma_f314_full_minor_100_nonmono} on the 100 MPa major, 200 MPa\nmajor and 100 MPa minor loops) did not "
+    "fall;",
+)
+quote(
+    MODEL,
+    "the flagged counts are\n{sma_f314_full_major_100_flag} / {sma_f314_full_major_200_flag} / "
+    "{sma_f314_full_major_400_flag} against {sma_f314_full_major_100_unreach} / "
+    "{sma_f314_full_major_200_unreach} / {sma_f314_full_major_400_unreach} targets outside",
+)
+quote(
+    MODEL,
+    "major loops; minor loops {sma_f314_full_minor_100_flag} / {sma_f314_full_minor_200_flag} / "
+    "{sma_f314_full_minor_300_flag} flagged",
+)
+quote(
+    MODEL,
+    "In the fast mode (12×12 grid) they are {sma_f314_fast_major_100_flag} / "
+    "{sma_f314_fast_major_200_flag} / "
+    "{sma_f314_fast_major_400_flag} against {sma_f314_fast_major_100_unreach} / "
+    "{sma_f314_fast_major_200_unreach} / {sma_f314_fast_major_400_unreach}.",
+)
+
+
+# ----------------------------------------------------------------------------- quotes in docs/sma-bender.md
+quote(BENDER, "`SmaBender.angle_range()` (all oriented martensite → all austenite), {bender_angle_min}°–"
+              "{bender_angle_max}° on the")  # fmt: skip
+quote(
+    BENDER,
+    "| strip | spring steel $E_b$ = {bender_beam_modulus} GPa, {bender_beam_width} mm × "
+    "{bender_beam_thickness} mm"
+    " × {bender_beam_length} mm |",
+)
+quote(BENDER, "| wire | D = {bender_wire_diameter} mm at d = {bender_wire_offset} mm |")
+quote(BENDER, "| bias stress σ_b | {bender_bias_stress} MPa at θ = 0 |")
+quote(BENDER, "| ε₀ | {bender_zero_angle_strain} $= σ_b/E_M + ε_T$ |")
+quote(
+    BENDER,
+    "| → k, L/d | {bender_stiffness} GPa, {bender_lever} | $E_b I/(A_w d^2)$; stress {bender_bias_stress} → "
+    "{bender_stress_top} MPa over $θ = 0$ → {bender_angle_max}° |",
+)
+quote(BENDER, "| ρ, c | {sma_wire_density} kg/m³, {sma_wire_specific_heat} J/(kg K) |")
+quote(BENDER, "| latent heat | {sma_latent_per_gram} J/g |")
+quote(BENDER, "| resistivity | {bender_resistivity} µΩ cm |")
+quote(BENDER, "| film coefficient h_c | {bender_film} W/(m² K) |")
+quote(BENDER, "for a {bender_wire_diameter} mm cylinder")
+quote(BENDER, "| → h, H, γ | {bender_h} 1/s, {bender_big_h} K, {bender_gamma} K/(A² s) |")
+quote(BENDER, "| T∞ | {bender_t_inf} K | lab |")
+quote(
+    BENDER,
+    "| sample rate, u_max | {bender_rate} Hz, {bender_umax} A | steady state at u_max: $T_∞ + "
+    "γu_\\max^2/h$ ≈ "
+    "{bender_t_umax} K |",
+)
+quote(BENDER, "| sensor noise | {bender_angle_noise}° on θ, {bender_t_noise} K on the thermocouple |")
+quote(
+    BENDER,
+    "| true-plant spread | h ±{bender_sd_h} %, H ±{bender_sd_big_h} %, γ ±{bender_sd_gamma} % "
+    "(1σ, clipped at "
+    "3σ), T0 + {bender_t0_error} K |",
+)
+quote(
+    BENDER,
+    "(`tests/test_observer.py`): with L = {bender_obs_test_gain} K/(s °) and Δθ = {bender_obs_test_dtheta}° "
+    "at T_ss = {bender_obs_test_tss} K the plain observer",
+)
+quote(BENDER, "+ LΔθ/\\bar h$ = {bender_obs_test_settle} K (the datasheet h̄)",
+)
+quote(
+    BENDER,
+    "campaign's L = {bender_obs_gain} K/(s °), Laplace posterior means as nominal;",
+)
+quote(
+    BENDER,
+    "$T_o − T$ = {bender_obs_plain_t} K ($LΔθ/\\bar h$ = {bender_obs_plain_ldh} K with $θ_o − θ$ = "
+    "{bender_obs_plain_angle}°), weighted {bender_obs_weighted_t} K (= the\nheat-balance offset "
+    "$\\bar γ u^2/\\bar h − γu^2/h$ = {bender_obs_hb_offset} K of the posterior means). With 0.34 → 0.29 A\n"
+    "(`main(0.1, 0.34, 0.29)`): {bender_obs_alt_plain_t} K → {bender_obs_alt_weighted_t} K\n"
+    "($θ_o − θ$ = {bender_obs_alt_plain_angle}°). The angle mismatch itself is unchanged by the fallback "
+    "({bender_obs_plain_angle}° → {bender_obs_weighted_angle}°;\n{bender_obs_alt_plain_angle}° → "
+    "{bender_obs_alt_weighted_angle}° at 0.34 → 0.29 A)",
+)
+_SMC_ROWS = []
+for _r, _label in (("c15", "{bender_smc_ref_c15}°"), ("c30", "{bender_smc_ref_c30}°"),
+                  ("c45", "{bender_smc_ref_c45}°"), ("sine1", "{bender_smc_ref_sine1} Hz sine (RMS)"),
+                  ("sine2", "{bender_smc_ref_sine2} Hz sine (RMS)"),
+                  ("square", "{bender_smc_ref_square} Hz square (RMS)")):  # fmt: skip
+    _SMC_ROWS.append(f"| {_label} | " + " | ".join(
+        f"{{bender_smc_{_r}_{v}_changes}} / {{bender_smc_{_r}_{v}_err}} / {{bender_smc_{_r}_{v}_jump}}"
+        for v in ("seed", "sliding", "g0")) + " |")  # fmt: skip
+# one template for the table: its rows alike, a row alone would match three times
+quote(BENDER, "| sliding | sliding + g₀ |\n|---|---|---|---|\n" + "\n".join(_SMC_ROWS))
+quote(
+    BENDER,
+    "s never changes sign in\n{bender_smc_samples} controller samples and the angle settles "
+    "{bender_smc_c15_seed_err}°, {bender_smc_c30_seed_err}°, {bender_smc_c45_seed_err}° *below*",
+)
+quote(BENDER, "jumps by up to {bender_smc_seed_jump_min}–{bender_smc_seed_jump_max} K in one step when the")
+quote(
+    BENDER,
+    "So s crosses zero ({bender_smc_sliding_changes_min}–{bender_smc_sliding_changes_max} "
+    "times per 30 s with "
+    "the sliding options, {bender_smc_square_changes_min}–{bender_smc_square_changes_max} on the square wave,"
+    "\nagainst {bender_smc_seed_changes_min}–{bender_smc_seed_changes_max} for the seed's law), the "
+    "steady-state error is ≤ {bender_smc_const_err_max}° on every constant reference",
+)
+quote(
+    BENDER,
+    "seed law {bender_smc_seed_err_least}° to {bender_smc_seed_err_most}°), the T_d steps are "
+    "bounded by the\n"
+    "rates (≤ {bender_smc_jump_max} K per 40 ms step instead of {bender_smc_seed_jump_min}–"
+    "{bender_smc_seed_jump_max} K), and the sine RMS errors drop by "
+    "{bender_smc_drop_min}–{bender_smc_drop_max} %",
+)
+quote(
+    BENDER,
+    "The observer fallback (g₀) does not cost the sines:\n{bender_smc_sine1_g0_changes} and "
+    "{bender_smc_sine2_g0_changes} sign changes and {bender_smc_sine1_g0_err}° "
+    "({bender_smc_sine1_sliding_err}° "
+    "without it). On the square wave the sliding law without\ng₀ is slightly worse than the seed's "
+    "({bender_smc_square_sliding_err} vs {bender_smc_square_seed_err}°)",
+)
+
+
+@group("bender_fair", slow=True, how="examples/bender_fair_comparison.py main(): seed 1, 48 x 48 plant")
+def bender_fair() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    mod = _example("bender_fair_comparison")
+    res = mod.main()
+    out = {f"bender_fair_factor_{i}": f for i, f in enumerate(mod.FACTORS)}
+    for name in ("PI", "SMC"):
+        for i, e in enumerate(res["train"][name]):
+            out[f"bender_fair_train_{name.lower()}_{i}"] = e
+        out[f"bender_fair_best_{name.lower()}"] = res["best"][name]
+    tags = {"0.1 Hz sine": "sine1", "0.2 Hz sine": "sine2", "0.1 Hz square": "square"}
+    for (ref, name), m in res["test"].items():
+        tag = f"bender_fair_{tags[ref]}_{name.lower()}"
+        out[f"{tag}_rms"], out[f"{tag}_max"] = m.rms_error, m.max_error
+        out[f"{tag}_chatter"] = m.current_chatter
+        if m.overshoot_down.size:
+            out[f"{tag}_over"] = float(m.overshoot_down.mean())
+    o = out  # the comparisons the text draws
+    o["bender_fair_over_gain"] = o["bender_fair_square_pi_over"] - o["bender_fair_square_smc_over"]
+    for c in ("pi", "smc"):
+        o[f"bender_fair_ratio_{c}"] = o[f"bender_fair_sine2_{c}_rms"] / o[f"bender_fair_sine1_{c}_rms"]
+        o[f"bender_fair_rise_{c}"] = o[f"bender_fair_sine2_{c}_rms"] - o[f"bender_fair_sine1_{c}_rms"]
+        ch = [o[f"bender_fair_{r}_{c}_chatter"] for r in tags.values()]
+        o[f"bender_fair_chatter_{c}_min"], o[f"bender_fair_chatter_{c}_max"] = min(ch), max(ch)
+    return {k: float(v) for k, v in out.items()}
+
+
+for _i in range(6):
+    number(f"bender_fair_factor_{_i}", "bender_fair", "gain multiplier (input, FACTORS)")
+    for _c in ("pi", "smc"):
+        number(f"bender_fair_train_{_c}_{_i}", "bender_fair", f"{_c}: training RMS error [deg]")
+for _c in ("pi", "smc"):
+    number(f"bender_fair_best_{_c}", "bender_fair", f"{_c}: chosen factor [-]")
+    for _r in ("sine1", "sine2", "square"):
+        for _q, _u in (("rms", "RMS error [deg]"), ("max", "max error [deg]"), ("chatter", "chatter [A]")):
+            number(f"bender_fair_{_r}_{_c}_{_q}", "bender_fair", f"{_r}, {_c}: {_u}")
+    number(f"bender_fair_square_{_c}_over", "bender_fair", f"square, {_c}: mean overshoot below 10 deg [deg]")
+    number(f"bender_fair_ratio_{_c}", "bender_fair", f"{_c}: RMS error 0.2 Hz / 0.1 Hz sine [-]")
+    number(f"bender_fair_rise_{_c}", "bender_fair", f"{_c}: RMS error 0.2 Hz - 0.1 Hz sine [deg]")
+    number(f"bender_fair_chatter_{_c}_min", "bender_fair", f"{_c}: least chatter of the three references [A]")
+    number(f"bender_fair_chatter_{_c}_max", "bender_fair", f"{_c}: most chatter of the three references [A]")
+number("bender_fair_over_gain", "bender_fair", "PI minus SMC overshoot on the square wave [deg]")
+
+quote(
+    BENDER,
+    "multiplier from the same grid ×{bender_fair_factor_0}, {bender_fair_factor_1}, {bender_fair_factor_2}, "
+    "{bender_fair_factor_3}, {bender_fair_factor_4}, {bender_fair_factor_5} (PI: k_p and k_i;",
+)
+quote(
+    BENDER,
+    "Training RMS error [°] per factor: PI {bender_fair_train_pi_0}, {bender_fair_train_pi_1}, "
+    "{bender_fair_train_pi_2}, {bender_fair_train_pi_3}, **{bender_fair_train_pi_4}**,\n"
+    "{bender_fair_train_pi_5} (×{bender_fair_best_pi} chosen, an interior optimum); SMC "
+    "{bender_fair_train_smc_0},"
+    "\n{bender_fair_train_smc_1}, **{bender_fair_train_smc_2}**, {bender_fair_train_smc_3}, "
+    "{bender_fair_train_smc_4}, {bender_fair_train_smc_5} (×{bender_fair_best_smc} chosen).",
+)
+quote(
+    BENDER,
+    "|---|---|---|---|---|---|\n"
+    + "\n".join(
+        f"| {ref} | {c.upper()} ×{{bender_fair_best_{c}}} | {{bender_fair_{r}_{c}_rms}} | "
+        f"{{bender_fair_{r}_{c}_max}} | " + (f"{{bender_fair_{r}_{c}_over}}" if r == "square" else "-")
+        + f" | {{bender_fair_{r}_{c}_chatter}} |"
+        for r, ref in (("sine1", "0.1 Hz sine"), ("sine2", "0.2 Hz sine"), ("square", "0.1 Hz square"))
+        for c in ("pi", "smc")
+    ),
+)
+quote(
+    BENDER,
+    "**yes, by {bender_fair_over_gain}°** ({bender_fair_square_smc_over}° vs "
+    "{bender_fair_square_pi_over}° below"
+    " 10°\n  after the 50→10 edges), and the SMC has the lower RMS error on the square\n  wave "
+    "({bender_fair_square_smc_rms} vs {bender_fair_square_pi_rms}°).",
+)
+quote(
+    BENDER,
+    "**no** (SMC ×{bender_fair_ratio_smc}, +{bender_fair_rise_smc}°; PI ×{bender_fair_ratio_pi},\n"
+    "  +{bender_fair_rise_pi}°;",
+)
+quote(
+    BENDER,
+    "The SMC is much better at 0.1 Hz ({bender_fair_sine1_smc_rms} vs\n  "
+    "{bender_fair_sine1_pi_rms}°) and about "
+    "equal at 0.2 Hz ({bender_fair_sine2_smc_rms} vs {bender_fair_sine2_pi_rms}°).",
+)
+quote(
+    BENDER,
+    "({bender_fair_chatter_smc_min}–{bender_fair_chatter_smc_max} A vs {bender_fair_chatter_pi_min}–"
+    "{bender_fair_chatter_pi_max} A RMS current change per\n  sample)",
 )
