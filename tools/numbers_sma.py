@@ -18,7 +18,20 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from docs_numbers import group, number, quote
+from docs_numbers import group, number
+from docs_numbers import quote as _quote
+
+#: the bender preset's inputs, as tools/numbers_params.py names them: "{@wire_diameter*1e3}" in a
+#: template below stands for "{p_niti_bender_illustrative_wire_diameter*1e3}"
+_BP = "p_niti_bender_illustrative_"
+
+
+_SP = "p_sma_niti_illustrative_"  # and "{%field}" for the SMA preset's fields
+
+
+def quote(file: str, template: str):
+    """``docs_numbers.quote`` with the two short forms ``{@field}`` and ``{%field}`` expanded."""
+    return _quote(file, template.replace("{@", "{" + _BP).replace("{%", "{" + _SP))
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL, BENDER = "docs/sma-model.md", "docs/sma-bender.md"
@@ -141,8 +154,6 @@ def sma_closed() -> dict[str, float]:
         "sma_entropy_jump": m.entropy_jump,
         "sma_latent_volume": m.latent_heat,
         "sma_latent_per_gram": m.latent_heat / rho / 1e3,
-        "sma_wire_density": rho,
-        "sma_wire_specific_heat": c,
         "sma_latent_rise": m.latent_heat / (rho * c),
         "sma_tmono_0": m.monotone_temperature_min(0.0),
         "sma_tmono_100": m.monotone_temperature_min(1e8),
@@ -161,7 +172,7 @@ def sma_closed() -> dict[str, float]:
     sig_r, eps_t = dens.relative_stress_mean, mat.transformation_strain
     fc = eps_t * sig_r
     gam = mat.layer_volume / (1.380649e-23 * 300.0)
-    out.update(sma_sigma_r=sig_r / 1e6, sma_barrier_curvature=2 * sig_r / eps_t / 1e9, sma_gamma_fc=gam * fc,
+    out.update(sma_barrier_curvature=2 * sig_r / eps_t / 1e9, sma_gamma_fc=gam * fc,
                sma_thermal_width=math.sqrt(2 * fc / gam) / eps_t / 1e6,
                sma_gamma_temperature=300.0)  # fmt: skip
     # fully oriented martensite: (eps_T + sigma/E_M) x the grid's density mass
@@ -179,6 +190,8 @@ def sma_closed() -> dict[str, float]:
         for branch, rhs in (("fwd", fwd), ("back", back)):
             out[f"sma_switch_{name}_{branch}"] = (-k + math.sqrt(k * k + 4 * cq * rhs)) / (2 * cq) / 1e6
     out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa)
+    out["sma_band_width"] = 2 * sig_r / mat.stress_temperature_slope  # 2 sigma_R / s [K]
+    out["sma_detwin_closed"] = mat.reorientation_ratio * sig_r / 1e6  # rho sigma_R [MPa]
     return {k: float(v) for k, v in out.items()}
 
 
@@ -186,8 +199,6 @@ for _key, _what in (
     ("sma_entropy_jump", "entropy jump eps_T s [J/(m^3 K)]"),
     ("sma_latent_volume", "latent heat T0 eps_T s [J/m^3]"),
     ("sma_latent_per_gram", "latent heat per mass with the bender preset's wire density [J/g]"),
-    ("sma_wire_density", "the bender preset's wire density [kg/m^3]"),
-    ("sma_wire_specific_heat", "the bender preset's wire specific heat [J/(kg K)]"),
     ("sma_latent_rise", "adiabatic rise of a complete transformation L/(rho c) [K]"),
     ("sma_tmono_0", "ShapeMemoryAlloy.monotone_temperature_min(0) [K]"),
     ("sma_tmono_100", "ShapeMemoryAlloy.monotone_temperature_min(100 MPa) [K]"),
@@ -195,7 +206,8 @@ for _key, _what in (
     ("sma_old_slope", "the previous preset's s [MPa/K] (input)"),
     ("sma_old_t0", "the previous preset's T0 [K] (input)"),
     ("sma_old_latent_per_gram", "the previous preset's latent heat per mass [J/g]"),
-    ("sma_sigma_r", "the preset's sigma_R median [MPa]"),
+    ("sma_band_width", "thermal width of a layer's hysteresis 2 sigma_R/s [K]"),
+    ("sma_detwin_closed", "detwinning stress of a median layer rho sigma_R [MPa]"),
     ("sma_barrier_curvature", "two-well curvature k = 2 sigma_R/eps_T [GPa]"),
     ("sma_gamma_fc", "gamma F_c = V eps_T sigma_R/(k_B 300 K) [-]"),
     ("sma_thermal_width", "thermal smoothing width sqrt(2 F_c/gamma)/eps_T at 300 K [MPa]"),
@@ -321,40 +333,22 @@ for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
 def bender_preset() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     from hemkit.bender import SmaBender, load_bender_preset
+    from hemkit.params import load_preset
 
     p = load_bender_preset()
-    raw, g, hb, ex = p["raw"], p["geometry"], p["thermal"], p["experiment"]
-    geo, wire = raw["geometry"], raw["wire"]
+    g, hb, ex = p["geometry"], p["thermal"], p["experiment"]
+    m = load_preset(p["sma_preset"]).material
     lo, hi = SmaBender.from_preset().angle_range()  # 16 x 16: all oriented martensite -> all austenite
     out = {
-        "bender_beam_modulus": geo["beam_modulus"] / 1e9,
-        "bender_beam_width": geo["beam_width"] * 1e3,
-        "bender_beam_thickness": geo["beam_thickness"] * 1e3,
-        "bender_beam_length": geo["beam_length"] * 1e3,
-        "bender_wire_diameter": geo["wire_diameter"] * 1e3,
-        "bender_wire_offset": geo["wire_offset"] * 1e3,
-        "bender_bias_stress": geo["bias_stress"] / 1e6,
-        "bender_zero_angle_strain": geo["zero_angle_strain"],
-        "bender_stiffness": g.stress_stiffness / 1e9,
-        "bender_lever": g.lever,
         "bender_stress_top": g.stress_at_angle(hi) / 1e6,
         "bender_angle_min": lo,
         "bender_angle_max": hi,
-        "bender_resistivity": wire["resistivity"] * 1e8,
-        "bender_film": wire["film_coefficient"],
-        "bender_t_inf": hb.T_inf,
-        "bender_h": hb.h,
-        "bender_big_h": hb.H,
-        "bender_gamma": hb.gamma,
-        "bender_rate": ex.sample_rate,
-        "bender_umax": ex.current_max,
         "bender_t_umax": hb.T_inf + hb.gamma * ex.current_max**2 / hb.h,
-        "bender_angle_noise": ex.angle_noise_std,
-        "bender_t_noise": ex.temperature_noise_std,
-        "bender_sd_h": 100 * ex.relative_std_h,
-        "bender_sd_big_h": 100 * ex.relative_std_H,
-        "bender_sd_gamma": 100 * ex.relative_std_gamma,
-        "bender_t0_error": ex.reference_temperature_error,
+        # the wire data sheet's latent heat (Dynalloy: 5.78 cal/g) and what it would imply
+        "bender_dynalloy_latent": 5.78 * 4.184,
+        "bender_dynalloy_rise": 5.78 * 4.184e3 / p["raw"]["wire"]["specific_heat"],
+        "bender_dynalloy_slope": 5.78 * 4.184e3 * p["raw"]["wire"]["density"] / (
+            m.reference_temperature * m.transformation_strain) / 1e6,
         # tests/test_observer.py's plain-observer case: T_ss + L dtheta / h_bar, datasheet h_bar
         "bender_obs_test_gain": 0.5,
         "bender_obs_test_dtheta": 2.0,
@@ -364,34 +358,13 @@ def bender_preset() -> dict[str, float]:
     return {k: float(v) for k, v in out.items()}
 
 for _key, _what in (
-    ("bender_beam_modulus", "strip modulus E_b [GPa] (preset)"),
-    ("bender_beam_width", "strip width b [mm] (preset)"),
-    ("bender_beam_thickness", "strip thickness t [mm] (preset)"),
-    ("bender_beam_length", "strip length L [mm] (preset)"),
-    ("bender_wire_diameter", "wire diameter D [mm] (preset)"),
-    ("bender_wire_offset", "wire offset d [mm] (preset)"),
-    ("bender_bias_stress", "bias stress sigma_b [MPa] (preset)"),
-    ("bender_zero_angle_strain", "wire strain at theta = 0, eps_0 [-] (preset)"),
-    ("bender_stiffness", "k = E_b I/(A_w d^2) [GPa]"),
-    ("bender_lever", "L/d [-]"),
     ("bender_stress_top", "wire stress at the largest angle [MPa]"),
     ("bender_angle_min", "SmaBender.angle_range() lower end [deg]"),
     ("bender_angle_max", "SmaBender.angle_range() upper end [deg]"),
-    ("bender_resistivity", "wire resistivity [micro-Ohm cm] (preset)"),
-    ("bender_film", "film coefficient h_c [W/(m^2 K)] (preset)"),
-    ("bender_t_inf", "ambient temperature T_inf [K] (preset)"),
-    ("bender_h", "h = 4 h_c/(rho c D) [1/s]"),
-    ("bender_big_h", "H = latent/c [K]"),
-    ("bender_gamma", "gamma = rho_e/(rho c A^2) [K/(A^2 s)]"),
-    ("bender_rate", "sample rate [Hz] (preset)"),
-    ("bender_umax", "u_max [A] (preset)"),
     ("bender_t_umax", "steady state at u_max, T_inf + gamma u_max^2/h [K]"),
-    ("bender_angle_noise", "angle sensor noise [deg] (preset)"),
-    ("bender_t_noise", "thermocouple noise [K] (preset)"),
-    ("bender_sd_h", "true-plant spread of h [%] (preset)"),
-    ("bender_sd_big_h", "true-plant spread of H [%] (preset)"),
-    ("bender_sd_gamma", "true-plant spread of gamma [%] (preset)"),
-    ("bender_t0_error", "true wire's T0 offset [K] (preset)"),
+    ("bender_dynalloy_latent", "the data sheet's 5.78 cal/g in J/g"),
+    ("bender_dynalloy_rise", "its adiabatic rise latent/c [K]"),
+    ("bender_dynalloy_slope", "the Clausius-Clapeyron slope it implies, L rho/(T0 eps_T) [MPa/K]"),
     ("bender_obs_test_gain", "test_observer's L [K/(s deg)] (input)"),
     ("bender_obs_test_dtheta", "test_observer's angle mismatch [deg] (input)"),
     ("bender_obs_test_tss", "test_observer's steady state [K] (input)"),
@@ -555,7 +528,11 @@ quote(
     "600 MPa),\n  recovered on stress-free heating between {sma_recovery_start_200} K (1 %) and "
     "{sma_recovery_end_200} K (99 %).",
 )
-quote(MODEL, "(so σ_O = 70 MPa still gives {sma_gain_50} % at {sma_stress_50} MPa and {sma_gain_150} % at")
+quote(
+    MODEL,
+    "(so σ_O = {%orientation_stress*1e-6} MPa still gives {sma_gain_50} % at {sma_stress_50} MPa and "
+    "{sma_gain_150} % at",
+)
 quote(MODEL, "{sma_stress_150} MPa, a\nstress-dependent")
 quote(MODEL, "narrow transformation ranges (M_s − M_f ≈ {sma_ms_minus_mf} K)")
 quote(MODEL, "puts the stress-free A_f near {sma_af} K")
@@ -565,14 +542,14 @@ quote(
     MODEL,
     "The preset gives\nΔs = {sma_entropy_jump} J/(m³ K) and L = {sma_latent_volume} J/m³ = "
     "{sma_latent_per_gram} "
-    "J/g with NiTi's {sma_wire_density} kg/m³",
+    "J/g with NiTi's {@density} kg/m³",
 )
 quote(
     MODEL,
     "The previous preset ($ε_T$ = {sma_old_eps_t}, s = {sma_old_slope} MPa/K, $T_0$ = {sma_old_t0} K) gave "
     "{sma_old_latent_per_gram} J/g.",
 )
-quote(MODEL, "(≈ {sma_barrier_curvature} GPa for σ_R = {sma_sigma_r} MPa)")
+quote(MODEL, "(≈ {sma_barrier_curvature} GPa for σ_R = {%relative_stress_mean*1e-6} MPa)")
 quote(MODEL, "(γF_c ≈ {sma_gamma_fc}) the")
 quote(
     MODEL,
@@ -589,7 +566,7 @@ quote(
 quote(MODEL, "{sma_tmono_0} K at zero stress, {sma_tmono_100} K from 100 MPa up with the preset")
 quote(
     MODEL,
-    "heat over ρc: {sma_latent_volume} / ({sma_wire_density} × {sma_wire_specific_heat}) = "
+    "heat over ρc: {sma_latent_volume} / ({@density} × {@specific_heat}) = "
     "{sma_latent_rise} K "
     "for the preset.",
 )
@@ -676,37 +653,38 @@ quote(BENDER, "`SmaBender.angle_range()` (all oriented martensite → all austen
               "{bender_angle_max}° on the")  # fmt: skip
 quote(
     BENDER,
-    "| strip | spring steel $E_b$ = {bender_beam_modulus} GPa, {bender_beam_width} mm × "
-    "{bender_beam_thickness} mm"
-    " × {bender_beam_length} mm |",
+    "| strip | spring steel $E_b$ = {@beam_modulus*1e-9} GPa, {@beam_width*1e3} mm × "
+    "{@beam_thickness*1e3} mm"
+    " × {@beam_length*1e3} mm |",
 )
-quote(BENDER, "| wire | D = {bender_wire_diameter} mm at d = {bender_wire_offset} mm |")
-quote(BENDER, "| bias stress σ_b | {bender_bias_stress} MPa at θ = 0 |")
-quote(BENDER, "| ε₀ | {bender_zero_angle_strain} $= σ_b/E_M + ε_T$ |")
+quote(BENDER, "| wire | D = {@wire_diameter*1e3} mm at d = {@wire_offset*1e3} mm |")
+quote(BENDER, "| bias stress σ_b | {@bias_stress*1e-6} MPa at θ = 0 |")
+quote(BENDER, "| ε₀ | {@zero_angle_strain} $= σ_b/E_M + ε_T$ |")
 quote(
     BENDER,
-    "| → k, L/d | {bender_stiffness} GPa, {bender_lever} | $E_b I/(A_w d^2)$; stress {bender_bias_stress} → "
+    "| → k, L/d | {@stress_stiffness*1e-9} GPa, {@lever} | $E_b I/(A_w d^2)$; stress {@bias_stress*1e-6} → "
     "{bender_stress_top} MPa over $θ = 0$ → {bender_angle_max}° |",
 )
-quote(BENDER, "| ρ, c | {sma_wire_density} kg/m³, {sma_wire_specific_heat} J/(kg K) |")
+quote(BENDER, "| ρ, c | {@density} kg/m³, {@specific_heat} J/(kg K) |")
 quote(BENDER, "| latent heat | {sma_latent_per_gram} J/g |")
-quote(BENDER, "| resistivity | {bender_resistivity} µΩ cm |")
-quote(BENDER, "| film coefficient h_c | {bender_film} W/(m² K) |")
-quote(BENDER, "for a {bender_wire_diameter} mm cylinder")
-quote(BENDER, "| → h, H, γ | {bender_h} 1/s, {bender_big_h} K, {bender_gamma} K/(A² s) |")
-quote(BENDER, "| T∞ | {bender_t_inf} K | lab |")
+quote(BENDER, "| resistivity | {@resistivity*1e8} µΩ cm |")
+quote(BENDER, "| film coefficient h_c | {@film_coefficient} W/(m² K) |")
+quote(BENDER, "for a {@wire_diameter*1e3} mm cylinder")
+quote(BENDER, "| → h, H, γ | {@thermal_h} 1/s, {@thermal_H} K, {@thermal_gamma} K/(A² s) |")
+quote(BENDER, "| T∞ | {@ambient_temperature} K | lab |")
 quote(
     BENDER,
-    "| sample rate, u_max | {bender_rate} Hz, {bender_umax} A | steady state at u_max: $T_∞ + "
+    "| sample rate, u_max | {@sample_rate} Hz, {@current_max} A | steady state at u_max: $T_∞ + "
     "γu_\\max^2/h$ ≈ "
     "{bender_t_umax} K |",
 )
-quote(BENDER, "| sensor noise | {bender_angle_noise}° on θ, {bender_t_noise} K on the thermocouple |")
+quote(BENDER, "| sensor noise | {@angle_noise_std}° on θ, {@temperature_noise_std} K on the thermocouple |")
 quote(
     BENDER,
-    "| true-plant spread | h ±{bender_sd_h} %, H ±{bender_sd_big_h} %, γ ±{bender_sd_gamma} % "
+    "| true-plant spread | h ±{@relative_std_h*100} %, H ±{@relative_std_H*100} %, γ "
+    "±{@relative_std_gamma*100} % "
     "(1σ, clipped at "
-    "3σ), T0 + {bender_t0_error} K |",
+    "3σ), T0 + {@reference_temperature_error} K |",
 )
 quote(
     BENDER,
@@ -742,7 +720,7 @@ quote(BENDER, "| sliding | sliding + g₀ |\n|---|---|---|---|\n" + "\n".join(_S
 quote(
     BENDER,
     "s never changes sign in\n{bender_smc_samples} controller samples and the angle settles "
-    "{bender_smc_c15_seed_err}°, {bender_smc_c30_seed_err}°, {bender_smc_c45_seed_err}° *below*",
+    "{bender_smc_c15_seed_err*-1}°, {bender_smc_c30_seed_err*-1}°, {bender_smc_c45_seed_err*-1}° *below*",
 )
 quote(BENDER, "jumps by up to {bender_smc_seed_jump_min}–{bender_smc_seed_jump_max} K in one step when the")
 quote(
@@ -861,4 +839,115 @@ quote(
     BENDER,
     "({bender_fair_chatter_smc_min}–{bender_fair_chatter_smc_max} A vs {bender_fair_chatter_pi_min}–"
     "{bender_fair_chatter_pi_max} A RMS current change per\n  sample)",
+)
+
+# the preset table of sec. 7 (tools/numbers_params.py keys)
+quote(
+    MODEL,
+    "| E_A, E_M | {%austenite_modulus*1e-9} GPa, {%martensite_modulus*1e-9} GPa |",
+)
+quote(MODEL, "| ε_T | {%transformation_strain} |")
+quote(MODEL, "| s | {%stress_temperature_slope*1e-6} MPa/K |")
+quote(MODEL, "| T0 | {%reference_temperature} K |")
+quote(
+    MODEL,
+    "| σ_R median, log std | {%relative_stress_mean*1e-6} MPa, {%relative_stress_log_std} | "
+    "thermal hysteresis "
+    "$2σ_R/s$ ≈ {sma_band_width} K |",
+)
+quote(MODEL, "| σ_I std | {%interaction_stress_std*1e-6} MPa |")
+quote(MODEL, "| ρ | {%reorientation_ratio} | detwinning at ~{sma_detwin_closed} MPa")
+quote(MODEL, "| σ_O | {%orientation_stress*1e-6} MPa |")
+quote(MODEL, "| V, τ | {%layer_volume} m³, {%relaxation_time*1e3} ms |")
+quote(
+    MODEL,
+    "With the shipped set (V = {%layer_volume} m³, F_c = {%transformation_strain} × "
+    "{%relative_stress_mean} Pa)",
+)
+quote(MODEL, "ρ = {%reorientation_ratio} (`reorientation_ratio`), the measured")
+quote(MODEL, "with σ_R ≈ {%relative_stress_mean*1e-6} MPa, because")
+quote(MODEL, "the shipped preset keeps {%compression_strain_ratio} (a wire")
+
+# sec. 10, the issue's numbers: the "after" column (the "before (issue)" column cites the issue)
+quote(
+    BENDER,
+    "| strain rise on isobaric heating, {sma_stress_25} / {sma_stress_50} / {sma_stress_100} MPa | "
+    "+1.42 / +1.16 / +0.21 % | {sma_rise_25} / {sma_rise_50} / {sma_rise_100} % |",
+)
+quote(
+    BENDER,
+    "| Clausius–Clapeyron slopes fwd / rev, {sma_stress_150}–{sma_stress_200} / "
+    "{sma_stress_200}–{sma_stress_300}"
+    " MPa | 5.5–6.0 MPa/K | {sma_cc_fwd_low} / {sma_cc_fwd_high}, {sma_cc_rev_low} / "
+    "{sma_cc_rev_high} MPa/K |",
+)
+quote(
+    BENDER,
+    "| {sma_latent_j_per_g} J/g from the material ({sma_cc_from_latent} MPa/K); {@thermal_H} K |",
+)
+quote(
+    BENDER,
+    "| {sma_f314_full_major_100_rev} / {sma_f314_full_major_100_jump} K (all six references: "
+    "{sma_f314_full_rev_min}–{sma_f314_full_rev_max}, up to {sma_f314_full_jump_max} K) |",
+)
+quote(
+    BENDER,
+    "| rate-limited inverse ({sma_rl_limit_2} / {sma_rl_cool_2} K/s), 200 MPa major loop | – | "
+    "{sma_rl_major_200_5_rev} reversals, steps ≤ {sma_rl_major_200_5_step} K, RMS {sma_rl_major_200_5_rms} % "
+    "(bisection {sma_rl_major_200_bis_rev}, {sma_rl_major_200_bis_step} K, {sma_rl_major_200_bis_rms} %) |",
+)
+quote(
+    BENDER,
+    "| same, 100 MPa minor loop | – | {sma_rl_minor_100_5_rev} reversals, RMS {sma_rl_minor_100_5_rms} % "
+    "(bisection {sma_rl_minor_100_bis_rev}, {sma_rl_minor_100_bis_rms} %) |",
+)
+quote(
+    BENDER,
+    "| {sma_f314_full_major_100_flag} / {sma_f314_full_major_200_flag} / {sma_f314_full_major_400_flag} vs "
+    "{sma_f314_full_major_100_unreach} / {sma_f314_full_major_200_unreach} / "
+    "{sma_f314_full_major_400_unreach} |",
+)
+quote(BENDER, "| {bender_smc_g0_changes_min}–{bender_smc_g0_changes_max} in {bender_smc_samples} (25 Hz);")
+quote(
+    BENDER,
+    "| SMC steady-state error, {bender_smc_ref_c15} / {bender_smc_ref_c30} / {bender_smc_ref_c45}° |",
+)
+quote(
+    BENDER,
+    "| +{bender_smc_c15_g0_err} / +{bender_smc_c30_g0_err} / +{bender_smc_c45_g0_err}° (+g₀), "
+    "+{bender_smc_c15_sliding_err} / +{bender_smc_c30_sliding_err} / +{bender_smc_c45_sliding_err}° |",
+)
+quote(
+    BENDER,
+    "| plain {bender_obs_plain_t} K (= LΔθ/h̄ {bender_obs_plain_ldh} K), with the fallback "
+    "{bender_obs_weighted_t} K |",
+)
+quote(
+    BENDER,
+    "| RMS {bender_fair_sine1_pi_rms} / {bender_fair_sine2_pi_rms} / {bender_fair_square_pi_rms}° (PI "
+    "×{bender_fair_best_pi}) vs {bender_fair_sine1_smc_rms} / {bender_fair_sine2_smc_rms} / "
+    "{bender_fair_square_smc_rms}° (SMC ×{bender_fair_best_smc}) on 0.1 Hz sine / 0.2 Hz sine / square; "
+    "overshoot {bender_fair_square_pi_over} vs {bender_fair_square_smc_over}° |",
+)
+quote(
+    BENDER,
+    "| {sma_cover_two_h} / {sma_cover_two_big_h} / {sma_cover_two_gamma} % (Wilson [84, 98], "
+    "[79, 96], [84, 98]); "
+    "z-score SD {sma_zsd_two_h} / {sma_zsd_two_big_h} / {sma_zsd_two_gamma} |",
+)
+quote(
+    BENDER,
+    "| same, the plant's own F | 90 / 92 / 98 % | {sma_cover_oracle_h} / {sma_cover_oracle_big_h} / "
+    "{sma_cover_oracle_gamma} % |",
+)
+quote(
+    BENDER,
+    "value 5.78 cal/g = {bender_dynalloy_latent} J/g would imply s = {bender_dynalloy_slope} MPa/K;",
+)
+quote(BENDER, "latent heat $T_0 ε_T s/(ρc)$ = {@thermal_H} K, and")
+quote(BENDER, "(Before: H = {bender_dynalloy_latent} J/g / c = {bender_dynalloy_rise} K from the wire's data")
+quote(
+    BENDER,
+    "| latent heat; bender's H | {bender_dynalloy_latent} J/g (implied {bender_dynalloy_slope} MPa/K); "
+    "{bender_dynalloy_rise} K |",
 )
