@@ -332,23 +332,27 @@ for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
 @group("bender_preset", slow=False, how="presets/bender/niti_bender_illustrative.toml via hemkit.bender")
 def bender_preset() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    from hemkit.bender import SmaBender, load_bender_preset
+    import math
+
     from hemkit.params import load_preset
+    from hemkit.plants.bender_params import load_bender_preset
 
     p = load_bender_preset()
-    g, hb, ex = p["geometry"], p["thermal"], p["experiment"]
+    hb, ex = p["thermal"], p["experiment"]
     m = load_preset(p["sma_preset"]).material
-    lo, hi = SmaBender.from_preset().angle_range()  # 16 x 16: all oriented martensite -> all austenite
     out = {
-        "bender_stress_top": g.stress_at_angle(hi) / 1e6,
-        "bender_angle_min": lo,
-        "bender_angle_max": hi,
         "bender_t_umax": hb.T_inf + hb.gamma * ex.current_max**2 / hb.h,
         # the wire data sheet's latent heat (Dynalloy: 5.78 cal/g) and what it would imply
         "bender_dynalloy_latent": 5.78 * 4.184,
         "bender_dynalloy_rise": 5.78 * 4.184e3 / p["raw"]["wire"]["specific_heat"],
         "bender_dynalloy_slope": 5.78 * 4.184e3 * p["raw"]["wire"]["density"] / (
             m.reference_temperature * m.transformation_strain) / 1e6,
+        # tests/test_bender.py's slow coverage test: >= 27 of 30 covered; a 75 % method passes with
+        # probability P(X >= 27), X ~ Binomial(30, 0.75)
+        "bender_cov_test_need": 27.0,
+        "bender_cov_test_n": 30.0,
+        "bender_cov_test_p": 75.0,
+        "bender_cov_test_pass": sum(math.comb(30, k) * 0.75**k * 0.25 ** (30 - k) for k in range(27, 31)),
         # tests/test_observer.py's plain-observer case: T_ss + L dtheta / h_bar, datasheet h_bar
         "bender_obs_test_gain": 0.5,
         "bender_obs_test_dtheta": 2.0,
@@ -358,19 +362,36 @@ def bender_preset() -> dict[str, float]:
     return {k: float(v) for k, v in out.items()}
 
 for _key, _what in (
-    ("bender_stress_top", "wire stress at the largest angle [MPa]"),
-    ("bender_angle_min", "SmaBender.angle_range() lower end [deg]"),
-    ("bender_angle_max", "SmaBender.angle_range() upper end [deg]"),
     ("bender_t_umax", "steady state at u_max, T_inf + gamma u_max^2/h [K]"),
     ("bender_dynalloy_latent", "the data sheet's 5.78 cal/g in J/g"),
     ("bender_dynalloy_rise", "its adiabatic rise latent/c [K]"),
     ("bender_dynalloy_slope", "the Clausius-Clapeyron slope it implies, L rho/(T0 eps_T) [MPa/K]"),
+    ("bender_cov_test_need", "the slow coverage test's required covered count (input)"),
+    ("bender_cov_test_n", "its number of experiments (input)"),
+    ("bender_cov_test_p", "the coverage [%] of the method it should reject (input)"),
+    ("bender_cov_test_pass", "P(X >= 27), X ~ Binomial(30, 0.75) [-]"),
     ("bender_obs_test_gain", "test_observer's L [K/(s deg)] (input)"),
     ("bender_obs_test_dtheta", "test_observer's angle mismatch [deg] (input)"),
     ("bender_obs_test_tss", "test_observer's steady state [K] (input)"),
     ("bender_obs_test_settle", "T_ss + L dtheta/h_bar with the datasheet h_bar [K]"),
 ):
     number(_key, "bender_preset", _what)
+
+
+@group("bender_range", slow=True, how="SmaBender.from_preset().angle_range() (16 x 16), wire stress there")
+def bender_range() -> dict[str, float]:
+    """The numbers of this group (see its ``how``); slow only for importing the plant (~2 s)."""
+    from hemkit.bender import SmaBender
+
+    b = SmaBender.from_preset()
+    lo, hi = b.angle_range()  # all oriented martensite -> all austenite
+    top = b.geometry.stress_at_angle(hi) / 1e6
+    return {"bender_angle_min": lo, "bender_angle_max": hi, "bender_stress_top": top}
+
+
+number("bender_angle_min", "bender_range", "SmaBender.angle_range() lower end [deg]")
+number("bender_angle_max", "bender_range", "SmaBender.angle_range() upper end [deg]")
+number("bender_stress_top", "bender_range", "wire stress at the largest angle [MPa]")
 
 
 # ----------------------------------------------------------------------------- the bender: examples
@@ -720,7 +741,8 @@ quote(BENDER, "| sliding | sliding + g₀ |\n|---|---|---|---|\n" + "\n".join(_S
 quote(
     BENDER,
     "s never changes sign in\n{bender_smc_samples} controller samples and the angle settles "
-    "{bender_smc_c15_seed_err*-1}°, {bender_smc_c30_seed_err*-1}°, {bender_smc_c45_seed_err*-1}° *below*",
+    "{bender_smc_c15_seed_err*-1}°, {bender_smc_c30_seed_err*-1}°, {bender_smc_c45_seed_err*-1}° *below* "
+    "{bender_smc_ref_c15}°, {bender_smc_ref_c30}°, {bender_smc_ref_c45}°.",
 )
 quote(BENDER, "jumps by up to {bender_smc_seed_jump_min}–{bender_smc_seed_jump_max} K in one step when the")
 quote(
@@ -950,4 +972,10 @@ quote(
     BENDER,
     "| latent heat; bender's H | {bender_dynalloy_latent} J/g (implied {bender_dynalloy_slope} MPa/K); "
     "{bender_dynalloy_rise} K |",
+)
+quote(
+    BENDER,
+    "requires ≥ {bender_cov_test_need}/{bender_cov_test_n} per parameter (a "
+    "{bender_cov_test_p} % method passes "
+    "with\nprobability {bender_cov_test_pass});",
 )
