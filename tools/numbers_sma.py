@@ -55,6 +55,11 @@ def sma_material() -> dict[str, float]:
         out[f"sma_stress_{k[9:]}"] = float(k[9:])
     for t in {k.split("_")[2] for k in out if k.startswith("sma_pe_")}:
         out[f"sma_pe_temp_{t}"] = float(t)
+    for k in [k for k in out if k.startswith("sma_detwin_")]:
+        _, _, t, e = k.split("_")
+        out[f"sma_detwin_temp_{t}"], out[f"sma_detwin_strain_{e}"] = float(t), float(e) / 10
+    for k in [k for k in out if k.startswith("sma_residual_")]:
+        out[f"sma_residual_peak_{k[13:]}"] = float(k[13:])
     out["sma_ms_minus_mf"] = out["sma_ms"] - out["sma_mf"]
     out["sma_reverse_range"] = out["sma_af"] - out["sma_as"]
     return out
@@ -92,6 +97,12 @@ for _s in (25, 50, 100, 150, 200, 300):
 number("sma_gain_300", "sma_material", "strain gained on cooling at 300 MPa [%]")
 for _t in (350, 370):
     number(f"sma_pe_temp_{_t}", "sma_material", "temperature of a pseudoelastic run [K] (input)")
+for _t in (240, 260, 280):
+    number(f"sma_detwin_temp_{_t}", "sma_material", "temperature of a detwinning run [K] (input)")
+for _e in (10, 25, 40):
+    number(f"sma_detwin_strain_{_e}", "sma_material", "strain level of the detwinning stresses [%] (input)")
+for _pk in (200, 600):
+    number(f"sma_residual_peak_{_pk}", "sma_material", "peak stress of a shape-memory run [MPa] (input)")
 number("sma_ms_minus_mf", "sma_material", "M_s - M_f [K]")
 number("sma_reverse_range", "sma_material", "A_f - A_s [K]")
 number("sma_residual_600", "sma_material", "residual strain after loading to 600 MPa at 250 K [%]")
@@ -189,7 +200,7 @@ def sma_closed() -> dict[str, float]:
     for name, k in (("tension", 1.0), ("compression", kappa)):
         for branch, rhs in (("fwd", fwd), ("back", back)):
             out[f"sma_switch_{name}_{branch}"] = (-k + math.sqrt(k * k + 4 * cq * rhs)) / (2 * cq) / 1e6
-    out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa)
+    out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa, sma_tmono_stress=100.0)
     out["sma_band_width"] = 2 * sig_r / mat.stress_temperature_slope  # 2 sigma_R / s [K]
     out["sma_detwin_closed"] = mat.reorientation_ratio * sig_r / 1e6  # rho sigma_R [MPa]
     return {k: float(v) for k, v in out.items()}
@@ -202,6 +213,7 @@ for _key, _what in (
     ("sma_latent_rise", "adiabatic rise of a complete transformation L/(rho c) [K]"),
     ("sma_tmono_0", "ShapeMemoryAlloy.monotone_temperature_min(0) [K]"),
     ("sma_tmono_100", "ShapeMemoryAlloy.monotone_temperature_min(100 MPa) [K]"),
+    ("sma_tmono_stress", "its stress [MPa] (input)"),
     ("sma_old_eps_t", "the previous preset's eps_T [-] (input of the old-preset latent heat)"),
     ("sma_old_slope", "the previous preset's s [MPa/K] (input)"),
     ("sma_old_t0", "the previous preset's T0 [K] (input)"),
@@ -541,12 +553,17 @@ quote(
 )
 quote(
     MODEL,
-    "- below M_f, detwinning: strain 1 / 2.5 / 4 % at {sma_detwin_240_10} / {sma_detwin_240_25} / "
-    "{sma_detwin_240_40} MPa at 240 K,\n  {sma_detwin_260_10} / {sma_detwin_260_25} / "
+    "- below M_f, detwinning: strain {sma_detwin_strain_10} / {sma_detwin_strain_25} / "
+    "{sma_detwin_strain_40} % "
+    "at {sma_detwin_240_10} / {sma_detwin_240_25} / "
+    "{sma_detwin_240_40} MPa at {sma_detwin_temp_240} K,\n  {sma_detwin_260_10} / {sma_detwin_260_25} / "
     "{sma_detwin_260_40} MPa "
-    "at 260 K and {sma_detwin_280_10} / {sma_detwin_280_25} / {sma_detwin_280_40} MPa at 280 K;\n  "
-    "{sma_residual_200} % residual strain after loading to 200 MPa at 250 K ({sma_residual_600} % after "
-    "600 MPa),\n  recovered on stress-free heating between {sma_recovery_start_200} K (1 %) and "
+    "at {sma_detwin_temp_260} K and {sma_detwin_280_10} / {sma_detwin_280_25} / "
+    "{sma_detwin_280_40} MPa at {sma_detwin_temp_280} K;\n  "
+    "{sma_residual_200} % residual strain after loading to {sma_residual_peak_200} MPa at 250 "
+    "K ({sma_residual_600} % after "
+    "{sma_residual_peak_600} MPa),\n  recovered on stress-free heating between "
+    "{sma_recovery_start_200} K (1 %) and "
     "{sma_recovery_end_200} K (99 %).",
 )
 quote(
@@ -584,7 +601,7 @@ quote(
     "at {sma_oriented_stress_200} MPa, {sma_oriented_400} % at {sma_oriented_stress_400} MPa "
     "with the preset.",
 )
-quote(MODEL, "{sma_tmono_0} K at zero stress, {sma_tmono_100} K from 100 MPa up with the preset")
+quote(MODEL, "{sma_tmono_0} K at zero stress, {sma_tmono_100} K from {sma_tmono_stress} MPa up with the")
 quote(
     MODEL,
     "heat over ρc: {sma_latent_volume} / ({@density} × {@specific_heat}) = "
@@ -679,7 +696,7 @@ quote(
     " × {@beam_length*1e3} mm |",
 )
 quote(BENDER, "| wire | D = {@wire_diameter*1e3} mm at d = {@wire_offset*1e3} mm |")
-quote(BENDER, "| bias stress σ_b | {@bias_stress*1e-6} MPa at θ = 0 |")
+quote(BENDER, "| bias stress σ_b | {@bias_stress*1e-6} MPa at $θ = 0$ |")
 quote(BENDER, "| ε₀ | {@zero_angle_strain} $= σ_b/E_M + ε_T$ |")
 quote(
     BENDER,
@@ -979,3 +996,4 @@ quote(
     "{bender_cov_test_p} % method passes "
     "with\nprobability {bender_cov_test_pass});",
 )
+quote(BENDER, "| T0 | {%reference_temperature} K (the SMA preset's) |")
