@@ -348,3 +348,33 @@ QUOTES += [
     quote(T, "The whole list after these changes ({c_n} mutants, the kill table above): {c_killed} killed, "
              "{c_equiv}\nequivalent"),
 ]
+
+# README.md (the coordinator's): the exit statuses, from the same group as docs/guide.md's
+QUOTES.append(quote("README.md", "`hemkit: error: ...` and exits {exit_user_error} ({exit_ctrl_c} after "
+                                 "Ctrl-C, {exit_sigterm} after SIGTERM"))
+
+
+_FIT_HOW = "examples/gallery/plot_calibration.py's fit of examples/data/pzt_disc_loop1.csv (16 x 16)"
+
+
+@group("readme_instrument_fit", slow=True, how=_FIT_HOW)
+def readme_instrument_fit() -> dict[str, float]:
+    """The rms residual of the instrument-file fit (README.md, docs/calibration.md's walk-through)."""
+    import warnings
+
+    from hemkit.calibrate import Nuisance, fit, read_record
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec = read_record(
+            ROOT / "examples" / "data" / "pzt_disc_loop1.csv", inputs=("Vforce",), outputs=("Charge",),
+            time="Time", input_scale=1 / 2e-4, output_scale=1 / 1e-4, skip="auto", initial_state="auto",
+            nuisance=Nuisance(offset=True, drift=True, leakage=True),
+        )  # fmt: skip
+        names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+                 "interaction_std"]  # fmt: skip
+        res = fit(rec, "pzt_180deg_smith2005", names, grid=16, rates="athermal", method="slow_input")
+    return {"instrument_fit_rms_pct": float(res.rmse_percent["polarization"])}
+
+
+number("instrument_fit_rms_pct", "readme_instrument_fit", "rms residual of that fit [% of loop height]")
