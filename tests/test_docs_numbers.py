@@ -376,6 +376,10 @@ Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 s
 
 On the 2-core machine, `python -m pytest -q --durations=0`: 848 passed in 418 s wall.
 
+| tests | wall | load avg |
+|---|---|---|
+| 848 passed | 418 s | 6 |
+
 ## Elsewhere
 
 On 2 cores it takes 0.3 s after compilation (no script named).
@@ -403,6 +407,9 @@ def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_
         ("2", "timing"),  # the test suite's run time, measured by pytest --durations on this machine
         ("848", ""),  # a count of tests is a result
         ("418", "timing"),
+        ("848", ""),
+        ("418", "timing"),  # a wall-time column
+        ("6", "timing"),  # the machine's load, a column of the timing's conditions
         ("2", ""),  # outside a section naming the machine and a benchmarks/ script
         ("0.3", ""),
     ]

@@ -1872,7 +1872,7 @@ _SUITE_TIMER_RE = re.compile(r"pytest[^\n`]*--durations|/usr/bin/time")
 #: names one; allowed only in a section that names the machine and a ``benchmarks/`` script
 _TIME_UNIT_RE = re.compile(r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU)\b")
 _TIME_HEADER_RE = re.compile(
-    r"[nµm]s/step|µs|\bns\b|\bms\b|\btime|wall|CPU|(?<![/\w])step\b|ratio|speed-up|C/numba|\bC ref"
+    r"[nµm]s/step|µs|\bns\b|\bms\b|\btime|wall|CPU|(?<![/\w])step\b|ratio|speed-up|C/numba|\bC ref|\bload\b"
 )
 
 

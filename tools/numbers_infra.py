@@ -308,6 +308,9 @@ def testing_mutants() -> dict[str, float]:
         n, killed, equiv, sel, secs = _counts(_run(name))
         out.update({f"{key}_n": n, f"{key}_killed": killed, f"{key}_equiv": equiv, f"{key}_noneq": n - equiv,
                     f"{key}_base_sel": sel, f"{key}_base_s": secs})  # fmt: skip
+    from hemkit import io as hio
+
+    out["write_block"] = hio.WRITE_BLOCK
     rod = ("dist.", "lin.", "adjoint.lti-", "stage.cg-")
     out["dist_n"] = sum(m.name.startswith(rod) for m in mutate.MUTANTS)
     out["mutants_listed"] = len(mutate.MUTANTS)
@@ -330,6 +333,7 @@ for _k, _h in [
     ("rp_base_s", "its baseline's wall time [s] (printed by the run)"),
     ("dist_n", "MUTANTS rows of the distributed rod (dist.*, lin.*, adjoint.lti-*, stage.cg-*)"),
     ("mutants_listed", "rows of tools/mutate.py's MUTANTS"),
+    ("write_block", "hemkit.io.WRITE_BLOCK: rows per block of write_csv"),
 ]:
     number(_k, "testing_mutants", _h)
 
@@ -342,6 +346,7 @@ QUOTES += [
     quote(T, "of the {r2_noneq} non-equivalent mutants killed"),
     quote(T, "{rp_n} run through the relocation"),
     quote(T, "baseline of the {rp_base_sel}\nselections unmutated: pass in {rp_base_s} s)"),
+    quote(T, "(a row lost at the edge of every block of {write_block} rows)"),
     quote(T, "The round-3 review applied {dist_n} mutants to the distributed rod"),
     quote(T, "pass): **19 of {dist_n} killed**"),
     quote(T, "14:45-15:00): 19 of {dist_n} killed."),
