@@ -308,6 +308,9 @@ def testing_mutants() -> dict[str, float]:
         n, killed, equiv, sel, secs = _counts(_run(name))
         out.update({f"{key}_n": n, f"{key}_killed": killed, f"{key}_equiv": equiv, f"{key}_noneq": n - equiv,
                     f"{key}_base_sel": sel, f"{key}_base_s": secs})  # fmt: skip
+    from hemkit import io as hio
+
+    out["write_block"] = hio.WRITE_BLOCK
     rod = ("dist.", "lin.", "adjoint.lti-", "stage.cg-")
     out["dist_n"] = sum(m.name.startswith(rod) for m in mutate.MUTANTS)
     out["mutants_listed"] = len(mutate.MUTANTS)
@@ -330,6 +333,7 @@ for _k, _h in [
     ("rp_base_s", "its baseline's wall time [s] (printed by the run)"),
     ("dist_n", "MUTANTS rows of the distributed rod (dist.*, lin.*, adjoint.lti-*, stage.cg-*)"),
     ("mutants_listed", "rows of tools/mutate.py's MUTANTS"),
+    ("write_block", "hemkit.io.WRITE_BLOCK: rows per block of write_csv"),
 ]:
     number(_k, "testing_mutants", _h)
 
@@ -342,9 +346,40 @@ QUOTES += [
     quote(T, "of the {r2_noneq} non-equivalent mutants killed"),
     quote(T, "{rp_n} run through the relocation"),
     quote(T, "baseline of the {rp_base_sel}\nselections unmutated: pass in {rp_base_s} s)"),
+    quote(T, "(a row lost at the edge of every block of {write_block} rows)"),
     quote(T, "The round-3 review applied {dist_n} mutants to the distributed rod"),
     quote(T, "pass): **19 of {dist_n} killed**"),
     quote(T, "14:45-15:00): 19 of {dist_n} killed."),
     quote(T, "The whole list after these changes ({c_n} mutants, the kill table above): {c_killed} killed, "
              "{c_equiv}\nequivalent"),
 ]
+
+# README.md (the coordinator's): the exit statuses, from the same group as docs/guide.md's
+QUOTES.append(quote("README.md", "`hemkit: error: ...` and exits {exit_user_error} ({exit_ctrl_c} after "
+                                 "Ctrl-C, {exit_sigterm} after SIGTERM"))
+
+
+_FIT_HOW = "examples/gallery/plot_calibration.py's fit of examples/data/pzt_disc_loop1.csv (16 x 16)"
+
+
+@group("readme_instrument_fit", slow=True, how=_FIT_HOW)
+def readme_instrument_fit() -> dict[str, float]:
+    """The rms residual of the instrument-file fit (README.md, docs/calibration.md's walk-through)."""
+    import warnings
+
+    from hemkit.calibrate import Nuisance, fit, read_record
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec = read_record(
+            ROOT / "examples" / "data" / "pzt_disc_loop1.csv", inputs=("Vforce",), outputs=("Charge",),
+            time="Time", input_scale=1 / 2e-4, output_scale=1 / 1e-4, skip="auto", initial_state="auto",
+            nuisance=Nuisance(offset=True, drift=True, leakage=True),
+        )  # fmt: skip
+        names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+                 "interaction_std"]  # fmt: skip
+        res = fit(rec, "pzt_180deg_smith2005", names, grid=16, rates="athermal", method="slow_input")
+    return {"instrument_fit_rms_pct": float(res.rmse_percent["polarization"])}
+
+
+number("instrument_fit_rms_pct", "readme_instrument_fit", "rms residual of that fit [% of loop height]")
