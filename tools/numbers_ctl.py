@@ -1075,3 +1075,58 @@ quote(AD, "now default to {ad_nodes}\ncoercive nodes on the threshold plant")
 quote(AD, "the numbers below are at {ad_nodes}.")
 quote(AD, "At\n{ad_nodes} nodes they are within")
 quote(DP, "The evaluation counts, {dpb_m1_evals} to {dpb_rod_evals} per run")
+
+
+@group(
+    "ad_integration",
+    slow=True,
+    how="hemkit.reproduce.ch5.integration_convergence(out, fast=False): ch5_integration_convergence.csv, "
+    "max |y1 - y1_ref| against the h/8 reference, explicit Euler and exact ZOH at h, h/2, h/4",
+)
+def ad_integration() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import math
+
+    from hemkit.reproduce import ch5
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch5.integration_convergence(tmp, False)
+    with (tmp / "ch5_integration_convergence.csv").open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    err = {(r["law"], r["integrator"], r["step"]): float(r["max |y1 - y1_ref| [m]"]) for r in rows}
+    out = {}
+    for law in ch5.LAWS:
+        out[f"ad_int_gain_{law}"] = err[law, "euler", "h/1"] / err[law, "zoh", "h/1"]
+        for integ in ("zoh", "euler"):
+            e = [err[law, integ, f"h/{f}"] for f in (1, 2, 4)]
+            orders = (math.log2(e[0] / e[1]), math.log2(e[1] / e[2]))
+            out[f"ad_int_order_{law}_{integ}_lo"] = min(orders)
+            out[f"ad_int_order_{law}_{integ}_hi"] = max(orders)
+    return out
+
+
+for _law in ("noncomposite", "composite"):
+    number(
+        f"ad_int_gain_{_law}",
+        "ad_integration",
+        f"{_law}: explicit Euler / exact-ZOH error at the seed's step",
+    )
+    for _i in ("zoh", "euler"):
+        for _e in ("lo", "hi"):
+            number(f"ad_int_order_{_law}_{_i}_{_e}", "ad_integration", f"{_law}, {_i}: observed order, {_e}")
+quote(
+    AD,
+    "At the seed's step the exact-ZOH loop's output is\n  {ad_int_gain_noncomposite}× closer to a fine "
+    "reference (h/8) than explicit Euler's for the non-composite law\n  and about as close "
+    "({ad_int_gain_composite}×) for the composite law",
+)
+quote(
+    AD,
+    "(observed orders between successive halvings\n  {ad_int_order_noncomposite_zoh_lo}–"
+    "{ad_int_order_noncomposite_zoh_hi} (ZOH) and {ad_int_order_noncomposite_euler_lo}–"
+    "{ad_int_order_noncomposite_euler_hi} (Euler), non-composite;\n  {ad_int_order_composite_zoh_lo}–"
+    "{ad_int_order_composite_zoh_hi} and {ad_int_order_composite_euler_lo}–"
+    "{ad_int_order_composite_euler_hi}, composite;",
+)
