@@ -48,7 +48,6 @@ PARS = ("h", "H", "g")
 @group(
     "bend_campaign",
     slow=True,
-    keep_all=True,
     how="hemkit.reproduce.ch4_bender._bender_campaign(fast=False) (the items fig_4_6_densities and "
     "figs_4_7_4_8_tracking, full mode: 16 x 16, 100 Hz, 30 s runs, seed 1), their metrics",
 )
@@ -186,7 +185,6 @@ def _coverage(fast: bool) -> dict[str, float]:
 @group(
     "bend_coverage",
     slow=True,
-    keep_all=True,
     how="hemkit.reproduce.ch4_bender.bender_bound_coverage(out, fast=False): 10 experiments "
     "(seeds 100-109), its table (ch4_bender_coverage.csv); ~9 min",
 )
@@ -244,7 +242,6 @@ def _defaults(path: str, func: str) -> dict:
 @group(
     "bend_inputs",
     slow=False,
-    keep_all=True,
     how="the settings of the ch4 bender items, read from src/hemkit/reproduce/ch4_bender.py (BENDER, "
     "REFERENCES) and the reference defaults of src/hemkit/loops/bender.py (Python's ast, no import)",
 )
@@ -346,7 +343,7 @@ The seed's conclusions, computed:
   `heat_time = cool_time = 12.0` s, DRAM with `n_samples=5000`): the intervals covered the true (h, H, γ) in
   {bend_cov_model_h:.0f} %, {bend_cov_model_H:.0f} %, {bend_cov_model_g:.0f} % of the {bend_cov_n:d} experiments with F from the nominal HEM and
   {bend_cov_oracle_h:.0f} %, {bend_cov_oracle_H:.0f} %, {bend_cov_oracle_g:.0f} % with the plant's own F — the propagated fit misses exactly where the
-  oracle misses (h and γ at seeds {bend_cov_miss_h_0:d} and {bend_cov_miss_h_1:d}, H at {bend_cov_miss_H_0:d} and {bend_cov_miss_H_1:d}). In one {bend_in_f_sine1:g} Hz sine
+  oracle misses (h at seeds {bend_cov_miss_h_0:d} and {bend_cov_miss_h_1:d}, γ at {bend_cov_miss_g_0:d} and {bend_cov_miss_g_1:d}, H at {bend_cov_miss_H_0:d} and {bend_cov_miss_H_1:d}). In one {bend_in_f_sine1:g} Hz sine
   SMC run per experiment the bound was never exceeded in {bend_cov_never:d} of the {bend_cov_n:d} runs, median {bend_cov_median:.1f} %, max
   {bend_cov_max:.1f} % of the samples; the runs that exceed it are seeds {bend_cov_exc_seed_0:d} ({bend_cov_exc_0:.1f} %) and
   {bend_cov_exc_seed_1:d} ({bend_cov_exc_1:.1f} %), whose h and γ intervals miss the truth.
