@@ -44,8 +44,71 @@ def bl_compare() -> dict[str, float]:
         out[f"blc_params_{ms}"] = float(res.n_parameters[m])
     out["blc_creep_fraction_pct"] = 100.0 * res.creep_fraction
     out["blc_hold_s"] = res.hold_seconds
-    out["blc_seconds"] = res.seconds
+    return _bl_derived(out)
+
+
+def _bl_derived(out: dict) -> dict:
+    """The ranges and ratios docs/baselines.md's summary prints, from the table's means."""
+    ri = ("hemath", "pi", "gpi", "pre")  # the rate-independent models
+    rate = [out[f"blc_hem_{m}_rate"] for m in ri]
+    out["blc_rate_ri_min"], out["blc_rate_ri_max"] = min(rate), max(rate)
+    inv = sorted(out[f"blc_hem_{m}_inverse"] for m in _MODELS.values())
+    out["blc_inverse_ratio"] = inv[1] / inv[0]
+    for metric in ("train", "minor"):
+        own = [out[f"blc_{w}_hemth_{metric}"] for w in ("pi", "pre")]
+        out[f"blc_own_{metric}_min"], out[f"blc_own_{metric}_max"] = min(own), max(own)
+    native = [out["blc_pi_pi_minor"], out["blc_pre_pre_minor"]]
+    out["blc_native_minor_min"], out["blc_native_minor_max"] = min(native), max(native)
+    worst = [out[f"blc_{w}_pi_{m}"] for w in ("hem", "pre") for m in ("train", "minor")]
+    out["blc_pi_worst_min"], out["blc_pi_worst_max"] = min(worst), max(worst)
+    out["blc_gpi_extra"] = out["blc_params_gpi"] - out["blc_params_pi"]
     return out
+
+
+_BL_ROWS = [(w, m) for w in _WORLDS for m in _MODELS]
+
+
+def _bl_row_template(w: str, m: str) -> str:
+    """A row of the results table: mean ± std of four metrics ('—' where the world has no rate)."""
+    ws, ms = _WORLDS[w], _MODELS[m]
+    cells = [
+        "—" if (metric == "rate" and w != "HEM")
+        else f"{{blc_{ws}_{ms}_{metric}}} ± {{blc_{ws}_{ms}_{metric}_sd}}"
+        for metric in ("train", "minor", "rate", "inverse")
+    ]
+    return f"| {w} | {m} | " + " | ".join(cells) + " |"
+
+
+for _w, _m in _BL_ROWS:
+    for _metric in ("train", "minor", "rate", "inverse"):
+        if _metric == "rate" and _w != "HEM":
+            continue
+        _k = f"blc_{_WORLDS[_w]}_{_MODELS[_m]}_{_metric}"
+        number(_k, "bl_compare", f"{_w} world, {_m}: {_metric} RMS, mean over 3 seeds [% of loop height]")
+        number(_k + "_sd", "bl_compare", "its standard deviation over the seeds [%]")
+    quote(BL, _bl_row_template(_w, _m))
+for _k, _h in (
+    ("blc_hem_hemth_hold", "HEM world, thermal HEM: held-field RMS [%]"),
+    ("blc_hem_pre_hold", "HEM world, Preisach: held-field RMS [%]"),
+    ("blc_params_hemth", "fitted numbers of the thermal HEM (with the offset)"),
+    ("blc_params_hemath", "fitted numbers of the athermal HEM (with the offset)"),
+    ("blc_params_pre", "fitted numbers of the Preisach model (136 relays, p0, offset)"),
+    ("blc_creep_fraction_pct", "share of the true creep the thermal HEM fit reproduces (first seed) [%]"),
+    ("blc_hold_s", "length of the held field [s]"),
+    ("blc_rate_ri_min", "HEM world: smallest 10x-rate RMS of the rate-independent models [%]"),
+    ("blc_rate_ri_max", "their largest [%]"),
+    ("blc_inverse_ratio", "HEM world: runner-up's inverse-compensation RMS / the thermal HEM's"),
+    ("blc_own_train_min", "thermal HEM's training RMS in the PI and Preisach worlds: smaller [%]"),
+    ("blc_own_train_max", "larger [%]"),
+    ("blc_own_minor_min", "thermal HEM's minor-loop RMS in the PI and Preisach worlds: smaller [%]"),
+    ("blc_own_minor_max", "larger [%]"),
+    ("blc_native_minor_min", "native model's minor-loop RMS in its own world (PI, Preisach): smaller [%]"),
+    ("blc_native_minor_max", "larger [%]"),
+    ("blc_pi_worst_min", "PI on HEM and Preisach data, training and minor loops: smallest RMS [%]"),
+    ("blc_pi_worst_max", "largest [%]"),
+    ("blc_gpi_extra", "GPI's fitted numbers minus PI's"),
+):
+    number(_k, "bl_compare", _h)
 
 
 # ----------------------------------------------------------------------------- errata closed forms
@@ -125,3 +188,366 @@ quote(E, "c √(2π))`, the median µ_c = {ch5_mu_c} V/m (`seed_ch5_setup`)")
 quote(E, "integrates to {psi_printed_integral} numerically")
 quote(E, "−1.2, b = {ch5_b} (the readin")
 quote(E, "in Ch. 5 µc = {ch5_mu_c} V/m is F̄c itself")
+
+
+# ----------------------------------------------------------------------------- the synthetic worlds
+@group("bl_setup", slow=False, how="hemkit.reproduce.baselines: the worlds' defaults, waveforms (full mode)")
+def bl_setup() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import inspect
+
+    import numpy as np
+
+    from hemkit.classical.identify import default_pi_thresholds, fit_preisach
+    from hemkit.classical.own_data import compare_records
+    from hemkit.params import load_preset
+    from hemkit.reproduce import _baseline_models as bm
+    from hemkit.reproduce.baselines import compare
+
+    rec = inspect.signature(bm.make_records).parameters
+    own = inspect.signature(compare_records).parameters
+    dt, t, train, _skip, minor, creep, hold = bm._signals(False)
+    # the training envelope decays linearly after the first cycle: fit it where |sin| > 0.5
+    s = np.sin(2 * np.pi * t)
+    sel = (t > 1.0) & (np.abs(s) > 0.5)
+    env = np.polyfit(t[sel], train[sel] / s[sel], 1)
+    part = t > 0.25
+    first, second = part & (t < 2.0), t >= 2.0
+    return {
+        "bl_noise_pct": 100 * rec["noise"].default,
+        "bl_offset": rec["offset"].default,
+        "bl_tau_world": inspect.signature(compare).parameters["relaxation_time"].default,
+        "bl_tau_preset": load_preset("pzt_180deg_smith2005").material.relaxation_time,
+        "bl_train_amp_mv": float(np.abs(train).max()) / 1e6,
+        "bl_train_end_mv": float(np.polyval(env, t[-1])) / 1e6,
+        "bl_minor_bias1_mv": float(minor[first].max() + minor[first].min()) / 2e6,
+        "bl_minor_bias2_mv": float(minor[second].max() + minor[second].min()) / 2e6,
+        "bl_creep_max_mv": float(creep.max()) / 1e6,
+        "bl_creep_min_mv": float(creep.min()) / 1e6,
+        "bl_hold_mv": float(creep[-1]) / 1e6,
+        "bl_hold_len_s": (creep.size - hold) * dt,
+        "bl_pi_thresholds": float(default_pi_thresholds(np.array([-bm.E_MAX, bm.E_MAX])).size),
+        "bl_pi_range_mv": bm.E_MAX / 1e6,
+        "bl_preisach_cells": float(inspect.signature(fit_preisach).parameters["n_cells"].default),
+        "own_n_thresholds": float(own["n_thresholds"].default),
+        "own_n_cells": float(own["n_cells"].default),
+        "own_smoothness": own["smoothness"].default,
+    }
+
+
+for _k, _h in (
+    ("bl_noise_pct", "make_records' noise [% of the loop height]"),
+    ("bl_offset", "make_records' output offset [C/m^2]"),
+    ("bl_tau_world", "compare's relaxation time of the true HEM [s]"),
+    ("bl_tau_preset", "the 180-degree preset's relaxation time [s]"),
+    ("bl_train_amp_mv", "training record: largest field [MV/m]"),
+    ("bl_train_end_mv", "training record: the decaying envelope at its end [MV/m]"),
+    ("bl_minor_bias1_mv", "held-out record: centre of the first minor loops [MV/m]"),
+    ("bl_minor_bias2_mv", "centre of the second minor loops [MV/m]"),
+    ("bl_creep_max_mv", "creep record: largest field [MV/m]"),
+    ("bl_creep_min_mv", "creep record: smallest field [MV/m]"),
+    ("bl_hold_mv", "creep record: the held field [MV/m]"),
+    ("bl_hold_len_s", "creep record: length of the hold [s]"),
+    ("bl_pi_thresholds", "PI world: default thresholds on the input range"),
+    ("bl_pi_range_mv", "its input range half-width [MV/m]"),
+    ("bl_preisach_cells", "fit_preisach's default n_cells (the Preisach world's grid)"),
+    ("own_n_thresholds", "compare_records' default PI thresholds"),
+    ("own_n_cells", "compare_records' default Preisach cells"),
+    ("own_smoothness", "compare_records' default Preisach smoothness"),
+):
+    number(_k, "bl_setup", _h)
+
+# baselines quotes
+quote(BL, "` (of the true HEM, default {bl_tau_world} s),")
+quote(
+    BL,
+    "Gaussian noise of {bl_noise_pct} % of the loop height and an output offset of "
+    "{bl_offset} C/m^2:"
+)
+quote(BL, "elaxation time changed from {bl_tau_preset} s to {bl_tau_world} s. With the")
+quote(
+    BL,
+    " PI operator on the default {bl_pi_thresholds}-threshold grid over "
+    "±{bl_pi_range_mv} MV/m (which"
+)
+quote(BL, "eisach model on the default {bl_preisach_cells}-cell grid.")
+quote(
+    BL,
+    " sine of period one second, {bl_train_amp_mv} MV/m for one cycle, then decaying "
+    "to {bl_train_end_mv} MV/m; held-"
+)
+quote(BL, "biased minor loops about {bl_minor_bias1_mv} and {bl_minor_bias2_mv} MV/m; the t")
+quote(
+    BL,
+    "creep = {bl_creep_max_mv}, {bl_creep_min_mv} MV/m, then {bl_hold_mv} MV/m held "
+    "for {bl_hold_len_s} s. The firs"
+)
+quote(
+    BL,
+    " loops, the 10x sweep rate ({blc_hem_hemth_rate} % against "
+    "{blc_rate_ri_min}-{blc_rate_ri_max} % for every"
+)
+quote(BL, "del), inverse compensation ({blc_inverse_ratio}x lower than")
+quote(
+    BL,
+    "held field ({blc_hem_hemth_hold} % vs Preisach {blc_hem_pre_hold} %), with "
+    "{blc_params_hemth} parameters against {blc_params_pre}; it reproduces "
+    "{blc_creep_fraction_pct} % of"
+)
+quote(BL, "the true creep over a {blc_hold_s}-s hold. Eac")
+quote(
+    BL,
+    "training error is {blc_own_train_min}-{blc_own_train_max} % against the native "
+    "model's noise floor (the noise is {bl_noise_pct} % of the lo"
+)
+quote(
+    BL,
+    "minor-loop error {blc_own_minor_min}-{blc_own_minor_max} % against "
+    "{blc_native_minor_min}-{blc_native_minor_max} %. The clas"
+)
+quote(
+    BL,
+    "EM and Preisach data worst ({blc_pi_worst_min}-{blc_pi_worst_max} %); its "
+    "generalised form with one tanh envelope ({blc_gpi_extra} more parame"
+)
+quote(
+    BL,
+    "t gap. The Preisach model's {bl_preisach_16_relays} relay weights "
+    "({blc_params_pre} fitted numb"
+)
+quote(BL, "on minor loops ({blc_hem_pre_minor} %), at the ")
+quote(E, "fitted numbers against {blc_params_hemath}-{blc_params_hemth} for the HEM")
+
+
+# ----------------------------------------------------------------------------- Ch. 4 on the shifted table
+@group("err_ch4_shifted", slow=True, how="hemkit.reproduce.ch4 case 1, table='shifted' plant")
+def err_ch4_shifted() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.controllers import SlidingModeController
+    from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
+    from hemkit.reproduce import ch4
+
+    plant, inv, rod = build_sliding_mode_models(dt=ch4.DT, control_every=ch4.N_EVERY, table="shifted")
+    t, yd, dyd = ch4._reference(False, ch4.OFFSET, None)
+    c = SlidingModeController(rod, lam=ch4.SEED["lam"], eta=ch4.SEED["eta"], e_max=ch4.SEED["e_max"][0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = simulate_closed_loop(plant, rod, c, t, yd, reference_derivative=dyd, inverse_model=inv,
+                                 control_every=ch4.N_EVERY)  # fmt: skip
+    return {"shifted_saturated_steps": float(r.saturated.sum())}
+
+
+number("shifted_saturated_steps", "err_ch4_shifted", "case 1 steps with the inverse saturated, shifted table")
+quote(E, "({shifted_saturated_steps} on the shifted-table plant")
+
+
+# ----------------------------------------------------------------------------- hemkit compare DATA...
+_OWN = {"HEM": "hem", "PI": "pi", "GPI": "gpi", "Preisach": "pre", "Bouc-Wen": "bw"}
+
+
+@group("bl_own_data", slow=True, how="hemkit compare pzt_disc_loop1.csv --held-out pzt_disc_loop2.csv")
+def bl_own_data() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from hemkit.calibrate import read_record
+    from hemkit.classical.own_data import compare_records
+
+    root = Path(__file__).resolve().parents[1] / "examples" / "data"
+    # the command's --thickness 2e-4 --area 1e-4 and default --skip auto, --grid 32 (hemkit.cli.compare)
+    recs = [
+        read_record(root / f, inputs=("Vforce",), outputs=("Charge",), time="Time", input_scale=1 / 2e-4,
+                    output_scale=1 / 1e-4, skip="auto")  # fmt: skip
+        for f in ("pzt_disc_loop1.csv", "pzt_disc_loop2.csv")
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = compare_records(recs, grid=32)
+    out = {}
+    for m, s in _OWN.items():
+        out[f"own_{s}_params"] = float(res.n_parameters[m])
+        for k, r in enumerate(res.records):
+            out[f"own_{s}_loop{k + 1}"] = res.rms_percent[(m, r)]
+    bw, pi = res.models["Bouc-Wen"], res.models["PI"]
+    out["own_bw_sigma"], out["own_bw_n"], out["own_bw_inv_rho"] = bw.sigma, bw.n, 1.0 / bw.rho
+    w = np.asarray(pi.weights).ravel()
+    kept = np.asarray(pi.thresholds)[w > 1e-12 * w.max()]
+    out["own_pi_kept"] = float(kept.size)
+    out["own_pi_r"] = float(kept[0])
+    return out
+
+
+for _m, _s in _OWN.items():
+    number(f"own_{_s}_params", "bl_own_data", f"{_m}: fitted numbers (offset included)")
+    number(f"own_{_s}_loop1", "bl_own_data", f"{_m}: RMS on loop 1 (train) [% of the loop height]")
+    number(f"own_{_s}_loop2", "bl_own_data", f"{_m}: RMS on loop 2 (held out) [%]")
+    quote(BL, f"| {_m} | {{own_{_s}_params}} | {{own_{_s}_loop1}} % | {{own_{_s}_loop2}} % |")
+for _k, _h in (
+    ("own_bw_sigma", "the Bouc-Wen fit's sigma"),
+    ("own_bw_n", "its n"),
+    ("own_bw_inv_rho", "its 1/rho [V/m]"),
+    ("own_pi_kept", "PI plays with non-zero weight"),
+    ("own_pi_r", "the threshold of the first kept play [V/m]"),
+):
+    number(_k, "bl_own_data", _h)
+
+
+# ----------------------------------------------------------------------------- Preisach memory
+@group("bl_preisach_memory", slow=True, how="benchmarks/bench_baselines.py's models and decaying sine")
+def bl_preisach_memory() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_baselines.py"
+    spec = importlib.util.spec_from_file_location("_numbers_err_bench_baselines", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    t, u = bench.signal(100_000)  # the benchmark's full run (not --quick)
+    out = {}
+    for n in (16, 64):
+        m = bench.preisach_model(n)
+        out[f"bl_memory_{n}"] = float(m.simulate(t, u).final_state.length)
+    out["bl_gpi_12_params"] = float(bench.pi_model(12, True).n_parameters)
+    return out
+
+
+number("bl_memory_16", "bl_preisach_memory", "Preisach, 16 cells: memory length at the end of the sine")
+number("bl_memory_64", "bl_preisach_memory", "Preisach, 64 cells: the same")
+number("bl_gpi_12_params", "bl_preisach_memory", "fitted numbers of the benchmark's 12-play GPI")
+quote(BL, "(measured: {bl_memory_16} values at 16 cells, {bl_memory_64} at 64 cells on a decaying sine)")
+quote(BL, "memory length ({bl_memory_16} -> {bl_memory_64} values)")
+quote(BL, "| GPI, 12 plays | {bl_gpi_12_params} |")
+
+
+# ----------------------------------------------------------------------------- hemkit calibrate walk-through
+_CAL_FIT = "remanence_polarization,inverse_susceptibility,coercive_mean,coercive_log_std,interaction_std"
+
+
+def _cli_fit(files, *extra):
+    """The least-squares part of ``hemkit calibrate FILES ...`` (hemkit.cli.calibrate), as the CLI runs it."""
+    from hemkit.calibrate import fit
+    from hemkit.cli import build_parser
+    from hemkit.cli import calibrate as cli
+    from hemkit.params import load_preset
+
+    argv = ["calibrate", *files, "--model", "pzt_180deg_smith2005", "--inputs", "Vforce",
+            "--outputs", "Charge", "--time", "Time", "--thickness", "2e-4", "--area", "1e-4",
+            "--fit", _CAL_FIT, *extra]  # fmt: skip
+    args = build_parser().parse_args(argv)
+    cli._check_counts(args)
+    preset = load_preset(args.model)
+    records, _ = cli._read_records(args, False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return fit(records, preset, args.fit, starts=args.starts, seed=args.seed, **cli._fit_options(args))
+
+
+@group("cal_walkthrough", slow=True, how="hemkit calibrate on examples/data/pzt_disc_loop*.csv, docs' flags")
+def cal_walkthrough() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    l1, l2 = str(data / "pzt_disc_loop1.csv"), str(data / "pzt_disc_loop2.csv")
+    fast = ("--rates", "athermal", "--method", "slow_input", "--grid", "32")
+    out = {}
+    for key, files in (("l1", [l1]), ("l2", [l2]), ("joint", [l1, l2])):
+        res = _cli_fit(files, *fast)
+        g = "polarization"
+        out[f"cal_{key}_rms"] = res.rmse[g]
+        out[f"cal_{key}_pct"] = res.rmse_percent[g]
+        out[f"cal_{key}_lag1"] = res.autocorrelation[g]
+        out[f"cal_{key}_ess"] = res.effective_samples[g]
+        out[f"cal_{key}_ar1"] = float(res.noise_model == "ar1")
+        out[f"cal_{key}_depoled"] = float(all(s == "depoled" for s in res.initial_states.values()))
+    poled = _cli_fit([l1], *fast, "--nuisance", "offset", "--initial-state", "poled")
+    out["cal_l1_poled_offset_pct"] = poled.rmse_percent["polarization"]
+    thermal = _cli_fit([l2], "--grid", "32")
+    out["cal_l2_thermal32_pct"] = thermal.rmse_percent["polarization"]
+    return out
+
+
+for _key, _name in (("l1", "loop 1"), ("l2", "loop 2"), ("joint", "both jointly (one material)")):
+    number(f"cal_{_key}_rms", "cal_walkthrough", f"{_name}: RMS residual [C/m^2]")
+    number(f"cal_{_key}_pct", "cal_walkthrough", f"{_name}: RMS [% of the loop height]")
+    number(f"cal_{_key}_lag1", "cal_walkthrough", f"{_name}: residual lag-1 autocorrelation")
+    number(f"cal_{_key}_ess", "cal_walkthrough", f"{_name}: effective sample size n(1 - rho)/(1 + rho)")
+number("cal_l1_poled_offset_pct", "cal_walkthrough", "loop 1, --nuisance offset --initial-state poled [%]")
+number("cal_l2_thermal32_pct", "cal_walkthrough", "loop 2, thermal rates (the preset's), --grid 32 [%]")
+quote(BL, "PI ({own_n_thresholds} plays), GPI, Preisach ({own_n_cells} cells, smoothness {own_smoothness}, ")
+quote(BL, "The Bouc-Wen fit ends at sigma = {own_bw_sigma} and n = {own_bw_n}, its")
+quote(BL, "keeps one play, r = {own_pi_r} V/m, against 1/rho = {own_bw_inv_rho} V/m")
+quote(BL, "for Bouc-Wen; both {own_pi_loop1} %)")
+quote(CAL, "equally well ({cal_l2_thermal32_pct} % on the second loop at 32 × 32,\nagainst {cal_l2_pct} %")
+quote(CAL, "| first loop | {cal_l1_rms} | {cal_l1_pct} % | {cal_l1_lag1} | {cal_l1_ess} | white |")
+quote(CAL, "| second loop | {cal_l2_rms} | {cal_l2_pct} % | {cal_l2_lag1} | {cal_l2_ess} | `AR(1)` |")
+quote(
+    CAL,
+    "| both jointly (one material) | {cal_joint_rms} | {cal_joint_pct} % | {cal_joint_lag1} | "
+    "{cal_joint_ess} | `AR(1)` | depoled |",
+)
+quote(CAL, "with an offset only gives {cal_l1_poled_offset_pct} % on the first loop")
+
+
+# ----------------------------------------------------------------------------- bench_control's evaluations
+@group("ctl_evaluations", slow=True, how="benchmarks/bench_control.py's 8 closed-loop runs, 80 x 80")
+def ctl_evaluations() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import re
+
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plant, inv, rod = build_sliding_mode_models(dt=1e-4, control_every=10)  # the preset's 80 x 80
+    t = 1e-4 * np.arange(5000)
+    w = 20 * np.pi
+    yd, dyd = 1e-4 * np.sin(w * t) + 3e-4, 1e-4 * w * np.cos(w * t)
+    out = {}
+    for coupling in ("implicit", "explicit"):
+        for warm in ("off", "window", "centre", "secant"):
+            ctrl = hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = simulate_closed_loop(plant, rod, ctrl, t, yd, reference_derivative=dyd,
+                                         inverse_model=inv, coupling=coupling, warm_start=warm)  # fmt: skip
+            n_upd = int(r.update.sum())
+            out[f"ctl_ev_{coupling}_{warm}"] = float(r.evaluations.sum()) / n_upd
+            if (coupling, warm) == ("implicit", "secant"):
+                ev = float(r.evaluations.sum())
+                out["ctl_bound"] = (t.size - 1 + ev + n_upd) / (t.size - 1)
+                out["ctl_cycled"] = float(r.n_cycled)
+                out["ctl_updates"] = float(n_upd)
+                s = r.saturation_summary()
+                pat = r"saturated on (\d+) of (\d+) updates in (\d+) windows \(([\d.e-]+)-([\d.e-]+) s"
+                m = re.search(pat, s)
+                out["ctl_sat_updates"], out["ctl_sat_windows"] = float(m.group(1)), float(m.group(3))
+                out["ctl_sat_first_start"], out["ctl_sat_first_end"] = float(m.group(4)), float(m.group(5))
+                out["ctl_sat_below"] = float(re.search(r"(\d+) below the reachable minimum", s).group(1))
+                out["ctl_sat_strain"] = float(re.search(r"strain there >= ([\d.e-]+)", s).group(1))
+                out["ctl_sat_target"] = float(re.search(r"target down to ([\d.e-]+)", s).group(1))
+    return out
+
+
+for _c in ("implicit", "explicit"):
+    for _w in ("off", "window", "centre", "secant"):
+        number(f"ctl_ev_{_c}_{_w}", "ctl_evaluations", f"{_c}, warm start {_w!r}: evaluations per update")
+for _k, _h in (
+    ("ctl_bound", "(plant steps + evaluations + commits) / plant steps, implicit 'secant'"),
+    ("ctl_cycled", "updates ending in a fixed-point cycle, implicit 'secant'"),
+    ("ctl_updates", "controller updates"),
+    ("ctl_sat_updates", "saturation_summary: updates with the inverse saturated"),
+    ("ctl_sat_windows", "saturation_summary: windows"),
+    ("ctl_sat_first_start", "saturation_summary: start of the first window [s]"),
+    ("ctl_sat_first_end", "saturation_summary: its end [s]"),
+    ("ctl_sat_below", "saturation_summary: updates below the reachable minimum"),
+    ("ctl_sat_strain", "saturation_summary: strain at E = 0 (held) [-]"),
+    ("ctl_sat_target", "saturation_summary: lowest target [-]"),
+):
+    number(_k, "ctl_evaluations", _h)
