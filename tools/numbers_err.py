@@ -148,6 +148,9 @@ def err_closed_form() -> dict[str, float]:
         "ch4_offset_pct": 100 * ch4.OFFSET,
         "ch5_b": stage.b,
         "smc1_b_max_e": rod.b * ch4.SEED["max_e"][0],
+        # (4.15): the smallest eps_mat the 0.04 % offset needs, -a K/b - A sqrt(w^2 + a^2)/b
+        "feasible_required_min": (-rod.a * ch4.FEASIBLE_OFFSET
+                                  - ch4.AMPLITUDE * math.hypot(2 * math.pi * ch4.FREQ, rod.a)) / rod.b,
         "ch5_mu_c": mu,
         "e17_worst": math.ceil(math.log2(257 + 1)),
         "psi_printed_integral": integral,
@@ -165,6 +168,7 @@ for _k, _w in (
     ("ch4_offset_pct", "its offset [%]"),
     ("ch5_b", "b of the stage"),
     ("smc1_b_max_e", "the preset rod's b times the seed's max|e| bound 5e-6 [-]"),
+    ("feasible_required_min", "smallest eps_mat (4.15) needs for the 0.04 % offset reference [-]"),
     ("ch5_mu_c", "median coercive field of the Ch. 5 basis [V/m]"),
     ("e17_worst", "ceil(log2(257 + 1)): worst-case evaluations over 257 levels"),
     ("psi_printed_integral", "integral of the printed psi_j exponent with ln(F_c/mu_c), scipy quad"),
@@ -524,6 +528,10 @@ def ctl_evaluations() -> dict[str, float]:
                 out["ctl_bound"] = (t.size - 1 + ev + n_upd) / (t.size - 1)
                 out["ctl_cycled"] = float(r.n_cycled)
                 out["ctl_updates"] = float(n_upd)
+                # a cycling update evaluates the plant at two levels, the others at one
+                out["ctl_noncycled"] = float(n_upd - r.n_cycled)
+                out["ctl_plant_evals"] = (2 * r.n_cycled + (n_upd - r.n_cycled)) / n_upd
+                out["ctl_inverse_evals"] = ev / n_upd - out["ctl_plant_evals"]
                 s = r.saturation_summary()
                 pat = r"saturated on (\d+) of (\d+) updates in (\d+) windows \(([\d.e-]+)-([\d.e-]+) s"
                 m = re.search(pat, s)
@@ -542,6 +550,9 @@ for _k, _h in (
     ("ctl_bound", "(plant steps + evaluations + commits) / plant steps, implicit 'secant'"),
     ("ctl_cycled", "updates ending in a fixed-point cycle, implicit 'secant'"),
     ("ctl_updates", "controller updates"),
+    ("ctl_noncycled", "updates that do not cycle"),
+    ("ctl_plant_evals", "plant evaluations per update: (2 cycled + 1 other) / updates"),
+    ("ctl_inverse_evals", "the remaining (inverse) evaluations per update"),
     ("ctl_sat_updates", "saturation_summary: updates with the inverse saturated"),
     ("ctl_sat_windows", "saturation_summary: windows"),
     ("ctl_sat_first_start", "saturation_summary: start of the first window [s]"),
@@ -551,3 +562,306 @@ for _k, _h in (
     ("ctl_sat_target", "saturation_summary: lowest target [-]"),
 ):
     number(_k, "ctl_evaluations", _h)
+quote(C, "saturated on {ctl_sat_updates}\nof {ctl_updates} updates in {ctl_sat_windows} windows ")
+quote(C, "({ctl_sat_first_start}-{ctl_sat_first_end} s, ...): the target strain was out of reach, ")
+quote(C, "out of reach, {ctl_sat_below} below")
+quote(C, "strain there >= {ctl_sat_strain}; target down to {ctl_sat_target})")
+quote(C, "on the seed's case {ctl_cycled} of {ctl_updates} updates end in a fixed-point cycle")
+quote(C, "| 'off' (cold) | {ctl_ev_implicit_off} | {ctl_ev_explicit_off} |")
+quote(C, "| 'window' | {ctl_ev_implicit_window} | {ctl_ev_explicit_window} |")
+quote(C, "| 'centre' (the previous default) | {ctl_ev_implicit_centre} | {ctl_ev_explicit_centre} |")
+quote(C, "| 'secant' (default) | **{ctl_ev_implicit_secant}** | **{ctl_ev_explicit_secant}** |")
+quote(
+    C,
+    "takes ({ctl_cycled} x 2 + {ctl_noncycled} x 1) / {ctl_updates} = {ctl_plant_evals} evaluations per "
+    "update, the inverse {ctl_inverse_evals};",
+)
+quote(C, "commits) / plant steps is {ctl_bound}x.")
+
+
+# ----------------------------------------------------------------------------- bench_calibrate's results
+def _bench(name: str):
+    """Import ``benchmarks/<name>.py`` as a module."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    sys.path.insert(0, str(folder))  # its `from _common import ...`
+    spec = importlib.util.spec_from_file_location(f"_numbers_err_{name}", folder / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@group("cal_bench", slow=True, how="benchmarks/bench_calibrate.py: the 4-start 48 x 48 fit, the DRAM chain")
+def cal_bench() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.calibrate import fit, sample_posterior
+
+    b = _bench("bench_calibrate")
+    prob = b.athermal_problem()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r48 = fit(prob.records, b.P180, list(b.TRUTH), start=b.START, grid=48, rates="athermal",
+                  method="slow_input", starts=4, seed=0)  # fmt: skip
+        res = fit(prob.records, b.P180, list(b.TRUTH), start=b.START, grid=32, rates="athermal",
+                  method="slow_input")  # fmt: skip
+        post = sample_posterior(res, 20000, chains=1, seed=0)
+    s = post.summary()
+    iat = [v["iat"] for v in s.values()]
+    ess = [v["ess"] for v in s.values()]
+    return {
+        "cb48_nfev": float(r48.nfev),
+        "cb48_cost_min": float(min(r48.starts)),
+        "cb48_cost_max": float(max(r48.starts)),
+        "cb_dram_evals": float(post.chains[0].n_evaluations),
+        "cb_iat_min": min(iat),
+        "cb_iat_max": max(iat),
+        "cb_ess_min": min(ess),
+        "cb_ess_max": max(ess),
+        "cb_rhat_max": max(v["rhat"] for v in s.values()),
+    }
+
+
+for _k, _h in (
+    ("cb48_nfev", "4-start 48 x 48 fit: simulations"),
+    ("cb48_cost_min", "its lowest final cost"),
+    ("cb48_cost_max", "its highest final cost"),
+    ("cb_dram_evals", "20,000-sample DRAM chain on the 32 x 32 problem: model evaluations"),
+    ("cb_iat_min", "its smallest integrated autocorrelation time"),
+    ("cb_iat_max", "its largest"),
+    ("cb_ess_min", "its smallest ESS"),
+    ("cb_ess_max", "its largest ESS"),
+    ("cb_rhat_max", "its largest split R-hat"),
+):
+    number(_k, "cal_bench", _h)
+
+
+@group("cal_validation", slow=True, how="benchmarks/bench_calibrate.py --only-validation --validation 20")
+def cal_validation() -> dict[str, float]:
+    """The numbers of this group (see its ``how``): bench_calibrate.validation(20), returned."""
+    import numpy as np
+
+    from hemkit.calibrate import FitProblem, fit
+    from hemkit.calibrate.lsq import jacobian
+
+    b = _bench("bench_calibrate")
+    n_rep = 20
+    names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+             "interaction_std"]  # fmt: skip
+    opts = dict(grid=24, rates="athermal", method="slow_input")
+    cover = {"white": [], "ar1": []}
+    rho = []
+    rng = np.random.default_rng(29)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in range(n_rep):  # the loop of bench_calibrate.validation, unchanged
+            full_rec = b._validation_world(rng)
+            m = int(0.6 * full_rec.n_times)
+            cal = full_rec.replace(inputs=full_rec.inputs[:, :m], outputs=full_rec.outputs[:, :m],
+                                   timepts=full_rec.timepts[:m])  # fmt: skip
+            for noise in ("white", "ar1"):
+                res = fit(cal, b.P180, names, noise=noise, **opts)
+                full = FitProblem(full_rec, b.P180, names, **opts)
+                full = full.with_options(grid=res.problem.grid)
+                z = full.z_of(res.values)
+                d = np.array([s_fit.dx_dz(zf) / s_full.dx_dz(zz) for s_fit, s_full, zf, zz
+                              in zip(res.problem.specs, full.specs, res.z, z, strict=True)])  # fmt: skip
+                cov = res.covariance_z * np.outer(d, d)
+                jac = -jacobian(full, z, np.ones(full_rec.n_times))
+                var = np.einsum("ij,jk,ik->i", jac, cov, jac)
+                pred = full.predict(z)
+                half = 1.959964 * np.sqrt(var + res.sigma["polarization"] ** 2)
+                y = full_rec.outputs[0]
+                cover[noise].append(float((np.abs(y[m:] - pred[m:]) <= half[m:]).mean()))
+                if noise == "ar1":
+                    rho.append(res.autocorrelation["polarization"])
+    return {
+        "cv_white_mean": 100 * float(np.mean(cover["white"])),
+        "cv_white_min": 100 * float(np.min(cover["white"])),
+        "cv_ar1_mean": 100 * float(np.mean(cover["ar1"])),
+        "cv_ar1_min": 100 * float(np.min(cover["ar1"])),
+        "cv_rho_mean": float(np.mean(rho)),
+    }
+
+
+for _k, _h in (
+    ("cv_white_mean", "held-out coverage of the 95 % prediction intervals, white noise, mean [%]"),
+    ("cv_white_min", "the same, minimum over the 20 experiments [%]"),
+    ("cv_ar1_mean", "held-out coverage, AR(1) intervals, mean [%]"),
+    ("cv_ar1_min", "the same, minimum [%]"),
+    ("cv_rho_mean", "mean residual lag-1 autocorrelation of the AR(1) fits"),
+):
+    number(_k, "cal_validation", _h)
+
+
+# ----------------------------------------------------------------------------- hemkit.calibrate's constants
+@group("cal_constants", slow=False, how="hemkit.calibrate's thresholds and defaults (constants, signatures)")
+def cal_constants() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import importlib
+    import inspect
+
+    dram_mod = importlib.import_module("hemkit.calibrate.dram")  # the module (the package re-exports dram())
+    lsq = importlib.import_module("hemkit.calibrate.lsq")
+    result = importlib.import_module("hemkit.calibrate.result")
+    sampler = importlib.import_module("hemkit.calibrate.sampler")
+
+    def default(func, name):
+        return float(inspect.signature(func).parameters[name].default)
+
+    return {
+        "cal_rhat_max": dram_mod.RHAT_MAX,
+        "cal_ess_min": dram_mod.ESS_MIN,
+        "cal_fisher_rtol": lsq.FISHER_RTOL,
+        "cal_strong_corr": default(result.FitResult.strong_correlations, "threshold"),
+        "cal_dr_scale": default(sampler.dram, "dr_scale"),
+        "cal_level_pct": 100 * default(dram_mod.Posterior.summary, "level"),
+    }
+
+
+for _k, _h in (
+    ("cal_rhat_max", "split R-hat above which a posterior warns"),
+    ("cal_ess_min", "ESS below which a posterior warns"),
+    ("cal_fisher_rtol", "eigenvalue ratio below which a direction is not identifiable"),
+    ("cal_strong_corr", "strong_correlations' default |rho| threshold"),
+    ("cal_dr_scale", "DRAM's default delayed-rejection scale"),
+    ("cal_level_pct", "Posterior.summary's default interval level [%]"),
+):
+    number(_k, "cal_constants", _h)
+quote(CAL, "r whose eigenvalue is below {cal_fisher_rtol} of the larg")
+quote(CAL, "oorly identified** when the {cal_level_pct} % interval ")
+quote(CAL, "rong_correlations()` (|ρ| > {cal_strong_corr}), shown in ")
+quote(CAL, "({range_margin}× the start ")
+quote(CAL, " proposal with `dr_scale` = {cal_dr_scale} times the s")
+quote(CAL, "led interval (default level {cal_level_pct} %),")
+quote(CAL, "a parameter with split R̂ > {cal_rhat_max} or ESS < {cal_ess_min} (Vehtari et")
+
+
+# ----------------------------------------------------------------------------- the instrument files
+@group("cal_data", slow=False, how="examples/make_instrument_csv.py's constants; detect_settling on loop 1")
+def cal_data() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import importlib.util
+    from pathlib import Path
+
+    import numpy as np
+
+    from hemkit.calibrate.data import detect_settling
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+    spec = importlib.util.spec_from_file_location("_numbers_err_make_csv", root / "make_instrument_csv.py")
+    mk = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mk)
+    volts = np.loadtxt(root / "data" / "pzt_disc_loop1.csv", delimiter=",", skiprows=1, usecols=1)
+    return {
+        "cal_thick_mm": 1e3 * mk.THICKNESS,
+        "cal_area_cm2": 1e4 * mk.AREA,
+        "cal_freq": mk.FREQ,
+        "cal_vpeak": mk.V_PEAK,
+        "cal_settle": float(mk.N_SETTLE),
+        "cal_detected": float(detect_settling(volts[None, :])),
+    }
+
+
+for _k, _h in (
+    ("cal_thick_mm", "the disc's thickness in make_instrument_csv.py [mm]"),
+    ("cal_area_cm2", "its electrode area [cm^2]"),
+    ("cal_freq", "the sweep frequency [Hz]"),
+    ("cal_vpeak", "the peak voltage [V]"),
+    ("cal_settle", "settling rows written before the sweep"),
+    ("cal_detected", "rows detect_settling drops from pzt_disc_loop1.csv"),
+):
+    number(_k, "cal_data", _h)
+quote(CAL, "({cal_thick_mm} mm thick, {cal_area_cm2} cm² electrodes, {cal_freq} Hz, ±{cal_vpeak} V)")
+quote(CAL, "; {cal_settle} settling rows near zero volts before the sweep")
+quote(CAL, "(`detect_settling`: the {cal_detected} held rows here)")
+quote(CAL, "rr.py` reruns the study): **{cv_white_mean} %** (min {cv_white_min} %) with")
+quote(CAL, "white-noise intervals and **{cv_ar1_mean} %** (min {cv_ar1_min} %) with `AR")
+quote(CAL, "' lag-1 autocorrelation was {cv_rho_mean} on average.")
+
+
+@group("cal_pv", slow=True, how="benchmarks/bench_calibrate.py's realistic P-V loop (64 x 64 truth, 16 x 16)")
+def cal_pv() -> dict[str, float]:
+    """The numbers of this group (see its ``how``): realistic_pv_loop's fits, returned."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.calibrate import Nuisance, fit, record_from_charge
+
+    b = _bench("bench_calibrate")  # the same data as bench_calibrate.realistic_pv_loop
+    p = hk.load_preset(b.P180)
+    t = np.linspace(0.0, 2.0, 800)
+    h, area = 2e-4, 1e-4
+    volts = 360.0 * np.sin(2 * np.pi * t)
+    true = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(64, 64))
+    shift, offset, drift, leak = 4e4, 0.02, 5e-3, 3e-9
+    e = volts / h
+    pol = true.simulate(t, e - shift).polarization
+    q_leak = leak * np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
+    rng = np.random.default_rng(7)
+    charge = (pol + offset + drift * t + q_leak + 1.5e-3 * rng.standard_normal(t.size)) * area
+    names = ["remanence_polarization", "coercive_mean", "coercive_log_std", "interaction_std"]
+    start = dict(remanence_polarization=0.27, coercive_mean=7.0e5, coercive_log_std=0.3,
+                 interaction_std=1.4e5)
+    truth = {"offset[pv:polarization]": offset, "drift[pv:polarization]": drift, "leakage[pv]": leak,
+             "interaction_std": p.densities.interaction_std}  # fmt: skip
+    out = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for label, nz in (("none", Nuisance()), ("all", Nuisance(True, True, True, True))):
+            rec = record_from_charge(volts, charge, thickness=h, area=area, timepts=t, nuisance=nz,
+                                     name="pv")
+            res = fit(rec, b.P180, names, start=start, grid=16)
+            out[f"pv_rms_{label}"] = res.rmse["polarization"]
+    out["pv_shift"], out["pv_shift_sd"] = res.values["field_shift[pv]"], res.std["field_shift[pv]"]
+    for key, name in (("offset", "offset[pv:polarization]"), ("drift", "drift[pv:polarization]"),
+                      ("leak", "leakage[pv]"), ("sigma_i", "interaction_std")):  # fmt: skip
+        out[f"pv_{key}"] = res.values[name]
+        out[f"pv_{key}_z"] = abs(res.values[name] - truth[name]) / res.std[name]  # bias in std units
+    out["pv_sigma_i_true"] = truth["interaction_std"]
+    return out
+
+
+for _k, _h in (
+    ("pv_rms_none", "rms residual without nuisance terms [C/m^2]"),
+    ("pv_rms_all", "rms residual with offset, drift, leakage and field shift [C/m^2]"),
+    ("pv_shift", "fitted imprint [V/m]"),
+    ("pv_shift_sd", "its standard deviation [V/m]"),
+    ("pv_offset", "fitted offset [C/m^2]"),
+    ("pv_drift", "fitted drift [C/m^2/s]"),
+    ("pv_leak", "fitted leakage [S/m]"),
+    ("pv_sigma_i", "fitted interaction_std [V/m]"),
+    ("pv_sigma_i_true", "the preset's interaction_std (the truth) [V/m]"),
+    ("pv_offset_z", "|fitted - true| offset in standard deviations"),
+    ("pv_drift_z", "the same for the drift"),
+    ("pv_leak_z", "the same for the leakage"),
+    ("pv_sigma_i_z", "the same for interaction_std"),
+):
+    number(_k, "cal_pv", _h)
+quote(C, "offset feasible (required {feasible_required_min});")
+quote(C, "so truncates E_I to ±{g90_shifted_span_kv} kV/m:")
+quote(CAL, "**four starts** ({cb48_nfev} simulations; all four starts end at cost {cb48_cost_min})")
+quote(
+    CAL,
+    "problem ({cb_dram_evals} evaluations, IAT {cb_iat_min}–{cb_iat_max}, ESS {cb_ess_min}–{cb_ess_max}, "
+    "R̂ ≤ {cb_rhat_max})",
+)
+quote(CAL, "e terms the rms residual is {pv_rms_none} C/m²; with ")
+quote(CAL, "eld shift switched on it is {pv_rms_all} C/m² (noise")
+quote(
+    CAL,
+    "The imprint is recovered ({pv_shift} ± {pv_shift_sd} V/m) and so is the offset "
+    "({pv_offset}, {pv_offset_z} standard"
+)
+quote(
+    CAL,
+    "ons from the truth); drift ({pv_drift}, {pv_drift_z} standard deviations) and "
+    "leakage ({pv_leak}, {pv_leak_z})"
+)
+quote(
+    CAL,
+    "cretization error, and σ_I ({pv_sigma_i} vs {pv_sigma_i_true} V/m, "
+    "{pv_sigma_i_z} standard"
+)
