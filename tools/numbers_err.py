@@ -120,7 +120,7 @@ def err_closed_form() -> dict[str, float]:
     from scipy.integrate import quad
 
     from hemkit.calibrate.problem import FitProblem
-    from hemkit.params import GridParams
+    from hemkit.params import GridParams, load_preset
     from hemkit.plants import RodActuator
     from hemkit.reproduce import ch4
     from hemkit.reproduce.ch5 import seed_ch5_setup
@@ -148,6 +148,10 @@ def err_closed_form() -> dict[str, float]:
         "ch4_offset_pct": 100 * ch4.OFFSET,
         "ch5_b": stage.b,
         "smc1_b_max_e": rod.b * ch4.SEED["max_e"][0],
+        "p180_beta": load_preset("pzt_180deg_smith2005").material.thermal_beta,
+        # the sign law's switching amplitude K/b = (eta + e_max)/b in % of the amplitude A
+        "kb_case1_pct": 100 * (ch4.SEED["eta"] + ch4.SEED["e_max"][0]) / rod.b / ch4.AMPLITUDE,
+        "kb_case2_pct": 100 * (ch4.SEED["eta"] + ch4.SEED["e_max"][1]) / rod.b / ch4.AMPLITUDE,
         # (4.15): the smallest eps_mat the 0.04 % offset needs, -a K/b - A sqrt(w^2 + a^2)/b
         "feasible_required_min": (-rod.a * ch4.FEASIBLE_OFFSET
                                   - ch4.AMPLITUDE * math.hypot(2 * math.pi * ch4.FREQ, rod.a)) / rod.b,
@@ -168,6 +172,9 @@ for _k, _w in (
     ("ch4_offset_pct", "its offset [%]"),
     ("ch5_b", "b of the stage"),
     ("smc1_b_max_e", "the preset rod's b times the seed's max|e| bound 5e-6 [-]"),
+    ("p180_beta", "thermal_beta of the pzt_180deg_smith2005 preset [C/m^2]"),
+    ("kb_case1_pct", "case 1: K/b = (eta + e_max)/b in % of the amplitude A"),
+    ("kb_case2_pct", "case 2: the same [%]"),
     ("feasible_required_min", "smallest eps_mat (4.15) needs for the 0.04 % offset reference [-]"),
     ("ch5_mu_c", "median coercive field of the Ch. 5 basis [V/m]"),
     ("e17_worst", "ceil(log2(257 + 1)): worst-case evaluations over 257 levels"),
@@ -865,3 +872,6 @@ quote(
     "cretization error, and σ_I ({pv_sigma_i} vs {pv_sigma_i_true} V/m, "
     "{pv_sigma_i_z} standard"
 )
+quote(C, "switching amplitude K/b is {kb_case1_pct} % of A in case 1 and {kb_case2_pct} % in case 2")
+quote(C, "Only the boundary layer in case 1 comes\n  close ({aw_case1_bl_on_pct} %).")
+quote(E, "preset `pzt_180deg_smith2005`, β = {p180_beta} C/m²)")
