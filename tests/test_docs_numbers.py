@@ -6,6 +6,7 @@ groups; the slow tests recompute the full-resolution groups.
 """
 
 import importlib.util
+import json
 import math
 import sys
 from pathlib import Path
@@ -51,7 +52,10 @@ def test_every_number_is_in_the_data_file_with_how_it_was_computed():
         assert entry["computed_by"] and entry["what"], key
         assert math.isfinite(entry["value"]), key
     quoted = {k for q in dn.QUOTES for k in q.regex()[1]}
-    assert quoted == set(dn.NUMBERS)  # nothing computed that no document quotes, and vice versa
+    # nothing computed that no document quotes (except catalogues such as the presets'
+    # parameters, kept whole), and nothing quoted that is not computed
+    assert quoted <= set(dn.NUMBERS)
+    assert all(dn.GROUPS[dn.NUMBERS[k].group].keep_all for k in set(dn.NUMBERS) - quoted)
     assert any(q.file == "README.md" for q in dn.QUOTES)
 
 
@@ -159,7 +163,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("2", ""),
         ("1", "list"),
         ("0.7", ""),
-        ("2", ""),  # "2-vCPU": the machine, not a time (so it needs the pending list)
+        ("2", "timing"),  # "2-vCPU": the machine the timings were measured on
         ("275", "timing"),  # in a section naming the machine and a benchmark script
         ("40", "input"),
         ("40", "input"),
@@ -176,7 +180,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    counts = {"1": 1, "8.5": 1, "2": 2, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    counts = {"1": 1, "8.5": 1, "2": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
     pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
@@ -190,3 +194,250 @@ def test_no_document_prints_a_number_beyond_the_pending_list():
     """Every number in README.md and docs/*.md is quoted (checked above), not a result (a
     reference, an input, a timing with its machine and script) or on docs/_numbers_pending.json."""
     assert dn.new_uncovered() == []
+
+
+_MARKUP = r"""Inline $a = 2.5 b$ and a formula over two lines $c = 3
+times d$ end 11.
+
+It costs $5 in prose, a lone dollar: 12 stays.
+
+One $ here
+
+and one $ in the next paragraph: 13 stays (a blank line ends the inline block).
+
+Escaped \$14 and 15\$ are text; so is an empty pair $$ 16.
+
+$$
+x = 17
+$$
+
+$$ y = 18 $$ (eq-label)
+
+| $19 | 20$ |
+|---|---|
+
+- an item $21
+- the next item 22$ (each item is its own inline block)
+
+Under a paragraph
+    23 is a lazy continuation, not code.
+
+    24 after a blank line is an indented code block,
+  25 but a less indented line ends it.
+
+1. a list item
+
+   26 continues it (indented to its content);
+
+    27 indented 4, still inside the item's content (column 3), not code;
+
+       28 indented 3 + 4: a code block inside the item.
+
+30 is prose again.
+"""
+
+
+def test_math_and_indented_code_are_masked_as_myst_parses_them(tmp_path):
+    """Math (myst dollarmath, the site's parser) and indented code are not results. The
+    oracle is CommonMark's and dollarmath's rules, case by case (the sample's text says which);
+    the expected list was checked against markdown-it-py + mdit_py_plugins.dollarmath with
+    docs/conf.py's (myst's default) options, which render exactly these numbers as text."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "m.md").write_text(_MARKUP, encoding="utf-8")
+    got = [n.text for n in dn.find_numbers("docs/m.md", tmp_path, quotes=[])]
+    assert got == ["11", "5", "12", "13", "14", "15", "16", "19", "20", "21", "22",
+                   "23", "25", "1", "26", "27", "4", "3", "30"]  # fmt: skip
+    # the masked text keeps every line's length (positions and line numbers are the raw ones)
+    masked = dn.mask_markup(_MARKUP)
+    assert [len(x) for x in masked.split("\n")] == [len(x) for x in _MARKUP.split("\n")]
+    assert "2.5" not in masked and "18" not in masked and "eq-label" not in masked
+    # myst would read "$5 and $6" as the math "5 and " followed by the text 6
+    assert dn.mask_markup("costs $5 and $6 here").split() == ["costs", "6", "here"]
+
+
+def test_a_scaled_placeholder_quotes_a_value_printed_in_other_units(tmp_path):
+    text = "a prestress of \u221210.6 MPa, 10.6 MPa compressive\n"
+    (tmp_path / "doc.md").write_text(text, encoding="utf-8")
+    values = {"p_x_prestress": -10.6e6}
+    signed = dn.Quote("doc.md", "a prestress of {p_x_prestress*1e-6} MPa")
+    magnitude = dn.Quote("doc.md", ", {p_x_prestress*-1e-6} MPa compressive")
+    assert signed.placeholders() == [("p_x_prestress", 1e-6)]
+    assert dn.check_quote(signed, values, root=tmp_path) == []
+    assert dn.check_quote(magnitude, values, root=tmp_path) == []
+    assert dn.check_quote(signed, {"p_x_prestress": -10.66e6}, root=tmp_path) != []  # 10.66 is not "10.6"
+    unscaled = dn.Quote("doc.md", ", {p_x_prestress} MPa compressive")
+    assert dn.check_quote(unscaled, values, root=tmp_path) != []  # 10.6 is not -1.06e7
+
+
+def _flat(prefix, table, out):
+    for k, v in table.items():
+        if isinstance(v, list):
+            out.update({f"{prefix}_{k}_{i}": float(x) for i, x in enumerate(v)})
+        elif isinstance(v, int | float) and not isinstance(v, bool):
+            out[f"{prefix}_{k}"] = float(v)
+
+
+def test_the_params_catalogue_holds_every_number_of_the_shipped_preset_files():
+    """Oracle: the TOML files themselves, read with tomllib (not through hemkit.params)."""
+    import tomllib
+
+    presets = ROOT / "src" / "hemkit" / "presets"
+    expected = {}
+    for path in sorted(presets.glob("*.toml")):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        for sec in ("material", "densities", "grid", "input", "actuator"):
+            _flat(f"p_{path.stem}", data.get(sec, {}), expected)
+    for path in sorted((presets / "bender").glob("*.toml")):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        for sec in ("geometry", "experiment", "wire", "bender"):
+            _flat(f"p_{path.stem}", data.get(sec, {}), expected)
+    assert len(expected) > 80
+    assert {k: VALUES.get(k) for k in expected} == expected
+    # derived values, by hand from the 90-degree preset's TOML: eps_R^+ - eps_R^90, and the rod's
+    # a = -(A + s_E L k)/(s_E L c), b = A/(s_E L c) (eq. 4.3; the file's comment: -1.1372e5, 1.1237e5)
+    p90 = "p_pzt_90deg_smith2005"
+    assert VALUES[f"{p90}_remanence_strain_delta"] == pytest.approx(4.638e-4 + 2.0e-4, rel=1e-12)
+    s_l_c = 1.88e-11 * 1.0e-2 * 2.0e3
+    a = -(4.225e-5 + 1.88e-11 * 1.0e-2 * 2.7e6) / s_l_c
+    assert VALUES[f"{p90}_actuator_a"] == pytest.approx(a, rel=1e-12)
+    assert VALUES[f"{p90}_actuator_b"] == pytest.approx(4.225e-5 / s_l_c, rel=1e-12)
+    assert VALUES[f"{p90}_actuator_a"] == pytest.approx(-1.1372e5, rel=1e-4)
+    # defaults the TOML leaves out are what the model uses (GridParams' renormalize = False)
+    assert VALUES["p_pzt_180deg_smith2005_n_coercive"] == 80.0
+
+
+_RULES = """# Sources and set-ups
+
+E_A = 67 GPa (Brinson 1993, J. Intell. Mater. Syst. Struct. 4:229); Liu et al. 1998: 100–170 MPa.
+From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190–210 GPa).
+L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
+The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
+It converged in 7 steps; 499 steps were saturated, 7 evaluations per step.
+
+## Speed
+
+Machine: 2-core Xeon, `benchmarks/bench_x.py`: the band step ran at 0.59× the dense step, 2.1× faster;
+its error is 4× smaller.
+"""
+
+
+def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(tmp_path):
+    """The rules requested on the board (nsma, nctl, nperf), each with a result that must stay."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "r.md").write_text(_RULES, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/r.md", tmp_path, quotes=[])]
+    assert got == [
+        ("67", ""),  # the value the citation supports is the document's own input/result
+        ("1993", "reference"),
+        ("4", "reference"),  # volume:page after a cited year
+        ("229", "reference"),
+        ("1998", "reference"),
+        ("100", "literature"),  # "Author YEAR: value", a range
+        ("170", "literature"),
+        ("2000", ""),  # not a year: a word follows
+        ("31", ""),
+        ("3", ""),  # a ratio, not volume:page
+        ("1", ""),
+        ("120", ""),
+        ("190", "literature"),
+        ("210", "literature"),
+        ("15.9", ""),
+        ("15", "literature"),
+        ("25", "literature"),
+        ("17", ""),  # "measured here" is not another source
+        ("16", "input"),
+        ("4", "input"),
+        ("10", "input"),
+        ("5000", "input"),
+        ("7", ""),  # a result, though a count of steps
+        ("499", ""),
+        ("7", ""),
+        ("2", "timing"),  # the machine
+        ("0.59", "timing"),  # a time ratio where timings are allowed
+        ("2.1", "timing"),
+        ("4", ""),  # a ratio of errors in the same section is a result
+    ]
+
+
+_TIMED = """## Cost
+
+Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 shared cores
+(load ~3–6 before): the run takes 0.04-0.05 s after compilation (1.3 s under that load),
+0.06–0.21 s on a larger grid. A period T = 5 s, h = 0.2 s, a 5 s run; the error is 0.5 %.
+
+## Elsewhere
+
+On 2 cores it takes 0.3 s after compilation (no script named).
+"""
+
+
+def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_allowed(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "t.md").write_text(_TIMED, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/t.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),  # the machine
+        ("9", "timing"),
+        ("2", "timing"),
+        ("3", "timing"),
+        ("6", "timing"),  # the range's second number goes with the first
+        ("0.04", "timing"),  # "0.04-0.05 s": the range's unit (0.05 is not a token after '-')
+        ("1.3", "timing"),
+        ("0.06", "timing"),
+        ("0.21", "timing"),
+        ("5", ""),  # stated durations are set-up or results, not timings
+        ("0.2", ""),
+        ("5", ""),
+        ("0.5", ""),
+        ("2", ""),  # outside a section naming the machine and a benchmarks/ script
+        ("0.3", ""),
+    ]
+
+
+def test_generated_blocks_of_the_documents_equal_their_generators_output():
+    assert dn.check_generated() == []
+    blocks = [b for f in dn.documents() for b in dn.generated_blocks(f)]
+    assert {b[2] for b in blocks} >= {"mutants"}
+
+
+def test_a_generated_block_is_regenerated_from_its_artifact_and_its_numbers_are_quoted(tmp_path):
+    (tmp_path / "docs").mkdir()
+    art = tmp_path / "docs" / "run.json"
+    rows = [
+        {"mutant": "a.x", "file": "f.py", "status": "killed", "seconds": 27, "note": "t.py::t[0.5]"},
+        {"mutant": "b.y", "file": "g.py", "status": "equivalent", "seconds": 3, "note": "same numbers"},
+    ]
+    art.write_text(json.dumps({"rows": rows}), encoding="utf-8")
+    table = (  # what tools/mutate.py --markdown prints, written out by hand
+        "| mutant | file | status | s | killed by / note |\n|---|---|---|---|---|\n"
+        "| `a.x` | `f.py` | killed | 27 | t.py::t[0.5] |\n"
+        "| `b.y` | `g.py` | equivalent | 3 | same numbers |\n"
+        "\n2 mutants: 1 equivalent, 1 killed\n"
+    )
+    doc = tmp_path / "docs" / "g.md"
+    block = f"<!-- generated: mutants docs/run.json -->\n{table}<!-- end generated -->"
+    doc.write_text(f"Run of 12 mutants.\n\n{block}")
+    assert dn.check_generated(tmp_path) == []
+    kinds = [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    assert kinds == [("12", ""), ("27", "quoted"), ("0.5", "quoted"), ("3", "quoted"), ("2", "quoted"),
+                     ("1", "quoted"), ("1", "quoted")]  # fmt: skip
+    # a changed cell no longer matches: reported, and its numbers are unchecked results again
+    doc.write_text(doc.read_text().replace("| 27 |", "| 28 |"))
+    problems = dn.check_generated(tmp_path)
+    assert len(problems) == 1 and "docs/g.md:6: generated block mutants docs/run.json differs" in problems[0]
+    assert "'| `a.x` | `f.py` | killed | 28 |" in problems[0] and "killed | 27 |" in problems[0]
+    assert ("28", "") in [(n.text, n.kind) for n in dn.find_numbers("docs/g.md", tmp_path, quotes=[])]
+    doc.write_text("<!-- generated: nosuch docs/run.json -->\nx\n<!-- end generated -->\n")
+    assert "no generator 'nosuch'" in dn.check_generated(tmp_path)[0]
+
+
+def test_mutate_prints_the_same_markdown_live_and_from_its_json_record():
+    mut = dn._tool("mutate")
+    m = mut.MUTANTS[0]
+    outs = [mut.Outcome(m, "killed", 26.6, "t.py::t"), mut.Outcome(m, "survived", 3.4)]
+    live = mut.table(outs, markdown=True)
+    rec = mut.record(outs, argv=["--named-only"], started="s", ended="e", baseline_line="b")
+    assert mut.markdown_of_record(rec) == live
+    assert live.split("\n")[2] == f"| `{m.name}` | `{mut._file(m)}` | killed | 27 | t.py::t |"
+    assert live.split("\n")[-1] == "2 mutants: 1 killed, 1 survived"
+    assert rec["run"] == {"argv": ["--named-only"], "started_utc": "s", "ended_utc": "e", "baseline": "b"}

@@ -36,11 +36,21 @@ the same decorators::
 After changing code that moves a number: rerun its group, then edit the documents until
 ``--check`` passes. README.md is edited by the coordinator: ``--check`` lists its stale quotes.
 
-Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md (outside code)
-and sorts it: *quoted* (a template above covers it), *reference* (equation, figure, section,
-chapter, issue numbers, versions, the 180°/90° model names), *input* (grid sizes such as
-``80 x 80``, dates, clock times), *seed* (a value the dissertation prints, cited right after
-"seed"), *heading*, *list* (item numbers) and *timing* (below); the
+Quote templates: ``{key}`` stands for the value as computed, ``{key*scale}`` for the value
+times ``scale`` (units: ``{p_pzt_90deg_smith2005_prestress*1e-6} MPa`` quotes "-10.6 MPa").
+Preset parameters (inputs) are quoted from ``tools/numbers_params.py`` (keys
+``p_<preset>_<field>``; ``python tools/numbers_params.py [word]`` lists them).
+
+Coverage: ``--uncovered`` finds every number printed in README.md and docs/*.md outside code
+and math (fenced and indented code blocks, code spans, ``$...$`` and ``$$...$$`` as myst's
+dollarmath parses them, link targets, HTML comments; :func:`mask_markup`) and sorts it:
+*quoted* (a template above covers it), *reference* (equation, figure, section,
+chapter, issue numbers, versions, the 180°/90° model names, citations "Brinson 1993" and their
+volume:page), *input* (grid sizes such as ``80 x 80``, a run's discretisation counts stated as
+its set-up, "(16 elements, 4 modes)", dates, clock times), *seed* (a value the dissertation
+prints, cited right after "seed"), *literature* (a value another source prints, cited right
+after "Author YEAR:", "handbook", "data sheet", "measured for X:"), *heading*, *list* (item
+numbers) and *timing* (below, including same-run time ratios "0.59× the dense step"); the
 rest are results that no group computes yet. Those are counted per document and number in
 ``docs/_numbers_pending.json``, and the test fails when a document prints a number more often
 than listed there: a new result needs a quote (or, if it is not a result, ``--uncovered
@@ -78,19 +88,35 @@ DATA = ROOT / "docs" / "_numbers.json"
 NUMBER_RE = r"([-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?)"
 
 
+#: a placeholder of a quote template: ``{key}``, or ``{key*scale}`` for a value printed in
+#: other units than computed (``{p_pzt_90deg_smith2005_prestress*1e-6} MPa`` prints -10.6)
+PLACEHOLDER_RE = re.compile(r"\{([A-Za-z0-9_]+)(?:\*([-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?))?\}")
+
+
 @dataclass(frozen=True)
 class Quote:
-    """Where a document prints numbers: ``template`` is its text with ``{key}`` placeholders."""
+    """Where a document prints numbers: ``template`` is its text with ``{key}`` placeholders.
+
+    A placeholder ``{key*scale}`` prints the value times ``scale`` (units: ``*1e-6`` for Pa
+    printed in MPa, ``*100`` for a fraction printed in %, ``*-1e-6`` for a signed value printed
+    as a magnitude).
+    """
 
     file: str
     template: str
 
+    def placeholders(self) -> list[tuple[str, float]]:
+        """``(key, scale)`` of each placeholder, in order."""
+        return [(m.group(1), float(m.group(2) or 1.0)) for m in PLACEHOLDER_RE.finditer(self.template)]
+
     def regex(self) -> tuple[re.Pattern, list[str]]:
         """The template as a regex (one group per placeholder) and its keys."""
-        parts = re.split(r"\{([a-z0-9_]+)\}", self.template)
-        keys = parts[1::2]
-        pattern = "".join(re.escape(p) if i % 2 == 0 else NUMBER_RE for i, p in enumerate(parts))
-        return re.compile(pattern), keys
+        pieces, pos = [], 0
+        for m in PLACEHOLDER_RE.finditer(self.template):
+            pieces += [re.escape(self.template[pos : m.start()]), NUMBER_RE]
+            pos = m.end()
+        pieces.append(re.escape(self.template[pos:]))
+        return re.compile("".join(pieces)), [k for k, _ in self.placeholders()]
 
 
 @dataclass(frozen=True)
@@ -113,20 +139,25 @@ class Group:
     how: str
     numbers: list[Number] = field(default_factory=list)
     data: Path = DATA  # the data file its values are kept in
+    keep_all: bool = False  # keep (and write) its numbers that no document quotes yet
 
 
 GROUPS: dict[str, Group] = {}
 _DATA_OF_NEW_GROUPS = [DATA]  # a plug-in's groups go to its own data file
 
 
-def group(name: str, *, slow: bool, how: str):
-    """Register a group function under ``name``."""
+def group(name: str, *, slow: bool, how: str, keep_all: bool = False):
+    """Register a group function under ``name``.
+
+    ``keep_all``: the data file keeps all its numbers, quoted or not (a catalogue such as
+    every preset parameter, tools/numbers_params.py), so that quoting one needs no rerun.
+    """
 
     def deco(func):
         """Register ``func``."""
         if name in GROUPS:
             raise RuntimeError(f"group {name!r} is declared twice")
-        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1])
+        GROUPS[name] = Group(name, func, slow, how, data=_DATA_OF_NEW_GROUPS[-1], keep_all=keep_all)
         return func
 
     return deco
@@ -1429,6 +1460,115 @@ def quote(file: str, template: str) -> Quote:
     return q
 
 
+# ---------------------------------------------------------------------------- generated blocks
+#: generators of Markdown blocks: name -> ``func(root, *args) -> str``. A document marks a block
+#: a script's recorded output printed::
+#:
+#:     <!-- generated: NAME ARG ... -->
+#:     (the Markdown, exactly as ``func(root, *ARGS)`` returns it)
+#:     <!-- end generated -->
+#:
+#: ARGs are usually the repository path of a recorded artifact (a JSON file the measuring
+#: script wrote, kept in the repository). The check regenerates each block and compares it
+#: exactly (trailing whitespace of lines aside); the numbers inside a matching block are
+#: *quoted*. A plug-in registers its own generators with ``@generator("name")``.
+GENERATORS: dict[str, Callable[..., str]] = {}
+GENERATED_RE = re.compile(r"<!-- generated: (\S+)((?: [^\s>]+)*) -->\n(.*?)<!-- end generated -->", re.S)
+
+
+def generator(name: str):
+    """Register a block generator ``func(root: Path, *args) -> str`` under ``name``."""
+
+    def deco(func):
+        """Register ``func``."""
+        if name in GENERATORS:
+            raise RuntimeError(f"generator {name!r} is declared twice")
+        GENERATORS[name] = func
+        return func
+
+    return deco
+
+
+def _norm_block(text: str) -> str:
+    return "\n".join(ln.rstrip() for ln in text.strip("\n").split("\n"))
+
+
+def generated_blocks(file: str, root: Path = ROOT) -> list[tuple[int, int, str, list[str], bool, str]]:
+    """The generated blocks of ``file``: ``(start, end, name, args, matches, problem)``.
+
+    ``start``/``end`` delimit the block's body in the raw text; ``matches`` says whether it
+    equals its generator's output; ``problem`` says why not (the first differing line).
+    """
+    raw = (root / file).read_text(encoding="utf-8")
+    out = []
+    for m in GENERATED_RE.finditer(raw):
+        name, args, body = m.group(1), m.group(2).split(), m.group(3)
+        where = f"{file}:{raw.count(chr(10), 0, m.start()) + 1}"
+        if name not in GENERATORS:
+            out.append((m.start(3), m.end(3), name, args, False, f"{where}: no generator {name!r}"))
+            continue
+        try:
+            want = _norm_block(GENERATORS[name](root, *args))
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            out.append((m.start(3), m.end(3), name, args, False, f"{where}: {name} {args}: {exc!r}"))
+            continue
+        got = _norm_block(body)
+        problem = ""
+        if got != want:
+            a, b = got.split("\n"), want.split("\n")
+            i = next((k for k, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), min(len(a), len(b)))
+            line = raw.count("\n", 0, m.start(3)) + 1 + i
+            printed, wanted = (x[i] if i < len(x) else "<end>" for x in (a, b))
+            problem = (f"{file}:{line}: generated block {name} {' '.join(args)} differs: printed "
+                       f"{printed[:90]!r}, generated {wanted[:90]!r}")  # fmt: skip
+        out.append((m.start(3), m.end(3), name, args, not problem, problem))
+    return out
+
+
+def check_generated(root: Path = ROOT) -> list[str]:
+    """Problems with the generated blocks of every document (empty when all match)."""
+    return [b[5] for f in documents(root) for b in generated_blocks(f, root) if not b[4]]
+
+
+def _tool(name: str):
+    """Import ``tools/<name>.py`` (once)."""
+    import importlib.util
+
+    key = f"_docs_numbers_tool_{name}"
+    if key not in sys.modules:
+        spec = importlib.util.spec_from_file_location(key, ROOT / "tools" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[key] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[key]
+
+
+@generator("mutants")
+def _mutants_table(root: Path, path: str) -> str:
+    """The kill table of a recorded ``tools/mutate.py --json`` run (``markdown_of_record``)."""
+    data = json.loads((root / path).read_text(encoding="utf-8"))
+    return _tool("mutate").markdown_of_record(data)
+
+
+@generator("json_table")
+def _json_table(root: Path, path: str, *selector: str) -> str:
+    """A Markdown table from a JSON artifact: ``{"columns": [...], "rows": [[...], ...]}``.
+
+    Cells are printed as stored (a script writes them formatted, as its own table printed
+    them: strings). ``selector`` keys pick a nested object first (``json_table f.json sec1``
+    reads ``data["sec1"]``). Optional ``"align"``: one of ``l``/``r`` per column.
+    """
+    data = json.loads((root / path).read_text(encoding="utf-8"))
+    for key in selector:
+        data = data[key]
+    cols, rows = data["columns"], data["rows"]
+    align = data.get("align", ["l"] * len(cols))
+    rule = "|" + "".join("---:|" if a == "r" else "---|" for a in align)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", rule]
+    lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------------------- plug-ins
 #: plug-in modules: every ``tools/numbers_*.py``, imported in name order. Each declares its own
 #: groups, numbers and quotes with this module's ``group``/``number``/``quote`` (import them with
@@ -1468,8 +1608,8 @@ NUMBERS = {n.key: n for g in GROUPS.values() for n in g.numbers}
 # the quoted numbers are kept and checked
 _QUOTED = {k for q in QUOTES for k in q.regex()[1]}
 for _g in GROUPS.values():
-    _g.numbers = [n for n in _g.numbers if n.key in _QUOTED]
-NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED}
+    _g.numbers = [n for n in _g.numbers if n.key in _QUOTED or _g.keep_all]
+NUMBERS = {k: n for k, n in NUMBERS.items() if k in _QUOTED or GROUPS[n.group].keep_all}
 
 
 # ---------------------------------------------------------------------------- checking
@@ -1484,9 +1624,174 @@ def documents(root: Path = ROOT) -> list[str]:
 
 
 #: a number as the coverage check finds it: not part of a word or name (ch4, E-smc-8, L2, x86)
-TOKEN_RE = re.compile(r"(?<![\w.\-/#\u2212])[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])")
+#: (a comma after it is punctuation: "4, 5" prints 4 and 5, "1,840" one number). A ratio is
+#: written with the multiplication sign, "0.45×" (a letter x after digits makes a name: "0.45x"
+#: is read as 0, "2x" not at all; changing that would re-key the pending list)
+TOKEN_RE = re.compile(
+    r"(?<![\w.\-/#\u2212])[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/])"
+)
 #: what is masked before numbers are looked for: code (fenced, inline), link targets, comments
+#: (then :func:`mask_markup` masks indented code blocks and math)
 _MASK_RE = re.compile(r"```.*?```|`[^`\n]*`|\]\([^)\n]*\)|<!--.*?-->|https?://\S+", re.S)
+_BLOCKS_RE = re.compile(r"```.*?```|<!--.*?-->", re.S)
+#: a list item's marker: its content starts at the end of the match (CommonMark: 1-4 spaces)
+_LIST_MARKER_RE = re.compile(r"^ *(?:[-*+]|\d{1,9}[.)]) {1,4}(?=\S)")
+#: a block-math line of myst's dollarmath: ``$$`` at the start (at most 3 spaces in)
+_BLOCK_MATH_RE = re.compile(r"^ {0,3}\$\$")
+#: the end of a block-math line, optionally with a label: ``... $$`` or ``... $$ (eq1)``
+_BLOCK_MATH_END_RE = re.compile(r"\$\$\s*(?:\([^)$\n]+\))?\s*$")
+
+
+def _indent(line: str) -> int:
+    """The line's indentation in columns (a tab counts 4)."""
+    stripped = line.lstrip(" \t")
+    return len(line[: len(line) - len(stripped)].expandtabs(4))
+
+
+def _indented_code_lines(lines: list[str]) -> list[int]:
+    """The lines of Markdown indented code blocks (CommonMark 4.4), with list items respected.
+
+    A code block starts at a line indented 4 or more columns beyond the innermost open list
+    item's content (0 outside lists) that follows a blank line, a heading or the document's
+    start (it cannot interrupt a paragraph), and goes on while lines are blank or at least that
+    indented. A list item's continuation paragraph (indented to its content) is not code.
+    """
+    out: list[int] = []
+    items: list[int] = []  # content columns of the open list items
+    prev_blank, prev_heading, code_at = True, False, None
+    for i, ln in enumerate(lines):
+        if not ln.strip():
+            prev_blank, prev_heading = True, False
+            continue
+        ind = _indent(ln)
+        if code_at is not None:
+            if ind >= code_at:
+                out.append(i)
+                prev_blank = False
+                continue
+            code_at = None
+        if prev_blank:  # a line after a blank line closes the items it is not indented into
+            while items and ind < items[-1]:
+                items.pop()
+        base = items[-1] if items else 0
+        if (prev_blank or prev_heading) and ind >= base + 4:
+            code_at = base + 4
+            out.append(i)
+            prev_blank = prev_heading = False
+            continue
+        m = _LIST_MARKER_RE.match(ln.expandtabs(4))
+        if m:
+            while items and ind < items[-1]:
+                items.pop()
+            items.append(m.end())
+        prev_heading = ln.lstrip().startswith("#")
+        prev_blank = False
+    return out
+
+
+def _escaped(s: str, pos: int) -> bool:
+    """Whether the character at ``pos`` is escaped by an odd number of backslashes."""
+    n = 0
+    while pos - n - 1 >= 0 and s[pos - n - 1] == "\\":
+        n += 1
+    return n % 2 == 1
+
+
+def _inline_math_spans(s: str, offset: int) -> list[tuple[int, int]]:
+    """Inline math ``$...$`` in one inline block, as myst's dollarmath parses it.
+
+    hemkit's docs/conf.py uses myst's defaults: spaces and digits beside the dollars are
+    allowed and ``$$`` is not inline math. A ``$`` opens math when it is not escaped and an
+    unescaped ``$`` follows in the same inline block (paragraph, heading, list item, table
+    cell) with something between them; a lone ``$`` ("costs $5") is text.
+    """
+    out, pos = [], 0
+    while (j := s.find("$", pos)) >= 0:
+        if _escaped(s, j):
+            pos = j + 1
+            continue
+        k = j + 1
+        while (k := s.find("$", k)) >= 0 and _escaped(s, k):
+            k += 1
+        if k < 0:
+            break  # no closing dollar: this and every later one is text
+        if k == j + 1:  # "$$": empty, the second dollar may open math
+            pos = j + 1
+            continue
+        out.append((offset + j, offset + k + 1))
+        pos = k + 1
+    return out
+
+
+def _math_spans(lines: list[str], starts: list[int]) -> list[tuple[int, int]]:
+    """Block math (``$$ ... $$`` lines) and inline math of the (already code-masked) lines."""
+    spans: list[tuple[int, int]] = []
+    block: list[int] = []  # the lines of the current inline block (a paragraph)
+
+    def flush():
+        if block:
+            spans.extend(_inline_math_spans("\n".join(lines[j] for j in block), starts[block[0]]))
+            block.clear()
+
+    i = 0
+    while i < len(lines):
+        ln = lines[i]
+        if _BLOCK_MATH_RE.match(ln):
+            flush()
+            end = i
+            rest = ln.lstrip()[2:]
+            if not (rest.strip() and _BLOCK_MATH_END_RE.search(rest)):
+                closing = (j for j in range(i + 1, len(lines)) if _BLOCK_MATH_END_RE.search(lines[j]))
+                end = next(closing, len(lines) - 1)
+            spans.append((starts[i], starts[end] + len(lines[end])))
+            i = end + 1
+            continue
+        if not ln.strip():
+            flush()
+        elif ln.lstrip().startswith("|"):  # a table row: each cell is its own inline block
+            flush()
+            cells = re.finditer(r"(?:\\.|[^|\\])+", ln)
+            for c in cells:
+                spans.extend(_inline_math_spans(c.group(0), starts[i] + c.start()))
+        elif ln.lstrip().startswith("#"):
+            flush()
+            spans.extend(_inline_math_spans(ln, starts[i]))
+        else:
+            if _LIST_MARKER_RE.match(ln):
+                flush()
+            block.append(i)
+        i += 1
+    flush()
+    return spans
+
+
+def _blank(s: str) -> str:
+    """``s`` with every character but newlines replaced by a space."""
+    return re.sub(r"[^\n]", " ", s)
+
+
+def mask_markup(raw: str) -> str:
+    """``raw`` with everything that is not prose blanked out (same length, same lines).
+
+    Masked: fenced code and code spans, link targets, HTML comments, URLs, Markdown indented
+    code blocks (:func:`_indented_code_lines`) and math as myst's dollarmath parses it
+    (``$$ ... $$`` blocks, ``$...$`` inline; :func:`_inline_math_spans`). A formula is not a
+    result: its numbers are constants of the formula, so they are not looked for.
+    """
+    text = _MASK_RE.sub(lambda m: _blank(m.group(0)), raw)
+    lines = text.split("\n")
+    # the block structure from the text with only fences and comments blanked (a code span at
+    # the start of a line does not indent it)
+    blocks = _BLOCKS_RE.sub(lambda m: _blank(m.group(0)), raw).split("\n")
+    for i in _indented_code_lines(blocks):
+        lines[i] = _blank(lines[i])
+    starts = [0]
+    for ln in lines:
+        starts.append(starts[-1] + len(ln) + 1)
+    text = "\n".join(lines)
+    for a, b in sorted(_math_spans(lines, starts), reverse=True):
+        text = text[:a] + _blank(text[a:b]) + text[b:]
+    return text
 #: numbers that are not results, by the text just before them (references to the seed and to
 #: the code's own names, ranges of them: "Figs. 3.8–3.9", "(4.13)-(4.15)", "issue 24")
 _REF_BEFORE = re.compile(
@@ -1504,6 +1809,53 @@ _EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[
 _NAME_RE = re.compile(r"\b(?:180|90)°")
 #: a value the seed prints, cited for comparison: "(seed 1.5e-5)", "the seed's e_max 0.56184"
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
+#: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
+#: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
+#: after it on the same line ("JMPS 43:1243", "Acta Mater. 46:4325"). It identifies a source,
+#: like a figure number, so it is a *reference*. Not a year: "From 2000 samples" (a word follows).
+_CITE_YEAR_RE = re.compile(r"\b[A-Z][\w'’\-]+(?: et al\.)? ((?:19|20)\d\d)(?=[):;,]| \(|$)", re.M)
+_CITE_PAGES_RE = re.compile(r"(?<=[A-Za-z.] )(\d{1,3}):(\d{3,5})\b")
+#: a value another source prints, cited for comparison (kind *literature*, as *seed* for the
+#: dissertation): right after "Author YEAR:", or after "handbook", "data sheet", "literature",
+#: "DSC values" or "measured for <material>:" (within a few words, no punctuation between);
+#: the second number of a range ("15–25") goes with the first
+_CITED_BEFORE = re.compile(
+    r"(?:\b(?:19|20)\d\d:\s*|\b(?:handbook|data ?sheet|literature|DSC values?)\b[^.,;:()\d|]{0,24}"
+    r"|\bmeasured for [\w\- ]{1,20}:\s*)$"
+)
+_RANGE_BETWEEN = re.compile(r"^\s*(?:\([A-Za-z]{1,3}\)\s*)?(?:[–\-]|to)\s*$")
+#: a discretisation count of a run (an input, like "80 x 80"): a count of elements, modes,
+#: nodes, pieces, points, steps or samples stated as the run's set-up -- inside parentheses or
+#: after "every", "of", "on", "with", "into", "over" ("(16 elements, 4 modes)", "every 10
+#: steps", "a run of 5000 steps"). Results stay results: "converged in 7 steps", "; 499 steps
+#: were saturated", "7 evaluations per step".
+_COUNT_AFTER = re.compile(
+    r"^\s+(?:(?:coercive|interaction|Gauss|Monte Carlo|finite|time|quadrature|sample)\s+)?"
+    r"(?:elements|modes|nodes|pieces|points|steps|samples)\b"
+)
+_COUNT_BEFORE = re.compile(r"(?:\(|\b(?:every|of|on|with|into|over))\s*$")
+#: a same-run time ratio in prose ("0.59× the dense step", "2.1× faster"): a number followed by
+#: × on a line about time; a timing where timings are allowed. Not: "its error is 2–6× smaller".
+_RATIO_AFTER = re.compile(r"^×")
+#: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
+_RANGE_TAIL = re.compile(r"^\s*(?:[-–]|to)\s*\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?")
+#: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
+#: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
+_MACHINE_AFTER = re.compile(
+    r"^(?:-|\s+)(?:shared\s+|physical\s+|logical\s+)?(?:cores?|vCPUs?|CPUs?|threads?)\b"
+)
+#: seconds measured ("takes 0.04-0.05 s after compilation", "(1.3 s under that load)") -- in a
+#: section where timings are allowed, and not a stated duration ("T = 5 s", "a 5 s run", "h = 0.2 s")
+_SECONDS_AFTER = re.compile(
+    r"^\s+s(?:\s+(?:after|against|under|on|with|for|in|per|each|total)\b|\s*[),;]|\.\s|$)"
+)
+_DURATION_BEFORE = re.compile(
+    r"(?:[=≈<>≤≥]|\b(?:a|an|of|every|period|horizon|over|for|to|until|first|last|T|h|dt))\s*$"
+)
+_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$")
+_TIME_WORDS_RE = re.compile(
+    r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
+)
 #: grid sizes, node counts given as inputs ("80 x 80", "16×16"), dates, clock times
 _INPUT_RE = re.compile(
     r"\d+\s*[x×]\s*\d+(?:\s*[x×]\s*\d+)?|\b20\d\d-\d\d-\d\d\b|\b\d\d?:\d\d\b(?:\s*UTC)?"
@@ -1523,7 +1875,7 @@ class Found:
     file: str
     line: int
     text: str
-    kind: str  # quoted | reference | input | seed | heading | list | timing | (empty: uncovered)
+    kind: str  # quoted | reference | input | seed | literature | heading | list | timing | (empty: uncovered)
     context: str
 
 
@@ -1545,9 +1897,15 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         if q.file == file:
             rx, _ = q.regex()
             covered += [(m.start(i), m.end(i)) for m in rx.finditer(raw) for i in range(1, rx.groups + 1)]
-    text = _MASK_RE.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), raw)
+    covered += [(a, b) for a, b, _, _, ok, _ in generated_blocks(file, root) if ok]
+    text = mask_markup(raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
     refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
+    years = [m.span(1) for m in _CITE_YEAR_RE.finditer(text)]
+    refs += years
+    for m in _CITE_PAGES_RE.finditer(text):  # volume:page after a cited year on its line
+        if any(a < m.start() and "\n" not in text[a : m.start()] for a, _ in years):
+            refs += [m.span(1), m.span(2)]
     lines = text.split("\n")
     starts = [0]
     for ln in lines:
@@ -1568,6 +1926,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         return "benchmarks/" in both and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
     header_of_table: dict[int, str] = {}
     out = []
+    prev_end, prev_kind = -1, ""
     for m in TOKEN_RE.finditer(text):
         pos = m.start()
         i = bisect.bisect_right(starts, pos) - 1
@@ -1591,6 +1950,14 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
             kind = "input"
         elif _SEED_BEFORE.search(before):
             kind = "seed"
+        elif _CITED_BEFORE.search(text[max(0, pos - 60) : pos].replace("\n", " ")) or (
+            prev_kind == "literature" and _RANGE_BETWEEN.match(text[prev_end:pos])
+        ):
+            kind = "literature"
+        elif _COUNT_AFTER.match(after) and (
+            _COUNT_BEFORE.search(before) or before.count("(") > before.count(")")
+        ):
+            kind = "input"
         else:
             kind = ""
             if line.lstrip().startswith("|"):
@@ -1606,9 +1973,19 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
                 del cells
             else:
-                timed = bool(_TIME_UNIT_RE.match(after))
+                timed = bool(_TIME_UNIT_RE.match(after)) or bool(
+                    _RATIO_AFTER.match(after) and _TIME_WORDS_RE.search(line)
+                )
+            tail = _RANGE_TAIL.match(after)
+            unit_after = after[tail.end() :] if tail else after
+            timed = timed or bool(tail and _TIME_UNIT_RE.match(unit_after))
+            timed = timed or bool(_SECONDS_AFTER.match(unit_after) and not _DURATION_BEFORE.search(before))
+            timed = timed or bool(_MACHINE_AFTER.match(after) or _MACHINE_BEFORE.search(before))
+            if not timed and prev_kind == "timing" and _RANGE_BETWEEN.match(text[prev_end:pos]):
+                timed = True  # the second number of a timed range ("load ~3–6")
             if timed and timed_ok_section(section[i]):
                 kind = "timing"
+        prev_end, prev_kind = m.end(), kind
         out.append(Found(file, i + 1, m.group(0), kind, raw.split("\n")[i].strip()[:160]))
     return out
 
@@ -1639,7 +2016,13 @@ PENDING_WHY = (
 
 def load_pending(path: Path = PENDING) -> dict[str, dict[str, int]]:
     """The pending list: file -> printed number -> allowed count."""
-    return json.loads(path.read_text(encoding="utf-8"))["pending"] if path.exists() else {}
+    raw = json.loads(path.read_text(encoding="utf-8"))["pending"] if path.exists() else {}
+    out: dict[str, dict[str, int]] = {}
+    for f, counts in raw.items():
+        for text, n in counts.items():  # lists written before a trailing comma was punctuation
+            key = text.rstrip(",")
+            out.setdefault(f, {})[key] = out.get(f, {}).get(key, 0) + n
+    return out
 
 
 def write_pending(counts: dict[str, dict[str, int]], path: Path = PENDING) -> None:
@@ -1683,13 +2066,14 @@ def check_quote(q: Quote, values: dict[str, float], root: Path = ROOT) -> list[s
     if len(hits) != 1:
         return [f"{q.file}: template found {len(hits)} times (expected once): {q.template[:70]!r}..."]
     problems = []
-    for key, printed in zip(keys, hits[0].groups(), strict=True):
+    for (key, scale), printed in zip(q.placeholders(), hits[0].groups(), strict=True):
         if key not in values:
             problems.append(f"{q.file}: {key} is not in the data file")
             continue
-        v = values[key]
+        v = values[key] * scale
         got, half = parse(printed)
-        tol = half * (1 + 1e-9) + NUMBERS[key].rtol * abs(v)
+        rtol = NUMBERS[key].rtol if key in NUMBERS else 0.0
+        tol = half * (1 + 1e-9) + rtol * abs(v)
         if not (math.isfinite(v) and abs(got - v) <= tol):
             problems.append(f"{q.file}: {key} printed {printed}, computed {v:.6g} (tolerance {tol:.2g})")
     return problems
@@ -1748,7 +2132,7 @@ def write_data(values: dict[str, float]) -> None:
                 "computed_by": g.how,
                 "cost": "slow" if g.slow else "cheap",
                 "rtol": n.rtol,
-                "quoted_in": sorted({q.file for q in QUOTES if "{" + key + "}" in q.template}),
+                "quoted_in": sorted({q.file for q in QUOTES if key in q.regex()[1]}),
             }
         data = {
             "generated_by": "python tools/docs_numbers.py (PYTHONPATH=src)",
@@ -1795,7 +2179,7 @@ def main(argv=None) -> int:
             ap.error(f"unknown group(s) {', '.join(unknown)}; valid: {', '.join(GROUPS)}")
         write_data(compute(names))
     values = values_of(load_data())
-    problems = [p for q in QUOTES for p in check_quote(q, values)]
+    problems = [p for q in QUOTES for p in check_quote(q, values)] + check_generated()
     print("\n".join(problems) if problems else f"{len(QUOTES)} quotes match {len(values)} numbers")
     return 1 if problems else 0
 
