@@ -875,3 +875,4 @@ quote(
 quote(C, "switching amplitude K/b is {kb_case1_pct} % of A in case 1 and {kb_case2_pct} % in case 2")
 quote(C, "Only the boundary layer in case 1 comes\n  close ({aw_case1_bl_on_pct} %).")
 quote(E, "preset `pzt_180deg_smith2005`, β = {p180_beta} C/m²)")
+quote(BL, "not with the relay count\n({bl_preisach_16_relays} -> {bl_preisach_64_relays}).")
