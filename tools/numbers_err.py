@@ -149,6 +149,9 @@ def err_closed_form() -> dict[str, float]:
         "ch5_b": stage.b,
         "smc1_b_max_e": rod.b * ch4.SEED["max_e"][0],
         "p180_beta": load_preset("pzt_180deg_smith2005").material.thermal_beta,
+        "p90_prestress_mpa": load_preset("pzt_90deg_smith2005").material.prestress / 1e6,
+        "ch4_amplitude": ch4.AMPLITUDE,
+        "ch4_emax_runs": float(ch4.E_MAX_RUNS),
         # the sign law's switching amplitude K/b = (eta + e_max)/b in % of the amplitude A
         "kb_case1_pct": 100 * (ch4.SEED["eta"] + ch4.SEED["e_max"][0]) / rod.b / ch4.AMPLITUDE,
         "kb_case2_pct": 100 * (ch4.SEED["eta"] + ch4.SEED["e_max"][1]) / rod.b / ch4.AMPLITUDE,
@@ -173,6 +176,9 @@ for _k, _w in (
     ("ch5_b", "b of the stage"),
     ("smc1_b_max_e", "the preset rod's b times the seed's max|e| bound 5e-6 [-]"),
     ("p180_beta", "thermal_beta of the pzt_180deg_smith2005 preset [C/m^2]"),
+    ("p90_prestress_mpa", "prestress of the pzt_90deg_smith2005 preset [MPa]"),
+    ("ch4_amplitude", "hemkit.reproduce.ch4's reference amplitude A [-]"),
+    ("ch4_emax_runs", "runs of ch4's e_max procedure"),
     ("kb_case1_pct", "case 1: K/b = (eta + e_max)/b in % of the amplitude A"),
     ("kb_case2_pct", "case 2: the same [%]"),
     ("feasible_required_min", "smallest eps_mat (4.15) needs for the 0.04 % offset reference [-]"),
@@ -876,3 +882,7 @@ quote(C, "switching amplitude K/b is {kb_case1_pct} % of A in case 1 and {kb_cas
 quote(C, "Only the boundary layer in case 1 comes\n  close ({aw_case1_bl_on_pct} %).")
 quote(E, "preset `pzt_180deg_smith2005`, β = {p180_beta} C/m²)")
 quote(BL, "not with the relay count\n({bl_preisach_16_relays} -> {bl_preisach_64_relays}).")
+quote(C, "amplitude A = {ch4_amplitude}; the max of y")
+quote(C, "reference in {ch4_emax_runs} runs: at the saturated steps")
+quote(C, "is not supported at {p90_prestress_mpa} MPa.")
+quote(C, "the same 5000 steps and {ch4_emax_runs} e_max runs;")
