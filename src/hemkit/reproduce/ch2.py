@@ -271,6 +271,8 @@ def table_2_2(out, fast):
     from ..plot import plot_table_memory
 
     fig = plot_table_memory([r[0] for r in rows], mem180, mem90)
+    # a labelled decade above the tallest bar (the 90-degree naive table sat above the last label)
+    fig.axes[0].set_ylim(top=10.0 ** np.ceil(np.log10(max(mem90) / 1024)))
     header = ["algorithm", "N_I", "N_c", "K", "J", "L", "resolution", "180°", "90°"]
     return ReportItem(
         "table2_2",
