@@ -553,6 +553,17 @@ def ctl_evaluations() -> dict[str, float]:
                 out["ctl_sat_below"] = float(re.search(r"(\d+) below the reachable minimum", s).group(1))
                 out["ctl_sat_strain"] = float(re.search(r"strain there >= ([\d.e-]+)", s).group(1))
                 out["ctl_sat_target"] = float(re.search(r"target down to ([\d.e-]+)", s).group(1))
+                field = r.field
+    # the seed run's field history through the untabled preset model and the shifted-table plant
+    from hemkit.models import Ferroelectric90
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        untabled = Ferroelectric90.from_preset("pzt_90deg_smith2005", dt=1e-4)
+        shifted = build_sliding_mode_models(dt=1e-4, control_every=10, table="shifted")[0]
+        ref = untabled.simulate(t, field, "poled").strain
+        out["ctl_naive_vs_untabled"] = float(np.abs(plant.simulate(t, field, "poled").strain - ref).max())
+        out["ctl_shifted_vs_untabled"] = float(np.abs(shifted.simulate(t, field, "poled").strain - ref).max())
     return out
 
 
@@ -573,6 +584,8 @@ for _k, _h in (
     ("ctl_sat_below", "saturation_summary: updates below the reachable minimum"),
     ("ctl_sat_strain", "saturation_summary: strain at E = 0 (held) [-]"),
     ("ctl_sat_target", "saturation_summary: lowest target [-]"),
+    ("ctl_naive_vs_untabled", "seed run's field: max |strain difference|, naive table vs untabled model"),
+    ("ctl_shifted_vs_untabled", "the same for the shifted-table plant [-]"),
 ):
     number(_k, "ctl_evaluations", _h)
 quote(C, "saturated on {ctl_sat_updates}\nof {ctl_updates} updates in {ctl_sat_windows} windows ")
@@ -887,3 +900,5 @@ quote(C, "reference in {ch4_emax_runs} runs: at the saturated steps")
 quote(C, "is not supported at {p90_prestress_mpa} MPa.")
 quote(C, "the same 5000 steps and {ch4_emax_runs} e_max runs;")
 quote(CAL, "sandwich is several times wider at ρ ≈ {cal_l2_lag1} (the walk-through")
+quote(C, "untabled `Ferroelectric90.from_preset` model to\n{ctl_naive_vs_untabled} on the seed's run")
+quote(C, "preset's model by up to {ctl_shifted_vs_untabled}, a third of a field level")
