@@ -71,13 +71,13 @@ def _recompute(name):
         assert value == pytest.approx(VALUES[key], rel=rtol, abs=1e-15), key
 
 
-@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if not g.slow])
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if not g.slow and g.numbers])
 def test_cheap_groups_recompute_to_the_data_file(name):
     _recompute(name)
 
 
 @pytest.mark.slow  # full-resolution Chapter 4-5 runs: 10-15 min under load
-@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow])
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow and g.numbers])
 def test_slow_groups_recompute_to_the_data_file(name):
     _recompute(name)
 
