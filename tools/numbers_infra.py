@@ -383,3 +383,57 @@ def readme_instrument_fit() -> dict[str, float]:
 
 
 number("instrument_fit_rms_pct", "readme_instrument_fit", "rms residual of that fit [% of loop height]")
+
+
+# ----------------------------------------------------------------------------- the oracle tests' set-ups
+def _in_test(path: str, func: str, pattern: str) -> float:
+    """The number ``pattern``'s group matches in test function ``func`` of ``path`` (exactly once)."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == func]
+    src = ast.get_source_segment((ROOT / path).read_text(encoding="utf-8"), fn)
+    (hit,) = re.findall(pattern, src)
+    return float(hit)
+
+
+_ORACLES = {  # key: (test file, test function, the pattern of the literal in its source)
+    "or_dram_replays": ("tests/test_calibrate_oracles.py",
+                        "test_dram_each_stage_decision_matches_the_closed_form_acceptance",
+                        r"range\((\d+)\)"),
+    "or_dram_chain": ("tests/test_calibrate_oracles.py", "test_dram_chain_moments_on_a_skewed_target",
+                      r"n_samples=(\d+)"),
+    "or_dram_chain_se": ("tests/test_calibrate_oracles.py", "test_dram_chain_moments_on_a_skewed_target",
+                         r"< (\d+) \* se_mean\n"),
+    "or_mc_level": ("tests/test_uq_oracles.py", "test_mean_half_width_covers_at_the_stated_rate",
+                    r"60\), (0\.\d+)\)"),
+    "or_mc_reps": ("tests/test_uq_oracles.py", "test_mean_half_width_covers_at_the_stated_rate",
+                   r"reps = (\d+)"),
+    "or_mc_sd": ("tests/test_uq_oracles.py", "test_mean_half_width_covers_at_the_stated_rate",
+                 r"< (\d+) \* sd"),
+    "or_bender_t_sd": ("tests/test_bender_oracles.py", "test_generated_records_carry_each_sensors_own_noise",
+                       r"temperature_noise_std=([\d.]+)"),
+    "or_bender_a_sd": ("tests/test_bender_oracles.py", "test_generated_records_carry_each_sensors_own_noise",
+                       r"angle_noise_std=([\d.]+)"),
+    "or_bender_tol": ("tests/test_bender_oracles.py", "test_generated_records_carry_each_sensors_own_noise",
+                      r"/ 0\.3 - 1\.0\) < ([\d.]+)"),
+    "or_bender_n": ("tests/test_bender_oracles.py", "test_generated_records_carry_each_sensors_own_noise",
+                    r"size == (\d+)"),
+}
+
+
+@group("testing_oracles", slow=False, how="the literals of the oracle tests docs/testing.md describes (ast)")
+def testing_oracles() -> dict[str, float]:
+    """The set-up values of the tests in docs/testing.md's oracle table, read from their source."""
+    return {k: _in_test(*v) for k, v in _ORACLES.items()}
+
+
+for _k, (_f, _fn, _) in _ORACLES.items():
+    number(_k, "testing_oracles", f"a literal of {_f}::{_fn}")
+
+QUOTES += [
+    quote(T, "| calibrate/dram | `dram` | {or_dram_replays} single steps replayed"),
+    quote(T, "moments of an {or_dram_chain}-step chain within {or_dram_chain_se} ESS-standard errors"),
+    quote(T, "coverage of the {or_mc_level*100} % half-width over {or_mc_reps} replications within "
+             "{or_mc_sd} binomial sd"),
+    quote(T, "each sensor's noise sd ({or_bender_t_sd} K vs {or_bender_a_sd} deg) within "
+             "{or_bender_tol*100} % on {or_bender_n} samples"),
+]
