@@ -451,6 +451,8 @@ def test_other_bad_input():
         fit_preisach(np.linspace(-1, 1, 10), np.linspace(-1, 1, 10), n_cells=3, smoothness=-1.0)
     with pytest.raises(ParameterError, match="unknown keyword"):
         fit_pi(np.linspace(-1, 1, 10), np.linspace(-1, 1, 10), bogus=1)
+    with pytest.raises(ParameterError, match="fit_generalized_pi: unknown keyword"):  # before any fit
+        fit_generalized_pi(np.linspace(-1, 1, 10), np.linspace(-1, 1, 10), bogus=1)
     with pytest.raises(ParameterError, match="unknown initial state"):
         PreisachModel(np.tril(np.ones((3, 3))), (-1, 1)).initial_state("sideways")
     with pytest.raises(ParameterError, match="unknown parameter"):

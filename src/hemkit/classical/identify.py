@@ -336,9 +336,8 @@ def fit_generalized_pi(
     """
     from scipy.optimize import least_squares
 
-    inputs, outputs, offset = _unpack(inputs, outputs, offset)
-    u, y, skip = _record(inputs, outputs, skip)
-    rng = _range(u, input_range)
+    u, y, skip, offset, rng = _fit_record("fit_generalized_pi", model_options, inputs, outputs, offset,
+                                          skip, input_range)  # fmt: skip
     half = 0.5 * (rng[1] - rng[0])
     mid = 0.5 * (rng[1] + rng[0])
 
