@@ -12,12 +12,17 @@
 3. Batch steps/s on bench_inverse.py's 180-degree sine case (40x40, M = 257) for the three
    inverses, next to the C forward step of the same run (the bound on an inverse step).
 
-Run: python benchmarks/bench_tracking_inverse.py [--grid 40] [--rounds 3] [--sections 1 2 3]
+Run: python benchmarks/bench_tracking_inverse.py [--grid 40] [--rounds 3] [--sections 1 2 3] [--json PATH]
+
+``--json PATH`` also writes the tables of sections 1 and 2 as printed (cells as strings, with the
+machine, the command and the C reference's time of the run) for docs/tracking-inverse.md's
+generated blocks (``json_table PATH sec1``; tools/docs_numbers.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 
@@ -39,6 +44,10 @@ def _median_rows(make_rows, rounds, time_col, key_cols):
     return rows
 
 
+#: what --json records: section -> {"columns", "align", "rows"} (+ the run's notes)
+RECORD: dict = {}
+
+
 def comparison(grid: int, rounds: int) -> None:
     fast = grid != 40
     size = "16x48" if fast else "40x40"
@@ -49,9 +58,14 @@ def comparison(grid: int, rounds: int) -> None:
     print("| case | M | method | max |error| | rms error | evaluations/step | max evaluations | µs/step | "
           "levels = bisection's |")
     print("|---|---:|---|---:|---:|---:|---:|---:|---|")
-    for r in rows:
-        print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.2e} | {r[4]:.2e} | {r[5]:.3f} | {r[6]} | {r[7]:.2f} | "
-              f"{'yes' if r[8] else 'no'} |")
+    cells = [[f"{r[0]}", f"{r[1]}", f"{r[2]}", f"{r[3]:.2e}", f"{r[4]:.2e}", f"{r[5]:.3f}", f"{r[6]}",
+              f"{r[7]:.2f}", "yes" if r[8] else "no"] for r in rows]  # fmt: skip
+    for c in cells:
+        print("| " + " | ".join(c) + " |")
+    RECORD["sec1"] = {"columns": ["case", "M", "method", "max \\|error\\|", "rms error", "evaluations/step",
+                                  "max evaluations", "µs/step", "levels = bisection's"],
+                      "align": ["l", "r", "l", "r", "r", "r", "r", "r", "l"], "rows": cells,
+                      "c_inv180_us": float(np.median(c_us)) if c_us else None}  # fmt: skip
     if c_us:
         print(f"(C reference inv180_shift, 40x40, M = 257, sine reference: {np.median(c_us):.2f} µs/step "
               "in this run)")
@@ -71,9 +85,13 @@ def tradeoff(grid: int, rounds: int) -> None:
     print("| variant | rho / s^2 | horizon | rms error vs clean | rms error vs noisy | "
           "rms input step [V/m] | evaluations/step | µs/step |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
-    for r in rows:
-        print(f"| {r[0]} | {r[1]:g} | {r[2]} | {r[3]:.3e} | {r[4]:.3e} | {r[5]:.4g} | {r[6]:.2f} | "
-              f"{r[7]:.2f} |")
+    cells = [[f"{r[0]}", f"{r[1]:g}", f"{r[2]}", f"{r[3]:.3e}", f"{r[4]:.3e}", f"{r[5]:.4g}", f"{r[6]:.2f}",
+              f"{r[7]:.2f}"] for r in rows]  # fmt: skip
+    for c in cells:
+        print("| " + " | ".join(c) + " |")
+    RECORD["sec2"] = {"columns": ["variant", "ρ / s²", "horizon", "rms error vs clean", "rms error vs noisy",
+                                  "rms input step [V/m]", "evaluations/step", "µs/step"],
+                      "align": ["l", "r", "r", "r", "r", "r", "r", "r"], "rows": cells, "s": s}  # fmt: skip
 
 
 def sine_rate(rounds: int) -> None:
@@ -120,6 +138,7 @@ def main() -> None:
                     help="40: 40x40 (the Table 3.2 grid); 16: the fast 16x48 grid")  # fmt: skip
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--json", help="also write the tables of sections 1-2 to this JSON file")
     a = ap.parse_args()
     print("#", machine())
     if 1 in a.sections:
@@ -128,6 +147,12 @@ def main() -> None:
         tradeoff(a.grid, a.rounds)
     if 3 in a.sections:
         sine_rate(a.rounds)
+    if a.json:
+        cmd = "python benchmarks/bench_tracking_inverse.py " + " ".join(sys.argv[1:])
+        RECORD.update(machine=machine(), command=cmd)
+        with open(a.json, "w", encoding="utf-8") as f:
+            json.dump(RECORD, f, indent=1, ensure_ascii=False)
+            f.write("\n")
 
 
 if __name__ == "__main__":

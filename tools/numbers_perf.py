@@ -152,8 +152,6 @@ for _tag, _case, _m in _CASES:
         number(f"ti_rms_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: rms error [C/m^2 or -]")
         number(f"ti_ev_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: mean evaluations per step")
         number(f"ti_max_{_tag}_{_mt}", "perf_tracking", f"{_case} M={_m} {_meth}: max evaluations in a step")
-        quote(TI, f"| {_case} | {_m} | {_meth} | {{ti_err_{_tag}_{_mt}}} | {{ti_ev_{_tag}_{_mt}}} | "
-                  f"{{ti_max_{_tag}_{_mt}}} |")  # fmt: skip
 for _k, _what in (
     ("ti_same_levels_cases", "cases where one-step chose the bisection's level at every step"),
     ("ti_one_ev_min", "one-step: smallest mean evaluations per step over the five cases"),
@@ -187,8 +185,6 @@ for _tag, _var, _f, _h in _TRADE:
                       ("noisy", "rms error vs noisy [C/m^2]"), ("du", "rms input step [V/m]"),
                       ("ev", "mean evaluations per step")):  # fmt: skip
         number(f"tt_{_c}_{_tag}", "perf_tracking", f"trade-off {_var} ({_tag}): {_what}")
-    quote(TI, f"| {_var} | {_f.replace('p', '.')} | {_h} | {{tt_clean_{_tag}}} | {{tt_noisy_{_tag}}} | "
-              f"{{tt_du_{_tag}}} | {{tt_ev_{_tag}}} |")  # fmt: skip
 for _tag, _, _m in _CASES[:4]:
     number(f"t32_worst_{_tag}", "perf_tracking", f"bisection worst case ceil(log2(M + 1)), M = {_m}")
     number(f"t32_passes_{_tag}", "perf_tracking", f"bisection mean passes (evaluations + commit), M = {_m}")
@@ -776,3 +772,60 @@ number("cc_inv180_span", "perf_codegen_c", "max |u_C - u_hemkit| / field range, 
 number("cc_inv90_span", "perf_codegen_c", "max |u_C - u_hemkit| / field range, 90° strain compensator [-]")
 quote(RT, "(<= {cc_fwd_rel} relative to max |P|\nobserved)")
 quote(RT, "(<= {cc_inv180_span} of the field\nrange for 180°, <= {cc_inv90_span} for the 90° strain")
+
+
+# ----------------------------------------------------------------------------- the recorded tracking run
+#: the artifact benchmarks/bench_tracking_inverse.py --json wrote (docs/tracking-inverse.md's tables)
+TRACKING_RUN = "benchmarks/results/tracking_inverse.json"
+
+
+@group(
+    "perf_tracking_run",
+    slow=False,
+    how=f"ratios of the µs/step cells of {TRACKING_RUN} (written by benchmarks/bench_tracking_inverse.py "
+    "--json: the run the page's generated tables show), computed from the cells as printed",
+)
+def perf_tracking_run() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import json
+
+    rec = json.loads((ROOT / TRACKING_RUN).read_text(encoding="utf-8"))
+    us = {(r[0], r[1], r[2]): float(r[7]) for r in rec["sec1"]["rows"]}
+    cases = sorted({k[:2] for k in us})
+    p180 = [c for c in cases if c[0].startswith("180")]
+    s90 = [c for c in cases if c[0].startswith("90")][0]
+    bis = [us[c + ("one-step",)] / us[c + ("bisection",)] for c in p180]
+    warm = [us[c + ("one-step",)] / us[c + ("warm bisection",)] for c in p180]
+    t2 = {(r[0], r[1], r[2]): float(r[7]) for r in rec["sec2"]["rows"]}
+    one = {r[1]: float(r[7]) for r in rec["sec2"]["rows"] if r[0] == "one-step"}
+    pred = [v / one[k[1]] for k, v in t2.items() if k[0] == "predictive"]
+    return {
+        "tr_c_inv180_us": rec["sec1"]["c_inv180_us"],
+        "tr_one_vs_bis_min": min(bis), "tr_one_vs_bis_max": max(bis),
+        "tr_one_vs_warm_min": min(warm), "tr_one_vs_warm_max": max(warm),
+        "tr_one_vs_bis_90": us[s90 + ("one-step",)] / us[s90 + ("bisection",)],
+        "tr_one_vs_warm_90": us[s90 + ("one-step",)] / us[s90 + ("warm bisection",)],
+        "tr_rho1_vs_bis": one["1"] / t2[("bisection", "0", "1")],
+        "tr_pred_vs_one_min": min(pred), "tr_pred_vs_one_max": max(pred),
+    }  # fmt: skip
+
+
+for _k, _what in (
+    ("tr_c_inv180_us", "C reference inv180_shift in the recorded run [µs/step]"),
+    ("tr_one_vs_bis_min", "one-step / cold bisection time per step, 180° cases, smallest"),
+    ("tr_one_vs_bis_max", "one-step / cold bisection time per step, 180° cases, largest"),
+    ("tr_one_vs_warm_min", "one-step / warm bisection time per step, 180° cases, smallest"),
+    ("tr_one_vs_warm_max", "one-step / warm bisection time per step, 180° cases, largest"),
+    ("tr_one_vs_bis_90", "one-step / cold bisection time per step, 90° case"),
+    ("tr_one_vs_warm_90", "one-step / warm bisection time per step, 90° case"),
+    ("tr_rho1_vs_bis", "one-step rho = s^2 / bisection time per step, noise case"),
+    ("tr_pred_vs_one_min", "predictive / one-step time at the same rho, smallest"),
+    ("tr_pred_vs_one_max", "predictive / one-step time at the same rho, largest"),
+):
+    number(_k, "perf_tracking_run", _what)
+quote(TI, "`inv180_shift` took {tr_c_inv180_us} µs/step in the same\nrun")
+quote(TI, "{tr_one_vs_bis_min}–{tr_one_vs_bis_max}x the cold bisection and\n  {tr_one_vs_warm_min}–"
+          "{tr_one_vs_warm_max}x the warm bracket for the 180° cases, {tr_one_vs_bis_90}x / "
+          "{tr_one_vs_warm_90}x for the 90° case")  # fmt: skip
+quote(TI, "at {tr_rho1_vs_bis}x the bisection's time")
+quote(TI, "searches) and {tr_pred_vs_one_min}–{tr_pred_vs_one_max}x its time")
