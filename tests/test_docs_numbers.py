@@ -71,13 +71,13 @@ def _recompute(name):
         assert value == pytest.approx(VALUES[key], rel=rtol, abs=1e-15), key
 
 
-@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if not g.slow])
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if not g.slow and g.numbers])
 def test_cheap_groups_recompute_to_the_data_file(name):
     _recompute(name)
 
 
 @pytest.mark.slow  # full-resolution Chapter 4-5 runs: 10-15 min under load
-@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow])
+@pytest.mark.parametrize("name", [g.name for g in dn.GROUPS.values() if g.slow and g.numbers])
 def test_slow_groups_recompute_to_the_data_file(name):
     _recompute(name)
 
@@ -158,9 +158,9 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("80", "input"),
         ("80", "input"),
         ("10.27", "quoted"),
-        ("1", ""),  # "(case 1)" after the quote: a label, but not one the check can tell from a result
+        ("1", "reference"),  # "(case 1)": the seed's case label, like a figure number
         ("8.5", ""),  # the stale number the check exists for
-        ("2", ""),
+        ("2", "reference"),  # "(case 2)"
         ("1", "list"),
         ("0.7", ""),
         ("2", "timing"),  # "2-vCPU": the machine the timings were measured on
@@ -180,7 +180,7 @@ def test_the_coverage_check_finds_every_printed_number_and_why_it_needs_no_quote
         ("79", ""),  # a result about the seed's run, not a value the seed prints
     ]
     assert dn.new_uncovered(tmp_path, quotes=[q], pending={}) != []
-    counts = {"1": 1, "8.5": 1, "2": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
+    counts = {"8.5": 1, "0.7": 1, "3.1e-9": 1, "12": 1, "90": 1, "5.06e-6": 1, "79": 1}
     pending = {"docs/a.md": counts}
     assert dn.new_uncovered(tmp_path, quotes=[q], pending=pending) == []  # README.md is absent: nothing there
     pending["docs/a.md"]["8.5"] = 0
@@ -312,7 +312,8 @@ E_A = 67 GPa (Brinson 1993, J. Intell. Mater. Syst. Struct. 4:229); Liu et al. 1
 From 2000 samples the fit gives 31 K; a 3:1 split; 120 MPa (handbook modulus 190–210 GPa).
 L = 15.9 J/g (measured for NiTi: 15–25 J/g), measured here: 17 J/g.
 The rod (16 elements, 4 modes), control every 10 steps; a run of 5000 steps.
-It converged in 7 steps; 499 steps were saturated, 7 evaluations per step.
+It converged in 7 steps; 499 steps were saturated, 7 evaluations per step; case 2 failed in 3 cases.
+The AR(1) noise (see secs. 3, 10) has rho = 0.4.
 
 ## Speed
 
@@ -352,6 +353,12 @@ def test_citations_literature_values_run_counts_and_time_ratios_are_not_results(
         ("7", ""),  # a result, though a count of steps
         ("499", ""),
         ("7", ""),
+        ("2", "reference"),  # the seed's case label
+        ("3", ""),  # a count of cases is a result
+        ("1", "reference"),  # a model's name
+        ("3", "reference"),
+        ("10", "reference"),
+        ("0.4", ""),
         ("2", "timing"),  # the machine
         ("0.59", "timing"),  # a time ratio where timings are allowed
         ("2.1", "timing"),
@@ -364,6 +371,14 @@ _TIMED = """## Cost
 Machine: the 2-core Xeon (`benchmarks/bench_y.py`), at load average 9 on the 2 shared cores
 (load ~3–6 before): the run takes 0.04-0.05 s after compilation (1.3 s under that load),
 0.06–0.21 s on a larger grid. A period T = 5 s, h = 0.2 s, a 5 s run; the error is 0.5 %.
+
+## Suite
+
+On the 2-core machine, `python -m pytest -q --durations=0`: 848 passed in 418 s wall.
+
+| tests | wall | load avg |
+|---|---|---|
+| 848 passed | 418 s | 6 |
 
 ## Elsewhere
 
@@ -389,6 +404,12 @@ def test_machine_conditions_and_timed_ranges_count_as_timings_where_timings_are_
         ("0.2", ""),
         ("5", ""),
         ("0.5", ""),
+        ("2", "timing"),  # the test suite's run time, measured by pytest --durations on this machine
+        ("848", ""),  # a count of tests is a result
+        ("418", "timing"),
+        ("848", ""),
+        ("418", "timing"),  # a wall-time column
+        ("6", "timing"),  # the machine's load, a column of the timing's conditions
         ("2", ""),  # outside a section naming the machine and a benchmarks/ script
         ("0.3", ""),
     ]

@@ -254,6 +254,7 @@ def fit_pi(
     Returns
     -------
     ClassicalFit
+        ``model`` is a :class:`PrandtlIshlinskii` (a generalised one when envelopes are given).
 
     Raises
     ------
@@ -335,9 +336,8 @@ def fit_generalized_pi(
     """
     from scipy.optimize import least_squares
 
-    inputs, outputs, offset = _unpack(inputs, outputs, offset)
-    u, y, skip = _record(inputs, outputs, skip)
-    rng = _range(u, input_range)
+    u, y, skip, offset, rng = _fit_record("fit_generalized_pi", model_options, inputs, outputs, offset,
+                                          skip, input_range)  # fmt: skip
     half = 0.5 * (rng[1] - rng[0])
     mid = 0.5 * (rng[1] + rng[0])
 
@@ -418,8 +418,7 @@ def fit_preisach(
     linear : bool, default True
         Fit the reversible term p0 u (p0 >= 0).
     offset : bool, optional
-        Fit an output offset (default True for arrays, the record's ``Nuisance.offset`` for
-        a Record).
+        As for :func:`fit_pi`.
     initial_state : {'negative', 'positive', 'demagnetized'}
         Relay states at the first sample (``'demagnetized'``: after an AC demagnetization,
         the start of a measured virgin loop).
@@ -431,6 +430,7 @@ def fit_preisach(
     Returns
     -------
     ClassicalFit
+        ``model`` is a :class:`PreisachModel` on the relay grid over ``input_range``.
 
     Raises
     ------
