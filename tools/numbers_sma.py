@@ -406,6 +406,45 @@ number("bender_angle_max", "bender_range", "SmaBender.angle_range() upper end [d
 number("bender_stress_top", "bender_range", "wire stress at the largest angle [MPa]")
 
 
+@group("bender_campaign", slow=True, how="hemkit.reproduce.ch4_bender.BENDER and refine_pi defaults")
+def bender_campaign() -> dict[str, float]:
+    """The numbers of this group (see its ``how``); slow only for importing the reproduction."""
+    import inspect
+
+    from hemkit.controllers import refine_pi
+    from hemkit.reproduce.ch4_bender import BENDER
+
+    pi = inspect.signature(refine_pi).parameters
+    factors = pi["factors"].default
+    return {
+        "bender_ch4_lam": BENDER["lam"],
+        "bender_ch4_eta": BENDER["eta"],
+        "bender_ch4_g0": BENDER["observability_slope"],
+        "bender_ch4_phi": BENDER["sliding"]["boundary_layer"],
+        "bender_ch4_k_theta": BENDER["sliding"]["angle_integral"],
+        "bender_ch4_step_before": BENDER["step_currents"][0],
+        "bender_ch4_step_after": BENDER["step_currents"][1],
+        "bender_ch4_record_current": BENDER["record_current"],
+        "bender_pi_factor_step": factors[1] / factors[0],
+        "bender_pi_improvement": 100 * pi["improvement"].default,
+    }
+
+
+for _key, _what in (
+    ("lam", "campaign SMC lambda [1/s]"),
+    ("eta", "campaign SMC eta [K/s]"),
+    ("g0", "campaign observer fallback g_0 [deg/K]"),
+    ("phi", "campaign boundary layer phi [K]"),
+    ("k_theta", "campaign angle integral k_theta [1/s]"),
+    ("step_before", "PI step test: current before [A]"),
+    ("step_after", "PI step test: current after [A]"),
+    ("record_current", "heating/cooling records' current [A]"),
+):
+    number(f"bender_ch4_{_key}", "bender_campaign", _what + " (input)")
+number("bender_pi_factor_step", "bender_campaign", "refine_pi's default factor step [-] (input)")
+number("bender_pi_improvement", "bender_campaign", "refine_pi's default required improvement [%] (input)")
+
+
 # ----------------------------------------------------------------------------- the bender: examples
 _SMC_REFS = {"15 deg": "c15", "30 deg": "c30", "45 deg": "c45",
              "0.1 Hz sine": "sine1", "0.2 Hz sine": "sine2", "0.1 Hz square": "square"}  # fmt: skip
@@ -478,8 +517,14 @@ for _key, _what in (
 @group("bender_observer", slow=True, how="examples/bender_observer_band.py main(): seed 1, 0.32 -> 0.30 A")
 def bender_observer() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    res = _example("bender_observer_band").main()
+    import inspect
+
+    mod = _example("bender_observer_band")
+    res = mod.main()
+    args = inspect.signature(mod.main).parameters  # the run's currents: main's defaults
     return {
+        "bender_obs_u_hi": args["u_hi"].default,
+        "bender_obs_u_lo": args["u_lo"].default,
         "bender_obs_gain": res["gain"],
         "bender_obs_plain_t": res["plain"]["temperature"],
         "bender_obs_plain_angle": res["plain"]["angle"],
@@ -493,8 +538,11 @@ def bender_observer() -> dict[str, float]:
 @group("bender_observer_alt", slow=True, how="examples/bender_observer_band.py main(0.1, 0.34, 0.29)")
 def bender_observer_alt() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    res = _example("bender_observer_band").main(0.1, 0.34, 0.29)
+    u_hi, u_lo = 0.34, 0.29
+    res = _example("bender_observer_band").main(0.1, u_hi, u_lo)
     return {
+        "bender_obs_alt_u_hi": u_hi,
+        "bender_obs_alt_u_lo": u_lo,
         "bender_obs_alt_plain_t": res["plain"]["temperature"],
         "bender_obs_alt_plain_angle": res["plain"]["angle"],
         "bender_obs_alt_weighted_t": res["weighted"]["temperature"],
@@ -502,6 +550,10 @@ def bender_observer_alt() -> dict[str, float]:
     }
 
 
+number("bender_obs_alt_u_hi", "bender_observer_alt", "the run's first current [A] (input)")
+number("bender_obs_alt_u_lo", "bender_observer_alt", "the run's second current [A] (input)")
+number("bender_obs_u_hi", "bender_observer", "the run's first current [A] (input)")
+number("bender_obs_u_lo", "bender_observer", "the run's second current [A] (input)")
 number("bender_obs_alt_plain_t", "bender_observer_alt", "0.34 -> 0.29 A: plain observer, settled T_o - T [K]")
 number("bender_obs_alt_plain_angle", "bender_observer_alt", "0.34 -> 0.29 A: plain, theta_o - theta [deg]")
 number("bender_obs_alt_weighted_t", "bender_observer_alt", "0.34 -> 0.29 A: weighted, settled T_o - T [K]")
@@ -733,17 +785,20 @@ quote(BENDER, "+ LΔθ/\\bar h$ = {bender_obs_test_settle} K (the datasheet h̄)
 )
 quote(
     BENDER,
-    "campaign's L = {bender_obs_gain} K/(s °), Laplace posterior means as nominal;",
+    "campaign's L = {bender_obs_gain} K/(s °), Laplace posterior means as nominal; open loop "
+    "{bender_obs_u_hi} A "
+    "for 20 s, then\n{bender_obs_u_lo} A,",
 )
 quote(
     BENDER,
     "$T_o − T$ = {bender_obs_plain_t} K ($LΔθ/\\bar h$ = {bender_obs_plain_ldh} K with $θ_o − θ$ = "
     "{bender_obs_plain_angle}°), weighted {bender_obs_weighted_t} K (= the\nheat-balance offset "
-    "$\\bar γ u^2/\\bar h − γu^2/h$ = {bender_obs_hb_offset} K of the posterior means). With 0.34 → 0.29 A\n"
+    "$\\bar γ u^2/\\bar h − γu^2/h$ = {bender_obs_hb_offset} K of the posterior means). With "
+    "{bender_obs_alt_u_hi} → {bender_obs_alt_u_lo} A\n"
     "(`main(0.1, 0.34, 0.29)`): {bender_obs_alt_plain_t} K → {bender_obs_alt_weighted_t} K\n"
     "($θ_o − θ$ = {bender_obs_alt_plain_angle}°). The angle mismatch itself is unchanged by the fallback "
     "({bender_obs_plain_angle}° → {bender_obs_weighted_angle}°;\n{bender_obs_alt_plain_angle}° → "
-    "{bender_obs_alt_weighted_angle}° at 0.34 → 0.29 A)",
+    "{bender_obs_alt_weighted_angle}° at {bender_obs_alt_u_hi} → {bender_obs_alt_u_lo} A)",
 )
 _SMC_ROWS = []
 for _r, _label in (("c15", "{bender_smc_ref_c15}°"), ("c30", "{bender_smc_ref_c30}°"),
@@ -997,3 +1052,26 @@ quote(
     "with\nprobability {bender_cov_test_pass});",
 )
 quote(BENDER, "| T0 | {%reference_temperature} K (the SMA preset's) |")
+quote(BENDER, "The reproduction (`hemkit reproduce ch4`) uses g₀ = {bender_ch4_g0} °/K.")
+quote(BENDER, "(φ = {bender_ch4_phi} K in the campaign)")
+quote(BENDER, "k_θ = {bender_ch4_k_theta} 1/s in the campaign.")
+quote(
+    BENDER,
+    "(i) an open-loop current step {bender_ch4_step_before} → {bender_ch4_step_after} A;",
+)
+quote(
+    BENDER,
+    "raise k_p, k_i together by ×{bender_pi_factor_step} on a 0.1 Hz\ntrial sine (its own "
+    "noise) while the RMS "
+    "error improves ≥ {bender_pi_improvement} % (`refine_pi`).",
+)
+quote(
+    BENDER,
+    "SMC: λ = {bender_ch4_lam} 1/s, η = {bender_ch4_eta} K/s, L = 2.69 (25 Hz)",
+)
+quote(
+    BENDER,
+    "conditional integration, φ = {bender_ch4_phi} K, k_θ = {bender_ch4_k_theta} 1/s) and\nthe observer "
+    "fallback g₀ = {bender_ch4_g0} °/K of §3.",
+)
+quote(BENDER, "2 records of 30 s at {bender_ch4_record_current} A;")
