@@ -1005,3 +1005,128 @@ quote(
     "({ad_fast_points} points, h = {ad_h_fast} s) all {ad_fast_bounded} runs stay bounded too, but the "
     "tip error is {ad_fast_ratio_min}\n  to {ad_fast_ratio_max} times the lumped one; at this step the",
 )
+
+
+# ------------------------------------------------------------------------- sec. 10: the benchmark's counts
+@group(
+    "dp_bench",
+    slow=True,
+    how="benchmarks/bench_distributed.py's runs without the timing (80 x 80, 5000 steps, implicit coupling): "
+    "table evaluations (+ one per plant step) and fixed-point iterations per update",
+)
+def dp_bench() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.loops.sliding_mode import build_sliding_mode_models, simulate_closed_loop
+    from hemkit.plants import DistributedRod
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hk.HemkitWarning)
+        plant, inv, rod = build_sliding_mode_models(grid=hk.GridParams(80, 80), dt=1e-4, control_every=10)
+    t = 1e-4 * np.arange(5000)
+    w = 20 * np.pi
+    yd, dyd = 1e-4 * np.sin(w * t) + 4e-4, 1e-4 * w * np.cos(w * t)
+    dist = DistributedRod.from_preset(n_elements=16)
+    plants = {"rod": (rod, 1), **{f"m{m}": (dist.reduce(m), m) for m in (1, 4, 8)}}
+    plants["full"] = (dist.state_space(), 0)
+    out = {}
+    for key, (act, m) in plants.items():
+        ctrl = hk.SlidingModeController(rod, lam=10.0, eta=1e-3, e_max=0.56184)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hk.HemkitWarning)
+            r = simulate_closed_loop(plant, act, ctrl, t, yd, reference_derivative=dyd, inverse_model=inv)
+        out[f"dpb_{key}_evals"] = float(int(r.evaluations.sum()) + t.size)
+        out[f"dpb_{key}_its"] = float(r.iteration_stats()["mean"])
+        out[f"dpb_{key}_states"] = float(act.n_states)
+        out[f"dpb_{key}_modes"] = float(m)
+    out["dpb_full_elements"] = float(dist.n_elements)
+    return out
+
+
+for _key in ("rod", "m1", "m4", "m8", "full"):
+    for _q, _what in (("evals", "table evaluations + plant steps"), ("its", "fixed-point iterations/update"),
+                      ("states", "plant states"), ("modes", "modes")):  # fmt: skip
+        number(f"dpb_{_key}_{_q}", "dp_bench", f"bench_distributed, {_key}: {_what}")
+number("dpb_full_elements", "dp_bench", "elements of the full mesh")
+quote(DP, "| lumped rod (4.3), {dpb_rod_states} state | 204.9 | 1.00 | {dpb_rod_evals} | {dpb_rod_its} |")
+quote(
+    DP,
+    "| distributed, {dpb_m1_modes} mode ({dpb_m1_states} states) | 208.9 | 1.02 | "
+    "{dpb_m1_evals} | {dpb_m1_its} |",
+)
+quote(
+    DP,
+    "| distributed, {dpb_m4_modes} modes ({dpb_m4_states} states) | 207.2 | 1.01 | "
+    "{dpb_m4_evals} | {dpb_m4_its} |",
+)
+quote(
+    DP,
+    "| distributed, {dpb_m8_modes} modes ({dpb_m8_states} states) | 217.9 | 1.06 | "
+    "{dpb_m8_evals} | {dpb_m8_its} |",
+)
+quote(
+    DP,
+    "| distributed, full {dpb_full_elements}-element mesh ({dpb_full_states} states) | 224.5 | 1.10 | "
+    "{dpb_full_evals} | {dpb_full_its} |",
+)
+quote(AD, "now default to {ad_nodes}\ncoercive nodes on the threshold plant")
+quote(AD, "the numbers below are at {ad_nodes}.")
+quote(AD, "At\n{ad_nodes} nodes they are within")
+quote(DP, "The evaluation counts, {dpb_m1_evals} to {dpb_rod_evals} per run")
+
+
+@group(
+    "ad_integration",
+    slow=True,
+    how="hemkit.reproduce.ch5.integration_convergence(out, fast=False): ch5_integration_convergence.csv, "
+    "max |y1 - y1_ref| against the h/8 reference, explicit Euler and exact ZOH at h, h/2, h/4",
+)
+def ad_integration() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import math
+
+    from hemkit.reproduce import ch5
+
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ch5.integration_convergence(tmp, False)
+    with (tmp / "ch5_integration_convergence.csv").open(encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    err = {(r["law"], r["integrator"], r["step"]): float(r["max |y1 - y1_ref| [m]"]) for r in rows}
+    out = {}
+    for law in ch5.LAWS:
+        out[f"ad_int_gain_{law}"] = err[law, "euler", "h/1"] / err[law, "zoh", "h/1"]
+        for integ in ("zoh", "euler"):
+            e = [err[law, integ, f"h/{f}"] for f in (1, 2, 4)]
+            orders = (math.log2(e[0] / e[1]), math.log2(e[1] / e[2]))
+            out[f"ad_int_order_{law}_{integ}_lo"] = min(orders)
+            out[f"ad_int_order_{law}_{integ}_hi"] = max(orders)
+    return out
+
+
+for _law in ("noncomposite", "composite"):
+    number(
+        f"ad_int_gain_{_law}",
+        "ad_integration",
+        f"{_law}: explicit Euler / exact-ZOH error at the seed's step",
+    )
+    for _i in ("zoh", "euler"):
+        for _e in ("lo", "hi"):
+            number(f"ad_int_order_{_law}_{_i}_{_e}", "ad_integration", f"{_law}, {_i}: observed order, {_e}")
+quote(
+    AD,
+    "At the seed's step the exact-ZOH loop's output is\n  {ad_int_gain_noncomposite}× closer to a fine "
+    "reference (h/8) than explicit Euler's for the non-composite law\n  and about as close "
+    "({ad_int_gain_composite}×) for the composite law",
+)
+quote(
+    AD,
+    "(observed orders between successive halvings\n  {ad_int_order_noncomposite_zoh_lo}–"
+    "{ad_int_order_noncomposite_zoh_hi} (ZOH) and {ad_int_order_noncomposite_euler_lo}–"
+    "{ad_int_order_noncomposite_euler_hi} (Euler), non-composite;\n  {ad_int_order_composite_zoh_lo}–"
+    "{ad_int_order_composite_zoh_hi} and {ad_int_order_composite_euler_lo}–"
+    "{ad_int_order_composite_euler_hi}, composite;",
+)
