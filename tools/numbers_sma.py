@@ -155,7 +155,8 @@ def sma_closed() -> dict[str, float]:
     import math
 
     import hemkit as hk
-    from hemkit.bender import load_bender_preset
+    from hemkit.params import load_preset
+    from hemkit.plants.bender_params import load_bender_preset
 
     m = hk.ShapeMemoryAlloy.from_preset(table=None)  # closed forms need no rate table
     mat, dens = m.material, m.densities
@@ -202,6 +203,8 @@ def sma_closed() -> dict[str, float]:
             out[f"sma_switch_{name}_{branch}"] = (-k + math.sqrt(k * k + 4 * cq * rhs)) / (2 * cq) / 1e6
     out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa, sma_tmono_stress=100.0)
     out["sma_band_width"] = 2 * sig_r / mat.stress_temperature_slope  # 2 sigma_R / s [K]
+    inp = load_preset("sma_niti_illustrative").input  # the tabulated temperature levels' spacing
+    out["sma_level_spacing"] = (inp.temperature_max - inp.temperature_min) / (inp.n_temperature_levels - 1)
     out["sma_detwin_closed"] = mat.reorientation_ratio * sig_r / 1e6  # rho sigma_R [MPa]
     return {k: float(v) for k, v in out.items()}
 
@@ -219,6 +222,7 @@ for _key, _what in (
     ("sma_old_t0", "the previous preset's T0 [K] (input)"),
     ("sma_old_latent_per_gram", "the previous preset's latent heat per mass [J/g]"),
     ("sma_band_width", "thermal width of a layer's hysteresis 2 sigma_R/s [K]"),
+    ("sma_level_spacing", "spacing of the preset's temperature levels [K]"),
     ("sma_detwin_closed", "detwinning stress of a median layer rho sigma_R [MPa]"),
     ("sma_barrier_curvature", "two-well curvature k = 2 sigma_R/eps_T [GPa]"),
     ("sma_gamma_fc", "gamma F_c = V eps_T sigma_R/(k_B 300 K) [-]"),
@@ -276,6 +280,7 @@ def sma_rate_limited() -> dict[str, float]:
             if "ytol" in lim:  # "10 / 5, ytol 0.1 %"
                 tag += "_ytol" + lim.split("ytol ")[1].split(" ")[0].replace(".", "p")
             case = f"{row['reference']}_{row['stress [MPa]']}"
+            out[f"sma_rl_stress_{case}"] = float(row["stress [MPa]"])
             out[f"sma_rl_{case}_{tag}_rms"] = float(row["RMS error [%]"])
             out[f"sma_rl_{case}_{tag}_rev"] = float(row["temperature reversals"])
             out[f"sma_rl_{case}_{tag}_step"] = float(row["max step [K]"])
@@ -294,6 +299,8 @@ for _case in ("major_200", "minor_100", "minor_200"):
 for _i in range(5):
     number(f"sma_rl_limit_{_i}", "sma_rate_limited", "heating limit of the study [K/s] (input, RATE_LIMITS)")
     number(f"sma_rl_cool_{_i}", "sma_rate_limited", "cooling limit of the study [K/s] (input, RATE_LIMITS)")
+for _case in ("major_200", "minor_100", "minor_200"):
+    number(f"sma_rl_stress_{_case}", "sma_rate_limited", "the case's stress [MPa] (input)")
 number("sma_rl_ytol", "sma_rate_limited", "the larger deadband ytol [%] (input, DEADBANDS)")
 number("sma_rl_dt", "sma_rate_limited", "step of the study [s] (input)")
 
@@ -310,6 +317,10 @@ def _fig314(fast: bool) -> dict[str, float]:
         out[f"{case}_nonmono"] = float(row[7])
         out[f"{case}_rev"] = float(row[8])
         out[f"{case}_jump"] = float(row[9])
+    for kind in ("major", "minor"):
+        stresses = [float(r[1]) for r in _md_rows(item.table_md) if r[0] == kind]
+        for i, st in enumerate(stresses):
+            out[f"sma_f314_stress_{kind}_{i}"] = st
     rev = [v for k, v in out.items() if k.endswith("_rev")]
     jump = [v for k, v in out.items() if k.endswith("_jump")]
     out[f"sma_f314_{mode}_rev_min"], out[f"sma_f314_{mode}_rev_max"] = min(rev), max(rev)
@@ -338,6 +349,9 @@ for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
     number(f"sma_f314_{_mode}_rev_min", _grp, "fewest temperature reversals of the six references")
     number(f"sma_f314_{_mode}_rev_max", _grp, "most temperature reversals of the six references")
     number(f"sma_f314_{_mode}_jump_max", _grp, "largest temperature jump of the six references [K]")
+for _kind in ("major", "minor"):
+    for _i in range(3):
+        number(f"sma_f314_stress_{_kind}_{_i}", "sma_fig314", f"stress of {_kind} loop {_i} [MPa] (input)")
 
 
 # ----------------------------------------------------------------------------- the bender: preset (table 1)
@@ -676,16 +690,17 @@ quote(
     "reversals in 299 steps and single\nsteps of up to {sma_f314_full_jump_max} K (`hemkit "
     "reproduce ch3` full "
     "mode, table of item fig3_14_17: {sma_f314_full_major_100_rev} reversals and\n"
-    "{sma_f314_full_major_100_jump} K at 100 MPa on the major loop).",
+    "{sma_f314_full_major_100_jump} K at {sma_f314_stress_major_0} MPa on the major loop).",
 )
 quote(
     MODEL,
-    "grid, 200 levels, dt = {sma_rl_dt} s, cooling limit half the heating limit):\n\n"
+    "grid, {%n_temperature_levels} levels, dt = {sma_rl_dt} s, cooling limit half the heating limit):\n\n"
     "| reference | bisection (no limit) | {sma_rl_limit_0} K/s | {sma_rl_limit_1} K/s | "
     "{sma_rl_limit_2} K/s | "
     "{sma_rl_limit_3} K/s | {sma_rl_limit_4} K/s |",
 )
-for _c, _label in (("minor_100", "minor loop 100 MPa"), ("major_200", "major loop 200 MPa")):
+for _c, _label in (("minor_100", "minor loop {sma_rl_stress_minor_100} MPa"),
+                   ("major_200", "major loop {sma_rl_stress_major_200} MPa")):
     quote(
         MODEL,
         f"| {_label}: RMS error [%] | "
@@ -715,7 +730,9 @@ quote(
 quote(
     MODEL,
     "so the counts ({sma_f314_full_major_100_nonmono} / {sma_f314_full_major_200_nonmono} / "
-    "{sma_f314_full_minor_100_nonmono} on the 100 MPa major, 200 MPa\nmajor and 100 MPa minor loops) did not "
+    "{sma_f314_full_minor_100_nonmono} on the {sma_f314_stress_major_0} MPa major, "
+    "{sma_f314_stress_major_1} MPa\nmajor and "
+    "{sma_f314_stress_minor_0} MPa minor loops) did not "
     "fall;",
 )
 quote(
@@ -726,7 +743,9 @@ quote(
 )
 quote(
     MODEL,
-    "major loops; minor loops {sma_f314_full_minor_100_flag} / {sma_f314_full_minor_200_flag} / "
+    "({sma_f314_stress_major_0} / {sma_f314_stress_major_1} / {sma_f314_stress_major_2} MPa "
+    "major loops; minor loops "
+    "{sma_f314_full_minor_100_flag} / {sma_f314_full_minor_200_flag} / "
     "{sma_f314_full_minor_300_flag} flagged",
 )
 quote(
@@ -920,8 +939,8 @@ quote(
 )
 quote(
     BENDER,
-    "**no** (SMC ×{bender_fair_ratio_smc}, +{bender_fair_rise_smc}°; PI ×{bender_fair_ratio_pi},\n"
-    "  +{bender_fair_rise_pi}°;",
+    "**no** (SMC ×{bender_fair_ratio_smc}, {bender_fair_rise_smc}°; PI ×{bender_fair_ratio_pi},\n"
+    "  {bender_fair_rise_pi}°;",
 )
 quote(
     BENDER,
@@ -1008,8 +1027,8 @@ quote(
 )
 quote(
     BENDER,
-    "| +{bender_smc_c15_g0_err} / +{bender_smc_c30_g0_err} / +{bender_smc_c45_g0_err}° (+g₀), "
-    "+{bender_smc_c15_sliding_err} / +{bender_smc_c30_sliding_err} / +{bender_smc_c45_sliding_err}° |",
+    "| {bender_smc_c15_g0_err} / {bender_smc_c30_g0_err} / {bender_smc_c45_g0_err}° (+g₀), "
+    "{bender_smc_c15_sliding_err} / {bender_smc_c30_sliding_err} / {bender_smc_c45_sliding_err}° |",
 )
 quote(
     BENDER,
@@ -1051,7 +1070,6 @@ quote(
     "{bender_cov_test_p} % method passes "
     "with\nprobability {bender_cov_test_pass});",
 )
-quote(BENDER, "| T0 | {%reference_temperature} K (the SMA preset's) |")
 quote(BENDER, "The reproduction (`hemkit reproduce ch4`) uses g₀ = {bender_ch4_g0} °/K.")
 quote(BENDER, "(φ = {bender_ch4_phi} K in the campaign)")
 quote(BENDER, "k_θ = {bender_ch4_k_theta} 1/s in the campaign.")
@@ -1075,3 +1093,42 @@ quote(
     "fallback g₀ = {bender_ch4_g0} °/K of §3.",
 )
 quote(BENDER, "2 records of 30 s at {bender_ch4_record_current} A;")
+quote(MODEL, "one {sma_level_spacing} K level moves the strain")
+quote(MODEL, "strain after holding\n{%temperature_max} K, fully oriented M+]")
+
+
+@group(
+    "sma_as_af_100",
+    slow=True,
+    how="sma_material_review.py's isobaric run at 100 MPa (40 x 40, 470 -> 250 -> 470 K, dt 0.2 s): A_s, A_f",
+)
+def sma_as_af_100() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+
+    review = _example("sma_material_review")
+    m = hk.ShapeMemoryAlloy.from_preset(grid=hk.GridParams(40, 40))
+    mass = m.grid.weights.sum()
+    temps = np.linspace(470.0, 250.0, 881)  # the review's isobaric path
+    out = {}
+    for sigma in (0.0, 1e8):
+        u = np.vstack([np.full(temps.size, sigma), temps])
+        c = m.simulate(0.2 * np.arange(temps.size), u, "austenite")
+        h = m.simulate(0.2 * np.arange(temps.size), u[:, ::-1], c.final_state)
+        x = h.integrals.sum(axis=0) / mass
+        out[f"sma_as_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.99)
+        out[f"sma_af_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.01)
+    out["sma_af_shift_per_10"] = (out["sma_af_100"] - out["sma_af_0"]) / 10.0
+    return out
+
+
+number("sma_as_100", "sma_as_af_100", "A_s (99 % martensite left on heating) under 100 MPa [K]")
+number("sma_af_100", "sma_as_af_100", "A_f (1 % left) under 100 MPa [K]")
+number("sma_af_shift_per_10", "sma_as_af_100", "A_f shift per 10 MPa between 0 and 100 MPa [K]")
+quote(
+    BENDER,
+    "| T0 | {%reference_temperature} K (the SMA preset's) | A_s ≈ {sma_as_100} K (the twinned martensite "
+    "reverts first), A_f ≈ {sma_af_100} K under 100 MPa (A_f {sma_af_shift_per_10} K per 10 MPa;",
+)
