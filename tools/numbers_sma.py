@@ -1132,3 +1132,42 @@ quote(
     "| T0 | {%reference_temperature} K (the SMA preset's) | A_s ≈ {sma_as_100} K (the twinned martensite "
     "reverts first), A_f ≈ {sma_af_100} K under 100 MPa (A_f {sma_af_shift_per_10} K per 10 MPa;",
 )
+
+
+@group(
+    "bender_angle_steps",
+    slow=True,
+    how="SmaBender.step_temperature, dt 1 s, 330 -> 360 K in 0.1 K steps from M+: largest angle step",
+)
+def bender_angle_steps() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit import GridParams
+    from hemkit.plants.bender import SmaBender
+
+    t0, t1, dT, dt = 330.0, 360.0, 0.1, 1.0
+    out = {"bender_step_t0": t0, "bender_step_t1": t1, "bender_step_dT": dT, "bender_step_dt": dt}
+    temps = t0 + dT * np.arange(round((t1 - t0) / dT) + 1)
+    for n in (16, 32, 48):
+        b = SmaBender.from_preset(grid=GridParams(n, n)).with_dt(dt)
+        state, angles = b.initial_state(t0), []
+        for temp in temps:
+            angle, state = b.step_temperature(float(temp), state)
+            angles.append(angle)
+        out[f"bender_step_{n}"] = float(np.abs(np.diff(angles)).max())
+    return out
+
+
+for _n in (16, 32, 48):
+    number(f"bender_step_{_n}", "bender_angle_steps", f"largest angle step, {_n} x {_n} grid [deg]")
+for _key, _what in (("t0", "start [K]"), ("t1", "end [K]"), ("dT", "temperature step [K]"),
+                    ("dt", "time step [s]")):  # fmt: skip
+    number(f"bender_step_{_key}", "bender_angle_steps", f"the heating's {_what} (input)")
+quote(
+    BENDER,
+    "(one {bender_step_dT} K step moves the angle ≤ {bender_step_48}° in quasi-static heating "
+    "({bender_step_dt} s "
+    "steps) through the transformation,\n{bender_step_16}° on 16×16, {bender_step_32}° on 32×32; measured in "
+    "{bender_step_dT} K steps {bender_step_t0}–{bender_step_t1} K)",
+)
