@@ -1121,16 +1121,20 @@ def sma_as_af_100() -> dict[str, float]:
         out[f"sma_as_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.99)
         out[f"sma_af_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.01)
     out["sma_af_shift_per_10"] = (out["sma_af_100"] - out["sma_af_0"]) / 10.0
+    out["sma_as_af_stress"], out["sma_af_shift_unit"] = 100.0, 10.0  # the run's stress, the per-unit [MPa]
     return out
 
 
 number("sma_as_100", "sma_as_af_100", "A_s (99 % martensite left on heating) under 100 MPa [K]")
 number("sma_af_100", "sma_as_af_100", "A_f (1 % left) under 100 MPa [K]")
 number("sma_af_shift_per_10", "sma_as_af_100", "A_f shift per 10 MPa between 0 and 100 MPa [K]")
+number("sma_as_af_stress", "sma_as_af_100", "the loaded run's stress [MPa] (input)")
+number("sma_af_shift_unit", "sma_as_af_100", "the stress unit of the shift [MPa] (input)")
 quote(
     BENDER,
     "| T0 | {%reference_temperature} K (the SMA preset's) | A_s ≈ {sma_as_100} K (the twinned martensite "
-    "reverts first), A_f ≈ {sma_af_100} K under 100 MPa (A_f {sma_af_shift_per_10} K per 10 MPa;",
+    "reverts first), A_f ≈ {sma_af_100} K under {sma_as_af_stress} MPa (A_f {sma_af_shift_per_10} K per "
+    "{sma_af_shift_unit} MPa;",
 )
 
 
