@@ -155,7 +155,8 @@ def sma_closed() -> dict[str, float]:
     import math
 
     import hemkit as hk
-    from hemkit.bender import load_bender_preset
+    from hemkit.params import load_preset
+    from hemkit.plants.bender_params import load_bender_preset
 
     m = hk.ShapeMemoryAlloy.from_preset(table=None)  # closed forms need no rate table
     mat, dens = m.material, m.densities
@@ -202,6 +203,8 @@ def sma_closed() -> dict[str, float]:
             out[f"sma_switch_{name}_{branch}"] = (-k + math.sqrt(k * k + 4 * cq * rhs)) / (2 * cq) / 1e6
     out.update(sma_switch_temperature=temp, sma_switch_kappa=kappa, sma_tmono_stress=100.0)
     out["sma_band_width"] = 2 * sig_r / mat.stress_temperature_slope  # 2 sigma_R / s [K]
+    inp = load_preset("sma_niti_illustrative").input  # the tabulated temperature levels' spacing
+    out["sma_level_spacing"] = (inp.temperature_max - inp.temperature_min) / (inp.n_temperature_levels - 1)
     out["sma_detwin_closed"] = mat.reorientation_ratio * sig_r / 1e6  # rho sigma_R [MPa]
     return {k: float(v) for k, v in out.items()}
 
@@ -219,6 +222,7 @@ for _key, _what in (
     ("sma_old_t0", "the previous preset's T0 [K] (input)"),
     ("sma_old_latent_per_gram", "the previous preset's latent heat per mass [J/g]"),
     ("sma_band_width", "thermal width of a layer's hysteresis 2 sigma_R/s [K]"),
+    ("sma_level_spacing", "spacing of the preset's temperature levels [K]"),
     ("sma_detwin_closed", "detwinning stress of a median layer rho sigma_R [MPa]"),
     ("sma_barrier_curvature", "two-well curvature k = 2 sigma_R/eps_T [GPa]"),
     ("sma_gamma_fc", "gamma F_c = V eps_T sigma_R/(k_B 300 K) [-]"),
@@ -276,6 +280,7 @@ def sma_rate_limited() -> dict[str, float]:
             if "ytol" in lim:  # "10 / 5, ytol 0.1 %"
                 tag += "_ytol" + lim.split("ytol ")[1].split(" ")[0].replace(".", "p")
             case = f"{row['reference']}_{row['stress [MPa]']}"
+            out[f"sma_rl_stress_{case}"] = float(row["stress [MPa]"])
             out[f"sma_rl_{case}_{tag}_rms"] = float(row["RMS error [%]"])
             out[f"sma_rl_{case}_{tag}_rev"] = float(row["temperature reversals"])
             out[f"sma_rl_{case}_{tag}_step"] = float(row["max step [K]"])
@@ -294,6 +299,8 @@ for _case in ("major_200", "minor_100", "minor_200"):
 for _i in range(5):
     number(f"sma_rl_limit_{_i}", "sma_rate_limited", "heating limit of the study [K/s] (input, RATE_LIMITS)")
     number(f"sma_rl_cool_{_i}", "sma_rate_limited", "cooling limit of the study [K/s] (input, RATE_LIMITS)")
+for _case in ("major_200", "minor_100", "minor_200"):
+    number(f"sma_rl_stress_{_case}", "sma_rate_limited", "the case's stress [MPa] (input)")
 number("sma_rl_ytol", "sma_rate_limited", "the larger deadband ytol [%] (input, DEADBANDS)")
 number("sma_rl_dt", "sma_rate_limited", "step of the study [s] (input)")
 
@@ -310,6 +317,10 @@ def _fig314(fast: bool) -> dict[str, float]:
         out[f"{case}_nonmono"] = float(row[7])
         out[f"{case}_rev"] = float(row[8])
         out[f"{case}_jump"] = float(row[9])
+    for kind in ("major", "minor"):
+        stresses = [float(r[1]) for r in _md_rows(item.table_md) if r[0] == kind]
+        for i, st in enumerate(stresses):
+            out[f"sma_f314_stress_{kind}_{i}"] = st
     rev = [v for k, v in out.items() if k.endswith("_rev")]
     jump = [v for k, v in out.items() if k.endswith("_jump")]
     out[f"sma_f314_{mode}_rev_min"], out[f"sma_f314_{mode}_rev_max"] = min(rev), max(rev)
@@ -338,6 +349,9 @@ for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
     number(f"sma_f314_{_mode}_rev_min", _grp, "fewest temperature reversals of the six references")
     number(f"sma_f314_{_mode}_rev_max", _grp, "most temperature reversals of the six references")
     number(f"sma_f314_{_mode}_jump_max", _grp, "largest temperature jump of the six references [K]")
+for _kind in ("major", "minor"):
+    for _i in range(3):
+        number(f"sma_f314_stress_{_kind}_{_i}", "sma_fig314", f"stress of {_kind} loop {_i} [MPa] (input)")
 
 
 # ----------------------------------------------------------------------------- the bender: preset (table 1)
@@ -404,6 +418,45 @@ def bender_range() -> dict[str, float]:
 number("bender_angle_min", "bender_range", "SmaBender.angle_range() lower end [deg]")
 number("bender_angle_max", "bender_range", "SmaBender.angle_range() upper end [deg]")
 number("bender_stress_top", "bender_range", "wire stress at the largest angle [MPa]")
+
+
+@group("bender_campaign", slow=True, how="hemkit.reproduce.ch4_bender.BENDER and refine_pi defaults")
+def bender_campaign() -> dict[str, float]:
+    """The numbers of this group (see its ``how``); slow only for importing the reproduction."""
+    import inspect
+
+    from hemkit.controllers import refine_pi
+    from hemkit.reproduce.ch4_bender import BENDER
+
+    pi = inspect.signature(refine_pi).parameters
+    factors = pi["factors"].default
+    return {
+        "bender_ch4_lam": BENDER["lam"],
+        "bender_ch4_eta": BENDER["eta"],
+        "bender_ch4_g0": BENDER["observability_slope"],
+        "bender_ch4_phi": BENDER["sliding"]["boundary_layer"],
+        "bender_ch4_k_theta": BENDER["sliding"]["angle_integral"],
+        "bender_ch4_step_before": BENDER["step_currents"][0],
+        "bender_ch4_step_after": BENDER["step_currents"][1],
+        "bender_ch4_record_current": BENDER["record_current"],
+        "bender_pi_factor_step": factors[1] / factors[0],
+        "bender_pi_improvement": 100 * pi["improvement"].default,
+    }
+
+
+for _key, _what in (
+    ("lam", "campaign SMC lambda [1/s]"),
+    ("eta", "campaign SMC eta [K/s]"),
+    ("g0", "campaign observer fallback g_0 [deg/K]"),
+    ("phi", "campaign boundary layer phi [K]"),
+    ("k_theta", "campaign angle integral k_theta [1/s]"),
+    ("step_before", "PI step test: current before [A]"),
+    ("step_after", "PI step test: current after [A]"),
+    ("record_current", "heating/cooling records' current [A]"),
+):
+    number(f"bender_ch4_{_key}", "bender_campaign", _what + " (input)")
+number("bender_pi_factor_step", "bender_campaign", "refine_pi's default factor step [-] (input)")
+number("bender_pi_improvement", "bender_campaign", "refine_pi's default required improvement [%] (input)")
 
 
 # ----------------------------------------------------------------------------- the bender: examples
@@ -478,8 +531,14 @@ for _key, _what in (
 @group("bender_observer", slow=True, how="examples/bender_observer_band.py main(): seed 1, 0.32 -> 0.30 A")
 def bender_observer() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    res = _example("bender_observer_band").main()
+    import inspect
+
+    mod = _example("bender_observer_band")
+    res = mod.main()
+    args = inspect.signature(mod.main).parameters  # the run's currents: main's defaults
     return {
+        "bender_obs_u_hi": args["u_hi"].default,
+        "bender_obs_u_lo": args["u_lo"].default,
         "bender_obs_gain": res["gain"],
         "bender_obs_plain_t": res["plain"]["temperature"],
         "bender_obs_plain_angle": res["plain"]["angle"],
@@ -493,8 +552,11 @@ def bender_observer() -> dict[str, float]:
 @group("bender_observer_alt", slow=True, how="examples/bender_observer_band.py main(0.1, 0.34, 0.29)")
 def bender_observer_alt() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    res = _example("bender_observer_band").main(0.1, 0.34, 0.29)
+    u_hi, u_lo = 0.34, 0.29
+    res = _example("bender_observer_band").main(0.1, u_hi, u_lo)
     return {
+        "bender_obs_alt_u_hi": u_hi,
+        "bender_obs_alt_u_lo": u_lo,
         "bender_obs_alt_plain_t": res["plain"]["temperature"],
         "bender_obs_alt_plain_angle": res["plain"]["angle"],
         "bender_obs_alt_weighted_t": res["weighted"]["temperature"],
@@ -502,6 +564,10 @@ def bender_observer_alt() -> dict[str, float]:
     }
 
 
+number("bender_obs_alt_u_hi", "bender_observer_alt", "the run's first current [A] (input)")
+number("bender_obs_alt_u_lo", "bender_observer_alt", "the run's second current [A] (input)")
+number("bender_obs_u_hi", "bender_observer", "the run's first current [A] (input)")
+number("bender_obs_u_lo", "bender_observer", "the run's second current [A] (input)")
 number("bender_obs_alt_plain_t", "bender_observer_alt", "0.34 -> 0.29 A: plain observer, settled T_o - T [K]")
 number("bender_obs_alt_plain_angle", "bender_observer_alt", "0.34 -> 0.29 A: plain, theta_o - theta [deg]")
 number("bender_obs_alt_weighted_t", "bender_observer_alt", "0.34 -> 0.29 A: weighted, settled T_o - T [K]")
@@ -624,16 +690,17 @@ quote(
     "reversals in 299 steps and single\nsteps of up to {sma_f314_full_jump_max} K (`hemkit "
     "reproduce ch3` full "
     "mode, table of item fig3_14_17: {sma_f314_full_major_100_rev} reversals and\n"
-    "{sma_f314_full_major_100_jump} K at 100 MPa on the major loop).",
+    "{sma_f314_full_major_100_jump} K at {sma_f314_stress_major_0} MPa on the major loop).",
 )
 quote(
     MODEL,
-    "grid, 200 levels, dt = {sma_rl_dt} s, cooling limit half the heating limit):\n\n"
+    "grid, {%n_temperature_levels} levels, dt = {sma_rl_dt} s, cooling limit half the heating limit):\n\n"
     "| reference | bisection (no limit) | {sma_rl_limit_0} K/s | {sma_rl_limit_1} K/s | "
     "{sma_rl_limit_2} K/s | "
     "{sma_rl_limit_3} K/s | {sma_rl_limit_4} K/s |",
 )
-for _c, _label in (("minor_100", "minor loop 100 MPa"), ("major_200", "major loop 200 MPa")):
+for _c, _label in (("minor_100", "minor loop {sma_rl_stress_minor_100} MPa"),
+                   ("major_200", "major loop {sma_rl_stress_major_200} MPa")):
     quote(
         MODEL,
         f"| {_label}: RMS error [%] | "
@@ -663,7 +730,9 @@ quote(
 quote(
     MODEL,
     "so the counts ({sma_f314_full_major_100_nonmono} / {sma_f314_full_major_200_nonmono} / "
-    "{sma_f314_full_minor_100_nonmono} on the 100 MPa major, 200 MPa\nmajor and 100 MPa minor loops) did not "
+    "{sma_f314_full_minor_100_nonmono} on the {sma_f314_stress_major_0} MPa major, "
+    "{sma_f314_stress_major_1} MPa\nmajor and "
+    "{sma_f314_stress_minor_0} MPa minor loops) did not "
     "fall;",
 )
 quote(
@@ -674,7 +743,9 @@ quote(
 )
 quote(
     MODEL,
-    "major loops; minor loops {sma_f314_full_minor_100_flag} / {sma_f314_full_minor_200_flag} / "
+    "({sma_f314_stress_major_0} / {sma_f314_stress_major_1} / {sma_f314_stress_major_2} MPa "
+    "major loops; minor loops "
+    "{sma_f314_full_minor_100_flag} / {sma_f314_full_minor_200_flag} / "
     "{sma_f314_full_minor_300_flag} flagged",
 )
 quote(
@@ -733,17 +804,20 @@ quote(BENDER, "+ LΔθ/\\bar h$ = {bender_obs_test_settle} K (the datasheet h̄)
 )
 quote(
     BENDER,
-    "campaign's L = {bender_obs_gain} K/(s °), Laplace posterior means as nominal;",
+    "campaign's L = {bender_obs_gain} K/(s °), Laplace posterior means as nominal; open loop "
+    "{bender_obs_u_hi} A "
+    "for 20 s, then\n{bender_obs_u_lo} A,",
 )
 quote(
     BENDER,
     "$T_o − T$ = {bender_obs_plain_t} K ($LΔθ/\\bar h$ = {bender_obs_plain_ldh} K with $θ_o − θ$ = "
     "{bender_obs_plain_angle}°), weighted {bender_obs_weighted_t} K (= the\nheat-balance offset "
-    "$\\bar γ u^2/\\bar h − γu^2/h$ = {bender_obs_hb_offset} K of the posterior means). With 0.34 → 0.29 A\n"
+    "$\\bar γ u^2/\\bar h − γu^2/h$ = {bender_obs_hb_offset} K of the posterior means). With "
+    "{bender_obs_alt_u_hi} → {bender_obs_alt_u_lo} A\n"
     "(`main(0.1, 0.34, 0.29)`): {bender_obs_alt_plain_t} K → {bender_obs_alt_weighted_t} K\n"
     "($θ_o − θ$ = {bender_obs_alt_plain_angle}°). The angle mismatch itself is unchanged by the fallback "
     "({bender_obs_plain_angle}° → {bender_obs_weighted_angle}°;\n{bender_obs_alt_plain_angle}° → "
-    "{bender_obs_alt_weighted_angle}° at 0.34 → 0.29 A)",
+    "{bender_obs_alt_weighted_angle}° at {bender_obs_alt_u_hi} → {bender_obs_alt_u_lo} A)",
 )
 _SMC_ROWS = []
 for _r, _label in (("c15", "{bender_smc_ref_c15}°"), ("c30", "{bender_smc_ref_c30}°"),
@@ -865,8 +939,8 @@ quote(
 )
 quote(
     BENDER,
-    "**no** (SMC ×{bender_fair_ratio_smc}, +{bender_fair_rise_smc}°; PI ×{bender_fair_ratio_pi},\n"
-    "  +{bender_fair_rise_pi}°;",
+    "**no** (SMC ×{bender_fair_ratio_smc}, {bender_fair_rise_smc}°; PI ×{bender_fair_ratio_pi},\n"
+    "  {bender_fair_rise_pi}°;",
 )
 quote(
     BENDER,
@@ -953,8 +1027,8 @@ quote(
 )
 quote(
     BENDER,
-    "| +{bender_smc_c15_g0_err} / +{bender_smc_c30_g0_err} / +{bender_smc_c45_g0_err}° (+g₀), "
-    "+{bender_smc_c15_sliding_err} / +{bender_smc_c30_sliding_err} / +{bender_smc_c45_sliding_err}° |",
+    "| {bender_smc_c15_g0_err} / {bender_smc_c30_g0_err} / {bender_smc_c45_g0_err}° (+g₀), "
+    "{bender_smc_c15_sliding_err} / {bender_smc_c30_sliding_err} / {bender_smc_c45_sliding_err}° |",
 )
 quote(
     BENDER,
@@ -996,4 +1070,151 @@ quote(
     "{bender_cov_test_p} % method passes "
     "with\nprobability {bender_cov_test_pass});",
 )
-quote(BENDER, "| T0 | {%reference_temperature} K (the SMA preset's) |")
+quote(BENDER, "The reproduction (`hemkit reproduce ch4`) uses g₀ = {bender_ch4_g0} °/K.")
+quote(BENDER, "(φ = {bender_ch4_phi} K in the campaign)")
+quote(BENDER, "k_θ = {bender_ch4_k_theta} 1/s in the campaign.")
+quote(
+    BENDER,
+    "(i) an open-loop current step {bender_ch4_step_before} → {bender_ch4_step_after} A;",
+)
+quote(
+    BENDER,
+    "raise k_p, k_i together by ×{bender_pi_factor_step} on a 0.1 Hz\ntrial sine (its own "
+    "noise) while the RMS "
+    "error improves ≥ {bender_pi_improvement} % (`refine_pi`).",
+)
+quote(
+    BENDER,
+    "SMC: λ = {bender_ch4_lam} 1/s, η = {bender_ch4_eta} K/s, L = 2.69 (25 Hz)",
+)
+quote(
+    BENDER,
+    "conditional integration, φ = {bender_ch4_phi} K, k_θ = {bender_ch4_k_theta} 1/s) and\nthe observer "
+    "fallback g₀ = {bender_ch4_g0} °/K of §3.",
+)
+quote(BENDER, "2 records of 30 s at {bender_ch4_record_current} A;")
+quote(MODEL, "one {sma_level_spacing} K level moves the strain")
+quote(MODEL, "strain after holding\n{%temperature_max} K, fully oriented M+]")
+
+
+@group(
+    "sma_as_af_100",
+    slow=True,
+    how="sma_material_review.py's isobaric run at 100 MPa (40 x 40, 470 -> 250 -> 470 K, dt 0.2 s): A_s, A_f",
+)
+def sma_as_af_100() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+
+    review = _example("sma_material_review")
+    m = hk.ShapeMemoryAlloy.from_preset(grid=hk.GridParams(40, 40))
+    mass = m.grid.weights.sum()
+    temps = np.linspace(470.0, 250.0, 881)  # the review's isobaric path
+    out = {}
+    for sigma in (0.0, 1e8):
+        u = np.vstack([np.full(temps.size, sigma), temps])
+        c = m.simulate(0.2 * np.arange(temps.size), u, "austenite")
+        h = m.simulate(0.2 * np.arange(temps.size), u[:, ::-1], c.final_state)
+        x = h.integrals.sum(axis=0) / mass
+        out[f"sma_as_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.99)
+        out[f"sma_af_{sigma / 1e6:.0f}"] = review.crossing(temps[::-1], x, 0.01)
+    out["sma_af_shift_per_10"] = (out["sma_af_100"] - out["sma_af_0"]) / 10.0
+    out["sma_as_af_stress"], out["sma_af_shift_unit"] = 100.0, 10.0  # the run's stress, the per-unit [MPa]
+    return out
+
+
+number("sma_as_100", "sma_as_af_100", "A_s (99 % martensite left on heating) under 100 MPa [K]")
+number("sma_af_100", "sma_as_af_100", "A_f (1 % left) under 100 MPa [K]")
+number("sma_af_shift_per_10", "sma_as_af_100", "A_f shift per 10 MPa between 0 and 100 MPa [K]")
+number("sma_as_af_stress", "sma_as_af_100", "the loaded run's stress [MPa] (input)")
+number("sma_af_shift_unit", "sma_as_af_100", "the stress unit of the shift [MPa] (input)")
+quote(
+    BENDER,
+    "| T0 | {%reference_temperature} K (the SMA preset's) | A_s ≈ {sma_as_100} K (the twinned martensite "
+    "reverts first), A_f ≈ {sma_af_100} K under {sma_as_af_stress} MPa (A_f {sma_af_shift_per_10} K per "
+    "{sma_af_shift_unit} MPa;",
+)
+
+
+@group(
+    "bender_angle_steps",
+    slow=True,
+    how="SmaBender.step_temperature, dt 1 s, 330 -> 360 K in 0.1 K steps from M+: largest angle step",
+)
+def bender_angle_steps() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit import GridParams
+    from hemkit.plants.bender import SmaBender
+
+    t0, t1, dT, dt = 330.0, 360.0, 0.1, 1.0
+    out = {"bender_step_t0": t0, "bender_step_t1": t1, "bender_step_dT": dT, "bender_step_dt": dt}
+    temps = t0 + dT * np.arange(round((t1 - t0) / dT) + 1)
+    for n in (16, 32, 48):
+        b = SmaBender.from_preset(grid=GridParams(n, n)).with_dt(dt)
+        state, angles = b.initial_state(t0), []
+        for temp in temps:
+            angle, state = b.step_temperature(float(temp), state)
+            angles.append(angle)
+        out[f"bender_step_{n}"] = float(np.abs(np.diff(angles)).max())
+    return out
+
+
+for _n in (16, 32, 48):
+    number(f"bender_step_{_n}", "bender_angle_steps", f"largest angle step, {_n} x {_n} grid [deg]")
+for _key, _what in (("t0", "start [K]"), ("t1", "end [K]"), ("dT", "temperature step [K]"),
+                    ("dt", "time step [s]")):  # fmt: skip
+    number(f"bender_step_{_key}", "bender_angle_steps", f"the heating's {_what} (input)")
+quote(
+    BENDER,
+    "(one {bender_step_dT} K step moves the angle ≤ {bender_step_48}° in quasi-static heating "
+    "({bender_step_dt} s "
+    "steps) through the transformation,\n{bender_step_16}° on 16×16, {bender_step_32}° on 32×32; measured in "
+    "{bender_step_dT} K steps {bender_step_t0}–{bender_step_t1} K)",
+)
+
+
+@group(
+    "bender_observer_test",
+    slow=True,
+    how="the scenario of test_fallback_removes_the_band_offset_on_the_generated_experiment (8 x 8, 50 Hz)",
+)
+def bender_observer_test() -> dict[str, float]:
+    """The numbers of this group (see its ``how``): the test's run, repeated as written there."""
+    import numpy as np
+
+    from hemkit import GridParams
+    from hemkit.bender import make_experiment
+    from hemkit.controllers import TemperatureObserver
+
+    ex = make_experiment(grid=GridParams(8, 8), seed=1, sample_rate=50.0)
+    nom = ex.nominal.thermal
+    nb = ex.nominal.with_dt(2 * ex.dt)
+    obs = {"plain": TemperatureObserver(nb, gain=2.0),
+           "weighted": TemperatureObserver(nb, gain=2.0, observability_slope=0.1)}  # fmt: skip
+    plant, u_lo = ex.plant.initial_state(), 0.30
+    rng = np.random.default_rng(0)
+    res = {k: [] for k in obs}
+    for k in range(int(45.0 / nb.dt)):
+        u = 0.33 if k * nb.dt < 20.0 else u_lo
+        for _ in range(2):
+            _, plant = ex.plant.step(u, plant)
+        y = plant.angle + 0.1 * rng.standard_normal()
+        for name, o in obs.items():
+            o.update(u, y)
+            if k * nb.dt >= 40.0:
+                res[name].append(o.state.temperature - plant.temperature)
+    hb = nom.gamma * u_lo**2 / nom.h - ex.true_thermal.gamma * u_lo**2 / ex.true_thermal.h
+    return {"bender_obs_test_plain": float(np.mean(res["plain"])), "bender_obs_test_hb": float(hb)}
+
+
+number("bender_obs_test_plain", "bender_observer_test", "the test's plain observer, settled T_o - T [K]")
+number("bender_obs_test_hb", "bender_observer_test", "the test's heat-balance offset [K]")
+quote(
+    BENDER,
+    "datasheet nominal): plain {bender_obs_test_plain} K = hb offset + LΔθ/h̄ within\n0.1 K, weighted at the "
+    "heat-balance offset ({bender_obs_test_hb} K)",
+)
