@@ -281,7 +281,7 @@ for _k in (
 
 # ----------------------------------------------------------------------- sec. 7's text
 #: sec. 7 of docs/sma-bender.md up to its fast-mode paragraph, with ``{key:format}`` where a
-#: group's value is printed (``{key:yes}``: 1 -> yes, 0 -> **no**); ``@ROWS@`` is the tracking
+#: group's value is printed (``{bend_<p>_covers:yes}``: yes / **no**, from the interval and the truth); ``@ROWS@`` is the tracking
 #: table. ``python tools/numbers_bend.py`` writes it into the document from docs/_numbers_bend.json;
 #: each of its lines with a placeholder is a quote (the format stripped).
 SEC7 = r"""## 7. Results (`hemkit reproduce ch4`, full mode: 16×16 grid, 100 Hz, 30 s runs, seed 1)
@@ -294,8 +294,8 @@ phase step sees the temperature after its latent heat (§1), the posterior comes
 revision's tables (twinned martensite, explicit latent-heat step, one-pass fit without δ), which no
 code in the repository produces any more, are in this page's git history.
 
-Posterior (DRAM, `n_samples=10000`, `burn=0.2`; {bend_n_records:d} records of {bend_record_s:.0f} s at
-{bend_in_record_current:g} A; residual noise {bend_noise_std:.3f} K vs {bend_sensor_noise:g} K sensor noise,
+Posterior (DRAM, `n_samples=10000`, `burn=0.2`;
+{bend_n_records:d} records of {bend_record_s:.0f} s at {bend_in_record_current:g} A; residual noise {bend_noise_std:.3f} K vs {bend_sensor_noise:g} K sensor noise,
 lag-1 autocorrelation {bend_rho:.2f} → likelihood widened ×{bend_widen:.2f}; δ = {bend_delta:.2f} K
 [{bend_delta_lo:.2f}, {bend_delta_hi:.2f}] for the true {bend_delta_true:g} K; each interval holds
 {bend_level_min:.0f} % of its chain, and {bend_n_covered:d} of the three cover the true value):
@@ -308,10 +308,11 @@ lag-1 autocorrelation {bend_rho:.2f} → likelihood widened ×{bend_widen:.2f}; 
 
 PI: SIMC from the step fit (K = {bend_step_gain:.0f} °/A, τ = {bend_step_tau:.2f} s, D ≈ {bend_step_delay:.0f} s) gave
 k_p = {bend_kp0:.5f} A/°; the bench refinement kept improving up to ×{bend_pi_factor:.0f} (trial RMS {bend_trial_first:.2f} → {bend_trial_last:.2f}°):
-k_p = {bend_kp:.3f} A/°, k_i = {bend_ki:.4f} A/(° s). SMC: λ = {bend_in_lam:g} 1/s, η = {bend_in_eta:g} K/s,
-L = {bend_L_smc25:.2f} ({bend_rate_smc:g} Hz) and {bend_L_smc100:.3g} ({bend_rate:g} Hz) K/(s °), the sliding options of §5
-(rate-limited T_d, conditional integration, φ = {bend_in_phi:g} K, k_θ = {bend_in_k_theta:g} 1/s) and the
-observer fallback g₀ = {bend_in_observability_slope:g} °/K of §3.
+k_p = {bend_kp:.3f} A/°, k_i = {bend_ki:.4f} A/(° s).
+SMC: λ = {bend_in_lam:g} 1/s, η = {bend_in_eta:g} K/s, L = {bend_L_smc25:.2f} ({bend_rate_smc:g} Hz) and {bend_L_smc100:.3g} ({bend_rate:g} Hz) K/(s °),
+the sliding options of §5 (rate-limited T_d,
+conditional integration, φ = {bend_in_phi:g} K, k_θ = {bend_in_k_theta:g} 1/s) and
+the observer fallback g₀ = {bend_in_observability_slope:g} °/K of §3.
 
 | reference | controller | RMS err [°] | max err [°] | overshoot {bend_in_high:g}→{bend_in_low:g} [°] | overshoot {bend_in_low:g}→{bend_in_high:g} [°] | bound exceeded [% samples] | current chatter [A] | sign changes of s |
 |---|---|---|---|---|---|---|---|---|
@@ -395,13 +396,20 @@ def _have_coverage(values) -> bool:
     return any(k.startswith("bend_cov_") for k in values)
 
 
+def _covers(values: dict[str, float], key: str) -> str:
+    """"yes" / "**no**" for ``bend_<p>_covers``: the true value inside the interval (data file)."""
+    p = key[len("bend_") : -len("_covers")]
+    return "yes" if values[f"bend_{p}_lo"] <= values[f"bend_{p}_true"] <= values[f"bend_{p}_hi"] else "**no**"
+
+
 def render(values: dict[str, float]) -> str:
     """Sec. 7's text with the values filled in (negative numbers with U+2212)."""
 
     def fill(m):
-        v, fmt = values[m.group(1)], m.group(2) or "g"
+        fmt = m.group(2) or "g"
         if fmt == "yes":
-            return "yes" if v else "**no**"
+            return _covers(values, m.group(1))
+        v = values[m.group(1)]
         s = format(int(round(v)) if fmt.endswith("d") else v, fmt)
         return s.replace("-", "\u2212")
 
@@ -426,9 +434,8 @@ def _quote_lines(values: dict[str, float] | None) -> list[str]:
             continue
         out.append(
             _FIELD.sub(
-                lambda m: ("yes" if (values or {}).get(m.group(1), 1) else "**no**")
-                if m.group(2) == "yes"
-                else "{" + m.group(1) + "}",
+                lambda m: ((_covers(values, m.group(1)) if values else "yes") if m.group(2) == "yes"
+                           else "{" + m.group(1) + "}"),
                 text,
             )
         )
