@@ -412,8 +412,8 @@ MUTANTS = [
       "tests/test_optimal.py::test_cli_optimize_writes_results_and_rejects_bad_specs"),
     # ---------------------------------------------------------------- optimal control (ch. 6)
     M("adjoint.mu-transpose", "_kernels/adjoint.py",
-      "            mp = rates[0, n] * lp + rates[2, n] * lm\n",
-      "            mp = rates[0, n] * lp + rates[1, n] * lm\n",
+      "            mp = (m11 * lp - m10 * lm) * inv_det\n",
+      "            mp = (m11 * lp - m01 * lm) * inv_det\n",
       "cell adjoint with M^-1 instead of M^-T (first component)",
       "tests/test_optimal.py"),
     M("adjoint.rate-slope", "_kernels/adjoint.py",

@@ -17,18 +17,20 @@ whole grid history. With lam_n the cell adjoint (lam_{N} = g_N), the recursion i
 mu_n = M(u_n)^{-T} lam_n, lam_{n-1} = g_{n-1} + mu_n, and
 dJ/du_n += mu_n . (h dB/du - (dM/du) x_n), from differentiating M x_n = x_{n-1} + h B.
 
-The cell step is the forward kernels' own (``cells.ie90_coefficients`` / ``ie90_solve``,
-x_n = N x_{n-1} + d with the same flushing), and the rate is ``rates.switch_rate`` law 1.
+The rates, M and the cell step are the forward kernels' own: ``cells.ie90_rates`` (law 1 of
+``rates.switch_rate``), ``cells.ie90_matrix`` and ``cells.ie90_step`` (Cramer's rule on the
+right-hand side; the forward kernels apply N = M^{-1} from ``cells.ie90_solve``, built on the
+same ``ie90_matrix``). The backward pass solves M^T mu = lam with the same M.
 """
 
 from __future__ import annotations
 
 from . import jit
-from .cells import flush, ie90_coefficients, ie90_solve
+from .cells import FLUSH_EVERY, flush, ie90_matrix, ie90_rates, ie90_step
 from .rates import ACTIVATION, switch_rate
 
 
-@jit
+@jit(inline="always")
 def _rate_slope(f, fc, c1, c2):
     """Activation-energy rate (2.30) and its derivative d rate / d f (units 1/s, 1/(s J/m^3)).
 
@@ -43,6 +45,13 @@ def _rate_slope(f, fc, c1, c2):
     return p, p * 0.5 * c2 * (1.0 - f / fc)
 
 
+@jit(inline="always")
+def _cell_start(i, nc, fc, w, xp0, xm0):
+    """(j, fc_k, w_i, x+, x-) of cell i = j * nc + k: its interaction row, coercive node, weight, state."""
+    j = i // nc
+    return j, fc[i - j * nc], w[i], xp0[i], xm0[i]
+
+
 @jit
 def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, sum_diff, sum_total):
     """Forward run: fill ``sum_diff[n]``, ``sum_total[n]`` for every time n (cell-outer).
@@ -53,26 +62,22 @@ def hem90_sums(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, sum_diff, sum_t
     q = d sigma0 + P_R [C/m^2], c1 = 1/tau, c2 = gamma [m^3/J]; e_stress = eps_Delta_R sigma0
     [J/m^3].
     """
-    q = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    q, c1, c2 = params[0], params[1], params[2]
     nt = inputs.shape[0]
     nc = fc.shape[0]
     for n in range(nt):
         sum_diff[n] = 0.0
         sum_total[n] = 0.0
     for i in range(xp0.shape[0]):
-        j = i // nc
-        fck = fc[i - j * nc]
-        wi = w[i]
-        xp = xp0[i]
-        xm = xm0[i]
+        j, fck, wi, xp, xm = _cell_start(i, nc, fc, w, xp0, xm0)
         sum_diff[0] += wi * (xp - xm)
         sum_total[0] += wi * (xp + xm)
         for n in range(1, nt):
             qe = q * (ei[j] + inputs[n])
-            n00, n01, n10, n11, d0, d1 = ie90_coefficients(ACTIVATION, qe, e_stress, fck, c1, c2, h)
-            xp, xm = flush(n00 * xp + n01 * xm + d0), flush(n10 * xp + n11 * xm + d1)
+            p9p, pp9, pm9, p9m = ie90_rates(ACTIVATION, qe, e_stress, fck, c1, c2)
+            xp, xm = ie90_step(xp, xm, p9p, pp9, pm9, p9m, h)
+            if n % FLUSH_EVERY == 0:  # keep decaying fractions out of the subnormal range
+                xp, xm = flush(xp), flush(xm)
             sum_diff[n] += wi * (xp - xm)
             sum_total[n] += wi * (xp + xm)
 
@@ -113,23 +118,17 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
                   xp_traj, xm_traj, rates):  # fmt: skip
     """Add dJ/du_n of the cell part to ``grad_u`` given dJ/d sd_n and dJ/d st_n.
 
-    Per cell: a forward pass stores x_n, N = M^{-1} (rows 0-3) and the four rate slopes times
+    Per cell: a forward pass stores x_n, the four rates (rows 0-3) and their slopes times
     df/du (rows 4-7) in the work arrays ``xp_traj``, ``xm_traj`` (n_times,) and ``rates``
-    (8, n_times), then the backward pass
-    (module docstring). Derivatives of the driving forces: d f/du = +q for p90+ and p-90,
-    -q for p+90 and p90-. ``params``, ``e_stress`` as :func:`hem90_sums`.
+    (8, n_times), then the backward pass (module docstring) rebuilds M from the rates.
+    Derivatives of the driving forces: d f/du = +q for p90+ and p-90, -q for p+90 and p90-.
+    ``params``, ``e_stress`` as :func:`hem90_sums`.
     """
-    q = params[0]
-    c1 = params[1]
-    c2 = params[2]
+    q, c1, c2 = params[0], params[1], params[2]
     nt = inputs.shape[0]
     nc = fc.shape[0]
     for i in range(xp0.shape[0]):
-        j = i // nc
-        fck = fc[i - j * nc]
-        wi = w[i]
-        xp = xp0[i]
-        xm = xm0[i]
+        j, fck, wi, xp, xm = _cell_start(i, nc, fc, w, xp0, xm0)
         xp_traj[0] = xp
         xm_traj[0] = xm
         for n in range(1, nt):
@@ -138,14 +137,15 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
             pp9, sp9 = _rate_slope(-qe - e_stress, fck, c1, c2)
             pm9, sm9 = _rate_slope(qe - e_stress, fck, c1, c2)
             p9m, s9m = _rate_slope(-qe + e_stress, fck, c1, c2)
-            n00, n01, n10, n11, d0, d1 = ie90_solve(p9p, pp9, pm9, p9m, h)
-            xp, xm = flush(n00 * xp + n01 * xm + d0), flush(n10 * xp + n11 * xm + d1)
+            xp, xm = ie90_step(xp, xm, p9p, pp9, pm9, p9m, h)
+            if n % FLUSH_EVERY == 0:  # keep decaying fractions out of the subnormal range
+                xp, xm = flush(xp), flush(xm)
             xp_traj[n] = xp
             xm_traj[n] = xm
-            rates[0, n] = n00
-            rates[1, n] = n01
-            rates[2, n] = n10
-            rates[3, n] = n11
+            rates[0, n] = p9p
+            rates[1, n] = pp9
+            rates[2, n] = pm9
+            rates[3, n] = p9m
             rates[4, n] = s9p * q
             rates[5, n] = -sp9 * q
             rates[6, n] = sm9 * q
@@ -156,9 +156,10 @@ def hem90_adjoint(h, inputs, xp0, xm0, ei, fc, w, params, e_stress, g_diff, g_to
             # lam_n = g_n + mu_{n+1}; g_n = w (dJ/dsd (1, -1) + dJ/dst (1, 1))
             lp += wi * (g_diff[n] + g_total[n])
             lm += wi * (g_total[n] - g_diff[n])
-            # mu = M^{-T} lam = N^T lam with N = M^{-1} from the forward pass
-            mp = rates[0, n] * lp + rates[2, n] * lm
-            mm = rates[1, n] * lp + rates[3, n] * lm
+            # mu = M^{-T} lam by Cramer's rule, M rebuilt from the stored rates
+            m00, m01, m10, m11, inv_det = ie90_matrix(rates[0, n], rates[1, n], rates[2, n], rates[3, n], h)
+            mp = (m11 * lp - m10 * lm) * inv_det
+            mm = (m00 * lm - m01 * lp) * inv_det
             d9p = rates[4, n]
             dp9 = rates[5, n]
             dm9 = rates[6, n]

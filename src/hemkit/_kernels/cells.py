@@ -95,10 +95,20 @@ def ie180_coefficients(law, f, fc, c1, c2, hb):
 def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     """(n00, n01, n10, n11, d0, d1): X_new = N rhs + d for the 90-degree cell.
 
-    X = (x+, x-). Driving forces (2.28)-(2.29): f_{+90} = -qe - e_stress, f_{90+} = -f_{+90},
+    X = (x+, x-). Rates from :func:`ie90_rates`, M = I - hb A from :func:`ie90_matrix`;
+    N = M^{-1} by Cramer's rule and d = hb N B (:func:`ie90_solve`).
+    """
+    p_9p, p_p9, p_m9, p_9m = ie90_rates(law, qe, e_stress, fc, c1, c2)
+    return ie90_solve(p_9p, p_p9, p_m9, p_9m, hb)
+
+
+@jit(inline="always")
+def ie90_rates(law, qe, e_stress, fc, c1, c2):
+    """(p90+, p+90, p-90, p90-) [1/s]: the four rates of the 90-degree cell at one field.
+
+    Driving forces (2.28)-(2.29): f_{+90} = -qe - e_stress, f_{90+} = -f_{+90},
     f_{-90} = qe - e_stress, f_{90-} = -f_{-90} with qe = (d sigma0 + P_R) E_e and
-    e_stress = eps_Delta_R sigma0. From (2.22): A = -[[p90+ + p+90, p90+], [p90-, p-90 + p90-]],
-    B = (p90+, p90-); N = (I - hb A)^{-1} by Cramer's rule and d = hb N B.
+    e_stress = eps_Delta_R sigma0 [J/m^3].
     """
     f_p9 = -qe - e_stress
     f_m9 = qe - e_stress
@@ -106,21 +116,33 @@ def ie90_coefficients(law, qe, e_stress, fc, c1, c2, hb):
     p_9p = switch_rate(law, -f_p9, fc, c1, c2)  # 90 -> +
     p_m9 = switch_rate(law, f_m9, fc, c1, c2)  # - -> 90
     p_9m = switch_rate(law, -f_m9, fc, c1, c2)  # 90 -> -
-    return ie90_solve(p_9p, p_p9, p_m9, p_9m, hb)
+    return p_9p, p_p9, p_m9, p_9m
 
 
 @jit(inline="always")
-def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
-    """(n00, n01, n10, n11, d0, d1) of :func:`ie90_coefficients` from the four rates.
+def ie90_matrix(p_9p, p_p9, p_m9, p_9m, hb):
+    """(m00, m01, m10, m11, 1/det M): M = I - hb A of the 90-degree cell (2.22), (2.36).
 
-    Split out so the Chapter 6 adjoint (``_kernels/adjoint.py``), which also needs the rates'
-    slopes, solves the cell with the same operations as the forward kernels.
+    A = -[[p90+ + p+90, p90+], [p90-, p-90 + p90-]] and B = (p90+, p90-), so implicit Euler is
+    M X_new = X + hb B. The one place M is written: :func:`ie90_solve` (forward kernels, tables)
+    and :func:`ie90_step` (the Chapter 6 adjoint, which also needs M^{-T}) build on it.
     """
     m00 = 1.0 + hb * (p_9p + p_p9)
     m01 = hb * p_9p
     m10 = hb * p_9m
     m11 = 1.0 + hb * (p_m9 + p_9m)
     inv_det = 1.0 / (m00 * m11 - m01 * m10)
+    return m00, m01, m10, m11, inv_det
+
+
+@jit(inline="always")
+def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
+    """(n00, n01, n10, n11, d0, d1) of :func:`ie90_coefficients` from the four rates.
+
+    N = M^{-1} and d = hb N B with every entry flushed (:func:`flush`): a table stores them,
+    and a direct loop applies them to a BDF2 right-hand side as well.
+    """
+    m00, m01, m10, m11, inv_det = ie90_matrix(p_9p, p_p9, p_m9, p_9m, hb)
     n00 = flush(m11 * inv_det)
     n01 = flush(-m01 * inv_det)
     n10 = flush(-m10 * inv_det)
@@ -128,6 +150,22 @@ def ie90_solve(p_9p, p_p9, p_m9, p_9m, hb):
     d0 = flush(hb * (n00 * p_9p + n01 * p_9m))
     d1 = flush(hb * (n10 * p_9p + n11 * p_9m))
     return n00, n01, n10, n11, d0, d1
+
+
+@jit(inline="always")
+def ie90_step(xp, xm, p_9p, p_p9, p_m9, p_9m, hb):
+    """One implicit-Euler step of the 90-degree cell: the new (x+, x-), not flushed.
+
+    Solves M X_new = X + hb B (:func:`ie90_matrix`) by Cramer's rule on the right-hand side
+    without forming N: fewer products than :func:`ie90_solve` plus its application, and no
+    flushes (the caller flushes the state every FLUSH_EVERY steps). The Chapter 6 cost + adjoint
+    was 1.24x slower than before the redesign through N and its eight flushes per step
+    (benchmarks/bench_ab.md). Equal to N X + d up to rounding (tests/test_cells.py).
+    """
+    m00, m01, m10, m11, inv_det = ie90_matrix(p_9p, p_p9, p_m9, p_9m, hb)
+    r0 = xp + hb * p_9p
+    r1 = xm + hb * p_9m
+    return (m11 * r0 - m01 * r1) * inv_det, (m00 * r1 - m10 * r0) * inv_det
 
 
 def code_digest(*funcs) -> str:
