@@ -299,20 +299,37 @@ def bw_run(u, state, rho, sigma, n, out_w):
     state[1] = last
 
 
+@jit(inline="always")
+def _first_level(st, sf, m):
+    """Start a cold search over ``m`` levels (``search.search_init``); its first level."""
+    search_init(st, sf, m, -1, False, 1)
+    return search_next(st)
+
+
+@jit(inline="always")
+def _next_level(st, sf, lev, y, target, tol):
+    """Record y(lev) (ends the search within ``tol``); the next level, or -1 when done."""
+    search_record_tol(st, sf, lev, y, target, tol)
+    return search_next(st)
+
+
 @jit
 def bw_invert(targets, levels, rho, sigma, n, kx, kw, offset, state, tol, st, sf,
               out_u, out_y, out_calls, out_flags):  # fmt: skip
-    """Bisection inverse of a Bouc-Wen model over the input ``levels`` (as :func:`pi_invert`)."""
+    """Bisection inverse of a Bouc-Wen model over the input ``levels`` (as :func:`pi_invert`).
+
+    The search loop is written with :func:`_first_level` / :func:`_next_level`; the PI and
+    Preisach inverses keep the ``while True`` form, which measured 1.15x faster in ``pi_invert``
+    than this one (an in-process A/B of the kernel, bench_ab.md), while here the RK4 steps
+    dominate.
+    """
     m = levels.shape[0]
     for k in range(targets.shape[0]):
         target = targets[k]
-        search_init(st, sf, m, -1, False, 1)
-        while True:
-            lev = search_next(st)
-            if lev < 0:
-                break
+        lev = _first_level(st, sf, m)
+        while lev >= 0:
             y = offset + kx * levels[lev] + kw * bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
-            search_record_tol(st, sf, lev, y, target, tol)
+            lev = _next_level(st, sf, lev, y, target, tol)
         lev, flags = search_flags(st, sf, target)
         state[0] = bw_advance(state[0], levels[lev] - state[1], rho, sigma, n)
         state[1] = levels[lev]

@@ -8,6 +8,12 @@ beyond its neighbour. The optional warm start probes a window around the previou
 first (the side nearer the centre first) when the region sizes keep the same bound.
 
 State: ``st`` (int64) and ``sf`` (float64) arrays; indices below.
+
+``search_record``, ``search_record_tol``, ``search_choose`` and ``search_flags`` are inlined
+into their callers (``inline="always"``): called per evaluation, a call costs as much as a
+50-play evaluation. As plain calls (and with the monotone slack computed unconditionally) the
+PI inverse kernel ran 1.115x its pre-redesign time; inlined, with the slack computed only for
+an output that went back, 1.02x (in-process A/B of ``pi_invert``, benchmarks/bench_ab.md).
 """
 
 from __future__ import annotations
@@ -110,7 +116,7 @@ def search_next(st):
     return (a + b) // 2
 
 
-@jit
+@jit(inline="always")
 def search_record(st, sf, lev, y, target, direction):
     """Record y(lev); returns 0 (became the low end), 1 (high end) or 2 (exact hit)."""
     st[NEVAL] += 1
@@ -121,11 +127,16 @@ def search_record(st, sf, lev, y, target, direction):
         sf[Y_BEST] = y
     s = direction * (y - target)
     # monotone check: a new level inside (a, b) must give a value between y(a) and y(b), up to
-    # rounding (MONOTONE_SLACK)
-    if st[LO] >= 0 and direction * (y - sf[Y_LO]) < -MONOTONE_SLACK * (abs(y) + abs(sf[Y_LO])):
-        st[NONMONO] = 1
-    if st[HI] < st[M_LEVELS] and direction * (y - sf[Y_HI]) > MONOTONE_SLACK * (abs(y) + abs(sf[Y_HI])):
-        st[NONMONO] = 1
+    # rounding (MONOTONE_SLACK). The bound -slack (|y| + |y(a)|) is <= 0, so testing the sign
+    # first gives the same verdict and skips the slack for the usual monotone output
+    if st[LO] >= 0:
+        back = direction * (y - sf[Y_LO])
+        if back < 0.0 and back < -MONOTONE_SLACK * (abs(y) + abs(sf[Y_LO])):
+            st[NONMONO] = 1
+    if st[HI] < st[M_LEVELS]:
+        ahead = direction * (y - sf[Y_HI])
+        if ahead > 0.0 and ahead > MONOTONE_SLACK * (abs(y) + abs(sf[Y_HI])):
+            st[NONMONO] = 1
     if s < 0.0:
         st[LO] = lev
         sf[Y_LO] = y
@@ -140,7 +151,7 @@ def search_record(st, sf, lev, y, target, direction):
     return 2
 
 
-@jit
+@jit(inline="always")
 def search_choose(st, sf, target):
     """Final local level and whether the target was infeasible.
 
@@ -166,7 +177,7 @@ def search_choose(st, sf, target):
     return b, False
 
 
-@jit
+@jit(inline="always")
 def search_flags(st, sf, target):
     """(local level, flags) at the end of a search: :func:`search_choose` with the flag bits.
 
@@ -180,7 +191,7 @@ def search_flags(st, sf, target):
     return lev, flags
 
 
-@jit
+@jit(inline="always")
 def search_record_tol(st, sf, lev, y, target, tol):
     """:func:`search_record` (increasing output) that also ends the search within ``tol``."""
     search_record(st, sf, lev, y, target, 1.0)
