@@ -318,10 +318,10 @@ def bw_invert(targets, levels, rho, sigma, n, kx, kw, offset, state, tol, st, sf
               out_u, out_y, out_calls, out_flags):  # fmt: skip
     """Bisection inverse of a Bouc-Wen model over the input ``levels`` (as :func:`pi_invert`).
 
-    The search loop is written with :func:`_first_level` / :func:`_next_level`; the PI and
-    Preisach inverses keep the ``while True`` form, which measured 1.15x faster in ``pi_invert``
-    than this one (an in-process A/B of the kernel, bench_ab.md), while here the RK4 steps
-    dominate.
+    The search loop is written with :func:`_first_level` / :func:`_next_level`. The PI and
+    Preisach inverses keep the ``while True`` form: in ``pi_invert``, where an evaluation is
+    cheap, this form compiled to a clearly slower loop (a scratch timing, not kept); here the
+    RK4 steps dominate.
     """
     m = levels.shape[0]
     for k in range(targets.shape[0]):

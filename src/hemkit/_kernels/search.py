@@ -10,10 +10,10 @@ first (the side nearer the centre first) when the region sizes keep the same bou
 State: ``st`` (int64) and ``sf`` (float64) arrays; indices below.
 
 ``search_record``, ``search_record_tol``, ``search_choose`` and ``search_flags`` are inlined
-into their callers (``inline="always"``): called per evaluation, a call costs as much as a
-50-play evaluation. As plain calls (and with the monotone slack computed unconditionally) the
-PI inverse kernel ran 1.115x its pre-redesign time; inlined, with the slack computed only for
-an output that went back, 1.02x (in-process A/B of ``pi_invert``, benchmarks/bench_ab.md).
+into their callers (``inline="always"``): they run once per evaluation, and in the PI inverse
+an evaluation (50 plays) costs little more than the calls. As plain calls, with the monotone
+slack computed on every record, ``pi.invert`` was ~1.1x its time before the redesign
+(benchmarks/bench_ab.md, tools/ab_bench.py).
 """
 
 from __future__ import annotations
