@@ -471,7 +471,8 @@ def table_2_3(out, fast):
     return ReportItem(
         "table2_3",
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
-        [save_figure(fig, out, "table2_3_speed.png"), write_csv(out, "table2_3.csv", header, rows)],
+        [save_figure(fig, out, "table2_3_speed.png", "Table 2.3: slow-input rule, time per step"),
+         write_csv(out, "table2_3.csv", header, rows)],  # fmt: skip
         f"At N_c = 80, {shape[0].lower()}{shape[1:]}. Largest case {big[0]} x {big[1]}: {speedup:,.0f}x "
         "faster (ratio of medians; "
         "the seed, in Octave, reported 137x at 8000 x 8000"
