@@ -278,7 +278,17 @@ def fit_pi(
         if thresholds is None
         else check_thresholds("thresholds", thresholds)
     )
-    kw = {"input_range": rng, "loading_envelope": loading_envelope, "unloading_envelope": unloading_envelope}
+    return _fit_pi_weights(u, y, r, offset, rng, initial_state, skip, loading_envelope, unloading_envelope,
+                           model_options)  # fmt: skip
+
+
+def _fit_pi_weights(u, y, r, offset, rng, initial_state, skip, loading, unloading, model_options):
+    """NNLS of p0, the play weights on thresholds ``r`` and the offset: the core of :func:`fit_pi`.
+
+    Takes a record already prepared by :func:`_fit_record` and valid thresholds; it checks only that
+    the record has more samples than unknowns.
+    """
+    kw = {"input_range": rng, "loading_envelope": loading, "unloading_envelope": unloading}
     unit = PrandtlIshlinskii(r, np.ones(r.size), **kw)
     _check_size(u.size, r.size + 2)
     z = unit.play_outputs(u, initial_state)
@@ -301,14 +311,18 @@ def fit_pi(
 
 def _fit_result_state(model, u, y, skip, res, initial_state):
     pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state=initial_state).outputs[0]
-    resid = (pred - y)[skip:]
-    rms = float(np.sqrt(np.mean(resid**2)))
-    height = float(np.ptp(y[skip:]))
+    return _classical_fit(model, pred[skip:], y[skip:], res)
+
+
+def _classical_fit(model, pred, target, res):
+    """The :class:`ClassicalFit` of ``model`` from its predictions of the fitted samples ``target``."""
+    rms = float(np.sqrt(np.mean((pred - target) ** 2)))
+    height = float(np.ptp(target))
     return ClassicalFit(
         model,
         rms,
         100.0 * rms / height if height > 0 else np.inf,
-        int(resid.size),
+        int(target.size),
         bool(res.success),
         str(res.message),
     )
@@ -345,18 +359,7 @@ def fit_generalized_pi(
         a = np.exp(x[0]) / half
         env = Envelope(1.0 / a, a, mid + x[1] * half)
         r = default_pi_thresholds(env.evaluate(u), n_thresholds)
-        return fit_pi(
-            u,
-            y,
-            thresholds=r,
-            offset=offset,
-            input_range=rng,
-            initial_state=initial_state,
-            skip=skip,
-            loading_envelope=env,
-            unloading_envelope=env,
-            **model_options,
-        )
+        return _fit_pi_weights(u, y, r, offset, rng, initial_state, skip, env, env, model_options)
 
     def residual(x):
         m = build(x).model
@@ -386,6 +389,42 @@ def _difference_matrix(n: int) -> np.ndarray:
                 d[index[i, j]], d[index[a, b]] = -1.0, 1.0
                 rows.append(d)
     return np.array(rows).reshape(-1, ii.size)
+
+
+def _fit_preisach_weights(u, y, sel, n_cells, rng, initial_state, lam, linear, offset, model_options):
+    """NNLS of the relay weights (and p0, offset) on the samples ``sel`` (a slice or indices).
+
+    The core of :func:`fit_preisach` and :func:`fit_preisach_forc`: the relays are simulated over the
+    whole record from ``initial_state`` and fitted on ``sel``; ``lam`` >= 0 weighs the smoothness
+    penalty lambda ||D mu||^2 against the mean squared residual. Validates nothing but the record's
+    size. Returns (model, solver result).
+    """
+    unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
+    _check_size(u.size, unit.alpha.size + 2)
+    gam = unit.relay_states(u, initial_state)[:, sel]
+    t = gam.shape[1]
+    cols = list(gam)
+    lower = [0.0] * gam.shape[0]
+    if linear:
+        cols.append(u[sel])
+        lower.append(0.0)
+    if offset:
+        cols.append(np.ones(t))
+        lower.append(-np.inf)
+    penalty = None
+    if lam > 0:
+        d = _difference_matrix(n_cells)
+        penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * t)
+    coef, res = _solve(cols, y[sel], lower, penalty)
+    k = gam.shape[0]
+    model = PreisachModel(
+        coef[:k],
+        rng,
+        linear_weight=coef[k] if linear else 0.0,
+        offset=coef[-1] if offset else 0.0,
+        **model_options,
+    )
+    return model, res
 
 
 def fit_preisach(
@@ -442,31 +481,8 @@ def fit_preisach(
     lam = check_finite("smoothness", smoothness)
     if lam < 0:
         raise ParameterError(f"smoothness must be >= 0, got {lam!r}")
-    unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
-    _check_size(u.size, unit.alpha.size + 2)
-    gam = unit.relay_states(u, initial_state)[:, skip:]
-    t = u.size - skip
-    cols = list(gam)
-    lower = [0.0] * gam.shape[0]
-    if linear:
-        cols.append(u[skip:])
-        lower.append(0.0)
-    if offset:
-        cols.append(np.ones(t))
-        lower.append(-np.inf)
-    penalty = None
-    if lam > 0:
-        d = _difference_matrix(n_cells)
-        penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * t)
-    coef, res = _solve(cols, y[skip:], lower, penalty)
-    k = gam.shape[0]
-    model = PreisachModel(
-        coef[:k],
-        rng,
-        linear_weight=coef[k] if linear else 0.0,
-        offset=coef[-1] if offset else 0.0,
-        **model_options,
-    )
+    model, res = _fit_preisach_weights(u, y, slice(skip, None), n_cells, rng, initial_state, lam, linear,
+                                       offset, model_options)  # fmt: skip
     return _fit_result_state(model, u, y, skip, res, initial_state)  # the state fitted from
 
 
@@ -545,41 +561,10 @@ def fit_preisach_forc(
     if idx.size < 3 or idx.min() < 0 or idx.max() >= u.size:
         raise ParameterError("curves must hold at least 3 valid sample indices into the record")
     rng = _range(u, input_range)
-    unit = PreisachModel(np.tril(np.ones((n_cells, n_cells))), rng)
-    _check_size(u.size, unit.alpha.size + 2)
-    gam = unit.relay_states(u, "positive")[:, idx]
-    cols = list(gam)
-    lower = [0.0] * gam.shape[0]
-    if linear:
-        cols.append(u[idx])
-        lower.append(0.0)
-    if offset:
-        cols.append(np.ones(idx.size))
-        lower.append(-np.inf)
     lam = check_finite("smoothness", smoothness)
     if lam < 0:
         raise ParameterError(f"smoothness must be >= 0, got {lam!r}")
-    penalty = None
-    if lam > 0:
-        d = _difference_matrix(n_cells)
-        penalty = np.hstack([d, np.zeros((d.shape[0], len(cols) - gam.shape[0]))]) * np.sqrt(lam * idx.size)
-    coef, res = _solve(cols, y[idx], lower, penalty)
-    k = gam.shape[0]
-    model = PreisachModel(
-        coef[:k],
-        rng,
-        linear_weight=coef[k] if linear else 0.0,
-        offset=coef[-1] if offset else 0.0,
-        **model_options,
-    )
-    pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state="positive").outputs[0][idx]
-    rms = float(np.sqrt(np.mean((pred - y[idx]) ** 2)))
-    height = float(np.ptp(y[idx]))
-    return ClassicalFit(
-        model,
-        rms,
-        100.0 * rms / height if height > 0 else np.inf,
-        int(idx.size),
-        bool(res.success),
-        str(res.message),
-    )
+    model, res = _fit_preisach_weights(u, y, idx, n_cells, rng, "positive", lam, linear, offset,
+                                       model_options)  # fmt: skip
+    pred = model.simulate(np.arange(u.size, dtype=float), u, initial_state="positive").outputs[0]
+    return _classical_fit(model, pred[idx], y[idx], res)
