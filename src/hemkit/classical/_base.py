@@ -8,6 +8,8 @@ The models follow hemkit's model contract: ``initial_state``, ``step``, ``simula
 
 from __future__ import annotations
 
+import functools
+import inspect
 import warnings
 from dataclasses import dataclass
 
@@ -23,6 +25,43 @@ __all__ = ["ClassicalCompensator", "ClassicalModel", "ClassicalState"]
 
 #: default number of input levels searched by the bisection inverses (2^12 + 1: 13 evaluations)
 DEFAULT_INVERSE_LEVELS = 4097
+
+#: the signal keywords every classical model takes after its own: (name, default, annotation)
+_SIGNAL_KEYWORDS = tuple(
+    inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=annotation)
+    for name, default, annotation in (
+        ("dt", None, "float | None"),
+        ("input_name", "field", "str"),
+        ("input_unit", "V/m", "str"),
+        ("output_name", "polarization", "str"),
+        ("output_unit", "C/m^2", "str"),
+    )
+)
+
+
+def signal_keywords(init):
+    """Give a classical model's ``__init__`` the signal keywords ``dt`` and the names and units.
+
+    ``init`` ends in ``**signals`` and receives all five keywords of ``_SIGNAL_KEYWORDS``, defaults
+    filled in (hand them to :meth:`ClassicalModel._set_signals`). Its public signature
+    (``inspect.signature``, ``help()``) lists them after its own parameters, with their defaults;
+    any other keyword raises TypeError as for a plain function.
+    """
+    own = inspect.signature(init)
+    mine = [p for p in own.parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    sig = own.replace(parameters=[*mine, *_SIGNAL_KEYWORDS])
+    defaults = {p.name: p.default for p in _SIGNAL_KEYWORDS}
+    names = {p.name for p in mine if p.kind is not inspect.Parameter.POSITIONAL_ONLY} | defaults.keys()
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kwargs):  # noqa: N807 - it is the decorated class's __init__
+        unknown = sorted(kwargs.keys() - names)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}() got an unexpected keyword argument {unknown[0]!r}")
+        init(self, *args, **{**defaults, **kwargs})
+
+    __init__.__signature__ = sig
+    return __init__
 
 
 @dataclass
@@ -76,25 +115,22 @@ class ClassicalModel(ModelContract):
             raise ParameterError(f"input_range must be an increasing pair, got {input_range!r}")
         return lo, hi
 
-    def _set_signals(self, input_name, input_unit, output_name, output_unit, dt, **params):
+    def _set_signals(self, signals, **params):
         """Validate and set the signal names, units and ``dt``; record the constructor arguments.
 
-        ``params`` are the model's own constructor arguments; with the signal arguments they are
-        what :meth:`replace` rebuilds the model from.
+        ``signals`` holds the keywords of :func:`signal_keywords`; ``params`` are the model's own
+        constructor arguments. Together they are what :meth:`replace` rebuilds the model from.
         """
-        for label, v in (
-            ("input_name", input_name),
-            ("input_unit", input_unit),
-            ("output_name", output_name),
-            ("output_unit", output_unit),
-        ):
+        for label in ("input_name", "input_unit", "output_name", "output_unit"):
+            v = signals[label]
             if not isinstance(v, str) or not v:
                 raise ParameterError(f"{label} must be a non-empty string, got {v!r}")
-        self.input_names, self.input_units = (input_name,), (input_unit,)
-        self.output_names, self.output_units = (output_name,), (output_unit,)
+        self.input_names, self.input_units = (signals["input_name"],), (signals["input_unit"],)
+        self.output_names, self.output_units = (signals["output_name"],), (signals["output_unit"],)
+        dt = signals["dt"]
         self.dt = None if dt is None else check_positive("dt", dt)
-        self._init_kwargs = dict(params, dt=self.dt, input_name=input_name, input_unit=input_unit,
-                                 output_name=output_name, output_unit=output_unit)  # fmt: skip
+        self._init_kwargs = dict(params, **signals)
+        self._init_kwargs["dt"] = self.dt
 
     # -------------------------------------------------------------- hooks of the subclasses
     def _run(self, u: np.ndarray, state: ClassicalState) -> np.ndarray:

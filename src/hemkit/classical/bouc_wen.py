@@ -19,7 +19,7 @@ import numpy as np
 from .._kernels import classical as _k
 from .._validate import as_finite_array, check_choice, check_finite, check_positive
 from ..exceptions import ParameterError
-from ._base import ClassicalModel, ClassicalState
+from ._base import ClassicalModel, ClassicalState, signal_keywords
 
 __all__ = ["BoucWen", "fit_bouc_wen"]
 
@@ -74,6 +74,7 @@ class BoucWen(ClassicalModel):
     integral_names = ("hysteretic_state",)
     _initial_states = ("demagnetized", "positive", "negative")
 
+    @signal_keywords
     def __init__(
         self,
         rho: float,
@@ -84,11 +85,7 @@ class BoucWen(ClassicalModel):
         kappa_x: float = 0.0,
         offset: float = 0.0,
         input_range=(-np.inf, np.inf),
-        dt: float | None = None,
-        input_name: str = "field",
-        input_unit: str = "V/m",
-        output_name: str = "polarization",
-        output_unit: str = "C/m^2",
+        **signals,
     ):
         self.rho = check_positive("rho", rho)
         self.sigma = check_finite("sigma", sigma)
@@ -101,9 +98,9 @@ class BoucWen(ClassicalModel):
         self.linear_weight = check_finite("kappa_x", kappa_x)
         self.offset = check_finite("offset", offset)
         self.input_range = self._increasing_range(input_range)
-        self._set_signals(input_name, input_unit, output_name, output_unit, dt, rho=self.rho,
-                          sigma=self.sigma, n=self.n, kappa_w=self.kappa_w, kappa_x=self.linear_weight,
-                          offset=self.offset, input_range=self.input_range)  # fmt: skip
+        self._set_signals(signals, rho=self.rho, sigma=self.sigma, n=self.n, kappa_w=self.kappa_w,
+                          kappa_x=self.linear_weight, offset=self.offset,
+                          input_range=self.input_range)  # fmt: skip
 
     @property
     def kappa_x(self) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 from .._kernels import classical as _k
 from .._validate import as_finite_array, check_choice, check_finite, check_positive
 from ..exceptions import ParameterError
-from ._base import ClassicalModel, ClassicalState
+from ._base import ClassicalModel, ClassicalState, signal_keywords
 
 __all__ = ["Envelope", "PrandtlIshlinskii", "check_thresholds"]
 
@@ -151,6 +151,7 @@ class PrandtlIshlinskii(ClassicalModel):
     integral_names = ("play_sum",)
     _initial_states = ("virgin", "positive", "negative")
 
+    @signal_keywords
     def __init__(
         self,
         thresholds,
@@ -161,11 +162,7 @@ class PrandtlIshlinskii(ClassicalModel):
         input_range=(-np.inf, np.inf),
         loading_envelope: Envelope | None = None,
         unloading_envelope: Envelope | None = None,
-        dt: float | None = None,
-        input_name: str = "field",
-        input_unit: str = "V/m",
-        output_name: str = "polarization",
-        output_unit: str = "C/m^2",
+        **signals,
     ):
         self.thresholds = check_thresholds("thresholds", thresholds)
         w = as_finite_array("weights", weights, ndim=1)
@@ -197,11 +194,7 @@ class PrandtlIshlinskii(ClassicalModel):
                     "on input_range: the generalised play is then not a play; widen thresholds[0]"
                 )
         self._set_signals(
-            input_name,
-            input_unit,
-            output_name,
-            output_unit,
-            dt,
+            signals,
             thresholds=self.thresholds,
             weights=self.play_weights,
             linear_weight=self.linear_weight,

@@ -25,7 +25,7 @@ import numpy as np
 from .._kernels import classical as _k
 from .._validate import as_finite_array, check_choice, check_finite, check_int
 from ..exceptions import ParameterError
-from ._base import ClassicalModel, ClassicalState
+from ._base import ClassicalModel, ClassicalState, signal_keywords
 
 __all__ = ["PreisachModel", "relay_thresholds"]
 
@@ -90,6 +90,7 @@ class PreisachModel(ClassicalModel):
     integral_names = ("relay_sum",)
     _initial_states = ("negative", "positive", "demagnetized")
 
+    @signal_keywords
     def __init__(
         self,
         weights,
@@ -97,11 +98,7 @@ class PreisachModel(ClassicalModel):
         *,
         linear_weight: float = 0.0,
         offset: float = 0.0,
-        dt: float | None = None,
-        input_name: str = "field",
-        input_unit: str = "V/m",
-        output_name: str = "polarization",
-        output_unit: str = "C/m^2",
+        **signals,
     ):
         mu = as_finite_array("weights", weights)
         if mu.ndim == 1:
@@ -134,11 +131,7 @@ class PreisachModel(ClassicalModel):
         i, j = np.tril_indices(self.n_cells)
         self.alpha, self.beta = self._thr[i], self._thr[j]  # the very numbers the memory kernel compares
         self._set_signals(
-            input_name,
-            input_unit,
-            output_name,
-            output_unit,
-            dt,
+            signals,
             weights=mu,
             input_range=self.input_range,
             linear_weight=self.linear_weight,
