@@ -609,3 +609,30 @@ def test_preisach_demagnetized_regressors_match_the_memory_algorithm():
     assert not np.allclose(y, m.simulate(np.arange(50.0), u, initial_state="negative").outputs[0])
     fitted = fit_preisach(u, y, n_cells=n, input_range=(-1, 1), initial_state="demagnetized", linear=False)
     assert fitted.rms < 1e-8
+
+
+def test_signal_keywords_are_listed_passed_and_checked():
+    # the public signatures as they were written out by hand before signal_keywords declared the tail
+    import inspect
+
+    from hemkit.classical import BoucWen, PrandtlIshlinskii
+
+    tail = [("dt", None), ("input_name", "field"), ("input_unit", "V/m"), ("output_name", "polarization"),
+            ("output_unit", "C/m^2")]  # fmt: skip
+    expected = {
+        PrandtlIshlinskii: [("linear_weight", 0.0), ("offset", 0.0), ("input_range", (-np.inf, np.inf)),
+                            ("loading_envelope", None), ("unloading_envelope", None)],
+        PreisachModel: [("linear_weight", 0.0), ("offset", 0.0)],
+        BoucWen: [("kappa_x", 0.0), ("offset", 0.0), ("input_range", (-np.inf, np.inf))],
+    }  # fmt: skip
+    for cls, own in expected.items():
+        params = list(inspect.signature(cls).parameters.values())
+        keywords = [(p.name, p.default) for p in params if p.kind is inspect.Parameter.KEYWORD_ONLY]
+        assert keywords == own + tail, cls.__name__
+    m = PreisachModel(np.tril(np.full((2, 2), 0.5)), (-1, 1), dt=0.5, output_name="strain", output_unit="-")
+    assert (m.output_names, m.output_units, m.input_names, m.dt) == (("strain",), ("-",), ("field",), 0.5)
+    assert m.replace(offset=1.0).output_names == ("strain",)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'output'"):
+        PreisachModel(np.tril(np.full((2, 2), 0.5)), (-1, 1), output="strain")
+    with pytest.raises(ParameterError, match="input_unit must be a non-empty string"):
+        BoucWen(1.0, 1.0, 1.0, 1.0, input_unit="")

@@ -149,3 +149,31 @@ def test_remark6_fails_where_the_net_polarization_is_not_positive(preset90):
     t = dt * np.arange(501)
     neg = m.simulate(t, -2e6 * np.sin(np.pi * t / t[-1]), "poled").final_state
     assert (np.diff(_strain_ahead(m, neg, dt)) < 0).all()
+
+
+def test_model_constructor_signatures_list_every_option_with_the_class_default():
+    # the signatures as written out by hand before HysteresisModel.__init__ held the shared ones
+    import inspect
+
+    shared = [("method", "implicit_euler"), ("dt", None), ("table", None), ("interleave", 1),
+              ("input_set", None)]  # fmt: skip
+    expected = {
+        hk.Ferroelectric180: [("rates", "thermal"), *shared],
+        hk.Ferroelectric90: [("rates", "activation"), *shared, ("strain", "macroscopic")],
+        hk.ShapeMemoryAlloy: [("rates", "thermal"), *shared],
+    }
+    for cls, keywords in expected.items():
+        params = list(inspect.signature(cls).parameters.values())
+        assert [(p.name, p.default) for p in params[:3]] == [
+            ("material", inspect.Parameter.empty), ("densities", None), ("grid", None)]  # fmt: skip
+        assert [(p.name, p.default) for p in params[3:]] == keywords, cls.__name__
+        assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in params[3:])
+        assert params[0].annotation == cls.material_type.__name__
+    p90 = hk.load_preset("pzt_90deg_smith2005")
+    grid = hk.GridParams(4, 4)
+    m = hk.Ferroelectric90(p90.material, p90.densities, grid, strain="macroscopic")
+    assert m.rates == "activation" and m.strain_output == "macroscopic"
+    with pytest.raises(TypeError, match="unexpected keyword argument 'strain'"):
+        hk.Ferroelectric180(hk.load_preset("pzt_180deg_smith2005").material, strain="macroscopic")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'strains'"):
+        hk.Ferroelectric90(p90.material, p90.densities, grid, strains="macroscopic")

@@ -13,6 +13,7 @@ re-exported here, where earlier releases defined them.
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 from abc import abstractmethod
 
@@ -71,6 +72,28 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
         )
 
 
+def _model_signature(cls) -> inspect.Signature:
+    """The public constructor signature of a HEM model class.
+
+    The shared parameters of :meth:`HysteresisModel.__init__` typed by the class (``material_type``,
+    ``densities_type``), ``rates`` defaulting to its ``default_rates``, then its ``_extra_keywords``.
+    """
+    kw = inspect.Parameter.KEYWORD_ONLY
+    params = [
+        p for p in inspect.signature(HysteresisModel.__init__).parameters.values()
+        if p.kind is not inspect.Parameter.VAR_KEYWORD and p.name != "self"
+    ]  # fmt: skip
+    typed = {
+        "material": {"annotation": cls.material_type.__name__},
+        "densities": {"annotation": f"{cls.densities_type.__name__} | None"},
+        "grid": {"annotation": "GridParams | Grid | None"},
+        "rates": {"annotation": "str", "default": cls.default_rates},
+    }
+    params = [p.replace(**typed.get(p.name, {})) for p in params]
+    params += [inspect.Parameter(n, kw, default=d, annotation=a) for n, d, a in cls._extra_keywords]
+    return inspect.Signature(params)
+
+
 class HysteresisModel(ModelContract):
     """Base class: grid, rate law, integration method, state handling, step/simulate.
 
@@ -90,7 +113,57 @@ class HysteresisModel(ModelContract):
     _default_preset: str = ""
     _grid_labels: tuple[str, str] = ("E_I", "F_c")
 
-    def __init__(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
+    #: keyword-only constructor options a subclass adds after the shared ones: (name, default, annotation)
+    _extra_keywords: tuple[tuple[str, object, str], ...] = ()
+    #: the discretization when ``grid`` is None
+    _default_grid = GridParams()
+    #: whether the shared constructor builds the look-up ``table`` (False: the subclass's own tables)
+    _shared_tables = True
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "material_type" in cls.__dict__:  # a concrete model: its public constructor signature
+            cls.__signature__ = _model_signature(cls)
+
+    def __init__(
+        self,
+        material,
+        densities=None,
+        grid=None,
+        *,
+        rates: str | None = None,
+        method: str = "implicit_euler",
+        dt: float | None = None,
+        table: str | None = None,
+        interleave: int = 1,
+        input_set=None,
+        **extra,
+    ):
+        """The shared constructor; ``rates`` None is the class's ``default_rates``.
+
+        ``extra`` holds the subclass's ``_extra_keywords`` (any other keyword raises TypeError).
+        Hooks: :meth:`_bind` (before the grid is built) and :meth:`_finish` (after).
+        """
+        allowed = {name: default for name, default, _ in self._extra_keywords}
+        unknown = sorted(extra.keys() - allowed.keys())
+        if unknown:
+            raise TypeError(f"{type(self).__name__}() got an unexpected keyword argument {unknown[0]!r}")
+        extra = {**allowed, **extra}
+        rates = self.default_rates if rates is None else rates
+        check_instance("material", material, self.material_type)
+        self.material = material
+        self._bind(rates, interleave, **extra)
+        shared = (table, interleave, input_set) if self._shared_tables else (None, 1, None)
+        self._init_model(densities, self._default_grid if grid is None else grid, rates, method, dt, *shared)
+        self._finish(rates, method, dt, table, interleave, input_set, **extra)
+
+    def _bind(self, rates: str, interleave: int, **extra) -> None:
+        """Hook: bind the rate law to ``self.material`` and check the subclass's own options."""
+
+    def _finish(self, rates, method, dt, table, interleave, input_set, **extra) -> None:
+        """Hook: checks and state that need the grid (and the shared table) built."""
+
+    def _init_model(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
         check_choice("method", method, self._methods)
         self.method = method
         self.rates = rates
@@ -147,7 +220,6 @@ class HysteresisModel(ModelContract):
                 )
 
     #: constructor options of a subclass beyond the common ones (e.g. the 90-degree ``strain``)
-    _extra_options: tuple[str, ...] = ()
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):
@@ -177,7 +249,7 @@ class HysteresisModel(ModelContract):
         if p.kind != cls.kind:
             raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls.kind}")
         valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set", "renormalize",
-                 "rounding", *cls._extra_options}  # fmt: skip
+                 "rounding", *(name for name, _, _ in cls._extra_keywords)}  # fmt: skip
         unknown = set(options) - valid
         if unknown:
             raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: {', '.join(sorted(valid))}")

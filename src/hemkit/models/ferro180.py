@@ -10,10 +10,8 @@ import numpy as np
 
 from .._kernels import candidates as _kc
 from .._kernels import ferro180 as _k
-from .._validate import check_instance
 from ..exceptions import ParameterError
-from ..grid import Grid
-from ..params import DensityParams, Ferro180Material, GridParams, InputParams
+from ..params import DensityParams, Ferro180Material, GridParams, InputParams  # noqa: F401 - Examples use GridParams
 from ..rates import rate_law_180
 from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
@@ -110,24 +108,11 @@ class Ferroelectric180(HysteresisModel):
             out.append(eta)
         return tuple(out)
 
-    def __init__(
-        self,
-        material: Ferro180Material,
-        densities: DensityParams | None = None,
-        grid: GridParams | Grid | None = None,
-        *,
-        rates: str = "thermal",
-        method: str = "implicit_euler",
-        dt: float | None = None,
-        table: str | None = None,
-        interleave: int = 1,
-        input_set=None,
-    ):
-        check_instance("material", material, Ferro180Material)
-        self.material = material
-        self.law = rate_law_180(rates, material)
+    def _bind(self, rates: str, interleave: int) -> None:
+        self.law = rate_law_180(rates, self.material)
         self._law_params = self.law.params
-        super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
+
+    def _finish(self, rates, method, dt, table, interleave, input_set) -> None:
         if method == "bdf2_restart" and dt is not None:
             raise ParameterError(
                 "method='bdf2_restart' locates switching instants between input samples and needs "

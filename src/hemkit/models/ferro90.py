@@ -14,10 +14,9 @@ import numpy as np
 from .._kernels import candidates as _kc
 from .._kernels import ferro90 as _k
 from .._memory import aligned_copy
-from .._validate import as_finite_array, check_choice, check_instance
+from .._validate import as_finite_array, check_choice
 from ..exceptions import ParameterError
-from ..grid import Grid
-from ..params import DensityParams, Ferro90Material, GridParams, InputParams
+from ..params import DensityParams, Ferro90Material, GridParams, InputParams  # noqa: F401 - Examples use GridParams
 from ..rates import rate_law_90
 from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
@@ -94,7 +93,7 @@ class Ferroelectric90(HysteresisModel):
     output_units = ("C/m^2", "-")
     integral_names = ("int_xplus_minus_xminus", "int_xplus_plus_xminus")
     _ei_integral = "int_EI_xplus_minus_xminus"
-    _extra_options = ("strain",)
+    _extra_keywords = (("strain", "macroscopic", "str"),)
     kind = "ferro90"
     material_type = Ferro90Material
     densities_type = DensityParams
@@ -110,31 +109,18 @@ class Ferroelectric90(HysteresisModel):
     _initial_states = ("poled", "poled_negative", "depoled", "ninety")
     _methods = ("implicit_euler", "bdf2")
 
-    def __init__(
-        self,
-        material: Ferro90Material,
-        densities: DensityParams | None = None,
-        grid: GridParams | Grid | None = None,
-        *,
-        rates: str = "activation",
-        method: str = "implicit_euler",
-        dt: float | None = None,
-        table: str | None = None,
-        interleave: int = 1,
-        input_set=None,
-        strain: str = "macroscopic",
-    ):
-        check_instance("material", material, Ferro90Material)
+    def _bind(self, rates: str, interleave: int, strain: str) -> None:
         self.strain_output = check_choice("strain", strain, STRAIN_OUTPUTS)
         self._with_ei = strain != "macroscopic"
         if self._with_ei:  # the variants integrate E_I (x+ - x-) too
             self.integral_names = (*type(self).integral_names, self._ei_integral)
-        self.material = material
+        material = self.material
         self.law = rate_law_90(rates, material)
         self._law_params = self.law.params
         # eps_Delta_R sigma0 [J/m^3], the stress part of the driving forces (2.28)-(2.29)
         self._prestress_force = material.remanence_strain_delta * material.prestress
-        super().__init__(densities, grid, rates, method, dt, table, interleave, input_set)
+
+    def _finish(self, rates, method, dt, table, interleave, input_set, strain: str) -> None:
         self._options["strain"] = strain
 
     def _set_grid(self, grid) -> None:

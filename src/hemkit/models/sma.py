@@ -88,30 +88,18 @@ class ShapeMemoryAlloy(HysteresisModel):
     default_rates, table_layouts = "thermal", ("rates",)
     _default_preset = "sma_niti_illustrative"
 
-    def __init__(
-        self,
-        material: SmaMaterial,
-        densities: SmaDensityParams | None = None,
-        grid: GridParams | Grid | None = None,
-        *,
-        rates: str = "thermal",
-        method: str = "implicit_euler",
-        dt: float | None = None,
-        table: str | None = None,
-        interleave: int = 1,
-        input_set: SmaInputParams | None = None,
-    ):
-        from .._validate import check_choice
+    _default_grid = GridParams(40, 40)
+    _shared_tables = False  # its table is the 4-D rate table (table='rates'), built in _finish
 
-        check_instance("material", material, SmaMaterial)
-        law = bind_rate_law(rates, material, "sma")
+    def _bind(self, rates: str, interleave: int) -> None:
+        self._law = bind_rate_law(rates, self.material, "sma").code
         if interleave != 1:
             raise ParameterError("interleave does not apply to the SMA model")
-        self.material = material
-        super().__init__(densities, GridParams(40, 40) if grid is None else grid, rates, method,
-                         dt, None, 1, None)  # fmt: skip
-        m = material
-        self._law = law.code
+
+    def _finish(self, rates, method, dt, table, interleave, input_set) -> None:
+        from .._validate import check_choice
+
+        m = self.material
         self._consts = (1.0 / m.austenite_modulus, 1.0 / m.martensite_modulus,
                         m.transformation_strain, m.reference_temperature,
                         m.stress_temperature_slope, 1.0 / m.relaxation_time, m.layer_volume,
