@@ -13,7 +13,6 @@ re-exported here, where earlier releases defined them.
 from __future__ import annotations
 
 import copy
-import inspect
 import math
 from abc import abstractmethod
 
@@ -22,8 +21,9 @@ import numpy as np
 from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice, check_instance, check_positive, check_timepts
 from ..exceptions import ParameterError
-from ..grid import Grid, build_grid
+from ..grid import Grid
 from ..params import GridParams, Preset, load_preset
+from ._construct import model_grid, model_signature, model_table
 from .contract import (  # noqa: F401 - re-exported: hemkit.models.base was their home
     HemState,
     HysteresisResponse,
@@ -72,28 +72,6 @@ def check_bdf2_ratios(steps: np.ndarray) -> None:
         )
 
 
-def _model_signature(cls) -> inspect.Signature:
-    """The public constructor signature of a HEM model class.
-
-    The shared parameters of :meth:`HysteresisModel.__init__` typed by the class (``material_type``,
-    ``densities_type``), ``rates`` defaulting to its ``default_rates``, then its ``_extra_keywords``.
-    """
-    kw = inspect.Parameter.KEYWORD_ONLY
-    params = [
-        p for p in inspect.signature(HysteresisModel.__init__).parameters.values()
-        if p.kind is not inspect.Parameter.VAR_KEYWORD and p.name != "self"
-    ]  # fmt: skip
-    typed = {
-        "material": {"annotation": cls.material_type.__name__},
-        "densities": {"annotation": f"{cls.densities_type.__name__} | None"},
-        "grid": {"annotation": "GridParams | Grid | None"},
-        "rates": {"annotation": "str", "default": cls.default_rates},
-    }
-    params = [p.replace(**typed.get(p.name, {})) for p in params]
-    params += [inspect.Parameter(n, kw, default=d, annotation=a) for n, d, a in cls._extra_keywords]
-    return inspect.Signature(params)
-
-
 class HysteresisModel(ModelContract):
     """Base class: grid, rate law, integration method, state handling, step/simulate.
 
@@ -123,7 +101,7 @@ class HysteresisModel(ModelContract):
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         if "material_type" in cls.__dict__:  # a concrete model: its public constructor signature
-            cls.__signature__ = _model_signature(cls)
+            cls.__signature__ = model_signature(cls)
 
     def __init__(
         self,
@@ -139,11 +117,7 @@ class HysteresisModel(ModelContract):
         input_set=None,
         **extra,
     ):
-        """The shared constructor; ``rates`` None is the class's ``default_rates``.
-
-        ``extra`` holds the subclass's ``_extra_keywords`` (any other keyword raises TypeError).
-        Hooks: :meth:`_bind` (before the grid is built) and :meth:`_finish` (after).
-        """
+        """Shared constructor (``rates`` None: ``default_rates``; ``extra``: ``_extra_keywords``)."""
         allowed = {name: default for name, default, _ in self._extra_keywords}
         unknown = sorted(extra.keys() - allowed.keys())
         if unknown:
@@ -153,73 +127,26 @@ class HysteresisModel(ModelContract):
         check_instance("material", material, self.material_type)
         self.material = material
         self._bind(rates, interleave, **extra)
-        shared = (table, interleave, input_set) if self._shared_tables else (None, 1, None)
-        self._init_model(densities, self._default_grid if grid is None else grid, rates, method, dt, *shared)
-        self._finish(rates, method, dt, table, interleave, input_set, **extra)
-
-    def _bind(self, rates: str, interleave: int, **extra) -> None:
-        """Hook: bind the rate law to ``self.material`` and check the subclass's own options."""
-
-    def _finish(self, rates, method, dt, table, interleave, input_set, **extra) -> None:
-        """Hook: checks and state that need the grid (and the shared table) built."""
-
-    def _init_model(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
         check_choice("method", method, self._methods)
         self.method = method
         self.rates = rates
         self.dt = None if dt is None else check_positive("dt", dt)
-        if isinstance(grid, Grid):
-            self.grid = grid
-        else:
-            gp = GridParams() if grid is None else grid
-            if not isinstance(gp, GridParams):
-                raise ParameterError(f"grid must be a Grid or GridParams, got {type(grid).__name__}")
-            if not hasattr(densities, "coercive_density"):
-                raise ParameterError("densities must be a DensityParams when grid is not a Grid")
-            self.grid = build_grid(
-                densities.coercive_density(),
-                densities.interaction_density(),
-                gp.n_coercive,
-                gp.n_interaction,
-                rule=gp.rule,
-                coercive_rule=gp.coercive_rule,
-                interaction_rule=gp.interaction_rule,
-                coercive_range=gp.coercive_range,
-                interaction_range=gp.interaction_range,
-                renormalize=gp.renormalize,
-            )
+        self.grid = model_grid(densities, self._default_grid if grid is None else grid)
         self.densities = densities
-        self._options = {"rates": rates, "method": method, "dt": dt, "table": table,
-                         "interleave": interleave, "input_set": input_set}  # fmt: skip
+        shared = self._shared_tables  # else the subclass records and builds its own in _finish
+        self._options = {"rates": rates, "method": method, "dt": dt, "table": table if shared else None,
+                         "interleave": interleave if shared else 1,
+                         "input_set": input_set if shared else None}  # fmt: skip
         self._set_grid(self.grid)
-        self.table = None
-        if table is not None:
-            from ..tables import build_table
+        self.table = None if table is None or not shared else model_table(self, method, input_set, table,
+                                                                          interleave)  # fmt: skip
+        self._finish(rates, method, dt, table, interleave, input_set, **extra)
 
-            if method != "implicit_euler":
-                raise ParameterError(f"look-up tables hold implicit-Euler coefficients; method={method!r}")
-            if self.dt is None:
-                raise ParameterError("a table-driven model needs its fixed time step: pass dt=...")
-            if input_set is None:
-                raise ParameterError("a table-driven model needs input_set (the quantized input range)")
-            self.table = build_table(self, input_set, table, interleave=interleave, dt=self.dt)
-            if self.grid.density_integral < 0.98:
-                import warnings
+    def _bind(self, rates: str, interleave: int, **extra) -> None:
+        """Hook before the grid is built: bind the rate law to ``self.material``, check own options."""
 
-                from ..exceptions import HemkitWarning
-
-                lo, hi = self.grid.interaction_nodes[[0, -1]]
-                scaled = ("it was renormalized to 1 (the density truncated to this range)"
-                          if self.grid.renormalized else "outputs are scaled accordingly")  # fmt: skip
-                warnings.warn(
-                    f"the grid carries only {self.grid.density_integral:.3f} of the density mass "
-                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); {scaled}. Use more "
-                    "interaction nodes (a uniform table grid spans N_I x interleave x input step)",
-                    HemkitWarning,
-                    stacklevel=3,
-                )
-
-    #: constructor options of a subclass beyond the common ones (e.g. the 90-degree ``strain``)
+    def _finish(self, rates, method, dt, table, interleave, input_set, **extra) -> None:
+        """Hook after: checks and state that need the grid (and the shared table) built."""
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):
