@@ -21,8 +21,9 @@ import numpy as np
 from .._memory import aligned_copy
 from .._validate import as_finite_array, check_choice, check_instance, check_positive, check_timepts
 from ..exceptions import ParameterError
-from ..grid import Grid, build_grid
+from ..grid import Grid
 from ..params import GridParams, Preset, load_preset
+from ._construct import model_grid, model_signature, model_table
 from .contract import (  # noqa: F401 - re-exported: hemkit.models.base was their home
     HemState,
     HysteresisResponse,
@@ -90,64 +91,62 @@ class HysteresisModel(ModelContract):
     _default_preset: str = ""
     _grid_labels: tuple[str, str] = ("E_I", "F_c")
 
-    def __init__(self, densities, grid, rates: str, method: str, dt, table, interleave, input_set):
+    #: keyword-only constructor options a subclass adds after the shared ones: (name, default, annotation)
+    _extra_keywords: tuple[tuple[str, object, str], ...] = ()
+    #: the discretization when ``grid`` is None
+    _default_grid = GridParams()
+    #: whether the shared constructor builds the look-up ``table`` (False: the subclass's own tables)
+    _shared_tables = True
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "material_type" in cls.__dict__:  # a concrete model: its public constructor signature
+            cls.__signature__ = model_signature(cls)
+
+    def __init__(
+        self,
+        material,
+        densities=None,
+        grid=None,
+        *,
+        rates: str | None = None,
+        method: str = "implicit_euler",
+        dt: float | None = None,
+        table: str | None = None,
+        interleave: int = 1,
+        input_set=None,
+        **extra,
+    ):
+        """Shared constructor (``rates`` None: ``default_rates``; ``extra``: ``_extra_keywords``)."""
+        allowed = {name: default for name, default, _ in self._extra_keywords}
+        unknown = sorted(extra.keys() - allowed.keys())
+        if unknown:
+            raise TypeError(f"{type(self).__name__}() got an unexpected keyword argument {unknown[0]!r}")
+        extra = {**allowed, **extra}
+        rates = self.default_rates if rates is None else rates
+        check_instance("material", material, self.material_type)
+        self.material = material
+        self._bind(rates, interleave, **extra)
         check_choice("method", method, self._methods)
         self.method = method
         self.rates = rates
         self.dt = None if dt is None else check_positive("dt", dt)
-        if isinstance(grid, Grid):
-            self.grid = grid
-        else:
-            gp = GridParams() if grid is None else grid
-            if not isinstance(gp, GridParams):
-                raise ParameterError(f"grid must be a Grid or GridParams, got {type(grid).__name__}")
-            if not hasattr(densities, "coercive_density"):
-                raise ParameterError("densities must be a DensityParams when grid is not a Grid")
-            self.grid = build_grid(
-                densities.coercive_density(),
-                densities.interaction_density(),
-                gp.n_coercive,
-                gp.n_interaction,
-                rule=gp.rule,
-                coercive_rule=gp.coercive_rule,
-                interaction_rule=gp.interaction_rule,
-                coercive_range=gp.coercive_range,
-                interaction_range=gp.interaction_range,
-                renormalize=gp.renormalize,
-            )
+        self.grid = model_grid(densities, self._default_grid if grid is None else grid)
         self.densities = densities
-        self._options = {"rates": rates, "method": method, "dt": dt, "table": table,
-                         "interleave": interleave, "input_set": input_set}  # fmt: skip
+        shared = self._shared_tables  # else the subclass records and builds its own in _finish
+        self._options = {"rates": rates, "method": method, "dt": dt, "table": table if shared else None,
+                         "interleave": interleave if shared else 1,
+                         "input_set": input_set if shared else None}  # fmt: skip
         self._set_grid(self.grid)
-        self.table = None
-        if table is not None:
-            from ..tables import build_table
+        self.table = None if table is None or not shared else model_table(self, method, input_set, table,
+                                                                          interleave)  # fmt: skip
+        self._finish(rates, method, dt, table, interleave, input_set, **extra)
 
-            if method != "implicit_euler":
-                raise ParameterError(f"look-up tables hold implicit-Euler coefficients; method={method!r}")
-            if self.dt is None:
-                raise ParameterError("a table-driven model needs its fixed time step: pass dt=...")
-            if input_set is None:
-                raise ParameterError("a table-driven model needs input_set (the quantized input range)")
-            self.table = build_table(self, input_set, table, interleave=interleave, dt=self.dt)
-            if self.grid.density_integral < 0.98:
-                import warnings
+    def _bind(self, rates: str, interleave: int, **extra) -> None:
+        """Hook before the grid is built: bind the rate law to ``self.material``, check own options."""
 
-                from ..exceptions import HemkitWarning
-
-                lo, hi = self.grid.interaction_nodes[[0, -1]]
-                scaled = ("it was renormalized to 1 (the density truncated to this range)"
-                          if self.grid.renormalized else "outputs are scaled accordingly")  # fmt: skip
-                warnings.warn(
-                    f"the grid carries only {self.grid.density_integral:.3f} of the density mass "
-                    f"(E_I in [{lo:.4g}, {hi:.4g}] V/m); {scaled}. Use more "
-                    "interaction nodes (a uniform table grid spans N_I x interleave x input step)",
-                    HemkitWarning,
-                    stacklevel=3,
-                )
-
-    #: constructor options of a subclass beyond the common ones (e.g. the 90-degree ``strain``)
-    _extra_options: tuple[str, ...] = ()
+    def _finish(self, rates, method, dt, table, interleave, input_set, **extra) -> None:
+        """Hook after: checks and state that need the grid (and the shared table) built."""
 
     @classmethod
     def from_preset(cls, preset: str | Preset | None = None, **options):
@@ -177,7 +176,7 @@ class HysteresisModel(ModelContract):
         if p.kind != cls.kind:
             raise ParameterError(f"preset {p.name!r} is a {p.kind} model, not {cls.kind}")
         valid = {"grid", "rates", "method", "dt", "table", "interleave", "input_set", "renormalize",
-                 "rounding", *cls._extra_options}  # fmt: skip
+                 "rounding", *(name for name, _, _ in cls._extra_keywords)}  # fmt: skip
         unknown = set(options) - valid
         if unknown:
             raise ParameterError(f"unknown option(s) {sorted(unknown)}; valid: {', '.join(sorted(valid))}")
