@@ -462,3 +462,64 @@ def test_mutate_prints_the_same_markdown_live_and_from_its_json_record():
     assert live.split("\n")[2] == f"| `{m.name}` | `{mut._file(m)}` | killed | 27 | t.py::t |"
     assert live.split("\n")[-1] == "2 mutants: 1 killed, 1 survived"
     assert rec["run"] == {"argv": ["--named-only"], "started_utc": "s", "ended_utc": "e", "baseline": "b"}
+
+
+_RATIOS = """## Band
+
+Machine: the 2-core EPYC, `benchmarks/bench_z.py` (medians of 3 alternating rounds, pinned to core 0,
+best of 30 runs of 2000 calls). At 80x80 it ran 0.59× the dense step on the sine
+(0.39× C) but 1.11× on the held input. The C step is 1.0–1.3× numba's. Dense 0.99×, band
+1.08× C. Its error is 4× smaller; a 90° step moves 2.2× the bytes of a 180° one. One of 8 runs
+diverged. The fit is 3× better.
+
+| M | N_c | evaluations | ratio | band ns |
+|---:|---:|---:|---:|---:|
+| 129 | 40 | 6.10 | 0.85× | 640 |
+
+| M | evaluations |
+|---:|---:|
+| 257 | 7.02 |
+
+| evaluations | M | band ns |
+|---:|---:|---:|
+| 8.95 | 1025 | 700 |
+"""
+
+
+def test_time_ratios_protocol_and_key_columns_where_timings_are_allowed(tmp_path):
+    """nrest's rules: a ratio in a sentence about time (or to a named implementation) is a
+    timing, as is the measurement protocol; a timing table's leading symbol columns are inputs.
+    Ratios of other quantities, counts of results and a non-timing table's columns stay results."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "q.md").write_text(_RATIOS, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/q.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),  # the machine
+        ("3", "timing"),  # protocol: medians of 3 rounds
+        ("0", "timing"),  # the core the run was pinned to
+        ("30", "timing"),  # best of 30 runs
+        ("2000", "timing"),  # ... of 2000 calls
+        ("0.59", "timing"),  # the sentence says "ran"
+        ("0.39", "timing"),
+        ("1.11", "timing"),
+        ("1.0", "timing"),  # a range's first number, ratio to numba's (no time word)
+        ("1.3", "timing"),
+        ("0.99", "timing"),  # same sentence as a ratio to C
+        ("1.08", "timing"),
+        ("4", ""),  # a ratio of errors stays a result
+        ("90", "reference"),
+        ("2.2", ""),  # a ratio of bytes stays a result
+        ("180", "reference"),
+        ("8", ""),  # a count over runs is a result, not the protocol
+        ("3", ""),  # no time word, no named implementation
+        ("129", "input"),  # leading symbol columns of a timing table
+        ("40", "input"),
+        ("6.10", ""),
+        ("0.85", "timing"),
+        ("640", "timing"),
+        ("257", ""),  # a table without timing columns: M stays a result
+        ("7.02", ""),
+        ("8.95", ""),
+        ("1025", ""),  # a symbol column right of a result column is not a key
+        ("700", "timing"),
+    ]

@@ -1842,6 +1842,31 @@ _COUNT_BEFORE = re.compile(r"(?:\(|\b(?:every|of|on|with|into|over))\s*$")
 #: a same-run time ratio in prose ("0.59× the dense step", "2.1× faster"): a number followed by
 #: × on a line about time; a timing where timings are allowed. Not: "its error is 2–6× smaller".
 _RATIO_AFTER = re.compile(r"^×")
+#: a time ratio to a named reference implementation measured in the same run ("0.39× C",
+#: "1.0–1.3× numba's", "0.59× the dense step") is a timing without a time word on its line;
+#: not "2.2× the bytes" (a byte count names no implementation)
+_RATIO_REF_AFTER = re.compile(
+    r"^×\s+(?:of\s+)?(?:C\b|numba(?:'s)?\b|its numba\b|the (?:dense|C|batch|cold|warm)\b)"
+)
+#: a sentence about time: a time word, or a ratio to a reference implementation, anywhere in
+#: it. Every ``N×`` of such a sentence is a time ratio ("dense 0.99×, band 1.08× C", "1.41×
+#: (Python) / 1.50× (numba) faster"); a sentence ends at ". ", "! ", "? " or a blank line.
+_RATIO_REF_IN = re.compile(_RATIO_REF_AFTER.pattern.replace("^×", r"\d×"))
+#: ...unless the ratio itself says what it compares, and that is not time: "its error is 4×
+#: smaller", "moves 2.2× the bytes of a 180° one" stay results
+_RATIO_NOT_TIME = re.compile(
+    r"^×\s+(?:smaller|larger|bigger|closer|fewer|more|less|higher|lower|wider|narrower|"
+    r"the (?:bytes|error|cells|memory|size)|as (?:many|much|large|small))\b"
+)
+_SENTENCE_END = re.compile(r"[.!?](?=\s)|\n\s*\n|\n\s*[-*|#]")
+#: a timing's measurement protocol ("best of 30 runs of 2000 calls", "medians of 3 alternating
+#: rounds", "(5 rounds"): how the timing was taken, like the machine; a timing where timings are
+#: allowed. Not a result counted over runs ("one of 8 runs diverges", "in 3 runs").
+_PROTOCOL_AFTER = re.compile(r"^\s+(?:alternating\s+|interleaved\s+|one-period\s+)?(?:rounds|runs|calls)\b")
+_PROTOCOL_BEFORE = re.compile(r"(?:\b(?:best|medians?|means?)\s+of|\bruns\s+of|\()\s*$")
+#: the leading key columns of a timing table whose header names an input variable (a symbol
+#: such as ``M``, ``N_I``, or "amplitude MV/m") list the set-up of each timed row: inputs
+_KEY_HEADER_RE = re.compile(r"^\s*(?:[A-Za-z](?:_[A-Za-z0-9]+)?|amplitude\b[^|]*)\s*$")
 #: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
 _RANGE_TAIL = re.compile(r"^\s*(?:[-–]|to)\s*\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?")
 #: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
@@ -1857,7 +1882,7 @@ _SECONDS_AFTER = re.compile(
 _DURATION_BEFORE = re.compile(
     r"(?:[=≈<>≤≥]|\b(?:a|an|of|every|period|horizon|over|for|to|until|first|last|T|h|dt))\s*$"
 )
-_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$")
+_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$|\b(?:pinned to|on) core\s*$")
 _TIME_WORDS_RE = re.compile(
     r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
 )
@@ -1934,6 +1959,16 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         both = here + head
         script = "benchmarks/" in both or bool(_SUITE_TIMER_RE.search(both))
         return script and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
+    ends = [0] + [m.end() for m in _SENTENCE_END.finditer(text)] + [len(text)]
+
+    def about_time(pos: int) -> bool:
+        """Whether the sentence around ``pos`` is about time (see ``_RATIO_REF_IN``)."""
+        k = bisect.bisect_right(ends, pos)
+        sent = text[ends[k - 1] : ends[k] if k < len(ends) else len(text)]
+        if _RATIO_NOT_TIME.match(text[text.find("×", pos) : text.find("×", pos) + 40]):
+            return False
+        return bool(_TIME_WORDS_RE.search(sent) or _RATIO_REF_IN.search(sent))
+
     header_of_table: dict[int, str] = {}
     out = []
     prev_end, prev_kind = -1, ""
@@ -1983,19 +2018,28 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 hdr = header_of_table[i].split("|")
                 head = hdr[cell] if cell < len(hdr) else ""
                 timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
+                keys = [
+                    c.strip().lower() == "grid" or bool(_KEY_HEADER_RE.match(c)) for c in hdr[1 : cell + 1]
+                ]
+                if keys and all(keys) and _KEY_HEADER_RE.match(head) and timed_ok_section(section[i]):
+                    if any(_TIME_HEADER_RE.search(c) for c in hdr[cell + 1 :]):
+                        kind = "input"
                 del cells
             else:
                 timed = bool(_TIME_UNIT_RE.match(after)) or bool(
-                    _RATIO_AFTER.match(after) and _TIME_WORDS_RE.search(line)
+                    _RATIO_AFTER.match(after) and about_time(pos)
                 )
             tail = _RANGE_TAIL.match(after)
             unit_after = after[tail.end() :] if tail else after
             timed = timed or bool(tail and _TIME_UNIT_RE.match(unit_after))
+            timed = timed or bool(_RATIO_REF_AFTER.match(unit_after))
+            timed = timed or bool(tail and _RATIO_AFTER.match(unit_after) and about_time(pos))
+            timed = timed or bool(_PROTOCOL_AFTER.match(after) and _PROTOCOL_BEFORE.search(before))
             timed = timed or bool(_SECONDS_AFTER.match(unit_after) and not _DURATION_BEFORE.search(before))
             timed = timed or bool(_MACHINE_AFTER.match(after) or _MACHINE_BEFORE.search(before))
             if not timed and prev_kind == "timing" and _RANGE_BETWEEN.match(text[prev_end:pos]):
                 timed = True  # the second number of a timed range ("load ~3–6")
-            if timed and timed_ok_section(section[i]):
+            if timed and not kind and timed_ok_section(section[i]):
                 kind = "timing"
         prev_end, prev_kind = m.end(), kind
         out.append(Found(file, i + 1, m.group(0), kind, raw.split("\n")[i].strip()[:160]))

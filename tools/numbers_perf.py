@@ -521,7 +521,7 @@ quote(PERF, "(every cell changes, {bf_state_p90_sine_40} change in any bit)")
 quote(PERF, "still updates {bf_table_p180_held_40} of the cells of the row ranges while only "
             "{bf_state_p180_held_40} change")  # fmt: skip
 quote(PERF, "and cuts the cells updated to {bs_upd_min_pct}–{bs_upd_max_pct}%")
-quote(PERF, "proportional to the updated cells) is {bs_upd_min}–{bs_upd_max}x")
+quote(PERF, "proportional to the updated cells) is {bs_upd_min}–{bs_upd_max}×")
 quote(PERF, "cold bisection 25.1 µs/step ({ev_batch_p180_40}\n  evaluations), warm bracket 13.4 µs "
             "({ev_sine_warm_p180_40}), one-step tracking 9.9 µs ({ev_sine_one_p180_40} "
             "evaluations")  # fmt: skip
