@@ -523,3 +523,44 @@ def test_time_ratios_protocol_and_key_columns_where_timings_are_allowed(tmp_path
         ("1025", ""),  # a symbol column right of a result column is not a key
         ("700", "timing"),
     ]
+
+
+_UNITS = """## Rates
+
+Machine: the 2-core EPYC (32 kB L1D, 2445 MHz, 512-bit vectors), `benchmarks/bench_z.py`, core 1:
+440 kHz from Python, 0.84 cycles per cell; 2.33 / 1.86 µs and 236, 300 and 1400 ns (±30% run to run).
+The error is ±0.5%. A 3 / 4 split of 16 cells.
+
+## Elsewhere
+
+It ran at 440 kHz.
+"""
+
+
+def test_rates_cycles_shared_units_spread_and_hardware_are_timings_where_allowed(tmp_path):
+    """A rate (1/time), clock cycles, the numbers of a list sharing a time unit, the run-to-run
+    spread and the hardware (cache, clock, vector width, core) are timings where timings are
+    allowed; an error's ± and a list without a unit stay results, as does a rate elsewhere."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "u.md").write_text(_UNITS, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/u.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),
+        ("32", "timing"),  # cache size
+        ("2445", "timing"),  # clock
+        ("512", "timing"),  # vector width
+        ("1", "timing"),  # the core the run used
+        ("440", "timing"),  # a rate of steps
+        ("0.84", "timing"),  # cycles
+        ("2.33", "timing"),  # a list sharing one unit
+        ("1.86", "timing"),
+        ("236", "timing"),
+        ("300", "timing"),
+        ("1400", "timing"),
+        ("30", "timing"),  # the run-to-run spread
+        ("0.5", ""),  # an error's tolerance is no timing
+        ("3", ""),
+        ("4", ""),
+        ("16", ""),
+        ("440", ""),  # no machine or script named here
+    ]

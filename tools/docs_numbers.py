@@ -1863,16 +1863,23 @@ _SENTENCE_END = re.compile(r"[.!?](?=\s)|\n\s*\n|\n\s*[-*|#]")
 #: rounds", "(5 rounds"): how the timing was taken, like the machine; a timing where timings are
 #: allowed. Not a result counted over runs ("one of 8 runs diverges", "in 3 runs").
 _PROTOCOL_AFTER = re.compile(r"^\s+(?:alternating\s+|interleaved\s+|one-period\s+)?(?:rounds|runs|calls)\b")
-_PROTOCOL_BEFORE = re.compile(r"(?:\b(?:best|medians?|means?)\s+of|\bruns\s+of|\()\s*$")
+_PROTOCOL_BEFORE = re.compile(r"(?:\b(?i:best|medians?|means?)\s+of|\bruns\s+of|\()\s*$")
+#: the run-to-run spread a timing carries ("±30% run to run", "noise is ±10%"): a timing
+_SPREAD_SENTENCE = re.compile(r"\brun[- ]to[- ]run\b|\bnoise\b|\bspread\b")
 #: the leading key columns of a timing table whose header names an input variable (a symbol
 #: such as ``M``, ``N_I``, or "amplitude MV/m") list the set-up of each timed row: inputs
 _KEY_HEADER_RE = re.compile(r"^\s*(?:[A-Za-z](?:_[A-Za-z0-9]+)?|amplitude\b[^|]*)\s*$")
 #: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
-_RANGE_TAIL = re.compile(r"^\s*(?:[-–]|to)\s*\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?")
+#: ... and so does every number of a list sharing one unit: "2.33 / 1.86 µs", "605 vs 637 ns",
+#: "236, 300, 804 and 1400 ns", "−45…−80 ns"
+_RANGE_TAIL = re.compile(
+    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
+)
 #: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
 #: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
 _MACHINE_AFTER = re.compile(
     r"^(?:-|\s+)(?:shared\s+|physical\s+|logical\s+)?(?:cores?|vCPUs?|CPUs?|threads?)\b"
+    r"|^-(?:byte|bit|wide|double)\b|^\s+bits\b|^\s*(?:kB|MB)\s+(?:L1D?|L2|L3)\b"
 )
 #: seconds measured ("takes 0.04-0.05 s after compilation", "(1.3 s under that load)") -- in a
 #: section where timings are allowed, and not a stated duration ("T = 5 s", "a 5 s run", "h = 0.2 s")
@@ -1882,7 +1889,7 @@ _SECONDS_AFTER = re.compile(
 _DURATION_BEFORE = re.compile(
     r"(?:[=≈<>≤≥]|\b(?:a|an|of|every|period|horizon|over|for|to|until|first|last|T|h|dt))\s*$"
 )
-_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$|\b(?:pinned to|on) core\s*$")
+_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$|\bcore\s*$")
 _TIME_WORDS_RE = re.compile(
     r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
 )
@@ -1896,7 +1903,11 @@ _INPUT_RE = re.compile(
 _SUITE_TIMER_RE = re.compile(r"pytest[^\n`]*--durations|/usr/bin/time|tools/mutate\.py")
 #: a timing: a number with a time unit (ns, µs, ms, min, s per ...) or in a table whose header
 #: names one; allowed only in a section that names the machine and a ``benchmarks/`` script
-_TIME_UNIT_RE = re.compile(r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU)\b")
+#: (a rate of steps, kHz/MHz, is 1/time; a time in clock cycles, "cycles" or "B/cycle", is time
+#: times the clock: both are timings)
+_TIME_UNIT_RE = re.compile(
+    r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU|kHz|MHz|GHz|cycles?|B/cycle)\b"
+)
 _TIME_HEADER_RE = re.compile(
     r"[nµm]s/step|µs|\bns\b|\bms\b|\btime|wall|CPU|(?<![/\w])step\b|ratio|speed-up|C/numba|\bC ref|\bload\b"
 )
@@ -1961,10 +1972,14 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         return script and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
     ends = [0] + [m.end() for m in _SENTENCE_END.finditer(text)] + [len(text)]
 
+    def sentence(pos: int) -> str:
+        """The sentence around ``pos``."""
+        k = bisect.bisect_right(ends, pos)
+        return text[ends[k - 1] : ends[k] if k < len(ends) else len(text)]
+
     def about_time(pos: int) -> bool:
         """Whether the sentence around ``pos`` is about time (see ``_RATIO_REF_IN``)."""
-        k = bisect.bisect_right(ends, pos)
-        sent = text[ends[k - 1] : ends[k] if k < len(ends) else len(text)]
+        sent = sentence(pos)
         if _RATIO_NOT_TIME.match(text[text.find("×", pos) : text.find("×", pos) + 40]):
             return False
         return bool(_TIME_WORDS_RE.search(sent) or _RATIO_REF_IN.search(sent))
@@ -2029,12 +2044,14 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 timed = bool(_TIME_UNIT_RE.match(after)) or bool(
                     _RATIO_AFTER.match(after) and about_time(pos)
                 )
-            tail = _RANGE_TAIL.match(after)
-            unit_after = after[tail.end() :] if tail else after
+            after_txt = text[m.end() : m.end() + 160].replace("\n", " ")
+            tail = _RANGE_TAIL.match(after_txt)
+            unit_after = after_txt[tail.end() :] if tail else after
             timed = timed or bool(tail and _TIME_UNIT_RE.match(unit_after))
             timed = timed or bool(_RATIO_REF_AFTER.match(unit_after))
             timed = timed or bool(tail and _RATIO_AFTER.match(unit_after) and about_time(pos))
-            timed = timed or bool(_PROTOCOL_AFTER.match(after) and _PROTOCOL_BEFORE.search(before))
+            timed = timed or bool(_PROTOCOL_AFTER.match(after_txt) and _PROTOCOL_BEFORE.search(before))
+            timed = timed or bool(before.endswith("±") and _SPREAD_SENTENCE.search(sentence(pos)))
             timed = timed or bool(_SECONDS_AFTER.match(unit_after) and not _DURATION_BEFORE.search(before))
             timed = timed or bool(_MACHINE_AFTER.match(after) or _MACHINE_BEFORE.search(before))
             if not timed and prev_kind == "timing" and _RANGE_BETWEEN.match(text[prev_end:pos]):
