@@ -437,3 +437,44 @@ QUOTES += [
     quote(T, "each sensor's noise sd ({or_bender_t_sd} K vs {or_bender_a_sd} deg) within "
              "{or_bender_tol*100} % on {or_bender_n} samples"),
 ]
+
+
+def _parametrized(path: str, func: str) -> list[float]:
+    """The values of test ``func``'s ``@pytest.mark.parametrize`` (one parameter, a literal list)."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == func]
+    (dec,) = [d for d in fn.decorator_list if isinstance(d, ast.Call) and d.func.attr == "parametrize"]
+    return [float(v) for v in ast.literal_eval(dec.args[1])]
+
+
+def _module_literal(path: str, pattern: str) -> float:
+    """The number ``pattern``'s group matches in test module ``path`` (exactly once)."""
+    (hit,) = re.findall(pattern, (ROOT / path).read_text(encoding="utf-8"))
+    return float(hit)
+
+
+@group(
+    "testing_oracles_more", slow=False, how="more set-ups of docs/testing.md's oracle table (tests' source)"
+)
+def testing_oracles_more() -> dict[str, float]:
+    """The AR(1) chains' tau from the parametrized phi, (1 + phi)/(1 - phi); tolerances, sizes."""
+    ar1 = "tests/test_calibrate_oracles.py", "test_autocorr_time_of_ar1_chains"
+    phi = _parametrized(*ar1)
+    return {
+        "or_ar1_tau_a": (1 + phi[0]) / (1 - phi[0]),
+        "or_ar1_tau_b": (1 + phi[1]) / (1 - phi[1]),
+        "or_ar1_tol": _in_test(*ar1, r"- 1\.0\) < ([\d.]+)"),
+        "or_metrics_n": _module_literal(
+            "tests/test_tracking_metrics_oracles.py", r"\nT = np\.arange\((\d+)\)"
+        ),
+    }
+
+
+number("or_ar1_tau_a", "testing_oracles_more", "autocorrelation time of AR(1) case 1, (1+phi)/(1-phi)")
+number("or_ar1_tau_b", "testing_oracles_more", "the same for the second AR(1) case")
+number("or_ar1_tol", "testing_oracles_more", "relative tolerance of the AR(1) tau test")
+number("or_metrics_n", "testing_oracles_more", "samples of the tracking-metrics oracle record")
+QUOTES += [
+    quote(T, "tau of AR(1) chains ({or_ar1_tau_a} and {or_ar1_tau_b}) within {or_ar1_tol*100} %"),
+    quote(T, "every figure by hand on a {or_metrics_n}-sample record"),
+]
