@@ -564,3 +564,29 @@ def test_rates_cycles_shared_units_spread_and_hardware_are_timings_where_allowed
         ("16", ""),
         ("440", ""),  # no machine or script named here
     ]
+
+
+_ISSUE = """## Numbers
+
+The issue measured 3.2° there; the issue's 0.84° dip. Our run measured 0.5° (issue 23).
+
+| issue's number | before (issue) | after |
+|---|---|---|
+| dip | 0.84° | 0.000° |
+"""
+
+
+def test_values_an_issue_printed_are_cited_like_literature(tmp_path):
+    """nsma's request: a value the issue printed, cited for comparison, in prose or in a column
+    headed "(issue)", is literature; our own values beside it and the issue's number stay."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "i.md").write_text(_ISSUE, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/i.md", tmp_path, quotes=[])]
+    assert got == [
+        ("3.2", "literature"),
+        ("0.84", "literature"),
+        ("0.5", ""),  # this revision's value is a result
+        ("23", "reference"),
+        ("0.84", "literature"),
+        ("0.000", ""),  # the "after" column is a result
+    ]

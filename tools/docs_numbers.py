@@ -49,8 +49,12 @@ chapter, issue numbers, versions, the 180°/90° model names, citations "Brinson
 volume:page), *input* (grid sizes such as ``80 x 80``, a run's discretisation counts stated as
 its set-up, "(16 elements, 4 modes)", dates, clock times), *seed* (a value the dissertation
 prints, cited right after "seed"), *literature* (a value another source prints, cited right
-after "Author YEAR:", "handbook", "data sheet", "measured for X:"), *heading*, *list* (item
-numbers) and *timing* (below, including same-run time ratios "0.59× the dense step"); the
+after "Author YEAR:", "handbook", "data sheet", "measured for X:", "the issue measured", or in a
+column headed "(issue)"), *heading*, *list* (item numbers) and *timing* (below, including
+same-run time ratios "0.59× the dense step" in a sentence about time or to a named
+implementation, rates in kHz, clock cycles, the measurement protocol "best of 30 runs", the
+run-to-run spread and the machine's hardware; the leading symbol columns of a timing table,
+``M``, ``N_I``, are the timed rows' inputs); the
 rest are results that no group computes yet. Those are counted per document and number in
 ``docs/_numbers_pending.json``, and the test fails when a document prints a number more often
 than listed there: a new result needs a quote (or, if it is not a result, ``--uncovered
@@ -1826,8 +1830,12 @@ _CITE_PAGES_RE = re.compile(r"(?<=[A-Za-z.] )(\d{1,3}):(\d{3,5})\b")
 #: the second number of a range ("15–25") goes with the first
 _CITED_BEFORE = re.compile(
     r"(?:\b(?:19|20)\d\d:\s*|\b(?:handbook|data ?sheet|literature|DSC values?)\b[^.,;:()\d|]{0,24}"
-    r"|\bmeasured for [\w\- ]{1,20}:\s*)$"
+    r"|\bmeasured for [\w\- ]{1,20}:\s*"
+    r"|\b[Tt]he issue(?:'s| (?:measured|counted|reported|quoted|printed))[^.,;:()\d|]{0,24})$"
 )
+#: a table column of the values an issue printed, cited for comparison ("before (issue)"):
+#: literature, like a handbook's column
+_ISSUE_HEADER_RE = re.compile(r"\(issue\)|^\s*issue\s*$")
 _RANGE_BETWEEN = re.compile(r"^\s*(?:\([A-Za-z]{1,3}\)\s*)?(?:[–\-]|to)\s*$")
 #: a discretisation count of a run (an input, like "80 x 80"): a count of elements, modes,
 #: nodes, pieces, points, steps or samples stated as the run's set-up -- inside parentheses or
@@ -2033,6 +2041,8 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 hdr = header_of_table[i].split("|")
                 head = hdr[cell] if cell < len(hdr) else ""
                 timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
+                if _ISSUE_HEADER_RE.search(head):
+                    kind = "literature"
                 keys = [
                     c.strip().lower() == "grid" or bool(_KEY_HEADER_RE.match(c)) for c in hdr[1 : cell + 1]
                 ]
