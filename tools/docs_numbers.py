@@ -114,6 +114,7 @@ class Quote:
         """``(key, scale)`` of each placeholder, in order."""
         return [(m.group(1), float(m.group(2) or 1.0)) for m in PLACEHOLDER_RE.finditer(self.template)]
 
+    @functools.cache  # noqa: B019 (a few hundred frozen quotes; re's own cache holds only 512)
     def regex(self) -> tuple[re.Pattern, list[str]]:
         """The template as a regex (one group per placeholder) and its keys."""
         pieces, pos = [], 0

@@ -829,3 +829,34 @@ quote(TI, "{tr_one_vs_bis_min}–{tr_one_vs_bis_max}x the cold bisection and\n  
           "{tr_one_vs_warm_90}x for the 90° case")  # fmt: skip
 quote(TI, "at {tr_rho1_vs_bis}x the bisection's time")
 quote(TI, "searches) and {tr_pred_vs_one_min}–{tr_pred_vs_one_max}x its time")
+
+
+# ----------------------------------------------------- break-even of the band (timings' arithmetic)
+def _band_table_rows() -> dict[int, list[tuple[float, float]]]:
+    """(dense ns, row cost ns) per grid from the band-vs-active-fraction table as printed."""
+    import re
+
+    rows: dict[int, list[tuple[float, float]]] = {}
+    text = (ROOT / PERF).read_text(encoding="utf-8")
+    row = r"^\| (\d+)x\1 \| [\d.]+ \| [\d.]+ \| (\d+) \| \d+ \| [\d.]+× \| ([\d.]+) \| [\d.]+ \|$"
+    for m in re.finditer(row, text, re.M):
+        rows.setdefault(int(m.group(1)), []).append((float(m.group(2)), float(m.group(3))))
+    return rows
+
+
+@group("perf_break_even", slow=False, how="performance-notes' band table (bench_tables 1d, as printed): "
+       "active fraction where band = dense, 1 - N_I * mean row cost / mean dense time")
+def perf_break_even() -> dict[str, float]:
+    """The band's break-even active fraction per grid, from the printed timings."""
+    out = {}
+    for n, rows in _band_table_rows().items():
+        dense = sum(d for d, _ in rows) / len(rows)
+        cost = sum(c for _, c in rows) / len(rows)
+        out[f"be_frac_{n}"] = 1.0 - n * cost / dense
+    return out
+
+
+for _n in (40, 80):
+    number(f"be_frac_{_n}", "perf_break_even", f"{_n}x{_n}: active fraction at which band time = dense time")
+quote(PERF, "break-even at an active\nfraction of about {be_frac_40} (40x40) and {be_frac_80} "
+            "(80x80) (1 − N_I")
