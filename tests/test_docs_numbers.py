@@ -462,3 +462,131 @@ def test_mutate_prints_the_same_markdown_live_and_from_its_json_record():
     assert live.split("\n")[2] == f"| `{m.name}` | `{mut._file(m)}` | killed | 27 | t.py::t |"
     assert live.split("\n")[-1] == "2 mutants: 1 killed, 1 survived"
     assert rec["run"] == {"argv": ["--named-only"], "started_utc": "s", "ended_utc": "e", "baseline": "b"}
+
+
+_RATIOS = """## Band
+
+Machine: the 2-core EPYC, `benchmarks/bench_z.py` (medians of 3 alternating rounds, pinned to core 0,
+best of 30 runs of 2000 calls). At 80x80 it ran 0.59× the dense step on the sine
+(0.39× C) but 1.11× on the held input. The C step is 1.0–1.3× numba's. Dense 0.99×, band
+1.08× C. Its error is 4× smaller; a 90° step moves 2.2× the bytes of a 180° one. One of 8 runs
+diverged. The fit is 3× better.
+
+| M | N_c | evaluations | ratio | band ns |
+|---:|---:|---:|---:|---:|
+| 129 | 40 | 6.10 | 0.85× | 640 |
+
+| M | evaluations |
+|---:|---:|
+| 257 | 7.02 |
+
+| evaluations | M | band ns |
+|---:|---:|---:|
+| 8.95 | 1025 | 700 |
+"""
+
+
+def test_time_ratios_protocol_and_key_columns_where_timings_are_allowed(tmp_path):
+    """nrest's rules: a ratio in a sentence about time (or to a named implementation) is a
+    timing, as is the measurement protocol; a timing table's leading symbol columns are inputs.
+    Ratios of other quantities, counts of results and a non-timing table's columns stay results."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "q.md").write_text(_RATIOS, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/q.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),  # the machine
+        ("3", "timing"),  # protocol: medians of 3 rounds
+        ("0", "timing"),  # the core the run was pinned to
+        ("30", "timing"),  # best of 30 runs
+        ("2000", "timing"),  # ... of 2000 calls
+        ("0.59", "timing"),  # the sentence says "ran"
+        ("0.39", "timing"),
+        ("1.11", "timing"),
+        ("1.0", "timing"),  # a range's first number, ratio to numba's (no time word)
+        ("1.3", "timing"),
+        ("0.99", "timing"),  # same sentence as a ratio to C
+        ("1.08", "timing"),
+        ("4", ""),  # a ratio of errors stays a result
+        ("90", "reference"),
+        ("2.2", ""),  # a ratio of bytes stays a result
+        ("180", "reference"),
+        ("8", ""),  # a count over runs is a result, not the protocol
+        ("3", ""),  # no time word, no named implementation
+        ("129", "input"),  # leading symbol columns of a timing table
+        ("40", "input"),
+        ("6.10", ""),
+        ("0.85", "timing"),
+        ("640", "timing"),
+        ("257", ""),  # a table without timing columns: M stays a result
+        ("7.02", ""),
+        ("8.95", ""),
+        ("1025", ""),  # a symbol column right of a result column is not a key
+        ("700", "timing"),
+    ]
+
+
+_UNITS = """## Rates
+
+Machine: the 2-core EPYC (32 kB L1D, 2445 MHz, 512-bit vectors), `benchmarks/bench_z.py`, core 1:
+440 kHz from Python, 0.84 cycles per cell; 2.33 / 1.86 µs and 236, 300 and 1400 ns (±30% run to run).
+The error is ±0.5%. A 3 / 4 split of 16 cells.
+
+## Elsewhere
+
+It ran at 440 kHz.
+"""
+
+
+def test_rates_cycles_shared_units_spread_and_hardware_are_timings_where_allowed(tmp_path):
+    """A rate (1/time), clock cycles, the numbers of a list sharing a time unit, the run-to-run
+    spread and the hardware (cache, clock, vector width, core) are timings where timings are
+    allowed; an error's ± and a list without a unit stay results, as does a rate elsewhere."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "u.md").write_text(_UNITS, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/u.md", tmp_path, quotes=[])]
+    assert got == [
+        ("2", "timing"),
+        ("32", "timing"),  # cache size
+        ("2445", "timing"),  # clock
+        ("512", "timing"),  # vector width
+        ("1", "timing"),  # the core the run used
+        ("440", "timing"),  # a rate of steps
+        ("0.84", "timing"),  # cycles
+        ("2.33", "timing"),  # a list sharing one unit
+        ("1.86", "timing"),
+        ("236", "timing"),
+        ("300", "timing"),
+        ("1400", "timing"),
+        ("30", "timing"),  # the run-to-run spread
+        ("0.5", ""),  # an error's tolerance is no timing
+        ("3", ""),
+        ("4", ""),
+        ("16", ""),
+        ("440", ""),  # no machine or script named here
+    ]
+
+
+_ISSUE = """## Numbers
+
+The issue measured 3.2° there; the issue's 0.84° dip. Our run measured 0.5° (issue 23).
+
+| issue's number | before (issue) | after |
+|---|---|---|
+| dip | 0.84° | 0.000° |
+"""
+
+
+def test_values_an_issue_printed_are_cited_like_literature(tmp_path):
+    """nsma's request: a value the issue printed, cited for comparison, in prose or in a column
+    headed "(issue)", is literature; our own values beside it and the issue's number stay."""
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "i.md").write_text(_ISSUE, encoding="utf-8")
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/i.md", tmp_path, quotes=[])]
+    assert got == [
+        ("3.2", "literature"),
+        ("0.84", "literature"),
+        ("0.5", ""),  # this revision's value is a result
+        ("23", "reference"),
+        ("0.84", "literature"),
+        ("0.000", ""),  # the "after" column is a result
+    ]

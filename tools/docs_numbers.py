@@ -49,8 +49,12 @@ chapter, issue numbers, versions, the 180°/90° model names, citations "Brinson
 volume:page), *input* (grid sizes such as ``80 x 80``, a run's discretisation counts stated as
 its set-up, "(16 elements, 4 modes)", dates, clock times), *seed* (a value the dissertation
 prints, cited right after "seed"), *literature* (a value another source prints, cited right
-after "Author YEAR:", "handbook", "data sheet", "measured for X:"), *heading*, *list* (item
-numbers) and *timing* (below, including same-run time ratios "0.59× the dense step"); the
+after "Author YEAR:", "handbook", "data sheet", "measured for X:", "the issue measured", or in a
+column headed "(issue)"), *heading*, *list* (item numbers) and *timing* (below, including
+same-run time ratios "0.59× the dense step" in a sentence about time or to a named
+implementation, rates in kHz, clock cycles, the measurement protocol "best of 30 runs", the
+run-to-run spread and the machine's hardware; the leading symbol columns of a timing table,
+``M``, ``N_I``, are the timed rows' inputs); the
 rest are results that no group computes yet. Those are counted per document and number in
 ``docs/_numbers_pending.json``, and the test fails when a document prints a number more often
 than listed there: a new result needs a quote (or, if it is not a result, ``--uncovered
@@ -110,6 +114,7 @@ class Quote:
         """``(key, scale)`` of each placeholder, in order."""
         return [(m.group(1), float(m.group(2) or 1.0)) for m in PLACEHOLDER_RE.finditer(self.template)]
 
+    @functools.cache  # noqa: B019 (a few hundred frozen quotes; re's own cache holds only 512)
     def regex(self) -> tuple[re.Pattern, list[str]]:
         """The template as a regex (one group per placeholder) and its keys."""
         pieces, pos = [], 0
@@ -1826,8 +1831,12 @@ _CITE_PAGES_RE = re.compile(r"(?<=[A-Za-z.] )(\d{1,3}):(\d{3,5})\b")
 #: the second number of a range ("15–25") goes with the first
 _CITED_BEFORE = re.compile(
     r"(?:\b(?:19|20)\d\d:\s*|\b(?:handbook|data ?sheet|literature|DSC values?)\b[^.,;:()\d|]{0,24}"
-    r"|\bmeasured for [\w\- ]{1,20}:\s*)$"
+    r"|\bmeasured for [\w\- ]{1,20}:\s*"
+    r"|\b[Tt]he issue(?:'s| (?:measured|counted|reported|quoted|printed))[^.,;:()\d|]{0,24})$"
 )
+#: a table column of the values an issue printed, cited for comparison ("before (issue)"):
+#: literature, like a handbook's column
+_ISSUE_HEADER_RE = re.compile(r"\(issue\)|^\s*issue\s*$")
 _RANGE_BETWEEN = re.compile(r"^\s*(?:\([A-Za-z]{1,3}\)\s*)?(?:[–\-]|to)\s*$")
 #: a discretisation count of a run (an input, like "80 x 80"): a count of elements, modes,
 #: nodes, pieces, points, steps or samples stated as the run's set-up -- inside parentheses or
@@ -1842,12 +1851,44 @@ _COUNT_BEFORE = re.compile(r"(?:\(|\b(?:every|of|on|with|into|over))\s*$")
 #: a same-run time ratio in prose ("0.59× the dense step", "2.1× faster"): a number followed by
 #: × on a line about time; a timing where timings are allowed. Not: "its error is 2–6× smaller".
 _RATIO_AFTER = re.compile(r"^×")
+#: a time ratio to a named reference implementation measured in the same run ("0.39× C",
+#: "1.0–1.3× numba's", "0.59× the dense step") is a timing without a time word on its line;
+#: not "2.2× the bytes" (a byte count names no implementation)
+_RATIO_REF_AFTER = re.compile(
+    r"^×\s+(?:of\s+)?(?:C\b|numba(?:'s)?\b|its numba\b|the (?:dense|C|batch|cold|warm)\b)"
+)
+#: a sentence about time: a time word, or a ratio to a reference implementation, anywhere in
+#: it. Every ``N×`` of such a sentence is a time ratio ("dense 0.99×, band 1.08× C", "1.41×
+#: (Python) / 1.50× (numba) faster"); a sentence ends at ". ", "! ", "? " or a blank line.
+_RATIO_REF_IN = re.compile(_RATIO_REF_AFTER.pattern.replace("^×", r"\d×"))
+#: ...unless the ratio itself says what it compares, and that is not time: "its error is 4×
+#: smaller", "moves 2.2× the bytes of a 180° one" stay results
+_RATIO_NOT_TIME = re.compile(
+    r"^×\s+(?:smaller|larger|bigger|closer|fewer|more|less|higher|lower|wider|narrower|"
+    r"the (?:bytes|error|cells|memory|size)|as (?:many|much|large|small))\b"
+)
+_SENTENCE_END = re.compile(r"[.!?](?=\s)|\n\s*\n|\n\s*[-*|#]")
+#: a timing's measurement protocol ("best of 30 runs of 2000 calls", "medians of 3 alternating
+#: rounds", "(5 rounds"): how the timing was taken, like the machine; a timing where timings are
+#: allowed. Not a result counted over runs ("one of 8 runs diverges", "in 3 runs").
+_PROTOCOL_AFTER = re.compile(r"^\s+(?:alternating\s+|interleaved\s+|one-period\s+)?(?:rounds|runs|calls)\b")
+_PROTOCOL_BEFORE = re.compile(r"(?:\b(?i:best|medians?|means?)\s+of|\bruns\s+of|\()\s*$")
+#: the run-to-run spread a timing carries ("±30% run to run", "noise is ±10%"): a timing
+_SPREAD_SENTENCE = re.compile(r"\brun[- ]to[- ]run\b|\bnoise\b|\bspread\b")
+#: the leading key columns of a timing table whose header names an input variable (a symbol
+#: such as ``M``, ``N_I``, or "amplitude MV/m") list the set-up of each timed row: inputs
+_KEY_HEADER_RE = re.compile(r"^\s*(?:[A-Za-z](?:_[A-Za-z0-9]+)?|amplitude\b[^|]*)\s*$")
 #: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
-_RANGE_TAIL = re.compile(r"^\s*(?:[-–]|to)\s*\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?")
+#: ... and so does every number of a list sharing one unit: "2.33 / 1.86 µs", "605 vs 637 ns",
+#: "236, 300, 804 and 1400 ns", "−45…−80 ns"
+_RANGE_TAIL = re.compile(
+    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
+)
 #: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
 #: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
 _MACHINE_AFTER = re.compile(
     r"^(?:-|\s+)(?:shared\s+|physical\s+|logical\s+)?(?:cores?|vCPUs?|CPUs?|threads?)\b"
+    r"|^-(?:byte|bit|wide|double)\b|^\s+bits\b|^\s*(?:kB|MB)\s+(?:L1D?|L2|L3)\b"
 )
 #: seconds measured ("takes 0.04-0.05 s after compilation", "(1.3 s under that load)") -- in a
 #: section where timings are allowed, and not a stated duration ("T = 5 s", "a 5 s run", "h = 0.2 s")
@@ -1857,7 +1898,7 @@ _SECONDS_AFTER = re.compile(
 _DURATION_BEFORE = re.compile(
     r"(?:[=≈<>≤≥]|\b(?:a|an|of|every|period|horizon|over|for|to|until|first|last|T|h|dt))\s*$"
 )
-_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$")
+_MACHINE_BEFORE = re.compile(r"\bload(?: average)?\s*(?:of\s*)?~?\s*$|\bcore\s*$")
 _TIME_WORDS_RE = re.compile(
     r"\b(?:faster|slower|speed-?ups?|time[sd]?|timings?|ran|per (?:step|call|update)|costs?|wall|CPU)\b"
 )
@@ -1871,7 +1912,11 @@ _INPUT_RE = re.compile(
 _SUITE_TIMER_RE = re.compile(r"pytest[^\n`]*--durations|/usr/bin/time|tools/mutate\.py")
 #: a timing: a number with a time unit (ns, µs, ms, min, s per ...) or in a table whose header
 #: names one; allowed only in a section that names the machine and a ``benchmarks/`` script
-_TIME_UNIT_RE = re.compile(r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU)\b")
+#: (a rate of steps, kHz/MHz, is 1/time; a time in clock cycles, "cycles" or "B/cycle", is time
+#: times the clock: both are timings)
+_TIME_UNIT_RE = re.compile(
+    r"^\s*(?:ns|µs|us|ms|min|GB/s|s/step|s per|s wall|s CPU|kHz|MHz|GHz|cycles?|B/cycle)\b"
+)
 _TIME_HEADER_RE = re.compile(
     r"[nµm]s/step|µs|\bns\b|\bms\b|\btime|wall|CPU|(?<![/\w])step\b|ratio|speed-up|C/numba|\bC ref|\bload\b"
 )
@@ -1934,6 +1979,20 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         both = here + head
         script = "benchmarks/" in both or bool(_SUITE_TIMER_RE.search(both))
         return script and bool(re.search(r"[Mm]achine|Xeon|EPYC|vCPU|cores?\b", both))
+    ends = [0] + [m.end() for m in _SENTENCE_END.finditer(text)] + [len(text)]
+
+    def sentence(pos: int) -> str:
+        """The sentence around ``pos``."""
+        k = bisect.bisect_right(ends, pos)
+        return text[ends[k - 1] : ends[k] if k < len(ends) else len(text)]
+
+    def about_time(pos: int) -> bool:
+        """Whether the sentence around ``pos`` is about time (see ``_RATIO_REF_IN``)."""
+        sent = sentence(pos)
+        if _RATIO_NOT_TIME.match(text[text.find("×", pos) : text.find("×", pos) + 40]):
+            return False
+        return bool(_TIME_WORDS_RE.search(sent) or _RATIO_REF_IN.search(sent))
+
     header_of_table: dict[int, str] = {}
     out = []
     prev_end, prev_kind = -1, ""
@@ -1983,19 +2042,32 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
                 hdr = header_of_table[i].split("|")
                 head = hdr[cell] if cell < len(hdr) else ""
                 timed = bool(_TIME_HEADER_RE.search(head)) or bool(_TIME_UNIT_RE.match(after))
+                if _ISSUE_HEADER_RE.search(head):
+                    kind = "literature"
+                keys = [
+                    c.strip().lower() == "grid" or bool(_KEY_HEADER_RE.match(c)) for c in hdr[1 : cell + 1]
+                ]
+                if keys and all(keys) and _KEY_HEADER_RE.match(head) and timed_ok_section(section[i]):
+                    if any(_TIME_HEADER_RE.search(c) for c in hdr[cell + 1 :]):
+                        kind = "input"
                 del cells
             else:
                 timed = bool(_TIME_UNIT_RE.match(after)) or bool(
-                    _RATIO_AFTER.match(after) and _TIME_WORDS_RE.search(line)
+                    _RATIO_AFTER.match(after) and about_time(pos)
                 )
-            tail = _RANGE_TAIL.match(after)
-            unit_after = after[tail.end() :] if tail else after
+            after_txt = text[m.end() : m.end() + 160].replace("\n", " ")
+            tail = _RANGE_TAIL.match(after_txt)
+            unit_after = after_txt[tail.end() :] if tail else after
             timed = timed or bool(tail and _TIME_UNIT_RE.match(unit_after))
+            timed = timed or bool(_RATIO_REF_AFTER.match(unit_after))
+            timed = timed or bool(tail and _RATIO_AFTER.match(unit_after) and about_time(pos))
+            timed = timed or bool(_PROTOCOL_AFTER.match(after_txt) and _PROTOCOL_BEFORE.search(before))
+            timed = timed or bool(before.endswith("±") and _SPREAD_SENTENCE.search(sentence(pos)))
             timed = timed or bool(_SECONDS_AFTER.match(unit_after) and not _DURATION_BEFORE.search(before))
             timed = timed or bool(_MACHINE_AFTER.match(after) or _MACHINE_BEFORE.search(before))
             if not timed and prev_kind == "timing" and _RANGE_BETWEEN.match(text[prev_end:pos]):
                 timed = True  # the second number of a timed range ("load ~3–6")
-            if timed and timed_ok_section(section[i]):
+            if timed and not kind and timed_ok_section(section[i]):
                 kind = "timing"
         prev_end, prev_kind = m.end(), kind
         out.append(Found(file, i + 1, m.group(0), kind, raw.split("\n")[i].strip()[:160]))
