@@ -173,9 +173,10 @@ def _points_per_panel() -> int:
 
 
 def _density_warning_level() -> float:
-    """The density mass below which a shifted-grid model warns (models/base.py's test)."""
-    src = (ROOT / "src" / "hemkit" / "models" / "base.py").read_text(encoding="utf-8")
-    (level,) = re.findall(r"self\.grid\.density_integral < ([0-9.]+)", src)
+    """The density mass below which a shifted-grid model warns (the models' construction test)."""
+    models = sorted((ROOT / "src" / "hemkit" / "models").glob("*.py"))
+    src = "\n".join(p.read_text(encoding="utf-8") for p in models)
+    (level,) = re.findall(r"\bgrid\.density_integral < ([0-9.]+)", src)
     return float(level)
 
 
