@@ -267,7 +267,7 @@ def test_tracking_compensator_matches_the_bisection_with_fewer_evaluations(band)
         calls.append(last["forward_calls"])
         flags.append((last["exact"], last["infeasible"], last["nonmonotone"]))
     # the streaming bisection: bit for bit on the dense step; through the band the output sum's
-    # order follows the inlining context (docs/realtime.md), observed <= 6.3e-16 relative
+    # order follows the inlining context (docs/realtime.md), observed <= 5.7e-16 relative
     assert_allclose(us, us_ref, rtol=0 if band == "off" else 1e-14, atol=0)
     assert_allclose(us, bis.inputs[1:], rtol=1e-13, atol=0)  # the batch one (band: running sum)
     assert flags == list(zip(bis.exact[1:], bis.infeasible[1:], bis.nonmonotone[1:], strict=True))

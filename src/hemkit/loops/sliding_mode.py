@@ -79,7 +79,7 @@ def build_sliding_mode_models(preset="pzt_90deg_smith2005", *, grid=None, dt: fl
         +-0.99 MV/m): the plant is the preset's model (equal to the untabled model to 5e-18 on the
         seed's run; a 79 MB table at 80 x 80). ``'shifted'`` (1.3 MB) needs a uniform E_I grid
         spaced by the field step, which truncates E_I to +-617 kV/m: its strain differs from the
-        preset's model by up to 1.95e-6 on the seed's run, a third of a field level (docs/control.md).
+        preset's model by up to 1.99e-6 on the seed's run, a third of a field level (docs/control.md).
 
     Raises
     ------
