@@ -182,22 +182,6 @@ def combined_weights(xi, basis_i, basis_c, tmp, w, rule):
             w[base + k] = acc
 
 
-@jit(inline="always")
-def _residual(u, r, c, x, w, cells):
-    """(P(u), F(u) = u + c P(u) - r) for :func:`solve_exact`: one evaluation of the plant's sum."""
-    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
-    p = eval_weighted(u, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
-    return p, u + c * p - r
-
-
-@jit(inline="always")
-def _accept(u, f, c, n_eval, out):
-    """Return ``u`` as :func:`solve_exact`'s root with ``out`` = (F(u)/c, evaluations)."""
-    out[0] = f / c
-    out[1] = n_eval
-    return u
-
-
 @jit
 def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     """Root of F(u) = u + c P(u) - r with P(u) = sum w x_new(u) nondecreasing (c > 0).
@@ -217,22 +201,30 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
     ``cells`` = (ei, fc, rule, law, params, h, g_lo, inv_h, tables): the plant's grid and
     cell rule as :func:`eval_weighted` takes them (packed, issue 21).
     """
-    p, f = _residual(u_prev, r, c, x, w, cells)
+    ei, fc, rule, law, params, h, g_lo, inv_h, tables = cells
+    p = eval_weighted(u_prev, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    f = u_prev + c * p - r
     n_eval = 1
     if abs(f) <= xtol:
-        return _accept(u_prev, f, c, n_eval, out)
+        out[0] = f / c
+        out[1] = n_eval
+        return u_prev
     u1 = r - c * p
-    p1, f1 = _residual(u1, r, c, x, w, cells)
+    p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+    f1 = u1 + c * p1 - r
     n_eval += 1
     if abs(f1) <= xtol:
-        return _accept(u1, f1, c, n_eval, out)
+        out[0] = f1 / c
+        out[1] = n_eval
+        return u1
     # With non-negative weights F(u1) has the sign opposite to F(u_prev). Negative weights
     # (possible without projection) can break monotonicity: expand until the sign changes.
     step = u1 - u_prev
     while (f1 < 0.0) == (f < 0.0) and n_eval < max_eval:
         step *= 2.0
         u1 = u_prev + step
-        p1, f1 = _residual(u1, r, c, x, w, cells)
+        p1 = eval_weighted(u1, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+        f1 = u1 + c * p1 - r
         n_eval += 1
     if f < 0.0:
         lo, plo, flo, hi, phi, fhi = u_prev, p, f, u1, p1, f1
@@ -256,10 +248,13 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
                 cand = 0.5 * (lo + hi)  # guarantees the bracket halves every round
             if not (lo < cand < hi):
                 continue
-            pc, fcand = _residual(cand, r, c, x, w, cells)
+            pc = eval_weighted(cand, x, ei, fc, w, rule, law, params, h, g_lo, inv_h, tables)
+            fcand = cand + c * pc - r
             n_eval += 1
             if abs(fcand) <= xtol:
-                return _accept(cand, fcand, c, n_eval, out)
+                out[0] = fcand / c
+                out[1] = n_eval
+                return cand
             if fcand < 0.0:
                 lo, plo, flo = cand, pc, fcand
             else:
@@ -270,7 +265,9 @@ def solve_exact(r, c, u_prev, x, w, cells, xtol, max_eval, out):
             break  # its spacing exceeds xtol, e.g. a diverging run): stop, do not spin
         best = lo if -flo < fhi else hi
         fbest = flo if -flo < fhi else fhi
-    return _accept(best, fbest, c, n_eval, out)
+    out[0] = fbest / c
+    out[1] = n_eval
+    return best
 
 
 @jit
