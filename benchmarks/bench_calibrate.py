@@ -106,11 +106,13 @@ def report_fit(label, res, truth, target=None):
         )
 
 
-def realistic_pv_loop() -> None:
+def realistic_pv_fits() -> tuple[list, dict]:
     """Sawyer-Tower-like P-V data: a 64x64 model's loop plus offset, leakage, drift, imprint, noise.
 
-    Fitted with a 16x16 model: the nuisance terms must absorb the measurement artefacts; what
-    remains is noise plus the 16x16 discretization error.
+    Fitted with a 16x16 model, without and with the nuisance terms: the nuisance terms must
+    absorb the measurement artefacts; what remains is noise plus the 16x16 discretization
+    error. Returns ``[(label, FitResult), ...]`` and the true values of the fitted names
+    (tools/numbers_err.py quotes the same fits in docs/calibration.md).
     """
     from hemkit.calibrate import Nuisance, record_from_charge
 
@@ -137,6 +139,21 @@ def realistic_pv_loop() -> None:
         rec = record_from_charge(volts, charge, thickness=h, area=area, timepts=t, nuisance=nz, name="pv")
         res = fit(rec, P180, names, start=start, grid=16)
         rows.append((label, res))
+    truth = {
+        "offset[pv:polarization]": offset,
+        "drift[pv:polarization]": drift,
+        "leakage[pv]": leak,
+        "field_shift[pv]": shift,
+        "remanence_polarization": p.material.remanence_polarization,
+        "coercive_mean": p.densities.coercive_mean,
+        "interaction_std": p.densities.interaction_std,
+    }
+    return rows, truth
+
+
+def realistic_pv_loop() -> None:
+    """Print :func:`realistic_pv_fits`: the rms of each fit and the nuisance fit against the truth."""
+    rows, truth = realistic_pv_fits()
     print(
         "\n3. realistic P-V loop (64x64 truth + offset 0.02 C/m^2, drift 5e-3 C/m^2/s, leakage 3e-9 S/m, "
         "imprint 4e4 V/m, noise 1.5e-3 C/m^2), 16x16 fit:"
@@ -144,15 +161,7 @@ def realistic_pv_loop() -> None:
     for label, res in rows:
         print(f"   nuisance {label:36s} rmse {res.rmse['polarization']:.2e} C/m^2, {res.elapsed:.1f} s")
     res = rows[-1][1]
-    for n, v in (
-        ("offset[pv:polarization]", offset),
-        ("drift[pv:polarization]", drift),
-        ("leakage[pv]", leak),
-        ("field_shift[pv]", shift),
-        ("remanence_polarization", 0.3),
-        ("coercive_mean", 7.581e5),
-        ("interaction_std", 1.2217e5),
-    ):
+    for n, v in truth.items():
         print(f"    {n:24s} true {v:10.4g}  fit {res.values[n]:10.4g} +- {res.std[n]:.2g}")
 
 

@@ -811,36 +811,12 @@ quote(CAL, "' lag-1 autocorrelation was {cv_rho_mean} on average.")
 @group("cal_pv", slow=True, how="benchmarks/bench_calibrate.py's realistic P-V loop (64 x 64 truth, 16 x 16)")
 def cal_pv() -> dict[str, float]:
     """The numbers of this group (see its ``how``): realistic_pv_loop's fits, returned."""
-    import numpy as np
-
-    import hemkit as hk
-    from hemkit.calibrate import Nuisance, fit, record_from_charge
-
-    b = _bench("bench_calibrate")  # the same data as bench_calibrate.realistic_pv_loop
-    p = hk.load_preset(b.P180)
-    t = np.linspace(0.0, 2.0, 800)
-    h, area = 2e-4, 1e-4
-    volts = 360.0 * np.sin(2 * np.pi * t)
-    true = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(64, 64))
-    shift, offset, drift, leak = 4e4, 0.02, 5e-3, 3e-9
-    e = volts / h
-    pol = true.simulate(t, e - shift).polarization
-    q_leak = leak * np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
-    rng = np.random.default_rng(7)
-    charge = (pol + offset + drift * t + q_leak + 1.5e-3 * rng.standard_normal(t.size)) * area
-    names = ["remanence_polarization", "coercive_mean", "coercive_log_std", "interaction_std"]
-    start = dict(remanence_polarization=0.27, coercive_mean=7.0e5, coercive_log_std=0.3,
-                 interaction_std=1.4e5)
-    truth = {"offset[pv:polarization]": offset, "drift[pv:polarization]": drift, "leakage[pv]": leak,
-             "interaction_std": p.densities.interaction_std}  # fmt: skip
-    out = {}
+    b = _bench("bench_calibrate")  # the same data and fits as bench_calibrate.realistic_pv_loop
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for label, nz in (("none", Nuisance()), ("all", Nuisance(True, True, True, True))):
-            rec = record_from_charge(volts, charge, thickness=h, area=area, timepts=t, nuisance=nz,
-                                     name="pv")
-            res = fit(rec, b.P180, names, start=start, grid=16)
-            out[f"pv_rms_{label}"] = res.rmse["polarization"]
+        rows, truth = b.realistic_pv_fits()
+    out = {"pv_rms_none": rows[0][1].rmse["polarization"], "pv_rms_all": rows[-1][1].rmse["polarization"]}
+    res = rows[-1][1]
     out["pv_shift"], out["pv_shift_sd"] = res.values["field_shift[pv]"], res.std["field_shift[pv]"]
     for key, name in (("offset", "offset[pv:polarization]"), ("drift", "drift[pv:polarization]"),
                       ("leak", "leakage[pv]"), ("sigma_i", "interaction_std")):  # fmt: skip
