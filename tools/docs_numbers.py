@@ -152,6 +152,23 @@ GROUPS: dict[str, Group] = {}
 _DATA_OF_NEW_GROUPS = [DATA]  # a plug-in's groups go to its own data file
 
 
+def item_csv(run: Callable[[Path], object], csv_name: str, *, as_dicts: bool = True) -> list:
+    """Run a reproduction item ``run(folder)`` quietly in a temporary folder and read ``csv_name`` back.
+
+    The item's warnings are its report's business, not the number's, so they are silenced; the
+    folder is removed afterwards. Returns the CSV's rows as dicts (``as_dicts``) or as lists
+    without the header row.
+    """
+    import csv
+
+    with tempfile.TemporaryDirectory(prefix="docs_numbers_") as tmp:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            run(Path(tmp))
+        with (Path(tmp) / csv_name).open(encoding="utf-8") as fh:
+            return list(csv.DictReader(fh)) if as_dicts else list(csv.reader(fh))[1:]
+
+
 def group(name: str, *, slow: bool, how: str, keep_all: bool = False):
     """Register a group function under ``name``.
 
@@ -759,22 +776,15 @@ _OPT_ROWS = {
 @group("ch7_optimal", slow=True, how="hemkit.reproduce.ch7_control.optimal_compare (full), its CSV")
 def ch7_optimal() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import csv
-
     from hemkit.reproduce import ch7_control
 
-    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7_control.optimal_compare(tmp, False)
     out = {}
-    with (tmp / "ch7_optimal_compare.csv").open(encoding="utf-8") as fh:
-        for row in csv.DictReader(fh):
-            key = _OPT_ROWS[row["plant"], row["problem"]]
-            out[f"opt_{key}_j"] = float(row["J"])
-            out[f"opt_{key}_j_pct"] = float(row["J_over_ref_norm_percent"])
-            out[f"opt_{key}_diff"] = float(row["max_field_diff_vs_lumped_MV_m"])
-            out[f"opt_{key}_iter"] = float(row["iterations"])
+    for row in item_csv(lambda tmp: ch7_control.optimal_compare(tmp, False), "ch7_optimal_compare.csv"):
+        key = _OPT_ROWS[row["plant"], row["problem"]]
+        out[f"opt_{key}_j"] = float(row["J"])
+        out[f"opt_{key}_j_pct"] = float(row["J_over_ref_norm_percent"])
+        out[f"opt_{key}_diff"] = float(row["max_field_diff_vs_lumped_MV_m"])
+        out[f"opt_{key}_iter"] = float(row["iterations"])
     return out
 
 
@@ -968,23 +978,16 @@ _RED_COLS = ("hinf_3f1", "hinf_3f1_nostatic", "hinf_5k", "hinf_5k_nostatic", "ch
 @group("ch7_reduction", slow=True, how="hemkit.reproduce.ch7.reduction (full, 32 elements), its CSV")
 def ch7_reduction() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import csv
-
     from hemkit.reproduce import ch7
 
-    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7.reduction(tmp, False)
     out = {}
-    with (tmp / "ch7_reduction.csv").open(encoding="utf-8") as fh:
-        for row in csv.reader(fh):
-            if row[0] not in _RED_PLANTS:
-                continue
-            key = f"{_RED_PLANTS[row[0]]}_{row[2]}"
-            out[f"{_RED_PLANTS[row[0]]}_f1"] = float(row[1])
-            for col, text in zip(_RED_COLS, row[3:8], strict=True):
-                out[f"{key}_{col}"] = float(text)
+    for row in item_csv(lambda tmp: ch7.reduction(tmp, False), "ch7_reduction.csv", as_dicts=False):
+        if row[0] not in _RED_PLANTS:
+            continue
+        key = f"{_RED_PLANTS[row[0]]}_{row[2]}"
+        out[f"{_RED_PLANTS[row[0]]}_f1"] = float(row[1])
+        for col, text in zip(_RED_COLS, row[3:8], strict=True):
+            out[f"{key}_{col}"] = float(text)
     out["red_rod_f1_khz"] = out["red_rod_f1"] / 1e3
     out["red_rod_f1_over_ref"] = out["red_rod_f1"] / 10.0  # the seed's 10 Hz reference
     out["red_rod_f1_over_rate"] = out["red_rod_f1"] / 1e3  # the 1 kHz control rate
@@ -1035,21 +1038,14 @@ _ADAPT_FREQS = ("0.1", "0.5", "1.0", "2.0")
 @group("ch7_adaptive", slow=True, how="hemkit.reproduce.ch7_control.adaptive_tracking (full), its CSV")
 def ch7_adaptive() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import csv
-
     from hemkit.reproduce import ch7_control
 
-    tmp = Path(tempfile.mkdtemp(prefix="docs_numbers_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7_control.adaptive_tracking(tmp, False)
     out = {}
-    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
-        for row in csv.DictReader(fh):
-            if row["plant"] in _ADAPT_PLANTS and row["diverged"] == "False":
-                freq = row["reference_rad_s"].replace(".", "")
-                key = f"ad7_{_ADAPT_PLANTS[row['plant']][0]}_{row['law']}_{freq}"
-                out[key] = float(row["rms_last_period_m"])
+    for row in item_csv(lambda tmp: ch7_control.adaptive_tracking(tmp, False), "ch7_adaptive_tracking.csv"):
+        if row["plant"] in _ADAPT_PLANTS and row["diverged"] == "False":
+            freq = row["reference_rad_s"].replace(".", "")
+            key = f"ad7_{_ADAPT_PLANTS[row['plant']][0]}_{row['law']}_{freq}"
+            out[key] = float(row["rms_last_period_m"])
     return out
 
 

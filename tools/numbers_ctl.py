@@ -16,13 +16,11 @@ not compute:
 
 from __future__ import annotations
 
-import csv
 import re
-import tempfile
 import warnings
 from pathlib import Path
 
-from docs_numbers import group, number, quote
+from docs_numbers import group, item_csv, number, quote
 
 ROOT = Path(__file__).resolve().parents[1]
 #: a printed number as tools/docs_numbers.py's coverage check finds it (its TOKEN_RE, defined
@@ -86,12 +84,7 @@ def dp_smc() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     from hemkit.reproduce import ch7
 
-    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7.smc_on_distributed(tmp, False)
-    with (tmp / "ch7_smc.csv").open(encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))[1:]
+    rows = item_csv(lambda tmp: ch7.smc_on_distributed(tmp, False), "ch7_smc.csv", as_dicts=False)
     if len(rows) != len(SMC_SHAPES):
         raise RuntimeError(f"ch7_smc.csv has {len(rows)} rows, the document's table {len(SMC_SHAPES)}")
     out = {}
@@ -361,12 +354,7 @@ def dp_plant() -> dict[str, float]:
     from hemkit.plants import DistributedRod, RodActuator
     from hemkit.reproduce import ch7
 
-    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7.plant_checks(tmp, False)
-    with (tmp / "ch7_frequencies.csv").open(encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))[1:]
+    rows = item_csv(lambda tmp: ch7.plant_checks(tmp, False), "ch7_frequencies.csv", as_dicts=False)
     orders = {f"{float(x):.3f}" for x in rows[-1][4:7]}
     # the item's sentence prints the three static gains with 12 digits: one number if they agree
     dist = DistributedRod.from_preset(n_elements=8)
@@ -454,12 +442,8 @@ def ad_tracking() -> dict[str, float]:
 
     from hemkit.reproduce import ch7_control
 
-    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7_control.adaptive_tracking(tmp, False)
-    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["diverged"] == "False"]
+    rows = item_csv(lambda tmp: ch7_control.adaptive_tracking(tmp, False), "ch7_adaptive_tracking.csv")
+    rows = [r for r in rows if r["diverged"] == "False"]
     col = [r for r in rows if r["plant"] == "collocated"]
     lumped = [r for r in rows if r["plant"] == "lumped"]
     first = [r for r in rows if r["plant"] == "non-collocated, first-mode measurement"]
@@ -976,12 +960,7 @@ def ad_fast() -> dict[str, float]:
 
     from hemkit.reproduce import ch7_control
 
-    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch7_control.adaptive_tracking(tmp, True)
-    with (tmp / "ch7_adaptive_tracking.csv").open(encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = item_csv(lambda tmp: ch7_control.adaptive_tracking(tmp, True), "ch7_adaptive_tracking.csv")
     first = {
         (r["law"], r["reference_rad_s"]): r
         for r in rows
@@ -1089,12 +1068,7 @@ def ad_integration() -> dict[str, float]:
 
     from hemkit.reproduce import ch5
 
-    tmp = Path(tempfile.mkdtemp(prefix="numbers_ctl_"))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        ch5.integration_convergence(tmp, False)
-    with (tmp / "ch5_integration_convergence.csv").open(encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = item_csv(lambda tmp: ch5.integration_convergence(tmp, False), "ch5_integration_convergence.csv")
     err = {(r["law"], r["integrator"], r["step"]): float(r["max |y1 - y1_ref| [m]"]) for r in rows}
     out = {}
     for law in ch5.LAWS:
