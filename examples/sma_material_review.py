@@ -13,6 +13,16 @@ import numpy as np
 
 import hemkit as hk
 
+#: martensite fractions [-] that define the start and end of a transformation (M_s, M_f, A_f,
+#: A_s, the shape-memory recovery), its midpoint (hysteresis, Clausius-Clapeyron slopes) and the
+#: pseudoelastic plateau's ends; docs/sma-model.md quotes them (tools/numbers_sma.py)
+LEVEL_START, LEVEL_END, LEVEL_MID = 0.01, 0.99, 0.5
+PLATEAU_LEVELS = (0.1, 0.9)
+#: steps [s]: the default, the isobaric runs', the stress-free thermal runs' (all >> tau)
+DT, DT_ISOBARIC, DT_THERMAL = 0.5, 0.2, 0.1
+#: temperature [K] of the shape-memory load (below M_f)
+SME_TEMPERATURE = 250.0
+
 
 def crossing(x, y, level):
     above = y >= level
@@ -25,7 +35,7 @@ def main(n=40) -> dict[str, float]:
     m = hk.ShapeMemoryAlloy.from_preset(grid=hk.GridParams(n, n))
     mass = m.grid.weights.sum()
 
-    def run(temps, stress, init, dt=0.5):
+    def run(temps, stress, init, dt=DT):
         temps = np.atleast_1d(np.asarray(temps, float))
         stress = np.atleast_1d(np.asarray(stress, float))
         k = max(temps.size, stress.size)
@@ -36,12 +46,12 @@ def main(n=40) -> dict[str, float]:
         return r.integrals.sum(axis=0) / mass
 
     cool = np.linspace(400.0, 250.0, 1501)
-    c = run(cool, 0.0, "austenite", 0.1)
-    h = run(cool[::-1], 0.0, c.final_state, 0.1)
+    c = run(cool, 0.0, "austenite", DT_THERMAL)
+    h = run(cool[::-1], 0.0, c.final_state, DT_THERMAL)
     xc, xh = mart(c), mart(h)
-    ms, mf = crossing(cool, xc, 0.01), crossing(cool, xc, 0.99)
-    as_, af = crossing(cool[::-1], xh, 0.99), crossing(cool[::-1], xh, 0.01)
-    hyst = crossing(cool[::-1], xh, 0.5) - crossing(cool, xc, 0.5)
+    ms, mf = crossing(cool, xc, LEVEL_START), crossing(cool, xc, LEVEL_END)
+    as_, af = crossing(cool[::-1], xh, LEVEL_END), crossing(cool[::-1], xh, LEVEL_START)
+    hyst = crossing(cool[::-1], xh, LEVEL_MID) - crossing(cool, xc, LEVEL_MID)
     print(f"stress-free M_s {ms:.1f} K, M_f {mf:.1f} K, A_s {as_:.1f} K, A_f {af:.1f} K; "
           f"hysteresis {hyst:.1f} K")
     out.update(sma_ms=ms, sma_mf=mf, sma_as=as_, sma_af=af, sma_hysteresis=hyst)
@@ -49,12 +59,12 @@ def main(n=40) -> dict[str, float]:
     temps = np.linspace(470.0, 250.0, 881)
     fwd, rev, rises = [], [], {}
     for sigma in (2.5e7, 5e7, 1e8, 1.5e8, 2e8, 3e8):
-        c = run(temps, sigma, "austenite", 0.2)
-        h = run(temps[::-1], sigma, c.final_state, 0.2)
+        c = run(temps, sigma, "austenite", DT_ISOBARIC)
+        h = run(temps[::-1], sigma, c.final_state, DT_ISOBARIC)
         rises[sigma] = (float(h.strain.max() - h.strain[0]), float(c.strain[-1] - c.strain[0]))
         if sigma >= 1.5e8:
-            fwd.append(crossing(temps, mart(c), 0.5))
-            rev.append(crossing(temps[::-1], mart(h), 0.5))
+            fwd.append(crossing(temps, mart(c), LEVEL_MID))
+            rev.append(crossing(temps[::-1], mart(h), LEVEL_MID))
     for s, (rise, gain) in rises.items():
         out[f"sma_rise_{s / 1e6:.0f}"], out[f"sma_gain_{s / 1e6:.0f}"] = 100 * rise, 100 * gain
         print(f"isobaric {s / 1e6:5.0f} MPa: strain gained on cooling {100 * gain:.2f} %, "
@@ -81,18 +91,19 @@ def main(n=40) -> dict[str, float]:
         print(f"detwinning at {temp:.0f} K: " + ", ".join(
             f"{100 * e:g} % at {crossing(load, r.strain, e) / 1e6:.0f} MPa" for e in (0.01, 0.025, 0.04)))
 
-    c250 = run(np.linspace(400.0, 250.0, 151), 0.0, "austenite").final_state
+    c250 = run(np.linspace(400.0, SME_TEMPERATURE, 151), 0.0, "austenite").final_state
     for peak in (2e8, 6e8):
         ld = np.concatenate([np.linspace(0.0, peak, 401), np.linspace(peak, 0.0, 401)])
-        r = run(250.0, ld, c250)
-        heat = np.linspace(250.0, 400.0, 1501)
-        hr = run(heat, 0.0, r.final_state, 0.1)
+        r = run(SME_TEMPERATURE, ld, c250)
+        heat = np.linspace(SME_TEMPERATURE, 400.0, 1501)
+        hr = run(heat, 0.0, r.final_state, DT_THERMAL)
         f = hr.strain / r.strain[-1]
         out[f"sma_residual_{peak / 1e6:.0f}"] = 100 * r.strain[-1]
-        out[f"sma_recovery_start_{peak / 1e6:.0f}"] = crossing(heat, f, 0.99)
-        out[f"sma_recovery_end_{peak / 1e6:.0f}"] = crossing(heat, f, 0.01)
-        print(f"load to {peak / 1e6:.0f} MPa at 250 K: residual {100 * r.strain[-1]:.2f} %, recovered "
-              f"between {crossing(heat, f, 0.99):.1f} and {crossing(heat, f, 0.01):.1f} K")
+        t_start, t_end = crossing(heat, f, LEVEL_END), crossing(heat, f, LEVEL_START)
+        out[f"sma_recovery_start_{peak / 1e6:.0f}"] = t_start
+        out[f"sma_recovery_end_{peak / 1e6:.0f}"] = t_end
+        print(f"load to {peak / 1e6:.0f} MPa at {SME_TEMPERATURE:.0f} K: residual "
+              f"{100 * r.strain[-1]:.2f} %, recovered between {t_start:.1f} and {t_end:.1f} K")
 
     for temp in (350.0, 370.0):
         path = np.linspace(400.0, temp, 101)
@@ -101,12 +112,13 @@ def main(n=40) -> dict[str, float]:
         r = run(temp, ld, st0)
         x = mart(r)
         up, dn = slice(0, 1201), slice(1200, None)
-        for name, sl, lo, hi in (("upper", up, 0.1, 0.9), ("lower", dn, 0.9, 0.1)):
+        p_lo, p_hi = PLATEAU_LEVELS
+        for name, sl, lo, hi in (("upper", up, p_lo, p_hi), ("lower", dn, p_hi, p_lo)):
             out[f"sma_pe_{temp:.0f}_{name}_start"] = crossing(ld[sl], x[sl], lo) / 1e6
             out[f"sma_pe_{temp:.0f}_{name}_end"] = crossing(ld[sl], x[sl], hi) / 1e6
-        print(f"pseudoelastic {temp:.0f} K: upper plateau {crossing(ld[up], x[up], 0.1) / 1e6:.0f}-"
-              f"{crossing(ld[up], x[up], 0.9) / 1e6:.0f} MPa, lower {crossing(ld[dn], x[dn], 0.9) / 1e6:.0f}-"
-              f"{crossing(ld[dn], x[dn], 0.1) / 1e6:.0f} MPa, residual {100 * r.strain[-1]:.2e} %")
+        pe = [out[f"sma_pe_{temp:.0f}_{b}_{e}"] for b in ("upper", "lower") for e in ("start", "end")]
+        print(f"pseudoelastic {temp:.0f} K: upper plateau {pe[0]:.0f}-{pe[1]:.0f} MPa, lower "
+              f"{pe[2]:.0f}-{pe[3]:.0f} MPa, residual {100 * r.strain[-1]:.2e} %")
     return {k: float(v) for k, v in out.items()}
 
 

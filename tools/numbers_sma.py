@@ -354,6 +354,164 @@ for _kind in ("major", "minor"):
         number(f"sma_f314_stress_{_kind}_{_i}", "sma_fig314", f"stress of {_kind} loop {_i} [MPa] (input)")
 
 
+
+# ----------------------------------------------------------------------------- settings of the review script
+@group("sma_review_settings", slow=False, how="examples/sma_material_review.py's module constants (inputs)")
+def sma_review_settings() -> dict[str, float]:
+    """The thresholds, steps and temperatures the review script measures with (inputs, read from it)."""
+    rev = _example("sma_material_review")
+    return {
+        "sma_rev_level_start": 100 * rev.LEVEL_START,
+        "sma_rev_level_end": 100 * rev.LEVEL_END,
+        "sma_rev_level_mid": 100 * rev.LEVEL_MID,
+        "sma_rev_recovered_start": 100 * (1 - rev.LEVEL_END),  # recovered share where 99 % remain
+        "sma_rev_recovered_end": 100 * (1 - rev.LEVEL_START),
+        "sma_rev_plateau_lo": 100 * rev.PLATEAU_LEVELS[0],
+        "sma_rev_plateau_hi": 100 * rev.PLATEAU_LEVELS[1],
+        "sma_rev_dt_min": min(rev.DT, rev.DT_ISOBARIC, rev.DT_THERMAL),
+        "sma_rev_dt_max": max(rev.DT, rev.DT_ISOBARIC, rev.DT_THERMAL),
+        "sma_rev_sme_temperature": rev.SME_TEMPERATURE,
+    }
+
+
+for _key, _what in (
+    ("sma_rev_level_start", "martensite fraction defining M_s, A_f, the recovery's end [%] (input)"),
+    ("sma_rev_level_end", "martensite fraction defining M_f, A_s, the recovery's start [%] (input)"),
+    ("sma_rev_level_mid", "martensite fraction of the hysteresis and Clausius-Clapeyron points [%] (input)"),
+    ("sma_rev_recovered_start", "recovered share of the residual strain at the recovery's start [%] (input)"),
+    ("sma_rev_recovered_end", "recovered share at the recovery's end [%] (input)"),
+    ("sma_rev_plateau_lo", "transformed fraction at a pseudoelastic plateau's lower end [%] (input)"),
+    ("sma_rev_plateau_hi", "transformed fraction at a pseudoelastic plateau's upper end [%] (input)"),
+    ("sma_rev_dt_min", "shortest step of the review's runs [s] (input)"),
+    ("sma_rev_dt_max", "longest step of the review's runs [s] (input)"),
+    ("sma_rev_sme_temperature", "temperature of the shape-memory load [K] (input)"),
+):
+    number(_key, "sma_review_settings", _what)
+
+
+@group("sma_orient_closed", slow=False, how="the preset's 40 x 40 grid: smallest sigma + sigma_I at 50 MPa")
+def sma_orient_closed() -> dict[str, float]:
+    """Without sigma_O every layer with sigma_e = sigma + sigma_I > 0 nucleates M+: the smallest sigma_e."""
+    import hemkit as hk
+
+    m = hk.ShapeMemoryAlloy.from_preset(table=None)
+    stress = 50.0  # [MPa], the review's isobaric run that the literature value is compared with
+    return {"sma_orient_stress": stress,
+            "sma_orient_min_se": stress + float(m.grid.interaction_nodes.min()) / 1e6}  # fmt: skip
+
+
+number("sma_orient_stress", "sma_orient_closed", "stress of the orientation estimate [MPa] (input)")
+number("sma_orient_min_se", "sma_orient_closed", "smallest sigma_e = sigma + sigma_I on the grid there [MPa]")
+
+
+def _f314_replay(fast: bool) -> dict[str, float]:
+    """Replay the bisection inverse of item fig3_14_17 step by step and look at every level.
+
+    The model, references, times and initial state are the item's (``ch3_sma``'s own helpers);
+    each accepted temperature is applied with ``model.step`` (checked against the inverse's
+    outputs) and, from the state before each step, ``model.step_outputs`` evaluates the strain
+    one step ahead at every level of the searched range (a different kernel from the search).
+    Returns, for the 100 / 200 MPa major and the 100 MPa minor loop: at the steps flagged
+    non-monotone, the largest strain *rise* between neighbouring (hotter) levels (the strain
+    should not rise with T there) -- its maximum and median over those steps; at the steps
+    where the infeasible flag and the static range disagree, the targets and outputs.
+    """
+    import warnings
+
+    import numpy as np
+
+    from hemkit.exceptions import HemkitWarning
+    from hemkit.inverse import invert
+    from hemkit.reproduce import ch3_sma
+
+    sma, p = ch3_sma._sma_inverse_model(fast)
+    tq, mat, mass = sma.temperature_levels, p.material, sma.grid.density_integral
+    t = 0.5 * np.arange(300)  # the item's times
+    mode = "fast" if fast else "full"
+    out = {f"sma_rp_{mode}_steps": float(t.size - 1)}
+    for kind, sigma in (("major", 1e8), ("major", 2e8), ("minor", 1e8)):
+        if kind == "major":
+            ref = ch3_sma._reference_major(t, sigma, mat, mass)
+        else:
+            ref = ch3_sma._reference_minor(t)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", HemkitWarning)
+            inv = invert(sma, t, ref, initial_state="martensite_plus", stress=sigma)
+        u_hot = np.vstack([np.full(21, sigma), np.full(21, tq.maximum)])
+        hot = sma.simulate(t[:21], u_hot, "martensite_plus").strain[-1]
+        top = (mat.transformation_strain + sigma / mat.martensite_modulus) * mass
+        reach = (ref <= top + 1e-9) & (ref >= hot - 1e-9)  # the item's static range
+        levels = tq.levels[tq.levels >= sma.monotone_range("strain", sigma)[0] - 1e-9]
+        cand = np.vstack([np.full(levels.size, sigma), levels])
+        state = sma.initial_state("martensite_plus")
+        rises, flag_in, miss_out = [], [], []
+        for k in range(1, t.size):
+            y = sma.step_outputs(cand, state)[0]  # strain one step ahead at every level
+            yk, state = sma.step(np.array([sigma, inv.inputs[k]]), state)
+            if abs(float(np.ravel(yk)[0]) - inv.outputs[k]) > 1e-12:
+                raise RuntimeError(f"replay of step {k} differs from the inverse's output")
+            if inv.nonmonotone[k]:
+                rises.append(max(float(np.diff(y).max()), 0.0))
+            if inv.infeasible[k] and reach[k]:
+                flag_in.append((k, ref[k], y[0]))  # y[0]: the coldest level, the largest strain
+            if not inv.infeasible[k] and not reach[k]:
+                miss_out.append((k, ref[k], inv.outputs[k]))
+        case = f"sma_rp_{mode}_{kind}_{sigma / 1e6:.0f}"
+        if rises:
+            out[f"{case}_rise_max"], out[f"{case}_rise_median"] = max(rises), float(np.median(rises))
+        out[f"{case}_flag_reachable"] = float(len(flag_in))
+        out[f"{case}_unflagged_unreachable"] = float(len(miss_out))
+        if flag_in:
+            out[f"{case}_flag_first_step"], out[f"{case}_flag_last_step"] = flag_in[0][0], flag_in[-1][0]
+            out[f"{case}_flag_target_min"] = 100 * min(r[1] for r in flag_in)
+            out[f"{case}_flag_target_max"] = 100 * max(r[1] for r in flag_in)
+            out[f"{case}_flag_coldest_max"] = 100 * max(r[2] for r in flag_in)
+        if miss_out:
+            out[f"{case}_miss_target"] = 100 * miss_out[0][1]
+            out[f"{case}_miss_output"] = 100 * miss_out[0][2]
+    meds = [v for k, v in out.items() if k.endswith("_rise_median")]
+    out[f"sma_rp_{mode}_rise_max"] = max(v for k, v in out.items() if k.endswith("_rise_max"))
+    out[f"sma_rp_{mode}_rise_median_min"], out[f"sma_rp_{mode}_rise_median_max"] = min(meds), max(meds)
+    return {k: float(v) for k, v in out.items()}
+
+
+@group("sma_f314_replay", slow=True,
+       how="fig3_14_17's bisection inverse replayed step by step, full mode (40 x 40), every level evaluated")
+def sma_f314_replay() -> dict[str, float]:
+    """The numbers of this group (see its ``how`` and :func:`_f314_replay`)."""
+    return _f314_replay(False)
+
+
+@group("sma_f314_replay_fast", slow=True,
+       how="fig3_14_17's bisection inverse replayed step by step, fast mode (12 x 12), every level evaluated")
+def sma_f314_replay_fast() -> dict[str, float]:
+    """The numbers of this group (see its ``how`` and :func:`_f314_replay`)."""
+    return _f314_replay(True)
+
+
+number("sma_rp_full_steps", "sma_f314_replay", "inverted steps of each reference (input: the item's times)")
+number("sma_rp_full_rise_max", "sma_f314_replay",
+       "largest strain rise between neighbouring levels at a non-monotone-flagged step, 100/200 MPa runs [-]")
+number("sma_rp_full_rise_median_min", "sma_f314_replay",
+       "smallest of the three runs' median rises at their non-monotone-flagged steps [-]")
+number("sma_rp_full_rise_median_max", "sma_f314_replay",
+       "largest of the three runs' median rises at their non-monotone-flagged steps [-]")
+_FAST = "sma_rp_fast_major_"
+for _key, _what in (
+    ("100_flag_reachable", "100 MPa: flagged infeasible but inside the static range (steps)"),
+    ("100_flag_first_step", "100 MPa: first such step (index into the item's times)"),
+    ("100_flag_last_step", "100 MPa: last such step"),
+    ("100_flag_target_min", "100 MPa: smallest target of those steps [%]"),
+    ("100_flag_target_max", "100 MPa: largest target of those steps [%]"),
+    ("100_flag_coldest_max", "100 MPa: largest strain the coldest level gives at those steps [%]"),
+    ("100_unflagged_unreachable", "100 MPa: outside the static range but not flagged (steps)"),
+    ("200_unflagged_unreachable", "200 MPa: outside the static range but not flagged (steps)"),
+    ("200_miss_target", "200 MPa: target of the first unflagged step outside the static range [%]"),
+    ("200_miss_output", "200 MPa: the inverse's output at that step [%]"),
+):
+    number(_FAST + _key, "sma_f314_replay_fast", "fig3_14_17 fast mode, " + _what)
+
+
 # ----------------------------------------------------------------------------- the bender: preset (table 1)
 @group("bender_preset", slow=False, how="presets/bender/niti_bender_illustrative.toml via hemkit.bender")
 def bender_preset() -> dict[str, float]:
@@ -587,8 +745,9 @@ for _key, _what in (
 # ----------------------------------------------------------------------------- quotes in docs/sma-model.md
 quote(
     MODEL,
-    "- stress-free M_s {sma_ms} K, M_f {sma_mf} K, A_s {sma_as} K, A_f {sma_af} K\n  (1 % / 99 %); thermal "
-    "hysteresis of the 50 % points {sma_hysteresis} K",
+    "- stress-free M_s {sma_ms} K, M_f {sma_mf} K, A_s {sma_as} K, A_f {sma_af} K\n  "
+    "({sma_rev_level_start} % / "
+    "{sma_rev_level_end} %); thermal hysteresis of the {sma_rev_level_mid} % points {sma_hysteresis} K",
 )
 quote(MODEL, "without the $±σ_I/s$ spread the M± layers\n  had: A_f − A_s = {sma_reverse_range} K;")
 quote(
@@ -604,7 +763,8 @@ quote(
 )
 quote(
     MODEL,
-    "50 %-point slopes {sma_cc_fwd_low} / {sma_cc_fwd_high} MPa/K forward (A → M+) and {sma_cc_rev_low} / "
+    "{sma_rev_level_mid} %-point slopes {sma_cc_fwd_low} / {sma_cc_fwd_high} MPa/K forward (A → M+) and "
+    "{sma_cc_rev_low} / "
     "{sma_cc_rev_high}\n  MPa/K reverse over {sma_stress_150}–{sma_stress_200} / {sma_stress_200}–"
     "{sma_stress_300} MPa",
 )
@@ -613,7 +773,8 @@ quote(
     MODEL,
     "- pseudoelastic at {sma_pe_temp_350} K: upper plateau "
     "{sma_pe_350_upper_start}–{sma_pe_350_upper_end} MPa "
-    "(10–90 % transformed), lower {sma_pe_350_lower_start}–{sma_pe_350_lower_end} MPa,\n  closes with zero "
+    "({sma_rev_plateau_lo}–{sma_rev_plateau_hi} % transformed), "
+    "lower {sma_pe_350_lower_start}–{sma_pe_350_lower_end} MPa,\n  closes with zero "
     "residual; at {sma_pe_temp_370} K: {sma_pe_370_upper_start}–{sma_pe_370_upper_end} / "
     "{sma_pe_370_lower_start}–{sma_pe_370_lower_end} MPa",
 )
@@ -626,11 +787,11 @@ quote(
     "{sma_detwin_260_40} MPa "
     "at {sma_detwin_temp_260} K and {sma_detwin_280_10} / {sma_detwin_280_25} / "
     "{sma_detwin_280_40} MPa at {sma_detwin_temp_280} K;\n  "
-    "{sma_residual_200} % residual strain after loading to {sma_residual_peak_200} MPa at 250 "
-    "K ({sma_residual_600} % after "
+    "{sma_residual_200} % residual strain after loading to {sma_residual_peak_200} MPa at "
+    "{sma_rev_sme_temperature} K ({sma_residual_600} % after "
     "{sma_residual_peak_600} MPa),\n  recovered on stress-free heating between "
-    "{sma_recovery_start_200} K (1 %) and "
-    "{sma_recovery_end_200} K (99 %).",
+    "{sma_recovery_start_200} K ({sma_rev_recovered_start} %) and "
+    "{sma_recovery_end_200} K ({sma_rev_recovered_end} %).",
 )
 quote(
     MODEL,
@@ -687,7 +848,7 @@ quote(MODEL, "the {sma_oriented_100} % ceiling")
 quote(
     MODEL,
     "Fig. 3.14–3.17 references it commands {sma_f314_full_rev_min}–{sma_f314_full_rev_max} temperature "
-    "reversals in 299 steps and single\nsteps of up to {sma_f314_full_jump_max} K (`hemkit "
+    "reversals in {sma_rp_full_steps} steps and single\nsteps of up to {sma_f314_full_jump_max} K (`hemkit "
     "reproduce ch3` full "
     "mode, table of item fig3_14_17: {sma_f314_full_major_100_rev} reversals and\n"
     "{sma_f314_full_major_100_jump} K at {sma_f314_stress_major_0} MPa on the major loop).",
@@ -717,13 +878,14 @@ quote(
 quote(
     MODEL,
     "halves them at {sma_rl_limit_3} / {sma_rl_cool_3} K/s: {sma_rl_minor_100_10_rev} → "
-    "{sma_rl_minor_100_10_ytol0p1_rev} reversals on the\n100 MPa minor loop with RMS error "
+    "{sma_rl_minor_100_10_ytol0p1_rev} reversals on the\n{sma_rl_stress_minor_100} MPa minor loop "
+    "with RMS error "
     "{sma_rl_minor_100_10_rms} → {sma_rl_minor_100_10_ytol0p1_rms} % (ytol = {sma_rl_ytol} %;",
 )
 quote(
     MODEL,
     "band), {sma_rl_major_200_10_rev} → {sma_rl_major_200_10_ytol0p1_rev} with {sma_rl_major_200_10_rms} → "
-    "{sma_rl_major_200_10_ytol0p1_rms} % on the 200 MPa major loop (same item). Figs. "
+    "{sma_rl_major_200_10_ytol0p1_rms} % on the {sma_rl_stress_major_200} MPa major loop (same item). Figs. "
     "3.16–3.17 now show this "
     "inverse at {sma_rl_limit_2} / {sma_rl_cool_2} K/s",
 )
@@ -970,7 +1132,11 @@ quote(
 )
 quote(MODEL, "| σ_I std | {%interaction_stress_std*1e-6} MPa |")
 quote(MODEL, "| ρ | {%reorientation_ratio} | detwinning at ~{sma_detwin_closed} MPa")
-quote(MODEL, "| σ_O | {%orientation_stress*1e-6} MPa |")
+quote(
+    MODEL,
+    "| σ_O | {%orientation_stress*1e-6} MPa | {sma_gain_50} % strain on cooling under {sma_stress_50} MPa "
+    "(literature value",
+)
 quote(MODEL, "| V, τ | {%layer_volume} m³, {%relaxation_time*1e3} ms |")
 quote(
     MODEL,
@@ -1218,3 +1384,37 @@ quote(
     "datasheet nominal): plain {bender_obs_test_plain} K = hb offset + LΔθ/h̄ within\n0.1 K, weighted at the "
     "heat-balance offset ({bender_obs_test_hb} K)",
 )
+
+
+# the review's settings, the orientation estimate and the replayed fig3_14_17 inverse
+quote(MODEL, "quasi-static (dt = {sma_rev_dt_min}–{sma_rev_dt_max} s ≫ τ)")
+quote(
+    MODEL,
+    "fully oriented at {sma_orient_stress} MPa, where every layer's\n$σ_e$ is at least "
+    "{sma_orient_min_se} MPa "
+    "on the preset's grid",
+)
+quote(MODEL, "The one exception is tiny (at most {sma_rp_full_rise_max} strain per temperature level at the")
+quote(MODEL, "(measured on the {sma_f314_stress_major_0} MPa major loop while the")
+quote(
+    MODEL,
+    "at most {sma_rp_full_rise_max} strain per level, median {sma_rp_full_rise_median_min} to "
+    "{sma_rp_full_rise_median_max} (the",
+)
+quote(MODEL, "flagged non-monotone only, {sma_f314_full_major_100_unreach} unreachable in the table)")
+quote(MODEL, "flagged for {sma_f314_full_major_100_unreach}).")
+quote(
+    MODEL,
+    "in the fast mode the {sma_rp_fast_major_100_flag_reachable} flagged targets at "
+    "{sma_f314_stress_major_0} MPa\nthat the static range counts reachable (steps "
+    "{sma_rp_fast_major_100_flag_first_step}–{sma_rp_fast_major_100_flag_last_step}) are below "
+    "the M+ ceiling",
+)
+quote(
+    MODEL,
+    "(the coldest level gives at most {sma_rp_fast_major_100_flag_coldest_max} % for "
+    "{sma_rp_fast_major_100_flag_target_min}–{sma_rp_fast_major_100_flag_target_max} %),\nand the "
+    "{sma_rp_fast_major_200_unflagged_unreachable} unflagged targets at {sma_f314_stress_major_1} MPa (and "
+    "{sma_rp_fast_major_100_unflagged_unreachable} at {sma_f314_stress_major_0} MPa)",
+)
+quote(MODEL, "(e.g. {sma_rp_fast_major_200_miss_output} % for {sma_rp_fast_major_200_miss_target} %)")
