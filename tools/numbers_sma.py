@@ -317,6 +317,7 @@ def _fig314(fast: bool) -> dict[str, float]:
         out[f"{case}_nonmono"] = float(row[7])
         out[f"{case}_rev"] = float(row[8])
         out[f"{case}_jump"] = float(row[9])
+        out[f"{case}_evals"] = float(row[10])  # max evaluations per step
     for kind in ("major", "minor"):
         stresses = [float(r[1]) for r in _md_rows(item.table_md) if r[0] == kind]
         for i, st in enumerate(stresses):
@@ -325,6 +326,7 @@ def _fig314(fast: bool) -> dict[str, float]:
     jump = [v for k, v in out.items() if k.endswith("_jump")]
     out[f"sma_f314_{mode}_rev_min"], out[f"sma_f314_{mode}_rev_max"] = min(rev), max(rev)
     out[f"sma_f314_{mode}_jump_max"] = max(jump)
+    out[f"sma_f314_{mode}_evals_max"] = max(v for k, v in out.items() if k.endswith("_evals"))
     return out
 
 
@@ -349,6 +351,7 @@ for _mode, _grp in (("full", "sma_fig314"), ("fast", "sma_fig314_fast")):
     number(f"sma_f314_{_mode}_rev_min", _grp, "fewest temperature reversals of the six references")
     number(f"sma_f314_{_mode}_rev_max", _grp, "most temperature reversals of the six references")
     number(f"sma_f314_{_mode}_jump_max", _grp, "largest temperature jump of the six references [K]")
+    number(f"sma_f314_{_mode}_evals_max", _grp, "most forward evaluations of one step, six references")
 for _kind in ("major", "minor"):
     for _i in range(3):
         number(f"sma_f314_stress_{_kind}_{_i}", "sma_fig314", f"stress of {_kind} loop {_i} [MPa] (input)")
@@ -1418,3 +1421,7 @@ quote(
     "{sma_rp_fast_major_100_unflagged_unreachable} at {sma_f314_stress_major_0} MPa)",
 )
 quote(MODEL, "(e.g. {sma_rp_fast_major_200_miss_output} % for {sma_rp_fast_major_200_miss_target} %)")
+
+# docs/seed-errata.md (nerr's document) quotes the search's measured worst case from this item's table
+quote("docs/seed-errata.md",
+      "hemkit's measured maximum is {sma_f314_full_evals_max} on the Figs. 3.14–3.17 runs")
