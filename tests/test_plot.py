@@ -78,3 +78,34 @@ def test_ninety_degree_loops_show_polarization_and_strain(tmp_path):
     assert ylabels[0] == "field E [MV/m]"
     fig.savefig(tmp_path / "loops90.png", dpi=60)
     assert (tmp_path / "loops90.png").stat().st_size > 1000
+
+
+class _FakeLoopResult:
+    """What plot_chatter_comparison reads of a loop result: a field step of size k (MV/m)."""
+
+    def __init__(self, k):
+        self.timepts = np.linspace(0.0, 1.0, 11)
+        self.field = 1e6 * k * (self.timepts > 0.5)
+        self.tracking_error = 1e-4 * k * np.sin(self.timepts)
+
+    def chatter(self):
+        return {"field_total_variation": np.abs(np.diff(self.field)).sum(),
+                "field_reversals_per_s": 0.0, "rms_tracking_error": 1e-4}  # fmt: skip
+
+
+@pytest.mark.parametrize(("n", "blocks", "columns"), [(1, 1, 1), (4, 1, 4), (5, 2, 4), (7, 2, 4)])
+def test_chatter_comparison_wraps_laws_into_blocks_on_shared_scales(n, blocks, columns):
+    from hemkit.plot import plot_chatter_comparison
+
+    fig = plot_chatter_comparison([(f"law {k}", _FakeLoopResult(k + 1)) for k in range(n)])
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(fig.axes) == 2 * blocks * columns and len(visible) == 2 * n
+    fields = [ax for ax in visible if ax.get_ylabel().startswith("field")]
+    errors = [ax for ax in visible if not ax.get_ylabel().startswith("field")]
+    assert len(fields) == len(errors) == n
+    # one scale per row kind: the largest step (n MV/m) fits in every field panel
+    assert {ax.get_ylim() for ax in fields} == {fields[0].get_ylim()}
+    assert fields[0].get_ylim()[1] >= n
+    assert {ax.get_ylim() for ax in errors} == {errors[0].get_ylim()}
+    width, height = fig.get_size_inches()
+    assert width == pytest.approx(4.2 * columns) and height == pytest.approx(5.5 * blocks)

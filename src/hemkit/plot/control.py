@@ -132,23 +132,38 @@ def plot_sliding_surface(cases, lam: float):
     return fig
 
 
-def plot_chatter_comparison(cases):
-    """Fields (top) and tracking errors (bottom) of several laws on one reference."""
+def plot_chatter_comparison(cases, max_columns: int = 4):
+    """Fields (top) and tracking errors (bottom) of several laws on one reference.
+
+    The laws are laid out in blocks of at most ``max_columns`` columns (the Chapter 4 study
+    compares seven), each block a row of field panels above a row of error panels; all field
+    panels share one scale, all error panels another.
+    """
     cases = _cases(cases)
-    fig, axes = subplots(2, len(cases), figsize=(4.2 * len(cases), 5.5), layout="constrained",
-                             squeeze=False, sharey="row")  # fmt: skip
+    ncol = max(1, min(len(cases), int(max_columns)))
+    nblock = -(-len(cases) // ncol)
+    fig, axes = subplots(2 * nblock, ncol, figsize=(4.2 * ncol, 5.5 * nblock), layout="constrained",
+                             squeeze=False)  # fmt: skip
     for j, (label, r) in enumerate(cases):
         ch = r.chatter()
-        ax = axes[0, j]
+        row, col = 2 * (j // ncol), j % ncol
+        ax = axes[row, col]
         ax.step(r.timepts, r.field / 1e6, where="pre", lw=0.6)
         ax.set_title(f"{label}\nTV(E) = {ch['field_total_variation'] / 1e6:.1f} MV/m, "
                      f"{ch['field_reversals_per_s']:.0f} reversals/s", fontsize=9)  # fmt: skip
         ax.set_ylabel("field E [MV/m]")
-        ax = axes[1, j]
+        if j:
+            ax.sharey(axes[0, 0])
+        ax = axes[row + 1, col]
         ax.plot(r.timepts, r.tracking_error * _MU, lw=0.6)
         ax.set_title(f"rms error {ch['rms_tracking_error'] * _MU:.2g} %", fontsize=9)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("$y - y_d$ [%]")
+        if j:
+            ax.sharey(axes[1, 0])
+    for k in range(len(cases), nblock * ncol):  # the last block's empty places
+        for ax in axes[2 * (k // ncol):2 * (k // ncol) + 2, k % ncol]:
+            ax.set_visible(False)
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
     return fig
