@@ -1,7 +1,7 @@
 """Inverse compensation: Table 3.2 and inverse speed next to the C reference.
 
 1. Table 3.2: average forward calls per step and (inverse time)/(forward time) for
-   M = 129, 257, 513, 1025 on the biased-minor-loop input (shared/params/inputs.md), 180-degree
+   M = 129, 257, 513, 1025 on the biased-minor-loop input (``hemkit.signals.biased_minor_loops``), 180-degree
    model, shifted table; the goal is time ratio / calls <= 1.2 and logarithmic growth in M.
 2. Inverse steps per second for the 180-degree (polarization) and 90-degree (strain, E >= 0)
    inverses at 40x40 and 80x80 with M = 257, next to ``inv180_shift`` of the C reference
