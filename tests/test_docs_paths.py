@@ -18,7 +18,8 @@ GENERATED = ("docs/_build", "docs/api", "docs/auto_examples")
 
 def _files():
     for pattern in ("docs/**/*.md", "docs/**/*.py", "docs/**/*.rst", "src/**/*.py", "src/**/*.toml",
-                    "src/**/*.md", "src/**/*.in", "examples/**/*.py"):
+                    "src/**/*.md", "src/**/*.in", "examples/**/*.py", "benchmarks/**/*.py",
+                    "benchmarks/**/*.md", "benchmarks/**/*.sh", "README.md", "CHANGELOG.md"):
         for path in ROOT.glob(pattern):
             rel = path.relative_to(ROOT).as_posix()
             if not rel.startswith(GENERATED):
