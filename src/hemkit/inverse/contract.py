@@ -214,6 +214,13 @@ class ContractStreaming:
     model with its own ``invert`` is stepped through it one sample at a time, so the
     streaming inputs equal the batch ones. ``search`` must be 'bisection' (the one-step secant
     search needs a table model's flat buffer).
+
+    Raises
+    ------
+    ParameterError
+        If ``search`` is not 'bisection', or an option is invalid as for
+        :func:`invert_contract` (e.g. a non-finite ``input_range``, a ``stress`` the model does
+        not take or that is not finite).
     """
 
     def __init__(self, model, *, initial_state=None, output=None, input_range=None, exact=True, ytol=0.0,
