@@ -590,3 +590,63 @@ def test_values_an_issue_printed_are_cited_like_literature(tmp_path):
         ("0.84", "literature"),
         ("0.000", ""),  # the "after" column is a result
     ]
+
+
+def test_run_labels_are_references_but_run_counts_and_quantities_stay_results(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "r.md").write_text(
+        "Run 1 (09:15) killed 31; run 2 killed 48 (runs 1 and 2). In 3 runs the run 5 s longer\n"
+        "and a run 4× slower; Run 7 survived.\n",
+        encoding="utf-8",
+    )
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/r.md", tmp_path, quotes=[])]
+    assert got == [
+        ("1", "reference"), ("09", "input"), ("15", "input"), ("31", ""), ("2", "reference"), ("48", ""),
+        ("1", "reference"), ("2", "reference"),
+        ("3", ""),  # a count of runs
+        ("5", ""),  # a quantity after the word (no machine named here: an unchecked result)
+        ("4", ""),
+        ("7", "reference"),
+    ]  # fmt: skip
+
+
+def _write_run(path: Path, rows: list[tuple], **extra) -> None:
+    keys = ("mutant", "file", "status", "seconds", "note")
+    data = {"rows": [dict(zip(keys, r, strict=True), **extra) for r in rows]}
+    path.write_text(json.dumps(data), encoding="utf-8")
+
+
+def test_the_run_history_generators_print_the_records_as_the_tables_were_written(tmp_path):
+    """tools/numbers_infra.py's generators of docs/testing.md's hand-kept run tables, against tables
+    written out by hand from tiny records: a before/after pair, kills per group, one file's kills."""
+    (tmp_path / "d").mkdir()
+    _write_run(tmp_path / "d" / "one.json", [("a.x", "f.py", "killed", None, "t_f.py::t1"),
+                                              ("a.y", "f.py", "survived", None, ""),
+                                              ("b.z", "g.py", "survived", None, "")])  # fmt: skip
+    _write_run(tmp_path / "d" / "two.json", [("a.y", "f.py", "killed", None, "t_o.py::t2"),
+                                              ("b.z", "g.py", "survived", None, "")])  # fmt: skip
+    got = dn.GENERATORS["mutants_before_after"](tmp_path, "d/one.json", "d/two.json")
+    assert got == (
+        "| mutant | file | pre-existing tests | with the oracle files | killed by |\n|---|---|---|---|---|\n"
+        "| `a.x` | `f.py` | killed | killed | `t_f.py::t1` |\n"
+        "| `a.y` | `f.py` | survived | killed | `t_o.py::t2` |\n"
+        "| `b.z` | `g.py` | survived | survived | `` |\n\n"
+        "3 mutants: 1 killed by the tests that existed before (run 1), 2 killed with the oracle files "
+        "(run 2); 1 survived, 0 equivalent."
+    )
+    rows = [("a.x", "f.py", "killed", None, ""), ("a.y", "f.py", "survived", None, ""),
+            ("b.z", "g.py", "equivalent", None, "")]  # fmt: skip
+    _write_run(tmp_path / "d" / "g.json", rows, tests="t_f.py")
+    assert dn.GENERATORS["mutant_groups"](tmp_path, "d/g.json") == (
+        "| group | module test file | killed | survived |\n|---|---|---|---|\n"
+        "| `a.*` | t_f.py | 1 | `a.y` |\n| `b.*` | t_f.py | 0 | - |"
+    )
+    _write_run(tmp_path / "d" / "k.json", [("a.x", "f.py", "killed", None, "t_o.py::t1"),
+                                            ("b.z", "g.py", "timeout", None, "t_o.py::t3")])  # fmt: skip
+    assert dn.GENERATORS["mutant_kills"](tmp_path, "d/k.json") == (
+        "| mutant | file | killed by (t_o.py alone) |\n|---|---|---|\n"
+        "| `a.x` | `f.py` | t1 |\n| `b.z` | `g.py` | t3 |"
+    )
+    _write_run(tmp_path / "d" / "k.json", [("a.x", "f.py", "survived", None, "t_o.py::")])
+    with pytest.raises(ValueError, match="not every mutant was killed"):
+        dn.GENERATORS["mutant_kills"](tmp_path, "d/k.json")

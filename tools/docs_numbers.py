@@ -1814,6 +1814,11 @@ _NAME_RE = re.compile(r"\b(?:180|90)°|\bAR\(\d\)")
 #: the seed's case labels: "case 1", "cases 1 and 2" (an identifier, like a figure number);
 #: not "in 3 cases" (a count), nor a number after a closing bracket ("(case 1) and 8.5")
 _CASE_BEFORE = re.compile(r"\b[Cc]ases?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+#: a run's label: "Run 1 (09:15-09:52 UTC ...)", "(run 2)", "runs 1 and 2" name the runs a
+#: section reports, like case labels; not a count of runs ("in 3 runs", "the 2 runs") nor a
+#: quantity after the word ("run 5 s longer", "a run 2× slower")
+_RUN_BEFORE = re.compile(r"\b[Rr]uns?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+_RUN_NOT_AFTER = re.compile(r"^\s*(?:(?:s|ms|µs|ns|min|h|x)(?!\w)|[%×])")
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
 #: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
 #: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
@@ -2012,6 +2017,9 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         ):
             kind = "reference"
         elif _CASE_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0)):
+            kind = "reference"
+        elif (_RUN_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0))
+              and not _RUN_NOT_AFTER.match(after)):  # fmt: skip
             kind = "reference"
         elif any(a <= pos < b for a, b in inputs):
             kind = "input"

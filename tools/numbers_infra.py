@@ -23,7 +23,7 @@ import re
 import sys
 from pathlib import Path
 
-from docs_numbers import group, number, quote
+from docs_numbers import generator, group, number, quote
 
 ROOT = Path(__file__).resolve().parents[1]
 G, T = "docs/guide.md", "docs/testing.md"
@@ -341,16 +341,15 @@ for _k, _h in [
 QUOTES += [
     quote(T, "baseline of the {c_base_sel} selections unmutated: pass in {c_base_s} s)"),
     quote(T, "{r2_n} more mutants (the third block of `MUTANTS`"),
-    quote(T, "--only\n<the {r2_n}> --ignore"),
-    quote(T, "**{r2_killed} killed, {r2_equiv}\nequivalent**"),
+    quote(T, "--only <the {r2_n}> --ignore"),
+    quote(T, "**{r2_killed} killed, {r2_equiv} equivalent**"),
     quote(T, "the same {r2_n} mutants against each module's *own* test file"),
     quote(T, "of the {r2_noneq} non-equivalent mutants killed"),
     quote(T, "{rp_n} run through the relocation"),
     quote(T, "baseline of the {rp_base_sel}\nselections unmutated: pass in {rp_base_s} s)"),
     quote(T, "(a row lost at the edge of every block of {write_block} rows)"),
     quote(T, "The round-3 review applied {dist_n} mutants to the distributed rod"),
-    quote(T, "pass): **19 of {dist_n} killed**"),
-    quote(T, "14:45-15:00): 19 of {dist_n} killed."),
+    quote(T, "pass): **{dio_killed} of {dio_n} killed**"),
     quote(T, "The whole list after these changes ({c_n} mutants, the kill table above): {c_killed} killed, "
              "{c_equiv}\nequivalent"),
 ]
@@ -478,4 +477,186 @@ number("or_metrics_n", "testing_oracles_more", "samples of the tracking-metrics 
 QUOTES += [
     quote(T, "tau of AR(1) chains ({or_ar1_tau_a} and {or_ar1_tau_b}) within {or_ar1_tol*100} %"),
     quote(T, "every figure by hand on a {or_metrics_n}-sample record"),
+]
+
+
+# ----------------------------------------------------------------------------- docs/testing.md: run history
+# The hand-kept run tables of docs/testing.md (issue 22's two runs, round 2's run 1, issue 21's
+# distributed-rod run, the 2026-12-13 complete run) are recorded in docs/_mutants/ like the
+# harness's own --json output; each record's ``provenance`` says how it was reconstructed. The
+# tables are generated from the records, the prose counts quoted from them.
+def _rows(root: Path, path: str) -> list[dict]:
+    return json.loads((root / path).read_text(encoding="utf-8"))["rows"]
+
+
+def _killed(st: str) -> bool:
+    return st in ("killed", "timeout")
+
+
+@generator("mutants_before_after")
+def _before_after(root: Path, before: str, after: str) -> str:
+    """Issue 22's table: each mutant's status in run ``before`` and, re-run in ``after``, its final one.
+
+    A mutant absent from ``after`` (killed in ``before``) keeps its ``before`` status and killer.
+    """
+    first, again = _rows(root, before), {r["mutant"]: r for r in _rows(root, after)}
+    lines = ["| mutant | file | pre-existing tests | with the oracle files | killed by |", "|" + "---|" * 5]
+    final = []
+    for r in first:
+        f = again.get(r["mutant"], r)
+        final.append(f["status"])
+        lines.append(f"| `{r['mutant']}` | `{r['file']}` | {r['status']} | {f['status']} | `{f['note']}` |")
+    n_before = sum(_killed(r["status"]) for r in first)
+    lines += ["", f"{len(first)} mutants: {n_before} killed by the tests that existed before (run 1), "
+                  f"{sum(map(_killed, final))} killed with the oracle files (run 2); "
+                  f"{final.count('survived')} survived, {final.count('equivalent')} equivalent."]  # fmt: skip
+    return "\n".join(lines)
+
+
+@generator("mutant_groups")
+def _mutant_groups(root: Path, path: str) -> str:
+    """A run's kills per mutant group (the name's prefix): the test file it ran against, killed, survivors."""
+    groups: dict[str, list[dict]] = {}
+    for r in _rows(root, path):
+        groups.setdefault(r["mutant"].split(".")[0], []).append(r)
+    lines = ["| group | module test file | killed | survived |", "|---|---|---|---|"]
+    for g, rs in groups.items():
+        (tests,) = {r["tests"] for r in rs}
+        surv = ", ".join(f"`{r['mutant']}`" for r in rs if r["status"] == "survived") or "-"
+        lines.append(f"| `{g}.*` | {tests} | {sum(_killed(r['status']) for r in rs)} | {surv} |")
+    return "\n".join(lines)
+
+
+@generator("mutant_kills")
+def _mutant_kills(root: Path, path: str) -> str:
+    """A run whose every mutant one test file killed: mutant, file, the killing test of that file."""
+    rows = _rows(root, path)
+    (tf,) = {r["note"].split("::")[0] for r in rows}
+    if not all(_killed(r["status"]) for r in rows):
+        raise ValueError(f"{path}: not every mutant was killed")
+    lines = [f"| mutant | file | killed by ({tf} alone) |", "|---|---|---|"]
+    lines += [f"| `{r['mutant']}` | `{r['file']}` | {r['note'].split('::', 1)[1]} |" for r in rows]
+    return "\n".join(lines)
+
+
+def _earlier_mutants(mutate) -> int:
+    """Rows of MUTANTS written before issue 22's round 2 (the block comment that opens it)."""
+    src = (ROOT / "tools" / "mutate.py").read_text(encoding="utf-8")
+    lines = src.split("\n")
+    (mark,) = [i + 1 for i, ln in enumerate(lines) if ln.strip().endswith("issue 22, round 2: written")]
+    tree = ast.parse(src)
+    (lst,) = [n.value for n in tree.body if isinstance(n, ast.Assign | ast.AnnAssign)
+              and getattr(n.targets[0] if isinstance(n, ast.Assign) else n.target, "id", "") == "MUTANTS"]
+    return sum(e.lineno < mark for e in lst.elts)
+
+
+def _gap_table_mutants() -> list[str]:
+    """The mutants named in docs/testing.md's issue-17 gap table (``-lower-clamp`` after a full name)."""
+    lines = (ROOT / T).read_text(encoding="utf-8").split("\n")
+    i = lines.index("| mutant | the gap | closing test |")
+    names = []
+    for ln in lines[i + 2 :]:
+        if not ln.startswith("|"):
+            break
+        for tok in re.findall(r"`([^`]+)`", ln.split("|")[1]):
+            if tok.startswith("-"):  # the previous name with its last dash-separated words replaced
+                prefix, _, rest = names[-1].partition(".")
+                keep = rest.split("-")[: -(tok.count("-"))]
+                tok = prefix + "." + "-".join([*keep, tok[1:]]) if keep else prefix + "." + tok[1:]
+            names.append(tok)
+    return names
+
+
+_HIST = "docs/_mutants/*.json (the run records), tools/mutate.py's MUTANTS, docs/testing.md's gap table"
+
+
+@group("testing_history", slow=False, how=_HIST)
+def testing_history() -> dict[str, float]:
+    """Counts of the recorded past runs of docs/testing.md (see the section comment above)."""
+    import numpy as np
+
+    mutate = _load(ROOT / "tools" / "mutate.py", "_numbers_infra_mutate")
+    listed = {m.name: m for m in mutate.MUTANTS}
+    st = lambda path: [r["status"] for r in _rows(ROOT, f"docs/_mutants/{path}.json")]  # noqa: E731
+    c13, i1, i2 = st("2026-12-13-complete"), st("2026-12-18-issue22-run1"), st("2026-12-18-issue22-run2")
+    r21 = st("2026-12-18-round2-run1")
+    dio = st("2026-12-18-distributed-oracles")
+    run1 = _rows(ROOT, "docs/_mutants/2026-12-18-issue22-run1.json")
+    stat = [r for r in run1 if r["file"].startswith("calibrate/") or r["file"] == "uq/montecarlo.py"]
+    rp = _rows(ROOT, "docs/_mutants/2026-12-18-repointed.json")
+    complete = _rows(ROOT, "docs/_mutants/2026-12-18-complete.json")
+    secs = np.array([r["seconds"] for r in complete], dtype=float)
+    rod = [r for r in complete if r["mutant"].startswith(("dist.", "lin.", "adjoint.lti-", "stage.cg-"))]
+    gaps = _gap_table_mutants()
+    missing = [g for g in gaps if g not in listed]
+    if missing:
+        raise RuntimeError(f"docs/testing.md's gap table names mutants MUTANTS lacks: {missing}")
+    r21_noneq = len(r21) - r21.count("equivalent")
+    earlier = _earlier_mutants(mutate)
+    return {k: float(v) for k, v in {
+        "c13_n": len(c13), "c13_killed": sum(map(_killed, c13)), "c13_equiv": c13.count("equivalent"),
+        "c_stale": sum(r["status"] == "stale" for r in complete),
+        "c_s_med": np.median(secs), "c_s_min": secs.min(), "c_s_max": secs.max(),
+        "i22_n": len(i1), "i22_run1_killed": sum(map(_killed, i1)),
+        "i22_run1_pct": 100 * sum(map(_killed, i1)) / len(i1), "i22_run2_n": len(i2),
+        "i22_run2_killed": sum(map(_killed, i2)),
+        "i22_final_killed": sum(map(_killed, i1)) + sum(map(_killed, i2)),
+        "i22_stat_n": len(stat), "i22_stat_surv": sum(r["status"] == "survived" for r in stat),
+        "r21_killed": sum(map(_killed, r21)), "r21_noneq": r21_noneq, "r21_surv": r21.count("survived"),
+        "r21_pct": 100 * sum(map(_killed, r21)) / r21_noneq,
+        "dio_n": len(dio), "dio_killed": sum(map(_killed, dio)),
+        "c_rod_n": len(rod), "c_rod_killed": sum(_killed(r["status"]) for r in rod),
+        "earlier_n": earlier, "earlier_unrun": earlier - len(rp),
+        "rp_moved": sum(r["file"] != listed[r["mutant"]].file for r in rp),
+        "gaps17_n": len(gaps),
+    }.items()}  # fmt: skip
+
+
+for _k, _h in [
+    ("c13_n", "mutants of the complete run of 2026-12-13 (its record)"),
+    ("c13_killed", "killed in it"),
+    ("c13_equiv", "equivalent in it"),
+    ("c_stale", "stale rows of the complete run of 2026-12-18"),
+    ("c_s_med", "median wall time per mutant of that run [s]"),
+    ("c_s_min", "its shortest mutant [s]"),
+    ("c_s_max", "its longest mutant [s]"),
+    ("i22_n", "issue 22's mutants (run 1's record)"),
+    ("i22_run1_killed", "killed by the pre-existing tests (run 1)"),
+    ("i22_run1_pct", "the same in % of the mutants"),
+    ("i22_run2_n", "run 1's survivors re-run with the oracle files (run 2)"),
+    ("i22_run2_killed", "killed in run 2"),
+    ("i22_final_killed", "killed in run 1 or run 2"),
+    ("i22_stat_n", "issue 22's mutants in calibrate/ and uq/montecarlo.py"),
+    ("i22_stat_surv", "those that survived run 1"),
+    ("r21_killed", "round 2's mutants killed by the module test files (run 1)"),
+    ("r21_noneq", "round 2's non-equivalent mutants"),
+    ("r21_surv", "survivors of that run"),
+    ("r21_pct", "killed in % of the non-equivalent"),
+    ("dio_n", "distributed-rod mutants run against test_distributed_oracles.py alone"),
+    ("dio_killed", "killed by it"),
+    ("c_rod_n", "distributed-rod rows of the complete run of 2026-12-18"),
+    ("c_rod_killed", "killed in it"),
+    ("earlier_n", "MUTANTS rows before issue 22's round-2 block"),
+    ("earlier_unrun", "of those, not in the re-run of moved and re-pointed mutants"),
+    ("rp_moved", "re-run mutants whose snippet was found in another file than MUTANTS records"),
+    ("gaps17_n", "mutants named in docs/testing.md's issue-17 gap table (each checked to be in MUTANTS)"),
+]:
+    number(_k, "testing_history", _h)
+
+QUOTES += [
+    quote(T, "(in the complete run below, {c_s_med} s per\nmutant at the median, {c_s_min}-{c_s_max} s)"),
+    quote(T, "after merging main b510b13 ({c_stale} stale rows). The previous complete table (2026-12-13, "
+             "{c13_n} mutants: {c13_killed} killed, {c13_equiv} equivalent)"),
+    quote(T, "the pre-existing suite let these {gaps17_n} mutants"),
+    quote(T, "{i22_n} mutants (the second block of `MUTANTS`"),
+    quote(T, "it was: **{i22_run1_killed} of {i22_n} killed** ({i22_run1_pct} %). Run 2 (09:41-10:03, "
+             "`--named-only -j 1` on the {i22_run2_n}\nsurvivors"),
+    quote(T, "files: **all {i22_run2_killed}\nkilled**, so {i22_final_killed} of {i22_n}, none argued "
+             "equivalent."),
+    quote(T, "({i22_stat_surv} of {i22_stat_n} mutants survived run 1:"),
+    quote(T, "This measures what the suite caught before: **{r21_killed} of the {r21_noneq} non-equivalent "
+             "mutants killed ({r21_pct} %)**, {r21_surv} survived."),
+    quote(T, "all {earlier_n} earlier mutants found;\n{rp_moved} in modules they moved to"),
+    quote(T, "The other {earlier_unrun} earlier mutants were located"),
+    quote(T, "the\ncomplete run above (each mutant's named tests) kills {c_rod_killed} of {c_rod_n}."),
 ]
