@@ -98,6 +98,67 @@ def test_table_2_3_sentence_follows_synthetic_timings(monkeypatch, tmp_path):
     assert "1000 x 1000: 1,000x faster" in flat
 
 
+
+def test_same_size_drift_flags_equal_nc_rows_beyond_the_spread():
+    """Last round's full run: O(N_c) at N_c = 8000 read 974 (80 x 8000) vs 141 µs/step (8000 x 8000)."""
+    slow = _row(1e-3)
+    rows = [(80, 8000, slow, _row(974e-6)), (8000, 8000, _row(2e-1), _row(141e-6)),
+            (80, 80, slow, _row(1e-6))]  # fmt: skip
+    drift, text, per_row = ch2.same_size_drift(rows)
+    assert drift == pytest.approx(974 / 141)
+    assert "differ by up to 6.91x (O(N_c) at N_c = 8000: 974 vs 141 µs/step)" in text
+    assert ", although each of these rows' own reruns agree; " in text
+    assert "the O(N_I N_c) growth is claimed only beyond it" in text
+    # a row whose own reruns spread by 1.5x: the sentence does not say they agree
+    wide = [(80, 8000, slow, _row(974e-6, 1.5)), (8000, 8000, slow, _row(141e-6))]
+    assert "own reruns agree" not in ch2.same_size_drift(wide)[1]
+    # the 80 x 80 row has no partner: no ratio for either column
+    assert per_row == [(None, pytest.approx(974 / 141)), (None, pytest.approx(974 / 141)), (None, None)]
+
+
+def test_same_size_drift_both_sides_of_the_threshold_and_the_rerun_row():
+    def table(ratio):
+        # (80, 80) timed first and again at the end: the O(N_I N_c) rule drifts by ratio
+        return [(80, 80, _row(8e-6), _row(1e-6)), (320, 80, _row(30e-6), _row(1e-6)),
+                (80, 80, _row(8e-6 * ratio), _row(1e-6))]  # fmt: skip
+
+    inside = ch2.same_size_drift(table(0.99 * ch2.TIMING_SPREAD))
+    outside = ch2.same_size_drift(table(1.01 * ch2.TIMING_SPREAD))
+    assert inside[1].startswith("Rows that time the same computation agree within 20 % (largest drift 1.19x")
+    assert outside[1].startswith("The machine's speed drifted between rows by more than 20 %")
+    assert "O(N_I N_c) at 80 x 80" in outside[1]
+    assert outside[2][0][0] == pytest.approx(1.01 * ch2.TIMING_SPREAD) and outside[2][1][0] is None
+    assert ch2.same_size_drift([(80, 80, _row(1.0), _row(1.0))])[0] == 1.0
+
+
+def test_scaling_sentence_growth_is_claimed_only_beyond_the_drift():
+    fast = [_row(1e-6)] * 3
+    slow = [_row(8e-6), _row(20e-6), _row(60e-6)]  # 2.5x and 3x steps
+    assert ch2.scaling_sentence([80, 160, 320], slow, fast, resolution=2.4).startswith("As in the seed")
+    held = ch2.scaling_sentence([80, 160, 320], slow, fast, resolution=2.6)
+    assert held.startswith("Unlike the seed, the O(N_I N_c) time does not grow with N_I beyond the timing "
+                           "spread and the 2.60x drift between rows at every step")  # fmt: skip
+
+
+def test_table_2_3_reports_the_drift_of_the_rerun_row(monkeypatch, tmp_path):
+    """Synthetic reruns where the O(N_I N_c) rule reads 5x slower in the last row: flagged, no growth."""
+    calls = []
+
+    def timing(ni, nc, rng, preset=None, min_seconds=0.2):
+        calls.append((ni, nc))
+        slow_machine = 5.0 if len(calls) == len(ch2.TABLE_2_3_FAST) + 1 else 1.0
+        spread = np.array([1.0, 1.01, 1.02])
+        return 1e-9 * ni * nc * spread * slow_machine, 1e-6 * spread
+
+    monkeypatch.setattr(ch2, "time_slow_input_spread", timing)
+    item = ch2.table_2_3(tmp_path, True)
+    assert calls == [*ch2.TABLE_2_3_FAST, ch2.TABLE_2_3_FAST[0]]
+    assert "differ by up to 5.00x (O(N_I N_c) at 80 x 80: 32.3 vs 6.46 µs/step)" in item.sentence
+    # 80 -> 320 is 4x, below the 5x drift: no growth claimed
+    assert "does not grow with N_I beyond the timing spread and the 5.00x drift" in item.sentence
+    assert "| 80 (rerun) | 80 | 32.32 |" in item.table_md and "| 5.00x / 1.00x |" in item.table_md
+    assert "| 320 | 80 | 25.86 | 25.6-26.1 | 1.010 | 1-1.02 | 26x | — / 1.00x |" in item.table_md
+
 # ------------------------------------------------------------------- Figs. 3.8-3.9: creep
 
 

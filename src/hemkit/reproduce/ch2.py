@@ -386,32 +386,88 @@ def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2
     return float(ts.min()), float(tf.min())
 
 
-def _differ(a, b) -> bool:
+def _differ(a, b, resolution: float = TIMING_SPREAD) -> bool:
     """Whether two timings ``(min, median, max)`` differ beyond the timing resolution.
 
-    The resolution is the larger of :data:`TIMING_SPREAD` and either row's own rerun spread.
+    The resolution is the larger of ``resolution`` (default :data:`TIMING_SPREAD`; the table
+    passes the drift it observed between rows that time the same computation) and either
+    row's own rerun spread.
     """
-    resolution = max(TIMING_SPREAD, a[2] / a[0], b[2] / b[0])
+    resolution = max(resolution, a[2] / a[0], b[2] / b[0])
     return max(a[1], b[1]) > resolution * min(a[1], b[1])
 
 
-def scaling_sentence(n_interaction, slow_times, fast_times) -> str:
+def same_size_drift(times) -> tuple[float, str, list[tuple[float | None, float | None]]]:
+    """The drift between Table 2.3 rows that time the same computation.
+
+    ``times``: ``(N_I, N_c, slow, fast)`` per row, ``slow``/``fast`` the ``(min, median, max)``
+    seconds per step of the O(N_I N_c) rule and the O(N_c) algorithm. Rows with equal
+    ``(N_I, N_c)`` time the same O(N_I N_c) computation; rows with equal ``N_c`` time the same
+    O(N_c) computation (that model is built from N_c alone). Each row's reruns run back to
+    back within seconds, so they agree even while the shared machine's speed changes between
+    rows minutes apart; only such equal-size rows show that drift.
+
+    Returns the largest ratio of medians (max / min) in any group (1.0 if no group has two
+    rows), a sentence saying whether it stays within :data:`TIMING_SPREAD`, and per row the
+    ratio of its O(N_I N_c) group and of its O(N_c) group (None for a group of one row).
+    """
+    def groups(key, col):
+        out: dict = {}
+        for i, row in enumerate(times):
+            out.setdefault(key(row), []).append(i)
+        return {k: (v, max(times[i][col][1] for i in v) / min(times[i][col][1] for i in v))
+                for k, v in out.items() if len(v) > 1}  # fmt: skip
+
+    slow_g = groups(lambda r: (r[0], r[1]), 2)
+    fast_g = groups(lambda r: r[1], 3)
+    per_row: list[tuple[float | None, float | None]] = []
+    for row in times:
+        s = slow_g.get((row[0], row[1]))
+        f = fast_g.get(row[1])
+        per_row.append((None if s is None else s[1], None if f is None else f[1]))
+    found = [(ratio, "O(N_I N_c)", f"{k[0]} x {k[1]}", rows, 2) for k, (rows, ratio) in slow_g.items()]
+    found += [(ratio, "O(N_c)", f"N_c = {k}", rows, 3) for k, (rows, ratio) in fast_g.items()]
+    if not found:
+        return 1.0, "No two rows time the same computation, so drift between rows is not measured", per_row
+    worst = max(found, key=lambda g: g[0])
+    ratio, column, where, rows, col = worst
+    meds = sorted({1e6 * times[i][col][1] for i in rows})
+    read = f"{meds[-1]:,.3g} vs {meds[0]:,.3g} µs/step"
+    pct = f"{100 * (TIMING_SPREAD - 1):.0f} %"
+    own_ok = all(times[i][col][2] <= TIMING_SPREAD * times[i][col][0] for i in rows)
+    if ratio <= TIMING_SPREAD:
+        return ratio, (f"Rows that time the same computation agree within {pct} (largest drift {ratio:.2f}x, "
+                       f"{column} at {where}: {read})"), per_row  # fmt: skip
+    return ratio, (
+        f"The machine's speed drifted between rows by more than {pct}: rows that time the same computation "
+        f"differ by up to {ratio:.2f}x ({column} at {where}: {read})"
+        + (", although each of these rows' own reruns agree" if own_ok else "") + "; "
+        f"differences between rows below {ratio:.2f}x may be timing noise rather than the algorithm, and the "
+        "O(N_I N_c) growth is claimed only beyond it"
+    ), per_row
+
+
+def scaling_sentence(n_interaction, slow_times, fast_times, resolution: float = TIMING_SPREAD) -> str:
     """Table 2.3's claim (the O(N_I N_c) time grows with N_I, the O(N_c) time does not), at one N_c.
 
     ``n_interaction``: N_I per row; ``*_times``: (min, median, max) seconds per step over the
     reruns of each row. A change is claimed only where two rows differ beyond the timing
-    resolution (:func:`_differ`), flatness only where no two rows do.
+    resolution (:func:`_differ`; for the growth of the O(N_I N_c) time at least ``resolution``,
+    the drift the table observed between rows that time the same computation), flatness only
+    where no two rows differ beyond their own reruns' spread.
     """
     order = np.argsort(n_interaction)
     ni = np.asarray(n_interaction)[order]
     slow = np.asarray(slow_times, float)[order]
     fast_ = np.asarray(fast_times, float)[order]
-    grows = all(slow[k + 1, 1] > slow[k, 1] and _differ(slow[k], slow[k + 1]) for k in range(len(ni) - 1))
+    grows = all(slow[k + 1, 1] > slow[k, 1] and _differ(slow[k], slow[k + 1], resolution)
+                for k in range(len(ni) - 1))  # fmt: skip
+    beyond = "the timing spread" + ("" if resolution <= TIMING_SPREAD
+                                    else f" and the {resolution:.2f}x drift between rows")  # fmt: skip
     text = (
-        "As in the seed, the O(N_I N_c) time grows with N_I beyond the timing spread"
+        f"As in the seed, the O(N_I N_c) time grows with N_I beyond {beyond}"
         if grows
-        else "Unlike the seed, the O(N_I N_c) time does not grow with N_I beyond the timing spread "
-        "at every step"
+        else f"Unlike the seed, the O(N_I N_c) time does not grow with N_I beyond {beyond} at every step"
     )
     span = f"N_I = {ni[0]:g}-{ni[-1]:g}"
     pairs = [(a, b) for a in range(len(ni)) for b in range(a + 1, len(ni)) if _differ(fast_[a], fast_[b])]
@@ -439,8 +495,10 @@ def table_2_3(out, fast):
     """Table 2.3: O(N_I N_c) vs O(N_c) slow-input timing, with the spread over reruns."""
     p = load_preset("pzt_180deg_smith2005")
     combos = TABLE_2_3_FAST if fast else TABLE_2_3_SIZES
+    # the first size is timed again at the end: equal-size rows minutes apart show the machine's drift
+    runs = [*combos, combos[0]]
     rows, times, medians = [], [], []
-    for ni, nc in combos:
+    for k, (ni, nc) in enumerate(runs):
         # the same input statistics in every row: a fresh generator with one seed
         ts, tf = time_slow_input_spread(ni, nc, np.random.default_rng(0), p,
                                         min_seconds=0.02 if fast else 0.3)  # fmt: skip
@@ -448,26 +506,32 @@ def table_2_3(out, fast):
         times.append((ni, nc, s_sp, f_sp))
         medians.append((float(np.median(ts)), float(np.median(tf))))
         ms, mf = medians[-1]
-        rows.append([ni, nc, f"{ms * 1e6:,.2f}", _us(s_sp), f"{mf * 1e6:,.3f}", _us(f_sp),
-                     f"{ms / mf:,.0f}x"])  # fmt: skip
+        rows.append([ni if k < len(combos) else f"{ni} (rerun)", nc, f"{ms * 1e6:,.2f}", _us(s_sp),
+                     f"{mf * 1e6:,.3f}", _us(f_sp), f"{ms / mf:,.0f}x"])  # fmt: skip
+    drift, drift_text, per_row = same_size_drift(times)
+    for row, (ds, df) in zip(rows, per_row, strict=True):
+        row.append(" / ".join("—" if d is None else f"{d:.2f}x" for d in (ds, df)))
     from ..plot import plot_speed_comparison
 
-    fig = plot_speed_comparison([f"{r[0]}x{r[1]}" for r in rows], [1e6 * m[0] for m in medians],
+    labels = [f"{ni}x{nc}" + ("" if k < len(combos) else " rerun") for k, (ni, nc) in enumerate(runs)]
+    fig = plot_speed_comparison(labels, [1e6 * m[0] for m in medians],
                                 [1e6 * m[1] for m in medians])  # fmt: skip
     header = ["N_I", "N_c", "O(N_I N_c) µs/step (median)", "min-max", "O(N_c) µs/step (median)", "min-max",
-              "speed-up"]  # fmt: skip
-    same_nc = [(ni, s, f) for ni, nc, s, f in times if nc == 80]
-    shape = scaling_sentence([r[0] for r in same_nc], [r[1] for r in same_nc], [r[2] for r in same_nc])
-    wide = [f"{ni} x {nc}" for ni, nc, s, f in times
-            if s[2] > TIMING_SPREAD * s[0] or f[2] > TIMING_SPREAD * f[0]]  # fmt: skip
+              "speed-up", "same-size drift O(N_I N_c) / O(N_c)"]  # fmt: skip
+    first = times[: len(combos)]
+    same_nc = [(ni, s, f) for ni, nc, s, f in first if nc == 80]
+    shape = scaling_sentence([r[0] for r in same_nc], [r[1] for r in same_nc], [r[2] for r in same_nc],
+                             resolution=max(TIMING_SPREAD, drift))  # fmt: skip
+    wide = list(dict.fromkeys(f"{ni} x {nc}" for ni, nc, s, f in times
+                              if s[2] > TIMING_SPREAD * s[0] or f[2] > TIMING_SPREAD * f[0]))  # fmt: skip
     spread_note = (
         f"all reruns agree within {100 * (TIMING_SPREAD - 1):.0f} %"
         if not wide
         else f"reruns disagree by more than {100 * (TIMING_SPREAD - 1):.0f} % at " + ", ".join(wide)
         + " even after doubling the run (machine load)"
     )
-    big = times[-1]
-    speedup = medians[-1][0] / medians[-1][1]
+    big = max(first, key=lambda r: r[0] * r[1])
+    speedup = big[2][1] / big[3][1]
     return ReportItem(
         "table2_3",
         "Table 2.3 - slow-input rule: O(N_I N_c) vs O(N_c)",
@@ -479,8 +543,10 @@ def table_2_3(out, fast):
         + ("" if big[0] == 8000 else "; 8000 x 8000 is not run at fast resolution")
         + f"). Each time is the median of five reruns (each the best of three runs) of enough steps "
         f"to last {'0.02' if fast else '0.3'} s, "
-        f"the min-max column their spread; {spread_note}. A change is claimed only where two medians differ "
-        f"by more than {TIMING_SPREAD:g}x (or the rows' own spread, if larger).",
+        f"the min-max column their spread; {spread_note}. {drift_text} (the last column: max / min median "
+        f"of the rows of equal size, the last row reruns the first). A change is claimed only where two "
+        f"medians differ by more than {TIMING_SPREAD:g}x (or the rows' own spread, or for the O(N_I N_c) "
+        "growth the drift between equal-size rows, if larger).",
         md_table(header, rows),
     )
 
