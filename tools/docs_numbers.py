@@ -1187,7 +1187,7 @@ QUOTES: list[Quote] = [
     Quote(C, "inverse's strain by {probe_strain_change_fast} ({probe_strain_change} at\n  80 x 80)"),
     Quote(
         E,
-        "ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R = {eps_mat_poled_e0} when fully poled and relaxes to "
+        "`ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R` = {eps_mat_poled_e0} when fully poled and relaxes to "
         "{reachable_min} over the 0.5 s run, while (4.15) needs ε_mat down to {required_min}.",
     ),
     Quote(
@@ -1197,7 +1197,8 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "48 (N_I + J − 1) N_c L = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = {t22_interleaved_90_mib} MiB "
+        "`48 (N_I + J − 1) N_c L` = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = "
+        "{t22_interleaved_90_mib} MiB "
         "(digits transposed; the other entries are MiB/KiB: {t22_naive_180_ki_or_mib} MiB, "
         "{t22_naive_90_ki_or_mib} MiB, {t22_shifted_180_ki_or_mib} KiB, {t22_shifted_90_ki_or_mib} KiB, "
         "{t22_interleaved_180_ki_or_mib} KiB)",
@@ -1301,7 +1302,7 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "errtol = 0): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
+        "errtol = 0`): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
     ),
     Quote(
         C,
@@ -1414,10 +1415,10 @@ QUOTES: list[Quote] = [
         "first natural frequency ({stage_wn} rad/s),\ndamping ratio ({stage_zeta}) and the static gain "
         "({stage_gain} m per unit force)",
     ),
-    Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
+    Quote(E, "(the seed's 5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
-    Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
-    Quote(E, "a1 = −8.1/1.5 = {ch5_a1}, a2 = −1.8/1.5 = {ch5_a2}"),
+    Quote(E, "needs `⌈log2(201)⌉` = {search_200_levels} evaluations in the worst case"),
+    Quote(E, "a1 = `−8.1/1.5` = {ch5_a1}, a2 = `−1.8/1.5` = {ch5_a2}"),
     Quote(E, "(α_i β_j, Σξ = {ch5_true_weight_sum})"),
     Quote(
         A,

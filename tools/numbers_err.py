@@ -207,6 +207,109 @@ quote(E, "−1.2, b = {ch5_b} (the readin")
 quote(E, "in Ch. 5 µc = {ch5_mu_c} V/m is F̄c itself")
 
 
+@group("err_inputs", slow=False, how="the set-ups the errata and calibration.md describe, read from the code")
+def err_inputs() -> dict[str, float]:
+    """Inputs of the runs the errata cite, read from hemkit's constants, defaults and signals."""
+    import inspect
+
+    import numpy as np
+
+    from hemkit import exact as ex
+    from hemkit.calibrate import lsq, predict
+    from hemkit.classical import identify
+    from hemkit.params import load_preset
+    from hemkit.reproduce import ch2, ch3, ch3_sma, ch4
+    from hemkit.tables import seed_table_bytes
+
+    study = inspect.signature(ex.run_benchmark_study).parameters
+    periods, steps = study["periods"].default, study["steps_per_period"].default
+    # E-fidelity-7: the 10 Hz benchmark at h = 2T/1000 (ch2._benchmark_run's signal and grid)
+    p10, n = periods[1], steps[-1]
+    t = np.linspace(0.0, 3 * p10, 3 * n + 1)
+    du = float(np.abs(np.diff(ex.triangle_wave(t, ch2.A, p10))).max())
+    de = float(np.diff(ex.benchmark_grid(study["n_interaction"].default).interaction_nodes).max())
+    # E-fidelity-6: the creep signal's holds, in relaxation times
+    mc = load_preset("pzt_180deg_smith2005")
+    tau, dt = mc.material.relaxation_time, 5e-3
+    _, ecr = ch3.creep_field(mc.densities.coercive_mean, tau, dt)
+    hold = max(b - a for a, b in ch3._holds(ecr)) * dt / tau
+    t4, _, _ = ch4._reference(False)
+    # E4: Table 2.2's interleaved 90-degree row (ch2.table_2_2: N_I = N_c = 40, K = 400 levels,
+    # L = 4, six coefficients per entry), checked against the seed's formula
+    n_i, n_c, k, big_l, coef = 40, 40, 400, 4, 6
+    nij, entry = n_i + k // big_l - 1, coef * 8
+    if entry * nij * n_c * big_l != seed_table_bytes("interleaved", n_i, n_c, k, big_l, coef):
+        raise RuntimeError("E4's factors do not give seed_table_bytes")
+    return {
+        "e4_entry_bytes": float(entry),
+        "e4_nij": float(nij),
+        "e4_nc": float(n_c),
+        "e4_l": float(big_l),
+        "fid2_f0": 1 / periods[0],
+        "fid2_f1": 1 / periods[1],
+        "fid2_f2": 1 / periods[2],
+        "fid7_du": du,
+        "fid7_de": de,
+        "fid1_minor_1": ch3_sma.SMA_STRESSES_MINOR[1] / 1e6,
+        "fid1_minor_2": ch3_sma.SMA_STRESSES_MINOR[2] / 1e6,
+        "fid6_hold_tau": hold,
+        "ch4_run_s": t4.size * ch4.DT,
+        "ch4_ptp": 2 * ch4.AMPLITUDE,
+        "ch4_n_every": float(ch4.N_EVERY),
+        "seed_max_e_case2": ch4.SEED["max_e"][1],
+        "pi_default_plays": float(identify.DEFAULT_N_THRESHOLDS),
+        # the white-noise band Z95/sqrt(n) of noise='auto' as a two-sided level [%]
+        "cal_band_pct": 100 * math.erf(lsq.Z95 / math.sqrt(2)),
+        "cal_predict_level_pct": 100 * inspect.signature(predict).parameters["level"].default,
+    }
+
+
+for _k, _w in (
+    ("e4_entry_bytes", "E4: bytes per table entry (six float64 coefficients)"),
+    ("e4_nij", "E4: N_I + J - 1 of Table 2.2's interleaved row"),
+    ("e4_nc", "E4: N_c of that row"),
+    ("e4_l", "E4: L of that row"),
+    ("fid2_f0", "1 / the first period of exact.run_benchmark_study's defaults (Fig. 2.3) [Hz]"),
+    ("fid2_f1", "the second frequency [Hz]"),
+    ("fid2_f2", "the third frequency [Hz]"),
+    ("fid7_du", "largest input increment of the 10 Hz benchmark at h = 2T/1000 [input units]"),
+    ("fid7_de", "E_I node spacing of the benchmark grid [input units]"),
+    ("fid1_minor_1", "ch3_sma.SMA_STRESSES_MINOR, second [MPa]"),
+    ("fid1_minor_2", "ch3_sma.SMA_STRESSES_MINOR, third [MPa]"),
+    ("fid6_hold_tau", "longest hold of ch3.creep_field's signal, in relaxation times"),
+    ("ch4_run_s", "duration of hemkit.reproduce.ch4's runs (its reference's steps x DT) [s]"),
+    ("ch4_ptp", "2 x ch4.AMPLITUDE: the peak-to-peak strain [-]"),
+    ("ch4_n_every", "ch4.N_EVERY: plant steps per control period"),
+    ("seed_max_e_case2", "ch4.SEED['max_e'][1]: the seed's case-2 max|e| [-]"),
+    ("pi_default_plays", "hemkit.classical.identify.DEFAULT_N_THRESHOLDS"),
+    ("cal_band_pct", "level of noise='auto''s white-noise band lsq.Z95 / sqrt(n) [%]"),
+    ("cal_predict_level_pct", "hemkit.calibrate.predict's default level [%]"),
+):
+    number(_k, "err_inputs", _w)
+
+quote(E, "the claim holds only at the lowest frequency. On the second tenfold refinement plain BDF2's "
+         "observed order of the mean relative error is {bs_bdf2_order2_0} at {fid2_f0} Hz")
+quote(E, "but {bs_bdf2_order2_1} and {bs_bdf2_order2_2} at {fid2_f1} and {fid2_f2} Hz")
+quote(E, "({bs_ie_over_bdf2_min_0}–{bs_ie_over_bdf2_max_0}× at {fid2_f0} Hz, "
+         "{bs_ie_over_bdf2_min_1}–{bs_ie_over_bdf2_max_1}× at {fid2_f1} Hz, "
+         "{bs_ie_over_bdf2_min_2}–{bs_ie_over_bdf2_max_2}× at {fid2_f2} Hz)")
+quote(E, "(steps {fid7_du} and {fid7_de} at {fid2_f1} Hz, `h = 2T/1000`)")
+quote(E, "the seed's text uses 100, {fid1_minor_1} and **{fid1_minor_2}** MPa")
+quote(E, "on the same {fid6_hold_tau}-τ holds")
+quote(E, "relaxes to {reachable_min} over the {ch4_run_s} s run")
+quote(E, "follow from A = {ch4_ptp} (the peak-to-peak value")
+quote(E, "∆E_max = E_max/({ch4_n_every} h)")
+quote(E, "case-2 max\\|e\\| of {seed_max_e_case2} is matched")
+quote(E, "\": {bl_pi_12_params} (PI, {pi_default_plays} plays) and {bl_preisach_16_params}\n"
+         "  (Preisach, {bl_preisach_cells} cells)")
+quote(E, "N_c L` = {e4_entry_bytes} · {e4_nij} · {e4_nc} · {e4_l} = ")
+# keys of other plug-ins' groups (nctl's docs/_numbers_ctl.json): the ch5 E_I-grid residual, c2
+quote(E, "(residuals up\nto {ad_grid_residual} in force units")
+quote(E, "and c2 = {oc_c2} makes the variance term")
+quote(CAL, "white-noise band `1.96/√n` ({cal_band_pct} %)")
+quote(CAL, "returns pointwise mean and\n{cal_predict_level_pct}% bands")
+
+
 # ----------------------------------------------------------------------------- the synthetic worlds
 @group("bl_setup", slow=False, how="hemkit.reproduce.baselines: the worlds' defaults, waveforms (full mode)")
 def bl_setup() -> dict[str, float]:
@@ -507,6 +610,26 @@ quote(
     "{cal_joint_ess} | `AR(1)` | depoled |",
 )
 quote(CAL, "with an offset only gives {cal_l1_poled_offset_pct} % on the first loop")
+
+
+@group("cal_thermal80", slow=True, how="hemkit calibrate, each loop, given only columns, thickness, area")
+def cal_thermal80() -> dict[str, float]:
+    """The preset's defaults (thermal rates, the preset's 80 x 80 grid) on each loop (5 min, 2 cores)."""
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    out = {}
+    for key in ("l1", "l2"):
+        loop = "1" if key == "l1" else "2"
+        res = _cli_fit([str(data / f"pzt_disc_loop{loop}.csv")])
+        out[f"cal_{key}_thermal80_pct"] = res.rmse_percent["polarization"]
+    return out
+
+
+number("cal_l1_thermal80_pct", "cal_thermal80", "loop 1, the CLI's defaults (thermal, 80 x 80) [%]")
+number("cal_l2_thermal80_pct", "cal_thermal80", "loop 2, the same [%]")
+quote(CAL, "the command reaches\n{cal_l1_thermal80_pct} % on the first loop and "
+           "{cal_l2_thermal80_pct} % on the second")
 
 
 # ----------------------------------------------------------------------------- bench_control's evaluations
@@ -878,3 +1001,117 @@ quote(C, "the same 5000 steps and {ch4_emax_runs} e_max runs;")
 quote(CAL, "sandwich is several times wider at ρ ≈ {cal_l2_lag1} (the walk-through")
 quote(C, "untabled `Ferroelectric90.from_preset` model to\n{ctl_naive_vs_untabled} on the seed's run")
 quote(C, "preset's model by up to {ctl_shifted_vs_untabled}, a third of a field level")
+quote(E, "| {cal_level_pct} % credible intervals (posterior quantiles)")
+
+
+# ----------------------------------------------------------------------------- Remark 6 (E10, E-contract-1)
+@group("err_remark6", slow=True, how="one-step-ahead strain of the 90-degree PZT preset over a field sweep")
+def err_remark6() -> dict[str, float]:
+    """E10 (tests/test_ferro90.py's set-up) and E-contract-1 (a 32 x 32 run along 1 - cos)."""
+    import numpy as np
+
+    import hemkit as hk
+
+    p = hk.load_preset("pzt_90deg_smith2005")
+    dt = 1e-3
+    # E10: 40 x 40, 257 levels on [0, 2] MV/m, from the depoled state and after a negative half cycle
+    m = hk.Ferroelectric90(p.material, p.densities, hk.GridParams(40, 40), rates="activation")
+    lev = np.linspace(0.0, 2e6, 257)
+    dep = np.diff(m.step_outputs(lev, m.initial_state("depoled"), dt)[1])
+    bad = lev[1:][dep < 0]
+    t = dt * np.arange(501)
+    neg = m.simulate(t, -2e6 * np.sin(np.pi * t / t[-1]), "poled").final_state
+    neg_bad = np.diff(m.step_outputs(lev, neg, dt)[1]) < 0
+    if not neg_bad.all():
+        raise RuntimeError("E10: after the negative half cycle the strain no longer decreases everywhere")
+    out = {"r6_dt_ms": 1e3 * dt, "r6_dep_lo_mv": bad.min() / 1e6, "r6_dep_hi_mv": bad.max() / 1e6,
+           "r6_neg_lo_mv": lev[1:][neg_bad].min() / 1e6, "r6_neg_hi_mv": lev[1:][neg_bad].max() / 1e6}
+    # E-contract-1: 201 fields on [0, 2] MV/m from each state along E = 1 MV/m (1 - cos 10 pi t),
+    # depoled start, its first period (200 steps), both strain outputs
+    fields = np.linspace(0.0, 2e6, 201)
+    tt = dt * np.arange(201)
+    u = 1e6 * (1 - np.cos(10 * np.pi * tt))
+    lo, hi = np.inf, 0.0
+    for strain in ("macroscopic", "mesoscopic"):
+        m = hk.Ferroelectric90(p.material, p.densities, hk.GridParams(32, 32), strain=strain)
+        state, worst = m.initial_state("depoled"), 0.0
+        for k in range(tt.size - 1):
+            d = np.diff(m.step_outputs(fields, state, dt)[1])
+            if (d < 0).any():
+                lo, hi = min(lo, fields[1:][d < 0].min()), max(hi, fields[1:][d < 0].max())
+                worst = min(worst, float(d.min()))
+            state = m.simulate(tt[k : k + 2], u[k : k + 2], initial_state=state).final_state
+        out[f"c1_drop_{strain}"] = worst
+    out.update({
+        "c1_n_fields": float(fields.size), "c1_f_lo_mv": fields[0] / 1e6, "c1_f_hi_mv": fields[-1] / 1e6,
+        "c1_steps": float(tt.size - 1), "c1_fail_lo_mv": lo / 1e6, "c1_fail_hi_mv": hi / 1e6,
+    })
+    return out
+
+
+for _k, _w in (
+    ("r6_dt_ms", "E10: the step of the one-step-ahead sweep [ms]"),
+    ("r6_dep_lo_mv", "E10: smallest field where the strain decreases, depoled state [MV/m]"),
+    ("r6_dep_hi_mv", "E10: largest such field [MV/m]"),
+    ("r6_neg_lo_mv", "E10: smallest such field after the negative half cycle [MV/m]"),
+    ("r6_neg_hi_mv", "E10: largest such field after the negative half cycle [MV/m]"),
+    ("c1_drop_macroscopic", "E-contract-1: largest drop between neighbouring fields, macroscopic strain"),
+    ("c1_drop_mesoscopic", "E-contract-1: the same, mesoscopic strain"),
+    ("c1_n_fields", "E-contract-1: fields of the sweep"),
+    ("c1_f_lo_mv", "E-contract-1: lowest field [MV/m]"),
+    ("c1_f_hi_mv", "E-contract-1: highest field [MV/m]"),
+    ("c1_steps", "E-contract-1: steps of the trajectory (one period)"),
+    ("c1_fail_lo_mv", "E-contract-1: smallest field where the strain decreases, either strain [MV/m]"),
+    ("c1_fail_hi_mv", "E-contract-1: largest such field, either strain [MV/m]"),
+):
+    number(_k, "err_remark6", _w)
+quote(E, "(shipped PZT parameters, 40×40, ∆t = {r6_dt_ms} ms); from the depoled state it fails on "
+         "E ∈ [{r6_dep_lo_mv}, ~{r6_dep_hi_mv} MV/m]; after a negative half cycle it fails on all of "
+         "[{r6_neg_lo_mv}, {r6_neg_hi_mv} MV/m]")
+quote(E, "(`step_outputs` over {c1_n_fields} fields in [{c1_f_lo_mv}, {c1_f_hi_mv}] MV/m, `dt = 1e-3` s)")
+quote(E, "after a depoled start, its first period ({c1_steps} steps), PZT preset on a 32×32 grid: "
+         "the strain\n  decreases with E on part of [{c1_fail_lo_mv}, {c1_fail_hi_mv} MV/m]")
+quote(E, "(largest drop between neighbouring samples {c1_drop_macroscopic} and {c1_drop_mesoscopic})")
+
+
+# ----------------------------------------------------------------------------- moving nodes: zero gradients
+@group("err_fd", slow=True, how="central differences in ln F_c of the athermal slow-input model, preset grid")
+def err_fd() -> dict[str, float]:
+    """The errata's note on moving nodes: the output is piecewise constant in F_c (~1 s)."""
+    import dataclasses
+
+    import numpy as np
+
+    import hemkit as hk
+
+    p = hk.load_preset("pzt_180deg_smith2005")
+    s = np.linspace(0.0, 1.0, 400)  # benchmarks/bench_calibrate.py's loop shape
+    u = 1.8e6 * np.sin(4 * np.pi * s) * np.minimum(1.0, 0.3 + s)
+
+    def output(fc):
+        dens = dataclasses.replace(p.densities, coercive_mean=fc)
+        m = hk.Ferroelectric180.from_preset(dataclasses.replace(p, densities=dens), rates="athermal",
+                                            method="slow_input")  # fmt: skip
+        return m.simulate(s, u, initial_state="depoled").polarization
+
+    out = {"fd_samples": float(s.size)}
+    fc = p.densities.coercive_mean
+    for key, h in (("small", 1e-7), ("large", 1e-3)):
+        d = (output(fc * math.exp(h)) - output(fc * math.exp(-h))) / (2 * h)
+        out[f"fd_step_{key}"] = h
+        out[f"fd_grad_{key}"] = float(np.abs(d).max())
+    return out
+
+
+for _k, _w in (
+    ("fd_samples", "samples of the loop"),
+    ("fd_step_small", "the small step in ln F_c"),
+    ("fd_step_large", "the large step in ln F_c"),
+    ("fd_grad_small", "largest |central difference| of P over the samples, small step [C/m^2]"),
+    ("fd_grad_large", "the same, large step [C/m^2]"),
+):
+    number(_k, "err_fd", _w)
+quote(E, "(measured on the preset's grid, athermal slow-input rule, a loop of {fd_samples} samples: the\n"
+         "largest central difference d P / d ln F̄_c is {fd_grad_small} C/m² at step {fd_step_small}, "
+         "rounding,\n"
+         "and {fd_grad_large} C/m² at step {fd_step_large}, where nodes cross samples)")
