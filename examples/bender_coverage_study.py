@@ -45,6 +45,7 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
     rows = []
     cover = {key: [] for key in ("two", "naive", "one", "oracle") if naive or key != "naive"}
     zs = {key: [] for key in cover}
+    deltas = []
     for seed in range(first_seed, first_seed + n):
         t0 = time.time()
         ex = make_experiment(seed=seed)
@@ -63,6 +64,7 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
             cover[key].append(p.covers(truth))
             zs[key].append((p.mean - truth) / (p.half_widths / 1.96))
         z = zs["two"][-1]
+        deltas.append(float(post.temperature_offset[0]))
         rows.append([seed, *(c for key in cover for c in cover[key][-1]), *z, post.temperature_offset[0]])
         print(
             f"seed {seed}: " + ", ".join(f"{key} {cover[key][-1].astype(int)}" for key in cover)
@@ -70,6 +72,10 @@ def main(n: int = 50, sampler: str = "laplace", csv: str | None = None, first_se
             flush=True,
         )
     out = {"z_sd": {key: np.std(z, axis=0) for key, z in zs.items()}}
+    # per experiment (for docs_numbers): seeds, covered (n, 3) and z-scores (n, 3) per variant, delta [K]
+    out["per_seed"] = {"seeds": list(range(first_seed, first_seed + n)), "delta": deltas,
+                       "cover": {k: np.array(c) for k, c in cover.items()},
+                       "z": {k: np.array(z) for k, z in zs.items()}}  # fmt: skip
     for key, cov in cover.items():
         k = np.array(cov).sum(axis=0)
         out[key] = k / n

@@ -490,3 +490,607 @@ quote(
 quote(DOC, "The SMC is much better at {bend_fair_f_sine1} Hz (")
 quote(DOC, "about equal at {bend_fair_f_sine2} Hz (")
 quote(DOC, "and the {bend_fair_f_sine1} → {bend_fair_f_sine2} Hz verdict flipped with it")
+
+
+# ----------------------------------------------------------------------- sec. 4's coverage study
+#: the variants of examples/bender_coverage_study.py (main(..., naive=True)), the doc's parameter tags
+STUDY_VARIANTS = ("two", "naive", "one", "oracle")
+
+
+def _example(name: str):
+    """Import ``examples/<name>.py`` (once)."""
+    import importlib.util
+
+    key = f"_numbers_bend_example_{name}"
+    if key not in sys.modules:
+        spec = importlib.util.spec_from_file_location(key, ROOT / "examples" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[key] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[key]
+
+
+def _study() -> dict:
+    """examples/bender_coverage_study.py ``main(50, naive=True)``: its per-experiment results."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _example("bender_coverage_study").main(50, naive=True)["per_seed"]
+
+
+def _study_stats(ps: dict) -> dict[str, float]:
+    """Sec. 4's numbers from the study's per-experiment results ``ps`` (``main(...)["per_seed"]``).
+
+    Counts and Wilson 95 % intervals (the example's own ``wilson``) per variant and parameter,
+    the propagated fit's z-score means and SDs, the seeds it and the oracle miss, the fitted
+    offset's statistics and the counts over the slow test's first 30 seeds.
+    """
+    wilson = _example("bender_coverage_study").wilson
+    seeds = np.asarray(ps["seeds"])
+    n = seeds.size
+    o: dict[str, float] = {"bend_st_n": n, "bend_st_seed_first": int(seeds[0]), "bend_st_seed_last": int(seeds[-1])}
+    cover = {k: np.asarray(ps["cover"][k], dtype=bool) for k in STUDY_VARIANTS}
+    for k in STUDY_VARIANTS:
+        for i, p in enumerate(PARS):
+            kk = int(cover[k][:, i].sum())
+            lo, hi = wilson(kk, n)
+            o[f"bend_st_{k}_{p}_k"], o[f"bend_st_{k}_{p}_pct"] = kk, 100.0 * kk / n
+            o[f"bend_st_{k}_{p}_lo"], o[f"bend_st_{k}_{p}_hi"] = 100.0 * lo, 100.0 * hi
+            o[f"bend_st_{k}_{p}_zsd"] = float(np.std(np.asarray(ps["z"][k])[:, i]))
+            o[f"bend_st_{k}_{p}_k30"] = int(cover[k][:30, i].sum())
+    z = np.asarray(ps["z"]["two"])
+    for i, p in enumerate(PARS):
+        o[f"bend_st_two_{p}_zmean"] = float(z[:, i].mean())
+    o["bend_st_k30_n"] = min(30, n)
+    o["bend_st_k30_last"] = int(seeds[min(30, n) - 1])
+    # the seeds where the propagated fit misses some parameter; whether each such miss is also the oracle's
+    miss_two = ~cover["two"]
+    o["bend_st_two_miss_only_with_oracle"] = int(not (miss_two & cover["oracle"]).any())
+    for j, s in enumerate(seeds[miss_two.any(axis=1)]):
+        o[f"bend_st_two_miss_{j}"] = int(s)
+    o["bend_st_two_miss_n"] = int(miss_two.any(axis=1).sum())
+    # the oracle's misses where the propagated fit covers, per parameter
+    for i, p in enumerate(PARS):
+        extra = seeds[~cover["oracle"][:, i] & cover["two"][:, i]]
+        o[f"bend_st_oracle_only_{p}_n"] = int(extra.size)
+        for j, s in enumerate(extra):
+            o[f"bend_st_oracle_only_{p}_{j}"] = int(s)
+    d = np.asarray(ps["delta"])
+    o.update(bend_st_delta_mean=float(d.mean()), bend_st_delta_sd=float(d.std()),
+             bend_st_delta_min=float(d.min()), bend_st_delta_max=float(d.max()))  # fmt: skip
+    return o
+
+
+@group(
+    "bend_study",
+    slow=True,
+    how="examples/bender_coverage_study.py main(50, naive=True): seeds 100-149, 16 x 16, 100 Hz, "
+    "one 12 s + 12 s record at 0.35 A, Laplace; counts, Wilson intervals, z-scores, missed seeds, delta",
+)
+def bend_study() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    return _study_stats(_study())
+
+
+_DESC = {
+    "k": "experiments covered", "pct": "coverage [%]", "lo": "Wilson 95 % lower end [%]",
+    "hi": "Wilson 95 % upper end [%]", "zsd": "z-score standard deviation", "k30": "covered among the first 30 seeds",
+}  # fmt: skip
+for _k in ("n", "seed_first", "seed_last", "k30_n", "k30_last", "two_miss_only_with_oracle", "two_miss_n",
+           "delta_mean", "delta_sd", "delta_min", "delta_max"):  # fmt: skip
+    number(f"bend_st_{_k}", "bend_study", f"coverage study: {_k} (count, seed, 1/0 or K)")
+for _v in STUDY_VARIANTS:
+    for _p in PARS:
+        for _s, _what in _DESC.items():
+            number(f"bend_st_{_v}_{_p}_{_s}", "bend_study", f"coverage study, {_v}, {_p}: {_what}")
+for _p in PARS:
+    number(f"bend_st_two_{_p}_zmean", "bend_study", f"coverage study, propagated fit, {_p}: z-score mean")
+    number(f"bend_st_oracle_only_{_p}_n", "bend_study", f"coverage study: seeds where only the oracle misses {_p}")
+    for _j in range(10):
+        number(f"bend_st_oracle_only_{_p}_{_j}", "bend_study", f"coverage study: a seed where only the oracle misses {_p}")
+for _j in range(20):
+    number(f"bend_st_two_miss_{_j}", "bend_study", "coverage study: a seed where the propagated fit misses a parameter")
+
+
+# ----------------------------------------------------------------------- runs the tests describe
+def _quiet(func):
+    """``func`` with warnings silenced (a run's warnings are its report's business)."""
+
+    @functools.wraps(func)
+    def wrapped():
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return func()
+
+    return wrapped
+
+
+@group(
+    "bend_t0_offset",
+    slow=True,
+    how="the run of tests/test_bender.py::test_fitted_temperature_offset_absorbs_the_wires_T0_error: "
+    "8 x 8, seed 4, 50 Hz, noise-free 6 s + 6 s record, a 1 K T0 error, Laplace, with and without delta",
+)
+@_quiet
+def bend_t0_offset() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.bender import estimate_heat_balance, make_experiment, prepare_thermal_data
+    from hemkit.params import GridParams
+
+    err = 1.0
+    ex = make_experiment(grid=GridParams(8, 8), seed=4, sample_rate=50.0, temperature_noise_std=0.0,
+                         reference_temperature_error=err)  # fmt: skip
+    rec = ex.thermal_record(heat_time=6.0, cool_time=6.0)
+    q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+    fitted = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, smooth=1), q0, sampler="laplace")
+    plain = estimate_heat_balance(
+        prepare_thermal_data(rec, ex.nominal, smooth=1, sensitivity=False), q0, sampler="laplace"
+    )
+    return {
+        "bend_t0_error": err,
+        "bend_t0_delta": float(fitted.temperature_offset[0]),
+        "bend_t0_rel_max": 100 * float(np.max(np.abs(fitted.mean / truth - 1))),
+        "bend_t0_plain_H": 100 * float(abs(plain.mean[1] / truth[1] - 1)),
+    }
+
+
+number("bend_t0_error", "bend_t0_offset", "the generated T0 error of the run [K] (input)")
+number("bend_t0_delta", "bend_t0_offset", "fitted offset delta [K]")
+number("bend_t0_rel_max", "bend_t0_offset", "largest relative error of (h, H, gamma) with delta [%]")
+number("bend_t0_plain_H", "bend_t0_offset", "relative error of H without delta [%]")
+
+
+@group(
+    "bend_between_nodes",
+    slow=True,
+    how="the run of tests/test_bender.py::test_two_pass_fit_recovers_an_offset_between_the_replay_nodes: "
+    "seed 4, 16 x 16, 100 Hz, noise-free 12 s + 12 s record, a 0.6 K T0 error, smooth=1, Laplace",
+)
+@_quiet
+def bend_between_nodes() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.bender import estimate_heat_balance, fit_heat_balance, make_experiment, prepare_thermal_data
+
+    err = 0.6
+    ex = make_experiment(seed=4, temperature_noise_std=0.0, reference_temperature_error=err)
+    rec = ex.thermal_record(heat_time=12.0, cool_time=12.0)
+    q0, truth = ex.nominal.thermal.as_array(), ex.true_thermal.as_array()
+    post = fit_heat_balance(rec, ex.nominal, q0, smooth=1, sampler="laplace")
+    one = estimate_heat_balance(prepare_thermal_data(rec, ex.nominal, smooth=1), q0, sampler="laplace")
+    return {
+        "bend_nodes_error": err,
+        "bend_nodes_one_H": 100 * float(abs(one.mean[1] / truth[1] - 1)),
+        "bend_nodes_two_H": 100 * float(abs(post.mean[1] / truth[1] - 1)),
+        "bend_nodes_one_delta": float(one.temperature_offset[0]),
+        "bend_nodes_two_delta": float(post.temperature_offset[0]),
+    }
+
+
+number("bend_nodes_error", "bend_between_nodes", "the generated T0 error of the run [K] (input)")
+number("bend_nodes_one_H", "bend_between_nodes", "first pass: relative error of H [%]")
+number("bend_nodes_two_H", "bend_between_nodes", "two passes: relative error of H [%]")
+number("bend_nodes_one_delta", "bend_between_nodes", "first pass: fitted delta [K]")
+number("bend_nodes_two_delta", "bend_between_nodes", "two passes: fitted delta [K]")
+
+
+@group(
+    "bend_influence",
+    slow=True,
+    how="the run of tests/test_bender.py::test_two_pass_influence_predicts_how_the_whole_fit_moves_with_the_record: "
+    "seed 3, 16 x 16, 25 Hz, 6 s + 6 s record, +0.3 K on samples 5-14, both passes rerun vs B_2 + D B_1",
+)
+@_quiet
+def bend_influence() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import dataclasses
+
+    from hemkit.bender import estimate_heat_balance, fit_heat_balance, make_experiment, prepare_thermal_data
+    from hemkit.calibrate import thermal as th
+    from hemkit.params import GridParams
+
+    rate, heat, cool = 25.0, 6.0, 6.0
+    ex = make_experiment(grid=GridParams(16, 16), seed=3, sample_rate=rate)
+    rec = ex.thermal_record(current=0.35, heat_time=heat, cool_time=cool)
+    q0 = ex.nominal.thermal.as_array()
+    prep = [prepare_thermal_data(rec, ex.nominal)]
+    one = estimate_heat_balance(prep, q0, sampler="laplace")
+    theta1 = np.r_[one.mean, one.temperature_offset[0]]
+    fit = th._least_squares_fit(th._recentred([rec], prep, ex.nominal, theta1), q0, 4)
+    new = th._two_pass_influence([rec], prep, ex.nominal, q0, theta1, fit)
+    old = th._influence(fit[2])
+    lo, hi, bump = 5, 15, 0.3
+    eps = np.zeros(rec.temperature.size)
+    eps[lo:hi] = bump
+    moved = dataclasses.replace(rec, temperature=rec.temperature + eps)
+    dm_moved = prepare_thermal_data(moved, ex.nominal).martensite_change
+    post = fit_heat_balance(moved, ex.nominal, q0, sampler="laplace", propagate=False)
+    shift = np.r_[post.mean, post.temperature_offset[0]] - (fit[0] + np.r_[0, 0, 0, theta1[3]])
+    sd = np.sqrt(np.diag(np.linalg.inv(fit[2].T @ fit[2]) * (fit[1] @ fit[1]) / (fit[1].size - 4)))
+    return {
+        "bend_infl_rate": rate, "bend_infl_heat": heat, "bend_infl_cool": cool,
+        "bend_infl_bump": bump,
+        "bend_infl_samples": hi - lo,
+        "bend_infl_f_change": float(np.abs(dm_moved - prep[0].martensite_change).max()),
+        "bend_infl_move": float(np.abs(shift / sd).max()),
+        "bend_infl_err_new": float(np.abs((shift - new @ eps) / sd).max()),
+        "bend_infl_err_old": float(np.abs((shift - old @ eps) / sd).max()),
+    }
+
+
+number("bend_infl_rate", "bend_influence", "the run's sample rate [Hz] (input)")
+number("bend_infl_heat", "bend_influence", "its heating time [s] (input)")
+number("bend_infl_cool", "bend_influence", "its cooling time [s] (input)")
+number("bend_infl_bump", "bend_influence", "the record perturbation [K] (input)")
+number("bend_infl_samples", "bend_influence", "samples perturbed (input)")
+number("bend_infl_f_change", "bend_influence", "largest change of the first pass's F (dm) by the perturbation")
+number("bend_infl_move", "bend_influence", "largest move of theta_2 by the rerun [standard deviations]")
+number("bend_infl_err_new", "bend_influence", "error of the prediction B_2 + D B_1 [standard deviations]")
+number("bend_infl_err_old", "bend_influence", "error of the prediction B_2 alone [standard deviations]")
+
+
+@group(
+    "bend_second_heating",
+    slow=True,
+    how="the run of tests/test_bender.py::test_second_heating_only_raises_the_angle on 8 x 8 and the preset's "
+    "16 x 16: 0.3 A for 22.5 s, off 22.5 s, twice, dt 0.05 s; the angle's dip and rise on the second heating",
+)
+@_quiet
+def bend_second_heating() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.bender import SmaBender
+    from hemkit.params import GridParams
+
+    current, half, dt = 0.3, 22.5, 0.05
+    t = dt * np.arange(int(round(4 * half / dt)) + 1)
+    o = {"bend_2h_current": current, "bend_2h_half": half, "bend_2h_dt": dt}
+    for n in (8, 16):
+        b = SmaBender.from_preset(grid=GridParams(n, n), dt=dt)
+        r = b.simulate(np.where((t % (2 * half)) < half, current, 0.0)[1:])
+        second = r.angle[(t >= 2 * half) & (t < 3 * half)]
+        o[f"bend_2h_dip_{n}"] = float(second[0] - second.min())
+        o[f"bend_2h_rise_{n}"] = float(second.max() - second[0])
+    o["bend_2h_dip_max"] = max(o["bend_2h_dip_8"], o["bend_2h_dip_16"])
+    return o
+
+
+for _k, _what in (("current", "current [A] (input)"), ("half", "heating and cooling time [s] (input)"),
+                  ("dt", "time step [s] (input)"), ("dip_8", "dip on 8 x 8 [deg]"), ("dip_16", "dip on 16 x 16 [deg]"),
+                  ("rise_8", "rise on 8 x 8 [deg]"), ("rise_16", "rise on 16 x 16 [deg]"),
+                  ("dip_max", "larger dip [deg]")):  # fmt: skip
+    number(f"bend_2h_{_k}", "bend_second_heating", f"second heating: {_what}")
+
+
+# ----------------------------------------------------------------------- the code's own constants
+def _func(path: str, name: str):
+    """The (first) function or method ``name`` defined in ``path`` (parsed, not imported)."""
+    import ast
+
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.FunctionDef) and node.name == name:
+            return node
+    raise KeyError(f"{name} not defined in {path}")
+
+
+def _arg_defaults(path: str, name: str) -> dict:
+    """The literal defaults of all arguments of function ``name`` in ``path``."""
+    import ast
+
+    a = _func(path, name).args
+    pos = a.posonlyargs + a.args
+    out = {p.arg: ast.literal_eval(d) for p, d in zip(pos[len(pos) - len(a.defaults) :], a.defaults, strict=True)}
+    out.update({k.arg: ast.literal_eval(v) for k, v in zip(a.kwonlyargs, a.kw_defaults, strict=True) if v})
+    return out
+
+
+def _local(path: str, func: str, name: str):
+    """The literal assigned to the local ``name`` in function ``func`` of ``path``."""
+    import ast
+
+    for node in ast.walk(_func(path, func)):
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == name for t in node.targets):
+            return ast.literal_eval(node.value)
+    raise KeyError(f"{name} not assigned in {path}:{func}")
+
+
+def _call(path: str, func: str, attr: str):
+    """The first call ``<x>.attr(...)`` or ``attr(...)`` in ``func`` of ``path``: (positional, keyword) literals."""
+    import ast
+
+    def lit(v):
+        try:
+            return ast.literal_eval(v)
+        except ValueError:
+            return None
+
+    for node in ast.walk(_func(path, func)):
+        if isinstance(node, ast.Call) and attr in (getattr(node.func, "attr", None), getattr(node.func, "id", None)):
+            return [lit(a) for a in node.args], {k.arg: lit(k.value) for k in node.keywords}
+    raise KeyError(f"no call {attr} in {path}:{func}")
+
+
+def _last_from(path: str) -> float:
+    """The ``c`` of ``last = (r.timepts >= c) ...`` in ``path``'s main (the averaging window's start)."""
+    import ast
+
+    for node in ast.walk(_func(path, "main")):
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "last" for t in node.targets):
+            for sub in ast.walk(node.value):
+                if isinstance(sub, ast.Compare) and getattr(sub.left, "attr", None) == "timepts":
+                    return sub.comparators[0].value
+    raise KeyError(f"no averaging window 'last' in {path}")
+
+
+def _offset(path: str, func: str, name: str) -> float:
+    """The literal ``c`` of ``<x>[-1] - c`` in ``func`` of ``path`` where ``<x>`` is attribute ``name``."""
+    import ast
+
+    for node in ast.walk(_func(path, func)):
+        if (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Sub) and isinstance(node.right, ast.Constant)
+                and isinstance(node.left, ast.Subscript) and getattr(node.left.value, "attr", None) == name):  # fmt: skip
+            return node.right.value
+    raise KeyError(f"no {name}[-1] - c in {path}:{func}")
+
+
+@group(
+    "bend_code",
+    slow=False,
+    how="constants of the code and of the examples sec. 3-5 describe, read with Python's ast (no import): "
+    "calibrate/thermal.py, plants/bender.py, examples/bender_{observer_band,smc_sliding,coverage_study}.py, "
+    "and the bender preset's sample rate and noise (tomllib)",
+)
+def bend_code() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import tomllib
+
+    th, pl = "src/hemkit/calibrate/thermal.py", "src/hemkit/plants/bender.py"
+    with open(ROOT / "src/hemkit/presets/bender/niti_bender_illustrative.toml", "rb") as f:
+        exp = tomllib.load(f)["experiment"]
+    rate = float(exp["sample_rate"])
+    o: dict[str, float] = {"bend_code_sens_step": float(_literal(th, "SENSITIVITY_STEP"))}
+    o["bend_code_smooth"] = _arg_defaults(th, "prepare_thermal_data")["smooth"]
+    o["bend_code_smoothed_noise"] = float(exp["temperature_noise_std"]) / math.sqrt(o["bend_code_smooth"])
+    o["bend_code_q_lo"], o["bend_code_q_hi"] = (float(v) for v in _percentiles(th))
+    o["bend_code_level"] = o["bend_code_q_hi"] - o["bend_code_q_lo"]
+    # the coverage study's Wilson intervals: the level of its normal quantile z (wilson's default)
+    o["bend_cs_wilson_level"] = 100 * math.erf(_arg_defaults("examples/bender_coverage_study.py", "wilson")["z"] / math.sqrt(2))
+    o["bend_cs_n"] = _arg_defaults("examples/bender_coverage_study.py", "main")["n"]
+    o["bend_cs_first_seed"] = _arg_defaults("examples/bender_coverage_study.py", "main")["first_seed"]
+    o["bend_cs_last_seed"] = o["bend_cs_first_seed"] + o["bend_cs_n"] - 1
+    # the slow coverage test's seeds: range(first, stop) in tests/test_bender.py
+    seeds = _call("tests/test_bender.py",
+                  "test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F", "range")[0]  # fmt: skip
+    o["bend_cs_test_first"], o["bend_cs_test_last"] = seeds[0], seeds[1] - 1
+    d = _arg_defaults(pl, "temperature_for_angle")
+    o["bend_code_passes"], o["bend_code_candidates"] = d["passes"], d["n"]
+    # examples/bender_observer_band.py main(): observer every `every` samples, the current switch, the run
+    ob = "examples/bender_observer_band.py"
+    every = _local(ob, "main", "every")
+    o["bend_obs_rate"] = rate / every
+    o["bend_obs_switch"] = float(_switch(ob))
+    o["bend_obs_run"] = float(_call(ob, "main", "run")[0][2])
+    o["bend_obs_window"] = o["bend_obs_run"] - float(_last_from(ob))
+    # examples/bender_smc_sliding.py main()
+    sm = "examples/bender_smc_sliding.py"
+    o["bend_smc_rate"] = rate / _local(sm, "main", "every")
+    o["bend_smc_period_ms"] = 1e3 * _local(sm, "main", "every") / rate
+    o["bend_smc_run"] = float(_call(sm, "main", "run")[0][2])
+    o["bend_smc_window"] = float(_offset(sm, "main", "timepts"))
+    o["bend_smc_t_start"] = float(_call(sm, "main", "tracking_metrics")[1]["t_start"])
+    # examples/bender_coverage_study.py main(): the record of each experiment
+    cs = "examples/bender_coverage_study.py"
+    rk = _call(cs, "main", "thermal_record")[1]
+    o["bend_cs_current"], o["bend_cs_heat"], o["bend_cs_cool"] = rk["current"], rk["heat_time"], rk["cool_time"]
+    o["bend_rate_plant"] = rate
+    # examples/bender_fair_comparison.py: both controllers every EVERY samples
+    o["bend_fair_rate"] = rate / _literal("examples/bender_fair_comparison.py", "EVERY")
+    return o
+
+
+def _percentiles(path: str) -> list[float]:
+    """The literal levels of the ``np.percentile(chain, [lo, hi], ...)`` call in ``path``."""
+    import ast
+
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Call) and getattr(node.func, "attr", None) == "percentile":
+            return ast.literal_eval(node.args[1])
+    raise KeyError(f"no np.percentile call in {path}")
+
+
+def _switch(path: str) -> float:
+    """The switching time ``c`` of the schedule ``lambda t: u_hi if t < c else u_lo`` in ``path``'s main."""
+    import ast
+
+    for node in ast.walk(_func(path, "main")):
+        if isinstance(node, ast.Lambda) and isinstance(node.body, ast.IfExp):
+            test = node.body.test
+            if isinstance(test, ast.Compare) and getattr(test.left, "id", None) == "t":
+                return test.comparators[0].value
+    raise KeyError(f"no current schedule in {path}")
+
+
+for _k, _what in (
+    ("code_sens_step", "SENSITIVITY_STEP of calibrate/thermal.py [K]"),
+    ("code_smooth", "prepare_thermal_data's default moving-average length [samples]"),
+    ("code_smoothed_noise", "the preset's thermocouple noise / sqrt(smooth) [K]"),
+    ("code_q_lo", "lower quantile of the DRAM intervals [%]"), ("code_q_hi", "upper quantile [%]"),
+    ("code_level", "the intervals' level: upper - lower quantile [%]"),
+    ("cs_wilson_level", "bender_coverage_study.py: the level of its Wilson intervals [%]"),
+    ("cs_n", "bender_coverage_study.py main(): default number of experiments"),
+    ("cs_first_seed", "its first seed"), ("cs_last_seed", "its last seed"),
+    ("cs_test_first", "the slow coverage test's first seed"), ("cs_test_last", "its last seed"),
+    ("code_passes", "temperature_for_angle's default passes"), ("code_candidates", "its candidates per pass"),
+    ("obs_rate", "bender_observer_band.py: observer rate [Hz]"), ("obs_switch", "its current switch time [s]"),
+    ("obs_run", "its run [s]"), ("obs_window", "its averaging window at the end [s]"),
+    ("smc_rate", "bender_smc_sliding.py: SMC rate [Hz]"), ("smc_period_ms", "its control period [ms]"),
+    ("smc_run", "its runs [s]"), ("smc_window", "its constant-reference averaging window [s]"),
+    ("smc_t_start", "its RMS metrics from [s]"),
+    ("cs_current", "bender_coverage_study.py: record current [A]"), ("cs_heat", "its heating time [s]"),
+    ("cs_cool", "its cooling time [s]"), ("rate_plant", "the bender preset's sample rate [Hz]"),
+    ("fair_rate", "bender_fair_comparison.py: controllers' rate [Hz]"),
+):
+    number(f"bend_{_k}", "bend_code", _what)
+
+
+@group(
+    "bend_replays",
+    slow=True,
+    how="calls of calibrate.thermal._replay_martensite (one replay of the nominal HEM along a record) counted "
+    "in fit_heat_balance(propagate=True / False) on one short record (8 x 8, 50 Hz, 2 s + 2 s, Laplace)",
+)
+@_quiet
+def bend_replays() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from unittest import mock
+
+    from hemkit.bender import fit_heat_balance, make_experiment
+    from hemkit.calibrate import thermal as th
+    from hemkit.params import GridParams
+
+    ex = make_experiment(grid=GridParams(8, 8), seed=1, sample_rate=50.0)
+    rec = ex.thermal_record(heat_time=2.0, cool_time=2.0)
+    q0 = ex.nominal.thermal.as_array()
+    calls = {}
+    for prop in (True, False):
+        with mock.patch.object(th, "_replay_martensite", wraps=th._replay_martensite) as spy:
+            fit_heat_balance(rec, ex.nominal, q0, sampler="laplace", propagate=prop)
+        calls[prop] = spy.call_count
+    return {
+        "bend_replays_propagated": calls[True],
+        "bend_replays_plain": calls[False],
+        "bend_replays_per_pass": calls[False] / 2,
+        "bend_replays_for_d": calls[True] - calls[False],
+    }
+
+
+for _k, _what in (("propagated", "fit_heat_balance(propagate=True)"), ("plain", "propagate=False"),
+                  ("per_pass", "per pass (propagate=False / 2)"), ("for_d", "for D (the difference)")):  # fmt: skip
+    number(f"bend_replays_{_k}", "bend_replays", f"replays of the nominal HEM per record: {_what}")
+
+
+# ----------------------------------------------------------------------- secs. 1-6, 9, 10: quotes
+_P = "p_niti_bender_illustrative_"  # the bender preset's inputs (tools/numbers_params.py)
+for _t in (
+    # preamble, sec. 3 (examples/bender_observer_band.py's set-up)
+    "its uncertain terms taken from Bayesian {bend_code_level} % intervals",
+    "seed 1, 16×16, {bend_rate_plant} Hz plant, {bend_obs_rate} Hz observer with the",
+    "A for {bend_obs_switch} s, then",
+    "last {bend_obs_window} s of\n{bend_obs_run} s): plain observer",
+    # sec. 4
+    "intervals are the chain's {bend_code_q_lo}/{bend_code_q_hi} % quantiles",
+    "The nominal wire's T0 is off ({" + _P + "reference_temperature_error} K in the generated experiments)",
+    "±{bend_code_sens_step} K (`SENSITIVITY_STEP`)",
+    "noise-free record with a {bend_t0_error} K T0 error gives δ = {bend_t0_delta} K and (h, H, γ) within "
+    "{bend_t0_rel_max} % (the run of",
+    "without δ, H is off by {bend_t0_plain_H} % (the test asserts",
+    "({" + _P + "temperature_noise_std} K/√{bend_code_smooth} = {bend_code_smoothed_noise} K)",
+    "   {bend_infl_bump} K on {bend_infl_samples} samples before the transformation",
+    "   16×16, {bend_infl_rate} Hz, {bend_infl_heat} s + {bend_infl_cool} s record; the rerun moves θ₂ by up to "
+    "{bend_infl_move} standard deviations):\n   the prediction is off by {bend_infl_err_new} standard deviations "
+    "with D and by {bend_infl_err_old} without it.",
+    "`examples/bender_coverage_study.py`: {bend_cs_n} generated experiments, seeds {bend_cs_first_seed}–"
+    "{bend_cs_last_seed},\npreset 16×16 grid at {bend_rate_plant} Hz, one {bend_cs_heat} s + {bend_cs_cool} s "
+    "record at {bend_cs_current} A each",
+    "DRAM and Laplace agree, tested — {bend_cs_wilson_level} % Wilson intervals in brackets",
+    "for the true {" + _P + "reference_temperature_error*-1} K. A Newey–West",
+    "generated T0 error ({" + _P + "reference_temperature_error} K) sits exactly on a node of its "
+    "±{bend_code_sens_step} K replays",
+    "({bend_nodes_error} K: first-pass H off by {bend_nodes_one_H} %, two passes {bend_nodes_two_H} %, noise-free;",
+    "repeats seeds {bend_cs_test_first}–{bend_cs_test_last} and requires",
+    "posterior mean to a {bend_code_level} % end",
+    # sec. 5 (examples/bender_smc_sliding.py's set-up), sec. 6
+    "three passes of {bend_code_candidates} candidates",
+    "16×16, {bend_rate_plant} Hz plant, SMC at\n{bend_smc_rate} Hz, Laplace posterior as nominal",
+    "(heat balance, the {" + _P + "reference_temperature_error} K T0 error) leaves",
+    "err = mean θ − θ_d over the last {bend_smc_window} s of {bend_smc_run} s for the constant references, "
+    "RMS error from t = {bend_smc_t_start} s",
+    "times per {bend_smc_run} s with the sliding options",
+    "per {bend_smc_period_ms} ms step instead of",
+    "the rate limit slows the {bend_in_jump}° edges",
+    "on a {bend_in_f_sine1} Hz\ntrial sine",
+    # sec. 9
+    "nominal and true HEM (the {" + _P + "reference_temperature_error} K T0 error) leaves",
+    "square wave's max error is the\n  {bend_in_jump}° jump itself",
+    "the nominal HEM {bend_replays_propagated} times per record ({bend_replays_per_pass} per pass, "
+    "{bend_replays_for_d} for D) instead of {bend_replays_plain} (group",
+    # sec. 10
+    "| {bend_2h_dip_max}° on 8×8 and 16×16 (round-off; the angle then rises {bend_2h_rise_8}° / {bend_2h_rise_16}°) "
+    "| `test_second_heating_only_raises_the_angle`'s run ({bend_2h_current} A, {bend_2h_half} s on/off, "
+    "dt {bend_2h_dt} s;",
+    "| bisection inverse at {sma_f314_stress_major_0} MPa: reversals",
+    "{sma_rl_stress_major_200} MPa major loop |",
+    "| same, {sma_rl_stress_minor_100} MPa minor loop |",
+    "| flagged infeasible vs unreachable, {sma_f314_stress_major_0} / {sma_f314_stress_major_1} / "
+    "{sma_f314_stress_major_2} MPa |",
+    "in {bender_smc_samples} ({bend_smc_rate} Hz); ch4 runs {bend_square_smc25_sign}–{bend_sine2_smc100_sign} |",
+    "| PI vs SMC, held-out references ({bend_fair_rate} Hz, 48×48 plant, lag + noise) |",
+    "on {bend_fair_f_sine1} Hz sine / {bend_fair_f_sine2} Hz sine / square;",
+    "| {bend_code_level} % interval coverage of h / H / γ, ≥ {bend_cs_n} experiments |",
+    "| {bend_bound_max} % in all six; {bend_cov_n} repeated experiments: never in {bend_cov_never}, "
+    "max {bend_cov_max} % (the previous",
+):
+    quote(DOC, _t)
+
+
+# ----------------------------------------------------------------------- sec. 4's Wilson intervals
+def _wilson(k: int, n: int, z: float) -> tuple[float, float]:
+    """Wilson score interval of k/n (Wilson 1927), written out here independently of the example."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return centre - half, centre + half
+
+
+@group(
+    "bend_wilson",
+    slow=False,
+    how="Wilson 95 % intervals [%] of the coverage study's percentages (group sma_coverage, read from "
+    "docs/_numbers_sma.json) over its 50 experiments, z = the example's wilson default (ast)",
+)
+def bend_wilson() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    cs = "examples/bender_coverage_study.py"
+    n, z = _arg_defaults(cs, "main")["n"], _arg_defaults(cs, "wilson")["z"]
+    data = json.loads((ROOT / "docs" / "_numbers_sma.json").read_text(encoding="utf-8"))["numbers"]
+    o: dict[str, float] = {}
+    for var in ("two", "one", "oracle"):
+        for p in ("h", "big_h", "gamma"):
+            k = round(data[f"sma_cover_{var}_{p}"]["value"] * n / 100)
+            lo, hi = _wilson(k, n, z)
+            o[f"bend_wil_{var}_{p}_k"] = k
+            o[f"bend_wil_{var}_{p}_lo"], o[f"bend_wil_{var}_{p}_hi"] = 100 * lo, 100 * hi
+    lows = [o[f"bend_wil_two_{p}_lo"] for p in ("h", "big_h", "gamma")]
+    o["bend_wil_two_low_min"], o["bend_wil_two_low_max"] = min(lows), max(lows)
+    o["bend_wil_n"] = n
+    return o
+
+
+for _v in ("two", "one", "oracle"):
+    for _p in ("h", "big_h", "gamma"):
+        number(f"bend_wil_{_v}_{_p}_k", "bend_wilson", f"coverage study, {_v}, {_p}: experiments covered")
+        number(f"bend_wil_{_v}_{_p}_lo", "bend_wilson", f"coverage study, {_v}, {_p}: Wilson lower end [%]")
+        number(f"bend_wil_{_v}_{_p}_hi", "bend_wilson", f"coverage study, {_v}, {_p}: Wilson upper end [%]")
+number("bend_wil_two_low_min", "bend_wilson", "propagated fit: lowest Wilson lower end [%]")
+number("bend_wil_two_low_max", "bend_wilson", "propagated fit: highest Wilson lower end [%]")
+number("bend_wil_n", "bend_wilson", "experiments of the study (the example's default)")
+
+
+def _wil(v: str, p: str) -> str:
+    return f"{{bend_wil_{v}_{p}_k}}/{{bend_wil_n}} = {{sma_cover_{v}_{p}}} % [{{bend_wil_{v}_{p}_lo}}, {{bend_wil_{v}_{p}_hi}}]"
+
+
+for _t in (
+    "| **" + _wil("two", "h").replace(" % [", " %** [") + " | **" + _wil("two", "big_h").replace(" % [", " %** [")
+    + " | **" + _wil("two", "gamma").replace(" % [", " %** [") + " |",
+    "| first pass only (offset δ, F from the smoothed record) | " + " | ".join(_wil("one", p) for p in ("h", "big_h", "gamma")) + " |",
+    "| the plant's own F (oracle) | " + " | ".join(_wil("oracle", p) for p in ("h", "big_h", "gamma")) + " |",
+    "reach down to {bend_wil_two_low_min}–{bend_wil_two_low_max} %, so {bend_wil_n} experiments cannot show",
+    "standard deviation\n{sma_zsd_two_h}/{sma_zsd_two_big_h}/{sma_zsd_two_gamma} (before the propagation",
+    "The first pass alone covers H in only {sma_cover_one_big_h} % ({bend_wil_one_big_h_k}/{bend_wil_n});",
+    "{sma_cover_two_h} / {sma_cover_two_big_h} / {sma_cover_two_gamma} % (Wilson [{bend_wil_two_h_lo}, {bend_wil_two_h_hi}], "
+    "[{bend_wil_two_big_h_lo}, {bend_wil_two_big_h_hi}], [{bend_wil_two_gamma_lo}, {bend_wil_two_gamma_hi}]); "
+    "z-score SD {sma_zsd_two_h} / {sma_zsd_two_big_h} / {sma_zsd_two_gamma} |",
+):
+    quote(DOC, _t)
