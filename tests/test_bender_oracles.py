@@ -4,7 +4,9 @@ Closed forms: the steady state T_inf + gamma u^2 / h and its inverse, the step r
 the discrete heat balance T_k = T_ss + (T_inf - T_ss) / (1 + h dt)^k, one step with latent heat
 by hand; the generated thermocouple and angle noise against their settings (chi-square
 bounds); the Laplace posterior's noise variance RSS / (n - 3), its AR(1) inflation and its
-97.5 % quantile, with the Jacobian by independent central differences.
+97.5 % quantile, with the Jacobian by independent central differences; the lag-1
+autocorrelation it reports recovers a known AR(1) coefficient of either sign, pairs samples
+within a record only, and a negative one does not narrow the intervals.
 """
 
 import math
@@ -235,7 +237,70 @@ def test_hac_covariance_stays_near_the_white_one_on_white_noise():
     data = ThermalData(dt, u, noisy, dm, 295.0)
     hac = estimate_heat_balance(data, q_true, sampler="laplace", covariance="hac")
     white = estimate_heat_balance(data, q_true, sampler="laplace")
-    ratio = np.diag(hac.cov) / np.diag(white.cov) * (1 + white.residual_autocorrelation) / (
-        1 - white.residual_autocorrelation
-    )
+    ratio = np.diag(hac.cov) / np.diag(white.cov) * white.likelihood_inflation
     assert (ratio > 0.6).all() and (ratio < 1.5).all(), ratio
+
+
+def _ar1_record(phi, n, seed, std=0.2):
+    """A record of the exactly known heat balance plus AR(1) noise e_k = phi e_{k-1} + w_k."""
+    dt = 0.05
+    u = np.where((np.arange(n) // 300) % 2 == 0, 0.35, 0.05)
+    dm = -0.004 * np.sin(np.arange(n) / 40.0)
+    w = np.random.default_rng(seed).standard_normal(n)
+    e = np.empty(n)
+    e[0] = w[0] / math.sqrt(1 - phi * phi)  # stationary start
+    for k in range(1, n):
+        e[k] = phi * e[k - 1] + w[k]
+    q_true = np.array([HB.h, HB.H, HB.gamma])
+    clean = heat_balance_temperature(q_true, ThermalData(dt, u, np.zeros(n), dm, 295.0))
+    return ThermalData(dt, u, clean + std * e, dm, 295.0), q_true
+
+
+def _white_covariance(post, data):
+    """s^2 (J^T J)^-1 at the estimate, J by central differences (independent of the estimator)."""
+    r = thermal_residuals(post.mean, data)
+    jac = np.empty((r.size, 3))
+    for k in range(3):
+        h = 1e-5 * post.mean[k]
+        qp, qm = post.mean.copy(), post.mean.copy()
+        qp[k] += h
+        qm[k] -= h
+        jac[:, k] = (thermal_residuals(qp, data) - thermal_residuals(qm, data)) / (2 * h)
+    return (r @ r) / (r.size - 3) * np.linalg.inv(jac.T @ jac)
+
+
+def test_negative_lag1_autocorrelation_is_reported_and_does_not_narrow_the_intervals():
+    # AR(1) with phi = -0.3, n = 3000: the estimate's sd is sqrt((1 - phi^2)/n) = 0.017
+    data, q_true = _ar1_record(-0.3, 3000, seed=23)
+    post = estimate_heat_balance(data, q_true * np.array([1.2, 0.8, 1.1]), sampler="laplace")
+    assert -0.36 < post.residual_autocorrelation < -0.24
+    assert post.likelihood_inflation == 1.0  # (1 + rho)/(1 - rho) = 0.54 would narrow them
+    np.testing.assert_allclose(post.cov, _white_covariance(post, data), rtol=1e-4)
+
+
+def test_lag1_autocorrelation_of_white_noise_is_small_but_not_clipped_to_zero():
+    data, q_true = _ar1_record(0.0, 1500, seed=9)  # its estimate is negative (-0.03)
+    post = estimate_heat_balance(data, q_true, sampler="laplace")
+    r = thermal_residuals(post.mean, data)
+    rho = float(r[1:] @ r[:-1]) / float(r @ r)  # by hand, one record
+    assert rho != 0.0 and abs(rho) < 4 / math.sqrt(r.size)
+    np.testing.assert_allclose(post.residual_autocorrelation, rho, rtol=1e-8)
+    plus = max(rho, 0.0)
+    np.testing.assert_allclose(post.likelihood_inflation, (1 + plus) / (1 - plus), rtol=1e-12)
+
+
+def test_lag1_autocorrelation_pairs_samples_within_each_record_only():
+    # two independent records whose boundary samples (last of the first, first of the second)
+    # carry the same large error: an end-to-end sum would count that pair
+    a, q_true = _ar1_record(0.4, 1500, seed=31)
+    b, _ = _ar1_record(0.4, 1500, seed=32)
+    a.temperature[-1] += 3.0
+    b.temperature[0] += 3.0
+    post = estimate_heat_balance([a, b], q_true, sampler="laplace")
+    ra, rb = thermal_residuals(post.mean, a), thermal_residuals(post.mean, b)
+    den = ra @ ra + rb @ rb
+    within = (ra[1:] @ ra[:-1] + rb[1:] @ rb[:-1]) / den
+    end_to_end = within + ra[-1] * rb[0] / den
+    assert end_to_end - within > 0.05  # the boundary pair matters here
+    np.testing.assert_allclose(post.residual_autocorrelation, within, rtol=1e-8)
+    assert 0.3 < within < 0.5

@@ -215,10 +215,18 @@ class ThermalPosterior:
         Chain (n, 3) of (h, H, gamma) if a sampler was used.
     cov : ndarray, shape (3, 3)
     residual_autocorrelation : float
-        Lag-1 autocorrelation rho of the residuals (covariance inflated by (1+rho)/(1-rho)).
+        Lag-1 autocorrelation rho of the residuals, pooled within each record (records are
+        independent): sum r_t r_{t-1} / sum r_t^2, as measured (it may be negative). The AR(1)
+        widening uses rho_+ = min(max(rho, 0), 0.99): a negative estimate does not narrow the
+        intervals below the white-noise ones.
     temperature_offset : ndarray or None
         (mean, 2.5 %, 97.5 %) [K] of the fitted offset delta of the temperature driving the
         nominal HEM (None when F was taken as exact).
+    likelihood_inflation : float
+        Factor by which the correlated residuals widen the likelihood (a sampler's SS and n
+        are divided by it): (1 + rho_+)/(1 - rho_+) for covariance='ar1' on one least-squares
+        pass; otherwise (two-pass influence, 'hac') the largest ratio of the covariance's
+        variances of (h, H, gamma) to the white-noise least-squares ones, at least 1.
     """
 
     names: tuple
@@ -230,6 +238,7 @@ class ThermalPosterior:
     samples: np.ndarray | None = None
     residual_autocorrelation: float = 0.0
     temperature_offset: np.ndarray | None = None
+    likelihood_inflation: float = 1.0
 
     @property
     def half_widths(self) -> np.ndarray:
@@ -292,8 +301,26 @@ def _hac_covariance(r, influence, items, h):
     return cov
 
 
+def _lag1_within(r, items) -> float:
+    """Lag-1 autocorrelation sum r_t r_{t-1} / sum r_t^2 of ``r``, pairs within each record only.
+
+    ``r`` is the records' residuals end to end (``items``: their ThermalData, in order); the
+    last sample of one record and the first of the next are independent, so they form no pair.
+    """
+    num, start = 0.0, 0
+    for d in items:
+        seg = r[start : start + d.temperature.size]
+        num += float(seg[1:] @ seg[:-1])
+        start += d.temperature.size
+    den = float(r @ r)
+    return num / den if den > 0 else 0.0
+
+
 def _covariance(r, jac, items, qhat, n_par, covariance, influence=None):
     """(s^2, rho, likelihood inflation, covariance) of the estimate.
+
+    rho is the residuals' lag-1 autocorrelation within the records, as measured; the AR(1)
+    factor uses max(rho, 0) (at most 0.99).
 
     ``influence`` (p, n): d(theta)/d(y) of the whole estimator when it is not the plain least
     squares on these residuals (the two-pass fit, :func:`_two_pass_influence`); the inflation
@@ -301,12 +328,13 @@ def _covariance(r, jac, items, qhat, n_par, covariance, influence=None):
     variances of (h, H, gamma) to the white-noise least-squares ones, at least 1.
     """
     s2 = float(r @ r) / (r.size - n_par)
-    rho = min(max(float(r[1:] @ r[:-1]) / float(r @ r), 0.0), 0.99)
+    rho = _lag1_within(r, items)  # as measured (reported)
+    rho_plus = min(max(rho, 0.0), 0.99)  # a negative estimate does not narrow the intervals
     white = s2 * np.linalg.inv(jac.T @ jac)
     if covariance not in ("ar1", "hac"):
         raise ParameterError(f"unknown covariance {covariance!r}; valid: 'ar1', 'hac'")
     if covariance == "ar1":
-        inflation = (1.0 + rho) / (1.0 - rho)
+        inflation = (1.0 + rho_plus) / (1.0 - rho_plus)
         if influence is None:
             return s2, rho, inflation, inflation * white
         cov = inflation * s2 * (influence @ influence.T)
@@ -348,9 +376,10 @@ def estimate_heat_balance(
     n_samples, burn, seed : int, float, int
         DRAM chain length, burn-in fraction in [0, 1) discarded, seed.
     covariance : {'ar1', 'hac'}
-        How correlated residuals widen the likelihood: 'ar1' by (1 + rho)/(1 - rho) from
-        the lag-1 autocorrelation rho; 'hac' the Newey-West sandwich covariance over one
-        thermal time constant 1/h (Laplace: that covariance; DRAM: SS and n divided by the
+        How correlated residuals widen the likelihood: 'ar1' by (1 + rho_+)/(1 - rho_+) from
+        the residuals' lag-1 autocorrelation rho within each record, rho_+ = min(max(rho, 0),
+        0.99) (a negative rho does not narrow the intervals); 'hac' the Newey-West sandwich
+        covariance over one thermal time constant 1/h (Laplace: that covariance; DRAM: SS and n divided by the
         largest ratio of its variances to the white-noise ones, at least 1).
 
     Returns
@@ -411,7 +440,7 @@ def _posterior(data, items, fit, n_par, *, sampler, n_samples, burn, seed, covar
         sd = np.sqrt(np.diag(cov))
         z = norm.ppf(0.975)
         mean, iv, c3, off = _summary(qhat, np.column_stack([qhat - z * sd, qhat + z * sd]), cov, n_par)
-        return ThermalPosterior(names, mean, iv, math.sqrt(s2), "laplace", c3, None, rho, off)
+        return ThermalPosterior(names, mean, iv, math.sqrt(s2), "laplace", c3, None, rho, off, inflation)
 
     def ss(q):
         return thermal_sum_of_squares(q, data) / inflation
@@ -438,7 +467,7 @@ def _posterior(data, items, fit, n_par, *, sampler, n_samples, burn, seed, covar
         method = "sampler"
     iv = np.percentile(chain, [2.5, 97.5], axis=0).T
     mean, iv, c3, off = _summary(chain.mean(axis=0), iv, np.atleast_2d(np.cov(chain.T)), n_par)
-    return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off)
+    return ThermalPosterior(names, mean, iv, math.sqrt(s2), method, c3, chain[:, :3], rho, off, inflation)
 
 
 def fit_heat_balance(

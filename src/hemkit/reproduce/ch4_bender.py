@@ -175,8 +175,8 @@ def fig_4_6_densities(out, fast):
         f"{c['records'][0].timepts[-1]:.0f} s each, temperature noise "
         f"{ex.settings.temperature_noise_std} K; posterior by {post.method} "
         f"(residual noise {post.noise_std:.3g} K, lag-1 autocorrelation "
-        f"{post.residual_autocorrelation:.2f} -> covariance x"
-        f"{(1 + post.residual_autocorrelation) / (1 - post.residual_autocorrelation):.2f}). The 95% "
+        f"{post.residual_autocorrelation:.2f} -> likelihood widened x"
+        f"{post.likelihood_inflation:.2f}). The 95% "
         "intervals "
         f"cover {n_cov} of 3 true values ("
         + ", ".join(f"{n} {'in' if cov[i] else 'OUT'}" for i, n in enumerate(post.names))
