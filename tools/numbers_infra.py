@@ -660,3 +660,143 @@ QUOTES += [
     quote(T, "The other {earlier_unrun} earlier mutants were located"),
     quote(T, "the\ncomplete run above (each mutant's named tests) kills {c_rod_killed} of {c_rod_n}."),
 ]
+
+
+# ----------------------------------------------------------------------------- more test set-ups
+def _class_default(path: str, cls: str, attr: str):
+    """The literal default of dataclass field ``attr`` of class ``cls`` in source file ``path``."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (c,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls]
+    (a,) = [n for n in c.body if isinstance(n, ast.AnnAssign) and getattr(n.target, "id", "") == attr]
+    return ast.literal_eval(a.value)
+
+
+def _assigned_list(path: str, func: str, name: str) -> list:
+    """The literal list assigned to ``name`` in function ``func`` of ``path``."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == func]
+    (a,) = [n for n in ast.walk(fn) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == name]
+    return ast.literal_eval(a.value)
+
+
+_QE, _POST = "tests/test_quantizer_edges.py", "tests/test_posterior_oracles.py"
+_TD, _SOLVE = "tests/test_thermal_data_oracles.py", "tests/test_solve_tracking_oracles.py"
+_EXACT = "test_known_sigma_posterior_is_the_exact_gaussian"
+_FIVE = "test_known_sigma_posterior_moments_within_five_percent"
+_STEP = "test_phase_changes_use_the_records_step_not_the_nominal_one"
+_LIT = {  # key: (file, function, the pattern of the literal in its source)
+    "or_edge_a": (_QE, "_edge_inputs", r"q\.maximum \+ ([\d.]+) \* s, q\.maximum"),
+    "or_edge_b": (_QE, "_edge_inputs", r"q\.maximum \+ ([\d.]+) \* s, q\.minimum"),
+    "or_prestress": ("tests/test_ferro90_prestress.py",
+                     "test_90_kernel_matches_naive_with_tensile_prestress", r"prestress=([\d.e+]+)\)"),
+    "or_lsq_n": ("tests/test_calibrate_oracles.py", "lsq", r"4 \* np\.pi, (\d+)\)"),
+    "or_env_rate": ("tests/test_classical_oracles.py", "test_envelope_inverse_with_a_rate_and_a_centre",
+                    r"rate=([\d.]+),"),
+    "or_gh_order": (_SOLVE, "test_collocation_statistics_and_gradient_by_hand", r"order=(\d+),"),
+    "or_rate_loose": (_SOLVE, "test_rate_bound_on_two_pieces_puts_the_optimum_on_the_bound_line",
+                      r"rate_bound=([\d.]+) \* abs"),
+    "or_post_se": (_POST, "check_gaussian", r"abs\(w\[:, k\]\.mean\(\)\) < (\d+) \* se_m"),
+    "or_post_res_m": (_POST, _EXACT, r"resolution=\(([\d.]+),"),
+    "or_post_res_v": (_POST, _EXACT, r"resolution=\([\d.]+, ([\d.]+)\)"),
+    "or_post_slow_res": (_POST, _FIVE, r"resolution=\(([\d.]+),"),
+    "or_post_slow_n": (_POST, _FIVE, r"known_sigma_run\((\d+),"),
+    "or_preisach_tol": ("tests/test_preisach_oracles.py",
+                        "test_known_weights_are_recovered_exactly_from_noise_free_data",
+                        r"P0, abs=([\de.-]+)\)"),
+    "or_thermal_dt": (_TD, _STEP, r"dt = ([\d.]+)\n"),
+    "or_nominal_dt": (_TD, "nominal", r"dt=([\d.]+)\)"),
+    "or_dt_matters": (_TD, _STEP, r"other - want\)\) > ([\de.-]+)"),
+}
+
+
+@group("testing_literals", slow=False, how="literals of the tests and code docs/testing.md describes")
+def testing_literals() -> dict[str, float]:
+    """Set-ups of the tests docs/testing.md's tables describe, and the code constants it cites."""
+    out = {k: _in_test(*v) for k, v in _LIT.items()}
+    # the hand-built posterior's noise variances: E sigma against sqrt(E sigma^2), by hand
+    tree = ast.parse((ROOT / _POST).read_text(encoding="utf-8"))
+    noise = "test_simulate_samples_noise_is_the_posterior_mean_standard_deviation"
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == noise]
+    (m,) = re.findall(r"s2 = np\.array\((\[[^\]]+\])\) \* ([\de.-]+)\s", ast.get_source_segment(
+        (ROOT / _POST).read_text(encoding="utf-8"), fn))  # fmt: skip
+    s2 = [v * float(m[1]) for v in ast.literal_eval(m[0])]
+    out["or_sd_mean"] = sum(v**0.5 for v in s2) / len(s2)
+    out["or_sd_rms"] = (sum(s2) / len(s2)) ** 0.5
+    c1, c2 = _class_default("src/hemkit/controllers/adaptive.py", "AdaptiveController", "tracking_gains")
+    sma = (ROOT / "src" / "hemkit" / "models" / "sma.py").read_text(encoding="utf-8")
+    (ncomp,) = re.findall(r"\n    n_components = (\d+)\n", sma)
+    cells = (ROOT / "src" / "hemkit" / "_kernels" / "cells.py").read_text(encoding="utf-8")
+    (flush,) = re.findall(r"\nFLUSH = ([\de.+-]+)\n", cells)
+    opt = (ROOT / "tests" / "test_optimal.py").read_text(encoding="utf-8")
+    (order,) = re.findall(r'"order": (\d+)\}', opt)
+    out.update({
+        "or_lsq_p": len(_assigned_list("tests/test_calibrate_oracles.py", "lsq", "names")),
+        "or_rate_above_pct": 100 * (out.pop("or_rate_loose") - 1.0),
+        "ad_c1": c1, "ad_c2": c2, "sma_phases": int(ncomp) + 1, "flush": float(flush),
+        "opt_old_order": int(order),
+    })  # fmt: skip
+    return {k: float(v) for k, v in out.items()}
+
+
+for _k, _h in [
+    *((k, f"a literal of {f}::{fn}") for k, (f, fn, _) in _LIT.items() if k != "or_rate_loose"),
+    ("or_rate_above_pct", "the loose rate bound's margin above the free optimum's rate [%]"),
+    ("or_sd_mean", "E sigma of the hand-built posterior's noise variances (the test's s2)"),
+    ("or_sd_rms", "sqrt(E sigma^2) of the same"),
+    ("or_lsq_p", "parameters of the least-squares oracle fit (its names list)"),
+    ("ad_c1", "AdaptiveController.tracking_gains default c1"),
+    ("ad_c2", "its default c2"),
+    ("sma_phases", "phases of the SMA model: ShapeMemoryAlloy.n_components + 1 (austenite)"),
+    ("flush", "hemkit._kernels.cells.FLUSH: magnitudes below it are flushed to 0"),
+    ("opt_old_order", "the collocation order of tests/test_optimal.py's uncertain problem"),
+]:
+    number(_k, "testing_literals", _h)
+
+QUOTES += [
+    quote(T, "`test_quantizer_clamps_just_beyond_each_end` ({or_edge_a} and {or_edge_b} steps beyond each "
+             "end;"),
+    quote(T, "(athermal, sigma_0 = {or_prestress*1e-6} MPa,"),
+    quote(T, "results are unchanged above {flush})"),
+    quote(T, "swapped adaptive gains (c1 = {ad_c1}, c2 = {ad_c2} by default)"),
+    quote(T, "symmetric {opt_old_order}-point rules"),
+    quote(T, "`norm.ppf(0.975)`, {or_lsq_p} parameters on {or_lsq_n} samples (calibrate)"),
+    quote(T, "envelope inverse with rate {or_env_rate};"),
+    quote(T, "on the {or_gh_order}-point Gauss-Hermite rule"),
+    quote(T, "two pieces with a rate bound {or_rate_above_pct} % above the free optimum's falling rate"),
+    quote(T, "whitened moments within {or_post_se} batch-means standard errors, each check asserting the "
+             "bias it can see ({or_post_res_m*100} % / {or_post_res_v*100} % of a mean / variance in the "
+             "default run, "
+             "{or_post_slow_res*100} % in the slow {or_post_slow_n}-sample test)"),
+    quote(T, "(not sqrt(E sigma^2): {or_sd_mean} vs {or_sd_rms})"),
+    quote(T, "a negative offset recovered to {or_preisach_tol} on the data's range"),
+    quote(T, "({or_thermal_dt} s vs the nominal {or_nominal_dt} s, which differs by > {or_dt_matters})"),
+    quote(T, "one step against the {sma_phases}-phase generator"),
+]
+
+
+@group("testing_posterior_draws", slow=True,
+       how="tests/test_posterior_oracles.py's noise test's set-up, run: its noise values")  # fmt: skip
+def testing_posterior_draws() -> dict[str, float]:
+    """The number of noise values the chi^2 bound of the posterior noise oracle covers (its ``r.size``)."""
+    import importlib
+    import warnings
+
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT))
+    try:
+        tp = importlib.import_module("tests.test_posterior_oracles")
+    finally:
+        sys.path.remove(str(ROOT))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        prob = tp.FitProblem(tp.Record(tp.FIELD, np.zeros(tp.N_OBS), timepts=tp.TIMES), tp.P180,
+                             ["remanence_polarization"], **tp.OPTS)  # fmt: skip
+        post = tp.hand_posterior(prob, tp.PR, np.full(len(tp.PR), 1e-6))
+        clean = tp.simulate_samples(post, tp.T_NEW, tp.U_NEW, n_draws=10).draws
+        noisy = tp.simulate_samples(post, tp.T_NEW, tp.U_NEW, n_draws=10, noise=True).draws
+    return {"or_noise_values": float((noisy - clean).size)}
+
+
+number("or_noise_values", "testing_posterior_draws", "noise values its chi^2 bound covers (draws x samples)")
+QUOTES.append(quote(T, "within a two-sided chi^2 bound on {or_noise_values} values (posterior)"))
