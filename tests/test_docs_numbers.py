@@ -528,7 +528,7 @@ def test_time_ratios_protocol_and_key_columns_where_timings_are_allowed(tmp_path
 _UNITS = """## Rates
 
 Machine: the 2-core EPYC (32 kB L1D, 2445 MHz, 512-bit vectors), `benchmarks/bench_z.py`, core 1:
-440 kHz from Python, 0.84 cycles per cell; 2.33 / 1.86 µs and 236, 300 and 1400 ns (±30% run to run).
+440 kHz from Python, 0.84 cycles per cell; 2.33 / 1.86 µs and 236, 300, 804 and 1400 ns (±30% run to run).
 The error is ±0.5%. A 3 / 4 split of 16 cells.
 
 ## Elsewhere
@@ -554,8 +554,9 @@ def test_rates_cycles_shared_units_spread_and_hardware_are_timings_where_allowed
         ("0.84", "timing"),  # cycles
         ("2.33", "timing"),  # a list sharing one unit
         ("1.86", "timing"),
-        ("236", "timing"),
+        ("236", "timing"),  # its separating comma is no thousands comma (nperf's report)
         ("300", "timing"),
+        ("804", "timing"),
         ("1400", "timing"),
         ("30", "timing"),  # the run-to-run spread
         ("0.5", ""),  # an error's tolerance is no timing

@@ -1881,9 +1881,10 @@ _SPREAD_SENTENCE = re.compile(r"\brun[- ]to[- ]run\b|\bnoise\b|\bspread\b")
 _KEY_HEADER_RE = re.compile(r"^\s*(?:[A-Za-z](?:_[A-Za-z0-9]+)?|amplitude\b[^|]*)\s*$")
 #: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
 #: ... and so does every number of a list sharing one unit: "2.33 / 1.86 µs", "605 vs 637 ns",
-#: "236, 300, 804 and 1400 ns", "−45…−80 ns"
+#: "236, 300, 804 and 1400 ns", "−45…−80 ns" (a number's thousands comma is followed by a digit, as
+#: in TOKEN_RE, so a list's separating comma is not eaten)
 _RANGE_TAIL = re.compile(
-    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
+    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
 )
 #: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
 #: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
