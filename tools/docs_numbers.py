@@ -894,7 +894,8 @@ def ch3_creep() -> dict[str, float]:
     ref = mc.simulate(tc, ecr, "poled").polarization
     th = ch3._ferro(Ferroelectric180, False, 5e-3).simulate(tc, ecr, "poled").polarization
     creep, span = ch3._hold_creep(tc, ecr, ref), float(np.ptp(ref))
-    total, late, span_th = ch3._hold_creep(tc, ecr, th), ch3._hold_creep(tc, ecr, th, 0.05), float(np.ptp(th))
+    skip = 1e-3 * ch3_setups()["creep_skip_ms"]  # the reproduction's own skip
+    total, late, span_th = ch3._hold_creep(tc, ecr, th), ch3._hold_creep(tc, ecr, th, skip), float(np.ptp(th))
     return {
         "creep_thermal_total": total,
         "creep_thermal_total_pct": 100 * total / span_th,
@@ -933,9 +934,12 @@ def ch3_seed_search() -> dict[str, float]:
     mat = dataclasses.replace(p.material, prestress=ch3.PRESTRESS_MINOR_LOOPS)
     pre = dataclasses.replace(p, material=mat)
     t, minor, tc, creep = ch3._ninety_signals(1e-3, 4000, p.material.relaxation_time)
+    su = ch3_setups()  # the reproduction's own input set
+    seed_q = QuantizedInputs(1e6 * su["seed_search_lo_mv"], 1e6 * su["seed_search_hi_mv"],
+                             int(su["seed_search_levels"]))
     means, peaks = [], []
     for preset, init, tt, ee in ((pre, "poled", t, minor), (p, "ninety", tc, creep)):
-        m = ch3._ferro(Ferroelectric90, False, 1e-3, preset, input_set=QuantizedInputs(0.0, 2e6, 257))
+        m = ch3._ferro(Ferroelectric90, False, 1e-3, preset, input_set=seed_q)
         inv = invert(m, tt, m.simulate(tt, ee, init).strain, initial_state=init, exact=False, ytol=0.0)
         means.append(float(inv.mean_forward_calls))
         peaks.append(float(inv.forward_calls.max()))
@@ -949,6 +953,29 @@ def ch3_seed_search() -> dict[str, float]:
 number("seed_search_mean_lo", "ch3_seed_search", "mean evaluations per step, seed set-up (the lower case)")
 number("seed_search_mean_hi", "ch3_seed_search", "the higher of the two")
 number("seed_search_max", "ch3_seed_search", "largest evaluations in a step, both cases")
+
+_CH3 = ROOT / "src" / "hemkit" / "reproduce" / "ch3.py"
+
+
+@group("ch3_setups", slow=False, keep_all=True, how="hemkit/reproduce/ch3.py's set-up literals")
+def ch3_setups() -> dict[str, float]:
+    """The creep hold's skipped start and the seed search's input set, as the reproduction passes them.
+
+    fig_3_8_9's late-creep sentence and fig_3_12_13's QuantizedInputs; ch3_creep and
+    ch3_seed_search run with these values.
+    """
+    src = _CH3.read_text(encoding="utf-8")
+    (skip,) = re.findall(r"_hold_creep\(tc, ecr, thermal, ([\d.]+)\)", src)
+    ((lo, hi, n),) = re.findall(r"seed_q = QuantizedInputs\(([\d.e+-]+), ([\d.e+-]+), (\d+)\)", src)
+    return {"creep_skip_ms": 1e3 * float(skip), "seed_search_lo_mv": float(lo) / 1e6,
+            "seed_search_hi_mv": float(hi) / 1e6, "seed_search_levels": float(n)}  # fmt: skip
+
+
+number("creep_skip_ms", "ch3_setups", "start of a hold that fig_3_8_9's late creep skips [ms]")
+number("seed_search_lo_mv", "ch3_setups", "lowest level of fig_3_12_13's seed input set [MV/m]")
+number("seed_search_hi_mv", "ch3_setups", "its highest level [MV/m]")
+number("seed_search_levels", "ch3_setups", "its number of levels")
+
 
 @group("guide_grids", slow=False, how="the presets' grids: 90-degree shifted-table grid, 180-degree raw mass")
 def guide_grids() -> dict[str, float]:
