@@ -79,10 +79,24 @@ def perf_tracking() -> dict[str, float]:
     from hemkit.reproduce import ch7_tracking as ct
 
     out: dict[str, float] = {}
+    built = []  # (reps, steps) of each 180° case comparison_rows builds
+    case180 = ct.case180
+
+    def recording(n_levels, fast, reps):
+        m, t, ref, e = case180(n_levels, fast, reps)
+        built.append((reps, t.size - 1))
+        return m, t, ref, e
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        rows = ct.comparison_rows(False, repeats=1)
+        ct.case180 = recording
+        try:
+            rows = ct.comparison_rows(False, repeats=1)
+        finally:
+            ct.case180 = case180
         trade, s = ct.tradeoff_rows(False, repeats=1)
+    if len(set(built)) != 1:
+        raise RuntimeError(f"comparison_rows' 180° cases differ in length: {built}")
     it = iter(rows)
     same = 0
     for tag, _, m in _CASES:
@@ -115,7 +129,9 @@ def perf_tracking() -> dict[str, float]:
     out["ti_rms90_min"] = min(out[f"ti_rms_s257_{mt}"] for mt, _ in _METHODS)
     from hemkit.signals import biased_minor_loops
 
-    out["ti_steps_180"] = float(8 * biased_minor_loops()[1].size - 1)  # comparison_rows: reps = 8
+    out["ti_reps_180"], out["ti_steps_180"] = map(float, built[0])
+    if out["ti_steps_180"] != out["ti_reps_180"] * biased_minor_loops()[1].size - 1:
+        raise RuntimeError("the 180° case is not the biased minor loops repeated")
     out["tt_noise_pct"] = 100 * ct.NOISE
     # the trade-off case
     out["ti_s"] = s
@@ -246,6 +262,7 @@ def perf_consts() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
     from hemkit._kernels.cells import FLUSH, FLUSH_EVERY
     from hemkit._kernels.ferro180 import SHRINK_EVERY
+    from hemkit._kernels.inverse import N_SLOTS
     from hemkit._kernels.realtime import H_Y0, H_Y1
     from hemkit.inverse.bisection import tracking_worst_case
     from hemkit.models.realtime import _ALIGN
@@ -264,6 +281,7 @@ def perf_consts() -> dict[str, float]:
         "pc_shrink_every": float(SHRINK_EVERY),
         "pc_h_y0": float(H_Y0),
         "pc_h_y1": float(H_Y1),
+        "pc_n_slots": float(N_SLOTS),
     }
 
 
@@ -275,10 +293,11 @@ number("pc_band_row_cost", "perf_consts", "hemkit.tables.BAND_ROW_COST [cells pe
 number("pc_flush_every", "perf_consts", "_kernels.cells.FLUSH_EVERY [steps]")
 number("pc_h_y0", "perf_consts", "_kernels.realtime.H_Y0 (buffer slot of output 0)")
 number("pc_h_y1", "perf_consts", "_kernels.realtime.H_Y1 (buffer slot of output 1)")
+number("pc_n_slots", "perf_consts", "_kernels.inverse.N_SLOTS: arrays the inverse loop passes as arguments")
 
 
 # ----------------------------------------------------------------------------- tracking-inverse prose
-quote(TI, "biased minor loops × 8 ({ti_steps_180} steps)")
+quote(TI, "biased minor loops × {ti_reps_180} ({ti_steps_180} steps)")
 quote(TI, "`E = 1 + sin(2π k / 1000)` MV/m for `ch7_tracking.case90(False, steps=20_000)` steps, "
           "M = {ti_m_s257}.")
 quote(TI, "rms errors {ti_rms180_min}–{ti_rms180_max} C/m² and {ti_rms90} for all three methods")
@@ -300,7 +319,8 @@ quote(TI, "gives {tt_clean_pred_10_3} (the bisection's error")
 quote(TI, "with {tt_du_ratio_10_3}x its input steps")
 quote(TI, "The horizon costs {tt_horizon_ev_ratio_min}–{tt_horizon_ev_ratio_max}x the one-step controller's "
           "evaluations ({tt_horizon_ev_min}–{tt_horizon_ev_max} per step")  # fmt: skip
-number("ti_steps_180", "perf_tracking", "steps of the Table 3.2 case (biased minor loops x 8) [-]")
+number("ti_steps_180", "perf_tracking", "steps of the Table 3.2 case (biased minor loops repeated) [-]")
+number("ti_reps_180", "perf_tracking", "repetitions of the biased minor loops in comparison_rows' cases [-]")
 number("tt_noise_pct", "perf_tracking", "trade-off reference noise, % of its range (NOISE)")
 
 
@@ -513,7 +533,7 @@ quote(PERF, "out to whole {pc_band_align}-cell vectors: {bf_mean_unrounded_40} �
             "averaged "
             "over all "
             "levels at 40x40)")  # fmt: skip
-quote(PERF, "issue's measure; {bf_state_p180_sine_40} here on the 2 MV/m sine, {bf_state_p180_held_40} "
+quote(PERF, "issue's measure; {bf_state_p180_sine_40} here on the sine, {bf_state_p180_held_40} "
             "on the "
             "held input)")  # fmt: skip
 quote(PERF, "state-dependent fraction falls to {bf_state_p180_held_40} but a skip by state")
@@ -525,12 +545,12 @@ quote(PERF, "proportional to the updated cells) is {bs_upd_min}–{bs_upd_max}×
 quote(PERF, "cold bisection 25.1 µs/step ({ev_batch_p180_40}\n  evaluations), warm bracket 13.4 µs "
             "({ev_sine_warm_p180_40}), one-step tracking 9.9 µs ({ev_sine_one_p180_40} "
             "evaluations")  # fmt: skip
-quote(PERF, "benchmark's 2 MV/m sine is {bf_table_p180_sine_40} (40x40) / {bf_table_p180_sine_80} (80x80) of "
+quote(PERF, "benchmark's sine is {bf_table_p180_sine_40} (40x40) / {bf_table_p180_sine_80} (80x80) of "
             "the cells")  # fmt: skip
 quote(PERF, "\"change in any bit\" ({bf_state_p180_sine_40} here, `state active`)")
 quote(PERF, "held input, whose band is {bf_table_pct_p180_held_80}% wide.")
 number("bf_table_pct_p180_held_80", "perf_bands", "bench_tables 1b held 80x80: mean table band [%]")
-quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations + 1 commit")
+quote(PERF, "a step needs {ev_comp_tracking_p180_40} evaluations plus the commit")
 quote(PERF, "the same {ev_passes_tracking_p180_40} passes would take")
 number("pc_align_bytes", "perf_consts", "models.realtime._ALIGN x 8: alignment of the buffer's segments [B]")
 number("pc_band_align", "perf_consts", "tables.BAND_ALIGN: band rounded to whole vectors of [cells]")
@@ -859,4 +879,255 @@ def perf_break_even() -> dict[str, float]:
 for _n in (40, 80):
     number(f"be_frac_{_n}", "perf_break_even", f"{_n}x{_n}: active fraction at which band time = dense time")
 quote(PERF, "break-even at an active\nfraction of about {be_frac_40} (40x40) and {be_frac_80} "
-            "(80x80) (1 − N_I")
+            "(80x80) (`1 − N_I")
+
+
+# ----------------------------------------------------------------------------- anatomy of the table kernels
+class _CountedFloat:
+    """A float that counts the arithmetic done on it (multiplications; additions and subtractions)."""
+
+    ops = {"mul": 0, "add": 0}
+    __slots__ = ("v",)
+
+    def __init__(self, v):
+        self.v = float(v)
+
+    @staticmethod
+    def _val(o):
+        return o.v if isinstance(o, _CountedFloat) else float(o)
+
+    def __mul__(self, o):
+        _CountedFloat.ops["mul"] += 1
+        return _CountedFloat(self.v * self._val(o))
+
+    __rmul__ = __mul__
+
+    def __add__(self, o):
+        _CountedFloat.ops["add"] += 1
+        return _CountedFloat(self.v + self._val(o))
+
+    __radd__ = __add__
+
+    def __sub__(self, o):
+        _CountedFloat.ops["add"] += 1
+        return _CountedFloat(self.v - self._val(o))
+
+    def __rsub__(self, o):
+        _CountedFloat.ops["add"] += 1
+        return _CountedFloat(self._val(o) - self.v)
+
+
+class _CountedArray:
+    """A 1-D float64 array that records the distinct elements read and written (slices are views)."""
+
+    read: set = set()
+    written: set = set()
+
+    def __init__(self, n, off=0, vals=None, length=None):
+        self.vals = [0.1 + 0.8 * i / max(n - 1, 1) for i in range(n)] if vals is None else vals
+        self.off = off
+        self.shape = (n - off if length is None else length,)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return _CountedArray(len(self.vals), self.off + i.start, self.vals, i.stop - i.start)
+        _CountedArray.read.add((id(self.vals), self.off + i))
+        return _CountedFloat(self.vals[self.off + i])
+
+    def __setitem__(self, i, v):
+        _CountedArray.written.add((id(self.vals), self.off + i))
+        self.vals[self.off + i] = _CountedFloat._val(v)
+
+
+def _per_cell(block, n_planes: int, n_state: int, store: bool) -> dict[str, float]:
+    """Flops and distinct float64 elements read/written per cell by a table block kernel.
+
+    Runs the kernel's Python source (``block.py_func``) on counting arrays at n and 2n cells and
+    takes the difference, so the per-call reductions drop out. Arguments in the kernels' order:
+    offset, the table planes, the state arrays, the weights, then the flags.
+    """
+
+    def run(n):
+        _CountedFloat.ops.update(mul=0, add=0)
+        _CountedArray.read, _CountedArray.written = set(), set()
+        planes = [_CountedArray(2 * n) for _ in range(n_planes)]
+        state = [_CountedArray(n) for _ in range(n_state)]
+        w = _CountedArray(n)
+        flags = (store,) if n_state == 1 else (w, store, False)  # 90°: w_ei (unused), store, with_ei
+        block(n, *planes, *state, w, *flags)
+        return (_CountedFloat.ops["mul"], _CountedFloat.ops["add"], len(_CountedArray.read),
+                len(_CountedArray.written))  # fmt: skip
+
+    a, b = run(16), run(32)
+    mul, add, rd, wr = ((y - x) / 16 for x, y in zip(a, b, strict=True))
+    return {"mul": mul, "add": add, "read": rd, "written": wr}
+
+
+@group(
+    "perf_anatomy",
+    slow=False,
+    how="hemkit._kernels ferro180.table180_block / ferro90.table90_block run as Python (py_func) on "
+    "arrays that count distinct float64 elements read and written and floats that count arithmetic, "
+    "per cell; codegen/templates/source.c.in's accumulator array length (the lanes of the generated C)",
+)
+def perf_anatomy() -> dict[str, float]:
+    """Bytes and flops per cell of the table steps (as the kernels' source runs), the C lanes."""
+    import re
+
+    import numpy as np
+
+    from hemkit._kernels import ferro90, ferro180
+
+    item = np.dtype(np.float64).itemsize  # the table planes, state and weights are float64
+    s180 = _per_cell(ferro180.table180_block.py_func, 2, 1, True)
+    e180 = _per_cell(ferro180.table180_block.py_func, 2, 1, False)
+    s90 = _per_cell(ferro90.table90_block.py_func, 6, 2, True)
+    e90 = _per_cell(ferro90.table90_block.py_func, 6, 2, False)
+    out = {
+        "pa_bytes_180": item * (s180["read"] + s180["written"]),
+        "pa_flops_180": s180["mul"] + s180["add"],
+        "pa_bytes_90": item * (s90["read"] + s90["written"]),
+        "pa_flops_90": s90["mul"] + s90["add"],
+        "pa_eval_bytes_180": item * (e180["read"] + e180["written"]),
+        "pa_fma_180": e180["mul"],  # each multiplication feeds an addition: one FMA per pair
+        "pa_eval_bytes_90": item * (e90["read"] + e90["written"]),
+    }
+    out["pa_eval_bytes_90_vs_180"] = out["pa_eval_bytes_90"] / out["pa_eval_bytes_180"]
+    out["pa_intensity_180"] = out["pa_flops_180"] / out["pa_bytes_180"]
+    out["pa_bytes_90_vs_180"] = out["pa_bytes_90"] / out["pa_bytes_180"]
+    out["pa_eval_block_kb_40"] = out["pa_eval_bytes_180"] * 40 * 40 / 1000  # a level's block + x + w
+    src = (ROOT / "src" / "hemkit" / "codegen" / "templates" / "source.c.in").read_text(encoding="utf-8")
+    lanes = {int(k) for k in re.findall(r"double acc\[(\d+)\]", src)}
+    if len(lanes) != 1:
+        raise RuntimeError(f"the generated C's accumulators differ in length: {sorted(lanes)}")
+    out["pa_c_lanes"] = float(lanes.pop())
+    return out
+
+
+for _k, _what in (
+    ("pa_bytes_180", "180° table step: float64 elements read + written per cell x 8 [B]"),
+    ("pa_flops_180", "180° table step: multiplications + additions per cell [flop]"),
+    ("pa_bytes_90", "90° table step: float64 elements read + written per cell x 8 [B]"),
+    ("pa_flops_90", "90° table step: multiplications + additions/subtractions per cell [flop]"),
+    ("pa_eval_bytes_180", "180° read-only evaluation: float64 elements read per cell x 8 [B]"),
+    ("pa_fma_180", "180° evaluation: multiplications per cell, each fused with an addition [FMA]"),
+    ("pa_intensity_180", "180° table step: flops per byte [flop/B]"),
+    ("pa_bytes_90_vs_180", "bytes per cell, 90° / 180° table step [-]"),
+    ("pa_eval_block_kb_40", "180° evaluation at 40x40: a level's (g, d) block plus x and w [kB]"),
+    ("pa_c_lanes", "generated C: length of the acc[] partial-sum array (lanes q = k mod 8) [-]"),
+    ("pa_eval_bytes_90", "90° read-only evaluation: float64 elements read per cell x 8 [B]"),
+    ("pa_eval_bytes_90_vs_180", "bytes read per cell, 90° / 180° evaluation [-]"),
+):
+    number(_k, "perf_anatomy", _what)
+quote(PERF, "the 180° step moves {pa_bytes_180} B per cell for {pa_flops_180} flops "
+            "({pa_intensity_180} flop/B)")
+quote(PERF, "(the 90° step: {pa_bytes_90} B and {pa_flops_90} flops per cell)")
+quote(PERF, "a 90° evaluation reads {pa_eval_bytes_90_vs_180}× the bytes of a 180° one "
+            "({pa_eval_bytes_90} vs {pa_eval_bytes_180} B\nper cell)")  # fmt: skip
+quote(PERF, "180° pass reads {pa_eval_bytes_180} B per cell (g, d, x, w) and a level's block plus x and w is "
+            "{pa_eval_block_kb_40} kB")  # fmt: skip
+quote(PERF, "arithmetic ({pa_fma_180} FMA per 4-double AVX2 vector)")
+quote(PERF, "at `-O2` it kept the {pa_c_lanes}\npartial sums in memory")
+quote(PERF, "reduction (already {pa_c_lanes} independent partial sums)")
+quote(PERF, "a row loop (band) with the {pa_c_lanes} lanes written out")
+quote(PERF, "(gcc moves the {pa_c_lanes} partial\nsums between")
+quote(PERF, "Writing the {pa_c_lanes} lanes out by hand")
+quote(RT, "at `-O2` it kept the {pa_c_lanes} partial sums in memory")
+quote(RT, "whose body is the {pa_c_lanes} lanes written out")
+quote(RT, "gcc moves the {pa_c_lanes} partial sums between")
+quote(PERF, "| flush magnitudes < {pc_flush} to zero")
+quote(PERF, "travel as {pc_n_slots} separate arguments (`N_SLOTS`")
+quote(PERF, "best of 20 runs\nof 4000 steps each, M = {ev_levels};")
+quote(PERF, "for M = {ti_m_p129} … {ti_m_p1025}")
+quote(PERF, "(≈ {ev_comp_bisection_p180_40} evaluations plus the commit)")
+quote(PERF, "(bench_inverse's 180° sine case, M = {ev_levels}, batch)")
+quote(PERF, "--sections 5`, 40x40, M = {ev_levels}, benchmark sine")
+quote(RT, "about half the cells at 40x40 and {be_frac_80} at 80x80")
+
+
+# ----------------------------------------------------------------------------- the generated C's inner loop
+def _asm_loop_counts(asm: str, func: str) -> dict[str, float]:
+    """Instruction counts of the innermost loop with an FMA in ``func`` of a gcc ``-S`` listing.
+
+    A loop is a local label ``.Lnn:`` up to the last backward jump to it. Counts: ymm FMAs
+    (``vfmadd*``), ``vmulpd``, ``vaddpd`` and shuffles (``vunpck*``, ``vperm*``, ``vshuf*``),
+    and the cells per iteration (each ymm FMA computes 4 doubles).
+    """
+    import re
+
+    start = asm.index(f"\n{func}:\n")
+    body = asm[start : asm.index(".cfi_endproc", start)].split("\n")
+    loops = []
+    for i, ln in enumerate(body):
+        m = re.match(r"^(\.L\w+):", ln)
+        if m:
+            back = re.compile(rf"^\s+j\w+\s+{re.escape(m.group(1))}$")
+            ends = [j for j in range(i + 1, len(body)) if back.match(body[j])]
+            if ends:
+                loops.append(body[i : ends[-1] + 1])
+    loops = [lp for lp in loops if any("vfmadd" in ln for ln in lp)]
+    if not loops:
+        raise RuntimeError(f"no FMA loop in {func}")
+    loop = min(loops, key=len)
+    ops = [ln.split()[0] for ln in loop if ln.startswith("\t") and not ln.strip().startswith(".")]
+    fma_ymm = sum(1 for ln in loop if "vfmadd" in ln and "%ymm" in ln)
+    return {"fma": float(sum(o.startswith("vfmadd") for o in ops)), "mul": float(ops.count("vmulpd")),
+            "add": float(ops.count("vaddpd")), "cells": 4.0 * fma_ymm,
+            "shuffles": float(sum(o.startswith(("vunpck", "vperm", "vshuf")) for o in ops))}  # fmt: skip
+
+
+@group(
+    "perf_c_asm",
+    slow=True,
+    how="hemkit export-c pzt_180deg_smith2005 --grid 40 (the 180° dense step), hem.c compiled by "
+    "gcc -std=c99 -O2 / -O3 -march=native -ffp-contract=off -S on this machine; the innermost FMA loop "
+    "of step180 and eval180: fma / vmulpd / vaddpd per iteration, cells per iteration (raises if the "
+    "loop differs between -O2 and -O3 or has shuffles, which the documents say it does not)",
+)
+def perf_c_asm() -> dict[str, float]:
+    """The generated C's 180° inner loop as gcc compiles it here (the flags of bench_inverse section 4)."""
+    import os
+    import shutil
+    import subprocess
+    import tempfile
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        raise RuntimeError("perf_c_asm needs the system C compiler (gcc or cc)")
+    tmp = Path(tempfile.mkdtemp(prefix="numbers_perf_asm_"))
+    counts = {}
+    with _removed(tmp):
+        env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+        subprocess.run([sys.executable, "-m", "hemkit", "export-c", "pzt_180deg_smith2005", "--out",
+                        str(tmp / "e"), "--grid", "40"], check=True, capture_output=True,
+                       env=env)  # fmt: skip
+        for opt in ("-O2", "-O3"):
+            subprocess.run([cc, "-std=c99", opt, "-march=native", "-ffp-contract=off", "-S", "hem.c", "-o",
+                            "hem.s"], cwd=tmp / "e", check=True, capture_output=True)  # fmt: skip
+            asm = (tmp / "e" / "hem.s").read_text(encoding="utf-8")
+            for func in ("step180", "eval180"):
+                counts[(opt, func)] = _asm_loop_counts(asm, func)
+    ref = counts[("-O2", "step180")]
+    same = all(c == ref for (o, f), c in counts.items() if f == "step180")
+    shuffles = max(c["shuffles"] for c in counts.values())
+    if not same or shuffles:  # the documents say both levels emit the same loop, without shuffles
+        raise RuntimeError(f"the generated C's 180° loop differs from the documented plain loop: {counts}")
+    return {"ca_fma": ref["fma"], "ca_mul": ref["mul"], "ca_add": ref["add"],
+            "ca_cells_per_iter": ref["cells"], "ca_shuffles": shuffles,
+            "ca_same_at_o2_o3": float(same)}  # fmt: skip
+
+
+for _k, _what in (
+    ("ca_fma", "generated C step180 at -O2: FMA instructions per iteration of its inner loop"),
+    ("ca_mul", "generated C step180 at -O2: vmulpd per iteration"),
+    ("ca_add", "generated C step180 at -O2: vaddpd per iteration"),
+    ("ca_cells_per_iter", "generated C step180 at -O2: cells per iteration (4 per ymm FMA)"),
+    ("ca_shuffles", "shuffles in the inner loops of step180/eval180 at -O2 and -O3 (expected 0)"),
+    ("ca_same_at_o2_o3", "1 if step180's inner loop has the same counts at -O2 and -O3"),
+):
+    number(_k, "perf_c_asm", _what)
+quote(PERF, "emit the same plain loop ({ca_fma} fma + {ca_mul} mul + {ca_add} add per "
+            "{ca_cells_per_iter} cells;")  # fmt: skip
+quote(RT, "both levels emit the plain loop ({ca_fma} `vfmadd` + {ca_mul} `vmulpd` +\n"
+          "{ca_add} `vaddpd` per {ca_cells_per_iter} cells, two 4-wide accumulators holding lanes "
+          "q = k mod {pa_c_lanes}, no shuffles;")  # fmt: skip
