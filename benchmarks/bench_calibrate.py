@@ -121,12 +121,12 @@ def realistic_pv_fits() -> tuple[list, dict]:
     h, area = 2e-4, 1e-4
     volts = 360.0 * np.sin(2 * np.pi * t)
     true = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(64, 64))
-    shift, offset, drift, leak = 4e4, 0.02, 5e-3, 3e-9
+    shift, offset, drift, leak, noise = 4e4, 0.02, 5e-3, 3e-9, 1.5e-3
     e = volts / h
     pol = true.simulate(t, e - shift).polarization
     q_leak = leak * np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
     rng = np.random.default_rng(7)
-    charge = (pol + offset + drift * t + q_leak + 1.5e-3 * rng.standard_normal(t.size)) * area
+    charge = (pol + offset + drift * t + q_leak + noise * rng.standard_normal(t.size)) * area
     names = ["remanence_polarization", "coercive_mean", "coercive_log_std", "interaction_std"]
     start = dict(
         remanence_polarization=0.27, coercive_mean=7.0e5, coercive_log_std=0.3, interaction_std=1.4e5
@@ -147,6 +147,7 @@ def realistic_pv_fits() -> tuple[list, dict]:
         "remanence_polarization": p.material.remanence_polarization,
         "coercive_mean": p.densities.coercive_mean,
         "interaction_std": p.densities.interaction_std,
+        "noise_std": noise,
     }
     return rows, truth
 
@@ -162,6 +163,9 @@ def realistic_pv_loop() -> None:
         print(f"   nuisance {label:36s} rmse {res.rmse['polarization']:.2e} C/m^2, {res.elapsed:.1f} s")
     res = rows[-1][1]
     for n, v in truth.items():
+        if n == "noise_std":  # not a fitted parameter: the estimated noise sigma
+            print(f"    {'noise sigma':24s} true {v:10.4g}  fit {res.sigma['polarization']:10.4g}")
+            continue
         print(f"    {n:24s} true {v:10.4g}  fit {res.values[n]:10.4g} +- {res.std[n]:.2g}")
 
 
@@ -204,6 +208,10 @@ def target_fit_48(prob) -> None:
     )
 
 
+#: noise of the validation world's records [C/m^2] (docs/calibration.md quotes it)
+VALIDATION_NOISE = 5e-4
+
+
 def _validation_world(rng, n=1000):
     """One "measured" record from the thermal 64x64 model with nuisance terms and (small) noise."""
     import dataclasses
@@ -220,7 +228,7 @@ def _validation_world(rng, n=1000):
     e = 1.8e6 * np.sin(np.pi * t) * np.minimum(1.0, 0.4 + t / 2)
     pol = world.simulate(t, e, initial_state="depoled").polarization
     q = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(t))])
-    y = pol + rng.normal(0, 0.01) + 2e-3 * t + 3e-9 * q + 5e-4 * rng.standard_normal(n)
+    y = pol + rng.normal(0, 0.01) + 2e-3 * t + 3e-9 * q + VALIDATION_NOISE * rng.standard_normal(n)
     return Record(e, y, timepts=t, name="pv", initial_state="depoled",
                   nuisance=Nuisance(offset=True, drift=True, leakage=True))  # fmt: skip
 

@@ -260,6 +260,9 @@ def err_inputs() -> dict[str, float]:
         "pi_default_plays": float(identify.DEFAULT_N_THRESHOLDS),
         # the white-noise band Z95/sqrt(n) of noise='auto' as a two-sided level [%]
         "cal_band_pct": 100 * math.erf(lsq.Z95 / math.sqrt(2)),
+        "cv_n_rep": float(CV_N_REP),
+        "cv_fit_pct": 100 * CV_FIT_FRACTION,
+        "cv_noise": _bench("bench_calibrate").VALIDATION_NOISE,
         "cal_predict_level_pct": 100 * inspect.signature(predict).parameters["level"].default,
     }
 
@@ -283,6 +286,9 @@ for _k, _w in (
     ("seed_max_e_case2", "ch4.SEED['max_e'][1]: the seed's case-2 max|e| [-]"),
     ("pi_default_plays", "hemkit.classical.identify.DEFAULT_N_THRESHOLDS"),
     ("cal_band_pct", "level of noise='auto''s white-noise band lsq.Z95 / sqrt(n) [%]"),
+    ("cv_n_rep", "experiments of the validation study (cal_validation)"),
+    ("cv_fit_pct", "fitted part of each validation record [%]"),
+    ("cv_noise", "bench_calibrate.VALIDATION_NOISE [C/m^2]"),
     ("cal_predict_level_pct", "hemkit.calibrate.predict's default level [%]"),
 ):
     number(_k, "err_inputs", _w)
@@ -787,6 +793,10 @@ for _k, _h in (
     number(_k, "cal_bench", _h)
 
 
+#: bench_calibrate.py --only-validation --validation 20: experiments, fitted fraction of each record
+CV_N_REP, CV_FIT_FRACTION = 20, 0.6
+
+
 @group("cal_validation", slow=True, how="benchmarks/bench_calibrate.py --only-validation --validation 20")
 def cal_validation() -> dict[str, float]:
     """The numbers of this group (see its ``how``): bench_calibrate.validation(20), returned."""
@@ -796,7 +806,7 @@ def cal_validation() -> dict[str, float]:
     from hemkit.calibrate.lsq import jacobian
 
     b = _bench("bench_calibrate")
-    n_rep = 20
+    n_rep = CV_N_REP
     names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
              "interaction_std"]  # fmt: skip
     opts = dict(grid=24, rates="athermal", method="slow_input")
@@ -807,7 +817,7 @@ def cal_validation() -> dict[str, float]:
         warnings.simplefilter("ignore")
         for _ in range(n_rep):  # the loop of bench_calibrate.validation, unchanged
             full_rec = b._validation_world(rng)
-            m = int(0.6 * full_rec.n_times)
+            m = int(CV_FIT_FRACTION * full_rec.n_times)
             cal = full_rec.replace(inputs=full_rec.inputs[:, :m], outputs=full_rec.outputs[:, :m],
                                    timepts=full_rec.timepts[:m])  # fmt: skip
             for noise in ("white", "ar1"):
@@ -946,6 +956,10 @@ def cal_pv() -> dict[str, float]:
         out[f"pv_{key}"] = res.values[name]
         out[f"pv_{key}_z"] = abs(res.values[name] - truth[name]) / res.std[name]  # bias in std units
     out["pv_sigma_i_true"] = truth["interaction_std"]
+    for key, name in (("offset", "offset[pv:polarization]"), ("drift", "drift[pv:polarization]"),
+                      ("leak", "leakage[pv]"), ("shift", "field_shift[pv]"),
+                      ("noise", "noise_std")):  # fmt: skip
+        out[f"pv_true_{key}"] = truth[name]
     return out
 
 
@@ -959,6 +973,11 @@ for _k, _h in (
     ("pv_leak", "fitted leakage [S/m]"),
     ("pv_sigma_i", "fitted interaction_std [V/m]"),
     ("pv_sigma_i_true", "the preset's interaction_std (the truth) [V/m]"),
+    ("pv_true_offset", "the data's charge offset [C/m^2]"),
+    ("pv_true_drift", "the data's drift [C/m^2/s]"),
+    ("pv_true_leak", "the data's leakage conductivity [S/m]"),
+    ("pv_true_shift", "the data's imprint (field shift) [V/m]"),
+    ("pv_true_noise", "the data's noise standard deviation [C/m^2]"),
     ("pv_offset_z", "|fitted - true| offset in standard deviations"),
     ("pv_drift_z", "the same for the drift"),
     ("pv_leak_z", "the same for the leakage"),
@@ -1115,3 +1134,121 @@ quote(E, "(measured on the preset's grid, athermal slow-input rule, a loop of {f
          "largest central difference d P / d ln F̄_c is {fd_grad_small} C/m² at step {fd_step_small}, "
          "rounding,\n"
          "and {fd_grad_large} C/m² at step {fd_step_large}, where nodes cross samples)")
+
+
+# ----------------------------------------------------------------------------- interval coverage
+_COV_NAMES = ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+              "interaction_std")  # fmt: skip
+_COV_KEYS = ("pr", "eta", "fc", "sc", "si")
+
+
+@group("cal_coverage", slow=True,
+       how="tests/test_calibrate_bayes.py::test_posterior_coverage_full_study's study")
+def cal_coverage() -> dict[str, float]:
+    """60 synthetic experiments: DRAM credible and least-squares intervals on the same fits (~5 CPU-min)."""
+    import numpy as np
+
+    from hemkit.calibrate import FitProblem, Record, fit, sample_posterior
+
+    # the test's set-up: its truth, its loop(300), 16 x 16 athermal slow-input, noise 3e-3, 3000 samples
+    truth = dict(zip(_COV_NAMES, (0.3, 1.0308e7, 7.581e5, 0.3387, 1.2217e5), strict=True))
+    n_samples, noise, n_rep, chain = 300, 3e-3, 60, 3000
+    s = np.linspace(0.0, 1.0, n_samples)
+    u = 1.8e6 * np.sin(4 * np.pi * s) * np.minimum(1.0, 0.3 + s)
+    prob0 = FitProblem(Record(u, np.zeros(u.size)), "pzt_180deg_smith2005", list(_COV_NAMES), grid=16,
+                       rates="athermal", method="slow_input")  # fmt: skip
+    hits_b, hits_l = np.zeros(len(truth)), np.zeros(len(truth))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for k in range(n_rep):
+            res = fit(prob0.with_records(prob0.synthetic_records(truth, noise, seed=500 + k)))
+            summ = sample_posterior(res, chain, seed=k).summary()
+            hits_b += [summ[n]["lower"] <= truth[n] <= summ[n]["upper"] for n in _COV_NAMES]
+            hits_l += [res.intervals[n][0] <= truth[n] <= res.intervals[n][1] for n in _COV_NAMES]
+    out = {"cov_n_rep": float(n_rep), "cov_samples": float(n_samples), "cov_noise": noise,
+           "cov_chain": float(chain),
+           "cov_se_pct": 100 * math.sqrt(0.95 * 0.05 / n_rep),
+           "cov_dram_pooled": 100 * hits_b.sum() / hits_b.size / n_rep,
+           "cov_lsq_pooled": 100 * hits_l.sum() / hits_l.size / n_rep}  # fmt: skip
+    for key, b, ell in zip(_COV_KEYS, hits_b, hits_l, strict=True):
+        out[f"cov_dram_{key}"] = 100 * b / n_rep
+        out[f"cov_lsq_{key}"] = 100 * ell / n_rep
+    return out
+quote(CAL, "autocorrelation is {cal_l2_lag1} on the walk-through's second loop and {cal_joint_lag1} on "
+           "both loops fitted jointly\n(the closely fitted first loop: {cal_l1_lag1})")
+quote(CAL, "parameters from d = {p_pzt_90deg_smith2005_piezoelectric_constant} m/V (90° preset) to "
+           "η = {p_pzt_180deg_smith2005_inverse_susceptibility} m/F (180° preset)")
+quote(CAL, "plus charge offset {pv_true_offset} C/m², drift\n{pv_true_drift} C/m²/s, leakage "
+           "{pv_true_leak} S/m, imprint {pv_true_shift} V/m and noise {pv_true_noise} C/m²")
+quote(CAL, "drift, leakage and noise {cv_noise} C/m² (model error\ndominates); the athermal "
+           "slow-input model on 24 × 24 is fitted to the first {cv_fit_pct} % of the")
+quote(CAL, "Held-out coverage over the {cv_n_rep} experiments")
+
+
+# ----------------------------------------------------------------------------- grid (model) error
+@group("cal_grid_error", slow=True, how="bench_calibrate's athermal problem: 16 x 16 fits of finer data")
+def cal_grid_error() -> dict[str, float]:
+    """The Caveats' grid error and the fixed-node self-fit of sigma_c (~15 s)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.calibrate import Record, fit
+
+    b = _bench("bench_calibrate")
+    opts = dict(rates="athermal", method="slow_input")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        # data from the 48 x 48 fitting model (noise 2e-3) fitted on 16 x 16
+        prob = b.athermal_problem(1000, grid=48, noise=2e-3, seed=1)
+        coarse = fit(prob.records, b.P180, list(b.TRUTH), start=b.START, grid=16, **opts)
+        # sigma_c alone, started at the truth, against data simulated on the preset's moving nodes
+        p = hk.load_preset(b.P180)
+        u = b.loop(1000)
+        m = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(16, 16), **opts)
+        y = m.simulate(np.linspace(0.0, 1.0, u.size), u, initial_state="depoled").polarization
+        own = fit(Record(u, y, initial_state="depoled"), b.P180, ["coercive_log_std"], grid=16, **opts)
+    true_sc = p.densities.coercive_log_std
+    return {
+        "ge_rms": coarse.rmse["polarization"],
+        "ge_noise": 2e-3,
+        "ge_samples": 1000.0,
+        "ge_selffit_pct": 100 * abs(own.values["coercive_log_std"] - true_sc) / true_sc,
+    }
+
+
+for _k, _w in (
+    ("ge_rms", "rms residual of the 16 x 16 fit of 48 x 48 data [C/m^2]"),
+    ("ge_noise", "the data's noise [C/m^2]"),
+    ("ge_samples", "samples of bench_calibrate's loop"),
+    ("ge_selffit_pct", "|fitted - true| sigma_c of the fixed-node self-fit, in % of the truth"),
+):
+    number(_k, "cal_grid_error", _w)
+quote(CAL, "from a 48×48 model leaves an rms residual of {ge_rms} C/m² against {ge_noise} noise; the "
+           "{ge_samples}-sample loop")
+quote(CAL, "self-fit of σ_c, started at the truth, against data simulated on the preset's moving nodes ended "
+           "{ge_selffit_pct} % off")
+
+
+@group("cal_reload", slow=True, how="the walk-through's loop-1 fit (fast flags) reloaded with another method")
+def cal_reload() -> dict[str, float]:
+    """How far the fitted preset moves when simulated with implicit Euler instead of its slow-input rule."""
+    from pathlib import Path
+
+    import numpy as np
+
+    import hemkit as hk
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    res = _cli_fit([str(data / "pzt_disc_loop1.csv")], "--rates", "athermal", "--method", "slow_input",
+                   "--grid", "32")  # fmt: skip
+    p, rec = res.preset, res.problem.records[0]
+    t, u = rec.timepts, rec.inputs[0]
+    y = hk.Ferroelectric180.from_preset(p).simulate(t, u, initial_state=p.initial_state).outputs[0]
+    ie = hk.Ferroelectric180.from_preset(p, method="implicit_euler")
+    y_ie = ie.simulate(t, u, initial_state=p.initial_state).outputs[0]
+    return {"reload_ie_pct": 100 * float(np.abs(y_ie - y).max() / np.ptp(y))}
+
+
+number("reload_ie_pct", "cal_reload", "max |implicit Euler - slow-input| fitted output [% of loop height]")
+quote(CAL, "before, a slow-input fit was reloaded as implicit Euler, which on the walk-through's first loop\n"
+           "moves the output by up to {reload_ie_pct} % of the loop height")
