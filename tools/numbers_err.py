@@ -1252,3 +1252,26 @@ def cal_reload() -> dict[str, float]:
 number("reload_ie_pct", "cal_reload", "max |implicit Euler - slow-input| fitted output [% of loop height]")
 quote(CAL, "before, a slow-input fit was reloaded as implicit Euler, which on the walk-through's first loop\n"
            "moves the output by up to {reload_ie_pct} % of the loop height")
+for _k, _w in (
+    ("cov_n_rep", "synthetic experiments of the coverage study"),
+    ("cov_samples", "samples of each experiment's loop"),
+    ("cov_noise", "noise of the synthetic data [C/m^2]"),
+    ("cov_chain", "DRAM samples per chain"),
+    ("cov_se_pct", "binomial standard error of one parameter's coverage at 95 % [%]"),
+    ("cov_dram_pooled", "DRAM credible intervals: pooled coverage [%]"),
+    ("cov_lsq_pooled", "least-squares intervals of the same fits: pooled coverage [%]"),
+):
+    number(_k, "cal_coverage", _w)
+for _key, _p in zip(_COV_KEYS, _COV_NAMES, strict=True):
+    number(f"cov_dram_{_key}", "cal_coverage", f"DRAM credible intervals containing the true {_p} [%]")
+    number(f"cov_lsq_{_key}", "cal_coverage", f"least-squares intervals containing the true {_p} [%]")
+quote(
+    CAL,
+    "{cov_n_rep} synthetic experiments (16×16 slow-input model, {cov_samples} samples, noise {cov_noise} "
+    "C/m², {cov_chain}-sample DRAM\nchains); the {cal_level_pct}% credible intervals contained the "
+    "truth in {cov_dram_pr}%, {cov_dram_eta}%, {cov_dram_fc}%, {cov_dram_sc}% and {cov_dram_si}% of "
+    "the\nexperiments for P_R, η, F̄_c, σ_c and σ_I (pooled {cov_dram_pooled}%; one parameter's "
+    "binomial standard\nerror is {cov_se_pct}%). The least-squares (Jacobian) intervals of the same "
+    "fits\ncovered the truth in {cov_lsq_pr}%, {cov_lsq_eta}%, {cov_lsq_fc}%, {cov_lsq_sc}% and "
+    "{cov_lsq_si}% (pooled {cov_lsq_pooled}%).",
+)
