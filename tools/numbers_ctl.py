@@ -922,6 +922,124 @@ quote(OC, "(the field sits at its {oc_field_bound_mv} MV/m bound")
 quote(OC, "warm-started at the deterministic optimum, {opt_lumped_rand_iter} iterations)")
 
 
+def _literal(path: str, func: str, pattern: str) -> float:
+    """A number written in function ``func`` of the file ``path`` (``pattern``'s first group).
+
+    An input the text quotes (a setting written inside a function, not a module constant),
+    read from the source without importing it (the cheap groups stay cheap).
+    """
+    text = (ROOT / path).read_text(encoding="utf-8")
+    start = re.search(rf"^def {func}\(", text, re.M)
+    if start is None:
+        raise RuntimeError(f"{path}: no top-level function {func}")
+    end = re.compile(r"^\S", re.M).search(text, start.end())  # the next top-level statement
+    m = re.search(pattern, text[start.start() : end.start() if end else len(text)])
+    if m is None:
+        raise RuntimeError(f"{path}:{func}: {pattern!r} not found in its source")
+    return float(m.group(1))
+
+
+def _regime_inputs() -> dict[str, float]:
+    """The settings of ch6._sensitive_regime and friends, read from their source (inputs, not results)."""
+    f = ("src/hemkit/reproduce/ch6.py", "_sensitive_regime")
+    b = ("benchmarks/bench_optimal.py", "main")
+    top = _literal("src/hemkit/reproduce/ch6.py", "infeasible_reference", r"\(([\d.]+) \* top - mid\)")
+    return {
+        "oc_reg_horizon": _literal(*f, r"ControlParameterization\(([\d.]+), \d+, dt="),
+        "oc_reg_pieces": _literal(*f, r"ControlParameterization\([\d.]+, (\d+), dt="),
+        "oc_reg_c2": _literal(*f, r"\n\s*c2 = ([\d.e+]+)\n"),
+        "oc_reg_c2_small": _literal(*f, r'solve_regime\("var", ([\d.]+), 1\.0\)'),
+        "oc_reg_c2_std": _literal(*f, r'solve_regime\("std", ([\d.]+), 1\.0\)'),
+        "oc_reg_maxiter": _literal(*f, r"maxiter=\d+ if fast else (\d+)"),
+        "oc_fast_maxiter": _literal(*f, r"maxiter=(\d+) if fast else \d+"),
+        # the infeasible reference: its peak (1.3 * top) above the strain reached with E_max held
+        "oc_infeasible_pct": 100 * (top - 1),
+        "oc_bench_horizon": _literal(*b, r"ctrl = ControlParameterization\(([\d.]+), \d+, dt="),
+        "oc_bench_pieces": _literal(*b, r"ctrl = ControlParameterization\([\d.]+, (\d+), dt="),
+        "oc_bench_dt": _literal(*b, r"ctrl = ControlParameterization\([\d.]+, \d+, dt=([\d.]+)\)"),
+        "oc_bench_fd_params": _literal(*b, r"fd = np.empty\((\d+)\)"),
+        "oc_bench_target": _literal(*b, r"target < (\d+) s"),
+        "oc7_cv_pct": 100
+        * _literal(
+            "src/hemkit/reproduce/ch7_control.py", "_optimal_runs", r"Normal\(d, ([\d.]+) \* abs\(d\)\)"
+        ),
+        "oc_grad_pieces": _literal(
+            "src/hemkit/reproduce/ch7_control.py",
+            "_gradient_check",
+            r"ControlParameterization\([\d.]+, (\d+),",
+        ),
+    }
+
+
+@group(
+    "oc_regime",
+    slow=True,
+    how="hemkit.reproduce.ch6._sensitive_regime(full: the preset's 80 x 80 grid, 200 iterations per solve), "
+    "as ch6.sensitivity calls it: 4 cases x 3 random parameters",
+)
+def oc_regime() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.reproduce import ch6
+
+    plant = ch6._setup(False)[0]
+    dists = {n: ch6._dist(plant, n) for n in ch6.RANDOM}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg = ch6._sensitive_regime(plant, dists, False)
+    sols = list(reg.solutions.values())
+    return {
+        "oc_reg_spread": reg.spread,
+        "oc_reg_spread_c2_small": reg.spread_c2_small,
+        "oc_reg_spread_no_final": reg.spread_no_final,
+        "oc_reg_spread_std": reg.spread_std,
+        "oc_reg_c2_used": reg.c2,
+        "oc_reg_stopped": float(reg.n_stopped + sum(not r.success for r in sols)),
+        "oc_reg_iter_max": float(max(r.n_iterations for r in sols)),
+    }
+
+
+for _k, _what in (
+    ("oc_reg_spread", "J_var, c2 = 1e6, final-position term: largest difference of the optima [MV/m]"),
+    ("oc_reg_spread_c2_small", "the same with c2 = 10 [MV/m]"),
+    ("oc_reg_spread_no_final", "c2 = 1e6 without the final-position term [MV/m]"),
+    ("oc_reg_spread_std", "J_std, c2 = 10, final-position term [MV/m]"),
+    ("oc_reg_c2_used", "c2 of the regime (ch6._Regime.c2)"),
+    ("oc_reg_stopped", "solves of the regime that stopped before converging"),
+    ("oc_reg_iter_max", "most iterations of the first case's solves"),
+):
+    number(_k, "oc_regime", _what)
+
+
+@group(
+    "oc_inputs",
+    slow=False,
+    how="the settings of hemkit.reproduce.ch6._sensitive_regime, read from its source",
+)
+def oc_inputs() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    return _regime_inputs()
+
+
+for _k, _what in (
+    ("oc_reg_horizon", "the regime's horizon T [s]"),
+    ("oc_reg_pieces", "its constant pieces"),
+    ("oc_reg_c2", "its variance weight c2"),
+    ("oc_reg_c2_small", "the ablation's small c2 (the seed's)"),
+    ("oc_reg_c2_std", "c2 of the J_std case"),
+    ("oc_reg_maxiter", "maxiter per solve, full mode"),
+    ("oc_fast_maxiter", "maxiter per solve, --fast"),
+    ("oc_infeasible_pct", "ch6.infeasible_reference: its peak above the strain reached with E_max held [%]"),
+    ("oc_bench_horizon", "benchmarks/bench_optimal.py: horizon [s]"),
+    ("oc_bench_pieces", "its pieces"),
+    ("oc_bench_dt", "its step [s]"),
+    ("oc_bench_fd_params", "parameters of its finite-difference gradient"),
+    ("oc_bench_target", "its target for the J_var optimisation [s]"),
+    ("oc_grad_pieces", "pieces of ch7_control._gradient_check's control"),
+    ("oc7_cv_pct", "ch7_control._optimal_runs: d's standard deviation [% of the preset value]"),
+):
+    number(_k, "oc_inputs", _what)
+
+
 @group("ad_newton", slow=True, how="hemkit.reproduce.ch5 fig_5_4's plain-Newton runs (full, both laws)")
 def ad_newton() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
@@ -1103,4 +1221,653 @@ quote(
     "{ad_int_order_noncomposite_euler_hi} (Euler), non-composite;\n  {ad_int_order_composite_zoh_lo}–"
     "{ad_int_order_composite_zoh_hi} and {ad_int_order_composite_euler_lo}–"
     "{ad_int_order_composite_euler_hi}, composite;",
+)
+quote(OC, "final-position J_var, T = {oc_reg_horizon} s, {oc_reg_pieces} pieces, c2 = {oc_reg_c2}\n")
+quote(
+    OC,
+    "full resolution, {oc_reg_maxiter} iterations per solve): with c2 = {oc_reg_c2_used} and the "
+    "final-position "
+    "term the optima\n  for τ, ε_R^Δ, d random differ by {oc_reg_spread} MV/m; with c2 = {oc_reg_c2_small} "
+    "and the "
+    "final-position term by only\n  {oc_reg_spread_c2_small} MV/m; with c2 = {oc_reg_c2_used} and *no* "
+    "final-position term by {oc_reg_spread_no_final} MV/m. It is the large variance\n  weight c2, not the "
+    "final-position error (T = {oc_reg_horizon} s), that does it;",
+)
+quote(
+    OC,
+    "at the seed's\n  c2 = {oc_reg_c2_std} (final-position term on) the optima differ by "
+    "{oc_reg_spread_std} MV/m",
+)
+quote(OC, "pieces, {oc_fast_maxiter} iterations, ")
+
+
+@group(
+    "oc_rate_jump",
+    slow=False,
+    how="the slope jump c2 exp(-c2 fc)/tau of the activation rate (2.30) at f = -fc "
+    "(hemkit._kernels.adjoint._rate_slope) over the coercive nodes of RodStrainPlant.from_preset()'s grid",
+)
+def oc_rate_jump() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.plants import RodStrainPlant
+
+    cell = RodStrainPlant.from_preset()._args()
+    fc, (_, c1, c2) = cell[3], cell[5]
+    jump = c2 * np.exp(-c2 * fc) * c1
+    return {"oc_jump_min": float(jump.min()), "oc_jump_max": float(jump.max())}
+
+
+number(
+    "oc_jump_min", "oc_rate_jump", "smallest slope jump over the preset grid's coercive nodes [1/(s J/m^3)]"
+)
+number("oc_jump_max", "oc_rate_jump", "largest (at the smallest coercive node) [1/(s J/m^3)]")
+quote(OC, "by γ e^{−γF_c}/τ\n(from {oc_jump_min} to {oc_jump_max} 1/(s J/m³) over the coercive nodes")
+
+
+@group(
+    "oc_adjoint",
+    slow=True,
+    how="tests/test_optimal.py's adjoint-vs-central-differences cases (8 x 8 grid, "
+    "T = 0.5 s, 10 pieces, its random start and its 3 checked components) and its forward-kernel case",
+)
+def oc_adjoint() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import sys
+
+    import numpy as np
+
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from tests import test_optimal as t  # its parametrised cases, helpers and plant, not copies
+
+    from hemkit.models import Ferroelectric90
+
+    plant = t.RodStrainPlant.from_preset(grid=t.GRID)
+    mark = next(
+        m for m in t.test_adjoint_gradient_matches_finite_differences.pytestmark if m.name == "parametrize"
+    )
+    errs = []
+    for basis, kw in mark.args[1]:
+        prob = t.small_problem(plant, basis, **kw)
+        x = np.random.default_rng(3).uniform(-1.8e6, 1.8e6, prob.control.n_params)
+        g = prob.evaluate(x).gradient
+        idx = [0, 3, prob.control.n_params - 1]
+        fd = t.fd_gradient(prob, x, idx)
+        errs.append(float(np.max(np.abs(g[idx] - fd) / np.abs(fd))))
+    # the forward kernel against the model (test_forward_kernel_matches_the_model's input)
+    tt = 0.01 * np.arange(80)
+    u = 0.5e6 + 0.25e6 * np.sin(2 * np.pi * tt) - 1.6e6 * (tt > 0.4)
+    sim = plant.simulate(0.01, u)
+    m = Ferroelectric90.from_preset(grid=t.GRID, rates="activation")
+    r = m.simulate(tt, u, m.initial_state("poled"))
+    fwd = float(np.max(np.abs(sim["material_strain"] - r.strain)) / np.max(np.abs(r.strain)))
+    return {"oc_adj_cases": float(len(errs)), "oc_adj_err_min": min(errs), "oc_adj_err_max": max(errs),
+            "oc_fwd_err": fwd}  # fmt: skip
+
+
+number("oc_adj_cases", "oc_adjoint", "cost variants of test_adjoint_gradient_matches_finite_differences")
+number("oc_adj_err_min", "oc_adjoint", "smallest max relative |adjoint - central FD| over the variants")
+number("oc_adj_err_max", "oc_adjoint", "largest")
+number("oc_fwd_err", "oc_adjoint", "forward kernel vs Ferroelectric90.simulate: max |diff| / max |strain|")
+
+
+@group(
+    "oc_det",
+    slow=True,
+    how="the deterministic Ch. 6 problem (ch6._setup(False): preset 80 x 80 grid, T = 5 s, "
+    "100 pieces) solved from 0 V/m as ch6._solutions and benchmarks/bench_optimal.py do; at its optimum "
+    "J_var's two norms with each ch6.RANDOM parameter random (4-point rule)",
+)
+def oc_det() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.controllers.optimal import TrackingProblem, solve_tracking
+    from hemkit.reproduce import ch6
+
+    plant, ctrl, ref, _ = ch6._setup(False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        det = solve_tracking(TrackingProblem(plant, ctrl, ref), start=np.zeros(ctrl.n_params), maxiter=200)
+        out = {"oc_det_iter": float(det.n_iterations), "oc_det_evals": float(det.n_evaluations)}
+        for n in ch6.RANDOM:
+            prob = TrackingProblem(plant, ctrl, ref, uncertain={n: ch6._dist(plant, n)}, objective="var")
+            o = prob.evaluate(det.params, gradient=False)
+            out[f"oc_det_c2_{_SHORT[n]}"] = o.norm_mean / o.norm_variance
+            out[f"oc_det_var_{_SHORT[n]}"] = o.norm_variance
+    return out
+
+
+_SHORT = {"relaxation_time": "tau", "remanence_strain_delta": "eps", "piezoelectric_constant": "d"}
+number("oc_det_iter", "oc_det", "L-BFGS-B iterations of the deterministic optimisation from 0 V/m")
+number("oc_det_evals", "oc_det", "its cost evaluations")
+for _n, _s in _SHORT.items():
+    number(f"oc_det_c2_{_s}", "oc_det", f"{_n} random: c2 at which c2 ||y_var|| = ||y_avg|| at that optimum")
+    number(f"oc_det_var_{_s}", "oc_det", f"{_n} random: ||y_var|| (a strain^2) at that optimum")
+
+
+@group(
+    "oc_sobol_fast",
+    slow=True,
+    how="ch6 --fast: the deterministic optimum (ch6._solutions(True)'s solve) and "
+    "ch6._sobol at it with a 2-point and the 3-point Gauss-Hermite rule per parameter",
+)
+def oc_sobol_fast() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.controllers.optimal import TrackingProblem, solve_tracking
+    from hemkit.reproduce import ch6
+
+    plant, ctrl, ref, _ = ch6._setup(True)
+    dists = {n: ch6._dist(plant, n) for n in ch6.RANDOM}
+    out = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        det = solve_tracking(TrackingProblem(plant, ctrl, ref), maxiter=_regime_inputs()["oc_fast_maxiter"])
+        saved = ch6.SOBOL_POINTS
+        try:
+            for pts in (2, saved):
+                ch6.SOBOL_POINTS = pts  # _sobol reads the module constant
+                s1 = ch6._sobol(plant, ctrl, ref, dists, det.inputs)[2]
+                out[f"oc_sobol_tau_{pts}"] = float(s1[ch6.RANDOM.index("relaxation_time"), 0])
+        finally:
+            ch6.SOBOL_POINTS = saved
+    out["oc_sobol_points_small"] = 2.0
+    return out
+
+
+number(
+    "oc_sobol_tau_2", "oc_sobol_fast", "--fast: tau's first-order index on the tracking error, 2-point rule"
+)
+number("oc_sobol_tau_3", "oc_sobol_fast", "the same with ch6.SOBOL_POINTS (3) points")
+number("oc_sobol_points_small", "oc_sobol_fast", "the smaller rule compared (points per parameter)")
+
+
+@group(
+    "oc_noncol",
+    slow=True,
+    how="ch7_control._optimal_runs(False)'s non-collocated deterministic solve "
+    "(80 x 80, T = 5 s, 100 pieces, maxiter 200): pieces at the upper field bound",
+)
+def oc_noncol() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.controllers.optimal import TrackingProblem, solve_tracking
+    from hemkit.reproduce import ch7_control
+
+    plants, ctrl, ref = ch7_control._ch6(False)
+    prob = TrackingProblem(plants["distributed, non-collocated"], ctrl, ref)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = solve_tracking(prob, maxiter=200)
+    top = prob.field_bounds[1]
+    return {"oc_noncol_at_bound_pct": 100 * float(np.mean(r.params >= top * (1 - 1e-9))),
+            "oc_noncol_iter": float(r.n_iterations)}  # fmt: skip
+
+
+number("oc_noncol_at_bound_pct", "oc_noncol", "non-collocated optimum: pieces at the upper field bound [%]")
+number("oc_noncol_iter", "oc_noncol", "its iterations (the table's 11)")
+
+
+# ----------------------------------------------------------------------------- distributed-plant.md, more
+@group(
+    "dp_inputs",
+    slow=False,
+    how="settings written in hemkit.reproduce.ch7.reduction and ch4._models, read from their source",
+)
+def dp_inputs() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    red = ("src/hemkit/reproduce/ch7.py", "reduction")
+    modes = [_literal(*red, rf"modes = \((?:\d+, ){{{i}}}(\d+)") for i in range(4)]
+    out = {f"dp_red_m{i}": m for i, m in enumerate(modes)}
+    out["dp_red_tip_mass"] = _literal(*red, r'\("tip mass \d+ kg", ([\d.]+)\)')
+    out["dp_inv_err_pct"] = 100 * _literal(
+        "src/hemkit/reproduce/ch4.py", "_models", r"inverse_error=([\d.]+)"
+    )
+    return out
+
+
+for _i in range(4):
+    number(f"dp_red_m{_i}", "dp_inputs", f"ch7.reduction: the table's modes, entry {_i}")
+number("dp_red_tip_mass", "dp_inputs", "ch7.reduction: the heavy tip mass [kg]")
+number("dp_inv_err_pct", "dp_inputs", "ch4._models: case 2's inverse parameter error [%]")
+# the modes column: one template per plant spanning its four full rows (a row alone differs from its
+# neighbours only in numbers, so it would match four times)
+for _p, _lab, _dc in (
+    ("red_rod", "preset rod, M_L = 0", "rod"),
+    ("red_tip", "tip mass {dp_red_tip_mass} kg", "tip"),
+):
+    _cols = ("hinf_3f1", "hinf_3f1_nostatic", "hinf_5k", "hinf_5k_nostatic", "chirp")
+    _rows = [
+        f"| {_lab} | {{{_p}_f1}} | {{dp_red_m{_i}}} | "
+        + " | ".join(f"{{{_p}_{_m}_{_c}}}" for _c in _cols)
+        + f" | {{dp_red_dc_{_dc}_{_m}}} |"
+        for _i, _m in enumerate((1, 2, 4, 8))
+    ]
+    quote(DP, "\n".join(_rows))
+quote(DP, "exact / {dp_inv_err_pct}%-off inverse")
+
+
+@group(
+    "dp_energy",
+    slow=True,
+    how="tests/test_distributed_plant.py's two energy cases (12 elements, 400 "
+    "trapezoidal steps of T_1/25), their helpers; the measured deviations",
+)
+def dp_energy() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import math
+    import sys
+
+    import numpy as np
+
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from tests import test_distributed_plant as t
+
+    rod = t._rod(tip_stiffness=0.5 * t.E * t.A / t.L, n_elements=12)
+    h = 2 * math.pi / rod.natural_frequencies(1)[0] / 25
+    q, v = t._free_response(rod, h, 400)
+    en = np.array([t._field_energy(rod, qi, vi) for qi, vi in zip(q, v, strict=True)])
+    kin = np.array([t._field_energy(rod, 0 * qi, vi) for qi, vi in zip(q, v, strict=True)])
+    rod = t._rod(tip_stiffness=0.5 * t.E * t.A / t.L, tip_damping=0.3 * math.sqrt(t.E * t.A / t.L * t.M_TIP),
+                 kelvin_voigt=2e-7 * t.E, n_elements=12)  # fmt: skip
+    h = 2 * math.pi / rod.natural_frequencies(1)[0] / 25
+    q, v = t._free_response(rod, h, 400)
+    ed = np.array([t._field_energy(rod, qi, vi) for qi, vi in zip(q, v, strict=True)])
+    lost = h * np.cumsum([t._dissipation(rod, vi) for vi in 0.5 * (v[1:] + v[:-1])])
+    return {
+        "dp_energy_drift": float(np.max(np.abs(en / en[0] - 1))),
+        "dp_energy_kinetic_pct": float(100 * kin.max() / en[0]),
+        "dp_energy_damped": float(np.max(np.abs(ed[1:] - ed[0] + lost)) / ed[0]),
+        "dp_energy_bound": t.ENERGY_IDENTITY,
+    }
+
+
+number("dp_energy_drift", "dp_energy", "undamped: max |E_k / E_0 - 1| over the 400 steps")
+number("dp_energy_kinetic_pct", "dp_energy", "undamped: largest kinetic energy [% of E_0]")
+number("dp_energy_damped", "dp_energy", "damped: max |E_k - E_0 + h sum P(v_mid)| / E_0")
+number("dp_energy_bound", "dp_energy", "the tests' bound ENERGY_IDENTITY")
+quote(
+    DP,
+    "undamped, E\nis constant to {dp_energy_drift} over 400 steps of T_1/25 while up to "
+    "{dp_energy_kinetic_pct}% of it "
+    "moves into kinetic\nenergy; damped, E_k − E_0 equals −h Σ P(v̄) with P the field's dissipated power to "
+    "{dp_energy_damped} E_0 (the tests' bound is {dp_energy_bound} for both).",
+)
+
+
+# ----------------------------------------------------------------------------- adaptive-control.md, more
+@group(
+    "ad_inputs",
+    slow=False,
+    how="settings written in hemkit.reproduce.ch5 / ch5_stall, read from their source",
+)
+def ad_inputs() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    ch5 = "src/hemkit/reproduce/ch5.py"
+    return {
+        "ad_frac_findings_pct": 100 * _literal(ch5, "_stall_findings", r"time_to_fraction\(([\d.]+)\)"),
+        "ad_frac_variants_pct": 100 * _literal(ch5, "adaptive_variants", r"time_to_fraction\(([\d.]+)\)"),
+        "ad_excite_threshold": _literal(
+            "src/hemkit/reproduce/ch5_stall.py", "excitation_split", r"threshold=([\d.e-]+)\)"
+        ),  # fmt: skip
+    }
+
+
+number("ad_frac_findings_pct", "ad_inputs", "ch5._stall_findings: the weight-error fraction timed [%]")
+number("ad_frac_variants_pct", "ad_inputs", "ch5.adaptive_variants: the same [%] (the table's column)")
+number(
+    "ad_excite_threshold",
+    "ad_inputs",
+    "ch5_stall.excitation_split: excited eigenvalues, fraction of the largest",
+)
+quote(AD, "the weight error falls to {ad_frac_findings_pct}% of its initial")
+quote(AD, "| mean, last {ad_period} s [m] | {ad_frac_variants_pct} % time [s] |")
+quote(AD, "The filter-pole fix alone costs {v_co_pole1_t80} s to {ad_frac_variants_pct} %.")
+quote(AD, "$\\int_0^T W W^T dt$ are ≥ {ad_excite_threshold} of the largest")
+
+
+@group(
+    "ad_loop",
+    slow=False,
+    how="NanopositioningStage.loop_system of ch5.seed_ch5_setup's stage (filter "
+    "pole 0.1): the states of the stage's own loop system",
+)
+def ad_loop() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.reproduce import ch5
+
+    st = ch5.seed_ch5_setup(n_points=2)["stage"]
+    return {"ad_loop_states": float(st.loop_system(0.1)[0].shape[0])}
+
+
+number("ad_loop_states", "ad_loop", "states of the seed stage's loop system (stage + filter state K)")
+quote(AD, "to the previous {ad_loop_states}-state kernel written for it (")
+
+
+# optimal-control.md: the quotes of the groups above
+quote(
+    OC,
+    "The gradient matches central finite differences to\n{oc_adj_err_min}–{oc_adj_err_max} relative "
+    "(largest over "
+    "the three checked components of each of the {oc_adj_cases} cost variants of",
+)
+quote(OC, "with direct rates to {oc_fwd_err} (relative to the largest strain).")
+quote(
+    OC,
+    "since a {oc_sobol_points_small}-point rule gives τ a first-order index of {oc_sobol_tau_2} on the "
+    "tracking "
+    "error ({oc_sobol_tau_3} at",
+)
+quote(OC, "amplitude scaled until its peak is {oc_infeasible_pct} % above the strain")
+quote(
+    OC,
+    "strain to a strain² (at the Ch. 6 deterministic optimum ‖ỹ_var‖ = {oc_det_var_d} with d random,\n  "
+    "{oc_det_var_eps} with ε_R^Δ random, {oc_det_var_tau} with τ random).",
+)
+quote(
+    OC,
+    "that takes c2 = {oc_det_c2_eps} with ε_R^Δ random, {oc_det_c2_d} with d random and {oc_det_c2_tau} "
+    "with τ\n"
+    "  random (units).",
+)
+quote(
+    OC, "80 × 80 grid, T = {oc_bench_horizon} s, {oc_bench_pieces} pieces, dt = {oc_bench_dt} s; ranges over"
+)
+quote(OC, "| J_var + gradient, {oc_order} Gauss–Hermite points (serial / thread pool) |")
+quote(OC, "| one-sided finite-difference gradient, {oc_bench_fd_params} parameters |")
+quote(OC, "| full optimisation, deterministic ({oc_det_iter} iterations, {oc_det_evals} evaluations) |")
+quote(OC, "| full optimisation, J_var with τ random (target < {oc_bench_target} s) |")
+quote(OC, "| lumped rod | d random ({oc7_cv_pct} %), J_avg |")
+quote(OC, "| distributed, collocated | d random ({oc7_cv_pct} %), J_avg |")
+quote(OC, "(relative, at a non-trivial {oc_grad_pieces}-piece control).")
+quote(OC, "bound on {oc_noncol_at_bound_pct} % of the pieces)")
+
+
+# ----------------------------------------------------------------------------- baselines.md
+BL = "docs/baselines.md"
+
+
+@group(
+    "bl_bench_rows",
+    slow=False,
+    how="the rows of benchmarks/bench_baselines.py's table (label and model "
+    "size, read from its source) and the thermal HEM's fitted parameters (_baseline_models._HEM_NAMES)",
+)
+def bl_bench_rows() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    b = ("benchmarks/bench_baselines.py", "main")
+    out = {}
+    for i in range(2):  # (label, model(n)) with the label's n equal to the model's
+        pi_row, pre_row = (
+            r'\("PI, (\d+) plays", pi_model\(\1\)\)',
+            r'\("Preisach, (\d+) cells[^"]*", preisach_model\(\1\)\)',
+        )
+        skip_pi = rf'(?:\("PI, \d+ plays", pi_model\(\d+\)\),\s*){{{i}}}'
+        skip_pre = rf'(?:\("Preisach, \d+ cells[^"]*", preisach_model\(\d+\)\),\s*){{{i}}}'
+        out[f"blb_pi_{i}"] = _literal(*b, skip_pi + pi_row)
+        out[f"blb_pre_{i}"] = _literal(*b, skip_pre + pre_row)
+    out["blb_gpi"] = _literal(*b, r'\("GPI \(tanh envelope\), (\d+) plays", pi_model\(\1, True\)\)')
+    text = (ROOT / "src" / "hemkit" / "reproduce" / "_baseline_models.py").read_text(encoding="utf-8")
+    thermal = re.search(r'"thermal": \(([^)]*)\)', text).group(1)
+    out["bl_hem_thermal_names"] = float(len(re.findall(r'"\w+"', thermal)))
+    return out
+
+
+for _k, _what in (
+    ("blb_pi_0", "bench_baselines: plays of its first PI row"),
+    ("blb_pi_1", "plays of its second PI row"),
+    ("blb_pre_0", "cells of its first Preisach row"),
+    ("blb_pre_1", "cells of its second Preisach row"),
+    ("blb_gpi", "plays of its GPI row"),
+    (
+        "bl_hem_thermal_names",
+        "parameters hemkit compare fits for the thermal HEM (without the output offset)",
+    ),
+):
+    number(_k, "bl_bench_rows", _what)
+# the table's rows differ in numbers only: the first of a pair is found after the header, the second
+# after the first row's (timing) cells, which are therefore written into these templates
+quote(BL, "|---:|\n| PI, {blb_pi_0} plays | {bl_pi_12_params} |")
+quote(BL, "| 8 | 133 | 8 |\n| PI, {blb_pi_1} plays | {bl_pi_50_params} |")
+quote(BL, "| GPI, {blb_gpi} plays | {bl_gpi_12_params} |")
+quote(BL, "| 131 | — |\n| Preisach, {blb_pre_0} cells ({bl_preisach_16_relays} relays) |")
+quote(BL, "| 94 | 783 | — |\n| Preisach, {blb_pre_1} cells ({bl_preisach_64_relays} relays) |")
+quote(BL, "values at {blb_pre_0} cells, {bl_memory_64} at {blb_pre_1} cells on a decaying sine)")
+quote(BL, "| HEM 180°, 40x40 shifted table (hemkit) | {bl_hem_thermal_names} + offset |")
+
+
+@group(
+    "bl_rate",
+    slow=True,
+    how="the HEM world's true model (_baseline_models._truth_models('HEM', fast=True): "
+    "16x16, thermal) with the preset's relaxation time: peak-to-peak output of two cycles of a 2 MV/m sine "
+    "from the depoled state at 0.1 and 10 Hz, 100 samples per cycle as the fast world's records",
+)
+def bl_rate() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.params import load_preset
+    from hemkit.reproduce._baseline_models import E_MAX, _signals, _truth_models
+
+    tau = load_preset("pzt_180deg_smith2005").material.relaxation_time
+    per = round(1 / _signals(True)[0])  # samples per cycle
+    out = {"bl_rate_f_lo": 0.1, "bl_rate_f_hi": 10.0}
+    for key, f in (("lo", 0.1), ("hi", 10.0)):
+        dt = 1 / (f * per)
+        m, init = _truth_models("HEM", True, tau, dt)
+        t = dt * np.arange(2 * per + 1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            y = m.simulate(t, E_MAX * np.sin(2 * np.pi * f * t), initial_state=init).outputs[0]
+        out[f"bl_rate_ptp_{key}"] = float(np.ptp(y))
+    return out
+
+
+for _k, _what in (
+    ("bl_rate_f_lo", "the slow sine's frequency [Hz]"),
+    ("bl_rate_f_hi", "the fast sine's frequency [Hz]"),
+    ("bl_rate_ptp_lo", "peak-to-peak output at the slow frequency [C/m^2]"),
+    ("bl_rate_ptp_hi", "the same at the fast frequency [C/m^2]"),
+):
+    number(_k, "bl_rate", _what)
+quote(
+    BL,
+    "With the\n  preset's {p_pzt_180deg_smith2005_relaxation_time} s the loop barely changes between "
+    "{bl_rate_f_lo} and "
+    "{bl_rate_f_hi} Hz (peak-to-peak {bl_rate_ptp_lo} vs\n  {bl_rate_ptp_hi} C/m^2 at 16x16); at "
+    "{bl_tau_world} s the rate",
+)
+
+
+@group(
+    "bl_selffit",
+    slow=True,
+    how="tests/test_compare.py::test_fit_hem_recovers_athermal_parameters' "
+    "noise-free self-fit (athermal slow-input HEM, 16x16, 801 samples, offset 0.01): RMS of its residual "
+    "after the skipped samples, in % of the record's loop height",
+)
+def bl_selffit() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.reproduce.baselines import fit_hem
+
+    p = hk.load_preset("pzt_180deg_smith2005")  # the test's set-up, as written there
+    m = hk.Ferroelectric180(
+        p.material, p.densities, hk.GridParams(16, 16), rates="athermal", method="slow_input"
+    )
+    t = np.linspace(0, 4, 801)
+    u = 2e6 * np.sin(2 * np.pi * t) * (1 - 0.15 * t)
+    y = m.simulate(t, u, initial_state="depoled").outputs[0] + 0.01
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fit = fit_hem(t, u, y, rates="athermal", skip=50)
+    r = fit.model.simulate(t, u, initial_state="depoled").outputs[0] + fit.offset - y
+    return {"bl_selffit_pct": float(100 * np.sqrt(np.mean(r[50:] ** 2)) / np.ptp(y[50:]))}
+
+
+number("bl_selffit_pct", "bl_selffit", "noise-free athermal self-fit: RMS residual [% of the loop height]")
+quote(BL, "a noise-free self-fit still\nleaves {bl_selffit_pct} % RMS of the loop height.")
+
+
+@group(
+    "ad_regressors",
+    slow=True,
+    how="tests/test_adaptive.py::test_default_regressors_within_0p01_of_a_fine_"
+    "reference extended: the seed's run over its first reference period (1250 of 12,000 steps), both laws, "
+    "with 192 (default) and 48 coercive nodes on the threshold plant and on a 400 x 400 grid (slow_input); "
+    "each run's nine regressors against the test's independent reference along that run's own input",
+)
+def ad_regressors() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import sys
+
+    import numpy as np
+
+    from hemkit.loops.adaptive import simulate_adaptive
+    from hemkit.params import GridParams
+    from hemkit.reproduce.ch5 import seed_ch5_setup
+
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from tests.test_adaptive import _fine_regressors
+
+    steps, n_ref, n_check = 1250, 2000, 4000
+    out = {"ad_reg_ref_nodes": float(n_ref), "ad_reg_check_nodes": float(n_check)}
+    cases = {"192": {}, "48": {"grid": GridParams(48, 48)}, "400": {"grid": GridParams(400, 400),
+                                                                    "method": "slow_input"}}  # fmt: skip
+    for name, kw in cases.items():
+        s = seed_ch5_setup(**kw)
+        if name == "192":
+            out["ad_reg_default_nodes"] = float(np.size(s["model"].coercive_nodes))
+        for law in ("noncomposite", "composite"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                r = simulate_adaptive(s[law], s["stage"], s["model"], s["basis"], s["true_weights"],
+                                      s["initial_weights"], s["timepts"][:steps], s["reference"])  # fmt: skip
+            ref = _fine_regressors(s["basis"], r.inputs[0], n_ref)
+            out[f"ad_reg_err_{name}_{law}"] = float(np.abs(r.regressors - ref).max())
+            if name == "192" and law == "noncomposite":
+                out["ad_reg_ref_conv"] = float(
+                    np.abs(ref - _fine_regressors(s["basis"], r.inputs[0], n_check)).max()
+                )
+    return out
+
+
+for _k, _what in (
+    ("ad_reg_ref_nodes", "Gauss-Legendre nodes in ln F_c of the independent reference"),
+    ("ad_reg_check_nodes", "nodes of the finer reference it is checked against"),
+    ("ad_reg_ref_conv", "max |reference - finer reference| along the default non-composite run"),
+    ("ad_reg_default_nodes", "coercive nodes of the default threshold plant"),
+    *(
+        (f"ad_reg_err_{_n}_{_l}", f"{_n} nodes/grid, {_l} run: max |W - reference| over the nine regressors")
+        for _n in ("192", "48", "400")
+        for _l in ("noncomposite", "composite")
+    ),
+):
+    number(_k, "ad_regressors", _what)
+
+
+@group(
+    "ad_filtered",
+    slow=True,
+    how="the seed's composite run (ch5.seed_ch5_setup(), 12,000 points, default "
+    "integration): V = H[W] rebuilt from the recorded regressors with the kernel's filter recursion "
+    "(loops.adaptive.regressor_gram's 'filtered'), checked by y2 = K + V xi_true; its largest |V|^2 and "
+    "h G |V|^2",
+)
+def ad_filtered() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    import numpy as np
+
+    from hemkit.loops.adaptive import simulate_adaptive
+    from hemkit.reproduce.ch5 import seed_ch5_setup
+
+    s = seed_ch5_setup()
+    c = s["composite"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = simulate_adaptive(c, s["stage"], s["model"], s["basis"], s["true_weights"], s["initial_weights"],
+                              s["timepts"], s["reference"])  # fmt: skip
+    h = float(r.timepts[1] - r.timepts[0])
+    decay = np.exp(-c.filter_pole * h)
+    v = np.zeros_like(r.regressors)
+    for n in range(1, v.shape[1]):  # V_n = decay V_{n-1} + (1 - decay)/lambda W_{n-1}, as the kernel
+        v[:, n] = decay * v[:, n - 1] + (1 - decay) / c.filter_pole * r.regressors[:, n - 1]
+    miss = np.abs(r.outputs[1] - r.filtered_known - r.true_weights @ v).max() / np.abs(r.outputs[1]).max()
+    if not miss < 1e-9:
+        raise RuntimeError(f"V does not satisfy y2 = K + V xi (relative {miss:.1e}): the rebuild is wrong")
+    vv = float((v**2).sum(axis=0).max())
+    return {"ad_v2_max": vv, "ad_hgv2": h * c.prediction_gain * vv}
+
+
+number("ad_v2_max", "ad_filtered", "largest |V|^2 along the seed's composite run")
+number("ad_hgv2", "ad_filtered", "h G |V|^2 there (explicit Euler is stable below 2)")
+quote(
+    AD,
+    "`-G V e`: $|V|^2$ reaches {ad_v2_max}, so the explicit\n  composite step has $h G |V|^2$ = {ad_hgv2} "
+    "at the "
+    "seed's step",
+)
+
+
+#: the by-hand variations of the non-collocated adaptive run (adaptive-control.md, "Non-collocated"):
+#: (active fraction L_p/L, modes, step refinement)
+_NONCOL_VARIANTS = ((0.5, 2, 1), (0.75, 3, 1), (0.9, 3, 1), (0.5, 3, 4))
+
+
+@group(
+    "ad_noncol_hand",
+    slow=True,
+    how="simulate_adaptive on 16 coercive nodes (ch5.seed_ch5_setup, 12,000 "
+    "points over the seed's horizon, 4x as many for the finer step), both laws, the seed's reference, on "
+    "ch7_control.distributed_stage(active_fraction, n_modes) measured at the tip: each variant of "
+    "_NONCOL_VARIANTS must diverge (ch7_control._diverged on the tip error), else the group raises",
+)
+def ad_noncol_hand() -> dict[str, float]:
+    """The numbers of this group (see its ``how``)."""
+    from hemkit.loops.adaptive import simulate_adaptive
+    from hemkit.params import GridParams
+    from hemkit.reproduce import ch7_control as c7
+    from hemkit.reproduce.ch5 import seed_ch5_setup
+
+    base = seed_ch5_setup(grid=GridParams(16, 16))
+    kept = set()
+    for frac, modes, finer in _NONCOL_VARIANTS:
+        s = seed_ch5_setup(grid=GridParams(16, 16), n_points=(base["timepts"].size - 1) * finer + 1)
+        plant = c7.distributed_stage(s["stage"], active_fraction=frac, n_modes=modes)
+        for law in c7.LAWS:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                args = (s["basis"], s["true_weights"], s["initial_weights"], s["timepts"], s["reference"])
+                r = simulate_adaptive(s[law], s["stage"], s["model"], *args, plant=plant)
+            if not c7._diverged(c7._tip_error(r, plant)):
+                raise RuntimeError(f"{law} on L_p/L = {frac}, {modes} modes, step/{finer} does not diverge")
+        kept.add(frac)
+    fr = sorted(f for f in kept if f != 0.5)
+    return {"ad_hand_nodes": float(base["model"].coercive_nodes.size), "ad_hand_modes": 2.0,
+            "ad_hand_frac_0": fr[0], "ad_hand_frac_1": fr[1], "ad_hand_finer": 4.0}  # fmt: skip
+
+
+for _k, _what in (
+    ("ad_hand_nodes", "coercive nodes of the by-hand runs"),
+    ("ad_hand_modes", "the reduced variant's modes (diverges)"),
+    ("ad_hand_frac_0", "an active fraction that diverges too"),
+    ("ad_hand_frac_1", "another"),
+    ("ad_hand_finer", "the step refinement that diverges too"),
+):
+    number(_k, "ad_noncol_hand", _what)
+quote(
+    AD,
+    "by hand (simulate_adaptive\n  on {ad_hand_nodes} coercive nodes, not part of reproduce) it also "
+    "diverges with "
+    "{ad_hand_modes} modes, with active fractions\n  {ad_hand_frac_0} and {ad_hand_frac_1} (later: the "
+    "second mode's "
+    "share shrinks) and with a {ad_hand_finer}x finer step.",
 )
