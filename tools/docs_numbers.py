@@ -1099,7 +1099,7 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         C,
-        "(4.15) needs ε_mat down to {required_min}, the poled\n  material gives {eps_mat_e0_1ms} at E = 0 "
+        "(4.15) needs ε_mat down to {required_min}, the poled\n  material gives {eps_mat_e0_1ms} at `E = 0` "
         "and relaxes to {reachable_min} over the run.",
     ),
     Quote(
@@ -1309,7 +1309,7 @@ QUOTES: list[Quote] = [
         "`[actuator]` section). The rod is stiff: its time constant 1/|a| = {opt_rod_tau_us} µs is far below "
         "the\n  0.1 ms step, so y ≈ (−b/a) ε_mat = {rod_gain} ε_mat within one step.",
     ),
-    Quote(C, "The contraction factor of g is h(−a − λ)/(1 − h a) ≈ {rod_contraction} for the PZT rod"),
+    Quote(C, "The contraction factor of g is `h(−a − λ)/(1 − h a)` ≈ {rod_contraction} for the PZT rod"),
     Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
     Quote(
         G,
