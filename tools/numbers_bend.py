@@ -296,7 +296,7 @@ code in the repository produces any more, are in this page's git history.
 
 Posterior (DRAM, `n_samples=10000`, `burn=0.2`;
 {bend_n_records:d} records of {bend_record_s:.0f} s at {bend_in_record_current:g} A; residual noise {bend_noise_std:.3f} K vs {bend_sensor_noise:g} K sensor noise,
-lag-1 autocorrelation {bend_rho:.2f} → likelihood widened ×{bend_widen:.2f}; δ = {bend_delta:.2f} K
+lag-1 autocorrelation {bend_rho:.2f} (the estimator reports `max(ρ, 0.0)`, so a negative ρ does not show) → likelihood widened ×{bend_widen:.2f}; δ = {bend_delta:.2f} K
 [{bend_delta_lo:.2f}, {bend_delta_hi:.2f}] for the true {bend_delta_true:g} K; each interval holds
 {bend_level_min:.0f} % of its chain, and {bend_n_covered:d} of the three cover the true value):
 
@@ -863,6 +863,9 @@ def bend_code() -> dict[str, float]:
     seeds = _call("tests/test_bender.py",
                   "test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F", "range")[0]  # fmt: skip
     o["bend_cs_test_first"], o["bend_cs_test_last"] = seeds[0], seeds[1] - 1
+    # tests/test_observer.py's fallback test: its two tolerances `abs(...) < c` (plain, weighted), in line order
+    tol = _tolerances("tests/test_observer.py", "test_fallback_removes_the_band_offset_on_the_generated_experiment")
+    o["bend_obs_test_tol_plain"], o["bend_obs_test_tol_weighted"] = tol
     d = _arg_defaults(pl, "temperature_for_angle")
     o["bend_code_passes"], o["bend_code_candidates"] = d["passes"], d["n"]
     # examples/bender_observer_band.py main(): observer every `every` samples, the current switch, the run
@@ -887,6 +890,20 @@ def bend_code() -> dict[str, float]:
     # examples/bender_fair_comparison.py: both controllers every EVERY samples
     o["bend_fair_rate"] = rate / _literal("examples/bender_fair_comparison.py", "EVERY")
     return o
+
+
+def _tolerances(path: str, func: str) -> list[float]:
+    """The constants ``c`` of the assertions ``assert abs(...) < c`` in ``func`` of ``path``, in line order."""
+    import ast
+
+    out = []
+    for node in ast.walk(_func(path, func)):
+        if isinstance(node, ast.Assert) and isinstance(node.test, ast.Compare):
+            t = node.test
+            if (getattr(t.left, "func", None) is not None and getattr(t.left.func, "id", None) == "abs"
+                    and isinstance(t.ops[0], ast.Lt) and isinstance(t.comparators[0], ast.Constant)):  # fmt: skip
+                out.append((node.lineno, t.comparators[0].value))
+    return [c for _, c in sorted(out)]
 
 
 def _percentiles(path: str) -> list[float]:
@@ -921,6 +938,8 @@ for _k, _what in (
     ("cs_n", "bender_coverage_study.py main(): default number of experiments"),
     ("cs_first_seed", "its first seed"), ("cs_last_seed", "its last seed"),
     ("cs_test_first", "the slow coverage test's first seed"), ("cs_test_last", "its last seed"),
+    ("obs_test_tol_plain", "test_observer.py fallback test: tolerance of the plain observer [K]"),
+    ("obs_test_tol_weighted", "its tolerance of the weighted one [K]"),
     ("code_passes", "temperature_for_angle's default passes"), ("code_candidates", "its candidates per pass"),
     ("obs_rate", "bender_observer_band.py: observer rate [Hz]"), ("obs_switch", "its current switch time [s]"),
     ("obs_run", "its run [s]"), ("obs_window", "its averaging window at the end [s]"),
@@ -1000,6 +1019,9 @@ for _t in (
     "({bend_nodes_error} K: first-pass H off by {bend_nodes_one_H} %, two passes {bend_nodes_two_H} %, noise-free;",
     "repeats seeds {bend_cs_test_first}–{bend_cs_test_last} and requires",
     "posterior mean to a {bend_code_level} % end",
+    "LΔθ/h̄ within\n{bend_obs_test_tol_plain} K, weighted at the heat-balance offset ({bender_obs_test_hb} K) "
+    "within {bend_obs_test_tol_weighted} K.",
+    "for each parameter is reached over these {bend_cs_n}\nexperiments**",
     # sec. 5 (examples/bender_smc_sliding.py's set-up), sec. 6
     "three passes of {bend_code_candidates} candidates",
     "16×16, {bend_rate_plant} Hz plant, SMC at\n{bend_smc_rate} Hz, Laplace posterior as nominal",
