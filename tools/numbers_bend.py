@@ -752,14 +752,15 @@ def bend_second_heating() -> dict[str, float]:
         second = r.angle[(t >= 2 * half) & (t < 3 * half)]
         o[f"bend_2h_dip_{n}"] = float(second[0] - second.min())
         o[f"bend_2h_rise_{n}"] = float(second.max() - second[0])
-    o["bend_2h_dip_max"] = max(o["bend_2h_dip_8"], o["bend_2h_dip_16"])
+    # the dips are round-off (1e-13 deg): rounded at 1e-9 deg so that the recompute test does not compare round-off
+    o["bend_2h_dip_max"] = round(max(o["bend_2h_dip_8"], o["bend_2h_dip_16"]), 9)
     return o
 
 
 for _k, _what in (("current", "current [A] (input)"), ("half", "heating and cooling time [s] (input)"),
                   ("dt", "time step [s] (input)"), ("dip_8", "dip on 8 x 8 [deg]"), ("dip_16", "dip on 16 x 16 [deg]"),
                   ("rise_8", "rise on 8 x 8 [deg]"), ("rise_16", "rise on 16 x 16 [deg]"),
-                  ("dip_max", "larger dip [deg]")):  # fmt: skip
+                  ("dip_max", "larger dip [deg], rounded at 1e-9 deg (round-off)")):  # fmt: skip
     number(f"bend_2h_{_k}", "bend_second_heating", f"second heating: {_what}")
 
 
