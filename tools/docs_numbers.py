@@ -1187,7 +1187,7 @@ QUOTES: list[Quote] = [
     Quote(C, "inverse's strain by {probe_strain_change_fast} ({probe_strain_change} at\n  80 x 80)"),
     Quote(
         E,
-        "ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R = {eps_mat_poled_e0} when fully poled and relaxes to "
+        "`ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R` = {eps_mat_poled_e0} when fully poled and relaxes to "
         "{reachable_min} over the 0.5 s run, while (4.15) needs ε_mat down to {required_min}.",
     ),
     Quote(
@@ -1197,7 +1197,8 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "48 (N_I + J − 1) N_c L = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = {t22_interleaved_90_mib} MiB "
+        "`48 (N_I + J − 1) N_c L` = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = "
+        "{t22_interleaved_90_mib} MiB "
         "(digits transposed; the other entries are MiB/KiB: {t22_naive_180_ki_or_mib} MiB, "
         "{t22_naive_90_ki_or_mib} MiB, {t22_shifted_180_ki_or_mib} KiB, {t22_shifted_90_ki_or_mib} KiB, "
         "{t22_interleaved_180_ki_or_mib} KiB)",
@@ -1301,7 +1302,7 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "errtol = 0): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
+        "errtol = 0`): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
     ),
     Quote(
         C,
@@ -1414,10 +1415,10 @@ QUOTES: list[Quote] = [
         "first natural frequency ({stage_wn} rad/s),\ndamping ratio ({stage_zeta}) and the static gain "
         "({stage_gain} m per unit force)",
     ),
-    Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
+    Quote(E, "(the seed's 5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
-    Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
-    Quote(E, "a1 = −8.1/1.5 = {ch5_a1}, a2 = −1.8/1.5 = {ch5_a2}"),
+    Quote(E, "needs `⌈log2(201)⌉` = {search_200_levels} evaluations in the worst case"),
+    Quote(E, "a1 = `−8.1/1.5` = {ch5_a1}, a2 = `−1.8/1.5` = {ch5_a2}"),
     Quote(E, "(α_i β_j, Σξ = {ch5_true_weight_sum})"),
     Quote(
         A,
@@ -1814,6 +1815,11 @@ _NAME_RE = re.compile(r"\b(?:180|90)°|\bAR\(\d\)")
 #: the seed's case labels: "case 1", "cases 1 and 2" (an identifier, like a figure number);
 #: not "in 3 cases" (a count), nor a number after a closing bracket ("(case 1) and 8.5")
 _CASE_BEFORE = re.compile(r"\b[Cc]ases?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+#: a run's label: "Run 1 (09:15-09:52 UTC ...)", "(run 2)", "runs 1 and 2" name the runs a
+#: section reports, like case labels; not a count of runs ("in 3 runs", "the 2 runs") nor a
+#: quantity after the word ("run 5 s longer", "a run 2× slower")
+_RUN_BEFORE = re.compile(r"\b[Rr]uns?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+_RUN_NOT_AFTER = re.compile(r"^\s*(?:(?:s|ms|µs|ns|min|h|x)(?!\w)|[%×])")
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
 #: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
 #: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
@@ -2012,6 +2018,9 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         ):
             kind = "reference"
         elif _CASE_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0)):
+            kind = "reference"
+        elif (_RUN_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0))
+              and not _RUN_NOT_AFTER.match(after)):  # fmt: skip
             kind = "reference"
         elif any(a <= pos < b for a, b in inputs):
             kind = "input"
