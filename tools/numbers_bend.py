@@ -531,6 +531,12 @@ def _study_stats(ps: dict) -> dict[str, float]:
     n = seeds.size
     o: dict[str, float] = {"bend_st_n": n, "bend_st_seed_first": int(seeds[0]), "bend_st_seed_last": int(seeds[-1])}
     cover = {k: np.asarray(ps["cover"][k], dtype=bool) for k in STUDY_VARIANTS}
+    # the slow coverage test repeats the study's first seeds: range(first, stop) in tests/test_bender.py
+    first, stop = _call("tests/test_bender.py",
+                        "test_heat_balance_intervals_cover_in_repeated_experiments_with_the_models_own_F", "range")[0]  # fmt: skip
+    if first != seeds[0]:
+        raise RuntimeError(f"the slow test starts at seed {first}, the study at {seeds[0]}")
+    n30 = stop - first
     for k in STUDY_VARIANTS:
         for i, p in enumerate(PARS):
             kk = int(cover[k][:, i].sum())
@@ -538,12 +544,12 @@ def _study_stats(ps: dict) -> dict[str, float]:
             o[f"bend_st_{k}_{p}_k"], o[f"bend_st_{k}_{p}_pct"] = kk, 100.0 * kk / n
             o[f"bend_st_{k}_{p}_lo"], o[f"bend_st_{k}_{p}_hi"] = 100.0 * lo, 100.0 * hi
             o[f"bend_st_{k}_{p}_zsd"] = float(np.std(np.asarray(ps["z"][k])[:, i]))
-            o[f"bend_st_{k}_{p}_k30"] = int(cover[k][:30, i].sum())
+            o[f"bend_st_{k}_{p}_k30"] = int(cover[k][:n30, i].sum())
     z = np.asarray(ps["z"]["two"])
     for i, p in enumerate(PARS):
         o[f"bend_st_two_{p}_zmean"] = float(z[:, i].mean())
-    o["bend_st_k30_n"] = min(30, n)
-    o["bend_st_k30_last"] = int(seeds[min(30, n) - 1])
+    o["bend_st_k30_n"] = n30
+    o["bend_st_k30_last"] = int(seeds[n30 - 1])
     # the seeds where the propagated fit misses some parameter; whether each such miss is also the oracle's
     miss_two = ~cover["two"]
     o["bend_st_two_miss_only_with_oracle"] = int(not (miss_two & cover["oracle"]).any())
@@ -575,7 +581,7 @@ def bend_study() -> dict[str, float]:
 
 _DESC = {
     "k": "experiments covered", "pct": "coverage [%]", "lo": "Wilson 95 % lower end [%]",
-    "hi": "Wilson 95 % upper end [%]", "zsd": "z-score standard deviation", "k30": "covered among the first 30 seeds",
+    "hi": "Wilson 95 % upper end [%]", "zsd": "z-score standard deviation", "k30": "covered among the slow test's seeds (the first 30)",
 }  # fmt: skip
 for _k in ("n", "seed_first", "seed_last", "k30_n", "k30_last", "two_miss_only_with_oracle", "two_miss_n",
            "delta_mean", "delta_sd", "delta_min", "delta_max"):  # fmt: skip
