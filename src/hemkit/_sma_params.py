@@ -9,16 +9,15 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ._density_params import MixtureDensities
 from ._validate import (
     check_finite,
     check_int,
     check_interval,
     check_magnitudes,
     check_positive,
-    freeze_float_tuples,
 )
 from .exceptions import ParameterError
-from .grid import LognormalMixture, NormalMixture
 
 __all__ = ["SmaDensityParams", "SmaInputParams", "SmaMaterial", "SmaThermalParams"]
 
@@ -91,7 +90,7 @@ class SmaMaterial:
 
 
 @dataclass(frozen=True)
-class SmaDensityParams:
+class SmaDensityParams(MixtureDensities):
     """Relative-stress (lognormal mixture) and interaction-stress (normal mixture) densities.
 
     Parameters
@@ -115,21 +114,11 @@ class SmaDensityParams:
     relative_scales: tuple[float, ...] = (1.0,)
     relative_weights: tuple[float, ...] = (1.0,)
 
-    def __post_init__(self):
-        freeze_float_tuples(self, "interaction_scales", "interaction_weights", "relative_scales",
-                            "relative_weights")  # fmt: skip
-        self.coercive_density()
-        self.interaction_density()
-
-    def coercive_density(self) -> LognormalMixture:
-        """nu_R over the relative stress (plays the role of the coercive density)."""
-        return LognormalMixture(self.relative_stress_mean, self.relative_stress_log_std,
-                                self.relative_scales, self.relative_weights)  # fmt: skip
-
-    def interaction_density(self) -> NormalMixture:
-        """nu_I over the interaction stress."""
-        return NormalMixture(self.interaction_stress_std, self.interaction_scales,
-                             self.interaction_weights)  # fmt: skip
+    # nu_R over the relative stress (the coercive density's role) and nu_I over the interaction
+    # stress (MixtureDensities builds and checks both from these fields)
+    critical_fields = ("relative_stress_mean", "relative_stress_log_std", "relative_scales",
+                       "relative_weights")  # fmt: skip
+    interaction_fields = ("interaction_stress_std", "interaction_scales", "interaction_weights")
 
 
 @dataclass(frozen=True)

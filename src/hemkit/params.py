@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from . import _EXPORTS
+from ._density_params import MixtureDensities
 from ._sma_params import (  # noqa: F401 - re-exported: hemkit.params is their public home
     SmaDensityParams,
     SmaInputParams,
@@ -32,14 +33,33 @@ from ._validate import (
     check_magnitudes,
     check_positive,
     check_size,
-    freeze_float_tuples,
     reject_unknown,
 )
 from .exceptions import ParameterError
-from .grid import LognormalMixture, NormalMixture
 
 #: the package's lazy-export table is the one list of this module's public names
 __all__ = list(_EXPORTS["params"])
+
+
+def _check_material(material, signed: tuple[str, ...] = ()) -> None:
+    """Validate a material dataclass field by field, in field order.
+
+    Every field must be a finite real number of a sane magnitude (:func:`check_magnitudes`) and
+    > 0, except the ``signed`` ones (any sign); an optional field (default None) may be None.
+    The one list of which parameters are positive is thus the dataclass's fields minus
+    ``signed``.
+
+    Raises
+    ------
+    ParameterError
+        On the first field (in field order) that breaks its rule.
+    """
+    check_magnitudes(material)
+    for f in fields(material):
+        value = getattr(material, f.name)
+        if value is None and f.default is None:
+            continue
+        (check_finite if f.name in signed else check_positive)(f.name, value)
 
 
 @dataclass(frozen=True)
@@ -69,14 +89,7 @@ class Ferro180Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
-        check_magnitudes(self)
-        check_positive("remanence_polarization", self.remanence_polarization)
-        check_positive("inverse_susceptibility", self.inverse_susceptibility)
-        check_positive("relaxation_time", self.relaxation_time)
-        if self.thermal_beta is not None:
-            check_positive("thermal_beta", self.thermal_beta)
-        if self.activation_gamma is not None:
-            check_positive("activation_gamma", self.activation_gamma)
+        _check_material(self)
 
 
 @dataclass(frozen=True)
@@ -123,16 +136,8 @@ class Ferro90Material:
     activation_gamma: float | None = None
 
     def __post_init__(self):
-        check_magnitudes(self)
-        check_positive("remanence_polarization", self.remanence_polarization)
-        for name in ("remanence_strain_180", "remanence_strain_90", "piezoelectric_constant",
-                     "prestress"):  # fmt: skip
-            check_finite(name, getattr(self, name))
-        check_positive("susceptibility", self.susceptibility)
-        check_positive("elastic_compliance", self.elastic_compliance)
-        check_positive("relaxation_time", self.relaxation_time)
-        if self.activation_gamma is not None:
-            check_positive("activation_gamma", self.activation_gamma)
+        _check_material(self, signed=("remanence_strain_180", "remanence_strain_90",
+                                      "piezoelectric_constant", "prestress"))  # fmt: skip
         if self.piezoelectric_constant * self.prestress + self.remanence_polarization <= 0:
             raise ParameterError(
                 "d*prestress + remanence_polarization must be > 0 (the field coupling of "
@@ -151,7 +156,7 @@ class Ferro90Material:
 
 
 @dataclass(frozen=True)
-class DensityParams:
+class DensityParams(MixtureDensities):
     """Parameters of the lognormal-mixture nu_c and normal-mixture nu_I (eq. 2.33).
 
     Parameters
@@ -176,22 +181,9 @@ class DensityParams:
     coercive_scales: tuple[float, ...] = (1.0,)
     coercive_weights: tuple[float, ...] = (1.0,)
 
-    def __post_init__(self):
-        freeze_float_tuples(self, "interaction_scales", "interaction_weights", "coercive_scales",
-                            "coercive_weights")  # fmt: skip
-        # The density classes validate values and the mixture lengths.
-        self.coercive_density()
-        self.interaction_density()
-
-    def coercive_density(self) -> LognormalMixture:
-        """The critical-value density nu_c."""
-        return LognormalMixture(
-            self.coercive_mean, self.coercive_log_std, self.coercive_scales, self.coercive_weights
-        )
-
-    def interaction_density(self) -> NormalMixture:
-        """The interaction-field density nu_I."""
-        return NormalMixture(self.interaction_std, self.interaction_scales, self.interaction_weights)
+    # the fields of nu_c and nu_I (MixtureDensities builds and checks both from them)
+    critical_fields = ("coercive_mean", "coercive_log_std", "coercive_scales", "coercive_weights")
+    interaction_fields = ("interaction_std", "interaction_scales", "interaction_weights")
 
 
 #: nodes per grid axis beyond which a grid is refused outright (10^6 x 10^6 cells would need
