@@ -1,14 +1,16 @@
 """Construction pieces of the HEM models (:class:`hemkit.models.base.HysteresisModel`).
 
-The public constructor signature each model class shows, the grid a model is built on and the
-look-up table of a table-driven model. Kept out of ``base.py`` so the base class holds the
-contract; nothing here is public.
+The public constructor signature each model class shows, the grid a model is built on, the
+look-up table of a table-driven model and the named initial states. Kept out of ``base.py`` so
+the base class holds the contract; nothing here is public.
 """
 
 from __future__ import annotations
 
 import inspect
 import warnings
+
+import numpy as np
 
 from ..exceptions import HemkitWarning, ParameterError
 from ..grid import Grid, build_grid
@@ -99,3 +101,29 @@ def model_table(model, method: str, input_set, table: str, interleave: int):
             stacklevel=3,
         )
     return out
+
+
+#: a ``_named_states`` entry: every cell in the orientation its interaction value favours
+BY_INTERACTION = "by_interaction"
+
+
+def named_fractions(model, name: str) -> np.ndarray:
+    """The state fractions of the initial state ``name`` from the class's ``_named_states``.
+
+    ``model._named_states`` maps each name to the stored component (index into the leading
+    axis of the fractions) that every cell is in; to None, every cell in the implied component
+    (1 minus the stored ones: x- of the 180-degree model, x90, austenite); or to
+    :data:`BY_INTERACTION`, each interaction row in the orientation its E_I favours (x+ = 1
+    where E_I > 0; where E_I < 0 x- = 1, stored or implied; half-half at E_I = 0).
+    """
+    rule = model._named_states[name]
+    n = model.n_components
+    x = np.zeros((n, *model.grid.shape))
+    if rule == BY_INTERACTION:
+        ei = model.grid.interaction_nodes
+        x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))[:, None]
+        if n > 1:
+            x[1] = 1.0 - x[0]
+    elif rule is not None:
+        x[rule] = 1.0
+    return x if n > 1 else x[0]

@@ -23,7 +23,7 @@ from .._validate import as_finite_array, check_choice, check_instance, check_pos
 from ..exceptions import ParameterError
 from ..grid import Grid
 from ..params import GridParams, Preset, load_preset
-from ._construct import model_grid, model_signature, model_table
+from ._construct import model_grid, model_signature, model_table, named_fractions
 from .contract import (  # noqa: F401 - re-exported: hemkit.models.base was their home
     HemState,
     HysteresisResponse,
@@ -250,8 +250,8 @@ class HysteresisModel(ModelContract):
         shape = self.grid.shape  # (n_interaction, n_coercive)
         return shape if self.n_components == 1 else (self.n_components, *shape)
 
-    @abstractmethod
-    def _named_state(self, name: str) -> np.ndarray: ...
+    def _named_state(self, name: str) -> np.ndarray:
+        return named_fractions(self, name)  # from the class's _named_states table
 
     def initial_state(self, kind=None) -> HemState:
         """A state by name or from an array of fractions.

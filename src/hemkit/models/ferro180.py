@@ -13,6 +13,7 @@ from .._kernels import ferro180 as _k
 from ..exceptions import ParameterError
 from ..params import DensityParams, Ferro180Material, GridParams, InputParams  # noqa: F401 - Examples use GridParams
 from ..rates import rate_law_180
+from ._construct import BY_INTERACTION
 from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
 __all__ = ["Ferroelectric180", "polarization_180"]
@@ -89,6 +90,9 @@ class Ferroelectric180(HysteresisModel):
     default_rates = "thermal"
     _default_preset = "pzt_180deg_smith2005"
     n_components = 1
+    #: the initial states: x+ = 1, x- = 1 (implied), by E_I (see ``_construct.named_fractions``)
+    _named_states = {"poled": 0, "poled_negative": None, "depoled": BY_INTERACTION}
+    _initial_states = tuple(_named_states)
 
     @classmethod
     def linear_parameters(cls, rates=None):
@@ -122,16 +126,6 @@ class Ferroelectric180(HysteresisModel):
             raise ParameterError(
                 "method='slow_input' is the athermal rule (2.18); use rates='athermal' with it"
             )
-
-    def _named_state(self, name: str) -> np.ndarray:
-        shape = self.grid.shape
-        if name == "poled":
-            return np.ones(shape)
-        if name == "poled_negative":
-            return np.zeros(shape)
-        ei = self.grid.interaction_nodes
-        column = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))
-        return np.repeat(column[:, None], shape[1], axis=1)
 
     def _advance_table(self, inputs, state: HemState, levels):
         tab = self.table

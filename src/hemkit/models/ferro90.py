@@ -18,6 +18,7 @@ from .._validate import as_finite_array, check_choice
 from ..exceptions import ParameterError
 from ..params import DensityParams, Ferro90Material, GridParams, InputParams  # noqa: F401 - Examples use GridParams
 from ..rates import rate_law_90
+from ._construct import BY_INTERACTION
 from .base import HemState, HysteresisModel, InverseBinding, LinearParameter, pad_coefficients
 
 __all__ = ["STRAIN_OUTPUTS", "Ferroelectric90"]
@@ -106,7 +107,10 @@ class Ferroelectric90(HysteresisModel):
     def linear_parameters(cls, rates=None):
         """chi_sigma: P = chi E + (d sigma0 + P_R) S1 (eq. 2.26), dP/dchi = E; no rate law uses chi."""
         return (LinearParameter("susceptibility", "polarization", slope=(1.0,)),)
-    _initial_states = ("poled", "poled_negative", "depoled", "ninety")
+
+    #: the initial states: x+ = 1, x- = 1, by E_I, x90 = 1 (implied; ``_construct.named_fractions``)
+    _named_states = {"poled": 0, "poled_negative": 1, "depoled": BY_INTERACTION, "ninety": None}
+    _initial_states = tuple(_named_states)
     _methods = ("implicit_euler", "bdf2")
 
     def _bind(self, rates: str, interleave: int, strain: str) -> None:
@@ -127,18 +131,6 @@ class Ferroelectric90(HysteresisModel):
         super()._set_grid(grid)
         ei = np.repeat(np.asarray(grid.interaction_nodes, dtype=float), grid.shape[1])
         self._w_ei = aligned_copy(self._w * ei)  # w E_I per cell, for S3 = int E_I (x+ - x-)
-
-    def _named_state(self, name: str) -> np.ndarray:
-        x = np.zeros((2, *self.grid.shape))
-        if name == "poled":
-            x[0] = 1.0
-        elif name == "poled_negative":
-            x[1] = 1.0
-        elif name == "depoled":
-            ei = self.grid.interaction_nodes
-            x[0] = np.where(ei > 0, 1.0, np.where(ei < 0, 0.0, 0.5))[:, None]
-            x[1] = np.where(ei < 0, 1.0, np.where(ei > 0, 0.0, 0.5))[:, None]
-        return x  # 'ninety': all zero, x90 = 1
 
     def _advance_table(self, inputs, state: HemState, levels):
         tab = self.table

@@ -80,7 +80,9 @@ class ShapeMemoryAlloy(HysteresisModel):
     control_input = "temperature"
     integral_names = ("int_xMplus", "int_xMminus", "int_xMtwinned")
     n_components = 3
-    _initial_states = ("austenite", "martensite_plus", "martensite_minus", "martensite_twinned")
+    #: the initial states: x_A = 1 (implied), x_M+ = 1, x_M- = 1, x_MT = 1 (``_construct.named_fractions``)
+    _named_states = {"austenite": None, "martensite_plus": 0, "martensite_minus": 1, "martensite_twinned": 2}
+    _initial_states = tuple(_named_states)
     _methods = ("implicit_euler",)
     _grid_labels = ("sigma_I", "sigma_R")
     kind = "sma"
@@ -177,16 +179,6 @@ class ShapeMemoryAlloy(HysteresisModel):
         if bad.any():
             i = int(np.argmax(bad))
             raise ParameterError(f"temperature must be > 0 K; inputs[1, {i}] = {float(temp[i])!r}")
-
-    def _named_state(self, name: str) -> np.ndarray:
-        x = np.zeros((3, *self.grid.shape))
-        if name == "martensite_plus":
-            x[0] = 1.0
-        elif name == "martensite_minus":
-            x[1] = 1.0
-        elif name == "martensite_twinned":
-            x[2] = 1.0
-        return x  # 'austenite': x_A = 1
 
     def _advance(self, timepts, inputs, state: HemState) -> np.ndarray:
         f = state.fractions
