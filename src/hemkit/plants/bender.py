@@ -45,6 +45,10 @@ from .bender_params import BenderGeometry, HeatBalance, load_bender_preset
 
 __all__ = ["BenderResponse", "BenderState", "SmaBender"]
 
+#: the per-sample series of a run: the recorder's arrays, BenderResponse's fields of the same
+#: names and its DataFrame columns, in this order
+_SERIES = ("angle", "temperature", "stress", "martensite", "current")
+
 
 # ----------------------------------------------------------------------------- plant
 @dataclass(frozen=True)
@@ -355,16 +359,8 @@ class _Recorder:
         self.current[k] = u
 
     def response(self, t, final, **extra):
-        return BenderResponse(
-            timepts=t,
-            angle=self.angle,
-            temperature=self.temperature,
-            stress=self.stress,
-            martensite=self.martensite,
-            current=self.current,
-            final_state=final,
-            **extra,
-        )
+        series = {name: getattr(self, name) for name in _SERIES}
+        return BenderResponse(timepts=t, **series, final_state=final, **extra)
 
 
 @dataclass(frozen=True)
@@ -408,13 +404,7 @@ class BenderResponse:
         """A DataFrame indexed by time (pandas imported lazily)."""
         import pandas as pd
 
-        cols = {
-            "angle": self.angle,
-            "temperature": self.temperature,
-            "stress": self.stress,
-            "martensite": self.martensite,
-            "current": self.current,
-        }
+        cols = {name: getattr(self, name) for name in _SERIES}
         if self.reference is not None:
             cols.update(reference=self.reference, measured_angle=self.measured_angle)
         cols.update(self.info)
