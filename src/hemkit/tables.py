@@ -91,7 +91,8 @@ class QuantizedInputs:
     Raises
     ------
     ParameterError
-        If ``minimum >= maximum``.
+        If ``minimum`` or ``maximum`` is not a finite real number or ``minimum >= maximum``,
+        ``n_levels`` is not an integer >= 2, or ``rounding`` is not a key of ROUNDING_RULES.
 
     Examples
     --------

@@ -57,7 +57,7 @@ class Normal(_NormalStandard):
     Raises
     ------
     ParameterError
-        If ``std <= 0``.
+        If ``mean`` or ``std`` is not a finite real number, or ``std <= 0``.
 
     Examples
     --------
@@ -97,7 +97,7 @@ class Uniform(_UniformStandard):
     Raises
     ------
     ParameterError
-        If ``lower >= upper``.
+        If ``lower`` or ``upper`` is not a finite real number, or ``lower >= upper``.
 
     Examples
     --------
@@ -148,7 +148,7 @@ class LogNormal(_NormalStandard):
     Raises
     ------
     ParameterError
-        If ``sigma <= 0``.
+        If ``mu`` or ``sigma`` is not a finite real number, or ``sigma <= 0``.
 
     Examples
     --------
@@ -205,7 +205,8 @@ class TruncatedNormal(_UniformStandard):
     Raises
     ------
     ParameterError
-        If ``std <= 0``, ``lower >= upper`` or both bounds are infinite.
+        If ``mean_parent`` or ``std_parent`` is not a finite real number, ``std_parent <= 0``,
+        a bound is NaN, ``lower >= upper`` or both bounds are infinite.
 
     Examples
     --------
