@@ -391,3 +391,49 @@ def test_the_classical_models_pass_check_model(which):
         m = hk.PreisachModel(np.tril(np.ones((4, 4))), (-1.0, 1.0), linear_weight=1.0)
     report = check_model(m, change={"linear_weight": 1.2})
     assert {k for k, r in report.items() if r != "passed"} == {"registry", "linear_parameters"}
+
+
+def _named_state_oracle(kind, name, ei, n_coercive):
+    """The named initial states written out cell by cell (docstring of initial_state, sec. 3.4)."""
+    n = {"180": 1, "90": 2, "sma": 3}[kind]
+    x = np.zeros((n, ei.size, n_coercive))
+    for j, e in enumerate(ei):
+        plus = 1.0 if e > 0 else (0.0 if e < 0 else 0.5)  # depoled: the orientation E_I favours
+        cell = {
+            "poled": [1.0, 0.0],
+            "poled_negative": [0.0, 1.0],
+            "depoled": [plus, 1.0 - plus],
+            "ninety": [0.0, 0.0],
+            "austenite": [0.0, 0.0, 0.0],
+            "martensite_plus": [1.0, 0.0, 0.0],
+            "martensite_minus": [0.0, 1.0, 0.0],
+            "martensite_twinned": [0.0, 0.0, 1.0],
+        }[name]
+        x[:, j, :] = np.asarray(cell[:n])[:, None]  # 180: x+ only stored (x- = 1 - x+)
+    return x[0] if n == 1 else x
+
+
+@pytest.mark.parametrize(
+    "cls,kind,names",
+    [
+        (hk.Ferroelectric180, "180", ("poled", "poled_negative", "depoled")),
+        (hk.Ferroelectric90, "90", ("poled", "poled_negative", "depoled", "ninety")),
+        (
+            hk.ShapeMemoryAlloy,
+            "sma",
+            ("austenite", "martensite_plus", "martensite_minus", "martensite_twinned"),
+        ),
+    ],
+)
+def test_named_initial_states_cell_by_cell(cls, kind, names):
+    p = SMA if kind == "sma" else hk.load_preset(f"pzt_{kind}deg_smith2005")
+    span = 8e7 if kind == "sma" else 1e6
+    # 5 interaction nodes on a symmetric range: the middle one is E_I = 0 (the half-half rows)
+    m = cls.from_preset(p, grid=hk.GridParams(3, 5, rule="gauss", interaction_range=(-span, span)))
+    ei = np.asarray(m.grid.interaction_nodes)
+    assert (ei > 0).any() and (ei < 0).any() and (ei == 0).sum() == 1
+    assert m._initial_states == names  # the default state is the first one
+    for name in names:
+        x = m.initial_state(name).fractions
+        assert x.shape == m.state_shape
+        np.testing.assert_array_equal(x, _named_state_oracle(kind, name, ei, 3))

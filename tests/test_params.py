@@ -57,6 +57,42 @@ def test_density_validation():
         hk.DensityParams(1e5, 0.3, 1e5, coercive_scales=[1, 0], coercive_weights=[1, 1])
 
 
+F90 = dict(remanence_polarization=0.3, remanence_strain_180=1e-3, remanence_strain_90=-5e-4,
+           susceptibility=1e-8, piezoelectric_constant=1e-10, elastic_compliance=1e-11,
+           prestress=-1e6, relaxation_time=1e-3, activation_gamma=1e-5)  # fmt: skip
+
+
+def test_ferro90_material_signs_field_by_field():
+    # the signed fields take any sign and zero; the optional one may be None
+    m = hk.Ferro90Material(**{**F90, "remanence_strain_90": 0.0, "piezoelectric_constant": -1e-10,
+                              "prestress": 0.0, "activation_gamma": None})  # fmt: skip
+    assert (m.prestress, m.piezoelectric_constant, m.activation_gamma) == (0.0, -1e-10, None)
+    for field, value, match in [
+        ("susceptibility", 0.0, "susceptibility must be > 0"),
+        ("elastic_compliance", -1e-11, "elastic_compliance must be > 0"),
+        ("activation_gamma", 0.0, "activation_gamma must be > 0"),
+        ("prestress", math.nan, "prestress must be finite"),
+        ("remanence_strain_180", "1e-3", "remanence_strain_180 must be a real number"),
+        ("remanence_polarization", None, "remanence_polarization must be a real number"),
+    ]:
+        with pytest.raises(hk.ParameterError, match=match):
+            hk.Ferro90Material(**{**F90, field: value})
+    # wrong in two fields: the first in field order is named (susceptibility precedes d)
+    with pytest.raises(hk.ParameterError, match="susceptibility must be > 0"):
+        hk.Ferro90Material(**{**F90, "piezoelectric_constant": math.inf, "susceptibility": -1.0})
+
+
+def test_sma_densities_build_their_mixtures_from_their_own_fields():
+    d = hk.SmaDensityParams(2e8, 0.3, 3e7, interaction_scales=[1, 2], interaction_weights=[1, 3],
+                            relative_scales=(1, 0.5), relative_weights=(2, 2))  # fmt: skip
+    assert d.interaction_scales == (1.0, 2.0) and isinstance(d.interaction_scales[0], float)
+    nu_r, nu_i = d.coercive_density(), d.interaction_density()
+    assert (nu_r.median, nu_r.log_std, nu_r.scales, nu_r.weights) == (2e8, 0.3, (1.0, 0.5), (0.5, 0.5))
+    assert (nu_i.std, nu_i.scales, nu_i.weights) == (3e7, (1.0, 2.0), (0.25, 0.75))
+    with pytest.raises(hk.ParameterError, match="same length"):
+        hk.SmaDensityParams(2e8, 0.3, 3e7, relative_scales=(1, 2), relative_weights=(1,))
+
+
 def test_grid_params_validation():
     with pytest.raises(hk.ParameterError, match="n_coercive must be >= 1"):
         hk.GridParams(0, 8)
