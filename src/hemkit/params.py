@@ -80,6 +80,12 @@ class Ferro180Material:
     activation_gamma : float, optional
         gamma = V/(kT) [m^3/J] of the activation-energy rates (2.12)-(2.13); required for
         ``rates='activation'``.
+
+    Raises
+    ------
+    ParameterError
+        If a field is not finite or not > 0 (the optional ones may be None), or a magnitude is
+        absurd for its unit.
     """
 
     remanence_polarization: float
