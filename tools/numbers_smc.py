@@ -164,6 +164,11 @@ def smc_bench() -> dict[str, float]:
     for row in ("imp_secant", "exp_secant"):
         vals = [r[f"{row}_xcpu"] for r in runs]
         out[f"smc_{row}_xcpu_lo"], out[f"smc_{row}_xcpu_hi"] = min(vals), max(vals)
+    for col in ("wall", "cpu"):  # the larger of a row's two runs over the smaller, the largest row
+        out[f"smc_bench_spread_{col}_pct"] = max(
+            100 * (max(a, b) / min(a, b) - 1)
+            for a, b in ((runs[0][f"{row}_{col}"], runs[1][f"{row}_{col}"]) for row in _BENCH_ROWS.values())
+        )
     loads = [r[k] for r in runs for k in ("load_start", "load_end")]
     out["smc_bench_load_lo"], out["smc_bench_load_hi"] = min(loads), max(loads)
     return out
@@ -188,6 +193,8 @@ number("smc_cost_allowed_hi", "smc_bench", "the same, the higher run")
 for _row in ("imp_secant", "exp_secant"):
     number(f"smc_{_row}_xcpu_lo", "smc_bench", f"{_row}: x open-loop simulate in CPU time, the lower run")
     number(f"smc_{_row}_xcpu_hi", "smc_bench", f"{_row}: the same, the higher run")
+number("smc_bench_spread_wall_pct", "smc_bench", "largest run-to-run difference of a row's wall time [%]")
+number("smc_bench_spread_cpu_pct", "smc_bench", "largest run-to-run difference of a row's CPU time [%]")
 number("smc_bench_load_lo", "smc_bench", "load average (1 min) before/after the runs: least")
 number("smc_bench_load_hi", "smc_bench", "load average (1 min) before/after the runs: largest")
 
@@ -577,3 +584,8 @@ quote(C, "(open loop, {smc_fig42_freq} Hz, {smc_fig42_periods} periods from pole
 quote(C, "over ±{smc_bipolar_mv} MV/m open loop")
 quote(C, "40 e_max runs; fewer of both before): the\n  {smc_param_error_pct} % error changes")
 quote(C, "(on the earlier shifted-table plant it moved by only {smc_shifted_fast_change})")
+quote(
+    C,
+    "(a row's two CPU times differ by at most {smc_bench_spread_cpu_pct} %, its wall times by\nup to "
+    "{smc_bench_spread_wall_pct} %)",
+)
