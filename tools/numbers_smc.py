@@ -141,8 +141,7 @@ def _bench_run(path: Path) -> dict[str, float]:
     for m in _COST_RE.finditer(text):
         c = m.group(1)[:3]
         names = ("fwd_us", "eval_us", "eval_fp", "fixed_us", "fixed_fp", "allowed")
-        for name, v in zip(names, m.groups()[1:],
-                           strict=True):  # fmt: skip
+        for name, v in zip(names, m.groups()[1:], strict=True):
             out[f"{c}_{name}"] = float(v)
     load = re.findall(r"load average: ([\d.]+)", text)
     out["load_start"], out["load_end"] = float(load[0]), float(load[-1])
