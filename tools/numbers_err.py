@@ -1275,3 +1275,36 @@ quote(
     "fits\ncovered the truth in {cov_lsq_pr}%, {cov_lsq_eta}%, {cov_lsq_fc}%, {cov_lsq_sc}% and "
     "{cov_lsq_si}% (pooled {cov_lsq_pooled}%).",
 )
+
+
+# ----------------------------------------------------------------------------- units of (6.23)
+@group("err_ch6_units", slow=True, how="hemkit reproduce ch6 --fast, item fig6_1_3: fig6_summary.csv")
+def err_ch6_units() -> dict[str, float]:
+    """The two terms of J_var at each J_var optimum of the fast ch6 run (~30 s)."""
+    import inspect
+
+    from docs_numbers import item_csv
+
+    from hemkit.reproduce import ch6
+
+    rows = item_csv(lambda out: ch6.fig_6_1_2_3(out, True), "fig6_summary.csv")
+    var = [float(r["norm_variance_var"]) for r in rows]
+    mean = [float(r["norm_mean_var"]) for r in rows]
+    weights = inspect.signature(ch6.TrackingProblem).parameters  # ch6 solves with the default c1, c2
+    c1, c2 = weights["c1"].default, weights["c2"].default
+    ratio = [c2 * v / (c1 * m) for v, m in zip(var, mean, strict=True)]
+    return {"u623_var_min": min(var), "u623_var_max": max(var), "u623_mean_max": max(mean),
+            "u623_ratio_min": min(ratio), "u623_ratio_max": max(ratio)}  # fmt: skip
+
+
+for _k, _w in (
+    ("u623_var_min", "||y_var|| at the J_var optimum, smallest over the three random parameters [strain^2]"),
+    ("u623_var_max", "the largest [strain^2]"),
+    ("u623_mean_max", "||y_avg|| at the J_var optimum, largest over the three [strain]"),
+    ("u623_ratio_min", "c2 ||y_var|| / (c1 ||y_avg||), smallest"),
+    ("u623_ratio_max", "the largest"),
+):
+    number(_k, "err_ch6_units", _w)
+quote(E, "(strain², {u623_var_min} to {u623_var_max} at the optima of `hemkit reproduce ch6 --fast`) to that "
+         "of a strain\n  error (up to {u623_mean_max})")
+quote(E, "makes the variance term {u623_ratio_min} to {u623_ratio_max} of the mean term")
