@@ -1308,3 +1308,7 @@ for _k, _w in (
 quote(E, "(strain², {u623_var_min} to {u623_var_max} at the optima of `hemkit reproduce ch6 --fast`) to that "
          "of a strain\n  error (up to {u623_mean_max})")
 quote(E, "makes the variance term {u623_ratio_min} to {u623_ratio_max} of the mean term")
+# keys of ninfra's ch3_setups (docs/_numbers.json): the set-ups of the ch3 groups those errata quote
+quote(E, "relaxation happens in the first {creep_skip_ms} ms of a hold")
+quote(E, "({creep_thermal_late_pct} %) of that after the first {creep_skip_ms} ms.")
+quote(E, "(the seed's 257 levels, on [{seed_search_lo_mv}, {seed_search_hi_mv}] MV/m, `errtol = 0`)")
