@@ -6,6 +6,13 @@ Each group runs what the document says produced the number, so a reader can reru
 - ``bl_compare`` (slow): ``hemkit compare`` in full mode (3 noise seeds),
   :func:`hemkit.reproduce.baselines.compare`, the table and sentences of docs/baselines.md;
 - ``bl_setup`` (cheap): the constants of the synthetic worlds of ``hemkit.reproduce.baselines``;
+- ``err_inputs`` (cheap): the set-ups the errata and calibration.md describe, read from hemkit's
+  constants, signature defaults and signals (no simulation);
+- ``err_remark6``, ``err_fd``, ``err_ch6_units`` (slow, seconds): the one-step-ahead sweeps of
+  E10/E-contract-1, the moving-node finite differences, the two terms of (6.23) in ch6 --fast;
+- ``cal_thermal80`` (slow, ~5 min) and ``cal_coverage`` (slow, ~9 min on 2 loaded cores): the
+  CLI's defaults on each example loop, and the 60-experiment interval-coverage study;
+- ``cal_grid_error``, ``cal_reload`` (slow, seconds): grid (model) error and the reload note.
 
     PYTHONPATH=src python tools/docs_numbers.py --groups bl_compare
 """
