@@ -103,3 +103,15 @@ def test_ch5_fast_mode_reaches_the_full_runs_conclusions(tmp_path, func):
 @pytest.mark.parametrize("func", _own(ch6), ids=lambda f: f.__name__)
 def test_ch6_fast_mode_reaches_the_full_runs_conclusions(tmp_path, func):
     assert _compare(func, tmp_path) == {}
+
+
+# ------------------------------------------------------------------------------ Ch. 6
+def test_ch6_variance_clause_prints_the_terms_and_flips_at_five_percent():
+    from hemkit.reproduce.ch6 import variance_term_clause
+
+    small = variance_term_clause([2.5e-14, 4.3e-9, 1e-12], 5.8e-6, 7.4e-3)
+    assert "(strain^2, 2.5e-14-4.3e-09 at the J_var optima)" in small
+    assert "(at most 5.8e-06)" in small and "at most 7.4e-03 of c1" in small
+    assert small.endswith("so c2 = 10 cannot matter.")
+    assert variance_term_clause([1e-6], 1e-5, 0.051).endswith("so c2 = 10 matters.")
+    assert variance_term_clause([1e-6], 1e-5, 0.049).endswith("cannot matter.")

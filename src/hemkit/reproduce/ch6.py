@@ -68,6 +68,19 @@ def _solutions(fast: bool):
     return plant, ctrl, ref, field, det, sols
 
 
+def variance_term_clause(var_terms, mean_error: float, ratio: float) -> str:
+    """Why c2 does (not) matter in (6.23): the sizes of its two terms at the J_var optima.
+
+    ``var_terms`` are ||y_var|| [strain^2] of the random parameters, ``mean_error`` the largest
+    ||y_avg|| [strain], ``ratio`` the largest c2 ||y_var|| / (c1 ||y_avg||); below 0.05 the
+    variance term cannot change the optimum.
+    """
+    return (f"the variance term c2 ||y_var|| is at most {ratio:.1e} of c1 ||y_avg||, because (6.23) adds a "
+            f"variance (strain^2, {min(var_terms):.2g}-{max(var_terms):.2g} at the J_var optima) to a "
+            f"strain error (at most {mean_error:.2g}), so c2 = 10 "
+            f"{'cannot matter' if ratio < 0.05 else 'matters'}.")  # fmt: skip
+
+
 def fig_6_1_2_3(out, fast):
     """Figs. 6.1-6.3: mean +-2 sigma, relative error of the mean, optimal inputs."""
     from ..plot import plot_optimal_inputs, plot_relative_error, plot_uncertain_tracking
@@ -111,6 +124,8 @@ def fig_6_1_2_3(out, fast):
     ratio = max(
         10 * sols[n, "var"].objective.norm_variance / sols[n, "var"].objective.norm_mean for n in RANDOM
     )
+    var_terms = [sols[n, "var"].objective.norm_variance for n in RANDOM]  # the two terms of (6.23)
+    mean_err = max(sols[n, "var"].objective.norm_mean for n in RANDOM)
     tau_sd = np.sqrt(sols["relaxation_time", "avg"].objective.variance_error)
     growth = tau_sd[-1] / max(tau_sd[1], 1e-300)
     rel = max(
@@ -131,9 +146,8 @@ def fig_6_1_2_3(out, fast):
         f"is the {ctrl.n_pieces}-piece approximation of the sinusoidal field that made y_D). "
         f"{'As the seed reports, minimising' if max_av < 1e-3 else 'Unlike the seed, minimising'} "
         f"J_avg and J_var gives {'the same' if max_av < 1e-3 else 'different'} "
-        f"inputs (largest difference {max_av:.2g} MV/m): the variance term c2 ||y_var|| is at most "
-        f"{ratio:.1e} of c1 ||y_avg||, because (6.23) adds a variance (strain^2, ~1e-10) to a strain error "
-        f"(~1e-5), so c2 = 10 {'cannot matter' if ratio < 0.05 else 'matters'}. "
+        f"inputs (largest difference {max_av:.2g} MV/m): "
+        + variance_term_clause(var_terms, mean_err, ratio) + " "
         f"The optimal inputs for the three random parameters differ by "
         f"at most {spread:.2g} MV/m ("
         f"{'insensitive, as the seed found' if spread < 0.05 else 'a visible difference, unlike the seed'}). "
