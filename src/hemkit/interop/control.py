@@ -13,9 +13,10 @@ step ending at a sample).
 
 Limits: python-control calls ``outfcn`` (and may call ``updfcn``) more than once per step;
 both functions here are pure (they build new arrays and never touch the model or a shared
-state). Each update is one validated ``model.step`` plus python-control's per-step overhead
-(measured ~0.6 ms per step at 40 x 40 on a loaded 2-core machine): for convenience and
-composition, not for speed; use :func:`hemkit.loop.simulate_closed_loop` for long runs.
+state). Each update is one validated ``model.step`` plus python-control's per-step overhead,
+at the Python interpreter's speed: for convenience and composition, not for speed; use
+:func:`hemkit.loop.simulate_closed_loop` for long runs (``benchmarks/bench_control.py`` times a
+Python-level loop against it).
 """
 
 from __future__ import annotations
