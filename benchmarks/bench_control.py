@@ -113,7 +113,9 @@ def main() -> None:
     t_fwd = wall[fwd_name]
     timings[fwd_name] = (t_fwd, None)
     n_py = 500
-    t_py = best_of(lambda: closed(engine="python", steps=n_py), 1)
+    # best of 2: the first call compiles the Python engine's per-step numba helpers (190x the compiled
+    # loop on an empty cache against 41x warm, this round's two runs)
+    t_py = best_of(lambda: closed(engine="python", steps=n_py), 2)
     ref = c_reference([(n, n)], ["fwd90_shift"], seconds=0.3, repeats=3)
     c_ns = ref.get((n, n, "fwd90_shift"))
     print(f"# C reference fwd90_shift {n}x{n}: " + (f"{c_ns:.0f} ns/step" if c_ns else "not available"))
