@@ -196,3 +196,18 @@ def test_read_toml_takes_a_shipped_name_or_a_path_and_names_the_shipped_ones(tmp
     own.write_text("x = \n", encoding="utf-8")
     with pytest.raises(hk.ParameterError, match="mine.toml: malformed TOML"):
         read_toml(own, shipped, "thing")
+
+
+@pytest.mark.parametrize(
+    ("field", "bad"),
+    [("relative_stress_mean", -1.0), ("relative_stress_log_std", 0.0), ("interaction_stress_std", -2.0),
+     ("relative_scales", (1.0, -1.0)), ("interaction_weights", (-1.0,))],
+)  # fmt: skip
+def test_sma_density_errors_name_the_sma_field(field, bad):
+    from hemkit._sma_params import SmaDensityParams
+
+    good = {"relative_stress_mean": 1e8, "relative_stress_log_std": 0.3, "interaction_stress_std": 1e7,
+            "relative_scales": (1.0, 2.0), "relative_weights": (0.5, 0.5)}  # fmt: skip
+    with pytest.raises(hk.ParameterError, match=rf"^{field}\b") as err:
+        SmaDensityParams(**{**good, field: bad})
+    assert "coercive" not in str(err.value)  # the ferroelectric names of the mixture arguments

@@ -10,10 +10,28 @@ tables once.
 
 from __future__ import annotations
 
+import re
+
 from ._validate import freeze_float_tuples
+from .exceptions import ParameterError
 from .grid import LognormalMixture, NormalMixture
 
 __all__ = ["MixtureDensities"]
+
+#: the names the mixture classes give their arguments in error messages, in field-table order
+_CRITICAL_NAMES = ("coercive_mean", "coercive_log_std", "coercive_scales", "coercive_weights")
+_INTERACTION_NAMES = ("interaction_std", "interaction_scales", "interaction_weights")
+
+
+def _build(cls, obj, fields, generic):
+    """``cls`` built from ``obj``'s ``fields``; an error names the field, not the mixture's argument."""
+    try:
+        return cls(*(getattr(obj, name) for name in fields))
+    except ParameterError as err:
+        msg = str(err)
+        for g, f in zip(generic, fields, strict=True):
+            msg = re.sub(rf"\b{g}\b", f, msg)
+        raise ParameterError(msg) from None
 
 
 class MixtureDensities:
@@ -47,8 +65,8 @@ class MixtureDensities:
 
     def coercive_density(self) -> LognormalMixture:
         """The critical-value density (nu_c; the SMA's nu_R over the relative stress)."""
-        return LognormalMixture(*(getattr(self, name) for name in self.critical_fields))
+        return _build(LognormalMixture, self, self.critical_fields, _CRITICAL_NAMES)
 
     def interaction_density(self) -> NormalMixture:
         """The interaction density nu_I."""
-        return NormalMixture(*(getattr(self, name) for name in self.interaction_fields))
+        return _build(NormalMixture, self, self.interaction_fields, _INTERACTION_NAMES)
