@@ -380,12 +380,12 @@ def table_2_3(quick: bool) -> None:
     print("\n## 4. Slow-input rule: O(N_I N_c) grid vs O(N_c) thresholds (Table 2.3 layout)")
     print("| N_I | N_c | O(N_I N_c) µs/step | O(N_c) µs/step | speed-up |")
     print("|---:|---:|---:|---:|---:|")
-    rng = np.random.default_rng(0)
     combos = TABLE_2_3_SIZES
     if quick:
         combos = ((80, 80), (320, 80), (80, 320), (2000, 2000))
     for ni, nc in combos:
-        ts, tf = time_slow_input(ni, nc, rng)
+        # a fresh generator per row (as reproduce ch2): every row times the same input realisation
+        ts, tf = time_slow_input(ni, nc, np.random.default_rng(0))
         print(f"| {ni} | {nc} | {ts * 1e6:,.1f} | {tf * 1e6:,.2f} | {ts / tf:,.0f}x |")
 
 

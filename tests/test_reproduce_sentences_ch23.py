@@ -140,6 +140,31 @@ def test_scaling_sentence_growth_is_claimed_only_beyond_the_drift():
                            "spread and the 2.60x drift between rows at every step")  # fmt: skip
 
 
+def test_the_o_nc_input_does_not_depend_on_what_the_rule_drew(monkeypatch):
+    """Rows of equal N_c time the O(N_c) algorithm on the same input, however long the rule ran before.
+
+    The rule's run length follows its measured time (here: 1e-4 s vs 0.03 s of steps), so with
+    one generator shared by both algorithms the O(N_c) input would start elsewhere.
+    """
+    seen = []
+
+    class Recording(ch2.SlowInputFerroelectric180):
+        def simulate(self, t, u, *args, **kw):
+            seen.append(np.array(u))
+            return super().simulate(t, u, *args, **kw)
+
+    monkeypatch.setattr(ch2, "SlowInputFerroelectric180", Recording)
+    inputs = []
+    for seconds in (1e-4, 0.03):
+        seen.clear()
+        ch2.time_slow_input_spread(8, 4, np.random.default_rng(0), min_seconds=seconds, repeats=1)
+        inputs.append(seen[1])  # its first full run (seen[0]: the 3-sample warm-up)
+    assert inputs[0].size > 100 and np.array_equal(inputs[0], inputs[1])
+    # a different seed is a different input (the comparison can fail)
+    seen.clear()
+    ch2.time_slow_input_spread(8, 4, np.random.default_rng(1), min_seconds=1e-4, repeats=1)
+    assert not np.array_equal(seen[1], inputs[0])
+
 def test_table_2_3_reports_the_drift_of_the_rerun_row(monkeypatch, tmp_path):
     """Synthetic reruns where the O(N_I N_c) rule reads 5x slower in the last row: flagged, no growth."""
     calls = []

@@ -1131,3 +1131,34 @@ quote(PERF, "emit the same plain loop ({ca_fma} fma + {ca_mul} mul + {ca_add} ad
 quote(RT, "both levels emit the plain loop ({ca_fma} `vfmadd` + {ca_mul} `vmulpd` +\n"
           "{ca_add} `vaddpd` per {ca_cells_per_iter} cells, two 4-wide accumulators holding lanes "
           "q = k mod {pa_c_lanes}, no shuffles;")  # fmt: skip
+
+
+# ----------------------------------------------------- drift in the Table 2.3 layout (timings' arithmetic)
+@group("perf_t23_drift", slow=False, how="performance-notes' Table 2.3-layout table (as printed): ratio of "
+       "the O(N_c) µs/step of the rows with equal N_c (the same computation), larger / smaller")
+def perf_t23_drift() -> dict[str, float]:
+    """The drift between the equal-N_c rows of the printed Table 2.3 layout."""
+    import re
+
+    text = (ROOT / PERF).read_text(encoding="utf-8")
+    rows = re.findall(r"^\| (\d+) \| (\d+) \| [\d.,]+ \| ([\d.,]+) \| [\d,]+× \|$", text, re.M)
+    by_nc: dict[int, list[float]] = {}
+    for _ni, nc, fast in rows:
+        by_nc.setdefault(int(nc), []).append(float(fast.replace(",", "")))
+    if sorted(by_nc) != [80, 8000] or any(len(v) != 2 for v in by_nc.values()):
+        raise RuntimeError(f"the Table 2.3-layout table changed: {by_nc}")
+    out = {f"t23_drift_{nc}": max(v) / min(v) for nc, v in by_nc.items()}
+    for nc, (first, second) in by_nc.items():
+        out[f"t23_first_{nc}"], out[f"t23_second_{nc}"], out[f"t23_nc_{nc}"] = first, second, float(nc)
+    return out
+
+
+for _nc in (80, 8000):
+    number(f"t23_drift_{_nc}", "perf_t23_drift", f"O(N_c) µs/step at N_c = {_nc}: larger / smaller row [-]")
+    number(f"t23_first_{_nc}", "perf_t23_drift", f"O(N_c) µs/step at N_c = {_nc}, smaller N_I (as printed)")
+    number(f"t23_second_{_nc}", "perf_t23_drift", f"O(N_c) µs/step at N_c = {_nc}, larger N_I (as printed)")
+    number(f"t23_nc_{_nc}", "perf_t23_drift", "N_c of the pair of rows (the table's key column)")
+quote(PERF, "Yet they read {t23_first_80} vs {t23_second_80} µs/step\n(N_c = {t23_nc_80}) and "
+            "{t23_first_8000} vs {t23_second_8000} µs/step (N_c = {t23_nc_8000}), {t23_drift_80}× and "
+            "{t23_drift_8000}× apart")
+quote(PERF, "does not resolve a change with N_I\nbelow about {t23_drift_80}×")

@@ -338,29 +338,36 @@ def time_slow_input_spread(ni: int, nc: int, rng, preset=None, min_seconds: floa
     disagree by more than :data:`TIMING_SPREAD` (max / min), the number of steps doubles (at
     most ``max_doublings`` times). Returns two arrays of ``repeats`` seconds per step (slow
     rule, O(N_c) algorithm).
+
+    Each algorithm draws its input from its own child of ``rng`` (``rng.spawn(2)``): the O(N_c)
+    time depends on the input realisation (four realisations at N_c = 8000, timed interleaved
+    in one process on the shared two-vCPU machine, read 174-226 µs/step in the same order in
+    every round), and with one shared generator the O(N_c) input depended
+    on how many steps the O(N_I N_c) run before it had drawn, so rows of equal N_c timed
+    different inputs.
     """
     p = preset or load_preset("pzt_180deg_smith2005")
     grid = GridParams(nc, ni, rule="gauss4", interaction_rule="trapezoid")
     slow = Ferroelectric180(p.material, p.densities, grid, rates="athermal", method="slow_input")
     fast_m = SlowInputFerroelectric180(p.material, p.densities, n_coercive=nc)
 
-    def field(n):
+    def field(n, gen):
         from scipy.signal import lfilter
 
         # AR(1), phi = 0.995: stationary std 1e5 / sqrt(1 - phi^2) = 1 MV/m, correlation ~200 steps
-        x = lfilter([1.0], [1.0, -0.995], rng.normal(0.0, 1e5, n))
+        x = lfilter([1.0], [1.0, -0.995], gen.normal(0.0, 1e5, n))
         return 2e6 * np.tanh(x / 2e6)
 
-    def per_step(model, n_min):
+    def per_step(model, n_min, gen):
         probe = max(5, n_min)
-        u = field(probe + 1)
+        u = field(probe + 1, gen)
         model.simulate(np.arange(3.0), u[:3])  # compile / warm the caches
         t0 = time.perf_counter()
         model.simulate(np.arange(probe + 1.0), u, "depoled")
         est = max((time.perf_counter() - t0) / probe, 1e-9)
         steps = int(min(max(5, min_seconds / est), 2_000_000))
         for _ in range(max_doublings + 1):
-            u = field(steps + 1)
+            u = field(steps + 1, gen)
             t = np.arange(steps + 1, dtype=float)
             model.simulate(t[:2], u[:2], "depoled")  # touch the state's memory once
             runs = []
@@ -377,7 +384,8 @@ def time_slow_input_spread(ni: int, nc: int, rng, preset=None, min_seconds: floa
             steps = min(2 * steps, 2_000_000)
         return runs
 
-    return per_step(slow, 5), per_step(fast_m, 1000)
+    gen_slow, gen_fast = rng.spawn(2)
+    return per_step(slow, 5, gen_slow), per_step(fast_m, 1000, gen_fast)
 
 
 def time_slow_input(ni: int, nc: int, rng, preset=None, min_seconds: float = 0.2) -> tuple[float, float]:
