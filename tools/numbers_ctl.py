@@ -1170,7 +1170,6 @@ quote(
 )
 quote(AD, "now default to {ad_nodes}\ncoercive nodes on the threshold plant")
 quote(AD, "the numbers below are at {ad_nodes}.")
-quote(AD, "At\n{ad_nodes} nodes they are within")
 quote(DP, "The evaluation counts, {dpb_m1_evals} to {dpb_rod_evals} per run")
 
 
@@ -1719,10 +1718,12 @@ quote(BL, "a noise-free self-fit still\nleaves {bl_selffit_pct} % RMS of the loo
 @group(
     "ad_regressors",
     slow=True,
-    how="tests/test_adaptive.py::test_default_regressors_within_0p01_of_a_fine_"
-    "reference extended: the seed's run over its first reference period (1250 of 12,000 steps), both laws, "
-    "with 192 (default) and 48 coercive nodes on the threshold plant and on a 400 x 400 grid (slow_input); "
-    "each run's nine regressors against the test's independent reference along that run's own input",
+    how="tests/test_adaptive.py::test_default_regressors_within_0p01_of_a_fine_reference extended to the "
+    "whole seed run (ch5.seed_ch5_setup, 12,000 steps), both laws, 192 (default) and 48 coercive nodes on "
+    "the "
+    "threshold plant: each run's nine regressors against the test's independent reference (_fine_regressors, "
+    "2000 nodes) along that run's own input; the reference against 4000 nodes and the test's window (the "
+    "first 1250 steps) on the default non-composite run",
 )
 def ad_regressors() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
@@ -1738,40 +1739,55 @@ def ad_regressors() -> dict[str, float]:
         sys.path.insert(0, str(ROOT))
     from tests.test_adaptive import _fine_regressors
 
-    steps, n_ref, n_check = 1250, 2000, 4000
-    out = {"ad_reg_ref_nodes": float(n_ref), "ad_reg_check_nodes": float(n_check)}
-    cases = {"192": {}, "48": {"grid": GridParams(48, 48)}, "400": {"grid": GridParams(400, 400),
-                                                                    "method": "slow_input"}}  # fmt: skip
-    for name, kw in cases.items():
+    test = ("tests/test_adaptive.py", "test_default_regressors_within_0p01_of_a_fine_reference")
+    window = int(_literal(*test, r'\["timepts"\]\[:(\d+)\]'))
+    out = {"ad_reg_bound": _literal(*test, r"errs\[None\] <= ([\d.]+) <"), "ad_reg_ref_nodes": 2000.0,
+           "ad_reg_check_nodes": 4000.0}  # fmt: skip
+    for name, kw in (("192", {}), ("48", {"grid": GridParams(48, 48)})):
         s = seed_ch5_setup(**kw)
-        if name == "192":
-            out["ad_reg_default_nodes"] = float(np.size(s["model"].coercive_nodes))
+        out[f"ad_reg_nodes_{name}"] = float(np.size(s["model"].coercive_nodes))
         for law in ("noncomposite", "composite"):
+            args = (s["basis"], s["true_weights"], s["initial_weights"], s["timepts"], s["reference"])
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                r = simulate_adaptive(s[law], s["stage"], s["model"], s["basis"], s["true_weights"],
-                                      s["initial_weights"], s["timepts"][:steps], s["reference"])  # fmt: skip
-            ref = _fine_regressors(s["basis"], r.inputs[0], n_ref)
-            out[f"ad_reg_err_{name}_{law}"] = float(np.abs(r.regressors - ref).max())
+                r = simulate_adaptive(s[law], s["stage"], s["model"], *args)
+            err = np.abs(r.regressors - _fine_regressors(s["basis"], r.inputs[0], 2000)).max(axis=0)
+            out[f"ad_reg_err_{name}_{law}"] = float(err.max())
+            out[f"ad_reg_err_{name}_{law}_first"] = float(err[:window].max())
             if name == "192" and law == "noncomposite":
-                out["ad_reg_ref_conv"] = float(
-                    np.abs(ref - _fine_regressors(s["basis"], r.inputs[0], n_check)).max()
-                )
+                u = r.inputs[0][:window]
+                conv = _fine_regressors(s["basis"], u, 2000) - _fine_regressors(s["basis"], u, 4000)
+                out["ad_reg_ref_conv"] = float(np.abs(conv).max())
     return out
 
 
 for _k, _what in (
+    ("ad_reg_bound", "the test's bound on the default regressors' error"),
     ("ad_reg_ref_nodes", "Gauss-Legendre nodes in ln F_c of the independent reference"),
     ("ad_reg_check_nodes", "nodes of the finer reference it is checked against"),
-    ("ad_reg_ref_conv", "max |reference - finer reference| along the default non-composite run"),
-    ("ad_reg_default_nodes", "coercive nodes of the default threshold plant"),
+    ("ad_reg_ref_conv", "max |reference - finer reference|, default non-composite run, first period"),
     *(
-        (f"ad_reg_err_{_n}_{_l}", f"{_n} nodes/grid, {_l} run: max |W - reference| over the nine regressors")
-        for _n in ("192", "48", "400")
+        (f"ad_reg_err_{_n}_{_l}{_w}", f"{_n} coercive nodes, {_l} run: max |W - reference|{_h}")
+        for _n in ("192", "48")
         for _l in ("noncomposite", "composite")
+        for _w, _h in (("", ", whole run"), ("_first", ", first reference period"))
     ),
+    ("ad_reg_nodes_192", "coercive nodes of the default threshold plant"),
+    ("ad_reg_nodes_48", "the previous default"),
 ):
     number(_k, "ad_regressors", _what)
+quote(
+    AD,
+    "a {ad_reg_ref_nodes}-node\nGauss–Legendre rule in ln F_c; converged to {ad_reg_ref_conv} against "
+    "{ad_reg_check_nodes} nodes over the first reference period) along the seed's\nwhole run, the nine "
+    "regressors "
+    "($W_k \\le 1$) were off by up to {ad_reg_err_48_noncomposite} (non-composite run) and "
+    "{ad_reg_err_48_composite} (composite)\nat the previous default of {ad_reg_nodes_48} coercive nodes. At "
+    "{ad_reg_nodes_192} nodes they are within {ad_reg_err_192_noncomposite} and {ad_reg_err_192_composite}\n"
+    "({ad_reg_err_192_noncomposite_first} and {ad_reg_err_192_composite_first} over the first reference "
+    "period, "
+    "which the test bounds by {ad_reg_bound};",
+)
 
 
 @group(
