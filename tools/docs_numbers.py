@@ -894,7 +894,8 @@ def ch3_creep() -> dict[str, float]:
     ref = mc.simulate(tc, ecr, "poled").polarization
     th = ch3._ferro(Ferroelectric180, False, 5e-3).simulate(tc, ecr, "poled").polarization
     creep, span = ch3._hold_creep(tc, ecr, ref), float(np.ptp(ref))
-    total, late, span_th = ch3._hold_creep(tc, ecr, th), ch3._hold_creep(tc, ecr, th, 0.05), float(np.ptp(th))
+    skip = 1e-3 * ch3_setups()["creep_skip_ms"]  # the reproduction's own skip
+    total, late, span_th = ch3._hold_creep(tc, ecr, th), ch3._hold_creep(tc, ecr, th, skip), float(np.ptp(th))
     return {
         "creep_thermal_total": total,
         "creep_thermal_total_pct": 100 * total / span_th,
@@ -933,9 +934,12 @@ def ch3_seed_search() -> dict[str, float]:
     mat = dataclasses.replace(p.material, prestress=ch3.PRESTRESS_MINOR_LOOPS)
     pre = dataclasses.replace(p, material=mat)
     t, minor, tc, creep = ch3._ninety_signals(1e-3, 4000, p.material.relaxation_time)
+    su = ch3_setups()  # the reproduction's own input set
+    seed_q = QuantizedInputs(1e6 * su["seed_search_lo_mv"], 1e6 * su["seed_search_hi_mv"],
+                             int(su["seed_search_levels"]))
     means, peaks = [], []
     for preset, init, tt, ee in ((pre, "poled", t, minor), (p, "ninety", tc, creep)):
-        m = ch3._ferro(Ferroelectric90, False, 1e-3, preset, input_set=QuantizedInputs(0.0, 2e6, 257))
+        m = ch3._ferro(Ferroelectric90, False, 1e-3, preset, input_set=seed_q)
         inv = invert(m, tt, m.simulate(tt, ee, init).strain, initial_state=init, exact=False, ytol=0.0)
         means.append(float(inv.mean_forward_calls))
         peaks.append(float(inv.forward_calls.max()))
@@ -949,6 +953,29 @@ def ch3_seed_search() -> dict[str, float]:
 number("seed_search_mean_lo", "ch3_seed_search", "mean evaluations per step, seed set-up (the lower case)")
 number("seed_search_mean_hi", "ch3_seed_search", "the higher of the two")
 number("seed_search_max", "ch3_seed_search", "largest evaluations in a step, both cases")
+
+_CH3 = ROOT / "src" / "hemkit" / "reproduce" / "ch3.py"
+
+
+@group("ch3_setups", slow=False, keep_all=True, how="hemkit/reproduce/ch3.py's set-up literals")
+def ch3_setups() -> dict[str, float]:
+    """The creep hold's skipped start and the seed search's input set, as the reproduction passes them.
+
+    fig_3_8_9's late-creep sentence and fig_3_12_13's QuantizedInputs; ch3_creep and
+    ch3_seed_search run with these values.
+    """
+    src = _CH3.read_text(encoding="utf-8")
+    (skip,) = re.findall(r"_hold_creep\(tc, ecr, thermal, ([\d.]+)\)", src)
+    ((lo, hi, n),) = re.findall(r"seed_q = QuantizedInputs\(([\d.e+-]+), ([\d.e+-]+), (\d+)\)", src)
+    return {"creep_skip_ms": 1e3 * float(skip), "seed_search_lo_mv": float(lo) / 1e6,
+            "seed_search_hi_mv": float(hi) / 1e6, "seed_search_levels": float(n)}  # fmt: skip
+
+
+number("creep_skip_ms", "ch3_setups", "start of a hold that fig_3_8_9's late creep skips [ms]")
+number("seed_search_lo_mv", "ch3_setups", "lowest level of fig_3_12_13's seed input set [MV/m]")
+number("seed_search_hi_mv", "ch3_setups", "its highest level [MV/m]")
+number("seed_search_levels", "ch3_setups", "its number of levels")
+
 
 @group("guide_grids", slow=False, how="the presets' grids: 90-degree shifted-table grid, 180-degree raw mass")
 def guide_grids() -> dict[str, float]:
@@ -1099,7 +1126,7 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         C,
-        "(4.15) needs ε_mat down to {required_min}, the poled\n  material gives {eps_mat_e0_1ms} at E = 0 "
+        "(4.15) needs ε_mat down to {required_min}, the poled\n  material gives {eps_mat_e0_1ms} at `E = 0` "
         "and relaxes to {reachable_min} over the run.",
     ),
     Quote(
@@ -1187,7 +1214,7 @@ QUOTES: list[Quote] = [
     Quote(C, "inverse's strain by {probe_strain_change_fast} ({probe_strain_change} at\n  80 x 80)"),
     Quote(
         E,
-        "ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R = {eps_mat_poled_e0} when fully poled and relaxes to "
+        "`ε_mat(E = 0) = s_Eσ0 + ε90_R + ε∆R` = {eps_mat_poled_e0} when fully poled and relaxes to "
         "{reachable_min} over the 0.5 s run, while (4.15) needs ε_mat down to {required_min}.",
     ),
     Quote(
@@ -1197,7 +1224,8 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "48 (N_I + J − 1) N_c L = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = {t22_interleaved_90_mib} MiB "
+        "`48 (N_I + J − 1) N_c L` = 48 · 139 · 40 · 4 = {t22_interleaved_90} B = "
+        "{t22_interleaved_90_mib} MiB "
         "(digits transposed; the other entries are MiB/KiB: {t22_naive_180_ki_or_mib} MiB, "
         "{t22_naive_90_ki_or_mib} MiB, {t22_shifted_180_ki_or_mib} KiB, {t22_shifted_90_ki_or_mib} KiB, "
         "{t22_interleaved_180_ki_or_mib} KiB)",
@@ -1301,7 +1329,7 @@ QUOTES: list[Quote] = [
     ),
     Quote(
         E,
-        "errtol = 0): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
+        "errtol = 0`): mean {seed_search_mean_lo} evaluations per step with a maximum of {seed_search_max}",
     ),
     Quote(
         C,
@@ -1309,7 +1337,7 @@ QUOTES: list[Quote] = [
         "`[actuator]` section). The rod is stiff: its time constant 1/|a| = {opt_rod_tau_us} µs is far below "
         "the\n  0.1 ms step, so y ≈ (−b/a) ε_mat = {rod_gain} ε_mat within one step.",
     ),
-    Quote(C, "The contraction factor of g is h(−a − λ)/(1 − h a) ≈ {rod_contraction} for the PZT rod"),
+    Quote(C, "The contraction factor of g is `h(−a − λ)/(1 − h a)` ≈ {rod_contraction} for the PZT rod"),
     Quote(OC, "makes y ≈ {rod_gain} ε_mat after one"),
     Quote(
         G,
@@ -1414,10 +1442,10 @@ QUOTES: list[Quote] = [
         "first natural frequency ({stage_wn} rad/s),\ndamping ratio ({stage_zeta}) and the static gain "
         "({stage_gain} m per unit force)",
     ),
-    Quote(E, "(5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
+    Quote(E, "(the seed's 5 % of {smc9_ln_fc} ≈ ×{smc9_factor} on F̄c)"),
     Quote(E, "they are μ ± {gh4_inner}σ and μ ± {gh4_outer}σ"),
-    Quote(E, "needs ⌈log2(201)⌉ = {search_200_levels} evaluations in the worst case"),
-    Quote(E, "a1 = −8.1/1.5 = {ch5_a1}, a2 = −1.8/1.5 = {ch5_a2}"),
+    Quote(E, "needs `⌈log2(201)⌉` = {search_200_levels} evaluations in the worst case"),
+    Quote(E, "a1 = `−8.1/1.5` = {ch5_a1}, a2 = `−1.8/1.5` = {ch5_a2}"),
     Quote(E, "(α_i β_j, Σξ = {ch5_true_weight_sum})"),
     Quote(
         A,
@@ -1814,6 +1842,11 @@ _NAME_RE = re.compile(r"\b(?:180|90)°|\bAR\(\d\)")
 #: the seed's case labels: "case 1", "cases 1 and 2" (an identifier, like a figure number);
 #: not "in 3 cases" (a count), nor a number after a closing bracket ("(case 1) and 8.5")
 _CASE_BEFORE = re.compile(r"\b[Cc]ases?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+#: a run's label: "Run 1 (09:15-09:52 UTC ...)", "(run 2)", "runs 1 and 2" name the runs a
+#: section reports, like case labels; not a count of runs ("in 3 runs", "the 2 runs") nor a
+#: quantity after the word ("run 5 s longer", "a run 2× slower")
+_RUN_BEFORE = re.compile(r"\b[Rr]uns?\s+(?:\d\s*(?:,|and|or|&|to|–)\s*)*$")
+_RUN_NOT_AFTER = re.compile(r"^\s*(?:(?:s|ms|µs|ns|min|h|x)(?!\w)|[%×])")
 _SEED_BEFORE = re.compile(r"\bseed(?:'s)?\b[^.,;:()\d|]{0,24}$")
 #: a citation of a publication: the year after an author ("Brinson 1993", "Liu et al. 1998",
 #: "Otsuka & Wayman 1998)"), ended by punctuation or a bracket; then a journal's volume:page
@@ -1876,9 +1909,10 @@ _SPREAD_SENTENCE = re.compile(r"\brun[- ]to[- ]run\b|\bnoise\b|\bspread\b")
 _KEY_HEADER_RE = re.compile(r"^\s*(?:[A-Za-z](?:_[A-Za-z0-9]+)?|amplitude\b[^|]*)\s*$")
 #: the first number of a range takes the range's unit: "0.04-0.05 s", "0.06–0.21 s", "2 to 3 ms"
 #: ... and so does every number of a list sharing one unit: "2.33 / 1.86 µs", "605 vs 637 ns",
-#: "236, 300, 804 and 1400 ns", "−45…−80 ns"
+#: "236, 300, 804 and 1400 ns", "−45…−80 ns" (a number's thousands comma is followed by a digit, as
+#: in TOKEN_RE, so a list's separating comma is not eaten)
 _RANGE_TAIL = re.compile(
-    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d[\d,]*(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
+    r"^(?:\s*(?:[-–/…]|,|to|vs\.?|and|or)\s*~?[-+\u2212]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:e[-+\u2212]?\d+)?(?![\w/]))+"
 )
 #: the machine a timing was measured on (its provenance, not a result): "2-core", "2 shared
 #: cores", "4 vCPUs", "load average 9", "load ~3–6"; a timing where timings are allowed
@@ -2012,6 +2046,9 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
         ):
             kind = "reference"
         elif _CASE_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0)):
+            kind = "reference"
+        elif (_RUN_BEFORE.search(before) and re.fullmatch(r"\d", m.group(0))
+              and not _RUN_NOT_AFTER.match(after)):  # fmt: skip
             kind = "reference"
         elif any(a <= pos < b for a, b in inputs):
             kind = "input"

@@ -207,6 +207,115 @@ quote(E, "−1.2, b = {ch5_b} (the readin")
 quote(E, "in Ch. 5 µc = {ch5_mu_c} V/m is F̄c itself")
 
 
+@group("err_inputs", slow=False, how="the set-ups the errata and calibration.md describe, read from the code")
+def err_inputs() -> dict[str, float]:
+    """Inputs of the runs the errata cite, read from hemkit's constants, defaults and signals."""
+    import inspect
+
+    import numpy as np
+
+    from hemkit import exact as ex
+    from hemkit.calibrate import lsq, predict
+    from hemkit.classical import identify
+    from hemkit.params import load_preset
+    from hemkit.reproduce import ch2, ch3, ch3_sma, ch4
+    from hemkit.tables import seed_table_bytes
+
+    study = inspect.signature(ex.run_benchmark_study).parameters
+    periods, steps = study["periods"].default, study["steps_per_period"].default
+    # E-fidelity-7: the 10 Hz benchmark at h = 2T/1000 (ch2._benchmark_run's signal and grid)
+    p10, n = periods[1], steps[-1]
+    t = np.linspace(0.0, 3 * p10, 3 * n + 1)
+    du = float(np.abs(np.diff(ex.triangle_wave(t, ch2.A, p10))).max())
+    de = float(np.diff(ex.benchmark_grid(study["n_interaction"].default).interaction_nodes).max())
+    # E-fidelity-6: the creep signal's holds, in relaxation times
+    mc = load_preset("pzt_180deg_smith2005")
+    tau, dt = mc.material.relaxation_time, 5e-3
+    _, ecr = ch3.creep_field(mc.densities.coercive_mean, tau, dt)
+    hold = max(b - a for a, b in ch3._holds(ecr)) * dt / tau
+    t4, _, _ = ch4._reference(False)
+    # E4: Table 2.2's interleaved 90-degree row (ch2.table_2_2: N_I = N_c = 40, K = 400 levels,
+    # L = 4, six coefficients per entry), checked against the seed's formula
+    n_i, n_c, k, big_l, coef = 40, 40, 400, 4, 6
+    nij, entry = n_i + k // big_l - 1, coef * 8
+    if entry * nij * n_c * big_l != seed_table_bytes("interleaved", n_i, n_c, k, big_l, coef):
+        raise RuntimeError("E4's factors do not give seed_table_bytes")
+    return {
+        "e4_entry_bytes": float(entry),
+        "e4_nij": float(nij),
+        "e4_nc": float(n_c),
+        "e4_l": float(big_l),
+        "fid2_f0": 1 / periods[0],
+        "fid2_f1": 1 / periods[1],
+        "fid2_f2": 1 / periods[2],
+        "fid7_du": du,
+        "fid7_de": de,
+        "fid1_minor_1": ch3_sma.SMA_STRESSES_MINOR[1] / 1e6,
+        "fid1_minor_2": ch3_sma.SMA_STRESSES_MINOR[2] / 1e6,
+        "fid6_hold_tau": hold,
+        "ch4_run_s": t4.size * ch4.DT,
+        "ch4_ptp": 2 * ch4.AMPLITUDE,
+        "ch4_n_every": float(ch4.N_EVERY),
+        "seed_max_e_case2": ch4.SEED["max_e"][1],
+        "pi_default_plays": float(identify.DEFAULT_N_THRESHOLDS),
+        # the white-noise band Z95/sqrt(n) of noise='auto' as a two-sided level [%]
+        "cal_band_pct": 100 * math.erf(lsq.Z95 / math.sqrt(2)),
+        "cv_n_rep": float(CV_N_REP),
+        "cv_fit_pct": 100 * CV_FIT_FRACTION,
+        "cv_noise": _bench("bench_calibrate").VALIDATION_NOISE,
+        "cal_predict_level_pct": 100 * inspect.signature(predict).parameters["level"].default,
+    }
+
+
+for _k, _w in (
+    ("e4_entry_bytes", "E4: bytes per table entry (six float64 coefficients)"),
+    ("e4_nij", "E4: N_I + J - 1 of Table 2.2's interleaved row"),
+    ("e4_nc", "E4: N_c of that row"),
+    ("e4_l", "E4: L of that row"),
+    ("fid2_f0", "1 / the first period of exact.run_benchmark_study's defaults (Fig. 2.3) [Hz]"),
+    ("fid2_f1", "the second frequency [Hz]"),
+    ("fid2_f2", "the third frequency [Hz]"),
+    ("fid7_du", "largest input increment of the 10 Hz benchmark at h = 2T/1000 [input units]"),
+    ("fid7_de", "E_I node spacing of the benchmark grid [input units]"),
+    ("fid1_minor_1", "ch3_sma.SMA_STRESSES_MINOR, second [MPa]"),
+    ("fid1_minor_2", "ch3_sma.SMA_STRESSES_MINOR, third [MPa]"),
+    ("fid6_hold_tau", "longest hold of ch3.creep_field's signal, in relaxation times"),
+    ("ch4_run_s", "duration of hemkit.reproduce.ch4's runs (its reference's steps x DT) [s]"),
+    ("ch4_ptp", "2 x ch4.AMPLITUDE: the peak-to-peak strain [-]"),
+    ("ch4_n_every", "ch4.N_EVERY: plant steps per control period"),
+    ("seed_max_e_case2", "ch4.SEED['max_e'][1]: the seed's case-2 max|e| [-]"),
+    ("pi_default_plays", "hemkit.classical.identify.DEFAULT_N_THRESHOLDS"),
+    ("cal_band_pct", "level of noise='auto''s white-noise band lsq.Z95 / sqrt(n) [%]"),
+    ("cv_n_rep", "experiments of the validation study (cal_validation)"),
+    ("cv_fit_pct", "fitted part of each validation record [%]"),
+    ("cv_noise", "bench_calibrate.VALIDATION_NOISE [C/m^2]"),
+    ("cal_predict_level_pct", "hemkit.calibrate.predict's default level [%]"),
+):
+    number(_k, "err_inputs", _w)
+
+quote(E, "the claim holds only at the lowest frequency. On the second tenfold refinement plain BDF2's "
+         "observed order of the mean relative error is {bs_bdf2_order2_0} at {fid2_f0} Hz")
+quote(E, "but {bs_bdf2_order2_1} and {bs_bdf2_order2_2} at {fid2_f1} and {fid2_f2} Hz")
+quote(E, "({bs_ie_over_bdf2_min_0}–{bs_ie_over_bdf2_max_0}× at {fid2_f0} Hz, "
+         "{bs_ie_over_bdf2_min_1}–{bs_ie_over_bdf2_max_1}× at {fid2_f1} Hz, "
+         "{bs_ie_over_bdf2_min_2}–{bs_ie_over_bdf2_max_2}× at {fid2_f2} Hz)")
+quote(E, "(steps {fid7_du} and {fid7_de} at {fid2_f1} Hz, `h = 2T/1000`)")
+quote(E, "the seed's text uses 100, {fid1_minor_1} and **{fid1_minor_2}** MPa")
+quote(E, "on the same {fid6_hold_tau}-τ holds")
+quote(E, "relaxes to {reachable_min} over the {ch4_run_s} s run")
+quote(E, "follow from A = {ch4_ptp} (the peak-to-peak value")
+quote(E, "∆E_max = E_max/({ch4_n_every} h)")
+quote(E, "case-2 max\\|e\\| of {seed_max_e_case2} is matched")
+quote(E, "\": {bl_pi_12_params} (PI, {pi_default_plays} plays) and {bl_preisach_16_params}\n"
+         "  (Preisach, {bl_preisach_cells} cells)")
+quote(E, "N_c L` = {e4_entry_bytes} · {e4_nij} · {e4_nc} · {e4_l} = ")
+# keys of other plug-ins' groups (nctl's docs/_numbers_ctl.json): the ch5 E_I-grid residual, c2
+quote(E, "(residuals up\nto {ad_grid_residual} in force units")
+quote(E, "and c2 = {oc_c2} makes the variance term")
+quote(CAL, "white-noise band `1.96/√n` ({cal_band_pct} %)")
+quote(CAL, "returns pointwise mean and\n{cal_predict_level_pct}% bands")
+
+
 # ----------------------------------------------------------------------------- the synthetic worlds
 @group("bl_setup", slow=False, how="hemkit.reproduce.baselines: the worlds' defaults, waveforms (full mode)")
 def bl_setup() -> dict[str, float]:
@@ -509,6 +618,26 @@ quote(
 quote(CAL, "with an offset only gives {cal_l1_poled_offset_pct} % on the first loop")
 
 
+@group("cal_thermal80", slow=True, how="hemkit calibrate, each loop, given only columns, thickness, area")
+def cal_thermal80() -> dict[str, float]:
+    """The preset's defaults (thermal rates, the preset's 80 x 80 grid) on each loop (5 min, 2 cores)."""
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    out = {}
+    for key in ("l1", "l2"):
+        loop = "1" if key == "l1" else "2"
+        res = _cli_fit([str(data / f"pzt_disc_loop{loop}.csv")])
+        out[f"cal_{key}_thermal80_pct"] = res.rmse_percent["polarization"]
+    return out
+
+
+number("cal_l1_thermal80_pct", "cal_thermal80", "loop 1, the CLI's defaults (thermal, 80 x 80) [%]")
+number("cal_l2_thermal80_pct", "cal_thermal80", "loop 2, the same [%]")
+quote(CAL, "the command reaches\n{cal_l1_thermal80_pct} % on the first loop and "
+           "{cal_l2_thermal80_pct} % on the second")
+
+
 # ----------------------------------------------------------------------------- bench_control's evaluations
 @group("ctl_evaluations", slow=True, how="benchmarks/bench_control.py's 8 closed-loop runs, 80 x 80")
 def ctl_evaluations() -> dict[str, float]:
@@ -664,6 +793,10 @@ for _k, _h in (
     number(_k, "cal_bench", _h)
 
 
+#: bench_calibrate.py --only-validation --validation 20: experiments, fitted fraction of each record
+CV_N_REP, CV_FIT_FRACTION = 20, 0.6
+
+
 @group("cal_validation", slow=True, how="benchmarks/bench_calibrate.py --only-validation --validation 20")
 def cal_validation() -> dict[str, float]:
     """The numbers of this group (see its ``how``): bench_calibrate.validation(20), returned."""
@@ -673,7 +806,7 @@ def cal_validation() -> dict[str, float]:
     from hemkit.calibrate.lsq import jacobian
 
     b = _bench("bench_calibrate")
-    n_rep = 20
+    n_rep = CV_N_REP
     names = ["remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
              "interaction_std"]  # fmt: skip
     opts = dict(grid=24, rates="athermal", method="slow_input")
@@ -684,7 +817,7 @@ def cal_validation() -> dict[str, float]:
         warnings.simplefilter("ignore")
         for _ in range(n_rep):  # the loop of bench_calibrate.validation, unchanged
             full_rec = b._validation_world(rng)
-            m = int(0.6 * full_rec.n_times)
+            m = int(CV_FIT_FRACTION * full_rec.n_times)
             cal = full_rec.replace(inputs=full_rec.inputs[:, :m], outputs=full_rec.outputs[:, :m],
                                    timepts=full_rec.timepts[:m])  # fmt: skip
             for noise in ("white", "ar1"):
@@ -823,6 +956,10 @@ def cal_pv() -> dict[str, float]:
         out[f"pv_{key}"] = res.values[name]
         out[f"pv_{key}_z"] = abs(res.values[name] - truth[name]) / res.std[name]  # bias in std units
     out["pv_sigma_i_true"] = truth["interaction_std"]
+    for key, name in (("offset", "offset[pv:polarization]"), ("drift", "drift[pv:polarization]"),
+                      ("leak", "leakage[pv]"), ("shift", "field_shift[pv]"),
+                      ("noise", "noise_std")):  # fmt: skip
+        out[f"pv_true_{key}"] = truth[name]
     return out
 
 
@@ -836,6 +973,11 @@ for _k, _h in (
     ("pv_leak", "fitted leakage [S/m]"),
     ("pv_sigma_i", "fitted interaction_std [V/m]"),
     ("pv_sigma_i_true", "the preset's interaction_std (the truth) [V/m]"),
+    ("pv_true_offset", "the data's charge offset [C/m^2]"),
+    ("pv_true_drift", "the data's drift [C/m^2/s]"),
+    ("pv_true_leak", "the data's leakage conductivity [S/m]"),
+    ("pv_true_shift", "the data's imprint (field shift) [V/m]"),
+    ("pv_true_noise", "the data's noise standard deviation [C/m^2]"),
     ("pv_offset_z", "|fitted - true| offset in standard deviations"),
     ("pv_drift_z", "the same for the drift"),
     ("pv_leak_z", "the same for the leakage"),
@@ -878,3 +1020,258 @@ quote(C, "the same 5000 steps and {ch4_emax_runs} e_max runs;")
 quote(CAL, "sandwich is several times wider at ρ ≈ {cal_l2_lag1} (the walk-through")
 quote(C, "untabled `Ferroelectric90.from_preset` model to\n{ctl_naive_vs_untabled} on the seed's run")
 quote(C, "preset's model by up to {ctl_shifted_vs_untabled}, a third of a field level")
+quote(E, "| {cal_level_pct} % credible intervals (posterior quantiles)")
+
+
+# ----------------------------------------------------------------------------- Remark 6 (E10, E-contract-1)
+@group("err_remark6", slow=True, how="one-step-ahead strain of the 90-degree PZT preset over a field sweep")
+def err_remark6() -> dict[str, float]:
+    """E10 (tests/test_ferro90.py's set-up) and E-contract-1 (a 32 x 32 run along 1 - cos)."""
+    import numpy as np
+
+    import hemkit as hk
+
+    p = hk.load_preset("pzt_90deg_smith2005")
+    dt = 1e-3
+    # E10: 40 x 40, 257 levels on [0, 2] MV/m, from the depoled state and after a negative half cycle
+    m = hk.Ferroelectric90(p.material, p.densities, hk.GridParams(40, 40), rates="activation")
+    lev = np.linspace(0.0, 2e6, 257)
+    dep = np.diff(m.step_outputs(lev, m.initial_state("depoled"), dt)[1])
+    bad = lev[1:][dep < 0]
+    t = dt * np.arange(501)
+    neg = m.simulate(t, -2e6 * np.sin(np.pi * t / t[-1]), "poled").final_state
+    neg_bad = np.diff(m.step_outputs(lev, neg, dt)[1]) < 0
+    if not neg_bad.all():
+        raise RuntimeError("E10: after the negative half cycle the strain no longer decreases everywhere")
+    out = {"r6_dt_ms": 1e3 * dt, "r6_dep_lo_mv": bad.min() / 1e6, "r6_dep_hi_mv": bad.max() / 1e6,
+           "r6_neg_lo_mv": lev[1:][neg_bad].min() / 1e6, "r6_neg_hi_mv": lev[1:][neg_bad].max() / 1e6}
+    # E-contract-1: 201 fields on [0, 2] MV/m from each state along E = 1 MV/m (1 - cos 10 pi t),
+    # depoled start, its first period (200 steps), both strain outputs
+    fields = np.linspace(0.0, 2e6, 201)
+    tt = dt * np.arange(201)
+    u = 1e6 * (1 - np.cos(10 * np.pi * tt))
+    lo, hi = np.inf, 0.0
+    for strain in ("macroscopic", "mesoscopic"):
+        m = hk.Ferroelectric90(p.material, p.densities, hk.GridParams(32, 32), strain=strain)
+        state, worst = m.initial_state("depoled"), 0.0
+        for k in range(tt.size - 1):
+            d = np.diff(m.step_outputs(fields, state, dt)[1])
+            if (d < 0).any():
+                lo, hi = min(lo, fields[1:][d < 0].min()), max(hi, fields[1:][d < 0].max())
+                worst = min(worst, float(d.min()))
+            state = m.simulate(tt[k : k + 2], u[k : k + 2], initial_state=state).final_state
+        out[f"c1_drop_{strain}"] = worst
+    out.update({
+        "c1_n_fields": float(fields.size), "c1_f_lo_mv": fields[0] / 1e6, "c1_f_hi_mv": fields[-1] / 1e6,
+        "c1_steps": float(tt.size - 1), "c1_fail_lo_mv": lo / 1e6, "c1_fail_hi_mv": hi / 1e6,
+    })
+    return out
+
+
+for _k, _w in (
+    ("r6_dt_ms", "E10: the step of the one-step-ahead sweep [ms]"),
+    ("r6_dep_lo_mv", "E10: smallest field where the strain decreases, depoled state [MV/m]"),
+    ("r6_dep_hi_mv", "E10: largest such field [MV/m]"),
+    ("r6_neg_lo_mv", "E10: smallest such field after the negative half cycle [MV/m]"),
+    ("r6_neg_hi_mv", "E10: largest such field after the negative half cycle [MV/m]"),
+    ("c1_drop_macroscopic", "E-contract-1: largest drop between neighbouring fields, macroscopic strain"),
+    ("c1_drop_mesoscopic", "E-contract-1: the same, mesoscopic strain"),
+    ("c1_n_fields", "E-contract-1: fields of the sweep"),
+    ("c1_f_lo_mv", "E-contract-1: lowest field [MV/m]"),
+    ("c1_f_hi_mv", "E-contract-1: highest field [MV/m]"),
+    ("c1_steps", "E-contract-1: steps of the trajectory (one period)"),
+    ("c1_fail_lo_mv", "E-contract-1: smallest field where the strain decreases, either strain [MV/m]"),
+    ("c1_fail_hi_mv", "E-contract-1: largest such field, either strain [MV/m]"),
+):
+    number(_k, "err_remark6", _w)
+quote(E, "(shipped PZT parameters, 40×40, ∆t = {r6_dt_ms} ms); from the depoled state it fails on "
+         "E ∈ [{r6_dep_lo_mv}, ~{r6_dep_hi_mv} MV/m]; after a negative half cycle it fails on all of "
+         "[{r6_neg_lo_mv}, {r6_neg_hi_mv} MV/m]")
+quote(E, "(`step_outputs` over {c1_n_fields} fields in [{c1_f_lo_mv}, {c1_f_hi_mv}] MV/m, `dt = 1e-3` s)")
+quote(E, "after a depoled start, its first period ({c1_steps} steps), PZT preset on a 32×32 grid: "
+         "the strain\n  decreases with E on part of [{c1_fail_lo_mv}, {c1_fail_hi_mv} MV/m]")
+quote(E, "(largest drop between neighbouring samples {c1_drop_macroscopic} and {c1_drop_mesoscopic})")
+
+
+# ----------------------------------------------------------------------------- moving nodes: zero gradients
+@group("err_fd", slow=True, how="central differences in ln F_c of the athermal slow-input model, preset grid")
+def err_fd() -> dict[str, float]:
+    """The errata's note on moving nodes: the output is piecewise constant in F_c (~1 s)."""
+    import dataclasses
+
+    import numpy as np
+
+    import hemkit as hk
+
+    p = hk.load_preset("pzt_180deg_smith2005")
+    s = np.linspace(0.0, 1.0, 400)  # benchmarks/bench_calibrate.py's loop shape
+    u = 1.8e6 * np.sin(4 * np.pi * s) * np.minimum(1.0, 0.3 + s)
+
+    def output(fc):
+        dens = dataclasses.replace(p.densities, coercive_mean=fc)
+        m = hk.Ferroelectric180.from_preset(dataclasses.replace(p, densities=dens), rates="athermal",
+                                            method="slow_input")  # fmt: skip
+        return m.simulate(s, u, initial_state="depoled").polarization
+
+    out = {"fd_samples": float(s.size)}
+    fc = p.densities.coercive_mean
+    for key, h in (("small", 1e-7), ("large", 1e-3)):
+        d = (output(fc * math.exp(h)) - output(fc * math.exp(-h))) / (2 * h)
+        out[f"fd_step_{key}"] = h
+        out[f"fd_grad_{key}"] = float(np.abs(d).max())
+    return out
+
+
+for _k, _w in (
+    ("fd_samples", "samples of the loop"),
+    ("fd_step_small", "the small step in ln F_c"),
+    ("fd_step_large", "the large step in ln F_c"),
+    ("fd_grad_small", "largest |central difference| of P over the samples, small step [C/m^2]"),
+    ("fd_grad_large", "the same, large step [C/m^2]"),
+):
+    number(_k, "err_fd", _w)
+quote(E, "(measured on the preset's grid, athermal slow-input rule, a loop of {fd_samples} samples: the\n"
+         "largest central difference d P / d ln F̄_c is {fd_grad_small} C/m² at step {fd_step_small}, "
+         "rounding,\n"
+         "and {fd_grad_large} C/m² at step {fd_step_large}, where nodes cross samples)")
+
+
+# ----------------------------------------------------------------------------- interval coverage
+_COV_NAMES = ("remanence_polarization", "inverse_susceptibility", "coercive_mean", "coercive_log_std",
+              "interaction_std")  # fmt: skip
+_COV_KEYS = ("pr", "eta", "fc", "sc", "si")
+
+
+@group("cal_coverage", slow=True,
+       how="tests/test_calibrate_bayes.py::test_posterior_coverage_full_study's study")
+def cal_coverage() -> dict[str, float]:
+    """60 synthetic experiments: DRAM credible and least-squares intervals on the same fits (~5 CPU-min)."""
+    import numpy as np
+
+    from hemkit.calibrate import FitProblem, Record, fit, sample_posterior
+
+    # the test's set-up: its truth, its loop(300), 16 x 16 athermal slow-input, noise 3e-3, 3000 samples
+    truth = dict(zip(_COV_NAMES, (0.3, 1.0308e7, 7.581e5, 0.3387, 1.2217e5), strict=True))
+    n_samples, noise, n_rep, chain = 300, 3e-3, 60, 3000
+    s = np.linspace(0.0, 1.0, n_samples)
+    u = 1.8e6 * np.sin(4 * np.pi * s) * np.minimum(1.0, 0.3 + s)
+    prob0 = FitProblem(Record(u, np.zeros(u.size)), "pzt_180deg_smith2005", list(_COV_NAMES), grid=16,
+                       rates="athermal", method="slow_input")  # fmt: skip
+    hits_b, hits_l = np.zeros(len(truth)), np.zeros(len(truth))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for k in range(n_rep):
+            res = fit(prob0.with_records(prob0.synthetic_records(truth, noise, seed=500 + k)))
+            summ = sample_posterior(res, chain, seed=k).summary()
+            hits_b += [summ[n]["lower"] <= truth[n] <= summ[n]["upper"] for n in _COV_NAMES]
+            hits_l += [res.intervals[n][0] <= truth[n] <= res.intervals[n][1] for n in _COV_NAMES]
+    out = {"cov_n_rep": float(n_rep), "cov_samples": float(n_samples), "cov_noise": noise,
+           "cov_chain": float(chain),
+           "cov_se_pct": 100 * math.sqrt(0.95 * 0.05 / n_rep),
+           "cov_dram_pooled": 100 * hits_b.sum() / hits_b.size / n_rep,
+           "cov_lsq_pooled": 100 * hits_l.sum() / hits_l.size / n_rep}  # fmt: skip
+    for key, b, ell in zip(_COV_KEYS, hits_b, hits_l, strict=True):
+        out[f"cov_dram_{key}"] = 100 * b / n_rep
+        out[f"cov_lsq_{key}"] = 100 * ell / n_rep
+    return out
+quote(CAL, "autocorrelation is {cal_l2_lag1} on the walk-through's second loop and {cal_joint_lag1} on "
+           "both loops fitted jointly\n(the closely fitted first loop: {cal_l1_lag1})")
+quote(CAL, "parameters from d = {p_pzt_90deg_smith2005_piezoelectric_constant} m/V (90° preset) to "
+           "η = {p_pzt_180deg_smith2005_inverse_susceptibility} m/F (180° preset)")
+quote(CAL, "plus charge offset {pv_true_offset} C/m², drift\n{pv_true_drift} C/m²/s, leakage "
+           "{pv_true_leak} S/m, imprint {pv_true_shift} V/m and noise {pv_true_noise} C/m²")
+quote(CAL, "drift, leakage and noise {cv_noise} C/m² (model error\ndominates); the athermal "
+           "slow-input model on 24 × 24 is fitted to the first {cv_fit_pct} % of the")
+quote(CAL, "Held-out coverage over the {cv_n_rep} experiments")
+
+
+# ----------------------------------------------------------------------------- grid (model) error
+@group("cal_grid_error", slow=True, how="bench_calibrate's athermal problem: 16 x 16 fits of finer data")
+def cal_grid_error() -> dict[str, float]:
+    """The Caveats' grid error and the fixed-node self-fit of sigma_c (~15 s)."""
+    import numpy as np
+
+    import hemkit as hk
+    from hemkit.calibrate import Record, fit
+
+    b = _bench("bench_calibrate")
+    opts = dict(rates="athermal", method="slow_input")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        # data from the 48 x 48 fitting model (noise 2e-3) fitted on 16 x 16
+        prob = b.athermal_problem(1000, grid=48, noise=2e-3, seed=1)
+        coarse = fit(prob.records, b.P180, list(b.TRUTH), start=b.START, grid=16, **opts)
+        # sigma_c alone, started at the truth, against data simulated on the preset's moving nodes
+        p = hk.load_preset(b.P180)
+        u = b.loop(1000)
+        m = hk.Ferroelectric180.from_preset(p, grid=hk.GridParams(16, 16), **opts)
+        y = m.simulate(np.linspace(0.0, 1.0, u.size), u, initial_state="depoled").polarization
+        own = fit(Record(u, y, initial_state="depoled"), b.P180, ["coercive_log_std"], grid=16, **opts)
+    true_sc = p.densities.coercive_log_std
+    return {
+        "ge_rms": coarse.rmse["polarization"],
+        "ge_noise": 2e-3,
+        "ge_samples": 1000.0,
+        "ge_selffit_pct": 100 * abs(own.values["coercive_log_std"] - true_sc) / true_sc,
+    }
+
+
+for _k, _w in (
+    ("ge_rms", "rms residual of the 16 x 16 fit of 48 x 48 data [C/m^2]"),
+    ("ge_noise", "the data's noise [C/m^2]"),
+    ("ge_samples", "samples of bench_calibrate's loop"),
+    ("ge_selffit_pct", "|fitted - true| sigma_c of the fixed-node self-fit, in % of the truth"),
+):
+    number(_k, "cal_grid_error", _w)
+quote(CAL, "from a 48×48 model leaves an rms residual of {ge_rms} C/m² against {ge_noise} noise; the "
+           "{ge_samples}-sample loop")
+quote(CAL, "self-fit of σ_c, started at the truth, against data simulated on the preset's moving nodes ended "
+           "{ge_selffit_pct} % off")
+
+
+@group("cal_reload", slow=True, how="the walk-through's loop-1 fit (fast flags) reloaded with another method")
+def cal_reload() -> dict[str, float]:
+    """How far the fitted preset moves when simulated with implicit Euler instead of its slow-input rule."""
+    from pathlib import Path
+
+    import numpy as np
+
+    import hemkit as hk
+
+    data = Path(__file__).resolve().parents[1] / "examples" / "data"
+    res = _cli_fit([str(data / "pzt_disc_loop1.csv")], "--rates", "athermal", "--method", "slow_input",
+                   "--grid", "32")  # fmt: skip
+    p, rec = res.preset, res.problem.records[0]
+    t, u = rec.timepts, rec.inputs[0]
+    y = hk.Ferroelectric180.from_preset(p).simulate(t, u, initial_state=p.initial_state).outputs[0]
+    ie = hk.Ferroelectric180.from_preset(p, method="implicit_euler")
+    y_ie = ie.simulate(t, u, initial_state=p.initial_state).outputs[0]
+    return {"reload_ie_pct": 100 * float(np.abs(y_ie - y).max() / np.ptp(y))}
+
+
+number("reload_ie_pct", "cal_reload", "max |implicit Euler - slow-input| fitted output [% of loop height]")
+quote(CAL, "before, a slow-input fit was reloaded as implicit Euler, which on the walk-through's first loop\n"
+           "moves the output by up to {reload_ie_pct} % of the loop height")
+for _k, _w in (
+    ("cov_n_rep", "synthetic experiments of the coverage study"),
+    ("cov_samples", "samples of each experiment's loop"),
+    ("cov_noise", "noise of the synthetic data [C/m^2]"),
+    ("cov_chain", "DRAM samples per chain"),
+    ("cov_se_pct", "binomial standard error of one parameter's coverage at 95 % [%]"),
+    ("cov_dram_pooled", "DRAM credible intervals: pooled coverage [%]"),
+    ("cov_lsq_pooled", "least-squares intervals of the same fits: pooled coverage [%]"),
+):
+    number(_k, "cal_coverage", _w)
+for _key, _p in zip(_COV_KEYS, _COV_NAMES, strict=True):
+    number(f"cov_dram_{_key}", "cal_coverage", f"DRAM credible intervals containing the true {_p} [%]")
+    number(f"cov_lsq_{_key}", "cal_coverage", f"least-squares intervals containing the true {_p} [%]")
+quote(
+    CAL,
+    "{cov_n_rep} synthetic experiments (16×16 slow-input model, {cov_samples} samples, noise {cov_noise} "
+    "C/m², {cov_chain}-sample DRAM\nchains); the {cal_level_pct}% credible intervals contained the "
+    "truth in {cov_dram_pr}%, {cov_dram_eta}%, {cov_dram_fc}%, {cov_dram_sc}% and {cov_dram_si}% of "
+    "the\nexperiments for P_R, η, F̄_c, σ_c and σ_I (pooled {cov_dram_pooled}%; one parameter's "
+    "binomial standard\nerror is {cov_se_pct}%). The least-squares (Jacobian) intervals of the same "
+    "fits\ncovered the truth in {cov_lsq_pr}%, {cov_lsq_eta}%, {cov_lsq_fc}%, {cov_lsq_sc}% and "
+    "{cov_lsq_si}% (pooled {cov_lsq_pooled}%).",
+)

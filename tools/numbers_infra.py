@@ -23,7 +23,7 @@ import re
 import sys
 from pathlib import Path
 
-from docs_numbers import group, number, quote
+from docs_numbers import generator, group, number, quote
 
 ROOT = Path(__file__).resolve().parents[1]
 G, T = "docs/guide.md", "docs/testing.md"
@@ -341,16 +341,15 @@ for _k, _h in [
 QUOTES += [
     quote(T, "baseline of the {c_base_sel} selections unmutated: pass in {c_base_s} s)"),
     quote(T, "{r2_n} more mutants (the third block of `MUTANTS`"),
-    quote(T, "--only\n<the {r2_n}> --ignore"),
-    quote(T, "**{r2_killed} killed, {r2_equiv}\nequivalent**"),
+    quote(T, "--only <the {r2_n}> --ignore"),
+    quote(T, "**{r2_killed} killed, {r2_equiv} equivalent**"),
     quote(T, "the same {r2_n} mutants against each module's *own* test file"),
     quote(T, "of the {r2_noneq} non-equivalent mutants killed"),
     quote(T, "{rp_n} run through the relocation"),
     quote(T, "baseline of the {rp_base_sel}\nselections unmutated: pass in {rp_base_s} s)"),
     quote(T, "(a row lost at the edge of every block of {write_block} rows)"),
     quote(T, "The round-3 review applied {dist_n} mutants to the distributed rod"),
-    quote(T, "pass): **19 of {dist_n} killed**"),
-    quote(T, "14:45-15:00): 19 of {dist_n} killed."),
+    quote(T, "pass): **{dio_killed} of {dio_n} killed**"),
     quote(T, "The whole list after these changes ({c_n} mutants, the kill table above): {c_killed} killed, "
              "{c_equiv}\nequivalent"),
 ]
@@ -479,3 +478,325 @@ QUOTES += [
     quote(T, "tau of AR(1) chains ({or_ar1_tau_a} and {or_ar1_tau_b}) within {or_ar1_tol*100} %"),
     quote(T, "every figure by hand on a {or_metrics_n}-sample record"),
 ]
+
+
+# ----------------------------------------------------------------------------- docs/testing.md: run history
+# The hand-kept run tables of docs/testing.md (issue 22's two runs, round 2's run 1, issue 21's
+# distributed-rod run, the 2026-12-13 complete run) are recorded in docs/_mutants/ like the
+# harness's own --json output; each record's ``provenance`` says how it was reconstructed. The
+# tables are generated from the records, the prose counts quoted from them.
+def _rows(root: Path, path: str) -> list[dict]:
+    return json.loads((root / path).read_text(encoding="utf-8"))["rows"]
+
+
+def _killed(st: str) -> bool:
+    return st in ("killed", "timeout")
+
+
+@generator("mutants_before_after")
+def _before_after(root: Path, before: str, after: str) -> str:
+    """Issue 22's table: each mutant's status in run ``before`` and, re-run in ``after``, its final one.
+
+    A mutant absent from ``after`` (killed in ``before``) keeps its ``before`` status and killer.
+    """
+    first, again = _rows(root, before), {r["mutant"]: r for r in _rows(root, after)}
+    lines = ["| mutant | file | pre-existing tests | with the oracle files | killed by |", "|" + "---|" * 5]
+    final = []
+    for r in first:
+        f = again.get(r["mutant"], r)
+        final.append(f["status"])
+        lines.append(f"| `{r['mutant']}` | `{r['file']}` | {r['status']} | {f['status']} | `{f['note']}` |")
+    n_before = sum(_killed(r["status"]) for r in first)
+    lines += ["", f"{len(first)} mutants: {n_before} killed by the tests that existed before (run 1), "
+                  f"{sum(map(_killed, final))} killed with the oracle files (run 2); "
+                  f"{final.count('survived')} survived, {final.count('equivalent')} equivalent."]  # fmt: skip
+    return "\n".join(lines)
+
+
+@generator("mutant_groups")
+def _mutant_groups(root: Path, path: str) -> str:
+    """A run's kills per mutant group (the name's prefix): the test file it ran against, killed, survivors."""
+    groups: dict[str, list[dict]] = {}
+    for r in _rows(root, path):
+        groups.setdefault(r["mutant"].split(".")[0], []).append(r)
+    lines = ["| group | module test file | killed | survived |", "|---|---|---|---|"]
+    for g, rs in groups.items():
+        (tests,) = {r["tests"] for r in rs}
+        surv = ", ".join(f"`{r['mutant']}`" for r in rs if r["status"] == "survived") or "-"
+        lines.append(f"| `{g}.*` | {tests} | {sum(_killed(r['status']) for r in rs)} | {surv} |")
+    return "\n".join(lines)
+
+
+@generator("mutant_kills")
+def _mutant_kills(root: Path, path: str) -> str:
+    """A run whose every mutant one test file killed: mutant, file, the killing test of that file."""
+    rows = _rows(root, path)
+    (tf,) = {r["note"].split("::")[0] for r in rows}
+    if not all(_killed(r["status"]) for r in rows):
+        raise ValueError(f"{path}: not every mutant was killed")
+    lines = [f"| mutant | file | killed by ({tf} alone) |", "|---|---|---|"]
+    lines += [f"| `{r['mutant']}` | `{r['file']}` | {r['note'].split('::', 1)[1]} |" for r in rows]
+    return "\n".join(lines)
+
+
+def _earlier_mutants(mutate) -> int:
+    """Rows of MUTANTS written before issue 22's round 2 (the block comment that opens it)."""
+    src = (ROOT / "tools" / "mutate.py").read_text(encoding="utf-8")
+    lines = src.split("\n")
+    (mark,) = [i + 1 for i, ln in enumerate(lines) if ln.strip().endswith("issue 22, round 2: written")]
+    tree = ast.parse(src)
+    (lst,) = [n.value for n in tree.body if isinstance(n, ast.Assign | ast.AnnAssign)
+              and getattr(n.targets[0] if isinstance(n, ast.Assign) else n.target, "id", "") == "MUTANTS"]
+    return sum(e.lineno < mark for e in lst.elts)
+
+
+def _gap_table_mutants() -> list[str]:
+    """The mutants named in docs/testing.md's issue-17 gap table (``-lower-clamp`` after a full name)."""
+    lines = (ROOT / T).read_text(encoding="utf-8").split("\n")
+    i = lines.index("| mutant | the gap | closing test |")
+    names = []
+    for ln in lines[i + 2 :]:
+        if not ln.startswith("|"):
+            break
+        for tok in re.findall(r"`([^`]+)`", ln.split("|")[1]):
+            if tok.startswith("-"):  # the previous name with its last dash-separated words replaced
+                prefix, _, rest = names[-1].partition(".")
+                keep = rest.split("-")[: -(tok.count("-"))]
+                tok = prefix + "." + "-".join([*keep, tok[1:]]) if keep else prefix + "." + tok[1:]
+            names.append(tok)
+    return names
+
+
+_HIST = "docs/_mutants/*.json (the run records), tools/mutate.py's MUTANTS, docs/testing.md's gap table"
+
+
+@group("testing_history", slow=False, how=_HIST)
+def testing_history() -> dict[str, float]:
+    """Counts of the recorded past runs of docs/testing.md (see the section comment above)."""
+    import numpy as np
+
+    mutate = _load(ROOT / "tools" / "mutate.py", "_numbers_infra_mutate")
+    listed = {m.name: m for m in mutate.MUTANTS}
+    st = lambda path: [r["status"] for r in _rows(ROOT, f"docs/_mutants/{path}.json")]  # noqa: E731
+    c13, i1, i2 = st("2026-12-13-complete"), st("2026-12-18-issue22-run1"), st("2026-12-18-issue22-run2")
+    r21 = st("2026-12-18-round2-run1")
+    dio = st("2026-12-18-distributed-oracles")
+    run1 = _rows(ROOT, "docs/_mutants/2026-12-18-issue22-run1.json")
+    stat = [r for r in run1 if r["file"].startswith("calibrate/") or r["file"] == "uq/montecarlo.py"]
+    rp = _rows(ROOT, "docs/_mutants/2026-12-18-repointed.json")
+    complete = _rows(ROOT, "docs/_mutants/2026-12-18-complete.json")
+    secs = np.array([r["seconds"] for r in complete], dtype=float)
+    rod = [r for r in complete if r["mutant"].startswith(("dist.", "lin.", "adjoint.lti-", "stage.cg-"))]
+    gaps = _gap_table_mutants()
+    missing = [g for g in gaps if g not in listed]
+    if missing:
+        raise RuntimeError(f"docs/testing.md's gap table names mutants MUTANTS lacks: {missing}")
+    r21_noneq = len(r21) - r21.count("equivalent")
+    earlier = _earlier_mutants(mutate)
+    return {k: float(v) for k, v in {
+        "c13_n": len(c13), "c13_killed": sum(map(_killed, c13)), "c13_equiv": c13.count("equivalent"),
+        "c_stale": sum(r["status"] == "stale" for r in complete),
+        "c_s_med": np.median(secs), "c_s_min": secs.min(), "c_s_max": secs.max(),
+        "i22_n": len(i1), "i22_run1_killed": sum(map(_killed, i1)),
+        "i22_run1_pct": 100 * sum(map(_killed, i1)) / len(i1), "i22_run2_n": len(i2),
+        "i22_run2_killed": sum(map(_killed, i2)),
+        "i22_final_killed": sum(map(_killed, i1)) + sum(map(_killed, i2)),
+        "i22_stat_n": len(stat), "i22_stat_surv": sum(r["status"] == "survived" for r in stat),
+        "r21_killed": sum(map(_killed, r21)), "r21_noneq": r21_noneq, "r21_surv": r21.count("survived"),
+        "r21_pct": 100 * sum(map(_killed, r21)) / r21_noneq,
+        "dio_n": len(dio), "dio_killed": sum(map(_killed, dio)),
+        "c_rod_n": len(rod), "c_rod_killed": sum(_killed(r["status"]) for r in rod),
+        "earlier_n": earlier, "earlier_unrun": earlier - len(rp),
+        "rp_moved": sum(r["file"] != listed[r["mutant"]].file for r in rp),
+        "gaps17_n": len(gaps),
+    }.items()}  # fmt: skip
+
+
+for _k, _h in [
+    ("c13_n", "mutants of the complete run of 2026-12-13 (its record)"),
+    ("c13_killed", "killed in it"),
+    ("c13_equiv", "equivalent in it"),
+    ("c_stale", "stale rows of the complete run of 2026-12-18"),
+    ("c_s_med", "median wall time per mutant of that run [s]"),
+    ("c_s_min", "its shortest mutant [s]"),
+    ("c_s_max", "its longest mutant [s]"),
+    ("i22_n", "issue 22's mutants (run 1's record)"),
+    ("i22_run1_killed", "killed by the pre-existing tests (run 1)"),
+    ("i22_run1_pct", "the same in % of the mutants"),
+    ("i22_run2_n", "run 1's survivors re-run with the oracle files (run 2)"),
+    ("i22_run2_killed", "killed in run 2"),
+    ("i22_final_killed", "killed in run 1 or run 2"),
+    ("i22_stat_n", "issue 22's mutants in calibrate/ and uq/montecarlo.py"),
+    ("i22_stat_surv", "those that survived run 1"),
+    ("r21_killed", "round 2's mutants killed by the module test files (run 1)"),
+    ("r21_noneq", "round 2's non-equivalent mutants"),
+    ("r21_surv", "survivors of that run"),
+    ("r21_pct", "killed in % of the non-equivalent"),
+    ("dio_n", "distributed-rod mutants run against test_distributed_oracles.py alone"),
+    ("dio_killed", "killed by it"),
+    ("c_rod_n", "distributed-rod rows of the complete run of 2026-12-18"),
+    ("c_rod_killed", "killed in it"),
+    ("earlier_n", "MUTANTS rows before issue 22's round-2 block"),
+    ("earlier_unrun", "of those, not in the re-run of moved and re-pointed mutants"),
+    ("rp_moved", "re-run mutants whose snippet was found in another file than MUTANTS records"),
+    ("gaps17_n", "mutants named in docs/testing.md's issue-17 gap table (each checked to be in MUTANTS)"),
+]:
+    number(_k, "testing_history", _h)
+
+QUOTES += [
+    quote(T, "(in the complete run below, {c_s_med} s per\nmutant at the median, {c_s_min}-{c_s_max} s)"),
+    quote(T, "after merging main b510b13 ({c_stale} stale rows). The previous complete table (2026-12-13, "
+             "{c13_n} mutants: {c13_killed} killed, {c13_equiv} equivalent)"),
+    quote(T, "the pre-existing suite let these {gaps17_n} mutants"),
+    quote(T, "{i22_n} mutants (the second block of `MUTANTS`"),
+    quote(T, "it was: **{i22_run1_killed} of {i22_n} killed** ({i22_run1_pct} %). Run 2 (09:41-10:03, "
+             "`--named-only -j 1` on the {i22_run2_n}\nsurvivors"),
+    quote(T, "files: **all {i22_run2_killed}\nkilled**, so {i22_final_killed} of {i22_n}, none argued "
+             "equivalent."),
+    quote(T, "({i22_stat_surv} of {i22_stat_n} mutants survived run 1:"),
+    quote(T, "This measures what the suite caught before: **{r21_killed} of the {r21_noneq} non-equivalent "
+             "mutants killed ({r21_pct} %)**, {r21_surv} survived."),
+    quote(T, "all {earlier_n} earlier mutants found;\n{rp_moved} in modules they moved to"),
+    quote(T, "The other {earlier_unrun} earlier mutants were located"),
+    quote(T, "the\ncomplete run above (each mutant's named tests) kills {c_rod_killed} of {c_rod_n}."),
+]
+
+
+# ----------------------------------------------------------------------------- more test set-ups
+def _class_default(path: str, cls: str, attr: str):
+    """The literal default of dataclass field ``attr`` of class ``cls`` in source file ``path``."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (c,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls]
+    (a,) = [n for n in c.body if isinstance(n, ast.AnnAssign) and getattr(n.target, "id", "") == attr]
+    return ast.literal_eval(a.value)
+
+
+def _assigned_list(path: str, func: str, name: str) -> list:
+    """The literal list assigned to ``name`` in function ``func`` of ``path``."""
+    tree = ast.parse((ROOT / path).read_text(encoding="utf-8"))
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == func]
+    (a,) = [n for n in ast.walk(fn) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == name]
+    return ast.literal_eval(a.value)
+
+
+_QE, _POST = "tests/test_quantizer_edges.py", "tests/test_posterior_oracles.py"
+_TD, _SOLVE = "tests/test_thermal_data_oracles.py", "tests/test_solve_tracking_oracles.py"
+_EXACT = "test_known_sigma_posterior_is_the_exact_gaussian"
+_FIVE = "test_known_sigma_posterior_moments_within_five_percent"
+_STEP = "test_phase_changes_use_the_records_step_not_the_nominal_one"
+_LIT = {  # key: (file, function, the pattern of the literal in its source)
+    "or_edge_a": (_QE, "_edge_inputs", r"q\.maximum \+ ([\d.]+) \* s, q\.maximum"),
+    "or_edge_b": (_QE, "_edge_inputs", r"q\.maximum \+ ([\d.]+) \* s, q\.minimum"),
+    "or_prestress": ("tests/test_ferro90_prestress.py",
+                     "test_90_kernel_matches_naive_with_tensile_prestress", r"prestress=([\d.e+]+)\)"),
+    "or_lsq_n": ("tests/test_calibrate_oracles.py", "lsq", r"4 \* np\.pi, (\d+)\)"),
+    "or_env_rate": ("tests/test_classical_oracles.py", "test_envelope_inverse_with_a_rate_and_a_centre",
+                    r"rate=([\d.]+),"),
+    "or_gh_order": (_SOLVE, "test_collocation_statistics_and_gradient_by_hand", r"order=(\d+),"),
+    "or_rate_loose": (_SOLVE, "test_rate_bound_on_two_pieces_puts_the_optimum_on_the_bound_line",
+                      r"rate_bound=([\d.]+) \* abs"),
+    "or_post_se": (_POST, "check_gaussian", r"abs\(w\[:, k\]\.mean\(\)\) < (\d+) \* se_m"),
+    "or_post_res_m": (_POST, _EXACT, r"resolution=\(([\d.]+),"),
+    "or_post_res_v": (_POST, _EXACT, r"resolution=\([\d.]+, ([\d.]+)\)"),
+    "or_post_slow_res": (_POST, _FIVE, r"resolution=\(([\d.]+),"),
+    "or_post_slow_n": (_POST, _FIVE, r"known_sigma_run\((\d+),"),
+    "or_preisach_tol": ("tests/test_preisach_oracles.py",
+                        "test_known_weights_are_recovered_exactly_from_noise_free_data",
+                        r"P0, abs=([\de.-]+)\)"),
+    "or_thermal_dt": (_TD, _STEP, r"dt = ([\d.]+)\n"),
+    "or_nominal_dt": (_TD, "nominal", r"dt=([\d.]+)\)"),
+    "or_dt_matters": (_TD, _STEP, r"other - want\)\) > ([\de.-]+)"),
+}
+
+
+@group("testing_literals", slow=False, how="literals of the tests and code docs/testing.md describes")
+def testing_literals() -> dict[str, float]:
+    """Set-ups of the tests docs/testing.md's tables describe, and the code constants it cites."""
+    out = {k: _in_test(*v) for k, v in _LIT.items()}
+    # the hand-built posterior's noise variances: E sigma against sqrt(E sigma^2), by hand
+    tree = ast.parse((ROOT / _POST).read_text(encoding="utf-8"))
+    noise = "test_simulate_samples_noise_is_the_posterior_mean_standard_deviation"
+    (fn,) = [f for f in tree.body if isinstance(f, ast.FunctionDef) and f.name == noise]
+    (m,) = re.findall(r"s2 = np\.array\((\[[^\]]+\])\) \* ([\de.-]+)\s", ast.get_source_segment(
+        (ROOT / _POST).read_text(encoding="utf-8"), fn))  # fmt: skip
+    s2 = [v * float(m[1]) for v in ast.literal_eval(m[0])]
+    out["or_sd_mean"] = sum(v**0.5 for v in s2) / len(s2)
+    out["or_sd_rms"] = (sum(s2) / len(s2)) ** 0.5
+    c1, c2 = _class_default("src/hemkit/controllers/adaptive.py", "AdaptiveController", "tracking_gains")
+    sma = (ROOT / "src" / "hemkit" / "models" / "sma.py").read_text(encoding="utf-8")
+    (ncomp,) = re.findall(r"\n    n_components = (\d+)\n", sma)
+    cells = (ROOT / "src" / "hemkit" / "_kernels" / "cells.py").read_text(encoding="utf-8")
+    (flush,) = re.findall(r"\nFLUSH = ([\de.+-]+)\n", cells)
+    opt = (ROOT / "tests" / "test_optimal.py").read_text(encoding="utf-8")
+    (order,) = re.findall(r'"order": (\d+)\}', opt)
+    out.update({
+        "or_lsq_p": len(_assigned_list("tests/test_calibrate_oracles.py", "lsq", "names")),
+        "or_rate_above_pct": 100 * (out.pop("or_rate_loose") - 1.0),
+        "ad_c1": c1, "ad_c2": c2, "sma_phases": int(ncomp) + 1, "flush": float(flush),
+        "opt_old_order": int(order),
+    })  # fmt: skip
+    return {k: float(v) for k, v in out.items()}
+
+
+for _k, _h in [
+    *((k, f"a literal of {f}::{fn}") for k, (f, fn, _) in _LIT.items() if k != "or_rate_loose"),
+    ("or_rate_above_pct", "the loose rate bound's margin above the free optimum's rate [%]"),
+    ("or_sd_mean", "E sigma of the hand-built posterior's noise variances (the test's s2)"),
+    ("or_sd_rms", "sqrt(E sigma^2) of the same"),
+    ("or_lsq_p", "parameters of the least-squares oracle fit (its names list)"),
+    ("ad_c1", "AdaptiveController.tracking_gains default c1"),
+    ("ad_c2", "its default c2"),
+    ("sma_phases", "phases of the SMA model: ShapeMemoryAlloy.n_components + 1 (austenite)"),
+    ("flush", "hemkit._kernels.cells.FLUSH: magnitudes below it are flushed to 0"),
+    ("opt_old_order", "the collocation order of tests/test_optimal.py's uncertain problem"),
+]:
+    number(_k, "testing_literals", _h)
+
+QUOTES += [
+    quote(T, "`test_quantizer_clamps_just_beyond_each_end` ({or_edge_a} and {or_edge_b} steps beyond each "
+             "end;"),
+    quote(T, "(athermal, sigma_0 = {or_prestress*1e-6} MPa,"),
+    quote(T, "results are unchanged above {flush})"),
+    quote(T, "swapped adaptive gains (c1 = {ad_c1}, c2 = {ad_c2} by default)"),
+    quote(T, "symmetric {opt_old_order}-point rules"),
+    quote(T, "`norm.ppf(0.975)`, {or_lsq_p} parameters on {or_lsq_n} samples (calibrate)"),
+    quote(T, "envelope inverse with rate {or_env_rate};"),
+    quote(T, "on the {or_gh_order}-point Gauss-Hermite rule"),
+    quote(T, "two pieces with a rate bound {or_rate_above_pct} % above the free optimum's falling rate"),
+    quote(T, "whitened moments within {or_post_se} batch-means standard errors, each check asserting the "
+             "bias it can see ({or_post_res_m*100} % / {or_post_res_v*100} % of a mean / variance in the "
+             "default run, "
+             "{or_post_slow_res*100} % in the slow {or_post_slow_n}-sample test)"),
+    quote(T, "(not sqrt(E sigma^2): {or_sd_mean} vs {or_sd_rms})"),
+    quote(T, "a negative offset recovered to {or_preisach_tol} on the data's range"),
+    quote(T, "({or_thermal_dt} s vs the nominal {or_nominal_dt} s, which differs by > {or_dt_matters})"),
+    quote(T, "one step against the {sma_phases}-phase generator"),
+]
+
+
+@group("testing_posterior_draws", slow=True,
+       how="tests/test_posterior_oracles.py's noise test's set-up, run: its noise values")  # fmt: skip
+def testing_posterior_draws() -> dict[str, float]:
+    """The number of noise values the chi^2 bound of the posterior noise oracle covers (its ``r.size``)."""
+    import importlib
+    import warnings
+
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT))
+    try:
+        tp = importlib.import_module("tests.test_posterior_oracles")
+    finally:
+        sys.path.remove(str(ROOT))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        prob = tp.FitProblem(tp.Record(tp.FIELD, np.zeros(tp.N_OBS), timepts=tp.TIMES), tp.P180,
+                             ["remanence_polarization"], **tp.OPTS)  # fmt: skip
+        post = tp.hand_posterior(prob, tp.PR, np.full(len(tp.PR), 1e-6))
+        clean = tp.simulate_samples(post, tp.T_NEW, tp.U_NEW, n_draws=10).draws
+        noisy = tp.simulate_samples(post, tp.T_NEW, tp.U_NEW, n_draws=10, noise=True).draws
+    return {"or_noise_values": float((noisy - clean).size)}
+
+
+number("or_noise_values", "testing_posterior_draws", "noise values its chi^2 bound covers (draws x samples)")
+QUOTES.append(quote(T, "within a two-sided chi^2 bound on {or_noise_values} values (posterior)"))
