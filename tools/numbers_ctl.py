@@ -1,6 +1,9 @@
 """The control groups of tools/docs_numbers.py: numbers of the distributed, optimal, adaptive docs.
 
-The documents are docs/distributed-plant.md, docs/optimal-control.md and docs/adaptive-control.md.
+The documents are docs/distributed-plant.md, docs/optimal-control.md, docs/adaptive-control.md and
+the numbers of docs/baselines.md that tools/numbers_err.py (its owner's groups) does not compute.
+Settings written inside functions (inputs the text quotes) are read from the source by
+:func:`_literal`, so a quote fails when the code changes them.
 
 Loaded by ``tools/docs_numbers.py`` (its plug-in hook); values in ``docs/_numbers_ctl.json``.
 Groups of ``tools/docs_numbers.py`` itself (``ch7_reduction``, ``ch7_optimal``, ``optimal_setup``,
