@@ -118,7 +118,9 @@ def main() -> None:
             f"| {label} | {npar} | {fwd:.0f} | {inv:.0f} | {extra or '—'} | {mem or '—'} | {per_call:.1f} |"
         )
     cf, ci = ref.get((40, 40, "fwd180_shift")), ref.get((40, 40, "inv180_shift"))
-    print(f"| HEM 180° 40x40, shifted table (hemkit) | 7 | {hfwd:.0f} | {hinv:.0f} | — | — | — |")
+    # the classical rows' n_parameters count their output offset; the HEM's 7 material and density
+    # numbers (hemkit calibrate's default fit) do not, so the offset is named
+    print(f"| HEM 180° 40x40, shifted table (hemkit) | 7 + offset | {hfwd:.0f} | {hinv:.0f} | — | — | — |")
     if cf:
         print(f"| HEM 180° 40x40, C reference kernel | — | {cf:.0f} | {ci:.0f} | — | — | — |")
         print(

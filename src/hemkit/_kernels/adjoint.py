@@ -37,7 +37,8 @@ def _rate_slope(f, fc, c1, c2):
     The rate is ``rates.switch_rate`` law 1: 1/tau above fc, the Gaussian
     (1/tau) exp(-c2 fc/4 (1 - f/fc)^2) on |f| <= fc, (1/tau) exp(-c2 fc) below -fc. The
     slope of the Gaussian is rate * c2/2 (1 - f/fc); it is continuous at f = fc (0) and
-    jumps at f = -fc from c2 exp(-c2 fc)/tau (~1e-31 1/s for the PZT data) to 0.
+    jumps at f = -fc from c2 exp(-c2 fc)/tau to 0 (2.4e-89 to 4.3e-3 1/(s J/m^3) over the 90-degree
+    preset grid's coercive nodes: docs/optimal-control.md).
     """
     p = switch_rate(ACTIVATION, f, fc, c1, c2)
     if f >= fc or f <= -fc:

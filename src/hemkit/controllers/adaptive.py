@@ -327,8 +327,9 @@ def build_adaptive_model(
     basis : MixtureBasis
     grid : GridParams, optional
         Default ``GridParams(48, 48)`` on a grid; for ``method='slow_input_threshold'`` 192
-        coercive nodes (only ``n_coercive`` is used), which keeps the nine regressors within 0.01
-        of a fine reference (0.11 at 48 nodes: the narrow sigma_I/4 component puts steep steps in them).
+        coercive nodes (only ``n_coercive`` is used): the nine regressors stay within about 0.01 of
+        a fine reference over the seed's run (0.0065 non-composite, 0.011 composite; 0.11 at 48
+        nodes: the narrow sigma_I/4 component puts steep steps in them; docs/adaptive-control.md).
     rates, method : str
         As for :class:`~hemkit.models.Ferroelectric180`: the seed uses the athermal rates
         with the slow-input rule; ``method='implicit_euler'`` with any rate law also works.
@@ -350,8 +351,9 @@ def build_adaptive_model(
     if method == "slow_input_threshold":
         if rates != "athermal":
             raise ParameterError("method='slow_input_threshold' is the athermal rule; use rates='athermal'")
-        # 192 coercive nodes: the regressors are within 0.01 of an exact-E_I, 2000-node reference
-        # along the seed's run (48 nodes: 0.11; tests/test_adaptive.py, docs/adaptive-control.md)
+        # 192 coercive nodes: the regressors are within 0.0065 (non-composite) and 0.011 (composite)
+        # of an exact-E_I, 2000-node reference along the seed's run, within 0.005 over its first
+        # period (48 nodes: 0.11; tests/test_adaptive.py, docs/adaptive-control.md)
         gp = GridParams(192, 192) if grid is None else grid
         return SlowInputFerroelectric180(
             mat, basis.density_params(), n_coercive=gp.n_coercive, coercive_rule=gp.coercive_rule or gp.rule
