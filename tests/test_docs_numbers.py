@@ -651,3 +651,15 @@ def test_the_run_history_generators_print_the_records_as_the_tables_were_written
     _write_run(tmp_path / "d" / "k.json", [("a.x", "f.py", "survived", None, "t_o.py::")])
     with pytest.raises(ValueError, match="not every mutant was killed"):
         dn.GENERATORS["mutant_kills"](tmp_path, "d/k.json")
+
+
+def test_a_processors_cpuid_and_microarchitecture_are_names_not_results(tmp_path):
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "c.md").write_text(
+        "An AMD EPYC (family 25 model 1, Zen 3) and a family 6, model 85, stepping 7 Xeon.\n"
+        "A family of 3 models; model 2 fits 4 points; Zen 12 is no name.\n",
+        encoding="utf-8",
+    )
+    got = [(n.text, n.kind) for n in dn.find_numbers("docs/c.md", tmp_path, quotes=[])]
+    assert got == [("25", "reference"), ("1", "reference"), ("3", "reference"), ("6", "reference"),
+                   ("85", "reference"), ("7", "reference"), ("3", ""), ("2", ""), ("4", ""), ("12", "")]  # fmt: skip

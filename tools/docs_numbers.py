@@ -1838,6 +1838,9 @@ _EQ_RUN_RE = re.compile(r"(?<=\()[1-7]\.\d\d?[a-z]?(?:\s*[–\-]\s*[1-7]\.\d\d?[
 #: the 180° and 90° models' names (a number directly followed by the degree sign) and the
 #: autoregressive model AR(1)
 _NAME_RE = re.compile(r"\b(?:180|90)°|\bAR\(\d\)")
+#: a processor's identification, a name like "Xeon" or "gcc 12.2": its CPUID "family 25 model 1
+#: (stepping 1)" and AMD's microarchitecture "Zen 3"; not "a family of 3 models", "model 2 fits"
+_CPU_ID_RE = re.compile(r"\bfamily \d+,? model \d+(?:,? stepping \d+)?|\bZen \d\b")
 #: a value the seed prints, cited for comparison: "(seed 1.5e-5)", "the seed's e_max 0.56184"
 #: the seed's case labels: "case 1", "cases 1 and 2" (an identifier, like a figure number);
 #: not "in 3 cases" (a count), nor a number after a closing bracket ("(case 1) and 8.5")
@@ -1985,6 +1988,7 @@ def find_numbers(file: str, root: Path = ROOT, quotes=None) -> list[Found]:
     text = mask_markup(raw)
     inputs = [m.span() for m in _INPUT_RE.finditer(text)]
     refs = [m.span() for m in _EQ_RUN_RE.finditer(text)] + [m.span() for m in _NAME_RE.finditer(text)]
+    refs += [m.span() for m in _CPU_ID_RE.finditer(text)]
     years = [m.span(1) for m in _CITE_YEAR_RE.finditer(text)]
     refs += years
     for m in _CITE_PAGES_RE.finditer(text):  # volume:page after a cited year on its line
