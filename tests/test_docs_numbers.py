@@ -661,5 +661,6 @@ def test_a_processors_cpuid_and_microarchitecture_are_names_not_results(tmp_path
         encoding="utf-8",
     )
     got = [(n.text, n.kind) for n in dn.find_numbers("docs/c.md", tmp_path, quotes=[])]
-    assert got == [("25", "reference"), ("1", "reference"), ("3", "reference"), ("6", "reference"),
-                   ("85", "reference"), ("7", "reference"), ("3", ""), ("2", ""), ("4", ""), ("12", "")]  # fmt: skip
+    names = [("25", "reference"), ("1", "reference"), ("3", "reference"), ("6", "reference"),
+             ("85", "reference"), ("7", "reference")]  # fmt: skip
+    assert got == [*names, ("3", ""), ("2", ""), ("4", ""), ("12", "")]
