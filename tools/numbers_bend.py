@@ -65,7 +65,9 @@ def bend_campaign() -> dict[str, float]:
         "bend_noise_std": float(post.noise_std),
         "bend_sensor_noise": float(ex.settings.temperature_noise_std),
         "bend_rho": float(post.residual_autocorrelation),
-        "bend_widen": float((1 + post.residual_autocorrelation) / (1 - post.residual_autocorrelation)),
+        # the factor DRAM divides SS and n by: for the propagated two-pass fit the largest ratio of the
+        # propagated covariance's variances of (h, H, gamma) to the white-noise ones (thermal._covariance)
+        "bend_widen": float(post.likelihood_inflation),
         "bend_delta": float(post.temperature_offset[0]),
         "bend_delta_lo": float(post.temperature_offset[1]),
         "bend_delta_hi": float(post.temperature_offset[2]),
@@ -296,7 +298,9 @@ code in the repository produces any more, are in this page's git history.
 
 Posterior (DRAM, `n_samples=10000`, `burn=0.2`;
 {bend_n_records:d} records of {bend_record_s:.0f} s at {bend_in_record_current:g} A; residual noise {bend_noise_std:.3f} K vs {bend_sensor_noise:g} K sensor noise,
-lag-1 autocorrelation {bend_rho:.2f} (the estimator reports `max(ρ, 0.0)`, so a negative ρ does not show) → likelihood widened ×{bend_widen:.2f}; δ = {bend_delta:.2f} K
+lag-1 autocorrelation {bend_rho:.2f} within the records (as measured; the AR(1) factor ignores a negative ρ) →
+likelihood widened ×{bend_widen:.2f} all the same: the largest ratio of the propagated two-pass covariance's
+variances of (h, H, γ) to the white-noise ones (§4, item 4), by which DRAM divides SS and n; δ = {bend_delta:.2f} K
 [{bend_delta_lo:.2f}, {bend_delta_hi:.2f}] for the true {bend_delta_true:g} K; each interval holds
 {bend_level_min:.0f} % of its chain, and {bend_n_covered:d} of the three cover the true value):
 
@@ -319,6 +323,13 @@ the observer fallback g₀ = {bend_in_observability_slope:g} °/K of §3.
 @ROWS@
 
 (metrics on the true angle for t ≥ {bend_in_t_start:g} s; the square wave's max error is its {bend_in_jump:g}° jump.)
+
+The SMC rows are sensitive to the posterior they get: when `calibrate/thermal.py` began to
+measure ρ within each record (the first pass's ρ is positive, and the pair across the two
+records no longer counts), the posterior above changed only beyond its printed digits, yet
+every SMC row moved at the printed precision (sign changes of s, RMS and max errors, chatter)
+through the bound (4.27); the PI rows, which do not use the intervals, did not change. Read the
+SMC digits as one realisation, not as stable to that precision.
 
 The seed's conclusions, computed:
 
@@ -510,13 +521,55 @@ def _example(name: str):
     return sys.modules[key]
 
 
-def _study() -> dict:
-    """examples/bender_coverage_study.py ``main(50, naive=True)``: its per-experiment results."""
-    import warnings
+#: the study's experiments and first seed (``main(50, naive=True)``'s seeds 100-149), split into two
+#: halves that run in two processes (each seed's run depends only on its seed)
+STUDY_N, STUDY_FIRST = 50, 100
+#: how many seeds the data keep of those the propagated fit misses, and of the oracle's extra misses
+STUDY_SLOTS = (20, 10)
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return _example("bender_coverage_study").main(50, naive=True)["per_seed"]
+_HALF = """
+import json, sys, warnings
+import numpy as np
+sys.path.insert(0, {examples!r})
+import bender_coverage_study as st
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    ps = st.main({n}, first_seed={first}, naive=True)["per_seed"]
+json.dump({{"seeds": ps["seeds"], "delta": ps["delta"],
+           "cover": {{k: np.asarray(v).tolist() for k, v in ps["cover"].items()}},
+           "z": {{k: np.asarray(v).tolist() for k, v in ps["z"].items()}}}}, open({out!r}, "w"))
+"""
+
+
+def _study(n: int = STUDY_N, first: int = STUDY_FIRST) -> dict:
+    """The study's per-experiment results (``main(n, first_seed=first, naive=True)["per_seed"]``).
+
+    The seeds run in two halves by two processes (examples/bender_coverage_study.py in each),
+    joined in seed order.
+    """
+    import os
+    import subprocess
+
+    half = (n + 1) // 2
+    parts = [(first, half), (first + half, n - half)]
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    with tempfile.TemporaryDirectory() as tmp:
+        outs, procs = [], []
+        for j, (f, m) in enumerate(parts):
+            out = str(Path(tmp) / f"half{j}.json")
+            code = _HALF.format(examples=str(ROOT / "examples"), n=m, first=f, out=out)
+            outs.append(out)
+            procs.append(subprocess.Popen([sys.executable, "-c", code], env=env))
+        for p in procs:
+            if p.wait() != 0:
+                raise RuntimeError(f"a half of the coverage study failed (exit {p.returncode})")
+        res = [json.loads(Path(o).read_text(encoding="utf-8")) for o in outs]
+    return {
+        "seeds": [s for r in res for s in r["seeds"]],
+        "delta": [d for r in res for d in r["delta"]],
+        "cover": {k: np.array([c for r in res for c in r["cover"][k]], dtype=bool) for k in res[0]["cover"]},
+        "z": {k: np.array([z for r in res for z in r["z"][k]]) for k in res[0]["z"]},
+    }
 
 
 def _study_stats(ps: dict) -> dict[str, float]:
@@ -553,15 +606,20 @@ def _study_stats(ps: dict) -> dict[str, float]:
     # the seeds where the propagated fit misses some parameter; whether each such miss is also the oracle's
     miss_two = ~cover["two"]
     o["bend_st_two_miss_only_with_oracle"] = int(not (miss_two & cover["oracle"]).any())
-    for j, s in enumerate(seeds[miss_two.any(axis=1)]):
-        o[f"bend_st_two_miss_{j}"] = int(s)
+    missed = seeds[miss_two.any(axis=1)]
+    if missed.size > STUDY_SLOTS[0]:
+        raise RuntimeError(f"{missed.size} seeds missed, more than the {STUDY_SLOTS[0]} numbers declared")
+    for j in range(STUDY_SLOTS[0]):  # 0 in the slots beyond the missed seeds (no seed is 0)
+        o[f"bend_st_two_miss_{j}"] = int(missed[j]) if j < missed.size else 0
     o["bend_st_two_miss_n"] = int(miss_two.any(axis=1).sum())
     # the oracle's misses where the propagated fit covers, per parameter
     for i, p in enumerate(PARS):
         extra = seeds[~cover["oracle"][:, i] & cover["two"][:, i]]
         o[f"bend_st_oracle_only_{p}_n"] = int(extra.size)
-        for j, s in enumerate(extra):
-            o[f"bend_st_oracle_only_{p}_{j}"] = int(s)
+        if extra.size > STUDY_SLOTS[1]:
+            raise RuntimeError(f"{extra.size} oracle-only misses of {p}, more than {STUDY_SLOTS[1]} declared")
+        for j in range(STUDY_SLOTS[1]):
+            o[f"bend_st_oracle_only_{p}_{j}"] = int(extra[j]) if j < extra.size else 0
     d = np.asarray(ps["delta"])
     o.update(bend_st_delta_mean=float(d.mean()), bend_st_delta_sd=float(d.std()),
              bend_st_delta_min=float(d.min()), bend_st_delta_max=float(d.max()))  # fmt: skip
@@ -593,10 +651,32 @@ for _v in STUDY_VARIANTS:
 for _p in PARS:
     number(f"bend_st_two_{_p}_zmean", "bend_study", f"coverage study, propagated fit, {_p}: z-score mean")
     number(f"bend_st_oracle_only_{_p}_n", "bend_study", f"coverage study: seeds where only the oracle misses {_p}")
-    for _j in range(10):
-        number(f"bend_st_oracle_only_{_p}_{_j}", "bend_study", f"coverage study: a seed where only the oracle misses {_p}")
-for _j in range(20):
-    number(f"bend_st_two_miss_{_j}", "bend_study", "coverage study: a seed where the propagated fit misses a parameter")
+    for _j in range(STUDY_SLOTS[1]):
+        number(f"bend_st_oracle_only_{_p}_{_j}", "bend_study", f"coverage study: the {_j}th seed (from 0) where only the oracle misses {_p}, 0 if fewer")
+for _j in range(STUDY_SLOTS[0]):
+    number(f"bend_st_two_miss_{_j}", "bend_study", f"coverage study: the {_j}th seed (from 0) where the propagated fit misses a parameter, 0 if fewer")
+
+
+def _st(v: str, p: str) -> str:
+    return f"{{bend_st_{v}_{p}_k}}/{{bend_st_n}} = {{bend_st_{v}_{p}_pct}} % [{{bend_st_{v}_{p}_lo}}, {{bend_st_{v}_{p}_hi}}]"
+
+
+# sec. 4's statistics of the study (the percentages of the other rows: tools/numbers_sma.py, bend_wilson)
+for _t in (
+    "| `fit_heat_balance` (offset δ, two passes), `propagate=False`: the second pass's F taken as exact | "
+    + " | ".join(_st("naive", p) for p in PARS)
+    + " | {bend_st_naive_h_zsd} / {bend_st_naive_H_zsd} / {bend_st_naive_g_zsd} |",
+    "have mean {bend_st_two_h_zmean}/{bend_st_two_H_zmean}/{bend_st_two_g_zmean} and standard deviation",
+    "(before the propagation {bend_st_naive_h_zsd}/{bend_st_naive_H_zsd}/{bend_st_naive_g_zsd})",
+    # the counts are printed too, so that a rerun with other missed seeds fails the check
+    "({bend_st_two_miss_n} seeds: " + ", ".join(f"{{bend_st_two_miss_{j}}}" for j in range(7))
+    + "; the\noracle also misses γ at "
+    "{bend_st_oracle_only_g_0} and {bend_st_oracle_only_g_1})",
+    "δ = {bend_st_delta_mean} ± {bend_st_delta_sd} K (range\n{bend_st_delta_min} to {bend_st_delta_max} K)",
+    "those seeds give {bend_st_two_h_k30}/{bend_st_two_H_k30}/{bend_st_two_g_k30} with the propagation "
+    "({bend_st_naive_h_k30}/{bend_st_naive_H_k30}/{bend_st_naive_g_k30} with `propagate=False`;",
+):
+    quote(DOC, _t)
 
 
 # ----------------------------------------------------------------------- runs the tests describe
