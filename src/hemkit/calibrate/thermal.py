@@ -301,19 +301,10 @@ def _hac_covariance(r, influence, items, h):
     return cov
 
 
-def _lag1_within(r, items) -> float:
-    """Lag-1 autocorrelation sum r_t r_{t-1} / sum r_t^2 of ``r``, pairs within each record only.
-
-    ``r`` is the records' residuals end to end (``items``: their ThermalData, in order); the
-    last sample of one record and the first of the next are independent, so they form no pair.
-    """
-    num, start = 0.0, 0
-    for d in items:
-        seg = r[start : start + d.temperature.size]
-        num += float(seg[1:] @ seg[:-1])
-        start += d.temperature.size
-    den = float(r @ r)
-    return num / den if den > 0 else 0.0
+def _record_blocks(items) -> list[slice]:
+    """Each record's samples in the residuals laid end to end (records are independent)."""
+    ends = np.cumsum([d.temperature.size for d in items])
+    return [slice(int(a), int(b)) for a, b in zip(np.r_[0, ends[:-1]], ends, strict=True)]
 
 
 def _covariance(r, jac, items, qhat, n_par, covariance, influence=None):
@@ -328,7 +319,9 @@ def _covariance(r, jac, items, qhat, n_par, covariance, influence=None):
     variances of (h, H, gamma) to the white-noise least-squares ones, at least 1.
     """
     s2 = float(r @ r) / (r.size - n_par)
-    rho = _lag1_within(r, items)  # as measured (reported)
+    from .lsq import _lag1  # the pooled lag-1 of the least-squares fits, one formula
+
+    rho = _lag1(r, _record_blocks(items))  # as measured, pairs within records (reported)
     rho_plus = min(max(rho, 0.0), 0.99)  # a negative estimate does not narrow the intervals
     white = s2 * np.linalg.inv(jac.T @ jac)
     if covariance not in ("ar1", "hac"):
