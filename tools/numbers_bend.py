@@ -10,6 +10,9 @@ Sec. 7 prints the full-mode results of three items of ``hemkit reproduce ch4``
   ``figs_4_7_4_8_tracking``, read with the same metrics and formulas those items print;
 - ``bend_coverage`` (slow, ~9 min): the item ``bender_bound_coverage(out, fast=False)`` itself
   (10 experiments, seeds 100-109), its CSV table read back;
+- ``bend_study`` (slow, 331 s wall on the 2-core machine at load ~2): sec. 4's 50-experiment
+  coverage study, ``examples/bender_coverage_study.py main(50, naive=True)``, its seeds in two
+  halves run by two processes (each experiment depends only on its seed);
 - ``bend_inputs`` (cheap): the items' settings (``BENDER``, ``REFERENCES``) and the constants of
   ``examples/bender_fair_comparison.py`` that sec. 7.1 states as its set-up.
 
@@ -629,8 +632,9 @@ def _study_stats(ps: dict) -> dict[str, float]:
 @group(
     "bend_study",
     slow=True,
-    how="examples/bender_coverage_study.py main(50, naive=True): seeds 100-149, 16 x 16, 100 Hz, "
-    "one 12 s + 12 s record at 0.35 A, Laplace; counts, Wilson intervals, z-scores, missed seeds, delta",
+    how="examples/bender_coverage_study.py main(50, naive=True): seeds 100-149 (run as two halves of 25 "
+    "in two processes), 16 x 16, 100 Hz, one 12 s + 12 s record at 0.35 A, Laplace; counts, Wilson "
+    "intervals, z-scores, missed seeds, delta",
 )
 def bend_study() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
@@ -1117,7 +1121,7 @@ for _t in (
     "RMS error from t = {bend_smc_t_start} s",
     "times per {bend_smc_run} s with the sliding options",
     "per {bend_smc_period_ms} ms step instead of",
-    "the rate limit slows the {bend_in_jump}° edges",
+    "the rate\nlimit slowing the {bend_in_jump}° edges",
     "on a {bend_in_f_sine1} Hz\ntrial sine",
     # sec. 9
     "nominal and true HEM (the {" + _P + "reference_temperature_error} K T0 error) leaves",

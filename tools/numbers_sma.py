@@ -1019,10 +1019,10 @@ quote(
 )
 quote(
     BENDER,
-    "The observer fallback (g₀) does not cost the sines:\n{bender_smc_sine1_g0_changes} and "
+    "The observer fallback (g₀) costs the sines little:\n{bender_smc_sine1_g0_changes} and "
     "{bender_smc_sine2_g0_changes} sign changes and {bender_smc_sine1_g0_err}° "
     "({bender_smc_sine1_sliding_err}° "
-    "without it). On the square wave the sliding law without\ng₀ is slightly worse than the seed's "
+    "without it). On the square wave the sliding law without\ng₀ is better than the seed's in this run "
     "({bender_smc_square_sliding_err} vs {bender_smc_square_seed_err}°)",
 )
 
