@@ -75,3 +75,13 @@ def test_absent_or_ambiguous_snippets_are_stale_with_the_reason(mutate, tmp_path
     for w in words:
         assert w in note
     assert mutate._apply(mutant(mutate), root) == note
+
+
+def test_every_mutant_of_the_project_is_found_in_the_current_source(mutate, capsys):
+    """The real table: a refactor that rewrites a mutated line must re-point its mutant
+    (``tools/mutate.py --check``), or the mutant silently stops testing anything."""
+    root = TOOLS.parents[1]
+    assert len(mutate.MUTANTS) > 100
+    code = mutate.check(mutate.MUTANTS, root)
+    stale = [line for line in capsys.readouterr().out.splitlines() if line.startswith(("stale", "tests?"))]
+    assert code == 0 and not stale, "\n".join(stale)
