@@ -1563,17 +1563,34 @@ def check_generated(root: Path = ROOT) -> list[str]:
     return [b[5] for f in documents(root) for b in generated_blocks(f, root) if not b[4]]
 
 
-def _tool(name: str):
-    """Import ``tools/<name>.py`` (once)."""
+def repo_module(rel: str, *, folder_on_path: bool = False):
+    """Import the repository file ``rel`` (e.g. ``"examples/sma_material_review.py"``) once.
+
+    The groups run examples, benchmarks and tools as their documents say; this is the one
+    loader they share. ``folder_on_path`` puts the file's folder on ``sys.path`` first, for a
+    benchmark's ``from _common import ...``.
+    """
     import importlib.util
 
-    key = f"_docs_numbers_tool_{name}"
+    path = ROOT / rel
+    key = "_docs_numbers_" + re.sub(r"\W", "_", rel.removesuffix(".py"))
+    if folder_on_path and str(path.parent) not in sys.path:
+        sys.path.insert(0, str(path.parent))
     if key not in sys.modules:
-        spec = importlib.util.spec_from_file_location(key, ROOT / "tools" / f"{name}.py")
+        spec = importlib.util.spec_from_file_location(key, path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[key] = mod
-        spec.loader.exec_module(mod)
+        try:
+            spec.loader.exec_module(mod)
+        except BaseException:
+            del sys.modules[key]  # a failed import is not cached
+            raise
     return sys.modules[key]
+
+
+def _tool(name: str):
+    """Import ``tools/<name>.py`` (once)."""
+    return repo_module(f"tools/{name}.py")
 
 
 @generator("mutants")

@@ -32,7 +32,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from docs_numbers import group, number, quote
+from docs_numbers import group, number, quote, repo_module
 
 if __name__ == "__main__":  # as a script: docs_numbers has loaded this file as its plug-in already
     sys.exit(sys.modules["docs_numbers_numbers_bend"].main())
@@ -513,15 +513,7 @@ STUDY_VARIANTS = ("two", "naive", "one", "oracle")
 
 def _example(name: str):
     """Import ``examples/<name>.py`` (once)."""
-    import importlib.util
-
-    key = f"_numbers_bend_example_{name}"
-    if key not in sys.modules:
-        spec = importlib.util.spec_from_file_location(key, ROOT / "examples" / f"{name}.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[key] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[key]
+    return repo_module(f"examples/{name}.py")
 
 
 #: the study's experiments and first seed (``main(50, naive=True)``'s seeds 100-149), split into two

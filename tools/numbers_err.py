@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import warnings
 
-from docs_numbers import group, number, quote
+from docs_numbers import group, number, quote, repo_module
 
 E, BL, CAL, C = "docs/seed-errata.md", "docs/baselines.md", "docs/calibration.md", "docs/control.md"
 
@@ -531,13 +531,7 @@ for _k, _h in (
 @group("bl_preisach_memory", slow=True, how="benchmarks/bench_baselines.py's models and decaying sine")
 def bl_preisach_memory() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_baselines.py"
-    spec = importlib.util.spec_from_file_location("_numbers_err_bench_baselines", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = _bench("bench_baselines")
     t, u = bench.signal(100_000)  # the benchmark's full run (not --quick)
     out = {}
     for n in (16, 64):
@@ -743,17 +737,8 @@ quote(C, "commits) / plant steps is {ctl_bound}x.")
 
 # ----------------------------------------------------------------------------- bench_calibrate's results
 def _bench(name: str):
-    """Import ``benchmarks/<name>.py`` as a module."""
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    folder = Path(__file__).resolve().parents[1] / "benchmarks"
-    sys.path.insert(0, str(folder))  # its `from _common import ...`
-    spec = importlib.util.spec_from_file_location(f"_numbers_err_{name}", folder / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    """Import ``benchmarks/<name>.py`` (once; its ``from _common import ...`` on the path)."""
+    return repo_module(f"benchmarks/{name}.py", folder_on_path=True)
 
 
 @group("cal_bench", slow=True, how="benchmarks/bench_calibrate.py: the 4-start 48 x 48 fit, the DRAM chain")
@@ -909,7 +894,6 @@ quote(CAL, "a parameter with split R̂ > {cal_rhat_max} or ESS < {cal_ess_min} (
 @group("cal_data", slow=False, how="examples/make_instrument_csv.py's constants; detect_settling on loop 1")
 def cal_data() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import importlib.util
     from pathlib import Path
 
     import numpy as np
@@ -917,9 +901,7 @@ def cal_data() -> dict[str, float]:
     from hemkit.calibrate.data import detect_settling
 
     root = Path(__file__).resolve().parents[1] / "examples"
-    spec = importlib.util.spec_from_file_location("_numbers_err_make_csv", root / "make_instrument_csv.py")
-    mk = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mk)
+    mk = repo_module("examples/make_instrument_csv.py")
     volts = np.loadtxt(root / "data" / "pzt_disc_loop1.csv", delimiter=",", skiprows=1, usecols=1)
     return {
         "cal_thick_mm": 1e3 * mk.THICKNESS,

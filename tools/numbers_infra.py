@@ -16,27 +16,18 @@ attribute, a function's result on the documented arguments) or from a recorded a
 from __future__ import annotations
 
 import ast
-import importlib.util
 import inspect
 import json
 import re
 import sys
 from pathlib import Path
 
-from docs_numbers import generator, group, number, quote
+from docs_numbers import generator, group, number, quote, repo_module
 
 ROOT = Path(__file__).resolve().parents[1]
 G, T = "docs/guide.md", "docs/testing.md"
 
 
-def _load(path: Path, name: str):
-    """Import a file of the repository as a module (tests/tolerances.py, tools/layout_check.py)."""
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, path)
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
 
 
 # ----------------------------------------------------------------------------- the command line
@@ -191,8 +182,8 @@ def guide_api() -> dict[str, float]:
     from hemkit.inverse import worst_case_forward_calls
     from hemkit.params import load_preset
 
-    tol = _load(ROOT / "tests" / "tolerances.py", "_numbers_infra_tolerances")
-    layout = _load(ROOT / "tools" / "layout_check.py", "_numbers_infra_layout_check")
+    tol = repo_module("tests/tolerances.py")
+    layout = repo_module("tools/layout_check.py")
     study = inspect.signature(run_benchmark_study).parameters
     tree = ast.parse((ROOT / "tests" / "test_testing.py").read_text(encoding="utf-8"))
     (play,) = [c for c in tree.body if isinstance(c, ast.ClassDef) and c.name == "PlayModel"]
@@ -302,7 +293,7 @@ def _counts(run: dict) -> tuple[int, int, int, int, float]:
 @group("testing_mutants", slow=False, how="docs/_mutants/*.json (tools/mutate.py --json) and mutate.MUTANTS")
 def testing_mutants() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    mutate = _load(ROOT / "tools" / "mutate.py", "_numbers_infra_mutate")
+    mutate = repo_module("tools/mutate.py")
     out: dict[str, float] = {}
     for key, name in (("c", "2026-12-18-complete"), ("r2", "2026-12-18-round2-oracles"),
                       ("rp", "2026-12-18-repointed")):  # fmt: skip
@@ -575,7 +566,7 @@ def testing_history() -> dict[str, float]:
     """Counts of the recorded past runs of docs/testing.md (see the section comment above)."""
     import numpy as np
 
-    mutate = _load(ROOT / "tools" / "mutate.py", "_numbers_infra_mutate")
+    mutate = repo_module("tools/mutate.py")
     listed = {m.name: m for m in mutate.MUTANTS}
     st = lambda path: [r["status"] for r in _rows(ROOT, f"docs/_mutants/{path}.json")]  # noqa: E731
     c13, i1, i2 = st("2026-12-13-complete"), st("2026-12-18-issue22-run1"), st("2026-12-18-issue22-run2")

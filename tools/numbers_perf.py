@@ -33,27 +33,20 @@ signal, levels), mostly by calling the benchmark's or the reproduction's own fun
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import math
 import sys
 import warnings
 from pathlib import Path
 
-from docs_numbers import group, number, quote
+from docs_numbers import group, number, quote, repo_module
 
 ROOT = Path(__file__).resolve().parents[1]
 PERF, RT, TI = "docs/performance-notes.md", "docs/realtime.md", "docs/tracking-inverse.md"
 
 
 def _bench(name: str):
-    """Import ``benchmarks/<name>.py`` as a module (its ``_common`` helpers on the path)."""
-    folder = str(ROOT / "benchmarks")
-    if folder not in sys.path:
-        sys.path.insert(0, folder)
-    spec = importlib.util.spec_from_file_location(f"_numbers_perf_{name}", ROOT / "benchmarks" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    """Import ``benchmarks/<name>.py`` (once; its ``_common`` helpers on the path)."""
+    return repo_module(f"benchmarks/{name}.py", folder_on_path=True)
 
 
 # ----------------------------------------------------------------------------- the tracking inverse

@@ -15,10 +15,9 @@ Every group runs a script of ``examples/`` as documented there, so a reader can 
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
-from docs_numbers import group, number
+from docs_numbers import group, number, repo_module
 from docs_numbers import quote as _quote
 
 #: the bender preset's inputs, as tools/numbers_params.py names them: "{@wire_diameter*1e3}" in a
@@ -38,11 +37,8 @@ MODEL, BENDER = "docs/sma-model.md", "docs/sma-bender.md"
 
 
 def _example(name: str):
-    """Import ``examples/<name>.py`` as a module."""
-    spec = importlib.util.spec_from_file_location(f"_numbers_sma_{name}", ROOT / "examples" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    """Import ``examples/<name>.py`` (once)."""
+    return repo_module(f"examples/{name}.py")
 
 
 # ----------------------------------------------------------------------------- the material

@@ -29,7 +29,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from docs_numbers import group, item_csv, number, quote
+from docs_numbers import group, item_csv, number, quote, repo_module
 
 ROOT = Path(__file__).resolve().parents[1]
 C = "docs/control.md"
@@ -411,14 +411,7 @@ for _k, _h in (
 )
 def smc_first_iterate() -> dict[str, float]:
     """The numbers of this group (see its ``how``)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(
-        "_numbers_smc_first_iterate", ROOT / "tools" / "smc_first_iterate.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    res = mod.main(5000)
+    res = repo_module("tools/smc_first_iterate.py").main(5000)
     return {f"smc_fi_{k}": v for k, v in res.items()}
 
 
