@@ -118,19 +118,20 @@ def test_observability_weight_passes_the_correction_in_the_transformation_range(
         TemperatureObserver(bender, gain=0.5, observability_slope=0.0)
 
 
-def test_fallback_removes_the_band_offset_on_the_generated_experiment():
-    """Hidden plant, noisy sensor, nominal = datasheet: hold in the reversal band after a current drop.
+def band_hold_run(gain=2.0):
+    """The generated experiment held in the reversal band after a current drop.
 
-    The plain observer settles LΔθ/h̄ below the heat-balance fixed point (Δθ = θ - θ_o, the
-    nominal's different phase history); the weighted one sits at the heat-balance offset
-    γ̄u²/h̄ - γu²/h of the nominal parameters (examples/bender_observer_band.py, 16 x 16).
+    Hidden plant, noisy sensor (0.1 deg), nominal = datasheet, 8 x 8 grid, 50 Hz, the
+    observer at half the rate: 20 s at 0.33 A, then 0.30 A; the last 5 s of 45 averaged.
+    Returns the plain and the weighted observer's mean (T_o - T [K], y - theta_o [deg]), the
+    heat-balance offset gamma_bar u^2/h_bar - gamma u^2/h [K] and the nominal thermal
+    parameters. ``tools/numbers_sma.py`` quotes this run in docs/sma-bender.md.
     """
     from hemkit.bender import make_experiment
 
     ex = make_experiment(grid=GridParams(8, 8), seed=1, sample_rate=50.0)
     nom = ex.nominal.thermal
     nb = ex.nominal.with_dt(2 * ex.dt)
-    gain = 2.0
     obs = {"plain": TemperatureObserver(nb, gain=gain),
            "weighted": TemperatureObserver(nb, gain=gain, observability_slope=0.1)}  # fmt: skip
     plant, u_lo = ex.plant.initial_state(), 0.30
@@ -147,6 +148,18 @@ def test_fallback_removes_the_band_offset_on_the_generated_experiment():
                 res[name].append((o.state.temperature - plant.temperature, y - o.state.angle))
     plain, weighted = (np.mean(res[k], axis=0) for k in obs)
     hb_offset = nom.gamma * u_lo**2 / nom.h - ex.true_thermal.gamma * u_lo**2 / ex.true_thermal.h
+    return plain, weighted, hb_offset, nom
+
+
+def test_fallback_removes_the_band_offset_on_the_generated_experiment():
+    """Hidden plant, noisy sensor, nominal = datasheet: hold in the reversal band after a current drop.
+
+    The plain observer settles LΔθ/h̄ below the heat-balance fixed point (Δθ = θ - θ_o, the
+    nominal's different phase history); the weighted one sits at the heat-balance offset
+    γ̄u²/h̄ - γu²/h of the nominal parameters (examples/bender_observer_band.py, 16 x 16).
+    """
+    gain = 2.0
+    plain, weighted, hb_offset, nom = band_hold_run(gain)
     assert abs(plain[1]) > 0.1  # an angle mismatch the band hides from the observer
     assert abs(plain[0] - (hb_offset + gain * plain[1] / nom.h)) < 0.1
     assert abs(weighted[0] - hb_offset) < 0.05

@@ -1348,32 +1348,9 @@ quote(
     how="the scenario of test_fallback_removes_the_band_offset_on_the_generated_experiment (8 x 8, 50 Hz)",
 )
 def bender_observer_test() -> dict[str, float]:
-    """The numbers of this group (see its ``how``): the test's run, repeated as written there."""
-    import numpy as np
-
-    from hemkit import GridParams
-    from hemkit.bender import make_experiment
-    from hemkit.controllers import TemperatureObserver
-
-    ex = make_experiment(grid=GridParams(8, 8), seed=1, sample_rate=50.0)
-    nom = ex.nominal.thermal
-    nb = ex.nominal.with_dt(2 * ex.dt)
-    obs = {"plain": TemperatureObserver(nb, gain=2.0),
-           "weighted": TemperatureObserver(nb, gain=2.0, observability_slope=0.1)}  # fmt: skip
-    plant, u_lo = ex.plant.initial_state(), 0.30
-    rng = np.random.default_rng(0)
-    res = {k: [] for k in obs}
-    for k in range(int(45.0 / nb.dt)):
-        u = 0.33 if k * nb.dt < 20.0 else u_lo
-        for _ in range(2):
-            _, plant = ex.plant.step(u, plant)
-        y = plant.angle + 0.1 * rng.standard_normal()
-        for name, o in obs.items():
-            o.update(u, y)
-            if k * nb.dt >= 40.0:
-                res[name].append(o.state.temperature - plant.temperature)
-    hb = nom.gamma * u_lo**2 / nom.h - ex.true_thermal.gamma * u_lo**2 / ex.true_thermal.h
-    return {"bender_obs_test_plain": float(np.mean(res["plain"])), "bender_obs_test_hb": float(hb)}
+    """The numbers of this group (see its ``how``): the test's own run (``band_hold_run``)."""
+    plain, _, hb, _ = repo_module("tests/test_observer.py").band_hold_run()
+    return {"bender_obs_test_plain": float(plain[0]), "bender_obs_test_hb": float(hb)}
 
 
 number("bender_obs_test_plain", "bender_observer_test", "the test's plain observer, settled T_o - T [K]")
