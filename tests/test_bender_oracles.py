@@ -206,13 +206,7 @@ def test_hac_covariance_is_the_newey_west_sandwich(laplace):
     start = q_true * np.array([1.2, 0.8, 1.1])
     post = estimate_heat_balance(data, start, sampler="laplace", covariance="hac")
     r = thermal_residuals(post.mean, data)
-    jac = np.empty((r.size, 3))
-    for k in range(3):
-        step = 1e-5 * post.mean[k]
-        qp, qm = post.mean.copy(), post.mean.copy()
-        qp[k] += step
-        qm[k] -= step
-        jac[:, k] = (thermal_residuals(qp, data) - thermal_residuals(qm, data)) / (2 * step)
+    jac = _fd_jacobian(post.mean, data)
     lags = math.ceil(1.0 / (post.mean[0] * data.dt))
     omega = np.zeros((3, 3))
     for i in range(r.size):  # row i of the double sum, its lags |i - j| <= L at once
@@ -228,13 +222,7 @@ def test_hac_covariance_is_the_newey_west_sandwich(laplace):
 
 
 def test_hac_covariance_stays_near_the_white_one_on_white_noise():
-    n, dt = 1500, 0.05
-    u = np.where((np.arange(n) // 300) % 2 == 0, 0.35, 0.05)
-    dm = -0.004 * np.sin(np.arange(n) / 40.0)
-    q_true = np.array([HB.h, HB.H, HB.gamma])
-    clean = heat_balance_temperature(q_true, ThermalData(dt, u, np.zeros(n), dm, 295.0))
-    noisy = clean + 0.2 * np.random.default_rng(5).standard_normal(n)
-    data = ThermalData(dt, u, noisy, dm, 295.0)
+    data, q_true = _ar1_record(0.0, 1500, seed=5)  # white noise of sd 0.2 K
     hac = estimate_heat_balance(data, q_true, sampler="laplace", covariance="hac")
     white = estimate_heat_balance(data, q_true, sampler="laplace")
     ratio = np.diag(hac.cov) / np.diag(white.cov) * white.likelihood_inflation
@@ -256,16 +244,22 @@ def _ar1_record(phi, n, seed, std=0.2):
     return ThermalData(dt, u, clean + std * e, dm, 295.0), q_true
 
 
-def _white_covariance(post, data):
-    """s^2 (J^T J)^-1 at the estimate, J by central differences (independent of the estimator)."""
-    r = thermal_residuals(post.mean, data)
-    jac = np.empty((r.size, 3))
+def _fd_jacobian(q, data):
+    """d(residuals)/d(h, H, gamma) at ``q`` by central differences (relative step 1e-5)."""
+    jac = np.empty((data.temperature.size, 3))
     for k in range(3):
-        h = 1e-5 * post.mean[k]
-        qp, qm = post.mean.copy(), post.mean.copy()
+        h = 1e-5 * q[k]
+        qp, qm = q.copy(), q.copy()
         qp[k] += h
         qm[k] -= h
         jac[:, k] = (thermal_residuals(qp, data) - thermal_residuals(qm, data)) / (2 * h)
+    return jac
+
+
+def _white_covariance(post, data):
+    """s^2 (J^T J)^-1 at the estimate, J by central differences (independent of the estimator)."""
+    r = thermal_residuals(post.mean, data)
+    jac = _fd_jacobian(post.mean, data)
     return (r @ r) / (r.size - 3) * np.linalg.inv(jac.T @ jac)
 
 
